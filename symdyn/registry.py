@@ -44,7 +44,7 @@ class Term:
     description: str  # the equation and its source: the generated function's doc
     inputs: tuple[str, ...]  # input groups, in order (the parameter vector p is appended when free)
     build: str  # "module:function" under symdyn.algorithms
-    requires: tuple[str, ...] = ()
+    requires: tuple[str, ...] = ()  # terms it is built from, or its exported function calls (tip_wrench)
     fragment: str = ""  # LaTeX fragment suffix (<robot>_<fragment>.tex), default the letter
     symmetric: bool = False
     closed_form: bool = False  # printed in closed form by show --terms and the LaTeX report
@@ -59,7 +59,8 @@ REGISTRY: tuple[Term, ...] = (
     Term(
         "inverse_dynamics", "tau", "\\tau", "joint torques", "\\tau",
         "tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler)",
-        ("q", "qd", "qdd"), "inverse_dynamics:inverse_dynamics", fragment="tau", tip=+1, joint_axes="rows",
+        ("q", "qd", "qdd"), "inverse_dynamics:inverse_dynamics", requires=("tip_wrench",), fragment="tau", tip=+1,
+        joint_axes="rows",
     ),
     Term(
         "mass_matrix", "M", "M", "mass matrix", "M(q)",
@@ -88,14 +89,15 @@ REGISTRY: tuple[Term, ...] = (
     ),
     Term(
         "tip_wrench", "tau_tip", "\\tau_{\\mathrm{tip}}", "joint torques of the tip wrench", "J(q)^{T} f_{\\mathrm{tip}}",
-        "J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on",
-        ("q", "f_tip"), "inverse_dynamics:tip_wrench", fragment="tip", exported=False, joint_axes="rows",
+        "tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool "
+        "frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces)",
+        ("q", "f_tip"), "inverse_dynamics:tip_wrench", fragment="tip", joint_axes="rows",
     ),
     Term(
         "forward_dynamics", "qdd", "\\ddot{q}", "joint accelerations", "\\ddot{q}",
         "qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M "
         "(Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0)",
-        ("q", "qd", "tau"), "forward_dynamics:forward_dynamics", requires=("mass_matrix", "inverse_dynamics"),
+        ("q", "qd", "tau"), "forward_dynamics:forward_dynamics", requires=("mass_matrix", "inverse_dynamics", "tip_wrench"),
         fragment="qdd", recursion=False, tip=-1,
     ),
     Term(

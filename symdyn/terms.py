@@ -128,6 +128,7 @@ class Dynamics:
     method: str = "craig"
     collect: tuple = ()  # parameters the closed forms collect first (the base parameters)
     base: object = None  # the base parameters a base-parameter derivation is written in
+    exports: tuple = registry.FUNCTIONS  # the functions the code targets write: the terms asked for
     _built: dict = field(default_factory=dict, repr=False, compare=False)
     _undefined: dict = field(default_factory=dict, repr=False, compare=False)
 
@@ -169,10 +170,10 @@ class Dynamics:
         return f"<Dynamics of {self.robot.name!r}, {n} joints{p}, method {self.method!r}: {'; '.join(terms)}>"
 
     def undefined(self, names: Iterable[str] | None = None) -> dict[str, Undefined]:
-        """The terms among `names` (default: the exported functions, `registry.FUNCTIONS`) that this
-        model does not have, each with the `Undefined` that says why (building them to find out)."""
+        """The terms among `names` (default: the exported functions, `exports`) that this model does
+        not have, each with the `Undefined` that says why (building them to find out)."""
         out = {}
-        for name in registry.FUNCTIONS if names is None else names:
+        for name in self.exports if names is None else names:
             try:
                 self.program(name)
             except Undefined as exc:
@@ -180,9 +181,9 @@ class Dynamics:
         return out
 
     def defined(self, names: Iterable[str] | None = None) -> tuple[str, ...]:
-        """The terms among `names` (default: the exported functions) that this model has, in order:
-        what every code target exports."""
-        names = registry.FUNCTIONS if names is None else tuple(names)
+        """The terms among `names` (default: the exported functions, `exports`) that this model has,
+        in order: what every code target exports."""
+        names = self.exports if names is None else tuple(names)
         missing = self.undefined(names)
         return tuple(n for n in names if n not in missing)
 
@@ -267,9 +268,19 @@ class Dynamics:
         return self.program("inverse_dynamics")
 
 
+def exports(terms) -> tuple[str, ...]:
+    """The functions the code targets write for a derivation of `terms`: the exported ones among
+    them and what they require (`registry.resolve`), in `registry.FUNCTIONS` order; every one for
+    None."""
+    if terms is None:
+        return registry.FUNCTIONS
+    needed = set(registry.resolve(registry.selection(terms)))
+    return tuple(f for f in registry.FUNCTIONS if f in needed)
+
+
 def derive(
     robot: Robot,
-    terms: Iterable[str] | str = TERMS,
+    terms: Iterable[str] | str | None = None,
     *,
     method: str = "craig",
     parameters: str = "model",
@@ -279,19 +290,22 @@ def derive(
     requirements first (`symdyn.registry`).
 
     `terms` names the terms by name or letter, as a list or one string (`"mass_matrix"`,
-    `["M", "G"]`, `"M,V,G"`); what they require is derived too.
+    `["M", "G"]`, `"M,V,G"`); what they require is derived too, and the code targets write those
+    functions only (`Dynamics.exports`). By default the recursion terms (`registry.TERMS`) are
+    derived and every function is written.
     `method` is "craig" (Craig 6.5) or "modern_robotics" (Lynch & Park 8.3); the Coriolis matrix
     needs the bilinear form, which only "craig" provides. `parameters="base"` writes every term in
     the robot's base parameters beta instead of its own inertial and drive data (the free
     parameters p are then beta and the geometry's symbols): M, V, G as linear combinations of beta,
     the short closed forms textbooks print."""
-    terms = registry.selection(terms)
+    written = exports(terms)
+    terms = registry.selection(TERMS if terms is None else terms)
     if parameters not in ("model", "base"):
         raise ValueError(f"parameters must be 'model' or 'base', not {parameters!r}")
     if robot.mimic:
         if parameters == "base":
             raise ModelError(f"robot {robot.name!r}", "base-parameter derivations are not available for robots with mimic joints")
-        return _derive_with_mimic(robot, terms, method, progress)
+        return _derive_with_mimic(robot, terms, method, progress, written)
     context = Derivation(robot, method, progress=progress)
     seconds: dict[str, float] = {}
     if parameters == "base":
@@ -317,15 +331,15 @@ def derive(
     base = base if parameters == "base" else None
     collect = tuple(base.symbols) if base is not None else ()
     return Dynamics(robot, context.programs, context.q, context.qd, context.qdd, context.f_tip,
-                    context.parameters, context.trig, seconds, method, collect, base)
+                    context.parameters, context.trig, seconds, method, collect, base, written)
 
 
-def _derive_with_mimic(robot: Robot, terms: list[str], method: str, progress) -> Dynamics:
+def _derive_with_mimic(robot: Robot, terms: list[str], method: str, progress, written: tuple) -> Dynamics:
     """`derive` for a robot with mimic joints: each recursion term on the unconstrained robot,
     carried to the coordinates (`symdyn.mimic.carry`); the other terms built from those."""
     full = Derivation(robot.unconstrained(), method, progress=progress, parameters=robot.parameters())
     q, qd, qdd = robot.joint_symbols()
-    dynamics = Dynamics(robot, {}, q, qd, qdd, full.f_tip, full.parameters, {}, {}, method)
+    dynamics = Dynamics(robot, {}, q, qd, qdd, full.f_tip, full.parameters, {}, {}, method, exports=written)
     for term in registry.resolve(terms):
         declared = registry.term(term)
         full.report(term)

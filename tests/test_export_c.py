@@ -84,6 +84,8 @@ def test_agrees_with_numpy_module(robot_case, cc):
         for tip in (None, f_tip):
             state = dict(q=q, qd=qd, qdd=qdd, tau=tau, f_tip=tip)
             for function in context.FUNCTIONS:
+                if function == "tip_wrench" and tip is None:
+                    continue  # the one function whose f_tip is not optional
                 assert_close(*both(lib, module, function, state, p), what=f"{cc} {function}")
 
 
@@ -141,6 +143,11 @@ def test_agrees_with_pinocchio(ur5_library):
         assert_close(lib("friction", qd), pin.friction(qd), what="F")
         assert_close(lib("inverse_dynamics", q, qd, qdd, None), pin.inverse_dynamics(q, qd, qdd, np.zeros(6)), what="tau vs rnea")
         assert_close(lib("inverse_dynamics", q, qd, qdd, f_tip), pin.inverse_dynamics(q, qd, qdd, f_tip), what="tau with f_tip")
+        tau_tip = lib("tip_wrench", q, f_tip)  # public: J_tool^T f_tip, what tau gains with f_tip
+        assert_close(tau_tip, lib("tool_jacobian", q, rows=6, cols=6).T @ f_tip, what="tip_wrench vs J_tool^T f")
+        assert_close(tau_tip, pin.tip_wrench(q, f_tip), what="tip_wrench vs Pinocchio LOCAL J^T f")
+        assert_close(lib("inverse_dynamics", q, qd, qdd, f_tip) - lib("inverse_dynamics", q, qd, qdd, None), tau_tip,
+                     what="tau(f_tip) - tau = tip_wrench")
 
 
 def test_forward_dynamics_matches_aba_and_inverts_inverse_dynamics(ur5_library):

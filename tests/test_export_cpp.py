@@ -158,6 +158,8 @@ def test_double_equals_the_c_target(case, cxx, tmp_path_factory):
         for tip in (None, f_tip):
             state = dict(q=q, qd=qd, qdd=qdd, tau=tau, f_tip=tip)
             for function in context.FUNCTIONS:
+                if function == "tip_wrench" and tip is None:
+                    continue  # the one function whose f_tip is not optional
                 # the same expressions in the same order: equal to round-off of a few operations
                 shape = dynamics.program(function).shape
                 assert_close(call(lib_cpp, function, state, p, shape=shape), call(lib_c, function, state, p, shape=shape), rtol=1e-14,
@@ -297,5 +299,7 @@ def test_generated_headers_equal_the_generated_c(robot, tmp_path):
         for tip in (None, f_tip):
             state = dict(q=q, qd=qd, qdd=qdd, tau=tau, f_tip=tip)
             for function in context.FUNCTIONS:
+                if function == "tip_wrench" and tip is None:
+                    continue  # f_tip is not optional there
                 shape = dynamics.program(function).shape
                 assert_close(call(lib_cpp, function, state, p, shape=shape), call(lib_c, function, state, p, shape=shape), rtol=1e-14, what=function)

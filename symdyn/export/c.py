@@ -48,8 +48,9 @@ def _uses_sign(program) -> bool:
 def context(dynamics, name: str | None = None) -> dict:
     """What the C templates are rendered with (and a user's target, `symdyn.export.user`): the
     robot's `prefix`, `PREFIX`, `header`, `dof`, `joints` and `parameters` (enum, index[, symbol]),
-    the `functions` of `function_context` printed as C99, the tip wrench's program (`tip`,
-    `tip_doc`), the `static` helpers' names, `has_p`, `sign`, `uses_sign`, `model_hash`, `version`."""
+    the `functions` of `function_context` printed as C99, the public tip wrench the functions taking
+    f_tip call (`tip`, `tip_name`, `tip_doc` of `tip_context`), the `static` helper's name (the
+    forward dynamics without f_tip), `has_p`, `sign`, `uses_sign`, `model_hash`, `version`."""
     robot = dynamics.robot
     prefix = identifier(name or robot.name, "robot").lower()
     PREFIX = prefix.upper()
@@ -68,15 +69,15 @@ def context(dynamics, name: str | None = None) -> dict:
     constants = parameter_context(dynamics)
     base_enums = [
         (enums(("beta", k), f"{PREFIX}_B_{identifier(name, 'b')}".upper()), k, name, expression)
-        for k, (name, expression) in enumerate(zip(constants["base_parameters"], constants["base_expressions"]))
+        for k, (name, expression) in enumerate(zip(constants["base_parameters"] or (), constants["base_expressions"] or ()))
     ]
-    static = {"tip": f"{prefix}_tip_wrench", "solve": f"{prefix}_solve_forward_dynamics"}
+    static = {"solve": f"{prefix}_solve_forward_dynamics"}
     reserved = set(C_RESERVED) | set(LOCAL_NAMES) | set(static.values()) | {f"{prefix}_{f}" for f in FUNCTIONS}
     reserved |= {e for e, _ in joints} | {e for e, _, _ in parameters} | {f"{PREFIX}_{g}" for g in FIXED_GLOBALS}
     reserved |= {e for e, *_ in base_enums}
 
     entries = function_context(dynamics, CPrinter, reserved, prefix=f"{prefix}_")
-    tip = tip_context(dynamics, CPrinter, reserved)
+    tip = tip_context(entries)
     return dict(
         prefix=prefix,
         PREFIX=PREFIX,
@@ -91,7 +92,7 @@ def context(dynamics, name: str | None = None) -> dict:
         static=static,
         has_p=bool(dynamics.parameters),
         sign=SIGN,
-        uses_sign=any(_uses_sign(f.program) for f in functions(dynamics)) or _uses_sign(dynamics.program("tip_wrench")),
+        uses_sign=any(_uses_sign(f.program) for f in functions(dynamics)),
         model_hash=model_hash(robot),
         version=__version__,
     )

@@ -1,6 +1,6 @@
 """CasADi export: `casadi.Function` objects on `SX`, built node by node from the straight-line programs.
 
-One function per exported term (`symdyn.registry.FUNCTIONS`), with the names and argument order of
+One function per exported term (`symdyn.registry.FUNCTIONS`, or `Dynamics.exports`), with the names and argument order of
 the other targets (`symdyn.export.context`), among them:
 
     inverse_dynamics(q, qd, qdd, f_tip[, p]) -> tau   tau = M qdd + V + G + F + J^T F_tip (Craig 6.59)
@@ -9,6 +9,7 @@ the other targets (`symdyn.export.context`), among them:
     coriolis_matrix(q, qd[, p]) -> C
     gravity_vector(q[, p]) -> G
     friction(qd[, p]) -> F
+    tip_wrench(q, f_tip[, p]) -> tau_tip              tau_tip = J_tool^T f_tip, what the others add
     forward_dynamics(q, qd, tau, f_tip[, p]) -> qdd   M qdd = tau - (V + G + F + J^T F_tip), by the
                                                       unrolled LDL^T factorization of `symdyn.algorithms.forward_dynamics`
     forward_kinematics(q[, p]) -> T                   the tool pose, 4 x 4
@@ -36,7 +37,7 @@ from sympy.printing.printer import Printer
 
 from ..program import Program
 from ..terms import Dynamics
-from .context import FUNCTIONS, OUTPUTS, exported
+from .context import FUNCTIONS, OUTPUTS, exported, has_base_parameters
 from .manifest import model_hash
 from .printing import PYTHON_RESERVED, Namer, float_text, identifier
 from .templating import render
@@ -413,8 +414,8 @@ def export(
     module, serialized = file_names(name or robot.name)
     user = user_programs(dynamics)
     built = _functions(user, coulomb, eps)
-    beta = base_parameters_program(dynamics)
-    built_beta = function(beta, "beta")
+    beta = base_parameters_program(dynamics) if has_base_parameters(dynamics) else None
+    built_beta = function(beta, "beta") if beta else None
     parameters = Namer(set(PYTHON_RESERVED) | set(MODULE_NAMES) | set(LOCAL_NAMES))
     text = render(
         MODULE_TEMPLATE,
@@ -428,11 +429,11 @@ def export(
         coulomb=coulomb,
         eps=float_text(eps),
         functions=[_module_function(p, OUTPUT_NAMES[n], built[n]) for n, p in user.items()],
-        base_parameters=_module_function(beta, "beta", built_beta),
-        standard_names=[s.name for s in dynamics.base_parameters.standard],
-        base_names=[s.name for s in dynamics.base_parameters.symbols],
+        base_parameters=_module_function(beta, "beta", built_beta) if beta else None,
+        standard_names=[s.name for s in dynamics.base_parameters.standard] if beta else None,
+        base_names=[s.name for s in dynamics.base_parameters.symbols] if beta else None,
     )
     files: dict[str, str | bytes] = {module: text}
-    for function_name, f in {**built, "base_parameters": built_beta}.items():
+    for function_name, f in {**built, **({"base_parameters": built_beta} if beta else {})}.items():
         files[serialized(function_name)] = serialize(f)
     return files

@@ -6,6 +6,7 @@
     coriolis_matrix(q, qd)                 C(q, qd), V = C qd
     gravity_vector(q)                      G(q)
     friction(qd)                           F(qd)
+    tip_wrench(q, f_tip)                   tau_tip = J_tool(q)^T f_tip, what the others add with f_tip
     forward_dynamics(q, qd, tau[, f_tip])  qdd = M^-1 (tau - b (- J^T F_tip)), b = tau(q, qd, 0)
     regressor(q, qd, qdd), base_regressor  Y, Y_b with tau = Y pi = Y_b beta
     forward_kinematics(q), link_poses(q)   the tool pose T (4 x 4), every joint frame's (4n x 4)
@@ -13,8 +14,10 @@
     jacobian_dot_qd(q, qd)                 Jdot qd, the tool's classical acceleration at qdd = 0
     task_inertia(q), task_bias(q, qd)      Lambda = (J M^-1 J^T)^-1, mu + p (Khatib 1987)
 
-The list is `symdyn.registry.FUNCTIONS`, less the terms the model does not have
-(`Dynamics.defined`: forward dynamics when M(q) is singular), the same for every target; each
+The list is `symdyn.registry.FUNCTIONS` (or the terms a derivation was asked for and what they
+require, `Dynamics.exports`), less the terms the model does not have (`Dynamics.defined`: forward
+dynamics when M(q) is singular), the same for every target. The functions that take the optional
+f_tip call the public `tip_wrench` (which is why they require it); each
 function's program comes from the `Dynamics` (built once there, whichever target asks first). `function_context` is what every code template receives
 per function, whatever the target: its printed code, inputs, output and operation counts.
 """
@@ -29,6 +32,7 @@ from ..registry import FUNCTIONS
 from .printing import code, comment_text
 
 __all__ = ["FUNCTIONS", "OUTPUTS", "INPUT_DOCS", "Function", "exported", "functions", "function_context", "tip_context",
+           "has_base_parameters",
            "parameter_context"]
 
 # the name of each function's result, the textbook letter
@@ -39,7 +43,7 @@ INPUT_DOCS = {
     "qd": "joint velocities",
     "qdd": "joint accelerations",
     "tau": "joint forces/torques",
-    "f_tip": "tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame, or NULL for none",
+    "f_tip": "tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame",
     "p": "model parameters, see the parameter enum",
 }
 
@@ -65,9 +69,10 @@ class Function:
 
 
 def exported(dynamics) -> tuple[str, ...]:
-    """The names of the exported functions of `dynamics`: `FUNCTIONS` less those it does not have."""
-    dynamics.require(FUNCTIONS + ("tip_wrench",))
-    return dynamics.defined(FUNCTIONS)
+    """The names of the exported functions of `dynamics`: its `exports` (`FUNCTIONS` unless
+    derived for a few terms) less those it does not have."""
+    dynamics.require(dynamics.exports)
+    return dynamics.defined()
 
 
 def functions(dynamics) -> tuple[Function, ...]:
@@ -77,9 +82,9 @@ def functions(dynamics) -> tuple[Function, ...]:
 
 def function_context(dynamics, printer, reserved, options=None, prefix: str = "") -> list[dict]:
     """Per exported function, what a template prints it from: `term`, `name` (with `prefix`), `doc`,
-    `ops` (and `tip_ops` when it takes f_tip), `tip` (the sign), `inputs` (name, size, doc; f_tip
-    before p), `output` (name, rows, cols) and `code` (`symdyn.export.printing.Code`)."""
-    tip = dynamics.program("tip_wrench")
+    `ops` (and `tip_ops` when it takes f_tip), `tip` (the sign), `inputs` (name, size, doc,
+    `optional`: the f_tip of a function that takes it or not; f_tip before p), `output` (name, rows,
+    cols) and `code` (`symdyn.export.printing.Code`)."""
     n = dynamics.robot.dof
     sizes = {"f_tip": 6, "p": len(dynamics.parameters)}
     entries = []
@@ -92,29 +97,44 @@ def function_context(dynamics, printer, reserved, options=None, prefix: str = ""
             name=f"{prefix}{f.name}",
             doc=comment_text(f.doc),
             ops=f.operations(),
-            tip_ops=tip.operations() if f.tip else None,
+            tip_ops=dynamics.program("tip_wrench").operations() if f.tip else None,
             tip=f.tip,
-            inputs=[dict(name=g, size=sizes.get(g, n), doc=INPUT_DOCS[g]) for g in groups],
+            inputs=[dict(name=g, size=sizes.get(g, n), doc=INPUT_DOCS[g], optional=g == "f_tip" and bool(f.tip))
+                    for g in groups],
             output=dict(name=f.output, rows=main.rows, cols=main.cols),
             code=main,
         ))
     return entries
 
 
-def tip_context(dynamics, printer, reserved, options=None) -> dict:
-    """The tip wrench's printed program and its doc, for the targets' helper function."""
-    tip = dynamics.program("tip_wrench")
-    return dict(tip=code(tip, printer, reserved, options), tip_doc=comment_text(tip.doc))
+def tip_context(entries: list[dict]) -> dict:
+    """The public tip wrench among the `function_context` `entries`, which the functions taking
+    f_tip call: `tip` (its printed code: name, inputs), `tip_name` (its name in the target) and
+    `tip_doc`; None each when it is not exported (no function takes f_tip)."""
+    entry = next((e for e in entries if e["term"] == "tip_wrench"), None)
+    if entry is None:
+        return dict(tip=None, tip_name=None, tip_doc=None)
+    return dict(tip=entry["code"], tip_name=entry["name"], tip_doc=entry["doc"])
+
+
+def has_base_parameters(dynamics) -> bool:
+    """Whether `dynamics` knows its base parameters: a base-parameter derivation, or one with the
+    regressor (a derivation of a few terms without it leaves the constants below out)."""
+    return dynamics.base is not None or "regressor" in dynamics.programs
 
 
 def parameter_context(dynamics) -> dict:
     """The linear-in-parameters constants every target publishes: the names of the standard
     parameters pi (tau = Y pi) and of the base parameters beta (tau = Y_b beta), beta in pi as
-    text, and, for a numeric model, both value vectors as repr-exact literals (else None)."""
+    text, and, for a numeric model, both value vectors as repr-exact literals (else None); every
+    one None when the derivation has no regressor (`has_base_parameters`)."""
     import sympy as sp
 
     from .printing import float_text
 
+    if not has_base_parameters(dynamics):
+        return dict.fromkeys(("standard_parameters", "base_parameters", "base_expressions", "standard_values",
+                              "base_values"))
     base = dynamics.base_parameters
     numeric = base.numeric and all(v.is_number for v in base.standard_values)
     return dict(

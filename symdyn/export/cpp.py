@@ -57,8 +57,8 @@ def file_name(robot_name: str) -> str:
 
 def context(dynamics, name: str | None = None) -> dict:
     """What the C++ template is rendered with: `namespace`, `guard`, `header`, `dof`, `joints` and
-    `parameters` (identifier, index), the `functions` of `function_context` printed as C++, the tip
-    wrench's program (`tip`, `tip_doc`), `has_p`, `math` (the std functions brought into scope),
+    `parameters` (identifier, index), the `functions` of `function_context` printed as C++, the public
+    tip wrench the overloads taking f_tip call (`tip_context`), `has_p`, `math` (the std functions brought into scope),
     `docs` (each input group's line of documentation), `model_hash`, `version`."""
     robot = dynamics.robot
     stem = identifier(name or robot.name, "robot").lower()
@@ -66,6 +66,7 @@ def context(dynamics, name: str | None = None) -> dict:
     joints = Namer(CPP_RESERVED)
     parameters = Namer(CPP_RESERVED)
     reserved = set(CPP_RESERVED) | set(NAMESPACE_NAMES) | set(LOCAL_NAMES) | {namespace}
+    functions = function_context(dynamics, CppPrinter, reserved)
     return dict(
         namespace=namespace,
         guard=f"{stem.upper()}_DYNAMICS_HPP",
@@ -74,8 +75,8 @@ def context(dynamics, name: str | None = None) -> dict:
         joints=[(joints(i, link.joint_name or f"joint{i + 1}", "joint"), i) for i, link in enumerate(robot.links)],
         parameters=[(parameters(s, s.name, "p"), i) for i, s in enumerate(dynamics.parameters)],
         has_p=bool(dynamics.parameters),
-        functions=function_context(dynamics, CppPrinter, reserved),
-        **tip_context(dynamics, CppPrinter, reserved),
+        functions=functions,
+        **tip_context(functions),
         math=MATH,
         docs={**INPUT_DOCS, "f_tip": "the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame",
               "p": f"model parameters, in the order of {namespace}::parameter"},

@@ -62,32 +62,35 @@ def _number(x):
 
 def manifest(dynamics, templates=None) -> str:
     """`manifest.json` of `dynamics`: symdyn and SymPy versions, model hash, parameters, the
-    operation count of every exported function (the tip wrench's listed apart), the base
-    parameters (name, expression in the standard parameters, value when numeric), the functions
+    exported functions in order (`functions`: all, or the terms a derivation was asked for and
+    what they require) and the operation count of each, the base parameters (name, expression in
+    the standard parameters, value when numeric; left out without the regressor), the functions
     the model does not have under "omitted" with the reason, and, with a user's templates folder,
     its content hash (`templates_sha256`, `templating.folder_hash`)."""
     robot = dynamics.robot
-    from .context import FUNCTIONS, exported
+    from .context import exported, has_base_parameters
 
     names = exported(dynamics)
-    operations = {name: dynamics.program(name).operations() for name in names + ("tip_wrench",)}
-    omitted = {name: str(exc) for name, exc in dynamics.undefined(FUNCTIONS).items()}
-    base = dynamics.base_parameters
+    operations = {name: dynamics.program(name).operations() for name in names}
+    omitted = {name: str(exc) for name, exc in dynamics.undefined().items()}
     data = {
         "robot": robot.name,
         "identifier": identifier(robot.name, "robot").lower(),
         "dof": robot.dof,
         "parameters": [s.name for s in dynamics.parameters],
         "model_sha256": model_hash(robot),
+        "functions": list(names),
         "operations": operations,
-        "base_parameters": [
-            {"name": b.name, "expression": sp.sstr(e), **({"value": float(v)} if v.is_number else {})}
-            for b, e, v in zip(base.symbols, base.expressions, base.values)
-        ],
         "symdyn": __version__,
         "sympy": sp.__version__,
         "casadi": _casadi_version(),
     }
+    if has_base_parameters(dynamics):
+        base = dynamics.base_parameters
+        data["base_parameters"] = [
+            {"name": b.name, "expression": sp.sstr(e), **({"value": float(v)} if v.is_number else {})}
+            for b, e, v in zip(base.symbols, base.expressions, base.values)
+        ]
     if templates is not None:
         from .templating import folder_hash
 

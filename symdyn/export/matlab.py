@@ -7,7 +7,7 @@ vectorised over samples: an input is n x N, one column per sample (a row vector 
 one sample), inputs with one column broadcast against the others, vectors come back n x N and
 matrices n x n x N (n x n for one sample). Arithmetic is element-wise (`.*`, `./`) on the 1 x N
 rows of the inputs, double precision. Each file carries its helpers as local functions, so a file
-can be copied on its own; `help ur5_mass_matrix` names the equation, the arguments and the joint
+can be copied on its own (the functions taking f_tip call `<robot>_tip_wrench.m` beside them); `help ur5_mass_matrix` names the equation, the arguments and the joint
 and parameter order. Runs in GNU Octave and in MATLAB R2016b or later (implicit expansion).
 """
 
@@ -25,7 +25,7 @@ from .templating import render
 __all__ = ["MatlabPrinter", "context", "export", "file_name"]
 
 TEMPLATE = "matlab/function.m.jinja"
-HELPERS = ("symdyn_samples", "symdyn_batch", "symdyn_tip_wrench")  # local functions of every file
+HELPERS = ("symdyn_samples", "symdyn_batch")  # local functions of every file
 LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "N", "tau_tip", *HELPERS, *(t.letter for t in registry.REGISTRY))
 
 
@@ -51,12 +51,14 @@ def file_name(robot_name: str, function: str) -> str:
 def context(dynamics, name: str | None = None) -> dict:
     """What the MATLAB template is rendered with (besides `fn`, the function of the file):
     `prefix`, `PREFIX`, `dof`, `joints` and `parameters` (identifiers), `has_p`, the `functions` of
-    `function_context` printed for MATLAB, the tip wrench's program (`tip`, `tip_doc`), `docs`
+    `function_context` printed for MATLAB, the public tip wrench the functions taking f_tip call
+    (`tip_context`: `tip_name` is its file's function), `docs`
     (each input group's line of help), `model_hash`, `version`."""
     robot = dynamics.robot
     prefix = identifier(name or robot.name, "robot").lower()
     reserved = set(MATLAB_RESERVED) | set(LOCAL_NAMES) | {f"{prefix}_{f}" for f in FUNCTIONS}
     joints, parameters = Namer(), Namer()
+    functions = function_context(dynamics, MatlabPrinter, reserved, prefix=f"{prefix}_")
     return dict(
         prefix=prefix,
         PREFIX=prefix.upper(),
@@ -64,9 +66,9 @@ def context(dynamics, name: str | None = None) -> dict:
         joints=[joints(i, link.joint_name or f"joint{i + 1}", "joint") for i, link in enumerate(robot.links)],
         parameters=[parameters(s, s.name, "p") for s in dynamics.parameters],
         has_p=bool(dynamics.parameters),
-        functions=function_context(dynamics, MatlabPrinter, reserved, prefix=f"{prefix}_"),
-        **tip_context(dynamics, MatlabPrinter, reserved),
-        docs={**INPUT_DOCS, "f_tip": "tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame, [] for none",
+        functions=functions,
+        **tip_context(functions),
+        docs={**INPUT_DOCS, "f_tip": "tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame",
               "p": "model parameters, in the order below"},
         model_hash=model_hash(robot),
         version=__version__,

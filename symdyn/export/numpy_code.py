@@ -21,7 +21,7 @@ from .templating import render
 __all__ = ["NumPyCodePrinter", "context", "export", "file_name"]
 
 MODULE_NAMES = ("DOF", "JOINTS", "PARAMETERS", "STANDARD_PARAMETERS", "BASE_PARAMETERS", "STANDARD_VALUES", "BASE_VALUES",
-                "_split", "_need", "_tip_wrench")
+                "_split", "_need", "_by_name")
 GROUPS = ("q", "qd", "qdd", "tau", "f_tip", "p")
 LOCAL_NAMES = (*GROUPS, "batch", "tau_tip", *(t.letter for t in registry.REGISTRY))
 
@@ -36,8 +36,8 @@ def file_name(robot_name: str) -> str:
 
 def context(dynamics, name: str | None = None) -> dict:
     """What the NumPy template is rendered with: `robot`, `dof`, `joints` and `parameters`
-    (identifiers), `has_p`, the `functions` of `function_context` printed for NumPy, the tip
-    wrench's program (`tip`, `tip_doc`), `model_hash`, `version`."""
+    (identifiers), `has_p`, the `functions` of `function_context` printed for NumPy, the public tip
+    wrench the functions taking f_tip call (`tip_context`), `model_hash`, `version`."""
     robot = dynamics.robot
     reserved = set(PYTHON_RESERVED) | set(MODULE_NAMES) | set(LOCAL_NAMES) | set(FUNCTIONS)
     reserved |= {f"batch_{g}" for g in GROUPS} | {"_" + f for f in FUNCTIONS}
@@ -51,11 +51,11 @@ def context(dynamics, name: str | None = None) -> dict:
         parameters=[names(s, s.name, "p") for s in dynamics.parameters],
         has_p=bool(dynamics.parameters),
         functions=function_context(dynamics, NumPyCodePrinter, reserved, options),
-        **tip_context(dynamics, NumPyCodePrinter, reserved, options),
         **parameter_context(dynamics),
         model_hash=model_hash(robot),
         version=__version__,
     )
+    values.update(tip_context(values["functions"]))
     return values
 
 

@@ -111,7 +111,7 @@ def _build_library(files: dict[str, str], shim: str, folder: Path, compiler: str
 def _wrapper_source(fn, dof: int, has_p: bool) -> str:
     """A Python function with the NumPy module's signature that calls the batch loop once."""
     groups = [a["name"] for a in fn["inputs"]]
-    plain = [g for g in groups if g not in ("f_tip", "p")]
+    plain = [g for g in groups if g != "p" and not (g == "f_tip" and fn["tip"])]
     signature = plain + (["f_tip=None"] if fn["tip"] else []) + (["p=None"] if has_p and fn["tip"] else ["p"] if has_p else [])
     rows, cols = fn["output"]["rows"], fn["output"]["cols"]
     shape = f"({rows}, {cols})" if cols > 1 else f"({rows},)"
