@@ -174,6 +174,30 @@ def add_source(p: argparse.ArgumentParser) -> None:
                    help="xacro files: set <xacro:arg name> (repeatable); .xacro files need the xacro extra")
 
 
+def term_list(text: str) -> tuple[str, ...]:
+    """An argparse type: terms by letter or name, comma-separated ("M,V,G", "mass_matrix,G"),
+    as snake_case names (`symdyn.registry.selection`)."""
+    from .registry import selection
+    from .robots import NAMES
+
+    try:
+        terms = tuple(selection(text))
+    except ValueError as exc:
+        if text in NAMES or os.path.exists(text):  # `symdyn show --terms puma560`
+            raise argparse.ArgumentTypeError(f"{text!r} is a robot, not a list of terms: name SOURCE before "
+                                             f"--terms ({text} --terms)") from None
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    if not terms:
+        raise argparse.ArgumentTypeError("expected terms such as M,V,G")
+    return terms
+
+
+def add_terms(p: argparse.ArgumentParser, what: str, **kwargs) -> None:
+    """--terms LIST: the terms to derive and `what` (plus what they require)."""
+    p.add_argument("--terms", metavar="LIST", type=term_list, help=f"comma-separated letters or names (M,V,G, "
+                   f"tau,qdd,J, mass_matrix, ...): derive and {what} only these, with what they require", **kwargs)
+
+
 def add_output_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress and no summary")
     p.add_argument("--verbose", action="store_true", help="the time of every stage")

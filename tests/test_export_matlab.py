@@ -91,9 +91,9 @@ def test_equals_the_numpy_module_vectorised(case):
         inputs = [a["name"] for a in fn["inputs"]]
         for tip in ([False, True] if fn["tip"] else [False]):
             label = f"{fn['term']}{'_tip' if tip else ''}"
-            args = ", ".join("[]" if a == "f_tip" and not tip else a for a in inputs)
+            args = ", ".join("[]" if a == "f_tip" and fn["tip"] and not tip else a for a in inputs)
             lines.append(f"r = {fn['name']}({args}); fprintf('{label}'); fprintf(' %.17g', r(:)); fprintf('\\n');")
-            np_args = [data[a] for a in inputs if a not in ("f_tip", "p")]
+            np_args = [data[a] for a in inputs if a != "p" and not (a == "f_tip" and fn["tip"])]
             extra = {"p": p} if p is not None else {}
             if fn["tip"]:
                 extra["f_tip"] = data["f_tip"] if tip else None

@@ -4,19 +4,21 @@ from __future__ import annotations
 
 import time
 
-from ..cli import Progress, UsageError, add_output_flags, add_source
+from ..cli import Progress, UsageError, add_output_flags, add_source, add_terms
 from ..export.targets import TARGETS
 from .common import check_defined, robot_and_folder, wrote
 
 NAME = "generate"
 HELP = "derive the terms and write code for a robot"
-DESCRIPTION = ("Derive M, V, G, F, C, the tip-wrench term and the inverse dynamics, and write the chosen targets "
-               "into one folder (replaced only when every file is complete).")
+DESCRIPTION = ("Derive M, V, G, F, C, the tip-wrench term, the inverse dynamics and the kinematics of the tool (or "
+               "only the --terms chosen), and write the chosen targets into one folder (replaced only when every file "
+               "is complete).")
 EXAMPLES = """examples:
   symdyn generate puma560 --out puma560_symdyn
   symdyn generate arm.urdf --tip tool0 --target c,numpy --out arm_out
   symdyn generate arm.toml --symbolic-inertia --target casadi
   symdyn generate ur5 --templates my_templates --target c,mytarget
+  symdyn generate puma560 --terms M,V,G --target c
   symdyn generate arm.urdf.xacro --xacro-arg prefix:=left_ --tip left_tool0
 
 --templates DIR lays a folder of your templates over the shipped ones (same relative names win) and
@@ -30,6 +32,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--target", metavar="LIST", default=",".join(TARGETS),
                         help=f"comma-separated: {', '.join(TARGETS)} (default: all)")
     parser.add_argument("-o", "--out", metavar="DIR", help="output folder (default: ./<name>_symdyn)")
+    add_terms(parser, "write")
     parser.add_argument("--templates", metavar="DIR",
                         help="a folder of your templates, searched before the shipped ones; DIR/<name>/ is a target")
     add_output_flags(parser)
@@ -45,7 +48,7 @@ def run(args) -> int:
     robot, name, out = robot_and_folder(args, "symdyn")
     progress = Progress(args.quiet, args.verbose)
     start = time.perf_counter()
-    dynamics = derive(robot, progress=progress.derivation())
+    dynamics = derive(robot, args.terms, progress=progress.derivation())
     check_defined(dynamics, args)
     derived = time.perf_counter() - start
     files = generate_files(dynamics, targets, name, progress=lambda target: progress(f"writing {target}"),
@@ -56,6 +59,8 @@ def run(args) -> int:
         names = [s.name for s in dynamics.parameters]
         parameters = ", ".join(names[:12]) + (f", ... ({len(names)} in all)" if len(names) > 12 else "") if names else "none"
         print(f"{robot.name}: {robot.dof} joints, free parameters: {parameters}; derived in {derived:.1f} s")
+        if args.terms:
+            print(f"functions: {', '.join(dynamics.defined())} (the --terms and what they require)")
         print("\n".join(_term_table(dynamics)))
         print(wrote(files, out, time.perf_counter() - start))
     return 0

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 
-from ..cli import Progress, add_output_flags, add_source
+from ..cli import Progress, add_output_flags, add_source, add_terms
 from .common import robot_and_folder, wrote
 
 NAME = "report"
@@ -13,13 +13,15 @@ DESCRIPTION = ("The equations of motion as a LaTeX report and fragments for \\in
                "is installed.")
 EXAMPLES = """examples:
   symdyn report planar2r --out planar2r_report
-  symdyn report arm.toml --no-pdf"""
+  symdyn report arm.toml --no-pdf
+  symdyn report puma560 --terms M,G --no-pdf"""
 
 
 def add_arguments(parser) -> None:
     add_source(parser)
     parser.add_argument("-o", "--out", metavar="DIR", help="output folder (default: ./<name>_report)")
     parser.add_argument("--no-pdf", action="store_true", help="write the .tex files only")
+    add_terms(parser, "print (default: M, V, G, F, T, J)")
     parser.add_argument("--base-parameters", action="store_true",
                         help="write M, V, G, F in the base parameters (the default with --symbolic-inertia)")
     parser.add_argument("--configuration-space", action="store_true",
@@ -41,9 +43,11 @@ def run(args) -> int:
     progress = Progress(args.quiet, args.verbose)
     start = time.perf_counter()
     base = args.base_parameters or args.symbolic_inertia
-    dynamics = derive(robot, parameters="base" if base else "model", progress=progress.derivation())
+    terms = _terms(args)
+    dynamics = derive(robot, terms if args.terms else None, parameters="base" if base else "model",
+                      progress=progress.derivation())
     files = generate_files(dynamics, ["latex"], name, progress=lambda target: progress("closed forms and LaTeX"),
-                           templates=args.templates, options={"latex": {"terms": _terms(args)}})
+                           templates=args.templates, options={"latex": {"terms": terms}})
     files["manifest.json"] = files.pop("manifest.json")  # listed after the .tex files
     note = ""
     if not args.no_pdf:
@@ -62,10 +66,12 @@ def run(args) -> int:
 
 
 def _terms(args) -> tuple[str, ...]:
-    """The terms the report prints: M, V, G, F, or M, B, C, G, F in Craig's configuration-space form."""
+    """The terms the report prints: M, V, G, F, T, J (or the --terms), with V as B and C in Craig's
+    configuration-space form."""
     from ..registry import CLOSED_FORM_TERMS, configuration_space
 
-    return configuration_space(CLOSED_FORM_TERMS) if args.configuration_space else CLOSED_FORM_TERMS
+    terms = args.terms or CLOSED_FORM_TERMS
+    return configuration_space(terms) if args.configuration_space else tuple(terms)
 
 
 def _pdf(files: dict[str, bytes]) -> tuple[str, bytes]:

@@ -355,6 +355,15 @@ def _natural(name: str):
 # -- the export ---------------------------------------------------------------------------------
 
 
+def _parameter_entry(setter, symbol) -> str:
+    """A free parameter as the report lists it: its LaTeX, with the name the code uses in
+    parentheses only when the LaTeX does not read as that name already (`$L_{1}$` for L1,
+    `$f_{v,1}$` for fv1; `$\lambda$ (lam)` for a symbol lam printed as lambda)."""
+    tex = setter.name(symbol)[0]
+    plain = re.sub(r"\\mathrm|[\\{}_^, ]", "", tex)
+    return f"${tex}$" if plain == symbol.name.replace("_", "") else f"${tex}$ ({escape(symbol.name)})"
+
+
 def _file_stem(name: str) -> str:
     stem = re.sub(r"[^A-Za-z0-9_-]+", "_", name).strip("_-")
     return stem or "robot"
@@ -515,7 +524,7 @@ def export(
         kinematics=_tex_table(tables.kinematics(robot), setter),
         dynamics_tables=[_tex_table(t, setter) for t in (tables.inertial(robot), tables.drives(robot)) if not t.trivial],
         gravity=_cell(setter, tuple(to_sympy(g) for g in robot.gravity)),
-        parameters=[f"${setter.name(p)[0]}$ ({escape(p.name)})" for p in parameters],
+        parameters=[_parameter_entry(setter, p) for p in parameters],
         abbreviations=abbreviations,
         terms=blocks,
         equation="M(q)\\ddot{q} + V(q, \\dot{q}) + G(q) + F(\\dot{q})" + (" + J(q)^{T} f_{\\mathrm{tip}}" if "tip_wrench" in terms else ""),
