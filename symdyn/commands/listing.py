@@ -4,7 +4,8 @@ from __future__ import annotations
 
 NAME = "list"
 HELP = "the bundled robots"
-DESCRIPTION = "The bundled robots, one a line."
+DESCRIPTION = ("The bundled robots, one a line: joints, convention, and the parameter set with its source (a URDF "
+               "of the same arm may carry another set: the bundled ur5 is UR's published one, not ur_description's).")
 EXAMPLES = """example:
   symdyn list"""
 DEBUG_OPTION = False  # no options at all, as before

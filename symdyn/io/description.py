@@ -138,6 +138,32 @@ class _Reader:
             self.fail(path, f"parameter {name!r} is declared twice")
 
 
+_STATEMENT = re.compile(r"\s*([A-Za-z0-9_-]+)\s*=\s*(.*?)\s*(#.*)?$")
+_BARE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*|[-+*/^()]")
+
+
+def _quote_hint(text: str, message: str) -> str:
+    """"; quote the expression: alpha = "pi/2"" when the line TOML refused assigns an unquoted
+    expression (names or arithmetic, which TOML has no syntax for), else ""."""
+    at = re.search(r"at line (\d+)", message)
+    lines = text.splitlines()
+    if not at or not 0 < int(at[1]) <= len(lines):
+        return ""
+    statement = _STATEMENT.match(lines[int(at[1]) - 1])
+    if not statement or not statement[2] or statement[2][0] in "\"'{" or statement[2] in ("true", "false"):
+        return ""
+    key, value = statement[1], statement[2]
+    if value.startswith("["):
+        items = [v.strip() for v in value.strip("[]").split(",")]
+        if not any(_BARE.search(v) and v[:1] not in "\"'" for v in items):
+            return ""
+        quoted = ", ".join(f'"{v}"' if _BARE.search(v) and v[:1] not in "\"'" else v for v in items)
+        return f"; expressions are strings in TOML, quote them: {key} = [{quoted}]"
+    if not _BARE.search(value):
+        return ""
+    return f'; expressions are strings in TOML, quote it: {key} = "{value}"'
+
+
 def _kind(value) -> str:
     return {dict: "a table", list: "a list", str: "a string", bool: "a boolean"}.get(type(value), type(value).__name__)
 
@@ -149,7 +175,7 @@ def parse_description(text: str, *, filename: str = "robot.toml") -> Robot:
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ModelError(filename, f"invalid TOML: {exc}") from None
+        raise ModelError(filename, f"invalid TOML: {exc}{_quote_hint(text, str(exc))}") from None
     except (RecursionError, ValueError) as exc:
         raise ModelError(filename, f"invalid TOML: {type(exc).__name__}") from None
     reader = _Reader(filename)
@@ -158,7 +184,8 @@ def parse_description(text: str, *, filename: str = "robot.toml") -> Robot:
         reader.parameters(data["parameters"])
     convention = data.get("convention")
     if convention not in CONVENTIONS:
-        reader.fail("convention", f"expected one of {', '.join(CONVENTIONS)}, got {convention!r}")
+        got = "missing" if convention is None else f"got {convention!r}"
+        reader.fail("convention", f"{got}; expected one of {', '.join(CONVENTIONS)}")
     name = data.get("name", os.path.splitext(filename)[0])
     source = data.get("source", f"description file {filename}")
     for key, value in (("name", name), ("source", source)):

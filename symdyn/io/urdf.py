@@ -149,7 +149,9 @@ def _parse_xml(data: bytes | str, filename: str) -> ET.Element:
 # -- numbers and transforms ----------------------------------------------------------------------
 def _numbers(text, count: int, where: str, what: str, unbounded: bool = False) -> list[float]:
     """`count` finite numbers, each within `MAX_MAGNITUDE` unless `unbounded`."""
-    tokens = (text or "").split()
+    if text is None:
+        raise ModelError(where, f"{what}: missing (expected {count} number{'s' if count > 1 else ''})")
+    tokens = text.split()
     if len(tokens) != count:
         raise ModelError(where, f"{what}: expected {count} numbers, got {text!r}")
     values = []

@@ -1,6 +1,8 @@
 """Bundled robots, loadable by name: `symdyn.robots.load("puma560")`.
 
-Each module has a `build()` returning a `Robot` and a `DESCRIPTION` citing its numbers' source.
+Each module has a `build()` returning a `Robot` and a `DESCRIPTION` naming its parameter set and
+citing its source (`symdyn list` prints it): a robot's URDF may carry another set (the bundled `ur5`
+is UR's published one, not ur_description's `ur5_robot.urdf`), and then M(q) differs.
 """
 
 from __future__ import annotations

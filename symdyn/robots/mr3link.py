@@ -9,7 +9,7 @@ library reads as a rotation by sqrt(2) q1 about (1, 0, 1) / sqrt(2); symdyn does
 
 from ..builders import from_poe
 
-DESCRIPTION = "3-link UR5-like arm of the Modern Robotics library (InverseDynamics docstring)"
+DESCRIPTION = "3-link UR5-like arm, parameters of the Modern Robotics library (InverseDynamics docstring)"
 
 
 def build():

@@ -8,7 +8,7 @@ import sympy as sp
 
 from ..builders import DH, from_mdh
 
-DESCRIPTION = "planar two-link arm, point masses (Craig, Introduction to Robotics, ch. 6 example)"
+DESCRIPTION = "planar two-link arm, point masses, symbolic parameters l1, l2, m1, m2, g (Craig, Introduction to Robotics, ch. 6 example)"
 
 
 def build():

@@ -11,7 +11,7 @@ import sympy as sp
 
 from ..builders import DH, from_dh
 
-DESCRIPTION = "Stanford arm, standard DH, prismatic joint 3, Paul 1981 via the Robotics Toolbox"
+DESCRIPTION = "Stanford arm, standard DH, prismatic joint 3, Paul 1981 parameters via the Robotics Toolbox"
 
 deg = sp.pi / 180
 inch = sp.Rational(254, 10000)

@@ -5,13 +5,20 @@ DH table, link masses, centres of mass in the DH frames). UR publishes no inerti
 principal moments here are the ROS `ur_description` values (also in example-robot-data's
 `ur5_robot.urdf`), with each link's long axis mapped onto the DH frame's axes. The forearm mass is
 2.275 kg as in ur_description (UR's page and the Robotics Toolbox list 2.33).
+
+This is not the parameter set of ur_description's `ur5_robot.urdf` (example-robot-data): that file
+puts every centre of mass on its link's axis (upper arm 0.28 m, forearm 0.25 m along it, the wrists
+at their joint origins), so the two models' M(q) differ (diagonal at q = 0: 3.93, 3.80, 0.96, ...
+here, 4.38, 3.97, 0.84, ... from the URDF). To match a controller or simulator that reads the URDF,
+load the URDF itself: `symdyn.load("ur5_robot.urdf", tip="tool0")`.
 """
 
 import sympy as sp
 
 from ..builders import DH, from_dh
 
-DESCRIPTION = "UR5 (CB3), UR's published DH, masses and centres of mass; inertias from ROS ur_description"
+DESCRIPTION = ("UR5 (CB3), standard DH, UR's published parameters (masses, centres of mass; inertias from ROS "
+               "ur_description), not those of the ur_description URDF")
 
 
 def build():
