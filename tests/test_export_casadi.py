@@ -74,6 +74,7 @@ def assert_close(actual, expected, rtol=1e-12):
 def test_names_and_argument_order(arm, planar):
     signatures = {
         "inverse_dynamics": ["q", "qd", "qdd", "f_tip"],
+        "tip_wrench": ["q", "f_tip"],
         "mass_matrix": ["q"],
         "coriolis_vector": ["q", "qd"],
         "coriolis_matrix": ["q", "qd"],
@@ -115,10 +116,14 @@ def test_names_and_argument_order(arm, planar):
         assert planar.functions[name].size_out(0) == shape, name
 
 
-def test_missing_terms_are_named():
+def test_a_derivation_of_a_few_terms_exports_those():
     dynamics = symdyn.derive(symdyn.load("planar2r"), ["mass_matrix", "gravity_vector"])
-    with pytest.raises(ValueError, match="tip_wrench"):
-        to_casadi(dynamics)
+    assert list(to_casadi(dynamics)) == ["mass_matrix", "gravity_vector"]
+    files = export(dynamics)
+    assert sorted(files) == ["planar2r_casadi.py", "planar2r_gravity_vector.casadi", "planar2r_mass_matrix.casadi"]
+    module = load_module(files["planar2r_casadi.py"])
+    assert module.FUNCTIONS == ("mass_matrix", "gravity_vector") and not hasattr(module, "BASE_PARAMETERS")
+    assert list(to_casadi(symdyn.derive(symdyn.load("planar2r"), "tau"))) == ["inverse_dynamics", "tip_wrench"]
 
 
 def test_coulomb_switch_is_checked(planar):
