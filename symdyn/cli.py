@@ -165,7 +165,10 @@ def add_source(p: argparse.ArgumentParser) -> None:
                    "(m1, MX1, XX1, ...), or with --inertia-about com the centre-of-mass form (m1, cx1, Ixx1, ...)")
     p.add_argument("--inertia-about", choices=("origin", "com"), default="origin",
                    help="with --symbolic-inertia: inertia about the joint-frame origin (default) or the centre of mass")
-    p.add_argument("--symbolic-lengths", action="store_true", help="make every non-zero length a symbol (a2, d3, ...)")
+    p.add_argument("--symbolic-lengths", action="store_true",
+                   help="make every non-zero length between successive joint frames a symbol (DH a2, d3, ...; URDF and "
+                   "PoE placements px1, py1, pz1, ...); the tool offset and the centres of mass, given in their link's own "
+                   "frame, keep their values (--symbolic-inertia makes the centres of mass symbols)")
     p.add_argument("--name", type=_name, help="the robot's name in the generated files and their names")
     p.add_argument("--strict", action="store_true",
                    help="refuse what is otherwise a warning: URDF links without <inertial> (else massless), a "

@@ -254,12 +254,16 @@ class Robot:
     frames: tuple[Frame, ...] = ()
     parameter_order: tuple[sp.Symbol, ...] = ()  # the free parameters in the order their author declared them
     mimic: tuple[Mimic, ...] = ()
+    # how the reader made the model, as (what, how) lines `symdyn show` prints: ("tool frame", "tool0 (--tip)"),
+    # ("links merged", ...), ("joints locked", ...); provenance only, like `source`
+    provenance: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self):
         conv = object.__setattr__
         conv(self, "parameter_order", tuple(sp.Symbol(s, real=True) if isinstance(s, str) else s for s in self.parameter_order))
         conv(self, "links", tuple(self.links))
         conv(self, "mimic", tuple(self.mimic))
+        conv(self, "provenance", tuple((str(k), str(v)) for k, v in self.provenance))
         conv(self, "gravity", _vector(self.gravity, 3, f"robot {self.name!r} gravity"))
         conv(self, "tool", sp.ImmutableMatrix(self.tool))
         conv(self, "frames", tuple(self.frames))

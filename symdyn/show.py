@@ -12,7 +12,7 @@ from . import registry
 from .model import Robot
 from .tables import Table, model_tables, rpy
 
-__all__ = ["model_table", "table_text", "value_text", "rpy", "terms_text", "base_parameters_text"]
+__all__ = ["model_table", "tool_as_given", "table_text", "value_text", "rpy", "terms_text", "base_parameters_text"]
 
 
 def value_text(value, digits: int = 6) -> str:
@@ -54,6 +54,19 @@ def table_text(table: Table) -> str:
     return text + (f"({table.note})\n" if table.note else "")
 
 
+def tool_as_given(robot: Robot) -> tuple[sp.Matrix, str]:
+    """The tool pose in the frame its description gives it in, and that frame in words: a DH
+    table's frame {n} (the last joint frame moved by the last row's d, a, alpha, `Link.X_body`), a
+    URDF's last moving link."""
+    from .spatial import inverse
+
+    last = robot.links[-1]
+    tool = sp.Matrix(inverse(sp.Matrix(last.X_body)) * sp.Matrix(robot.tool))
+    n = len(robot.links)
+    frame = {"dh": f"in DH frame {{{n}}}", "mdh": f"in frame {{{n}}}", "urdf": f"in link {last.name}'s frame"}
+    return tool, frame.get(robot.convention, f"in link {n}'s frame")
+
+
 def model_table(robot: Robot) -> str:
     """The whole model as text: a header line, then the kinematics, inertial and drive tables."""
     params = robot.parameters()
@@ -73,7 +86,10 @@ def model_table(robot: Robot) -> str:
             out.append(f"mimic: {follower.joint_name or follower.name} (link {m.joint + 1}) = {number(m.multiplier)} "
                        f"q{column[m.leader] + 1} + {number(m.offset)}, following {leader.joint_name or leader.name}\n")
     out.append(f"gravity: {_vector(robot.gravity)}\n")
-    out.append(f"tool origin: {_vector(robot.tool[:3, 3])}, rpy {_vector(rpy(robot.tool[:3, :3]))}\n")
+    tool, frame = tool_as_given(robot)
+    out.append(f"tool origin: {_vector(tool[:3, 3])}, rpy {_vector(rpy(tool[:3, :3]))} ({frame})\n")
+    for what, how in robot.provenance:
+        out.append(f"{what}: {how}\n")
     out.append("free parameters: " + (", ".join(s.name for s in params) if params else "none") + "\n")
     return "".join(out)
 

@@ -18,7 +18,7 @@ from .printing import identifier
 
 __all__ = ["canonical_text", "model_hash", "manifest"]
 
-_IGNORED = ("table", "source")  # provenance only: the links carry everything they define
+_IGNORED = ("table", "source", "provenance")  # provenance only: the links carry everything they define
 _LISTS = ("links", "frames", "mimic")  # one line per field of each element
 _OPTIONAL = ("frames", "parameter_order", "mimic")  # fields added later: left out while empty, so earlier models keep their hash
 

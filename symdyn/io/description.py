@@ -205,7 +205,11 @@ def parse_description(text: str, *, filename: str = "robot.toml") -> Robot:
             robot = build([row for row, _ in rows], name=name, gravity=gravity, tool=tool, source=source)
     except ModelError as exc:
         raise ModelError(reader.where(exc.where), exc.problem) from None
-    return robot.replace(parameter_order=tuple(reader.declared))  # p in the order of [parameters] symbols
+    n = len(robot.links)
+    frame = {"dh": f"DH frame {{{n}}}", "mdh": f"frame {{{n}}}", "poe": f"link {n}'s frame (M_{{{n},{n + 1}}})"}[convention]
+    chosen = f"[tool] of {filename}, in {frame}" if tool is not None else f"{frame}: {filename} has no [tool]"
+    return robot.replace(parameter_order=tuple(reader.declared),  # p in the order of [parameters] symbols
+                         provenance=(("tool frame", chosen),))
 
 
 def _row(reader: _Reader, row, convention: str, path: str) -> tuple[DH, dict]:

@@ -501,6 +501,7 @@ def parse_urdf(
         if joint is not None and joint.type in UNSUPPORTED:
             raise ModelError(joint.where, f"{UNSUPPORTED[joint.type]} (a --base below it, such as its child link "
                              f"{joint.child!r}, models what it carries)")
+    given_tip = tip
     tip = doc.default_tip(base) if tip is None else tip
     path = doc.path(base, tip)
     on_path = {j.name for j in path}
@@ -533,6 +534,8 @@ def parse_urdf(
     X_tree: list[sp.Matrix] = []
     parts: list[list[_Body]] = []
     massless: list[str] = []
+    merged: dict[str, list[str]] = {}  # the links merged into each body (fixed or locked joints)
+    locked: list[str] = []
     for link, joint in doc.walk(base):
         if joint is None:
             continue
@@ -550,6 +553,9 @@ def parse_urdf(
             value = leaders[joint.name][2] if joint.name in leaders else 0.0
             body_of[link] = body_of[joint.parent]
             pose[link] = pose[joint.parent] * joint.origin * doc.locked_motion(joint, value)
+            merged.setdefault(bodies[body_of[link]].child if body_of[link] >= 0 else base, []).append(link)
+            if joint.type in MOVING:
+                locked.append(joint.name if value == 0 else f"{joint.name} (at {value:g})")
         k = body_of[link]
         if k >= 0:
             parts[k].append(doc.body(link).moved(pose[link]))
@@ -613,7 +619,32 @@ def parse_urdf(
         convention="urdf",
         source=f"URDF {filename}, chain {base} -> {tip}",
         mimic=tuple(mimic),
+        provenance=(
+            ("tool frame", _tool_choice(doc, chain[-1].child, tip, given_tip)),
+            ("links merged", "; ".join(f"{', '.join(parts)} into {body}" for body, parts in merged.items()) or "none"),
+            ("joints locked", (", ".join(locked) + " (off the chain, at zero)") if locked else "none"),
+        ),
     )
+
+
+def _tool_choice(doc: _Document, last: str, tip: str, given: str | None) -> str:
+    """How the tool frame was chosen: `tip`'s frame, the tip link given or the default (the last
+    moving link `last`, or the single leaf of its fixed subtree), and the other fixed frames below
+    `last` that could be the tool, with how to pick one."""
+    fixed, stack = [], [last]
+    while stack:
+        for joint in doc.joints_below(stack.pop()):
+            if joint.type == "fixed":
+                fixed.append(joint.child)
+                stack.append(joint.child)
+    if given is not None:
+        return f"{tip} (--tip)" + (f", fixed below the last moving link {last}" if tip != last else "")
+    if tip != last:
+        return f"{tip}, the single fixed leaf below the last moving link {last} (--tip LINK chooses another)"
+    if fixed:
+        return (f"{tip}, the last moving link: {len(fixed)} fixed frame{'s' if len(fixed) > 1 else ''} below it "
+                f"({', '.join(fixed)}) could be the tool; --tip LINK (tip=LINK in Python) takes one")
+    return f"{tip}, the last moving link"
 
 
 def _exact_number(x: float) -> sp.Expr:
