@@ -330,8 +330,14 @@ def derive(
         seconds[term] = time.perf_counter() - start
     base = base if parameters == "base" else None
     collect = tuple(base.symbols) if base is not None else ()
-    return Dynamics(robot, context.programs, context.q, context.qd, context.qdd, context.f_tip,
+    return Dynamics(robot, _as_asked(context.programs, terms), context.q, context.qd, context.qdd, context.f_tip,
                     context.parameters, context.trig, seconds, method, collect, base, written)
+
+
+def _as_asked(programs: dict, terms: list[str]) -> dict:
+    """`programs` with the terms asked for first, in the order given, then what they required."""
+    first = [t for t in terms if t in programs]
+    return {t: programs[t] for t in first + [t for t in programs if t not in first]}
 
 
 def _derive_with_mimic(robot: Robot, terms: list[str], method: str, progress, written: tuple) -> Dynamics:
@@ -354,4 +360,5 @@ def _derive_with_mimic(robot: Robot, terms: list[str], method: str, progress, wr
             dynamics.trig.update(mimic.trig_table(robot, full.trig))
             dynamics.programs[term] = mimic.carry(full.programs[term], robot, declared.joint_axes, dynamics.trig)
         dynamics.seconds[term] = time.perf_counter() - start
+    dynamics.programs = _as_asked(dynamics.programs, terms)
     return dynamics

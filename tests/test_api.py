@@ -158,7 +158,7 @@ def test_terms_by_name_letter_or_string():
     robot = symdyn.load("planar2r")
     assert list(symdyn.derive(robot, "mass_matrix").programs) == ["mass_matrix"]
     assert list(symdyn.derive(robot, ["M", "G"]).programs) == ["mass_matrix", "gravity_vector"]
-    assert list(symdyn.derive(robot, "M,tau").programs) == ["mass_matrix", "inverse_dynamics"]
+    assert list(symdyn.derive(robot, "M,tau").programs) == ["mass_matrix", "inverse_dynamics", "tip_wrench"]
     assert symdyn.derive(robot, "G")["G"] is not None
 
 

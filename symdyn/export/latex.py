@@ -358,7 +358,7 @@ def _natural(name: str):
 def _parameter_entry(setter, symbol) -> str:
     """A free parameter as the report lists it: its LaTeX, with the name the code uses in
     parentheses only when the LaTeX does not read as that name already (`$L_{1}$` for L1,
-    `$f_{v,1}$` for fv1; `$\lambda$ (lam)` for a symbol lam printed as lambda)."""
+    `$f_{v,1}$` for fv1), else both: `$tex$ (name)`."""
     tex = setter.name(symbol)[0]
     plain = re.sub(r"\\mathrm|[\\{}_^, ]", "", tex)
     return f"${tex}$" if plain == symbol.name.replace("_", "") else f"${tex}$ ({escape(symbol.name)})"

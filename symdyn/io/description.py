@@ -184,8 +184,9 @@ def parse_description(text: str, *, filename: str = "robot.toml") -> Robot:
         reader.parameters(data["parameters"])
     convention = data.get("convention")
     if convention not in CONVENTIONS:
-        got = "missing" if convention is None else f"got {convention!r}"
-        reader.fail("convention", f"{got}; expected one of {', '.join(CONVENTIONS)}")
+        if convention is None:
+            reader.fail("convention", f"missing; expected one of {', '.join(CONVENTIONS)}")
+        reader.fail("convention", f"expected one of {', '.join(CONVENTIONS)}, got {convention!r}")
     name = data.get("name", os.path.splitext(filename)[0])
     source = data.get("source", f"description file {filename}")
     for key, value in (("name", name), ("source", source)):
