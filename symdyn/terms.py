@@ -321,7 +321,7 @@ def derive(
                              parameters=symbols, base=base)
         # the regressor does not depend on the inertial parameters: the one already built, on beta's p
         context.programs["regressor"] = Program(Y.name, tuple(context.inputs("regressor")), Y.assignments, Y.outputs, Y.doc)
-    for term in registry.resolve(terms):
+    for term in _build_order(terms):
         if term in context.programs:
             continue
         context.report(term)
@@ -332,6 +332,16 @@ def derive(
     collect = tuple(base.symbols) if base is not None else ()
     return Dynamics(robot, _as_asked(context.programs, terms), context.q, context.qd, context.qdd, context.f_tip,
                     context.parameters, context.trig, seconds, method, collect, base, written)
+
+
+def _build_order(terms: list[str]) -> list[str]:
+    """`terms` and what they require (`registry.resolve`): the recursion terms first, those asked
+    for in the order given (a recursion term's requirements, such as the tip wrench its function
+    calls, are not inputs of its builder), then the terms built from them, requirements first."""
+    needed = registry.resolve(terms)
+    recursion = [t for t in terms + needed if registry.term(t).recursion]
+    recursion = list(dict.fromkeys(recursion))
+    return recursion + [t for t in needed if t not in recursion]
 
 
 def _as_asked(programs: dict, terms: list[str]) -> dict:
@@ -346,7 +356,7 @@ def _derive_with_mimic(robot: Robot, terms: list[str], method: str, progress, wr
     full = Derivation(robot.unconstrained(), method, progress=progress, parameters=robot.parameters())
     q, qd, qdd = robot.joint_symbols()
     dynamics = Dynamics(robot, {}, q, qd, qdd, full.f_tip, full.parameters, {}, {}, method, exports=written)
-    for term in registry.resolve(terms):
+    for term in _build_order(terms):
         declared = registry.term(term)
         full.report(term)
         start = time.perf_counter()
