@@ -218,6 +218,8 @@ def test_show_says_which_tool_frame_it_took(tmp_path):
     chosen = lines_of(run_symdyn("show", urdf, "--tip", "tool0", cwd=tmp_path), "tool frame:", "tool origin:")
     assert chosen["tool frame:"] == "tool frame: tool0 (--tip), fixed below the last moving link wrist_3_link"
     assert chosen["tool origin:"] == "tool origin: (0, 0.0823, 0), rpy (-pi/2, 0, 0) (in link wrist_3_link's frame)"
+    leaf = lines_of(run_symdyn("show", robot_file("xarm_description/urdf/xarm7.urdf"), cwd=tmp_path), "tool frame:")
+    assert leaf["tool frame:"].startswith("tool frame: link_eef, the single fixed leaf below the last moving link link7")
 
 
 def test_show_lists_the_locked_joints(tmp_path):
