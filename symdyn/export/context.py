@@ -113,7 +113,7 @@ def tip_context(entries: list[dict]) -> dict:
     `tip_doc`; None each when it is not exported (no function takes f_tip)."""
     entry = next((e for e in entries if e["term"] == "tip_wrench"), None)
     if entry is None:
-        return dict(tip=None, tip_name=None, tip_doc=None)
+        return {"tip": None, "tip_name": None, "tip_doc": None}
     return dict(tip=entry["code"], tip_name=entry["name"], tip_doc=entry["doc"])
 
 
