@@ -1,6 +1,6 @@
 """symdyn: closed-form robot dynamics tau = M(q) qdd + V(q, qd) + G(q) + F(qd), derived with SymPy."""
 
-from .builders import DH, from_dh, from_mdh, from_poe
+from .builders import DH, from_dh, from_mdh, from_poe, symbolic_lengths
 from .model import Link, ModelError, Robot
 from .model_identification import identify
 from .program import Program
@@ -10,4 +10,4 @@ from .terms import TERMS, Dynamics, derive
 
 __version__ = "0.1.0"
 
-__all__ = ["DH", "from_dh", "from_mdh", "from_poe", "Link", "ModelError", "Robot", "Program", "load", "TERMS", "Dynamics", "derive", "identify", "__version__"]
+__all__ = ["DH", "from_dh", "from_mdh", "from_poe", "symbolic_lengths", "Link", "ModelError", "Robot", "Program", "load", "TERMS", "Dynamics", "derive", "identify", "__version__"]

@@ -17,7 +17,7 @@ from typing import Sequence
 
 import sympy as sp
 
-from . import model, parameters, spatial
+from . import parameters, spatial
 from .joints import PRISMATIC, REVOLUTE
 from .model import Link, ModelError, Robot, joint_model, to_sympy
 
@@ -215,7 +215,7 @@ def from_poe(M_list, G_list, S_list, *, gravity=DEFAULT_GRAVITY, name: str = "ro
 def symbolic_lengths(robot: Robot) -> Robot:
     """`robot` with its non-zero lengths as symbols (`symdyn.parameters.length`): `a1`, `d1`, ... for
     DH tables (rebuilt through the builder; modified DH row i holds a_{i-1}), `px1`, `py1`, `pz1`
-    for the joint placements of other descriptions. Also `Robot.with_symbolic_lengths()`."""
+    for the joint placements of other descriptions."""
     if robot.convention in ("dh", "mdh"):
         rows = []
         for i, row in enumerate(robot.table, start=1):
@@ -252,5 +252,3 @@ def symbolic_lengths(robot: Robot) -> Robot:
         links.append(link.replace(X_tree=X))
     return robot.replace(links=tuple(links))
 
-
-model._symbolic_lengths = symbolic_lengths  # for `Robot.with_symbolic_lengths`

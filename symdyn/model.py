@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Callable, Iterable
+from typing import Iterable
 
 import sympy as sp
 
@@ -425,13 +425,6 @@ class Robot:
             links.append(link.replace(**changes))
         return self.replace(links=tuple(links))
 
-    def with_symbolic_lengths(self) -> "Robot":
-        """`symdyn.builders.symbolic_lengths(self)`: non-zero lengths as symbols. (Kept as a method
-        for the command line; the builders install it, so the model does not import them.)"""
-        if _symbolic_lengths is None:  # pragma: no cover - symdyn imports the builders
-            raise RuntimeError("import symdyn.builders first")
-        return _symbolic_lengths(self)
-
     def substitute(self, values: dict) -> "Robot":
         """Replace free parameters by values (a dict symbol-or-name -> value)."""
         table = {(sp.Symbol(k, real=True) if isinstance(k, str) else k): to_sympy(v, str(k)) for k, v in values.items()}
@@ -449,10 +442,6 @@ class Robot:
             order += [x for x in natural_sorted(sp.sympify(sub(s)).free_symbols) if x not in order]
         return self.replace(links=tuple(links), gravity=sub(self.gravity), tool=sub(self.tool), frames=frames,
                             parameter_order=tuple(order))
-
-
-# set by symdyn.builders (which imports this module) to its `symbolic_lengths`
-_symbolic_lengths: Callable[[Robot], Robot] | None = None
 
 
 # the order of symdyn's own parameters within a link (`Robot.parameters`)

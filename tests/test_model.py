@@ -78,7 +78,6 @@ def test_named_frames_keep_the_model_hash_while_empty():
 def test_frames_follow_symbolic_lengths_and_substitution():
     robot = symdyn.load("puma560").with_frame("wrist", 5, sp.eye(4))
     symbolic = symbolic_lengths(robot)
-    assert symbolic.with_symbolic_lengths() == symbolic_lengths(symbolic)  # the method is the function
     values = {"a2": 0.4318, "a3": 0.0203, "d3": 0.15005, "d4": 0.4318}
     back = symbolic.substitute(values)
     assert np.allclose(np.array((back.frame("wrist").pose - robot.frame("wrist").pose).evalf(), float), 0)
@@ -137,3 +136,7 @@ def test_the_modules_import_no_cycle():
         return any(d == goal or (d not in seen and not seen.add(d) and reaches(d, goal, seen)) for d in graph[start])
 
     assert [name for name in sorted(graph) if reaches(name, name, set())] == []
+    below = set()
+    reaches("symdyn.model", None, below)  # everything the description imports, transitively
+    assert below <= {"symdyn.joints", "symdyn.parameters", "symdyn.inertia", "symdyn.spatial", "symdyn.program"}, below
+    assert not hasattr(symdyn.model, "_symbolic_lengths")  # no hook that the builders install

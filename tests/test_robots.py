@@ -88,10 +88,10 @@ def test_symbolic_inertia_substituted_equals_the_numeric_model(about):
 
 
 def test_symbolic_lengths_keep_textbook_names():
-    robot = symdyn.load("puma560").with_symbolic_lengths()
+    robot = symdyn.symbolic_lengths(symdyn.load("puma560"))
     names = {s.name for s in robot.parameters()}
     assert {"a2", "a3", "d3", "d4"} <= names
-    mdh = symdyn.load("puma560_mdh").with_symbolic_lengths()
+    mdh = symdyn.symbolic_lengths(symdyn.load("puma560_mdh"))
     assert {"a2", "a3", "d2", "d3", "d4"} <= {s.name for s in mdh.parameters()}  # Craig: a_{i-1} in row i
     d = symdyn.derive(robot, terms=["gravity_vector"])
     values = {"a2": 0.4318, "a3": 0.0203, "d3": 0.15005, "d4": 0.4318}
@@ -138,7 +138,7 @@ def test_symbolic_lengths_keep_the_tool_offset():
     rows = [DH(a=0.3, alpha=0, mass=1, com=(0.1, 0, 0), inertia=(0.01, 0.01, 0.01, 0, 0, 0)),
             DH(a=0.25, d=0.05, alpha=sp.pi / 2, mass=1, com=(0.1, 0, 0), inertia=(0.01, 0.01, 0.01, 0, 0, 0))]
     robot = from_dh(rows, tool=tool)
-    symbolic = robot.with_symbolic_lengths()
+    symbolic = symdyn.symbolic_lengths(robot)
     values = {sp.Symbol("a1", real=True): 0.3, sp.Symbol("a2", real=True): 0.25, sp.Symbol("d2", real=True): 0.05}
     difference = np.array((symbolic.tool.xreplace(values) - robot.tool).evalf(), dtype=float)
     assert np.max(np.abs(difference)) < 1e-15

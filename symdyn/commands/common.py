@@ -36,7 +36,9 @@ def load_robot(args):
     if args.symbolic_inertia:
         robot = robot.with_symbolic_inertia(about=args.inertia_about)
     if args.symbolic_lengths:
-        robot = robot.with_symbolic_lengths()
+        from ..builders import symbolic_lengths
+
+        robot = symbolic_lengths(robot)
     if args.name:
         robot = robot.replace(name=args.name)
     return robot
