@@ -159,7 +159,10 @@ def add_source(p: argparse.ArgumentParser) -> None:
                    help="a bundled robot name (see `symdyn list`), a .urdf or a .toml description file "
                    f"(default: {DEFAULT_ROBOT})")
     p.add_argument("--base", metavar="LINK", help="URDF: the chain's base link (default: the root)")
-    p.add_argument("--tip", metavar="LINK", help="URDF: the chain's tip link (default: the single leaf)")
+    p.add_argument("--tip", metavar="LINK", action="append",
+                   help="URDF: a tip link (default: the single leaf); repeat it for a tree (--tip left --tip right): "
+                   "the model keeps every moving joint on the paths from the base to the tips, the tool frame is on the first")
+    p.add_argument("--all-joints", action="store_true", help="URDF: keep every moving joint below the base (a tree)")
     p.add_argument("--symbolic-inertia", action="store_true",
                    help="make every inertial parameter a symbol: the standard parameters the dynamics are linear in "
                    "(m1, MX1, XX1, ...), or with --inertia-about com the centre-of-mass form (m1, cx1, Ixx1, ...)")
@@ -170,6 +173,9 @@ def add_source(p: argparse.ArgumentParser) -> None:
     p.add_argument("--strict", action="store_true",
                    help="refuse what is otherwise a warning: URDF links without <inertial> (else massless), a "
                    "singular M(q) (else the functions that need M^-1 are left out)")
+    p.add_argument("--allow-nonphysical", action="store_true",
+                   help="load inertias whose principal moments violate the triangle inequality as given, one warning "
+                   "per link (negative masses and tensors that are not positive semi-definite stay errors)")
     p.add_argument("--xacro-arg", metavar="NAME:=VALUE", action="append", type=_xacro_arg, default=[],
                    help="xacro files: set <xacro:arg name> (repeatable); .xacro files need the xacro extra")
 

@@ -13,8 +13,8 @@ the frame they were published in, placed in {i} by the constant transform `X_bod
 modified DH and screw axes; the distal DH frame for standard DH), so that
 `with_symbolic_inertia` can give them their textbook names.
 
-Named frames (`Frame`) are fixed to links: the tool frame (`Robot.tool`, on the last link) and any
-others in `Robot.frames`.
+Named frames (`Frame`) are fixed to links: the tool frame (`Robot.tool`, on the last link or on
+`Robot.tool_link`) and any others in `Robot.frames` (a tree's further tips).
 
 Mimic joints (`Mimic`, in `Robot.mimic`) follow another link's joint, q_f = multiplier q_l + offset
 (a gripper's second finger). The independent joints are the robot's coordinates (`coordinates`,
@@ -49,6 +49,7 @@ __all__ = [
     "to_sympy",
     "inertia_matrix",
     "check_inertia",
+    "NONPHYSICAL_HINT",
     "joint_model",
 ]
 
@@ -114,11 +115,17 @@ def inertia_matrix(Ixx, Iyy, Izz, Ixy=0, Iyz=0, Ixz=0) -> sp.ImmutableMatrix:
     return sp.ImmutableMatrix([[Ixx, Ixy, Ixz], [Ixy, Iyy, Iyz], [Ixz, Iyz, Izz]])
 
 
-def check_inertia(mass, inertia: sp.Matrix, where: str, tolerance: float = 1e-9, triangle: bool = True) -> None:
-    """Reject a non-physical rigid body: negative mass, or principal moments that are negative or
-    (with `triangle`) violate the triangle inequality I1 + I2 >= I3. Symbolic entries are not
-    checked. Links check without `triangle`: published models lump rotor inertia into one moment
-    (the PUMA's link 1); the readers of user files check with it."""
+NONPHYSICAL_HINT = "load it as given with --allow-nonphysical (Python: allow_nonphysical=True)"
+
+
+def check_inertia(mass, inertia: sp.Matrix, where: str, tolerance: float = 1e-9, triangle: bool = True,
+                  allow_nonphysical: bool = False, strict: bool = False) -> None:
+    """Reject a non-physical rigid body: negative mass, a tensor that is not symmetric positive
+    semi-definite, or (with `triangle`) principal moments that violate the triangle inequality
+    I1 + I2 >= I3. Symbolic entries are not checked. Links check without `triangle`: published
+    models lump rotor inertia into one moment (the PUMA's link 1); the readers of user files check
+    with it, and with `allow_nonphysical` a triangle violation is one `ModelWarning` (the tensor
+    is used as given, as Pinocchio does), which `strict` refuses; the other faults stay errors."""
     if mass.is_number and float(mass) < 0:
         raise ModelError(where, f"negative mass {mass}")
     if not all(e.is_number for e in inertia):
@@ -134,10 +141,14 @@ def check_inertia(mass, inertia: sp.Matrix, where: str, tolerance: float = 1e-9,
         raise ModelError(where, f"inertia tensor is not positive semi-definite (principal moments {moments.tolist()})")
     a, b, c = sorted(moments)
     if triangle and a + b < c - tolerance * scale:
-        raise ModelError(
-            where,
-            f"principal moments {a:g}, {b:g}, {c:g} violate the triangle inequality",
-        )
+        problem = f"principal moments {a:g}, {b:g}, {c:g} violate the triangle inequality"
+        if not allow_nonphysical:
+            raise ModelError(where, f"{problem}; {NONPHYSICAL_HINT}")
+        if strict:
+            raise ModelError(where, f"{problem}: refused by --strict (without it, --allow-nonphysical loads it as given)")
+        import warnings
+
+        warnings.warn(ModelWarning(where, f"{problem}: loaded as given (--allow-nonphysical)"), stacklevel=3)
 
 
 def joint_model(joint: str, where: str) -> joints.JointModel:
@@ -238,8 +249,8 @@ class Mimic:
 class Robot:
     """A robot: links in topological order (parents first), gravity in the base frame, named frames.
 
-    `tool` is the pose of the tool frame in the last link's joint frame; the tip wrench is given in
-    it. `frames` are further named frames on any links (`frame(name)` finds either). `convention`
+    `tool` is the pose of the tool frame in the joint frame of link `tool_index` (`tool_link`,
+    default the last link; a tree's first tip); the tip wrench is given in it and acts on that link. `frames` are further named frames on any links (`frame(name)` finds either). `convention`
     and `table` record where the kinematics came from ("dh", "mdh", "poe", "urdf"). `mimic` lists
     the joints that follow others; the robot's coordinates are the other joints.
     """
@@ -254,6 +265,7 @@ class Robot:
     frames: tuple[Frame, ...] = ()
     parameter_order: tuple[sp.Symbol, ...] = ()  # the free parameters in the order their author declared them
     mimic: tuple[Mimic, ...] = ()
+    tool_link: int | None = None  # the link the tool frame is on (None: the last; a tree's first tip)
 
     def __post_init__(self):
         conv = object.__setattr__
@@ -268,6 +280,8 @@ class Robot:
         for i, link in enumerate(self.links):
             if not -1 <= link.parent < i:
                 raise ModelError(f"link {link.name!r}", f"parent index {link.parent} must precede it")
+        if self.tool_link is not None and not 0 <= self.tool_link < len(self.links):
+            raise ModelError(f"robot {self.name!r}", f"tool link index {self.tool_link} is not one of the {len(self.links)} links")
         names = [TOOL]
         for frame in self.frames:
             if not isinstance(frame, Frame):
@@ -333,6 +347,11 @@ class Robot:
         return G, b
 
     @property
+    def tool_index(self) -> int:
+        """The index of the link the tool frame is on."""
+        return len(self.links) - 1 if self.tool_link is None else self.tool_link
+
+    @property
     def parents(self) -> tuple[int, ...]:
         return tuple(link.parent for link in self.links)
 
@@ -345,11 +364,11 @@ class Robot:
     # -- frames ------------------------------------------------------------------------------
     @property
     def named_frames(self) -> tuple[Frame, ...]:
-        """The tool frame ("tool", on the last link) and then `frames`."""
-        return (Frame(TOOL, self.dof - 1, self.tool),) + self.frames
+        """The tool frame ("tool", on link `tool_index`) and then `frames`."""
+        return (Frame(TOOL, self.tool_index, self.tool),) + self.frames
 
     def frame(self, name: str) -> Frame:
-        """The frame called `name` ("tool" is `tool` on the last link)."""
+        """The frame called `name` ("tool" is `tool` on link `tool_index`)."""
         for frame in self.named_frames:
             if frame.name == name:
                 return frame

@@ -1,7 +1,9 @@
 """Forward dynamics qdd = M^-1 (tau - b), b = tau(q, qd, 0) (Craig 6.59 solved for qdd), as one
 program: the mass matrix and the bias merged (shared sines, cosines and sub-expressions computed
 once), then an unrolled LDL^T factorization of M (Golub & Van Loan 4.1.2) and the two triangular
-solves. No matrix inverse.
+solves. No matrix inverse. On a tree (links with branches, no mimic joints) M's entries between
+branches are zero, and the factorization is Featherstone's M = L^T D L from the leaves (RBDA 6.5,
+`ltdl_factor`), which keeps that sparsity (no fill-in); LDL^T from the root would fill it in.
 
 A pivot D_j that is exactly zero in the program (joint j moves no mass and no inertia about its
 axis, or moves exactly what an earlier joint moves) makes M(q) singular at every configuration:
@@ -20,7 +22,8 @@ import sympy as sp
 from ..model import Robot, Undefined
 from ..program import Merger
 
-__all__ = ["LDL", "ZeroPivot", "ldl_factor", "ldl_forward", "ldl_substitute", "ldl_solve", "tau_symbols",
+__all__ = ["LDL", "LTDL", "ZeroPivot", "ldl_factor", "ldl_forward", "ldl_substitute", "ldl_solve", "ltdl_factor",
+           "ltdl_solve", "tau_symbols",
            "forward_dynamics", "singular_joint"]
 
 
@@ -94,6 +97,83 @@ def ldl_solve(M: sp.MatrixBase, r: Sequence[sp.Expr], record) -> list[sp.Expr]:
     return ldl_substitute(ldl_factor(M, record), r, record)
 
 
+@dataclass(frozen=True)
+class LTDL:
+    """The unrolled factorization M = L^T D L of a tree's mass matrix (Featherstone, RBDA 6.5):
+    L unit lower triangular with L_ij != 0 only for j an ancestor of i (`parents`, each before its
+    children), the reciprocals of D."""
+
+    L: dict
+    D_inv: tuple
+    parents: tuple
+
+    @property
+    def n(self) -> int:
+        return len(self.D_inv)
+
+    def ancestors(self, i: int) -> list[int]:
+        out = []
+        j = self.parents[i]
+        while j >= 0:
+            out.append(j)
+            j = self.parents[j]
+        return out
+
+
+def ltdl_factor(M: sp.MatrixBase, parents: Sequence[int], record) -> LTDL:
+    """M = L^T D L unrolled from the leaves to the root (Featherstone's LTDL, RBDA table 6.3): for
+    k = n..1, with i, j running over the ancestors of k,
+
+        L_ki = M'_ki / D_k,   M'_ij -= L_ki M'_kj   (j ancestor of i or i itself),   D_k = M'_kk
+
+    No fill-in: M_ij = 0 for i, j on different branches, and L has the same pattern as M's lower
+    triangle (entries between branches are neither stored nor computed). A pivot that is exactly
+    zero raises `ZeroPivot`."""
+    n = M.shape[0]
+    parents = tuple(parents)
+    H: dict[tuple[int, int], sp.Expr] = {}
+    for i in range(n):
+        H[i, i] = M[i, i]
+        j = parents[i]
+        while j >= 0:
+            H[i, j] = M[i, j]
+            j = parents[j]
+    L: dict[tuple[int, int], sp.Expr] = {}
+    D_inv: list[sp.Expr] = [sp.Integer(0)] * n
+    for k in reversed(range(n)):
+        if sp.sympify(H[k, k]).is_zero:
+            raise ZeroPivot(k)
+        D = record(H[k, k], name=f"D{k + 1}")
+        D_inv[k] = record(1 / D, name=f"D_inv{k + 1}")
+        i = parents[k]
+        while i >= 0:
+            a = record(H[k, i] * D_inv[k], name=f"L{k + 1}_{i + 1}")
+            j = i
+            while j >= 0:
+                H[i, j] = record(H[i, j] - a * H[k, j])
+                j = parents[j]
+            L[k, i] = a
+            i = parents[i]
+    return LTDL(L, tuple(D_inv), parents)
+
+
+def ltdl_solve(M: sp.MatrixBase, r: Sequence[sp.Expr], parents: Sequence[int], record) -> list[sp.Expr]:
+    """x with M x = r for a tree's M = L^T D L (`ltdl_factor`; RBDA table 6.4): L^T y = r from the
+    leaves, z = D^-1 y, L x = z from the root; each step touches only a joint's ancestors."""
+    factor = ltdl_factor(M, parents, record)
+    n, L = factor.n, factor.L
+    x = list(r)
+    for i in reversed(range(n)):
+        x[i] = record(x[i])
+        for j in factor.ancestors(i):
+            x[j] = x[j] - L[i, j] * x[i]
+    for i in range(n):
+        x[i] = record(x[i] * factor.D_inv[i])
+    for i in range(n):
+        x[i] = record(x[i] - sum((L[i, j] * x[j] for j in factor.ancestors(i)), sp.Integer(0)))
+    return x
+
+
 def tau_symbols(n: int, taken: Iterable[sp.Symbol] = ()) -> tuple[sp.Symbol, ...]:
     """tau1..taun, or tau_1.. if a model parameter already has such a name."""
     names = {s.name for s in taken}
@@ -108,8 +188,9 @@ def forward_dynamics(d):
     M = merger.add(d.programs["mass_matrix"])
     bias = merger.add(d.programs["inverse_dynamics"], {s: sp.Integer(0) for s in d.qdd})
     r = [merger.record(tau[i] - bias[i]) for i in range(d.n)]
+    tree = not d.robot.mimic and not d.robot.is_chain()
     try:
-        qdd = ldl_solve(M, r, merger.record)
+        qdd = ltdl_solve(M, r, d.robot.parents, merger.record) if tree else ldl_solve(M, r, merger.record)
     except ZeroPivot as exc:
         raise singular_joint(d.robot, exc.index, sp.sympify(M[exc.index, exc.index]).is_zero) from None
     return merger.program("forward_dynamics", d.inputs("forward_dynamics"), sp.Matrix(qdd), d.doc("forward_dynamics"))

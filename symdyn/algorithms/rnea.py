@@ -54,7 +54,7 @@ def craig(
     F_i = m vd_i + U_i MS_i,  N_i = J_i wd_i + w_i x (J_i w_i) + MS_i x vd_i.
     Inward: f_i = F_i + R f_c,  n_i = N_i + R n_c + P_c x (R f_c),  tau_i = S^T (n_i; f_i).
     `f_tip` = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, in the
-    tool frame, acting on the last link. Zero entries of qd, qdd are exact zeros, so the terms
+    tool frame, acting on the tool's link (the last link unless `Robot.tool_link` says otherwise). Zero entries of qd, qdd are exact zeros, so the terms
     M, V, G prune the recursion as it goes. `regroup` hands each link's immovable part to its
     parent first (see `symdyn.inertia.origin_inertias`); the torques are the same. `bodies`, if
     given, replaces the links' (m, MS, J) about their joint-frame origins (the regressor's unit
@@ -178,7 +178,7 @@ def wrench(motion: Motion, i: int, body, record: Hook = no_record) -> tuple[sp.M
 def inward(robot: Robot, kin: JointTransforms, F: Sequence, N: Sequence, record: Hook = no_record,
            f_tip: Sequence | None = None) -> list:
     """Craig 6.51-6.53 from the tips to the base: f_i = F_i + R f_c, n_i = N_i + R n_c + P_c x (R f_c),
-    tau_i = S^T (n_i; f_i), with the tip wrench on the tool's link."""
+    tau_i = S^T (n_i; f_i), with the tip wrench on the tool's link (`Robot.tool_index`)."""
     n = len(robot.links)
     f = list(F)
     nm = list(N)
@@ -186,8 +186,9 @@ def inward(robot: Robot, kin: JointTransforms, F: Sequence, N: Sequence, record:
         R_t, p_t = spatial.split(sp.Matrix(robot.tool))
         force = named_vector(record, R_t * sp.Matrix(f_tip[:3]))
         moment = named_vector(record, R_t * sp.Matrix(f_tip[3:]) + p_t.cross(force))
-        f[n - 1] = f[n - 1] + force
-        nm[n - 1] = nm[n - 1] + moment
+        k = robot.tool_index
+        f[k] = f[k] + force
+        nm[k] = nm[k] + moment
     tau = [None] * n
     for i in reversed(range(n)):
         link = robot.links[i]

@@ -26,7 +26,8 @@ def load_robot(args):
         raise ModelError(args.source, "is a folder, not a bundled robot name, a .urdf, .xacro or .toml file")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ModelWarning)
-        robot = io.load_source(args.source, base=args.base, tip=args.tip, strict=args.strict,
+        robot = io.load_source(args.source, base=args.base, tips=args.tip, all_joints=args.all_joints,
+                               strict=args.strict, allow_nonphysical=args.allow_nonphysical,
                                xacro_args=dict(args.xacro_arg) or None)
     for w in caught:
         if isinstance(w.message, ModelWarning):

@@ -20,7 +20,7 @@ __all__ = ["canonical_text", "model_hash", "manifest"]
 
 _IGNORED = ("table", "source")  # provenance only: the links carry everything they define
 _LISTS = ("links", "frames", "mimic")  # one line per field of each element
-_OPTIONAL = ("frames", "parameter_order", "mimic")  # fields added later: left out while empty, so earlier models keep their hash
+_OPTIONAL = ("frames", "parameter_order", "mimic", "tool_link")  # fields added later: left out while empty, so earlier models keep their hash
 
 
 def _canonical(value) -> str:
@@ -35,7 +35,7 @@ def canonical_text(robot) -> str:
     """One `key=value` line per field of the robot and of each link and frame, in declaration order."""
     lines = []
     for f in dataclasses.fields(robot):
-        if f.name in _IGNORED or (f.name in _OPTIONAL and not getattr(robot, f.name)):
+        if f.name in _IGNORED or (f.name in _OPTIONAL and getattr(robot, f.name) in (None, ())):
             continue
         if f.name in _LISTS:
             for i, item in enumerate(getattr(robot, f.name)):

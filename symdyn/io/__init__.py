@@ -7,6 +7,7 @@ Every problem with the input raises `symdyn.model.ModelError` naming the file an
 from __future__ import annotations
 
 import os
+from typing import Sequence
 
 from ..model import ModelError, Robot
 from .description import parse_description, read_description
@@ -17,25 +18,33 @@ from .xacro_files import expand, is_xacro
 __all__ = ["load", "load_source", "read_urdf", "parse_urdf", "read_description", "parse_description", "parse_expression"]
 
 
-def load_source(source: str | os.PathLike, *, base: str | None = None, tip: str | None = None, strict: bool = False,
-                xacro_args: dict[str, str] | None = None) -> Robot:
-    """A robot from a `.urdf` file (chain from `base` to `tip`; `strict` refuses what would only be
-    warned about), a `.xacro` file (expanded first with `xacro_args`, `symdyn.io.xacro_files`), a
+def load_source(source: str | os.PathLike, *, base: str | None = None, tip: str | None = None,
+                tips: Sequence[str] | None = None, all_joints: bool = False, strict: bool = False,
+                allow_nonphysical: bool = False, xacro_args: dict[str, str] | None = None) -> Robot:
+    """A robot from a `.urdf` file (the joints from `base` to `tip`, or to each of `tips`, or with
+    `all_joints` every moving joint; `strict` refuses what would only be warned about;
+    `allow_nonphysical` loads inertias outside the triangle inequality as given, with a warning
+    per link), a `.xacro` file (expanded first with `xacro_args`, `symdyn.io.xacro_files`), a
     `.toml` description file, or the name of a bundled robot (`symdyn.robots.load`): the command
     line's SOURCE. This is `symdyn.load`."""
     extension = os.path.splitext(os.fspath(source))[1].lower()
     if xacro_args and not is_xacro(source):
         raise ModelError(os.path.basename(source), "xacro arguments apply to .xacro files only")
+    if tip is not None and tips:
+        raise ModelError(os.path.basename(os.fspath(source)), "give tip or tips, not both")
+    tips = [tip] if tip is not None else list(tips or [])
+    urdf = dict(base=base, tips=tips or None, all_joints=all_joints, strict=strict, allow_nonphysical=allow_nonphysical)
     if is_xacro(source):
         text = expand(source, xacro_args)
-        return parse_urdf(text, filename=os.path.basename(source), base=base, tip=tip, strict=strict)
+        return parse_urdf(text, filename=os.path.basename(source), **urdf)
     if extension == ".urdf":
-        return read_urdf(source, base=base, tip=tip, strict=strict)
-    chosen = [name for name, value in (("base", base), ("tip", tip)) if value is not None]
+        return read_urdf(source, **urdf)
+    chosen = [name for name, value in (("base", base), ("tip", tips or None), ("all_joints", all_joints or None))
+              if value is not None]
     if extension == ".toml":
         if chosen:
             raise ModelError(os.path.basename(source), f"{' and '.join(chosen)} {'apply' if len(chosen) > 1 else 'applies'} to URDF files only")
-        return read_description(source)
+        return read_description(source, allow_nonphysical=allow_nonphysical)
     if extension:
         raise ModelError(os.path.basename(source), "unknown file type: expected a .urdf, .xacro or .toml file or a bundled robot name")
     from .. import robots

@@ -47,8 +47,9 @@ _RESERVED = re.compile(r"(q|qd|qdd|f_tip)\d+\Z")
 class _Reader:
     """Values of one file, with the file name and the key path in every error."""
 
-    def __init__(self, filename: str):
+    def __init__(self, filename: str, allow_nonphysical: bool = False):
         self.filename = filename
+        self.allow_nonphysical = allow_nonphysical
         self.names: dict[str, sp.Expr] = {}
         self.declared: list[sp.Symbol] = []  # [parameters] symbols, in order
 
@@ -142,8 +143,10 @@ def _kind(value) -> str:
     return {dict: "a table", list: "a list", str: "a string", bool: "a boolean"}.get(type(value), type(value).__name__)
 
 
-def parse_description(text: str, *, filename: str = "robot.toml") -> Robot:
-    """The robot described by the TOML `text` (see `docs/description-format.md`)."""
+def parse_description(text: str, *, filename: str = "robot.toml", allow_nonphysical: bool = False) -> Robot:
+    """The robot described by the TOML `text` (see `docs/description-format.md`); with
+    `allow_nonphysical`, inertias outside the triangle inequality are used as given, one
+    `ModelWarning` per joint."""
     if len(text) > MAX_BYTES:
         raise ModelError(filename, f"file larger than {MAX_BYTES} bytes")
     try:
@@ -152,7 +155,7 @@ def parse_description(text: str, *, filename: str = "robot.toml") -> Robot:
         raise ModelError(filename, f"invalid TOML: {exc}") from None
     except (RecursionError, ValueError) as exc:
         raise ModelError(filename, f"invalid TOML: {type(exc).__name__}") from None
-    reader = _Reader(filename)
+    reader = _Reader(filename, allow_nonphysical)
     reader.table(data, "", TOP_KEYS)
     if "parameters" in data:
         reader.parameters(data["parameters"])
@@ -206,7 +209,8 @@ def _row(reader: _Reader, row, convention: str, path: str) -> tuple[DH, dict]:
     if "limits" in row:
         fields["limits"] = tuple(reader.vector(row["limits"], 2, f"{path}.limits"))
     if "inertia" in row or "mass" in row:
-        check_inertia(fields.get("mass", sp.Integer(0)), inertia_matrix(*fields.get("inertia", (0,) * 6)), reader.where(path))
+        check_inertia(fields.get("mass", sp.Integer(0)), inertia_matrix(*fields.get("inertia", (0,) * 6)), reader.where(path),
+                      allow_nonphysical=reader.allow_nonphysical)
     extra = {}
     if convention == "poe":
         for key in ("screw", "home"):
@@ -239,11 +243,11 @@ def _from_poe(reader: _Reader, rows, *, name, gravity, tool, source) -> Robot:
     return robot.replace(links=tuple(links))
 
 
-def read_description(path: str | os.PathLike) -> Robot:
-    """The robot described by the TOML file `path`."""
+def read_description(path: str | os.PathLike, *, allow_nonphysical: bool = False) -> Robot:
+    """The robot described by the TOML file `path` (`allow_nonphysical` as in `parse_description`)."""
     filename, data = read_bounded(path, MAX_BYTES)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise ModelError(filename, f"not UTF-8 text: {exc.reason} at byte {exc.start}") from None
-    return parse_description(text, filename=filename)
+    return parse_description(text, filename=filename, allow_nonphysical=allow_nonphysical)

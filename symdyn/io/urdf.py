@@ -21,7 +21,8 @@ Mapping onto `symdyn.model` (URDF joint frame = child link frame):
 - `<dynamics damping friction>` give viscous and (symmetric) Coulomb friction, `<limit lower upper>`
   the position limits (metadata);
 - each link's inertial data are checked: mass >= 0, inertia positive semi-definite and within
-  the triangle inequality (`symdyn.model.check_inertia`); a link without `<inertial>` is massless,
+  the triangle inequality (`symdyn.model.check_inertia`; `allow_nonphysical` loads a tensor
+  outside the triangle inequality as given, with one `ModelWarning` per link); a link without `<inertial>` is massless,
   as in urdfdom and Pinocchio, and a moving link without it (a kinematics-only URDF, a massless
   link between two joints) is reported by one `symdyn.model.ModelWarning` listing them all, or
   refused with `strict`;
@@ -74,6 +75,7 @@ import warnings
 import xml.etree.ElementTree as ET
 import xml.parsers.expat
 from dataclasses import dataclass, field
+from typing import Sequence
 
 import sympy as sp
 
@@ -82,7 +84,7 @@ from ..builders import DEFAULT_GRAVITY
 from ..inertia import in_frame, parallel_axis
 from ..joints import PRISMATIC, REVOLUTE
 from .files import MAX_MAGNITUDE, check_magnitude, read_bounded
-from ..model import Link, Mimic, ModelError, ModelWarning, Robot, check_inertia, inertia_matrix
+from ..model import TOOL, Frame, Link, Mimic, ModelError, ModelWarning, Robot, check_inertia, inertia_matrix
 
 __all__ = ["read_urdf", "parse_urdf", "TOLERANCE", "ZERO_TOLERANCE", "MAX_BYTES", "MAX_DEPTH", "MAX_LINKS", "MAX_MAGNITUDE"]
 
@@ -250,8 +252,11 @@ def _combine(bodies: list[_Body]) -> _Body:
 class _Document:
     """Links and joints of one URDF file, checked as a tree."""
 
-    def __init__(self, root: ET.Element, filename: str, exact: _Exactness):
+    def __init__(self, root: ET.Element, filename: str, exact: _Exactness, allow_nonphysical: bool = False,
+                 strict: bool = False):
         self.filename = filename
+        self.allow_nonphysical = allow_nonphysical
+        self.strict = strict
         self.exact = exact
         if root.tag != "robot":
             raise ModelError(filename, f"the document element is <{root.tag}>, expected <robot>")
@@ -327,13 +332,18 @@ class _Document:
     def joints_below(self, link: str) -> list[_UrdfJoint]:
         return self._below.get(link, [])
 
-    def walk(self, start: str):
-        """(link, joint into it) for `start` and all links below it, parents first."""
+    def walk(self, start: str, by_name: bool = False):
+        """(link, joint into it) for `start` and all links below it, parents first, depth-first:
+        the children of a link in the file's order, or with `by_name` in the order of their joint
+        names (urdfdom keeps the joints in a map sorted by name, so this is Pinocchio's order)."""
         stack = [(start, None)]
         while stack:
             link, joint = stack.pop()
             yield link, joint
-            stack.extend((j.child, j) for j in reversed(self.joints_below(link)))
+            below = self.joints_below(link)
+            if by_name:
+                below = sorted(below, key=lambda j: j.name.encode("utf-8"))
+            stack.extend((j.child, j) for j in reversed(below))
 
     def _joint(self, element: ET.Element) -> _UrdfJoint:
         name = element.get("name")
@@ -382,7 +392,7 @@ class _Document:
             entries.append(_numbers(inertia_element.get(key), 1, where, f"inertia {key}")[0])
         q = self.exact.quantity
         m, I = q(mass), inertia_matrix(*(q(x) for x in entries))
-        check_inertia(m, I, where)
+        check_inertia(m, I, where, allow_nonphysical=self.allow_nonphysical, strict=self.strict)
         T = self.exact.origin(inertial.find("origin"), where, "inertial origin")
         return _Body(m, sp.zeros(3, 1), I).moved(T)
 
@@ -471,7 +481,9 @@ class _Document:
             candidates = [link for link, _ in order if link in on_path and not self.joints_below(link)]
             raise ModelError(
                 f"{self.filename}: robot {self.name!r}",
-                f"the tree has several leaves ({', '.join(candidates)}); choose one with --tip LINK (or symdyn.load(path, tip=LINK) in Python)",
+                f"the tree has several leaves ({', '.join(candidates)}); choose one with --tip LINK, several with "
+                "--tip repeated (a tree), or keep every joint with --all-joints (Python: symdyn.load(path, tip=LINK), "
+                "tips=[...], all_joints=True)",
             )
         tip = terminal[0]
         leaves = [link for link, _ in self.walk(tip) if not self.joints_below(link)]
@@ -484,24 +496,39 @@ def parse_urdf(
     filename: str = "robot.urdf",
     base: str | None = None,
     tip: str | None = None,
+    tips: Sequence[str] | None = None,
+    all_joints: bool = False,
     tolerance: float = TOLERANCE,
     zero_tolerance: float = ZERO_TOLERANCE,
     strict: bool = False,
+    allow_nonphysical: bool = False,
 ) -> Robot:
-    """The chain from `base` to `tip` of the URDF text `data` (see the module docstring); `strict`
-    refuses what is otherwise only a `ModelWarning` (moving links without inertial data)."""
-    doc = _Document(_parse_xml(data, filename), filename, _Exactness(tolerance, zero_tolerance))
+    """The chain from `base` to `tip` of the URDF text `data` (see the module docstring), or the
+    tree of the paths from `base` to each of `tips`, or with `all_joints` every moving joint below
+    `base` (the section "Trees" of the module docstring); `strict`
+    refuses what is otherwise only a `ModelWarning` (moving links without inertial data);
+    `allow_nonphysical` loads inertias that violate the triangle inequality as given, with one
+    `ModelWarning` per link."""
+    doc = _Document(_parse_xml(data, filename), filename, _Exactness(tolerance, zero_tolerance), allow_nonphysical,
+                    strict)
     base = doc.root if base is None else base
-    for role, link in (("base", base), ("tip", tip)):
-        if link is not None and link not in doc.links:
+    tips = ([tip] if tip is not None else []) + list(tips or [])
+    for role, link in [("base", base)] + [("tip", t) for t in tips]:
+        if link not in doc.links:
             raise ModelError(filename, f"{role} link {link!r} is not defined (links: {', '.join(doc.links)})")
+    if len(set(tips)) < len(tips):
+        raise ModelError(filename, f"a tip link is given twice ({', '.join(tips)})")
     for _, joint in doc.walk(base):
         if joint is not None and joint.type in UNSUPPORTED:
             raise ModelError(joint.where, f"{UNSUPPORTED[joint.type]} (a --base below it, such as its child link "
                              f"{joint.child!r}, models what it carries)")
-    tip = doc.default_tip(base) if tip is None else tip
-    path = doc.path(base, tip)
-    on_path = {j.name for j in path}
+    tree = all_joints or len(tips) > 1
+    if not tips and not all_joints:
+        tips = [doc.default_tip(base)]
+    paths = [doc.path(base, t) for t in tips]
+    on_path = {j.name for path in paths for j in path}
+    if all_joints:
+        on_path |= {joint.name for _, joint in doc.walk(base) if joint is not None}
     leaders = {}  # the mimic joints below the base: (independent leader, multiplier, offset)
     for _, joint in doc.walk(base):
         if joint is not None and joint.mimic is not None:
@@ -517,10 +544,12 @@ def parse_urdf(
         """A moving joint of the chain: on the path, and not a mimic joint of a locked joint."""
         return joint.type in MOVING and joint.name in on_path and (joint.name not in leaders or leaders[joint.name][0].name in on_path)
 
-    chain = [j for j in path if free(j)]
-    if not chain:
-        raise ModelError(filename, f"no moving joints between base {base!r} and tip {tip!r}")
-    chain_names = {j.name for j in chain}
+    for t, path in zip(tips, paths):
+        if not any(free(j) for j in path):
+            raise ModelError(filename, f"no moving joints between base {base!r} and tip {t!r}")
+    chain_names = {j.name for _, j in doc.walk(base) if j is not None and free(j)}
+    if not chain_names:
+        raise ModelError(f"{filename}: robot {doc.name!r}", "has no moving joints below the base: nothing to derive")
 
     # every link below the base: the body it belongs to (a chain link, or a branch: a mimic joint
     # off the chain whose leader is on it) and its pose in that body's frame
@@ -531,7 +560,7 @@ def parse_urdf(
     X_tree: list[sp.Matrix] = []
     parts: list[list[_Body]] = []
     massless: list[str] = []
-    for link, joint in doc.walk(base):
+    for link, joint in doc.walk(base, by_name=tree):
         if joint is None:
             continue
         branch = joint.name in leaders and leaders[joint.name][0].name in chain_names
@@ -559,6 +588,9 @@ def parse_urdf(
                              "taken as massless)")
         warnings.warn(ModelWarning(where, "no <inertial> data: taken as massless"), stacklevel=2)
 
+    if tree:
+        return _tree_robot(doc, base, tips, bodies, parent_body, X_tree, parts, pose, body_of, leaders)
+    tip = tips[0]
     # links in depth-first order, each body's branches before the chain goes on, so that the tip's
     # link comes last (the tool frame is on the last link)
     children: dict[int, list[int]] = {}
@@ -578,6 +610,20 @@ def parse_urdf(
         hanging = bodies[order[-1]]
         raise ModelError(hanging.where, f"follows chain joint {leaders[hanging.name][0].name!r} (<mimic>) and hangs "
                          f"below the tip link {tip!r}: the tool frame must be on the last link; choose a --tip below it")
+    links, mimic = _links(doc, order, bodies, parent_body, X_tree, parts, leaders)
+    return Robot(
+        name=doc.name,
+        links=links,
+        gravity=doc.gravity(base),
+        tool=pose[tip],
+        convention="urdf",
+        source=f"URDF {filename}, chain {base} -> {tip}",
+        mimic=mimic,
+    )
+
+
+def _links(doc: _Document, order, bodies, parent_body, X_tree, parts, leaders) -> tuple[tuple, tuple]:
+    """The links of the bodies in `order` (indices into `bodies`) and the mimic joints among them."""
     position = {k: i for i, k in enumerate(order)}
     links = []
     for k in order:
@@ -603,14 +649,28 @@ def parse_urdf(
         if link.joint_name in leaders:
             leader, multiplier, offset = leaders[link.joint_name]
             mimic.append(Mimic(i, index[leader.name], _exact_number(multiplier), _exact_number(offset)))
+    return tuple(links), tuple(mimic)
+
+
+def _tree_robot(doc: _Document, base: str, tips: list[str], bodies, parent_body, X_tree, parts, pose, body_of,
+                leaders) -> Robot:
+    """The tree of several tips (or of every moving joint): the bodies in the order the walk met
+    them, depth-first from the base with siblings by joint name (Pinocchio's order);
+    the tool frame on the first tip, a named frame on each further tip (called by its link)."""
+    links, mimic = _links(doc, list(range(len(bodies))), bodies, parent_body, X_tree, parts, leaders)
+    first = tips[0] if tips else None
+    frames = tuple(Frame(t if t != TOOL else f"{t}_link", body_of[t], pose[t]) for t in tips[1:])
+    ends = ", ".join(tips) if tips else "every moving joint"
     return Robot(
         name=doc.name,
-        links=tuple(links),
+        links=links,
         gravity=doc.gravity(base),
-        tool=pose[tip],
+        tool=pose[first] if first else sp.eye(4),
         convention="urdf",
-        source=f"URDF {filename}, chain {base} -> {tip}",
-        mimic=tuple(mimic),
+        source=f"URDF {doc.filename}, tree {base} -> {ends}",
+        mimic=mimic,
+        frames=frames,
+        tool_link=body_of[first] if first else None,
     )
 
 
@@ -624,13 +684,16 @@ def read_urdf(
     *,
     base: str | None = None,
     tip: str | None = None,
+    tips: Sequence[str] | None = None,
+    all_joints: bool = False,
     tolerance: float = TOLERANCE,
     zero_tolerance: float = ZERO_TOLERANCE,
     strict: bool = False,
+    allow_nonphysical: bool = False,
 ) -> Robot:
     """The chain from `base` (default: the root link) to `tip` (default: the single leaf) of the
-    URDF file `path`; see the module docstring for the mapping, the snapping tolerances, `strict`
-    and the safety limits."""
+    URDF file `path`, or the tree to `tips` or of `all_joints`; see the module docstring for the
+    mapping, the snapping tolerances, `strict`, `allow_nonphysical` and the safety limits."""
     filename, data = read_bounded(path, MAX_BYTES)
-    return parse_urdf(data, filename=filename, base=base, tip=tip, tolerance=tolerance, zero_tolerance=zero_tolerance,
-                      strict=strict)
+    return parse_urdf(data, filename=filename, base=base, tip=tip, tips=tips, all_joints=all_joints, tolerance=tolerance,
+                      zero_tolerance=zero_tolerance, strict=strict, allow_nonphysical=allow_nonphysical)
