@@ -276,7 +276,7 @@ HOSTILE = {
     "negative inertia": (robot_xml(link("base"), link("arm", 1, (-0.1, 0.2, 0.2, 0, 0, 0)), link("hand"), *TWO), "bad.urdf: link 'arm'", "positive semi-definite"),
     "triangle inequality": (robot_xml(link("base"), link("arm", 1, (0.1, 0.1, 0.3, 0, 0, 0)), link("hand"), *TWO), "bad.urdf: link 'arm'", "triangle inequality"),
     "negative mass": (robot_xml(link("base"), link("arm", -1), link("hand"), *TWO), "bad.urdf: link 'arm'", "negative mass"),
-    "several leaves": (robot_xml(*ARM, TWO[0], joint("j2", "revolute", "base", "hand")), "bad.urdf: robot 'test'", "several leaves (arm, hand); choose one with --tip LINK (or symdyn.load(path, tip=LINK) in Python)"),
+    "several leaves": (robot_xml(*ARM, TWO[0], joint("j2", "revolute", "base", "hand")), "bad.urdf: robot 'test'", "several leaves (arm, hand); choose one with --tip LINK, several with --tip repeated (a tree), or keep every joint with --all-joints"),
     "undefined link": (robot_xml(*ARM, TWO[0], joint("j2", "revolute", "arm", "gripper")), "bad.urdf: joint 'j2'", "'gripper' is not defined"),
     "zero axis": (robot_xml(*ARM, TWO[0], joint("j2", "revolute", "arm", "hand", axis="0 0 0")), "bad.urdf: joint 'j2'", "zero vector"),
     "negative damping": (robot_xml(*ARM, TWO[0], joint("j2", "revolute", "arm", "hand", extra='<dynamics damping="-1"/>')), "bad.urdf: joint 'j2'", "negative"),

@@ -1,0 +1,213 @@
+"""Trees from URDF files (several tips, every joint) against Pinocchio, the branch-induced sparsity
+of M and its L^T D L factorization, and real files with non-physical inertias."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+import sympy as sp
+
+import symdyn
+from symdyn.algorithms import forward_dynamics as fd
+from symdyn.io import parse_urdf, read_urdf
+from symdyn.model import ModelError, ModelWarning
+
+from cli_helpers import run_symdyn
+from conftest import evaluate
+from pinocchio_urdf import reduced_pinocchio, relative_error, snapped_copy
+from urdf_fixtures import joint, link, robot_xml
+from urdf_paths import robot_file
+
+pin = pytest.importorskip("pinocchio")
+
+HAND = "allegro_hand_description/urdf/allegro_right_hand.urdf"
+HAND_LINKS = ("link_3.0", "link_7.0", "link_11.0", "link_15.0")  # principal moments outside the triangle inequality
+TWO_FINGERS = ["link_3.0_tip", "link_15.0_tip"]  # the index finger and the thumb
+TALOS = "talos_data/robots/talos_reduced.urdf"
+TALOS_ARMS = ["arm_left_7_link", "arm_right_7_link"]  # the torso and both arms: 16 joints
+
+
+def load(relative, **options) -> symdyn.Robot:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ModelWarning)
+        return read_urdf(robot_file(relative), allow_nonphysical=True, **options)
+
+
+def pinocchio_model(relative, robot, tmp_path):
+    """Pinocchio's model of the file (its angles snapped as symdyn snaps them) with the joints off
+    the tree locked, and its data."""
+    path = snapped_copy(robot_file(relative), tmp_path)
+    model = reduced_pinocchio(pin, path, robot)  # asserts the same joints in the same order
+    return model, model.createData()
+
+
+def states(n, count=2, seed=3):
+    return np.random.default_rng(seed).uniform(-1.5, 1.5, (count, 3, n))
+
+
+# -- non-physical inertias -------------------------------------------------------------------------
+def test_the_hand_is_refused_by_default_and_the_error_names_the_flag():
+    with pytest.raises(ModelError) as error:
+        read_urdf(robot_file(HAND), all_joints=True)
+    assert "link 'link_3.0'" in str(error.value) and "triangle inequality" in str(error.value)
+    assert "--allow-nonphysical" in str(error.value) and "allow_nonphysical=True" in str(error.value)
+
+
+def test_allow_nonphysical_loads_the_hand_with_one_warning_per_link():
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        robot = read_urdf(robot_file(HAND), all_joints=True, allow_nonphysical=True)
+    messages = [str(w.message) for w in caught if issubclass(w.category, ModelWarning)]
+    assert sorted(m.split("'")[1] for m in messages) == sorted(HAND_LINKS)  # each once
+    assert all("triangle inequality: loaded as given" in m for m in messages)
+    assert robot.dof == 16
+
+
+BAD_ARM = (link("base"), joint("j1", "revolute", "base", "arm"), joint("j2", "revolute", "arm", "hand", "0 0 0.3"))
+
+
+@pytest.mark.parametrize("arm, error", [
+    (link("arm", 1, (0.1, 0.1, 0.3, 0, 0, 0)), None),  # outside the triangle inequality: loaded with a warning
+    (link("arm", -1), "negative mass"),
+    (link("arm", 1, (0.1, 0.1, -0.05, 0, 0, 0)), "not positive semi-definite"),
+])
+def test_allow_nonphysical_admits_the_triangle_inequality_only(arm, error):
+    text = robot_xml(*BAD_ARM[:1], arm, link("hand"), *BAD_ARM[1:])
+    with pytest.raises(ModelError, match="triangle inequality; load it as given" if error is None else error):
+        parse_urdf(text, filename="bad.urdf")
+    if error is not None:
+        with pytest.raises(ModelError, match=error):
+            parse_urdf(text, filename="bad.urdf", allow_nonphysical=True)
+        return
+    with pytest.warns(ModelWarning, match="bad.urdf: link 'arm': principal moments 0.1, 0.1, 0.3 violate"):
+        robot = parse_urdf(text, filename="bad.urdf", allow_nonphysical=True)
+    assert robot.links[0].inertia[2, 2] == sp.Float(0.3)  # as given
+    with pytest.raises(ModelError, match="refused by --strict"):
+        parse_urdf(text, filename="bad.urdf", allow_nonphysical=True, strict=True)
+
+
+def test_the_command_line_flag(tmp_path):
+    (tmp_path / "bad.urdf").write_text(robot_xml(link("base"), link("arm", 1, (0.1, 0.1, 0.3, 0, 0, 0)), link("hand"),
+                                                 *BAD_ARM[1:]))
+    refused = run_symdyn("generate", "bad.urdf", "--target", "numpy", "--out", "out", "--quiet", cwd=tmp_path)
+    assert refused.returncode == 2 and "--allow-nonphysical" in refused.stderr and not (tmp_path / "out").exists()
+    done = run_symdyn("generate", "bad.urdf", "--allow-nonphysical", "--target", "numpy", "--out", "out", "--quiet",
+                      cwd=tmp_path)
+    lines = done.stderr.splitlines()
+    assert done.returncode == 0 and len(lines) == 1 and lines[0].startswith("symdyn: warning: bad.urdf: link 'arm'")
+
+
+# -- reading trees ---------------------------------------------------------------------------------
+def test_tips_keep_the_paths_in_pinocchios_order_and_lock_the_rest():
+    robot = load(HAND, tips=TWO_FINGERS)
+    assert [link.joint_name for link in robot.links] == [f"joint_{k}.0" for k in (0, 1, 2, 3, 12, 13, 14, 15)]
+    assert robot.parents == (-1, 0, 1, 2, -1, 4, 5, 6)
+    assert robot.tool_index == 3 and [(f.name, f.link) for f in robot.frames] == [("link_15.0_tip", 7)]
+    every = load(HAND, all_joints=True)
+    names = [link.joint_name for link in every.links]
+    full = pin.buildModelFromUrdf(str(robot_file(HAND)))
+    assert names == list(full.names)[1:]  # depth-first, siblings by joint name, as Pinocchio
+    assert load(HAND, tip="link_3.0_tip").dof == 4
+
+
+def test_tree_errors_name_the_way_on():
+    with pytest.raises(ModelError, match="--tip repeated.*--all-joints"):
+        load(HAND)
+    with pytest.raises(ModelError, match="given twice"):
+        load(HAND, tips=["link_3.0_tip", "link_3.0_tip"])
+    with pytest.raises(ModelError, match="'nowhere' is not defined"):
+        load(HAND, tips=["link_3.0_tip", "nowhere"])
+
+
+# -- every term against Pinocchio ------------------------------------------------------------------
+def test_two_fingers_agree_with_pinocchio_term_by_term(tmp_path):
+    """M, V, G, tau, C, qdd (aba), the energies and, per tip, the pose and the Jacobian."""
+    robot = load(HAND, tips=TWO_FINGERS)
+    d = symdyn.derive(robot, ["tau", "M", "V", "G", "C", "F", "kinetic_energy", "potential_energy"])
+    model, data = pinocchio_model(HAND, robot, tmp_path)
+    for q, qd, qdd in states(robot.dof):
+        M = pin.crba(model, data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        G = pin.computeGeneralizedGravity(model, data, q)
+        V = pin.nonLinearEffects(model, data, q, qd) - G
+        tau = pin.rnea(model, data, q, qd, qdd)
+        C = pin.computeCoriolisMatrix(model, data, q, qd)
+        ours = {"M": evaluate(d.M, q=q), "G": evaluate(d.G, q=q).ravel(), "V": evaluate(d.V, q=q, qd=qd).ravel(),
+                "tau": evaluate(d.tau, q=q, qd=qd, qdd=qdd).ravel() - evaluate(d.F, qd=qd).ravel(),
+                "C": evaluate(d.C, q=q, qd=qd),
+                "qdd": evaluate(d["forward_dynamics"], q=q, qd=qd, tau=tau + evaluate(d.F, qd=qd).ravel()).ravel()}
+        for key, theirs in (("M", M), ("G", G), ("V", V), ("tau", tau), ("C", C)):
+            assert relative_error(ours[key], theirs) < 1e-10, key
+        # M ~ 1e-5 kg m^2 against friction ~ 1 N m: adding F to tau and taking it away costs digits
+        assert relative_error(ours["qdd"], qdd) < 1e-8
+        assert relative_error(ours["tau"], tau + 1e-6) > 1e-10  # the check can fail
+        T = float(evaluate(d["kinetic_energy"], q=q, qd=qd).ravel()[0])
+        U = float(evaluate(d["potential_energy"], q=q).ravel()[0])
+        assert abs(T - pin.computeKineticEnergy(model, data, q, qd)) < 1e-10
+        assert abs(U - pin.computePotentialEnergy(model, data, q)) < 1e-10
+    # the kinematics of each tip: the tool frame on it
+    for frame in robot.named_frames:
+        tip = robot.replace(tool_link=frame.link, tool=frame.pose, frames=())
+        k = symdyn.derive(tip, ["forward_kinematics", "jacobian"])
+        name = "link_3.0_tip" if frame.name == "tool" else frame.name
+        fid = model.getFrameId(name)
+        for q, _, _ in states(robot.dof):
+            pin.framesForwardKinematics(model, data, q)
+            assert relative_error(evaluate(k["forward_kinematics"], q=q), data.oMf[fid].homogeneous) < 1e-10
+            J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)
+            assert relative_error(evaluate(k["jacobian"], q=q), J) < 1e-10
+
+
+def test_the_tip_wrench_acts_on_the_first_tip():
+    robot = load(HAND, tips=TWO_FINGERS)
+    d = symdyn.derive(robot, ["tip_wrench", "tool_jacobian"])
+    q = states(robot.dof)[0, 0]
+    f = np.random.default_rng(1).uniform(-1, 1, 6)
+    J = evaluate(d["tool_jacobian"], q=q)
+    assert relative_error(evaluate(d["tip_wrench"], q=q, f_tip=f).ravel(), J.T @ f) < 1e-12
+    assert np.all(J[:, 4:] == 0)  # the thumb's joints do not move the index finger's tip
+
+
+def test_dual_arm_mass_matrix_skips_the_entries_between_the_arms_and_ltdl_does_not_fill_in(tmp_path):
+    """The torso and both arms of Talos: the 2 x 7 x 7 entries of M between the arms are exact
+    zeros (no operations); L^T D L keeps them zero, the LDL^T from the root would fill them in."""
+    robot = load(TALOS, tips=TALOS_ARMS)
+    assert robot.dof == 16 and robot.parents[9] == 1  # the right arm hangs from the torso's second joint
+    d = symdyn.derive(robot, ["M", "tau"])
+    zeros = [(i, j) for i in range(16) for j in range(16) if d.M.outputs[i * 16 + j] == 0]
+    assert len(zeros) == 98 and all((i < 9) != (j < 9) and min(i, j) >= 2 for i, j in zeros)
+    qdd = d["forward_dynamics"]
+    M = sp.Matrix(16, 16, [sp.Symbol(f"m{i}_{j}") if d.M.outputs[i * 16 + j] != 0 else 0 for i in range(16) for j in range(16)])
+    factor = fd.ltdl_factor(M, robot.parents, lambda e, name=None: e)
+    assert set(factor.L) == {(i, j) for i in range(16) for j in range(i) if M[i, j] != 0}  # no fill-in
+    model, data = pinocchio_model(TALOS, robot, tmp_path)
+    F = symdyn.derive(robot, ["F"]).F
+    for q, qd, tau in states(16):
+        ours = evaluate(qdd, q=q, qd=qd, tau=tau + evaluate(F, qd=qd).ravel()).ravel()  # Pinocchio has no friction
+        assert relative_error(ours, pin.aba(model, data, q, qd, tau)) < 1e-10
+        M_p = pin.crba(model, data, q)
+        assert relative_error(evaluate(d.M, q=q), np.triu(M_p) + np.triu(M_p, 1).T) < 1e-10
+
+
+@pytest.mark.slow
+def test_the_whole_hand_agrees_with_pinocchio_on_every_term(tmp_path):
+    """All 16 joints of the Allegro hand: tau, M, V, G, C and the regressor (Pinocchio's
+    computeJointTorqueRegressor, reordered)."""
+    from casadi_pinocchio_helpers import pinocchio_regressor
+
+    robot = load(HAND, all_joints=True)
+    d = symdyn.derive(robot, ["tau", "M", "V", "G", "C", "F", "regressor"])
+    model, data = pinocchio_model(HAND, robot, tmp_path)
+    assert sum(1 for x in d.M.outputs if x == 0) == 16 * 16 - 4 * 16  # four fingers on a fixed palm
+    for q, qd, qdd in states(16):
+        M = pin.crba(model, data, q)
+        assert relative_error(evaluate(d.M, q=q), np.triu(M) + np.triu(M, 1).T) < 1e-10
+        tau = pin.rnea(model, data, q, qd, qdd)
+        assert relative_error(evaluate(d.tau, q=q, qd=qd, qdd=qdd).ravel() - evaluate(d.F, qd=qd).ravel(), tau) < 1e-10
+        assert relative_error(evaluate(d.C, q=q, qd=qd), pin.computeCoriolisMatrix(model, data, q, qd)) < 1e-10
+        Y = evaluate(d["regressor"], q=q, qd=qd, qdd=qdd)
+        assert relative_error(Y, pinocchio_regressor(pin, model, data, q, qd, qdd)) < 1e-10
+        F = evaluate(d.F, qd=qd).ravel()
+        assert relative_error(evaluate(d["forward_dynamics"], q=q, qd=qd, tau=tau + F).ravel(), qdd) < 1e-9
