@@ -36,7 +36,7 @@ from sympy.printing.printer import Printer
 
 from ..program import Program
 from ..terms import Dynamics
-from .context import FUNCTIONS, OUTPUTS, exported
+from .context import FUNCTIONS, OUTPUTS, exported, joint_identifiers
 from .manifest import model_hash
 from .printing import PYTHON_RESERVED, Namer, float_text, identifier
 from .templating import render
@@ -353,7 +353,7 @@ def serialize(f: ca.Function) -> bytes:
 # -- the generated module and the serialized functions ---------------------------------------------
 
 MODULE_TEMPLATE = "casadi/module.py.jinja"
-MODULE_NAMES = ("ca", "DOF", "PARAMETERS", "FUNCTIONS", "STANDARD_PARAMETERS", "BASE_PARAMETERS", "functions", "_coulomb",
+MODULE_NAMES = ("ca", "DOF", "JOINTS", "PARAMETERS", "FUNCTIONS", "STANDARD_PARAMETERS", "BASE_PARAMETERS", "functions", "_coulomb",
                 "base_parameters", *FUNCTIONS)
 LOCAL_NAMES = ("_sign", "coulomb", "eps", "q", "qd", "qdd", "tau", "f_tip", "p", "pi", "beta", *OUTPUT_NAMES.values())
 
@@ -424,6 +424,7 @@ def export(
         model_hash=model_hash(robot),
         robot=identifier(name or robot.name, "robot").lower(),
         dof=robot.dof,
+        joints=joint_identifiers(robot),
         parameters=[parameters(s, s.name, "p") for s in dynamics.parameters],
         coulomb=coulomb,
         eps=float_text(eps),

@@ -26,9 +26,10 @@ from dataclasses import dataclass
 from .. import registry
 from ..program import Program
 from ..registry import FUNCTIONS
-from .printing import code, comment_text
+from .printing import Namer, code, comment_text
 
 __all__ = ["FUNCTIONS", "OUTPUTS", "INPUT_DOCS", "Function", "exported", "functions", "function_context", "tip_context",
+           "joint_identifiers",
            "parameter_context"]
 
 # the name of each function's result, the textbook letter
@@ -62,6 +63,13 @@ class Function:
     def operations(self) -> dict[str, int]:
         """Operation count of the main program (the tip wrench's comes on top when f_tip is given)."""
         return self.program.operations()
+
+
+def joint_identifiers(robot, reserved=()) -> list[str]:
+    """The joints of the coordinates q1..qn as identifiers, in order (every target's `JOINTS`,
+    joint enum or joint_names): the URDF joint names made valid, `joint1`, ... without names."""
+    joints = Namer(reserved)
+    return [joints(i, link.joint_name or f"joint{i + 1}", "joint") for i, link in enumerate(robot.coordinate_links)]
 
 
 def exported(dynamics) -> tuple[str, ...]:

@@ -21,7 +21,7 @@ from __future__ import annotations
 from sympy.printing.cxx import CXX17CodePrinter
 
 from .. import __version__, registry
-from .context import FUNCTIONS, INPUT_DOCS, function_context, tip_context
+from .context import FUNCTIONS, INPUT_DOCS, function_context, joint_identifiers, tip_context
 from .manifest import model_hash
 from .printing import CPP_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
@@ -63,7 +63,6 @@ def context(dynamics, name: str | None = None) -> dict:
     robot = dynamics.robot
     stem = identifier(name or robot.name, "robot").lower()
     namespace = Namer(CPP_RESERVED)(stem, stem, "robot")
-    joints = Namer(CPP_RESERVED)
     parameters = Namer(CPP_RESERVED)
     reserved = set(CPP_RESERVED) | set(NAMESPACE_NAMES) | set(LOCAL_NAMES) | {namespace}
     return dict(
@@ -71,7 +70,7 @@ def context(dynamics, name: str | None = None) -> dict:
         guard=f"{stem.upper()}_DYNAMICS_HPP",
         header=file_name(stem),
         dof=robot.dof,
-        joints=[(joints(i, link.joint_name or f"joint{i + 1}", "joint"), i) for i, link in enumerate(robot.links)],
+        joints=[(joint, i) for i, joint in enumerate(joint_identifiers(robot, CPP_RESERVED))],
         parameters=[(parameters(s, s.name, "p"), i) for i, s in enumerate(dynamics.parameters)],
         has_p=bool(dynamics.parameters),
         functions=function_context(dynamics, CppPrinter, reserved),

@@ -77,6 +77,7 @@ def manifest(dynamics, templates=None) -> str:
         "robot": robot.name,
         "identifier": identifier(robot.name, "robot").lower(),
         "dof": robot.dof,
+        "joints": [link.joint_name or link.name for link in robot.coordinate_links],
         "parameters": [s.name for s in dynamics.parameters],
         "model_sha256": model_hash(robot),
         "operations": operations,

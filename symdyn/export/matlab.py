@@ -17,7 +17,7 @@ from sympy.printing.octave import OctaveCodePrinter
 from sympy.printing.precedence import PRECEDENCE
 
 from .. import __version__, registry
-from .context import FUNCTIONS, INPUT_DOCS, function_context, tip_context
+from .context import FUNCTIONS, INPUT_DOCS, function_context, joint_identifiers, tip_context
 from .manifest import model_hash
 from .printing import MATLAB_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
@@ -56,12 +56,12 @@ def context(dynamics, name: str | None = None) -> dict:
     robot = dynamics.robot
     prefix = identifier(name or robot.name, "robot").lower()
     reserved = set(MATLAB_RESERVED) | set(LOCAL_NAMES) | {f"{prefix}_{f}" for f in FUNCTIONS}
-    joints, parameters = Namer(), Namer()
+    parameters = Namer()
     return dict(
         prefix=prefix,
         PREFIX=prefix.upper(),
         dof=robot.dof,
-        joints=[joints(i, link.joint_name or f"joint{i + 1}", "joint") for i, link in enumerate(robot.links)],
+        joints=joint_identifiers(robot),
         parameters=[parameters(s, s.name, "p") for s in dynamics.parameters],
         has_p=bool(dynamics.parameters),
         functions=function_context(dynamics, MatlabPrinter, reserved, prefix=f"{prefix}_"),

@@ -13,7 +13,7 @@ from __future__ import annotations
 from sympy.printing.numpy import NumPyPrinter
 
 from .. import __version__, registry
-from .context import FUNCTIONS, function_context, parameter_context, tip_context
+from .context import FUNCTIONS, function_context, joint_identifiers, parameter_context, tip_context
 from .manifest import model_hash
 from .printing import PYTHON_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
@@ -42,12 +42,11 @@ def context(dynamics, name: str | None = None) -> dict:
     reserved = set(PYTHON_RESERVED) | set(MODULE_NAMES) | set(LOCAL_NAMES) | set(FUNCTIONS)
     reserved |= {f"batch_{g}" for g in GROUPS} | {"_" + f for f in FUNCTIONS}
     options = {"fully_qualified_modules": True}
-    joints = Namer()
     names = Namer()
     values = dict(
         robot=identifier(name or robot.name, "robot").lower(),
         dof=robot.dof,
-        joints=[joints(i, link.joint_name or f"joint{i + 1}", "joint") for i, link in enumerate(robot.coordinate_links)],
+        joints=joint_identifiers(robot),
         parameters=[names(s, s.name, "p") for s in dynamics.parameters],
         has_p=bool(dynamics.parameters),
         functions=function_context(dynamics, NumPyCodePrinter, reserved, options),
