@@ -7,6 +7,11 @@ inertias G_i, space-frame screw axes S_i, exactly as the `modern-robotics` libra
 
 A revolute joint has theta_i = q_i + theta (the row's theta is the offset); a prismatic joint has
 d_i = q_i + d (`JointModel.dh_variable`).
+
+Trees: a row's `parent` names the row (by `name`) whose link it hangs from, "base" for the base;
+empty, the previous row (a serial chain). The row's frames are then placed in that link's frames
+instead of the previous one's (the DH frame of the parent for standard DH, the parent's joint frame
+for modified DH, the parent's centre-of-mass frame for the screw-axis home poses).
 """
 
 from __future__ import annotations
@@ -52,6 +57,28 @@ class DH:
     gear_ratio: object = 1
     limits: tuple = ()
     name: str = ""
+    parent: str = ""  # the row (by name) this link hangs from; "base"; "" for the previous row
+
+
+BASE = "base"  # a row's `parent` for the base
+
+
+def parents(rows: Sequence[DH], names: Sequence[str], where: str) -> list[int]:
+    """The parent index of each row (`DH.parent`): the previous row, the base (-1), or the earlier
+    row called so (`names`, the links' names)."""
+    out = []
+    for i, row in enumerate(rows):
+        parent = getattr(row, "parent", "")
+        if not parent:
+            out.append(i - 1)
+        elif parent == BASE:
+            out.append(-1)
+        elif parent in names[:i]:
+            out.append(list(names[:i]).index(parent))
+        else:
+            raise ModelError(f"{where} row {i + 1}", f"parent {parent!r} is not an earlier row's name"
+                             f"{' (earlier: ' + ', '.join(names[:i]) + ')' if i else ''} nor {BASE!r}")
+    return out
 
 
 def row_dynamics(row: DH, where: str) -> dict:
@@ -78,10 +105,14 @@ def row_dynamics(row: DH, where: str) -> dict:
     )
 
 
-def _row_link(row: DH, i: int, where: str, X_tree, offset, X_body) -> Link:
-    """Link i of a serial chain from a table row, its frames already placed."""
-    return Link(name=row.name or f"link{i}", parent=i - 2, joint=row.joint, joint_name=f"joint{i}",
+def _row_link(row: DH, i: int, parent: int, where: str, X_tree, offset, X_body) -> Link:
+    """Link i (from 1) from a table row, hanging from link index `parent`, its frames placed."""
+    return Link(name=row.name or f"link{i}", parent=parent, joint=row.joint, joint_name=f"joint{i}",
                 X_tree=X_tree, offset=offset, X_body=X_body, **row_dynamics(row, where))
+
+
+def _names(rows: Sequence[DH]) -> list[str]:
+    return [row.name or f"link{i}" for i, row in enumerate(rows, start=1)]
 
 
 def from_dh(rows: Sequence[DH], *, name: str = "robot", gravity=DEFAULT_GRAVITY, tool=None, source: str = "") -> Robot:
@@ -91,9 +122,11 @@ def from_dh(rows: Sequence[DH], *, name: str = "robot", gravity=DEFAULT_GRAVITY,
     joint); the link's own DH frame {i} follows by Trans_Z(d_i) Trans_X(a_i) Rot_X(alpha_i).
     """
     links = []
-    post_prev = sp.eye(4)  # from the previous joint frame to the previous DH frame
+    tree = parents(rows, _names(rows), f"{name} DH")
+    posts = []  # from each joint frame to its link's DH frame
     for i, row in enumerate(rows, start=1):
         where = f"{name} DH row {i}"
+        post_prev = posts[tree[i - 1]] if tree[i - 1] >= 0 else sp.eye(4)  # the parent's DH frame
         variable = joint_model(row.joint, where).dh_variable
         a, alpha, d, theta = (to_sympy(getattr(row, k), f"{where} {k}") for k in ("a", "alpha", "d", "theta"))
         rx = spatial.transform(spatial.rot_x(alpha))
@@ -103,9 +136,9 @@ def from_dh(rows: Sequence[DH], *, name: str = "robot", gravity=DEFAULT_GRAVITY,
         else:  # Trans_Z(q + d)
             X_tree, offset = post_prev * spatial.transform(spatial.rot_z(theta)), d
             post = spatial.trans(a, 0, 0) * rx
-        links.append(_row_link(row, i, where, X_tree, offset, post))
-        post_prev = post
-    tool_T = post_prev * (sp.eye(4) if tool is None else sp.Matrix(tool))
+        links.append(_row_link(row, i, tree[i - 1], where, X_tree, offset, post))
+        posts.append(post)
+    tool_T = posts[-1] * (sp.eye(4) if tool is None else sp.Matrix(tool))
     table = tuple(dataclasses.replace(r) for r in rows)
     return Robot(name=name, links=tuple(links), gravity=gravity, tool=tool_T, convention="dh", table=table, source=source)
 
@@ -116,6 +149,7 @@ def from_mdh(rows: Sequence[DH], *, name: str = "robot", gravity=DEFAULT_GRAVITY
     Joint frame {i} is Craig's frame {i}; `tool` is the tool pose in frame {n}.
     """
     links = []
+    tree = parents(rows, _names(rows), f"{name} modified DH")
     for i, row in enumerate(rows, start=1):
         where = f"{name} modified DH row {i}"
         variable = joint_model(row.joint, where).dh_variable
@@ -125,7 +159,7 @@ def from_mdh(rows: Sequence[DH], *, name: str = "robot", gravity=DEFAULT_GRAVITY
             X_tree, offset = X_tree * spatial.trans(0, 0, d), theta
         else:  # Trans_Z(q + d)
             X_tree, offset = X_tree * spatial.transform(spatial.rot_z(theta)), d
-        links.append(_row_link(row, i, where, X_tree, offset, sp.eye(4)))
+        links.append(_row_link(row, i, tree[i - 1], where, X_tree, offset, sp.eye(4)))
     tool_T = sp.eye(4) if tool is None else sp.Matrix(tool)
     table = tuple(dataclasses.replace(r) for r in rows)
     return Robot(name=name, links=tuple(links), gravity=gravity, tool=tool_T, convention="mdh", table=table, source=source)
@@ -141,8 +175,11 @@ def _matrix(value, shape, where) -> sp.Matrix:
     return M.applyfunc(lambda v: to_sympy(v, where))
 
 
-def from_poe(M_list, G_list, S_list, *, gravity=DEFAULT_GRAVITY, name: str = "robot", friction=None, source: str = "") -> Robot:
-    """A serial robot from screw axes in the Modern Robotics form (Lynch & Park 8.3.2).
+def from_poe(M_list, G_list, S_list, *, gravity=DEFAULT_GRAVITY, name: str = "robot", friction=None, source: str = "",
+             parents: Sequence[int] | None = None) -> Robot:
+    """A serial robot from screw axes in the Modern Robotics form (Lynch & Park 8.3.2); with
+    `parents` (an index per joint, -1 for the base, each before its children) a tree whose home
+    pose M_{p,i} places CoM frame {i} in its parent's CoM frame.
 
     `M_list` holds the n+1 home poses M_{i-1,i} of the centre-of-mass frames (the last is the tool
     frame in {n}), `G_list` the n spatial inertias G_i = diag(I_b, m 1) in those frames, `S_list` the
@@ -159,12 +196,14 @@ def from_poe(M_list, G_list, S_list, *, gravity=DEFAULT_GRAVITY, name: str = "ro
     M = [_matrix(m, (4, 4), f"Mlist[{i}]") for i, m in enumerate(M_list)]
     G = [_matrix(g, (6, 6), f"Glist[{i}]") for i, g in enumerate(G_list)]
     friction = friction or [{}] * n
+    tree = list(range(-1, n - 1)) if parents is None else list(parents)
     links = []
-    M0 = sp.eye(4)  # home pose of CoM frame {i} in the space frame
-    p_prev = sp.zeros(3, 1)  # position of joint frame {i-1} in CoM frame {i-1}
+    homes, points = [], []  # per joint: home pose of CoM frame {i} in the space frame, joint frame origin in it
     for i in range(n):
         where = f"joint {i + 1}"
-        M0 = M0 * M[i]
+        p_prev = points[tree[i]] if tree[i] >= 0 else sp.zeros(3, 1)  # the parent's joint frame in its CoM frame
+        M0 = (homes[tree[i]] if tree[i] >= 0 else sp.eye(4)) * M[i]
+        homes.append(M0)
         A = spatial.adjoint(spatial.inverse(M0)) * S[:, i]
         w, v = A[:3, 0], A[3:, 0]
         if any(x != 0 for x in w):
@@ -192,7 +231,7 @@ def from_poe(M_list, G_list, S_list, *, gravity=DEFAULT_GRAVITY, name: str = "ro
         links.append(
             Link(
                 name=f"link{i + 1}",
-                parent=i - 1,
+                parent=tree[i],
                 joint=joint,
                 joint_name=f"joint{i + 1}",
                 X_tree=X_tree,
@@ -205,8 +244,8 @@ def from_poe(M_list, G_list, S_list, *, gravity=DEFAULT_GRAVITY, name: str = "ro
                 coulomb_neg=-to_sympy(f.get("coulomb", 0)),
             )
         )
-        p_prev = p
-    tool = spatial.trans(*(-p_prev)) * M[n]
+        points.append(p)
+    tool = spatial.trans(*(-points[-1])) * M[n]
     g = _matrix(gravity, (3, 1), "gravity")
     return Robot(name=name, links=tuple(links), gravity=g, tool=tool, convention="poe",
                  table=(tuple(M_list), tuple(G_list), S_list), source=source)

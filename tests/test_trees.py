@@ -211,3 +211,106 @@ def test_the_whole_hand_agrees_with_pinocchio_on_every_term(tmp_path):
         assert relative_error(Y, pinocchio_regressor(pin, model, data, q, qd, qdd)) < 1e-10
         F = evaluate(d.F, qd=qd).ravel()
         assert relative_error(evaluate(d["forward_dynamics"], q=q, qd=qd, tau=tau + F).ravel(), qdd) < 1e-9
+
+
+# -- description files -----------------------------------------------------------------------------
+Y_TREE = """
+name = "ytree"
+convention = "{convention}"
+gravity = [0, -9.81, -3]
+{joints}
+"""
+Y_JOINTS = [  # (name, parent, a, alpha, d, mass, com, inertia): a trunk, two branches, one of them two links long
+    ("trunk", "", 0, 0, 0, 2.0, [0.5, 0, 0.1], [0.01, 0.02, 0.025, 0.001, 0, 0]),
+    ("left", "trunk", 1.0, 0, 0, 1.0, [0.4, 0.02, 0], [0.011, 0.012, 0.013, 0, 0.001, 0]),
+    ("right", "trunk", 1.0, "pi/2", 0.1, 1.5, [0.3, 0.05, 0], [0.02, 0.021, 0.022, 0, 0, 0.002]),
+    ("left2", "left", 0.8, 0, 0, 0.5, [0.2, 0, 0], [0.003, 0.004, 0.005, 0, 0, 0]),
+]
+
+
+def y_tree(convention: str, parent_key=True) -> str:
+    out = []
+    for name, parent, a, alpha, d, m, com, inertia in Y_JOINTS:
+        row = f'[[joint]]\nname = "{name}"\na = {a}\nalpha = "{alpha}"\nd = {d}\nmass = {m}\ncom = {com}\ninertia = {inertia}\n'
+        out.append(row + (f'parent = "{parent}"\n' if parent and parent_key else ""))
+    return Y_TREE.format(convention=convention, joints="\n".join(out))
+
+
+def y_tree_urdf() -> str:
+    """The modified-DH Y tree as a URDF: origin Rx(alpha) Tx(a) Tz(d) = xyz (a, -d sin alpha, d cos alpha), rpy (alpha, 0, 0)."""
+    import math
+
+    elements = [link("base")]
+    for name, parent, a, alpha, d, m, com, inertia in Y_JOINTS:
+        alpha = math.pi / 2 if alpha == "pi/2" else float(alpha)
+        elements.append(link(name, m, inertia, xyz=" ".join(map(str, com))))
+        xyz = f"{a} {-d * math.sin(alpha)!r} {d * math.cos(alpha)!r}"
+        elements.append(joint(f"j_{name}", "revolute", parent or "base", name, xyz=xyz, rpy=f"{alpha!r} 0 0"))
+    return robot_xml(*elements).replace('name="test"', 'name="ytree"')
+
+
+def test_a_description_file_tree_agrees_with_pinocchio_on_the_same_urdf(tmp_path):
+    robot = symdyn.io.parse_description(y_tree("mdh"), filename="ytree.toml")
+    assert robot.parents == (-1, 0, 0, 1)
+    (tmp_path / "ytree.urdf").write_text(y_tree_urdf())
+    model = pin.buildModelFromUrdf(str(tmp_path / "ytree.urdf"))
+    data = model.createData()
+    model.gravity.linear = np.array([0, -9.81, -3.0])
+    # Pinocchio's order is depth-first (trunk, left, left2, right); the file's is parents first
+    P = np.zeros((4, 4))
+    for k, link_ in enumerate(robot.links):
+        P[list(model.names).index(f"j_{link_.name}") - 1, k] = 1
+    d = symdyn.derive(robot, ["tau", "M", "F"])
+    for q, qd, qdd in states(4):
+        M = pin.crba(model, data, P @ q)
+        assert relative_error(evaluate(d.M, q=q), P.T @ (np.triu(M) + np.triu(M, 1).T) @ P) < 1e-12
+        tau = P.T @ pin.rnea(model, data, P @ q, P @ qd, P @ qdd)
+        assert relative_error(evaluate(d.tau, q=q, qd=qd, qdd=qdd).ravel(), tau) < 1e-12
+    chain = symdyn.io.parse_description(y_tree("mdh", parent_key=False), filename="ytree.toml")
+    assert chain.is_chain() and not robot.is_chain()  # without the key, each joint hangs from the previous one
+
+
+def test_standard_dh_and_screw_trees_place_each_branch_on_its_parent():
+    """Standard DH: joint frame {i} is the parent's DH frame turned by q_i (the link poses against
+    the hand-chained ^0T_parent Rz(q) Tz(d) Tx(a) Rx(alpha)), and Pinocchio on the same description
+    (depth-first order). Screw axes: the modified-DH tree written as home poses M_{p,i} of the
+    centre-of-mass frames and space screws has the same M and tau."""
+    from symdyn import spatial
+    from symdyn.oracles import pinocchio_terms, to_pinocchio
+
+    robot = symdyn.io.parse_description(y_tree("dh"), filename="ytree.toml")
+    poses = symdyn.derive(robot, ["link_poses"])["link_poses"]
+    q = states(4)[0, 0]
+    T = evaluate(poses, q=q).reshape(4, 4, 4)
+    dh = []
+    for i, (name, parent, a, alpha, dd, *_rest) in enumerate(Y_JOINTS):
+        alpha = np.pi / 2 if alpha == "pi/2" else float(alpha)
+        base = dh[[n for n, *_ in Y_JOINTS].index(parent)] if parent else np.eye(4)
+        assert np.allclose(T[i], base @ np.array(spatial.transform(spatial.rot_z(q[i])).evalf(), float)), name
+        dh.append(T[i] @ np.array((spatial.trans(0, 0, dd) * spatial.trans(a, 0, 0) * spatial.transform(spatial.rot_x(alpha))).evalf(), float))
+    # Pinocchio wants each subtree contiguous: trunk, left, left2, right
+    depth_first = robot.replace(links=tuple(robot.links[i].replace(parent=p) for i, p in zip((0, 1, 3, 2), (-1, 0, 1, 0))))
+    d = symdyn.derive(depth_first, ["tau", "M", "F"])
+    model = to_pinocchio(depth_first)
+    for q, qd, qdd in states(4):
+        theirs = pinocchio_terms(model, q, qd, qdd)
+        assert relative_error(evaluate(d.M, q=q), theirs["M"]) < 1e-12
+        assert relative_error(evaluate(d.tau, q=q, qd=qd, qdd=qdd).ravel(), theirs["tau"]) < 1e-12
+
+    mdh = symdyn.io.parse_description(y_tree("mdh"), filename="ytree.toml")
+    home = evaluate(symdyn.derive(mdh, ["link_poses"])["link_poses"], q=np.zeros(4)).reshape(4, 4, 4)
+    C = [home[i] @ np.array(spatial.trans(*link_.com).evalf(), float) for i, link_ in enumerate(mdh.links)]
+    M_list = [np.linalg.inv(C[p]) @ C[i] if p >= 0 else C[i] for i, p in enumerate(mdh.parents)]
+    M_list.append(np.linalg.inv(C[-1]) @ home[-1])  # the tool frame: the last joint frame
+    G_list = [np.block([[np.array(l.inertia.evalf(), float), np.zeros((3, 3))], [np.zeros((3, 3)), float(l.mass) * np.eye(3)]])
+              for l in mdh.links]
+    S = np.array([np.r_[home[i][:3, 2], -np.cross(home[i][:3, 2], home[i][:3, 3])] for i in range(4)]).T
+    screws = symdyn.from_poe(M_list, G_list, S, gravity=(0, -9.81, -3), parents=mdh.parents)
+    ours, theirs = symdyn.derive(screws, ["tau", "M"]), symdyn.derive(mdh, ["tau", "M"])
+    for q, qd, qdd in states(4):
+        assert relative_error(evaluate(ours.M, q=q), evaluate(theirs.M, q=q)) < 1e-12
+        assert relative_error(evaluate(ours.tau, q=q, qd=qd, qdd=qdd), evaluate(theirs.tau, q=q, qd=qd, qdd=qdd)) < 1e-12
+    with pytest.raises(ModelError, match=r"ytree.toml: joint\[2\].parent: 'nowhere' is not the name of an earlier joint \(trunk\)"):
+        symdyn.io.parse_description(y_tree("mdh").replace('parent = "trunk"\n', 'parent = "nowhere"\n'), filename="ytree.toml")
+    with pytest.raises(ModelError, match=r"joint\[1\].name: 'base' names the base"):
+        symdyn.io.parse_description(y_tree("mdh").replace('name = "trunk"', 'name = "base"'), filename="ytree.toml")

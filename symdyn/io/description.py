@@ -21,7 +21,7 @@ import tomllib
 import sympy as sp
 
 from .. import parameters, spatial
-from ..builders import DEFAULT_GRAVITY, DH, row_dynamics, from_dh, from_mdh, from_poe
+from ..builders import BASE, DEFAULT_GRAVITY, DH, from_dh, from_mdh, from_poe, parents, row_dynamics
 from .files import MAX_MAGNITUDE, check_magnitude, read_bounded
 from ..joints import JOINT_TYPES, REVOLUTE
 from ..model import ModelError, Robot, check_inertia, inertia_matrix
@@ -35,9 +35,9 @@ MAX_BYTES = 1024 * 1024
 TOP_KEYS = ("name", "convention", "gravity", "tool", "source", "parameters", "joint")
 DYNAMIC_KEYS = ("mass", "inertia", "viscous", "coulomb", "motor_inertia", "gear_ratio", "limits")
 JOINT_KEYS = {
-    "dh": ("name", "type", "a", "alpha", "d", "theta", "com") + DYNAMIC_KEYS,
-    "mdh": ("name", "type", "a", "alpha", "d", "theta", "com") + DYNAMIC_KEYS,
-    "poe": ("name", "type", "screw", "home") + DYNAMIC_KEYS,
+    "dh": ("name", "parent", "type", "a", "alpha", "d", "theta", "com") + DYNAMIC_KEYS,
+    "mdh": ("name", "parent", "type", "a", "alpha", "d", "theta", "com") + DYNAMIC_KEYS,
+    "poe": ("name", "parent", "type", "screw", "home") + DYNAMIC_KEYS,
 }
 FRICTION_FIELDS = ("viscous", "coulomb_pos", "coulomb_neg", "motor_inertia", "gear_ratio", "limits")
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
@@ -173,6 +173,15 @@ def parse_description(text: str, *, filename: str = "robot.toml", allow_nonphysi
     if not isinstance(joints, list) or not joints:
         reader.fail("joint", "expected one or more [[joint]] tables")
     rows = [_row(reader, row, convention, f"joint[{i}]") for i, row in enumerate(joints, start=1)]
+    names = [row.name or f"link{i}" for i, (row, _) in enumerate(rows, start=1)]
+    for i, (row, _) in enumerate(rows):
+        if row.parent and row.parent != BASE:
+            earlier = names[:i]
+            if row.parent not in earlier:
+                reader.fail(f"joint[{i + 1}].parent", f"{row.parent!r} is not the name of an earlier joint "
+                            f"({', '.join(earlier) or 'none'}) nor {BASE!r}")
+            if earlier.count(row.parent) > 1:
+                reader.fail(f"joint[{i + 1}].parent", f"{row.parent!r} names {earlier.count(row.parent)} earlier joints")
     try:
         if convention == "poe":
             robot = _from_poe(reader, rows, name=name, gravity=gravity, tool=tool, source=source)
@@ -192,10 +201,13 @@ def _row(reader: _Reader, row, convention: str, path: str) -> tuple[DH, dict]:
     if joint not in JOINT_TYPES:
         reader.fail(f"{path}.type", f"expected 'revolute' or 'prismatic', got {joint!r}")
     fields["joint"] = joint
-    if "name" in row:
-        if not isinstance(row["name"], str):
-            reader.fail(f"{path}.name", f"expected a string, got {_kind(row['name'])}")
-        fields["name"] = row["name"]
+    for key in ("name", "parent"):
+        if key in row:
+            if not isinstance(row[key], str) or not row[key]:
+                reader.fail(f"{path}.{key}", f"expected a name, got {_kind(row[key]) if row[key] != '' else 'an empty string'}")
+            fields[key] = row[key]
+    if fields.get("name") == BASE:
+        reader.fail(f"{path}.name", f"{BASE!r} names the base (a joint's parent); call the link otherwise")
     for key in ("a", "alpha", "d", "theta", "mass", "viscous", "motor_inertia", "gear_ratio"):
         if key in row:
             fields[key] = reader.value(row[key], f"{path}.{key}")
@@ -233,7 +245,9 @@ def _from_poe(reader: _Reader, rows, *, name, gravity, tool, source) -> Robot:
         G[3:, 3:] = sp.sympify(row.mass) * sp.eye(3)
         G_list.append(G)
     S = sp.Matrix([extra["screw"] for _, extra in rows]).T
-    robot = from_poe(M_list, G_list, S, gravity=gravity, name=name, source=source)
+    table = [row for row, _ in rows]
+    tree = parents(table, [row.name or f"link{i}" for i, row in enumerate(table, start=1)], "poe")
+    robot = from_poe(M_list, G_list, S, gravity=gravity, name=name, source=source, parents=tree)
     links = []
     for i, ((row, extra), link) in enumerate(zip(rows, robot.links), start=1):
         if extra["type_given"] and row.joint != link.joint:
