@@ -281,7 +281,7 @@ def symbolic_lengths(robot: Robot) -> Robot:
             return sp.Matrix(rebuilt.links[link].X_body) * offset
 
         frames = tuple(dataclasses.replace(f, pose=keep_on_dh_frame(f.link, f.pose)) for f in robot.frames)
-        return robot.replace(links=links, tool=keep_on_dh_frame(-1, robot.tool), frames=frames, table=tuple(rows))
+        return robot.replace(links=links, tool=keep_on_dh_frame(robot.tool_index, robot.tool), frames=frames, table=tuple(rows))
     links = []
     for i, link in enumerate(robot.links):
         X = sp.Matrix(link.X_tree)

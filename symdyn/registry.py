@@ -93,7 +93,7 @@ REGISTRY: tuple[Term, ...] = (
     ),
     Term(
         "forward_dynamics", "qdd", "\\ddot{q}", "joint accelerations", "\\ddot{q}",
-        "qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M "
+        "qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) "
         "(Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0)",
         ("q", "qd", "tau"), "forward_dynamics:forward_dynamics", requires=("mass_matrix", "inverse_dynamics"),
         fragment="qdd", recursion=False, tip=-1,

@@ -251,7 +251,8 @@ def test_long_sums_break_and_read_back():
     assert max((abs(c) for c in difference.coeffs()), default=0) < 1e-14
 
 
-BUNDLED = [pytest.param(name, marks=pytest.mark.slow) if name == "panda" else name for name in symdyn.robots.NAMES]
+BUNDLED = [pytest.param(name, marks=pytest.mark.slow) if name in ("panda", "dual_puma560") else name
+           for name in symdyn.robots.NAMES]
 
 
 @needs_pdflatex

@@ -10,7 +10,7 @@ import pytest
 from symdyn.pipeline import bundled_files, generated_dir
 from symdyn.robots import NAMES
 
-FAST = [n for n in NAMES if n != "panda"]
+FAST = [n for n in NAMES if n not in ("panda", "dual_puma560")]  # the 12-joint tree: in the slow run
 
 
 def _compare(name: str) -> None:
@@ -42,8 +42,9 @@ def test_generated_files_are_up_to_date(name):
 
 
 @pytest.mark.slow
-def test_generated_panda_is_up_to_date():
-    _compare("panda")
+@pytest.mark.parametrize("name", ["panda", "dual_puma560"])
+def test_generated_slow_robots_are_up_to_date(name):
+    _compare(name)
 
 
 def test_ci_pins_the_versions_generated_was_made_with():

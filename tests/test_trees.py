@@ -314,3 +314,21 @@ def test_standard_dh_and_screw_trees_place_each_branch_on_its_parent():
         symdyn.io.parse_description(y_tree("mdh").replace('parent = "trunk"\n', 'parent = "nowhere"\n'), filename="ytree.toml")
     with pytest.raises(ModelError, match=r"joint\[1\].name: 'base' names the base"):
         symdyn.io.parse_description(y_tree("mdh").replace('name = "trunk"', 'name = "base"'), filename="ytree.toml")
+
+
+def test_the_bundled_dual_arm_is_a_tree_that_agrees_with_pinocchio():
+    from symdyn.oracles import pinocchio_terms, to_pinocchio
+
+    robot = symdyn.load("dual_puma560")
+    assert robot.parents == (-1, 0, 1, 2, 3, 4, -1, 6, 7, 8, 9, 10) and robot.tool_index == 5
+    assert [link.joint_name for link in robot.links][5:7] == ["left_joint6", "right_joint1"]
+    d = symdyn.derive(robot, ["M", "tau", "F"])
+    zeros = {(i, j) for i in range(12) for j in range(12) if d.M.outputs[i * 12 + j] == 0}
+    assert {(i, j) for i in range(6) for j in range(6, 12)} <= zeros and len(zeros) == 80
+    model = to_pinocchio(robot, armature=True)
+    data = model.createData()
+    for q, qd, tau in states(12):
+        theirs = pinocchio_terms(model, q, qd, np.zeros(12))
+        assert relative_error(evaluate(d.M, q=q), theirs["M"]) < 1e-12
+        ours = evaluate(d["forward_dynamics"], q=q, qd=qd, tau=tau + evaluate(d.F, qd=qd).ravel()).ravel()
+        assert relative_error(ours, pin.aba(model, data, q, qd, tau)) < 1e-10

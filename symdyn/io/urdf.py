@@ -32,6 +32,15 @@ Mapping onto `symdyn.model` (URDF joint frame = child link frame):
   root -> base transform with the joints above the base taken at zero;
 - convention "urdf", URDF names kept raw.
 
+Trees. With several `tips` (`--tip` repeated) the robot keeps every moving joint on the paths from
+the base to the tips, and with `all_joints` (`--all-joints`) every moving joint below the base;
+the rest is locked and merged as for a chain. The links are ordered depth-first from the base with
+siblings in the order of their joint names: urdfdom keeps the joints in a map sorted by name, so
+this is Pinocchio's order, and vectors map one to one. The tool frame is on the first tip (the
+tip wrench acts there: one tip wrench, the first tip's); each further tip is a named frame called
+by its link name (`Robot.frames`). A single tip keeps the chain order below (mimic branches
+before the chain goes on, the tip's link last).
+
 By default the base is the root link and the tip the single terminal moving link (extended to the
 single leaf of its fixed subtree if it has exactly one, such as xArm's `link_eef`). When several
 moving branches end in different leaves (Panda's fingers), the error lists the candidate tips.
