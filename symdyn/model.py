@@ -148,7 +148,7 @@ def check_inertia(mass, inertia: sp.Matrix, where: str, tolerance: float = 1e-9,
             raise ModelError(where, f"{problem}: refused by --strict (without it, --allow-nonphysical loads it as given)")
         import warnings
 
-        warnings.warn(ModelWarning(where, f"{problem}: loaded as given (--allow-nonphysical)"), stacklevel=3)
+        warnings.warn(ModelWarning(where, f"{problem}: loaded as given"), stacklevel=3)
 
 
 def joint_model(joint: str, where: str) -> joints.JointModel:

@@ -5,8 +5,8 @@ Each file either generates, and then the generated module matches Pinocchio on t
 the rigid-body tau to 1e-9 on random states, joints matched by name, every joint off the chain
 locked at zero, mimic joints through Pinocchio's mimic model), or is refused with exit status 2 and
 one line naming the file. A traceback, an internal error (status 1), more than one line, or a run
-longer than `TIMEOUT` fails. Trees (several leaves) are refused by default today: that is the trees
-issue. The counts, with the reasons, are printed at the end (`-rA` not needed).
+longer than `TIMEOUT` fails. Trees (several leaves) are refused by default (the
+defaults name no --tip and no --all-joints; tests/test_trees.py covers those). The counts, with the reasons, are printed at the end (`-rA` not needed).
 
 Slow (minutes): `python -m pytest -m sweep`, its own CI step.
 """

@@ -194,7 +194,7 @@ def test_dual_arm_mass_matrix_skips_the_entries_between_the_arms_and_ltdl_does_n
 @pytest.mark.slow
 def test_the_whole_hand_agrees_with_pinocchio_on_every_term(tmp_path):
     """All 16 joints of the Allegro hand: tau, M, V, G, C and the regressor (Pinocchio's
-    computeJointTorqueRegressor, reordered)."""
+    computeJointTorqueRegressor, reordered); the base regressor times the base values is tau."""
     from casadi_pinocchio_helpers import pinocchio_regressor
 
     robot = load(HAND, all_joints=True)
@@ -211,6 +211,8 @@ def test_the_whole_hand_agrees_with_pinocchio_on_every_term(tmp_path):
         assert relative_error(Y, pinocchio_regressor(pin, model, data, q, qd, qdd)) < 1e-10
         F = evaluate(d.F, qd=qd).ravel()
         assert relative_error(evaluate(d["forward_dynamics"], q=q, qd=qd, tau=tau + F).ravel(), qdd) < 1e-9
+        beta = np.array([float(v) for v in d.base_parameters.values])
+        assert relative_error(evaluate(d["base_regressor"], q=q, qd=qd, qdd=qdd) @ beta, tau + F) < 1e-10
 
 
 # -- description files -----------------------------------------------------------------------------
