@@ -131,6 +131,9 @@ def config_header(prefix: str, header: str, model, states: dict, rounds: int) ->
         c_array("ARMATURE", model.armature),
         c_array("GRAVITY", model.gravity.linear),
         c_array("TOOL", model.frames[model.getFrameId("tool")].placement.homogeneous[:3].ravel()),  # 3 x 4, row-major
+        # a tree: each joint's parent joint (0 for the base) and the tool frame's joint
+        f"static const int PARENT[{n}] = {{{', '.join(str(model.parents[i]) for i in range(1, model.njoints))}}};",
+        f"#define TOOL_JOINT {model.frames[model.getFrameId('tool')].parentJoint}",
         "#endif",
         "#endif",
     ]

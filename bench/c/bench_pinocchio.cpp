@@ -66,24 +66,23 @@ int main()
 {
     namespace pin = pinocchio;
     pin::Model model;
-    pin::JointIndex parent = 0;
     for (int i = 0; i < DOF; ++i) {
         Eigen::Matrix3d R;
         R << PLACEMENT[i][0], PLACEMENT[i][1], PLACEMENT[i][2], PLACEMENT[i][4], PLACEMENT[i][5], PLACEMENT[i][6],
             PLACEMENT[i][8], PLACEMENT[i][9], PLACEMENT[i][10];
         const Eigen::Vector3d p(PLACEMENT[i][3], PLACEMENT[i][7], PLACEMENT[i][11]);
-        parent = model.addJoint(parent, pin::JointModelRZ(), pin::SE3(R, p), "joint" + std::to_string(i + 1));
+        const pin::JointIndex joint = model.addJoint(PARENT[i], pin::JointModelRZ(), pin::SE3(R, p), "joint" + std::to_string(i + 1));
         Eigen::Matrix3d I;
         I << INERTIA[i][4], INERTIA[i][5], INERTIA[i][6], INERTIA[i][5], INERTIA[i][7], INERTIA[i][8], INERTIA[i][6],
             INERTIA[i][8], INERTIA[i][9];
         const Eigen::Vector3d c(INERTIA[i][1], INERTIA[i][2], INERTIA[i][3]);
-        model.appendBodyToJoint(parent, pin::Inertia(INERTIA[i][0], c, I), pin::SE3::Identity());
+        model.appendBodyToJoint(joint, pin::Inertia(INERTIA[i][0], c, I), pin::SE3::Identity());
         model.armature[i] = ARMATURE[i];
     }
     model.gravity.linear(Eigen::Vector3d(GRAVITY[0], GRAVITY[1], GRAVITY[2]));
     Eigen::Matrix3d R_tool;
     R_tool << TOOL[0], TOOL[1], TOOL[2], TOOL[4], TOOL[5], TOOL[6], TOOL[8], TOOL[9], TOOL[10];
-    const pin::FrameIndex tool = model.addFrame(pin::Frame("tool", parent, 0,
+    const pin::FrameIndex tool = model.addFrame(pin::Frame("tool", TOOL_JOINT, 0,
         pin::SE3(R_tool, Eigen::Vector3d(TOOL[3], TOOL[7], TOOL[11])), pin::OP_FRAME));
     pin::Data data(model);
     pin::Data::Matrix6x J(6, DOF), J_local(6, DOF);
