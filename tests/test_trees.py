@@ -334,3 +334,23 @@ def test_the_bundled_dual_arm_is_a_tree_that_agrees_with_pinocchio():
         assert relative_error(evaluate(d.M, q=q), theirs["M"]) < 1e-12
         ours = evaluate(d["forward_dynamics"], q=q, qd=qd, tau=tau + evaluate(d.F, qd=qd).ravel()).ravel()
         assert relative_error(ours, pin.aba(model, data, q, qd, tau)) < 1e-10
+
+
+def test_every_example_robot_data_file_as_a_tree_has_pinocchios_joint_order():
+    """--all-joints on every URDF that example-robot-data ships: it loads with exactly Pinocchio's
+    joints in Pinocchio's order (mimic joints included, as Pinocchio reads them without its mimic
+    model), or is refused with a ModelError (a broken mimic reference, no moving joints, an
+    empty stub, a tensor that is not positive semi-definite)."""
+    from urdf_paths import robots_dir
+
+    loaded, refused = 0, []
+    for path in sorted(robots_dir().rglob("*.urdf")):
+        try:
+            robot = load(path.relative_to(robots_dir()).as_posix(), all_joints=True)
+        except ModelError as exc:
+            refused.append(str(exc).split(":")[0])
+            continue
+        model = pin.buildModelFromUrdf(str(path))
+        assert [link.joint_name for link in robot.links] == list(model.names)[1:], path.name
+        loaded += 1
+    assert loaded >= 60 and len(refused) <= 6, (loaded, refused)
