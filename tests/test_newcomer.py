@@ -241,7 +241,7 @@ def test_show_prints_the_tool_as_the_description_gives_it(tmp_path):
 def test_symbolic_lengths_on_a_urdf_keep_tool_and_centres_of_mass(tmp_path):
     """--symbolic-lengths names the placements between joint frames; the tool offset and the
     centres of mass are in their link's own frame and keep their values, as the help says."""
-    robot = symdyn.load(robot_file(UR5), tip="tool0").with_symbolic_lengths()
+    robot = symdyn.symbolic_lengths(symdyn.load(robot_file(UR5), tip="tool0"))
     names = {s.name for s in robot.parameters()}
     assert {"pz1", "py2", "pz3"} <= names and robot.tool.free_symbols == set()
     assert all(not sp_free(link.com) for link in robot.links)
