@@ -6,7 +6,7 @@ and the kinematics of the tool frame (pose T, Jacobians J and J_tool with rows l
 velocity, Jdot qd, task-space inertia Lambda and bias mu + p).
 
 Depends only on casadi. Each builder below rebuilds one SX graph; `functions()` returns them all as
-casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, C, G, F, qdd, B, Cc, T, U, Y, Y_b, T, T_links, J, J_tool, Jdot_qd, Lambda, mu_p).
+casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, C, G, F, tau_tip, qdd, B, Cc, T, U, Y, Y_b, T, T_links, J, J_tool, Jdot_qd, Lambda, mu_p).
 f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then moment,
 in the tool frame. Coulomb friction uses sign(qd), or tanh(qd / eps) with coulomb="smooth".
 
@@ -17,11 +17,12 @@ Model sha256 13129150b64734a9747230dce078d096c872dfa1c9725b1e43953bb4ba407a7d.
 import casadi as ca
 
 DOF = 3
+JOINTS = ("joint1", "joint2", "joint3")  # the order of q, qd, qdd, tau
 PARAMETERS = ()
 # tau = regressor(q, qd, qdd) @ pi and tau = base_regressor(q, qd, qdd) @ beta, beta = base_parameters()(pi)
 STANDARD_PARAMETERS = ("XX1", "XY1", "XZ1", "YY1", "YZ1", "ZZ1", "MX1", "MY1", "MZ1", "m1", "Ia1", "Fv1", "Fc1", "Fo1", "XX2", "XY2", "XZ2", "YY2", "YZ2", "ZZ2", "MX2", "MY2", "MZ2", "m2", "Ia2", "Fv2", "Fc2", "Fo2", "XX3", "XY3", "XZ3", "YY3", "YZ3", "ZZ3", "MX3", "MY3", "MZ3", "m3", "Ia3", "Fv3", "Fc3", "Fo3")
 BASE_PARAMETERS = ("XX1R", "MX1R", "MY1R", "Fv1", "Fc1", "Fo1", "XX2R", "XY2", "XZ2", "YY2R", "YZ2R", "MX2", "MZ2R", "Fv2", "Fc2", "Fo2", "XX3R", "XY3", "XZ3", "YY3", "YZ3", "MX3", "MZ3", "Ia3", "Fv3", "Fc3", "Fo3")
-FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "forward_dynamics", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "jacobian", "tool_jacobian", "jacobian_dot_qd", "task_inertia", "task_bias")
+FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "jacobian", "tool_jacobian", "jacobian_dot_qd", "task_inertia", "task_bias")
 
 
 def _coulomb(coulomb, eps):
@@ -568,8 +569,53 @@ def friction(coulomb="sign", eps=0.01):
     )
 
 
+def tip_wrench(coulomb="sign", eps=0.01):
+    """tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+
+    tip_wrench(q[3], f_tip[6]) -> tau_tip[3]. Operations: 28 mul, 21 add, 4 fn; 71 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 3)
+    q1, q2, q3 = ca.vertsplit(q)
+    f_tip = ca.SX.sym("f_tip", 6)
+    f_tip1, f_tip2, f_tip3, f_tip4, f_tip5, f_tip6 = ca.vertsplit(f_tip)
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    c3 = ca.cos(q3)
+    s3 = ca.sin(q3)
+    x0 = f_tip4 - f_tip2*0.39225000000000004
+    x1 = f_tip5 + f_tip3*0.00015900000000000636 + f_tip1*0.39225000000000004
+    x2 = f_tip6 - f_tip2*0.00015900000000000636
+    x3 = c3*f_tip1 + f_tip3*s3
+    x4 = c3*f_tip3 - f_tip1*s3
+    x5 = c3*x0 + s3*x2
+    x6 = c3*x2 - s3*x0
+    x7 = x5 - x4*0.1197 - f_tip2*0.425
+    x8 = x1 + x3*0.425
+    x9 = x6 + x3*0.1197
+    x10 = c2*x3 + s2*x4
+    x11 = c2*x4 - s2*x3
+    x12 = c2*x7 + s2*x9
+    x13 = c2*x9 - s2*x7
+    x14 = x13 + f_tip2*0.4555795 - x10*0.13585
+    x16 = f_tip2*0.4554205 - x12 - x11*0.13585
+    x17 = x14 + x16
+    tau_tip = ca.vertcat(
+        x17,
+        x8,
+        x1,
+    )
+    return ca.Function(
+        "tip_wrench",
+        [q, f_tip],
+        [ca.cse(tau_tip)],
+        ["q", "f_tip"],
+        ["tau_tip"],
+    )
+
+
 def forward_dynamics(coulomb="sign", eps=0.01):
-    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with tau - J(q)^T F_tip for tau.
+    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with tau - J(q)^T F_tip for tau.
 
     forward_dynamics(q[3], qd[3], tau[3], f_tip[6]) -> qdd[3]. Operations: 237 mul, 173 add, 9 fn; 437 CasADi instructions.
     """
@@ -2191,6 +2237,7 @@ def functions(coulomb="sign", eps=0.01):
         "coriolis_matrix": coriolis_matrix(coulomb, eps),
         "gravity_vector": gravity_vector(coulomb, eps),
         "friction": friction(coulomb, eps),
+        "tip_wrench": tip_wrench(coulomb, eps),
         "forward_dynamics": forward_dynamics(coulomb, eps),
         "coriolis_b": coriolis_b(coulomb, eps),
         "centrifugal_c": centrifugal_c(coulomb, eps),

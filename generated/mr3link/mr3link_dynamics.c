@@ -14,43 +14,6 @@ static inline double symdyn_sign(double x)
     return (double)((x > 0.0) - (x < 0.0));
 }
 
-/* J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 28 mul, 21 add, 4 fn. */
-static void mr3link_tip_wrench(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT f_tip, double *MR3LINK_RESTRICT tau_tip)
-{
-    const double q2 = q[1];
-    const double q3 = q[2];
-    const double f_tip1 = f_tip[0];
-    const double f_tip2 = f_tip[1];
-    const double f_tip3 = f_tip[2];
-    const double f_tip4 = f_tip[3];
-    const double f_tip5 = f_tip[4];
-    const double f_tip6 = f_tip[5];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
-    const double x0 = -0.39225000000000004*f_tip2 + f_tip4;
-    const double x1 = 0.39225000000000004*f_tip1 + 0.00015900000000000636*f_tip3 + f_tip5;
-    const double x2 = -0.00015900000000000636*f_tip2 + f_tip6;
-    const double x3 = c3*f_tip1 + f_tip3*s3;
-    const double x4 = c3*f_tip3 - f_tip1*s3;
-    const double x5 = c3*x0 + s3*x2;
-    const double x6 = c3*x2 - s3*x0;
-    const double x7 = -0.425*f_tip2 - 0.1197*x4 + x5;
-    const double x8 = x1 + 0.425*x3;
-    const double x9 = 0.1197*x3 + x6;
-    const double x10 = c2*x3 + s2*x4;
-    const double x11 = c2*x4 - s2*x3;
-    const double x12 = c2*x7 + s2*x9;
-    const double x13 = c2*x9 - s2*x7;
-    const double x14 = 0.4555795*f_tip2 - 0.13585*x10 + x13;
-    const double x16 = 0.4554205*f_tip2 - 0.13585*x11 - x12;
-    const double x17 = x14 + x16;
-    tau_tip[0] = x17;
-    tau_tip[1] = x8;
-    tau_tip[2] = x1;
-}
-
 /* tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler). Operations: 154 mul, 112 add, 9 fn; f_tip adds 28 mul, 21 add, 4 fn. */
 void mr3link_inverse_dynamics(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT qdd, const double *MR3LINK_RESTRICT f_tip, double *MR3LINK_RESTRICT tau)
 {
@@ -514,7 +477,44 @@ void mr3link_friction(const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRIC
     F[2] = 0;
 }
 
-/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 209 mul, 149 add, 9 fn. */
+/* tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces). Operations: 28 mul, 21 add, 4 fn. */
+void mr3link_tip_wrench(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT f_tip, double *MR3LINK_RESTRICT tau_tip)
+{
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double f_tip1 = f_tip[0];
+    const double f_tip2 = f_tip[1];
+    const double f_tip3 = f_tip[2];
+    const double f_tip4 = f_tip[3];
+    const double f_tip5 = f_tip[4];
+    const double f_tip6 = f_tip[5];
+    const double c2 = cos(q2);
+    const double s2 = sin(q2);
+    const double c3 = cos(q3);
+    const double s3 = sin(q3);
+    const double x0 = -0.39225000000000004*f_tip2 + f_tip4;
+    const double x1 = 0.39225000000000004*f_tip1 + 0.00015900000000000636*f_tip3 + f_tip5;
+    const double x2 = -0.00015900000000000636*f_tip2 + f_tip6;
+    const double x3 = c3*f_tip1 + f_tip3*s3;
+    const double x4 = c3*f_tip3 - f_tip1*s3;
+    const double x5 = c3*x0 + s3*x2;
+    const double x6 = c3*x2 - s3*x0;
+    const double x7 = -0.425*f_tip2 - 0.1197*x4 + x5;
+    const double x8 = x1 + 0.425*x3;
+    const double x9 = 0.1197*x3 + x6;
+    const double x10 = c2*x3 + s2*x4;
+    const double x11 = c2*x4 - s2*x3;
+    const double x12 = c2*x7 + s2*x9;
+    const double x13 = c2*x9 - s2*x7;
+    const double x14 = 0.4555795*f_tip2 - 0.13585*x10 + x13;
+    const double x16 = 0.4554205*f_tip2 - 0.13585*x11 - x12;
+    const double x17 = x14 + x16;
+    tau_tip[0] = x17;
+    tau_tip[1] = x8;
+    tau_tip[2] = x1;
+}
+
+/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 209 mul, 149 add, 9 fn. */
 static void mr3link_solve_forward_dynamics(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT tau, double *MR3LINK_RESTRICT qdd)
 {
     const double q1 = q[0];
@@ -666,7 +666,7 @@ static void mr3link_solve_forward_dynamics(const double *MR3LINK_RESTRICT q, con
     qdd[2] = x118;
 }
 
-/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0). Operations: 209 mul, 149 add, 9 fn; f_tip adds 28 mul, 21 add, 4 fn. */
+/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0). Operations: 209 mul, 149 add, 9 fn; f_tip adds 28 mul, 21 add, 4 fn. */
 void mr3link_forward_dynamics(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT tau, const double *MR3LINK_RESTRICT f_tip, double *MR3LINK_RESTRICT qdd)
 {
     if (f_tip == NULL) {

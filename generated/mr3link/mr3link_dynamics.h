@@ -133,7 +133,16 @@ void mr3link_gravity_vector(const double *MR3LINK_RESTRICT q, double *MR3LINK_RE
 void mr3link_friction(const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT F);
 
 /*
- * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+ * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+ * Operations: 28 mul, 21 add, 4 fn.
+ * q[3]: joint positions
+ * f_tip[6]: tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame
+ * tau_tip[3] (out)
+ */
+void mr3link_tip_wrench(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT f_tip, double *MR3LINK_RESTRICT tau_tip);
+
+/*
+ * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
  * Operations: 209 mul, 149 add, 9 fn; f_tip adds 28 mul, 21 add, 4 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities

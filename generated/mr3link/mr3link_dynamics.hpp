@@ -61,46 +61,6 @@ Scalar sign(const Scalar& x)
     return Scalar((x > 0) - (x < 0));
 }
 
-// J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 28 mul, 21 add, 4 fn.
-template <typename Scalar>
-Eigen::Matrix<Scalar, 3, 1> tip_wrench(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& f_tip)
-{
-    const Scalar q2 = q(1);
-    const Scalar q3 = q(2);
-    const Scalar f_tip1 = f_tip(0);
-    const Scalar f_tip2 = f_tip(1);
-    const Scalar f_tip3 = f_tip(2);
-    const Scalar f_tip4 = f_tip(3);
-    const Scalar f_tip5 = f_tip(4);
-    const Scalar f_tip6 = f_tip(5);
-    const Scalar c2 = cos(q2);
-    const Scalar s2 = sin(q2);
-    const Scalar c3 = cos(q3);
-    const Scalar s3 = sin(q3);
-    const Scalar x0 = -0.39225000000000004*f_tip2 + f_tip4;
-    const Scalar x1 = 0.39225000000000004*f_tip1 + 0.00015900000000000636*f_tip3 + f_tip5;
-    const Scalar x2 = -0.00015900000000000636*f_tip2 + f_tip6;
-    const Scalar x3 = c3*f_tip1 + f_tip3*s3;
-    const Scalar x4 = c3*f_tip3 - f_tip1*s3;
-    const Scalar x5 = c3*x0 + s3*x2;
-    const Scalar x6 = c3*x2 - s3*x0;
-    const Scalar x7 = -0.425*f_tip2 - 0.1197*x4 + x5;
-    const Scalar x8 = x1 + 0.425*x3;
-    const Scalar x9 = 0.1197*x3 + x6;
-    const Scalar x10 = c2*x3 + s2*x4;
-    const Scalar x11 = c2*x4 - s2*x3;
-    const Scalar x12 = c2*x7 + s2*x9;
-    const Scalar x13 = c2*x9 - s2*x7;
-    const Scalar x14 = 0.4555795*f_tip2 - 0.13585*x10 + x13;
-    const Scalar x16 = 0.4554205*f_tip2 - 0.13585*x11 - x12;
-    const Scalar x17 = x14 + x16;
-    Eigen::Matrix<Scalar, 3, 1> tau_tip;
-    tau_tip(0) = x17;
-    tau_tip(1) = x8;
-    tau_tip(2) = x1;
-    return tau_tip;
-}
-
 // tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler), without tip wrench. Operations: 154 mul, 112 add, 9 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 1> inverse_dynamics(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd, const Eigen::Matrix<Scalar, 3, 1>& qdd)
@@ -575,7 +535,47 @@ Eigen::Matrix<Scalar, 3, 1> friction(const Eigen::Matrix<Scalar, 3, 1>& qd)
     return F;
 }
 
-// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 209 mul, 149 add, 9 fn.
+// tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces). Operations: 28 mul, 21 add, 4 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 1> tip_wrench(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& f_tip)
+{
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar f_tip1 = f_tip(0);
+    const Scalar f_tip2 = f_tip(1);
+    const Scalar f_tip3 = f_tip(2);
+    const Scalar f_tip4 = f_tip(3);
+    const Scalar f_tip5 = f_tip(4);
+    const Scalar f_tip6 = f_tip(5);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x0 = -0.39225000000000004*f_tip2 + f_tip4;
+    const Scalar x1 = 0.39225000000000004*f_tip1 + 0.00015900000000000636*f_tip3 + f_tip5;
+    const Scalar x2 = -0.00015900000000000636*f_tip2 + f_tip6;
+    const Scalar x3 = c3*f_tip1 + f_tip3*s3;
+    const Scalar x4 = c3*f_tip3 - f_tip1*s3;
+    const Scalar x5 = c3*x0 + s3*x2;
+    const Scalar x6 = c3*x2 - s3*x0;
+    const Scalar x7 = -0.425*f_tip2 - 0.1197*x4 + x5;
+    const Scalar x8 = x1 + 0.425*x3;
+    const Scalar x9 = 0.1197*x3 + x6;
+    const Scalar x10 = c2*x3 + s2*x4;
+    const Scalar x11 = c2*x4 - s2*x3;
+    const Scalar x12 = c2*x7 + s2*x9;
+    const Scalar x13 = c2*x9 - s2*x7;
+    const Scalar x14 = 0.4555795*f_tip2 - 0.13585*x10 + x13;
+    const Scalar x16 = 0.4554205*f_tip2 - 0.13585*x11 - x12;
+    const Scalar x17 = x14 + x16;
+    Eigen::Matrix<Scalar, 3, 1> tau_tip;
+    tau_tip(0) = x17;
+    tau_tip(1) = x8;
+    tau_tip(2) = x1;
+    return tau_tip;
+}
+
+// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 209 mul, 149 add, 9 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 1> forward_dynamics(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd, const Eigen::Matrix<Scalar, 3, 1>& tau)
 {
@@ -2429,7 +2429,18 @@ Eigen::Matrix<Scalar, 3, 1> friction(const Eigen::Matrix<Scalar, 3, 1>& qd)
     return detail::friction<Scalar>(qd);
 }
 
-/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+/// tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+/// Operations: 28 mul, 21 add, 4 fn.
+/// q[3]: joint positions
+/// f_tip[6]: the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame
+/// Returns tau_tip[3].
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 1> tip_wrench(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& f_tip)
+{
+    return detail::tip_wrench<Scalar>(q, f_tip);
+}
+
+/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
 /// Free motion; the overload below takes the tip wrench f_tip.
 /// Operations: 209 mul, 149 add, 9 fn; f_tip adds 28 mul, 21 add, 4 fn.
 /// q[3]: joint positions
@@ -2442,7 +2453,7 @@ Eigen::Matrix<Scalar, 3, 1> forward_dynamics(const Eigen::Matrix<Scalar, 3, 1>& 
     return detail::forward_dynamics<Scalar>(q, qd, tau);
 }
 
-/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with the tip wrench f_tip[6]: the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame.
+/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with the tip wrench f_tip[6]: the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 1> forward_dynamics(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd, const Eigen::Matrix<Scalar, 3, 1>& tau, const Eigen::Matrix<Scalar, 6, 1>& f_tip)
 {

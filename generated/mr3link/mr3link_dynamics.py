@@ -65,55 +65,6 @@ def _split(x, size, name):
     return x.shape[:-1], numpy.moveaxis(x, -1, 0)
 
 
-def _tip_wrench(q, f_tip):
-    """J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 28 mul, 21 add, 4 fn."""
-    batch_q, q = _split(q, 3, "q")
-    batch_f_tip, f_tip = _split(f_tip, 6, "f_tip")
-    batch = numpy.broadcast_shapes(batch_q, batch_f_tip)
-    q2 = q[1]
-    q3 = q[2]
-    f_tip1 = f_tip[0]
-    f_tip2 = f_tip[1]
-    f_tip3 = f_tip[2]
-    f_tip4 = f_tip[3]
-    f_tip5 = f_tip[4]
-    f_tip6 = f_tip[5]
-    c2 = numpy.cos(q2)
-    s2 = numpy.sin(q2)
-    c3 = numpy.cos(q3)
-    s3 = numpy.sin(q3)
-    x0 = -0.39225000000000004*f_tip2 + f_tip4
-    x1 = 0.39225000000000004*f_tip1 + 0.00015900000000000636*f_tip3 + f_tip5
-    x2 = -0.00015900000000000636*f_tip2 + f_tip6
-    x3 = c3*f_tip1 + f_tip3*s3
-    x4 = c3*f_tip3 - f_tip1*s3
-    x5 = c3*x0 + s3*x2
-    x6 = c3*x2 - s3*x0
-    del c3, s3, x0, x2
-    x7 = -0.425*f_tip2 - 0.1197*x4 + x5
-    del x5
-    x8 = x1 + 0.425*x3
-    x9 = 0.1197*x3 + x6
-    del x6
-    x10 = c2*x3 + s2*x4
-    x11 = c2*x4 - s2*x3
-    del x3, x4
-    x12 = c2*x7 + s2*x9
-    x13 = c2*x9 - s2*x7
-    del c2, s2, x7, x9
-    x14 = 0.4555795*f_tip2 - 0.13585*x10 + x13
-    del x10, x13
-    x16 = 0.4554205*f_tip2 - 0.13585*x11 - x12
-    del x11, x12
-    x17 = x14 + x16
-    del x14, x16
-    tau_tip = numpy.empty(batch + (3,))
-    tau_tip[..., 0] = x17
-    tau_tip[..., 1] = x8
-    tau_tip[..., 2] = x1
-    return tau_tip
-
-
 def _inverse_dynamics(q, qd, qdd):
     """tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler), without tip wrench. Operations: 154 mul, 112 add, 9 fn."""
     batch_q, q = _split(q, 3, "q")
@@ -273,7 +224,7 @@ def inverse_dynamics(q, qd, qdd, f_tip=None):
     """
     tau = _inverse_dynamics(q, qd, qdd)
     if f_tip is not None:
-        tau = tau + _tip_wrench(q, f_tip)
+        tau = tau + tip_wrench(q, f_tip)
     return tau
 
 
@@ -800,8 +751,61 @@ def friction(qd):
     return F
 
 
+def tip_wrench(q, f_tip):
+    """tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+
+    Operations: 28 mul, 21 add, 4 fn.
+    Arrays of shape (..., 3). Returns tau_tip, shape (..., 3).
+    """
+    batch_q, q = _split(q, 3, "q")
+    batch_f_tip, f_tip = _split(f_tip, 6, "f_tip")
+    batch = numpy.broadcast_shapes(batch_q, batch_f_tip)
+    q2 = q[1]
+    q3 = q[2]
+    f_tip1 = f_tip[0]
+    f_tip2 = f_tip[1]
+    f_tip3 = f_tip[2]
+    f_tip4 = f_tip[3]
+    f_tip5 = f_tip[4]
+    f_tip6 = f_tip[5]
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    c3 = numpy.cos(q3)
+    s3 = numpy.sin(q3)
+    x0 = -0.39225000000000004*f_tip2 + f_tip4
+    x1 = 0.39225000000000004*f_tip1 + 0.00015900000000000636*f_tip3 + f_tip5
+    x2 = -0.00015900000000000636*f_tip2 + f_tip6
+    x3 = c3*f_tip1 + f_tip3*s3
+    x4 = c3*f_tip3 - f_tip1*s3
+    x5 = c3*x0 + s3*x2
+    x6 = c3*x2 - s3*x0
+    del c3, s3, x0, x2
+    x7 = -0.425*f_tip2 - 0.1197*x4 + x5
+    del x5
+    x8 = x1 + 0.425*x3
+    x9 = 0.1197*x3 + x6
+    del x6
+    x10 = c2*x3 + s2*x4
+    x11 = c2*x4 - s2*x3
+    del x3, x4
+    x12 = c2*x7 + s2*x9
+    x13 = c2*x9 - s2*x7
+    del c2, s2, x7, x9
+    x14 = 0.4555795*f_tip2 - 0.13585*x10 + x13
+    del x10, x13
+    x16 = 0.4554205*f_tip2 - 0.13585*x11 - x12
+    del x11, x12
+    x17 = x14 + x16
+    del x14, x16
+    tau_tip = numpy.empty(batch + (3,))
+    tau_tip[..., 0] = x17
+    tau_tip[..., 1] = x8
+    tau_tip[..., 2] = x1
+    return tau_tip
+
+
 def _forward_dynamics(q, qd, tau):
-    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 209 mul, 149 add, 9 fn."""
+    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 209 mul, 149 add, 9 fn."""
     batch_q, q = _split(q, 3, "q")
     batch_qd, qd = _split(qd, 3, "qd")
     batch_tau, tau = _split(tau, 3, "tau")
@@ -1028,13 +1032,13 @@ def _forward_dynamics(q, qd, tau):
 
 
 def forward_dynamics(q, qd, tau, f_tip=None):
-    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
 
     Operations: 209 mul, 149 add, 9 fn; f_tip adds 28 mul, 21 add, 4 fn.
     Arrays of shape (..., 3); f_tip (..., 6) or None. Returns qdd, shape (..., 3).
     """
     if f_tip is not None:
-        tau = numpy.asarray(tau, dtype=numpy.float64) - _tip_wrench(q, f_tip)
+        tau = numpy.asarray(tau, dtype=numpy.float64) - tip_wrench(q, f_tip)
     return _forward_dynamics(q, qd, tau)
 
 

@@ -130,7 +130,7 @@ function tau = mr3link_inverse_dynamics(q, qd, qdd, f_tip)
   tau(2, :) = x81;
   tau(3, :) = x71;
   if ~isempty(f_tip)
-    tau = tau + symdyn_tip_wrench(q, f_tip);
+    tau = tau + mr3link_tip_wrench(q, f_tip);
   end
 end
 
@@ -151,42 +151,4 @@ function N = symdyn_batch(counts)
   if any(counts ~= 1 & counts ~= N)
     error('symdyn:size', 'the inputs have %s columns: each must have 1 or the same number', mat2str(counts));
   end
-end
-
-function tau_tip = symdyn_tip_wrench(q, f_tip)
-% J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 28 mul, 21 add, 4 fn.
-  N = symdyn_batch([size(q, 2), size(f_tip, 2)]);
-  q2 = q(2, :);
-  q3 = q(3, :);
-  f_tip1 = f_tip(1, :);
-  f_tip2 = f_tip(2, :);
-  f_tip3 = f_tip(3, :);
-  f_tip4 = f_tip(4, :);
-  f_tip5 = f_tip(5, :);
-  f_tip6 = f_tip(6, :);
-  c2 = cos(q2);
-  s2 = sin(q2);
-  c3 = cos(q3);
-  s3 = sin(q3);
-  x0 = -0.39225000000000004*f_tip2 + f_tip4;
-  x1 = 0.39225000000000004*f_tip1 + 0.00015900000000000636*f_tip3 + f_tip5;
-  x2 = -0.00015900000000000636*f_tip2 + f_tip6;
-  x3 = c3.*f_tip1 + f_tip3.*s3;
-  x4 = c3.*f_tip3 - f_tip1.*s3;
-  x5 = c3.*x0 + s3.*x2;
-  x6 = c3.*x2 - s3.*x0;
-  x7 = -0.425*f_tip2 - 0.1197*x4 + x5;
-  x8 = x1 + 0.425*x3;
-  x9 = 0.1197*x3 + x6;
-  x10 = c2.*x3 + s2.*x4;
-  x11 = c2.*x4 - s2.*x3;
-  x12 = c2.*x7 + s2.*x9;
-  x13 = c2.*x9 - s2.*x7;
-  x14 = 0.4555795*f_tip2 - 0.13585*x10 + x13;
-  x16 = 0.4554205*f_tip2 - 0.13585*x11 - x12;
-  x17 = x14 + x16;
-  tau_tip = zeros(3, N);
-  tau_tip(1, :) = x17;
-  tau_tip(2, :) = x8;
-  tau_tip(3, :) = x1;
 end

@@ -6,7 +6,7 @@ and the kinematics of the tool frame (pose T, Jacobians J and J_tool with rows l
 velocity, Jdot qd, task-space inertia Lambda and bias mu + p).
 
 Depends only on casadi. Each builder below rebuilds one SX graph; `functions()` returns them all as
-casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, C, G, F, qdd, B, Cc, T, U, Y, Y_b, T, T_links, J, J_tool, Jdot_qd, Lambda, mu_p).
+casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, C, G, F, tau_tip, qdd, B, Cc, T, U, Y, Y_b, T, T_links, J, J_tool, Jdot_qd, Lambda, mu_p).
 f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then moment,
 in the tool frame. Coulomb friction uses sign(qd), or tanh(qd / eps) with coulomb="smooth".
 
@@ -17,11 +17,12 @@ Model sha256 fd007d0c8ba5464474e8012fd18f9d5a727e752a0c77d2c3fd8dd9b57490a526.
 import casadi as ca
 
 DOF = 7
+JOINTS = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "joint7")  # the order of q, qd, qdd, tau
 PARAMETERS = ()
 # tau = regressor(q, qd, qdd) @ pi and tau = base_regressor(q, qd, qdd) @ beta, beta = base_parameters()(pi)
 STANDARD_PARAMETERS = ("XX1", "XY1", "XZ1", "YY1", "YZ1", "ZZ1", "MX1", "MY1", "MZ1", "m1", "Ia1", "Fv1", "Fc1", "Fo1", "XX2", "XY2", "XZ2", "YY2", "YZ2", "ZZ2", "MX2", "MY2", "MZ2", "m2", "Ia2", "Fv2", "Fc2", "Fo2", "XX3", "XY3", "XZ3", "YY3", "YZ3", "ZZ3", "MX3", "MY3", "MZ3", "m3", "Ia3", "Fv3", "Fc3", "Fo3", "XX4", "XY4", "XZ4", "YY4", "YZ4", "ZZ4", "MX4", "MY4", "MZ4", "m4", "Ia4", "Fv4", "Fc4", "Fo4", "XX5", "XY5", "XZ5", "YY5", "YZ5", "ZZ5", "MX5", "MY5", "MZ5", "m5", "Ia5", "Fv5", "Fc5", "Fo5", "XX6", "XY6", "XZ6", "YY6", "YZ6", "ZZ6", "MX6", "MY6", "MZ6", "m6", "Ia6", "Fv6", "Fc6", "Fo6", "XX7", "XY7", "XZ7", "YY7", "YZ7", "ZZ7", "MX7", "MY7", "MZ7", "m7", "Ia7", "Fv7", "Fc7", "Fo7")
 BASE_PARAMETERS = ("ZZ1R", "Fv1", "Fc1", "Fo1", "XX2R", "XY2", "XZ2", "YZ2", "ZZ2R", "MX2", "MY2R", "Fv2", "Fc2", "Fo2", "XX3R", "XY3R", "XZ3", "YZ3", "ZZ3R", "MX3R", "MY3R", "Ia3", "Fv3", "Fc3", "Fo3", "XX4R", "XY4R", "XZ4", "YZ4", "ZZ4R", "MX4R", "MY4R", "Ia4", "Fv4", "Fc4", "Fo4", "XX5R", "XY5", "XZ5", "YZ5", "ZZ5R", "MX5", "MY5R", "Ia5", "Fv5", "Fc5", "Fo5", "XX6R", "XY6R", "XZ6", "YZ6", "ZZ6R", "MX6R", "MY6R", "Ia6", "Fv6", "Fc6", "Fo6", "XX7R", "XY7", "XZ7", "YZ7", "ZZ7", "MX7", "MY7", "Ia7", "Fv7", "Fc7", "Fo7")
-FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "forward_dynamics", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "jacobian", "tool_jacobian", "jacobian_dot_qd", "task_inertia", "task_bias")
+FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "jacobian", "tool_jacobian", "jacobian_dot_qd", "task_inertia", "task_bias")
 
 
 def _coulomb(coulomb, eps):
@@ -1771,8 +1772,80 @@ def friction(coulomb="sign", eps=0.01):
     )
 
 
+def tip_wrench(coulomb="sign", eps=0.01):
+    """tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+
+    tip_wrench(q[7], f_tip[6]) -> tau_tip[7]. Operations: 54 mul, 33 add, 12 fn; 124 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 7)
+    q1, q2, q3, q4, q5, q6, q7 = ca.vertsplit(q)
+    f_tip = ca.SX.sym("f_tip", 6)
+    f_tip1, f_tip2, f_tip3, f_tip4, f_tip5, f_tip6 = ca.vertsplit(f_tip)
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    c3 = ca.cos(q3)
+    s3 = ca.sin(q3)
+    c4 = ca.cos(q4)
+    s4 = ca.sin(q4)
+    c5 = ca.cos(q5)
+    s5 = ca.sin(q5)
+    c6 = ca.cos(q6)
+    s6 = ca.sin(q6)
+    c7 = ca.cos(q7)
+    s7 = ca.sin(q7)
+    x0 = f_tip4 - f_tip2*0.107
+    x1 = f_tip5 + f_tip1*0.107
+    x2 = c7*f_tip1 - f_tip2*s7
+    x3 = c7*f_tip2 + f_tip1*s7
+    x4 = c7*x0 - s7*x1
+    x5 = c7*x1 + s7*x0
+    x6 = -(f_tip6 + x3*0.088)
+    x7 = x5 - f_tip3*0.088
+    x8 = c6*x2 + f_tip3*s6
+    x9 = s6*x2 - c6*f_tip3
+    x10 = c6*x4 - s6*x6
+    x11 = c6*x6 + s6*x4
+    x12 = c5*x8 + s5*x3
+    x13 = s5*x8 - c5*x3
+    x14 = c5*x10 + s5*x7
+    x15 = s5*x10 - c5*x7
+    x16 = x14 - x13*0.384
+    x17 = x11 - x13*0.0825
+    x18 = -(x15 + x12*0.384 + x9*0.0825)
+    x19 = c4*x12 - s4*x9
+    x20 = c4*x9 + s4*x12
+    x21 = c4*x16 - s4*x17
+    x22 = c4*x17 + s4*x16
+    x23 = -(x18 + x20*0.0825)
+    x24 = x22 + x13*0.0825
+    x25 = c3*x19 - s3*x13
+    x26 = c3*x13 + s3*x19
+    x27 = c3*x21 - s3*x23
+    x28 = c3*x23 + s3*x21
+    x29 = x27 - x26*0.316
+    x30 = x28 + x25*0.316
+    x34 = s2*x29 - c2*x24
+    tau_tip = ca.vertcat(
+        -x34,
+        x30,
+        x24,
+        x18,
+        x11,
+        x7,
+        f_tip6,
+    )
+    return ca.Function(
+        "tip_wrench",
+        [q, f_tip],
+        [ca.cse(tau_tip)],
+        ["q", "f_tip"],
+        ["tau_tip"],
+    )
+
+
 def forward_dynamics(coulomb="sign", eps=0.01):
-    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with tau - J(q)^T F_tip for tau.
+    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with tau - J(q)^T F_tip for tau.
 
     forward_dynamics(q[7], qd[7], tau[7], f_tip[6]) -> qdd[7]. Operations: 788 mul, 602 add, 12 fn; 1442 CasADi instructions.
     """
@@ -8096,6 +8169,7 @@ def functions(coulomb="sign", eps=0.01):
         "coriolis_matrix": coriolis_matrix(coulomb, eps),
         "gravity_vector": gravity_vector(coulomb, eps),
         "friction": friction(coulomb, eps),
+        "tip_wrench": tip_wrench(coulomb, eps),
         "forward_dynamics": forward_dynamics(coulomb, eps),
         "coriolis_b": coriolis_b(coulomb, eps),
         "centrifugal_c": centrifugal_c(coulomb, eps),

@@ -14,74 +14,6 @@ static inline double symdyn_sign(double x)
     return (double)((x > 0.0) - (x < 0.0));
 }
 
-/* J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 54 mul, 33 add, 12 fn. */
-static void panda_tip_wrench(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT f_tip, double *PANDA_RESTRICT tau_tip)
-{
-    const double q2 = q[1];
-    const double q3 = q[2];
-    const double q4 = q[3];
-    const double q5 = q[4];
-    const double q6 = q[5];
-    const double q7 = q[6];
-    const double f_tip1 = f_tip[0];
-    const double f_tip2 = f_tip[1];
-    const double f_tip3 = f_tip[2];
-    const double f_tip4 = f_tip[3];
-    const double f_tip5 = f_tip[4];
-    const double f_tip6 = f_tip[5];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
-    const double c5 = cos(q5);
-    const double s5 = sin(q5);
-    const double c6 = cos(q6);
-    const double s6 = sin(q6);
-    const double c7 = cos(q7);
-    const double s7 = sin(q7);
-    const double x0 = -0.107*f_tip2 + f_tip4;
-    const double x1 = 0.107*f_tip1 + f_tip5;
-    const double x2 = c7*f_tip1 - f_tip2*s7;
-    const double x3 = c7*f_tip2 + f_tip1*s7;
-    const double x4 = c7*x0 - s7*x1;
-    const double x5 = c7*x1 + s7*x0;
-    const double x6 = -f_tip6 - 0.088*x3;
-    const double x7 = -0.088*f_tip3 + x5;
-    const double x8 = c6*x2 + f_tip3*s6;
-    const double x9 = -c6*f_tip3 + s6*x2;
-    const double x10 = c6*x4 - s6*x6;
-    const double x11 = c6*x6 + s6*x4;
-    const double x12 = c5*x8 + s5*x3;
-    const double x13 = -c5*x3 + s5*x8;
-    const double x14 = c5*x10 + s5*x7;
-    const double x15 = -c5*x7 + s5*x10;
-    const double x16 = -0.384*x13 + x14;
-    const double x17 = x11 - 0.0825*x13;
-    const double x18 = -0.384*x12 - x15 - 0.0825*x9;
-    const double x19 = c4*x12 - s4*x9;
-    const double x20 = c4*x9 + s4*x12;
-    const double x21 = c4*x16 - s4*x17;
-    const double x22 = c4*x17 + s4*x16;
-    const double x23 = -x18 - 0.0825*x20;
-    const double x24 = 0.0825*x13 + x22;
-    const double x25 = c3*x19 - s3*x13;
-    const double x26 = c3*x13 + s3*x19;
-    const double x27 = c3*x21 - s3*x23;
-    const double x28 = c3*x23 + s3*x21;
-    const double x29 = -0.316*x26 + x27;
-    const double x30 = 0.316*x25 + x28;
-    const double x34 = -c2*x24 + s2*x29;
-    tau_tip[0] = -x34;
-    tau_tip[1] = x30;
-    tau_tip[2] = x24;
-    tau_tip[3] = x18;
-    tau_tip[4] = x11;
-    tau_tip[5] = x7;
-    tau_tip[6] = f_tip6;
-}
-
 /* tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler). Operations: 371 mul, 288 add, 12 fn; f_tip adds 54 mul, 33 add, 12 fn. */
 void panda_inverse_dynamics(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT qdd, const double *PANDA_RESTRICT f_tip, double *PANDA_RESTRICT tau)
 {
@@ -1835,7 +1767,75 @@ void panda_friction(const double *PANDA_RESTRICT qd, double *PANDA_RESTRICT F)
     F[6] = 0;
 }
 
-/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 734 mul, 562 add, 12 fn. */
+/* tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces). Operations: 54 mul, 33 add, 12 fn. */
+void panda_tip_wrench(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT f_tip, double *PANDA_RESTRICT tau_tip)
+{
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double q4 = q[3];
+    const double q5 = q[4];
+    const double q6 = q[5];
+    const double q7 = q[6];
+    const double f_tip1 = f_tip[0];
+    const double f_tip2 = f_tip[1];
+    const double f_tip3 = f_tip[2];
+    const double f_tip4 = f_tip[3];
+    const double f_tip5 = f_tip[4];
+    const double f_tip6 = f_tip[5];
+    const double c2 = cos(q2);
+    const double s2 = sin(q2);
+    const double c3 = cos(q3);
+    const double s3 = sin(q3);
+    const double c4 = cos(q4);
+    const double s4 = sin(q4);
+    const double c5 = cos(q5);
+    const double s5 = sin(q5);
+    const double c6 = cos(q6);
+    const double s6 = sin(q6);
+    const double c7 = cos(q7);
+    const double s7 = sin(q7);
+    const double x0 = -0.107*f_tip2 + f_tip4;
+    const double x1 = 0.107*f_tip1 + f_tip5;
+    const double x2 = c7*f_tip1 - f_tip2*s7;
+    const double x3 = c7*f_tip2 + f_tip1*s7;
+    const double x4 = c7*x0 - s7*x1;
+    const double x5 = c7*x1 + s7*x0;
+    const double x6 = -f_tip6 - 0.088*x3;
+    const double x7 = -0.088*f_tip3 + x5;
+    const double x8 = c6*x2 + f_tip3*s6;
+    const double x9 = -c6*f_tip3 + s6*x2;
+    const double x10 = c6*x4 - s6*x6;
+    const double x11 = c6*x6 + s6*x4;
+    const double x12 = c5*x8 + s5*x3;
+    const double x13 = -c5*x3 + s5*x8;
+    const double x14 = c5*x10 + s5*x7;
+    const double x15 = -c5*x7 + s5*x10;
+    const double x16 = -0.384*x13 + x14;
+    const double x17 = x11 - 0.0825*x13;
+    const double x18 = -0.384*x12 - x15 - 0.0825*x9;
+    const double x19 = c4*x12 - s4*x9;
+    const double x20 = c4*x9 + s4*x12;
+    const double x21 = c4*x16 - s4*x17;
+    const double x22 = c4*x17 + s4*x16;
+    const double x23 = -x18 - 0.0825*x20;
+    const double x24 = 0.0825*x13 + x22;
+    const double x25 = c3*x19 - s3*x13;
+    const double x26 = c3*x13 + s3*x19;
+    const double x27 = c3*x21 - s3*x23;
+    const double x28 = c3*x23 + s3*x21;
+    const double x29 = -0.316*x26 + x27;
+    const double x30 = 0.316*x25 + x28;
+    const double x34 = -c2*x24 + s2*x29;
+    tau_tip[0] = -x34;
+    tau_tip[1] = x30;
+    tau_tip[2] = x24;
+    tau_tip[3] = x18;
+    tau_tip[4] = x11;
+    tau_tip[5] = x7;
+    tau_tip[6] = f_tip6;
+}
+
+/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 734 mul, 562 add, 12 fn. */
 static void panda_solve_forward_dynamics(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT tau, double *PANDA_RESTRICT qdd)
 {
     const double q2 = q[1];
@@ -2308,7 +2308,7 @@ static void panda_solve_forward_dynamics(const double *PANDA_RESTRICT q, const d
     qdd[6] = x388;
 }
 
-/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0). Operations: 734 mul, 562 add, 12 fn; f_tip adds 54 mul, 33 add, 12 fn. */
+/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0). Operations: 734 mul, 562 add, 12 fn; f_tip adds 54 mul, 33 add, 12 fn. */
 void panda_forward_dynamics(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT tau, const double *PANDA_RESTRICT f_tip, double *PANDA_RESTRICT qdd)
 {
     if (f_tip == NULL) {

@@ -179,7 +179,16 @@ void panda_gravity_vector(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT
 void panda_friction(const double *PANDA_RESTRICT qd, double *PANDA_RESTRICT F);
 
 /*
- * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+ * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+ * Operations: 54 mul, 33 add, 12 fn.
+ * q[7]: joint positions
+ * f_tip[6]: tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame
+ * tau_tip[7] (out)
+ */
+void panda_tip_wrench(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT f_tip, double *PANDA_RESTRICT tau_tip);
+
+/*
+ * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
  * Operations: 734 mul, 562 add, 12 fn; f_tip adds 54 mul, 33 add, 12 fn.
  * q[7]: joint positions
  * qd[7]: joint velocities

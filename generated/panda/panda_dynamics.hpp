@@ -65,77 +65,6 @@ Scalar sign(const Scalar& x)
     return Scalar((x > 0) - (x < 0));
 }
 
-// J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 54 mul, 33 add, 12 fn.
-template <typename Scalar>
-Eigen::Matrix<Scalar, 7, 1> tip_wrench(const Eigen::Matrix<Scalar, 7, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& f_tip)
-{
-    const Scalar q2 = q(1);
-    const Scalar q3 = q(2);
-    const Scalar q4 = q(3);
-    const Scalar q5 = q(4);
-    const Scalar q6 = q(5);
-    const Scalar q7 = q(6);
-    const Scalar f_tip1 = f_tip(0);
-    const Scalar f_tip2 = f_tip(1);
-    const Scalar f_tip3 = f_tip(2);
-    const Scalar f_tip4 = f_tip(3);
-    const Scalar f_tip5 = f_tip(4);
-    const Scalar f_tip6 = f_tip(5);
-    const Scalar c2 = cos(q2);
-    const Scalar s2 = sin(q2);
-    const Scalar c3 = cos(q3);
-    const Scalar s3 = sin(q3);
-    const Scalar c4 = cos(q4);
-    const Scalar s4 = sin(q4);
-    const Scalar c5 = cos(q5);
-    const Scalar s5 = sin(q5);
-    const Scalar c6 = cos(q6);
-    const Scalar s6 = sin(q6);
-    const Scalar c7 = cos(q7);
-    const Scalar s7 = sin(q7);
-    const Scalar x0 = -0.107*f_tip2 + f_tip4;
-    const Scalar x1 = 0.107*f_tip1 + f_tip5;
-    const Scalar x2 = c7*f_tip1 - f_tip2*s7;
-    const Scalar x3 = c7*f_tip2 + f_tip1*s7;
-    const Scalar x4 = c7*x0 - s7*x1;
-    const Scalar x5 = c7*x1 + s7*x0;
-    const Scalar x6 = -f_tip6 - 0.088*x3;
-    const Scalar x7 = -0.088*f_tip3 + x5;
-    const Scalar x8 = c6*x2 + f_tip3*s6;
-    const Scalar x9 = -c6*f_tip3 + s6*x2;
-    const Scalar x10 = c6*x4 - s6*x6;
-    const Scalar x11 = c6*x6 + s6*x4;
-    const Scalar x12 = c5*x8 + s5*x3;
-    const Scalar x13 = -c5*x3 + s5*x8;
-    const Scalar x14 = c5*x10 + s5*x7;
-    const Scalar x15 = -c5*x7 + s5*x10;
-    const Scalar x16 = -0.384*x13 + x14;
-    const Scalar x17 = x11 - 0.0825*x13;
-    const Scalar x18 = -0.384*x12 - x15 - 0.0825*x9;
-    const Scalar x19 = c4*x12 - s4*x9;
-    const Scalar x20 = c4*x9 + s4*x12;
-    const Scalar x21 = c4*x16 - s4*x17;
-    const Scalar x22 = c4*x17 + s4*x16;
-    const Scalar x23 = -x18 - 0.0825*x20;
-    const Scalar x24 = 0.0825*x13 + x22;
-    const Scalar x25 = c3*x19 - s3*x13;
-    const Scalar x26 = c3*x13 + s3*x19;
-    const Scalar x27 = c3*x21 - s3*x23;
-    const Scalar x28 = c3*x23 + s3*x21;
-    const Scalar x29 = -0.316*x26 + x27;
-    const Scalar x30 = 0.316*x25 + x28;
-    const Scalar x34 = -c2*x24 + s2*x29;
-    Eigen::Matrix<Scalar, 7, 1> tau_tip;
-    tau_tip(0) = -x34;
-    tau_tip(1) = x30;
-    tau_tip(2) = x24;
-    tau_tip(3) = x18;
-    tau_tip(4) = x11;
-    tau_tip(5) = x7;
-    tau_tip(6) = f_tip6;
-    return tau_tip;
-}
-
 // tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler), without tip wrench. Operations: 371 mul, 288 add, 12 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 7, 1> inverse_dynamics(const Eigen::Matrix<Scalar, 7, 1>& q, const Eigen::Matrix<Scalar, 7, 1>& qd, const Eigen::Matrix<Scalar, 7, 1>& qdd)
@@ -1900,7 +1829,78 @@ Eigen::Matrix<Scalar, 7, 1> friction(const Eigen::Matrix<Scalar, 7, 1>& qd)
     return F;
 }
 
-// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 734 mul, 562 add, 12 fn.
+// tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces). Operations: 54 mul, 33 add, 12 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 7, 1> tip_wrench(const Eigen::Matrix<Scalar, 7, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& f_tip)
+{
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar q4 = q(3);
+    const Scalar q5 = q(4);
+    const Scalar q6 = q(5);
+    const Scalar q7 = q(6);
+    const Scalar f_tip1 = f_tip(0);
+    const Scalar f_tip2 = f_tip(1);
+    const Scalar f_tip3 = f_tip(2);
+    const Scalar f_tip4 = f_tip(3);
+    const Scalar f_tip5 = f_tip(4);
+    const Scalar f_tip6 = f_tip(5);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar c4 = cos(q4);
+    const Scalar s4 = sin(q4);
+    const Scalar c5 = cos(q5);
+    const Scalar s5 = sin(q5);
+    const Scalar c6 = cos(q6);
+    const Scalar s6 = sin(q6);
+    const Scalar c7 = cos(q7);
+    const Scalar s7 = sin(q7);
+    const Scalar x0 = -0.107*f_tip2 + f_tip4;
+    const Scalar x1 = 0.107*f_tip1 + f_tip5;
+    const Scalar x2 = c7*f_tip1 - f_tip2*s7;
+    const Scalar x3 = c7*f_tip2 + f_tip1*s7;
+    const Scalar x4 = c7*x0 - s7*x1;
+    const Scalar x5 = c7*x1 + s7*x0;
+    const Scalar x6 = -f_tip6 - 0.088*x3;
+    const Scalar x7 = -0.088*f_tip3 + x5;
+    const Scalar x8 = c6*x2 + f_tip3*s6;
+    const Scalar x9 = -c6*f_tip3 + s6*x2;
+    const Scalar x10 = c6*x4 - s6*x6;
+    const Scalar x11 = c6*x6 + s6*x4;
+    const Scalar x12 = c5*x8 + s5*x3;
+    const Scalar x13 = -c5*x3 + s5*x8;
+    const Scalar x14 = c5*x10 + s5*x7;
+    const Scalar x15 = -c5*x7 + s5*x10;
+    const Scalar x16 = -0.384*x13 + x14;
+    const Scalar x17 = x11 - 0.0825*x13;
+    const Scalar x18 = -0.384*x12 - x15 - 0.0825*x9;
+    const Scalar x19 = c4*x12 - s4*x9;
+    const Scalar x20 = c4*x9 + s4*x12;
+    const Scalar x21 = c4*x16 - s4*x17;
+    const Scalar x22 = c4*x17 + s4*x16;
+    const Scalar x23 = -x18 - 0.0825*x20;
+    const Scalar x24 = 0.0825*x13 + x22;
+    const Scalar x25 = c3*x19 - s3*x13;
+    const Scalar x26 = c3*x13 + s3*x19;
+    const Scalar x27 = c3*x21 - s3*x23;
+    const Scalar x28 = c3*x23 + s3*x21;
+    const Scalar x29 = -0.316*x26 + x27;
+    const Scalar x30 = 0.316*x25 + x28;
+    const Scalar x34 = -c2*x24 + s2*x29;
+    Eigen::Matrix<Scalar, 7, 1> tau_tip;
+    tau_tip(0) = -x34;
+    tau_tip(1) = x30;
+    tau_tip(2) = x24;
+    tau_tip(3) = x18;
+    tau_tip(4) = x11;
+    tau_tip(5) = x7;
+    tau_tip(6) = f_tip6;
+    return tau_tip;
+}
+
+// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 734 mul, 562 add, 12 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 7, 1> forward_dynamics(const Eigen::Matrix<Scalar, 7, 1>& q, const Eigen::Matrix<Scalar, 7, 1>& qd, const Eigen::Matrix<Scalar, 7, 1>& tau)
 {
@@ -9772,7 +9772,18 @@ Eigen::Matrix<Scalar, 7, 1> friction(const Eigen::Matrix<Scalar, 7, 1>& qd)
     return detail::friction<Scalar>(qd);
 }
 
-/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+/// tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+/// Operations: 54 mul, 33 add, 12 fn.
+/// q[7]: joint positions
+/// f_tip[6]: the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame
+/// Returns tau_tip[7].
+template <typename Scalar>
+Eigen::Matrix<Scalar, 7, 1> tip_wrench(const Eigen::Matrix<Scalar, 7, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& f_tip)
+{
+    return detail::tip_wrench<Scalar>(q, f_tip);
+}
+
+/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
 /// Free motion; the overload below takes the tip wrench f_tip.
 /// Operations: 734 mul, 562 add, 12 fn; f_tip adds 54 mul, 33 add, 12 fn.
 /// q[7]: joint positions
@@ -9785,7 +9796,7 @@ Eigen::Matrix<Scalar, 7, 1> forward_dynamics(const Eigen::Matrix<Scalar, 7, 1>& 
     return detail::forward_dynamics<Scalar>(q, qd, tau);
 }
 
-/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with the tip wrench f_tip[6]: the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame.
+/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with the tip wrench f_tip[6]: the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 7, 1> forward_dynamics(const Eigen::Matrix<Scalar, 7, 1>& q, const Eigen::Matrix<Scalar, 7, 1>& qd, const Eigen::Matrix<Scalar, 7, 1>& tau, const Eigen::Matrix<Scalar, 6, 1>& f_tip)
 {

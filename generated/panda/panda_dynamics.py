@@ -107,95 +107,6 @@ def _split(x, size, name):
     return x.shape[:-1], numpy.moveaxis(x, -1, 0)
 
 
-def _tip_wrench(q, f_tip):
-    """J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 54 mul, 33 add, 12 fn."""
-    batch_q, q = _split(q, 7, "q")
-    batch_f_tip, f_tip = _split(f_tip, 6, "f_tip")
-    batch = numpy.broadcast_shapes(batch_q, batch_f_tip)
-    q2 = q[1]
-    q3 = q[2]
-    q4 = q[3]
-    q5 = q[4]
-    q6 = q[5]
-    q7 = q[6]
-    f_tip1 = f_tip[0]
-    f_tip2 = f_tip[1]
-    f_tip3 = f_tip[2]
-    f_tip4 = f_tip[3]
-    f_tip5 = f_tip[4]
-    f_tip6 = f_tip[5]
-    c2 = numpy.cos(q2)
-    s2 = numpy.sin(q2)
-    c3 = numpy.cos(q3)
-    s3 = numpy.sin(q3)
-    c4 = numpy.cos(q4)
-    s4 = numpy.sin(q4)
-    c5 = numpy.cos(q5)
-    s5 = numpy.sin(q5)
-    c6 = numpy.cos(q6)
-    s6 = numpy.sin(q6)
-    c7 = numpy.cos(q7)
-    s7 = numpy.sin(q7)
-    x0 = -0.107*f_tip2 + f_tip4
-    x1 = 0.107*f_tip1 + f_tip5
-    x2 = c7*f_tip1 - f_tip2*s7
-    x3 = c7*f_tip2 + f_tip1*s7
-    x4 = c7*x0 - s7*x1
-    x5 = c7*x1 + s7*x0
-    del c7, s7, x0, x1
-    x6 = -f_tip6 - 0.088*x3
-    x7 = -0.088*f_tip3 + x5
-    del x5
-    x8 = c6*x2 + f_tip3*s6
-    x9 = -c6*f_tip3 + s6*x2
-    del x2
-    x10 = c6*x4 - s6*x6
-    x11 = c6*x6 + s6*x4
-    del c6, s6, x4, x6
-    x12 = c5*x8 + s5*x3
-    x13 = -c5*x3 + s5*x8
-    del x3, x8
-    x14 = c5*x10 + s5*x7
-    x15 = -c5*x7 + s5*x10
-    del c5, s5, x10
-    x16 = -0.384*x13 + x14
-    del x14
-    x17 = x11 - 0.0825*x13
-    x18 = -0.384*x12 - x15 - 0.0825*x9
-    del x15
-    x19 = c4*x12 - s4*x9
-    x20 = c4*x9 + s4*x12
-    del x9, x12
-    x21 = c4*x16 - s4*x17
-    x22 = c4*x17 + s4*x16
-    del c4, s4, x16, x17
-    x23 = -x18 - 0.0825*x20
-    del x20
-    x24 = 0.0825*x13 + x22
-    del x22
-    x25 = c3*x19 - s3*x13
-    x26 = c3*x13 + s3*x19
-    del x13, x19
-    x27 = c3*x21 - s3*x23
-    x28 = c3*x23 + s3*x21
-    del c3, s3, x21, x23
-    x29 = -0.316*x26 + x27
-    del x26, x27
-    x30 = 0.316*x25 + x28
-    del x25, x28
-    x34 = -c2*x24 + s2*x29
-    del c2, s2, x29
-    tau_tip = numpy.empty(batch + (7,))
-    tau_tip[..., 0] = -x34
-    tau_tip[..., 1] = x30
-    tau_tip[..., 2] = x24
-    tau_tip[..., 3] = x18
-    tau_tip[..., 4] = x11
-    tau_tip[..., 5] = x7
-    tau_tip[..., 6] = f_tip6
-    return tau_tip
-
-
 def _inverse_dynamics(q, qd, qdd):
     """tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler), without tip wrench. Operations: 371 mul, 288 add, 12 fn."""
     batch_q, q = _split(q, 7, "q")
@@ -564,7 +475,7 @@ def inverse_dynamics(q, qd, qdd, f_tip=None):
     """
     tau = _inverse_dynamics(q, qd, qdd)
     if f_tip is not None:
-        tau = tau + _tip_wrench(q, f_tip)
+        tau = tau + tip_wrench(q, f_tip)
     return tau
 
 
@@ -2776,8 +2687,101 @@ def friction(qd):
     return F
 
 
+def tip_wrench(q, f_tip):
+    """tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+
+    Operations: 54 mul, 33 add, 12 fn.
+    Arrays of shape (..., 7). Returns tau_tip, shape (..., 7).
+    """
+    batch_q, q = _split(q, 7, "q")
+    batch_f_tip, f_tip = _split(f_tip, 6, "f_tip")
+    batch = numpy.broadcast_shapes(batch_q, batch_f_tip)
+    q2 = q[1]
+    q3 = q[2]
+    q4 = q[3]
+    q5 = q[4]
+    q6 = q[5]
+    q7 = q[6]
+    f_tip1 = f_tip[0]
+    f_tip2 = f_tip[1]
+    f_tip3 = f_tip[2]
+    f_tip4 = f_tip[3]
+    f_tip5 = f_tip[4]
+    f_tip6 = f_tip[5]
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    c3 = numpy.cos(q3)
+    s3 = numpy.sin(q3)
+    c4 = numpy.cos(q4)
+    s4 = numpy.sin(q4)
+    c5 = numpy.cos(q5)
+    s5 = numpy.sin(q5)
+    c6 = numpy.cos(q6)
+    s6 = numpy.sin(q6)
+    c7 = numpy.cos(q7)
+    s7 = numpy.sin(q7)
+    x0 = -0.107*f_tip2 + f_tip4
+    x1 = 0.107*f_tip1 + f_tip5
+    x2 = c7*f_tip1 - f_tip2*s7
+    x3 = c7*f_tip2 + f_tip1*s7
+    x4 = c7*x0 - s7*x1
+    x5 = c7*x1 + s7*x0
+    del c7, s7, x0, x1
+    x6 = -f_tip6 - 0.088*x3
+    x7 = -0.088*f_tip3 + x5
+    del x5
+    x8 = c6*x2 + f_tip3*s6
+    x9 = -c6*f_tip3 + s6*x2
+    del x2
+    x10 = c6*x4 - s6*x6
+    x11 = c6*x6 + s6*x4
+    del c6, s6, x4, x6
+    x12 = c5*x8 + s5*x3
+    x13 = -c5*x3 + s5*x8
+    del x3, x8
+    x14 = c5*x10 + s5*x7
+    x15 = -c5*x7 + s5*x10
+    del c5, s5, x10
+    x16 = -0.384*x13 + x14
+    del x14
+    x17 = x11 - 0.0825*x13
+    x18 = -0.384*x12 - x15 - 0.0825*x9
+    del x15
+    x19 = c4*x12 - s4*x9
+    x20 = c4*x9 + s4*x12
+    del x9, x12
+    x21 = c4*x16 - s4*x17
+    x22 = c4*x17 + s4*x16
+    del c4, s4, x16, x17
+    x23 = -x18 - 0.0825*x20
+    del x20
+    x24 = 0.0825*x13 + x22
+    del x22
+    x25 = c3*x19 - s3*x13
+    x26 = c3*x13 + s3*x19
+    del x13, x19
+    x27 = c3*x21 - s3*x23
+    x28 = c3*x23 + s3*x21
+    del c3, s3, x21, x23
+    x29 = -0.316*x26 + x27
+    del x26, x27
+    x30 = 0.316*x25 + x28
+    del x25, x28
+    x34 = -c2*x24 + s2*x29
+    del c2, s2, x29
+    tau_tip = numpy.empty(batch + (7,))
+    tau_tip[..., 0] = -x34
+    tau_tip[..., 1] = x30
+    tau_tip[..., 2] = x24
+    tau_tip[..., 3] = x18
+    tau_tip[..., 4] = x11
+    tau_tip[..., 5] = x7
+    tau_tip[..., 6] = f_tip6
+    return tau_tip
+
+
 def _forward_dynamics(q, qd, tau):
-    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 734 mul, 562 add, 12 fn."""
+    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 734 mul, 562 add, 12 fn."""
     batch_q, q = _split(q, 7, "q")
     batch_qd, qd = _split(qd, 7, "qd")
     batch_tau, tau = _split(tau, 7, "tau")
@@ -3492,13 +3496,13 @@ def _forward_dynamics(q, qd, tau):
 
 
 def forward_dynamics(q, qd, tau, f_tip=None):
-    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
 
     Operations: 734 mul, 562 add, 12 fn; f_tip adds 54 mul, 33 add, 12 fn.
     Arrays of shape (..., 7); f_tip (..., 6) or None. Returns qdd, shape (..., 7).
     """
     if f_tip is not None:
-        tau = numpy.asarray(tau, dtype=numpy.float64) - _tip_wrench(q, f_tip)
+        tau = numpy.asarray(tau, dtype=numpy.float64) - tip_wrench(q, f_tip)
     return _forward_dynamics(q, qd, tau)
 
 

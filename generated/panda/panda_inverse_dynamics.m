@@ -270,7 +270,7 @@ function tau = panda_inverse_dynamics(q, qd, qdd, f_tip)
   tau(6, :) = x196;
   tau(7, :) = x186;
   if ~isempty(f_tip)
-    tau = tau + symdyn_tip_wrench(q, f_tip);
+    tau = tau + panda_tip_wrench(q, f_tip);
   end
 end
 
@@ -291,73 +291,4 @@ function N = symdyn_batch(counts)
   if any(counts ~= 1 & counts ~= N)
     error('symdyn:size', 'the inputs have %s columns: each must have 1 or the same number', mat2str(counts));
   end
-end
-
-function tau_tip = symdyn_tip_wrench(q, f_tip)
-% J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 54 mul, 33 add, 12 fn.
-  N = symdyn_batch([size(q, 2), size(f_tip, 2)]);
-  q2 = q(2, :);
-  q3 = q(3, :);
-  q4 = q(4, :);
-  q5 = q(5, :);
-  q6 = q(6, :);
-  q7 = q(7, :);
-  f_tip1 = f_tip(1, :);
-  f_tip2 = f_tip(2, :);
-  f_tip3 = f_tip(3, :);
-  f_tip4 = f_tip(4, :);
-  f_tip5 = f_tip(5, :);
-  f_tip6 = f_tip(6, :);
-  c2 = cos(q2);
-  s2 = sin(q2);
-  c3 = cos(q3);
-  s3 = sin(q3);
-  c4 = cos(q4);
-  s4 = sin(q4);
-  c5 = cos(q5);
-  s5 = sin(q5);
-  c6 = cos(q6);
-  s6 = sin(q6);
-  c7 = cos(q7);
-  s7 = sin(q7);
-  x0 = -0.107*f_tip2 + f_tip4;
-  x1 = 0.107*f_tip1 + f_tip5;
-  x2 = c7.*f_tip1 - f_tip2.*s7;
-  x3 = c7.*f_tip2 + f_tip1.*s7;
-  x4 = c7.*x0 - s7.*x1;
-  x5 = c7.*x1 + s7.*x0;
-  x6 = -f_tip6 - 0.088*x3;
-  x7 = -0.088*f_tip3 + x5;
-  x8 = c6.*x2 + f_tip3.*s6;
-  x9 = -c6.*f_tip3 + s6.*x2;
-  x10 = c6.*x4 - s6.*x6;
-  x11 = c6.*x6 + s6.*x4;
-  x12 = c5.*x8 + s5.*x3;
-  x13 = -c5.*x3 + s5.*x8;
-  x14 = c5.*x10 + s5.*x7;
-  x15 = -c5.*x7 + s5.*x10;
-  x16 = -0.384*x13 + x14;
-  x17 = x11 - 0.0825*x13;
-  x18 = -0.384*x12 - x15 - 0.0825*x9;
-  x19 = c4.*x12 - s4.*x9;
-  x20 = c4.*x9 + s4.*x12;
-  x21 = c4.*x16 - s4.*x17;
-  x22 = c4.*x17 + s4.*x16;
-  x23 = -x18 - 0.0825*x20;
-  x24 = 0.0825*x13 + x22;
-  x25 = c3.*x19 - s3.*x13;
-  x26 = c3.*x13 + s3.*x19;
-  x27 = c3.*x21 - s3.*x23;
-  x28 = c3.*x23 + s3.*x21;
-  x29 = -0.316*x26 + x27;
-  x30 = 0.316*x25 + x28;
-  x34 = -c2.*x24 + s2.*x29;
-  tau_tip = zeros(7, N);
-  tau_tip(1, :) = -x34;
-  tau_tip(2, :) = x30;
-  tau_tip(3, :) = x24;
-  tau_tip(4, :) = x18;
-  tau_tip(5, :) = x11;
-  tau_tip(6, :) = x7;
-  tau_tip(7, :) = f_tip6;
 end

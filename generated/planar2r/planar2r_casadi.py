@@ -6,7 +6,7 @@ and the kinematics of the tool frame (pose T, Jacobians J and J_tool with rows l
 velocity, Jdot qd, task-space inertia Lambda and bias mu + p).
 
 Depends only on casadi. Each builder below rebuilds one SX graph; `functions()` returns them all as
-casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip, p) and outputs (tau, M, V, C, G, F, qdd, B, Cc, T, U, Y, Y_b, T, T_links, J, J_tool, Jdot_qd, Lambda, mu_p).
+casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip, p) and outputs (tau, M, V, C, G, F, tau_tip, qdd, B, Cc, T, U, Y, Y_b, T, T_links, J, J_tool, Jdot_qd, Lambda, mu_p).
 f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then moment,
 in the tool frame. Coulomb friction uses sign(qd), or tanh(qd / eps) with coulomb="smooth".
 p holds the model's free parameters in the order of PARAMETERS.
@@ -18,11 +18,12 @@ Model sha256 a62b6314439dcd732d7f871c327275e23b339e5872d2118eb5e348bd17a0f91b.
 import casadi as ca
 
 DOF = 2
+JOINTS = ("joint1", "joint2")  # the order of q, qd, qdd, tau
 PARAMETERS = ("l1", "l2", "m1", "m2", "g")
 # tau = regressor(q, qd, qdd) @ pi and tau = base_regressor(q, qd, qdd) @ beta, beta = base_parameters()(pi)
 STANDARD_PARAMETERS = ("XX1", "XY1", "XZ1", "YY1", "YZ1", "ZZ1", "MX1", "MY1", "MZ1", "m1", "Ia1", "Fv1", "Fc1", "Fo1", "XX2", "XY2", "XZ2", "YY2", "YZ2", "ZZ2", "MX2", "MY2", "MZ2", "m2", "Ia2", "Fv2", "Fc2", "Fo2")
 BASE_PARAMETERS = ("ZZ1R", "MX1R", "MY1", "Fv1", "Fc1", "Fo1", "ZZ2", "MX2", "MY2", "Ia2", "Fv2", "Fc2", "Fo2")
-FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "forward_dynamics", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "jacobian", "tool_jacobian", "jacobian_dot_qd", "task_inertia", "task_bias")
+FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "jacobian", "tool_jacobian", "jacobian_dot_qd", "task_inertia", "task_bias")
 
 
 def _coulomb(coulomb, eps):
@@ -256,8 +257,38 @@ def friction(coulomb="sign", eps=0.01):
     )
 
 
+def tip_wrench(coulomb="sign", eps=0.01):
+    """tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+
+    tip_wrench(q[2], f_tip[6], p[5]) -> tau_tip[2]. Operations: 4 mul, 3 add, 2 fn; 17 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 2)
+    q1, q2 = ca.vertsplit(q)
+    f_tip = ca.SX.sym("f_tip", 6)
+    f_tip1, f_tip2, f_tip3, f_tip4, f_tip5, f_tip6 = ca.vertsplit(f_tip)
+    p = ca.SX.sym("p", 5)
+    l1, l2, m1, m2, g = ca.vertsplit(p)
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    x5 = f_tip6 + f_tip2*l2
+    x7 = c2*f_tip2 + f_tip1*s2
+    x11 = x5 + l1*x7
+    tau_tip = ca.vertcat(
+        x11,
+        x5,
+    )
+    return ca.Function(
+        "tip_wrench",
+        [q, f_tip, p],
+        [ca.cse(tau_tip)],
+        ["q", "f_tip", "p"],
+        ["tau_tip"],
+    )
+
+
 def forward_dynamics(coulomb="sign", eps=0.01):
-    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with tau - J(q)^T F_tip for tau.
+    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with tau - J(q)^T F_tip for tau.
 
     forward_dynamics(q[2], qd[2], tau[2], f_tip[6], p[5]) -> qdd[2]. Operations: 37 mul, 20 add, 4 fn; 74 CasADi instructions.
     """
@@ -909,6 +940,7 @@ def functions(coulomb="sign", eps=0.01):
         "coriolis_matrix": coriolis_matrix(coulomb, eps),
         "gravity_vector": gravity_vector(coulomb, eps),
         "friction": friction(coulomb, eps),
+        "tip_wrench": tip_wrench(coulomb, eps),
         "forward_dynamics": forward_dynamics(coulomb, eps),
         "coriolis_b": coriolis_b(coulomb, eps),
         "centrifugal_c": centrifugal_c(coulomb, eps),

@@ -14,24 +14,6 @@ static inline double symdyn_sign(double x)
     return (double)((x > 0.0) - (x < 0.0));
 }
 
-/* J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 4 mul, 3 add, 2 fn. */
-static void planar2r_tip_wrench(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT f_tip, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT tau_tip)
-{
-    const double q2 = q[1];
-    const double f_tip1 = f_tip[0];
-    const double f_tip2 = f_tip[1];
-    const double f_tip6 = f_tip[5];
-    const double l1 = p[0];
-    const double l2 = p[1];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
-    const double x5 = f_tip2*l2 + f_tip6;
-    const double x7 = c2*f_tip2 + f_tip1*s2;
-    const double x11 = l1*x7 + x5;
-    tau_tip[0] = x11;
-    tau_tip[1] = x5;
-}
-
 /* tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler). Operations: 26 mul, 12 add, 4 fn; f_tip adds 4 mul, 3 add, 2 fn. */
 void planar2r_inverse_dynamics(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT qdd, const double *PLANAR2R_RESTRICT f_tip, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT tau)
 {
@@ -189,7 +171,25 @@ void planar2r_friction(const double *PLANAR2R_RESTRICT qd, const double *PLANAR2
     F[1] = 0;
 }
 
-/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 33 mul, 15 add, 4 fn. */
+/* tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces). Operations: 4 mul, 3 add, 2 fn. */
+void planar2r_tip_wrench(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT f_tip, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT tau_tip)
+{
+    const double q2 = q[1];
+    const double f_tip1 = f_tip[0];
+    const double f_tip2 = f_tip[1];
+    const double f_tip6 = f_tip[5];
+    const double l1 = p[0];
+    const double l2 = p[1];
+    const double c2 = cos(q2);
+    const double s2 = sin(q2);
+    const double x5 = f_tip2*l2 + f_tip6;
+    const double x7 = c2*f_tip2 + f_tip1*s2;
+    const double x11 = l1*x7 + x5;
+    tau_tip[0] = x11;
+    tau_tip[1] = x5;
+}
+
+/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 33 mul, 15 add, 4 fn. */
 static void planar2r_solve_forward_dynamics(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT tau, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT qdd)
 {
     const double q1 = q[0];
@@ -240,7 +240,7 @@ static void planar2r_solve_forward_dynamics(const double *PLANAR2R_RESTRICT q, c
     qdd[1] = x20;
 }
 
-/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0). Operations: 33 mul, 15 add, 4 fn; f_tip adds 4 mul, 3 add, 2 fn. */
+/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0). Operations: 33 mul, 15 add, 4 fn; f_tip adds 4 mul, 3 add, 2 fn. */
 void planar2r_forward_dynamics(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT tau, const double *PLANAR2R_RESTRICT f_tip, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT qdd)
 {
     if (f_tip == NULL) {

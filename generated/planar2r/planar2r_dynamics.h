@@ -136,7 +136,17 @@ void planar2r_gravity_vector(const double *PLANAR2R_RESTRICT q, const double *PL
 void planar2r_friction(const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT F);
 
 /*
- * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+ * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+ * Operations: 4 mul, 3 add, 2 fn.
+ * q[2]: joint positions
+ * f_tip[6]: tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame
+ * p[5]: model parameters, see the parameter enum
+ * tau_tip[2] (out)
+ */
+void planar2r_tip_wrench(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT f_tip, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT tau_tip);
+
+/*
+ * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
  * Operations: 33 mul, 15 add, 4 fn; f_tip adds 4 mul, 3 add, 2 fn.
  * q[2]: joint positions
  * qd[2]: joint velocities

@@ -72,27 +72,6 @@ Scalar sign(const Scalar& x)
     return Scalar((x > 0) - (x < 0));
 }
 
-// J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 4 mul, 3 add, 2 fn.
-template <typename Scalar>
-Eigen::Matrix<Scalar, 2, 1> tip_wrench(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& f_tip, const Eigen::Matrix<Scalar, 5, 1>& p)
-{
-    const Scalar q2 = q(1);
-    const Scalar f_tip1 = f_tip(0);
-    const Scalar f_tip2 = f_tip(1);
-    const Scalar f_tip6 = f_tip(5);
-    const Scalar l1 = p(0);
-    const Scalar l2 = p(1);
-    const Scalar c2 = cos(q2);
-    const Scalar s2 = sin(q2);
-    const Scalar x5 = f_tip2*l2 + f_tip6;
-    const Scalar x7 = c2*f_tip2 + f_tip1*s2;
-    const Scalar x11 = l1*x7 + x5;
-    Eigen::Matrix<Scalar, 2, 1> tau_tip;
-    tau_tip(0) = x11;
-    tau_tip(1) = x5;
-    return tau_tip;
-}
-
 // tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler), without tip wrench. Operations: 26 mul, 12 add, 4 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 2, 1> inverse_dynamics(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 2, 1>& qd, const Eigen::Matrix<Scalar, 2, 1>& qdd, const Eigen::Matrix<Scalar, 5, 1>& p)
@@ -261,7 +240,28 @@ Eigen::Matrix<Scalar, 2, 1> friction(const Eigen::Matrix<Scalar, 2, 1>& qd, cons
     return F;
 }
 
-// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 33 mul, 15 add, 4 fn.
+// tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces). Operations: 4 mul, 3 add, 2 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 2, 1> tip_wrench(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& f_tip, const Eigen::Matrix<Scalar, 5, 1>& p)
+{
+    const Scalar q2 = q(1);
+    const Scalar f_tip1 = f_tip(0);
+    const Scalar f_tip2 = f_tip(1);
+    const Scalar f_tip6 = f_tip(5);
+    const Scalar l1 = p(0);
+    const Scalar l2 = p(1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x5 = f_tip2*l2 + f_tip6;
+    const Scalar x7 = c2*f_tip2 + f_tip1*s2;
+    const Scalar x11 = l1*x7 + x5;
+    Eigen::Matrix<Scalar, 2, 1> tau_tip;
+    tau_tip(0) = x11;
+    tau_tip(1) = x5;
+    return tau_tip;
+}
+
+// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 33 mul, 15 add, 4 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 2, 1> forward_dynamics(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 2, 1>& qd, const Eigen::Matrix<Scalar, 2, 1>& tau, const Eigen::Matrix<Scalar, 5, 1>& p)
 {
@@ -995,7 +995,19 @@ Eigen::Matrix<Scalar, 2, 1> friction(const Eigen::Matrix<Scalar, 2, 1>& qd, cons
     return detail::friction<Scalar>(qd, p);
 }
 
-/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+/// tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+/// Operations: 4 mul, 3 add, 2 fn.
+/// q[2]: joint positions
+/// f_tip[6]: the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame
+/// p[5]: model parameters, in the order of planar2r::parameter
+/// Returns tau_tip[2].
+template <typename Scalar>
+Eigen::Matrix<Scalar, 2, 1> tip_wrench(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& f_tip, const Eigen::Matrix<Scalar, 5, 1>& p)
+{
+    return detail::tip_wrench<Scalar>(q, f_tip, p);
+}
+
+/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
 /// Free motion; the overload below takes the tip wrench f_tip.
 /// Operations: 33 mul, 15 add, 4 fn; f_tip adds 4 mul, 3 add, 2 fn.
 /// q[2]: joint positions
@@ -1009,7 +1021,7 @@ Eigen::Matrix<Scalar, 2, 1> forward_dynamics(const Eigen::Matrix<Scalar, 2, 1>& 
     return detail::forward_dynamics<Scalar>(q, qd, tau, p);
 }
 
-/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with the tip wrench f_tip[6]: the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame.
+/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with the tip wrench f_tip[6]: the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 2, 1> forward_dynamics(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 2, 1>& qd, const Eigen::Matrix<Scalar, 2, 1>& tau, const Eigen::Matrix<Scalar, 6, 1>& f_tip, const Eigen::Matrix<Scalar, 5, 1>& p)
 {

@@ -70,31 +70,6 @@ def _need(p, function):
         raise TypeError(f"{function}() needs the parameters p, ordered as PARAMETERS or by name")
 
 
-def _tip_wrench(q, f_tip, p):
-    """J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 4 mul, 3 add, 2 fn."""
-    batch_q, q = _split(q, 2, "q")
-    batch_f_tip, f_tip = _split(f_tip, 6, "f_tip")
-    batch_p, p = _split(p, 5, "p")
-    batch = numpy.broadcast_shapes(batch_q, batch_f_tip, batch_p)
-    q2 = q[1]
-    f_tip1 = f_tip[0]
-    f_tip2 = f_tip[1]
-    f_tip6 = f_tip[5]
-    l1 = p[0]
-    l2 = p[1]
-    c2 = numpy.cos(q2)
-    s2 = numpy.sin(q2)
-    x5 = f_tip2*l2 + f_tip6
-    x7 = c2*f_tip2 + f_tip1*s2
-    del c2, s2
-    x11 = l1*x7 + x5
-    del x7
-    tau_tip = numpy.empty(batch + (2,))
-    tau_tip[..., 0] = x11
-    tau_tip[..., 1] = x5
-    return tau_tip
-
-
 def _inverse_dynamics(q, qd, qdd, p):
     """tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler), without tip wrench. Operations: 26 mul, 12 add, 4 fn."""
     batch_q, q = _split(q, 2, "q")
@@ -162,7 +137,7 @@ def inverse_dynamics(q, qd, qdd, f_tip=None, p=None):
     _need(p, "inverse_dynamics")
     tau = _inverse_dynamics(q, qd, qdd, p)
     if f_tip is not None:
-        tau = tau + _tip_wrench(q, f_tip, p)
+        tau = tau + tip_wrench(q, f_tip, p)
     return tau
 
 
@@ -339,8 +314,37 @@ def friction(qd, p):
     return F
 
 
+def tip_wrench(q, f_tip, p):
+    """tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+
+    Operations: 4 mul, 3 add, 2 fn.
+    Arrays of shape (..., 2); p (..., 5). Returns tau_tip, shape (..., 2).
+    """
+    batch_q, q = _split(q, 2, "q")
+    batch_f_tip, f_tip = _split(f_tip, 6, "f_tip")
+    batch_p, p = _split(p, 5, "p")
+    batch = numpy.broadcast_shapes(batch_q, batch_f_tip, batch_p)
+    q2 = q[1]
+    f_tip1 = f_tip[0]
+    f_tip2 = f_tip[1]
+    f_tip6 = f_tip[5]
+    l1 = p[0]
+    l2 = p[1]
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    x5 = f_tip2*l2 + f_tip6
+    x7 = c2*f_tip2 + f_tip1*s2
+    del c2, s2
+    x11 = l1*x7 + x5
+    del x7
+    tau_tip = numpy.empty(batch + (2,))
+    tau_tip[..., 0] = x11
+    tau_tip[..., 1] = x5
+    return tau_tip
+
+
 def _forward_dynamics(q, qd, tau, p):
-    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 33 mul, 15 add, 4 fn."""
+    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 33 mul, 15 add, 4 fn."""
     batch_q, q = _split(q, 2, "q")
     batch_qd, qd = _split(qd, 2, "qd")
     batch_tau, tau = _split(tau, 2, "tau")
@@ -417,14 +421,14 @@ def _forward_dynamics(q, qd, tau, p):
 
 
 def forward_dynamics(q, qd, tau, f_tip=None, p=None):
-    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
 
     Operations: 33 mul, 15 add, 4 fn; f_tip adds 4 mul, 3 add, 2 fn.
     Arrays of shape (..., 2); f_tip (..., 6) or None; p (..., 5). Returns qdd, shape (..., 2).
     """
     _need(p, "forward_dynamics")
     if f_tip is not None:
-        tau = numpy.asarray(tau, dtype=numpy.float64) - _tip_wrench(q, f_tip, p)
+        tau = numpy.asarray(tau, dtype=numpy.float64) - tip_wrench(q, f_tip, p)
     return _forward_dynamics(q, qd, tau, p)
 
 

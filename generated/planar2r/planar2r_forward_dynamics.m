@@ -1,5 +1,5 @@
 function qdd = planar2r_forward_dynamics(q, qd, tau, f_tip, p)
-%PLANAR2R_FORWARD_DYNAMICS  qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+%PLANAR2R_FORWARD_DYNAMICS  qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
 %   qdd = PLANAR2R_FORWARD_DYNAMICS(Q, QD, TAU, F_TIP, P) returns qdd, 2 x N.
 %   q (2 x N): joint positions
 %   qd (2 x N): joint velocities
@@ -31,7 +31,7 @@ function qdd = planar2r_forward_dynamics(q, qd, tau, f_tip, p)
   end
   p = symdyn_samples(p, 5, 'p');
   if ~isempty(f_tip)
-    tau = tau - symdyn_tip_wrench(q, f_tip, p);
+    tau = tau - planar2r_tip_wrench(q, f_tip, p);
   end
   N = symdyn_batch([size(q, 2), size(qd, 2), size(tau, 2), size(p, 2)]);
   q1 = q(1, :);
@@ -100,23 +100,4 @@ function N = symdyn_batch(counts)
   if any(counts ~= 1 & counts ~= N)
     error('symdyn:size', 'the inputs have %s columns: each must have 1 or the same number', mat2str(counts));
   end
-end
-
-function tau_tip = symdyn_tip_wrench(q, f_tip, p)
-% J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 4 mul, 3 add, 2 fn.
-  N = symdyn_batch([size(q, 2), size(f_tip, 2), size(p, 2)]);
-  q2 = q(2, :);
-  f_tip1 = f_tip(1, :);
-  f_tip2 = f_tip(2, :);
-  f_tip6 = f_tip(6, :);
-  l1 = p(1, :);
-  l2 = p(2, :);
-  c2 = cos(q2);
-  s2 = sin(q2);
-  x5 = f_tip2.*l2 + f_tip6;
-  x7 = c2.*f_tip2 + f_tip1.*s2;
-  x11 = l1.*x7 + x5;
-  tau_tip = zeros(2, N);
-  tau_tip(1, :) = x11;
-  tau_tip(2, :) = x5;
 end

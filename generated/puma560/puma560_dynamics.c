@@ -14,61 +14,6 @@ static inline double symdyn_sign(double x)
     return (double)((x > 0.0) - (x < 0.0));
 }
 
-/* J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 40 mul, 24 add, 10 fn. */
-static void puma560_tip_wrench(const double *PUMA560_RESTRICT q, const double *PUMA560_RESTRICT f_tip, double *PUMA560_RESTRICT tau_tip)
-{
-    const double q2 = q[1];
-    const double q3 = q[2];
-    const double q4 = q[3];
-    const double q5 = q[4];
-    const double q6 = q[5];
-    const double f_tip1 = f_tip[0];
-    const double f_tip2 = f_tip[1];
-    const double f_tip3 = f_tip[2];
-    const double f_tip4 = f_tip[3];
-    const double f_tip5 = f_tip[4];
-    const double f_tip6 = f_tip[5];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
-    const double c5 = cos(q5);
-    const double s5 = sin(q5);
-    const double c6 = cos(q6);
-    const double s6 = sin(q6);
-    const double x0 = c6*f_tip1 - f_tip2*s6;
-    const double x1 = c6*f_tip2 + f_tip1*s6;
-    const double x2 = c6*f_tip4 - f_tip5*s6;
-    const double x3 = c6*f_tip5 + f_tip4*s6;
-    const double x4 = c5*x0 - f_tip3*s5;
-    const double x5 = c5*f_tip3 + s5*x0;
-    const double x6 = c5*x2 - f_tip6*s5;
-    const double x7 = c5*f_tip6 + s5*x2;
-    const double x8 = -0.4318*x1 + x6;
-    const double x9 = x3 + 0.4318*x4;
-    const double x10 = c4*x4 - s4*x1;
-    const double x11 = c4*x1 + s4*x4;
-    const double x12 = c4*x8 - s4*x9;
-    const double x13 = c4*x9 + s4*x8;
-    const double x14 = x12 - 0.15005*x5;
-    const double x15 = 0.15005*x10 + 0.0203*x11 + x7;
-    const double x16 = -x13 + 0.0203*x5;
-    const double x18 = c3*x5 + s3*x10;
-    const double x19 = c3*x14 - s3*x15;
-    const double x20 = c3*x15 + s3*x14;
-    const double x21 = 0.4318*x11 + x20;
-    const double x22 = x16 + 0.4318*x18;
-    const double x26 = c2*x21 + s2*x19;
-    tau_tip[0] = x26;
-    tau_tip[1] = x22;
-    tau_tip[2] = x16;
-    tau_tip[3] = x7;
-    tau_tip[4] = -x3;
-    tau_tip[5] = f_tip6;
-}
-
 /* tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler). Operations: 236 mul, 175 add, 22 fn; f_tip adds 40 mul, 24 add, 10 fn. */
 void puma560_inverse_dynamics(const double *PUMA560_RESTRICT q, const double *PUMA560_RESTRICT qd, const double *PUMA560_RESTRICT qdd, const double *PUMA560_RESTRICT f_tip, double *PUMA560_RESTRICT tau)
 {
@@ -1018,7 +963,62 @@ void puma560_friction(const double *PUMA560_RESTRICT qd, double *PUMA560_RESTRIC
     F[5] = x5;
 }
 
-/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 422 mul, 305 add, 22 fn. */
+/* tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces). Operations: 40 mul, 24 add, 10 fn. */
+void puma560_tip_wrench(const double *PUMA560_RESTRICT q, const double *PUMA560_RESTRICT f_tip, double *PUMA560_RESTRICT tau_tip)
+{
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double q4 = q[3];
+    const double q5 = q[4];
+    const double q6 = q[5];
+    const double f_tip1 = f_tip[0];
+    const double f_tip2 = f_tip[1];
+    const double f_tip3 = f_tip[2];
+    const double f_tip4 = f_tip[3];
+    const double f_tip5 = f_tip[4];
+    const double f_tip6 = f_tip[5];
+    const double c2 = cos(q2);
+    const double s2 = sin(q2);
+    const double c3 = cos(q3);
+    const double s3 = sin(q3);
+    const double c4 = cos(q4);
+    const double s4 = sin(q4);
+    const double c5 = cos(q5);
+    const double s5 = sin(q5);
+    const double c6 = cos(q6);
+    const double s6 = sin(q6);
+    const double x0 = c6*f_tip1 - f_tip2*s6;
+    const double x1 = c6*f_tip2 + f_tip1*s6;
+    const double x2 = c6*f_tip4 - f_tip5*s6;
+    const double x3 = c6*f_tip5 + f_tip4*s6;
+    const double x4 = c5*x0 - f_tip3*s5;
+    const double x5 = c5*f_tip3 + s5*x0;
+    const double x6 = c5*x2 - f_tip6*s5;
+    const double x7 = c5*f_tip6 + s5*x2;
+    const double x8 = -0.4318*x1 + x6;
+    const double x9 = x3 + 0.4318*x4;
+    const double x10 = c4*x4 - s4*x1;
+    const double x11 = c4*x1 + s4*x4;
+    const double x12 = c4*x8 - s4*x9;
+    const double x13 = c4*x9 + s4*x8;
+    const double x14 = x12 - 0.15005*x5;
+    const double x15 = 0.15005*x10 + 0.0203*x11 + x7;
+    const double x16 = -x13 + 0.0203*x5;
+    const double x18 = c3*x5 + s3*x10;
+    const double x19 = c3*x14 - s3*x15;
+    const double x20 = c3*x15 + s3*x14;
+    const double x21 = 0.4318*x11 + x20;
+    const double x22 = x16 + 0.4318*x18;
+    const double x26 = c2*x21 + s2*x19;
+    tau_tip[0] = x26;
+    tau_tip[1] = x22;
+    tau_tip[2] = x16;
+    tau_tip[3] = x7;
+    tau_tip[4] = -x3;
+    tau_tip[5] = f_tip6;
+}
+
+/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 422 mul, 305 add, 22 fn. */
 static void puma560_solve_forward_dynamics(const double *PUMA560_RESTRICT q, const double *PUMA560_RESTRICT qd, const double *PUMA560_RESTRICT tau, double *PUMA560_RESTRICT qdd)
 {
     const double q2 = q[1];
@@ -1326,7 +1326,7 @@ static void puma560_solve_forward_dynamics(const double *PUMA560_RESTRICT q, con
     qdd[5] = x238;
 }
 
-/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0). Operations: 422 mul, 305 add, 22 fn; f_tip adds 40 mul, 24 add, 10 fn. */
+/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0). Operations: 422 mul, 305 add, 22 fn; f_tip adds 40 mul, 24 add, 10 fn. */
 void puma560_forward_dynamics(const double *PUMA560_RESTRICT q, const double *PUMA560_RESTRICT qd, const double *PUMA560_RESTRICT tau, const double *PUMA560_RESTRICT f_tip, double *PUMA560_RESTRICT qdd)
 {
     if (f_tip == NULL) {

@@ -167,7 +167,16 @@ void puma560_gravity_vector(const double *PUMA560_RESTRICT q, double *PUMA560_RE
 void puma560_friction(const double *PUMA560_RESTRICT qd, double *PUMA560_RESTRICT F);
 
 /*
- * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+ * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+ * Operations: 40 mul, 24 add, 10 fn.
+ * q[6]: joint positions
+ * f_tip[6]: tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame
+ * tau_tip[6] (out)
+ */
+void puma560_tip_wrench(const double *PUMA560_RESTRICT q, const double *PUMA560_RESTRICT f_tip, double *PUMA560_RESTRICT tau_tip);
+
+/*
+ * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
  * Operations: 422 mul, 305 add, 22 fn; f_tip adds 40 mul, 24 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities

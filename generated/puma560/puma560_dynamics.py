@@ -96,78 +96,6 @@ def _split(x, size, name):
     return x.shape[:-1], numpy.moveaxis(x, -1, 0)
 
 
-def _tip_wrench(q, f_tip):
-    """J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 40 mul, 24 add, 10 fn."""
-    batch_q, q = _split(q, 6, "q")
-    batch_f_tip, f_tip = _split(f_tip, 6, "f_tip")
-    batch = numpy.broadcast_shapes(batch_q, batch_f_tip)
-    q2 = q[1]
-    q3 = q[2]
-    q4 = q[3]
-    q5 = q[4]
-    q6 = q[5]
-    f_tip1 = f_tip[0]
-    f_tip2 = f_tip[1]
-    f_tip3 = f_tip[2]
-    f_tip4 = f_tip[3]
-    f_tip5 = f_tip[4]
-    f_tip6 = f_tip[5]
-    c2 = numpy.cos(q2)
-    s2 = numpy.sin(q2)
-    c3 = numpy.cos(q3)
-    s3 = numpy.sin(q3)
-    c4 = numpy.cos(q4)
-    s4 = numpy.sin(q4)
-    c5 = numpy.cos(q5)
-    s5 = numpy.sin(q5)
-    c6 = numpy.cos(q6)
-    s6 = numpy.sin(q6)
-    x0 = c6*f_tip1 - f_tip2*s6
-    x1 = c6*f_tip2 + f_tip1*s6
-    x2 = c6*f_tip4 - f_tip5*s6
-    x3 = c6*f_tip5 + f_tip4*s6
-    del c6, s6
-    x4 = c5*x0 - f_tip3*s5
-    x5 = c5*f_tip3 + s5*x0
-    del x0
-    x6 = c5*x2 - f_tip6*s5
-    x7 = c5*f_tip6 + s5*x2
-    del c5, s5, x2
-    x8 = -0.4318*x1 + x6
-    del x6
-    x9 = x3 + 0.4318*x4
-    x10 = c4*x4 - s4*x1
-    x11 = c4*x1 + s4*x4
-    del x1, x4
-    x12 = c4*x8 - s4*x9
-    x13 = c4*x9 + s4*x8
-    del c4, s4, x8, x9
-    x14 = x12 - 0.15005*x5
-    del x12
-    x15 = 0.15005*x10 + 0.0203*x11 + x7
-    x16 = -x13 + 0.0203*x5
-    del x13
-    x18 = c3*x5 + s3*x10
-    del x5, x10
-    x19 = c3*x14 - s3*x15
-    x20 = c3*x15 + s3*x14
-    del c3, s3, x14, x15
-    x21 = 0.4318*x11 + x20
-    del x11, x20
-    x22 = x16 + 0.4318*x18
-    del x18
-    x26 = c2*x21 + s2*x19
-    del c2, s2, x19, x21
-    tau_tip = numpy.empty(batch + (6,))
-    tau_tip[..., 0] = x26
-    tau_tip[..., 1] = x22
-    tau_tip[..., 2] = x16
-    tau_tip[..., 3] = x7
-    tau_tip[..., 4] = -x3
-    tau_tip[..., 5] = f_tip6
-    return tau_tip
-
-
 def _inverse_dynamics(q, qd, qdd):
     """tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler), without tip wrench. Operations: 236 mul, 175 add, 22 fn."""
     batch_q, q = _split(q, 6, "q")
@@ -438,7 +366,7 @@ def inverse_dynamics(q, qd, qdd, f_tip=None):
     """
     tau = _inverse_dynamics(q, qd, qdd)
     if f_tip is not None:
-        tau = tau + _tip_wrench(q, f_tip)
+        tau = tau + tip_wrench(q, f_tip)
     return tau
 
 
@@ -1580,8 +1508,84 @@ def friction(qd):
     return F
 
 
+def tip_wrench(q, f_tip):
+    """tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+
+    Operations: 40 mul, 24 add, 10 fn.
+    Arrays of shape (..., 6). Returns tau_tip, shape (..., 6).
+    """
+    batch_q, q = _split(q, 6, "q")
+    batch_f_tip, f_tip = _split(f_tip, 6, "f_tip")
+    batch = numpy.broadcast_shapes(batch_q, batch_f_tip)
+    q2 = q[1]
+    q3 = q[2]
+    q4 = q[3]
+    q5 = q[4]
+    q6 = q[5]
+    f_tip1 = f_tip[0]
+    f_tip2 = f_tip[1]
+    f_tip3 = f_tip[2]
+    f_tip4 = f_tip[3]
+    f_tip5 = f_tip[4]
+    f_tip6 = f_tip[5]
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    c3 = numpy.cos(q3)
+    s3 = numpy.sin(q3)
+    c4 = numpy.cos(q4)
+    s4 = numpy.sin(q4)
+    c5 = numpy.cos(q5)
+    s5 = numpy.sin(q5)
+    c6 = numpy.cos(q6)
+    s6 = numpy.sin(q6)
+    x0 = c6*f_tip1 - f_tip2*s6
+    x1 = c6*f_tip2 + f_tip1*s6
+    x2 = c6*f_tip4 - f_tip5*s6
+    x3 = c6*f_tip5 + f_tip4*s6
+    del c6, s6
+    x4 = c5*x0 - f_tip3*s5
+    x5 = c5*f_tip3 + s5*x0
+    del x0
+    x6 = c5*x2 - f_tip6*s5
+    x7 = c5*f_tip6 + s5*x2
+    del c5, s5, x2
+    x8 = -0.4318*x1 + x6
+    del x6
+    x9 = x3 + 0.4318*x4
+    x10 = c4*x4 - s4*x1
+    x11 = c4*x1 + s4*x4
+    del x1, x4
+    x12 = c4*x8 - s4*x9
+    x13 = c4*x9 + s4*x8
+    del c4, s4, x8, x9
+    x14 = x12 - 0.15005*x5
+    del x12
+    x15 = 0.15005*x10 + 0.0203*x11 + x7
+    x16 = -x13 + 0.0203*x5
+    del x13
+    x18 = c3*x5 + s3*x10
+    del x5, x10
+    x19 = c3*x14 - s3*x15
+    x20 = c3*x15 + s3*x14
+    del c3, s3, x14, x15
+    x21 = 0.4318*x11 + x20
+    del x11, x20
+    x22 = x16 + 0.4318*x18
+    del x18
+    x26 = c2*x21 + s2*x19
+    del c2, s2, x19, x21
+    tau_tip = numpy.empty(batch + (6,))
+    tau_tip[..., 0] = x26
+    tau_tip[..., 1] = x22
+    tau_tip[..., 2] = x16
+    tau_tip[..., 3] = x7
+    tau_tip[..., 4] = -x3
+    tau_tip[..., 5] = f_tip6
+    return tau_tip
+
+
 def _forward_dynamics(q, qd, tau):
-    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 422 mul, 305 add, 22 fn."""
+    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 422 mul, 305 add, 22 fn."""
     batch_q, q = _split(q, 6, "q")
     batch_qd, qd = _split(qd, 6, "qd")
     batch_tau, tau = _split(tau, 6, "tau")
@@ -2053,13 +2057,13 @@ def _forward_dynamics(q, qd, tau):
 
 
 def forward_dynamics(q, qd, tau, f_tip=None):
-    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
 
     Operations: 422 mul, 305 add, 22 fn; f_tip adds 40 mul, 24 add, 10 fn.
     Arrays of shape (..., 6); f_tip (..., 6) or None. Returns qdd, shape (..., 6).
     """
     if f_tip is not None:
-        tau = numpy.asarray(tau, dtype=numpy.float64) - _tip_wrench(q, f_tip)
+        tau = numpy.asarray(tau, dtype=numpy.float64) - tip_wrench(q, f_tip)
     return _forward_dynamics(q, qd, tau)
 
 

@@ -200,7 +200,7 @@ function tau = puma560_inverse_dynamics(q, qd, qdd, f_tip)
   tau(5, :) = x186;
   tau(6, :) = x187;
   if ~isempty(f_tip)
-    tau = tau + symdyn_tip_wrench(q, f_tip);
+    tau = tau + puma560_tip_wrench(q, f_tip);
   end
 end
 
@@ -221,60 +221,4 @@ function N = symdyn_batch(counts)
   if any(counts ~= 1 & counts ~= N)
     error('symdyn:size', 'the inputs have %s columns: each must have 1 or the same number', mat2str(counts));
   end
-end
-
-function tau_tip = symdyn_tip_wrench(q, f_tip)
-% J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 40 mul, 24 add, 10 fn.
-  N = symdyn_batch([size(q, 2), size(f_tip, 2)]);
-  q2 = q(2, :);
-  q3 = q(3, :);
-  q4 = q(4, :);
-  q5 = q(5, :);
-  q6 = q(6, :);
-  f_tip1 = f_tip(1, :);
-  f_tip2 = f_tip(2, :);
-  f_tip3 = f_tip(3, :);
-  f_tip4 = f_tip(4, :);
-  f_tip5 = f_tip(5, :);
-  f_tip6 = f_tip(6, :);
-  c2 = cos(q2);
-  s2 = sin(q2);
-  c3 = cos(q3);
-  s3 = sin(q3);
-  c4 = cos(q4);
-  s4 = sin(q4);
-  c5 = cos(q5);
-  s5 = sin(q5);
-  c6 = cos(q6);
-  s6 = sin(q6);
-  x0 = c6.*f_tip1 - f_tip2.*s6;
-  x1 = c6.*f_tip2 + f_tip1.*s6;
-  x2 = c6.*f_tip4 - f_tip5.*s6;
-  x3 = c6.*f_tip5 + f_tip4.*s6;
-  x4 = c5.*x0 - f_tip3.*s5;
-  x5 = c5.*f_tip3 + s5.*x0;
-  x6 = c5.*x2 - f_tip6.*s5;
-  x7 = c5.*f_tip6 + s5.*x2;
-  x8 = -0.4318*x1 + x6;
-  x9 = x3 + 0.4318*x4;
-  x10 = c4.*x4 - s4.*x1;
-  x11 = c4.*x1 + s4.*x4;
-  x12 = c4.*x8 - s4.*x9;
-  x13 = c4.*x9 + s4.*x8;
-  x14 = x12 - 0.15005*x5;
-  x15 = 0.15005*x10 + 0.0203*x11 + x7;
-  x16 = -x13 + 0.0203*x5;
-  x18 = c3.*x5 + s3.*x10;
-  x19 = c3.*x14 - s3.*x15;
-  x20 = c3.*x15 + s3.*x14;
-  x21 = 0.4318*x11 + x20;
-  x22 = x16 + 0.4318*x18;
-  x26 = c2.*x21 + s2.*x19;
-  tau_tip = zeros(6, N);
-  tau_tip(1, :) = x26;
-  tau_tip(2, :) = x22;
-  tau_tip(3, :) = x16;
-  tau_tip(4, :) = x7;
-  tau_tip(5, :) = -x3;
-  tau_tip(6, :) = f_tip6;
 end

@@ -6,7 +6,7 @@ and the kinematics of the tool frame (pose T, Jacobians J and J_tool with rows l
 velocity, Jdot qd, task-space inertia Lambda and bias mu + p).
 
 Depends only on casadi. Each builder below rebuilds one SX graph; `functions()` returns them all as
-casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, C, G, F, qdd, B, Cc, T, U, Y, Y_b, T, T_links, J, J_tool, Jdot_qd, Lambda, mu_p).
+casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, C, G, F, tau_tip, qdd, B, Cc, T, U, Y, Y_b, T, T_links, J, J_tool, Jdot_qd, Lambda, mu_p).
 f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then moment,
 in the tool frame. Coulomb friction uses sign(qd), or tanh(qd / eps) with coulomb="smooth".
 
@@ -17,11 +17,12 @@ Model sha256 3f1721d3c9d6107ba86c90a2a88396e454f5a53190f9d0aa3c3b315f5167c29c.
 import casadi as ca
 
 DOF = 6
+JOINTS = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6")  # the order of q, qd, qdd, tau
 PARAMETERS = ()
 # tau = regressor(q, qd, qdd) @ pi and tau = base_regressor(q, qd, qdd) @ beta, beta = base_parameters()(pi)
 STANDARD_PARAMETERS = ("XX1", "XY1", "XZ1", "YY1", "YZ1", "ZZ1", "MX1", "MY1", "MZ1", "m1", "Ia1", "Fv1", "Fc1", "Fo1", "XX2", "XY2", "XZ2", "YY2", "YZ2", "ZZ2", "MX2", "MY2", "MZ2", "m2", "Ia2", "Fv2", "Fc2", "Fo2", "XX3", "XY3", "XZ3", "YY3", "YZ3", "ZZ3", "MX3", "MY3", "MZ3", "m3", "Ia3", "Fv3", "Fc3", "Fo3", "XX4", "XY4", "XZ4", "YY4", "YZ4", "ZZ4", "MX4", "MY4", "MZ4", "m4", "Ia4", "Fv4", "Fc4", "Fo4", "XX5", "XY5", "XZ5", "YY5", "YZ5", "ZZ5", "MX5", "MY5", "MZ5", "m5", "Ia5", "Fv5", "Fc5", "Fo5", "XX6", "XY6", "XZ6", "YY6", "YZ6", "ZZ6", "MX6", "MY6", "MZ6", "m6", "Ia6", "Fv6", "Fc6", "Fo6")
 BASE_PARAMETERS = ("ZZ1R", "Fv1", "Fc1", "Fo1", "XX2R", "XY2", "XZ2R", "YZ2", "ZZ2R", "MX2R", "MY2", "Fv2", "Fc2", "Fo2", "XX3R", "XY3R", "XZ3", "YZ3", "ZZ3R", "MX3R", "MY3R", "Ia3", "Fv3", "Fc3", "Fo3", "XX4R", "XY4", "XZ4", "YZ4", "ZZ4R", "MX4", "MY4R", "Ia4", "Fv4", "Fc4", "Fo4", "XX5R", "XY5", "XZ5", "YZ5", "ZZ5R", "MX5", "MY5R", "Ia5", "Fv5", "Fc5", "Fo5", "XX6R", "XY6", "XZ6", "YZ6", "ZZ6", "MX6", "MY6", "Ia6", "Fv6", "Fc6", "Fo6")
-FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "forward_dynamics", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "jacobian", "tool_jacobian", "jacobian_dot_qd", "task_inertia", "task_bias")
+FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "jacobian", "tool_jacobian", "jacobian_dot_qd", "task_inertia", "task_bias")
 
 
 def _coulomb(coulomb, eps):
@@ -1017,8 +1018,70 @@ def friction(coulomb="sign", eps=0.01):
     )
 
 
+def tip_wrench(coulomb="sign", eps=0.01):
+    """tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+
+    tip_wrench(q[6], f_tip[6]) -> tau_tip[6]. Operations: 45 mul, 27 add, 10 fn; 106 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 6)
+    q1, q2, q3, q4, q5, q6 = ca.vertsplit(q)
+    f_tip = ca.SX.sym("f_tip", 6)
+    f_tip1, f_tip2, f_tip3, f_tip4, f_tip5, f_tip6 = ca.vertsplit(f_tip)
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    c3 = ca.cos(q3)
+    s3 = ca.sin(q3)
+    c4 = ca.cos(q4)
+    s4 = ca.sin(q4)
+    c5 = ca.cos(q5)
+    s5 = ca.sin(q5)
+    c6 = ca.cos(q6)
+    s6 = ca.sin(q6)
+    x0 = c6*f_tip1 - f_tip2*s6
+    x1 = c6*f_tip2 + f_tip1*s6
+    x2 = c6*f_tip4 - f_tip5*s6
+    x3 = c6*f_tip5 + f_tip4*s6
+    x4 = c5*x0 + f_tip3*s5
+    x5 = s5*x0 - c5*f_tip3
+    x6 = c5*x2 + f_tip6*s5
+    x7 = s5*x2 - c5*f_tip6
+    x8 = c4*x4 - s4*x1
+    x9 = c4*x1 + s4*x4
+    x10 = c4*x6 - s4*x3
+    x11 = c4*x3 + s4*x6
+    x12 = x10 - x9*0.4331
+    x13 = x7 + x9*0.0203
+    x14 = x11 + x8*0.4331 - x5*0.0203
+    x15 = c3*x8 - s3*x5
+    x16 = c3*x5 + s3*x8
+    x17 = c3*x12 - s3*x13
+    x18 = c3*x13 + s3*x12
+    x19 = x17 + x16*0.0934
+    x20 = x18 - x15*0.0934 - x9*0.4318
+    x21 = x14 + x16*0.4318
+    x22 = c2*x15 - s2*x16
+    x25 = c2*x20 + s2*x19
+    x27 = -(x25 + x22*0.2435)
+    tau_tip = ca.vertcat(
+        x27,
+        x21,
+        x14,
+        -x7,
+        x3,
+        f_tip6,
+    )
+    return ca.Function(
+        "tip_wrench",
+        [q, f_tip],
+        [ca.cse(tau_tip)],
+        ["q", "f_tip"],
+        ["tau_tip"],
+    )
+
+
 def forward_dynamics(coulomb="sign", eps=0.01):
-    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with tau - J(q)^T F_tip for tau.
+    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with tau - J(q)^T F_tip for tau.
 
     forward_dynamics(q[6], qd[6], tau[6], f_tip[6]) -> qdd[6]. Operations: 480 mul, 332 add, 10 fn; 864 CasADi instructions.
     """
@@ -4626,6 +4689,7 @@ def functions(coulomb="sign", eps=0.01):
         "coriolis_matrix": coriolis_matrix(coulomb, eps),
         "gravity_vector": gravity_vector(coulomb, eps),
         "friction": friction(coulomb, eps),
+        "tip_wrench": tip_wrench(coulomb, eps),
         "forward_dynamics": forward_dynamics(coulomb, eps),
         "coriolis_b": coriolis_b(coulomb, eps),
         "centrifugal_c": centrifugal_c(coulomb, eps),

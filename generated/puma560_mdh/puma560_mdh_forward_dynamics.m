@@ -1,5 +1,5 @@
 function qdd = puma560_mdh_forward_dynamics(q, qd, tau, f_tip)
-%PUMA560_MDH_FORWARD_DYNAMICS  qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+%PUMA560_MDH_FORWARD_DYNAMICS  qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
 %   qdd = PUMA560_MDH_FORWARD_DYNAMICS(Q, QD, TAU, F_TIP) returns qdd, 6 x N.
 %   q (6 x N): joint positions
 %   qd (6 x N): joint velocities
@@ -28,7 +28,7 @@ function qdd = puma560_mdh_forward_dynamics(q, qd, tau, f_tip)
     f_tip = symdyn_samples(f_tip, 6, 'f_tip');
   end
   if ~isempty(f_tip)
-    tau = tau - symdyn_tip_wrench(q, f_tip);
+    tau = tau - puma560_mdh_tip_wrench(q, f_tip);
   end
   N = symdyn_batch([size(q, 2), size(qd, 2), size(tau, 2)]);
   q2 = q(2, :);
@@ -364,62 +364,4 @@ function N = symdyn_batch(counts)
   if any(counts ~= 1 & counts ~= N)
     error('symdyn:size', 'the inputs have %s columns: each must have 1 or the same number', mat2str(counts));
   end
-end
-
-function tau_tip = symdyn_tip_wrench(q, f_tip)
-% J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 45 mul, 27 add, 10 fn.
-  N = symdyn_batch([size(q, 2), size(f_tip, 2)]);
-  q2 = q(2, :);
-  q3 = q(3, :);
-  q4 = q(4, :);
-  q5 = q(5, :);
-  q6 = q(6, :);
-  f_tip1 = f_tip(1, :);
-  f_tip2 = f_tip(2, :);
-  f_tip3 = f_tip(3, :);
-  f_tip4 = f_tip(4, :);
-  f_tip5 = f_tip(5, :);
-  f_tip6 = f_tip(6, :);
-  c2 = cos(q2);
-  s2 = sin(q2);
-  c3 = cos(q3);
-  s3 = sin(q3);
-  c4 = cos(q4);
-  s4 = sin(q4);
-  c5 = cos(q5);
-  s5 = sin(q5);
-  c6 = cos(q6);
-  s6 = sin(q6);
-  x0 = c6.*f_tip1 - f_tip2.*s6;
-  x1 = c6.*f_tip2 + f_tip1.*s6;
-  x2 = c6.*f_tip4 - f_tip5.*s6;
-  x3 = c6.*f_tip5 + f_tip4.*s6;
-  x4 = c5.*x0 + f_tip3.*s5;
-  x5 = -c5.*f_tip3 + s5.*x0;
-  x6 = c5.*x2 + f_tip6.*s5;
-  x7 = -c5.*f_tip6 + s5.*x2;
-  x8 = c4.*x4 - s4.*x1;
-  x9 = c4.*x1 + s4.*x4;
-  x10 = c4.*x6 - s4.*x3;
-  x11 = c4.*x3 + s4.*x6;
-  x12 = x10 - 0.4331*x9;
-  x13 = x7 + 0.0203*x9;
-  x14 = x11 - 0.0203*x5 + 0.4331*x8;
-  x15 = c3.*x8 - s3.*x5;
-  x16 = c3.*x5 + s3.*x8;
-  x17 = c3.*x12 - s3.*x13;
-  x18 = c3.*x13 + s3.*x12;
-  x19 = 0.0934*x16 + x17;
-  x20 = -0.0934*x15 + x18 - 0.4318*x9;
-  x21 = x14 + 0.4318*x16;
-  x22 = c2.*x15 - s2.*x16;
-  x25 = c2.*x20 + s2.*x19;
-  x27 = -0.2435*x22 - x25;
-  tau_tip = zeros(6, N);
-  tau_tip(1, :) = x27;
-  tau_tip(2, :) = x21;
-  tau_tip(3, :) = x14;
-  tau_tip(4, :) = -x7;
-  tau_tip(5, :) = x3;
-  tau_tip(6, :) = f_tip6;
 end

@@ -14,54 +14,6 @@ static inline double symdyn_sign(double x)
     return (double)((x > 0.0) - (x < 0.0));
 }
 
-/* J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 32 mul, 19 add, 8 fn. */
-static void stanford_tip_wrench(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT f_tip, double *STANFORD_RESTRICT tau_tip)
-{
-    const double q2 = q[1];
-    const double q3 = q[2];
-    const double q4 = q[3];
-    const double q5 = q[4];
-    const double q6 = q[5];
-    const double f_tip1 = f_tip[0];
-    const double f_tip2 = f_tip[1];
-    const double f_tip3 = f_tip[2];
-    const double f_tip4 = f_tip[3];
-    const double f_tip5 = f_tip[4];
-    const double f_tip6 = f_tip[5];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
-    const double c5 = cos(q5);
-    const double s5 = sin(q5);
-    const double c6 = cos(q6);
-    const double s6 = sin(q6);
-    const double x0 = c6*f_tip1 - f_tip2*s6;
-    const double x1 = c6*f_tip2 + f_tip1*s6;
-    const double x2 = c6*f_tip4 - f_tip5*s6;
-    const double x3 = c6*f_tip5 + f_tip4*s6;
-    const double x4 = c5*x0 + f_tip3*s5;
-    const double x5 = -c5*f_tip3 + s5*x0;
-    const double x6 = c5*x2 + f_tip6*s5;
-    const double x7 = -c5*f_tip6 + s5*x2;
-    const double x8 = c4*x4 - s4*x1;
-    const double x9 = c4*x1 + s4*x4;
-    const double x10 = c4*x6 - s4*x3;
-    const double x11 = c4*x3 + s4*x6;
-    const double x12 = x11 + 0.0203*x5;
-    const double x13 = -x7 + 0.0203*x9;
-    const double x14 = q3*x8 + x12 - 0.154*x5;
-    const double x15 = -x13 + 0.154*x9;
-    const double x16 = q3*x9 - x10;
-    const double x20 = c2*x15 + s2*x14;
-    tau_tip[0] = -x20;
-    tau_tip[1] = x16;
-    tau_tip[2] = -x5;
-    tau_tip[3] = -x7;
-    tau_tip[4] = x3;
-    tau_tip[5] = f_tip6;
-}
-
 /* tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler). Operations: 181 mul, 133 add, 8 fn; f_tip adds 32 mul, 19 add, 8 fn. */
 void stanford_inverse_dynamics(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT qdd, const double *STANFORD_RESTRICT f_tip, double *STANFORD_RESTRICT tau)
 {
@@ -927,7 +879,55 @@ void stanford_friction(const double *STANFORD_RESTRICT qd, double *STANFORD_REST
     F[5] = 0;
 }
 
-/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 344 mul, 251 add, 8 fn. */
+/* tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces). Operations: 32 mul, 19 add, 8 fn. */
+void stanford_tip_wrench(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT f_tip, double *STANFORD_RESTRICT tau_tip)
+{
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double q4 = q[3];
+    const double q5 = q[4];
+    const double q6 = q[5];
+    const double f_tip1 = f_tip[0];
+    const double f_tip2 = f_tip[1];
+    const double f_tip3 = f_tip[2];
+    const double f_tip4 = f_tip[3];
+    const double f_tip5 = f_tip[4];
+    const double f_tip6 = f_tip[5];
+    const double c2 = cos(q2);
+    const double s2 = sin(q2);
+    const double c4 = cos(q4);
+    const double s4 = sin(q4);
+    const double c5 = cos(q5);
+    const double s5 = sin(q5);
+    const double c6 = cos(q6);
+    const double s6 = sin(q6);
+    const double x0 = c6*f_tip1 - f_tip2*s6;
+    const double x1 = c6*f_tip2 + f_tip1*s6;
+    const double x2 = c6*f_tip4 - f_tip5*s6;
+    const double x3 = c6*f_tip5 + f_tip4*s6;
+    const double x4 = c5*x0 + f_tip3*s5;
+    const double x5 = -c5*f_tip3 + s5*x0;
+    const double x6 = c5*x2 + f_tip6*s5;
+    const double x7 = -c5*f_tip6 + s5*x2;
+    const double x8 = c4*x4 - s4*x1;
+    const double x9 = c4*x1 + s4*x4;
+    const double x10 = c4*x6 - s4*x3;
+    const double x11 = c4*x3 + s4*x6;
+    const double x12 = x11 + 0.0203*x5;
+    const double x13 = -x7 + 0.0203*x9;
+    const double x14 = q3*x8 + x12 - 0.154*x5;
+    const double x15 = -x13 + 0.154*x9;
+    const double x16 = q3*x9 - x10;
+    const double x20 = c2*x15 + s2*x14;
+    tau_tip[0] = -x20;
+    tau_tip[1] = x16;
+    tau_tip[2] = -x5;
+    tau_tip[3] = -x7;
+    tau_tip[4] = x3;
+    tau_tip[5] = f_tip6;
+}
+
+/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 344 mul, 251 add, 8 fn. */
 static void stanford_solve_forward_dynamics(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT tau, double *STANFORD_RESTRICT qdd)
 {
     const double q2 = q[1];
@@ -1195,7 +1195,7 @@ static void stanford_solve_forward_dynamics(const double *STANFORD_RESTRICT q, c
     qdd[5] = x200;
 }
 
-/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0). Operations: 344 mul, 251 add, 8 fn; f_tip adds 32 mul, 19 add, 8 fn. */
+/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0). Operations: 344 mul, 251 add, 8 fn; f_tip adds 32 mul, 19 add, 8 fn. */
 void stanford_forward_dynamics(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT tau, const double *STANFORD_RESTRICT f_tip, double *STANFORD_RESTRICT qdd)
 {
     if (f_tip == NULL) {

@@ -164,7 +164,16 @@ void stanford_gravity_vector(const double *STANFORD_RESTRICT q, double *STANFORD
 void stanford_friction(const double *STANFORD_RESTRICT qd, double *STANFORD_RESTRICT F);
 
 /*
- * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+ * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+ * Operations: 32 mul, 19 add, 8 fn.
+ * q[6]: joint positions
+ * f_tip[6]: tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame
+ * tau_tip[6] (out)
+ */
+void stanford_tip_wrench(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT f_tip, double *STANFORD_RESTRICT tau_tip);
+
+/*
+ * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
  * Operations: 344 mul, 251 add, 8 fn; f_tip adds 32 mul, 19 add, 8 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities

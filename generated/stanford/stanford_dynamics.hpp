@@ -64,57 +64,6 @@ Scalar sign(const Scalar& x)
     return Scalar((x > 0) - (x < 0));
 }
 
-// J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 32 mul, 19 add, 8 fn.
-template <typename Scalar>
-Eigen::Matrix<Scalar, 6, 1> tip_wrench(const Eigen::Matrix<Scalar, 6, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& f_tip)
-{
-    const Scalar q2 = q(1);
-    const Scalar q3 = q(2);
-    const Scalar q4 = q(3);
-    const Scalar q5 = q(4);
-    const Scalar q6 = q(5);
-    const Scalar f_tip1 = f_tip(0);
-    const Scalar f_tip2 = f_tip(1);
-    const Scalar f_tip3 = f_tip(2);
-    const Scalar f_tip4 = f_tip(3);
-    const Scalar f_tip5 = f_tip(4);
-    const Scalar f_tip6 = f_tip(5);
-    const Scalar c2 = cos(q2);
-    const Scalar s2 = sin(q2);
-    const Scalar c4 = cos(q4);
-    const Scalar s4 = sin(q4);
-    const Scalar c5 = cos(q5);
-    const Scalar s5 = sin(q5);
-    const Scalar c6 = cos(q6);
-    const Scalar s6 = sin(q6);
-    const Scalar x0 = c6*f_tip1 - f_tip2*s6;
-    const Scalar x1 = c6*f_tip2 + f_tip1*s6;
-    const Scalar x2 = c6*f_tip4 - f_tip5*s6;
-    const Scalar x3 = c6*f_tip5 + f_tip4*s6;
-    const Scalar x4 = c5*x0 + f_tip3*s5;
-    const Scalar x5 = -c5*f_tip3 + s5*x0;
-    const Scalar x6 = c5*x2 + f_tip6*s5;
-    const Scalar x7 = -c5*f_tip6 + s5*x2;
-    const Scalar x8 = c4*x4 - s4*x1;
-    const Scalar x9 = c4*x1 + s4*x4;
-    const Scalar x10 = c4*x6 - s4*x3;
-    const Scalar x11 = c4*x3 + s4*x6;
-    const Scalar x12 = x11 + 0.0203*x5;
-    const Scalar x13 = -x7 + 0.0203*x9;
-    const Scalar x14 = q3*x8 + x12 - 0.154*x5;
-    const Scalar x15 = -x13 + 0.154*x9;
-    const Scalar x16 = q3*x9 - x10;
-    const Scalar x20 = c2*x15 + s2*x14;
-    Eigen::Matrix<Scalar, 6, 1> tau_tip;
-    tau_tip(0) = -x20;
-    tau_tip(1) = x16;
-    tau_tip(2) = -x5;
-    tau_tip(3) = -x7;
-    tau_tip(4) = x3;
-    tau_tip(5) = f_tip6;
-    return tau_tip;
-}
-
 // tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler), without tip wrench. Operations: 181 mul, 133 add, 8 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 1> inverse_dynamics(const Eigen::Matrix<Scalar, 6, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& qd, const Eigen::Matrix<Scalar, 6, 1>& qdd)
@@ -991,7 +940,58 @@ Eigen::Matrix<Scalar, 6, 1> friction(const Eigen::Matrix<Scalar, 6, 1>& qd)
     return F;
 }
 
-// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 344 mul, 251 add, 8 fn.
+// tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces). Operations: 32 mul, 19 add, 8 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 1> tip_wrench(const Eigen::Matrix<Scalar, 6, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& f_tip)
+{
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar q4 = q(3);
+    const Scalar q5 = q(4);
+    const Scalar q6 = q(5);
+    const Scalar f_tip1 = f_tip(0);
+    const Scalar f_tip2 = f_tip(1);
+    const Scalar f_tip3 = f_tip(2);
+    const Scalar f_tip4 = f_tip(3);
+    const Scalar f_tip5 = f_tip(4);
+    const Scalar f_tip6 = f_tip(5);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar c4 = cos(q4);
+    const Scalar s4 = sin(q4);
+    const Scalar c5 = cos(q5);
+    const Scalar s5 = sin(q5);
+    const Scalar c6 = cos(q6);
+    const Scalar s6 = sin(q6);
+    const Scalar x0 = c6*f_tip1 - f_tip2*s6;
+    const Scalar x1 = c6*f_tip2 + f_tip1*s6;
+    const Scalar x2 = c6*f_tip4 - f_tip5*s6;
+    const Scalar x3 = c6*f_tip5 + f_tip4*s6;
+    const Scalar x4 = c5*x0 + f_tip3*s5;
+    const Scalar x5 = -c5*f_tip3 + s5*x0;
+    const Scalar x6 = c5*x2 + f_tip6*s5;
+    const Scalar x7 = -c5*f_tip6 + s5*x2;
+    const Scalar x8 = c4*x4 - s4*x1;
+    const Scalar x9 = c4*x1 + s4*x4;
+    const Scalar x10 = c4*x6 - s4*x3;
+    const Scalar x11 = c4*x3 + s4*x6;
+    const Scalar x12 = x11 + 0.0203*x5;
+    const Scalar x13 = -x7 + 0.0203*x9;
+    const Scalar x14 = q3*x8 + x12 - 0.154*x5;
+    const Scalar x15 = -x13 + 0.154*x9;
+    const Scalar x16 = q3*x9 - x10;
+    const Scalar x20 = c2*x15 + s2*x14;
+    Eigen::Matrix<Scalar, 6, 1> tau_tip;
+    tau_tip(0) = -x20;
+    tau_tip(1) = x16;
+    tau_tip(2) = -x5;
+    tau_tip(3) = -x7;
+    tau_tip(4) = x3;
+    tau_tip(5) = f_tip6;
+    return tau_tip;
+}
+
+// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 344 mul, 251 add, 8 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 1> forward_dynamics(const Eigen::Matrix<Scalar, 6, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& qd, const Eigen::Matrix<Scalar, 6, 1>& tau)
 {
@@ -5020,7 +5020,18 @@ Eigen::Matrix<Scalar, 6, 1> friction(const Eigen::Matrix<Scalar, 6, 1>& qd)
     return detail::friction<Scalar>(qd);
 }
 
-/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+/// tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+/// Operations: 32 mul, 19 add, 8 fn.
+/// q[6]: joint positions
+/// f_tip[6]: the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame
+/// Returns tau_tip[6].
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 1> tip_wrench(const Eigen::Matrix<Scalar, 6, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& f_tip)
+{
+    return detail::tip_wrench<Scalar>(q, f_tip);
+}
+
+/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
 /// Free motion; the overload below takes the tip wrench f_tip.
 /// Operations: 344 mul, 251 add, 8 fn; f_tip adds 32 mul, 19 add, 8 fn.
 /// q[6]: joint positions
@@ -5033,7 +5044,7 @@ Eigen::Matrix<Scalar, 6, 1> forward_dynamics(const Eigen::Matrix<Scalar, 6, 1>& 
     return detail::forward_dynamics<Scalar>(q, qd, tau);
 }
 
-/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with the tip wrench f_tip[6]: the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame.
+/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with the tip wrench f_tip[6]: the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 1> forward_dynamics(const Eigen::Matrix<Scalar, 6, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& qd, const Eigen::Matrix<Scalar, 6, 1>& tau, const Eigen::Matrix<Scalar, 6, 1>& f_tip)
 {

@@ -93,68 +93,6 @@ def _split(x, size, name):
     return x.shape[:-1], numpy.moveaxis(x, -1, 0)
 
 
-def _tip_wrench(q, f_tip):
-    """J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 32 mul, 19 add, 8 fn."""
-    batch_q, q = _split(q, 6, "q")
-    batch_f_tip, f_tip = _split(f_tip, 6, "f_tip")
-    batch = numpy.broadcast_shapes(batch_q, batch_f_tip)
-    q2 = q[1]
-    q3 = q[2]
-    q4 = q[3]
-    q5 = q[4]
-    q6 = q[5]
-    f_tip1 = f_tip[0]
-    f_tip2 = f_tip[1]
-    f_tip3 = f_tip[2]
-    f_tip4 = f_tip[3]
-    f_tip5 = f_tip[4]
-    f_tip6 = f_tip[5]
-    c2 = numpy.cos(q2)
-    s2 = numpy.sin(q2)
-    c4 = numpy.cos(q4)
-    s4 = numpy.sin(q4)
-    c5 = numpy.cos(q5)
-    s5 = numpy.sin(q5)
-    c6 = numpy.cos(q6)
-    s6 = numpy.sin(q6)
-    x0 = c6*f_tip1 - f_tip2*s6
-    x1 = c6*f_tip2 + f_tip1*s6
-    x2 = c6*f_tip4 - f_tip5*s6
-    x3 = c6*f_tip5 + f_tip4*s6
-    del c6, s6
-    x4 = c5*x0 + f_tip3*s5
-    x5 = -c5*f_tip3 + s5*x0
-    del x0
-    x6 = c5*x2 + f_tip6*s5
-    x7 = -c5*f_tip6 + s5*x2
-    del c5, s5, x2
-    x8 = c4*x4 - s4*x1
-    x9 = c4*x1 + s4*x4
-    del x1, x4
-    x10 = c4*x6 - s4*x3
-    x11 = c4*x3 + s4*x6
-    del c4, s4, x6
-    x12 = x11 + 0.0203*x5
-    del x11
-    x13 = -x7 + 0.0203*x9
-    x14 = q3*x8 + x12 - 0.154*x5
-    del x8, x12
-    x15 = -x13 + 0.154*x9
-    del x13
-    x16 = q3*x9 - x10
-    del x9, x10
-    x20 = c2*x15 + s2*x14
-    del c2, s2, x14, x15
-    tau_tip = numpy.empty(batch + (6,))
-    tau_tip[..., 0] = -x20
-    tau_tip[..., 1] = x16
-    tau_tip[..., 2] = -x5
-    tau_tip[..., 3] = -x7
-    tau_tip[..., 4] = x3
-    tau_tip[..., 5] = f_tip6
-    return tau_tip
-
-
 def _inverse_dynamics(q, qd, qdd):
     """tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler), without tip wrench. Operations: 181 mul, 133 add, 8 fn."""
     batch_q, q = _split(q, 6, "q")
@@ -409,7 +347,7 @@ def inverse_dynamics(q, qd, qdd, f_tip=None):
     """
     tau = _inverse_dynamics(q, qd, qdd)
     if f_tip is not None:
-        tau = tau + _tip_wrench(q, f_tip)
+        tau = tau + tip_wrench(q, f_tip)
     return tau
 
 
@@ -1451,8 +1389,74 @@ def friction(qd):
     return F
 
 
+def tip_wrench(q, f_tip):
+    """tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+
+    Operations: 32 mul, 19 add, 8 fn.
+    Arrays of shape (..., 6). Returns tau_tip, shape (..., 6).
+    """
+    batch_q, q = _split(q, 6, "q")
+    batch_f_tip, f_tip = _split(f_tip, 6, "f_tip")
+    batch = numpy.broadcast_shapes(batch_q, batch_f_tip)
+    q2 = q[1]
+    q3 = q[2]
+    q4 = q[3]
+    q5 = q[4]
+    q6 = q[5]
+    f_tip1 = f_tip[0]
+    f_tip2 = f_tip[1]
+    f_tip3 = f_tip[2]
+    f_tip4 = f_tip[3]
+    f_tip5 = f_tip[4]
+    f_tip6 = f_tip[5]
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    c4 = numpy.cos(q4)
+    s4 = numpy.sin(q4)
+    c5 = numpy.cos(q5)
+    s5 = numpy.sin(q5)
+    c6 = numpy.cos(q6)
+    s6 = numpy.sin(q6)
+    x0 = c6*f_tip1 - f_tip2*s6
+    x1 = c6*f_tip2 + f_tip1*s6
+    x2 = c6*f_tip4 - f_tip5*s6
+    x3 = c6*f_tip5 + f_tip4*s6
+    del c6, s6
+    x4 = c5*x0 + f_tip3*s5
+    x5 = -c5*f_tip3 + s5*x0
+    del x0
+    x6 = c5*x2 + f_tip6*s5
+    x7 = -c5*f_tip6 + s5*x2
+    del c5, s5, x2
+    x8 = c4*x4 - s4*x1
+    x9 = c4*x1 + s4*x4
+    del x1, x4
+    x10 = c4*x6 - s4*x3
+    x11 = c4*x3 + s4*x6
+    del c4, s4, x6
+    x12 = x11 + 0.0203*x5
+    del x11
+    x13 = -x7 + 0.0203*x9
+    x14 = q3*x8 + x12 - 0.154*x5
+    del x8, x12
+    x15 = -x13 + 0.154*x9
+    del x13
+    x16 = q3*x9 - x10
+    del x9, x10
+    x20 = c2*x15 + s2*x14
+    del c2, s2, x14, x15
+    tau_tip = numpy.empty(batch + (6,))
+    tau_tip[..., 0] = -x20
+    tau_tip[..., 1] = x16
+    tau_tip[..., 2] = -x5
+    tau_tip[..., 3] = -x7
+    tau_tip[..., 4] = x3
+    tau_tip[..., 5] = f_tip6
+    return tau_tip
+
+
 def _forward_dynamics(q, qd, tau):
-    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 344 mul, 251 add, 8 fn."""
+    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 344 mul, 251 add, 8 fn."""
     batch_q, q = _split(q, 6, "q")
     batch_qd, qd = _split(qd, 6, "qd")
     batch_tau, tau = _split(tau, 6, "tau")
@@ -1863,13 +1867,13 @@ def _forward_dynamics(q, qd, tau):
 
 
 def forward_dynamics(q, qd, tau, f_tip=None):
-    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
 
     Operations: 344 mul, 251 add, 8 fn; f_tip adds 32 mul, 19 add, 8 fn.
     Arrays of shape (..., 6); f_tip (..., 6) or None. Returns qdd, shape (..., 6).
     """
     if f_tip is not None:
-        tau = numpy.asarray(tau, dtype=numpy.float64) - _tip_wrench(q, f_tip)
+        tau = numpy.asarray(tau, dtype=numpy.float64) - tip_wrench(q, f_tip)
     return _forward_dynamics(q, qd, tau)
 
 

@@ -14,64 +14,6 @@ static inline double symdyn_sign(double x)
     return (double)((x > 0.0) - (x < 0.0));
 }
 
-/* J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 42 mul, 26 add, 10 fn. */
-static void ur5_tip_wrench(const double *UR5_RESTRICT q, const double *UR5_RESTRICT f_tip, double *UR5_RESTRICT tau_tip)
-{
-    const double q2 = q[1];
-    const double q3 = q[2];
-    const double q4 = q[3];
-    const double q5 = q[4];
-    const double q6 = q[5];
-    const double f_tip1 = f_tip[0];
-    const double f_tip2 = f_tip[1];
-    const double f_tip3 = f_tip[2];
-    const double f_tip4 = f_tip[3];
-    const double f_tip5 = f_tip[4];
-    const double f_tip6 = f_tip[5];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
-    const double c5 = cos(q5);
-    const double s5 = sin(q5);
-    const double c6 = cos(q6);
-    const double s6 = sin(q6);
-    const double x0 = -0.0823*f_tip2 + f_tip4;
-    const double x1 = 0.0823*f_tip1 + f_tip5;
-    const double x2 = c6*f_tip1 - f_tip2*s6;
-    const double x3 = c6*f_tip2 + f_tip1*s6;
-    const double x4 = c6*x0 - s6*x1;
-    const double x5 = c6*x1 + s6*x0;
-    const double x6 = -0.09465*f_tip3 + x4;
-    const double x7 = f_tip6 + 0.09465*x2;
-    const double x8 = c5*x2 - f_tip3*s5;
-    const double x9 = c5*f_tip3 + s5*x2;
-    const double x10 = c5*x6 - s5*x7;
-    const double x11 = c5*x7 + s5*x6;
-    const double x12 = x10 - 0.10915*x3;
-    const double x13 = x5 + 0.10915*x8;
-    const double x14 = c4*x8 - s4*x3;
-    const double x15 = c4*x3 + s4*x8;
-    const double x16 = c4*x12 - s4*x13;
-    const double x17 = c4*x13 + s4*x12;
-    const double x18 = x17 + 0.39225*x9;
-    const double x19 = x11 - 0.39225*x15;
-    const double x21 = c3*x15 + s3*x14;
-    const double x22 = c3*x16 - s3*x18;
-    const double x23 = c3*x18 + s3*x16;
-    const double x24 = x23 + 0.425*x9;
-    const double x25 = x19 - 0.425*x21;
-    const double x29 = c2*x24 + s2*x22;
-    tau_tip[0] = x29;
-    tau_tip[1] = x25;
-    tau_tip[2] = x19;
-    tau_tip[3] = x11;
-    tau_tip[4] = -x5;
-    tau_tip[5] = f_tip6;
-}
-
 /* tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler). Operations: 188 mul, 134 add, 10 fn; f_tip adds 42 mul, 26 add, 10 fn. */
 void ur5_inverse_dynamics(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT qdd, const double *UR5_RESTRICT f_tip, double *UR5_RESTRICT tau)
 {
@@ -971,7 +913,65 @@ void ur5_friction(const double *UR5_RESTRICT qd, double *UR5_RESTRICT F)
     F[5] = 0;
 }
 
-/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 372 mul, 249 add, 10 fn. */
+/* tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces). Operations: 42 mul, 26 add, 10 fn. */
+void ur5_tip_wrench(const double *UR5_RESTRICT q, const double *UR5_RESTRICT f_tip, double *UR5_RESTRICT tau_tip)
+{
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double q4 = q[3];
+    const double q5 = q[4];
+    const double q6 = q[5];
+    const double f_tip1 = f_tip[0];
+    const double f_tip2 = f_tip[1];
+    const double f_tip3 = f_tip[2];
+    const double f_tip4 = f_tip[3];
+    const double f_tip5 = f_tip[4];
+    const double f_tip6 = f_tip[5];
+    const double c2 = cos(q2);
+    const double s2 = sin(q2);
+    const double c3 = cos(q3);
+    const double s3 = sin(q3);
+    const double c4 = cos(q4);
+    const double s4 = sin(q4);
+    const double c5 = cos(q5);
+    const double s5 = sin(q5);
+    const double c6 = cos(q6);
+    const double s6 = sin(q6);
+    const double x0 = -0.0823*f_tip2 + f_tip4;
+    const double x1 = 0.0823*f_tip1 + f_tip5;
+    const double x2 = c6*f_tip1 - f_tip2*s6;
+    const double x3 = c6*f_tip2 + f_tip1*s6;
+    const double x4 = c6*x0 - s6*x1;
+    const double x5 = c6*x1 + s6*x0;
+    const double x6 = -0.09465*f_tip3 + x4;
+    const double x7 = f_tip6 + 0.09465*x2;
+    const double x8 = c5*x2 - f_tip3*s5;
+    const double x9 = c5*f_tip3 + s5*x2;
+    const double x10 = c5*x6 - s5*x7;
+    const double x11 = c5*x7 + s5*x6;
+    const double x12 = x10 - 0.10915*x3;
+    const double x13 = x5 + 0.10915*x8;
+    const double x14 = c4*x8 - s4*x3;
+    const double x15 = c4*x3 + s4*x8;
+    const double x16 = c4*x12 - s4*x13;
+    const double x17 = c4*x13 + s4*x12;
+    const double x18 = x17 + 0.39225*x9;
+    const double x19 = x11 - 0.39225*x15;
+    const double x21 = c3*x15 + s3*x14;
+    const double x22 = c3*x16 - s3*x18;
+    const double x23 = c3*x18 + s3*x16;
+    const double x24 = x23 + 0.425*x9;
+    const double x25 = x19 - 0.425*x21;
+    const double x29 = c2*x24 + s2*x22;
+    tau_tip[0] = x29;
+    tau_tip[1] = x25;
+    tau_tip[2] = x19;
+    tau_tip[3] = x11;
+    tau_tip[4] = -x5;
+    tau_tip[5] = f_tip6;
+}
+
+/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 372 mul, 249 add, 10 fn. */
 static void ur5_solve_forward_dynamics(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT tau, double *UR5_RESTRICT qdd)
 {
     const double q2 = q[1];
@@ -1272,7 +1272,7 @@ static void ur5_solve_forward_dynamics(const double *UR5_RESTRICT q, const doubl
     qdd[5] = x231;
 }
 
-/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0). Operations: 372 mul, 249 add, 10 fn; f_tip adds 42 mul, 26 add, 10 fn. */
+/* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0). Operations: 372 mul, 249 add, 10 fn; f_tip adds 42 mul, 26 add, 10 fn. */
 void ur5_forward_dynamics(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT tau, const double *UR5_RESTRICT f_tip, double *UR5_RESTRICT qdd)
 {
     if (f_tip == NULL) {

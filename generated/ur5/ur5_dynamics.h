@@ -167,7 +167,16 @@ void ur5_gravity_vector(const double *UR5_RESTRICT q, double *UR5_RESTRICT G);
 void ur5_friction(const double *UR5_RESTRICT qd, double *UR5_RESTRICT F);
 
 /*
- * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+ * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+ * Operations: 42 mul, 26 add, 10 fn.
+ * q[6]: joint positions
+ * f_tip[6]: tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame
+ * tau_tip[6] (out)
+ */
+void ur5_tip_wrench(const double *UR5_RESTRICT q, const double *UR5_RESTRICT f_tip, double *UR5_RESTRICT tau_tip);
+
+/*
+ * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
  * Operations: 372 mul, 249 add, 10 fn; f_tip adds 42 mul, 26 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities

@@ -64,67 +64,6 @@ Scalar sign(const Scalar& x)
     return Scalar((x > 0) - (x < 0));
 }
 
-// J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 42 mul, 26 add, 10 fn.
-template <typename Scalar>
-Eigen::Matrix<Scalar, 6, 1> tip_wrench(const Eigen::Matrix<Scalar, 6, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& f_tip)
-{
-    const Scalar q2 = q(1);
-    const Scalar q3 = q(2);
-    const Scalar q4 = q(3);
-    const Scalar q5 = q(4);
-    const Scalar q6 = q(5);
-    const Scalar f_tip1 = f_tip(0);
-    const Scalar f_tip2 = f_tip(1);
-    const Scalar f_tip3 = f_tip(2);
-    const Scalar f_tip4 = f_tip(3);
-    const Scalar f_tip5 = f_tip(4);
-    const Scalar f_tip6 = f_tip(5);
-    const Scalar c2 = cos(q2);
-    const Scalar s2 = sin(q2);
-    const Scalar c3 = cos(q3);
-    const Scalar s3 = sin(q3);
-    const Scalar c4 = cos(q4);
-    const Scalar s4 = sin(q4);
-    const Scalar c5 = cos(q5);
-    const Scalar s5 = sin(q5);
-    const Scalar c6 = cos(q6);
-    const Scalar s6 = sin(q6);
-    const Scalar x0 = -0.0823*f_tip2 + f_tip4;
-    const Scalar x1 = 0.0823*f_tip1 + f_tip5;
-    const Scalar x2 = c6*f_tip1 - f_tip2*s6;
-    const Scalar x3 = c6*f_tip2 + f_tip1*s6;
-    const Scalar x4 = c6*x0 - s6*x1;
-    const Scalar x5 = c6*x1 + s6*x0;
-    const Scalar x6 = -0.09465*f_tip3 + x4;
-    const Scalar x7 = f_tip6 + 0.09465*x2;
-    const Scalar x8 = c5*x2 - f_tip3*s5;
-    const Scalar x9 = c5*f_tip3 + s5*x2;
-    const Scalar x10 = c5*x6 - s5*x7;
-    const Scalar x11 = c5*x7 + s5*x6;
-    const Scalar x12 = x10 - 0.10915*x3;
-    const Scalar x13 = x5 + 0.10915*x8;
-    const Scalar x14 = c4*x8 - s4*x3;
-    const Scalar x15 = c4*x3 + s4*x8;
-    const Scalar x16 = c4*x12 - s4*x13;
-    const Scalar x17 = c4*x13 + s4*x12;
-    const Scalar x18 = x17 + 0.39225*x9;
-    const Scalar x19 = x11 - 0.39225*x15;
-    const Scalar x21 = c3*x15 + s3*x14;
-    const Scalar x22 = c3*x16 - s3*x18;
-    const Scalar x23 = c3*x18 + s3*x16;
-    const Scalar x24 = x23 + 0.425*x9;
-    const Scalar x25 = x19 - 0.425*x21;
-    const Scalar x29 = c2*x24 + s2*x22;
-    Eigen::Matrix<Scalar, 6, 1> tau_tip;
-    tau_tip(0) = x29;
-    tau_tip(1) = x25;
-    tau_tip(2) = x19;
-    tau_tip(3) = x11;
-    tau_tip(4) = -x5;
-    tau_tip(5) = f_tip6;
-    return tau_tip;
-}
-
 // tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler), without tip wrench. Operations: 188 mul, 134 add, 10 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 1> inverse_dynamics(const Eigen::Matrix<Scalar, 6, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& qd, const Eigen::Matrix<Scalar, 6, 1>& qdd)
@@ -1035,7 +974,68 @@ Eigen::Matrix<Scalar, 6, 1> friction(const Eigen::Matrix<Scalar, 6, 1>& qd)
     return F;
 }
 
-// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 372 mul, 249 add, 10 fn.
+// tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces). Operations: 42 mul, 26 add, 10 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 1> tip_wrench(const Eigen::Matrix<Scalar, 6, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& f_tip)
+{
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar q4 = q(3);
+    const Scalar q5 = q(4);
+    const Scalar q6 = q(5);
+    const Scalar f_tip1 = f_tip(0);
+    const Scalar f_tip2 = f_tip(1);
+    const Scalar f_tip3 = f_tip(2);
+    const Scalar f_tip4 = f_tip(3);
+    const Scalar f_tip5 = f_tip(4);
+    const Scalar f_tip6 = f_tip(5);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar c4 = cos(q4);
+    const Scalar s4 = sin(q4);
+    const Scalar c5 = cos(q5);
+    const Scalar s5 = sin(q5);
+    const Scalar c6 = cos(q6);
+    const Scalar s6 = sin(q6);
+    const Scalar x0 = -0.0823*f_tip2 + f_tip4;
+    const Scalar x1 = 0.0823*f_tip1 + f_tip5;
+    const Scalar x2 = c6*f_tip1 - f_tip2*s6;
+    const Scalar x3 = c6*f_tip2 + f_tip1*s6;
+    const Scalar x4 = c6*x0 - s6*x1;
+    const Scalar x5 = c6*x1 + s6*x0;
+    const Scalar x6 = -0.09465*f_tip3 + x4;
+    const Scalar x7 = f_tip6 + 0.09465*x2;
+    const Scalar x8 = c5*x2 - f_tip3*s5;
+    const Scalar x9 = c5*f_tip3 + s5*x2;
+    const Scalar x10 = c5*x6 - s5*x7;
+    const Scalar x11 = c5*x7 + s5*x6;
+    const Scalar x12 = x10 - 0.10915*x3;
+    const Scalar x13 = x5 + 0.10915*x8;
+    const Scalar x14 = c4*x8 - s4*x3;
+    const Scalar x15 = c4*x3 + s4*x8;
+    const Scalar x16 = c4*x12 - s4*x13;
+    const Scalar x17 = c4*x13 + s4*x12;
+    const Scalar x18 = x17 + 0.39225*x9;
+    const Scalar x19 = x11 - 0.39225*x15;
+    const Scalar x21 = c3*x15 + s3*x14;
+    const Scalar x22 = c3*x16 - s3*x18;
+    const Scalar x23 = c3*x18 + s3*x16;
+    const Scalar x24 = x23 + 0.425*x9;
+    const Scalar x25 = x19 - 0.425*x21;
+    const Scalar x29 = c2*x24 + s2*x22;
+    Eigen::Matrix<Scalar, 6, 1> tau_tip;
+    tau_tip(0) = x29;
+    tau_tip(1) = x25;
+    tau_tip(2) = x19;
+    tau_tip(3) = x11;
+    tau_tip(4) = -x5;
+    tau_tip(5) = f_tip6;
+    return tau_tip;
+}
+
+// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 372 mul, 249 add, 10 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 1> forward_dynamics(const Eigen::Matrix<Scalar, 6, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& qd, const Eigen::Matrix<Scalar, 6, 1>& tau)
 {
@@ -5558,7 +5558,18 @@ Eigen::Matrix<Scalar, 6, 1> friction(const Eigen::Matrix<Scalar, 6, 1>& qd)
     return detail::friction<Scalar>(qd);
 }
 
-/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+/// tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+/// Operations: 42 mul, 26 add, 10 fn.
+/// q[6]: joint positions
+/// f_tip[6]: the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame
+/// Returns tau_tip[6].
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 1> tip_wrench(const Eigen::Matrix<Scalar, 6, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& f_tip)
+{
+    return detail::tip_wrench<Scalar>(q, f_tip);
+}
+
+/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
 /// Free motion; the overload below takes the tip wrench f_tip.
 /// Operations: 372 mul, 249 add, 10 fn; f_tip adds 42 mul, 26 add, 10 fn.
 /// q[6]: joint positions
@@ -5571,7 +5582,7 @@ Eigen::Matrix<Scalar, 6, 1> forward_dynamics(const Eigen::Matrix<Scalar, 6, 1>& 
     return detail::forward_dynamics<Scalar>(q, qd, tau);
 }
 
-/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with the tip wrench f_tip[6]: the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame.
+/// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), with the tip wrench f_tip[6]: the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 1> forward_dynamics(const Eigen::Matrix<Scalar, 6, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& qd, const Eigen::Matrix<Scalar, 6, 1>& tau, const Eigen::Matrix<Scalar, 6, 1>& f_tip)
 {

@@ -96,81 +96,6 @@ def _split(x, size, name):
     return x.shape[:-1], numpy.moveaxis(x, -1, 0)
 
 
-def _tip_wrench(q, f_tip):
-    """J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 42 mul, 26 add, 10 fn."""
-    batch_q, q = _split(q, 6, "q")
-    batch_f_tip, f_tip = _split(f_tip, 6, "f_tip")
-    batch = numpy.broadcast_shapes(batch_q, batch_f_tip)
-    q2 = q[1]
-    q3 = q[2]
-    q4 = q[3]
-    q5 = q[4]
-    q6 = q[5]
-    f_tip1 = f_tip[0]
-    f_tip2 = f_tip[1]
-    f_tip3 = f_tip[2]
-    f_tip4 = f_tip[3]
-    f_tip5 = f_tip[4]
-    f_tip6 = f_tip[5]
-    c2 = numpy.cos(q2)
-    s2 = numpy.sin(q2)
-    c3 = numpy.cos(q3)
-    s3 = numpy.sin(q3)
-    c4 = numpy.cos(q4)
-    s4 = numpy.sin(q4)
-    c5 = numpy.cos(q5)
-    s5 = numpy.sin(q5)
-    c6 = numpy.cos(q6)
-    s6 = numpy.sin(q6)
-    x0 = -0.0823*f_tip2 + f_tip4
-    x1 = 0.0823*f_tip1 + f_tip5
-    x2 = c6*f_tip1 - f_tip2*s6
-    x3 = c6*f_tip2 + f_tip1*s6
-    x4 = c6*x0 - s6*x1
-    x5 = c6*x1 + s6*x0
-    del c6, s6, x0, x1
-    x6 = -0.09465*f_tip3 + x4
-    del x4
-    x7 = f_tip6 + 0.09465*x2
-    x8 = c5*x2 - f_tip3*s5
-    x9 = c5*f_tip3 + s5*x2
-    del x2
-    x10 = c5*x6 - s5*x7
-    x11 = c5*x7 + s5*x6
-    del c5, s5, x6, x7
-    x12 = x10 - 0.10915*x3
-    del x10
-    x13 = x5 + 0.10915*x8
-    x14 = c4*x8 - s4*x3
-    x15 = c4*x3 + s4*x8
-    del x3, x8
-    x16 = c4*x12 - s4*x13
-    x17 = c4*x13 + s4*x12
-    del c4, s4, x12, x13
-    x18 = x17 + 0.39225*x9
-    del x17
-    x19 = x11 - 0.39225*x15
-    x21 = c3*x15 + s3*x14
-    del x14, x15
-    x22 = c3*x16 - s3*x18
-    x23 = c3*x18 + s3*x16
-    del c3, s3, x16, x18
-    x24 = x23 + 0.425*x9
-    del x9, x23
-    x25 = x19 - 0.425*x21
-    del x21
-    x29 = c2*x24 + s2*x22
-    del c2, s2, x22, x24
-    tau_tip = numpy.empty(batch + (6,))
-    tau_tip[..., 0] = x29
-    tau_tip[..., 1] = x25
-    tau_tip[..., 2] = x19
-    tau_tip[..., 3] = x11
-    tau_tip[..., 4] = -x5
-    tau_tip[..., 5] = f_tip6
-    return tau_tip
-
-
 def _inverse_dynamics(q, qd, qdd):
     """tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler), without tip wrench. Operations: 188 mul, 134 add, 10 fn."""
     batch_q, q = _split(q, 6, "q")
@@ -435,7 +360,7 @@ def inverse_dynamics(q, qd, qdd, f_tip=None):
     """
     tau = _inverse_dynamics(q, qd, qdd)
     if f_tip is not None:
-        tau = tau + _tip_wrench(q, f_tip)
+        tau = tau + tip_wrench(q, f_tip)
     return tau
 
 
@@ -1504,8 +1429,87 @@ def friction(qd):
     return F
 
 
+def tip_wrench(q, f_tip):
+    """tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+
+    Operations: 42 mul, 26 add, 10 fn.
+    Arrays of shape (..., 6). Returns tau_tip, shape (..., 6).
+    """
+    batch_q, q = _split(q, 6, "q")
+    batch_f_tip, f_tip = _split(f_tip, 6, "f_tip")
+    batch = numpy.broadcast_shapes(batch_q, batch_f_tip)
+    q2 = q[1]
+    q3 = q[2]
+    q4 = q[3]
+    q5 = q[4]
+    q6 = q[5]
+    f_tip1 = f_tip[0]
+    f_tip2 = f_tip[1]
+    f_tip3 = f_tip[2]
+    f_tip4 = f_tip[3]
+    f_tip5 = f_tip[4]
+    f_tip6 = f_tip[5]
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    c3 = numpy.cos(q3)
+    s3 = numpy.sin(q3)
+    c4 = numpy.cos(q4)
+    s4 = numpy.sin(q4)
+    c5 = numpy.cos(q5)
+    s5 = numpy.sin(q5)
+    c6 = numpy.cos(q6)
+    s6 = numpy.sin(q6)
+    x0 = -0.0823*f_tip2 + f_tip4
+    x1 = 0.0823*f_tip1 + f_tip5
+    x2 = c6*f_tip1 - f_tip2*s6
+    x3 = c6*f_tip2 + f_tip1*s6
+    x4 = c6*x0 - s6*x1
+    x5 = c6*x1 + s6*x0
+    del c6, s6, x0, x1
+    x6 = -0.09465*f_tip3 + x4
+    del x4
+    x7 = f_tip6 + 0.09465*x2
+    x8 = c5*x2 - f_tip3*s5
+    x9 = c5*f_tip3 + s5*x2
+    del x2
+    x10 = c5*x6 - s5*x7
+    x11 = c5*x7 + s5*x6
+    del c5, s5, x6, x7
+    x12 = x10 - 0.10915*x3
+    del x10
+    x13 = x5 + 0.10915*x8
+    x14 = c4*x8 - s4*x3
+    x15 = c4*x3 + s4*x8
+    del x3, x8
+    x16 = c4*x12 - s4*x13
+    x17 = c4*x13 + s4*x12
+    del c4, s4, x12, x13
+    x18 = x17 + 0.39225*x9
+    del x17
+    x19 = x11 - 0.39225*x15
+    x21 = c3*x15 + s3*x14
+    del x14, x15
+    x22 = c3*x16 - s3*x18
+    x23 = c3*x18 + s3*x16
+    del c3, s3, x16, x18
+    x24 = x23 + 0.425*x9
+    del x9, x23
+    x25 = x19 - 0.425*x21
+    del x21
+    x29 = c2*x24 + s2*x22
+    del c2, s2, x22, x24
+    tau_tip = numpy.empty(batch + (6,))
+    tau_tip[..., 0] = x29
+    tau_tip[..., 1] = x25
+    tau_tip[..., 2] = x19
+    tau_tip[..., 3] = x11
+    tau_tip[..., 4] = -x5
+    tau_tip[..., 5] = f_tip6
+    return tau_tip
+
+
 def _forward_dynamics(q, qd, tau):
-    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 372 mul, 249 add, 10 fn."""
+    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 372 mul, 249 add, 10 fn."""
     batch_q, q = _split(q, 6, "q")
     batch_qd, qd = _split(qd, 6, "qd")
     batch_tau, tau = _split(tau, 6, "tau")
@@ -1964,13 +1968,13 @@ def _forward_dynamics(q, qd, tau):
 
 
 def forward_dynamics(q, qd, tau, f_tip=None):
-    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
+    """qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
 
     Operations: 372 mul, 249 add, 10 fn; f_tip adds 42 mul, 26 add, 10 fn.
     Arrays of shape (..., 6); f_tip (..., 6) or None. Returns qdd, shape (..., 6).
     """
     if f_tip is not None:
-        tau = numpy.asarray(tau, dtype=numpy.float64) - _tip_wrench(q, f_tip)
+        tau = numpy.asarray(tau, dtype=numpy.float64) - tip_wrench(q, f_tip)
     return _forward_dynamics(q, qd, tau)
 
 

@@ -197,7 +197,7 @@ function tau = ur5_inverse_dynamics(q, qd, qdd, f_tip)
   tau(5, :) = x155;
   tau(6, :) = x150;
   if ~isempty(f_tip)
-    tau = tau + symdyn_tip_wrench(q, f_tip);
+    tau = tau + ur5_tip_wrench(q, f_tip);
   end
 end
 
@@ -218,63 +218,4 @@ function N = symdyn_batch(counts)
   if any(counts ~= 1 & counts ~= N)
     error('symdyn:size', 'the inputs have %s columns: each must have 1 or the same number', mat2str(counts));
   end
-end
-
-function tau_tip = symdyn_tip_wrench(q, f_tip)
-% J(q)^T F_tip = tau(q, 0, 0) without gravity, tip wrench on. Operations: 42 mul, 26 add, 10 fn.
-  N = symdyn_batch([size(q, 2), size(f_tip, 2)]);
-  q2 = q(2, :);
-  q3 = q(3, :);
-  q4 = q(4, :);
-  q5 = q(5, :);
-  q6 = q(6, :);
-  f_tip1 = f_tip(1, :);
-  f_tip2 = f_tip(2, :);
-  f_tip3 = f_tip(3, :);
-  f_tip4 = f_tip(4, :);
-  f_tip5 = f_tip(5, :);
-  f_tip6 = f_tip(6, :);
-  c2 = cos(q2);
-  s2 = sin(q2);
-  c3 = cos(q3);
-  s3 = sin(q3);
-  c4 = cos(q4);
-  s4 = sin(q4);
-  c5 = cos(q5);
-  s5 = sin(q5);
-  c6 = cos(q6);
-  s6 = sin(q6);
-  x0 = -0.0823*f_tip2 + f_tip4;
-  x1 = 0.0823*f_tip1 + f_tip5;
-  x2 = c6.*f_tip1 - f_tip2.*s6;
-  x3 = c6.*f_tip2 + f_tip1.*s6;
-  x4 = c6.*x0 - s6.*x1;
-  x5 = c6.*x1 + s6.*x0;
-  x6 = -0.09465*f_tip3 + x4;
-  x7 = f_tip6 + 0.09465*x2;
-  x8 = c5.*x2 - f_tip3.*s5;
-  x9 = c5.*f_tip3 + s5.*x2;
-  x10 = c5.*x6 - s5.*x7;
-  x11 = c5.*x7 + s5.*x6;
-  x12 = x10 - 0.10915*x3;
-  x13 = x5 + 0.10915*x8;
-  x14 = c4.*x8 - s4.*x3;
-  x15 = c4.*x3 + s4.*x8;
-  x16 = c4.*x12 - s4.*x13;
-  x17 = c4.*x13 + s4.*x12;
-  x18 = x17 + 0.39225*x9;
-  x19 = x11 - 0.39225*x15;
-  x21 = c3.*x15 + s3.*x14;
-  x22 = c3.*x16 - s3.*x18;
-  x23 = c3.*x18 + s3.*x16;
-  x24 = x23 + 0.425*x9;
-  x25 = x19 - 0.425*x21;
-  x29 = c2.*x24 + s2.*x22;
-  tau_tip = zeros(6, N);
-  tau_tip(1, :) = x29;
-  tau_tip(2, :) = x25;
-  tau_tip(3, :) = x19;
-  tau_tip(4, :) = x11;
-  tau_tip(5, :) = -x5;
-  tau_tip(6, :) = f_tip6;
 end
