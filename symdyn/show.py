@@ -12,7 +12,8 @@ from . import registry
 from .model import Robot
 from .tables import Table, model_tables, rpy
 
-__all__ = ["model_table", "table_text", "value_text", "rpy", "terms_text", "base_parameters_text"]
+__all__ = ["model_table", "table_text", "value_text", "rpy", "terms_text", "sum_text", "term_text", "number_text",
+           "base_parameters_text"]
 
 
 def value_text(value, digits: int = 6) -> str:
@@ -78,13 +79,17 @@ def model_table(robot: Robot) -> str:
     return "".join(out)
 
 
-def terms_text(dynamics, terms=None) -> str:
+def terms_text(dynamics, terms=None, *, layout: str = "terms", tolerance: float = 0.0, digits: int = 4) -> str:
     """M, V, G and F in closed form as plain text (`symdyn show --terms`), then the kinematics of
     the tool frame (T_0tool and J), with the angle abbreviations (s2 = sin(q2), c23 = cos(q2 + q3),
-    ...) defined once."""
-    from .simplify import closed_forms
+    ...) defined once. `layout` "terms" writes each entry as a sum of terms in the books' order
+    (`symdyn.simplify`, step 6), floats to `digits` significant digits, powers as c2^2; "nested"
+    the operation-minimising form as SymPy prints it. With a `tolerance` the small terms are left
+    out and each entry ends with its error bound, `|e| <= ...`."""
+    from .simplify import closed_forms, round_up
 
-    forms = closed_forms(dynamics) if terms is None else closed_forms(dynamics, terms)
+    options = dict(layout=layout, tolerance=tolerance)
+    forms = closed_forms(dynamics, **options) if terms is None else closed_forms(dynamics, terms, **options)
     definitions: dict = {}
     base = dynamics.base
     for form in forms.values():
@@ -95,6 +100,9 @@ def terms_text(dynamics, terms=None) -> str:
     if definitions:
         lines.append("where " + ", ".join(f"{k} = {sp.sstr(v)}" for k, v in sorted(definitions.items(), key=lambda kv: kv[0].name)))
         lines.append("")
+    if tolerance:
+        lines += [f"approximate: the terms below {tolerance * 100:g}% of their entry's largest left out, "
+                  "|e| <= the bound on the error (per unit velocity, over the joint limits)", ""]
     for section in SECTIONS:
         names = [t for t in forms if registry.term(t).section == section]
         if section != "dynamics" and names:
@@ -103,13 +111,72 @@ def terms_text(dynamics, terms=None) -> str:
         for term in names:
             form = forms[term]
             letter = registry.term(term).letter
+            if tolerance:
+                lines.append(f"{letter}: {form.term_count()} of {form.term_count(kept=False)} terms kept")
             for i, j in form.positions():
                 index = f"{i + 1}{j + 1}" if form.shape[1] > 1 else f"{i + 1}"
                 if form.shape[0] >= 10 or form.shape[1] >= 10:
                     index = f"{i + 1},{j + 1}" if form.shape[1] > 1 else f"{i + 1}"
-                lines.append(f"{letter}{index} = {sp.sstr(form.entries[i, j])}")
+                text = sum_text(form.items[i][j], digits) if layout == "terms" else sp.sstr(form.entries[i, j])
+                bound = f"  |e| <= {round_up(form.bounds[i][j], 2):.2g}" if tolerance and form.bounds[i][j] else ""
+                lines.append(f"{letter}{index} = {text}{bound}")
             lines.append("")
     return "\n".join(lines)
+
+
+def number_text(value, digits: int = 4) -> str:
+    """|value|: integers and rationals exact (3/2), floats to `digits` significant digits."""
+    value = abs(sp.sympify(value))
+    if value.is_Rational:
+        return str(value)
+    if value.is_number and not value.is_Float and not value.atoms(sp.Float):
+        return sp.sstr(value)
+    return f"{float(value):.{digits}g}"
+
+
+def _factor_text(f, digits: int) -> str:
+    if f.is_Pow and f.exp.is_Integer and f.exp > 0:
+        return f"{_factor_text(f.base, digits)}^{int(f.exp)}"
+    if f.is_Add:
+        return f"({sum_text(f, digits)})"
+    if f.is_Function:
+        return f"{type(f).__name__}({sum_text(f.args[0], digits)})"
+    if f.is_Number:
+        return number_text(f, digits)
+    return sp.sstr(f)
+
+
+def term_text(term, digits: int = 4) -> str:
+    """A positive product as the books write it: the number, parameters, then the sines, cosines
+    and velocities (as SymPy orders them), juxtaposed: 1.602 c2^2, l1 l2 m2 c2 qd1 qd2."""
+    coeff, rest = sp.sympify(term).as_coeff_Mul()
+    factors = sp.Mul.make_args(rest) if rest != 1 else ()
+    parts = [] if factors and abs(coeff) == 1 else [number_text(coeff, digits)]
+    rank = lambda f: (f.is_Add, _velocity(f), sp.default_sort_key(f))  # noqa: E731
+    parts += [_factor_text(f, digits) for f in sorted(factors, key=rank)]
+    return " ".join(parts)
+
+
+def _velocity(f) -> bool:
+    base = f.base if f.is_Pow else f
+    return base.is_Symbol and base.name.startswith(("qd", "qdd", "f_tip"))
+
+
+def sum_text(items, digits: int = 4) -> str:
+    """A sum in the order given (a reading layout's items, `symdyn.simplify.ClosedForm.items`; a
+    group (factor, terms) as `factor (terms)`) or a SymPy sum in SymPy's order."""
+    if not isinstance(items, tuple):
+        expr = sp.sympify(items)
+        items = tuple(expr.as_ordered_terms()) if expr.is_Add else (expr,)
+    out = []
+    for k, item in enumerate(items):
+        if isinstance(item, tuple):
+            negative, body = False, f"{term_text(item[0], digits)} ({sum_text(item[1], digits)})"
+        else:
+            negative = item.could_extract_minus_sign()
+            body = term_text(-item if negative else item, digits)
+        out.append(("-" if negative else "") + body if k == 0 else ("- " if negative else "+ ") + body)
+    return " ".join(out) if out else "0"
 
 
 def base_parameters_text(base) -> str:

@@ -34,6 +34,8 @@ from __future__ import annotations
 
 import itertools
 import math
+from decimal import ROUND_CEILING, Decimal
+from fractions import Fraction
 import time
 from dataclasses import dataclass
 from typing import Iterable, Sequence
@@ -46,7 +48,13 @@ from .model import REVOLUTE, Robot, natural_sorted
 from .program import Program
 from .registry import CLOSED_FORM_TERMS
 
-__all__ = ["ClosedForm", "closed_form", "closed_forms", "parallel_runs", "CLOSED_FORM_TERMS"]
+__all__ = ["ClosedForm", "closed_form", "closed_forms", "parallel_runs", "CLOSED_FORM_TERMS", "LAYOUTS", "TooLong", "round_up"]
+
+LAYOUTS = ("terms", "nested")  # the reading layout (sums of terms), the operation-minimising one
+
+
+class TooLong(Exception):
+    """A closed form over the operation budget of `closed_form` (it would be printed as its program)."""
 
 
 @dataclass(frozen=True)
@@ -66,6 +74,24 @@ class ClosedForm:
     seconds: float
     doc: str = ""
     polynomial_ops: int = 0
+    layout: str = "nested"
+    # per entry (i, j), the reading layout in printed order: a term, or (factor, terms) for
+    # factor * (terms[0] + terms[1] + ...), the velocity product or base parameter of a group
+    items: tuple = ()
+    bounds: tuple = ()  # per entry, the certified bound on |approximate - exact| (0.0 when exact)
+    counts: tuple = ()  # per entry, (terms of the exact form, terms kept)
+    tolerance: float = 0.0
+    terms_ops: int = 0  # operations of the reading layout (distinct entries)
+    nested_ops: int | None = None  # of the nested layout, when it was computed
+
+    def term_count(self, kept: bool = True) -> int:
+        """Terms of the distinct entries: kept by the approximation, or of the exact form."""
+        return sum(self.counts[i][j][1 if kept else 0] for i, j in self.positions()) if self.counts else 0
+
+    @property
+    def bound(self) -> float:
+        """The largest entry bound."""
+        return max((self.bounds[i][j] for i, j in self.positions()), default=0.0) if self.bounds else 0.0
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -318,10 +344,11 @@ class _Polynomials:
 class _RingEvaluator:
     """Evaluates a program's assignments in the ring, in order, each once."""
 
-    def __init__(self, polys: _Polynomials, env: dict):
+    def __init__(self, polys: _Polynomials, env: dict, limit: int | None = None):
         self.polys = polys
         self.env = env
         self.ring = polys.ring
+        self.limit = limit  # raise TooLong when a polynomial outgrows this many terms
 
     def __call__(self, expr):
         cache: dict = {}
@@ -347,6 +374,8 @@ class _RingEvaluator:
                 result = self.polys.canonical(visit(e.base) ** int(e.exp))
             else:
                 raise KeyError(e)
+            if self.limit is not None and len(result) > self.limit:
+                raise TooLong(f"an intermediate of {len(result)} terms")
             cache[e] = result
             return result
 
@@ -463,6 +492,161 @@ def _flat_ops(p, weights: Sequence[int] = ()) -> int:
     return total + (1 if negative == len(p) else 0)
 
 
+# -- steps 6 and 7: the reading layout and the approximation ---------------------------------------
+
+
+def _interval(angle: sp.Expr, limits: dict) -> tuple[float, float] | None:
+    """The range of an angle a_0 + sum a_k q_k over the joint limits, or None when a joint has none."""
+    lo = hi = 0.0
+    for term in sp.Add.make_args(angle):
+        if term.is_number:
+            lo += float(term)
+            hi += float(term)
+            continue
+        coeff, rest = term.as_coeff_Mul()
+        if rest not in limits or limits[rest] is None:
+            return None
+        a, b = (float(coeff) * x for x in limits[rest])
+        lo, hi = lo + min(a, b), hi + max(a, b)
+    return lo, hi
+
+
+def _cos_max(lo: float, hi: float, phase: float = 0.0) -> float:
+    """max |cos(x - phase)| over [lo, hi], rounded up (phase pi/2 for the sine)."""
+    if hi - lo >= math.pi or math.ceil((lo - phase) / math.pi) * math.pi + phase <= hi:
+        return 1.0
+    return min(1.0, max(abs(math.cos(lo - phase)), abs(math.cos(hi - phase))) * (1 + 1e-12) + 1e-15)
+
+
+def _ranges(polys: _Polynomials, trig: _Trig, dynamics, opaque_back: dict) -> list[float]:
+    """The largest |value| of each generator: a sine or cosine over the joint limits (1 without
+    them), 1 for a velocity, acceleration, tip wrench or sign (per unit), |q| of a prismatic joint
+    over its limits (inf without), inf for another opaque factor, nan for a parameter."""
+    robot = dynamics.robot
+    coordinates = getattr(robot, "coordinates", tuple(range(len(dynamics.q))))
+    limits = {}
+    for q, link in zip(dynamics.q, coordinates):
+        bounds = robot.links[link].limits
+        limits[q] = tuple(float(x) for x in bounds) if len(bounds) == 2 else None
+    out = [math.nan] * len(polys.gens)
+    for key, (c, s) in trig.symbols.items():
+        interval = _interval(trig.angles[key], limits)
+        out[polys.position[c]] = 1.0 if interval is None else _cos_max(*interval)
+        out[polys.position[s]] = 1.0 if interval is None else _cos_max(*interval, math.pi / 2)
+    unit = {*dynamics.qd, *dynamics.qdd, *dynamics.f_tip} | {s for s in dynamics.trig}
+    for k, g in enumerate(polys.gens):
+        if g in unit:
+            out[k] = 1.0
+        elif g in opaque_back:
+            out[k] = 1.0 if isinstance(opaque_back[g], (sp.sign, sp.sin, sp.cos)) else math.inf
+        elif g in limits:
+            out[k] = math.inf if limits[g] is None else max(abs(x) for x in limits[g])
+    return out
+
+
+def round_up(value: float, digits: int) -> float:
+    """The smallest number of `digits` significant digits at least `value` (a bound stays a bound
+    when printed)."""
+    if value <= 0 or not math.isfinite(value):
+        return value
+    exact = Decimal(value)
+    step = Decimal(1).scaleb(exact.adjusted() - digits + 1)
+    return float((exact / step).to_integral_value(rounding=ROUND_CEILING) * step)
+
+
+def _round_up(value: Fraction) -> float:
+    result = float(value)
+    return result if Fraction(result) >= value else math.nextafter(result, math.inf)
+
+
+class _Reading:
+    """Step 6, a polynomial as the items of the reading layout, and step 7, its approximation."""
+
+    def __init__(self, polys: _Polynomials, ranges: list[float], velocity: list[int], collect: list[int], grouping: list[int]):
+        self.polys = polys
+        self.ranges = ranges
+        self.velocity = velocity
+        self.collect = collect
+        self.monomial = [k for k in grouping if k not in set(velocity)]  # trig, opaque, prismatic q
+        self.parameters = [k for k in range(len(polys.gens)) if k not in set(grouping)]
+
+    def _magnitude(self, monom, positions) -> Fraction | float:
+        value = 1.0
+        for k in positions:
+            if monom[k]:
+                value *= self.ranges[k] ** monom[k]
+        return value
+
+    def approximate(self, p, tolerance: float):
+        """`p` without its terms below `tolerance` times its largest term (each at its largest over
+        the ranges), and the bound: the exact sum of the dropped terms' largest magnitudes."""
+        positions = [k for k in range(len(self.polys.gens)) if k not in set(self.parameters)]
+        magnitude = {m: abs(float(c)) * self._magnitude(m, positions) for m, c in p.items()}
+        finite = [v for v in magnitude.values() if math.isfinite(v)]
+        if not finite:
+            return p, 0.0
+        limit = tolerance * max(finite)
+        dropped = [m for m, v in magnitude.items() if v < limit]
+        bound = Fraction(0)
+        for m in dropped:
+            term = Fraction(abs(float(p[m])))
+            for k in positions:
+                if m[k]:
+                    term *= Fraction(self.ranges[k]) ** m[k]
+            bound += term
+        drop = set(dropped)
+        return self.polys.ring.from_dict({m: c for m, c in p.items() if m not in drop}), _round_up(bound)
+
+    def items(self, p, opaque_back: dict) -> tuple:
+        """The terms of `p` in reading order: grouped by velocity product (or else by base
+        parameter), the groups in index order (qd1^2, qd1 qd2, ..., qd2^2); in a group the constant
+        first, then the largest magnitude first (numeric) or the parameter order (symbolic)."""
+        polys, gens = self.polys, self.polys.gens
+        outer = [k for k in self.velocity if any(m[k] for m in p)] or [k for k in self.collect if any(m[k] for m in p)]
+        inner = [k for k in self.parameters if k not in set(outer)]
+        groups: dict = {}
+        for m, c in p.items():
+            key = tuple(m[k] for k in outer)
+            mono = tuple(m[k] for k in self.monomial)
+            groups.setdefault(key, {}).setdefault(mono, {})[tuple(m[k] for k in inner)] = c
+        inner_gens = [gens[k] for k in inner]
+        monomial_gens = [opaque_back.get(gens[k], gens[k]) for k in self.monomial]
+        monomial_ranges = [self.ranges[k] for k in self.monomial]
+        out = []
+        for key in sorted(groups, key=lambda o: (any(o), tuple(-e for e in o))):
+            terms = []
+            for mono, coeffs in groups[key].items():
+                numeric = all(not any(a) for a in coeffs)
+                if numeric:
+                    (c,) = coeffs.values()
+                    coefficient = polys.to_sympy(c)
+                    size = abs(float(c)) * math.prod(r**e for r, e in zip(monomial_ranges, mono) if e)
+                    rank = (any(mono), 0, -size if math.isfinite(size) else -math.inf, ())
+                else:
+                    coefficient = _coefficient_expr(coeffs, inner_gens, polys.to_sympy)
+                    rank = (any(mono), 1, 0.0, tuple(-e for e in max(coeffs)))
+                if not any(mono) and coefficient.is_Add:  # the constant: its terms, in parameter order
+                    for k, part in enumerate(coefficient.as_ordered_terms()):
+                        terms.append(((*rank, (k,)), part))
+                    continue
+                expr = coefficient * sp.Mul(*(g**e for g, e in zip(monomial_gens, mono) if e))
+                terms.append(((*rank, tuple(-e for e in mono)), expr))
+            terms = [e for _, e in sorted(terms, key=lambda t: t[0])]
+            factor = sp.Mul(*(gens[k] ** e for k, e in zip(outer, key) if e))
+            if factor == 1:
+                out += terms
+            elif len(terms) == 1:
+                out.append(factor * terms[0])
+            else:
+                out.append((factor, tuple(terms)))
+        return tuple(out)
+
+
+def _sum_of_items(items) -> sp.Expr:
+    """The expression of a reading layout's items."""
+    return sp.Add(*(it if isinstance(it, sp.Expr) else it[0] * sp.Add(*it[1]) for it in items))
+
+
 # -- the public functions -----------------------------------------------------------------------
 
 
@@ -478,10 +662,21 @@ def _partitions(run: tuple[int, ...]):
         yield tuple(blocks)
 
 
-def closed_form(program: Program, dynamics, *, tolerance: float = 1e-12, max_variants: int = 16) -> ClosedForm:
+def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance: float = 0.0,
+                roundoff: float = 1e-12, budget: int | None = None, compare: bool = False,
+                max_variants: int = 16) -> ClosedForm:
     """The closed form of one term (`program` from `dynamics.programs`); see the module docstring.
 
-    `tolerance` is the relative size below which float coefficients count as round-off."""
+    `layout` is "terms" (the reading layout, step 6) or "nested" (step 5, fewest operations);
+    `compare` also counts the operations of the nested layout when the reading one is chosen.
+    `tolerance` > 0 drops the terms below that fraction of their entry's largest term and bounds the
+    error (step 7; numeric models only). `roundoff` is the relative size below which float
+    coefficients count as round-off. With a `budget` (operations), `TooLong` is raised as soon as
+    the form is sure, or all but sure, to exceed it: an expansion that outgrows it is stopped."""
+    if layout not in LAYOUTS:
+        raise ValueError(f"layout is one of {', '.join(LAYOUTS)}, not {layout!r}")
+    if not 0 <= tolerance < 1:
+        raise ValueError(f"tolerance is a fraction in [0, 1), not {tolerance!r}")
     start = time.perf_counter()
     inputs = program.input_symbols()
     q = dynamics.q
@@ -498,11 +693,13 @@ def closed_form(program: Program, dynamics, *, tolerance: float = 1e-12, max_var
     symbols = natural_sorted(s for s in inputs if s not in trig_symbols) + natural_sorted(extra_trig)
     opaque_symbols = {e: sp.Dummy(f"opaque{k}") for k, e in enumerate(sorted(opaque, key=sp.default_sort_key))}
     domain = _domain(exprs)
-    polys = _Polynomials(trig, symbols + list(opaque_symbols.values()), domain, tolerance)
+    polys = _Polynomials(trig, symbols + list(opaque_symbols.values()), domain, roundoff)
     R = polys.ring
     env = {g: R.gens[k] for k, g in enumerate(polys.gens)}
     env.update({e: env[d] for e, d in opaque_symbols.items()})
-    evaluate = _RingEvaluator(polys, env)
+    # a bounded expansion: an exact closed form over budget shows in its intermediates already
+    limit = 4 * budget + 200 if budget is not None and not tolerance else None
+    evaluate = _RingEvaluator(polys, env, limit)
     for symbol, expr in assignments:
         env[symbol] = evaluate(expr)
 
@@ -530,16 +727,27 @@ def closed_form(program: Program, dynamics, *, tolerance: float = 1e-12, max_var
             table[symbol] = expr.xreplace(table)
         opaque_back = {d: e.xreplace(table) for d, e in opaque_back.items()}
     weights = [sp.count_ops(opaque_back[g]) if g in opaque_back else 0 for g in polys.gens]
+    ranges = _ranges(polys, trig, dynamics, opaque_back)
+    if tolerance and any(math.isnan(r) for r in ranges):
+        raise ValueError(f"{program.name}: tolerance needs a numeric model (free parameters: "
+                         f"{', '.join(g.name for g, r in zip(polys.gens, ranges) if math.isnan(r))})")
+    reading = _Reading(polys, ranges, velocity, collect, grouping)
     rows, cols = program.shape
     out = program.outputs
     symmetric = rows == cols and all(out[i, j] == out[j, i] for i in range(rows) for j in range(i))
     entries = [[sp.Integer(0)] * cols for _ in range(rows)]
     ops = [[0] * cols for _ in range(rows)]
-    polynomial_ops = 0
+    items = [[()] * cols for _ in range(rows)]
+    bounds = [[0.0] * cols for _ in range(rows)]
+    counts = [[(0, 0)] * cols for _ in range(rows)]
+    kept_polys = [[R.zero] * cols for _ in range(rows)]
+    polynomial_ops = terms_ops = 0
+    nested_ops = 0 if layout == "nested" or compare else None
     for i in range(rows):
         for j in range(cols):
             if symmetric and j < i:
-                entries[i][j], ops[i][j] = entries[j][i], ops[j][i]
+                for grid in (entries, ops, items, bounds, counts, kept_polys):
+                    grid[i][j] = grid[j][i]
                 continue
             p = polys.chop(evaluate(out[i, j]))
             bare = polys.shortest_normal_form(p, base_keys)
@@ -552,13 +760,28 @@ def closed_form(program: Program, dynamics, *, tolerance: float = 1e-12, max_var
                 candidate = polys.merge_angle_sums(candidate, rules)
                 if best is None or polys.cost(candidate) < polys.cost(best):
                     best = candidate
-            grouped = _group(best, polys, collect or grouping)
-            expr = grouped.xreplace(opaque_back)
+            kept, bounds[i][j] = reading.approximate(best, tolerance) if tolerance else (best, 0.0)
+            counts[i][j] = (len(best), len(kept))
+            kept_polys[i][j] = kept
+            flat = _flat_ops(kept, weights) if domain != EX else polys.cost(kept)
+            if budget is not None and layout == "terms" and terms_ops + flat > budget:
+                raise TooLong(f"{program.name}: more than {budget} operations")
+            items[i][j] = reading.items(kept, opaque_back)
+            expr = _sum_of_items(items[i][j])
             count = sp.count_ops(expr)
-            if domain != EX and _flat_ops(best, weights) < count:  # grouping did not pay
-                flat = _flat(best, polys).xreplace(opaque_back)
-                if sp.count_ops(flat) < count:
-                    expr, count = flat, sp.count_ops(flat)
+            terms_ops += count
+            if nested_ops is not None:
+                grouped = _group(kept, polys, collect or grouping).xreplace(opaque_back)
+                nested_count = sp.count_ops(grouped)
+                if domain != EX and _flat_ops(kept, weights) < nested_count:  # grouping did not pay
+                    flat_expr = _flat(kept, polys).xreplace(opaque_back)
+                    if sp.count_ops(flat_expr) < nested_count:
+                        grouped, nested_count = flat_expr, sp.count_ops(flat_expr)
+                nested_ops += nested_count
+                if layout == "nested":
+                    expr, count = grouped, nested_count
+                    if budget is not None and nested_ops > budget:
+                        raise TooLong(f"{program.name}: more than {budget} operations")
             entries[i][j] = expr
             ops[i][j] = count
     matrix = sp.ImmutableMatrix(entries)
@@ -574,9 +797,25 @@ def closed_form(program: Program, dynamics, *, tolerance: float = 1e-12, max_var
         time.perf_counter() - start,
         program.doc,
         polynomial_ops,
+        layout=layout,
+        items=tuple(tuple(r) for r in items),
+        bounds=tuple(tuple(r) for r in bounds),
+        counts=tuple(tuple(r) for r in counts),
+        tolerance=tolerance,
+        terms_ops=terms_ops,
+        nested_ops=nested_ops,
     )
 
 
-def closed_forms(dynamics, terms: Iterable[str] = CLOSED_FORM_TERMS, **options) -> dict[str, ClosedForm]:
-    """Closed forms of the derived `terms` of `dynamics` (those it has)."""
-    return {t: closed_form(dynamics.programs[t], dynamics, **options) for t in terms if t in dynamics.programs}
+def closed_forms(dynamics, terms: Iterable[str] = CLOSED_FORM_TERMS, *, budget: int | None = None,
+                 **options) -> dict[str, ClosedForm | None]:
+    """Closed forms of the derived `terms` of `dynamics` (those it has); with a `budget`, a term
+    whose closed form exceeds it maps to None (it is printed as its program)."""
+    out: dict[str, ClosedForm | None] = {}
+    for t in terms:
+        if t in dynamics.programs:
+            try:
+                out[t] = closed_form(dynamics.programs[t], dynamics, budget=budget, **options)
+            except TooLong:
+                out[t] = None
+    return out

@@ -206,7 +206,7 @@ def test_files_names_and_determinism(planar2r, tmp_path, monkeypatch):
     for fragment in ("M", "V", "G", "abbreviations", "parameters", "operations"):
         assert first[f"planar2r_{fragment}.tex"] in report  # the report is made of the fragments
     M = first["planar2r_M.tex"]
-    assert "M_{11} &= 2 m_{2} l_{1} l_{2} c_{2}" in M
+    assert "M_{11} &= l_{1}^{2} ( m_{1} + m_{2} ) + m_{2} l_{2}^{2} + 2 m_{2} l_{1} l_{2} c_{2}" in M  # constant first
     assert "M_{21}" not in M  # the upper triangle only
     assert "\\tau = M(q)\\ddot{q} + V(q, \\dot{q}) + G(q) + F(\\dot{q})" in report
     assert "c_{12} = \\cos(q_{1} + q_{2})" in first["planar2r_abbreviations.tex"]

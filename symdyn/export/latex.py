@@ -34,7 +34,7 @@ import sympy as sp
 
 from .. import registry, tables
 from ..model import natural_sorted, to_sympy
-from ..simplify import ClosedForm, closed_forms
+from ..simplify import ClosedForm, closed_forms, round_up
 from .templating import render
 
 __all__ = ["LATEX_TERMS", "Typesetter", "escape", "latex_name", "export"]
@@ -202,7 +202,15 @@ class Typesetter:
         if value.is_Rational:
             p, q = str(value.p), str(value.q)
             return f"\\frac{{{p}}}{{{q}}}", 3.6 * max(len(p), len(q)) + 2
-        text = f"{float(value):.{self.digits}g}"
+        return self.decimal(float(value), self.digits)
+
+    def bound(self, value: float) -> tuple[str, float]:
+        """An error bound rounded up to 2 significant digits, so that it stays a bound."""
+        return self.decimal(round_up(value, 2), 2)
+
+    @staticmethod
+    def decimal(value: float, digits: int) -> tuple[str, float]:
+        text = f"{value:.{digits}g}"
         if "e" in text:
             mantissa, exponent = text.split("e")
             exponent = str(int(exponent))
@@ -221,14 +229,26 @@ class Typesetter:
         return (4, 0, ())
 
     # pieces
-    def pieces(self, expr: sp.Expr, depth: int = 0) -> list:
-        """`expr` as a list of `_Text` and `_Break` (a leading minus included)."""
-        expr = sp.sympify(expr)
-        if expr.is_Add:
+    def pieces(self, expr, depth: int = 0) -> list:
+        """`expr` as a list of `_Text` and `_Break` (a leading minus included). A tuple is the
+        reading layout's items (`symdyn.simplify.ClosedForm.items`), printed in their order: terms,
+        and (factor, terms) groups as factor (terms)."""
+        if isinstance(expr, tuple):
+            terms = expr
+        else:
+            expr = sp.sympify(expr)
+            terms = expr.as_ordered_terms() if expr.is_Add else None
+        if terms is not None:
             out: list = []
-            for k, term in enumerate(expr.as_ordered_terms()):
-                negative = term.could_extract_minus_sign()
-                body = self._term(-term if negative else term, depth)
+            for k, term in enumerate(terms):
+                if isinstance(term, tuple):
+                    factor, inner = term
+                    negative = False
+                    opening, closing = _OPEN[1]
+                    body = self._term(factor, depth) + [_Text(opening, 5.0)] + self.pieces(inner, depth + 1) + [_Text(closing, 5.0)]
+                else:
+                    negative = term.could_extract_minus_sign()
+                    body = self._term(-term if negative else term, depth)
                 if k == 0:
                     out += ([_Text("-", 8.0)] if negative else []) + body
                 else:
@@ -290,13 +310,15 @@ class Typesetter:
         return [_Text(opening, 5.0)] + inner + [_Text(closing, 5.0)]
 
     # lines
-    def lines(self, expr: sp.Expr, first: float, rest: float) -> list[str]:
+    def lines(self, expr, first: float, rest: float, tail: _Text | None = None) -> list[str]:
         """`expr` broken into lines of at most `first` (then `rest`) estimated points; every line
         after the first starts with the operator of its break. A line that overflows is cut at the
-        shallowest break in its last 40 % (the latest on ties), or at the latest break that fits."""
+        shallowest break in its last 40 % (the latest on ties), or at the latest break that fits.
+        A `tail` (an error bound) follows after a \\quad, on a line of its own if need be."""
         segments: list[list[_Text]] = [[]]
         breaks: list = [None]
-        for piece in self.pieces(expr):
+        tail_pieces = [_Break(0, "\\quad", inline="\\quad"), tail] if tail is not None else []
+        for piece in self.pieces(expr) + tail_pieces:
             if isinstance(piece, _Break):
                 breaks.append(piece)
                 segments.append([])
@@ -331,9 +353,9 @@ class Typesetter:
             out.append(" ".join(parts))
         return out
 
-    def entry(self, label: str, label_width: float, expr: sp.Expr) -> list[str]:
+    def entry(self, label: str, label_width: float, expr, tail: _Text | None = None) -> list[str]:
         """Lines of `label &= expr` for an `align*`: the first `label &= ...`, then `&\\quad ...`."""
-        lines = self.lines(expr, self.width - label_width - _OP_WIDTH, self.width - label_width - 10.0)
+        lines = self.lines(expr, self.width - label_width - _OP_WIDTH, self.width - label_width - 10.0, tail)
         return [f"{label} &= {lines[0]}"] + [f"&\\quad {line}" for line in lines[1:]]
 
     def inline(self, expr: sp.Expr) -> str:
@@ -368,8 +390,9 @@ def _label(letter: str, index: tuple[int, ...], n: int) -> tuple[str, float]:
     return f"{base}_{{{sub}}}", 9 + 4.2 * len(sub) + (14 if "_" in letter else 0)
 
 
-def _entries_block(form: ClosedForm, letter: str, setter: Typesetter) -> dict:
-    """The `align*` lines of a term's non-zero entries and the labels of its zero entries."""
+def _entries_block(form: ClosedForm, letter: str, setter: Typesetter, units=None) -> dict:
+    """The `align*` lines of a term's non-zero entries (the reading layout's items in their order,
+    with the error bound of an approximation after each) and the labels of its zero entries."""
     rows, cols = form.shape
     lines, zeros = [], []
     for i, j in form.positions():
@@ -379,8 +402,36 @@ def _entries_block(form: ClosedForm, letter: str, setter: Typesetter) -> dict:
         if expr == 0:
             zeros.append(label)
             continue
-        lines.append(setter.entry(label, width, expr))
+        printed = form.items[i][j] if form.layout == "terms" else expr
+        tail = None
+        if form.tolerance:
+            bound = setter.bound(form.bounds[i][j])
+            unit = units(i, j) if units else ""
+            tail = _Text(f"(\\lvert\\varepsilon\\rvert \\le {bound[0]}{unit})", bound[1] + 40 + 4.5 * len(unit))
+        lines.append(setter.entry(label, width, printed, tail))
     return {"entries": lines, "zeros": zeros}
+
+
+_UNITS = {"mass_matrix": ("kg", 2), "coriolis_vector": ("N", 1), "gravity_vector": ("N", 1), "friction": ("N", 1)}
+
+
+def _units(term: str, dynamics):
+    """The SI unit of entry (i, j) of a term of the equations of motion, as TeX after a number:
+    kg m^2 for M of two revolute joints, kg m of one, N m for V, G, F of a revolute joint, N of a
+    prismatic one; none for the kinematics."""
+    if term not in _UNITS:
+        return None
+    robot = dynamics.robot
+    coordinates = getattr(robot, "coordinates", tuple(range(robot.dof)))
+    revolute = [robot.links[k].joint == "revolute" for k in coordinates]
+    base, per = _UNITS[term]
+
+    def unit(i: int, j: int) -> str:
+        metres = int(revolute[i]) + (int(revolute[j]) if per == 2 else 0)
+        length = "" if metres == 0 else "\\,\\mathrm{m}" if metres == 1 else "\\,\\mathrm{m}^2"
+        return f"\\ \\mathrm{{{base}}}{length}"
+
+    return unit
 
 
 def _program_block(program, letter: str, setter: Typesetter, trig: dict) -> dict:
@@ -392,7 +443,7 @@ def _program_block(program, letter: str, setter: Typesetter, trig: dict) -> dict
         text, width = setter.name(symbol)
         assignments.append(setter.entry(text, width, expr))
     rows, cols = program.shape
-    symmetric = rows == cols and program.outputs == program.outputs.T
+    symmetric = _symmetric(program)
     outputs, zeros = [], []
     for i in range(rows):
         for j in range(cols):
@@ -406,6 +457,11 @@ def _program_block(program, letter: str, setter: Typesetter, trig: dict) -> dict
             else:
                 outputs.append(setter.entry(label, width, expr))
     return {"assignments": assignments, "entries": outputs, "zeros": zeros}
+
+
+def _symmetric(program) -> bool:
+    rows, cols = program.shape
+    return rows == cols and program.outputs == program.outputs.T
 
 
 def _math(setter: Typesetter, value: sp.Expr) -> str:
@@ -455,6 +511,8 @@ def export(
     forms: dict[str, ClosedForm] | None = None,
     max_ops: int = 3000,
     width: float = 340.0,
+    layout: str = "terms",
+    tolerance: float = 0.0,
 ) -> dict[str, str]:
     """The LaTeX files of `dynamics` as {filename: text}: `<name>_report.tex` (a standalone
     document: parameter tables, abbreviations, the equations, operation counts) and the fragments it
@@ -463,8 +521,12 @@ def export(
     `<name>_T.tex`, the tool pose, and `<name>_J.tex`, the Jacobian) and `<name>_operations.tex`.
 
     `angle` is "q" or "theta"; `digits` the significant digits of floats; a term with more than
-    `max_ops` operations in closed form is printed as its straight-line program; `forms` may hold
-    closed forms computed before (`symdyn.simplify.closed_forms`)."""
+    `max_ops` operations in closed form is printed as its straight-line program (decided during the
+    expansion: the closed form is not finished, `symdyn.simplify.TooLong`); `forms` may hold closed
+    forms computed before (`symdyn.simplify.closed_forms`, None for one over the budget). `layout`
+    is "terms" (sums of terms, the books' layout) or "nested" (fewest operations); `tolerance`
+    drops the terms below that fraction of their entry's largest and prints the error bound after
+    each entry (`symdyn.simplify.closed_form`)."""
     from .. import __version__
     from .manifest import model_hash
 
@@ -474,10 +536,11 @@ def export(
     forms = dict(forms or {})
     missing = [t for t in terms if t not in forms]
     if missing:
-        forms.update(closed_forms(dynamics, missing))
+        forms.update(closed_forms(dynamics, missing, budget=max_ops, compare=True, layout=layout, tolerance=tolerance))
     definitions: dict[sp.Symbol, sp.Expr] = {}
     for t in terms:
-        definitions.update(forms[t].definitions)
+        if forms[t] is not None:
+            definitions.update(forms[t].definitions)
     motion = set(dynamics.qd) | set(dynamics.qdd) | set(dynamics.f_tip)
     setter = Typesetter(digits=digits, angle=angle, trig=set(definitions) | set(dynamics.trig), motion=motion, width=width)
     banner = {"version": __version__, "model_hash": model_hash(robot)}
@@ -487,17 +550,24 @@ def export(
     for t in terms:
         letter, what, argument = LETTERS[t]
         form, program = forms[t], dynamics.programs[t]
-        as_program = form.total_ops > max_ops
-        block = _program_block(program, letter, setter, dynamics.trig) if as_program else _entries_block(form, letter, setter)
+        as_program = form is None or form.total_ops > max_ops
+        block = (_program_block(program, letter, setter, dynamics.trig) if as_program
+                 else _entries_block(form, letter, setter, _units(t, dynamics)))
         if as_program:
             for symbol, expr in program.assignments:
                 if symbol in dynamics.trig:
                     definitions.setdefault(symbol, expr)
         ops = program.operations()
+        counts = (form.term_count(kept=False), form.term_count()) if form is not None and form.counts else None
         block.update(
-            term=t, letter=letter, what=what, argument=argument, as_program=as_program, symmetric=form.symmetric,
-            section=registry.term(t).section,
-            closed_ops=form.total_ops, program_ops=ops, file=f"{stem}_{_fragment_name(t)}.tex",
+            term=t, letter=letter, what=what, argument=argument, as_program=as_program,
+            symmetric=form.symmetric if form is not None else _symmetric(program),
+            section=registry.term(t).section, max_ops=max_ops,
+            closed_ops=form.total_ops if form is not None else None,
+            terms_ops=form.terms_ops if form is not None else None,
+            nested_ops=form.nested_ops if form is not None else None,
+            counts=counts, bound=setter.bound(form.bound)[0] if form is not None and form.tolerance else None,
+            program_ops=ops, file=f"{stem}_{_fragment_name(t)}.tex",
         )
         blocks.append(block)
         files[block["file"]] = render("latex/term.tex.jinja", templates, template_name="latex/term.tex.jinja", term=block, **banner)
@@ -512,6 +582,8 @@ def export(
         angle=angle,
         theta="q" if angle == "q" else "\\theta",
         digits=digits,
+        layout=layout,
+        tolerance=f"{tolerance * 100:g}\\%" if tolerance else "",
         kinematics=_tex_table(tables.kinematics(robot), setter),
         dynamics_tables=[_tex_table(t, setter) for t in (tables.inertial(robot), tables.drives(robot)) if not t.trivial],
         gravity=_cell(setter, tuple(to_sympy(g) for g in robot.gravity)),
