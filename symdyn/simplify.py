@@ -698,7 +698,7 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
     env = {g: R.gens[k] for k, g in enumerate(polys.gens)}
     env.update({e: env[d] for e, d in opaque_symbols.items()})
     # a bounded expansion: an exact closed form over budget shows in its intermediates already
-    limit = 4 * budget + 200 if budget is not None and not tolerance else None
+    limit = budget + 200 if budget is not None and not tolerance else None
     evaluate = _RingEvaluator(polys, env, limit)
     for symbol, expr in assignments:
         env[symbol] = evaluate(expr)
@@ -750,6 +750,8 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
                     grid[i][j] = grid[j][i]
                 continue
             p = polys.chop(evaluate(out[i, j]))
+            if limit is not None and terms_ops + len(p) // 2 > budget:  # the normal forms do not halve it
+                raise TooLong(f"{program.name}: more than {budget} operations")
             bare = polys.shortest_normal_form(p, base_keys)
             polynomial_ops += _flat_ops(bare, weights) if domain != EX else polys.cost(bare)
             best = None
