@@ -6,6 +6,7 @@ import time
 
 from ..cli import Progress, add_output_flags, add_source
 from .common import robot_and_folder, wrote
+from .show import add_reading_flags, check_tolerance
 
 NAME = "report"
 HELP = "the LaTeX report (and its PDF when pdflatex is installed)"
@@ -13,7 +14,8 @@ DESCRIPTION = ("The equations of motion as a LaTeX report and fragments for \\in
                "is installed.")
 EXAMPLES = """examples:
   symdyn report planar2r --out planar2r_report
-  symdyn report arm.toml --no-pdf"""
+  symdyn report arm.toml --no-pdf
+  symdyn report puma560_mdh --tolerance 1%"""
 
 
 def add_arguments(parser) -> None:
@@ -24,6 +26,7 @@ def add_arguments(parser) -> None:
                         help="write M, V, G, F in the base parameters (the default with --symbolic-inertia)")
     parser.add_argument("--configuration-space", action="store_true",
                         help="V in Craig's form B(q) [qd qd] + C(q) [qd^2] (Craig 6.60)")
+    add_reading_flags(parser)
     parser.add_argument("--templates", metavar="DIR", help="a folder of your templates (latex/, _macros/), searched "
                         "before the shipped ones")
     add_output_flags(parser)
@@ -38,12 +41,14 @@ def run(args) -> int:
 
     check_templates(args.templates)
     robot, name, out = robot_and_folder(args, "report")
+    check_tolerance(args, robot)
     progress = Progress(args.quiet, args.verbose)
     start = time.perf_counter()
     base = args.base_parameters or args.symbolic_inertia
     dynamics = derive(robot, parameters="base" if base else "model", progress=progress.derivation())
+    latex = {"terms": _terms(args), "layout": args.layout, "tolerance": args.tolerance, "digits": args.digits}
     files = generate_files(dynamics, ["latex"], name, progress=lambda target: progress("closed forms and LaTeX"),
-                           templates=args.templates, options={"latex": {"terms": _terms(args)}})
+                           templates=args.templates, options={"latex": latex})
     files["manifest.json"] = files.pop("manifest.json")  # listed after the .tex files
     note = ""
     if not args.no_pdf:

@@ -404,10 +404,10 @@ def _entries_block(form: ClosedForm, letter: str, setter: Typesetter, units=None
             continue
         printed = form.items[i][j] if form.layout == "terms" else expr
         tail = None
-        if form.tolerance:
+        if form.tolerance and form.bounds[i][j]:
             bound = setter.bound(form.bounds[i][j])
             unit = units(i, j) if units else ""
-            tail = _Text(f"(\\lvert\\varepsilon\\rvert \\le {bound[0]}{unit})", bound[1] + 40 + 4.5 * len(unit))
+            tail = _Text(f"(\\lvert\\varepsilon\\rvert \\le {bound[0]}{unit})", bound[1] + 32 + (24 if unit else 0))
         lines.append(setter.entry(label, width, printed, tail))
     return {"entries": lines, "zeros": zeros}
 
