@@ -6,6 +6,8 @@ then gravity, tool and free parameters.
 
 from __future__ import annotations
 
+import re
+
 import sympy as sp
 
 from . import registry
@@ -147,19 +149,28 @@ def _factor_text(f, digits: int) -> str:
 
 
 def term_text(term, digits: int = 4) -> str:
-    """A positive product as the books write it: the number, parameters, then the sines, cosines
-    and velocities (as SymPy orders them), juxtaposed: 1.602 c2^2, l1 l2 m2 c2 qd1 qd2."""
+    """A positive product as the books write it: the number, the parameters (sums of them in
+    parentheses), then the sines and cosines, then the velocities, juxtaposed: 1.602 c2^2,
+    l1 l2 m2 c2 qd1 qd2."""
     coeff, rest = sp.sympify(term).as_coeff_Mul()
     factors = sp.Mul.make_args(rest) if rest != 1 else ()
     parts = [] if factors and abs(coeff) == 1 else [number_text(coeff, digits)]
-    rank = lambda f: (f.is_Add, _velocity(f), sp.default_sort_key(f))  # noqa: E731
-    parts += [_factor_text(f, digits) for f in sorted(factors, key=rank)]
+    parts += [_factor_text(f, digits) for f in sorted(factors, key=_rank)]
     return " ".join(parts)
 
 
-def _velocity(f) -> bool:
+def _rank(f) -> tuple:
+    """Parameters, sums of them, trigonometric abbreviations (s2, c23, s10_11), other functions,
+    velocities and accelerations."""
     base = f.base if f.is_Pow else f
-    return base.is_Symbol and base.name.startswith(("qd", "qdd", "f_tip"))
+    name = base.name if base.is_Symbol else ""
+    if re.fullmatch(r"(qd|qdd|f_tip)\d+", name):
+        group = 4
+    elif re.fullmatch(r"[sc]\d+(_\d+)*", name):
+        group = 2
+    else:
+        group = 0 if base.is_Symbol else 1 if base.is_Add else 3
+    return (group, sp.default_sort_key(f))
 
 
 def sum_text(items, digits: int = 4) -> str:

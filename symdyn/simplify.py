@@ -79,6 +79,7 @@ class ClosedForm:
     # factor * (terms[0] + terms[1] + ...), the velocity product or base parameter of a group
     items: tuple = ()
     bounds: tuple = ()  # per entry, the certified bound on |approximate - exact| (0.0 when exact)
+    scales: tuple = ()  # per entry with a tolerance, its largest term at its largest
     counts: tuple = ()  # per entry, (terms of the exact form, terms kept)
     tolerance: float = 0.0
     terms_ops: int = 0  # operations of the reading layout (distinct entries)
@@ -549,7 +550,7 @@ def round_up(value: float, digits: int) -> float:
     when printed)."""
     if value <= 0 or not math.isfinite(value):
         return value
-    exact = Decimal(value)
+    exact = Decimal(repr(value))  # the shortest decimal that reads back as `value`
     step = Decimal(1).scaleb(exact.adjusted() - digits + 1)
     return float((exact / step).to_integral_value(rounding=ROUND_CEILING) * step)
 
@@ -579,12 +580,13 @@ class _Reading:
 
     def approximate(self, p, tolerance: float):
         """`p` without its terms below `tolerance` times its largest term (each at its largest over
-        the ranges), and the bound: the exact sum of the dropped terms' largest magnitudes."""
+        the ranges), the bound (the exact sum of the dropped terms' largest magnitudes, rounded up)
+        and that largest term's magnitude (the entry's scale)."""
         positions = [k for k in range(len(self.polys.gens)) if k not in set(self.parameters)]
         magnitude = {m: abs(float(c)) * self._magnitude(m, positions) for m, c in p.items()}
         finite = [v for v in magnitude.values() if math.isfinite(v)]
         if not finite:
-            return p, 0.0
+            return p, 0.0, 0.0
         limit = tolerance * max(finite)
         dropped = [m for m, v in magnitude.items() if v < limit]
         bound = Fraction(0)
@@ -595,7 +597,7 @@ class _Reading:
                     term *= Fraction(self.ranges[k]) ** m[k]
             bound += term
         drop = set(dropped)
-        return self.polys.ring.from_dict({m: c for m, c in p.items() if m not in drop}), _round_up(bound)
+        return self.polys.ring.from_dict({m: c for m, c in p.items() if m not in drop}), _round_up(bound), max(finite)
 
     def items(self, p, opaque_back: dict) -> tuple:
         """The terms of `p` in reading order: grouped by velocity product (or else by base
@@ -739,14 +741,14 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
     ops = [[0] * cols for _ in range(rows)]
     items = [[()] * cols for _ in range(rows)]
     bounds = [[0.0] * cols for _ in range(rows)]
+    scales = [[0.0] * cols for _ in range(rows)]
     counts = [[(0, 0)] * cols for _ in range(rows)]
-    kept_polys = [[R.zero] * cols for _ in range(rows)]
     polynomial_ops = terms_ops = 0
     nested_ops = 0 if layout == "nested" or compare else None
     for i in range(rows):
         for j in range(cols):
             if symmetric and j < i:
-                for grid in (entries, ops, items, bounds, counts, kept_polys):
+                for grid in (entries, ops, items, bounds, scales, counts):
                     grid[i][j] = grid[j][i]
                 continue
             p = polys.chop(evaluate(out[i, j]))
@@ -762,9 +764,8 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
                 candidate = polys.merge_angle_sums(candidate, rules)
                 if best is None or polys.cost(candidate) < polys.cost(best):
                     best = candidate
-            kept, bounds[i][j] = reading.approximate(best, tolerance) if tolerance else (best, 0.0)
+            kept, bounds[i][j], scales[i][j] = reading.approximate(best, tolerance) if tolerance else (best, 0.0, 0.0)
             counts[i][j] = (len(best), len(kept))
-            kept_polys[i][j] = kept
             flat = _flat_ops(kept, weights) if domain != EX else polys.cost(kept)
             if budget is not None and layout == "terms" and terms_ops + flat > budget:
                 raise TooLong(f"{program.name}: more than {budget} operations")
@@ -802,6 +803,7 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
         layout=layout,
         items=tuple(tuple(r) for r in items),
         bounds=tuple(tuple(r) for r in bounds),
+        scales=tuple(tuple(r) for r in scales),
         counts=tuple(tuple(r) for r in counts),
         tolerance=tolerance,
         terms_ops=terms_ops,

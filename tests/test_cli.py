@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import pty
+import re
 import signal
 import subprocess
 from pathlib import Path
@@ -704,8 +705,24 @@ def test_check_reports_a_urdf_pinocchio_cannot_read_as_skipped(tmp_path):
 def test_show_terms_prints_the_textbook_closed_forms(tmp_path):
     result = run_symdyn("show", "planar2r", "--terms", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    assert "M22 = l2**2*m2" in result.stdout
-    assert "G2 = c12*g*l2*m2" in result.stdout and "c12 = cos(q1 + q2)" in result.stdout
+    assert "M11 = l1^2 (m1 + m2) + l2^2 m2 + 2 l1 l2 m2 c2" in result.stdout  # the constant first
+    assert "V1 = -2 l1 l2 m2 s2 qd1 qd2 - l1 l2 m2 s2 qd2^2" in result.stdout
+    assert "G2 = g l2 m2 c12" in result.stdout and "c12 = cos(q1 + q2)" in result.stdout
+    nested = run_symdyn("show", "planar2r", "--terms", "--layout", "nested", cwd=tmp_path)
+    assert "M22 = l2**2*m2" in nested.stdout
+
+
+def test_show_terms_tolerance(tmp_path):
+    result = run_symdyn("show", "puma560_mdh", "--terms", "--tolerance", "1%", "--digits", "3", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "M: 49 of 99 terms kept" in result.stdout
+    assert re.search(r"^M11 = 2\.69 \+ 1\.6 c2\^2 .*  \|e\| <= 0\.07$", result.stdout, re.M)
+    refused = run_symdyn("show", "planar2r", "--terms", "--tolerance", "1%", cwd=tmp_path)
+    assert refused.returncode == 2 and refused.stdout == ""
+    assert refused.stderr.strip() == ("symdyn: error: --tolerance: needs a numeric model, this one has free "
+                                      "parameters (l1, l2, m1, m2, g)")
+    bad = run_symdyn("show", "puma560", "--terms", "--tolerance", "150%", cwd=tmp_path)
+    assert bad.returncode == 2 and "is not between 0 and 100%" in bad.stderr
 
 
 # -- a newcomer's command line -----------------------------------------------------------------------

@@ -19,6 +19,7 @@ from symdyn.export.pdf import LatexError, compile_pdf
 from symdyn.simplify import closed_forms
 
 TERMS = ("mass_matrix", "coriolis_vector", "gravity_vector", "friction")
+BUNDLED = [pytest.param(name, marks=pytest.mark.slow) if name == "panda" else name for name in symdyn.robots.NAMES]
 needs_pdflatex = pytest.mark.skipif(shutil.which("pdflatex") is None, reason="pdflatex is not installed")
 
 
@@ -160,9 +161,12 @@ def check_round_trip(dynamics, files, stem, forms, seed=3):
     rng = np.random.default_rng(seed)
     definitions = {}
     for form in forms.values():
-        definitions.update(form.definitions)
+        definitions.update(form.definitions if form is not None else {})
     for term, letter in (("mass_matrix", "M"), ("coriolis_vector", "V"), ("gravity_vector", "G"), ("friction", "F")):
         form, program = forms[term], dynamics.programs[term]
+        if form is None:  # over the budget: printed as its program
+            assert "sequence of intermediate variables" in files[f"{stem}_{letter}.tex"]
+            continue
         printed = entries_of(files[f"{stem}_{letter}.tex"])
         symbols = form.entries.free_symbols | set(definitions)
         names = {latex_name(s.name)[0]: s for s in symbols}
@@ -188,12 +192,54 @@ def check_round_trip(dynamics, files, stem, forms, seed=3):
 # -- tests --------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("robot", ["planar2r", "puma560"])
-def test_printed_entries_read_back_to_the_terms(robot, planar2r, puma560):
-    dynamics = planar2r if robot == "planar2r" else puma560
-    forms = closed_forms(dynamics, TERMS)
+@pytest.mark.parametrize("layout", ["terms", "nested"])
+@pytest.mark.parametrize("robot", BUNDLED)
+def test_printed_entries_read_back_to_the_terms(robot, layout):
+    """Both layouts of every bundled robot, parsed back from the LaTeX, are the programs."""
+    dynamics = derived(robot)
+    forms = closed_forms(dynamics, TERMS, layout=layout, budget=3000)
     files = export(dynamics, digits=17, forms=forms)
     check_round_trip(dynamics, files, robot, forms)
+
+
+def test_reading_layout_is_the_books(puma560):
+    """M11 of the PUMA 560 as the books write it: the constant, then the terms by largest
+    magnitude, each trigonometric monomial once, 4 digits; V grouped by velocity products."""
+    files = export(puma560)
+    printed = entries_of(files["puma560_M.tex"])
+    assert printed["M_{11}"].startswith(" 2.338 + 1.602 c_{2}^{2} - 0.7698 c_{2} s_{23} + 0.3239 s_{23}^{2} - 0.02255 c_{23} s_{23}")
+    V1 = entries_of(files["puma560_V.tex"])["V_{1}"]
+    assert V1.startswith(" \\dot{q}_{1} \\dot{q}_{2} \\bigl( - 0.008348 - 3.204 c_{2} s_{2}")
+    assert V1.index("\\dot{q}_{1} \\dot{q}_{3} \\bigl(") < V1.index("\\dot{q}_{2}^{2} \\bigl(")
+    operations = files["puma560_operations.tex"]
+    assert "$M$ & 99 & 309 & 229 & " in operations  # terms, operations as a sum of terms and nested
+
+
+def test_approximate_report_reads_back_within_its_bounds(tmp_path):
+    """At 1 %, the printed entries (17 digits) are within their printed bounds of the programs."""
+    dynamics = derived("puma560_mdh")
+    forms = closed_forms(dynamics, TERMS, tolerance=0.01)
+    files = export(dynamics, digits=17, forms=forms, tolerance=0.01)
+    M = files["puma560_mdh_M.tex"]
+    assert "Leaving out the small terms keeps 49 of its 99 terms; no entry is off by more than 0.07." in M
+    assert "(\\lvert\\varepsilon\\rvert \\le 0.07\\ \\mathrm{kg}\\,\\mathrm{m}^2)" in M
+    printed = {label: re.sub(r"\\quad \(\\lvert\\varepsilon.*$", "", rhs)
+               for label, rhs in entries_of(M).items()}
+    bounds = {label: float(m[1]) for label, rhs in entries_of(M).items() if (m := re.search(r"\\le ([0-9.e-]+)", rhs))}
+    form, program = forms["mass_matrix"], dynamics.programs["mass_matrix"]
+    names = {latex_name(s.name)[0]: s for s in form.entries.free_symbols}
+    evaluate = program.evaluator()
+    rng = np.random.default_rng(2)
+    lo, hi = (np.array([link.limits[k] if link.limits else (-np.pi, np.pi)[k] for link in dynamics.robot.links])
+              for k in (0, 1))
+    for label, rhs in printed.items():
+        i, j = int(label[3]) - 1, int(label[4]) - 1
+        f = sp.lambdify(dynamics.q, parse(rhs, names).xreplace(dict(form.definitions)), "math")
+        for _ in range(20):
+            q = rng.uniform(lo, hi)
+            assert abs(f(*q) - evaluate(list(q))[i][j]) <= bounds.get(label, 1e-9)
+    assert len(bounds) > 5 and "puma560_mdh_operations.tex" in files
+    assert "$M$ & 99 / 49 &" in files["puma560_mdh_operations.tex"]
 
 
 def test_files_names_and_determinism(planar2r, tmp_path, monkeypatch):
@@ -250,8 +296,6 @@ def test_long_sums_break_and_read_back():
     difference = sp.Poly(sp.expand(parse(rhs, names) - expr), *sorted(expr.free_symbols, key=str))
     assert max((abs(c) for c in difference.coeffs()), default=0) < 1e-14
 
-
-BUNDLED = [pytest.param(name, marks=pytest.mark.slow) if name == "panda" else name for name in symdyn.robots.NAMES]
 
 
 @needs_pdflatex
