@@ -13,6 +13,7 @@ from __future__ import annotations
 import keyword
 import re
 import unicodedata
+import weakref
 from dataclasses import dataclass
 from typing import Iterable, Mapping
 
@@ -190,6 +191,19 @@ def _decimal(expr: sp.Expr) -> sp.Expr:
     return expr.func(*args) if any(a is not b for a, b in zip(args, expr.args)) else expr
 
 
+_DECIMALS: "weakref.WeakKeyDictionary[Program, tuple]" = weakref.WeakKeyDictionary()
+
+
+def _decimals(program: Program) -> tuple[tuple[sp.Expr, ...], tuple[sp.Expr, ...]]:
+    """`_decimal` of the program's assignments and outputs (row-major), once per program for all
+    the code targets."""
+    hit = _DECIMALS.get(program)
+    if hit is None:
+        hit = (tuple(_decimal(e) for _, e in program.assignments), tuple(_decimal(e) for e in program.outputs))
+        _DECIMALS[program] = hit
+    return hit
+
+
 def code(program: Program, printer_class, reserved: Iterable[str], settings=None) -> Code:
     """Print `program` with `printer_class` (a `CodePrinting` printer): every symbol gets a unique
     identifier kept off `reserved` (input groups' array names should be in it)."""
@@ -219,10 +233,11 @@ def code(program: Program, printer_class, reserved: Iterable[str], settings=None
     for s, _ in program.assignments:
         if s in last_use and s not in in_outputs:
             dead[last_use[s]].append(names[s])
-    statements = tuple((names[s], printer.doprint(_decimal(e)), tuple(d)) for (s, e), d in zip(program.assignments, dead))
+    decimals, decimal_outputs = _decimals(program)
+    statements = tuple((names[s], printer.doprint(e), tuple(d)) for (s, _), e, d in zip(program.assignments, decimals, dead))
     rows, cols = program.shape
     outputs = tuple(
-        (r * cols + c, r, c, printer.doprint(_decimal(program.outputs[r, c]))) for r in range(rows) for c in range(cols)
+        (r * cols + c, r, c, printer.doprint(decimal_outputs[r * cols + c])) for r in range(rows) for c in range(cols)
     )
     return Code(program.name, program.doc, loads, statements, outputs, rows, cols, program.operations())
 
