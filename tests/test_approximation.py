@@ -110,3 +110,35 @@ def test_tolerance_needs_numbers():
     dynamics = symdyn.derive(symdyn.load("planar2r"), terms=("gravity_vector",))
     with pytest.raises(ValueError, match="numeric model"):
         closed_forms(dynamics, ("gravity_vector",), tolerance=0.01)
+
+
+def test_approximate_model_as_generated_code(tmp_path):
+    """`approximate` (generate --approximate): the compiled C within the bounds its manifest lists,
+    with fewer operations, the bound in every approximate function's comment."""
+    import json
+
+    from codegen_helpers import COMPILERS, CLibrary, compile_shared
+
+    from symdyn.approximation import approximate
+    from symdyn.export.manifest import manifest
+    from symdyn.pipeline import generate_files
+
+    if not COMPILERS:
+        pytest.skip("no C compiler")
+    exact = symdyn.derive(symdyn.load("puma560_mdh"))
+    model = approximate(exact, 0.01)
+    bounds = json.loads(manifest(model))["approximate"]["bounds"]
+    assert set(bounds) == {"mass_matrix", "coriolis_vector", "gravity_vector"}  # F has nothing to drop, tau is shorter exact
+    for name in bounds:
+        ops, before = model.program(name).operations(), exact.program(name).operations()
+        assert ops["mul"] + ops["add"] < before["mul"] + before["add"], name
+    files = {k: v.decode() for k, v in generate_files(model, ["c"]).items() if k.endswith((".c", ".h"))}
+    assert files["puma560_mdh_dynamics.h"].count("Approximate: the terms below 1% of each entry's largest left out; |error| <= ") == 3
+    c = CLibrary(compile_shared(files, tmp_path, COMPILERS[0]), "puma560_mdh", 6)  # warnings as errors
+    reference = {name: exact.programs[name].evaluator() for name in bounds}
+    rng = np.random.default_rng(4)
+    for q, qd, _ in states(exact.robot, rng, 50):
+        for name, args, cols in (("mass_matrix", (q,), 6), ("coriolis_vector", (q, qd), 1), ("gravity_vector", (q,), 1)):
+            expected = np.array(reference[name](*map(list, args)), dtype=float).reshape(6, cols)
+            error = np.abs(c(name, *args, cols=cols).reshape(6, cols) - expected)
+            assert np.all(error.reshape(-1) <= np.asarray(bounds[name], dtype=float).reshape(-1) + 1e-12), name

@@ -7,6 +7,7 @@ import time
 from ..cli import Progress, UsageError, add_output_flags, add_source
 from ..export.targets import TARGETS
 from .common import check_defined, robot_and_folder, wrote
+from .show import check_tolerance, percent
 
 NAME = "generate"
 HELP = "derive the terms and write code for a robot"
@@ -32,6 +33,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("-o", "--out", metavar="DIR", help="output folder (default: ./<name>_symdyn)")
     parser.add_argument("--templates", metavar="DIR",
                         help="a folder of your templates, searched before the shipped ones; DIR/<name>/ is a target")
+    parser.add_argument("--approximate", metavar="PERCENT", type=percent, default=0.0,
+                        help="M, V, G, F (and tau where it pays) without the terms below PERCENT (1%%) of each entry's "
+                        "largest: fewer operations, the error bound in the comments and the manifest (numeric models)")
     add_output_flags(parser)
 
 
@@ -43,9 +47,15 @@ def run(args) -> int:
     targets = _targets(args.target, args.templates)
     check_templates(args.templates)  # a syntax error shows before the derivation, not after
     robot, name, out = robot_and_folder(args, "symdyn")
+    check_tolerance(args, robot, "approximate")
     progress = Progress(args.quiet, args.verbose)
     start = time.perf_counter()
     dynamics = derive(robot, progress=progress.derivation())
+    if args.approximate:
+        from ..approximation import approximate
+
+        progress("approximating")
+        dynamics = approximate(dynamics, args.approximate)
     check_defined(dynamics, args)
     derived = time.perf_counter() - start
     files = generate_files(dynamics, targets, name, progress=lambda target: progress(f"writing {target}"),

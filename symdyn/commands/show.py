@@ -49,14 +49,15 @@ def add_reading_flags(parser, prefix: str = "") -> None:
                         help=prefix + "significant digits of the printed numbers (default 4)")
 
 
-def check_tolerance(args, robot) -> None:
-    """A --tolerance needs numbers: refuse a model with free parameters in one line, before any output."""
+def check_tolerance(args, robot, flag: str = "tolerance") -> None:
+    """A --tolerance (--approximate) needs numbers: refuse a model with free parameters in one
+    line, before any output."""
     from ..model import ModelError
 
     free = list(robot.parameters())
-    if args.tolerance and (free or getattr(args, "symbolic_inertia", False) or getattr(args, "base_parameters", False)):
+    if getattr(args, flag) and (free or getattr(args, "symbolic_inertia", False) or getattr(args, "base_parameters", False)):
         names = ", ".join(s.name for s in free[:6]) + (", ..." if len(free) > 6 else "")
-        raise ModelError("--tolerance", f"needs a numeric model, this one has free parameters ({names or 'base parameters'})")
+        raise ModelError(f"--{flag}", f"needs a numeric model, this one has free parameters ({names or 'base parameters'})")
 
 
 def run(args) -> int:

@@ -94,6 +94,13 @@ def manifest(dynamics, templates=None) -> str:
         data["templates_sha256"] = folder_hash(templates)
     if omitted:
         data["omitted"] = omitted
+    approximate = {name: dynamics.program(name).metadata for name in names if "bounds" in dynamics.program(name).metadata}
+    if approximate:  # symdyn.approximation: the tolerance and every entry's bound
+        data["approximate"] = {
+            "tolerance": next(iter(approximate.values()))["tolerance"],
+            "bounds": {name: m["bounds"] for name, m in approximate.items()},
+            "note": "bound on |approximate - exact| per entry, over the joint limits, per unit joint velocity and acceleration",
+        }
     if robot.mimic:
         data["mimic"] = {robot.links[m.joint].joint_name or robot.links[m.joint].name:
                          {"leader": robot.links[m.leader].joint_name or robot.links[m.leader].name,
