@@ -34,7 +34,11 @@ def bound_note(tolerance: float, bounds) -> str:
     largest = max((b for row in bounds for b in row), default=0.0)
     return (f"Approximate: the terms below {tolerance * 100:g}% of each entry's largest left out; "
             f"|error| <= {round_up(largest, 2):.2g} per entry over the joint limits, per unit joint velocity "
-            f"and acceleration (the manifest lists every entry's bound).")
+            f"and acceleration (the manifest lists every entry's bound)")
+
+
+def _doc(doc: str, note: str) -> str:
+    return f"{doc.rstrip('.')}. {note}" if doc else note
 
 
 def _program(original: Program, form: ClosedForm, tolerance: float, prefix: str) -> Program:
@@ -47,7 +51,7 @@ def _program(original: Program, form: ClosedForm, tolerance: float, prefix: str)
     assignments = tuple(form.definitions) + tuple(shared)
     bounds = [list(r) for r in form.bounds]
     outputs = sp.ImmutableMatrix(rows, cols, reduced)
-    return Program(original.name, original.inputs, assignments, outputs, f"{original.doc} {bound_note(tolerance, bounds)}".strip(),
+    return Program(original.name, original.inputs, assignments, outputs, _doc(original.doc, bound_note(tolerance, bounds)),
                    {"tolerance": tolerance, "bounds": bounds}).pruned()
 
 
@@ -70,7 +74,7 @@ def _inverse_dynamics(dynamics, programs: dict, tolerance: float) -> Program:
                 total += programs[name].metadata["bounds"][i][0]
         bound[i][0] = total
     return Program(original.name, original.inputs, tuple(assignments.items()), sp.ImmutableMatrix(tau),
-                   f"{original.doc} {bound_note(tolerance, bound)}".strip(), {"tolerance": tolerance, "bounds": bound}).pruned()
+                   _doc(original.doc, bound_note(tolerance, bound)), {"tolerance": tolerance, "bounds": bound}).pruned()
 
 
 def approximate(dynamics, tolerance: float):

@@ -12,7 +12,7 @@ or `trigsimp` (minutes at 5-6 joints); instead:
    Every product is reduced at once by `s_i^2 = 1 - c_i^2`, which keeps the intermediates small and
    the result canonical, so terms that cancel do cancel.
 2. **Chop.** With float coefficients, cancellation leaves round-off: a coefficient below
-   `tolerance` (default 1e-12) times the entry's largest coefficient is dropped, and the same
+   `roundoff` (default 1e-12) times the entry's largest coefficient is dropped, and the same
    tolerance decides when two coefficients are "equal" in step 4. Exact coefficients are never
    chopped.
 3. **Reduce.** Per angle, keep whichever of the two normal forms (`s^2 -> 1 - c^2` or
@@ -26,8 +26,26 @@ or `trigsimp` (minutes at 5-6 joints); instead:
    factored greedily (a multivariate Horner scheme, velocities first), and each coefficient, a
    polynomial in the parameters, is `factor`ed when that is shorter.
 
+6. **Read** (`layout="terms"`, the default: `show --terms`, the LaTeX report). Each entry is a sum
+   of terms, coefficient times a monomial in the sines, cosines (angle sums included), prismatic
+   coordinates and opaque factors (sign(qd1)); like monomials merged into one coefficient (a number,
+   or a polynomial in the parameters, `factor`ed when shorter). The constant comes first, then the
+   terms by the largest magnitude they can reach (numeric) or in parameter order (symbolic). Terms
+   with velocities are grouped by their velocity product, qd1^2, qd1 qd2, ..., qd2^2 (a base-
+   parameter model without velocities by base parameter): `ClosedForm.items` keeps that order for
+   the printers. Step 5 (`layout="nested"`) is the form for fewest operations.
+7. **Approximate** (`tolerance` > 0, numeric models). Each term's largest magnitude is |coefficient|
+   times the largest |factor|: |sin| and |cos| over the joint limits (interval arithmetic on the
+   angle, 1 without limits), 1 for velocities, accelerations, tip wrenches and signs (so V's and F's
+   bounds are per unit velocity), |q| over the limits for a prismatic joint. Terms below
+   `tolerance` times the entry's largest term are dropped; the bound is the sum of their largest
+   magnitudes in exact rational arithmetic, rounded up: |approximate - exact| <= bound anywhere
+   within the limits.
+
 Operation counts are SymPy's `count_ops` per entry; a symmetric matrix (M) counts each upper-
-triangle entry once.
+triangle entry once. With a `budget`, the expansion stops (`TooLong`) as soon as an intermediate
+polynomial or the entries so far exceed it: the LaTeX report prints such a term as its program
+anyway, and the 7-joint arms' M and V cost a fraction of a second instead of seconds.
 """
 
 from __future__ import annotations
