@@ -312,6 +312,14 @@ def test_report_compiles_without_overfull_boxes(robot, tmp_path):
 
 
 @needs_pdflatex
+@pytest.mark.parametrize("layout", ["terms", "nested"])
+def test_approximate_report_compiles_without_overfull_boxes(layout, tmp_path):
+    files = export(derived("puma560_mdh"), tolerance=0.05, layout=layout)
+    assert "\\lvert\\varepsilon\\rvert \\le" in files["puma560_mdh_V.tex"]
+    assert overfull(compile_files(files, "puma560_mdh_report.tex", tmp_path)) == []
+
+
+@needs_pdflatex
 def test_fragments_fit_a_default_article(puma560, tmp_path):
     """The fragments \\input into a plain `article` (345 pt text width, letter paper)."""
     files = export(puma560)
