@@ -52,10 +52,10 @@ from __future__ import annotations
 
 import itertools
 import math
-from decimal import ROUND_CEILING, Decimal
-from fractions import Fraction
 import time
 from dataclasses import dataclass
+from decimal import ROUND_CEILING, Decimal
+from fractions import Fraction
 from typing import Iterable, Sequence
 
 import sympy as sp
@@ -546,7 +546,10 @@ def _ranges(polys: _Polynomials, trig: _Trig, dynamics, opaque_back: dict) -> li
     limits = {}
     for q, link in zip(dynamics.q, coordinates):
         bounds = robot.links[link].limits
-        limits[q] = tuple(float(x) for x in bounds) if len(bounds) == 2 else None
+        try:
+            limits[q] = tuple(float(x) for x in bounds) if len(bounds) == 2 else None
+        except TypeError:  # symbolic limits: as if there were none
+            limits[q] = None
     out = [math.nan] * len(polys.gens)
     for key, (c, s) in trig.symbols.items():
         interval = _interval(trig.angles[key], limits)

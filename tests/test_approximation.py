@@ -93,7 +93,7 @@ def test_the_bound_is_the_sum_of_the_dropped_terms():
     dropped = [t for t in sp.Add.make_args(exact.entries[1, 0]) if t not in kept]
     assert dropped
     assert form.bounds[1][0] == pytest.approx(sum(abs(float(t.as_coeff_Mul()[0])) for t in dropped), rel=1e-9)
-    ratio, observed = worst_errors(dynamics, {"gravity_vector": form}, samples=400)["gravity_vector"]
+    ratio, _ = worst_errors(dynamics, {"gravity_vector": form}, samples=400)["gravity_vector"]
     assert 0.3 < ratio <= 1
 
 

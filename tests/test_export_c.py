@@ -311,7 +311,7 @@ def test_constants_print_as_c99_doubles():
     y = sp.Symbol("y", real=True)
     program = Program("f", (("q", (x,)),), ((y, sp.sqrt(2) * x + sp.pi / 2),), sp.ImmutableMatrix([[sp.Rational(1, 3) * y**3], [sp.sign(x) * x**-2]]))
     printed = code(program, c.CPrinter, c.LOCAL_NAMES)
-    assert printed.statements == (("y", "1.4142135623730951*x + 1.5707963267948966", ()),)
+    assert printed.statements == (("y", "1.5707963267948966 + 1.4142135623730951*x", ()),)  # SymPy's argument order
     assert [value for *_, value in printed.outputs] == ["0.3333333333333333*(y*y*y)", "symdyn_sign(x)/(x*x)"]
 
 

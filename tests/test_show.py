@@ -61,8 +61,8 @@ def test_terms_text_reads_back_to_the_programs(name):
         letter = symdyn.registry.term(term).letter
         program = dynamics.programs[term]
         evaluate = program.evaluator()
-        rows, cols = program.shape
-        for line in re.findall(rf"^{letter}(\d+) = (.*)$", text, re.M):
+        cols = program.shape[1]
+        for line in re.findall(rf"^{letter}(\d+) = (.*)$", text, re.MULTILINE):
             index, rhs = line
             i, j = (int(index[0]) - 1, int(index[1]) - 1) if cols > 1 else (int(index) - 1, 0)
             expr = parse_text(rhs, inputs | set(trig)).xreplace(trig)

@@ -123,8 +123,13 @@ class CodePrinting:
     integer powers. The printer class must be constructed with `names=` (Symbol -> identifier)."""
 
     def __init__(self, settings=None, names: Mapping[sp.Symbol, str] | None = None):
-        super().__init__(settings or {})
+        # the terms of a sum in SymPy's canonical argument order (deterministic): sorting them for
+        # print took a third of the printing time
+        super().__init__({"order": "none", **(settings or {})})
         self._names = dict(names or {})
+
+    def _handle_UnevaluatedExpr(self, expr):
+        return expr  # programs hold none: skip SymPy's tree walk looking for them
 
     def _print_Symbol(self, expr):
         try:
