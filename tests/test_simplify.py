@@ -132,3 +132,24 @@ def test_round_off_is_chopped_and_pythagoras_reduced():
     assert form.entries[1] == sp.Float(2.5) * c2
     assert form.entries[2] == sp.Symbol("c12", real=True)
     assert form.ops == ((0,), (1,), (0,))
+
+
+def test_a_budget_stops_the_expansion_early():
+    """Over the budget the closed form is not finished (None: LaTeX prints the program); under it,
+    the same form as without one; the nested layout keeps today's operation-minimising form."""
+    import pytest
+
+    from symdyn.simplify import TooLong
+
+    dynamics = symdyn.derive(symdyn.load("puma560"), terms=TERMS[:4])
+    free = closed_forms(dynamics, TERMS[:4])
+    tight = closed_forms(dynamics, TERMS[:4], budget=400)
+    assert tight["coriolis_vector"] is None and free["coriolis_vector"].total_ops > 400
+    assert tight["mass_matrix"].entries == free["mass_matrix"].entries
+    with pytest.raises(TooLong):
+        closed_form(dynamics.programs["coriolis_vector"], dynamics, budget=400)
+    nested = closed_forms(dynamics, TERMS[:4], layout="nested")
+    assert nested["mass_matrix"].total_ops == nested["mass_matrix"].nested_ops < free["mass_matrix"].total_ops
+    assert numeric_error(dynamics, nested) < 1e-10
+    with pytest.raises(ValueError, match="layout"):
+        closed_forms(dynamics, TERMS[:1], layout="flat")
