@@ -120,7 +120,8 @@ def terms_text(dynamics, terms=None, *, layout: str = "terms", tolerance: float 
                 if form.shape[0] >= 10 or form.shape[1] >= 10:
                     index = f"{i + 1},{j + 1}" if form.shape[1] > 1 else f"{i + 1}"
                 text = sum_text(form.items[i][j], digits) if layout == "terms" else sp.sstr(form.entries[i, j])
-                bound = f"  |e| <= {round_up(form.bounds[i][j], 2):.2g}" if tolerance and form.bounds[i][j] else ""
+                printed = form.printed_bound(i, j, digits) if tolerance else 0.0
+                bound = f"  |e| <= {round_up(printed, 2):.2g}" if printed else ""
                 lines.append(f"{letter}{index} = {text}{bound}")
             lines.append("")
     return "\n".join(lines)

@@ -98,6 +98,7 @@ class ClosedForm:
     items: tuple = ()
     bounds: tuple = ()  # per entry, the certified bound on |approximate - exact| (0.0 when exact)
     scales: tuple = ()  # per entry with a tolerance, its largest term at its largest
+    sizes: tuple = ()  # per entry with a tolerance, (coefficient, largest |monomial|) of each kept term
     counts: tuple = ()  # per entry, (terms of the exact form, terms kept)
     tolerance: float = 0.0
     terms_ops: int = 0  # operations of the reading layout (distinct entries)
@@ -111,6 +112,19 @@ class ClosedForm:
     def bound(self) -> float:
         """The largest entry bound."""
         return max((self.bounds[i][j] for i, j in self.positions()), default=0.0) if self.bounds else 0.0
+
+    def printed_bound(self, i: int, j: int, digits: int) -> float:
+        """The bound of entry (i, j) as printed with `digits` significant digits: the terms left
+        out plus the rounding of the kept coefficients, each at its term's largest (exact
+        arithmetic, rounded up)."""
+        total = Fraction(self.bounds[i][j]) if self.bounds else Fraction(0)
+        for coefficient, size in self.sizes[i][j] if self.sizes else ():
+            rounded = float(f"{float(f'{coefficient:.12g}'):.{digits}g}")  # as printed (`_Polynomials.to_sympy`)
+            total += abs(Fraction(coefficient) - Fraction(rounded)) * Fraction(size)
+        return _round_up(total)
+
+    def printed_bound_max(self, digits: int) -> float:
+        return max((self.printed_bound(i, j, digits) for i, j in self.positions()), default=0.0)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -620,6 +634,12 @@ class _Reading:
         drop = set(dropped)
         return self.polys.ring.from_dict({m: c for m, c in p.items() if m not in drop}), _round_up(bound), max(finite)
 
+    def sizes(self, p) -> tuple:
+        """(coefficient, largest |monomial|) of each numeric term of `p` (the rounding of printed
+        coefficients costs |c - rounded c| times that); nothing for symbolic coefficients."""
+        positions = [k for k in range(len(self.polys.gens)) if k not in set(self.parameters)]
+        return tuple((float(c), self._magnitude(m, positions)) for m, c in sorted(p.items()))
+
     def items(self, p, opaque_back: dict) -> tuple:
         """The terms of `p` in reading order: grouped by velocity product (or else by base
         parameter), the groups in index order (qd1^2, qd1 qd2, ..., qd2^2); in a group the constant
@@ -763,13 +783,14 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
     items = [[()] * cols for _ in range(rows)]
     bounds = [[0.0] * cols for _ in range(rows)]
     scales = [[0.0] * cols for _ in range(rows)]
+    sizes = [[()] * cols for _ in range(rows)]
     counts = [[(0, 0)] * cols for _ in range(rows)]
     polynomial_ops = terms_ops = 0
     nested_ops = 0 if layout == "nested" or compare else None
     for i in range(rows):
         for j in range(cols):
             if symmetric and j < i:
-                for grid in (entries, ops, items, bounds, scales, counts):
+                for grid in (entries, ops, items, bounds, scales, sizes, counts):
                     grid[i][j] = grid[j][i]
                 continue
             p = polys.chop(evaluate(out[i, j]))
@@ -786,6 +807,8 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
                 if best is None or polys.cost(candidate) < polys.cost(best):
                     best = candidate
             kept, bounds[i][j], scales[i][j] = reading.approximate(best, tolerance) if tolerance else (best, 0.0, 0.0)
+            if tolerance:
+                sizes[i][j] = reading.sizes(kept)
             counts[i][j] = (len(best), len(kept))
             flat = _flat_ops(kept, weights) if domain != EX else polys.cost(kept)
             if budget is not None and layout == "terms" and terms_ops + flat > budget:
@@ -825,6 +848,7 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
         items=tuple(tuple(r) for r in items),
         bounds=tuple(tuple(r) for r in bounds),
         scales=tuple(tuple(r) for r in scales),
+        sizes=tuple(tuple(r) for r in sizes),
         counts=tuple(tuple(r) for r in counts),
         tolerance=tolerance,
         terms_ops=terms_ops,

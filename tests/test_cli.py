@@ -716,7 +716,7 @@ def test_show_terms_tolerance(tmp_path):
     result = run_symdyn("show", "puma560_mdh", "--terms", "--tolerance", "1%", "--digits", "3", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     assert "M: 49 of 99 terms kept" in result.stdout
-    assert re.search(r"^M11 = 2\.69 \+ 1\.6 c2\^2 .*  \|e\| <= 0\.07$", result.stdout, re.M)
+    assert re.search(r"^M11 = 2\.69 \+ 1\.6 c2\^2 .*  \|e\| <= 0\.077$", result.stdout, re.M)  # with the rounding to 3 digits
     refused = run_symdyn("show", "planar2r", "--terms", "--tolerance", "1%", cwd=tmp_path)
     assert refused.returncode == 2 and refused.stdout == ""
     assert refused.stderr.strip() == ("symdyn: error: --tolerance: needs a numeric model, this one has free "

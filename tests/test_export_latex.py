@@ -216,16 +216,18 @@ def test_reading_layout_is_the_books(puma560):
 
 
 def test_approximate_report_reads_back_within_its_bounds(tmp_path):
-    """At 1 %, the printed entries (17 digits) are within their printed bounds of the programs."""
+    """At 1 %, the printed entries (4 digits) are within their printed bounds of the programs: the
+    terms left out and the rounding of the printed coefficients."""
     dynamics = derived("puma560_mdh")
     forms = closed_forms(dynamics, TERMS, tolerance=0.01)
-    files = export(dynamics, digits=17, forms=forms, tolerance=0.01)
+    files = export(dynamics, digits=4, forms=forms, tolerance=0.01)
     M = files["puma560_mdh_M.tex"]
-    assert "Leaving out the small terms keeps 49 of its 99 terms; no entry is off by more than 0.07." in M
-    assert "(\\lvert\\varepsilon\\rvert \\le 0.07\\ \\mathrm{kg}\\,\\mathrm{m}^2)" in M
+    assert "Leaving out the small terms keeps 49 of its 99 terms; no entry is off by more than 0.071." in M
+    assert "(\\lvert\\varepsilon\\rvert \\le 0.071\\ \\mathrm{kg}\\,\\mathrm{m}^2)" in M
     printed = {label: re.sub(r"\\quad \(\\lvert\\varepsilon.*$", "", rhs)
                for label, rhs in entries_of(M).items()}
-    bounds = {label: float(m[1]) for label, rhs in entries_of(M).items() if (m := re.search(r"\\le ([0-9.e-]+)", rhs))}
+    bound = re.compile(r"\\le ([0-9.]+ \\cdot 10\^\{-?\d+\}|10\^\{-?\d+\}|[0-9.]+)")
+    bounds = {label: float(parse(m[1], {})) for label, rhs in entries_of(M).items() if (m := bound.search(rhs))}
     form, program = forms["mass_matrix"], dynamics.programs["mass_matrix"]
     names = {latex_name(s.name)[0]: s for s in form.entries.free_symbols}
     evaluate = program.evaluator()
@@ -238,7 +240,7 @@ def test_approximate_report_reads_back_within_its_bounds(tmp_path):
         for _ in range(20):
             q = rng.uniform(lo, hi)
             assert abs(f(*q) - evaluate(list(q))[i][j]) <= bounds.get(label, 1e-9)
-    assert len(bounds) > 5 and "puma560_mdh_operations.tex" in files
+    assert len(bounds) > 10 and min(bounds.values()) < 1e-5  # also the rounding alone
     assert "$M$ & 99 / 49 &" in files["puma560_mdh_operations.tex"]
 
 

@@ -404,8 +404,8 @@ def _entries_block(form: ClosedForm, letter: str, setter: Typesetter, units=None
             continue
         printed = form.items[i][j] if form.layout == "terms" else expr
         tail = None
-        if form.tolerance and form.bounds[i][j]:
-            bound = setter.bound(form.bounds[i][j])
+        if form.tolerance and form.printed_bound(i, j, setter.digits):
+            bound = setter.bound(form.printed_bound(i, j, setter.digits))
             unit = units(i, j) if units else ""
             tail = _Text(f"(\\lvert\\varepsilon\\rvert \\le {bound[0]}{unit})", bound[1] + 32 + (24 if unit else 0))
         lines.append(setter.entry(label, width, printed, tail))
@@ -566,7 +566,7 @@ def export(
             closed_ops=form.total_ops if form is not None else None,
             terms_ops=form.terms_ops if form is not None else None,
             nested_ops=form.nested_ops if form is not None else None,
-            counts=counts, bound=setter.bound(form.bound)[0] if form is not None and form.tolerance else None,
+            counts=counts, bound=setter.bound(form.printed_bound_max(setter.digits))[0] if form is not None and form.tolerance else None,
             program_ops=ops, file=f"{stem}_{_fragment_name(t)}.tex",
         )
         blocks.append(block)
