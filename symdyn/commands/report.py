@@ -6,6 +6,7 @@ import time
 
 from ..cli import Progress, add_output_flags, add_source, add_terms
 from .common import robot_and_folder, wrote
+from .show import add_reading_flags, check_tolerance
 
 NAME = "report"
 HELP = "the LaTeX report (and its PDF when pdflatex is installed)"
@@ -14,7 +15,8 @@ DESCRIPTION = ("The equations of motion as a LaTeX report and fragments for \\in
 EXAMPLES = """examples:
   symdyn report planar2r --out planar2r_report
   symdyn report arm.toml --no-pdf
-  symdyn report puma560 --terms M,G --no-pdf"""
+  symdyn report puma560 --terms M,G --no-pdf
+  symdyn report puma560_mdh --tolerance 1%"""
 
 
 def add_arguments(parser) -> None:
@@ -26,6 +28,7 @@ def add_arguments(parser) -> None:
                         help="write M, V, G, F in the base parameters (the default with --symbolic-inertia)")
     parser.add_argument("--configuration-space", action="store_true",
                         help="V in Craig's form B(q) [qd qd] + C(q) [qd^2] (Craig 6.60)")
+    add_reading_flags(parser)
     parser.add_argument("--templates", metavar="DIR", help="a folder of your templates (latex/, _macros/), searched "
                         "before the shipped ones")
     add_output_flags(parser)
@@ -40,14 +43,16 @@ def run(args) -> int:
 
     check_templates(args.templates)
     robot, name, out = robot_and_folder(args, "report")
+    check_tolerance(args, robot)
     progress = Progress(args.quiet, args.verbose)
     start = time.perf_counter()
     base = args.base_parameters or args.symbolic_inertia
     terms = _terms(args)
     dynamics = derive(robot, terms if args.terms else None, parameters="base" if base else "model",
                       progress=progress.derivation())
+    latex = {"terms": terms, "layout": args.layout, "tolerance": args.tolerance, "digits": args.digits}
     files = generate_files(dynamics, ["latex"], name, progress=lambda target: progress("closed forms and LaTeX"),
-                           templates=args.templates, options={"latex": {"terms": terms}})
+                           templates=args.templates, options={"latex": latex})
     files["manifest.json"] = files.pop("manifest.json")  # listed after the .tex files
     note = ""
     if not args.no_pdf:
