@@ -131,7 +131,7 @@ def test_terms_bring_what_they_require(tmp_path):
 def test_show_and_report_take_terms(tmp_path):
     shown = run_symdyn("show", "planar2r", "--terms", "G,tau_tip", cwd=tmp_path)
     assert shown.returncode == 0, shown.stderr
-    assert "G1 = c1*g*l1*(m1 + m2) + c12*g*l2*m2" in shown.stdout and "tau_tip2 = f_tip2*l2 + f_tip6" in shown.stdout
+    assert "G1 = g l1 (m1 + m2) c1 + g l2 m2 c12" in shown.stdout and "tau_tip2 = l2 f_tip2 + f_tip6" in shown.stdout
     assert "M11" not in shown.stdout
     default = run_symdyn("show", "planar2r", "--terms", cwd=tmp_path)  # bare --terms: M, V, G, F, T, J
     assert "M11 = " in default.stdout and "G1 = " in default.stdout
