@@ -99,6 +99,26 @@ REGISTRY: tuple[Term, ...] = (
         fragment="qdd", recursion=False, tip=-1,
     ),
     Term(
+        "inverse_dynamics_derivatives", "dtau_dx", "\\partial\\tau / \\partial (q, \\dot{q})",
+        "inverse-dynamics derivatives", "\\partial\\tau / \\partial (q, \\dot{q})",
+        "[dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, "
+        "no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program "
+        "(Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) "
+        "(Pinocchio computeRNEADerivatives)",
+        ("q", "qd", "qdd"), "derivatives:inverse_dynamics_derivatives", requires=("inverse_dynamics",),
+        fragment="dtau", recursion=False,
+    ),
+    Term(
+        "forward_dynamics_derivatives", "dqdd_dx", "\\partial\\ddot{q} / \\partial (q, \\dot{q}, \\tau)",
+        "forward-dynamics derivatives", "\\partial\\ddot{q} / \\partial (q, \\dot{q}, \\tau)",
+        "[dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), "
+        "dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; "
+        "Pinocchio computeABADerivatives)",
+        ("q", "qd", "tau"), "derivatives:forward_dynamics_derivatives",
+        requires=("mass_matrix", "inverse_dynamics", "inverse_dynamics_derivatives"),
+        fragment="dqdd", recursion=False,
+    ),
+    Term(
         "coriolis_b", "B", "B", "Coriolis coefficients", "B(q)",
         "B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) "
         "(Craig 6.8, the configuration-space form)",

@@ -21,7 +21,7 @@ from ..model import Robot, Undefined
 from ..program import Merger
 
 __all__ = ["LDL", "ZeroPivot", "ldl_factor", "ldl_forward", "ldl_substitute", "ldl_solve", "tau_symbols",
-           "forward_dynamics", "singular_joint"]
+           "factored_bias", "forward_dynamics", "singular_joint"]
 
 
 class ZeroPivot(ZeroDivisionError):
@@ -101,17 +101,25 @@ def tau_symbols(n: int, taken: Iterable[sp.Symbol] = ()) -> tuple[sp.Symbol, ...
     return tuple(sp.Symbol(f"{stem}{i}", real=True) for i in range(1, n + 1))
 
 
-def forward_dynamics(d):
-    """qdd(q, qd, tau[, p]) from the mass matrix and the bias, merged into one program."""
+def factored_bias(d):
+    """The merged program of the mass matrix and the bias b = tau(q, qd, 0), M = L D L^T and
+    r = tau - b: (merger, factor, r); `Undefined` when a pivot is exactly zero."""
     tau = d.group("tau")
     merger = Merger(set(d.q) | set(d.qd) | set(d.qdd) | set(tau) | set(d.parameters))
     M = merger.add(d.programs["mass_matrix"])
     bias = merger.add(d.programs["inverse_dynamics"], {s: sp.Integer(0) for s in d.qdd})
     r = [merger.record(tau[i] - bias[i]) for i in range(d.n)]
     try:
-        qdd = ldl_solve(M, r, merger.record)
+        factor = ldl_factor(M, merger.record)
     except ZeroPivot as exc:
         raise singular_joint(d.robot, exc.index, sp.sympify(M[exc.index, exc.index]).is_zero) from None
+    return merger, factor, r
+
+
+def forward_dynamics(d):
+    """qdd(q, qd, tau[, p]) from the mass matrix and the bias, merged into one program."""
+    merger, factor, r = factored_bias(d)
+    qdd = ldl_substitute(factor, r, merger.record)
     return merger.program("forward_dynamics", d.inputs("forward_dynamics"), sp.Matrix(qdd), d.doc("forward_dynamics"))
 
 

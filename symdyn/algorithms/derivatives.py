@@ -1,0 +1,77 @@
+"""Derivatives of the dynamics for MPC and trajectory optimisation, by automatic differentiation of
+the straight-line programs (`symdyn.differentiation`), never of inlined expressions:
+
+    inverse_dynamics_derivatives(q, qd, qdd) = [dtau/dq  dtau/dqd]                 n x 2n
+    forward_dynamics_derivatives(q, qd, tau) = [dqdd/dq  dqdd/dqd  dqdd/dtau]      n x 3n
+
+the Jacobians with respect to the stacked inputs, blocks side by side (column j of dtau/dq is
+dtau/dq_j); dtau/dqdd is the mass matrix M(q). Forward dynamics' follow from M(q) qdd = tau - b
+(Carpentier & Mansard 2018, as Pinocchio's computeABADerivatives):
+
+    dqdd/dx = -M^-1 dtau/dx (x = q, qd; dtau/dx at qdd = qdd(q, qd, tau)),   dqdd/dtau = M^-1,
+
+solved with the unrolled LDL^T of `forward_dynamics` (no inverse); M^-1 is symmetric, its lower
+triangle solved and mirrored. Friction and rotor inertia are included: rotor inertia through M,
+viscous friction as Fv on the diagonal of dtau/dqd; the Coulomb term Fc sign(qd) has derivative
+0 away from qd = 0 (undefined at qd = 0, where 0 is returned). The tip wrench is not an input.
+
+The inverse-dynamics Jacobian is built in forward mode (one tangent per q_j, qd_j) and in reverse
+mode (one adjoint per tau_i), and the program with fewer operations is kept (`metadata["mode"]`):
+which one wins depends on the robot (forward on a UR5, reverse on 7-joint arms).
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from ..differentiation import MODES, jacobian_program
+from ..program import Program
+from .forward_dynamics import factored_bias, ldl_substitute
+
+__all__ = ["inverse_dynamics_jacobian", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "cost"]
+
+
+def cost(program: Program) -> int:
+    """Multiplications plus additions of a program."""
+    ops = program.operations()
+    return ops["mul"] + ops["add"]
+
+
+def inverse_dynamics_jacobian(d, mode: str | None = None) -> Program:
+    """[dtau/dq dtau/dqd](q, qd, qdd) of the inverse-dynamics program, in `mode` ("forward",
+    "reverse"), or in both and the cheaper kept (None)."""
+    tau = d.programs["inverse_dynamics"]
+    wrt = list(d.q) + list(d.qd)
+    candidates = []
+    for m in (MODES if mode is None else (mode,)):
+        J = jacobian_program(tau, wrt, m, "inverse_dynamics_derivatives", d.doc("inverse_dynamics_derivatives"))
+        candidates.append(Program(J.name, J.inputs, J.assignments, J.outputs, J.doc, {"mode": m}))
+    return min(candidates, key=cost)
+
+
+def inverse_dynamics_derivatives(d) -> Program:
+    return inverse_dynamics_jacobian(d)
+
+
+def forward_dynamics_derivatives(d) -> Program:
+    """[dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau): qdd from the LDL^T of M, the inverse-dynamics
+    Jacobian at that qdd, its columns and those of the identity solved with the same factors."""
+    n = d.n
+    merger, factor, r = factored_bias(d)
+    record = merger.record
+    qdd = ldl_substitute(factor, r, record)
+    dtau = merger.add(d.programs["inverse_dynamics_derivatives"], dict(zip(d.qdd, qdd)))
+    out = sp.zeros(n, 3 * n)
+    for c in range(2 * n):
+        column = ldl_substitute(factor, [-dtau[i, c] for i in range(n)], record)
+        for i in range(n):
+            out[i, c] = column[i]
+    for k in range(n):
+        e_k = [sp.Integer(1) if i == k else sp.Integer(0) for i in range(n)]
+        column = ldl_substitute(factor, e_k, record)
+        for i in range(k, n):
+            out[i, 2 * n + k] = out[k, 2 * n + i] = column[i]
+    mode = d.programs["inverse_dynamics_derivatives"].metadata.get("mode")
+    program = merger.program("forward_dynamics_derivatives", d.inputs("forward_dynamics_derivatives"), out,
+                             d.doc("forward_dynamics_derivatives"))
+    return Program(program.name, program.inputs, program.assignments, program.outputs, program.doc, {"mode": mode})
