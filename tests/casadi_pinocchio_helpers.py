@@ -137,6 +137,24 @@ class PinocchioOracle:
         h = self.inverse_dynamics(q, qd, np.zeros_like(q), f_tip)
         return np.linalg.solve(self.mass_matrix(q), np.asarray(tau, float) - h)
 
+    def _viscous(self):
+        return np.diag([float(link.viscous) for link in self.robot.links])
+
+    def inverse_dynamics_derivatives(self, q, qd, qdd):
+        """[dtau/dq dtau/dqd]: computeRNEADerivatives (with armature), plus the viscous friction
+        on the diagonal of dtau/dqd (Coulomb friction's derivative is 0 away from qd = 0)."""
+        q, qd, qdd = (np.asarray(x, float) for x in (q, qd, qdd))
+        dq, dv, _ = self.pin.computeRNEADerivatives(self.model, self.data, q, qd, qdd)
+        return np.hstack([dq, dv + self._viscous()])
+
+    def forward_dynamics_derivatives(self, q, qd, tau):
+        """[dqdd/dq dqdd/dqd dqdd/dtau]: computeABADerivatives at tau - F(qd), with -M^-1 diag(Fv)
+        added to dqdd/dqd for the viscous friction."""
+        q, qd, tau = (np.asarray(x, float) for x in (q, qd, tau))
+        self.pin.computeABADerivatives(self.model, self.data, q, qd, tau - self.friction(qd))
+        Minv = np.triu(self.data.Minv) + np.triu(self.data.Minv, 1).T
+        return np.hstack([self.data.ddq_dq, self.data.ddq_dv - Minv @ self._viscous(), Minv])
+
     def centrifugal_c(self, q):
         """Column j: V(q, e_j) (Craig 6.8)."""
         n = len(q)

@@ -80,6 +80,8 @@ def test_names_and_argument_order(arm, planar):
         "gravity_vector": ["q"],
         "friction": ["qd"],
         "forward_dynamics": ["q", "qd", "tau", "f_tip"],
+        "inverse_dynamics_derivatives": ["q", "qd", "qdd"],
+        "forward_dynamics_derivatives": ["q", "qd", "tau"],
         "coriolis_b": ["q"],
         "kinetic_energy": ["q", "qd"],
         "potential_energy": ["q"],
