@@ -11,13 +11,18 @@ the other targets (`symdyn.export.context`), among them:
     friction(qd[, p]) -> F
     forward_dynamics(q, qd, tau, f_tip[, p]) -> qdd   M qdd = tau - (V + G + F + J^T F_tip), by the
                                                       unrolled LDL^T factorization of `symdyn.algorithms.forward_dynamics`
+    inverse_dynamics_derivatives(q, qd, qdd[, p]) -> dtau_dx, forward_dynamics_derivatives(q, qd, tau[, p])
+        -> dqdd_dx                                    symdyn's own derivatives (`symdyn.algorithms.derivatives`),
+                                                      beside CasADi's AD of the functions above
     forward_kinematics(q[, p]) -> T                   the tool pose, 4 x 4
     jacobian(q[, p]) -> J, tool_jacobian(q[, p]) -> J_tool, jacobian_dot_qd(q, qd[, p]) -> Jdot_qd
     task_inertia(q[, p]) -> Lambda, task_bias(q, qd[, p]) -> mu_p
 
 `p` holds the model's free parameters in `Robot.parameters()` order. Forward dynamics stays a
 differentiable SX expression (no inverse, no branch). Coulomb friction uses the exact `sign`, or, when
-asked for with `coulomb="smooth"`, `tanh(qd / eps)` for gradient-based solvers.
+asked for with `coulomb="smooth"`, `tanh(qd / eps)` for gradient-based solvers; the derivative
+functions take sign's derivative as 0 either way (take `casadi.jacobian` of the smooth functions
+for the smooth model's).
 
 Two paths make the same graphs: `SXBuilder` walks each assignment's expression tree and calls CasADi
 directly (`to_casadi`); `CasadiCodePrinter` writes the same operations, in the same order, as Python

@@ -7,6 +7,8 @@
     gravity_vector(q)                      G(q)
     friction(qd)                           F(qd)
     forward_dynamics(q, qd, tau[, f_tip])  qdd = M^-1 (tau - b (- J^T F_tip)), b = tau(q, qd, 0)
+    inverse_dynamics_derivatives(q, qd, qdd)  [dtau/dq dtau/dqd], n x 2n (no tip wrench)
+    forward_dynamics_derivatives(q, qd, tau)  [dqdd/dq dqdd/dqd dqdd/dtau], n x 3n
     regressor(q, qd, qdd), base_regressor  Y, Y_b with tau = Y pi = Y_b beta
     forward_kinematics(q), link_poses(q)   the tool pose T (4 x 4), every joint frame's (4n x 4)
     jacobian(q), tool_jacobian(q)          J (6 x n) in base-frame and in tool-frame axes
