@@ -423,7 +423,7 @@ def test_a_singular_mass_matrix_leaves_forward_dynamics_out_of_every_target(work
     assert result.returncode == 0, result.stderr
     (line,) = _warnings(result.stderr)
     assert line.startswith("symdyn: warning: wrist.urdf: joint 'wrist': moves no mass or inertia about its axis "
-                           "(it moves hand)") and line.endswith("left out: forward_dynamics, task_inertia, task_bias (--strict refuses)")
+                           "(it moves hand)") and line.endswith("left out: forward_dynamics, forward_dynamics_derivatives, task_inertia, task_bias (--strict refuses)")
     out = workdir / "w"
     assert "forward_dynamics" not in (out / "test_dynamics.py").read_text()
     for name in ("test_dynamics.h", "test_dynamics.c", "test_casadi.py", "test_report.tex"):
@@ -433,7 +433,7 @@ def test_a_singular_mass_matrix_leaves_forward_dynamics_out_of_every_target(work
 
     manifest = json.loads((out / "manifest.json").read_text())
     assert "forward_dynamics" not in manifest["operations"]
-    assert set(manifest["omitted"]) == {"forward_dynamics", "task_inertia", "task_bias"}  # all need M^-1
+    assert set(manifest["omitted"]) == {"forward_dynamics", "forward_dynamics_derivatives", "task_inertia", "task_bias"}  # all need M^-1
     # what is written works: the check passes, forward dynamics skipped, M only semi-definite
     check = run_symdyn("check", "wrist.urdf", "--samples", "3", cwd=workdir)
     assert check.returncode == 0, check.stdout + check.stderr
