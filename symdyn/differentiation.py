@@ -32,11 +32,39 @@ MODES = ("forward", "reverse")
 
 
 def partial(expr: sp.Expr, a: sp.Symbol) -> sp.Expr:
-    """d expr / d a, with the derivative of sign taken as 0 (away from its switch)."""
+    """d expr / d a, with the derivative of sign taken as 0 (away from its switch). Sums, products,
+    integer powers, sin and cos (all the recursions write) by the textbook rules, without SymPy's
+    `Derivative` machinery; anything else by `sympy.diff`."""
+    if expr == a:
+        return sp.Integer(1)
+    if a not in expr.free_symbols:
+        return sp.Integer(0)
+    if expr.is_Add:
+        return sp.Add(*(partial(t, a) for t in expr.args if a in t.free_symbols))
+    if expr.is_Mul:
+        factors = expr.args
+        terms = []
+        for k, f in enumerate(factors):
+            if a in f.free_symbols:
+                terms.append(sp.Mul(*factors[:k], partial(f, a), *factors[k + 1:]))
+        return sp.Add(*terms)
+    if expr.is_Pow and expr.exp.is_Integer:
+        n = expr.exp
+        return n * expr.base ** (n - 1) * partial(expr.base, a)
+    if isinstance(expr, sp.sin):
+        return sp.cos(expr.args[0]) * partial(expr.args[0], a)
+    if isinstance(expr, sp.cos):
+        return -sp.sin(expr.args[0]) * partial(expr.args[0], a)
+    if isinstance(expr, sp.sign):
+        return sp.Integer(0)
     d = sp.diff(expr, a)
     if d.has(sp.DiracDelta):
         d = d.replace(lambda e: isinstance(e, sp.DiracDelta), lambda e: sp.Integer(0))
     return d
+
+
+def _name(symbol: sp.Symbol) -> str:
+    return symbol.name
 
 
 class _Partials:
@@ -64,7 +92,7 @@ def forward_jacobian(record, assignments, outputs: Sequence[sp.Expr], wrt: Seque
         tangent[z] = [sp.Integer(1) if k == j else sp.Integer(0) for k in range(m)]
 
     def push(expr):
-        args = [a for a in sorted(expr.free_symbols, key=sp.default_sort_key) if a in tangent]
+        args = [a for a in sorted(expr.free_symbols, key=_name) if a in tangent]
         if not args:
             return None
         local = [(partials(expr, a), tangent[a]) for a in args]
@@ -94,7 +122,7 @@ def reverse_jacobian(record, assignments, outputs: Sequence[sp.Expr], wrt: Seque
         bar: dict[sp.Symbol, list] = {}
 
         def pull(e, b):
-            for a in e.free_symbols:
+            for a in sorted(e.free_symbols, key=_name):  # in a fixed order: the output is deterministic
                 if a in order or a in wanted:
                     p = partials(e, a)
                     if p != 0:

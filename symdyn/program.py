@@ -45,6 +45,20 @@ def is_trivial(expr: sp.Expr) -> bool:
     return False
 
 
+def _signature(expr: sp.Expr) -> tuple:
+    """A key that determines `expr` (a sum by its (coefficient, rest) terms, anything else by its
+    coefficient and rest), from which the key of -expr follows without building -expr."""
+    if expr.is_Add:
+        return ("+", frozenset(t.as_coeff_Mul() for t in expr.args))
+    return ("*",) + tuple(expr.as_coeff_Mul())
+
+
+def _negated(signature: tuple) -> tuple:
+    if signature[0] == "+":
+        return ("+", frozenset((-c, rest) for c, rest in signature[1]))
+    return ("*", -signature[1], signature[2])
+
+
 class Recorder:
     """Collects assignments for one program; call it on every intermediate quantity."""
 
@@ -52,6 +66,7 @@ class Recorder:
         self.prefix = prefix
         self.assignments: list[tuple[sp.Symbol, sp.Expr]] = []
         self._table: dict[sp.Expr, sp.Symbol] = {}
+        self._signatures: dict[tuple, sp.Symbol] = {}  # the recorded expressions by `_signature`
         self._reserved = {s.name for s in reserved}
         self._counter = 0
 
@@ -72,12 +87,14 @@ class Recorder:
         hit = self._table.get(expr)
         if hit is not None:
             return hit
-        hit = self._table.get(-expr)
+        signature = _signature(expr)
+        hit = self._signatures.get(_negated(signature))  # -expr recorded (found without building -expr)
         if hit is not None:
             return -hit
         symbol = self._new_symbol(name)
         self.assignments.append((symbol, expr))
         self._table[expr] = symbol
+        self._signatures.setdefault(signature, symbol)
         return symbol
 
     def vector(self, v) -> sp.Matrix:
