@@ -156,3 +156,20 @@ def test_a_base_parameter_derivation_has_derivatives_in_beta():
     dynamics = symdyn.derive(symdyn.load("planar2r"), ["inverse_dynamics", "mass_matrix"], parameters="base")
     _against_differences(dynamics)
     assert {s.name for s in dynamics.program("inverse_dynamics_derivatives").input_symbols()} >= {s.name for s in dynamics.base_parameters.symbols}
+
+
+def test_both_modes_give_the_same_program_in_every_process():
+    """The sweeps visit symbols in a fixed order: the same program whatever the string hash seed."""
+    import os
+    import subprocess
+    import sys
+
+    script = ("import symdyn\nfrom symdyn.algorithms.derivatives import inverse_dynamics_jacobian\n"
+              "from symdyn.terms import Derivation\nr = symdyn.load('puma560')\nd = symdyn.derive(r, ['inverse_dynamics'])\n"
+              "D = Derivation(r, programs={'inverse_dynamics': d.tau})\n"
+              "print([repr((J.assignments, J.outputs)) for J in (inverse_dynamics_jacobian(D, m) for m in ('forward', 'reverse'))])\n")
+    outputs = set()
+    for seed in ("1", "2"):
+        env = dict(os.environ, PYTHONHASHSEED=seed)
+        outputs.add(subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True, env=env).stdout)
+    assert len(outputs) == 1
