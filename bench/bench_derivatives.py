@@ -187,7 +187,7 @@ def bench(name: str, args) -> None:
         "inverse_dynamics": their_values["rnea"] + friction(qd0),
         "mass_matrix": their_values["crba"],
         "coriolis_matrix": their_values["computeCoriolisMatrix"],
-        "inverse_dynamics_derivatives": (their_values["computeRNEADerivatives"].reshape(n, 2 * n) + np.hstack([np.diag(Fv), np.zeros((n, n))])).ravel(),
+        "inverse_dynamics_derivatives": (their_values["computeRNEADerivatives"].reshape(n, 2 * n) + np.hstack([np.zeros((n, n)), np.diag(Fv)])).ravel(),
         "forward_dynamics_derivatives": (their_values["computeABADerivatives"].reshape(n, 3 * n)
                                          - np.hstack([np.zeros((n, n)), Minv @ np.diag(Fv), np.zeros((n, n))])).ravel(),
     }
