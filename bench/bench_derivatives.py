@@ -169,7 +169,6 @@ def bench(name: str, args) -> None:
         exe = folder / "bench_derivatives"
         subprocess.run([*cc, "-I", str(folder), str(HARNESS / "bench_derivatives.c"), str(folder / "generated.o"),
                         str(folder / "casadi.o"), "-o", str(exe), "-lm"], check=True)
-        ours, our_values = run_harness(exe)
         prefix_dir, eigen = pinocchio_prefix(), eigen_include(args.eigen)
         if prefix_dir is None or eigen is None or shutil.which(args.cxx) is None:
             raise SystemExit("bench_derivatives.py: Pinocchio's headers, Eigen or a C++ compiler are missing")
@@ -178,7 +177,16 @@ def bench(name: str, args) -> None:
                    "-I", str(eigen), str(HARNESS / "bench_derivatives.cpp"), "-o", str(exe_pin)]
         build(command, exe_pin, [folder / "bench_config.h", HARNESS / "bench_derivatives.cpp"],
               f"compiling the Pinocchio harness ({args.cxx} {' '.join(flags)}; a minute or two) ...")
-        theirs, their_values = run_harness(exe_pin)
+        # both harnesses in turn, `--repeat` times, the fastest median of each kept: the machine's
+        # other load only ever adds time, and it should not favour whichever harness ran second
+        best: dict[Path, dict] = {exe: {}, exe_pin: {}}
+        values: dict[Path, dict] = {}
+        for _ in range(args.repeat):
+            for harness in (exe, exe_pin):
+                times, values[harness] = run_harness(harness)
+                for label, ns in times.items():
+                    best[harness][label] = min(ns, best[harness].get(label, ns))
+        ours, our_values, theirs, their_values = best[exe], values[exe], best[exe_pin], values[exe_pin]
 
     # the first state: symdyn against Pinocchio plus friction, CasADi's against symdyn's
     qd0 = states["qd"][0]
@@ -232,6 +240,7 @@ def main(argv=None) -> None:
     parser.add_argument("--states", type=int, default=64)
     parser.add_argument("--rounds", type=int, default=201)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeat", type=int, default=3, help="runs of each harness, in turn (default 3)")
     args = parser.parse_args(argv)
     for name in args.robot or ["ur5", "xarm7"]:
         bench(name, args)
