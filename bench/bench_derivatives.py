@@ -14,6 +14,11 @@ from <dynamics>), Pinocchio's algorithms do not: the first state's results are c
 Pinocchio's plus the friction (F(qd) on tau, diag(Fv) on dtau/dqd; ABA at tau - F(qd) with
 -M^-1 diag(Fv) on dqdd/dqd) before the timings are trusted.
 
+On the machine these were written on, the large derivative functions of the 7-joint arms ran about
+2.3 times faster built with --native (or -mavx2, even with -ffp-contract=off, so not from FMA)
+than with SSE2 code, while Pinocchio's algorithms and symdyn's smaller functions did not change:
+compare both builds before quoting a ratio.
+
 The CasADi rows time CasADi-generated C (`casadi.CodeGenerator`, the same flags): "jacobian" is
 casadi.jacobian of symdyn's to_casadi inverse_dynamics / forward_dynamics (CasADi's own AD of
 symdyn's graph), "explicit" symdyn's own derivative functions as CasADi Functions.
