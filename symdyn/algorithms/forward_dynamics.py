@@ -23,8 +23,7 @@ from ..model import Robot, Undefined
 from ..program import Merger
 
 __all__ = ["LDL", "LTDL", "ZeroPivot", "ldl_factor", "ldl_forward", "ldl_substitute", "ldl_solve", "ltdl_factor",
-           "ltdl_solve", "tau_symbols",
-           "forward_dynamics", "singular_joint"]
+           "ltdl_substitute", "ltdl_solve", "tau_symbols", "factored_bias", "forward_dynamics", "singular_joint"]
 
 
 class ZeroPivot(ZeroDivisionError):
@@ -46,6 +45,9 @@ class LDL:
     @property
     def n(self) -> int:
         return len(self.D_inv)
+
+    def substitute(self, r: Sequence[sp.Expr], record) -> list[sp.Expr]:
+        return ldl_substitute(self, r, record)
 
 
 def ldl_factor(M: sp.MatrixBase, record) -> LDL:
@@ -111,6 +113,9 @@ class LTDL:
     def n(self) -> int:
         return len(self.D_inv)
 
+    def substitute(self, r: Sequence[sp.Expr], record) -> list[sp.Expr]:
+        return ltdl_substitute(self, r, record)
+
     def ancestors(self, i: int) -> list[int]:
         out = []
         j = self.parents[i]
@@ -157,10 +162,9 @@ def ltdl_factor(M: sp.MatrixBase, parents: Sequence[int], record) -> LTDL:
     return LTDL(L, tuple(D_inv), parents)
 
 
-def ltdl_solve(M: sp.MatrixBase, r: Sequence[sp.Expr], parents: Sequence[int], record) -> list[sp.Expr]:
-    """x with M x = r for a tree's M = L^T D L (`ltdl_factor`; RBDA table 6.4): L^T y = r from the
-    leaves, z = D^-1 y, L x = z from the root; each step touches only a joint's ancestors."""
-    factor = ltdl_factor(M, parents, record)
+def ltdl_substitute(factor: LTDL, r: Sequence[sp.Expr], record) -> list[sp.Expr]:
+    """x with L^T D L x = r (RBDA table 6.4): L^T y = r from the leaves, z = D^-1 y, L x = z from
+    the root; each step touches only a joint's ancestors."""
     n, L = factor.n, factor.L
     x = list(r)
     for i in reversed(range(n)):
@@ -174,6 +178,11 @@ def ltdl_solve(M: sp.MatrixBase, r: Sequence[sp.Expr], parents: Sequence[int], r
     return x
 
 
+def ltdl_solve(M: sp.MatrixBase, r: Sequence[sp.Expr], parents: Sequence[int], record) -> list[sp.Expr]:
+    """x with M x = r for a tree's M: `ltdl_factor`, then `ltdl_substitute`."""
+    return ltdl_substitute(ltdl_factor(M, parents, record), r, record)
+
+
 def tau_symbols(n: int, taken: Iterable[sp.Symbol] = ()) -> tuple[sp.Symbol, ...]:
     """tau1..taun, or tau_1.. if a model parameter already has such a name."""
     names = {s.name for s in taken}
@@ -181,8 +190,10 @@ def tau_symbols(n: int, taken: Iterable[sp.Symbol] = ()) -> tuple[sp.Symbol, ...
     return tuple(sp.Symbol(f"{stem}{i}", real=True) for i in range(1, n + 1))
 
 
-def forward_dynamics(d):
-    """qdd(q, qd, tau[, p]) from the mass matrix and the bias, merged into one program."""
+def factored_bias(d):
+    """The merged program of the mass matrix and the bias b = tau(q, qd, 0), M = L D L^T and
+    r = tau - b: (merger, factor, r), the factor an `LTDL` on a tree without mimic joints (no
+    fill-in), else an `LDL`; `Undefined` when a pivot is exactly zero."""
     tau = d.group("tau")
     merger = Merger(set(d.q) | set(d.qd) | set(d.qdd) | set(tau) | set(d.parameters))
     M = merger.add(d.programs["mass_matrix"])
@@ -190,9 +201,16 @@ def forward_dynamics(d):
     r = [merger.record(tau[i] - bias[i]) for i in range(d.n)]
     tree = not d.robot.mimic and not d.robot.is_chain()
     try:
-        qdd = ltdl_solve(M, r, d.robot.parents, merger.record) if tree else ldl_solve(M, r, merger.record)
+        factor = ltdl_factor(M, d.robot.parents, merger.record) if tree else ldl_factor(M, merger.record)
     except ZeroPivot as exc:
         raise singular_joint(d.robot, exc.index, sp.sympify(M[exc.index, exc.index]).is_zero) from None
+    return merger, factor, r
+
+
+def forward_dynamics(d):
+    """qdd(q, qd, tau[, p]) from the mass matrix and the bias, merged into one program."""
+    merger, factor, r = factored_bias(d)
+    qdd = factor.substitute(r, merger.record)
     return merger.program("forward_dynamics", d.inputs("forward_dynamics"), sp.Matrix(qdd), d.doc("forward_dynamics"))
 
 
