@@ -354,3 +354,29 @@ def test_every_example_robot_data_file_as_a_tree_has_pinocchios_joint_order():
         assert [link.joint_name for link in robot.links] == list(model.names)[1:], path.name
         loaded += 1
     assert loaded >= 60 and len(refused) <= 6, (loaded, refused)
+
+
+def test_derivatives_on_a_tree_solve_with_its_ltdl_and_agree_with_pinocchio(tmp_path):
+    """forward_dynamics_derivatives on a tree with a moving trunk (the L^T D L of M, not the
+    dense LDL^T) against computeRNEADerivatives and computeABADerivatives."""
+    robot = symdyn.io.parse_description(y_tree("mdh"), filename="ytree.toml")
+    (tmp_path / "ytree.urdf").write_text(y_tree_urdf())
+    model = pin.buildModelFromUrdf(str(tmp_path / "ytree.urdf"))
+    data = model.createData()
+    model.gravity.linear = np.array([0, -9.81, -3.0])
+    P = np.zeros((4, 4))
+    for k, link_ in enumerate(robot.links):
+        P[list(model.names).index(f"j_{link_.name}") - 1, k] = 1
+    d = symdyn.derive(robot, ["inverse_dynamics_derivatives", "forward_dynamics_derivatives"])
+    n = robot.dof
+    for q, qd, qdd in states(n):
+        dq, dv, _ = pin.computeRNEADerivatives(model, data, P @ q, P @ qd, P @ qdd)
+        ours = evaluate(d["inverse_dynamics_derivatives"], q=q, qd=qd, qdd=qdd)
+        assert relative_error(ours, np.hstack([P.T @ dq @ P, P.T @ dv @ P])) < 1e-10
+        tau = pin.rnea(model, data, P @ q, P @ qd, P @ qdd)
+        aq, av, Minv = pin.computeABADerivatives(model, data, P @ q, P @ qd, tau)
+        Minv = np.triu(Minv) + np.triu(Minv, 1).T
+        ours = evaluate(d["forward_dynamics_derivatives"], q=q, qd=qd, tau=P.T @ tau)
+        theirs = np.hstack([P.T @ aq @ P, P.T @ av @ P, P.T @ Minv @ P])
+        assert relative_error(ours, theirs) < 1e-9
+        assert relative_error(ours, theirs + 1e-6) > 1e-9  # the check can fail
