@@ -181,6 +181,7 @@ def test_floats_are_repr_exact():
     assert numbers and all(repr(float(x)) == x for x in numbers)
 
 
+@pytest.mark.slow
 def test_output_is_deterministic():
     robot = ur5_like(0, friction=True, rotor=True, tool=True)
     first = c.export(symdyn.derive(robot))
@@ -327,7 +328,7 @@ URDF_ARMS = [
     # Panda (hand merged, fingers locked) takes about 5 s
     pytest.param("ur_description/urdf/ur5_robot.urdf", None, (), id="ur5"),
     pytest.param("panda_description/urdf/panda.urdf", "panda_hand_tcp",
-                 ("panda_finger_joint1", "panda_finger_joint2"), id="panda"),
+                 ("panda_finger_joint1", "panda_finger_joint2"), id="panda", marks=pytest.mark.slow),
 ]
 
 

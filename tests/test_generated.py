@@ -10,7 +10,8 @@ import pytest
 from symdyn.pipeline import bundled_files, generated_dir
 from symdyn.robots import NAMES
 
-FAST = [n for n in NAMES if n not in ("panda", "dual_puma560")]  # the 12-joint tree: in the slow run
+SLOW = ("panda", "dual_puma560", "ur5", "stanford", "puma560_mdh")  # the default run keeps one arm of each family
+FAST = [n for n in NAMES if n not in SLOW]
 
 
 def _compare(name: str) -> None:
@@ -42,7 +43,7 @@ def test_generated_files_are_up_to_date(name):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["panda", "dual_puma560"])
+@pytest.mark.parametrize("name", SLOW)
 def test_generated_slow_robots_are_up_to_date(name):
     _compare(name)
 

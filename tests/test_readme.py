@@ -110,6 +110,7 @@ def _symdyn_args(words: list[str]) -> list[str] | None:
     return None
 
 
+@pytest.mark.slow
 def test_bash_blocks_run(tmp_path):
     code = blocks("bash")
     if not code:
