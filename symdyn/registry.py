@@ -224,7 +224,12 @@ def configuration_space(terms) -> tuple[str, ...]:
     return tuple(out)
 
 
-TERMS_BY_LETTER: dict[str, Term] = {t.letter: t for t in REGISTRY}
+_LETTERS: dict[str, list[Term]] = {}
+for _t in REGISTRY:
+    _LETTERS.setdefault(_t.letter, []).append(_t)
+TERMS_BY_LETTER: dict[str, Term] = {letter: ts[0] for letter, ts in _LETTERS.items() if len(ts) == 1}
+AMBIGUOUS_LETTERS: dict[str, tuple[str, ...]] = {letter: tuple(t.name for t in ts) for letter, ts in _LETTERS.items()
+                                                 if len(ts) > 1}  # "T": kinetic energy and the tool pose
 
 
 def choices() -> str:
@@ -239,6 +244,8 @@ def canonical(name: str) -> str:
         return name
     if name in TERMS_BY_LETTER:
         return TERMS_BY_LETTER[name].name
+    if name in AMBIGUOUS_LETTERS:
+        raise ValueError(f"the letter {name!r} names several terms ({', '.join(AMBIGUOUS_LETTERS[name])}): name one")
     from difflib import get_close_matches
 
     close = get_close_matches(str(name), list(TERMS_BY_NAME) + list(TERMS_BY_LETTER), n=1)

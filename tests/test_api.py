@@ -170,6 +170,8 @@ def test_term_mistakes_name_the_choices():
         symdyn.derive(robot, ["gravity_vector"]).M
     with pytest.raises(ValueError, match="unknown method 'newton'; choose from 'craig', 'modern_robotics'"):
         symdyn.derive(robot, method="newton")
+    with pytest.raises(ValueError, match=r"the letter 'T' names several terms \(kinetic_energy, forward_kinematics\): name one"):
+        symdyn.derive(robot, "T")
 
 
 # -- reprs ----------------------------------------------------------------------------------------
