@@ -251,6 +251,26 @@ void dual_puma560_tip_wrench(const double *DUAL_PUMA560_RESTRICT q, const double
 void dual_puma560_forward_dynamics(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, const double *DUAL_PUMA560_RESTRICT tau, const double *DUAL_PUMA560_RESTRICT f_tip, double *DUAL_PUMA560_RESTRICT qdd);
 
 /*
+ * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
+ * Operations: 2302 mul, 1576 add, 20 fn.
+ * q[12]: joint positions
+ * qd[12]: joint velocities
+ * qdd[12]: joint accelerations
+ * dtau_dx[288] (out): 12 x 24, row-major
+ */
+void dual_puma560_inverse_dynamics_derivatives(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, const double *DUAL_PUMA560_RESTRICT qdd, double *DUAL_PUMA560_RESTRICT dtau_dx);
+
+/*
+ * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
+ * Operations: 3794 mul, 2736 add, 20 fn.
+ * q[12]: joint positions
+ * qd[12]: joint velocities
+ * tau[12]: joint forces/torques
+ * dqdd_dx[432] (out): 12 x 36, row-major
+ */
+void dual_puma560_forward_dynamics_derivatives(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, const double *DUAL_PUMA560_RESTRICT tau, double *DUAL_PUMA560_RESTRICT dqdd_dx);
+
+/*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
  * Operations: 1306 mul, 664 add, 20 fn.
  * q[12]: joint positions

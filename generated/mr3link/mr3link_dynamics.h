@@ -153,6 +153,26 @@ void mr3link_tip_wrench(const double *MR3LINK_RESTRICT q, const double *MR3LINK_
 void mr3link_forward_dynamics(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT tau, const double *MR3LINK_RESTRICT f_tip, double *MR3LINK_RESTRICT qdd);
 
 /*
+ * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
+ * Operations: 397 mul, 280 add, 16 fn.
+ * q[3]: joint positions
+ * qd[3]: joint velocities
+ * qdd[3]: joint accelerations
+ * dtau_dx[18] (out): 3 x 6, row-major
+ */
+void mr3link_inverse_dynamics_derivatives(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT qdd, double *MR3LINK_RESTRICT dtau_dx);
+
+/*
+ * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
+ * Operations: 610 mul, 440 add, 16 fn.
+ * q[3]: joint positions
+ * qd[3]: joint velocities
+ * tau[3]: joint forces/torques
+ * dqdd_dx[27] (out): 3 x 9, row-major
+ */
+void mr3link_forward_dynamics_derivatives(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT tau, double *MR3LINK_RESTRICT dqdd_dx);
+
+/*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
  * Operations: 76 mul, 50 add, 4 fn.
  * q[3]: joint positions

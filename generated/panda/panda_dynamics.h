@@ -199,6 +199,26 @@ void panda_tip_wrench(const double *PANDA_RESTRICT q, const double *PANDA_RESTRI
 void panda_forward_dynamics(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT tau, const double *PANDA_RESTRICT f_tip, double *PANDA_RESTRICT qdd);
 
 /*
+ * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
+ * Operations: 2895 mul, 2273 add, 12 fn.
+ * q[7]: joint positions
+ * qd[7]: joint velocities
+ * qdd[7]: joint accelerations
+ * dtau_dx[98] (out): 7 x 14, row-major
+ */
+void panda_inverse_dynamics_derivatives(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT qdd, double *PANDA_RESTRICT dtau_dx);
+
+/*
+ * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
+ * Operations: 4247 mul, 3397 add, 12 fn.
+ * q[7]: joint positions
+ * qd[7]: joint velocities
+ * tau[7]: joint forces/torques
+ * dqdd_dx[147] (out): 7 x 21, row-major
+ */
+void panda_forward_dynamics_derivatives(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT tau, double *PANDA_RESTRICT dqdd_dx);
+
+/*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
  * Operations: 3392 mul, 2251 add, 12 fn.
  * q[7]: joint positions

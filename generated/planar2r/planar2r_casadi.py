@@ -6,7 +6,7 @@ and the kinematics of the tool frame (pose T, Jacobians J and J_tool with rows l
 velocity, Jdot qd, task-space inertia Lambda and bias mu + p).
 
 Depends only on casadi. Each builder below rebuilds one SX graph; `functions()` returns them all as
-casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip, p) and outputs (tau, M, V, C, G, F, tau_tip, qdd, B, Cc, T, U, Y, Y_b, T, T_links, J, J_tool, Jdot_qd, Lambda, mu_p).
+casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip, p) and outputs (tau, M, V, C, G, F, tau_tip, qdd, dtau_dx, dqdd_dx, B, Cc, T, U, Y, Y_b, T, T_links, J, J_tool, Jdot_qd, Lambda, mu_p).
 f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then moment,
 in the tool frame. Coulomb friction uses sign(qd), or tanh(qd / eps) with coulomb="smooth".
 p holds the model's free parameters in the order of PARAMETERS.
@@ -23,7 +23,7 @@ PARAMETERS = ("l1", "l2", "m1", "m2", "g")
 # tau = regressor(q, qd, qdd) @ pi and tau = base_regressor(q, qd, qdd) @ beta, beta = base_parameters()(pi)
 STANDARD_PARAMETERS = ("XX1", "XY1", "XZ1", "YY1", "YZ1", "ZZ1", "MX1", "MY1", "MZ1", "m1", "Ia1", "Fv1", "Fc1", "Fo1", "XX2", "XY2", "XZ2", "YY2", "YZ2", "ZZ2", "MX2", "MY2", "MZ2", "m2", "Ia2", "Fv2", "Fc2", "Fo2")
 BASE_PARAMETERS = ("ZZ1R", "MX1R", "MY1", "Fv1", "Fc1", "Fo1", "ZZ2", "MX2", "MY2", "Ia2", "Fv2", "Fc2", "Fo2")
-FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "jacobian", "tool_jacobian", "jacobian_dot_qd", "task_inertia", "task_bias")
+FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "jacobian", "tool_jacobian", "jacobian_dot_qd", "task_inertia", "task_bias")
 
 
 def _coulomb(coulomb, eps):
@@ -349,6 +349,160 @@ def forward_dynamics(coulomb="sign", eps=0.01):
         [ca.cse(qdd)],
         ["q", "qd", "tau", "f_tip", "p"],
         ["qdd"],
+    )
+
+
+def inverse_dynamics_derivatives(coulomb="sign", eps=0.01):
+    """[dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
+
+    inverse_dynamics_derivatives(q[2], qd[2], qdd[2], p[5]) -> dtau_dx[2x4]. Operations: 30 mul, 11 add, 4 fn; 69 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 2)
+    q1, q2 = ca.vertsplit(q)
+    qd = ca.SX.sym("qd", 2)
+    qd1, qd2 = ca.vertsplit(qd)
+    qdd = ca.SX.sym("qdd", 2)
+    qdd1, qdd2 = ca.vertsplit(qdd)
+    p = ca.SX.sym("p", 5)
+    l1, l2, m1, m2, g = ca.vertsplit(p)
+    x0 = l1*m1 + l1*m2
+    x2 = l2*m2
+    c1 = ca.cos(q1)
+    s1 = ca.sin(q1)
+    x4 = g*s1
+    x5 = c1*g
+    x6 = -qd1**2
+    x11 = x4 + l1*x6
+    x12 = x5 + l1*qdd1
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    x15 = qd1 + qd2
+    x16 = qdd1 + qdd2
+    x17 = -x15**2
+    x18 = x17*x2
+    x19 = x16*x2
+    x7 = -(qd1*2.0)
+    x8 = -(x0*x4)
+    x9 = l1*x7
+    x13 = -(c2*x4 + s2*x5)
+    x20 = -(c2*x11 + s2*x12)
+    x22 = -(s2*x9)
+    x24 = -(x15*2.0)
+    x25 = x2*x24
+    x27 = x13*x2
+    x28 = x2*x20
+    x29 = x2*x22
+    x30 = c2*x18 - s2*x19
+    x31 = s2*x25
+    x32 = x27 + x8
+    x33 = x28 + l1*x30
+    x34 = x29 + l1*x31
+    x35 = l1*x31
+    dtau_dx = ca.blockcat([
+        [x32, x33, x34, x35],
+        [x27, x28, x29, ca.SX(0.0)],
+    ])
+    return ca.Function(
+        "inverse_dynamics_derivatives",
+        [q, qd, qdd, p],
+        [ca.cse(dtau_dx)],
+        ["q", "qd", "qdd", "p"],
+        ["dtau_dx"],
+    )
+
+
+def forward_dynamics_derivatives(coulomb="sign", eps=0.01):
+    """[dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
+
+    forward_dynamics_derivatives(q[2], qd[2], tau[2], p[5]) -> dqdd_dx[2x6]. Operations: 72 mul, 31 add, 4 fn; 133 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 2)
+    q1, q2 = ca.vertsplit(q)
+    qd = ca.SX.sym("qd", 2)
+    qd1, qd2 = ca.vertsplit(qd)
+    tau = ca.SX.sym("tau", 2)
+    tau1, tau2 = ca.vertsplit(tau)
+    p = ca.SX.sym("p", 5)
+    l1, l2, m1, m2, g = ca.vertsplit(p)
+    x1 = m1*l1**2 + m2*l1**2
+    x2 = l2*m2
+    x3 = m2*l2**2
+    c2 = ca.cos(q2)
+    x5 = c2*l1
+    x6 = x3 + x2*x5
+    x8 = c2*x2
+    x10 = x1 + x6 + l1*x8
+    x0 = l1*m1 + l1*m2
+    c1 = ca.cos(q1)
+    s1 = ca.sin(q1)
+    x4 = g*s1
+    x7 = c1*g
+    x9 = -qd1**2
+    x11 = x0*x7
+    x12 = x4 + l1*x9
+    s2 = ca.sin(q2)
+    x14 = c2*x7 - s2*x12
+    x15 = qd1 + qd2
+    x17 = -x15**2
+    x18 = x17*x2
+    x21 = x14*x2
+    x23 = s2*x18
+    x26 = x11 + x21 + l1*x23
+    x13 = tau1 - x26
+    x16 = tau2 - x21
+    D_inv1 = 1.0/x10
+    L2_1 = D_inv1*x6
+    D2 = x3 - L2_1*x6
+    D_inv2 = 1.0/D2
+    x19 = x16 - L2_1*x13
+    x20 = D_inv2*x19
+    x22 = D_inv1*x13 - L2_1*x20
+    x24 = x7 + l1*x22
+    x25 = x20 + x22
+    x27 = x2*x25
+    x28 = -(qd1*2.0)
+    x29 = -(x0*x4)
+    x30 = l1*x28
+    x31 = -(c2*x4 + s2*x7)
+    x32 = -(c2*x12 + s2*x24)
+    x33 = -(s2*x30)
+    x34 = -(x15*2.0)
+    x35 = x2*x34
+    x36 = x2*x31
+    x37 = x2*x32
+    x38 = x2*x33
+    x39 = c2*x18 - s2*x27
+    x40 = s2*x35
+    x41 = x29 + x36
+    x42 = x37 + l1*x39
+    x43 = x38 + l1*x40
+    x44 = l1*x40
+    x45 = L2_1*x41 - x36
+    x46 = D_inv2*x45
+    x47 = -(D_inv1*x41 + L2_1*x46)
+    x48 = L2_1*x42 - x37
+    x49 = D_inv2*x48
+    x50 = -(D_inv1*x42 + L2_1*x49)
+    x51 = L2_1*x43 - x38
+    x52 = D_inv2*x51
+    x53 = -(D_inv1*x43 + L2_1*x52)
+    x54 = L2_1*x44
+    x55 = D_inv2*x54
+    x56 = -(D_inv1*x44 + L2_1*x55)
+    x57 = -(D_inv2*L2_1)
+    x58 = D_inv1 - L2_1*x57
+    dqdd_dx = ca.blockcat([
+        [x47, x50, x53, x56, x58, x57],
+        [x46, x49, x52, x55, x57, D_inv2],
+    ])
+    return ca.Function(
+        "forward_dynamics_derivatives",
+        [q, qd, tau, p],
+        [ca.cse(dqdd_dx)],
+        ["q", "qd", "tau", "p"],
+        ["dqdd_dx"],
     )
 
 
@@ -942,6 +1096,8 @@ def functions(coulomb="sign", eps=0.01):
         "friction": friction(coulomb, eps),
         "tip_wrench": tip_wrench(coulomb, eps),
         "forward_dynamics": forward_dynamics(coulomb, eps),
+        "inverse_dynamics_derivatives": inverse_dynamics_derivatives(coulomb, eps),
+        "forward_dynamics_derivatives": forward_dynamics_derivatives(coulomb, eps),
         "coriolis_b": coriolis_b(coulomb, eps),
         "centrifugal_c": centrifugal_c(coulomb, eps),
         "kinetic_energy": kinetic_energy(coulomb, eps),

@@ -158,6 +158,28 @@ void planar2r_tip_wrench(const double *PLANAR2R_RESTRICT q, const double *PLANAR
 void planar2r_forward_dynamics(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT tau, const double *PLANAR2R_RESTRICT f_tip, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT qdd);
 
 /*
+ * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
+ * Operations: 30 mul, 11 add, 4 fn.
+ * q[2]: joint positions
+ * qd[2]: joint velocities
+ * qdd[2]: joint accelerations
+ * p[5]: model parameters, see the parameter enum
+ * dtau_dx[8] (out): 2 x 4, row-major
+ */
+void planar2r_inverse_dynamics_derivatives(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT qdd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT dtau_dx);
+
+/*
+ * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
+ * Operations: 72 mul, 31 add, 4 fn.
+ * q[2]: joint positions
+ * qd[2]: joint velocities
+ * tau[2]: joint forces/torques
+ * p[5]: model parameters, see the parameter enum
+ * dqdd_dx[12] (out): 2 x 6, row-major
+ */
+void planar2r_forward_dynamics_derivatives(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT tau, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT dqdd_dx);
+
+/*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
  * Operations: 6 mul, 0 add, 1 fn.
  * q[2]: joint positions

@@ -88,17 +88,17 @@ Eigen::Matrix<Scalar, 2, 1> inverse_dynamics(const Eigen::Matrix<Scalar, 2, 1>& 
     const Scalar m2 = p(3);
     const Scalar g = p(4);
     const Scalar x0 = l1*m1 + l1*m2;
-    const Scalar x1 = (l1*l1)*m1 + (l1*l1)*m2;
+    const Scalar x1 = m1*(l1*l1) + m2*(l1*l1);
     const Scalar x2 = l2*m2;
-    const Scalar x3 = (l2*l2)*m2;
+    const Scalar x3 = m2*(l2*l2);
     const Scalar c1 = cos(q1);
     const Scalar s1 = sin(q1);
     const Scalar x4 = g*s1;
     const Scalar x5 = c1*g;
     const Scalar x6 = -(qd1*qd1);
     const Scalar x10 = qdd1*x1 + x0*x5;
-    const Scalar x11 = l1*x6 + x4;
-    const Scalar x12 = l1*qdd1 + x5;
+    const Scalar x11 = x4 + l1*x6;
+    const Scalar x12 = x5 + l1*qdd1;
     const Scalar c2 = cos(q2);
     const Scalar s2 = sin(q2);
     const Scalar x14 = c2*x12 - s2*x11;
@@ -109,7 +109,7 @@ Eigen::Matrix<Scalar, 2, 1> inverse_dynamics(const Eigen::Matrix<Scalar, 2, 1>& 
     const Scalar x19 = x16*x2;
     const Scalar x21 = x14*x2 + x16*x3;
     const Scalar x23 = c2*x19 + s2*x18;
-    const Scalar x26 = l1*x23 + x10 + x21;
+    const Scalar x26 = x10 + x21 + l1*x23;
     Eigen::Matrix<Scalar, 2, 1> tau;
     tau(0) = x26;
     tau(1) = x21;
@@ -125,14 +125,14 @@ Eigen::Matrix<Scalar, 2, 2> mass_matrix(const Eigen::Matrix<Scalar, 2, 1>& q, co
     const Scalar l2 = p(1);
     const Scalar m1 = p(2);
     const Scalar m2 = p(3);
-    const Scalar x1 = (l1*l1)*m1 + (l1*l1)*m2;
+    const Scalar x1 = m1*(l1*l1) + m2*(l1*l1);
     const Scalar x2 = l2*m2;
-    const Scalar x3 = (l2*l2)*m2;
+    const Scalar x3 = m2*(l2*l2);
     const Scalar c2 = cos(q2);
     const Scalar x5 = c2*l1;
-    const Scalar x6 = x2*x5 + x3;
+    const Scalar x6 = x3 + x2*x5;
     const Scalar x8 = c2*x2;
-    const Scalar x10 = l1*x8 + x1 + x6;
+    const Scalar x10 = x1 + x6 + l1*x8;
     Eigen::Matrix<Scalar, 2, 2> M;
     M(0, 0) = x10;
     M(0, 1) = x6;
@@ -161,7 +161,7 @@ Eigen::Matrix<Scalar, 2, 1> coriolis_vector(const Eigen::Matrix<Scalar, 2, 1>& q
     const Scalar x12 = x11*x2;
     const Scalar x14 = x2*x9;
     const Scalar x16 = s2*x12;
-    const Scalar x18 = l1*x16 + x14;
+    const Scalar x18 = x14 + l1*x16;
     Eigen::Matrix<Scalar, 2, 1> V;
     V(0) = x18;
     V(1) = x14;
@@ -189,7 +189,7 @@ Eigen::Matrix<Scalar, 2, 2> coriolis_matrix(const Eigen::Matrix<Scalar, 2, 1>& q
     const Scalar x16 = x15*x6;
     const Scalar x18 = x13*x6;
     const Scalar x20 = s2*x16;
-    const Scalar x22 = l1*x20 + x18;
+    const Scalar x22 = x18 + l1*x20;
     const Scalar x23 = l1*x20;
     Eigen::Matrix<Scalar, 2, 2> C;
     C(0, 0) = x22;
@@ -252,9 +252,9 @@ Eigen::Matrix<Scalar, 2, 1> tip_wrench(const Eigen::Matrix<Scalar, 2, 1>& q, con
     const Scalar l2 = p(1);
     const Scalar c2 = cos(q2);
     const Scalar s2 = sin(q2);
-    const Scalar x5 = f_tip2*l2 + f_tip6;
+    const Scalar x5 = f_tip6 + f_tip2*l2;
     const Scalar x7 = c2*f_tip2 + f_tip1*s2;
-    const Scalar x11 = l1*x7 + x5;
+    const Scalar x11 = x5 + l1*x7;
     Eigen::Matrix<Scalar, 2, 1> tau_tip;
     tau_tip(0) = x11;
     tau_tip(1) = x5;
@@ -276,14 +276,14 @@ Eigen::Matrix<Scalar, 2, 1> forward_dynamics(const Eigen::Matrix<Scalar, 2, 1>& 
     const Scalar m1 = p(2);
     const Scalar m2 = p(3);
     const Scalar g = p(4);
-    const Scalar x1 = (l1*l1)*m1 + (l1*l1)*m2;
+    const Scalar x1 = m1*(l1*l1) + m2*(l1*l1);
     const Scalar x2 = l2*m2;
-    const Scalar x3 = (l2*l2)*m2;
+    const Scalar x3 = m2*(l2*l2);
     const Scalar c2 = cos(q2);
     const Scalar x5 = c2*l1;
-    const Scalar x6 = x2*x5 + x3;
+    const Scalar x6 = x3 + x2*x5;
     const Scalar x8 = c2*x2;
-    const Scalar x10 = l1*x8 + x1 + x6;
+    const Scalar x10 = x1 + x6 + l1*x8;
     const Scalar x0 = l1*m1 + l1*m2;
     const Scalar c1 = cos(q1);
     const Scalar s1 = sin(q1);
@@ -291,7 +291,7 @@ Eigen::Matrix<Scalar, 2, 1> forward_dynamics(const Eigen::Matrix<Scalar, 2, 1>& 
     const Scalar x7 = c1*g;
     const Scalar x9 = -(qd1*qd1);
     const Scalar x11 = x0*x7;
-    const Scalar x12 = l1*x9 + x4;
+    const Scalar x12 = x4 + l1*x9;
     const Scalar s2 = sin(q2);
     const Scalar x14 = c2*x7 - s2*x12;
     const Scalar x15 = qd1 + qd2;
@@ -299,20 +299,178 @@ Eigen::Matrix<Scalar, 2, 1> forward_dynamics(const Eigen::Matrix<Scalar, 2, 1>& 
     const Scalar x18 = x17*x2;
     const Scalar x21 = x14*x2;
     const Scalar x23 = s2*x18;
-    const Scalar x26 = l1*x23 + x11 + x21;
+    const Scalar x26 = x11 + x21 + l1*x23;
     const Scalar x13 = tau1 - x26;
     const Scalar x16 = tau2 - x21;
     const Scalar D_inv1 = 1.0/x10;
     const Scalar L2_1 = D_inv1*x6;
-    const Scalar D2 = -L2_1*x6 + x3;
+    const Scalar D2 = x3 - L2_1*x6;
     const Scalar D_inv2 = 1.0/D2;
-    const Scalar x19 = -L2_1*x13 + x16;
+    const Scalar x19 = x16 - L2_1*x13;
     const Scalar x20 = D_inv2*x19;
     const Scalar x22 = D_inv1*x13 - L2_1*x20;
     Eigen::Matrix<Scalar, 2, 1> qdd;
     qdd(0) = x22;
     qdd(1) = x20;
     return qdd;
+}
+
+// [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives). Operations: 30 mul, 11 add, 4 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 2, 4> inverse_dynamics_derivatives(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 2, 1>& qd, const Eigen::Matrix<Scalar, 2, 1>& qdd, const Eigen::Matrix<Scalar, 5, 1>& p)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar qd1 = qd(0);
+    const Scalar qd2 = qd(1);
+    const Scalar qdd1 = qdd(0);
+    const Scalar qdd2 = qdd(1);
+    const Scalar l1 = p(0);
+    const Scalar l2 = p(1);
+    const Scalar m1 = p(2);
+    const Scalar m2 = p(3);
+    const Scalar g = p(4);
+    const Scalar x0 = l1*m1 + l1*m2;
+    const Scalar x2 = l2*m2;
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar x4 = g*s1;
+    const Scalar x5 = c1*g;
+    const Scalar x6 = -(qd1*qd1);
+    const Scalar x11 = x4 + l1*x6;
+    const Scalar x12 = x5 + l1*qdd1;
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x15 = qd1 + qd2;
+    const Scalar x16 = qdd1 + qdd2;
+    const Scalar x17 = -(x15*x15);
+    const Scalar x18 = x17*x2;
+    const Scalar x19 = x16*x2;
+    const Scalar x7 = -2*qd1;
+    const Scalar x8 = -x0*x4;
+    const Scalar x9 = l1*x7;
+    const Scalar x13 = -c2*x4 - s2*x5;
+    const Scalar x20 = -c2*x11 - s2*x12;
+    const Scalar x22 = -s2*x9;
+    const Scalar x24 = -2*x15;
+    const Scalar x25 = x2*x24;
+    const Scalar x27 = x13*x2;
+    const Scalar x28 = x2*x20;
+    const Scalar x29 = x2*x22;
+    const Scalar x30 = c2*x18 - s2*x19;
+    const Scalar x31 = s2*x25;
+    const Scalar x32 = x27 + x8;
+    const Scalar x33 = x28 + l1*x30;
+    const Scalar x34 = x29 + l1*x31;
+    const Scalar x35 = l1*x31;
+    Eigen::Matrix<Scalar, 2, 4> dtau_dx;
+    dtau_dx(0, 0) = x32;
+    dtau_dx(0, 1) = x33;
+    dtau_dx(0, 2) = x34;
+    dtau_dx(0, 3) = x35;
+    dtau_dx(1, 0) = x27;
+    dtau_dx(1, 1) = x28;
+    dtau_dx(1, 2) = x29;
+    dtau_dx(1, 3) = 0;
+    return dtau_dx;
+}
+
+// [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives). Operations: 72 mul, 31 add, 4 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 2, 6> forward_dynamics_derivatives(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 2, 1>& qd, const Eigen::Matrix<Scalar, 2, 1>& tau, const Eigen::Matrix<Scalar, 5, 1>& p)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar qd1 = qd(0);
+    const Scalar qd2 = qd(1);
+    const Scalar tau1 = tau(0);
+    const Scalar tau2 = tau(1);
+    const Scalar l1 = p(0);
+    const Scalar l2 = p(1);
+    const Scalar m1 = p(2);
+    const Scalar m2 = p(3);
+    const Scalar g = p(4);
+    const Scalar x1 = m1*(l1*l1) + m2*(l1*l1);
+    const Scalar x2 = l2*m2;
+    const Scalar x3 = m2*(l2*l2);
+    const Scalar c2 = cos(q2);
+    const Scalar x5 = c2*l1;
+    const Scalar x6 = x3 + x2*x5;
+    const Scalar x8 = c2*x2;
+    const Scalar x10 = x1 + x6 + l1*x8;
+    const Scalar x0 = l1*m1 + l1*m2;
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar x4 = g*s1;
+    const Scalar x7 = c1*g;
+    const Scalar x9 = -(qd1*qd1);
+    const Scalar x11 = x0*x7;
+    const Scalar x12 = x4 + l1*x9;
+    const Scalar s2 = sin(q2);
+    const Scalar x14 = c2*x7 - s2*x12;
+    const Scalar x15 = qd1 + qd2;
+    const Scalar x17 = -(x15*x15);
+    const Scalar x18 = x17*x2;
+    const Scalar x21 = x14*x2;
+    const Scalar x23 = s2*x18;
+    const Scalar x26 = x11 + x21 + l1*x23;
+    const Scalar x13 = tau1 - x26;
+    const Scalar x16 = tau2 - x21;
+    const Scalar D_inv1 = 1.0/x10;
+    const Scalar L2_1 = D_inv1*x6;
+    const Scalar D2 = x3 - L2_1*x6;
+    const Scalar D_inv2 = 1.0/D2;
+    const Scalar x19 = x16 - L2_1*x13;
+    const Scalar x20 = D_inv2*x19;
+    const Scalar x22 = D_inv1*x13 - L2_1*x20;
+    const Scalar x24 = x7 + l1*x22;
+    const Scalar x25 = x20 + x22;
+    const Scalar x27 = x2*x25;
+    const Scalar x28 = -2*qd1;
+    const Scalar x29 = -x0*x4;
+    const Scalar x30 = l1*x28;
+    const Scalar x31 = -c2*x4 - s2*x7;
+    const Scalar x32 = -c2*x12 - s2*x24;
+    const Scalar x33 = -s2*x30;
+    const Scalar x34 = -2*x15;
+    const Scalar x35 = x2*x34;
+    const Scalar x36 = x2*x31;
+    const Scalar x37 = x2*x32;
+    const Scalar x38 = x2*x33;
+    const Scalar x39 = c2*x18 - s2*x27;
+    const Scalar x40 = s2*x35;
+    const Scalar x41 = x29 + x36;
+    const Scalar x42 = x37 + l1*x39;
+    const Scalar x43 = x38 + l1*x40;
+    const Scalar x44 = l1*x40;
+    const Scalar x45 = -x36 + L2_1*x41;
+    const Scalar x46 = D_inv2*x45;
+    const Scalar x47 = -D_inv1*x41 - L2_1*x46;
+    const Scalar x48 = -x37 + L2_1*x42;
+    const Scalar x49 = D_inv2*x48;
+    const Scalar x50 = -D_inv1*x42 - L2_1*x49;
+    const Scalar x51 = -x38 + L2_1*x43;
+    const Scalar x52 = D_inv2*x51;
+    const Scalar x53 = -D_inv1*x43 - L2_1*x52;
+    const Scalar x54 = L2_1*x44;
+    const Scalar x55 = D_inv2*x54;
+    const Scalar x56 = -D_inv1*x44 - L2_1*x55;
+    const Scalar x57 = -D_inv2*L2_1;
+    const Scalar x58 = D_inv1 - L2_1*x57;
+    Eigen::Matrix<Scalar, 2, 6> dqdd_dx;
+    dqdd_dx(0, 0) = x47;
+    dqdd_dx(0, 1) = x50;
+    dqdd_dx(0, 2) = x53;
+    dqdd_dx(0, 3) = x56;
+    dqdd_dx(0, 4) = x58;
+    dqdd_dx(0, 5) = x57;
+    dqdd_dx(1, 0) = x46;
+    dqdd_dx(1, 1) = x49;
+    dqdd_dx(1, 2) = x52;
+    dqdd_dx(1, 3) = x55;
+    dqdd_dx(1, 4) = x57;
+    dqdd_dx(1, 5) = D_inv2;
+    return dqdd_dx;
 }
 
 // B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 6 mul, 0 add, 1 fn.
@@ -349,7 +507,7 @@ Eigen::Matrix<Scalar, 2, 2> centrifugal_c(const Eigen::Matrix<Scalar, 2, 1>& q, 
     const Scalar x5 = l1*s2;
     const Scalar x6 = x2*x5;
     const Scalar x8 = -s2*x2;
-    const Scalar x10 = l1*x8 + x6;
+    const Scalar x10 = x6 + l1*x8;
     const Scalar x11 = l1*x8;
     Eigen::Matrix<Scalar, 2, 2> Cc;
     Cc(0, 0) = x10;
@@ -370,9 +528,9 @@ Eigen::Matrix<Scalar, 1, 1> kinetic_energy(const Eigen::Matrix<Scalar, 2, 1>& q,
     const Scalar l2 = p(1);
     const Scalar m1 = p(2);
     const Scalar m2 = p(3);
-    const Scalar x1 = (l1*l1)*m1 + (l1*l1)*m2;
+    const Scalar x1 = m1*(l1*l1) + m2*(l1*l1);
     const Scalar x2 = l2*m2;
-    const Scalar x3 = (l2*l2)*m2;
+    const Scalar x3 = m2*(l2*l2);
     const Scalar c2 = cos(q2);
     const Scalar x8 = qd1 + qd2;
     const Scalar x10 = l1*qd1;
@@ -380,7 +538,7 @@ Eigen::Matrix<Scalar, 1, 1> kinetic_energy(const Eigen::Matrix<Scalar, 2, 1>& q,
     const Scalar x13 = qd1*x1;
     const Scalar x14 = qd1*x13;
     const Scalar x15 = x3*x8;
-    const Scalar x16 = 2*x12*x2*x8 + x15*x8;
+    const Scalar x16 = x15*x8 + 2*x12*x2*x8;
     const Scalar x17 = 0.5*x14 + 0.5*x16;
     Eigen::Matrix<Scalar, 1, 1> T;
     T(0) = x17;
@@ -433,8 +591,8 @@ Eigen::Matrix<Scalar, 2, 28> regressor(const Eigen::Matrix<Scalar, 2, 1>& q, con
     const Scalar x0 = g*s1;
     const Scalar x1 = c1*g;
     const Scalar x2 = -(qd1*qd1);
-    const Scalar x3 = l1*x2 + x0;
-    const Scalar x4 = l1*qdd1 + x1;
+    const Scalar x3 = x0 + l1*x2;
+    const Scalar x4 = x1 + l1*qdd1;
     const Scalar c2 = cos(q2);
     const Scalar s2 = sin(q2);
     const Scalar x5 = c2*x3 + s2*x4;
@@ -445,9 +603,9 @@ Eigen::Matrix<Scalar, 2, 28> regressor(const Eigen::Matrix<Scalar, 2, 1>& q, con
     const Scalar x10 = detail::sign(qd1);
     const Scalar x11 = (detail::sign(qd1)*detail::sign(qd1));
     const Scalar x12 = c2*x8 + s2*x9;
-    const Scalar x13 = -c2*x9 + s2*x8;
-    const Scalar x14 = l1*x12 + x6;
-    const Scalar x15 = -l1*x13 - x5;
+    const Scalar x13 = s2*x8 - c2*x9;
+    const Scalar x14 = x6 + l1*x12;
+    const Scalar x15 = -x5 - l1*x13;
     const Scalar x16 = -c2*x6 - s2*x5;
     const Scalar x18 = -l1*x16;
     const Scalar x19 = detail::sign(qd2);
@@ -529,8 +687,8 @@ Eigen::Matrix<Scalar, 2, 13> base_regressor(const Eigen::Matrix<Scalar, 2, 1>& q
     const Scalar x0 = g*s1;
     const Scalar x1 = c1*g;
     const Scalar x2 = -(qd1*qd1);
-    const Scalar x3 = l1*x2 + x0;
-    const Scalar x4 = l1*qdd1 + x1;
+    const Scalar x3 = x0 + l1*x2;
+    const Scalar x4 = x1 + l1*qdd1;
     const Scalar c2 = cos(q2);
     const Scalar s2 = sin(q2);
     const Scalar x5 = c2*x3 + s2*x4;
@@ -541,9 +699,9 @@ Eigen::Matrix<Scalar, 2, 13> base_regressor(const Eigen::Matrix<Scalar, 2, 1>& q
     const Scalar x10 = detail::sign(qd1);
     const Scalar x11 = (detail::sign(qd1)*detail::sign(qd1));
     const Scalar x12 = c2*x8 + s2*x9;
-    const Scalar x13 = -c2*x9 + s2*x8;
-    const Scalar x14 = l1*x12 + x6;
-    const Scalar x15 = -l1*x13 - x5;
+    const Scalar x13 = s2*x8 - c2*x9;
+    const Scalar x14 = x6 + l1*x12;
+    const Scalar x15 = -x5 - l1*x13;
     const Scalar x19 = detail::sign(qd2);
     const Scalar x20 = (detail::sign(qd2)*detail::sign(qd2));
     Eigen::Matrix<Scalar, 2, 13> Y_b;
@@ -592,8 +750,8 @@ Eigen::Matrix<Scalar, 4, 4> forward_kinematics(const Eigen::Matrix<Scalar, 2, 1>
     const Scalar x1 = -c1*s2 - c2*s1;
     const Scalar x2 = c1*l1;
     const Scalar x3 = l1*s1;
-    const Scalar x4 = l2*x0 + x2;
-    const Scalar x5 = -l2*x1 + x3;
+    const Scalar x4 = x2 + l2*x0;
+    const Scalar x5 = x3 - l2*x1;
     Eigen::Matrix<Scalar, 4, 4> T;
     T(0, 0) = x0;
     T(0, 1) = x1;
@@ -681,10 +839,10 @@ Eigen::Matrix<Scalar, 6, 2> jacobian(const Eigen::Matrix<Scalar, 2, 1>& q, const
     const Scalar x1 = -c1*s2 - c2*s1;
     const Scalar x2 = c1*l1;
     const Scalar x3 = l1*s1;
-    const Scalar x4 = l2*x0 + x2;
-    const Scalar x5 = -l2*x1 + x3;
-    const Scalar x6 = -x2 + x4;
-    const Scalar x7 = -x3 + x5;
+    const Scalar x4 = x2 + l2*x0;
+    const Scalar x5 = x3 - l2*x1;
+    const Scalar x6 = x4 - x2;
+    const Scalar x7 = x5 - x3;
     Eigen::Matrix<Scalar, 6, 2> J;
     J(0, 0) = -x5;
     J(0, 1) = -x7;
@@ -717,10 +875,10 @@ Eigen::Matrix<Scalar, 6, 2> tool_jacobian(const Eigen::Matrix<Scalar, 2, 1>& q, 
     const Scalar x1 = -c1*s2 - c2*s1;
     const Scalar x2 = c1*l1;
     const Scalar x3 = l1*s1;
-    const Scalar x4 = l2*x0 + x2;
-    const Scalar x5 = -l2*x1 + x3;
-    const Scalar x6 = -x2 + x4;
-    const Scalar x7 = -x3 + x5;
+    const Scalar x4 = x2 + l2*x0;
+    const Scalar x5 = x3 - l2*x1;
+    const Scalar x6 = x4 - x2;
+    const Scalar x7 = x5 - x3;
     const Scalar x8 = -x0*x5 - x1*x4;
     const Scalar x9 = x0*x4 - x1*x5;
     const Scalar x10 = -x0*x7 - x1*x6;
@@ -761,7 +919,7 @@ Eigen::Matrix<Scalar, 6, 1> jacobian_dot_qd(const Eigen::Matrix<Scalar, 2, 1>& q
     const Scalar x3 = -s2*x1;
     const Scalar x4 = qd1 + qd2;
     const Scalar x5 = -(x4*x4);
-    const Scalar x6 = l2*x5 + x2;
+    const Scalar x6 = x2 + l2*x5;
     const Scalar x7 = c1*c2 - s1*s2;
     const Scalar x8 = -c1*s2 - c2*s1;
     const Scalar x11 = x3*x8 + x6*x7;
@@ -786,14 +944,14 @@ Eigen::Matrix<Scalar, 2, 2> task_inertia(const Eigen::Matrix<Scalar, 2, 1>& q, c
     const Scalar l2 = p(1);
     const Scalar m1 = p(2);
     const Scalar m2 = p(3);
-    const Scalar x1 = (l1*l1)*m1 + (l1*l1)*m2;
+    const Scalar x1 = m1*(l1*l1) + m2*(l1*l1);
     const Scalar x2 = l2*m2;
-    const Scalar x3 = (l2*l2)*m2;
+    const Scalar x3 = m2*(l2*l2);
     const Scalar c2 = cos(q2);
     const Scalar x5 = c2*l1;
-    const Scalar x6 = x2*x5 + x3;
+    const Scalar x6 = x3 + x2*x5;
     const Scalar x8 = c2*x2;
-    const Scalar x10 = l1*x8 + x1 + x6;
+    const Scalar x10 = x1 + x6 + l1*x8;
     const Scalar c1 = cos(q1);
     const Scalar s1 = sin(q1);
     const Scalar s2 = sin(q2);
@@ -801,26 +959,26 @@ Eigen::Matrix<Scalar, 2, 2> task_inertia(const Eigen::Matrix<Scalar, 2, 1>& q, c
     const Scalar x4 = -c1*s2 - c2*s1;
     const Scalar x7 = c1*l1;
     const Scalar x9 = l1*s1;
-    const Scalar x11 = l2*x0 + x7;
-    const Scalar x12 = -l2*x4 + x9;
+    const Scalar x11 = x7 + l2*x0;
+    const Scalar x12 = x9 - l2*x4;
     const Scalar x13 = x11 - x7;
     const Scalar x14 = x12 - x9;
     const Scalar D_inv1 = 1.0/x10;
     const Scalar L2_1 = D_inv1*x6;
-    const Scalar D2 = -L2_1*x6 + x3;
+    const Scalar D2 = x3 - L2_1*x6;
     const Scalar D_inv2 = 1.0/D2;
-    const Scalar x15 = L2_1*x12 - x14;
-    const Scalar x16 = -L2_1*x11 + x13;
+    const Scalar x15 = -x14 + L2_1*x12;
+    const Scalar x16 = x13 - L2_1*x11;
     const Scalar x17 = -D_inv1*x12;
     const Scalar x18 = D_inv2*x15;
     const Scalar x19 = D_inv1*x11;
     const Scalar x20 = D_inv2*x16;
-    const Scalar x21 = -x12*x17 + x15*x18;
+    const Scalar x21 = x15*x18 - x12*x17;
     const Scalar x22 = x11*x17 + x16*x18;
     const Scalar x23 = x11*x19 + x16*x20;
     const Scalar x24 = 1.0/x21;
     const Scalar x25 = x22*x24;
-    const Scalar x26 = -x22*x25 + x23;
+    const Scalar x26 = x23 - x22*x25;
     const Scalar x27 = 1.0/x26;
     const Scalar x28 = -x25*x27;
     const Scalar x29 = x24 - x25*x28;
@@ -845,14 +1003,14 @@ Eigen::Matrix<Scalar, 2, 1> task_bias(const Eigen::Matrix<Scalar, 2, 1>& q, cons
     const Scalar m1 = p(2);
     const Scalar m2 = p(3);
     const Scalar g = p(4);
-    const Scalar x1 = (l1*l1)*m1 + (l1*l1)*m2;
+    const Scalar x1 = m1*(l1*l1) + m2*(l1*l1);
     const Scalar x2 = l2*m2;
-    const Scalar x3 = (l2*l2)*m2;
+    const Scalar x3 = m2*(l2*l2);
     const Scalar c2 = cos(q2);
     const Scalar x5 = c2*l1;
-    const Scalar x6 = x2*x5 + x3;
+    const Scalar x6 = x3 + x2*x5;
     const Scalar x8 = c2*x2;
-    const Scalar x10 = l1*x8 + x1 + x6;
+    const Scalar x10 = x1 + x6 + l1*x8;
     const Scalar c1 = cos(q1);
     const Scalar s1 = sin(q1);
     const Scalar s2 = sin(q2);
@@ -860,8 +1018,8 @@ Eigen::Matrix<Scalar, 2, 1> task_bias(const Eigen::Matrix<Scalar, 2, 1>& q, cons
     const Scalar x4 = -c1*s2 - c2*s1;
     const Scalar x7 = c1*l1;
     const Scalar x9 = l1*s1;
-    const Scalar x11 = l2*x0 + x7;
-    const Scalar x12 = -l2*x4 + x9;
+    const Scalar x11 = x7 + l2*x0;
+    const Scalar x12 = x9 - l2*x4;
     const Scalar x13 = x11 - x7;
     const Scalar x14 = x12 - x9;
     const Scalar x15 = -(qd1*qd1);
@@ -870,13 +1028,13 @@ Eigen::Matrix<Scalar, 2, 1> task_bias(const Eigen::Matrix<Scalar, 2, 1>& q, cons
     const Scalar x18 = -s2*x16;
     const Scalar x19 = qd1 + qd2;
     const Scalar x20 = -(x19*x19);
-    const Scalar x21 = l2*x20 + x17;
+    const Scalar x21 = x17 + l2*x20;
     const Scalar x22 = x0*x21 + x18*x4;
     const Scalar x23 = x0*x18 - x21*x4;
     const Scalar x24 = x2*x20;
     const Scalar x25 = x18*x2;
     const Scalar x26 = s2*x24;
-    const Scalar x27 = l1*x26 + x25;
+    const Scalar x27 = x25 + l1*x26;
     const Scalar x28 = l1*m1 + l1*m2;
     const Scalar x29 = g*s1;
     const Scalar x30 = c1*g;
@@ -886,27 +1044,27 @@ Eigen::Matrix<Scalar, 2, 1> task_bias(const Eigen::Matrix<Scalar, 2, 1>& q, cons
     const Scalar x34 = x31 + x33;
     const Scalar D_inv1 = 1.0/x10;
     const Scalar L2_1 = D_inv1*x6;
-    const Scalar D2 = -L2_1*x6 + x3;
+    const Scalar D2 = x3 - L2_1*x6;
     const Scalar D_inv2 = 1.0/D2;
-    const Scalar x35 = L2_1*x12 - x14;
-    const Scalar x36 = -L2_1*x11 + x13;
+    const Scalar x35 = -x14 + L2_1*x12;
+    const Scalar x36 = x13 - L2_1*x11;
     const Scalar x37 = -D_inv1*x12;
     const Scalar x38 = D_inv2*x35;
     const Scalar x39 = D_inv1*x11;
     const Scalar x40 = D_inv2*x36;
-    const Scalar x41 = -x12*x37 + x35*x38;
+    const Scalar x41 = x35*x38 - x12*x37;
     const Scalar x42 = x11*x37 + x36*x38;
     const Scalar x43 = x11*x39 + x36*x40;
     const Scalar x44 = 1.0/x41;
     const Scalar x45 = x42*x44;
-    const Scalar x46 = -x42*x45 + x43;
+    const Scalar x46 = x43 - x42*x45;
     const Scalar x47 = 1.0/x46;
     const Scalar x48 = x27 + x34;
     const Scalar x49 = x25 + x33;
-    const Scalar x50 = -L2_1*x48 + x49;
+    const Scalar x50 = x49 - L2_1*x48;
     const Scalar x51 = -x22 + x37*x48 + x38*x50;
     const Scalar x52 = -x23 + x39*x48 + x40*x50;
-    const Scalar x53 = -x45*x51 + x52;
+    const Scalar x53 = x52 - x45*x51;
     const Scalar x54 = x47*x53;
     const Scalar x55 = x44*x51 - x45*x54;
     Eigen::Matrix<Scalar, 2, 1> mu_p;
@@ -1027,6 +1185,32 @@ Eigen::Matrix<Scalar, 2, 1> forward_dynamics(const Eigen::Matrix<Scalar, 2, 1>& 
 {
     const Eigen::Matrix<Scalar, 2, 1> u = tau - detail::tip_wrench<Scalar>(q, f_tip, p);
     return detail::forward_dynamics<Scalar>(q, qd, u, p);
+}
+
+/// [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
+/// Operations: 30 mul, 11 add, 4 fn.
+/// q[2]: joint positions
+/// qd[2]: joint velocities
+/// qdd[2]: joint accelerations
+/// p[5]: model parameters, in the order of planar2r::parameter
+/// Returns dtau_dx, 2 x 4.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 2, 4> inverse_dynamics_derivatives(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 2, 1>& qd, const Eigen::Matrix<Scalar, 2, 1>& qdd, const Eigen::Matrix<Scalar, 5, 1>& p)
+{
+    return detail::inverse_dynamics_derivatives<Scalar>(q, qd, qdd, p);
+}
+
+/// [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
+/// Operations: 72 mul, 31 add, 4 fn.
+/// q[2]: joint positions
+/// qd[2]: joint velocities
+/// tau[2]: joint forces/torques
+/// p[5]: model parameters, in the order of planar2r::parameter
+/// Returns dqdd_dx, 2 x 6.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 2, 6> forward_dynamics_derivatives(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 2, 1>& qd, const Eigen::Matrix<Scalar, 2, 1>& tau, const Eigen::Matrix<Scalar, 5, 1>& p)
+{
+    return detail::forward_dynamics_derivatives<Scalar>(q, qd, tau, p);
 }
 
 /// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).

@@ -89,9 +89,9 @@ def _inverse_dynamics(q, qd, qdd, p):
     m2 = p[3]
     g = p[4]
     x0 = l1*m1 + l1*m2
-    x1 = (l1*l1)*m1 + (l1*l1)*m2
+    x1 = m1*(l1*l1) + m2*(l1*l1)
     x2 = l2*m2
-    x3 = (l2*l2)*m2
+    x3 = m2*(l2*l2)
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
     x4 = g*s1
@@ -101,9 +101,9 @@ def _inverse_dynamics(q, qd, qdd, p):
     x6 = -(qd1*qd1)
     x10 = qdd1*x1 + x0*x5
     del x0, x1
-    x11 = l1*x6 + x4
+    x11 = x4 + l1*x6
     del x4, x6
-    x12 = l1*qdd1 + x5
+    x12 = x5 + l1*qdd1
     del x5
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
@@ -120,7 +120,7 @@ def _inverse_dynamics(q, qd, qdd, p):
     del x2, x3, x14, x16
     x23 = c2*x19 + s2*x18
     del c2, s2, x18, x19
-    x26 = l1*x23 + x10 + x21
+    x26 = x10 + x21 + l1*x23
     del x10, x23
     tau = numpy.empty(batch + (2,))
     tau[..., 0] = x26
@@ -155,16 +155,16 @@ def mass_matrix(q, p):
     l2 = p[1]
     m1 = p[2]
     m2 = p[3]
-    x1 = (l1*l1)*m1 + (l1*l1)*m2
+    x1 = m1*(l1*l1) + m2*(l1*l1)
     x2 = l2*m2
-    x3 = (l2*l2)*m2
+    x3 = m2*(l2*l2)
     c2 = numpy.cos(q2)
     x5 = c2*l1
-    x6 = x2*x5 + x3
+    x6 = x3 + x2*x5
     del x5
     x8 = c2*x2
     del x2, c2
-    x10 = l1*x8 + x1 + x6
+    x10 = x1 + x6 + l1*x8
     del x1, x8
     M = numpy.empty(batch + (2, 2))
     M[..., 0, 0] = x10
@@ -206,7 +206,7 @@ def coriolis_vector(q, qd, p):
     del x2, x9
     x16 = s2*x12
     del s2, x12
-    x18 = l1*x16 + x14
+    x18 = x14 + l1*x16
     del x16
     V = numpy.empty(batch + (2,))
     V[..., 0] = x18
@@ -248,7 +248,7 @@ def coriolis_matrix(q, qd, p):
     del x6, x13
     x20 = s2*x16
     del s2, x16
-    x22 = l1*x20 + x18
+    x22 = x18 + l1*x20
     x23 = l1*x20
     del x20
     C = numpy.empty(batch + (2, 2))
@@ -332,10 +332,10 @@ def tip_wrench(q, f_tip, p):
     l2 = p[1]
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
-    x5 = f_tip2*l2 + f_tip6
+    x5 = f_tip6 + f_tip2*l2
     x7 = c2*f_tip2 + f_tip1*s2
     del c2, s2
-    x11 = l1*x7 + x5
+    x11 = x5 + l1*x7
     del x7
     tau_tip = numpy.empty(batch + (2,))
     tau_tip[..., 0] = x11
@@ -361,15 +361,15 @@ def _forward_dynamics(q, qd, tau, p):
     m1 = p[2]
     m2 = p[3]
     g = p[4]
-    x1 = (l1*l1)*m1 + (l1*l1)*m2
+    x1 = m1*(l1*l1) + m2*(l1*l1)
     x2 = l2*m2
-    x3 = (l2*l2)*m2
+    x3 = m2*(l2*l2)
     c2 = numpy.cos(q2)
     x5 = c2*l1
-    x6 = x2*x5 + x3
+    x6 = x3 + x2*x5
     del x5
     x8 = c2*x2
-    x10 = l1*x8 + x1 + x6
+    x10 = x1 + x6 + l1*x8
     del x1, x8
     x0 = l1*m1 + l1*m2
     c1 = numpy.cos(q1)
@@ -381,7 +381,7 @@ def _forward_dynamics(q, qd, tau, p):
     x9 = -(qd1*qd1)
     x11 = x0*x7
     del x0
-    x12 = l1*x9 + x4
+    x12 = x4 + l1*x9
     del x4, x9
     s2 = numpy.sin(q2)
     x14 = c2*x7 - s2*x12
@@ -395,7 +395,7 @@ def _forward_dynamics(q, qd, tau, p):
     del x2, x14
     x23 = s2*x18
     del s2, x18
-    x26 = l1*x23 + x11 + x21
+    x26 = x11 + x21 + l1*x23
     del x11, x23
     x13 = tau1 - x26
     del x26
@@ -404,11 +404,11 @@ def _forward_dynamics(q, qd, tau, p):
     D_inv1 = 1.0/x10
     del x10
     L2_1 = D_inv1*x6
-    D2 = -L2_1*x6 + x3
+    D2 = x3 - L2_1*x6
     del x3, x6
     D_inv2 = 1.0/D2
     del D2
-    x19 = -L2_1*x13 + x16
+    x19 = x16 - L2_1*x13
     del x16
     x20 = D_inv2*x19
     del D_inv2, x19
@@ -430,6 +430,243 @@ def forward_dynamics(q, qd, tau, f_tip=None, p=None):
     if f_tip is not None:
         tau = numpy.asarray(tau, dtype=numpy.float64) - tip_wrench(q, f_tip, p)
     return _forward_dynamics(q, qd, tau, p)
+
+
+def inverse_dynamics_derivatives(q, qd, qdd, p):
+    """[dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
+
+    Operations: 30 mul, 11 add, 4 fn.
+    Arrays of shape (..., 2); p (..., 5). Returns dtau_dx, shape (..., 2, 4).
+    """
+    batch_q, q = _split(q, 2, "q")
+    batch_qd, qd = _split(qd, 2, "qd")
+    batch_qdd, qdd = _split(qdd, 2, "qdd")
+    batch_p, p = _split(p, 5, "p")
+    batch = numpy.broadcast_shapes(batch_q, batch_qd, batch_qdd, batch_p)
+    q1 = q[0]
+    q2 = q[1]
+    qd1 = qd[0]
+    qd2 = qd[1]
+    qdd1 = qdd[0]
+    qdd2 = qdd[1]
+    l1 = p[0]
+    l2 = p[1]
+    m1 = p[2]
+    m2 = p[3]
+    g = p[4]
+    x0 = l1*m1 + l1*m2
+    x2 = l2*m2
+    c1 = numpy.cos(q1)
+    s1 = numpy.sin(q1)
+    x4 = g*s1
+    del s1
+    x5 = c1*g
+    del c1
+    x6 = -(qd1*qd1)
+    x11 = x4 + l1*x6
+    del x6
+    x12 = x5 + l1*qdd1
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    x15 = qd1 + qd2
+    x16 = qdd1 + qdd2
+    x17 = -(x15*x15)
+    x18 = x17*x2
+    del x17
+    x19 = x16*x2
+    del x16
+    x7 = -2*qd1
+    x8 = -x0*x4
+    del x0
+    x9 = l1*x7
+    del x7
+    x13 = -c2*x4 - s2*x5
+    del x4, x5
+    x20 = -c2*x11 - s2*x12
+    del x11, x12
+    x22 = -s2*x9
+    del x9
+    x24 = -2*x15
+    del x15
+    x25 = x2*x24
+    del x24
+    x27 = x13*x2
+    del x13
+    x28 = x2*x20
+    del x20
+    x29 = x2*x22
+    del x2, x22
+    x30 = c2*x18 - s2*x19
+    del c2, x18, x19
+    x31 = s2*x25
+    del s2, x25
+    x32 = x27 + x8
+    del x8
+    x33 = x28 + l1*x30
+    del x30
+    x34 = x29 + l1*x31
+    x35 = l1*x31
+    del x31
+    dtau_dx = numpy.empty(batch + (2, 4))
+    dtau_dx[..., 0, 0] = x32
+    dtau_dx[..., 0, 1] = x33
+    dtau_dx[..., 0, 2] = x34
+    dtau_dx[..., 0, 3] = x35
+    dtau_dx[..., 1, 0] = x27
+    dtau_dx[..., 1, 1] = x28
+    dtau_dx[..., 1, 2] = x29
+    dtau_dx[..., 1, 3] = 0
+    return dtau_dx
+
+
+def forward_dynamics_derivatives(q, qd, tau, p):
+    """[dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
+
+    Operations: 72 mul, 31 add, 4 fn.
+    Arrays of shape (..., 2); p (..., 5). Returns dqdd_dx, shape (..., 2, 6).
+    """
+    batch_q, q = _split(q, 2, "q")
+    batch_qd, qd = _split(qd, 2, "qd")
+    batch_tau, tau = _split(tau, 2, "tau")
+    batch_p, p = _split(p, 5, "p")
+    batch = numpy.broadcast_shapes(batch_q, batch_qd, batch_tau, batch_p)
+    q1 = q[0]
+    q2 = q[1]
+    qd1 = qd[0]
+    qd2 = qd[1]
+    tau1 = tau[0]
+    tau2 = tau[1]
+    l1 = p[0]
+    l2 = p[1]
+    m1 = p[2]
+    m2 = p[3]
+    g = p[4]
+    x1 = m1*(l1*l1) + m2*(l1*l1)
+    x2 = l2*m2
+    x3 = m2*(l2*l2)
+    c2 = numpy.cos(q2)
+    x5 = c2*l1
+    x6 = x3 + x2*x5
+    del x5
+    x8 = c2*x2
+    x10 = x1 + x6 + l1*x8
+    del x1, x8
+    x0 = l1*m1 + l1*m2
+    c1 = numpy.cos(q1)
+    s1 = numpy.sin(q1)
+    x4 = g*s1
+    del s1
+    x7 = c1*g
+    del c1
+    x9 = -(qd1*qd1)
+    x11 = x0*x7
+    x12 = x4 + l1*x9
+    del x9
+    s2 = numpy.sin(q2)
+    x14 = c2*x7 - s2*x12
+    x15 = qd1 + qd2
+    x17 = -(x15*x15)
+    x18 = x17*x2
+    del x17
+    x21 = x14*x2
+    del x14
+    x23 = s2*x18
+    x26 = x11 + x21 + l1*x23
+    del x11, x23
+    x13 = tau1 - x26
+    del x26
+    x16 = tau2 - x21
+    del x21
+    D_inv1 = 1.0/x10
+    del x10
+    L2_1 = D_inv1*x6
+    D2 = x3 - L2_1*x6
+    del x3, x6
+    D_inv2 = 1.0/D2
+    del D2
+    x19 = x16 - L2_1*x13
+    del x16
+    x20 = D_inv2*x19
+    del x19
+    x22 = D_inv1*x13 - L2_1*x20
+    del x13
+    x24 = x7 + l1*x22
+    x25 = x20 + x22
+    del x20, x22
+    x27 = x2*x25
+    del x25
+    x28 = -2*qd1
+    x29 = -x0*x4
+    del x0
+    x30 = l1*x28
+    del x28
+    x31 = -c2*x4 - s2*x7
+    del x4, x7
+    x32 = -c2*x12 - s2*x24
+    del x12, x24
+    x33 = -s2*x30
+    del x30
+    x34 = -2*x15
+    del x15
+    x35 = x2*x34
+    del x34
+    x36 = x2*x31
+    del x31
+    x37 = x2*x32
+    del x32
+    x38 = x2*x33
+    del x2, x33
+    x39 = c2*x18 - s2*x27
+    del c2, x18, x27
+    x40 = s2*x35
+    del s2, x35
+    x41 = x29 + x36
+    del x29
+    x42 = x37 + l1*x39
+    del x39
+    x43 = x38 + l1*x40
+    x44 = l1*x40
+    del x40
+    x45 = -x36 + L2_1*x41
+    del x36
+    x46 = D_inv2*x45
+    del x45
+    x47 = -D_inv1*x41 - L2_1*x46
+    del x41
+    x48 = -x37 + L2_1*x42
+    del x37
+    x49 = D_inv2*x48
+    del x48
+    x50 = -D_inv1*x42 - L2_1*x49
+    del x42
+    x51 = -x38 + L2_1*x43
+    del x38
+    x52 = D_inv2*x51
+    del x51
+    x53 = -D_inv1*x43 - L2_1*x52
+    del x43
+    x54 = L2_1*x44
+    x55 = D_inv2*x54
+    del x54
+    x56 = -D_inv1*x44 - L2_1*x55
+    del x44
+    x57 = -D_inv2*L2_1
+    x58 = D_inv1 - L2_1*x57
+    del D_inv1, L2_1
+    dqdd_dx = numpy.empty(batch + (2, 6))
+    dqdd_dx[..., 0, 0] = x47
+    dqdd_dx[..., 0, 1] = x50
+    dqdd_dx[..., 0, 2] = x53
+    dqdd_dx[..., 0, 3] = x56
+    dqdd_dx[..., 0, 4] = x58
+    dqdd_dx[..., 0, 5] = x57
+    dqdd_dx[..., 1, 0] = x46
+    dqdd_dx[..., 1, 1] = x49
+    dqdd_dx[..., 1, 2] = x52
+    dqdd_dx[..., 1, 3] = x55
+    dqdd_dx[..., 1, 4] = x57
+    dqdd_dx[..., 1, 5] = D_inv2
+    return dqdd_dx
 
 
 def coriolis_b(q, p):
@@ -483,7 +720,7 @@ def centrifugal_c(q, p):
     del x5
     x8 = -s2*x2
     del x2, s2
-    x10 = l1*x8 + x6
+    x10 = x6 + l1*x8
     x11 = l1*x8
     del x8
     Cc = numpy.empty(batch + (2, 2))
@@ -511,9 +748,9 @@ def kinetic_energy(q, qd, p):
     l2 = p[1]
     m1 = p[2]
     m2 = p[3]
-    x1 = (l1*l1)*m1 + (l1*l1)*m2
+    x1 = m1*(l1*l1) + m2*(l1*l1)
     x2 = l2*m2
-    x3 = (l2*l2)*m2
+    x3 = m2*(l2*l2)
     c2 = numpy.cos(q2)
     x8 = qd1 + qd2
     x10 = l1*qd1
@@ -525,7 +762,7 @@ def kinetic_energy(q, qd, p):
     del x13
     x15 = x3*x8
     del x3
-    x16 = 2*x12*x2*x8 + x15*x8
+    x16 = x15*x8 + 2*x12*x2*x8
     del x2, x8, x12, x15
     x17 = 0.5*x14 + 0.5*x16
     del x14, x16
@@ -601,9 +838,9 @@ def regressor(q, qd, qdd, p):
     x1 = c1*g
     del c1
     x2 = -(qd1*qd1)
-    x3 = l1*x2 + x0
+    x3 = x0 + l1*x2
     del x2
-    x4 = l1*qdd1 + x1
+    x4 = x1 + l1*qdd1
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
     x5 = c2*x3 + s2*x4
@@ -616,11 +853,11 @@ def regressor(q, qd, qdd, p):
     x10 = numpy.sign(qd1)
     x11 = (numpy.sign(qd1)*numpy.sign(qd1))
     x12 = c2*x8 + s2*x9
-    x13 = -c2*x9 + s2*x8
+    x13 = s2*x8 - c2*x9
     del x9
-    x14 = l1*x12 + x6
+    x14 = x6 + l1*x12
     del x12
-    x15 = -l1*x13 - x5
+    x15 = -x5 - l1*x13
     del x13
     x16 = -c2*x6 - s2*x5
     del c2, s2
@@ -714,9 +951,9 @@ def base_regressor(q, qd, qdd, p):
     x1 = c1*g
     del c1
     x2 = -(qd1*qd1)
-    x3 = l1*x2 + x0
+    x3 = x0 + l1*x2
     del x2
-    x4 = l1*qdd1 + x1
+    x4 = x1 + l1*qdd1
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
     x5 = c2*x3 + s2*x4
@@ -729,11 +966,11 @@ def base_regressor(q, qd, qdd, p):
     x10 = numpy.sign(qd1)
     x11 = (numpy.sign(qd1)*numpy.sign(qd1))
     x12 = c2*x8 + s2*x9
-    x13 = -c2*x9 + s2*x8
+    x13 = s2*x8 - c2*x9
     del c2, s2, x9
-    x14 = l1*x12 + x6
+    x14 = x6 + l1*x12
     del x12
-    x15 = -l1*x13 - x5
+    x15 = -x5 - l1*x13
     del x13
     x19 = numpy.sign(qd2)
     x20 = (numpy.sign(qd2)*numpy.sign(qd2))
@@ -791,9 +1028,9 @@ def forward_kinematics(q, p):
     del c1
     x3 = l1*s1
     del s1
-    x4 = l2*x0 + x2
+    x4 = x2 + l2*x0
     del x2
-    x5 = -l2*x1 + x3
+    x5 = x3 - l2*x1
     del x3
     T = numpy.empty(batch + (4, 4))
     T[..., 0, 0] = x0
@@ -896,13 +1133,13 @@ def jacobian(q, p):
     del c1
     x3 = l1*s1
     del s1
-    x4 = l2*x0 + x2
+    x4 = x2 + l2*x0
     del x0
-    x5 = -l2*x1 + x3
+    x5 = x3 - l2*x1
     del x1
-    x6 = -x2 + x4
+    x6 = x4 - x2
     del x2
-    x7 = -x3 + x5
+    x7 = x5 - x3
     del x3
     J = numpy.empty(batch + (6, 2))
     J[..., 0, 0] = -x5
@@ -944,11 +1181,11 @@ def tool_jacobian(q, p):
     del c1
     x3 = l1*s1
     del s1
-    x4 = l2*x0 + x2
-    x5 = -l2*x1 + x3
-    x6 = -x2 + x4
+    x4 = x2 + l2*x0
+    x5 = x3 - l2*x1
+    x6 = x4 - x2
     del x2
-    x7 = -x3 + x5
+    x7 = x5 - x3
     del x3
     x8 = -x0*x5 - x1*x4
     x9 = x0*x4 - x1*x5
@@ -1001,7 +1238,7 @@ def jacobian_dot_qd(q, qd, p):
     x4 = qd1 + qd2
     x5 = -(x4*x4)
     del x4
-    x6 = l2*x5 + x2
+    x6 = x2 + l2*x5
     del x2, x5
     x7 = c1*c2 - s1*s2
     x8 = -c1*s2 - c2*s1
@@ -1034,16 +1271,16 @@ def task_inertia(q, p):
     l2 = p[1]
     m1 = p[2]
     m2 = p[3]
-    x1 = (l1*l1)*m1 + (l1*l1)*m2
+    x1 = m1*(l1*l1) + m2*(l1*l1)
     x2 = l2*m2
-    x3 = (l2*l2)*m2
+    x3 = m2*(l2*l2)
     c2 = numpy.cos(q2)
     x5 = c2*l1
-    x6 = x2*x5 + x3
+    x6 = x3 + x2*x5
     del x5
     x8 = c2*x2
     del x2
-    x10 = l1*x8 + x1 + x6
+    x10 = x1 + x6 + l1*x8
     del x1, x8
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
@@ -1055,9 +1292,9 @@ def task_inertia(q, p):
     del c1
     x9 = l1*s1
     del s1
-    x11 = l2*x0 + x7
+    x11 = x7 + l2*x0
     del x0
-    x12 = -l2*x4 + x9
+    x12 = x9 - l2*x4
     del x4
     x13 = x11 - x7
     del x7
@@ -1066,13 +1303,13 @@ def task_inertia(q, p):
     D_inv1 = 1.0/x10
     del x10
     L2_1 = D_inv1*x6
-    D2 = -L2_1*x6 + x3
+    D2 = x3 - L2_1*x6
     del x3, x6
     D_inv2 = 1.0/D2
     del D2
-    x15 = L2_1*x12 - x14
+    x15 = -x14 + L2_1*x12
     del x14
-    x16 = -L2_1*x11 + x13
+    x16 = x13 - L2_1*x11
     del x13, L2_1
     x17 = -D_inv1*x12
     x18 = D_inv2*x15
@@ -1080,7 +1317,7 @@ def task_inertia(q, p):
     del D_inv1
     x20 = D_inv2*x16
     del D_inv2
-    x21 = -x12*x17 + x15*x18
+    x21 = x15*x18 - x12*x17
     del x12, x15
     x22 = x11*x17 + x16*x18
     del x17, x18
@@ -1089,7 +1326,7 @@ def task_inertia(q, p):
     x24 = 1.0/x21
     del x21
     x25 = x22*x24
-    x26 = -x22*x25 + x23
+    x26 = x23 - x22*x25
     del x22, x23
     x27 = 1.0/x26
     del x26
@@ -1123,15 +1360,15 @@ def task_bias(q, qd, p):
     m1 = p[2]
     m2 = p[3]
     g = p[4]
-    x1 = (l1*l1)*m1 + (l1*l1)*m2
+    x1 = m1*(l1*l1) + m2*(l1*l1)
     x2 = l2*m2
-    x3 = (l2*l2)*m2
+    x3 = m2*(l2*l2)
     c2 = numpy.cos(q2)
     x5 = c2*l1
-    x6 = x2*x5 + x3
+    x6 = x3 + x2*x5
     del x5
     x8 = c2*x2
-    x10 = l1*x8 + x1 + x6
+    x10 = x1 + x6 + l1*x8
     del x1, x8
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
@@ -1140,8 +1377,8 @@ def task_bias(q, qd, p):
     x4 = -c1*s2 - c2*s1
     x7 = c1*l1
     x9 = l1*s1
-    x11 = l2*x0 + x7
-    x12 = -l2*x4 + x9
+    x11 = x7 + l2*x0
+    x12 = x9 - l2*x4
     x13 = x11 - x7
     del x7
     x14 = x12 - x9
@@ -1155,7 +1392,7 @@ def task_bias(q, qd, p):
     x19 = qd1 + qd2
     x20 = -(x19*x19)
     del x19
-    x21 = l2*x20 + x17
+    x21 = x17 + l2*x20
     del x17
     x22 = x0*x21 + x18*x4
     x23 = x0*x18 - x21*x4
@@ -1166,7 +1403,7 @@ def task_bias(q, qd, p):
     del x18
     x26 = s2*x24
     del x24
-    x27 = l1*x26 + x25
+    x27 = x25 + l1*x26
     del x26
     x28 = l1*m1 + l1*m2
     x29 = g*s1
@@ -1184,13 +1421,13 @@ def task_bias(q, qd, p):
     D_inv1 = 1.0/x10
     del x10
     L2_1 = D_inv1*x6
-    D2 = -L2_1*x6 + x3
+    D2 = x3 - L2_1*x6
     del x3, x6
     D_inv2 = 1.0/D2
     del D2
-    x35 = L2_1*x12 - x14
+    x35 = -x14 + L2_1*x12
     del x14
-    x36 = -L2_1*x11 + x13
+    x36 = x13 - L2_1*x11
     del x13
     x37 = -D_inv1*x12
     x38 = D_inv2*x35
@@ -1198,7 +1435,7 @@ def task_bias(q, qd, p):
     del D_inv1
     x40 = D_inv2*x36
     del D_inv2
-    x41 = -x12*x37 + x35*x38
+    x41 = x35*x38 - x12*x37
     del x12, x35
     x42 = x11*x37 + x36*x38
     x43 = x11*x39 + x36*x40
@@ -1206,7 +1443,7 @@ def task_bias(q, qd, p):
     x44 = 1.0/x41
     del x41
     x45 = x42*x44
-    x46 = -x42*x45 + x43
+    x46 = x43 - x42*x45
     del x42, x43
     x47 = 1.0/x46
     del x46
@@ -1214,13 +1451,13 @@ def task_bias(q, qd, p):
     del x27, x34
     x49 = x25 + x33
     del x25, x33
-    x50 = -L2_1*x48 + x49
+    x50 = x49 - L2_1*x48
     del L2_1, x49
     x51 = -x22 + x37*x48 + x38*x50
     del x22, x37, x38
     x52 = -x23 + x39*x48 + x40*x50
     del x23, x39, x40, x48, x50
-    x53 = -x45*x51 + x52
+    x53 = x52 - x45*x51
     del x52
     x54 = x47*x53
     del x47, x53

@@ -187,6 +187,26 @@ void puma560_tip_wrench(const double *PUMA560_RESTRICT q, const double *PUMA560_
 void puma560_forward_dynamics(const double *PUMA560_RESTRICT q, const double *PUMA560_RESTRICT qd, const double *PUMA560_RESTRICT tau, const double *PUMA560_RESTRICT f_tip, double *PUMA560_RESTRICT qdd);
 
 /*
+ * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
+ * Operations: 1112 mul, 771 add, 10 fn.
+ * q[6]: joint positions
+ * qd[6]: joint velocities
+ * qdd[6]: joint accelerations
+ * dtau_dx[72] (out): 6 x 12, row-major
+ */
+void puma560_inverse_dynamics_derivatives(const double *PUMA560_RESTRICT q, const double *PUMA560_RESTRICT qd, const double *PUMA560_RESTRICT qdd, double *PUMA560_RESTRICT dtau_dx);
+
+/*
+ * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
+ * Operations: 1898 mul, 1398 add, 22 fn.
+ * q[6]: joint positions
+ * qd[6]: joint velocities
+ * tau[6]: joint forces/torques
+ * dqdd_dx[108] (out): 6 x 18, row-major
+ */
+void puma560_forward_dynamics_derivatives(const double *PUMA560_RESTRICT q, const double *PUMA560_RESTRICT qd, const double *PUMA560_RESTRICT tau, double *PUMA560_RESTRICT dqdd_dx);
+
+/*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
  * Operations: 632 mul, 318 add, 10 fn.
  * q[6]: joint positions

@@ -184,6 +184,26 @@ void stanford_tip_wrench(const double *STANFORD_RESTRICT q, const double *STANFO
 void stanford_forward_dynamics(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT tau, const double *STANFORD_RESTRICT f_tip, double *STANFORD_RESTRICT qdd);
 
 /*
+ * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
+ * Operations: 909 mul, 647 add, 8 fn.
+ * q[6]: joint positions
+ * qd[6]: joint velocities
+ * qdd[6]: joint accelerations
+ * dtau_dx[72] (out): 6 x 12, row-major
+ */
+void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT qdd, double *STANFORD_RESTRICT dtau_dx);
+
+/*
+ * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
+ * Operations: 1656 mul, 1253 add, 8 fn.
+ * q[6]: joint positions
+ * qd[6]: joint velocities
+ * tau[6]: joint forces/torques
+ * dqdd_dx[108] (out): 6 x 18, row-major
+ */
+void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT tau, double *STANFORD_RESTRICT dqdd_dx);
+
+/*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
  * Operations: 504 mul, 249 add, 8 fn.
  * q[6]: joint positions

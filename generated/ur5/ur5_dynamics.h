@@ -187,6 +187,26 @@ void ur5_tip_wrench(const double *UR5_RESTRICT q, const double *UR5_RESTRICT f_t
 void ur5_forward_dynamics(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT tau, const double *UR5_RESTRICT f_tip, double *UR5_RESTRICT qdd);
 
 /*
+ * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
+ * Operations: 947 mul, 653 add, 10 fn.
+ * q[6]: joint positions
+ * qd[6]: joint velocities
+ * qdd[6]: joint accelerations
+ * dtau_dx[72] (out): 6 x 12, row-major
+ */
+void ur5_inverse_dynamics_derivatives(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT qdd, double *UR5_RESTRICT dtau_dx);
+
+/*
+ * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
+ * Operations: 1670 mul, 1225 add, 10 fn.
+ * q[6]: joint positions
+ * qd[6]: joint velocities
+ * tau[6]: joint forces/torques
+ * dqdd_dx[108] (out): 6 x 18, row-major
+ */
+void ur5_forward_dynamics_derivatives(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT tau, double *UR5_RESTRICT dqdd_dx);
+
+/*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
  * Operations: 398 mul, 199 add, 10 fn.
  * q[6]: joint positions
