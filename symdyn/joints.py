@@ -3,6 +3,9 @@
 
 A joint moves link i relative to its parent by Motion(theta), theta = q_i + offset_i, along or about
 its `axis` Z (in joint frame {i}); it has one position and one velocity coordinate (nq = nv = 1).
+A free-flyer (`FreeFlyer`, Pinocchio's `JointModelFreeFlyer`, Featherstone 4.4's 6-DOF joint)
+moves a floating base: q = (p; quat_x, quat_y, quat_z, quat_w) (nq = 7), v = (base linear
+velocity; angular velocity), both in the body frame (nv = 6), S = identity.
 Its motion subspace S splits into an angular and a linear part (Featherstone 4.4, Table 4.1):
 revolute S = (Z; 0), prismatic S = (0; Z). From S follow the joint force (tau = S^T (n; f), Craig
 6.53), the wrench of a unit joint acceleration of a composite body (Featherstone 6.2) and the
@@ -19,10 +22,12 @@ import sympy as sp
 
 from . import spatial
 
-__all__ = ["REVOLUTE", "PRISMATIC", "JOINT_TYPES", "JointModel", "Revolute", "Prismatic", "model", "axis_norm"]
+__all__ = ["REVOLUTE", "PRISMATIC", "FLOATING", "JOINT_TYPES", "JointModel", "Revolute", "Prismatic", "FreeFlyer", "model",
+           "axis_norm", "quaternion_rotation"]
 
 REVOLUTE = "revolute"
 PRISMATIC = "prismatic"
+FLOATING = "floating"
 
 
 def axis_norm(axis) -> sp.Expr:
@@ -116,8 +121,51 @@ class Prismatic(JointModel):
         return m * Z, MS.cross(Z)
 
 
-_MODELS = {m.name: m for m in (Revolute(), Prismatic())}
-JOINT_TYPES = tuple(_MODELS)
+def quaternion_rotation(x, y, z, w) -> sp.Matrix:
+    """The rotation matrix of the unit quaternion w + x i + y j + z k (Eigen's `toRotationMatrix`,
+    as Pinocchio's free-flyer; the quaternion is not normalized)."""
+    return sp.Matrix([
+        [1 - 2 * (y**2 + z**2), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x**2 + z**2), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x**2 + y**2)],
+    ])
+
+
+class FreeFlyer(JointModel):
+    """The 6-DOF joint of a floating base (Featherstone 4.4, Pinocchio's free-flyer): the motion is
+    the rotation of the quaternion q[3:7] and the translation q[0:3] (`placement`); the velocity
+    v = (linear; angular) in the body frame, S = 1_6 with the angular part first in symdyn's
+    (angular; linear) order. The joint force is the net wrench (force; moment) on the body, in
+    Pinocchio's order. Its axis and offset are unused."""
+
+    name = FLOATING
+    nq = 7
+    nv = 6
+
+    def placement(self, q) -> tuple[sp.Matrix, sp.Matrix]:
+        """(R, p) of the body in its parent's frame for q = (p_x, p_y, p_z, x, y, z, w)."""
+        return quaternion_rotation(*q[3:7]), sp.Matrix(q[0:3])
+
+    def subspace(self, Z):
+        return sp.Matrix.hstack(sp.zeros(3, 3), sp.eye(3)), sp.Matrix.hstack(sp.eye(3), sp.zeros(3, 3))
+
+    def project(self, Z, n, f):
+        return list(f) + list(n)
+
+    def unit_wrench(self, Z, m, MS, J):
+        """Columns 0-2: a unit linear acceleration e_k, F = m e_k, N = MS x e_k; columns 3-5: a unit
+        angular one, F = e_k x MS, N = J e_k (the spatial inertia's columns, Featherstone 2.13)."""
+        E = sp.eye(3)
+        F = sp.Matrix.hstack(*[m * E[:, k] for k in range(3)], *[E[:, k].cross(MS) for k in range(3)])
+        N = sp.Matrix.hstack(*[MS.cross(E[:, k]) for k in range(3)], J)
+        return F, N
+
+    def screw(self, Z, point):
+        raise NotImplementedError("the screw axis of a free-flyer")
+
+
+_MODELS = {m.name: m for m in (Revolute(), Prismatic(), FreeFlyer())}
+JOINT_TYPES = (REVOLUTE, PRISMATIC)  # the joints a description names; FLOATING is the root's (`Robot.floating_base`)
 
 
 def model(name: str) -> JointModel:

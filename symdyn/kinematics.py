@@ -28,7 +28,7 @@ class JointTransforms:
 
     def __init__(self, robot: Robot, q: Sequence, record: Hook = no_record, trig: dict | None = None):
         self.robot = robot
-        self.q = list(q)
+        self.q = robot.per_link(q, "q")  # one entry per link (a free-flyer's 7 as a list)
         self.record = record
         self.trig = {} if trig is None else trig
         self._cs: dict[int, tuple] = {}
@@ -41,7 +41,8 @@ class JointTransforms:
         q = self.q[i]
         if isinstance(q, sp.Symbol) and rest in (sp.sin(q), sp.cos(q)):
             prefix = "s" if isinstance(rest, sp.sin) else "c"
-            symbol = self.record(rest, name=f"{prefix}{i + 1}") if self.record is not no_record else rest
+            k = q.name[1:] if self.robot.floating and q.name[1:].isdigit() else i + 1  # c8 = cos(q8)
+            symbol = self.record(rest, name=f"{prefix}{k}") if self.record is not no_record else rest
             if isinstance(symbol, sp.Symbol):
                 self.trig[symbol] = rest
             return coeff * symbol
@@ -62,13 +63,19 @@ class JointTransforms:
         """The rotation of the joint's own motion (identity for a prismatic joint)."""
         if i not in self._Rj:
             link = self.robot.links[i]
-            self._Rj[i] = link.joint_model.rotation(link.axis, lambda: self.cos_sin(i))
+            if link.joint_model.nq > 1:  # a free-flyer: the quaternion's rotation, named
+                self._Rj[i] = link.joint_model.placement(self.q[i])[0].applyfunc(self.record)
+            else:
+                self._Rj[i] = link.joint_model.rotation(link.axis, lambda: self.cos_sin(i))
         return self._Rj[i]
 
     def joint_motion(self, i: int) -> sp.Matrix:
         """Motion_i(q_i + offset_i) as a 4x4 transform."""
         link = self.robot.links[i]
-        translation = link.joint_model.translation(link.axis) * (self.q[i] + link.offset)
+        if link.joint_model.nq > 1:
+            translation = link.joint_model.placement(self.q[i])[1]
+        else:
+            translation = link.joint_model.translation(link.axis) * (self.q[i] + link.offset)
         return spatial.transform(self.joint_rotation(i), translation)
 
     def to_child(self, i: int, v) -> sp.Matrix:
@@ -86,8 +93,11 @@ class JointTransforms:
         """^{p}P_{i}: the origin of joint frame i in the parent's joint frame."""
         if i not in self._P:
             link = self.robot.links[i]
-            direction = link.joint_model.translation(link.axis)  # zero unless the joint slides
-            p = sp.Matrix(link.X_tree[:3, 3]) + link.X_tree[:3, :3] * direction * (self.q[i] + link.offset)
+            if link.joint_model.nq > 1:  # a free-flyer's position
+                p = sp.Matrix(link.X_tree[:3, 3]) + link.X_tree[:3, :3] * link.joint_model.placement(self.q[i])[1]
+            else:
+                direction = link.joint_model.translation(link.axis)  # zero unless the joint slides
+                p = sp.Matrix(link.X_tree[:3, 3]) + link.X_tree[:3, :3] * direction * (self.q[i] + link.offset)
             self._P[i] = named_vector(self.record, p)
         return self._P[i]
 

@@ -153,7 +153,7 @@ def check_inertia(mass, inertia: sp.Matrix, where: str, tolerance: float = 1e-9,
 
 def joint_model(joint: str, where: str) -> joints.JointModel:
     """The joint model of a joint type name; an unknown name is a `ModelError` at `where`."""
-    if joint not in JOINT_TYPES:
+    if joint not in JOINT_TYPES and joint != joints.FLOATING:
         raise ModelError(where, f"unknown joint type {joint!r} (expected {' or '.join(JOINT_TYPES)})")
     return joints.model(joint)
 
@@ -305,23 +305,96 @@ class Robot:
             if m.joint == m.leader or m.joint in followers:
                 raise ModelError(where, "its joint follows itself or two leaders")
             followers.add(m.joint)
+        for i, link in enumerate(self.links):
+            if link.joint == joints.FLOATING and (i != 0 or link.parent != -1):
+                raise ModelError(f"link {link.name!r}", "only the root link (the first, on the base) may float")
+            if i > 0 and link.parent < 0 and self.floating:
+                raise ModelError(f"link {link.name!r}", "a floating base must be the only root: its parent index is -1")
+        if self.floating and self.mimic:
+            raise ModelError(f"robot {self.name!r}", "a floating base with mimic joints is not supported")
         if any(m.leader in followers for m in self.mimic):
             raise ModelError(f"robot {self.name!r}", "a mimic joint's leader must be independent (resolve mimic chains first)")
         if len(followers) == len(self.links):
             raise ModelError(f"robot {self.name!r}", "has no independent joints")
 
     def __repr__(self) -> str:
-        joints = "".join("P" if link.joint == PRISMATIC else "R" for link in self.links)
+        kinds = "".join({PRISMATIC: "P", joints.FLOATING: "F"}.get(link.joint, "R") for link in self.links)
         convention = f", {self.convention}" if self.convention else ""
         p = self.parameters()
         shown = ", ".join(s.name for s in p[:6]) + (", ..." if len(p) > 6 else "")
         params = f", {len(p)} parameters ({shown})" if p else ""
-        return f"<Robot {self.name!r}: {self.dof} joints {joints}{convention}{params}>"
+        return f"<Robot {self.name!r}: {self.dof} joints {kinds}{convention}{params}>"
 
     @property
     def dof(self) -> int:
         """The number of independent joints (the coordinates q): every link's joint less the mimic ones."""
         return len(self.links) - len(self.mimic)
+
+    @property
+    def floating(self) -> bool:
+        """Whether the root link is a free body (`floating_base`): q and v then start with its 7 and 6
+        free-flyer coordinates (`symdyn.joints.FreeFlyer`)."""
+        return self.links[0].joint == joints.FLOATING
+
+    @property
+    def nq(self) -> int:
+        """The size of the configuration q: `dof` (where a floating base's free-flyer counts once),
+        plus 6 with a floating base (its position and quaternion take 7)."""
+        return sum(self.links[i].joint_model.nq for i in self.coordinates)
+
+    @property
+    def nv(self) -> int:
+        """The size of the velocity v (qd) and of the acceleration and force vectors: `dof`, plus 5
+        with a floating base (its linear and angular velocity take 6)."""
+        return sum(self.links[i].joint_model.nv for i in self.coordinates)
+
+    def v_index(self) -> tuple[int, ...]:
+        """Per link, the index of its first velocity coordinate (the link index without a floating base)."""
+        out, k = [], 0
+        for link in self.links:
+            out.append(k)
+            k += link.joint_model.nv
+        return tuple(out)
+
+    @property
+    def v_parents(self) -> tuple[int, ...]:
+        """Per velocity coordinate, the one before it on the path to the base (-1 for none): the
+        parents of the tree of `parents` with a free-flyer's six as a chain (M's sparsity)."""
+        start = self.v_index()
+        out = []
+        for i, link in enumerate(self.links):
+            p = link.parent
+            out.append(start[p] + self.links[p].joint_model.nv - 1 if p >= 0 else -1)
+            out += [start[i] + k for k in range(link.joint_model.nv - 1)]
+        return tuple(out)
+
+    def per_link(self, values, kind: str = "v") -> list:
+        """A flat q (`kind` "q") or v vector as one entry per link: a number for a one-DOF joint, a
+        list for a free-flyer; a vector that is already per link comes back as it is."""
+        values = list(values)
+        if not self.floating or len(values) == len(self.links):
+            return values
+        out, k = [], 0
+        for link in self.links:
+            size = link.joint_model.nq if kind == "q" else link.joint_model.nv
+            out.append(values[k] if size == 1 else values[k:k + size])
+            k += size
+        return out
+
+    def floating_base(self, name: str = "base", mass=0, com=(0, 0, 0), inertia=None, gravity=None) -> "Robot":
+        """This robot on a free body called `name` (mass, centre of mass, inertia about it, in its
+        frame), which becomes link 0 with a free-flyer joint (`symdyn.joints.FreeFlyer`); the links'
+        parent -1 becomes the body, gravity is the world's (default: this robot's, now in the
+        world frame the free-flyer is placed in)."""
+        if self.floating:
+            raise ModelError(f"robot {self.name!r}", "already has a floating base")
+        base = Link(name, -1, joints.FLOATING, joint_name="root_joint", mass=mass, com=tuple(com),
+                    inertia=sp.zeros(3) if inertia is None else inertia)
+        links = (base,) + tuple(link.replace(parent=link.parent + 1) for link in self.links)
+        frames = tuple(dataclasses.replace(f, link=f.link + 1) for f in self.frames)
+        mimic = tuple(dataclasses.replace(m, joint=m.joint + 1, leader=m.leader + 1) for m in self.mimic)
+        return self.replace(links=links, frames=frames, mimic=mimic, gravity=self.gravity if gravity is None else gravity,
+                            tool_link=None if self.tool_link is None else self.tool_link + 1)
 
     @property
     def coordinates(self) -> tuple[int, ...]:
@@ -391,10 +464,10 @@ class Robot:
 
     # -- symbols -----------------------------------------------------------------------------
     def joint_symbols(self) -> tuple[tuple[sp.Symbol, ...], tuple[sp.Symbol, ...], tuple[sp.Symbol, ...]]:
-        """The symbols q1..qn, qd1..qdn, qdd1..qddn."""
-        n = range(1, self.dof + 1)
+        """The symbols q1..qn, qd1..qdn, qdd1..qddn (q1..q_nq and qd1..qd_nv with a floating base)."""
+        n = range(1, self.nv + 1)
         return (
-            tuple(sp.Symbol(f"q{i}", real=True) for i in n),
+            tuple(sp.Symbol(f"q{i}", real=True) for i in range(1, self.nq + 1)),
             tuple(sp.Symbol(f"qd{i}", real=True) for i in n),
             tuple(sp.Symbol(f"qdd{i}", real=True) for i in n),
         )

@@ -50,7 +50,7 @@ class Derivation:
             raise ValueError(f"unknown method {method!r}; choose from {', '.join(map(repr, METHODS))}")
         self.robot = robot
         self.method = method
-        self.n = robot.dof
+        self.n = robot.nv  # the size of qd, qdd and tau (robot.dof without a floating base)
         self.q, self.qd, self.qdd = robot.joint_symbols()
         self.f_tip = tip_symbols()
         self.parameters = robot.parameters() if parameters is None else tuple(parameters)
@@ -58,7 +58,9 @@ class Derivation:
         # (regrouped by the recursion), and the drive parameters of every joint
         self.bodies = bodies
         self.base = base  # the base parameters, when already known (a base-parameter derivation)
-        self.drives = [drive(link) for link in robot.links] if drives is None else list(drives)
+        if drives is None:  # per velocity coordinate: a free-flyer's six have no drive
+            drives = [drive(link) for link in robot.links for _ in range(link.joint_model.nv)]
+        self.drives = list(drives)
         self.zeros = [0] * self.n
         self.trig = {} if trig is None else trig
         self.programs = {} if programs is None else programs

@@ -63,22 +63,31 @@ def mass_matrix(robot: Robot, q, record: Callable, kinematics: JointTransforms |
     if bodies is None:
         bodies = origin_inertias(robot, record, regroup)
     composite = [[m, sp.Matrix(MS), sp.Matrix(J)] for m, MS, J in bodies]
-    M = sp.zeros(n, n)
+    start = robot.v_index()  # a free-flyer's six columns and rows side by side
+    M = sp.zeros(robot.nv, robot.nv)
+
+    def put(p: int, i: int, value) -> None:
+        """M's rows of joint p (a number, or a free-flyer's list of six) in column i."""
+        rows = value if isinstance(value, list) else [value]
+        for r, x in enumerate(rows):
+            M[start[p] + r, i] = M[i, start[p] + r] = record(x)
+
     for i in reversed(range(n)):
         link = robot.links[i]
         m, MS, J = composite[i]
         Z = sp.Matrix(link.axis)
-        F, N = link.joint_model.unit_wrench(Z, m, MS, J)
-        F = F.applyfunc(record)
-        N = N.applyfunc(record)
-        M[i, i] = record(link.joint_model.project(Z, N, F))
-        k = i
-        while robot.links[k].parent >= 0:
-            p = robot.links[k].parent
-            F = kin.to_parent(k, F)
-            N = (kin.to_parent(k, N) + kin.origin(k).cross(F)).applyfunc(record)
-            M[p, i] = M[i, p] = record(robot.links[p].joint_model.project(sp.Matrix(robot.links[p].axis), N, F))
-            k = p
+        wrenches = link.joint_model.unit_wrench(Z, m, MS, J)
+        for c in range(link.joint_model.nv):
+            F = wrenches[0][:, c].applyfunc(record)
+            N = wrenches[1][:, c].applyfunc(record)
+            put(i, start[i] + c, link.joint_model.project(Z, N, F))
+            k = i
+            while robot.links[k].parent >= 0:
+                p = robot.links[k].parent
+                F = kin.to_parent(k, F)
+                N = (kin.to_parent(k, N) + kin.origin(k).cross(F)).applyfunc(record)
+                put(p, start[i] + c, robot.links[p].joint_model.project(sp.Matrix(robot.links[p].axis), N, F))
+                k = p
         if link.parent >= 0:
             P = kin.origin(i)  # (named in this order: P, R MS, R J R^T)
             h = kin.to_parent(i, MS)

@@ -3,7 +3,8 @@ program: the mass matrix and the bias merged (shared sines, cosines and sub-expr
 once), then an unrolled LDL^T factorization of M (Golub & Van Loan 4.1.2) and the two triangular
 solves. No matrix inverse. On a tree (links with branches, no mimic joints) M's entries between
 branches are zero, and the factorization is Featherstone's M = L^T D L from the leaves (RBDA 6.5,
-`ltdl_factor`), which keeps that sparsity (no fill-in); LDL^T from the root would fill it in.
+`ltdl_factor`), which keeps that sparsity (no fill-in); LDL^T from the root would fill it in. A floating base's six coordinates are a chain at the
+root of that tree (`Robot.v_parents`; the floating-base factorization of RBDA 9.3).
 
 A pivot D_j that is exactly zero in the program (joint j moves no mass and no inertia about its
 axis, or moves exactly what an earlier joint moves) makes M(q) singular at every configuration:
@@ -188,9 +189,9 @@ def forward_dynamics(d):
     M = merger.add(d.programs["mass_matrix"])
     bias = merger.add(d.programs["inverse_dynamics"], {s: sp.Integer(0) for s in d.qdd})
     r = [merger.record(tau[i] - bias[i]) for i in range(d.n)]
-    tree = not d.robot.mimic and not d.robot.is_chain()
+    tree = not d.robot.mimic and (not d.robot.is_chain() or d.robot.floating)
     try:
-        qdd = ltdl_solve(M, r, d.robot.parents, merger.record) if tree else ldl_solve(M, r, merger.record)
+        qdd = ltdl_solve(M, r, d.robot.v_parents, merger.record) if tree else ldl_solve(M, r, merger.record)
     except ZeroPivot as exc:
         raise singular_joint(d.robot, exc.index, sp.sympify(M[exc.index, exc.index]).is_zero) from None
     return merger.program("forward_dynamics", d.inputs("forward_dynamics"), sp.Matrix(qdd), d.doc("forward_dynamics"))

@@ -92,6 +92,7 @@ def outward(robot: Robot, q, qd, qdd, kin: JointTransforms, record: Hook = no_re
     n = len(robot.links)
     bilinear = qd2 is not None
     qd2 = qd if qd2 is None else qd2
+    qd, qdd, qd2 = robot.per_link(qd), robot.per_link(qdd), robot.per_link(qd2)
     zero = sp.zeros(3, 1)
     if bilinear and (gravity or any(x != 0 for x in qdd)):
         raise ValueError("the bilinear form takes no gravity, tip wrench or acceleration")
@@ -130,6 +131,12 @@ def outward(robot: Robot, q, qd, qdd, kin: JointTransforms, record: Hook = no_re
         Rwd = kin.to_child(i, wd_p)
         vd_i = kin.to_child(i, lin)
         Sw, Sv = link.joint_model.subspace(Z)
+        if link.joint_model.nv > 1:
+            _free_motion(motion, i, (Rw, Rw2, Rwd, vd_i), (Sw, Sv), (qd[i], qd2[i], qdd[i]), sym, record)
+            U[i] = U_matrix(w[i], w2[i], wd[i])
+            if each is not None:
+                each(motion, i)
+            continue
         w[i] = named_vector(record, Rw + qd[i] * Sw)
         w2[i] = w[i] if not bilinear else named_vector(record, Rw2 + qd2[i] * Sw)
         wd[i] = named_vector(record, Rwd + sym(lambda a, b: a.cross(b * Sw), Rw, qd[i], Rw2, qd2[i]) + qdd[i] * Sw)
@@ -140,12 +147,27 @@ def outward(robot: Robot, q, qd, qdd, kin: JointTransforms, record: Hook = no_re
     return motion
 
 
+def _free_motion(motion: Motion, i: int, carried, S, rates, sym, record: Hook) -> None:
+    """Link i's w, w2, wd, vd for a joint of several velocities (a free-flyer: v = S qd, the body's
+    velocity relative to the parent in its own frame): w = Rw + S_w qd, wd = Rwd + Rw x S_w qd + S_w qdd,
+    vd = Rvd + (Rw + w) x S_v qd + S_v qdd (the relative linear velocity seen from the parent, its
+    Coriolis term and the rotation of its own frame; Featherstone 2.9's classical acceleration)."""
+    (Rw, Rw2, Rwd, vd_in), (Sw, Sv), (qd, qd2, qdd) = carried, S, rates
+    qd, qd2, qdd = sp.Matrix(qd), sp.Matrix(qd2), sp.Matrix(qdd)
+    motion.w[i] = named_vector(record, Rw + Sw * qd)
+    motion.w2[i] = motion.w[i] if not motion.bilinear else named_vector(record, Rw2 + Sw * qd2)
+    motion.wd[i] = named_vector(record, Rwd + sym(lambda a, b: a.cross(Sw * b), Rw, qd, Rw2, qd2) + Sw * qdd)
+    motion.vd[i] = named_vector(record, vd_in + sym(lambda a, b: a.cross(Sv * b), Rw + motion.w[i], qd,
+                                                    Rw2 + motion.w2[i], qd2) + Sv * qdd)
+
+
 def velocities(robot: Robot, q, qd, kin: JointTransforms, record: Hook = no_record) -> tuple[list, list]:
     """Per link the angular velocity w_i and the linear velocity v_i of its joint-frame origin, both
     in its joint frame: the velocity-only `outward` pass (qdd = 0, gravity off) for w_i, and
     v_i = ^{i}_{p}R (v_p + w_p x P_i) + qd_i S_v (Craig 5.7 and 5.13; S_v = 0 revolute, Z prismatic)."""
-    n = robot.dof
-    w = outward(robot, q, qd, [0] * n, kin, record, gravity=False).w
+    n = len(robot.links)
+    w = outward(robot, q, qd, [0] * robot.nv, kin, record, gravity=False).w
+    qd = robot.per_link(qd)
     v = [None] * n
     for i, link in enumerate(robot.links):
         p = link.parent
@@ -154,7 +176,7 @@ def velocities(robot: Robot, q, qd, kin: JointTransforms, record: Hook = no_reco
             v_i = sp.zeros(3, 1)
         else:
             v_i = kin.to_child(i, named_vector(record, v[p] + w[p].cross(kin.origin(i))))
-        v[i] = named_vector(record, v_i + qd[i] * Sv)
+        v[i] = named_vector(record, v_i + (Sv * sp.Matrix(qd[i]) if link.joint_model.nv > 1 else qd[i] * Sv))
     return w, v
 
 
@@ -195,14 +217,15 @@ def inward(robot: Robot, kin: JointTransforms, F: Sequence, N: Sequence, record:
         f[i] = named_vector(record, f[i])
         nm[i] = named_vector(record, nm[i])
         Z = sp.Matrix(link.axis)
-        tau[i] = record(link.joint_model.project(Z, nm[i], f[i]))
+        tau[i] = link.joint_model.project(Z, nm[i], f[i])
+        tau[i] = [record(x) for x in tau[i]] if isinstance(tau[i], list) else record(tau[i])
         p = link.parent
         if p >= 0:
             Rf = kin.to_parent(i, f[i])
             Rn = kin.to_parent(i, nm[i])
             f[p] = f[p] + Rf
             nm[p] = nm[p] + Rn + kin.origin(i).cross(Rf)
-    return tau
+    return [x for t in tau for x in (t if isinstance(t, list) else [t])]  # per velocity coordinate
 
 
 def modern_robotics(

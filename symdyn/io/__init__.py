@@ -20,20 +20,24 @@ __all__ = ["load", "load_source", "read_urdf", "parse_urdf", "read_description",
 
 def load_source(source: str | os.PathLike, *, base: str | None = None, tip: str | None = None,
                 tips: Sequence[str] | None = None, all_joints: bool = False, strict: bool = False,
-                allow_nonphysical: bool = False, xacro_args: dict[str, str] | None = None) -> Robot:
+                allow_nonphysical: bool = False, xacro_args: dict[str, str] | None = None,
+                floating: bool = False) -> Robot:
     """A robot from a `.urdf` file (the joints from `base` to `tip`, or to each of `tips`, or with
     `all_joints` every moving joint; `strict` refuses what would only be warned about;
     `allow_nonphysical` loads inertias outside the triangle inequality as given, with a warning
     per link), a `.xacro` file (expanded first with `xacro_args`, `symdyn.io.xacro_files`), a
     `.toml` description file, or the name of a bundled robot (`symdyn.robots.load`): the command
-    line's SOURCE. This is `symdyn.load`."""
+    line's SOURCE. With `floating`, the base is a free body on Pinocchio's free-flyer
+    (`symdyn.model.Robot.floating_base`; q of size nq = n + 7, v of size nv = n + 6). This is
+    `symdyn.load`."""
     extension = os.path.splitext(os.fspath(source))[1].lower()
     if xacro_args and not is_xacro(source):
         raise ModelError(os.path.basename(source), "xacro arguments apply to .xacro files only")
     if tip is not None and tips:
         raise ModelError(os.path.basename(os.fspath(source)), "give tip or tips, not both")
     tips = [tip] if tip is not None else list(tips or [])
-    urdf = dict(base=base, tips=tips or None, all_joints=all_joints, strict=strict, allow_nonphysical=allow_nonphysical)
+    urdf = dict(base=base, tips=tips or None, all_joints=all_joints, strict=strict, allow_nonphysical=allow_nonphysical,
+                floating=floating)
     if is_xacro(source):
         text = expand(source, xacro_args)
         return parse_urdf(text, filename=os.path.basename(source), **urdf)
@@ -44,14 +48,15 @@ def load_source(source: str | os.PathLike, *, base: str | None = None, tip: str 
     if extension == ".toml":
         if chosen:
             raise ModelError(os.path.basename(source), f"{' and '.join(chosen)} {'apply' if len(chosen) > 1 else 'applies'} to URDF files only")
-        return read_description(source, allow_nonphysical=allow_nonphysical)
+        return read_description(source, allow_nonphysical=allow_nonphysical, floating=floating)
     if extension:
         raise ModelError(os.path.basename(source), "unknown file type: expected a .urdf, .xacro or .toml file or a bundled robot name")
     from .. import robots
 
     if chosen:
         raise ModelError(f"robot {source!r}", f"{' and '.join(chosen)} {'apply' if len(chosen) > 1 else 'applies'} to URDF files only")
-    return robots.load(source)
+    robot = robots.load(source)
+    return robot.floating_base() if floating and not robot.floating else robot
 
 
 load = load_source

@@ -32,7 +32,8 @@ __all__ = ["read_description", "parse_description", "CONVENTIONS", "MAX_BYTES", 
 CONVENTIONS = ("dh", "mdh", "poe")
 MAX_BYTES = 1024 * 1024
 
-TOP_KEYS = ("name", "convention", "gravity", "tool", "source", "parameters", "joint")
+TOP_KEYS = ("name", "convention", "gravity", "tool", "source", "parameters", "base", "joint")
+BASES = ("fixed", "floating")  # `base = "floating"`: the base is a free body (`Robot.floating_base`)
 DYNAMIC_KEYS = ("mass", "inertia", "viscous", "coulomb", "motor_inertia", "gear_ratio", "limits")
 JOINT_KEYS = {
     "dh": ("name", "parent", "type", "a", "alpha", "d", "theta", "com") + DYNAMIC_KEYS,
@@ -169,10 +170,12 @@ def _kind(value) -> str:
     return {dict: "a table", list: "a list", str: "a string", bool: "a boolean"}.get(type(value), type(value).__name__)
 
 
-def parse_description(text: str, *, filename: str = "robot.toml", allow_nonphysical: bool = False) -> Robot:
+def parse_description(text: str, *, filename: str = "robot.toml", allow_nonphysical: bool = False,
+                      floating: bool = False) -> Robot:
     """The robot described by the TOML `text` (see `docs/description-format.md`); with
     `allow_nonphysical`, inertias outside the triangle inequality are used as given, one
-    `ModelWarning` per joint."""
+    `ModelWarning` per joint; with `floating` (or the file's `base = "floating"`) the base is a
+    massless free body on Pinocchio's free-flyer."""
     if len(text) > MAX_BYTES:
         raise ModelError(filename, f"file larger than {MAX_BYTES} bytes")
     try:
@@ -195,6 +198,9 @@ def parse_description(text: str, *, filename: str = "robot.toml", allow_nonphysi
     for key, value in (("name", name), ("source", source)):
         if not isinstance(value, str):
             reader.fail(key, f"expected a string, got {_kind(value)}")
+    base = data.get("base", "fixed")
+    if base not in BASES:
+        reader.fail("base", f"expected {' or '.join(map(repr, BASES))}, got {base!r}")
     gravity = reader.vector(data["gravity"], 3, "gravity") if "gravity" in data else DEFAULT_GRAVITY
     tool = reader.pose(data["tool"], "tool") if "tool" in data else None
     joints = data.get("joint")
@@ -221,8 +227,9 @@ def parse_description(text: str, *, filename: str = "robot.toml", allow_nonphysi
     n = len(robot.links)
     frame = {"dh": f"DH frame {{{n}}}", "mdh": f"frame {{{n}}}", "poe": f"link {n}'s frame (M_{{{n},{n + 1}}})"}[convention]
     chosen = f"[tool] of {filename}, in {frame}" if tool is not None else f"{frame}: {filename} has no [tool]"
-    return robot.replace(parameter_order=tuple(reader.declared),  # p in the order of [parameters] symbols
-                         provenance=(("tool frame", chosen),))
+    robot = robot.replace(parameter_order=tuple(reader.declared),  # p in the order of [parameters] symbols
+                          provenance=(("tool frame", chosen),))
+    return robot.floating_base() if floating or base == "floating" else robot
 
 
 def _row(reader: _Reader, row, convention: str, path: str) -> tuple[DH, dict]:
@@ -289,11 +296,11 @@ def _from_poe(reader: _Reader, rows, *, name, gravity, tool, source) -> Robot:
     return robot.replace(links=tuple(links))
 
 
-def read_description(path: str | os.PathLike, *, allow_nonphysical: bool = False) -> Robot:
-    """The robot described by the TOML file `path` (`allow_nonphysical` as in `parse_description`)."""
+def read_description(path: str | os.PathLike, *, allow_nonphysical: bool = False, floating: bool = False) -> Robot:
+    """The robot described by the TOML file `path` (`allow_nonphysical`, `floating` as in `parse_description`)."""
     filename, data = read_bounded(path, MAX_BYTES)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise ModelError(filename, f"not UTF-8 text: {exc.reason} at byte {exc.start}") from None
-    return parse_description(text, filename=filename, allow_nonphysical=allow_nonphysical)
+    return parse_description(text, filename=filename, allow_nonphysical=allow_nonphysical, floating=floating)

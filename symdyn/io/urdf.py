@@ -513,13 +513,22 @@ def parse_urdf(
     zero_tolerance: float = ZERO_TOLERANCE,
     strict: bool = False,
     allow_nonphysical: bool = False,
+    floating: bool = False,
 ) -> Robot:
     """The chain from `base` to `tip` of the URDF text `data` (see the module docstring), or the
     tree of the paths from `base` to each of `tips`, or with `all_joints` every moving joint below
     `base` (the section "Trees" of the module docstring); `strict`
     refuses what is otherwise only a `ModelWarning` (moving links without inertial data);
     `allow_nonphysical` loads inertias that violate the triangle inequality as given, with one
-    `ModelWarning` per link."""
+    `ModelWarning` per link. With `floating` the base link (with what is fixed to it) is a free
+    body on Pinocchio's free-flyer (`Robot.floating_base`), gravity (0, 0, -9.81) in the world."""
+    robot = _parse(data, filename, base, tip, tips, all_joints, tolerance, zero_tolerance, strict, allow_nonphysical,
+                   floating)
+    return robot
+
+
+def _parse(data, filename, base, tip, tips, all_joints, tolerance, zero_tolerance, strict, allow_nonphysical,
+           floating) -> Robot:
     doc = _Document(_parse_xml(data, filename), filename, _Exactness(tolerance, zero_tolerance), allow_nonphysical,
                     strict)
     base = doc.root if base is None else base
@@ -574,6 +583,7 @@ def parse_urdf(
     massless: list[str] = []
     merged: dict[str, list[str]] = {}  # the links merged into each body (fixed or locked joints)
     locked: list[str] = []
+    base_parts: list[_Body] = [doc.body(base)] if floating else []  # the floating base's body: its link and what is fixed to it
     for link, joint in doc.walk(base, by_name=tree):
         if joint is None:
             continue
@@ -597,6 +607,8 @@ def parse_urdf(
         k = body_of[link]
         if k >= 0:
             parts[k].append(doc.body(link).moved(pose[link]))
+        elif floating:
+            base_parts.append(doc.body(link).moved(pose[link]))
     if massless:
         names = ", ".join(repr(name) for name in massless)
         where = f"{filename}: link{'s' if len(massless) > 1 else ''} {names}"
@@ -609,10 +621,19 @@ def parse_urdf(
         ("links merged", "; ".join(f"{', '.join(parts)} into {body}" for body, parts in merged.items()) or "none"),
         ("joints locked", (", ".join(locked) + (" (off the paths to the tips, at zero)" if tree else " (off the chain, at zero)")) if locked else "none"),
     )
+    if floating:
+        body = _combine(base_parts)
+        provenance += (("base", f"{base}, floating (free-flyer q = (p, quaternion x y z w), v = (v, w) in the base frame)"),)
+
+        def float_it(robot: Robot) -> Robot:
+            return robot.floating_base(base, body.mass, tuple(body.com), body.inertia, gravity=(0, 0, sp.Float(-9.81)))
+    else:
+        def float_it(robot: Robot) -> Robot:
+            return robot
     if tree:
         tool = ("tool frame", f"{tips[0]} (the first --tip)" if tips else "the base (--all-joints without --tip)")
-        return _tree_robot(doc, base, tips, bodies, parent_body, X_tree, parts, pose, body_of, leaders,
-                           (tool,) + provenance)
+        return float_it(_tree_robot(doc, base, tips, bodies, parent_body, X_tree, parts, pose, body_of, leaders,
+                                    (tool,) + provenance))
     tip = tips[0]
     last = [j for j in paths[0] if free(j)][-1].child
     # links in depth-first order, each body's branches before the chain goes on, so that the tip's
@@ -635,7 +656,7 @@ def parse_urdf(
         raise ModelError(hanging.where, f"follows chain joint {leaders[hanging.name][0].name!r} (<mimic>) and hangs "
                          f"below the tip link {tip!r}: the tool frame must be on the last link; choose a --tip below it")
     links, mimic = _links(doc, order, bodies, parent_body, X_tree, parts, leaders)
-    return Robot(
+    return float_it(Robot(
         name=doc.name,
         links=links,
         gravity=doc.gravity(base),
@@ -644,7 +665,7 @@ def parse_urdf(
         source=f"URDF {filename}, chain {base} -> {tip}",
         mimic=mimic,
         provenance=(("tool frame", _tool_choice(doc, last, tip, given_tips[0] if given_tips else None)),) + provenance,
-    )
+    ))
 
 
 def _links(doc: _Document, order, bodies, parent_body, X_tree, parts, leaders) -> tuple[tuple, tuple]:
@@ -736,10 +757,12 @@ def read_urdf(
     zero_tolerance: float = ZERO_TOLERANCE,
     strict: bool = False,
     allow_nonphysical: bool = False,
+    floating: bool = False,
 ) -> Robot:
     """The chain from `base` (default: the root link) to `tip` (default: the single leaf) of the
     URDF file `path`, or the tree to `tips` or of `all_joints`; see the module docstring for the
-    mapping, the snapping tolerances, `strict`, `allow_nonphysical` and the safety limits."""
+    mapping, the snapping tolerances, `strict`, `allow_nonphysical`, `floating` and the safety limits."""
     filename, data = read_bounded(path, MAX_BYTES)
     return parse_urdf(data, filename=filename, base=base, tip=tip, tips=tips, all_joints=all_joints, tolerance=tolerance,
-                      zero_tolerance=zero_tolerance, strict=strict, allow_nonphysical=allow_nonphysical)
+                      zero_tolerance=zero_tolerance, strict=strict, allow_nonphysical=allow_nonphysical,
+                      floating=floating)
