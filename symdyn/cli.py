@@ -163,6 +163,9 @@ def add_source(p: argparse.ArgumentParser) -> None:
                    help="URDF: a tip link (default: the single leaf); repeat it for a tree (--tip left --tip right): "
                    "the model keeps every moving joint on the paths from the base to the tips, the tool frame is on the first")
     p.add_argument("--all-joints", action="store_true", help="URDF: keep every moving joint below the base (a tree)")
+    p.add_argument("--floating", action="store_true",
+                   help="the base is a free body on Pinocchio's free-flyer: q = (p, quaternion x y z w, joints) of size "
+                   "n + 7, qd = (linear, angular velocity in the base frame, joints) of size n + 6")
     p.add_argument("--symbolic-inertia", action="store_true",
                    help="make every inertial parameter a symbol: the standard parameters the dynamics are linear in "
                    "(m1, MX1, XX1, ...), or with --inertia-about com the centre-of-mass form (m1, cx1, Ixx1, ...)")

@@ -53,6 +53,7 @@ class Term:
     tip: int = 0
     section: str = "dynamics"  # where show --terms and the LaTeX report print it: "dynamics" or "kinematics"
     joint_axes: str | None = None  # see the class docstring (robots with mimic joints)
+    floating: bool = False  # derived for a floating base (q of size nq, qd of size nv); else left out
 
 
 REGISTRY: tuple[Term, ...] = (
@@ -60,17 +61,17 @@ REGISTRY: tuple[Term, ...] = (
         "inverse_dynamics", "tau", "\\tau", "joint torques", "\\tau",
         "tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler)",
         ("q", "qd", "qdd"), "inverse_dynamics:inverse_dynamics", requires=("tip_wrench",), fragment="tau", tip=+1,
-        joint_axes="rows",
+        joint_axes="rows", floating=True,
     ),
     Term(
         "mass_matrix", "M", "M", "mass matrix", "M(q)",
         "M(q), column j = tau(q, 0, e_j) without gravity, plus G_r^2 J_m on the diagonal (Craig 6.8)",
-        ("q",), "mass_matrix:mass_matrix", symmetric=True, closed_form=True, joint_axes="rows cols",
+        ("q",), "mass_matrix:mass_matrix", symmetric=True, closed_form=True, joint_axes="rows cols", floating=True,
     ),
     Term(
         "coriolis_vector", "V", "V", "Coriolis and centrifugal vector", "V(q, \\dot{q})",
         "V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8)",
-        ("q", "qd"), "inverse_dynamics:coriolis_vector", closed_form=True, joint_axes="rows",
+        ("q", "qd"), "inverse_dynamics:coriolis_vector", closed_form=True, joint_axes="rows", floating=True,
     ),
     Term(
         "coriolis_matrix", "C", "C", "Coriolis matrix", "C(q, \\dot{q})",
@@ -80,25 +81,25 @@ REGISTRY: tuple[Term, ...] = (
     Term(
         "gravity_vector", "G", "G", "gravity vector", "G(q)",
         "G(q) = tau(q, 0, 0) with gravity (Craig 6.8)",
-        ("q",), "inverse_dynamics:gravity_vector", closed_form=True, joint_axes="rows",
+        ("q",), "inverse_dynamics:gravity_vector", closed_form=True, joint_axes="rows", floating=True,
     ),
     Term(
         "friction", "F", "F", "joint friction", "F(\\dot{q})",
         "F(qd) = B qd + Coulomb friction (Craig 6.9)",
-        ("qd",), "friction:friction", closed_form=True, joint_axes="rows",
+        ("qd",), "friction:friction", closed_form=True, joint_axes="rows", floating=True,
     ),
     Term(
         "tip_wrench", "tau_tip", "\\tau_{\\mathrm{tip}}", "joint torques of the tip wrench", "J(q)^{T} f_{\\mathrm{tip}}",
         "tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool "
         "frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces)",
-        ("q", "f_tip"), "inverse_dynamics:tip_wrench", fragment="tip", joint_axes="rows",
+        ("q", "f_tip"), "inverse_dynamics:tip_wrench", fragment="tip", joint_axes="rows", floating=True,
     ),
     Term(
         "forward_dynamics", "qdd", "\\ddot{q}", "joint accelerations", "\\ddot{q}",
         "qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) "
         "(Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0)",
         ("q", "qd", "tau"), "forward_dynamics:forward_dynamics", requires=("mass_matrix", "inverse_dynamics", "tip_wrench"),
-        fragment="qdd", recursion=False, tip=-1,
+        fragment="qdd", recursion=False, tip=-1, floating=True,
     ),
     Term(
         "coriolis_b", "B", "B", "Coriolis coefficients", "B(q)",
@@ -116,12 +117,12 @@ REGISTRY: tuple[Term, ...] = (
         "kinetic_energy", "T", "T", "kinetic energy", "T(q, \\dot{q})",
         "T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 "
         "= 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3)",
-        ("q", "qd"), "energy:kinetic_energy", fragment="T", joint_axes="",
+        ("q", "qd"), "energy:kinetic_energy", fragment="T", joint_axes="", floating=True,
     ),
     Term(
         "potential_energy", "U", "U", "potential energy", "U(q)",
         "U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy)",
-        ("q",), "energy:potential_energy", fragment="U", joint_axes="",
+        ("q",), "energy:potential_energy", fragment="U", joint_axes="", floating=True,
     ),
     Term(
         "regressor", "Y", "Y", "joint torque regressor", "Y(q, \\dot{q}, \\ddot{q})",
@@ -140,7 +141,7 @@ REGISTRY: tuple[Term, ...] = (
         "forward_kinematics", "T", "T", "tool pose", "{}^{0}T_{\\mathrm{tool}}(q)",
         "T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements "
         "X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6)",
-        ("q",), "forward_kinematics:forward_kinematics", closed_form=True, section="kinematics", joint_axes="",
+        ("q",), "forward_kinematics:forward_kinematics", closed_form=True, section="kinematics", joint_axes="", floating=True,
     ),
     Term(
         "link_poses", "T_links", "T_{i}", "joint frame poses", "{}^{0}T_{i}(q)",

@@ -151,6 +151,9 @@ class Dynamics:
                 derived = ", ".join(t for t in self.programs) or "nothing"
                 raise ValueError(f"{name} ({term.letter}) was not derived: derive() was run with {derived}; "
                                  f"derive(robot) derives {', '.join(TERMS)}, or name it: derive(robot, [{name!r}, ...])")
+            if self.robot.floating and not term.floating:
+                self._undefined[name] = floating_undefined(name)
+                raise self._undefined[name]
             self.require(term.requires, name)
             try:
                 context = Derivation(self.robot, self.method, self.trig, {r: self.program(r) for r in term.requires},
@@ -304,6 +307,8 @@ def derive(
     terms = registry.selection(TERMS if terms is None else terms)
     if parameters not in ("model", "base"):
         raise ValueError(f"parameters must be 'model' or 'base', not {parameters!r}")
+    if robot.floating and parameters == "base":
+        raise ModelError(f"robot {robot.name!r}", "base-parameter derivations are not available for a floating base yet")
     if robot.mimic:
         if parameters == "base":
             raise ModelError(f"robot {robot.name!r}", "base-parameter derivations are not available for robots with mimic joints")
@@ -323,8 +328,12 @@ def derive(
                              parameters=symbols, base=base)
         # the regressor does not depend on the inertial parameters: the one already built, on beta's p
         context.programs["regressor"] = Program(Y.name, tuple(context.inputs("regressor")), Y.assignments, Y.outputs, Y.doc)
+    undefined = {}
     for term in _build_order(terms):
         if term in context.programs:
+            continue
+        if robot.floating and not registry.term(term).floating:
+            undefined[term] = floating_undefined(term)
             continue
         context.report(term)
         start = time.perf_counter()
@@ -332,8 +341,16 @@ def derive(
         seconds[term] = time.perf_counter() - start
     base = base if parameters == "base" else None
     collect = tuple(base.symbols) if base is not None else ()
-    return Dynamics(robot, _as_asked(context.programs, terms), context.q, context.qd, context.qdd, context.f_tip,
-                    context.parameters, context.trig, seconds, method, collect, base, written)
+    dynamics = Dynamics(robot, _as_asked(context.programs, terms), context.q, context.qd, context.qdd, context.f_tip,
+                        context.parameters, context.trig, seconds, method, collect, base, written)
+    dynamics._undefined.update(undefined)
+    return dynamics
+
+
+def floating_undefined(term: str) -> Undefined:
+    """Why `term` is left out of a floating-base model (`registry.Term.floating`)."""
+    return Undefined("floating base", "not available yet (on a free-flyer symdyn derives tau, M, V, G, F, "
+                     "forward dynamics, the energies and the tool pose)")
 
 
 def _build_order(terms: list[str]) -> list[str]:

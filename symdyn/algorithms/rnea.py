@@ -92,10 +92,10 @@ def outward(robot: Robot, q, qd, qdd, kin: JointTransforms, record: Hook = no_re
     n = len(robot.links)
     bilinear = qd2 is not None
     qd2 = qd if qd2 is None else qd2
-    qd, qdd, qd2 = robot.per_link(qd), robot.per_link(qdd), robot.per_link(qd2)
     zero = sp.zeros(3, 1)
     if bilinear and (gravity or any(x != 0 for x in qdd)):
         raise ValueError("the bilinear form takes no gravity, tip wrench or acceleration")
+    qd, qdd, qd2 = robot.per_link(qd), robot.per_link(qdd), robot.per_link(qd2)
 
     def sym(f, a_u, b_u, a_v, b_v):
         """The product f(a, b), or twice its symmetric bilinear form (halved through the masses)."""

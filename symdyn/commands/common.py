@@ -28,6 +28,7 @@ def load_robot(args):
         warnings.simplefilter("always", ModelWarning)
         robot = io.load_source(args.source, base=args.base, tips=args.tip, all_joints=args.all_joints,
                                strict=args.strict, allow_nonphysical=args.allow_nonphysical,
+                               floating=getattr(args, "floating", False),
                                xacro_args=dict(args.xacro_arg) or None)
     for w in caught:
         if isinstance(w.message, ModelWarning):

@@ -37,7 +37,7 @@ from sympy.printing.printer import Printer
 
 from ..program import Program
 from ..terms import Dynamics
-from .context import FUNCTIONS, OUTPUTS, exported, has_base_parameters, joint_identifiers
+from .context import FUNCTIONS, OUTPUTS, exported, has_base_parameters, joint_identifiers, floating_note
 from .manifest import model_hash
 from .printing import PYTHON_RESERVED, Namer, float_text, identifier
 from .templating import render
@@ -424,7 +424,9 @@ def export(
         version=__version__,
         model_hash=model_hash(robot),
         robot=identifier(name or robot.name, "robot").lower(),
-        dof=robot.dof,
+        dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
+        floating=floating_note(robot),
+        nq=robot.nq,
         joints=joint_identifiers(robot),
         parameters=[parameters(s, s.name, "p") for s in dynamics.parameters],
         coulomb=coulomb,

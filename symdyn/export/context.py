@@ -31,7 +31,7 @@ from ..program import Program
 from ..registry import FUNCTIONS
 from .printing import Namer, code, comment_text
 
-__all__ = ["FUNCTIONS", "OUTPUTS", "INPUT_DOCS", "Function", "exported", "functions", "function_context", "tip_context",
+__all__ = ["FUNCTIONS", "OUTPUTS", "INPUT_DOCS", "FLOATING_INPUT_DOCS", "floating_note", "Function", "exported", "functions", "function_context", "tip_context",
            "has_base_parameters", "joint_identifiers",
            "parameter_context"]
 
@@ -46,6 +46,25 @@ INPUT_DOCS = {
     "f_tip": "tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame",
     "p": "model parameters, see the parameter enum",
 }
+# a floating base's vectors (Pinocchio's free-flyer), `floating_note` says it once per file
+FLOATING_INPUT_DOCS = {
+    **INPUT_DOCS,
+    "q": "configuration: base position, base quaternion (x, y, z, w), joint positions",
+    "qd": "velocities: base linear, base angular (base frame), joint velocities",
+    "qdd": "accelerations: base linear, base angular (base frame), joint accelerations",
+    "tau": "forces: net force, net moment on the base (base frame), joint forces/torques",
+}
+
+
+def floating_note(robot) -> str:
+    """What every target says about a floating base's vectors (empty for a fixed base)."""
+    if not robot.floating:
+        return ""
+    return (f"Floating base (Pinocchio's free-flyer): q has nq = {robot.nq} entries (base position p_x, p_y, p_z, "
+            f"base quaternion x, y, z, w, then the joints), qd, qdd, tau and the rows and columns of M have "
+            f"nv = {robot.nv} (base linear then angular velocity, both in the base frame, then the joints; the base "
+            f"rows of tau are the net force and moment on the base). Joint k >= 1 of the joint order is q[k+6] "
+            f"and qd[k+5].")
 
 
 @dataclass(frozen=True)
@@ -94,6 +113,7 @@ def function_context(dynamics, printer, reserved, options=None, prefix: str = ""
     cols) and `code` (`symdyn.export.printing.Code`)."""
     n = dynamics.robot.dof
     sizes = {"f_tip": 6, "p": len(dynamics.parameters)}
+    docs = FLOATING_INPUT_DOCS if dynamics.robot.floating else INPUT_DOCS
     entries = []
     for f in functions(dynamics):
         main = code(f.program, printer, reserved, options)
@@ -106,7 +126,8 @@ def function_context(dynamics, printer, reserved, options=None, prefix: str = ""
             ops=f.operations(),
             tip_ops=dynamics.program("tip_wrench").operations() if f.tip else None,
             tip=f.tip,
-            inputs=[dict(name=g, size=sizes.get(g, n), doc=INPUT_DOCS[g], optional=g == "f_tip" and bool(f.tip))
+            inputs=[dict(name=g, size=sizes.get(g, len(dict(f.program.inputs).get(g, ())) or n), doc=docs[g],
+                         optional=g == "f_tip" and bool(f.tip))
                     for g in groups],
             output=dict(name=f.output, rows=main.rows, cols=main.cols),
             code=main,

@@ -21,7 +21,7 @@ from __future__ import annotations
 from sympy.printing.cxx import CXX17CodePrinter
 
 from .. import __version__, registry
-from .context import FUNCTIONS, INPUT_DOCS, function_context, joint_identifiers, tip_context
+from .context import FUNCTIONS, INPUT_DOCS, function_context, joint_identifiers, tip_context, floating_note
 from .manifest import model_hash
 from .printing import CPP_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
@@ -70,7 +70,9 @@ def context(dynamics, name: str | None = None) -> dict:
         namespace=namespace,
         guard=f"{stem.upper()}_DYNAMICS_HPP",
         header=file_name(stem),
-        dof=robot.dof,
+        dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
+        floating=floating_note(robot),
+        nq=robot.nq,
         joints=[(joint, i) for i, joint in enumerate(joint_identifiers(robot, CPP_RESERVED))],
         parameters=[(parameters(s, s.name, "p"), i) for i, s in enumerate(dynamics.parameters)],
         has_p=bool(dynamics.parameters),

@@ -32,6 +32,7 @@ from typing import Iterable, Sequence
 
 import sympy as sp
 
+from .context import floating_note
 from .. import registry, tables
 from ..model import natural_sorted, to_sympy
 from ..simplify import ClosedForm, closed_forms
@@ -517,7 +518,9 @@ def export(
     context = dict(
         robot=escape(robot.name),
         source=escape(robot.source) if robot.source else "",
-        dof=robot.dof,
+        dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
+        floating=floating_note(robot),
+        nq=robot.nq,
         angle=angle,
         theta="q" if angle == "q" else "\\theta",
         digits=digits,

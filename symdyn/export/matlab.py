@@ -17,7 +17,7 @@ from sympy.printing.octave import OctaveCodePrinter
 from sympy.printing.precedence import PRECEDENCE
 
 from .. import __version__, registry
-from .context import FUNCTIONS, INPUT_DOCS, function_context, joint_identifiers, tip_context
+from .context import FUNCTIONS, INPUT_DOCS, function_context, joint_identifiers, tip_context, floating_note
 from .manifest import model_hash
 from .printing import MATLAB_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
@@ -62,7 +62,9 @@ def context(dynamics, name: str | None = None) -> dict:
     return dict(
         prefix=prefix,
         PREFIX=prefix.upper(),
-        dof=robot.dof,
+        dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
+        floating=floating_note(robot),
+        nq=robot.nq,
         joints=joint_identifiers(robot),
         parameters=[parameters(s, s.name, "p") for s in dynamics.parameters],
         has_p=bool(dynamics.parameters),
