@@ -1,0 +1,212 @@
+"""Floating bases (Pinocchio's free-flyer): q = (p, quaternion x y z w, joints), v = (linear, angular
+velocity in the base frame, joints), against Pinocchio on a synthesized biped and on legged robots of
+example-robot-data (joints matched by name), in Python, NumPy and compiled C; what is left out."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+import symdyn
+from symdyn.io import parse_description, parse_urdf, read_urdf
+from symdyn.model import ModelError, ModelWarning
+
+from cli_helpers import run_symdyn
+from conftest import evaluate
+from pinocchio_urdf import relative_error
+from urdf_fixtures import joint, link, robot_xml
+from urdf_paths import robot_file
+
+pin = pytest.importorskip("pinocchio")
+
+# a small biped: a base with a fixed battery (merged into the floating body), two legs of a revolute
+# hip and a prismatic knee, and a revolute hip-knee on the other side, in name order (Pinocchio's)
+BIPED = robot_xml(
+    link("base", 3.0, (0.1, 0.12, 0.15, 0.01, -0.003, 0.002), xyz="0.01 0.02 -0.03", rpy="0.1 0.2 0.3"),
+    link("battery", 0.5, (0.01, 0.01, 0.02, 0, 0, 0), xyz="0 0 0.05"),
+    link("l_thigh", 1.0, (0.01, 0.02, 0.025, 0.001, 0, 0), xyz="0.1 0 0.02"),
+    link("l_shin", 0.7, (0.011, 0.012, 0.013, 0, 0, 0.001), xyz="0 0.15 0"),
+    link("r_thigh", 0.9, (0.02, 0.02, 0.01, 0, 0.001, 0), xyz="0 0 -0.1"),
+    link("r_shin", 0.6, (0.01, 0.011, 0.012, 0, 0, 0), xyz="0 0 -0.12"),
+    joint("battery_mount", "fixed", "base", "battery", xyz="0 0.1 0", rpy="0 0 0.5"),
+    joint("l_hip", "revolute", "base", "l_thigh", xyz="0.2 0.1 -0.1", rpy="0 0.3 0", axis="0 1 0"),
+    joint("l_knee", "prismatic", "l_thigh", "l_shin", xyz="0.3 0.05 0", rpy="0.2 0 0", axis="1 0 0"),
+    joint("r_hip", "revolute", "base", "r_thigh", xyz="0.2 -0.1 -0.1", axis="1 0 0"),
+    joint("r_knee", "revolute", "r_thigh", "r_shin", xyz="0 0 -0.3", axis="0 1 0"),
+)
+SOLO = "solo_description/robots/solo12.urdf"
+ANYMAL = "anymal_b_simple_description/robots/anymal.urdf"
+TALOS = "talos_data/robots/talos_reduced.urdf"
+
+
+def pinocchio_free_flyer(path):
+    model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    return model, model.createData()
+
+
+def random_state(model, seed=7):
+    """q with a normalized random quaternion and joints in (-1.5, 1.5); v, a, tau in (-1, 1)."""
+    rng = np.random.default_rng(seed)
+    quaternion = rng.normal(size=4)
+    q = np.concatenate([rng.uniform(-1, 1, 3), quaternion / np.linalg.norm(quaternion), rng.uniform(-1.5, 1.5, model.nq - 7)])
+    v, a, tau = (rng.uniform(-1, 1, model.nv) for _ in range(3))
+    return q, v, a, tau
+
+
+def pinocchio_terms(model, data, q, v, a, tau) -> dict:
+    M = pin.crba(model, data, q)
+    G = pin.computeGeneralizedGravity(model, data, q).copy()
+    return {
+        "M": np.triu(M) + np.triu(M, 1).T,
+        "G": G,
+        "V": pin.nonLinearEffects(model, data, q, v) - G,
+        "tau": pin.rnea(model, data, q, v, a).copy(),
+        "qdd": pin.aba(model, data, q, v, tau).copy(),
+    }
+
+
+def symdyn_terms(dynamics, q, v, a, tau) -> dict:
+    return {
+        "M": evaluate(dynamics.M, q=q),
+        "G": evaluate(dynamics.G, q=q).ravel(),
+        "V": evaluate(dynamics.V, q=q, qd=v).ravel(),
+        "tau": evaluate(dynamics.tau, q=q, qd=v, qdd=a).ravel(),
+        "qdd": evaluate(dynamics.program("forward_dynamics"), q=q, qd=v, tau=tau).ravel(),
+    }
+
+
+def compare_with_pinocchio(robot, path, seeds=(7, 8)):
+    """M, V, G, tau and forward dynamics of `robot` (read from `path` with floating=True) against
+    Pinocchio's free-flyer model of the same file, joints matched by name, to 1e-10."""
+    model, data = pinocchio_free_flyer(path)
+    assert [model.names[i] for i in range(1, model.njoints)] == [link.joint_name for link in robot.links]
+    assert (robot.nq, robot.nv) == (model.nq, model.nv)
+    dynamics = symdyn.derive(robot, ["M", "V", "G", "tau", "qdd"])
+    for seed in seeds:
+        q, v, a, tau = random_state(model, seed)
+        expected = pinocchio_terms(model, data, q, v, a, tau)
+        got = symdyn_terms(dynamics, q, v, a, tau)
+        for name in expected:
+            assert relative_error(got[name], expected[name]) < 1e-10, (name, seed)
+    return dynamics
+
+
+def biped(tmp_path):
+    path = tmp_path / "biped.urdf"
+    path.write_text(BIPED)
+    return path, read_urdf(path, floating=True, all_joints=True)
+
+
+# -- the model -------------------------------------------------------------------------------------
+def test_the_free_flyer_sizes_and_symbols(tmp_path):
+    _, robot = biped(tmp_path)
+    assert robot.floating and robot.links[0].name == "base" and robot.links[0].joint_name == "root_joint"
+    assert (robot.dof, robot.nq, robot.nv) == (5, 11, 10)
+    q, qd, qdd = robot.joint_symbols()
+    assert (len(q), len(qd), len(qdd)) == (11, 10, 10)
+    assert robot.v_parents == (-1, 0, 1, 2, 3, 4, 5, 6, 5, 8)  # the base's six a chain, then the two legs
+    assert float(robot.links[0].mass) == pytest.approx(3.5)  # the battery is merged into the floating body
+    fixed = read_urdf(tmp_path / "biped.urdf", all_joints=True)
+    assert not fixed.floating and fixed.nq == fixed.nv == fixed.dof == 4
+
+
+def test_only_the_root_may_float():
+    robot = symdyn.load("planar2r")
+    with pytest.raises(ModelError, match="already has a floating base"):
+        robot.floating_base().floating_base()
+    links = robot.floating_base().links
+    with pytest.raises(ModelError, match="only the root link"):
+        robot.replace(links=(links[1].replace(parent=-1), links[0].replace(parent=0), links[2]))
+
+
+# -- against Pinocchio -----------------------------------------------------------------------------
+def test_a_floating_biped_matches_pinocchio(tmp_path):
+    path, robot = biped(tmp_path)
+    compare_with_pinocchio(robot, path)
+
+
+def test_free_fall_and_the_net_wrench_on_the_base(tmp_path):
+    """G's base rows are the weight in the base frame (force m R^T g... with the sign of a joint
+    force: -m R^T g), and the robot falls freely: tau(q, v, qdd(q, v, 0)) = 0."""
+    path, robot = biped(tmp_path)
+    dynamics = symdyn.derive(robot, ["M", "G", "tau", "qdd"])
+    model, _ = pinocchio_free_flyer(path)
+    q, v, _, _ = random_state(model, 3)
+    R = pin.Quaternion(q[3:7]).toRotationMatrix()
+    total = sum(float(link.mass) for link in robot.links)
+    G = evaluate(dynamics.G, q=q).ravel()
+    assert np.allclose(G[:3], -total * R.T @ np.array([0, 0, -9.81]), atol=1e-12)
+    qdd = evaluate(dynamics.program("forward_dynamics"), q=q, qd=v, tau=np.zeros(robot.nv)).ravel()
+    assert np.abs(evaluate(dynamics.tau, q=q, qd=v, qdd=qdd)).max() < 1e-10
+
+
+def test_generated_c_and_numpy_take_q_of_size_nq(tmp_path):
+    path, robot = biped(tmp_path)
+    dynamics = symdyn.derive(robot)
+    model, data = pinocchio_free_flyer(path)
+    q, v, a, tau = random_state(model, 5)
+    expected = pinocchio_terms(model, data, q, v, a, tau)
+    pin.framesForwardKinematics(model, data, q)
+    for module in (dynamics.numpy(), dynamics.compiled()):
+        assert module.DOF == robot.nv and module.NQ == robot.nq
+        assert relative_error(module.mass_matrix(q), expected["M"]) < 1e-10
+        assert relative_error(module.inverse_dynamics(q, v, a), expected["tau"]) < 1e-10
+        assert relative_error(module.forward_dynamics(q, v, tau), expected["qdd"]) < 1e-10
+        assert abs(module.kinetic_energy(q, v) - pin.computeKineticEnergy(model, data, q, v)) < 1e-10
+        assert abs(module.potential_energy(q) - pin.computePotentialEnergy(model, data, q)) < 1e-10
+        with pytest.raises(ValueError):
+            module.mass_matrix(q[:robot.nv])
+
+
+@pytest.mark.slow
+def test_solo12_on_a_free_flyer_matches_pinocchio():
+    path = robot_file(SOLO)
+    compare_with_pinocchio(read_urdf(path, floating=True, all_joints=True), path)
+
+
+@pytest.mark.slow
+def test_anymal_on_a_free_flyer_matches_pinocchio():
+    path = robot_file(ANYMAL)
+    compare_with_pinocchio(read_urdf(path, floating=True, all_joints=True), path, seeds=(7,))
+
+
+@pytest.mark.slow
+def test_talos_on_a_free_flyer_matches_pinocchio():
+    path = robot_file(TALOS)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ModelWarning)
+        robot = read_urdf(path, floating=True, all_joints=True, allow_nonphysical=True)
+    compare_with_pinocchio(robot, path, seeds=(7,))
+
+
+# -- what is left out, the other readers, the command line ------------------------------------------
+def test_terms_not_yet_on_a_free_flyer_are_left_out_not_crashed(tmp_path):
+    _, robot = biped(tmp_path)
+    dynamics = symdyn.derive(robot)
+    missing = dynamics.undefined()
+    assert {"jacobian", "regressor", "coriolis_matrix", "task_inertia"} <= set(missing)
+    assert all("floating base" in str(exc) for exc in missing.values())
+    assert {"inverse_dynamics", "mass_matrix", "forward_dynamics", "forward_kinematics"} <= set(dynamics.defined())
+    with pytest.raises(ModelError, match="floating base"):
+        symdyn.derive(robot, ["M"], parameters="base")
+
+
+def test_description_files_and_bundled_robots_float():
+    text = 'convention = "mdh"\nbase = "floating"\n[[joint]]\nmass = 1\ncom = [0.1, 0, 0]\n[[joint]]\na = 0.5\nmass = 1\n'
+    robot = parse_description(text, filename="arm.toml")
+    assert robot.floating and (robot.nq, robot.nv) == (9, 8)
+    with pytest.raises(ModelError, match=r"arm.toml: base: expected 'fixed' or 'floating'"):
+        parse_description(text.replace('"floating"', '"free"'), filename="arm.toml")
+    assert symdyn.load("planar2r", floating=True).nv == 8
+    assert not parse_urdf(BIPED, all_joints=True).floating
+
+
+def test_the_command_line_floats_and_documents_the_sizes(tmp_path):
+    (tmp_path / "biped.urdf").write_text(BIPED)
+    result = run_symdyn("generate", "biped.urdf", "--all-joints", "--floating", "--target", "c", "-o", "out", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    header = (tmp_path / "out" / "test_dynamics.h").read_text()
+    assert "TEST_NQ = 11" in header and "TEST_DOF = 10" in header and "q[11]: configuration" in header
+    assert "floating base: not available yet" in result.stderr and result.stderr.count("\n") == 1
