@@ -68,12 +68,14 @@ def pinocchio_terms(model, data, q, v, a, tau) -> dict:
 
 
 def symdyn_terms(dynamics, q, v, a, tau) -> dict:
+    """symdyn's terms without the joint friction F(qd) of the URDF's <dynamics> (Pinocchio has none)."""
+    F = evaluate(dynamics.F, qd=v).ravel()
     return {
         "M": evaluate(dynamics.M, q=q),
         "G": evaluate(dynamics.G, q=q).ravel(),
         "V": evaluate(dynamics.V, q=q, qd=v).ravel(),
-        "tau": evaluate(dynamics.tau, q=q, qd=v, qdd=a).ravel(),
-        "qdd": evaluate(dynamics.program("forward_dynamics"), q=q, qd=v, tau=tau).ravel(),
+        "tau": evaluate(dynamics.tau, q=q, qd=v, qdd=a).ravel() - F,
+        "qdd": evaluate(dynamics.program("forward_dynamics"), q=q, qd=v, tau=tau + F).ravel(),
     }
 
 
@@ -83,7 +85,7 @@ def compare_with_pinocchio(robot, path, seeds=(7, 8)):
     model, data = pinocchio_free_flyer(path)
     assert [model.names[i] for i in range(1, model.njoints)] == [link.joint_name for link in robot.links]
     assert (robot.nq, robot.nv) == (model.nq, model.nv)
-    dynamics = symdyn.derive(robot, ["M", "V", "G", "tau", "qdd"])
+    dynamics = symdyn.derive(robot, ["M", "V", "G", "F", "tau", "qdd"])
     for seed in seeds:
         q, v, a, tau = random_state(model, seed)
         expected = pinocchio_terms(model, data, q, v, a, tau)
@@ -166,19 +168,26 @@ def test_solo12_on_a_free_flyer_matches_pinocchio():
     compare_with_pinocchio(read_urdf(path, floating=True, all_joints=True), path)
 
 
+def load_nonphysical(path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ModelWarning)
+        return read_urdf(path, floating=True, all_joints=True, allow_nonphysical=True)
+
+
 @pytest.mark.slow
 def test_anymal_on_a_free_flyer_matches_pinocchio():
+    """ANYmal's root link `base` carries a placeholder inertia (1e-6 in every entry, outside the
+    triangle inequality): refused unless allowed, as for fixed bases."""
     path = robot_file(ANYMAL)
-    compare_with_pinocchio(read_urdf(path, floating=True, all_joints=True), path, seeds=(7,))
+    with pytest.raises(ModelError, match="link 'base'.*allow_nonphysical"):
+        read_urdf(path, floating=True, all_joints=True)
+    compare_with_pinocchio(load_nonphysical(path), path, seeds=(7,))
 
 
 @pytest.mark.slow
 def test_talos_on_a_free_flyer_matches_pinocchio():
     path = robot_file(TALOS)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ModelWarning)
-        robot = read_urdf(path, floating=True, all_joints=True, allow_nonphysical=True)
-    compare_with_pinocchio(robot, path, seeds=(7,))
+    compare_with_pinocchio(load_nonphysical(path), path, seeds=(7,))
 
 
 # -- what is left out, the other readers, the command line ------------------------------------------
