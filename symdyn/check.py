@@ -89,6 +89,8 @@ def run_checks(dynamics: Dynamics, *, samples: int = 20, seed: int = 0, urdf: st
     progress("rendering the NumPy module")
     m = dynamics.numpy()
     rng = np.random.default_rng(seed)
+    if robot.floating:
+        return _floating_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance)
     n = robot.dof
     extra = {}
     if dynamics.parameters:
@@ -133,6 +135,68 @@ def run_checks(dynamics: Dynamics, *, samples: int = 20, seed: int = 0, urdf: st
     progress("Pinocchio cross-check")
     results.extend(_pinocchio_checks(dynamics, m, urdf, base, q, qd, qdd, tolerance))
     return results
+
+
+def floating_states(robot, samples: int, rng) -> tuple:
+    """Random (q, qd, qdd) of a floating base: base position in (-1, 1), a normalized random
+    quaternion, joints in (-1.5, 1.5); velocities and accelerations of size nv."""
+    quaternion = rng.normal(size=(samples, 4))
+    q = np.concatenate([rng.uniform(-1, 1, (samples, 3)), quaternion / np.linalg.norm(quaternion, axis=-1, keepdims=True),
+                        rng.uniform(-1.5, 1.5, (samples, robot.nq - 7))], axis=-1)
+    qd, qdd = rng.uniform(-1.5, 1.5, (2, samples, robot.nv))
+    return q, qd, qdd
+
+
+def _floating_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance) -> list[Result]:
+    """The checks of a floating base (the terms it has): M symmetric positive definite, V(q, 2 qd)
+    = 4 V, tau = M qdd + V + G + F, forward dynamics undoing inverse dynamics, and Pinocchio's
+    free-flyer model of the URDF file (joints matched by name)."""
+    robot = dynamics.robot
+    extra = {"p": _parameter_values(dynamics.parameters, rng)} if dynamics.parameters else {}
+    q, qd, qdd = floating_states(robot, samples, rng)
+    progress("checking properties")
+    M, V, G = m.mass_matrix(q, **extra), m.coriolis_vector(q, qd, **extra), m.gravity_vector(q, **extra)
+    F, tau = m.friction(qd, **extra), m.inverse_dynamics(q, qd, qdd, **extra)
+    smallest = float(np.min(np.linalg.eigvalsh(M)))
+    results = [Result("M symmetric", _relative(M, np.swapaxes(M, -1, -2)) <= tolerance, "on a floating base"),
+               Result("M positive definite", smallest > 0, f"smallest eigenvalue {smallest:.3e}")]
+    checks = [("V(q, 2 qd) = 4 V(q, qd)", m.coriolis_vector(q, 2 * qd, **extra), 4 * V),
+              ("M qdd + V + G + F = inverse dynamics", np.einsum("...ij,...j->...i", M, qdd) + V + G + F, tau)]
+    if "forward_dynamics" in dynamics.defined():
+        checks.append(("forward dynamics undoes inverse dynamics", m.forward_dynamics(q, qd, tau, **extra), qdd))
+    for name, ours, theirs in checks:
+        error = _relative(ours, theirs)
+        results.append(Result(name, error <= tolerance, f"max relative error {error:.1e}"))
+    progress("Pinocchio cross-check")
+    name = "Pinocchio cross-check (free-flyer)"
+    try:
+        import pinocchio as pin
+    except ImportError:
+        return results + [_skip(name, "pinocchio is not installed")]
+    if urdf is None or base is not None or dynamics.parameters:
+        return results + [_skip(name, "a floating base is compared on its URDF file, from the root, without free parameters")]
+    model = pin.buildModelFromUrdf(os.fspath(urdf), pin.JointModelFreeFlyer())
+    if [model.names[i] for i in range(1, model.njoints)] != [link.joint_name for link in robot.links]:
+        return results + [_skip(name, "symdyn's joints are not all of Pinocchio's (a --tip chain): use --all-joints")]
+    data = model.createData()
+    rotor = np.diag([float(dr["Ia"]) for dr in _drives(robot)])
+    worst = {"M": 0.0, "G": 0.0, "V": 0.0, "tau": 0.0}
+    for qi, qdi, qddi in zip(q, qd, qdd):
+        Mp = pin.crba(model, data, qi)
+        Gp = pin.computeGeneralizedGravity(model, data, qi).copy()
+        worst["M"] = max(worst["M"], _relative(m.mass_matrix(qi) - rotor, np.triu(Mp) + np.triu(Mp, 1).T))
+        worst["G"] = max(worst["G"], _relative(m.gravity_vector(qi), Gp))
+        worst["V"] = max(worst["V"], _relative(m.coriolis_vector(qi, qdi), pin.nonLinearEffects(model, data, qi, qdi) - Gp))
+        rigid = m.inverse_dynamics(qi, qdi, qddi) - m.friction(qdi) - rotor @ qddi
+        worst["tau"] = max(worst["tau"], _relative(rigid, pin.rnea(model, data, qi, qdi, qddi)))
+    return results + [Result(f"Pinocchio {key} (free-flyer, on the URDF)", err <= tolerance, f"max relative error {err:.1e}")
+                      for key, err in worst.items()]
+
+
+def _drives(robot) -> list:
+    from .algorithms.friction import drive
+
+    return [drive(link) for link in robot.links for _ in range(link.joint_model.nv)]
 
 
 def _kinematic_checks(dynamics, m, extra, q, qd, rng, tolerance) -> list[Result]:

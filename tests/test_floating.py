@@ -219,3 +219,13 @@ def test_the_command_line_floats_and_documents_the_sizes(tmp_path):
     header = (tmp_path / "out" / "test_dynamics.h").read_text()
     assert "TEST_NQ = 11" in header and "TEST_DOF = 10" in header and "q[11]: configuration" in header
     assert "floating base: not available yet" in result.stderr and result.stderr.count("\n") == 1
+
+
+def test_check_compares_with_pinocchio_and_simulate_refuses(tmp_path):
+    (tmp_path / "biped.urdf").write_text(BIPED)
+    result = run_symdyn("check", "biped.urdf", "--all-joints", "--floating", "--samples", "5", cwd=tmp_path)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "PASS  Pinocchio tau (free-flyer, on the URDF)" in result.stdout and "FAIL" not in result.stdout
+    result = run_symdyn("simulate", "biped.urdf", "--all-joints", "--floating", "--duration", "0.1", cwd=tmp_path)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1
+    assert "biped.urdf: symdyn simulate does not handle a floating base yet" in result.stderr

@@ -9,7 +9,7 @@ import math
 import time
 
 from ..cli import Progress, add_output_flags, add_source
-from .common import robot_and_folder, wrote
+from .common import refuse_floating, robot_and_folder, wrote
 
 NAME = "identify"
 HELP = "identify the base parameters from measured motion and torques"
@@ -58,6 +58,7 @@ def run(args) -> int:
     from ..pipeline import write_folder
 
     robot, _, out = robot_and_folder(args, "identified")
+    refuse_floating(robot, args, "identify")
     progress = Progress(args.quiet, args.verbose)
     start = time.perf_counter()
     reg = regressors(robot)  # derived once the samples are read: a bad file fails at once

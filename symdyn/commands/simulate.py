@@ -8,7 +8,7 @@ import math
 import time
 
 from ..cli import Progress, UsageError, add_output_flags, add_source
-from .common import file_name, load_robot
+from .common import file_name, load_robot, refuse_floating
 
 NAME = "simulate"
 HELP = "integrate the forward dynamics in time, write the trajectory and a figure"
@@ -90,6 +90,7 @@ def run(args) -> int:
     if args.q_ref is not None and not args.controller:
         raise UsageError("symdyn simulate: --q-ref needs --controller computed-torque")
     robot = load_robot(args)
+    refuse_floating(robot, args, "simulate")
     n = robot.dof
     q0, qd0, tau = (_vector(getattr(args, k), n, f"--{k.replace('_', '-')}") for k in ("q0", "qd0", "tau"))
     controller = (_vector(args.q_ref, n, "--q-ref"), args.kp, args.kd) if args.controller else None
