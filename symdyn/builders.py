@@ -254,7 +254,11 @@ def from_poe(M_list, G_list, S_list, *, gravity=DEFAULT_GRAVITY, name: str = "ro
 def symbolic_lengths(robot: Robot) -> Robot:
     """`robot` with its non-zero lengths as symbols (`symdyn.parameters.length`): `a1`, `d1`, ... for
     DH tables (rebuilt through the builder; modified DH row i holds a_{i-1}), `px1`, `py1`, `pz1`
-    for the joint placements of other descriptions."""
+    for the joint placements of other descriptions (a floating base's joints numbered from its first)."""
+    if robot.floating:
+        base = robot.links[0]
+        fixed = symbolic_lengths(robot.without_floating_base())
+        return fixed.floating_base(base.name, base.mass, tuple(base.com), base.inertia, gravity=robot.gravity)
     if robot.convention in ("dh", "mdh"):
         rows = []
         for i, row in enumerate(robot.table, start=1):

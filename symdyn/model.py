@@ -396,6 +396,16 @@ class Robot:
         return self.replace(links=links, frames=frames, mimic=mimic, gravity=self.gravity if gravity is None else gravity,
                             tool_link=None if self.tool_link is None else self.tool_link + 1)
 
+    def without_floating_base(self) -> "Robot":
+        """The inverse of `floating_base`: the links on a fixed base (the free body's data dropped)."""
+        if not self.floating:
+            return self
+        if any(f.link == 0 for f in self.frames) or self.tool_link == 0:
+            raise ModelError(f"robot {self.name!r}", "a frame on the floating base has no place on a fixed one")
+        links = tuple(link.replace(parent=link.parent - 1) for link in self.links[1:])
+        frames = tuple(dataclasses.replace(f, link=f.link - 1) for f in self.frames)
+        return self.replace(links=links, frames=frames, tool_link=None if self.tool_link is None else self.tool_link - 1)
+
     @property
     def coordinates(self) -> tuple[int, ...]:
         """The indices of the links whose joints are the coordinates q1..qn, in link order."""

@@ -229,3 +229,21 @@ def test_check_compares_with_pinocchio_and_simulate_refuses(tmp_path):
     result = run_symdyn("simulate", "biped.urdf", "--all-joints", "--floating", "--duration", "0.1", cwd=tmp_path)
     assert result.returncode == 2 and result.stderr.count("\n") == 1
     assert "biped.urdf: symdyn simulate does not handle a floating base yet" in result.stderr
+
+
+def test_symbolic_parameters_on_a_floating_base():
+    """--symbolic-inertia and --symbolic-lengths on a floating base (the free body is link 1): the
+    model stays floating and tau = M qdd + V + G + F holds on random parameter values."""
+    from symdyn.builders import symbolic_lengths
+
+    robot = symbolic_lengths(symdyn.load("planar2r", floating=True).with_symbolic_inertia())
+    assert robot.floating and {"l1", "MX1", "ZZ1", "m3"} <= {s.name for s in robot.parameters()}
+    dynamics = symdyn.derive(robot, ["M", "V", "G", "F", "tau"])
+    rng = np.random.default_rng(2)
+    p = rng.uniform(0.5, 1.5, len(dynamics.parameters))
+    model_q = np.concatenate([rng.uniform(-1, 1, 3), [0.5, 0.5, 0.5, 0.5], rng.uniform(-1, 1, 2)])
+    v, a = rng.uniform(-1, 1, (2, robot.nv))
+    M = evaluate(dynamics.M, q=model_q, p=p)
+    rest = sum(evaluate(dynamics[t], q=model_q, qd=v, p=p).ravel() for t in ("V",)) + evaluate(dynamics.G, q=model_q, p=p).ravel()
+    rest += evaluate(dynamics.F, qd=v, p=p).ravel()
+    assert np.allclose(M @ a + rest, evaluate(dynamics.tau, q=model_q, qd=v, qdd=a, p=p).ravel(), atol=1e-12)
