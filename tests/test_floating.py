@@ -247,3 +247,23 @@ def test_symbolic_parameters_on_a_floating_base():
     rest = sum(evaluate(dynamics[t], q=model_q, qd=v, p=p).ravel() for t in ("V",)) + evaluate(dynamics.G, q=model_q, p=p).ravel()
     rest += evaluate(dynamics.F, qd=v, p=p).ravel()
     assert np.allclose(M @ a + rest, evaluate(dynamics.tau, q=model_q, qd=v, qdd=a, p=p).ravel(), atol=1e-12)
+
+
+@pytest.mark.parametrize("floating", [True, False])
+def test_centre_of_mass_its_jacobian_and_the_centroidal_momentum_matrix(tmp_path, floating):
+    """c(q), J_c(q) and A_G(q) (Orin & Goswami 2013) against Pinocchio's centerOfMass,
+    jacobianCenterOfMass and ccrba, on the biped floating and fixed (built on request, not exported)."""
+    path = tmp_path / "biped.urdf"
+    path.write_text(BIPED)
+    robot = read_urdf(path, floating=floating, all_joints=True)
+    dynamics = symdyn.derive(robot, ["M"])
+    model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer()) if floating else pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    for seed in (1, 2):
+        rng = np.random.default_rng(seed)
+        q = random_state(model, seed)[0] if floating else rng.uniform(-1.5, 1.5, model.nq)
+        v = rng.uniform(-1, 1, model.nv)
+        assert relative_error(evaluate(dynamics.program("centre_of_mass"), q=q).ravel(), pin.centerOfMass(model, data, q)) < 1e-12
+        assert relative_error(evaluate(dynamics.program("com_jacobian"), q=q), pin.jacobianCenterOfMass(model, data, q)) < 1e-12
+        assert relative_error(evaluate(dynamics.program("centroidal_momentum_matrix"), q=q), pin.ccrba(model, data, q, v)) < 1e-12
+    assert "centre_of_mass" not in dynamics.defined()  # not a function of the code targets (yet)

@@ -32,9 +32,12 @@ def kinetic_energy(d):
     bodies = d.bodies if d.bodies is not None else origin_inertias(d.robot, record, regroup=True)
     w, v = velocities(d.robot, d.q, d.qd, d.kinematics(record), record)
     total = sp.Integer(0)
+    start = d.robot.v_index()  # link i's velocity coordinate (a free-flyer's six have no rotor)
     for i, (m, MS, J) in enumerate(bodies):
         Jw = named_vector(record, J * w[i])
-        link = m * v[i].dot(v[i]) + 2 * v[i].dot(w[i].cross(MS)) + w[i].dot(Jw) + d.drives[i]["Ia"] * d.qd[i] ** 2
+        k = start[i]
+        rotor = d.drives[k]["Ia"] * d.qd[k] ** 2 if d.robot.links[i].joint_model.nv == 1 else 0
+        link = m * v[i].dot(v[i]) + 2 * v[i].dot(w[i].cross(MS)) + w[i].dot(Jw) + rotor
         total += record(link)
     return d.program("kinetic_energy", record, [record(total / 2)])
 

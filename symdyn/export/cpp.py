@@ -35,7 +35,7 @@ MATH = ("abs", "sqrt", "exp", "log", "pow", "sin", "cos", "tan", "asin", "acos",
 # names of the robot's namespace, and locals of the templates (every input group and result letter)
 NAMESPACE_NAMES = ("dof", "num_parameters", "joint_names", "parameter_names", "joint", "parameter", "detail", "sign",
                    "tip_wrench", *FUNCTIONS, *MATH)
-LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "tau_tip", *(t.letter for t in registry.REGISTRY))
+LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "tau_tip", *(t.letter for t in registry.REGISTRY if t.exported))
 
 
 class CppPrinter(CodePrinting, CXX17CodePrinter):

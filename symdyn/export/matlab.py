@@ -26,7 +26,7 @@ __all__ = ["MatlabPrinter", "context", "export", "file_name"]
 
 TEMPLATE = "matlab/function.m.jinja"
 HELPERS = ("symdyn_samples", "symdyn_batch")  # local functions of every file
-LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "N", "tau_tip", *HELPERS, *(t.letter for t in registry.REGISTRY))
+LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "N", "tau_tip", *HELPERS, *(t.letter for t in registry.REGISTRY if t.exported))
 
 
 class MatlabPrinter(CodePrinting, OctaveCodePrinter):

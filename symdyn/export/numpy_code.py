@@ -23,7 +23,7 @@ __all__ = ["NumPyCodePrinter", "context", "export", "file_name"]
 MODULE_NAMES = ("DOF", "JOINTS", "PARAMETERS", "STANDARD_PARAMETERS", "BASE_PARAMETERS", "STANDARD_VALUES", "BASE_VALUES",
                 "_split", "_need", "_by_name")
 GROUPS = ("q", "qd", "qdd", "tau", "f_tip", "p")
-LOCAL_NAMES = (*GROUPS, "batch", "tau_tip", *(t.letter for t in registry.REGISTRY))
+LOCAL_NAMES = (*GROUPS, "batch", "tau_tip", *(t.letter for t in registry.REGISTRY if t.exported))
 
 
 class NumPyCodePrinter(CodePrinting, NumPyPrinter):
