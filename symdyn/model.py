@@ -381,7 +381,7 @@ class Robot:
             k += size
         return out
 
-    def floating_base(self, name: str = "base", mass=0, com=(0, 0, 0), inertia=None, gravity=None) -> "Robot":
+    def floating_base(self, name: str = "base", mass=0, com=(0, 0, 0), inertia=None, gravity=None) -> Robot:
         """This robot on a free body called `name` (mass, centre of mass, inertia about it, in its
         frame), which becomes link 0 with a free-flyer joint (`symdyn.joints.FreeFlyer`); the links'
         parent -1 becomes the body, gravity is the world's (default: this robot's, now in the
@@ -396,7 +396,7 @@ class Robot:
         return self.replace(links=links, frames=frames, mimic=mimic, gravity=self.gravity if gravity is None else gravity,
                             tool_link=None if self.tool_link is None else self.tool_link + 1)
 
-    def without_floating_base(self) -> "Robot":
+    def without_floating_base(self) -> Robot:
         """The inverse of `floating_base`: the links on a fixed base (the free body's data dropped)."""
         if not self.floating:
             return self

@@ -8,16 +8,15 @@ import warnings
 
 import numpy as np
 import pytest
-
-import symdyn
-from symdyn.io import parse_description, parse_urdf, read_urdf
-from symdyn.model import ModelError, ModelWarning
-
 from cli_helpers import run_symdyn
 from conftest import evaluate
 from pinocchio_urdf import relative_error
 from urdf_fixtures import joint, link, robot_xml
 from urdf_paths import robot_file
+
+import symdyn
+from symdyn.io import parse_description, parse_urdf, read_urdf
+from symdyn.model import ModelError, ModelWarning
 
 pin = pytest.importorskip("pinocchio")
 
@@ -267,3 +266,24 @@ def test_centre_of_mass_its_jacobian_and_the_centroidal_momentum_matrix(tmp_path
         assert relative_error(evaluate(dynamics.program("com_jacobian"), q=q), pin.jacobianCenterOfMass(model, data, q)) < 1e-12
         assert relative_error(evaluate(dynamics.program("centroidal_momentum_matrix"), q=q), pin.ccrba(model, data, q, v)) < 1e-12
     assert "centre_of_mass" not in dynamics.defined()  # not a function of the code targets (yet)
+
+
+def test_casadi_functions_take_q_of_size_nq(tmp_path):
+    import importlib.util
+
+    from symdyn.export.casadi_export import export
+
+    path, robot = biped(tmp_path)
+    dynamics = symdyn.derive(robot, ["tau", "M"])
+    files = export(dynamics)
+    module_name = next(name for name in files if name.endswith(".py"))
+    (tmp_path / module_name).write_text(files[module_name])
+    spec = importlib.util.spec_from_file_location(module_name[:-3], tmp_path / module_name)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    functions = module.functions()
+    assert module.NQ == robot.nq and functions["inverse_dynamics"].size_in(0) == (robot.nq, 1)
+    model, data = pinocchio_free_flyer(path)
+    q, v, a, _ = random_state(model, 4)
+    tau = np.array(functions["inverse_dynamics"](q, v, a, np.zeros(6))).ravel()  # the biped has no friction
+    assert relative_error(tau, pin.rnea(model, data, q, v, a)) < 1e-10

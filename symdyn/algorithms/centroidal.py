@@ -21,7 +21,7 @@ from ..inertia import origin_inertias
 from ..program import named_vector
 from .rnea import velocities
 
-__all__ = ["centre_of_mass", "com_jacobian", "centroidal_momentum_matrix"]
+__all__ = ["centre_of_mass", "centroidal_momentum_matrix", "com_jacobian"]
 
 
 def _com(d, record, kin, bodies):

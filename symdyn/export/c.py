@@ -12,7 +12,7 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
 from .. import __version__, registry
-from .context import FUNCTIONS, function_context, functions, parameter_context, tip_context, floating_note
+from .context import FUNCTIONS, floating_note, function_context, functions, parameter_context, tip_context
 from .manifest import model_hash
 from .printing import C_RESERVED, CodePrinting, Namer, identifier
 from .templating import render

@@ -37,7 +37,7 @@ from sympy.printing.printer import Printer
 
 from ..program import Program
 from ..terms import Dynamics
-from .context import FUNCTIONS, OUTPUTS, exported, has_base_parameters, joint_identifiers, floating_note
+from .context import FUNCTIONS, OUTPUTS, exported, floating_note, has_base_parameters, joint_identifiers
 from .manifest import model_hash
 from .printing import PYTHON_RESERVED, Namer, float_text, identifier
 from .templating import render

@@ -21,7 +21,7 @@ from __future__ import annotations
 from sympy.printing.cxx import CXX17CodePrinter
 
 from .. import __version__, registry
-from .context import FUNCTIONS, INPUT_DOCS, function_context, joint_identifiers, tip_context, floating_note
+from .context import FUNCTIONS, INPUT_DOCS, floating_note, function_context, joint_identifiers, tip_context
 from .manifest import model_hash
 from .printing import CPP_RESERVED, CodePrinting, Namer, identifier
 from .templating import render

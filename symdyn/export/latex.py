@@ -32,10 +32,10 @@ from typing import Iterable, Sequence
 
 import sympy as sp
 
-from .context import floating_note
 from .. import registry, tables
 from ..model import natural_sorted, to_sympy
 from ..simplify import ClosedForm, closed_forms
+from .context import floating_note
 from .templating import render
 
 __all__ = ["LATEX_TERMS", "Typesetter", "escape", "latex_name", "export"]

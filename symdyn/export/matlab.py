@@ -17,7 +17,7 @@ from sympy.printing.octave import OctaveCodePrinter
 from sympy.printing.precedence import PRECEDENCE
 
 from .. import __version__, registry
-from .context import FUNCTIONS, INPUT_DOCS, function_context, joint_identifiers, tip_context, floating_note
+from .context import FUNCTIONS, INPUT_DOCS, floating_note, function_context, joint_identifiers, tip_context
 from .manifest import model_hash
 from .printing import MATLAB_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
