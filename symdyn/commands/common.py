@@ -28,6 +28,7 @@ def load_robot(args):
         warnings.simplefilter("always", ModelWarning)
         robot = io.load_source(args.source, base=args.base, tips=args.tip, all_joints=args.all_joints,
                                strict=args.strict, allow_nonphysical=args.allow_nonphysical,
+                               floating=getattr(args, "floating", False),
                                xacro_args=dict(args.xacro_arg) or None)
     for w in caught:
         if isinstance(w.message, ModelWarning):
@@ -70,6 +71,14 @@ def file_name(robot) -> str:
 
     name = robot.name if IDENTIFIER.match(robot.name) else identifier(robot.name, "robot")
     return f"{name}_robot" if keyword.iskeyword(name) else name
+
+
+def refuse_floating(robot, args, command: str) -> None:
+    """A floating base where `command` does not handle one yet: a one-line `ModelError`."""
+    if robot.floating:
+        source = os.path.basename(args.source) if os.path.splitext(args.source)[1] else f"robot {args.source!r}"
+        raise ModelError(source, f"symdyn {command} does not handle a floating base yet (generate, show, check and "
+                         "report do)")
 
 
 def robot_and_folder(args, suffix: str):

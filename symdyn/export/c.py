@@ -12,7 +12,7 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
 from .. import __version__, registry
-from .context import FUNCTIONS, function_context, functions, parameter_context, tip_context
+from .context import FUNCTIONS, floating_note, function_context, functions, parameter_context, tip_context
 from .manifest import model_hash
 from .printing import C_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
@@ -22,7 +22,7 @@ __all__ = ["CPrinter", "context", "export", "file_names", "rendered"]
 SIGN = "symdyn_sign"  # static inline helper of the source file
 # array arguments, locals of the templates (every input group and result letter), and the header's
 # fixed macro/enum suffixes
-LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "tau_tip", "u", "i", *(t.letter for t in registry.REGISTRY), SIGN)
+LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "tau_tip", "u", "i", *(t.letter for t in registry.REGISTRY if t.exported), SIGN)
 FIXED_GLOBALS = ("DOF", "NUM_PARAMETERS", "PARAMETER_NAMES", "RESTRICT", "DYNAMICS_H", "NUM_STANDARD_PARAMETERS",
                  "STANDARD_PARAMETER_NAMES", "STANDARD_VALUES", "NUM_BASE_PARAMETERS", "BASE_PARAMETER_NAMES",
                  "BASE_VALUES")
@@ -82,7 +82,9 @@ def context(dynamics, name: str | None = None) -> dict:
         prefix=prefix,
         PREFIX=PREFIX,
         header=header,
-        dof=robot.dof,
+        dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
+        floating=floating_note(robot),
+        nq=robot.nq,
         joints=joints,
         parameters=parameters,
         base_enums=base_enums,

@@ -21,7 +21,7 @@ from __future__ import annotations
 from sympy.printing.cxx import CXX17CodePrinter
 
 from .. import __version__, registry
-from .context import FUNCTIONS, INPUT_DOCS, function_context, joint_identifiers, tip_context
+from .context import FUNCTIONS, INPUT_DOCS, floating_note, function_context, joint_identifiers, tip_context
 from .manifest import model_hash
 from .printing import CPP_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
@@ -35,7 +35,7 @@ MATH = ("abs", "sqrt", "exp", "log", "pow", "sin", "cos", "tan", "asin", "acos",
 # names of the robot's namespace, and locals of the templates (every input group and result letter)
 NAMESPACE_NAMES = ("dof", "num_parameters", "joint_names", "parameter_names", "joint", "parameter", "detail", "sign",
                    "tip_wrench", *FUNCTIONS, *MATH)
-LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "tau_tip", *(t.letter for t in registry.REGISTRY))
+LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "tau_tip", *(t.letter for t in registry.REGISTRY if t.exported))
 
 
 class CppPrinter(CodePrinting, CXX17CodePrinter):
@@ -70,7 +70,9 @@ def context(dynamics, name: str | None = None) -> dict:
         namespace=namespace,
         guard=f"{stem.upper()}_DYNAMICS_HPP",
         header=file_name(stem),
-        dof=robot.dof,
+        dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
+        floating=floating_note(robot),
+        nq=robot.nq,
         joints=[(joint, i) for i, joint in enumerate(joint_identifiers(robot, CPP_RESERVED))],
         parameters=[(parameters(s, s.name, "p"), i) for i, s in enumerate(dynamics.parameters)],
         has_p=bool(dynamics.parameters),

@@ -35,6 +35,7 @@ import sympy as sp
 from .. import registry, tables
 from ..model import natural_sorted, to_sympy
 from ..simplify import ClosedForm, closed_forms, round_up
+from .context import floating_note
 from .templating import render
 
 __all__ = ["LATEX_TERMS", "Typesetter", "escape", "latex_name", "export"]
@@ -587,7 +588,9 @@ def export(
     context = dict(
         robot=escape(robot.name),
         source=escape(robot.source) if robot.source else "",
-        dof=robot.dof,
+        dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
+        floating=floating_note(robot),
+        nq=robot.nq,
         angle=angle,
         theta="q" if angle == "q" else "\\theta",
         digits=digits,

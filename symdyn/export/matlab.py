@@ -17,7 +17,7 @@ from sympy.printing.octave import OctaveCodePrinter
 from sympy.printing.precedence import PRECEDENCE
 
 from .. import __version__, registry
-from .context import FUNCTIONS, INPUT_DOCS, function_context, joint_identifiers, tip_context
+from .context import FUNCTIONS, INPUT_DOCS, floating_note, function_context, joint_identifiers, tip_context
 from .manifest import model_hash
 from .printing import MATLAB_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
@@ -26,7 +26,7 @@ __all__ = ["MatlabPrinter", "context", "export", "file_name"]
 
 TEMPLATE = "matlab/function.m.jinja"
 HELPERS = ("symdyn_samples", "symdyn_batch")  # local functions of every file
-LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "N", "tau_tip", *HELPERS, *(t.letter for t in registry.REGISTRY))
+LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "N", "tau_tip", *HELPERS, *(t.letter for t in registry.REGISTRY if t.exported))
 
 
 class MatlabPrinter(CodePrinting, OctaveCodePrinter):
@@ -62,7 +62,9 @@ def context(dynamics, name: str | None = None) -> dict:
     return dict(
         prefix=prefix,
         PREFIX=prefix.upper(),
-        dof=robot.dof,
+        dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
+        floating=floating_note(robot),
+        nq=robot.nq,
         joints=joint_identifiers(robot),
         parameters=[parameters(s, s.name, "p") for s in dynamics.parameters],
         has_p=bool(dynamics.parameters),

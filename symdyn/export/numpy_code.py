@@ -13,7 +13,7 @@ from __future__ import annotations
 from sympy.printing.numpy import NumPyPrinter
 
 from .. import __version__, registry
-from .context import FUNCTIONS, function_context, joint_identifiers, parameter_context, tip_context
+from .context import FUNCTIONS, function_context, joint_identifiers, parameter_context, tip_context, floating_note
 from .manifest import model_hash
 from .printing import PYTHON_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
@@ -23,7 +23,7 @@ __all__ = ["NumPyCodePrinter", "context", "export", "file_name"]
 MODULE_NAMES = ("DOF", "JOINTS", "PARAMETERS", "STANDARD_PARAMETERS", "BASE_PARAMETERS", "STANDARD_VALUES", "BASE_VALUES",
                 "_split", "_need", "_by_name")
 GROUPS = ("q", "qd", "qdd", "tau", "f_tip", "p")
-LOCAL_NAMES = (*GROUPS, "batch", "tau_tip", *(t.letter for t in registry.REGISTRY))
+LOCAL_NAMES = (*GROUPS, "batch", "tau_tip", *(t.letter for t in registry.REGISTRY if t.exported))
 
 
 class NumPyCodePrinter(CodePrinting, NumPyPrinter):
@@ -45,7 +45,9 @@ def context(dynamics, name: str | None = None) -> dict:
     names = Namer()
     values = dict(
         robot=identifier(name or robot.name, "robot").lower(),
-        dof=robot.dof,
+        dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
+        floating=floating_note(robot),
+        nq=robot.nq,
         joints=joint_identifiers(robot),
         parameters=[names(s, s.name, "p") for s in dynamics.parameters],
         has_p=bool(dynamics.parameters),
