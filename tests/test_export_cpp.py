@@ -291,14 +291,14 @@ def test_generated_headers_equal_the_generated_c(robot, tmp_path):
     values = cpp.context(dynamics)
     lib_cpp = CLibrary(compile_cpp({k: v for k, v in files.items() if k.endswith(".hpp")}, tmp_path, CXX_COMPILERS[0],
                                    {"wrappers.cpp": wrappers(values, f"{robot}_dynamics.hpp")}, "libwrappers.so", shared=True),
-                       "cpp", dynamics.robot.dof)
-    lib_c = CLibrary(compile_shared({k: v for k, v in files.items() if not k.endswith(".hpp")}, tmp_path), robot, dynamics.robot.dof)
+                       "cpp", dynamics.robot.nv)
+    lib_c = CLibrary(compile_shared({k: v for k, v in files.items() if not k.endswith(".hpp")}, tmp_path), robot, dynamics.robot.nv)
     rng = np.random.default_rng(13)
     p = rng.uniform(0.5, 2.0, len(dynamics.parameters)) if dynamics.parameters else None
-    for q, qd, qdd, tau, f_tip in states(rng, lib_c.n, 3):
+    for q, qd, qdd, tau, f_tip in states(rng, lib_c.n, 3, nq=dynamics.robot.nq):
         for tip in (None, f_tip):
             state = dict(q=q, qd=qd, qdd=qdd, tau=tau, f_tip=tip)
-            for function in context.FUNCTIONS:
+            for function in context.exported(dynamics):  # a floating base leaves some out
                 if function == "tip_wrench" and tip is None:
                     continue  # f_tip is not optional there
                 shape = dynamics.program(function).shape

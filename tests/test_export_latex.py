@@ -19,7 +19,7 @@ from symdyn.export.pdf import LatexError, compile_pdf
 from symdyn.simplify import closed_forms
 
 TERMS = ("mass_matrix", "coriolis_vector", "gravity_vector", "friction")
-BUNDLED = [pytest.param(name, marks=pytest.mark.slow) if name in ("panda", "dual_puma560") else name
+BUNDLED = [pytest.param(name, marks=pytest.mark.slow) if name in ("panda", "dual_puma560", "solo12") else name
            for name in symdyn.robots.NAMES]
 needs_pdflatex = pytest.mark.skipif(shutil.which("pdflatex") is None, reason="pdflatex is not installed")
 

@@ -167,6 +167,19 @@ def test_solo12_on_a_free_flyer_matches_pinocchio():
     compare_with_pinocchio(read_urdf(path, floating=True, all_joints=True), path)
 
 
+def test_the_bundled_solo12_is_the_example_robot_data_file():
+    """The bundled quadruped is the URDF's numbers as they are (the file above agrees with
+    Pinocchio): the same model hash as the file read with the same options; and it floats."""
+    from symdyn.export.manifest import model_hash
+    from symdyn.robots import solo12
+
+    bundled = symdyn.load("solo12")
+    from_file = read_urdf(robot_file(SOLO), tips=solo12.FEET, floating=True)
+    assert model_hash(bundled) == model_hash(from_file.replace(name="solo12"))
+    assert (bundled.nq, bundled.nv, bundled.floating) == (19, 18, True)
+    assert [f.name for f in bundled.frames] == ["FR_FOOT", "HL_FOOT", "HR_FOOT"]
+
+
 def load_nonphysical(path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ModelWarning)

@@ -377,7 +377,7 @@ def test_a_joint_that_moves_no_inertia_leaves_forward_dynamics_out(tmp_path):
     assert M[2, 2] == 0 and not M[2].any()  # structurally: the pivot is an exact zero
     d = symdyn.derive(robot)
     undefined = d.undefined()  # forward dynamics and the task-space terms need M^-1
-    assert set(undefined) == {"forward_dynamics", "task_inertia", "task_bias"}
+    assert set(undefined) == {"forward_dynamics", "forward_dynamics_derivatives", "task_inertia", "task_bias"}
     assert d.defined() == tuple(f for f in symdyn.registry.FUNCTIONS if f not in undefined)
     name = "forward_dynamics"
     message = str(undefined[name])

@@ -13,7 +13,7 @@ from ..model import ModelError, Robot
 
 __all__ = ["NAMES", "load", "describe"]
 
-NAMES = ("planar2r", "puma560", "puma560_mdh", "stanford", "ur5", "panda", "mr3link", "dual_puma560")
+NAMES = ("planar2r", "puma560", "puma560_mdh", "stanford", "ur5", "panda", "mr3link", "dual_puma560", "solo12")
 
 
 def load(name: str) -> Robot:
