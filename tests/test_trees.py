@@ -251,17 +251,23 @@ def y_tree_urdf() -> str:
     return robot_xml(*elements).replace('name="test"', 'name="ytree"')
 
 
-def test_a_description_file_tree_agrees_with_pinocchio_on_the_same_urdf(tmp_path):
+def y_tree_and_pinocchio(tmp_path):
+    """The modified-DH Y tree, Pinocchio's model of the same tree as a URDF, and P with
+    q_pinocchio = P q (Pinocchio's order is depth-first: trunk, left, left2, right; the file's is
+    parents first)."""
     robot = symdyn.io.parse_description(y_tree("mdh"), filename="ytree.toml")
-    assert robot.parents == (-1, 0, 0, 1)
     (tmp_path / "ytree.urdf").write_text(y_tree_urdf())
     model = pin.buildModelFromUrdf(str(tmp_path / "ytree.urdf"))
-    data = model.createData()
     model.gravity.linear = np.array([0, -9.81, -3.0])
-    # Pinocchio's order is depth-first (trunk, left, left2, right); the file's is parents first
     P = np.zeros((4, 4))
     for k, link_ in enumerate(robot.links):
         P[list(model.names).index(f"j_{link_.name}") - 1, k] = 1
+    return robot, model, model.createData(), P
+
+
+def test_a_description_file_tree_agrees_with_pinocchio_on_the_same_urdf(tmp_path):
+    robot, model, data, P = y_tree_and_pinocchio(tmp_path)
+    assert robot.parents == (-1, 0, 0, 1)
     d = symdyn.derive(robot, ["tau", "M", "F"])
     for q, qd, qdd in states(4):
         M = pin.crba(model, data, P @ q)
@@ -359,14 +365,7 @@ def test_every_example_robot_data_file_as_a_tree_has_pinocchios_joint_order():
 def test_derivatives_on_a_tree_solve_with_its_ltdl_and_agree_with_pinocchio(tmp_path):
     """forward_dynamics_derivatives on a tree with a moving trunk (the L^T D L of M, not the
     dense LDL^T) against computeRNEADerivatives and computeABADerivatives."""
-    robot = symdyn.io.parse_description(y_tree("mdh"), filename="ytree.toml")
-    (tmp_path / "ytree.urdf").write_text(y_tree_urdf())
-    model = pin.buildModelFromUrdf(str(tmp_path / "ytree.urdf"))
-    data = model.createData()
-    model.gravity.linear = np.array([0, -9.81, -3.0])
-    P = np.zeros((4, 4))
-    for k, link_ in enumerate(robot.links):
-        P[list(model.names).index(f"j_{link_.name}") - 1, k] = 1
+    robot, model, data, P = y_tree_and_pinocchio(tmp_path)
     d = symdyn.derive(robot, ["inverse_dynamics_derivatives", "forward_dynamics_derivatives"])
     n = robot.dof
     for q, qd, qdd in states(n):
