@@ -4,6 +4,7 @@ and the generated NumPy module on a batch against a Python loop over `pinocchio.
     python bench/bench_c.py                       # the bundled UR5, -O3
     python bench/bench_c.py --robot ur5_like      # UR5 table, random full inertias, friction, rotors
     python bench/bench_c.py --native --build-dir build/bench   # -march=native; keep the binaries
+    python bench/bench_c.py --urdf solo12.urdf --all-joints --floating --opt -O2   # a free-flyer
 
 Two harnesses in bench/c/ time each function the same way: ROUNDS rounds, each calling it once on
 each of NSTATES states; the median round gives ns per call. symdyn's functions are compiled from
@@ -30,6 +31,12 @@ The same C harness also times CasADi-generated C (`casadi.CodeGenerator`, the sa
 of bench/bench_casadi.py (with rotor inertia and without friction, as Pinocchio's rnea; when the
 robot has friction, also with friction, as symdyn's inverse dynamics) and symdyn's own
 `to_casadi(dynamics)["inverse_dynamics"]` (f_tip = NULL, read as zeros by CasADi's code).
+
+A floating base (`--urdf FILE --floating`, with `--all-joints` or `--tip`): Pinocchio's model gets a
+JointModelFreeFlyer root and its joints of the kinds Pinocchio's URDF parser makes (RX, RY, RZ, ...),
+q holds nq = n + 7 coordinates (a normalized random quaternion), v, a and tau nv = n + 6; only the
+terms a free-flyer has are timed (M, inverse and forward dynamics, V against nle - g, G), with the
+issue's goals, after the first state's results are checked to agree (1e-9, else exit 1).
 """
 
 from __future__ import annotations
@@ -55,6 +62,7 @@ from bench_casadi import has_friction, rnea_function  # noqa: E402
 from casadi_pinocchio_helpers import PINOCCHIO_ORDER, pinocchio_model, ur5_like  # noqa: E402
 from symdyn.export import c, numpy_code  # noqa: E402
 from symdyn.export.casadi_export import to_casadi  # noqa: E402
+from symdyn.joints import FLOATING, REVOLUTE  # noqa: E402
 
 HARNESS = ROOT / "bench" / "c"
 PINOCCHIO_DEFINES = [
@@ -99,9 +107,22 @@ def c_array(name: str, values) -> str:
     return f"static const double {name}[{values.shape[0]}][{values.shape[1]}] = {{\n    {body}\n}};\n"
 
 
-def config_header(prefix: str, header: str, model, states: dict, rounds: int) -> str:
+def joint_kind(link) -> tuple[int, list[float]]:
+    """A link's joint in bench_pinocchio.cpp's JOINT_KIND numbering (0-2 revolute X Y Z, 3 revolute
+    unaligned, 4-6 prismatic X Y Z, 7 prismatic unaligned, 8 free-flyer; an axis along +x, +y or +z
+    is aligned, as Pinocchio's URDF parser makes it) and its axis."""
+    if link.joint == FLOATING:
+        return 8, [0.0, 0.0, 1.0]
+    axis = [float(a) for a in link.axis]
+    first = 0 if link.joint == REVOLUTE else 4
+    aligned = [k for k in range(3) if axis == [1.0 if j == k else 0.0 for j in range(3)]]
+    return (first + aligned[0] if aligned else first + 3), axis
+
+
+def config_header(prefix: str, header: str, model, states: dict, rounds: int, robot: symdyn.Robot) -> str:
     """bench_config.h: the robot's header and prefix (and its parameter counts, which size the
-    regressors), the states, and Pinocchio's model data."""
+    regressors), the states, and Pinocchio's model data (its joints of `robot`'s kinds; a floating
+    base defines FLOATING_BASE and Q of NQ coordinates)."""
     placements, inertias = [], []
     for i in range(1, model.njoints):
         X = model.jointPlacements[i]
@@ -116,9 +137,13 @@ def config_header(prefix: str, header: str, model, states: dict, rounds: int) ->
         "#define BENCH_CONFIG_H",
         f'#define ROBOT_HEADER "{header}"',
         f"#define SYMDYN(name) {prefix}_ ## name",
-        f"#define NSTANDARD {prefix.upper()}_NUM_STANDARD_PARAMETERS  /* from ROBOT_HEADER */",
-        f"#define NBASE {prefix.upper()}_NUM_BASE_PARAMETERS",
+        *([f"#define NSTANDARD {prefix.upper()}_NUM_STANDARD_PARAMETERS  /* from ROBOT_HEADER */",
+           f"#define NBASE {prefix.upper()}_NUM_BASE_PARAMETERS"] if not robot.floating else
+          ["#define NSTANDARD 1  /* no regressor on a floating base */", "#define NBASE 1"]),
         f"#define DOF {n}",
+        f"#define NQ {model.nq}",
+        f"#define NJOINTS {model.njoints - 1}",
+        *(["#define FLOATING_BASE 1"] if robot.floating else []),
         f"#define NSTATES {len(states['q'])}",
         f"#define ROUNDS {rounds}",
         c_array("Q", states["q"]),
@@ -129,10 +154,12 @@ def config_header(prefix: str, header: str, model, states: dict, rounds: int) ->
         c_array("PLACEMENT", placements),  # rotation row-major with the translation as 4th column
         c_array("INERTIA", inertias),  # mass, com (3), Ixx Ixy Ixz Iyy Iyz Izz about the com
         c_array("ARMATURE", model.armature),
+        f"static const int JOINT_KIND[{model.njoints - 1}] = {{{', '.join(str(joint_kind(link)[0]) for link in robot.links)}}};",
+        c_array("AXIS", [joint_kind(link)[1] for link in robot.links]),
         c_array("GRAVITY", model.gravity.linear),
         c_array("TOOL", model.frames[model.getFrameId("tool")].placement.homogeneous[:3].ravel()),  # 3 x 4, row-major
         # a tree: each joint's parent joint (0 for the base) and the tool frame's joint
-        f"static const int PARENT[{n}] = {{{', '.join(str(model.parents[i]) for i in range(1, model.njoints))}}};",
+        f"static const int PARENT[{model.njoints - 1}] = {{{', '.join(str(model.parents[i]) for i in range(1, model.njoints))}}};",
         f"#define TOOL_JOINT {model.frames[model.getFrameId('tool')].parentJoint}",
         "#endif",
         "#endif",
@@ -250,6 +277,27 @@ def pinocchio_python_times(model, states, rounds: int) -> dict[str, float]:
     return times
 
 
+def pinocchio_cxx(args, folder: Path, flags: list[str]) -> tuple[str, dict, dict, str]:
+    """Build (or reuse) and run bench_pinocchio.cpp on folder's bench_config.h: (label, times,
+    values, why not); when it cannot, the label says the bindings are timed instead and why."""
+    prefix_dir, eigen = pinocchio_prefix(), eigen_include(args.eigen)
+    if prefix_dir is None or eigen is None or shutil.which(args.cxx) is None:
+        why = "no Pinocchio headers" if prefix_dir is None else "no Eigen headers" if eigen is None else f"no {args.cxx}"
+        return "Pinocchio Python", {}, {}, why
+    exe_pin = folder / "bench_pinocchio"
+    command = [args.cxx, "-std=c++17", *flags, *PINOCCHIO_DEFINES, "-I", str(folder), "-I", str(prefix_dir / "include"), "-I", str(eigen), str(HARNESS / "bench_pinocchio.cpp"), "-o", str(exe_pin)]
+    if args.pinocchio_library:
+        lib = prefix_dir / "lib"
+        command += ["-DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION", "-DEIGEN_MALLOC_ALREADY_ALIGNED=1", f"-L{lib}", "-lpinocchio_default", f"-Wl,-rpath,{lib}"]
+    try:
+        note = f"compiling the Pinocchio harness ({args.cxx} {' '.join(flags)}; a minute or two) ..."
+        build(command, exe_pin, [folder / "bench_config.h", HARNESS / "bench_pinocchio.cpp"], note)
+        return ("Pinocchio C++", *run_harness(exe_pin), "")
+    except subprocess.CalledProcessError as error:
+        lines = (error.stderr or "").strip().splitlines()
+        return "Pinocchio Python", {}, {}, "C++ build failed" + (f" ({lines[-1][:200]})" if lines else "")
+
+
 def numpy_batch(dynamics, model, batch: int, seed: int) -> tuple[float, float]:
     """µs per state (best of several runs): the NumPy module's inverse dynamics on a batch, and a
     Python loop over pin.rnea on the same states."""
@@ -276,6 +324,73 @@ def numpy_batch(dynamics, model, batch: int, seed: int) -> tuple[float, float]:
     return 1e6 * best, 1e6 * loop
 
 
+# a floating base: symdyn function -> Pinocchio algorithm and the issue's goal ratio
+FLOATING_PAIRS = [
+    ("mass_matrix", "crba", 0.3),
+    ("inverse_dynamics", "rnea", 0.2),
+    ("forward_dynamics", "aba", 0.3),
+    ("coriolis_vector", "nonLinearEffects", None),
+    ("gravity_vector", "computeGeneralizedGravity", None),
+]
+
+
+def floating_states(model, count: int, rng) -> dict[str, np.ndarray]:
+    """q = (position in (-1, 1), a normalized random quaternion, joints in (-pi, pi)); v, a in
+    (-pi, pi) of size nv; tau normal, scaled by 10."""
+    quaternions = rng.normal(size=(count, 4))
+    quaternions /= np.linalg.norm(quaternions, axis=1, keepdims=True)
+    q = np.hstack([rng.uniform(-1, 1, (count, 3)), quaternions, rng.uniform(-np.pi, np.pi, (count, model.nq - 7))])
+    states = {"q": q, "qd": rng.uniform(-np.pi, np.pi, (count, model.nv)), "qdd": rng.uniform(-np.pi, np.pi, (count, model.nv))}
+    states["tau"] = rng.normal(size=(count, model.nv)) * 10
+    return states
+
+
+def bench_floating(args, dynamics, files: dict[str, str], seconds: float) -> None:
+    """The floating-base table: the terms a free-flyer has (FLOATING_PAIRS) against Pinocchio's C++
+    on a model with a JointModelFreeFlyer root, after checking that the first state's results agree
+    (V against nle - g)."""
+    robot = dynamics.robot
+    header, source = (next(name for name in files if name.endswith(ext)) for ext in (".h", ".c"))
+    model = pinocchio_model(robot)
+    states = floating_states(model, args.states, np.random.default_rng(args.seed))
+    flags = [args.opt, "-DNDEBUG"] + (["-march=native"] if args.native else [])
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = Path(args.build_dir or scratch)
+        folder.mkdir(parents=True, exist_ok=True)
+        for name, text in files.items():
+            (folder / name).write_text(text)
+        (folder / "bench_config.h").write_text(config_header(header.removesuffix("_dynamics.h"), header, model, states, args.rounds, robot))
+        compile_start = time.perf_counter()
+        subprocess.run([args.cc, "-std=c99", *flags, "-c", str(folder / source), "-o", str(folder / "generated.o")], check=True)
+        compile_c = time.perf_counter() - compile_start
+        exe = folder / "bench_symdyn"
+        subprocess.run([args.cc, "-std=c99", *flags, "-I", str(folder), str(HARNESS / "bench_symdyn.c"), str(folder / "generated.o"), "-o", str(exe), "-lm"], check=True)
+        ours, our_values = run_harness(exe)
+        pin_label, theirs, their_values, why = pinocchio_cxx(args, folder, flags)
+    if why:
+        raise SystemExit(f"bench_c.py: the floating-base table needs Pinocchio's C++ harness: {why}")
+    their_values["nonLinearEffects"] = their_values["nonLinearEffects"] - their_values["computeGeneralizedGravity"]  # V
+    pairs = [(a, b) for a, b, _ in FLOATING_PAIRS]
+    if has_friction(robot):  # friction is not in Pinocchio's algorithms
+        pairs = [pq for pq in pairs if pq[0] not in ("inverse_dynamics", "forward_dynamics")]
+    gaps = {a: relative_gap(our_values[a], their_values[b]) for a, b in pairs}
+    worst = max(gaps.values())
+    compared = ", ".join(a for a, _ in pairs) + ("" if len(pairs) == len(FLOATING_PAIRS) else " (friction: no ID, FD)")
+    if worst > 1e-9:
+        raise SystemExit(f"bench_c.py: symdyn and Pinocchio disagree on the first state: {gaps}")
+    print(f"robot {robot.name} on a free-flyer (nq {robot.nq}, nv {robot.nv}), {args.states} states x {args.rounds} rounds, "
+          f"median ns per call; {compared} agree with Pinocchio on the first state to {worst:.1e}")
+    print(f"symdyn: derive all terms + export C {seconds:.1f} s, compiling the generated C {compile_c:.2f} s ({args.cc} -std=c99 {' '.join(flags)})")
+    print(f"{pin_label}: {args.cxx} {' '.join(flags)}" + (" (libpinocchio_default)" if args.pinocchio_library else " (header-only)"))
+    print()
+    print(f"{'symdyn C function':<20}{'ns':>10}   {'Pinocchio algorithm':<27}{'ns':>10}{'ratio':>8}{'goal':>8}{'mul/add':>12}")
+    for ours_name, their_name, goal in FLOATING_PAIRS:
+        a, b = ours[ours_name], theirs[their_name]
+        ops = dynamics.program(ours_name).operations()
+        goal_text = f"<={goal:.2f}" if goal else ""
+        print(f"{ours_name:<20}{a:>10.1f}   {their_name:<27}{b:>10.1f}{a / b:>8.3f}{goal_text:>8}{ops['mul']:>6}/{ops['add']}")
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robot", default="ur5", help="a bundled robot or ur5_like (default ur5)")
@@ -290,17 +405,30 @@ def main(argv=None) -> None:
     parser.add_argument("--rounds", type=int, default=301)
     parser.add_argument("--batch", type=int, default=10_000)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--urdf", help="a URDF file instead of --robot")
+    parser.add_argument("--tip", action="append", help="with --urdf: a tip link (repeatable)")
+    parser.add_argument("--all-joints", action="store_true", help="with --urdf: every moving joint")
+    parser.add_argument("--floating", action="store_true", help="with --urdf: the root on a free-flyer (q of size n + 7, v of n + 6)")
+    parser.add_argument("--allow-nonphysical", action="store_true", help="with --urdf: load inertias outside the triangle inequality")
     args = parser.parse_args(argv)
 
-    robot = robot_named(args.robot)
+    if args.urdf:
+        robot = symdyn.load(args.urdf, tips=args.tip, all_joints=args.all_joints, floating=args.floating,
+                            allow_nonphysical=args.allow_nonphysical)
+    elif args.tip or args.all_joints or args.floating or args.allow_nonphysical:
+        parser.error("--tip, --all-joints, --floating and --allow-nonphysical need --urdf")
+    else:
+        robot = robot_named(args.robot)
     t0 = time.perf_counter()
     dynamics = symdyn.derive(robot)
     files = c.export(dynamics)
     seconds = time.perf_counter() - t0
     if dynamics.parameters:
-        parser.error(f"{args.robot} has free parameters; the benchmark needs a numeric robot")
+        parser.error(f"{robot.name} has free parameters; the benchmark needs a numeric robot")
     header, source = (next(name for name in files if name.endswith(ext)) for ext in (".h", ".c"))
     prefix = header.removesuffix("_dynamics.h")
+    if robot.floating:
+        return bench_floating(args, dynamics, files, seconds)
     casadi_fns = casadi_functions(robot, dynamics)
     if any(list(link.axis) != [0, 0, 1] or link.joint != "revolute" for link in robot.links):
         raise SystemExit("bench_c.py: the C++ harness builds revolute-Z joints; this robot has others")
@@ -316,7 +444,7 @@ def main(argv=None) -> None:
         folder.mkdir(parents=True, exist_ok=True)
         for name, text in files.items():
             (folder / name).write_text(text)
-        (folder / "bench_config.h").write_text(config_header(prefix, header, model, states, args.rounds))
+        (folder / "bench_config.h").write_text(config_header(prefix, header, model, states, args.rounds, robot))
 
         compile_start = time.perf_counter()
         exe = folder / "bench_symdyn"
@@ -328,25 +456,8 @@ def main(argv=None) -> None:
         subprocess.run([args.cc, "-std=c99", *flags, *defines, "-I", str(folder), str(HARNESS / "bench_symdyn.c"), str(folder / "generated.o"), str(folder / "casadi.o"), "-o", str(exe), "-lm"], check=True)
         ours, our_values = run_harness(exe)
 
-        pin_label, theirs, their_values, why = "Pinocchio C++", {}, {}, ""
-        prefix_dir, eigen = pinocchio_prefix(), eigen_include(args.eigen)
-        if prefix_dir is None or eigen is None or shutil.which(args.cxx) is None:
-            why = "no Pinocchio headers" if prefix_dir is None else "no Eigen headers" if eigen is None else f"no {args.cxx}"
-        else:
-            exe_pin = folder / "bench_pinocchio"
-            command = [args.cxx, "-std=c++17", *flags, *PINOCCHIO_DEFINES, "-I", str(folder), "-I", str(prefix_dir / "include"), "-I", str(eigen), str(HARNESS / "bench_pinocchio.cpp"), "-o", str(exe_pin)]
-            if args.pinocchio_library:
-                lib = prefix_dir / "lib"
-                command += ["-DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION", "-DEIGEN_MALLOC_ALREADY_ALIGNED=1", f"-L{lib}", "-lpinocchio_default", f"-Wl,-rpath,{lib}"]
-            try:
-                note = f"compiling the Pinocchio harness ({args.cxx} {' '.join(flags)}; a minute or two) ..."
-                build(command, exe_pin, [folder / "bench_config.h", HARNESS / "bench_pinocchio.cpp"], note)
-                theirs, their_values = run_harness(exe_pin)
-            except subprocess.CalledProcessError as error:
-                lines = (error.stderr or "").strip().splitlines()
-                why = "C++ build failed" + (f" ({lines[-1][:200]})" if lines else "")
+        pin_label, theirs, their_values, why = pinocchio_cxx(args, folder, flags)
         if why:
-            pin_label = "Pinocchio Python"
             theirs = pinocchio_python_times(model, states, args.rounds)
 
     gap = ""

@@ -11,7 +11,7 @@ import numpy as np
 import sympy as sp
 
 from .inertia import body_in_joint_frame
-from .joints import PRISMATIC, REVOLUTE
+from .joints import FLOATING, PRISMATIC, REVOLUTE
 from .kinematics import JointTransforms
 from .model import Robot
 
@@ -30,8 +30,9 @@ def _numeric(M) -> np.ndarray:
 def to_pinocchio(robot: Robot, armature: bool = False):
     """A `pinocchio.Model` of a numeric robot: one unaligned joint per link, placed by X_tree, and
     an operational frame per named frame (`robot.named_frames`: "tool" at `robot.tool` on the last
-    link, then `robot.frames`). With `armature`, the rotor
-    inertia G^2 Jm becomes Pinocchio's `armature` (added to M's diagonal by crba, rnea, aba)."""
+    link, then `robot.frames`); a floating base's root is a `JointModelFreeFlyer` (the same q, v).
+    With `armature`, the rotor inertia G^2 Jm becomes Pinocchio's `armature` (added to M's diagonal
+    by crba, rnea, aba; zero on the free-flyer's six)."""
     import pinocchio as pin
 
     if not _depth_first(robot.parents):
@@ -41,8 +42,11 @@ def to_pinocchio(robot: Robot, armature: bool = False):
     ids = []
     at_zero = JointTransforms(robot, [0] * len(robot.links))  # Motion(offset): the joints at q = 0
     for i, link in enumerate(robot.links):
-        joint = getattr(pin, _PINOCCHIO_JOINTS[link.joint])(_numeric(link.axis).ravel())
-        T = _numeric(sp.Matrix(link.X_tree) * at_zero.joint_motion(i))
+        if link.joint == FLOATING:  # its placement at the neutral q is the identity
+            joint, T = pin.JointModelFreeFlyer(), _numeric(link.X_tree)
+        else:
+            joint = getattr(pin, _PINOCCHIO_JOINTS[link.joint])(_numeric(link.axis).ravel())
+            T = _numeric(sp.Matrix(link.X_tree) * at_zero.joint_motion(i))
         placement = pin.SE3(T[:3, :3], T[:3, 3])
         parent = 0 if link.parent < 0 else ids[link.parent]
         jid = model.addJoint(parent, joint, placement, f"j{i + 1}")
@@ -52,7 +56,8 @@ def to_pinocchio(robot: Robot, armature: bool = False):
         model.appendBodyToJoint(jid, pin.Inertia(mass, _numeric(c).ravel(), _numeric(I)), pin.SE3.Identity())
         ids.append(jid)
     if armature:
-        model.armature = np.array([float(_numeric(sp.Matrix([l.gear_ratio**2 * l.motor_inertia]))[0, 0]) for l in robot.links])
+        rotors = [float(_numeric(sp.Matrix([l.gear_ratio**2 * l.motor_inertia]))[0, 0]) for l in robot.links if l.joint != FLOATING]
+        model.armature = np.array([0.0] * (robot.nv - len(rotors)) + rotors)
     for frame in robot.named_frames:
         T = _numeric(frame.pose)
         model.addFrame(pin.Frame(frame.name, ids[frame.link], pin.SE3(T[:3, :3], T[:3, 3]), pin.FrameType.OP_FRAME))

@@ -8,6 +8,8 @@
  * header's own parameter counts (bench_config.h names them).
  * The kinematics of the tool frame (forward_kinematics, the two Jacobians, Jdot qd, the task-space
  * inertia and bias; the last two assume six task rows) are timed the same way.
+ * With FLOATING_BASE defined (a free-flyer root: Q holds NQ coordinates, the other vectors DOF = nv),
+ * only the terms a floating base has are timed: inverse dynamics, M, V, G, forward dynamics.
  * With CASADI_HEADER defined, the CasADi-generated functions rnea, inverse_dynamics (symdyn's
  * to_casadi) and, with CASADI_FRICTION, rnea_friction are timed the same way (inputs q, qd, qdd,
  * then f_tip = NULL, which CasADi's code reads as zeros).
@@ -97,6 +99,22 @@ int main(void)
     print_values("inverse_dynamics", tau, DOF);
     SYMDYN(mass_matrix)(Q[0], M);
     print_values("mass_matrix", M, DOF * DOF);
+#ifdef FLOATING_BASE
+    SYMDYN(coriolis_vector)(Q[0], QD[0], V);
+    print_values("coriolis_vector", V, DOF);
+    SYMDYN(gravity_vector)(Q[0], G);
+    print_values("gravity_vector", G, DOF);
+    SYMDYN(forward_dynamics)(Q[0], QD[0], TAU[0], NULL, qdd);
+    print_values("forward_dynamics", qdd, DOF);
+    for (int warm = 0; warm < 2; ++warm) {
+        MEASURE("inverse_dynamics", tau, SYMDYN(inverse_dynamics)(Q[k], QD[k], QDD[k], NULL, tau));
+        MEASURE("mass_matrix", M, SYMDYN(mass_matrix)(Q[k], M));
+        MEASURE("coriolis_vector", V, SYMDYN(coriolis_vector)(Q[k], QD[k], V));
+        MEASURE("gravity_vector", G, SYMDYN(gravity_vector)(Q[k], G));
+        MEASURE("forward_dynamics", qdd, SYMDYN(forward_dynamics)(Q[k], QD[k], TAU[k], NULL, qdd));
+    }
+    (void)C, (void)Y, (void)Yb, (void)T, (void)J, (void)J_tool, (void)Jdot_qd, (void)Lambda, (void)mu_p;
+#else
     SYMDYN(coriolis_matrix)(Q[0], QD[0], C);
     print_values("coriolis_matrix", C, DOF * DOF);
     SYMDYN(forward_dynamics)(Q[0], QD[0], TAU[0], NULL, qdd);
@@ -151,5 +169,6 @@ int main(void)
 #endif
 #endif
     }
+#endif
     return sink == 12345.0;
 }
