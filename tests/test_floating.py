@@ -128,6 +128,21 @@ def test_a_floating_biped_matches_pinocchio(tmp_path):
     compare_with_pinocchio(robot, path)
 
 
+def test_to_pinocchio_builds_a_free_flyer_root_that_matches_the_urdf_model(tmp_path):
+    """symdyn.oracles.to_pinocchio of a floating robot (what bench/bench_c.py hands to its C++
+    harness): a JointModelFreeFlyer root, armature of size nv, and the URDF model's rnea and crba."""
+    from symdyn.oracles import to_pinocchio
+
+    path, robot = biped(tmp_path)
+    ours, (model, data) = to_pinocchio(robot, armature=True), pinocchio_free_flyer(path)
+    assert ours.joints[1].shortname() == "JointModelFreeFlyer" and (ours.nq, ours.nv) == (model.nq, model.nv)
+    assert len(ours.armature) == robot.nv
+    q, v, a, _ = random_state(model, 4)
+    mine = ours.createData()
+    assert relative_error(pin.rnea(ours, mine, q, v, a), pin.rnea(model, data, q, v, a)) < 1e-12
+    assert relative_error(pin.crba(ours, mine, q), pin.crba(model, data, q)) < 1e-12
+
+
 def test_free_fall_and_the_net_wrench_on_the_base(tmp_path):
     """G's base rows are the weight in the base frame (force m R^T g... with the sign of a joint
     force: -m R^T g), and the robot falls freely: tau(q, v, qdd(q, v, 0)) = 0."""
