@@ -291,7 +291,7 @@ def pinocchio_cxx(args, folder: Path, flags: list[str]) -> tuple[str, dict, dict
         command += ["-DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION", "-DEIGEN_MALLOC_ALREADY_ALIGNED=1", f"-L{lib}", "-lpinocchio_default", f"-Wl,-rpath,{lib}"]
     try:
         note = f"compiling the Pinocchio harness ({args.cxx} {' '.join(flags)}; a minute or two) ..."
-        build(command, exe_pin, [folder / "bench_config.h", HARNESS / "bench_pinocchio.cpp"], note)
+        build(command, exe_pin, [folder / "bench_config.h", HARNESS / "bench_pinocchio.cpp", HARNESS / "bench_timing.hpp"], note)
         return ("Pinocchio C++", *run_harness(exe_pin), "")
     except subprocess.CalledProcessError as error:
         lines = (error.stderr or "").strip().splitlines()

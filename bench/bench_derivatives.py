@@ -180,7 +180,7 @@ def bench(name: str, args) -> None:
         exe_pin = folder / "bench_pinocchio_derivatives"
         command = [args.cxx, "-std=c++17", *flags, *PINOCCHIO_DEFINES, "-I", str(folder), "-I", str(prefix_dir / "include"),
                    "-I", str(eigen), str(HARNESS / "bench_derivatives.cpp"), "-o", str(exe_pin)]
-        build(command, exe_pin, [folder / "bench_config.h", HARNESS / "bench_derivatives.cpp"],
+        build(command, exe_pin, [folder / "bench_config.h", HARNESS / "bench_derivatives.cpp", HARNESS / "bench_timing.hpp"],
               f"compiling the Pinocchio harness ({args.cxx} {' '.join(flags)}; a minute or two) ...")
         # both harnesses in turn, `--repeat` times, the fastest median of each kept: the machine's
         # other load only ever adds time, and it should not favour whichever harness ran second

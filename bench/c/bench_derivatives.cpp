@@ -16,44 +16,13 @@
 #include <pinocchio/algorithm/rnea-derivatives.hpp>
 
 #include "bench_config.h"
+#include "bench_timing.hpp"
 
 namespace {
 
-volatile double sink;
+using bench::measure;
+using bench::print_values;
 
-double now_ns()
-{
-    return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-template <typename Call, typename Out>
-void measure(const char *label, Call call, Out out)
-{
-    std::vector<double> samples(ROUNDS);
-    double acc = 0.0;
-    for (int r = 0; r < ROUNDS; ++r) {
-        const double t0 = now_ns();
-        for (int k = 0; k < NSTATES; ++k) {
-            call(k);
-            acc += out();
-        }
-        samples[r] = (now_ns() - t0) / NSTATES;
-    }
-    sink = sink + acc;
-    std::nth_element(samples.begin(), samples.begin() + ROUNDS / 2, samples.end());
-    std::printf("time %s %.2f\n", label, samples[ROUNDS / 2]);
-}
-
-void print_values(const char *label, const Eigen::MatrixXd &x)
-{
-    std::printf("value %s", label);
-    for (Eigen::Index i = 0; i < x.rows(); ++i) {
-        for (Eigen::Index j = 0; j < x.cols(); ++j) {
-            std::printf(" %.17g", x(i, j));
-        }
-    }
-    std::printf("\n");
-}
 
 Eigen::MatrixXd symmetric(const Eigen::MatrixXd &upper)
 {
@@ -123,5 +92,5 @@ int main()
         measure("computeABADerivatives", [&](int k) { pin::computeABADerivatives(model, data, q[k], qd[k], tau[k]); },
                 [&] { return data.ddq_dq(0, 0); });
     }
-    return sink == 12345.0;
+    return bench::sink == 12345.0;
 }

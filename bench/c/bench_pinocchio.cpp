@@ -24,10 +24,12 @@
 #include <pinocchio/algorithm/regressor.hpp>
 
 #include "bench_config.h"
+#include "bench_timing.hpp"
 
 namespace {
 
-volatile double sink;
+using bench::measure;
+using bench::print_values;
 
 // one joint of JOINT_KIND's numbering: 0-2 revolute X Y Z, 3 revolute on `axis`, 4-6 prismatic X Y Z,
 // 7 prismatic on `axis`, 8 free-flyer
@@ -49,39 +51,6 @@ pinocchio::JointIndex add_joint(pinocchio::Model &model, int parent, int kind, c
     }
 }
 
-double now_ns()
-{
-    return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-template <typename Call, typename Out>
-void measure(const char *label, Call call, Out out)
-{
-    std::vector<double> samples(ROUNDS);
-    double acc = 0.0;
-    for (int r = 0; r < ROUNDS; ++r) {
-        const double t0 = now_ns();
-        for (int k = 0; k < NSTATES; ++k) {
-            call(k);
-            acc += out();
-        }
-        samples[r] = (now_ns() - t0) / NSTATES;
-    }
-    sink = sink + acc;
-    std::nth_element(samples.begin(), samples.begin() + ROUNDS / 2, samples.end());
-    std::printf("time %s %.2f\n", label, samples[ROUNDS / 2]);
-}
-
-void print_values(const char *label, const Eigen::MatrixXd &x)
-{
-    std::printf("value %s", label);
-    for (Eigen::Index i = 0; i < x.rows(); ++i) {
-        for (Eigen::Index j = 0; j < x.cols(); ++j) {
-            std::printf(" %.17g", x(i, j));
-        }
-    }
-    std::printf("\n");
-}
 
 }  // namespace
 
@@ -176,5 +145,5 @@ int main()
                 [&] { return a_tool[0]; });
     }
 #endif
-    return sink == 12345.0;
+    return bench::sink == 12345.0;
 }
