@@ -11,57 +11,10 @@
 #include <time.h>
 
 #include "bench_config.h"
+#include "bench_timing.h"
 #include ROBOT_HEADER
 #include "casadi_derivatives.h"
 
-static double now_ns(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return 1e9 * (double)t.tv_sec + (double)t.tv_nsec;
-}
-
-static int compare(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static volatile double sink;
-
-#define MEASURE(label, OUT, CALL)                                                \
-    do {                                                                         \
-        static double samples[ROUNDS];                                           \
-        double acc = 0.0;                                                        \
-        for (int r = 0; r < ROUNDS; ++r) {                                       \
-            const double t0 = now_ns();                                          \
-            for (int k = 0; k < NSTATES; ++k) {                                  \
-                CALL;                                                            \
-                acc += OUT[0];                                                   \
-            }                                                                    \
-            samples[r] = (now_ns() - t0) / NSTATES;                              \
-        }                                                                        \
-        sink += acc;                                                             \
-        qsort(samples, ROUNDS, sizeof samples[0], compare);                      \
-        printf("time %s %.2f\n", label, samples[ROUNDS / 2]);                   \
-    } while (0)
-
-static void print_values(const char *label, const double *x, int size)
-{
-    printf("value %s", label);
-    for (int i = 0; i < size; ++i) {
-        printf(" %.17g", x[i]);
-    }
-    printf("\n");
-}
-
-#define CASADI_WORK(NAME)                                                        \
-    casadi_int NAME##_sz[4];                                                     \
-    NAME##_work(&NAME##_sz[0], &NAME##_sz[1], &NAME##_sz[2], &NAME##_sz[3]);     \
-    const casadi_real **NAME##_arg = calloc((size_t)NAME##_sz[0] + 4, sizeof(casadi_real *)); \
-    casadi_real **NAME##_res = calloc((size_t)NAME##_sz[1] + 1, sizeof(casadi_real *));       \
-    casadi_int *NAME##_iw = calloc((size_t)NAME##_sz[2] + 1, sizeof(casadi_int));             \
-    casadi_real *NAME##_w = calloc((size_t)NAME##_sz[3] + 1, sizeof(casadi_real))
 
 /* One call on state k: inputs q, qd and THIRD (QDD or TAU); CasADi writes column-major. */
 #define CASADI_CALL(NAME, k, THIRD, OUT)                                         \
