@@ -174,13 +174,13 @@ REGISTRY: tuple[Term, ...] = (
         "J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes "
         "(Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute "
         "joint, (z_i; 0) for a prismatic one (Craig ch. 5)",
-        ("q",), "jacobian:jacobian", closed_form=True, section="kinematics", joint_axes="cols",
+        ("q",), "jacobian:jacobian", closed_form=True, section="kinematics", joint_axes="cols", floating=True,
     ),
     Term(
         "tool_jacobian", "J_tool", "J_{\\mathrm{tool}}", "tool Jacobian in tool-frame axes", "J_{\\mathrm{tool}}(q)",
         "J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; "
         "Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip",
-        ("q",), "jacobian:tool_jacobian", fragment="J_tool", section="kinematics", joint_axes="cols",
+        ("q",), "jacobian:tool_jacobian", fragment="J_tool", section="kinematics", joint_axes="cols", floating=True,
     ),
     Term(
         "jacobian_dot_qd", "Jdot_qd", "\\dot{J}\\dot{q}", "Jacobian derivative times joint velocities",
@@ -188,7 +188,7 @@ REGISTRY: tuple[Term, ...] = (
         "Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in "
         "base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the "
         "outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd",
-        ("q", "qd"), "jacobian:jacobian_dot_qd", fragment="Jdqd", section="kinematics", joint_axes="",
+        ("q", "qd"), "jacobian:jacobian_dot_qd", fragment="Jdqd", section="kinematics", joint_axes="", floating=True,
     ),
     Term(
         "centre_of_mass", "c", "c", "centre of mass", "c(q)",

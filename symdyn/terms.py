@@ -350,7 +350,7 @@ def derive(
 def floating_undefined(term: str) -> Undefined:
     """Why `term` is left out of a floating-base model (`registry.Term.floating`)."""
     return Undefined("floating base", "not available yet (on a free-flyer symdyn derives tau, M, V, G, F, "
-                     "forward dynamics, the energies and the tool pose)")
+                     "forward dynamics, the energies, the tool pose, its Jacobians and Jdot qd)")
 
 
 def _build_order(terms: list[str]) -> list[str]:

@@ -222,9 +222,10 @@ def test_terms_not_yet_on_a_free_flyer_are_left_out_not_crashed(tmp_path):
     _, robot = biped(tmp_path)
     dynamics = symdyn.derive(robot)
     missing = dynamics.undefined()
-    assert {"jacobian", "regressor", "coriolis_matrix", "task_inertia"} <= set(missing)
+    assert {"regressor", "coriolis_matrix", "task_inertia"} <= set(missing)
     assert all("floating base" in str(exc) for exc in missing.values())
-    assert {"inverse_dynamics", "mass_matrix", "forward_dynamics", "forward_kinematics"} <= set(dynamics.defined())
+    assert {"inverse_dynamics", "mass_matrix", "forward_dynamics", "forward_kinematics",
+            "jacobian", "jacobian_dot_qd"} <= set(dynamics.defined())
     with pytest.raises(ModelError, match="floating base"):
         symdyn.derive(robot, ["M"], parameters="base")
 
@@ -315,3 +316,28 @@ def test_casadi_functions_take_q_of_size_nq(tmp_path):
     q, v, a, _ = random_state(model, 4)
     tau = np.array(functions["inverse_dynamics"](q, v, a, np.zeros(6))).ravel()  # the biped has no friction
     assert relative_error(tau, pin.rnea(model, data, q, v, a)) < 1e-10
+
+
+def test_the_tool_jacobians_of_a_floating_foot_match_pinocchio(tmp_path):
+    """J (LOCAL_WORLD_ALIGNED), J_tool (LOCAL) and Jdot qd (the classical acceleration at a = 0) of
+    a foot of the floating biped: six base columns, then the joints (the contact Jacobian)."""
+    path = tmp_path / "biped.urdf"
+    path.write_text(BIPED)
+    robot = read_urdf(path, floating=True, tips=["l_shin", "r_shin"])
+    model, data = pinocchio_free_flyer(path)
+    assert [model.names[i] for i in range(1, model.njoints)] == [link.joint_name for link in robot.links]
+    d = symdyn.derive(robot, ["jacobian", "tool_jacobian", "jacobian_dot_qd", "forward_kinematics"])
+    frame = model.getFrameId("l_shin")
+    for seed in (3, 4):
+        q, v, _, _ = random_state(model, seed)
+        pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
+        pin.updateFramePlacements(model, data)
+        assert relative_error(evaluate(d["forward_kinematics"], q=q), data.oMf[frame].homogeneous) < 1e-10
+        J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
+        assert relative_error(evaluate(d["jacobian"], q=q), J) < 1e-10
+        assert relative_error(evaluate(d["jacobian"], q=q), J + 1e-6) > 1e-10  # the check can fail
+        J_local = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL)
+        assert relative_error(evaluate(d["tool_jacobian"], q=q), J_local) < 1e-10
+        pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
+        a = pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
+        assert relative_error(evaluate(d["jacobian_dot_qd"], q=q, qd=v).ravel(), a.vector) < 1e-10

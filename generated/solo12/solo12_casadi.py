@@ -6,7 +6,7 @@ and the kinematics of the tool frame (pose T, Jacobians J and J_tool with rows l
 velocity, Jdot qd, task-space inertia Lambda and bias mu + p).
 
 Depends only on casadi. Each builder below rebuilds one SX graph; `functions()` returns them all as
-casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, G, F, tau_tip, qdd, T, U, T).
+casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, G, F, tau_tip, qdd, T, U, T, J, J_tool, Jdot_qd).
 f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then moment,
 in the tool frame. Coulomb friction uses sign(qd), or tanh(qd / eps) with coulomb="smooth".
 Floating base (Pinocchio's free-flyer): q has nq = 19 entries (base position p_x, p_y, p_z, base
@@ -24,7 +24,7 @@ DOF = 18
 NQ = 19  # the size of q (floating base); DOF is the size of qd, qdd and tau
 JOINTS = ("root_joint", "FL_HAA", "FL_HFE", "FL_KFE", "FR_HAA", "FR_HFE", "FR_KFE", "HL_HAA", "HL_HFE", "HL_KFE", "HR_HAA", "HR_HFE", "HR_KFE")  # the order of q, qd, qdd, tau
 PARAMETERS = ()
-FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "kinetic_energy", "potential_energy", "forward_kinematics")
+FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "kinetic_energy", "potential_energy", "forward_kinematics", "jacobian", "tool_jacobian", "jacobian_dot_qd")
 
 
 def _coulomb(coulomb, eps):
@@ -3361,6 +3361,359 @@ def forward_kinematics(coulomb="sign", eps=0.01):
     )
 
 
+def jacobian(coulomb="sign", eps=0.01):
+    """J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
+
+    jacobian(q[19]) -> J[6x18]. Operations: 123 mul, 78 add, 6 fn; 317 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 19)
+    q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19 = ca.vertsplit(q)
+    x0 = 1.0 - (q5**2 + q6**2)*2.0
+    x1 = (q4*q5 - q6*q7)*2.0
+    x2 = (q4*q6 + q5*q7)*2.0
+    x3 = (q4*q5 + q6*q7)*2.0
+    x4 = 1.0 - (q4**2 + q6**2)*2.0
+    x5 = (q5*q6 - q4*q7)*2.0
+    x6 = (q4*q6 - q5*q7)*2.0
+    x7 = (q4*q7 + q5*q6)*2.0
+    x8 = 1.0 - (q4**2 + q5**2)*2.0
+    c8 = ca.cos(q8)
+    s8 = ca.sin(q8)
+    x9 = c8*x1 + s8*x2
+    x10 = c8*x2 - s8*x1
+    x11 = c8*x4 + s8*x5
+    x12 = c8*x5 - s8*x4
+    x13 = c8*x7 + s8*x8
+    x14 = c8*x8 - s8*x7
+    x15 = q1 + x0*0.1946 + x1*0.0875
+    x16 = q2 + x3*0.1946 + x4*0.0875
+    x17 = q3 + x6*0.1946 + x7*0.0875
+    c9 = ca.cos(q9)
+    s9 = ca.sin(q9)
+    x18 = c9*x0 - s9*x10
+    x19 = c9*x10 + s9*x0
+    x20 = c9*x3 - s9*x12
+    x21 = c9*x12 + s9*x3
+    x22 = c9*x6 - s9*x14
+    x23 = c9*x14 + s9*x6
+    x24 = x15 + x9*0.014
+    x25 = x16 + x11*0.014
+    x26 = x17 + x13*0.014
+    c10 = ca.cos(q10)
+    s10 = ca.sin(q10)
+    x28 = c10*x19 + s10*x18
+    x30 = c10*x21 + s10*x20
+    x32 = c10*x23 + s10*x22
+    x33 = x24 + x9*0.03745 - x19*0.16
+    x34 = x25 + x11*0.03745 - x21*0.16
+    x35 = x26 + x13*0.03745 - x23*0.16
+    x36 = x33 + x9*0.008 - x28*0.16
+    x37 = x34 + x11*0.008 - x30*0.16
+    x38 = x35 + x13*0.008 - x32*0.16
+    x39 = x36 - q1
+    x40 = x37 - q2
+    x41 = x38 - q3
+    x42 = x3*x41 - x40*x6
+    x43 = x39*x6 - x0*x41
+    x44 = x0*x40 - x3*x39
+    x45 = x4*x41 - x40*x7
+    x46 = x39*x7 - x1*x41
+    x47 = x1*x40 - x39*x4
+    x48 = x41*x5 - x40*x8
+    x49 = x39*x8 - x2*x41
+    x50 = x2*x40 - x39*x5
+    x51 = x36 - x15
+    x52 = x37 - x16
+    x53 = x38 - x17
+    x54 = x3*x53 - x52*x6
+    x55 = x51*x6 - x0*x53
+    x56 = x0*x52 - x3*x51
+    x57 = x36 - x24
+    x58 = x37 - x25
+    x59 = x38 - x26
+    x60 = x11*x59 - x13*x58
+    x61 = x13*x57 - x59*x9
+    x62 = x58*x9 - x11*x57
+    x63 = x36 - x33
+    x64 = x37 - x34
+    x65 = x38 - x35
+    x66 = x11*x65 - x13*x64
+    x67 = x13*x63 - x65*x9
+    x68 = x64*x9 - x11*x63
+    J = ca.blockcat([
+        [x0, x1, x2, x42, x45, x48, x54, x60, x66, ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0)],
+        [x3, x4, x5, x43, x46, x49, x55, x61, x67, ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0)],
+        [x6, x7, x8, x44, x47, x50, x56, x62, x68, ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0)],
+        [ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), x0, x1, x2, x0, x9, x9, ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0)],
+        [ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), x3, x4, x5, x3, x11, x11, ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0)],
+        [ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), x6, x7, x8, x6, x13, x13, ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0)],
+    ])
+    return ca.Function(
+        "jacobian",
+        [q],
+        [ca.cse(J)],
+        ["q"],
+        ["J"],
+    )
+
+
+def tool_jacobian(coulomb="sign", eps=0.01):
+    """J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip.
+
+    tool_jacobian(q[19]) -> J_tool[6x18]. Operations: 219 mul, 141 add, 6 fn; 476 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 19)
+    q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19 = ca.vertsplit(q)
+    x0 = 1.0 - (q5**2 + q6**2)*2.0
+    x1 = (q4*q5 - q6*q7)*2.0
+    x2 = (q4*q6 + q5*q7)*2.0
+    x3 = (q4*q5 + q6*q7)*2.0
+    x4 = 1.0 - (q4**2 + q6**2)*2.0
+    x5 = (q5*q6 - q4*q7)*2.0
+    x6 = (q4*q6 - q5*q7)*2.0
+    x7 = (q4*q7 + q5*q6)*2.0
+    x8 = 1.0 - (q4**2 + q5**2)*2.0
+    c8 = ca.cos(q8)
+    s8 = ca.sin(q8)
+    x9 = c8*x1 + s8*x2
+    x10 = c8*x2 - s8*x1
+    x11 = c8*x4 + s8*x5
+    x12 = c8*x5 - s8*x4
+    x13 = c8*x7 + s8*x8
+    x14 = c8*x8 - s8*x7
+    x15 = q1 + x0*0.1946 + x1*0.0875
+    x16 = q2 + x3*0.1946 + x4*0.0875
+    x17 = q3 + x6*0.1946 + x7*0.0875
+    c9 = ca.cos(q9)
+    s9 = ca.sin(q9)
+    x18 = c9*x0 - s9*x10
+    x19 = c9*x10 + s9*x0
+    x20 = c9*x3 - s9*x12
+    x21 = c9*x12 + s9*x3
+    x22 = c9*x6 - s9*x14
+    x23 = c9*x14 + s9*x6
+    x24 = x15 + x9*0.014
+    x25 = x16 + x11*0.014
+    x26 = x17 + x13*0.014
+    c10 = ca.cos(q10)
+    s10 = ca.sin(q10)
+    x27 = c10*x18 - s10*x19
+    x28 = c10*x19 + s10*x18
+    x29 = c10*x20 - s10*x21
+    x30 = c10*x21 + s10*x20
+    x31 = c10*x22 - s10*x23
+    x32 = c10*x23 + s10*x22
+    x33 = x24 + x9*0.03745 - x19*0.16
+    x34 = x25 + x11*0.03745 - x21*0.16
+    x35 = x26 + x13*0.03745 - x23*0.16
+    x36 = x33 + x9*0.008 - x28*0.16
+    x37 = x34 + x11*0.008 - x30*0.16
+    x38 = x35 + x13*0.008 - x32*0.16
+    x39 = x36 - q1
+    x40 = x37 - q2
+    x41 = x38 - q3
+    x42 = x3*x41 - x40*x6
+    x43 = x39*x6 - x0*x41
+    x44 = x0*x40 - x3*x39
+    x45 = x4*x41 - x40*x7
+    x46 = x39*x7 - x1*x41
+    x47 = x1*x40 - x39*x4
+    x48 = x41*x5 - x40*x8
+    x49 = x39*x8 - x2*x41
+    x50 = x2*x40 - x39*x5
+    x51 = x36 - x15
+    x52 = x37 - x16
+    x53 = x38 - x17
+    x54 = x3*x53 - x52*x6
+    x55 = x51*x6 - x0*x53
+    x56 = x0*x52 - x3*x51
+    x57 = x36 - x24
+    x58 = x37 - x25
+    x59 = x38 - x26
+    x60 = x11*x59 - x13*x58
+    x61 = x13*x57 - x59*x9
+    x62 = x58*x9 - x11*x57
+    x63 = x36 - x33
+    x64 = x37 - x34
+    x65 = x38 - x35
+    x66 = x11*x65 - x13*x64
+    x67 = x13*x63 - x65*x9
+    x68 = x64*x9 - x11*x63
+    x69 = x0*x27 + x29*x3 + x31*x6
+    x70 = x0*x9 + x11*x3 + x13*x6
+    x71 = x0*x28 + x3*x30 + x32*x6
+    x72 = x1*x27 + x29*x4 + x31*x7
+    x73 = x1*x9 + x11*x4 + x13*x7
+    x74 = x1*x28 + x30*x4 + x32*x7
+    x75 = x2*x27 + x29*x5 + x31*x8
+    x76 = x11*x5 + x13*x8 + x2*x9
+    x77 = x2*x28 + x30*x5 + x32*x8
+    x78 = x27*x42 + x29*x43 + x31*x44
+    x79 = x11*x43 + x13*x44 + x42*x9
+    x80 = x28*x42 + x30*x43 + x32*x44
+    x81 = x27*x45 + x29*x46 + x31*x47
+    x82 = x11*x46 + x13*x47 + x45*x9
+    x83 = x28*x45 + x30*x46 + x32*x47
+    x84 = x27*x48 + x29*x49 + x31*x50
+    x85 = x11*x49 + x13*x50 + x48*x9
+    x86 = x28*x48 + x30*x49 + x32*x50
+    x87 = x27*x54 + x29*x55 + x31*x56
+    x88 = x11*x55 + x13*x56 + x54*x9
+    x89 = x28*x54 + x30*x55 + x32*x56
+    x90 = x27*x60 + x29*x61 + x31*x62
+    x91 = x11*x61 + x13*x62 + x60*x9
+    x92 = x28*x60 + x30*x61 + x32*x62
+    x93 = x11*x29 + x13*x31 + x27*x9
+    x94 = x11**2 + x13**2 + x9**2
+    x95 = x11*x30 + x13*x32 + x28*x9
+    x96 = x27*x66 + x29*x67 + x31*x68
+    x97 = x11*x67 + x13*x68 + x66*x9
+    x98 = x28*x66 + x30*x67 + x32*x68
+    J_tool = ca.blockcat([
+        [x69, x72, x75, x78, x81, x84, x87, x90, x96, ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0)],
+        [x70, x73, x76, x79, x82, x85, x88, x91, x97, ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0)],
+        [x71, x74, x77, x80, x83, x86, x89, x92, x98, ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0)],
+        [ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), x69, x72, x75, x69, x93, x93, ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0)],
+        [ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), x70, x73, x76, x70, x94, x94, ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0)],
+        [ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), x71, x74, x77, x71, x95, x95, ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(0.0)],
+    ])
+    return ca.Function(
+        "tool_jacobian",
+        [q],
+        [ca.cse(J_tool)],
+        ["q"],
+        ["J_tool"],
+    )
+
+
+def jacobian_dot_qd(coulomb="sign", eps=0.01):
+    """Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
+
+    jacobian_dot_qd(q[19], qd[18]) -> Jdot_qd[6]. Operations: 180 mul, 103 add, 6 fn; 295 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 19)
+    q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19 = ca.vertsplit(q)
+    qd = ca.SX.sym("qd", 18)
+    qd1, qd2, qd3, qd4, qd5, qd6, qd7, qd8, qd9, qd10, qd11, qd12, qd13, qd14, qd15, qd16, qd17, qd18 = ca.vertsplit(qd)
+    x0 = 1.0 - (q5**2 + q6**2)*2.0
+    x1 = (q4*q5 - q6*q7)*2.0
+    x2 = (q4*q6 + q5*q7)*2.0
+    x3 = (q4*q5 + q6*q7)*2.0
+    x4 = 1.0 - (q4**2 + q6**2)*2.0
+    x5 = (q5*q6 - q4*q7)*2.0
+    x6 = (q4*q6 - q5*q7)*2.0
+    x7 = (q4*q7 + q5*q6)*2.0
+    x8 = 1.0 - (q4**2 + q5**2)*2.0
+    x9 = qd3*qd5 - qd2*qd6
+    x10 = qd1*qd6 - qd3*qd4
+    x11 = qd2*qd4 - qd1*qd5
+    x12 = -(qd5**2 + qd6**2)
+    x13 = qd4*qd5
+    x14 = qd4*qd6
+    x15 = -(qd4**2 + qd6**2)
+    x16 = qd5*qd6
+    x18 = x9 + x12*0.1946 + x13*0.0875
+    x19 = x10 + x13*0.1946 + x15*0.0875
+    x20 = x11 + x14*0.1946 + x16*0.0875
+    c8 = ca.cos(q8)
+    s8 = ca.sin(q8)
+    x21 = c8*qd5 + qd6*s8
+    x22 = c8*qd6 - qd5*s8
+    x23 = c8*x19 + s8*x20
+    x24 = c8*x20 - s8*x19
+    x25 = qd4 + qd7
+    x26 = qd7*x22
+    x27 = -(qd7*x21)
+    x28 = x21*x25 - x27
+    x32 = -(x22**2 + x25**2)
+    x33 = x21*x22
+    x36 = x18 + x28*0.014
+    x37 = x23 + x32*0.014
+    x38 = x24 + x33*0.014
+    c9 = ca.cos(q9)
+    s9 = ca.sin(q9)
+    x39 = c9*x25 - s9*x22
+    x40 = c9*x22 + s9*x25
+    x41 = -(s9*x27)
+    x42 = c9*x27
+    x43 = c9*x36 - s9*x38
+    x44 = c9*x38 + s9*x36
+    x45 = qd8 + x21
+    x46 = x41 - qd8*x40
+    x47 = x42 + qd8*x39
+    x48 = x39*x45 - x47
+    x49 = x26 + x39*x40
+    x52 = x40*x45 - x46
+    x53 = -(x39**2 + x40**2)
+    x55 = x46 + x40*x45
+    x56 = -(x39**2 + x45**2)
+    x57 = x43 + x48*0.03745 - x49*0.16
+    x58 = x37 + x53*0.03745 - x52*0.16
+    x59 = x44 + x55*0.03745 - x56*0.16
+    c10 = ca.cos(q10)
+    s10 = ca.sin(q10)
+    x60 = c10*x39 - s10*x40
+    x61 = c10*x40 + s10*x39
+    x62 = c10*x46 - s10*x47
+    x63 = c10*x47 + s10*x46
+    x64 = c10*x57 - s10*x59
+    x65 = c10*x59 + s10*x57
+    x66 = qd9 + x45
+    x67 = x62 - qd9*x61
+    x68 = x63 + qd9*x60
+    x69 = x60*x66 - x68
+    x70 = x26 + x60*x61
+    x73 = x61*x66 - x67
+    x74 = -(x60**2 + x61**2)
+    x76 = x67 + x61*x66
+    x77 = -(x60**2 + x66**2)
+    x258 = x64 + x69*0.008 - x70*0.16
+    x259 = x58 + x74*0.008 - x73*0.16
+    x260 = x65 + x76*0.008 - x77*0.16
+    x261 = c8*x1 + s8*x2
+    x262 = c8*x2 - s8*x1
+    x263 = c8*x4 + s8*x5
+    x264 = c8*x5 - s8*x4
+    x265 = c8*x7 + s8*x8
+    x266 = c8*x8 - s8*x7
+    x270 = c9*x0 - s9*x262
+    x271 = c9*x262 + s9*x0
+    x272 = c9*x3 - s9*x264
+    x273 = c9*x264 + s9*x3
+    x274 = c9*x6 - s9*x266
+    x275 = c9*x266 + s9*x6
+    x279 = c10*x270 - s10*x271
+    x280 = c10*x271 + s10*x270
+    x281 = c10*x272 - s10*x273
+    x282 = c10*x273 + s10*x272
+    x283 = c10*x274 - s10*x275
+    x284 = c10*x275 + s10*x274
+    x288 = x258*x279 + x259*x261 + x260*x280
+    x289 = x258*x281 + x259*x263 + x260*x282
+    x290 = x258*x283 + x259*x265 + x260*x284
+    x291 = x26*x261 + x279*x67 + x280*x68
+    x292 = x26*x263 + x281*x67 + x282*x68
+    x293 = x26*x265 + x283*x67 + x284*x68
+    Jdot_qd = ca.vertcat(
+        x288,
+        x289,
+        x290,
+        x291,
+        x292,
+        x293,
+    )
+    return ca.Function(
+        "jacobian_dot_qd",
+        [q, qd],
+        [ca.cse(Jdot_qd)],
+        ["q", "qd"],
+        ["Jdot_qd"],
+    )
+
+
 def functions(coulomb="sign", eps=0.01):
     """All functions of this module by name, built with the given Coulomb switch."""
     return {
@@ -3374,4 +3727,7 @@ def functions(coulomb="sign", eps=0.01):
         "kinetic_energy": kinetic_energy(coulomb, eps),
         "potential_energy": potential_energy(coulomb, eps),
         "forward_kinematics": forward_kinematics(coulomb, eps),
+        "jacobian": jacobian(coulomb, eps),
+        "tool_jacobian": tool_jacobian(coulomb, eps),
+        "jacobian_dot_qd": jacobian_dot_qd(coulomb, eps),
     }

@@ -141,6 +141,31 @@ void solo12_potential_energy(const double *SOLO12_RESTRICT q, double *SOLO12_RES
  */
 void solo12_forward_kinematics(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT T);
 
+/*
+ * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
+ * Operations: 123 mul, 78 add, 6 fn.
+ * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
+ * J[108] (out): 6 x 18, row-major
+ */
+void solo12_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT J);
+
+/*
+ * J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip.
+ * Operations: 219 mul, 141 add, 6 fn.
+ * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
+ * J_tool[108] (out): 6 x 18, row-major
+ */
+void solo12_tool_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT J_tool);
+
+/*
+ * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
+ * Operations: 180 mul, 103 add, 6 fn.
+ * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
+ * qd[18]: velocities: base linear, base angular (base frame), joint velocities
+ * Jdot_qd[6] (out)
+ */
+void solo12_jacobian_dot_qd(const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT Jdot_qd);
+
 #ifdef __cplusplus
 }
 #endif

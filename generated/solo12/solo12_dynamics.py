@@ -5279,3 +5279,682 @@ def forward_kinematics(q):
     T[..., 3, 2] = 0
     T[..., 3, 3] = 1
     return T
+
+
+def jacobian(q):
+    """J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
+
+    Operations: 123 mul, 78 add, 6 fn.
+    Arrays of shape (..., 18). Returns J, shape (..., 6, 18).
+    """
+    batch_q, q = _split(q, 19, "q")
+    batch = numpy.broadcast_shapes(batch_q)
+    q1 = q[0]
+    q2 = q[1]
+    q3 = q[2]
+    q4 = q[3]
+    q5 = q[4]
+    q6 = q[5]
+    q7 = q[6]
+    q8 = q[7]
+    q9 = q[8]
+    q10 = q[9]
+    x0 = 1 - 2*(q5*q5) - 2*(q6*q6)
+    x1 = -2*q6*q7 + 2*q4*q5
+    x2 = 2*q4*q6 + 2*q5*q7
+    x3 = 2*q4*q5 + 2*q6*q7
+    x4 = 1 - 2*(q4*q4) - 2*(q6*q6)
+    x5 = -2*q4*q7 + 2*q5*q6
+    x6 = -2*q5*q7 + 2*q4*q6
+    x7 = 2*q4*q7 + 2*q5*q6
+    x8 = 1 - 2*(q4*q4) - 2*(q5*q5)
+    c8 = numpy.cos(q8)
+    s8 = numpy.sin(q8)
+    x9 = c8*x1 + s8*x2
+    x10 = c8*x2 - s8*x1
+    x11 = c8*x4 + s8*x5
+    x12 = c8*x5 - s8*x4
+    x13 = c8*x7 + s8*x8
+    x14 = c8*x8 - s8*x7
+    del c8, s8
+    x15 = q1 + 0.1946*x0 + 0.0875*x1
+    x16 = q2 + 0.1946*x3 + 0.0875*x4
+    x17 = q3 + 0.1946*x6 + 0.0875*x7
+    c9 = numpy.cos(q9)
+    s9 = numpy.sin(q9)
+    x18 = c9*x0 - s9*x10
+    x19 = c9*x10 + s9*x0
+    del x10
+    x20 = c9*x3 - s9*x12
+    x21 = c9*x12 + s9*x3
+    del x12
+    x22 = c9*x6 - s9*x14
+    x23 = c9*x14 + s9*x6
+    del x14, c9, s9
+    x24 = x15 + 0.014*x9
+    x25 = x16 + 0.014*x11
+    x26 = x17 + 0.014*x13
+    c10 = numpy.cos(q10)
+    s10 = numpy.sin(q10)
+    x28 = c10*x19 + s10*x18
+    del x18
+    x30 = c10*x21 + s10*x20
+    del x20
+    x32 = c10*x23 + s10*x22
+    del x22, c10, s10
+    x33 = x24 + 0.03745*x9 - 0.16*x19
+    del x19
+    x34 = x25 + 0.03745*x11 - 0.16*x21
+    del x21
+    x35 = x26 + 0.03745*x13 - 0.16*x23
+    del x23
+    x36 = x33 + 0.008*x9 - 0.16*x28
+    del x28
+    x37 = x34 + 0.008*x11 - 0.16*x30
+    del x30
+    x38 = x35 + 0.008*x13 - 0.16*x32
+    del x32
+    x39 = x36 - q1
+    x40 = x37 - q2
+    x41 = x38 - q3
+    x42 = x3*x41 - x40*x6
+    x43 = x39*x6 - x0*x41
+    x44 = x0*x40 - x3*x39
+    x45 = x4*x41 - x40*x7
+    x46 = x39*x7 - x1*x41
+    x47 = x1*x40 - x39*x4
+    x48 = x41*x5 - x40*x8
+    x49 = x39*x8 - x2*x41
+    del x41
+    x50 = x2*x40 - x39*x5
+    del x39, x40
+    x51 = x36 - x15
+    del x15
+    x52 = x37 - x16
+    del x16
+    x53 = x38 - x17
+    del x17
+    x54 = x3*x53 - x52*x6
+    x55 = x51*x6 - x0*x53
+    del x53
+    x56 = x0*x52 - x3*x51
+    del x51, x52
+    x57 = x36 - x24
+    del x24
+    x58 = x37 - x25
+    del x25
+    x59 = x38 - x26
+    del x26
+    x60 = x11*x59 - x13*x58
+    x61 = x13*x57 - x59*x9
+    del x59
+    x62 = x58*x9 - x11*x57
+    del x57, x58
+    x63 = x36 - x33
+    del x33, x36
+    x64 = x37 - x34
+    del x34, x37
+    x65 = x38 - x35
+    del x35, x38
+    x66 = x11*x65 - x13*x64
+    x67 = x13*x63 - x65*x9
+    del x65
+    x68 = x64*x9 - x11*x63
+    del x63, x64
+    J = numpy.empty(batch + (6, 18))
+    J[..., 0, 0] = x0
+    J[..., 0, 1] = x1
+    J[..., 0, 2] = x2
+    J[..., 0, 3] = x42
+    J[..., 0, 4] = x45
+    J[..., 0, 5] = x48
+    J[..., 0, 6] = x54
+    J[..., 0, 7] = x60
+    J[..., 0, 8] = x66
+    J[..., 0, 9] = 0
+    J[..., 0, 10] = 0
+    J[..., 0, 11] = 0
+    J[..., 0, 12] = 0
+    J[..., 0, 13] = 0
+    J[..., 0, 14] = 0
+    J[..., 0, 15] = 0
+    J[..., 0, 16] = 0
+    J[..., 0, 17] = 0
+    J[..., 1, 0] = x3
+    J[..., 1, 1] = x4
+    J[..., 1, 2] = x5
+    J[..., 1, 3] = x43
+    J[..., 1, 4] = x46
+    J[..., 1, 5] = x49
+    J[..., 1, 6] = x55
+    J[..., 1, 7] = x61
+    J[..., 1, 8] = x67
+    J[..., 1, 9] = 0
+    J[..., 1, 10] = 0
+    J[..., 1, 11] = 0
+    J[..., 1, 12] = 0
+    J[..., 1, 13] = 0
+    J[..., 1, 14] = 0
+    J[..., 1, 15] = 0
+    J[..., 1, 16] = 0
+    J[..., 1, 17] = 0
+    J[..., 2, 0] = x6
+    J[..., 2, 1] = x7
+    J[..., 2, 2] = x8
+    J[..., 2, 3] = x44
+    J[..., 2, 4] = x47
+    J[..., 2, 5] = x50
+    J[..., 2, 6] = x56
+    J[..., 2, 7] = x62
+    J[..., 2, 8] = x68
+    J[..., 2, 9] = 0
+    J[..., 2, 10] = 0
+    J[..., 2, 11] = 0
+    J[..., 2, 12] = 0
+    J[..., 2, 13] = 0
+    J[..., 2, 14] = 0
+    J[..., 2, 15] = 0
+    J[..., 2, 16] = 0
+    J[..., 2, 17] = 0
+    J[..., 3, 0] = 0
+    J[..., 3, 1] = 0
+    J[..., 3, 2] = 0
+    J[..., 3, 3] = x0
+    J[..., 3, 4] = x1
+    J[..., 3, 5] = x2
+    J[..., 3, 6] = x0
+    J[..., 3, 7] = x9
+    J[..., 3, 8] = x9
+    J[..., 3, 9] = 0
+    J[..., 3, 10] = 0
+    J[..., 3, 11] = 0
+    J[..., 3, 12] = 0
+    J[..., 3, 13] = 0
+    J[..., 3, 14] = 0
+    J[..., 3, 15] = 0
+    J[..., 3, 16] = 0
+    J[..., 3, 17] = 0
+    J[..., 4, 0] = 0
+    J[..., 4, 1] = 0
+    J[..., 4, 2] = 0
+    J[..., 4, 3] = x3
+    J[..., 4, 4] = x4
+    J[..., 4, 5] = x5
+    J[..., 4, 6] = x3
+    J[..., 4, 7] = x11
+    J[..., 4, 8] = x11
+    J[..., 4, 9] = 0
+    J[..., 4, 10] = 0
+    J[..., 4, 11] = 0
+    J[..., 4, 12] = 0
+    J[..., 4, 13] = 0
+    J[..., 4, 14] = 0
+    J[..., 4, 15] = 0
+    J[..., 4, 16] = 0
+    J[..., 4, 17] = 0
+    J[..., 5, 0] = 0
+    J[..., 5, 1] = 0
+    J[..., 5, 2] = 0
+    J[..., 5, 3] = x6
+    J[..., 5, 4] = x7
+    J[..., 5, 5] = x8
+    J[..., 5, 6] = x6
+    J[..., 5, 7] = x13
+    J[..., 5, 8] = x13
+    J[..., 5, 9] = 0
+    J[..., 5, 10] = 0
+    J[..., 5, 11] = 0
+    J[..., 5, 12] = 0
+    J[..., 5, 13] = 0
+    J[..., 5, 14] = 0
+    J[..., 5, 15] = 0
+    J[..., 5, 16] = 0
+    J[..., 5, 17] = 0
+    return J
+
+
+def tool_jacobian(q):
+    """J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip.
+
+    Operations: 219 mul, 141 add, 6 fn.
+    Arrays of shape (..., 18). Returns J_tool, shape (..., 6, 18).
+    """
+    batch_q, q = _split(q, 19, "q")
+    batch = numpy.broadcast_shapes(batch_q)
+    q1 = q[0]
+    q2 = q[1]
+    q3 = q[2]
+    q4 = q[3]
+    q5 = q[4]
+    q6 = q[5]
+    q7 = q[6]
+    q8 = q[7]
+    q9 = q[8]
+    q10 = q[9]
+    x0 = 1 - 2*(q5*q5) - 2*(q6*q6)
+    x1 = -2*q6*q7 + 2*q4*q5
+    x2 = 2*q4*q6 + 2*q5*q7
+    x3 = 2*q4*q5 + 2*q6*q7
+    x4 = 1 - 2*(q4*q4) - 2*(q6*q6)
+    x5 = -2*q4*q7 + 2*q5*q6
+    x6 = -2*q5*q7 + 2*q4*q6
+    x7 = 2*q4*q7 + 2*q5*q6
+    x8 = 1 - 2*(q4*q4) - 2*(q5*q5)
+    c8 = numpy.cos(q8)
+    s8 = numpy.sin(q8)
+    x9 = c8*x1 + s8*x2
+    x10 = c8*x2 - s8*x1
+    x11 = c8*x4 + s8*x5
+    x12 = c8*x5 - s8*x4
+    x13 = c8*x7 + s8*x8
+    x14 = c8*x8 - s8*x7
+    del c8, s8
+    x15 = q1 + 0.1946*x0 + 0.0875*x1
+    x16 = q2 + 0.1946*x3 + 0.0875*x4
+    x17 = q3 + 0.1946*x6 + 0.0875*x7
+    c9 = numpy.cos(q9)
+    s9 = numpy.sin(q9)
+    x18 = c9*x0 - s9*x10
+    x19 = c9*x10 + s9*x0
+    del x10
+    x20 = c9*x3 - s9*x12
+    x21 = c9*x12 + s9*x3
+    del x12
+    x22 = c9*x6 - s9*x14
+    x23 = c9*x14 + s9*x6
+    del x14, c9, s9
+    x24 = x15 + 0.014*x9
+    x25 = x16 + 0.014*x11
+    x26 = x17 + 0.014*x13
+    c10 = numpy.cos(q10)
+    s10 = numpy.sin(q10)
+    x27 = c10*x18 - s10*x19
+    x28 = c10*x19 + s10*x18
+    del x18
+    x29 = c10*x20 - s10*x21
+    x30 = c10*x21 + s10*x20
+    del x20
+    x31 = c10*x22 - s10*x23
+    x32 = c10*x23 + s10*x22
+    del x22, c10, s10
+    x33 = x24 + 0.03745*x9 - 0.16*x19
+    del x19
+    x34 = x25 + 0.03745*x11 - 0.16*x21
+    del x21
+    x35 = x26 + 0.03745*x13 - 0.16*x23
+    del x23
+    x36 = x33 + 0.008*x9 - 0.16*x28
+    x37 = x34 + 0.008*x11 - 0.16*x30
+    x38 = x35 + 0.008*x13 - 0.16*x32
+    x39 = x36 - q1
+    x40 = x37 - q2
+    x41 = x38 - q3
+    x42 = x3*x41 - x40*x6
+    x43 = x39*x6 - x0*x41
+    x44 = x0*x40 - x3*x39
+    x45 = x4*x41 - x40*x7
+    x46 = x39*x7 - x1*x41
+    x47 = x1*x40 - x39*x4
+    x48 = x41*x5 - x40*x8
+    x49 = x39*x8 - x2*x41
+    del x41
+    x50 = x2*x40 - x39*x5
+    del x39, x40
+    x51 = x36 - x15
+    del x15
+    x52 = x37 - x16
+    del x16
+    x53 = x38 - x17
+    del x17
+    x54 = x3*x53 - x52*x6
+    x55 = x51*x6 - x0*x53
+    del x53
+    x56 = x0*x52 - x3*x51
+    del x51, x52
+    x57 = x36 - x24
+    del x24
+    x58 = x37 - x25
+    del x25
+    x59 = x38 - x26
+    del x26
+    x60 = x11*x59 - x13*x58
+    x61 = x13*x57 - x59*x9
+    del x59
+    x62 = x58*x9 - x11*x57
+    del x57, x58
+    x63 = x36 - x33
+    del x33, x36
+    x64 = x37 - x34
+    del x34, x37
+    x65 = x38 - x35
+    del x35, x38
+    x66 = x11*x65 - x13*x64
+    x67 = x13*x63 - x65*x9
+    del x65
+    x68 = x64*x9 - x11*x63
+    del x63, x64
+    x69 = x0*x27 + x29*x3 + x31*x6
+    x70 = x0*x9 + x11*x3 + x13*x6
+    x71 = x0*x28 + x3*x30 + x32*x6
+    del x0, x3, x6
+    x72 = x1*x27 + x29*x4 + x31*x7
+    x73 = x1*x9 + x11*x4 + x13*x7
+    x74 = x1*x28 + x30*x4 + x32*x7
+    del x1, x4, x7
+    x75 = x2*x27 + x29*x5 + x31*x8
+    x76 = x11*x5 + x13*x8 + x2*x9
+    x77 = x2*x28 + x30*x5 + x32*x8
+    del x2, x5, x8
+    x78 = x27*x42 + x29*x43 + x31*x44
+    x79 = x11*x43 + x13*x44 + x42*x9
+    x80 = x28*x42 + x30*x43 + x32*x44
+    del x42, x43, x44
+    x81 = x27*x45 + x29*x46 + x31*x47
+    x82 = x11*x46 + x13*x47 + x45*x9
+    x83 = x28*x45 + x30*x46 + x32*x47
+    del x45, x46, x47
+    x84 = x27*x48 + x29*x49 + x31*x50
+    x85 = x11*x49 + x13*x50 + x48*x9
+    x86 = x28*x48 + x30*x49 + x32*x50
+    del x48, x49, x50
+    x87 = x27*x54 + x29*x55 + x31*x56
+    x88 = x11*x55 + x13*x56 + x54*x9
+    x89 = x28*x54 + x30*x55 + x32*x56
+    del x54, x55, x56
+    x90 = x27*x60 + x29*x61 + x31*x62
+    x91 = x11*x61 + x13*x62 + x60*x9
+    x92 = x28*x60 + x30*x61 + x32*x62
+    del x60, x61, x62
+    x93 = x11*x29 + x13*x31 + x27*x9
+    x94 = (x11*x11) + (x13*x13) + (x9*x9)
+    x95 = x11*x30 + x13*x32 + x28*x9
+    x96 = x27*x66 + x29*x67 + x31*x68
+    del x27, x29, x31
+    x97 = x11*x67 + x13*x68 + x66*x9
+    del x9, x11, x13
+    x98 = x28*x66 + x30*x67 + x32*x68
+    del x28, x30, x32, x66, x67, x68
+    J_tool = numpy.empty(batch + (6, 18))
+    J_tool[..., 0, 0] = x69
+    J_tool[..., 0, 1] = x72
+    J_tool[..., 0, 2] = x75
+    J_tool[..., 0, 3] = x78
+    J_tool[..., 0, 4] = x81
+    J_tool[..., 0, 5] = x84
+    J_tool[..., 0, 6] = x87
+    J_tool[..., 0, 7] = x90
+    J_tool[..., 0, 8] = x96
+    J_tool[..., 0, 9] = 0
+    J_tool[..., 0, 10] = 0
+    J_tool[..., 0, 11] = 0
+    J_tool[..., 0, 12] = 0
+    J_tool[..., 0, 13] = 0
+    J_tool[..., 0, 14] = 0
+    J_tool[..., 0, 15] = 0
+    J_tool[..., 0, 16] = 0
+    J_tool[..., 0, 17] = 0
+    J_tool[..., 1, 0] = x70
+    J_tool[..., 1, 1] = x73
+    J_tool[..., 1, 2] = x76
+    J_tool[..., 1, 3] = x79
+    J_tool[..., 1, 4] = x82
+    J_tool[..., 1, 5] = x85
+    J_tool[..., 1, 6] = x88
+    J_tool[..., 1, 7] = x91
+    J_tool[..., 1, 8] = x97
+    J_tool[..., 1, 9] = 0
+    J_tool[..., 1, 10] = 0
+    J_tool[..., 1, 11] = 0
+    J_tool[..., 1, 12] = 0
+    J_tool[..., 1, 13] = 0
+    J_tool[..., 1, 14] = 0
+    J_tool[..., 1, 15] = 0
+    J_tool[..., 1, 16] = 0
+    J_tool[..., 1, 17] = 0
+    J_tool[..., 2, 0] = x71
+    J_tool[..., 2, 1] = x74
+    J_tool[..., 2, 2] = x77
+    J_tool[..., 2, 3] = x80
+    J_tool[..., 2, 4] = x83
+    J_tool[..., 2, 5] = x86
+    J_tool[..., 2, 6] = x89
+    J_tool[..., 2, 7] = x92
+    J_tool[..., 2, 8] = x98
+    J_tool[..., 2, 9] = 0
+    J_tool[..., 2, 10] = 0
+    J_tool[..., 2, 11] = 0
+    J_tool[..., 2, 12] = 0
+    J_tool[..., 2, 13] = 0
+    J_tool[..., 2, 14] = 0
+    J_tool[..., 2, 15] = 0
+    J_tool[..., 2, 16] = 0
+    J_tool[..., 2, 17] = 0
+    J_tool[..., 3, 0] = 0
+    J_tool[..., 3, 1] = 0
+    J_tool[..., 3, 2] = 0
+    J_tool[..., 3, 3] = x69
+    J_tool[..., 3, 4] = x72
+    J_tool[..., 3, 5] = x75
+    J_tool[..., 3, 6] = x69
+    J_tool[..., 3, 7] = x93
+    J_tool[..., 3, 8] = x93
+    J_tool[..., 3, 9] = 0
+    J_tool[..., 3, 10] = 0
+    J_tool[..., 3, 11] = 0
+    J_tool[..., 3, 12] = 0
+    J_tool[..., 3, 13] = 0
+    J_tool[..., 3, 14] = 0
+    J_tool[..., 3, 15] = 0
+    J_tool[..., 3, 16] = 0
+    J_tool[..., 3, 17] = 0
+    J_tool[..., 4, 0] = 0
+    J_tool[..., 4, 1] = 0
+    J_tool[..., 4, 2] = 0
+    J_tool[..., 4, 3] = x70
+    J_tool[..., 4, 4] = x73
+    J_tool[..., 4, 5] = x76
+    J_tool[..., 4, 6] = x70
+    J_tool[..., 4, 7] = x94
+    J_tool[..., 4, 8] = x94
+    J_tool[..., 4, 9] = 0
+    J_tool[..., 4, 10] = 0
+    J_tool[..., 4, 11] = 0
+    J_tool[..., 4, 12] = 0
+    J_tool[..., 4, 13] = 0
+    J_tool[..., 4, 14] = 0
+    J_tool[..., 4, 15] = 0
+    J_tool[..., 4, 16] = 0
+    J_tool[..., 4, 17] = 0
+    J_tool[..., 5, 0] = 0
+    J_tool[..., 5, 1] = 0
+    J_tool[..., 5, 2] = 0
+    J_tool[..., 5, 3] = x71
+    J_tool[..., 5, 4] = x74
+    J_tool[..., 5, 5] = x77
+    J_tool[..., 5, 6] = x71
+    J_tool[..., 5, 7] = x95
+    J_tool[..., 5, 8] = x95
+    J_tool[..., 5, 9] = 0
+    J_tool[..., 5, 10] = 0
+    J_tool[..., 5, 11] = 0
+    J_tool[..., 5, 12] = 0
+    J_tool[..., 5, 13] = 0
+    J_tool[..., 5, 14] = 0
+    J_tool[..., 5, 15] = 0
+    J_tool[..., 5, 16] = 0
+    J_tool[..., 5, 17] = 0
+    return J_tool
+
+
+def jacobian_dot_qd(q, qd):
+    """Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
+
+    Operations: 180 mul, 103 add, 6 fn.
+    Arrays of shape (..., 18). Returns Jdot_qd, shape (..., 6).
+    """
+    batch_q, q = _split(q, 19, "q")
+    batch_qd, qd = _split(qd, 18, "qd")
+    batch = numpy.broadcast_shapes(batch_q, batch_qd)
+    q4 = q[3]
+    q5 = q[4]
+    q6 = q[5]
+    q7 = q[6]
+    q8 = q[7]
+    q9 = q[8]
+    q10 = q[9]
+    qd1 = qd[0]
+    qd2 = qd[1]
+    qd3 = qd[2]
+    qd4 = qd[3]
+    qd5 = qd[4]
+    qd6 = qd[5]
+    qd7 = qd[6]
+    qd8 = qd[7]
+    qd9 = qd[8]
+    x0 = 1 - 2*(q5*q5) - 2*(q6*q6)
+    x1 = -2*q6*q7 + 2*q4*q5
+    x2 = 2*q4*q6 + 2*q5*q7
+    x3 = 2*q4*q5 + 2*q6*q7
+    x4 = 1 - 2*(q4*q4) - 2*(q6*q6)
+    x5 = -2*q4*q7 + 2*q5*q6
+    x6 = -2*q5*q7 + 2*q4*q6
+    x7 = 2*q4*q7 + 2*q5*q6
+    x8 = 1 - 2*(q4*q4) - 2*(q5*q5)
+    x9 = qd3*qd5 - qd2*qd6
+    x10 = qd1*qd6 - qd3*qd4
+    x11 = qd2*qd4 - qd1*qd5
+    x12 = -(qd5*qd5) - (qd6*qd6)
+    x13 = qd4*qd5
+    x14 = qd4*qd6
+    x15 = -(qd4*qd4) - (qd6*qd6)
+    x16 = qd5*qd6
+    x18 = x9 + 0.1946*x12 + 0.0875*x13
+    del x9, x12
+    x19 = x10 + 0.1946*x13 + 0.0875*x15
+    del x10, x13, x15
+    x20 = x11 + 0.1946*x14 + 0.0875*x16
+    del x11, x14, x16
+    c8 = numpy.cos(q8)
+    s8 = numpy.sin(q8)
+    x21 = c8*qd5 + qd6*s8
+    x22 = c8*qd6 - qd5*s8
+    x23 = c8*x19 + s8*x20
+    x24 = c8*x20 - s8*x19
+    del x19, x20
+    x25 = qd4 + qd7
+    x26 = qd7*x22
+    x27 = -qd7*x21
+    x28 = -x27 + x21*x25
+    x32 = -(x22*x22) - (x25*x25)
+    x33 = x21*x22
+    x36 = x18 + 0.014*x28
+    del x18, x28
+    x37 = x23 + 0.014*x32
+    del x23, x32
+    x38 = x24 + 0.014*x33
+    del x24, x33
+    c9 = numpy.cos(q9)
+    s9 = numpy.sin(q9)
+    x39 = c9*x25 - s9*x22
+    x40 = c9*x22 + s9*x25
+    del x22, x25
+    x41 = -s9*x27
+    x42 = c9*x27
+    del x27
+    x43 = c9*x36 - s9*x38
+    x44 = c9*x38 + s9*x36
+    del x36, x38
+    x45 = qd8 + x21
+    del x21
+    x46 = x41 - qd8*x40
+    del x41
+    x47 = x42 + qd8*x39
+    del x42
+    x48 = -x47 + x39*x45
+    x49 = x26 + x39*x40
+    x52 = -x46 + x40*x45
+    x53 = -(x39*x39) - (x40*x40)
+    x55 = x46 + x40*x45
+    x56 = -(x39*x39) - (x45*x45)
+    x57 = x43 + 0.03745*x48 - 0.16*x49
+    del x43, x48, x49
+    x58 = x37 + 0.03745*x53 - 0.16*x52
+    del x37, x52, x53
+    x59 = x44 + 0.03745*x55 - 0.16*x56
+    del x44, x55, x56
+    c10 = numpy.cos(q10)
+    s10 = numpy.sin(q10)
+    x60 = c10*x39 - s10*x40
+    x61 = c10*x40 + s10*x39
+    del x39, x40
+    x62 = c10*x46 - s10*x47
+    x63 = c10*x47 + s10*x46
+    del x46, x47
+    x64 = c10*x57 - s10*x59
+    x65 = c10*x59 + s10*x57
+    del x57, x59
+    x66 = qd9 + x45
+    del x45
+    x67 = x62 - qd9*x61
+    del x62
+    x68 = x63 + qd9*x60
+    del x63
+    x69 = -x68 + x60*x66
+    x70 = x26 + x60*x61
+    x73 = -x67 + x61*x66
+    x74 = -(x60*x60) - (x61*x61)
+    x76 = x67 + x61*x66
+    del x61
+    x77 = -(x60*x60) - (x66*x66)
+    del x60, x66
+    x258 = x64 + 0.008*x69 - 0.16*x70
+    del x64, x69, x70
+    x259 = x58 + 0.008*x74 - 0.16*x73
+    del x58, x73, x74
+    x260 = x65 + 0.008*x76 - 0.16*x77
+    del x65, x76, x77
+    x261 = c8*x1 + s8*x2
+    x262 = c8*x2 - s8*x1
+    del x1, x2
+    x263 = c8*x4 + s8*x5
+    x264 = c8*x5 - s8*x4
+    del x4, x5
+    x265 = c8*x7 + s8*x8
+    x266 = c8*x8 - s8*x7
+    del x7, x8, c8, s8
+    x270 = c9*x0 - s9*x262
+    x271 = c9*x262 + s9*x0
+    del x0, x262
+    x272 = c9*x3 - s9*x264
+    x273 = c9*x264 + s9*x3
+    del x3, x264
+    x274 = c9*x6 - s9*x266
+    x275 = c9*x266 + s9*x6
+    del x6, c9, s9, x266
+    x279 = c10*x270 - s10*x271
+    x280 = c10*x271 + s10*x270
+    del x270, x271
+    x281 = c10*x272 - s10*x273
+    x282 = c10*x273 + s10*x272
+    del x272, x273
+    x283 = c10*x274 - s10*x275
+    x284 = c10*x275 + s10*x274
+    del c10, s10, x274, x275
+    x288 = x258*x279 + x259*x261 + x260*x280
+    x289 = x258*x281 + x259*x263 + x260*x282
+    x290 = x258*x283 + x259*x265 + x260*x284
+    del x258, x259, x260
+    x291 = x26*x261 + x279*x67 + x280*x68
+    del x261, x279, x280
+    x292 = x26*x263 + x281*x67 + x282*x68
+    del x263, x281, x282
+    x293 = x26*x265 + x283*x67 + x284*x68
+    del x26, x67, x68, x265, x283, x284
+    Jdot_qd = numpy.empty(batch + (6,))
+    Jdot_qd[..., 0] = x288
+    Jdot_qd[..., 1] = x289
+    Jdot_qd[..., 2] = x290
+    Jdot_qd[..., 3] = x291
+    Jdot_qd[..., 4] = x292
+    Jdot_qd[..., 5] = x293
+    return Jdot_qd

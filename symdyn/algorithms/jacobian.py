@@ -30,19 +30,22 @@ __all__ = ["tool_columns", "jacobian", "tool_jacobian", "jacobian_dot_qd"]
 
 
 def tool_columns(d, kin, record) -> tuple[sp.Matrix, sp.Matrix]:
-    """J (6 x n, base-frame axes) of the tool frame, and the tool's ^{0}R."""
+    """J (6 x n, base-frame axes) of the tool frame, and the tool's ^{0}R; a free-flyer root gives
+    six columns, its linear then angular velocity in the base body's frame (Pinocchio's)."""
     R_t, p_t = tool_pose(d, kin)
     J = sp.zeros(6, d.n)
+    first = d.robot.v_index()
     for i in kin.chain(d.robot.frame("tool").link):
         link = d.robot.links[i]
         R_i, p_i = kin.pose(i)
         S_w, S_v = link.joint_model.subspace(sp.Matrix(link.axis))
-        w = named_vector(record, R_i * S_w)
-        v = named_vector(record, R_i * S_v)
-        if any(x != 0 for x in w):
-            v = named_vector(record, v + w.cross(named_vector(record, p_t - p_i)))
-        J[:3, i] = v
-        J[3:, i] = w
+        for c in range(S_w.shape[1]):  # one column per velocity coordinate (six for a free-flyer)
+            w = named_vector(record, R_i * S_w[:, c])
+            v = named_vector(record, R_i * S_v[:, c])
+            if any(x != 0 for x in w):
+                v = named_vector(record, v + w.cross(named_vector(record, p_t - p_i)))
+            J[:3, first[i] + c] = v
+            J[3:, first[i] + c] = w
     return J, R_t
 
 
