@@ -175,7 +175,8 @@ def check_round_trip(dynamics, files, stem, forms, seed=3):
         params = {"m1": 1.3, "m2": 0.7, "l1": 0.9, "l2": 0.4, "g": 9.81}
         count = 0
         for (i, j) in form.positions():
-            label = f"{letter}_{{{i + 1}{j + 1}}}" if form.shape[1] > 1 else f"{letter}_{{{i + 1}}}"
+            comma = "," if max(form.shape) > 9 else ""  # M_{1,1} beyond nine joints
+            label = f"{letter}_{{{i + 1}{comma}{j + 1}}}" if form.shape[1] > 1 else f"{letter}_{{{i + 1}}}"
             if form.entries[i, j] == 0:
                 assert label not in printed
                 continue
