@@ -182,6 +182,18 @@ class PinocchioOracle:
     def base_regressor(self, q, qd, qdd):
         return self.regressor(q, qd, qdd)[:, list(self.base_columns)]
 
+    # -- centroidal quantities --------------------------------------------------------------------
+    def centre_of_mass(self, q):
+        return self.pin.centerOfMass(self.model, self.data, np.asarray(q, float)).copy()
+
+    def com_jacobian(self, q):
+        return self.pin.jacobianCenterOfMass(self.model, self.data, np.asarray(q, float)).copy()
+
+    def centroidal_momentum_matrix(self, q):
+        """ccrba's A_G (linear momentum rows first, about the centre of mass, base-frame axes)."""
+        q = np.asarray(q, float)
+        return self.pin.ccrba(self.model, self.data, q, np.zeros(self.model.nv)).copy()
+
     # -- kinematics of the tool frame ------------------------------------------------------------
     def forward_kinematics(self, q):
         """The tool frame's placement (framesForwardKinematics, oMf)."""

@@ -447,7 +447,7 @@ def test_a_gripper_with_mimic_joints_takes_the_independent_joints(workdir):
                         cwd=workdir)
     # Craig's B(q) and C(q) have no carry to the coordinates yet: left out, one line each
     assert result.returncode == 0, result.stderr
-    assert [line.split(": ")[3] for line in result.stderr.splitlines()] == ["term 'coriolis_b'", "term 'centrifugal_c'"]
+    assert [line.split(": ")[3] for line in result.stderr.splitlines()] == ["term 'coriolis_b'", "term 'centrifugal_c'", "centroidal terms"]
     namespace: dict = {}
     exec((workdir / "g" / "test_dynamics.py").read_text(), namespace)  # noqa: S102 - generated here
     assert namespace["JOINTS"] == ("j1", "wrist", "knuckle_joint") and namespace["DOF"] == 3

@@ -94,6 +94,9 @@ def test_names_and_argument_order(arm, planar):
         "jacobian": ["q"],
         "tool_jacobian": ["q"],
         "jacobian_dot_qd": ["q", "qd"],
+        "centre_of_mass": ["q"],
+        "com_jacobian": ["q"],
+        "centroidal_momentum_matrix": ["q"],
         "task_inertia": ["q"],
         "task_bias": ["q", "qd"],
     }

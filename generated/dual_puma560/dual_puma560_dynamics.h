@@ -365,6 +365,30 @@ void dual_puma560_tool_jacobian(const double *DUAL_PUMA560_RESTRICT q, double *D
 void dual_puma560_jacobian_dot_qd(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, double *DUAL_PUMA560_RESTRICT Jdot_qd);
 
 /*
+ * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
+ * Operations: 124 mul, 85 add, 20 fn.
+ * q[12]: joint positions
+ * c[3] (out)
+ */
+void dual_puma560_centre_of_mass(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT c);
+
+/*
+ * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
+ * Operations: 810 mul, 420 add, 24 fn.
+ * q[12]: joint positions
+ * J_c[36] (out): 3 x 12, row-major
+ */
+void dual_puma560_com_jacobian(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT J_c);
+
+/*
+ * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
+ * Operations: 1714 mul, 1105 add, 24 fn.
+ * q[12]: joint positions
+ * A_G[72] (out): 6 x 12, row-major
+ */
+void dual_puma560_centroidal_momentum_matrix(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT A_G);
+
+/*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
  * Operations: 578 mul, 398 add, 10 fn.
  * q[12]: joint positions

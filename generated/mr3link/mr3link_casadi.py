@@ -6,7 +6,7 @@ and the kinematics of the tool frame (pose T, Jacobians J and J_tool with rows l
 velocity, Jdot qd, task-space inertia Lambda and bias mu + p).
 
 Depends only on casadi. Each builder below rebuilds one SX graph; `functions()` returns them all as
-casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, C, G, F, tau_tip, qdd, dtau_dx, dqdd_dx, B, Cc, T, U, Y, Y_b, T, T_links, J, J_tool, Jdot_qd, Lambda, mu_p).
+casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, C, G, F, tau_tip, qdd, dtau_dx, dqdd_dx, B, Cc, T, U, Y, Y_b, T, T_links, J, J_tool, Jdot_qd, c, J_c, A_G, Lambda, mu_p).
 f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then moment,
 in the tool frame. Coulomb friction uses sign(qd), or tanh(qd / eps) with coulomb="smooth".
 
@@ -22,7 +22,7 @@ PARAMETERS = ()
 # tau = regressor(q, qd, qdd) @ pi and tau = base_regressor(q, qd, qdd) @ beta, beta = base_parameters()(pi)
 STANDARD_PARAMETERS = ("XX1", "XY1", "XZ1", "YY1", "YZ1", "ZZ1", "MX1", "MY1", "MZ1", "m1", "Ia1", "Fv1", "Fc1", "Fo1", "XX2", "XY2", "XZ2", "YY2", "YZ2", "ZZ2", "MX2", "MY2", "MZ2", "m2", "Ia2", "Fv2", "Fc2", "Fo2", "XX3", "XY3", "XZ3", "YY3", "YZ3", "ZZ3", "MX3", "MY3", "MZ3", "m3", "Ia3", "Fv3", "Fc3", "Fo3")
 BASE_PARAMETERS = ("XX1R", "MX1R", "MY1R", "Fv1", "Fc1", "Fo1", "XX2R", "XY2", "XZ2", "YY2R", "YZ2R", "MX2", "MZ2R", "Fv2", "Fc2", "Fo2", "XX3R", "XY3", "XZ3", "YY3", "YZ3", "MX3", "MZ3", "Ia3", "Fv3", "Fc3", "Fo3")
-FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "jacobian", "tool_jacobian", "jacobian_dot_qd", "task_inertia", "task_bias")
+FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "jacobian", "tool_jacobian", "jacobian_dot_qd", "centre_of_mass", "com_jacobian", "centroidal_momentum_matrix", "task_inertia", "task_bias")
 
 
 def _coulomb(coulomb, eps):
@@ -2369,6 +2369,261 @@ def jacobian_dot_qd(coulomb="sign", eps=0.01):
     )
 
 
+def centre_of_mass(coulomb="sign", eps=0.01):
+    """c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
+
+    centre_of_mass(q[3]) -> c[3]. Operations: 67 mul, 49 add, 9 fn; 136 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 3)
+    q1, q2, q3 = ca.vertsplit(q)
+    c1 = ca.cos(q1*ca.sqrt(2.0))
+    s1 = ca.sin(q1*ca.sqrt(2.0))
+    x0 = 0.5 + c1*0.5
+    x1 = -(s1*ca.sqrt(2.0)*0.5)
+    x2 = 0.5 - c1*0.5
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    x3 = -(c2*x2 + s2*x0)
+    x4 = c2*x0 - s2*x2
+    x5 = s2*x1 - c2*x1
+    x6 = -(c2*x1 + s2*x1)
+    x7 = -(c2*x0 + s2*x2)
+    x8 = c2*x2 - s2*x0
+    x9 = x0*0.4554205 - 0.4554205 + x1*0.13585 - x2*0.4555795
+    x10 = c1*0.13585 - x1*0.911
+    x11 = 0.5445795 + x2*0.4554205 - x0*0.4555795 - x1*0.13585
+    c3 = ca.cos(q3)
+    s3 = ca.sin(q3)
+    x12 = c3*x3 - s3*x4
+    x13 = c3*x4 + s3*x3
+    x14 = c3*x5 - s3*x6
+    x15 = c3*x6 + s3*x5
+    x16 = c3*x7 - s3*x8
+    x17 = c3*x8 + s3*x7
+    x18 = x9 + x4*0.425 - x1*0.1197
+    x19 = x10 + x6*0.425 - c1*0.1197
+    x20 = x11 + x1*0.1197 + x8*0.425
+    x21 = x13*0.03958449331848553 - 0.11727838599665925 + x9*0.5841453229398664 + x18*0.15833797327394208 + x4*0.1635606904231626 + (x0 - x2)*0.11727838599665925 - x3*9.287910634744247e-05 - x12*2.5175737750557797e-05
+    x22 = x15*0.03958449331848553 + x10*0.5841453229398664 + x19*0.15833797327394208 + x6*0.1635606904231626 - x5*9.287910634744247e-05 - x14*2.5175737750557797e-05 - x1*0.2345567719933185
+    x23 = 0.1402383177895323 + x17*0.03958449331848553 + x11*0.5841453229398664 + x20*0.15833797327394208 + x8*0.1635606904231626 + (x2 - x0)*0.11727838599665925 - x7*9.287910634744247e-05 - x16*2.5175737750557797e-05
+    c = ca.vertcat(
+        x21,
+        x22,
+        x23,
+    )
+    return ca.Function(
+        "centre_of_mass",
+        [q],
+        [ca.cse(c)],
+        ["q"],
+        ["c"],
+    )
+
+
+def com_jacobian(coulomb="sign", eps=0.01):
+    """J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
+
+    com_jacobian(q[3]) -> J_c[3x3]. Operations: 127 mul, 73 add, 9 fn; 188 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 3)
+    q1, q2, q3 = ca.vertsplit(q)
+    c1 = ca.cos(q1*ca.sqrt(2.0))
+    s1 = ca.sin(q1*ca.sqrt(2.0))
+    x0 = 0.5 + c1*0.5
+    x1 = -(s1*ca.sqrt(2.0)*0.5)
+    x2 = 0.5 - c1*0.5
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    x3 = -(c2*x2 + s2*x0)
+    x4 = c2*x0 - s2*x2
+    x5 = s2*x1 - c2*x1
+    x6 = -(c2*x1 + s2*x1)
+    x7 = -(c2*x0 + s2*x2)
+    x8 = c2*x2 - s2*x0
+    c3 = ca.cos(q3)
+    s3 = ca.sin(q3)
+    x12 = c3*x3 - s3*x4
+    x13 = c3*x4 + s3*x3
+    x14 = c3*x5 - s3*x6
+    x15 = c3*x6 + s3*x5
+    x16 = c3*x7 - s3*x8
+    x17 = c3*x8 + s3*x7
+    x24 = -(c2 + s2)
+    x25 = c2 - s2
+    x35 = c3*x24 - s3*x25
+    x36 = c3*x25 + s3*x24
+    x43 = (s2 - c2)*0.13585
+    x44 = -((c2 + s2)*0.13585)
+    x45 = x43 + x25*0.1197
+    x46 = 0.911 - x24*0.425
+    x47 = x44 - x24*0.1197
+    x48 = c3*x45 - s3*x47
+    x49 = c3*x47 + s3*x45
+    x50 = 3.3701117000000003*x1
+    x51 = 3.3701117000000003*c1
+    x55 = x1*(7.6460230000000005 - x25*0.0013344870000000534 - x24*2.3500400000000004) + (x3*x43 + x4*x44)*8.393
+    x56 = c1*(7.6460230000000005 - x25*0.0013344870000000534 - x24*2.3500400000000004) + (x43*x5 + x44*x6)*8.393
+    x57 = (x43*x7 + x44*x8)*8.393 - x1*(7.6460230000000005 - x25*0.0013344870000000534 - x24*2.3500400000000004)
+    x61 = x1*(x46*2.275 - x35*0.5687500000000001 - x36*0.00036172500000001444) + (x12*x48 + x13*x49)*2.275
+    x62 = c1*(x46*2.275 - x35*0.5687500000000001 - x36*0.00036172500000001444) + (x14*x48 + x15*x49)*2.275
+    x63 = (x16*x48 + x17*x49)*2.275 - x1*(x46*2.275 - x35*0.5687500000000001 - x36*0.00036172500000001444)
+    x67 = x50 + x55 + x61
+    x68 = x51 + x56 + x62
+    x69 = x57 + x63 - x50
+    x73 = 0.425*s3
+    x74 = -(0.425*c3)
+    x75 = x4*0.0013344870000000534 + x3*2.3500400000000004
+    x76 = x6*0.0013344870000000534 + x5*2.3500400000000004
+    x77 = x8*0.0013344870000000534 + x7*2.3500400000000004
+    x80 = x12*(0.5687500000000001 - x74*2.275) + x13*(0.00036172500000001444 + x73*2.275)
+    x81 = x14*(0.5687500000000001 - x74*2.275) + x15*(0.00036172500000001444 + x73*2.275)
+    x82 = x16*(0.5687500000000001 - x74*2.275) + x17*(0.00036172500000001444 + x73*2.275)
+    x85 = x75 + x80
+    x86 = x76 + x81
+    x87 = x77 + x82
+    x91 = x12*0.5687500000000001 + x13*0.00036172500000001444
+    x92 = x14*0.5687500000000001 + x15*0.00036172500000001444
+    x93 = x16*0.5687500000000001 + x17*0.00036172500000001444
+    x99 = 0.06959910913140312*x67
+    x100 = 0.06959910913140312*x68
+    x101 = 0.06959910913140312*x69
+    x102 = 0.06959910913140312*x85
+    x103 = 0.06959910913140312*x86
+    x104 = 0.06959910913140312*x87
+    x105 = 0.06959910913140312*x91
+    x106 = 0.06959910913140312*x92
+    x107 = 0.06959910913140312*x93
+    J_c = ca.blockcat([
+        [x99, x102, x105],
+        [x100, x103, x106],
+        [x101, x104, x107],
+    ])
+    return ca.Function(
+        "com_jacobian",
+        [q],
+        [ca.cse(J_c)],
+        ["q"],
+        ["J_c"],
+    )
+
+
+def centroidal_momentum_matrix(coulomb="sign", eps=0.01):
+    """A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
+
+    centroidal_momentum_matrix(q[3]) -> A_G[6x3]. Operations: 281 mul, 216 add, 9 fn; 472 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 3)
+    q1, q2, q3 = ca.vertsplit(q)
+    c1 = ca.cos(q1*ca.sqrt(2.0))
+    s1 = ca.sin(q1*ca.sqrt(2.0))
+    x0 = 0.5 + c1*0.5
+    x1 = -(s1*ca.sqrt(2.0)*0.5)
+    x2 = 0.5 - c1*0.5
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    x3 = -(c2*x2 + s2*x0)
+    x4 = c2*x0 - s2*x2
+    x5 = s2*x1 - c2*x1
+    x6 = -(c2*x1 + s2*x1)
+    x7 = -(c2*x0 + s2*x2)
+    x8 = c2*x2 - s2*x0
+    x9 = x0*0.4554205 - 0.4554205 + x1*0.13585 - x2*0.4555795
+    x10 = c1*0.13585 - x1*0.911
+    x11 = 0.5445795 + x2*0.4554205 - x0*0.4555795 - x1*0.13585
+    c3 = ca.cos(q3)
+    s3 = ca.sin(q3)
+    x12 = c3*x3 - s3*x4
+    x13 = c3*x4 + s3*x3
+    x14 = c3*x5 - s3*x6
+    x15 = c3*x6 + s3*x5
+    x16 = c3*x7 - s3*x8
+    x17 = c3*x8 + s3*x7
+    x18 = x9 + x4*0.425 - x1*0.1197
+    x19 = x10 + x6*0.425 - c1*0.1197
+    x20 = x11 + x1*0.1197 + x8*0.425
+    x21 = x13*0.03958449331848553 - 0.11727838599665925 + x9*0.5841453229398664 + x18*0.15833797327394208 + x4*0.1635606904231626 + (x0 - x2)*0.11727838599665925 - x3*9.287910634744247e-05 - x12*2.5175737750557797e-05
+    x22 = x15*0.03958449331848553 + x10*0.5841453229398664 + x19*0.15833797327394208 + x6*0.1635606904231626 - x5*9.287910634744247e-05 - x14*2.5175737750557797e-05 - x1*0.2345567719933185
+    x23 = 0.1402383177895323 + x17*0.03958449331848553 + x11*0.5841453229398664 + x20*0.15833797327394208 + x8*0.1635606904231626 + (x2 - x0)*0.11727838599665925 - x7*9.287910634744247e-05 - x16*2.5175737750557797e-05
+    x24 = -(c2 + s2)
+    x25 = c2 - s2
+    x35 = c3*x24 - s3*x25
+    x36 = c3*x25 + s3*x24
+    x43 = (s2 - c2)*0.13585
+    x44 = -((c2 + s2)*0.13585)
+    x45 = x43 + x25*0.1197
+    x46 = 0.911 - x24*0.425
+    x47 = x44 - x24*0.1197
+    x48 = c3*x45 - s3*x47
+    x49 = c3*x47 + s3*x45
+    x50 = 3.3701117000000003*x1
+    x51 = 3.3701117000000003*c1
+    x52 = x0*1.54508495546985 + x2*1.54147795546985
+    x53 = -(0.003607000000000138*x1)
+    x54 = x2*1.54508495546985 + x0*1.54147795546985
+    x55 = x1*(7.6460230000000005 - x25*0.0013344870000000534 - x24*2.3500400000000004) + (x3*x43 + x4*x44)*8.393
+    x56 = c1*(7.6460230000000005 - x25*0.0013344870000000534 - x24*2.3500400000000004) + (x43*x5 + x44*x6)*8.393
+    x57 = (x43*x7 + x44*x8)*8.393 - x1*(7.6460230000000005 - x25*0.0013344870000000534 - x24*2.3500400000000004)
+    x58 = x1*(x44*0.0013344870000000534 + x43*2.3500400000000004) + x3*(x25*0.000373656360000015 - 2.1408864400000005 + x24*0.8849012000000002) + x4*(x25*0.015107612183433015 - 0.0012157176570000488 + x24*0.000373656360000015)
+    x59 = c1*(x44*0.0013344870000000534 + x43*2.3500400000000004) + x5*(x25*0.000373656360000015 - 2.1408864400000005 + x24*0.8849012000000002) + x6*(x25*0.015107612183433015 - 0.0012157176570000488 + x24*0.000373656360000015)
+    x60 = x7*(x25*0.000373656360000015 - 2.1408864400000005 + x24*0.8849012000000002) + x8*(x25*0.015107612183433015 - 0.0012157176570000488 + x24*0.000373656360000015) - x1*(x44*0.0013344870000000534 + x43*2.3500400000000004)
+    x61 = x1*(x46*2.275 - x35*0.5687500000000001 - x36*0.00036172500000001444) + (x12*x48 + x13*x49)*2.275
+    x62 = c1*(x46*2.275 - x35*0.5687500000000001 - x36*0.00036172500000001444) + (x14*x48 + x15*x49)*2.275
+    x63 = (x16*x48 + x17*x49)*2.275 - x1*(x46*2.275 - x35*0.5687500000000001 - x36*0.00036172500000001444)
+    x64 = x1*(x48*0.5687500000000001 + x49*0.00036172500000001444) + x12*(x35*0.19163080000000005 + x36*9.043125000000362e-05 - x46*0.5687500000000001) + x13*(x36*0.004095057514275004 + x35*9.043125000000362e-05 - x46*0.00036172500000001444)
+    x65 = c1*(x48*0.5687500000000001 + x49*0.00036172500000001444) + x14*(x35*0.19163080000000005 + x36*9.043125000000362e-05 - x46*0.5687500000000001) + x15*(x36*0.004095057514275004 + x35*9.043125000000362e-05 - x46*0.00036172500000001444)
+    x66 = x16*(x35*0.19163080000000005 + x36*9.043125000000362e-05 - x46*0.5687500000000001) + x17*(x36*0.004095057514275004 + x35*9.043125000000362e-05 - x46*0.00036172500000001444) - x1*(x48*0.5687500000000001 + x49*0.00036172500000001444)
+    x67 = x50 + x55 + x61
+    x68 = x51 + x56 + x62
+    x69 = x57 + x63 - x50
+    x70 = x52 + x58 + x64 + x10*x57 + x19*x63 + x23*x68 - x11*x56 - x20*x62 - x22*x69 - x51*0.5445795
+    x71 = x53 + x59 + x65 + x11*x55 + x20*x61 + x21*x69 - x18*x63 - x23*x67 - x57*x9 + x50*0.08915899999999999
+    x72 = x54 + x60 + x66 + x18*x62 + x22*x67 + x56*x9 - x10*x55 - x19*x61 - x21*x68 - x51*0.4554205
+    x73 = 0.425*s3
+    x74 = -(0.425*c3)
+    x75 = x4*0.0013344870000000534 + x3*2.3500400000000004
+    x76 = x6*0.0013344870000000534 + x5*2.3500400000000004
+    x77 = x8*0.0013344870000000534 + x7*2.3500400000000004
+    x78 = 0.8849014121834332*x1
+    x79 = 0.8849014121834332*c1
+    x80 = x12*(0.5687500000000001 - x74*2.275) + x13*(0.00036172500000001444 + x73*2.275)
+    x81 = x14*(0.5687500000000001 - x74*2.275) + x15*(0.00036172500000001444 + x73*2.275)
+    x82 = x16*(0.5687500000000001 - x74*2.275) + x17*(0.00036172500000001444 + x73*2.275)
+    x83 = x1*(0.19163085751427505 + x73*0.00036172500000001444 - x74*0.5687500000000001)
+    x84 = c1*(0.19163085751427505 + x73*0.00036172500000001444 - x74*0.5687500000000001)
+    x85 = x75 + x80
+    x86 = x76 + x81
+    x87 = x77 + x82
+    x88 = x78 + x83 + x10*x77 + x19*x82 + x23*x86 - x11*x76 - x20*x81 - x22*x87
+    x89 = x79 + x84 + x11*x75 + x20*x80 + x21*x87 - x18*x82 - x23*x85 - x77*x9
+    x90 = x18*x81 - x78 - x83 + x22*x85 + x76*x9 - x10*x75 - x19*x80 - x21*x86
+    x91 = x12*0.5687500000000001 + x13*0.00036172500000001444
+    x92 = x14*0.5687500000000001 + x15*0.00036172500000001444
+    x93 = x16*0.5687500000000001 + x17*0.00036172500000001444
+    x94 = 0.19163085751427505*x1
+    x95 = 0.19163085751427505*c1
+    x96 = x94 + x19*x93 + x23*x92 - x20*x92 - x22*x93
+    x97 = x95 + x20*x91 + x21*x93 - x18*x93 - x23*x91
+    x98 = x18*x92 - x94 + x22*x91 - x19*x91 - x21*x92
+    A_G = ca.blockcat([
+        [x67, x85, x91],
+        [x68, x86, x92],
+        [x69, x87, x93],
+        [x70, x88, x96],
+        [x71, x89, x97],
+        [x72, x90, x98],
+    ])
+    return ca.Function(
+        "centroidal_momentum_matrix",
+        [q],
+        [ca.cse(A_G)],
+        ["q"],
+        ["A_G"],
+    )
+
+
 def task_inertia(coulomb="sign", eps=0.01):
     """Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy vz (the rows of J this arm controls).
 
@@ -2801,6 +3056,9 @@ def functions(coulomb="sign", eps=0.01):
         "jacobian": jacobian(coulomb, eps),
         "tool_jacobian": tool_jacobian(coulomb, eps),
         "jacobian_dot_qd": jacobian_dot_qd(coulomb, eps),
+        "centre_of_mass": centre_of_mass(coulomb, eps),
+        "com_jacobian": com_jacobian(coulomb, eps),
+        "centroidal_momentum_matrix": centroidal_momentum_matrix(coulomb, eps),
         "task_inertia": task_inertia(coulomb, eps),
         "task_bias": task_bias(coulomb, eps),
     }

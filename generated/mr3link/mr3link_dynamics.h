@@ -267,6 +267,30 @@ void mr3link_tool_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RES
 void mr3link_jacobian_dot_qd(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT Jdot_qd);
 
 /*
+ * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
+ * Operations: 67 mul, 49 add, 9 fn.
+ * q[3]: joint positions
+ * c[3] (out)
+ */
+void mr3link_centre_of_mass(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT c);
+
+/*
+ * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
+ * Operations: 127 mul, 73 add, 9 fn.
+ * q[3]: joint positions
+ * J_c[9] (out): 3 x 3, row-major
+ */
+void mr3link_com_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J_c);
+
+/*
+ * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
+ * Operations: 281 mul, 216 add, 9 fn.
+ * q[3]: joint positions
+ * A_G[18] (out): 6 x 3, row-major
+ */
+void mr3link_centroidal_momentum_matrix(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT A_G);
+
+/*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy vz (the rows of J this arm controls).
  * Operations: 178 mul, 124 add, 9 fn.
  * q[3]: joint positions

@@ -2532,6 +2532,255 @@ Eigen::Matrix<Scalar, 6, 1> jacobian_dot_qd(const Eigen::Matrix<Scalar, 3, 1>& q
     return Jdot_qd;
 }
 
+// c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass). Operations: 67 mul, 49 add, 9 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 3, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar c1 = cos(1.4142135623730951*q1);
+    const Scalar s1 = sin(1.4142135623730951*q1);
+    const Scalar x0 = 0.5 + 0.5*c1;
+    const Scalar x1 = -0.7071067811865476*s1;
+    const Scalar x2 = 0.5 - 0.5*c1;
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x3 = -c2*x2 - s2*x0;
+    const Scalar x4 = c2*x0 - s2*x2;
+    const Scalar x5 = s2*x1 - c2*x1;
+    const Scalar x6 = -c2*x1 - s2*x1;
+    const Scalar x7 = -c2*x0 - s2*x2;
+    const Scalar x8 = c2*x2 - s2*x0;
+    const Scalar x9 = -0.4554205 + 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2;
+    const Scalar x10 = 0.13585*c1 - 0.911*x1;
+    const Scalar x11 = 0.5445795 + 0.4554205*x2 - 0.4555795*x0 - 0.13585*x1;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x12 = c3*x3 - s3*x4;
+    const Scalar x13 = c3*x4 + s3*x3;
+    const Scalar x14 = c3*x5 - s3*x6;
+    const Scalar x15 = c3*x6 + s3*x5;
+    const Scalar x16 = c3*x7 - s3*x8;
+    const Scalar x17 = c3*x8 + s3*x7;
+    const Scalar x18 = x9 + 0.425*x4 - 0.1197*x1;
+    const Scalar x19 = x10 + 0.425*x6 - 0.1197*c1;
+    const Scalar x20 = x11 + 0.1197*x1 + 0.425*x8;
+    const Scalar x21 = -0.11727838599665925 + 0.03958449331848553*x13 + 0.5841453229398664*x9 + 0.15833797327394208*x18 + 0.1635606904231626*x4 + 0.11727838599665925*x0 - 9.287910634744247e-05*x3 - 2.5175737750557797e-05*x12 - 0.11727838599665925*x2;
+    const Scalar x22 = 0.03958449331848553*x15 + 0.5841453229398664*x10 + 0.15833797327394208*x19 + 0.1635606904231626*x6 - 9.287910634744247e-05*x5 - 2.5175737750557797e-05*x14 - 0.2345567719933185*x1;
+    const Scalar x23 = 0.1402383177895323 + 0.03958449331848553*x17 + 0.5841453229398664*x11 + 0.15833797327394208*x20 + 0.1635606904231626*x8 + 0.11727838599665925*x2 - 9.287910634744247e-05*x7 - 2.5175737750557797e-05*x16 - 0.11727838599665925*x0;
+    Eigen::Matrix<Scalar, 3, 1> c;
+    c(0) = x21;
+    c(1) = x22;
+    c(2) = x23;
+    return c;
+}
+
+// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 127 mul, 73 add, 9 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 3> com_jacobian(const Eigen::Matrix<Scalar, 3, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar c1 = cos(1.4142135623730951*q1);
+    const Scalar s1 = sin(1.4142135623730951*q1);
+    const Scalar x0 = 0.5 + 0.5*c1;
+    const Scalar x1 = -0.7071067811865476*s1;
+    const Scalar x2 = 0.5 - 0.5*c1;
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x3 = -c2*x2 - s2*x0;
+    const Scalar x4 = c2*x0 - s2*x2;
+    const Scalar x5 = s2*x1 - c2*x1;
+    const Scalar x6 = -c2*x1 - s2*x1;
+    const Scalar x7 = -c2*x0 - s2*x2;
+    const Scalar x8 = c2*x2 - s2*x0;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x12 = c3*x3 - s3*x4;
+    const Scalar x13 = c3*x4 + s3*x3;
+    const Scalar x14 = c3*x5 - s3*x6;
+    const Scalar x15 = c3*x6 + s3*x5;
+    const Scalar x16 = c3*x7 - s3*x8;
+    const Scalar x17 = c3*x8 + s3*x7;
+    const Scalar x24 = -c2 - s2;
+    const Scalar x25 = c2 - s2;
+    const Scalar x35 = c3*x24 - s3*x25;
+    const Scalar x36 = c3*x25 + s3*x24;
+    const Scalar x43 = 0.13585*s2 - 0.13585*c2;
+    const Scalar x44 = -0.13585*c2 - 0.13585*s2;
+    const Scalar x45 = x43 + 0.1197*x25;
+    const Scalar x46 = 0.911 - 0.425*x24;
+    const Scalar x47 = x44 - 0.1197*x24;
+    const Scalar x48 = c3*x45 - s3*x47;
+    const Scalar x49 = c3*x47 + s3*x45;
+    const Scalar x50 = 3.3701117000000003*x1;
+    const Scalar x51 = 3.3701117000000003*c1;
+    const Scalar x55 = x1*(7.6460230000000005 - 0.0013344870000000534*x25 - 2.3500400000000004*x24) + 8.393*x3*x43 + 8.393*x4*x44;
+    const Scalar x56 = c1*(7.6460230000000005 - 0.0013344870000000534*x25 - 2.3500400000000004*x24) + 8.393*x43*x5 + 8.393*x44*x6;
+    const Scalar x57 = -x1*(7.6460230000000005 - 0.0013344870000000534*x25 - 2.3500400000000004*x24) + 8.393*x43*x7 + 8.393*x44*x8;
+    const Scalar x61 = x1*(2.275*x46 - 0.5687500000000001*x35 - 0.00036172500000001444*x36) + 2.275*x12*x48 + 2.275*x13*x49;
+    const Scalar x62 = c1*(2.275*x46 - 0.5687500000000001*x35 - 0.00036172500000001444*x36) + 2.275*x14*x48 + 2.275*x15*x49;
+    const Scalar x63 = -x1*(2.275*x46 - 0.5687500000000001*x35 - 0.00036172500000001444*x36) + 2.275*x16*x48 + 2.275*x17*x49;
+    const Scalar x67 = x50 + x55 + x61;
+    const Scalar x68 = x51 + x56 + x62;
+    const Scalar x69 = x57 + x63 - x50;
+    const Scalar x73 = 0.425*s3;
+    const Scalar x74 = -0.425*c3;
+    const Scalar x75 = 0.0013344870000000534*x4 + 2.3500400000000004*x3;
+    const Scalar x76 = 0.0013344870000000534*x6 + 2.3500400000000004*x5;
+    const Scalar x77 = 0.0013344870000000534*x8 + 2.3500400000000004*x7;
+    const Scalar x80 = x12*(0.5687500000000001 - 2.275*x74) + x13*(0.00036172500000001444 + 2.275*x73);
+    const Scalar x81 = x14*(0.5687500000000001 - 2.275*x74) + x15*(0.00036172500000001444 + 2.275*x73);
+    const Scalar x82 = x16*(0.5687500000000001 - 2.275*x74) + x17*(0.00036172500000001444 + 2.275*x73);
+    const Scalar x85 = x75 + x80;
+    const Scalar x86 = x76 + x81;
+    const Scalar x87 = x77 + x82;
+    const Scalar x91 = 0.5687500000000001*x12 + 0.00036172500000001444*x13;
+    const Scalar x92 = 0.5687500000000001*x14 + 0.00036172500000001444*x15;
+    const Scalar x93 = 0.5687500000000001*x16 + 0.00036172500000001444*x17;
+    const Scalar x99 = 0.06959910913140312*x67;
+    const Scalar x100 = 0.06959910913140312*x68;
+    const Scalar x101 = 0.06959910913140312*x69;
+    const Scalar x102 = 0.06959910913140312*x85;
+    const Scalar x103 = 0.06959910913140312*x86;
+    const Scalar x104 = 0.06959910913140312*x87;
+    const Scalar x105 = 0.06959910913140312*x91;
+    const Scalar x106 = 0.06959910913140312*x92;
+    const Scalar x107 = 0.06959910913140312*x93;
+    Eigen::Matrix<Scalar, 3, 3> J_c;
+    J_c(0, 0) = x99;
+    J_c(0, 1) = x102;
+    J_c(0, 2) = x105;
+    J_c(1, 0) = x100;
+    J_c(1, 1) = x103;
+    J_c(1, 2) = x106;
+    J_c(2, 0) = x101;
+    J_c(2, 1) = x104;
+    J_c(2, 2) = x107;
+    return J_c;
+}
+
+// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba). Operations: 281 mul, 216 add, 9 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 3> centroidal_momentum_matrix(const Eigen::Matrix<Scalar, 3, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar c1 = cos(1.4142135623730951*q1);
+    const Scalar s1 = sin(1.4142135623730951*q1);
+    const Scalar x0 = 0.5 + 0.5*c1;
+    const Scalar x1 = -0.7071067811865476*s1;
+    const Scalar x2 = 0.5 - 0.5*c1;
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x3 = -c2*x2 - s2*x0;
+    const Scalar x4 = c2*x0 - s2*x2;
+    const Scalar x5 = s2*x1 - c2*x1;
+    const Scalar x6 = -c2*x1 - s2*x1;
+    const Scalar x7 = -c2*x0 - s2*x2;
+    const Scalar x8 = c2*x2 - s2*x0;
+    const Scalar x9 = -0.4554205 + 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2;
+    const Scalar x10 = 0.13585*c1 - 0.911*x1;
+    const Scalar x11 = 0.5445795 + 0.4554205*x2 - 0.4555795*x0 - 0.13585*x1;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x12 = c3*x3 - s3*x4;
+    const Scalar x13 = c3*x4 + s3*x3;
+    const Scalar x14 = c3*x5 - s3*x6;
+    const Scalar x15 = c3*x6 + s3*x5;
+    const Scalar x16 = c3*x7 - s3*x8;
+    const Scalar x17 = c3*x8 + s3*x7;
+    const Scalar x18 = x9 + 0.425*x4 - 0.1197*x1;
+    const Scalar x19 = x10 + 0.425*x6 - 0.1197*c1;
+    const Scalar x20 = x11 + 0.1197*x1 + 0.425*x8;
+    const Scalar x21 = -0.11727838599665925 + 0.03958449331848553*x13 + 0.5841453229398664*x9 + 0.15833797327394208*x18 + 0.1635606904231626*x4 + 0.11727838599665925*x0 - 9.287910634744247e-05*x3 - 2.5175737750557797e-05*x12 - 0.11727838599665925*x2;
+    const Scalar x22 = 0.03958449331848553*x15 + 0.5841453229398664*x10 + 0.15833797327394208*x19 + 0.1635606904231626*x6 - 9.287910634744247e-05*x5 - 2.5175737750557797e-05*x14 - 0.2345567719933185*x1;
+    const Scalar x23 = 0.1402383177895323 + 0.03958449331848553*x17 + 0.5841453229398664*x11 + 0.15833797327394208*x20 + 0.1635606904231626*x8 + 0.11727838599665925*x2 - 9.287910634744247e-05*x7 - 2.5175737750557797e-05*x16 - 0.11727838599665925*x0;
+    const Scalar x24 = -c2 - s2;
+    const Scalar x25 = c2 - s2;
+    const Scalar x35 = c3*x24 - s3*x25;
+    const Scalar x36 = c3*x25 + s3*x24;
+    const Scalar x43 = 0.13585*s2 - 0.13585*c2;
+    const Scalar x44 = -0.13585*c2 - 0.13585*s2;
+    const Scalar x45 = x43 + 0.1197*x25;
+    const Scalar x46 = 0.911 - 0.425*x24;
+    const Scalar x47 = x44 - 0.1197*x24;
+    const Scalar x48 = c3*x45 - s3*x47;
+    const Scalar x49 = c3*x47 + s3*x45;
+    const Scalar x50 = 3.3701117000000003*x1;
+    const Scalar x51 = 3.3701117000000003*c1;
+    const Scalar x52 = 1.54508495546985*x0 + 1.54147795546985*x2;
+    const Scalar x53 = -0.003607000000000138*x1;
+    const Scalar x54 = 1.54508495546985*x2 + 1.54147795546985*x0;
+    const Scalar x55 = x1*(7.6460230000000005 - 0.0013344870000000534*x25 - 2.3500400000000004*x24) + 8.393*x3*x43 + 8.393*x4*x44;
+    const Scalar x56 = c1*(7.6460230000000005 - 0.0013344870000000534*x25 - 2.3500400000000004*x24) + 8.393*x43*x5 + 8.393*x44*x6;
+    const Scalar x57 = -x1*(7.6460230000000005 - 0.0013344870000000534*x25 - 2.3500400000000004*x24) + 8.393*x43*x7 + 8.393*x44*x8;
+    const Scalar x58 = x1*(0.0013344870000000534*x44 + 2.3500400000000004*x43) + x3*(-2.1408864400000005 + 0.000373656360000015*x25 + 0.8849012000000002*x24) + x4*(-0.0012157176570000488 + 0.015107612183433015*x25 + 0.000373656360000015*x24);
+    const Scalar x59 = c1*(0.0013344870000000534*x44 + 2.3500400000000004*x43) + x5*(-2.1408864400000005 + 0.000373656360000015*x25 + 0.8849012000000002*x24) + x6*(-0.0012157176570000488 + 0.015107612183433015*x25 + 0.000373656360000015*x24);
+    const Scalar x60 = x7*(-2.1408864400000005 + 0.000373656360000015*x25 + 0.8849012000000002*x24) + x8*(-0.0012157176570000488 + 0.015107612183433015*x25 + 0.000373656360000015*x24) - x1*(0.0013344870000000534*x44 + 2.3500400000000004*x43);
+    const Scalar x61 = x1*(2.275*x46 - 0.5687500000000001*x35 - 0.00036172500000001444*x36) + 2.275*x12*x48 + 2.275*x13*x49;
+    const Scalar x62 = c1*(2.275*x46 - 0.5687500000000001*x35 - 0.00036172500000001444*x36) + 2.275*x14*x48 + 2.275*x15*x49;
+    const Scalar x63 = -x1*(2.275*x46 - 0.5687500000000001*x35 - 0.00036172500000001444*x36) + 2.275*x16*x48 + 2.275*x17*x49;
+    const Scalar x64 = x1*(0.5687500000000001*x48 + 0.00036172500000001444*x49) + x12*(0.19163080000000005*x35 + 9.043125000000362e-05*x36 - 0.5687500000000001*x46) + x13*(0.004095057514275004*x36 + 9.043125000000362e-05*x35 - 0.00036172500000001444*x46);
+    const Scalar x65 = c1*(0.5687500000000001*x48 + 0.00036172500000001444*x49) + x14*(0.19163080000000005*x35 + 9.043125000000362e-05*x36 - 0.5687500000000001*x46) + x15*(0.004095057514275004*x36 + 9.043125000000362e-05*x35 - 0.00036172500000001444*x46);
+    const Scalar x66 = x16*(0.19163080000000005*x35 + 9.043125000000362e-05*x36 - 0.5687500000000001*x46) + x17*(0.004095057514275004*x36 + 9.043125000000362e-05*x35 - 0.00036172500000001444*x46) - x1*(0.5687500000000001*x48 + 0.00036172500000001444*x49);
+    const Scalar x67 = x50 + x55 + x61;
+    const Scalar x68 = x51 + x56 + x62;
+    const Scalar x69 = x57 + x63 - x50;
+    const Scalar x70 = x52 + x58 + x64 - 0.5445795*x51 + x10*x57 + x19*x63 + x23*x68 - x11*x56 - x20*x62 - x22*x69;
+    const Scalar x71 = x53 + x59 + x65 + 0.08915899999999999*x50 + x11*x55 + x20*x61 + x21*x69 - x18*x63 - x23*x67 - x57*x9;
+    const Scalar x72 = x54 + x60 + x66 - 0.4554205*x51 + x18*x62 + x22*x67 + x56*x9 - x10*x55 - x19*x61 - x21*x68;
+    const Scalar x73 = 0.425*s3;
+    const Scalar x74 = -0.425*c3;
+    const Scalar x75 = 0.0013344870000000534*x4 + 2.3500400000000004*x3;
+    const Scalar x76 = 0.0013344870000000534*x6 + 2.3500400000000004*x5;
+    const Scalar x77 = 0.0013344870000000534*x8 + 2.3500400000000004*x7;
+    const Scalar x78 = 0.8849014121834332*x1;
+    const Scalar x79 = 0.8849014121834332*c1;
+    const Scalar x80 = x12*(0.5687500000000001 - 2.275*x74) + x13*(0.00036172500000001444 + 2.275*x73);
+    const Scalar x81 = x14*(0.5687500000000001 - 2.275*x74) + x15*(0.00036172500000001444 + 2.275*x73);
+    const Scalar x82 = x16*(0.5687500000000001 - 2.275*x74) + x17*(0.00036172500000001444 + 2.275*x73);
+    const Scalar x83 = x1*(0.19163085751427505 + 0.00036172500000001444*x73 - 0.5687500000000001*x74);
+    const Scalar x84 = c1*(0.19163085751427505 + 0.00036172500000001444*x73 - 0.5687500000000001*x74);
+    const Scalar x85 = x75 + x80;
+    const Scalar x86 = x76 + x81;
+    const Scalar x87 = x77 + x82;
+    const Scalar x88 = x78 + x83 + x10*x77 + x19*x82 + x23*x86 - x11*x76 - x20*x81 - x22*x87;
+    const Scalar x89 = x79 + x84 + x11*x75 + x20*x80 + x21*x87 - x18*x82 - x23*x85 - x77*x9;
+    const Scalar x90 = -x78 - x83 + x18*x81 + x22*x85 + x76*x9 - x10*x75 - x19*x80 - x21*x86;
+    const Scalar x91 = 0.5687500000000001*x12 + 0.00036172500000001444*x13;
+    const Scalar x92 = 0.5687500000000001*x14 + 0.00036172500000001444*x15;
+    const Scalar x93 = 0.5687500000000001*x16 + 0.00036172500000001444*x17;
+    const Scalar x94 = 0.19163085751427505*x1;
+    const Scalar x95 = 0.19163085751427505*c1;
+    const Scalar x96 = x94 + x19*x93 + x23*x92 - x20*x92 - x22*x93;
+    const Scalar x97 = x95 + x20*x91 + x21*x93 - x18*x93 - x23*x91;
+    const Scalar x98 = -x94 + x18*x92 + x22*x91 - x19*x91 - x21*x92;
+    Eigen::Matrix<Scalar, 6, 3> A_G;
+    A_G(0, 0) = x67;
+    A_G(0, 1) = x85;
+    A_G(0, 2) = x91;
+    A_G(1, 0) = x68;
+    A_G(1, 1) = x86;
+    A_G(1, 2) = x92;
+    A_G(2, 0) = x69;
+    A_G(2, 1) = x87;
+    A_G(2, 2) = x93;
+    A_G(3, 0) = x70;
+    A_G(3, 1) = x88;
+    A_G(3, 2) = x96;
+    A_G(4, 0) = x71;
+    A_G(4, 1) = x89;
+    A_G(4, 2) = x97;
+    A_G(5, 0) = x72;
+    A_G(5, 1) = x90;
+    A_G(5, 2) = x98;
+    return A_G;
+}
+
 // Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy vz (the rows of J this arm controls). Operations: 178 mul, 124 add, 9 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 3> task_inertia(const Eigen::Matrix<Scalar, 3, 1>& q)
@@ -3175,6 +3424,36 @@ template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 1> jacobian_dot_qd(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd)
 {
     return detail::jacobian_dot_qd<Scalar>(q, qd);
+}
+
+/// c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
+/// Operations: 67 mul, 49 add, 9 fn.
+/// q[3]: joint positions
+/// Returns c[3].
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 3, 1>& q)
+{
+    return detail::centre_of_mass<Scalar>(q);
+}
+
+/// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
+/// Operations: 127 mul, 73 add, 9 fn.
+/// q[3]: joint positions
+/// Returns J_c, 3 x 3.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 3> com_jacobian(const Eigen::Matrix<Scalar, 3, 1>& q)
+{
+    return detail::com_jacobian<Scalar>(q);
+}
+
+/// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
+/// Operations: 281 mul, 216 add, 9 fn.
+/// q[3]: joint positions
+/// Returns A_G, 6 x 3.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 3> centroidal_momentum_matrix(const Eigen::Matrix<Scalar, 3, 1>& q)
+{
+    return detail::centroidal_momentum_matrix<Scalar>(q);
 }
 
 /// Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy vz (the rows of J this arm controls).

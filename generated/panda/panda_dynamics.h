@@ -313,6 +313,30 @@ void panda_tool_jacobian(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT 
 void panda_jacobian_dot_qd(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, double *PANDA_RESTRICT Jdot_qd);
 
 /*
+ * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
+ * Operations: 129 mul, 91 add, 14 fn.
+ * q[7]: joint positions
+ * c[3] (out)
+ */
+void panda_centre_of_mass(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT c);
+
+/*
+ * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
+ * Operations: 896 mul, 585 add, 14 fn.
+ * q[7]: joint positions
+ * J_c[21] (out): 3 x 7, row-major
+ */
+void panda_com_jacobian(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J_c);
+
+/*
+ * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
+ * Operations: 2172 mul, 1688 add, 14 fn.
+ * q[7]: joint positions
+ * A_G[42] (out): 6 x 7, row-major
+ */
+void panda_centroidal_momentum_matrix(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT A_G);
+
+/*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
  * Operations: 819 mul, 614 add, 14 fn.
  * q[7]: joint positions

@@ -6,7 +6,7 @@ and the kinematics of the tool frame (pose T, Jacobians J and J_tool with rows l
 velocity, Jdot qd, task-space inertia Lambda and bias mu + p).
 
 Depends only on casadi. Each builder below rebuilds one SX graph; `functions()` returns them all as
-casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip, p) and outputs (tau, M, V, C, G, F, tau_tip, qdd, dtau_dx, dqdd_dx, B, Cc, T, U, Y, Y_b, T, T_links, J, J_tool, Jdot_qd, Lambda, mu_p).
+casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip, p) and outputs (tau, M, V, C, G, F, tau_tip, qdd, dtau_dx, dqdd_dx, B, Cc, T, U, Y, Y_b, T, T_links, J, J_tool, Jdot_qd, c, J_c, A_G, Lambda, mu_p).
 f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then moment,
 in the tool frame. Coulomb friction uses sign(qd), or tanh(qd / eps) with coulomb="smooth".
 p holds the model's free parameters in the order of PARAMETERS.
@@ -23,7 +23,7 @@ PARAMETERS = ("l1", "l2", "m1", "m2", "g")
 # tau = regressor(q, qd, qdd) @ pi and tau = base_regressor(q, qd, qdd) @ beta, beta = base_parameters()(pi)
 STANDARD_PARAMETERS = ("XX1", "XY1", "XZ1", "YY1", "YZ1", "ZZ1", "MX1", "MY1", "MZ1", "m1", "Ia1", "Fv1", "Fc1", "Fo1", "XX2", "XY2", "XZ2", "YY2", "YZ2", "ZZ2", "MX2", "MY2", "MZ2", "m2", "Ia2", "Fv2", "Fc2", "Fo2")
 BASE_PARAMETERS = ("ZZ1R", "MX1R", "MY1", "Fv1", "Fc1", "Fo1", "ZZ2", "MX2", "MY2", "Ia2", "Fv2", "Fc2", "Fo2")
-FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "jacobian", "tool_jacobian", "jacobian_dot_qd", "task_inertia", "task_bias")
+FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "jacobian", "tool_jacobian", "jacobian_dot_qd", "centre_of_mass", "com_jacobian", "centroidal_momentum_matrix", "task_inertia", "task_bias")
 
 
 def _coulomb(coulomb, eps):
@@ -935,6 +935,146 @@ def jacobian_dot_qd(coulomb="sign", eps=0.01):
     )
 
 
+def centre_of_mass(coulomb="sign", eps=0.01):
+    """c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
+
+    centre_of_mass(q[2], p[5]) -> c[3]. Operations: 18 mul, 7 add, 4 fn; 37 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 2)
+    q1, q2 = ca.vertsplit(q)
+    p = ca.SX.sym("p", 5)
+    l1, l2, m1, m2, g = ca.vertsplit(p)
+    x0 = l1*m1
+    x2 = l2*m2
+    c1 = ca.cos(q1)
+    s1 = ca.sin(q1)
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    x4 = c1*c2 - s1*s2
+    x5 = -(c1*s2 + c2*s1)
+    x6 = c1*l1
+    x7 = l1*s1
+    x8 = m1 + m2
+    x9 = (c1*x0 + m2*x6 + x2*x4)/x8
+    x10 = (m2*x7 + s1*x0 - x2*x5)/x8
+    c = ca.vertcat(
+        x9,
+        x10,
+        ca.SX(0.0),
+    )
+    return ca.Function(
+        "centre_of_mass",
+        [q, p],
+        [ca.cse(c)],
+        ["q", "p"],
+        ["c"],
+    )
+
+
+def com_jacobian(coulomb="sign", eps=0.01):
+    """J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
+
+    com_jacobian(q[2], p[5]) -> J_c[3x2]. Operations: 25 mul, 9 add, 4 fn; 48 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 2)
+    q1, q2 = ca.vertsplit(q)
+    p = ca.SX.sym("p", 5)
+    l1, l2, m1, m2, g = ca.vertsplit(p)
+    x0 = l1*m1
+    x2 = l2*m2
+    c1 = ca.cos(q1)
+    s1 = ca.sin(q1)
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    x4 = c1*c2 - s1*s2
+    x5 = -(c1*s2 + c2*s1)
+    x8 = m1 + m2
+    x11 = 1.0/x8
+    x12 = -(c2*l1)
+    x13 = l1*s2
+    x14 = -(s1*x0)
+    x15 = c1*x0
+    x16 = x5*(x2 - m2*x12) + m2*x13*x4
+    x17 = x4*(x2 - m2*x12) - m2*x13*x5
+    x19 = x14 + x16
+    x20 = x15 + x17
+    x22 = x2*x5
+    x23 = x2*x4
+    x25 = x11*x19
+    x26 = x11*x20
+    x27 = x11*x22
+    x28 = x11*x23
+    J_c = ca.blockcat([
+        [x25, x27],
+        [x26, x28],
+        [ca.SX(0.0), ca.SX(0.0)],
+    ])
+    return ca.Function(
+        "com_jacobian",
+        [q, p],
+        [ca.cse(J_c)],
+        ["q", "p"],
+        ["J_c"],
+    )
+
+
+def centroidal_momentum_matrix(coulomb="sign", eps=0.01):
+    """A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
+
+    centroidal_momentum_matrix(q[2], p[5]) -> A_G[6x2]. Operations: 45 mul, 23 add, 4 fn; 83 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 2)
+    q1, q2 = ca.vertsplit(q)
+    p = ca.SX.sym("p", 5)
+    l1, l2, m1, m2, g = ca.vertsplit(p)
+    x0 = l1*m1
+    x1 = m1*l1**2
+    x2 = l2*m2
+    x3 = m2*l2**2
+    c1 = ca.cos(q1)
+    s1 = ca.sin(q1)
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    x4 = c1*c2 - s1*s2
+    x5 = -(c1*s2 + c2*s1)
+    x6 = c1*l1
+    x7 = l1*s1
+    x8 = m1 + m2
+    x9 = (c1*x0 + m2*x6 + x2*x4)/x8
+    x10 = (m2*x7 + s1*x0 - x2*x5)/x8
+    x11 = -(c2*l1)
+    x12 = l1*s2
+    x13 = -(s1*x0)
+    x14 = c1*x0
+    x15 = x5*(x2 - m2*x11) + m2*x12*x4
+    x16 = x4*(x2 - m2*x11) - m2*x12*x5
+    x17 = x3 - x11*x2
+    x18 = x13 + x15
+    x19 = x14 + x16
+    x20 = x1 + x17 + x10*x18 + x16*x6 - x15*x7 - x19*x9
+    x21 = x2*x5
+    x22 = x2*x4
+    x23 = x3 + x10*x21 + x22*x6 - x21*x7 - x22*x9
+    A_G = ca.blockcat([
+        [x18, x21],
+        [x19, x22],
+        [ca.SX(0.0), ca.SX(0.0)],
+        [ca.SX(0.0), ca.SX(0.0)],
+        [ca.SX(0.0), ca.SX(0.0)],
+        [x20, x23],
+    ])
+    return ca.Function(
+        "centroidal_momentum_matrix",
+        [q, p],
+        [ca.cse(A_G)],
+        ["q", "p"],
+        ["A_G"],
+    )
+
+
 def task_inertia(coulomb="sign", eps=0.01):
     """Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy (the rows of J this arm controls).
 
@@ -1109,6 +1249,9 @@ def functions(coulomb="sign", eps=0.01):
         "jacobian": jacobian(coulomb, eps),
         "tool_jacobian": tool_jacobian(coulomb, eps),
         "jacobian_dot_qd": jacobian_dot_qd(coulomb, eps),
+        "centre_of_mass": centre_of_mass(coulomb, eps),
+        "com_jacobian": com_jacobian(coulomb, eps),
+        "centroidal_momentum_matrix": centroidal_momentum_matrix(coulomb, eps),
         "task_inertia": task_inertia(coulomb, eps),
         "task_bias": task_bias(coulomb, eps),
     }

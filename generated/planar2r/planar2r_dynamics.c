@@ -835,6 +835,125 @@ void planar2r_jacobian_dot_qd(const double *PLANAR2R_RESTRICT q, const double *P
     Jdot_qd[5] = 0;
 }
 
+/* c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass). Operations: 18 mul, 7 add, 4 fn. */
+void planar2r_centre_of_mass(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT c)
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double l1 = p[0];
+    const double l2 = p[1];
+    const double m1 = p[2];
+    const double m2 = p[3];
+    const double x0 = l1*m1;
+    const double x2 = l2*m2;
+    const double c1 = cos(q1);
+    const double s1 = sin(q1);
+    const double c2 = cos(q2);
+    const double s2 = sin(q2);
+    const double x4 = c1*c2 - s1*s2;
+    const double x5 = -c1*s2 - c2*s1;
+    const double x6 = c1*l1;
+    const double x7 = l1*s1;
+    const double x8 = m1 + m2;
+    const double x9 = (c1*x0 + m2*x6 + x2*x4)/x8;
+    const double x10 = (m2*x7 + s1*x0 - x2*x5)/x8;
+    c[0] = x9;
+    c[1] = x10;
+    c[2] = 0;
+}
+
+/* J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 25 mul, 9 add, 4 fn. */
+void planar2r_com_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J_c)
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double l1 = p[0];
+    const double l2 = p[1];
+    const double m1 = p[2];
+    const double m2 = p[3];
+    const double x0 = l1*m1;
+    const double x2 = l2*m2;
+    const double c1 = cos(q1);
+    const double s1 = sin(q1);
+    const double c2 = cos(q2);
+    const double s2 = sin(q2);
+    const double x4 = c1*c2 - s1*s2;
+    const double x5 = -c1*s2 - c2*s1;
+    const double x8 = m1 + m2;
+    const double x11 = 1.0/x8;
+    const double x12 = -c2*l1;
+    const double x13 = l1*s2;
+    const double x14 = -s1*x0;
+    const double x15 = c1*x0;
+    const double x16 = x5*(x2 - m2*x12) + m2*x13*x4;
+    const double x17 = x4*(x2 - m2*x12) - m2*x13*x5;
+    const double x19 = x14 + x16;
+    const double x20 = x15 + x17;
+    const double x22 = x2*x5;
+    const double x23 = x2*x4;
+    const double x25 = x11*x19;
+    const double x26 = x11*x20;
+    const double x27 = x11*x22;
+    const double x28 = x11*x23;
+    J_c[0] = x25;
+    J_c[1] = x27;
+    J_c[2] = x26;
+    J_c[3] = x28;
+    J_c[4] = 0;
+    J_c[5] = 0;
+}
+
+/* A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba). Operations: 45 mul, 23 add, 4 fn. */
+void planar2r_centroidal_momentum_matrix(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT A_G)
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double l1 = p[0];
+    const double l2 = p[1];
+    const double m1 = p[2];
+    const double m2 = p[3];
+    const double x0 = l1*m1;
+    const double x1 = m1*(l1*l1);
+    const double x2 = l2*m2;
+    const double x3 = m2*(l2*l2);
+    const double c1 = cos(q1);
+    const double s1 = sin(q1);
+    const double c2 = cos(q2);
+    const double s2 = sin(q2);
+    const double x4 = c1*c2 - s1*s2;
+    const double x5 = -c1*s2 - c2*s1;
+    const double x6 = c1*l1;
+    const double x7 = l1*s1;
+    const double x8 = m1 + m2;
+    const double x9 = (c1*x0 + m2*x6 + x2*x4)/x8;
+    const double x10 = (m2*x7 + s1*x0 - x2*x5)/x8;
+    const double x11 = -c2*l1;
+    const double x12 = l1*s2;
+    const double x13 = -s1*x0;
+    const double x14 = c1*x0;
+    const double x15 = x5*(x2 - m2*x11) + m2*x12*x4;
+    const double x16 = x4*(x2 - m2*x11) - m2*x12*x5;
+    const double x17 = x3 - x11*x2;
+    const double x18 = x13 + x15;
+    const double x19 = x14 + x16;
+    const double x20 = x1 + x17 + x10*x18 + x16*x6 - x15*x7 - x19*x9;
+    const double x21 = x2*x5;
+    const double x22 = x2*x4;
+    const double x23 = x3 + x10*x21 + x22*x6 - x21*x7 - x22*x9;
+    A_G[0] = x18;
+    A_G[1] = x21;
+    A_G[2] = x19;
+    A_G[3] = x22;
+    A_G[4] = 0;
+    A_G[5] = 0;
+    A_G[6] = 0;
+    A_G[7] = 0;
+    A_G[8] = 0;
+    A_G[9] = 0;
+    A_G[10] = x20;
+    A_G[11] = x23;
+}
+
 /* Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy (the rows of J this arm controls). Operations: 41 mul, 18 add, 4 fn. */
 void planar2r_task_inertia(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Lambda)
 {

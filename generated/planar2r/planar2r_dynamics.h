@@ -285,6 +285,33 @@ void planar2r_tool_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLA
 void planar2r_jacobian_dot_qd(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Jdot_qd);
 
 /*
+ * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
+ * Operations: 18 mul, 7 add, 4 fn.
+ * q[2]: joint positions
+ * p[5]: model parameters, see the parameter enum
+ * c[3] (out)
+ */
+void planar2r_centre_of_mass(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT c);
+
+/*
+ * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
+ * Operations: 25 mul, 9 add, 4 fn.
+ * q[2]: joint positions
+ * p[5]: model parameters, see the parameter enum
+ * J_c[6] (out): 3 x 2, row-major
+ */
+void planar2r_com_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J_c);
+
+/*
+ * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
+ * Operations: 45 mul, 23 add, 4 fn.
+ * q[2]: joint positions
+ * p[5]: model parameters, see the parameter enum
+ * A_G[12] (out): 6 x 2, row-major
+ */
+void planar2r_centroidal_momentum_matrix(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT A_G);
+
+/*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy (the rows of J this arm controls).
  * Operations: 41 mul, 18 add, 4 fn.
  * q[2]: joint positions

@@ -934,6 +934,134 @@ Eigen::Matrix<Scalar, 6, 1> jacobian_dot_qd(const Eigen::Matrix<Scalar, 2, 1>& q
     return Jdot_qd;
 }
 
+// c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass). Operations: 18 mul, 7 add, 4 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& p)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar l1 = p(0);
+    const Scalar l2 = p(1);
+    const Scalar m1 = p(2);
+    const Scalar m2 = p(3);
+    const Scalar x0 = l1*m1;
+    const Scalar x2 = l2*m2;
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x4 = c1*c2 - s1*s2;
+    const Scalar x5 = -c1*s2 - c2*s1;
+    const Scalar x6 = c1*l1;
+    const Scalar x7 = l1*s1;
+    const Scalar x8 = m1 + m2;
+    const Scalar x9 = (c1*x0 + m2*x6 + x2*x4)/x8;
+    const Scalar x10 = (m2*x7 + s1*x0 - x2*x5)/x8;
+    Eigen::Matrix<Scalar, 3, 1> c;
+    c(0) = x9;
+    c(1) = x10;
+    c(2) = 0;
+    return c;
+}
+
+// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 25 mul, 9 add, 4 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 2> com_jacobian(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& p)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar l1 = p(0);
+    const Scalar l2 = p(1);
+    const Scalar m1 = p(2);
+    const Scalar m2 = p(3);
+    const Scalar x0 = l1*m1;
+    const Scalar x2 = l2*m2;
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x4 = c1*c2 - s1*s2;
+    const Scalar x5 = -c1*s2 - c2*s1;
+    const Scalar x8 = m1 + m2;
+    const Scalar x11 = 1.0/x8;
+    const Scalar x12 = -c2*l1;
+    const Scalar x13 = l1*s2;
+    const Scalar x14 = -s1*x0;
+    const Scalar x15 = c1*x0;
+    const Scalar x16 = x5*(x2 - m2*x12) + m2*x13*x4;
+    const Scalar x17 = x4*(x2 - m2*x12) - m2*x13*x5;
+    const Scalar x19 = x14 + x16;
+    const Scalar x20 = x15 + x17;
+    const Scalar x22 = x2*x5;
+    const Scalar x23 = x2*x4;
+    const Scalar x25 = x11*x19;
+    const Scalar x26 = x11*x20;
+    const Scalar x27 = x11*x22;
+    const Scalar x28 = x11*x23;
+    Eigen::Matrix<Scalar, 3, 2> J_c;
+    J_c(0, 0) = x25;
+    J_c(0, 1) = x27;
+    J_c(1, 0) = x26;
+    J_c(1, 1) = x28;
+    J_c(2, 0) = 0;
+    J_c(2, 1) = 0;
+    return J_c;
+}
+
+// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba). Operations: 45 mul, 23 add, 4 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 2> centroidal_momentum_matrix(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& p)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar l1 = p(0);
+    const Scalar l2 = p(1);
+    const Scalar m1 = p(2);
+    const Scalar m2 = p(3);
+    const Scalar x0 = l1*m1;
+    const Scalar x1 = m1*(l1*l1);
+    const Scalar x2 = l2*m2;
+    const Scalar x3 = m2*(l2*l2);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x4 = c1*c2 - s1*s2;
+    const Scalar x5 = -c1*s2 - c2*s1;
+    const Scalar x6 = c1*l1;
+    const Scalar x7 = l1*s1;
+    const Scalar x8 = m1 + m2;
+    const Scalar x9 = (c1*x0 + m2*x6 + x2*x4)/x8;
+    const Scalar x10 = (m2*x7 + s1*x0 - x2*x5)/x8;
+    const Scalar x11 = -c2*l1;
+    const Scalar x12 = l1*s2;
+    const Scalar x13 = -s1*x0;
+    const Scalar x14 = c1*x0;
+    const Scalar x15 = x5*(x2 - m2*x11) + m2*x12*x4;
+    const Scalar x16 = x4*(x2 - m2*x11) - m2*x12*x5;
+    const Scalar x17 = x3 - x11*x2;
+    const Scalar x18 = x13 + x15;
+    const Scalar x19 = x14 + x16;
+    const Scalar x20 = x1 + x17 + x10*x18 + x16*x6 - x15*x7 - x19*x9;
+    const Scalar x21 = x2*x5;
+    const Scalar x22 = x2*x4;
+    const Scalar x23 = x3 + x10*x21 + x22*x6 - x21*x7 - x22*x9;
+    Eigen::Matrix<Scalar, 6, 2> A_G;
+    A_G(0, 0) = x18;
+    A_G(0, 1) = x21;
+    A_G(1, 0) = x19;
+    A_G(1, 1) = x22;
+    A_G(2, 0) = 0;
+    A_G(2, 1) = 0;
+    A_G(3, 0) = 0;
+    A_G(3, 1) = 0;
+    A_G(4, 0) = 0;
+    A_G(4, 1) = 0;
+    A_G(5, 0) = x20;
+    A_G(5, 1) = x23;
+    return A_G;
+}
+
 // Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy (the rows of J this arm controls). Operations: 41 mul, 18 add, 4 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 2, 2> task_inertia(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& p)
@@ -1338,6 +1466,39 @@ template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 1> jacobian_dot_qd(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 2, 1>& qd, const Eigen::Matrix<Scalar, 5, 1>& p)
 {
     return detail::jacobian_dot_qd<Scalar>(q, qd, p);
+}
+
+/// c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
+/// Operations: 18 mul, 7 add, 4 fn.
+/// q[2]: joint positions
+/// p[5]: model parameters, in the order of planar2r::parameter
+/// Returns c[3].
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& p)
+{
+    return detail::centre_of_mass<Scalar>(q, p);
+}
+
+/// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
+/// Operations: 25 mul, 9 add, 4 fn.
+/// q[2]: joint positions
+/// p[5]: model parameters, in the order of planar2r::parameter
+/// Returns J_c, 3 x 2.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 2> com_jacobian(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& p)
+{
+    return detail::com_jacobian<Scalar>(q, p);
+}
+
+/// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
+/// Operations: 45 mul, 23 add, 4 fn.
+/// q[2]: joint positions
+/// p[5]: model parameters, in the order of planar2r::parameter
+/// Returns A_G, 6 x 2.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 2> centroidal_momentum_matrix(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& p)
+{
+    return detail::centroidal_momentum_matrix<Scalar>(q, p);
 }
 
 /// Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy (the rows of J this arm controls).

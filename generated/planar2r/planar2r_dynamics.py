@@ -1256,6 +1256,179 @@ def jacobian_dot_qd(q, qd, p):
     return Jdot_qd
 
 
+def centre_of_mass(q, p):
+    """c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
+
+    Operations: 18 mul, 7 add, 4 fn.
+    Arrays of shape (..., 2); p (..., 5). Returns c, shape (..., 3).
+    """
+    batch_q, q = _split(q, 2, "q")
+    batch_p, p = _split(p, 5, "p")
+    batch = numpy.broadcast_shapes(batch_q, batch_p)
+    q1 = q[0]
+    q2 = q[1]
+    l1 = p[0]
+    l2 = p[1]
+    m1 = p[2]
+    m2 = p[3]
+    x0 = l1*m1
+    x2 = l2*m2
+    c1 = numpy.cos(q1)
+    s1 = numpy.sin(q1)
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    x4 = c1*c2 - s1*s2
+    x5 = -c1*s2 - c2*s1
+    del c2, s2
+    x6 = c1*l1
+    x7 = l1*s1
+    x8 = m1 + m2
+    x9 = (c1*x0 + m2*x6 + x2*x4)/x8
+    del c1, x4, x6
+    x10 = (m2*x7 + s1*x0 - x2*x5)/x8
+    del x0, x2, s1, x5, x7, x8
+    c = numpy.empty(batch + (3,))
+    c[..., 0] = x9
+    c[..., 1] = x10
+    c[..., 2] = 0
+    return c
+
+
+def com_jacobian(q, p):
+    """J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
+
+    Operations: 25 mul, 9 add, 4 fn.
+    Arrays of shape (..., 2); p (..., 5). Returns J_c, shape (..., 3, 2).
+    """
+    batch_q, q = _split(q, 2, "q")
+    batch_p, p = _split(p, 5, "p")
+    batch = numpy.broadcast_shapes(batch_q, batch_p)
+    q1 = q[0]
+    q2 = q[1]
+    l1 = p[0]
+    l2 = p[1]
+    m1 = p[2]
+    m2 = p[3]
+    x0 = l1*m1
+    x2 = l2*m2
+    c1 = numpy.cos(q1)
+    s1 = numpy.sin(q1)
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    x4 = c1*c2 - s1*s2
+    x5 = -c1*s2 - c2*s1
+    x8 = m1 + m2
+    x11 = 1.0/x8
+    del x8
+    x12 = -c2*l1
+    del c2
+    x13 = l1*s2
+    del s2
+    x14 = -s1*x0
+    del s1
+    x15 = c1*x0
+    del x0, c1
+    x16 = x5*(x2 - m2*x12) + m2*x13*x4
+    x17 = x4*(x2 - m2*x12) - m2*x13*x5
+    del x12, x13
+    x19 = x14 + x16
+    del x14, x16
+    x20 = x15 + x17
+    del x15, x17
+    x22 = x2*x5
+    del x5
+    x23 = x2*x4
+    del x2, x4
+    x25 = x11*x19
+    del x19
+    x26 = x11*x20
+    del x20
+    x27 = x11*x22
+    del x22
+    x28 = x11*x23
+    del x11, x23
+    J_c = numpy.empty(batch + (3, 2))
+    J_c[..., 0, 0] = x25
+    J_c[..., 0, 1] = x27
+    J_c[..., 1, 0] = x26
+    J_c[..., 1, 1] = x28
+    J_c[..., 2, 0] = 0
+    J_c[..., 2, 1] = 0
+    return J_c
+
+
+def centroidal_momentum_matrix(q, p):
+    """A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
+
+    Operations: 45 mul, 23 add, 4 fn.
+    Arrays of shape (..., 2); p (..., 5). Returns A_G, shape (..., 6, 2).
+    """
+    batch_q, q = _split(q, 2, "q")
+    batch_p, p = _split(p, 5, "p")
+    batch = numpy.broadcast_shapes(batch_q, batch_p)
+    q1 = q[0]
+    q2 = q[1]
+    l1 = p[0]
+    l2 = p[1]
+    m1 = p[2]
+    m2 = p[3]
+    x0 = l1*m1
+    x1 = m1*(l1*l1)
+    x2 = l2*m2
+    x3 = m2*(l2*l2)
+    c1 = numpy.cos(q1)
+    s1 = numpy.sin(q1)
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    x4 = c1*c2 - s1*s2
+    x5 = -c1*s2 - c2*s1
+    x6 = c1*l1
+    x7 = l1*s1
+    x8 = m1 + m2
+    x9 = (c1*x0 + m2*x6 + x2*x4)/x8
+    x10 = (m2*x7 + s1*x0 - x2*x5)/x8
+    del x8
+    x11 = -c2*l1
+    del c2
+    x12 = l1*s2
+    del s2
+    x13 = -s1*x0
+    del s1
+    x14 = c1*x0
+    del x0, c1
+    x15 = x5*(x2 - m2*x11) + m2*x12*x4
+    x16 = x4*(x2 - m2*x11) - m2*x12*x5
+    del x12
+    x17 = x3 - x11*x2
+    del x11
+    x18 = x13 + x15
+    del x13
+    x19 = x14 + x16
+    del x14
+    x20 = x1 + x17 + x10*x18 + x16*x6 - x15*x7 - x19*x9
+    del x1, x15, x16, x17
+    x21 = x2*x5
+    del x5
+    x22 = x2*x4
+    del x2, x4
+    x23 = x3 + x10*x21 + x22*x6 - x21*x7 - x22*x9
+    del x3, x6, x7, x9, x10
+    A_G = numpy.empty(batch + (6, 2))
+    A_G[..., 0, 0] = x18
+    A_G[..., 0, 1] = x21
+    A_G[..., 1, 0] = x19
+    A_G[..., 1, 1] = x22
+    A_G[..., 2, 0] = 0
+    A_G[..., 2, 1] = 0
+    A_G[..., 3, 0] = 0
+    A_G[..., 3, 1] = 0
+    A_G[..., 4, 0] = 0
+    A_G[..., 4, 1] = 0
+    A_G[..., 5, 0] = x20
+    A_G[..., 5, 1] = x23
+    return A_G
+
+
 def task_inertia(q, p):
     """Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy (the rows of J this arm controls).
 

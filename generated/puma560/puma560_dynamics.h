@@ -301,6 +301,30 @@ void puma560_tool_jacobian(const double *PUMA560_RESTRICT q, double *PUMA560_RES
 void puma560_jacobian_dot_qd(const double *PUMA560_RESTRICT q, const double *PUMA560_RESTRICT qd, double *PUMA560_RESTRICT Jdot_qd);
 
 /*
+ * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
+ * Operations: 61 mul, 39 add, 10 fn.
+ * q[6]: joint positions
+ * c[3] (out)
+ */
+void puma560_centre_of_mass(const double *PUMA560_RESTRICT q, double *PUMA560_RESTRICT c);
+
+/*
+ * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
+ * Operations: 376 mul, 186 add, 12 fn.
+ * q[6]: joint positions
+ * J_c[18] (out): 3 x 6, row-major
+ */
+void puma560_com_jacobian(const double *PUMA560_RESTRICT q, double *PUMA560_RESTRICT J_c);
+
+/*
+ * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
+ * Operations: 793 mul, 491 add, 12 fn.
+ * q[6]: joint positions
+ * A_G[36] (out): 6 x 6, row-major
+ */
+void puma560_centroidal_momentum_matrix(const double *PUMA560_RESTRICT q, double *PUMA560_RESTRICT A_G);
+
+/*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
  * Operations: 561 mul, 397 add, 10 fn.
  * q[6]: joint positions

@@ -6719,6 +6719,500 @@ Eigen::Matrix<Scalar, 6, 1> jacobian_dot_qd(const Eigen::Matrix<Scalar, 6, 1>& q
     return Jdot_qd;
 }
 
+// c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass). Operations: 61 mul, 39 add, 10 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar q4 = q(3);
+    const Scalar q5 = q(4);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x0 = c1*c2;
+    const Scalar x1 = -c1*s2;
+    const Scalar x2 = c2*s1;
+    const Scalar x3 = -s1*s2;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x4 = c3*x0 + s3*x1;
+    const Scalar x5 = c3*x1 - s3*x0;
+    const Scalar x6 = c3*x2 + s3*x3;
+    const Scalar x7 = c3*x3 - s3*x2;
+    const Scalar x8 = c2*s3 + c3*s2;
+    const Scalar x9 = c2*c3 - s2*s3;
+    const Scalar x10 = 0.4318*x0;
+    const Scalar x11 = 0.4318*x2;
+    const Scalar x12 = 0.4318*s2;
+    const Scalar c4 = cos(q4);
+    const Scalar s4 = sin(q4);
+    const Scalar x13 = c4*x4 - s1*s4;
+    const Scalar x15 = c1*s4 + c4*x6;
+    const Scalar x17 = c4*x8;
+    const Scalar x19 = x10 + 0.0203*x4 + 0.15005*s1;
+    const Scalar x20 = x11 + 0.0203*x6 - 0.15005*c1;
+    const Scalar x21 = x12 + 0.0203*x8;
+    const Scalar c5 = cos(q5);
+    const Scalar s5 = sin(q5);
+    const Scalar x23 = c5*x5 - s5*x13;
+    const Scalar x25 = c5*x7 - s5*x15;
+    const Scalar x27 = c5*x9 - s5*x17;
+    const Scalar x28 = x19 + 0.4318*x5;
+    const Scalar x29 = x20 + 0.4318*x7;
+    const Scalar x30 = x21 + 0.4318*x9;
+    const Scalar x37 = 0.030091940298507466*x5 + 0.0001228144989339019*x23 + 0.2024059701492537*s1 + 0.2046908315565032*x10 + 0.034968017057569294*x19 + 0.004452025586353944*x1 + 0.018336886993603415*x28 + 0.050456289978678036*x0;
+    const Scalar x38 = 0.030091940298507466*x7 + 0.0001228144989339019*x25 + 0.2046908315565032*x11 + 0.034968017057569294*x20 + 0.004452025586353944*x3 + 0.018336886993603415*x29 + 0.050456289978678036*x2 - 0.2024059701492537*c1;
+    const Scalar x39 = 0.030091940298507466*x9 + 0.0001228144989339019*x27 + 0.2046908315565032*x12 + 0.034968017057569294*x21 + 0.004452025586353944*c2 + 0.018336886993603415*x30 + 0.050456289978678036*s2;
+    Eigen::Matrix<Scalar, 3, 1> c;
+    c(0) = x37;
+    c(1) = x38;
+    c(2) = x39;
+    return c;
+}
+
+// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 376 mul, 186 add, 12 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 6> com_jacobian(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar q4 = q(3);
+    const Scalar q5 = q(4);
+    const Scalar q6 = q(5);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x0 = c1*c2;
+    const Scalar x1 = -c1*s2;
+    const Scalar x2 = c2*s1;
+    const Scalar x3 = -s1*s2;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x4 = c3*x0 + s3*x1;
+    const Scalar x5 = c3*x1 - s3*x0;
+    const Scalar x6 = c3*x2 + s3*x3;
+    const Scalar x7 = c3*x3 - s3*x2;
+    const Scalar x8 = c2*s3 + c3*s2;
+    const Scalar x9 = c2*c3 - s2*s3;
+    const Scalar c4 = cos(q4);
+    const Scalar s4 = sin(q4);
+    const Scalar x13 = c4*x4 - s1*s4;
+    const Scalar x14 = -c4*s1 - s4*x4;
+    const Scalar x15 = c1*s4 + c4*x6;
+    const Scalar x16 = c1*c4 - s4*x6;
+    const Scalar x17 = c4*x8;
+    const Scalar x18 = -s4*x8;
+    const Scalar c5 = cos(q5);
+    const Scalar s5 = sin(q5);
+    const Scalar x22 = c5*x13 + s5*x5;
+    const Scalar x23 = c5*x5 - s5*x13;
+    const Scalar x24 = c5*x15 + s5*x7;
+    const Scalar x25 = c5*x7 - s5*x15;
+    const Scalar x26 = c5*x17 + s5*x9;
+    const Scalar x27 = c5*x9 - s5*x17;
+    const Scalar c6 = cos(q6);
+    const Scalar s6 = sin(q6);
+    const Scalar x31 = c6*x22 + s6*x14;
+    const Scalar x32 = c6*x14 - s6*x22;
+    const Scalar x33 = c6*x24 + s6*x16;
+    const Scalar x34 = c6*x16 - s6*x24;
+    const Scalar x35 = c6*x26 + s6*x18;
+    const Scalar x36 = c6*x18 - s6*x26;
+    const Scalar x82 = -0.4318*c2;
+    const Scalar x83 = 0.15005*x9;
+    const Scalar x84 = -0.15005*x8;
+    const Scalar x85 = x82 - 0.0203*x9;
+    const Scalar x86 = c4*x83 - s4*x85;
+    const Scalar x87 = -c4*x85 - s4*x83;
+    const Scalar x88 = x86 + 0.4318*x18;
+    const Scalar x89 = x87 - 0.4318*x17;
+    const Scalar x90 = c5*x88 + s5*x84;
+    const Scalar x91 = c5*x84 - s5*x88;
+    const Scalar x92 = c6*x90 + s6*x89;
+    const Scalar x93 = c6*x89 - s6*x90;
+    const Scalar x94 = s1*(0.10439999999999999*s2 - 1.1832*c2) + 3.9585*c2*x0 - 3.9585*s2*x1;
+    const Scalar x95 = -c1*(0.10439999999999999*s2 - 1.1832*c2) + 3.9585*c2*x2 - 3.9585*s2*x3;
+    const Scalar x99 = s1*(4.8*x82 + 0.336*x8) + 0.78792*x4*x9 - 0.78792*x5*x8;
+    const Scalar x100 = -c1*(4.8*x82 + 0.336*x8) + 0.78792*x6*x9 - 0.78792*x7*x8;
+    const Scalar x104 = x13*(0.369656*x18 + 0.82*x86) + x14*(0.82*x87 - 0.369656*x17) + 0.82*x5*x84;
+    const Scalar x105 = x15*(0.369656*x18 + 0.82*x86) + x16*(0.82*x87 - 0.369656*x17) + 0.82*x7*x84;
+    const Scalar x106 = x17*(0.369656*x18 + 0.82*x86) + x18*(0.82*x87 - 0.369656*x17) + 0.82*x84*x9;
+    const Scalar x110 = 0.34*x14*x89 + 0.34*x22*x90 + 0.34*x23*x91;
+    const Scalar x111 = 0.34*x16*x89 + 0.34*x24*x90 + 0.34*x25*x91;
+    const Scalar x112 = 0.34*x18*x89 + 0.34*x26*x90 + 0.34*x27*x91;
+    const Scalar x116 = x31*(0.09*x92 + 0.0028799999999999997*x36) + x32*(0.09*x93 - 0.0028799999999999997*x35) + 0.09*x23*x91;
+    const Scalar x117 = x33*(0.09*x92 + 0.0028799999999999997*x36) + x34*(0.09*x93 - 0.0028799999999999997*x35) + 0.09*x25*x91;
+    const Scalar x118 = x35*(0.09*x92 + 0.0028799999999999997*x36) + x36*(0.09*x93 - 0.0028799999999999997*x35) + 0.09*x27*x91;
+    const Scalar x122 = x104 + x110 + x116 + x94 + x99;
+    const Scalar x123 = x100 + x105 + x111 + x117 + x95;
+    const Scalar x124 = x106 + x112 + x118;
+    const Scalar x128 = -0.4318*c3;
+    const Scalar x129 = 0.4318*s3;
+    const Scalar x130 = -0.0203 + x128;
+    const Scalar x138 = -c5*s4;
+    const Scalar x148 = c6*x138 - c4*s6;
+    const Scalar x149 = -c4*c6 - s6*x138;
+    const Scalar x158 = c4*x129;
+    const Scalar x159 = -s4*x129;
+    const Scalar x160 = x158 - 0.4318*c4;
+    const Scalar x161 = x159 + 0.4318*s4;
+    const Scalar x162 = c5*x160 - s5*x130;
+    const Scalar x163 = -c5*x130 - s5*x160;
+    const Scalar x164 = c6*x162 + s6*x161;
+    const Scalar x165 = c6*x161 - s6*x162;
+    const Scalar x166 = 1.1832*x1 - 0.10439999999999999*x0;
+    const Scalar x167 = 1.1832*x3 - 0.10439999999999999*x2;
+    const Scalar x168 = 1.1832*c2 - 0.10439999999999999*s2;
+    const Scalar x172 = x4*(-0.336 + 4.8*x129) - 4.8*x128*x5;
+    const Scalar x173 = x6*(-0.336 + 4.8*x129) - 4.8*x128*x7;
+    const Scalar x174 = x8*(-0.336 + 4.8*x129) - 4.8*x128*x9;
+    const Scalar x178 = x13*(0.82*x158 - 0.369656*c4) + x14*(0.369656*s4 + 0.82*x159) - 0.82*x130*x5;
+    const Scalar x179 = x15*(0.82*x158 - 0.369656*c4) + x16*(0.369656*s4 + 0.82*x159) - 0.82*x130*x7;
+    const Scalar x180 = x17*(0.82*x158 - 0.369656*c4) + x18*(0.369656*s4 + 0.82*x159) - 0.82*x130*x9;
+    const Scalar x184 = 0.34*x14*x161 + 0.34*x162*x22 + 0.34*x163*x23;
+    const Scalar x185 = 0.34*x16*x161 + 0.34*x162*x24 + 0.34*x163*x25;
+    const Scalar x186 = 0.34*x161*x18 + 0.34*x162*x26 + 0.34*x163*x27;
+    const Scalar x190 = x31*(0.09*x164 + 0.0028799999999999997*x149) + x32*(0.09*x165 - 0.0028799999999999997*x148) + 0.09*x163*x23;
+    const Scalar x191 = x33*(0.09*x164 + 0.0028799999999999997*x149) + x34*(0.09*x165 - 0.0028799999999999997*x148) + 0.09*x163*x25;
+    const Scalar x192 = x35*(0.09*x164 + 0.0028799999999999997*x149) + x36*(0.09*x165 - 0.0028799999999999997*x148) + 0.09*x163*x27;
+    const Scalar x196 = x166 + x172 + x178 + x184 + x190;
+    const Scalar x197 = x167 + x173 + x179 + x185 + x191;
+    const Scalar x198 = x168 + x174 + x180 + x186 + x192;
+    const Scalar x209 = -0.4318*c4;
+    const Scalar x210 = 0.4318*s4;
+    const Scalar x211 = 0.0203*s5 + c5*x209;
+    const Scalar x212 = 0.0203*c5 - s5*x209;
+    const Scalar x213 = c6*x211 + s6*x210;
+    const Scalar x214 = c6*x210 - s6*x211;
+    const Scalar x215 = -0.336*x4;
+    const Scalar x216 = -0.336*x6;
+    const Scalar x217 = -0.336*x8;
+    const Scalar x221 = 0.016645999999999998*x5 + 0.369656*s4*x14 - 0.369656*c4*x13;
+    const Scalar x222 = 0.016645999999999998*x7 + 0.369656*s4*x16 - 0.369656*c4*x15;
+    const Scalar x223 = 0.016645999999999998*x9 + 0.369656*s4*x18 - 0.369656*c4*x17;
+    const Scalar x227 = 0.34*x14*x210 + 0.34*x211*x22 + 0.34*x212*x23;
+    const Scalar x228 = 0.34*x16*x210 + 0.34*x211*x24 + 0.34*x212*x25;
+    const Scalar x229 = 0.34*x18*x210 + 0.34*x211*x26 + 0.34*x212*x27;
+    const Scalar x230 = x31*(0.09*x213 + 0.0028799999999999997*x149) + x32*(0.09*x214 - 0.0028799999999999997*x148) + 0.09*x212*x23;
+    const Scalar x231 = x33*(0.09*x213 + 0.0028799999999999997*x149) + x34*(0.09*x214 - 0.0028799999999999997*x148) + 0.09*x212*x25;
+    const Scalar x232 = x35*(0.09*x213 + 0.0028799999999999997*x149) + x36*(0.09*x214 - 0.0028799999999999997*x148) + 0.09*x212*x27;
+    const Scalar x236 = x215 + x221 + x227 + x230;
+    const Scalar x237 = x216 + x222 + x228 + x231;
+    const Scalar x238 = x217 + x223 + x229 + x232;
+    const Scalar x246 = c6*s5;
+    const Scalar x247 = -s5*s6;
+    const Scalar x260 = 0.0028799999999999997*x247*x31 - 0.0028799999999999997*x246*x32;
+    const Scalar x261 = 0.0028799999999999997*x247*x33 - 0.0028799999999999997*x246*x34;
+    const Scalar x262 = 0.0028799999999999997*x247*x35 - 0.0028799999999999997*x246*x36;
+    const Scalar x276 = 0.0028799999999999997*s6*x32 - 0.0028799999999999997*c6*x31;
+    const Scalar x277 = 0.0028799999999999997*s6*x34 - 0.0028799999999999997*c6*x33;
+    const Scalar x278 = 0.0028799999999999997*s6*x36 - 0.0028799999999999997*c6*x35;
+    const Scalar x288 = 0.042643923240938165*x122;
+    const Scalar x289 = 0.042643923240938165*x123;
+    const Scalar x290 = 0.042643923240938165*x124;
+    const Scalar x291 = 0.042643923240938165*x196;
+    const Scalar x292 = 0.042643923240938165*x197;
+    const Scalar x293 = 0.042643923240938165*x198;
+    const Scalar x294 = 0.042643923240938165*x236;
+    const Scalar x295 = 0.042643923240938165*x237;
+    const Scalar x296 = 0.042643923240938165*x238;
+    const Scalar x297 = 0.042643923240938165*x260;
+    const Scalar x298 = 0.042643923240938165*x261;
+    const Scalar x299 = 0.042643923240938165*x262;
+    const Scalar x300 = 0.042643923240938165*x276;
+    const Scalar x301 = 0.042643923240938165*x277;
+    const Scalar x302 = 0.042643923240938165*x278;
+    Eigen::Matrix<Scalar, 3, 6> J_c;
+    J_c(0, 0) = x288;
+    J_c(0, 1) = x291;
+    J_c(0, 2) = x294;
+    J_c(0, 3) = x297;
+    J_c(0, 4) = x300;
+    J_c(0, 5) = 0;
+    J_c(1, 0) = x289;
+    J_c(1, 1) = x292;
+    J_c(1, 2) = x295;
+    J_c(1, 3) = x298;
+    J_c(1, 4) = x301;
+    J_c(1, 5) = 0;
+    J_c(2, 0) = x290;
+    J_c(2, 1) = x293;
+    J_c(2, 2) = x296;
+    J_c(2, 3) = x299;
+    J_c(2, 4) = x302;
+    J_c(2, 5) = 0;
+    return J_c;
+}
+
+// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba). Operations: 793 mul, 491 add, 12 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 6> centroidal_momentum_matrix(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar q4 = q(3);
+    const Scalar q5 = q(4);
+    const Scalar q6 = q(5);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x0 = c1*c2;
+    const Scalar x1 = -c1*s2;
+    const Scalar x2 = c2*s1;
+    const Scalar x3 = -s1*s2;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x4 = c3*x0 + s3*x1;
+    const Scalar x5 = c3*x1 - s3*x0;
+    const Scalar x6 = c3*x2 + s3*x3;
+    const Scalar x7 = c3*x3 - s3*x2;
+    const Scalar x8 = c2*s3 + c3*s2;
+    const Scalar x9 = c2*c3 - s2*s3;
+    const Scalar x10 = 0.4318*x0;
+    const Scalar x11 = 0.4318*x2;
+    const Scalar x12 = 0.4318*s2;
+    const Scalar c4 = cos(q4);
+    const Scalar s4 = sin(q4);
+    const Scalar x13 = c4*x4 - s1*s4;
+    const Scalar x14 = -c4*s1 - s4*x4;
+    const Scalar x15 = c1*s4 + c4*x6;
+    const Scalar x16 = c1*c4 - s4*x6;
+    const Scalar x17 = c4*x8;
+    const Scalar x18 = -s4*x8;
+    const Scalar x19 = x10 + 0.0203*x4 + 0.15005*s1;
+    const Scalar x20 = x11 + 0.0203*x6 - 0.15005*c1;
+    const Scalar x21 = x12 + 0.0203*x8;
+    const Scalar c5 = cos(q5);
+    const Scalar s5 = sin(q5);
+    const Scalar x22 = c5*x13 + s5*x5;
+    const Scalar x23 = c5*x5 - s5*x13;
+    const Scalar x24 = c5*x15 + s5*x7;
+    const Scalar x25 = c5*x7 - s5*x15;
+    const Scalar x26 = c5*x17 + s5*x9;
+    const Scalar x27 = c5*x9 - s5*x17;
+    const Scalar x28 = x19 + 0.4318*x5;
+    const Scalar x29 = x20 + 0.4318*x7;
+    const Scalar x30 = x21 + 0.4318*x9;
+    const Scalar c6 = cos(q6);
+    const Scalar s6 = sin(q6);
+    const Scalar x31 = c6*x22 + s6*x14;
+    const Scalar x32 = c6*x14 - s6*x22;
+    const Scalar x33 = c6*x24 + s6*x16;
+    const Scalar x34 = c6*x16 - s6*x24;
+    const Scalar x35 = c6*x26 + s6*x18;
+    const Scalar x36 = c6*x18 - s6*x26;
+    const Scalar x37 = 0.030091940298507466*x5 + 0.0001228144989339019*x23 + 0.2024059701492537*s1 + 0.2046908315565032*x10 + 0.034968017057569294*x19 + 0.004452025586353944*x1 + 0.018336886993603415*x28 + 0.050456289978678036*x0;
+    const Scalar x38 = 0.030091940298507466*x7 + 0.0001228144989339019*x25 + 0.2046908315565032*x11 + 0.034968017057569294*x20 + 0.004452025586353944*x3 + 0.018336886993603415*x29 + 0.050456289978678036*x2 - 0.2024059701492537*c1;
+    const Scalar x39 = 0.030091940298507466*x9 + 0.0001228144989339019*x27 + 0.2046908315565032*x12 + 0.034968017057569294*x21 + 0.004452025586353944*c2 + 0.018336886993603415*x30 + 0.050456289978678036*s2;
+    const Scalar x82 = -0.4318*c2;
+    const Scalar x83 = 0.15005*x9;
+    const Scalar x84 = -0.15005*x8;
+    const Scalar x85 = x82 - 0.0203*x9;
+    const Scalar x86 = c4*x83 - s4*x85;
+    const Scalar x87 = -c4*x85 - s4*x83;
+    const Scalar x88 = x86 + 0.4318*x18;
+    const Scalar x89 = x87 - 0.4318*x17;
+    const Scalar x90 = c5*x88 + s5*x84;
+    const Scalar x91 = c5*x84 - s5*x88;
+    const Scalar x92 = c6*x90 + s6*x89;
+    const Scalar x93 = c6*x89 - s6*x90;
+    const Scalar x94 = s1*(0.10439999999999999*s2 - 1.1832*c2) + 3.9585*c2*x0 - 3.9585*s2*x1;
+    const Scalar x95 = -c1*(0.10439999999999999*s2 - 1.1832*c2) + 3.9585*c2*x2 - 3.9585*s2*x3;
+    const Scalar x96 = s1*(-0.023751*c2 - 0.269178*s2) + x0*(1.0311851499999998*s2 - 0.0070992*c2) + x1*(1.50501635*c2 - 0.0070992*s2);
+    const Scalar x97 = x2*(1.0311851499999998*s2 - 0.0070992*c2) + x3*(1.50501635*c2 - 0.0070992*s2) - c1*(-0.023751*c2 - 0.269178*s2);
+    const Scalar x98 = c2*(1.50501635*c2 - 0.0070992*s2) + s2*(1.0311851499999998*s2 - 0.0070992*c2);
+    const Scalar x99 = s1*(4.8*x82 + 0.336*x8) + 0.78792*x4*x9 - 0.78792*x5*x8;
+    const Scalar x100 = -c1*(4.8*x82 + 0.336*x8) + 0.78792*x6*x9 - 0.78792*x7*x8;
+    const Scalar x101 = x4*(0.218857068*x8 + 0.336*x82) + 0.14183706799999998*x5*x9 - 0.0551544*s1*x9;
+    const Scalar x102 = x6*(0.218857068*x8 + 0.336*x82) + 0.14183706799999998*x7*x9 + 0.0551544*c1*x9;
+    const Scalar x103 = 0.14183706799999998*(x9*x9) + x8*(0.218857068*x8 + 0.336*x82);
+    const Scalar x104 = x13*(0.369656*x18 + 0.82*x86) + x14*(0.82*x87 - 0.369656*x17) + 0.82*x5*x84;
+    const Scalar x105 = x15*(0.369656*x18 + 0.82*x86) + x16*(0.82*x87 - 0.369656*x17) + 0.82*x7*x84;
+    const Scalar x106 = x17*(0.369656*x18 + 0.82*x86) + x18*(0.82*x87 - 0.369656*x17) + 0.82*x84*x9;
+    const Scalar x107 = x13*(0.1684409248*x17 - 0.369656*x87) + x14*(0.369656*x86 + 0.1684409248*x18) + 0.0013*x5*x9;
+    const Scalar x108 = x15*(0.1684409248*x17 - 0.369656*x87) + x16*(0.369656*x86 + 0.1684409248*x18) + 0.0013*x7*x9;
+    const Scalar x109 = 0.0013*(x9*x9) + x17*(0.1684409248*x17 - 0.369656*x87) + x18*(0.369656*x86 + 0.1684409248*x18);
+    const Scalar x110 = 0.34*x14*x89 + 0.34*x22*x90 + 0.34*x23*x91;
+    const Scalar x111 = 0.34*x16*x89 + 0.34*x24*x90 + 0.34*x25*x91;
+    const Scalar x112 = 0.34*x18*x89 + 0.34*x26*x90 + 0.34*x27*x91;
+    const Scalar x113 = 0.0003*x22*x26 + 0.0003*x23*x27 + 0.0004*x14*x18;
+    const Scalar x114 = 0.0003*x24*x26 + 0.0003*x25*x27 + 0.0004*x16*x18;
+    const Scalar x115 = 0.0003*(x26*x26) + 0.0003*(x27*x27) + 0.0004*(x18*x18);
+    const Scalar x116 = x31*(0.09*x92 + 0.0028799999999999997*x36) + x32*(0.09*x93 - 0.0028799999999999997*x35) + 0.09*x23*x91;
+    const Scalar x117 = x33*(0.09*x92 + 0.0028799999999999997*x36) + x34*(0.09*x93 - 0.0028799999999999997*x35) + 0.09*x25*x91;
+    const Scalar x118 = x35*(0.09*x92 + 0.0028799999999999997*x36) + x36*(0.09*x93 - 0.0028799999999999997*x35) + 0.09*x27*x91;
+    const Scalar x119 = x31*(0.00024216*x35 - 0.0028799999999999997*x93) + x32*(0.0028799999999999997*x92 + 0.00024216*x36) + 4e-05*x23*x27;
+    const Scalar x120 = x33*(0.00024216*x35 - 0.0028799999999999997*x93) + x34*(0.0028799999999999997*x92 + 0.00024216*x36) + 4e-05*x25*x27;
+    const Scalar x121 = 4e-05*(x27*x27) + x35*(0.00024216*x35 - 0.0028799999999999997*x93) + x36*(0.0028799999999999997*x92 + 0.00024216*x36);
+    const Scalar x122 = x104 + x110 + x116 + x94 + x99;
+    const Scalar x123 = x100 + x105 + x111 + x117 + x95;
+    const Scalar x124 = x106 + x112 + x118;
+    const Scalar x125 = x101 + x107 + x113 + x119 + x96 + x106*x20 + x112*x29 + x118*x29 + x123*x39 - x100*x12 - x105*x21 - x111*x30 - x117*x30 - x124*x38;
+    const Scalar x126 = x102 + x108 + x114 + x120 + x97 + x104*x21 + x110*x30 + x116*x30 + x12*x99 + x124*x37 - x106*x19 - x112*x28 - x118*x28 - x122*x39;
+    const Scalar x127 = 0.35 + x103 + x109 + x115 + x121 + x98 + x10*x100 + x105*x19 + x111*x28 + x117*x28 + x122*x38 - x104*x20 - x11*x99 - x110*x29 - x116*x29 - x123*x37;
+    const Scalar x128 = -0.4318*c3;
+    const Scalar x129 = 0.4318*s3;
+    const Scalar x130 = -0.0203 + x128;
+    const Scalar x138 = -c5*s4;
+    const Scalar x139 = s4*s5;
+    const Scalar x148 = c6*x138 - c4*s6;
+    const Scalar x149 = -c4*c6 - s6*x138;
+    const Scalar x158 = c4*x129;
+    const Scalar x159 = -s4*x129;
+    const Scalar x160 = x158 - 0.4318*c4;
+    const Scalar x161 = x159 + 0.4318*s4;
+    const Scalar x162 = c5*x160 - s5*x130;
+    const Scalar x163 = -c5*x130 - s5*x160;
+    const Scalar x164 = c6*x162 + s6*x161;
+    const Scalar x165 = c6*x161 - s6*x162;
+    const Scalar x166 = 1.1832*x1 - 0.10439999999999999*x0;
+    const Scalar x167 = 1.1832*x3 - 0.10439999999999999*x2;
+    const Scalar x168 = 1.1832*c2 - 0.10439999999999999*s2;
+    const Scalar x169 = 0.620084*s1 - 0.023751*x1 - 0.269178*x0;
+    const Scalar x170 = -0.023751*x3 - 0.269178*x2 - 0.620084*c1;
+    const Scalar x171 = -0.023751*c2 - 0.269178*s2;
+    const Scalar x172 = x4*(-0.336 + 4.8*x129) - 4.8*x128*x5;
+    const Scalar x173 = x6*(-0.336 + 4.8*x129) - 4.8*x128*x7;
+    const Scalar x174 = x8*(-0.336 + 4.8*x129) - 4.8*x128*x9;
+    const Scalar x175 = s1*(0.10952 - 0.336*x129) + x5*(-0.0551544 + 0.78792*x129) + 0.78792*x128*x4;
+    const Scalar x176 = x7*(-0.0551544 + 0.78792*x129) - c1*(0.10952 - 0.336*x129) + 0.78792*x128*x6;
+    const Scalar x177 = x9*(-0.0551544 + 0.78792*x129) + 0.78792*x128*x8;
+    const Scalar x178 = x13*(0.82*x158 - 0.369656*c4) + x14*(0.369656*s4 + 0.82*x159) - 0.82*x130*x5;
+    const Scalar x179 = x15*(0.82*x158 - 0.369656*c4) + x16*(0.369656*s4 + 0.82*x159) - 0.82*x130*x7;
+    const Scalar x180 = x17*(0.82*x158 - 0.369656*c4) + x18*(0.369656*s4 + 0.82*x159) - 0.82*x130*x9;
+    const Scalar x181 = x13*(-0.369656*x159 - 0.1684409248*s4) + x14*(0.369656*x158 - 0.1684409248*c4);
+    const Scalar x182 = x15*(-0.369656*x159 - 0.1684409248*s4) + x16*(0.369656*x158 - 0.1684409248*c4);
+    const Scalar x183 = x17*(-0.369656*x159 - 0.1684409248*s4) + x18*(0.369656*x158 - 0.1684409248*c4);
+    const Scalar x184 = 0.34*x14*x161 + 0.34*x162*x22 + 0.34*x163*x23;
+    const Scalar x185 = 0.34*x16*x161 + 0.34*x162*x24 + 0.34*x163*x25;
+    const Scalar x186 = 0.34*x161*x18 + 0.34*x162*x26 + 0.34*x163*x27;
+    const Scalar x187 = 0.0003*x138*x22 + 0.0003*x139*x23 - 0.0004*c4*x14;
+    const Scalar x188 = 0.0003*x138*x24 + 0.0003*x139*x25 - 0.0004*c4*x16;
+    const Scalar x189 = 0.0003*x138*x26 + 0.0003*x139*x27 - 0.0004*c4*x18;
+    const Scalar x190 = x31*(0.09*x164 + 0.0028799999999999997*x149) + x32*(0.09*x165 - 0.0028799999999999997*x148) + 0.09*x163*x23;
+    const Scalar x191 = x33*(0.09*x164 + 0.0028799999999999997*x149) + x34*(0.09*x165 - 0.0028799999999999997*x148) + 0.09*x163*x25;
+    const Scalar x192 = x35*(0.09*x164 + 0.0028799999999999997*x149) + x36*(0.09*x165 - 0.0028799999999999997*x148) + 0.09*x163*x27;
+    const Scalar x193 = x31*(0.00024216*x148 - 0.0028799999999999997*x165) + x32*(0.0028799999999999997*x164 + 0.00024216*x149) + 4e-05*x139*x23;
+    const Scalar x194 = x33*(0.00024216*x148 - 0.0028799999999999997*x165) + x34*(0.0028799999999999997*x164 + 0.00024216*x149) + 4e-05*x139*x25;
+    const Scalar x195 = x35*(0.00024216*x148 - 0.0028799999999999997*x165) + x36*(0.0028799999999999997*x164 + 0.00024216*x149) + 4e-05*x139*x27;
+    const Scalar x196 = x166 + x172 + x178 + x184 + x190;
+    const Scalar x197 = x167 + x173 + x179 + x185 + x191;
+    const Scalar x198 = x168 + x174 + x180 + x186 + x192;
+    const Scalar x199 = x169 + x175 + x181 + x187 + x193 + x11*x174 + x180*x20 + x186*x29 + x192*x29 + x197*x39 - x12*x173 - x179*x21 - x185*x30 - x191*x30 - x198*x38;
+    const Scalar x200 = x170 + x176 + x182 + x188 + x194 + x12*x172 + x178*x21 + x184*x30 + x190*x30 + x198*x37 - x10*x174 - x180*x19 - x186*x28 - x192*x28 - x196*x39;
+    const Scalar x201 = x171 + x177 + x183 + x189 + x195 + x10*x173 + x179*x19 + x185*x28 + x191*x28 + x196*x38 - x11*x172 - x178*x20 - x184*x29 - x190*x29 - x197*x37;
+    const Scalar x209 = -0.4318*c4;
+    const Scalar x210 = 0.4318*s4;
+    const Scalar x211 = 0.0203*s5 + c5*x209;
+    const Scalar x212 = 0.0203*c5 - s5*x209;
+    const Scalar x213 = c6*x211 + s6*x210;
+    const Scalar x214 = c6*x210 - s6*x211;
+    const Scalar x215 = -0.336*x4;
+    const Scalar x216 = -0.336*x6;
+    const Scalar x217 = -0.336*x8;
+    const Scalar x218 = 0.10952*s1 - 0.0551544*x5;
+    const Scalar x219 = -0.10952*c1 - 0.0551544*x7;
+    const Scalar x220 = -0.0551544*x9;
+    const Scalar x221 = 0.016645999999999998*x5 + 0.369656*s4*x14 - 0.369656*c4*x13;
+    const Scalar x222 = 0.016645999999999998*x7 + 0.369656*s4*x16 - 0.369656*c4*x15;
+    const Scalar x223 = 0.016645999999999998*x9 + 0.369656*s4*x18 - 0.369656*c4*x17;
+    const Scalar x224 = -0.1684409248*c4*x14 - 0.1684409248*s4*x13;
+    const Scalar x225 = -0.1684409248*c4*x16 - 0.1684409248*s4*x15;
+    const Scalar x226 = -0.1684409248*c4*x18 - 0.1684409248*s4*x17;
+    const Scalar x227 = 0.34*x14*x210 + 0.34*x211*x22 + 0.34*x212*x23;
+    const Scalar x228 = 0.34*x16*x210 + 0.34*x211*x24 + 0.34*x212*x25;
+    const Scalar x229 = 0.34*x18*x210 + 0.34*x211*x26 + 0.34*x212*x27;
+    const Scalar x230 = x31*(0.09*x213 + 0.0028799999999999997*x149) + x32*(0.09*x214 - 0.0028799999999999997*x148) + 0.09*x212*x23;
+    const Scalar x231 = x33*(0.09*x213 + 0.0028799999999999997*x149) + x34*(0.09*x214 - 0.0028799999999999997*x148) + 0.09*x212*x25;
+    const Scalar x232 = x35*(0.09*x213 + 0.0028799999999999997*x149) + x36*(0.09*x214 - 0.0028799999999999997*x148) + 0.09*x212*x27;
+    const Scalar x233 = x31*(0.00024216*x148 - 0.0028799999999999997*x214) + x32*(0.0028799999999999997*x213 + 0.00024216*x149) + 4e-05*x139*x23;
+    const Scalar x234 = x33*(0.00024216*x148 - 0.0028799999999999997*x214) + x34*(0.0028799999999999997*x213 + 0.00024216*x149) + 4e-05*x139*x25;
+    const Scalar x235 = x35*(0.00024216*x148 - 0.0028799999999999997*x214) + x36*(0.0028799999999999997*x213 + 0.00024216*x149) + 4e-05*x139*x27;
+    const Scalar x236 = x215 + x221 + x227 + x230;
+    const Scalar x237 = x216 + x222 + x228 + x231;
+    const Scalar x238 = x217 + x223 + x229 + x232;
+    const Scalar x239 = x187 + x218 + x224 + x233 + x11*x217 + x20*x223 + x229*x29 + x232*x29 + x237*x39 - x12*x216 - x21*x222 - x228*x30 - x231*x30 - x238*x38;
+    const Scalar x240 = x188 + x219 + x225 + x234 + x12*x215 + x21*x221 + x227*x30 + x230*x30 + x238*x37 - x10*x217 - x19*x223 - x229*x28 - x232*x28 - x236*x39;
+    const Scalar x241 = x189 + x220 + x226 + x235 + x10*x216 + x19*x222 + x228*x28 + x231*x28 + x236*x38 - x11*x215 - x20*x221 - x227*x29 - x230*x29 - x237*x37;
+    const Scalar x246 = c6*s5;
+    const Scalar x247 = -s5*s6;
+    const Scalar x254 = 0.0013*x5;
+    const Scalar x255 = 0.0013*x7;
+    const Scalar x256 = 0.0013*x9;
+    const Scalar x257 = 0.0003*c5*x23 + 0.0003*s5*x22;
+    const Scalar x258 = 0.0003*c5*x25 + 0.0003*s5*x24;
+    const Scalar x259 = 0.0003*c5*x27 + 0.0003*s5*x26;
+    const Scalar x260 = 0.0028799999999999997*x247*x31 - 0.0028799999999999997*x246*x32;
+    const Scalar x261 = 0.0028799999999999997*x247*x33 - 0.0028799999999999997*x246*x34;
+    const Scalar x262 = 0.0028799999999999997*x247*x35 - 0.0028799999999999997*x246*x36;
+    const Scalar x263 = 0.00024216*x246*x31 + 0.00024216*x247*x32 + 4e-05*c5*x23;
+    const Scalar x264 = 0.00024216*x246*x33 + 0.00024216*x247*x34 + 4e-05*c5*x25;
+    const Scalar x265 = 0.00024216*x246*x35 + 0.00024216*x247*x36 + 4e-05*c5*x27;
+    const Scalar x266 = x254 + x257 + x263 + x261*x39 + x262*x29 - x261*x30 - x262*x38;
+    const Scalar x267 = x255 + x258 + x264 + x260*x30 + x262*x37 - x260*x39 - x262*x28;
+    const Scalar x268 = x256 + x259 + x265 + x260*x38 + x261*x28 - x260*x29 - x261*x37;
+    const Scalar x273 = -0.0004*x14;
+    const Scalar x274 = -0.0004*x16;
+    const Scalar x275 = -0.0004*x18;
+    const Scalar x276 = 0.0028799999999999997*s6*x32 - 0.0028799999999999997*c6*x31;
+    const Scalar x277 = 0.0028799999999999997*s6*x34 - 0.0028799999999999997*c6*x33;
+    const Scalar x278 = 0.0028799999999999997*s6*x36 - 0.0028799999999999997*c6*x35;
+    const Scalar x279 = -0.00024216*c6*x32 - 0.00024216*s6*x31;
+    const Scalar x280 = -0.00024216*c6*x34 - 0.00024216*s6*x33;
+    const Scalar x281 = -0.00024216*c6*x36 - 0.00024216*s6*x35;
+    const Scalar x282 = x273 + x279 + x277*x39 + x278*x29 - x277*x30 - x278*x38;
+    const Scalar x283 = x274 + x280 + x276*x30 + x278*x37 - x276*x39 - x278*x28;
+    const Scalar x284 = x275 + x281 + x276*x38 + x277*x28 - x276*x29 - x277*x37;
+    const Scalar x285 = 4e-05*x23;
+    const Scalar x286 = 4e-05*x25;
+    const Scalar x287 = 4e-05*x27;
+    Eigen::Matrix<Scalar, 6, 6> A_G;
+    A_G(0, 0) = x122;
+    A_G(0, 1) = x196;
+    A_G(0, 2) = x236;
+    A_G(0, 3) = x260;
+    A_G(0, 4) = x276;
+    A_G(0, 5) = 0;
+    A_G(1, 0) = x123;
+    A_G(1, 1) = x197;
+    A_G(1, 2) = x237;
+    A_G(1, 3) = x261;
+    A_G(1, 4) = x277;
+    A_G(1, 5) = 0;
+    A_G(2, 0) = x124;
+    A_G(2, 1) = x198;
+    A_G(2, 2) = x238;
+    A_G(2, 3) = x262;
+    A_G(2, 4) = x278;
+    A_G(2, 5) = 0;
+    A_G(3, 0) = x125;
+    A_G(3, 1) = x199;
+    A_G(3, 2) = x239;
+    A_G(3, 3) = x266;
+    A_G(3, 4) = x282;
+    A_G(3, 5) = x285;
+    A_G(4, 0) = x126;
+    A_G(4, 1) = x200;
+    A_G(4, 2) = x240;
+    A_G(4, 3) = x267;
+    A_G(4, 4) = x283;
+    A_G(4, 5) = x286;
+    A_G(5, 0) = x127;
+    A_G(5, 1) = x201;
+    A_G(5, 2) = x241;
+    A_G(5, 3) = x268;
+    A_G(5, 4) = x284;
+    A_G(5, 5) = x287;
+    return A_G;
+}
+
 // Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities. Operations: 561 mul, 397 add, 10 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 6> task_inertia(const Eigen::Matrix<Scalar, 6, 1>& q)
@@ -7845,6 +8339,36 @@ template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 1> jacobian_dot_qd(const Eigen::Matrix<Scalar, 6, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& qd)
 {
     return detail::jacobian_dot_qd<Scalar>(q, qd);
+}
+
+/// c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
+/// Operations: 61 mul, 39 add, 10 fn.
+/// q[6]: joint positions
+/// Returns c[3].
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    return detail::centre_of_mass<Scalar>(q);
+}
+
+/// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
+/// Operations: 376 mul, 186 add, 12 fn.
+/// q[6]: joint positions
+/// Returns J_c, 3 x 6.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 6> com_jacobian(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    return detail::com_jacobian<Scalar>(q);
+}
+
+/// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
+/// Operations: 793 mul, 491 add, 12 fn.
+/// q[6]: joint positions
+/// Returns A_G, 6 x 6.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 6> centroidal_momentum_matrix(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    return detail::centroidal_momentum_matrix<Scalar>(q);
 }
 
 /// Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.

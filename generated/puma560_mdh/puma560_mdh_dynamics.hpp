@@ -6875,6 +6875,504 @@ Eigen::Matrix<Scalar, 6, 1> jacobian_dot_qd(const Eigen::Matrix<Scalar, 6, 1>& q
     return Jdot_qd;
 }
 
+// c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass). Operations: 62 mul, 40 add, 10 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar q4 = q(3);
+    const Scalar q5 = q(4);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x0 = c1*c2;
+    const Scalar x1 = -c1*s2;
+    const Scalar x2 = c2*s1;
+    const Scalar x3 = -s1*s2;
+    const Scalar x4 = -0.2435*s1;
+    const Scalar x5 = 0.2435*c1;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x6 = c3*x0 + s3*x1;
+    const Scalar x7 = c3*x1 - s3*x0;
+    const Scalar x8 = c3*x2 + s3*x3;
+    const Scalar x9 = c3*x3 - s3*x2;
+    const Scalar x10 = -c2*s3 - c3*s2;
+    const Scalar x11 = s2*s3 - c2*c3;
+    const Scalar x12 = x4 + 0.0934*s1 + 0.4318*x0;
+    const Scalar x13 = x5 + 0.4318*x2 - 0.0934*c1;
+    const Scalar x14 = -0.4318*s2;
+    const Scalar c4 = cos(q4);
+    const Scalar s4 = sin(q4);
+    const Scalar x15 = c4*x6 - s1*s4;
+    const Scalar x17 = c1*s4 + c4*x8;
+    const Scalar x19 = c4*x10;
+    const Scalar x21 = x12 - 0.0203*x6 - 0.4331*x7;
+    const Scalar x22 = x13 - 0.0203*x8 - 0.4331*x9;
+    const Scalar x23 = x14 - 0.0203*x10 - 0.4331*x11;
+    const Scalar c5 = cos(q5);
+    const Scalar s5 = sin(q5);
+    const Scalar x25 = c5*x7 - s5*x15;
+    const Scalar x27 = c5*x9 - s5*x17;
+    const Scalar x29 = c5*x11 - s5*x19;
+    const Scalar x36 = 0.2046908315565032*x12 + 0.053304904051172705*x21 + 0.004452025586353944*x1 + 0.00900639658848614*s1 + 0.742004264392324*x4 + 0.050456289978678036*x0 - 0.0001228144989339019*x25 - 0.013663965884861408*x7;
+    const Scalar x37 = 0.2046908315565032*x13 + 0.053304904051172705*x22 + 0.004452025586353944*x3 + 0.742004264392324*x5 + 0.050456289978678036*x2 - 0.0001228144989339019*x27 - 0.00900639658848614*c1 - 0.013663965884861408*x9;
+    const Scalar x38 = 0.2046908315565032*x14 + 0.053304904051172705*x23 - 0.0001228144989339019*x29 - 0.004452025586353944*c2 - 0.050456289978678036*s2 - 0.013663965884861408*x11;
+    Eigen::Matrix<Scalar, 3, 1> c;
+    c(0) = x36;
+    c(1) = x37;
+    c(2) = x38;
+    return c;
+}
+
+// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 405 mul, 210 add, 12 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 6> com_jacobian(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar q4 = q(3);
+    const Scalar q5 = q(4);
+    const Scalar q6 = q(5);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x0 = c1*c2;
+    const Scalar x1 = -c1*s2;
+    const Scalar x2 = c2*s1;
+    const Scalar x3 = -s1*s2;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x6 = c3*x0 + s3*x1;
+    const Scalar x7 = c3*x1 - s3*x0;
+    const Scalar x8 = c3*x2 + s3*x3;
+    const Scalar x9 = c3*x3 - s3*x2;
+    const Scalar x10 = -c2*s3 - c3*s2;
+    const Scalar x11 = s2*s3 - c2*c3;
+    const Scalar c4 = cos(q4);
+    const Scalar s4 = sin(q4);
+    const Scalar x15 = c4*x6 - s1*s4;
+    const Scalar x16 = -c4*s1 - s4*x6;
+    const Scalar x17 = c1*s4 + c4*x8;
+    const Scalar x18 = c1*c4 - s4*x8;
+    const Scalar x19 = c4*x10;
+    const Scalar x20 = -s4*x10;
+    const Scalar c5 = cos(q5);
+    const Scalar s5 = sin(q5);
+    const Scalar x24 = c5*x15 + s5*x7;
+    const Scalar x25 = c5*x7 - s5*x15;
+    const Scalar x26 = c5*x17 + s5*x9;
+    const Scalar x27 = c5*x9 - s5*x17;
+    const Scalar x28 = c5*x19 + s5*x11;
+    const Scalar x29 = c5*x11 - s5*x19;
+    const Scalar c6 = cos(q6);
+    const Scalar s6 = sin(q6);
+    const Scalar x30 = c6*x24 + s6*x16;
+    const Scalar x31 = c6*x16 - s6*x24;
+    const Scalar x32 = c6*x26 + s6*x18;
+    const Scalar x33 = c6*x18 - s6*x26;
+    const Scalar x34 = c6*x28 + s6*x20;
+    const Scalar x35 = c6*x20 - s6*x28;
+    const Scalar x78 = -0.2435*c2;
+    const Scalar x79 = 0.2435*s2;
+    const Scalar x80 = x78 + 0.0934*c2;
+    const Scalar x81 = x79 - 0.0934*s2;
+    const Scalar x82 = 0.4318*c2;
+    const Scalar x83 = c3*x80 + s3*x81;
+    const Scalar x84 = c3*x81 - s3*x80;
+    const Scalar x85 = x82 + 0.0203*x11 - 0.4331*x10;
+    const Scalar x86 = c4*x83 + s4*x85;
+    const Scalar x87 = c4*x85 - s4*x83;
+    const Scalar x88 = c5*x86 + s5*x84;
+    const Scalar x89 = c5*x84 - s5*x86;
+    const Scalar x90 = c6*x88 + s6*x87;
+    const Scalar x91 = c6*x87 - s6*x88;
+    const Scalar x92 = x0*(0.2784*c2 + 17.4*x78) + x1*(17.4*x79 - 0.2784*s2) - s1*(1.1832*c2 - 0.10439999999999999*s2);
+    const Scalar x93 = c1*(1.1832*c2 - 0.10439999999999999*s2) + x2*(0.2784*c2 + 17.4*x78) + x3*(17.4*x79 - 0.2784*s2);
+    const Scalar x94 = -c2*(17.4*x79 - 0.2784*s2) - s2*(0.2784*c2 + 17.4*x78);
+    const Scalar x98 = x6*(0.0672*x11 + 4.8*x83) + x7*(4.8*x84 - 0.0672*x10) - s1*(4.8*x82 - 0.336*x10);
+    const Scalar x99 = c1*(4.8*x82 - 0.336*x10) + x8*(0.0672*x11 + 4.8*x83) + x9*(4.8*x84 - 0.0672*x10);
+    const Scalar x100 = x10*(0.0672*x11 + 4.8*x83) + x11*(4.8*x84 - 0.0672*x10);
+    const Scalar x104 = x15*(0.82*x86 - 0.015579999999999998*x20) + x16*(0.82*x87 + 0.015579999999999998*x19) + 0.82*x7*x84;
+    const Scalar x105 = x17*(0.82*x86 - 0.015579999999999998*x20) + x18*(0.82*x87 + 0.015579999999999998*x19) + 0.82*x84*x9;
+    const Scalar x106 = x19*(0.82*x86 - 0.015579999999999998*x20) + x20*(0.82*x87 + 0.015579999999999998*x19) + 0.82*x11*x84;
+    const Scalar x110 = 0.34*x16*x87 + 0.34*x24*x88 + 0.34*x25*x89;
+    const Scalar x111 = 0.34*x18*x87 + 0.34*x26*x88 + 0.34*x27*x89;
+    const Scalar x112 = 0.34*x20*x87 + 0.34*x28*x88 + 0.34*x29*x89;
+    const Scalar x116 = x30*(0.09*x90 + 0.0028799999999999997*x35) + x31*(0.09*x91 - 0.0028799999999999997*x34) + 0.09*x25*x89;
+    const Scalar x117 = x32*(0.09*x90 + 0.0028799999999999997*x35) + x33*(0.09*x91 - 0.0028799999999999997*x34) + 0.09*x27*x89;
+    const Scalar x118 = x34*(0.09*x90 + 0.0028799999999999997*x35) + x35*(0.09*x91 - 0.0028799999999999997*x34) + 0.09*x29*x89;
+    const Scalar x122 = x104 + x110 + x116 + x92 + x98;
+    const Scalar x123 = x105 + x111 + x117 + x93 + x99;
+    const Scalar x124 = x100 + x106 + x112 + x118 + x94;
+    const Scalar x128 = -0.4318*c3;
+    const Scalar x129 = 0.4318*s3;
+    const Scalar x130 = 0.0203 + x128;
+    const Scalar x131 = 0.4331 + x129;
+    const Scalar x138 = c5*s4;
+    const Scalar x148 = c4*s6 + c6*x138;
+    const Scalar x149 = c4*c6 - s6*x138;
+    const Scalar x158 = c4*x131;
+    const Scalar x159 = -s4*x131;
+    const Scalar x160 = c5*x158 - s5*x130;
+    const Scalar x161 = -c5*x130 - s5*x158;
+    const Scalar x162 = c6*x160 + s6*x159;
+    const Scalar x163 = c6*x159 - s6*x160;
+    const Scalar x164 = 1.1832*x1 - 0.10439999999999999*x0;
+    const Scalar x165 = 1.1832*x3 - 0.10439999999999999*x2;
+    const Scalar x166 = 0.10439999999999999*s2 - 1.1832*c2;
+    const Scalar x170 = x6*(0.336 + 4.8*x129) - 4.8*x128*x7;
+    const Scalar x171 = x8*(0.336 + 4.8*x129) - 4.8*x128*x9;
+    const Scalar x172 = x10*(0.336 + 4.8*x129) - 4.8*x11*x128;
+    const Scalar x176 = x15*(0.82*x158 - 0.015579999999999998*c4) + x16*(0.82*x159 + 0.015579999999999998*s4) - 0.82*x130*x7;
+    const Scalar x177 = x17*(0.82*x158 - 0.015579999999999998*c4) + x18*(0.82*x159 + 0.015579999999999998*s4) - 0.82*x130*x9;
+    const Scalar x178 = x19*(0.82*x158 - 0.015579999999999998*c4) + x20*(0.82*x159 + 0.015579999999999998*s4) - 0.82*x11*x130;
+    const Scalar x182 = 0.34*x159*x16 + 0.34*x160*x24 + 0.34*x161*x25;
+    const Scalar x183 = 0.34*x159*x18 + 0.34*x160*x26 + 0.34*x161*x27;
+    const Scalar x184 = 0.34*x159*x20 + 0.34*x160*x28 + 0.34*x161*x29;
+    const Scalar x188 = x30*(0.09*x162 + 0.0028799999999999997*x149) + x31*(0.09*x163 - 0.0028799999999999997*x148) + 0.09*x161*x25;
+    const Scalar x189 = x32*(0.09*x162 + 0.0028799999999999997*x149) + x33*(0.09*x163 - 0.0028799999999999997*x148) + 0.09*x161*x27;
+    const Scalar x190 = x34*(0.09*x162 + 0.0028799999999999997*x149) + x35*(0.09*x163 - 0.0028799999999999997*x148) + 0.09*x161*x29;
+    const Scalar x194 = x164 + x170 + x176 + x182 + x188;
+    const Scalar x195 = x165 + x171 + x177 + x183 + x189;
+    const Scalar x196 = x166 + x172 + x178 + x184 + x190;
+    const Scalar x206 = 0.4331*c4;
+    const Scalar x207 = -0.4331*s4;
+    const Scalar x208 = -0.0203*s5 + c5*x206;
+    const Scalar x209 = -0.0203*c5 - s5*x206;
+    const Scalar x210 = c6*x208 + s6*x207;
+    const Scalar x211 = c6*x207 - s6*x208;
+    const Scalar x212 = 0.336*x6;
+    const Scalar x213 = 0.336*x8;
+    const Scalar x214 = 0.336*x10;
+    const Scalar x218 = -0.016645999999999998*x7 + x15*(0.82*x206 - 0.015579999999999998*c4) + x16*(0.82*x207 + 0.015579999999999998*s4);
+    const Scalar x219 = -0.016645999999999998*x9 + x17*(0.82*x206 - 0.015579999999999998*c4) + x18*(0.82*x207 + 0.015579999999999998*s4);
+    const Scalar x220 = -0.016645999999999998*x11 + x19*(0.82*x206 - 0.015579999999999998*c4) + x20*(0.82*x207 + 0.015579999999999998*s4);
+    const Scalar x224 = 0.34*x16*x207 + 0.34*x208*x24 + 0.34*x209*x25;
+    const Scalar x225 = 0.34*x18*x207 + 0.34*x208*x26 + 0.34*x209*x27;
+    const Scalar x226 = 0.34*x20*x207 + 0.34*x208*x28 + 0.34*x209*x29;
+    const Scalar x227 = x30*(0.09*x210 + 0.0028799999999999997*x149) + x31*(0.09*x211 - 0.0028799999999999997*x148) + 0.09*x209*x25;
+    const Scalar x228 = x32*(0.09*x210 + 0.0028799999999999997*x149) + x33*(0.09*x211 - 0.0028799999999999997*x148) + 0.09*x209*x27;
+    const Scalar x229 = x34*(0.09*x210 + 0.0028799999999999997*x149) + x35*(0.09*x211 - 0.0028799999999999997*x148) + 0.09*x209*x29;
+    const Scalar x233 = x212 + x218 + x224 + x227;
+    const Scalar x234 = x213 + x219 + x225 + x228;
+    const Scalar x235 = x214 + x220 + x226 + x229;
+    const Scalar x243 = -c6*s5;
+    const Scalar x244 = s5*s6;
+    const Scalar x257 = 0.0028799999999999997*x244*x30 - 0.0028799999999999997*x243*x31;
+    const Scalar x258 = 0.0028799999999999997*x244*x32 - 0.0028799999999999997*x243*x33;
+    const Scalar x259 = 0.0028799999999999997*x244*x34 - 0.0028799999999999997*x243*x35;
+    const Scalar x273 = 0.0028799999999999997*c6*x30 - 0.0028799999999999997*s6*x31;
+    const Scalar x274 = 0.0028799999999999997*c6*x32 - 0.0028799999999999997*s6*x33;
+    const Scalar x275 = 0.0028799999999999997*c6*x34 - 0.0028799999999999997*s6*x35;
+    const Scalar x285 = 0.042643923240938165*x122;
+    const Scalar x286 = 0.042643923240938165*x123;
+    const Scalar x287 = 0.042643923240938165*x124;
+    const Scalar x288 = 0.042643923240938165*x194;
+    const Scalar x289 = 0.042643923240938165*x195;
+    const Scalar x290 = 0.042643923240938165*x196;
+    const Scalar x291 = 0.042643923240938165*x233;
+    const Scalar x292 = 0.042643923240938165*x234;
+    const Scalar x293 = 0.042643923240938165*x235;
+    const Scalar x294 = 0.042643923240938165*x257;
+    const Scalar x295 = 0.042643923240938165*x258;
+    const Scalar x296 = 0.042643923240938165*x259;
+    const Scalar x297 = 0.042643923240938165*x273;
+    const Scalar x298 = 0.042643923240938165*x274;
+    const Scalar x299 = 0.042643923240938165*x275;
+    Eigen::Matrix<Scalar, 3, 6> J_c;
+    J_c(0, 0) = x285;
+    J_c(0, 1) = x288;
+    J_c(0, 2) = x291;
+    J_c(0, 3) = x294;
+    J_c(0, 4) = x297;
+    J_c(0, 5) = 0;
+    J_c(1, 0) = x286;
+    J_c(1, 1) = x289;
+    J_c(1, 2) = x292;
+    J_c(1, 3) = x295;
+    J_c(1, 4) = x298;
+    J_c(1, 5) = 0;
+    J_c(2, 0) = x287;
+    J_c(2, 1) = x290;
+    J_c(2, 2) = x293;
+    J_c(2, 3) = x296;
+    J_c(2, 4) = x299;
+    J_c(2, 5) = 0;
+    return J_c;
+}
+
+// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba). Operations: 857 mul, 550 add, 12 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 6> centroidal_momentum_matrix(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar q4 = q(3);
+    const Scalar q5 = q(4);
+    const Scalar q6 = q(5);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x0 = c1*c2;
+    const Scalar x1 = -c1*s2;
+    const Scalar x2 = c2*s1;
+    const Scalar x3 = -s1*s2;
+    const Scalar x4 = -0.2435*s1;
+    const Scalar x5 = 0.2435*c1;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x6 = c3*x0 + s3*x1;
+    const Scalar x7 = c3*x1 - s3*x0;
+    const Scalar x8 = c3*x2 + s3*x3;
+    const Scalar x9 = c3*x3 - s3*x2;
+    const Scalar x10 = -c2*s3 - c3*s2;
+    const Scalar x11 = s2*s3 - c2*c3;
+    const Scalar x12 = x4 + 0.0934*s1 + 0.4318*x0;
+    const Scalar x13 = x5 + 0.4318*x2 - 0.0934*c1;
+    const Scalar x14 = -0.4318*s2;
+    const Scalar c4 = cos(q4);
+    const Scalar s4 = sin(q4);
+    const Scalar x15 = c4*x6 - s1*s4;
+    const Scalar x16 = -c4*s1 - s4*x6;
+    const Scalar x17 = c1*s4 + c4*x8;
+    const Scalar x18 = c1*c4 - s4*x8;
+    const Scalar x19 = c4*x10;
+    const Scalar x20 = -s4*x10;
+    const Scalar x21 = x12 - 0.0203*x6 - 0.4331*x7;
+    const Scalar x22 = x13 - 0.0203*x8 - 0.4331*x9;
+    const Scalar x23 = x14 - 0.0203*x10 - 0.4331*x11;
+    const Scalar c5 = cos(q5);
+    const Scalar s5 = sin(q5);
+    const Scalar x24 = c5*x15 + s5*x7;
+    const Scalar x25 = c5*x7 - s5*x15;
+    const Scalar x26 = c5*x17 + s5*x9;
+    const Scalar x27 = c5*x9 - s5*x17;
+    const Scalar x28 = c5*x19 + s5*x11;
+    const Scalar x29 = c5*x11 - s5*x19;
+    const Scalar c6 = cos(q6);
+    const Scalar s6 = sin(q6);
+    const Scalar x30 = c6*x24 + s6*x16;
+    const Scalar x31 = c6*x16 - s6*x24;
+    const Scalar x32 = c6*x26 + s6*x18;
+    const Scalar x33 = c6*x18 - s6*x26;
+    const Scalar x34 = c6*x28 + s6*x20;
+    const Scalar x35 = c6*x20 - s6*x28;
+    const Scalar x36 = 0.2046908315565032*x12 + 0.053304904051172705*x21 + 0.004452025586353944*x1 + 0.00900639658848614*s1 + 0.742004264392324*x4 + 0.050456289978678036*x0 - 0.0001228144989339019*x25 - 0.013663965884861408*x7;
+    const Scalar x37 = 0.2046908315565032*x13 + 0.053304904051172705*x22 + 0.004452025586353944*x3 + 0.742004264392324*x5 + 0.050456289978678036*x2 - 0.0001228144989339019*x27 - 0.00900639658848614*c1 - 0.013663965884861408*x9;
+    const Scalar x38 = 0.2046908315565032*x14 + 0.053304904051172705*x23 - 0.0001228144989339019*x29 - 0.004452025586353944*c2 - 0.050456289978678036*s2 - 0.013663965884861408*x11;
+    const Scalar x78 = -0.2435*c2;
+    const Scalar x79 = 0.2435*s2;
+    const Scalar x80 = x78 + 0.0934*c2;
+    const Scalar x81 = x79 - 0.0934*s2;
+    const Scalar x82 = 0.4318*c2;
+    const Scalar x83 = c3*x80 + s3*x81;
+    const Scalar x84 = c3*x81 - s3*x80;
+    const Scalar x85 = x82 + 0.0203*x11 - 0.4331*x10;
+    const Scalar x86 = c4*x83 + s4*x85;
+    const Scalar x87 = c4*x85 - s4*x83;
+    const Scalar x88 = c5*x86 + s5*x84;
+    const Scalar x89 = c5*x84 - s5*x86;
+    const Scalar x90 = c6*x88 + s6*x87;
+    const Scalar x91 = c6*x87 - s6*x88;
+    const Scalar x92 = x0*(0.2784*c2 + 17.4*x78) + x1*(17.4*x79 - 0.2784*s2) - s1*(1.1832*c2 - 0.10439999999999999*s2);
+    const Scalar x93 = c1*(1.1832*c2 - 0.10439999999999999*s2) + x2*(0.2784*c2 + 17.4*x78) + x3*(17.4*x79 - 0.2784*s2);
+    const Scalar x94 = -c2*(17.4*x79 - 0.2784*s2) - s2*(0.2784*c2 + 17.4*x78);
+    const Scalar x95 = x0*(0.0070992*c2 + 0.2784*x79 - 0.1350808*s2) + x1*(0.0070992*s2 - 0.2784*x78 - 0.608912*c2) - s1*(1.1832*x79 - 0.10439999999999999*x78 - 0.0016703999999999998*c2 - 0.018931200000000002*s2);
+    const Scalar x96 = c1*(1.1832*x79 - 0.10439999999999999*x78 - 0.0016703999999999998*c2 - 0.018931200000000002*s2) + x2*(0.0070992*c2 + 0.2784*x79 - 0.1350808*s2) + x3*(0.0070992*s2 - 0.2784*x78 - 0.608912*c2);
+    const Scalar x97 = -c2*(0.0070992*s2 - 0.2784*x78 - 0.608912*c2) - s2*(0.0070992*c2 + 0.2784*x79 - 0.1350808*s2);
+    const Scalar x98 = x6*(0.0672*x11 + 4.8*x83) + x7*(4.8*x84 - 0.0672*x10) - s1*(4.8*x82 - 0.336*x10);
+    const Scalar x99 = c1*(4.8*x82 - 0.336*x10) + x8*(0.0672*x11 + 4.8*x83) + x9*(4.8*x84 - 0.0672*x10);
+    const Scalar x100 = x10*(0.0672*x11 + 4.8*x83) + x11*(4.8*x84 - 0.0672*x10);
+    const Scalar x101 = x6*(0.09046080000000001*x10 - 0.0672*x84 - 0.336*x82) + x7*(0.0672*x83 + 0.013440800000000001*x11) - s1*(0.004704000000000001*x11 + 0.336*x83);
+    const Scalar x102 = c1*(0.004704000000000001*x11 + 0.336*x83) + x8*(0.09046080000000001*x10 - 0.0672*x84 - 0.336*x82) + x9*(0.0672*x83 + 0.013440800000000001*x11);
+    const Scalar x103 = x10*(0.09046080000000001*x10 - 0.0672*x84 - 0.336*x82) + x11*(0.0672*x83 + 0.013440800000000001*x11);
+    const Scalar x104 = x15*(0.82*x86 - 0.015579999999999998*x20) + x16*(0.82*x87 + 0.015579999999999998*x19) + 0.82*x7*x84;
+    const Scalar x105 = x17*(0.82*x86 - 0.015579999999999998*x20) + x18*(0.82*x87 + 0.015579999999999998*x19) + 0.82*x84*x9;
+    const Scalar x106 = x19*(0.82*x86 - 0.015579999999999998*x20) + x20*(0.82*x87 + 0.015579999999999998*x19) + 0.82*x11*x84;
+    const Scalar x107 = x15*(0.00209602*x19 + 0.015579999999999998*x87) + x16*(0.00209602*x20 - 0.015579999999999998*x86) + 0.0013*x11*x7;
+    const Scalar x108 = x17*(0.00209602*x19 + 0.015579999999999998*x87) + x18*(0.00209602*x20 - 0.015579999999999998*x86) + 0.0013*x11*x9;
+    const Scalar x109 = 0.0013*(x11*x11) + x19*(0.00209602*x19 + 0.015579999999999998*x87) + x20*(0.00209602*x20 - 0.015579999999999998*x86);
+    const Scalar x110 = 0.34*x16*x87 + 0.34*x24*x88 + 0.34*x25*x89;
+    const Scalar x111 = 0.34*x18*x87 + 0.34*x26*x88 + 0.34*x27*x89;
+    const Scalar x112 = 0.34*x20*x87 + 0.34*x28*x88 + 0.34*x29*x89;
+    const Scalar x113 = 0.0003*x24*x28 + 0.0003*x25*x29 + 0.0004*x16*x20;
+    const Scalar x114 = 0.0003*x26*x28 + 0.0003*x27*x29 + 0.0004*x18*x20;
+    const Scalar x115 = 0.0003*(x28*x28) + 0.0003*(x29*x29) + 0.0004*(x20*x20);
+    const Scalar x116 = x30*(0.09*x90 + 0.0028799999999999997*x35) + x31*(0.09*x91 - 0.0028799999999999997*x34) + 0.09*x25*x89;
+    const Scalar x117 = x32*(0.09*x90 + 0.0028799999999999997*x35) + x33*(0.09*x91 - 0.0028799999999999997*x34) + 0.09*x27*x89;
+    const Scalar x118 = x34*(0.09*x90 + 0.0028799999999999997*x35) + x35*(0.09*x91 - 0.0028799999999999997*x34) + 0.09*x29*x89;
+    const Scalar x119 = x30*(0.00024216*x34 - 0.0028799999999999997*x91) + x31*(0.0028799999999999997*x90 + 0.00024216*x35) + 4e-05*x25*x29;
+    const Scalar x120 = x32*(0.00024216*x34 - 0.0028799999999999997*x91) + x33*(0.0028799999999999997*x90 + 0.00024216*x35) + 4e-05*x27*x29;
+    const Scalar x121 = 4e-05*(x29*x29) + x34*(0.00024216*x34 - 0.0028799999999999997*x91) + x35*(0.0028799999999999997*x90 + 0.00024216*x35);
+    const Scalar x122 = x104 + x110 + x116 + x92 + x98;
+    const Scalar x123 = x105 + x111 + x117 + x93 + x99;
+    const Scalar x124 = x100 + x106 + x112 + x118 + x94;
+    const Scalar x125 = x101 + x107 + x113 + x119 + x95 + x100*x13 + x106*x22 + x112*x22 + x118*x22 + x123*x38 + x5*x94 - x105*x23 - x111*x23 - x117*x23 - x124*x37 - x14*x99;
+    const Scalar x126 = x102 + x108 + x114 + x120 + x96 + x104*x23 + x110*x23 + x116*x23 + x124*x36 + x14*x98 - x100*x12 - x106*x21 - x112*x21 - x118*x21 - x122*x38 - x4*x94;
+    const Scalar x127 = 0.35 + x103 + x109 + x115 + x121 + x97 + x105*x21 + x111*x21 + x117*x21 + x12*x99 + x122*x37 + x4*x93 - x104*x22 - x110*x22 - x116*x22 - x123*x36 - x13*x98 - x5*x92;
+    const Scalar x128 = -0.4318*c3;
+    const Scalar x129 = 0.4318*s3;
+    const Scalar x130 = 0.0203 + x128;
+    const Scalar x131 = 0.4331 + x129;
+    const Scalar x138 = c5*s4;
+    const Scalar x139 = -s4*s5;
+    const Scalar x148 = c4*s6 + c6*x138;
+    const Scalar x149 = c4*c6 - s6*x138;
+    const Scalar x158 = c4*x131;
+    const Scalar x159 = -s4*x131;
+    const Scalar x160 = c5*x158 - s5*x130;
+    const Scalar x161 = -c5*x130 - s5*x158;
+    const Scalar x162 = c6*x160 + s6*x159;
+    const Scalar x163 = c6*x159 - s6*x160;
+    const Scalar x164 = 1.1832*x1 - 0.10439999999999999*x0;
+    const Scalar x165 = 1.1832*x3 - 0.10439999999999999*x2;
+    const Scalar x166 = 0.10439999999999999*s2 - 1.1832*c2;
+    const Scalar x167 = 0.0016703999999999998*x1 + 0.018931200000000002*x0 - 0.6200840000000001*s1;
+    const Scalar x168 = 0.0016703999999999998*x3 + 0.018931200000000002*x2 + 0.6200840000000001*c1;
+    const Scalar x169 = -0.0016703999999999998*c2 - 0.018931200000000002*s2;
+    const Scalar x170 = x6*(0.336 + 4.8*x129) - 4.8*x128*x7;
+    const Scalar x171 = x8*(0.336 + 4.8*x129) - 4.8*x128*x9;
+    const Scalar x172 = x10*(0.336 + 4.8*x129) - 4.8*x11*x128;
+    const Scalar x173 = x7*(0.004704000000000001 + 0.0672*x129) - s1*(0.08952 + 0.336*x129) + 0.0672*x128*x6;
+    const Scalar x174 = c1*(0.08952 + 0.336*x129) + x9*(0.004704000000000001 + 0.0672*x129) + 0.0672*x128*x8;
+    const Scalar x175 = x11*(0.004704000000000001 + 0.0672*x129) + 0.0672*x10*x128;
+    const Scalar x176 = x15*(0.82*x158 - 0.015579999999999998*c4) + x16*(0.82*x159 + 0.015579999999999998*s4) - 0.82*x130*x7;
+    const Scalar x177 = x17*(0.82*x158 - 0.015579999999999998*c4) + x18*(0.82*x159 + 0.015579999999999998*s4) - 0.82*x130*x9;
+    const Scalar x178 = x19*(0.82*x158 - 0.015579999999999998*c4) + x20*(0.82*x159 + 0.015579999999999998*s4) - 0.82*x11*x130;
+    const Scalar x179 = x15*(0.00209602*s4 + 0.015579999999999998*x159) + x16*(0.00209602*c4 - 0.015579999999999998*x158);
+    const Scalar x180 = x17*(0.00209602*s4 + 0.015579999999999998*x159) + x18*(0.00209602*c4 - 0.015579999999999998*x158);
+    const Scalar x181 = x19*(0.00209602*s4 + 0.015579999999999998*x159) + x20*(0.00209602*c4 - 0.015579999999999998*x158);
+    const Scalar x182 = 0.34*x159*x16 + 0.34*x160*x24 + 0.34*x161*x25;
+    const Scalar x183 = 0.34*x159*x18 + 0.34*x160*x26 + 0.34*x161*x27;
+    const Scalar x184 = 0.34*x159*x20 + 0.34*x160*x28 + 0.34*x161*x29;
+    const Scalar x185 = 0.0003*x138*x24 + 0.0003*x139*x25 + 0.0004*c4*x16;
+    const Scalar x186 = 0.0003*x138*x26 + 0.0003*x139*x27 + 0.0004*c4*x18;
+    const Scalar x187 = 0.0003*x138*x28 + 0.0003*x139*x29 + 0.0004*c4*x20;
+    const Scalar x188 = x30*(0.09*x162 + 0.0028799999999999997*x149) + x31*(0.09*x163 - 0.0028799999999999997*x148) + 0.09*x161*x25;
+    const Scalar x189 = x32*(0.09*x162 + 0.0028799999999999997*x149) + x33*(0.09*x163 - 0.0028799999999999997*x148) + 0.09*x161*x27;
+    const Scalar x190 = x34*(0.09*x162 + 0.0028799999999999997*x149) + x35*(0.09*x163 - 0.0028799999999999997*x148) + 0.09*x161*x29;
+    const Scalar x191 = x30*(0.00024216*x148 - 0.0028799999999999997*x163) + x31*(0.0028799999999999997*x162 + 0.00024216*x149) + 4e-05*x139*x25;
+    const Scalar x192 = x32*(0.00024216*x148 - 0.0028799999999999997*x163) + x33*(0.0028799999999999997*x162 + 0.00024216*x149) + 4e-05*x139*x27;
+    const Scalar x193 = x34*(0.00024216*x148 - 0.0028799999999999997*x163) + x35*(0.0028799999999999997*x162 + 0.00024216*x149) + 4e-05*x139*x29;
+    const Scalar x194 = x164 + x170 + x176 + x182 + x188;
+    const Scalar x195 = x165 + x171 + x177 + x183 + x189;
+    const Scalar x196 = x166 + x172 + x178 + x184 + x190;
+    const Scalar x197 = x167 + x173 + x179 + x185 + x191 + x13*x172 + x166*x5 + x178*x22 + x184*x22 + x190*x22 + x195*x38 - x14*x171 - x177*x23 - x183*x23 - x189*x23 - x196*x37;
+    const Scalar x198 = x168 + x174 + x180 + x186 + x192 + x14*x170 + x176*x23 + x182*x23 + x188*x23 + x196*x36 - x12*x172 - x166*x4 - x178*x21 - x184*x21 - x190*x21 - x194*x38;
+    const Scalar x199 = x169 + x175 + x181 + x187 + x193 + x12*x171 + x165*x4 + x177*x21 + x183*x21 + x189*x21 + x194*x37 - x13*x170 - x164*x5 - x176*x22 - x182*x22 - x188*x22 - x195*x36;
+    const Scalar x206 = 0.4331*c4;
+    const Scalar x207 = -0.4331*s4;
+    const Scalar x208 = -0.0203*s5 + c5*x206;
+    const Scalar x209 = -0.0203*c5 - s5*x206;
+    const Scalar x210 = c6*x208 + s6*x207;
+    const Scalar x211 = c6*x207 - s6*x208;
+    const Scalar x212 = 0.336*x6;
+    const Scalar x213 = 0.336*x8;
+    const Scalar x214 = 0.336*x10;
+    const Scalar x215 = 0.004704000000000001*x7 - 0.08952*s1;
+    const Scalar x216 = 0.004704000000000001*x9 + 0.08952*c1;
+    const Scalar x217 = 0.004704000000000001*x11;
+    const Scalar x218 = -0.016645999999999998*x7 + x15*(0.82*x206 - 0.015579999999999998*c4) + x16*(0.82*x207 + 0.015579999999999998*s4);
+    const Scalar x219 = -0.016645999999999998*x9 + x17*(0.82*x206 - 0.015579999999999998*c4) + x18*(0.82*x207 + 0.015579999999999998*s4);
+    const Scalar x220 = -0.016645999999999998*x11 + x19*(0.82*x206 - 0.015579999999999998*c4) + x20*(0.82*x207 + 0.015579999999999998*s4);
+    const Scalar x221 = x15*(0.00209602*s4 + 0.015579999999999998*x207) + x16*(0.00209602*c4 - 0.015579999999999998*x206);
+    const Scalar x222 = x17*(0.00209602*s4 + 0.015579999999999998*x207) + x18*(0.00209602*c4 - 0.015579999999999998*x206);
+    const Scalar x223 = x19*(0.00209602*s4 + 0.015579999999999998*x207) + x20*(0.00209602*c4 - 0.015579999999999998*x206);
+    const Scalar x224 = 0.34*x16*x207 + 0.34*x208*x24 + 0.34*x209*x25;
+    const Scalar x225 = 0.34*x18*x207 + 0.34*x208*x26 + 0.34*x209*x27;
+    const Scalar x226 = 0.34*x20*x207 + 0.34*x208*x28 + 0.34*x209*x29;
+    const Scalar x227 = x30*(0.09*x210 + 0.0028799999999999997*x149) + x31*(0.09*x211 - 0.0028799999999999997*x148) + 0.09*x209*x25;
+    const Scalar x228 = x32*(0.09*x210 + 0.0028799999999999997*x149) + x33*(0.09*x211 - 0.0028799999999999997*x148) + 0.09*x209*x27;
+    const Scalar x229 = x34*(0.09*x210 + 0.0028799999999999997*x149) + x35*(0.09*x211 - 0.0028799999999999997*x148) + 0.09*x209*x29;
+    const Scalar x230 = x30*(0.00024216*x148 - 0.0028799999999999997*x211) + x31*(0.0028799999999999997*x210 + 0.00024216*x149) + 4e-05*x139*x25;
+    const Scalar x231 = x32*(0.00024216*x148 - 0.0028799999999999997*x211) + x33*(0.0028799999999999997*x210 + 0.00024216*x149) + 4e-05*x139*x27;
+    const Scalar x232 = x34*(0.00024216*x148 - 0.0028799999999999997*x211) + x35*(0.0028799999999999997*x210 + 0.00024216*x149) + 4e-05*x139*x29;
+    const Scalar x233 = x212 + x218 + x224 + x227;
+    const Scalar x234 = x213 + x219 + x225 + x228;
+    const Scalar x235 = x214 + x220 + x226 + x229;
+    const Scalar x236 = x185 + x215 + x221 + x230 + x13*x214 + x22*x220 + x22*x226 + x22*x229 + x234*x38 - x14*x213 - x219*x23 - x225*x23 - x228*x23 - x235*x37;
+    const Scalar x237 = x186 + x216 + x222 + x231 + x14*x212 + x218*x23 + x224*x23 + x227*x23 + x235*x36 - x12*x214 - x21*x220 - x21*x226 - x21*x229 - x233*x38;
+    const Scalar x238 = x187 + x217 + x223 + x232 + x12*x213 + x21*x219 + x21*x225 + x21*x228 + x233*x37 - x13*x212 - x218*x22 - x22*x224 - x22*x227 - x234*x36;
+    const Scalar x243 = -c6*s5;
+    const Scalar x244 = s5*s6;
+    const Scalar x251 = -0.0013*x7;
+    const Scalar x252 = -0.0013*x9;
+    const Scalar x253 = -0.0013*x11;
+    const Scalar x254 = -0.0003*c5*x25 - 0.0003*s5*x24;
+    const Scalar x255 = -0.0003*c5*x27 - 0.0003*s5*x26;
+    const Scalar x256 = -0.0003*c5*x29 - 0.0003*s5*x28;
+    const Scalar x257 = 0.0028799999999999997*x244*x30 - 0.0028799999999999997*x243*x31;
+    const Scalar x258 = 0.0028799999999999997*x244*x32 - 0.0028799999999999997*x243*x33;
+    const Scalar x259 = 0.0028799999999999997*x244*x34 - 0.0028799999999999997*x243*x35;
+    const Scalar x260 = 0.00024216*x243*x30 + 0.00024216*x244*x31 - 4e-05*c5*x25;
+    const Scalar x261 = 0.00024216*x243*x32 + 0.00024216*x244*x33 - 4e-05*c5*x27;
+    const Scalar x262 = 0.00024216*x243*x34 + 0.00024216*x244*x35 - 4e-05*c5*x29;
+    const Scalar x263 = x251 + x254 + x260 + x22*x259 + x258*x38 - x23*x258 - x259*x37;
+    const Scalar x264 = x252 + x255 + x261 + x23*x257 + x259*x36 - x21*x259 - x257*x38;
+    const Scalar x265 = x253 + x256 + x262 + x21*x258 + x257*x37 - x22*x257 - x258*x36;
+    const Scalar x270 = 0.0004*x16;
+    const Scalar x271 = 0.0004*x18;
+    const Scalar x272 = 0.0004*x20;
+    const Scalar x273 = 0.0028799999999999997*c6*x30 - 0.0028799999999999997*s6*x31;
+    const Scalar x274 = 0.0028799999999999997*c6*x32 - 0.0028799999999999997*s6*x33;
+    const Scalar x275 = 0.0028799999999999997*c6*x34 - 0.0028799999999999997*s6*x35;
+    const Scalar x276 = 0.00024216*c6*x31 + 0.00024216*s6*x30;
+    const Scalar x277 = 0.00024216*c6*x33 + 0.00024216*s6*x32;
+    const Scalar x278 = 0.00024216*c6*x35 + 0.00024216*s6*x34;
+    const Scalar x279 = x270 + x276 + x22*x275 + x274*x38 - x23*x274 - x275*x37;
+    const Scalar x280 = x271 + x277 + x23*x273 + x275*x36 - x21*x275 - x273*x38;
+    const Scalar x281 = x272 + x278 + x21*x274 + x273*x37 - x22*x273 - x274*x36;
+    const Scalar x282 = -4e-05*x25;
+    const Scalar x283 = -4e-05*x27;
+    const Scalar x284 = -4e-05*x29;
+    Eigen::Matrix<Scalar, 6, 6> A_G;
+    A_G(0, 0) = x122;
+    A_G(0, 1) = x194;
+    A_G(0, 2) = x233;
+    A_G(0, 3) = x257;
+    A_G(0, 4) = x273;
+    A_G(0, 5) = 0;
+    A_G(1, 0) = x123;
+    A_G(1, 1) = x195;
+    A_G(1, 2) = x234;
+    A_G(1, 3) = x258;
+    A_G(1, 4) = x274;
+    A_G(1, 5) = 0;
+    A_G(2, 0) = x124;
+    A_G(2, 1) = x196;
+    A_G(2, 2) = x235;
+    A_G(2, 3) = x259;
+    A_G(2, 4) = x275;
+    A_G(2, 5) = 0;
+    A_G(3, 0) = x125;
+    A_G(3, 1) = x197;
+    A_G(3, 2) = x236;
+    A_G(3, 3) = x263;
+    A_G(3, 4) = x279;
+    A_G(3, 5) = x282;
+    A_G(4, 0) = x126;
+    A_G(4, 1) = x198;
+    A_G(4, 2) = x237;
+    A_G(4, 3) = x264;
+    A_G(4, 4) = x280;
+    A_G(4, 5) = x283;
+    A_G(5, 0) = x127;
+    A_G(5, 1) = x199;
+    A_G(5, 2) = x238;
+    A_G(5, 3) = x265;
+    A_G(5, 4) = x281;
+    A_G(5, 5) = x284;
+    return A_G;
+}
+
 // Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities. Operations: 578 mul, 396 add, 10 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 6> task_inertia(const Eigen::Matrix<Scalar, 6, 1>& q)
@@ -8008,6 +8506,36 @@ template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 1> jacobian_dot_qd(const Eigen::Matrix<Scalar, 6, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& qd)
 {
     return detail::jacobian_dot_qd<Scalar>(q, qd);
+}
+
+/// c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
+/// Operations: 62 mul, 40 add, 10 fn.
+/// q[6]: joint positions
+/// Returns c[3].
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    return detail::centre_of_mass<Scalar>(q);
+}
+
+/// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
+/// Operations: 405 mul, 210 add, 12 fn.
+/// q[6]: joint positions
+/// Returns J_c, 3 x 6.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 6> com_jacobian(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    return detail::com_jacobian<Scalar>(q);
+}
+
+/// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
+/// Operations: 857 mul, 550 add, 12 fn.
+/// q[6]: joint positions
+/// Returns A_G, 6 x 6.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 6> centroidal_momentum_matrix(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    return detail::centroidal_momentum_matrix<Scalar>(q);
 }
 
 /// Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.

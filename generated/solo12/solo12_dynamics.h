@@ -166,6 +166,30 @@ void solo12_tool_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRI
  */
 void solo12_jacobian_dot_qd(const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT Jdot_qd);
 
+/*
+ * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
+ * Operations: 303 mul, 216 add, 24 fn.
+ * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
+ * c[3] (out)
+ */
+void solo12_centre_of_mass(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT c);
+
+/*
+ * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
+ * Operations: 2301 mul, 1350 add, 24 fn.
+ * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
+ * J_c[54] (out): 3 x 18, row-major
+ */
+void solo12_com_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT J_c);
+
+/*
+ * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
+ * Operations: 5529 mul, 3927 add, 24 fn.
+ * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
+ * A_G[108] (out): 6 x 18, row-major
+ */
+void solo12_centroidal_momentum_matrix(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT A_G);
+
 #ifdef __cplusplus
 }
 #endif

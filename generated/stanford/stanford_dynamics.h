@@ -298,6 +298,30 @@ void stanford_tool_jacobian(const double *STANFORD_RESTRICT q, double *STANFORD_
 void stanford_jacobian_dot_qd(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, double *STANFORD_RESTRICT Jdot_qd);
 
 /*
+ * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
+ * Operations: 43 mul, 26 add, 8 fn.
+ * q[6]: joint positions
+ * c[3] (out)
+ */
+void stanford_centre_of_mass(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT c);
+
+/*
+ * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
+ * Operations: 372 mul, 197 add, 10 fn.
+ * q[6]: joint positions
+ * J_c[18] (out): 3 x 6, row-major
+ */
+void stanford_com_jacobian(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT J_c);
+
+/*
+ * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
+ * Operations: 816 mul, 552 add, 10 fn.
+ * q[6]: joint positions
+ * A_G[36] (out): 6 x 6, row-major
+ */
+void stanford_centroidal_momentum_matrix(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT A_G);
+
+/*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
  * Operations: 508 mul, 357 add, 8 fn.
  * q[6]: joint positions

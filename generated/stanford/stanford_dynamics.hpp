@@ -5555,6 +5555,473 @@ Eigen::Matrix<Scalar, 6, 1> jacobian_dot_qd(const Eigen::Matrix<Scalar, 6, 1>& q
     return Jdot_qd;
 }
 
+// c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass). Operations: 43 mul, 26 add, 8 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar q4 = q(3);
+    const Scalar q5 = q(4);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x0 = c1*c2;
+    const Scalar x1 = -c1*s2;
+    const Scalar x2 = c2*s1;
+    const Scalar x3 = -s1*s2;
+    const Scalar x4 = -0.154*s1 - q3*x1;
+    const Scalar x5 = 0.154*c1 - q3*x3;
+    const Scalar x6 = 0.412 + c2*q3;
+    const Scalar c4 = cos(q4);
+    const Scalar s4 = sin(q4);
+    const Scalar x7 = c4*s1 + s4*x0;
+    const Scalar x8 = c4*x0 - s1*s4;
+    const Scalar x9 = s4*x2 - c1*c4;
+    const Scalar x10 = c1*s4 + c4*x2;
+    const Scalar x11 = -s2*s4;
+    const Scalar x12 = -c4*s2;
+    const Scalar x13 = x4 + 0.0203*s1;
+    const Scalar x14 = x5 - 0.0203*c1;
+    const Scalar c5 = cos(q5);
+    const Scalar s5 = sin(q5);
+    const Scalar x16 = c5*x1 - s5*x7;
+    const Scalar x18 = c5*x3 - s5*x9;
+    const Scalar x20 = -c2*c5 - s5*x11;
+    const Scalar x27 = 0.014360134809821859*x8 + 0.2706701974000963*s1 + 1.323982185844969*x1 + 0.20462205103514688*x4 + 0.10688493018777083*x13 - 0.03824891670678864*x16;
+    const Scalar x28 = 0.014360134809821859*x10 + 1.323982185844969*x3 + 0.20462205103514688*x5 + 0.10688493018777083*x14 - 0.2706701974000963*c1 - 0.03824891670678864*x18;
+    const Scalar x29 = 0.2758317284545017 + 0.014360134809821859*x12 + 0.3115069812229177*x6 - 0.03824891670678864*x20 - 1.323982185844969*c2;
+    Eigen::Matrix<Scalar, 3, 1> c;
+    c(0) = x27;
+    c(1) = x28;
+    c(2) = x29;
+    return c;
+}
+
+// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 372 mul, 197 add, 10 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 6> com_jacobian(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar q4 = q(3);
+    const Scalar q5 = q(4);
+    const Scalar q6 = q(5);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x0 = c1*c2;
+    const Scalar x1 = -c1*s2;
+    const Scalar x2 = c2*s1;
+    const Scalar x3 = -s1*s2;
+    const Scalar c4 = cos(q4);
+    const Scalar s4 = sin(q4);
+    const Scalar x7 = c4*s1 + s4*x0;
+    const Scalar x8 = c4*x0 - s1*s4;
+    const Scalar x9 = s4*x2 - c1*c4;
+    const Scalar x10 = c1*s4 + c4*x2;
+    const Scalar x11 = -s2*s4;
+    const Scalar x12 = -c4*s2;
+    const Scalar c5 = cos(q5);
+    const Scalar s5 = sin(q5);
+    const Scalar x15 = c5*x7 + s5*x1;
+    const Scalar x16 = c5*x1 - s5*x7;
+    const Scalar x17 = c5*x9 + s5*x3;
+    const Scalar x18 = c5*x3 - s5*x9;
+    const Scalar x19 = c5*x11 - c2*s5;
+    const Scalar x20 = -c2*c5 - s5*x11;
+    const Scalar c6 = cos(q6);
+    const Scalar s6 = sin(q6);
+    const Scalar x21 = c6*x15 + s6*x8;
+    const Scalar x22 = c6*x8 - s6*x15;
+    const Scalar x23 = c6*x17 + s6*x10;
+    const Scalar x24 = c6*x10 - s6*x17;
+    const Scalar x25 = c6*x19 + s6*x12;
+    const Scalar x26 = c6*x12 - s6*x19;
+    const Scalar x62 = -0.154*c2;
+    const Scalar x63 = 0.154*s2;
+    const Scalar x64 = q3*s2;
+    const Scalar x65 = x62 + 0.0203*c2;
+    const Scalar x66 = -x63 + 0.0203*s2;
+    const Scalar x67 = s4*x65 - c4*x64;
+    const Scalar x68 = c4*x65 + s4*x64;
+    const Scalar x69 = c5*x67 - s5*x66;
+    const Scalar x70 = -c5*x66 - s5*x67;
+    const Scalar x71 = c6*x69 + s6*x68;
+    const Scalar x72 = c6*x68 - s6*x69;
+    const Scalar x73 = 1.0265449999999998*c1;
+    const Scalar x74 = 1.0265449999999998*s1;
+    const Scalar x77 = 4.509*c2*x0 - 4.509*s2*x1;
+    const Scalar x78 = 4.509*c2*x2 - 4.509*s2*x3;
+    const Scalar x82 = s1*(27.39975*s2 - 4.25*x64) + x0*(4.25*x62 + 0.08627499999999999*c2) - x1*(0.08627499999999999*s2 - 4.25*x63);
+    const Scalar x83 = x2*(4.25*x62 + 0.08627499999999999*c2) - c1*(27.39975*s2 - 4.25*x64) - x3*(0.08627499999999999*s2 - 4.25*x63);
+    const Scalar x84 = c2*(0.08627499999999999*s2 - 4.25*x63) - s2*(4.25*x62 + 0.08627499999999999*c2);
+    const Scalar x88 = x7*(1.08*x67 + 0.058320000000000004*c2 - 0.09936*x12) + x8*(1.08*x68 + 0.09936*x11) - x1*(1.08*x66 - 0.058320000000000004*x11);
+    const Scalar x89 = x10*(1.08*x68 + 0.09936*x11) + x9*(1.08*x67 + 0.058320000000000004*c2 - 0.09936*x12) - x3*(1.08*x66 - 0.058320000000000004*x11);
+    const Scalar x90 = c2*(1.08*x66 - 0.058320000000000004*x11) + x11*(1.08*x67 + 0.058320000000000004*c2 - 0.09936*x12) + x12*(1.08*x68 + 0.09936*x11);
+    const Scalar x94 = x15*(0.63*x69 + 0.35657999999999995*x20 + 0.00189*x12) + x16*(0.63*x70 - 0.35657999999999995*x19) + x8*(0.63*x68 - 0.00189*x19);
+    const Scalar x95 = x10*(0.63*x68 - 0.00189*x19) + x17*(0.63*x69 + 0.35657999999999995*x20 + 0.00189*x12) + x18*(0.63*x70 - 0.35657999999999995*x19);
+    const Scalar x96 = x12*(0.63*x68 - 0.00189*x19) + x19*(0.63*x69 + 0.35657999999999995*x20 + 0.00189*x12) + x20*(0.63*x70 - 0.35657999999999995*x19);
+    const Scalar x100 = x21*(0.51*x71 + 0.79254*x26) + x22*(0.51*x72 - 0.79254*x25) + 0.51*x16*x70;
+    const Scalar x101 = x23*(0.51*x71 + 0.79254*x26) + x24*(0.51*x72 - 0.79254*x25) + 0.51*x18*x70;
+    const Scalar x102 = x25*(0.51*x71 + 0.79254*x26) + x26*(0.51*x72 - 0.79254*x25) + 0.51*x20*x70;
+    const Scalar x106 = x100 + x73 + x77 + x82 + x88 + x94;
+    const Scalar x107 = x101 + x74 + x78 + x83 + x89 + x95;
+    const Scalar x108 = x102 + x84 + x90 + x96;
+    const Scalar x116 = -c4*c5;
+    const Scalar x117 = c4*s5;
+    const Scalar x126 = c6*x116 + s4*s6;
+    const Scalar x127 = c6*s4 - s6*x116;
+    const Scalar x136 = q3*s4;
+    const Scalar x137 = c4*q3;
+    const Scalar x138 = c5*x136;
+    const Scalar x139 = -s5*x136;
+    const Scalar x140 = c6*x138 + s6*x137;
+    const Scalar x141 = c6*x137 - s6*x138;
+    const Scalar x144 = x0*(-27.39975 + 4.25*q3);
+    const Scalar x145 = x2*(-27.39975 + 4.25*q3);
+    const Scalar x146 = -s2*(-27.39975 + 4.25*q3);
+    const Scalar x150 = x7*(1.08*x136 - 0.09936*s4) + x8*(1.08*x137 - 0.09936*c4) - 0.058320000000000004*c4*x1;
+    const Scalar x151 = x10*(1.08*x137 - 0.09936*c4) + x9*(1.08*x136 - 0.09936*s4) - 0.058320000000000004*c4*x3;
+    const Scalar x152 = x11*(1.08*x136 - 0.09936*s4) + x12*(1.08*x137 - 0.09936*c4) + 0.058320000000000004*c2*c4;
+    const Scalar x156 = x15*(0.63*x138 + 0.35657999999999995*x117 + 0.00189*s4) + x16*(0.63*x139 - 0.35657999999999995*x116) + x8*(0.63*x137 - 0.00189*x116);
+    const Scalar x157 = x10*(0.63*x137 - 0.00189*x116) + x17*(0.63*x138 + 0.35657999999999995*x117 + 0.00189*s4) + x18*(0.63*x139 - 0.35657999999999995*x116);
+    const Scalar x158 = x12*(0.63*x137 - 0.00189*x116) + x19*(0.63*x138 + 0.35657999999999995*x117 + 0.00189*s4) + x20*(0.63*x139 - 0.35657999999999995*x116);
+    const Scalar x162 = x21*(0.51*x140 + 0.79254*x127) + x22*(0.51*x141 - 0.79254*x126) + 0.51*x139*x16;
+    const Scalar x163 = x23*(0.51*x140 + 0.79254*x127) + x24*(0.51*x141 - 0.79254*x126) + 0.51*x139*x18;
+    const Scalar x164 = x25*(0.51*x140 + 0.79254*x127) + x26*(0.51*x141 - 0.79254*x126) + 0.51*x139*x20;
+    const Scalar x168 = x144 + x150 + x156 + x162;
+    const Scalar x169 = x145 + x151 + x157 + x163;
+    const Scalar x170 = x146 + x152 + x158 + x164;
+    const Scalar x174 = -c6*s5;
+    const Scalar x175 = s5*s6;
+    const Scalar x176 = -4.25*x1;
+    const Scalar x177 = -4.25*x3;
+    const Scalar x178 = 4.25*c2;
+    const Scalar x182 = -1.08*x1;
+    const Scalar x183 = -1.08*x3;
+    const Scalar x184 = 1.08*c2;
+    const Scalar x185 = -0.058320000000000004*x7;
+    const Scalar x186 = -0.058320000000000004*x9;
+    const Scalar x187 = -0.058320000000000004*x11;
+    const Scalar x188 = -0.63*c5*x16 - 0.63*s5*x15;
+    const Scalar x189 = -0.63*c5*x18 - 0.63*s5*x17;
+    const Scalar x190 = -0.63*c5*x20 - 0.63*s5*x19;
+    const Scalar x191 = 0.35657999999999995*c5*x15 - 0.35657999999999995*s5*x16 - 0.00189*s5*x8;
+    const Scalar x192 = 0.35657999999999995*c5*x17 - 0.35657999999999995*s5*x18 - 0.00189*s5*x10;
+    const Scalar x193 = 0.35657999999999995*c5*x19 - 0.35657999999999995*s5*x20 - 0.00189*s5*x12;
+    const Scalar x194 = 0.51*x174*x21 + 0.51*x175*x22 - 0.51*c5*x16;
+    const Scalar x195 = 0.51*x174*x23 + 0.51*x175*x24 - 0.51*c5*x18;
+    const Scalar x196 = 0.51*x174*x25 + 0.51*x175*x26 - 0.51*c5*x20;
+    const Scalar x197 = 0.79254*x174*x22 - 0.79254*x175*x21;
+    const Scalar x198 = 0.79254*x174*x24 - 0.79254*x175*x23;
+    const Scalar x199 = 0.79254*x174*x26 - 0.79254*x175*x25;
+    const Scalar x200 = x176 + x182 + x188 + x194;
+    const Scalar x201 = x177 + x183 + x189 + x195;
+    const Scalar x202 = x178 + x184 + x190 + x196;
+    const Scalar x225 = -x185 - x191 - x197;
+    const Scalar x226 = -x186 - x192 - x198;
+    const Scalar x227 = -x187 - x193 - x199;
+    const Scalar x235 = 0.00189*x15;
+    const Scalar x236 = 0.00189*x17;
+    const Scalar x237 = 0.00189*x19;
+    const Scalar x241 = 0.79254*c6*x21 - 0.79254*s6*x22;
+    const Scalar x242 = 0.79254*c6*x23 - 0.79254*s6*x24;
+    const Scalar x243 = 0.79254*c6*x25 - 0.79254*s6*x26;
+    const Scalar x247 = x235 + x241;
+    const Scalar x248 = x236 + x242;
+    const Scalar x249 = x237 + x243;
+    const Scalar x256 = 0.048146364949446324*x106;
+    const Scalar x257 = 0.048146364949446324*x107;
+    const Scalar x258 = 0.048146364949446324*x108;
+    const Scalar x259 = 0.048146364949446324*x168;
+    const Scalar x260 = 0.048146364949446324*x169;
+    const Scalar x261 = 0.048146364949446324*x170;
+    const Scalar x262 = 0.048146364949446324*x200;
+    const Scalar x263 = 0.048146364949446324*x201;
+    const Scalar x264 = 0.048146364949446324*x202;
+    const Scalar x265 = 0.048146364949446324*x225;
+    const Scalar x266 = 0.048146364949446324*x226;
+    const Scalar x267 = 0.048146364949446324*x227;
+    const Scalar x268 = 0.048146364949446324*x247;
+    const Scalar x269 = 0.048146364949446324*x248;
+    const Scalar x270 = 0.048146364949446324*x249;
+    Eigen::Matrix<Scalar, 3, 6> J_c;
+    J_c(0, 0) = x256;
+    J_c(0, 1) = x259;
+    J_c(0, 2) = x262;
+    J_c(0, 3) = x265;
+    J_c(0, 4) = x268;
+    J_c(0, 5) = 0;
+    J_c(1, 0) = x257;
+    J_c(1, 1) = x260;
+    J_c(1, 2) = x263;
+    J_c(1, 3) = x266;
+    J_c(1, 4) = x269;
+    J_c(1, 5) = 0;
+    J_c(2, 0) = x258;
+    J_c(2, 1) = x261;
+    J_c(2, 2) = x264;
+    J_c(2, 3) = x267;
+    J_c(2, 4) = x270;
+    J_c(2, 5) = 0;
+    return J_c;
+}
+
+// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba). Operations: 816 mul, 552 add, 10 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 6> centroidal_momentum_matrix(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar q4 = q(3);
+    const Scalar q5 = q(4);
+    const Scalar q6 = q(5);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x0 = c1*c2;
+    const Scalar x1 = -c1*s2;
+    const Scalar x2 = c2*s1;
+    const Scalar x3 = -s1*s2;
+    const Scalar x4 = -0.154*s1 - q3*x1;
+    const Scalar x5 = 0.154*c1 - q3*x3;
+    const Scalar x6 = 0.412 + c2*q3;
+    const Scalar c4 = cos(q4);
+    const Scalar s4 = sin(q4);
+    const Scalar x7 = c4*s1 + s4*x0;
+    const Scalar x8 = c4*x0 - s1*s4;
+    const Scalar x9 = s4*x2 - c1*c4;
+    const Scalar x10 = c1*s4 + c4*x2;
+    const Scalar x11 = -s2*s4;
+    const Scalar x12 = -c4*s2;
+    const Scalar x13 = x4 + 0.0203*s1;
+    const Scalar x14 = x5 - 0.0203*c1;
+    const Scalar c5 = cos(q5);
+    const Scalar s5 = sin(q5);
+    const Scalar x15 = c5*x7 + s5*x1;
+    const Scalar x16 = c5*x1 - s5*x7;
+    const Scalar x17 = c5*x9 + s5*x3;
+    const Scalar x18 = c5*x3 - s5*x9;
+    const Scalar x19 = c5*x11 - c2*s5;
+    const Scalar x20 = -c2*c5 - s5*x11;
+    const Scalar c6 = cos(q6);
+    const Scalar s6 = sin(q6);
+    const Scalar x21 = c6*x15 + s6*x8;
+    const Scalar x22 = c6*x8 - s6*x15;
+    const Scalar x23 = c6*x17 + s6*x10;
+    const Scalar x24 = c6*x10 - s6*x17;
+    const Scalar x25 = c6*x19 + s6*x12;
+    const Scalar x26 = c6*x12 - s6*x19;
+    const Scalar x27 = 0.014360134809821859*x8 + 0.2706701974000963*s1 + 1.323982185844969*x1 + 0.20462205103514688*x4 + 0.10688493018777083*x13 - 0.03824891670678864*x16;
+    const Scalar x28 = 0.014360134809821859*x10 + 1.323982185844969*x3 + 0.20462205103514688*x5 + 0.10688493018777083*x14 - 0.2706701974000963*c1 - 0.03824891670678864*x18;
+    const Scalar x29 = 0.2758317284545017 + 0.014360134809821859*x12 + 0.3115069812229177*x6 - 0.03824891670678864*x20 - 1.323982185844969*c2;
+    const Scalar x62 = -0.154*c2;
+    const Scalar x63 = 0.154*s2;
+    const Scalar x64 = q3*s2;
+    const Scalar x65 = x62 + 0.0203*c2;
+    const Scalar x66 = -x63 + 0.0203*s2;
+    const Scalar x67 = s4*x65 - c4*x64;
+    const Scalar x68 = c4*x65 + s4*x64;
+    const Scalar x69 = c5*x67 - s5*x66;
+    const Scalar x70 = -c5*x66 - s5*x67;
+    const Scalar x71 = c6*x69 + s6*x68;
+    const Scalar x72 = c6*x68 - s6*x69;
+    const Scalar x73 = 1.0265449999999998*c1;
+    const Scalar x74 = 1.0265449999999998*s1;
+    const Scalar x75 = -0.40497200249999993*s1;
+    const Scalar x76 = 0.40497200249999993*c1;
+    const Scalar x77 = 4.509*c2*x0 - 4.509*s2*x1;
+    const Scalar x78 = 4.509*c2*x2 - 4.509*s2*x3;
+    const Scalar x79 = -4.1661*s2*x0 - 4.1581*c2*x1;
+    const Scalar x80 = -4.1661*s2*x2 - 4.1581*c2*x3;
+    const Scalar x81 = 4.1661*(s2*s2) + 4.1581*(c2*c2);
+    const Scalar x82 = s1*(27.39975*s2 - 4.25*x64) + x0*(4.25*x62 + 0.08627499999999999*c2) - x1*(0.08627499999999999*s2 - 4.25*x63);
+    const Scalar x83 = x2*(4.25*x62 + 0.08627499999999999*c2) - c1*(27.39975*s2 - 4.25*x64) - x3*(0.08627499999999999*s2 - 4.25*x63);
+    const Scalar x84 = c2*(0.08627499999999999*s2 - 4.25*x63) - s2*(4.25*x62 + 0.08627499999999999*c2);
+    const Scalar x85 = s1*(0.5562149249999999*c2 + 27.39975*x62) + x0*(0.08627499999999999*x63 + 27.39975*x64 - 179.1579396325*s2) - x1*(0.08627499999999999*x62 + 0.007751382499989518*c2);
+    const Scalar x86 = x2*(0.08627499999999999*x63 + 27.39975*x64 - 179.1579396325*s2) - c1*(0.5562149249999999*c2 + 27.39975*x62) - x3*(0.08627499999999999*x62 + 0.007751382499989518*c2);
+    const Scalar x87 = c2*(0.08627499999999999*x62 + 0.007751382499989518*c2) - s2*(0.08627499999999999*x63 + 27.39975*x64 - 179.1579396325*s2);
+    const Scalar x88 = x7*(1.08*x67 + 0.058320000000000004*c2 - 0.09936*x12) + x8*(1.08*x68 + 0.09936*x11) - x1*(1.08*x66 - 0.058320000000000004*x11);
+    const Scalar x89 = x10*(1.08*x68 + 0.09936*x11) + x9*(1.08*x67 + 0.058320000000000004*c2 - 0.09936*x12) - x3*(1.08*x66 - 0.058320000000000004*x11);
+    const Scalar x90 = c2*(1.08*x66 - 0.058320000000000004*x11) + x11*(1.08*x67 + 0.058320000000000004*c2 - 0.09936*x12) + x12*(1.08*x68 + 0.09936*x11);
+    const Scalar x91 = x7*(0.09936*x68 + 0.0142904*x11 - 0.058320000000000004*x66) + x8*(0.01014112*x12 - 0.09936*x67 - 0.005365440000000001*c2) - x1*(0.00414928*c2 + 0.058320000000000004*x67 - 0.005365440000000001*x12);
+    const Scalar x92 = x10*(0.01014112*x12 - 0.09936*x67 - 0.005365440000000001*c2) + x9*(0.09936*x68 + 0.0142904*x11 - 0.058320000000000004*x66) - x3*(0.00414928*c2 + 0.058320000000000004*x67 - 0.005365440000000001*x12);
+    const Scalar x93 = c2*(0.00414928*c2 + 0.058320000000000004*x67 - 0.005365440000000001*x12) + x11*(0.09936*x68 + 0.0142904*x11 - 0.058320000000000004*x66) + x12*(0.01014112*x12 - 0.09936*x67 - 0.005365440000000001*c2);
+    const Scalar x94 = x15*(0.63*x69 + 0.35657999999999995*x20 + 0.00189*x12) + x16*(0.63*x70 - 0.35657999999999995*x19) + x8*(0.63*x68 - 0.00189*x19);
+    const Scalar x95 = x10*(0.63*x68 - 0.00189*x19) + x17*(0.63*x69 + 0.35657999999999995*x20 + 0.00189*x12) + x18*(0.63*x70 - 0.35657999999999995*x19);
+    const Scalar x96 = x12*(0.63*x68 - 0.00189*x19) + x19*(0.63*x69 + 0.35657999999999995*x20 + 0.00189*x12) + x20*(0.63*x70 - 0.35657999999999995*x19);
+    const Scalar x97 = x15*(0.20482994999999993*x19 - 0.35657999999999995*x70 - 0.00189*x68) + x16*(0.00106974*x12 + 0.35657999999999995*x69 + 0.20182427999999994*x20) + x8*(0.0004056699999999882*x12 + 0.00106974*x20 + 0.00189*x69);
+    const Scalar x98 = x10*(0.0004056699999999882*x12 + 0.00106974*x20 + 0.00189*x69) + x17*(0.20482994999999993*x19 - 0.35657999999999995*x70 - 0.00189*x68) + x18*(0.00106974*x12 + 0.35657999999999995*x69 + 0.20182427999999994*x20);
+    const Scalar x99 = x12*(0.0004056699999999882*x12 + 0.00106974*x20 + 0.00189*x69) + x19*(0.20482994999999993*x19 - 0.35657999999999995*x70 - 0.00189*x68) + x20*(0.00106974*x12 + 0.35657999999999995*x69 + 0.20182427999999994*x20);
+    const Scalar x100 = x21*(0.51*x71 + 0.79254*x26) + x22*(0.51*x72 - 0.79254*x25) + 0.51*x16*x70;
+    const Scalar x101 = x23*(0.51*x71 + 0.79254*x26) + x24*(0.51*x72 - 0.79254*x25) + 0.51*x18*x70;
+    const Scalar x102 = x25*(0.51*x71 + 0.79254*x26) + x26*(0.51*x72 - 0.79254*x25) + 0.51*x20*x70;
+    const Scalar x103 = x21*(1.2446071600000002*x25 - 0.79254*x72) + x22*(1.2446071600000002*x26 + 0.79254*x71) + 0.0003*x16*x20;
+    const Scalar x104 = x23*(1.2446071600000002*x25 - 0.79254*x72) + x24*(1.2446071600000002*x26 + 0.79254*x71) + 0.0003*x18*x20;
+    const Scalar x105 = 0.0003*(x20*x20) + x25*(1.2446071600000002*x25 - 0.79254*x72) + x26*(1.2446071600000002*x26 + 0.79254*x71);
+    const Scalar x106 = x100 + x73 + x77 + x82 + x88 + x94;
+    const Scalar x107 = x101 + x74 + x78 + x83 + x89 + x95;
+    const Scalar x108 = x102 + x84 + x90 + x96;
+    const Scalar x109 = x103 + x75 + x79 + x85 + x91 + x97 - 0.412*x78 + x102*x14 + x107*x29 + x14*x90 + x14*x96 + x5*x84 - x101*x6 - x108*x28 - x6*x83 - x6*x89 - x6*x95;
+    const Scalar x110 = x104 + x76 + x80 + x86 + x92 + x98 + 0.412*x77 + x100*x6 + x108*x27 + x6*x82 + x6*x88 + x6*x94 - x102*x13 - x106*x29 - x13*x90 - x13*x96 - x4*x84;
+    const Scalar x111 = 0.36843322250000005 + x105 + x81 + x87 + x93 + x99 + x101*x13 + x106*x28 + x13*x89 + x13*x95 + x4*x83 - x100*x14 - x107*x27 - x14*x88 - x14*x94 - x5*x82;
+    const Scalar x116 = -c4*c5;
+    const Scalar x117 = c4*s5;
+    const Scalar x126 = c6*x116 + s4*s6;
+    const Scalar x127 = c6*s4 - s6*x116;
+    const Scalar x136 = q3*s4;
+    const Scalar x137 = c4*q3;
+    const Scalar x138 = c5*x136;
+    const Scalar x139 = -s5*x136;
+    const Scalar x140 = c6*x138 + s6*x137;
+    const Scalar x141 = c6*x137 - s6*x138;
+    const Scalar x142 = -0.018*s1;
+    const Scalar x143 = 0.018*c1;
+    const Scalar x144 = x0*(-27.39975 + 4.25*q3);
+    const Scalar x145 = x2*(-27.39975 + 4.25*q3);
+    const Scalar x146 = -s2*(-27.39975 + 4.25*q3);
+    const Scalar x147 = s1*(-179.15618824999999 + 27.39975*q3) - x1*(-0.5562149249999999 + 0.08627499999999999*q3);
+    const Scalar x148 = -c1*(-179.15618824999999 + 27.39975*q3) - x3*(-0.5562149249999999 + 0.08627499999999999*q3);
+    const Scalar x149 = c2*(-0.5562149249999999 + 0.08627499999999999*q3);
+    const Scalar x150 = x7*(1.08*x136 - 0.09936*s4) + x8*(1.08*x137 - 0.09936*c4) - 0.058320000000000004*c4*x1;
+    const Scalar x151 = x10*(1.08*x137 - 0.09936*c4) + x9*(1.08*x136 - 0.09936*s4) - 0.058320000000000004*c4*x3;
+    const Scalar x152 = x11*(1.08*x136 - 0.09936*s4) + x12*(1.08*x137 - 0.09936*c4) + 0.058320000000000004*c2*c4;
+    const Scalar x153 = x7*(0.09936*x137 - 0.0142904*c4) + x8*(0.01014112*s4 - 0.09936*x136) - x1*(0.058320000000000004*x136 - 0.005365440000000001*s4);
+    const Scalar x154 = x10*(0.01014112*s4 - 0.09936*x136) + x9*(0.09936*x137 - 0.0142904*c4) - x3*(0.058320000000000004*x136 - 0.005365440000000001*s4);
+    const Scalar x155 = c2*(0.058320000000000004*x136 - 0.005365440000000001*s4) + x11*(0.09936*x137 - 0.0142904*c4) + x12*(0.01014112*s4 - 0.09936*x136);
+    const Scalar x156 = x15*(0.63*x138 + 0.35657999999999995*x117 + 0.00189*s4) + x16*(0.63*x139 - 0.35657999999999995*x116) + x8*(0.63*x137 - 0.00189*x116);
+    const Scalar x157 = x10*(0.63*x137 - 0.00189*x116) + x17*(0.63*x138 + 0.35657999999999995*x117 + 0.00189*s4) + x18*(0.63*x139 - 0.35657999999999995*x116);
+    const Scalar x158 = x12*(0.63*x137 - 0.00189*x116) + x19*(0.63*x138 + 0.35657999999999995*x117 + 0.00189*s4) + x20*(0.63*x139 - 0.35657999999999995*x116);
+    const Scalar x159 = x15*(0.20482994999999993*x116 - 0.35657999999999995*x139 - 0.00189*x137) + x16*(0.00106974*s4 + 0.35657999999999995*x138 + 0.20182427999999994*x117) + x8*(0.0004056699999999882*s4 + 0.00106974*x117 + 0.00189*x138);
+    const Scalar x160 = x10*(0.0004056699999999882*s4 + 0.00106974*x117 + 0.00189*x138) + x17*(0.20482994999999993*x116 - 0.35657999999999995*x139 - 0.00189*x137) + x18*(0.00106974*s4 + 0.35657999999999995*x138 + 0.20182427999999994*x117);
+    const Scalar x161 = x12*(0.0004056699999999882*s4 + 0.00106974*x117 + 0.00189*x138) + x19*(0.20482994999999993*x116 - 0.35657999999999995*x139 - 0.00189*x137) + x20*(0.00106974*s4 + 0.35657999999999995*x138 + 0.20182427999999994*x117);
+    const Scalar x162 = x21*(0.51*x140 + 0.79254*x127) + x22*(0.51*x141 - 0.79254*x126) + 0.51*x139*x16;
+    const Scalar x163 = x23*(0.51*x140 + 0.79254*x127) + x24*(0.51*x141 - 0.79254*x126) + 0.51*x139*x18;
+    const Scalar x164 = x25*(0.51*x140 + 0.79254*x127) + x26*(0.51*x141 - 0.79254*x126) + 0.51*x139*x20;
+    const Scalar x165 = x21*(1.2446071600000002*x126 - 0.79254*x141) + x22*(1.2446071600000002*x127 + 0.79254*x140) + 0.0003*x117*x16;
+    const Scalar x166 = x23*(1.2446071600000002*x126 - 0.79254*x141) + x24*(1.2446071600000002*x127 + 0.79254*x140) + 0.0003*x117*x18;
+    const Scalar x167 = x25*(1.2446071600000002*x126 - 0.79254*x141) + x26*(1.2446071600000002*x127 + 0.79254*x140) + 0.0003*x117*x20;
+    const Scalar x168 = x144 + x150 + x156 + x162;
+    const Scalar x169 = x145 + x151 + x157 + x163;
+    const Scalar x170 = x146 + x152 + x158 + x164;
+    const Scalar x171 = x142 + x147 + x153 + x159 + x165 + x14*x152 + x14*x158 + x14*x164 + x146*x5 + x169*x29 - x145*x6 - x151*x6 - x157*x6 - x163*x6 - x170*x28;
+    const Scalar x172 = x143 + x148 + x154 + x160 + x166 + x144*x6 + x150*x6 + x156*x6 + x162*x6 + x170*x27 - x13*x152 - x13*x158 - x13*x164 - x146*x4 - x168*x29;
+    const Scalar x173 = x149 + x155 + x161 + x167 + x13*x151 + x13*x157 + x13*x163 + x145*x4 + x168*x28 - x14*x150 - x14*x156 - x14*x162 - x144*x5 - x169*x27;
+    const Scalar x174 = -c6*s5;
+    const Scalar x175 = s5*s6;
+    const Scalar x176 = -4.25*x1;
+    const Scalar x177 = -4.25*x3;
+    const Scalar x178 = 4.25*c2;
+    const Scalar x179 = -0.08627499999999999*x0;
+    const Scalar x180 = -0.08627499999999999*x2;
+    const Scalar x181 = 0.08627499999999999*s2;
+    const Scalar x182 = -1.08*x1;
+    const Scalar x183 = -1.08*x3;
+    const Scalar x184 = 1.08*c2;
+    const Scalar x185 = -0.058320000000000004*x7;
+    const Scalar x186 = -0.058320000000000004*x9;
+    const Scalar x187 = -0.058320000000000004*x11;
+    const Scalar x188 = -0.63*c5*x16 - 0.63*s5*x15;
+    const Scalar x189 = -0.63*c5*x18 - 0.63*s5*x17;
+    const Scalar x190 = -0.63*c5*x20 - 0.63*s5*x19;
+    const Scalar x191 = 0.35657999999999995*c5*x15 - 0.35657999999999995*s5*x16 - 0.00189*s5*x8;
+    const Scalar x192 = 0.35657999999999995*c5*x17 - 0.35657999999999995*s5*x18 - 0.00189*s5*x10;
+    const Scalar x193 = 0.35657999999999995*c5*x19 - 0.35657999999999995*s5*x20 - 0.00189*s5*x12;
+    const Scalar x194 = 0.51*x174*x21 + 0.51*x175*x22 - 0.51*c5*x16;
+    const Scalar x195 = 0.51*x174*x23 + 0.51*x175*x24 - 0.51*c5*x18;
+    const Scalar x196 = 0.51*x174*x25 + 0.51*x175*x26 - 0.51*c5*x20;
+    const Scalar x197 = 0.79254*x174*x22 - 0.79254*x175*x21;
+    const Scalar x198 = 0.79254*x174*x24 - 0.79254*x175*x23;
+    const Scalar x199 = 0.79254*x174*x26 - 0.79254*x175*x25;
+    const Scalar x200 = x176 + x182 + x188 + x194;
+    const Scalar x201 = x177 + x183 + x189 + x195;
+    const Scalar x202 = x178 + x184 + x190 + x196;
+    const Scalar x203 = x179 + x185 + x191 + x197 + x14*x184 + x14*x190 + x14*x196 + x178*x5 + x201*x29 - x177*x6 - x183*x6 - x189*x6 - x195*x6 - x202*x28;
+    const Scalar x204 = x180 + x186 + x192 + x198 + x176*x6 + x182*x6 + x188*x6 + x194*x6 + x202*x27 - x13*x184 - x13*x190 - x13*x196 - x178*x4 - x200*x29;
+    const Scalar x205 = x181 + x187 + x193 + x199 + x13*x183 + x13*x189 + x13*x195 + x177*x4 + x200*x28 - x14*x182 - x14*x188 - x14*x194 - x176*x5 - x201*x27;
+    const Scalar x216 = -0.00414928*x1 - 0.005365440000000001*x8;
+    const Scalar x217 = -0.00414928*x3 - 0.005365440000000001*x10;
+    const Scalar x218 = 0.00414928*c2 - 0.005365440000000001*x12;
+    const Scalar x219 = -0.20482994999999993*s5*x15 - 0.00106974*c5*x8 - 0.20182427999999994*c5*x16;
+    const Scalar x220 = -0.20482994999999993*s5*x17 - 0.00106974*c5*x10 - 0.20182427999999994*c5*x18;
+    const Scalar x221 = -0.20482994999999993*s5*x19 - 0.00106974*c5*x12 - 0.20182427999999994*c5*x20;
+    const Scalar x222 = 1.2446071600000002*x174*x21 + 1.2446071600000002*x175*x22 - 0.0003*c5*x16;
+    const Scalar x223 = 1.2446071600000002*x174*x23 + 1.2446071600000002*x175*x24 - 0.0003*c5*x18;
+    const Scalar x224 = 1.2446071600000002*x174*x25 + 1.2446071600000002*x175*x26 - 0.0003*c5*x20;
+    const Scalar x225 = -x185 - x191 - x197;
+    const Scalar x226 = -x186 - x192 - x198;
+    const Scalar x227 = -x187 - x193 - x199;
+    const Scalar x228 = x216 + x219 + x222 + x186*x6 + x192*x6 + x198*x6 + x226*x29 - x14*x187 - x14*x193 - x14*x199 - x227*x28;
+    const Scalar x229 = x217 + x220 + x223 + x13*x187 + x13*x193 + x13*x199 + x227*x27 - x185*x6 - x191*x6 - x197*x6 - x225*x29;
+    const Scalar x230 = x218 + x221 + x224 + x14*x185 + x14*x191 + x14*x197 + x225*x28 - x13*x186 - x13*x192 - x13*x198 - x226*x27;
+    const Scalar x235 = 0.00189*x15;
+    const Scalar x236 = 0.00189*x17;
+    const Scalar x237 = 0.00189*x19;
+    const Scalar x238 = 0.0004056699999999882*x8 + 0.00106974*x16;
+    const Scalar x239 = 0.0004056699999999882*x10 + 0.00106974*x18;
+    const Scalar x240 = 0.0004056699999999882*x12 + 0.00106974*x20;
+    const Scalar x241 = 0.79254*c6*x21 - 0.79254*s6*x22;
+    const Scalar x242 = 0.79254*c6*x23 - 0.79254*s6*x24;
+    const Scalar x243 = 0.79254*c6*x25 - 0.79254*s6*x26;
+    const Scalar x244 = 1.2446071600000002*c6*x22 + 1.2446071600000002*s6*x21;
+    const Scalar x245 = 1.2446071600000002*c6*x24 + 1.2446071600000002*s6*x23;
+    const Scalar x246 = 1.2446071600000002*c6*x26 + 1.2446071600000002*s6*x25;
+    const Scalar x247 = x235 + x241;
+    const Scalar x248 = x236 + x242;
+    const Scalar x249 = x237 + x243;
+    const Scalar x250 = x238 + x244 + x14*x237 + x14*x243 + x248*x29 - x236*x6 - x242*x6 - x249*x28;
+    const Scalar x251 = x239 + x245 + x235*x6 + x241*x6 + x249*x27 - x13*x237 - x13*x243 - x247*x29;
+    const Scalar x252 = x240 + x246 + x13*x236 + x13*x242 + x247*x28 - x14*x235 - x14*x241 - x248*x27;
+    const Scalar x253 = -0.0003*x16;
+    const Scalar x254 = -0.0003*x18;
+    const Scalar x255 = -0.0003*x20;
+    Eigen::Matrix<Scalar, 6, 6> A_G;
+    A_G(0, 0) = x106;
+    A_G(0, 1) = x168;
+    A_G(0, 2) = x200;
+    A_G(0, 3) = x225;
+    A_G(0, 4) = x247;
+    A_G(0, 5) = 0;
+    A_G(1, 0) = x107;
+    A_G(1, 1) = x169;
+    A_G(1, 2) = x201;
+    A_G(1, 3) = x226;
+    A_G(1, 4) = x248;
+    A_G(1, 5) = 0;
+    A_G(2, 0) = x108;
+    A_G(2, 1) = x170;
+    A_G(2, 2) = x202;
+    A_G(2, 3) = x227;
+    A_G(2, 4) = x249;
+    A_G(2, 5) = 0;
+    A_G(3, 0) = x109;
+    A_G(3, 1) = x171;
+    A_G(3, 2) = x203;
+    A_G(3, 3) = x228;
+    A_G(3, 4) = x250;
+    A_G(3, 5) = x253;
+    A_G(4, 0) = x110;
+    A_G(4, 1) = x172;
+    A_G(4, 2) = x204;
+    A_G(4, 3) = x229;
+    A_G(4, 4) = x251;
+    A_G(4, 5) = x254;
+    A_G(5, 0) = x111;
+    A_G(5, 1) = x173;
+    A_G(5, 2) = x205;
+    A_G(5, 3) = x230;
+    A_G(5, 4) = x252;
+    A_G(5, 5) = x255;
+    return A_G;
+}
+
 // Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities. Operations: 508 mul, 357 add, 8 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 6> task_inertia(const Eigen::Matrix<Scalar, 6, 1>& q)
@@ -6589,6 +7056,36 @@ template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 1> jacobian_dot_qd(const Eigen::Matrix<Scalar, 6, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& qd)
 {
     return detail::jacobian_dot_qd<Scalar>(q, qd);
+}
+
+/// c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
+/// Operations: 43 mul, 26 add, 8 fn.
+/// q[6]: joint positions
+/// Returns c[3].
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    return detail::centre_of_mass<Scalar>(q);
+}
+
+/// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
+/// Operations: 372 mul, 197 add, 10 fn.
+/// q[6]: joint positions
+/// Returns J_c, 3 x 6.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 6> com_jacobian(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    return detail::com_jacobian<Scalar>(q);
+}
+
+/// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
+/// Operations: 816 mul, 552 add, 10 fn.
+/// q[6]: joint positions
+/// Returns A_G, 6 x 6.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 6> centroidal_momentum_matrix(const Eigen::Matrix<Scalar, 6, 1>& q)
+{
+    return detail::centroidal_momentum_matrix<Scalar>(q);
 }
 
 /// Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.

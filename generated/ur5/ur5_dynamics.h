@@ -301,6 +301,30 @@ void ur5_tool_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_tool
 void ur5_jacobian_dot_qd(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, double *UR5_RESTRICT Jdot_qd);
 
 /*
+ * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
+ * Operations: 69 mul, 46 add, 10 fn.
+ * q[6]: joint positions
+ * c[3] (out)
+ */
+void ur5_centre_of_mass(const double *UR5_RESTRICT q, double *UR5_RESTRICT c);
+
+/*
+ * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
+ * Operations: 409 mul, 220 add, 12 fn.
+ * q[6]: joint positions
+ * J_c[18] (out): 3 x 6, row-major
+ */
+void ur5_com_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_c);
+
+/*
+ * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
+ * Operations: 912 mul, 606 add, 12 fn.
+ * q[6]: joint positions
+ * A_G[36] (out): 6 x 6, row-major
+ */
+void ur5_centroidal_momentum_matrix(const double *UR5_RESTRICT q, double *UR5_RESTRICT A_G);
+
+/*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
  * Operations: 557 mul, 392 add, 10 fn.
  * q[6]: joint positions

@@ -18,6 +18,7 @@ from __future__ import annotations
 import sympy as sp
 
 from ..inertia import origin_inertias
+from ..model import Undefined
 from ..program import named_vector
 from .rnea import velocities
 
@@ -56,6 +57,8 @@ def _momentum_columns(d, record, kin, bodies, c):
 
 
 def _setup(d):
+    if d.robot.mimic:
+        raise Undefined("centroidal terms", "not available yet for robots with mimic joints")
     record = d.recorder()
     kin = d.kinematics(record)
     bodies = origin_inertias(d.robot, record, regroup=False)
