@@ -208,7 +208,8 @@ def friction_chain() -> symdyn.Robot:
     return robot.replace(name="chain3", links=tuple(links))
 
 
-@pytest.fixture(scope="module", params=["planar2r", "chain3", pytest.param("ur5_like", marks=pytest.mark.slow)])
+@pytest.fixture(scope="module", params=["planar2r", pytest.param("chain3", marks=pytest.mark.slow),
+                                                pytest.param("ur5_like", marks=pytest.mark.slow)])
 def ad_case(request):
     """The robots of the AutoDiffScalar test: a UR5 takes about a minute to compile (slow)."""
     dynamics = symdyn.derive(friction_chain()) if request.param == "chain3" else derived(request.param)

@@ -55,6 +55,7 @@ def relative_error(estimates, values) -> float:
     return float(np.max(np.abs(np.asarray(estimates) - values)) / np.max(np.abs(values)))
 
 
+@pytest.mark.slow
 def test_noise_free_csv_recovers_the_base_values(puma, noise_free, tmp_path):
     _, module = puma
     order = list(np.random.default_rng(1).permutation(COLUMNS))  # the columns in any order
