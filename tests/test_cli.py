@@ -687,6 +687,7 @@ def test_a_folder_symdyn_did_not_write_is_never_replaced(tmp_path):
             assert again.returncode == 0, again.stderr
 
 
+@pytest.mark.slow
 def test_check_reports_a_urdf_pinocchio_cannot_read_as_skipped(tmp_path):
     """urdfdom refuses a revolute joint without <limit>; symdyn reads it: the cross-check is
     skipped with the reason, the self-checks still run, and the status is 0."""

@@ -145,7 +145,8 @@ def test_ur5_compiles_cleanly_with_autodiff(cxx, tmp_path):
     assert subprocess.run([str(exe)]).returncode == 0
 
 
-@pytest.mark.parametrize("cxx", CXX_COMPILERS)
+@pytest.mark.parametrize("cxx", [cxx if i == 0 else pytest.param(cxx, marks=pytest.mark.slow)
+                                 for i, cxx in enumerate(CXX_COMPILERS)])  # the second compiler in the slow run
 def test_double_equals_the_c_target(case, cxx, tmp_path_factory):
     name, dynamics, files, values = case
     folder = tmp_path_factory.mktemp(f"cpp_{name}_{cxx.replace('+', 'x')}")

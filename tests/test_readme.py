@@ -49,6 +49,7 @@ def test_the_readme_has_examples():
     assert blocks("python") and blocks("bash") and blocks("toml")
 
 
+@pytest.mark.slow
 def test_python_blocks_run_in_order(tmp_path, monkeypatch):
     code = blocks("python")
     if not code:
