@@ -90,6 +90,7 @@ def test_noise_free_csv_recovers_the_base_values(puma, noise_free, tmp_path):
     assert sorted(p.name for p in (tmp_path / "fit").iterdir()) == ["identified.json"]
 
 
+@pytest.mark.slow
 def test_python_call_returns_the_fit(puma, noise_free):
     dynamics, module = puma
     fit = symdyn.identify(dynamics, noise_free)

@@ -199,6 +199,7 @@ def test_c_blocks_compile_against_the_generated_header(block, tmp_path):
     compile_c_example(block, tmp_path)
 
 
+@pytest.mark.slow
 def test_c_example_runner_on_a_control_loop(tmp_path):
     """The runner itself, on the kind of example the README may show: a computed-torque loop."""
     compile_c_example(CONTROL_LOOP, tmp_path)
@@ -212,6 +213,7 @@ def test_the_readme_shows_cpp_and_matlab():
     assert blocks("cpp") and blocks("matlab")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("block", blocks("cpp"), ids=_ids("cpp"))
 def test_cpp_blocks_compile_and_run(block, tmp_path):
     from codegen_helpers import CXX_COMPILERS, eigen_include

@@ -170,6 +170,7 @@ def test_the_tip_wrench_acts_on_the_first_tip():
     assert np.all(J[:, 4:] == 0)  # the thumb's joints do not move the index finger's tip
 
 
+@pytest.mark.slow
 def test_dual_arm_mass_matrix_skips_the_entries_between_the_arms_and_ltdl_does_not_fill_in(tmp_path):
     """The torso and both arms of Talos: the 2 x 7 x 7 entries of M between the arms are exact
     zeros (no operations); L^T D L keeps them zero, the LDL^T from the root would fill them in."""
