@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 
 import numpy as np
 import pytest
@@ -267,7 +268,6 @@ HOSTILE = {
     "unknown joint type": (robot_xml(*ARM, joint("j1", "ball", "base", "arm"), TWO[1]), "bad.urdf: joint 'j1'", "unknown joint type 'ball'"),
     "floating joint": (robot_xml(*ARM, joint("j1", "floating", "base", "arm"), TWO[1]), "bad.urdf: joint 'j1'", "floating"),
     "planar joint": (robot_xml(*ARM, TWO[0], joint("j2", "planar", "arm", "hand")), "bad.urdf: joint 'j2'", "planar"),
-    "mimic of nothing": (robot_xml(*ARM, TWO[0], joint("j2", "revolute", "arm", "hand", extra='<mimic joint="j9"/>')), "bad.urdf: joint 'j2'", "follows joint 'j9', which is not defined"),
     "mimic loop": (robot_xml(*ARM, joint("j1", "revolute", "base", "arm", extra='<mimic joint="j2"/>'), joint("j2", "revolute", "arm", "hand", extra='<mimic joint="j1"/>')), "bad.urdf: joint", "loop"),
     "mimic of a fixed joint": (robot_xml(*ARM, joint("j1", "fixed", "base", "arm"), joint("j2", "revolute", "arm", "hand", extra='<mimic joint="j1"/>')), "bad.urdf: joint 'j2'", "which is fixed"),
     "mimic without a leader": (robot_xml(*ARM, TWO[0], joint("j2", "revolute", "arm", "hand", extra='<mimic multiplier="2"/>')), "bad.urdf: joint 'j2'", "no joint attribute"),
@@ -429,12 +429,37 @@ def test_a_mimic_joint_below_the_tip_is_refused_with_the_way_on():
     assert robot.dof == 2 and robot.mimic == (symdyn.model.Mimic(2, 1),)
 
 
-def test_a_broken_mimic_off_the_chain_is_locked_like_any_joint_off_it():
-    """(example-robot-data's alex_psyonic_hands.urdf: the hands' mimic joints name missing joints.)"""
-    text = robot_xml(*ARM, link("pad"), *TWO, joint("j3", "prismatic", "arm", "pad", extra='<mimic joint="nope"/>'))
-    assert parse_urdf(text, filename="hand.urdf", tip="hand").dof == 2
-    with pytest.raises(ModelError, match="joint 'j3': <mimic> follows joint 'nope', which is not defined"):
-        parse_urdf(text, filename="hand.urdf", tip="pad")
+BROKEN_MIMIC = robot_xml(*ARM, link("pad", 0.3, (1e-3, 2e-3, 2.5e-3, 0, 0, 0), xyz="0.02 0 0.01"), *TWO,
+                         joint("j3", "prismatic", "arm", "pad", xyz="0 0.1 0", axis="1 0 0",
+                               extra='<mimic joint="nope" multiplier="2" offset="0.1"/>'))
+
+
+def loaded_with_warnings(function, *args, **kwargs):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = function(*args, **kwargs)
+    return result, [str(w.message) for w in caught if issubclass(w.category, ModelWarning)]
+
+
+@pytest.mark.parametrize("options", [{"tip": "pad"}, {"all_joints": True}])
+def test_a_mimic_of_a_missing_joint_is_an_independent_joint_with_one_warning(options, tmp_path):
+    """(example-robot-data's alex_psyonic_hands.urdf: the hands' mimic joints name `index_q1` for
+    `Left_index_q1`.) Pinocchio's reader takes the joint as independent (its mimic-aware one
+    refuses the file); so does symdyn, with one warning naming the file, the joint and the problem."""
+    path = write(tmp_path, "hand.urdf", BROKEN_MIMIC)
+    robot, messages = loaded_with_warnings(read_urdf, path, **options)
+    assert messages == ["hand.urdf: joint 'j3': <mimic> follows joint 'nope', which is not defined: loaded as an "
+                        "independent joint (as Pinocchio reads it)"]
+    assert not robot.mimic and "j3" in [link.joint_name for link in robot.coordinate_links]
+    assert robot.dof == (2 if "tip" in options else 3)
+    agree_with_pinocchio(robot, path)
+    with pytest.raises(ValueError):
+        pin.buildModelFromUrdf(path, mimic=True)
+
+
+def test_a_mimic_of_a_missing_joint_off_the_chain_is_locked_without_a_warning():
+    robot, messages = loaded_with_warnings(parse_urdf, BROKEN_MIMIC, filename="hand.urdf", tip="hand")
+    assert robot.dof == 2 and not messages
 
 
 def test_a_mimic_of_a_mimic_follows_the_independent_leader():

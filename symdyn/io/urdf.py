@@ -11,7 +11,10 @@ Mapping onto `symdyn.model` (URDF joint frame = child link frame):
   a branch: a link whose parent is the chain link it hangs from, so the robot is a tree, ordered
   so that the tip's link stays last (a branch below the tip's link is refused: choose a tip below
   it); a mimic joint of a locked joint (off the chain, or a mimic of one) is locked with it, at
-  q = offset. `<mimic>` in a fixed joint means nothing and is ignored, as urdfdom does;
+  q = offset. `<mimic>` in a fixed joint means nothing and is ignored, as urdfdom does; a mimic
+  joint whose leader is not defined in the file (Alex's Psyonic hands name `index_q1` for
+  `Left_index_q1`) is an independent joint, with one `ModelWarning` per such joint of the model, as
+  Pinocchio reads it (its mimic-aware reader refuses the file);
 - `X_tree_i` = (fixed transforms from the previous moving link down to the joint's parent link) *
   joint origin;
 - fixed joints are merged, and so is everything hanging off the chain (a gripper's fingers,
@@ -301,6 +304,9 @@ class _Document:
             self.parent_joint[joint.child] = joint
         for joint in self.joints.values():
             self._below.setdefault(joint.parent, []).append(joint)
+        # mimic joints whose leader is not in the file: independent joints (`_parse` warns)
+        self.broken_mimic = {j.name: j.mimic[0] for j in self.joints.values()
+                             if j.mimic is not None and j.mimic[0] not in self.joints}
         if not self.links:
             raise ModelError(f"{filename}: robot {self.name!r}", "has no links (an empty <robot>, such as an "
                              "unexpanded xacro stub)")
@@ -319,17 +325,16 @@ class _Document:
 
     def leader(self, joint: _UrdfJoint) -> tuple[_UrdfJoint, float, float] | None:
         """The independent joint that `joint` follows, with (multiplier, offset) of q = multiplier
-        q_leader + offset, mimic chains resolved; None for an independent joint."""
-        if joint.mimic is None:
+        q_leader + offset, mimic chains resolved; None for an independent joint (a mimic joint whose
+        leader is not defined is one: `broken_mimic`)."""
+        if joint.mimic is None or joint.name in self.broken_mimic:
             return None
         multiplier, offset = 1.0, 0.0
         seen = [joint.name]
         current = joint
-        while current.mimic is not None:
+        while current.mimic is not None and current.name not in self.broken_mimic:
             name, m, o = current.mimic
-            leader = self.joints.get(name)
-            if leader is None:
-                raise ModelError(current.where, f"<mimic> follows joint {name!r}, which is not defined")
+            leader = self.joints[name]
             if leader.type not in MOVING:
                 raise ModelError(current.where, f"<mimic> follows joint {name!r}, which is {leader.type}: only a moving joint can lead")
             if leader.name in seen:
@@ -552,14 +557,14 @@ def _parse(data, filename, base, tip, tips, all_joints, tolerance, zero_toleranc
         on_path |= {joint.name for _, joint in doc.walk(base) if joint is not None}
     leaders = {}  # the mimic joints below the base: (independent leader, multiplier, offset)
     for _, joint in doc.walk(base):
-        if joint is not None and joint.mimic is not None:
+        if joint is not None and joint.mimic is not None and joint.name not in doc.broken_mimic:
             try:
                 leaders[joint.name] = doc.leader(joint)
             except ModelError:
                 if joint.name in on_path:
                     raise
-                # off the chain a mimic joint that follows nothing (a broken reference) is locked at
-                # zero, as every joint off the chain is
+                # off the chain a mimic joint with a bad reference (a fixed leader, a loop) is locked
+                # at zero, as every joint off the chain is
 
     def free(joint: _UrdfJoint) -> bool:
         """A moving joint of the chain: on the path, and not a mimic joint of a locked joint."""
@@ -571,6 +576,10 @@ def _parse(data, filename, base, tip, tips, all_joints, tolerance, zero_toleranc
     chain_names = {j.name for _, j in doc.walk(base) if j is not None and free(j)}
     if not chain_names:
         raise ModelError(f"{filename}: robot {doc.name!r}", "has no moving joints below the base: nothing to derive")
+    for name, missing in doc.broken_mimic.items():
+        if name in chain_names:
+            warnings.warn(ModelWarning(doc.joints[name].where, f"<mimic> follows joint {missing!r}, which is not "
+                                       "defined: loaded as an independent joint (as Pinocchio reads it)"), stacklevel=3)
 
     # every link below the base: the body it belongs to (a chain link, or a branch: a mimic joint
     # off the chain whose leader is on it) and its pose in that body's frame
