@@ -858,13 +858,15 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
 
 def closed_forms(dynamics, terms: Iterable[str] = CLOSED_FORM_TERMS, *, budget: int | None = None,
                  **options) -> dict[str, ClosedForm | None]:
-    """Closed forms of the derived `terms` of `dynamics` (those it has); with a `budget`, a term
-    whose closed form exceeds it maps to None (it is printed as its program)."""
+    """Closed forms of the `terms` of `dynamics` that it has (derived, or built from the derived
+    ones: `Dynamics.available`); with a `budget`, a term whose closed form exceeds it maps to None
+    (it is printed as its program)."""
     out: dict[str, ClosedForm | None] = {}
     for t in terms:
-        if t in dynamics.programs:
+        program = dynamics.available(t)
+        if program is not None:
             try:
-                out[t] = closed_form(dynamics.programs[t], dynamics, budget=budget, **options)
+                out[t] = closed_form(program, dynamics, budget=budget, **options)
             except TooLong:
                 out[t] = None
     return out

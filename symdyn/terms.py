@@ -192,6 +192,19 @@ class Dynamics:
         missing = self.undefined(names)
         return tuple(n for n in names if n not in missing)
 
+    def available(self, name: str) -> Program | None:
+        """The program of term `name` if it was derived or can be built now from the derived terms
+        (the derivatives from tau); None if it was not derived, needs terms that were not, or the
+        model does not have it."""
+        if name in self.programs:
+            return self.programs[name]
+        if registry.term(name).recursion:
+            return None
+        try:
+            return self.program(name)
+        except (Undefined, ValueError):
+            return None
+
     def require(self, names: Iterable[str], what: str = "the exporters") -> None:
         """Raise unless every term `names` needs has been derived (or is known to be undefined)."""
         needed = [t for t in registry.resolve(names) if registry.term(t).recursion]

@@ -411,3 +411,67 @@ def test_tables_are_those_of_the_model(puma560):
     assert robot.convention not in ("dh", "mdh")
     text = export(symdyn.derive(robot, terms=("gravity_vector",)), terms=("gravity_vector",))["mr3link_parameters.tex"]
     assert "origin $rpy$" in text and "parent" in text
+
+
+# -- the derivatives where short (the 2R arm's dtau/dq, dtau/dqd) ---------------------------------
+
+
+@pytest.fixture(scope="module")
+def planar2r_with_tau():
+    return symdyn.derive(symdyn.load("planar2r"), terms=("inverse_dynamics", *TERMS))
+
+
+def test_the_2r_arm_prints_dtau_in_closed_form_equal_to_the_numeric_derivative_of_tau(planar2r_with_tau):
+    """Every printed dtau_i/dq_j and dtau_i/dqd_j, parsed back, is the central difference of the
+    inverse dynamics (and the derivative program); dqdd/dx is not printed (M^-1 is no polynomial)."""
+    dynamics = planar2r_with_tau
+    files = export(dynamics, digits=17)
+    assert "planar2r_dqdd.tex" not in files
+    fragment = files["planar2r_dtau.tex"]
+    assert "printed as closed form" in fragment and "intermediate variables" not in fragment
+    form = closed_forms(dynamics, ["inverse_dynamics_derivatives"], budget=latex.DERIVATIVE_OPS)["inverse_dynamics_derivatives"]
+    printed = entries_of(fragment)
+    names = {latex_name(s.name)[0]: s for s in form.entries.free_symbols | {s for s, _ in form.definitions}}
+    definitions = dict(form.definitions)
+    tau, dtau = dynamics.programs["inverse_dynamics"].evaluator(), dynamics.program("inverse_dynamics_derivatives").evaluator()
+    params = {"m1": 1.3, "m2": 0.7, "l1": 0.9, "l2": 0.4, "g": 9.81}
+    p = [params[s.name] for s in dict(dynamics.programs["inverse_dynamics"].inputs)["p"]]
+    rng, h = np.random.default_rng(4), 1e-6
+    q, qd, qdd = rng.uniform(-2, 2, (3, 2))
+    labels = [f"\\partial \\tau_{{{i}}} / \\partial {x}_{{{j}}}" for i in (1, 2) for x in ("q", "\\dot{q}") for j in (1, 2)]
+    assert set(printed) | {"\\partial \\tau_{2} / \\partial \\dot{q}_{2}"} == set(labels)  # the one zero entry
+    assert "The other entries are zero: $\\partial \\tau_{2} / \\partial \\dot{q}_{2} = 0$." in fragment
+    symbols = [s for _, group in dynamics.programs["inverse_dynamics"].inputs for s in group]
+    values = dict(zip(symbols, [*q, *qd, *qdd, *p]))
+    exact = np.asarray(dtau(q, qd, qdd, p), float)
+    for label, rhs in printed.items():
+        i, j = int(label[len("\\partial \\tau_{")]) - 1, int(label[-2]) - 1
+        by_velocity = "dot" in label
+        got = float(parse(rhs, names).xreplace(definitions).subs(values))
+        step = np.zeros((2, 2))
+        step[int(by_velocity), j] = h
+        plus = np.asarray(tau(q + step[0], qd + step[1], qdd, p), float).ravel()[i]
+        minus = np.asarray(tau(q - step[0], qd - step[1], qdd, p), float).ravel()[i]
+        assert abs(got - (plus - minus) / (2 * h)) < 1e-7 * max(1.0, abs(got)), label
+        assert abs(got - exact[i, j + 2 * by_velocity]) < 1e-12 * max(1.0, abs(got)), label
+
+
+def test_derivatives_over_the_budget_are_left_out_early(monkeypatch):
+    """With a budget of 40 operations the 2R arm's M (19), V (18) and G (11) fit, but 2 ops(V) +
+    2 ops(M) + ops(G) = 85 does not: dtau is left out without trying its closed form or building
+    its program (as the PUMA 560's with the default budget: V alone has 1602)."""
+    dynamics = symdyn.derive(symdyn.load("planar2r"), terms=("inverse_dynamics", *TERMS))
+    forms = closed_forms(dynamics, TERMS, budget=40, compare=True)
+    assert [forms[t].total_ops for t in TERMS[:3]] == [19, 18, 11]
+    tried = []
+    monkeypatch.setattr(latex, "closed_forms", lambda d, terms, **options: tried.extend(terms) or {})
+    files = export(dynamics, forms=forms, max_ops=40)
+    assert not any("dtau" in name or "dqdd" in name for name in files) and "planar2r_M.tex" in files
+    assert tried == [] and "inverse_dynamics_derivatives" not in dynamics._built
+
+
+@needs_pdflatex
+def test_the_2r_report_with_dtau_compiles_without_overfull_boxes(planar2r_with_tau, tmp_path):
+    files = export(planar2r_with_tau)
+    assert "\\input" not in files["planar2r_report.tex"] and "\\partial \\tau_{1} / \\partial q_{1}" in files["planar2r_report.tex"]
+    assert overfull(compile_files(files, "planar2r_report.tex", tmp_path)) == []

@@ -71,11 +71,12 @@ def run(args) -> int:
 
 
 def _terms(args) -> tuple[str, ...]:
-    """The terms the report prints: M, V, G, F, T, J (or the --terms), with V as B and C in Craig's
-    configuration-space form."""
-    from ..registry import CLOSED_FORM_TERMS, configuration_space
+    """The terms the report prints: M, V, G, F, T, J and the derivatives where short (or the
+    --terms), with V as B and C in Craig's configuration-space form."""
+    from ..export.latex import LATEX_TERMS
+    from ..registry import configuration_space
 
-    terms = args.terms or CLOSED_FORM_TERMS
+    terms = args.terms or LATEX_TERMS
     return configuration_space(terms) if args.configuration_space else tuple(terms)
 
 

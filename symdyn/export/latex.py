@@ -7,7 +7,10 @@ Every entry comes from its closed form (`symdyn.simplify`), in textbook notation
 `I_{xx,1}`, `c_{x,1}` (symbols stay ASCII inside symdyn; `latex_name` maps them at print time),
 numbers rounded to `digits` significant digits, the upper triangle of M only. A term whose closed form
 is too long to read (more than `max_ops` operations) is printed as its straight-line program: a table
-of intermediate variables (the "customized Newton-Euler" presentation).
+of intermediate variables (the "customized Newton-Euler" presentation). The derivatives dtau/dq,
+dtau/dqd (and dqdd/dx) are printed only in closed form, entry by entry as \\partial\\tau_i /
+\\partial q_j, where it is short (`DERIVATIVE_OPS`, decided early from M, V and G: the 2R arm's), and
+left out elsewhere.
 
 Long entries are broken by symdyn itself (LaTeX cannot: `equation` overflows, `breqn` fails on long
 products): `Typesetter` prints an expression into text pieces with estimated widths and break
@@ -40,7 +43,11 @@ from .templating import render
 
 __all__ = ["LATEX_TERMS", "Typesetter", "escape", "latex_name", "export"]
 
-LATEX_TERMS = registry.CLOSED_FORM_TERMS
+# the derivatives (`symdyn.algorithms.derivatives`) are printed only where their closed form fits
+# `max_ops` (the 2R arm's dtau/dq, dtau/dqd); elsewhere left out (their programs run to pages)
+DERIVATIVES = ("inverse_dynamics_derivatives", "forward_dynamics_derivatives")
+DERIVATIVE_OPS = 1000  # their budget (at most `max_ops`): n x 2n entries, about a page
+LATEX_TERMS = registry.CLOSED_FORM_TERMS + DERIVATIVES
 
 # term -> (letter, what it is (plain text), how the equation writes it (math))
 LETTERS = {t.name: (t.tex, t.title, t.argument) for t in registry.REGISTRY}
@@ -400,14 +407,68 @@ def _label(letter: str, index: tuple[int, ...], n: int) -> tuple[str, float]:
     return f"{base}_{{{sub}}}", 9 + 4.2 * len(sub) + (14 if "_" in letter else 0)
 
 
-def _entries_block(form: ClosedForm, letter: str, setter: Typesetter, units=None) -> dict:
+def _fits(form: ClosedForm | None, max_ops: int) -> bool:
+    return form is not None and form.total_ops <= max_ops
+
+
+def _short_derivative(term: str, dynamics, forms: dict, max_ops: int, options: dict) -> bool:
+    """Whether derivative `term` is printed: its closed form (added to `forms`) fits
+    `DERIVATIVE_OPS` (and `max_ops`). Decided early where it cannot, from M, V and G (added to
+    `forms` when missing): every term of V (quadratic in qd, each term q-dependent) comes back
+    differentiated in dtau/dqd and in dtau/dq, every q-dependent term of M_ij (both triangles) times
+    qdd_j and of G in dtau/dq, so dtau is tried only when 2 ops(V) + 2 ops(M) + ops(G) fits;
+    dqdd/dx = -M^-1 dtau/dx is a polynomial only for a constant M, so it is tried only then (and
+    when dtau fits)."""
+    budget = min(max_ops, DERIVATIVE_OPS)
+    if term not in forms:
+        needed = ["mass_matrix", "coriolis_vector", "gravity_vector"]
+        if term == "forward_dynamics_derivatives":
+            needed.append("inverse_dynamics_derivatives")
+        for t in needed:
+            if t not in forms:
+                if t in DERIVATIVES:
+                    _short_derivative(t, dynamics, forms, max_ops, options)
+                else:
+                    forms.update(closed_forms(dynamics, [t], **options))
+        if not all(_fits(forms.get(t), max_ops) for t in needed):
+            return False
+        M = forms["mass_matrix"]
+        if 2 * forms["coriolis_vector"].total_ops + 2 * M.total_ops + forms["gravity_vector"].total_ops > budget:
+            return False
+        if term == "forward_dynamics_derivatives" and M.entries.free_symbols & (set(dynamics.q) | {s for s, _ in M.definitions}):
+            return False
+        if dynamics.available(term) is None:  # not for this model (a floating base), or tau not derived
+            return False
+        forms.update(closed_forms(dynamics, [term], **{**options, "budget": budget}))
+    return _fits(forms.get(term), budget)
+
+
+def _derivative_label(term: str, setter: Typesetter):
+    """The labels of a derivative's entries, (i, j) -> (LaTeX, width): the n x 2n dtau/dx as
+    \\partial\\tau_i / \\partial q_j and / \\partial \\dot{q}_j, the n x 3n dqdd/dx also by tau_j; None
+    for the other terms (`_label`)."""
+    if term not in DERIVATIVES:
+        return None
+    top = "\\tau" if term == "inverse_dynamics_derivatives" else "\\ddot{q}"
+    theta = "q" if setter.angle == "q" else "\\theta"
+    by = (theta, f"\\dot{{{theta}}}", "\\tau")
+
+    def label(i: int, j: int, n: int) -> tuple[str, float]:
+        subscripts = f"{i + 1}{j % n + 1}"
+        return f"\\partial {top}_{{{i + 1}}} / \\partial {by[j // n]}_{{{j % n + 1}}}", 40 + 4.2 * len(subscripts)
+
+    return label
+
+
+def _entries_block(form: ClosedForm, letter: str, setter: Typesetter, units=None, labels=None) -> dict:
     """The `align*` lines of a term's non-zero entries (the reading layout's items in their order,
-    with the error bound of an approximation after each) and the labels of its zero entries."""
+    with the error bound of an approximation after each) and the labels of its zero entries;
+    `labels(i, j, rows)` names the entries (default `_label`)."""
     rows, cols = form.shape
     lines, zeros = [], []
     for i, j in form.positions():
         index = (i, j) if cols > 1 else (i,)
-        label, width = _label(letter, index, rows)
+        label, width = labels(i, j, rows) if labels else _label(letter, index, rows)
         expr = form.entries[i, j]
         if expr == 0:
             zeros.append(label)
@@ -528,7 +589,8 @@ def export(
     document: parameter tables, abbreviations, the equations, operation counts) and the fragments it
     is made of, for `\\input{}`: `<name>_parameters.tex`, `<name>_abbreviations.tex`, one per term
     (`<name>_M.tex`, `<name>_V.tex`, `<name>_G.tex`, `<name>_F.tex`; the "Kinematics" section's
-    `<name>_T.tex`, the tool pose, and `<name>_J.tex`, the Jacobian) and `<name>_operations.tex`.
+    `<name>_T.tex`, the tool pose, and `<name>_J.tex`, the Jacobian; `<name>_dtau.tex`, dtau/dq and
+    dtau/dqd, only where short: `_short_derivative`) and `<name>_operations.tex`.
 
     `angle` is "q" or "theta"; `digits` the significant digits of floats; a term with more than
     `max_ops` operations in closed form is printed as its straight-line program (decided during the
@@ -542,11 +604,13 @@ def export(
 
     robot = dynamics.robot
     stem = _file_stem(name or robot.name)
-    terms = [t for t in terms if t in dynamics.programs]
+    terms = [t for t in terms if t in dynamics.programs or t in DERIVATIVES]  # those built from them: if short
     forms = dict(forms or {})
-    missing = [t for t in terms if t not in forms]
+    options = dict(budget=max_ops, compare=True, layout=layout, tolerance=tolerance)
+    missing = [t for t in terms if t not in forms and t not in DERIVATIVES]
     if missing:
-        forms.update(closed_forms(dynamics, missing, budget=max_ops, compare=True, layout=layout, tolerance=tolerance))
+        forms.update(closed_forms(dynamics, missing, **options))
+    terms = [t for t in terms if t not in DERIVATIVES or _short_derivative(t, dynamics, forms, max_ops, options)]
     definitions: dict[sp.Symbol, sp.Expr] = {}
     for t in terms:
         if forms[t] is not None:
@@ -559,10 +623,10 @@ def export(
     files: dict[str, str] = {}
     for t in terms:
         letter, what, argument = LETTERS[t]
-        form, program = forms[t], dynamics.programs[t]
+        form, program = forms[t], dynamics.available(t)
         as_program = form is None or form.total_ops > max_ops
         block = (_program_block(program, letter, setter, dynamics.trig) if as_program
-                 else _entries_block(form, letter, setter, _units(t, dynamics)))
+                 else _entries_block(form, letter, setter, _units(t, dynamics), _derivative_label(t, setter)))
         if as_program:
             for symbol, expr in program.assignments:
                 if symbol in dynamics.trig:
