@@ -6,7 +6,19 @@ the rigid-body tau to 1e-9 on random states, joints matched by name, every joint
 locked at zero, mimic joints through Pinocchio's mimic model), or is refused with exit status 2 and
 one line naming the file. A traceback, an internal error (status 1), more than one line, or a run
 longer than `TIMEOUT` fails. Trees (several leaves) are refused by default (the
-defaults name no --tip and no --all-joints; tests/test_trees.py covers those). The counts, with the reasons, are printed at the end (`-rA` not needed).
+defaults name no --tip and no --all-joints).
+
+Each tree (a file with several terminal moving joints) is run a second time as a tree:
+`--all-joints --allow-nonphysical`, and `--floating` unless its description is a hand or an arm
+bolted down (`FIXED_BASE`): legged robots, humanoids, mobile bases and drones float. It matches
+Pinocchio's model of the file (a free-flyer root for floating ones, mimic joints through its mimic
+model) in M, nle - g, g, rnea and aba to 1e-9 at random states, joints matched by name, or is
+refused in one line as above. Size rule: above `LARGE` (18) joint velocities the mass matrix (one
+inverse dynamics per column), V and the forward dynamics take too long to derive for a sweep
+(talos_reduced, nv 38: 90 s), so only G and tau are derived (`TREE_TERMS`) and V, M and qdd are
+compared through the generated tau: tau(q, v, 0) - G, the columns tau(q, 0, e_j) - G and
+M^-1 (tau - V - G). The counts, with the reasons, and a table of the
+trees (nv, derivation seconds, largest error) are printed at the end (`-rA` not needed).
 
 Slow (minutes): `python -m pytest -m sweep`, its own CI step.
 """
@@ -35,17 +47,44 @@ pytest.importorskip("pinocchio")
 TIMEOUT = 120  # seconds per file
 TOLERANCE = 1e-9
 SAMPLES = 5
+TREE_SAMPLES = 2
+FIXED_BASE = ("allegro_hand_description/", "baxter_description/", "panda_description/")  # hands, arms bolted down
+LARGE = 18  # nv (moving joints in the file, + 6 floating): above it, only G and tau are derived (`TREE_TERMS`)
+TREE_TERMS = {False: "M,V,G,F,tau,qdd", True: "G,F,tau"}  # by "is it LARGE"
 
 ROOT = find_robots_dir()
 FILES = sorted(p.relative_to(ROOT).as_posix() for p in ROOT.rglob("*.urdf")) if ROOT else []
 OUTCOMES: dict[str, tuple[str, str, float]] = {}  # file -> (generated | refused, why, seconds)
+TREES: dict[str, str] = {}  # file -> its row in the table of trees
+STAGE = re.compile(r"  (deriving|writing) [\w ]+: [0-9.]+ s\Z")
+
+
+def moving_joints(path) -> tuple[int, int]:
+    """(moving joints, terminal moving joints: those with no moving joint below) of a URDF file, read
+    with the standard library (the selection of the trees, before symdyn reads the file)."""
+    import xml.etree.ElementTree as ET
+
+    joints = ET.parse(path).getroot().findall("joint")
+    below: dict[str, list] = {}
+    for j in joints:
+        below.setdefault(j.find("parent").get("link"), []).append(j)
+    moving = [j for j in joints if j.get("type") in ("revolute", "continuous", "prismatic")]
+
+    def moves_below(link: str) -> bool:
+        return any(j.get("type") in ("revolute", "continuous", "prismatic") or moves_below(j.find("child").get("link"))
+                   for j in below.get(link, []))
+
+    return len(moving), sum(not moves_below(j.find("child").get("link")) for j in moving)
+
+
+TREE_FILES = [f for f in FILES if moving_joints(ROOT / f)[1] > 1]
 
 
 @pytest.fixture(scope="module", autouse=True)
 def summary(request):
     """The counts at the end of the run: generated, and refused by reason."""
     yield
-    if not OUTCOMES:
+    if not OUTCOMES and not TREES:
         return
     reporter = request.config.pluginmanager.get_plugin("terminalreporter")
     generated = [f for f, (kind, _, _) in OUTCOMES.items() if kind == "generated"]
@@ -55,6 +94,10 @@ def summary(request):
              f"{sum(reasons.values())} refused"]
     lines += [f"  refused, {why}: {count}" for why, count in reasons.most_common()]
     lines += [f"  generated: {f} ({OUTCOMES[f][1]}, {OUTCOMES[f][2]:.0f} s)" for f in generated]
+    if TREES:
+        lines += [f"trees ({len(TREES)} files; --all-joints --allow-nonphysical, floating unless a hand or a "
+                  "fixed arm): file | options | nv | derived in | largest relative error (M, V, G, tau, qdd)"]
+        lines += [f"  {f} | {TREES[f]}" for f in sorted(TREES)]
     capture = request.config.pluginmanager.getplugin("capturemanager")
     if reporter is not None and capture is not None:
         with capture.global_and_fixture_disabled():  # past the capture of the module's teardown
@@ -116,3 +159,101 @@ def test_every_urdf_generates_and_matches_pinocchio_or_is_refused_in_one_line(re
     assert worst["M"] < TOLERANCE and worst["tau"] < TOLERANCE, (relative, worst)
     notes = [f"{n} joints"] + (["warned"] if lines else []) + (["omitted " + ", ".join(manifest["omitted"])] if "omitted" in manifest else [])
     OUTCOMES[relative] = ("generated", ", ".join(notes), seconds)
+
+
+def pinocchio_state(model, names, floating, q, v):
+    """Pinocchio's (q, v) of symdyn's (q, v) (sizes robot.nq, robot.nv), the joints matched by name
+    (`names`: symdyn's coordinates; a continuous joint stores (cos q, sin q), the free-flyer its
+    seven numbers as symdyn does), and P with v_pinocchio = P v."""
+    q_out, P = np.zeros(model.nq), np.zeros((model.nv, len(v)))
+    i = k = 0
+    for name in names:
+        joint = model.joints[model.getJointId(name)]
+        if floating and k == 0:
+            q_out[joint.idx_q:joint.idx_q + 7], size_q, size_v = q[:7], 7, 6
+        else:
+            q_out[joint.idx_q:joint.idx_q + joint.nq] = [q[i]] if joint.nq == 1 else [np.cos(q[i]), np.sin(q[i])]
+            size_q, size_v = 1, 1
+        assert joint.nv == size_v, (name, joint.shortname())
+        P[joint.idx_v:joint.idx_v + size_v, k:k + size_v] = np.eye(size_v)
+        i, k = i + size_q, k + size_v
+    assert i == len(q) and k == len(v) == model.nv
+    return q_out, P
+
+
+@pytest.mark.skipif(not TREE_FILES, reason="example-robot-data is not installed")
+@pytest.mark.parametrize("relative", TREE_FILES or ["none"])
+def test_every_tree_runs_as_a_tree_and_matches_pinocchio_or_is_refused_in_one_line(relative, tmp_path):
+    import pinocchio as pin
+
+    path = ROOT / relative
+    floating = not relative.startswith(FIXED_BASE)
+    large = moving_joints(path)[0] + 6 * floating > LARGE
+    options = ["--all-joints", "--allow-nonphysical"] + (["--floating"] if floating else [])
+    label = ("floating" if floating else "fixed") + (f", --terms {TREE_TERMS[large]}" if large else "")
+    start = time.perf_counter()
+    try:
+        result = run_symdyn("generate", path, *options, "--terms", TREE_TERMS[large], "--target", "numpy",
+                            "--out", tmp_path / "out", "--verbose", cwd=tmp_path, timeout=TIMEOUT)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"{relative}: symdyn generate {' '.join(options)} ran longer than {TIMEOUT} s")
+    seconds = time.perf_counter() - start
+    lines = [line for line in result.stderr.splitlines() if not STAGE.match(line)]  # --verbose's stage times
+    assert "Traceback" not in result.stderr and "internal error" not in result.stderr, result.stderr
+    if result.returncode == 2:
+        assert len(lines) == 1 and lines[0].startswith(f"symdyn: error: {path.name}"), result.stderr
+        TREES[relative] = f"{label} | refused: {lines[0].removeprefix('symdyn: error: ')}"
+        return
+    assert result.returncode == 0, result.stderr
+    assert all(line.startswith("symdyn: warning: ") for line in lines), result.stderr
+    derived = re.search(r"derived in ([0-9.]+) s", result.stdout)
+    (module_file,) = (tmp_path / "out").glob("*_dynamics.py")
+    module: dict = {}
+    exec(compile(module_file.read_text(), str(module_file), "exec"), module)  # noqa: S102 - generated here
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ModelWarning)
+        robot = read_urdf(path, all_joints=True, allow_nonphysical=True, floating=floating)
+    names = [link.joint_name for link in robot.coordinate_links]
+    assert module["DOF"] == robot.nv and len(module["JOINTS"]) == len(names)
+    copy = snapped_copy(path, tmp_path)
+    root = [pin.JointModelFreeFlyer()] if floating else []
+    model = pin.buildModelFromUrdf(copy, *root, mimic=bool(robot.mimic))
+    # the same independent joints in the same order (Pinocchio's mimic joints have no coordinates)
+    assert [model.names[j] for j in range(1, model.njoints) if model.joints[j].nv] == names
+    data = model.createData()
+    rng = np.random.default_rng(1)
+    worst = dict.fromkeys(("M", "V", "G", "tau", "qdd"), 0.0)
+    for _ in range(TREE_SAMPLES):
+        q = rng.uniform(-1.5, 1.5, robot.nq)
+        if floating:
+            q[3:7] /= np.linalg.norm(q[3:7])
+        v, a, tau = rng.uniform(-1, 1, (3, robot.nv))
+        q_pin, P = pinocchio_state(model, names, floating, q, v)
+        v_pin, a_pin, tau_pin = P @ v, P @ a, P @ tau
+        G = pin.computeGeneralizedGravity(model, data, q_pin).copy()
+        M = pin.crba(model, data, q_pin)
+        theirs = {"G": G, "V": pin.nonLinearEffects(model, data, q_pin, v_pin) - G, "M": np.triu(M) + np.triu(M, 1).T,
+                  "tau": pin.rnea(model, data, q_pin, v_pin, a_pin).copy()}
+        # Pinocchio's aba has no mimic joints: then its M^-1 (tau - nle)
+        theirs["qdd"] = (np.linalg.solve(theirs["M"], tau_pin - theirs["V"] - G) if robot.mimic
+                         else pin.aba(model, data, q_pin, v_pin, tau_pin).copy())
+
+        def rigid(v, a):  # symdyn's tau without the joint friction (Pinocchio has none)
+            return module["inverse_dynamics"](q, v, a) - module["friction"](v)
+
+        zero = np.zeros(robot.nv)
+        ours = {"G": module["gravity_vector"](q), "tau": rigid(v, a)}
+        if large:  # V and M through tau: tau(q, v, 0) - G and the columns tau(q, 0, e_j) - G
+            ours["V"] = rigid(v, zero) - ours["G"]
+            ours["M"] = np.column_stack([rigid(zero, e) - ours["G"] for e in np.eye(robot.nv)])
+            ours["qdd"] = np.linalg.solve(ours["M"], tau - ours["V"] - ours["G"])
+        else:
+            ours["V"], ours["M"] = module["coriolis_vector"](q, v), module["mass_matrix"](q)
+            ours["qdd"] = module["forward_dynamics"](q, v, tau + module["friction"](v))
+        ours = {key: P @ value @ P.T if key == "M" else P @ value for key, value in ours.items()}
+        for key in worst:
+            worst[key] = max(worst[key], relative_error(ours[key], theirs[key]))
+    TREES[relative] = (f"{label} | nv {robot.nv} | {float(derived.group(1)) if derived else seconds:.1f} s | "
+                       f"{max(worst.values()):.1e}" + (f" | {seconds:.0f} s in all" if derived else "")
+                       + (f" | {len(lines)} warning(s)" if lines else ""))
+    assert max(worst.values()) < TOLERANCE, (relative, worst)

@@ -477,3 +477,10 @@ def test_mimic_joints_of_a_locked_joint_lock_with_it_at_their_offset(tmp_path):
     locked = read_urdf(write(tmp_path, "locked.urdf", GRIPPER.replace('offset="0.9"', 'offset="0"')), tip="fingertip")
     assert float(robot.links[1].mass) == float(locked.links[1].mass)
     assert robot.links[1].com != locked.links[1].com  # the pad turned by 0.9 rad about its joint
+
+
+def test_a_floating_base_with_mimic_joints_is_refused_naming_the_file():
+    """(pr2.urdf, romeo.urdf with --floating --all-joints.)"""
+    with pytest.raises(ModelError) as info:
+        parse_urdf(GRIPPER, filename="gripper.urdf", tip="fingertip", floating=True)
+    assert str(info.value) == "gripper.urdf: robot 'test': a floating base with mimic joints is not supported"

@@ -635,7 +635,10 @@ def _parse(data, filename, base, tip, tips, all_joints, tolerance, zero_toleranc
         provenance += (("base", f"{base}, floating (free-flyer q = (p, quaternion x y z w), v = (v, w) in the base frame)"),)
 
         def float_it(robot: Robot) -> Robot:
-            return robot.floating_base(base, body.mass, tuple(body.com), body.inertia, gravity=(0, 0, sp.Float(-9.81)))
+            try:
+                return robot.floating_base(base, body.mass, tuple(body.com), body.inertia, gravity=(0, 0, sp.Float(-9.81)))
+            except ModelError as exc:  # named by the file (a floating base with mimic joints)
+                raise ModelError(f"{filename}: {exc.where}", exc.problem) from None
     else:
         def float_it(robot: Robot) -> Robot:
             return robot
