@@ -484,3 +484,16 @@ def test_a_floating_base_with_mimic_joints_is_refused_naming_the_file():
     with pytest.raises(ModelError) as info:
         parse_urdf(GRIPPER, filename="gripper.urdf", tip="fingertip", floating=True)
     assert str(info.value) == "gripper.urdf: robot 'test': a floating base with mimic joints is not supported"
+
+
+def test_alex_psyonic_hands_loads_its_broken_mimic_joints_as_independent_ones():
+    """The real file: eight finger joints name `index_q1` ... for `Left_index_q1` ...; each is one
+    warning, an independent joint, as in Pinocchio's model (the sweep compares the dynamics)."""
+    path = robot_file("alex_description/urdf/alex_psyonic_hands.urdf")
+    robot, messages = loaded_with_warnings(read_urdf, path, all_joints=True, allow_nonphysical=True)
+    broken = sorted(m.split("'")[1] for m in messages if "which is not defined" in m)
+    assert broken == sorted(f"{side}_{finger}_q2" for side in ("Left", "Right") for finger in ("index", "middle", "ring", "pinky"))
+    assert all(m.startswith("alex_psyonic_hands.urdf: joint ") for m in messages if "mimic" in m)
+    model = pin.buildModelFromUrdf(str(path))
+    assert not robot.mimic and robot.dof == model.nv == 39
+    assert [link.joint_name for link in robot.coordinate_links] == [model.names[j] for j in range(1, model.njoints)]
