@@ -22,7 +22,11 @@ import numpy as np
 from . import parameters
 from .terms import Dynamics
 
-__all__ = ["Result", "run_checks", "urdf_model", "JointMap"]
+__all__ = ["Result", "run_checks", "urdf_model", "JointMap", "FLOATING_TERMS", "configuration_rate"]
+
+#: the terms the checks of a floating base use (what `symdyn check` derives for one)
+FLOATING_TERMS = ("mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "inverse_dynamics",
+                  "forward_dynamics")
 
 
 @dataclass(frozen=True)
@@ -147,10 +151,22 @@ def floating_states(robot, samples: int, rng) -> tuple:
     return q, qd, qdd
 
 
+def configuration_rate(q, qd) -> np.ndarray:
+    """dq/dt of a floating base's q = (p, quaternion x y z w, joints) at the velocity qd (base
+    linear and angular velocity in the base frame, joints): p' = R v, quat' = 1/2 quat (w; 0)."""
+    u, s = q[..., 3:6], q[..., 6:7]
+    v, w = qd[..., 0:3], qd[..., 3:6]
+    uv = np.cross(u, v)
+    p_rate = v + 2 * s * uv + 2 * np.cross(u, uv)
+    quaternion_rate = 0.5 * np.concatenate([s * w + np.cross(u, w), -np.sum(u * w, axis=-1, keepdims=True)], axis=-1)
+    return np.concatenate([p_rate, quaternion_rate, qd[..., 6:]], axis=-1)
+
+
 def _floating_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance) -> list[Result]:
     """The checks of a floating base (the terms it has): M symmetric positive definite, V(q, 2 qd)
-    = 4 V, tau = M qdd + V + G + F, forward dynamics undoing inverse dynamics, and Pinocchio's
-    free-flyer model of the URDF file (joints matched by name)."""
+    = 4 V, V = C qd, Mdot - 2C skew-symmetric (Mdot by central differences along
+    `configuration_rate`), tau = M qdd + V + G + F, forward dynamics undoing inverse dynamics, and
+    Pinocchio's free-flyer model of the URDF file (joints matched by name)."""
     robot = dynamics.robot
     extra = {"p": _parameter_values(dynamics.parameters, rng)} if dynamics.parameters else {}
     q, qd, qdd = floating_states(robot, samples, rng)
@@ -164,9 +180,19 @@ def _floating_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance)
               ("M qdd + V + G + F = inverse dynamics", np.einsum("...ij,...j->...i", M, qdd) + V + G + F, tau)]
     if "forward_dynamics" in dynamics.defined():
         checks.append(("forward dynamics undoes inverse dynamics", m.forward_dynamics(q, qd, tau, **extra), qdd))
+    coriolis = "coriolis_matrix" in dynamics.defined()
+    if coriolis:
+        C = m.coriolis_matrix(q, qd, **extra)
+        checks.append(("V = C qd", np.einsum("...ij,...j->...i", C, qd), V))
     for name, ours, theirs in checks:
         error = _relative(ours, theirs)
         results.append(Result(name, error <= tolerance, f"max relative error {error:.1e}"))
+    if coriolis:
+        h, rate = 1e-6, configuration_rate(q, qd)
+        S = (m.mass_matrix(q + h * rate, **extra) - m.mass_matrix(q - h * rate, **extra)) / (2 * h) - 2 * C
+        error = _relative(S, -np.swapaxes(S, -1, -2))
+        results.append(Result("Mdot - 2C skew-symmetric", error <= 1e-6,
+                              f"max relative asymmetry {error:.1e} (finite differences)"))
     progress("Pinocchio cross-check")
     name = "Pinocchio cross-check (free-flyer)"
     try:
@@ -180,7 +206,7 @@ def _floating_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance)
         return results + [_skip(name, "symdyn's joints are not all of Pinocchio's (a --tip chain): use --all-joints")]
     data = model.createData()
     rotor = np.diag([float(dr["Ia"]) for dr in _drives(robot)])
-    worst = {"M": 0.0, "G": 0.0, "V": 0.0, "tau": 0.0}
+    worst = {"M": 0.0, "G": 0.0, "V": 0.0, "tau": 0.0} | ({"C": 0.0} if coriolis else {})
     for qi, qdi, qddi in zip(q, qd, qdd):
         Mp = pin.crba(model, data, qi)
         Gp = pin.computeGeneralizedGravity(model, data, qi).copy()
@@ -189,6 +215,8 @@ def _floating_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance)
         worst["V"] = max(worst["V"], _relative(m.coriolis_vector(qi, qdi), pin.nonLinearEffects(model, data, qi, qdi) - Gp))
         rigid = m.inverse_dynamics(qi, qdi, qddi) - m.friction(qdi) - rotor @ qddi
         worst["tau"] = max(worst["tau"], _relative(rigid, pin.rnea(model, data, qi, qdi, qddi)))
+        if coriolis:
+            worst["C"] = max(worst["C"], _relative(m.coriolis_matrix(qi, qdi), pin.computeCoriolisMatrix(model, data, qi, qdi)))
     return results + [Result(f"Pinocchio {key} (free-flyer, on the URDF)", err <= tolerance, f"max relative error {err:.1e}")
                       for key, err in worst.items()]
 
@@ -307,7 +335,7 @@ def _pinocchio_checks(dynamics, m, urdf, base, q, qd, qdd, tolerance) -> list[Re
     rotor_links = np.diag([float(link.gear_ratio**2 * link.motor_inertia) for link in robot.links])
     rotor = G_map.T @ rotor_links @ G_map  # G^T diag(Ia) G: diagonal without mimic joints
     P = joints.P
-    worst = {"M": 0.0, "G": 0.0, "V": 0.0, "tau": 0.0}
+    worst = {"M": 0.0, "G": 0.0, "V": 0.0, "tau": 0.0} | ({"C": 0.0} if coriolis else {})
     for qi, qdi, qddi in zip(q, qd, qdd):
         qp, qdp, qddp = joints.position(qi), P @ qdi, P @ qddi
         Mp = pin.crba(model, data, qp)

@@ -76,7 +76,7 @@ REGISTRY: tuple[Term, ...] = (
     Term(
         "coriolis_matrix", "C", "C", "Coriolis matrix", "C(q, \\dot{q})",
         "C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric",
-        ("q", "qd"), "coriolis_matrix:coriolis_matrix", joint_axes="rows cols",
+        ("q", "qd"), "coriolis_matrix:coriolis_matrix", joint_axes="rows cols", floating=True,
     ),
     Term(
         "gravity_vector", "G", "G", "gravity vector", "G(q)",
@@ -125,13 +125,13 @@ REGISTRY: tuple[Term, ...] = (
         "coriolis_b", "B", "B", "Coriolis coefficients", "B(q)",
         "B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) "
         "(Craig 6.8, the configuration-space form)",
-        ("q",), "configuration_space:coriolis_b", fragment="B",
+        ("q",), "configuration_space:coriolis_b", fragment="B", floating=True,
     ),
     Term(
         "centrifugal_c", "Cc", "C_{c}", "centrifugal coefficients", "C_{c}(q)",
         "C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) "
         "(Craig 6.8, the configuration-space form)",
-        ("q",), "configuration_space:centrifugal_c", fragment="Cc",
+        ("q",), "configuration_space:centrifugal_c", fragment="Cc", floating=True,
     ),
     Term(
         "kinetic_energy", "T", "T", "kinetic energy", "T(q, \\dot{q})",
@@ -148,14 +148,14 @@ REGISTRY: tuple[Term, ...] = (
         "regressor", "Y", "Y", "joint torque regressor", "Y(q, \\dot{q}, \\ddot{q})",
         "Y(q, qd, qdd) with tau = Y pi, linear in the 14 standard parameters per joint "
         "(XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo; Khalil & Dombre 14.2)",
-        ("q", "qd", "qdd"), "regressor:regressor", fragment="Y", joint_axes="rows",
+        ("q", "qd", "qdd"), "regressor:regressor", fragment="Y", joint_axes="rows", floating=True,
     ),
     Term(
         "base_regressor", "Y_b", "Y_{b}", "base regressor", "Y_{b}(q, \\dot{q}, \\ddot{q})",
         "Y_b(q, qd, qdd) with tau = Y_b beta, the columns of Y that the base parameters beta keep "
         "(Gautier & Khalil 1990)",
         ("q", "qd", "qdd"), "base_parameters:base_regressor", requires=("regressor",), fragment="Yb",
-        recursion=False,
+        recursion=False, floating=True,
     ),
     Term(
         "forward_kinematics", "T", "T", "tool pose", "{}^{0}T_{\\mathrm{tool}}(q)",
@@ -166,8 +166,10 @@ REGISTRY: tuple[Term, ...] = (
     Term(
         "link_poses", "T_links", "T_{i}", "joint frame poses", "{}^{0}T_{i}(q)",
         "^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold "
-        "the pose of joint frame i+1 (the placements chained from the base)",
+        "the pose of joint frame i+1 (the placements chained from the base; on a floating base frame 1 "
+        "is the base body's, from q's position and quaternion)",
         ("q",), "forward_kinematics:link_poses", fragment="link_poses", section="kinematics", joint_axes="",
+        floating=True,
     ),
     Term(
         "jacobian", "J", "J", "geometric Jacobian of the tool", "J(q)",
@@ -212,7 +214,7 @@ REGISTRY: tuple[Term, ...] = (
         "Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, "
         "no inverse; valid away from singularities",
         ("q",), "task_space:task_inertia", requires=("mass_matrix", "jacobian"), fragment="Lambda",
-        symmetric=True, recursion=False, section="kinematics",
+        symmetric=True, recursion=False, section="kinematics", floating=True,
     ),
     Term(
         "task_bias", "mu_p", "\\mu + p", "task-space Coriolis and gravity forces", "\\mu(q, \\dot{q}) + p(q)",
@@ -220,7 +222,7 @@ REGISTRY: tuple[Term, ...] = (
         "xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction)",
         ("q", "qd"), "task_space:task_bias",
         requires=("mass_matrix", "jacobian", "jacobian_dot_qd", "coriolis_vector", "gravity_vector"),
-        fragment="mu_p", recursion=False, section="kinematics",
+        fragment="mu_p", recursion=False, section="kinematics", floating=True,
     ),
 )
 

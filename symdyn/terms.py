@@ -307,8 +307,6 @@ def derive(
     terms = registry.selection(TERMS if terms is None else terms)
     if parameters not in ("model", "base"):
         raise ValueError(f"parameters must be 'model' or 'base', not {parameters!r}")
-    if robot.floating and parameters == "base":
-        raise ModelError(f"robot {robot.name!r}", "base-parameter derivations are not available for a floating base yet")
     if robot.mimic:
         if parameters == "base":
             raise ModelError(f"robot {robot.name!r}", "base-parameter derivations are not available for robots with mimic joints")
@@ -348,9 +346,11 @@ def derive(
 
 
 def floating_undefined(term: str) -> Undefined:
-    """Why `term` is left out of a floating-base model (`registry.Term.floating`)."""
-    return Undefined("floating base", "not available yet (on a free-flyer symdyn derives tau, M, V, G, F, "
-                     "forward dynamics, the energies, the tool pose, its Jacobians and Jdot qd)")
+    """Why `term` is left out of a floating-base model (`registry.Term.floating`): only the
+    derivatives are, their q columns being in the quaternion's coordinates, not the tangent space."""
+    return Undefined("floating base", "not available yet (on a free-flyer symdyn derives every term but the "
+                     "derivatives: d/dq of the 7 base coordinates would need the quaternion's tangent map to give "
+                     "Pinocchio's nv-column dtau_dq)")
 
 
 def _build_order(terms: list[str]) -> list[str]:

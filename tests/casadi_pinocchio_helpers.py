@@ -75,16 +75,20 @@ PINOCCHIO_ORDER = (4, 5, 7, 6, 8, 9, 1, 2, 3, 0)
 
 def pinocchio_regressor(pin, model, data, q, qd, qdd) -> np.ndarray:
     """Y in symdyn's standard order, 14 columns per joint: Pinocchio's joint torque regressor
-    reordered, then the drive columns qdd_j, qd_j, sign(qd_j), sign(qd_j)^2 in row j."""
+    reordered, then the drive columns qdd_j, qd_j, sign(qd_j), sign(qd_j)^2 in row j (a
+    free-flyer's ten columns have no drive columns after them)."""
     q, qd, qdd = (np.asarray(x, float) for x in (q, qd, qdd))
     Y = pin.computeJointTorqueRegressor(model, data, q, qd, qdd)
-    n = len(q)
+    n = model.nv
     columns = []
-    for j in range(n):
+    for j in range(model.njoints - 1):
         columns += [Y[:, 10 * j + k] for k in PINOCCHIO_ORDER]
-        for value in (qdd[j], qd[j], np.sign(qd[j]), np.sign(qd[j]) ** 2):
+        if model.joints[j + 1].nv != 1:
+            continue
+        i = model.joints[j + 1].idx_v
+        for value in (qdd[i], qd[i], np.sign(qd[i]), np.sign(qd[i]) ** 2):
             e = np.zeros(n)
-            e[j] = value
+            e[i] = value
             columns.append(e)
     return np.column_stack(columns)
 

@@ -160,7 +160,8 @@ def test_free_fall_and_the_net_wrench_on_the_base(tmp_path):
 
 def test_generated_c_and_numpy_take_q_of_size_nq(tmp_path):
     path, robot = biped(tmp_path)
-    dynamics = symdyn.derive(robot)
+    dynamics = symdyn.derive(robot, ["inverse_dynamics", "mass_matrix", "forward_dynamics", "kinetic_energy",
+                                     "potential_energy"])
     model, data = pinocchio_free_flyer(path)
     q, v, a, tau = random_state(model, 5)
     expected = pinocchio_terms(model, data, q, v, a, tau)
@@ -219,15 +220,15 @@ def test_talos_on_a_free_flyer_matches_pinocchio():
 
 # -- what is left out, the other readers, the command line ------------------------------------------
 def test_terms_not_yet_on_a_free_flyer_are_left_out_not_crashed(tmp_path):
+    """Only the two derivative terms are left out (their q columns would need the quaternion's
+    tangent map, Pinocchio's dtau_dq is nv wide); every other term is derived."""
     _, robot = biped(tmp_path)
-    dynamics = symdyn.derive(robot)
+    dynamics = symdyn.derive(robot, ["tau", "M", "qdd", "inverse_dynamics_derivatives", "forward_dynamics_derivatives"])
     missing = dynamics.undefined()
-    assert {"regressor", "coriolis_matrix", "task_inertia"} <= set(missing)
-    assert all("floating base" in str(exc) for exc in missing.values())
-    assert {"inverse_dynamics", "mass_matrix", "forward_dynamics", "forward_kinematics",
-            "jacobian", "jacobian_dot_qd"} <= set(dynamics.defined())
-    with pytest.raises(ModelError, match="floating base"):
-        symdyn.derive(robot, ["M"], parameters="base")
+    assert set(missing) == {"inverse_dynamics_derivatives", "forward_dynamics_derivatives"}
+    assert {t.name for t in symdyn.registry.REGISTRY if not t.floating} == set(missing)
+    assert all("floating base" in str(exc) and "tangent" in str(exc) for exc in missing.values())
+    assert {"inverse_dynamics", "mass_matrix", "forward_dynamics"} <= set(dynamics.defined())
 
 
 def test_description_files_and_bundled_robots_float():
@@ -242,7 +243,8 @@ def test_description_files_and_bundled_robots_float():
 
 def test_the_command_line_floats_and_documents_the_sizes(tmp_path):
     (tmp_path / "biped.urdf").write_text(BIPED)
-    result = run_symdyn("generate", "biped.urdf", "--all-joints", "--floating", "--target", "c", "-o", "out", cwd=tmp_path)
+    result = run_symdyn("generate", "biped.urdf", "--all-joints", "--floating", "--target", "c", "-o", "out",
+                        "--terms", "tau,M,inverse_dynamics_derivatives", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     header = (tmp_path / "out" / "test_dynamics.h").read_text()
     assert "TEST_NQ = 11" in header and "TEST_DOF = 10" in header and "q[11]: configuration" in header
@@ -254,6 +256,7 @@ def test_check_compares_with_pinocchio_and_simulate_refuses(tmp_path):
     result = run_symdyn("check", "biped.urdf", "--all-joints", "--floating", "--samples", "5", cwd=tmp_path)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "PASS  Pinocchio tau (free-flyer, on the URDF)" in result.stdout and "FAIL" not in result.stdout
+    assert "PASS  Pinocchio C (free-flyer, on the URDF)" in result.stdout and "PASS  Mdot - 2C skew" in result.stdout
     result = run_symdyn("simulate", "biped.urdf", "--all-joints", "--floating", "--duration", "0.1", cwd=tmp_path)
     assert result.returncode == 2 and result.stderr.count("\n") == 1
     assert "biped.urdf: symdyn simulate does not handle a floating base yet" in result.stderr
@@ -341,3 +344,108 @@ def test_the_tool_jacobians_of_a_floating_foot_match_pinocchio(tmp_path):
         pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
         a = pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
         assert relative_error(evaluate(d["jacobian_dot_qd"], q=q, qd=v).ravel(), a.vector) < 1e-10
+
+
+# -- C, the regressor, the link poses and the task-space terms on a free-flyer ------------------------
+FLOATING_TERMS = ("coriolis_matrix", "regressor", "base_regressor", "link_poses", "task_inertia", "task_bias")
+
+
+@pytest.fixture(scope="module")
+def floating_biped(tmp_path_factory):
+    """The biped with every joint, its tool frame on r_shin, and the terms above (with M, J, V, G,
+    Jdot qd that the task-space terms are built from)."""
+    path = tmp_path_factory.mktemp("floating") / "biped.urdf"
+    path.write_text(BIPED)
+    robot = read_urdf(path, floating=True, all_joints=True)
+    assert robot.frame("tool").link == len(robot.links) - 1
+    return path, robot, symdyn.derive(robot, FLOATING_TERMS)
+
+
+def pinocchio_extras(model, data, q, v, a) -> dict:
+    """Pinocchio's C, Y (symdyn's column order, `pinocchio_regressor`), rnea, the joint placements
+    oMi stacked, and the tool's (r_shin) Lambda = (J M^-1 J^T)^-1 and mu + p = Lambda (J M^-1 nle -
+    classical acceleration at a = 0), in LOCAL_WORLD_ALIGNED."""
+    from casadi_pinocchio_helpers import pinocchio_regressor
+
+    M = pin.crba(model, data, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    frame = model.getFrameId("r_shin")
+    J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
+    Lambda = np.linalg.inv(J @ np.linalg.solve(M, J.T))
+    nle = pin.nonLinearEffects(model, data, q, v).copy()
+    pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
+    acceleration = pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED).vector
+    return {
+        "C": pin.computeCoriolisMatrix(model, data, q, v).copy(),
+        "V": nle - pin.computeGeneralizedGravity(model, data, q),
+        "Y": pinocchio_regressor(pin, model, data, q, v, a),
+        "tau": pin.rnea(model, data, q, v, a).copy(),
+        "poses": np.vstack([data.oMi[i].homogeneous for i in range(1, model.njoints)]),
+        "Lambda": Lambda,
+        "mu_p": Lambda @ (J @ np.linalg.solve(M, nle) - acceleration),
+    }
+
+
+@pytest.mark.parametrize("target", ["numpy", "c"])
+def test_c_regressor_link_poses_and_task_terms_of_a_floating_biped_match_pinocchio(floating_biped, target):
+    """In the generated NumPy module and the compiled C: C = computeCoriolisMatrix (C v = nle - g),
+    Y = computeJointTorqueRegressor (the base's six rows and ten columns, no drive columns for
+    it) with Y pi = Y_b beta = rnea, the joint frames oMi (the base pose first), and the tool's
+    task-space inertia and bias, to 1e-10."""
+    path, robot, dynamics = floating_biped
+    module = dynamics.numpy() if target == "numpy" else dynamics.compiled()
+    model, data = pinocchio_free_flyer(path)
+    assert module.STANDARD_PARAMETERS[:11] == ("XX1", "XY1", "XZ1", "YY1", "YZ1", "ZZ1", "MX1", "MY1", "MZ1", "m1", "XX2")
+    assert len(module.STANDARD_PARAMETERS) == 10 + 14 * robot.dof - 14
+    for seed in (7, 8):
+        q, v, a, _ = random_state(model, seed)
+        expected = pinocchio_extras(model, data, q, v, a)
+        C = module.coriolis_matrix(q, v)
+        assert relative_error(C, expected["C"]) < 1e-10
+        assert relative_error(C @ v, expected["V"]) < 1e-10
+        Y = module.regressor(q, v, a)
+        assert relative_error(Y, expected["Y"]) < 1e-10
+        assert relative_error(Y @ np.asarray(module.STANDARD_VALUES), expected["tau"]) < 1e-10
+        assert relative_error(module.base_regressor(q, v, a) @ np.asarray(module.BASE_VALUES), expected["tau"]) < 1e-10
+        assert relative_error(module.link_poses(q), expected["poses"]) < 1e-10
+        assert relative_error(module.task_inertia(q), expected["Lambda"]) < 1e-10
+        assert relative_error(module.task_bias(q, v), expected["mu_p"]) < 1e-10
+
+
+def test_the_floating_coriolis_matrix_is_pinocchios_not_the_polarization(floating_biped):
+    """Mdot - 2C is skew-symmetric (Mdot by central differences along pin.integrate), and the base
+    columns carry the Hamel terms 1/2 M (v_b x e_j): the symmetric bilinear form of V alone (the
+    fixed-base construction) satisfies C v = V but is not Pinocchio's C and fails the skew test."""
+    path, _, dynamics = floating_biped
+    model, data = pinocchio_free_flyer(path)
+    q, v, _, _ = random_state(model, 9)
+    C = evaluate(dynamics.C, q=q, qd=v)
+    assert relative_error(C, pin.computeCoriolisMatrix(model, data, q, v)) < 1e-10
+    h = 1e-6
+    Mdot = (evaluate(dynamics.M, q=pin.integrate(model, q, h * v)) - evaluate(dynamics.M, q=pin.integrate(model, q, -h * v))) / (2 * h)
+    S = Mdot - 2 * C
+    assert relative_error(S, -S.T) < 1e-7
+    V = lambda x: evaluate(dynamics.V, q=q, qd=x).ravel()  # noqa: E731
+    polar = np.column_stack([(V(v + e) - V(v - e)) / 4 for e in np.eye(len(v))])
+    assert relative_error(polar @ v, V(v)) < 1e-12
+    assert relative_error(polar, C) > 1e-3
+    S = Mdot - 2 * polar
+    assert relative_error(S, -S.T) > 1e-3
+
+
+def test_floating_base_parameters_are_the_rank_of_pinocchios_regressor(floating_biped):
+    """The base parameters of a free-flyer: their count is the rank of Pinocchio's regressor (with
+    the joints' drive columns) stacked at random states; the base body keeps its ten (no rotor, no
+    friction), and Y_b spans Y."""
+    from casadi_pinocchio_helpers import pinocchio_regressor
+
+    path, robot, dynamics = floating_biped
+    model, data = pinocchio_free_flyer(path)
+    base = dynamics.base_parameters
+    states = [random_state(model, seed)[:3] for seed in range(12)]
+    W = np.vstack([pinocchio_regressor(pin, model, data, *x) for x in states])
+    singular = np.linalg.svd(W, compute_uv=False)
+    assert len(base) == int(np.sum(singular > 1e-9 * singular[0]))
+    assert not {"Ia1", "Fv1", "Fc1", "Fo1"} & {s.name for s in base.standard}
+    Yb = np.vstack([evaluate(dynamics.program("base_regressor"), q=q, qd=v, qdd=a) for q, v, a in states])
+    assert np.linalg.matrix_rank(np.hstack([Yb, W]), tol=1e-9 * singular[0]) == len(base)

@@ -31,18 +31,24 @@ import sympy as sp
 from .. import inertia
 from ..model import ModelError
 from .friction import drive
-from .regressor import DRIVE_SLOTS, INERTIAL_SLOTS, STANDARD_SLOTS, body_slots, slots_body
+from .regressor import DRIVE_SLOTS, INERTIAL_SLOTS, STANDARD_SLOTS, body_slots, layout, link_slots, slots_body
 
 __all__ = ["BaseParameters", "standard_symbols", "base_parameters", "in_base_parameters", "base_regressor", "TOLERANCE"]
 
 TOLERANCE = 1e-8  # a column is dependent when its residual is below this fraction of its norm
 
 
-def standard_symbols(n: int) -> tuple[sp.Symbol, ...]:
-    """pi: `XX1 .. m1, Ia1, Fv1, Fc1, Fo1, XX2, ...` (`STANDARD_SLOTS` per joint)."""
+def standard_symbols(robot) -> tuple[sp.Symbol, ...]:
+    """pi: `XX1 .. m1, Ia1, Fv1, Fc1, Fo1, XX2, ...` (`link_slots` per link: a floating base's
+    XX1 .. m1 have no drive after them)."""
     from .. import parameters
 
-    return tuple(s for j in range(n) for s in parameters.standard_parameter_symbols(j) + parameters.drive_parameter_symbols(j))
+    out = []
+    for j, link in enumerate(robot.links):
+        out += parameters.standard_parameter_symbols(j)
+        if link_slots(link) == STANDARD_SLOTS:
+            out += parameters.drive_parameter_symbols(j)
+    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -78,19 +84,14 @@ class BaseParameters:
 
 
 def _regrouped(robot, pi: tuple[sp.Symbol, ...]) -> list[sp.Expr]:
-    """g: the regrouped parameters in `STANDARD_SLOTS` order, linear in pi."""
-    n = len(robot.links)
-    k = len(STANDARD_SLOTS)
-    bodies = []
-    for j in range(n):
-        bodies.append(list(slots_body(dict(zip(STANDARD_SLOTS, pi[j * k:(j + 1) * k])))))
-    grouped = inertia.regrouped(robot, bodies)
-    out = []
-    for j, body in enumerate(grouped):
-        slots = body_slots(*body)
-        out.extend(sp.expand(slots[s]) for s in INERTIAL_SLOTS)
-        out.extend(pi[j * k + len(INERTIAL_SLOTS) + i] for i in range(len(DRIVE_SLOTS)))
-    return out
+    """g: the regrouped parameters in `layout` order, linear in pi."""
+    columns = layout(robot)
+    per_link = [{} for _ in robot.links]
+    for (j, slot), symbol in zip(columns, pi):
+        per_link[j][slot] = symbol
+    grouped = inertia.regrouped(robot, [list(slots_body(values)) for values in per_link])
+    slots = [body_slots(*body) for body in grouped]
+    return [sp.expand(slots[j][slot]) if slot in INERTIAL_SLOTS else per_link[j][slot] for j, slot in columns]
 
 
 def _values(robot) -> list[sp.Expr]:
@@ -99,17 +100,22 @@ def _values(robot) -> list[sp.Expr]:
     out = []
     for link, body in zip(robot.links, bodies):
         slots = {**body_slots(*body), **drive(link)}
-        out.extend(sp.cancel(sp.expand(slots[s])) for s in STANDARD_SLOTS)
+        out.extend(sp.cancel(sp.expand(slots[s])) for s in link_slots(link))
     return out
 
 
 def _stacked(program, robot, samples: int, seed: int) -> np.ndarray:
-    """Y at `samples` random states (rows stacked), random values for free geometry symbols."""
+    """Y at `samples` random states (rows stacked), random values for free geometry symbols (a
+    floating base's quaternion normalized)."""
     rng = np.random.default_rng(seed)
-    n = robot.dof
+    n = robot.nv
     groups = dict(program.inputs)
+    q = rng.uniform(-math.pi, math.pi, (samples, robot.nq))
+    if robot.floating:
+        q[:, 3:7] = rng.normal(size=(samples, 4))
+        q[:, 3:7] /= np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
     args = {
-        "q": rng.uniform(-math.pi, math.pi, (samples, n)),
+        "q": q,
         "qd": rng.normal(size=(samples, n)),
         "qdd": rng.normal(size=(samples, n)),
         "p": np.broadcast_to(rng.uniform(0.5, 1.5, len(groups.get("p", ()))), (samples, len(groups.get("p", ())))),
@@ -131,8 +137,8 @@ def base_parameters(robot, regressor_program, *, samples: int | None = None, see
     """The base parameters of `robot`, from its regressor program (see the module docstring)."""
     from .. import parameters
 
-    n = robot.dof  # the rows of Y: one per coordinate (mimic joints follow theirs)
-    pi = standard_symbols(len(robot.links))
+    n = robot.nv  # the rows of Y: one per velocity coordinate (mimic joints follow theirs)
+    pi = standard_symbols(robot)
     g = _regrouped(robot, pi)
     outputs = regressor_program.outputs
     candidates = [c for c in range(len(pi)) if g[c] != 0 and any(outputs[i, c] != 0 for i in range(n))]
@@ -177,14 +183,16 @@ def in_base_parameters(robot, base: BaseParameters) -> tuple[list, list, tuple]:
     """The bodies (m, MS, J) and drives of `robot` written in its base parameters: each kept slot
     holds its beta symbol, every other slot zero, so that any algorithm run on them gives the term
     as a linear combination of beta (tau = Y_b beta); and the free parameters of that model: beta,
-    then the geometry's own symbols."""
-    k = len(STANDARD_SLOTS)
+    then the geometry's own symbols. The drives are per velocity coordinate (a free-flyer's six
+    have none)."""
     held = dict(zip(base.columns, base.symbols))
+    values = [{slot: sp.Integer(0) for slot in STANDARD_SLOTS} for _ in robot.links]
+    for c, (j, slot) in enumerate(layout(robot)):
+        values[j][slot] = held.get(c, sp.Integer(0))
     bodies, drives = [], []
-    for j in range(len(robot.links)):
-        value = {slot: held.get(j * k + i, sp.Integer(0)) for i, slot in enumerate(STANDARD_SLOTS)}
+    for link, value in zip(robot.links, values):
         bodies.append(slots_body(value))
-        drives.append({slot: value[slot] for slot in DRIVE_SLOTS})
+        drives += [{slot: value[slot] for slot in DRIVE_SLOTS}] * link.joint_model.nv
     geometry = _geometry_symbols(robot)
     return bodies, drives, tuple(base.symbols) + tuple(s for s in geometry if s not in set(base.symbols))
 

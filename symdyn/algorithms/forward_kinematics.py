@@ -30,7 +30,9 @@ def forward_kinematics(d):
 
 
 def link_poses(d):
-    """^{0}T_i(q) of every joint frame {i}, stacked: rows 4i..4i+3 hold ^{0}T_i (4n x 4)."""
+    """^{0}T_i(q) of every joint frame {i}, stacked: rows 4i..4i+3 hold ^{0}T_i (4n x 4, n links;
+    a floating base's own pose, from q's position and quaternion, first)."""
     record = d.recorder()
     kin = d.kinematics(record)
-    return d.program("link_poses", record, sp.Matrix.vstack(*[spatial.transform(*kin.pose(i)) for i in range(d.n)]))
+    poses = [spatial.transform(*kin.pose(i)) for i in range(len(d.robot.links))]
+    return d.program("link_poses", record, sp.Matrix.vstack(*poses))

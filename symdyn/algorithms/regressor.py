@@ -15,6 +15,10 @@ body with that one parameter equal to one and every other body empty (`craig`'s 
 exact zeros prune each run to the links that carry it, and the shared recorder computes the
 kinematics (w, wd, vd and U of every link) once for all columns. The drive columns are qdd_j,
 qd_j, sign(qd_j) and sign(qd_j)^2 in row j.
+
+A floating base (a free-flyer, `symdyn.joints.FreeFlyer`) has the ten inertial parameters of its
+body and no drive: no rotor, no friction (`link_slots`). Its six rows are the net wrench on the
+base (force, moment; Pinocchio's computeJointTorqueRegressor, free-flyer rows included).
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ import sympy as sp
 from . import rnea
 
 __all__ = ["INERTIAL_SLOTS", "DRIVE_SLOTS", "STANDARD_SLOTS", "unit_body", "slots_body", "body_slots", "regressor",
-           "standard_columns"]
+           "standard_columns", "link_slots", "layout"]
 
 INERTIAL_SLOTS = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "m")
 DRIVE_SLOTS = ("Ia", "Fv", "Fc", "Fo")
@@ -32,6 +36,17 @@ STANDARD_SLOTS = INERTIAL_SLOTS + DRIVE_SLOTS
 
 _INERTIA_INDEX = {"XX": (0, 0), "XY": (0, 1), "XZ": (0, 2), "YY": (1, 1), "YZ": (1, 2), "ZZ": (2, 2)}
 _MOMENT_INDEX = {"MX": 0, "MY": 1, "MZ": 2}
+
+
+def link_slots(link) -> tuple[str, ...]:
+    """The standard parameters of a link: the ten inertial ones, then the four of its drive when
+    its joint has one (a one-DOF joint; a free-flyer has none)."""
+    return STANDARD_SLOTS if link.joint_model.nv == 1 else INERTIAL_SLOTS
+
+
+def layout(robot) -> list[tuple[int, str]]:
+    """(link index, slot) of every column of Y, link by link (`link_slots`)."""
+    return [(j, slot) for j, link in enumerate(robot.links) for slot in link_slots(link)]
 
 
 def empty_body() -> tuple:
@@ -61,28 +76,31 @@ def body_slots(m, MS, J) -> dict[str, sp.Expr]:
 
 
 def standard_columns(d, record, qd, qdd, gravity: bool = True) -> list[list[sp.Expr]]:
-    """The columns of Y in `STANDARD_SLOTS` order per joint, each a list of n joint forces: one
-    outward pass of Craig's recursion, then per unit body its wrench and the inward pass."""
+    """The columns of Y in `layout` order, each a list of n joint forces (one per velocity
+    coordinate): one outward pass of Craig's recursion, then per unit body its wrench and the
+    inward pass."""
     if d.method != "craig":
         raise ValueError("the regressor needs method='craig'")
-    n = d.n
+    n, links = d.n, len(d.robot.links)
     kin = d.kinematics(record)
     motion = rnea.outward(d.robot, d.q, qd, qdd, kin, record, gravity=gravity)
     zero = sp.zeros(3, 1)
     columns = []
-    for k in range(n):
-        d.report(f"regressor (link {k + 1}/{n})")
+    for k, (link, v) in enumerate(zip(d.robot.links, d.robot.v_index())):
+        d.report(f"regressor (link {k + 1}/{links})")
         for slot in INERTIAL_SLOTS:
-            F, N = [zero] * n, [zero] * n
+            F, N = [zero] * links, [zero] * links
             F[k], N[k] = rnea.wrench(motion, k, unit_body(slot), record)
             columns.append(rnea.inward(d.robot, kin, F, N, record))
-        for value in (qdd[k], qd[k], sp.sign(qd[k]), sp.sign(qd[k]) ** 2):
-            columns.append([record(value) if i == k else sp.Integer(0) for i in range(n)])
+        if link_slots(link) == INERTIAL_SLOTS:
+            continue
+        for value in (qdd[v], qd[v], sp.sign(qd[v]), sp.sign(qd[v]) ** 2):
+            columns.append([record(value) if i == v else sp.Integer(0) for i in range(n)])
     return columns
 
 
 def regressor(d):
-    """Y(q, qd, qdd), n x 14n."""
+    """Y(q, qd, qdd), n x 14n (n x (14n - 4) on a floating base)."""
     record = d.recorder()
     columns = standard_columns(d, record, d.qd, d.qdd)
     Y = sp.Matrix(d.n, len(columns), lambda i, j: columns[j][i])

@@ -9,7 +9,8 @@ evaluate plain numbers.
 `craig` also evaluates the symmetric bilinear form of the velocity-product terms: given a second
 velocity `qd2`, every product of two velocities `a(qd) x b(qd)` becomes `(a(qd) x b(qd2) +
 a(qd2) x b(qd)) / 2` (computed as the doubled sum on halved inertial parameters). With `qd = e_j` and `qd2 = qd` that gives column j of the Christoffel
-Coriolis matrix, `C e_j` (Craig 6.8; the polarization of V's quadratic form).
+Coriolis matrix, `C e_j` (Craig 6.8; the polarization of V's quadratic form); an acceleration
+`qdd` given with it adds 1/2 M qdd (the halved inertias; a free-flyer's Hamel terms).
 """
 
 from __future__ import annotations
@@ -60,8 +61,8 @@ def craig(
     given, replaces the links' (m, MS, J) about their joint-frame origins (the regressor's unit
     bodies, the base parameters)."""
     kin = kinematics or JointTransforms(robot, q, record)
-    if qd2 is not None and (gravity or f_tip is not None or any(x != 0 for x in qdd)):
-        raise ValueError("the bilinear form takes no gravity, tip wrench or acceleration")
+    if qd2 is not None and (gravity or f_tip is not None):
+        raise ValueError("the bilinear form takes no gravity or tip wrench")
     if bodies is None:
         bodies = origin_inertias(robot, record, regroup)
     if qd2 is not None:  # every product is doubled: halve the (linear) inertial parameters instead
@@ -93,8 +94,8 @@ def outward(robot: Robot, q, qd, qdd, kin: JointTransforms, record: Hook = no_re
     bilinear = qd2 is not None
     qd2 = qd if qd2 is None else qd2
     zero = sp.zeros(3, 1)
-    if bilinear and (gravity or any(x != 0 for x in qdd)):
-        raise ValueError("the bilinear form takes no gravity, tip wrench or acceleration")
+    if bilinear and gravity:
+        raise ValueError("the bilinear form takes no gravity")
     qd, qdd, qd2 = robot.per_link(qd), robot.per_link(qdd), robot.per_link(qd2)
 
     def sym(f, a_u, b_u, a_v, b_v):
