@@ -449,3 +449,83 @@ def test_floating_base_parameters_are_the_rank_of_pinocchios_regressor(floating_
     assert not {"Ia1", "Fv1", "Fc1", "Fo1"} & {s.name for s in base.standard}
     Yb = np.vstack([evaluate(dynamics.program("base_regressor"), q=q, qd=v, qdd=a) for q, v, a in states])
     assert np.linalg.matrix_rank(np.hstack([Yb, W]), tol=1e-9 * singular[0]) == len(base)
+
+
+def _cpp_harness(values: dict, state: dict) -> str:
+    """A C++ program calling every function of the header at `state` and printing each result
+    row-major, one line per function ("name v1 v2 ...")."""
+    ns, lines = values["namespace"], [f'#include "{values["header"]}"', "#include <cstdio>", "", "int main()", "{"]
+    for name, x in state.items():
+        lines.append(f"    Eigen::Matrix<double, {len(x)}, 1> {name};")
+        lines.append(f"    {name} << {', '.join(repr(float(v)) for v in x)};")
+    for fn in values["functions"]:
+        args = ", ".join(a["name"] for a in fn["inputs"])
+        lines += ["    {", f"        const auto r = {ns}::{fn['term']}({args});", f'        std::printf("{fn["term"]}");',
+                  f"        for (int i = 0; i < {fn['output']['rows']}; ++i)",
+                  f"            for (int j = 0; j < {fn['output']['cols']}; ++j)",
+                  '                std::printf(" %.17g", static_cast<double>(r(i, j)));', '        std::printf("\\n");', "    }"]
+    return "\n".join(lines + ["    return 0;", "}", ""])
+
+
+def _printed(stdout: str) -> dict:
+    return {line.split()[0]: np.array(line.split()[1:], float) for line in stdout.splitlines() if line.strip()}
+
+
+@pytest.mark.slow
+def test_every_target_writes_the_floating_terms(tmp_path):
+    """C, Y, Y_b, the link poses, Lambda, mu + p and Craig's B and C of the floating biped in C++
+    (compiled strict), MATLAB (Octave), CasADi and NumPy agree at one state; the LaTeX report
+    carries the base parameters; B [v v] + C_c [v^2] = nle - g (Pinocchio)."""
+    import importlib.util
+    import shutil
+    import subprocess
+
+    from codegen_helpers import CXX_COMPILERS, CXX_STRICT, eigen_include
+    from symdyn.algorithms.configuration_space import pairs
+    from symdyn.export import cpp
+    from symdyn.pipeline import generate_files
+
+    path, robot = biped(tmp_path)
+    terms = FLOATING_TERMS + ("coriolis_b", "centrifugal_c")
+    dynamics = symdyn.derive(robot, terms)
+    model, data = pinocchio_free_flyer(path)
+    q, v, a, _ = random_state(model, 11)
+    state = {"q": q, "qd": v, "qdd": a}
+    module = dynamics.numpy()
+    functions = [fn for fn in cpp.context(dynamics)["functions"] if fn["term"] in terms]
+    expected = {fn["term"]: np.ravel(getattr(module, fn["term"])(*[state[x["name"]] for x in fn["inputs"]])) for fn in functions}
+    assert set(expected) == set(terms)
+    B, Cc = expected["coriolis_b"].reshape(robot.nv, -1), expected["centrifugal_c"].reshape(robot.nv, -1)
+    nle = pin.nonLinearEffects(model, data, q, v) - pin.computeGeneralizedGravity(model, data, q)
+    assert relative_error(B @ np.array([v[j] * v[k] for j, k in pairs(robot.nv)]) + Cc @ v**2, nle) < 1e-10
+    files = {k: c.decode() for k, c in generate_files(dynamics, ["cpp", "matlab", "casadi", "latex"]).items()}
+    (tmp_path / "out").mkdir()
+    for name, text in files.items():
+        (tmp_path / "out" / name).write_text(text)
+    assert "test_base_parameters.tex" in files and "base_parameters" in files["test_report.tex"]
+    got = {}
+    spec = importlib.util.spec_from_file_location("test_casadi", tmp_path / "out" / "test_casadi.py")
+    casadi_module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(casadi_module)
+    got["casadi"] = {fn["term"]: np.ravel(np.array(casadi_module.functions()[fn["term"]](*[state[x["name"]] for x in fn["inputs"]])))
+                     for fn in functions}
+    if CXX_COMPILERS and eigen_include():
+        values = cpp.context(dynamics)
+        (tmp_path / "out" / "main.cpp").write_text(_cpp_harness(values, state))
+        build = subprocess.run([CXX_COMPILERS[0], *CXX_STRICT, "-O0", "-I", str(eigen_include()), "main.cpp", "-o", "main"],
+                               cwd=tmp_path / "out", capture_output=True, text=True)
+        assert build.returncode == 0 and not build.stderr, build.stderr[:4000]
+        got["cpp"] = _printed(subprocess.run(["./main"], cwd=tmp_path / "out", capture_output=True, text=True, check=True).stdout)
+    if shutil.which("octave-cli"):
+        script = [f"{name} = [{'; '.join(repr(float(x)) for x in value)}];" for name, value in state.items()]
+        for fn in functions:
+            args = ", ".join(x["name"] for x in fn["inputs"])
+            script.append(f"r = test_{fn['term']}({args}); printf('{fn['term']}'); printf(' %.17g', reshape(r.', 1, [])); printf('\\n');")
+        (tmp_path / "out" / "run_case.m").write_text("\n".join(script) + "\n")
+        run = subprocess.run(["octave-cli", "-qf", "--no-window-system", "--eval", "run_case"], cwd=tmp_path / "out",
+                             capture_output=True, text=True, timeout=300)
+        got["matlab"] = _printed(run.stdout)
+    assert {"casadi", "cpp", "matlab"} <= set(got) or not CXX_COMPILERS
+    for target, results in got.items():
+        for term, value in expected.items():
+            assert relative_error(results[term], value) < 1e-12, (target, term)
