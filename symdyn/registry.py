@@ -166,8 +166,7 @@ REGISTRY: tuple[Term, ...] = (
     Term(
         "link_poses", "T_links", "T_{i}", "joint frame poses", "{}^{0}T_{i}(q)",
         "^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold "
-        "the pose of joint frame i+1 (the placements chained from the base; on a floating base frame 1 "
-        "is the base body's, from q's position and quaternion)",
+        "the pose of joint frame i+1 (the placements chained from the base)",
         ("q",), "forward_kinematics:link_poses", fragment="link_poses", section="kinematics", joint_axes="",
         floating=True,
     ),

@@ -66,7 +66,9 @@ def floating_note(robot) -> str:
             f"base quaternion x, y, z, w, then the joints), qd, qdd, tau and the rows and columns of M have "
             f"nv = {robot.nv} (base linear then angular velocity, both in the base frame, then the joints; the base "
             f"rows of tau are the net force and moment on the base). Joint k >= 1 of the joint order is q[k+6] "
-            f"and qd[k+5].")
+            f"and qd[k+5]. C is Pinocchio's computeCoriolisMatrix (the base columns carry 1/2 M (v_b x e_j)); "
+            f"the base body has ten standard parameters and no drive (rotor, friction) ones; the first pose of "
+            f"link_poses is the base's.")
 
 
 @dataclass(frozen=True)
