@@ -109,7 +109,7 @@ REGISTRY: tuple[Term, ...] = (
         "(Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) "
         "(Pinocchio computeRNEADerivatives)",
         ("q", "qd", "qdd"), "derivatives:inverse_dynamics_derivatives", requires=("inverse_dynamics",),
-        fragment="dtau", recursion=False,
+        fragment="dtau", recursion=False, floating=True,
     ),
     Term(
         "forward_dynamics_derivatives", "dqdd_dx", "\\partial\\ddot{q} / \\partial (q, \\dot{q}, \\tau)",
@@ -119,7 +119,7 @@ REGISTRY: tuple[Term, ...] = (
         "Pinocchio computeABADerivatives)",
         ("q", "qd", "tau"), "derivatives:forward_dynamics_derivatives",
         requires=("mass_matrix", "inverse_dynamics", "inverse_dynamics_derivatives"),
-        fragment="dqdd", recursion=False,
+        fragment="dqdd", recursion=False, floating=True,
     ),
     Term(
         "coriolis_b", "B", "B", "Coriolis coefficients", "B(q)",

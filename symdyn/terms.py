@@ -346,11 +346,9 @@ def derive(
 
 
 def floating_undefined(term: str) -> Undefined:
-    """Why `term` is left out of a floating-base model (`registry.Term.floating`): only the
-    derivatives are, their q columns being in the quaternion's coordinates, not the tangent space."""
-    return Undefined("floating base", "not available yet (on a free-flyer symdyn derives every term but the "
-                     "derivatives: d/dq of the 7 base coordinates would need the quaternion's tangent map to give "
-                     "Pinocchio's nv-column dtau_dq)")
+    """Why `term` is left out of a floating-base model (`registry.Term.floating`; every term of
+    the registry is derived on a free-flyer today)."""
+    return Undefined("floating base", f"{term} is not available yet on a free-flyer")
 
 
 def _build_order(terms: list[str]) -> list[str]:

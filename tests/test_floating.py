@@ -219,16 +219,38 @@ def test_talos_on_a_free_flyer_matches_pinocchio():
 
 
 # -- what is left out, the other readers, the command line ------------------------------------------
-def test_terms_not_yet_on_a_free_flyer_are_left_out_not_crashed(tmp_path):
-    """Only the two derivative terms are left out (their q columns would need the quaternion's
-    tangent map, Pinocchio's dtau_dq is nv wide); every other term is derived."""
-    _, robot = biped(tmp_path)
-    dynamics = symdyn.derive(robot, ["tau", "M", "qdd", "inverse_dynamics_derivatives", "forward_dynamics_derivatives"])
-    missing = dynamics.undefined()
-    assert set(missing) == {"inverse_dynamics_derivatives", "forward_dynamics_derivatives"}
-    assert {t.name for t in symdyn.registry.REGISTRY if not t.floating} == set(missing)
-    assert all("floating base" in str(exc) and "tangent" in str(exc) for exc in missing.values())
-    assert {"inverse_dynamics", "mass_matrix", "forward_dynamics"} <= set(dynamics.defined())
+def test_every_term_is_derived_on_a_free_flyer(tmp_path):
+    """No term is left out of a floating base any more; the mechanism that would leave one out
+    (`registry.Term.floating`) still names the floating base."""
+    assert all(t.floating for t in symdyn.registry.REGISTRY)
+    assert "floating base" in str(symdyn.terms.floating_undefined("mass_matrix"))
+
+
+@pytest.mark.slow
+def test_the_derivatives_of_a_floating_biped_match_pinocchio(tmp_path):
+    """[dtau/dq dtau/dv] and [dqdd/dq dqdd/dv dqdd/dtau] with the q columns in the tangent space (nv
+    of them): Pinocchio's computeRNEADerivatives and computeABADerivatives, to 1e-10, in NumPy and
+    compiled C; the derivative in the quaternion's own coordinates (nq columns) is not theirs."""
+    path, robot = biped(tmp_path)
+    dynamics = symdyn.derive(robot, ["inverse_dynamics_derivatives", "forward_dynamics_derivatives"])
+    assert dynamics.undefined() == {}
+    model, data = pinocchio_free_flyer(path)
+    n = robot.nv
+    for module in (dynamics.numpy(), dynamics.compiled()):
+        for seed in (7, 8):
+            q, v, a, tau = random_state(model, seed)
+            dtau = module.inverse_dynamics_derivatives(q, v, a)
+            assert dtau.shape == (n, 2 * n)
+            assert relative_error(dtau, np.hstack(pin.computeRNEADerivatives(model, data, q, v, a)[:2])) < 1e-10
+            dqdd = module.forward_dynamics_derivatives(q, v, tau)
+            assert relative_error(dqdd, np.hstack(pin.computeABADerivatives(model, data, q, v, tau))) < 1e-10
+    from symdyn.differentiation import jacobian_program
+
+    in_q = jacobian_program(dynamics.tau, list(dynamics.q) + list(dynamics.qd), "forward", "d", "")
+    assert in_q.shape == (n, robot.nq + n)
+    q, v, a, _ = random_state(model, 7)
+    theirs = pin.computeRNEADerivatives(model, data, q, v, a)[0]
+    assert relative_error(evaluate(in_q, q=q, qd=v, qdd=a)[:, 3:6], theirs[:, 3:6]) > 1e-3  # dquat, not dw
 
 
 def test_description_files_and_bundled_robots_float():
@@ -248,7 +270,7 @@ def test_the_command_line_floats_and_documents_the_sizes(tmp_path):
     assert result.returncode == 0, result.stderr
     header = (tmp_path / "out" / "test_dynamics.h").read_text()
     assert "TEST_NQ = 11" in header and "TEST_DOF = 10" in header and "q[11]: configuration" in header
-    assert "floating base: not available yet" in result.stderr and result.stderr.count("\n") == 1
+    assert result.stderr == ""  # every term: nothing left out
 
 
 def test_check_compares_with_pinocchio_and_simulate_refuses(tmp_path):
@@ -361,15 +383,15 @@ def floating_biped(tmp_path_factory):
     return path, robot, symdyn.derive(robot, FLOATING_TERMS)
 
 
-def pinocchio_extras(model, data, q, v, a) -> dict:
+def pinocchio_extras(model, data, q, v, a, tool="r_shin") -> dict:
     """Pinocchio's C, Y (symdyn's column order, `pinocchio_regressor`), rnea, the joint placements
-    oMi stacked, and the tool's (r_shin) Lambda = (J M^-1 J^T)^-1 and mu + p = Lambda (J M^-1 nle -
+    oMi stacked, and the tool frame's Lambda = (J M^-1 J^T)^-1 and mu + p = Lambda (J M^-1 nle -
     classical acceleration at a = 0), in LOCAL_WORLD_ALIGNED."""
     from casadi_pinocchio_helpers import pinocchio_regressor
 
     M = pin.crba(model, data, q)
     M = np.triu(M) + np.triu(M, 1).T
-    frame = model.getFrameId("r_shin")
+    frame = model.getFrameId(tool)
     J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
     Lambda = np.linalg.inv(J @ np.linalg.solve(M, J.T))
     nle = pin.nonLinearEffects(model, data, q, v).copy()
@@ -529,3 +551,31 @@ def test_every_target_writes_the_floating_terms(tmp_path):
     for target, results in got.items():
         for term, value in expected.items():
             assert relative_error(results[term], value) < 1e-12, (target, term)
+
+
+@pytest.mark.slow
+def test_solo12_floating_terms_match_pinocchio():
+    """The bundled solo12 (nv = 18, the tool frame on FL_FOOT): C, Y, Y_b beta = rnea, the link
+    poses and the task-space terms against Pinocchio's free-flyer model of the URDF, to 1e-10; the
+    base-parameter count is the rank of Pinocchio's stacked regressor."""
+    from casadi_pinocchio_helpers import pinocchio_regressor
+
+    robot = symdyn.load("solo12")
+    model, data = pinocchio_free_flyer(robot_file(SOLO))
+    assert [model.names[i] for i in range(1, model.njoints)] == [link.joint_name for link in robot.links]
+    dynamics = symdyn.derive(robot, FLOATING_TERMS)
+    base = dynamics.base_parameters
+    beta = np.array([float(x) for x in base.values])
+    for seed in (7, 8):
+        q, v, a, _ = random_state(model, seed)
+        expected = pinocchio_extras(model, data, q, v, a, tool="FL_FOOT")
+        C = evaluate(dynamics.C, q=q, qd=v)
+        assert relative_error(C, expected["C"]) < 1e-10 and relative_error(C @ v, expected["V"]) < 1e-10
+        assert relative_error(evaluate(dynamics["regressor"], q=q, qd=v, qdd=a), expected["Y"]) < 1e-10
+        assert relative_error(evaluate(dynamics["base_regressor"], q=q, qd=v, qdd=a) @ beta, expected["tau"]) < 1e-10
+        assert relative_error(evaluate(dynamics["link_poses"], q=q), expected["poses"]) < 1e-10
+        assert relative_error(evaluate(dynamics["task_inertia"], q=q), expected["Lambda"]) < 1e-10
+        assert relative_error(evaluate(dynamics["task_bias"], q=q, qd=v).ravel(), expected["mu_p"]) < 1e-10
+    W = np.vstack([pinocchio_regressor(pin, model, data, *random_state(model, seed)[:3]) for seed in range(20)])
+    singular = np.linalg.svd(W, compute_uv=False)
+    assert len(base) == int(np.sum(singular > 1e-9 * singular[0]))

@@ -15,6 +15,12 @@ triangle solved and mirrored. Friction and rotor inertia are included: rotor ine
 viscous friction as Fv on the diagonal of dtau/dqd; the Coulomb term Fc sign(qd) has derivative
 0 away from qd = 0 (undefined at qd = 0, where 0 is returned). The tip wrench is not an input.
 
+On a floating base the q columns are in the tangent space, as Pinocchio's (nv of them, not nq):
+the Jacobian in q's own coordinates times dq/ddelta at delta = 0 for q (+) delta = integrate(q,
+delta), the base's block (dp = R dv, dquat = 1/2 quat (dw; 0)), the identity for the joints
+(`tangent_map`); the quaternion's derivative is taken along the unit sphere, where the rotation
+formula is exact.
+
 The inverse-dynamics Jacobian is built in forward mode (one tangent per q_j, qd_j) and in reverse
 mode (one adjoint per tau_i), and the program with fewer operations is kept (`metadata["mode"]`):
 which one wins depends on the robot (forward on a UR5, reverse on 7-joint arms).
@@ -25,10 +31,12 @@ from __future__ import annotations
 import sympy as sp
 
 from ..differentiation import MODES, jacobian_program
-from ..program import Program
+from ..joints import quaternion_rotation
+from ..program import Merger, Program
 from .forward_dynamics import factored_bias
 
-__all__ = ["inverse_dynamics_jacobian", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "cost"]
+__all__ = ["inverse_dynamics_jacobian", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "cost",
+           "tangent_map"]
 
 
 def cost(program: Program) -> int:
@@ -46,7 +54,33 @@ def inverse_dynamics_jacobian(d, mode: str | None = None) -> Program:
     for m in (MODES if mode is None else (mode,)):
         J = jacobian_program(tau, wrt, m, "inverse_dynamics_derivatives", d.doc("inverse_dynamics_derivatives"))
         candidates.append(Program(J.name, J.inputs, J.assignments, J.outputs, J.doc, {"mode": m}))
-    return min(candidates, key=cost)
+    best = min(candidates, key=cost)
+    return tangent_map(d, best) if d.robot.floating else best
+
+
+def tangent_map(d, J: Program) -> Program:
+    """`J` = [dtau/dq dtau/dqd] with its nq q columns of a floating base mapped to the nv of the
+    tangent space: the position's columns times R (dp = R dv), the quaternion's times
+    1/2 [s 1 + [u]; -u^T] (dquat = 1/2 quat (dw; 0), quat = (u, s)), the joints' as they are."""
+    nq = len(d.q)
+    merger = Merger(set(d.q) | set(d.qd) | set(d.qdd) | set(d.parameters))
+    record = merger.record
+    out = merger.add(J)
+    x, y, z, w = d.q[3:7]
+    R = quaternion_rotation(x, y, z, w).applyfunc(record)
+    u = sp.Matrix([x, y, z])
+    quaternion = sp.Matrix.vstack(w * sp.eye(3) + sp.Matrix([[0, -z, y], [z, 0, -x], [-y, x, 0]]), -u.T) / 2
+    T = sp.zeros(nq, d.n)
+    T[0:3, 0:3] = R
+    T[3:7, 3:6] = quaternion
+    T[7:, 6:] = sp.eye(d.n - 6)
+    columns = []
+    for k in range(d.n):
+        rows = [r for r in range(nq) if T[r, k] != 0]
+        columns.append([record(sum((out[i, r] * T[r, k] for r in rows), sp.Integer(0))) for i in range(d.n)])
+    mapped = sp.Matrix(d.n, d.n, lambda i, k: columns[k][i]).row_join(out[:, nq:])
+    program = merger.program(J.name, J.inputs, mapped, J.doc)
+    return Program(program.name, program.inputs, program.assignments, program.outputs, program.doc, J.metadata)
 
 
 def inverse_dynamics_derivatives(d) -> Program:

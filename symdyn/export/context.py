@@ -68,7 +68,8 @@ def floating_note(robot) -> str:
             f"rows of tau are the net force and moment on the base). Joint k >= 1 of the joint order is q[k+6] "
             f"and qd[k+5]. C is Pinocchio's computeCoriolisMatrix (the base columns carry 1/2 M (v_b x e_j)); "
             f"the base body has ten standard parameters and no drive (rotor, friction) ones; the first pose of "
-            f"link_poses is the base's.")
+            f"link_poses is the base's; the derivatives' q columns are in the tangent space (nv of them, as "
+            f"Pinocchio's dtau_dq).")
 
 
 @dataclass(frozen=True)
