@@ -556,14 +556,14 @@ def test_every_target_writes_the_floating_terms(tmp_path):
 @pytest.mark.slow
 def test_solo12_floating_terms_match_pinocchio():
     """The bundled solo12 (nv = 18, the tool frame on FL_FOOT): C, Y, Y_b beta = rnea, the link
-    poses and the task-space terms against Pinocchio's free-flyer model of the URDF, to 1e-10; the
-    base-parameter count is the rank of Pinocchio's stacked regressor."""
+    poses, the task-space terms and the derivatives against Pinocchio's free-flyer model of the
+    URDF, to 1e-10; the base-parameter count is the rank of Pinocchio's stacked regressor."""
     from casadi_pinocchio_helpers import pinocchio_regressor
 
     robot = symdyn.load("solo12")
     model, data = pinocchio_free_flyer(robot_file(SOLO))
     assert [model.names[i] for i in range(1, model.njoints)] == [link.joint_name for link in robot.links]
-    dynamics = symdyn.derive(robot, FLOATING_TERMS)
+    dynamics = symdyn.derive(robot, FLOATING_TERMS + ("forward_dynamics_derivatives",))
     base = dynamics.base_parameters
     beta = np.array([float(x) for x in base.values])
     for seed in (7, 8):
@@ -576,6 +576,12 @@ def test_solo12_floating_terms_match_pinocchio():
         assert relative_error(evaluate(dynamics["link_poses"], q=q), expected["poses"]) < 1e-10
         assert relative_error(evaluate(dynamics["task_inertia"], q=q), expected["Lambda"]) < 1e-10
         assert relative_error(evaluate(dynamics["task_bias"], q=q, qd=v).ravel(), expected["mu_p"]) < 1e-10
+        F = evaluate(dynamics.F, qd=v).ravel()  # the URDF's joint friction, which Pinocchio's model has not
+        dtau = evaluate(dynamics["inverse_dynamics_derivatives"], q=q, qd=v, qdd=a)
+        assert relative_error(dtau, np.hstack(pin.computeRNEADerivatives(model, data, q, v, a)[:2])) < 1e-10
+        tau = pin.rnea(model, data, q, v, a)
+        dqdd = evaluate(dynamics["forward_dynamics_derivatives"], q=q, qd=v, tau=tau + F)
+        assert relative_error(dqdd, np.hstack(pin.computeABADerivatives(model, data, q, v, tau))) < 1e-10
     W = np.vstack([pinocchio_regressor(pin, model, data, *random_state(model, seed)[:3]) for seed in range(20)])
     singular = np.linalg.svd(W, compute_uv=False)
     assert len(base) == int(np.sum(singular > 1e-9 * singular[0]))
