@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import sympy as sp
 
+from .. import spatial
 from ..differentiation import MODES, jacobian_program
 from ..joints import quaternion_rotation
 from ..program import Merger, Program
@@ -59,8 +60,8 @@ def inverse_dynamics_jacobian(d, mode: str | None = None) -> Program:
 
 
 def tangent_map(d, J: Program) -> Program:
-    """`J` = [dtau/dq dtau/dqd] with its nq q columns of a floating base mapped to the nv of the
-    tangent space: the position's columns times R (dp = R dv), the quaternion's times
+    """`J` = [dtau/dq dtau/dqd] with its nq q columns of a floating base (the root's free-flyer,
+    q[0:7]) mapped to the nv of the tangent space: the position's columns times R (dp = R dv), the quaternion's times
     1/2 [s 1 + [u]; -u^T] (dquat = 1/2 quat (dw; 0), quat = (u, s)), the joints' as they are."""
     nq = len(d.q)
     merger = Merger(set(d.q) | set(d.qd) | set(d.qdd) | set(d.parameters))
@@ -69,7 +70,7 @@ def tangent_map(d, J: Program) -> Program:
     x, y, z, w = d.q[3:7]
     R = quaternion_rotation(x, y, z, w).applyfunc(record)
     u = sp.Matrix([x, y, z])
-    quaternion = sp.Matrix.vstack(w * sp.eye(3) + sp.Matrix([[0, -z, y], [z, 0, -x], [-y, x, 0]]), -u.T) / 2
+    quaternion = sp.Matrix.vstack(w * sp.eye(3) + spatial.skew(u), -u.T) / 2
     T = sp.zeros(nq, d.n)
     T[0:3, 0:3] = R
     T[3:7, 3:6] = quaternion

@@ -100,7 +100,7 @@ def standard_columns(d, record, qd, qdd, gravity: bool = True) -> list[list[sp.E
 
 
 def regressor(d):
-    """Y(q, qd, qdd), n x 14n (n x (14n - 4) on a floating base)."""
+    """Y(q, qd, qdd), n x 14n (nv x (14n - 4) on a floating base: ten columns for its body)."""
     record = d.recorder()
     columns = standard_columns(d, record, d.qd, d.qdd)
     Y = sp.Matrix(d.n, len(columns), lambda i, j: columns[j][i])
