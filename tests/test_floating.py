@@ -563,7 +563,7 @@ def test_solo12_floating_terms_match_pinocchio():
     robot = symdyn.load("solo12")
     model, data = pinocchio_free_flyer(robot_file(SOLO))
     assert [model.names[i] for i in range(1, model.njoints)] == [link.joint_name for link in robot.links]
-    dynamics = symdyn.derive(robot, FLOATING_TERMS + ("forward_dynamics_derivatives",))
+    dynamics = symdyn.derive(robot, FLOATING_TERMS + ("forward_dynamics_derivatives", "friction"))
     base = dynamics.base_parameters
     beta = np.array([float(x) for x in base.values])
     for seed in (7, 8):
