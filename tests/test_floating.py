@@ -473,14 +473,14 @@ def test_floating_base_parameters_are_the_rank_of_pinocchios_regressor(floating_
     assert np.linalg.matrix_rank(np.hstack([Yb, W]), tol=1e-9 * singular[0]) == len(base)
 
 
-def _cpp_harness(values: dict, state: dict) -> str:
-    """A C++ program calling every function of the header at `state` and printing each result
+def _cpp_harness(values: dict, functions: list, state: dict) -> str:
+    """A C++ program calling `functions` of the header at `state` and printing each result
     row-major, one line per function ("name v1 v2 ...")."""
     ns, lines = values["namespace"], [f'#include "{values["header"]}"', "#include <cstdio>", "", "int main()", "{"]
     for name, x in state.items():
         lines.append(f"    Eigen::Matrix<double, {len(x)}, 1> {name};")
         lines.append(f"    {name} << {', '.join(repr(float(v)) for v in x)};")
-    for fn in values["functions"]:
+    for fn in functions:
         args = ", ".join(a["name"] for a in fn["inputs"])
         lines += ["    {", f"        const auto r = {ns}::{fn['term']}({args});", f'        std::printf("{fn["term"]}");',
                   f"        for (int i = 0; i < {fn['output']['rows']}; ++i)",
@@ -495,8 +495,8 @@ def _printed(stdout: str) -> dict:
 
 @pytest.mark.slow
 def test_every_target_writes_the_floating_terms(tmp_path):
-    """C, Y, Y_b, the link poses, Lambda, mu + p and Craig's B and C of the floating biped in C++
-    (compiled strict), MATLAB (Octave), CasADi and NumPy agree at one state; the LaTeX report
+    """C, Y, Y_b, the link poses, Lambda, mu + p, Craig's B and C and the derivatives of the floating
+    biped in C++ (compiled strict), MATLAB (Octave), CasADi and NumPy agree at one state; the LaTeX report
     carries the base parameters; B [v v] + C_c [v^2] = nle - g (Pinocchio)."""
     import importlib.util
     import shutil
@@ -508,11 +508,11 @@ def test_every_target_writes_the_floating_terms(tmp_path):
     from symdyn.pipeline import generate_files
 
     path, robot = biped(tmp_path)
-    terms = FLOATING_TERMS + ("coriolis_b", "centrifugal_c")
+    terms = FLOATING_TERMS + ("coriolis_b", "centrifugal_c", "inverse_dynamics_derivatives", "forward_dynamics_derivatives")
     dynamics = symdyn.derive(robot, terms)
     model, data = pinocchio_free_flyer(path)
-    q, v, a, _ = random_state(model, 11)
-    state = {"q": q, "qd": v, "qdd": a}
+    q, v, a, tau = random_state(model, 11)
+    state = {"q": q, "qd": v, "qdd": a, "tau": tau}
     module = dynamics.numpy()
     functions = [fn for fn in cpp.context(dynamics)["functions"] if fn["term"] in terms]
     expected = {fn["term"]: np.ravel(getattr(module, fn["term"])(*[state[x["name"]] for x in fn["inputs"]])) for fn in functions}
@@ -533,7 +533,7 @@ def test_every_target_writes_the_floating_terms(tmp_path):
                      for fn in functions}
     if CXX_COMPILERS and eigen_include():
         values = cpp.context(dynamics)
-        (tmp_path / "out" / "main.cpp").write_text(_cpp_harness(values, state))
+        (tmp_path / "out" / "main.cpp").write_text(_cpp_harness(values, functions, state))
         build = subprocess.run([CXX_COMPILERS[0], *CXX_STRICT, "-O0", "-I", str(eigen_include()), "main.cpp", "-o", "main"],
                                cwd=tmp_path / "out", capture_output=True, text=True)
         assert build.returncode == 0 and not build.stderr, build.stderr[:4000]
