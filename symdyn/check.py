@@ -335,7 +335,7 @@ def _pinocchio_checks(dynamics, m, urdf, base, q, qd, qdd, tolerance) -> list[Re
     rotor_links = np.diag([float(link.gear_ratio**2 * link.motor_inertia) for link in robot.links])
     rotor = G_map.T @ rotor_links @ G_map  # G^T diag(Ia) G: diagonal without mimic joints
     P = joints.P
-    worst = {"M": 0.0, "G": 0.0, "V": 0.0, "tau": 0.0} | ({"C": 0.0} if coriolis else {})
+    worst = {"M": 0.0, "G": 0.0, "V": 0.0, "tau": 0.0}
     for qi, qdi, qddi in zip(q, qd, qdd):
         qp, qdp, qddp = joints.position(qi), P @ qdi, P @ qddi
         Mp = pin.crba(model, data, qp)
