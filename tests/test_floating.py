@@ -585,3 +585,20 @@ def test_solo12_floating_terms_match_pinocchio():
     W = np.vstack([pinocchio_regressor(pin, model, data, *random_state(model, seed)[:3]) for seed in range(20)])
     singular = np.linalg.svd(W, compute_uv=False)
     assert len(base) == int(np.sum(singular > 1e-9 * singular[0]))
+
+
+@pytest.mark.slow
+def test_a_floating_biped_in_its_base_parameters(tmp_path):
+    """parameters="base" on a free-flyer: M, tau and C written in beta (the base body's ten
+    inertial parameters among them, no drive), at beta's values equal to Pinocchio's."""
+    path, robot = biped(tmp_path)
+    dynamics = symdyn.derive(robot, ["M", "tau", "C"], parameters="base")
+    beta = np.array([float(x) for x in dynamics.base.values])
+    assert len(dynamics.parameters) == len(beta) and "Fv1" not in {s.name for s in dynamics.base.standard}
+    model, data = pinocchio_free_flyer(path)
+    for seed in (3, 4):
+        q, v, a, _ = random_state(model, seed)
+        M = pin.crba(model, data, q)
+        assert relative_error(evaluate(dynamics.M, q=q, p=beta), np.triu(M) + np.triu(M, 1).T) < 1e-10
+        assert relative_error(evaluate(dynamics.tau, q=q, qd=v, qdd=a, p=beta).ravel(), pin.rnea(model, data, q, v, a)) < 1e-10
+        assert relative_error(evaluate(dynamics.C, q=q, qd=v, p=beta), pin.computeCoriolisMatrix(model, data, q, v)) < 1e-10
