@@ -282,8 +282,7 @@ def test_printer_calls_unqualified_functions_and_the_sign_helper():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("robot", [pytest.param(name, marks=pytest.mark.slow) if name == "solo12" else name
-                                   for name in symdyn.robots.NAMES])  # every term of an 18-DOF free-flyer: minutes
+@pytest.mark.parametrize("robot", symdyn.robots.NAMES)
 def test_generated_headers_equal_the_generated_c(robot, tmp_path):
     """generated/<robot>/: the checked-in C++ header against the checked-in C, on random states."""
     from symdyn.pipeline import generated_dir
