@@ -320,8 +320,6 @@ def derive(
     terms = registry.selection(TERMS if terms is None else terms)
     if parameters not in ("model", "base"):
         raise ValueError(f"parameters must be 'model' or 'base', not {parameters!r}")
-    if robot.floating and parameters == "base":
-        raise ModelError(f"robot {robot.name!r}", "base-parameter derivations are not available for a floating base yet")
     if robot.mimic:
         if parameters == "base":
             raise ModelError(f"robot {robot.name!r}", "base-parameter derivations are not available for robots with mimic joints")
@@ -361,9 +359,9 @@ def derive(
 
 
 def floating_undefined(term: str) -> Undefined:
-    """Why `term` is left out of a floating-base model (`registry.Term.floating`)."""
-    return Undefined("floating base", "not available yet (on a free-flyer symdyn derives tau, M, V, G, F, "
-                     "forward dynamics, the energies, the tool pose, its Jacobians and Jdot qd)")
+    """Why `term` is left out of a floating-base model (`registry.Term.floating`; every term of
+    the registry is derived on a free-flyer today)."""
+    return Undefined("floating base", f"{term} is not available yet on a free-flyer")
 
 
 def _build_order(terms: list[str]) -> list[str]:

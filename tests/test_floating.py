@@ -160,7 +160,8 @@ def test_free_fall_and_the_net_wrench_on_the_base(tmp_path):
 
 def test_generated_c_and_numpy_take_q_of_size_nq(tmp_path):
     path, robot = biped(tmp_path)
-    dynamics = symdyn.derive(robot)
+    dynamics = symdyn.derive(robot, ["inverse_dynamics", "mass_matrix", "forward_dynamics", "kinetic_energy",
+                                     "potential_energy"])
     model, data = pinocchio_free_flyer(path)
     q, v, a, tau = random_state(model, 5)
     expected = pinocchio_terms(model, data, q, v, a, tau)
@@ -218,16 +219,38 @@ def test_talos_on_a_free_flyer_matches_pinocchio():
 
 
 # -- what is left out, the other readers, the command line ------------------------------------------
-def test_terms_not_yet_on_a_free_flyer_are_left_out_not_crashed(tmp_path):
-    _, robot = biped(tmp_path)
-    dynamics = symdyn.derive(robot)
-    missing = dynamics.undefined()
-    assert {"regressor", "coriolis_matrix", "task_inertia"} <= set(missing)
-    assert all("floating base" in str(exc) for exc in missing.values())
-    assert {"inverse_dynamics", "mass_matrix", "forward_dynamics", "forward_kinematics",
-            "jacobian", "jacobian_dot_qd"} <= set(dynamics.defined())
-    with pytest.raises(ModelError, match="floating base"):
-        symdyn.derive(robot, ["M"], parameters="base")
+def test_every_term_is_derived_on_a_free_flyer(tmp_path):
+    """No term is left out of a floating base any more; the mechanism that would leave one out
+    (`registry.Term.floating`) still names the floating base."""
+    assert all(t.floating for t in symdyn.registry.REGISTRY)
+    assert "floating base" in str(symdyn.terms.floating_undefined("mass_matrix"))
+
+
+@pytest.mark.slow
+def test_the_derivatives_of_a_floating_biped_match_pinocchio(tmp_path):
+    """[dtau/dq dtau/dv] and [dqdd/dq dqdd/dv dqdd/dtau] with the q columns in the tangent space (nv
+    of them): Pinocchio's computeRNEADerivatives and computeABADerivatives, to 1e-10, in NumPy and
+    compiled C; the derivative in the quaternion's own coordinates (nq columns) is not theirs."""
+    path, robot = biped(tmp_path)
+    dynamics = symdyn.derive(robot, ["inverse_dynamics_derivatives", "forward_dynamics_derivatives"])
+    assert dynamics.undefined() == {}
+    model, data = pinocchio_free_flyer(path)
+    n = robot.nv
+    for module in (dynamics.numpy(), dynamics.compiled()):
+        for seed in (7, 8):
+            q, v, a, tau = random_state(model, seed)
+            dtau = module.inverse_dynamics_derivatives(q, v, a)
+            assert dtau.shape == (n, 2 * n)
+            assert relative_error(dtau, np.hstack(pin.computeRNEADerivatives(model, data, q, v, a)[:2])) < 1e-10
+            dqdd = module.forward_dynamics_derivatives(q, v, tau)
+            assert relative_error(dqdd, np.hstack(pin.computeABADerivatives(model, data, q, v, tau))) < 1e-10
+    from symdyn.differentiation import jacobian_program
+
+    in_q = jacobian_program(dynamics.tau, list(dynamics.q) + list(dynamics.qd), "forward", "d", "")
+    assert in_q.shape == (n, robot.nq + n)
+    q, v, a, _ = random_state(model, 7)
+    theirs = pin.computeRNEADerivatives(model, data, q, v, a)[0]
+    assert relative_error(evaluate(in_q, q=q, qd=v, qdd=a)[:, 3:6], theirs[:, 3:6]) > 1e-3  # dquat, not dw
 
 
 def test_description_files_and_bundled_robots_float():
@@ -242,11 +265,12 @@ def test_description_files_and_bundled_robots_float():
 
 def test_the_command_line_floats_and_documents_the_sizes(tmp_path):
     (tmp_path / "biped.urdf").write_text(BIPED)
-    result = run_symdyn("generate", "biped.urdf", "--all-joints", "--floating", "--target", "c", "-o", "out", cwd=tmp_path)
+    result = run_symdyn("generate", "biped.urdf", "--all-joints", "--floating", "--target", "c", "-o", "out",
+                        "--terms", "tau,M,inverse_dynamics_derivatives", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     header = (tmp_path / "out" / "test_dynamics.h").read_text()
     assert "TEST_NQ = 11" in header and "TEST_DOF = 10" in header and "q[11]: configuration" in header
-    assert "floating base: not available yet" in result.stderr and result.stderr.count("\n") == 1
+    assert result.stderr == ""  # every term: nothing left out
 
 
 def test_check_compares_with_pinocchio_and_simulate_refuses(tmp_path):
@@ -254,6 +278,7 @@ def test_check_compares_with_pinocchio_and_simulate_refuses(tmp_path):
     result = run_symdyn("check", "biped.urdf", "--all-joints", "--floating", "--samples", "5", cwd=tmp_path)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "PASS  Pinocchio tau (free-flyer, on the URDF)" in result.stdout and "FAIL" not in result.stdout
+    assert "PASS  Pinocchio C (free-flyer, on the URDF)" in result.stdout and "PASS  Mdot - 2C skew" in result.stdout
     result = run_symdyn("simulate", "biped.urdf", "--all-joints", "--floating", "--duration", "0.1", cwd=tmp_path)
     assert result.returncode == 2 and result.stderr.count("\n") == 1
     assert "biped.urdf: symdyn simulate does not handle a floating base yet" in result.stderr
@@ -341,3 +366,239 @@ def test_the_tool_jacobians_of_a_floating_foot_match_pinocchio(tmp_path):
         pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
         a = pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
         assert relative_error(evaluate(d["jacobian_dot_qd"], q=q, qd=v).ravel(), a.vector) < 1e-10
+
+
+# -- C, the regressor, the link poses and the task-space terms on a free-flyer ------------------------
+FLOATING_TERMS = ("coriolis_matrix", "regressor", "base_regressor", "link_poses", "task_inertia", "task_bias")
+
+
+@pytest.fixture(scope="module")
+def floating_biped(tmp_path_factory):
+    """The biped with every joint, its tool frame on r_shin, and the terms above (with M, J, V, G,
+    Jdot qd that the task-space terms are built from)."""
+    path = tmp_path_factory.mktemp("floating") / "biped.urdf"
+    path.write_text(BIPED)
+    robot = read_urdf(path, floating=True, all_joints=True)
+    assert robot.frame("tool").link == len(robot.links) - 1
+    return path, robot, symdyn.derive(robot, FLOATING_TERMS)
+
+
+def pinocchio_extras(model, data, q, v, a, tool="r_shin") -> dict:
+    """Pinocchio's C, Y (symdyn's column order, `pinocchio_regressor`), rnea, the joint placements
+    oMi stacked, and the tool frame's Lambda = (J M^-1 J^T)^-1 and mu + p = Lambda (J M^-1 nle -
+    classical acceleration at a = 0), in LOCAL_WORLD_ALIGNED."""
+    from casadi_pinocchio_helpers import pinocchio_regressor
+
+    M = pin.crba(model, data, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    frame = model.getFrameId(tool)
+    J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
+    Lambda = np.linalg.inv(J @ np.linalg.solve(M, J.T))
+    nle = pin.nonLinearEffects(model, data, q, v).copy()
+    pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
+    acceleration = pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED).vector
+    return {
+        "C": pin.computeCoriolisMatrix(model, data, q, v).copy(),
+        "V": nle - pin.computeGeneralizedGravity(model, data, q),
+        "Y": pinocchio_regressor(pin, model, data, q, v, a),
+        "tau": pin.rnea(model, data, q, v, a).copy(),
+        "poses": np.vstack([data.oMi[i].homogeneous for i in range(1, model.njoints)]),
+        "Lambda": Lambda,
+        "mu_p": Lambda @ (J @ np.linalg.solve(M, nle) - acceleration),
+    }
+
+
+@pytest.mark.parametrize("target", ["numpy", "c"])
+def test_c_regressor_link_poses_and_task_terms_of_a_floating_biped_match_pinocchio(floating_biped, target):
+    """In the generated NumPy module and the compiled C: C = computeCoriolisMatrix (C v = nle - g),
+    Y = computeJointTorqueRegressor (the base's six rows and ten columns, no drive columns for
+    it) with Y pi = Y_b beta = rnea, the joint frames oMi (the base pose first), and the tool's
+    task-space inertia and bias, to 1e-10."""
+    path, robot, dynamics = floating_biped
+    module = dynamics.numpy() if target == "numpy" else dynamics.compiled()
+    model, data = pinocchio_free_flyer(path)
+    assert module.STANDARD_PARAMETERS[:11] == ("XX1", "XY1", "XZ1", "YY1", "YZ1", "ZZ1", "MX1", "MY1", "MZ1", "m1", "XX2")
+    assert len(module.STANDARD_PARAMETERS) == 10 + 14 * robot.dof - 14
+    for seed in (7, 8):
+        q, v, a, _ = random_state(model, seed)
+        expected = pinocchio_extras(model, data, q, v, a)
+        C = module.coriolis_matrix(q, v)
+        assert relative_error(C, expected["C"]) < 1e-10
+        assert relative_error(C @ v, expected["V"]) < 1e-10
+        Y = module.regressor(q, v, a)
+        assert relative_error(Y, expected["Y"]) < 1e-10
+        assert relative_error(Y @ np.asarray(module.STANDARD_VALUES), expected["tau"]) < 1e-10
+        assert relative_error(module.base_regressor(q, v, a) @ np.asarray(module.BASE_VALUES), expected["tau"]) < 1e-10
+        assert relative_error(module.link_poses(q), expected["poses"]) < 1e-10
+        assert relative_error(module.task_inertia(q), expected["Lambda"]) < 1e-10
+        assert relative_error(module.task_bias(q, v), expected["mu_p"]) < 1e-10
+
+
+def test_the_floating_coriolis_matrix_is_pinocchios_not_the_polarization(floating_biped):
+    """Mdot - 2C is skew-symmetric (Mdot by central differences along pin.integrate), and the base
+    columns carry the Hamel terms 1/2 M (v_b x e_j): the symmetric bilinear form of V alone (the
+    fixed-base construction) satisfies C v = V but is not Pinocchio's C and fails the skew test."""
+    path, _, dynamics = floating_biped
+    model, data = pinocchio_free_flyer(path)
+    q, v, _, _ = random_state(model, 9)
+    C = evaluate(dynamics.C, q=q, qd=v)
+    assert relative_error(C, pin.computeCoriolisMatrix(model, data, q, v)) < 1e-10
+    h = 1e-6
+    Mdot = (evaluate(dynamics.M, q=pin.integrate(model, q, h * v)) - evaluate(dynamics.M, q=pin.integrate(model, q, -h * v))) / (2 * h)
+    S = Mdot - 2 * C
+    assert relative_error(S, -S.T) < 1e-7
+    V = lambda x: evaluate(dynamics.V, q=q, qd=x).ravel()  # noqa: E731
+    polar = np.column_stack([(V(v + e) - V(v - e)) / 4 for e in np.eye(len(v))])
+    assert relative_error(polar @ v, V(v)) < 1e-12
+    assert relative_error(polar, C) > 1e-3
+    S = Mdot - 2 * polar
+    assert relative_error(S, -S.T) > 1e-3
+
+
+def test_floating_base_parameters_are_the_rank_of_pinocchios_regressor(floating_biped):
+    """The base parameters of a free-flyer: their count is the rank of Pinocchio's regressor (with
+    the joints' drive columns) stacked at random states; the base body keeps its ten (no rotor, no
+    friction), and Y_b spans Y."""
+    from casadi_pinocchio_helpers import pinocchio_regressor
+
+    path, robot, dynamics = floating_biped
+    model, data = pinocchio_free_flyer(path)
+    base = dynamics.base_parameters
+    states = [random_state(model, seed)[:3] for seed in range(12)]
+    W = np.vstack([pinocchio_regressor(pin, model, data, *x) for x in states])
+    singular = np.linalg.svd(W, compute_uv=False)
+    assert len(base) == int(np.sum(singular > 1e-9 * singular[0]))
+    assert not {"Ia1", "Fv1", "Fc1", "Fo1"} & {s.name for s in base.standard}
+    Yb = np.vstack([evaluate(dynamics.program("base_regressor"), q=q, qd=v, qdd=a) for q, v, a in states])
+    assert np.linalg.matrix_rank(np.hstack([Yb, W]), tol=1e-9 * singular[0]) == len(base)
+
+
+def _cpp_harness(values: dict, functions: list, state: dict) -> str:
+    """A C++ program calling `functions` of the header at `state` and printing each result
+    row-major, one line per function ("name v1 v2 ...")."""
+    ns, lines = values["namespace"], [f'#include "{values["header"]}"', "#include <cstdio>", "", "int main()", "{"]
+    for name, x in state.items():
+        lines.append(f"    Eigen::Matrix<double, {len(x)}, 1> {name};")
+        lines.append(f"    {name} << {', '.join(repr(float(v)) for v in x)};")
+    for fn in functions:
+        args = ", ".join(a["name"] for a in fn["inputs"])
+        lines += ["    {", f"        const auto r = {ns}::{fn['term']}({args});", f'        std::printf("{fn["term"]}");',
+                  f"        for (int i = 0; i < {fn['output']['rows']}; ++i)",
+                  f"            for (int j = 0; j < {fn['output']['cols']}; ++j)",
+                  '                std::printf(" %.17g", static_cast<double>(r(i, j)));', '        std::printf("\\n");', "    }"]
+    return "\n".join(lines + ["    return 0;", "}", ""])
+
+
+def _printed(stdout: str) -> dict:
+    return {line.split()[0]: np.array(line.split()[1:], float) for line in stdout.splitlines() if line.strip()}
+
+
+@pytest.mark.slow
+def test_every_target_writes_the_floating_terms(tmp_path):
+    """C, Y, Y_b, the link poses, Lambda, mu + p, Craig's B and C and the derivatives of the floating
+    biped in C++ (compiled strict), MATLAB (Octave), CasADi and NumPy agree at one state; the LaTeX report
+    carries the base parameters; B [v v] + C_c [v^2] = nle - g (Pinocchio)."""
+    import importlib.util
+    import shutil
+    import subprocess
+
+    from codegen_helpers import CXX_COMPILERS, CXX_STRICT, eigen_include
+    from symdyn.algorithms.configuration_space import pairs
+    from symdyn.export import cpp
+    from symdyn.pipeline import generate_files
+
+    path, robot = biped(tmp_path)
+    terms = FLOATING_TERMS + ("coriolis_b", "centrifugal_c", "inverse_dynamics_derivatives", "forward_dynamics_derivatives")
+    dynamics = symdyn.derive(robot, terms)
+    model, data = pinocchio_free_flyer(path)
+    q, v, a, tau = random_state(model, 11)
+    state = {"q": q, "qd": v, "qdd": a, "tau": tau}
+    module = dynamics.numpy()
+    functions = [fn for fn in cpp.context(dynamics)["functions"] if fn["term"] in terms]
+    expected = {fn["term"]: np.ravel(getattr(module, fn["term"])(*[state[x["name"]] for x in fn["inputs"]])) for fn in functions}
+    assert set(expected) == set(terms)
+    B, Cc = expected["coriolis_b"].reshape(robot.nv, -1), expected["centrifugal_c"].reshape(robot.nv, -1)
+    nle = pin.nonLinearEffects(model, data, q, v) - pin.computeGeneralizedGravity(model, data, q)
+    assert relative_error(B @ np.array([v[j] * v[k] for j, k in pairs(robot.nv)]) + Cc @ v**2, nle) < 1e-10
+    files = {k: c.decode() for k, c in generate_files(dynamics, ["cpp", "matlab", "casadi", "latex"]).items()}
+    (tmp_path / "out").mkdir()
+    for name, text in files.items():
+        (tmp_path / "out" / name).write_text(text)
+    assert "test_base_parameters.tex" in files and "base_parameters" in files["test_report.tex"]
+    got = {}
+    spec = importlib.util.spec_from_file_location("test_casadi", tmp_path / "out" / "test_casadi.py")
+    casadi_module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(casadi_module)
+    got["casadi"] = {fn["term"]: np.ravel(np.array(casadi_module.functions()[fn["term"]](*[state[x["name"]] for x in fn["inputs"]])))
+                     for fn in functions}
+    if CXX_COMPILERS and eigen_include():
+        values = cpp.context(dynamics)
+        (tmp_path / "out" / "main.cpp").write_text(_cpp_harness(values, functions, state))
+        build = subprocess.run([CXX_COMPILERS[0], *CXX_STRICT, "-O0", "-I", str(eigen_include()), "main.cpp", "-o", "main"],
+                               cwd=tmp_path / "out", capture_output=True, text=True)
+        assert build.returncode == 0 and not build.stderr, build.stderr[:4000]
+        got["cpp"] = _printed(subprocess.run(["./main"], cwd=tmp_path / "out", capture_output=True, text=True, check=True).stdout)
+    if shutil.which("octave-cli"):
+        script = [f"{name} = [{'; '.join(repr(float(x)) for x in value)}];" for name, value in state.items()]
+        for fn in functions:
+            args = ", ".join(x["name"] for x in fn["inputs"])
+            script.append(f"r = test_{fn['term']}({args}); printf('{fn['term']}'); printf(' %.17g', reshape(r.', 1, [])); printf('\\n');")
+        (tmp_path / "out" / "run_case.m").write_text("\n".join(script) + "\n")
+        run = subprocess.run(["octave-cli", "-qf", "--no-window-system", "--eval", "run_case"], cwd=tmp_path / "out",
+                             capture_output=True, text=True, timeout=300)
+        got["matlab"] = _printed(run.stdout)
+    assert {"casadi", "cpp", "matlab"} <= set(got) or not CXX_COMPILERS
+    for target, results in got.items():
+        for term, value in expected.items():
+            assert relative_error(results[term], value) < 1e-12, (target, term)
+
+
+@pytest.mark.slow
+def test_solo12_floating_terms_match_pinocchio():
+    """The bundled solo12 (nv = 18, the tool frame on FL_FOOT): C, Y, Y_b beta = rnea, the link
+    poses, the task-space terms and the derivatives against Pinocchio's free-flyer model of the
+    URDF, to 1e-10; the base-parameter count is the rank of Pinocchio's stacked regressor."""
+    from casadi_pinocchio_helpers import pinocchio_regressor
+
+    robot = symdyn.load("solo12")
+    model, data = pinocchio_free_flyer(robot_file(SOLO))
+    assert [model.names[i] for i in range(1, model.njoints)] == [link.joint_name for link in robot.links]
+    dynamics = symdyn.derive(robot, FLOATING_TERMS + ("forward_dynamics_derivatives", "friction"))
+    base = dynamics.base_parameters
+    beta = np.array([float(x) for x in base.values])
+    for seed in (7, 8):
+        q, v, a, _ = random_state(model, seed)
+        expected = pinocchio_extras(model, data, q, v, a, tool="FL_FOOT")
+        C = evaluate(dynamics.C, q=q, qd=v)
+        assert relative_error(C, expected["C"]) < 1e-10 and relative_error(C @ v, expected["V"]) < 1e-10
+        assert relative_error(evaluate(dynamics["regressor"], q=q, qd=v, qdd=a), expected["Y"]) < 1e-10
+        assert relative_error(evaluate(dynamics["base_regressor"], q=q, qd=v, qdd=a) @ beta, expected["tau"]) < 1e-10
+        assert relative_error(evaluate(dynamics["link_poses"], q=q), expected["poses"]) < 1e-10
+        assert relative_error(evaluate(dynamics["task_inertia"], q=q), expected["Lambda"]) < 1e-10
+        assert relative_error(evaluate(dynamics["task_bias"], q=q, qd=v).ravel(), expected["mu_p"]) < 1e-10
+        F = evaluate(dynamics.F, qd=v).ravel()  # the URDF's joint friction, which Pinocchio's model has not
+        dtau = evaluate(dynamics["inverse_dynamics_derivatives"], q=q, qd=v, qdd=a)
+        assert relative_error(dtau, np.hstack(pin.computeRNEADerivatives(model, data, q, v, a)[:2])) < 1e-10
+        tau = pin.rnea(model, data, q, v, a)
+        dqdd = evaluate(dynamics["forward_dynamics_derivatives"], q=q, qd=v, tau=tau + F)
+        assert relative_error(dqdd, np.hstack(pin.computeABADerivatives(model, data, q, v, tau))) < 1e-10
+    W = np.vstack([pinocchio_regressor(pin, model, data, *random_state(model, seed)[:3]) for seed in range(20)])
+    singular = np.linalg.svd(W, compute_uv=False)
+    assert len(base) == int(np.sum(singular > 1e-9 * singular[0]))
+
+
+@pytest.mark.slow
+def test_a_floating_biped_in_its_base_parameters(tmp_path):
+    """parameters="base" on a free-flyer: M, tau and C written in beta (the base body's ten
+    inertial parameters among them, no drive), at beta's values equal to Pinocchio's."""
+    path, robot = biped(tmp_path)
+    dynamics = symdyn.derive(robot, ["M", "tau", "C"], parameters="base")
+    beta = np.array([float(x) for x in dynamics.base.values])
+    assert len(dynamics.parameters) == len(beta) and "Fv1" not in {s.name for s in dynamics.base.standard}
+    model, data = pinocchio_free_flyer(path)
+    for seed in (3, 4):
+        q, v, a, _ = random_state(model, seed)
+        M = pin.crba(model, data, q)
+        assert relative_error(evaluate(dynamics.M, q=q, p=beta), np.triu(M) + np.triu(M, 1).T) < 1e-10
+        assert relative_error(evaluate(dynamics.tau, q=q, qd=v, qdd=a, p=beta).ravel(), pin.rnea(model, data, q, v, a)) < 1e-10
+        assert relative_error(evaluate(dynamics.C, q=q, qd=v, p=beta), pin.computeCoriolisMatrix(model, data, q, v)) < 1e-10
