@@ -22,10 +22,10 @@ import numpy as np
 from . import parameters
 from .terms import Dynamics
 
-__all__ = ["Result", "run_checks", "urdf_model", "JointMap", "FLOATING_TERMS", "configuration_rate"]
+__all__ = ["Result", "run_checks", "urdf_model", "JointMap", "CHECKED_FLOATING_TERMS", "configuration_rate"]
 
 #: the terms the checks of a floating base use (what `symdyn check` derives for one)
-FLOATING_TERMS = ("mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "inverse_dynamics",
+CHECKED_FLOATING_TERMS = ("mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "inverse_dynamics",
                   "forward_dynamics")
 
 

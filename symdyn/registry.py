@@ -53,7 +53,7 @@ class Term:
     tip: int = 0
     section: str = "dynamics"  # where show --terms and the LaTeX report print it: "dynamics" or "kinematics"
     joint_axes: str | None = None  # see the class docstring (robots with mimic joints)
-    floating: bool = False  # derived for a floating base (q of size nq, qd of size nv); else left out
+    floating: bool = False  # in the default set of a floating base (q of size nq, qd of size nv); else on request
 
 
 REGISTRY: tuple[Term, ...] = (
@@ -109,7 +109,7 @@ REGISTRY: tuple[Term, ...] = (
         "(Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) "
         "(Pinocchio computeRNEADerivatives)",
         ("q", "qd", "qdd"), "derivatives:inverse_dynamics_derivatives", requires=("inverse_dynamics",),
-        fragment="dtau", recursion=False, floating=True,
+        fragment="dtau", recursion=False,
     ),
     Term(
         "forward_dynamics_derivatives", "dqdd_dx", "\\partial\\ddot{q} / \\partial (q, \\dot{q}, \\tau)",
@@ -119,19 +119,19 @@ REGISTRY: tuple[Term, ...] = (
         "Pinocchio computeABADerivatives)",
         ("q", "qd", "tau"), "derivatives:forward_dynamics_derivatives",
         requires=("mass_matrix", "inverse_dynamics", "inverse_dynamics_derivatives"),
-        fragment="dqdd", recursion=False, floating=True,
+        fragment="dqdd", recursion=False,
     ),
     Term(
         "coriolis_b", "B", "B", "Coriolis coefficients", "B(q)",
         "B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) "
         "(Craig 6.8, the configuration-space form)",
-        ("q",), "configuration_space:coriolis_b", fragment="B", floating=True,
+        ("q",), "configuration_space:coriolis_b", fragment="B",
     ),
     Term(
         "centrifugal_c", "Cc", "C_{c}", "centrifugal coefficients", "C_{c}(q)",
         "C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) "
         "(Craig 6.8, the configuration-space form)",
-        ("q",), "configuration_space:centrifugal_c", fragment="Cc", floating=True,
+        ("q",), "configuration_space:centrifugal_c", fragment="Cc",
     ),
     Term(
         "kinetic_energy", "T", "T", "kinetic energy", "T(q, \\dot{q})",
@@ -148,14 +148,14 @@ REGISTRY: tuple[Term, ...] = (
         "regressor", "Y", "Y", "joint torque regressor", "Y(q, \\dot{q}, \\ddot{q})",
         "Y(q, qd, qdd) with tau = Y pi, linear in the 14 standard parameters per joint "
         "(XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo; Khalil & Dombre 14.2)",
-        ("q", "qd", "qdd"), "regressor:regressor", fragment="Y", joint_axes="rows", floating=True,
+        ("q", "qd", "qdd"), "regressor:regressor", fragment="Y", joint_axes="rows",
     ),
     Term(
         "base_regressor", "Y_b", "Y_{b}", "base regressor", "Y_{b}(q, \\dot{q}, \\ddot{q})",
         "Y_b(q, qd, qdd) with tau = Y_b beta, the columns of Y that the base parameters beta keep "
         "(Gautier & Khalil 1990)",
         ("q", "qd", "qdd"), "base_parameters:base_regressor", requires=("regressor",), fragment="Yb",
-        recursion=False, floating=True,
+        recursion=False,
     ),
     Term(
         "forward_kinematics", "T", "T", "tool pose", "{}^{0}T_{\\mathrm{tool}}(q)",
@@ -231,6 +231,10 @@ TERMS_BY_NAME: dict[str, Term] = {t.name: t for t in REGISTRY}
 TERMS: tuple[str, ...] = tuple(t.name for t in REGISTRY if t.recursion)
 # the functions of every code target, in this order
 FUNCTIONS: tuple[str, ...] = tuple(t.name for t in REGISTRY if t.exported)
+# a floating base's default set (the others on request: B and C of Craig's form and the regressors,
+# O(nv^3) and O(nv^2) entries, and the derivatives, are most of an 18-DOF quadruped's code)
+FLOATING_TERMS: tuple[str, ...] = tuple(t.name for t in REGISTRY if t.recursion and t.floating)
+FLOATING_FUNCTIONS: tuple[str, ...] = tuple(t.name for t in REGISTRY if t.exported and t.floating)
 # the terms printed in closed form (show --terms, the LaTeX report)
 CLOSED_FORM_TERMS: tuple[str, ...] = tuple(t.name for t in REGISTRY if t.closed_form)
 

@@ -151,9 +151,6 @@ class Dynamics:
                 derived = ", ".join(t for t in self.programs) or "nothing"
                 raise ValueError(f"{name} ({term.letter}) was not derived: derive() was run with {derived}; "
                                  f"derive(robot) derives {', '.join(TERMS)}, or name it: derive(robot, [{name!r}, ...])")
-            if self.robot.floating and not term.floating:
-                self._undefined[name] = floating_undefined(name)
-                raise self._undefined[name]
             self.require(term.requires, name)
             try:
                 context = Derivation(self.robot, self.method, self.trig, {r: self.program(r) for r in term.requires},
@@ -310,14 +307,18 @@ def derive(
     `terms` names the terms by name or letter, as a list or one string (`"mass_matrix"`,
     `["M", "G"]`, `"M,V,G"`); what they require is derived too, and the code targets write those
     functions only (`Dynamics.exports`). By default the recursion terms (`registry.TERMS`) are
-    derived and every function is written.
+    derived and every function is written; on a floating base those of `registry.FLOATING_TERMS`
+    and `FLOATING_FUNCTIONS` (Craig's B and C, the regressors and the derivatives on request).
     `method` is "craig" (Craig 6.5) or "modern_robotics" (Lynch & Park 8.3); the Coriolis matrix
     needs the bilinear form, which only "craig" provides. `parameters="base"` writes every term in
     the robot's base parameters beta instead of its own inertial and drive data (the free
     parameters p are then beta and the geometry's symbols): M, V, G as linear combinations of beta,
     the short closed forms textbooks print."""
-    written = exports(terms)
-    terms = registry.selection(TERMS if terms is None else terms)
+    if terms is None and robot.floating:  # the rest on request: registry.Term.floating
+        written, terms = registry.FLOATING_FUNCTIONS, list(registry.FLOATING_TERMS)
+    else:
+        written = exports(terms)
+        terms = registry.selection(TERMS if terms is None else terms)
     if parameters not in ("model", "base"):
         raise ValueError(f"parameters must be 'model' or 'base', not {parameters!r}")
     if robot.mimic:
@@ -343,9 +344,6 @@ def derive(
     for term in _build_order(terms):
         if term in context.programs:
             continue
-        if robot.floating and not registry.term(term).floating:
-            undefined[term] = floating_undefined(term)
-            continue
         context.report(term)
         start = time.perf_counter()
         context.programs[term] = registry.builder(term)(context)
@@ -356,12 +354,6 @@ def derive(
                         context.parameters, context.trig, seconds, method, collect, base, written)
     dynamics._undefined.update(undefined)
     return dynamics
-
-
-def floating_undefined(term: str) -> Undefined:
-    """Why `term` is left out of a floating-base model (`registry.Term.floating`; every term of
-    the registry is derived on a free-flyer today)."""
-    return Undefined("floating base", f"{term} is not available yet on a free-flyer")
 
 
 def _build_order(terms: list[str]) -> list[str]:

@@ -219,11 +219,19 @@ def test_talos_on_a_free_flyer_matches_pinocchio():
 
 
 # -- what is left out, the other readers, the command line ------------------------------------------
-def test_every_term_is_derived_on_a_free_flyer(tmp_path):
-    """No term is left out of a floating base any more; the mechanism that would leave one out
-    (`registry.Term.floating`) still names the floating base."""
-    assert all(t.floating for t in symdyn.registry.REGISTRY)
-    assert "floating base" in str(symdyn.terms.floating_undefined("mass_matrix"))
+def test_a_free_flyer_derives_its_default_set_and_the_rest_on_request(tmp_path):
+    """By default a floating base derives and exports `registry.FLOATING_TERMS` and
+    `FLOATING_FUNCTIONS` (no B, C of Craig's form, regressors or derivatives); a term named is
+    derived all the same."""
+    _, robot = biped(tmp_path)
+    dynamics = symdyn.derive(robot)
+    assert tuple(dynamics.programs) == symdyn.registry.FLOATING_TERMS
+    assert dynamics.exports == symdyn.registry.FLOATING_FUNCTIONS
+    assert "coriolis_b" not in dynamics.exports and "mass_matrix" in dynamics.exports
+    assert "forward_dynamics" in dynamics.exports and "centroidal_momentum_matrix" in dynamics.exports
+    asked = symdyn.derive(robot, ["centrifugal_c"])
+    assert asked.exports == ("centrifugal_c",) and asked.undefined() == {}
+    assert asked.program("centrifugal_c").shape == (robot.nv, robot.nv)
 
 
 @pytest.mark.slow
@@ -369,7 +377,7 @@ def test_the_tool_jacobians_of_a_floating_foot_match_pinocchio(tmp_path):
 
 
 # -- C, the regressor, the link poses and the task-space terms on a free-flyer ------------------------
-FLOATING_TERMS = ("coriolis_matrix", "regressor", "base_regressor", "link_poses", "task_inertia", "task_bias")
+NEW_FLOATING_TERMS = ("coriolis_matrix", "regressor", "base_regressor", "link_poses", "task_inertia", "task_bias")
 
 
 @pytest.fixture(scope="module")
@@ -380,7 +388,7 @@ def floating_biped(tmp_path_factory):
     path.write_text(BIPED)
     robot = read_urdf(path, floating=True, all_joints=True)
     assert robot.frame("tool").link == len(robot.links) - 1
-    return path, robot, symdyn.derive(robot, FLOATING_TERMS)
+    return path, robot, symdyn.derive(robot, NEW_FLOATING_TERMS)
 
 
 def pinocchio_extras(model, data, q, v, a, tool="r_shin") -> dict:
@@ -508,7 +516,7 @@ def test_every_target_writes_the_floating_terms(tmp_path):
     from symdyn.pipeline import generate_files
 
     path, robot = biped(tmp_path)
-    terms = FLOATING_TERMS + ("coriolis_b", "centrifugal_c", "inverse_dynamics_derivatives", "forward_dynamics_derivatives")
+    terms = NEW_FLOATING_TERMS + ("coriolis_b", "centrifugal_c", "inverse_dynamics_derivatives", "forward_dynamics_derivatives")
     dynamics = symdyn.derive(robot, terms)
     model, data = pinocchio_free_flyer(path)
     q, v, a, tau = random_state(model, 11)
@@ -563,7 +571,7 @@ def test_solo12_floating_terms_match_pinocchio():
     robot = symdyn.load("solo12")
     model, data = pinocchio_free_flyer(robot_file(SOLO))
     assert [model.names[i] for i in range(1, model.njoints)] == [link.joint_name for link in robot.links]
-    dynamics = symdyn.derive(robot, FLOATING_TERMS + ("forward_dynamics_derivatives", "friction"))
+    dynamics = symdyn.derive(robot, NEW_FLOATING_TERMS + ("forward_dynamics_derivatives", "friction"))
     base = dynamics.base_parameters
     beta = np.array([float(x) for x in base.values])
     for seed in (7, 8):

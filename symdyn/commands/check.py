@@ -31,12 +31,12 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from ..check import FLOATING_TERMS, run_checks
+    from ..check import CHECKED_FLOATING_TERMS, run_checks
     from ..terms import derive
 
     robot = load_robot(args)
     progress = Progress(args.quiet, args.verbose)
-    dynamics = derive(robot, FLOATING_TERMS if robot.floating else None, progress=progress.derivation())
+    dynamics = derive(robot, CHECKED_FLOATING_TERMS if robot.floating else None, progress=progress.derivation())
     check_defined(dynamics, args)
     urdf = args.source if os.path.splitext(args.source)[1].lower() == ".urdf" else None
     results = run_checks(dynamics, samples=args.samples, seed=args.seed, urdf=urdf, base=args.base, progress=progress)
