@@ -148,6 +148,10 @@ class Program:
 
     def operations(self) -> dict[str, int]:
         """Multiplications, additions and function calls of the whole program."""
+        return dict(self._operations)
+
+    @cached_property
+    def _operations(self) -> dict[str, int]:
         total = {"mul": 0, "add": 0, "fn": 0}
         for expr in [e for _, e in self.assignments] + list(self.outputs):
             for k, v in count_operations(expr).items():

@@ -14,6 +14,7 @@ unconstrained robot and `symdyn.mimic` carries each program to the independent j
 from __future__ import annotations
 
 import time
+import weakref
 from dataclasses import dataclass, field
 from typing import Callable, Iterable
 
@@ -21,6 +22,7 @@ import sympy as sp
 
 from . import mimic, registry
 from .algorithms import rnea
+from .inertia import origin_inertias
 from .algorithms.friction import drive, friction_expressions
 from .kinematics import JointTransforms
 from .model import ModelError, Robot, Undefined
@@ -66,6 +68,9 @@ class Derivation:
         self.programs = {} if programs is None else programs
         self.progress = progress
         self.reserved = set(self.q) | set(self.qd) | set(self.qdd) | set(self.f_tip) | set(self.parameters)
+        # per recorder, the joint transforms and the regrouped bodies every run of the recursion on
+        # it shares (a later run would record the same expressions again, each one a table hit)
+        self._shared: "weakref.WeakKeyDictionary[Recorder, dict]" = weakref.WeakKeyDictionary()
 
     def report(self, stage: str) -> None:
         if self.progress:
@@ -83,8 +88,19 @@ class Derivation:
         if self.bodies is not None:
             options.setdefault("bodies", self.bodies)
         if self.method == "craig":
-            return rnea.craig(self.robot, self.q, velocity, acceleration, record=record,
-                                      kinematics=self.kinematics(record), **options)
+            shared = self._shared.setdefault(record, {}) if isinstance(record, Recorder) else {}
+            kinematics = options.pop("kinematics", None)
+            if kinematics is None:
+                if "kinematics" not in shared:
+                    shared["kinematics"] = self.kinematics(record)
+                kinematics = shared["kinematics"]
+            if options.get("bodies") is None:
+                regroup = options.pop("regroup", True)
+                if ("bodies", regroup) not in shared:
+                    shared["bodies", regroup] = origin_inertias(self.robot, record, regroup)
+                options["bodies"] = shared["bodies", regroup]
+            return rnea.craig(self.robot, self.q, velocity, acceleration, record=record, kinematics=kinematics,
+                              **options)
         if "qd2" in options:
             raise ValueError("the Coriolis matrix needs method='craig'")
         return rnea.modern_robotics(self.robot, self.q, velocity, acceleration, record=record, **options)

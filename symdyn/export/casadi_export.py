@@ -44,7 +44,7 @@ from ..program import Program
 from ..terms import Dynamics
 from .context import FUNCTIONS, OUTPUTS, exported, floating_note, has_base_parameters, joint_identifiers
 from .manifest import model_hash
-from .printing import PYTHON_RESERVED, Namer, float_text, identifier
+from .printing import PYTHON_RESERVED, Namer, float_text, identifier, negative_number
 from .templating import render
 
 __all__ = [
@@ -126,11 +126,11 @@ class CasadiLowering(Printer):
         groups: dict = {}  # |coefficient| -> [(negative, rest)], in order of first appearance
         for term in expr.args:
             c, rest = term.as_coeff_Mul()
-            groups.setdefault(abs(c) if rest != 1 else ("number", term), []).append((c < 0, rest))
+            groups.setdefault(abs(c) if rest is not sp.S.One else ("number", term), []).append((negative_number(c), rest))
         items = []
         for key, members in groups.items():
             if isinstance(key, tuple):
-                items.append((key[1] < 0, self._print_Number(abs(key[1]))))
+                items.append((negative_number(key[1]), self._print_Number(abs(key[1]))))
                 continue
             negative, inner = self._signed_sum([(neg, self._print(rest)) for neg, rest in members])
             items.append((negative, inner if key == 1 else self._mul(inner, self._print_Number(key))))
@@ -149,7 +149,7 @@ class CasadiLowering(Printer):
         numerator, denominator = [], []
         for factor in factors:
             base, exponent = factor.as_base_exp()
-            if exponent.is_Number and exponent < 0:
+            if exponent.is_Number and negative_number(exponent):
                 denominator.append(base if exponent == -1 else sp.Pow(base, -exponent))
             else:
                 numerator.append(factor)
@@ -161,15 +161,15 @@ class CasadiLowering(Printer):
             value = self._div(value, self._product(denominator))
         if magnitude != 1:
             value = self._mul(value, self._print_Number(magnitude))
-        return self._neg(value) if c < 0 else value
+        return self._neg(value) if negative_number(c) else value
 
     def _print_Pow(self, expr):
         base, exponent = expr.args
-        if exponent.is_Integer and exponent > 0:
+        if exponent.is_Integer and exponent.p > 0:
             return self._pow(self._print(base), int(exponent))
         if exponent == sp.Rational(1, 2):
             return self._call("sqrt", self._print(base))
-        if exponent.is_Number and exponent < 0:
+        if exponent.is_Number and negative_number(exponent):
             return self._div(self._print_Number(sp.Integer(1)), self._print(sp.Pow(base, -exponent)))
         if exponent.is_Number:
             return self._pow(self._print(base), float(exponent))

@@ -14,7 +14,6 @@ and parameter order. Runs in GNU Octave and in MATLAB R2016b or later (implicit 
 from __future__ import annotations
 
 from sympy.printing.octave import OctaveCodePrinter
-from sympy.printing.precedence import PRECEDENCE
 
 from .. import __version__, registry
 from .context import FUNCTIONS, INPUT_DOCS, floating_note, function_context, joint_identifiers, tip_context
@@ -33,15 +32,7 @@ class MatlabPrinter(CodePrinting, OctaveCodePrinter):
     """MATLAB/Octave, element-wise on rows of samples: repr-exact doubles, x.*x for integer powers,
     `.*` and `./` between variables."""
 
-    def _print_Pow(self, expr):
-        base, exp = expr.args
-        if exp.is_Integer and exp != 0 and abs(int(exp)) <= 8:
-            factor = self.parenthesize(base, PRECEDENCE["Mul"])
-            if abs(int(exp)) == 1:
-                return f"1.0./{factor}"
-            product = "(" + ".*".join([factor] * abs(int(exp))) + ")"
-            return product if exp > 0 else f"1.0./{product}"
-        return OctaveCodePrinter._print_Pow(self, expr)
+    elementwise = True
 
 
 def file_name(robot_name: str, function: str) -> str:
