@@ -32,8 +32,10 @@ def no_record(x, name=None):
 
 
 def named_vector(record: Hook, v) -> sp.Matrix:
-    """Every component of `v` through the hook."""
-    return sp.Matrix([record(x) for x in v])
+    """Every component of `v` through the hook (a column; built from the flat list directly, which
+    SymPy's Matrix([...]) takes twice as long to parse)."""
+    entries = [sp.sympify(record(x)) for x in v]
+    return sp.Matrix._new(len(entries), 1, entries, copy=False) if entries else sp.Matrix(entries)
 
 
 def is_trivial(expr: sp.Expr) -> bool:

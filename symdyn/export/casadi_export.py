@@ -34,6 +34,7 @@ factored, `c a + c b -> c (a + b)`. Both end with `casadi.cse` on the outputs.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import Callable, Mapping
 
 import casadi as ca
@@ -102,6 +103,33 @@ def coulomb_function(coulomb: str, eps: float) -> Callable:
     raise ValueError(f"coulomb must be one of {COULOMB}, got {coulomb!r}")
 
 
+@lru_cache(maxsize=1 << 16)
+def _sum_plan(expr) -> tuple:
+    """How `CasadiLowering` folds a sum: (|coefficient|, ((negative, rest), ...)) per coefficient in
+    order of first appearance, (("number", term), ()) for a number term. Cached: the SX builder and
+    the code printer lower the same expressions."""
+    groups: dict = {}
+    for term in expr.args:
+        c, rest = term.as_coeff_Mul()
+        groups.setdefault(abs(c) if rest is not sp.S.One else ("number", term), []).append((negative_number(c), rest))
+    return tuple((key, tuple(members) if not isinstance(key, tuple) else ()) for key, members in groups.items())
+
+
+@lru_cache(maxsize=1 << 16)
+def _product_plan(expr) -> tuple:
+    """How `CasadiLowering` folds a product: (numerator factors, denominator factors, |coefficient|,
+    negative); cached as `_sum_plan`."""
+    c, factors = expr.as_coeff_mul()
+    numerator, denominator = [], []
+    for factor in factors:
+        base, exponent = factor.as_base_exp()
+        if exponent.is_Number and negative_number(exponent):
+            denominator.append(base if exponent == -1 else sp.Pow(base, -exponent))
+        else:
+            numerator.append(factor)
+    return tuple(numerator), tuple(denominator), abs(c), negative_number(c)
+
+
 class CasadiLowering(Printer):
     """SymPy -> CasADi operations, shared by the SX builder and the code printer.
 
@@ -123,12 +151,8 @@ class CasadiLowering(Printer):
         return negative, total
 
     def _print_Add(self, expr):
-        groups: dict = {}  # |coefficient| -> [(negative, rest)], in order of first appearance
-        for term in expr.args:
-            c, rest = term.as_coeff_Mul()
-            groups.setdefault(abs(c) if rest is not sp.S.One else ("number", term), []).append((negative_number(c), rest))
         items = []
-        for key, members in groups.items():
+        for key, members in _sum_plan(expr):
             if isinstance(key, tuple):
                 items.append((negative_number(key[1]), self._print_Number(abs(key[1]))))
                 continue
@@ -145,15 +169,7 @@ class CasadiLowering(Printer):
         return value
 
     def _print_Mul(self, expr):
-        c, factors = expr.as_coeff_mul()
-        numerator, denominator = [], []
-        for factor in factors:
-            base, exponent = factor.as_base_exp()
-            if exponent.is_Number and negative_number(exponent):
-                denominator.append(base if exponent == -1 else sp.Pow(base, -exponent))
-            else:
-                numerator.append(factor)
-        magnitude = abs(c)
+        numerator, denominator, magnitude, negative = _product_plan(expr)
         value = self._product(numerator)
         if value is None:
             value, magnitude = self._print_Number(magnitude), 1
@@ -161,7 +177,7 @@ class CasadiLowering(Printer):
             value = self._div(value, self._product(denominator))
         if magnitude != 1:
             value = self._mul(value, self._print_Number(magnitude))
-        return self._neg(value) if negative_number(c) else value
+        return self._neg(value) if negative else value
 
     def _print_Pow(self, expr):
         base, exponent = expr.args

@@ -140,7 +140,7 @@ _UNARY = 0.5 * (_POW + _MUL)  # SymPy's weight of a unary minus in C-like printe
 _TEMPLATED = (sp.sin, sp.cos, sp.tan, sp.asin, sp.acos, sp.atan, sp.sinh, sp.cosh, sp.tanh, sp.exp, sp.log,
               sp.sign, sp.Abs)
 _PLACEHOLDERS = (sp.Symbol("symdyn_placeholder_a"), sp.Symbol("symdyn_placeholder_b"))
-_TEMPLATES: dict[tuple[type, type], tuple[str, ...] | None] = {}
+_TEMPLATES: dict[tuple, tuple[str, ...] | None] = {}
 
 
 class CodePrinting:
@@ -161,9 +161,11 @@ class CodePrinting:
         # print took a third of the printing time
         super().__init__({"order": "none", **(settings or {})})
         self._names = dict(names or {})
+        self._templates_key = (type(self), repr(sorted(self._settings.items(), key=lambda item: item[0])))
 
     def doprint(self, expr, assign_to=None):
-        if assign_to is None and isinstance(expr, sp.Basic) and self._settings.get("human", True):
+        if (assign_to is None and isinstance(expr, sp.Basic) and self._settings.get("human", True)
+                and self._settings.get("order") == "none"):
             try:
                 return self._text(expr)
             except _Unsupported:
@@ -173,7 +175,7 @@ class CodePrinting:
     def _template(self, function: type) -> tuple[str, ...] | None:
         """The printer's text of `function(a)` split around `a`, if that text holds for any `a`
         (checked on a sum, a negation and a product), else None."""
-        key = (type(self), function)
+        key = (*self._templates_key, function)  # the printer's settings may name the functions
         if key not in _TEMPLATES:
             a, b = _PLACEHOLDERS
             probe = type(self)(dict(self._settings), names={a: a.name, b: b.name})
