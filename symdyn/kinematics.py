@@ -21,6 +21,20 @@ from .program import Hook, named_vector, no_record
 __all__ = ["JointTransforms"]
 
 
+def _times(rows, v) -> list:
+    """The product of a 3x3 matrix (`rows`, nested lists) and a vector, entry for entry the
+    expressions SymPy's Matrix product builds (the sum of the products of the non-zero entries in
+    column order, a numeric zero as 0) without its conversions to and from a DomainMatrix, which
+    took most of the time of the recursion's rotations."""
+    v = [sp.sympify(x) for x in v]
+    nonzero = [k for k, x in enumerate(v) if x != 0]
+    out = []
+    for row in rows:
+        value = sp.Add(*[row[k] * v[k] for k in nonzero if row[k] != 0])
+        out.append(value if value else sp.S.Zero)
+    return out
+
+
 class JointTransforms:
     """Per joint: cosine and sine of theta_i = q_i + offset_i as named intermediates, and the maps
     v -> ^{p}_{i}R v and v -> ^{i}_{p}R v that first apply the constant part, then the joint.
@@ -35,6 +49,7 @@ class JointTransforms:
         self._Rj: dict[int, sp.Matrix] = {}
         self._P: dict[int, sp.Matrix] = {}
         self._pose: dict[int, tuple[sp.Matrix, sp.Matrix]] = {}
+        self._rows: dict[tuple[str, int], list] = {}  # the rotations' entries as nested lists
 
     def _trig(self, expr, kind: str, i: int):
         coeff, rest = expr.as_coeff_Mul()
@@ -78,16 +93,24 @@ class JointTransforms:
             translation = link.joint_model.translation(link.axis) * (self.q[i] + link.offset)
         return spatial.transform(self.joint_rotation(i), translation)
 
+    def _rotation_rows(self, kind: str, i: int) -> list:
+        """The rows of X_tree_i's rotation ("tree"), of the joint's ("joint"), or of their
+        transposes ("tree^T", "joint^T")."""
+        key = (kind, i)
+        if key not in self._rows:
+            R = self.robot.links[i].X_tree[:3, :3] if kind.startswith("tree") else self.joint_rotation(i)
+            self._rows[key] = (R.T if kind.endswith("^T") else R).tolist()
+        return self._rows[key]
+
     def to_child(self, i: int, v) -> sp.Matrix:
         """^{i}_{p}R v: a vector of the parent's frame in link i's joint frame."""
-        R_tree = self.robot.links[i].X_tree[:3, :3]
-        u = named_vector(self.record, R_tree.T * sp.Matrix(v))
-        return named_vector(self.record, self.joint_rotation(i).T * u)
+        u = named_vector(self.record, _times(self._rotation_rows("tree^T", i), v))
+        return named_vector(self.record, _times(self._rotation_rows("joint^T", i), u))
 
     def to_parent(self, i: int, v) -> sp.Matrix:
         """^{p}_{i}R v: a vector of link i's joint frame in the parent's frame."""
-        u = named_vector(self.record, self.joint_rotation(i) * sp.Matrix(v))
-        return named_vector(self.record, self.robot.links[i].X_tree[:3, :3] * u)
+        u = named_vector(self.record, _times(self._rotation_rows("joint", i), v))
+        return named_vector(self.record, _times(self._rotation_rows("tree", i), u))
 
     def origin(self, i: int) -> sp.Matrix:
         """^{p}P_{i}: the origin of joint frame i in the parent's joint frame."""
