@@ -4,8 +4,10 @@ A name taken from a robot description (robot, link, joint, parameter) never reac
 as it is: `identifier` turns it into a valid identifier and `Namer` makes the identifiers of one
 scope unique and keeps them off a target's reserved words. `CodePrinting` is mixed into a SymPy code
 printer so that floats print repr-exact (shortest text that reads back to the same double), integer
-powers print as products (x*x, not pow(x, 2)), and every symbol prints under its given identifier.
-`code` turns a `Program` into the pieces a template needs: input loads, statements and outputs.
+powers print as products (x*x, not pow(x, 2)), and every symbol prints under its given identifier;
+it prints the programs' straight-line subset itself, as SymPy's printer would, byte for byte.
+`code` turns a `Program` into the pieces a template needs: input loads, statements and outputs
+(what does not depend on the target, `_analysis`, once per program).
 """
 
 from __future__ import annotations
