@@ -201,7 +201,8 @@ def _drives(robot) -> list:
 
 def _kinematic_checks(dynamics, m, extra, q, qd, rng, tolerance) -> list[Result]:
     """The tool frame's kinematics: J qd is the derivative of the pose along qd, Jdot qd that of
-    J qd (central differences), J_tool^T f_tip the tip wrench inverse dynamics adds, and Lambda
+    J qd (central differences), J_tool^T f_tip (sum_k J_k^T f_k on several tips) the tip wrench
+    inverse dynamics adds, and Lambda
     the inverse of J M^-1 J^T in the task rows."""
     results = []
     h = 1e-6
@@ -214,11 +215,13 @@ def _kinematic_checks(dynamics, m, extra, q, qd, rng, tolerance) -> list[Result]
     Jqd = lambda x: np.einsum("...ij,...j->...i", m.jacobian(x, **extra), qd)  # noqa: E731
     error = _relative(m.jacobian_dot_qd(q, qd, **extra), (Jqd(q + h * qd) - Jqd(q - h * qd)) / (2 * h))
     results.append(Result("Jdot qd = d/dt (J qd)", error <= 1e-6, f"max relative error {error:.1e} (finite differences)"))
-    f_tip = rng.normal(size=q.shape[:-1] + (6,))
-    zero = np.zeros_like(q)
+    tips = len(dynamics.robot.tips)
+    f_tip = rng.normal(size=q.shape[:-1] + (6 * tips,))
+    zero = np.zeros_like(qd)
     tip = m.inverse_dynamics(q, zero, zero, f_tip, **extra) - m.inverse_dynamics(q, zero, zero, **extra)
-    error = _relative(np.einsum("...ji,...j->...i", m.tool_jacobian(q, **extra), f_tip), tip)
-    results.append(Result("J_tool^T f_tip = the tip wrench", error <= tolerance, f"max relative error {error:.1e}"))
+    J, name = (m.tool_jacobian, "J_tool^T f_tip") if tips == 1 else (m.tip_jacobians, "sum_k J_k^T f_k")
+    error = _relative(np.einsum("...ji,...j->...i", J(q, **extra), f_tip), tip)
+    results.append(Result(f"{name} = the tip wrench", error <= tolerance, f"max relative error {error:.1e}"))
     missing = dynamics.undefined(["task_inertia"])
     if missing:
         results.append(_skip("Lambda (J M^-1 J^T) = 1", f"left out: {missing['task_inertia']}"))

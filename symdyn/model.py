@@ -250,7 +250,9 @@ class Robot:
     """A robot: links in topological order (parents first), gravity in the base frame, named frames.
 
     `tool` is the pose of the tool frame in the joint frame of link `tool_index` (`tool_link`,
-    default the last link; a tree's first tip); the tip wrench is given in it and acts on that link. `frames` are further named frames on any links (`frame(name)` finds either). `convention`
+    default the last link; a tree's first tip). `frames` are further named frames on any links
+    (`frame(name)` finds either; a tree's further tips). Each of the `tips` (the tool, then
+    `frames`) takes a tip wrench, given in its frame and acting on its link. `convention`
     and `table` record where the kinematics came from ("dh", "mdh", "poe", "urdf"). `mimic` lists
     the joints that follow others; the robot's coordinates are the other joints.
     """
@@ -453,6 +455,12 @@ class Robot:
     def named_frames(self) -> tuple[Frame, ...]:
         """The tool frame ("tool", on link `tool_index`) and then `frames`."""
         return (Frame(TOOL, self.tool_index, self.tool),) + self.frames
+
+    @property
+    def tips(self) -> tuple[Frame, ...]:
+        """The frames a tip wrench acts on, in the order of f_tip (six entries each): the named
+        frames, the tool first (a URDF tree's tips in `--tip` order, a legged robot's feet)."""
+        return self.named_frames
 
     def frame(self, name: str) -> Frame:
         """The frame called `name` ("tool" is `tool` on link `tool_index`)."""

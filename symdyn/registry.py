@@ -170,6 +170,13 @@ REGISTRY: tuple[Term, ...] = (
         ("q",), "forward_kinematics:link_poses", fragment="link_poses", section="kinematics", joint_axes="",
     ),
     Term(
+        "tip_poses", "T_tips", "T_{\\mathrm{tips}}", "tip poses", "{}^{0}T_{k}(q)",
+        "^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the "
+        "base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, "
+        "then the tip's offset; Craig 3.6)",
+        ("q",), "forward_kinematics:tip_poses", fragment="tip_poses", section="kinematics", joint_axes="", floating=True,
+    ),
+    Term(
         "jacobian", "J", "J", "geometric Jacobian of the tool", "J(q)",
         "J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes "
         "(Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute "
@@ -181,6 +188,13 @@ REGISTRY: tuple[Term, ...] = (
         "J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; "
         "Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip",
         ("q",), "jacobian:tool_jacobian", fragment="J_tool", section="kinematics", joint_axes="cols", floating=True,
+    ),
+    Term(
+        "tip_jacobians", "J_tips", "J_{\\mathrm{tips}}", "tip Jacobians in tip-frame axes", "J_{k}(q)",
+        "J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's "
+        "feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 "
+        "hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k",
+        ("q",), "jacobian:tip_jacobians", fragment="J_tips", section="kinematics", joint_axes="cols", floating=True,
     ),
     Term(
         "jacobian_dot_qd", "Jdot_qd", "\\dot{J}\\dot{q}", "Jacobian derivative times joint velocities",

@@ -32,9 +32,10 @@ __all__ = ["TERMS", "Dynamics", "Derivation", "derive", "friction_expressions", 
 METHODS = ("craig", "modern_robotics")
 
 
-def tip_symbols() -> tuple[sp.Symbol, ...]:
-    """The tip wrench (force then moment) in the tool frame."""
-    return tuple(sp.Symbol(f"f_tip{i}", real=True) for i in range(1, 7))
+def tip_symbols(tips: int = 1) -> tuple[sp.Symbol, ...]:
+    """The tip wrenches, six per tip (force then moment, each in its tip's frame, `Robot.tips`
+    order): f_tip1..f_tip6 the tool's, f_tip7..f_tip12 the next tip's, ..."""
+    return tuple(sp.Symbol(f"f_tip{i}", real=True) for i in range(1, 6 * tips + 1))
 
 
 class Derivation:
@@ -52,7 +53,7 @@ class Derivation:
         self.method = method
         self.n = robot.nv  # the size of qd, qdd and tau (robot.dof without a floating base)
         self.q, self.qd, self.qdd = robot.joint_symbols()
-        self.f_tip = tip_symbols()
+        self.f_tip = tip_symbols(len(robot.tips))
         self.parameters = robot.parameters() if parameters is None else tuple(parameters)
         # the inertial bodies (m, MS, J) about the joint-frame origins, None for the robot's own
         # (regrouped by the recursion), and the drive parameters of every joint

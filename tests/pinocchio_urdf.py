@@ -57,3 +57,22 @@ def reduced_pinocchio(pin, path, robot):
     assert [model.names[i] for i in range(1, model.njoints)] == names
     assert all(model.joints[i].nq == 1 for i in range(1, model.njoints))
     return model
+
+
+def pinocchio_tips(pin, model, q, frames, f_tip) -> dict:
+    """Pinocchio's side of the tip wrenches at q for the frames named `frames` (symdyn's tip
+    order) and f_tip (six per tip, each the wrench tip k exerts on the environment, in its frame):
+    `J` the LOCAL frame Jacobians stacked (getFrameJacobian), `T` the poses stacked (oMf),
+    `tau_tip` = sum_k J_k^T f_k, and `fext` the external forces on the joints that the wrenches
+    mean (-f_k moved to the joint frame), for rnea and aba."""
+    data = model.createData()
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    ids = [model.getFrameId(name) for name in frames]
+    J = np.vstack([pin.getFrameJacobian(model, data, i, pin.LOCAL) for i in ids])
+    T = np.vstack([data.oMf[i].homogeneous for i in ids])
+    fext = [pin.Force.Zero() for _ in range(model.njoints)]
+    for i, f in zip(ids, np.reshape(f_tip, (-1, 6))):
+        frame = model.frames[i]
+        fext[frame.parentJoint] = fext[frame.parentJoint] - frame.placement.act(pin.Force(f[:3], f[3:]))
+    return {"J": J, "T": T, "tau_tip": J.T @ np.asarray(f_tip, float), "fext": fext}

@@ -16,7 +16,7 @@ from symdyn.model import ModelError, ModelWarning
 
 from cli_helpers import run_symdyn
 from conftest import evaluate
-from pinocchio_urdf import reduced_pinocchio, relative_error, snapped_copy
+from pinocchio_urdf import pinocchio_tips, reduced_pinocchio, relative_error, snapped_copy
 from urdf_fixtures import joint, link, robot_xml
 from urdf_paths import robot_file
 
@@ -160,13 +160,13 @@ def test_two_fingers_agree_with_pinocchio_term_by_term(tmp_path):
             assert relative_error(evaluate(k["jacobian"], q=q), J) < 1e-10
 
 
-def test_the_tip_wrench_acts_on_the_first_tip():
+def test_the_first_six_entries_of_f_tip_act_on_the_first_tip():
     robot = load(HAND, tips=TWO_FINGERS)
     d = symdyn.derive(robot, ["tip_wrench", "tool_jacobian"])
     q = states(robot.dof)[0, 0]
     f = np.random.default_rng(1).uniform(-1, 1, 6)
     J = evaluate(d["tool_jacobian"], q=q)
-    assert relative_error(evaluate(d["tip_wrench"], q=q, f_tip=f).ravel(), J.T @ f) < 1e-12
+    assert relative_error(evaluate(d["tip_wrench"], q=q, f_tip=np.r_[f, np.zeros(6)]).ravel(), J.T @ f) < 1e-12
     assert np.all(J[:, 4:] == 0)  # the thumb's joints do not move the index finger's tip
 
 
@@ -341,6 +341,65 @@ def test_the_bundled_dual_arm_is_a_tree_that_agrees_with_pinocchio():
         assert relative_error(evaluate(d.M, q=q), theirs["M"]) < 1e-12
         ours = evaluate(d["forward_dynamics"], q=q, qd=qd, tau=tau + evaluate(d.F, qd=qd).ravel()).ravel()
         assert relative_error(ours, pin.aba(model, data, q, qd, tau)) < 1e-10
+
+
+# -- one tip wrench per tip ------------------------------------------------------------------------
+DUAL_TIPS = ["tool", "right_tool"]
+
+
+def dual_arm_tips():
+    """The bundled dual arm derived for its tip terms, and Pinocchio's model of it (its frames)."""
+    from symdyn.oracles import to_pinocchio
+
+    robot = symdyn.load("dual_puma560")
+    return robot, symdyn.derive(robot, ["tau", "F", "tip_jacobians", "tip_poses"]), to_pinocchio(robot, armature=True)
+
+
+def check_tips(module, model, frames, q, qd, qdd, f, config=None):
+    """tip_wrench, the tip Jacobians and poses, and inverse dynamics with f_tip of `module` (the
+    NumPy module or the compiled C) against Pinocchio at `config` (q unless given)."""
+    config = q if config is None else config
+    theirs = pinocchio_tips(pin, model, config, frames, f)
+    assert relative_error(module.tip_wrench(q, f), theirs["tau_tip"]) < 1e-10
+    assert relative_error(module.tip_wrench(q, f), theirs["tau_tip"] + 1e-6) > 1e-10  # the check can fail
+    assert relative_error(module.tip_jacobians(q), theirs["J"]) < 1e-10
+    assert relative_error(module.tip_poses(q), theirs["T"]) < 1e-10
+    ours = module.inverse_dynamics(q, qd, qdd, f) - module.friction(qd)
+    rnea = pin.rnea(model, model.createData(), config, qd, qdd, theirs["fext"])
+    assert relative_error(ours, rnea) < 1e-10
+    assert relative_error(ours - module.tip_wrench(q, f), pin.rnea(model, model.createData(), config, qd, qdd)) < 1e-10
+
+
+def test_the_dual_arm_takes_one_tip_wrench_per_arm_and_agrees_with_pinocchio():
+    """f_tip = (f_left, f_right), each in its arm's tool frame: tip_wrench = J_l^T f_l + J_r^T f_r
+    (getFrameJacobian LOCAL), inverse dynamics with f_tip = rnea with the external forces, and the
+    tip Jacobians and poses, in the NumPy module."""
+    robot, d, model = dual_arm_tips()
+    assert [f.name for f in robot.tips] == DUAL_TIPS and len(d.f_tip) == 12
+    assert d["tip_wrench"].shape == (12, 1) and d["tip_jacobians"].shape == (12, 12) and d["tip_poses"].shape == (8, 4)
+    module = d.numpy()
+    for q, qd, qdd in states(12):
+        f = np.random.default_rng(int(q[0] * 1e6) % 1000).uniform(-5, 5, 12)
+        check_tips(module, model, DUAL_TIPS, q, qd, qdd, f)
+        left = np.r_[f[:6], np.zeros(6)]
+        assert np.all(module.tip_wrench(q, left)[6:] == 0)  # the left tool's wrench does not reach the right arm
+    with pytest.raises(ValueError, match=r"f_tip must have shape \(\.\.\., 12\)"):
+        module.tip_wrench(q, f[:6])
+
+
+@pytest.mark.slow
+def test_the_dual_arm_tip_wrenches_in_compiled_c_and_forward_dynamics():
+    """The same in the compiled C, and forward dynamics with f_tip against aba with the external forces."""
+    robot, d, model = dual_arm_tips()
+    for q, qd, qdd in states(12):
+        f = np.random.default_rng(5).uniform(-5, 5, 12)
+        check_tips(d.compiled(), model, DUAL_TIPS, q, qd, qdd, f)
+    full = symdyn.derive(robot, ["forward_dynamics", "F"]).numpy()
+    for q, qd, tau in states(12, seed=4):
+        f = np.random.default_rng(6).uniform(-5, 5, 12)
+        fext = pinocchio_tips(pin, model, q, DUAL_TIPS, f)["fext"]
+        ours = full.forward_dynamics(q, qd, tau + full.friction(qd), f)
+        assert relative_error(ours, pin.aba(model, model.createData(), q, qd, tau, fext)) < 1e-10
 
 
 def test_every_example_robot_data_file_as_a_tree_has_pinocchios_joint_order():

@@ -1,5 +1,5 @@
-"""Forward kinematics: the tool pose and the pose of every joint frame in the base frame, from the
-joint transforms of the recursion (`symdyn.kinematics.JointTransforms.pose`):
+"""Forward kinematics: the tool pose, every tip's (`Robot.tips`) and every joint frame's in the base
+frame, from the joint transforms of the recursion (`symdyn.kinematics.JointTransforms.pose`):
 
     ^{0}T_i = ^{0}T_p X_tree_i Motion_i(q_i + offset_i),    ^{0}T_tool = ^{0}T_n T_tool
 
@@ -13,7 +13,7 @@ import sympy as sp
 
 from .. import spatial
 
-__all__ = ["tool_pose", "forward_kinematics", "link_poses"]
+__all__ = ["tool_pose", "forward_kinematics", "tip_poses", "link_poses"]
 
 
 def tool_pose(d, kin) -> tuple[sp.Matrix, sp.Matrix]:
@@ -27,6 +27,14 @@ def forward_kinematics(d):
     record = d.recorder()
     R, p = tool_pose(d, d.kinematics(record))
     return d.program("forward_kinematics", record, spatial.transform(R, p))
+
+
+def tip_poses(d):
+    """^{0}T_k(q) of every tip k (`Robot.tips`, the tool first), stacked: rows 4k..4k+3 (4 ntips x 4)."""
+    record = d.recorder()
+    kin = d.kinematics(record)
+    return d.program("tip_poses", record,
+                     sp.Matrix.vstack(*[spatial.transform(*kin.frame_pose(f.link, f.pose)) for f in d.robot.tips]))
 
 
 def link_poses(d):

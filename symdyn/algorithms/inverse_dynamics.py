@@ -4,7 +4,7 @@ Craig 6.8):
 - `inverse_dynamics` tau(q, qd, qdd) with gravity, plus rotor inertia G_r^2 J_m qdd and friction
 - `coriolis_vector`  V = tau(q, qd, 0), gravity off
 - `gravity_vector`   G = tau(q, 0, 0), gravity on
-- `tip_wrench`       J^T F_tip = tau(q, 0, 0), gravity off, tip wrench on
+- `tip_wrench`       J^T F_tip = tau(q, 0, 0), gravity off, tip wrench on (sum_k J_k^T f_k on several tips)
 """
 
 from __future__ import annotations
@@ -33,5 +33,14 @@ def gravity_vector(d):
 
 
 def tip_wrench(d):
+    """J^T f_tip; with several tips (`Robot.tips`) each tip's wrench enters the inward recursion at
+    its link, and the result is sum_k J_k^T f_k."""
     record = d.recorder()
-    return d.program("tip_wrench", record, d.run(record, d.zeros, d.zeros, gravity=False, f_tip=d.f_tip))
+    tips = d.robot.tips
+    doc = None
+    if len(tips) > 1:
+        names = ", ".join(f.name for f in tips)
+        doc = (f"tau_tip = sum_k J_k(q)^T f_k, the joint torques of the {len(tips)} tip wrenches f_tip = (f_1, ..., "
+               f"f_{len(tips)}), each f_k = f_tip[6k:6k+6] (force, moment) in tip k's frame, tips in order {names}: "
+               "tau(q, 0, 0) without gravity, the wrenches on (Craig ch. 5, static forces)")
+    return d.program("tip_wrench", record, d.run(record, d.zeros, d.zeros, gravity=False, f_tip=d.f_tip), doc=doc)

@@ -10,7 +10,9 @@ v_i = ^{0}R_i S_v, the column of joint i is
 for the joints that move the tool's link (zero for the others, in a tree): rows 1-3 the linear
 velocity of the tool origin, rows 4-6 the angular velocity, both in base-frame axes (Pinocchio's
 LOCAL_WORLD_ALIGNED). The tool Jacobian has the same rows in tool-frame axes (Pinocchio's LOCAL;
-Modern Robotics' body Jacobian J_b with its two halves swapped): blockdiag(R^T, R^T) J.
+Modern Robotics' body Jacobian J_b with its two halves swapped): blockdiag(R^T, R^T) J. The tip
+Jacobians stack the same for every tip (`Robot.tips`: a tree's tips, a legged robot's feet, the
+contact Jacobians), so that the tip wrenches give tau_tip = sum_k J_k^T f_k.
 
 `Jdot qd` is the tool's classical acceleration at qdd = 0, from Craig's outward recursion
 (`symdyn.algorithms.rnea.outward`, gravity off, qdd = 0): the last link's w, wd and vd in its own
@@ -24,18 +26,23 @@ import sympy as sp
 
 from ..program import named_vector
 from . import rnea
-from .forward_kinematics import tool_pose
 
-__all__ = ["tool_columns", "jacobian", "tool_jacobian", "jacobian_dot_qd"]
+__all__ = ["tool_columns", "frame_columns", "local_columns", "jacobian", "tool_jacobian", "tip_jacobians",
+           "jacobian_dot_qd"]
 
 
 def tool_columns(d, kin, record) -> tuple[sp.Matrix, sp.Matrix]:
-    """J (6 x n, base-frame axes) of the tool frame, and the tool's ^{0}R; a free-flyer root gives
-    six columns, its linear then angular velocity in the base body's frame (Pinocchio's)."""
-    R_t, p_t = tool_pose(d, kin)
+    """J (6 x n, base-frame axes) of the tool frame, and the tool's ^{0}R (`frame_columns`)."""
+    return frame_columns(d, kin, record, d.robot.frame("tool"))
+
+
+def frame_columns(d, kin, record, frame) -> tuple[sp.Matrix, sp.Matrix]:
+    """J (6 x n, base-frame axes) of `frame` (a `Robot` frame), and its ^{0}R; a free-flyer root
+    gives six columns, its linear then angular velocity in the base body's frame (Pinocchio's)."""
+    R_t, p_t = kin.frame_pose(frame.link, frame.pose)
     J = sp.zeros(6, d.n)
     first = d.robot.v_index()
-    for i in kin.chain(d.robot.frame("tool").link):
+    for i in kin.chain(frame.link):
         link = d.robot.links[i]
         R_i, p_i = kin.pose(i)
         S_w, S_v = link.joint_model.subspace(sp.Matrix(link.axis))
@@ -56,16 +63,32 @@ def jacobian(d):
     return d.program("jacobian", record, J)
 
 
-def tool_jacobian(d):
-    """J(q) in tool-frame axes, 6 x n: ^{0}R_tool^T on both halves of each column."""
-    record = d.recorder()
-    J, R_t = tool_columns(d, d.kinematics(record), record)
+def local_columns(d, kin, record, frame) -> sp.Matrix:
+    """The Jacobian of `frame` in its own axes, 6 x n: ^{0}R_frame^T on both halves of each column
+    of `frame_columns` (Pinocchio LOCAL)."""
+    J, R_t = frame_columns(d, kin, record, frame)
     Rt = R_t.T
     out = sp.zeros(6, d.n)
     for i in range(d.n):
         out[:3, i] = named_vector(record, Rt * J[:3, i])
         out[3:, i] = named_vector(record, Rt * J[3:, i])
-    return d.program("tool_jacobian", record, out)
+    return out
+
+
+def tool_jacobian(d):
+    """J(q) in tool-frame axes, 6 x n: ^{0}R_tool^T on both halves of each column."""
+    record = d.recorder()
+    return d.program("tool_jacobian", record, local_columns(d, d.kinematics(record), record, d.robot.frame("tool")))
+
+
+def tip_jacobians(d):
+    """J_k(q) of every tip k (`Robot.tips`, the tool first), each in its tip's axes, stacked
+    6 ntips x n: rows 6k..6k+5 hold tip k's, so that tau_tip = J_tips^T f_tip. One kinematics on
+    one recorder: the tips share their joints' poses and axes."""
+    record = d.recorder()
+    kin = d.kinematics(record)
+    blocks = [local_columns(d, kin, record, frame) for frame in d.robot.tips]
+    return d.program("tip_jacobians", record, sp.Matrix.vstack(*blocks))
 
 
 def jacobian_dot_qd(d):

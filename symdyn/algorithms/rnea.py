@@ -25,7 +25,7 @@ from ..kinematics import JointTransforms
 from ..model import Robot
 from ..program import Hook, named_vector, no_record
 
-__all__ = ["craig", "Motion", "outward", "velocities", "wrench", "inward", "modern_robotics"]
+__all__ = ["craig", "Motion", "outward", "velocities", "wrench", "tip_wrenches", "inward", "modern_robotics"]
 
 
 def craig(
@@ -53,8 +53,9 @@ def craig(
     origin (Khalil & Dombre 9.5, identical to Craig 6.49-6.50 plus P_C x F):
     F_i = m vd_i + U_i MS_i,  N_i = J_i wd_i + w_i x (J_i w_i) + MS_i x vd_i.
     Inward: f_i = F_i + R f_c,  n_i = N_i + R n_c + P_c x (R f_c),  tau_i = S^T (n_i; f_i).
-    `f_tip` = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, in the
-    tool frame, acting on the tool's link (the last link unless `Robot.tool_link` says otherwise). Zero entries of qd, qdd are exact zeros, so the terms
+    `f_tip` = (fx, fy, fz, nx, ny, nz) per tip (`Robot.tips`, the tool first) is the wrench each tip
+    exerts on the environment, in its own frame, acting on its link (the tool's is the last link
+    unless `Robot.tool_link` says otherwise). Zero entries of qd, qdd are exact zeros, so the terms
     M, V, G prune the recursion as it goes. `regroup` hands each link's immovable part to its
     parent first (see `symdyn.inertia.origin_inertias`); the torques are the same. `bodies`, if
     given, replaces the links' (m, MS, J) about their joint-frame origins (the regressor's unit
@@ -197,20 +198,30 @@ def wrench(motion: Motion, i: int, body, record: Hook = no_record) -> tuple[sp.M
     return F, N
 
 
+def tip_wrenches(robot: Robot, f_tip: Sequence | None) -> list:
+    """(frame, its six entries of f_tip) per tip (`Robot.tips`) whose wrench is not exactly zero."""
+    if f_tip is None:
+        return []
+    if len(f_tip) != 6 * len(robot.tips):
+        raise ValueError(f"f_tip takes 6 entries per tip ({len(robot.tips)} tips), got {len(f_tip)}")
+    pairs = [(frame, list(f_tip[6 * k:6 * k + 6])) for k, frame in enumerate(robot.tips)]
+    return [(frame, w) for frame, w in pairs if any(x != 0 for x in w)]
+
+
 def inward(robot: Robot, kin: JointTransforms, F: Sequence, N: Sequence, record: Hook = no_record,
            f_tip: Sequence | None = None) -> list:
     """Craig 6.51-6.53 from the tips to the base: f_i = F_i + R f_c, n_i = N_i + R n_c + P_c x (R f_c),
-    tau_i = S^T (n_i; f_i), with the tip wrench on the tool's link (`Robot.tool_index`)."""
+    tau_i = S^T (n_i; f_i), with tip k's wrench f_tip[6k:6k+6] (in its frame) added to its link's
+    (`Robot.tips`: the tool's on `Robot.tool_index` first), so that tau gains sum_k J_k^T f_k."""
     n = len(robot.links)
     f = list(F)
     nm = list(N)
-    if f_tip is not None and any(x != 0 for x in f_tip):
-        R_t, p_t = spatial.split(sp.Matrix(robot.tool))
-        force = named_vector(record, R_t * sp.Matrix(f_tip[:3]))
-        moment = named_vector(record, R_t * sp.Matrix(f_tip[3:]) + p_t.cross(force))
-        k = robot.tool_index
-        f[k] = f[k] + force
-        nm[k] = nm[k] + moment
+    for frame, wrench in tip_wrenches(robot, f_tip):
+        R_t, p_t = spatial.split(sp.Matrix(frame.pose))
+        force = named_vector(record, R_t * sp.Matrix(wrench[:3]))
+        moment = named_vector(record, R_t * sp.Matrix(wrench[3:]) + p_t.cross(force))
+        f[frame.link] = f[frame.link] + force
+        nm[frame.link] = nm[frame.link] + moment
     tau = [None] * n
     for i in reversed(range(n)):
         link = robot.links[i]
@@ -240,7 +251,7 @@ def modern_robotics(
 ) -> list:
     """Joint forces of the twist/wrench recursion (Modern Robotics 8.3.2, eqs. 8.50-8.54) for a
     serial chain: frames at the centres of mass, A_i the screw axis in {i}, G_i = diag(I_b, m 1).
-    `f_tip` = (fx, fy, fz, nx, ny, nz) in the tool frame, as in `craig`."""
+    `f_tip` = (fx, fy, fz, nx, ny, nz) per tip in its frame, as in `craig`."""
     n = len(robot.links)
     if not robot.is_chain():
         raise ValueError("the Modern Robotics recursion is written for serial chains")
@@ -274,14 +285,16 @@ def modern_robotics(
         V.append(Vi)
         Vd.append(Vdi)
         V_prev, Vd_prev = Vi, Vdi
-    # tip wrench (m, f) in the tool frame, moved to the last CoM frame
-    T_tool = spatial.trans(*(-coms[n - 1])) * sp.Matrix(robot.tool)
+    # each tip's wrench (m, f) in its frame, moved to its link's CoM frame
+    tips = [sp.zeros(6, 1) for _ in range(n)]
+    for frame, wrench in tip_wrenches(robot, f_tip):
+        m_f = list(wrench[3:]) + list(wrench[:3])
+        T_tip = spatial.trans(*(-coms[frame.link])) * sp.Matrix(frame.pose)
+        tips[frame.link] = tips[frame.link] + spatial.adjoint(spatial.inverse(T_tip)).T * sp.Matrix(m_f)
     wrench = sp.zeros(6, 1)
-    if f_tip is not None:
-        wrench = spatial.adjoint(spatial.inverse(T_tool)).T * sp.Matrix(list(f_tip[3:]) + list(f_tip[:3]))
     tau = [None] * n
     for i in reversed(range(n)):
-        Fi = (G[i] * Vd[i] - spatial.ad(V[i]).T * G[i] * V[i] + wrench).applyfunc(record)
+        Fi = (G[i] * Vd[i] - spatial.ad(V[i]).T * G[i] * V[i] + wrench + tips[i]).applyfunc(record)
         tau[i] = record((Fi.T * A[i])[0])
         if i > 0:
             wrench = spatial.adjoint(T_child_parent[i]).T * Fi

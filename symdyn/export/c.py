@@ -12,7 +12,7 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
 from .. import __version__, registry
-from .context import FUNCTIONS, floating_note, function_context, functions, parameter_context, tip_context
+from .context import FUNCTIONS, floating_note, function_context, functions, parameter_context, tip_context, tips_note
 from .manifest import model_hash
 from .printing import C_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
@@ -84,6 +84,7 @@ def context(dynamics, name: str | None = None) -> dict:
         header=header,
         dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
         floating=floating_note(robot),
+        tips=tips_note(robot),
         nq=robot.nq,
         joints=joints,
         parameters=parameters,

@@ -42,7 +42,7 @@ from sympy.printing.printer import Printer
 
 from ..program import Program
 from ..terms import Dynamics
-from .context import FUNCTIONS, OUTPUTS, exported, floating_note, has_base_parameters, joint_identifiers
+from .context import FUNCTIONS, OUTPUTS, exported, floating_note, has_base_parameters, joint_identifiers, tips_note
 from .manifest import model_hash
 from .printing import PYTHON_RESERVED, Namer, float_text, identifier
 from .templating import render
@@ -431,6 +431,7 @@ def export(
         robot=identifier(name or robot.name, "robot").lower(),
         dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
         floating=floating_note(robot),
+        tips=tips_note(robot),
         nq=robot.nq,
         joints=joint_identifiers(robot),
         parameters=[parameters(s, s.name, "p") for s in dynamics.parameters],

@@ -6,13 +6,15 @@
     coriolis_matrix(q, qd)                 C(q, qd), V = C qd
     gravity_vector(q)                      G(q)
     friction(qd)                           F(qd)
-    tip_wrench(q, f_tip)                   tau_tip = J_tool(q)^T f_tip, what the others add with f_tip
+    tip_wrench(q, f_tip)                   tau_tip = J_tool(q)^T f_tip (sum_k J_k^T f_k, 6 per tip), what the others add
     forward_dynamics(q, qd, tau[, f_tip])  qdd = M^-1 (tau - b (- J^T F_tip)), b = tau(q, qd, 0)
     inverse_dynamics_derivatives(q, qd, qdd)  [dtau/dq dtau/dqd], n x 2n (no tip wrench)
     forward_dynamics_derivatives(q, qd, tau)  [dqdd/dq dqdd/dqd dqdd/dtau], n x 3n
     regressor(q, qd, qdd), base_regressor  Y, Y_b with tau = Y pi = Y_b beta
     forward_kinematics(q), link_poses(q)   the tool pose T (4 x 4), every joint frame's (4n x 4)
+    tip_poses(q)                           every tip's pose (4 ntips x 4, the tool's first)
     jacobian(q), tool_jacobian(q)          J (6 x n) in base-frame and in tool-frame axes
+    tip_jacobians(q)                       every tip's J in its own axes (6 ntips x n; contact Jacobians)
     jacobian_dot_qd(q, qd)                 Jdot qd, the tool's classical acceleration at qdd = 0
     task_inertia(q), task_bias(q, qd)      Lambda = (J M^-1 J^T)^-1, mu + p (Khatib 1987)
 
@@ -33,7 +35,7 @@ from ..program import Program
 from ..registry import FUNCTIONS
 from .printing import Namer, code, comment_text
 
-__all__ = ["FUNCTIONS", "OUTPUTS", "INPUT_DOCS", "FLOATING_INPUT_DOCS", "floating_note", "Function", "exported", "functions", "function_context", "tip_context",
+__all__ = ["FUNCTIONS", "OUTPUTS", "INPUT_DOCS", "FLOATING_INPUT_DOCS", "floating_note", "tip_doc", "tips_note", "Function", "exported", "functions", "function_context", "tip_context",
            "has_base_parameters", "joint_identifiers",
            "parameter_context"]
 
@@ -56,6 +58,28 @@ FLOATING_INPUT_DOCS = {
     "qdd": "accelerations: base linear, base angular (base frame), joint accelerations",
     "tau": "forces: net force, net moment on the base (base frame), joint forces/torques",
 }
+
+
+def tip_doc(robot, one: str) -> str:
+    """The doc of the f_tip input: `one` (the target's words for one tip) for a robot with one tip,
+    else the six entries per tip in `Robot.tips` order."""
+    tips = robot.tips
+    if len(tips) == 1:
+        return one
+    return (f"tip wrenches, 6 per tip in the order {', '.join(f.name for f in tips)}: "
+            "each (fx, fy, fz, nx, ny, nz) in its tip's frame")
+
+
+def tips_note(robot) -> str:
+    """What every target says about the tips of a robot with several (empty for one tip)."""
+    tips = robot.tips
+    if len(tips) == 1:
+        return ""
+    order = ", ".join(f"{k}: {f.name} ({robot.links[f.link].name})" for k, f in enumerate(tips))
+    return (f"Several tips ({len(tips)}): f_tip has {6 * len(tips)} entries, six per tip, tip k's wrench "
+            f"(fx, fy, fz, nx, ny, nz) in tip k's frame at f_tip[6k..6k+5], tips in the order {order} "
+            "(the tool is the first); the torques gain sum_k J_k^T f_k. tip_poses and tip_jacobians stack the "
+            "tips in the same order.")
 
 
 def floating_note(robot) -> str:
@@ -114,8 +138,9 @@ def function_context(dynamics, printer, reserved, options=None, prefix: str = ""
     `optional`: the f_tip of a function that takes it or not; f_tip before p), `output` (name, rows,
     cols) and `code` (`symdyn.export.printing.Code`)."""
     n = dynamics.robot.dof
-    sizes = {"f_tip": 6, "p": len(dynamics.parameters)}
-    docs = FLOATING_INPUT_DOCS if dynamics.robot.floating else INPUT_DOCS
+    sizes = {"f_tip": len(dynamics.f_tip), "p": len(dynamics.parameters)}
+    docs = dict(FLOATING_INPUT_DOCS if dynamics.robot.floating else INPUT_DOCS)
+    docs["f_tip"] = tip_doc(dynamics.robot, docs["f_tip"])
     entries = []
     for f in functions(dynamics):
         main = code(f.program, printer, reserved, options)
@@ -139,12 +164,14 @@ def function_context(dynamics, printer, reserved, options=None, prefix: str = ""
 
 def tip_context(entries: list[dict]) -> dict:
     """The public tip wrench among the `function_context` `entries`, which the functions taking
-    f_tip call: `tip` (its printed code: name, inputs), `tip_name` (its name in the target) and
-    `tip_doc`; None each when it is not exported (no function takes f_tip)."""
+    f_tip call: `tip` (its printed code: name, inputs), `tip_name` (its name in the target),
+    `tip_doc` and `tip_size` (the size of f_tip, 6 per tip); None each when it is not exported (no
+    function takes f_tip)."""
     entry = next((e for e in entries if e["term"] == "tip_wrench"), None)
     if entry is None:
-        return {"tip": None, "tip_name": None, "tip_doc": None}
-    return dict(tip=entry["code"], tip_name=entry["name"], tip_doc=entry["doc"])
+        return {"tip": None, "tip_name": None, "tip_doc": None, "tip_size": None}
+    size = next(a["size"] for a in entry["inputs"] if a["name"] == "f_tip")
+    return dict(tip=entry["code"], tip_name=entry["name"], tip_doc=entry["doc"], tip_size=size)
 
 
 def has_base_parameters(dynamics) -> bool:

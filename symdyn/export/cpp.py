@@ -21,7 +21,7 @@ from __future__ import annotations
 from sympy.printing.cxx import CXX17CodePrinter
 
 from .. import __version__, registry
-from .context import FUNCTIONS, INPUT_DOCS, floating_note, function_context, joint_identifiers, tip_context
+from .context import FUNCTIONS, INPUT_DOCS, floating_note, function_context, joint_identifiers, tip_context, tip_doc, tips_note
 from .manifest import model_hash
 from .printing import CPP_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
@@ -72,6 +72,7 @@ def context(dynamics, name: str | None = None) -> dict:
         header=file_name(stem),
         dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
         floating=floating_note(robot),
+        tips=tips_note(robot),
         nq=robot.nq,
         joints=[(joint, i) for i, joint in enumerate(joint_identifiers(robot, CPP_RESERVED))],
         parameters=[(parameters(s, s.name, "p"), i) for i, s in enumerate(dynamics.parameters)],
@@ -79,7 +80,7 @@ def context(dynamics, name: str | None = None) -> dict:
         functions=functions,
         **tip_context(functions),
         math=MATH,
-        docs={**INPUT_DOCS, "f_tip": "the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame",
+        docs={**INPUT_DOCS, "f_tip": tip_doc(robot, "the wrench (fx, fy, fz, nx, ny, nz) the tool exerts, in the tool frame"),
               "p": f"model parameters, in the order of {namespace}::parameter"},
         model_hash=model_hash(robot),
         version=__version__,

@@ -17,7 +17,7 @@ from sympy.printing.octave import OctaveCodePrinter
 from sympy.printing.precedence import PRECEDENCE
 
 from .. import __version__, registry
-from .context import FUNCTIONS, INPUT_DOCS, floating_note, function_context, joint_identifiers, tip_context
+from .context import FUNCTIONS, INPUT_DOCS, floating_note, function_context, joint_identifiers, tip_context, tip_doc, tips_note
 from .manifest import model_hash
 from .printing import MATLAB_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
@@ -64,13 +64,14 @@ def context(dynamics, name: str | None = None) -> dict:
         PREFIX=prefix.upper(),
         dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
         floating=floating_note(robot),
+        tips=tips_note(robot),
         nq=robot.nq,
         joints=joint_identifiers(robot),
         parameters=[parameters(s, s.name, "p") for s in dynamics.parameters],
         has_p=bool(dynamics.parameters),
         functions=functions,
         **tip_context(functions),
-        docs={**INPUT_DOCS, "f_tip": "tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame",
+        docs={**INPUT_DOCS, "f_tip": tip_doc(robot, "tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame"),
               "p": "model parameters, in the order below"},
         model_hash=model_hash(robot),
         version=__version__,

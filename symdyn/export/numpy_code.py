@@ -13,7 +13,7 @@ from __future__ import annotations
 from sympy.printing.numpy import NumPyPrinter
 
 from .. import __version__, registry
-from .context import FUNCTIONS, function_context, joint_identifiers, parameter_context, tip_context, floating_note
+from .context import FUNCTIONS, function_context, joint_identifiers, parameter_context, tip_context, floating_note, tips_note
 from .manifest import model_hash
 from .printing import PYTHON_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
@@ -47,6 +47,7 @@ def context(dynamics, name: str | None = None) -> dict:
         robot=identifier(name or robot.name, "robot").lower(),
         dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
         floating=floating_note(robot),
+        tips=tips_note(robot),
         nq=robot.nq,
         joints=joint_identifiers(robot),
         parameters=[names(s, s.name, "p") for s in dynamics.parameters],
