@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from cli_helpers import run_symdyn
 from conftest import evaluate
-from pinocchio_urdf import relative_error
+from pinocchio_urdf import pinocchio_tips, relative_error
 from urdf_fixtures import joint, link, robot_xml
 from urdf_paths import robot_file
 
@@ -341,3 +341,50 @@ def test_the_tool_jacobians_of_a_floating_foot_match_pinocchio(tmp_path):
         pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
         a = pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
         assert relative_error(evaluate(d["jacobian_dot_qd"], q=q, qd=v).ravel(), a.vector) < 1e-10
+
+
+# -- the feet: one wrench per foot, the contact Jacobians -------------------------------------------
+def solo_feet():
+    """The bundled Solo-12 derived for its tip terms, and Pinocchio's free-flyer model of the file."""
+    from symdyn.robots import solo12
+
+    robot = symdyn.load("solo12")
+    assert [f.name for f in robot.tips][1:] == list(solo12.FEET[1:]) and robot.tips[0].name == "tool"
+    return robot, symdyn.derive(robot, ["tau", "F", "tip_jacobians", "tip_poses"]), solo12.FEET
+
+
+def check_feet(module, model, feet, seed):
+    """tip_wrench = sum_k J_k^T f_k over the four feet (getFrameJacobian LOCAL: six base columns,
+    then the joints), the contact Jacobians and the feet's poses, and inverse dynamics with one
+    wrench per foot = rnea with the external forces, at a random state."""
+    q, v, a, _ = random_state(model, seed)
+    f = np.random.default_rng(seed).uniform(-5, 5, 24)
+    theirs = pinocchio_tips(pin, model, q, feet, f)
+    assert relative_error(module.tip_wrench(q, f), theirs["tau_tip"]) < 1e-10
+    assert relative_error(module.tip_wrench(q, f), theirs["tau_tip"] + 1e-6) > 1e-10  # the check can fail
+    assert relative_error(module.tip_jacobians(q), theirs["J"]) < 1e-10
+    assert relative_error(module.tip_poses(q), theirs["T"]) < 1e-10
+    ours = module.inverse_dynamics(q, v, a, f) - module.friction(v)
+    assert relative_error(ours, pin.rnea(model, model.createData(), q, v, a, theirs["fext"])) < 1e-10
+
+
+def test_solo12_takes_one_wrench_per_foot_and_its_contact_jacobians_match_pinocchio():
+    robot, d, feet = solo_feet()
+    assert len(d.f_tip) == 24 and d["tip_jacobians"].shape == (24, 18) and d["tip_poses"].shape == (16, 4)
+    model, _ = pinocchio_free_flyer(robot_file(SOLO))
+    module = d.numpy()
+    for seed in (1, 2):
+        check_feet(module, model, feet, seed)
+
+
+@pytest.mark.slow
+def test_solo12_feet_in_compiled_c_and_forward_dynamics_with_the_contact_wrenches():
+    robot, d, feet = solo_feet()
+    model, data = pinocchio_free_flyer(robot_file(SOLO))
+    check_feet(d.compiled(), model, feet, 3)
+    full = symdyn.derive(robot, ["forward_dynamics", "F"]).numpy()
+    q, v, _, tau = random_state(model, 4)
+    f = np.random.default_rng(4).uniform(-5, 5, 24)
+    fext = pinocchio_tips(pin, model, q, feet, f)["fext"]
+    ours = full.forward_dynamics(q, v, tau + full.friction(v), f)
+    assert relative_error(ours, pin.aba(model, data, q, v, tau, fext)) < 1e-10

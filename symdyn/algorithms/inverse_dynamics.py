@@ -39,8 +39,8 @@ def tip_wrench(d):
     tips = d.robot.tips
     doc = None
     if len(tips) > 1:
-        names = ", ".join(f.name for f in tips)
-        doc = (f"tau_tip = sum_k J_k(q)^T f_k, the joint torques of the {len(tips)} tip wrenches f_tip = (f_1, ..., "
-               f"f_{len(tips)}), each f_k = f_tip[6k:6k+6] (force, moment) in tip k's frame, tips in order {names}: "
+        wrenches = ", ".join(f"f_{k + 1}" for k in range(len(tips)))
+        doc = (f"tau_tip = sum_k J_k(q)^T f_k, the joint torques of the {len(tips)} tip wrenches f_tip = ({wrenches}), "
+               f"each (force, moment) in its tip's frame, tips in order {', '.join(f.name for f in tips)}: "
                "tau(q, 0, 0) without gravity, the wrenches on (Craig ch. 5, static forces)")
     return d.program("tip_wrench", record, d.run(record, d.zeros, d.zeros, gravity=False, f_tip=d.f_tip), doc=doc)

@@ -71,15 +71,16 @@ def tip_doc(robot, one: str) -> str:
 
 
 def tips_note(robot) -> str:
-    """What every target says about the tips of a robot with several (empty for one tip)."""
+    """What every target says about f_tip on a robot with several tips (empty for one tip: the
+    templates then say it is the tool's wrench)."""
     tips = robot.tips
     if len(tips) == 1:
         return ""
-    order = ", ".join(f"{k}: {f.name} ({robot.links[f.link].name})" for k, f in enumerate(tips))
-    return (f"Several tips ({len(tips)}): f_tip has {6 * len(tips)} entries, six per tip, tip k's wrench "
-            f"(fx, fy, fz, nx, ny, nz) in tip k's frame at f_tip[6k..6k+5], tips in the order {order} "
-            "(the tool is the first); the torques gain sum_k J_k^T f_k. tip_poses and tip_jacobians stack the "
-            "tips in the same order.")
+    order = "; then ".join(f"{f.name}'s, on {robot.links[f.link].name}" for f in tips[1:])
+    return (f"f_tip has {6 * len(tips)} entries, six per tip in tip order (the first six the tool's, on "
+            f"{robot.links[tips[0].link].name}; then {order}): each the wrench (fx, fy, fz, nx, ny, nz) the tip "
+            "exerts on the environment, force then moment, in the tip's own frame; the torques gain sum_k J_k^T f_k. "
+            "tip_poses and tip_jacobians stack the tips in the same order.")
 
 
 def floating_note(robot) -> str:
