@@ -120,7 +120,7 @@ def casadi_derivatives(dynamics) -> dict[str, ca.Function]:
     f = to_casadi(dynamics)
     n = dynamics.robot.dof
     q, qd, qdd, tau = (ca.SX.sym(s, n) for s in ("q", "qd", "qdd", "tau"))
-    tip = ca.SX.zeros(6)
+    tip = ca.SX.zeros(len(dynamics.f_tip))  # six per tip
     tau_e = f["inverse_dynamics"](q, qd, qdd, tip)
     qdd_e = f["forward_dynamics"](q, qd, tau, tip)
     outputs = {

@@ -214,6 +214,17 @@ class PinocchioOracle:
         """computeFrameJacobian, LOCAL: tool-frame axes."""
         return self.pin.computeFrameJacobian(self.model, self.data, np.asarray(q, float), self.tool, self.pin.LOCAL).copy()
 
+    def tip_poses(self, q):
+        """Every tip's placement oMf (`Robot.tips`, the tool first), stacked 4 ntips x 4."""
+        self.pin.framesForwardKinematics(self.model, self.data, np.asarray(q, float))
+        return np.vstack([self.data.oMf[self.model.getFrameId(f.name)].homogeneous for f in self.robot.tips])
+
+    def tip_jacobians(self, q):
+        """computeFrameJacobian, LOCAL, of every tip, stacked 6 ntips x n."""
+        return np.vstack([self.pin.computeFrameJacobian(self.model, self.data, np.asarray(q, float),
+                                                        self.model.getFrameId(f.name), self.pin.LOCAL)
+                          for f in self.robot.tips])
+
     def jacobian_dot_qd(self, q, qd):
         """getFrameClassicalAcceleration at qdd = 0, LOCAL_WORLD_ALIGNED."""
         q, qd = np.asarray(q, float), np.asarray(qd, float)

@@ -387,6 +387,42 @@ def test_the_dual_arm_takes_one_tip_wrench_per_arm_and_agrees_with_pinocchio():
         module.tip_wrench(q, f[:6])
 
 
+def test_every_target_takes_six_entries_of_f_tip_per_tip():
+    """The dual arm's f_tip has 12 entries in C, C++, MATLAB, NumPy and CasADi (the CasADi
+    tip_wrench equal to the NumPy one), the headers say the tip order; a wrong size is refused."""
+    from symdyn.algorithms import rnea
+    from symdyn.export import c, casadi_export, cpp, matlab
+
+    robot = symdyn.load("dual_puma560")
+    d = symdyn.derive(robot, ["tip_wrench"])
+    header = c.export(d)["dual_puma560_dynamics.h"]
+    assert "f_tip[12]: tip wrenches, 6 per tip in the order tool, right_tool" in header
+    assert "the first six the tool's, on left_link6; then" in " ".join(header.replace(" * ", " ").split())
+    assert "Eigen::Matrix<Scalar, 12, 1>& f_tip" in cpp.export(d)["dual_puma560_dynamics.hpp"]
+    assert "symdyn_samples(f_tip, 12, 'f_tip')" in matlab.export(d)["dual_puma560_tip_wrench.m"]
+    f = casadi_export.to_casadi(d)["tip_wrench"]
+    assert f.size_in(1) == (12, 1)
+    q, w = states(12)[0, 0], np.random.default_rng(2).uniform(-1, 1, 12)
+    assert relative_error(np.array(f(q, w)).ravel(), d.numpy().tip_wrench(q, w)) < 1e-12
+    with pytest.raises(ValueError, match=r"f_tip takes 6 entries per tip \(2 tips\), got 6"):
+        rnea.tip_wrenches(robot, w[:6])
+
+
+def test_a_chain_has_one_tip_whose_terms_are_the_tools():
+    """One tip: f_tip keeps its six entries, tip_jacobians is tool_jacobian and tip_poses the tool
+    pose, entry by entry, and no header speaks of several tips."""
+    from symdyn.export import c
+
+    robot = symdyn.load("planar2r")
+    d = symdyn.derive(robot, ["tip_wrench", "tip_jacobians", "tip_poses", "tool_jacobian", "forward_kinematics"])
+    assert len(robot.tips) == 1 and len(d.f_tip) == 6 and d["tip_wrench"].doc == symdyn.registry.term("tip_wrench").description
+    for tip, tool in (("tip_jacobians", "tool_jacobian"), ("tip_poses", "forward_kinematics")):
+        assert d[tip].shape == d[tool].shape and d[tip].assignments == d[tool].assignments
+        assert d[tip].outputs == d[tool].outputs
+    header = c.export(d)["planar2r_dynamics.h"]
+    assert "f_tip[6]" in header and "six per tip" not in header
+
+
 @pytest.mark.slow
 def test_the_dual_arm_tip_wrenches_in_compiled_c_and_forward_dynamics():
     """The same in the compiled C, and forward dynamics with f_tip against aba with the external forces."""
