@@ -219,8 +219,8 @@ def _kinematic_checks(dynamics, m, extra, q, qd, rng, tolerance) -> list[Result]
     f_tip = rng.normal(size=q.shape[:-1] + (6 * tips,))
     zero = np.zeros_like(qd)
     tip = m.inverse_dynamics(q, zero, zero, f_tip, **extra) - m.inverse_dynamics(q, zero, zero, **extra)
-    J, name = (m.tool_jacobian, "J_tool^T f_tip") if tips == 1 else (m.tip_jacobians, "sum_k J_k^T f_k")
-    error = _relative(np.einsum("...ji,...j->...i", J(q, **extra), f_tip), tip)
+    jacobians, name = (m.tool_jacobian, "J_tool^T f_tip") if tips == 1 else (m.tip_jacobians, "sum_k J_k^T f_k")
+    error = _relative(np.einsum("...ji,...j->...i", jacobians(q, **extra), f_tip), tip)
     results.append(Result(f"{name} = the tip wrench", error <= tolerance, f"max relative error {error:.1e}"))
     missing = dynamics.undefined(["task_inertia"])
     if missing:

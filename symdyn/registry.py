@@ -27,8 +27,9 @@ __all__ = ["Term", "REGISTRY", "TERMS", "FUNCTIONS", "CLOSED_FORM_TERMS", "term"
 class Term:
     """One term of the dynamics and everything the layers above need to know about it.
 
-    `tip` says how the exported function takes the optional tip wrench f_tip: +1 adds J^T f_tip
-    to its result, -1 subtracts it from its input `tau` (forward dynamics), 0 takes none.
+    `tip` says how the exported function takes the optional tip wrench f_tip (six entries per tip,
+    `Robot.tips`): +1 adds J^T f_tip (sum_k J_k^T f_k) to its result, -1 subtracts it from its
+    input `tau` (forward dynamics), 0 takes none.
 
     `joint_axes` says which axes of a recursion term's output are indexed by the joints, so that
     `symdyn.mimic` can carry it to the coordinates of a robot with mimic joints (q_links = G q + b):

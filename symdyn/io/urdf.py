@@ -36,8 +36,8 @@ Trees. With several `tips` (`--tip` repeated) the robot keeps every moving joint
 the base to the tips, and with `all_joints` (`--all-joints`) every moving joint below the base;
 the rest is locked and merged as for a chain. The links are ordered depth-first from the base with
 siblings in the order of their joint names: urdfdom keeps the joints in a map sorted by name, so
-this is Pinocchio's order, and vectors map one to one. The tool frame is on the first tip (the
-tip wrench acts there: one tip wrench, the first tip's); each further tip is a named frame called
+this is Pinocchio's order, and vectors map one to one. The tool frame is on the first tip; each
+further tip is a named frame (f_tip takes one wrench per tip, six entries each, in this order) called
 by its link name (`Robot.frames`). A single tip keeps the chain order below (mimic branches
 before the chain goes on, the tip's link last).
 

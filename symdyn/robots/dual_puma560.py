@@ -5,8 +5,8 @@ O. Khatib, J. Burdick, "The explicit dynamic model and inertial parameters of th
 ICRA 1986 (as in Corke's `mdl_puma560akb.m`). The mounting is symdyn's: the two shoulder axes
 vertical and parallel, 1 m apart along the base x axis (a0 = -0.5 m and +0.5 m in the first rows).
 The joints are left_joint1..6 and right_joint1..6 (depth-first, Pinocchio's order). The tool
-frame is on the left arm's flange (the tip wrench acts there), the frame "right_tool" on the right
-arm's. The 72 entries
+frame is on the left arm's flange, the frame "right_tool" on the right arm's: f_tip = (the left
+tool's wrench, the right tool's), six entries each. The 72 entries
 of M between the arms are exact zeros (80 of 144 with the PUMA's own).
 """
 
