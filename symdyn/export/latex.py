@@ -510,6 +510,11 @@ def _tex_table(table: tables.Table, setter: Typesetter) -> dict:
             "rows": [[_cell(setter, x) for x in row] for row in table.rows]}
 
 
+def _tip_term(robot) -> str:
+    """The tip wrench in the dynamic equation: J^T f_tip, or the sum over the tips of several."""
+    return " + J(q)^{T} f_{\\mathrm{tip}}" if len(robot.tips) == 1 else " + \\sum_k J_k(q)^{T} f_k"
+
+
 def export(
     dynamics,
     name: str | None = None,
@@ -602,7 +607,7 @@ def export(
         parameters=[_parameter_entry(setter, p) for p in parameters],
         abbreviations=abbreviations,
         terms=blocks,
-        equation="M(q)\\ddot{q} + V(q, \\dot{q}) + G(q) + F(\\dot{q})" + (" + J(q)^{T} f_{\\mathrm{tip}}" if "tip_wrench" in terms else ""),
+        equation="M(q)\\ddot{q} + V(q, \\dot{q}) + G(q) + F(\\dot{q})" + (_tip_term(robot) if "tip_wrench" in terms else ""),
         **banner,
     )
     fragments = ["parameters", "abbreviations", "operations"]
