@@ -423,6 +423,23 @@ def test_a_chain_has_one_tip_whose_terms_are_the_tools():
     assert "f_tip[6]" in header and "six per tip" not in header
 
 
+def test_a_named_frame_on_a_chain_is_a_tip_in_both_recursions():
+    """A frame added to a chain takes its own wrench: Craig's recursion and Modern Robotics' give
+    the same sum_k J_k^T f_k, which the tip Jacobians give too."""
+    from symdyn import spatial
+
+    robot = symdyn.load("planar2r").with_frame("elbow", 0, spatial.trans(0.2, 0.1, 0) * spatial.transform(spatial.rot_z(0.4)))
+    craig = symdyn.derive(robot, ["tip_wrench", "tip_jacobians"])
+    mr = symdyn.derive(robot, ["tip_wrench"], method="modern_robotics")
+    values = {"l1": 0.9, "l2": 0.6, "m1": 1.3, "m2": 0.7, "g": 9.81}
+    p = [values[s.name] for s in craig.parameters]
+    q, f = np.array([0.3, -0.7]), np.random.default_rng(3).uniform(-1, 1, 12)
+    ours = evaluate(craig["tip_wrench"], q=q, f_tip=f, p=p).ravel()
+    assert relative_error(evaluate(mr["tip_wrench"], q=q, f_tip=f, p=p).ravel(), ours) < 1e-12
+    assert relative_error(evaluate(craig["tip_jacobians"], q=q, p=p).T @ f, ours) < 1e-12
+    assert abs(ours[1] - evaluate(craig["tip_wrench"], q=q, f_tip=np.r_[f[:6], np.zeros(6)], p=p).ravel()[1]) < 1e-15
+
+
 @pytest.mark.slow
 def test_the_dual_arm_tip_wrenches_in_compiled_c_and_forward_dynamics():
     """The same in the compiled C, and forward dynamics with f_tip against aba with the external forces."""
