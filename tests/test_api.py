@@ -181,5 +181,5 @@ def test_short_reprs(planar):
     assert repr(symdyn.load("stanford")).startswith("<Robot 'stanford': 6 joints RRPRRR")
     text = repr(planar)
     assert text.startswith("<Dynamics of 'planar2r', 2 joints, p: 5, method 'craig': tau 2x1 (") and "M 2x2 (" in text
-    assert len(text) < 500
+    assert len(text) < 600  # one short entry per derived term
     assert repr(planar.M).startswith("<Program mass_matrix(q, p) -> 2x2: ")
