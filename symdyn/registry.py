@@ -27,8 +27,9 @@ __all__ = ["Term", "REGISTRY", "TERMS", "FUNCTIONS", "CLOSED_FORM_TERMS", "term"
 class Term:
     """One term of the dynamics and everything the layers above need to know about it.
 
-    `tip` says how the exported function takes the optional tip wrench f_tip: +1 adds J^T f_tip
-    to its result, -1 subtracts it from its input `tau` (forward dynamics), 0 takes none.
+    `tip` says how the exported function takes the optional tip wrench f_tip (six entries per tip,
+    `Robot.tips`): +1 adds J^T f_tip (sum_k J_k^T f_k) to its result, -1 subtracts it from its
+    input `tau` (forward dynamics), 0 takes none.
 
     `joint_axes` says which axes of a recursion term's output are indexed by the joints, so that
     `symdyn.mimic` can carry it to the coordinates of a robot with mimic joints (q_links = G q + b):
@@ -171,6 +172,13 @@ REGISTRY: tuple[Term, ...] = (
         floating=True,
     ),
     Term(
+        "tip_poses", "T_tips", "T_{\\mathrm{tips}}", "tip poses", "{}^{0}T_{k}(q)",
+        "^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the "
+        "base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, "
+        "then the tip's offset; Craig 3.6)",
+        ("q",), "forward_kinematics:tip_poses", fragment="tip_poses", section="kinematics", joint_axes="", floating=True,
+    ),
+    Term(
         "jacobian", "J", "J", "geometric Jacobian of the tool", "J(q)",
         "J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes "
         "(Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute "
@@ -182,6 +190,13 @@ REGISTRY: tuple[Term, ...] = (
         "J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; "
         "Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip",
         ("q",), "jacobian:tool_jacobian", fragment="J_tool", section="kinematics", joint_axes="cols", floating=True,
+    ),
+    Term(
+        "tip_jacobians", "J_tips", "J_{\\mathrm{tips}}", "tip Jacobians in tip-frame axes", "J_{k}(q)",
+        "J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's "
+        "feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 "
+        "hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k",
+        ("q",), "jacobian:tip_jacobians", fragment="J_tips", section="kinematics", joint_axes="cols", floating=True,
     ),
     Term(
         "jacobian_dot_qd", "Jdot_qd", "\\dot{J}\\dot{q}", "Jacobian derivative times joint velocities",

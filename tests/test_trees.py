@@ -16,7 +16,7 @@ from symdyn.model import ModelError, ModelWarning
 
 from cli_helpers import run_symdyn
 from conftest import evaluate
-from pinocchio_urdf import reduced_pinocchio, relative_error, snapped_copy
+from pinocchio_urdf import pinocchio_tips, reduced_pinocchio, relative_error, snapped_copy
 from urdf_fixtures import joint, link, robot_xml
 from urdf_paths import robot_file
 
@@ -160,13 +160,13 @@ def test_two_fingers_agree_with_pinocchio_term_by_term(tmp_path):
             assert relative_error(evaluate(k["jacobian"], q=q), J) < 1e-10
 
 
-def test_the_tip_wrench_acts_on_the_first_tip():
+def test_the_first_six_entries_of_f_tip_act_on_the_first_tip():
     robot = load(HAND, tips=TWO_FINGERS)
     d = symdyn.derive(robot, ["tip_wrench", "tool_jacobian"])
     q = states(robot.dof)[0, 0]
     f = np.random.default_rng(1).uniform(-1, 1, 6)
     J = evaluate(d["tool_jacobian"], q=q)
-    assert relative_error(evaluate(d["tip_wrench"], q=q, f_tip=f).ravel(), J.T @ f) < 1e-12
+    assert relative_error(evaluate(d["tip_wrench"], q=q, f_tip=np.r_[f, np.zeros(6)]).ravel(), J.T @ f) < 1e-12
     assert np.all(J[:, 4:] == 0)  # the thumb's joints do not move the index finger's tip
 
 
@@ -341,6 +341,118 @@ def test_the_bundled_dual_arm_is_a_tree_that_agrees_with_pinocchio():
         assert relative_error(evaluate(d.M, q=q), theirs["M"]) < 1e-12
         ours = evaluate(d["forward_dynamics"], q=q, qd=qd, tau=tau + evaluate(d.F, qd=qd).ravel()).ravel()
         assert relative_error(ours, pin.aba(model, data, q, qd, tau)) < 1e-10
+
+
+# -- one tip wrench per tip ------------------------------------------------------------------------
+DUAL_TIPS = ["tool", "right_tool"]
+
+
+def dual_arm_tips():
+    """The bundled dual arm derived for its tip terms, and Pinocchio's model of it (its frames)."""
+    from symdyn.oracles import to_pinocchio
+
+    robot = symdyn.load("dual_puma560")
+    return robot, symdyn.derive(robot, ["tau", "F", "tip_jacobians", "tip_poses"]), to_pinocchio(robot, armature=True)
+
+
+def check_tips(module, model, frames, q, qd, qdd, f, config=None):
+    """tip_wrench, the tip Jacobians and poses, and inverse dynamics with f_tip of `module` (the
+    NumPy module or the compiled C) against Pinocchio at `config` (q unless given)."""
+    config = q if config is None else config
+    theirs = pinocchio_tips(pin, model, config, frames, f)
+    assert relative_error(module.tip_wrench(q, f), theirs["tau_tip"]) < 1e-10
+    assert relative_error(module.tip_wrench(q, f), theirs["tau_tip"] + 1e-6) > 1e-10  # the check can fail
+    assert relative_error(module.tip_jacobians(q), theirs["J"]) < 1e-10
+    assert relative_error(module.tip_poses(q), theirs["T"]) < 1e-10
+    ours = module.inverse_dynamics(q, qd, qdd, f) - module.friction(qd)
+    rnea = pin.rnea(model, model.createData(), config, qd, qdd, theirs["fext"])
+    assert relative_error(ours, rnea) < 1e-10
+    assert relative_error(ours - module.tip_wrench(q, f), pin.rnea(model, model.createData(), config, qd, qdd)) < 1e-10
+
+
+def test_the_dual_arm_takes_one_tip_wrench_per_arm_and_agrees_with_pinocchio():
+    """f_tip = (f_left, f_right), each in its arm's tool frame: tip_wrench = J_l^T f_l + J_r^T f_r
+    (getFrameJacobian LOCAL), inverse dynamics with f_tip = rnea with the external forces, and the
+    tip Jacobians and poses, in the NumPy module."""
+    robot, d, model = dual_arm_tips()
+    assert [f.name for f in robot.tips] == DUAL_TIPS and len(d.f_tip) == 12
+    assert d["tip_wrench"].shape == (12, 1) and d["tip_jacobians"].shape == (12, 12) and d["tip_poses"].shape == (8, 4)
+    module = d.numpy()
+    for q, qd, qdd in states(12):
+        f = np.random.default_rng(int(q[0] * 1e6) % 1000).uniform(-5, 5, 12)
+        check_tips(module, model, DUAL_TIPS, q, qd, qdd, f)
+        left = np.r_[f[:6], np.zeros(6)]
+        assert np.all(module.tip_wrench(q, left)[6:] == 0)  # the left tool's wrench does not reach the right arm
+    with pytest.raises(ValueError, match=r"f_tip must have shape \(\.\.\., 12\)"):
+        module.tip_wrench(q, f[:6])
+
+
+def test_every_target_takes_six_entries_of_f_tip_per_tip():
+    """The dual arm's f_tip has 12 entries in C, C++, MATLAB, NumPy and CasADi (the CasADi
+    tip_wrench equal to the NumPy one), the headers say the tip order; a wrong size is refused."""
+    from symdyn.algorithms import rnea
+    from symdyn.export import c, casadi_export, cpp, matlab
+
+    robot = symdyn.load("dual_puma560")
+    d = symdyn.derive(robot, ["tip_wrench"])
+    header = c.export(d)["dual_puma560_dynamics.h"]
+    assert "f_tip[12]: tip wrenches, 6 per tip in the order tool, right_tool" in header
+    assert "the first six the tool's, on left_link6; then" in " ".join(header.replace(" * ", " ").split())
+    assert "Eigen::Matrix<Scalar, 12, 1>& f_tip" in cpp.export(d)["dual_puma560_dynamics.hpp"]
+    assert "symdyn_samples(f_tip, 12, 'f_tip')" in matlab.export(d)["dual_puma560_tip_wrench.m"]
+    f = casadi_export.to_casadi(d)["tip_wrench"]
+    assert f.size_in(1) == (12, 1)
+    q, w = states(12)[0, 0], np.random.default_rng(2).uniform(-1, 1, 12)
+    assert relative_error(np.array(f(q, w)).ravel(), d.numpy().tip_wrench(q, w)) < 1e-12
+    with pytest.raises(ValueError, match=r"f_tip takes 6 entries per tip \(2 tips\), got 6"):
+        rnea.tip_wrenches(robot, w[:6])
+
+
+def test_a_chain_has_one_tip_whose_terms_are_the_tools():
+    """One tip: f_tip keeps its six entries, tip_jacobians is tool_jacobian and tip_poses the tool
+    pose, entry by entry, and no header speaks of several tips."""
+    from symdyn.export import c
+
+    robot = symdyn.load("planar2r")
+    d = symdyn.derive(robot, ["tip_wrench", "tip_jacobians", "tip_poses", "tool_jacobian", "forward_kinematics"])
+    assert len(robot.tips) == 1 and len(d.f_tip) == 6 and d["tip_wrench"].doc == symdyn.registry.term("tip_wrench").description
+    for tip, tool in (("tip_jacobians", "tool_jacobian"), ("tip_poses", "forward_kinematics")):
+        assert d[tip].shape == d[tool].shape and d[tip].assignments == d[tool].assignments
+        assert d[tip].outputs == d[tool].outputs
+    header = c.export(d)["planar2r_dynamics.h"]
+    assert "f_tip[6]" in header and "six per tip" not in header
+
+
+def test_a_named_frame_on_a_chain_is_a_tip_in_both_recursions():
+    """A frame added to a chain takes its own wrench: Craig's recursion and Modern Robotics' give
+    the same sum_k J_k^T f_k, which the tip Jacobians give too."""
+    from symdyn import spatial
+
+    robot = symdyn.load("planar2r").with_frame("elbow", 0, spatial.trans(0.2, 0.1, 0) * spatial.transform(spatial.rot_z(0.4)))
+    craig = symdyn.derive(robot, ["tip_wrench", "tip_jacobians"])
+    mr = symdyn.derive(robot, ["tip_wrench"], method="modern_robotics")
+    values = {"l1": 0.9, "l2": 0.6, "m1": 1.3, "m2": 0.7, "g": 9.81}
+    p = [values[s.name] for s in craig.parameters]
+    q, f = np.array([0.3, -0.7]), np.random.default_rng(3).uniform(-1, 1, 12)
+    ours = evaluate(craig["tip_wrench"], q=q, f_tip=f, p=p).ravel()
+    assert relative_error(evaluate(mr["tip_wrench"], q=q, f_tip=f, p=p).ravel(), ours) < 1e-12
+    assert relative_error(evaluate(craig["tip_jacobians"], q=q, p=p).T @ f, ours) < 1e-12
+    assert abs(ours[1] - evaluate(craig["tip_wrench"], q=q, f_tip=np.r_[f[:6], np.zeros(6)], p=p).ravel()[1]) < 1e-15
+
+
+@pytest.mark.slow
+def test_the_dual_arm_tip_wrenches_in_compiled_c_and_forward_dynamics():
+    """The same in the compiled C, and forward dynamics with f_tip against aba with the external forces."""
+    robot, d, model = dual_arm_tips()
+    for q, qd, qdd in states(12):
+        f = np.random.default_rng(5).uniform(-5, 5, 12)
+        check_tips(d.compiled(), model, DUAL_TIPS, q, qd, qdd, f)
+    full = symdyn.derive(robot, ["forward_dynamics", "F"]).numpy()
+    for q, qd, tau in states(12, seed=4):
+        f = np.random.default_rng(6).uniform(-5, 5, 12)
+        fext = pinocchio_tips(pin, model, q, DUAL_TIPS, f)["fext"]
+        ours = full.forward_dynamics(q, qd, tau + full.friction(qd), f)
+        assert relative_error(ours, pin.aba(model, model.createData(), q, qd, tau, fext)) < 1e-10
 
 
 def test_every_example_robot_data_file_as_a_tree_has_pinocchios_joint_order():
