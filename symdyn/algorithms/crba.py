@@ -27,30 +27,57 @@ from ..model import Robot
 __all__ = ["mass_matrix"]
 
 
-def _is_z(axis) -> bool:
-    return list(axis) == [0, 0, 1]
+# the coordinate plane (a, b) a rotation about axis k turns: R [a; b] = [[c, -s], [s, c]] [a; b]
+_PLANES = {0: (1, 2), 1: (2, 0), 2: (0, 1)}
+
+
+def _coordinate_rotation(R: sp.Matrix):
+    """(k, c, s) when R is a rotation about coordinate axis k by an angle of cosine c and sine s
+    (R[k, k] = 1, its plane's block [[c, -s], [s, c]]), else None."""
+    for k, (a, b) in _PLANES.items():
+        if R[k, k] == 1 and all(R[k, j] == 0 and R[j, k] == 0 for j in (a, b)) \
+                and R[b, b] == R[a, a] and R[a, b] == -R[b, a]:
+            return k, R[a, a], R[b, a]
+    return None
+
+
+def _turn_symmetric(J: sp.Matrix, k: int, c, s, record: Callable) -> sp.Matrix:
+    """R J R^T for R the rotation about coordinate axis k with cosine c and sine s, with u = s^2 and
+    d = J_aa - J_bb: J'_aa = J_aa - u d - 2cs J_ab, J'_bb = J_aa + J_bb - J'_aa (the trace),
+    J'_ab = cs d + (1 - 2u) J_ab, J'_ak = c J_ak - s J_bk, J'_bk = s J_ak + c J_bk
+    (11 multiplications for symbolic c, s; 8 for numbers)."""
+    a, b = _PLANES[k]
+    u = record(s**2)
+    cs = record(c * s)
+    cs2 = record(cs + cs)
+    c2 = record(1 - 2 * u)
+    d = record(J[a, a] - J[b, b])
+    K = sp.zeros(3, 3)
+    K[a, a] = record(J[a, a] - u * d - cs2 * J[a, b])
+    K[b, b] = record(J[a, a] + J[b, b] - K[a, a])
+    K[a, b] = K[b, a] = record(cs * d + c2 * J[a, b])
+    K[a, k] = K[k, a] = record(c * J[a, k] - s * J[b, k])
+    K[b, k] = K[k, b] = record(s * J[a, k] + c * J[b, k])
+    K[k, k] = J[k, k]
+    return K
+
+
+def _trivial(x) -> bool:
+    return x in (0, 1, -1)
 
 
 def _rotate_inertia(kin: JointTransforms, i: int, J: sp.Matrix, record: Callable) -> sp.Matrix:
-    """^{p}R_i J ^{p}R_i^T: the joint rotation first (about Z: through the double angle, 11
-    multiplications), then the constant part."""
+    """^{p}R_i J ^{p}R_i^T: the joint rotation first (about a coordinate axis, `_turn_symmetric`),
+    then the constant part (the same for a rotation about a coordinate axis by an angle that is not
+    a multiple of pi/2, such as xArm's 1.5708 rad; dense otherwise)."""
     link = kin.robot.links[i]
-    if link.joint_model.rotates and _is_z(link.axis):
-        c, s = kin.cos_sin(i)
-        c2 = record(c**2 - s**2)
-        s2 = record(2 * c * s)
-        mean = record((J[0, 0] + J[1, 1]) / 2)
-        half = record((J[0, 0] - J[1, 1]) / 2)
-        xx = record(mean + half * c2 - J[0, 1] * s2)
-        yy = record(J[0, 0] + J[1, 1] - xx)
-        xy = record(half * s2 + J[0, 1] * c2)
-        xz = record(c * J[0, 2] - s * J[1, 2])
-        yz = record(s * J[0, 2] + c * J[1, 2])
-        K = sp.Matrix([[xx, xy, xz], [xy, yy, yz], [xz, yz, J[2, 2]]])
-    else:
-        Rj = kin.joint_rotation(i)
-        K = (Rj * J * Rj.T).applyfunc(record)
+    Rj = kin.joint_rotation(i)
+    turn = _coordinate_rotation(Rj) if link.joint_model.rotates else None
+    K = _turn_symmetric(J, *turn, record) if turn else (Rj * J * Rj.T).applyfunc(record)
     R_tree = sp.Matrix(link.X_tree[:3, :3])
+    turn = _coordinate_rotation(R_tree)
+    if turn and not (_trivial(turn[1]) or _trivial(turn[2])):
+        return _turn_symmetric(K, *turn, record)
     return (R_tree * K * R_tree.T).applyfunc(record)
 
 
