@@ -110,7 +110,9 @@ def outward(robot: Robot, q, qd, qdd, kin: JointTransforms, record: Hook = no_re
             WW = sp.Matrix([[-(y**2 + z**2), x * y, x * z], [x * y, -(x**2 + z**2), y * z], [x * z, y * z, -(x**2 + y**2)]])
         else:
             (x, y, z), (a, b, c) = w_u, w_v
-            WW = sp.Matrix([[-2 * (y * b + z * c), x * b + a * y, x * c + a * z], [x * b + a * y, -2 * (x * a + z * c), y * c + b * z], [x * c + a * z, y * c + b * z, -2 * (x * a + y * b)]])
+            # the diagonal's sums named before doubling (SymPy would distribute the 2 over them)
+            xx, yy, zz = (record(y * b + z * c), record(x * a + z * c), record(x * a + y * b))
+            WW = sp.Matrix([[-2 * xx, x * b + a * y, x * c + a * z], [x * b + a * y, -2 * yy, y * c + b * z], [x * c + a * z, y * c + b * z, -2 * zz]])
         return (WW + spatial.skew(wd)).applyfunc(record)
 
     vd_base = -sp.Matrix(robot.gravity) if gravity else zero
