@@ -263,3 +263,39 @@ def test_a_tree_agrees_with_pinocchio():
     shuffled = base.replace(links=tuple(l.replace(parent=p) for l, p in zip(base.links, (-1, 0, 0, 1, 2, 3))))
     with pytest.raises(ValueError, match="depth-first"):
         to_pinocchio(shuffled)
+
+
+def test_composite_inertias_turned_about_coordinate_axes_by_generic_angles_agree_with_pinocchio():
+    """Joint axes x, y, z and origins rotated about x, y, z by angles off the multiples of pi/2
+    (xArm's rpy 1.5708): the CRBA's turned inertias (`crba._turn_symmetric`, joint and constant
+    parts) against the recursion columns and Pinocchio's crba on the same URDF, to 1e-12."""
+    pin = pytest.importorskip("pinocchio")
+    from symdyn.io import parse_urdf
+    from symdyn.program import Recorder
+    from urdf_fixtures import joint, link, robot_xml
+
+    xml = robot_xml(
+        link("base"), link("l1", 1.2, xyz="0.05 0.1 -0.02"), link("l2", 0.9, xyz="-0.03 0.02 0.1"),
+        link("l3", 0.7, xyz="0.1 -0.04 0.03"), link("l4", 0.5, xyz="0.02 0.03 0.05"),
+        joint("j1", "revolute", "base", "l1", axis="1 0 0"),
+        joint("j2", "revolute", "l1", "l2", xyz="0 0.1 0.3", rpy="1.5708 0 0", axis="0 1 0"),
+        joint("j3", "revolute", "l2", "l3", xyz="0.2 0 0", rpy="0 -0.7 0", axis="0 0 1"),
+        joint("j4", "revolute", "l3", "l4", xyz="0 0 0.15", rpy="0 0 2.1", axis="0 0 -1"))
+    robot = parse_urdf(xml)
+    q, _, _ = robot.joint_symbols()
+    record = Recorder("x", set(q))
+    program = record.program("M", [("q", q)], crba.mass_matrix(robot, q, record))
+    turns = [crba._coordinate_rotation(sp.Matrix(link.X_tree[:3, :3])) for link in robot.links[1:]]
+    assert [t[0] for t in turns] == [0, 1, 2]  # the constant parts turn about x, y, z
+    model = pin.buildModelFromXML(xml)
+    data = model.createData()
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        qv = rng.uniform(-np.pi, np.pi, 4)
+        columns = np.array([[float(x) for x in rnea.craig(robot, list(qv), [0] * 4, [float(i == j) for i in range(4)],
+                                                          gravity=False)] for j in range(4)]).T
+        M = pin.crba(model, data, qv)
+        M = np.triu(M) + np.triu(M, 1).T
+        assert relative_error(evaluate(program, q=qv), columns) < 1e-12
+        assert relative_error(evaluate(program, q=qv), M) < 1e-12
+        assert relative_error(evaluate(program, q=qv), M + 1e-9) > 1e-12  # the check can fail
