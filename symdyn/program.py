@@ -133,6 +133,35 @@ class Program:
                 needed |= expr.free_symbols
         return Program(self.name, self.inputs, tuple(reversed(kept)), self.outputs, self.doc, self.metadata)
 
+    def folded(self) -> "Program":
+        """Scaled copies x = k y (k a number) substituted into their readers when that does not add
+        operations: c x becomes (c k) y, a multiplication saved wherever x is only ever scaled by
+        numbers (the doubled diagonal of the bilinear [w][w], a length times a scaled quantity)."""
+        readers: dict[sp.Symbol, list[int]] = {}
+        exprs = [e for _, e in self.assignments] + list(self.outputs)
+        for k, e in enumerate(exprs):
+            for a in e.free_symbols:
+                readers.setdefault(a, []).append(k)
+        table: dict[sp.Symbol, sp.Expr] = {}
+        for k, (symbol, expr) in enumerate(self.assignments):
+            expr = expr.xreplace(table) if table else expr
+            exprs[k] = expr
+            coeff, rest = expr.as_coeff_Mul()
+            if not (expr.is_Mul and coeff.is_Number and rest.is_Symbol):
+                continue
+            before, after = 1, 0
+            for r in readers.get(symbol, []):
+                e = exprs[r].xreplace(table) if table else exprs[r]
+                ops_old, ops_new = count_operations(e), count_operations(e.xreplace({symbol: expr}))
+                before += ops_old["mul"] + ops_old["add"]
+                after += ops_new["mul"] + ops_new["add"]
+            if after < before:
+                table[symbol] = expr
+        if not table:
+            return self
+        assignments = tuple((s, e.xreplace(table)) for s, e in self.assignments if s not in table)
+        return Program(self.name, self.inputs, assignments, self.outputs.xreplace(table), self.doc, self.metadata).pruned()
+
     def with_outputs(self, outputs, name: str | None = None) -> "Program":
         """The same assignments feeding new outputs (pruned)."""
         return Program(name or self.name, self.inputs, self.assignments, sp.ImmutableMatrix(outputs), self.doc, self.metadata).pruned()

@@ -110,7 +110,7 @@ class Derivation:
     def program(self, term: str, record: Recorder, outputs, doc: str | None = None) -> Program:
         """The program of `term` from `record`'s assignments and `outputs`."""
         outputs = outputs if isinstance(outputs, sp.MatrixBase) else sp.Matrix(outputs)
-        program = record.program(term, self.inputs(term), outputs)
+        program = record.program(term, self.inputs(term), outputs).folded()
         return Program(program.name, program.inputs, program.assignments, program.outputs, doc or self.doc(term))
 
 

@@ -299,3 +299,21 @@ def test_composite_inertias_turned_about_coordinate_axes_by_generic_angles_agree
         assert relative_error(evaluate(program, q=qv), columns) < 1e-12
         assert relative_error(evaluate(program, q=qv), M) < 1e-12
         assert relative_error(evaluate(program, q=qv), M + 1e-9) > 1e-12  # the check can fail
+
+
+def test_scaled_copies_fold_into_readers_only_when_that_saves_operations():
+    """x0 = -2 a read only by numbers times it folds (0.5 x0 + b -> -1.0 a + b); x2 = 3 a, read by a
+    product with b and c twice, stays (folding would add a multiplication per reader)."""
+    from symdyn.program import Program
+
+    a, b, c = sp.symbols("a b c", real=True)
+    x0, x1, x2, x3, x4 = sp.symbols("x0:5", real=True)
+    program = Program("f", (("u", (a, b, c)),), ((x0, -2 * a), (x1, sp.Rational(1, 2) * x0 + b), (x2, 3 * a),
+                                                (x3, x2 * b), (x4, x2 * c)), sp.ImmutableMatrix([x1 + x3 + x4]))
+    folded = program.folded()
+    assert [s for s, _ in folded.assignments] == [x1, x2, x3, x4]
+    assert folded.assignments[0][1] == -a + b
+    ops = lambda p: sum(p.operations()[k] for k in ("mul", "add"))  # noqa: E731
+    assert ops(folded) == ops(program) - 2
+    u = (0.3, -1.2, 2.5)
+    assert evaluate(folded, u=u) == pytest.approx(evaluate(program, u=u), rel=1e-15)

@@ -44,7 +44,7 @@ def inverse_dynamics_jacobian(d, mode: str | None = None) -> Program:
     wrt = list(d.q) + list(d.qd)
     candidates = []
     for m in (MODES if mode is None else (mode,)):
-        J = jacobian_program(tau, wrt, m, "inverse_dynamics_derivatives", d.doc("inverse_dynamics_derivatives"))
+        J = jacobian_program(tau, wrt, m, "inverse_dynamics_derivatives", d.doc("inverse_dynamics_derivatives")).folded()
         candidates.append(Program(J.name, J.inputs, J.assignments, J.outputs, J.doc, {"mode": m}))
     return min(candidates, key=cost)
 
@@ -73,5 +73,5 @@ def forward_dynamics_derivatives(d) -> Program:
             out[i, 2 * n + k] = out[k, 2 * n + i] = column[i]
     mode = d.programs["inverse_dynamics_derivatives"].metadata.get("mode")
     program = merger.program("forward_dynamics_derivatives", d.inputs("forward_dynamics_derivatives"), out,
-                             d.doc("forward_dynamics_derivatives"))
+                             d.doc("forward_dynamics_derivatives")).folded()
     return Program(program.name, program.inputs, program.assignments, program.outputs, program.doc, {"mode": mode})
