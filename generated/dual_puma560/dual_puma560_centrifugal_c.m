@@ -4,8 +4,12 @@ function Cc = dual_puma560_centrifugal_c(q)
 %   q (12 x N): joint positions
 %   Each input holds one column per sample (a row vector of 12 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
+%   f_tip has 12 entries, six per tip in tip order (the first six the tool's, on left_link6; then
+%   right_tool's, on right_link6): each the wrench (fx, fy, fz, nx, ny, nz) the tip exerts on the
+%   environment, force then moment, in the tip's own frame; the torques gain sum_k J_k^T f_k.
+%   tip_poses and tip_jacobians stack the tips in the same order.
 %   Joint order: left_joint1, left_joint2, left_joint3, left_joint4, left_joint5, left_joint6, right_joint1, right_joint2, right_joint3, right_joint4, right_joint5, right_joint6.
-%   Operations: 628 mul, 362 add, 20 fn.
+%   Operations: 626 mul, 362 add, 20 fn.
 %
 %   Closed-form rigid-body dynamics of the robot dual_puma560 (12 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -199,9 +203,8 @@ function Cc = dual_puma560_centrifugal_c(q)
   x189 = c2.*x184 + s2.*x183;
   x191 = -x189 - 0.2435*x186;
   x192 = 0.0203*c4;
-  x193 = -0.0203*s4;
   x194 = 0.4331*s5 + c5.*x192;
-  x196 = -0.0028799999999999997*x193 + x129.*x142;
+  x196 = 5.846399999999999e-05*s4 + x129.*x142;
   x197 = 0.0028799999999999997*x194 - x129.*x141;
   x200 = x159 + x196;
   x201 = x160 + x197;
@@ -424,9 +427,8 @@ function Cc = dual_puma560_centrifugal_c(q)
   x480 = c8.*x475 + s8.*x474;
   x482 = -x480 - 0.2435*x477;
   x483 = 0.0203*c10;
-  x484 = -0.0203*s10;
   x485 = 0.4331*s11 + c11.*x483;
-  x487 = -0.0028799999999999997*x484 + x420.*x433;
+  x487 = 5.846399999999999e-05*s10 + x420.*x433;
   x488 = 0.0028799999999999997*x485 - x420.*x432;
   x491 = x450 + x487;
   x492 = x451 + x488;

@@ -13,8 +13,10 @@
  * All arrays hold doubles. Vectors have DUAL_PUMA560_DOF = 12 entries in joint order (enum below);
  * an r x c matrix has r*c entries in row-major order, entry (i, j) at index i*c + j (M is
  * 12 x 12; each function's comment gives the size of its result).
- * f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then
- * moment, in the tool frame; pass NULL for free motion.
+ * f_tip has 12 entries, six per tip in tip order (the first six the tool's, on left_link6; then
+ * right_tool's, on right_link6): each the wrench (fx, fy, fz, nx, ny, nz) the tip exerts on the
+ * environment, force then moment, in the tip's own frame; the torques gain sum_k J_k^T f_k.
+ * tip_poses and tip_jacobians stack the tips in the same order. Pass NULL for free motion.
  * Outputs must not overlap any input (restrict). No allocation, no state: thread-safe.
  */
 #ifndef DUAL_PUMA560_DYNAMICS_H
@@ -179,18 +181,18 @@ enum dual_puma560_base_parameter {
 
 /*
  * tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler).
- * Operations: 446 mul, 328 add, 20 fn; f_tip adds 45 mul, 27 add, 10 fn.
+ * Operations: 446 mul, 328 add, 20 fn; f_tip adds 90 mul, 54 add, 20 fn.
  * q[12]: joint positions
  * qd[12]: joint velocities
  * qdd[12]: joint accelerations
- * f_tip[6]: tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame, or NULL for none
+ * f_tip[12]: tip wrenches, 6 per tip in the order tool, right_tool: each (fx, fy, fz, nx, ny, nz) in its tip's frame, or NULL for none
  * tau[12] (out)
  */
 void dual_puma560_inverse_dynamics(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, const double *DUAL_PUMA560_RESTRICT qdd, const double *DUAL_PUMA560_RESTRICT f_tip, double *DUAL_PUMA560_RESTRICT tau);
 
 /*
- * M(q), column j = tau(q, 0, e_j) without gravity, plus G_r^2 J_m on the diagonal (Craig 6.8).
- * Operations: 282 mul, 184 add, 16 fn.
+ * M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal.
+ * Operations: 236 mul, 194 add, 16 fn.
  * q[12]: joint positions
  * M[144] (out): 12 x 12, row-major
  */
@@ -207,7 +209,7 @@ void dual_puma560_coriolis_vector(const double *DUAL_PUMA560_RESTRICT q, const d
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 1146 mul, 732 add, 20 fn.
+ * Operations: 1108 mul, 732 add, 20 fn.
  * q[12]: joint positions
  * qd[12]: joint velocities
  * C[144] (out): 12 x 12, row-major
@@ -231,28 +233,28 @@ void dual_puma560_gravity_vector(const double *DUAL_PUMA560_RESTRICT q, double *
 void dual_puma560_friction(const double *DUAL_PUMA560_RESTRICT qd, double *DUAL_PUMA560_RESTRICT F);
 
 /*
- * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
- * Operations: 45 mul, 27 add, 10 fn.
+ * tau_tip = sum_k J_k(q)^T f_k, the joint torques of the 2 tip wrenches f_tip = (f_1, f_2), each (force, moment) in its tip's frame, tips in order tool, right_tool: tau(q, 0, 0) without gravity, the wrenches on (Craig ch. 5, static forces).
+ * Operations: 90 mul, 54 add, 20 fn.
  * q[12]: joint positions
- * f_tip[6]: tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame
+ * f_tip[12]: tip wrenches, 6 per tip in the order tool, right_tool: each (fx, fy, fz, nx, ny, nz) in its tip's frame
  * tau_tip[12] (out)
  */
 void dual_puma560_tip_wrench(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT f_tip, double *DUAL_PUMA560_RESTRICT tau_tip);
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
- * Operations: 834 mul, 576 add, 20 fn; f_tip adds 45 mul, 27 add, 10 fn.
+ * Operations: 788 mul, 586 add, 20 fn; f_tip adds 90 mul, 54 add, 20 fn.
  * q[12]: joint positions
  * qd[12]: joint velocities
  * tau[12]: joint forces/torques
- * f_tip[6]: tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame, or NULL for none
+ * f_tip[12]: tip wrenches, 6 per tip in the order tool, right_tool: each (fx, fy, fz, nx, ny, nz) in its tip's frame, or NULL for none
  * qdd[12] (out)
  */
 void dual_puma560_forward_dynamics(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, const double *DUAL_PUMA560_RESTRICT tau, const double *DUAL_PUMA560_RESTRICT f_tip, double *DUAL_PUMA560_RESTRICT qdd);
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
- * Operations: 2302 mul, 1576 add, 20 fn.
+ * Operations: 2294 mul, 1576 add, 20 fn.
  * q[12]: joint positions
  * qd[12]: joint velocities
  * qdd[12]: joint accelerations
@@ -262,7 +264,7 @@ void dual_puma560_inverse_dynamics_derivatives(const double *DUAL_PUMA560_RESTRI
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
- * Operations: 3794 mul, 2736 add, 20 fn.
+ * Operations: 3780 mul, 2756 add, 20 fn.
  * q[12]: joint positions
  * qd[12]: joint velocities
  * tau[12]: joint forces/torques
@@ -272,7 +274,7 @@ void dual_puma560_forward_dynamics_derivatives(const double *DUAL_PUMA560_RESTRI
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 1306 mul, 664 add, 20 fn.
+ * Operations: 1272 mul, 656 add, 20 fn.
  * q[12]: joint positions
  * B[792] (out): 12 x 66, row-major
  */
@@ -280,7 +282,7 @@ void dual_puma560_coriolis_b(const double *DUAL_PUMA560_RESTRICT q, double *DUAL
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
- * Operations: 628 mul, 362 add, 20 fn.
+ * Operations: 626 mul, 362 add, 20 fn.
  * q[12]: joint positions
  * Cc[144] (out): 12 x 12, row-major
  */
@@ -288,7 +290,7 @@ void dual_puma560_centrifugal_c(const double *DUAL_PUMA560_RESTRICT q, double *D
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
- * Operations: 202 mul, 111 add, 16 fn.
+ * Operations: 198 mul, 109 add, 16 fn.
  * q[12]: joint positions
  * qd[12]: joint velocities
  * T[1] (out)
@@ -325,7 +327,7 @@ void dual_puma560_base_regressor(const double *DUAL_PUMA560_RESTRICT q, const do
 
 /*
  * T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6).
- * Operations: 63 mul, 33 add, 12 fn.
+ * Operations: 62 mul, 32 add, 12 fn.
  * q[12]: joint positions
  * T[16] (out): 4 x 4, row-major
  */
@@ -333,15 +335,23 @@ void dual_puma560_forward_kinematics(const double *DUAL_PUMA560_RESTRICT q, doub
 
 /*
  * ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base).
- * Operations: 126 mul, 66 add, 24 fn.
+ * Operations: 126 mul, 64 add, 24 fn.
  * q[12]: joint positions
  * T_links[192] (out): 48 x 4, row-major
  */
 void dual_puma560_link_poses(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT T_links);
 
 /*
+ * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
+ * Operations: 124 mul, 64 add, 24 fn.
+ * q[12]: joint positions
+ * T_tips[32] (out): 8 x 4, row-major
+ */
+void dual_puma560_tip_poses(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT T_tips);
+
+/*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
- * Operations: 53 mul, 32 add, 10 fn.
+ * Operations: 53 mul, 31 add, 10 fn.
  * q[12]: joint positions
  * J[72] (out): 6 x 12, row-major
  */
@@ -349,11 +359,19 @@ void dual_puma560_jacobian(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_P
 
 /*
  * J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip.
- * Operations: 128 mul, 77 add, 12 fn.
+ * Operations: 128 mul, 76 add, 12 fn.
  * q[12]: joint positions
  * J_tool[72] (out): 6 x 12, row-major
  */
 void dual_puma560_tool_jacobian(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT J_tool);
+
+/*
+ * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
+ * Operations: 256 mul, 152 add, 24 fn.
+ * q[12]: joint positions
+ * J_tips[144] (out): 12 x 12, row-major
+ */
+void dual_puma560_tip_jacobians(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT J_tips);
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
@@ -366,7 +384,7 @@ void dual_puma560_jacobian_dot_qd(const double *DUAL_PUMA560_RESTRICT q, const d
 
 /*
  * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
- * Operations: 124 mul, 85 add, 20 fn.
+ * Operations: 118 mul, 79 add, 20 fn.
  * q[12]: joint positions
  * c[3] (out)
  */
@@ -374,7 +392,7 @@ void dual_puma560_centre_of_mass(const double *DUAL_PUMA560_RESTRICT q, double *
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
- * Operations: 810 mul, 420 add, 24 fn.
+ * Operations: 778 mul, 390 add, 24 fn.
  * q[12]: joint positions
  * J_c[36] (out): 3 x 12, row-major
  */
@@ -382,7 +400,7 @@ void dual_puma560_com_jacobian(const double *DUAL_PUMA560_RESTRICT q, double *DU
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
- * Operations: 1714 mul, 1105 add, 24 fn.
+ * Operations: 1650 mul, 1043 add, 24 fn.
  * q[12]: joint positions
  * A_G[72] (out): 6 x 12, row-major
  */
@@ -390,7 +408,7 @@ void dual_puma560_centroidal_momentum_matrix(const double *DUAL_PUMA560_RESTRICT
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
- * Operations: 578 mul, 398 add, 10 fn.
+ * Operations: 563 mul, 405 add, 10 fn.
  * q[12]: joint positions
  * Lambda[36] (out): 6 x 6, row-major
  */
@@ -398,7 +416,7 @@ void dual_puma560_task_inertia(const double *DUAL_PUMA560_RESTRICT q, double *DU
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction).
- * Operations: 864 mul, 599 add, 12 fn.
+ * Operations: 851 mul, 607 add, 12 fn.
  * q[12]: joint positions
  * qd[12]: joint velocities
  * mu_p[6] (out)

@@ -4,6 +4,10 @@ function F = dual_puma560_friction(qd)
 %   qd (12 x N): joint velocities
 %   Each input holds one column per sample (a row vector of 12 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
+%   f_tip has 12 entries, six per tip in tip order (the first six the tool's, on left_link6; then
+%   right_tool's, on right_link6): each the wrench (fx, fy, fz, nx, ny, nz) the tip exerts on the
+%   environment, force then moment, in the tip's own frame; the torques gain sum_k J_k^T f_k.
+%   tip_poses and tip_jacobians stack the tips in the same order.
 %   Joint order: left_joint1, left_joint2, left_joint3, left_joint4, left_joint5, left_joint6, right_joint1, right_joint2, right_joint3, right_joint4, right_joint5, right_joint6.
 %   Operations: 0 mul, 0 add, 0 fn.
 %

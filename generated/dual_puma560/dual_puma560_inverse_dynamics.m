@@ -4,11 +4,15 @@ function tau = dual_puma560_inverse_dynamics(q, qd, qdd, f_tip)
 %   q (12 x N): joint positions
 %   qd (12 x N): joint velocities
 %   qdd (12 x N): joint accelerations
-%   f_tip (6 x N): tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame, [] for none
+%   f_tip (12 x N): tip wrenches, 6 per tip in the order tool, right_tool: each (fx, fy, fz, nx, ny, nz) in its tip's frame, [] for none
 %   Each input holds one column per sample (a row vector of 12 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
+%   f_tip has 12 entries, six per tip in tip order (the first six the tool's, on left_link6; then
+%   right_tool's, on right_link6): each the wrench (fx, fy, fz, nx, ny, nz) the tip exerts on the
+%   environment, force then moment, in the tip's own frame; the torques gain sum_k J_k^T f_k.
+%   tip_poses and tip_jacobians stack the tips in the same order.
 %   Joint order: left_joint1, left_joint2, left_joint3, left_joint4, left_joint5, left_joint6, right_joint1, right_joint2, right_joint3, right_joint4, right_joint5, right_joint6.
-%   Operations: 446 mul, 328 add, 20 fn; f_tip adds 45 mul, 27 add, 10 fn.
+%   Operations: 446 mul, 328 add, 20 fn; f_tip adds 90 mul, 54 add, 20 fn.
 %
 %   Closed-form rigid-body dynamics of the robot dual_puma560 (12 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -25,7 +29,7 @@ function tau = dual_puma560_inverse_dynamics(q, qd, qdd, f_tip)
   if nargin < 4 || isempty(f_tip)
     f_tip = [];
   else
-    f_tip = symdyn_samples(f_tip, 6, 'f_tip');
+    f_tip = symdyn_samples(f_tip, 12, 'f_tip');
   end
   N = symdyn_batch([size(q, 2), size(qd, 2), size(qdd, 2)]);
   q2 = q(2, :);

@@ -4,8 +4,12 @@ function J = dual_puma560_jacobian(q)
 %   q (12 x N): joint positions
 %   Each input holds one column per sample (a row vector of 12 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
+%   f_tip has 12 entries, six per tip in tip order (the first six the tool's, on left_link6; then
+%   right_tool's, on right_link6): each the wrench (fx, fy, fz, nx, ny, nz) the tip exerts on the
+%   environment, force then moment, in the tip's own frame; the torques gain sum_k J_k^T f_k.
+%   tip_poses and tip_jacobians stack the tips in the same order.
 %   Joint order: left_joint1, left_joint2, left_joint3, left_joint4, left_joint5, left_joint6, right_joint1, right_joint2, right_joint3, right_joint4, right_joint5, right_joint6.
-%   Operations: 53 mul, 32 add, 10 fn.
+%   Operations: 53 mul, 31 add, 10 fn.
 %
 %   Closed-form rigid-body dynamics of the robot dual_puma560 (12 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -32,7 +36,6 @@ function J = dual_puma560_jacobian(q)
   x2 = c2.*s1;
   x3 = -s1.*s2;
   x4 = -0.5 - 0.2435*s1;
-  x5 = 0.2435*c1;
   c3 = cos(q3);
   s3 = sin(q3);
   x6 = c3.*x0 + s3.*x1;
@@ -42,7 +45,7 @@ function J = dual_puma560_jacobian(q)
   x10 = -c2.*s3 - c3.*s2;
   x11 = s2.*s3 - c2.*c3;
   x12 = x4 + 0.0934*s1 + 0.4318*x0;
-  x13 = x5 + 0.4318*x2 - 0.0934*c1;
+  x13 = 0.1501*c1 + 0.4318*x2;
   x14 = -0.4318*s2;
   c4 = cos(q4);
   s4 = sin(q4);
@@ -62,7 +65,7 @@ function J = dual_puma560_jacobian(q)
   x29 = c5.*x11 - s5.*x19;
   x36 = 0.5 + x21;
   x37 = x21 - x4;
-  x38 = x22 - x5;
+  x38 = x22 - 0.2435*c1;
   x39 = c1.*x23;
   x40 = s1.*x23;
   x41 = -c1.*x37 - s1.*x38;

@@ -5,8 +5,12 @@ function T = dual_puma560_kinetic_energy(q, qd)
 %   qd (12 x N): joint velocities
 %   Each input holds one column per sample (a row vector of 12 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
+%   f_tip has 12 entries, six per tip in tip order (the first six the tool's, on left_link6; then
+%   right_tool's, on right_link6): each the wrench (fx, fy, fz, nx, ny, nz) the tip exerts on the
+%   environment, force then moment, in the tip's own frame; the torques gain sum_k J_k^T f_k.
+%   tip_poses and tip_jacobians stack the tips in the same order.
 %   Joint order: left_joint1, left_joint2, left_joint3, left_joint4, left_joint5, left_joint6, right_joint1, right_joint2, right_joint3, right_joint4, right_joint5, right_joint6.
-%   Operations: 202 mul, 111 add, 16 fn.
+%   Operations: 198 mul, 109 add, 16 fn.
 %
 %   Closed-form rigid-body dynamics of the robot dual_puma560 (12 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -108,8 +112,7 @@ function T = dual_puma560_kinetic_energy(q, qd)
   x210 = c10.*x207 + s10.*x209;
   x211 = c10.*x209 - s10.*x207;
   x212 = c11.*x210 + s11.*x208;
-  x216 = 3.153482265*qd1;
-  x217 = 1.14076360437411*(qd1.*qd1) + qd1.*x216;
+  x217 = 4.294245869374111*(qd1.*qd1);
   x218 = 0.23391146599999998*qd2 - 0.0070992*x3 - 1.601861202*x2;
   x219 = 0.0016703999999999998*qd2 - 0.0070992*x2;
   x220 = 0.0016703999999999998*x3 + 1.7481140020000001*qd2 + 0.23391146599999998*x2;
@@ -126,8 +129,7 @@ function T = dual_puma560_kinetic_energy(q, qd)
   x231 = 0.181052127515*(qd5.*qd5) + x229.*x55 + x230.*x61 + 0.0057599999999999995*x195.*x61 - 0.0057599999999999995*x194.*x55;
   x232 = 4e-05*x79;
   x233 = 0.20582599086*(qd6.*qd6) + x232.*x79;
-  x234 = 3.153482265*qd7;
-  x235 = 1.14076360437411*(qd7.*qd7) + qd7.*x234;
+  x235 = 4.294245869374111*(qd7.*qd7);
   x236 = 0.23391146599999998*qd8 - 0.0070992*x94 - 1.601861202*x93;
   x237 = 0.0016703999999999998*qd8 - 0.0070992*x93;
   x238 = 0.0016703999999999998*x94 + 1.7481140020000001*qd8 + 0.23391146599999998*x93;

@@ -4,8 +4,12 @@ function T_links = dual_puma560_link_poses(q)
 %   q (12 x N): joint positions
 %   Each input holds one column per sample (a row vector of 12 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
+%   f_tip has 12 entries, six per tip in tip order (the first six the tool's, on left_link6; then
+%   right_tool's, on right_link6): each the wrench (fx, fy, fz, nx, ny, nz) the tip exerts on the
+%   environment, force then moment, in the tip's own frame; the torques gain sum_k J_k^T f_k.
+%   tip_poses and tip_jacobians stack the tips in the same order.
 %   Joint order: left_joint1, left_joint2, left_joint3, left_joint4, left_joint5, left_joint6, right_joint1, right_joint2, right_joint3, right_joint4, right_joint5, right_joint6.
-%   Operations: 126 mul, 66 add, 24 fn.
+%   Operations: 126 mul, 64 add, 24 fn.
 %
 %   Closed-form rigid-body dynamics of the robot dual_puma560 (12 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -39,7 +43,6 @@ function T_links = dual_puma560_link_poses(q)
   x2 = c2.*s1;
   x3 = -s1.*s2;
   x4 = -0.5 - 0.2435*s1;
-  x5 = 0.2435*c1;
   c3 = cos(q3);
   s3 = sin(q3);
   x6 = c3.*x0 + s3.*x1;
@@ -49,7 +52,7 @@ function T_links = dual_puma560_link_poses(q)
   x10 = -c2.*s3 - c3.*s2;
   x11 = s2.*s3 - c2.*c3;
   x12 = x4 + 0.0934*s1 + 0.4318*x0;
-  x13 = x5 + 0.4318*x2 - 0.0934*c1;
+  x13 = 0.1501*c1 + 0.4318*x2;
   x14 = -0.4318*s2;
   c4 = cos(q4);
   s4 = sin(q4);
@@ -87,7 +90,6 @@ function T_links = dual_puma560_link_poses(q)
   x38 = c8.*s7;
   x39 = -s7.*s8;
   x40 = 0.5 - 0.2435*s7;
-  x41 = 0.2435*c7;
   c9 = cos(q9);
   s9 = sin(q9);
   x42 = c9.*x36 + s9.*x37;
@@ -97,7 +99,7 @@ function T_links = dual_puma560_link_poses(q)
   x46 = -c8.*s9 - c9.*s8;
   x47 = s8.*s9 - c8.*c9;
   x48 = x40 + 0.0934*s7 + 0.4318*x36;
-  x49 = x41 + 0.4318*x38 - 0.0934*c7;
+  x49 = 0.1501*c7 + 0.4318*x38;
   x50 = -0.4318*s8;
   c10 = cos(q10);
   s10 = sin(q10);
@@ -150,7 +152,7 @@ function T_links = dual_puma560_link_poses(q)
   T_links(6, 1, :) = x2;
   T_links(6, 2, :) = x3;
   T_links(6, 3, :) = c1;
-  T_links(6, 4, :) = x5;
+  T_links(6, 4, :) = 0.2435*c1;
   T_links(7, 1, :) = -s2;
   T_links(7, 2, :) = -c2;
   T_links(7, 3, :) = 0;
@@ -246,7 +248,7 @@ function T_links = dual_puma560_link_poses(q)
   T_links(30, 1, :) = x38;
   T_links(30, 2, :) = x39;
   T_links(30, 3, :) = c7;
-  T_links(30, 4, :) = x41;
+  T_links(30, 4, :) = 0.2435*c7;
   T_links(31, 1, :) = -s8;
   T_links(31, 2, :) = -c8;
   T_links(31, 3, :) = 0;

@@ -1,12 +1,16 @@
 function tau_tip = dual_puma560_tip_wrench(q, f_tip)
-%DUAL_PUMA560_TIP_WRENCH  tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+%DUAL_PUMA560_TIP_WRENCH  tau_tip = sum_k J_k(q)^T f_k, the joint torques of the 2 tip wrenches f_tip = (f_1, f_2), each (force, moment) in its tip's frame, tips in order tool, right_tool: tau(q, 0, 0) without gravity, the wrenches on (Craig ch. 5, static forces).
 %   tau_tip = DUAL_PUMA560_TIP_WRENCH(Q, F_TIP) returns tau_tip, 12 x N.
 %   q (12 x N): joint positions
-%   f_tip (6 x N): tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame
+%   f_tip (12 x N): tip wrenches, 6 per tip in the order tool, right_tool: each (fx, fy, fz, nx, ny, nz) in its tip's frame
 %   Each input holds one column per sample (a row vector of 12 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
+%   f_tip has 12 entries, six per tip in tip order (the first six the tool's, on left_link6; then
+%   right_tool's, on right_link6): each the wrench (fx, fy, fz, nx, ny, nz) the tip exerts on the
+%   environment, force then moment, in the tip's own frame; the torques gain sum_k J_k^T f_k.
+%   tip_poses and tip_jacobians stack the tips in the same order.
 %   Joint order: left_joint1, left_joint2, left_joint3, left_joint4, left_joint5, left_joint6, right_joint1, right_joint2, right_joint3, right_joint4, right_joint5, right_joint6.
-%   Operations: 45 mul, 27 add, 10 fn.
+%   Operations: 90 mul, 54 add, 20 fn.
 %
 %   Closed-form rigid-body dynamics of the robot dual_puma560 (12 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -18,19 +22,30 @@ function tau_tip = dual_puma560_tip_wrench(q, f_tip)
     error('symdyn:arguments', 'dual_puma560_tip_wrench needs 2 arguments (q, f_tip), got %d', nargin);
   end
   q = symdyn_samples(q, 12, 'q');
-  f_tip = symdyn_samples(f_tip, 6, 'f_tip');
+  f_tip = symdyn_samples(f_tip, 12, 'f_tip');
   N = symdyn_batch([size(q, 2), size(f_tip, 2)]);
   q2 = q(2, :);
   q3 = q(3, :);
   q4 = q(4, :);
   q5 = q(5, :);
   q6 = q(6, :);
+  q8 = q(8, :);
+  q9 = q(9, :);
+  q10 = q(10, :);
+  q11 = q(11, :);
+  q12 = q(12, :);
   f_tip1 = f_tip(1, :);
   f_tip2 = f_tip(2, :);
   f_tip3 = f_tip(3, :);
   f_tip4 = f_tip(4, :);
   f_tip5 = f_tip(5, :);
   f_tip6 = f_tip(6, :);
+  f_tip7 = f_tip(7, :);
+  f_tip8 = f_tip(8, :);
+  f_tip9 = f_tip(9, :);
+  f_tip10 = f_tip(10, :);
+  f_tip11 = f_tip(11, :);
+  f_tip12 = f_tip(12, :);
   c2 = cos(q2);
   s2 = sin(q2);
   c3 = cos(q3);
@@ -41,44 +56,79 @@ function tau_tip = dual_puma560_tip_wrench(q, f_tip)
   s5 = sin(q5);
   c6 = cos(q6);
   s6 = sin(q6);
-  x0 = c6.*f_tip1 - f_tip2.*s6;
-  x1 = c6.*f_tip2 + f_tip1.*s6;
-  x2 = c6.*f_tip4 - f_tip5.*s6;
-  x3 = c6.*f_tip5 + f_tip4.*s6;
-  x4 = c5.*x0 + f_tip3.*s5;
-  x5 = s5.*x0 - c5.*f_tip3;
-  x6 = c5.*x2 + f_tip6.*s5;
-  x7 = s5.*x2 - c5.*f_tip6;
-  x8 = c4.*x4 - s4.*x1;
-  x9 = c4.*x1 + s4.*x4;
-  x10 = c4.*x6 - s4.*x3;
-  x11 = c4.*x3 + s4.*x6;
+  c8 = cos(q8);
+  s8 = sin(q8);
+  c9 = cos(q9);
+  s9 = sin(q9);
+  c10 = cos(q10);
+  s10 = sin(q10);
+  c11 = cos(q11);
+  s11 = sin(q11);
+  c12 = cos(q12);
+  s12 = sin(q12);
+  x0 = c12.*f_tip7 - f_tip8.*s12;
+  x1 = c12.*f_tip8 + f_tip7.*s12;
+  x2 = c12.*f_tip10 - f_tip11.*s12;
+  x3 = c12.*f_tip11 + f_tip10.*s12;
+  x4 = c11.*x0 + f_tip9.*s11;
+  x5 = s11.*x0 - c11.*f_tip9;
+  x6 = c11.*x2 + f_tip12.*s11;
+  x7 = s11.*x2 - c11.*f_tip12;
+  x8 = c10.*x4 - s10.*x1;
+  x9 = c10.*x1 + s10.*x4;
+  x10 = c10.*x6 - s10.*x3;
+  x11 = c10.*x3 + s10.*x6;
   x12 = x10 - 0.4331*x9;
   x13 = x7 + 0.0203*x9;
   x14 = x11 + 0.4331*x8 - 0.0203*x5;
-  x15 = c3.*x8 - s3.*x5;
-  x16 = c3.*x5 + s3.*x8;
-  x17 = c3.*x12 - s3.*x13;
-  x18 = c3.*x13 + s3.*x12;
+  x15 = c9.*x8 - s9.*x5;
+  x16 = c9.*x5 + s9.*x8;
+  x17 = c9.*x12 - s9.*x13;
+  x18 = c9.*x13 + s9.*x12;
   x19 = x17 + 0.0934*x16;
   x20 = x18 - 0.0934*x15 - 0.4318*x9;
   x21 = x14 + 0.4318*x16;
-  x22 = c2.*x15 - s2.*x16;
-  x25 = c2.*x20 + s2.*x19;
+  x22 = c8.*x15 - s8.*x16;
+  x25 = c8.*x20 + s8.*x19;
   x27 = -x25 - 0.2435*x22;
+  x28 = c6.*f_tip1 - f_tip2.*s6;
+  x29 = c6.*f_tip2 + f_tip1.*s6;
+  x30 = c6.*f_tip4 - f_tip5.*s6;
+  x31 = c6.*f_tip5 + f_tip4.*s6;
+  x32 = c5.*x28 + f_tip3.*s5;
+  x33 = s5.*x28 - c5.*f_tip3;
+  x34 = c5.*x30 + f_tip6.*s5;
+  x35 = s5.*x30 - c5.*f_tip6;
+  x36 = c4.*x32 - s4.*x29;
+  x37 = c4.*x29 + s4.*x32;
+  x38 = c4.*x34 - s4.*x31;
+  x39 = c4.*x31 + s4.*x34;
+  x40 = x38 - 0.4331*x37;
+  x41 = x35 + 0.0203*x37;
+  x42 = x39 + 0.4331*x36 - 0.0203*x33;
+  x43 = c3.*x36 - s3.*x33;
+  x44 = c3.*x33 + s3.*x36;
+  x45 = c3.*x40 - s3.*x41;
+  x46 = c3.*x41 + s3.*x40;
+  x47 = x45 + 0.0934*x44;
+  x48 = x46 - 0.0934*x43 - 0.4318*x37;
+  x49 = x42 + 0.4318*x44;
+  x50 = c2.*x43 - s2.*x44;
+  x53 = c2.*x48 + s2.*x47;
+  x55 = -x53 - 0.2435*x50;
   tau_tip = zeros(12, N);
-  tau_tip(1, :) = x27;
-  tau_tip(2, :) = x21;
-  tau_tip(3, :) = x14;
-  tau_tip(4, :) = -x7;
-  tau_tip(5, :) = x3;
+  tau_tip(1, :) = x55;
+  tau_tip(2, :) = x49;
+  tau_tip(3, :) = x42;
+  tau_tip(4, :) = -x35;
+  tau_tip(5, :) = x31;
   tau_tip(6, :) = f_tip6;
-  tau_tip(7, :) = 0;
-  tau_tip(8, :) = 0;
-  tau_tip(9, :) = 0;
-  tau_tip(10, :) = 0;
-  tau_tip(11, :) = 0;
-  tau_tip(12, :) = 0;
+  tau_tip(7, :) = x27;
+  tau_tip(8, :) = x21;
+  tau_tip(9, :) = x14;
+  tau_tip(10, :) = -x7;
+  tau_tip(11, :) = x3;
+  tau_tip(12, :) = f_tip12;
 end
 
 function x = symdyn_samples(x, n, name)

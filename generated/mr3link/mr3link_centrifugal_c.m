@@ -5,7 +5,7 @@ function Cc = mr3link_centrifugal_c(q)
 %   Each input holds one column per sample (a row vector of 3 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3.
-%   Operations: 104 mul, 68 add, 4 fn.
+%   Operations: 102 mul, 68 add, 4 fn.
 %
 %   Closed-form rigid-body dynamics of the robot mr3link (3 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -73,9 +73,7 @@ function Cc = mr3link_centrifugal_c(q)
   x49 = -0.00018713191770014515 + x46 - 0.13585*x43;
   x51 = 0.00018713191770014515 - x45 - 0.13585*x44;
   x52 = x49 + x51;
-  x53 = 0.425*s3;
-  x54 = -0.425*c3;
-  x55 = 0.5687500000000001*x53 + 0.00036172500000001444*x54;
+  x55 = 0.24171875000000004*s3 - 0.00015373312500000614*c3;
   x56 = 0.00036172500000001444*c3 - 0.5687500000000001*s3;
   x57 = -0.5687500000000001*c3 - 0.00036172500000001444*s3;
   x58 = 0.0013344870000000534 + x56;

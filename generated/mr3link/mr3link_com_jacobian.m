@@ -5,7 +5,7 @@ function J_c = mr3link_com_jacobian(q)
 %   Each input holds one column per sample (a row vector of 3 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3.
-%   Operations: 127 mul, 73 add, 9 fn.
+%   Operations: 125 mul, 73 add, 9 fn.
 %
 %   Closed-form rigid-body dynamics of the robot mr3link (3 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -64,14 +64,12 @@ function J_c = mr3link_com_jacobian(q)
   x67 = x50 + x55 + x61;
   x68 = x51 + x56 + x62;
   x69 = x57 + x63 - x50;
-  x73 = 0.425*s3;
-  x74 = -0.425*c3;
   x75 = 0.0013344870000000534*x4 + 2.3500400000000004*x3;
   x76 = 0.0013344870000000534*x6 + 2.3500400000000004*x5;
   x77 = 0.0013344870000000534*x8 + 2.3500400000000004*x7;
-  x80 = x12.*(0.5687500000000001 - 2.275*x74) + x13.*(0.00036172500000001444 + 2.275*x73);
-  x81 = x14.*(0.5687500000000001 - 2.275*x74) + x15.*(0.00036172500000001444 + 2.275*x73);
-  x82 = x16.*(0.5687500000000001 - 2.275*x74) + x17.*(0.00036172500000001444 + 2.275*x73);
+  x80 = x12.*(0.5687500000000001 + 0.9668749999999999*c3) + x13.*(0.00036172500000001444 + 0.9668749999999999*s3);
+  x81 = x14.*(0.5687500000000001 + 0.9668749999999999*c3) + x15.*(0.00036172500000001444 + 0.9668749999999999*s3);
+  x82 = x16.*(0.5687500000000001 + 0.9668749999999999*c3) + x17.*(0.00036172500000001444 + 0.9668749999999999*s3);
   x85 = x75 + x80;
   x86 = x76 + x81;
   x87 = x77 + x82;

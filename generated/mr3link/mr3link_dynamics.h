@@ -92,7 +92,7 @@ void mr3link_inverse_dynamics(const double *MR3LINK_RESTRICT q, const double *MR
 
 /*
  * M(q), column j = tau(q, 0, e_j) without gravity, plus G_r^2 J_m on the diagonal (Craig 6.8).
- * Operations: 50 mul, 41 add, 4 fn.
+ * Operations: 48 mul, 41 add, 4 fn.
  * q[3]: joint positions
  * M[9] (out): 3 x 3, row-major
  */
@@ -109,7 +109,7 @@ void mr3link_coriolis_vector(const double *MR3LINK_RESTRICT q, const double *MR3
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 227 mul, 151 add, 4 fn.
+ * Operations: 211 mul, 148 add, 4 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities
  * C[9] (out): 3 x 3, row-major
@@ -143,7 +143,7 @@ void mr3link_tip_wrench(const double *MR3LINK_RESTRICT q, const double *MR3LINK_
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
- * Operations: 209 mul, 149 add, 9 fn; f_tip adds 28 mul, 21 add, 4 fn.
+ * Operations: 207 mul, 149 add, 9 fn; f_tip adds 28 mul, 21 add, 4 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities
  * tau[3]: joint forces/torques
@@ -154,7 +154,7 @@ void mr3link_forward_dynamics(const double *MR3LINK_RESTRICT q, const double *MR
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
- * Operations: 397 mul, 280 add, 16 fn.
+ * Operations: 396 mul, 278 add, 16 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities
  * qdd[3]: joint accelerations
@@ -164,7 +164,7 @@ void mr3link_inverse_dynamics_derivatives(const double *MR3LINK_RESTRICT q, cons
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
- * Operations: 610 mul, 440 add, 16 fn.
+ * Operations: 610 mul, 438 add, 16 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities
  * tau[3]: joint forces/torques
@@ -174,7 +174,7 @@ void mr3link_forward_dynamics_derivatives(const double *MR3LINK_RESTRICT q, cons
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 76 mul, 50 add, 4 fn.
+ * Operations: 68 mul, 47 add, 4 fn.
  * q[3]: joint positions
  * B[9] (out): 3 x 3, row-major
  */
@@ -182,7 +182,7 @@ void mr3link_coriolis_b(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRI
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
- * Operations: 104 mul, 68 add, 4 fn.
+ * Operations: 102 mul, 68 add, 4 fn.
  * q[3]: joint positions
  * Cc[9] (out): 3 x 3, row-major
  */
@@ -242,6 +242,14 @@ void mr3link_forward_kinematics(const double *MR3LINK_RESTRICT q, double *MR3LIN
 void mr3link_link_poses(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT T_links);
 
 /*
+ * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
+ * Operations: 50 mul, 33 add, 9 fn.
+ * q[3]: joint positions
+ * T_tips[16] (out): 4 x 4, row-major
+ */
+void mr3link_tip_poses(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT T_tips);
+
+/*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
  * Operations: 65 mul, 49 add, 9 fn.
  * q[3]: joint positions
@@ -256,6 +264,14 @@ void mr3link_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT
  * J_tool[18] (out): 6 x 3, row-major
  */
 void mr3link_tool_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J_tool);
+
+/*
+ * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
+ * Operations: 105 mul, 73 add, 9 fn.
+ * q[3]: joint positions
+ * J_tips[18] (out): 6 x 3, row-major
+ */
+void mr3link_tip_jacobians(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J_tips);
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
@@ -276,7 +292,7 @@ void mr3link_centre_of_mass(const double *MR3LINK_RESTRICT q, double *MR3LINK_RE
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
- * Operations: 127 mul, 73 add, 9 fn.
+ * Operations: 125 mul, 73 add, 9 fn.
  * q[3]: joint positions
  * J_c[9] (out): 3 x 3, row-major
  */
@@ -284,7 +300,7 @@ void mr3link_com_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_REST
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
- * Operations: 281 mul, 216 add, 9 fn.
+ * Operations: 279 mul, 216 add, 9 fn.
  * q[3]: joint positions
  * A_G[18] (out): 6 x 3, row-major
  */
@@ -292,7 +308,7 @@ void mr3link_centroidal_momentum_matrix(const double *MR3LINK_RESTRICT q, double
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy vz (the rows of J this arm controls).
- * Operations: 178 mul, 124 add, 9 fn.
+ * Operations: 176 mul, 124 add, 9 fn.
  * q[3]: joint positions
  * Lambda[9] (out): 3 x 3, row-major
  */
@@ -300,7 +316,7 @@ void mr3link_task_inertia(const double *MR3LINK_RESTRICT q, double *MR3LINK_REST
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction); task rows vx vy vz (the rows of J this arm controls).
- * Operations: 366 mul, 258 add, 10 fn.
+ * Operations: 364 mul, 258 add, 10 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities
  * mu_p[3] (out)

@@ -169,7 +169,7 @@ Eigen::Matrix<Scalar, 3, 1> inverse_dynamics(const Eigen::Matrix<Scalar, 3, 1>& 
     return tau;
 }
 
-// M(q), column j = tau(q, 0, e_j) without gravity, plus G_r^2 J_m on the diagonal (Craig 6.8). Operations: 50 mul, 41 add, 4 fn.
+// M(q), column j = tau(q, 0, e_j) without gravity, plus G_r^2 J_m on the diagonal (Craig 6.8). Operations: 48 mul, 41 add, 4 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 3> mass_matrix(const Eigen::Matrix<Scalar, 3, 1>& q)
 {
@@ -209,9 +209,7 @@ Eigen::Matrix<Scalar, 3, 3> mass_matrix(const Eigen::Matrix<Scalar, 3, 1>& q)
     const Scalar x28 = 6.147346917363559 + x26 + 0.4555795*x21;
     const Scalar x30 = 6.142194668231559 - x25 + 0.4554205*x21;
     const Scalar x31 = x28 + x30;
-    const Scalar x32 = 0.425*c3;
-    const Scalar x33 = 0.425*s3;
-    const Scalar x34 = 0.19163085751427505 + 0.5687500000000001*x32 + 0.00036172500000001444*x33;
+    const Scalar x34 = 0.19163085751427505 + 0.00015373312500000614*s3 + 0.24171875000000004*c3;
     const Scalar x35 = 0.5687500000000001*c3 + 0.00036172500000001444*s3;
     const Scalar x40 = 1.2958232871834332 + x34 + 0.425*x35;
     Eigen::Matrix<Scalar, 3, 3> M;
@@ -319,7 +317,7 @@ Eigen::Matrix<Scalar, 3, 1> coriolis_vector(const Eigen::Matrix<Scalar, 3, 1>& q
     return V;
 }
 
-// C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric. Operations: 227 mul, 151 add, 4 fn.
+// C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric. Operations: 211 mul, 148 add, 4 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 3> coriolis_matrix(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd)
 {
@@ -328,12 +326,9 @@ Eigen::Matrix<Scalar, 3, 3> coriolis_matrix(const Eigen::Matrix<Scalar, 3, 1>& q
     const Scalar qd1 = qd(0);
     const Scalar qd2 = qd(1);
     const Scalar qd3 = qd(2);
-    const Scalar x0 = -2*qd1;
-    const Scalar x1 = -4*qd1;
-    const Scalar x5 = 9.356595885007257e-05*qd1;
-    const Scalar x7 = -x5 - 9.356595885007257e-05*qd1;
-    const Scalar x9 = 0.911*x0;
-    const Scalar x10 = 0.13585*x1;
+    const Scalar x7 = -0.00018713191770014515*qd1;
+    const Scalar x9 = -1.822*qd1;
+    const Scalar x10 = -0.5434*qd1;
     const Scalar c2 = cos(q2);
     const Scalar s2 = sin(q2);
     const Scalar x11 = -c2 - s2;
@@ -344,136 +339,128 @@ Eigen::Matrix<Scalar, 3, 3> coriolis_matrix(const Eigen::Matrix<Scalar, 3, 1>& q
     const Scalar x16 = c2*x9 + s2*x9;
     const Scalar x17 = -qd2*x12;
     const Scalar x18 = qd2*x11;
-    const Scalar x19 = -x18 + qd2*x11;
-    const Scalar x20 = -2*x12*x14;
-    const Scalar x21 = x11*x14 + x12*x13;
-    const Scalar x22 = x18 + qd2*x11;
-    const Scalar x23 = -x17 + qd2*x12;
-    const Scalar x24 = -2*x11*x13 - 2*x12*x14;
-    const Scalar x25 = x17 + qd2*x12;
-    const Scalar x26 = -2*x11*x13;
-    const Scalar x27 = 1.6584575000000001*x21 - 0.0006672435000000267*x20;
-    const Scalar x28 = 1.6584575000000001*x23 - 0.0006672435000000267*x22;
-    const Scalar x29 = 1.6584575000000001*x26 - 0.0006672435000000267*x21;
-    const Scalar x30 = 0.6403577314082836*x11 + 0.0001868281800000075*x12;
-    const Scalar x31 = 0.05786746875*x12;
-    const Scalar x32 = 0.0001868281800000075*x11;
-    const Scalar x33 = 0.6403577314082836*x13 + 0.0001868281800000075*x14;
-    const Scalar x34 = 0.05786746875*x14 + 0.6479116435917166*qd2;
-    const Scalar x35 = 0.05786746875*qd2 + 0.0001868281800000075*x13;
-    const Scalar x36 = 0.6403577314082836*x17 + 0.0001868281800000075*x18 - 1.6584575000000001*x10 + qd2*x32 - x12*x34 - x14*x31;
-    const Scalar x37 = 0.0006672435000000267*x16 + 0.05786746875*x18 + 1.6584575000000001*x15 + x12*x33 + x14*x30 - x11*x35 - x13*x32;
-    const Scalar x38 = 0.0001868281800000075*x17 - 0.0006672435000000267*x10 + x11*x34 + x13*x31 - qd2*x30;
-    const Scalar x39 = x15 + 0.425*x21 - 0.1197*x19;
-    const Scalar x40 = x10 + 0.425*x23 - 0.1197*x24;
-    const Scalar x41 = x16 + 0.425*x26 - 0.1197*x25;
+    const Scalar x19 = x12*x14;
+    const Scalar x20 = x11*x13 + x12*x14;
+    const Scalar x21 = x11*x13;
+    const Scalar x22 = -x18 + qd2*x11;
+    const Scalar x24 = x11*x14 + x12*x13;
+    const Scalar x25 = x18 + qd2*x11;
+    const Scalar x26 = -x17 + qd2*x12;
+    const Scalar x28 = x17 + qd2*x12;
+    const Scalar x30 = 0.0013344870000000534*x19 + 1.6584575000000001*x24;
+    const Scalar x31 = 1.6584575000000001*x26 - 0.0006672435000000267*x25;
+    const Scalar x32 = -0.0006672435000000267*x24 - 3.3169150000000003*x21;
+    const Scalar x33 = 0.6403577314082836*x11 + 0.0001868281800000075*x12;
+    const Scalar x34 = 0.05786746875*x12;
+    const Scalar x35 = 0.0001868281800000075*x11;
+    const Scalar x36 = 0.6403577314082836*x13 + 0.0001868281800000075*x14;
+    const Scalar x37 = 0.05786746875*x14 + 0.6479116435917166*qd2;
+    const Scalar x38 = 0.05786746875*qd2 + 0.0001868281800000075*x13;
+    const Scalar x39 = 0.6403577314082836*x17 + 0.0001868281800000075*x18 - 1.6584575000000001*x10 + qd2*x35 - x12*x37 - x14*x34;
+    const Scalar x40 = 0.0006672435000000267*x16 + 0.05786746875*x18 + 1.6584575000000001*x15 + x12*x36 + x14*x33 - x11*x38 - x13*x35;
+    const Scalar x41 = 0.0001868281800000075*x17 - 0.0006672435000000267*x10 + x11*x37 + x13*x34 - qd2*x33;
+    const Scalar x42 = x15 + 0.425*x24 - 0.1197*x22;
+    const Scalar x43 = x10 + 0.2394*x20 + 0.425*x26;
+    const Scalar x44 = x16 - 0.1197*x28 - 0.85*x21;
     const Scalar c3 = cos(q3);
     const Scalar s3 = sin(q3);
-    const Scalar x42 = c3*x11 - s3*x12;
-    const Scalar x43 = c3*x12 + s3*x11;
-    const Scalar x44 = c3*x13 - s3*x14;
-    const Scalar x45 = c3*x14 + s3*x13;
-    const Scalar x46 = c3*x17 - s3*x18;
-    const Scalar x47 = c3*x18 + s3*x17;
-    const Scalar x48 = c3*x39 - s3*x41;
-    const Scalar x49 = c3*x41 + s3*x39;
-    const Scalar x50 = qd2 + qd3;
-    const Scalar x51 = x46 - qd3*x43;
-    const Scalar x52 = x47 + qd3*x42;
-    const Scalar x54 = -2*x43*x45;
-    const Scalar x55 = x42*x45 + x43*x44;
-    const Scalar x56 = x52 + x42*x50;
-    const Scalar x57 = -x51 + x43*x50;
-    const Scalar x60 = -2*x42*x44;
-    const Scalar x61 = 0.28437500000000004*x55 - 0.00018086250000000722*x54;
-    const Scalar x62 = 0.28437500000000004*x57 - 0.00018086250000000722*x56;
-    const Scalar x63 = 0.28437500000000004*x60 - 0.00018086250000000722*x55;
-    const Scalar x64 = 4.521562500000181e-05*x43 + 0.09376787124286252*x42;
-    const Scalar x65 = 4.521562500000181e-05*x42;
-    const Scalar x66 = 4.521562500000181e-05*x45 + 0.09376787124286252*x44;
-    const Scalar x67 = 0.09581542875713753*x50;
-    const Scalar x68 = 4.521562500000181e-05*x44;
-    const Scalar x69 = 4.521562500000181e-05*x52 + 0.09376787124286252*x51 - 0.28437500000000004*x40 + x50*x65 - x43*x67;
-    const Scalar x70 = 0.28437500000000004*x48 + 0.00018086250000000722*x49 + x43*x66 + x45*x64 - x42*x68 - x44*x65;
-    const Scalar x71 = 4.521562500000181e-05*x51 - 0.00018086250000000722*x40 + x42*x67 - x50*x64;
-    const Scalar x72 = c3*x61 + s3*x63;
-    const Scalar x73 = c3*x63 - s3*x61;
-    const Scalar x74 = c3*x69 + s3*x71;
-    const Scalar x75 = c3*x71 - s3*x69;
-    const Scalar x76 = x27 + x72;
-    const Scalar x77 = x28 + x62;
-    const Scalar x78 = x29 + x73;
-    const Scalar x79 = x36 + x74 - 0.1197*x73 - 0.425*x62;
-    const Scalar x80 = x37 + x70 + 0.425*x72;
-    const Scalar x81 = x38 + x75 + 0.1197*x72;
-    const Scalar x82 = c2*x76 + s2*x78;
-    const Scalar x83 = c2*x78 - s2*x76;
-    const Scalar x84 = c2*x79 + s2*x81;
-    const Scalar x85 = c2*x81 - s2*x79;
-    const Scalar x89 = x7 + x85 + 0.4555795*x77 - 0.13585*x82;
-    const Scalar x91 = -x7 - x84 + 0.4554205*x77 - 0.13585*x83;
-    const Scalar x92 = x89 + x91;
-    const Scalar x93 = -2*qd2;
-    const Scalar x94 = 2*x13;
-    const Scalar x95 = 2*x14;
-    const Scalar x96 = -0.0006672435000000267*x93;
-    const Scalar x97 = 1.6584575000000001*x95 - 0.0006672435000000267*x94;
-    const Scalar x98 = 1.6584575000000001*x93;
-    const Scalar x99 = x35 + 0.05786746875*qd2 + 0.0001868281800000075*x13 - 1.288269375*x14;
-    const Scalar x100 = -x33 + 0.6479116435917166*x13 - 0.0001868281800000075*x14;
-    const Scalar x101 = 0.425*x95;
-    const Scalar x102 = 0.425*x93;
-    const Scalar x103 = -s3*x102;
-    const Scalar x104 = c3*x102;
-    const Scalar x105 = -2*x50;
-    const Scalar x106 = 2*x44;
-    const Scalar x107 = 2*x45;
-    const Scalar x108 = -0.00018086250000000722*x105;
-    const Scalar x109 = 0.28437500000000004*x107 - 0.00018086250000000722*x106;
-    const Scalar x110 = 0.28437500000000004*x105;
-    const Scalar x111 = x68 + 4.521562500000181e-05*x44 - 0.28437500000000004*x101 - 0.18958330000000007*x45;
-    const Scalar x112 = 0.28437500000000004*x103 + 0.00018086250000000722*x104;
-    const Scalar x113 = -x66 + 0.09581542875713753*x44 - 0.00018086250000000722*x101 - 4.521562500000181e-05*x45;
-    const Scalar x114 = c3*x108 + s3*x110;
-    const Scalar x115 = c3*x110 - s3*x108;
-    const Scalar x116 = c3*x111 + s3*x113;
-    const Scalar x117 = c3*x113 - s3*x111;
-    const Scalar x118 = x114 + x96;
-    const Scalar x119 = x109 + x97;
-    const Scalar x120 = x115 + x98;
-    const Scalar x121 = x116 + x99 - 0.1197*x115 - 0.425*x109;
-    const Scalar x122 = x112 + 0.425*x114;
-    const Scalar x123 = x100 + x117 + 0.1197*x114;
-    const Scalar x124 = c2*x118 + s2*x120;
-    const Scalar x125 = c2*x120 - s2*x118;
-    const Scalar x126 = c2*x121 + s2*x123;
-    const Scalar x127 = c2*x123 - s2*x121;
-    const Scalar x128 = x127 + 0.4555795*x119 - 0.13585*x124;
-    const Scalar x130 = -x126 + 0.4554205*x119 - 0.13585*x125;
-    const Scalar x131 = x128 + x130;
-    const Scalar x132 = x68 + 4.521562500000181e-05*x44 - 0.18958330000000007*x45;
-    const Scalar x133 = -x66 + 0.09581542875713753*x44 - 4.521562500000181e-05*x45;
-    const Scalar x134 = c3*x132 + s3*x133;
-    const Scalar x135 = c3*x133 - s3*x132;
-    const Scalar x136 = x134 - 0.1197*x115 - 0.425*x109;
-    const Scalar x137 = 0.425*x114;
-    const Scalar x138 = x135 + 0.1197*x114;
-    const Scalar x139 = c2*x114 + s2*x115;
-    const Scalar x140 = c2*x115 - s2*x114;
-    const Scalar x141 = c2*x136 + s2*x138;
-    const Scalar x142 = c2*x138 - s2*x136;
-    const Scalar x143 = x142 + 0.4555795*x109 - 0.13585*x139;
-    const Scalar x145 = -x141 + 0.4554205*x109 - 0.13585*x140;
-    const Scalar x146 = x143 + x145;
+    const Scalar x45 = c3*x11 - s3*x12;
+    const Scalar x46 = c3*x12 + s3*x11;
+    const Scalar x47 = c3*x13 - s3*x14;
+    const Scalar x48 = c3*x14 + s3*x13;
+    const Scalar x49 = c3*x17 - s3*x18;
+    const Scalar x50 = c3*x18 + s3*x17;
+    const Scalar x51 = c3*x42 - s3*x44;
+    const Scalar x52 = c3*x44 + s3*x42;
+    const Scalar x53 = qd2 + qd3;
+    const Scalar x54 = x49 - qd3*x46;
+    const Scalar x55 = x50 + qd3*x45;
+    const Scalar x56 = x46*x48;
+    const Scalar x58 = x45*x47;
+    const Scalar x61 = x45*x48 + x46*x47;
+    const Scalar x62 = x55 + x45*x53;
+    const Scalar x63 = -x54 + x46*x53;
+    const Scalar x67 = 0.28437500000000004*x61 + 0.00036172500000001444*x56;
+    const Scalar x68 = 0.28437500000000004*x63 - 0.00018086250000000722*x62;
+    const Scalar x69 = -0.5687500000000001*x58 - 0.00018086250000000722*x61;
+    const Scalar x70 = 4.521562500000181e-05*x46 + 0.09376787124286252*x45;
+    const Scalar x71 = 4.521562500000181e-05*x45;
+    const Scalar x72 = 4.521562500000181e-05*x48 + 0.09376787124286252*x47;
+    const Scalar x73 = 0.09581542875713753*x53;
+    const Scalar x75 = 4.521562500000181e-05*x55 + 0.09376787124286252*x54 - 0.28437500000000004*x43 + x53*x71 - x46*x73;
+    const Scalar x76 = 0.28437500000000004*x51 + 0.00018086250000000722*x52 + x46*x72 + x48*x70 - x47*x71 - 4.521562500000181e-05*x45*x47;
+    const Scalar x77 = 4.521562500000181e-05*x54 - 0.00018086250000000722*x43 + x45*x73 - x53*x70;
+    const Scalar x78 = c3*x67 + s3*x69;
+    const Scalar x79 = c3*x69 - s3*x67;
+    const Scalar x80 = c3*x75 + s3*x77;
+    const Scalar x81 = c3*x77 - s3*x75;
+    const Scalar x82 = x30 + x78;
+    const Scalar x83 = x31 + x68;
+    const Scalar x84 = x32 + x79;
+    const Scalar x85 = x39 + x80 - 0.1197*x79 - 0.425*x68;
+    const Scalar x86 = x40 + x76 + 0.425*x78;
+    const Scalar x87 = x41 + x81 + 0.1197*x78;
+    const Scalar x88 = c2*x82 + s2*x84;
+    const Scalar x89 = c2*x84 - s2*x82;
+    const Scalar x90 = c2*x85 + s2*x87;
+    const Scalar x91 = c2*x87 - s2*x85;
+    const Scalar x95 = x7 + x91 + 0.4555795*x83 - 0.13585*x88;
+    const Scalar x97 = -x7 - x90 + 0.4554205*x83 - 0.13585*x89;
+    const Scalar x98 = x95 + x97;
+    const Scalar x102 = 0.0013344870000000534*qd2;
+    const Scalar x103 = 3.3169150000000003*x14 - 0.0013344870000000534*x13;
+    const Scalar x104 = -3.3169150000000003*qd2;
+    const Scalar x105 = x38 + 0.05786746875*qd2 + 0.0001868281800000075*x13 - 1.288269375*x14;
+    const Scalar x106 = -x36 + 0.6479116435917166*x13 - 0.0001868281800000075*x14;
+    const Scalar x108 = -0.85*qd2;
+    const Scalar x109 = -s3*x108;
+    const Scalar x110 = c3*x108;
+    const Scalar x114 = 0.00036172500000001444*x53;
+    const Scalar x115 = 0.5687500000000001*x48 - 0.00036172500000001444*x47;
+    const Scalar x116 = -0.5687500000000001*x53;
+    const Scalar x117 = 9.043125000000362e-05*x47 - 0.18958330000000007*x48 - 0.24171875000000004*x14;
+    const Scalar x118 = 0.28437500000000004*x109 + 0.00018086250000000722*x110;
+    const Scalar x119 = -x72 + 0.09581542875713753*x47 - 0.00015373312500000614*x14 - 4.521562500000181e-05*x48;
+    const Scalar x120 = c3*x114 + s3*x116;
+    const Scalar x121 = c3*x116 - s3*x114;
+    const Scalar x122 = c3*x117 + s3*x119;
+    const Scalar x123 = c3*x119 - s3*x117;
+    const Scalar x124 = x102 + x120;
+    const Scalar x125 = x103 + x115;
+    const Scalar x126 = x104 + x121;
+    const Scalar x127 = x105 + x122 - 0.1197*x121 - 0.425*x115;
+    const Scalar x128 = x118 + 0.425*x120;
+    const Scalar x129 = x106 + x123 + 0.1197*x120;
+    const Scalar x130 = c2*x124 + s2*x126;
+    const Scalar x131 = c2*x126 - s2*x124;
+    const Scalar x132 = c2*x127 + s2*x129;
+    const Scalar x133 = c2*x129 - s2*x127;
+    const Scalar x134 = x133 + 0.4555795*x125 - 0.13585*x130;
+    const Scalar x136 = -x132 + 0.4554205*x125 - 0.13585*x131;
+    const Scalar x137 = x134 + x136;
+    const Scalar x138 = 9.043125000000362e-05*x47 - 0.18958330000000007*x48;
+    const Scalar x139 = -x72 + 0.09581542875713753*x47 - 4.521562500000181e-05*x48;
+    const Scalar x140 = c3*x138 + s3*x139;
+    const Scalar x141 = c3*x139 - s3*x138;
+    const Scalar x142 = x140 - 0.1197*x121 - 0.425*x115;
+    const Scalar x143 = 0.425*x120;
+    const Scalar x144 = x141 + 0.1197*x120;
+    const Scalar x145 = c2*x120 + s2*x121;
+    const Scalar x146 = c2*x121 - s2*x120;
+    const Scalar x147 = c2*x142 + s2*x144;
+    const Scalar x148 = c2*x144 - s2*x142;
+    const Scalar x149 = x148 + 0.4555795*x115 - 0.13585*x145;
+    const Scalar x151 = -x147 + 0.4554205*x115 - 0.13585*x146;
+    const Scalar x152 = x149 + x151;
     Eigen::Matrix<Scalar, 3, 3> C;
-    C(0, 0) = x92;
-    C(0, 1) = x131;
-    C(0, 2) = x146;
-    C(1, 0) = x80;
-    C(1, 1) = x122;
-    C(1, 2) = x137;
-    C(2, 0) = x70;
-    C(2, 1) = x112;
+    C(0, 0) = x98;
+    C(0, 1) = x137;
+    C(0, 2) = x152;
+    C(1, 0) = x86;
+    C(1, 1) = x128;
+    C(1, 2) = x143;
+    C(2, 0) = x76;
+    C(2, 1) = x118;
     C(2, 2) = 0;
     return C;
 }
@@ -575,7 +562,7 @@ Eigen::Matrix<Scalar, 3, 1> tip_wrench(const Eigen::Matrix<Scalar, 3, 1>& q, con
     return tau_tip;
 }
 
-// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 209 mul, 149 add, 9 fn.
+// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 207 mul, 149 add, 9 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 1> forward_dynamics(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd, const Eigen::Matrix<Scalar, 3, 1>& tau)
 {
@@ -622,115 +609,113 @@ Eigen::Matrix<Scalar, 3, 1> forward_dynamics(const Eigen::Matrix<Scalar, 3, 1>& 
     const Scalar x28 = 6.147346917363559 + x26 + 0.4555795*x21;
     const Scalar x30 = 6.142194668231559 - x25 + 0.4554205*x21;
     const Scalar x31 = x28 + x30;
-    const Scalar x32 = 0.425*c3;
-    const Scalar x33 = 0.425*s3;
-    const Scalar x34 = 0.19163085751427505 + 0.5687500000000001*x32 + 0.00036172500000001444*x33;
+    const Scalar x34 = 0.19163085751427505 + 0.00015373312500000614*s3 + 0.24171875000000004*c3;
     const Scalar x35 = 0.5687500000000001*c3 + 0.00036172500000001444*s3;
     const Scalar x40 = 1.2958232871834332 + x34 + 0.425*x35;
     const Scalar c1 = cos(1.4142135623730951*q1);
     const Scalar s1 = sin(1.4142135623730951*q1);
     const Scalar x27 = 4.9 - 4.9*c1;
     const Scalar x29 = 6.929646455628166*s1;
-    const Scalar x36 = 4.9 + 4.9*c1;
-    const Scalar x37 = -(qd1*qd1);
-    const Scalar x38 = -2*(qd1*qd1);
-    const Scalar x39 = 0.00018713191770014515*qd1;
-    const Scalar x41 = 6.5443298500000004*x29 + 1.1769303000000002*x36 - qd1*x39;
-    const Scalar x42 = 6.5443298500000004*x29 - 1.1769303000000002*x27 + qd1*x39;
-    const Scalar x43 = x27 + 0.911*x37;
-    const Scalar x44 = x29 + 0.13585*x38;
-    const Scalar x45 = x36 - 0.911*x37;
-    const Scalar x46 = -c2*qd1 - qd1*s2;
-    const Scalar x47 = c2*qd1 - qd1*s2;
-    const Scalar x48 = -c2*x45 - s2*x43;
-    const Scalar x49 = c2*x43 - s2*x45;
-    const Scalar x50 = -qd2*x47;
-    const Scalar x51 = qd2*x46;
-    const Scalar x52 = -x51 + qd2*x46;
-    const Scalar x53 = x46*x47;
-    const Scalar x54 = -(qd2*qd2) - (x47*x47);
-    const Scalar x55 = x51 + qd2*x46;
-    const Scalar x56 = -x50 + qd2*x47;
-    const Scalar x57 = -(x46*x46) - (x47*x47);
-    const Scalar x58 = x50 + qd2*x47;
-    const Scalar x59 = -(qd2*qd2) - (x46*x46);
-    const Scalar x60 = 3.3169150000000003*x53 - 0.0013344870000000534*x54;
-    const Scalar x61 = 3.3169150000000003*x56 - 0.0013344870000000534*x55;
-    const Scalar x62 = 3.3169150000000003*x59 - 0.0013344870000000534*x53;
-    const Scalar x63 = 1.2807154628165671*x46 + 0.000373656360000015*x47;
-    const Scalar x64 = 0.1157349375*x47 + 1.2958232871834332*qd2;
-    const Scalar x65 = 0.1157349375*qd2 + 0.000373656360000015*x46;
-    const Scalar x66 = 1.2807154628165671*x50 + 0.000373656360000015*x51 - 3.3169150000000003*x44 + qd2*x65 - x47*x64;
-    const Scalar x67 = 0.0013344870000000534*x49 + 0.1157349375*x51 + 3.3169150000000003*x48 + x47*x63 - x46*x65;
-    const Scalar x68 = 0.000373656360000015*x50 - 0.0013344870000000534*x44 + x46*x64 - qd2*x63;
-    const Scalar x69 = x48 + 0.425*x53 - 0.1197*x52;
-    const Scalar x70 = x44 + 0.425*x56 - 0.1197*x57;
-    const Scalar x71 = x49 + 0.425*x59 - 0.1197*x58;
-    const Scalar x72 = c3*x46 - s3*x47;
-    const Scalar x73 = c3*x47 + s3*x46;
-    const Scalar x74 = c3*x50 - s3*x51;
-    const Scalar x75 = c3*x51 + s3*x50;
-    const Scalar x76 = c3*x69 - s3*x71;
-    const Scalar x77 = c3*x71 + s3*x69;
-    const Scalar x78 = qd2 + qd3;
-    const Scalar x79 = x74 - qd3*x73;
-    const Scalar x80 = x75 + qd3*x72;
-    const Scalar x81 = x72*x73;
-    const Scalar x82 = -(x73*x73) - (x78*x78);
-    const Scalar x83 = x80 + x72*x78;
-    const Scalar x84 = -x79 + x73*x78;
-    const Scalar x85 = -(x72*x72) - (x78*x78);
-    const Scalar x86 = 0.5687500000000001*x81 - 0.00036172500000001444*x82;
-    const Scalar x87 = 0.5687500000000001*x84 - 0.00036172500000001444*x83;
-    const Scalar x88 = 0.5687500000000001*x85 - 0.00036172500000001444*x81;
-    const Scalar x89 = 9.043125000000362e-05*x73 + 0.18753574248572505*x72;
-    const Scalar x90 = 0.19163085751427505*x78;
-    const Scalar x91 = 9.043125000000362e-05*x72;
-    const Scalar x92 = 9.043125000000362e-05*x80 + 0.18753574248572505*x79 - 0.5687500000000001*x70 + x78*x91 - x73*x90;
-    const Scalar x93 = 0.5687500000000001*x76 + 0.00036172500000001444*x77 + x73*x89 - x72*x91;
-    const Scalar x94 = 9.043125000000362e-05*x79 - 0.00036172500000001444*x70 + x72*x90 - x78*x89;
-    const Scalar x95 = c3*x86 + s3*x88;
-    const Scalar x96 = c3*x88 - s3*x86;
-    const Scalar x97 = c3*x92 + s3*x94;
-    const Scalar x98 = c3*x94 - s3*x92;
-    const Scalar x99 = x60 + x95;
-    const Scalar x100 = x61 + x87;
-    const Scalar x101 = x62 + x96;
-    const Scalar x102 = x66 + x97 - 0.1197*x96 - 0.425*x87;
-    const Scalar x103 = x67 + x93 + 0.425*x95;
-    const Scalar x104 = x68 + x98 + 0.1197*x95;
-    const Scalar x105 = c2*x99 + s2*x101;
-    const Scalar x106 = c2*x101 - s2*x99;
-    const Scalar x107 = c2*x102 + s2*x104;
-    const Scalar x108 = c2*x104 - s2*x102;
-    const Scalar x109 = x108 + x41 + 0.4555795*x100 - 0.13585*x105;
-    const Scalar x110 = x42 - x107 + 0.4554205*x100 - 0.13585*x106;
-    const Scalar x111 = x109 + x110;
-    const Scalar x112 = tau1 - x111;
-    const Scalar x113 = tau2 - x103;
-    const Scalar x114 = tau3 - x93;
+    const Scalar x32 = 4.9 + 4.9*c1;
+    const Scalar x33 = -(qd1*qd1);
+    const Scalar x36 = -2*(qd1*qd1);
+    const Scalar x37 = 0.00018713191770014515*qd1;
+    const Scalar x38 = 6.5443298500000004*x29 + 1.1769303000000002*x32 - qd1*x37;
+    const Scalar x39 = 6.5443298500000004*x29 - 1.1769303000000002*x27 + qd1*x37;
+    const Scalar x41 = x27 + 0.911*x33;
+    const Scalar x42 = x29 + 0.13585*x36;
+    const Scalar x43 = x32 - 0.911*x33;
+    const Scalar x44 = -c2*qd1 - qd1*s2;
+    const Scalar x45 = c2*qd1 - qd1*s2;
+    const Scalar x46 = -c2*x43 - s2*x41;
+    const Scalar x47 = c2*x41 - s2*x43;
+    const Scalar x48 = -qd2*x45;
+    const Scalar x49 = qd2*x44;
+    const Scalar x50 = -x49 + qd2*x44;
+    const Scalar x51 = x44*x45;
+    const Scalar x52 = -(qd2*qd2) - (x45*x45);
+    const Scalar x53 = x49 + qd2*x44;
+    const Scalar x54 = -x48 + qd2*x45;
+    const Scalar x55 = -(x44*x44) - (x45*x45);
+    const Scalar x56 = x48 + qd2*x45;
+    const Scalar x57 = -(qd2*qd2) - (x44*x44);
+    const Scalar x58 = 3.3169150000000003*x51 - 0.0013344870000000534*x52;
+    const Scalar x59 = 3.3169150000000003*x54 - 0.0013344870000000534*x53;
+    const Scalar x60 = 3.3169150000000003*x57 - 0.0013344870000000534*x51;
+    const Scalar x61 = 1.2807154628165671*x44 + 0.000373656360000015*x45;
+    const Scalar x62 = 0.1157349375*x45 + 1.2958232871834332*qd2;
+    const Scalar x63 = 0.1157349375*qd2 + 0.000373656360000015*x44;
+    const Scalar x64 = 1.2807154628165671*x48 + 0.000373656360000015*x49 - 3.3169150000000003*x42 + qd2*x63 - x45*x62;
+    const Scalar x65 = 0.0013344870000000534*x47 + 0.1157349375*x49 + 3.3169150000000003*x46 + x45*x61 - x44*x63;
+    const Scalar x66 = 0.000373656360000015*x48 - 0.0013344870000000534*x42 + x44*x62 - qd2*x61;
+    const Scalar x67 = x46 + 0.425*x51 - 0.1197*x50;
+    const Scalar x68 = x42 + 0.425*x54 - 0.1197*x55;
+    const Scalar x69 = x47 + 0.425*x57 - 0.1197*x56;
+    const Scalar x70 = c3*x44 - s3*x45;
+    const Scalar x71 = c3*x45 + s3*x44;
+    const Scalar x72 = c3*x48 - s3*x49;
+    const Scalar x73 = c3*x49 + s3*x48;
+    const Scalar x74 = c3*x67 - s3*x69;
+    const Scalar x75 = c3*x69 + s3*x67;
+    const Scalar x76 = qd2 + qd3;
+    const Scalar x77 = x72 - qd3*x71;
+    const Scalar x78 = x73 + qd3*x70;
+    const Scalar x79 = x70*x71;
+    const Scalar x80 = -(x71*x71) - (x76*x76);
+    const Scalar x81 = x78 + x70*x76;
+    const Scalar x82 = -x77 + x71*x76;
+    const Scalar x83 = -(x70*x70) - (x76*x76);
+    const Scalar x84 = 0.5687500000000001*x79 - 0.00036172500000001444*x80;
+    const Scalar x85 = 0.5687500000000001*x82 - 0.00036172500000001444*x81;
+    const Scalar x86 = 0.5687500000000001*x83 - 0.00036172500000001444*x79;
+    const Scalar x87 = 9.043125000000362e-05*x71 + 0.18753574248572505*x70;
+    const Scalar x88 = 0.19163085751427505*x76;
+    const Scalar x89 = 9.043125000000362e-05*x70;
+    const Scalar x90 = 9.043125000000362e-05*x78 + 0.18753574248572505*x77 - 0.5687500000000001*x68 + x76*x89 - x71*x88;
+    const Scalar x91 = 0.5687500000000001*x74 + 0.00036172500000001444*x75 + x71*x87 - x70*x89;
+    const Scalar x92 = 9.043125000000362e-05*x77 - 0.00036172500000001444*x68 + x70*x88 - x76*x87;
+    const Scalar x93 = c3*x84 + s3*x86;
+    const Scalar x94 = c3*x86 - s3*x84;
+    const Scalar x95 = c3*x90 + s3*x92;
+    const Scalar x96 = c3*x92 - s3*x90;
+    const Scalar x97 = x58 + x93;
+    const Scalar x98 = x59 + x85;
+    const Scalar x99 = x60 + x94;
+    const Scalar x100 = x64 + x95 - 0.1197*x94 - 0.425*x85;
+    const Scalar x101 = x65 + x91 + 0.425*x93;
+    const Scalar x102 = x66 + x96 + 0.1197*x93;
+    const Scalar x103 = c2*x97 + s2*x99;
+    const Scalar x104 = c2*x99 - s2*x97;
+    const Scalar x105 = c2*x100 + s2*x102;
+    const Scalar x106 = c2*x102 - s2*x100;
+    const Scalar x107 = x106 + x38 + 0.4555795*x98 - 0.13585*x103;
+    const Scalar x108 = x39 - x105 + 0.4554205*x98 - 0.13585*x104;
+    const Scalar x109 = x107 + x108;
+    const Scalar x110 = tau1 - x109;
+    const Scalar x111 = tau2 - x101;
+    const Scalar x112 = tau3 - x91;
     const Scalar D_inv1 = 1.0/x31;
     const Scalar L2_1 = D_inv1*x23;
     const Scalar L3_1 = D_inv1*x17;
     const Scalar D2 = x40 - L2_1*x23;
     const Scalar D_inv2 = 1.0/D2;
-    const Scalar x115 = x34 - L2_1*x17;
-    const Scalar L3_2 = D_inv2*x115;
-    const Scalar D3 = 0.19163085751427505 - L3_1*x17 - L3_2*x115;
+    const Scalar x113 = x34 - L2_1*x17;
+    const Scalar L3_2 = D_inv2*x113;
+    const Scalar D3 = 0.19163085751427505 - L3_1*x17 - L3_2*x113;
     const Scalar D_inv3 = 1.0/D3;
-    const Scalar x116 = x113 - L2_1*x112;
-    const Scalar x117 = x114 - L3_1*x112 - L3_2*x116;
-    const Scalar x118 = D_inv3*x117;
-    const Scalar x119 = D_inv2*x116 - L3_2*x118;
-    const Scalar x120 = D_inv1*x112 - L2_1*x119 - L3_1*x118;
+    const Scalar x114 = x111 - L2_1*x110;
+    const Scalar x115 = x112 - L3_1*x110 - L3_2*x114;
+    const Scalar x116 = D_inv3*x115;
+    const Scalar x117 = D_inv2*x114 - L3_2*x116;
+    const Scalar x118 = D_inv1*x110 - L2_1*x117 - L3_1*x116;
     Eigen::Matrix<Scalar, 3, 1> qdd;
-    qdd(0) = x120;
-    qdd(1) = x119;
-    qdd(2) = x118;
+    qdd(0) = x118;
+    qdd(1) = x117;
+    qdd(2) = x116;
     return qdd;
 }
 
-// [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives). Operations: 397 mul, 280 add, 16 fn.
+// [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives). Operations: 396 mul, 278 add, 16 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 6> inverse_dynamics_derivatives(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd, const Eigen::Matrix<Scalar, 3, 1>& qdd)
 {
@@ -802,8 +787,7 @@ Eigen::Matrix<Scalar, 3, 6> inverse_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x66 = 0.5687500000000001*x63 - 0.00036172500000001444*x61;
     const Scalar x67 = 9.043125000000362e-05*x46 + 0.18753574248572505*x45;
     const Scalar x68 = 0.19163085751427505*x51;
-    const Scalar x69 = 9.043125000000362e-05*x45;
-    const Scalar x70 = 9.043125000000362e-05*x54 + 0.18753574248572505*x52 - 0.5687500000000001*x43 + x51*x69 - x46*x68;
+    const Scalar x70 = 9.043125000000362e-05*x54 + 0.18753574248572505*x52 - 0.5687500000000001*x43 - x46*x68 + 9.043125000000362e-05*x45*x51;
     const Scalar x72 = 9.043125000000362e-05*x52 - 0.00036172500000001444*x43 + x45*x68 - x51*x67;
     const Scalar x73 = c3*x64 + s3*x66;
     const Scalar x74 = c3*x66 - s3*x64;
@@ -838,7 +822,7 @@ Eigen::Matrix<Scalar, 3, 6> inverse_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x104 = 0.5687500000000001*x95;
     const Scalar x105 = x101 + 9.043125000000362e-05*x62;
     const Scalar x107 = -x100 + 9.043125000000362e-05*x60 + 0.18753574248572505*x62;
-    const Scalar x108 = 0.19163085751427505*x88 + x100*x46 + x101*x45 + x102*x98 + x62*x69 + x96*x98 - x60*x67;
+    const Scalar x108 = 0.19163085751427505*x88 + x100*x46 + x101*x45 + x102*x98 + x96*x98 - x60*x67 + 9.043125000000362e-05*x45*x62;
     const Scalar x109 = 9.043125000000362e-05*x89 + x100*x51 + x102*x103 + x104*x45 + x45*x99 - qd3*x107 - x62*x68;
     const Scalar x110 = 9.043125000000362e-05*x87 + 0.18753574248572505*x89 + qd3*x105 + x101*x51 + x104*x46 + x46*x99 + x60*x68 + x96*x97;
     const Scalar x111 = x105*x22 + x109*x16 + x55*x66 + x6*x72 - x107*x23 - x11*x64 - x110*x17 - x5*x70;
@@ -876,15 +860,13 @@ Eigen::Matrix<Scalar, 3, 6> inverse_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x143 = x128*x5 + x129*x6 + x133*x134;
     const Scalar x144 = x108 + 0.1157349375*x114 + 1.2958232871834332*x115 - 0.0012157176570000488*x16 + x117*x118 + x118*x124 + x123*x17 + x126*x16 + x38*x6 - x127*x17 - x36*x5;
     const Scalar x145 = x108 + x105*x45 - x107*x46;
-    const Scalar x146 = 0.425*s3;
-    const Scalar x147 = 0.425*c3;
-    const Scalar x148 = 0.5687500000000001*x146;
-    const Scalar x149 = -0.00036172500000001444*x146;
-    const Scalar x150 = -0.00036172500000001444*x147;
-    const Scalar x151 = 0.5687500000000001*x147;
+    const Scalar x148 = 0.24171875000000004*s3;
+    const Scalar x149 = -0.00015373312500000614*s3;
+    const Scalar x150 = -0.00015373312500000614*c3;
+    const Scalar x151 = 0.24171875000000004*c3;
     const Scalar x153 = x148*x98 + x150*x98;
     const Scalar x154 = x67 + 9.043125000000362e-05*x46 + x103*x150 + x149*x45 + x151*x45;
-    const Scalar x155 = -x69 + 0.18753574248572505*x46 - 9.043125000000362e-05*x45 + x148*x97 + x149*x46 + x151*x46;
+    const Scalar x155 = 0.18753574248572505*x46 - 0.00018086250000000725*x45 + x148*x97 + x149*x46 + x151*x46;
     const Scalar x156 = 0.00036172500000001444*x42 + 0.425*x66 - 0.5687500000000001*x44 + x154*x16 - x155*x17;
     const Scalar x157 = 0.5687500000000001*x42 + 0.00036172500000001444*x44 + 0.425*x64 + x154*x17 + x155*x16;
     const Scalar x158 = 0.00036172500000001444*c3 - 0.5687500000000001*s3;
@@ -911,7 +893,7 @@ Eigen::Matrix<Scalar, 3, 6> inverse_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x179 = x167*x5 + x168*x6 + x173*x174;
     const Scalar x180 = x153 - 0.1157349375*x16 + x118*x160 + x16*x163 + x16*x164;
     const Scalar x181 = x67 + 9.043125000000362e-05*x46;
-    const Scalar x182 = -x69 + 0.18753574248572505*x46 - 9.043125000000362e-05*x45;
+    const Scalar x182 = 0.18753574248572505*x46 - 0.00018086250000000725*x45;
     const Scalar x183 = 0.00036172500000001444*x42 - 0.5687500000000001*x44 + x16*x181 - x17*x182;
     const Scalar x184 = 0.5687500000000001*x42 + 0.00036172500000001444*x44 + x16*x182 + x17*x181;
     const Scalar x185 = c3*x181 + x16*x162 - s3*x182;
@@ -949,7 +931,7 @@ Eigen::Matrix<Scalar, 3, 6> inverse_dynamics_derivatives(const Eigen::Matrix<Sca
     return dtau_dx;
 }
 
-// [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives). Operations: 610 mul, 440 add, 16 fn.
+// [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives). Operations: 610 mul, 438 add, 16 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 9> forward_dynamics_derivatives(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd, const Eigen::Matrix<Scalar, 3, 1>& tau)
 {
@@ -996,317 +978,315 @@ Eigen::Matrix<Scalar, 3, 9> forward_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x28 = 6.147346917363559 + x26 + 0.4555795*x21;
     const Scalar x30 = 6.142194668231559 - x25 + 0.4554205*x21;
     const Scalar x31 = x28 + x30;
-    const Scalar x32 = 0.425*c3;
-    const Scalar x33 = 0.425*s3;
-    const Scalar x34 = 0.19163085751427505 + 0.5687500000000001*x32 + 0.00036172500000001444*x33;
+    const Scalar x34 = 0.19163085751427505 + 0.00015373312500000614*s3 + 0.24171875000000004*c3;
     const Scalar x35 = 0.5687500000000001*c3 + 0.00036172500000001444*s3;
     const Scalar x40 = 1.2958232871834332 + x34 + 0.425*x35;
     const Scalar c1 = cos(1.4142135623730951*q1);
     const Scalar s1 = sin(1.4142135623730951*q1);
     const Scalar x27 = 4.9 - 4.9*c1;
     const Scalar x29 = 6.929646455628166*s1;
-    const Scalar x36 = 4.9 + 4.9*c1;
-    const Scalar x37 = -(qd1*qd1);
-    const Scalar x38 = -2*(qd1*qd1);
-    const Scalar x39 = 0.00018713191770014515*qd1;
-    const Scalar x41 = 6.5443298500000004*x29 + 1.1769303000000002*x36 - qd1*x39;
-    const Scalar x42 = 6.5443298500000004*x29 - 1.1769303000000002*x27 + qd1*x39;
-    const Scalar x43 = x27 + 0.911*x37;
-    const Scalar x44 = x29 + 0.13585*x38;
-    const Scalar x45 = x36 - 0.911*x37;
-    const Scalar x46 = -c2*qd1 - qd1*s2;
-    const Scalar x47 = c2*qd1 - qd1*s2;
-    const Scalar x48 = -c2*x45 - s2*x43;
-    const Scalar x49 = c2*x43 - s2*x45;
-    const Scalar x50 = -qd2*x47;
-    const Scalar x51 = qd2*x46;
-    const Scalar x52 = -x51 + qd2*x46;
-    const Scalar x53 = x46*x47;
-    const Scalar x54 = -(qd2*qd2) - (x47*x47);
-    const Scalar x55 = x51 + qd2*x46;
-    const Scalar x56 = -x50 + qd2*x47;
-    const Scalar x57 = -(x46*x46) - (x47*x47);
-    const Scalar x58 = x50 + qd2*x47;
-    const Scalar x59 = -(qd2*qd2) - (x46*x46);
-    const Scalar x60 = 3.3169150000000003*x53 - 0.0013344870000000534*x54;
-    const Scalar x61 = 3.3169150000000003*x56 - 0.0013344870000000534*x55;
-    const Scalar x62 = 3.3169150000000003*x59 - 0.0013344870000000534*x53;
-    const Scalar x63 = 1.2807154628165671*x46 + 0.000373656360000015*x47;
-    const Scalar x64 = 0.1157349375*x47 + 1.2958232871834332*qd2;
-    const Scalar x65 = 0.1157349375*qd2 + 0.000373656360000015*x46;
-    const Scalar x66 = 1.2807154628165671*x50 + 0.000373656360000015*x51 - 3.3169150000000003*x44 + qd2*x65 - x47*x64;
-    const Scalar x67 = 0.0013344870000000534*x49 + 0.1157349375*x51 + 3.3169150000000003*x48 + x47*x63 - x46*x65;
-    const Scalar x68 = 0.000373656360000015*x50 - 0.0013344870000000534*x44 + x46*x64 - qd2*x63;
-    const Scalar x69 = x48 + 0.425*x53 - 0.1197*x52;
-    const Scalar x70 = x44 + 0.425*x56 - 0.1197*x57;
-    const Scalar x71 = x49 + 0.425*x59 - 0.1197*x58;
-    const Scalar x72 = c3*x46 - s3*x47;
-    const Scalar x73 = c3*x47 + s3*x46;
-    const Scalar x74 = c3*x50 - s3*x51;
-    const Scalar x75 = c3*x51 + s3*x50;
-    const Scalar x76 = c3*x69 - s3*x71;
-    const Scalar x77 = c3*x71 + s3*x69;
-    const Scalar x78 = qd2 + qd3;
-    const Scalar x79 = x74 - qd3*x73;
-    const Scalar x80 = x75 + qd3*x72;
-    const Scalar x81 = x72*x73;
-    const Scalar x82 = -(x73*x73) - (x78*x78);
-    const Scalar x83 = x80 + x72*x78;
-    const Scalar x84 = -x79 + x73*x78;
-    const Scalar x85 = -(x72*x72) - (x78*x78);
-    const Scalar x86 = 0.5687500000000001*x81 - 0.00036172500000001444*x82;
-    const Scalar x87 = 0.5687500000000001*x84 - 0.00036172500000001444*x83;
-    const Scalar x88 = 0.5687500000000001*x85 - 0.00036172500000001444*x81;
-    const Scalar x89 = 9.043125000000362e-05*x73 + 0.18753574248572505*x72;
-    const Scalar x90 = 0.19163085751427505*x78;
-    const Scalar x91 = 9.043125000000362e-05*x72;
-    const Scalar x92 = 9.043125000000362e-05*x80 + 0.18753574248572505*x79 - 0.5687500000000001*x70 + x78*x91 - x73*x90;
-    const Scalar x93 = 0.5687500000000001*x76 + 0.00036172500000001444*x77 + x73*x89 - x72*x91;
-    const Scalar x94 = 9.043125000000362e-05*x79 - 0.00036172500000001444*x70 + x72*x90 - x78*x89;
-    const Scalar x95 = c3*x86 + s3*x88;
-    const Scalar x96 = c3*x88 - s3*x86;
-    const Scalar x97 = c3*x92 + s3*x94;
-    const Scalar x98 = c3*x94 - s3*x92;
-    const Scalar x99 = x60 + x95;
-    const Scalar x100 = x61 + x87;
-    const Scalar x101 = x62 + x96;
-    const Scalar x102 = x66 + x97 - 0.1197*x96 - 0.425*x87;
-    const Scalar x103 = x67 + x93 + 0.425*x95;
-    const Scalar x104 = x68 + x98 + 0.1197*x95;
-    const Scalar x105 = c2*x99 + s2*x101;
-    const Scalar x106 = c2*x101 - s2*x99;
-    const Scalar x107 = c2*x102 + s2*x104;
-    const Scalar x108 = c2*x104 - s2*x102;
-    const Scalar x109 = x108 + x41 + 0.4555795*x100 - 0.13585*x105;
-    const Scalar x110 = x42 - x107 + 0.4554205*x100 - 0.13585*x106;
-    const Scalar x111 = x109 + x110;
-    const Scalar x112 = tau1 - x111;
-    const Scalar x113 = tau2 - x103;
-    const Scalar x114 = tau3 - x93;
+    const Scalar x32 = 4.9 + 4.9*c1;
+    const Scalar x33 = -(qd1*qd1);
+    const Scalar x36 = -2*(qd1*qd1);
+    const Scalar x37 = 0.00018713191770014515*qd1;
+    const Scalar x38 = 6.5443298500000004*x29 + 1.1769303000000002*x32 - qd1*x37;
+    const Scalar x39 = 6.5443298500000004*x29 - 1.1769303000000002*x27 + qd1*x37;
+    const Scalar x41 = x27 + 0.911*x33;
+    const Scalar x42 = x29 + 0.13585*x36;
+    const Scalar x43 = x32 - 0.911*x33;
+    const Scalar x44 = -c2*qd1 - qd1*s2;
+    const Scalar x45 = c2*qd1 - qd1*s2;
+    const Scalar x46 = -c2*x43 - s2*x41;
+    const Scalar x47 = c2*x41 - s2*x43;
+    const Scalar x48 = -qd2*x45;
+    const Scalar x49 = qd2*x44;
+    const Scalar x50 = -x49 + qd2*x44;
+    const Scalar x51 = x44*x45;
+    const Scalar x52 = -(qd2*qd2) - (x45*x45);
+    const Scalar x53 = x49 + qd2*x44;
+    const Scalar x54 = -x48 + qd2*x45;
+    const Scalar x55 = -(x44*x44) - (x45*x45);
+    const Scalar x56 = x48 + qd2*x45;
+    const Scalar x57 = -(qd2*qd2) - (x44*x44);
+    const Scalar x58 = 3.3169150000000003*x51 - 0.0013344870000000534*x52;
+    const Scalar x59 = 3.3169150000000003*x54 - 0.0013344870000000534*x53;
+    const Scalar x60 = 3.3169150000000003*x57 - 0.0013344870000000534*x51;
+    const Scalar x61 = 1.2807154628165671*x44 + 0.000373656360000015*x45;
+    const Scalar x62 = 0.1157349375*x45 + 1.2958232871834332*qd2;
+    const Scalar x63 = 0.1157349375*qd2 + 0.000373656360000015*x44;
+    const Scalar x64 = 1.2807154628165671*x48 + 0.000373656360000015*x49 - 3.3169150000000003*x42 + qd2*x63 - x45*x62;
+    const Scalar x65 = 0.0013344870000000534*x47 + 0.1157349375*x49 + 3.3169150000000003*x46 + x45*x61 - x44*x63;
+    const Scalar x66 = 0.000373656360000015*x48 - 0.0013344870000000534*x42 + x44*x62 - qd2*x61;
+    const Scalar x67 = x46 + 0.425*x51 - 0.1197*x50;
+    const Scalar x68 = x42 + 0.425*x54 - 0.1197*x55;
+    const Scalar x69 = x47 + 0.425*x57 - 0.1197*x56;
+    const Scalar x70 = c3*x44 - s3*x45;
+    const Scalar x71 = c3*x45 + s3*x44;
+    const Scalar x72 = c3*x48 - s3*x49;
+    const Scalar x73 = c3*x49 + s3*x48;
+    const Scalar x74 = c3*x67 - s3*x69;
+    const Scalar x75 = c3*x69 + s3*x67;
+    const Scalar x76 = qd2 + qd3;
+    const Scalar x77 = x72 - qd3*x71;
+    const Scalar x78 = x73 + qd3*x70;
+    const Scalar x79 = x70*x71;
+    const Scalar x80 = -(x71*x71) - (x76*x76);
+    const Scalar x81 = x78 + x70*x76;
+    const Scalar x82 = -x77 + x71*x76;
+    const Scalar x83 = -(x70*x70) - (x76*x76);
+    const Scalar x84 = 0.5687500000000001*x79 - 0.00036172500000001444*x80;
+    const Scalar x85 = 0.5687500000000001*x82 - 0.00036172500000001444*x81;
+    const Scalar x86 = 0.5687500000000001*x83 - 0.00036172500000001444*x79;
+    const Scalar x87 = 9.043125000000362e-05*x71 + 0.18753574248572505*x70;
+    const Scalar x88 = 0.19163085751427505*x76;
+    const Scalar x89 = 9.043125000000362e-05*x70;
+    const Scalar x90 = 9.043125000000362e-05*x78 + 0.18753574248572505*x77 - 0.5687500000000001*x68 + x76*x89 - x71*x88;
+    const Scalar x91 = 0.5687500000000001*x74 + 0.00036172500000001444*x75 + x71*x87 - x70*x89;
+    const Scalar x92 = 9.043125000000362e-05*x77 - 0.00036172500000001444*x68 + x70*x88 - x76*x87;
+    const Scalar x93 = c3*x84 + s3*x86;
+    const Scalar x94 = c3*x86 - s3*x84;
+    const Scalar x95 = c3*x90 + s3*x92;
+    const Scalar x96 = c3*x92 - s3*x90;
+    const Scalar x97 = x58 + x93;
+    const Scalar x98 = x59 + x85;
+    const Scalar x99 = x60 + x94;
+    const Scalar x100 = x64 + x95 - 0.1197*x94 - 0.425*x85;
+    const Scalar x101 = x65 + x91 + 0.425*x93;
+    const Scalar x102 = x66 + x96 + 0.1197*x93;
+    const Scalar x103 = c2*x97 + s2*x99;
+    const Scalar x104 = c2*x99 - s2*x97;
+    const Scalar x105 = c2*x100 + s2*x102;
+    const Scalar x106 = c2*x102 - s2*x100;
+    const Scalar x107 = x106 + x38 + 0.4555795*x98 - 0.13585*x103;
+    const Scalar x108 = x39 - x105 + 0.4554205*x98 - 0.13585*x104;
+    const Scalar x109 = x107 + x108;
+    const Scalar x110 = tau1 - x109;
+    const Scalar x111 = tau2 - x101;
+    const Scalar x112 = tau3 - x91;
     const Scalar D_inv1 = 1.0/x31;
     const Scalar L2_1 = D_inv1*x23;
     const Scalar L3_1 = D_inv1*x17;
     const Scalar D2 = x40 - L2_1*x23;
     const Scalar D_inv2 = 1.0/D2;
-    const Scalar x115 = x34 - L2_1*x17;
-    const Scalar L3_2 = D_inv2*x115;
-    const Scalar D3 = 0.19163085751427505 - L3_1*x17 - L3_2*x115;
+    const Scalar x113 = x34 - L2_1*x17;
+    const Scalar L3_2 = D_inv2*x113;
+    const Scalar D3 = 0.19163085751427505 - L3_1*x17 - L3_2*x113;
     const Scalar D_inv3 = 1.0/D3;
-    const Scalar x116 = x113 - L2_1*x112;
-    const Scalar x117 = x114 - L3_1*x112 - L3_2*x116;
-    const Scalar x118 = D_inv3*x117;
-    const Scalar x119 = D_inv2*x116 - L3_2*x118;
-    const Scalar x120 = D_inv1*x112 - L2_1*x119 - L3_1*x118;
-    const Scalar x121 = x27 + 0.911*x37 - 0.13585*x120;
-    const Scalar x122 = x29 + 0.911*x120 + 0.13585*x38;
-    const Scalar x123 = x36 + 0.13585*x120 - 0.911*x37;
-    const Scalar x124 = -c2*x120 - s2*x120;
-    const Scalar x125 = c2*x120 - s2*x120;
-    const Scalar x126 = -c2*x123 - s2*x121;
-    const Scalar x127 = c2*x121 - s2*x123;
-    const Scalar x128 = x124 - qd2*x47;
-    const Scalar x129 = x125 + qd2*x46;
-    const Scalar x130 = -x129 + qd2*x46;
-    const Scalar x131 = x119 + x46*x47;
-    const Scalar x132 = -x128 + qd2*x47;
-    const Scalar x133 = -x119 + x46*x47;
-    const Scalar x134 = x128 + qd2*x47;
-    const Scalar x135 = 3.3169150000000003*x131 - 0.0013344870000000534*x54;
-    const Scalar x136 = 3.3169150000000003*x59 - 0.0013344870000000534*x133;
-    const Scalar x137 = 1.2807154628165671*x128 + 0.000373656360000015*x129 - 3.3169150000000003*x122 + qd2*x65 - x47*x64;
-    const Scalar x138 = 0.1157349375*x119 + 0.000373656360000015*x128 - 0.0013344870000000534*x122 + x46*x64 - qd2*x63;
-    const Scalar x139 = x126 + 0.425*x131 - 0.1197*x130;
-    const Scalar x140 = x122 + 0.425*x132 - 0.1197*x57;
-    const Scalar x141 = x127 + 0.425*x59 - 0.1197*x134;
-    const Scalar x142 = c3*x128 - s3*x129;
-    const Scalar x143 = c3*x129 + s3*x128;
-    const Scalar x144 = x142 - qd3*x73;
-    const Scalar x145 = x118 + x119;
-    const Scalar x146 = x143 + qd3*x72;
-    const Scalar x147 = x145 + x72*x73;
-    const Scalar x148 = x146 + x72*x78;
-    const Scalar x149 = -x144 + x73*x78;
-    const Scalar x150 = -x145 + x72*x73;
-    const Scalar x151 = 0.5687500000000001*x147 - 0.00036172500000001444*x82;
-    const Scalar x152 = 0.5687500000000001*x149 - 0.00036172500000001444*x148;
-    const Scalar x153 = 0.5687500000000001*x85 - 0.00036172500000001444*x150;
-    const Scalar x154 = 9.043125000000362e-05*x146 + 0.18753574248572505*x144 - 0.5687500000000001*x140 + x78*x91 - x73*x90;
-    const Scalar x155 = 9.043125000000362e-05*x144 - 0.00036172500000001444*x140 + x72*x90 - x78*x89;
-    const Scalar x156 = c3*x151 + s3*x153;
-    const Scalar x157 = c3*x153 - s3*x151;
-    const Scalar x158 = c3*x154 + s3*x155;
-    const Scalar x159 = c3*x155 - s3*x154;
-    const Scalar x160 = x135 + x156;
-    const Scalar x161 = x136 + x157;
-    const Scalar x162 = x137 + x158 - 0.1197*x157 - 0.425*x152;
-    const Scalar x163 = x138 + x159 + 0.1197*x156;
-    const Scalar x164 = x11*x78;
-    const Scalar x165 = x12*x72 - x11*x73;
-    const Scalar x166 = -x12*x78;
-    const Scalar x167 = 0.5687500000000001*x14;
-    const Scalar x168 = -2*x72;
-    const Scalar x169 = -2*x78;
-    const Scalar x170 = -0.00036172500000001444*x14;
-    const Scalar x171 = 0.5687500000000001*x9;
-    const Scalar x172 = -0.00036172500000001444*x9;
-    const Scalar x173 = -0.00036172500000001444*x13;
-    const Scalar x174 = -2*x73;
-    const Scalar x175 = 0.5687500000000001*x13;
-    const Scalar x176 = x172 + 9.043125000000362e-05*x11;
-    const Scalar x177 = -x171 + 9.043125000000362e-05*x12 + 0.18753574248572505*x11;
-    const Scalar x178 = 0.19163085751427505*x165 + x11*x91 + x167*x169 + x169*x173 + x171*x73 + x172*x72 - x12*x89;
-    const Scalar x179 = 9.043125000000362e-05*x166 + x170*x72 + x171*x78 + x173*x174 + x175*x72 - qd3*x177 - x11*x90;
-    const Scalar x180 = 9.043125000000362e-05*x164 + 0.18753574248572505*x166 + qd3*x176 + x12*x90 + x167*x168 + x170*x73 + x172*x78 + x175*x73;
-    const Scalar x181 = x0*x155 + x128*x176 + x153*x8 + x179*x46 - x1*x154 - x10*x151 - x129*x177 - x180*x47;
-    const Scalar x182 = x0*x154 + x1*x155 + x10*x153 + x128*x177 + x129*x176 + x151*x8 + x179*x47 + x180*x46;
-    const Scalar x183 = qd2*x0;
-    const Scalar x184 = x1*x46 - x0*x47;
-    const Scalar x185 = -qd2*x1;
-    const Scalar x186 = 3.3169150000000003*x3;
-    const Scalar x187 = -2*qd2;
-    const Scalar x188 = -2*x46;
-    const Scalar x189 = -0.0013344870000000534*x3;
-    const Scalar x190 = -0.1197*x15;
-    const Scalar x191 = -2*x47;
-    const Scalar x192 = 3.0217095650000005 + 0.425*x15;
-    const Scalar x193 = -0.0013344870000000534*x2;
-    const Scalar x194 = 3.3169150000000003*x2;
-    const Scalar x195 = -0.0012157176570000488 + 0.000373656360000015*x0 + c3*x176 - s3*x177;
-    const Scalar x196 = -x192 + 1.2807154628165671*x0 + 0.000373656360000015*x1 + c3*x177 + s3*x176;
-    const Scalar x197 = 0.1157349375*x184 + 0.000373656360000015*x185 + c3*x179 + qd2*x192 + x189*x46 + x190*x191 + x191*x193 + x194*x46 - qd2*x196 - s3*x180 - x0*x64;
-    const Scalar x198 = 1.2807154628165671*x185 + 0.000373656360000015*x183 - 0.0012157176570000488*qd2 + c3*x180 + qd2*x195 + s3*x179 + x1*x64 + x186*x188 + x188*x190 + x189*x47 + x194*x47;
-    const Scalar x199 = -x162 - x163 + 0.13585*x160 - 0.13585*x161 - qd1*x197 - qd1*x198 - x120*x195 - x120*x196;
-    const Scalar x200 = x163 - x162 - 0.13585*x160 - 0.13585*x161 + qd1*x197 + x120*x195 - qd1*x198 - x120*x196;
-    const Scalar x201 = x15 - 0.0013344870000000534*x1 - 3.3169150000000003*x0;
-    const Scalar x202 = 0.13585*x201;
-    const Scalar x203 = -4*qd1;
-    const Scalar x204 = 13.088659700000001 + x201;
-    const Scalar x205 = 6.929646455628166;
-    const Scalar x206 = x204*x205;
-    const Scalar x207 = 1.4142135623730951*cos(1.4142135623730951*q1);
-    const Scalar x208 = -1.4142135623730951*sin(1.4142135623730951*q1);
-    const Scalar x209 = 11.533916940000003*x208 + x206*x207;
-    const Scalar x210 = c2*x199 - s2*x200;
-    const Scalar x211 = c3*x181 - s3*x182;
-    const Scalar x212 = x0*x198 + x1*x197 + x202*x203;
-    const Scalar x213 = x178 + 0.1157349375*x183 + 1.2958232871834332*x184 - 0.0012157176570000488*x46 + x0*x65 + x186*x187 + x187*x193 + x192*x47 + x195*x46 - x1*x63 - x196*x47;
-    const Scalar x214 = x178 + x176*x72 - x177*x73;
-    const Scalar x215 = 0.5687500000000001*x33;
-    const Scalar x216 = -0.00036172500000001444*x33;
-    const Scalar x217 = -0.00036172500000001444*x32;
-    const Scalar x218 = 0.5687500000000001*x32;
-    const Scalar x219 = x169*x215 + x169*x217;
-    const Scalar x220 = x89 + 9.043125000000362e-05*x73 + x174*x217 + x216*x72 + x218*x72;
-    const Scalar x221 = -x91 + 0.18753574248572505*x73 - 9.043125000000362e-05*x72 + x168*x215 + x216*x73 + x218*x73;
-    const Scalar x222 = 0.00036172500000001444*x139 + 0.425*x153 - 0.5687500000000001*x141 + x220*x46 - x221*x47;
-    const Scalar x223 = 0.5687500000000001*x139 + 0.00036172500000001444*x141 + 0.425*x151 + x220*x47 + x221*x46;
-    const Scalar x224 = 0.00036172500000001444*c3 - 0.5687500000000001*s3;
-    const Scalar x225 = 0.425*x224;
-    const Scalar x226 = -0.1197*x224;
-    const Scalar x227 = 0.425*x35;
-    const Scalar x228 = -0.1197*x35;
-    const Scalar x229 = 0.1157349375 - x228;
-    const Scalar x230 = 0.0013344870000000534 + x224;
-    const Scalar x231 = 3.3169150000000003 + x35;
-    const Scalar x232 = x63 + 0.000373656360000015*x47 + c3*x220 + x227*x46 - s3*x221;
-    const Scalar x233 = -x65 + 1.2807154628165671*x47 - 0.000373656360000015*x46 + c3*x221 + qd2*x228 + qd2*x229 + s3*x220 + x188*x225 + x227*x47;
-    const Scalar x234 = -qd1*x232 - qd1*x233 - x120*x226 - x120*x229 - x121*x231 - x123*x230;
-    const Scalar x235 = qd1*x232 + x120*x229 + x121*x230 - qd1*x233 - x120*x226 - x123*x231;
-    const Scalar x236 = -c2*x231 - s2*x230;
-    const Scalar x237 = c2*x230 - s2*x231;
-    const Scalar x238 = 0.911*x237 - 0.911*x236;
-    const Scalar x239 = -2*qd1;
-    const Scalar x240 = 4.9*x236 - 4.9*x237;
-    const Scalar x241 = x208*x240;
-    const Scalar x242 = c2*x234 - s2*x235;
-    const Scalar x243 = c3*x222 - s3*x223;
-    const Scalar x244 = x0*x233 + x1*x232 + x238*x239;
-    const Scalar x245 = x219 - 0.1157349375*x46 + x187*x225 + x228*x46 + x229*x46;
-    const Scalar x246 = x89 + 9.043125000000362e-05*x73;
-    const Scalar x247 = -x91 + 0.18753574248572505*x73 - 9.043125000000362e-05*x72;
-    const Scalar x248 = 0.00036172500000001444*x139 - 0.5687500000000001*x141 + x246*x46 - x247*x47;
-    const Scalar x249 = 0.5687500000000001*x139 + 0.00036172500000001444*x141 + x246*x47 + x247*x46;
-    const Scalar x250 = c3*x246 + x227*x46 - s3*x247;
-    const Scalar x251 = c3*x247 + s3*x246 + x188*x225 + x227*x47;
-    const Scalar x252 = x120*x228 - qd1*x250 - qd1*x251 - x120*x226 - x121*x35 - x123*x224;
-    const Scalar x253 = qd1*x250 + x121*x224 - qd1*x251 - x120*x226 - x120*x228 - x123*x35;
-    const Scalar x254 = -c2*x35 - s2*x224;
-    const Scalar x255 = c2*x224 - s2*x35;
-    const Scalar x256 = 0.911*x255 - 0.911*x254;
-    const Scalar x257 = 4.9*x254 - 4.9*x255;
-    const Scalar x258 = x208*x257;
-    const Scalar x259 = c2*x252 - s2*x253;
-    const Scalar x260 = c3*x248 - s3*x249;
-    const Scalar x261 = x0*x251 + x1*x250 + x239*x256;
-    const Scalar x262 = x187*x225;
-    const Scalar x263 = -x241 + L2_1*x209;
-    const Scalar x264 = -x258 + L3_1*x209 - L3_2*x263;
-    const Scalar x265 = D_inv3*x264;
-    const Scalar x266 = D_inv2*x263 - L3_2*x265;
-    const Scalar x267 = -D_inv1*x209 - L2_1*x266 - L3_1*x265;
-    const Scalar x268 = -x242 + L2_1*x210;
-    const Scalar x269 = -x259 + L3_1*x210 - L3_2*x268;
-    const Scalar x270 = D_inv3*x269;
-    const Scalar x271 = D_inv2*x268 - L3_2*x270;
-    const Scalar x272 = -D_inv1*x210 - L2_1*x271 - L3_1*x270;
-    const Scalar x273 = -x243 + L2_1*x211;
-    const Scalar x274 = -x260 + L3_1*x211 - L3_2*x273;
-    const Scalar x275 = D_inv3*x274;
-    const Scalar x276 = D_inv2*x273 - L3_2*x275;
-    const Scalar x277 = -D_inv1*x211 - L2_1*x276 - L3_1*x275;
-    const Scalar x278 = -x244 + L2_1*x212;
-    const Scalar x279 = -x261 + L3_1*x212 - L3_2*x278;
-    const Scalar x280 = D_inv3*x279;
-    const Scalar x281 = D_inv2*x278 - L3_2*x280;
-    const Scalar x282 = -D_inv1*x212 - L2_1*x281 - L3_1*x280;
-    const Scalar x283 = -x245 + L2_1*x213;
-    const Scalar x284 = -x262 + L3_1*x213 - L3_2*x283;
-    const Scalar x285 = D_inv3*x284;
-    const Scalar x286 = D_inv2*x283 - L3_2*x285;
-    const Scalar x287 = -D_inv1*x213 - L2_1*x286 - L3_1*x285;
-    const Scalar x288 = -x219 + L2_1*x214;
-    const Scalar x289 = L3_1*x214 - L3_2*x288;
-    const Scalar x290 = D_inv3*x289;
-    const Scalar x291 = D_inv2*x288 - L3_2*x290;
-    const Scalar x292 = -D_inv1*x214 - L2_1*x291 - L3_1*x290;
-    const Scalar x293 = -L3_1 + L2_1*L3_2;
-    const Scalar x294 = D_inv3*x293;
-    const Scalar x295 = -D_inv2*L2_1 - L3_2*x294;
-    const Scalar x296 = D_inv1 - L2_1*x295 - L3_1*x294;
-    const Scalar x297 = -D_inv3*L3_2;
-    const Scalar x298 = D_inv2 - L3_2*x297;
+    const Scalar x114 = x111 - L2_1*x110;
+    const Scalar x115 = x112 - L3_1*x110 - L3_2*x114;
+    const Scalar x116 = D_inv3*x115;
+    const Scalar x117 = D_inv2*x114 - L3_2*x116;
+    const Scalar x118 = D_inv1*x110 - L2_1*x117 - L3_1*x116;
+    const Scalar x119 = x27 + 0.911*x33 - 0.13585*x118;
+    const Scalar x120 = x29 + 0.911*x118 + 0.13585*x36;
+    const Scalar x121 = x32 + 0.13585*x118 - 0.911*x33;
+    const Scalar x122 = -c2*x118 - s2*x118;
+    const Scalar x123 = c2*x118 - s2*x118;
+    const Scalar x124 = -c2*x121 - s2*x119;
+    const Scalar x125 = c2*x119 - s2*x121;
+    const Scalar x126 = x122 - qd2*x45;
+    const Scalar x127 = x123 + qd2*x44;
+    const Scalar x128 = -x127 + qd2*x44;
+    const Scalar x129 = x117 + x44*x45;
+    const Scalar x130 = -x126 + qd2*x45;
+    const Scalar x131 = -x117 + x44*x45;
+    const Scalar x132 = x126 + qd2*x45;
+    const Scalar x133 = 3.3169150000000003*x129 - 0.0013344870000000534*x52;
+    const Scalar x134 = 3.3169150000000003*x57 - 0.0013344870000000534*x131;
+    const Scalar x135 = 1.2807154628165671*x126 + 0.000373656360000015*x127 - 3.3169150000000003*x120 + qd2*x63 - x45*x62;
+    const Scalar x136 = 0.1157349375*x117 + 0.000373656360000015*x126 - 0.0013344870000000534*x120 + x44*x62 - qd2*x61;
+    const Scalar x137 = x124 + 0.425*x129 - 0.1197*x128;
+    const Scalar x138 = x120 + 0.425*x130 - 0.1197*x55;
+    const Scalar x139 = x125 + 0.425*x57 - 0.1197*x132;
+    const Scalar x140 = c3*x126 - s3*x127;
+    const Scalar x141 = c3*x127 + s3*x126;
+    const Scalar x142 = x140 - qd3*x71;
+    const Scalar x143 = x116 + x117;
+    const Scalar x144 = x141 + qd3*x70;
+    const Scalar x145 = x143 + x70*x71;
+    const Scalar x146 = x144 + x70*x76;
+    const Scalar x147 = -x142 + x71*x76;
+    const Scalar x148 = -x143 + x70*x71;
+    const Scalar x149 = 0.5687500000000001*x145 - 0.00036172500000001444*x80;
+    const Scalar x150 = 0.5687500000000001*x147 - 0.00036172500000001444*x146;
+    const Scalar x151 = 0.5687500000000001*x83 - 0.00036172500000001444*x148;
+    const Scalar x152 = 9.043125000000362e-05*x144 + 0.18753574248572505*x142 - 0.5687500000000001*x138 - x71*x88 + 9.043125000000362e-05*x70*x76;
+    const Scalar x153 = 9.043125000000362e-05*x142 - 0.00036172500000001444*x138 + x70*x88 - x76*x87;
+    const Scalar x154 = c3*x149 + s3*x151;
+    const Scalar x155 = c3*x151 - s3*x149;
+    const Scalar x156 = c3*x152 + s3*x153;
+    const Scalar x157 = c3*x153 - s3*x152;
+    const Scalar x158 = x133 + x154;
+    const Scalar x159 = x134 + x155;
+    const Scalar x160 = x135 + x156 - 0.1197*x155 - 0.425*x150;
+    const Scalar x161 = x136 + x157 + 0.1197*x154;
+    const Scalar x162 = x11*x76;
+    const Scalar x163 = x12*x70 - x11*x71;
+    const Scalar x164 = -x12*x76;
+    const Scalar x165 = 0.5687500000000001*x14;
+    const Scalar x166 = -2*x70;
+    const Scalar x167 = -2*x76;
+    const Scalar x168 = -0.00036172500000001444*x14;
+    const Scalar x169 = 0.5687500000000001*x9;
+    const Scalar x170 = -0.00036172500000001444*x9;
+    const Scalar x171 = -0.00036172500000001444*x13;
+    const Scalar x172 = -2*x71;
+    const Scalar x173 = 0.5687500000000001*x13;
+    const Scalar x174 = x170 + 9.043125000000362e-05*x11;
+    const Scalar x175 = -x169 + 9.043125000000362e-05*x12 + 0.18753574248572505*x11;
+    const Scalar x176 = 0.19163085751427505*x163 + x165*x167 + x167*x171 + x169*x71 + x170*x70 - x12*x87 + 9.043125000000362e-05*x11*x70;
+    const Scalar x177 = 9.043125000000362e-05*x164 + x168*x70 + x169*x76 + x171*x172 + x173*x70 - qd3*x175 - x11*x88;
+    const Scalar x178 = 9.043125000000362e-05*x162 + 0.18753574248572505*x164 + qd3*x174 + x12*x88 + x165*x166 + x168*x71 + x170*x76 + x173*x71;
+    const Scalar x179 = x0*x153 + x126*x174 + x151*x8 + x177*x44 - x1*x152 - x10*x149 - x127*x175 - x178*x45;
+    const Scalar x180 = x0*x152 + x1*x153 + x10*x151 + x126*x175 + x127*x174 + x149*x8 + x177*x45 + x178*x44;
+    const Scalar x181 = qd2*x0;
+    const Scalar x182 = x1*x44 - x0*x45;
+    const Scalar x183 = -qd2*x1;
+    const Scalar x184 = 3.3169150000000003*x3;
+    const Scalar x185 = -2*qd2;
+    const Scalar x186 = -2*x44;
+    const Scalar x187 = -0.0013344870000000534*x3;
+    const Scalar x188 = -0.1197*x15;
+    const Scalar x189 = -2*x45;
+    const Scalar x190 = 3.0217095650000005 + 0.425*x15;
+    const Scalar x191 = -0.0013344870000000534*x2;
+    const Scalar x192 = 3.3169150000000003*x2;
+    const Scalar x193 = -0.0012157176570000488 + 0.000373656360000015*x0 + c3*x174 - s3*x175;
+    const Scalar x194 = -x190 + 1.2807154628165671*x0 + 0.000373656360000015*x1 + c3*x175 + s3*x174;
+    const Scalar x195 = 0.1157349375*x182 + 0.000373656360000015*x183 + c3*x177 + qd2*x190 + x187*x44 + x188*x189 + x189*x191 + x192*x44 - qd2*x194 - s3*x178 - x0*x62;
+    const Scalar x196 = 1.2807154628165671*x183 + 0.000373656360000015*x181 - 0.0012157176570000488*qd2 + c3*x178 + qd2*x193 + s3*x177 + x1*x62 + x184*x186 + x186*x188 + x187*x45 + x192*x45;
+    const Scalar x197 = -x160 - x161 + 0.13585*x158 - 0.13585*x159 - qd1*x195 - qd1*x196 - x118*x193 - x118*x194;
+    const Scalar x198 = x161 - x160 - 0.13585*x158 - 0.13585*x159 + qd1*x195 + x118*x193 - qd1*x196 - x118*x194;
+    const Scalar x199 = x15 - 0.0013344870000000534*x1 - 3.3169150000000003*x0;
+    const Scalar x200 = 0.13585*x199;
+    const Scalar x201 = -4*qd1;
+    const Scalar x202 = 13.088659700000001 + x199;
+    const Scalar x203 = 6.929646455628166;
+    const Scalar x204 = x202*x203;
+    const Scalar x205 = 1.4142135623730951*cos(1.4142135623730951*q1);
+    const Scalar x206 = -1.4142135623730951*sin(1.4142135623730951*q1);
+    const Scalar x207 = 11.533916940000003*x206 + x204*x205;
+    const Scalar x208 = c2*x197 - s2*x198;
+    const Scalar x209 = c3*x179 - s3*x180;
+    const Scalar x210 = x0*x196 + x1*x195 + x200*x201;
+    const Scalar x211 = x176 + 0.1157349375*x181 + 1.2958232871834332*x182 - 0.0012157176570000488*x44 + x0*x63 + x184*x185 + x185*x191 + x190*x45 + x193*x44 - x1*x61 - x194*x45;
+    const Scalar x212 = x176 + x174*x70 - x175*x71;
+    const Scalar x213 = 0.24171875000000004*s3;
+    const Scalar x214 = -0.00015373312500000614*s3;
+    const Scalar x215 = -0.00015373312500000614*c3;
+    const Scalar x216 = 0.24171875000000004*c3;
+    const Scalar x217 = x167*x213 + x167*x215;
+    const Scalar x218 = x87 + 9.043125000000362e-05*x71 + x172*x215 + x214*x70 + x216*x70;
+    const Scalar x219 = 0.18753574248572505*x71 - 0.00018086250000000725*x70 + x166*x213 + x214*x71 + x216*x71;
+    const Scalar x220 = 0.00036172500000001444*x137 + 0.425*x151 - 0.5687500000000001*x139 + x218*x44 - x219*x45;
+    const Scalar x221 = 0.5687500000000001*x137 + 0.00036172500000001444*x139 + 0.425*x149 + x218*x45 + x219*x44;
+    const Scalar x222 = 0.00036172500000001444*c3 - 0.5687500000000001*s3;
+    const Scalar x223 = 0.425*x222;
+    const Scalar x224 = -0.1197*x222;
+    const Scalar x225 = 0.425*x35;
+    const Scalar x226 = -0.1197*x35;
+    const Scalar x227 = 0.1157349375 - x226;
+    const Scalar x228 = 0.0013344870000000534 + x222;
+    const Scalar x229 = 3.3169150000000003 + x35;
+    const Scalar x230 = x61 + 0.000373656360000015*x45 + c3*x218 + x225*x44 - s3*x219;
+    const Scalar x231 = -x63 + 1.2807154628165671*x45 - 0.000373656360000015*x44 + c3*x219 + qd2*x226 + qd2*x227 + s3*x218 + x186*x223 + x225*x45;
+    const Scalar x232 = -qd1*x230 - qd1*x231 - x118*x224 - x118*x227 - x119*x229 - x121*x228;
+    const Scalar x233 = qd1*x230 + x118*x227 + x119*x228 - qd1*x231 - x118*x224 - x121*x229;
+    const Scalar x234 = -c2*x229 - s2*x228;
+    const Scalar x235 = c2*x228 - s2*x229;
+    const Scalar x236 = 0.911*x235 - 0.911*x234;
+    const Scalar x237 = -2*qd1;
+    const Scalar x238 = 4.9*x234 - 4.9*x235;
+    const Scalar x239 = x206*x238;
+    const Scalar x240 = c2*x232 - s2*x233;
+    const Scalar x241 = c3*x220 - s3*x221;
+    const Scalar x242 = x0*x231 + x1*x230 + x236*x237;
+    const Scalar x243 = x217 - 0.1157349375*x44 + x185*x223 + x226*x44 + x227*x44;
+    const Scalar x244 = x87 + 9.043125000000362e-05*x71;
+    const Scalar x245 = 0.18753574248572505*x71 - 0.00018086250000000725*x70;
+    const Scalar x246 = 0.00036172500000001444*x137 - 0.5687500000000001*x139 + x244*x44 - x245*x45;
+    const Scalar x247 = 0.5687500000000001*x137 + 0.00036172500000001444*x139 + x244*x45 + x245*x44;
+    const Scalar x248 = c3*x244 + x225*x44 - s3*x245;
+    const Scalar x249 = c3*x245 + s3*x244 + x186*x223 + x225*x45;
+    const Scalar x250 = x118*x226 - qd1*x248 - qd1*x249 - x118*x224 - x119*x35 - x121*x222;
+    const Scalar x251 = qd1*x248 + x119*x222 - qd1*x249 - x118*x224 - x118*x226 - x121*x35;
+    const Scalar x252 = -c2*x35 - s2*x222;
+    const Scalar x253 = c2*x222 - s2*x35;
+    const Scalar x254 = 0.911*x253 - 0.911*x252;
+    const Scalar x255 = 4.9*x252 - 4.9*x253;
+    const Scalar x256 = x206*x255;
+    const Scalar x257 = c2*x250 - s2*x251;
+    const Scalar x258 = c3*x246 - s3*x247;
+    const Scalar x259 = x0*x249 + x1*x248 + x237*x254;
+    const Scalar x260 = x185*x223;
+    const Scalar x261 = -x239 + L2_1*x207;
+    const Scalar x262 = -x256 + L3_1*x207 - L3_2*x261;
+    const Scalar x263 = D_inv3*x262;
+    const Scalar x264 = D_inv2*x261 - L3_2*x263;
+    const Scalar x265 = -D_inv1*x207 - L2_1*x264 - L3_1*x263;
+    const Scalar x266 = -x240 + L2_1*x208;
+    const Scalar x267 = -x257 + L3_1*x208 - L3_2*x266;
+    const Scalar x268 = D_inv3*x267;
+    const Scalar x269 = D_inv2*x266 - L3_2*x268;
+    const Scalar x270 = -D_inv1*x208 - L2_1*x269 - L3_1*x268;
+    const Scalar x271 = -x241 + L2_1*x209;
+    const Scalar x272 = -x258 + L3_1*x209 - L3_2*x271;
+    const Scalar x273 = D_inv3*x272;
+    const Scalar x274 = D_inv2*x271 - L3_2*x273;
+    const Scalar x275 = -D_inv1*x209 - L2_1*x274 - L3_1*x273;
+    const Scalar x276 = -x242 + L2_1*x210;
+    const Scalar x277 = -x259 + L3_1*x210 - L3_2*x276;
+    const Scalar x278 = D_inv3*x277;
+    const Scalar x279 = D_inv2*x276 - L3_2*x278;
+    const Scalar x280 = -D_inv1*x210 - L2_1*x279 - L3_1*x278;
+    const Scalar x281 = -x243 + L2_1*x211;
+    const Scalar x282 = -x260 + L3_1*x211 - L3_2*x281;
+    const Scalar x283 = D_inv3*x282;
+    const Scalar x284 = D_inv2*x281 - L3_2*x283;
+    const Scalar x285 = -D_inv1*x211 - L2_1*x284 - L3_1*x283;
+    const Scalar x286 = -x217 + L2_1*x212;
+    const Scalar x287 = L3_1*x212 - L3_2*x286;
+    const Scalar x288 = D_inv3*x287;
+    const Scalar x289 = D_inv2*x286 - L3_2*x288;
+    const Scalar x290 = -D_inv1*x212 - L2_1*x289 - L3_1*x288;
+    const Scalar x291 = -L3_1 + L2_1*L3_2;
+    const Scalar x292 = D_inv3*x291;
+    const Scalar x293 = -D_inv2*L2_1 - L3_2*x292;
+    const Scalar x294 = D_inv1 - L2_1*x293 - L3_1*x292;
+    const Scalar x295 = -D_inv3*L3_2;
+    const Scalar x296 = D_inv2 - L3_2*x295;
     Eigen::Matrix<Scalar, 3, 9> dqdd_dx;
-    dqdd_dx(0, 0) = x267;
-    dqdd_dx(0, 1) = x272;
-    dqdd_dx(0, 2) = x277;
-    dqdd_dx(0, 3) = x282;
-    dqdd_dx(0, 4) = x287;
-    dqdd_dx(0, 5) = x292;
-    dqdd_dx(0, 6) = x296;
-    dqdd_dx(0, 7) = x295;
-    dqdd_dx(0, 8) = x294;
-    dqdd_dx(1, 0) = x266;
-    dqdd_dx(1, 1) = x271;
-    dqdd_dx(1, 2) = x276;
-    dqdd_dx(1, 3) = x281;
-    dqdd_dx(1, 4) = x286;
-    dqdd_dx(1, 5) = x291;
-    dqdd_dx(1, 6) = x295;
-    dqdd_dx(1, 7) = x298;
-    dqdd_dx(1, 8) = x297;
-    dqdd_dx(2, 0) = x265;
-    dqdd_dx(2, 1) = x270;
-    dqdd_dx(2, 2) = x275;
-    dqdd_dx(2, 3) = x280;
-    dqdd_dx(2, 4) = x285;
-    dqdd_dx(2, 5) = x290;
-    dqdd_dx(2, 6) = x294;
-    dqdd_dx(2, 7) = x297;
+    dqdd_dx(0, 0) = x265;
+    dqdd_dx(0, 1) = x270;
+    dqdd_dx(0, 2) = x275;
+    dqdd_dx(0, 3) = x280;
+    dqdd_dx(0, 4) = x285;
+    dqdd_dx(0, 5) = x290;
+    dqdd_dx(0, 6) = x294;
+    dqdd_dx(0, 7) = x293;
+    dqdd_dx(0, 8) = x292;
+    dqdd_dx(1, 0) = x264;
+    dqdd_dx(1, 1) = x269;
+    dqdd_dx(1, 2) = x274;
+    dqdd_dx(1, 3) = x279;
+    dqdd_dx(1, 4) = x284;
+    dqdd_dx(1, 5) = x289;
+    dqdd_dx(1, 6) = x293;
+    dqdd_dx(1, 7) = x296;
+    dqdd_dx(1, 8) = x295;
+    dqdd_dx(2, 0) = x263;
+    dqdd_dx(2, 1) = x268;
+    dqdd_dx(2, 2) = x273;
+    dqdd_dx(2, 3) = x278;
+    dqdd_dx(2, 4) = x283;
+    dqdd_dx(2, 5) = x288;
+    dqdd_dx(2, 6) = x292;
+    dqdd_dx(2, 7) = x295;
     dqdd_dx(2, 8) = D_inv3;
     return dqdd_dx;
 }
 
-// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 76 mul, 50 add, 4 fn.
+// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 68 mul, 47 add, 4 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 3> coriolis_b(const Eigen::Matrix<Scalar, 3, 1>& q)
 {
@@ -1316,25 +1296,18 @@ Eigen::Matrix<Scalar, 3, 3> coriolis_b(const Eigen::Matrix<Scalar, 3, 1>& q)
     const Scalar s2 = sin(q2);
     const Scalar x0 = -c2 - s2;
     const Scalar x1 = c2 - s2;
-    const Scalar x2 = 2*x0;
-    const Scalar x3 = 2*x1;
-    const Scalar x4 = 1.6584575000000001*x3 - 0.0006672435000000267*x2;
+    const Scalar x4 = 3.3169150000000003*x1 - 0.0013344870000000534*x0;
     const Scalar x5 = 0.6403577314082836*x0 + 0.0001868281800000075*x1;
-    const Scalar x7 = 0.0001868281800000075*x0;
-    const Scalar x8 = x7 + 0.0001868281800000075*x0 - 1.288269375*x1;
+    const Scalar x8 = 0.000373656360000015*x0 - 1.288269375*x1;
     const Scalar x9 = -x5 + 0.6479116435917166*x0 - 0.0001868281800000075*x1;
-    const Scalar x10 = 0.425*x3;
     const Scalar c3 = cos(q3);
     const Scalar s3 = sin(q3);
     const Scalar x11 = c3*x0 - s3*x1;
     const Scalar x12 = c3*x1 + s3*x0;
-    const Scalar x13 = 2*x11;
-    const Scalar x14 = 2*x12;
-    const Scalar x15 = 0.28437500000000004*x14 - 0.00018086250000000722*x13;
+    const Scalar x15 = 0.5687500000000001*x12 - 0.00036172500000001444*x11;
     const Scalar x16 = 4.521562500000181e-05*x12 + 0.09376787124286252*x11;
-    const Scalar x17 = 4.521562500000181e-05*x11;
-    const Scalar x18 = x17 + 4.521562500000181e-05*x11 - 0.28437500000000004*x10 - 0.18958330000000007*x12;
-    const Scalar x19 = -x16 + 0.09581542875713753*x11 - 0.00018086250000000722*x10 - 4.521562500000181e-05*x12;
+    const Scalar x18 = 9.043125000000362e-05*x11 - 0.18958330000000007*x12 - 0.24171875000000004*x1;
+    const Scalar x19 = -x16 + 0.09581542875713753*x11 - 0.00015373312500000614*x1 - 4.521562500000181e-05*x12;
     const Scalar x20 = c3*x18 + s3*x19;
     const Scalar x21 = c3*x19 - s3*x18;
     const Scalar x22 = x15 + x4;
@@ -1346,7 +1319,7 @@ Eigen::Matrix<Scalar, 3, 3> coriolis_b(const Eigen::Matrix<Scalar, 3, 1>& q)
     const Scalar x28 = -x25 + 0.4554205*x22;
     const Scalar x29 = x27 + x28;
     const Scalar x30 = 2*x29;
-    const Scalar x31 = x17 + 4.521562500000181e-05*x11 - 0.18958330000000007*x12;
+    const Scalar x31 = 9.043125000000362e-05*x11 - 0.18958330000000007*x12;
     const Scalar x32 = -x16 + 0.09581542875713753*x11 - 4.521562500000181e-05*x12;
     const Scalar x33 = c3*x31 + s3*x32;
     const Scalar x34 = c3*x32 - s3*x31;
@@ -1360,7 +1333,6 @@ Eigen::Matrix<Scalar, 3, 3> coriolis_b(const Eigen::Matrix<Scalar, 3, 1>& q)
     const Scalar x42 = 0.00036172500000001444*c3 - 0.5687500000000001*s3;
     const Scalar x43 = -0.5687500000000001*c3 - 0.00036172500000001444*s3;
     const Scalar x44 = -0.1197*x43;
-    const Scalar x45 = 0.425*x42;
     const Scalar x46 = 0.1197*x42;
     const Scalar x47 = c2*x42 + s2*x43;
     const Scalar x48 = c2*x43 - s2*x42;
@@ -1370,7 +1342,7 @@ Eigen::Matrix<Scalar, 3, 3> coriolis_b(const Eigen::Matrix<Scalar, 3, 1>& q)
     const Scalar x53 = -x49 - 0.13585*x48;
     const Scalar x54 = x51 + x53;
     const Scalar x55 = 2*x54;
-    const Scalar x56 = 2*x45;
+    const Scalar x56 = 0.85*x42;
     Eigen::Matrix<Scalar, 3, 3> B;
     B(0, 0) = x30;
     B(0, 1) = x41;
@@ -1384,7 +1356,7 @@ Eigen::Matrix<Scalar, 3, 3> coriolis_b(const Eigen::Matrix<Scalar, 3, 1>& q)
     return B;
 }
 
-// C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form). Operations: 104 mul, 68 add, 4 fn.
+// C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form). Operations: 102 mul, 68 add, 4 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 3> centrifugal_c(const Eigen::Matrix<Scalar, 3, 1>& q)
 {
@@ -1443,9 +1415,7 @@ Eigen::Matrix<Scalar, 3, 3> centrifugal_c(const Eigen::Matrix<Scalar, 3, 1>& q)
     const Scalar x49 = -0.00018713191770014515 + x46 - 0.13585*x43;
     const Scalar x51 = 0.00018713191770014515 - x45 - 0.13585*x44;
     const Scalar x52 = x49 + x51;
-    const Scalar x53 = 0.425*s3;
-    const Scalar x54 = -0.425*c3;
-    const Scalar x55 = 0.5687500000000001*x53 + 0.00036172500000001444*x54;
+    const Scalar x55 = 0.24171875000000004*s3 - 0.00015373312500000614*c3;
     const Scalar x56 = 0.00036172500000001444*c3 - 0.5687500000000001*s3;
     const Scalar x57 = -0.5687500000000001*c3 - 0.00036172500000001444*s3;
     const Scalar x58 = 0.0013344870000000534 + x56;
@@ -2283,6 +2253,63 @@ Eigen::Matrix<Scalar, 12, 4> link_poses(const Eigen::Matrix<Scalar, 3, 1>& q)
     return T_links;
 }
 
+// ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6). Operations: 50 mul, 33 add, 9 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 4, 4> tip_poses(const Eigen::Matrix<Scalar, 3, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar c1 = cos(1.4142135623730951*q1);
+    const Scalar s1 = sin(1.4142135623730951*q1);
+    const Scalar x0 = 0.5 + 0.5*c1;
+    const Scalar x1 = -0.7071067811865476*s1;
+    const Scalar x2 = 0.5 - 0.5*c1;
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x3 = -c2*x2 - s2*x0;
+    const Scalar x4 = c2*x0 - s2*x2;
+    const Scalar x5 = s2*x1 - c2*x1;
+    const Scalar x6 = -c2*x1 - s2*x1;
+    const Scalar x7 = -c2*x0 - s2*x2;
+    const Scalar x8 = c2*x2 - s2*x0;
+    const Scalar x9 = -0.4554205 + 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2;
+    const Scalar x10 = 0.13585*c1 - 0.911*x1;
+    const Scalar x11 = 0.5445795 + 0.4554205*x2 - 0.4555795*x0 - 0.13585*x1;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x12 = c3*x3 - s3*x4;
+    const Scalar x13 = c3*x4 + s3*x3;
+    const Scalar x14 = c3*x5 - s3*x6;
+    const Scalar x15 = c3*x6 + s3*x5;
+    const Scalar x16 = c3*x7 - s3*x8;
+    const Scalar x17 = c3*x8 + s3*x7;
+    const Scalar x18 = x9 + 0.425*x4 - 0.1197*x1;
+    const Scalar x19 = x10 + 0.425*x6 - 0.1197*c1;
+    const Scalar x20 = x11 + 0.1197*x1 + 0.425*x8;
+    const Scalar x21 = x18 + 0.39225000000000004*x13 - 0.00015900000000000636*x12;
+    const Scalar x22 = x19 + 0.39225000000000004*x15 - 0.00015900000000000636*x14;
+    const Scalar x23 = x20 + 0.39225000000000004*x17 - 0.00015900000000000636*x16;
+    Eigen::Matrix<Scalar, 4, 4> T_tips;
+    T_tips(0, 0) = x12;
+    T_tips(0, 1) = x1;
+    T_tips(0, 2) = x13;
+    T_tips(0, 3) = x21;
+    T_tips(1, 0) = x14;
+    T_tips(1, 1) = c1;
+    T_tips(1, 2) = x15;
+    T_tips(1, 3) = x22;
+    T_tips(2, 0) = x16;
+    T_tips(2, 1) = -x1;
+    T_tips(2, 2) = x17;
+    T_tips(2, 3) = x23;
+    T_tips(3, 0) = 0;
+    T_tips(3, 1) = 0;
+    T_tips(3, 2) = 0;
+    T_tips(3, 3) = 1;
+    return T_tips;
+}
+
 // J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5). Operations: 65 mul, 49 add, 9 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 3> jacobian(const Eigen::Matrix<Scalar, 3, 1>& q)
@@ -2449,6 +2476,96 @@ Eigen::Matrix<Scalar, 6, 3> tool_jacobian(const Eigen::Matrix<Scalar, 3, 1>& q)
     return J_tool;
 }
 
+// J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k. Operations: 105 mul, 73 add, 9 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 3> tip_jacobians(const Eigen::Matrix<Scalar, 3, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar c1 = cos(1.4142135623730951*q1);
+    const Scalar s1 = sin(1.4142135623730951*q1);
+    const Scalar x0 = 0.5 + 0.5*c1;
+    const Scalar x1 = -0.7071067811865476*s1;
+    const Scalar x2 = 0.5 - 0.5*c1;
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x3 = -c2*x2 - s2*x0;
+    const Scalar x4 = c2*x0 - s2*x2;
+    const Scalar x5 = s2*x1 - c2*x1;
+    const Scalar x6 = -c2*x1 - s2*x1;
+    const Scalar x7 = -c2*x0 - s2*x2;
+    const Scalar x8 = c2*x2 - s2*x0;
+    const Scalar x9 = -0.4554205 + 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2;
+    const Scalar x10 = 0.13585*c1 - 0.911*x1;
+    const Scalar x11 = 0.5445795 + 0.4554205*x2 - 0.4555795*x0 - 0.13585*x1;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x12 = c3*x3 - s3*x4;
+    const Scalar x13 = c3*x4 + s3*x3;
+    const Scalar x14 = c3*x5 - s3*x6;
+    const Scalar x15 = c3*x6 + s3*x5;
+    const Scalar x16 = c3*x7 - s3*x8;
+    const Scalar x17 = c3*x8 + s3*x7;
+    const Scalar x18 = x9 + 0.425*x4 - 0.1197*x1;
+    const Scalar x19 = x10 + 0.425*x6 - 0.1197*c1;
+    const Scalar x20 = x11 + 0.1197*x1 + 0.425*x8;
+    const Scalar x21 = x18 + 0.39225000000000004*x13 - 0.00015900000000000636*x12;
+    const Scalar x22 = x19 + 0.39225000000000004*x15 - 0.00015900000000000636*x14;
+    const Scalar x23 = x20 + 0.39225000000000004*x17 - 0.00015900000000000636*x16;
+    const Scalar x24 = x0 + x2;
+    const Scalar x25 = 0.4554205 + x21;
+    const Scalar x26 = -0.5445795 + x23;
+    const Scalar x27 = -x22*x24;
+    const Scalar x28 = x24*x25 - x24*x26;
+    const Scalar x29 = x21 - x9;
+    const Scalar x30 = x22 - x10;
+    const Scalar x31 = x23 - x11;
+    const Scalar x32 = c1*x31 + x1*x30;
+    const Scalar x33 = -x1*x29 - x1*x31;
+    const Scalar x34 = x1*x30 - c1*x29;
+    const Scalar x35 = x21 - x18;
+    const Scalar x36 = x22 - x19;
+    const Scalar x37 = x23 - x20;
+    const Scalar x38 = c1*x37 + x1*x36;
+    const Scalar x39 = -x1*x35 - x1*x37;
+    const Scalar x40 = x1*x36 - c1*x35;
+    const Scalar x41 = x12*x27 + x14*x28 - x16*x27;
+    const Scalar x42 = c1*x28 + 2*x1*x27;
+    const Scalar x43 = x13*x27 + x15*x28 - x17*x27;
+    const Scalar x44 = x12*x24 + x16*x24;
+    const Scalar x45 = x13*x24 + x17*x24;
+    const Scalar x46 = x12*x32 + x14*x33 + x16*x34;
+    const Scalar x47 = c1*x33 + x1*x32 - x1*x34;
+    const Scalar x48 = x13*x32 + x15*x33 + x17*x34;
+    const Scalar x49 = c1*x14 + x1*x12 - x1*x16;
+    const Scalar x50 = (c1*c1) + 2*(x1*x1);
+    const Scalar x51 = c1*x15 + x1*x13 - x1*x17;
+    const Scalar x52 = x12*x38 + x14*x39 + x16*x40;
+    const Scalar x53 = c1*x39 + x1*x38 - x1*x40;
+    const Scalar x54 = x13*x38 + x15*x39 + x17*x40;
+    Eigen::Matrix<Scalar, 6, 3> J_tips;
+    J_tips(0, 0) = x41;
+    J_tips(0, 1) = x46;
+    J_tips(0, 2) = x52;
+    J_tips(1, 0) = x42;
+    J_tips(1, 1) = x47;
+    J_tips(1, 2) = x53;
+    J_tips(2, 0) = x43;
+    J_tips(2, 1) = x48;
+    J_tips(2, 2) = x54;
+    J_tips(3, 0) = x44;
+    J_tips(3, 1) = x49;
+    J_tips(3, 2) = x49;
+    J_tips(4, 0) = 0;
+    J_tips(4, 1) = x50;
+    J_tips(4, 2) = x50;
+    J_tips(5, 0) = x45;
+    J_tips(5, 1) = x51;
+    J_tips(5, 2) = x51;
+    return J_tips;
+}
+
 // Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd. Operations: 101 mul, 57 add, 9 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 1> jacobian_dot_qd(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd)
@@ -2576,7 +2693,7 @@ Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 3, 1>& q)
     return c;
 }
 
-// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 127 mul, 73 add, 9 fn.
+// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 125 mul, 73 add, 9 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 3> com_jacobian(const Eigen::Matrix<Scalar, 3, 1>& q)
 {
@@ -2626,14 +2743,12 @@ Eigen::Matrix<Scalar, 3, 3> com_jacobian(const Eigen::Matrix<Scalar, 3, 1>& q)
     const Scalar x67 = x50 + x55 + x61;
     const Scalar x68 = x51 + x56 + x62;
     const Scalar x69 = x57 + x63 - x50;
-    const Scalar x73 = 0.425*s3;
-    const Scalar x74 = -0.425*c3;
     const Scalar x75 = 0.0013344870000000534*x4 + 2.3500400000000004*x3;
     const Scalar x76 = 0.0013344870000000534*x6 + 2.3500400000000004*x5;
     const Scalar x77 = 0.0013344870000000534*x8 + 2.3500400000000004*x7;
-    const Scalar x80 = x12*(0.5687500000000001 - 2.275*x74) + x13*(0.00036172500000001444 + 2.275*x73);
-    const Scalar x81 = x14*(0.5687500000000001 - 2.275*x74) + x15*(0.00036172500000001444 + 2.275*x73);
-    const Scalar x82 = x16*(0.5687500000000001 - 2.275*x74) + x17*(0.00036172500000001444 + 2.275*x73);
+    const Scalar x80 = x12*(0.5687500000000001 + 0.9668749999999999*c3) + x13*(0.00036172500000001444 + 0.9668749999999999*s3);
+    const Scalar x81 = x14*(0.5687500000000001 + 0.9668749999999999*c3) + x15*(0.00036172500000001444 + 0.9668749999999999*s3);
+    const Scalar x82 = x16*(0.5687500000000001 + 0.9668749999999999*c3) + x17*(0.00036172500000001444 + 0.9668749999999999*s3);
     const Scalar x85 = x75 + x80;
     const Scalar x86 = x76 + x81;
     const Scalar x87 = x77 + x82;
@@ -2662,7 +2777,7 @@ Eigen::Matrix<Scalar, 3, 3> com_jacobian(const Eigen::Matrix<Scalar, 3, 1>& q)
     return J_c;
 }
 
-// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba). Operations: 281 mul, 216 add, 9 fn.
+// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba). Operations: 279 mul, 216 add, 9 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 3> centroidal_momentum_matrix(const Eigen::Matrix<Scalar, 3, 1>& q)
 {
@@ -2733,18 +2848,16 @@ Eigen::Matrix<Scalar, 6, 3> centroidal_momentum_matrix(const Eigen::Matrix<Scala
     const Scalar x70 = x52 + x58 + x64 - 0.5445795*x51 + x10*x57 + x19*x63 + x23*x68 - x11*x56 - x20*x62 - x22*x69;
     const Scalar x71 = x53 + x59 + x65 + 0.08915899999999999*x50 + x11*x55 + x20*x61 + x21*x69 - x18*x63 - x23*x67 - x57*x9;
     const Scalar x72 = x54 + x60 + x66 - 0.4554205*x51 + x18*x62 + x22*x67 + x56*x9 - x10*x55 - x19*x61 - x21*x68;
-    const Scalar x73 = 0.425*s3;
-    const Scalar x74 = -0.425*c3;
     const Scalar x75 = 0.0013344870000000534*x4 + 2.3500400000000004*x3;
     const Scalar x76 = 0.0013344870000000534*x6 + 2.3500400000000004*x5;
     const Scalar x77 = 0.0013344870000000534*x8 + 2.3500400000000004*x7;
     const Scalar x78 = 0.8849014121834332*x1;
     const Scalar x79 = 0.8849014121834332*c1;
-    const Scalar x80 = x12*(0.5687500000000001 - 2.275*x74) + x13*(0.00036172500000001444 + 2.275*x73);
-    const Scalar x81 = x14*(0.5687500000000001 - 2.275*x74) + x15*(0.00036172500000001444 + 2.275*x73);
-    const Scalar x82 = x16*(0.5687500000000001 - 2.275*x74) + x17*(0.00036172500000001444 + 2.275*x73);
-    const Scalar x83 = x1*(0.19163085751427505 + 0.00036172500000001444*x73 - 0.5687500000000001*x74);
-    const Scalar x84 = c1*(0.19163085751427505 + 0.00036172500000001444*x73 - 0.5687500000000001*x74);
+    const Scalar x80 = x12*(0.5687500000000001 + 0.9668749999999999*c3) + x13*(0.00036172500000001444 + 0.9668749999999999*s3);
+    const Scalar x81 = x14*(0.5687500000000001 + 0.9668749999999999*c3) + x15*(0.00036172500000001444 + 0.9668749999999999*s3);
+    const Scalar x82 = x16*(0.5687500000000001 + 0.9668749999999999*c3) + x17*(0.00036172500000001444 + 0.9668749999999999*s3);
+    const Scalar x83 = x1*(0.19163085751427505 + 0.00015373312500000614*s3 + 0.24171875000000004*c3);
+    const Scalar x84 = c1*(0.19163085751427505 + 0.00015373312500000614*s3 + 0.24171875000000004*c3);
     const Scalar x85 = x75 + x80;
     const Scalar x86 = x76 + x81;
     const Scalar x87 = x77 + x82;
@@ -2781,7 +2894,7 @@ Eigen::Matrix<Scalar, 6, 3> centroidal_momentum_matrix(const Eigen::Matrix<Scala
     return A_G;
 }
 
-// Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy vz (the rows of J this arm controls). Operations: 178 mul, 124 add, 9 fn.
+// Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy vz (the rows of J this arm controls). Operations: 176 mul, 124 add, 9 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 3> task_inertia(const Eigen::Matrix<Scalar, 3, 1>& q)
 {
@@ -2822,112 +2935,110 @@ Eigen::Matrix<Scalar, 3, 3> task_inertia(const Eigen::Matrix<Scalar, 3, 1>& q)
     const Scalar x28 = 6.147346917363559 + x26 + 0.4555795*x21;
     const Scalar x30 = 6.142194668231559 - x25 + 0.4554205*x21;
     const Scalar x31 = x28 + x30;
-    const Scalar x32 = 0.425*c3;
-    const Scalar x33 = 0.425*s3;
-    const Scalar x34 = 0.19163085751427505 + 0.5687500000000001*x32 + 0.00036172500000001444*x33;
+    const Scalar x34 = 0.19163085751427505 + 0.00015373312500000614*s3 + 0.24171875000000004*c3;
     const Scalar x35 = 0.5687500000000001*c3 + 0.00036172500000001444*s3;
     const Scalar x40 = 1.2958232871834332 + x34 + 0.425*x35;
     const Scalar c1 = cos(1.4142135623730951*q1);
     const Scalar s1 = sin(1.4142135623730951*q1);
     const Scalar x27 = 0.5 + 0.5*c1;
     const Scalar x29 = -0.7071067811865476*s1;
-    const Scalar x36 = 0.5 - 0.5*c1;
-    const Scalar x37 = -c2*x36 - s2*x27;
-    const Scalar x38 = c2*x27 - s2*x36;
-    const Scalar x39 = s2*x29 - c2*x29;
-    const Scalar x41 = -c2*x29 - s2*x29;
-    const Scalar x42 = -c2*x27 - s2*x36;
-    const Scalar x43 = c2*x36 - s2*x27;
-    const Scalar x44 = -0.4554205 + 0.4554205*x27 + 0.13585*x29 - 0.4555795*x36;
-    const Scalar x45 = 0.13585*c1 - 0.911*x29;
-    const Scalar x46 = 0.5445795 + 0.4554205*x36 - 0.4555795*x27 - 0.13585*x29;
+    const Scalar x32 = 0.5 - 0.5*c1;
+    const Scalar x33 = -c2*x32 - s2*x27;
+    const Scalar x36 = c2*x27 - s2*x32;
+    const Scalar x37 = s2*x29 - c2*x29;
+    const Scalar x38 = -c2*x29 - s2*x29;
+    const Scalar x39 = -c2*x27 - s2*x32;
+    const Scalar x41 = c2*x32 - s2*x27;
+    const Scalar x42 = -0.4554205 + 0.4554205*x27 + 0.13585*x29 - 0.4555795*x32;
+    const Scalar x43 = 0.13585*c1 - 0.911*x29;
+    const Scalar x44 = 0.5445795 + 0.4554205*x32 - 0.4555795*x27 - 0.13585*x29;
+    const Scalar x45 = c3*x33 - s3*x36;
+    const Scalar x46 = c3*x36 + s3*x33;
     const Scalar x47 = c3*x37 - s3*x38;
     const Scalar x48 = c3*x38 + s3*x37;
     const Scalar x49 = c3*x39 - s3*x41;
     const Scalar x50 = c3*x41 + s3*x39;
-    const Scalar x51 = c3*x42 - s3*x43;
-    const Scalar x52 = c3*x43 + s3*x42;
-    const Scalar x53 = x44 + 0.425*x38 - 0.1197*x29;
-    const Scalar x54 = x45 + 0.425*x41 - 0.1197*c1;
-    const Scalar x55 = x46 + 0.1197*x29 + 0.425*x43;
-    const Scalar x56 = x53 + 0.39225000000000004*x48 - 0.00015900000000000636*x47;
-    const Scalar x57 = x54 + 0.39225000000000004*x50 - 0.00015900000000000636*x49;
-    const Scalar x58 = x55 + 0.39225000000000004*x52 - 0.00015900000000000636*x51;
-    const Scalar x59 = x27 + x36;
-    const Scalar x60 = 0.4554205 + x56;
-    const Scalar x61 = -0.5445795 + x58;
-    const Scalar x62 = -x57*x59;
-    const Scalar x63 = x59*x60 - x59*x61;
+    const Scalar x51 = x42 + 0.425*x36 - 0.1197*x29;
+    const Scalar x52 = x43 + 0.425*x38 - 0.1197*c1;
+    const Scalar x53 = x44 + 0.1197*x29 + 0.425*x41;
+    const Scalar x54 = x51 + 0.39225000000000004*x46 - 0.00015900000000000636*x45;
+    const Scalar x55 = x52 + 0.39225000000000004*x48 - 0.00015900000000000636*x47;
+    const Scalar x56 = x53 + 0.39225000000000004*x50 - 0.00015900000000000636*x49;
+    const Scalar x57 = x27 + x32;
+    const Scalar x58 = 0.4554205 + x54;
+    const Scalar x59 = -0.5445795 + x56;
+    const Scalar x60 = -x55*x57;
+    const Scalar x61 = x57*x58 - x57*x59;
+    const Scalar x62 = x54 - x42;
+    const Scalar x63 = x55 - x43;
     const Scalar x64 = x56 - x44;
-    const Scalar x65 = x57 - x45;
-    const Scalar x66 = x58 - x46;
-    const Scalar x67 = c1*x66 + x29*x65;
-    const Scalar x68 = -x29*x64 - x29*x66;
-    const Scalar x69 = x29*x65 - c1*x64;
+    const Scalar x65 = c1*x64 + x29*x63;
+    const Scalar x66 = -x29*x62 - x29*x64;
+    const Scalar x67 = x29*x63 - c1*x62;
+    const Scalar x68 = x54 - x51;
+    const Scalar x69 = x55 - x52;
     const Scalar x70 = x56 - x53;
-    const Scalar x71 = x57 - x54;
-    const Scalar x72 = x58 - x55;
-    const Scalar x73 = c1*x72 + x29*x71;
-    const Scalar x74 = -x29*x70 - x29*x72;
-    const Scalar x75 = x29*x71 - c1*x70;
+    const Scalar x71 = c1*x70 + x29*x69;
+    const Scalar x72 = -x29*x68 - x29*x70;
+    const Scalar x73 = x29*x69 - c1*x68;
     const Scalar D_inv1 = 1.0/x31;
     const Scalar L2_1 = D_inv1*x23;
     const Scalar L3_1 = D_inv1*x17;
     const Scalar D2 = x40 - L2_1*x23;
     const Scalar D_inv2 = 1.0/D2;
-    const Scalar x76 = x34 - L2_1*x17;
-    const Scalar L3_2 = D_inv2*x76;
-    const Scalar D3 = 0.19163085751427505 - L3_1*x17 - L3_2*x76;
+    const Scalar x74 = x34 - L2_1*x17;
+    const Scalar L3_2 = D_inv2*x74;
+    const Scalar D3 = 0.19163085751427505 - L3_1*x17 - L3_2*x74;
     const Scalar D_inv3 = 1.0/D3;
-    const Scalar x77 = x67 - L2_1*x62;
-    const Scalar x78 = x73 - L3_1*x62 - L3_2*x77;
-    const Scalar x79 = x68 - L2_1*x63;
-    const Scalar x80 = x74 - L3_1*x63 - L3_2*x79;
-    const Scalar x81 = x69 + L2_1*x62;
-    const Scalar x82 = x75 + L3_1*x62 - L3_2*x81;
-    const Scalar x83 = D_inv1*x62;
-    const Scalar x84 = D_inv2*x77;
-    const Scalar x85 = D_inv3*x78;
-    const Scalar x86 = D_inv1*x63;
+    const Scalar x75 = x65 - L2_1*x60;
+    const Scalar x76 = x71 - L3_1*x60 - L3_2*x75;
+    const Scalar x77 = x66 - L2_1*x61;
+    const Scalar x78 = x72 - L3_1*x61 - L3_2*x77;
+    const Scalar x79 = x67 + L2_1*x60;
+    const Scalar x80 = x73 + L3_1*x60 - L3_2*x79;
+    const Scalar x81 = D_inv1*x60;
+    const Scalar x82 = D_inv2*x75;
+    const Scalar x83 = D_inv3*x76;
+    const Scalar x84 = D_inv1*x61;
+    const Scalar x85 = D_inv2*x77;
+    const Scalar x86 = D_inv3*x78;
     const Scalar x87 = D_inv2*x79;
     const Scalar x88 = D_inv3*x80;
-    const Scalar x89 = D_inv2*x81;
-    const Scalar x90 = D_inv3*x82;
-    const Scalar x91 = x62*x83 + x77*x84 + x78*x85;
-    const Scalar x92 = x63*x83 + x79*x84 + x80*x85;
-    const Scalar x93 = x81*x84 + x82*x85 - x62*x83;
-    const Scalar x94 = x63*x86 + x79*x87 + x80*x88;
-    const Scalar x95 = x81*x87 + x82*x88 - x62*x86;
-    const Scalar x96 = x62*x83 + x81*x89 + x82*x90;
-    const Scalar x97 = 1.0/x91;
-    const Scalar x98 = x92*x97;
-    const Scalar x99 = x93*x97;
-    const Scalar x100 = x94 - x92*x98;
-    const Scalar x101 = 1.0/x100;
-    const Scalar x102 = x95 - x93*x98;
-    const Scalar x103 = x101*x102;
-    const Scalar x104 = x96 - x102*x103 - x93*x99;
-    const Scalar x105 = 1.0/x104;
-    const Scalar x106 = -x99 + x103*x98;
-    const Scalar x107 = x105*x106;
-    const Scalar x108 = -x101*x98 - x103*x107;
-    const Scalar x109 = x97 - x107*x99 - x108*x98;
-    const Scalar x110 = -x103*x105;
-    const Scalar x111 = x101 - x103*x110;
+    const Scalar x89 = x60*x81 + x75*x82 + x76*x83;
+    const Scalar x90 = x61*x81 + x77*x82 + x78*x83;
+    const Scalar x91 = x79*x82 + x80*x83 - x60*x81;
+    const Scalar x92 = x61*x84 + x77*x85 + x78*x86;
+    const Scalar x93 = x79*x85 + x80*x86 - x60*x84;
+    const Scalar x94 = x60*x81 + x79*x87 + x80*x88;
+    const Scalar x95 = 1.0/x89;
+    const Scalar x96 = x90*x95;
+    const Scalar x97 = x91*x95;
+    const Scalar x98 = x92 - x90*x96;
+    const Scalar x99 = 1.0/x98;
+    const Scalar x100 = x93 - x91*x96;
+    const Scalar x101 = x100*x99;
+    const Scalar x102 = x94 - x100*x101 - x91*x97;
+    const Scalar x103 = 1.0/x102;
+    const Scalar x104 = -x97 + x101*x96;
+    const Scalar x105 = x103*x104;
+    const Scalar x106 = -x101*x105 - x96*x99;
+    const Scalar x107 = x95 - x105*x97 - x106*x96;
+    const Scalar x108 = -x101*x103;
+    const Scalar x109 = x99 - x101*x108;
     Eigen::Matrix<Scalar, 3, 3> Lambda;
-    Lambda(0, 0) = x109;
-    Lambda(0, 1) = x108;
-    Lambda(0, 2) = x107;
-    Lambda(1, 0) = x108;
-    Lambda(1, 1) = x111;
-    Lambda(1, 2) = x110;
-    Lambda(2, 0) = x107;
-    Lambda(2, 1) = x110;
-    Lambda(2, 2) = x105;
+    Lambda(0, 0) = x107;
+    Lambda(0, 1) = x106;
+    Lambda(0, 2) = x105;
+    Lambda(1, 0) = x106;
+    Lambda(1, 1) = x109;
+    Lambda(1, 2) = x108;
+    Lambda(2, 0) = x105;
+    Lambda(2, 1) = x108;
+    Lambda(2, 2) = x103;
     return Lambda;
 }
 
-// mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction); task rows vx vy vz (the rows of J this arm controls). Operations: 366 mul, 258 add, 10 fn.
+// mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction); task rows vx vy vz (the rows of J this arm controls). Operations: 364 mul, 258 add, 10 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 1> task_bias(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd)
 {
@@ -2971,212 +3082,210 @@ Eigen::Matrix<Scalar, 3, 1> task_bias(const Eigen::Matrix<Scalar, 3, 1>& q, cons
     const Scalar x28 = 6.147346917363559 + x26 + 0.4555795*x21;
     const Scalar x30 = 6.142194668231559 - x25 + 0.4554205*x21;
     const Scalar x31 = x28 + x30;
-    const Scalar x32 = 0.425*c3;
-    const Scalar x33 = 0.425*s3;
-    const Scalar x34 = 0.19163085751427505 + 0.5687500000000001*x32 + 0.00036172500000001444*x33;
+    const Scalar x34 = 0.19163085751427505 + 0.00015373312500000614*s3 + 0.24171875000000004*c3;
     const Scalar x35 = 0.5687500000000001*c3 + 0.00036172500000001444*s3;
     const Scalar x40 = 1.2958232871834332 + x34 + 0.425*x35;
     const Scalar c1 = cos(1.4142135623730951*q1);
     const Scalar s1 = sin(1.4142135623730951*q1);
     const Scalar x27 = 0.5 + 0.5*c1;
     const Scalar x29 = -0.7071067811865476*s1;
-    const Scalar x36 = 0.5 - 0.5*c1;
-    const Scalar x37 = -c2*x36 - s2*x27;
-    const Scalar x38 = c2*x27 - s2*x36;
-    const Scalar x39 = s2*x29 - c2*x29;
-    const Scalar x41 = -c2*x29 - s2*x29;
-    const Scalar x42 = -c2*x27 - s2*x36;
-    const Scalar x43 = c2*x36 - s2*x27;
-    const Scalar x44 = -0.4554205 + 0.4554205*x27 + 0.13585*x29 - 0.4555795*x36;
-    const Scalar x45 = 0.13585*c1 - 0.911*x29;
-    const Scalar x46 = 0.5445795 + 0.4554205*x36 - 0.4555795*x27 - 0.13585*x29;
+    const Scalar x32 = 0.5 - 0.5*c1;
+    const Scalar x33 = -c2*x32 - s2*x27;
+    const Scalar x36 = c2*x27 - s2*x32;
+    const Scalar x37 = s2*x29 - c2*x29;
+    const Scalar x38 = -c2*x29 - s2*x29;
+    const Scalar x39 = -c2*x27 - s2*x32;
+    const Scalar x41 = c2*x32 - s2*x27;
+    const Scalar x42 = -0.4554205 + 0.4554205*x27 + 0.13585*x29 - 0.4555795*x32;
+    const Scalar x43 = 0.13585*c1 - 0.911*x29;
+    const Scalar x44 = 0.5445795 + 0.4554205*x32 - 0.4555795*x27 - 0.13585*x29;
+    const Scalar x45 = c3*x33 - s3*x36;
+    const Scalar x46 = c3*x36 + s3*x33;
     const Scalar x47 = c3*x37 - s3*x38;
     const Scalar x48 = c3*x38 + s3*x37;
     const Scalar x49 = c3*x39 - s3*x41;
     const Scalar x50 = c3*x41 + s3*x39;
-    const Scalar x51 = c3*x42 - s3*x43;
-    const Scalar x52 = c3*x43 + s3*x42;
-    const Scalar x53 = x44 + 0.425*x38 - 0.1197*x29;
-    const Scalar x54 = x45 + 0.425*x41 - 0.1197*c1;
-    const Scalar x55 = x46 + 0.1197*x29 + 0.425*x43;
-    const Scalar x56 = x53 + 0.39225000000000004*x48 - 0.00015900000000000636*x47;
-    const Scalar x57 = x54 + 0.39225000000000004*x50 - 0.00015900000000000636*x49;
-    const Scalar x58 = x55 + 0.39225000000000004*x52 - 0.00015900000000000636*x51;
-    const Scalar x59 = x27 + x36;
-    const Scalar x60 = 0.4554205 + x56;
-    const Scalar x61 = -0.5445795 + x58;
-    const Scalar x62 = -x57*x59;
-    const Scalar x63 = x59*x60 - x59*x61;
+    const Scalar x51 = x42 + 0.425*x36 - 0.1197*x29;
+    const Scalar x52 = x43 + 0.425*x38 - 0.1197*c1;
+    const Scalar x53 = x44 + 0.1197*x29 + 0.425*x41;
+    const Scalar x54 = x51 + 0.39225000000000004*x46 - 0.00015900000000000636*x45;
+    const Scalar x55 = x52 + 0.39225000000000004*x48 - 0.00015900000000000636*x47;
+    const Scalar x56 = x53 + 0.39225000000000004*x50 - 0.00015900000000000636*x49;
+    const Scalar x57 = x27 + x32;
+    const Scalar x58 = 0.4554205 + x54;
+    const Scalar x59 = -0.5445795 + x56;
+    const Scalar x60 = -x55*x57;
+    const Scalar x61 = x57*x58 - x57*x59;
+    const Scalar x62 = x54 - x42;
+    const Scalar x63 = x55 - x43;
     const Scalar x64 = x56 - x44;
-    const Scalar x65 = x57 - x45;
-    const Scalar x66 = x58 - x46;
-    const Scalar x67 = c1*x66 + x29*x65;
-    const Scalar x68 = -x29*x64 - x29*x66;
-    const Scalar x69 = x29*x65 - c1*x64;
+    const Scalar x65 = c1*x64 + x29*x63;
+    const Scalar x66 = -x29*x62 - x29*x64;
+    const Scalar x67 = x29*x63 - c1*x62;
+    const Scalar x68 = x54 - x51;
+    const Scalar x69 = x55 - x52;
     const Scalar x70 = x56 - x53;
-    const Scalar x71 = x57 - x54;
-    const Scalar x72 = x58 - x55;
-    const Scalar x73 = c1*x72 + x29*x71;
-    const Scalar x74 = -x29*x70 - x29*x72;
-    const Scalar x75 = x29*x71 - c1*x70;
-    const Scalar x76 = -(qd1*qd1);
-    const Scalar x77 = -2*(qd1*qd1);
-    const Scalar x78 = 0.911*x76;
-    const Scalar x79 = 0.13585*x77;
-    const Scalar x80 = -c2*qd1 - qd1*s2;
-    const Scalar x81 = c2*qd1 - qd1*s2;
-    const Scalar x82 = c2*x78 - s2*x78;
-    const Scalar x83 = c2*x78 + s2*x78;
-    const Scalar x84 = -qd2*x81;
-    const Scalar x85 = qd2*x80;
-    const Scalar x86 = -x85 + qd2*x80;
-    const Scalar x87 = x80*x81;
-    const Scalar x88 = -x84 + qd2*x81;
-    const Scalar x89 = -(x80*x80) - (x81*x81);
-    const Scalar x90 = x84 + qd2*x81;
-    const Scalar x91 = -(qd2*qd2) - (x80*x80);
-    const Scalar x92 = x82 + 0.425*x87 - 0.1197*x86;
-    const Scalar x93 = x79 + 0.425*x88 - 0.1197*x89;
-    const Scalar x94 = x83 + 0.425*x91 - 0.1197*x90;
-    const Scalar x95 = c3*x80 - s3*x81;
-    const Scalar x96 = c3*x81 + s3*x80;
-    const Scalar x97 = c3*x84 - s3*x85;
-    const Scalar x98 = c3*x85 + s3*x84;
-    const Scalar x99 = c3*x92 - s3*x94;
-    const Scalar x100 = c3*x94 + s3*x92;
-    const Scalar x101 = qd2 + qd3;
-    const Scalar x102 = x97 - qd3*x96;
-    const Scalar x103 = x98 + qd3*x95;
-    const Scalar x104 = -(x101*x101) - (x96*x96);
-    const Scalar x105 = x95*x96;
-    const Scalar x106 = x103 + x101*x95;
-    const Scalar x107 = -x102 + x101*x96;
-    const Scalar x108 = -(x101*x101) - (x95*x95);
-    const Scalar x109 = x99 + 0.39225000000000004*x105 - 0.00015900000000000636*x104;
-    const Scalar x110 = x93 + 0.39225000000000004*x107 - 0.00015900000000000636*x106;
-    const Scalar x111 = x100 + 0.39225000000000004*x108 - 0.00015900000000000636*x105;
-    const Scalar x112 = x109*x47 + x110*x29 + x111*x48;
-    const Scalar x113 = c1*x110 + x109*x49 + x111*x50;
-    const Scalar x114 = x109*x51 + x111*x52 - x110*x29;
-    const Scalar x118 = 0.00018713191770014515*qd1;
-    const Scalar x119 = -qd1*x118;
-    const Scalar x120 = -(qd2*qd2) - (x81*x81);
-    const Scalar x121 = x85 + qd2*x80;
-    const Scalar x122 = 3.3169150000000003*x87 - 0.0013344870000000534*x120;
-    const Scalar x123 = 3.3169150000000003*x88 - 0.0013344870000000534*x121;
-    const Scalar x124 = 3.3169150000000003*x91 - 0.0013344870000000534*x87;
-    const Scalar x125 = 1.2807154628165671*x80 + 0.000373656360000015*x81;
-    const Scalar x126 = 0.1157349375*x81 + 1.2958232871834332*qd2;
-    const Scalar x127 = 0.1157349375*qd2 + 0.000373656360000015*x80;
-    const Scalar x128 = 1.2807154628165671*x84 + 0.000373656360000015*x85 - 3.3169150000000003*x79 + qd2*x127 - x126*x81;
-    const Scalar x129 = 0.0013344870000000534*x83 + 0.1157349375*x85 + 3.3169150000000003*x82 + x125*x81 - x127*x80;
-    const Scalar x130 = 0.000373656360000015*x84 - 0.0013344870000000534*x79 + x126*x80 - qd2*x125;
-    const Scalar x131 = 0.5687500000000001*x105 - 0.00036172500000001444*x104;
-    const Scalar x132 = 0.5687500000000001*x107 - 0.00036172500000001444*x106;
-    const Scalar x133 = 0.5687500000000001*x108 - 0.00036172500000001444*x105;
-    const Scalar x134 = 9.043125000000362e-05*x96 + 0.18753574248572505*x95;
-    const Scalar x135 = 0.19163085751427505*x101;
-    const Scalar x136 = 9.043125000000362e-05*x95;
-    const Scalar x137 = 9.043125000000362e-05*x103 + 0.18753574248572505*x102 - 0.5687500000000001*x93 + x101*x136 - x135*x96;
-    const Scalar x138 = 0.5687500000000001*x99 + 0.00036172500000001444*x100 + x134*x96 - x136*x95;
-    const Scalar x139 = 9.043125000000362e-05*x102 - 0.00036172500000001444*x93 + x135*x95 - x101*x134;
-    const Scalar x140 = c3*x131 + s3*x133;
-    const Scalar x141 = c3*x133 - s3*x131;
-    const Scalar x142 = c3*x137 + s3*x139;
-    const Scalar x143 = c3*x139 - s3*x137;
-    const Scalar x144 = x122 + x140;
-    const Scalar x145 = x123 + x132;
-    const Scalar x146 = x124 + x141;
-    const Scalar x147 = x128 + x142 - 0.1197*x141 - 0.425*x132;
-    const Scalar x148 = x129 + x138 + 0.425*x140;
-    const Scalar x149 = x130 + x143 + 0.1197*x140;
-    const Scalar x150 = c2*x144 + s2*x146;
-    const Scalar x151 = c2*x146 - s2*x144;
-    const Scalar x152 = c2*x147 + s2*x149;
-    const Scalar x153 = c2*x149 - s2*x147;
-    const Scalar x154 = x119 + x153 + 0.4555795*x145 - 0.13585*x150;
-    const Scalar x155 = -x119 - x152 + 0.4554205*x145 - 0.13585*x151;
-    const Scalar x156 = x154 + x155;
-    const Scalar x157 = 4.9 - 4.9*c1;
-    const Scalar x158 = 6.929646455628166*s1;
-    const Scalar x159 = 4.9 + 4.9*c1;
-    const Scalar x160 = 6.5443298500000004*x158 + 1.1769303000000002*x159;
-    const Scalar x161 = 6.5443298500000004*x158 - 1.1769303000000002*x157;
-    const Scalar x162 = -c2*x159 - s2*x157;
-    const Scalar x163 = c2*x157 - s2*x159;
-    const Scalar x164 = -3.3169150000000003*x158;
-    const Scalar x165 = 0.0013344870000000534*x163 + 3.3169150000000003*x162;
-    const Scalar x166 = -0.0013344870000000534*x158;
-    const Scalar x167 = c3*x162 - s3*x163;
-    const Scalar x168 = c3*x163 + s3*x162;
-    const Scalar x169 = -0.5687500000000001*x158;
-    const Scalar x170 = 0.5687500000000001*x167 + 0.00036172500000001444*x168;
-    const Scalar x171 = -0.00036172500000001444*x158;
-    const Scalar x172 = c3*x169 + s3*x171;
-    const Scalar x173 = c3*x171 - s3*x169;
-    const Scalar x174 = x164 + x172;
-    const Scalar x175 = x165 + x170;
-    const Scalar x176 = x166 + x173;
-    const Scalar x177 = c2*x174 + s2*x176;
-    const Scalar x178 = c2*x176 - s2*x174;
-    const Scalar x179 = x160 + x178;
-    const Scalar x180 = x161 - x177;
-    const Scalar x181 = x179 + x180;
+    const Scalar x71 = c1*x70 + x29*x69;
+    const Scalar x72 = -x29*x68 - x29*x70;
+    const Scalar x73 = x29*x69 - c1*x68;
+    const Scalar x74 = -(qd1*qd1);
+    const Scalar x75 = -2*(qd1*qd1);
+    const Scalar x76 = 0.911*x74;
+    const Scalar x77 = 0.13585*x75;
+    const Scalar x78 = -c2*qd1 - qd1*s2;
+    const Scalar x79 = c2*qd1 - qd1*s2;
+    const Scalar x80 = c2*x76 - s2*x76;
+    const Scalar x81 = c2*x76 + s2*x76;
+    const Scalar x82 = -qd2*x79;
+    const Scalar x83 = qd2*x78;
+    const Scalar x84 = -x83 + qd2*x78;
+    const Scalar x85 = x78*x79;
+    const Scalar x86 = -x82 + qd2*x79;
+    const Scalar x87 = -(x78*x78) - (x79*x79);
+    const Scalar x88 = x82 + qd2*x79;
+    const Scalar x89 = -(qd2*qd2) - (x78*x78);
+    const Scalar x90 = x80 + 0.425*x85 - 0.1197*x84;
+    const Scalar x91 = x77 + 0.425*x86 - 0.1197*x87;
+    const Scalar x92 = x81 + 0.425*x89 - 0.1197*x88;
+    const Scalar x93 = c3*x78 - s3*x79;
+    const Scalar x94 = c3*x79 + s3*x78;
+    const Scalar x95 = c3*x82 - s3*x83;
+    const Scalar x96 = c3*x83 + s3*x82;
+    const Scalar x97 = c3*x90 - s3*x92;
+    const Scalar x98 = c3*x92 + s3*x90;
+    const Scalar x99 = qd2 + qd3;
+    const Scalar x100 = x95 - qd3*x94;
+    const Scalar x101 = x96 + qd3*x93;
+    const Scalar x102 = -(x94*x94) - (x99*x99);
+    const Scalar x103 = x93*x94;
+    const Scalar x104 = x101 + x93*x99;
+    const Scalar x105 = -x100 + x94*x99;
+    const Scalar x106 = -(x93*x93) - (x99*x99);
+    const Scalar x107 = x97 + 0.39225000000000004*x103 - 0.00015900000000000636*x102;
+    const Scalar x108 = x91 + 0.39225000000000004*x105 - 0.00015900000000000636*x104;
+    const Scalar x109 = x98 + 0.39225000000000004*x106 - 0.00015900000000000636*x103;
+    const Scalar x110 = x107*x45 + x108*x29 + x109*x46;
+    const Scalar x111 = c1*x108 + x107*x47 + x109*x48;
+    const Scalar x112 = x107*x49 + x109*x50 - x108*x29;
+    const Scalar x116 = 0.00018713191770014515*qd1;
+    const Scalar x117 = -qd1*x116;
+    const Scalar x118 = -(qd2*qd2) - (x79*x79);
+    const Scalar x119 = x83 + qd2*x78;
+    const Scalar x120 = 3.3169150000000003*x85 - 0.0013344870000000534*x118;
+    const Scalar x121 = 3.3169150000000003*x86 - 0.0013344870000000534*x119;
+    const Scalar x122 = 3.3169150000000003*x89 - 0.0013344870000000534*x85;
+    const Scalar x123 = 1.2807154628165671*x78 + 0.000373656360000015*x79;
+    const Scalar x124 = 0.1157349375*x79 + 1.2958232871834332*qd2;
+    const Scalar x125 = 0.1157349375*qd2 + 0.000373656360000015*x78;
+    const Scalar x126 = 1.2807154628165671*x82 + 0.000373656360000015*x83 - 3.3169150000000003*x77 + qd2*x125 - x124*x79;
+    const Scalar x127 = 0.0013344870000000534*x81 + 0.1157349375*x83 + 3.3169150000000003*x80 + x123*x79 - x125*x78;
+    const Scalar x128 = 0.000373656360000015*x82 - 0.0013344870000000534*x77 + x124*x78 - qd2*x123;
+    const Scalar x129 = 0.5687500000000001*x103 - 0.00036172500000001444*x102;
+    const Scalar x130 = 0.5687500000000001*x105 - 0.00036172500000001444*x104;
+    const Scalar x131 = 0.5687500000000001*x106 - 0.00036172500000001444*x103;
+    const Scalar x132 = 9.043125000000362e-05*x94 + 0.18753574248572505*x93;
+    const Scalar x133 = 0.19163085751427505*x99;
+    const Scalar x134 = 9.043125000000362e-05*x93;
+    const Scalar x135 = 9.043125000000362e-05*x101 + 0.18753574248572505*x100 - 0.5687500000000001*x91 + x134*x99 - x133*x94;
+    const Scalar x136 = 0.5687500000000001*x97 + 0.00036172500000001444*x98 + x132*x94 - x134*x93;
+    const Scalar x137 = 9.043125000000362e-05*x100 - 0.00036172500000001444*x91 + x133*x93 - x132*x99;
+    const Scalar x138 = c3*x129 + s3*x131;
+    const Scalar x139 = c3*x131 - s3*x129;
+    const Scalar x140 = c3*x135 + s3*x137;
+    const Scalar x141 = c3*x137 - s3*x135;
+    const Scalar x142 = x120 + x138;
+    const Scalar x143 = x121 + x130;
+    const Scalar x144 = x122 + x139;
+    const Scalar x145 = x126 + x140 - 0.1197*x139 - 0.425*x130;
+    const Scalar x146 = x127 + x136 + 0.425*x138;
+    const Scalar x147 = x128 + x141 + 0.1197*x138;
+    const Scalar x148 = c2*x142 + s2*x144;
+    const Scalar x149 = c2*x144 - s2*x142;
+    const Scalar x150 = c2*x145 + s2*x147;
+    const Scalar x151 = c2*x147 - s2*x145;
+    const Scalar x152 = x117 + x151 + 0.4555795*x143 - 0.13585*x148;
+    const Scalar x153 = -x117 - x150 + 0.4554205*x143 - 0.13585*x149;
+    const Scalar x154 = x152 + x153;
+    const Scalar x155 = 4.9 - 4.9*c1;
+    const Scalar x156 = 6.929646455628166*s1;
+    const Scalar x157 = 4.9 + 4.9*c1;
+    const Scalar x158 = 6.5443298500000004*x156 + 1.1769303000000002*x157;
+    const Scalar x159 = 6.5443298500000004*x156 - 1.1769303000000002*x155;
+    const Scalar x160 = -c2*x157 - s2*x155;
+    const Scalar x161 = c2*x155 - s2*x157;
+    const Scalar x162 = -3.3169150000000003*x156;
+    const Scalar x163 = 0.0013344870000000534*x161 + 3.3169150000000003*x160;
+    const Scalar x164 = -0.0013344870000000534*x156;
+    const Scalar x165 = c3*x160 - s3*x161;
+    const Scalar x166 = c3*x161 + s3*x160;
+    const Scalar x167 = -0.5687500000000001*x156;
+    const Scalar x168 = 0.5687500000000001*x165 + 0.00036172500000001444*x166;
+    const Scalar x169 = -0.00036172500000001444*x156;
+    const Scalar x170 = c3*x167 + s3*x169;
+    const Scalar x171 = c3*x169 - s3*x167;
+    const Scalar x172 = x162 + x170;
+    const Scalar x173 = x163 + x168;
+    const Scalar x174 = x164 + x171;
+    const Scalar x175 = c2*x172 + s2*x174;
+    const Scalar x176 = c2*x174 - s2*x172;
+    const Scalar x177 = x158 + x176;
+    const Scalar x178 = x159 - x175;
+    const Scalar x179 = x177 + x178;
     const Scalar D_inv1 = 1.0/x31;
     const Scalar L2_1 = D_inv1*x23;
     const Scalar L3_1 = D_inv1*x17;
     const Scalar D2 = x40 - L2_1*x23;
     const Scalar D_inv2 = 1.0/D2;
-    const Scalar x182 = x34 - L2_1*x17;
-    const Scalar L3_2 = D_inv2*x182;
-    const Scalar D3 = 0.19163085751427505 - L3_1*x17 - L3_2*x182;
+    const Scalar x180 = x34 - L2_1*x17;
+    const Scalar L3_2 = D_inv2*x180;
+    const Scalar D3 = 0.19163085751427505 - L3_1*x17 - L3_2*x180;
     const Scalar D_inv3 = 1.0/D3;
-    const Scalar x183 = x67 - L2_1*x62;
-    const Scalar x184 = x73 - L3_1*x62 - L3_2*x183;
-    const Scalar x185 = x68 - L2_1*x63;
-    const Scalar x186 = x74 - L3_1*x63 - L3_2*x185;
-    const Scalar x187 = x69 + L2_1*x62;
-    const Scalar x188 = x75 + L3_1*x62 - L3_2*x187;
-    const Scalar x189 = D_inv1*x62;
-    const Scalar x190 = D_inv2*x183;
-    const Scalar x191 = D_inv3*x184;
-    const Scalar x192 = D_inv1*x63;
+    const Scalar x181 = x65 - L2_1*x60;
+    const Scalar x182 = x71 - L3_1*x60 - L3_2*x181;
+    const Scalar x183 = x66 - L2_1*x61;
+    const Scalar x184 = x72 - L3_1*x61 - L3_2*x183;
+    const Scalar x185 = x67 + L2_1*x60;
+    const Scalar x186 = x73 + L3_1*x60 - L3_2*x185;
+    const Scalar x187 = D_inv1*x60;
+    const Scalar x188 = D_inv2*x181;
+    const Scalar x189 = D_inv3*x182;
+    const Scalar x190 = D_inv1*x61;
+    const Scalar x191 = D_inv2*x183;
+    const Scalar x192 = D_inv3*x184;
     const Scalar x193 = D_inv2*x185;
     const Scalar x194 = D_inv3*x186;
-    const Scalar x195 = D_inv2*x187;
-    const Scalar x196 = D_inv3*x188;
-    const Scalar x197 = x183*x190 + x184*x191 + x189*x62;
-    const Scalar x198 = x185*x190 + x186*x191 + x189*x63;
-    const Scalar x199 = x187*x190 + x188*x191 - x189*x62;
-    const Scalar x200 = x185*x193 + x186*x194 + x192*x63;
-    const Scalar x201 = x187*x193 + x188*x194 - x192*x62;
-    const Scalar x202 = x187*x195 + x188*x196 + x189*x62;
-    const Scalar x203 = 1.0/x197;
-    const Scalar x204 = x198*x203;
-    const Scalar x205 = x199*x203;
-    const Scalar x206 = x200 - x198*x204;
-    const Scalar x207 = 1.0/x206;
-    const Scalar x208 = x201 - x199*x204;
-    const Scalar x209 = x207*x208;
-    const Scalar x210 = x202 - x199*x205 - x208*x209;
-    const Scalar x211 = 1.0/x210;
-    const Scalar x212 = x156 + x181;
-    const Scalar x213 = x148 + x175;
-    const Scalar x214 = x138 + x170;
-    const Scalar x215 = x213 - L2_1*x212;
-    const Scalar x216 = x214 - L3_1*x212 - L3_2*x215;
-    const Scalar x217 = -x112 + x189*x212 + x190*x215 + x191*x216;
-    const Scalar x218 = -x113 + x192*x212 + x193*x215 + x194*x216;
-    const Scalar x219 = -x114 + x195*x215 + x196*x216 - x189*x212;
-    const Scalar x220 = x218 - x204*x217;
-    const Scalar x221 = x219 - x205*x217 - x209*x220;
-    const Scalar x222 = x211*x221;
-    const Scalar x223 = x207*x220 - x209*x222;
-    const Scalar x224 = x203*x217 - x204*x223 - x205*x222;
+    const Scalar x195 = x181*x188 + x182*x189 + x187*x60;
+    const Scalar x196 = x183*x188 + x184*x189 + x187*x61;
+    const Scalar x197 = x185*x188 + x186*x189 - x187*x60;
+    const Scalar x198 = x183*x191 + x184*x192 + x190*x61;
+    const Scalar x199 = x185*x191 + x186*x192 - x190*x60;
+    const Scalar x200 = x185*x193 + x186*x194 + x187*x60;
+    const Scalar x201 = 1.0/x195;
+    const Scalar x202 = x196*x201;
+    const Scalar x203 = x197*x201;
+    const Scalar x204 = x198 - x196*x202;
+    const Scalar x205 = 1.0/x204;
+    const Scalar x206 = x199 - x197*x202;
+    const Scalar x207 = x205*x206;
+    const Scalar x208 = x200 - x197*x203 - x206*x207;
+    const Scalar x209 = 1.0/x208;
+    const Scalar x210 = x154 + x179;
+    const Scalar x211 = x146 + x173;
+    const Scalar x212 = x136 + x168;
+    const Scalar x213 = x211 - L2_1*x210;
+    const Scalar x214 = x212 - L3_1*x210 - L3_2*x213;
+    const Scalar x215 = -x110 + x187*x210 + x188*x213 + x189*x214;
+    const Scalar x216 = -x111 + x190*x210 + x191*x213 + x192*x214;
+    const Scalar x217 = -x112 + x193*x213 + x194*x214 - x187*x210;
+    const Scalar x218 = x216 - x202*x215;
+    const Scalar x219 = x217 - x203*x215 - x207*x218;
+    const Scalar x220 = x209*x219;
+    const Scalar x221 = x205*x218 - x207*x220;
+    const Scalar x222 = x201*x215 - x202*x221 - x203*x220;
     Eigen::Matrix<Scalar, 3, 1> mu_p;
-    mu_p(0) = x224;
-    mu_p(1) = x223;
-    mu_p(2) = x222;
+    mu_p(0) = x222;
+    mu_p(1) = x221;
+    mu_p(2) = x220;
     return mu_p;
 }
 
@@ -3203,7 +3312,7 @@ Eigen::Matrix<Scalar, 3, 1> inverse_dynamics(const Eigen::Matrix<Scalar, 3, 1>& 
 }
 
 /// M(q), column j = tau(q, 0, e_j) without gravity, plus G_r^2 J_m on the diagonal (Craig 6.8).
-/// Operations: 50 mul, 41 add, 4 fn.
+/// Operations: 48 mul, 41 add, 4 fn.
 /// q[3]: joint positions
 /// Returns M, 3 x 3.
 template <typename Scalar>
@@ -3224,7 +3333,7 @@ Eigen::Matrix<Scalar, 3, 1> coriolis_vector(const Eigen::Matrix<Scalar, 3, 1>& q
 }
 
 /// C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
-/// Operations: 227 mul, 151 add, 4 fn.
+/// Operations: 211 mul, 148 add, 4 fn.
 /// q[3]: joint positions
 /// qd[3]: joint velocities
 /// Returns C, 3 x 3.
@@ -3267,7 +3376,7 @@ Eigen::Matrix<Scalar, 3, 1> tip_wrench(const Eigen::Matrix<Scalar, 3, 1>& q, con
 
 /// qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
 /// Free motion; the overload below takes the tip wrench f_tip.
-/// Operations: 209 mul, 149 add, 9 fn; f_tip adds 28 mul, 21 add, 4 fn.
+/// Operations: 207 mul, 149 add, 9 fn; f_tip adds 28 mul, 21 add, 4 fn.
 /// q[3]: joint positions
 /// qd[3]: joint velocities
 /// tau[3]: joint forces/torques
@@ -3287,7 +3396,7 @@ Eigen::Matrix<Scalar, 3, 1> forward_dynamics(const Eigen::Matrix<Scalar, 3, 1>& 
 }
 
 /// [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
-/// Operations: 397 mul, 280 add, 16 fn.
+/// Operations: 396 mul, 278 add, 16 fn.
 /// q[3]: joint positions
 /// qd[3]: joint velocities
 /// qdd[3]: joint accelerations
@@ -3299,7 +3408,7 @@ Eigen::Matrix<Scalar, 3, 6> inverse_dynamics_derivatives(const Eigen::Matrix<Sca
 }
 
 /// [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
-/// Operations: 610 mul, 440 add, 16 fn.
+/// Operations: 610 mul, 438 add, 16 fn.
 /// q[3]: joint positions
 /// qd[3]: joint velocities
 /// tau[3]: joint forces/torques
@@ -3311,7 +3420,7 @@ Eigen::Matrix<Scalar, 3, 9> forward_dynamics_derivatives(const Eigen::Matrix<Sca
 }
 
 /// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
-/// Operations: 76 mul, 50 add, 4 fn.
+/// Operations: 68 mul, 47 add, 4 fn.
 /// q[3]: joint positions
 /// Returns B, 3 x 3.
 template <typename Scalar>
@@ -3321,7 +3430,7 @@ Eigen::Matrix<Scalar, 3, 3> coriolis_b(const Eigen::Matrix<Scalar, 3, 1>& q)
 }
 
 /// C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
-/// Operations: 104 mul, 68 add, 4 fn.
+/// Operations: 102 mul, 68 add, 4 fn.
 /// q[3]: joint positions
 /// Returns Cc, 3 x 3.
 template <typename Scalar>
@@ -3395,6 +3504,16 @@ Eigen::Matrix<Scalar, 12, 4> link_poses(const Eigen::Matrix<Scalar, 3, 1>& q)
     return detail::link_poses<Scalar>(q);
 }
 
+/// ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
+/// Operations: 50 mul, 33 add, 9 fn.
+/// q[3]: joint positions
+/// Returns T_tips, 4 x 4.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 4, 4> tip_poses(const Eigen::Matrix<Scalar, 3, 1>& q)
+{
+    return detail::tip_poses<Scalar>(q);
+}
+
 /// J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
 /// Operations: 65 mul, 49 add, 9 fn.
 /// q[3]: joint positions
@@ -3413,6 +3532,16 @@ template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 3> tool_jacobian(const Eigen::Matrix<Scalar, 3, 1>& q)
 {
     return detail::tool_jacobian<Scalar>(q);
+}
+
+/// J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
+/// Operations: 105 mul, 73 add, 9 fn.
+/// q[3]: joint positions
+/// Returns J_tips, 6 x 3.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 3> tip_jacobians(const Eigen::Matrix<Scalar, 3, 1>& q)
+{
+    return detail::tip_jacobians<Scalar>(q);
 }
 
 /// Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
@@ -3437,7 +3566,7 @@ Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 3, 1>& q)
 }
 
 /// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
-/// Operations: 127 mul, 73 add, 9 fn.
+/// Operations: 125 mul, 73 add, 9 fn.
 /// q[3]: joint positions
 /// Returns J_c, 3 x 3.
 template <typename Scalar>
@@ -3447,7 +3576,7 @@ Eigen::Matrix<Scalar, 3, 3> com_jacobian(const Eigen::Matrix<Scalar, 3, 1>& q)
 }
 
 /// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
-/// Operations: 281 mul, 216 add, 9 fn.
+/// Operations: 279 mul, 216 add, 9 fn.
 /// q[3]: joint positions
 /// Returns A_G, 6 x 3.
 template <typename Scalar>
@@ -3457,7 +3586,7 @@ Eigen::Matrix<Scalar, 6, 3> centroidal_momentum_matrix(const Eigen::Matrix<Scala
 }
 
 /// Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy vz (the rows of J this arm controls).
-/// Operations: 178 mul, 124 add, 9 fn.
+/// Operations: 176 mul, 124 add, 9 fn.
 /// q[3]: joint positions
 /// Returns Lambda, 3 x 3.
 template <typename Scalar>
@@ -3467,7 +3596,7 @@ Eigen::Matrix<Scalar, 3, 3> task_inertia(const Eigen::Matrix<Scalar, 3, 1>& q)
 }
 
 /// mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction); task rows vx vy vz (the rows of J this arm controls).
-/// Operations: 366 mul, 258 add, 10 fn.
+/// Operations: 364 mul, 258 add, 10 fn.
 /// q[3]: joint positions
 /// qd[3]: joint velocities
 /// Returns mu_p[3].

@@ -5,7 +5,7 @@ function M = mr3link_mass_matrix(q)
 %   Each input holds one column per sample (a row vector of 3 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3.
-%   Operations: 50 mul, 41 add, 4 fn.
+%   Operations: 48 mul, 41 add, 4 fn.
 %
 %   Closed-form rigid-body dynamics of the robot mr3link (3 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -54,9 +54,7 @@ function M = mr3link_mass_matrix(q)
   x28 = 6.147346917363559 + x26 + 0.4555795*x21;
   x30 = 6.142194668231559 - x25 + 0.4554205*x21;
   x31 = x28 + x30;
-  x32 = 0.425*c3;
-  x33 = 0.425*s3;
-  x34 = 0.19163085751427505 + 0.5687500000000001*x32 + 0.00036172500000001444*x33;
+  x34 = 0.19163085751427505 + 0.00015373312500000614*s3 + 0.24171875000000004*c3;
   x35 = 0.5687500000000001*c3 + 0.00036172500000001444*s3;
   x40 = 1.2958232871834332 + x34 + 0.425*x35;
   M = zeros(3, 3, N);

@@ -5,7 +5,7 @@ function Cc = panda_centrifugal_c(q)
 %   Each input holds one column per sample (a row vector of 7 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6, joint7.
-%   Operations: 1064 mul, 677 add, 12 fn.
+%   Operations: 1061 mul, 677 add, 12 fn.
 %
 %   Closed-form rigid-body dynamics of the robot panda (7 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -550,7 +550,6 @@ function Cc = panda_centrifugal_c(q)
   x556 = -s6.*x554;
   x557 = s6.*x553 - c6.*x552;
   x558 = 0.088*x546;
-  x559 = 0.088*x547;
   x560 = c7.*s6;
   x561 = -s6.*s7;
   x562 = c7.*x558;
@@ -566,8 +565,8 @@ function Cc = panda_centrifugal_c(q)
   x573 = 0.0024209437785212284*x560 + 0.001672482661783778*c6 - 0.000395108718315752*x561;
   x574 = 0.000548359106408232*c6 - 0.000395108718315752*x560;
   x575 = -0.000548359106408232*x561 - 0.004909651967360946*c6 - 0.001672482661783778*x560;
-  x576 = 0.0031274395439999996*x559 + c6.*x574 + x561.*x575;
-  x577 = 0.007735484874*x559 - c6.*x573 - x560.*x575;
+  x576 = 0.000275214679872*x547 + c6.*x574 + x561.*x575;
+  x577 = 0.0006807226689119999*x547 - c6.*x573 - x560.*x575;
   x578 = 0.0031274395439999996*x562 + 0.007735484874*x563 + x560.*x574 - x561.*x573;
   x579 = c7.*x570 - s7.*x571;
   x580 = c7.*x571 + s7.*x570;
@@ -606,8 +605,6 @@ function Cc = panda_centrifugal_c(q)
   x613 = x611 - 0.316*x610;
   x614 = x612 + 0.316*x609;
   x618 = s2.*x613 - c2.*x608;
-  x619 = -0.088*c7;
-  x620 = 0.088*s7;
   x621 = -(c7.*c7);
   x622 = c7.*s7;
   x623 = -(s7.*s7);
@@ -618,7 +615,7 @@ function Cc = panda_centrifugal_c(q)
   x629 = -0.000548359106408232*c7 - 0.001672482661783778*s7;
   x630 = c7.*x629;
   x631 = -s7.*x629;
-  x632 = 0.0031274395439999996*x619 + 0.007735484874*x620 + s7.*x628 - c7.*x627;
+  x632 = 0.0006807226689119999*s7 - 0.000275214679872*c7 + s7.*x628 - c7.*x627;
   x633 = c7.*x625 - s7.*x626;
   x634 = c7.*x626 + s7.*x625;
   x635 = c7.*x630 - s7.*x631;

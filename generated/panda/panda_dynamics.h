@@ -138,7 +138,7 @@ void panda_inverse_dynamics(const double *PANDA_RESTRICT q, const double *PANDA_
 
 /*
  * M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal.
- * Operations: 238 mul, 183 add, 12 fn.
+ * Operations: 216 mul, 177 add, 12 fn.
  * q[7]: joint positions
  * M[49] (out): 7 x 7, row-major
  */
@@ -155,7 +155,7 @@ void panda_coriolis_vector(const double *PANDA_RESTRICT q, const double *PANDA_R
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 1825 mul, 1305 add, 12 fn.
+ * Operations: 1737 mul, 1305 add, 12 fn.
  * q[7]: joint positions
  * qd[7]: joint velocities
  * C[49] (out): 7 x 7, row-major
@@ -189,7 +189,7 @@ void panda_tip_wrench(const double *PANDA_RESTRICT q, const double *PANDA_RESTRI
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
- * Operations: 734 mul, 562 add, 12 fn; f_tip adds 54 mul, 33 add, 12 fn.
+ * Operations: 712 mul, 556 add, 12 fn; f_tip adds 54 mul, 33 add, 12 fn.
  * q[7]: joint positions
  * qd[7]: joint velocities
  * tau[7]: joint forces/torques
@@ -210,7 +210,7 @@ void panda_inverse_dynamics_derivatives(const double *PANDA_RESTRICT q, const do
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
- * Operations: 4247 mul, 3397 add, 12 fn.
+ * Operations: 4225 mul, 3391 add, 12 fn.
  * q[7]: joint positions
  * qd[7]: joint velocities
  * tau[7]: joint forces/torques
@@ -220,7 +220,7 @@ void panda_forward_dynamics_derivatives(const double *PANDA_RESTRICT q, const do
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 3392 mul, 2251 add, 12 fn.
+ * Operations: 3236 mul, 2250 add, 12 fn.
  * q[7]: joint positions
  * B[147] (out): 7 x 21, row-major
  */
@@ -228,7 +228,7 @@ void panda_coriolis_b(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT B);
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
- * Operations: 1064 mul, 677 add, 12 fn.
+ * Operations: 1061 mul, 677 add, 12 fn.
  * q[7]: joint positions
  * Cc[49] (out): 7 x 7, row-major
  */
@@ -288,6 +288,14 @@ void panda_forward_kinematics(const double *PANDA_RESTRICT q, double *PANDA_REST
 void panda_link_poses(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT T_links);
 
 /*
+ * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
+ * Operations: 80 mul, 44 add, 14 fn.
+ * q[7]: joint positions
+ * T_tips[16] (out): 4 x 4, row-major
+ */
+void panda_tip_poses(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT T_tips);
+
+/*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
  * Operations: 102 mul, 67 add, 12 fn.
  * q[7]: joint positions
@@ -304,6 +312,14 @@ void panda_jacobian(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J);
 void panda_tool_jacobian(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J_tool);
 
 /*
+ * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
+ * Operations: 225 mul, 145 add, 14 fn.
+ * q[7]: joint positions
+ * J_tips[42] (out): 6 x 7, row-major
+ */
+void panda_tip_jacobians(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J_tips);
+
+/*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
  * Operations: 194 mul, 115 add, 14 fn.
  * q[7]: joint positions
@@ -314,7 +330,7 @@ void panda_jacobian_dot_qd(const double *PANDA_RESTRICT q, const double *PANDA_R
 
 /*
  * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
- * Operations: 129 mul, 91 add, 14 fn.
+ * Operations: 127 mul, 89 add, 14 fn.
  * q[7]: joint positions
  * c[3] (out)
  */
@@ -322,7 +338,7 @@ void panda_centre_of_mass(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
- * Operations: 896 mul, 585 add, 14 fn.
+ * Operations: 886 mul, 573 add, 14 fn.
  * q[7]: joint positions
  * J_c[21] (out): 3 x 7, row-major
  */
@@ -330,7 +346,7 @@ void panda_com_jacobian(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
- * Operations: 2172 mul, 1688 add, 14 fn.
+ * Operations: 2138 mul, 1652 add, 14 fn.
  * q[7]: joint positions
  * A_G[42] (out): 6 x 7, row-major
  */
@@ -338,7 +354,7 @@ void panda_centroidal_momentum_matrix(const double *PANDA_RESTRICT q, double *PA
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
- * Operations: 819 mul, 614 add, 14 fn.
+ * Operations: 797 mul, 608 add, 14 fn.
  * q[7]: joint positions
  * Lambda[36] (out): 6 x 6, row-major
  */
@@ -346,7 +362,7 @@ void panda_task_inertia(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT L
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction).
- * Operations: 1305 mul, 988 add, 14 fn.
+ * Operations: 1283 mul, 982 add, 14 fn.
  * q[7]: joint positions
  * qd[7]: joint velocities
  * mu_p[6] (out)

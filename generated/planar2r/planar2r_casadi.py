@@ -6,7 +6,7 @@ and the kinematics of the tool frame (pose T, Jacobians J and J_tool with rows l
 velocity, Jdot qd, task-space inertia Lambda and bias mu + p).
 
 Depends only on casadi. Each builder below rebuilds one SX graph; `functions()` returns them all as
-casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip, p) and outputs (tau, M, V, C, G, F, tau_tip, qdd, dtau_dx, dqdd_dx, B, Cc, T, U, Y, Y_b, T, T_links, J, J_tool, Jdot_qd, c, J_c, A_G, Lambda, mu_p).
+casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip, p) and outputs (tau, M, V, C, G, F, tau_tip, qdd, dtau_dx, dqdd_dx, B, Cc, T, U, Y, Y_b, T, T_links, T_tips, J, J_tool, J_tips, Jdot_qd, c, J_c, A_G, Lambda, mu_p).
 f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then moment,
 in the tool frame. Coulomb friction uses sign(qd), or tanh(qd / eps) with coulomb="smooth".
 p holds the model's free parameters in the order of PARAMETERS.
@@ -23,7 +23,7 @@ PARAMETERS = ("l1", "l2", "m1", "m2", "g")
 # tau = regressor(q, qd, qdd) @ pi and tau = base_regressor(q, qd, qdd) @ beta, beta = base_parameters()(pi)
 STANDARD_PARAMETERS = ("XX1", "XY1", "XZ1", "YY1", "YZ1", "ZZ1", "MX1", "MY1", "MZ1", "m1", "Ia1", "Fv1", "Fc1", "Fo1", "XX2", "XY2", "XZ2", "YY2", "YZ2", "ZZ2", "MX2", "MY2", "MZ2", "m2", "Ia2", "Fv2", "Fc2", "Fo2")
 BASE_PARAMETERS = ("ZZ1R", "MX1R", "MY1", "Fv1", "Fc1", "Fo1", "ZZ2", "MX2", "MY2", "Ia2", "Fv2", "Fc2", "Fo2")
-FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "jacobian", "tool_jacobian", "jacobian_dot_qd", "centre_of_mass", "com_jacobian", "centroidal_momentum_matrix", "task_inertia", "task_bias")
+FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "tip_poses", "jacobian", "tool_jacobian", "tip_jacobians", "jacobian_dot_qd", "centre_of_mass", "com_jacobian", "centroidal_momentum_matrix", "task_inertia", "task_bias")
 
 
 def _coulomb(coulomb, eps):
@@ -509,7 +509,7 @@ def forward_dynamics_derivatives(coulomb="sign", eps=0.01):
 def coriolis_b(coulomb="sign", eps=0.01):
     """B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
 
-    coriolis_b(q[2], p[5]) -> B[2]. Operations: 6 mul, 0 add, 1 fn; 13 CasADi instructions.
+    coriolis_b(q[2], p[5]) -> B[2]. Operations: 4 mul, 0 add, 1 fn; 13 CasADi instructions.
     """
     _sign = _coulomb(coulomb, eps)
     q = ca.SX.sym("q", 2)
@@ -517,10 +517,8 @@ def coriolis_b(coulomb="sign", eps=0.01):
     p = ca.SX.sym("p", 5)
     l1, l2, m1, m2, g = ca.vertsplit(p)
     x2 = l2*m2
-    x6 = x2*0.5
     s2 = ca.sin(q2)
-    x8 = -(x6*2.0)
-    x10 = s2*x8
+    x10 = -(s2*x2)
     x11 = l1*x10
     x12 = x11*2.0
     B = ca.vertcat(
@@ -809,6 +807,41 @@ def link_poses(coulomb="sign", eps=0.01):
     )
 
 
+def tip_poses(coulomb="sign", eps=0.01):
+    """^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
+
+    tip_poses(q[2], p[5]) -> T_tips[4x4]. Operations: 8 mul, 4 add, 4 fn; 39 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 2)
+    q1, q2 = ca.vertsplit(q)
+    p = ca.SX.sym("p", 5)
+    l1, l2, m1, m2, g = ca.vertsplit(p)
+    c1 = ca.cos(q1)
+    s1 = ca.sin(q1)
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    x0 = c1*c2 - s1*s2
+    x1 = -(c1*s2 + c2*s1)
+    x2 = c1*l1
+    x3 = l1*s1
+    x4 = x2 + l2*x0
+    x5 = x3 - l2*x1
+    T_tips = ca.blockcat([
+        [x0, x1, ca.SX(0.0), x4],
+        [-x1, x0, ca.SX(0.0), x5],
+        [ca.SX(0.0), ca.SX(0.0), ca.SX(1.0), ca.SX(0.0)],
+        [ca.SX(0.0), ca.SX(0.0), ca.SX(0.0), ca.SX(1.0)],
+    ])
+    return ca.Function(
+        "tip_poses",
+        [q, p],
+        [ca.cse(T_tips)],
+        ["q", "p"],
+        ["T_tips"],
+    )
+
+
 def jacobian(coulomb="sign", eps=0.01):
     """J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
 
@@ -888,6 +921,49 @@ def tool_jacobian(coulomb="sign", eps=0.01):
         [ca.cse(J_tool)],
         ["q", "p"],
         ["J_tool"],
+    )
+
+
+def tip_jacobians(coulomb="sign", eps=0.01):
+    """J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
+
+    tip_jacobians(q[2], p[5]) -> J_tips[6x2]. Operations: 16 mul, 10 add, 4 fn; 48 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 2)
+    q1, q2 = ca.vertsplit(q)
+    p = ca.SX.sym("p", 5)
+    l1, l2, m1, m2, g = ca.vertsplit(p)
+    c1 = ca.cos(q1)
+    s1 = ca.sin(q1)
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    x0 = c1*c2 - s1*s2
+    x1 = -(c1*s2 + c2*s1)
+    x2 = c1*l1
+    x3 = l1*s1
+    x4 = x2 + l2*x0
+    x5 = x3 - l2*x1
+    x6 = x4 - x2
+    x7 = x5 - x3
+    x8 = -(x0*x5 + x1*x4)
+    x9 = x0*x4 - x1*x5
+    x10 = -(x0*x7 + x1*x6)
+    x11 = x0*x6 - x1*x7
+    J_tips = ca.blockcat([
+        [x8, x10],
+        [x9, x11],
+        [ca.SX(0.0), ca.SX(0.0)],
+        [ca.SX(0.0), ca.SX(0.0)],
+        [ca.SX(0.0), ca.SX(0.0)],
+        [ca.SX(1.0), ca.SX(1.0)],
+    ])
+    return ca.Function(
+        "tip_jacobians",
+        [q, p],
+        [ca.cse(J_tips)],
+        ["q", "p"],
+        ["J_tips"],
     )
 
 
@@ -1246,8 +1322,10 @@ def functions(coulomb="sign", eps=0.01):
         "base_regressor": base_regressor(coulomb, eps),
         "forward_kinematics": forward_kinematics(coulomb, eps),
         "link_poses": link_poses(coulomb, eps),
+        "tip_poses": tip_poses(coulomb, eps),
         "jacobian": jacobian(coulomb, eps),
         "tool_jacobian": tool_jacobian(coulomb, eps),
+        "tip_jacobians": tip_jacobians(coulomb, eps),
         "jacobian_dot_qd": jacobian_dot_qd(coulomb, eps),
         "centre_of_mass": centre_of_mass(coulomb, eps),
         "com_jacobian": com_jacobian(coulomb, eps),

@@ -7,7 +7,7 @@ function B = planar2r_coriolis_b(q, p)
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2.
 %   Parameter order: p = [l1; l2; m1; m2; g].
-%   Operations: 6 mul, 0 add, 1 fn.
+%   Operations: 4 mul, 0 add, 1 fn.
 %
 %   Closed-form rigid-body dynamics of the robot planar2r (2 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -26,10 +26,8 @@ function B = planar2r_coriolis_b(q, p)
   l2 = p(2, :);
   m2 = p(4, :);
   x2 = l2.*m2;
-  x6 = 0.5*x2;
   s2 = sin(q2);
-  x8 = -2*x6;
-  x10 = s2.*x8;
+  x10 = -s2.*x2;
   x11 = l1.*x10;
   x12 = 2*x11;
   B = zeros(2, N);

@@ -407,7 +407,7 @@ void planar2r_forward_dynamics_derivatives(const double *PLANAR2R_RESTRICT q, co
     dqdd_dx[11] = D_inv2;
 }
 
-/* B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 6 mul, 0 add, 1 fn. */
+/* B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 4 mul, 0 add, 1 fn. */
 void planar2r_coriolis_b(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT B)
 {
     const double q2 = q[1];
@@ -415,10 +415,8 @@ void planar2r_coriolis_b(const double *PLANAR2R_RESTRICT q, const double *PLANAR
     const double l2 = p[1];
     const double m2 = p[3];
     const double x2 = l2*m2;
-    const double x6 = 0.5*x2;
     const double s2 = sin(q2);
-    const double x8 = -2*x6;
-    const double x10 = s2*x8;
+    const double x10 = -s2*x2;
     const double x11 = l1*x10;
     const double x12 = 2*x11;
     B[0] = x12;
@@ -733,6 +731,41 @@ void planar2r_link_poses(const double *PLANAR2R_RESTRICT q, const double *PLANAR
     T_links[31] = 1;
 }
 
+/* ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6). Operations: 8 mul, 4 add, 4 fn. */
+void planar2r_tip_poses(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT T_tips)
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double l1 = p[0];
+    const double l2 = p[1];
+    const double c1 = cos(q1);
+    const double s1 = sin(q1);
+    const double c2 = cos(q2);
+    const double s2 = sin(q2);
+    const double x0 = c1*c2 - s1*s2;
+    const double x1 = -c1*s2 - c2*s1;
+    const double x2 = c1*l1;
+    const double x3 = l1*s1;
+    const double x4 = x2 + l2*x0;
+    const double x5 = x3 - l2*x1;
+    T_tips[0] = x0;
+    T_tips[1] = x1;
+    T_tips[2] = 0;
+    T_tips[3] = x4;
+    T_tips[4] = -x1;
+    T_tips[5] = x0;
+    T_tips[6] = 0;
+    T_tips[7] = x5;
+    T_tips[8] = 0;
+    T_tips[9] = 0;
+    T_tips[10] = 1;
+    T_tips[11] = 0;
+    T_tips[12] = 0;
+    T_tips[13] = 0;
+    T_tips[14] = 0;
+    T_tips[15] = 1;
+}
+
 /* J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5). Operations: 8 mul, 6 add, 4 fn. */
 void planar2r_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J)
 {
@@ -801,6 +834,43 @@ void planar2r_tool_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLA
     J_tool[9] = 0;
     J_tool[10] = 1;
     J_tool[11] = 1;
+}
+
+/* J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k. Operations: 16 mul, 10 add, 4 fn. */
+void planar2r_tip_jacobians(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J_tips)
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double l1 = p[0];
+    const double l2 = p[1];
+    const double c1 = cos(q1);
+    const double s1 = sin(q1);
+    const double c2 = cos(q2);
+    const double s2 = sin(q2);
+    const double x0 = c1*c2 - s1*s2;
+    const double x1 = -c1*s2 - c2*s1;
+    const double x2 = c1*l1;
+    const double x3 = l1*s1;
+    const double x4 = x2 + l2*x0;
+    const double x5 = x3 - l2*x1;
+    const double x6 = x4 - x2;
+    const double x7 = x5 - x3;
+    const double x8 = -x0*x5 - x1*x4;
+    const double x9 = x0*x4 - x1*x5;
+    const double x10 = -x0*x7 - x1*x6;
+    const double x11 = x0*x6 - x1*x7;
+    J_tips[0] = x8;
+    J_tips[1] = x10;
+    J_tips[2] = x9;
+    J_tips[3] = x11;
+    J_tips[4] = 0;
+    J_tips[5] = 0;
+    J_tips[6] = 0;
+    J_tips[7] = 0;
+    J_tips[8] = 0;
+    J_tips[9] = 0;
+    J_tips[10] = 1;
+    J_tips[11] = 1;
 }
 
 /* Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd. Operations: 14 mul, 6 add, 4 fn. */

@@ -181,7 +181,7 @@ void planar2r_forward_dynamics_derivatives(const double *PLANAR2R_RESTRICT q, co
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 6 mul, 0 add, 1 fn.
+ * Operations: 4 mul, 0 add, 1 fn.
  * q[2]: joint positions
  * p[5]: model parameters, see the parameter enum
  * B[2] (out)
@@ -257,6 +257,15 @@ void planar2r_forward_kinematics(const double *PLANAR2R_RESTRICT q, const double
 void planar2r_link_poses(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT T_links);
 
 /*
+ * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
+ * Operations: 8 mul, 4 add, 4 fn.
+ * q[2]: joint positions
+ * p[5]: model parameters, see the parameter enum
+ * T_tips[16] (out): 4 x 4, row-major
+ */
+void planar2r_tip_poses(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT T_tips);
+
+/*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
  * Operations: 8 mul, 6 add, 4 fn.
  * q[2]: joint positions
@@ -273,6 +282,15 @@ void planar2r_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R
  * J_tool[12] (out): 6 x 2, row-major
  */
 void planar2r_tool_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J_tool);
+
+/*
+ * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
+ * Operations: 16 mul, 10 add, 4 fn.
+ * q[2]: joint positions
+ * p[5]: model parameters, see the parameter enum
+ * J_tips[12] (out): 6 x 2, row-major
+ */
+void planar2r_tip_jacobians(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J_tips);
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.

@@ -473,7 +473,7 @@ Eigen::Matrix<Scalar, 2, 6> forward_dynamics_derivatives(const Eigen::Matrix<Sca
     return dqdd_dx;
 }
 
-// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 6 mul, 0 add, 1 fn.
+// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 4 mul, 0 add, 1 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 2, 1> coriolis_b(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& p)
 {
@@ -482,10 +482,8 @@ Eigen::Matrix<Scalar, 2, 1> coriolis_b(const Eigen::Matrix<Scalar, 2, 1>& q, con
     const Scalar l2 = p(1);
     const Scalar m2 = p(3);
     const Scalar x2 = l2*m2;
-    const Scalar x6 = 0.5*x2;
     const Scalar s2 = sin(q2);
-    const Scalar x8 = -2*x6;
-    const Scalar x10 = s2*x8;
+    const Scalar x10 = -s2*x2;
     const Scalar x11 = l1*x10;
     const Scalar x12 = 2*x11;
     Eigen::Matrix<Scalar, 2, 1> B;
@@ -823,6 +821,44 @@ Eigen::Matrix<Scalar, 8, 4> link_poses(const Eigen::Matrix<Scalar, 2, 1>& q, con
     return T_links;
 }
 
+// ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6). Operations: 8 mul, 4 add, 4 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 4, 4> tip_poses(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& p)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar l1 = p(0);
+    const Scalar l2 = p(1);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x0 = c1*c2 - s1*s2;
+    const Scalar x1 = -c1*s2 - c2*s1;
+    const Scalar x2 = c1*l1;
+    const Scalar x3 = l1*s1;
+    const Scalar x4 = x2 + l2*x0;
+    const Scalar x5 = x3 - l2*x1;
+    Eigen::Matrix<Scalar, 4, 4> T_tips;
+    T_tips(0, 0) = x0;
+    T_tips(0, 1) = x1;
+    T_tips(0, 2) = 0;
+    T_tips(0, 3) = x4;
+    T_tips(1, 0) = -x1;
+    T_tips(1, 1) = x0;
+    T_tips(1, 2) = 0;
+    T_tips(1, 3) = x5;
+    T_tips(2, 0) = 0;
+    T_tips(2, 1) = 0;
+    T_tips(2, 2) = 1;
+    T_tips(2, 3) = 0;
+    T_tips(3, 0) = 0;
+    T_tips(3, 1) = 0;
+    T_tips(3, 2) = 0;
+    T_tips(3, 3) = 1;
+    return T_tips;
+}
+
 // J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5). Operations: 8 mul, 6 add, 4 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 2> jacobian(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& p)
@@ -897,6 +933,46 @@ Eigen::Matrix<Scalar, 6, 2> tool_jacobian(const Eigen::Matrix<Scalar, 2, 1>& q, 
     J_tool(5, 0) = 1;
     J_tool(5, 1) = 1;
     return J_tool;
+}
+
+// J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k. Operations: 16 mul, 10 add, 4 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 2> tip_jacobians(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& p)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar l1 = p(0);
+    const Scalar l2 = p(1);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x0 = c1*c2 - s1*s2;
+    const Scalar x1 = -c1*s2 - c2*s1;
+    const Scalar x2 = c1*l1;
+    const Scalar x3 = l1*s1;
+    const Scalar x4 = x2 + l2*x0;
+    const Scalar x5 = x3 - l2*x1;
+    const Scalar x6 = x4 - x2;
+    const Scalar x7 = x5 - x3;
+    const Scalar x8 = -x0*x5 - x1*x4;
+    const Scalar x9 = x0*x4 - x1*x5;
+    const Scalar x10 = -x0*x7 - x1*x6;
+    const Scalar x11 = x0*x6 - x1*x7;
+    Eigen::Matrix<Scalar, 6, 2> J_tips;
+    J_tips(0, 0) = x8;
+    J_tips(0, 1) = x10;
+    J_tips(1, 0) = x9;
+    J_tips(1, 1) = x11;
+    J_tips(2, 0) = 0;
+    J_tips(2, 1) = 0;
+    J_tips(3, 0) = 0;
+    J_tips(3, 1) = 0;
+    J_tips(4, 0) = 0;
+    J_tips(4, 1) = 0;
+    J_tips(5, 0) = 1;
+    J_tips(5, 1) = 1;
+    return J_tips;
 }
 
 // Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd. Operations: 14 mul, 6 add, 4 fn.
@@ -1342,7 +1418,7 @@ Eigen::Matrix<Scalar, 2, 6> forward_dynamics_derivatives(const Eigen::Matrix<Sca
 }
 
 /// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
-/// Operations: 6 mul, 0 add, 1 fn.
+/// Operations: 4 mul, 0 add, 1 fn.
 /// q[2]: joint positions
 /// p[5]: model parameters, in the order of planar2r::parameter
 /// Returns B[2].
@@ -1434,6 +1510,17 @@ Eigen::Matrix<Scalar, 8, 4> link_poses(const Eigen::Matrix<Scalar, 2, 1>& q, con
     return detail::link_poses<Scalar>(q, p);
 }
 
+/// ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
+/// Operations: 8 mul, 4 add, 4 fn.
+/// q[2]: joint positions
+/// p[5]: model parameters, in the order of planar2r::parameter
+/// Returns T_tips, 4 x 4.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 4, 4> tip_poses(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& p)
+{
+    return detail::tip_poses<Scalar>(q, p);
+}
+
 /// J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
 /// Operations: 8 mul, 6 add, 4 fn.
 /// q[2]: joint positions
@@ -1454,6 +1541,17 @@ template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 2> tool_jacobian(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& p)
 {
     return detail::tool_jacobian<Scalar>(q, p);
+}
+
+/// J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
+/// Operations: 16 mul, 10 add, 4 fn.
+/// q[2]: joint positions
+/// p[5]: model parameters, in the order of planar2r::parameter
+/// Returns J_tips, 6 x 2.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 6, 2> tip_jacobians(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& p)
+{
+    return detail::tip_jacobians<Scalar>(q, p);
 }
 
 /// Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.

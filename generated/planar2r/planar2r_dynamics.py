@@ -672,7 +672,7 @@ def forward_dynamics_derivatives(q, qd, tau, p):
 def coriolis_b(q, p):
     """B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
 
-    Operations: 6 mul, 0 add, 1 fn.
+    Operations: 4 mul, 0 add, 1 fn.
     Arrays of shape (..., 2); p (..., 5). Returns B, shape (..., 2).
     """
     batch_q, q = _split(q, 2, "q")
@@ -683,13 +683,9 @@ def coriolis_b(q, p):
     l2 = p[1]
     m2 = p[3]
     x2 = l2*m2
-    x6 = 0.5*x2
-    del x2
     s2 = numpy.sin(q2)
-    x8 = -2*x6
-    del x6
-    x10 = s2*x8
-    del s2, x8
+    x10 = -s2*x2
+    del x2, s2
     x11 = l1*x10
     del x10
     x12 = 2*x11
@@ -1109,6 +1105,54 @@ def link_poses(q, p):
     return T_links
 
 
+def tip_poses(q, p):
+    """^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
+
+    Operations: 8 mul, 4 add, 4 fn.
+    Arrays of shape (..., 2); p (..., 5). Returns T_tips, shape (..., 4, 4).
+    """
+    batch_q, q = _split(q, 2, "q")
+    batch_p, p = _split(p, 5, "p")
+    batch = numpy.broadcast_shapes(batch_q, batch_p)
+    q1 = q[0]
+    q2 = q[1]
+    l1 = p[0]
+    l2 = p[1]
+    c1 = numpy.cos(q1)
+    s1 = numpy.sin(q1)
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    x0 = c1*c2 - s1*s2
+    x1 = -c1*s2 - c2*s1
+    del c2, s2
+    x2 = c1*l1
+    del c1
+    x3 = l1*s1
+    del s1
+    x4 = x2 + l2*x0
+    del x2
+    x5 = x3 - l2*x1
+    del x3
+    T_tips = numpy.empty(batch + (4, 4))
+    T_tips[..., 0, 0] = x0
+    T_tips[..., 0, 1] = x1
+    T_tips[..., 0, 2] = 0
+    T_tips[..., 0, 3] = x4
+    T_tips[..., 1, 0] = -x1
+    T_tips[..., 1, 1] = x0
+    T_tips[..., 1, 2] = 0
+    T_tips[..., 1, 3] = x5
+    T_tips[..., 2, 0] = 0
+    T_tips[..., 2, 1] = 0
+    T_tips[..., 2, 2] = 1
+    T_tips[..., 2, 3] = 0
+    T_tips[..., 3, 0] = 0
+    T_tips[..., 3, 1] = 0
+    T_tips[..., 3, 2] = 0
+    T_tips[..., 3, 3] = 1
+    return T_tips
+
+
 def jacobian(q, p):
     """J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
 
@@ -1207,6 +1251,58 @@ def tool_jacobian(q, p):
     J_tool[..., 5, 0] = 1
     J_tool[..., 5, 1] = 1
     return J_tool
+
+
+def tip_jacobians(q, p):
+    """J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
+
+    Operations: 16 mul, 10 add, 4 fn.
+    Arrays of shape (..., 2); p (..., 5). Returns J_tips, shape (..., 6, 2).
+    """
+    batch_q, q = _split(q, 2, "q")
+    batch_p, p = _split(p, 5, "p")
+    batch = numpy.broadcast_shapes(batch_q, batch_p)
+    q1 = q[0]
+    q2 = q[1]
+    l1 = p[0]
+    l2 = p[1]
+    c1 = numpy.cos(q1)
+    s1 = numpy.sin(q1)
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    x0 = c1*c2 - s1*s2
+    x1 = -c1*s2 - c2*s1
+    del c2, s2
+    x2 = c1*l1
+    del c1
+    x3 = l1*s1
+    del s1
+    x4 = x2 + l2*x0
+    x5 = x3 - l2*x1
+    x6 = x4 - x2
+    del x2
+    x7 = x5 - x3
+    del x3
+    x8 = -x0*x5 - x1*x4
+    x9 = x0*x4 - x1*x5
+    del x4, x5
+    x10 = -x0*x7 - x1*x6
+    x11 = x0*x6 - x1*x7
+    del x0, x1, x6, x7
+    J_tips = numpy.empty(batch + (6, 2))
+    J_tips[..., 0, 0] = x8
+    J_tips[..., 0, 1] = x10
+    J_tips[..., 1, 0] = x9
+    J_tips[..., 1, 1] = x11
+    J_tips[..., 2, 0] = 0
+    J_tips[..., 2, 1] = 0
+    J_tips[..., 3, 0] = 0
+    J_tips[..., 3, 1] = 0
+    J_tips[..., 4, 0] = 0
+    J_tips[..., 4, 1] = 0
+    J_tips[..., 5, 0] = 1
+    J_tips[..., 5, 1] = 1
+    return J_tips
 
 
 def jacobian_dot_qd(q, qd, p):

@@ -5,7 +5,7 @@ function Cc = puma560_centrifugal_c(q)
 %   Each input holds one column per sample (a row vector of 6 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
-%   Operations: 294 mul, 161 add, 10 fn.
+%   Operations: 293 mul, 161 add, 10 fn.
 %
 %   Closed-form rigid-body dynamics of the robot puma560 (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -180,10 +180,9 @@ function Cc = puma560_centrifugal_c(q)
   x188 = x179 + 0.4318*x181;
   x192 = c2.*x187 + s2.*x186;
   x193 = -0.0203*c4;
-  x194 = 0.0203*s4;
   x195 = 0.4318*x125;
   x196 = c5.*x193 + s5.*x195;
-  x198 = -0.0028799999999999997*x194 + x130.*x143;
+  x198 = -5.846399999999999e-05*s4 + x130.*x143;
   x199 = -0.0028799999999999997*x196 - x130.*x142;
   x202 = x160 + x198;
   x203 = x199 - x161;

@@ -126,7 +126,7 @@ void puma560_inverse_dynamics(const double *PUMA560_RESTRICT q, const double *PU
 
 /*
  * M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal.
- * Operations: 112 mul, 85 add, 8 fn.
+ * Operations: 95 mul, 79 add, 8 fn.
  * q[6]: joint positions
  * M[36] (out): 6 x 6, row-major
  */
@@ -143,7 +143,7 @@ void puma560_coriolis_vector(const double *PUMA560_RESTRICT q, const double *PUM
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 560 mul, 359 add, 10 fn.
+ * Operations: 539 mul, 359 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * C[36] (out): 6 x 6, row-major
@@ -177,7 +177,7 @@ void puma560_tip_wrench(const double *PUMA560_RESTRICT q, const double *PUMA560_
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
- * Operations: 422 mul, 305 add, 22 fn; f_tip adds 40 mul, 24 add, 10 fn.
+ * Operations: 405 mul, 299 add, 22 fn; f_tip adds 40 mul, 24 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * tau[6]: joint forces/torques
@@ -188,7 +188,7 @@ void puma560_forward_dynamics(const double *PUMA560_RESTRICT q, const double *PU
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
- * Operations: 1112 mul, 771 add, 10 fn.
+ * Operations: 1108 mul, 771 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * qdd[6]: joint accelerations
@@ -198,7 +198,7 @@ void puma560_inverse_dynamics_derivatives(const double *PUMA560_RESTRICT q, cons
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
- * Operations: 1898 mul, 1398 add, 22 fn.
+ * Operations: 1877 mul, 1392 add, 22 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * tau[6]: joint forces/torques
@@ -208,7 +208,7 @@ void puma560_forward_dynamics_derivatives(const double *PUMA560_RESTRICT q, cons
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 632 mul, 318 add, 10 fn.
+ * Operations: 611 mul, 314 add, 10 fn.
  * q[6]: joint positions
  * B[90] (out): 6 x 15, row-major
  */
@@ -216,7 +216,7 @@ void puma560_coriolis_b(const double *PUMA560_RESTRICT q, double *PUMA560_RESTRI
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
- * Operations: 294 mul, 161 add, 10 fn.
+ * Operations: 293 mul, 161 add, 10 fn.
  * q[6]: joint positions
  * Cc[36] (out): 6 x 6, row-major
  */
@@ -224,7 +224,7 @@ void puma560_centrifugal_c(const double *PUMA560_RESTRICT q, double *PUMA560_RES
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
- * Operations: 94 mul, 52 add, 8 fn.
+ * Operations: 92 mul, 51 add, 8 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * T[1] (out)
@@ -276,6 +276,14 @@ void puma560_forward_kinematics(const double *PUMA560_RESTRICT q, double *PUMA56
 void puma560_link_poses(const double *PUMA560_RESTRICT q, double *PUMA560_RESTRICT T_links);
 
 /*
+ * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
+ * Operations: 61 mul, 30 add, 12 fn.
+ * q[6]: joint positions
+ * T_tips[16] (out): 4 x 4, row-major
+ */
+void puma560_tip_poses(const double *PUMA560_RESTRICT q, double *PUMA560_RESTRICT T_tips);
+
+/*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
  * Operations: 57 mul, 32 add, 10 fn.
  * q[6]: joint positions
@@ -292,6 +300,14 @@ void puma560_jacobian(const double *PUMA560_RESTRICT q, double *PUMA560_RESTRICT
 void puma560_tool_jacobian(const double *PUMA560_RESTRICT q, double *PUMA560_RESTRICT J_tool);
 
 /*
+ * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
+ * Operations: 141 mul, 83 add, 12 fn.
+ * q[6]: joint positions
+ * J_tips[36] (out): 6 x 6, row-major
+ */
+void puma560_tip_jacobians(const double *PUMA560_RESTRICT q, double *PUMA560_RESTRICT J_tips);
+
+/*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
  * Operations: 154 mul, 86 add, 12 fn.
  * q[6]: joint positions
@@ -302,7 +318,7 @@ void puma560_jacobian_dot_qd(const double *PUMA560_RESTRICT q, const double *PUM
 
 /*
  * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
- * Operations: 61 mul, 39 add, 10 fn.
+ * Operations: 58 mul, 36 add, 10 fn.
  * q[6]: joint positions
  * c[3] (out)
  */
@@ -326,7 +342,7 @@ void puma560_centroidal_momentum_matrix(const double *PUMA560_RESTRICT q, double
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
- * Operations: 561 mul, 397 add, 10 fn.
+ * Operations: 544 mul, 391 add, 10 fn.
  * q[6]: joint positions
  * Lambda[36] (out): 6 x 6, row-major
  */
@@ -334,7 +350,7 @@ void puma560_task_inertia(const double *PUMA560_RESTRICT q, double *PUMA560_REST
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction).
- * Operations: 841 mul, 594 add, 12 fn.
+ * Operations: 824 mul, 588 add, 12 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * mu_p[6] (out)

@@ -6,7 +6,7 @@ function T = puma560_kinetic_energy(q, qd)
 %   Each input holds one column per sample (a row vector of 6 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
-%   Operations: 94 mul, 52 add, 8 fn.
+%   Operations: 92 mul, 51 add, 8 fn.
 %
 %   Closed-form rigid-body dynamics of the robot puma560 (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -62,8 +62,7 @@ function T = puma560_kinetic_energy(q, qd)
   x102 = x100 + 0.4318*x37;
   x103 = x101 - 0.4318*x36;
   x104 = c5.*x102 + s5.*x98;
-  x108 = 3.1535422856250004*qd1;
-  x109 = 0.784029968642*(qd1.*qd1) + qd1.*x108;
+  x109 = 3.9375722542670006*(qd1.*qd1);
   x110 = -0.6903913435*qd2 - 0.0070992*x2 - 1.6018612020000005*x1;
   x111 = -0.0070992*x1 - 0.023751*qd2;
   x112 = 1.748114002*qd2 - 0.6903913435*x1 - 0.023751*x2;

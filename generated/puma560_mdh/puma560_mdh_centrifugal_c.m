@@ -5,7 +5,7 @@ function Cc = puma560_mdh_centrifugal_c(q)
 %   Each input holds one column per sample (a row vector of 6 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
-%   Operations: 314 mul, 181 add, 10 fn.
+%   Operations: 313 mul, 181 add, 10 fn.
 %
 %   Closed-form rigid-body dynamics of the robot puma560_mdh (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -184,9 +184,8 @@ function Cc = puma560_mdh_centrifugal_c(q)
   x189 = c2.*x184 + s2.*x183;
   x191 = -x189 - 0.2435*x186;
   x192 = 0.0203*c4;
-  x193 = -0.0203*s4;
   x194 = 0.4331*s5 + c5.*x192;
-  x196 = -0.0028799999999999997*x193 + x129.*x142;
+  x196 = 5.846399999999999e-05*s4 + x129.*x142;
   x197 = 0.0028799999999999997*x194 - x129.*x141;
   x200 = x159 + x196;
   x201 = x160 + x197;

@@ -125,8 +125,8 @@ enum puma560_mdh_base_parameter {
 void puma560_mdh_inverse_dynamics(const double *PUMA560_MDH_RESTRICT q, const double *PUMA560_MDH_RESTRICT qd, const double *PUMA560_MDH_RESTRICT qdd, const double *PUMA560_MDH_RESTRICT f_tip, double *PUMA560_MDH_RESTRICT tau);
 
 /*
- * M(q), column j = tau(q, 0, e_j) without gravity, plus G_r^2 J_m on the diagonal (Craig 6.8).
- * Operations: 141 mul, 92 add, 8 fn.
+ * M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal.
+ * Operations: 118 mul, 97 add, 8 fn.
  * q[6]: joint positions
  * M[36] (out): 6 x 6, row-major
  */
@@ -143,7 +143,7 @@ void puma560_mdh_coriolis_vector(const double *PUMA560_MDH_RESTRICT q, const dou
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 573 mul, 366 add, 10 fn.
+ * Operations: 554 mul, 366 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * C[36] (out): 6 x 6, row-major
@@ -177,7 +177,7 @@ void puma560_mdh_tip_wrench(const double *PUMA560_MDH_RESTRICT q, const double *
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
- * Operations: 435 mul, 299 add, 10 fn; f_tip adds 45 mul, 27 add, 10 fn.
+ * Operations: 412 mul, 304 add, 10 fn; f_tip adds 45 mul, 27 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * tau[6]: joint forces/torques
@@ -188,7 +188,7 @@ void puma560_mdh_forward_dynamics(const double *PUMA560_MDH_RESTRICT q, const do
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
- * Operations: 1151 mul, 788 add, 10 fn.
+ * Operations: 1147 mul, 788 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * qdd[6]: joint accelerations
@@ -198,7 +198,7 @@ void puma560_mdh_inverse_dynamics_derivatives(const double *PUMA560_MDH_RESTRICT
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
- * Operations: 1932 mul, 1406 add, 10 fn.
+ * Operations: 1925 mul, 1416 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * tau[6]: joint forces/torques
@@ -208,7 +208,7 @@ void puma560_mdh_forward_dynamics_derivatives(const double *PUMA560_MDH_RESTRICT
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 653 mul, 332 add, 10 fn.
+ * Operations: 636 mul, 328 add, 10 fn.
  * q[6]: joint positions
  * B[90] (out): 6 x 15, row-major
  */
@@ -216,7 +216,7 @@ void puma560_mdh_coriolis_b(const double *PUMA560_MDH_RESTRICT q, double *PUMA56
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
- * Operations: 314 mul, 181 add, 10 fn.
+ * Operations: 313 mul, 181 add, 10 fn.
  * q[6]: joint positions
  * Cc[36] (out): 6 x 6, row-major
  */
@@ -224,7 +224,7 @@ void puma560_mdh_centrifugal_c(const double *PUMA560_MDH_RESTRICT q, double *PUM
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
- * Operations: 101 mul, 55 add, 8 fn.
+ * Operations: 99 mul, 54 add, 8 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * T[1] (out)
@@ -261,7 +261,7 @@ void puma560_mdh_base_regressor(const double *PUMA560_MDH_RESTRICT q, const doub
 
 /*
  * T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6).
- * Operations: 63 mul, 32 add, 12 fn.
+ * Operations: 61 mul, 30 add, 12 fn.
  * q[6]: joint positions
  * T[16] (out): 4 x 4, row-major
  */
@@ -269,15 +269,23 @@ void puma560_mdh_forward_kinematics(const double *PUMA560_MDH_RESTRICT q, double
 
 /*
  * ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base).
- * Operations: 63 mul, 32 add, 12 fn.
+ * Operations: 63 mul, 30 add, 12 fn.
  * q[6]: joint positions
  * T_links[96] (out): 24 x 4, row-major
  */
 void puma560_mdh_link_poses(const double *PUMA560_MDH_RESTRICT q, double *PUMA560_MDH_RESTRICT T_links);
 
 /*
+ * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
+ * Operations: 61 mul, 30 add, 12 fn.
+ * q[6]: joint positions
+ * T_tips[16] (out): 4 x 4, row-major
+ */
+void puma560_mdh_tip_poses(const double *PUMA560_MDH_RESTRICT q, double *PUMA560_MDH_RESTRICT T_tips);
+
+/*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
- * Operations: 53 mul, 30 add, 10 fn.
+ * Operations: 53 mul, 28 add, 10 fn.
  * q[6]: joint positions
  * J[36] (out): 6 x 6, row-major
  */
@@ -285,11 +293,19 @@ void puma560_mdh_jacobian(const double *PUMA560_MDH_RESTRICT q, double *PUMA560_
 
 /*
  * J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip.
- * Operations: 128 mul, 75 add, 12 fn.
+ * Operations: 128 mul, 73 add, 12 fn.
  * q[6]: joint positions
  * J_tool[36] (out): 6 x 6, row-major
  */
 void puma560_mdh_tool_jacobian(const double *PUMA560_MDH_RESTRICT q, double *PUMA560_MDH_RESTRICT J_tool);
+
+/*
+ * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
+ * Operations: 128 mul, 73 add, 12 fn.
+ * q[6]: joint positions
+ * J_tips[36] (out): 6 x 6, row-major
+ */
+void puma560_mdh_tip_jacobians(const double *PUMA560_MDH_RESTRICT q, double *PUMA560_MDH_RESTRICT J_tips);
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
@@ -302,7 +318,7 @@ void puma560_mdh_jacobian_dot_qd(const double *PUMA560_MDH_RESTRICT q, const dou
 
 /*
  * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
- * Operations: 62 mul, 40 add, 10 fn.
+ * Operations: 57 mul, 35 add, 10 fn.
  * q[6]: joint positions
  * c[3] (out)
  */
@@ -310,7 +326,7 @@ void puma560_mdh_centre_of_mass(const double *PUMA560_MDH_RESTRICT q, double *PU
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
- * Operations: 405 mul, 210 add, 12 fn.
+ * Operations: 389 mul, 195 add, 12 fn.
  * q[6]: joint positions
  * J_c[18] (out): 3 x 6, row-major
  */
@@ -318,7 +334,7 @@ void puma560_mdh_com_jacobian(const double *PUMA560_MDH_RESTRICT q, double *PUMA
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
- * Operations: 857 mul, 550 add, 12 fn.
+ * Operations: 825 mul, 519 add, 12 fn.
  * q[6]: joint positions
  * A_G[36] (out): 6 x 6, row-major
  */
@@ -326,7 +342,7 @@ void puma560_mdh_centroidal_momentum_matrix(const double *PUMA560_MDH_RESTRICT q
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
- * Operations: 578 mul, 396 add, 10 fn.
+ * Operations: 563 mul, 402 add, 10 fn.
  * q[6]: joint positions
  * Lambda[36] (out): 6 x 6, row-major
  */
@@ -334,7 +350,7 @@ void puma560_mdh_task_inertia(const double *PUMA560_MDH_RESTRICT q, double *PUMA
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction).
- * Operations: 864 mul, 597 add, 12 fn.
+ * Operations: 851 mul, 604 add, 12 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * mu_p[6] (out)

@@ -5,7 +5,7 @@ function J = puma560_mdh_jacobian(q)
 %   Each input holds one column per sample (a row vector of 6 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
-%   Operations: 53 mul, 30 add, 10 fn.
+%   Operations: 53 mul, 28 add, 10 fn.
 %
 %   Closed-form rigid-body dynamics of the robot puma560_mdh (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -31,8 +31,6 @@ function J = puma560_mdh_jacobian(q)
   x1 = -c1.*s2;
   x2 = c2.*s1;
   x3 = -s1.*s2;
-  x4 = -0.2435*s1;
-  x5 = 0.2435*c1;
   c3 = cos(q3);
   s3 = sin(q3);
   x6 = c3.*x0 + s3.*x1;
@@ -41,8 +39,8 @@ function J = puma560_mdh_jacobian(q)
   x9 = c3.*x3 - s3.*x2;
   x10 = -c2.*s3 - c3.*s2;
   x11 = s2.*s3 - c2.*c3;
-  x12 = x4 + 0.0934*s1 + 0.4318*x0;
-  x13 = x5 + 0.4318*x2 - 0.0934*c1;
+  x12 = 0.4318*x0 - 0.1501*s1;
+  x13 = 0.1501*c1 + 0.4318*x2;
   x14 = -0.4318*s2;
   c4 = cos(q4);
   s4 = sin(q4);
@@ -60,8 +58,8 @@ function J = puma560_mdh_jacobian(q)
   x25 = c5.*x7 - s5.*x15;
   x27 = c5.*x9 - s5.*x17;
   x29 = c5.*x11 - s5.*x19;
-  x36 = x21 - x4;
-  x37 = x22 - x5;
+  x36 = x21 + 0.2435*s1;
+  x37 = x22 - 0.2435*c1;
   x38 = c1.*x23;
   x39 = s1.*x23;
   x40 = -c1.*x36 - s1.*x37;

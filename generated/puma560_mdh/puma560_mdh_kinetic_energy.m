@@ -6,7 +6,7 @@ function T = puma560_mdh_kinetic_energy(q, qd)
 %   Each input holds one column per sample (a row vector of 6 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
-%   Operations: 101 mul, 55 add, 8 fn.
+%   Operations: 99 mul, 54 add, 8 fn.
 %
 %   Closed-form rigid-body dynamics of the robot puma560_mdh (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -64,8 +64,7 @@ function T = puma560_mdh_kinetic_energy(q, qd)
   x102 = c4.*x99 + s4.*x101;
   x103 = c4.*x101 - s4.*x99;
   x104 = c5.*x102 + s5.*x100;
-  x108 = 3.153482265*qd1;
-  x109 = 1.14076360437411*(qd1.*qd1) + qd1.*x108;
+  x109 = 4.294245869374111*(qd1.*qd1);
   x110 = 0.23391146599999998*qd2 - 0.0070992*x3 - 1.601861202*x2;
   x111 = 0.0016703999999999998*qd2 - 0.0070992*x2;
   x112 = 0.0016703999999999998*x3 + 1.7481140020000001*qd2 + 0.23391146599999998*x2;

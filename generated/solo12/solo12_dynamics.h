@@ -13,13 +13,19 @@
  * All arrays hold doubles. Vectors have SOLO12_DOF = 18 entries in joint order (enum below);
  * an r x c matrix has r*c entries in row-major order, entry (i, j) at index i*c + j (M is
  * 18 x 18; each function's comment gives the size of its result).
- * f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then
- * moment, in the tool frame; pass NULL for free motion.
+ * f_tip has 24 entries, six per tip in tip order (the first six the tool's, on FL_LOWER_LEG; then
+ * FR_FOOT's, on FR_LOWER_LEG; then HL_FOOT's, on HL_LOWER_LEG; then HR_FOOT's, on HR_LOWER_LEG):
+ * each the wrench (fx, fy, fz, nx, ny, nz) the tip exerts on the environment, force then moment,
+ * in the tip's own frame; the torques gain sum_k J_k^T f_k. tip_poses and tip_jacobians stack the
+ * tips in the same order. Pass NULL for free motion.
  * Floating base (Pinocchio's free-flyer): q has nq = 19 entries (base position p_x, p_y, p_z, base
  * quaternion x, y, z, w, then the joints), qd, qdd, tau and the rows and columns of M have nv = 18
  * (base linear then angular velocity, both in the base frame, then the joints; the base rows of
  * tau are the net force and moment on the base). Joint k >= 1 of the joint order is q[k+6] and
- * qd[k+5].
+ * qd[k+5]. C is Pinocchio's computeCoriolisMatrix (the base columns carry 1/2 M (v_b x e_j)); the
+ * base body has ten standard parameters and no drive (rotor, friction) ones; the first pose of
+ * link_poses is the base's; the derivatives' q columns are in the tangent space (nv of them, as
+ * Pinocchio's dtau_dq).
  * SOLO12_NQ = 19 is the size of q, SOLO12_DOF = 18 that of qd, qdd and tau.
  * Outputs must not overlap any input (restrict). No allocation, no state: thread-safe.
  */
@@ -54,18 +60,18 @@ enum solo12_joint {
 
 /*
  * tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler).
- * Operations: 757 mul, 594 add, 24 fn; f_tip adds 38 mul, 26 add, 6 fn.
+ * Operations: 757 mul, 594 add, 24 fn; f_tip adds 152 mul, 122 add, 24 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
  * qd[18]: velocities: base linear, base angular (base frame), joint velocities
  * qdd[18]: accelerations: base linear, base angular (base frame), joint accelerations
- * f_tip[6]: tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame, or NULL for none
+ * f_tip[24]: tip wrenches, 6 per tip in the order tool, FR_FOOT, HL_FOOT, HR_FOOT: each (fx, fy, fz, nx, ny, nz) in its tip's frame, or NULL for none
  * tau[18] (out)
  */
 void solo12_inverse_dynamics(const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, const double *SOLO12_RESTRICT qdd, const double *SOLO12_RESTRICT f_tip, double *SOLO12_RESTRICT tau);
 
 /*
  * M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal.
- * Operations: 496 mul, 351 add, 24 fn.
+ * Operations: 367 mul, 318 add, 24 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
  * M[324] (out): 18 x 18, row-major
  */
@@ -79,6 +85,15 @@ void solo12_mass_matrix(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT
  * V[18] (out)
  */
 void solo12_coriolis_vector(const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT V);
+
+/*
+ * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
+ * Operations: 3036 mul, 2269 add, 24 fn.
+ * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
+ * qd[18]: velocities: base linear, base angular (base frame), joint velocities
+ * C[324] (out): 18 x 18, row-major
+ */
+void solo12_coriolis_matrix(const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT C);
 
 /*
  * G(q) = tau(q, 0, 0) with gravity (Craig 6.8).
@@ -97,21 +112,21 @@ void solo12_gravity_vector(const double *SOLO12_RESTRICT q, double *SOLO12_RESTR
 void solo12_friction(const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT F);
 
 /*
- * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
- * Operations: 38 mul, 26 add, 6 fn.
+ * tau_tip = sum_k J_k(q)^T f_k, the joint torques of the 4 tip wrenches f_tip = (f_1, f_2, f_3, f_4), each (force, moment) in its tip's frame, tips in order tool, FR_FOOT, HL_FOOT, HR_FOOT: tau(q, 0, 0) without gravity, the wrenches on (Craig ch. 5, static forces).
+ * Operations: 152 mul, 122 add, 24 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
- * f_tip[6]: tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame
+ * f_tip[24]: tip wrenches, 6 per tip in the order tool, FR_FOOT, HL_FOOT, HR_FOOT: each (fx, fy, fz, nx, ny, nz) in its tip's frame
  * tau_tip[18] (out)
  */
 void solo12_tip_wrench(const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT f_tip, double *SOLO12_RESTRICT tau_tip);
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
- * Operations: 1921 mul, 1468 add, 24 fn; f_tip adds 38 mul, 26 add, 6 fn.
+ * Operations: 1792 mul, 1435 add, 24 fn; f_tip adds 152 mul, 122 add, 24 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
  * qd[18]: velocities: base linear, base angular (base frame), joint velocities
  * tau[18]: forces: net force, net moment on the base (base frame), joint forces/torques
- * f_tip[6]: tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame, or NULL for none
+ * f_tip[24]: tip wrenches, 6 per tip in the order tool, FR_FOOT, HL_FOOT, HR_FOOT: each (fx, fy, fz, nx, ny, nz) in its tip's frame, or NULL for none
  * qdd[18] (out)
  */
 void solo12_forward_dynamics(const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, const double *SOLO12_RESTRICT tau, const double *SOLO12_RESTRICT f_tip, double *SOLO12_RESTRICT qdd);
@@ -142,6 +157,22 @@ void solo12_potential_energy(const double *SOLO12_RESTRICT q, double *SOLO12_RES
 void solo12_forward_kinematics(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT T);
 
 /*
+ * ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base).
+ * Operations: 240 mul, 144 add, 24 fn.
+ * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
+ * T_links[208] (out): 52 x 4, row-major
+ */
+void solo12_link_poses(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT T_links);
+
+/*
+ * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
+ * Operations: 264 mul, 168 add, 24 fn.
+ * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
+ * T_tips[64] (out): 16 x 4, row-major
+ */
+void solo12_tip_poses(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT T_tips);
+
+/*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
  * Operations: 123 mul, 78 add, 6 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
@@ -156,6 +187,14 @@ void solo12_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT J)
  * J_tool[108] (out): 6 x 18, row-major
  */
 void solo12_tool_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT J_tool);
+
+/*
+ * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
+ * Operations: 768 mul, 528 add, 24 fn.
+ * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
+ * J_tips[432] (out): 24 x 18, row-major
+ */
+void solo12_tip_jacobians(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT J_tips);
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
@@ -176,7 +215,7 @@ void solo12_centre_of_mass(const double *SOLO12_RESTRICT q, double *SOLO12_RESTR
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
- * Operations: 2301 mul, 1350 add, 24 fn.
+ * Operations: 2210 mul, 1270 add, 24 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
  * J_c[54] (out): 3 x 18, row-major
  */
@@ -184,11 +223,28 @@ void solo12_com_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRIC
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
- * Operations: 5529 mul, 3927 add, 24 fn.
+ * Operations: 5333 mul, 3727 add, 24 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
  * A_G[108] (out): 6 x 18, row-major
  */
 void solo12_centroidal_momentum_matrix(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT A_G);
+
+/*
+ * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
+ * Operations: 2772 mul, 2259 add, 24 fn.
+ * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
+ * Lambda[36] (out): 6 x 6, row-major
+ */
+void solo12_task_inertia(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT Lambda);
+
+/*
+ * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction).
+ * Operations: 3839 mul, 3119 add, 24 fn.
+ * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
+ * qd[18]: velocities: base linear, base angular (base frame), joint velocities
+ * mu_p[6] (out)
+ */
+void solo12_task_bias(const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT mu_p);
 
 #ifdef __cplusplus
 }

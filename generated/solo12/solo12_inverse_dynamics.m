@@ -4,16 +4,24 @@ function tau = solo12_inverse_dynamics(q, qd, qdd, f_tip)
 %   q (19 x N): joint positions
 %   qd (18 x N): joint velocities
 %   qdd (18 x N): joint accelerations
-%   f_tip (6 x N): tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame, [] for none
+%   f_tip (24 x N): tip wrenches, 6 per tip in the order tool, FR_FOOT, HL_FOOT, HR_FOOT: each (fx, fy, fz, nx, ny, nz) in its tip's frame, [] for none
 %   Each input holds one column per sample (a row vector of 18 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Floating base (Pinocchio's free-flyer): q has nq = 19 entries (base position p_x, p_y, p_z, base
 %   quaternion x, y, z, w, then the joints), qd, qdd, tau and the rows and columns of M have nv = 18
 %   (base linear then angular velocity, both in the base frame, then the joints; the base rows of
 %   tau are the net force and moment on the base). Joint k >= 1 of the joint order is q[k+6] and
-%   qd[k+5].
+%   qd[k+5]. C is Pinocchio's computeCoriolisMatrix (the base columns carry 1/2 M (v_b x e_j)); the
+%   base body has ten standard parameters and no drive (rotor, friction) ones; the first pose of
+%   link_poses is the base's; the derivatives' q columns are in the tangent space (nv of them, as
+%   Pinocchio's dtau_dq).
+%   f_tip has 24 entries, six per tip in tip order (the first six the tool's, on FL_LOWER_LEG; then
+%   FR_FOOT's, on FR_LOWER_LEG; then HL_FOOT's, on HL_LOWER_LEG; then HR_FOOT's, on HR_LOWER_LEG):
+%   each the wrench (fx, fy, fz, nx, ny, nz) the tip exerts on the environment, force then moment,
+%   in the tip's own frame; the torques gain sum_k J_k^T f_k. tip_poses and tip_jacobians stack the
+%   tips in the same order.
 %   Joint order: root_joint, FL_HAA, FL_HFE, FL_KFE, FR_HAA, FR_HFE, FR_KFE, HL_HAA, HL_HFE, HL_KFE, HR_HAA, HR_HFE, HR_KFE.
-%   Operations: 757 mul, 594 add, 24 fn; f_tip adds 38 mul, 26 add, 6 fn.
+%   Operations: 757 mul, 594 add, 24 fn; f_tip adds 152 mul, 122 add, 24 fn.
 %
 %   Closed-form rigid-body dynamics of the robot solo12 (12 joints on a floating base),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -30,7 +38,7 @@ function tau = solo12_inverse_dynamics(q, qd, qdd, f_tip)
   if nargin < 4 || isempty(f_tip)
     f_tip = [];
   else
-    f_tip = symdyn_samples(f_tip, 6, 'f_tip');
+    f_tip = symdyn_samples(f_tip, 24, 'f_tip');
   end
   N = symdyn_batch([size(q, 2), size(qd, 2), size(qdd, 2)]);
   q4 = q(4, :);

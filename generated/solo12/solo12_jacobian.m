@@ -8,7 +8,15 @@ function J = solo12_jacobian(q)
 %   quaternion x, y, z, w, then the joints), qd, qdd, tau and the rows and columns of M have nv = 18
 %   (base linear then angular velocity, both in the base frame, then the joints; the base rows of
 %   tau are the net force and moment on the base). Joint k >= 1 of the joint order is q[k+6] and
-%   qd[k+5].
+%   qd[k+5]. C is Pinocchio's computeCoriolisMatrix (the base columns carry 1/2 M (v_b x e_j)); the
+%   base body has ten standard parameters and no drive (rotor, friction) ones; the first pose of
+%   link_poses is the base's; the derivatives' q columns are in the tangent space (nv of them, as
+%   Pinocchio's dtau_dq).
+%   f_tip has 24 entries, six per tip in tip order (the first six the tool's, on FL_LOWER_LEG; then
+%   FR_FOOT's, on FR_LOWER_LEG; then HL_FOOT's, on HL_LOWER_LEG; then HR_FOOT's, on HR_LOWER_LEG):
+%   each the wrench (fx, fy, fz, nx, ny, nz) the tip exerts on the environment, force then moment,
+%   in the tip's own frame; the torques gain sum_k J_k^T f_k. tip_poses and tip_jacobians stack the
+%   tips in the same order.
 %   Joint order: root_joint, FL_HAA, FL_HFE, FL_KFE, FR_HAA, FR_HFE, FR_KFE, HL_HAA, HL_HFE, HL_KFE, HR_HAA, HR_HFE, HR_KFE.
 %   Operations: 123 mul, 78 add, 6 fn.
 %

@@ -1,17 +1,25 @@
 function tau_tip = solo12_tip_wrench(q, f_tip)
-%SOLO12_TIP_WRENCH  tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
+%SOLO12_TIP_WRENCH  tau_tip = sum_k J_k(q)^T f_k, the joint torques of the 4 tip wrenches f_tip = (f_1, f_2, f_3, f_4), each (force, moment) in its tip's frame, tips in order tool, FR_FOOT, HL_FOOT, HR_FOOT: tau(q, 0, 0) without gravity, the wrenches on (Craig ch. 5, static forces).
 %   tau_tip = SOLO12_TIP_WRENCH(Q, F_TIP) returns tau_tip, 18 x N.
 %   q (19 x N): joint positions
-%   f_tip (6 x N): tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame
+%   f_tip (24 x N): tip wrenches, 6 per tip in the order tool, FR_FOOT, HL_FOOT, HR_FOOT: each (fx, fy, fz, nx, ny, nz) in its tip's frame
 %   Each input holds one column per sample (a row vector of 18 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Floating base (Pinocchio's free-flyer): q has nq = 19 entries (base position p_x, p_y, p_z, base
 %   quaternion x, y, z, w, then the joints), qd, qdd, tau and the rows and columns of M have nv = 18
 %   (base linear then angular velocity, both in the base frame, then the joints; the base rows of
 %   tau are the net force and moment on the base). Joint k >= 1 of the joint order is q[k+6] and
-%   qd[k+5].
+%   qd[k+5]. C is Pinocchio's computeCoriolisMatrix (the base columns carry 1/2 M (v_b x e_j)); the
+%   base body has ten standard parameters and no drive (rotor, friction) ones; the first pose of
+%   link_poses is the base's; the derivatives' q columns are in the tangent space (nv of them, as
+%   Pinocchio's dtau_dq).
+%   f_tip has 24 entries, six per tip in tip order (the first six the tool's, on FL_LOWER_LEG; then
+%   FR_FOOT's, on FR_LOWER_LEG; then HL_FOOT's, on HL_LOWER_LEG; then HR_FOOT's, on HR_LOWER_LEG):
+%   each the wrench (fx, fy, fz, nx, ny, nz) the tip exerts on the environment, force then moment,
+%   in the tip's own frame; the torques gain sum_k J_k^T f_k. tip_poses and tip_jacobians stack the
+%   tips in the same order.
 %   Joint order: root_joint, FL_HAA, FL_HFE, FL_KFE, FR_HAA, FR_HFE, FR_KFE, HL_HAA, HL_HFE, HL_KFE, HR_HAA, HR_HFE, HR_KFE.
-%   Operations: 38 mul, 26 add, 6 fn.
+%   Operations: 152 mul, 122 add, 24 fn.
 %
 %   Closed-form rigid-body dynamics of the robot solo12 (12 joints on a floating base),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -23,65 +31,173 @@ function tau_tip = solo12_tip_wrench(q, f_tip)
     error('symdyn:arguments', 'solo12_tip_wrench needs 2 arguments (q, f_tip), got %d', nargin);
   end
   q = symdyn_samples(q, 19, 'q');
-  f_tip = symdyn_samples(f_tip, 6, 'f_tip');
+  f_tip = symdyn_samples(f_tip, 24, 'f_tip');
   N = symdyn_batch([size(q, 2), size(f_tip, 2)]);
   q8 = q(8, :);
   q9 = q(9, :);
   q10 = q(10, :);
+  q11 = q(11, :);
+  q12 = q(12, :);
+  q13 = q(13, :);
+  q14 = q(14, :);
+  q15 = q(15, :);
+  q16 = q(16, :);
+  q17 = q(17, :);
+  q18 = q(18, :);
+  q19 = q(19, :);
   f_tip1 = f_tip(1, :);
   f_tip2 = f_tip(2, :);
   f_tip3 = f_tip(3, :);
   f_tip4 = f_tip(4, :);
   f_tip5 = f_tip(5, :);
   f_tip6 = f_tip(6, :);
+  f_tip7 = f_tip(7, :);
+  f_tip8 = f_tip(8, :);
+  f_tip9 = f_tip(9, :);
+  f_tip10 = f_tip(10, :);
+  f_tip11 = f_tip(11, :);
+  f_tip12 = f_tip(12, :);
+  f_tip13 = f_tip(13, :);
+  f_tip14 = f_tip(14, :);
+  f_tip15 = f_tip(15, :);
+  f_tip16 = f_tip(16, :);
+  f_tip17 = f_tip(17, :);
+  f_tip18 = f_tip(18, :);
+  f_tip19 = f_tip(19, :);
+  f_tip20 = f_tip(20, :);
+  f_tip21 = f_tip(21, :);
+  f_tip22 = f_tip(22, :);
+  f_tip23 = f_tip(23, :);
+  f_tip24 = f_tip(24, :);
   c8 = cos(q8);
   s8 = sin(q8);
   c9 = cos(q9);
   s9 = sin(q9);
   c10 = cos(q10);
   s10 = sin(q10);
+  c11 = cos(q11);
+  s11 = sin(q11);
+  c12 = cos(q12);
+  s12 = sin(q12);
+  c13 = cos(q13);
+  s13 = sin(q13);
+  c14 = cos(q14);
+  s14 = sin(q14);
+  c15 = cos(q15);
+  s15 = sin(q15);
+  c16 = cos(q16);
+  s16 = sin(q16);
+  c17 = cos(q17);
+  s17 = sin(q17);
+  c18 = cos(q18);
+  s18 = sin(q18);
+  c19 = cos(q19);
+  s19 = sin(q19);
   x9 = f_tip4 + 0.008*f_tip3 + 0.16*f_tip2;
   x10 = f_tip5 - 0.16*f_tip1;
   x11 = f_tip6 - 0.008*f_tip1;
-  x12 = c10.*f_tip1 + f_tip3.*s10;
-  x13 = c10.*f_tip3 - f_tip1.*s10;
-  x14 = c10.*x9 + s10.*x11;
-  x15 = c10.*x11 - s10.*x9;
-  x16 = x14 + 0.03745*x13 + 0.16*f_tip2;
-  x17 = x10 - 0.16*x12;
-  x18 = x15 - 0.03745*x12;
-  x19 = c9.*x12 + s9.*x13;
-  x20 = c9.*x13 - s9.*x12;
-  x21 = c9.*x16 + s9.*x18;
-  x22 = c9.*x18 - s9.*x16;
-  x23 = x21 + 0.014*x20;
-  x24 = x22 - 0.014*x19;
-  x25 = c8.*f_tip2 - s8.*x20;
-  x26 = c8.*x20 + f_tip2.*s8;
-  x27 = c8.*x17 - s8.*x24;
-  x28 = c8.*x24 + s8.*x17;
-  x29 = x23 + 0.0875*x26;
-  x30 = x27 - 0.1946*x26;
-  x31 = x28 + 0.1946*x25 - 0.0875*x19;
+  x12 = f_tip10 + 0.16*f_tip8 - 0.008*f_tip9;
+  x13 = f_tip11 - 0.16*f_tip7;
+  x14 = f_tip12 + 0.008*f_tip7;
+  x15 = f_tip16 + 0.008*f_tip15 + 0.16*f_tip14;
+  x16 = f_tip17 - 0.16*f_tip13;
+  x17 = f_tip18 - 0.008*f_tip13;
+  x18 = f_tip22 + 0.16*f_tip20 - 0.008*f_tip21;
+  x19 = f_tip23 - 0.16*f_tip19;
+  x20 = f_tip24 + 0.008*f_tip19;
+  x21 = c19.*f_tip19 + f_tip21.*s19;
+  x22 = c19.*f_tip21 - f_tip19.*s19;
+  x23 = c19.*x18 + s19.*x20;
+  x24 = c19.*x20 - s19.*x18;
+  x25 = x23 + 0.16*f_tip20 - 0.03745*x22;
+  x26 = x19 - 0.16*x21;
+  x27 = x24 + 0.03745*x21;
+  x28 = c18.*x21 + s18.*x22;
+  x29 = c18.*x22 - s18.*x21;
+  x30 = c18.*x25 + s18.*x27;
+  x31 = c18.*x27 - s18.*x25;
+  x32 = x30 - 0.014*x29;
+  x33 = x31 + 0.014*x28;
+  x34 = c17.*f_tip20 - s17.*x29;
+  x35 = c17.*x29 + f_tip20.*s17;
+  x36 = c17.*x26 - s17.*x33;
+  x37 = c17.*x33 + s17.*x26;
+  x38 = c16.*f_tip13 + f_tip15.*s16;
+  x39 = c16.*f_tip15 - f_tip13.*s16;
+  x40 = c16.*x15 + s16.*x17;
+  x41 = c16.*x17 - s16.*x15;
+  x42 = x40 + 0.03745*x39 + 0.16*f_tip14;
+  x43 = x16 - 0.16*x38;
+  x44 = x41 - 0.03745*x38;
+  x45 = c15.*x38 + s15.*x39;
+  x46 = c15.*x39 - s15.*x38;
+  x47 = c15.*x42 + s15.*x44;
+  x48 = c15.*x44 - s15.*x42;
+  x49 = x47 + 0.014*x46;
+  x50 = x48 - 0.014*x45;
+  x51 = c14.*f_tip14 - s14.*x46;
+  x52 = c14.*x46 + f_tip14.*s14;
+  x53 = c14.*x43 - s14.*x50;
+  x54 = c14.*x50 + s14.*x43;
+  x55 = c13.*f_tip7 + f_tip9.*s13;
+  x56 = c13.*f_tip9 - f_tip7.*s13;
+  x57 = c13.*x12 + s13.*x14;
+  x58 = c13.*x14 - s13.*x12;
+  x59 = x57 + 0.16*f_tip8 - 0.03745*x56;
+  x60 = x13 - 0.16*x55;
+  x61 = x58 + 0.03745*x55;
+  x62 = c12.*x55 + s12.*x56;
+  x63 = c12.*x56 - s12.*x55;
+  x64 = c12.*x59 + s12.*x61;
+  x65 = c12.*x61 - s12.*x59;
+  x66 = x64 - 0.014*x63;
+  x67 = x65 + 0.014*x62;
+  x68 = c11.*f_tip8 - s11.*x63;
+  x69 = c11.*x63 + f_tip8.*s11;
+  x70 = c11.*x60 - s11.*x67;
+  x71 = c11.*x67 + s11.*x60;
+  x72 = c10.*f_tip1 + f_tip3.*s10;
+  x73 = c10.*f_tip3 - f_tip1.*s10;
+  x74 = c10.*x9 + s10.*x11;
+  x75 = c10.*x11 - s10.*x9;
+  x76 = x74 + 0.03745*x73 + 0.16*f_tip2;
+  x77 = x10 - 0.16*x72;
+  x78 = x75 - 0.03745*x72;
+  x79 = c9.*x72 + s9.*x73;
+  x80 = c9.*x73 - s9.*x72;
+  x81 = c9.*x76 + s9.*x78;
+  x82 = c9.*x78 - s9.*x76;
+  x83 = x81 + 0.014*x80;
+  x84 = x82 - 0.014*x79;
+  x85 = c8.*f_tip2 - s8.*x80;
+  x86 = c8.*x80 + f_tip2.*s8;
+  x87 = c8.*x77 - s8.*x84;
+  x88 = c8.*x84 + s8.*x77;
+  x89 = x28 + x45 + x62 + x79;
+  x90 = x34 + x51 + x68 + x85;
+  x91 = x35 + x52 + x69 + x86;
+  x92 = x32 + x49 + x66 + x83 + 0.0875*x52 + 0.0875*x86 - 0.0875*x35 - 0.0875*x69;
+  x93 = x36 + x53 + x70 + x87 + 0.1946*x35 + 0.1946*x52 - 0.1946*x69 - 0.1946*x86;
+  x94 = x37 + x54 + x71 + x88 + 0.1946*x68 + 0.1946*x85 + 0.0875*x28 + 0.0875*x62 - 0.1946*x34 - 0.1946*x51 - 0.0875*x45 - 0.0875*x79;
   tau_tip = zeros(18, N);
-  tau_tip(1, :) = x19;
-  tau_tip(2, :) = x25;
-  tau_tip(3, :) = x26;
-  tau_tip(4, :) = x29;
-  tau_tip(5, :) = x30;
-  tau_tip(6, :) = x31;
-  tau_tip(7, :) = x23;
-  tau_tip(8, :) = x17;
+  tau_tip(1, :) = x89;
+  tau_tip(2, :) = x90;
+  tau_tip(3, :) = x91;
+  tau_tip(4, :) = x92;
+  tau_tip(5, :) = x93;
+  tau_tip(6, :) = x94;
+  tau_tip(7, :) = x83;
+  tau_tip(8, :) = x77;
   tau_tip(9, :) = x10;
-  tau_tip(10, :) = 0;
-  tau_tip(11, :) = 0;
-  tau_tip(12, :) = 0;
-  tau_tip(13, :) = 0;
-  tau_tip(14, :) = 0;
-  tau_tip(15, :) = 0;
-  tau_tip(16, :) = 0;
-  tau_tip(17, :) = 0;
-  tau_tip(18, :) = 0;
+  tau_tip(10, :) = x66;
+  tau_tip(11, :) = x60;
+  tau_tip(12, :) = x13;
+  tau_tip(13, :) = x49;
+  tau_tip(14, :) = x43;
+  tau_tip(15, :) = x16;
+  tau_tip(16, :) = x32;
+  tau_tip(17, :) = x26;
+  tau_tip(18, :) = x19;
 end
 
 function x = symdyn_samples(x, n, name)

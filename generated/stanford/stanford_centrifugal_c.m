@@ -5,7 +5,7 @@ function Cc = stanford_centrifugal_c(q)
 %   Each input holds one column per sample (a row vector of 6 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
-%   Operations: 237 mul, 127 add, 8 fn.
+%   Operations: 235 mul, 125 add, 8 fn.
 %
 %   Closed-form rigid-body dynamics of the robot stanford (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -32,17 +32,16 @@ function Cc = stanford_centrifugal_c(q)
   x5 = c2.*x4;
   x6 = -q3.*x1;
   x7 = -q3.*x2;
-  x8 = 0.154*x3;
-  x9 = 0.13134099999999999*x3 - 6.470000000000001*x8;
+  x9 = -0.8650390000000001*x3;
   x10 = 27.49911*x1 + 6.470000000000001*x6;
   x11 = -27.49911*x2 - 6.470000000000001*x7;
   x12 = 0.558231933*c2;
   x13 = -179.16899559229998*s2;
   x14 = 0.008666222299989517*c2;
   x15 = 27.49911*x6 - c2.*x13 - s2.*x14;
-  x16 = 27.49911*x8 + 0.13134099999999999*x7 + c2.*x12;
+  x16 = 0.13134099999999999*x7 + 4.23486294*x3 + c2.*x12;
   x17 = 0.13134099999999999*x6 + s2.*x12;
-  x18 = -x8 + 0.0203*x3;
+  x18 = -0.13369999999999999*x3;
   c4 = cos(q4);
   s4 = sin(q4);
   x19 = -s2.*s4;

@@ -5,7 +5,7 @@ function J_c = stanford_com_jacobian(q)
 %   Each input holds one column per sample (a row vector of 6 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
-%   Operations: 372 mul, 197 add, 10 fn.
+%   Operations: 360 mul, 188 add, 10 fn.
 %
 %   Closed-form rigid-body dynamics of the robot stanford (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -56,11 +56,9 @@ function J_c = stanford_com_jacobian(q)
   x24 = c6.*x10 - s6.*x17;
   x25 = c6.*x19 + s6.*x12;
   x26 = c6.*x12 - s6.*x19;
-  x62 = -0.154*c2;
-  x63 = 0.154*s2;
   x64 = q3.*s2;
-  x65 = x62 + 0.0203*c2;
-  x66 = -x63 + 0.0203*s2;
+  x65 = -0.13369999999999999*c2;
+  x66 = -0.13369999999999999*s2;
   x67 = s4.*x65 - c4.*x64;
   x68 = c4.*x65 + s4.*x64;
   x69 = c5.*x67 - s5.*x66;
@@ -71,9 +69,9 @@ function J_c = stanford_com_jacobian(q)
   x74 = 1.0265449999999998*s1;
   x77 = 4.509*c2.*x0 - 4.509*s2.*x1;
   x78 = 4.509*c2.*x2 - 4.509*s2.*x3;
-  x82 = s1.*(27.39975*s2 - 4.25*x64) + x0.*(4.25*x62 + 0.08627499999999999*c2) - x1.*(0.08627499999999999*s2 - 4.25*x63);
-  x83 = x2.*(4.25*x62 + 0.08627499999999999*c2) - c1.*(27.39975*s2 - 4.25*x64) - x3.*(0.08627499999999999*s2 - 4.25*x63);
-  x84 = c2.*(0.08627499999999999*s2 - 4.25*x63) - s2.*(4.25*x62 + 0.08627499999999999*c2);
+  x82 = s1.*(27.39975*s2 - 4.25*x64) + 0.568225*s2.*x1 - 0.568225*c2.*x0;
+  x83 = -c1.*(27.39975*s2 - 4.25*x64) + 0.568225*s2.*x3 - 0.568225*c2.*x2;
+  x84 = 0;
   x88 = x7.*(1.08*x67 + 0.058320000000000004*c2 - 0.09936*x12) + x8.*(1.08*x68 + 0.09936*x11) - x1.*(1.08*x66 - 0.058320000000000004*x11);
   x89 = x10.*(1.08*x68 + 0.09936*x11) + x9.*(1.08*x67 + 0.058320000000000004*c2 - 0.09936*x12) - x3.*(1.08*x66 - 0.058320000000000004*x11);
   x90 = c2.*(1.08*x66 - 0.058320000000000004*x11) + x11.*(1.08*x67 + 0.058320000000000004*c2 - 0.09936*x12) + x12.*(1.08*x68 + 0.09936*x11);

@@ -123,7 +123,7 @@ void stanford_inverse_dynamics(const double *STANFORD_RESTRICT q, const double *
 
 /*
  * M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal.
- * Operations: 85 mul, 69 add, 6 fn.
+ * Operations: 76 mul, 65 add, 6 fn.
  * q[6]: joint positions
  * M[36] (out): 6 x 6, row-major
  */
@@ -140,7 +140,7 @@ void stanford_coriolis_vector(const double *STANFORD_RESTRICT q, const double *S
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 492 mul, 311 add, 8 fn.
+ * Operations: 478 mul, 309 add, 8 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * C[36] (out): 6 x 6, row-major
@@ -174,7 +174,7 @@ void stanford_tip_wrench(const double *STANFORD_RESTRICT q, const double *STANFO
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
- * Operations: 344 mul, 251 add, 8 fn; f_tip adds 32 mul, 19 add, 8 fn.
+ * Operations: 335 mul, 247 add, 8 fn; f_tip adds 32 mul, 19 add, 8 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * tau[6]: joint forces/torques
@@ -185,7 +185,7 @@ void stanford_forward_dynamics(const double *STANFORD_RESTRICT q, const double *
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
- * Operations: 909 mul, 647 add, 8 fn.
+ * Operations: 905 mul, 643 add, 8 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * qdd[6]: joint accelerations
@@ -195,7 +195,7 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
- * Operations: 1656 mul, 1253 add, 8 fn.
+ * Operations: 1643 mul, 1245 add, 8 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * tau[6]: joint forces/torques
@@ -205,7 +205,7 @@ void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 504 mul, 249 add, 8 fn.
+ * Operations: 490 mul, 243 add, 8 fn.
  * q[6]: joint positions
  * B[90] (out): 6 x 15, row-major
  */
@@ -213,7 +213,7 @@ void stanford_coriolis_b(const double *STANFORD_RESTRICT q, double *STANFORD_RES
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
- * Operations: 237 mul, 127 add, 8 fn.
+ * Operations: 235 mul, 125 add, 8 fn.
  * q[6]: joint positions
  * Cc[36] (out): 6 x 6, row-major
  */
@@ -221,7 +221,7 @@ void stanford_centrifugal_c(const double *STANFORD_RESTRICT q, double *STANFORD_
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
- * Operations: 92 mul, 47 add, 6 fn.
+ * Operations: 88 mul, 45 add, 6 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * T[1] (out)
@@ -238,7 +238,7 @@ void stanford_potential_energy(const double *STANFORD_RESTRICT q, double *STANFO
 
 /*
  * Y(q, qd, qdd) with tau = Y pi, linear in the 14 standard parameters per joint (XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo; Khalil & Dombre 14.2).
- * Operations: 601 mul, 338 add, 20 fn.
+ * Operations: 594 mul, 331 add, 20 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * qdd[6]: joint accelerations
@@ -273,6 +273,14 @@ void stanford_forward_kinematics(const double *STANFORD_RESTRICT q, double *STAN
 void stanford_link_poses(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT T_links);
 
 /*
+ * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
+ * Operations: 45 mul, 21 add, 10 fn.
+ * q[6]: joint positions
+ * T_tips[16] (out): 4 x 4, row-major
+ */
+void stanford_tip_poses(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT T_tips);
+
+/*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
  * Operations: 31 mul, 14 add, 8 fn.
  * q[6]: joint positions
@@ -287,6 +295,14 @@ void stanford_jacobian(const double *STANFORD_RESTRICT q, double *STANFORD_RESTR
  * J_tool[36] (out): 6 x 6, row-major
  */
 void stanford_tool_jacobian(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT J_tool);
+
+/*
+ * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
+ * Operations: 97 mul, 53 add, 10 fn.
+ * q[6]: joint positions
+ * J_tips[36] (out): 6 x 6, row-major
+ */
+void stanford_tip_jacobians(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT J_tips);
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
@@ -307,7 +323,7 @@ void stanford_centre_of_mass(const double *STANFORD_RESTRICT q, double *STANFORD
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
- * Operations: 372 mul, 197 add, 10 fn.
+ * Operations: 360 mul, 188 add, 10 fn.
  * q[6]: joint positions
  * J_c[18] (out): 3 x 6, row-major
  */
@@ -315,7 +331,7 @@ void stanford_com_jacobian(const double *STANFORD_RESTRICT q, double *STANFORD_R
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
- * Operations: 816 mul, 552 add, 10 fn.
+ * Operations: 796 mul, 535 add, 10 fn.
  * q[6]: joint positions
  * A_G[36] (out): 6 x 6, row-major
  */
@@ -323,7 +339,7 @@ void stanford_centroidal_momentum_matrix(const double *STANFORD_RESTRICT q, doub
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
- * Operations: 508 mul, 357 add, 8 fn.
+ * Operations: 499 mul, 353 add, 8 fn.
  * q[6]: joint positions
  * Lambda[36] (out): 6 x 6, row-major
  */
@@ -331,7 +347,7 @@ void stanford_task_inertia(const double *STANFORD_RESTRICT q, double *STANFORD_R
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction).
- * Operations: 761 mul, 537 add, 10 fn.
+ * Operations: 752 mul, 533 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * mu_p[6] (out)

@@ -7,7 +7,7 @@ function dtau_dx = stanford_inverse_dynamics_derivatives(q, qd, qdd)
 %   Each input holds one column per sample (a row vector of 6 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
-%   Operations: 909 mul, 647 add, 8 fn.
+%   Operations: 905 mul, 643 add, 8 fn.
 %
 %   Closed-form rigid-body dynamics of the robot stanford (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -158,13 +158,11 @@ function dtau_dx = stanford_inverse_dynamics_derivatives(q, qd, qdd)
   x151 = x141 + x44 + 0.0203*x143;
   x152 = x150 + x27 + 0.154*x148 + q3.*x146;
   x153 = x28 - x151 + 0.154*x147;
-  x0 = -0.154*s2;
-  x1 = -0.154*c2;
   x2 = -q3.*s2;
-  x3 = x1 + 0.0203*c2;
+  x3 = -0.13369999999999999*c2;
   x4 = -c4.*s2;
   x5 = -s2.*s4;
-  x6 = x0 + 0.0203*s2;
+  x6 = -0.13369999999999999*s2;
   x18 = c4.*x3 - s4.*x2;
   x19 = c4.*x2 + s4.*x3;
   x22 = -c2.*c5 - s5.*x5;
@@ -221,8 +219,8 @@ function dtau_dx = stanford_inverse_dynamics_derivatives(q, qd, qdd)
   x185 = -qd2.*s2;
   x186 = -c2.*qd2;
   x187 = s2.*x9 - c2.*x8;
-  x188 = x182 + 0.13134099999999999*s2 + 6.470000000000001*x0;
-  x189 = x183 + 0.13134099999999999*c2 + 6.470000000000001*x1;
+  x188 = x182 - 0.8650390000000001*s2;
+  x189 = x183 - 0.8650390000000001*c2;
   x190 = 2*qd3;
   x191 = 2*qd2;
   x192 = x184 + 27.49911*s2 + 6.470000000000001*x2;
@@ -230,10 +228,10 @@ function dtau_dx = stanford_inverse_dynamics_derivatives(q, qd, qdd)
   x194 = 0.0203*x184 + 0.13134099999999999*x2 - 0.154*x192;
   x195 = -2*x9;
   x196 = -27.49911*x2 + q3.*x192;
-  x197 = -27.49911*x0 + q3.*x188;
-  x198 = 0.0203*x182 + 0.13134099999999999*x0 - 0.154*x188;
-  x199 = 0.154*x189 - 0.0203*x183 - 0.13134099999999999*x1;
-  x200 = 27.49911*x1 - q3.*x189;
+  x197 = 4.23486294*s2 + q3.*x188;
+  x198 = 0.0203*x182 - 0.154*x188 - 0.020226513999999998*s2;
+  x199 = 0.154*x189 + 0.020226513999999998*c2 - 0.0203*x183;
+  x200 = -4.23486294*c2 - q3.*x189;
   x201 = x199 - x172 - 0.008666222299989517*c2;
   x202 = x196 - x198 - 179.1769955923*s2 + c4.*x173 + s4.*x174;
   x203 = -x175 - 0.008666222299989517*x185 - 0.558231933*x187 + qd2.*x196 + qd2.*x198 + qd2.*x202 + s2.*x39 + x194.*x195 + x200.*x8 - s2.*x26;

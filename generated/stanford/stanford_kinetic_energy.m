@@ -6,7 +6,7 @@ function T = stanford_kinetic_energy(q, qd)
 %   Each input holds one column per sample (a row vector of 6 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
-%   Operations: 92 mul, 47 add, 6 fn.
+%   Operations: 88 mul, 45 add, 6 fn.
 %
 %   Closed-form rigid-body dynamics of the robot stanford (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -54,11 +54,9 @@ function T = stanford_kinetic_energy(q, qd)
   x81 = s4.*x79 - c4.*x77;
   x82 = c4.*x79 + s4.*x77;
   x83 = c5.*x81 - s5.*x80;
-  x88 = 4.5265332225*qd1;
-  x89 = 0.953*(qd1.*qd1) + qd1.*x88;
+  x89 = 5.479533222500001*(qd1.*qd1);
   x90 = 0.008000000000000007*x1;
-  x91 = 0.018*qd2;
-  x92 = 2.193*(qd2.*qd2) + qd2.*x91 + x1.*x90;
+  x92 = 2.211*(qd2.*qd2) + x1.*x90;
   x93 = -179.16632936999997*qd2 - 0.558231933*x2;
   x94 = 179.16899559229998*x1;
   x95 = -0.008666222299989517*x2 - 0.558231933*qd2;

@@ -7,7 +7,7 @@ function Y = stanford_regressor(q, qd, qdd)
 %   Each input holds one column per sample (a row vector of 6 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
-%   Operations: 601 mul, 338 add, 20 fn.
+%   Operations: 594 mul, 331 add, 20 fn.
 %
 %   Closed-form rigid-body dynamics of the robot stanford (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -212,15 +212,12 @@ function Y = stanford_regressor(q, qd, qdd)
   x213 = -c4.*x32 - s4.*x31;
   x214 = c4.*x31 - s4.*x32;
   x215 = x214 - 0.0203*x45;
-  x216 = 0.0203*x212;
   x217 = x215 + 0.154*x45 + q3.*x211;
-  x218 = -x216 + 0.154*x212;
+  x218 = 0.13369999999999999*x212;
   x219 = -x213 + q3.*x212;
   x223 = c2.*x218 + s2.*x217;
-  x226 = -0.0203*x26;
-  x227 = -0.0203*x213;
-  x228 = x226 + 0.154*x26 + q3.*x214;
-  x229 = -x227 - 0.154*x213;
+  x228 = 0.13369999999999999*x26 + q3.*x214;
+  x229 = -0.13369999999999999*x213;
   x230 = -q3.*x213;
   x234 = c2.*x229 + s2.*x228;
   x237 = sign(qd4);
@@ -303,10 +300,8 @@ function Y = stanford_regressor(q, qd, qdd)
   x333 = c2.*x328 + s2.*x327;
   x336 = c4.*x320 - s4.*x32;
   x337 = c4.*x32 + s4.*x320;
-  x338 = -0.0203*x319;
-  x339 = 0.0203*x337;
-  x340 = x338 + 0.154*x319 + q3.*x336;
-  x341 = -x339 + 0.154*x337;
+  x340 = 0.13369999999999999*x319 + q3.*x336;
+  x341 = 0.13369999999999999*x337;
   x342 = q3.*x337;
   x346 = c2.*x341 + s2.*x340;
   x349 = sign(qd5);
@@ -415,10 +410,8 @@ function Y = stanford_regressor(q, qd, qdd)
   x473 = c5.*x51 + s5.*x452;
   x474 = c4.*x472 + s4.*x451;
   x475 = s4.*x472 - c4.*x451;
-  x476 = 0.0203*x473;
-  x477 = 0.0203*x475;
-  x478 = x476 - 0.154*x473 + q3.*x474;
-  x479 = -x477 + 0.154*x475;
+  x478 = -0.13369999999999999*x473 + q3.*x474;
+  x479 = 0.13369999999999999*x475;
   x480 = q3.*x475;
   x484 = c2.*x479 + s2.*x478;
   x487 = sign(qd6);

@@ -5,7 +5,7 @@ function Cc = ur5_centrifugal_c(q)
 %   Each input holds one column per sample (a row vector of 6 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
-%   Operations: 244 mul, 135 add, 10 fn.
+%   Operations: 242 mul, 135 add, 10 fn.
 %
 %   Closed-form rigid-body dynamics of the robot ur5 (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -168,10 +168,9 @@ function Cc = ur5_centrifugal_c(q)
   x177 = x170 - 0.425*x172;
   x181 = c2.*x176 + s2.*x173;
   x184 = 0.39225*c4;
-  x185 = -0.39225*s4;
   x186 = 0.150887345*x184;
   x187 = c5.*x184;
-  x189 = -0.0351648539*x185 + c5.*x135;
+  x189 = 0.013793413942275*s4 + c5.*x135;
   x190 = -0.0351648539*x187 - c5.*x134;
   x194 = x153 + x189;
   x195 = x190 - x154;
@@ -208,19 +207,18 @@ function Cc = ur5_centrifugal_c(q)
   x235 = x229 - 0.425*x231;
   x239 = c2.*x234 + s2.*x232;
   x246 = 0.0351648539*s5;
-  x247 = -0.0351648539*c5;
   x248 = 0.0032925001936350007*s5;
   x249 = 0.10915*x246;
   x250 = c4.*x246;
   x251 = s4.*x246;
   x252 = -c4.*x135 - s4.*x249;
   x253 = c4.*x249 - s4.*x135;
-  x254 = x253 + 0.39225*x247;
+  x254 = x253 - 0.013793413942275*c5;
   x255 = x248 - 0.39225*x251;
   x257 = c3.*x251 + s3.*x250;
   x258 = c3.*x252 - s3.*x254;
   x259 = c3.*x254 + s3.*x252;
-  x260 = x259 + 0.425*x247;
+  x260 = x259 - 0.0149450629075*c5;
   x261 = x255 - 0.425*x257;
   x265 = c2.*x260 + s2.*x258;
   Cc = zeros(6, 6, N);

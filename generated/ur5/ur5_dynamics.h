@@ -126,7 +126,7 @@ void ur5_inverse_dynamics(const double *UR5_RESTRICT q, const double *UR5_RESTRI
 
 /*
  * M(q), column j = tau(q, 0, e_j) without gravity, plus G_r^2 J_m on the diagonal (Craig 6.8).
- * Operations: 103 mul, 63 add, 8 fn.
+ * Operations: 101 mul, 63 add, 8 fn.
  * q[6]: joint positions
  * M[36] (out): 6 x 6, row-major
  */
@@ -143,7 +143,7 @@ void ur5_coriolis_vector(const double *UR5_RESTRICT q, const double *UR5_RESTRIC
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 463 mul, 295 add, 10 fn.
+ * Operations: 447 mul, 291 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * C[36] (out): 6 x 6, row-major
@@ -177,7 +177,7 @@ void ur5_tip_wrench(const double *UR5_RESTRICT q, const double *UR5_RESTRICT f_t
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
- * Operations: 372 mul, 249 add, 10 fn; f_tip adds 42 mul, 26 add, 10 fn.
+ * Operations: 370 mul, 249 add, 10 fn; f_tip adds 42 mul, 26 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * tau[6]: joint forces/torques
@@ -188,7 +188,7 @@ void ur5_forward_dynamics(const double *UR5_RESTRICT q, const double *UR5_RESTRI
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
- * Operations: 947 mul, 653 add, 10 fn.
+ * Operations: 941 mul, 653 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * qdd[6]: joint accelerations
@@ -198,7 +198,7 @@ void ur5_inverse_dynamics_derivatives(const double *UR5_RESTRICT q, const double
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
- * Operations: 1670 mul, 1225 add, 10 fn.
+ * Operations: 1662 mul, 1225 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * tau[6]: joint forces/torques
@@ -208,7 +208,7 @@ void ur5_forward_dynamics_derivatives(const double *UR5_RESTRICT q, const double
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 398 mul, 199 add, 10 fn.
+ * Operations: 387 mul, 195 add, 10 fn.
  * q[6]: joint positions
  * B[90] (out): 6 x 15, row-major
  */
@@ -216,7 +216,7 @@ void ur5_coriolis_b(const double *UR5_RESTRICT q, double *UR5_RESTRICT B);
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
- * Operations: 244 mul, 135 add, 10 fn.
+ * Operations: 242 mul, 135 add, 10 fn.
  * q[6]: joint positions
  * Cc[36] (out): 6 x 6, row-major
  */
@@ -276,6 +276,14 @@ void ur5_forward_kinematics(const double *UR5_RESTRICT q, double *UR5_RESTRICT T
 void ur5_link_poses(const double *UR5_RESTRICT q, double *UR5_RESTRICT T_links);
 
 /*
+ * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
+ * Operations: 64 mul, 34 add, 12 fn.
+ * q[6]: joint positions
+ * T_tips[16] (out): 4 x 4, row-major
+ */
+void ur5_tip_poses(const double *UR5_RESTRICT q, double *UR5_RESTRICT T_tips);
+
+/*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
  * Operations: 71 mul, 47 add, 10 fn.
  * q[6]: joint positions
@@ -292,6 +300,14 @@ void ur5_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J);
 void ur5_tool_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_tool);
 
 /*
+ * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
+ * Operations: 163 mul, 103 add, 12 fn.
+ * q[6]: joint positions
+ * J_tips[36] (out): 6 x 6, row-major
+ */
+void ur5_tip_jacobians(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_tips);
+
+/*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
  * Operations: 161 mul, 93 add, 12 fn.
  * q[6]: joint positions
@@ -302,7 +318,7 @@ void ur5_jacobian_dot_qd(const double *UR5_RESTRICT q, const double *UR5_RESTRIC
 
 /*
  * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
- * Operations: 69 mul, 46 add, 10 fn.
+ * Operations: 67 mul, 44 add, 10 fn.
  * q[6]: joint positions
  * c[3] (out)
  */
@@ -310,7 +326,7 @@ void ur5_centre_of_mass(const double *UR5_RESTRICT q, double *UR5_RESTRICT c);
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
- * Operations: 409 mul, 220 add, 12 fn.
+ * Operations: 408 mul, 220 add, 12 fn.
  * q[6]: joint positions
  * J_c[18] (out): 3 x 6, row-major
  */
@@ -318,7 +334,7 @@ void ur5_com_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_c);
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
- * Operations: 912 mul, 606 add, 12 fn.
+ * Operations: 911 mul, 606 add, 12 fn.
  * q[6]: joint positions
  * A_G[36] (out): 6 x 6, row-major
  */
@@ -326,7 +342,7 @@ void ur5_centroidal_momentum_matrix(const double *UR5_RESTRICT q, double *UR5_RE
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
- * Operations: 557 mul, 392 add, 10 fn.
+ * Operations: 555 mul, 392 add, 10 fn.
  * q[6]: joint positions
  * Lambda[36] (out): 6 x 6, row-major
  */
@@ -334,7 +350,7 @@ void ur5_task_inertia(const double *UR5_RESTRICT q, double *UR5_RESTRICT Lambda)
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction).
- * Operations: 833 mul, 584 add, 12 fn.
+ * Operations: 831 mul, 584 add, 12 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * mu_p[6] (out)

@@ -5,7 +5,7 @@ function M = ur5_mass_matrix(q)
 %   Each input holds one column per sample (a row vector of 6 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
-%   Operations: 103 mul, 63 add, 8 fn.
+%   Operations: 101 mul, 63 add, 8 fn.
 %
 %   Closed-form rigid-body dynamics of the robot ur5 (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -44,7 +44,6 @@ function M = ur5_mass_matrix(q)
   x14 = 0.12369069666264998*x11 - 0.150887345*x10;
   x15 = 0.01643350047875*x12;
   x16 = 0.10915*x12;
-  x17 = -0.10915*x11;
   c5 = cos(q5);
   s5 = sin(q5);
   x18 = c5.*x11;
@@ -52,7 +51,7 @@ function M = ur5_mass_matrix(q)
   x20 = c5.*x16 + s5.*x10;
   x22 = 0.0351648539*x12;
   x23 = 0.0351648539*x18;
-  x24 = 0.018699048429239917*x18 - 0.0351648539*x17;
+  x24 = 0.018699048429239917*x18 + 0.003838243803185*x11;
   x25 = 0.0032925001936350007*x12;
   x26 = -0.0032925001936350007*x19 - 0.23811904842923992*x12 - 0.0351648539*x20;
   x33 = 0.033822*x19;
@@ -102,10 +101,9 @@ function M = ur5_mass_matrix(q)
   x99 = c3.*x95 + s3.*x91;
   x104 = 1.4911121446599997 + x97 - 0.425*x99;
   x110 = -0.39225*s4;
-  x111 = -0.39225*c4;
   x112 = 0.34311069666265004 + 0.150887345*x110;
   x113 = c5.*x110;
-  x115 = 0.018699048429239917*s5 - 0.0351648539*x111;
+  x115 = 0.018699048429239917*s5 + 0.013793413942275*c4;
   x116 = -0.0032925001936350007*c5 - 0.0351648539*x113;
   x122 = c5.*x85 + s5.*x115;
   x125 = x112 + x122;
