@@ -3,13 +3,11 @@ frame of a floating base), from the joint transforms and the link velocities:
 
 - `centre_of_mass`  c(q) = sum_i (m_i P_i + R_i MS_i) / m, with ^{0}R_i, ^{0}P_i the joint frames'
   poses (`JointTransforms.pose`) and (m_i, MS_i) each link's mass and first moment about its origin;
-- `com_jacobian`    J_c(q), 3 x nv, with c' = J_c qd: column j is the linear momentum of joint j's
-  subtree moving with the joint's unit twist, over m (the subtree's mass and first moment summed
-  from the leaves, one cross product per column);
-- `centroidal_momentum_matrix` A_G(q), 6 x nv, h_G = A_G qd (Orin & Goswami 2013): the linear
-  momentum L = sum_i R_i (m_i v_i + w_i x MS_i) and the angular momentum about the centre of mass
-  K_G = sum_i (R_i (J_i w_i + MS_i x v_i) + P_i x R_i l_i) - c x L, with w_i, v_i from
-  `rnea.velocities` at qd = e_j (Pinocchio's ccrba: linear first, world axes).
+- `com_jacobian`    J_c(q), 3 x nv, with c' = J_c qd, and
+- `centroidal_momentum_matrix` A_G(q), 6 x nv, h_G = A_G qd (Orin & Goswami 2013; Pinocchio's ccrba:
+  linear first, world axes): column by column, the momentum of joint j's subtree moving rigidly
+  with the joint's unit twist, from the subtree's mass, first moment and inertia about the base
+  origin summed from the leaves (the composite-body form: no velocity pass per column).
 
 The links' own bodies are used (no regrouping: momentum is not invariant under it).
 """
@@ -21,13 +19,12 @@ import sympy as sp
 from ..inertia import origin_inertias
 from ..model import Undefined
 from ..program import named_vector
-from .rnea import velocities
 
 __all__ = ["centre_of_mass", "centroidal_momentum_matrix", "com_jacobian"]
 
 
 def _first_moments(record, kin, bodies):
-    """h_i = m_i P_i + R_i MS_i, each link's first moment in base-frame axes."""
+    """h_i = m_i P_i + R_i MS_i, each link's first moment about the base origin, base axes."""
     out = []
     for i, (m, MS, _) in enumerate(bodies):
         R, P = kin.pose(i)
@@ -36,79 +33,101 @@ def _first_moments(record, kin, bodies):
 
 
 def _com(d, record, kin, bodies):
-    first = _first_moments(record, kin, bodies)
+    first = sp.zeros(3, 1)
+    for i, (m, MS, _) in enumerate(bodies):
+        R, P = kin.pose(i)
+        first += m * P + R * MS
     mass = record(sum((m for m, _, _ in bodies), sp.Integer(0)))
-    return named_vector(record, sum(first, sp.zeros(3, 1)) / mass), mass
+    return named_vector(record, first / mass), mass
 
 
-def _momentum_columns(d, record, kin, bodies, c):
-    """(L, K_G) for every unit velocity e_j."""
-    columns = []
-    for j in range(d.n):
-        e_j = [1 if k == j else 0 for k in range(d.n)]
-        w, v = velocities(d.robot, d.q, e_j, kin, record)
-        L, K = sp.zeros(3, 1), sp.zeros(3, 1)
-        for i, (m, MS, J) in enumerate(bodies):
-            if all(x == 0 for x in list(w[i]) + list(v[i])):
-                continue
-            R, P = kin.pose(i)
-            l_i = named_vector(record, R * (m * v[i] + w[i].cross(MS)))
-            k_i = named_vector(record, R * (J * w[i] + MS.cross(v[i])))
-            L += l_i
-            K += k_i + P.cross(l_i)
-        L = named_vector(record, L)
-        columns.append((L, named_vector(record, K - c.cross(L))))
-    return columns
+def _origin_inertia(record, kin, i, body) -> sp.Matrix:
+    """Link i's rotational inertia about the base origin in base axes: R J R^T moved from P by
+    the parallel-axis rule with the first moment H = R MS, m (|P|^2 1 - P P^T) - (P H^T + H P^T)
+    + 2 (P.H) 1 (Featherstone RBDA 2.62 in world coordinates)."""
+    m, MS, J = body
+    R, P = kin.pose(i)
+    H = named_vector(record, R * MS)
+    A = (R * J).applyfunc(record)
+    out = sp.zeros(3, 3)
+    PP, PH = record(P.dot(P)), record(P.dot(H))
+    for a in range(3):
+        for b in range(a, 3):
+            e = A[a, :].dot(R[b, :]) - m * P[a] * P[b] - P[a] * H[b] - H[a] * P[b]
+            if a == b:
+                e += m * PP + 2 * PH
+            out[a, b] = out[b, a] = record(e)
+    return out
 
 
-def _setup(d):
+def _subtrees(d, record, kin, bodies, rotational: bool):
+    """Per link j, the mass, first moment and (with `rotational`) inertia about the base origin of
+    its subtree (j and its descendants), summed from the leaves (parents come first); and 1/m."""
+    mass = [body[0] for body in bodies]
+    first = _first_moments(record, kin, bodies)
+    inertia = [_origin_inertia(record, kin, i, body) for i, body in enumerate(bodies)] if rotational else None
+    for i in reversed(range(len(bodies))):
+        parent = d.robot.links[i].parent
+        mass[i], first[i] = record(mass[i]), named_vector(record, first[i])
+        if rotational:
+            inertia[i] = inertia[i].applyfunc(record)
+        if parent >= 0:
+            mass[parent] += mass[i]
+            first[parent] += first[i]
+            if rotational:
+                inertia[parent] += inertia[i]
+    roots = [i for i, link in enumerate(d.robot.links) if link.parent < 0]
+    inverse = record(1 / sum((mass[i] for i in roots), sp.Integer(0)))
+    return mass, first, inertia, sum((first[i] for i in roots), sp.zeros(3, 1)), inverse
+
+
+def _momentum_columns(d, angular: bool):
+    """(L, K_G) of every velocity coordinate (K_G only with `angular`): joint j's unit twist
+    (w; v at p_j) in base axes as the Jacobian's (`jacobian.frame_columns`) moves j's subtree
+    rigidly, with v0 = v + p_j x w at the base origin, L = m_j v0 + w x h_j and
+    K_G = I_j w + h_j x v0 - c x L (the subtree's mass m_j, first moment h_j, inertia I_j about the
+    origin; Orin & Goswami 2013, the composite form of Pinocchio's ccrba)."""
     if d.robot.mimic:
         raise Undefined("centroidal terms", "not available yet for robots with mimic joints")
     record = d.recorder()
     kin = d.kinematics(record)
     bodies = origin_inertias(d.robot, record, regroup=False)
-    c, mass = _com(d, record, kin, bodies)
-    return record, kin, bodies, c, mass
+    mass, first, inertia, total, inverse = _subtrees(d, record, kin, bodies, angular)
+    c = named_vector(record, total * inverse) if angular else None
+    columns = [None] * d.n
+    index = d.robot.v_index()
+    for j, link in enumerate(d.robot.links):
+        R_j, p_j = kin.pose(j)
+        S_w, S_v = link.joint_model.subspace(sp.Matrix(link.axis))
+        arm = None if angular else named_vector(record, first[j] - mass[j] * p_j)  # L = m_j v + w x arm
+        for k in range(S_w.shape[1]):
+            w = named_vector(record, R_j * S_w[:, k])
+            v = named_vector(record, R_j * S_v[:, k])
+            if not angular:
+                columns[index[j] + k] = (named_vector(record, mass[j] * v + w.cross(arm)), None)
+                continue
+            v0 = named_vector(record, v + p_j.cross(w))
+            L = named_vector(record, mass[j] * v0 + w.cross(first[j]))
+            columns[index[j] + k] = (L, named_vector(record, inertia[j] * w + first[j].cross(v0) - c.cross(L)))
+    return record, columns, inverse
 
 
 def centre_of_mass(d):
-    record, _, _, c, _ = _setup(d)
+    if d.robot.mimic:
+        raise Undefined("centroidal terms", "not available yet for robots with mimic joints")
+    record = d.recorder()
+    kin = d.kinematics(record)
+    c, _ = _com(d, record, kin, origin_inertias(d.robot, record, regroup=False))
     return d.program("centre_of_mass", record, c)
 
 
 def com_jacobian(d):
-    """Column of velocity coordinate c of joint j, with the joint's twist (w; v at p_j) in base
-    axes as the Jacobian's (`jacobian.frame_columns`): the subtree's linear momentum over m,
-    (m_j v + w x (h_j - m_j p_j)) / m, with m_j and h_j the subtree's mass and first moment."""
-    if d.robot.mimic:
-        raise Undefined("centroidal terms", "not available yet for robots with mimic joints")
-    record = d.recorder()
-    kin = d.kinematics(record)
-    bodies = origin_inertias(d.robot, record, regroup=False)
-    h = _first_moments(record, kin, bodies)
-    m = [body[0] for body in bodies]
-    for i in reversed(range(len(bodies))):  # parents first: the subtree sums from the leaves
-        parent = d.robot.links[i].parent
-        h[i] = named_vector(record, h[i])
-        m[i] = record(m[i])
-        if parent >= 0:
-            h[parent] = h[parent] + h[i]
-            m[parent] = m[parent] + m[i]
-    inverse = record(1 / sum((m[i] for i, link in enumerate(d.robot.links) if link.parent < 0), sp.Integer(0)))
-    J = sp.zeros(3, d.n)
-    first = d.robot.v_index()
-    for j, link in enumerate(d.robot.links):
-        R_j, p_j = kin.pose(j)
-        S_w, S_v = link.joint_model.subspace(sp.Matrix(link.axis))
-        arm = named_vector(record, h[j] - m[j] * p_j)
-        for c in range(S_w.shape[1]):
-            w = named_vector(record, R_j * S_w[:, c])
-            v = named_vector(record, R_j * S_v[:, c])
-            J[:, first[j] + c] = named_vector(record, (m[j] * v + w.cross(arm)) * inverse)
-    return d.program("com_jacobian", record, J)
+    """J_c = L / m per column (`_momentum_columns`)."""
+    record, columns, inverse = _momentum_columns(d, angular=False)
+    return d.program("com_jacobian", record, sp.Matrix.hstack(*[(L * inverse).applyfunc(record) for L, _ in columns]))
 
 
 def centroidal_momentum_matrix(d):
-    record, kin, bodies, c, _ = _setup(d)
-    columns = _momentum_columns(d, record, kin, bodies, c)
+    """A_G = (L; K_G) per column (`_momentum_columns`)."""
+    record, columns, _ = _momentum_columns(d, angular=True)
     return d.program("centroidal_momentum_matrix", record, sp.Matrix.hstack(*[L.col_join(K) for L, K in columns]))
