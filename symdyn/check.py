@@ -334,8 +334,9 @@ def _pinocchio_checks(dynamics, m, urdf, base, q, qd, qdd, tolerance) -> list[Re
     if not joints.ok:
         return [Result("Pinocchio cross-check", False, "the chain does not map onto Pinocchio's joints")]
     data = model.createData()
-    G_map = np.array(robot.mimic_map()[0].evalf(), dtype=float)
-    rotor_links = np.diag([float(link.gear_ratio**2 * link.motor_inertia) for link in robot.links])
+    G_map = np.array(robot.mimic_map("v")[0].evalf(), dtype=float)
+    rotor_links = np.diag([float(link.gear_ratio**2 * link.motor_inertia) for link in robot.links
+                           for _ in range(link.joint_model.nv)])
     rotor = G_map.T @ rotor_links @ G_map  # G^T diag(Ia) G: diagonal without mimic joints
     P = joints.P
     worst = {"M": 0.0, "G": 0.0, "V": 0.0, "tau": 0.0}

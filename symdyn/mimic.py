@@ -2,7 +2,9 @@
 
 A mimic joint follows a leader, q_f = multiplier q_l + offset, so the positions of all the links'
 joints are q_links = G q + b in the independent joints q (`Robot.mimic_map`), and, G being
-constant, qd_links = G qd and qdd_links = G qdd. The constrained system's dynamics follow from the
+constant, qd_links = G qd and qdd_links = G qdd. On a floating base (never a mimic joint nor a
+leader) the free-flyer's coordinates map to themselves: seven in q (the quaternion untouched), six
+in qd, so G below is the map of velocities, nv of the links x nv. The constrained system's dynamics follow from the
 principle of virtual work (Featherstone 3.4, Pinocchio's mimic joints): with the unconstrained
 robot's terms at (G q + b, G qd, G qdd),
 
@@ -35,30 +37,37 @@ _TRIG_NAME = re.compile(r"([A-Za-z_]+?)(\d+)\Z")
 
 
 def _link_values(robot: Robot, full: Robot) -> dict[sp.Symbol, sp.Expr]:
-    """The unconstrained robot's q, qd, qdd of every link in the coordinates' symbols."""
-    G, b = robot.mimic_map()
-    groups_full = full.joint_symbols()
-    groups = robot.joint_symbols()
+    """The unconstrained robot's q, qd, qdd of every link in the coordinates' symbols: q by the map
+    of positions, qd and qdd by that of velocities (`Robot.mimic_map`; they differ on a floating base)."""
     values: dict[sp.Symbol, sp.Expr] = {}
-    for k, (links, coordinates) in enumerate(zip(groups_full, groups)):
-        mapped = G * sp.Matrix(coordinates) + (b if k == 0 else sp.zeros(len(links), 1))
-        values.update(zip(links, mapped))
+    for kind, links, coordinates in zip("qvv", full.joint_symbols(), robot.joint_symbols()):
+        G, b = robot.mimic_map(kind)
+        values.update(zip(links, G * sp.Matrix(coordinates) + b))
     return values
 
 
 def trig_table(robot: Robot, full_trig: dict) -> dict[sp.Symbol, sp.Expr]:
-    """The sines and cosines of the coordinates' angles, named for the coordinates: from the
-    unconstrained robot's table (c4 = cos(q4) of link 4, coordinate 3, becomes c3 = cos(q3))."""
-    values = _link_values(robot, robot.unconstrained())
-    coordinate = {i: k for k, i in enumerate(robot.coordinates)}
+    """The sines and cosines of the coordinates' angles, named for the coordinates' positions: from
+    the unconstrained robot's table (c4 = cos(q4) of link 4, coordinate 3, becomes c3 = cos(q3); on
+    a floating base c9 = cos(q9) of link 3, coordinate 2, becomes c8 = cos(q8)). The link is the
+    one whose position the entry depends on."""
+    full = robot.unconstrained()
+    values = _link_values(robot, full)
+    link_of = {symbol: i for symbol, i in zip(full.joint_symbols()[0], _owners(full))}
+    position = dict(zip(robot.coordinates, (robot.q_index()[i] for i in robot.coordinates)))
     table: dict[sp.Symbol, sp.Expr] = {}
     for symbol, expr in full_trig.items():
         match = _TRIG_NAME.match(symbol.name)
-        if not match or int(match.group(2)) - 1 not in coordinate:
+        links = {link_of[s] for s in expr.free_symbols if s in link_of}
+        if not match or len(links) != 1 or next(iter(links)) not in position:
             continue
-        name = f"{match.group(1)}{coordinate[int(match.group(2)) - 1] + 1}"
-        table[sp.Symbol(name, real=True)] = expr.xreplace(values)
+        table[sp.Symbol(f"{match.group(1)}{position[links.pop()] + 1}", real=True)] = expr.xreplace(values)
     return table
+
+
+def _owners(robot: Robot) -> list[int]:
+    """Per position coordinate of `robot`, the link it belongs to."""
+    return [i for i, link in enumerate(robot.links) for _ in range(link.joint_model.nq)]
 
 
 def carry(program: Program, robot: Robot, joint_axes: str, trig: dict[sp.Symbol, sp.Expr]) -> Program:
@@ -66,7 +75,7 @@ def carry(program: Program, robot: Robot, joint_axes: str, trig: dict[sp.Symbol,
     `trig` is `trig_table`'s, recorded first so that the coordinates' sines and cosines keep their
     names."""
     full = robot.unconstrained()
-    G, _ = robot.mimic_map()
+    G, _ = robot.mimic_map("v")
     values = _link_values(robot, full)
     independent = dict(zip(("q", "qd", "qdd"), robot.joint_symbols()))
     inputs = [(group, independent.get(group, symbols)) for group, symbols in program.inputs]

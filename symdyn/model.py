@@ -19,7 +19,8 @@ Named frames (`Frame`) are fixed to links: the tool frame (`Robot.tool`, on the 
 Mimic joints (`Mimic`, in `Robot.mimic`) follow another link's joint, q_f = multiplier q_l + offset
 (a gripper's second finger). The independent joints are the robot's coordinates (`coordinates`,
 `dof`); `links` keeps every moving link. `unconstrained()` is the same robot with every joint free,
-which the recursions run on; `mimic_map()` gives q_links = G q + b.
+which the recursions run on; `mimic_map()` gives q_links = G q + b (and qd_links = G qd: on a
+floating base, G of q and G of qd differ in the free-flyer's block, 7 and 6 coordinates).
 
 Every parameter may be a Python number, a SymPy number or a SymPy expression; `with_symbolic_inertia`
 makes its symbols through `symdyn.parameters`. The model is data: it imports no builder, reader or
@@ -312,8 +313,9 @@ class Robot:
                 raise ModelError(f"link {link.name!r}", "only the root link (the first, on the base) may float")
             if i > 0 and link.parent < 0 and self.floating:
                 raise ModelError(f"link {link.name!r}", "a floating base must be the only root: its parent index is -1")
-        if self.floating and self.mimic:
-            raise ModelError(f"robot {self.name!r}", "a floating base with mimic joints is not supported")
+        for m in self.mimic:
+            if joints.FLOATING in (self.links[m.joint].joint, self.links[m.leader].joint):
+                raise ModelError(f"link {self.links[m.joint].name!r}", "a floating base can neither mimic nor be mimicked")
         if any(m.leader in followers for m in self.mimic):
             raise ModelError(f"robot {self.name!r}", "a mimic joint's leader must be independent (resolve mimic chains first)")
         if len(followers) == len(self.links):
@@ -352,10 +354,17 @@ class Robot:
 
     def v_index(self) -> tuple[int, ...]:
         """Per link, the index of its first velocity coordinate (the link index without a floating base)."""
+        return self._index("nv")
+
+    def q_index(self) -> tuple[int, ...]:
+        """Per link, the index of its first position coordinate (the link index without a floating base)."""
+        return self._index("nq")
+
+    def _index(self, size: str) -> tuple[int, ...]:
         out, k = [], 0
         for link in self.links:
             out.append(k)
-            k += link.joint_model.nv
+            k += getattr(link.joint_model, size)
         return tuple(out)
 
     @property
@@ -423,16 +432,28 @@ class Robot:
         """The robot with every joint free (no mimic joints): what the recursions run on."""
         return self.replace(mimic=()) if self.mimic else self
 
-    def mimic_map(self) -> tuple[sp.Matrix, sp.Matrix]:
-        """(G, b) with q_links = G q + b (and qd_links = G qd): G is len(links) x dof."""
-        column = {i: k for k, i in enumerate(self.coordinates)}
-        G = sp.zeros(len(self.links), self.dof)
-        b = sp.zeros(len(self.links), 1)
-        for i, k in column.items():
-            G[i, k] = 1
+    def mimic_map(self, kind: str = "q") -> tuple[sp.Matrix, sp.Matrix]:
+        """(G, b) with q_links = G q + b (`kind` "q": G is nq of every link x nq) or qd_links = G qd
+        (`kind` "v": nv of every link x nv, b zero). Without a floating base both are len(links) x
+        dof; a floating base's seven (six) coordinates map to themselves, the quaternion untouched
+        (a mimic joint and its leader have one coordinate each)."""
+        if kind not in ("q", "v"):
+            raise ValueError(f"kind must be 'q' or 'v', not {kind!r}")
+        size = "nq" if kind == "q" else "nv"
+        rows = self._index(size)
+        column, k = {}, 0
+        for i in self.coordinates:
+            column[i] = k
+            k += getattr(self.links[i].joint_model, size)
+        G = sp.zeros(rows[-1] + getattr(self.links[-1].joint_model, size), k)
+        b = sp.zeros(G.rows, 1)
+        for i, c in column.items():
+            for j in range(getattr(self.links[i].joint_model, size)):
+                G[rows[i] + j, c + j] = 1
         for m in self.mimic:
-            G[m.joint, column[m.leader]] = m.multiplier
-            b[m.joint] = m.offset
+            G[rows[m.joint], column[m.leader]] = m.multiplier
+            if kind == "q":
+                b[rows[m.joint]] = m.offset
         return G, b
 
     @property

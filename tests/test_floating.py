@@ -4,10 +4,12 @@ example-robot-data (joints matched by name), in Python, NumPy and compiled C; wh
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 
 import numpy as np
 import pytest
+import sympy as sp
 from cli_helpers import run_symdyn
 from conftest import evaluate
 from pinocchio_urdf import pinocchio_tips, relative_error
@@ -40,8 +42,8 @@ ANYMAL = "anymal_b_simple_description/robots/anymal.urdf"
 TALOS = "talos_data/robots/talos_reduced.urdf"
 
 
-def pinocchio_free_flyer(path):
-    model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+def pinocchio_free_flyer(path, mimic=False):
+    model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer(), mimic=mimic)
     return model, model.createData()
 
 
@@ -54,15 +56,19 @@ def random_state(model, seed=7):
     return q, v, a, tau
 
 
-def pinocchio_terms(model, data, q, v, a, tau) -> dict:
+def pinocchio_terms(model, data, q, v, a, tau, mimic=False) -> dict:
+    """Pinocchio's terms; forward dynamics by aba, or, for its mimic model (which aba refuses), as
+    M^-1 (tau - nle)."""
     M = pin.crba(model, data, q)
+    M = np.triu(M) + np.triu(M, 1).T
     G = pin.computeGeneralizedGravity(model, data, q).copy()
+    nle = pin.nonLinearEffects(model, data, q, v).copy()
     return {
-        "M": np.triu(M) + np.triu(M, 1).T,
+        "M": M,
         "G": G,
-        "V": pin.nonLinearEffects(model, data, q, v) - G,
+        "V": nle - G,
         "tau": pin.rnea(model, data, q, v, a).copy(),
-        "qdd": pin.aba(model, data, q, v, tau).copy(),
+        "qdd": np.linalg.solve(M, tau - nle) if mimic else pin.aba(model, data, q, v, tau).copy(),
     }
 
 
@@ -80,18 +86,44 @@ def symdyn_terms(dynamics, q, v, a, tau) -> dict:
 
 def compare_with_pinocchio(robot, path, seeds=(7, 8)):
     """M, V, G, tau and forward dynamics of `robot` (read from `path` with floating=True) against
-    Pinocchio's free-flyer model of the same file, joints matched by name, to 1e-10."""
-    model, data = pinocchio_free_flyer(path)
+    Pinocchio's free-flyer model of the same file (its mimic model if `robot` has mimic joints),
+    joints matched by name, to 1e-10."""
+    mimic = bool(robot.mimic)
+    model, data = pinocchio_free_flyer(path, mimic)
     assert [model.names[i] for i in range(1, model.njoints)] == [link.joint_name for link in robot.links]
     assert (robot.nq, robot.nv) == (model.nq, model.nv)
     dynamics = symdyn.derive(robot, ["M", "V", "G", "F", "tau", "qdd"])
     for seed in seeds:
         q, v, a, tau = random_state(model, seed)
-        expected = pinocchio_terms(model, data, q, v, a, tau)
+        expected = pinocchio_terms(model, data, q, v, a, tau, mimic)
         got = symdyn_terms(dynamics, q, v, a, tau)
         for name in expected:
             assert relative_error(got[name], expected[name]) < 1e-10, (name, seed)
     return dynamics
+
+
+# a floating body with a leg whose knee follows its hip (q_knee = -1.7 q_hip + 0.4), a prismatic arm,
+# and a wing on another branch that follows the hip too (q_wing = 2 q_hip - 0.1); the joints in
+# name order, as Pinocchio's mimic model adds a mimic joint after its leader
+MIMIC = robot_xml(
+    link("base", 3.0, (0.1, 0.12, 0.15, 0.01, -0.003, 0.002), xyz="0.01 0.02 -0.03", rpy="0.1 0.2 0.3"),
+    link("a_thigh", 1.0, (0.01, 0.02, 0.025, 0.001, 0, 0), xyz="0.1 0 0.02"),
+    link("b_shin", 0.7, (0.011, 0.012, 0.013, 0, 0, 0.001), xyz="0 0.15 0"),
+    link("c_arm", 0.9, (0.02, 0.02, 0.01, 0, 0.001, 0), xyz="0 0 -0.1"),
+    link("d_wing", 0.8, (0.02, 0.015, 0.025, 0, 0, 0.002), xyz="0.05 0.1 0"),
+    joint("a_hip", "revolute", "base", "a_thigh", xyz="0.2 0.1 -0.1", rpy="0 0.3 0", axis="0 1 0"),
+    joint("b_knee", "revolute", "a_thigh", "b_shin", xyz="0.3 0.05 0", rpy="0.2 0 0", axis="1 0 0",
+          extra='<mimic joint="a_hip" multiplier="-1.7" offset="0.4"/>'),
+    joint("c_shoulder", "prismatic", "base", "c_arm", xyz="0.2 -0.1 -0.1", axis="1 0 0"),
+    joint("d_wing_joint", "revolute", "base", "d_wing", xyz="-0.1 0 0.2", axis="0 0 1",
+          extra='<mimic joint="a_hip" multiplier="2" offset="-0.1"/>'),
+)
+
+
+def floating_mimic(tmp_path):
+    path = tmp_path / "mimic.urdf"
+    path.write_text(MIMIC)
+    return path, read_urdf(path, floating=True, all_joints=True)
 
 
 def biped(tmp_path):
@@ -175,6 +207,48 @@ def test_generated_c_and_numpy_take_q_of_size_nq(tmp_path):
         assert abs(module.potential_energy(q) - pin.computePotentialEnergy(model, data, q)) < 1e-10
         with pytest.raises(ValueError):
             module.mass_matrix(q[:robot.nv])
+
+
+def test_a_floating_base_with_mimic_joints_matches_pinocchios_mimic_model(tmp_path):
+    """q = (p, quaternion, hip, arm) of size 9, v of size 8: the mimic map G acts on the velocities,
+    the free-flyer's six mapped to themselves (its seven positions in q, the quaternion untouched);
+    M, V, G, tau and forward dynamics match Pinocchio's free-flyer mimic model in Python, NumPy and
+    compiled C."""
+    path, robot = floating_mimic(tmp_path)
+    assert (robot.dof, robot.nq, robot.nv, len(robot.mimic)) == (3, 9, 8, 2)
+    G_q, b = robot.mimic_map("q")
+    G_v, _ = robot.mimic_map("v")
+    assert G_q.shape == (11, 9) and G_v.shape == (10, 8) and G_q[:7, :7] == sp.eye(7) and G_v[:6, :6] == sp.eye(6)
+    assert [float(x) for x in G_v[:, 6]] == [0] * 6 + [1, -1.7, 0, 2] and [float(x) for x in b[7:]] == [0, 0.4, 0, -0.1]
+    dynamics = compare_with_pinocchio(robot, path, seeds=(7,))
+    model, data = pinocchio_free_flyer(path, mimic=True)
+    q, v, a, tau = random_state(model, 5)
+    expected = pinocchio_terms(model, data, q, v, a, tau, mimic=True)
+    for module in (dynamics.numpy(), dynamics.compiled()):
+        assert module.DOF == robot.nv and module.NQ == robot.nq
+        F = module.friction(v)
+        assert relative_error(module.mass_matrix(q), expected["M"]) < 1e-10
+        assert relative_error(module.gravity_vector(q), expected["G"]) < 1e-10
+        assert relative_error(module.coriolis_vector(q, v), expected["V"]) < 1e-10
+        assert relative_error(module.inverse_dynamics(q, v, a) - F, expected["tau"]) < 1e-10
+        assert relative_error(module.forward_dynamics(q, v, tau + F), expected["qdd"]) < 1e-10
+
+
+def test_the_mimic_multiplier_on_a_floating_base_is_not_ignored(tmp_path):
+    """The comparison above can fail: with the knee's multiplier taken as 1, M and tau are far from
+    Pinocchio's."""
+    path, robot = floating_mimic(tmp_path)
+    model, data = pinocchio_free_flyer(path, mimic=True)
+    q, v, a, tau = random_state(model, 6)
+    expected = pinocchio_terms(model, data, q, v, a, tau, mimic=True)
+    knee = robot.mimic[0]
+    assert float(knee.multiplier) == -1.7
+    wrong = robot.replace(mimic=(dataclasses.replace(knee, multiplier=1),) + robot.mimic[1:])
+    for other in (robot, wrong):
+        dynamics = symdyn.derive(other, ["M", "F", "tau"])
+        tau_rigid = evaluate(dynamics.tau, q=q, qd=v, qdd=a).ravel() - evaluate(dynamics.F, qd=v).ravel()
+        errors = relative_error(evaluate(dynamics.M, q=q), expected["M"]), relative_error(tau_rigid, expected["tau"])
+        assert (max(errors) < 1e-10) == (other is robot) and (other is robot or min(errors) > 1e-3), errors
 
 
 @pytest.mark.slow

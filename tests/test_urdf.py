@@ -479,11 +479,14 @@ def test_mimic_joints_of_a_locked_joint_lock_with_it_at_their_offset(tmp_path):
     assert robot.links[1].com != locked.links[1].com  # the pad turned by 0.9 rad about its joint
 
 
-def test_a_floating_base_with_mimic_joints_is_refused_naming_the_file():
-    """(pr2.urdf, romeo.urdf with --floating --all-joints.)"""
-    with pytest.raises(ModelError) as info:
-        parse_urdf(GRIPPER, filename="gripper.urdf", tip="fingertip", floating=True)
-    assert str(info.value) == "gripper.urdf: robot 'test': a floating base with mimic joints is not supported"
+def test_a_floating_base_takes_mimic_joints_and_never_mimics():
+    """(pr2.urdf, romeo.urdf with --floating --all-joints; against Pinocchio in test_floating.py.)"""
+    robot = parse_urdf(GRIPPER, filename="gripper.urdf", tip="fingertip", floating=True)
+    fixed = parse_urdf(GRIPPER, filename="gripper.urdf", tip="fingertip")
+    assert robot.floating and (robot.nq, robot.nv) == (fixed.dof + 7, fixed.dof + 6)
+    assert robot.mimic == tuple(symdyn.model.Mimic(m.joint + 1, m.leader + 1, m.multiplier, m.offset) for m in fixed.mimic)
+    with pytest.raises(ModelError, match="a floating base can neither mimic nor be mimicked"):
+        robot.replace(mimic=(symdyn.model.Mimic(1, 0),))
 
 
 def test_alex_psyonic_hands_loads_its_broken_mimic_joints_as_independent_ones():

@@ -219,12 +219,14 @@ def singular_joint(robot: Robot, k: int, massless: bool = True) -> Undefined:
     """Why M(q) of `robot` is singular at coordinate k: its joint, and the links it moves (its
     links and those of its mimic joints, with everything below them); `massless` when M_kk itself
     is zero, else the joint moves only as the joints before it do."""
-    G, _ = robot.mimic_map()
-    moved = [i for i in range(len(robot.links)) if G[i, k] != 0]
+    G, _ = robot.mimic_map("v")
+    start = robot.v_index()
+    moved = [i for i, link in enumerate(robot.links) if any(G[start[i] + j, k] != 0 for j in range(link.joint_model.nv))]
     for i, link in enumerate(robot.links):
         if link.parent in moved and i not in moved:
             moved.append(i)  # parents come first, so this collects every descendant
-    link = robot.coordinate_links[k]
+    # the coordinate's own link: the one whose velocities take column k to themselves
+    link = next(robot.links[i] for i in robot.coordinates if any(G[start[i] + j, k] == 1 for j in range(robot.links[i].joint_model.nv)))
     names = ", ".join(robot.links[i].name for i in sorted(moved))
     what = "moves no mass or inertia about its axis" if massless else "moves its links only as the joints before it do"
     return Undefined(f"joint {link.joint_name or link.name!r}",
