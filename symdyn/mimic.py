@@ -54,7 +54,7 @@ def trig_table(robot: Robot, full_trig: dict) -> dict[sp.Symbol, sp.Expr]:
     full = robot.unconstrained()
     values = _link_values(robot, full)
     link_of = {symbol: i for symbol, i in zip(full.joint_symbols()[0], _owners(full))}
-    position = dict(zip(robot.coordinates, (robot.q_index()[i] for i in robot.coordinates)))
+    position = robot.coordinate_index("q")
     table: dict[sp.Symbol, sp.Expr] = {}
     for symbol, expr in full_trig.items():
         match = _TRIG_NAME.match(symbol.name)

@@ -356,10 +356,6 @@ class Robot:
         """Per link, the index of its first velocity coordinate (the link index without a floating base)."""
         return self._index("nv")
 
-    def q_index(self) -> tuple[int, ...]:
-        """Per link, the index of its first position coordinate (the link index without a floating base)."""
-        return self._index("nq")
-
     def _index(self, size: str) -> tuple[int, ...]:
         out, k = [], 0
         for link in self.links:
@@ -432,6 +428,15 @@ class Robot:
         """The robot with every joint free (no mimic joints): what the recursions run on."""
         return self.replace(mimic=()) if self.mimic else self
 
+    def coordinate_index(self, kind: str = "q") -> dict[int, int]:
+        """Per coordinate (a link index of `coordinates`), the index of its first entry in q (`kind`
+        "q") or in qd ("v"): c3 = cos(q3) names the cosine of the coordinate at index 2 of q."""
+        size, out, k = "nq" if kind == "q" else "nv", {}, 0
+        for i in self.coordinates:
+            out[i] = k
+            k += getattr(self.links[i].joint_model, size)
+        return out
+
     def mimic_map(self, kind: str = "q") -> tuple[sp.Matrix, sp.Matrix]:
         """(G, b) with q_links = G q + b (`kind` "q": G is nq of every link x nq) or qd_links = G qd
         (`kind` "v": nv of every link x nv, b zero). Without a floating base both are len(links) x
@@ -441,11 +446,8 @@ class Robot:
             raise ValueError(f"kind must be 'q' or 'v', not {kind!r}")
         size = "nq" if kind == "q" else "nv"
         rows = self._index(size)
-        column, k = {}, 0
-        for i in self.coordinates:
-            column[i] = k
-            k += getattr(self.links[i].joint_model, size)
-        G = sp.zeros(rows[-1] + getattr(self.links[-1].joint_model, size), k)
+        column = self.coordinate_index(kind)
+        G = sp.zeros(rows[-1] + getattr(self.links[-1].joint_model, size), getattr(self, size))
         b = sp.zeros(G.rows, 1)
         for i, c in column.items():
             for j in range(getattr(self.links[i].joint_model, size)):

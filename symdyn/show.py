@@ -82,7 +82,7 @@ def model_table(robot: Robot) -> str:
         out += ["\n", table_text(table)]
     out.append("\n")
     if robot.mimic:
-        column = {i: k for k, i in enumerate(robot.coordinates)}
+        column = robot.coordinate_index("q")
         for m in robot.mimic:
             follower, leader = robot.links[m.joint], robot.links[m.leader]
             number = lambda x: f"{float(x):g}" if x.is_number else sp.sstr(x)  # noqa: E731

@@ -49,7 +49,11 @@ def snapped_copy(path: str, tmp_path, tolerance: float = 1e-6) -> str:
     def snap(match):
         values = []
         for token in match.group(1).split():
-            x = float(token)
+            try:
+                x = float(token)
+            except ValueError:  # a xacro expression in a comment (tiago_pro.urdf): not read
+                values.append(token)
+                continue
             k = round(x / (math.pi / 2))
             values.append(repr(k * math.pi / 2) if abs(x - k * math.pi / 2) <= tolerance else token)
         return 'rpy="' + " ".join(values) + '"'
