@@ -12,13 +12,14 @@ Each tree (a file with several terminal moving joints) is run a second time as a
 `--all-joints --allow-nonphysical`, and `--floating` unless its description is a hand or an arm
 bolted down (`FIXED_BASE`): legged robots, humanoids, mobile bases and drones float. It matches
 Pinocchio's model of the file (a free-flyer root for floating ones, mimic joints through its mimic
-model) in M, nle - g, g, rnea and aba to 1e-9 at random states, joints matched by name, or is
-refused in one line as above. Size rule: above `LARGE` (18) joint velocities the mass matrix (one
-inverse dynamics per column), V and the forward dynamics take too long to derive for a sweep
-(talos_reduced, nv 38: 90 s), so only G and tau are derived (`TREE_TERMS`) and V, M and qdd are
-compared through the generated tau: tau(q, v, 0) - G, the columns tau(q, 0, e_j) - G and
-M^-1 (tau - V - G). The counts, with the reasons, and a table of the
-trees (nv, derivation seconds, largest error) are printed at the end (`-rA` not needed).
+model, also on a floating base: `FLOATING_MIMIC`, which must generate) in M, nle - g, g, rnea and
+aba (M^-1 (tau - nle) with mimic joints, which Pinocchio's aba refuses) to 1e-9 at random states,
+joints matched by name, or is refused in one line as above. Size rule: above `LARGE` (18) joint
+velocities the mass matrix (one inverse dynamics per column), V and the forward dynamics take too
+long to derive for a sweep (talos_reduced, nv 38: 90 s), so only G and tau are derived
+(`TREE_TERMS`) and V, M and qdd are compared through the generated tau: tau(q, v, 0) - G, the
+columns tau(q, 0, e_j) - G and M^-1 (tau - V - G). The counts, with the reasons, and a table of
+the trees (nv, derivation seconds, largest error) are printed at the end (`-rA` not needed).
 
 Slow (minutes): `python -m pytest -m sweep`, its own CI step.
 """
@@ -49,6 +50,9 @@ TOLERANCE = 1e-9
 SAMPLES = 5
 TREE_SAMPLES = 2
 FIXED_BASE = ("allegro_hand_description/", "baxter_description/", "panda_description/")  # hands, arms bolted down
+# trees with mimic joints on a floating base: refused until the mimic map acted on the velocities
+# (nv) and on q with the free-flyer's seven untouched; they must now generate and match
+FLOATING_MIMIC = ("pr2_description/urdf/pr2.urdf", "tiago_pro_description/robots/tiago_pro.urdf")
 LARGE = 18  # nv (moving joints in the file, + 6 floating): above it, only G and tau are derived (`TREE_TERMS`)
 TREE_TERMS = {False: "M,V,G,F,tau,qdd", True: "G,F,tau"}  # by "is it LARGE"
 
@@ -202,6 +206,7 @@ def test_every_tree_runs_as_a_tree_and_matches_pinocchio_or_is_refused_in_one_li
     assert "Traceback" not in result.stderr and "internal error" not in result.stderr, result.stderr
     if result.returncode == 2:
         assert len(lines) == 1 and lines[0].startswith(f"symdyn: error: {path.name}"), result.stderr
+        assert relative not in FLOATING_MIMIC, result.stderr
         TREES[relative] = f"{label} | refused: {lines[0].removeprefix('symdyn: error: ')}"
         return
     assert result.returncode == 0, result.stderr
