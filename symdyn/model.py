@@ -315,7 +315,8 @@ class Robot:
                 raise ModelError(f"link {link.name!r}", "a floating base must be the only root: its parent index is -1")
         for m in self.mimic:
             if joints.FLOATING in (self.links[m.joint].joint, self.links[m.leader].joint):
-                raise ModelError(f"link {self.links[m.joint].name!r}", "a floating base can neither mimic nor be mimicked")
+                raise ModelError(f"link {self.links[m.joint].name!r}",
+                                 "a floating base can neither mimic nor be mimicked")
         if any(m.leader in followers for m in self.mimic):
             raise ModelError(f"robot {self.name!r}", "a mimic joint's leader must be independent (resolve mimic chains first)")
         if len(followers) == len(self.links):

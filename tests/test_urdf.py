@@ -484,7 +484,8 @@ def test_a_floating_base_takes_mimic_joints_and_never_mimics():
     robot = parse_urdf(GRIPPER, filename="gripper.urdf", tip="fingertip", floating=True)
     fixed = parse_urdf(GRIPPER, filename="gripper.urdf", tip="fingertip")
     assert robot.floating and (robot.nq, robot.nv) == (fixed.dof + 7, fixed.dof + 6)
-    assert robot.mimic == tuple(symdyn.model.Mimic(m.joint + 1, m.leader + 1, m.multiplier, m.offset) for m in fixed.mimic)
+    shifted = tuple(symdyn.model.Mimic(m.joint + 1, m.leader + 1, m.multiplier, m.offset) for m in fixed.mimic)
+    assert robot.mimic == shifted
     with pytest.raises(ModelError, match="a floating base can neither mimic nor be mimicked"):
         robot.replace(mimic=(symdyn.model.Mimic(1, 0),))
 

@@ -221,12 +221,16 @@ def singular_joint(robot: Robot, k: int, massless: bool = True) -> Undefined:
     is zero, else the joint moves only as the joints before it do."""
     G, _ = robot.mimic_map("v")
     start = robot.v_index()
-    moved = [i for i, link in enumerate(robot.links) if any(G[start[i] + j, k] != 0 for j in range(link.joint_model.nv))]
+
+    def moves(i: int) -> bool:  # a velocity of link i follows coordinate k
+        return any(G[start[i] + j, k] != 0 for j in range(robot.links[i].joint_model.nv))
+
+    moved = [i for i in range(len(robot.links)) if moves(i)]
     for i, link in enumerate(robot.links):
         if link.parent in moved and i not in moved:
             moved.append(i)  # parents come first, so this collects every descendant
-    # the coordinate's own link: the one whose velocities take column k to themselves
-    link = next(robot.links[i] for i in robot.coordinates if any(G[start[i] + j, k] == 1 for j in range(robot.links[i].joint_model.nv)))
+    column = robot.coordinate_index("v")  # the coordinate's own link: the one whose velocities hold column k
+    link = next(robot.links[i] for i in robot.coordinates if column[i] <= k < column[i] + robot.links[i].joint_model.nv)
     names = ", ".join(robot.links[i].name for i in sorted(moved))
     what = "moves no mass or inertia about its axis" if massless else "moves its links only as the joints before it do"
     return Undefined(f"joint {link.joint_name or link.name!r}",
