@@ -13,8 +13,11 @@ Each tree (a file with several terminal moving joints) is run a second time as a
 bolted down (`FIXED_BASE`): legged robots, humanoids, mobile bases and drones float. It matches
 Pinocchio's model of the file (a free-flyer root for floating ones, mimic joints through its mimic
 model, also on a floating base: `FLOATING_MIMIC`, which must generate) in M, nle - g, g, rnea and
-aba (M^-1 (tau - nle) with mimic joints, which Pinocchio's aba refuses) to 1e-9 at random states,
-joints matched by name, or is refused in one line as above. Size rule: above `LARGE` (18) joint
+aba (M^-1 (tau - nle) with mimic joints, which Pinocchio's aba refuses; not at all where that M is
+singular, romeo's) to 1e-9 at random states, joints matched by name, or is refused in one line as
+above. Where Pinocchio cannot build its mimic model (romeo, talos_full_v2: "The parent joint of
+the mimic joint is not in the kinematic tree") the oracle is its model with every joint free at
+q_links = G q + b, its terms carried by G (`Robot.mimic_map`). Size rule: above `LARGE` (18) joint
 velocities the mass matrix (one inverse dynamics per column), V and the forward dynamics take too
 long to derive for a sweep (talos_reduced, nv 38: 90 s), so only G and tau are derived
 (`TREE_TERMS`) and V, M and qdd are compared through the generated tau: tau(q, v, 0) - G, the
@@ -52,7 +55,9 @@ TREE_SAMPLES = 2
 FIXED_BASE = ("allegro_hand_description/", "baxter_description/", "panda_description/")  # hands, arms bolted down
 # trees with mimic joints on a floating base: refused until the mimic map acted on the velocities
 # (nv) and on q with the free-flyer's seven untouched; they must now generate and match
-FLOATING_MIMIC = ("pr2_description/urdf/pr2.urdf", "tiago_pro_description/robots/tiago_pro.urdf")
+FLOATING_MIMIC = ("pr2_description/urdf/pr2.urdf", "romeo_description/urdf/romeo.urdf",
+                  "talos_data/robots/talos_full_v2.urdf", "talos_data/robots/talos_full_v2_box.urdf",
+                  "tiago_pro_description/robots/tiago_pro.urdf")
 LARGE = 18  # nv (moving joints in the file, + 6 floating): above it, only G and tau are derived (`TREE_TERMS`)
 TREE_TERMS = {False: "M,V,G,F,tau,qdd", True: "G,F,tau"}  # by "is it LARGE"
 
@@ -222,9 +227,20 @@ def test_every_tree_runs_as_a_tree_and_matches_pinocchio_or_is_refused_in_one_li
     assert module["DOF"] == robot.nv and len(module["JOINTS"]) == len(names)
     copy = snapped_copy(path, tmp_path)
     root = [pin.JointModelFreeFlyer()] if floating else []
-    model = pin.buildModelFromUrdf(copy, *root, mimic=bool(robot.mimic))
+    try:
+        model, carried = pin.buildModelFromUrdf(copy, *root, mimic=bool(robot.mimic)), False
+    except ValueError:  # "The parent joint of the mimic joint is not in the kinematic tree" (romeo, talos_full_v2)
+        if not robot.mimic:
+            raise
+        model, carried = pin.buildModelFromUrdf(copy, *root), True
+    if carried:  # then its model with every joint free, at q_links = G q + b, its terms carried by G
+        names = [link.joint_name for link in robot.links]
+        G_q, b = (np.array(x.evalf(), dtype=float) for x in robot.mimic_map("q"))
+        G_v = np.array(robot.mimic_map("v")[0].evalf(), dtype=float)
     # the same independent joints in the same order (Pinocchio's mimic joints have no coordinates)
-    assert [model.names[j] for j in range(1, model.njoints) if model.joints[j].nv] == names
+    assert sorted(model.names[j] for j in range(1, model.njoints) if model.joints[j].nv) == sorted(names)
+    if not carried:
+        assert [model.names[j] for j in range(1, model.njoints) if model.joints[j].nv] == names
     data = model.createData()
     rng = np.random.default_rng(1)
     worst = dict.fromkeys(("M", "V", "G", "tau", "qdd"), 0.0)
@@ -233,15 +249,24 @@ def test_every_tree_runs_as_a_tree_and_matches_pinocchio_or_is_refused_in_one_li
         if floating:
             q[3:7] /= np.linalg.norm(q[3:7])
         v, a, tau = rng.uniform(-1, 1, (3, robot.nv))
-        q_pin, P = pinocchio_state(model, names, floating, q, v)
+        if carried:
+            q_pin, P = pinocchio_state(model, names, floating, G_q @ q + b.ravel(), G_v @ v)
+            P = P @ G_v  # v_pinocchio = P v, and its terms carried by P^T
+        else:
+            q_pin, P = pinocchio_state(model, names, floating, q, v)
         v_pin, a_pin, tau_pin = P @ v, P @ a, P @ tau
         G = pin.computeGeneralizedGravity(model, data, q_pin).copy()
         M = pin.crba(model, data, q_pin)
         theirs = {"G": G, "V": pin.nonLinearEffects(model, data, q_pin, v_pin) - G, "M": np.triu(M) + np.triu(M, 1).T,
                   "tau": pin.rnea(model, data, q_pin, v_pin, a_pin).copy()}
-        # Pinocchio's aba has no mimic joints: then its M^-1 (tau - nle)
-        theirs["qdd"] = (np.linalg.solve(theirs["M"], tau_pin - theirs["V"] - G) if robot.mimic
-                         else pin.aba(model, data, q_pin, v_pin, tau_pin).copy())
+        if carried:
+            theirs = {key: P.T @ value @ P if key == "M" else P.T @ value for key, value in theirs.items()}
+        # Pinocchio's aba has no mimic joints: then its M^-1 (tau - nle), unless M is singular (a
+        # coordinate that moves no mass, romeo's: no forward dynamics to compare)
+        singular = bool(robot.mimic) and np.linalg.matrix_rank(theirs["M"]) < robot.nv
+        if not singular:
+            theirs["qdd"] = (np.linalg.solve(theirs["M"], (tau if carried else tau_pin) - theirs["V"] - theirs["G"])
+                             if robot.mimic else pin.aba(model, data, q_pin, v_pin, tau_pin).copy())
 
         def rigid(v, a):  # symdyn's tau without the joint friction (Pinocchio has none)
             return module["inverse_dynamics"](q, v, a) - module["friction"](v)
@@ -251,14 +276,19 @@ def test_every_tree_runs_as_a_tree_and_matches_pinocchio_or_is_refused_in_one_li
         if large:  # V and M through tau: tau(q, v, 0) - G and the columns tau(q, 0, e_j) - G
             ours["V"] = rigid(v, zero) - ours["G"]
             ours["M"] = np.column_stack([rigid(zero, e) - ours["G"] for e in np.eye(robot.nv)])
-            ours["qdd"] = np.linalg.solve(ours["M"], tau - ours["V"] - ours["G"])
+            if not singular:
+                ours["qdd"] = np.linalg.solve(ours["M"], tau - ours["V"] - ours["G"])
         else:
             ours["V"], ours["M"] = module["coriolis_vector"](q, v), module["mass_matrix"](q)
-            ours["qdd"] = module["forward_dynamics"](q, v, tau + module["friction"](v))
-        ours = {key: P @ value @ P.T if key == "M" else P @ value for key, value in ours.items()}
-        for key in worst:
+            if not singular:
+                ours["qdd"] = module["forward_dynamics"](q, v, tau + module["friction"](v))
+        if not carried:
+            ours = {key: P @ value @ P.T if key == "M" else P @ value for key, value in ours.items()}
+        for key in theirs:
             worst[key] = max(worst[key], relative_error(ours[key], theirs[key]))
     TREES[relative] = (f"{label} | nv {robot.nv} | {float(derived.group(1)) if derived else seconds:.1f} s | "
                        f"{max(worst.values()):.1e}" + (f" | {seconds:.0f} s in all" if derived else "")
+                       + (" | Pinocchio's free model carried by G" if carried else "")
+                       + (" | M singular: no qdd" if singular else "")
                        + (f" | {len(lines)} warning(s)" if lines else ""))
     assert max(worst.values()) < TOLERANCE, (relative, worst)
