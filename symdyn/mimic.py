@@ -4,9 +4,9 @@ A mimic joint follows a leader, q_f = multiplier q_l + offset, so the positions 
 joints are q_links = G q + b in the independent joints q (`Robot.mimic_map`), and, G being
 constant, qd_links = G qd and qdd_links = G qdd. On a floating base (never a mimic joint nor a
 leader) the free-flyer's coordinates map to themselves: seven in q (the quaternion untouched), six
-in qd, so G below is the map of velocities, nv of the links x nv. The constrained system's dynamics follow from the
-principle of virtual work (Featherstone 3.4, Pinocchio's mimic joints): with the unconstrained
-robot's terms at (G q + b, G qd, G qdd),
+in qd, so G below is the map of velocities, nv of the links x nv. The constrained system's
+dynamics follow from the principle of virtual work (Featherstone 3.4, Pinocchio's mimic joints):
+with the unconstrained robot's terms at (G q + b, G qd, G qdd),
 
     tau_q = G^T tau,   M_q = G^T M G,   V_q = G^T V,   C_q = G^T C G,   G_q = G^T G(q),
     F_q = G^T F(G qd),   J_q^T f = G^T J^T f,   Y_q = G^T Y   (the same standard parameters),
@@ -53,7 +53,7 @@ def trig_table(robot: Robot, full_trig: dict) -> dict[sp.Symbol, sp.Expr]:
     one whose position the entry depends on."""
     full = robot.unconstrained()
     values = _link_values(robot, full)
-    link_of = {symbol: i for symbol, i in zip(full.joint_symbols()[0], _owners(full))}
+    link_of = dict(zip(full.joint_symbols()[0], _owners(full)))
     position = robot.coordinate_index("q")
     table: dict[sp.Symbol, sp.Expr] = {}
     for symbol, expr in full_trig.items():
