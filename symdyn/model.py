@@ -14,7 +14,9 @@ modified DH and screw axes; the distal DH frame for standard DH), so that
 `with_symbolic_inertia` can give them their textbook names.
 
 Named frames (`Frame`) are fixed to links: the tool frame (`Robot.tool`, on the last link or on
-`Robot.tool_link`) and any others in `Robot.frames` (a tree's further tips).
+`Robot.tool_link`) and any others in `Robot.frames` (a tree's further tips). The tool frame is
+"tool" inside symdyn (`frame("tool")`); the exports publish it under `Robot.tool_name` when the
+source names it (a URDF's tip link), `Robot.tip_names`.
 
 Mimic joints (`Mimic`, in `Robot.mimic`) follow another link's joint, q_f = multiplier q_l + offset
 (a gripper's second finger). The independent joints are the robot's coordinates (`coordinates`,
@@ -271,6 +273,7 @@ class Robot:
     # ("links merged", ...), ("joints locked", ...); provenance only, like `source`
     provenance: tuple[tuple[str, str], ...] = ()
     tool_link: int | None = None  # the link the tool frame is on (None: the last; a tree's first tip)
+    tool_name: str = ""  # the source's name of the tool frame (a URDF's tip link), published in `tip_names`; "" for "tool"
 
     def __post_init__(self):
         conv = object.__setattr__
@@ -288,7 +291,9 @@ class Robot:
                 raise ModelError(f"link {link.name!r}", f"parent index {link.parent} must precede it")
         if self.tool_link is not None and not 0 <= self.tool_link < len(self.links):
             raise ModelError(f"robot {self.name!r}", f"tool link index {self.tool_link} is not one of the {len(self.links)} links")
-        names = [TOOL]
+        if not isinstance(self.tool_name, str):
+            raise ModelError(f"robot {self.name!r}", f"the tool frame's name must be a string, got {self.tool_name!r}")
+        names = [TOOL] + ([self.tool_name] if self.tool_name else [])
         for frame in self.frames:
             if not isinstance(frame, Frame):
                 raise ModelError(f"robot {self.name!r}", f"frames holds {frame!r}, not a Frame")
@@ -461,6 +466,13 @@ class Robot:
         """The frames a tip wrench acts on, in the order of f_tip (six entries each): the named
         frames, the tool first (a URDF tree's tips in `--tip` order, a legged robot's feet)."""
         return self.named_frames
+
+    @property
+    def tip_names(self) -> tuple[str, ...]:
+        """The tips' names as the exports publish them (`TIPS`, the tip enum), in `tips` order: the
+        tool frame's `tool_name` (a URDF's tip link, Pinocchio's frame name) or "tool", then the
+        frames' names."""
+        return (self.tool_name or TOOL,) + tuple(f.name for f in self.frames)
 
     def frame(self, name: str) -> Frame:
         """The frame called `name` ("tool" is `tool` on link `tool_index`)."""

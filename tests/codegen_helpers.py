@@ -52,6 +52,25 @@ def compile_shared(files: dict[str, str], folder: Path, cc: str = "gcc", flags=(
     return library
 
 
+def c_tip_names(files: dict[str, str], prefix: str, enums: list[str], folder: Path, cc: str = "gcc") -> list[str]:
+    """What a C program including the generated header (compiled strict) prints: the names of
+    `<PREFIX>_TIP_NAMES` at the indices of the tip enums `enums`, after checking the count
+    `<PREFIX>_NUM_TIPS` against both."""
+    write(files, folder)
+    header, P = next(name for name in files if name.endswith(".h")), prefix.upper()
+    lines = "".join(f'    puts(names[{e}]);\n' for e in enums)
+    (folder / "tips.c").write_text(
+        f'#include <stdio.h>\n#include "{header}"\n'
+        f"static const char *names[] = {P}_TIP_NAMES;\n"
+        f"int main(void) {{\n    if (sizeof names / sizeof *names != {P}_NUM_TIPS || {P}_NUM_TIPS != {len(enums)}) return 1;\n"
+        f"{lines}    return 0;\n}}\n")
+    run = subprocess.run([cc, *STRICT, str(folder / "tips.c"), "-o", str(folder / "tips")], capture_output=True, text=True)
+    assert run.returncode == 0 and not run.stderr, run.stderr
+    out = subprocess.run([str(folder / "tips")], capture_output=True, text=True)
+    assert out.returncode == 0, "the tip count differs"
+    return out.stdout.splitlines()
+
+
 class CLibrary:
     """Call the generated functions with numpy arrays (None for NULL): `lib("mass_matrix", q,
     cols=6)` returns M as 6 x 6, `lib("jacobian", q, rows=6, cols=n)` J. The output starts as NaN, so an entry left unwritten shows."""

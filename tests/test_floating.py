@@ -646,6 +646,34 @@ def test_solo12_takes_one_wrench_per_foot_and_its_contact_jacobians_match_pinocc
         check_feet(module, model, feet, seed)
 
 
+def test_solo12_publishes_its_feet_by_pinocchios_frame_names(tmp_path):
+    """TIPS of the NumPy and CasADi modules and the C header's tip names (compiled) are the four
+    feet as Pinocchio names its frames, FL_FOOT first (symdyn's frame "tool"): pose k of tip_poses
+    is Pinocchio's frame TIPS[k]."""
+    from codegen_helpers import c_tip_names, load_module
+
+    from symdyn.export import c, casadi_export, numpy_code
+    from symdyn.robots import solo12
+
+    feet = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
+    d = symdyn.derive(symdyn.load("solo12"), ["tip_poses"])
+    module = load_module(numpy_code.export(d))
+    assert module.TIPS == feet == solo12.FEET and d.robot.tips[0].name == "tool"
+    model, data = pinocchio_free_flyer(robot_file(SOLO))
+    q = random_state(model, 5)[0]
+    pin.framesForwardKinematics(model, data, q)
+    poses = module.tip_poses(q)
+    for k, name in enumerate(module.TIPS):
+        theirs = data.oMf[model.getFrameId(name)].homogeneous
+        assert relative_error(poses[4 * k:4 * k + 4], theirs) < 1e-12
+    assert relative_error(poses[:4], data.oMf[model.getFrameId("FR_FOOT")].homogeneous) > 1e-3  # the check can fail
+    casadi_module = {}
+    exec(casadi_export.export(d)["solo12_casadi.py"], casadi_module)
+    assert casadi_module["TIPS"] == feet
+    enums = [f"SOLO12_TIP_{name}" for name in reversed(feet)]
+    assert c_tip_names(c.export(d), "solo12", enums, tmp_path) == list(reversed(feet))
+
+
 @pytest.mark.slow
 def test_solo12_feet_in_compiled_c_and_forward_dynamics_with_the_contact_wrenches():
     robot, d, feet = solo_feet()

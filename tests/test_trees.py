@@ -112,6 +112,20 @@ def test_tips_keep_the_paths_in_pinocchios_order_and_lock_the_rest():
     assert load(HAND, tip="link_3.0_tip").dof == 4
 
 
+def test_the_tips_are_published_by_their_urdf_links_the_tool_frame_stays_tool():
+    """A tree's tips and a chain's tip keep their URDF link names (Pinocchio's frame names) for the
+    exports; inside symdyn the first is still the frame "tool"; without a tip (--all-joints) it is "tool"."""
+    from symdyn.export.context import tip_identifiers
+
+    robot = load(HAND, tips=TWO_FINGERS)
+    assert robot.tip_names == tuple(TWO_FINGERS) and robot.tips[0].name == "tool" and robot.frame("tool").link == 3
+    assert tip_identifiers(robot) == ["link_3_0_tip", "link_15_0_tip"]  # made identifiers, as the joints are
+    assert load(HAND, tip="link_3.0_tip").tip_names == ("link_3.0_tip",)
+    assert load(HAND, all_joints=True).tip_names == ("tool",)
+    with pytest.raises(ModelError, match="the name is taken"):
+        robot.with_frame("link_3.0_tip", 0)
+
+
 def test_tree_errors_name_the_way_on():
     with pytest.raises(ModelError, match="--tip repeated.*--all-joints"):
         load(HAND)
@@ -406,6 +420,33 @@ def test_every_target_takes_six_entries_of_f_tip_per_tip():
     assert relative_error(np.array(f(q, w)).ravel(), d.numpy().tip_wrench(q, w)) < 1e-12
     with pytest.raises(ValueError, match=r"f_tip takes 6 entries per tip \(2 tips\), got 6"):
         rnea.tip_wrenches(robot, w[:6])
+
+
+def test_every_target_publishes_the_tip_order(tmp_path):
+    """The dual arm's tips, tool then right_tool, in the order of f_tip: NumPy and CasADi `TIPS`,
+    the C tip enum and `<PREFIX>_TIP_NAMES` (compiled and run), C++ `tip::` and `tip_names`,
+    MATLAB's tip order line and the manifest's "tips"; one tip is published too (planar2r)."""
+    import json
+
+    from codegen_helpers import c_tip_names, load_module
+
+    from symdyn.export import c, casadi_export, cpp, matlab, numpy_code
+    from symdyn.export.manifest import manifest
+
+    d = symdyn.derive(symdyn.load("dual_puma560"), ["tip_wrench"])
+    assert load_module(numpy_code.export(d)).TIPS == tuple(DUAL_TIPS)
+    casadi_module = {}
+    exec(casadi_export.export(d)["dual_puma560_casadi.py"], casadi_module)
+    assert casadi_module["TIPS"] == tuple(DUAL_TIPS)
+    files = c.export(d)
+    assert c_tip_names(files, "dual_puma560", ["DUAL_PUMA560_TIP_RIGHT_TOOL", "DUAL_PUMA560_TIP_TOOL"], tmp_path) == ["right_tool", "tool"]
+    header = cpp.export(d)["dual_puma560_dynamics.hpp"]
+    assert 'tip_names{{"tool", "right_tool"}}' in header and "inline constexpr int right_tool = 1;" in header
+    assert "%   Tip order (f_tip, 6 entries each; tip_poses; tip_jacobians): tool, right_tool." in matlab.export(d)["dual_puma560_tip_wrench.m"]
+    assert json.loads(manifest(d))["tips"] == DUAL_TIPS
+    one = symdyn.derive(symdyn.load("planar2r"), ["tip_wrench"])
+    assert load_module(numpy_code.export(one)).TIPS == ("tool",)
+    assert '#define PLANAR2R_TIP_NAMES { "tool" }' in c.export(one)["planar2r_dynamics.h"]
 
 
 def test_a_chain_has_one_tip_whose_terms_are_the_tools():

@@ -41,6 +41,6 @@ def tip_wrench(d):
     if len(tips) > 1:
         wrenches = ", ".join(f"f_{k + 1}" for k in range(len(tips)))
         doc = (f"tau_tip = sum_k J_k(q)^T f_k, the joint torques of the {len(tips)} tip wrenches f_tip = ({wrenches}), "
-               f"each (force, moment) in its tip's frame, tips in order {', '.join(f.name for f in tips)}: "
+               f"each (force, moment) in its tip's frame, tips in order {', '.join(d.robot.tip_names)}: "
                "tau(q, 0, 0) without gravity, the wrenches on (Craig ch. 5, static forces)")
     return d.program("tip_wrench", record, d.run(record, d.zeros, d.zeros, gravity=False, f_tip=d.f_tip), doc=doc)

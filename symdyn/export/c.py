@@ -12,7 +12,7 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
 from .. import __version__, registry
-from .context import FUNCTIONS, floating_note, function_context, functions, parameter_context, tip_context, tips_note
+from .context import FUNCTIONS, floating_note, function_context, functions, parameter_context, tip_context, tip_identifiers, tips_note
 from .manifest import model_hash
 from .printing import C_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
@@ -25,7 +25,7 @@ SIGN = "symdyn_sign"  # static inline helper of the source file
 LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "tau_tip", "u", "i", *(t.letter for t in registry.REGISTRY if t.exported), SIGN)
 FIXED_GLOBALS = ("DOF", "NUM_PARAMETERS", "PARAMETER_NAMES", "RESTRICT", "DYNAMICS_H", "NUM_STANDARD_PARAMETERS",
                  "STANDARD_PARAMETER_NAMES", "STANDARD_VALUES", "NUM_BASE_PARAMETERS", "BASE_PARAMETER_NAMES",
-                 "BASE_VALUES")
+                 "BASE_VALUES", "NUM_TIPS", "TIP_NAMES")
 
 
 class CPrinter(CodePrinting, C99CodePrinter):
@@ -47,7 +47,7 @@ def _uses_sign(program) -> bool:
 
 def context(dynamics, name: str | None = None) -> dict:
     """What the C templates are rendered with (and a user's target, `symdyn.export.user`): the
-    robot's `prefix`, `PREFIX`, `header`, `dof`, `joints` and `parameters` (enum, index[, symbol]),
+    robot's `prefix`, `PREFIX`, `header`, `dof`, `joints`, `parameters` and `tip_names` (enum, index[, name]),
     the `functions` of `function_context` printed as C99, the public tip wrench the functions taking
     f_tip call (`tip`, `tip_name`, `tip_doc` of `tip_context`), the `static` helper's name (the
     forward dynamics without f_tip), `has_p`, `sign`, `uses_sign`, `model_hash`, `version`."""
@@ -61,6 +61,7 @@ def context(dynamics, name: str | None = None) -> dict:
         (enums(("joint", i), f"{PREFIX}_JOINT_{identifier(link.joint_name or f'joint{i + 1}', 'joint')}".upper()), i)
         for i, link in enumerate(robot.coordinate_links)
     ]
+    tip_names = [(enums(("tip", i), f"{PREFIX}_TIP_{tip}".upper()), i, tip) for i, tip in enumerate(tip_identifiers(robot))]
     documented = Namer()
     parameters = [
         (enums(("p", s), f"{PREFIX}_P_{identifier(s.name, 'p')}".upper()), i, documented(s, s.name, "p"))
@@ -74,7 +75,7 @@ def context(dynamics, name: str | None = None) -> dict:
     static = {"solve": f"{prefix}_solve_forward_dynamics"}
     reserved = set(C_RESERVED) | set(LOCAL_NAMES) | set(static.values()) | {f"{prefix}_{f}" for f in FUNCTIONS}
     reserved |= {e for e, _ in joints} | {e for e, _, _ in parameters} | {f"{PREFIX}_{g}" for g in FIXED_GLOBALS}
-    reserved |= {e for e, *_ in base_enums}
+    reserved |= {e for e, *_ in base_enums} | {e for e, *_ in tip_names}
 
     entries = function_context(dynamics, CPrinter, reserved, prefix=f"{prefix}_")
     tip = tip_context(entries)
@@ -87,6 +88,7 @@ def context(dynamics, name: str | None = None) -> dict:
         tips=tips_note(robot),
         nq=robot.nq,
         joints=joints,
+        tip_names=tip_names,
         parameters=parameters,
         base_enums=base_enums,
         **constants,

@@ -43,7 +43,7 @@ from sympy.printing.printer import Printer
 
 from ..program import Program
 from ..terms import Dynamics
-from .context import FUNCTIONS, OUTPUTS, exported, floating_note, has_base_parameters, joint_identifiers, tips_note
+from .context import FUNCTIONS, OUTPUTS, exported, floating_note, has_base_parameters, joint_identifiers, tip_identifiers, tips_note
 from .manifest import model_hash
 from .printing import PYTHON_RESERVED, Namer, float_text, identifier, negative_number
 from .templating import render
@@ -375,7 +375,7 @@ def serialize(f: ca.Function) -> bytes:
 # -- the generated module and the serialized functions ---------------------------------------------
 
 MODULE_TEMPLATE = "casadi/module.py.jinja"
-MODULE_NAMES = ("ca", "DOF", "JOINTS", "PARAMETERS", "FUNCTIONS", "STANDARD_PARAMETERS", "BASE_PARAMETERS", "functions", "_coulomb",
+MODULE_NAMES = ("ca", "DOF", "JOINTS", "TIPS", "PARAMETERS", "FUNCTIONS", "STANDARD_PARAMETERS", "BASE_PARAMETERS", "functions", "_coulomb",
                 "base_parameters", *FUNCTIONS)
 LOCAL_NAMES = ("_sign", "coulomb", "eps", "q", "qd", "qdd", "tau", "f_tip", "p", "pi", "beta", *OUTPUT_NAMES.values())
 
@@ -450,6 +450,7 @@ def export(
         tips=tips_note(robot),
         nq=robot.nq,
         joints=joint_identifiers(robot),
+        tip_names=tip_identifiers(robot),
         parameters=[parameters(s, s.name, "p") for s in dynamics.parameters],
         coulomb=coulomb,
         eps=float_text(eps),

@@ -31,12 +31,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .. import registry
+from ..model import TOOL
 from ..program import Program
 from ..registry import FUNCTIONS
 from .printing import Namer, code, comment_text
 
 __all__ = ["FUNCTIONS", "OUTPUTS", "INPUT_DOCS", "FLOATING_INPUT_DOCS", "floating_note", "tip_doc", "tips_note", "Function", "exported", "functions", "function_context", "tip_context",
-           "has_base_parameters", "joint_identifiers",
+           "has_base_parameters", "joint_identifiers", "tip_identifiers",
            "parameter_context"]
 
 # the name of each function's result, the textbook letter
@@ -62,22 +63,22 @@ FLOATING_INPUT_DOCS = {
 
 def tip_doc(robot, one: str) -> str:
     """The doc of the f_tip input: `one` (the target's words for one tip) for a robot with one tip,
-    else the six entries per tip in `Robot.tips` order."""
-    tips = robot.tips
-    if len(tips) == 1:
+    else the six entries per tip in `Robot.tips` order (named by `Robot.tip_names`)."""
+    if len(robot.tips) == 1:
         return one
-    return (f"tip wrenches, 6 per tip in the order {', '.join(f.name for f in tips)}: "
+    return (f"tip wrenches, 6 per tip in the order {', '.join(robot.tip_names)}: "
             "each (fx, fy, fz, nx, ny, nz) in its tip's frame")
 
 
 def tips_note(robot) -> str:
     """What every target says about f_tip on a robot with several tips (empty for one tip: the
     templates then say it is the tool's wrench)."""
-    tips = robot.tips
+    tips, names = robot.tips, robot.tip_names
     if len(tips) == 1:
         return ""
-    order = "; then ".join(f"{f.name}'s, on {robot.links[f.link].name}" for f in tips[1:])
-    return (f"f_tip has {6 * len(tips)} entries, six per tip in tip order (the first six the tool's, on "
+    order = "; then ".join(f"{name}'s, on {robot.links[f.link].name}" for f, name in zip(tips[1:], names[1:]))
+    first = "the tool's" if names[0] == TOOL else f"{names[0]}'s (the tool frame)"
+    return (f"f_tip has {6 * len(tips)} entries, six per tip in tip order (the first six {first}, on "
             f"{robot.links[tips[0].link].name}; then {order}): each the wrench (fx, fy, fz, nx, ny, nz) the tip "
             "exerts on the environment, force then moment, in the tip's own frame; the torques gain sum_k J_k^T f_k. "
             "tip_poses and tip_jacobians stack the tips in the same order.")
@@ -122,6 +123,14 @@ def joint_identifiers(robot, reserved=()) -> list[str]:
     joint enum or joint_names): the URDF joint names made valid, `joint1`, ... without names."""
     joints = Namer(reserved)
     return [joints(i, link.joint_name or f"joint{i + 1}", "joint") for i, link in enumerate(robot.coordinate_links)]
+
+
+def tip_identifiers(robot, reserved=()) -> list[str]:
+    """The tips as identifiers, in the order of f_tip, tip_poses and tip_jacobians (every target's
+    `TIPS`, tip enum or tip_names), one per tip even for one: `Robot.tip_names` made valid (a URDF's
+    tip links, Pinocchio's frame names; "tool" where the source names none)."""
+    tips = Namer(reserved)
+    return [tips(i, name, "tip") for i, name in enumerate(robot.tip_names)]
 
 
 def exported(dynamics) -> tuple[str, ...]:

@@ -21,7 +21,7 @@ from __future__ import annotations
 from sympy.printing.cxx import CXX17CodePrinter
 
 from .. import __version__, registry
-from .context import FUNCTIONS, INPUT_DOCS, floating_note, function_context, joint_identifiers, tip_context, tip_doc, tips_note
+from .context import FUNCTIONS, INPUT_DOCS, floating_note, function_context, joint_identifiers, tip_context, tip_identifiers, tip_doc, tips_note
 from .manifest import model_hash
 from .printing import CPP_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
@@ -33,7 +33,8 @@ SIGN = "detail::sign"  # the helper of the header's detail namespace
 # the math functions the printed code may call unqualified; the header brings std's into scope
 MATH = ("abs", "sqrt", "exp", "log", "pow", "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh")
 # names of the robot's namespace, and locals of the templates (every input group and result letter)
-NAMESPACE_NAMES = ("dof", "num_parameters", "joint_names", "parameter_names", "joint", "parameter", "detail", "sign",
+NAMESPACE_NAMES = ("dof", "num_parameters", "num_tips", "joint_names", "parameter_names", "tip_names", "joint", "parameter", "tip",
+                   "detail", "sign",
                    "tip_wrench", *FUNCTIONS, *MATH)
 LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "tau_tip", *(t.letter for t in registry.REGISTRY if t.exported))
 
@@ -56,8 +57,8 @@ def file_name(robot_name: str) -> str:
 
 
 def context(dynamics, name: str | None = None) -> dict:
-    """What the C++ template is rendered with: `namespace`, `guard`, `header`, `dof`, `joints` and
-    `parameters` (identifier, index), the `functions` of `function_context` printed as C++, the public
+    """What the C++ template is rendered with: `namespace`, `guard`, `header`, `dof`, `joints`,
+    `tip_names` and `parameters` (identifier, index), the `functions` of `function_context` printed as C++, the public
     tip wrench the overloads taking f_tip call (`tip_context`), `has_p`, `math` (the std functions brought into scope),
     `docs` (each input group's line of documentation), `model_hash`, `version`."""
     robot = dynamics.robot
@@ -75,6 +76,7 @@ def context(dynamics, name: str | None = None) -> dict:
         tips=tips_note(robot),
         nq=robot.nq,
         joints=[(joint, i) for i, joint in enumerate(joint_identifiers(robot, CPP_RESERVED))],
+        tip_names=[(tip, i) for i, tip in enumerate(tip_identifiers(robot, CPP_RESERVED))],
         parameters=[(parameters(s, s.name, "p"), i) for i, s in enumerate(dynamics.parameters)],
         has_p=bool(dynamics.parameters),
         functions=functions,

@@ -20,7 +20,7 @@ __all__ = ["canonical_text", "model_hash", "manifest"]
 
 _IGNORED = ("table", "source", "provenance")  # provenance only: the links carry everything they define
 _LISTS = ("links", "frames", "mimic")  # one line per field of each element
-_OPTIONAL = ("frames", "parameter_order", "mimic", "tool_link")  # fields added later: left out while empty, so earlier models keep their hash
+_OPTIONAL = ("frames", "parameter_order", "mimic", "tool_link", "tool_name")  # fields added later: left out while empty, so earlier models keep their hash
 
 
 def _canonical(value) -> str:
@@ -35,7 +35,7 @@ def canonical_text(robot) -> str:
     """One `key=value` line per field of the robot and of each link and frame, in declaration order."""
     lines = []
     for f in dataclasses.fields(robot):
-        if f.name in _IGNORED or (f.name in _OPTIONAL and getattr(robot, f.name) in (None, ())):
+        if f.name in _IGNORED or (f.name in _OPTIONAL and getattr(robot, f.name) in (None, (), "")):
             continue
         if f.name in _LISTS:
             for i, item in enumerate(getattr(robot, f.name)):
@@ -61,9 +61,9 @@ def _number(x):
 
 
 def manifest(dynamics, templates=None) -> str:
-    """`manifest.json` of `dynamics`: symdyn and SymPy versions, model hash, parameters, the
-    exported functions in order (`functions`: all, or the terms a derivation was asked for and
-    what they require) and the operation count of each, the base parameters (name, expression in
+    """`manifest.json` of `dynamics`: symdyn and SymPy versions, model hash, joints, tips (the order
+    of f_tip, `Robot.tip_names`), parameters, the exported functions in order (`functions`: all, or
+    the terms a derivation was asked for and what they require) and the operation count of each, the base parameters (name, expression in
     the standard parameters, value when numeric; left out without the regressor), the functions
     the model does not have under "omitted" with the reason, and, with a user's templates folder,
     its content hash (`templates_sha256`, `templating.folder_hash`)."""
@@ -78,6 +78,7 @@ def manifest(dynamics, templates=None) -> str:
         "identifier": identifier(robot.name, "robot").lower(),
         "dof": robot.dof,
         "joints": [link.joint_name or link.name for link in robot.coordinate_links],
+        "tips": list(robot.tip_names),
         "parameters": [s.name for s in dynamics.parameters],
         "model_sha256": model_hash(robot),
         "functions": list(names),

@@ -16,7 +16,7 @@ from __future__ import annotations
 from sympy.printing.octave import OctaveCodePrinter
 
 from .. import __version__, registry
-from .context import FUNCTIONS, INPUT_DOCS, floating_note, function_context, joint_identifiers, tip_context, tip_doc, tips_note
+from .context import FUNCTIONS, INPUT_DOCS, floating_note, function_context, joint_identifiers, tip_context, tip_identifiers, tip_doc, tips_note
 from .manifest import model_hash
 from .printing import MATLAB_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
@@ -41,7 +41,7 @@ def file_name(robot_name: str, function: str) -> str:
 
 def context(dynamics, name: str | None = None) -> dict:
     """What the MATLAB template is rendered with (besides `fn`, the function of the file):
-    `prefix`, `PREFIX`, `dof`, `joints` and `parameters` (identifiers), `has_p`, the `functions` of
+    `prefix`, `PREFIX`, `dof`, `joints`, `tip_names` and `parameters` (identifiers), `has_p`, the `functions` of
     `function_context` printed for MATLAB, the public tip wrench the functions taking f_tip call
     (`tip_context`: `tip_name` is its file's function), `docs`
     (each input group's line of help), `model_hash`, `version`."""
@@ -58,6 +58,7 @@ def context(dynamics, name: str | None = None) -> dict:
         tips=tips_note(robot),
         nq=robot.nq,
         joints=joint_identifiers(robot),
+        tip_names=tip_identifiers(robot),
         parameters=[parameters(s, s.name, "p") for s in dynamics.parameters],
         has_p=bool(dynamics.parameters),
         functions=functions,

@@ -13,14 +13,14 @@ from __future__ import annotations
 from sympy.printing.numpy import NumPyPrinter
 
 from .. import __version__, registry
-from .context import FUNCTIONS, function_context, joint_identifiers, parameter_context, tip_context, floating_note, tips_note
+from .context import FUNCTIONS, function_context, joint_identifiers, parameter_context, tip_context, tip_identifiers, floating_note, tips_note
 from .manifest import model_hash
 from .printing import PYTHON_RESERVED, CodePrinting, Namer, identifier
 from .templating import render
 
 __all__ = ["NumPyCodePrinter", "context", "export", "file_name"]
 
-MODULE_NAMES = ("DOF", "JOINTS", "PARAMETERS", "STANDARD_PARAMETERS", "BASE_PARAMETERS", "STANDARD_VALUES", "BASE_VALUES",
+MODULE_NAMES = ("DOF", "JOINTS", "TIPS", "PARAMETERS", "STANDARD_PARAMETERS", "BASE_PARAMETERS", "STANDARD_VALUES", "BASE_VALUES",
                 "_split", "_need", "_by_name")
 GROUPS = ("q", "qd", "qdd", "tau", "f_tip", "p")
 LOCAL_NAMES = (*GROUPS, "batch", "tau_tip", *(t.letter for t in registry.REGISTRY if t.exported))
@@ -35,8 +35,8 @@ def file_name(robot_name: str) -> str:
 
 
 def context(dynamics, name: str | None = None) -> dict:
-    """What the NumPy template is rendered with: `robot`, `dof`, `joints` and `parameters`
-    (identifiers), `has_p`, the `functions` of `function_context` printed for NumPy, the public tip
+    """What the NumPy template is rendered with: `robot`, `dof`, `joints`, `tip_names` and
+    `parameters` (identifiers), `has_p`, the `functions` of `function_context` printed for NumPy, the public tip
     wrench the functions taking f_tip call (`tip_context`), `model_hash`, `version`."""
     robot = dynamics.robot
     reserved = set(PYTHON_RESERVED) | set(MODULE_NAMES) | set(LOCAL_NAMES) | set(FUNCTIONS)
@@ -50,6 +50,7 @@ def context(dynamics, name: str | None = None) -> dict:
         tips=tips_note(robot),
         nq=robot.nq,
         joints=joint_identifiers(robot),
+        tip_names=tip_identifiers(robot),
         parameters=[names(s, s.name, "p") for s in dynamics.parameters],
         has_p=bool(dynamics.parameters),
         functions=function_context(dynamics, NumPyCodePrinter, reserved, options),

@@ -673,6 +673,7 @@ def _parse(data, filename, base, tip, tips, all_joints, tolerance, zero_toleranc
         links=links,
         gravity=doc.gravity(base),
         tool=pose[tip],
+        tool_name=tip,
         convention="urdf",
         source=f"URDF {filename}, chain {base} -> {tip}",
         mimic=mimic,
@@ -729,6 +730,7 @@ def _tree_robot(doc: _Document, base: str, tips: list[str], bodies, parent_body,
         mimic=mimic,
         frames=frames,
         tool_link=body_of[first] if first else None,
+        tool_name=first or "",
         provenance=provenance,
     )
 
