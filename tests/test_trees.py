@@ -442,7 +442,7 @@ def test_every_target_publishes_the_tip_order(tmp_path):
     assert c_tip_names(files, "dual_puma560", ["DUAL_PUMA560_TIP_RIGHT_TOOL", "DUAL_PUMA560_TIP_TOOL"], tmp_path) == ["right_tool", "tool"]
     header = cpp.export(d)["dual_puma560_dynamics.hpp"]
     assert 'tip_names{{"tool", "right_tool"}}' in header and "inline constexpr int right_tool = 1;" in header
-    assert "%   Tip order (f_tip, 6 entries each; tip_poses; tip_jacobians): tool, right_tool." in matlab.export(d)["dual_puma560_tip_wrench.m"]
+    assert "%   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool, right_tool." in matlab.export(d)["dual_puma560_tip_wrench.m"]
     assert json.loads(manifest(d))["tips"] == DUAL_TIPS
     one = symdyn.derive(symdyn.load("planar2r"), ["tip_wrench"])
     assert load_module(numpy_code.export(one)).TIPS == ("tool",)
