@@ -63,10 +63,10 @@ def _number(x):
 def manifest(dynamics, templates=None) -> str:
     """`manifest.json` of `dynamics`: symdyn and SymPy versions, model hash, joints, tips (the order
     of f_tip, `Robot.tip_names`), parameters, the exported functions in order (`functions`: all, or
-    the terms a derivation was asked for and what they require) and the operation count of each, the base parameters (name, expression in
-    the standard parameters, value when numeric; left out without the regressor), the functions
-    the model does not have under "omitted" with the reason, and, with a user's templates folder,
-    its content hash (`templates_sha256`, `templating.folder_hash`)."""
+    the terms a derivation was asked for and what they require) and the operation count of each,
+    the base parameters (name, expression in the standard parameters, value when numeric; left out
+    without the regressor), the functions the model does not have under "omitted" with the reason,
+    and, with a user's templates folder, its content hash (`templates_sha256`, `templating.folder_hash`)."""
     robot = dynamics.robot
     from .context import exported, has_base_parameters
 
