@@ -84,6 +84,13 @@ class Derivation:
         """The joint transforms on `record`, sharing the sines and cosines table."""
         return JointTransforms(self.robot, self.q, record, self.trig)
 
+    def shared_kinematics(self, record) -> JointTransforms:
+        """The joint transforms every run of the recursion on `record` shares."""
+        shared = self._shared.setdefault(record, {})
+        if "kinematics" not in shared:
+            shared["kinematics"] = self.kinematics(record)
+        return shared["kinematics"]
+
     def run(self, record, velocity, acceleration, **options) -> list:
         """Joint forces of the recursion at (q, velocity, acceleration) on `record`."""
         if self.bodies is not None:
@@ -92,9 +99,7 @@ class Derivation:
             shared = self._shared.setdefault(record, {}) if isinstance(record, Recorder) else {}
             kinematics = options.pop("kinematics", None)
             if kinematics is None:
-                if "kinematics" not in shared:
-                    shared["kinematics"] = self.kinematics(record)
-                kinematics = shared["kinematics"]
+                kinematics = self.shared_kinematics(record) if isinstance(record, Recorder) else self.kinematics(record)
             if options.get("bodies") is None:
                 regroup = options.pop("regroup", True)
                 if ("bodies", regroup) not in shared:

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import sympy as sp
 
+from . import rnea
+
 __all__ = ["pairs", "coriolis_b", "centrifugal_c"]
 
 
@@ -24,15 +26,47 @@ def _unit(n: int, j: int) -> list:
 
 
 def coriolis_b(d):
-    """B(q), n x n(n-1)/2."""
+    """B(q), n x n(n-1)/2. Column (j, k) is twice the bilinear pass at (e_j, e_k), which is zero
+    outside k's subtree; for a one-velocity joint k inside it the pass is linear in the angular
+    velocity a_j that e_j gives k's parent (the only trace of e_j there), so with more than three
+    such j the passes run once per axis of a (`craig`'s `carry`) and column (j, k) is their
+    combination with a_j's entries: at most 3 passes per k instead of one per pair."""
     record = d.recorder()
     n = d.n
-    columns = []
-    for j, k in pairs(n):
-        d.report(f"coriolis_b (qd{j + 1} qd{k + 1})")
-        half = d.run(record, _unit(n, j), d.zeros, gravity=False, qd2=_unit(n, k))
-        columns.append([record(2 * x) for x in half])
-    B = sp.Matrix(n, len(columns), lambda i, c: columns[c][i]) if columns else sp.zeros(n, 1)
+    robot = d.robot
+    link_of = [i for i, link in enumerate(robot.links) for _ in range(link.joint_model.nv)]
+    w = {}  # per velocity j, the angular velocity of every link under qd = e_j
+
+    def angular(j):
+        if j not in w:
+            w[j] = rnea.angular_velocities(robot, _unit(n, j), d.shared_kinematics(record), record)
+        return w[j]
+
+    columns = {}
+    for k in range(n):
+        i = link_of[k]
+        p = robot.links[i].parent
+        js = list(range(k))
+        if robot.links[i].joint_model.nv == 1 and p >= 0 and d.method == "craig":
+            carried = {j: angular(j)[p] for j in js}
+            carried = {j: a for j, a in carried.items() if any(x != 0 for x in a)}
+            if len(carried) > 3:
+                d.report(f"coriolis_b (qd{k + 1}, by axis)")
+                axes = [d.run(record, d.zeros, d.zeros, gravity=False, qd2=_unit(n, k),
+                              carry={i: _unit(3, x)}) for x in range(3)]
+                for j in js:
+                    if j not in carried:
+                        columns[j, k] = [0] * n
+                        continue
+                    a = [record(2 * x) for x in carried[j]]
+                    columns[j, k] = [record(sum(axes[x][r] * a[x] for x in range(3))) for r in range(n)]
+                continue
+        for j in js:
+            d.report(f"coriolis_b (qd{j + 1} qd{k + 1})")
+            half = d.run(record, _unit(n, j), d.zeros, gravity=False, qd2=_unit(n, k))
+            columns[j, k] = [record(2 * x) for x in half]
+    ordered = [columns[pair] for pair in pairs(n)]
+    B = sp.Matrix(n, len(ordered), lambda r, c: ordered[c][r]) if ordered else sp.zeros(n, 1)
     return d.program("coriolis_b", record, B)
 
 

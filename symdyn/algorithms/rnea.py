@@ -26,7 +26,7 @@ from ..kinematics import JointTransforms
 from ..model import Robot
 from ..program import Hook, named_vector, no_record
 
-__all__ = ["craig", "Motion", "outward", "velocities", "wrench", "tip_wrenches", "inward", "modern_robotics"]
+__all__ = ["craig", "Motion", "outward", "angular_velocities", "velocities", "wrench", "tip_wrenches", "inward", "modern_robotics"]
 
 
 def craig(
@@ -42,6 +42,7 @@ def craig(
     kinematics: JointTransforms | None = None,
     regroup: bool = True,
     bodies: Sequence | None = None,
+    carry: dict | None = None,
 ) -> list:
     """Joint forces tau of Craig's iterative Newton-Euler method (6.5), for revolute and prismatic
     joints of a tree of links: `outward`, then each link's `wrench`, then `inward`.
@@ -60,7 +61,7 @@ def craig(
     M, V, G prune the recursion as it goes. `regroup` hands each link's immovable part to its
     parent first (see `symdyn.inertia.origin_inertias`); the torques are the same. `bodies`, if
     given, replaces the links' (m, MS, J) about their joint-frame origins (the regressor's unit
-    bodies, the base parameters)."""
+    bodies, the base parameters). `carry` (see `outward`) seeds the first velocity's w at links."""
     kin = kinematics or JointTransforms(robot, q, record)
     if qd2 is not None and (gravity or f_tip is not None):
         raise ValueError("the bilinear form takes no gravity or tip wrench")
@@ -69,7 +70,7 @@ def craig(
     if qd2 is not None:  # every product is doubled: halve the (linear) inertial parameters instead
         bodies = [(record(m / 2), (MS / 2).applyfunc(record), (J / 2).applyfunc(record)) for m, MS, J in bodies]
     wrenches = []
-    outward(robot, q, qd, qdd, kin, record, gravity=gravity, qd2=qd2,
+    outward(robot, q, qd, qdd, kin, record, gravity=gravity, qd2=qd2, carry=carry,
             each=lambda motion, i: wrenches.append(wrench(motion, i, bodies[i], record)))
     return inward(robot, kin, [F for F, _ in wrenches], [N for _, N in wrenches], record, f_tip)
 
@@ -88,9 +89,11 @@ class Motion:
 
 
 def outward(robot: Robot, q, qd, qdd, kin: JointTransforms, record: Hook = no_record, *, gravity: bool = True,
-            qd2: Sequence | None = None, each=None) -> Motion:
+            qd2: Sequence | None = None, each=None, carry: dict | None = None) -> Motion:
     """Craig 6.45-6.47 from the base to the tips (see `craig`); `each(motion, i)` runs once link
-    i's motion is known (the link's wrench, recorded in the same order as the motion)."""
+    i's motion is known (the link's wrench, recorded in the same order as the motion). `carry`
+    maps a link to the angular velocity (first velocity, in its parent's frame) its parent hands
+    it in place of the parent's own w: the passes of Craig's B that start inside the tree."""
     n = len(robot.links)
     bilinear = qd2 is not None
     qd2 = qd if qd2 is None else qd2
@@ -130,6 +133,8 @@ def outward(robot: Robot, q, qd, qdd, kin: JointTransforms, record: Hook = no_re
         else:
             w_p, w2_p, wd_p = w[p], w2[p], wd[p]
             lin = named_vector(record, vd[p] + U[p] * P)
+        if carry and i in carry:
+            w_p = sp.Matrix(carry[i])
         Rw = kin.to_child(i, w_p)
         Rw2 = Rw if not bilinear else kin.to_child(i, w2_p)
         Rwd = kin.to_child(i, wd_p)
@@ -163,6 +168,19 @@ def _free_motion(motion: Motion, i: int, carried, S, rates, sym, record: Hook) -
     motion.wd[i] = named_vector(record, Rwd + sym(lambda a, b: a.cross(Sw * b), Rw, qd, Rw2, qd2) + Sw * qdd)
     motion.vd[i] = named_vector(record, vd_in + sym(lambda a, b: a.cross(Sv * b), Rw + motion.w[i], qd,
                                                     Rw2 + motion.w2[i], qd2) + Sv * qdd)
+
+
+def angular_velocities(robot: Robot, qd, kin: JointTransforms, record: Hook = no_record) -> list:
+    """Per link the angular velocity w_i = R^T w_p + S_w qd_i of `outward` (Craig 6.45) in its joint
+    frame, alone: the same recorded expressions without the accelerations."""
+    qd = robot.per_link(qd)
+    w = [None] * len(robot.links)
+    for i, link in enumerate(robot.links):
+        p = link.parent
+        Rw = kin.to_child(i, sp.zeros(3, 1) if p < 0 else w[p])
+        Sw, _ = link.joint_model.subspace(sp.Matrix(link.axis))
+        w[i] = named_vector(record, Rw + (Sw * sp.Matrix(qd[i]) if link.joint_model.nv > 1 else qd[i] * Sw))
+    return w
 
 
 def velocities(robot: Robot, q, qd, kin: JointTransforms, record: Hook = no_record) -> tuple[list, list]:
