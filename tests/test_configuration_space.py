@@ -1,6 +1,6 @@
 """Craig's B(q) and C(q) (symdyn.algorithms.configuration_space) against the polarization of the
 recursion's V(q, qd): column (j, k) of B is V(e_j + e_k) - V(e_j) - V(e_k), column j of C is V(e_j).
-The trees below have joints deep enough for B's passes per axis (more than three velocities
+The trees below have joints deep enough for B's passes per axis (three or more velocities
 reaching the joint's parent), a prismatic joint among them and branches that do not couple."""
 
 from __future__ import annotations

@@ -28,9 +28,9 @@ def _unit(n: int, j: int) -> list:
 def coriolis_b(d):
     """B(q), n x n(n-1)/2. Column (j, k) is twice the bilinear pass at (e_j, e_k), which is zero
     outside k's subtree; for a one-velocity joint k inside it the pass is linear in the angular
-    velocity a_j that e_j gives k's parent (the only trace of e_j there), so with more than three
-    such j the passes run once per axis of a (`craig`'s `carry`) and column (j, k) is their
-    combination with a_j's entries: at most 3 passes per k instead of one per pair."""
+    velocity a_j that e_j gives k's parent (the only trace of e_j there), so when fewer axes than
+    such j carry a non-zero a_j the passes run once per axis (`craig`'s `carry`) and column (j, k)
+    is their combination with a_j's entries: at most 3 passes per k instead of one per pair."""
     record = d.recorder()
     n = d.n
     robot = d.robot
@@ -50,16 +50,17 @@ def coriolis_b(d):
         if robot.links[i].joint_model.nv == 1 and p >= 0 and d.method == "craig":
             carried = {j: angular(j)[p] for j in js}
             carried = {j: a for j, a in carried.items() if any(x != 0 for x in a)}
-            if len(carried) > 3:
+            used = [x for x in range(3) if any(a[x] != 0 for a in carried.values())]
+            if len(used) < len(carried):
                 d.report(f"coriolis_b (qd{k + 1}, by axis)")
-                axes = [d.run(record, d.zeros, d.zeros, gravity=False, qd2=_unit(n, k),
-                              carry={i: _unit(3, x)}) for x in range(3)]
+                axes = {x: d.run(record, d.zeros, d.zeros, gravity=False, qd2=_unit(n, k), carry={i: _unit(3, x)})
+                        for x in used}
                 for j in js:
                     if j not in carried:
                         columns[j, k] = [0] * n
                         continue
                     a = [record(2 * x) for x in carried[j]]
-                    columns[j, k] = [record(sum(axes[x][r] * a[x] for x in range(3))) for r in range(n)]
+                    columns[j, k] = [record(sum(axes[x][r] * a[x] for x in used)) for r in range(n)]
                 continue
         for j in js:
             d.report(f"coriolis_b (qd{j + 1} qd{k + 1})")
