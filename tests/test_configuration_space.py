@@ -22,7 +22,8 @@ def tree() -> Robot:
     links = (
         Link("a", -1, X_tree=spatial.trans(0, 0, 0.1), mass=1, com=(0.1, 0, 0.02), inertia=inertia),
         Link("b", 0, X_tree=up * spatial.trans(0.3, 0, 0), mass=2, com=(0.1, 0.05, 0), inertia=inertia),
-        Link("c", 1, "prismatic", X_tree=down * spatial.trans(0.2, 0.1, 0), mass=1.5, com=(0, 0.1, 0.1), inertia=inertia),
+        Link("c", 1, "prismatic", X_tree=down * spatial.trans(0.2, 0.1, 0), mass=1.5, com=(0, 0.1, 0.1),
+             inertia=inertia),
         Link("d", 2, X_tree=up * spatial.trans(0.2, 0, 0.1), mass=0.5, com=(0.1, 0, 0.03), inertia=inertia),
         Link("e", 3, X_tree=down * spatial.trans(0.25, 0, 0), mass=0.7, com=(0.05, 0.02, 0), inertia=inertia),
         Link("f", 4, X_tree=up * spatial.trans(0.1, 0.05, 0), mass=0.4, com=(0.02, 0.03, 0.04), inertia=inertia),

@@ -26,7 +26,8 @@ from ..kinematics import JointTransforms
 from ..model import Robot
 from ..program import Hook, named_vector, no_record
 
-__all__ = ["craig", "Motion", "outward", "angular_velocities", "velocities", "wrench", "tip_wrenches", "inward", "modern_robotics"]
+__all__ = ["craig", "Motion", "outward", "angular_velocities", "velocities", "wrench", "tip_wrenches", "inward",
+           "modern_robotics"]
 
 
 def craig(
