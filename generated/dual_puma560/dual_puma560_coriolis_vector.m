@@ -10,6 +10,7 @@ function V = dual_puma560_coriolis_vector(q, qd)
 %   environment, force then moment, in the tip's own frame; the torques gain sum_k J_k^T f_k.
 %   tip_poses and tip_jacobians stack the tips in the same order.
 %   Joint order: left_joint1, left_joint2, left_joint3, left_joint4, left_joint5, left_joint6, right_joint1, right_joint2, right_joint3, right_joint4, right_joint5, right_joint6.
+%   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool, right_tool.
 %   Operations: 396 mul, 268 add, 20 fn.
 %
 %   Closed-form rigid-body dynamics of the robot dual_puma560 (12 joints),

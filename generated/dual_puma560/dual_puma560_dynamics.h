@@ -46,6 +46,16 @@ enum dual_puma560_joint {
     DUAL_PUMA560_DOF = 12
 };
 
+/* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
+enum dual_puma560_tip {
+    DUAL_PUMA560_TIP_TOOL = 0,
+    DUAL_PUMA560_TIP_RIGHT_TOOL = 1,
+    DUAL_PUMA560_NUM_TIPS = 2
+};
+
+/* Tip names in order, as an initializer: static const char *names[] = DUAL_PUMA560_TIP_NAMES; */
+#define DUAL_PUMA560_TIP_NAMES { "tool", "right_tool" }
+
 /*
  * tau = Y(q, qd, qdd) pi with 168 standard parameters, 14 per joint (XX XY XZ YY YZ ZZ
  * about the joint-frame origin, MX MY MZ first moment, m mass, Ia rotor inertia, Fv Fc Fo friction),
@@ -274,7 +284,7 @@ void dual_puma560_forward_dynamics_derivatives(const double *DUAL_PUMA560_RESTRI
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 1272 mul, 656 add, 20 fn.
+ * Operations: 1184 mul, 624 add, 20 fn.
  * q[12]: joint positions
  * B[792] (out): 12 x 66, row-major
  */
@@ -392,7 +402,7 @@ void dual_puma560_centre_of_mass(const double *DUAL_PUMA560_RESTRICT q, double *
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
- * Operations: 778 mul, 390 add, 24 fn.
+ * Operations: 266 mul, 156 add, 20 fn.
  * q[12]: joint positions
  * J_c[36] (out): 3 x 12, row-major
  */
@@ -400,7 +410,7 @@ void dual_puma560_com_jacobian(const double *DUAL_PUMA560_RESTRICT q, double *DU
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
- * Operations: 1650 mul, 1043 add, 24 fn.
+ * Operations: 1138 mul, 777 add, 24 fn.
  * q[12]: joint positions
  * A_G[72] (out): 6 x 12, row-major
  */

@@ -5,6 +5,7 @@ function c = mr3link_centre_of_mass(q)
 %   Each input holds one column per sample (a row vector of 3 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3.
+%   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool.
 %   Operations: 67 mul, 49 add, 9 fn.
 %
 %   Closed-form rigid-body dynamics of the robot mr3link (3 joints),

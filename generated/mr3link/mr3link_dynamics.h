@@ -35,6 +35,15 @@ enum mr3link_joint {
     MR3LINK_DOF = 3
 };
 
+/* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
+enum mr3link_tip {
+    MR3LINK_TIP_TOOL = 0,
+    MR3LINK_NUM_TIPS = 1
+};
+
+/* Tip names in order, as an initializer: static const char *names[] = MR3LINK_TIP_NAMES; */
+#define MR3LINK_TIP_NAMES { "tool" }
+
 /*
  * tau = Y(q, qd, qdd) pi with 42 standard parameters, 14 per joint (XX XY XZ YY YZ ZZ
  * about the joint-frame origin, MX MY MZ first moment, m mass, Ia rotor inertia, Fv Fc Fo friction),
@@ -292,7 +301,7 @@ void mr3link_centre_of_mass(const double *MR3LINK_RESTRICT q, double *MR3LINK_RE
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
- * Operations: 125 mul, 73 add, 9 fn.
+ * Operations: 96 mul, 65 add, 9 fn.
  * q[3]: joint positions
  * J_c[9] (out): 3 x 3, row-major
  */
@@ -300,7 +309,7 @@ void mr3link_com_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_REST
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
- * Operations: 279 mul, 216 add, 9 fn.
+ * Operations: 343 mul, 243 add, 9 fn.
  * q[3]: joint positions
  * A_G[18] (out): 6 x 3, row-major
  */

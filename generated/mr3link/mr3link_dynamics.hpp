@@ -35,6 +35,14 @@ inline constexpr int joint3 = 2;
 
 inline constexpr std::array<std::string_view, dof> joint_names{{"joint1", "joint2", "joint3"}};
 
+// Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians.
+inline constexpr int num_tips = 1;
+namespace tip {
+inline constexpr int tool = 0;
+}  // namespace tip
+
+inline constexpr std::array<std::string_view, num_tips> tip_names{{"tool"}};
+
 namespace detail {
 
 // Unqualified calls find these for built-in scalars and the scalar type's own by argument-dependent lookup.
@@ -1296,31 +1304,31 @@ Eigen::Matrix<Scalar, 3, 3> coriolis_b(const Eigen::Matrix<Scalar, 3, 1>& q)
     const Scalar s2 = sin(q2);
     const Scalar x0 = -c2 - s2;
     const Scalar x1 = c2 - s2;
-    const Scalar x4 = 3.3169150000000003*x1 - 0.0013344870000000534*x0;
-    const Scalar x5 = 0.6403577314082836*x0 + 0.0001868281800000075*x1;
-    const Scalar x8 = 0.000373656360000015*x0 - 1.288269375*x1;
-    const Scalar x9 = -x5 + 0.6479116435917166*x0 - 0.0001868281800000075*x1;
     const Scalar c3 = cos(q3);
     const Scalar s3 = sin(q3);
-    const Scalar x11 = c3*x0 - s3*x1;
-    const Scalar x12 = c3*x1 + s3*x0;
-    const Scalar x15 = 0.5687500000000001*x12 - 0.00036172500000001444*x11;
-    const Scalar x16 = 4.521562500000181e-05*x12 + 0.09376787124286252*x11;
-    const Scalar x18 = 9.043125000000362e-05*x11 - 0.18958330000000007*x12 - 0.24171875000000004*x1;
-    const Scalar x19 = -x16 + 0.09581542875713753*x11 - 0.00015373312500000614*x1 - 4.521562500000181e-05*x12;
+    const Scalar x2 = c3*x0 - s3*x1;
+    const Scalar x3 = c3*x1 + s3*x0;
+    const Scalar x6 = 3.3169150000000003*x1 - 0.0013344870000000534*x0;
+    const Scalar x7 = 0.6403577314082836*x0 + 0.0001868281800000075*x1;
+    const Scalar x10 = 0.000373656360000015*x0 - 1.288269375*x1;
+    const Scalar x11 = -x7 + 0.6479116435917166*x0 - 0.0001868281800000075*x1;
+    const Scalar x15 = 0.5687500000000001*x3 - 0.00036172500000001444*x2;
+    const Scalar x16 = 4.521562500000181e-05*x3 + 0.09376787124286252*x2;
+    const Scalar x18 = 9.043125000000362e-05*x2 - 0.18958330000000007*x3 - 0.24171875000000004*x1;
+    const Scalar x19 = -x16 + 0.09581542875713753*x2 - 0.00015373312500000614*x1 - 4.521562500000181e-05*x3;
     const Scalar x20 = c3*x18 + s3*x19;
     const Scalar x21 = c3*x19 - s3*x18;
-    const Scalar x22 = x15 + x4;
-    const Scalar x23 = x20 + x8 - 0.425*x15;
-    const Scalar x24 = x21 + x9;
+    const Scalar x22 = x15 + x6;
+    const Scalar x23 = x10 + x20 - 0.425*x15;
+    const Scalar x24 = x11 + x21;
     const Scalar x25 = c2*x23 + s2*x24;
     const Scalar x26 = c2*x24 - s2*x23;
     const Scalar x27 = x26 + 0.4555795*x22;
     const Scalar x28 = -x25 + 0.4554205*x22;
     const Scalar x29 = x27 + x28;
     const Scalar x30 = 2*x29;
-    const Scalar x31 = 9.043125000000362e-05*x11 - 0.18958330000000007*x12;
-    const Scalar x32 = -x16 + 0.09581542875713753*x11 - 4.521562500000181e-05*x12;
+    const Scalar x31 = 9.043125000000362e-05*x2 - 0.18958330000000007*x3;
+    const Scalar x32 = -x16 + 0.09581542875713753*x2 - 4.521562500000181e-05*x3;
     const Scalar x33 = c3*x31 + s3*x32;
     const Scalar x34 = c3*x32 - s3*x31;
     const Scalar x35 = x33 - 0.425*x15;
@@ -2693,7 +2701,7 @@ Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 3, 1>& q)
     return c;
 }
 
-// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 125 mul, 73 add, 9 fn.
+// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 96 mul, 65 add, 9 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 3> com_jacobian(const Eigen::Matrix<Scalar, 3, 1>& q)
 {
@@ -2705,79 +2713,82 @@ Eigen::Matrix<Scalar, 3, 3> com_jacobian(const Eigen::Matrix<Scalar, 3, 1>& q)
     const Scalar x0 = 0.5 + 0.5*c1;
     const Scalar x1 = -0.7071067811865476*s1;
     const Scalar x2 = 0.5 - 0.5*c1;
+    const Scalar x3 = -1.6850558500000001 + 1.6850558500000001*x0 - 1.6850558500000001*x2;
+    const Scalar x4 = -3.3701117000000003*x1;
+    const Scalar x5 = 2.0149441500000003 + 1.6850558500000001*x2 - 1.6850558500000001*x0;
     const Scalar c2 = cos(q2);
     const Scalar s2 = sin(q2);
-    const Scalar x3 = -c2*x2 - s2*x0;
-    const Scalar x4 = c2*x0 - s2*x2;
-    const Scalar x5 = s2*x1 - c2*x1;
-    const Scalar x6 = -c2*x1 - s2*x1;
-    const Scalar x7 = -c2*x0 - s2*x2;
-    const Scalar x8 = c2*x2 - s2*x0;
+    const Scalar x6 = -c2*x2 - s2*x0;
+    const Scalar x7 = c2*x0 - s2*x2;
+    const Scalar x8 = s2*x1 - c2*x1;
+    const Scalar x9 = -c2*x1 - s2*x1;
+    const Scalar x10 = -c2*x0 - s2*x2;
+    const Scalar x11 = c2*x2 - s2*x0;
+    const Scalar x12 = -0.4554205 + 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2;
+    const Scalar x13 = 0.13585*c1 - 0.911*x1;
+    const Scalar x14 = 0.5445795 + 0.4554205*x2 - 0.4555795*x0 - 0.13585*x1;
+    const Scalar x15 = 8.393*x12 + 2.3500400000000004*x7 - 0.0013344870000000534*x6;
+    const Scalar x16 = 8.393*x13 + 2.3500400000000004*x9 - 0.0013344870000000534*x8;
+    const Scalar x17 = 8.393*x14 + 2.3500400000000004*x11 - 0.0013344870000000534*x10;
     const Scalar c3 = cos(q3);
     const Scalar s3 = sin(q3);
-    const Scalar x12 = c3*x3 - s3*x4;
-    const Scalar x13 = c3*x4 + s3*x3;
-    const Scalar x14 = c3*x5 - s3*x6;
-    const Scalar x15 = c3*x6 + s3*x5;
-    const Scalar x16 = c3*x7 - s3*x8;
-    const Scalar x17 = c3*x8 + s3*x7;
-    const Scalar x24 = -c2 - s2;
-    const Scalar x25 = c2 - s2;
-    const Scalar x35 = c3*x24 - s3*x25;
-    const Scalar x36 = c3*x25 + s3*x24;
-    const Scalar x43 = 0.13585*s2 - 0.13585*c2;
-    const Scalar x44 = -0.13585*c2 - 0.13585*s2;
-    const Scalar x45 = x43 + 0.1197*x25;
-    const Scalar x46 = 0.911 - 0.425*x24;
-    const Scalar x47 = x44 - 0.1197*x24;
-    const Scalar x48 = c3*x45 - s3*x47;
-    const Scalar x49 = c3*x47 + s3*x45;
-    const Scalar x50 = 3.3701117000000003*x1;
-    const Scalar x51 = 3.3701117000000003*c1;
-    const Scalar x55 = x1*(7.6460230000000005 - 0.0013344870000000534*x25 - 2.3500400000000004*x24) + 8.393*x3*x43 + 8.393*x4*x44;
-    const Scalar x56 = c1*(7.6460230000000005 - 0.0013344870000000534*x25 - 2.3500400000000004*x24) + 8.393*x43*x5 + 8.393*x44*x6;
-    const Scalar x57 = -x1*(7.6460230000000005 - 0.0013344870000000534*x25 - 2.3500400000000004*x24) + 8.393*x43*x7 + 8.393*x44*x8;
-    const Scalar x61 = x1*(2.275*x46 - 0.5687500000000001*x35 - 0.00036172500000001444*x36) + 2.275*x12*x48 + 2.275*x13*x49;
-    const Scalar x62 = c1*(2.275*x46 - 0.5687500000000001*x35 - 0.00036172500000001444*x36) + 2.275*x14*x48 + 2.275*x15*x49;
-    const Scalar x63 = -x1*(2.275*x46 - 0.5687500000000001*x35 - 0.00036172500000001444*x36) + 2.275*x16*x48 + 2.275*x17*x49;
-    const Scalar x67 = x50 + x55 + x61;
-    const Scalar x68 = x51 + x56 + x62;
-    const Scalar x69 = x57 + x63 - x50;
-    const Scalar x75 = 0.0013344870000000534*x4 + 2.3500400000000004*x3;
-    const Scalar x76 = 0.0013344870000000534*x6 + 2.3500400000000004*x5;
-    const Scalar x77 = 0.0013344870000000534*x8 + 2.3500400000000004*x7;
-    const Scalar x80 = x12*(0.5687500000000001 + 0.9668749999999999*c3) + x13*(0.00036172500000001444 + 0.9668749999999999*s3);
-    const Scalar x81 = x14*(0.5687500000000001 + 0.9668749999999999*c3) + x15*(0.00036172500000001444 + 0.9668749999999999*s3);
-    const Scalar x82 = x16*(0.5687500000000001 + 0.9668749999999999*c3) + x17*(0.00036172500000001444 + 0.9668749999999999*s3);
-    const Scalar x85 = x75 + x80;
-    const Scalar x86 = x76 + x81;
-    const Scalar x87 = x77 + x82;
-    const Scalar x91 = 0.5687500000000001*x12 + 0.00036172500000001444*x13;
-    const Scalar x92 = 0.5687500000000001*x14 + 0.00036172500000001444*x15;
-    const Scalar x93 = 0.5687500000000001*x16 + 0.00036172500000001444*x17;
-    const Scalar x99 = 0.06959910913140312*x67;
-    const Scalar x100 = 0.06959910913140312*x68;
-    const Scalar x101 = 0.06959910913140312*x69;
-    const Scalar x102 = 0.06959910913140312*x85;
-    const Scalar x103 = 0.06959910913140312*x86;
-    const Scalar x104 = 0.06959910913140312*x87;
-    const Scalar x105 = 0.06959910913140312*x91;
-    const Scalar x106 = 0.06959910913140312*x92;
-    const Scalar x107 = 0.06959910913140312*x93;
+    const Scalar x18 = c3*x6 - s3*x7;
+    const Scalar x19 = c3*x7 + s3*x6;
+    const Scalar x20 = c3*x8 - s3*x9;
+    const Scalar x21 = c3*x9 + s3*x8;
+    const Scalar x22 = c3*x10 - s3*x11;
+    const Scalar x23 = c3*x11 + s3*x10;
+    const Scalar x24 = x12 + 0.425*x7 - 0.1197*x1;
+    const Scalar x25 = x13 + 0.425*x9 - 0.1197*c1;
+    const Scalar x26 = x14 + 0.1197*x1 + 0.425*x11;
+    const Scalar x27 = 0.5687500000000001*x19 + 2.275*x24 - 0.00036172500000001444*x18;
+    const Scalar x28 = 0.5687500000000001*x21 + 2.275*x25 - 0.00036172500000001444*x20;
+    const Scalar x29 = 0.5687500000000001*x23 + 2.275*x26 - 0.00036172500000001444*x22;
+    const Scalar x30 = x15 + x27;
+    const Scalar x31 = x16 + x28;
+    const Scalar x32 = x17 + x29;
+    const Scalar x33 = x3 + x30;
+    const Scalar x34 = x31 + x4;
+    const Scalar x35 = x32 + x5;
+    const Scalar x36 = 6.543481744000001 + x33;
+    const Scalar x37 = -7.824518256000001 + x35;
+    const Scalar x38 = x0 + x2;
+    const Scalar x39 = -x34*x38;
+    const Scalar x40 = x36*x38 - x37*x38;
+    const Scalar x41 = x30 - 10.668000000000001*x12;
+    const Scalar x42 = x31 - 10.668000000000001*x13;
+    const Scalar x43 = x32 - 10.668000000000001*x14;
+    const Scalar x44 = c1*x43 + x1*x42;
+    const Scalar x45 = -x1*x41 - x1*x43;
+    const Scalar x46 = x1*x42 - c1*x41;
+    const Scalar x47 = x27 - 2.275*x24;
+    const Scalar x48 = x28 - 2.275*x25;
+    const Scalar x49 = x29 - 2.275*x26;
+    const Scalar x50 = c1*x49 + x1*x48;
+    const Scalar x51 = -x1*x47 - x1*x49;
+    const Scalar x52 = x1*x48 - c1*x47;
+    const Scalar x53 = 0.0695991091314031*x39;
+    const Scalar x54 = 0.0695991091314031*x40;
+    const Scalar x55 = 0.0695991091314031*x44;
+    const Scalar x56 = 0.0695991091314031*x45;
+    const Scalar x57 = 0.0695991091314031*x46;
+    const Scalar x58 = 0.0695991091314031*x50;
+    const Scalar x59 = 0.0695991091314031*x51;
+    const Scalar x60 = 0.0695991091314031*x52;
     Eigen::Matrix<Scalar, 3, 3> J_c;
-    J_c(0, 0) = x99;
-    J_c(0, 1) = x102;
-    J_c(0, 2) = x105;
-    J_c(1, 0) = x100;
-    J_c(1, 1) = x103;
-    J_c(1, 2) = x106;
-    J_c(2, 0) = x101;
-    J_c(2, 1) = x104;
-    J_c(2, 2) = x107;
+    J_c(0, 0) = x53;
+    J_c(0, 1) = x55;
+    J_c(0, 2) = x58;
+    J_c(1, 0) = x54;
+    J_c(1, 1) = x56;
+    J_c(1, 2) = x59;
+    J_c(2, 0) = -x53;
+    J_c(2, 1) = x57;
+    J_c(2, 2) = x60;
     return J_c;
 }
 
-// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba). Operations: 279 mul, 216 add, 9 fn.
+// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba). Operations: 343 mul, 243 add, 9 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 3> centroidal_momentum_matrix(const Eigen::Matrix<Scalar, 3, 1>& q)
 {
@@ -2789,108 +2800,153 @@ Eigen::Matrix<Scalar, 6, 3> centroidal_momentum_matrix(const Eigen::Matrix<Scala
     const Scalar x0 = 0.5 + 0.5*c1;
     const Scalar x1 = -0.7071067811865476*s1;
     const Scalar x2 = 0.5 - 0.5*c1;
+    const Scalar x3 = -1.6850558500000001 + 1.6850558500000001*x0 - 1.6850558500000001*x2;
+    const Scalar x4 = -3.3701117000000003*x1;
+    const Scalar x5 = 2.0149441500000003 + 1.6850558500000001*x2 - 1.6850558500000001*x0;
     const Scalar c2 = cos(q2);
     const Scalar s2 = sin(q2);
-    const Scalar x3 = -c2*x2 - s2*x0;
-    const Scalar x4 = c2*x0 - s2*x2;
-    const Scalar x5 = s2*x1 - c2*x1;
-    const Scalar x6 = -c2*x1 - s2*x1;
-    const Scalar x7 = -c2*x0 - s2*x2;
-    const Scalar x8 = c2*x2 - s2*x0;
-    const Scalar x9 = -0.4554205 + 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2;
-    const Scalar x10 = 0.13585*c1 - 0.911*x1;
-    const Scalar x11 = 0.5445795 + 0.4554205*x2 - 0.4555795*x0 - 0.13585*x1;
+    const Scalar x6 = -c2*x2 - s2*x0;
+    const Scalar x7 = c2*x0 - s2*x2;
+    const Scalar x8 = s2*x1 - c2*x1;
+    const Scalar x9 = -c2*x1 - s2*x1;
+    const Scalar x10 = -c2*x0 - s2*x2;
+    const Scalar x11 = c2*x2 - s2*x0;
+    const Scalar x12 = -0.4554205 + 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2;
+    const Scalar x13 = 0.13585*c1 - 0.911*x1;
+    const Scalar x14 = 0.5445795 + 0.4554205*x2 - 0.4555795*x0 - 0.13585*x1;
+    const Scalar x15 = 8.393*x12 + 2.3500400000000004*x7 - 0.0013344870000000534*x6;
+    const Scalar x16 = 8.393*x13 + 2.3500400000000004*x9 - 0.0013344870000000534*x8;
+    const Scalar x17 = 8.393*x14 + 2.3500400000000004*x11 - 0.0013344870000000534*x10;
     const Scalar c3 = cos(q3);
     const Scalar s3 = sin(q3);
-    const Scalar x12 = c3*x3 - s3*x4;
-    const Scalar x13 = c3*x4 + s3*x3;
-    const Scalar x14 = c3*x5 - s3*x6;
-    const Scalar x15 = c3*x6 + s3*x5;
-    const Scalar x16 = c3*x7 - s3*x8;
-    const Scalar x17 = c3*x8 + s3*x7;
-    const Scalar x18 = x9 + 0.425*x4 - 0.1197*x1;
-    const Scalar x19 = x10 + 0.425*x6 - 0.1197*c1;
-    const Scalar x20 = x11 + 0.1197*x1 + 0.425*x8;
-    const Scalar x21 = -0.11727838599665925 + 0.03958449331848553*x13 + 0.5841453229398664*x9 + 0.15833797327394208*x18 + 0.1635606904231626*x4 + 0.11727838599665925*x0 - 9.287910634744247e-05*x3 - 2.5175737750557797e-05*x12 - 0.11727838599665925*x2;
-    const Scalar x22 = 0.03958449331848553*x15 + 0.5841453229398664*x10 + 0.15833797327394208*x19 + 0.1635606904231626*x6 - 9.287910634744247e-05*x5 - 2.5175737750557797e-05*x14 - 0.2345567719933185*x1;
-    const Scalar x23 = 0.1402383177895323 + 0.03958449331848553*x17 + 0.5841453229398664*x11 + 0.15833797327394208*x20 + 0.1635606904231626*x8 + 0.11727838599665925*x2 - 9.287910634744247e-05*x7 - 2.5175737750557797e-05*x16 - 0.11727838599665925*x0;
-    const Scalar x24 = -c2 - s2;
-    const Scalar x25 = c2 - s2;
-    const Scalar x35 = c3*x24 - s3*x25;
-    const Scalar x36 = c3*x25 + s3*x24;
-    const Scalar x43 = 0.13585*s2 - 0.13585*c2;
-    const Scalar x44 = -0.13585*c2 - 0.13585*s2;
-    const Scalar x45 = x43 + 0.1197*x25;
-    const Scalar x46 = 0.911 - 0.425*x24;
-    const Scalar x47 = x44 - 0.1197*x24;
-    const Scalar x48 = c3*x45 - s3*x47;
-    const Scalar x49 = c3*x47 + s3*x45;
-    const Scalar x50 = 3.3701117000000003*x1;
-    const Scalar x51 = 3.3701117000000003*c1;
-    const Scalar x52 = 1.54508495546985*x0 + 1.54147795546985*x2;
-    const Scalar x53 = -0.003607000000000138*x1;
-    const Scalar x54 = 1.54508495546985*x2 + 1.54147795546985*x0;
-    const Scalar x55 = x1*(7.6460230000000005 - 0.0013344870000000534*x25 - 2.3500400000000004*x24) + 8.393*x3*x43 + 8.393*x4*x44;
-    const Scalar x56 = c1*(7.6460230000000005 - 0.0013344870000000534*x25 - 2.3500400000000004*x24) + 8.393*x43*x5 + 8.393*x44*x6;
-    const Scalar x57 = -x1*(7.6460230000000005 - 0.0013344870000000534*x25 - 2.3500400000000004*x24) + 8.393*x43*x7 + 8.393*x44*x8;
-    const Scalar x58 = x1*(0.0013344870000000534*x44 + 2.3500400000000004*x43) + x3*(-2.1408864400000005 + 0.000373656360000015*x25 + 0.8849012000000002*x24) + x4*(-0.0012157176570000488 + 0.015107612183433015*x25 + 0.000373656360000015*x24);
-    const Scalar x59 = c1*(0.0013344870000000534*x44 + 2.3500400000000004*x43) + x5*(-2.1408864400000005 + 0.000373656360000015*x25 + 0.8849012000000002*x24) + x6*(-0.0012157176570000488 + 0.015107612183433015*x25 + 0.000373656360000015*x24);
-    const Scalar x60 = x7*(-2.1408864400000005 + 0.000373656360000015*x25 + 0.8849012000000002*x24) + x8*(-0.0012157176570000488 + 0.015107612183433015*x25 + 0.000373656360000015*x24) - x1*(0.0013344870000000534*x44 + 2.3500400000000004*x43);
-    const Scalar x61 = x1*(2.275*x46 - 0.5687500000000001*x35 - 0.00036172500000001444*x36) + 2.275*x12*x48 + 2.275*x13*x49;
-    const Scalar x62 = c1*(2.275*x46 - 0.5687500000000001*x35 - 0.00036172500000001444*x36) + 2.275*x14*x48 + 2.275*x15*x49;
-    const Scalar x63 = -x1*(2.275*x46 - 0.5687500000000001*x35 - 0.00036172500000001444*x36) + 2.275*x16*x48 + 2.275*x17*x49;
-    const Scalar x64 = x1*(0.5687500000000001*x48 + 0.00036172500000001444*x49) + x12*(0.19163080000000005*x35 + 9.043125000000362e-05*x36 - 0.5687500000000001*x46) + x13*(0.004095057514275004*x36 + 9.043125000000362e-05*x35 - 0.00036172500000001444*x46);
-    const Scalar x65 = c1*(0.5687500000000001*x48 + 0.00036172500000001444*x49) + x14*(0.19163080000000005*x35 + 9.043125000000362e-05*x36 - 0.5687500000000001*x46) + x15*(0.004095057514275004*x36 + 9.043125000000362e-05*x35 - 0.00036172500000001444*x46);
-    const Scalar x66 = x16*(0.19163080000000005*x35 + 9.043125000000362e-05*x36 - 0.5687500000000001*x46) + x17*(0.004095057514275004*x36 + 9.043125000000362e-05*x35 - 0.00036172500000001444*x46) - x1*(0.5687500000000001*x48 + 0.00036172500000001444*x49);
-    const Scalar x67 = x50 + x55 + x61;
-    const Scalar x68 = x51 + x56 + x62;
-    const Scalar x69 = x57 + x63 - x50;
-    const Scalar x70 = x52 + x58 + x64 - 0.5445795*x51 + x10*x57 + x19*x63 + x23*x68 - x11*x56 - x20*x62 - x22*x69;
-    const Scalar x71 = x53 + x59 + x65 + 0.08915899999999999*x50 + x11*x55 + x20*x61 + x21*x69 - x18*x63 - x23*x67 - x57*x9;
-    const Scalar x72 = x54 + x60 + x66 - 0.4554205*x51 + x18*x62 + x22*x67 + x56*x9 - x10*x55 - x19*x61 - x21*x68;
-    const Scalar x75 = 0.0013344870000000534*x4 + 2.3500400000000004*x3;
-    const Scalar x76 = 0.0013344870000000534*x6 + 2.3500400000000004*x5;
-    const Scalar x77 = 0.0013344870000000534*x8 + 2.3500400000000004*x7;
-    const Scalar x78 = 0.8849014121834332*x1;
-    const Scalar x79 = 0.8849014121834332*c1;
-    const Scalar x80 = x12*(0.5687500000000001 + 0.9668749999999999*c3) + x13*(0.00036172500000001444 + 0.9668749999999999*s3);
-    const Scalar x81 = x14*(0.5687500000000001 + 0.9668749999999999*c3) + x15*(0.00036172500000001444 + 0.9668749999999999*s3);
-    const Scalar x82 = x16*(0.5687500000000001 + 0.9668749999999999*c3) + x17*(0.00036172500000001444 + 0.9668749999999999*s3);
-    const Scalar x83 = x1*(0.19163085751427505 + 0.00015373312500000614*s3 + 0.24171875000000004*c3);
-    const Scalar x84 = c1*(0.19163085751427505 + 0.00015373312500000614*s3 + 0.24171875000000004*c3);
-    const Scalar x85 = x75 + x80;
-    const Scalar x86 = x76 + x81;
-    const Scalar x87 = x77 + x82;
-    const Scalar x88 = x78 + x83 + x10*x77 + x19*x82 + x23*x86 - x11*x76 - x20*x81 - x22*x87;
-    const Scalar x89 = x79 + x84 + x11*x75 + x20*x80 + x21*x87 - x18*x82 - x23*x85 - x77*x9;
-    const Scalar x90 = -x78 - x83 + x18*x81 + x22*x85 + x76*x9 - x10*x75 - x19*x80 - x21*x86;
-    const Scalar x91 = 0.5687500000000001*x12 + 0.00036172500000001444*x13;
-    const Scalar x92 = 0.5687500000000001*x14 + 0.00036172500000001444*x15;
-    const Scalar x93 = 0.5687500000000001*x16 + 0.00036172500000001444*x17;
-    const Scalar x94 = 0.19163085751427505*x1;
-    const Scalar x95 = 0.19163085751427505*c1;
-    const Scalar x96 = x94 + x19*x93 + x23*x92 - x20*x92 - x22*x93;
-    const Scalar x97 = x95 + x20*x91 + x21*x93 - x18*x93 - x23*x91;
-    const Scalar x98 = -x94 + x18*x92 + x22*x91 - x19*x91 - x21*x92;
+    const Scalar x18 = c3*x6 - s3*x7;
+    const Scalar x19 = c3*x7 + s3*x6;
+    const Scalar x20 = c3*x8 - s3*x9;
+    const Scalar x21 = c3*x9 + s3*x8;
+    const Scalar x22 = c3*x10 - s3*x11;
+    const Scalar x23 = c3*x11 + s3*x10;
+    const Scalar x24 = x12 + 0.425*x7 - 0.1197*x1;
+    const Scalar x25 = x13 + 0.425*x9 - 0.1197*c1;
+    const Scalar x26 = x14 + 0.1197*x1 + 0.425*x11;
+    const Scalar x27 = 0.5687500000000001*x19 + 2.275*x24 - 0.00036172500000001444*x18;
+    const Scalar x28 = 0.5687500000000001*x21 + 2.275*x25 - 0.00036172500000001444*x20;
+    const Scalar x29 = 0.5687500000000001*x23 + 2.275*x26 - 0.00036172500000001444*x22;
+    const Scalar x30 = 1.6850558500000001*x0 - 1.6850558500000001*x2;
+    const Scalar x31 = 0.767408977734925*x2 + 0.777675977734925*x0;
+    const Scalar x32 = 0.774068977734925*x2 + 0.767408977734925*x0;
+    const Scalar x33 = 1.54508495546985*x1;
+    const Scalar x34 = -0.010267000000000026*x1;
+    const Scalar x35 = 0.006659999999999999*x1;
+    const Scalar x36 = 1.54508495546985*c1;
+    const Scalar x37 = 0.767408977734925*x0 + 0.777675977734925*x2;
+    const Scalar x38 = 0.774068977734925*x0 + 0.767408977734925*x2;
+    const Scalar x40 = 1.097297277734925 - 1.089159*x30 + x0*x31 + x1*x33 + x2*x32;
+    const Scalar x41 = 0.4554205*x4 + c1*x33 + x1*x32 - x1*x31;
+    const Scalar x42 = 0.917646872265075 - 1.0*x30 + x0*x32 + x2*x31 - x1*x33;
+    const Scalar x44 = -0.5445795*x4 + x0*x35 + x2*x34 - x1*x36;
+    const Scalar x45 = 0.7674089777349251 - 0.910841*x30 + x0*x38 + x1*x33 + x2*x37;
+    const Scalar x46 = 2.3500400000000004*x7 - 0.0013344870000000534*x6;
+    const Scalar x47 = 2.3500400000000004*x9 - 0.0013344870000000534*x8;
+    const Scalar x48 = 2.3500400000000004*x11 - 0.0013344870000000534*x10;
+    const Scalar x49 = 0.000373656360000015*x7 + 0.8849012000000002*x6;
+    const Scalar x50 = 0.015107612183433015*x7 + 0.000373656360000015*x6;
+    const Scalar x51 = 0.8849014121834332*x1;
+    const Scalar x52 = 0.000373656360000015*x9 + 0.8849012000000002*x8;
+    const Scalar x53 = 0.015107612183433015*x9 + 0.000373656360000015*x8;
+    const Scalar x54 = 0.8849014121834332*c1;
+    const Scalar x55 = 0.000373656360000015*x11 + 0.8849012000000002*x10;
+    const Scalar x56 = 0.015107612183433015*x11 + 0.000373656360000015*x10;
+    const Scalar x57 = (x12*x12) + (x13*x13) + (x14*x14);
+    const Scalar x58 = x12*x46 + x13*x47 + x14*x48;
+    const Scalar x59 = 2*x58 + 8.393*x57 - 8.393*(x12*x12) + x1*x51 + x49*x6 + x50*x7 - 2*x12*x46;
+    const Scalar x60 = c1*x51 + x49*x8 + x50*x9 - x12*x47 - x13*x46 - 8.393*x12*x13;
+    const Scalar x61 = x10*x49 + x11*x50 - x1*x51 - x12*x48 - x14*x46 - 8.393*x12*x14;
+    const Scalar x62 = 2*x58 + 8.393*x57 - 8.393*(x13*x13) + c1*x54 + x52*x8 + x53*x9 - 2*x13*x47;
+    const Scalar x63 = x10*x52 + x11*x53 - x1*x54 - x13*x48 - x14*x47 - 8.393*x13*x14;
+    const Scalar x64 = 2*x58 + 8.393*x57 - 8.393*(x14*x14) + x1*x51 + x10*x55 + x11*x56 - 2*x14*x48;
+    const Scalar x65 = 0.5687500000000001*x19 - 0.00036172500000001444*x18;
+    const Scalar x66 = 0.5687500000000001*x21 - 0.00036172500000001444*x20;
+    const Scalar x67 = 0.5687500000000001*x23 - 0.00036172500000001444*x22;
+    const Scalar x68 = 0.19163080000000005*x18 + 9.043125000000362e-05*x19;
+    const Scalar x69 = 0.004095057514275004*x19 + 9.043125000000362e-05*x18;
+    const Scalar x70 = 0.19163085751427505*x1;
+    const Scalar x71 = 0.19163080000000005*x20 + 9.043125000000362e-05*x21;
+    const Scalar x72 = 0.004095057514275004*x21 + 9.043125000000362e-05*x20;
+    const Scalar x73 = 0.19163085751427505*c1;
+    const Scalar x74 = 0.19163080000000005*x22 + 9.043125000000362e-05*x23;
+    const Scalar x75 = 0.004095057514275004*x23 + 9.043125000000362e-05*x22;
+    const Scalar x76 = (x24*x24) + (x25*x25) + (x26*x26);
+    const Scalar x77 = x24*x65 + x25*x66 + x26*x67;
+    const Scalar x78 = 2*x77 + 2.275*x76 - 2.275*(x24*x24) + x1*x70 + x18*x68 + x19*x69 - 2*x24*x65;
+    const Scalar x79 = c1*x70 + x20*x68 + x21*x69 - x24*x66 - x25*x65 - 2.275*x24*x25;
+    const Scalar x80 = x22*x68 + x23*x69 - x1*x70 - x24*x67 - x26*x65 - 2.275*x24*x26;
+    const Scalar x81 = 2*x77 + 2.275*x76 - 2.275*(x25*x25) + c1*x73 + x20*x71 + x21*x72 - 2*x25*x66;
+    const Scalar x82 = x22*x71 + x23*x72 - x1*x73 - x25*x67 - x26*x66 - 2.275*x25*x26;
+    const Scalar x83 = 2*x77 + 2.275*x76 - 2.275*(x26*x26) + x1*x70 + x22*x74 + x23*x75 - 2*x26*x67;
+    const Scalar x84 = x15 + x27;
+    const Scalar x85 = x16 + x28;
+    const Scalar x86 = x17 + x29;
+    const Scalar x87 = x59 + x78;
+    const Scalar x88 = x60 + x79;
+    const Scalar x89 = x61 + x80;
+    const Scalar x90 = x62 + x81;
+    const Scalar x91 = x63 + x82;
+    const Scalar x92 = x64 + x83;
+    const Scalar x93 = x3 + x84;
+    const Scalar x94 = x4 + x85;
+    const Scalar x95 = x5 + x86;
+    const Scalar x96 = x40 + x87;
+    const Scalar x97 = x41 + x88;
+    const Scalar x98 = x42 + x89;
+    const Scalar x100 = x44 + x91;
+    const Scalar x101 = x45 + x92;
+    const Scalar x102 = 0.0695991091314031*x93;
+    const Scalar x103 = 0.0695991091314031*x94;
+    const Scalar x104 = 0.0695991091314031*x95;
+    const Scalar x105 = x0 + x2;
+    const Scalar x106 = 1.0*x105;
+    const Scalar x107 = -x105*x94;
+    const Scalar x108 = 14.368000000000002*x106 + x105*x93 - x105*x95;
+    const Scalar x109 = x103*x107 + x104*x108 + x105*x96 + x105*x98 - x106*x95;
+    const Scalar x110 = x100*x105 + x105*x97 - x102*x107 - x104*x107;
+    const Scalar x111 = x101*x105 + x103*x107 + x105*x98 + x106*x93 - x102*x108;
+    const Scalar x112 = -c1*x14 - x1*x13;
+    const Scalar x113 = x1*x12 + x1*x14;
+    const Scalar x114 = c1*x12 - x1*x13;
+    const Scalar x115 = 10.668000000000001*x112 + c1*x86 + x1*x85;
+    const Scalar x116 = 10.668000000000001*x113 - x1*x84 - x1*x86;
+    const Scalar x117 = 10.668000000000001*x114 + x1*x85 - c1*x84;
+    const Scalar x118 = c1*x88 + x1*x87 + x104*x116 + x114*x85 - x1*x89 - x103*x117 - x113*x86;
+    const Scalar x119 = c1*x90 + x1*x88 + x102*x117 + x112*x86 - x1*x91 - x104*x115 - x114*x84;
+    const Scalar x120 = c1*x91 + x1*x89 + x103*x115 + x113*x84 - x1*x92 - x102*x116 - x112*x85;
+    const Scalar x121 = -c1*x26 - x1*x25;
+    const Scalar x122 = x1*x24 + x1*x26;
+    const Scalar x123 = c1*x24 - x1*x25;
+    const Scalar x124 = 2.275*x121 + c1*x29 + x1*x28;
+    const Scalar x125 = 2.275*x122 - x1*x27 - x1*x29;
+    const Scalar x126 = 2.275*x123 + x1*x28 - c1*x27;
+    const Scalar x127 = c1*x79 + x1*x78 + x104*x125 + x123*x28 - x1*x80 - x103*x126 - x122*x29;
+    const Scalar x128 = c1*x81 + x1*x79 + x102*x126 + x121*x29 - x1*x82 - x104*x124 - x123*x27;
+    const Scalar x129 = c1*x82 + x1*x80 + x103*x124 + x122*x27 - x1*x83 - x102*x125 - x121*x28;
     Eigen::Matrix<Scalar, 6, 3> A_G;
-    A_G(0, 0) = x67;
-    A_G(0, 1) = x85;
-    A_G(0, 2) = x91;
-    A_G(1, 0) = x68;
-    A_G(1, 1) = x86;
-    A_G(1, 2) = x92;
-    A_G(2, 0) = x69;
-    A_G(2, 1) = x87;
-    A_G(2, 2) = x93;
-    A_G(3, 0) = x70;
-    A_G(3, 1) = x88;
-    A_G(3, 2) = x96;
-    A_G(4, 0) = x71;
-    A_G(4, 1) = x89;
-    A_G(4, 2) = x97;
-    A_G(5, 0) = x72;
-    A_G(5, 1) = x90;
-    A_G(5, 2) = x98;
+    A_G(0, 0) = x107;
+    A_G(0, 1) = x115;
+    A_G(0, 2) = x124;
+    A_G(1, 0) = x108;
+    A_G(1, 1) = x116;
+    A_G(1, 2) = x125;
+    A_G(2, 0) = -x107;
+    A_G(2, 1) = x117;
+    A_G(2, 2) = x126;
+    A_G(3, 0) = x109;
+    A_G(3, 1) = x118;
+    A_G(3, 2) = x127;
+    A_G(4, 0) = x110;
+    A_G(4, 1) = x119;
+    A_G(4, 2) = x128;
+    A_G(5, 0) = x111;
+    A_G(5, 1) = x120;
+    A_G(5, 2) = x129;
     return A_G;
 }
 
@@ -3566,7 +3622,7 @@ Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 3, 1>& q)
 }
 
 /// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
-/// Operations: 125 mul, 73 add, 9 fn.
+/// Operations: 96 mul, 65 add, 9 fn.
 /// q[3]: joint positions
 /// Returns J_c, 3 x 3.
 template <typename Scalar>
@@ -3576,7 +3632,7 @@ Eigen::Matrix<Scalar, 3, 3> com_jacobian(const Eigen::Matrix<Scalar, 3, 1>& q)
 }
 
 /// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
-/// Operations: 279 mul, 216 add, 9 fn.
+/// Operations: 343 mul, 243 add, 9 fn.
 /// q[3]: joint positions
 /// Returns A_G, 6 x 3.
 template <typename Scalar>

@@ -8,6 +8,7 @@ function tau = mr3link_inverse_dynamics(q, qd, qdd, f_tip)
 %   Each input holds one column per sample (a row vector of 3 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3.
+%   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool.
 %   Operations: 154 mul, 112 add, 9 fn; f_tip adds 28 mul, 21 add, 4 fn.
 %
 %   Closed-form rigid-body dynamics of the robot mr3link (3 joints),

@@ -39,6 +39,15 @@ enum panda_joint {
     PANDA_DOF = 7
 };
 
+/* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
+enum panda_tip {
+    PANDA_TIP_TOOL = 0,
+    PANDA_NUM_TIPS = 1
+};
+
+/* Tip names in order, as an initializer: static const char *names[] = PANDA_TIP_NAMES; */
+#define PANDA_TIP_NAMES { "tool" }
+
 /*
  * tau = Y(q, qd, qdd) pi with 98 standard parameters, 14 per joint (XX XY XZ YY YZ ZZ
  * about the joint-frame origin, MX MY MZ first moment, m mass, Ia rotor inertia, Fv Fc Fo friction),
@@ -220,7 +229,7 @@ void panda_forward_dynamics_derivatives(const double *PANDA_RESTRICT q, const do
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 3236 mul, 2250 add, 12 fn.
+ * Operations: 2761 mul, 1918 add, 12 fn.
  * q[7]: joint positions
  * B[147] (out): 7 x 21, row-major
  */
@@ -338,7 +347,7 @@ void panda_centre_of_mass(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
- * Operations: 886 mul, 573 add, 14 fn.
+ * Operations: 216 mul, 141 add, 14 fn.
  * q[7]: joint positions
  * J_c[21] (out): 3 x 7, row-major
  */
@@ -346,7 +355,7 @@ void panda_com_jacobian(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
- * Operations: 2138 mul, 1652 add, 14 fn.
+ * Operations: 856 mul, 637 add, 14 fn.
  * q[7]: joint positions
  * A_G[42] (out): 6 x 7, row-major
  */

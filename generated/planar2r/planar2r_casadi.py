@@ -19,6 +19,7 @@ import casadi as ca
 
 DOF = 2
 JOINTS = ("joint1", "joint2")  # the order of q, qd, qdd, tau
+TIPS = ("tool",)  # the order of f_tip (6 each) and of the stacked tip poses and Jacobians
 PARAMETERS = ("l1", "l2", "m1", "m2", "g")
 # tau = regressor(q, qd, qdd) @ pi and tau = base_regressor(q, qd, qdd) @ beta, beta = base_parameters()(pi)
 STANDARD_PARAMETERS = ("XX1", "XY1", "XZ1", "YY1", "YZ1", "ZZ1", "MX1", "MY1", "MZ1", "m1", "Ia1", "Fv1", "Fc1", "Fo1", "XX2", "XY2", "XZ2", "YY2", "YZ2", "ZZ2", "MX2", "MY2", "MZ2", "m2", "Ia2", "Fv2", "Fc2", "Fo2")
@@ -516,8 +517,8 @@ def coriolis_b(coulomb="sign", eps=0.01):
     q1, q2 = ca.vertsplit(q)
     p = ca.SX.sym("p", 5)
     l1, l2, m1, m2, g = ca.vertsplit(p)
-    x2 = l2*m2
     s2 = ca.sin(q2)
+    x2 = l2*m2
     x10 = -(s2*x2)
     x11 = l1*x10
     x12 = x11*2.0
@@ -1051,7 +1052,7 @@ def centre_of_mass(coulomb="sign", eps=0.01):
 def com_jacobian(coulomb="sign", eps=0.01):
     """J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
 
-    com_jacobian(q[2], p[5]) -> J_c[3x2]. Operations: 25 mul, 9 add, 4 fn; 48 CasADi instructions.
+    com_jacobian(q[2], p[5]) -> J_c[3x2]. Operations: 21 mul, 9 add, 4 fn; 44 CasADi instructions.
     """
     _sign = _coulomb(coulomb, eps)
     q = ca.SX.sym("q", 2)
@@ -1062,29 +1063,29 @@ def com_jacobian(coulomb="sign", eps=0.01):
     x2 = l2*m2
     c1 = ca.cos(q1)
     s1 = ca.sin(q1)
+    x4 = c1*x0
+    x5 = s1*x0
     c2 = ca.cos(q2)
     s2 = ca.sin(q2)
-    x4 = c1*c2 - s1*s2
-    x5 = -(c1*s2 + c2*s1)
-    x8 = m1 + m2
-    x11 = 1.0/x8
-    x12 = -(c2*l1)
-    x13 = l1*s2
-    x14 = -(s1*x0)
-    x15 = c1*x0
-    x16 = x5*(x2 - m2*x12) + m2*x13*x4
-    x17 = x4*(x2 - m2*x12) - m2*x13*x5
-    x19 = x14 + x16
-    x20 = x15 + x17
-    x22 = x2*x5
-    x23 = x2*x4
-    x25 = x11*x19
-    x26 = x11*x20
-    x27 = x11*x22
-    x28 = x11*x23
+    x6 = c1*c2 - s1*s2
+    x7 = -(c1*s2 + c2*s1)
+    x8 = c1*l1
+    x9 = l1*s1
+    x10 = m2*x8 + x2*x6
+    x11 = m2*x9 - x2*x7
+    x12 = m1 + m2
+    x13 = x10 + x4
+    x14 = x11 + x5
+    x15 = 1.0/x12
+    x16 = x10 - m2*x8
+    x17 = x11 - m2*x9
+    x18 = -(x14*x15)
+    x19 = x13*x15
+    x20 = -(x15*x17)
+    x21 = x15*x16
     J_c = ca.blockcat([
-        [x25, x27],
-        [x26, x28],
+        [x18, x20],
+        [x19, x21],
         [ca.SX(0.0), ca.SX(0.0)],
     ])
     return ca.Function(
@@ -1099,7 +1100,7 @@ def com_jacobian(coulomb="sign", eps=0.01):
 def centroidal_momentum_matrix(coulomb="sign", eps=0.01):
     """A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
 
-    centroidal_momentum_matrix(q[2], p[5]) -> A_G[6x2]. Operations: 45 mul, 23 add, 4 fn; 83 CasADi instructions.
+    centroidal_momentum_matrix(q[2], p[5]) -> A_G[6x2]. Operations: 37 mul, 20 add, 4 fn; 75 CasADi instructions.
     """
     _sign = _coulomb(coulomb, eps)
     q = ca.SX.sym("q", 2)
@@ -1112,35 +1113,39 @@ def centroidal_momentum_matrix(coulomb="sign", eps=0.01):
     x3 = m2*l2**2
     c1 = ca.cos(q1)
     s1 = ca.sin(q1)
+    x4 = c1*x0
+    x5 = s1*x0
     c2 = ca.cos(q2)
     s2 = ca.sin(q2)
-    x4 = c1*c2 - s1*s2
-    x5 = -(c1*s2 + c2*s1)
-    x6 = c1*l1
-    x7 = l1*s1
-    x8 = m1 + m2
-    x9 = (c1*x0 + m2*x6 + x2*x4)/x8
-    x10 = (m2*x7 + s1*x0 - x2*x5)/x8
-    x11 = -(c2*l1)
-    x12 = l1*s2
-    x13 = -(s1*x0)
-    x14 = c1*x0
-    x15 = x5*(x2 - m2*x11) + m2*x12*x4
-    x16 = x4*(x2 - m2*x11) - m2*x12*x5
-    x17 = x3 - x11*x2
-    x18 = x13 + x15
-    x19 = x14 + x16
-    x20 = x1 + x17 + x10*x18 + x16*x6 - x15*x7 - x19*x9
-    x21 = x2*x5
-    x22 = x2*x4
-    x23 = x3 + x10*x21 + x22*x6 - x21*x7 - x22*x9
+    x6 = c1*c2 - s1*s2
+    x7 = -(c1*s2 + c2*s1)
+    x8 = c1*l1
+    x9 = l1*s1
+    x10 = m2*x8 + x2*x6
+    x11 = m2*x9 - x2*x7
+    x17 = x2*x6
+    x18 = -(x2*x7)
+    x21 = x8**2 + x9**2
+    x22 = x17*x8 + x18*x9
+    x26 = x3 + m2*x21 + x22*2.0
+    x27 = m1 + m2
+    x28 = x10 + x4
+    x29 = x11 + x5
+    x33 = x1 + x26
+    x34 = 1.0/x27
+    x35 = x28*x34
+    x36 = x29*x34
+    x37 = x33 - x28*x35 - x29*x36
+    x38 = m2*x9 - x11
+    x39 = x10 - m2*x8
+    x40 = x26 + x36*x38 - x10*x8 - x11*x9 - x35*x39
     A_G = ca.blockcat([
-        [x18, x21],
-        [x19, x22],
+        [-x29, x38],
+        [x28, x39],
         [ca.SX(0.0), ca.SX(0.0)],
         [ca.SX(0.0), ca.SX(0.0)],
         [ca.SX(0.0), ca.SX(0.0)],
-        [x20, x23],
+        [x37, x40],
     ])
     return ca.Function(
         "centroidal_momentum_matrix",

@@ -6,8 +6,9 @@ function A_G = planar2r_centroidal_momentum_matrix(q, p)
 %   Each input holds one column per sample (a row vector of 2 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2.
+%   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool.
 %   Parameter order: p = [l1; l2; m1; m2; g].
-%   Operations: 45 mul, 23 add, 4 fn.
+%   Operations: 37 mul, 20 add, 4 fn.
 %
 %   Closed-form rigid-body dynamics of the robot planar2r (2 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -33,41 +34,45 @@ function A_G = planar2r_centroidal_momentum_matrix(q, p)
   x3 = m2.*(l2.*l2);
   c1 = cos(q1);
   s1 = sin(q1);
+  x4 = c1.*x0;
+  x5 = s1.*x0;
   c2 = cos(q2);
   s2 = sin(q2);
-  x4 = c1.*c2 - s1.*s2;
-  x5 = -c1.*s2 - c2.*s1;
-  x6 = c1.*l1;
-  x7 = l1.*s1;
-  x8 = m1 + m2;
-  x9 = (c1.*x0 + m2.*x6 + x2.*x4)./x8;
-  x10 = (m2.*x7 + s1.*x0 - x2.*x5)./x8;
-  x11 = -c2.*l1;
-  x12 = l1.*s2;
-  x13 = -s1.*x0;
-  x14 = c1.*x0;
-  x15 = x5.*(x2 - m2.*x11) + m2.*x12.*x4;
-  x16 = x4.*(x2 - m2.*x11) - m2.*x12.*x5;
-  x17 = x3 - x11.*x2;
-  x18 = x13 + x15;
-  x19 = x14 + x16;
-  x20 = x1 + x17 + x10.*x18 + x16.*x6 - x15.*x7 - x19.*x9;
-  x21 = x2.*x5;
-  x22 = x2.*x4;
-  x23 = x3 + x10.*x21 + x22.*x6 - x21.*x7 - x22.*x9;
+  x6 = c1.*c2 - s1.*s2;
+  x7 = -c1.*s2 - c2.*s1;
+  x8 = c1.*l1;
+  x9 = l1.*s1;
+  x10 = m2.*x8 + x2.*x6;
+  x11 = m2.*x9 - x2.*x7;
+  x17 = x2.*x6;
+  x18 = -x2.*x7;
+  x21 = (x8.*x8) + (x9.*x9);
+  x22 = x17.*x8 + x18.*x9;
+  x26 = x3 + 2*x22 + m2.*x21;
+  x27 = m1 + m2;
+  x28 = x10 + x4;
+  x29 = x11 + x5;
+  x33 = x1 + x26;
+  x34 = 1.0./x27;
+  x35 = x28.*x34;
+  x36 = x29.*x34;
+  x37 = x33 - x28.*x35 - x29.*x36;
+  x38 = -x11 + m2.*x9;
+  x39 = x10 - m2.*x8;
+  x40 = x26 + x36.*x38 - x10.*x8 - x11.*x9 - x35.*x39;
   A_G = zeros(6, 2, N);
-  A_G(1, 1, :) = x18;
-  A_G(1, 2, :) = x21;
-  A_G(2, 1, :) = x19;
-  A_G(2, 2, :) = x22;
+  A_G(1, 1, :) = -x29;
+  A_G(1, 2, :) = x38;
+  A_G(2, 1, :) = x28;
+  A_G(2, 2, :) = x39;
   A_G(3, 1, :) = 0;
   A_G(3, 2, :) = 0;
   A_G(4, 1, :) = 0;
   A_G(4, 2, :) = 0;
   A_G(5, 1, :) = 0;
   A_G(5, 2, :) = 0;
-  A_G(6, 1, :) = x20;
-  A_G(6, 2, :) = x23;
+  A_G(6, 1, :) = x37;
+  A_G(6, 2, :) = x40;
 end
 
 function x = symdyn_samples(x, n, name)

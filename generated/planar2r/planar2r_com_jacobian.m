@@ -6,8 +6,9 @@ function J_c = planar2r_com_jacobian(q, p)
 %   Each input holds one column per sample (a row vector of 2 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2.
+%   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool.
 %   Parameter order: p = [l1; l2; m1; m2; g].
-%   Operations: 25 mul, 9 add, 4 fn.
+%   Operations: 21 mul, 9 add, 4 fn.
 %
 %   Closed-form rigid-body dynamics of the robot planar2r (2 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -31,31 +32,31 @@ function J_c = planar2r_com_jacobian(q, p)
   x2 = l2.*m2;
   c1 = cos(q1);
   s1 = sin(q1);
+  x4 = c1.*x0;
+  x5 = s1.*x0;
   c2 = cos(q2);
   s2 = sin(q2);
-  x4 = c1.*c2 - s1.*s2;
-  x5 = -c1.*s2 - c2.*s1;
-  x8 = m1 + m2;
-  x11 = 1.0./x8;
-  x12 = -c2.*l1;
-  x13 = l1.*s2;
-  x14 = -s1.*x0;
-  x15 = c1.*x0;
-  x16 = x5.*(x2 - m2.*x12) + m2.*x13.*x4;
-  x17 = x4.*(x2 - m2.*x12) - m2.*x13.*x5;
-  x19 = x14 + x16;
-  x20 = x15 + x17;
-  x22 = x2.*x5;
-  x23 = x2.*x4;
-  x25 = x11.*x19;
-  x26 = x11.*x20;
-  x27 = x11.*x22;
-  x28 = x11.*x23;
+  x6 = c1.*c2 - s1.*s2;
+  x7 = -c1.*s2 - c2.*s1;
+  x8 = c1.*l1;
+  x9 = l1.*s1;
+  x10 = m2.*x8 + x2.*x6;
+  x11 = m2.*x9 - x2.*x7;
+  x12 = m1 + m2;
+  x13 = x10 + x4;
+  x14 = x11 + x5;
+  x15 = 1.0./x12;
+  x16 = x10 - m2.*x8;
+  x17 = x11 - m2.*x9;
+  x18 = -x14.*x15;
+  x19 = x13.*x15;
+  x20 = -x15.*x17;
+  x21 = x15.*x16;
   J_c = zeros(3, 2, N);
-  J_c(1, 1, :) = x25;
-  J_c(1, 2, :) = x27;
-  J_c(2, 1, :) = x26;
-  J_c(2, 2, :) = x28;
+  J_c(1, 1, :) = x18;
+  J_c(1, 2, :) = x20;
+  J_c(2, 1, :) = x19;
+  J_c(2, 2, :) = x21;
   J_c(3, 1, :) = 0;
   J_c(3, 2, :) = 0;
 end

@@ -6,6 +6,7 @@ function B = planar2r_coriolis_b(q, p)
 %   Each input holds one column per sample (a row vector of 2 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2.
+%   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool.
 %   Parameter order: p = [l1; l2; m1; m2; g].
 %   Operations: 4 mul, 0 add, 1 fn.
 %
@@ -25,8 +26,8 @@ function B = planar2r_coriolis_b(q, p)
   l1 = p(1, :);
   l2 = p(2, :);
   m2 = p(4, :);
-  x2 = l2.*m2;
   s2 = sin(q2);
+  x2 = l2.*m2;
   x10 = -s2.*x2;
   x11 = l1.*x10;
   x12 = 2*x11;

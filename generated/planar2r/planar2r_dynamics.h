@@ -35,6 +35,15 @@ enum planar2r_joint {
     PLANAR2R_DOF = 2
 };
 
+/* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
+enum planar2r_tip {
+    PLANAR2R_TIP_TOOL = 0,
+    PLANAR2R_NUM_TIPS = 1
+};
+
+/* Tip names in order, as an initializer: static const char *names[] = PLANAR2R_TIP_NAMES; */
+#define PLANAR2R_TIP_NAMES { "tool" }
+
 /* Order of the parameter vector p. */
 enum planar2r_parameter {
     PLANAR2R_P_L1 = 0, /* l1 */
@@ -313,7 +322,7 @@ void planar2r_centre_of_mass(const double *PLANAR2R_RESTRICT q, const double *PL
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
- * Operations: 25 mul, 9 add, 4 fn.
+ * Operations: 21 mul, 9 add, 4 fn.
  * q[2]: joint positions
  * p[5]: model parameters, see the parameter enum
  * J_c[6] (out): 3 x 2, row-major
@@ -322,7 +331,7 @@ void planar2r_com_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLAN
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
- * Operations: 45 mul, 23 add, 4 fn.
+ * Operations: 37 mul, 20 add, 4 fn.
  * q[2]: joint positions
  * p[5]: model parameters, see the parameter enum
  * A_G[12] (out): 6 x 2, row-major

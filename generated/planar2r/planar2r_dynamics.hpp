@@ -35,6 +35,14 @@ inline constexpr int joint2 = 1;
 
 inline constexpr std::array<std::string_view, dof> joint_names{{"joint1", "joint2"}};
 
+// Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians.
+inline constexpr int num_tips = 1;
+namespace tip {
+inline constexpr int tool = 0;
+}  // namespace tip
+
+inline constexpr std::array<std::string_view, num_tips> tip_names{{"tool"}};
+
 // Order of the parameter vector p.
 namespace parameter {
 inline constexpr int l1 = 0;
@@ -481,8 +489,8 @@ Eigen::Matrix<Scalar, 2, 1> coriolis_b(const Eigen::Matrix<Scalar, 2, 1>& q, con
     const Scalar l1 = p(0);
     const Scalar l2 = p(1);
     const Scalar m2 = p(3);
-    const Scalar x2 = l2*m2;
     const Scalar s2 = sin(q2);
+    const Scalar x2 = l2*m2;
     const Scalar x10 = -s2*x2;
     const Scalar x11 = l1*x10;
     const Scalar x12 = 2*x11;
@@ -1040,7 +1048,7 @@ Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 2, 1>& q,
     return c;
 }
 
-// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 25 mul, 9 add, 4 fn.
+// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 21 mul, 9 add, 4 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 2> com_jacobian(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& p)
 {
@@ -1054,37 +1062,37 @@ Eigen::Matrix<Scalar, 3, 2> com_jacobian(const Eigen::Matrix<Scalar, 2, 1>& q, c
     const Scalar x2 = l2*m2;
     const Scalar c1 = cos(q1);
     const Scalar s1 = sin(q1);
+    const Scalar x4 = c1*x0;
+    const Scalar x5 = s1*x0;
     const Scalar c2 = cos(q2);
     const Scalar s2 = sin(q2);
-    const Scalar x4 = c1*c2 - s1*s2;
-    const Scalar x5 = -c1*s2 - c2*s1;
-    const Scalar x8 = m1 + m2;
-    const Scalar x11 = 1.0/x8;
-    const Scalar x12 = -c2*l1;
-    const Scalar x13 = l1*s2;
-    const Scalar x14 = -s1*x0;
-    const Scalar x15 = c1*x0;
-    const Scalar x16 = x5*(x2 - m2*x12) + m2*x13*x4;
-    const Scalar x17 = x4*(x2 - m2*x12) - m2*x13*x5;
-    const Scalar x19 = x14 + x16;
-    const Scalar x20 = x15 + x17;
-    const Scalar x22 = x2*x5;
-    const Scalar x23 = x2*x4;
-    const Scalar x25 = x11*x19;
-    const Scalar x26 = x11*x20;
-    const Scalar x27 = x11*x22;
-    const Scalar x28 = x11*x23;
+    const Scalar x6 = c1*c2 - s1*s2;
+    const Scalar x7 = -c1*s2 - c2*s1;
+    const Scalar x8 = c1*l1;
+    const Scalar x9 = l1*s1;
+    const Scalar x10 = m2*x8 + x2*x6;
+    const Scalar x11 = m2*x9 - x2*x7;
+    const Scalar x12 = m1 + m2;
+    const Scalar x13 = x10 + x4;
+    const Scalar x14 = x11 + x5;
+    const Scalar x15 = 1.0/x12;
+    const Scalar x16 = x10 - m2*x8;
+    const Scalar x17 = x11 - m2*x9;
+    const Scalar x18 = -x14*x15;
+    const Scalar x19 = x13*x15;
+    const Scalar x20 = -x15*x17;
+    const Scalar x21 = x15*x16;
     Eigen::Matrix<Scalar, 3, 2> J_c;
-    J_c(0, 0) = x25;
-    J_c(0, 1) = x27;
-    J_c(1, 0) = x26;
-    J_c(1, 1) = x28;
+    J_c(0, 0) = x18;
+    J_c(0, 1) = x20;
+    J_c(1, 0) = x19;
+    J_c(1, 1) = x21;
     J_c(2, 0) = 0;
     J_c(2, 1) = 0;
     return J_c;
 }
 
-// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba). Operations: 45 mul, 23 add, 4 fn.
+// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba). Operations: 37 mul, 20 add, 4 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 2> centroidal_momentum_matrix(const Eigen::Matrix<Scalar, 2, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& p)
 {
@@ -1100,41 +1108,45 @@ Eigen::Matrix<Scalar, 6, 2> centroidal_momentum_matrix(const Eigen::Matrix<Scala
     const Scalar x3 = m2*(l2*l2);
     const Scalar c1 = cos(q1);
     const Scalar s1 = sin(q1);
+    const Scalar x4 = c1*x0;
+    const Scalar x5 = s1*x0;
     const Scalar c2 = cos(q2);
     const Scalar s2 = sin(q2);
-    const Scalar x4 = c1*c2 - s1*s2;
-    const Scalar x5 = -c1*s2 - c2*s1;
-    const Scalar x6 = c1*l1;
-    const Scalar x7 = l1*s1;
-    const Scalar x8 = m1 + m2;
-    const Scalar x9 = (c1*x0 + m2*x6 + x2*x4)/x8;
-    const Scalar x10 = (m2*x7 + s1*x0 - x2*x5)/x8;
-    const Scalar x11 = -c2*l1;
-    const Scalar x12 = l1*s2;
-    const Scalar x13 = -s1*x0;
-    const Scalar x14 = c1*x0;
-    const Scalar x15 = x5*(x2 - m2*x11) + m2*x12*x4;
-    const Scalar x16 = x4*(x2 - m2*x11) - m2*x12*x5;
-    const Scalar x17 = x3 - x11*x2;
-    const Scalar x18 = x13 + x15;
-    const Scalar x19 = x14 + x16;
-    const Scalar x20 = x1 + x17 + x10*x18 + x16*x6 - x15*x7 - x19*x9;
-    const Scalar x21 = x2*x5;
-    const Scalar x22 = x2*x4;
-    const Scalar x23 = x3 + x10*x21 + x22*x6 - x21*x7 - x22*x9;
+    const Scalar x6 = c1*c2 - s1*s2;
+    const Scalar x7 = -c1*s2 - c2*s1;
+    const Scalar x8 = c1*l1;
+    const Scalar x9 = l1*s1;
+    const Scalar x10 = m2*x8 + x2*x6;
+    const Scalar x11 = m2*x9 - x2*x7;
+    const Scalar x17 = x2*x6;
+    const Scalar x18 = -x2*x7;
+    const Scalar x21 = (x8*x8) + (x9*x9);
+    const Scalar x22 = x17*x8 + x18*x9;
+    const Scalar x26 = x3 + 2*x22 + m2*x21;
+    const Scalar x27 = m1 + m2;
+    const Scalar x28 = x10 + x4;
+    const Scalar x29 = x11 + x5;
+    const Scalar x33 = x1 + x26;
+    const Scalar x34 = 1.0/x27;
+    const Scalar x35 = x28*x34;
+    const Scalar x36 = x29*x34;
+    const Scalar x37 = x33 - x28*x35 - x29*x36;
+    const Scalar x38 = -x11 + m2*x9;
+    const Scalar x39 = x10 - m2*x8;
+    const Scalar x40 = x26 + x36*x38 - x10*x8 - x11*x9 - x35*x39;
     Eigen::Matrix<Scalar, 6, 2> A_G;
-    A_G(0, 0) = x18;
-    A_G(0, 1) = x21;
-    A_G(1, 0) = x19;
-    A_G(1, 1) = x22;
+    A_G(0, 0) = -x29;
+    A_G(0, 1) = x38;
+    A_G(1, 0) = x28;
+    A_G(1, 1) = x39;
     A_G(2, 0) = 0;
     A_G(2, 1) = 0;
     A_G(3, 0) = 0;
     A_G(3, 1) = 0;
     A_G(4, 0) = 0;
     A_G(4, 1) = 0;
-    A_G(5, 0) = x20;
-    A_G(5, 1) = x23;
+    A_G(5, 0) = x37;
+    A_G(5, 1) = x40;
     return A_G;
 }
 
@@ -1578,7 +1590,7 @@ Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 2, 1>& q,
 }
 
 /// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
-/// Operations: 25 mul, 9 add, 4 fn.
+/// Operations: 21 mul, 9 add, 4 fn.
 /// q[2]: joint positions
 /// p[5]: model parameters, in the order of planar2r::parameter
 /// Returns J_c, 3 x 2.
@@ -1589,7 +1601,7 @@ Eigen::Matrix<Scalar, 3, 2> com_jacobian(const Eigen::Matrix<Scalar, 2, 1>& q, c
 }
 
 /// A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
-/// Operations: 45 mul, 23 add, 4 fn.
+/// Operations: 37 mul, 20 add, 4 fn.
 /// q[2]: joint positions
 /// p[5]: model parameters, in the order of planar2r::parameter
 /// Returns A_G, 6 x 2.

@@ -21,6 +21,7 @@ import numpy
 
 DOF = 2
 JOINTS = ("joint1", "joint2")
+TIPS = ("tool",)  # the order of f_tip (6 entries each) and of the stacked tip poses and Jacobians
 PARAMETERS = ("l1", "l2", "m1", "m2", "g")
 
 # tau = regressor(q, qd, qdd) @ pi: 14 standard parameters per joint (XX XY XZ YY YZ ZZ about the
@@ -682,10 +683,10 @@ def coriolis_b(q, p):
     l1 = p[0]
     l2 = p[1]
     m2 = p[3]
-    x2 = l2*m2
     s2 = numpy.sin(q2)
+    x2 = l2*m2
     x10 = -s2*x2
-    del x2, s2
+    del s2, x2
     x11 = l1*x10
     del x10
     x12 = 2*x11
@@ -1393,7 +1394,7 @@ def centre_of_mass(q, p):
 def com_jacobian(q, p):
     """J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
 
-    Operations: 25 mul, 9 add, 4 fn.
+    Operations: 21 mul, 9 add, 4 fn.
     Arrays of shape (..., 2); p (..., 5). Returns J_c, shape (..., 3, 2).
     """
     batch_q, q = _split(q, 2, "q")
@@ -1409,45 +1410,46 @@ def com_jacobian(q, p):
     x2 = l2*m2
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
+    x4 = c1*x0
+    x5 = s1*x0
+    del x0
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
-    x4 = c1*c2 - s1*s2
-    x5 = -c1*s2 - c2*s1
-    x8 = m1 + m2
-    x11 = 1.0/x8
-    del x8
-    x12 = -c2*l1
-    del c2
-    x13 = l1*s2
-    del s2
-    x14 = -s1*x0
+    x6 = c1*c2 - s1*s2
+    x7 = -c1*s2 - c2*s1
+    del c2, s2
+    x8 = c1*l1
+    del c1
+    x9 = l1*s1
     del s1
-    x15 = c1*x0
-    del x0, c1
-    x16 = x5*(x2 - m2*x12) + m2*x13*x4
-    x17 = x4*(x2 - m2*x12) - m2*x13*x5
-    del x12, x13
-    x19 = x14 + x16
-    del x14, x16
-    x20 = x15 + x17
-    del x15, x17
-    x22 = x2*x5
+    x10 = m2*x8 + x2*x6
+    del x6
+    x11 = m2*x9 - x2*x7
+    del x2, x7
+    x12 = m1 + m2
+    x13 = x10 + x4
+    del x4
+    x14 = x11 + x5
     del x5
-    x23 = x2*x4
-    del x2, x4
-    x25 = x11*x19
-    del x19
-    x26 = x11*x20
-    del x20
-    x27 = x11*x22
-    del x22
-    x28 = x11*x23
-    del x11, x23
+    x15 = 1.0/x12
+    del x12
+    x16 = x10 - m2*x8
+    del x8, x10
+    x17 = x11 - m2*x9
+    del x9, x11
+    x18 = -x14*x15
+    del x14
+    x19 = x13*x15
+    del x13
+    x20 = -x15*x17
+    del x17
+    x21 = x15*x16
+    del x15, x16
     J_c = numpy.empty(batch + (3, 2))
-    J_c[..., 0, 0] = x25
-    J_c[..., 0, 1] = x27
-    J_c[..., 1, 0] = x26
-    J_c[..., 1, 1] = x28
+    J_c[..., 0, 0] = x18
+    J_c[..., 0, 1] = x20
+    J_c[..., 1, 0] = x19
+    J_c[..., 1, 1] = x21
     J_c[..., 2, 0] = 0
     J_c[..., 2, 1] = 0
     return J_c
@@ -1456,7 +1458,7 @@ def com_jacobian(q, p):
 def centroidal_momentum_matrix(q, p):
     """A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
 
-    Operations: 45 mul, 23 add, 4 fn.
+    Operations: 37 mul, 20 add, 4 fn.
     Arrays of shape (..., 2); p (..., 5). Returns A_G, shape (..., 6, 2).
     """
     batch_q, q = _split(q, 2, "q")
@@ -1474,54 +1476,60 @@ def centroidal_momentum_matrix(q, p):
     x3 = m2*(l2*l2)
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
+    x4 = c1*x0
+    x5 = s1*x0
+    del x0
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
-    x4 = c1*c2 - s1*s2
-    x5 = -c1*s2 - c2*s1
-    x6 = c1*l1
-    x7 = l1*s1
-    x8 = m1 + m2
-    x9 = (c1*x0 + m2*x6 + x2*x4)/x8
-    x10 = (m2*x7 + s1*x0 - x2*x5)/x8
-    del x8
-    x11 = -c2*l1
-    del c2
-    x12 = l1*s2
-    del s2
-    x13 = -s1*x0
+    x6 = c1*c2 - s1*s2
+    x7 = -c1*s2 - c2*s1
+    del c2, s2
+    x8 = c1*l1
+    del c1
+    x9 = l1*s1
     del s1
-    x14 = c1*x0
-    del x0, c1
-    x15 = x5*(x2 - m2*x11) + m2*x12*x4
-    x16 = x4*(x2 - m2*x11) - m2*x12*x5
-    del x12
-    x17 = x3 - x11*x2
-    del x11
-    x18 = x13 + x15
-    del x13
-    x19 = x14 + x16
-    del x14
-    x20 = x1 + x17 + x10*x18 + x16*x6 - x15*x7 - x19*x9
-    del x1, x15, x16, x17
-    x21 = x2*x5
+    x10 = m2*x8 + x2*x6
+    x11 = m2*x9 - x2*x7
+    x17 = x2*x6
+    del x6
+    x18 = -x2*x7
+    del x2, x7
+    x21 = (x8*x8) + (x9*x9)
+    x22 = x17*x8 + x18*x9
+    del x17, x18
+    x26 = x3 + 2*x22 + m2*x21
+    del x3, x21, x22
+    x27 = m1 + m2
+    x28 = x10 + x4
+    del x4
+    x29 = x11 + x5
     del x5
-    x22 = x2*x4
-    del x2, x4
-    x23 = x3 + x10*x21 + x22*x6 - x21*x7 - x22*x9
-    del x3, x6, x7, x9, x10
+    x33 = x1 + x26
+    del x1
+    x34 = 1.0/x27
+    del x27
+    x35 = x28*x34
+    x36 = x29*x34
+    del x34
+    x37 = x33 - x28*x35 - x29*x36
+    del x33
+    x38 = -x11 + m2*x9
+    x39 = x10 - m2*x8
+    x40 = x26 + x36*x38 - x10*x8 - x11*x9 - x35*x39
+    del x8, x9, x10, x11, x26, x35, x36
     A_G = numpy.empty(batch + (6, 2))
-    A_G[..., 0, 0] = x18
-    A_G[..., 0, 1] = x21
-    A_G[..., 1, 0] = x19
-    A_G[..., 1, 1] = x22
+    A_G[..., 0, 0] = -x29
+    A_G[..., 0, 1] = x38
+    A_G[..., 1, 0] = x28
+    A_G[..., 1, 1] = x39
     A_G[..., 2, 0] = 0
     A_G[..., 2, 1] = 0
     A_G[..., 3, 0] = 0
     A_G[..., 3, 1] = 0
     A_G[..., 4, 0] = 0
     A_G[..., 4, 1] = 0
-    A_G[..., 5, 0] = x20
-    A_G[..., 5, 1] = x23
+    A_G[..., 5, 0] = x37
+    A_G[..., 5, 1] = x40
     return A_G
 
 

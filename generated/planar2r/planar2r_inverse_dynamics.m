@@ -9,6 +9,7 @@ function tau = planar2r_inverse_dynamics(q, qd, qdd, f_tip, p)
 %   Each input holds one column per sample (a row vector of 2 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2.
+%   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool.
 %   Parameter order: p = [l1; l2; m1; m2; g].
 %   Operations: 26 mul, 12 add, 4 fn; f_tip adds 4 mul, 3 add, 2 fn.
 %

@@ -7,6 +7,7 @@ function Y = puma560_regressor(q, qd, qdd)
 %   Each input holds one column per sample (a row vector of 6 entries is one sample); an
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
+%   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool.
 %   Operations: 840 mul, 468 add, 22 fn.
 %
 %   Closed-form rigid-body dynamics of the robot puma560 (6 joints),

@@ -38,6 +38,15 @@ enum puma560_mdh_joint {
     PUMA560_MDH_DOF = 6
 };
 
+/* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
+enum puma560_mdh_tip {
+    PUMA560_MDH_TIP_TOOL = 0,
+    PUMA560_MDH_NUM_TIPS = 1
+};
+
+/* Tip names in order, as an initializer: static const char *names[] = PUMA560_MDH_TIP_NAMES; */
+#define PUMA560_MDH_TIP_NAMES { "tool" }
+
 /*
  * tau = Y(q, qd, qdd) pi with 84 standard parameters, 14 per joint (XX XY XZ YY YZ ZZ
  * about the joint-frame origin, MX MY MZ first moment, m mass, Ia rotor inertia, Fv Fc Fo friction),
@@ -208,7 +217,7 @@ void puma560_mdh_forward_dynamics_derivatives(const double *PUMA560_MDH_RESTRICT
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 636 mul, 328 add, 10 fn.
+ * Operations: 592 mul, 312 add, 10 fn.
  * q[6]: joint positions
  * B[90] (out): 6 x 15, row-major
  */
@@ -326,7 +335,7 @@ void puma560_mdh_centre_of_mass(const double *PUMA560_MDH_RESTRICT q, double *PU
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
- * Operations: 389 mul, 195 add, 12 fn.
+ * Operations: 131 mul, 74 add, 10 fn.
  * q[6]: joint positions
  * J_c[18] (out): 3 x 6, row-major
  */
@@ -334,7 +343,7 @@ void puma560_mdh_com_jacobian(const double *PUMA560_MDH_RESTRICT q, double *PUMA
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
- * Operations: 825 mul, 519 add, 12 fn.
+ * Operations: 567 mul, 383 add, 12 fn.
  * q[6]: joint positions
  * A_G[36] (out): 6 x 6, row-major
  */

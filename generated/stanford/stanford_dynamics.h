@@ -38,6 +38,15 @@ enum stanford_joint {
     STANFORD_DOF = 6
 };
 
+/* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
+enum stanford_tip {
+    STANFORD_TIP_TOOL = 0,
+    STANFORD_NUM_TIPS = 1
+};
+
+/* Tip names in order, as an initializer: static const char *names[] = STANFORD_TIP_NAMES; */
+#define STANFORD_TIP_NAMES { "tool" }
+
 /*
  * tau = Y(q, qd, qdd) pi with 84 standard parameters, 14 per joint (XX XY XZ YY YZ ZZ
  * about the joint-frame origin, MX MY MZ first moment, m mass, Ia rotor inertia, Fv Fc Fo friction),
@@ -205,7 +214,7 @@ void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 490 mul, 243 add, 8 fn.
+ * Operations: 468 mul, 239 add, 8 fn.
  * q[6]: joint positions
  * B[90] (out): 6 x 15, row-major
  */
@@ -323,7 +332,7 @@ void stanford_centre_of_mass(const double *STANFORD_RESTRICT q, double *STANFORD
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
- * Operations: 360 mul, 188 add, 10 fn.
+ * Operations: 111 mul, 66 add, 8 fn.
  * q[6]: joint positions
  * J_c[18] (out): 3 x 6, row-major
  */
@@ -331,7 +340,7 @@ void stanford_com_jacobian(const double *STANFORD_RESTRICT q, double *STANFORD_R
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
- * Operations: 796 mul, 535 add, 10 fn.
+ * Operations: 540 mul, 372 add, 10 fn.
  * q[6]: joint positions
  * A_G[36] (out): 6 x 6, row-major
  */

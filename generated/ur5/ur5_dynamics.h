@@ -38,6 +38,15 @@ enum ur5_joint {
     UR5_DOF = 6
 };
 
+/* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
+enum ur5_tip {
+    UR5_TIP_TOOL = 0,
+    UR5_NUM_TIPS = 1
+};
+
+/* Tip names in order, as an initializer: static const char *names[] = UR5_TIP_NAMES; */
+#define UR5_TIP_NAMES { "tool" }
+
 /*
  * tau = Y(q, qd, qdd) pi with 84 standard parameters, 14 per joint (XX XY XZ YY YZ ZZ
  * about the joint-frame origin, MX MY MZ first moment, m mass, Ia rotor inertia, Fv Fc Fo friction),
@@ -208,7 +217,7 @@ void ur5_forward_dynamics_derivatives(const double *UR5_RESTRICT q, const double
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 387 mul, 195 add, 10 fn.
+ * Operations: 386 mul, 195 add, 10 fn.
  * q[6]: joint positions
  * B[90] (out): 6 x 15, row-major
  */
@@ -326,7 +335,7 @@ void ur5_centre_of_mass(const double *UR5_RESTRICT q, double *UR5_RESTRICT c);
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
- * Operations: 408 mul, 220 add, 12 fn.
+ * Operations: 135 mul, 81 add, 10 fn.
  * q[6]: joint positions
  * J_c[18] (out): 3 x 6, row-major
  */
@@ -334,7 +343,7 @@ void ur5_com_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_c);
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
- * Operations: 911 mul, 606 add, 12 fn.
+ * Operations: 570 mul, 391 add, 12 fn.
  * q[6]: joint positions
  * A_G[36] (out): 6 x 6, row-major
  */
