@@ -442,6 +442,7 @@ def test_a_singular_mass_matrix_leaves_forward_dynamics_out_of_every_target(work
     assert "PASS  M positive semi-definite" in check.stdout
 
 
+@pytest.mark.slow
 def test_a_gripper_with_mimic_joints_takes_the_independent_joints(workdir):
     result = run_symdyn("generate", "gripper.urdf", "--tip", "fingertip", "--target", "numpy", "--out", "g", "--quiet",
                         cwd=workdir)

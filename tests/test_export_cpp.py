@@ -125,6 +125,7 @@ def instantiating_program(values: dict, header: str, scalars) -> str:
     ])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cxx", CXX_COMPILERS)
 def test_compiles_cleanly_with_double_float_and_autodiff(case, cxx, tmp_path):
     """double and float for both robots; AutoDiffScalar for planar2r here (the UR5's takes 20-30 s

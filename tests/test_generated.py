@@ -10,7 +10,7 @@ import pytest
 from symdyn.pipeline import bundled_files, generated_dir
 from symdyn.robots import NAMES
 
-SLOW = ("panda", "dual_puma560", "solo12", "ur5", "stanford", "puma560_mdh")  # the default run keeps one arm of each family
+SLOW = ("panda", "dual_puma560", "solo12", "ur5", "stanford", "puma560_mdh", "puma560")  # the default run keeps planar2r and mr3link
 FAST = [n for n in NAMES if n not in SLOW]
 
 

@@ -189,6 +189,7 @@ def test_random_screw_models_agree_with_modern_robotics():
     assert relative_error(evaluate(d.M, q=q), mr.MassMatrix(q, Mlist, Glist, Slist)) < 1e-10
 
 
+@pytest.mark.slow
 @settings(max_examples=25, deadline=None)
 @given(st.lists(st.floats(-3, 3), min_size=18, max_size=18))
 def test_ur5_inverse_dynamics_equals_its_terms(values):

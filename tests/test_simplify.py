@@ -78,6 +78,7 @@ def test_puma560_closed_form_short_and_equal():
     assert M.total_ops < sum(map(sum, M.ops))
 
 
+@pytest.mark.slow
 def test_random_six_joint_arm_equal_program():
     robot = random_chain(7, n=6)
     dynamics = symdyn.derive(robot, terms=TERMS)
