@@ -228,7 +228,7 @@ REGISTRY: tuple[Term, ...] = (
         "Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, "
         "no inverse; valid away from singularities",
         ("q",), "task_space:task_inertia", requires=("mass_matrix", "jacobian"), fragment="Lambda",
-        symmetric=True, recursion=False, section="kinematics", floating=True,
+        symmetric=True, recursion=False, section="kinematics",
     ),
     Term(
         "task_bias", "mu_p", "\\mu + p", "task-space Coriolis and gravity forces", "\\mu(q, \\dot{q}) + p(q)",
@@ -236,7 +236,7 @@ REGISTRY: tuple[Term, ...] = (
         "xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction)",
         ("q", "qd"), "task_space:task_bias",
         requires=("mass_matrix", "jacobian", "jacobian_dot_qd", "coriolis_vector", "gravity_vector"),
-        fragment="mu_p", recursion=False, section="kinematics", floating=True,
+        fragment="mu_p", recursion=False, section="kinematics",
     ),
 )
 
@@ -247,7 +247,8 @@ TERMS: tuple[str, ...] = tuple(t.name for t in REGISTRY if t.recursion)
 # the functions of every code target, in this order
 FUNCTIONS: tuple[str, ...] = tuple(t.name for t in REGISTRY if t.exported)
 # a floating base's default set (the others on request: B and C of Craig's form and the regressors,
-# O(nv^3) and O(nv^2) entries, and the derivatives, are most of an 18-DOF quadruped's code)
+# O(nv^3) and O(nv^2) entries, the derivatives and the tool's task-space terms are most of an 18-DOF
+# quadruped's code and of its compile time)
 FLOATING_TERMS: tuple[str, ...] = tuple(t.name for t in REGISTRY if t.recursion and t.floating)
 FLOATING_FUNCTIONS: tuple[str, ...] = tuple(t.name for t in REGISTRY if t.exported and t.floating)
 # the terms printed in closed form (show --terms, the LaTeX report)

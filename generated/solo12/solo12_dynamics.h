@@ -241,23 +241,6 @@ void solo12_com_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRIC
  */
 void solo12_centroidal_momentum_matrix(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT A_G);
 
-/*
- * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
- * Operations: 2772 mul, 2259 add, 24 fn.
- * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
- * Lambda[36] (out): 6 x 6, row-major
- */
-void solo12_task_inertia(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT Lambda);
-
-/*
- * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction).
- * Operations: 3839 mul, 3119 add, 24 fn.
- * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
- * qd[18]: velocities: base linear, base angular (base frame), joint velocities
- * mu_p[6] (out)
- */
-void solo12_task_bias(const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT mu_p);
-
 #ifdef __cplusplus
 }
 #endif
