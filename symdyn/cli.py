@@ -163,6 +163,10 @@ def add_source(p: argparse.ArgumentParser) -> None:
                    help="URDF: a tip link (default: the single leaf); repeat it for a tree (--tip left --tip right): "
                    "the model keeps every moving joint on the paths from the base to the tips, the tool frame is on the first")
     p.add_argument("--all-joints", action="store_true", help="URDF: keep every moving joint below the base (a tree)")
+    p.add_argument("--angle-tolerance", metavar="RAD", type=float,
+                   help="URDF: take origin angles within RAD of a multiple of pi/2, and axis components within RAD of "
+                   "0 or +-1, as exact (default 1e-6; at most 1e-3): a file's 1.5708 for pi/2 then gives exact zeros, "
+                   "shorter programs and closed forms, at the price of the file's 3.7e-6 rad")
     p.add_argument("--floating", action="store_true",
                    help="the base is a free body on Pinocchio's free-flyer: q = (p, quaternion x y z w, joints) of size "
                    "n + 7, qd = (linear, angular velocity in the base frame, joints) of size n + 6")

@@ -142,6 +142,8 @@ BAD_INPUT = {
     "several leaves": ("generate gripper.urdf --out out", "--tip"),
     "xacro argument for a urdf": ("show good.urdf --xacro-arg side:=left", "xacro arguments apply to .xacro files only"),
     "bad xacro argument": ("show good.urdf --xacro-arg side", "--xacro-arg"),
+    "angle tolerance too large": ("generate good.urdf --angle-tolerance 0.1 --out out", "good.urdf: angle_tolerance 0.1 rad"),
+    "angle tolerance off a urdf": ("show planar2r --angle-tolerance 1e-5", "applies to URDF files only"),
 }
 
 

@@ -91,6 +91,34 @@ def test_unsnapped_ur5_agrees_with_the_file_and_snapping_shrinks_the_programs():
     assert count(snapped) < count(raw)
 
 
+def test_an_angle_tolerance_snaps_xarms_1_5708_and_agrees_with_pinocchio_on_the_snapped_file(tmp_path):
+    """xArm7 writes pi/2 as 1.5708 (3.7e-6 rad off): `angle_tolerance=1e-5` takes it as exact, which
+    equals Pinocchio on the file with pi/2 written out, differs from the file as given, and gives
+    shorter programs."""
+    path = urdf_path("xarm_description/urdf/xarm7.urdf")
+    snapped, raw = load_source(path, angle_tolerance=1e-5), load_source(path)
+    assert snapped.links[1].X_tree[:3, :3] == sp.Matrix([[1, 0, 0], [0, 0, 1], [0, -1, 0]])
+    copy = snapped_copy(path, tmp_path, tolerance=1e-5)
+    d, d_raw = symdyn.derive(snapped, terms=TERMS), symdyn.derive(raw, terms=TERMS)
+    rng = np.random.default_rng(5)
+    q, qd, qdd = rng.uniform(-math.pi, math.pi, (3, snapped.dof))
+    ours, theirs = symdyn_terms(d, q, qd, qdd), robot_terms(snapped, copy, q, qd, qdd)
+    for key in ("M", "V", "G", "tau"):
+        assert relative_error(ours[key], theirs[key]) < 1e-10, key
+    assert relative_error(symdyn_terms(d_raw, q, qd, qdd)["M"], theirs["M"]) > 1e-7  # the file as given differs
+    for term in ("inverse_dynamics", "mass_matrix"):
+        assert d.program(term).operations()["mul"] < 0.9 * d_raw.program(term).operations()["mul"], term
+
+
+@pytest.mark.parametrize("value", [-1e-6, 0.1, float("nan"), "x"])
+def test_an_angle_tolerance_out_of_range_or_off_a_urdf_is_one_error(value):
+    path = urdf_path("ur_description/urdf/ur5_robot.urdf")
+    with pytest.raises(ModelError, match="ur5_robot.urdf: angle_tolerance"):
+        load_source(path, angle_tolerance=value)
+    with pytest.raises(ModelError, match="angle_tolerance applies to URDF files only"):
+        load_source("planar2r", angle_tolerance=1e-5)
+
+
 def test_ur5_mapping_names_limits_and_tool():
     robot = read_urdf(urdf_path("ur_description/urdf/ur5_robot.urdf"))
     assert robot.name == "ur5"

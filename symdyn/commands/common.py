@@ -29,6 +29,7 @@ def load_robot(args):
         robot = io.load_source(args.source, base=args.base, tips=args.tip, all_joints=args.all_joints,
                                strict=args.strict, allow_nonphysical=args.allow_nonphysical,
                                floating=getattr(args, "floating", False),
+                               angle_tolerance=getattr(args, "angle_tolerance", None),
                                xacro_args=dict(args.xacro_arg) or None)
     for w in caught:
         if isinstance(w.message, ModelWarning):

@@ -12,7 +12,7 @@ from typing import Sequence
 from ..model import ModelError, Robot
 from .description import parse_description, read_description
 from .expressions import parse_expression
-from .urdf import parse_urdf, read_urdf
+from .urdf import MAX_ANGLE_TOLERANCE, parse_urdf, read_urdf
 from .xacro_files import expand, is_xacro
 
 __all__ = ["load", "load_source", "read_urdf", "parse_urdf", "read_description", "parse_description", "parse_expression"]
@@ -21,13 +21,15 @@ __all__ = ["load", "load_source", "read_urdf", "parse_urdf", "read_description",
 def load_source(source: str | os.PathLike, *, base: str | None = None, tip: str | None = None,
                 tips: Sequence[str] | None = None, all_joints: bool = False, strict: bool = False,
                 allow_nonphysical: bool = False, xacro_args: dict[str, str] | None = None,
-                floating: bool = False) -> Robot:
+                floating: bool = False, angle_tolerance: float | None = None) -> Robot:
     """A robot from a `.urdf` file (the joints from `base` to `tip`, or to each of `tips`, or with
     `all_joints` every moving joint; `strict` refuses what would only be warned about;
     `allow_nonphysical` loads inertias outside the triangle inequality as given, with a warning
     per link), a `.xacro` file (expanded first with `xacro_args`, `symdyn.io.xacro_files`), a
     `.toml` description file, or the name of a bundled robot (`symdyn.robots.load`): the command
-    line's SOURCE. With `floating`, the base is a free body on Pinocchio's free-flyer
+    line's SOURCE. URDF angles (origin rpy) and axis components within `angle_tolerance` (radians;
+    default `symdyn.io.urdf.TOLERANCE`, 1e-6) of an exact value (a multiple of pi/2; 0 or +-1) are
+    taken as exact (`symdyn.io.urdf`, "Exactness"). With `floating`, the base is a free body on Pinocchio's free-flyer
     (`symdyn.model.Robot.floating_base`; q of size nq = n + 7, v of size nv = n + 6). This is
     `symdyn.load`."""
     extension = os.path.splitext(os.fspath(source))[1].lower()
@@ -38,13 +40,15 @@ def load_source(source: str | os.PathLike, *, base: str | None = None, tip: str 
     tips = [tip] if tip is not None else list(tips or [])
     urdf = dict(base=base, tips=tips or None, all_joints=all_joints, strict=strict, allow_nonphysical=allow_nonphysical,
                 floating=floating)
+    if angle_tolerance is not None:
+        urdf["tolerance"] = check_angle_tolerance(angle_tolerance, os.path.basename(os.fspath(source)))
     if is_xacro(source):
         text = expand(source, xacro_args)
         return parse_urdf(text, filename=os.path.basename(source), **urdf)
     if extension == ".urdf":
         return read_urdf(source, **urdf)
-    chosen = [name for name, value in (("base", base), ("tip", tips or None), ("all_joints", all_joints or None))
-              if value is not None]
+    chosen = [name for name, value in (("base", base), ("tip", tips or None), ("all_joints", all_joints or None),
+                                       ("angle_tolerance", angle_tolerance)) if value is not None]
     if extension == ".toml":
         if chosen:
             raise ModelError(os.path.basename(source), f"{' and '.join(chosen)} {'apply' if len(chosen) > 1 else 'applies'} to URDF files only")
@@ -60,3 +64,15 @@ def load_source(source: str | os.PathLike, *, base: str | None = None, tip: str 
 
 
 load = load_source
+
+
+def check_angle_tolerance(value: float, where: str) -> float:
+    """`angle_tolerance` as a float in [0, MAX_ANGLE_TOLERANCE] radians, else a `ModelError`."""
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ModelError(where, f"angle_tolerance must be a number of radians, got {value!r}") from None
+    if not 0 <= value <= MAX_ANGLE_TOLERANCE:
+        raise ModelError(where, f"angle_tolerance {value:g} rad is outside [0, {MAX_ANGLE_TOLERANCE:g}] rad (a larger "
+                         "tolerance would change the robot, not round its file's numbers)")
+    return value

@@ -61,7 +61,8 @@ Floats (rationals from long decimals make SymPy slow), and values close to exact
 
 - angles (origin rpy) within `tolerance` (default 1e-6 rad) of a multiple of pi/2 become that exact
   multiple, so such rotations have exact 0 / +-1 entries (rpy written as 1.5707963 or
-  1.57079632679 snaps; xArm's 1.5708, 3.7e-6 away, does not unless `tolerance` is raised);
+  1.57079632679 snaps; xArm's 1.5708, 3.7e-6 away, does not unless `tolerance` is raised:
+  `symdyn.load(..., angle_tolerance=1e-5)`, `--angle-tolerance 1e-5`);
 - axis components within `tolerance` of 0 or +-1 become exactly 0 or +-1;
 - lengths, masses and inertia entries within `zero_tolerance` (default 1e-12, SI units) of 0
   become exact zeros (CAD noise such as 2.6e-13 m).
@@ -101,6 +102,7 @@ from ..model import TOOL, Frame, Link, Mimic, ModelError, ModelWarning, Robot, c
 __all__ = ["read_urdf", "parse_urdf", "TOLERANCE", "ZERO_TOLERANCE", "MAX_BYTES", "MAX_DEPTH", "MAX_LINKS", "MAX_MAGNITUDE"]
 
 TOLERANCE = 1e-6
+MAX_ANGLE_TOLERANCE = 1e-3  # radians: the largest snapping tolerance `symdyn.load` accepts
 ZERO_TOLERANCE = 1e-12
 MAX_BYTES = 16 * 1024 * 1024
 MAX_DEPTH = 64
