@@ -5,6 +5,7 @@ matrix and the Coriolis matrix against rnea, crba and computeCoriolisMatrix on t
 
     python bench/bench_derivatives.py                          # UR5 and the 7-joint xArm7, -O3
     python bench/bench_derivatives.py --robot z1 --robot xarm7 # other arms (see ROBOTS), or PATH[:TIP]
+    python bench/bench_derivatives.py --robot xarm7 --angle-tolerance 1e-5   # its 1.5708 taken as pi/2
 
 Two harnesses (bench/c/bench_derivatives.c and .cpp), the timing scheme of bench_c.py: ROUNDS
 rounds over NSTATES states, median ns per call. Pinocchio's model is the URDF's (its joint types as
@@ -46,7 +47,7 @@ from bench_c import PINOCCHIO_DEFINES, build, c_array, eigen_include, pinocchio_
 from pinocchio_urdf import reduced_pinocchio  # noqa: E402
 from symdyn.export import c  # noqa: E402
 from symdyn.export.casadi_export import to_casadi  # noqa: E402
-from urdf_paths import find_robots_dir  # noqa: E402
+from urdf_paths import find_robots_dir, snapped_copy  # noqa: E402
 
 HARNESS = ROOT / "bench" / "c"
 ROBOTS = {
@@ -137,7 +138,7 @@ def bench(name: str, args) -> None:
     import pinocchio as pin
 
     path, tip = robot_path(name)
-    robot = symdyn.load(str(path), tip=tip)
+    robot = symdyn.load(str(path), tip=tip, angle_tolerance=args.angle_tolerance)
     t0 = time.perf_counter()
     dynamics = symdyn.derive(robot)
     files = c.export(dynamics)
@@ -145,7 +146,11 @@ def bench(name: str, args) -> None:
     header, source = (next(f for f in files if f.endswith(ext)) for ext in (".h", ".c"))
     prefix = header.removesuffix("_dynamics.h")
     casadi_fns = casadi_derivatives(dynamics)
+    snapped = tempfile.TemporaryDirectory()
+    if args.angle_tolerance is not None:  # Pinocchio reads the file with the snapped angles written as k pi/2
+        path = Path(snapped_copy(str(path), Path(snapped.name), tolerance=args.angle_tolerance))
     model = reduced_pinocchio(pin, path, robot)
+    snapped.cleanup()
     n = robot.dof
     rng = np.random.default_rng(args.seed)
     states = {k: rng.uniform(-np.pi, np.pi, (args.states, n)) for k in ("q", "qd", "qdd")}
@@ -159,7 +164,7 @@ def bench(name: str, args) -> None:
     flags = [args.opt, "-DNDEBUG"] + (["-march=native"] if args.native else [])
 
     with tempfile.TemporaryDirectory() as scratch:
-        folder = Path(args.build_dir or scratch) / Path(path).stem
+        folder = Path(args.build_dir or scratch) / (Path(path).stem + ("-snapped" if args.angle_tolerance is not None else ""))
         folder.mkdir(parents=True, exist_ok=True)
         for file, text in files.items():
             (folder / file).write_text(text)
@@ -212,7 +217,8 @@ def bench(name: str, args) -> None:
         ref = our_values["inverse_dynamics_derivatives" if label.endswith("_id") else "forward_dynamics_derivatives"]
         casadi_gap = max(casadi_gap, relative_gap(value, ref))
 
-    print(f"robot {robot.name} ({Path(path).name}{', tip ' + tip if tip else ''}; {n} joints), {args.states} states x "
+    snap = f", angles within {args.angle_tolerance:g} rad of k pi/2 snapped" if args.angle_tolerance is not None else ""
+    print(f"robot {robot.name} ({Path(path).name}{', tip ' + tip if tip else ''}{snap}; {n} joints), {args.states} states x "
           f"{args.rounds} rounds, median ns per call; symdyn agrees with Pinocchio (+ friction) on the first state to {gap:.1e}, "
           f"the CasADi functions with symdyn's C to {casadi_gap:.1e}")
     print(f"symdyn: derive + C export {seconds:.1f} s; {args.cc} / {args.cxx} {' '.join(flags)}; Pinocchio header-only")
@@ -237,6 +243,8 @@ def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robot", action="append", help=f"{', '.join(ROBOTS)} or PATH[:TIP] (repeatable; default ur5, xarm7)")
     parser.add_argument("--opt", default="-O3")
+    parser.add_argument("--angle-tolerance", type=float,
+                        help="symdyn.load's angle_tolerance (xArm7's 1.5708 snaps at 1e-5); Pinocchio reads the file so snapped")
     parser.add_argument("--native", action="store_true", help="add -march=native to both")
     parser.add_argument("--cc", default=os.environ.get("CC", "gcc"))
     parser.add_argument("--cxx", default=os.environ.get("CXX", "g++"))

@@ -98,6 +98,10 @@ def test_an_angle_tolerance_snaps_xarms_1_5708_and_agrees_with_pinocchio_on_the_
     path = urdf_path("xarm_description/urdf/xarm7.urdf")
     snapped, raw = load_source(path, angle_tolerance=1e-5), load_source(path)
     assert snapped.links[1].X_tree[:3, :3] == sp.Matrix([[1, 0, 0], [0, 0, 1], [0, -1, 0]])
+    angles = lambda robot: dict(robot.provenance)["angles"]  # noqa: E731  (`symdyn show` prints it)
+    assert angles(raw) == ("6 within 3.7e-06 rad of a multiple of pi/2 kept as written (--angle-tolerance 1e-05 "
+                           "takes them as exact)")
+    assert angles(snapped) == "6 within 3.7e-06 rad of a multiple of pi/2 taken as exact"
     copy = snapped_copy(path, tmp_path, tolerance=1e-5)
     d, d_raw = symdyn.derive(snapped, terms=TERMS), symdyn.derive(raw, terms=TERMS)
     rng = np.random.default_rng(5)

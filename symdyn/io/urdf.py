@@ -187,6 +187,9 @@ def _numbers(text, count: int, where: str, what: str, unbounded: bool = False) -
 class _Exactness:
     tolerance: float
     zero_tolerance: float
+    # how far from k pi/2 the angles read were: those taken as exact, those kept (within MAX_ANGLE_TOLERANCE)
+    snapped: list = field(default_factory=list)
+    kept: list = field(default_factory=list)
 
     def quantity(self, x: float) -> sp.Expr:
         """A length, mass or inertia entry: exact zero near 0, exact integer, else a Float."""
@@ -206,8 +209,13 @@ class _Exactness:
     def cos_sin(self, angle: float) -> tuple[sp.Expr, sp.Expr]:
         """Cosine and sine, exact when the angle is within the tolerance of a multiple of pi/2."""
         k = round(angle / (math.pi / 2))
-        if abs(angle - k * math.pi / 2) <= self.tolerance:
+        off = abs(angle - k * math.pi / 2)
+        if off <= self.tolerance:
+            if off:
+                self.snapped.append(off)
             return [(1, 0), (0, 1), (-1, 0), (0, -1)][k % 4]
+        if off <= MAX_ANGLE_TOLERANCE:
+            self.kept.append(off)
         return sp.Float(math.cos(angle)), sp.Float(math.sin(angle))
 
     def origin(self, element, where: str, what: str) -> sp.Matrix:
@@ -631,7 +639,7 @@ def _parse(data, filename, base, tip, tips, all_joints, tolerance, zero_toleranc
     provenance = (
         ("links merged", "; ".join(f"{', '.join(parts)} into {body}" for body, parts in merged.items()) or "none"),
         ("joints locked", (", ".join(locked) + (" (off the paths to the tips, at zero)" if tree else " (off the chain, at zero)")) if locked else "none"),
-    )
+    ) + _angles(doc.exact)
     if floating:
         body = _combine(base_parts)
         provenance += (("base", f"{base}, floating (free-flyer q = (p, quaternion x y z w), v = (v, w) in the base frame)"),)
@@ -755,6 +763,19 @@ def _tool_choice(doc: _Document, last: str, tip: str, given: str | None) -> str:
         return (f"{tip}, the last moving link: {len(fixed)} fixed frame{'s' if len(fixed) > 1 else ''} below it "
                 f"({', '.join(fixed)}) could be the tool; --tip LINK (tip=LINK in Python) takes one")
     return f"{tip}, the last moving link"
+
+
+def _angles(exact: _Exactness) -> tuple[tuple[str, str], ...]:
+    """The provenance line of the origin angles near a multiple of pi/2: how many were taken as
+    exact, how many kept as written (and the `--angle-tolerance` that would take them)."""
+    said = []
+    if exact.snapped:
+        said.append(f"{len(exact.snapped)} within {max(exact.snapped):.2g} rad of a multiple of pi/2 taken as exact")
+    if exact.kept:
+        enough = 10 ** math.ceil(math.log10(max(exact.kept)))
+        said.append(f"{len(exact.kept)} within {max(exact.kept):.2g} rad of a multiple of pi/2 kept as written "
+                    f"(--angle-tolerance {enough:g} takes them as exact)")
+    return (("angles", "; ".join(said)),) if said else ()
 
 
 def _exact_number(x: float) -> sp.Expr:
