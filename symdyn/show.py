@@ -63,9 +63,9 @@ def tool_as_given(robot: Robot) -> tuple[sp.Matrix, str]:
     URDF's last moving link."""
     from .spatial import inverse
 
-    last = robot.links[-1]
+    last = robot.links[robot.tool_index]  # the last link of a chain, a tree's first tip's
     tool = sp.Matrix(inverse(sp.Matrix(last.X_body)) * sp.Matrix(robot.tool))
-    n = len(robot.links)
+    n = robot.tool_index + 1
     frame = {"dh": f"in DH frame {{{n}}}", "mdh": f"in frame {{{n}}}", "urdf": f"in link {last.name}'s frame"}
     return tool, frame.get(robot.convention, f"in link {n}'s frame")
 
@@ -91,6 +91,8 @@ def model_table(robot: Robot) -> str:
     out.append(f"gravity: {_vector(robot.gravity)}\n")
     tool, frame = tool_as_given(robot)
     out.append(f"tool origin: {_vector(tool[:3, 3])}, rpy {_vector(rpy(tool[:3, :3]))} ({frame})\n")
+    if len(robot.tips) > 1:
+        out.append(f"tips: {', '.join(robot.tip_names)} (f_tip: 6 entries per tip, in this order)\n")
     for what, how in robot.provenance:
         out.append(f"{what}: {how}\n")
     out.append("free parameters: " + (", ".join(s.name for s in params) if params else "none") + "\n")

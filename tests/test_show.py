@@ -74,3 +74,10 @@ def test_terms_text_reads_back_to_the_programs(name):
                 assert abs(f(*[x for g in groups for x in g]) - expected) <= 1e-9 * max(1.0, abs(expected)), (term, index)
             checked += 1
     assert checked > 20
+
+
+def test_a_tree_shows_its_tips_in_f_tip_order_and_the_tool_on_the_first_tips_link():
+    text = model_table(symdyn.load("solo12"))
+    assert "tips: FL_FOOT, FR_FOOT, HL_FOOT, HR_FOOT (f_tip: 6 entries per tip, in this order)\n" in text
+    assert "tool origin: (0, 0.008, -0.16), rpy (0, 0, 0) (in link FL_LOWER_LEG's frame)\n" in text
+    assert "tips:" not in model_table(symdyn.load("puma560"))  # a chain's one tip is its tool frame
