@@ -355,15 +355,65 @@ def test_the_command_line_floats_and_documents_the_sizes(tmp_path):
     assert result.stderr == ""  # every term: nothing left out
 
 
-def test_check_compares_with_pinocchio_and_simulate_refuses(tmp_path):
+def test_check_compares_with_pinocchio_and_simulate_writes_the_base_coordinates(tmp_path):
     (tmp_path / "biped.urdf").write_text(BIPED)
     result = run_symdyn("check", "biped.urdf", "--all-joints", "--floating", "--samples", "5", cwd=tmp_path)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "PASS  Pinocchio tau (free-flyer, on the URDF)" in result.stdout and "FAIL" not in result.stdout
     assert "PASS  Pinocchio C (free-flyer, on the URDF)" in result.stdout and "PASS  Mdot - 2C skew" in result.stdout
-    result = run_symdyn("simulate", "biped.urdf", "--all-joints", "--floating", "--duration", "0.1", cwd=tmp_path)
-    assert result.returncode == 2 and result.stderr.count("\n") == 1
-    assert "biped.urdf: symdyn simulate does not handle a floating base yet" in result.stderr
+    floating = ("biped.urdf", "--all-joints", "--floating")
+    result = run_symdyn("simulate", *floating, "--duration", "0.02", "--qd0", "0,0,0,1,0,0,0,0,0,0", "--out", "sim",
+                        cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    rows = (tmp_path / "sim" / "trajectory.csv").read_text().splitlines()
+    assert rows[0].startswith("t,q1,") and ",q11,qd1," in rows[0] and ",qd10,qdd1," in rows[0] and len(rows) == 42
+    quaternion = np.array([float(x) for x in rows[-1].split(",")[4:8]])
+    assert abs(np.linalg.norm(quaternion) - 1) < 1e-12 and quaternion[0] > 0.005  # it turned about x
+    for bad, said in ((("--controller", "computed-torque", "--q-ref", "0"), "a floating base's six are not"),
+                      (("--q0", "0"), "zero quaternion"), (("--q0", "0,0,0,0,0,0,2,0,0,0,0"), "unit quaternion"),
+                      (("--qd0", "0,0,0,1"), "expected 10 comma-separated numbers (one per entry of v")):
+        result = run_symdyn("simulate", *floating, "--duration", "0.01", *bad, "--out", "bad", cwd=tmp_path)
+        assert result.returncode == 2 and result.stderr.count("\n") == 1 and said in result.stderr, result.stderr
+        assert not (tmp_path / "bad").exists()
+
+
+def test_a_floating_biped_simulates_on_se3_as_rk4_on_pinocchios_aba_and_integrate(tmp_path):
+    """RK4 with every stage's q advanced by q (+) dv: equal to the same scheme on pin.aba and
+    pin.integrate to 1e-12; the quaternion stays unit, the energy of the falling, passive biped
+    constant; CVODES agrees; a Euclidean update of the quaternion would not."""
+    from symdyn.simulation import integrate, simulate
+
+    (tmp_path / "biped.urdf").write_text(BIPED)
+    robot = read_urdf(str(tmp_path / "biped.urdf"), all_joints=True, floating=True)
+    model, data = pinocchio_free_flyer(tmp_path / "biped.urdf")
+    assert [model.names[i] for i in range(2, model.njoints)] == [link.joint_name for link in robot.links[1:]]
+    q0, v0, _, _ = random_state(model)
+    dv = np.random.default_rng(1).uniform(-1, 1, model.nv)
+    for scale in (1.0, 1e-8):
+        assert np.max(np.abs(integrate(robot, q0, scale * dv) - pin.integrate(model, q0, scale * dv))) < 1e-15
+    dynamics = symdyn.derive(robot)
+    duration, dt = 0.1, 5e-4
+    trajectory = simulate(dynamics, duration, q0=q0, qd0=v0, prefer="numpy")
+    q, v, tau = q0.copy(), v0.copy(), np.zeros(model.nv)
+    f = lambda q, v: pin.aba(model, data, q, v, tau).copy()  # noqa: E731
+    euclidean = q0.copy()
+    for _ in range(round(duration / dt)):
+        a1 = f(q, v)
+        q2, v2 = pin.integrate(model, q, dt / 2 * v), v + dt / 2 * a1
+        a2 = f(q2, v2)
+        q3, v3 = pin.integrate(model, q, dt / 2 * v2), v + dt / 2 * a2
+        a3 = f(q3, v3)
+        q4, v4 = pin.integrate(model, q, dt * v3), v + dt * a3
+        a4 = f(q4, v4)
+        step = dt / 6 * (v + 2 * v2 + 2 * v3 + v4)
+        euclidean[:3] += step[:3]
+        q, v = pin.integrate(model, q, step), v + dt / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+    assert np.max(np.abs(trajectory.q[-1] - q)) < 1e-12 and np.max(np.abs(trajectory.qd[-1] - v)) < 1e-12
+    assert np.max(np.abs(trajectory.q[-1][:3] - euclidean[:3])) > 1e-3  # the base's v is in its own frame
+    assert np.max(np.abs(np.linalg.norm(trajectory.q[:, 3:7], axis=1) - 1)) < 1e-14
+    assert np.max(np.abs(trajectory.energy - trajectory.energy[0])) < 1e-6
+    cvodes = simulate(dynamics, duration, q0=q0, qd0=v0, prefer="numpy", integrator="cvodes")
+    assert np.max(np.abs(cvodes.q - trajectory.q)) < 1e-6 and np.max(np.abs(cvodes.qd - trajectory.qd)) < 1e-6
 
 
 def test_symbolic_parameters_on_a_floating_base():

@@ -8,7 +8,7 @@ import math
 import time
 
 from ..cli import Progress, UsageError, add_output_flags, add_source
-from .common import file_name, load_robot, refuse_floating
+from .common import file_name, load_robot
 
 NAME = "simulate"
 HELP = "integrate the forward dynamics in time, write the trajectory and a figure"
@@ -16,7 +16,9 @@ DESCRIPTION = ("Integrate qdd = forward_dynamics(q, qd, tau) from an initial sta
                "compiled by the system compiler when there is one, else the NumPy module; CasADi's CVODES with "
                "--integrator cvodes). Writes DIR/trajectory.csv (t, q, qd, qdd, tau, total energy T + U) and, with "
                "matplotlib installed, DIR/trajectory.png and .svg. Coulomb friction sign(qd) is integrated as it "
-               "is (discontinuous at qd = 0: chatter of the order of the step near rest).")
+               "is (discontinuous at qd = 0: chatter of the order of the step near rest). A floating base moves on SE(3): "
+               "q0 has nq entries (p, quaternion x y z w, joints; default: the base at the origin, identity quaternion), "
+               "--qd0 and --tau nv (base linear and angular velocity in the base frame, joints).")
 EXAMPLES = """examples:
   symdyn simulate ur5 --duration 2 --q0 0,-1,0.5,0,0,0
   symdyn simulate puma560 --duration 5 --controller computed-torque --q-ref 0.5,0,0,0,0,0
@@ -43,7 +45,7 @@ def _number(text: str, what: str) -> float:
     return value
 
 
-def _vector(text: str | None, n: int, what: str):
+def _vector(text: str | None, n: int, what: str, each: str = "joint"):
     """A comma-separated list of n numbers ("0" alone means n zeros), or None."""
     if text is None:
         return None
@@ -51,7 +53,7 @@ def _vector(text: str | None, n: int, what: str):
     if items == ["0"]:
         return [0.0] * n
     if len(items) != n:
-        raise UsageError(f"symdyn simulate: {what}: expected {n} comma-separated numbers (one per joint), got {len(items)}")
+        raise UsageError(f"symdyn simulate: {what}: expected {n} comma-separated numbers (one per {each}), got {len(items)}")
     return [_number(t, what) for t in items]
 
 
@@ -75,7 +77,7 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     from ..pipeline import check_writable, write_folder
-    from ..simulation import DEFAULT_DT, simulate
+    from ..simulation import DEFAULT_DT, initial_state, simulate
     from ..terms import derive
 
     if args.duration is None:
@@ -90,10 +92,17 @@ def run(args) -> int:
     if args.q_ref is not None and not args.controller:
         raise UsageError("symdyn simulate: --q-ref needs --controller computed-torque")
     robot = load_robot(args)
-    refuse_floating(robot, args, "simulate")
-    n = robot.dof
-    q0, qd0, tau = (_vector(getattr(args, k), n, f"--{k.replace('_', '-')}") for k in ("q0", "qd0", "tau"))
-    controller = (_vector(args.q_ref, n, "--q-ref"), args.kp, args.kd) if args.controller else None
+    # a floating base: q of nq = n + 7 (p, quaternion x y z w, joints), qd and tau of nv = n + 6
+    each = ("entry of q: p, quaternion x y z w, joints", "entry of v: linear, angular velocity, joints") if robot.floating else ("joint", "joint")
+    q0 = _vector(args.q0, robot.nq, "--q0", each[0])
+    qd0, tau = (_vector(getattr(args, k), robot.nv, f"--{k}", each[1]) for k in ("qd0", "tau"))
+    if q0 is not None and robot.floating and args.q0.strip() == "0":
+        raise UsageError("symdyn simulate: --q0 0 gives a zero quaternion; write the base's q0 in full (0,0,0,0,0,0,1,...)")
+    controller = (_vector(args.q_ref, robot.nq, "--q-ref"), args.kp, args.kd) if args.controller else None
+    try:
+        initial_state(robot, q0, qd0, tau, controller)
+    except ValueError as exc:
+        raise UsageError(f"symdyn simulate: {exc}") from None
     if robot.parameters():
         raise UsageError(f"symdyn simulate: {robot.name} has free parameters "
                          f"({', '.join(s.name for s in robot.parameters()[:6])}...); simulate needs a numeric model")
@@ -137,17 +146,17 @@ def figures(trajectory, robot) -> dict[str, bytes]:
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
 
-    prismatic = [not link.joint_model.rotates for link in robot.links]
-    units = [("m", "m/s", "N") if p else ("rad", "rad/s", "N m") for p in prismatic]
-    mixed = len(set(prismatic)) > 1
+    q_units, v_units = coordinate_units(robot)
+    units = [q_units, [v for v, _ in v_units], [f for _, f in v_units]]
+    mixed = len(set(q_units)) > 1
     fig = Figure(figsize=(8, 9), layout="constrained")
     axes = fig.subplots(4, 1, sharex=True)
     panels = [("q", trajectory.q, 0, "joint positions"), ("qd", trajectory.qd, 1, "joint velocities"),
               ("tau", trajectory.tau, 2, "joint torques")]
     for ax, (letter, values, u, title) in zip(axes, panels):
         for i in range(values.shape[1]):
-            ax.plot(trajectory.t, values[:, i], label=f"{letter}{i + 1}" + (f" [{units[i][u]}]" if mixed else ""))
-        ax.set_ylabel(f"{title}" + ("" if mixed else f" [{units[0][u]}]"))
+            ax.plot(trajectory.t, values[:, i], label=f"{letter}{i + 1}" + (f" [{units[u][i]}]" if mixed else ""))
+        ax.set_ylabel(f"{title}" + ("" if mixed else f" [{units[u][0]}]"))
         ax.grid(True, alpha=0.3)
     axes[0].legend(loc="upper right", ncols=min(4, robot.dof), fontsize="small")
     axes[3].plot(trajectory.t, trajectory.energy - trajectory.energy[0], color="k")
@@ -161,3 +170,21 @@ def figures(trajectory, robot) -> dict[str, bytes]:
         fig.savefig(buffer, format=ext, dpi=120)
         out[f"trajectory.{ext}"] = buffer.getvalue()
     return out
+
+
+def coordinate_units(robot) -> tuple[list[str], list[tuple[str, str]]]:
+    """Per entry of q its unit; per entry of v the units of the velocity and of the force or torque
+    (a floating base: position m, quaternion 1, linear m/s and N, angular rad/s and N m)."""
+    q_units, v_units = [], []
+    for i in robot.coordinates:
+        model = robot.links[i].joint_model
+        if model.nv == 6:
+            q_units += ["m"] * 3 + ["1"] * 4
+            v_units += [("m/s", "N")] * 3 + [("rad/s", "N m")] * 3
+        elif model.rotates:
+            q_units.append("rad")
+            v_units.append(("rad/s", "N m"))
+        else:
+            q_units.append("m")
+            v_units.append(("m/s", "N"))
+    return q_units, v_units
