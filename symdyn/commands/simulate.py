@@ -151,8 +151,9 @@ def figures(trajectory, robot) -> dict[str, bytes]:
     mixed = len(set(q_units)) > 1
     fig = Figure(figsize=(8, 9), layout="constrained")
     axes = fig.subplots(4, 1, sharex=True)
-    panels = [("q", trajectory.q, 0, "joint positions"), ("qd", trajectory.qd, 1, "joint velocities"),
-              ("tau", trajectory.tau, 2, "joint torques")]
+    what = "base and joint" if robot.floating else "joint"
+    panels = [("q", trajectory.q, 0, f"{what} positions"), ("qd", trajectory.qd, 1, f"{what} velocities"),
+              ("tau", trajectory.tau, 2, "base wrench, joint torques" if robot.floating else "joint torques")]
     for ax, (letter, values, u, title) in zip(axes, panels):
         for i in range(values.shape[1]):
             ax.plot(trajectory.t, values[:, i], label=f"{letter}{i + 1}" + (f" [{units[u][i]}]" if mixed else ""))
