@@ -752,3 +752,21 @@ def test_o_is_short_for_out(tmp_path):
 
     assert main(["generate", "planar2r", "--target", "numpy", "-o", str(tmp_path / "p2"), "--quiet"]) == 0
     assert (tmp_path / "p2" / "planar2r_dynamics.py").exists()
+
+
+def test_check_compares_with_pinocchio_on_the_angles_symdyn_took_as_exact(tmp_path):
+    """A URDF writing pi/2 as 1.5708: with --angle-tolerance symdyn takes it as exact, and `check`
+    hands Pinocchio the file with pi/2 written out (on the file as written it would miss by 1e-6)."""
+    from urdf_fixtures import joint, link, robot_xml
+
+    text = robot_xml(link("base", 1.0, (0.01, 0.01, 0.01, 0, 0, 0)), link("a", 1.0, (0.02, 0.03, 0.025, 0.001, 0, 0), xyz="0.1 0 0"),
+                     link("b", 0.5, (0.015, 0.02, 0.012, 0, 0.001, 0), xyz="0 0.1 0.05"),
+                     joint("j1", "revolute", "base", "a", xyz="0 0 0.1", axis="0 0 1"),
+                     joint("j2", "revolute", "a", "b", xyz="0.2 0 0", rpy="1.5708 0 0", axis="0 0 1"))
+    (tmp_path / "arm.urdf").write_text(text)
+    for extra in ([], ["--angle-tolerance", "1e-5"]):
+        result = run_symdyn("check", "arm.urdf", "--samples", "3", *extra, cwd=tmp_path)
+        assert result.returncode == 0 and "PASS  Pinocchio M" in result.stdout, result.stdout + result.stderr
+    from symdyn.io.urdf import snapped
+
+    assert 'rpy="1.5707963267948966 0 0"' in snapped(text, 1e-5) and snapped(text) == text

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import math
 import os
-import re
 import sys
 import sysconfig
 from pathlib import Path
@@ -43,23 +42,12 @@ def robot_file(relative: str) -> Path:
 
 
 def snapped_copy(path: str, tmp_path, tolerance: float = 1e-6) -> str:
-    """The URDF with every rpy angle that symdyn snaps written as the nearest double of k pi/2, so
-    that Pinocchio sees the same kinematics."""
-
-    def snap(match):
-        values = []
-        for token in match.group(1).split():
-            try:
-                x = float(token)
-            except ValueError:  # a xacro expression in a comment (tiago_pro.urdf): not read
-                values.append(token)
-                continue
-            k = round(x / (math.pi / 2))
-            values.append(repr(k * math.pi / 2) if abs(x - k * math.pi / 2) <= tolerance else token)
-        return 'rpy="' + " ".join(values) + '"'
+    """The URDF with every rpy angle and axis component that symdyn snaps written as its exact value
+    (`symdyn.io.urdf.snapped`), so that Pinocchio sees the same kinematics."""
+    from symdyn.io.urdf import snapped
 
     with open(path, encoding="utf-8") as file:
-        text = re.sub(r'rpy="([^"]*)"', snap, file.read())
+        text = snapped(file.read(), tolerance)
     (tmp_path / "snapped").mkdir(exist_ok=True)
     out = tmp_path / "snapped" / os.path.basename(path)
     out.write_text(text, encoding="utf-8")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import tempfile
 
 from ..cli import Progress, add_output_flags, add_source, whole_number
 from .common import check_defined, load_robot
@@ -39,7 +40,18 @@ def run(args) -> int:
     dynamics = derive(robot, CHECKED_FLOATING_TERMS if robot.floating else None, progress=progress.derivation())
     check_defined(dynamics, args)
     urdf = args.source if os.path.splitext(args.source)[1].lower() == ".urdf" else None
-    results = run_checks(dynamics, samples=args.samples, seed=args.seed, urdf=urdf, base=args.base, progress=progress)
+    with tempfile.TemporaryDirectory() as scratch:
+        if urdf is not None:  # Pinocchio reads the file with the angles symdyn takes as exact written so
+            from ..io.urdf import TOLERANCE, snapped
+
+            tolerance = TOLERANCE if args.angle_tolerance is None else args.angle_tolerance
+            with open(urdf, "rb") as file:
+                text = file.read().decode("utf-8", "surrogateescape")  # bytes the reader accepted, kept as they are
+            if snapped(text, tolerance) != text:
+                urdf = os.path.join(scratch, os.path.basename(urdf))
+                with open(urdf, "wb") as file:
+                    file.write(snapped(text, tolerance).encode("utf-8", "surrogateescape"))
+        results = run_checks(dynamics, samples=args.samples, seed=args.seed, urdf=urdf, base=args.base, progress=progress)
     progress.done()
     failed = [r for r in results if not r.passed]
     width = max(len(r.name) for r in results)

@@ -99,7 +99,7 @@ from ..joints import PRISMATIC, REVOLUTE
 from .files import MAX_MAGNITUDE, check_magnitude, read_bounded
 from ..model import TOOL, Frame, Link, Mimic, ModelError, ModelWarning, Robot, check_inertia, inertia_matrix
 
-__all__ = ["read_urdf", "parse_urdf", "TOLERANCE", "ZERO_TOLERANCE", "MAX_BYTES", "MAX_DEPTH", "MAX_LINKS", "MAX_MAGNITUDE"]
+__all__ = ["read_urdf", "parse_urdf", "snapped", "TOLERANCE", "ZERO_TOLERANCE", "MAX_BYTES", "MAX_DEPTH", "MAX_LINKS", "MAX_MAGNITUDE"]
 
 TOLERANCE = 1e-6
 MAX_ANGLE_TOLERANCE = 1e-3  # radians: the largest snapping tolerance `symdyn.load` accepts
@@ -763,6 +763,33 @@ def _tool_choice(doc: _Document, last: str, tip: str, given: str | None) -> str:
         return (f"{tip}, the last moving link: {len(fixed)} fixed frame{'s' if len(fixed) > 1 else ''} below it "
                 f"({', '.join(fixed)}) could be the tool; --tip LINK (tip=LINK in Python) takes one")
     return f"{tip}, the last moving link"
+
+
+def snapped(text: str, tolerance: float = TOLERANCE) -> str:
+    """The URDF `text` with every origin rpy angle and axis component that the reader takes as exact
+    (within `tolerance` of k pi/2, of 0 or +-1) written as that value (k pi/2 to 17 digits), so that
+    another reader sees the robot symdyn derives (Pinocchio in `symdyn check`). Nothing else changes."""
+    exact = _Exactness(tolerance, ZERO_TOLERANCE)
+
+    def rewrite(match, snap) -> str:
+        values = []
+        for token in match.group(2).split():
+            try:
+                values.append(snap(float(token)) or token)
+            except ValueError:  # not a number: left for the other reader to judge
+                values.append(token)
+        return match.group(1) + " ".join(values) + match.group(3)
+
+    def angle(x: float) -> str | None:
+        k = round(x / (math.pi / 2))
+        return repr(k * math.pi / 2) if 0 < abs(x - k * math.pi / 2) <= tolerance else None  # exact ones kept
+
+    def component(x: float) -> str | None:
+        value = exact.direction(x)
+        return str(value) if isinstance(value, sp.Integer) and x != value else None
+
+    text = re.sub(r'(\brpy\s*=\s*")([^"]*)(")', lambda m: rewrite(m, angle), text)
+    return re.sub(r'(<axis\b[^>]*?\bxyz\s*=\s*")([^"]*)(")', lambda m: rewrite(m, component), text)
 
 
 def _angles(exact: _Exactness) -> tuple[tuple[str, str], ...]:
