@@ -23,7 +23,7 @@ import sympy as sp
 from . import spatial
 
 __all__ = ["REVOLUTE", "PRISMATIC", "FLOATING", "JOINT_TYPES", "JointModel", "Revolute", "Prismatic", "FreeFlyer", "model",
-           "axis_norm", "quaternion_rotation"]
+           "axis_norm", "quaternion_rotation", "quaternion_rotation_rows"]
 
 REVOLUTE = "revolute"
 PRISMATIC = "prismatic"
@@ -121,14 +121,20 @@ class Prismatic(JointModel):
         return m * Z, MS.cross(Z)
 
 
+def quaternion_rotation_rows(x, y, z, w) -> list:
+    """The rows of the rotation matrix of the unit quaternion w + x i + y j + z k (Eigen's
+    `toRotationMatrix`, as Pinocchio's free-flyer; the quaternion is not normalized), in the
+    arithmetic of its entries (SymPy, NumPy or CasADi)."""
+    return [
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ]
+
+
 def quaternion_rotation(x, y, z, w) -> sp.Matrix:
-    """The rotation matrix of the unit quaternion w + x i + y j + z k (Eigen's `toRotationMatrix`,
-    as Pinocchio's free-flyer; the quaternion is not normalized)."""
-    return sp.Matrix([
-        [1 - 2 * (y**2 + z**2), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x**2 + z**2), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x**2 + y**2)],
-    ])
+    """`quaternion_rotation_rows` as a SymPy matrix."""
+    return sp.Matrix(quaternion_rotation_rows(x, y, z, w))
 
 
 class FreeFlyer(JointModel):

@@ -32,6 +32,8 @@ from typing import Callable
 
 import numpy as np
 
+from .joints import quaternion_rotation_rows
+
 __all__ = ["Trajectory", "simulate", "backend", "integrate", "neutral", "initial_state", "DEFAULT_DT", "INTEGRATORS"]
 
 DEFAULT_DT = 5e-4
@@ -104,31 +106,16 @@ def initial_state(robot, q0=None, qd0=None, tau=None, controller=None) -> tuple[
     return q0, qd0
 
 
-def _skew(w) -> np.ndarray:
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-
-
 def _quaternion_product(a, b) -> np.ndarray:
     """a b for quaternions (x, y, z, w)."""
     u, s, v, t = a[:3], a[3], b[:3], b[3]
     return np.concatenate([s * v + t * u + np.cross(u, v), [s * t - u @ v]])
 
 
-def _rotation_rows(x, y, z, w) -> list:
-    """The rows of the rotation matrix of the unit quaternion (x, y, z, w), for NumPy or CasADi."""
-    return [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
-
-
-def _rotation(quaternion) -> np.ndarray:
-    return np.array(_rotation_rows(*quaternion))
-
-
 def integrate(robot, q, dv) -> np.ndarray:
     """q (+) dv (Pinocchio's `integrate`): q + dv for the joints; a floating base's placement M =
     (R(quat), p) times exp(dv[0:6]) of se(3) (Murray, Li & Sastry 2.36: rotation exp([w]), p +=
-    R (I + (1 - cos t)/t^2 [w] + (t - sin t)/t^3 [w]^2) u, t = |w|), the quaternion normalized."""
+    R (u + (1 - cos t)/t^2 w x u + (t - sin t)/t^3 w x (w x u)), t = |w|), the quaternion normalized."""
     q, dv = np.asarray(q, float), np.asarray(dv, float)
     if not robot.floating:
         return q + dv
@@ -136,14 +123,14 @@ def integrate(robot, q, dv) -> np.ndarray:
     out[7:] = q[7:] + dv[6:]
     u, w = dv[0:3], dv[3:6]
     t = float(np.linalg.norm(w))
-    W = _skew(w)
     if t < 1e-6:  # the series, exact to rounding here
-        V = np.eye(3) + W / 2 + W @ W / 6
+        a, b = 1 / 2, 1 / 6
         half = np.concatenate([w * (0.5 - t * t / 48), [1 - t * t / 8]])
     else:
-        V = np.eye(3) + (1 - np.cos(t)) / t**2 * W + (t - np.sin(t)) / t**3 * W @ W
+        a, b = (1 - np.cos(t)) / t**2, (t - np.sin(t)) / t**3
         half = np.concatenate([w * (np.sin(t / 2) / t), [np.cos(t / 2)]])
-    out[0:3] = q[0:3] + _rotation(q[3:7]) @ (V @ u)
+    wu = np.cross(w, u)
+    out[0:3] = q[0:3] + np.array(quaternion_rotation_rows(*q[3:7])) @ (u + a * wu + b * np.cross(w, wu))
     quaternion = _quaternion_product(q[3:7], half)
     out[3:7] = quaternion / np.linalg.norm(quaternion)
     return out
@@ -238,7 +225,7 @@ def _cvodes(dynamics, t, q0, qd0, tau, controller, tolerance: float = 1e-10):
     rate = qd
     if dynamics.robot.floating:  # dp/dt = R v_lin, dquat/dt = 1/2 quat (w; 0), quat = (u, s)
         vector, scalar, w = q[3:6], q[6], qd[3:6]
-        R = ca.vertcat(*(ca.horzcat(*row) for row in _rotation_rows(*(q[k] for k in range(3, 7)))))
+        R = ca.vertcat(*(ca.horzcat(*row) for row in quaternion_rotation_rows(*(q[k] for k in range(3, 7)))))
         rate = ca.vertcat(R @ qd[0:3], (scalar * w + ca.cross(vector, w)) / 2, -ca.dot(vector, w) / 2, qd[6:])
     ode = ca.vertcat(rate, f["forward_dynamics"](q, qd, u, no_tip))
     solver = ca.integrator("simulate", "cvodes", {"x": x, "ode": ode}, float(t[0]), [float(s) for s in t[1:]],

@@ -47,10 +47,11 @@ def run(args) -> int:
             tolerance = TOLERANCE if args.angle_tolerance is None else args.angle_tolerance
             with open(urdf, "rb") as file:
                 text = file.read().decode("utf-8", "surrogateescape")  # bytes the reader accepted, kept as they are
-            if snapped(text, tolerance) != text:
+            exact = snapped(text, tolerance)
+            if exact != text:
                 urdf = os.path.join(scratch, os.path.basename(urdf))
                 with open(urdf, "wb") as file:
-                    file.write(snapped(text, tolerance).encode("utf-8", "surrogateescape"))
+                    file.write(exact.encode("utf-8", "surrogateescape"))
         results = run_checks(dynamics, samples=args.samples, seed=args.seed, urdf=urdf, base=args.base, progress=progress)
     progress.done()
     failed = [r for r in results if not r.passed]

@@ -183,6 +183,12 @@ def _numbers(text, count: int, where: str, what: str, unbounded: bool = False) -
     return values
 
 
+def _right_angles(angle: float) -> tuple[int, float]:
+    """(k, |angle - k pi/2|) for the multiple k pi/2 nearest to `angle`."""
+    k = round(angle / (math.pi / 2))
+    return k, abs(angle - k * math.pi / 2)
+
+
 @dataclass(frozen=True)
 class _Exactness:
     tolerance: float
@@ -208,8 +214,7 @@ class _Exactness:
 
     def cos_sin(self, angle: float) -> tuple[sp.Expr, sp.Expr]:
         """Cosine and sine, exact when the angle is within the tolerance of a multiple of pi/2."""
-        k = round(angle / (math.pi / 2))
-        off = abs(angle - k * math.pi / 2)
+        k, off = _right_angles(angle)
         if off <= self.tolerance:
             if off:
                 self.snapped.append(off)
@@ -781,8 +786,8 @@ def snapped(text: str, tolerance: float = TOLERANCE) -> str:
         return match.group(1) + " ".join(values) + match.group(3)
 
     def angle(x: float) -> str | None:
-        k = round(x / (math.pi / 2))
-        return repr(k * math.pi / 2) if 0 < abs(x - k * math.pi / 2) <= tolerance else None  # exact ones kept
+        k, off = _right_angles(x)
+        return repr(k * math.pi / 2) if 0 < off <= tolerance else None  # exact ones kept
 
     def component(x: float) -> str | None:
         value = exact.direction(x)
