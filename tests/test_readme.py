@@ -2,8 +2,8 @@
 
 - ```python: all blocks in order in one namespace, in a fresh folder;
 - ```toml: each block read by `symdyn.io.parse_description` and derived;
-- ```bash: the `symdyn ...` commands in order in one fresh folder (`ur5_robot.urdf` is the file of
-  example-robot-data); `pip install ...` is skipped but a symdyn command after its `&&` runs;
+- ```bash: the `symdyn ...` commands in order in one fresh folder (`ur5_robot.urdf` and `xarm7.urdf`
+  are the files of example-robot-data); `pip install ...` is skipped but a symdyn command after its `&&` runs;
   `python -m pytest` is skipped; a command needing a file the test cannot provide (a description
   or a CSV of measurements) is skipped; any other command fails the test, so that a new kind of
   example gets a runner here;
@@ -34,7 +34,7 @@ from urdf_paths import robot_file
 
 README = REPO / "README.md"
 FENCE = re.compile(r"^```(\w*)[^\n]*\n(.*?)^```[ \t]*$", re.M | re.S)
-URDFS = {"ur5_robot.urdf": "ur_description/urdf/ur5_robot.urdf"}
+URDFS = {"ur5_robot.urdf": "ur_description/urdf/ur5_robot.urdf", "xarm7.urdf": "xarm_description/urdf/xarm7.urdf"}
 
 
 def blocks(language: str) -> list[str]:
