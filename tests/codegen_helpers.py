@@ -102,14 +102,14 @@ def load_module(files: dict[str, str]) -> types.ModuleType:
     return module
 
 
-def states(rng: np.random.Generator, n: int, count: int, nq: int | None = None):
+def states(rng: np.random.Generator, n: int, count: int, nq: int | None = None, ntips: int = 1):
     """`count` random (q, qd, qdd, tau, f_tip) tuples; q of size `nq` (a floating base's, its
-    quaternion normalized) when given, else `n`."""
+    quaternion normalized) when given, else `n`; f_tip of 6 entries per tip."""
     for _ in range(count):
         q = rng.uniform(-np.pi, np.pi, n if nq is None else nq)
         if nq is not None and nq != n:
             q[3:7] /= np.linalg.norm(q[3:7])
-        yield (q, rng.normal(size=n) * 2, rng.normal(size=n) * 3, rng.normal(size=n) * 10, rng.normal(size=6) * 5)
+        yield (q, rng.normal(size=n) * 2, rng.normal(size=n) * 3, rng.normal(size=n) * 10, rng.normal(size=6 * ntips) * 5)
 
 
 @functools.lru_cache(maxsize=None)

@@ -298,7 +298,7 @@ def test_generated_headers_equal_the_generated_c(robot, tmp_path):
     lib_c = CLibrary(compile_shared({k: v for k, v in files.items() if not k.endswith(".hpp")}, tmp_path), robot, dynamics.robot.nv)
     rng = np.random.default_rng(13)
     p = rng.uniform(0.5, 2.0, len(dynamics.parameters)) if dynamics.parameters else None
-    for q, qd, qdd, tau, f_tip in states(rng, lib_c.n, 3, nq=dynamics.robot.nq):
+    for q, qd, qdd, tau, f_tip in states(rng, lib_c.n, 3, nq=dynamics.robot.nq, ntips=len(dynamics.robot.tips)):
         for tip in (None, f_tip):
             state = dict(q=q, qd=qd, qdd=qdd, tau=tau, f_tip=tip)
             for function in context.exported(dynamics):  # a floating base leaves some out
