@@ -94,27 +94,40 @@ Regressor = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 @dataclass(frozen=True)
 class Samples:
-    """N measured samples of an n-joint robot: q, qd, qdd, tau each (N, n); t (N,) or None."""
+    """N measured samples of a robot with n velocity coordinates: qd, qdd, tau each (N, n); q (N,
+    nq), nq = n but on a floating base (its seven free-flyer coordinates, nq = n + 1); t (N,) or
+    None; f_tip (N, 6 k) or None, the wrenches the robot's k tips exert, as the generated
+    functions' f_tip (tau = Y beta + sum_k J_k^T f_k)."""
 
     q: np.ndarray
     qd: np.ndarray
     qdd: np.ndarray
     tau: np.ndarray
     t: np.ndarray | None = None
+    f_tip: np.ndarray | None = None
 
     def __post_init__(self):
         arrays = {}
-        for name in ("q", "qd", "qdd", "tau"):
+        for name in ("q", "qd", "qdd", "tau", "f_tip"):
+            if name == "f_tip" and self.f_tip is None:
+                continue
             a = np.array(getattr(self, name), dtype=float)
             if a.ndim != 2:
                 raise ModelError("samples", f"{name} must be an (N, n) array, got shape {a.shape}")
-            arrays[name] = a
-        shape = arrays["q"].shape
-        for name, a in arrays.items():
-            if a.shape != shape:
-                raise ModelError("samples", f"{name} has shape {a.shape}, q has {shape}")
             if not np.all(np.isfinite(a)):
                 raise ModelError("samples", f"{name} holds NaN or infinite values")
+            arrays[name] = a
+        shape = arrays["qd"].shape
+        for name, a in arrays.items():
+            if a.shape[0] != shape[0]:
+                raise ModelError("samples", f"{name} has {a.shape[0]} rows, qd has {shape[0]}")
+            if name in ("qdd", "tau") and a.shape != shape:
+                raise ModelError("samples", f"{name} has shape {a.shape}, qd has {shape}")
+        if arrays["q"].shape[1] < shape[1]:
+            raise ModelError("samples", f"q has {arrays['q'].shape[1]} columns, fewer than qd's {shape[1]}")
+        if "f_tip" in arrays and (arrays["f_tip"].shape[1] == 0 or arrays["f_tip"].shape[1] % 6):
+            raise ModelError("samples", f"f_tip has {arrays['f_tip'].shape[1]} columns, not 6 per tip")
+        for name, a in arrays.items():
             object.__setattr__(self, name, a)
         if self.t is not None:
             t = np.array(self.t, dtype=float)
@@ -125,11 +138,16 @@ class Samples:
     @property
     def count(self) -> int:
         """N, the number of samples."""
-        return self.q.shape[0]
+        return self.qd.shape[0]
 
     @property
     def dof(self) -> int:
-        """n, the number of joints."""
+        """n, the number of velocity coordinates (of joints on a fixed base)."""
+        return self.qd.shape[1]
+
+    @property
+    def nq(self) -> int:
+        """The number of position coordinates (q's columns)."""
         return self.q.shape[1]
 
 
@@ -146,7 +164,8 @@ def _name_list(names) -> str:
     return ", ".join(names)
 
 
-def read_samples(path, dof: int, *, parameters: int | None = None, cutoff: float | None = None) -> Samples:
+def read_samples(path, dof: int, *, parameters: int | None = None, cutoff: float | None = None,
+                 nq: int | None = None, tips: int = 0) -> Samples:
     """Measured samples from a CSV file with a header line.
 
     Two layouts are accepted (column order is free; names are exact, surrounding spaces ignored):
@@ -156,6 +175,10 @@ def read_samples(path, dof: int, *, parameters: int | None = None, cutoff: float
       (Savitzky-Golay, zero phase; `cutoff` in Hz, default a twentieth of the sampling rate), and q is
       replaced by its smoothed value so that q, qd, qdd come from the same local fits. t must then be
       uniformly sampled (every step within 1 % of the mean step).
+
+    With `nq` (a floating base: nq position coordinates, `dof` velocity ones), q has ``q1..q<nq>``
+    and only the first layout is accepted: the filter does not differentiate a quaternion. With
+    `tips`, the columns ``f1..f<6 tips>`` (the tips' wrenches, `Samples.f_tip`) may be given too.
 
     Blank lines are skipped. `t`, when present, must increase strictly. With `parameters`, the file must
     give more equations (rows x dof) than there are parameters. The text is parsed with the csv module
@@ -194,8 +217,13 @@ def read_samples(path, dof: int, *, parameters: int | None = None, cutoff: float
     if header is None:
         raise ModelError(where, "is empty: expected a header line naming the columns")
 
-    q_cols, qd_cols, qdd_cols, tau_cols = (_columns(p, dof) for p in ("q", "qd", "qdd", "tau"))
+    qd_cols, qdd_cols, tau_cols = (_columns(p, dof) for p in ("qd", "qdd", "tau"))
+    floating = nq is not None and nq != dof
+    q_cols = _columns("q", nq if floating else dof)
+    f_cols = _columns("f", 6 * tips)
     expected = f"t, {q_cols[0]}..{q_cols[-1]}, {qd_cols[0]}..{qd_cols[-1]}, {qdd_cols[0]}..{qdd_cols[-1]}, {tau_cols[0]}..{tau_cols[-1]}"
+    if f_cols:
+        expected += f", optionally {f_cols[0]}..{f_cols[-1]}"
     if all(_NUMBER.fullmatch(c) or _NAN.fullmatch(c) or _INF.fullmatch(c) for c in header):
         raise ModelError(where, f"no header: line {header_line} holds numbers; the first line must name the columns ({expected})")
     for k, name in enumerate(header):
@@ -208,15 +236,21 @@ def read_samples(path, dof: int, *, parameters: int | None = None, cutoff: float
         seen.add(name)
     if duplicates:
         raise ModelError(where, f"duplicate column(s) {_name_list(duplicates)}")
-    known = {"t", *q_cols, *qd_cols, *qdd_cols, *tau_cols}
+    known = {"t", *q_cols, *qd_cols, *qdd_cols, *tau_cols, *f_cols}
     unknown = [name for name in header if name not in known]
     if unknown:
-        raise ModelError(where, f"unknown column(s) {_name_list(unknown)} for {dof} joints (expected {expected})")
-    derivatives_given = any(name in seen for name in (*qd_cols, *qdd_cols))
+        size = f"{len(q_cols)} position and {dof} velocity coordinates" if floating else f"{dof} joints"
+        raise ModelError(where, f"unknown column(s) {_name_list(unknown)} for {size} (expected {expected})")
+    derivatives_given = floating or any(name in seen for name in (*qd_cols, *qdd_cols))
+    forces_given = any(name in seen for name in f_cols)
     required = [*q_cols, *qd_cols, *qdd_cols, *tau_cols] if derivatives_given else ["t", *q_cols, *tau_cols]
+    required += f_cols if forces_given else []
     missing = [name for name in required if name not in seen]
     if missing:
-        if derivatives_given:
+        if floating and not any(name in seen for name in (*qd_cols, *qdd_cols)):
+            problem = (f"missing column(s) {_name_list(missing)}: a floating base needs q, qd, qdd and tau (qd and "
+                       "qdd cannot be estimated from a quaternion by the filter)")
+        elif derivatives_given:
             problem = f"missing column(s) {_name_list(missing)}"
         else:
             problem = (f"missing column(s) {_name_list(missing)}: give q, qd, qdd and tau, or t, q and tau "
@@ -261,8 +295,9 @@ def read_samples(path, dof: int, *, parameters: int | None = None, cutoff: float
             i = int(bad[0]) + 1
             raise ModelError(where, f"line {rows[i][0]}: t = {float(t[i])!r} does not increase (the previous row has t = {float(t[i - 1])!r})")
     q, tau = take(q_cols), take(tau_cols)
+    f_tip = take(f_cols) if forces_given else None
     if derivatives_given:
-        return Samples(q=q, qd=take(qd_cols), qdd=take(qdd_cols), tau=tau, t=t)
+        return Samples(q=q, qd=take(qd_cols), qdd=take(qdd_cols), tau=tau, t=t, f_tip=f_tip)
     mean = (t[-1] - t[0]) / (N - 1)
     off = np.flatnonzero(np.abs(steps - mean) > 0.01 * mean)
     if off.size:
@@ -272,17 +307,20 @@ def read_samples(path, dof: int, *, parameters: int | None = None, cutoff: float
         q, qd, qdd = estimate_derivatives(t, q, cutoff=cutoff)
     except ModelError as e:
         raise ModelError(where, e.problem) from None
-    return Samples(q=q, qd=qd, qdd=qdd, tau=tau, t=t)
+    return Samples(q=q, qd=qd, qdd=qdd, tau=tau, t=t, f_tip=f_tip)
 
 
 def write_samples(path, samples: Samples) -> None:
     """Write samples as the CSV `read_samples` reads (t first when known, then q, qd, qdd, tau per
-    joint; numbers as Python's shortest repr, so that reading them back gives the same floats)."""
+    coordinate, then f_tip when given; numbers as Python's shortest repr, so that reading them back
+    gives the same floats)."""
     names = ["t"] if samples.t is not None else []
     columns = [samples.t[:, None]] if samples.t is not None else []
-    for prefix in ("q", "qd", "qdd", "tau"):
-        names += _columns(prefix, samples.dof)
-        columns.append(getattr(samples, prefix))
+    for prefix, name in (("q", "q"), ("qd", "qd"), ("qdd", "qdd"), ("tau", "tau"), ("f", "f_tip")):
+        value = getattr(samples, name)
+        if value is not None:
+            names += _columns(prefix, value.shape[1])
+            columns.append(value)
     rows = np.hstack(columns)
     with open(path, "w", encoding="utf-8", newline="") as f:
         f.write(",".join(names) + "\n")

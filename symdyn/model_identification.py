@@ -4,13 +4,20 @@
 The model gives the two regressors, evaluated in batches by NumPy: the base regressor Y_b (term
 `base_regressor`, the columns of Y that the base parameters keep, `Dynamics.base_parameters`), for
 the least-squares estimate of beta, and the standard regressor Y (term `regressor`, 14 columns per
-joint: XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo) for the physically consistent one. Both need
-numbers for the geometry and gravity; the inertial and drive parameters may be symbols (they are
-what is identified, and the regressors do not contain them).
+joint: XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo, ten for a floating base's body) for the physically
+consistent one. Both need numbers for the geometry and gravity; the inertial and drive parameters
+may be symbols (they are what is identified, and the regressors do not contain them).
+
+Measured tip wrenches (`Samples.f_tip`: a force-torque sensor, a legged robot's contact forces)
+enter through the term `tip_wrench`, derived from the same recursion: the fit is of
+Y_b beta = tau - sum_k J_k^T f_k. On a floating base the six base rows (Pinocchio's free-flyer rows:
+the net wrench on the base, zero without thrusters) carry the contact forces' information, as in
+Ayusawa, Venture & Nakamura (2014), where they alone identify the base parameters.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -19,7 +26,7 @@ from functools import cached_property
 import numpy as np
 
 from . import identification
-from .algorithms.regressor import DRIVE_SLOTS, INERTIAL_SLOTS, STANDARD_SLOTS
+from .algorithms.regressor import DRIVE_SLOTS, INERTIAL_SLOTS, layout
 from .identification import Fit, Samples
 from .model import ModelError, Robot
 from .terms import Dynamics, derive
@@ -35,14 +42,24 @@ DRIVE_KINDS = dict(zip(DRIVE_SLOTS, ("rotor", "viscous", "coulomb", "offset")))
 class Regressors:
     """The numeric regressors of one model, derived on first use (`regressors`): `base(q, qd,
     qdd)` (N, n, b) with columns in `names` order (the NumPy module's BASE_PARAMETERS),
-    `standard(q, qd, qdd)` (N, n, 14 n) in `standard_names` order (STANDARD_PARAMETERS)."""
+    `standard(q, qd, qdd)` (N, n, 14 n) in `standard_names` order (STANDARD_PARAMETERS), and
+    `tip_wrench(q, f_tip)` (N, n); n the velocity coordinates (`dof`), q of `nq` entries."""
 
     robot: Robot
     given: Dynamics | None = None  # reused when it holds the regressor
 
     @property
     def dof(self) -> int:
-        return self.robot.dof
+        """n, the rows of the regressors: the velocity coordinates (the joints on a fixed base)."""
+        return self.robot.nv
+
+    @property
+    def nq(self) -> int:
+        return self.robot.nq
+
+    @property
+    def tips(self) -> int:
+        return len(self.robot.tips)
 
     @property
     def derived(self) -> bool:
@@ -82,6 +99,22 @@ class Regressors:
     @cached_property
     def standard(self):
         return _batched(self.dynamics.program("regressor"))
+
+    @cached_property
+    def tip_wrench(self):
+        """sum_k J_k^T f_k on batches, (N, nq) and (N, 6 k) to (N, n)."""
+        dynamics = self.dynamics
+        program = dynamics.programs.get("tip_wrench")
+        program = derive(self.robot, ["tip_wrench"]).program("tip_wrench") if program is None else program
+        evaluate = program.evaluator("numpy")
+        groups = [g for g, _ in program.inputs]
+        p = np.zeros(len(dict(program.inputs).get("p", ())))
+
+        def tip_wrench(q, f_tip):
+            given = {"q": q, "f_tip": f_tip, "p": p}
+            return np.asarray(evaluate(*[given[g] for g in groups]), dtype=float).reshape(len(q), -1)
+
+        return tip_wrench
 
     def values(self, which: str = "base") -> np.ndarray | None:
         """The model's own beta ("base") or pi ("standard") as floats, None when symbolic."""
@@ -133,7 +166,10 @@ def identify(source, samples, *, method: str = "ols", physical: bool = False, cu
     `source`: a Robot, a Dynamics, a bundled robot name, a .urdf/.toml file (numeric geometry) or
     `Regressors`.
     `samples`: `symdyn.identification.Samples` or the path of a CSV file (`read_samples`: q, qd,
-    qdd, tau per joint, or t, q, tau with qd, qdd from the zero-phase filter, `cutoff` in Hz).
+    qdd, tau per joint, or t, q, tau with qd, qdd from the zero-phase filter, `cutoff` in Hz; on
+    a floating base q, qd, qdd, tau with q's nq entries; and optionally the tips' wrenches f_tip,
+    columns f1..f<6 k>, which the fit takes out of tau: Y_b beta = tau - sum_k J_k^T f_k). A
+    floating base's quaternions must be unit to 1e-6, and are normalized.
     With `physical`, the fit also carries (`Fit.physical`) the physically consistent standard
     parameters of the same samples (`identification.physical_fit`, started from this fit, with the
     model's own standard parameters as the prior when they are numbers), in STANDARD_PARAMETERS
@@ -147,13 +183,21 @@ def identify(source, samples, *, method: str = "ols", physical: bool = False, cu
     if isinstance(samples, (str, os.PathLike)):  # a bad file is refused before any derivation
         report("reading the samples")
         where = os.fspath(samples)
-        samples = identification.read_samples(samples, reg.dof, cutoff=cutoff)
+        samples = identification.read_samples(samples, reg.dof, cutoff=cutoff, nq=reg.nq, tips=reg.tips)
     elif not isinstance(samples, Samples):
         raise TypeError(f"expected Samples or the path of a CSV file, got {type(samples).__name__}")
-    elif samples.dof != reg.dof:
-        raise ModelError("samples", f"{samples.dof} joints, the robot {reg.robot.name!r} has {reg.dof}")
+    elif (samples.dof, samples.nq) != (reg.dof, reg.nq):
+        sizes = f"nq {samples.nq} and nv {samples.dof}" if reg.nq != reg.dof else f"{samples.dof} joints"
+        expected = f"nq {reg.nq} and nv {reg.dof}" if reg.nq != reg.dof else str(reg.dof)
+        raise ModelError("samples", f"{sizes}, the robot {reg.robot.name!r} has {expected}")
+    elif samples.f_tip is not None and samples.f_tip.shape[1] != 6 * reg.tips:
+        raise ModelError("samples", f"f_tip has {samples.f_tip.shape[1]} columns, the robot {reg.robot.name!r} has "
+                         f"{reg.tips} tip(s) of 6")
+    samples = _unit_quaternions(samples, reg.robot, where)
     if not reg.derived:
         report("deriving the regressor")
+    if samples.f_tip is not None:
+        samples = dataclasses.replace(samples, tau=samples.tau - reg.tip_wrench(samples.q, samples.f_tip), f_tip=None)
     identification.require_equations(samples.count, reg.dof, len(reg.standard_names if physical else reg.names), where)
     report("least squares")
     fit = identification.identify(reg.base, samples, names=reg.names, method=method)
@@ -163,14 +207,27 @@ def identify(source, samples, *, method: str = "ols", physical: bool = False, cu
     return fit
 
 
+def _unit_quaternions(samples: Samples, robot: Robot, where: str) -> Samples:
+    """`samples` with a floating base's quaternion (q[3:7], Pinocchio's x y z w) normalized; one that
+    is not unit to 1e-6 is refused, naming the sample (its data line, counting the header as 1)."""
+    if not robot.floating:
+        return samples
+    norm = np.linalg.norm(samples.q[:, 3:7], axis=1)
+    bad = np.flatnonzero(np.abs(norm - 1) > 1e-6)
+    if bad.size:
+        k = int(bad[0])
+        raise ModelError(where, f"sample {k + 1}: the base quaternion q4..q7 has norm {float(norm[k]):.9g}, not 1")
+    q = samples.q.copy()
+    q[:, 3:7] /= norm[:, None]
+    return dataclasses.replace(samples, q=q)
+
+
 def _with_physical(fit: Fit, reg: Regressors, samples: Samples) -> Fit:
     """`fit` with its physically consistent companion (`identification.physical_fit`)."""
-    import dataclasses
-
-    n, k, inertial = reg.dof, len(STANDARD_SLOTS), len(INERTIAL_SLOTS)
-    # Y has STANDARD_SLOTS per joint; physical_fit takes the ten of every link first, then the drives
-    links = [k * j + i for j in range(n) for i in range(inertial)]
-    drives = [(k * j + inertial + i, DRIVE_KINDS[slot]) for j in range(n) for i, slot in enumerate(DRIVE_SLOTS)]
+    columns = layout(reg.robot)  # (link, slot) of each column of Y: ten per link, four more per drive
+    links = [c for c, (_, slot) in enumerate(columns) if slot in INERTIAL_SLOTS]
+    drives = [(c, DRIVE_KINDS[slot]) for c, (_, slot) in enumerate(columns) if slot in DRIVE_SLOTS]
+    # physical_fit takes the ten of every link first, then the drives
     order = np.array(links + [c for c, _ in drives])
     names = reg.standard_names
     drive_columns = [(names[c], kind) for c, kind in drives]
@@ -184,7 +241,7 @@ def _with_physical(fit: Fit, reg: Regressors, samples: Samples) -> Fit:
     base = identification.BaseColumns(independent, dependent, K[:, dependent])
     prior = reg.values("standard")
     result = identification.physical_fit(
-        lambda q, qd, qdd: reg.standard(q, qd, qdd)[:, :, order], samples, links=n, drive_columns=drive_columns,
+        lambda q, qd, qdd: reg.standard(q, qd, qdd)[:, :, order], samples, links=len(reg.robot.links), drive_columns=drive_columns,
         base_fit=fit, base=base, prior=None if prior is None else prior[order])
     return dataclasses.replace(fit, physical=result.renamed(names, position))
 

@@ -40,10 +40,11 @@ def noise_free(puma):
 
 def write_csv(path, samples: Samples, order=None):
     """The samples as a CSV, written here (not by symdyn), columns in `order` (names)."""
-    n = samples.dof
-    columns = {"t": samples.t}
-    for prefix in ("q", "qd", "qdd", "tau"):
-        columns.update({f"{prefix}{j + 1}": getattr(samples, prefix)[:, j] for j in range(n)})
+    columns = {} if samples.t is None else {"t": samples.t}
+    for prefix, name in (("q", "q"), ("qd", "qd"), ("qdd", "qdd"), ("tau", "tau"), ("f", "f_tip")):
+        value = getattr(samples, name)
+        if value is not None:
+            columns.update({f"{prefix}{j + 1}": value[:, j] for j in range(value.shape[1])})
     names = list(order or columns)
     with open(path, "w", encoding="utf-8") as f:
         f.write(",".join(names) + "\n")
@@ -186,3 +187,90 @@ def test_positions_only_with_a_cutoff(puma, tmp_path):
     assert np.max(fit.residual_rms) < 1e-3 * scale, fit.residual_rms
     with pytest.raises(symdyn.ModelError, match="positions.csv: cutoff must lie between 0 and half the sampling rate"):
         symdyn.identify(dynamics, path, cutoff=80.0)
+
+
+# -- a floating base, and measured tip wrenches ------------------------------------------------------
+def floating_biped_samples(tmp_path, count=150, seed=3):
+    """The test biped on a free-flyer (tests/test_floating.py) and samples of Pinocchio's rnea with
+    a random wrench at the tool (r_shin's frame): Pinocchio's external force on the body is minus
+    symdyn's f_tip, the wrench the tip exerts. Random quaternions, joints in (-1.5, 1.5)."""
+    pin = pytest.importorskip("pinocchio")
+    from test_floating import BIPED, pinocchio_free_flyer
+
+    path = tmp_path / "biped.urdf"
+    path.write_text(BIPED)
+    model, data = pinocchio_free_flyer(path)
+    rng = np.random.default_rng(seed)
+    rows = {name: [] for name in ("q", "qd", "qdd", "tau", "f_tip")}
+    for _ in range(count):
+        quaternion = rng.normal(size=4)
+        q = np.concatenate([rng.uniform(-1, 1, 3), quaternion / np.linalg.norm(quaternion), rng.uniform(-1.5, 1.5, model.nq - 7)])
+        v, a, f = rng.normal(size=model.nv), rng.normal(size=model.nv), rng.normal(size=6) * 5
+        fext = pin.StdVec_Force()
+        for _ in range(model.njoints):
+            fext.append(pin.Force.Zero())
+        fext[model.getJointId("r_knee")] = pin.Force(-f)
+        for name, value in zip(rows, (q, v, a, pin.rnea(model, data, q, v, a, fext).copy(), f)):
+            rows[name].append(value)
+    return path, Samples(**{name: np.array(value) for name, value in rows.items()})
+
+
+def test_a_floating_biped_is_identified_from_pinocchios_torques_and_tip_wrenches(tmp_path):
+    """Y_b beta = tau - J^T f on a free-flyer: the model's base values to 1e-9 from Pinocchio's
+    rnea with an external force; leaving the wrench out misses them; the physical fit (the base
+    body with its ten parameters, no drive) stays on them."""
+    import dataclasses
+
+    from symdyn.io import read_urdf
+    from symdyn.model_identification import regressors
+
+    path, samples = floating_biped_samples(tmp_path)
+    reg = regressors(read_urdf(path, floating=True, all_joints=True))
+    assert (reg.nq, reg.dof, reg.tips) == (11, 10, 1)
+    beta = reg.values("base")
+    fit = symdyn.identify(reg, samples, physical=True)
+    assert relative_error(fit.estimates, beta) < 1e-9
+    assert len(fit.residual_rms) == 10 and max(fit.residual_rms) < 1e-9
+    assert fit.physical is not None and fit.shift()["relative"] < 1e-4
+    assert len(fit.physical.masses) == 5 and all(m > 0 for m in fit.physical.masses)
+    without = symdyn.identify(reg, dataclasses.replace(samples, f_tip=None))
+    assert relative_error(without.estimates, beta) > 1e-2
+    with pytest.raises(symdyn.ModelError, match="f_tip has 12 columns, the robot 'test' has 1 tip"):
+        symdyn.identify(reg, dataclasses.replace(samples, f_tip=np.hstack([samples.f_tip] * 2)))
+    with pytest.raises(symdyn.ModelError, match="nq 10 and nv 10, the robot 'test' has nq 11 and nv 10"):
+        symdyn.identify(reg, dataclasses.replace(samples, q=samples.q[:, 1:]))
+
+
+def test_the_command_identifies_a_floating_base_and_refuses_its_bad_files(tmp_path, monkeypatch, capsys):
+    """q1..q11 (position, quaternion, joints), qd, qdd, tau1..tau10 and f1..f6 from a CSV; a
+    quaternion off the unit sphere, a t, q, tau file (the filter cannot differentiate a quaternion)
+    and a partial wrench are one line with status 2 and nothing written."""
+    path, samples = floating_biped_samples(tmp_path)
+    write_csv(tmp_path / "walk.csv", samples)
+    monkeypatch.chdir(tmp_path)
+    args = ["identify", "biped.urdf", "--floating", "--all-joints", "--out", "fit"]
+    assert cli.main([*args, "--data", "walk.csv"]) == 0
+    out = capsys.readouterr().out
+    assert "test: a floating base and 4 joints (nq 11, nv 10), 51 base parameters, 150 samples from walk.csv" in out
+    data = json.loads((tmp_path / "fit" / "identified.json").read_text(encoding="utf-8"))
+    estimates = np.array([p["value"] for p in data["parameters"]])
+    assert relative_error(estimates, [p["model"] for p in data["parameters"]]) < 1e-9
+    assert data["dof"] == 10 and len(data["residual_rms"]) == 10
+
+    off = samples.q.copy()
+    off[7, 3:7] *= 1.01
+    write_csv(tmp_path / "off.csv", Samples(q=off, qd=samples.qd, qdd=samples.qdd, tau=samples.tau))
+    timed = Samples(q=samples.q, qd=samples.qd, qdd=samples.qdd, tau=samples.tau, t=np.arange(samples.count) * 0.01)
+    write_csv(tmp_path / "timed.csv", timed, ["t", *(f"q{j}" for j in range(1, 12)), *(f"tau{j}" for j in range(1, 11))])
+    write_csv(tmp_path / "partial.csv", samples, [*(f"{p}{j}" for p, n in (("q", 11), ("qd", 10), ("qdd", 10), ("tau", 10))
+                                                  for j in range(1, n + 1)), "f1", "f2", "f3"])
+    before = snapshot(tmp_path)
+    for data_file, fragment in [("off.csv", "off.csv: sample 8: the base quaternion q4..q7 has norm 1.01, not 1"),
+                                ("timed.csv", "timed.csv: missing column(s) qd1, "),
+                                ("partial.csv", "partial.csv: missing column(s) f4, f5, f6")]:
+        assert cli.main([*args, "--data", data_file]) == 2
+        captured = capsys.readouterr()
+        assert captured.out == "" and captured.err.count("\n") == 1 and fragment in captured.err, captured.err
+        assert snapshot(tmp_path) == before
+    assert "qd and qdd cannot be estimated from a quaternion" in (cli.main([*args, "--data", "timed.csv"]), capsys.readouterr().err)[1]
+

@@ -74,14 +74,6 @@ def file_name(robot) -> str:
     return f"{name}_robot" if keyword.iskeyword(name) else name
 
 
-def refuse_floating(robot, args, command: str) -> None:
-    """A floating base where `command` does not handle one yet: a one-line `ModelError`."""
-    if robot.floating:
-        source = os.path.basename(args.source) if os.path.splitext(args.source)[1] else f"robot {args.source!r}"
-        raise ModelError(source, f"symdyn {command} does not handle a floating base yet (generate, show, check, report and "
-                         "simulate do)")
-
-
 def robot_and_folder(args, suffix: str):
     """The robot, its file name and the output folder (`--out`, default `<name>_<suffix>`),
     checked writable before any derivation starts."""

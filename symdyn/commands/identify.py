@@ -9,7 +9,7 @@ import math
 import time
 
 from ..cli import Progress, add_output_flags, add_source
-from .common import refuse_floating, robot_and_folder, wrote
+from .common import robot_and_folder, wrote
 
 NAME = "identify"
 HELP = "identify the base parameters from measured motion and torques"
@@ -18,13 +18,17 @@ DESCRIPTION = ("Fit the base parameters (BASE_PARAMETERS of the generated NumPy 
                "and the residual per joint; write them to DIR/identified.json (replaced only when complete) and a "
                "summary to stdout. The CSV has a header naming its columns: q1..qn, qd1..qdn, qdd1..qddn, "
                "tau1..taun (and optionally t), or t, q1..qn, tau1..taun only, qd and qdd then estimated by a "
-               "zero-phase Savitzky-Golay filter. --physical also fits the standard parameters under physical "
+               "zero-phase Savitzky-Golay filter; optionally f1..f6k, the wrenches the k tips exert (as the generated "
+               "functions' f_tip: a force sensor, contact forces), taken out of tau. On a floating base q has nq "
+               "entries (position, unit quaternion x y z w, joints) and qd, qdd, tau nv (the base rows are the net "
+               "wrench on the base, zero when only the tips touch the world). --physical also fits the standard parameters under physical "
                "consistency (positive mass, positive definite pseudo-inertia; IPOPT) and reports how far they "
                "move from least squares.")
 EXAMPLES = """examples:
   symdyn identify puma560 --data samples.csv
   symdyn identify arm.urdf --data run1.csv --method wls --out arm_identified
   symdyn identify puma560 --data positions.csv --cutoff 2 --physical
+  symdyn identify biped.urdf --floating --all-joints --data walking.csv
 
 exit status 2 for a missing or malformed CSV (one line naming the file and the problem; nothing written)"""
 
@@ -58,7 +62,6 @@ def run(args) -> int:
     from ..pipeline import write_folder
 
     robot, _, out = robot_and_folder(args, "identified")
-    refuse_floating(robot, args, "identify")
     progress = Progress(args.quiet, args.verbose)
     start = time.perf_counter()
     reg = regressors(robot)  # derived once the samples are read: a bad file fails at once
@@ -67,7 +70,8 @@ def run(args) -> int:
     write_folder(files, out)
     progress.done()
     if not args.quiet:
-        print(f"{robot.name}: {robot.dof} joints, {len(reg.names)} base parameters, {fit.samples} samples from {args.data}")
+        size = f"a floating base and {robot.dof - 1} joints (nq {robot.nq}, nv {robot.nv})" if robot.floating else f"{robot.dof} joints"
+        print(f"{robot.name}: {size}, {len(reg.names)} base parameters, {fit.samples} samples from {args.data}")
         print(fit.summary())
         print(wrote(files, out, time.perf_counter() - start))
     return 0
