@@ -72,13 +72,18 @@ class Regressors:
         refused, identification needs numeric geometry."""
         given = self.given
         dynamics = given if given is not None and "regressor" in given.programs else derive(self.robot, ["regressor"])
-        Y = dynamics.program("regressor")
-        used = set(Y.outputs.free_symbols).union(*(expr.free_symbols for _, expr in Y.assignments))
+        self._numeric(dynamics, dynamics.program("regressor"))
+        return dynamics
+
+    def _numeric(self, dynamics: Dynamics, program):
+        """`program`, refused (`ModelError`) when it depends on a symbol of the model (a length,
+        gravity, a tool offset): identification needs numeric geometry."""
+        used = set(program.outputs.free_symbols).union(*(expr.free_symbols for _, expr in program.assignments))
         symbolic = [s.name for s in dynamics.parameters if s in used]
         if symbolic:
             raise ModelError(f"robot {self.robot.name!r}", "identification needs numeric geometry and gravity, and the "
-                             f"regressor depends on the symbol(s) {', '.join(symbolic)}: give them values")
-        return dynamics
+                             f"{program.name} depends on the symbol(s) {', '.join(symbolic)}: give them values")
+        return program
 
     @cached_property
     def base_parameters(self):
@@ -103,18 +108,10 @@ class Regressors:
     @cached_property
     def tip_wrench(self):
         """sum_k J_k^T f_k on batches, (N, nq) and (N, 6 k) to (N, n)."""
-        dynamics = self.dynamics
-        program = dynamics.programs.get("tip_wrench")
-        program = derive(self.robot, ["tip_wrench"]).program("tip_wrench") if program is None else program
-        evaluate = program.evaluator("numpy")
-        groups = [g for g, _ in program.inputs]
-        p = np.zeros(len(dict(program.inputs).get("p", ())))
-
-        def tip_wrench(q, f_tip):
-            given = {"q": q, "f_tip": f_tip, "p": p}
-            return np.asarray(evaluate(*[given[g] for g in groups]), dtype=float).reshape(len(q), -1)
-
-        return tip_wrench
+        dynamics = self.dynamics if "tip_wrench" in self.dynamics.programs else derive(self.robot, ["tip_wrench"])
+        program = self._numeric(dynamics, dynamics.program("tip_wrench"))
+        evaluate = _batched(program, ("q", "f_tip"))
+        return lambda q, f_tip: np.asarray(evaluate(q, f_tip), dtype=float).reshape(len(q), -1)
 
     def values(self, which: str = "base") -> np.ndarray | None:
         """The model's own beta ("base") or pi ("standard") as floats, None when symbolic."""
@@ -123,18 +120,19 @@ class Regressors:
         return np.array([float(v) for v in values]) if all(v.is_number for v in values) else None
 
 
-def _batched(program):
-    """program(q, qd, qdd) on (N, n) batches; a parameter vector, when the program takes one, is
-    passed as zeros (the regressors do not depend on it: `regressors` checks)."""
+def _batched(program, names=("q", "qd", "qdd")):
+    """program(*arrays) on (N, .) batches of the input groups `names`; a parameter vector, when
+    the program takes one, is passed as zeros (the regressors do not depend on it: `regressors`
+    checks, and the tip wrench is geometry)."""
     evaluate = program.evaluator("numpy")
     groups = [g for g, _ in program.inputs]
     p = np.zeros(len(dict(program.inputs).get("p", ())))
 
-    def regressor(q, qd, qdd):
-        given = {"q": q, "qd": qd, "qdd": qdd, "p": p}
+    def batched(*arrays):
+        given = dict(zip(names, arrays), p=p)
         return evaluate(*[given[g] for g in groups])
 
-    return regressor
+    return batched
 
 
 def _robot(source) -> Robot:

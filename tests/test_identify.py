@@ -274,3 +274,22 @@ def test_the_command_identifies_a_floating_base_and_refuses_its_bad_files(tmp_pa
         assert snapshot(tmp_path) == before
     assert "qd and qdd cannot be estimated from a quaternion" in (cli.main([*args, "--data", "timed.csv"]), capsys.readouterr().err)[1]
 
+
+
+def test_a_symbolic_tool_offset_is_refused_when_wrenches_are_given():
+    """The regressor of an arm does not see its tool offset, the tip wrench does: samples with f_tip
+    on a tool at a symbolic distance d are refused (without f_tip the same robot is identified)."""
+    import sympy as sp
+
+    d = sp.Symbol("d", real=True)
+    robot = symdyn.load("ur5")
+    robot = robot.replace(tool=sp.Matrix([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, d], [0, 0, 0, 1]]))
+    module = symdyn.derive(symdyn.load("ur5"), ["tau"]).numpy()
+    t, q, qd, qdd = excitation(6, samples=60)
+    samples = Samples(q=q, qd=qd, qdd=qdd, tau=module.inverse_dynamics(q, qd, qdd), t=t)
+    from symdyn.model_identification import regressors
+
+    reg = regressors(robot)
+    assert relative_error(symdyn.identify(reg, samples).estimates, reg.values("base")) < 1e-8
+    with pytest.raises(symdyn.ModelError, match="the tip_wrench depends on the symbol"):
+        symdyn.identify(reg, Samples(q=q, qd=qd, qdd=qdd, tau=samples.tau, f_tip=np.ones((60, 6))))
