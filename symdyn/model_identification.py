@@ -207,7 +207,7 @@ def identify(source, samples, *, method: str = "ols", physical: bool = False, cu
 
 def _unit_quaternions(samples: Samples, robot: Robot, where: str) -> Samples:
     """`samples` with a floating base's quaternion (q[3:7], Pinocchio's x y z w) normalized; one that
-    is not unit to 1e-6 is refused, naming the sample (its data line, counting the header as 1)."""
+    is not unit to 1e-6 is refused, naming the sample (counted from 1)."""
     if not robot.floating:
         return samples
     norm = np.linalg.norm(samples.q[:, 3:7], axis=1)
