@@ -35,7 +35,8 @@ class Term:
     `symdyn.mimic` can carry it to the coordinates of a robot with mimic joints (q_links = G q + b):
     "rows" (joint forces: G^T out), "rows cols" (and columns that multiply joint velocities:
     G^T out G), "cols" (out G), "" (no joint axis); None leaves the term out for such robots.
-    Terms built from other terms (`recursion=False`) are built from the carried programs."""
+    Terms built from other terms (`recursion=False`) are built from the carried programs; those
+    built from the kinematics alone (no `requires`, the centroidal ones) are carried themselves."""
 
     name: str  # snake_case, the exported function's name
     letter: str  # the textbook letter, the result's name in code ("M", "tau")
@@ -209,19 +210,21 @@ REGISTRY: tuple[Term, ...] = (
     Term(
         "centre_of_mass", "c", "c", "centre of mass", "c(q)",
         "c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass)",
-        ("q",), "centroidal:centre_of_mass", fragment="com", section="kinematics", recursion=False, floating=True,
+        ("q",), "centroidal:centre_of_mass", fragment="com", section="kinematics", recursion=False, joint_axes="",
+        floating=True,
     ),
     Term(
         "com_jacobian", "J_c", "J_{c}", "centre-of-mass Jacobian", "J_{c}(q)",
         "J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass)",
-        ("q",), "centroidal:com_jacobian", fragment="Jcom", section="kinematics", recursion=False, floating=True,
+        ("q",), "centroidal:com_jacobian", fragment="Jcom", section="kinematics", recursion=False, joint_axes="cols",
+        floating=True,
     ),
     Term(
         "centroidal_momentum_matrix", "A_G", "A_{G}", "centroidal momentum matrix", "A_{G}(q)",
         "A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, "
         "base-frame axes (Orin & Goswami 2013; Pinocchio ccrba)",
         ("q",), "centroidal:centroidal_momentum_matrix", fragment="AG", section="kinematics", recursion=False,
-        floating=True,
+        joint_axes="cols", floating=True,
     ),
     Term(
         "task_inertia", "Lambda", "\\Lambda", "task-space inertia", "\\Lambda(q)",

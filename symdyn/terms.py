@@ -175,13 +175,25 @@ class Dynamics:
                                  f"derive(robot) derives {', '.join(TERMS)}, or name it: derive(robot, [{name!r}, ...])")
             self.require(term.requires, name)
             try:
-                context = Derivation(self.robot, self.method, self.trig, {r: self.program(r) for r in term.requires},
-                                     parameters=self.parameters, base=self.base)
-                self._built[name] = registry.builder(name)(context)
+                if self.robot.mimic and term.joint_axes is not None and not term.requires:
+                    self._built[name] = self._carried(name, term.joint_axes)
+                else:
+                    context = Derivation(self.robot, self.method, self.trig, {r: self.program(r) for r in term.requires},
+                                         parameters=self.parameters, base=self.base)
+                    self._built[name] = registry.builder(name)(context)
             except Undefined as exc:
                 self._undefined[name] = exc
                 raise
         return self._built[name]
+
+    def _carried(self, name: str, joint_axes: str) -> Program:
+        """Term `name`, built from the kinematics alone, on the unconstrained robot of a robot with
+        mimic joints and carried to its coordinates (`symdyn.mimic.carry`), as `derive` does the
+        recursion terms."""
+        full = Derivation(self.robot.unconstrained(), self.method, parameters=self.parameters)
+        program = registry.builder(name)(full)
+        self.trig.update(mimic.trig_table(self.robot, full.trig))
+        return mimic.carry(program, self.robot, joint_axes, self.trig)
 
     def __repr__(self) -> str:
         n = self.robot.dof

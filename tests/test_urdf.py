@@ -453,6 +453,33 @@ def test_a_gripper_with_mimic_joints_agrees_with_pinocchios_mimic_model(tmp_path
     assert relative_error(evaluate(Y, q=q, qd=qd, qdd=qdd) @ values, tau) < 1e-9
 
 
+def test_the_centroidal_terms_of_mimic_joints_are_pinocchios_carried_by_the_mimic_map(tmp_path):
+    """c, J_c and A_G of the gripper with every joint (three mimic joints, multipliers -1.5, -3, 2):
+    Pinocchio's centerOfMass, jacobianCenterOfMass and ccrba of its free model at q_links = G q + b,
+    the matrices times G (qd_links = G qd); and dc/dt = J_c qd by central differences."""
+    path = write(tmp_path, "gripper.urdf", GRIPPER)
+    robot = read_urdf(path, all_joints=True)
+    assert len(robot.mimic) == 3 and robot.dof == 4
+    d = symdyn.derive(robot, [])
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    G, b = (np.array(x.tolist(), dtype=float) for x in robot.mimic_map("q"))
+    columns = [model.getJointId(link.joint_name) - 1 for link in robot.links]  # Pinocchio's index of each link's joint
+    P = np.zeros((model.nv, len(robot.links)))
+    P[columns, range(len(robot.links))] = 1
+    rng = np.random.default_rng(4)
+    for q, qd in rng.uniform(-1, 1, (3, 2, robot.dof)):
+        q_links = P @ (G @ q + b.ravel())
+        pin.ccrba(model, data, q_links, np.zeros(model.nv))
+        c = evaluate(d["centre_of_mass"], q=q).ravel()
+        assert relative_error(c, pin.centerOfMass(model, data, q_links)) < 1e-12
+        assert relative_error(evaluate(d["com_jacobian"], q=q), pin.jacobianCenterOfMass(model, data, q_links) @ P @ G) < 1e-12
+        assert relative_error(evaluate(d["centroidal_momentum_matrix"], q=q), data.Ag @ P @ G) < 1e-12
+        h = 1e-6
+        rate = (evaluate(d["centre_of_mass"], q=q + h * qd) - evaluate(d["centre_of_mass"], q=q - h * qd)).ravel() / (2 * h)
+        assert relative_error(rate, evaluate(d["com_jacobian"], q=q) @ qd) < 1e-8
+
+
 def test_a_mimic_joint_below_the_tip_is_refused_with_the_way_on():
     text = robot_xml(*ARM, link("pad"), *TWO, joint("j3", "prismatic", "hand", "pad", extra='<mimic joint="j2"/>'))
     with pytest.raises(ModelError, match="joint 'j3': follows chain joint 'j2' .* hangs below the tip link 'hand'.*--tip"):

@@ -9,7 +9,9 @@ frame of a floating base), from the joint transforms and the link velocities:
   with the joint's unit twist, from the subtree's mass, first moment and inertia about the base
   origin summed from the leaves (the composite-body form: no velocity pass per column).
 
-The links' own bodies are used (no regrouping: momentum is not invariant under it).
+The links' own bodies are used (no regrouping: momentum is not invariant under it). A robot with
+mimic joints gets them on its unconstrained robot, carried to its coordinates (`Dynamics.program`:
+c unchanged, J_c G and A_G G, since qd_links = G qd).
 """
 
 from __future__ import annotations
@@ -17,7 +19,6 @@ from __future__ import annotations
 import sympy as sp
 
 from ..inertia import origin_inertias
-from ..model import Undefined
 from ..program import named_vector
 
 __all__ = ["centre_of_mass", "centroidal_momentum_matrix", "com_jacobian"]
@@ -87,8 +88,6 @@ def _momentum_columns(d, angular: bool):
     rigidly, with v0 = v + p_j x w at the base origin, L = m_j v0 + w x h_j and
     K_G = I_j w + h_j x v0 - c x L (the subtree's mass m_j, first moment h_j, inertia I_j about the
     origin; Orin & Goswami 2013, the composite form of Pinocchio's ccrba)."""
-    if d.robot.mimic:
-        raise Undefined("centroidal terms", "not available yet for robots with mimic joints")
     record = d.recorder()
     kin = d.kinematics(record)
     bodies = origin_inertias(d.robot, record, regroup=False)
@@ -113,8 +112,6 @@ def _momentum_columns(d, angular: bool):
 
 
 def centre_of_mass(d):
-    if d.robot.mimic:
-        raise Undefined("centroidal terms", "not available yet for robots with mimic joints")
     record = d.recorder()
     kin = d.kinematics(record)
     c, _ = _com(d, record, kin, origin_inertias(d.robot, record, regroup=False))
