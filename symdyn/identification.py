@@ -94,10 +94,11 @@ Regressor = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 @dataclass(frozen=True)
 class Samples:
-    """N measured samples of a robot with n velocity coordinates: qd, qdd, tau each (N, n); q (N,
-    nq), nq = n but on a floating base (its seven free-flyer coordinates, nq = n + 1); t (N,) or
-    None; f_tip (N, 6 k) or None, the wrenches the robot's k tips exert, as the generated
-    functions' f_tip (tau = Y beta + sum_k J_k^T f_k)."""
+    """N measured samples of a robot with n velocity coordinates: qd, qdd each (N, n); q (N, nq),
+    nq = n but on a floating base (its seven free-flyer coordinates, nq = n + 1); tau (N, r), the
+    first r <= n rows of the equations (`rows`: all n, or a floating base's six when the joint
+    torques are not measured); t (N,) or None; f_tip (N, 6 k) or None, the wrenches the robot's k
+    tips exert, as the generated functions' f_tip (tau = Y beta + sum_k J_k^T f_k)."""
 
     q: np.ndarray
     qd: np.ndarray
@@ -121,8 +122,10 @@ class Samples:
         for name, a in arrays.items():
             if a.shape[0] != shape[0]:
                 raise ModelError("samples", f"{name} has {a.shape[0]} rows, qd has {shape[0]}")
-            if name in ("qdd", "tau") and a.shape != shape:
+            if name == "qdd" and a.shape != shape:
                 raise ModelError("samples", f"{name} has shape {a.shape}, qd has {shape}")
+        if not 0 < arrays["tau"].shape[1] <= shape[1]:
+            raise ModelError("samples", f"tau has {arrays['tau'].shape[1]} columns, qd has {shape[1]}")
         if arrays["q"].shape[1] < shape[1]:
             raise ModelError("samples", f"q has {arrays['q'].shape[1]} columns, fewer than qd's {shape[1]}")
         if "f_tip" in arrays and (arrays["f_tip"].shape[1] == 0 or arrays["f_tip"].shape[1] % 6):
@@ -149,6 +152,11 @@ class Samples:
     def nq(self) -> int:
         """The number of position coordinates (q's columns)."""
         return self.q.shape[1]
+
+    @property
+    def rows(self) -> int:
+        """r, the equations per sample (tau's columns): the first r rows of the regressor."""
+        return self.tau.shape[1]
 
 
 _NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
@@ -177,7 +185,8 @@ def read_samples(path, dof: int, *, parameters: int | None = None, cutoff: float
       uniformly sampled (every step within 1 % of the mean step).
 
     With `nq` (a floating base: nq position coordinates, `dof` velocity ones), q has ``q1..q<nq>``
-    and only the first layout is accepted: the filter does not differentiate a quaternion. With
+    and only the first layout is accepted: the filter does not differentiate a quaternion; tau may
+    then be ``tau1..tau6`` alone, the base's rows, when the joint torques were not measured. With
     `tips`, the columns ``f1..f<6 tips>`` (the tips' wrenches, `Samples.f_tip`) may be given too.
 
     Blank lines are skipped. `t`, when present, must increase strictly. With `parameters`, the file must
@@ -241,6 +250,8 @@ def read_samples(path, dof: int, *, parameters: int | None = None, cutoff: float
     if unknown:
         size = f"{len(q_cols)} position and {dof} velocity coordinates" if floating else f"{dof} joints"
         raise ModelError(where, f"unknown column(s) {_name_list(unknown)} for {size} (expected {expected})")
+    if floating and not any(name in seen for name in tau_cols[6:]):
+        tau_cols = tau_cols[:6]  # the base's six rows alone: the joint torques were not measured
     derivatives_given = floating or any(name in seen for name in (*qd_cols, *qdd_cols))
     forces_given = any(name in seen for name in f_cols)
     required = [*q_cols, *qd_cols, *qdd_cols, *tau_cols] if derivatives_given else ["t", *q_cols, *tau_cols]
@@ -466,16 +477,18 @@ def random_fourier_coefficients(dof: int, rng: np.random.Generator, *, harmonics
 
 
 def stack(regressor: Regressor, samples: Samples):
-    """The observation matrix W (N n x p) and torques y (N n), sample-major: row k n + j is joint j of
-    sample k (joint j's rows are W[j::n]). `regressor(q, qd, qdd)` takes (N, n) arrays and returns
-    (N, n, p)."""
-    N, n = samples.count, samples.dof
+    """The observation matrix W (N r x p) and torques y (N r), sample-major: row k r + j is joint j of
+    sample k (joint j's rows are W[j::r]), r = `Samples.rows` (n unless fewer torques were
+    measured: then the regressor's first r rows). `regressor(q, qd, qdd)` takes (N, n) arrays and
+    returns (N, n, p)."""
+    N, n, r = samples.count, samples.dof, samples.rows
     Y = np.asarray(regressor(samples.q, samples.qd, samples.qdd), dtype=float)
     if Y.ndim != 3 or Y.shape[:2] != (N, n):
         raise ModelError("regressor", f"returned shape {Y.shape} for {N} samples of {n} joints, expected ({N}, {n}, p)")
+    Y = Y[:, :r]
     if not np.all(np.isfinite(Y)):
         raise ModelError("regressor", "returned NaN or infinite values")
-    return Y.reshape(N * n, Y.shape[2]), samples.tau.reshape(N * n).copy()
+    return Y.reshape(N * r, Y.shape[2]), samples.tau.reshape(N * r).copy()
 
 
 def _default_tol(W: np.ndarray) -> float:
@@ -744,7 +757,7 @@ def identify(base_regressor: Regressor, samples: Samples, *, names: Sequence[str
     if method not in ("ols", "wls"):
         raise ModelError("identification", f"unknown method {method!r} (expected 'ols' or 'wls')")
     W, y = stack(base_regressor, samples)
-    return least_squares(W, y, dof=samples.dof, weights="joint" if method == "wls" else None, names=names)
+    return least_squares(W, y, dof=samples.rows, weights="joint" if method == "wls" else None, names=names)
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -928,7 +941,7 @@ def physical_fit(
     names = tuple(standard_names(links, drives))
     p = 10 * L + len(drives)
     W, y = stack(standard_regressor, samples)
-    dof, N = samples.dof, samples.count
+    dof, N = samples.rows, samples.count
     if W.shape[1] != p:
         raise ModelError("physical fit", f"the regressor has {W.shape[1]} columns, {L} links and {len(drives)} drive columns make {p}")
     if W.shape[0] <= p:

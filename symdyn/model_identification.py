@@ -113,6 +113,13 @@ class Regressors:
         evaluate = _batched(program, ("q", "f_tip"))
         return lambda q, f_tip: np.asarray(evaluate(q, f_tip), dtype=float).reshape(len(q), -1)
 
+    def seen(self, rows: int) -> tuple[int, ...]:
+        """The base parameters (indices, in `names` order) that the first `rows` rows of Y_b see: its
+        columns that are not exactly zero there. On a floating base's six rows, every parameter
+        but those of the drives (rotor inertia, friction; and the combinations they enter) is seen."""
+        Y = self.dynamics.program("base_regressor").outputs
+        return tuple(k for k in range(Y.shape[1]) if any(Y[i, k] != 0 for i in range(rows)))
+
     def values(self, which: str = "base") -> np.ndarray | None:
         """The model's own beta ("base") or pi ("standard") as floats, None when symbolic."""
         bp = self.base_parameters
@@ -192,16 +199,22 @@ def identify(source, samples, *, method: str = "ols", physical: bool = False, cu
         raise ModelError("samples", f"f_tip has {samples.f_tip.shape[1]} columns, the robot {reg.robot.name!r} has "
                          f"{reg.tips} tip(s) of 6")
     samples = _unit_quaternions(samples, reg.robot, where)
+    rows = samples.rows
+    if rows != reg.dof and not (reg.robot.floating and rows == 6):
+        raise ModelError(where, f"tau has {rows} columns: give all {reg.dof}"
+                         + (", or the base's 6 alone" if reg.robot.floating else ""))
     if not reg.derived:
         report("deriving the regressor")
     if samples.f_tip is not None:
-        samples = dataclasses.replace(samples, tau=samples.tau - reg.tip_wrench(samples.q, samples.f_tip), f_tip=None)
-    identification.require_equations(samples.count, reg.dof, len(reg.standard_names if physical else reg.names), where)
+        samples = dataclasses.replace(samples, tau=samples.tau - reg.tip_wrench(samples.q, samples.f_tip)[:, :rows], f_tip=None)
+    seen = reg.seen(rows)
+    identification.require_equations(samples.count, rows, len(reg.standard_names if physical else seen), where)
     report("least squares")
-    fit = identification.identify(reg.base, samples, names=reg.names, method=method)
+    names = tuple(reg.names[k] for k in seen)
+    fit = identification.identify(lambda q, qd, qdd: reg.base(q, qd, qdd)[:, :, list(seen)], samples, names=names, method=method)
     if physical:
         report("physically consistent fit")
-        fit = _with_physical(fit, reg, samples)
+        fit = _with_physical(fit, reg, samples, seen)
     return fit
 
 
@@ -220,8 +233,11 @@ def _unit_quaternions(samples: Samples, robot: Robot, where: str) -> Samples:
     return dataclasses.replace(samples, q=q)
 
 
-def _with_physical(fit: Fit, reg: Regressors, samples: Samples) -> Fit:
-    """`fit` with its physically consistent companion (`identification.physical_fit`)."""
+def _with_physical(fit: Fit, reg: Regressors, samples: Samples, seen: tuple[int, ...]) -> Fit:
+    """`fit` (of the base parameters `seen`) with its physically consistent companion
+    (`identification.physical_fit`). When the equations see only some base parameters (a floating
+    base's six rows), the physical fit starts from the model's standard parameters (or the
+    minimum-norm least squares) instead of `fit`, and its base estimates are compared on those seen."""
     columns = layout(reg.robot)  # (link, slot) of each column of Y: ten per link, four more per drive
     links = [c for c, (_, slot) in enumerate(columns) if slot in INERTIAL_SLOTS]
     drives = [(c, DRIVE_KINDS[slot]) for c, (_, slot) in enumerate(columns) if slot in DRIVE_SLOTS]
@@ -238,9 +254,12 @@ def _with_physical(fit: Fit, reg: Regressors, samples: Samples) -> Fit:
     dependent = np.setdiff1d(np.arange(len(order)), independent)
     base = identification.BaseColumns(independent, dependent, K[:, dependent])
     prior = reg.values("standard")
+    every = len(seen) == len(bp.columns)
     result = identification.physical_fit(
         lambda q, qd, qdd: reg.standard(q, qd, qdd)[:, :, order], samples, links=len(reg.robot.links), drive_columns=drive_columns,
-        base_fit=fit, base=base, prior=None if prior is None else prior[order])
+        base_fit=fit if every else None, base=base, prior=None if prior is None else prior[order])
+    if not every:
+        result = dataclasses.replace(result, base_estimates=result.base_estimates[list(seen)])
     return dataclasses.replace(fit, physical=result.renamed(names, position))
 
 
@@ -248,17 +267,23 @@ def document(fit: Fit, reg: Regressors, data: str | None = None) -> dict:
     """What `symdyn identify` writes to identified.json: the fit (`Fit.to_dict`: parameters in
     BASE_PARAMETERS order with value, std and relative_std, each with its expression in the
     standard parameters and the model's own value, null when symbolic; method, condition number,
-    residual RMS and noise std per joint, samples; the physical fit when asked for) and what it is
-    of (robot, model hash, data file, symdyn version)."""
+    residual RMS and noise std per joint, samples; the physical fit when asked for; the base
+    parameters the equations do not see, `not_identified`, when there are) and what it is of
+    (robot, model hash, data file, symdyn version)."""
     from . import __version__
     from .export.manifest import model_hash
 
     out = fit.to_dict()
     bp = reg.base_parameters
     model = reg.values("base")
-    for k, (entry, expression) in enumerate(zip(out["parameters"], bp.expressions)):
-        entry["expression"] = str(expression)
+    index = {name: k for k, name in enumerate(reg.names)}
+    for entry in out["parameters"]:
+        k = index[entry["name"]]
+        entry["expression"] = str(bp.expressions[k])
         entry["model"] = None if model is None else float(model[k])
+    unseen = [name for name in reg.names if name not in set(fit.names)]
+    if unseen:  # a floating base's six rows alone do not see the drives
+        out["not_identified"] = unseen
     out.update({
         "robot": reg.robot.name,
         "dof": reg.dof,

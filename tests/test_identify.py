@@ -239,6 +239,29 @@ def test_a_floating_biped_is_identified_from_pinocchios_torques_and_tip_wrenches
         symdyn.identify(reg, dataclasses.replace(samples, f_tip=np.hstack([samples.f_tip] * 2)))
     with pytest.raises(symdyn.ModelError, match="nq 10 and nv 10, the robot 'test' has nq 11 and nv 10"):
         symdyn.identify(reg, dataclasses.replace(samples, q=samples.q[:, 1:]))
+    with pytest.raises(symdyn.ModelError, match="tau has 7 columns: give all 10, or the base's 6 alone"):
+        symdyn.identify(reg, dataclasses.replace(samples, tau=samples.tau[:, :7]))
+
+
+def test_the_base_rows_alone_identify_every_base_parameter_but_the_drives(tmp_path):
+    """Ayusawa, Venture & Nakamura (2014): a floating base's six equations (the net wrench on the
+    base, balanced by the tip wrenches) see every base parameter of the rigid bodies, without joint
+    torques. The fit of tau1..tau6 alone gives them back to 1e-9; the 16 drive parameters (rotor,
+    friction of the four joints) are left out and named, and the physical fit stays on the rest."""
+    import dataclasses
+
+    from symdyn.io import read_urdf
+    from symdyn.model_identification import regressors
+
+    path, samples = floating_biped_samples(tmp_path, count=200)
+    reg = regressors(read_urdf(path, floating=True, all_joints=True))
+    base_rows = dataclasses.replace(samples, tau=samples.tau[:, :6])
+    fit = symdyn.identify(reg, base_rows, physical=True)
+    unseen = [name for name in reg.names if name not in fit.names]
+    assert unseen == [f"{p}{j}" for j in range(2, 6) for p in ("Ia", "Fv", "Fc", "Fo")]
+    assert len(fit.names) == 51 - 16 and len(fit.residual_rms) == 6
+    assert relative_error(fit.estimates, reg.values("base")[list(reg.seen(6))]) < 1e-9
+    assert fit.shift()["relative"] < 1e-4 and len(fit.shift()["torque_gap_rms"]) == 6
 
 
 def test_the_command_identifies_a_floating_base_and_refuses_its_bad_files(tmp_path, monkeypatch, capsys):
@@ -257,6 +280,15 @@ def test_the_command_identifies_a_floating_base_and_refuses_its_bad_files(tmp_pa
     assert relative_error(estimates, [p["model"] for p in data["parameters"]]) < 1e-9
     assert data["dof"] == 10 and len(data["residual_rms"]) == 10
 
+    base_rows = [*(f"{p}{j}" for p, n in (("q", 11), ("qd", 10), ("qdd", 10)) for j in range(1, n + 1)),
+                 *(f"tau{j}" for j in range(1, 7)), *(f"f{j}" for j in range(1, 7))]
+    write_csv(tmp_path / "base.csv", samples, base_rows)
+    assert cli.main([*args, "--data", "base.csv"]) == 0
+    assert "the base's six rows alone (no joint torques given) identify 35 of them; not the 16 of the drives: Ia2, Fv2" in capsys.readouterr().out
+    data = json.loads((tmp_path / "fit" / "identified.json").read_text(encoding="utf-8"))
+    assert len(data["parameters"]) == 35 and len(data["not_identified"]) == 16 and len(data["residual_rms"]) == 6
+    assert relative_error([p["value"] for p in data["parameters"]], [p["model"] for p in data["parameters"]]) < 1e-9
+
     off = samples.q.copy()
     off[7, 3:7] *= 1.01
     write_csv(tmp_path / "off.csv", Samples(q=off, qd=samples.qd, qdd=samples.qdd, tau=samples.tau))
@@ -264,8 +296,10 @@ def test_the_command_identifies_a_floating_base_and_refuses_its_bad_files(tmp_pa
     write_csv(tmp_path / "timed.csv", timed, ["t", *(f"q{j}" for j in range(1, 12)), *(f"tau{j}" for j in range(1, 11))])
     write_csv(tmp_path / "partial.csv", samples, [*(f"{p}{j}" for p, n in (("q", 11), ("qd", 10), ("qdd", 10), ("tau", 10))
                                                   for j in range(1, n + 1)), "f1", "f2", "f3"])
+    write_csv(tmp_path / "tau7.csv", samples, [*base_rows, "tau7"])
     before = snapshot(tmp_path)
     for data_file, fragment in [("off.csv", "off.csv: sample 8: the base quaternion q4..q7 has norm 1.01, not 1"),
+                                ("tau7.csv", "tau7.csv: missing column(s) tau8, tau9, tau10"),
                                 ("timed.csv", "timed.csv: missing column(s) qd1, "),
                                 ("partial.csv", "partial.csv: missing column(s) f4, f5, f6")]:
         assert cli.main([*args, "--data", data_file]) == 2

@@ -21,7 +21,8 @@ DESCRIPTION = ("Fit the base parameters (BASE_PARAMETERS of the generated NumPy 
                "zero-phase Savitzky-Golay filter; optionally f1..f6k, the wrenches the k tips exert (as the generated "
                "functions' f_tip: a force sensor, contact forces), taken out of tau. On a floating base q has nq "
                "entries (position, unit quaternion x y z w, joints) and qd, qdd, tau nv (the base rows are the net "
-               "wrench on the base, zero when only the tips touch the world). --physical also fits the standard parameters under physical "
+               "wrench on the base, zero when only the tips touch the world); tau1..tau6 alone fit the base's rows, "
+               "without joint torques (Ayusawa et al. 2014), which see every base parameter but the drives'. --physical also fits the standard parameters under physical "
                "consistency (positive mass, positive definite pseudo-inertia; IPOPT) and reports how far they "
                "move from least squares.")
 EXAMPLES = """examples:
@@ -72,6 +73,10 @@ def run(args) -> int:
     if not args.quiet:
         size = f"a floating base and {robot.dof - 1} joints (nq {robot.nq}, nv {robot.nv})" if robot.floating else f"{robot.dof} joints"
         print(f"{robot.name}: {size}, {len(reg.names)} base parameters, {fit.samples} samples from {args.data}")
+        unseen = [name for name in reg.names if name not in set(fit.names)]
+        if unseen:
+            print(f"the base's six rows alone (no joint torques given) identify {len(fit.names)} of them; not the "
+                  f"{len(unseen)} of the drives: {', '.join(unseen)}")
         print(fit.summary())
         print(wrote(files, out, time.perf_counter() - start))
     return 0
