@@ -86,6 +86,9 @@ DRIVE_KINDS = {"rotor": 0.0, "viscous": 0.0, "coulomb": 0.0, "offset": None}
 #: The fewest samples (CSV data rows) accepted.
 MIN_SAMPLES = 10
 
+#: How far from 1 a floating base's quaternion may be (the samples' rounding); it is then normalized.
+QUATERNION_TOLERANCE = 1e-6
+
 Regressor = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 # ---------------------------------------------------------------------------------------------------
@@ -291,7 +294,7 @@ def read_samples(path, dof: int, *, parameters: int | None = None, cutoff: float
     if N < MIN_SAMPLES:
         raise ModelError(where, f"only {N} data row(s); at least {MIN_SAMPLES} are needed")
     if parameters is not None:
-        require_equations(N, dof, parameters, where)
+        require_equations(N, len(tau_cols), parameters, where)
 
     index = {name: k for k, name in enumerate(header)}
 
@@ -306,6 +309,12 @@ def read_samples(path, dof: int, *, parameters: int | None = None, cutoff: float
             i = int(bad[0]) + 1
             raise ModelError(where, f"line {rows[i][0]}: t = {float(t[i])!r} does not increase (the previous row has t = {float(t[i - 1])!r})")
     q, tau = take(q_cols), take(tau_cols)
+    if floating:  # the free-flyer's quaternion, q4..q7 (x y z w)
+        norm = np.linalg.norm(q[:, 3:7], axis=1)
+        bad = np.flatnonzero(np.abs(norm - 1) > QUATERNION_TOLERANCE)
+        if bad.size:
+            i = int(bad[0])
+            raise ModelError(where, f"line {rows[i][0]}: the base quaternion q4..q7 has norm {float(norm[i]):.9g}, not 1")
     f_tip = take(f_cols) if forces_given else None
     if derivatives_given:
         return Samples(q=q, qd=take(qd_cols), qdd=take(qdd_cols), tau=tau, t=t, f_tip=f_tip)
@@ -323,8 +332,8 @@ def read_samples(path, dof: int, *, parameters: int | None = None, cutoff: float
 
 def write_samples(path, samples: Samples) -> None:
     """Write samples as the CSV `read_samples` reads (t first when known, then q, qd, qdd, tau per
-    coordinate, then f_tip when given; numbers as Python's shortest repr, so that reading them back
-    gives the same floats)."""
+    coordinate, then f_tip when given, read back with `nq` and `tips`; numbers as Python's shortest
+    repr, so that reading them back gives the same floats)."""
     names = ["t"] if samples.t is not None else []
     columns = [samples.t[:, None]] if samples.t is not None else []
     for prefix, name in (("q", "q"), ("qd", "qd"), ("qdd", "qdd"), ("tau", "tau"), ("f", "f_tip")):
@@ -479,8 +488,8 @@ def random_fourier_coefficients(dof: int, rng: np.random.Generator, *, harmonics
 def stack(regressor: Regressor, samples: Samples):
     """The observation matrix W (N r x p) and torques y (N r), sample-major: row k r + j is joint j of
     sample k (joint j's rows are W[j::r]), r = `Samples.rows` (n unless fewer torques were
-    measured: then the regressor's first r rows). `regressor(q, qd, qdd)` takes (N, n) arrays and
-    returns (N, n, p)."""
+    measured: then the regressor's first r rows). `regressor(q, qd, qdd)` takes q (N, nq) and qd,
+    qdd (N, n) and returns (N, n, p)."""
     N, n, r = samples.count, samples.dof, samples.rows
     Y = np.asarray(regressor(samples.q, samples.qd, samples.qdd), dtype=float)
     if Y.ndim != 3 or Y.shape[:2] != (N, n):

@@ -120,6 +120,11 @@ class Regressors:
         Y = self.dynamics.program("base_regressor").outputs
         return tuple(k for k in range(Y.shape[1]) if any(Y[i, k] != 0 for i in range(rows)))
 
+    def unseen(self, fit: Fit) -> list[str]:
+        """The base parameters `fit` leaves out (those its equations do not see), in `names` order."""
+        fitted = set(fit.names)
+        return [name for name in self.names if name not in fitted]
+
     def values(self, which: str = "base") -> np.ndarray | None:
         """The model's own beta ("base") or pi ("standard") as floats, None when symbolic."""
         bp = self.base_parameters
@@ -166,7 +171,8 @@ def identify(source, samples, *, method: str = "ols", physical: bool = False, cu
              progress: Callable[[str], None] | None = None) -> Fit:
     """The base parameters of a model identified from samples: OLS (``"ols"``) or Gautier &
     Poignet's weighted least squares (``"wls"``), with statistics (`symdyn.identification.Fit`,
-    estimates in `BASE_PARAMETERS` order).
+    estimates in `BASE_PARAMETERS` order; with a floating base's six rows alone, those the rows
+    see, `Regressors.seen`, and `Regressors.unseen(fit)` names the others).
 
     `source`: a Robot, a Dynamics, a bundled robot name, a .urdf/.toml file (numeric geometry) or
     `Regressors`.
@@ -192,8 +198,9 @@ def identify(source, samples, *, method: str = "ols", physical: bool = False, cu
     elif not isinstance(samples, Samples):
         raise TypeError(f"expected Samples or the path of a CSV file, got {type(samples).__name__}")
     elif (samples.dof, samples.nq) != (reg.dof, reg.nq):
-        sizes = f"nq {samples.nq} and nv {samples.dof}" if reg.nq != reg.dof else f"{samples.dof} joints"
-        expected = f"nq {reg.nq} and nv {reg.dof}" if reg.nq != reg.dof else str(reg.dof)
+        square = samples.nq == samples.dof and reg.nq == reg.dof
+        sizes = f"{samples.dof} joints" if square else f"nq {samples.nq} and nv {samples.dof}"
+        expected = str(reg.dof) if square else f"nq {reg.nq} and nv {reg.dof}"
         raise ModelError("samples", f"{sizes}, the robot {reg.robot.name!r} has {expected}")
     elif samples.f_tip is not None and samples.f_tip.shape[1] != 6 * reg.tips:
         raise ModelError("samples", f"f_tip has {samples.f_tip.shape[1]} columns, the robot {reg.robot.name!r} has "
@@ -203,6 +210,9 @@ def identify(source, samples, *, method: str = "ols", physical: bool = False, cu
     if rows != reg.dof and not (reg.robot.floating and rows == 6):
         raise ModelError(where, f"tau has {rows} columns: give all {reg.dof}"
                          + (", or the base's 6 alone" if reg.robot.floating else ""))
+    if rows < reg.dof and samples.f_tip is None:
+        raise ModelError(where, f"tau1..tau6 alone (the base's rows) need the tips' wrenches f1..f{6 * reg.tips}: "
+                         "without them the equations are homogeneous")
     if not reg.derived:
         report("deriving the regressor")
     if samples.f_tip is not None:
@@ -220,11 +230,12 @@ def identify(source, samples, *, method: str = "ols", physical: bool = False, cu
 
 def _unit_quaternions(samples: Samples, robot: Robot, where: str) -> Samples:
     """`samples` with a floating base's quaternion (q[3:7], Pinocchio's x y z w) normalized; one that
-    is not unit to 1e-6 is refused, naming the sample (counted from 1)."""
+    is not unit to `identification.QUATERNION_TOLERANCE` is refused, naming the sample (counted from
+    1; `read_samples` names a file's line)."""
     if not robot.floating:
         return samples
     norm = np.linalg.norm(samples.q[:, 3:7], axis=1)
-    bad = np.flatnonzero(np.abs(norm - 1) > 1e-6)
+    bad = np.flatnonzero(np.abs(norm - 1) > identification.QUATERNION_TOLERANCE)
     if bad.size:
         k = int(bad[0])
         raise ModelError(where, f"sample {k + 1}: the base quaternion q4..q7 has norm {float(norm[k]):.9g}, not 1")
@@ -281,7 +292,7 @@ def document(fit: Fit, reg: Regressors, data: str | None = None) -> dict:
         k = index[entry["name"]]
         entry["expression"] = str(bp.expressions[k])
         entry["model"] = None if model is None else float(model[k])
-    unseen = [name for name in reg.names if name not in set(fit.names)]
+    unseen = reg.unseen(fit)
     if unseen:  # a floating base's six rows alone do not see the drives
         out["not_identified"] = unseen
     out.update({

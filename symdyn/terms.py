@@ -176,7 +176,8 @@ class Dynamics:
             self.require(term.requires, name)
             try:
                 if self.robot.mimic and term.joint_axes is not None and not term.requires:
-                    self._built[name] = self._carried(name, term.joint_axes)
+                    full = Derivation(self.robot.unconstrained(), self.method, parameters=self.parameters)
+                    self._built[name] = self.carried(full, name)
                 else:
                     context = Derivation(self.robot, self.method, self.trig, {r: self.program(r) for r in term.requires},
                                          parameters=self.parameters, base=self.base)
@@ -186,14 +187,14 @@ class Dynamics:
                 raise
         return self._built[name]
 
-    def _carried(self, name: str, joint_axes: str) -> Program:
-        """Term `name`, built from the kinematics alone, on the unconstrained robot of a robot with
-        mimic joints and carried to its coordinates (`symdyn.mimic.carry`), as `derive` does the
-        recursion terms."""
-        full = Derivation(self.robot.unconstrained(), self.method, parameters=self.parameters)
-        program = registry.builder(name)(full)
+    def carried(self, full: "Derivation", name: str) -> Program:
+        """Term `name` built by `full`, the derivation of this robot's unconstrained robot (it has
+        mimic joints), kept in `full.programs` and carried to the coordinates (`symdyn.mimic.carry`,
+        the term's `joint_axes`): the recursion terms in `derive`, and those built from the
+        kinematics alone (the centroidal ones) on first use."""
+        full.programs[name] = registry.builder(name)(full)
         self.trig.update(mimic.trig_table(self.robot, full.trig))
-        return mimic.carry(program, self.robot, joint_axes, self.trig)
+        return mimic.carry(full.programs[name], self.robot, registry.term(name).joint_axes, self.trig)
 
     def __repr__(self) -> str:
         n = self.robot.dof
@@ -422,9 +423,7 @@ def _derive_with_mimic(robot: Robot, terms: list[str], method: str, progress, wr
             dynamics._undefined[term] = Undefined(f"term {term!r}", "is not defined for robots with mimic joints")
             continue
         else:
-            full.programs[term] = registry.builder(term)(full)
-            dynamics.trig.update(mimic.trig_table(robot, full.trig))
-            dynamics.programs[term] = mimic.carry(full.programs[term], robot, declared.joint_axes, dynamics.trig)
+            dynamics.programs[term] = dynamics.carried(full, term)
         dynamics.seconds[term] = time.perf_counter() - start
     dynamics.programs = _as_asked(dynamics.programs, terms)
     return dynamics

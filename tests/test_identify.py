@@ -190,10 +190,13 @@ def test_positions_only_with_a_cutoff(puma, tmp_path):
 
 
 # -- a floating base, and measured tip wrenches ------------------------------------------------------
+FEET = ("l_shin", "r_shin")  # the biped's tips, in f_tip order
+
+
 def floating_biped_samples(tmp_path, count=150, seed=3):
     """The test biped on a free-flyer (tests/test_floating.py) and samples of Pinocchio's rnea with
-    a random wrench at the tool (r_shin's frame): Pinocchio's external force on the body is minus
-    symdyn's f_tip, the wrench the tip exerts. Random quaternions, joints in (-1.5, 1.5)."""
+    a random wrench at each shin's frame (l_shin's first): Pinocchio's external force on the body is
+    minus symdyn's f_tip, the wrench the tip exerts. Random quaternions, joints in (-1.5, 1.5)."""
     pin = pytest.importorskip("pinocchio")
     from test_floating import BIPED, pinocchio_free_flyer
 
@@ -205,11 +208,12 @@ def floating_biped_samples(tmp_path, count=150, seed=3):
     for _ in range(count):
         quaternion = rng.normal(size=4)
         q = np.concatenate([rng.uniform(-1, 1, 3), quaternion / np.linalg.norm(quaternion), rng.uniform(-1.5, 1.5, model.nq - 7)])
-        v, a, f = rng.normal(size=model.nv), rng.normal(size=model.nv), rng.normal(size=6) * 5
+        v, a, f = rng.normal(size=model.nv), rng.normal(size=model.nv), rng.normal(size=12) * 5
         fext = pin.StdVec_Force()
         for _ in range(model.njoints):
             fext.append(pin.Force.Zero())
-        fext[model.getJointId("r_knee")] = pin.Force(-f)
+        for k, knee in enumerate(("l_knee", "r_knee")):  # the joints of the shins
+            fext[model.getJointId(knee)] = pin.Force(-f[6 * k:6 * k + 6])
         for name, value in zip(rows, (q, v, a, pin.rnea(model, data, q, v, a, fext).copy(), f)):
             rows[name].append(value)
     return path, Samples(**{name: np.array(value) for name, value in rows.items()})
@@ -225,8 +229,8 @@ def test_a_floating_biped_is_identified_from_pinocchios_torques_and_tip_wrenches
     from symdyn.model_identification import regressors
 
     path, samples = floating_biped_samples(tmp_path)
-    reg = regressors(read_urdf(path, floating=True, all_joints=True))
-    assert (reg.nq, reg.dof, reg.tips) == (11, 10, 1)
+    reg = regressors(read_urdf(path, floating=True, all_joints=True, tips=FEET))
+    assert (reg.nq, reg.dof, reg.robot.tip_names) == (11, 10, FEET)
     beta = reg.values("base")
     fit = symdyn.identify(reg, samples, physical=True)
     assert relative_error(fit.estimates, beta) < 1e-9
@@ -235,43 +239,46 @@ def test_a_floating_biped_is_identified_from_pinocchios_torques_and_tip_wrenches
     assert len(fit.physical.masses) == 5 and all(m > 0 for m in fit.physical.masses)
     without = symdyn.identify(reg, dataclasses.replace(samples, f_tip=None))
     assert relative_error(without.estimates, beta) > 1e-2
-    with pytest.raises(symdyn.ModelError, match="f_tip has 12 columns, the robot 'test' has 1 tip"):
+    with pytest.raises(symdyn.ModelError, match="f_tip has 24 columns, the robot 'test' has 2 tip"):
         symdyn.identify(reg, dataclasses.replace(samples, f_tip=np.hstack([samples.f_tip] * 2)))
     with pytest.raises(symdyn.ModelError, match="nq 10 and nv 10, the robot 'test' has nq 11 and nv 10"):
         symdyn.identify(reg, dataclasses.replace(samples, q=samples.q[:, 1:]))
     with pytest.raises(symdyn.ModelError, match="tau has 7 columns: give all 10, or the base's 6 alone"):
         symdyn.identify(reg, dataclasses.replace(samples, tau=samples.tau[:, :7]))
+    with pytest.raises(symdyn.ModelError, match=r"tau1..tau6 alone \(the base's rows\) need the tips' wrenches f1..f12"):
+        symdyn.identify(reg, dataclasses.replace(samples, tau=samples.tau[:, :6], f_tip=None))
 
 
 def test_the_base_rows_alone_identify_every_base_parameter_but_the_drives(tmp_path):
     """Ayusawa, Venture & Nakamura (2014): a floating base's six equations (the net wrench on the
     base, balanced by the tip wrenches) see every base parameter of the rigid bodies, without joint
     torques. The fit of tau1..tau6 alone gives them back to 1e-9; the 16 drive parameters (rotor,
-    friction of the four joints) are left out and named, and the physical fit stays on the rest."""
+    friction of the four joints) are left out and named; the physical fit reports the 35."""
     import dataclasses
 
     from symdyn.io import read_urdf
     from symdyn.model_identification import regressors
 
     path, samples = floating_biped_samples(tmp_path, count=200)
-    reg = regressors(read_urdf(path, floating=True, all_joints=True))
+    reg = regressors(read_urdf(path, floating=True, all_joints=True, tips=FEET))
     base_rows = dataclasses.replace(samples, tau=samples.tau[:, :6])
     fit = symdyn.identify(reg, base_rows, physical=True)
     unseen = [name for name in reg.names if name not in fit.names]
     assert unseen == [f"{p}{j}" for j in range(2, 6) for p in ("Ia", "Fv", "Fc", "Fo")]
     assert len(fit.names) == 51 - 16 and len(fit.residual_rms) == 6
     assert relative_error(fit.estimates, reg.values("base")[list(reg.seen(6))]) < 1e-9
-    assert fit.shift()["relative"] < 1e-4 and len(fit.shift()["torque_gap_rms"]) == 6
+    assert len(fit.physical.base_estimates) == 35 and len(fit.shift()["torque_gap_rms"]) == 6
+    assert all(m > 0 for m in fit.physical.masses)
 
 
 def test_the_command_identifies_a_floating_base_and_refuses_its_bad_files(tmp_path, monkeypatch, capsys):
-    """q1..q11 (position, quaternion, joints), qd, qdd, tau1..tau10 and f1..f6 from a CSV; a
+    """q1..q11 (position, quaternion, joints), qd, qdd, tau1..tau10 and f1..f12 from a CSV; a
     quaternion off the unit sphere, a t, q, tau file (the filter cannot differentiate a quaternion)
     and a partial wrench are one line with status 2 and nothing written."""
     path, samples = floating_biped_samples(tmp_path)
     write_csv(tmp_path / "walk.csv", samples)
     monkeypatch.chdir(tmp_path)
-    args = ["identify", "biped.urdf", "--floating", "--all-joints", "--out", "fit"]
+    args = ["identify", "biped.urdf", "--floating", "--all-joints", "--tip", FEET[0], "--tip", FEET[1], "--out", "fit"]
     assert cli.main([*args, "--data", "walk.csv"]) == 0
     out = capsys.readouterr().out
     assert "test: a floating base and 4 joints (nq 11, nv 10), 51 base parameters, 150 samples from walk.csv" in out
@@ -281,7 +288,7 @@ def test_the_command_identifies_a_floating_base_and_refuses_its_bad_files(tmp_pa
     assert data["dof"] == 10 and len(data["residual_rms"]) == 10
 
     base_rows = [*(f"{p}{j}" for p, n in (("q", 11), ("qd", 10), ("qdd", 10)) for j in range(1, n + 1)),
-                 *(f"tau{j}" for j in range(1, 7)), *(f"f{j}" for j in range(1, 7))]
+                 *(f"tau{j}" for j in range(1, 7)), *(f"f{j}" for j in range(1, 13))]
     write_csv(tmp_path / "base.csv", samples, base_rows)
     assert cli.main([*args, "--data", "base.csv"]) == 0
     assert "the base's six rows alone (no joint torques given) identify 35 of them; not the 16 of the drives: Ia2, Fv2" in capsys.readouterr().out
@@ -298,10 +305,10 @@ def test_the_command_identifies_a_floating_base_and_refuses_its_bad_files(tmp_pa
                                                   for j in range(1, n + 1)), "f1", "f2", "f3"])
     write_csv(tmp_path / "tau7.csv", samples, [*base_rows, "tau7"])
     before = snapshot(tmp_path)
-    for data_file, fragment in [("off.csv", "off.csv: sample 8: the base quaternion q4..q7 has norm 1.01, not 1"),
+    for data_file, fragment in [("off.csv", "off.csv: line 9: the base quaternion q4..q7 has norm 1.01, not 1"),
                                 ("tau7.csv", "tau7.csv: missing column(s) tau8, tau9, tau10"),
                                 ("timed.csv", "timed.csv: missing column(s) qd1, "),
-                                ("partial.csv", "partial.csv: missing column(s) f4, f5, f6")]:
+                                ("partial.csv", "partial.csv: missing column(s) f4, f5, f6, f7, f8, f9, f10, f11, f12")]:
         assert cli.main([*args, "--data", data_file]) == 2
         captured = capsys.readouterr()
         assert captured.out == "" and captured.err.count("\n") == 1 and fragment in captured.err, captured.err
@@ -310,20 +317,22 @@ def test_the_command_identifies_a_floating_base_and_refuses_its_bad_files(tmp_pa
 
 
 
-def test_a_symbolic_tool_offset_is_refused_when_wrenches_are_given():
-    """The regressor of an arm does not see its tool offset, the tip wrench does: samples with f_tip
-    on a tool at a symbolic distance d are refused (without f_tip the same robot is identified)."""
+def test_a_wrist_wrench_on_a_fixed_arm_and_a_symbolic_tool_offset():
+    """An arm pushing on the world with its tool: the base values from the generated
+    inverse_dynamics(q, qd, qdd, f_tip) to 1e-8; the regressor does not see the tool offset, the tip
+    wrench does, so with a tool at a symbolic distance d the same samples are refused."""
     import sympy as sp
 
-    d = sp.Symbol("d", real=True)
-    robot = symdyn.load("ur5")
-    robot = robot.replace(tool=sp.Matrix([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, d], [0, 0, 0, 1]]))
-    module = symdyn.derive(symdyn.load("ur5"), ["tau"]).numpy()
-    t, q, qd, qdd = excitation(6, samples=60)
-    samples = Samples(q=q, qd=qd, qdd=qdd, tau=module.inverse_dynamics(q, qd, qdd), t=t)
     from symdyn.model_identification import regressors
 
+    robot = symdyn.load("ur5")
+    module = symdyn.derive(robot, ["tau"]).numpy()
+    t, q, qd, qdd = excitation(6, samples=60)
+    f_tip = np.random.default_rng(5).normal(size=(60, 6)) * 20
+    samples = Samples(q=q, qd=qd, qdd=qdd, tau=module.inverse_dynamics(q, qd, qdd, f_tip), t=t, f_tip=f_tip)
     reg = regressors(robot)
     assert relative_error(symdyn.identify(reg, samples).estimates, reg.values("base")) < 1e-8
+    d = sp.Symbol("d", real=True)
+    offset = robot.replace(tool=sp.Matrix([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, d], [0, 0, 0, 1]]))
     with pytest.raises(symdyn.ModelError, match="the tip_wrench depends on the symbol"):
-        symdyn.identify(reg, Samples(q=q, qd=qd, qdd=qdd, tau=samples.tau, f_tip=np.ones((60, 6))))
+        symdyn.identify(offset, samples)

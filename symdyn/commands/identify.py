@@ -29,7 +29,7 @@ EXAMPLES = """examples:
   symdyn identify puma560 --data samples.csv
   symdyn identify arm.urdf --data run1.csv --method wls --out arm_identified
   symdyn identify puma560 --data positions.csv --cutoff 2 --physical
-  symdyn identify biped.urdf --floating --all-joints --data walking.csv
+  symdyn identify solo12 --data trot.csv
 
 exit status 2 for a missing or malformed CSV (one line naming the file and the problem; nothing written)"""
 
@@ -73,7 +73,7 @@ def run(args) -> int:
     if not args.quiet:
         size = f"a floating base and {robot.dof - 1} joints (nq {robot.nq}, nv {robot.nv})" if robot.floating else f"{robot.dof} joints"
         print(f"{robot.name}: {size}, {len(reg.names)} base parameters, {fit.samples} samples from {args.data}")
-        unseen = [name for name in reg.names if name not in set(fit.names)]
+        unseen = reg.unseen(fit)
         if unseen:
             print(f"the base's six rows alone (no joint torques given) identify {len(fit.names)} of them; not the "
                   f"{len(unseen)} of the drives: {', '.join(unseen)}")
