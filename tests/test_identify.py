@@ -336,3 +336,42 @@ def test_a_wrist_wrench_on_a_fixed_arm_and_a_symbolic_tool_offset():
     offset = robot.replace(tool=sp.Matrix([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, d], [0, 0, 0, 1]]))
     with pytest.raises(symdyn.ModelError, match="the tip_wrench depends on the symbol"):
         symdyn.identify(offset, samples)
+
+
+@pytest.mark.slow
+def test_solo12_from_its_urdf_with_four_feet_wrenches(tmp_path):
+    """ODRI's quadruped (the bundled solo12, example-robot-data's file): Pinocchio's rnea with a
+    wrench at each foot frame (moved to its joint by the frame placement) gives back all 142 base
+    values to 1e-9; the base rows alone the 94 that are not the drives'."""
+    import dataclasses
+
+    pin = pytest.importorskip("pinocchio")
+    from test_floating import SOLO
+    from urdf_paths import robot_file
+
+    from symdyn.model_identification import regressors
+
+    robot = symdyn.load("solo12")
+    model = pin.buildModelFromUrdf(str(robot_file(SOLO)), pin.JointModelFreeFlyer())
+    data = model.createData()
+    rng = np.random.default_rng(0)
+    rows = {name: [] for name in ("q", "qd", "qdd", "tau", "f_tip")}
+    for _ in range(120):
+        quaternion = rng.normal(size=4)
+        q = np.concatenate([rng.uniform(-1, 1, 3), quaternion / np.linalg.norm(quaternion), rng.uniform(-1.5, 1.5, model.nq - 7)])
+        v, a, f = rng.normal(size=model.nv), rng.normal(size=model.nv), rng.normal(size=24) * 5
+        fext = pin.StdVec_Force()
+        for _ in range(model.njoints):
+            fext.append(pin.Force.Zero())
+        for k, name in enumerate(robot.tip_names):  # FL_FOOT, FR_FOOT, HL_FOOT, HR_FOOT
+            frame = model.frames[model.getFrameId(name)]
+            fext[frame.parentJoint] += frame.placement.act(pin.Force(-f[6 * k:6 * k + 6]))
+        for name, value in zip(rows, (q, v, a, pin.rnea(model, data, q, v, a, fext).copy(), f)):
+            rows[name].append(value)
+    samples = Samples(**{name: np.array(value) for name, value in rows.items()})
+    reg = regressors(robot)
+    fit = symdyn.identify(reg, samples)
+    assert len(fit.names) == 142 and relative_error(fit.estimates, reg.values("base")) < 1e-9
+    base_rows = symdyn.identify(reg, dataclasses.replace(samples, tau=samples.tau[:, :6]))
+    assert len(base_rows.names) == 94 and len(reg.unseen(base_rows)) == 48
+    assert relative_error(base_rows.estimates, reg.values("base")[list(reg.seen(6))]) < 1e-9
