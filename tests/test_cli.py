@@ -450,11 +450,12 @@ def test_a_gripper_with_mimic_joints_takes_the_independent_joints(workdir):
                         cwd=workdir)
     # Craig's B(q) and C(q) have no carry to the coordinates yet: left out, one line each
     assert result.returncode == 0, result.stderr
-    assert [line.split(": ")[3] for line in result.stderr.splitlines()] == ["term 'coriolis_b'", "term 'centrifugal_c'", "centroidal terms"]
+    assert [line.split(": ")[3] for line in result.stderr.splitlines()] == ["term 'coriolis_b'", "term 'centrifugal_c'"]
     namespace: dict = {}
     exec((workdir / "g" / "test_dynamics.py").read_text(), namespace)  # noqa: S102 - generated here
     assert namespace["JOINTS"] == ("j1", "wrist", "knuckle_joint") and namespace["DOF"] == 3
     assert namespace["mass_matrix"]([0.1, 0.2, 0.3]).shape == (3, 3)
+    assert namespace["centroidal_momentum_matrix"]([0.1, 0.2, 0.3]).shape == (6, 3)  # carried by the mimic map
     check = run_symdyn("check", "gripper.urdf", "--tip", "fingertip", "--samples", "3", cwd=workdir)
     assert check.returncode == 0, check.stdout + check.stderr
     assert "PASS  Pinocchio tau (on the URDF)" in check.stdout  # against Pinocchio's mimic model
