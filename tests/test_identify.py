@@ -193,30 +193,40 @@ def test_positions_only_with_a_cutoff(puma, tmp_path):
 FEET = ("l_shin", "r_shin")  # the biped's tips, in f_tip order
 
 
-def floating_biped_samples(tmp_path, count=150, seed=3):
-    """The test biped on a free-flyer (tests/test_floating.py) and samples of Pinocchio's rnea with
-    a random wrench at each shin's frame (l_shin's first): Pinocchio's external force on the body is
-    minus symdyn's f_tip, the wrench the tip exerts. Random quaternions, joints in (-1.5, 1.5)."""
+def pinocchio_samples(model, tips, count: int, seed: int) -> Samples:
+    """Samples of Pinocchio's rnea on a free-flyer `model` with a random wrench at each tip, a
+    (joint id, placement in the joint's frame) pair: Pinocchio's external force on the body is minus
+    symdyn's f_tip (the wrench the tip exerts), moved to the joint by the placement. Random unit
+    quaternions, joints in (-1.5, 1.5)."""
     pin = pytest.importorskip("pinocchio")
-    from test_floating import BIPED, pinocchio_free_flyer
-
-    path = tmp_path / "biped.urdf"
-    path.write_text(BIPED)
-    model, data = pinocchio_free_flyer(path)
+    data = model.createData()
     rng = np.random.default_rng(seed)
     rows = {name: [] for name in ("q", "qd", "qdd", "tau", "f_tip")}
     for _ in range(count):
         quaternion = rng.normal(size=4)
         q = np.concatenate([rng.uniform(-1, 1, 3), quaternion / np.linalg.norm(quaternion), rng.uniform(-1.5, 1.5, model.nq - 7)])
-        v, a, f = rng.normal(size=model.nv), rng.normal(size=model.nv), rng.normal(size=12) * 5
+        v, a, f = rng.normal(size=model.nv), rng.normal(size=model.nv), rng.normal(size=6 * len(tips)) * 5
         fext = pin.StdVec_Force()
         for _ in range(model.njoints):
             fext.append(pin.Force.Zero())
-        for k, knee in enumerate(("l_knee", "r_knee")):  # the joints of the shins
-            fext[model.getJointId(knee)] = pin.Force(-f[6 * k:6 * k + 6])
+        for k, (joint, placement) in enumerate(tips):
+            fext[joint] += placement.act(pin.Force(-f[6 * k:6 * k + 6]))
         for name, value in zip(rows, (q, v, a, pin.rnea(model, data, q, v, a, fext).copy(), f)):
             rows[name].append(value)
-    return path, Samples(**{name: np.array(value) for name, value in rows.items()})
+    return Samples(**{name: np.array(value) for name, value in rows.items()})
+
+
+def floating_biped_samples(tmp_path, count=150, seed=3):
+    """The test biped on a free-flyer (tests/test_floating.py) and `pinocchio_samples` with a wrench
+    at each shin's frame, its joint's (l_shin's first)."""
+    pin = pytest.importorskip("pinocchio")
+    from test_floating import BIPED, pinocchio_free_flyer
+
+    path = tmp_path / "biped.urdf"
+    path.write_text(BIPED)
+    model, _ = pinocchio_free_flyer(path)
+    tips = [(model.getJointId(knee), pin.SE3.Identity()) for knee in ("l_knee", "r_knee")]  # the shins' joints
+    return path, pinocchio_samples(model, tips, count, seed)
 
 
 def test_a_floating_biped_is_identified_from_pinocchios_torques_and_tip_wrenches(tmp_path):
@@ -353,22 +363,8 @@ def test_solo12_from_its_urdf_with_four_feet_wrenches(tmp_path):
 
     robot = symdyn.load("solo12")
     model = pin.buildModelFromUrdf(str(robot_file(SOLO)), pin.JointModelFreeFlyer())
-    data = model.createData()
-    rng = np.random.default_rng(0)
-    rows = {name: [] for name in ("q", "qd", "qdd", "tau", "f_tip")}
-    for _ in range(120):
-        quaternion = rng.normal(size=4)
-        q = np.concatenate([rng.uniform(-1, 1, 3), quaternion / np.linalg.norm(quaternion), rng.uniform(-1.5, 1.5, model.nq - 7)])
-        v, a, f = rng.normal(size=model.nv), rng.normal(size=model.nv), rng.normal(size=24) * 5
-        fext = pin.StdVec_Force()
-        for _ in range(model.njoints):
-            fext.append(pin.Force.Zero())
-        for k, name in enumerate(robot.tip_names):  # FL_FOOT, FR_FOOT, HL_FOOT, HR_FOOT
-            frame = model.frames[model.getFrameId(name)]
-            fext[frame.parentJoint] += frame.placement.act(pin.Force(-f[6 * k:6 * k + 6]))
-        for name, value in zip(rows, (q, v, a, pin.rnea(model, data, q, v, a, fext).copy(), f)):
-            rows[name].append(value)
-    samples = Samples(**{name: np.array(value) for name, value in rows.items()})
+    feet = [model.frames[model.getFrameId(name)] for name in robot.tip_names]  # FL_FOOT, FR_FOOT, HL_FOOT, HR_FOOT
+    samples = pinocchio_samples(model, [(foot.parentJoint, foot.placement) for foot in feet], 120, 0)
     reg = regressors(robot)
     fit = symdyn.identify(reg, samples)
     assert len(fit.names) == 142 and relative_error(fit.estimates, reg.values("base")) < 1e-9
