@@ -72,6 +72,7 @@ __all__ = [
     "require_equations",
     "stack",
     "standard_names",
+    "unit_quaternions",
     "write_samples",
 ]
 
@@ -188,7 +189,8 @@ def read_samples(path, dof: int, *, parameters: int | None = None, cutoff: float
       uniformly sampled (every step within 1 % of the mean step).
 
     With `nq` (a floating base: nq position coordinates, `dof` velocity ones), q has ``q1..q<nq>``
-    and only the first layout is accepted: the filter does not differentiate a quaternion; tau may
+    and only the first layout is accepted: the filter does not differentiate a quaternion (q4..q7,
+    refused off the unit sphere by more than `QUATERNION_TOLERANCE`, else normalized); tau may
     then be ``tau1..tau6`` alone, the base's rows, when the joint torques were not measured. With
     `tips`, the columns ``f1..f<6 tips>`` (the tips' wrenches, `Samples.f_tip`) may be given too.
 
@@ -309,12 +311,8 @@ def read_samples(path, dof: int, *, parameters: int | None = None, cutoff: float
             i = int(bad[0]) + 1
             raise ModelError(where, f"line {rows[i][0]}: t = {float(t[i])!r} does not increase (the previous row has t = {float(t[i - 1])!r})")
     q, tau = take(q_cols), take(tau_cols)
-    if floating:  # the free-flyer's quaternion, q4..q7 (x y z w)
-        norm = np.linalg.norm(q[:, 3:7], axis=1)
-        bad = np.flatnonzero(np.abs(norm - 1) > QUATERNION_TOLERANCE)
-        if bad.size:
-            i = int(bad[0])
-            raise ModelError(where, f"line {rows[i][0]}: the base quaternion q4..q7 has norm {float(norm[i]):.9g}, not 1")
+    if floating:
+        q = unit_quaternions(q, where, lambda i: f"line {rows[i][0]}")
     f_tip = take(f_cols) if forces_given else None
     if derivatives_given:
         return Samples(q=q, qd=take(qd_cols), qdd=take(qdd_cols), tau=tau, t=t, f_tip=f_tip)
@@ -345,6 +343,20 @@ def write_samples(path, samples: Samples) -> None:
     with open(path, "w", encoding="utf-8", newline="") as f:
         f.write(",".join(names) + "\n")
         f.writelines(",".join(map(repr, map(float, row))) + "\n" for row in rows)
+
+
+def unit_quaternions(q: np.ndarray, where: str, label: Callable[[int], str] = lambda i: f"sample {i + 1}") -> np.ndarray:
+    """q (N, nq) of a floating base with its quaternion q4..q7 (x y z w, the free-flyer's) normalized;
+    one off by more than `QUATERNION_TOLERANCE` raises `ModelError` at `where`, naming `label(i)` of
+    the first such sample i."""
+    norm = np.linalg.norm(q[:, 3:7], axis=1)
+    bad = np.flatnonzero(np.abs(norm - 1) > QUATERNION_TOLERANCE)
+    if bad.size:
+        i = int(bad[0])
+        raise ModelError(where, f"{label(i)}: the base quaternion q4..q7 has norm {float(norm[i]):.9g}, not 1")
+    q = q.copy()
+    q[:, 3:7] /= norm[:, None]
+    return q
 
 
 def require_equations(rows: int, dof: int, parameters: int, where: str) -> None:

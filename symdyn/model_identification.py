@@ -205,7 +205,8 @@ def identify(source, samples, *, method: str = "ols", physical: bool = False, cu
     elif samples.f_tip is not None and samples.f_tip.shape[1] != 6 * reg.tips:
         raise ModelError("samples", f"f_tip has {samples.f_tip.shape[1]} columns, the robot {reg.robot.name!r} has "
                          f"{reg.tips} tip(s) of 6")
-    samples = _unit_quaternions(samples, reg.robot, where)
+    if reg.robot.floating:
+        samples = dataclasses.replace(samples, q=identification.unit_quaternions(samples.q, where))
     rows = samples.rows
     if rows != reg.dof and not (reg.robot.floating and rows == 6):
         raise ModelError(where, f"tau has {rows} columns: give all {reg.dof}"
@@ -226,22 +227,6 @@ def identify(source, samples, *, method: str = "ols", physical: bool = False, cu
         report("physically consistent fit")
         fit = _with_physical(fit, reg, samples, seen)
     return fit
-
-
-def _unit_quaternions(samples: Samples, robot: Robot, where: str) -> Samples:
-    """`samples` with a floating base's quaternion (q[3:7], Pinocchio's x y z w) normalized; one that
-    is not unit to `identification.QUATERNION_TOLERANCE` is refused, naming the sample (counted from
-    1; `read_samples` names a file's line)."""
-    if not robot.floating:
-        return samples
-    norm = np.linalg.norm(samples.q[:, 3:7], axis=1)
-    bad = np.flatnonzero(np.abs(norm - 1) > identification.QUATERNION_TOLERANCE)
-    if bad.size:
-        k = int(bad[0])
-        raise ModelError(where, f"sample {k + 1}: the base quaternion q4..q7 has norm {float(norm[k]):.9g}, not 1")
-    q = samples.q.copy()
-    q[:, 3:7] /= norm[:, None]
-    return dataclasses.replace(samples, q=q)
 
 
 def _with_physical(fit: Fit, reg: Regressors, samples: Samples, seen: tuple[int, ...]) -> Fit:

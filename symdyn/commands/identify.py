@@ -22,7 +22,8 @@ DESCRIPTION = ("Fit the base parameters (BASE_PARAMETERS of the generated NumPy 
                "functions' f_tip: a force sensor, contact forces), taken out of tau. On a floating base q has nq "
                "entries (position, unit quaternion x y z w, joints) and qd, qdd, tau nv (the base rows are the net "
                "wrench on the base, zero when only the tips touch the world); tau1..tau6 alone fit the base's rows, "
-               "without joint torques (Ayusawa et al. 2014), which see every base parameter but the drives'. --physical also fits the standard parameters under physical "
+               "without joint torques (Ayusawa et al. 2014), which see every base parameter but the drives'. "
+               "--physical also fits the standard parameters under physical "
                "consistency (positive mass, positive definite pseudo-inertia; IPOPT) and reports how far they "
                "move from least squares.")
 EXAMPLES = """examples:
