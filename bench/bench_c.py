@@ -62,7 +62,7 @@ from bench_casadi import has_friction, rnea_function  # noqa: E402
 from casadi_pinocchio_helpers import PINOCCHIO_ORDER, pinocchio_model, ur5_like  # noqa: E402
 from symdyn.export import c, numpy_code  # noqa: E402
 from symdyn.export.casadi_export import to_casadi  # noqa: E402
-from symdyn.joints import FLOATING, REVOLUTE  # noqa: E402
+from symdyn.model.joints import FLOATING, REVOLUTE  # noqa: E402
 
 HARNESS = ROOT / "bench" / "c"
 PINOCCHIO_DEFINES = [

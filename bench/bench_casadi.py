@@ -35,7 +35,7 @@ def _array(matrix) -> np.ndarray:
 
 def rnea(robot: symdyn.Robot, q, qd, qdd, f_tip, gravity: bool = True):
     """Craig's iterative Newton-Euler on CasADi SX for a numeric chain of revolute-Z joints (joint
-    frames as in `symdyn.model`): outward velocities and accelerations, inward forces and moments,
+    frames as in `symdyn.model.robot`): outward velocities and accelerations, inward forces and moments,
     tau_i = n_i . Z_i. Returns tau (n x 1 SX)."""
     n = robot.dof
     Z = ca.DM([0, 0, 1])

@@ -1,4 +1,4 @@
-"""Benchmark of `symdyn.simplify.closed_forms`: operation counts and seconds per term.
+"""Benchmark of `symdyn.closed_forms.simplify.closed_forms`: operation counts and seconds per term.
 
     python bench/bench_closed_form.py                  # the bundled PUMA 560
     python bench/bench_closed_form.py --robot ur5 --robot panda
@@ -19,7 +19,7 @@ import numpy as np
 import sympy as sp
 
 import symdyn
-from symdyn.simplify import closed_forms
+from symdyn.closed_forms.simplify import closed_forms
 
 TERMS = ("mass_matrix", "coriolis_vector", "gravity_vector", "friction")
 

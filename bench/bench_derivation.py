@@ -20,7 +20,7 @@ import numpy as np
 import sympy as sp
 
 import symdyn
-from symdyn.inertia import body_in_joint_frame
+from symdyn.model.inertia import body_in_joint_frame
 
 
 def median_time(fn, repeat):
@@ -89,7 +89,7 @@ def main(argv=None):
         ("panda", "symbolic inertia (origin)"),
         ("ur5", "numeric"),
     ]
-    built = [t.name for t in symdyn.registry.REGISTRY if not t.recursion and t.exported]  # on first use, by the exporters
+    built = [t.name for t in symdyn.dynamics.registry.REGISTRY if not t.recursion and t.exported]  # on first use, by the exporters
     print(f"{'robot':10} {'parameters':28} {'all terms s':>11} {'+ built s':>9}  " + "  ".join(f"{t[:10]:>10}" for t in symdyn.TERMS + tuple(built)))
     results = {}
     for name, kind in cases:

@@ -7,7 +7,7 @@ batch), `dynamics.numpy()` (the NumPy module) and `pinocchio.rnea` (one Python c
 
 Times are the median of ROUNDS rounds (a single call: of 2,000 calls each). symdyn's inverse
 dynamics includes friction and rotor inertia; the bundled UR5 has neither, so it is Pinocchio's
-rnea on the same model (`symdyn.oracles.to_pinocchio`), checked before the timings are printed.
+rnea on the same model (`symdyn.check.oracles.to_pinocchio`), checked before the timings are printed.
 """
 
 from __future__ import annotations
@@ -63,7 +63,7 @@ def main() -> None:
     try:
         import pinocchio as pin
 
-        from symdyn.oracles import to_pinocchio
+        from symdyn.check.oracles import to_pinocchio
     except ImportError:
         pin = None
     if pin is not None:

@@ -30,8 +30,7 @@ import numpy as np
 
 import symdyn
 from symdyn.export.casadi_export import function
-from symdyn.identification import Samples, fourier_trajectory, random_fourier_coefficients, write_samples
-from symdyn.model_identification import regressors
+from symdyn.identification import Samples, fourier_trajectory, random_fourier_coefficients, regressors, write_samples
 
 ROBOT = "puma560"
 FREQUENCY = 0.1  # Hz, the base frequency: one period is 10 s

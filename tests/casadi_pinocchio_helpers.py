@@ -2,7 +2,7 @@
 
 The arm is the UR5's standard DH table and link masses with random, physically valid centres of
 mass and inertias (and, on request, friction and rotor inertia). The Pinocchio model is
-`symdyn.oracles.to_pinocchio` with the rotor inertia as armature.
+`symdyn.check.oracles.to_pinocchio` with the rotor inertia as armature.
 """
 
 from __future__ import annotations
@@ -11,9 +11,9 @@ import numpy as np
 import sympy as sp
 
 import symdyn
-from symdyn.oracles import to_pinocchio
+from symdyn.check.oracles import to_pinocchio
 from conftest import random_inertia
-from symdyn.builders import DH
+from symdyn.model.builders import DH
 
 UR5_D = (0.089159, 0, 0, 0.10915, 0.09465, 0.0823)
 UR5_A = (0, -0.425, -0.39225, 0, 0, 0)
@@ -55,7 +55,7 @@ def ur5_like(seed: int = 0, *, friction: bool = False, rotor: bool = False, tool
 
 def pinocchio_model(robot: symdyn.Robot):
     """The Pinocchio model of a numeric robot, rotor inertia as `armature`, a frame "tool" at
-    `robot.tool` (`symdyn.oracles.to_pinocchio`)."""
+    `robot.tool` (`symdyn.check.oracles.to_pinocchio`)."""
     return to_pinocchio(robot, armature=True)
 
 

@@ -7,7 +7,7 @@ import pytest
 import sympy as sp
 
 import symdyn
-from symdyn.builders import DH
+from symdyn.model.builders import DH
 
 
 def random_inertia(rng: np.random.Generator, scale: float = 0.1) -> tuple[float, ...]:

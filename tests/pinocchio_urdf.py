@@ -2,7 +2,7 @@
 
 `snapped_copy` writes the file with the rpy angles symdyn snaps to k pi/2 written as the nearest
 double, so that both read the same kinematics; `pinocchio_terms` evaluates Pinocchio's M, V, G
-and tau there with the joints matched by name (`symdyn.check.urdf_model`: every joint off the
+and tau there with the joints matched by name (`symdyn.check.checks.urdf_model`: every joint off the
 chain locked at zero, mimic joints through Pinocchio's mimic model).
 """
 
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from symdyn.check import JointMap, urdf_model
+from symdyn.check.checks import JointMap, urdf_model
 from urdf_paths import snapped_copy  # noqa: F401 - the one copy, for the sweep and the URDF tests
 
 

@@ -1,4 +1,4 @@
-"""Approximate closed forms (symdyn.simplify, step 7): every entry within its certified bound of the
+"""Approximate closed forms (symdyn.closed_forms.simplify, step 7): every entry within its certified bound of the
 exact term on random states within the joint limits, the bound not vacuous, the terms fewer."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import pytest
 import sympy as sp
 
 import symdyn
-from symdyn.simplify import closed_forms, round_up
+from symdyn.closed_forms.simplify import closed_forms, round_up
 
 TERMS = ("mass_matrix", "coriolis_vector", "gravity_vector", "friction")
 ARMS = ("puma560", "puma560_mdh", "ur5", "stanford")  # the bundled 6-joint arms
@@ -119,9 +119,9 @@ def test_approximate_model_as_generated_code(tmp_path):
 
     from codegen_helpers import COMPILERS, CLibrary, compile_shared
 
-    from symdyn.approximation import approximate
+    from symdyn.closed_forms.approximation import approximate
     from symdyn.export.manifest import manifest
-    from symdyn.pipeline import generate_files
+    from symdyn.export.pipeline import generate_files
 
     if not COMPILERS:
         pytest.skip("no C compiler")

@@ -18,8 +18,9 @@ import pytest
 
 import symdyn
 from cli_helpers import run_symdyn, snapshot, symdyn_command, symdyn_env
-from symdyn import cli, pipeline
-from symdyn.terms import TERMS
+from symdyn.commands import cli
+from symdyn.export import pipeline
+from symdyn.dynamics.terms import TERMS
 from urdf_fixtures import EMPTY, GRIPPER, MASSLESS, WRIST
 from urdf_paths import robot_file
 
@@ -192,13 +193,13 @@ def test_debug_shows_the_traceback(workdir):
 
 
 def test_internal_error_exits_1_with_a_hint(monkeypatch, capsys, tmp_path):
-    import symdyn.terms
+    import symdyn.dynamics.terms
 
     def broken(*args, **kwargs):
         raise RuntimeError("the recursion\nbroke")
 
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(symdyn.terms, "derive", broken)
+    monkeypatch.setattr(symdyn.dynamics.terms, "derive", broken)
     assert cli.main(["generate", "planar2r", "--out", "out"]) == 1
     err = capsys.readouterr().err
     assert err.splitlines() == [
@@ -385,14 +386,14 @@ def test_check_urdf_against_pinocchio_on_the_file(tmp_path, base):
 
 
 def test_check_failure_exits_3(monkeypatch, capsys):
-    import symdyn.check
+    import symdyn.check.checks
 
-    real = symdyn.check.run_checks
+    real = symdyn.check.checks.run_checks
 
     def failing(*args, **kwargs):
-        return real(*args, **kwargs) + [symdyn.check.Result("made to fail", False, "by the test")]
+        return real(*args, **kwargs) + [symdyn.check.checks.Result("made to fail", False, "by the test")]
 
-    monkeypatch.setattr(symdyn.check, "run_checks", failing)
+    monkeypatch.setattr(symdyn.check.checks, "run_checks", failing)
     assert cli.main(["check", "planar2r", "--samples", "3", "--quiet"]) == 3  # not 1, an internal error
     # --quiet: the failures only
     assert capsys.readouterr().out.split() == ["FAIL", "made", "to", "fail", "by", "the", "test"]
@@ -733,7 +734,7 @@ def test_show_terms_tolerance(tmp_path):
 # -- a newcomer's command line -----------------------------------------------------------------------
 
 def test_the_default_source_is_said_unless_quiet(capsys):
-    from symdyn.cli import main
+    from symdyn.commands.cli import main
 
     assert main(["show"]) == 0
     assert "no SOURCE given: using the bundled puma560 (see `symdyn list`)" in capsys.readouterr().err
@@ -742,14 +743,14 @@ def test_the_default_source_is_said_unless_quiet(capsys):
 
 
 def test_an_unknown_option_gets_did_you_mean(capsys):
-    from symdyn.cli import main
+    from symdyn.commands.cli import main
 
     assert main(["generate", "planar2r", "--taget", "c"]) == 2
     assert capsys.readouterr().err.strip() == "symdyn generate: unrecognized arguments: --taget c; did you mean --target?"
 
 
 def test_o_is_short_for_out(tmp_path):
-    from symdyn.cli import main
+    from symdyn.commands.cli import main
 
     assert main(["generate", "planar2r", "--target", "numpy", "-o", str(tmp_path / "p2"), "--quiet"]) == 0
     assert (tmp_path / "p2" / "planar2r_dynamics.py").exists()

@@ -10,9 +10,9 @@ import pytest
 import sympy as sp
 
 import symdyn
-from symdyn import spatial
+from symdyn.model.robot import spatial
 from symdyn.algorithms.configuration_space import pairs
-from symdyn.model import Link, Robot
+from symdyn.model.robot import Link, Robot
 
 
 def tree() -> Robot:

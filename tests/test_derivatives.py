@@ -15,7 +15,7 @@ from codegen_helpers import COMPILERS, derived
 from pinocchio_urdf import reduced_pinocchio, relative_error
 from symdyn.algorithms.derivatives import cost, inverse_dynamics_jacobian
 from symdyn.io import read_urdf
-from symdyn.terms import Derivation
+from symdyn.dynamics.terms import Derivation
 from urdf_fixtures import GRIPPER
 from urdf_paths import robot_file
 
@@ -165,7 +165,7 @@ def test_both_modes_give_the_same_program_in_every_process():
     import sys
 
     script = ("import symdyn\nfrom symdyn.algorithms.derivatives import inverse_dynamics_jacobian\n"
-              "from symdyn.terms import Derivation\nr = symdyn.load('puma560')\nd = symdyn.derive(r, ['inverse_dynamics'])\n"
+              "from symdyn.dynamics.terms import Derivation\nr = symdyn.load('puma560')\nd = symdyn.derive(r, ['inverse_dynamics'])\n"
               "D = Derivation(r, programs={'inverse_dynamics': d.tau})\n"
               "print([repr((J.assignments, J.outputs)) for J in (inverse_dynamics_jacobian(D, m) for m in ('forward', 'reverse'))])\n")
     outputs = set()

@@ -10,9 +10,9 @@ import pytest
 import sympy as sp
 
 import symdyn
-from symdyn.builders import DH, from_dh
+from symdyn.model.builders import DH, from_dh
 from symdyn.io import load_source, parse_description, parse_expression, read_description
-from symdyn.model import ModelError
+from symdyn.model.robot import ModelError
 
 from cli_helpers import run_symdyn
 from conftest import evaluate

@@ -11,7 +11,7 @@ import symdyn
 from casadi_pinocchio_helpers import ur5_like
 from conftest import random_chain
 from symdyn.io import read_urdf
-from symdyn.oracles import to_pinocchio
+from symdyn.check.oracles import to_pinocchio
 from pinocchio_urdf import reduced_pinocchio
 from urdf_paths import robot_file
 

@@ -23,7 +23,7 @@ pytestmark = pytest.mark.skipif(not COMPILERS, reason="no C compiler")
 
 def inputs_of(name: str) -> tuple[str, ...]:
     """The arguments of exported function `name` before p (f_tip where it takes one)."""
-    term = symdyn.registry.term(name)
+    term = symdyn.dynamics.registry.term(name)
     return term.inputs + (("f_tip",) if term.tip else ())
 
 
@@ -313,7 +313,7 @@ def test_constants_print_as_c99_doubles():
     """Rationals and irrational constants become the nearest double (no 1/3, no M_SQRT2, no M_PI),
     integer powers become products, sign becomes the helper."""
     from symdyn.export.printing import code
-    from symdyn.program import Program
+    from symdyn.programs.program import Program
 
     x = sp.Symbol("x", real=True)
     y = sp.Symbol("y", real=True)

@@ -16,7 +16,7 @@ import sympy as sp
 
 import symdyn
 from casadi_pinocchio_helpers import PinocchioOracle, ur5_like
-from symdyn import spatial
+from symdyn.model.robot import spatial
 from symdyn.export import casadi_export
 from symdyn.export.casadi_export import (
     FUNCTIONS,
@@ -28,8 +28,8 @@ from symdyn.export.casadi_export import (
     user_programs,
 )
 from symdyn.export.manifest import model_hash
-from symdyn.model import Link, Robot
-from symdyn.program import Program
+from symdyn.model.robot import Link, Robot
+from symdyn.programs.program import Program
 
 ROOT = Path(__file__).resolve().parent.parent
 

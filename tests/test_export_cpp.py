@@ -18,7 +18,7 @@ import symdyn
 from codegen_helpers import (CXX_COMPILERS, CXX_STRICT, CLibrary, assert_close, compile_shared, derived, eigen_include,
                              states, write)
 from conftest import random_chain
-from symdyn import registry
+from symdyn.dynamics import registry
 from symdyn.export import c, context, cpp
 from symdyn.export.casadi_export import to_casadi
 from test_export_c import bad_robot, call
@@ -273,7 +273,7 @@ def test_namespace_keeps_off_reserved_words():
 
 def test_printer_calls_unqualified_functions_and_the_sign_helper():
     from symdyn.export.printing import code
-    from symdyn.program import Program
+    from symdyn.programs.program import Program
 
     x, y = sp.symbols("x y", real=True)
     program = Program("f", (("q", (x,)),), ((y, sp.sin(x) + sp.Abs(x)),), sp.ImmutableMatrix([[sp.sign(x) * y**-2], [sp.sqrt(y)]]))
@@ -286,7 +286,7 @@ def test_printer_calls_unqualified_functions_and_the_sign_helper():
 @pytest.mark.parametrize("robot", symdyn.robots.NAMES)
 def test_generated_headers_equal_the_generated_c(robot, tmp_path):
     """generated/<robot>/: the checked-in C++ header against the checked-in C, on random states."""
-    from symdyn.pipeline import generated_dir
+    from symdyn.export.pipeline import generated_dir
 
     folder = generated_dir() / robot
     files = {p.name: p.read_text() for p in folder.iterdir() if p.suffix in (".h", ".c", ".hpp")}

@@ -16,7 +16,7 @@ from symdyn.export import latex
 from symdyn.export import pdf
 from symdyn.export.latex import Typesetter, escape, export, latex_name
 from symdyn.export.pdf import LatexError, compile_pdf
-from symdyn.simplify import closed_forms
+from symdyn.closed_forms.simplify import closed_forms
 
 TERMS = ("mass_matrix", "coriolis_vector", "gravity_vector", "friction")
 BUNDLED = [pytest.param(name, marks=pytest.mark.slow) if name in ("panda", "dual_puma560", "solo12") else name
@@ -399,9 +399,9 @@ def test_compile_pdf_lives_in_the_pdf_module():
 
 
 def test_tables_are_those_of_the_model(puma560):
-    """The report's tables are `symdyn.tables` rendered: every column header and the URDF-style
+    """The report's tables are `symdyn.closed_forms.tables` rendered: every column header and the URDF-style
     joint table's origin rpy."""
-    from symdyn import tables
+    from symdyn.closed_forms import tables
 
     text = export(puma560)["puma560_parameters.tex"]
     for table in tables.model_tables(puma560.robot):

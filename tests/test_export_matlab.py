@@ -15,7 +15,7 @@ import pytest
 
 import symdyn
 from codegen_helpers import assert_close, derived, load_module, write
-from symdyn import registry
+from symdyn.dynamics import registry
 from symdyn.export import context, matlab, numpy_code
 from test_export_c import bad_robot
 
@@ -163,7 +163,7 @@ def test_printer_is_elementwise():
     import sympy as sp
 
     from symdyn.export.printing import code
-    from symdyn.program import Program
+    from symdyn.programs.program import Program
 
     x, y = sp.symbols("x y", real=True)
     program = Program("f", (("q", (x, y)),), (), sp.ImmutableMatrix([[x**3 * y], [1 / (x * x)], [sp.sign(x) / y]]))
@@ -175,7 +175,7 @@ def test_printer_is_elementwise():
 @pytest.mark.parametrize("robot", symdyn.robots.NAMES)
 def test_generated_files_equal_the_generated_numpy_module(robot, tmp_path):
     """generated/<robot>/: the checked-in .m files in Octave against the checked-in NumPy module."""
-    from symdyn.pipeline import generated_dir
+    from symdyn.export.pipeline import generated_dir
 
     folder = generated_dir() / robot
     module = load_module({f"{robot}_dynamics.py": (folder / f"{robot}_dynamics.py").read_text()})

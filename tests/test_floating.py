@@ -18,7 +18,7 @@ from urdf_paths import robot_file
 
 import symdyn
 from symdyn.io import parse_description, parse_urdf, read_urdf
-from symdyn.model import ModelError, ModelWarning
+from symdyn.model.robot import ModelError, ModelWarning
 
 pin = pytest.importorskip("pinocchio")
 
@@ -161,9 +161,9 @@ def test_a_floating_biped_matches_pinocchio(tmp_path):
 
 
 def test_to_pinocchio_builds_a_free_flyer_root_that_matches_the_urdf_model(tmp_path):
-    """symdyn.oracles.to_pinocchio of a floating robot (what bench/bench_c.py hands to its C++
+    """symdyn.check.oracles.to_pinocchio of a floating robot (what bench/bench_c.py hands to its C++
     harness): a JointModelFreeFlyer root, armature of size nv, and the URDF model's rnea and crba."""
-    from symdyn.oracles import to_pinocchio
+    from symdyn.check.oracles import to_pinocchio
 
     path, robot = biped(tmp_path)
     ours, (model, data) = to_pinocchio(robot, armature=True), pinocchio_free_flyer(path)
@@ -299,8 +299,8 @@ def test_a_free_flyer_derives_its_default_set_and_the_rest_on_request(tmp_path):
     derived all the same."""
     _, robot = biped(tmp_path)
     dynamics = symdyn.derive(robot)
-    assert tuple(dynamics.programs) == symdyn.registry.FLOATING_TERMS
-    assert dynamics.exports == symdyn.registry.FLOATING_FUNCTIONS
+    assert tuple(dynamics.programs) == symdyn.dynamics.registry.FLOATING_TERMS
+    assert dynamics.exports == symdyn.dynamics.registry.FLOATING_FUNCTIONS
     assert "coriolis_b" not in dynamics.exports and "mass_matrix" in dynamics.exports
     assert "forward_dynamics" in dynamics.exports and "centroidal_momentum_matrix" in dynamics.exports
     asked = symdyn.derive(robot, ["centrifugal_c"])
@@ -326,7 +326,7 @@ def test_the_derivatives_of_a_floating_biped_match_pinocchio(tmp_path):
             assert relative_error(dtau, np.hstack(pin.computeRNEADerivatives(model, data, q, v, a)[:2])) < 1e-10
             dqdd = module.forward_dynamics_derivatives(q, v, tau)
             assert relative_error(dqdd, np.hstack(pin.computeABADerivatives(model, data, q, v, tau))) < 1e-10
-    from symdyn.differentiation import jacobian_program
+    from symdyn.programs.differentiation import jacobian_program
 
     in_q = jacobian_program(dynamics.tau, list(dynamics.q) + list(dynamics.qd), "forward", "d", "")
     assert in_q.shape == (n, robot.nq + n)
@@ -381,7 +381,7 @@ def test_a_floating_biped_simulates_on_se3_as_rk4_on_pinocchios_aba_and_integrat
     """RK4 with every stage's q advanced by q (+) dv: equal to the same scheme on pin.aba and
     pin.integrate to 1e-12; the quaternion stays unit, the energy of the falling, passive biped
     constant; CVODES agrees; a Euclidean update of the quaternion would not."""
-    from symdyn.simulation import integrate, simulate
+    from symdyn.simulation.integration import integrate, simulate
 
     (tmp_path / "biped.urdf").write_text(BIPED)
     robot = read_urdf(str(tmp_path / "biped.urdf"), all_joints=True, floating=True)
@@ -419,7 +419,7 @@ def test_a_floating_biped_simulates_on_se3_as_rk4_on_pinocchios_aba_and_integrat
 def test_symbolic_parameters_on_a_floating_base():
     """--symbolic-inertia and --symbolic-lengths on a floating base (the free body is link 1): the
     model stays floating and tau = M qdd + V + G + F holds on random parameter values."""
-    from symdyn.builders import symbolic_lengths
+    from symdyn.model.builders import symbolic_lengths
 
     robot = symbolic_lengths(symdyn.load("planar2r", floating=True).with_symbolic_inertia())
     assert robot.floating and {"l1", "MX1", "ZZ1", "m3"} <= {s.name for s in robot.parameters()}
@@ -637,7 +637,7 @@ def test_every_target_writes_the_floating_terms(tmp_path):
     from codegen_helpers import CXX_COMPILERS, CXX_STRICT, eigen_include
     from symdyn.algorithms.configuration_space import pairs
     from symdyn.export import cpp
-    from symdyn.pipeline import generate_files
+    from symdyn.export.pipeline import generate_files
 
     path, robot = biped(tmp_path)
     terms = NEW_FLOATING_TERMS + ("coriolis_b", "centrifugal_c", "inverse_dynamics_derivatives", "forward_dynamics_derivatives")

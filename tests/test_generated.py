@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from symdyn.pipeline import bundled_files, generated_dir
+from symdyn.export.pipeline import bundled_files, generated_dir
 from symdyn.robots import NAMES
 
 SLOW = ("panda", "dual_puma560", "solo12", "ur5", "stanford", "puma560_mdh", "puma560")  # the default run keeps planar2r and mr3link
@@ -18,7 +18,7 @@ def _compare(name: str) -> None:
     folder = generated_dir() / name
     expected = bundled_files(name)
     on_disk = {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()} if folder.is_dir() else {}
-    hint = "regenerate with: python -m symdyn.pipeline"
+    hint = "regenerate with: python -m symdyn.export.pipeline"
     if "manifest.json" in on_disk:
         recorded = json.loads(on_disk["manifest.json"])
         installed = json.loads(expected["manifest.json"])
@@ -54,3 +54,20 @@ def test_ci_pins_the_versions_generated_was_made_with():
                 if "==" in line)
     recorded = json.loads((generated_dir() / "puma560" / "manifest.json").read_text())
     assert pins == {"sympy": recorded["sympy"], "casadi": recorded["casadi"]}
+
+
+CEILING = generated_dir().parent / "tests" / "data" / "operations.json"  # the counts before the program IR
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_operation_counts_never_exceed_the_recorded_ceiling(name):
+    """Every function of every bundled robot costs at most the operations recorded in
+    tests/data/operations.json (mul + add, and function calls, each): a rewrite of the programs may
+    make generated/ cheaper, never dearer. The manifests are checked against the pipeline above."""
+    ceiling = json.loads(CEILING.read_text())[name]
+    counts = json.loads((generated_dir() / name / "manifest.json").read_text())["operations"]
+    assert set(ceiling) <= set(counts), f"{name}: functions gone: {sorted(set(ceiling) - set(counts))}"
+    dearer = [f"{f}: {c['mul'] + c['add']} mul+add, {c['fn']} fn (recorded {ceiling[f]['mul'] + ceiling[f]['add']}, "
+              f"{ceiling[f]['fn']})" for f, c in counts.items()
+              if f in ceiling and c["mul"] + c["add"] > ceiling[f]["mul"] + ceiling[f]["add"] or c["fn"] > ceiling[f]["fn"]]
+    assert not dearer, f"{name}: " + "; ".join(dearer)

@@ -11,23 +11,12 @@ import numpy as np
 import pytest
 from urdf_paths import robot_file
 
-from symdyn.identification import (
-    MIN_SAMPLES,
-    STANDARD_PARAMETERS,
-    Samples,
-    base_columns,
-    estimate_derivatives,
-    fourier_trajectory,
-    identify,
-    least_squares,
-    physical_fit,
-    pseudo_inertia,
-    random_fourier_coefficients,
-    read_samples,
-    stack,
-    standard_names,
-)
-from symdyn.model import ModelError
+from symdyn.identification.samples import MIN_SAMPLES, Samples, estimate_derivatives, read_samples
+from symdyn.identification.physical import STANDARD_PARAMETERS, physical_fit, pseudo_inertia, standard_names
+from symdyn.identification.least_squares import base_columns, identify, stack
+from symdyn.identification.excitation import fourier_trajectory, random_fourier_coefficients
+from symdyn.identification import least_squares
+from symdyn.model.robot import ModelError
 
 pin = pytest.importorskip("pinocchio")
 

@@ -11,8 +11,10 @@ import pytest
 from cli_helpers import run_symdyn, snapshot
 
 import symdyn
-from symdyn import cli
-from symdyn.identification import STANDARD_PARAMETERS, Samples, fourier_trajectory, random_fourier_coefficients
+from symdyn.commands import cli
+from symdyn.identification.physical import STANDARD_PARAMETERS
+from symdyn.identification.samples import Samples
+from symdyn.identification.excitation import fourier_trajectory, random_fourier_coefficients
 
 PARAMETERS_PER_JOINT = len(STANDARD_PARAMETERS) + 4  # and Ia, Fv, Fc, Fo
 COLUMNS = ["t", *(f"{p}{j}" for p in ("q", "qd", "qdd", "tau") for j in range(1, 7))]  # of the PUMA's CSV
@@ -236,7 +238,7 @@ def test_a_floating_biped_is_identified_from_pinocchios_torques_and_tip_wrenches
     import dataclasses
 
     from symdyn.io import read_urdf
-    from symdyn.model_identification import regressors
+    from symdyn.identification.model import regressors
 
     path, samples = floating_biped_samples(tmp_path)
     reg = regressors(read_urdf(path, floating=True, all_joints=True, tips=FEET))
@@ -267,7 +269,7 @@ def test_the_base_rows_alone_identify_every_base_parameter_but_the_drives(tmp_pa
     import dataclasses
 
     from symdyn.io import read_urdf
-    from symdyn.model_identification import regressors
+    from symdyn.identification.model import regressors
 
     path, samples = floating_biped_samples(tmp_path, count=200)
     reg = regressors(read_urdf(path, floating=True, all_joints=True, tips=FEET))
@@ -333,7 +335,7 @@ def test_a_wrist_wrench_on_a_fixed_arm_and_a_symbolic_tool_offset():
     wrench does, so with a tool at a symbolic distance d the same samples are refused."""
     import sympy as sp
 
-    from symdyn.model_identification import regressors
+    from symdyn.identification.model import regressors
 
     robot = symdyn.load("ur5")
     module = symdyn.derive(robot, ["tau"]).numpy()
@@ -359,7 +361,7 @@ def test_solo12_from_its_urdf_with_four_feet_wrenches(tmp_path):
     from test_floating import SOLO
     from urdf_paths import robot_file
 
-    from symdyn.model_identification import regressors
+    from symdyn.identification.model import regressors
 
     robot = symdyn.load("solo12")
     model = pin.buildModelFromUrdf(str(robot_file(SOLO)), pin.JointModelFreeFlyer())

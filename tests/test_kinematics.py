@@ -12,11 +12,11 @@ import sympy as sp
 import symdyn
 from casadi_pinocchio_helpers import PinocchioOracle, ur5_like
 from conftest import evaluate, random_chain, random_screw_model
-from symdyn import spatial
+from symdyn.model.robot import spatial
 from symdyn.algorithms import rnea
-from symdyn.kinematics import JointTransforms
-from symdyn.model import Link, Robot
-from symdyn.simplify import closed_forms
+from symdyn.algorithms.kinematics import JointTransforms
+from symdyn.model.robot import Link, Robot
+from symdyn.closed_forms.simplify import closed_forms
 
 KINEMATICS = ("forward_kinematics", "link_poses", "jacobian", "tool_jacobian", "jacobian_dot_qd")
 TASK = ("mass_matrix", "jacobian", "jacobian_dot_qd", "coriolis_vector", "gravity_vector", "tip_wrench")

@@ -10,13 +10,13 @@ import pytest
 import sympy as sp
 
 import symdyn
-from symdyn import joints, parameters
-from symdyn.builders import symbolic_lengths
+from symdyn.model.robot import joints, parameters
+from symdyn.model.builders import symbolic_lengths
 from symdyn.export.latex import latex_name
 from symdyn.export.manifest import canonical_text, model_hash
-from symdyn.inertia import add_moved, parallel_axis
-from symdyn.kinematics import JointTransforms
-from symdyn.model import Frame, Link, ModelError
+from symdyn.model.inertia import add_moved, parallel_axis
+from symdyn.algorithms.kinematics import JointTransforms
+from symdyn.model.robot import Frame, Link, ModelError
 
 from conftest import random_chain
 
@@ -137,6 +137,6 @@ def test_the_modules_import_no_cycle():
 
     assert [name for name in sorted(graph) if reaches(name, name, set())] == []
     below = set()
-    reaches("symdyn.model", None, below)  # everything the description imports, transitively
-    assert below <= {"symdyn.joints", "symdyn.parameters", "symdyn.inertia", "symdyn.spatial", "symdyn.program"}, below
-    assert not hasattr(symdyn.model, "_symbolic_lengths")  # no hook that the builders install
+    reaches("symdyn.model.robot", None, below)  # everything the description imports, transitively
+    assert below <= {"symdyn.model.joints", "symdyn.model.parameters", "symdyn.model.inertia", "symdyn.model.spatial", "symdyn.programs.program"}, below
+    assert not hasattr(symdyn.model.robot, "_symbolic_lengths")  # no hook that the builders install

@@ -10,8 +10,8 @@ from hypothesis import strategies as st
 
 import symdyn
 from symdyn.algorithms import crba, rnea
-from symdyn.kinematics import JointTransforms
-from symdyn.oracles import pinocchio_terms, to_pinocchio
+from symdyn.algorithms.kinematics import JointTransforms
+from symdyn.check.oracles import pinocchio_terms, to_pinocchio
 
 from conftest import evaluate, random_chain, random_screw_model
 
@@ -235,7 +235,7 @@ def test_asymmetric_coulomb_friction():
 ], ids=["dh-prismatic", "mdh-7-prismatic", "tree"])
 def test_composite_rigid_body_mass_matrix_equals_the_recursion_columns(robot):
     """Both ways to M (the shorter is exported) agree, on chains, prismatic joints and a tree."""
-    from symdyn.program import Recorder
+    from symdyn.programs.program import Recorder
 
     q, _, _ = robot.joint_symbols()
     record = Recorder("x", set(q))
@@ -272,7 +272,7 @@ def test_composite_inertias_turned_about_coordinate_axes_by_generic_angles_agree
     parts) against the recursion columns and Pinocchio's crba on the same URDF, to 1e-12."""
     pin = pytest.importorskip("pinocchio")
     from symdyn.io import parse_urdf
-    from symdyn.program import Recorder
+    from symdyn.programs.program import Recorder
     from urdf_fixtures import joint, link, robot_xml
 
     xml = robot_xml(
@@ -305,7 +305,7 @@ def test_composite_inertias_turned_about_coordinate_axes_by_generic_angles_agree
 def test_scaled_copies_fold_into_readers_only_when_that_saves_operations():
     """x0 = -2 a read only by numbers times it folds (0.5 x0 + b -> -1.0 a + b); x2 = 3 a, read by a
     product with b and c twice, stays (folding would add a multiplication per reader)."""
-    from symdyn.program import Program
+    from symdyn.programs.program import Program
 
     a, b, c = sp.symbols("a b c", real=True)
     x0, x1, x2, x3, x4 = sp.symbols("x0:5", real=True)

@@ -12,7 +12,7 @@ import symdyn
 from casadi_pinocchio_helpers import pinocchio_regressor
 from codegen_helpers import load_module
 from pinocchio_urdf import reduced_pinocchio
-from symdyn.builders import DH
+from symdyn.model.builders import DH
 from symdyn.export import numpy_code
 from symdyn.io import read_urdf
 from urdf_paths import robot_file
@@ -146,7 +146,7 @@ def test_planar_two_link_base_parameters_are_the_textbook_ones():
 
 def test_closed_forms_in_base_parameters_are_the_textbook_two_link_arm():
     """M of the two-link arm in beta: M11 = ZZ1R + ZZ2 + 2 l1 (MX2 c2 - MY2 s2), ..."""
-    from symdyn.simplify import closed_forms
+    from symdyn.closed_forms.simplify import closed_forms
 
     dynamics = symdyn.derive(two_link((0, -9.81, 0)), ["mass_matrix", "gravity_vector"], parameters="base")
     M = closed_forms(dynamics)["mass_matrix"].entries

@@ -132,7 +132,7 @@ def _panda_link7_inertia(pin):
 
 
 def test_symbolic_lengths_keep_the_tool_offset():
-    from symdyn.builders import DH, from_dh
+    from symdyn.model.builders import DH, from_dh
 
     tool = sp.Matrix([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, sp.Rational(1, 5)], [0, 0, 0, 1]])
     rows = [DH(a=0.3, alpha=0, mass=1, com=(0.1, 0, 0), inertia=(0.01, 0.01, 0.01, 0, 0, 0)),

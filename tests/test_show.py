@@ -1,4 +1,4 @@
-"""`symdyn show` and the LaTeX report print the same tables (`symdyn.tables`)."""
+"""`symdyn show` and the LaTeX report print the same tables (`symdyn.closed_forms.tables`)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import pytest
 import sympy as sp
 
 import symdyn
-from symdyn import tables
-from symdyn.show import model_table, table_text
+from symdyn.closed_forms import tables
+from symdyn.closed_forms.show import model_table, table_text
 
 
 def test_one_row_model_for_text_and_tex():
@@ -45,7 +45,7 @@ def parse_text(text: str, symbols) -> sp.Expr:
 @pytest.mark.parametrize("name", ["planar2r", "puma560", "stanford"])
 def test_terms_text_reads_back_to_the_programs(name):
     """`show --terms` with 17 digits, parsed back, is the programs on random states."""
-    from symdyn.show import terms_text
+    from symdyn.closed_forms.show import terms_text
 
     terms = ("mass_matrix", "coriolis_vector", "gravity_vector", "friction", "forward_kinematics")
     dynamics = symdyn.derive(symdyn.load(name), terms)
@@ -58,7 +58,7 @@ def test_terms_text_reads_back_to_the_programs(name):
     rng = np.random.default_rng(3)
     checked = 0
     for term in terms:
-        letter = symdyn.registry.term(term).letter
+        letter = symdyn.dynamics.registry.term(term).letter
         program = dynamics.programs[term]
         evaluate = program.evaluator()
         cols = program.shape[1]

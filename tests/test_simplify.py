@@ -1,4 +1,4 @@
-"""Closed forms (symdyn.simplify): equal to the programs they come from, short, in textbook shape."""
+"""Closed forms (symdyn.closed_forms.simplify): equal to the programs they come from, short, in textbook shape."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import sympy as sp
 from conftest import random_chain
 
 import symdyn
-from symdyn.program import Program
-from symdyn.simplify import closed_form, closed_forms, parallel_runs
+from symdyn.programs.program import Program
+from symdyn.closed_forms.simplify import closed_form, closed_forms, parallel_runs
 
 TERMS = ("mass_matrix", "coriolis_vector", "gravity_vector", "friction", "tip_wrench")
 
@@ -141,7 +141,7 @@ def test_a_budget_stops_the_expansion_early():
     the same form as without one; the nested layout keeps today's operation-minimising form."""
     import pytest
 
-    from symdyn.simplify import TooLong
+    from symdyn.closed_forms.simplify import TooLong
 
     dynamics = symdyn.derive(symdyn.load("puma560"), terms=TERMS[:4])
     free = closed_forms(dynamics, TERMS[:4])

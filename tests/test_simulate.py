@@ -1,4 +1,4 @@
-"""`symdyn simulate` and `symdyn.simulation`: energy conservation of a passive frictionless arm,
+"""`symdyn simulate` and `symdyn.simulation.integration`: energy conservation of a passive frictionless arm,
 agreement with a fine-step integration of Pinocchio's aba, a damped arm coming to rest, CVODES
 against RK4, and the command's output and bad input."""
 
@@ -11,8 +11,8 @@ import sympy as sp
 import symdyn
 from cli_helpers import run_symdyn, snapshot
 from conftest import random_chain
-from symdyn.builders import DH
-from symdyn.simulation import simulate
+from symdyn.model.builders import DH
+from symdyn.simulation.integration import simulate
 
 DURATION = 2.0
 
@@ -54,7 +54,7 @@ def check_passive_arm(robot, model, q0, state_dt=None, reference_dt=2.5e-4):
 
 
 def test_passive_three_link_arm_conserves_energy_and_matches_pinocchio():
-    from symdyn.oracles import to_pinocchio
+    from symdyn.check.oracles import to_pinocchio
 
     robot = random_chain(11, 3)
     check_passive_arm(robot, to_pinocchio(robot), [0.4, -0.8, 1.0])
@@ -62,7 +62,7 @@ def test_passive_three_link_arm_conserves_energy_and_matches_pinocchio():
 
 @pytest.mark.slow
 def test_passive_ur5_conserves_energy_and_matches_pinocchio():
-    from symdyn.oracles import to_pinocchio
+    from symdyn.check.oracles import to_pinocchio
 
     robot = symdyn.load("ur5")
     check_passive_arm(robot, to_pinocchio(robot), [0.3, -1.0, 0.5, 0.2, 0.1, 0.0])

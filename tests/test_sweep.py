@@ -41,7 +41,7 @@ import pytest
 
 from cli_helpers import run_symdyn
 from symdyn.io import read_urdf
-from symdyn.model import ModelWarning
+from symdyn.model.robot import ModelWarning
 from pinocchio_urdf import pinocchio_terms, relative_error, snapped_copy
 from urdf_paths import find_robots_dir
 

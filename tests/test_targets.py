@@ -9,7 +9,9 @@ import pytest
 
 import symdyn
 from cli_helpers import symdyn_env
-from symdyn import cli, commands, pipeline
+from symdyn.commands import cli
+from symdyn import commands
+from symdyn.export import pipeline
 from symdyn.export import targets
 from symdyn.export.templating import template_dir
 
@@ -37,7 +39,7 @@ def test_unknown_target():
 
 
 def test_the_registry_and_the_parser_import_no_exporter():
-    code = ("import sys, symdyn.export.targets, symdyn.cli; symdyn.cli.build_parser(); "
+    code = ("import sys, symdyn.export.targets, symdyn.commands.cli; symdyn.commands.cli.build_parser(); "
             "print(*sorted(m for m in sys.modules if m.split('.')[0] == 'casadi' or m.startswith('symdyn.export.')))")
     out = subprocess.run([sys.executable, "-c", code], env=symdyn_env(), capture_output=True, text=True, check=True)
     loaded = set(out.stdout.split())

@@ -17,7 +17,7 @@ import pytest
 import symdyn
 from cli_helpers import REPO, run_symdyn, snapshot
 from codegen_helpers import COMPILERS, STRICT, derived
-from symdyn import pipeline
+from symdyn.export import pipeline
 from symdyn.export import c, cpp, matlab, numpy_code, targets, user
 from symdyn.export.templating import folder_hash, template_dir
 
@@ -246,7 +246,7 @@ def test_the_worked_example_follows_the_registry(tmp_path):
     dynamics = derived("ur5_like")
     files = pipeline.generate_files(dynamics, ["c", "fixed"], "ur5_like", templates=tmp_path / "my_templates")
     header = files["ur5_like_fixed.h"].decode()
-    for term in symdyn.registry.FUNCTIONS:
+    for term in symdyn.dynamics.registry.FUNCTIONS:
         assert f"static inline void ur5_like_fixed_{term}(ur5_like_fixed *s)" in header
     assert "double p[" not in header
     if shutil.which("gcc"):

@@ -12,7 +12,7 @@ import sympy as sp
 import symdyn
 from symdyn.algorithms import forward_dynamics as fd
 from symdyn.io import parse_urdf, read_urdf
-from symdyn.model import ModelError, ModelWarning
+from symdyn.model.robot import ModelError, ModelWarning
 
 from cli_helpers import run_symdyn
 from conftest import evaluate
@@ -298,8 +298,8 @@ def test_standard_dh_and_screw_trees_place_each_branch_on_its_parent():
     the hand-chained ^0T_parent Rz(q) Tz(d) Tx(a) Rx(alpha)), and Pinocchio on the same description
     (depth-first order). Screw axes: the modified-DH tree written as home poses M_{p,i} of the
     centre-of-mass frames and space screws has the same M and tau."""
-    from symdyn import spatial
-    from symdyn.oracles import pinocchio_terms, to_pinocchio
+    from symdyn.model.robot import spatial
+    from symdyn.check.oracles import pinocchio_terms, to_pinocchio
 
     robot = symdyn.io.parse_description(y_tree("dh"), filename="ytree.toml")
     poses = symdyn.derive(robot, ["link_poses"])["link_poses"]
@@ -340,7 +340,7 @@ def test_standard_dh_and_screw_trees_place_each_branch_on_its_parent():
 
 
 def test_the_bundled_dual_arm_is_a_tree_that_agrees_with_pinocchio():
-    from symdyn.oracles import pinocchio_terms, to_pinocchio
+    from symdyn.check.oracles import pinocchio_terms, to_pinocchio
 
     robot = symdyn.load("dual_puma560")
     assert robot.parents == (-1, 0, 1, 2, 3, 4, -1, 6, 7, 8, 9, 10) and robot.tool_index == 5
@@ -363,7 +363,7 @@ DUAL_TIPS = ["tool", "right_tool"]
 
 def dual_arm_tips():
     """The bundled dual arm derived for its tip terms, and Pinocchio's model of it (its frames)."""
-    from symdyn.oracles import to_pinocchio
+    from symdyn.check.oracles import to_pinocchio
 
     robot = symdyn.load("dual_puma560")
     return robot, symdyn.derive(robot, ["tau", "F", "tip_jacobians", "tip_poses"]), to_pinocchio(robot, armature=True)
@@ -456,7 +456,7 @@ def test_a_chain_has_one_tip_whose_terms_are_the_tools():
 
     robot = symdyn.load("planar2r")
     d = symdyn.derive(robot, ["tip_wrench", "tip_jacobians", "tip_poses", "tool_jacobian", "forward_kinematics"])
-    assert len(robot.tips) == 1 and len(d.f_tip) == 6 and d["tip_wrench"].doc == symdyn.registry.term("tip_wrench").description
+    assert len(robot.tips) == 1 and len(d.f_tip) == 6 and d["tip_wrench"].doc == symdyn.dynamics.registry.term("tip_wrench").description
     for tip, tool in (("tip_jacobians", "tool_jacobian"), ("tip_poses", "forward_kinematics")):
         assert d[tip].shape == d[tool].shape and d[tip].assignments == d[tool].assignments
         assert d[tip].outputs == d[tool].outputs
@@ -467,7 +467,7 @@ def test_a_chain_has_one_tip_whose_terms_are_the_tools():
 def test_a_named_frame_on_a_chain_is_a_tip_in_both_recursions():
     """A frame added to a chain takes its own wrench: Craig's recursion and Modern Robotics' give
     the same sum_k J_k^T f_k, which the tip Jacobians give too."""
-    from symdyn import spatial
+    from symdyn.model.robot import spatial
 
     robot = symdyn.load("planar2r").with_frame("elbow", 0, spatial.trans(0.2, 0.1, 0) * spatial.transform(spatial.rot_z(0.4)))
     craig = symdyn.derive(robot, ["tip_wrench", "tip_jacobians"])

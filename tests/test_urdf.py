@@ -12,7 +12,7 @@ import sympy as sp
 
 import symdyn
 from symdyn.io import load_source, parse_urdf, read_urdf
-from symdyn.model import ModelError, ModelWarning
+from symdyn.model.robot import ModelError, ModelWarning
 
 from conftest import evaluate
 from pinocchio_urdf import relative_error, robot_terms, snapped_copy
@@ -155,7 +155,7 @@ def test_panda_needs_a_tip_and_merges_hand_and_fingers():
     assert robot.dof == 8 and len(robot.links) == 9
     assert [link.name for link in robot.links[-2:]] == ["panda_rightfinger", "panda_leftfinger"]
     assert robot.links[-2].parent == robot.links[-1].parent == 6
-    assert robot.mimic == (symdyn.model.Mimic(7, 8, 1, 0),)
+    assert robot.mimic == (symdyn.model.robot.Mimic(7, 8, 1, 0),)
     assert [link.joint_name for link in robot.coordinate_links][-1] == "panda_finger_joint1"
 
 
@@ -410,11 +410,11 @@ def test_a_joint_that_moves_no_inertia_leaves_forward_dynamics_out(tmp_path):
     d = symdyn.derive(robot)
     undefined = d.undefined()  # forward dynamics and the task-space terms need M^-1
     assert set(undefined) == {"forward_dynamics", "forward_dynamics_derivatives", "task_inertia", "task_bias"}
-    assert d.defined() == tuple(f for f in symdyn.registry.FUNCTIONS if f not in undefined)
+    assert d.defined() == tuple(f for f in symdyn.dynamics.registry.FUNCTIONS if f not in undefined)
     name = "forward_dynamics"
     message = str(undefined[name])
     assert message.startswith("joint 'wrist': moves no mass or inertia about its axis (it moves hand)")
-    with pytest.raises(symdyn.model.Undefined):
+    with pytest.raises(symdyn.model.robot.Undefined):
         d.program("forward_dynamics")
     from symdyn.export import c, casadi_export, manifest, numpy_code
 
@@ -433,8 +433,8 @@ def test_a_gripper_with_mimic_joints_agrees_with_pinocchios_mimic_model(tmp_path
     assert [link.joint_name for link in robot.links] == ["j1", "wrist", "sister_joint", "knuckle_joint", "finger_joint"]
     assert [link.joint_name for link in robot.coordinate_links] == ["j1", "wrist", "knuckle_joint"]
     assert robot.dof == 3 and robot.links[2].parent == robot.links[3].parent == 1
-    assert robot.mimic == (symdyn.model.Mimic(2, 3, -3, sp.Float(0.3)),
-                           symdyn.model.Mimic(4, 3, sp.Float(-1.5), sp.Float(0.2)))
+    assert robot.mimic == (symdyn.model.robot.Mimic(2, 3, -3, sp.Float(0.3)),
+                           symdyn.model.robot.Mimic(4, 3, sp.Float(-1.5), sp.Float(0.2)))
     d = agree_with_pinocchio(robot, path)
     # the constrained system's own identities: V = C qd, Mdot - 2C skew, forward dynamics inverts tau
     d = symdyn.derive(robot)
@@ -485,7 +485,7 @@ def test_a_mimic_joint_below_the_tip_is_refused_with_the_way_on():
     with pytest.raises(ModelError, match="joint 'j3': follows chain joint 'j2' .* hangs below the tip link 'hand'.*--tip"):
         parse_urdf(text, filename="bad.urdf", tip="hand")
     robot = parse_urdf(text, filename="good.urdf")  # the default tip is below it
-    assert robot.dof == 2 and robot.mimic == (symdyn.model.Mimic(2, 1),)
+    assert robot.dof == 2 and robot.mimic == (symdyn.model.robot.Mimic(2, 1),)
 
 
 BROKEN_MIMIC = robot_xml(*ARM, link("pad", 0.3, (1e-3, 2e-3, 2.5e-3, 0, 0, 0), xyz="0.02 0 0.01"), *TWO,
@@ -543,10 +543,10 @@ def test_a_floating_base_takes_mimic_joints_and_never_mimics():
     robot = parse_urdf(GRIPPER, filename="gripper.urdf", tip="fingertip", floating=True)
     fixed = parse_urdf(GRIPPER, filename="gripper.urdf", tip="fingertip")
     assert robot.floating and (robot.nq, robot.nv) == (fixed.dof + 7, fixed.dof + 6)
-    shifted = tuple(symdyn.model.Mimic(m.joint + 1, m.leader + 1, m.multiplier, m.offset) for m in fixed.mimic)
+    shifted = tuple(symdyn.model.robot.Mimic(m.joint + 1, m.leader + 1, m.multiplier, m.offset) for m in fixed.mimic)
     assert robot.mimic == shifted
     with pytest.raises(ModelError, match="a floating base can neither mimic nor be mimicked"):
-        robot.replace(mimic=(symdyn.model.Mimic(1, 0),))
+        robot.replace(mimic=(symdyn.model.robot.Mimic(1, 0),))
 
 
 def test_alex_psyonic_hands_loads_its_broken_mimic_joints_as_independent_ones():

@@ -4,7 +4,7 @@ Dombre 14.5; Gautier 1991).
 
 Two steps, the symbolic one first:
 
-1. The regrouping rules (`symdyn.inertia.regroup`, the same ones the recursion runs on): each
+1. The regrouping rules (`symdyn.model.inertia.regroup`, the same ones the recursion runs on): each
    revolute link hands the part of its body that its own joint cannot move (mass, first moment
    along the axis, one moment of inertia) to its parent through the constant joint placement, so
    every regrouped parameter is a linear expression of the standard ones with the geometry
@@ -28,8 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
-from .. import inertia
-from ..model import ModelError
+from ..model import inertia
+from ..model.robot import ModelError
 from .friction import drive
 from .regressor import DRIVE_SLOTS, INERTIAL_SLOTS, STANDARD_SLOTS, body_slots, layout, link_slots, slots_body
 
@@ -41,7 +41,7 @@ TOLERANCE = 1e-8  # a column is dependent when its residual is below this fracti
 def standard_symbols(robot) -> tuple[sp.Symbol, ...]:
     """pi: `XX1 .. m1, Ia1, Fv1, Fc1, Fo1, XX2, ...` (`link_slots` per link: a floating base's
     XX1 .. m1 have no drive after them)."""
-    from .. import parameters
+    from ..model import parameters
 
     out = []
     for j, link in enumerate(robot.links):
@@ -135,7 +135,7 @@ def _round(x: float) -> sp.Expr:
 
 def base_parameters(robot, regressor_program, *, samples: int | None = None, seed: int = 0) -> BaseParameters:
     """The base parameters of `robot`, from its regressor program (see the module docstring)."""
-    from .. import parameters
+    from ..model import parameters
 
     n = robot.nv  # the rows of Y: one per velocity coordinate (mimic joints follow theirs)
     pi = standard_symbols(robot)
@@ -199,7 +199,7 @@ def in_base_parameters(robot, base: BaseParameters) -> tuple[list, list, tuple]:
 
 def _geometry_symbols(robot) -> tuple[sp.Symbol, ...]:
     """The free symbols of the kinematics and gravity (not of the inertial or drive data)."""
-    from ..model import natural_sorted
+    from ..model.robot import natural_sorted
 
     symbols: set = set(robot.gravity.free_symbols) | set(robot.tool.free_symbols)
     for link in robot.links:
@@ -215,7 +215,7 @@ def base_regressor(d):
     Y = d.programs["regressor"]
     base = d.base if d.base is not None else base_parameters(d.robot, Y)
     program = Y.with_outputs(Y.outputs[:, list(base.columns)], name="base_regressor")
-    from ..program import Program
+    from ..programs.program import Program
 
     return Program(program.name, program.inputs, program.assignments, program.outputs, d.doc("base_regressor"),
                    {"base_parameters": base})

@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import sympy as sp
 
-from ..inertia import origin_inertias
-from ..program import named_vector
+from ..model.inertia import origin_inertias
+from ..programs.program import named_vector
 
 __all__ = ["centre_of_mass", "centroidal_momentum_matrix", "com_jacobian"]
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .. import spatial
+from ..model import spatial
 
 __all__ = ["coriolis_matrix"]
 

@@ -2,9 +2,9 @@
 Algorithms, 6.2; Walker & Orin's method 3), written in Craig's frames with 3D quantities.
 
 Each link's body is (m, MS, J): mass, first moment and inertia about its joint-frame origin (the
-regrouped parameters of `symdyn.inertia.origin_inertias`; M is linear in them). From the tip
+regrouped parameters of `symdyn.model.inertia.origin_inertias`; M is linear in them). From the tip
 inward, the composite body of link i is its own body plus its children's composites moved into
-frame i (`symdyn.inertia.add_moved`):
+frame i (`symdyn.model.inertia.add_moved`):
 
     m' = m,  h = R MS,  MS' = h + m P,  J' = R J R^T + m (P.P 1 - P P^T) + (2 P.h 1 - P h^T - h P^T)
 
@@ -20,9 +20,9 @@ from typing import Callable
 
 import sympy as sp
 
-from ..inertia import add_moved, origin_inertias
-from ..kinematics import JointTransforms
-from ..model import Robot
+from ..model.inertia import add_moved, origin_inertias
+from .kinematics import JointTransforms
+from ..model.robot import Robot
 
 __all__ = ["mass_matrix"]
 

@@ -1,5 +1,5 @@
 """Derivatives of the dynamics for MPC and trajectory optimisation, by automatic differentiation of
-the straight-line programs (`symdyn.differentiation`), never of inlined expressions:
+the straight-line programs (`symdyn.programs.differentiation`), never of inlined expressions:
 
     inverse_dynamics_derivatives(q, qd, qdd) = [dtau/dq  dtau/dqd]                 n x 2n
     forward_dynamics_derivatives(q, qd, tau) = [dqdd/dq  dqdd/dqd  dqdd/dtau]      n x 3n
@@ -30,10 +30,10 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .. import spatial
-from ..differentiation import MODES, jacobian_program
-from ..joints import quaternion_rotation
-from ..program import Merger, Program
+from ..model import spatial
+from ..programs.differentiation import MODES, jacobian_program
+from ..model.joints import quaternion_rotation
+from ..programs.program import Merger, Program
 from .forward_dynamics import factored_bias
 
 __all__ = ["inverse_dynamics_jacobian", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "cost",

@@ -9,7 +9,7 @@
   gravity in frame i is g_i = ^{i}_{p}R g_p and its height term h_i = g.p_i = h_p + g_p.P_i, so
   U = -sum_i (m_i h_i + g_i.MS_i).
 
-The kinetic energy uses the regrouped bodies (`symdyn.inertia.origin_inertias`): the part a
+The kinetic energy uses the regrouped bodies (`symdyn.model.inertia.origin_inertias`): the part a
 revolute joint cannot move lies on its axis with no inertia about it, so it keeps its kinetic and
 potential energy wherever it is attached. The first link's part, however, goes into the base, which
 shifts U by a constant: the potential energy therefore takes the links' own bodies (unless the
@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import sympy as sp
 
-from ..inertia import origin_inertias
-from ..program import named_vector
+from ..model.inertia import origin_inertias
+from ..programs.program import named_vector
 from .rnea import velocities
 
 __all__ = ["kinetic_energy", "potential_energy"]

@@ -8,7 +8,7 @@ root of that tree (`Robot.v_parents`; the floating-base factorization of RBDA 9.
 
 A pivot D_j that is exactly zero in the program (joint j moves no mass and no inertia about its
 axis, or moves exactly what an earlier joint moves) makes M(q) singular at every configuration:
-`ldl_solve` raises `ZeroPivot` and `forward_dynamics` turns it into `symdyn.model.Undefined`, naming
+`ldl_solve` raises `ZeroPivot` and `forward_dynamics` turns it into `symdyn.model.robot.Undefined`, naming
 the joint and the links it moves, so the exporters leave forward dynamics out. A pivot that is
 only numerically small at some configurations is divided by, as in every LDL^T factorization: the
 accelerations grow without bound near such configurations."""
@@ -20,8 +20,8 @@ from typing import Iterable, Sequence
 
 import sympy as sp
 
-from ..model import Robot, Undefined
-from ..program import Merger
+from ..model.robot import Robot, Undefined
+from ..programs.program import Merger
 
 __all__ = ["LDL", "LTDL", "ZeroPivot", "ldl_factor", "ldl_forward", "ldl_substitute", "ldl_solve", "ltdl_factor",
            "ltdl_substitute", "ltdl_solve", "tau_symbols", "factored_bias", "forward_dynamics", "singular_joint"]

@@ -1,5 +1,5 @@
 """Forward kinematics: the tool pose, every tip's (`Robot.tips`) and every joint frame's in the base
-frame, from the joint transforms of the recursion (`symdyn.kinematics.JointTransforms.pose`):
+frame, from the joint transforms of the recursion (`symdyn.algorithms.kinematics.JointTransforms.pose`):
 
     ^{0}T_i = ^{0}T_p X_tree_i Motion_i(q_i + offset_i),    ^{0}T_tool = ^{0}T_n T_tool
 
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .. import spatial
+from ..model import spatial
 
 __all__ = ["tool_pose", "forward_kinematics", "tip_poses", "link_poses"]
 

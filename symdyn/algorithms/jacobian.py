@@ -2,7 +2,7 @@
 transforms of the recursion, never by differentiating expressions.
 
 Columns (Craig ch. 5; Siciliano et al. 3.1): with joint i's motion subspace (S_w; S_v) in its frame
-(`symdyn.joints`: (Z; 0) revolute, (0; Z) prismatic) carried to the base, w_i = ^{0}R_i S_w and
+(`symdyn.model.joints`: (Z; 0) revolute, (0; Z) prismatic) carried to the base, w_i = ^{0}R_i S_w and
 v_i = ^{0}R_i S_v, the column of joint i is
 
     J_i = (v_i + w_i x (p_tool - p_i);  w_i)
@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from ..program import named_vector
+from ..programs.program import named_vector
 from . import rnea
 
 __all__ = ["tool_columns", "frame_columns", "local_columns", "jacobian", "tool_jacobian", "tip_jacobians",

@@ -16,7 +16,7 @@ exact zeros prune each run to the links that carry it, and the shared recorder c
 kinematics (w, wd, vd and U of every link) once for all columns. The drive columns are qdd_j,
 qd_j, sign(qd_j) and sign(qd_j)^2 in row j.
 
-A floating base (a free-flyer, `symdyn.joints.FreeFlyer`) has the ten inertial parameters of its
+A floating base (a free-flyer, `symdyn.model.joints.FreeFlyer`) has the ten inertial parameters of its
 body and no drive: no rotor, no friction (`link_slots`). Its six rows are the net wrench on the
 base (force, moment; Pinocchio's computeJointTorqueRegressor, free-flyer rows included).
 """

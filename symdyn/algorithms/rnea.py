@@ -3,7 +3,7 @@
 `craig` is Craig's outward/inward iteration (Introduction to Robotics, 6.5, eqs. 6.45-6.53), with
 gravity as an upward base acceleration and an optional tip wrench. `modern_robotics` is the
 twist/wrench form of Lynch & Park (Modern Robotics 8.3.2). Both take a `record` hook that every
-intermediate quantity passes through (see `symdyn.program.Recorder`); with the identity hook they
+intermediate quantity passes through (see `symdyn.programs.program.Recorder`); with the identity hook they
 evaluate plain numbers.
 
 `craig` also evaluates the symmetric bilinear form of the velocity-product terms: given a second
@@ -20,11 +20,11 @@ from typing import Sequence
 
 import sympy as sp
 
-from .. import spatial
-from ..inertia import body_in_joint_frame, origin_inertias
-from ..kinematics import JointTransforms
-from ..model import Robot
-from ..program import Hook, named_vector, no_record
+from ..model import spatial
+from ..model.inertia import body_in_joint_frame, origin_inertias
+from .kinematics import JointTransforms
+from ..model.robot import Robot
+from ..programs.program import Hook, named_vector, no_record
 
 __all__ = ["craig", "Motion", "outward", "angular_velocities", "velocities", "wrench", "tip_wrenches", "inward",
            "modern_robotics"]
@@ -48,7 +48,7 @@ def craig(
     """Joint forces tau of Craig's iterative Newton-Euler method (6.5), for revolute and prismatic
     joints of a tree of links: `outward`, then each link's `wrench`, then `inward`.
 
-    With the joint's motion subspace (S_w; S_v) (`symdyn.joints`: (Z; 0) revolute, (0; Z)
+    With the joint's motion subspace (S_w; S_v) (`symdyn.model.joints`: (Z; 0) revolute, (0; Z)
     prismatic), outward: w_i = R^T w_p + qd_i S_w, wd_i = R^T wd_p + (R^T w_p) x qd_i S_w + qdd_i S_w,
     vd_i = R^T (vd_p + U_p P_i) + 2 w_i x qd_i S_v + qdd_i S_v, with U = [w][w] + [wd], so that
     U P = wd x P + w x (w x P) (Craig 6.45-6.47, and 6.5's forms for a prismatic joint).
@@ -60,7 +60,7 @@ def craig(
     exerts on the environment, in its own frame, acting on its link (the tool's is the last link
     unless `Robot.tool_link` says otherwise). Zero entries of qd, qdd are exact zeros, so the terms
     M, V, G prune the recursion as it goes. `regroup` hands each link's immovable part to its
-    parent first (see `symdyn.inertia.origin_inertias`); the torques are the same. `bodies`, if
+    parent first (see `symdyn.model.inertia.origin_inertias`); the torques are the same. `bodies`, if
     given, replaces the links' (m, MS, J) about their joint-frame origins (the regressor's unit
     bodies, the base parameters). `carry` (see `outward`) seeds the first velocity's w at links."""
     kin = kinematics or JointTransforms(robot, q, record)

@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-from ..program import Merger, Program
+from ..programs.program import Merger, Program
 from .forward_dynamics import ZeroPivot, ldl_factor, ldl_forward, ldl_substitute, singular_joint
 
 __all__ = ["ROWS", "task_rows", "task_inertia", "task_bias"]

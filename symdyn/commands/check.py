@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import tempfile
 
-from ..cli import Progress, add_output_flags, add_source, whole_number
+from .cli import Progress, add_output_flags, add_source, whole_number
 from .common import check_defined, load_robot
 
 NAME = "check"
@@ -32,8 +32,8 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from ..check import CHECKED_FLOATING_TERMS, run_checks
-    from ..terms import derive
+    from ..check.checks import CHECKED_FLOATING_TERMS, run_checks
+    from ..dynamics.terms import derive
 
     robot = load_robot(args)
     progress = Progress(args.quiet, args.verbose)

@@ -8,8 +8,8 @@ import os
 import sys
 import warnings
 
-from ..cli import IDENTIFIER
-from ..model import ModelError, ModelWarning
+from .cli import IDENTIFIER
+from ..model.robot import ModelError, ModelWarning
 
 
 def warn(message: str) -> None:
@@ -18,7 +18,7 @@ def warn(message: str) -> None:
 
 
 def load_robot(args):
-    """The robot of the source options (`symdyn.cli.add_source`); what the reader warns about is
+    """The robot of the source options (`symdyn.commands.cli.add_source`); what the reader warns about is
     printed, one line each (`--strict` has made the reader refuse it)."""
     from .. import io
 
@@ -39,7 +39,7 @@ def load_robot(args):
     if args.symbolic_inertia:
         robot = robot.with_symbolic_inertia(about=args.inertia_about)
     if args.symbolic_lengths:
-        from ..builders import symbolic_lengths
+        from ..model.builders import symbolic_lengths
 
         robot = symbolic_lengths(robot)
     if args.name:
@@ -77,7 +77,7 @@ def file_name(robot) -> str:
 def robot_and_folder(args, suffix: str):
     """The robot, its file name and the output folder (`--out`, default `<name>_<suffix>`),
     checked writable before any derivation starts."""
-    from ..pipeline import check_writable
+    from ..export.pipeline import check_writable
 
     robot = load_robot(args)
     name = file_name(robot)

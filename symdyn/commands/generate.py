@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 
-from ..cli import Progress, UsageError, add_output_flags, add_source, add_terms
+from .cli import Progress, UsageError, add_output_flags, add_source, add_terms
 from ..export.targets import TARGETS
 from .common import check_defined, robot_and_folder, wrote
 from .show import check_tolerance, percent
@@ -44,8 +44,8 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     from ..export.templating import check_templates
-    from ..pipeline import generate_files, write_folder
-    from ..terms import derive
+    from ..export.pipeline import generate_files, write_folder
+    from ..dynamics.terms import derive
 
     targets = _targets(args.target, args.templates)
     check_templates(args.templates)  # a syntax error shows before the derivation, not after
@@ -55,7 +55,7 @@ def run(args) -> int:
     start = time.perf_counter()
     dynamics = derive(robot, args.terms, progress=progress.derivation())
     if args.approximate:
-        from ..approximation import approximate
+        from ..closed_forms.approximation import approximate
 
         progress("approximating")
         dynamics = approximate(dynamics, args.approximate)

@@ -8,7 +8,7 @@ import json
 import math
 import time
 
-from ..cli import Progress, add_output_flags, add_source
+from .cli import Progress, add_output_flags, add_source
 from .common import robot_and_folder, wrote
 
 NAME = "identify"
@@ -60,8 +60,8 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from ..model_identification import document, identify, regressors
-    from ..pipeline import write_folder
+    from ..identification.model import document, identify, regressors
+    from ..export.pipeline import write_folder
 
     robot, _, out = robot_and_folder(args, "identified")
     progress = Progress(args.quiet, args.verbose)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 
-from ..cli import Progress, add_output_flags, add_source, add_terms
+from .cli import Progress, add_output_flags, add_source, add_terms
 from .common import robot_and_folder, wrote
 from .show import add_reading_flags, check_tolerance
 
@@ -38,8 +38,8 @@ def run(args) -> int:
     import shutil
 
     from ..export.templating import check_templates
-    from ..pipeline import generate_files, write_folder
-    from ..terms import derive
+    from ..export.pipeline import generate_files, write_folder
+    from ..dynamics.terms import derive
 
     check_templates(args.templates)
     robot, name, out = robot_and_folder(args, "report")
@@ -74,7 +74,7 @@ def _terms(args) -> tuple[str, ...]:
     """The terms the report prints: M, V, G, F, T, J and the derivatives where short (or the
     --terms), with V as B and C in Craig's configuration-space form."""
     from ..export.latex import LATEX_TERMS
-    from ..registry import configuration_space
+    from ..dynamics.registry import configuration_space
 
     terms = args.terms or LATEX_TERMS
     return configuration_space(terms) if args.configuration_space else tuple(terms)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..cli import add_source, term_list
+from .cli import add_source, term_list
 from .common import load_robot
 
 NAME = "show"
@@ -56,7 +56,7 @@ def add_reading_flags(parser, prefix: str = "") -> None:
 def check_tolerance(args, robot, flag: str = "tolerance") -> None:
     """A --tolerance (--approximate) needs numbers: refuse a model with free parameters in one
     line, before any output."""
-    from ..model import ModelError
+    from ..model.robot import ModelError
 
     free = list(robot.parameters())
     if getattr(args, flag) and (free or getattr(args, "symbolic_inertia", False) or getattr(args, "base_parameters", False)):
@@ -65,14 +65,14 @@ def check_tolerance(args, robot, flag: str = "tolerance") -> None:
 
 
 def run(args) -> int:
-    from ..show import model_table, terms_text
+    from ..closed_forms.show import model_table, terms_text
 
     robot = load_robot(args)
     check_tolerance(args, robot)
     print(model_table(robot), end="")
     if args.terms is not None:
-        from ..registry import CLOSED_FORM_TERMS, configuration_space
-        from ..terms import derive
+        from ..dynamics.registry import CLOSED_FORM_TERMS, configuration_space
+        from ..dynamics.terms import derive
 
         base = args.base_parameters or args.symbolic_inertia
         terms = args.terms or CLOSED_FORM_TERMS

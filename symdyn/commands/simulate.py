@@ -7,7 +7,7 @@ import io
 import math
 import time
 
-from ..cli import Progress, UsageError, add_output_flags, add_source
+from .cli import Progress, UsageError, add_output_flags, add_source
 from .common import file_name, load_robot
 
 NAME = "simulate"
@@ -76,9 +76,9 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from ..pipeline import check_writable, write_folder
-    from ..simulation import DEFAULT_DT, initial_state, simulate
-    from ..terms import derive
+    from ..export.pipeline import check_writable, write_folder
+    from ..simulation.integration import DEFAULT_DT, initial_state, simulate
+    from ..dynamics.terms import derive
 
     if args.duration is None:
         raise UsageError("symdyn simulate: --duration T is required")

@@ -1,4 +1,8 @@
-"""Exporters: one module per target (c, numpy, casadi, latex) and the single Jinja environment.
+"""Exporters: one module per target (C, C++, NumPy, MATLAB, CasADi, LaTeX), the one Jinja environment, the
+manifest, the in-memory runtimes, and `pipeline` (generate_files, write_folder, regenerate `generated/`).
+
+Exporters consume `Program`s and closed forms; they never re-run the recursion. Templates shape the
+files, printers produce the math.
 
 Exporters consume `Program`s and closed forms; they never re-run the recursion. Templates shape the
 files, SymPy printers produce the math.

@@ -11,8 +11,18 @@ from __future__ import annotations
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
-from .. import __version__, registry
-from .context import FUNCTIONS, floating_note, function_context, functions, parameter_context, tip_context, tip_identifiers, tips_note
+from .. import __version__
+from ..dynamics import registry
+from .context import (
+    FUNCTIONS,
+    floating_note,
+    function_context,
+    functions,
+    parameter_context,
+    tip_context,
+    tip_identifiers,
+    tips_note,
+)
 from .manifest import model_hash
 from .printing import C_RESERVED, CodePrinting, Namer, identifier
 from .templating import render

@@ -1,6 +1,6 @@
 """CasADi export: `casadi.Function` objects on `SX`, built node by node from the straight-line programs.
 
-One function per exported term (`symdyn.registry.FUNCTIONS`, or `Dynamics.exports`), with the names and argument order of
+One function per exported term (`symdyn.dynamics.registry.FUNCTIONS`, or `Dynamics.exports`), with the names and argument order of
 the other targets (`symdyn.export.context`), among them:
 
     inverse_dynamics(q, qd, qdd, f_tip[, p]) -> tau   tau = M qdd + V + G + F + J^T F_tip (Craig 6.59)
@@ -41,9 +41,18 @@ import casadi as ca
 import sympy as sp
 from sympy.printing.printer import Printer
 
-from ..program import Program
-from ..terms import Dynamics
-from .context import FUNCTIONS, OUTPUTS, exported, floating_note, has_base_parameters, joint_identifiers, tip_identifiers, tips_note
+from ..programs.program import Program
+from ..dynamics.terms import Dynamics
+from .context import (
+    FUNCTIONS,
+    OUTPUTS,
+    exported,
+    floating_note,
+    has_base_parameters,
+    joint_identifiers,
+    tip_identifiers,
+    tips_note,
+)
 from .manifest import model_hash
 from .printing import PYTHON_RESERVED, Namer, float_text, identifier, negative_number
 from .templating import render

@@ -18,7 +18,7 @@
     jacobian_dot_qd(q, qd)                 Jdot qd, the tool's classical acceleration at qdd = 0
     task_inertia(q), task_bias(q, qd)      Lambda = (J M^-1 J^T)^-1, mu + p (Khatib 1987)
 
-The list is `symdyn.registry.FUNCTIONS` (or the terms a derivation was asked for and what they
+The list is `symdyn.dynamics.registry.FUNCTIONS` (or the terms a derivation was asked for and what they
 require, `Dynamics.exports`), less the terms the model does not have (`Dynamics.defined`: forward
 dynamics when M(q) is singular), the same for every target. The functions that take the optional
 f_tip call the public `tip_wrench` (which is why they require it); each
@@ -30,10 +30,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .. import registry
-from ..model import TOOL
-from ..program import Program
-from ..registry import FUNCTIONS
+from ..dynamics import registry
+from ..model.robot import TOOL
+from ..programs.program import Program
+from ..dynamics.registry import FUNCTIONS
 from .printing import Namer, code, comment_text
 
 __all__ = ["FUNCTIONS", "OUTPUTS", "INPUT_DOCS", "FLOATING_INPUT_DOCS", "floating_note", "tip_doc", "tips_note", "Function", "exported", "functions", "function_context", "tip_context",
@@ -101,7 +101,7 @@ def floating_note(robot) -> str:
 @dataclass(frozen=True)
 class Function:
     """One exported function: its main program, its result's name, and how it takes the optional
-    tip wrench (`symdyn.registry.Term.tip`: +1 adds J^T F_tip to the result, -1 subtracts it from
+    tip wrench (`symdyn.dynamics.registry.Term.tip`: +1 adds J^T F_tip to the result, -1 subtracts it from
     the input tau, 0 none; the `tip_wrench` program computes it)."""
 
     name: str

@@ -2,7 +2,7 @@
 
     tau = M(q) qdd + V(q, qd) + G(q) + F(qd)                                   (Craig 6.59)
 
-Every entry comes from its closed form (`symdyn.simplify`), in textbook notation: `q_i` or
+Every entry comes from its closed form (`symdyn.closed_forms.simplify`), in textbook notation: `q_i` or
 `\\theta_i`, `\\dot{q}_i`, the abbreviations `s_2`, `c_{23}` defined once, parameters as `m_1`,
 `I_{xx,1}`, `c_{x,1}` (symbols stay ASCII inside symdyn; `latex_name` maps them at print time),
 numbers rounded to `digits` significant digits, the upper triangle of M only. A term whose closed form
@@ -22,7 +22,7 @@ inside a default `article`'s 345 pt at 10, 11 and 12 pt, so the fragments fit an
 with normal margins.
 
 `export` returns the files as text (it never writes): a standalone report and fragments for
-`\\input{}`; the model's tables are those of `symdyn.tables`. `symdyn.export.pdf.compile_pdf` runs
+`\\input{}`; the model's tables are those of `symdyn.closed_forms.tables`. `symdyn.export.pdf.compile_pdf` runs
 pdflatex on a written report. Text from a robot description (robot, link and joint names) passes
 through `escape`, so no name can inject TeX.
 """
@@ -35,9 +35,10 @@ from typing import Iterable, Sequence
 
 import sympy as sp
 
-from .. import registry, tables
-from ..model import natural_sorted, to_sympy
-from ..simplify import ClosedForm, closed_forms, round_up
+from ..dynamics import registry
+from ..closed_forms import tables
+from ..model.robot import natural_sorted, to_sympy
+from ..closed_forms.simplify import ClosedForm, closed_forms, round_up
 from .context import floating_note
 from .templating import render
 
@@ -45,7 +46,7 @@ __all__ = ["LATEX_TERMS", "Typesetter", "escape", "latex_name", "export"]
 
 # the derivatives (`symdyn.algorithms.derivatives`) are printed only where their closed form fits
 # `max_ops` (the 2R arm's dtau/dq, dtau/dqd); elsewhere left out (their programs run to pages)
-DERIVATIVES = ("inverse_dynamics_derivatives", "forward_dynamics_derivatives")
+DERIVATIVES = registry.DERIVATIVE_TERMS
 DERIVATIVE_OPS = 1000  # their budget (at most `max_ops`): n x 2n entries, about a page
 LATEX_TERMS = registry.CLOSED_FORM_TERMS + DERIVATIVES
 
@@ -121,11 +122,11 @@ def _printed_width(latex: str) -> float:
 
 def latex_name(name: str, angle: str = "q") -> tuple[str, float]:
     """The LaTeX of a symdyn symbol name and its estimated width in points (10 pt): a parameter's
-    printed name from its metadata (`symdyn.parameters`), else by the name:
+    printed name from its metadata (`symdyn.model.parameters`), else by the name:
     q1 -> q_{1} (or \\theta_{1}), qd1 -> \\dot{q}_{1}, qdd1 -> \\ddot{q}_{1}, m1 -> m_{1},
     cx1 -> c_{x,1}, Ixx1 -> I_{xx,1}, fv1 -> f_{v,1}, Jm1 -> J_{m,1}, f_tip1 -> f_{\\mathrm{tip},1},
     c23 -> c_{23}, s10_11 -> s_{10,11}, x12 -> x_{12}; other names upright and escaped."""
-    from ..parameters import metadata
+    from ..model.parameters import metadata
 
     meta = metadata(name)
     if meta is not None and meta.latex is not None:
@@ -239,7 +240,7 @@ class Typesetter:
     # pieces
     def pieces(self, expr, depth: int = 0) -> list:
         """`expr` as a list of `_Text` and `_Break` (a leading minus included). A tuple is the
-        reading layout's items (`symdyn.simplify.ClosedForm.items`), printed in their order: terms,
+        reading layout's items (`symdyn.closed_forms.simplify.ClosedForm.items`), printed in their order: terms,
         and (factor, terms) groups as factor (terms)."""
         if isinstance(expr, tuple):
             terms = expr
@@ -483,22 +484,18 @@ def _entries_block(form: ClosedForm, letter: str, setter: Typesetter, units=None
     return {"entries": lines, "zeros": zeros}
 
 
-_UNITS = {"mass_matrix": ("kg", 2), "coriolis_vector": ("N", 1), "gravity_vector": ("N", 1), "friction": ("N", 1)}
-
-
 def _units(term: str, dynamics):
-    """The SI unit of entry (i, j) of a term of the equations of motion, as TeX after a number:
-    kg m^2 for M of two revolute joints, kg m of one, N m for V, G, F of a revolute joint, N of a
-    prismatic one; none for the kinematics."""
-    if term not in _UNITS:
-        return None
+    """The SI unit of entry (i, j) of a term of the equations of motion, as TeX after a number
+    (`registry.entry_unit`: kg m^2 for M of two revolute joints, N m for V, G, F of a revolute
+    joint, N of a prismatic one); none for the kinematics."""
     robot = dynamics.robot
     coordinates = getattr(robot, "coordinates", tuple(range(robot.dof)))
-    revolute = [robot.links[k].joint == "revolute" for k in coordinates]
-    base, per = _UNITS[term]
+    of = registry.entry_unit(term, [robot.links[k].joint == "revolute" for k in coordinates])
+    if of is None:
+        return None
 
     def unit(i: int, j: int) -> str:
-        metres = int(revolute[i]) + (int(revolute[j]) if per == 2 else 0)
+        base, metres = of(i, j)
         length = "" if metres == 0 else "\\,\\mathrm{m}" if metres == 1 else "\\,\\mathrm{m}^2"
         return f"\\ \\mathrm{{{base}}}{length}"
 
@@ -556,7 +553,7 @@ def _math(setter: Typesetter, value: sp.Expr) -> str:
 
 
 def _cell(setter: Typesetter, cell) -> str:
-    """A `symdyn.tables` cell as TeX: text escaped, a value in math, a vector as $(x, y, z)$."""
+    """A `symdyn.closed_forms.tables` cell as TeX: text escaped, a value in math, a vector as $(x, y, z)$."""
     if isinstance(cell, str):
         return escape(cell)
     if isinstance(cell, tuple):
@@ -565,7 +562,7 @@ def _cell(setter: Typesetter, cell) -> str:
 
 
 def _tex_table(table: tables.Table, setter: Typesetter) -> dict:
-    """A `symdyn.tables.Table` as the {title, columns, rows} of the `table` macro."""
+    """A `symdyn.closed_forms.tables.Table` as the {title, columns, rows} of the `table` macro."""
     title = escape(table.title, breaks=False) + (f" ({escape(table.note, breaks=False)})" if table.note else "")
     return {"title": title, "columns": [c.tex for c in table.columns],
             "rows": [[_cell(setter, x) for x in row] for row in table.rows]}
@@ -599,11 +596,11 @@ def export(
 
     `angle` is "q" or "theta"; `digits` the significant digits of floats; a term with more than
     `max_ops` operations in closed form is printed as its straight-line program (decided during the
-    expansion: the closed form is not finished, `symdyn.simplify.TooLong`); `forms` may hold closed
-    forms computed before (`symdyn.simplify.closed_forms`, None for one over the budget). `layout`
+    expansion: the closed form is not finished, `symdyn.closed_forms.simplify.TooLong`); `forms` may hold closed
+    forms computed before (`symdyn.closed_forms.simplify.closed_forms`, None for one over the budget). `layout`
     is "terms" (sums of terms, the books' layout) or "nested" (fewest operations); `tolerance`
     drops the terms below that fraction of their entry's largest and prints the error bound after
-    each entry (`symdyn.simplify.closed_form`)."""
+    each entry (`symdyn.closed_forms.simplify.closed_form`)."""
     from .. import __version__
     from .manifest import model_hash
 

@@ -100,7 +100,7 @@ def manifest(dynamics, templates=None) -> str:
     if omitted:
         data["omitted"] = omitted
     approximate = {name: dynamics.program(name).metadata for name in names if "bounds" in dynamics.program(name).metadata}
-    if approximate:  # symdyn.approximation: the tolerance and every entry's bound
+    if approximate:  # symdyn.closed_forms.approximation: the tolerance and every entry's bound
         data["approximate"] = {
             "tolerance": next(iter(approximate.values()))["tolerance"],
             "bounds": {name: m["bounds"] for name, m in approximate.items()},

@@ -15,9 +15,19 @@ from __future__ import annotations
 
 from sympy.printing.octave import OctaveCodePrinter
 
-from .. import __version__, registry
-from .context import (FUNCTIONS, INPUT_DOCS, floating_note, function_context, joint_identifiers, tip_context, tip_doc,
-                      tip_identifiers, tips_note)
+from .. import __version__
+from ..dynamics import registry
+from .context import (
+    FUNCTIONS,
+    INPUT_DOCS,
+    floating_note,
+    function_context,
+    joint_identifiers,
+    tip_context,
+    tip_doc,
+    tip_identifiers,
+    tips_note,
+)
 from .manifest import model_hash
 from .printing import MATLAB_RESERVED, CodePrinting, Namer, identifier
 from .templating import render

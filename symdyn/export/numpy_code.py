@@ -12,8 +12,18 @@ from __future__ import annotations
 
 from sympy.printing.numpy import NumPyPrinter
 
-from .. import __version__, registry
-from .context import FUNCTIONS, function_context, joint_identifiers, parameter_context, tip_context, tip_identifiers, floating_note, tips_note
+from .. import __version__
+from ..dynamics import registry
+from .context import (
+    FUNCTIONS,
+    function_context,
+    joint_identifiers,
+    parameter_context,
+    tip_context,
+    tip_identifiers,
+    floating_note,
+    tips_note,
+)
 from .manifest import model_hash
 from .printing import PYTHON_RESERVED, CodePrinting, Namer, identifier
 from .templating import render

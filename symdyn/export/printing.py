@@ -22,7 +22,7 @@ from typing import Iterable, Mapping
 import sympy as sp
 from sympy.printing.precedence import PRECEDENCE
 
-from ..program import Program
+from ..programs.program import Program
 
 __all__ = [
     "C_RESERVED",

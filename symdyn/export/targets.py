@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from ..model import ModelError
+from ..model.robot import ModelError
 
 __all__ = ["Target", "TARGETS", "USER_MODULE", "target", "user_targets"]
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import jinja2.meta
 
-from ..model import ModelError
+from ..model.robot import ModelError
 from .targets import TARGETS, user_targets
 from .templating import environment, template_dir, user_dir
 

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import jinja2
 
-from ..model import ModelError
+from ..model.robot import ModelError
 
 __all__ = ["template_dir", "user_dir", "environment", "render", "check_templates", "folder_hash"]
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
-from ..model import ModelError
+from ..model.robot import ModelError
 from . import c
 from .printing import Namer
 from .templating import render, user_dir

@@ -1,7 +1,10 @@
-"""Readers: URDF and xacro files, description files (TOML) and bundled robot names, all giving a `Robot`.
+"""Readers: URDF and xacro files, description files (TOML) and bundled robot names, all giving a `Robot`;
+they never evaluate code, and every problem raises `ModelError` naming the file and the element.
 
 `load_source("arm.urdf", tip="tool0")`, `load_source("arm.toml")` or `load_source("puma560")`.
-Every problem with the input raises `symdyn.model.ModelError` naming the file and the element.
+
+`load_source("arm.urdf", tip="tool0")`, `load_source("arm.toml")` or `load_source("puma560")`.
+Every problem with the input raises `symdyn.model.robot.ModelError` naming the file and the element.
 """
 
 from __future__ import annotations
@@ -9,7 +12,7 @@ from __future__ import annotations
 import os
 from typing import Sequence
 
-from ..model import ModelError, Robot
+from ..model.robot import ModelError, Robot
 from .description import parse_description, read_description
 from .expressions import parse_expression
 from .urdf import MAX_ANGLE_TOLERANCE, parse_urdf, read_urdf
@@ -30,7 +33,7 @@ def load_source(source: str | os.PathLike, *, base: str | None = None, tip: str 
     line's SOURCE. URDF angles (origin rpy) and axis components within `angle_tolerance` (radians;
     default `symdyn.io.urdf.TOLERANCE`, 1e-6) of an exact value (a multiple of pi/2; 0 or +-1) are
     taken as exact (`symdyn.io.urdf`, "Exactness"). With `floating`, the base is a free body on Pinocchio's free-flyer
-    (`symdyn.model.Robot.floating_base`; q of size nq = n + 7, v of size nv = n + 6). This is
+    (`symdyn.model.robot.Robot.floating_base`; q of size nq = n + 7, v of size nv = n + 6). This is
     `symdyn.load`."""
     extension = os.path.splitext(os.fspath(source))[1].lower()
     if xacro_args and not is_xacro(source):

@@ -20,11 +20,11 @@ import tomllib
 
 import sympy as sp
 
-from .. import parameters, spatial
-from ..builders import BASE, DEFAULT_GRAVITY, DH, from_dh, from_mdh, from_poe, parents, row_dynamics
+from ..model import parameters, spatial
+from ..model.builders import BASE, DEFAULT_GRAVITY, DH, from_dh, from_mdh, from_poe, parents, row_dynamics
 from .files import MAX_MAGNITUDE, check_magnitude, read_bounded
-from ..joints import JOINT_TYPES, REVOLUTE
-from ..model import ModelError, Robot, check_inertia, inertia_matrix
+from ..model.joints import JOINT_TYPES, REVOLUTE
+from ..model.robot import ModelError, Robot, check_inertia, inertia_matrix
 from .expressions import CONSTANTS, FUNCTIONS, parse_expression
 
 __all__ = ["read_description", "parse_description", "CONVENTIONS", "MAX_BYTES", "MAX_MAGNITUDE"]

@@ -29,7 +29,7 @@ from typing import Mapping
 
 import sympy as sp
 
-from ..model import ModelError
+from ..model.robot import ModelError
 
 __all__ = ["parse_expression", "FUNCTIONS", "CONSTANTS", "MAX_LENGTH", "MAX_DEPTH", "MAX_EXPONENT", "MAX_RESULT_DIGITS", "MAX_POWER"]
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import os
 
-from ..model import ModelError
+from ..model.robot import ModelError
 
 __all__ = ["read_bounded", "check_magnitude", "MAX_MAGNITUDE"]
 

@@ -1,11 +1,11 @@
 """URDF reader: the serial chain from a base link to a tip link as a `Robot`.
 
-Mapping onto `symdyn.model` (URDF joint frame = child link frame):
+Mapping onto `symdyn.model.robot` (URDF joint frame = child link frame):
 
 - revolute and continuous joints become revolute links, prismatic joints prismatic links; joint
   frame {i} is the child link frame of moving joint i, `axis` the URDF axis (normalized);
 - a moving joint with `<mimic joint multiplier offset>` follows its leader, q = multiplier q_leader +
-  offset (`symdyn.model.Mimic`; chains of mimic joints are resolved to the independent leader):
+  offset (`symdyn.model.robot.Mimic`; chains of mimic joints are resolved to the independent leader):
   on the chain, with its leader on the chain, it stays a link and the robot's coordinates are the
   other joints; a mimic joint off the chain whose leader is on it (the Panda's second finger) is
   a branch: a link whose parent is the chain link it hangs from, so the robot is a tree, ordered
@@ -24,10 +24,10 @@ Mapping onto `symdyn.model` (URDF joint frame = child link frame):
 - `<dynamics damping friction>` give viscous and (symmetric) Coulomb friction, `<limit lower upper>`
   the position limits (metadata);
 - each link's inertial data are checked: mass >= 0, inertia positive semi-definite and within
-  the triangle inequality (`symdyn.model.check_inertia`; `allow_nonphysical` loads a tensor
+  the triangle inequality (`symdyn.model.robot.check_inertia`; `allow_nonphysical` loads a tensor
   outside the triangle inequality as given, with one `ModelWarning` per link); a link without `<inertial>` is massless,
   as in urdfdom and Pinocchio, and a moving link without it (a kinematics-only URDF, a massless
-  link between two joints) is reported by one `symdyn.model.ModelWarning` listing them all, or
+  link between two joints) is reported by one `symdyn.model.robot.ModelWarning` listing them all, or
   refused with `strict`;
 - the tool frame is the tip link frame in the last moving link's frame;
 - gravity is the world's: (0, 0, -9.81) in the root link frame (URDF has no world; the root
@@ -75,7 +75,7 @@ declaration or external entity reference (so no entity expansion, no external or
 defusedxml's approach without the dependency), a size limit (`MAX_BYTES`), a nesting limit
 (`MAX_DEPTH`) and numbers checked to be short and finite. (defusedxml is not a dependency; lxml
 would add one and resolves entities unless told not to.) Every problem raises
-`symdyn.model.ModelError` naming the file and the element, e.g. "ur5.urdf: joint 'elbow_joint'".
+`symdyn.model.robot.ModelError` naming the file and the element, e.g. "ur5.urdf: joint 'elbow_joint'".
 Files with more than `MAX_LINKS` links are refused (real robots have a few hundred at most).
 """
 
@@ -92,12 +92,12 @@ from typing import Sequence
 
 import sympy as sp
 
-from .. import spatial
-from ..builders import DEFAULT_GRAVITY
-from ..inertia import in_frame, parallel_axis
-from ..joints import PRISMATIC, REVOLUTE
+from ..model import spatial
+from ..model.builders import DEFAULT_GRAVITY
+from ..model.inertia import in_frame, parallel_axis
+from ..model.joints import PRISMATIC, REVOLUTE
 from .files import MAX_MAGNITUDE, check_magnitude, read_bounded
-from ..model import TOOL, Frame, Link, Mimic, ModelError, ModelWarning, Robot, check_inertia, inertia_matrix
+from ..model.robot import TOOL, Frame, Link, Mimic, ModelError, ModelWarning, Robot, check_inertia, inertia_matrix
 
 __all__ = ["read_urdf", "parse_urdf", "snapped", "TOLERANCE", "ZERO_TOLERANCE", "MAX_BYTES", "MAX_DEPTH", "MAX_LINKS", "MAX_MAGNITUDE"]
 

@@ -17,7 +17,7 @@ import io
 import os
 import re
 
-from ..model import ModelError
+from ..model.robot import ModelError
 
 __all__ = ["EXTENSION", "HINT", "expand", "is_xacro"]
 

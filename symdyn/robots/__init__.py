@@ -1,4 +1,8 @@
-"""Bundled robots, loadable by name: `symdyn.robots.load("puma560")`.
+"""Bundled robots, loadable by name (`symdyn.robots.load("puma560")`): each module has `build()` giving
+a `Robot` and a `DESCRIPTION` naming its parameter set and its source.
+
+`symdyn list` prints the descriptions: a robot's URDF may carry another set (the bundled `ur5`
+is UR's published one, not ur_description's `ur5_robot.urdf`), and then M(q) differs.
 
 Each module has a `build()` returning a `Robot` and a `DESCRIPTION` naming its parameter set and
 citing its source (`symdyn list` prints it): a robot's URDF may carry another set (the bundled `ur5`
@@ -9,7 +13,7 @@ from __future__ import annotations
 
 import importlib
 
-from ..model import ModelError, Robot
+from ..model.robot import ModelError, Robot
 
 __all__ = ["NAMES", "load", "describe"]
 

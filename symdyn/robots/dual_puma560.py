@@ -12,8 +12,8 @@ of M between the arms are exact zeros (80 of 144 with the PUMA's own).
 
 import dataclasses
 
-from ..builders import BASE, from_mdh
-from ..model import Frame
+from ..model.builders import BASE, from_mdh
+from ..model.robot import Frame
 from . import puma560_mdh
 
 DESCRIPTION = "two PUMA 560 arms 1 m apart on one base (a tree), Armstrong, Khatib & Burdick 1986 parameters"

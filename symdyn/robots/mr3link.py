@@ -7,7 +7,7 @@ spatial inertias G_i, space-frame screw axes S_i and g = (0, 0, -9.8), verbatim 
 library reads as a rotation by sqrt(2) q1 about (1, 0, 1) / sqrt(2); symdyn does the same.
 """
 
-from ..builders import from_poe
+from ..model.builders import from_poe
 
 DESCRIPTION = "3-link UR5-like arm, parameters of the Modern Robotics library (InverseDynamics docstring)"
 

@@ -11,7 +11,7 @@ friction model is a sigmoid, not viscous plus Coulomb, and is left out.
 
 import sympy as sp
 
-from ..builders import DH, from_mdh
+from ..model.builders import DH, from_mdh
 
 DESCRIPTION = "Franka Emika Panda, modified DH, Gaz et al. 2019 identified parameters"
 

@@ -6,7 +6,7 @@ along -Y_0. Modified DH: row 2 has a_1 = l1. All parameters are symbols, p = (l1
 
 import sympy as sp
 
-from ..builders import DH, from_mdh
+from ..model.builders import DH, from_mdh
 
 DESCRIPTION = "planar two-link arm, point masses, symbolic parameters l1, l2, m1, m2, g (Craig, Introduction to Robotics, ch. 6 example)"
 

@@ -10,7 +10,7 @@ height d1 = 0 as in `mdl_puma560.m` (it does not enter the dynamics).
 
 import sympy as sp
 
-from ..builders import DH, from_dh
+from ..model.builders import DH, from_dh
 
 DESCRIPTION = "PUMA 560, standard DH, Corke & Armstrong-Helouvry 1994 parameters (Robotics Toolbox)"
 

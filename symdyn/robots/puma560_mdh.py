@@ -8,7 +8,7 @@ frames, motor inertia Jm and gear ratio G. The file gives no friction.
 
 import sympy as sp
 
-from ..builders import DH, from_mdh
+from ..model.builders import DH, from_mdh
 
 DESCRIPTION = "PUMA 560, modified DH, Armstrong, Khatib & Burdick 1986 parameters (mdl_puma560akb.m)"
 

@@ -9,7 +9,7 @@ that the model matches the toolbox's numbers.
 
 import sympy as sp
 
-from ..builders import DH, from_dh
+from ..model.builders import DH, from_dh
 
 DESCRIPTION = "Stanford arm, standard DH, prismatic joint 3, Paul 1981 parameters via the Robotics Toolbox"
 

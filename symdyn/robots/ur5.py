@@ -15,7 +15,7 @@ load the URDF itself: `symdyn.load("ur5_robot.urdf", tip="tool0")`.
 
 import sympy as sp
 
-from ..builders import DH, from_dh
+from ..model.builders import DH, from_dh
 
 DESCRIPTION = ("UR5 (CB3), standard DH, UR's published parameters (masses, centres of mass; inertias from ROS "
                "ur_description), not those of the ur_description URDF")

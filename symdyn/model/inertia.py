@@ -15,10 +15,10 @@ import sympy as sp
 
 from . import spatial
 from .joints import axis_norm
-from .program import Hook, no_record
+from ..programs.program import Hook, no_record
 
 if TYPE_CHECKING:  # the model imports this module (for `parallel_axis`)
-    from .model import Link, Robot
+    from .robot import Link, Robot
 
 __all__ = ["parallel_axis", "add_moved", "in_frame", "body_in_joint_frame", "joint_frame_bodies", "regrouped", "origin_inertias"]
 

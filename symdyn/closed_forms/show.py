@@ -1,6 +1,6 @@
 """The model as plain-text tables (`symdyn show`): what was read, before anything is generated.
 
-The tables of `symdyn.tables` (kinematics by convention, inertial, drives) as padded text columns,
+The tables of `symdyn.closed_forms.tables` (kinematics by convention, inertial, drives) as padded text columns,
 then gravity, tool and free parameters.
 """
 
@@ -10,8 +10,8 @@ import re
 
 import sympy as sp
 
-from . import registry
-from .model import Robot
+from ..dynamics import registry
+from ..model.robot import Robot
 from .tables import Table, model_tables, rpy
 
 __all__ = ["model_table", "tool_as_given", "table_text", "value_text", "rpy", "terms_text", "sum_text", "term_text",
@@ -52,7 +52,7 @@ def _cell(cell) -> str:
 
 
 def table_text(table: Table) -> str:
-    """A `symdyn.tables.Table` as padded columns, with its note in parentheses below."""
+    """A `symdyn.closed_forms.tables.Table` as padded columns, with its note in parentheses below."""
     text = _table([c.text for c in table.columns], [[_cell(x) for x in row] for row in table.rows])
     return text + (f"({table.note})\n" if table.note else "")
 
@@ -61,7 +61,7 @@ def tool_as_given(robot: Robot) -> tuple[sp.Matrix, str]:
     """The tool pose in the frame its description gives it in, and that frame in words: a DH
     table's frame {n} (the last joint frame moved by the last row's d, a, alpha, `Link.X_body`), a
     URDF's last moving link."""
-    from .spatial import inverse
+    from ..model.spatial import inverse
 
     last = robot.links[robot.tool_index]  # the last link of a chain, a tree's first tip's
     tool = sp.Matrix(inverse(sp.Matrix(last.X_body)) * sp.Matrix(robot.tool))
@@ -103,7 +103,7 @@ def terms_text(dynamics, terms=None, *, layout: str = "terms", tolerance: float 
     """M, V, G and F in closed form as plain text (`symdyn show --terms`), then the kinematics of
     the tool frame (T_0tool and J), with the angle abbreviations (s2 = sin(q2), c23 = cos(q2 + q3),
     ...) defined once. `layout` "terms" writes each entry as a sum of terms in the books' order
-    (`symdyn.simplify`, step 6), floats to `digits` significant digits, powers as c2^2; "nested"
+    (`symdyn.closed_forms.simplify`, step 6), floats to `digits` significant digits, powers as c2^2; "nested"
     the operation-minimising form as SymPy prints it. With a `tolerance` the small terms are left
     out and each entry ends with its error bound, `|e| <= ...`."""
     from .simplify import closed_forms, round_up
@@ -193,7 +193,7 @@ def _rank(f) -> tuple:
 
 
 def sum_text(items, digits: int = 4) -> str:
-    """A sum in the order given (a reading layout's items, `symdyn.simplify.ClosedForm.items`; a
+    """A sum in the order given (a reading layout's items, `symdyn.closed_forms.simplify.ClosedForm.items`; a
     group (factor, terms) as `factor (terms)`) or a SymPy sum in SymPy's order."""
     if not isinstance(items, tuple):
         expr = sp.sympify(items)
@@ -220,5 +220,5 @@ def base_parameters_text(base) -> str:
     return "\n".join(lines)
 
 
-# the sections of `symdyn.registry.Term.section`, with the heading of those after the first
+# the sections of `symdyn.dynamics.registry.Term.section`, with the heading of those after the first
 SECTIONS = {"dynamics": "", "kinematics": "kinematics of the tool frame"}

@@ -3,7 +3,7 @@
 The symbols stay plain `sp.Symbol(name, real=True)` (so printed code and model hashes do not see
 the metadata); `metadata(symbol)` gives its `Parameter` record: the kind, the link it belongs to
 (an index into `robot.links`, 0 for the first moving link, whose symbols end in 1) and its printed
-LaTeX name. Readers of names (`symdyn.export.latex`, `symdyn.check`) look here first and fall back
+LaTeX name. Readers of names (`symdyn.export.latex`, `symdyn.check.checks`) look here first and fall back
 to name patterns for symbols without metadata. A name declared again takes the new record.
 
 Per link, the standard (barycentric) inertial parameters that the dynamics are linear in (Khalil &

@@ -16,9 +16,9 @@ import threading
 from pathlib import Path
 from typing import Callable, Iterable
 
-from .export import targets as _targets
-from .model import ModelError, Robot
-from .terms import Dynamics, derive
+from . import targets as _targets
+from ..model.robot import ModelError, Robot
+from ..dynamics.terms import Dynamics, derive
 
 __all__ = ["TARGETS", "GENERATED_TARGETS", "generate_files", "check_writable", "write_folder", "regenerate",
            "generated_dir"]
@@ -37,7 +37,7 @@ def generate_files(dynamics: Dynamics, targets: Iterable[str] = TARGETS, name: s
     content hash. A broken template raises `ModelError` (file, line, Jinja's message) before
     anything is written. `options` maps a target to keyword arguments of its exporter (the
     LaTeX report's terms)."""
-    from .export.manifest import manifest
+    from .manifest import manifest
 
     chosen = [_targets.target(t, templates) for t in targets]  # every name checked before any work
     files: dict[str, bytes] = {}
@@ -155,12 +155,12 @@ def write_folder(files: dict[str, bytes], out_dir: str | os.PathLike) -> Path:
 
 def generated_dir() -> Path:
     """The repository's `generated/` folder (beside `symdyn/` in a source checkout)."""
-    return Path(__file__).resolve().parent.parent / "generated"
+    return Path(__file__).resolve().parents[2] / "generated"
 
 
 def bundled_files(name: str, targets: Iterable[str] = GENERATED_TARGETS) -> dict[str, bytes]:
     """The checked-in files of one bundled robot."""
-    from . import robots
+    from .. import robots
 
     robot: Robot = robots.load(name)
     return generate_files(derive(robot), targets, name)
@@ -168,7 +168,7 @@ def bundled_files(name: str, targets: Iterable[str] = GENERATED_TARGETS) -> dict
 
 def regenerate(root: str | os.PathLike | None = None, names: Iterable[str] | None = None) -> list[Path]:
     """Rebuild `generated/<robot>/` for the bundled robots (all, or `names`)."""
-    from . import robots
+    from .. import robots
 
     root = Path(root) if root is not None else generated_dir()
     written = []
@@ -177,6 +177,6 @@ def regenerate(root: str | os.PathLike | None = None, names: Iterable[str] | Non
     return written
 
 
-if __name__ == "__main__":  # python -m symdyn.pipeline: regenerate generated/
+if __name__ == "__main__":  # python -m symdyn.export.pipeline: regenerate generated/
     for path in regenerate():
         print(f"wrote {path}")

@@ -1,7 +1,7 @@
 """Approximate models for code (`symdyn generate --approximate 1%`): fewer operations, a certified bound.
 
 `approximate(dynamics, tolerance)` is `dynamics` with M, V, G and F replaced by programs of their
-approximate closed forms (`symdyn.simplify.closed_form` with `tolerance`, in the nested layout, the
+approximate closed forms (`symdyn.closed_forms.simplify.closed_form` with `tolerance`, in the nested layout, the
 fewest operations, then common sub-expressions shared), and the inverse dynamics rebuilt from them,
 tau = M qdd + V + G + F (Craig 6.59), each only where it has fewer operations than the exact
 program (the recursion's inverse dynamics usually stays: it is already shorter); the terms built
@@ -20,13 +20,13 @@ import dataclasses
 
 import sympy as sp
 
-from .program import Program
+from ..dynamics import registry
+from ..programs.program import Program
 from .simplify import ClosedForm, closed_forms, round_up
 
 __all__ = ["APPROXIMATED", "approximate", "bound_note"]
 
-APPROXIMATED = ("mass_matrix", "coriolis_vector", "gravity_vector", "friction")
-_PREFIX = {"mass_matrix": "am", "coriolis_vector": "av", "gravity_vector": "ag", "friction": "af"}
+APPROXIMATED = registry.APPROXIMATED_TERMS
 
 
 def bound_note(tolerance: float, bounds) -> str:
@@ -60,19 +60,16 @@ def _inverse_dynamics(dynamics, programs: dict, tolerance: float) -> Program:
     original = dynamics.programs["inverse_dynamics"]
     n = dynamics.robot.dof
     assignments: dict = {}
-    for name in APPROXIMATED:
+    qdd = sp.Matrix(dynamics.qdd)
+    tau = sp.zeros(n, 1)
+    bound = [[0.0] for _ in range(n)]
+    for name in APPROXIMATED:  # M qdd + V + G + F (Craig 6.59): a matrix term multiplies qdd
         if name in programs:
             assignments.update(programs[name].assignments)
-    M, V, G, F = (programs[t].outputs if t in programs else sp.zeros(n, 1) for t in APPROXIMATED)
-    qdd = sp.Matrix(dynamics.qdd)
-    tau = sp.Matrix(M) * qdd + sp.Matrix(V) + sp.Matrix(G) + sp.Matrix(F)
-    bound = [[0.0] for _ in range(n)]
-    for i in range(n):
-        total = sum(programs["mass_matrix"].metadata["bounds"][i]) if "mass_matrix" in programs else 0.0
-        for name in APPROXIMATED[1:]:
-            if name in programs:
-                total += programs[name].metadata["bounds"][i][0]
-        bound[i][0] = total
+            out = sp.Matrix(programs[name].outputs)
+            tau += out * qdd if out.shape[1] > 1 else out
+            for i in range(n):
+                bound[i][0] += sum(programs[name].metadata["bounds"][i])
     return Program(original.name, original.inputs, tuple(assignments.items()), sp.ImmutableMatrix(tau),
                    _doc(original.doc, bound_note(tolerance, bound)), {"tolerance": tolerance, "bounds": bound}).pruned()
 
@@ -81,7 +78,7 @@ def approximate(dynamics, tolerance: float):
     """`dynamics` with M, V, G, F and the inverse dynamics approximate at `tolerance` (a fraction,
     0.01 for 1 %; numeric models only, else ValueError); see the module docstring."""
     forms = closed_forms(dynamics, APPROXIMATED, layout="nested", tolerance=tolerance)
-    approximated = {name: _program(dynamics.programs[name], form, tolerance, _PREFIX[name]) for name, form in forms.items()}
+    approximated = {name: _program(dynamics.programs[name], form, tolerance, registry.term(name).approximation) for name, form in forms.items()}
     if "inverse_dynamics" in dynamics.programs and "mass_matrix" in forms:
         approximated["inverse_dynamics"] = _inverse_dynamics(dynamics, approximated, tolerance)
     programs = dict(dynamics.programs)

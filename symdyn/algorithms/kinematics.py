@@ -1,5 +1,5 @@
 """Kinematics of the joint frames: each joint's placement ^{p}_{i}T(q_i) = X_tree_i Motion_i(q_i +
-offset_i) (see `symdyn.model`), with the joint's cosine and sine as named intermediates.
+offset_i) (see `symdyn.model.robot`), with the joint's cosine and sine as named intermediates.
 
 `JointTransforms` is what the recursions (`symdyn.algorithms`) use to carry vectors between a link's
 joint frame and its parent's (Craig 6.5: ^{i}_{p}R, ^{p}_{i}R and ^{p}P_{i}). Forward kinematics
@@ -13,10 +13,10 @@ from typing import Sequence
 
 import sympy as sp
 
-from . import spatial
-from .joints import axis_norm
-from .model import Robot
-from .program import Hook, named_vector, no_record
+from ..model import spatial
+from ..model.joints import axis_norm
+from ..model.robot import Robot
+from ..programs.program import Hook, named_vector, no_record
 
 __all__ = ["JointTransforms"]
 

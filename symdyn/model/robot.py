@@ -25,7 +25,7 @@ which the recursions run on; `mimic_map()` gives q_links = G q + b (and qd_links
 floating base, G of q and G of qd differ in the free-flyer's block, 7 and 6 coordinates).
 
 Every parameter may be a Python number, a SymPy number or a SymPy expression; `with_symbolic_inertia`
-makes its symbols through `symdyn.parameters`. The model is data: it imports no builder, reader or
+makes its symbols through `symdyn.model.parameters`. The model is data: it imports no builder, reader or
 algorithm.
 """
 
@@ -206,7 +206,7 @@ class Link:
 
     @property
     def joint_model(self) -> joints.JointModel:
-        """The model of the joint type (`symdyn.joints`)."""
+        """The model of the joint type (`symdyn.model.joints`)."""
         return joints.model(self.joint)
 
     def replace(self, **changes) -> "Link":
@@ -343,7 +343,7 @@ class Robot:
     @property
     def floating(self) -> bool:
         """Whether the root link is a free body (`floating_base`): q and v then start with its 7 and 6
-        free-flyer coordinates (`symdyn.joints.FreeFlyer`)."""
+        free-flyer coordinates (`symdyn.model.joints.FreeFlyer`)."""
         return self.links[0].joint == joints.FLOATING
 
     @property
@@ -396,7 +396,7 @@ class Robot:
 
     def floating_base(self, name: str = "base", mass=0, com=(0, 0, 0), inertia=None, gravity=None) -> Robot:
         """This robot on a free body called `name` (mass, centre of mass, inertia about it, in its
-        frame), which becomes link 0 with a free-flyer joint (`symdyn.joints.FreeFlyer`); the links'
+        frame), which becomes link 0 with a free-flyer joint (`symdyn.model.joints.FreeFlyer`); the links'
         parent -1 becomes the body, gravity is the world's (default: this robot's, now in the
         world frame the free-flyer is placed in)."""
         if self.floating:
@@ -529,7 +529,7 @@ class Robot:
     def parameters(self) -> tuple[sp.Symbol, ...]:
         """The free symbols of the model (inertial, friction, length parameters), in the order of
         `parameter_order` (as a description file's `[parameters] symbols` declares them), then
-        symdyn's own parameter symbols (`symdyn.parameters`) link by link: lengths, the standard
+        symdyn's own parameter symbols (`symdyn.model.parameters`) link by link: lengths, the standard
         parameters XX XY XZ YY YZ ZZ, MX MY MZ, m (or m, cx cy cz, Ixx ... about the centre of
         mass), then the drive parameters (Ia, Fv/fv, Fc/fc, Fo, Jm); then any others by name."""
         symbols: set[sp.Symbol] = set(self.gravity.free_symbols) | set(self.tool.free_symbols)

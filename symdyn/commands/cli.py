@@ -9,7 +9,7 @@ bad input (one line naming the file, the element or key, and the problem; no tra
 --debug; also what --strict refuses), 3 a failed check of `symdyn check`, 130 interrupted. Input
 that is used, but not as written (a URDF link without inertial data, taken as massless; functions
 left out because M(q) is singular), gives one "symdyn: warning:" line each on stderr. Output folders are replaced only when every file is
-complete (`symdyn.pipeline.write_folder`): an error or Ctrl-C leaves the previous output as it was.
+complete (`symdyn.export.pipeline.write_folder`): an error or Ctrl-C leaves the previous output as it was.
 Progress (stage, joint, elapsed time) goes to stderr on a terminal only; --verbose adds one line per
 finished stage with its time, --quiet silences both and the summary.
 """
@@ -27,8 +27,8 @@ import time
 import traceback
 from typing import Callable, Sequence
 
-from . import __version__
-from .model import ModelError
+from .. import __version__
+from ..model.robot import ModelError
 
 DEFAULT_ROBOT = "puma560"
 
@@ -84,7 +84,7 @@ class Progress:
         self._show(f"{self.stage}: {text}" if self.stage else text)
 
     def derivation(self) -> Callable[[str], None]:
-        """The `progress` callback for `symdyn.terms.derive`: a term name begins a stage,
+        """The `progress` callback for `symdyn.dynamics.terms.derive`: a term name begins a stage,
         "mass_matrix (column 3/6)" is a detail."""
 
         def report(message: str) -> None:
@@ -192,9 +192,9 @@ def add_source(p: argparse.ArgumentParser) -> None:
 
 def term_list(text: str) -> tuple[str, ...]:
     """An argparse type: terms by letter or name, comma-separated ("M,V,G", "mass_matrix,G"),
-    as snake_case names (`symdyn.registry.selection`)."""
-    from .registry import selection
-    from .robots import NAMES
+    as snake_case names (`symdyn.dynamics.registry.selection`)."""
+    from ..dynamics.registry import selection
+    from ..robots import NAMES
 
     try:
         terms = tuple(selection(text))
@@ -220,7 +220,7 @@ def add_output_flags(p: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import commands
+    from .. import commands
 
     parser = _Parser(prog="symdyn", description="Closed-form robot dynamics tau = M(q) qdd + V(q, qd) + G(q) + F(qd), "
                      "exported as C, C++, NumPy, MATLAB, CasADi and LaTeX.", epilog=EXAMPLES)

@@ -32,7 +32,7 @@ from typing import Callable
 
 import numpy as np
 
-from .joints import quaternion_rotation_rows
+from ..model.joints import quaternion_rotation_rows
 
 __all__ = ["Trajectory", "simulate", "backend", "integrate", "neutral", "initial_state", "DEFAULT_DT", "INTEGRATORS"]
 
@@ -70,7 +70,7 @@ class Trajectory:
 def backend(dynamics, prefer: str = "auto"):
     """(module, name): the compiled C ("c") when a compiler is there (or `prefer="c"`), else the
     NumPy module ("numpy")."""
-    from .export.runtime import find_compiler
+    from ..export.runtime import find_compiler
 
     if prefer == "c" or (prefer == "auto" and find_compiler()):
         return dynamics.compiled(), "c"
@@ -210,7 +210,7 @@ def _rk4(module, torque, t, q0, qd0, integrate, progress):
 def _cvodes(dynamics, t, q0, qd0, tau, controller, tolerance: float = 1e-10):
     import casadi as ca
 
-    from .export.casadi_export import to_casadi
+    from ..export.casadi_export import to_casadi
 
     f = to_casadi(dynamics)
     nq, n = len(q0), len(qd0)

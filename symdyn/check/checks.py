@@ -19,14 +19,14 @@ from typing import Callable
 
 import numpy as np
 
-from . import parameters
-from .terms import Dynamics
+from ..dynamics import registry
+from ..model import parameters
+from ..dynamics.terms import Dynamics
 
 __all__ = ["Result", "run_checks", "urdf_model", "JointMap", "CHECKED_FLOATING_TERMS", "configuration_rate"]
 
-#: the terms the checks of a floating base use (what `symdyn check` derives for one)
-CHECKED_FLOATING_TERMS = ("mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "inverse_dynamics",
-                  "forward_dynamics")
+#: the terms the checks of a floating base use (what `symdyn check` derives for one: `Term.checked_floating`)
+CHECKED_FLOATING_TERMS = registry.CHECKED_FLOATING_TERMS
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,7 @@ _ZERO, _SMALL, _POSITIVE = "zero", "small", "positive"
 
 
 def _parameter_class(symbol) -> str:
-    """How to draw a parameter: by its metadata (`symdyn.parameters`), else by its name."""
+    """How to draw a parameter: by its metadata (`symdyn.model.parameters`), else by its name."""
     meta = parameters.metadata(symbol)
     if meta is not None and meta.kind != parameters.DECLARED:
         if meta.kind in (parameters.INERTIA_COM, parameters.INERTIA_ORIGIN) and meta.component in ("xy", "yz", "xz"):
@@ -222,7 +222,7 @@ def _floating_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance)
 
 
 def _drives(robot) -> list:
-    from .algorithms.friction import drive
+    from ..algorithms.friction import drive
 
     return [drive(link) for link in robot.links for _ in range(link.joint_model.nv)]
 
@@ -352,7 +352,7 @@ def _pinocchio_checks(dynamics, m, urdf, base, q, qd, qdd, tolerance) -> list[Re
         worst["V"] = max(worst["V"], _relative(m.coriolis_vector(qi, qdi), P.T @ Vp))
         rigid = m.inverse_dynamics(qi, qdi, qddi) - m.friction(qdi) - rotor @ qddi
         worst["tau"] = max(worst["tau"], _relative(rigid, P.T @ taup))
-    if urdf is None:  # the tool frame is Pinocchio's frame "tool" (`symdyn.oracles.to_pinocchio`)
+    if urdf is None:  # the tool frame is Pinocchio's frame "tool" (`symdyn.check.oracles.to_pinocchio`)
         tool = model.getFrameId("tool")
         worst.update({"tool pose": 0.0, "J": 0.0})
         for qi in q:

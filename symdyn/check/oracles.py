@@ -10,10 +10,10 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-from .inertia import body_in_joint_frame
-from .joints import FLOATING, PRISMATIC, REVOLUTE
-from .kinematics import JointTransforms
-from .model import Robot
+from ..model.inertia import body_in_joint_frame
+from ..model.joints import FLOATING, PRISMATIC, REVOLUTE
+from ..algorithms.kinematics import JointTransforms
+from ..model.robot import Robot
 
 __all__ = ["to_pinocchio", "pinocchio_terms"]
 

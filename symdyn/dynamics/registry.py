@@ -4,7 +4,7 @@ A `Term` says what the term is (letters, description with its equation), what it
 groups), what it needs (other terms), how it is printed (symmetry, closed form, LaTeX fragment), how
 every code target exports it (function name, result name, the optional tip wrench), and which
 algorithm builds its program (`build`, "module:function" under `symdyn.algorithms`, imported only
-when the term is derived). `symdyn.terms.derive` resolves `requires` and builds each program once;
+when the term is derived). `symdyn.dynamics.terms.derive` resolves `requires` and builds each program once;
 exporters, closed forms, `show`, `check` and the manifest iterate over `TERMS_BY_NAME`.
 
 Adding a term: write its algorithm module under `symdyn/algorithms/`, add one `Term` below. The
@@ -18,7 +18,8 @@ import importlib
 from dataclasses import dataclass
 from typing import Callable
 
-__all__ = ["Term", "REGISTRY", "TERMS", "FUNCTIONS", "CLOSED_FORM_TERMS", "term", "builder", "resolve",
+__all__ = ["Term", "REGISTRY", "TERMS", "FUNCTIONS", "CLOSED_FORM_TERMS", "DERIVATIVE_TERMS", "APPROXIMATED_TERMS",
+           "CHECKED_FLOATING_TERMS", "entry_unit", "term", "builder", "resolve",
            "canonical", "selection", "choices",
            "configuration_space"]
 
@@ -32,7 +33,7 @@ class Term:
     input `tau` (forward dynamics), 0 takes none.
 
     `joint_axes` says which axes of a recursion term's output are indexed by the joints, so that
-    `symdyn.mimic` can carry it to the coordinates of a robot with mimic joints (q_links = G q + b):
+    `symdyn.dynamics.mimic` can carry it to the coordinates of a robot with mimic joints (q_links = G q + b):
     "rows" (joint forces: G^T out), "rows cols" (and columns that multiply joint velocities:
     G^T out G), "cols" (out G), "" (no joint axis); None leaves the term out for such robots.
     Terms built from other terms (`recursion=False`) are built from the carried programs; those
@@ -56,6 +57,10 @@ class Term:
     section: str = "dynamics"  # where show --terms and the LaTeX report print it: "dynamics" or "kinematics"
     joint_axes: str | None = None  # see the class docstring (robots with mimic joints)
     floating: bool = False  # in the default set of a floating base (q of size nq, qd of size nv); else on request
+    units: tuple[str, int] | None = None  # an entry's SI unit: (unit, joint indices it is per), see `entry_unit`
+    approximation: str = ""  # the prefix of its approximate model's intermediates ("" for none; `symdyn.closed_forms.approximation`)
+    checked_floating: bool = False  # derived by `symdyn check` on a floating base (what its checks compare)
+    derivative: bool = False  # a derivative of other terms: printed in closed form only where that is short
 
 
 REGISTRY: tuple[Term, ...] = (
@@ -64,31 +69,37 @@ REGISTRY: tuple[Term, ...] = (
         "tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler)",
         ("q", "qd", "qdd"), "inverse_dynamics:inverse_dynamics", requires=("tip_wrench",), fragment="tau", tip=+1,
         joint_axes="rows", floating=True,
+        checked_floating=True,
     ),
     Term(
         "mass_matrix", "M", "M", "mass matrix", "M(q)",
         "M(q), column j = tau(q, 0, e_j) without gravity, plus G_r^2 J_m on the diagonal (Craig 6.8)",
         ("q",), "mass_matrix:mass_matrix", symmetric=True, closed_form=True, joint_axes="rows cols", floating=True,
+        units=("kg", 2), approximation="am", checked_floating=True,
     ),
     Term(
         "coriolis_vector", "V", "V", "Coriolis and centrifugal vector", "V(q, \\dot{q})",
         "V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8)",
         ("q", "qd"), "inverse_dynamics:coriolis_vector", closed_form=True, joint_axes="rows", floating=True,
+        units=("N", 1), approximation="av", checked_floating=True,
     ),
     Term(
         "coriolis_matrix", "C", "C", "Coriolis matrix", "C(q, \\dot{q})",
         "C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric",
         ("q", "qd"), "coriolis_matrix:coriolis_matrix", joint_axes="rows cols", floating=True,
+        checked_floating=True,
     ),
     Term(
         "gravity_vector", "G", "G", "gravity vector", "G(q)",
         "G(q) = tau(q, 0, 0) with gravity (Craig 6.8)",
         ("q",), "inverse_dynamics:gravity_vector", closed_form=True, joint_axes="rows", floating=True,
+        units=("N", 1), approximation="ag", checked_floating=True,
     ),
     Term(
         "friction", "F", "F", "joint friction", "F(\\dot{q})",
         "F(qd) = B qd + Coulomb friction (Craig 6.9)",
         ("qd",), "friction:friction", closed_form=True, joint_axes="rows", floating=True,
+        units=("N", 1), approximation="af", checked_floating=True,
     ),
     Term(
         "tip_wrench", "tau_tip", "\\tau_{\\mathrm{tip}}", "joint torques of the tip wrench", "J(q)^{T} f_{\\mathrm{tip}}",
@@ -102,6 +113,7 @@ REGISTRY: tuple[Term, ...] = (
         "(Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0)",
         ("q", "qd", "tau"), "forward_dynamics:forward_dynamics", requires=("mass_matrix", "inverse_dynamics", "tip_wrench"),
         fragment="qdd", recursion=False, tip=-1, floating=True,
+        checked_floating=True,
     ),
     Term(
         "inverse_dynamics_derivatives", "dtau_dx", "\\partial\\tau / \\partial (q, \\dot{q})",
@@ -112,6 +124,7 @@ REGISTRY: tuple[Term, ...] = (
         "(Pinocchio computeRNEADerivatives)",
         ("q", "qd", "qdd"), "derivatives:inverse_dynamics_derivatives", requires=("inverse_dynamics",),
         fragment="dtau", recursion=False,
+        derivative=True,
     ),
     Term(
         "forward_dynamics_derivatives", "dqdd_dx", "\\partial\\ddot{q} / \\partial (q, \\dot{q}, \\tau)",
@@ -122,6 +135,7 @@ REGISTRY: tuple[Term, ...] = (
         ("q", "qd", "tau"), "derivatives:forward_dynamics_derivatives",
         requires=("mass_matrix", "inverse_dynamics", "inverse_dynamics_derivatives"),
         fragment="dqdd", recursion=False,
+        derivative=True,
     ),
     Term(
         "coriolis_b", "B", "B", "Coriolis coefficients", "B(q)",
@@ -245,17 +259,44 @@ REGISTRY: tuple[Term, ...] = (
 
 TERMS_BY_NAME: dict[str, Term] = {t.name: t for t in REGISTRY}
 
+
+def _names(keep: Callable[[Term], bool]) -> tuple[str, ...]:
+    return tuple(t.name for t in REGISTRY if keep(t))
+
+
 # the terms `derive` builds by default: one run of the recursion each
-TERMS: tuple[str, ...] = tuple(t.name for t in REGISTRY if t.recursion)
+TERMS: tuple[str, ...] = _names(lambda t: t.recursion)
 # the functions of every code target, in this order
-FUNCTIONS: tuple[str, ...] = tuple(t.name for t in REGISTRY if t.exported)
+FUNCTIONS: tuple[str, ...] = _names(lambda t: t.exported)
 # a floating base's default set (the others on request: B and C of Craig's form and the regressors,
 # O(nv^3) and O(nv^2) entries, the derivatives and the tool's task-space terms are most of an 18-DOF
 # quadruped's code and of its compile time)
-FLOATING_TERMS: tuple[str, ...] = tuple(t.name for t in REGISTRY if t.recursion and t.floating)
-FLOATING_FUNCTIONS: tuple[str, ...] = tuple(t.name for t in REGISTRY if t.exported and t.floating)
+FLOATING_TERMS: tuple[str, ...] = _names(lambda t: t.recursion and t.floating)
+FLOATING_FUNCTIONS: tuple[str, ...] = _names(lambda t: t.exported and t.floating)
 # the terms printed in closed form (show --terms, the LaTeX report)
-CLOSED_FORM_TERMS: tuple[str, ...] = tuple(t.name for t in REGISTRY if t.closed_form)
+CLOSED_FORM_TERMS: tuple[str, ...] = _names(lambda t: t.closed_form)
+# the derivatives, printed in closed form only where short (the LaTeX report)
+DERIVATIVE_TERMS: tuple[str, ...] = _names(lambda t: t.derivative)
+# the terms with an approximate model (`symdyn generate --approximate`), in the order tau sums them
+APPROXIMATED_TERMS: tuple[str, ...] = _names(lambda t: t.approximation)
+# what `symdyn check` derives for a floating base
+CHECKED_FLOATING_TERMS: tuple[str, ...] = _names(lambda t: t.checked_floating)
+
+
+def entry_unit(name: str, revolute) -> "Callable[[int, int], str] | None":
+    """The SI unit of entry (i, j) of term `name` as (unit, power of metres), `revolute[k]` saying
+    whether joint k rotates: kg m^2 for M between two revolute joints, kg m for one, kg for none; N m
+    for V, G, F at a revolute joint, N at a prismatic one; None for a term without units (the
+    kinematics)."""
+    units = term(name).units
+    if units is None:
+        return None
+    unit, per = units
+
+    def of(i: int, j: int) -> tuple[str, int]:
+        return unit, int(revolute[i]) + (int(revolute[j]) if per == 2 else 0)
+
+    return of
 
 
 def configuration_space(terms) -> tuple[str, ...]:

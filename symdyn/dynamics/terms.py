@@ -1,14 +1,14 @@
 """The terms of tau = M(q) qdd + V(q, qd) + G(q) + F(qd) (+ J^T F_tip), as straight-line programs.
 
-`derive` resolves the requested terms through `symdyn.registry` (what each requires), runs each
+`derive` resolves the requested terms through `symdyn.dynamics.registry` (what each requires), runs each
 term's algorithm once (`symdyn.algorithms`) and returns a `Dynamics`: the programs, with timings.
 Terms built from other programs (forward dynamics, the tip-wrench variants of the exported
 functions) are built on first use and cached, once per `Dynamics`, whichever exporter asks first.
 
 A term the model does not have (forward dynamics when a joint moves no mass, so that M(q) has an
-exact zero pivot) raises `symdyn.model.Undefined` when built; `Dynamics.undefined()` lists them
+exact zero pivot) raises `symdyn.model.robot.Undefined` when built; `Dynamics.undefined()` lists them
 and the exporters leave them out. For a robot with mimic joints the recursions run on the
-unconstrained robot and `symdyn.mimic` carries each program to the independent joints.
+unconstrained robot and `symdyn.dynamics.mimic` carries each program to the independent joints.
 """
 
 from __future__ import annotations
@@ -21,12 +21,12 @@ from typing import Callable, Iterable
 import sympy as sp
 
 from . import mimic, registry
-from .algorithms import rnea
-from .inertia import origin_inertias
-from .algorithms.friction import drive, friction_expressions
-from .kinematics import JointTransforms
-from .model import ModelError, Robot, Undefined
-from .program import Merger, Program, Recorder
+from ..algorithms import rnea
+from ..model.inertia import origin_inertias
+from ..algorithms.friction import drive, friction_expressions
+from ..algorithms.kinematics import JointTransforms
+from ..model.robot import ModelError, Robot, Undefined
+from ..programs.program import Merger, Program, Recorder
 from .registry import TERMS
 
 __all__ = ["TERMS", "Dynamics", "Derivation", "derive", "friction_expressions", "tip_symbols"]
@@ -114,7 +114,7 @@ class Derivation:
     def group(self, name: str) -> tuple[sp.Symbol, ...]:
         """The symbols of input group `name`."""
         if name == "tau":
-            from .algorithms.forward_dynamics import tau_symbols
+            from ..algorithms.forward_dynamics import tau_symbols
 
             return tau_symbols(self.n, self.parameters)
         if name == "p":
@@ -189,7 +189,7 @@ class Dynamics:
 
     def carried(self, full: "Derivation", name: str) -> Program:
         """Term `name` built by `full`, the derivation of this robot's unconstrained robot (it has
-        mimic joints), kept in `full.programs` and carried to the coordinates (`symdyn.mimic.carry`,
+        mimic joints), kept in `full.programs` and carried to the coordinates (`symdyn.dynamics.mimic.carry`,
         the term's `joint_axes`): the recursion terms in `derive`, and those built from the
         kinematics alone (the centroidal ones) on first use."""
         full.programs[name] = registry.builder(name)(full)
@@ -274,7 +274,7 @@ class Dynamics:
     def numpy(self):
         """The generated NumPy module as a module object in memory (rendered once, cached; see
         `symdyn.export.runtime`)."""
-        from .export.runtime import numpy_module
+        from ..export.runtime import numpy_module
 
         return numpy_module(self)
 
@@ -282,7 +282,7 @@ class Dynamics:
         """The generated C compiled with the system compiler and loaded through ctypes: a module
         with the NumPy module's names, signatures and shapes (cached here and on disk by the model
         hash; `symdyn.export.runtime.CompilerNotFound` without a compiler)."""
-        from .export.runtime import compiled
+        from ..export.runtime import compiled
 
         return compiled(self, compiler)
 
@@ -337,7 +337,7 @@ def derive(
     progress: Callable[[str], None] | None = None,
 ) -> Dynamics:
     """Derive the terms of `robot` as straight-line programs (one `Recorder` per term), each term's
-    requirements first (`symdyn.registry`).
+    requirements first (`symdyn.dynamics.registry`).
 
     `terms` names the terms by name or letter, as a list or one string (`"mass_matrix"`,
     `["M", "G"]`, `"M,V,G"`); what they require is derived too, and the code targets write those
@@ -363,7 +363,7 @@ def derive(
     context = Derivation(robot, method, progress=progress)
     seconds: dict[str, float] = {}
     if parameters == "base":
-        from .algorithms.base_parameters import base_parameters, in_base_parameters
+        from ..algorithms.base_parameters import base_parameters, in_base_parameters
 
         context.report("base parameters")
         start = time.perf_counter()
@@ -409,7 +409,7 @@ def _as_asked(programs: dict, terms: list[str]) -> dict:
 
 def _derive_with_mimic(robot: Robot, terms: list[str], method: str, progress, written: tuple) -> Dynamics:
     """`derive` for a robot with mimic joints: each recursion term on the unconstrained robot,
-    carried to the coordinates (`symdyn.mimic.carry`); the other terms built from those."""
+    carried to the coordinates (`symdyn.dynamics.mimic.carry`); the other terms built from those."""
     full = Derivation(robot.unconstrained(), method, progress=progress, parameters=robot.parameters())
     q, qd, qdd = robot.joint_symbols()
     dynamics = Dynamics(robot, {}, q, qd, qdd, full.f_tip, full.parameters, {}, {}, method, exports=written)

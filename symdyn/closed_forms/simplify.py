@@ -62,9 +62,9 @@ import sympy as sp
 from sympy.polys.domains import EX, QQ, RR
 from sympy.polys.rings import PolyRing
 
-from .model import REVOLUTE, Robot, natural_sorted
-from .program import Program
-from .registry import CLOSED_FORM_TERMS
+from ..model.robot import REVOLUTE, Robot, natural_sorted
+from ..programs.program import Program
+from ..dynamics.registry import CLOSED_FORM_TERMS
 
 __all__ = ["ClosedForm", "closed_form", "closed_forms", "parallel_runs", "CLOSED_FORM_TERMS", "LAYOUTS", "TooLong", "round_up"]
 

@@ -16,8 +16,8 @@ is skew-symmetric. Forward dynamics and the base parameters are then built from 
 any robot.
 
 `carry` does this to one straight-line program: its assignments re-recorded with q, qd and qdd of
-the links replaced by G q + b, G qd, G qdd (`symdyn.program.Merger`), then its outputs multiplied
-as the term's `joint_axes` say (`symdyn.registry.Term`). The sines and cosines of the coordinates
+the links replaced by G q + b, G qd, G qdd (`symdyn.programs.program.Merger`), then its outputs multiplied
+as the term's `joint_axes` say (`symdyn.dynamics.registry.Term`). The sines and cosines of the coordinates
 keep their names (c_k, s_k for coordinate k); those of the mimic joints' angles are shared with
 their leader's where the angle is the same (multiplier +-1, no offset).
 """
@@ -28,8 +28,8 @@ import re
 
 import sympy as sp
 
-from .model import Robot
-from .program import Merger, Program
+from ..model.robot import Robot
+from ..programs.program import Merger, Program
 
 __all__ = ["carry", "trig_table"]
 

@@ -11,7 +11,7 @@ Three tables, each a title, column headers (a plain-text and a TeX form) and row
 
 A cell is text (`str`: names, joint types), a SymPy value, or a tuple of SymPy values (a vector;
 empty when there is nothing, as for the limits of an unlimited joint). The formatting belongs to the
-readers: `symdyn.show` prints text, `symdyn.export.latex` prints TeX.
+readers: `symdyn.closed_forms.show` prints text, `symdyn.export.latex` prints TeX.
 """
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ from typing import Union
 
 import sympy as sp
 
-from .joints import model as joint_model
-from .model import Robot, to_sympy
+from ..model.joints import model as joint_model
+from ..model.robot import Robot, to_sympy
 
 __all__ = ["Column", "Table", "Cell", "kinematics", "inertial", "drives", "model_tables", "rpy"]
 

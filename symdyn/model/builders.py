@@ -24,7 +24,7 @@ import sympy as sp
 
 from . import parameters, spatial
 from .joints import PRISMATIC, REVOLUTE
-from .model import Link, ModelError, Robot, joint_model, to_sympy
+from .robot import Link, ModelError, Robot, joint_model, to_sympy
 
 __all__ = ["DH", "row_dynamics", "from_dh", "from_mdh", "from_poe", "symbolic_lengths", "DEFAULT_GRAVITY"]
 
@@ -252,7 +252,7 @@ def from_poe(M_list, G_list, S_list, *, gravity=DEFAULT_GRAVITY, name: str = "ro
 
 
 def symbolic_lengths(robot: Robot) -> Robot:
-    """`robot` with its non-zero lengths as symbols (`symdyn.parameters.length`): `a1`, `d1`, ... for
+    """`robot` with its non-zero lengths as symbols (`symdyn.model.parameters.length`): `a1`, `d1`, ... for
     DH tables (rebuilt through the builder; modified DH row i holds a_{i-1}), `px1`, `py1`, `pz1`
     for the joint placements of other descriptions (a floating base's joints numbered from its first)."""
     if robot.floating:

@@ -25,11 +25,13 @@ from functools import cached_property
 
 import numpy as np
 
-from . import identification
-from .algorithms.regressor import DRIVE_SLOTS, INERTIAL_SLOTS, layout
-from .identification import Fit, Samples
-from .model import ModelError, Robot
-from .terms import Dynamics, derive
+from ..algorithms.regressor import DRIVE_SLOTS, INERTIAL_SLOTS, layout
+from .least_squares import BaseColumns, Fit
+from .samples import Samples, read_samples, require_equations, unit_quaternions
+from .physical import physical_fit
+from .least_squares import identify as identify_base
+from ..model.robot import ModelError, Robot
+from ..dynamics.terms import Dynamics, derive
 
 __all__ = ["DRIVE_KINDS", "Regressors", "document", "identify", "regressors"]
 
@@ -153,7 +155,7 @@ def _robot(source) -> Robot:
     if isinstance(source, Dynamics):
         return source.robot
     if isinstance(source, (str, os.PathLike)):
-        from . import io
+        from .. import io
 
         return io.load_source(os.fspath(source))
     raise TypeError(f"expected a Robot, a Dynamics, a bundled robot name or a description file, got {type(source).__name__}")
@@ -170,13 +172,13 @@ def regressors(source) -> Regressors:
 def identify(source, samples, *, method: str = "ols", physical: bool = False, cutoff: float | None = None,
              progress: Callable[[str], None] | None = None) -> Fit:
     """The base parameters of a model identified from samples: OLS (``"ols"``) or Gautier &
-    Poignet's weighted least squares (``"wls"``), with statistics (`symdyn.identification.Fit`,
+    Poignet's weighted least squares (``"wls"``), with statistics (`symdyn.identification.least_squares.Fit`,
     estimates in `BASE_PARAMETERS` order; with a floating base's six rows alone, those the rows
     see, `Regressors.seen`, and `Regressors.unseen(fit)` names the others).
 
     `source`: a Robot, a Dynamics, a bundled robot name, a .urdf/.toml file (numeric geometry) or
     `Regressors`.
-    `samples`: `symdyn.identification.Samples` or the path of a CSV file (`read_samples`: q, qd,
+    `samples`: `symdyn.identification.samples.Samples` or the path of a CSV file (`read_samples`: q, qd,
     qdd, tau per joint, or t, q, tau with qd, qdd from the zero-phase filter, `cutoff` in Hz; on
     a floating base q, qd, qdd, tau with q's nq entries; and optionally the tips' wrenches f_tip,
     columns f1..f<6 k>, which the fit takes out of tau: Y_b beta = tau - sum_k J_k^T f_k). A
@@ -194,7 +196,7 @@ def identify(source, samples, *, method: str = "ols", physical: bool = False, cu
     if isinstance(samples, (str, os.PathLike)):  # a bad file is refused before any derivation
         report("reading the samples")
         where = os.fspath(samples)
-        samples = identification.read_samples(samples, reg.dof, cutoff=cutoff, nq=reg.nq, tips=reg.tips)
+        samples = read_samples(samples, reg.dof, cutoff=cutoff, nq=reg.nq, tips=reg.tips)
     elif not isinstance(samples, Samples):
         raise TypeError(f"expected Samples or the path of a CSV file, got {type(samples).__name__}")
     elif (samples.dof, samples.nq) != (reg.dof, reg.nq):
@@ -206,7 +208,7 @@ def identify(source, samples, *, method: str = "ols", physical: bool = False, cu
         raise ModelError("samples", f"f_tip has {samples.f_tip.shape[1]} columns, the robot {reg.robot.name!r} has "
                          f"{reg.tips} tip(s) of 6")
     if reg.robot.floating:
-        samples = dataclasses.replace(samples, q=identification.unit_quaternions(samples.q, where))
+        samples = dataclasses.replace(samples, q=unit_quaternions(samples.q, where))
     rows = samples.rows
     if rows != reg.dof and not (reg.robot.floating and rows == 6):
         raise ModelError(where, f"tau has {rows} columns: give all {reg.dof}"
@@ -219,10 +221,10 @@ def identify(source, samples, *, method: str = "ols", physical: bool = False, cu
     if samples.f_tip is not None:
         samples = dataclasses.replace(samples, tau=samples.tau - reg.tip_wrench(samples.q, samples.f_tip)[:, :rows], f_tip=None)
     seen = reg.seen(rows)
-    identification.require_equations(samples.count, rows, len(reg.standard_names if physical else seen), where)
+    require_equations(samples.count, rows, len(reg.standard_names if physical else seen), where)
     report("least squares")
     names = tuple(reg.names[k] for k in seen)
-    fit = identification.identify(lambda q, qd, qdd: reg.base(q, qd, qdd)[:, :, list(seen)], samples, names=names, method=method)
+    fit = identify_base(lambda q, qd, qdd: reg.base(q, qd, qdd)[:, :, list(seen)], samples, names=names, method=method)
     if physical:
         report("physically consistent fit")
         fit = _with_physical(fit, reg, samples, seen)
@@ -248,10 +250,10 @@ def _with_physical(fit: Fit, reg: Regressors, samples: Samples, seen: tuple[int,
     if not np.array_equal(K[:, independent], np.eye(len(independent))):
         raise ValueError("the base parameters are not of the form beta = pi[kept] + K pi[others]")
     dependent = np.setdiff1d(np.arange(len(order)), independent)
-    base = identification.BaseColumns(independent, dependent, K[:, dependent])
+    base = BaseColumns(independent, dependent, K[:, dependent])
     prior = reg.values("standard")
     every = len(seen) == len(bp.columns)
-    result = identification.physical_fit(
+    result = physical_fit(
         lambda q, qd, qdd: reg.standard(q, qd, qdd)[:, :, order], samples, links=len(reg.robot.links), drive_columns=drive_columns,
         base_fit=fit if every else None, base=base, prior=None if prior is None else prior[order])
     if not every:
@@ -266,8 +268,8 @@ def document(fit: Fit, reg: Regressors, data: str | None = None) -> dict:
     residual RMS and noise std per joint, samples; the physical fit when asked for; the base
     parameters the equations do not see, `not_identified`, when there are) and what it is of
     (robot, model hash, data file, symdyn version)."""
-    from . import __version__
-    from .export.manifest import model_hash
+    from .. import __version__
+    from ..export.manifest import model_hash
 
     out = fit.to_dict()
     bp = reg.base_parameters

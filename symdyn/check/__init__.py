@@ -1,0 +1,3 @@
+"""`symdyn check`: the derived terms against Pinocchio on the same model (`oracles` builds it) and
+against their structural properties.
+"""
