@@ -10,7 +10,7 @@ import pytest
 import sympy as sp
 
 import symdyn
-from symdyn.model.robot import spatial
+from symdyn.model import spatial
 from symdyn.algorithms.configuration_space import pairs
 from symdyn.model.robot import Link, Robot
 

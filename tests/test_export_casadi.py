@@ -16,7 +16,7 @@ import sympy as sp
 
 import symdyn
 from casadi_pinocchio_helpers import PinocchioOracle, ur5_like
-from symdyn.model.robot import spatial
+from symdyn.model import spatial
 from symdyn.export import casadi_export
 from symdyn.export.casadi_export import (
     FUNCTIONS,

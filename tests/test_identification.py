@@ -15,7 +15,7 @@ from symdyn.identification.samples import MIN_SAMPLES, Samples, estimate_derivat
 from symdyn.identification.physical import STANDARD_PARAMETERS, physical_fit, pseudo_inertia, standard_names
 from symdyn.identification.least_squares import base_columns, identify, stack
 from symdyn.identification.excitation import fourier_trajectory, random_fourier_coefficients
-from symdyn.identification import least_squares
+from symdyn.identification.least_squares import least_squares
 from symdyn.model.robot import ModelError
 
 pin = pytest.importorskip("pinocchio")

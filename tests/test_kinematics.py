@@ -12,7 +12,7 @@ import sympy as sp
 import symdyn
 from casadi_pinocchio_helpers import PinocchioOracle, ur5_like
 from conftest import evaluate, random_chain, random_screw_model
-from symdyn.model.robot import spatial
+from symdyn.model import spatial
 from symdyn.algorithms import rnea
 from symdyn.algorithms.kinematics import JointTransforms
 from symdyn.model.robot import Link, Robot

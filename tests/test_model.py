@@ -10,7 +10,7 @@ import pytest
 import sympy as sp
 
 import symdyn
-from symdyn.model.robot import joints, parameters
+from symdyn.model import joints, parameters
 from symdyn.model.builders import symbolic_lengths
 from symdyn.export.latex import latex_name
 from symdyn.export.manifest import canonical_text, model_hash

@@ -298,7 +298,7 @@ def test_standard_dh_and_screw_trees_place_each_branch_on_its_parent():
     the hand-chained ^0T_parent Rz(q) Tz(d) Tx(a) Rx(alpha)), and Pinocchio on the same description
     (depth-first order). Screw axes: the modified-DH tree written as home poses M_{p,i} of the
     centre-of-mass frames and space screws has the same M and tau."""
-    from symdyn.model.robot import spatial
+    from symdyn.model import spatial
     from symdyn.check.oracles import pinocchio_terms, to_pinocchio
 
     robot = symdyn.io.parse_description(y_tree("dh"), filename="ytree.toml")
@@ -467,7 +467,7 @@ def test_a_chain_has_one_tip_whose_terms_are_the_tools():
 def test_a_named_frame_on_a_chain_is_a_tip_in_both_recursions():
     """A frame added to a chain takes its own wrench: Craig's recursion and Modern Robotics' give
     the same sum_k J_k^T f_k, which the tip Jacobians give too."""
-    from symdyn.model.robot import spatial
+    from symdyn.model import spatial
 
     robot = symdyn.load("planar2r").with_frame("elbow", 0, spatial.trans(0.2, 0.1, 0) * spatial.transform(spatial.rot_z(0.4)))
     craig = symdyn.derive(robot, ["tip_wrench", "tip_jacobians"])
