@@ -1,3 +1,3 @@
-"""Straight-line programs: the Recorder that names every intermediate, Program, Merger, and automatic
-differentiation over a program's assignments; the lowest layer, it knows nothing of robots.
+"""Straight-line programs: the Recorder, Program, Merger, AD over a program's assignments, and `ir`,
+the programs' own value-numbered representation; the lowest layer, it knows nothing of robots.
 """
