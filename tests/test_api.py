@@ -183,3 +183,17 @@ def test_short_reprs(planar):
     assert text.startswith("<Dynamics of 'planar2r', 2 joints, p: 5, method 'craig': tau 2x1 (") and "M 2x2 (" in text
     assert len(text) < 600  # one short entry per derived term
     assert repr(planar.M).startswith("<Program mass_matrix(q, p) -> 2x2: ")
+
+
+def test_derive_says_which_stages_took_long_on_stderr_unless_silenced(monkeypatch, capsys):
+    from symdyn.dynamics import terms
+
+    monkeypatch.setattr(terms._SlowStages, "LONG", 0.0)  # every stage counts as long
+    symdyn.derive(symdyn.load("planar2r"), "M,G")
+    lines = capsys.readouterr().err.splitlines()
+    assert [line.split(" in ")[0] for line in lines] == ["symdyn: derived mass_matrix", "symdyn: derived gravity_vector"]
+    assert all(line.endswith(" s") for line in lines)
+    symdyn.derive(symdyn.load("planar2r"), "M,G", progress=False)
+    stages = []
+    symdyn.derive(symdyn.load("planar2r"), "M,G", progress=stages.append)
+    assert capsys.readouterr().err == "" and stages[:1] == ["mass_matrix"]

@@ -31,10 +31,12 @@ from __future__ import annotations
 
 import collections
 import json
+import os
 import re
 import subprocess
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -66,6 +68,24 @@ FILES = sorted(p.relative_to(ROOT).as_posix() for p in ROOT.rglob("*.urdf")) if 
 OUTCOMES: dict[str, tuple[str, str, float]] = {}  # file -> (generated | refused, why, seconds)
 TREES: dict[str, str] = {}  # file -> its row in the table of trees
 STAGE = re.compile(r"  (deriving|writing) [\w ]+: [0-9.]+ s\Z")
+# the operation counts of every generated function before the program IR: a ceiling (mul + add, and
+# fn, each); SYMDYN_RECORD_OPERATIONS=1 writes the counts of this run there instead of comparing
+CEILING = Path(__file__).parent / "data" / "sweep_operations.json"
+RECORD = bool(os.environ.get("SYMDYN_RECORD_OPERATIONS"))
+RECORDED: dict[str, dict] = {}
+
+
+def check_operations(key: str, manifest: dict) -> None:
+    """The run's counts against the ceiling (or recorded, with SYMDYN_RECORD_OPERATIONS)."""
+    counts = manifest["operations"]
+    if RECORD:
+        RECORDED[key] = counts
+        return
+    ceiling = json.loads(CEILING.read_text()).get(key, {}) if CEILING.exists() else {}
+    dearer = [f"{f}: {c['mul'] + c['add']} mul+add, {c['fn']} fn (recorded {ceiling[f]['mul'] + ceiling[f]['add']}, "
+              f"{ceiling[f]['fn']})" for f, c in counts.items() if f in ceiling
+              and (c["mul"] + c["add"] > ceiling[f]["mul"] + ceiling[f]["add"] or c["fn"] > ceiling[f]["fn"])]
+    assert not dearer, f"{key}: dearer than recorded in {CEILING.name}: " + "; ".join(dearer)
 
 
 def moving_joints(path) -> tuple[int, int]:
@@ -93,6 +113,9 @@ TREE_FILES = [f for f in FILES if moving_joints(ROOT / f)[1] > 1]
 def summary(request):
     """The counts at the end of the run: generated, and refused by reason."""
     yield
+    if RECORD and RECORDED:
+        old = json.loads(CEILING.read_text()) if CEILING.exists() else {}
+        CEILING.write_text(json.dumps({**old, **RECORDED}, indent=1, sort_keys=True) + "\n")
     if not OUTCOMES and not TREES:
         return
     reporter = request.config.pluginmanager.get_plugin("terminalreporter")
@@ -168,6 +191,7 @@ def test_every_urdf_generates_and_matches_pinocchio_or_is_refused_in_one_line(re
     assert worst["M"] < TOLERANCE and worst["tau"] < TOLERANCE, (relative, worst)
     notes = [f"{n} joints"] + (["warned"] if lines else []) + (["omitted " + ", ".join(manifest["omitted"])] if "omitted" in manifest else [])
     OUTCOMES[relative] = ("generated", ", ".join(notes), seconds)
+    check_operations(relative, manifest)
 
 
 def pinocchio_state(model, names, floating, q, v):
@@ -292,3 +316,4 @@ def test_every_tree_runs_as_a_tree_and_matches_pinocchio_or_is_refused_in_one_li
                        + (" | M singular: no qdd" if singular else "")
                        + (f" | {len(lines)} warning(s)" if lines else ""))
     assert max(worst.values()) < TOLERANCE, (relative, worst)
+    check_operations(f"{relative} {' '.join(options)}", json.loads((tmp_path / "out" / "manifest.json").read_text()))

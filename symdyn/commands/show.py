@@ -77,7 +77,7 @@ def run(args) -> int:
         base = args.base_parameters or args.symbolic_inertia
         terms = args.terms or CLOSED_FORM_TERMS
         terms = configuration_space(terms) if args.configuration_space else terms
-        dynamics = derive(robot, terms, parameters="base" if base else "model")
+        dynamics = derive(robot, terms, parameters="base" if base else "model", progress=False)
         print()
         print(terms_text(dynamics, terms, layout=args.layout, tolerance=args.tolerance, digits=args.digits), end="")
     return 0

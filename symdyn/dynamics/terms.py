@@ -13,6 +13,7 @@ unconstrained robot and `symdyn.dynamics.mimic` carries each program to the inde
 
 from __future__ import annotations
 
+import sys
 import time
 import weakref
 from dataclasses import dataclass, field
@@ -334,10 +335,14 @@ def derive(
     *,
     method: str = "craig",
     parameters: str = "model",
-    progress: Callable[[str], None] | None = None,
+    progress: Callable[[str], None] | bool | None = None,
 ) -> Dynamics:
     """Derive the terms of `robot` as straight-line programs (one `Recorder` per term), each term's
     requirements first (`symdyn.dynamics.registry`).
+
+    `progress` is called with each stage ("mass_matrix", then details such as "mass_matrix
+    (column 3/6)"); by default every stage that takes longer than a second says so on stderr
+    when it ends (`symdyn: derived coriolis_b in 2.1 s`), and False silences it.
 
     `terms` names the terms by name or letter, as a list or one string (`"mass_matrix"`,
     `["M", "G"]`, `"M,V,G"`); what they require is derived too, and the code targets write those
@@ -349,6 +354,37 @@ def derive(
     the robot's base parameters beta instead of its own inertial and drive data (the free
     parameters p are then beta and the geometry's symbols): M, V, G as linear combinations of beta,
     the short closed forms textbooks print."""
+    lines = _SlowStages() if progress is None else None
+    try:
+        return _derive(robot, terms, method, parameters, lines or progress or None)
+    finally:
+        if lines is not None:
+            lines.close()
+
+
+class _SlowStages:
+    """`derive`'s default progress: one line on stderr for each stage that took over `LONG` seconds."""
+
+    LONG = 1.0
+
+    def __init__(self):
+        self.stage: str | None = None
+        self.start = 0.0
+
+    def __call__(self, message: str) -> None:
+        stage = message.partition(" ")[0]
+        if stage != self.stage:
+            self.close()
+            self.stage, self.start = stage, time.perf_counter()
+
+    def close(self) -> None:
+        seconds = time.perf_counter() - self.start
+        if self.stage is not None and seconds > self.LONG:
+            print(f"symdyn: derived {self.stage} in {seconds:.1f} s", file=sys.stderr, flush=True)
+        self.stage = None
+
+
+def _derive(robot: Robot, terms, method: str, parameters: str, progress) -> Dynamics:
     if terms is None and robot.floating:  # the rest on request: registry.Term.floating
         written, terms = registry.FLOATING_FUNCTIONS, list(registry.FLOATING_TERMS)
     else:

@@ -163,7 +163,7 @@ def bundled_files(name: str, targets: Iterable[str] = GENERATED_TARGETS) -> dict
     from .. import robots
 
     robot: Robot = robots.load(name)
-    return generate_files(derive(robot), targets, name)
+    return generate_files(derive(robot, progress=False), targets, name)
 
 
 def regenerate(root: str | os.PathLike | None = None, names: Iterable[str] | None = None) -> list[Path]:

@@ -73,7 +73,7 @@ class Regressors:
         """The derived terms, checked: a regressor that depends on a symbol (a length, gravity) is
         refused, identification needs numeric geometry."""
         given = self.given
-        dynamics = given if given is not None and "regressor" in given.programs else derive(self.robot, ["regressor"])
+        dynamics = given if given is not None and "regressor" in given.programs else derive(self.robot, ["regressor"], progress=False)
         self._numeric(dynamics, dynamics.program("regressor"))
         return dynamics
 
@@ -110,7 +110,7 @@ class Regressors:
     @cached_property
     def tip_wrench(self):
         """sum_k J_k^T f_k on batches, (N, nq) and (N, 6 k) to (N, n)."""
-        dynamics = self.dynamics if "tip_wrench" in self.dynamics.programs else derive(self.robot, ["tip_wrench"])
+        dynamics = self.dynamics if "tip_wrench" in self.dynamics.programs else derive(self.robot, ["tip_wrench"], progress=False)
         program = self._numeric(dynamics, dynamics.program("tip_wrench"))
         evaluate = _batched(program, ("q", "f_tip"))
         return lambda q, f_tip: np.asarray(evaluate(q, f_tip), dtype=float).reshape(len(q), -1)
