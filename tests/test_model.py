@@ -138,5 +138,6 @@ def test_the_modules_import_no_cycle():
     assert [name for name in sorted(graph) if reaches(name, name, set())] == []
     below = set()
     reaches("symdyn.model.robot", None, below)  # everything the description imports, transitively
-    assert below <= {"symdyn.model.joints", "symdyn.model.parameters", "symdyn.model.inertia", "symdyn.model.spatial", "symdyn.programs.program"}, below
+    assert below <= {"symdyn.model.joints", "symdyn.model.parameters", "symdyn.model.inertia", "symdyn.model.spatial", "symdyn.programs.program",
+                     "symdyn.programs.matrix", "symdyn.programs.ir"}, below
     assert not hasattr(symdyn.model.robot, "_symbolic_lengths")  # no hook that the builders install

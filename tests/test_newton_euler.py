@@ -124,7 +124,7 @@ def test_tip_wrench_is_the_jacobian_transpose(random_robot):
         T = np.eye(4)
         for i, link in enumerate(robot.links):
             kin = JointTransforms(robot, list(q))
-            R = np.array(kin.joint_rotation(i).evalf(), float)
+            R = np.array(kin.joint_rotation(i), float)
             p = np.zeros(3)
             if link.joint == "prismatic":
                 p = np.array((sp.Matrix(link.axis) * (q[i] + link.offset)).evalf(), float).ravel()

@@ -309,8 +309,8 @@ def test_standard_dh_and_screw_trees_place_each_branch_on_its_parent():
     for i, (name, parent, a, alpha, dd, *_rest) in enumerate(Y_JOINTS):
         alpha = np.pi / 2 if alpha == "pi/2" else float(alpha)
         base = dh[[n for n, *_ in Y_JOINTS].index(parent)] if parent else np.eye(4)
-        assert np.allclose(T[i], base @ np.array(spatial.transform(spatial.rot_z(q[i])).evalf(), float)), name
-        dh.append(T[i] @ np.array((spatial.trans(0, 0, dd) * spatial.trans(a, 0, 0) * spatial.transform(spatial.rot_x(alpha))).evalf(), float))
+        assert np.allclose(T[i], base @ np.array(spatial.transform(spatial.rot_z(q[i])), float)), name
+        dh.append(T[i] @ np.array(spatial.trans(0, 0, dd) * spatial.trans(a, 0, 0) * spatial.transform(spatial.rot_x(alpha)), float))
     # Pinocchio wants each subtree contiguous: trunk, left, left2, right
     depth_first = robot.replace(links=tuple(robot.links[i].replace(parent=p) for i, p in zip((0, 1, 3, 2), (-1, 0, 1, 0))))
     d = symdyn.derive(depth_first, ["tau", "M", "F"])
@@ -322,7 +322,7 @@ def test_standard_dh_and_screw_trees_place_each_branch_on_its_parent():
 
     mdh = symdyn.io.parse_description(y_tree("mdh"), filename="ytree.toml")
     home = evaluate(symdyn.derive(mdh, ["link_poses"])["link_poses"], q=np.zeros(4)).reshape(4, 4, 4)
-    C = [home[i] @ np.array(spatial.trans(*link_.com).evalf(), float) for i, link_ in enumerate(mdh.links)]
+    C = [home[i] @ np.array(spatial.trans(*link_.com), float) for i, link_ in enumerate(mdh.links)]
     M_list = [np.linalg.inv(C[p]) @ C[i] if p >= 0 else C[i] for i, p in enumerate(mdh.parents)]
     M_list.append(np.linalg.inv(C[-1]) @ home[-1])  # the tool frame: the last joint frame
     G_list = [np.block([[np.array(l.inertia.evalf(), float), np.zeros((3, 3))], [np.zeros((3, 3)), float(l.mass) * np.eye(3)]])

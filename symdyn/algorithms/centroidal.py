@@ -19,6 +19,7 @@ from __future__ import annotations
 import sympy as sp
 
 from ..model.inertia import origin_inertias
+from ..programs.matrix import Matrix
 from ..programs.program import named_vector
 
 __all__ = ["centre_of_mass", "centroidal_momentum_matrix", "com_jacobian"]
@@ -34,7 +35,7 @@ def _first_moments(record, kin, bodies):
 
 
 def _com(d, record, kin, bodies):
-    first = sp.zeros(3, 1)
+    first = Matrix.zeros(3, 1)
     for i, (m, MS, _) in enumerate(bodies):
         R, P = kin.pose(i)
         first += m * P + R * MS
@@ -42,7 +43,7 @@ def _com(d, record, kin, bodies):
     return named_vector(record, first / mass), mass
 
 
-def _origin_inertia(record, kin, i, body) -> sp.Matrix:
+def _origin_inertia(record, kin, i, body) -> Matrix:
     """Link i's rotational inertia about the base origin in base axes: R J R^T moved from P by
     the parallel-axis rule with the first moment H = R MS, m (|P|^2 1 - P P^T) - (P H^T + H P^T)
     + 2 (P.H) 1 (Featherstone RBDA 2.62 in world coordinates)."""
@@ -50,7 +51,7 @@ def _origin_inertia(record, kin, i, body) -> sp.Matrix:
     R, P = kin.pose(i)
     H = named_vector(record, R * MS)
     A = (R * J).applyfunc(record)
-    out = sp.zeros(3, 3)
+    out = Matrix.zeros(3, 3)
     PP, PH = record(P.dot(P)), record(P.dot(H))
     for a in range(3):
         for b in range(a, 3):
@@ -79,7 +80,7 @@ def _subtrees(d, record, kin, bodies, rotational: bool):
                 inertia[parent] += inertia[i]
     roots = [i for i, link in enumerate(d.robot.links) if link.parent < 0]
     inverse = record(1 / sum((mass[i] for i in roots), sp.Integer(0)))
-    return mass, first, inertia, sum((first[i] for i in roots), sp.zeros(3, 1)), inverse
+    return mass, first, inertia, sum((first[i] for i in roots), Matrix.zeros(3, 1)), inverse
 
 
 def _momentum_columns(d, angular: bool):
@@ -97,7 +98,7 @@ def _momentum_columns(d, angular: bool):
     index = d.robot.v_index()
     for j, link in enumerate(d.robot.links):
         R_j, p_j = kin.pose(j)
-        S_w, S_v = link.joint_model.subspace(sp.Matrix(link.axis))
+        S_w, S_v = link.joint_model.subspace(Matrix(link.axis))
         arm = None if angular else named_vector(record, first[j] - mass[j] * p_j)  # L = m_j v + w x arm
         for k in range(S_w.shape[1]):
             w = named_vector(record, R_j * S_w[:, k])
@@ -121,10 +122,10 @@ def centre_of_mass(d):
 def com_jacobian(d):
     """J_c = L / m per column (`_momentum_columns`)."""
     record, columns, inverse = _momentum_columns(d, angular=False)
-    return d.program("com_jacobian", record, sp.Matrix.hstack(*[(L * inverse).applyfunc(record) for L, _ in columns]))
+    return d.program("com_jacobian", record, Matrix.hstack(*[(L * inverse).applyfunc(record) for L, _ in columns]))
 
 
 def centroidal_momentum_matrix(d):
     """A_G = (L; K_G) per column (`_momentum_columns`)."""
     record, columns, _ = _momentum_columns(d, angular=True)
-    return d.program("centroidal_momentum_matrix", record, sp.Matrix.hstack(*[L.col_join(K) for L, K in columns]))
+    return d.program("centroidal_momentum_matrix", record, Matrix.hstack(*[L.col_join(K) for L, K in columns]))

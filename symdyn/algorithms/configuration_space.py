@@ -9,9 +9,8 @@ both come from the same recursion as V, with exact zeros for every other velocit
 
 from __future__ import annotations
 
-import sympy as sp
-
 from . import rnea
+from ..programs.matrix import Matrix
 
 __all__ = ["pairs", "coriolis_b", "centrifugal_c"]
 
@@ -67,7 +66,7 @@ def coriolis_b(d):
             half = d.run(record, _unit(n, j), d.zeros, gravity=False, qd2=_unit(n, k))
             columns[j, k] = [record(2 * x) for x in half]
     ordered = [columns[pair] for pair in pairs(n)]
-    B = sp.Matrix(n, len(ordered), lambda r, c: ordered[c][r]) if ordered else sp.zeros(n, 1)
+    B = Matrix(n, len(ordered), lambda r, c: ordered[c][r]) if ordered else Matrix.zeros(n, 1)
     return d.program("coriolis_b", record, B)
 
 
@@ -76,4 +75,4 @@ def centrifugal_c(d):
     record = d.recorder()
     n = d.n
     columns = [d.run(record, _unit(n, j), d.zeros, gravity=False) for j in range(n)]
-    return d.program("centrifugal_c", record, sp.Matrix(n, n, lambda i, j: columns[j][i]))
+    return d.program("centrifugal_c", record, Matrix(n, n, lambda i, j: columns[j][i]))

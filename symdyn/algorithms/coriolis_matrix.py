@@ -11,9 +11,8 @@ computeCoriolisMatrix, and C qd = V and the skew symmetry still hold."""
 
 from __future__ import annotations
 
-import sympy as sp
-
 from ..model import spatial
+from ..programs.matrix import Matrix
 
 __all__ = ["coriolis_matrix"]
 
@@ -21,7 +20,7 @@ __all__ = ["coriolis_matrix"]
 def coriolis_matrix(d):
     record = d.recorder()
     n = d.n
-    C = sp.zeros(n, n)
+    C = Matrix.zeros(n, n)
     hamel = _structure_terms(d)
     for j in range(n):
         d.report(f"coriolis_matrix (column {j + 1}/{n})")
@@ -39,10 +38,10 @@ def _structure_terms(d) -> dict[int, list]:
     for link, start in zip(d.robot.links, d.robot.v_index()):
         if link.joint_model.nv != 6:
             continue
-        v = sp.Matrix(d.qd[start:start + 3])
-        w = sp.Matrix(d.qd[start + 3:start + 6])
+        v = Matrix(d.qd[start:start + 3])
+        w = Matrix(d.qd[start + 3:start + 6])
         W, V = spatial.skew(w), spatial.skew(v)
-        cross = sp.Matrix.vstack(sp.Matrix.hstack(W, V), sp.Matrix.hstack(sp.zeros(3, 3), W))
+        cross = Matrix.vstack(Matrix.hstack(W, V), Matrix.hstack(Matrix.zeros(3, 3), W))
         for k in range(6):
             acceleration = [0] * d.n
             acceleration[start:start + 6] = list(cross[:, k])

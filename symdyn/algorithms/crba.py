@@ -18,11 +18,10 @@ from __future__ import annotations
 
 from typing import Callable
 
-import sympy as sp
-
 from ..model.inertia import add_moved, origin_inertias
 from .kinematics import JointTransforms
 from ..model.robot import Robot
+from ..programs.matrix import Matrix
 
 __all__ = ["mass_matrix"]
 
@@ -31,7 +30,7 @@ __all__ = ["mass_matrix"]
 _PLANES = {0: (1, 2), 1: (2, 0), 2: (0, 1)}
 
 
-def _coordinate_rotation(R: sp.Matrix):
+def _coordinate_rotation(R: Matrix):
     """(k, c, s) when R is a rotation about coordinate axis k by an angle of cosine c and sine s
     (R[k, k] = 1, its plane's block [[c, -s], [s, c]]), else None."""
     for k, (a, b) in _PLANES.items():
@@ -41,7 +40,7 @@ def _coordinate_rotation(R: sp.Matrix):
     return None
 
 
-def _turn_symmetric(J: sp.Matrix, k: int, c, s, record: Callable) -> sp.Matrix:
+def _turn_symmetric(J: Matrix, k: int, c, s, record: Callable) -> Matrix:
     """R J R^T for R the rotation about coordinate axis k with cosine c and sine s, with u = s^2 and
     d = J_aa - J_bb: J'_aa = J_aa - u d - 2cs J_ab, J'_bb = J_aa + J_bb - J'_aa (the trace),
     J'_ab = cs d + (1 - 2u) J_ab, J'_ak = c J_ak - s J_bk, J'_bk = s J_ak + c J_bk
@@ -52,7 +51,7 @@ def _turn_symmetric(J: sp.Matrix, k: int, c, s, record: Callable) -> sp.Matrix:
     cs2 = record(cs + cs)
     c2 = record(1 - 2 * u)
     d = record(J[a, a] - J[b, b])
-    K = sp.zeros(3, 3)
+    K = Matrix.zeros(3, 3)
     K[a, a] = record(J[a, a] - u * d - cs2 * J[a, b])
     K[b, b] = record(J[a, a] + J[b, b] - K[a, a])
     K[a, b] = K[b, a] = record(cs * d + c2 * J[a, b])
@@ -66,7 +65,7 @@ def _trivial(x) -> bool:
     return x in (0, 1, -1)
 
 
-def _rotate_inertia(kin: JointTransforms, i: int, J: sp.Matrix, record: Callable) -> sp.Matrix:
+def _rotate_inertia(kin: JointTransforms, i: int, J: Matrix, record: Callable) -> Matrix:
     """^{p}R_i J ^{p}R_i^T: the joint rotation first (about a coordinate axis, `_turn_symmetric`),
     then the constant part (the same for a rotation about a coordinate axis by an angle that is not
     a multiple of pi/2, such as xArm's 1.5708 rad; dense otherwise)."""
@@ -74,7 +73,7 @@ def _rotate_inertia(kin: JointTransforms, i: int, J: sp.Matrix, record: Callable
     Rj = kin.joint_rotation(i)
     turn = _coordinate_rotation(Rj) if link.joint_model.rotates else None
     K = _turn_symmetric(J, *turn, record) if turn else (Rj * J * Rj.T).applyfunc(record)
-    R_tree = sp.Matrix(link.X_tree[:3, :3])
+    R_tree = kin.rotation("tree", i)
     turn = _coordinate_rotation(R_tree)
     if turn and not (_trivial(turn[1]) or _trivial(turn[2])):
         return _turn_symmetric(K, *turn, record)
@@ -82,16 +81,16 @@ def _rotate_inertia(kin: JointTransforms, i: int, J: sp.Matrix, record: Callable
 
 
 def mass_matrix(robot: Robot, q, record: Callable, kinematics: JointTransforms | None = None,
-                regroup: bool = True, bodies=None) -> sp.Matrix:
+                regroup: bool = True, bodies=None) -> Matrix:
     """The joint-space inertia matrix M(q) (without rotor inertia), lower triangle computed, the
     upper one mirrored; `bodies` as in `rnea.craig`."""
     n = len(robot.links)
     kin = kinematics or JointTransforms(robot, q, record)
     if bodies is None:
         bodies = origin_inertias(robot, record, regroup)
-    composite = [[m, sp.Matrix(MS), sp.Matrix(J)] for m, MS, J in bodies]
+    composite = [[m, Matrix(MS), Matrix(J)] for m, MS, J in bodies]
     start = robot.v_index()  # a free-flyer's six columns and rows side by side
-    M = sp.zeros(robot.nv, robot.nv)
+    M = Matrix.zeros(robot.nv, robot.nv)
 
     def put(p: int, i: int, value) -> None:
         """M's rows of joint p (a number, or a free-flyer's list of six) in column i."""
@@ -102,7 +101,7 @@ def mass_matrix(robot: Robot, q, record: Callable, kinematics: JointTransforms |
     for i in reversed(range(n)):
         link = robot.links[i]
         m, MS, J = composite[i]
-        Z = sp.Matrix(link.axis)
+        Z = Matrix(link.axis)
         wrenches = link.joint_model.unit_wrench(Z, m, MS, J)
         for c in range(link.joint_model.nv):
             F = wrenches[0][:, c].applyfunc(record)
@@ -113,7 +112,7 @@ def mass_matrix(robot: Robot, q, record: Callable, kinematics: JointTransforms |
                 p = robot.links[k].parent
                 F = kin.to_parent(k, F)
                 N = (kin.to_parent(k, N) + kin.origin(k).cross(F)).applyfunc(record)
-                put(p, start[i] + c, robot.links[p].joint_model.project(sp.Matrix(robot.links[p].axis), N, F))
+                put(p, start[i] + c, robot.links[p].joint_model.project(Matrix(robot.links[p].axis), N, F))
                 k = p
         if link.parent >= 0:
             P = kin.origin(i)  # (named in this order: P, R MS, R J R^T)

@@ -33,6 +33,7 @@ import sympy as sp
 from ..model import spatial
 from ..programs.differentiation import MODES, jacobian_program
 from ..model.joints import quaternion_rotation
+from ..programs.matrix import Matrix
 from ..programs.program import Merger, Program
 from .forward_dynamics import factored_bias
 
@@ -69,17 +70,17 @@ def tangent_map(d, J: Program) -> Program:
     out = merger.add(J)
     x, y, z, w = d.q[3:7]
     R = quaternion_rotation(x, y, z, w).applyfunc(record)
-    u = sp.Matrix([x, y, z])
-    quaternion = sp.Matrix.vstack(w * sp.eye(3) + spatial.skew(u), -u.T) / 2
-    T = sp.zeros(nq, d.n)
+    u = Matrix([x, y, z])
+    quaternion = Matrix.vstack(w * Matrix.eye(3) + spatial.skew(u), -u.T) / 2
+    T = Matrix.zeros(nq, d.n)
     T[0:3, 0:3] = R
     T[3:7, 3:6] = quaternion
-    T[7:, 6:] = sp.eye(d.n - 6)
+    T[7:, 6:] = Matrix.eye(d.n - 6)
     columns = []
     for k in range(d.n):
         rows = [r for r in range(nq) if T[r, k] != 0]
         columns.append([record(sum((out[i, r] * T[r, k] for r in rows), sp.Integer(0))) for i in range(d.n)])
-    mapped = sp.Matrix(d.n, d.n, lambda i, k: columns[k][i]).row_join(out[:, nq:])
+    mapped = Matrix(d.n, d.n, lambda i, k: columns[k][i]).row_join(out[:, nq:])
     program = merger.program(J.name, J.inputs, mapped, J.doc)
     return Program(program.name, program.inputs, program.assignments, program.outputs, program.doc, J.metadata)
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 import sympy as sp
 
 from ..model.inertia import origin_inertias
+from ..programs.matrix import Matrix
 from ..programs.program import named_vector
 from .rnea import velocities
 
@@ -46,7 +47,7 @@ def potential_energy(d):
     record = d.recorder()
     bodies = d.bodies if d.bodies is not None else origin_inertias(d.robot, record, regroup=False)
     kin = d.kinematics(record)
-    g_base = sp.Matrix(d.robot.gravity)
+    g_base = Matrix(d.robot.gravity)
     g, h = [None] * d.n, [None] * d.n
     total = sp.Integer(0)
     for i, link in enumerate(d.robot.links):

@@ -9,14 +9,13 @@ term). Each entry of R and p is a named intermediate, so a chain shares its pref
 
 from __future__ import annotations
 
-import sympy as sp
-
 from ..model import spatial
+from ..programs.matrix import Matrix
 
 __all__ = ["tool_pose", "forward_kinematics", "tip_poses", "link_poses"]
 
 
-def tool_pose(d, kin) -> tuple[sp.Matrix, sp.Matrix]:
+def tool_pose(d, kin) -> tuple[Matrix, Matrix]:
     """^{0}R and ^{0}P of the tool frame (`Robot.tool` on the last link)."""
     frame = d.robot.frame("tool")
     return kin.frame_pose(frame.link, frame.pose)
@@ -34,7 +33,7 @@ def tip_poses(d):
     record = d.recorder()
     kin = d.kinematics(record)
     return d.program("tip_poses", record,
-                     sp.Matrix.vstack(*[spatial.transform(*kin.frame_pose(f.link, f.pose)) for f in d.robot.tips]))
+                     Matrix.vstack(*[spatial.transform(*kin.frame_pose(f.link, f.pose)) for f in d.robot.tips]))
 
 
 def link_poses(d):
@@ -43,4 +42,4 @@ def link_poses(d):
     record = d.recorder()
     kin = d.kinematics(record)
     poses = [spatial.transform(*kin.pose(i)) for i in range(len(d.robot.links))]
-    return d.program("link_poses", record, sp.Matrix.vstack(*poses))
+    return d.program("link_poses", record, Matrix.vstack(*poses))

@@ -22,8 +22,7 @@ acceleration wd, which ^{0}R_n turns into base-frame axes. So d/dt (J qd) = J qd
 
 from __future__ import annotations
 
-import sympy as sp
-
+from ..programs.matrix import Matrix
 from ..programs.program import named_vector
 from . import rnea
 
@@ -31,21 +30,21 @@ __all__ = ["tool_columns", "frame_columns", "local_columns", "jacobian", "tool_j
            "jacobian_dot_qd"]
 
 
-def tool_columns(d, kin, record) -> tuple[sp.Matrix, sp.Matrix]:
+def tool_columns(d, kin, record) -> tuple[Matrix, Matrix]:
     """J (6 x n, base-frame axes) of the tool frame, and the tool's ^{0}R (`frame_columns`)."""
     return frame_columns(d, kin, record, d.robot.frame("tool"))
 
 
-def frame_columns(d, kin, record, frame) -> tuple[sp.Matrix, sp.Matrix]:
+def frame_columns(d, kin, record, frame) -> tuple[Matrix, Matrix]:
     """J (6 x n, base-frame axes) of `frame` (a `Robot` frame), and its ^{0}R; a free-flyer root
     gives six columns, its linear then angular velocity in the base body's frame (Pinocchio's)."""
     R_t, p_t = kin.frame_pose(frame.link, frame.pose)
-    J = sp.zeros(6, d.n)
+    J = Matrix.zeros(6, d.n)
     first = d.robot.v_index()
     for i in kin.chain(frame.link):
         link = d.robot.links[i]
         R_i, p_i = kin.pose(i)
-        S_w, S_v = link.joint_model.subspace(sp.Matrix(link.axis))
+        S_w, S_v = link.joint_model.subspace(Matrix(link.axis))
         for c in range(S_w.shape[1]):  # one column per velocity coordinate (six for a free-flyer)
             w = named_vector(record, R_i * S_w[:, c])
             v = named_vector(record, R_i * S_v[:, c])
@@ -63,12 +62,12 @@ def jacobian(d):
     return d.program("jacobian", record, J)
 
 
-def local_columns(d, kin, record, frame) -> sp.Matrix:
+def local_columns(d, kin, record, frame) -> Matrix:
     """The Jacobian of `frame` in its own axes, 6 x n: ^{0}R_frame^T on both halves of each column
     of `frame_columns` (Pinocchio LOCAL)."""
     J, R_t = frame_columns(d, kin, record, frame)
     Rt = R_t.T
-    out = sp.zeros(6, d.n)
+    out = Matrix.zeros(6, d.n)
     for i in range(d.n):
         out[:3, i] = named_vector(record, Rt * J[:3, i])
         out[3:, i] = named_vector(record, Rt * J[3:, i])
@@ -88,7 +87,7 @@ def tip_jacobians(d):
     record = d.recorder()
     kin = d.kinematics(record)
     blocks = [local_columns(d, kin, record, frame) for frame in d.robot.tips]
-    return d.program("tip_jacobians", record, sp.Matrix.vstack(*blocks))
+    return d.program("tip_jacobians", record, Matrix.vstack(*blocks))
 
 
 def jacobian_dot_qd(d):
@@ -98,9 +97,9 @@ def jacobian_dot_qd(d):
     frame = d.robot.frame("tool")
     motion = rnea.outward(d.robot, d.q, d.qd, d.zeros, kin, record, gravity=False)
     k = frame.link
-    p_t = sp.Matrix(frame.pose[:3, 3])
+    p_t = Matrix(frame.pose[:3, 3])
     a = named_vector(record, motion.vd[k] + motion.U[k] * p_t)
     R_k, _ = kin.pose(k)
     linear = named_vector(record, R_k * a)
     angular = named_vector(record, R_k * motion.wd[k])
-    return d.program("jacobian_dot_qd", record, sp.Matrix.vstack(linear, angular))
+    return d.program("jacobian_dot_qd", record, Matrix.vstack(linear, angular))

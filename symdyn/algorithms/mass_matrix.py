@@ -9,9 +9,8 @@ the UR5."""
 
 from __future__ import annotations
 
-import sympy as sp
-
 from . import crba
+from ..programs.matrix import Matrix
 
 __all__ = ["METHODS", "mass_matrix"]
 
@@ -24,7 +23,7 @@ METHODS = (
 def mass_matrix(d):
     n = d.n
     record = d.recorder()
-    M = sp.zeros(n, n)
+    M = Matrix.zeros(n, n)
     for j in range(n):
         d.report(f"mass_matrix (column {j + 1}/{n})")
         e_j = [1 if k == j else 0 for k in range(n)]
@@ -38,7 +37,7 @@ def mass_matrix(d):
         candidates.append((other, crba.mass_matrix(d.robot, d.q, other, d.kinematics(other), bodies=d.bodies)))
 
     def finish(recorder, matrix, doc):
-        matrix = sp.Matrix(matrix)
+        matrix = Matrix(matrix)
         for i, drive in enumerate(d.drives):
             matrix[i, i] = recorder(matrix[i, i] + drive["Ia"])
         program = d.program("mass_matrix", recorder, matrix, doc=doc)

@@ -26,6 +26,7 @@ from __future__ import annotations
 import sympy as sp
 
 from . import rnea
+from ..programs.matrix import Matrix
 
 __all__ = ["INERTIAL_SLOTS", "DRIVE_SLOTS", "STANDARD_SLOTS", "unit_body", "slots_body", "body_slots", "regressor",
            "standard_columns", "link_slots", "layout"]
@@ -50,7 +51,7 @@ def layout(robot) -> list[tuple[int, str]]:
 
 
 def empty_body() -> tuple:
-    return sp.Integer(0), sp.zeros(3, 1), sp.zeros(3, 3)
+    return sp.Integer(0), Matrix.zeros(3, 1), Matrix.zeros(3, 3)
 
 
 def unit_body(slot: str) -> tuple:
@@ -60,8 +61,8 @@ def unit_body(slot: str) -> tuple:
 
 def slots_body(values) -> tuple:
     """(m, MS, J) from the ten inertial parameters by slot name (the inverse of `body_slots`)."""
-    MS = sp.Matrix([values["MX"], values["MY"], values["MZ"]])
-    J = sp.zeros(3, 3)
+    MS = Matrix([values["MX"], values["MY"], values["MZ"]])
+    J = Matrix.zeros(3, 3)
     for slot, (r, c) in _INERTIA_INDEX.items():
         J[r, c] = J[c, r] = values[slot]
     return values["m"], MS, J
@@ -84,7 +85,7 @@ def standard_columns(d, record, qd, qdd, gravity: bool = True) -> list[list[sp.E
     n, links = d.n, len(d.robot.links)
     kin = d.kinematics(record)
     motion = rnea.outward(d.robot, d.q, qd, qdd, kin, record, gravity=gravity)
-    zero = sp.zeros(3, 1)
+    zero = Matrix.zeros(3, 1)
     columns = []
     for k, (link, v) in enumerate(zip(d.robot.links, d.robot.v_index())):
         d.report(f"regressor (link {k + 1}/{links})")
@@ -103,5 +104,5 @@ def regressor(d):
     """Y(q, qd, qdd), n x 14n (nv x (14n - 4) on a floating base: ten columns for its body)."""
     record = d.recorder()
     columns = standard_columns(d, record, d.qd, d.qdd)
-    Y = sp.Matrix(d.n, len(columns), lambda i, j: columns[j][i])
+    Y = Matrix(d.n, len(columns), lambda i, j: columns[j][i])
     return d.program("regressor", record, Y)

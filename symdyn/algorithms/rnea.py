@@ -18,12 +18,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Sequence
 
-import sympy as sp
-
 from ..model import spatial
 from ..model.inertia import body_in_joint_frame, origin_inertias
 from .kinematics import JointTransforms
 from ..model.robot import Robot
+from ..programs.matrix import Matrix
 from ..programs.program import Hook, named_vector, no_record
 
 __all__ = ["craig", "Motion", "outward", "angular_velocities", "velocities", "wrench", "tip_wrenches", "inward",
@@ -98,7 +97,7 @@ def outward(robot: Robot, q, qd, qdd, kin: JointTransforms, record: Hook = no_re
     n = len(robot.links)
     bilinear = qd2 is not None
     qd2 = qd if qd2 is None else qd2
-    zero = sp.zeros(3, 1)
+    zero = Matrix.zeros(3, 1)
     if bilinear and gravity:
         raise ValueError("the bilinear form takes no gravity")
     qd, qdd, qd2 = robot.per_link(qd), robot.per_link(qdd), robot.per_link(qd2)
@@ -113,20 +112,20 @@ def outward(robot: Robot, q, qd, qdd, kin: JointTransforms, record: Hook = no_re
         """[w][w] + [wd] (twice its symmetric bilinear form in w for two velocities)."""
         if not bilinear:
             x, y, z = w_u
-            WW = sp.Matrix([[-(y**2 + z**2), x * y, x * z], [x * y, -(x**2 + z**2), y * z], [x * z, y * z, -(x**2 + y**2)]])
+            WW = Matrix([[-(y**2 + z**2), x * y, x * z], [x * y, -(x**2 + z**2), y * z], [x * z, y * z, -(x**2 + y**2)]])
         else:
             (x, y, z), (a, b, c) = w_u, w_v
             # the diagonal's sums named before doubling (SymPy would distribute the 2 over them)
             xx, yy, zz = (record(y * b + z * c), record(x * a + z * c), record(x * a + y * b))
-            WW = sp.Matrix([[-2 * xx, x * b + a * y, x * c + a * z], [x * b + a * y, -2 * yy, y * c + b * z], [x * c + a * z, y * c + b * z, -2 * zz]])
+            WW = Matrix([[-2 * xx, x * b + a * y, x * c + a * z], [x * b + a * y, -2 * yy, y * c + b * z], [x * c + a * z, y * c + b * z, -2 * zz]])
         return (WW + spatial.skew(wd)).applyfunc(record)
 
-    vd_base = -sp.Matrix(robot.gravity) if gravity else zero
+    vd_base = -Matrix(robot.gravity) if gravity else zero
     w, w2, wd, vd, U = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
     motion = Motion(w, w2, wd, vd, U, bilinear)
     for i, link in enumerate(robot.links):
         p = link.parent
-        Z = sp.Matrix(link.axis)
+        Z = Matrix(link.axis)
         P = kin.origin(i)
         if p < 0:
             w_p = w2_p = wd_p = zero
@@ -135,7 +134,7 @@ def outward(robot: Robot, q, qd, qdd, kin: JointTransforms, record: Hook = no_re
             w_p, w2_p, wd_p = w[p], w2[p], wd[p]
             lin = named_vector(record, vd[p] + U[p] * P)
         if carry and i in carry:
-            w_p = sp.Matrix(carry[i])
+            w_p = Matrix(carry[i])
         Rw = kin.to_child(i, w_p)
         Rw2 = Rw if not bilinear else kin.to_child(i, w2_p)
         Rwd = kin.to_child(i, wd_p)
@@ -163,7 +162,7 @@ def _free_motion(motion: Motion, i: int, carried, S, rates, sym, record: Hook) -
     vd = Rvd + (Rw + w) x S_v qd + S_v qdd (the relative linear velocity seen from the parent, its
     Coriolis term and the rotation of its own frame; Featherstone 2.9's classical acceleration)."""
     (Rw, Rw2, Rwd, vd_in), (Sw, Sv), (qd, qd2, qdd) = carried, S, rates
-    qd, qd2, qdd = sp.Matrix(qd), sp.Matrix(qd2), sp.Matrix(qdd)
+    qd, qd2, qdd = Matrix(qd), Matrix(qd2), Matrix(qdd)
     motion.w[i] = named_vector(record, Rw + Sw * qd)
     motion.w2[i] = motion.w[i] if not motion.bilinear else named_vector(record, Rw2 + Sw * qd2)
     motion.wd[i] = named_vector(record, Rwd + sym(lambda a, b: a.cross(Sw * b), Rw, qd, Rw2, qd2) + Sw * qdd)
@@ -178,9 +177,9 @@ def angular_velocities(robot: Robot, qd, kin: JointTransforms, record: Hook = no
     w = [None] * len(robot.links)
     for i, link in enumerate(robot.links):
         p = link.parent
-        Rw = kin.to_child(i, sp.zeros(3, 1) if p < 0 else w[p])
-        Sw, _ = link.joint_model.subspace(sp.Matrix(link.axis))
-        w[i] = named_vector(record, Rw + (Sw * sp.Matrix(qd[i]) if link.joint_model.nv > 1 else qd[i] * Sw))
+        Rw = kin.to_child(i, Matrix.zeros(3, 1) if p < 0 else w[p])
+        Sw, _ = link.joint_model.subspace(Matrix(link.axis))
+        w[i] = named_vector(record, Rw + (Sw * Matrix(qd[i]) if link.joint_model.nv > 1 else qd[i] * Sw))
     return w
 
 
@@ -194,16 +193,16 @@ def velocities(robot: Robot, q, qd, kin: JointTransforms, record: Hook = no_reco
     v = [None] * n
     for i, link in enumerate(robot.links):
         p = link.parent
-        _, Sv = link.joint_model.subspace(sp.Matrix(link.axis))
+        _, Sv = link.joint_model.subspace(Matrix(link.axis))
         if p < 0:
-            v_i = sp.zeros(3, 1)
+            v_i = Matrix.zeros(3, 1)
         else:
             v_i = kin.to_child(i, named_vector(record, v[p] + w[p].cross(kin.origin(i))))
-        v[i] = named_vector(record, v_i + (Sv * sp.Matrix(qd[i]) if link.joint_model.nv > 1 else qd[i] * Sv))
+        v[i] = named_vector(record, v_i + (Sv * Matrix(qd[i]) if link.joint_model.nv > 1 else qd[i] * Sv))
     return w, v
 
 
-def wrench(motion: Motion, i: int, body, record: Hook = no_record) -> tuple[sp.Matrix, sp.Matrix]:
+def wrench(motion: Motion, i: int, body, record: Hook = no_record) -> tuple[Matrix, Matrix]:
     """F_i = m vd_i + U_i MS_i and N_i = J_i wd_i + w_i x (J_i w_i) + MS_i x vd_i (Craig 6.49-6.50
     about the joint-frame origin; doubled bilinear form in the Coriolis matrix's pass)."""
     m, MS, J = body
@@ -239,9 +238,9 @@ def inward(robot: Robot, kin: JointTransforms, F: Sequence, N: Sequence, record:
     f = list(F)
     nm = list(N)
     for frame, wrench in tip_wrenches(robot, f_tip):
-        R_t, p_t = spatial.split(sp.Matrix(frame.pose))
-        force = named_vector(record, R_t * sp.Matrix(wrench[:3]))
-        moment = named_vector(record, R_t * sp.Matrix(wrench[3:]) + p_t.cross(force))
+        R_t, p_t = spatial.split(frame.pose)
+        force = named_vector(record, R_t * Matrix(wrench[:3]))
+        moment = named_vector(record, R_t * Matrix(wrench[3:]) + p_t.cross(force))
         f[frame.link] = f[frame.link] + force
         nm[frame.link] = nm[frame.link] + moment
     tau = [None] * n
@@ -249,7 +248,7 @@ def inward(robot: Robot, kin: JointTransforms, F: Sequence, N: Sequence, record:
         link = robot.links[i]
         f[i] = named_vector(record, f[i])
         nm[i] = named_vector(record, nm[i])
-        Z = sp.Matrix(link.axis)
+        Z = Matrix(link.axis)
         tau[i] = link.joint_model.project(Z, nm[i], f[i])
         tau[i] = [record(x) for x in tau[i]] if isinstance(tau[i], list) else record(tau[i])
         p = link.parent
@@ -282,23 +281,23 @@ def modern_robotics(
     for i, link in enumerate(robot.links):
         m, c, I = body_in_joint_frame(link)
         coms.append(c)
-        Gi = sp.zeros(6, 6)
+        Gi = Matrix.zeros(6, 6)
         Gi[:3, :3] = I
-        Gi[3:, 3:] = m * sp.eye(3)
+        Gi[3:, 3:] = m * Matrix.eye(3)
         G.append(Gi)
-        Z = sp.Matrix(link.axis)
+        Z = Matrix(link.axis)
         A.append(link.joint_model.screw(Z, c))
 
     def T_parent_child(i):
         """^{i-1}T_{i}(theta): CoM frame {i} in CoM frame {i-1} (the base frame for i = 0)."""
-        T = sp.Matrix(robot.links[i].X_tree) * kin.joint_motion(i) * spatial.trans(*coms[i])
+        T = Matrix(robot.links[i].X_tree) * kin.joint_motion(i) * spatial.trans(*coms[i])
         if i > 0:
             T = spatial.trans(*(-coms[i - 1])) * T
         return T.applyfunc(record)
 
     T_child_parent = [spatial.inverse(T_parent_child(i)).applyfunc(record) for i in range(n)]
-    V_prev = sp.zeros(6, 1)
-    Vd_prev = sp.Matrix([0, 0, 0] + list(-sp.Matrix(robot.gravity))) if gravity else sp.zeros(6, 1)
+    V_prev = Matrix.zeros(6, 1)
+    Vd_prev = Matrix([0, 0, 0] + list(-Matrix(robot.gravity))) if gravity else Matrix.zeros(6, 1)
     V, Vd = [], []
     for i in range(n):
         AdT = spatial.adjoint(T_child_parent[i])
@@ -308,12 +307,12 @@ def modern_robotics(
         Vd.append(Vdi)
         V_prev, Vd_prev = Vi, Vdi
     # each tip's wrench (m, f) in its frame, moved to its link's CoM frame
-    tips = [sp.zeros(6, 1) for _ in range(n)]
+    tips = [Matrix.zeros(6, 1) for _ in range(n)]
     for frame, wrench in tip_wrenches(robot, f_tip):
         m_f = list(wrench[3:]) + list(wrench[:3])
-        T_tip = spatial.trans(*(-coms[frame.link])) * sp.Matrix(frame.pose)
-        tips[frame.link] = tips[frame.link] + spatial.adjoint(spatial.inverse(T_tip)).T * sp.Matrix(m_f)
-    wrench = sp.zeros(6, 1)
+        T_tip = spatial.trans(*(-coms[frame.link])) * Matrix(frame.pose)
+        tips[frame.link] = tips[frame.link] + spatial.adjoint(spatial.inverse(T_tip)).T * Matrix(m_f)
+    wrench = Matrix.zeros(6, 1)
     tau = [None] * n
     for i in reversed(range(n)):
         Fi = (G[i] * Vd[i] - spatial.ad(V[i]).T * G[i] * V[i] + wrench + tips[i]).applyfunc(record)

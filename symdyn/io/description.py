@@ -113,7 +113,7 @@ class _Reader:
             return T
         xyz = self.vector(value.get("xyz", [0, 0, 0]), 3, f"{path}.xyz")
         r, p, y = self.vector(value.get("rpy", [0, 0, 0]), 3, f"{path}.rpy")
-        return spatial.transform(spatial.rpy(r, p, y), xyz)
+        return sp.Matrix(spatial.transform(spatial.rpy(r, p, y), xyz))
 
     def parameters(self, value, path: str = "parameters") -> None:
         if not isinstance(value, dict):

@@ -229,7 +229,7 @@ class _Exactness:
             return sp.eye(4)
         xyz = _numbers(element.get("xyz", "0 0 0"), 3, where, f"{what} xyz")
         rpy = _numbers(element.get("rpy", "0 0 0"), 3, where, f"{what} rpy")
-        return spatial.transform(spatial.rpy(*rpy, cos_sin=self.cos_sin), [self.quantity(x) for x in xyz])
+        return sp.Matrix(spatial.transform(spatial.rpy(*rpy, cos_sin=self.cos_sin), [self.quantity(x) for x in xyz]))
 
 
 # -- the document as links and joints ------------------------------------------------------------
@@ -242,7 +242,7 @@ class _Body:
     inertia: sp.Matrix
 
     def moved(self, T: sp.Matrix) -> "_Body":
-        return _Body(self.mass, *in_frame(T, self.com, self.inertia))
+        return _Body(self.mass, *(sp.Matrix(x) for x in in_frame(T, self.com, self.inertia)))
 
     def is_zero(self) -> bool:
         return self.mass == 0 and all(e == 0 for e in self.inertia)
@@ -445,9 +445,9 @@ class _Document:
             return sp.eye(4)
         axis = self.axis(joint)
         if MOVING[joint.type] == PRISMATIC:
-            return spatial.transform(sp.eye(3), axis * self.exact.quantity(value))
+            return sp.Matrix(spatial.transform(sp.eye(3), axis * self.exact.quantity(value)))
         c, s = self.exact.cos_sin(value)
-        return spatial.transform(spatial.rot_axis(axis, c, s), sp.zeros(3, 1))
+        return sp.Matrix(spatial.transform(spatial.rot_axis(axis, c, s), sp.zeros(3, 1)))
 
     def dynamics(self, joint: _UrdfJoint) -> dict:
         e = joint.element.find("dynamics")

@@ -204,7 +204,7 @@ def from_poe(M_list, G_list, S_list, *, gravity=DEFAULT_GRAVITY, name: str = "ro
         p_prev = points[tree[i]] if tree[i] >= 0 else sp.zeros(3, 1)  # the parent's joint frame in its CoM frame
         M0 = (homes[tree[i]] if tree[i] >= 0 else sp.eye(4)) * M[i]
         homes.append(M0)
-        A = spatial.adjoint(spatial.inverse(M0)) * S[:, i]
+        A = sp.Matrix(spatial.adjoint(spatial.inverse(M0)) * S[:, i])
         w, v = A[:3, 0], A[3:, 0]
         if any(x != 0 for x in w):
             joint = REVOLUTE

@@ -15,6 +15,7 @@ import sympy as sp
 
 from . import spatial
 from .joints import axis_norm
+from ..programs.matrix import Matrix
 from ..programs.program import Hook, no_record
 
 if TYPE_CHECKING:  # the model imports this module (for `parallel_axis`)
@@ -23,27 +24,28 @@ if TYPE_CHECKING:  # the model imports this module (for `parallel_axis`)
 __all__ = ["parallel_axis", "add_moved", "in_frame", "body_in_joint_frame", "joint_frame_bodies", "regrouped", "origin_inertias"]
 
 
-def parallel_axis(m, c: sp.Matrix, I_C: sp.Matrix) -> sp.Matrix:
+def parallel_axis(m, c, I_C) -> Matrix:
     """Inertia about a point from which the centre of mass lies at c (Craig 6.25):
     J = I_C + m (c.c 1 - c c^T)."""
-    return I_C + m * (c.dot(c) * sp.eye(3) - c * c.T)
+    c = Matrix.of(c)
+    return Matrix.of(I_C) + m * (c.dot(c) * Matrix.eye(3) - c * c.T)
 
 
-def add_moved(body, m, h: sp.Matrix, J: sp.Matrix, p: sp.Matrix) -> tuple:
+def add_moved(body, m, h: Matrix, J: Matrix, p: Matrix) -> tuple:
     """body = (m0, h0, J0) plus a body of mass m with first moment h and inertia J about a point
     at p (axes parallel), all about the body's reference point (Craig 6.25, with h):
     (m0 + m, h0 + m p + h, J0 + J + m (p.p 1 - p p^T) + (2 p.h 1 - p h^T - h p^T))."""
     m0, h0, J0 = body
-    return m0 + m, h0 + m * p + h, J0 + (parallel_axis(m, p, J) + (2 * p.dot(h) * sp.eye(3) - p * h.T - h * p.T))
+    return m0 + m, h0 + m * p + h, J0 + (parallel_axis(m, p, J) + (2 * p.dot(h) * Matrix.eye(3) - p * h.T - h * p.T))
 
 
-def in_frame(T: sp.Matrix, c: sp.Matrix, I_C: sp.Matrix) -> tuple[sp.Matrix, sp.Matrix]:
+def in_frame(T, c, I_C) -> tuple[Matrix, Matrix]:
     """Centre of mass and inertia about it, given in frame {b}, in frame {a} (T = ^{a}_{b}T)."""
-    R, p = spatial.split(sp.Matrix(T))
-    return R * sp.Matrix(c) + p, R * sp.Matrix(I_C) * R.T
+    R, p = spatial.split(Matrix(T))
+    return R * Matrix(c) + p, R * Matrix(I_C) * R.T
 
 
-def body_in_joint_frame(link: Link) -> tuple[sp.Expr, sp.Matrix, sp.Matrix]:
+def body_in_joint_frame(link: Link) -> tuple[sp.Expr, Matrix, Matrix]:
     """Mass, centre of mass and inertia about it, all in the link's joint frame."""
     com, inertia = in_frame(link.X_body, link.com, link.inertia)
     return link.mass, com, inertia
@@ -61,19 +63,19 @@ def joint_frame_bodies(robot: Robot) -> list:
 def regrouped(robot: Robot, bodies: list) -> list:
     """The bodies [m, MS, J] after the regrouping rules of `origin_inertias` (new lists; linear in
     the bodies' entries, so the same rules give the symbolic base parameters)."""
-    bodies = [[m, sp.Matrix(MS), sp.Matrix(J)] for m, MS, J in bodies]
+    bodies = [[m, Matrix(MS), Matrix(J)] for m, MS, J in bodies]
     for i in reversed(range(len(robot.links))):
         link = robot.links[i]
         if not link.joint_model.regroupable:
             continue
         m, MS, J = bodies[i]
-        a = sp.Matrix(link.axis) / axis_norm(link.axis)
+        a = Matrix(link.axis) / axis_norm(link.axis)
         MZ = MS.dot(a)
         k = [r for r in range(3) if a[r] != 0]
         S = sp.Integer(0)
         if len(k) == 1:  # a coordinate axis: zero the moment about the last axis across it
             S = J[max(r for r in range(3) if r != k[0]), max(r for r in range(3) if r != k[0])]
-        J_t = S * (sp.eye(3) - a * a.T)
+        J_t = S * (Matrix.eye(3) - a * a.T)
         bodies[i] = [sp.Integer(0), MS - MZ * a, J - J_t]
         if len(k) == 1:
             other = max(r for r in range(3) if r != k[0])
@@ -81,7 +83,7 @@ def regrouped(robot: Robot, bodies: list) -> list:
             bodies[i][2][other, other] = sp.Integer(0)
         if link.parent < 0:
             continue
-        R, p = spatial.split(sp.Matrix(link.X_tree))
+        R, p = spatial.split(link.X_tree)
         bodies[link.parent] = list(add_moved(bodies[link.parent], m, MZ * (R * a), R * J_t * R.T, p))
     return bodies
 

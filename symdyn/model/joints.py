@@ -21,6 +21,7 @@ from typing import Callable
 import sympy as sp
 
 from . import spatial
+from ..programs.matrix import Matrix
 
 __all__ = ["REVOLUTE", "PRISMATIC", "FLOATING", "JOINT_TYPES", "JointModel", "Revolute", "Prismatic", "FreeFlyer", "model",
            "axis_norm", "quaternion_rotation", "quaternion_rotation_rows"]
@@ -37,7 +38,8 @@ def axis_norm(axis) -> sp.Expr:
 
 
 class JointModel:
-    """One joint type. `Z` is the link's joint axis as a 3x1 matrix."""
+    """One joint type. `Z` is the link's joint axis as a 3x1 matrix; the results are `Matrix`es of
+    the scalars of the arguments."""
 
     name = ""
     nq = 1
@@ -50,31 +52,31 @@ class JointModel:
     #: the DH parameter the joint variable adds to
     dh_variable = ""
 
-    def rotation(self, axis, cos_sin: Callable[[], tuple]) -> sp.Matrix:
+    def rotation(self, axis, cos_sin: Callable[[], tuple]) -> Matrix:
         """The rotation of Motion(theta); `cos_sin()` gives cos(|axis| theta), sin(|axis| theta)."""
-        return sp.eye(3)
+        return Matrix.eye(3)
 
-    def translation(self, axis) -> sp.Matrix:
+    def translation(self, axis) -> Matrix:
         """The direction of Motion's translation: Motion(theta) translates by translation(axis) theta."""
-        return sp.zeros(3, 1)
+        return Matrix.zeros(3, 1)
 
-    def subspace(self, Z: sp.Matrix) -> tuple[sp.Matrix, sp.Matrix]:
+    def subspace(self, Z: Matrix) -> tuple[Matrix, Matrix]:
         """The motion subspace S as (angular part, linear part)."""
         raise NotImplementedError
 
-    def project(self, Z: sp.Matrix, n: sp.Matrix, f: sp.Matrix):
+    def project(self, Z: Matrix, n: Matrix, f: Matrix):
         """The joint force tau = S^T (n; f) of the moment n and force f on the link."""
         raise NotImplementedError
 
-    def unit_wrench(self, Z: sp.Matrix, m, MS: sp.Matrix, J: sp.Matrix) -> tuple[sp.Matrix, sp.Matrix]:
+    def unit_wrench(self, Z: Matrix, m, MS: Matrix, J: Matrix) -> tuple[Matrix, Matrix]:
         """Force F and moment N about the origin that give a body (mass m, first moment MS,
         inertia J about the origin) a unit joint acceleration from rest (the CRBA's I^c S)."""
         raise NotImplementedError
 
-    def screw(self, Z: sp.Matrix, point: sp.Matrix) -> sp.Matrix:
+    def screw(self, Z: Matrix, point: Matrix) -> Matrix:
         """S as a twist (angular; linear) in a parallel frame with its origin at `point`."""
         w, v = self.subspace(Z)
-        return sp.Matrix.vstack(w, v + w.cross(point))
+        return Matrix.vstack(w, v + w.cross(point))
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}()"
@@ -90,10 +92,10 @@ class Revolute(JointModel):
 
     def rotation(self, axis, cos_sin):
         c, s = cos_sin()
-        return spatial.rot_axis(sp.Matrix(axis) / axis_norm(axis), c, s)
+        return spatial.rot_axis(Matrix(axis) / axis_norm(axis), c, s)
 
     def subspace(self, Z):
-        return Z, sp.zeros(3, 1)
+        return Z, Matrix.zeros(3, 1)
 
     def project(self, Z, n, f):
         return n.dot(Z)
@@ -109,10 +111,10 @@ class Prismatic(JointModel):
     dh_variable = "d"
 
     def translation(self, axis):
-        return sp.Matrix(axis)
+        return Matrix(axis)
 
     def subspace(self, Z):
-        return sp.zeros(3, 1), Z
+        return Matrix.zeros(3, 1), Z
 
     def project(self, Z, n, f):
         return f.dot(Z)
@@ -132,9 +134,9 @@ def quaternion_rotation_rows(x, y, z, w) -> list:
     ]
 
 
-def quaternion_rotation(x, y, z, w) -> sp.Matrix:
-    """`quaternion_rotation_rows` as a SymPy matrix."""
-    return sp.Matrix(quaternion_rotation_rows(x, y, z, w))
+def quaternion_rotation(x, y, z, w) -> Matrix:
+    """`quaternion_rotation_rows` as a `Matrix`."""
+    return Matrix(quaternion_rotation_rows(x, y, z, w))
 
 
 class FreeFlyer(JointModel):
@@ -148,12 +150,12 @@ class FreeFlyer(JointModel):
     nq = 7
     nv = 6
 
-    def placement(self, q) -> tuple[sp.Matrix, sp.Matrix]:
+    def placement(self, q) -> tuple[Matrix, Matrix]:
         """(R, p) of the body in its parent's frame for q = (p_x, p_y, p_z, x, y, z, w)."""
-        return quaternion_rotation(*q[3:7]), sp.Matrix(q[0:3])
+        return quaternion_rotation(*q[3:7]), Matrix(q[0:3])
 
     def subspace(self, Z):
-        return sp.Matrix.hstack(sp.zeros(3, 3), sp.eye(3)), sp.Matrix.hstack(sp.eye(3), sp.zeros(3, 3))
+        return Matrix.hstack(Matrix.zeros(3, 3), Matrix.eye(3)), Matrix.hstack(Matrix.eye(3), Matrix.zeros(3, 3))
 
     def project(self, Z, n, f):
         return list(f) + list(n)
@@ -161,9 +163,9 @@ class FreeFlyer(JointModel):
     def unit_wrench(self, Z, m, MS, J):
         """Columns 0-2: a unit linear acceleration e_k, F = m e_k, N = MS x e_k; columns 3-5: a unit
         angular one, F = e_k x MS, N = J e_k (the spatial inertia's columns, Featherstone 2.13)."""
-        E = sp.eye(3)
-        F = sp.Matrix.hstack(*[m * E[:, k] for k in range(3)], *[E[:, k].cross(MS) for k in range(3)])
-        N = sp.Matrix.hstack(*[MS.cross(E[:, k]) for k in range(3)], J)
+        E = Matrix.eye(3)
+        F = Matrix.hstack(*[m * E[:, k] for k in range(3)], *[E[:, k].cross(MS) for k in range(3)])
+        N = Matrix.hstack(*[MS.cross(E[:, k]) for k in range(3)], J)
         return F, N
 
     def screw(self, Z, point):

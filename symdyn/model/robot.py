@@ -39,6 +39,7 @@ import sympy as sp
 
 from . import joints, parameters
 from .inertia import parallel_axis
+from ..programs.matrix import Matrix
 from .joints import JOINT_TYPES, PRISMATIC, REVOLUTE  # noqa: F401 - the joint type names, re-exported
 
 __all__ = [
@@ -192,7 +193,7 @@ class Link:
         conv(self, "axis", _vector(self.axis, 3, where + " axis"))
         conv(self, "com", _vector(self.com, 3, where + " centre of mass"))
         inertia = self.inertia
-        if not isinstance(inertia, sp.MatrixBase):
+        if not isinstance(inertia, (sp.MatrixBase, Matrix)):
             values = [to_sympy(v, where + " inertia") for v in inertia]
             if len(values) != 6:
                 raise ModelError(where, "inertia needs six entries (Ixx, Iyy, Izz, Ixy, Iyz, Ixz)")

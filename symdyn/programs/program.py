@@ -21,6 +21,8 @@ from typing import Callable, Iterable, Mapping, Sequence
 
 import sympy as sp
 
+from .matrix import Matrix
+
 __all__ = ["Recorder", "Program", "Merger", "parameter_vector", "Hook", "no_record", "named_vector", "count_operations", "is_trivial"]
 
 Hook = Callable[..., sp.Expr]  # record(expr, name=None) -> expr or its name: a `Recorder` or `no_record`
@@ -31,11 +33,9 @@ def no_record(x, name=None):
     return x
 
 
-def named_vector(record: Hook, v) -> sp.Matrix:
-    """Every component of `v` through the hook (a column; built from the flat list directly, which
-    SymPy's Matrix([...]) takes twice as long to parse)."""
-    entries = [sp.sympify(record(x)) for x in v]
-    return sp.Matrix._new(len(entries), 1, entries, copy=False) if entries else sp.Matrix(entries)
+def named_vector(record: Hook, v) -> Matrix:
+    """Every component of `v` through the hook, as a column."""
+    return Matrix([record(x) for x in v])
 
 
 def is_trivial(expr: sp.Expr) -> bool:
@@ -99,7 +99,7 @@ class Recorder:
         self._signatures.setdefault(signature, symbol)
         return symbol
 
-    def vector(self, v) -> sp.Matrix:
+    def vector(self, v) -> Matrix:
         """Name every component of a vector."""
         return named_vector(self, v)
 
