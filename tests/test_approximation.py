@@ -112,6 +112,7 @@ def test_tolerance_needs_numbers():
         closed_forms(dynamics, ("gravity_vector",), tolerance=0.01)
 
 
+@pytest.mark.slow
 def test_approximate_model_as_generated_code(tmp_path):
     """`approximate` (generate --approximate): the compiled C within the bounds its manifest lists,
     with fewer operations, the bound in every approximate function's comment."""

@@ -340,6 +340,7 @@ def test_report(tmp_path):
     assert "\\documentclass" in tex and "\\end{document}" in tex
 
 
+@pytest.mark.slow
 def test_report_urdf_without_pdf(tmp_path):
     pytest.importorskip("symdyn.export.latex")
     result = run_symdyn("report", robot_file(UR5), "--no-pdf", "--out", "rep", "--quiet", cwd=tmp_path)
@@ -364,6 +365,7 @@ def test_check_symbolic_robot(tmp_path):
     assert result.stdout.splitlines()[-1] == "12 of 12 checks passed, 1 skipped"
 
 
+@pytest.mark.slow
 def test_check_bundled_robot_against_pinocchio(tmp_path):
     pytest.importorskip("pinocchio")
     result = run_symdyn("check", "puma560", "--samples", "5", cwd=tmp_path)

@@ -46,7 +46,7 @@ def both(lib, module, name, state, p=None):
     return call(lib, name, state, p, like=expected), expected
 
 
-@pytest.fixture(scope="module", params=["ur5_like", "planar2r"])
+@pytest.fixture(scope="module", params=[pytest.param("ur5_like", marks=pytest.mark.slow), "planar2r"])  # the 6-joint arm in the slow run
 def robot_case(request, tmp_path_factory):
     dynamics = derived(request.param)
     files = c.export(dynamics)
@@ -326,7 +326,7 @@ def test_constants_print_as_c99_doubles():
 URDF_ARMS = [
     # (file, tip, joints off the chain that Pinocchio locks at zero), as in tests/test_urdf.py; the
     # Panda (hand merged, fingers locked) takes about 5 s
-    pytest.param("ur_description/urdf/ur5_robot.urdf", None, (), id="ur5"),
+    pytest.param("ur_description/urdf/ur5_robot.urdf", None, (), id="ur5", marks=pytest.mark.slow),
     pytest.param("panda_description/urdf/panda.urdf", "panda_hand_tcp",
                  ("panda_finger_joint1", "panda_finger_joint2"), id="panda", marks=pytest.mark.slow),
 ]

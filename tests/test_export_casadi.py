@@ -322,7 +322,7 @@ def load_module(source: str) -> types.ModuleType:
     return module
 
 
-@pytest.mark.parametrize("coulomb", ["sign", "smooth"])
+@pytest.mark.parametrize("coulomb", ["sign", pytest.param("smooth", marks=pytest.mark.slow)])
 def test_generated_module_rebuilds_the_same_functions(arm, coulomb):
     files = export(arm.dynamics, coulomb=coulomb)
     assert sorted(files) == sorted(["ur5_like_casadi.py", "ur5_like_base_parameters.casadi"]

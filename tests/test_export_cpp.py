@@ -73,7 +73,7 @@ def compile_cpp(files: dict[str, str], folder: Path, cxx: str, sources: dict[str
     return target
 
 
-@pytest.fixture(scope="module", params=["ur5_like", "planar2r"])
+@pytest.fixture(scope="module", params=[pytest.param("ur5_like", marks=pytest.mark.slow), "planar2r"])  # the 6-joint arm in the slow run
 def case(request):
     dynamics = derived(request.param)
     return request.param, dynamics, cpp.export(dynamics), cpp.context(dynamics)

@@ -53,7 +53,7 @@ def printed(stdout: str) -> dict[str, np.ndarray]:
     return out
 
 
-@pytest.fixture(scope="module", params=["ur5_like", "planar2r"])
+@pytest.fixture(scope="module", params=[pytest.param("ur5_like", marks=pytest.mark.slow), "planar2r"])  # the 6-joint arm in the slow run
 def case(request, tmp_path_factory):
     dynamics = derived(request.param)
     folder = tmp_path_factory.mktemp(f"matlab_{request.param}")

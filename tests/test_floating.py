@@ -355,6 +355,7 @@ def test_the_command_line_floats_and_documents_the_sizes(tmp_path):
     assert result.stderr == ""  # every term: nothing left out
 
 
+@pytest.mark.slow
 def test_check_compares_with_pinocchio_and_simulate_writes_the_base_coordinates(tmp_path):
     (tmp_path / "biped.urdf").write_text(BIPED)
     result = run_symdyn("check", "biped.urdf", "--all-joints", "--floating", "--samples", "5", cwd=tmp_path)

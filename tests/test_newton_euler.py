@@ -51,10 +51,10 @@ def test_planar_two_link_equals_the_textbook_closed_form():
     assert (C - expected).applyfunc(lambda e: sp.trigsimp(sp.expand(e))) == sp.zeros(2, 2)
 
 
-CHAINS = [
+CHAINS = [  # two in the default run, two more in the slow one
     ("dh", ()),
-    ("mdh", ()),
-    ("dh", (2,)),
+    pytest.param(("mdh", ()), marks=pytest.mark.slow),
+    pytest.param(("dh", (2,)), marks=pytest.mark.slow),
     ("mdh", (0, 4)),
 ]
 

@@ -496,6 +496,7 @@ def test_the_dual_arm_tip_wrenches_in_compiled_c_and_forward_dynamics():
         assert relative_error(ours, pin.aba(model, model.createData(), q, qd, tau, fext)) < 1e-10
 
 
+@pytest.mark.slow
 def test_every_example_robot_data_file_as_a_tree_has_pinocchios_joint_order():
     """--all-joints on every URDF that example-robot-data ships: it loads with exactly Pinocchio's
     joints in Pinocchio's order (mimic joints included, as Pinocchio reads them without its mimic
