@@ -16,8 +16,6 @@ c unchanged, J_c G and A_G G, since qd_links = G qd).
 
 from __future__ import annotations
 
-import sympy as sp
-
 from ..model.inertia import origin_inertias
 from ..programs.matrix import Matrix
 from ..programs.program import named_vector
@@ -39,7 +37,7 @@ def _com(d, record, kin, bodies):
     for i, (m, MS, _) in enumerate(bodies):
         R, P = kin.pose(i)
         first += m * P + R * MS
-    mass = record(sum((m for m, _, _ in bodies), sp.Integer(0)))
+    mass = record(sum(m for m, _, _ in bodies))
     return named_vector(record, first / mass), mass
 
 
@@ -79,7 +77,7 @@ def _subtrees(d, record, kin, bodies, rotational: bool):
             if rotational:
                 inertia[parent] += inertia[i]
     roots = [i for i, link in enumerate(d.robot.links) if link.parent < 0]
-    inverse = record(1 / sum((mass[i] for i in roots), sp.Integer(0)))
+    inverse = record(1 / sum(mass[i] for i in roots))
     return mass, first, inertia, sum((first[i] for i in roots), Matrix.zeros(3, 1)), inverse
 
 
@@ -98,7 +96,7 @@ def _momentum_columns(d, angular: bool):
     index = d.robot.v_index()
     for j, link in enumerate(d.robot.links):
         R_j, p_j = kin.pose(j)
-        S_w, S_v = link.joint_model.subspace(Matrix(link.axis))
+        S_w, S_v = link.joint_model.subspace(kin.axis(j))
         arm = None if angular else named_vector(record, first[j] - mass[j] * p_j)  # L = m_j v + w x arm
         for k in range(S_w.shape[1]):
             w = named_vector(record, R_j * S_w[:, k])

@@ -101,7 +101,7 @@ def mass_matrix(robot: Robot, q, record: Callable, kinematics: JointTransforms |
     for i in reversed(range(n)):
         link = robot.links[i]
         m, MS, J = composite[i]
-        Z = Matrix(link.axis)
+        Z = kin.axis(i)
         wrenches = link.joint_model.unit_wrench(Z, m, MS, J)
         for c in range(link.joint_model.nv):
             F = wrenches[0][:, c].applyfunc(record)
@@ -112,7 +112,7 @@ def mass_matrix(robot: Robot, q, record: Callable, kinematics: JointTransforms |
                 p = robot.links[k].parent
                 F = kin.to_parent(k, F)
                 N = (kin.to_parent(k, N) + kin.origin(k).cross(F)).applyfunc(record)
-                put(p, start[i] + c, robot.links[p].joint_model.project(Matrix(robot.links[p].axis), N, F))
+                put(p, start[i] + c, robot.links[p].joint_model.project(kin.axis(p), N, F))
                 k = p
         if link.parent >= 0:
             P = kin.origin(i)  # (named in this order: P, R MS, R J R^T)

@@ -18,10 +18,6 @@ derivation is written in base parameters, where U is defined up to that constant
 
 from __future__ import annotations
 
-import sympy as sp
-
-from ..model.inertia import origin_inertias
-from ..programs.matrix import Matrix
 from ..programs.program import named_vector
 from .rnea import velocities
 
@@ -30,14 +26,14 @@ __all__ = ["kinetic_energy", "potential_energy"]
 
 def kinetic_energy(d):
     record = d.recorder()
-    bodies = d.bodies if d.bodies is not None else origin_inertias(d.robot, record, regroup=True)
+    bodies = d.inertias(record, regroup=True)
     w, v = velocities(d.robot, d.q, d.qd, d.kinematics(record), record)
-    total = sp.Integer(0)
+    total = 0
     start = d.robot.v_index()  # link i's velocity coordinate (a free-flyer's six have no rotor)
     for i, (m, MS, J) in enumerate(bodies):
         Jw = named_vector(record, J * w[i])
         k = start[i]
-        rotor = d.drives[k]["Ia"] * d.qd[k] ** 2 if d.robot.links[i].joint_model.nv == 1 else 0
+        rotor = record.lower(d.drives[k]["Ia"] * d.qd[k] ** 2) if d.robot.links[i].joint_model.nv == 1 else 0
         link = m * v[i].dot(v[i]) + 2 * v[i].dot(w[i].cross(MS)) + w[i].dot(Jw) + rotor
         total += record(link)
     return d.program("kinetic_energy", record, [record(total / 2)])
@@ -45,14 +41,14 @@ def kinetic_energy(d):
 
 def potential_energy(d):
     record = d.recorder()
-    bodies = d.bodies if d.bodies is not None else origin_inertias(d.robot, record, regroup=False)
+    bodies = d.inertias(record, regroup=False)
     kin = d.kinematics(record)
-    g_base = Matrix(d.robot.gravity)
+    g_base = kin.constant(d.robot.gravity)
     g, h = [None] * d.n, [None] * d.n
-    total = sp.Integer(0)
+    total = 0
     for i, link in enumerate(d.robot.links):
         p = link.parent
-        g_p, h_p = (g_base, sp.Integer(0)) if p < 0 else (g[p], h[p])
+        g_p, h_p = (g_base, 0) if p < 0 else (g[p], h[p])
         g[i] = kin.to_child(i, g_p)
         h[i] = record(h_p + g_p.dot(kin.origin(i)))
         m, MS, _ = bodies[i]

@@ -30,4 +30,4 @@ def friction_expressions(drives, qd) -> list[sp.Expr]:
 
 def friction(d):
     record = d.recorder()
-    return d.program("friction", record, [record(x) for x in friction_expressions(d.drives, d.qd)])
+    return d.program("friction", record, [record(record.lower(x)) for x in friction_expressions(d.drives, d.qd)])

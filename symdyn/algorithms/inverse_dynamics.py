@@ -18,7 +18,7 @@ def inverse_dynamics(d):
     record = d.recorder()
     tau = d.run(record, d.qd, d.qdd, gravity=True)
     fr = friction_expressions(d.drives, d.qd)
-    out = [record(tau[i] + d.drives[i]["Ia"] * d.qdd[i] + fr[i]) for i in range(d.n)]
+    out = [record(tau[i] + record.lower(d.drives[i]["Ia"] * d.qdd[i] + fr[i])) for i in range(d.n)]
     return d.program("inverse_dynamics", record, out)
 
 

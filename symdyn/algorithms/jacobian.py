@@ -44,7 +44,7 @@ def frame_columns(d, kin, record, frame) -> tuple[Matrix, Matrix]:
     for i in kin.chain(frame.link):
         link = d.robot.links[i]
         R_i, p_i = kin.pose(i)
-        S_w, S_v = link.joint_model.subspace(Matrix(link.axis))
+        S_w, S_v = link.joint_model.subspace(kin.axis(i))
         for c in range(S_w.shape[1]):  # one column per velocity coordinate (six for a free-flyer)
             w = named_vector(record, R_i * S_w[:, c])
             v = named_vector(record, R_i * S_v[:, c])
@@ -97,7 +97,7 @@ def jacobian_dot_qd(d):
     frame = d.robot.frame("tool")
     motion = rnea.outward(d.robot, d.q, d.qd, d.zeros, kin, record, gravity=False)
     k = frame.link
-    p_t = Matrix(frame.pose[:3, 3])
+    p_t = kin.constant(frame.pose[:3, 3])
     a = named_vector(record, motion.vd[k] + motion.U[k] * p_t)
     R_k, _ = kin.pose(k)
     linear = named_vector(record, R_k * a)

@@ -25,7 +25,11 @@ __all__ = ["JointTransforms"]
 class JointTransforms:
     """Per joint: cosine and sine of theta_i = q_i + offset_i as named intermediates, and the maps
     v -> ^{p}_{i}R v and v -> ^{i}_{p}R v that first apply the constant part, then the joint.
-    `trig` collects the named cosines and sines (symbol -> expression)."""
+    `trig` collects the named cosines and sines (symbol -> expression).
+
+    q and the model are SymPy: what depends on them only (the joint maps, the placements, the
+    sines and cosines) is formed in SymPy and lowered into the hook's scalars (`Hook.lower`,
+    `constant`), so SymPy's own identities (cos(q - pi/2) = sin(q)) still apply."""
 
     def __init__(self, robot: Robot, q: Sequence, record: Hook = no_record, trig: dict | None = None):
         self.robot = robot
@@ -37,21 +41,32 @@ class JointTransforms:
         self._P: dict[int, Matrix] = {}
         self._pose: dict[int, tuple[Matrix, Matrix]] = {}
         self._rotations: dict[tuple[str, int], Matrix] = {}
+        self._axes: dict[int, Matrix] = {}
+
+    def constant(self, M) -> Matrix:
+        """A matrix of the model (SymPy) in the hook's scalars."""
+        return Matrix.of(M).applyfunc(self.record.lower)
+
+    def axis(self, i: int) -> Matrix:
+        """Link i's joint axis Z in the hook's scalars."""
+        if i not in self._axes:
+            self._axes[i] = self.constant(self.robot.links[i].axis)
+        return self._axes[i]
 
     def _trig(self, expr, kind: str, i: int):
         coeff, rest = expr.as_coeff_Mul()
         q = self.q[i]
+        lower = self.record.lower
         if isinstance(q, sp.Symbol) and rest in (sp.sin(q), sp.cos(q)):
             prefix = "s" if isinstance(rest, sp.sin) else "c"
             k = q.name[1:] if self.robot.floating and q.name[1:].isdigit() else i + 1  # c8 = cos(q8)
-            symbol = self.record(rest, name=f"{prefix}{k}") if self.record is not no_record else rest
-            if isinstance(symbol, sp.Symbol):
-                self.trig[symbol] = rest
-            return coeff * symbol
-        symbol = self.record(expr, name=f"{kind}{i + 1}") if self.record is not no_record else expr
-        if isinstance(symbol, sp.Symbol):
-            self.trig[symbol] = expr
-        return symbol
+            expr, name = rest, f"{prefix}{k}"
+        else:
+            coeff, name = 1, f"{kind}{i + 1}"
+        named = self.record(lower(expr), name=name)
+        if getattr(named, "name", None):
+            self.trig[sp.Symbol(named.name, real=True)] = expr
+        return lower(coeff) * named
 
     def cos_sin(self, i: int):
         """cos and sin of |axis_i| theta_i, named c_i, s_i."""
@@ -66,26 +81,30 @@ class JointTransforms:
         if i not in self._Rj:
             link = self.robot.links[i]
             if link.joint_model.nq > 1:  # a free-flyer: the quaternion's rotation, named
-                self._Rj[i] = link.joint_model.placement(self.q[i])[0].applyfunc(self.record)
+                R = link.joint_model.placement(self.q[i])[0]
+                self._Rj[i] = R.applyfunc(lambda e: self.record(self.record.lower(e)))
             else:
-                self._Rj[i] = link.joint_model.rotation(link.axis, lambda: self.cos_sin(i))
+                unit = self.constant(Matrix(link.axis) / axis_norm(link.axis))
+                self._Rj[i] = link.joint_model.rotation(unit, lambda: self.cos_sin(i))
         return self._Rj[i]
+
+    def _translation(self, i: int) -> Matrix:
+        """The translation of Motion_i(q_i + offset_i), in SymPy."""
+        link = self.robot.links[i]
+        if link.joint_model.nq > 1:
+            return link.joint_model.placement(self.q[i])[1]
+        return link.joint_model.translation(link.axis) * (self.q[i] + link.offset)
 
     def joint_motion(self, i: int) -> Matrix:
         """Motion_i(q_i + offset_i) as a 4x4 transform."""
-        link = self.robot.links[i]
-        if link.joint_model.nq > 1:
-            translation = link.joint_model.placement(self.q[i])[1]
-        else:
-            translation = link.joint_model.translation(link.axis) * (self.q[i] + link.offset)
-        return spatial.transform(self.joint_rotation(i), translation)
+        return spatial.transform(self.joint_rotation(i), self.constant(self._translation(i)))
 
     def rotation(self, kind: str, i: int) -> Matrix:
         """X_tree_i's rotation ("tree"), the joint's ("joint"), or their transposes ("tree^T",
         "joint^T")."""
         key = (kind, i)
         if key not in self._rotations:
-            R = Matrix(self.robot.links[i].X_tree[:3, :3]) if kind.startswith("tree") else self.joint_rotation(i)
+            R = self.constant(self.robot.links[i].X_tree[:3, :3]) if kind.startswith("tree") else self.joint_rotation(i)
             self._rotations[key] = R.T if kind.endswith("^T") else R
         return self._rotations[key]
 
@@ -102,13 +121,8 @@ class JointTransforms:
     def origin(self, i: int) -> Matrix:
         """^{p}P_{i}: the origin of joint frame i in the parent's joint frame."""
         if i not in self._P:
-            link = self.robot.links[i]
-            if link.joint_model.nq > 1:  # a free-flyer's position
-                p = Matrix(link.X_tree[:3, 3]) + self.rotation("tree", i) * link.joint_model.placement(self.q[i])[1]
-            else:
-                direction = link.joint_model.translation(link.axis)  # zero unless the joint slides
-                p = Matrix(link.X_tree[:3, 3]) + self.rotation("tree", i) * direction * (self.q[i] + link.offset)
-            self._P[i] = named_vector(self.record, p)
+            R, p = spatial.split(self.robot.links[i].X_tree)
+            self._P[i] = named_vector(self.record, self.constant(p + R * self._translation(i)))
         return self._P[i]
 
     def pose(self, i: int) -> tuple[Matrix, Matrix]:
@@ -133,7 +147,7 @@ class JointTransforms:
         """^{0}R and ^{0}P of a frame fixed to `link` at the constant 4x4 `pose` in its joint frame
         (the tool frame, `Robot.frames`): ^{0}R_link R_f and ^{0}P_link + ^{0}R_link p_f, named."""
         R_l, P_l = self.pose(link)
-        R_f, p_f = spatial.split(pose)
+        R_f, p_f = spatial.split(self.constant(pose))
         if R_f == Matrix.eye(3) and p_f == Matrix.zeros(3, 1):
             return R_l, P_l
         R = (R_l * R_f).applyfunc(self.record)

@@ -34,12 +34,12 @@ def mass_matrix(d):
     if d.method == "craig":
         d.report("mass_matrix (composite rigid body algorithm)")
         other = d.recorder()
-        candidates.append((other, crba.mass_matrix(d.robot, d.q, other, d.kinematics(other), bodies=d.bodies)))
+        candidates.append((other, crba.mass_matrix(d.robot, d.q, other, d.kinematics(other), bodies=d.inertias(other))))
 
     def finish(recorder, matrix, doc):
         matrix = Matrix(matrix)
         for i, drive in enumerate(d.drives):
-            matrix[i, i] = recorder(matrix[i, i] + drive["Ia"])
+            matrix[i, i] = recorder(matrix[i, i] + recorder.lower(drive["Ia"]))
         program = d.program("mass_matrix", recorder, matrix, doc=doc)
         size = program.operations()
         return size["mul"] + size["add"], program

@@ -26,6 +26,7 @@ from __future__ import annotations
 import sympy as sp
 
 from . import rnea
+from ..model.inertia import lowered
 from ..programs.matrix import Matrix
 
 __all__ = ["INERTIAL_SLOTS", "DRIVE_SLOTS", "STANDARD_SLOTS", "unit_body", "slots_body", "body_slots", "regressor",
@@ -48,10 +49,6 @@ def link_slots(link) -> tuple[str, ...]:
 def layout(robot) -> list[tuple[int, str]]:
     """(link index, slot) of every column of Y, link by link (`link_slots`)."""
     return [(j, slot) for j, link in enumerate(robot.links) for slot in link_slots(link)]
-
-
-def empty_body() -> tuple:
-    return sp.Integer(0), Matrix.zeros(3, 1), Matrix.zeros(3, 3)
 
 
 def unit_body(slot: str) -> tuple:
@@ -91,12 +88,12 @@ def standard_columns(d, record, qd, qdd, gravity: bool = True) -> list[list[sp.E
         d.report(f"regressor (link {k + 1}/{links})")
         for slot in INERTIAL_SLOTS:
             F, N = [zero] * links, [zero] * links
-            F[k], N[k] = rnea.wrench(motion, k, unit_body(slot), record)
+            F[k], N[k] = rnea.wrench(motion, k, lowered(unit_body(slot), record), record)
             columns.append(rnea.inward(d.robot, kin, F, N, record))
         if link_slots(link) == INERTIAL_SLOTS:
             continue
         for value in (qdd[v], qd[v], sp.sign(qd[v]), sp.sign(qd[v]) ** 2):
-            columns.append([record(value) if i == v else sp.Integer(0) for i in range(n)])
+            columns.append([record(record.lower(value)) if i == v else 0 for i in range(n)])
     return columns
 
 

@@ -3,8 +3,9 @@
 `craig` is Craig's outward/inward iteration (Introduction to Robotics, 6.5, eqs. 6.45-6.53), with
 gravity as an upward base acceleration and an optional tip wrench. `modern_robotics` is the
 twist/wrench form of Lynch & Park (Modern Robotics 8.3.2). Both take a `record` hook that every
-intermediate quantity passes through (see `symdyn.programs.program.Recorder`); with the identity hook they
-evaluate plain numbers.
+intermediate quantity passes through (`symdyn.programs.program.Hook`: an `ir.Graph` in a derivation,
+a SymPy `Recorder`); the inputs and the model's SymPy values enter through `record.lower`, and
+with the identity hook the recursions evaluate plain numbers.
 
 `craig` also evaluates the symmetric bilinear form of the velocity-product terms: given a second
 velocity `qd2`, every product of two velocities `a(qd) x b(qd)` becomes `(a(qd) x b(qd2) +
@@ -19,7 +20,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 from ..model import spatial
-from ..model.inertia import body_in_joint_frame, origin_inertias
+from ..model.inertia import body_in_joint_frame, lowered, origin_inertias
 from .kinematics import JointTransforms
 from ..model.robot import Robot
 from ..programs.matrix import Matrix
@@ -61,7 +62,7 @@ def craig(
     M, V, G prune the recursion as it goes. `regroup` hands each link's immovable part to its
     parent first (see `symdyn.model.inertia.origin_inertias`); the torques are the same. `bodies`, if
     given, replaces the links' (m, MS, J) about their joint-frame origins (the regressor's unit
-    bodies, the base parameters). `carry` (see `outward`) seeds the first velocity's w at links."""
+    bodies, the base parameters), in the hook's scalars. `carry` (see `outward`) seeds the first velocity's w at links."""
     kin = kinematics or JointTransforms(robot, q, record)
     if qd2 is not None and (gravity or f_tip is not None):
         raise ValueError("the bilinear form takes no gravity or tip wrench")
@@ -100,7 +101,7 @@ def outward(robot: Robot, q, qd, qdd, kin: JointTransforms, record: Hook = no_re
     zero = Matrix.zeros(3, 1)
     if bilinear and gravity:
         raise ValueError("the bilinear form takes no gravity")
-    qd, qdd, qd2 = robot.per_link(qd), robot.per_link(qdd), robot.per_link(qd2)
+    qd, qdd, qd2 = (robot.per_link(_lowered(record, v)) for v in (qd, qdd, qd2))
 
     def sym(f, a_u, b_u, a_v, b_v):
         """The product f(a, b), or twice its symmetric bilinear form (halved through the masses)."""
@@ -120,12 +121,12 @@ def outward(robot: Robot, q, qd, qdd, kin: JointTransforms, record: Hook = no_re
             WW = Matrix([[-2 * xx, x * b + a * y, x * c + a * z], [x * b + a * y, -2 * yy, y * c + b * z], [x * c + a * z, y * c + b * z, -2 * zz]])
         return (WW + spatial.skew(wd)).applyfunc(record)
 
-    vd_base = -Matrix(robot.gravity) if gravity else zero
+    vd_base = -kin.constant(robot.gravity) if gravity else zero
     w, w2, wd, vd, U = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
     motion = Motion(w, w2, wd, vd, U, bilinear)
     for i, link in enumerate(robot.links):
         p = link.parent
-        Z = Matrix(link.axis)
+        Z = kin.axis(i)
         P = kin.origin(i)
         if p < 0:
             w_p = w2_p = wd_p = zero
@@ -173,12 +174,12 @@ def _free_motion(motion: Motion, i: int, carried, S, rates, sym, record: Hook) -
 def angular_velocities(robot: Robot, qd, kin: JointTransforms, record: Hook = no_record) -> list:
     """Per link the angular velocity w_i = R^T w_p + S_w qd_i of `outward` (Craig 6.45) in its joint
     frame, alone: the same recorded expressions without the accelerations."""
-    qd = robot.per_link(qd)
+    qd = robot.per_link(_lowered(record, qd))
     w = [None] * len(robot.links)
     for i, link in enumerate(robot.links):
         p = link.parent
         Rw = kin.to_child(i, Matrix.zeros(3, 1) if p < 0 else w[p])
-        Sw, _ = link.joint_model.subspace(Matrix(link.axis))
+        Sw, _ = link.joint_model.subspace(kin.axis(i))
         w[i] = named_vector(record, Rw + (Sw * Matrix(qd[i]) if link.joint_model.nv > 1 else qd[i] * Sw))
     return w
 
@@ -189,11 +190,11 @@ def velocities(robot: Robot, q, qd, kin: JointTransforms, record: Hook = no_reco
     v_i = ^{i}_{p}R (v_p + w_p x P_i) + qd_i S_v (Craig 5.7 and 5.13; S_v = 0 revolute, Z prismatic)."""
     n = len(robot.links)
     w = outward(robot, q, qd, [0] * robot.nv, kin, record, gravity=False).w
-    qd = robot.per_link(qd)
+    qd = robot.per_link(_lowered(record, qd))
     v = [None] * n
     for i, link in enumerate(robot.links):
         p = link.parent
-        _, Sv = link.joint_model.subspace(Matrix(link.axis))
+        _, Sv = link.joint_model.subspace(kin.axis(i))
         if p < 0:
             v_i = Matrix.zeros(3, 1)
         else:
@@ -219,6 +220,11 @@ def wrench(motion: Motion, i: int, body, record: Hook = no_record) -> tuple[Matr
     return F, N
 
 
+def _lowered(record: Hook, v: Sequence) -> list:
+    """The entries of a flat input vector (velocities, accelerations, tip wrenches) in the hook's scalars."""
+    return [record.lower(x) for x in v]
+
+
 def tip_wrenches(robot: Robot, f_tip: Sequence | None) -> list:
     """(frame, its six entries of f_tip) per tip (`Robot.tips`) whose wrench is not exactly zero."""
     if f_tip is None:
@@ -237,8 +243,8 @@ def inward(robot: Robot, kin: JointTransforms, F: Sequence, N: Sequence, record:
     n = len(robot.links)
     f = list(F)
     nm = list(N)
-    for frame, wrench in tip_wrenches(robot, f_tip):
-        R_t, p_t = spatial.split(frame.pose)
+    for frame, wrench in tip_wrenches(robot, None if f_tip is None else _lowered(record, f_tip)):
+        R_t, p_t = spatial.split(kin.constant(frame.pose))
         force = named_vector(record, R_t * Matrix(wrench[:3]))
         moment = named_vector(record, R_t * Matrix(wrench[3:]) + p_t.cross(force))
         f[frame.link] = f[frame.link] + force
@@ -248,8 +254,7 @@ def inward(robot: Robot, kin: JointTransforms, F: Sequence, N: Sequence, record:
         link = robot.links[i]
         f[i] = named_vector(record, f[i])
         nm[i] = named_vector(record, nm[i])
-        Z = Matrix(link.axis)
-        tau[i] = link.joint_model.project(Z, nm[i], f[i])
+        tau[i] = link.joint_model.project(kin.axis(i), nm[i], f[i])
         tau[i] = [record(x) for x in tau[i]] if isinstance(tau[i], list) else record(tau[i])
         p = link.parent
         if p >= 0:
@@ -277,27 +282,27 @@ def modern_robotics(
     if not robot.is_chain():
         raise ValueError("the Modern Robotics recursion is written for serial chains")
     kin = JointTransforms(robot, q, record)
+    qd, qdd = _lowered(record, qd), _lowered(record, qdd)
     coms, G, A = [], [], []
     for i, link in enumerate(robot.links):
-        m, c, I = body_in_joint_frame(link)
+        m, c, I = lowered(body_in_joint_frame(link), record)
         coms.append(c)
         Gi = Matrix.zeros(6, 6)
         Gi[:3, :3] = I
         Gi[3:, 3:] = m * Matrix.eye(3)
         G.append(Gi)
-        Z = Matrix(link.axis)
-        A.append(link.joint_model.screw(Z, c))
+        A.append(link.joint_model.screw(kin.axis(i), c))
 
     def T_parent_child(i):
         """^{i-1}T_{i}(theta): CoM frame {i} in CoM frame {i-1} (the base frame for i = 0)."""
-        T = Matrix(robot.links[i].X_tree) * kin.joint_motion(i) * spatial.trans(*coms[i])
+        T = kin.constant(robot.links[i].X_tree) * kin.joint_motion(i) * spatial.trans(*coms[i])
         if i > 0:
             T = spatial.trans(*(-coms[i - 1])) * T
         return T.applyfunc(record)
 
     T_child_parent = [spatial.inverse(T_parent_child(i)).applyfunc(record) for i in range(n)]
     V_prev = Matrix.zeros(6, 1)
-    Vd_prev = Matrix([0, 0, 0] + list(-Matrix(robot.gravity))) if gravity else Matrix.zeros(6, 1)
+    Vd_prev = Matrix([0, 0, 0] + list(-kin.constant(robot.gravity))) if gravity else Matrix.zeros(6, 1)
     V, Vd = [], []
     for i in range(n):
         AdT = spatial.adjoint(T_child_parent[i])
@@ -308,9 +313,9 @@ def modern_robotics(
         V_prev, Vd_prev = Vi, Vdi
     # each tip's wrench (m, f) in its frame, moved to its link's CoM frame
     tips = [Matrix.zeros(6, 1) for _ in range(n)]
-    for frame, wrench in tip_wrenches(robot, f_tip):
+    for frame, wrench in tip_wrenches(robot, None if f_tip is None else _lowered(record, f_tip)):
         m_f = list(wrench[3:]) + list(wrench[:3])
-        T_tip = spatial.trans(*(-coms[frame.link])) * Matrix(frame.pose)
+        T_tip = spatial.trans(*(-coms[frame.link])) * kin.constant(frame.pose)
         tips[frame.link] = tips[frame.link] + spatial.adjoint(spatial.inverse(T_tip)).T * Matrix(m_f)
     wrench = Matrix.zeros(6, 1)
     tau = [None] * n

@@ -22,11 +22,13 @@ import sympy as sp
 
 from . import mimic, registry
 from ..algorithms import rnea
-from ..model.inertia import origin_inertias
+from ..model.inertia import lowered, origin_inertias
 from ..algorithms.friction import drive, friction_expressions
 from ..algorithms.kinematics import JointTransforms
 from ..model.robot import ModelError, Robot, Undefined
-from ..programs.program import Merger, Program, Recorder
+from ..programs import ir
+from ..programs.matrix import Matrix
+from ..programs.program import Merger, Program
 from .registry import TERMS
 
 __all__ = ["TERMS", "Dynamics", "Derivation", "derive", "friction_expressions", "tip_symbols"]
@@ -42,8 +44,9 @@ def tip_symbols(tips: int = 1) -> tuple[sp.Symbol, ...]:
 
 class Derivation:
     """What a term's algorithm works with: the robot, the symbols of every input group, the
-    recursion (`run`) and the kinematics on a `Recorder`, the shared trigonometric table, and the
-    programs built so far (the requirements of the term)."""
+    recursion (`run`) and the kinematics on a recorder (an `ir.Graph`, one per program: the inputs
+    are IR inputs named as their symbols, the model's SymPy values are lowered into it once), the
+    shared trigonometric table, and the programs built so far (the requirements of the term)."""
 
     def __init__(self, robot: Robot, method: str = "craig", trig: dict | None = None,
                  programs: dict[str, Program] | None = None, progress: Callable[[str], None] | None = None,
@@ -71,14 +74,15 @@ class Derivation:
         self.reserved = set(self.q) | set(self.qd) | set(self.qdd) | set(self.f_tip) | set(self.parameters)
         # per recorder, the joint transforms and the regrouped bodies every run of the recursion on
         # it shares (a later run would record the same expressions again, each one a table hit)
-        self._shared: "weakref.WeakKeyDictionary[Recorder, dict]" = weakref.WeakKeyDictionary()
+        self._shared: "weakref.WeakKeyDictionary[ir.Graph, dict]" = weakref.WeakKeyDictionary()
 
     def report(self, stage: str) -> None:
         if self.progress:
             self.progress(stage)
 
-    def recorder(self) -> Recorder:
-        return Recorder("x", self.reserved)
+    def recorder(self) -> ir.Graph:
+        """A new recorder: intermediates x0, x1, ..., never named as an input."""
+        return ir.Graph("x", {s.name for s in self.reserved})
 
     def kinematics(self, record) -> JointTransforms:
         """The joint transforms on `record`, sharing the sines and cosines table."""
@@ -91,24 +95,28 @@ class Derivation:
             shared["kinematics"] = self.kinematics(record)
         return shared["kinematics"]
 
+    def inertias(self, record, regroup: bool = True) -> list:
+        """The bodies (m, MS, J) about the joint-frame origins on `record`, shared by every run on
+        it: the derivation's own (`bodies`, lowered into the hook's scalars) or the robot's
+        (`origin_inertias`, regrouped or not)."""
+        shared = self._shared.setdefault(record, {})
+        if ("bodies", regroup) not in shared:
+            shared["bodies", regroup] = (origin_inertias(self.robot, record, regroup) if self.bodies is None
+                                         else [lowered(body, record) for body in self.bodies])
+        return shared["bodies", regroup]
+
     def run(self, record, velocity, acceleration, **options) -> list:
         """Joint forces of the recursion at (q, velocity, acceleration) on `record`."""
-        if self.bodies is not None:
-            options.setdefault("bodies", self.bodies)
         if self.method == "craig":
-            shared = self._shared.setdefault(record, {}) if isinstance(record, Recorder) else {}
-            kinematics = options.pop("kinematics", None)
-            if kinematics is None:
-                kinematics = self.shared_kinematics(record) if isinstance(record, Recorder) else self.kinematics(record)
+            kinematics = options.pop("kinematics", None) or self.shared_kinematics(record)
             if options.get("bodies") is None:
-                regroup = options.pop("regroup", True)
-                if ("bodies", regroup) not in shared:
-                    shared["bodies", regroup] = origin_inertias(self.robot, record, regroup)
-                options["bodies"] = shared["bodies", regroup]
+                options["bodies"] = self.inertias(record, options.pop("regroup", True))
             return rnea.craig(self.robot, self.q, velocity, acceleration, record=record, kinematics=kinematics,
                               **options)
         if "qd2" in options:
             raise ValueError("the Coriolis matrix needs method='craig'")
+        if self.bodies is not None:
+            raise ValueError("a derivation in base parameters needs method='craig'")
         return rnea.modern_robotics(self.robot, self.q, velocity, acceleration, record=record, **options)
 
     def group(self, name: str) -> tuple[sp.Symbol, ...]:
@@ -129,11 +137,15 @@ class Derivation:
     def doc(self, term: str) -> str:
         return registry.term(term).description
 
-    def program(self, term: str, record: Recorder, outputs, doc: str | None = None) -> Program:
-        """The program of `term` from `record`'s assignments and `outputs`."""
-        outputs = outputs if isinstance(outputs, sp.MatrixBase) else sp.Matrix(outputs)
-        program = record.program(term, self.inputs(term), outputs).folded()
-        return Program(program.name, program.inputs, program.assignments, program.outputs, doc or self.doc(term))
+    def program(self, term: str, record: ir.Graph, outputs, doc: str | None = None) -> Program:
+        """The program of `term` from `record`'s variables and `outputs` (a matrix or a column of
+        its nodes), raised to SymPy (`ir.Program.to_sympy`: the variables as Symbols of their names,
+        the inputs as the derivation's symbols)."""
+        inputs = self.inputs(term)
+        rows = Matrix.of(outputs).tolist() if hasattr(outputs, "shape") else list(outputs)
+        graph = record.program(term, [(g, [s.name for s in symbols]) for g, symbols in inputs], rows)
+        _, assignments, out = graph.to_sympy({s.name: s for _, symbols in inputs for s in symbols})
+        return Program(term, tuple(inputs), assignments, out, doc or self.doc(term)).folded()
 
 
 @dataclass
@@ -336,7 +348,7 @@ def derive(
     parameters: str = "model",
     progress: Callable[[str], None] | None = None,
 ) -> Dynamics:
-    """Derive the terms of `robot` as straight-line programs (one `Recorder` per term), each term's
+    """Derive the terms of `robot` as straight-line programs (one recorder per term), each term's
     requirements first (`symdyn.dynamics.registry`).
 
     `terms` names the terms by name or letter, as a list or one string (`"mass_matrix"`,

@@ -21,7 +21,8 @@ from ..programs.program import Hook, no_record
 if TYPE_CHECKING:  # the model imports this module (for `parallel_axis`)
     from .robot import Link, Robot
 
-__all__ = ["parallel_axis", "add_moved", "in_frame", "body_in_joint_frame", "joint_frame_bodies", "regrouped", "origin_inertias"]
+__all__ = ["parallel_axis", "add_moved", "in_frame", "body_in_joint_frame", "joint_frame_bodies", "regrouped", "lowered",
+           "origin_inertias"]
 
 
 def parallel_axis(m, c, I_C) -> Matrix:
@@ -88,6 +89,12 @@ def regrouped(robot: Robot, bodies: list) -> list:
     return bodies
 
 
+def lowered(body, record: Hook) -> tuple:
+    """A body (m, MS, J) of SymPy values in the hook's scalars (`Hook.lower`)."""
+    m, MS, J = body
+    return record.lower(m), Matrix.of(MS).applyfunc(record.lower), Matrix.of(J).applyfunc(record.lower)
+
+
 def origin_inertias(robot: Robot, record: Hook = no_record, regroup: bool = True) -> list:
     """Per link: mass m, first moment MS = m P_C and inertia J about the joint-frame origin
     (`parallel_axis`), as parameter-only intermediates.
@@ -98,7 +105,8 @@ def origin_inertias(robot: Robot, record: Hook = no_record, regroup: bool = True
     inertia S (1 - a a^T) has the same kinetic and potential energy on either side of the joint,
     so moving it changes no torque. The parent receives it through the constant joint placement
     (`add_moved`); for the first link it vanishes into the base. S zeroes one of the two moments across
-    a coordinate axis. All relations are linear in the parameters."""
+    a coordinate axis. All relations are linear in the parameters: they are formed in SymPy and
+    lowered into the hook's scalars (`Hook.lower`)."""
     bodies = joint_frame_bodies(robot)
     if regroup:
         bodies = regrouped(robot, bodies)
@@ -109,18 +117,19 @@ def origin_inertias(robot: Robot, record: Hook = no_record, regroup: bool = True
     return [(name(m), MS.applyfunc(name), J.applyfunc(name)) for m, MS, J in bodies]
 
 
-def _group_coefficients(expr: sp.Expr, record: Hook) -> sp.Expr:
-    """a*x + a*y + b*z -> a*(x + y) + b*z, the inner sums named (and so shared): the regrouped
-    parameters are sums of parameters with repeated length factors."""
+def _group_coefficients(expr: sp.Expr, record: Hook):
+    """a*x + a*y + b*z -> a*(x + y) + b*z in the hook's scalars, the inner sums named (and so
+    shared): the regrouped parameters are sums of parameters with repeated length factors."""
+    lower = record.lower
     if not expr.is_Add:
-        return expr
+        return lower(expr)
     groups: dict = {}
     for term in expr.args:
         coeff, rest = term.as_coeff_Mul()
         groups.setdefault(coeff, []).append(rest)
     if all(len(v) == 1 for v in groups.values()):
-        return expr
-    total = sp.Integer(0)
+        return lower(expr)
+    total = 0
     for coeff, terms in groups.items():
-        total += coeff * (record(sp.Add(*terms)) if len(terms) > 1 else terms[0])
+        total += lower(coeff) * (record(lower(sp.Add(*terms))) if len(terms) > 1 else lower(terms[0]))
     return total

@@ -52,8 +52,9 @@ class JointModel:
     #: the DH parameter the joint variable adds to
     dh_variable = ""
 
-    def rotation(self, axis, cos_sin: Callable[[], tuple]) -> Matrix:
-        """The rotation of Motion(theta); `cos_sin()` gives cos(|axis| theta), sin(|axis| theta)."""
+    def rotation(self, unit, cos_sin: Callable[[], tuple]) -> Matrix:
+        """The rotation of Motion(theta) about the unit axis `unit`; `cos_sin()` gives cos(|axis| theta),
+        sin(|axis| theta)."""
         return Matrix.eye(3)
 
     def translation(self, axis) -> Matrix:
@@ -90,9 +91,9 @@ class Revolute(JointModel):
     regroupable = True
     dh_variable = "theta"
 
-    def rotation(self, axis, cos_sin):
+    def rotation(self, unit, cos_sin):
         c, s = cos_sin()
-        return spatial.rot_axis(Matrix(axis) / axis_norm(axis), c, s)
+        return spatial.rot_axis(unit, c, s)
 
     def subspace(self, Z):
         return Z, Matrix.zeros(3, 1)

@@ -1,3 +1,3 @@
-"""Straight-line programs: the Recorder, Program, Merger, AD over a program's assignments, and `ir`,
-the programs' own value-numbered representation; the lowest layer, it knows nothing of robots.
+"""Straight-line programs (Recorder, Program, Merger, AD over their assignments), `ir` (their value-numbered
+representation) and `matrix` (the small matrix of any scalars); the lowest layer, nothing of robots.
 """

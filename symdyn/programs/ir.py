@@ -293,6 +293,7 @@ class Graph:
         self._reserved = set(reserved)  # names no variable may take (membership only)
         self._recorded: dict[int, Node] = {}  # definition index -> its var
         self._sqrt: dict[int, Node] = {}  # sqrt node index -> its argument
+        self._lowerer: Callable | None = None  # `lower`'s, with its cache (SymPy expression -> node)
         self._counter = 0
         self._text_cache: dict = {}
         self.zero = self.const(0)
@@ -768,6 +769,20 @@ class Graph:
 
     def vector(self, xs: Iterable) -> list[Node]:
         return [self.record(x) for x in xs]
+
+    def lower(self, e):
+        """A SymPy value in this graph (symdyn's recording hook): a SymPy number as the Python
+        number (`_number`), any other expression by `from_sympy` with its symbols as the inputs of
+        their names, cached (the model's constants are lowered once per graph); nodes and Python
+        numbers as they are."""
+        if e.__class__ is Node:
+            return self._check(e)
+        v = _number(e)
+        if v is not NotImplemented:
+            return v
+        if self._lowerer is None:
+            self._lowerer = _lowerer(self, None, {})
+        return self._lowerer(e)
 
     def variable(self, name: str) -> Node:
         """The input or variable called `name`."""

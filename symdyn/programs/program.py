@@ -25,12 +25,23 @@ from .matrix import Matrix
 
 __all__ = ["Recorder", "Program", "Merger", "parameter_vector", "Hook", "no_record", "named_vector", "count_operations", "is_trivial"]
 
-Hook = Callable[..., sp.Expr]  # record(expr, name=None) -> expr or its name: a `Recorder` or `no_record`
+Hook = Callable[..., sp.Expr]
+"""What the recursions record into: `record(x, name=None)` gives x or its name, `record.lower(e)`
+the model's SymPy value e in the hook's scalars. A `Recorder` (SymPy), an `ir.Graph` (IR nodes),
+or `no_record`."""
 
 
-def no_record(x, name=None):
+class _NoRecord:
     """The identity hook: the recursions evaluate plain numbers or whole expressions."""
-    return x
+
+    def __call__(self, x, name=None):
+        return x
+
+    def lower(self, e):
+        return e
+
+
+no_record = _NoRecord()
 
 
 def named_vector(record: Hook, v) -> Matrix:
@@ -102,6 +113,10 @@ class Recorder:
     def vector(self, v) -> Matrix:
         """Name every component of a vector."""
         return named_vector(self, v)
+
+    def lower(self, e):
+        """The model's SymPy values are this hook's scalars already."""
+        return e
 
     def program(self, name: str, inputs: Sequence[tuple[str, Sequence[sp.Symbol]]], outputs) -> "Program":
         return Program(name, tuple((k, tuple(v)) for k, v in inputs), tuple(self.assignments), sp.ImmutableMatrix(outputs)).pruned()
