@@ -405,6 +405,20 @@ def test_from_sympy_round_trip_is_structural():
         assert ir.to_sympy(node) == expr, expr
 
 
+def test_lower_brings_sympy_values_in_once():
+    """`Graph.lower` (the recording hook's): SymPy numbers as Python numbers, expressions by
+    from_sympy with symbols as the inputs of their names, each expression lowered once."""
+    q, m = sp.symbols("q1 m1", real=True)
+    g = ir.Graph()
+    assert g.lower(sp.Integer(2)) == 2 and g.lower(sp.Rational(1, 3)) == Fraction(1, 3) and g.lower(sp.Float(0.5)) == 0.5
+    assert g.lower(3) == 3 and g.lower(g.input("x")) is g.input("x")
+    node = g.lower(m * sp.cos(q) + 1)
+    assert g.lower(m * sp.cos(q) + 1) is node and g.variable("q1") is g.input("q1")
+    size = len(g)
+    assert g.lower(m * sp.cos(q) + 1) is node and len(g) == size
+    assert ir.to_sympy(node) == m * sp.cos(q) + 1
+
+
 def test_like_terms_cancel_in_random_sums():
     rng = random.Random(7)
     for _ in range(200):

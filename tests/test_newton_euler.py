@@ -250,6 +250,27 @@ def test_composite_rigid_body_mass_matrix_equals_the_recursion_columns(robot):
     assert np.all(np.linalg.eigvalsh(expected) > 0)
 
 
+@pytest.mark.parametrize("name", ["puma560", "stanford", "solo12"])
+def test_the_recursion_records_the_same_program_on_sympy_and_on_ir_nodes(name):
+    """One recursion for any scalar type: Craig's inverse dynamics and the CRBA on a SymPy
+    `Recorder` and on an `ir.Graph` give the same assignments and outputs, raised to SymPy."""
+    from symdyn.programs import ir
+    from symdyn.programs.matrix import Matrix
+    from symdyn.programs.program import Recorder
+
+    robot = symdyn.load(name)
+    q, qd, qdd = robot.joint_symbols()
+    inputs = [("q", q), ("qd", qd), ("qdd", qdd)]
+    symbols = {s.name: s for _, group in inputs for s in group}
+    for algorithm in (lambda record: rnea.craig(robot, q, qd, qdd, record=record),
+                      lambda record: crba.mass_matrix(robot, q, record)):
+        record, graph = Recorder("x", set(symbols.values())), ir.Graph("x", set(symbols))
+        expected = record.program("p", inputs, algorithm(record))
+        _, assignments, outputs = graph.program("p", [(g, [s.name for s in group]) for g, group in inputs],
+                                                Matrix(algorithm(graph)).tolist()).to_sympy(dict(symbols))
+        assert assignments == expected.assignments and outputs == expected.outputs
+
+
 def test_a_tree_agrees_with_pinocchio():
     base = random_chain(21, 6, "dh", (4,))
     tree = base.replace(name="tree", links=tuple(l.replace(parent=p) for l, p in zip(base.links, (-1, 0, 1, 1, 3, 0))))

@@ -340,11 +340,6 @@ class Matrix:
             keep(i, {j: x for j, x in B[i].items() if x})
         return self._new(self.rows, self.cols, d)
 
-    def __radd__(self, other) -> "Matrix":
-        if getattr(other, "shape", None) is None:
-            return NotImplemented
-        return Matrix.of(other) + self
-
     def __neg__(self) -> "Matrix":
         return self._map(lambda x: -x)
 
@@ -352,11 +347,6 @@ class Matrix:
         if getattr(other, "shape", None) is None:
             return NotImplemented
         return self + (-Matrix.of(other))
-
-    def __rsub__(self, other) -> "Matrix":
-        if getattr(other, "shape", None) is None:
-            return NotImplemented
-        return Matrix.of(other) + (-self)
 
     def __mul__(self, other) -> "Matrix":
         """The matrix product (SymPy's `sdm_matmul_exraw`: entry (i, j) the one-step `total` of the
@@ -388,8 +378,6 @@ class Matrix:
         return self._new(self.rows, B.cols, d)
 
     def __rmul__(self, other) -> "Matrix":
-        if getattr(other, "shape", None) is not None:
-            return Matrix.of(other) * self
         return self._map(lambda x: other * x)
 
     def __truediv__(self, other) -> "Matrix":
@@ -422,10 +410,6 @@ class Matrix:
             return NotImplemented
         other = Matrix.of(other)
         return self.shape == other.shape and all(x == y for x, y in zip(self, other))
-
-    def __ne__(self, other) -> bool:
-        eq = self.__eq__(other)
-        return eq if eq is NotImplemented else not eq
 
     def __repr__(self) -> str:
         return f"Matrix({self.tolist()!r})"
