@@ -38,7 +38,8 @@ def value(d, name, p=None, **groups):
 URDF_ARMS = [
     # (file, tip, joints off the chain that Pinocchio locks at zero), as in tests/test_urdf.py
     pytest.param("ur_description/urdf/ur5_robot.urdf", "tool0", (), id="ur5"),
-    pytest.param("panda_description/urdf/panda.urdf", "panda_hand_tcp", ("panda_finger_joint1", "panda_finger_joint2"), id="panda"),
+    pytest.param("panda_description/urdf/panda.urdf", "panda_hand_tcp", ("panda_finger_joint1", "panda_finger_joint2"), id="panda",
+                 marks=pytest.mark.slow),
     pytest.param("xarm_description/urdf/xarm7.urdf", None, (), id="xarm7", marks=pytest.mark.slow),
 ]
 

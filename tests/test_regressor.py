@@ -19,7 +19,7 @@ from urdf_paths import robot_file
 
 BUNDLED = ("planar2r", "puma560", "puma560_mdh", "stanford", "ur5", "panda", "mr3link")
 URDFS = (("ur_description/urdf/ur5_robot.urdf", None), ("panda_description/urdf/panda.urdf", "panda_hand_tcp"),
-         ("xarm_description/urdf/xarm7.urdf", None), ("z1_description/urdf/z1.urdf", None))
+         pytest.param("xarm_description/urdf/xarm7.urdf", None, marks=pytest.mark.slow), ("z1_description/urdf/z1.urdf", None))
 REGRESSOR_TERMS = ("regressor", "inverse_dynamics")
 
 

@@ -239,6 +239,7 @@ def test_the_worked_example_renders_compiles_and_runs(tmp_path):
     assert run.stdout.startswith("M11 = ")
 
 
+@pytest.mark.slow
 def test_the_worked_example_follows_the_registry(tmp_path):
     """The example knows no term by name: every exported function gets a field and a function,
     for a robot without parameters too."""
