@@ -24,46 +24,12 @@ from hypothesis import strategies as st
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 from symdyn.programs import ir  # noqa: E402
+from symdyn.programs.program import count_operations  # noqa: E402
 
 GCC = shutil.which("gcc")
 CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-O2"]
 SETTINGS = settings(max_examples=120, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])
-
-
-def reference_count_operations(expr):
-    """symdyn's `count_operations` (imported when its module is where it is, else this copy)."""
-    try:
-        from symdyn.programs.program import count_operations
-    except ImportError:
-        try:
-            from symdyn.program import count_operations
-        except ImportError:
-            count_operations = None
-    if count_operations is not None:
-        return count_operations(expr)
-    counts = {"mul": 0, "add": 0, "fn": 0}
-
-    def visit(e):
-        if e.is_Atom:
-            return
-        if e.is_Add:
-            counts["add"] += len(e.args) - 1
-        elif e.is_Mul:
-            counts["mul"] += max(len([a for a in e.args if a != -1]) - 1, 0)
-        elif e.is_Pow:
-            base, exp = e.args
-            if exp.is_Integer:
-                counts["mul"] += max(abs(int(exp)) - 1, 0) + (1 if exp < 0 else 0)
-            else:
-                counts["fn"] += 1
-        elif isinstance(e, sp.Function) or e.is_Function:
-            counts["fn"] += 1
-        for a in e.args:
-            visit(a)
-
-    visit(expr)
-    return counts
 
 
 # ------------------------------------------------------------------------ random expression trees
@@ -355,7 +321,7 @@ def test_operations_count_by_hand(g, xs):
 def test_operations_match_count_operations(seed):
     trees = Trees(random.Random(seed), exact=True, functions=("sin", "cos", "exp"))
     node, _ = trees.tree(4)
-    assert ir.operations(node) == reference_count_operations(ir.to_sympy(node))
+    assert ir.operations(node) == count_operations(ir.to_sympy(node))
 
 
 # ------------------------------------------------------------------------ random trees vs SymPy
