@@ -121,3 +121,11 @@ def derived(name: str):
 
     robot = symdyn.load("planar2r") if name == "planar2r" else ur5_like(0, friction=True, rotor=True, tool=True)
     return symdyn.derive(robot)
+
+
+def dearer(counts: dict, ceiling: dict) -> list[str]:
+    """The functions of `counts` (a manifest's "operations") that cost more than `ceiling` records:
+    mul + add, or function calls, each compared."""
+    return [f"{f}: {c['mul'] + c['add']} mul+add, {c['fn']} fn (recorded {ceiling[f]['mul'] + ceiling[f]['add']}, "
+            f"{ceiling[f]['fn']})" for f, c in counts.items()
+            if f in ceiling and (c["mul"] + c["add"] > ceiling[f]["mul"] + ceiling[f]["add"] or c["fn"] > ceiling[f]["fn"])]

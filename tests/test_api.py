@@ -193,6 +193,10 @@ def test_derive_says_which_stages_took_long_on_stderr_unless_silenced(monkeypatc
     lines = capsys.readouterr().err.splitlines()
     assert [line.split(" in ")[0] for line in lines] == ["symdyn: derived mass_matrix", "symdyn: derived gravity_vector"]
     assert all(line.endswith(" s") for line in lines)
+    symdyn.derive(symdyn.load("planar2r"), "M,G", progress=True)  # the default, said
+    assert len(capsys.readouterr().err.splitlines()) == 2
+    symdyn.derive(symdyn.load("planar2r"), "M", parameters="base")
+    assert capsys.readouterr().err.splitlines()[0].startswith("symdyn: derived base parameters in ")
     symdyn.derive(symdyn.load("planar2r"), "M,G", progress=False)
     stages = []
     symdyn.derive(symdyn.load("planar2r"), "M,G", progress=stages.append)

@@ -143,3 +143,21 @@ def test_approximate_model_as_generated_code(tmp_path):
             expected = np.array(reference[name](*map(list, args)), dtype=float).reshape(6, cols)
             error = np.abs(c(name, *args, cols=cols).reshape(6, cols) - expected)
             assert np.all(error.reshape(-1) <= np.asarray(bounds[name], dtype=float).reshape(-1) + 1e-12), name
+
+
+def test_the_approximate_inverse_dynamics_of_one_joint_keeps_m_qdd():
+    """A 1-joint arm's M is 1 x 1: the approximate tau is still M qdd + V + G + F (its M entry
+    times qdd), and equals the exact tau where nothing was dropped."""
+    from symdyn.closed_forms.approximation import approximate
+    from symdyn.model.builders import DH
+
+    arm = symdyn.from_mdh([DH(mass=2.0, com=(0.3, 0, 0), inertia=(0.01, 0.02, 0.03, 0, 0, 0), viscous=0.1)],
+                          name="one", gravity=(0, -9.81, 0))
+    exact = symdyn.derive(arm, ["M", "V", "G", "F", "tau"], progress=False)
+    approximated = approximate(exact, 0.01).programs["inverse_dynamics"]
+    q, qd, qdd = exact.q[0], exact.qd[0], exact.qdd[0]
+    tau = sp.expand(approximated.inlined()[0].xreplace(exact.trig))
+    assert tau.coeff(qdd) != 0
+    for state in ([0.3, -0.5, 1.7], [1.1, 0.2, -2.0]):
+        values = dict(zip((q, qd, qdd), state))
+        assert float(tau.subs(values)) == pytest.approx(float(exact.tau.inlined()[0].xreplace(exact.trig).subs(values)))

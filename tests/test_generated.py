@@ -7,6 +7,7 @@ import json
 
 import pytest
 
+from codegen_helpers import dearer
 from symdyn.export.pipeline import bundled_files, generated_dir
 from symdyn.robots import NAMES
 
@@ -67,7 +68,5 @@ def test_operation_counts_never_exceed_the_recorded_ceiling(name):
     ceiling = json.loads(CEILING.read_text())[name]
     counts = json.loads((generated_dir() / name / "manifest.json").read_text())["operations"]
     assert set(ceiling) <= set(counts), f"{name}: functions gone: {sorted(set(ceiling) - set(counts))}"
-    dearer = [f"{f}: {c['mul'] + c['add']} mul+add, {c['fn']} fn (recorded {ceiling[f]['mul'] + ceiling[f]['add']}, "
-              f"{ceiling[f]['fn']})" for f, c in counts.items()
-              if f in ceiling and c["mul"] + c["add"] > ceiling[f]["mul"] + ceiling[f]["add"] or c["fn"] > ceiling[f]["fn"]]
-    assert not dearer, f"{name}: " + "; ".join(dearer)
+    found = dearer(counts, ceiling)
+    assert not found, f"{name}: " + "; ".join(found)

@@ -61,6 +61,8 @@ def imported(source: str, module: str, is_package: bool) -> set[str]:
             if base.split(".")[0] != "symdyn":
                 continue
             for alias in node.names:  # `from . import x` names a module when x is one
+                if base == "symdyn" and alias.name == "__version__":
+                    continue  # the version string, set before anything is imported
                 candidate = f"{base}.{alias.name}"
                 path = ROOT / candidate.replace(".", "/")
                 out.add(candidate if path.with_suffix(".py").exists() or (path / "__init__.py").exists() else base)
@@ -78,8 +80,6 @@ def violations(module: str, targets: set[str], ranks: dict[str, int], allowed: s
     out = []
     for target in sorted(targets):
         other = layer_of(target)
-        if target == "symdyn":
-            continue  # `from .. import __version__`: the version string, set before anything is imported
         if ranks[other] > ranks[own] and (module, target) not in allowed:
             out.append(f"{module} (layer {own}, {ranks[own]}) imports {target} (layer {other}, {ranks[other]})")
     return out
@@ -122,8 +122,10 @@ def test_the_imports_on_call_are_still_made():
     ("from ..export.runtime import compiled", ["symdyn.model.robot (layer model, 2) imports symdyn.export.runtime"]),
     ("from .joints import REVOLUTE", []),
     ("from ..programs.program import Recorder", []),
+    ("from .. import derive", ["symdyn.model.robot (layer model, 2) imports symdyn"]),
+    ("from .. import __version__", []),
 ])
 def test_the_check_finds_an_upward_import(line, expected):
     ranks = layers()
     found = violations("symdyn.model.robot", imported(line, "symdyn.model.robot", False), ranks, set())
-    assert [f.split(" (layer export")[0] for f in found] == expected
+    assert [f.rsplit(" (layer ", 1)[0] for f in found] == expected  # without the imported layer's rank

@@ -97,3 +97,9 @@ def test_numpy_and_sympy_conversions():
     assert sp.ImmutableMatrix(M) == sp.ImmutableMatrix([[1, sp.pi / 2], [0, sp.Float(0.25)]])
     assert sp.eye(2) * M == sp.Matrix([[1, sp.pi / 2], [0, sp.Float(0.25)]])
     assert M == sp.Matrix(M) and M[1] == sp.pi / 2 and M[:, 1].shape == (2, 1) and M[1:] == [sp.pi / 2, 0, sp.Float(0.25)]
+
+
+def test_numpy_scalars_are_scalars():
+    A = Matrix([[1, 2], [3, 4]])
+    for B in (A * np.float64(2), np.float64(2) * A, A * np.array(2.0)):
+        assert isinstance(B, Matrix) and B.tolist() == [[2, 4], [6, 8]]

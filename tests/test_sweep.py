@@ -42,6 +42,7 @@ import numpy as np
 import pytest
 
 from cli_helpers import run_symdyn
+from codegen_helpers import dearer
 from symdyn.io import read_urdf
 from symdyn.model.robot import ModelWarning
 from pinocchio_urdf import pinocchio_terms, relative_error, snapped_copy
@@ -82,10 +83,8 @@ def check_operations(key: str, manifest: dict) -> None:
         RECORDED[key] = counts
         return
     ceiling = json.loads(CEILING.read_text()).get(key, {}) if CEILING.exists() else {}
-    dearer = [f"{f}: {c['mul'] + c['add']} mul+add, {c['fn']} fn (recorded {ceiling[f]['mul'] + ceiling[f]['add']}, "
-              f"{ceiling[f]['fn']})" for f, c in counts.items() if f in ceiling
-              and (c["mul"] + c["add"] > ceiling[f]["mul"] + ceiling[f]["add"] or c["fn"] > ceiling[f]["fn"])]
-    assert not dearer, f"{key}: dearer than recorded in {CEILING.name}: " + "; ".join(dearer)
+    found = dearer(counts, ceiling)
+    assert not found, f"{key}: dearer than recorded in {CEILING.name}: " + "; ".join(found)
 
 
 def moving_joints(path) -> tuple[int, int]:

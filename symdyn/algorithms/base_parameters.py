@@ -4,7 +4,7 @@ Dombre 14.5; Gautier 1991).
 
 Two steps, the symbolic one first:
 
-1. The regrouping rules (`symdyn.model.inertia.regroup`, the same ones the recursion runs on): each
+1. The regrouping rules (`symdyn.model.inertia.regrouped`, the same ones the recursion runs on): each
    revolute link hands the part of its body that its own joint cannot move (mass, first moment
    along the axis, one moment of inertia) to its parent through the constant joint placement, so
    every regrouped parameter is a linear expression of the standard ones with the geometry

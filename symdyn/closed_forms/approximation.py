@@ -63,11 +63,11 @@ def _inverse_dynamics(dynamics, programs: dict, tolerance: float) -> Program:
     qdd = sp.Matrix(dynamics.qdd)
     tau = sp.zeros(n, 1)
     bound = [[0.0] for _ in range(n)]
-    for name in APPROXIMATED:  # M qdd + V + G + F (Craig 6.59): a matrix term multiplies qdd
+    for name in APPROXIMATED:  # M qdd + V + G + F (Craig 6.59)
         if name in programs:
             assignments.update(programs[name].assignments)
             out = sp.Matrix(programs[name].outputs)
-            tau += out * qdd if out.shape[1] > 1 else out
+            tau += out * qdd if name == "mass_matrix" else out
             for i in range(n):
                 bound[i][0] += sum(programs[name].metadata["bounds"][i])
     return Program(original.name, original.inputs, tuple(assignments.items()), sp.ImmutableMatrix(tau),

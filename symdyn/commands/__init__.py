@@ -6,12 +6,6 @@ A command module has `NAME` (the word on the command line), `HELP` (one line for
 `run(args) -> int` (the exit status); `cli` builds the parser, adds `--debug` (unless the
 module sets `DEBUG_OPTION = False`) and maps errors to exit statuses. What several commands share
 is in `common`.
-
-A command module has `NAME` (the word on the command line), `HELP` (one line for `symdyn --help`),
-`DESCRIPTION`, `EXAMPLES` (the epilog of its `--help`), `add_arguments(parser)` and
-`run(args) -> int` (the exit status); `symdyn.commands.cli` builds the parser, adds `--debug` (unless the
-module sets `DEBUG_OPTION = False`) and maps errors to exit statuses. What several commands share
-is in `common`.
 """
 
 import importlib

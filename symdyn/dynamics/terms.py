@@ -353,8 +353,8 @@ def derive(
     requirements first (`symdyn.dynamics.registry`).
 
     `progress` is called with each stage ("mass_matrix", then details such as "mass_matrix
-    (column 3/6)"); by default every stage that takes longer than a second says so on stderr
-    when it ends (`symdyn: derived coriolis_b in 2.1 s`), and False silences it.
+    (column 3/6)"); by default (None or True) every stage that takes longer than a second says so
+    on stderr when it ends (`symdyn: derived coriolis_b in 2.1 s`), and False silences it.
 
     `terms` names the terms by name or letter, as a list or one string (`"mass_matrix"`,
     `["M", "G"]`, `"M,V,G"`); what they require is derived too, and the code targets write those
@@ -366,7 +366,7 @@ def derive(
     the robot's base parameters beta instead of its own inertial and drive data (the free
     parameters p are then beta and the geometry's symbols): M, V, G as linear combinations of beta,
     the short closed forms textbooks print."""
-    lines = _SlowStages() if progress is None else None
+    lines = _SlowStages() if progress is None or progress is True else None
     try:
         return _derive(robot, terms, method, parameters, lines or progress or None)
     finally:
@@ -384,7 +384,7 @@ class _SlowStages:
         self.start = 0.0
 
     def __call__(self, message: str) -> None:
-        stage = message.partition(" ")[0]
+        stage = message.split(" (")[0]  # "mass_matrix (column 3/6)" is a detail of "mass_matrix"
         if stage != self.stage:
             self.close()
             self.stage, self.start = stage, time.perf_counter()

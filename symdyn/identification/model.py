@@ -33,11 +33,11 @@ from .least_squares import identify as identify_base
 from ..model.robot import ModelError, Robot
 from ..dynamics.terms import Dynamics, derive
 
-__all__ = ["DRIVE_KINDS", "Regressors", "document", "identify", "regressors"]
+__all__ = ["SLOT_KINDS", "Regressors", "document", "identify", "regressors"]
 
 #: The drive slots of the standard parameters (`DRIVE_SLOTS`) and their kinds in
-#: `identification.physical_fit`.
-DRIVE_KINDS = dict(zip(DRIVE_SLOTS, ("rotor", "viscous", "coulomb", "offset")))
+#: `identification.physical.physical_fit`.
+SLOT_KINDS = dict(zip(DRIVE_SLOTS, ("rotor", "viscous", "coulomb", "offset")))
 
 
 @dataclass(frozen=True)
@@ -184,7 +184,7 @@ def identify(source, samples, *, method: str = "ols", physical: bool = False, cu
     columns f1..f<6 k>, which the fit takes out of tau: Y_b beta = tau - sum_k J_k^T f_k). A
     floating base's quaternions must be unit to 1e-6, and are normalized.
     With `physical`, the fit also carries (`Fit.physical`) the physically consistent standard
-    parameters of the same samples (`identification.physical_fit`, started from this fit, with the
+    parameters of the same samples (`identification.physical.physical_fit`, started from this fit, with the
     model's own standard parameters as the prior when they are numbers), in STANDARD_PARAMETERS
     order and names; `Fit.shift()` says how far they move from least squares. `progress` is
     called with the name of each stage as it begins."""
@@ -233,12 +233,12 @@ def identify(source, samples, *, method: str = "ols", physical: bool = False, cu
 
 def _with_physical(fit: Fit, reg: Regressors, samples: Samples, seen: tuple[int, ...]) -> Fit:
     """`fit` (of the base parameters `seen`) with its physically consistent companion
-    (`identification.physical_fit`). When the equations see only some base parameters (a floating
+    (`identification.physical.physical_fit`). When the equations see only some base parameters (a floating
     base's six rows), the physical fit starts from the model's standard parameters (or the
     minimum-norm least squares) instead of `fit`, and its base estimates are compared on those seen."""
     columns = layout(reg.robot)  # (link, slot) of each column of Y: ten per link, four more per drive
     links = [c for c, (_, slot) in enumerate(columns) if slot in INERTIAL_SLOTS]
-    drives = [(c, DRIVE_KINDS[slot]) for c, (_, slot) in enumerate(columns) if slot in DRIVE_SLOTS]
+    drives = [(c, SLOT_KINDS[slot]) for c, (_, slot) in enumerate(columns) if slot in DRIVE_SLOTS]
     # physical_fit takes the ten of every link first, then the drives
     order = np.array(links + [c for c, _ in drives])
     names = reg.standard_names

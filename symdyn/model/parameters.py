@@ -96,7 +96,7 @@ def center_of_mass(link: int) -> tuple[sp.Symbol, ...]:
 
 
 def inertia_about_com(link: int) -> tuple[sp.Symbol, ...]:
-    """Ixx1, Iyy1, Izz1, Ixy1, Iyz1, Ixz1 (the order of `model.inertia_matrix`)."""
+    """Ixx1, Iyy1, Izz1, Ixy1, Iyz1, Ixz1 (the order of `model.robot.inertia_matrix`)."""
     return tuple(_indexed("I", a, INERTIA_COM, link) for a in ("xx", "yy", "zz", "xy", "yz", "xz"))
 
 

@@ -34,6 +34,12 @@ def total(terms: list):
     return sum(terms)
 
 
+def _is_matrix(x) -> bool:
+    """A matrix operand (this type, SymPy's, a 2-D array); scalars include NumPy's 0-d ones."""
+    shape = getattr(x, "shape", None)
+    return shape is not None and len(shape) == 2
+
+
 def _ordered(keys) -> list:
     """Row or column indices in the order SymPy iterates its sets of them (ascending)."""
     return sorted(keys)
@@ -48,6 +54,7 @@ class Matrix:
 
     __slots__ = ("rows", "cols", "_d")
     __hash__ = None
+    __array_ufunc__ = None  # NumPy scalars and arrays defer to these operators
 
     def __init__(self, *args):
         if len(args) == 3:
@@ -308,7 +315,7 @@ class Matrix:
 
     def __add__(self, other) -> "Matrix":
         """Entrywise sums (SymPy's `binop_dict`: rows and columns both have first, then each alone)."""
-        if getattr(other, "shape", None) is None:
+        if not _is_matrix(other):
             return NotImplemented
         other = Matrix.of(other)
         if self.shape != other.shape:
@@ -344,14 +351,14 @@ class Matrix:
         return self._map(lambda x: -x)
 
     def __sub__(self, other) -> "Matrix":
-        if getattr(other, "shape", None) is None:
+        if not _is_matrix(other):
             return NotImplemented
         return self + (-Matrix.of(other))
 
     def __mul__(self, other) -> "Matrix":
         """The matrix product (SymPy's `sdm_matmul_exraw`: entry (i, j) the one-step `total` of the
         products of the stored pairs, k ascending), or every entry times a scalar."""
-        if getattr(other, "shape", None) is None:
+        if not _is_matrix(other):
             return self._map(lambda x: x * other)
         B = Matrix.of(other)
         if self.cols != B.rows:
@@ -406,7 +413,7 @@ class Matrix:
 
     # -- comparison and printing
     def __eq__(self, other) -> bool:
-        if getattr(other, "shape", None) is None:
+        if not _is_matrix(other):
             return NotImplemented
         other = Matrix.of(other)
         return self.shape == other.shape and all(x == y for x, y in zip(self, other))
