@@ -50,13 +50,11 @@ HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE), str(HERE.parent), str(HERE.parent / "tests")]
 
 import symdyn  # noqa: E402
+from bench_derivatives import ROBOTS as ARMS  # noqa: E402
+from urdf_paths import find_robots_dir  # noqa: E402
 from bench_c import PINOCCHIO_DEFINES, build, c_array, eigen_include, pinocchio_prefix, relative_gap, run_harness  # noqa: E402
 
-ROBOTS = {  # name: (URDF under example-robot-data's robots/, symdyn's --tip)
-    "ur5": ("ur_description/urdf/ur5_robot.urdf", None),
-    "panda": ("panda_description/urdf/panda.urdf", "panda_hand_tcp"),
-    "xarm7": ("xarm_description/urdf/xarm7.urdf", None),
-}
+ROBOTS = {name: ARMS[name] for name in ("ur5", "panda", "xarm7")}  # bench_derivatives': (URDF, symdyn's --tip)
 # symdyn function, CasADi function, Pinocchio algorithm
 ROWS = [
     ("inverse_dynamics", "pin_rnea", "rnea"),
@@ -148,7 +146,7 @@ def friction_of(robot) -> tuple[np.ndarray, np.ndarray]:
 
 def bench(name: str, args, tools: Toolchain, generator: Path, runtime: Path) -> int:
     relative, tip = ROBOTS[name]
-    urdf = tools.prefix / "share" / "example-robot-data" / "robots" / relative
+    urdf = (find_robots_dir() or tools.prefix / "share" / "example-robot-data" / "robots") / relative
     if not urdf.is_file():
         raise SystemExit(f"bench_pin_casadi.py: {urdf} is missing (example-robot-data)")
     folder = tools.folder / f"{name}-tol{args.angle_tolerance:g}{'' if args.cse else '-nocse'}"

@@ -25,36 +25,24 @@ from __future__ import annotations
 
 import argparse
 import gc
-import glob
 import math
 import os
-import site
 import statistics
-import sysconfig
+import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, os.pardir, "tests"))
 from symdyn.programs import ir  # noqa: E402
+from urdf_paths import find_robots_dir  # noqa: E402
 
 
 def panda_urdf() -> str:
-    """example-robot-data's panda.urdf (its Python package, or the cmeel prefix in site-packages)."""
-    try:
-        import example_robot_data  # noqa: F401
-
-        base = os.path.dirname(example_robot_data.__file__)
-        candidates = glob.glob(os.path.join(base, "**", "panda_description", "urdf", "panda.urdf"), recursive=True)
-        if candidates:
-            return candidates[0]
-    except ImportError:
-        pass
-    roots = list(dict.fromkeys([sysconfig.get_paths()["purelib"], *site.getsitepackages()]))
-    for root in roots:
-        path = os.path.join(root, "cmeel.prefix", "share", "example-robot-data", "robots", "panda_description", "urdf",
-                            "panda.urdf")
-        if os.path.exists(path):
-            return path
-    raise FileNotFoundError("example-robot-data's panda.urdf not found")
+    """example-robot-data's panda.urdf (where the tests find it)."""
+    robots = find_robots_dir()
+    if robots is None:
+        raise FileNotFoundError("example-robot-data is not installed")
+    return str(robots / "panda_description" / "urdf" / "panda.urdf")
 
 
 def recorder_class():
