@@ -177,7 +177,7 @@ def test_zeros_and_ones_fold(g, xs):
     assert x ** 0 is g.one and x ** 1 is x and (a + b) ** 0 is g.one
     assert x - x is g.zero and (a * b + c) * 0 is g.zero
     assert (a + b) * 0 + c is c
-    assert 1.0 * x is not x  # SymPy keeps 1.0*x too
+    assert 1.0 * x is x and -1.0 * x is -x  # exact in IEEE arithmetic: no multiplication (SymPy keeps 1.0*x)
 
 
 def test_flattening_like_sympy(g, xs):

@@ -2958,17 +2958,17 @@ def inverse_dynamics_derivatives(coulomb="sign", eps=0.01):
     x26 = x8**2 - x7**2
     x47 = -(c2*x7 + s2*x8)
     x50 = x22 - qd2*s2
-    x77 = -(x8*2.0)
-    x78 = -(x7*x77)
-    x79 = -(c2*x77)
+    x54 = -(x8*2.0)
+    x78 = -(x54*x7)
+    x79 = -(c2*x54)
     x80 = -(x3 + c2*qd2)
     x81 = -(x7*2.0)
     x82 = x8*x81
     x83 = -(s2*x81)
     x84 = x13 + qd2*x8
     x85 = -(x22 + qd2*s2)
-    x96 = x8*x81 - x7*x77
-    x102 = -(c2*x77 + s2*x81)
+    x96 = x8*x81 - x54*x7
+    x102 = -(c2*x54 + s2*x81)
     x103 = x26*0.10439999999999999 + x78*3.79559
     x104 = x47*0.10439999999999999 + x79*3.79559
     x105 = -(7.59118*qd2)
@@ -3260,17 +3260,17 @@ def inverse_dynamics_derivatives(coulomb="sign", eps=0.01):
     x594 = x149**2 - x148**2
     x595 = -(c8*x148 + s8*x149)
     x596 = x593 - qd8*s8
-    x598 = -(x149*2.0)
-    x599 = -(x148*x598)
-    x600 = -(c8*x598)
+    x597 = -(x149*2.0)
+    x599 = -(x148*x597)
+    x600 = -(c8*x597)
     x601 = -(x592 + c8*qd8)
     x602 = -(x148*2.0)
     x603 = x149*x602
     x604 = -(s8*x602)
     x605 = x154 + qd8*x149
     x606 = -(x593 + qd8*s8)
-    x607 = x149*x602 - x148*x598
-    x608 = -(c8*x598 + s8*x602)
+    x607 = x149*x602 - x148*x597
+    x608 = -(c8*x597 + s8*x602)
     x609 = x594*0.10439999999999999 + x599*3.79559
     x610 = x595*0.10439999999999999 + x600*3.79559
     x611 = -(7.59118*qd8)
@@ -6431,7 +6431,7 @@ def forward_dynamics_derivatives(coulomb="sign", eps=0.01):
 def coriolis_b(coulomb="sign", eps=0.01):
     """B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
 
-    coriolis_b(q[12]) -> B[12x66]. Operations: 1184 mul, 624 add, 20 fn; 2611 CasADi instructions.
+    coriolis_b(q[12]) -> B[12x66]. Operations: 1182 mul, 624 add, 20 fn; 2611 CasADi instructions.
     """
     _sign = _coulomb(coulomb, eps)
     q = ca.SX.sym("q", 12)
@@ -6778,7 +6778,6 @@ def coriolis_b(coulomb="sign", eps=0.01):
     x482 = c2*x475 - s2*x476
     x485 = c2*x480 + s2*x479
     x487 = -(x485 + x482*0.2435)
-    x488 = 0.0028799999999999997*c5
     x489 = -(0.00044216000000000004*c5)
     x490 = x273 + s5*0.00032108
     x503 = c6*x293
@@ -6789,8 +6788,8 @@ def coriolis_b(coulomb="sign", eps=0.01):
     x508 = x432 + x490
     x509 = c5*x507 - s5*x508
     x510 = c5*x508 + s5*x507
-    x511 = -(s4*x488)
-    x512 = c4*x488
+    x511 = -(s4*x469)
+    x512 = c4*x469
     x513 = c4*x509 - s4*x506
     x514 = c4*x506 + s4*x509
     x515 = x513 - x512*0.4331
@@ -7182,7 +7181,6 @@ def coriolis_b(coulomb="sign", eps=0.01):
     x1073 = c8*x1066 - s8*x1067
     x1076 = c8*x1071 + s8*x1070
     x1078 = -(x1076 + x1073*0.2435)
-    x1079 = 0.0028799999999999997*c11
     x1080 = -(0.00044216000000000004*c11)
     x1081 = x843 + s11*0.00032108
     x1094 = c12*x846
@@ -7193,8 +7191,8 @@ def coriolis_b(coulomb="sign", eps=0.01):
     x1099 = x1023 + x1081
     x1100 = c11*x1098 - s11*x1099
     x1101 = c11*x1099 + s11*x1098
-    x1102 = -(s10*x1079)
-    x1103 = c10*x1079
+    x1102 = -(s10*x1060)
+    x1103 = c10*x1060
     x1104 = c10*x1100 - s10*x1097
     x1105 = c10*x1097 + s10*x1100
     x1106 = x1104 - x1103*0.4331

@@ -10,7 +10,7 @@ function B = dual_puma560_coriolis_b(q)
 %   tip_poses and tip_jacobians stack the tips in the same order.
 %   Joint order: left_joint1, left_joint2, left_joint3, left_joint4, left_joint5, left_joint6, right_joint1, right_joint2, right_joint3, right_joint4, right_joint5, right_joint6.
 %   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool, right_tool.
-%   Operations: 1184 mul, 624 add, 20 fn.
+%   Operations: 1182 mul, 624 add, 20 fn.
 %
 %   Closed-form rigid-body dynamics of the robot dual_puma560 (12 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -375,7 +375,6 @@ function B = dual_puma560_coriolis_b(q)
   x482 = c2.*x475 - s2.*x476;
   x485 = c2.*x480 + s2.*x479;
   x487 = -x485 - 0.2435*x482;
-  x488 = 0.0028799999999999997*c5;
   x489 = -0.00044216000000000004*c5;
   x490 = x273 + 0.00032108*s5;
   x503 = c6.*x293;
@@ -386,8 +385,8 @@ function B = dual_puma560_coriolis_b(q)
   x508 = x432 + x490;
   x509 = c5.*x507 - s5.*x508;
   x510 = c5.*x508 + s5.*x507;
-  x511 = -s4.*x488;
-  x512 = c4.*x488;
+  x511 = -s4.*x469;
+  x512 = c4.*x469;
   x513 = c4.*x509 - s4.*x506;
   x514 = c4.*x506 + s4.*x509;
   x515 = x513 - 0.4331*x512;
@@ -779,7 +778,6 @@ function B = dual_puma560_coriolis_b(q)
   x1073 = c8.*x1066 - s8.*x1067;
   x1076 = c8.*x1071 + s8.*x1070;
   x1078 = -x1076 - 0.2435*x1073;
-  x1079 = 0.0028799999999999997*c11;
   x1080 = -0.00044216000000000004*c11;
   x1081 = x843 + 0.00032108*s11;
   x1094 = c12.*x846;
@@ -790,8 +788,8 @@ function B = dual_puma560_coriolis_b(q)
   x1099 = x1023 + x1081;
   x1100 = c11.*x1098 - s11.*x1099;
   x1101 = c11.*x1099 + s11.*x1098;
-  x1102 = -s10.*x1079;
-  x1103 = c10.*x1079;
+  x1102 = -s10.*x1060;
+  x1103 = c10.*x1060;
   x1104 = c10.*x1100 - s10.*x1097;
   x1105 = c10.*x1097 + s10.*x1100;
   x1106 = x1104 - 0.4331*x1103;

@@ -3152,17 +3152,17 @@ void dual_puma560_inverse_dynamics_derivatives(const double *DUAL_PUMA560_RESTRI
     const double x26 = (x8*x8) - (x7*x7);
     const double x47 = -c2*x7 - s2*x8;
     const double x50 = x22 - qd2*s2;
-    const double x77 = -2*x8;
-    const double x78 = -x7*x77;
-    const double x79 = -c2*x77;
+    const double x54 = -2*x8;
+    const double x78 = -x54*x7;
+    const double x79 = -c2*x54;
     const double x80 = -x3 - c2*qd2;
     const double x81 = -2*x7;
     const double x82 = x8*x81;
     const double x83 = -s2*x81;
     const double x84 = x13 + qd2*x8;
     const double x85 = -x22 - qd2*s2;
-    const double x96 = x8*x81 - x7*x77;
-    const double x102 = -c2*x77 - s2*x81;
+    const double x96 = x8*x81 - x54*x7;
+    const double x102 = -c2*x54 - s2*x81;
     const double x103 = 0.10439999999999999*x26 + 3.79559*x78;
     const double x104 = 0.10439999999999999*x47 + 3.79559*x79;
     const double x105 = -7.59118*qd2;
@@ -3454,17 +3454,17 @@ void dual_puma560_inverse_dynamics_derivatives(const double *DUAL_PUMA560_RESTRI
     const double x594 = (x149*x149) - (x148*x148);
     const double x595 = -c8*x148 - s8*x149;
     const double x596 = x593 - qd8*s8;
-    const double x598 = -2*x149;
-    const double x599 = -x148*x598;
-    const double x600 = -c8*x598;
+    const double x597 = -2*x149;
+    const double x599 = -x148*x597;
+    const double x600 = -c8*x597;
     const double x601 = -x592 - c8*qd8;
     const double x602 = -2*x148;
     const double x603 = x149*x602;
     const double x604 = -s8*x602;
     const double x605 = x154 + qd8*x149;
     const double x606 = -x593 - qd8*s8;
-    const double x607 = x149*x602 - x148*x598;
-    const double x608 = -c8*x598 - s8*x602;
+    const double x607 = x149*x602 - x148*x597;
+    const double x608 = -c8*x597 - s8*x602;
     const double x609 = 0.10439999999999999*x594 + 3.79559*x599;
     const double x610 = 0.10439999999999999*x595 + 3.79559*x600;
     const double x611 = -7.59118*qd8;
@@ -7325,7 +7325,7 @@ void dual_puma560_forward_dynamics_derivatives(const double *DUAL_PUMA560_RESTRI
     dqdd_dx[431] = x2241;
 }
 
-/* B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 1184 mul, 624 add, 20 fn. */
+/* B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 1182 mul, 624 add, 20 fn. */
 void dual_puma560_coriolis_b(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT B)
 {
     const double q2 = q[1];
@@ -7680,7 +7680,6 @@ void dual_puma560_coriolis_b(const double *DUAL_PUMA560_RESTRICT q, double *DUAL
     const double x482 = c2*x475 - s2*x476;
     const double x485 = c2*x480 + s2*x479;
     const double x487 = -x485 - 0.2435*x482;
-    const double x488 = 0.0028799999999999997*c5;
     const double x489 = -0.00044216000000000004*c5;
     const double x490 = x273 + 0.00032108*s5;
     const double x503 = c6*x293;
@@ -7691,8 +7690,8 @@ void dual_puma560_coriolis_b(const double *DUAL_PUMA560_RESTRICT q, double *DUAL
     const double x508 = x432 + x490;
     const double x509 = c5*x507 - s5*x508;
     const double x510 = c5*x508 + s5*x507;
-    const double x511 = -s4*x488;
-    const double x512 = c4*x488;
+    const double x511 = -s4*x469;
+    const double x512 = c4*x469;
     const double x513 = c4*x509 - s4*x506;
     const double x514 = c4*x506 + s4*x509;
     const double x515 = x513 - 0.4331*x512;
@@ -8084,7 +8083,6 @@ void dual_puma560_coriolis_b(const double *DUAL_PUMA560_RESTRICT q, double *DUAL
     const double x1073 = c8*x1066 - s8*x1067;
     const double x1076 = c8*x1071 + s8*x1070;
     const double x1078 = -x1076 - 0.2435*x1073;
-    const double x1079 = 0.0028799999999999997*c11;
     const double x1080 = -0.00044216000000000004*c11;
     const double x1081 = x843 + 0.00032108*s11;
     const double x1094 = c12*x846;
@@ -8095,8 +8093,8 @@ void dual_puma560_coriolis_b(const double *DUAL_PUMA560_RESTRICT q, double *DUAL
     const double x1099 = x1023 + x1081;
     const double x1100 = c11*x1098 - s11*x1099;
     const double x1101 = c11*x1099 + s11*x1098;
-    const double x1102 = -s10*x1079;
-    const double x1103 = c10*x1079;
+    const double x1102 = -s10*x1060;
+    const double x1103 = c10*x1060;
     const double x1104 = c10*x1100 - s10*x1097;
     const double x1105 = c10*x1097 + s10*x1100;
     const double x1106 = x1104 - 0.4331*x1103;

@@ -284,7 +284,7 @@ void dual_puma560_forward_dynamics_derivatives(const double *DUAL_PUMA560_RESTRI
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 1184 mul, 624 add, 20 fn.
+ * Operations: 1182 mul, 624 add, 20 fn.
  * q[12]: joint positions
  * B[792] (out): 12 x 66, row-major
  */

@@ -3222,17 +3222,17 @@ Eigen::Matrix<Scalar, 12, 24> inverse_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x26 = (x8*x8) - (x7*x7);
     const Scalar x47 = -c2*x7 - s2*x8;
     const Scalar x50 = x22 - qd2*s2;
-    const Scalar x77 = -2*x8;
-    const Scalar x78 = -x7*x77;
-    const Scalar x79 = -c2*x77;
+    const Scalar x54 = -2*x8;
+    const Scalar x78 = -x54*x7;
+    const Scalar x79 = -c2*x54;
     const Scalar x80 = -x3 - c2*qd2;
     const Scalar x81 = -2*x7;
     const Scalar x82 = x8*x81;
     const Scalar x83 = -s2*x81;
     const Scalar x84 = x13 + qd2*x8;
     const Scalar x85 = -x22 - qd2*s2;
-    const Scalar x96 = x8*x81 - x7*x77;
-    const Scalar x102 = -c2*x77 - s2*x81;
+    const Scalar x96 = x8*x81 - x54*x7;
+    const Scalar x102 = -c2*x54 - s2*x81;
     const Scalar x103 = 0.10439999999999999*x26 + 3.79559*x78;
     const Scalar x104 = 0.10439999999999999*x47 + 3.79559*x79;
     const Scalar x105 = -7.59118*qd2;
@@ -3524,17 +3524,17 @@ Eigen::Matrix<Scalar, 12, 24> inverse_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x594 = (x149*x149) - (x148*x148);
     const Scalar x595 = -c8*x148 - s8*x149;
     const Scalar x596 = x593 - qd8*s8;
-    const Scalar x598 = -2*x149;
-    const Scalar x599 = -x148*x598;
-    const Scalar x600 = -c8*x598;
+    const Scalar x597 = -2*x149;
+    const Scalar x599 = -x148*x597;
+    const Scalar x600 = -c8*x597;
     const Scalar x601 = -x592 - c8*qd8;
     const Scalar x602 = -2*x148;
     const Scalar x603 = x149*x602;
     const Scalar x604 = -s8*x602;
     const Scalar x605 = x154 + qd8*x149;
     const Scalar x606 = -x593 - qd8*s8;
-    const Scalar x607 = x149*x602 - x148*x598;
-    const Scalar x608 = -c8*x598 - s8*x602;
+    const Scalar x607 = x149*x602 - x148*x597;
+    const Scalar x608 = -c8*x597 - s8*x602;
     const Scalar x609 = 0.10439999999999999*x594 + 3.79559*x599;
     const Scalar x610 = 0.10439999999999999*x595 + 3.79559*x600;
     const Scalar x611 = -7.59118*qd8;
@@ -7400,7 +7400,7 @@ Eigen::Matrix<Scalar, 12, 36> forward_dynamics_derivatives(const Eigen::Matrix<S
     return dqdd_dx;
 }
 
-// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 1184 mul, 624 add, 20 fn.
+// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 1182 mul, 624 add, 20 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 12, 66> coriolis_b(const Eigen::Matrix<Scalar, 12, 1>& q)
 {
@@ -7756,7 +7756,6 @@ Eigen::Matrix<Scalar, 12, 66> coriolis_b(const Eigen::Matrix<Scalar, 12, 1>& q)
     const Scalar x482 = c2*x475 - s2*x476;
     const Scalar x485 = c2*x480 + s2*x479;
     const Scalar x487 = -x485 - 0.2435*x482;
-    const Scalar x488 = 0.0028799999999999997*c5;
     const Scalar x489 = -0.00044216000000000004*c5;
     const Scalar x490 = x273 + 0.00032108*s5;
     const Scalar x503 = c6*x293;
@@ -7767,8 +7766,8 @@ Eigen::Matrix<Scalar, 12, 66> coriolis_b(const Eigen::Matrix<Scalar, 12, 1>& q)
     const Scalar x508 = x432 + x490;
     const Scalar x509 = c5*x507 - s5*x508;
     const Scalar x510 = c5*x508 + s5*x507;
-    const Scalar x511 = -s4*x488;
-    const Scalar x512 = c4*x488;
+    const Scalar x511 = -s4*x469;
+    const Scalar x512 = c4*x469;
     const Scalar x513 = c4*x509 - s4*x506;
     const Scalar x514 = c4*x506 + s4*x509;
     const Scalar x515 = x513 - 0.4331*x512;
@@ -8160,7 +8159,6 @@ Eigen::Matrix<Scalar, 12, 66> coriolis_b(const Eigen::Matrix<Scalar, 12, 1>& q)
     const Scalar x1073 = c8*x1066 - s8*x1067;
     const Scalar x1076 = c8*x1071 + s8*x1070;
     const Scalar x1078 = -x1076 - 0.2435*x1073;
-    const Scalar x1079 = 0.0028799999999999997*c11;
     const Scalar x1080 = -0.00044216000000000004*c11;
     const Scalar x1081 = x843 + 0.00032108*s11;
     const Scalar x1094 = c12*x846;
@@ -8171,8 +8169,8 @@ Eigen::Matrix<Scalar, 12, 66> coriolis_b(const Eigen::Matrix<Scalar, 12, 1>& q)
     const Scalar x1099 = x1023 + x1081;
     const Scalar x1100 = c11*x1098 - s11*x1099;
     const Scalar x1101 = c11*x1099 + s11*x1098;
-    const Scalar x1102 = -s10*x1079;
-    const Scalar x1103 = c10*x1079;
+    const Scalar x1102 = -s10*x1060;
+    const Scalar x1103 = c10*x1060;
     const Scalar x1104 = c10*x1100 - s10*x1097;
     const Scalar x1105 = c10*x1097 + s10*x1100;
     const Scalar x1106 = x1104 - 0.4331*x1103;
@@ -18592,7 +18590,7 @@ Eigen::Matrix<Scalar, 12, 36> forward_dynamics_derivatives(const Eigen::Matrix<S
 }
 
 /// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
-/// Operations: 1184 mul, 624 add, 20 fn.
+/// Operations: 1182 mul, 624 add, 20 fn.
 /// q[12]: joint positions
 /// Returns B, 12 x 66.
 template <typename Scalar>

@@ -309,7 +309,7 @@ void mr3link_com_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_REST
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
- * Operations: 343 mul, 243 add, 9 fn.
+ * Operations: 341 mul, 243 add, 9 fn.
  * q[3]: joint positions
  * A_G[18] (out): 6 x 3, row-major
  */

@@ -229,7 +229,7 @@ void panda_forward_dynamics_derivatives(const double *PANDA_RESTRICT q, const do
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 2761 mul, 1918 add, 12 fn.
+ * Operations: 2755 mul, 1916 add, 12 fn.
  * q[7]: joint positions
  * B[147] (out): 7 x 21, row-major
  */

@@ -2761,13 +2761,13 @@ Eigen::Matrix<Scalar, 7, 14> inverse_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x352 = -c2*qd2;
     const Scalar x353 = -0.316*x347;
     const Scalar x354 = -0.316*x348;
-    const Scalar x355 = -2*qd2;
-    const Scalar x356 = -2*x9;
+    const Scalar x355 = -2*x9;
+    const Scalar x356 = -2*qd2;
     const Scalar x357 = -0.316*x349;
     const Scalar x358 = -x337 + 0.00398335888393552*s2;
     const Scalar x359 = x353 + 0.00398335888393552*c2 - 0.9896232897634767*s2 + c3*x339 - s3*x338;
     const Scalar x360 = -x340 + 0.0007689361029464*x350 - 0.00398335888393552*x352 + qd2*x353 + qd2*x359 + x357*x9 - s2*x31;
-    const Scalar x361 = 0.9896232897634767*x352 + 0.01026110182100817*x350 - 0.00398335888393552*x351 + c2*x31 + c3*x344 + x10*x357 + x354*x356 - qd2*x358 - s3*x343;
+    const Scalar x361 = 0.9896232897634767*x352 + 0.01026110182100817*x350 - 0.00398335888393552*x351 + c2*x31 + c3*x344 + x10*x357 + x354*x355 - qd2*x358 - s3*x343;
     const Scalar x362 = -x234 - 9.80665*x349 - qd1*x361 - qdd1*x359;
     const Scalar x363 = -x235 - 9.80665*x348 - qd1*x360 - qdd1*x358;
     const Scalar x364 = c2*x362 - s2*x363;
@@ -2777,7 +2777,7 @@ Eigen::Matrix<Scalar, 7, 14> inverse_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x368 = c6*x274 - s6*x275;
     const Scalar x369 = c7*x249 - s7*x250;
     const Scalar x370 = -c2*x360 - s2*x361;
-    const Scalar x371 = 1.0357790547533403*x350 + 0.01026110182100817*x352 + 0.0007689361029464*x351 + c3*x343 + s2*x30 + s3*x344 + x10*x353 + x10*x359 + x354*x355 - c2*x29 - x358*x9;
+    const Scalar x371 = 1.0357790547533403*x350 + 0.01026110182100817*x352 + 0.0007689361029464*x351 + c3*x343 + s2*x30 + s3*x344 + x10*x353 + x10*x359 + x354*x356 - c2*x29 - x358*x9;
     const Scalar x372 = x340 + x339*x39 - x338*x38;
     const Scalar x373 = x316 + x315*x70 - x314*x69;
     const Scalar x374 = x291 + x101*x290 - x100*x289;
@@ -2919,7 +2919,7 @@ Eigen::Matrix<Scalar, 7, 14> inverse_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x510 = -0.002031994566 + x503;
     const Scalar x511 = 3.104340043512 + x504;
     const Scalar x512 = -x29 - x497 + 0.00398335888393552*x10 + qd2*x505 + qd2*x509 + x507*x9;
-    const Scalar x513 = x30 - 0.9896232897634767*x10 - 0.00398335888393552*x9 + c3*x499 + x10*x507 + x356*x506 - qd2*x508 - s3*x498;
+    const Scalar x513 = x30 - 0.9896232897634767*x10 - 0.00398335888393552*x9 + c3*x499 + x10*x507 + x355*x506 - qd2*x508 - s3*x498;
     const Scalar x514 = -9.80665*x511 - qd1*x513 - qdd1*x509;
     const Scalar x515 = -9.80665*x510 - qd1*x512 - qdd1*x508;
     const Scalar x516 = c2*x514 - s2*x515;
@@ -2929,7 +2929,7 @@ Eigen::Matrix<Scalar, 7, 14> inverse_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x520 = c6*x440 - s6*x441;
     const Scalar x521 = c7*x418 - s7*x419;
     const Scalar x522 = -c2*x512 - s2*x513;
-    const Scalar x523 = 0.0007689361029464*x9 - 0.01026110182100817*x10 + c3*x498 + s3*x499 + x10*x505 + x10*x509 + x355*x506 - x508*x9;
+    const Scalar x523 = 0.0007689361029464*x9 - 0.01026110182100817*x10 + c3*x498 + s3*x499 + x10*x505 + x10*x509 + x356*x506 - x508*x9;
     const Scalar x524 = x497 + x39*x496 - x38*x495;
     const Scalar x525 = x476 + x475*x70 - x474*x69;
     const Scalar x526 = x454 + x101*x453 - x100*x452;
@@ -3051,7 +3051,7 @@ Eigen::Matrix<Scalar, 7, 14> inverse_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x642 = -0.316*x639;
     const Scalar x643 = x640 + c3*x630 - s3*x629;
     const Scalar x644 = -x631 + qd2*x640 + qd2*x643 + x642*x9;
-    const Scalar x645 = c3*x635 + qd2*x628 + x10*x642 + x356*x641 - s3*x634;
+    const Scalar x645 = c3*x635 + qd2*x628 + x10*x642 + x355*x641 - s3*x634;
     const Scalar x646 = -9.80665*x639 - qd1*x645 - qdd1*x643;
     const Scalar x647 = 9.80665*x622 + qdd1*x628 - qd1*x644;
     const Scalar x648 = c2*x646 - s2*x647;
@@ -3061,7 +3061,7 @@ Eigen::Matrix<Scalar, 7, 14> inverse_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x652 = c6*x583 - s6*x584;
     const Scalar x653 = c7*x561 - s7*x562;
     const Scalar x654 = -c2*x644 - s2*x645;
-    const Scalar x655 = c3*x634 + s3*x635 + x10*x640 + x10*x643 + x355*x641 + x628*x9;
+    const Scalar x655 = c3*x634 + s3*x635 + x10*x640 + x10*x643 + x356*x641 + x628*x9;
     const Scalar x656 = x631 + x39*x630 - x38*x629;
     const Scalar x657 = x617 + x616*x70 - x615*x69;
     const Scalar x658 = x595 + x101*x594 - x100*x593;
@@ -3175,7 +3175,7 @@ Eigen::Matrix<Scalar, 7, 14> inverse_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x766 = -0.316*x763;
     const Scalar x767 = x764 + c3*x756 - s3*x755;
     const Scalar x768 = -x757 + qd2*x764 + qd2*x767 + x766*x9;
-    const Scalar x769 = c3*x759 + qd2*x754 + x10*x766 + x356*x765 - s3*x758;
+    const Scalar x769 = c3*x759 + qd2*x754 + x10*x766 + x355*x765 - s3*x758;
     const Scalar x770 = -9.80665*x763 - qd1*x769 - qdd1*x767;
     const Scalar x771 = 9.80665*x750 + qdd1*x754 - qd1*x768;
     const Scalar x772 = c2*x770 - s2*x771;
@@ -3185,7 +3185,7 @@ Eigen::Matrix<Scalar, 7, 14> inverse_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x776 = c6*x712 - s6*x713;
     const Scalar x777 = c7*x690 - s7*x691;
     const Scalar x778 = -c2*x768 - s2*x769;
-    const Scalar x779 = c3*x758 + s3*x759 + x10*x764 + x10*x767 + x355*x765 + x754*x9;
+    const Scalar x779 = c3*x758 + s3*x759 + x10*x764 + x10*x767 + x356*x765 + x754*x9;
     const Scalar x780 = x757 + x39*x756 - x38*x755;
     const Scalar x781 = x743 + x70*x742 - x69*x741;
     const Scalar x782 = x724 + x101*x723 - x100*x722;
@@ -3276,7 +3276,7 @@ Eigen::Matrix<Scalar, 7, 14> inverse_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x867 = -0.316*x864;
     const Scalar x868 = x865 + c3*x857 - s3*x856;
     const Scalar x869 = -x858 + qd2*x865 + qd2*x868 + x867*x9;
-    const Scalar x870 = c3*x860 + qd2*x855 + x10*x867 + x356*x866 - s3*x859;
+    const Scalar x870 = c3*x860 + qd2*x855 + x10*x867 + x355*x866 - s3*x859;
     const Scalar x871 = -9.80665*x864 - qd1*x870 - qdd1*x868;
     const Scalar x872 = 9.80665*x851 + qdd1*x855 - qd1*x869;
     const Scalar x873 = c2*x871 - s2*x872;
@@ -3286,7 +3286,7 @@ Eigen::Matrix<Scalar, 7, 14> inverse_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x877 = c6*x822 - s6*x823;
     const Scalar x878 = c7*x805 - s7*x806;
     const Scalar x879 = -c2*x869 - s2*x870;
-    const Scalar x880 = c3*x859 + s3*x860 + x10*x865 + x10*x868 + x355*x866 + x855*x9;
+    const Scalar x880 = c3*x859 + s3*x860 + x10*x865 + x10*x868 + x356*x866 + x855*x9;
     const Scalar x881 = x858 + x39*x857 - x38*x856;
     const Scalar x882 = x846 + x70*x845 - x69*x844;
     const Scalar x883 = x827 + x101*x826 - x100*x825;
@@ -3358,7 +3358,7 @@ Eigen::Matrix<Scalar, 7, 14> inverse_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x949 = -0.316*x946;
     const Scalar x950 = x947 + c3*x939 - s3*x938;
     const Scalar x951 = -x940 + qd2*x947 + qd2*x950 + x9*x949;
-    const Scalar x952 = c3*x942 + qd2*x937 + x10*x949 + x356*x948 - s3*x941;
+    const Scalar x952 = c3*x942 + qd2*x937 + x10*x949 + x355*x948 - s3*x941;
     const Scalar x953 = -9.80665*x946 - qd1*x952 - qdd1*x950;
     const Scalar x954 = 9.80665*x933 + qdd1*x937 - qd1*x951;
     const Scalar x955 = c2*x953 - s2*x954;
@@ -3368,7 +3368,7 @@ Eigen::Matrix<Scalar, 7, 14> inverse_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x959 = c6*x906 - s6*x907;
     const Scalar x960 = c7*x895 - s7*x896;
     const Scalar x961 = -c2*x951 - s2*x952;
-    const Scalar x962 = c3*x941 + s3*x942 + x10*x947 + x10*x950 + x355*x948 + x9*x937;
+    const Scalar x962 = c3*x941 + s3*x942 + x10*x947 + x10*x950 + x356*x948 + x9*x937;
     const Scalar x963 = x940 + x39*x939 - x38*x938;
     const Scalar x964 = x928 + x70*x927 - x69*x926;
     const Scalar x965 = x910 + x100*x899 + x101*x909;
@@ -3432,7 +3432,7 @@ Eigen::Matrix<Scalar, 7, 14> inverse_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x1023 = -0.316*x1020;
     const Scalar x1024 = x1021 + c3*x1013 - s3*x1012;
     const Scalar x1025 = -x1014 + qd2*x1021 + qd2*x1024 + x1023*x9;
-    const Scalar x1026 = c3*x1016 + qd2*x1011 + x10*x1023 + x1022*x356 - s3*x1015;
+    const Scalar x1026 = c3*x1016 + qd2*x1011 + x10*x1023 + x1022*x355 - s3*x1015;
     const Scalar x1027 = -9.80665*x1020 - qd1*x1026 - qdd1*x1024;
     const Scalar x1028 = 9.80665*x1007 + qdd1*x1011 - qd1*x1025;
     const Scalar x1029 = c2*x1027 - s2*x1028;
@@ -3442,7 +3442,7 @@ Eigen::Matrix<Scalar, 7, 14> inverse_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x1033 = c6*x980 - s6*x981;
     const Scalar x1034 = c7*x971 - s7*x972;
     const Scalar x1035 = -c2*x1025 - s2*x1026;
-    const Scalar x1036 = c3*x1015 + s3*x1016 + x10*x1021 + x10*x1024 + x1011*x9 + x1022*x355;
+    const Scalar x1036 = c3*x1015 + s3*x1016 + x10*x1021 + x10*x1024 + x1011*x9 + x1022*x356;
     const Scalar x1037 = x1014 + x1013*x39 - x1012*x38;
     const Scalar x1038 = x1002 + x1001*x70 - x1000*x69;
     const Scalar x1039 = x984 + x100*x889 + x101*x983;
@@ -4319,13 +4319,13 @@ Eigen::Matrix<Scalar, 7, 21> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x696 = -c2*qd2;
     const Scalar x697 = -0.316*x691;
     const Scalar x698 = -0.316*x692;
-    const Scalar x699 = -2*qd2;
-    const Scalar x700 = -2*x28;
+    const Scalar x699 = -2*x28;
+    const Scalar x700 = -2*qd2;
     const Scalar x701 = -0.316*x693;
     const Scalar x702 = -x681 + 0.00398335888393552*s2;
     const Scalar x703 = x697 + 0.00398335888393552*c2 - 0.9896232897634767*s2 + c3*x683 - s3*x682;
     const Scalar x704 = -x684 + 0.0007689361029464*x694 - 0.00398335888393552*x696 + qd2*x697 + qd2*x703 + x28*x701 - s2*x139;
-    const Scalar x705 = 0.9896232897634767*x696 + 0.01026110182100817*x694 - 0.00398335888393552*x695 + c2*x139 + c3*x688 + x29*x701 + x698*x700 - qd2*x702 - s3*x687;
+    const Scalar x705 = 0.9896232897634767*x696 + 0.01026110182100817*x694 - 0.00398335888393552*x695 + c2*x139 + c3*x688 + x29*x701 + x698*x699 - qd2*x702 - s3*x687;
     const Scalar x706 = -x543 - 9.80665*x693 - qd1*x705 - x399*x703;
     const Scalar x707 = -x544 - 9.80665*x692 - qd1*x704 - x399*x702;
     const Scalar x708 = c2*x706 - s2*x707;
@@ -4335,7 +4335,7 @@ Eigen::Matrix<Scalar, 7, 21> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x712 = c6*x618 - s6*x619;
     const Scalar x713 = c7*x593 - s7*x594;
     const Scalar x714 = -c2*x704 - s2*x705;
-    const Scalar x715 = 1.0357790547533403*x694 + 0.01026110182100817*x696 + 0.0007689361029464*x695 + c3*x687 + s2*x138 + s3*x688 + x29*x697 + x29*x703 + x698*x699 - c2*x109 - x28*x702;
+    const Scalar x715 = 1.0357790547533403*x694 + 0.01026110182100817*x696 + 0.0007689361029464*x695 + c3*x687 + s2*x138 + s3*x688 + x29*x697 + x29*x703 + x698*x700 - c2*x109 - x28*x702;
     const Scalar x716 = x684 + x184*x683 - x183*x682;
     const Scalar x717 = x660 + x217*x659 - x216*x658;
     const Scalar x718 = x635 + x244*x634 - x243*x633;
@@ -4477,7 +4477,7 @@ Eigen::Matrix<Scalar, 7, 21> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x854 = -0.002031994566 + x847;
     const Scalar x855 = 3.104340043512 + x848;
     const Scalar x856 = -x109 - x841 + 0.00398335888393552*x29 + qd2*x849 + qd2*x853 + x28*x851;
-    const Scalar x857 = x138 - 0.9896232897634767*x29 - 0.00398335888393552*x28 + c3*x843 + x29*x851 + x700*x850 - qd2*x852 - s3*x842;
+    const Scalar x857 = x138 - 0.9896232897634767*x29 - 0.00398335888393552*x28 + c3*x843 + x29*x851 + x699*x850 - qd2*x852 - s3*x842;
     const Scalar x858 = -9.80665*x855 - qd1*x857 - x399*x853;
     const Scalar x859 = -9.80665*x854 - qd1*x856 - x399*x852;
     const Scalar x860 = c2*x858 - s2*x859;
@@ -4487,7 +4487,7 @@ Eigen::Matrix<Scalar, 7, 21> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x864 = c6*x784 - s6*x785;
     const Scalar x865 = c7*x762 - s7*x763;
     const Scalar x866 = -c2*x856 - s2*x857;
-    const Scalar x867 = 0.0007689361029464*x28 - 0.01026110182100817*x29 + c3*x842 + s3*x843 + x29*x849 + x29*x853 + x699*x850 - x28*x852;
+    const Scalar x867 = 0.0007689361029464*x28 - 0.01026110182100817*x29 + c3*x842 + s3*x843 + x29*x849 + x29*x853 + x700*x850 - x28*x852;
     const Scalar x868 = x841 + x184*x840 - x183*x839;
     const Scalar x869 = x820 + x217*x819 - x216*x818;
     const Scalar x870 = x798 + x244*x797 - x243*x796;
@@ -4609,7 +4609,7 @@ Eigen::Matrix<Scalar, 7, 21> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x986 = -0.316*x983;
     const Scalar x987 = x984 + c3*x974 - s3*x973;
     const Scalar x988 = -x975 + qd2*x984 + qd2*x987 + x28*x986;
-    const Scalar x989 = c3*x979 + qd2*x972 + x29*x986 + x700*x985 - s3*x978;
+    const Scalar x989 = c3*x979 + qd2*x972 + x29*x986 + x699*x985 - s3*x978;
     const Scalar x990 = -9.80665*x983 - qd1*x989 - x399*x987;
     const Scalar x991 = 9.80665*x966 + x399*x972 - qd1*x988;
     const Scalar x992 = c2*x990 - s2*x991;
@@ -4619,7 +4619,7 @@ Eigen::Matrix<Scalar, 7, 21> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x996 = c6*x927 - s6*x928;
     const Scalar x997 = c7*x905 - s7*x906;
     const Scalar x998 = -c2*x988 - s2*x989;
-    const Scalar x999 = c3*x978 + s3*x979 + x28*x972 + x29*x984 + x29*x987 + x699*x985;
+    const Scalar x999 = c3*x978 + s3*x979 + x28*x972 + x29*x984 + x29*x987 + x700*x985;
     const Scalar x1000 = x975 + x184*x974 - x183*x973;
     const Scalar x1001 = x961 + x217*x960 - x216*x959;
     const Scalar x1002 = x939 + x244*x938 - x243*x937;
@@ -4733,7 +4733,7 @@ Eigen::Matrix<Scalar, 7, 21> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x1110 = -0.316*x1107;
     const Scalar x1111 = x1108 + c3*x1100 - s3*x1099;
     const Scalar x1112 = -x1101 + qd2*x1108 + qd2*x1111 + x1110*x28;
-    const Scalar x1113 = c3*x1103 + qd2*x1098 + x1109*x700 + x1110*x29 - s3*x1102;
+    const Scalar x1113 = c3*x1103 + qd2*x1098 + x1109*x699 + x1110*x29 - s3*x1102;
     const Scalar x1114 = -9.80665*x1107 - qd1*x1113 - x1111*x399;
     const Scalar x1115 = 9.80665*x1094 + x1098*x399 - qd1*x1112;
     const Scalar x1116 = c2*x1114 - s2*x1115;
@@ -4743,7 +4743,7 @@ Eigen::Matrix<Scalar, 7, 21> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x1120 = c6*x1056 - s6*x1057;
     const Scalar x1121 = c7*x1034 - s7*x1035;
     const Scalar x1122 = -c2*x1112 - s2*x1113;
-    const Scalar x1123 = c3*x1102 + s3*x1103 + x1098*x28 + x1108*x29 + x1109*x699 + x1111*x29;
+    const Scalar x1123 = c3*x1102 + s3*x1103 + x1098*x28 + x1108*x29 + x1109*x700 + x1111*x29;
     const Scalar x1124 = x1101 + x1100*x184 - x1099*x183;
     const Scalar x1125 = x1087 + x1086*x217 - x1085*x216;
     const Scalar x1126 = x1068 + x1067*x244 - x1066*x243;
@@ -4834,7 +4834,7 @@ Eigen::Matrix<Scalar, 7, 21> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x1211 = -0.316*x1208;
     const Scalar x1212 = x1209 + c3*x1201 - s3*x1200;
     const Scalar x1213 = -x1202 + qd2*x1209 + qd2*x1212 + x1211*x28;
-    const Scalar x1214 = c3*x1204 + qd2*x1199 + x1210*x700 + x1211*x29 - s3*x1203;
+    const Scalar x1214 = c3*x1204 + qd2*x1199 + x1210*x699 + x1211*x29 - s3*x1203;
     const Scalar x1215 = -9.80665*x1208 - qd1*x1214 - x1212*x399;
     const Scalar x1216 = 9.80665*x1195 + x1199*x399 - qd1*x1213;
     const Scalar x1217 = c2*x1215 - s2*x1216;
@@ -4844,7 +4844,7 @@ Eigen::Matrix<Scalar, 7, 21> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x1221 = c6*x1166 - s6*x1167;
     const Scalar x1222 = c7*x1149 - s7*x1150;
     const Scalar x1223 = -c2*x1213 - s2*x1214;
-    const Scalar x1224 = c3*x1203 + s3*x1204 + x1199*x28 + x1209*x29 + x1210*x699 + x1212*x29;
+    const Scalar x1224 = c3*x1203 + s3*x1204 + x1199*x28 + x1209*x29 + x1210*x700 + x1212*x29;
     const Scalar x1225 = x1202 + x1201*x184 - x1200*x183;
     const Scalar x1226 = x1190 + x1189*x217 - x1188*x216;
     const Scalar x1227 = x1171 + x1170*x244 - x1169*x243;
@@ -4904,7 +4904,7 @@ Eigen::Matrix<Scalar, 7, 21> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x1281 = -0.316*x63;
     const Scalar x1282 = x1279 + c3*x1273 - s3*x1272;
     const Scalar x1283 = -x1274 + qd2*x1279 + qd2*x1282 + x1281*x28;
-    const Scalar x1284 = c3*x1276 + qd2*x1271 + x1280*x700 + x1281*x29 - s3*x1275;
+    const Scalar x1284 = c3*x1276 + qd2*x1271 + x1280*x699 + x1281*x29 - s3*x1275;
     const Scalar x1285 = -9.80665*x63 - qd1*x1284 - x1282*x399;
     const Scalar x1286 = 9.80665*x58 + x1271*x399 - qd1*x1283;
     const Scalar x1287 = c2*x1285 - s2*x1286;
@@ -4914,7 +4914,7 @@ Eigen::Matrix<Scalar, 7, 21> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x1291 = c6*x1246 - s6*x1247;
     const Scalar x1292 = c7*x1238 - s7*x1239;
     const Scalar x1293 = -c2*x1283 - s2*x1284;
-    const Scalar x1294 = c3*x1275 + s3*x1276 + x1271*x28 + x1279*x29 + x1280*x699 + x1282*x29;
+    const Scalar x1294 = c3*x1275 + s3*x1276 + x1271*x28 + x1279*x29 + x1280*x700 + x1282*x29;
     const Scalar x1295 = x1274 + x1273*x184 - x1272*x183;
     const Scalar x1296 = x1264 + x1263*x217 - x1262*x216;
     const Scalar x1297 = x1250 + x1241*x243 + x1249*x244;
@@ -4968,7 +4968,7 @@ Eigen::Matrix<Scalar, 7, 21> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x1345 = -0.316*x22;
     const Scalar x1346 = x1343 + c3*x1337 - s3*x1336;
     const Scalar x1347 = -x1338 + qd2*x1343 + qd2*x1346 + x1345*x28;
-    const Scalar x1348 = c3*x1340 + qd2*x1335 + x1344*x700 + x1345*x29 - s3*x1339;
+    const Scalar x1348 = c3*x1340 + qd2*x1335 + x1344*x699 + x1345*x29 - s3*x1339;
     const Scalar x1349 = -9.80665*x22 - qd1*x1348 - x1346*x399;
     const Scalar x1350 = 9.80665*x17 + x1335*x399 - qd1*x1347;
     const Scalar x1351 = c2*x1349 - s2*x1350;
@@ -4978,7 +4978,7 @@ Eigen::Matrix<Scalar, 7, 21> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x1355 = c6*x1310 - s6*x1311;
     const Scalar x1356 = c7*x1303 - s7*x1304;
     const Scalar x1357 = -c2*x1347 - s2*x1348;
-    const Scalar x1358 = c3*x1339 + s3*x1340 + x1335*x28 + x1343*x29 + x1344*x699 + x1346*x29;
+    const Scalar x1358 = c3*x1339 + s3*x1340 + x1335*x28 + x1343*x29 + x1344*x700 + x1346*x29;
     const Scalar x1359 = x1338 + x1337*x184 - x1336*x183;
     const Scalar x1360 = x1328 + x1327*x217 - x1326*x216;
     const Scalar x1361 = x1314 + x1313*x244 + x243*x3;
@@ -5346,7 +5346,7 @@ Eigen::Matrix<Scalar, 7, 21> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     return dqdd_dx;
 }
 
-// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 2761 mul, 1918 add, 12 fn.
+// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 2755 mul, 1916 add, 12 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 7, 21> coriolis_b(const Eigen::Matrix<Scalar, 7, 1>& q)
 {
@@ -6640,24 +6640,21 @@ Eigen::Matrix<Scalar, 7, 21> coriolis_b(const Eigen::Matrix<Scalar, 7, 1>& q)
     const Scalar x1513 = x1511 - 0.316*x1510;
     const Scalar x1514 = x1512 + 0.316*x1509;
     const Scalar x1518 = s2*x1513 - c2*x1508;
-    const Scalar x1519 = 0.0031274395439999996*s7 + 0.007735484874*c7;
     const Scalar x1520 = 0.007735484874*s7 - 0.0031274395439999996*c7;
     const Scalar x1521 = -0.000548359106408232*c7 - 0.001672482661783778*s7;
     const Scalar x1522 = 0.001672482661783778*c7 - 0.000548359106408232*s7;
     const Scalar x1523 = -0.088*x1520;
-    const Scalar x1524 = c6*x1519;
-    const Scalar x1525 = s6*x1519;
     const Scalar x1526 = c6*x1521 - s6*x1523;
     const Scalar x1527 = c6*x1523 + s6*x1521;
-    const Scalar x1528 = c5*x1524 + s5*x1520;
-    const Scalar x1529 = s5*x1524 - c5*x1520;
+    const Scalar x1528 = s5*x1520 - c5*x1493;
+    const Scalar x1529 = -c5*x1520 - s5*x1493;
     const Scalar x1530 = c5*x1526 + s5*x1522;
     const Scalar x1531 = s5*x1526 - c5*x1522;
     const Scalar x1532 = x1530 - 0.384*x1529;
     const Scalar x1533 = x1527 - 0.0825*x1529;
-    const Scalar x1534 = -x1531 - 0.384*x1528 - 0.0825*x1525;
-    const Scalar x1535 = c4*x1528 - s4*x1525;
-    const Scalar x1536 = c4*x1525 + s4*x1528;
+    const Scalar x1534 = -x1531 - 0.384*x1528 - 0.0825*x1492;
+    const Scalar x1535 = c4*x1528 - s4*x1492;
+    const Scalar x1536 = c4*x1492 + s4*x1528;
     const Scalar x1537 = c4*x1532 - s4*x1533;
     const Scalar x1538 = c4*x1533 + s4*x1532;
     const Scalar x1539 = -x1534 - 0.0825*x1536;
@@ -6669,14 +6666,13 @@ Eigen::Matrix<Scalar, 7, 21> coriolis_b(const Eigen::Matrix<Scalar, 7, 1>& q)
     const Scalar x1545 = x1543 - 0.316*x1542;
     const Scalar x1546 = x1544 + 0.316*x1541;
     const Scalar x1550 = s2*x1545 - c2*x1540;
-    const Scalar x1551 = 0.007735484874*s7 - 0.0031274395439999996*c7;
     const Scalar x1552 = -x1293 + 0.003665297872941087*c7 + 0.000197554359157876*s7;
     const Scalar x1553 = x1292 - 0.002454825983680473*s7 - 0.000197554359157876*c7;
     const Scalar x1554 = c7*x1552 - s7*x1553;
     const Scalar x1555 = c7*x1553 + s7*x1552;
-    const Scalar x1556 = x1555 - 0.088*x1551;
-    const Scalar x1557 = s6*x1551;
-    const Scalar x1558 = -c6*x1551;
+    const Scalar x1556 = x1555 - 0.088*x1520;
+    const Scalar x1557 = s6*x1520;
+    const Scalar x1558 = -c6*x1520;
     const Scalar x1559 = c6*x1554;
     const Scalar x1560 = s6*x1554;
     const Scalar x1561 = c5*x1557;
@@ -13355,7 +13351,7 @@ Eigen::Matrix<Scalar, 7, 21> forward_dynamics_derivatives(const Eigen::Matrix<Sc
 }
 
 /// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
-/// Operations: 2761 mul, 1918 add, 12 fn.
+/// Operations: 2755 mul, 1916 add, 12 fn.
 /// q[7]: joint positions
 /// Returns B, 7 x 21.
 template <typename Scalar>

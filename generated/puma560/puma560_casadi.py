@@ -1522,9 +1522,9 @@ def inverse_dynamics_derivatives(coulomb="sign", eps=0.01):
     x172 = x167 + x29 - x160*0.4318
     x0 = c2*qd2
     x1 = -(qd2*s2)
-    x3 = -(x6*2.0)
-    x13 = -(x3*x5)
-    x14 = c2*x3
+    x2 = -(x6*2.0)
+    x13 = -(x2*x5)
+    x14 = c2*x2
     x17 = x6**2 - x5**2
     x18 = c2*x5 + s2*x6
     x20 = x11 + qd2*x6
@@ -3169,7 +3169,7 @@ def forward_dynamics_derivatives(coulomb="sign", eps=0.01):
 def coriolis_b(coulomb="sign", eps=0.01):
     """B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
 
-    coriolis_b(q[6]) -> B[6x15]. Operations: 567 mul, 297 add, 10 fn; 965 CasADi instructions.
+    coriolis_b(q[6]) -> B[6x15]. Operations: 566 mul, 297 add, 10 fn; 965 CasADi instructions.
     """
     _sign = _coulomb(coulomb, eps)
     q = ca.SX.sym("q", 6)
@@ -3495,7 +3495,6 @@ def coriolis_b(coulomb="sign", eps=0.01):
     x472 = x471 + x462*0.4318
     x473 = x467 + x469*0.4318
     x477 = c2*x472 + s2*x470
-    x478 = 0.0028799999999999997*c5
     x479 = 0.00044216000000000004*c5
     x480 = x273 - s5*0.00032108
     x493 = -(c6*x293)
@@ -3506,9 +3505,9 @@ def coriolis_b(coulomb="sign", eps=0.01):
     x498 = x426 + x480
     x499 = c5*x497 - s5*x498
     x500 = c5*x498 + s5*x497
-    x501 = x499 + x478*0.4318
-    x502 = s4*x478
-    x503 = -(c4*x478)
+    x501 = x499 + x459*0.4318
+    x502 = s4*x459
+    x503 = -(c4*x459)
     x504 = c4*x501 - s4*x496
     x505 = c4*x496 + s4*x501
     x506 = x500 + x503*0.0203 + x502*0.15005

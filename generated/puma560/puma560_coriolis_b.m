@@ -6,7 +6,7 @@ function B = puma560_coriolis_b(q)
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
 %   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool.
-%   Operations: 567 mul, 297 add, 10 fn.
+%   Operations: 566 mul, 297 add, 10 fn.
 %
 %   Closed-form rigid-body dynamics of the robot puma560 (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -345,7 +345,6 @@ function B = puma560_coriolis_b(q)
   x472 = x471 + 0.4318*x462;
   x473 = x467 + 0.4318*x469;
   x477 = c2.*x472 + s2.*x470;
-  x478 = 0.0028799999999999997*c5;
   x479 = 0.00044216000000000004*c5;
   x480 = x273 - 0.00032108*s5;
   x493 = -c6.*x293;
@@ -356,9 +355,9 @@ function B = puma560_coriolis_b(q)
   x498 = x426 + x480;
   x499 = c5.*x497 - s5.*x498;
   x500 = c5.*x498 + s5.*x497;
-  x501 = x499 + 0.4318*x478;
-  x502 = s4.*x478;
-  x503 = -c4.*x478;
+  x501 = x499 + 0.4318*x459;
+  x502 = s4.*x459;
+  x503 = -c4.*x459;
   x504 = c4.*x501 - s4.*x496;
   x505 = c4.*x496 + s4.*x501;
   x506 = x500 + 0.0203*x503 + 0.15005*x502;

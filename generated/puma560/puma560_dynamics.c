@@ -1488,9 +1488,9 @@ void puma560_inverse_dynamics_derivatives(const double *PUMA560_RESTRICT q, cons
     const double x172 = x167 + x29 - 0.4318*x160;
     const double x0 = c2*qd2;
     const double x1 = -qd2*s2;
-    const double x3 = -2*x6;
-    const double x13 = -x3*x5;
-    const double x14 = c2*x3;
+    const double x2 = -2*x6;
+    const double x13 = -x2*x5;
+    const double x14 = c2*x2;
     const double x17 = (x6*x6) - (x5*x5);
     const double x18 = c2*x5 + s2*x6;
     const double x20 = x11 + qd2*x6;
@@ -3290,7 +3290,7 @@ void puma560_forward_dynamics_derivatives(const double *PUMA560_RESTRICT q, cons
     dqdd_dx[107] = D_inv6;
 }
 
-/* B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 567 mul, 297 add, 10 fn. */
+/* B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 566 mul, 297 add, 10 fn. */
 void puma560_coriolis_b(const double *PUMA560_RESTRICT q, double *PUMA560_RESTRICT B)
 {
     const double q2 = q[1];
@@ -3619,7 +3619,6 @@ void puma560_coriolis_b(const double *PUMA560_RESTRICT q, double *PUMA560_RESTRI
     const double x472 = x471 + 0.4318*x462;
     const double x473 = x467 + 0.4318*x469;
     const double x477 = c2*x472 + s2*x470;
-    const double x478 = 0.0028799999999999997*c5;
     const double x479 = 0.00044216000000000004*c5;
     const double x480 = x273 - 0.00032108*s5;
     const double x493 = -c6*x293;
@@ -3630,9 +3629,9 @@ void puma560_coriolis_b(const double *PUMA560_RESTRICT q, double *PUMA560_RESTRI
     const double x498 = x426 + x480;
     const double x499 = c5*x497 - s5*x498;
     const double x500 = c5*x498 + s5*x497;
-    const double x501 = x499 + 0.4318*x478;
-    const double x502 = s4*x478;
-    const double x503 = -c4*x478;
+    const double x501 = x499 + 0.4318*x459;
+    const double x502 = s4*x459;
+    const double x503 = -c4*x459;
     const double x504 = c4*x501 - s4*x496;
     const double x505 = c4*x496 + s4*x501;
     const double x506 = x500 + 0.0203*x503 + 0.15005*x502;

@@ -217,7 +217,7 @@ void puma560_forward_dynamics_derivatives(const double *PUMA560_RESTRICT q, cons
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 567 mul, 297 add, 10 fn.
+ * Operations: 566 mul, 297 add, 10 fn.
  * q[6]: joint positions
  * B[90] (out): 6 x 15, row-major
  */

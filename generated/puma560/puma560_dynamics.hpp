@@ -1549,9 +1549,9 @@ Eigen::Matrix<Scalar, 6, 12> inverse_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x172 = x167 + x29 - 0.4318*x160;
     const Scalar x0 = c2*qd2;
     const Scalar x1 = -qd2*s2;
-    const Scalar x3 = -2*x6;
-    const Scalar x13 = -x3*x5;
-    const Scalar x14 = c2*x3;
+    const Scalar x2 = -2*x6;
+    const Scalar x13 = -x2*x5;
+    const Scalar x14 = c2*x2;
     const Scalar x17 = (x6*x6) - (x5*x5);
     const Scalar x18 = c2*x5 + s2*x6;
     const Scalar x20 = x11 + qd2*x6;
@@ -3356,7 +3356,7 @@ Eigen::Matrix<Scalar, 6, 18> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     return dqdd_dx;
 }
 
-// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 567 mul, 297 add, 10 fn.
+// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 566 mul, 297 add, 10 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 15> coriolis_b(const Eigen::Matrix<Scalar, 6, 1>& q)
 {
@@ -3686,7 +3686,6 @@ Eigen::Matrix<Scalar, 6, 15> coriolis_b(const Eigen::Matrix<Scalar, 6, 1>& q)
     const Scalar x472 = x471 + 0.4318*x462;
     const Scalar x473 = x467 + 0.4318*x469;
     const Scalar x477 = c2*x472 + s2*x470;
-    const Scalar x478 = 0.0028799999999999997*c5;
     const Scalar x479 = 0.00044216000000000004*c5;
     const Scalar x480 = x273 - 0.00032108*s5;
     const Scalar x493 = -c6*x293;
@@ -3697,9 +3696,9 @@ Eigen::Matrix<Scalar, 6, 15> coriolis_b(const Eigen::Matrix<Scalar, 6, 1>& q)
     const Scalar x498 = x426 + x480;
     const Scalar x499 = c5*x497 - s5*x498;
     const Scalar x500 = c5*x498 + s5*x497;
-    const Scalar x501 = x499 + 0.4318*x478;
-    const Scalar x502 = s4*x478;
-    const Scalar x503 = -c4*x478;
+    const Scalar x501 = x499 + 0.4318*x459;
+    const Scalar x502 = s4*x459;
+    const Scalar x503 = -c4*x459;
     const Scalar x504 = c4*x501 - s4*x496;
     const Scalar x505 = c4*x496 + s4*x501;
     const Scalar x506 = x500 + 0.0203*x503 + 0.15005*x502;
@@ -8367,7 +8366,7 @@ Eigen::Matrix<Scalar, 6, 18> forward_dynamics_derivatives(const Eigen::Matrix<Sc
 }
 
 /// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
-/// Operations: 567 mul, 297 add, 10 fn.
+/// Operations: 566 mul, 297 add, 10 fn.
 /// q[6]: joint positions
 /// Returns B, 6 x 15.
 template <typename Scalar>

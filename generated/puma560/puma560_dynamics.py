@@ -2263,10 +2263,10 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     del x29, x160, x167
     x0 = c2*qd2
     x1 = -qd2*s2
-    x3 = -2*x6
-    x13 = -x3*x5
-    x14 = c2*x3
-    del x3
+    x2 = -2*x6
+    x13 = -x2*x5
+    x14 = c2*x2
+    del x2
     x17 = (x6*x6) - (x5*x5)
     x18 = c2*x5 + s2*x6
     x20 = x11 + qd2*x6
@@ -5066,7 +5066,7 @@ def forward_dynamics_derivatives(q, qd, tau):
 def coriolis_b(q):
     """B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
 
-    Operations: 567 mul, 297 add, 10 fn.
+    Operations: 566 mul, 297 add, 10 fn.
     Arrays of shape (..., 6). Returns B, shape (..., 6, 15).
     """
     batch_q, q = _split(q, 6, "q")
@@ -5566,7 +5566,7 @@ def coriolis_b(q):
     x467 = -x464 + 0.0203*x459
     del x464
     x469 = c3*x459 + s3*x461
-    del x459, x461
+    del x461
     x470 = c3*x465 - s3*x466
     x471 = c3*x466 + s3*x465
     del x465, x466
@@ -5576,7 +5576,6 @@ def coriolis_b(q):
     del x469
     x477 = c2*x472 + s2*x470
     del x470, x472
-    x478 = 0.0028799999999999997*c5
     x479 = 0.00044216000000000004*c5
     x480 = x273 - 0.00032108*s5
     del x273
@@ -5592,11 +5591,11 @@ def coriolis_b(q):
     x499 = c5*x497 - s5*x498
     x500 = c5*x498 + s5*x497
     del x497, x498
-    x501 = x499 + 0.4318*x478
+    x501 = x499 + 0.4318*x459
     del x499
-    x502 = s4*x478
-    x503 = -c4*x478
-    del x478
+    x502 = s4*x459
+    x503 = -c4*x459
+    del x459
     x504 = c4*x501 - s4*x496
     x505 = c4*x496 + s4*x501
     del x501

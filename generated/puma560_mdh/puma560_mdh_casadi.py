@@ -1580,17 +1580,17 @@ def inverse_dynamics_derivatives(coulomb="sign", eps=0.01):
     x26 = x8**2 - x7**2
     x47 = -(c2*x7 + s2*x8)
     x50 = x22 - qd2*s2
-    x77 = -(x8*2.0)
-    x78 = -(x7*x77)
-    x79 = -(c2*x77)
+    x54 = -(x8*2.0)
+    x78 = -(x54*x7)
+    x79 = -(c2*x54)
     x80 = -(x3 + c2*qd2)
     x81 = -(x7*2.0)
     x82 = x8*x81
     x83 = -(s2*x81)
     x84 = x13 + qd2*x8
     x85 = -(x22 + qd2*s2)
-    x96 = x8*x81 - x7*x77
-    x102 = -(c2*x77 + s2*x81)
+    x96 = x8*x81 - x54*x7
+    x102 = -(c2*x54 + s2*x81)
     x103 = x26*0.10439999999999999 + x78*3.79559
     x104 = x47*0.10439999999999999 + x79*3.79559
     x105 = -(7.59118*qd2)
@@ -3267,7 +3267,7 @@ def forward_dynamics_derivatives(coulomb="sign", eps=0.01):
 def coriolis_b(coulomb="sign", eps=0.01):
     """B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
 
-    coriolis_b(q[6]) -> B[6x15]. Operations: 592 mul, 312 add, 10 fn; 1018 CasADi instructions.
+    coriolis_b(q[6]) -> B[6x15]. Operations: 591 mul, 312 add, 10 fn; 1018 CasADi instructions.
     """
     _sign = _coulomb(coulomb, eps)
     q = ca.SX.sym("q", 6)
@@ -3604,7 +3604,6 @@ def coriolis_b(coulomb="sign", eps=0.01):
     x482 = c2*x475 - s2*x476
     x485 = c2*x480 + s2*x479
     x487 = -(x485 + x482*0.2435)
-    x488 = 0.0028799999999999997*c5
     x489 = -(0.00044216000000000004*c5)
     x490 = x273 + s5*0.00032108
     x503 = c6*x293
@@ -3615,8 +3614,8 @@ def coriolis_b(coulomb="sign", eps=0.01):
     x508 = x432 + x490
     x509 = c5*x507 - s5*x508
     x510 = c5*x508 + s5*x507
-    x511 = -(s4*x488)
-    x512 = c4*x488
+    x511 = -(s4*x469)
+    x512 = c4*x469
     x513 = c4*x509 - s4*x506
     x514 = c4*x506 + s4*x509
     x515 = x513 - x512*0.4331

@@ -6,7 +6,7 @@ function B = puma560_mdh_coriolis_b(q)
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
 %   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool.
-%   Operations: 592 mul, 312 add, 10 fn.
+%   Operations: 591 mul, 312 add, 10 fn.
 %
 %   Closed-form rigid-body dynamics of the robot puma560_mdh (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -356,7 +356,6 @@ function B = puma560_mdh_coriolis_b(q)
   x482 = c2.*x475 - s2.*x476;
   x485 = c2.*x480 + s2.*x479;
   x487 = -x485 - 0.2435*x482;
-  x488 = 0.0028799999999999997*c5;
   x489 = -0.00044216000000000004*c5;
   x490 = x273 + 0.00032108*s5;
   x503 = c6.*x293;
@@ -367,8 +366,8 @@ function B = puma560_mdh_coriolis_b(q)
   x508 = x432 + x490;
   x509 = c5.*x507 - s5.*x508;
   x510 = c5.*x508 + s5.*x507;
-  x511 = -s4.*x488;
-  x512 = c4.*x488;
+  x511 = -s4.*x469;
+  x512 = c4.*x469;
   x513 = c4.*x509 - s4.*x506;
   x514 = c4.*x506 + s4.*x509;
   x515 = x513 - 0.4331*x512;

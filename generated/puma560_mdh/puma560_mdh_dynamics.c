@@ -1537,17 +1537,17 @@ void puma560_mdh_inverse_dynamics_derivatives(const double *PUMA560_MDH_RESTRICT
     const double x26 = (x8*x8) - (x7*x7);
     const double x47 = -c2*x7 - s2*x8;
     const double x50 = x22 - qd2*s2;
-    const double x77 = -2*x8;
-    const double x78 = -x7*x77;
-    const double x79 = -c2*x77;
+    const double x54 = -2*x8;
+    const double x78 = -x54*x7;
+    const double x79 = -c2*x54;
     const double x80 = -x3 - c2*qd2;
     const double x81 = -2*x7;
     const double x82 = x8*x81;
     const double x83 = -s2*x81;
     const double x84 = x13 + qd2*x8;
     const double x85 = -x22 - qd2*s2;
-    const double x96 = x8*x81 - x7*x77;
-    const double x102 = -c2*x77 - s2*x81;
+    const double x96 = x8*x81 - x54*x7;
+    const double x102 = -c2*x54 - s2*x81;
     const double x103 = 0.10439999999999999*x26 + 3.79559*x78;
     const double x104 = 0.10439999999999999*x47 + 3.79559*x79;
     const double x105 = -7.59118*qd2;
@@ -3379,7 +3379,7 @@ void puma560_mdh_forward_dynamics_derivatives(const double *PUMA560_MDH_RESTRICT
     dqdd_dx[107] = D_inv6;
 }
 
-/* B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 592 mul, 312 add, 10 fn. */
+/* B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 591 mul, 312 add, 10 fn. */
 void puma560_mdh_coriolis_b(const double *PUMA560_MDH_RESTRICT q, double *PUMA560_MDH_RESTRICT B)
 {
     const double q2 = q[1];
@@ -3719,7 +3719,6 @@ void puma560_mdh_coriolis_b(const double *PUMA560_MDH_RESTRICT q, double *PUMA56
     const double x482 = c2*x475 - s2*x476;
     const double x485 = c2*x480 + s2*x479;
     const double x487 = -x485 - 0.2435*x482;
-    const double x488 = 0.0028799999999999997*c5;
     const double x489 = -0.00044216000000000004*c5;
     const double x490 = x273 + 0.00032108*s5;
     const double x503 = c6*x293;
@@ -3730,8 +3729,8 @@ void puma560_mdh_coriolis_b(const double *PUMA560_MDH_RESTRICT q, double *PUMA56
     const double x508 = x432 + x490;
     const double x509 = c5*x507 - s5*x508;
     const double x510 = c5*x508 + s5*x507;
-    const double x511 = -s4*x488;
-    const double x512 = c4*x488;
+    const double x511 = -s4*x469;
+    const double x512 = c4*x469;
     const double x513 = c4*x509 - s4*x506;
     const double x514 = c4*x506 + s4*x509;
     const double x515 = x513 - 0.4331*x512;

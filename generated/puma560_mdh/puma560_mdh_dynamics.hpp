@@ -1598,17 +1598,17 @@ Eigen::Matrix<Scalar, 6, 12> inverse_dynamics_derivatives(const Eigen::Matrix<Sc
     const Scalar x26 = (x8*x8) - (x7*x7);
     const Scalar x47 = -c2*x7 - s2*x8;
     const Scalar x50 = x22 - qd2*s2;
-    const Scalar x77 = -2*x8;
-    const Scalar x78 = -x7*x77;
-    const Scalar x79 = -c2*x77;
+    const Scalar x54 = -2*x8;
+    const Scalar x78 = -x54*x7;
+    const Scalar x79 = -c2*x54;
     const Scalar x80 = -x3 - c2*qd2;
     const Scalar x81 = -2*x7;
     const Scalar x82 = x8*x81;
     const Scalar x83 = -s2*x81;
     const Scalar x84 = x13 + qd2*x8;
     const Scalar x85 = -x22 - qd2*s2;
-    const Scalar x96 = x8*x81 - x7*x77;
-    const Scalar x102 = -c2*x77 - s2*x81;
+    const Scalar x96 = x8*x81 - x54*x7;
+    const Scalar x102 = -c2*x54 - s2*x81;
     const Scalar x103 = 0.10439999999999999*x26 + 3.79559*x78;
     const Scalar x104 = 0.10439999999999999*x47 + 3.79559*x79;
     const Scalar x105 = -7.59118*qd2;
@@ -3445,7 +3445,7 @@ Eigen::Matrix<Scalar, 6, 18> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     return dqdd_dx;
 }
 
-// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 592 mul, 312 add, 10 fn.
+// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 591 mul, 312 add, 10 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 15> coriolis_b(const Eigen::Matrix<Scalar, 6, 1>& q)
 {
@@ -3786,7 +3786,6 @@ Eigen::Matrix<Scalar, 6, 15> coriolis_b(const Eigen::Matrix<Scalar, 6, 1>& q)
     const Scalar x482 = c2*x475 - s2*x476;
     const Scalar x485 = c2*x480 + s2*x479;
     const Scalar x487 = -x485 - 0.2435*x482;
-    const Scalar x488 = 0.0028799999999999997*c5;
     const Scalar x489 = -0.00044216000000000004*c5;
     const Scalar x490 = x273 + 0.00032108*s5;
     const Scalar x503 = c6*x293;
@@ -3797,8 +3796,8 @@ Eigen::Matrix<Scalar, 6, 15> coriolis_b(const Eigen::Matrix<Scalar, 6, 1>& q)
     const Scalar x508 = x432 + x490;
     const Scalar x509 = c5*x507 - s5*x508;
     const Scalar x510 = c5*x508 + s5*x507;
-    const Scalar x511 = -s4*x488;
-    const Scalar x512 = c4*x488;
+    const Scalar x511 = -s4*x469;
+    const Scalar x512 = c4*x469;
     const Scalar x513 = c4*x509 - s4*x506;
     const Scalar x514 = c4*x506 + s4*x509;
     const Scalar x515 = x513 - 0.4331*x512;
@@ -8548,7 +8547,7 @@ Eigen::Matrix<Scalar, 6, 18> forward_dynamics_derivatives(const Eigen::Matrix<Sc
 }
 
 /// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
-/// Operations: 592 mul, 312 add, 10 fn.
+/// Operations: 591 mul, 312 add, 10 fn.
 /// q[6]: joint positions
 /// Returns B, 6 x 15.
 template <typename Scalar>

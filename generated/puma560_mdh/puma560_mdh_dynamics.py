@@ -2327,18 +2327,18 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     x26 = (x8*x8) - (x7*x7)
     x47 = -c2*x7 - s2*x8
     x50 = x22 - qd2*s2
-    x77 = -2*x8
-    x78 = -x7*x77
-    x79 = -c2*x77
+    x54 = -2*x8
+    x78 = -x54*x7
+    x79 = -c2*x54
     x80 = -x3 - c2*qd2
     x81 = -2*x7
     x82 = x8*x81
     x83 = -s2*x81
     x84 = x13 + qd2*x8
     x85 = -x22 - qd2*s2
-    x96 = x8*x81 - x7*x77
-    x102 = -c2*x77 - s2*x81
-    del x77
+    x96 = x8*x81 - x54*x7
+    x102 = -c2*x54 - s2*x81
+    del x54
     x103 = 0.10439999999999999*x26 + 3.79559*x78
     x104 = 0.10439999999999999*x47 + 3.79559*x79
     x105 = -7.59118*qd2
@@ -5167,7 +5167,7 @@ def forward_dynamics_derivatives(q, qd, tau):
 def coriolis_b(q):
     """B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
 
-    Operations: 592 mul, 312 add, 10 fn.
+    Operations: 591 mul, 312 add, 10 fn.
     Arrays of shape (..., 6). Returns B, shape (..., 6, 15).
     """
     batch_q, q = _split(q, 6, "q")
@@ -5677,7 +5677,7 @@ def coriolis_b(q):
     x474 = 0.4331*x470 - 0.0203*x469
     x475 = c3*x470 - s3*x469
     x476 = c3*x469 + s3*x470
-    del x469, x470
+    del x470
     x477 = c3*x472 - s3*x473
     x478 = c3*x473 + s3*x472
     del x472, x473
@@ -5692,7 +5692,6 @@ def coriolis_b(q):
     del x479, x480
     x487 = -x485 - 0.2435*x482
     del x482, x485
-    x488 = 0.0028799999999999997*c5
     x489 = -0.00044216000000000004*c5
     x490 = x273 + 0.00032108*s5
     del x273
@@ -5708,9 +5707,9 @@ def coriolis_b(q):
     x509 = c5*x507 - s5*x508
     x510 = c5*x508 + s5*x507
     del x507, x508
-    x511 = -s4*x488
-    x512 = c4*x488
-    del x488
+    x511 = -s4*x469
+    x512 = c4*x469
+    del x469
     x513 = c4*x509 - s4*x506
     x514 = c4*x506 + s4*x509
     del x509

@@ -6793,7 +6793,7 @@ def centre_of_mass(coulomb="sign", eps=0.01):
 def com_jacobian(coulomb="sign", eps=0.01):
     """J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
 
-    com_jacobian(q[19]) -> J_c[3x18]. Operations: 522 mul, 336 add, 24 fn; 908 CasADi instructions.
+    com_jacobian(q[19]) -> J_c[3x18]. Operations: 513 mul, 336 add, 24 fn; 908 CasADi instructions.
     """
     _sign = _coulomb(coulomb, eps)
     q = ca.SX.sym("q", 19)
@@ -7077,15 +7077,6 @@ def com_jacobian(coulomb="sign", eps=0.01):
     x273 = x122*x272 - x124*x271
     x274 = x124*x270 - x120*x272
     x275 = x120*x271 - x122*x270
-    x276 = 1.0*x0
-    x277 = 1.0*x3
-    x278 = 1.0*x6
-    x279 = 1.0*x1
-    x280 = 1.0*x4
-    x281 = 1.0*x7
-    x282 = 1.0*x2
-    x283 = 1.0*x5
-    x284 = 1.0*x8
     x285 = 0.3999995536004982*x195
     x286 = 0.3999995536004982*x196
     x287 = 0.3999995536004982*x197
@@ -7132,9 +7123,9 @@ def com_jacobian(coulomb="sign", eps=0.01):
     x328 = 0.3999995536004982*x274
     x329 = 0.3999995536004982*x275
     J_c = ca.blockcat([
-        [x276, x279, x282, x285, x288, x291, x294, x297, x300, x303, x306, x309, x312, x315, x318, x321, x324, x327],
-        [x277, x280, x283, x286, x289, x292, x295, x298, x301, x304, x307, x310, x313, x316, x319, x322, x325, x328],
-        [x278, x281, x284, x287, x290, x293, x296, x299, x302, x305, x308, x311, x314, x317, x320, x323, x326, x329],
+        [x0, x1, x2, x285, x288, x291, x294, x297, x300, x303, x306, x309, x312, x315, x318, x321, x324, x327],
+        [x3, x4, x5, x286, x289, x292, x295, x298, x301, x304, x307, x310, x313, x316, x319, x322, x325, x328],
+        [x6, x7, x8, x287, x290, x293, x296, x299, x302, x305, x308, x311, x314, x317, x320, x323, x326, x329],
     ])
     return ca.Function(
         "com_jacobian",

@@ -19,7 +19,7 @@ function J_c = solo12_com_jacobian(q)
 %   tip_jacobians stack the tips in the same order.
 %   Joint order: root_joint, FL_HAA, FL_HFE, FL_KFE, FR_HAA, FR_HFE, FR_KFE, HL_HAA, HL_HFE, HL_KFE, HR_HAA, HR_HFE, HR_KFE.
 %   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): FL_FOOT, FR_FOOT, HL_FOOT, HR_FOOT.
-%   Operations: 522 mul, 336 add, 24 fn.
+%   Operations: 513 mul, 336 add, 24 fn.
 %
 %   Closed-form rigid-body dynamics of the robot solo12 (12 joints on a floating base),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -330,15 +330,6 @@ function J_c = solo12_com_jacobian(q)
   x273 = x122.*x272 - x124.*x271;
   x274 = x124.*x270 - x120.*x272;
   x275 = x120.*x271 - x122.*x270;
-  x276 = 1.0*x0;
-  x277 = 1.0*x3;
-  x278 = 1.0*x6;
-  x279 = 1.0*x1;
-  x280 = 1.0*x4;
-  x281 = 1.0*x7;
-  x282 = 1.0*x2;
-  x283 = 1.0*x5;
-  x284 = 1.0*x8;
   x285 = 0.3999995536004982*x195;
   x286 = 0.3999995536004982*x196;
   x287 = 0.3999995536004982*x197;
@@ -385,9 +376,9 @@ function J_c = solo12_com_jacobian(q)
   x328 = 0.3999995536004982*x274;
   x329 = 0.3999995536004982*x275;
   J_c = zeros(3, 18, N);
-  J_c(1, 1, :) = x276;
-  J_c(1, 2, :) = x279;
-  J_c(1, 3, :) = x282;
+  J_c(1, 1, :) = x0;
+  J_c(1, 2, :) = x1;
+  J_c(1, 3, :) = x2;
   J_c(1, 4, :) = x285;
   J_c(1, 5, :) = x288;
   J_c(1, 6, :) = x291;
@@ -403,9 +394,9 @@ function J_c = solo12_com_jacobian(q)
   J_c(1, 16, :) = x321;
   J_c(1, 17, :) = x324;
   J_c(1, 18, :) = x327;
-  J_c(2, 1, :) = x277;
-  J_c(2, 2, :) = x280;
-  J_c(2, 3, :) = x283;
+  J_c(2, 1, :) = x3;
+  J_c(2, 2, :) = x4;
+  J_c(2, 3, :) = x5;
   J_c(2, 4, :) = x286;
   J_c(2, 5, :) = x289;
   J_c(2, 6, :) = x292;
@@ -421,9 +412,9 @@ function J_c = solo12_com_jacobian(q)
   J_c(2, 16, :) = x322;
   J_c(2, 17, :) = x325;
   J_c(2, 18, :) = x328;
-  J_c(3, 1, :) = x278;
-  J_c(3, 2, :) = x281;
-  J_c(3, 3, :) = x284;
+  J_c(3, 1, :) = x6;
+  J_c(3, 2, :) = x7;
+  J_c(3, 3, :) = x8;
   J_c(3, 4, :) = x287;
   J_c(3, 5, :) = x290;
   J_c(3, 6, :) = x293;

@@ -8145,7 +8145,7 @@ void solo12_centre_of_mass(const double *SOLO12_RESTRICT q, double *SOLO12_RESTR
     c[2] = x119;
 }
 
-/* J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 522 mul, 336 add, 24 fn. */
+/* J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 513 mul, 336 add, 24 fn. */
 void solo12_com_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT J_c)
 {
     const double q1 = q[0];
@@ -8446,15 +8446,6 @@ void solo12_com_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRIC
     const double x273 = x122*x272 - x124*x271;
     const double x274 = x124*x270 - x120*x272;
     const double x275 = x120*x271 - x122*x270;
-    const double x276 = 1.0*x0;
-    const double x277 = 1.0*x3;
-    const double x278 = 1.0*x6;
-    const double x279 = 1.0*x1;
-    const double x280 = 1.0*x4;
-    const double x281 = 1.0*x7;
-    const double x282 = 1.0*x2;
-    const double x283 = 1.0*x5;
-    const double x284 = 1.0*x8;
     const double x285 = 0.3999995536004982*x195;
     const double x286 = 0.3999995536004982*x196;
     const double x287 = 0.3999995536004982*x197;
@@ -8500,9 +8491,9 @@ void solo12_com_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRIC
     const double x327 = 0.3999995536004982*x273;
     const double x328 = 0.3999995536004982*x274;
     const double x329 = 0.3999995536004982*x275;
-    J_c[0] = x276;
-    J_c[1] = x279;
-    J_c[2] = x282;
+    J_c[0] = x0;
+    J_c[1] = x1;
+    J_c[2] = x2;
     J_c[3] = x285;
     J_c[4] = x288;
     J_c[5] = x291;
@@ -8518,9 +8509,9 @@ void solo12_com_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRIC
     J_c[15] = x321;
     J_c[16] = x324;
     J_c[17] = x327;
-    J_c[18] = x277;
-    J_c[19] = x280;
-    J_c[20] = x283;
+    J_c[18] = x3;
+    J_c[19] = x4;
+    J_c[20] = x5;
     J_c[21] = x286;
     J_c[22] = x289;
     J_c[23] = x292;
@@ -8536,9 +8527,9 @@ void solo12_com_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRIC
     J_c[33] = x322;
     J_c[34] = x325;
     J_c[35] = x328;
-    J_c[36] = x278;
-    J_c[37] = x281;
-    J_c[38] = x284;
+    J_c[36] = x6;
+    J_c[37] = x7;
+    J_c[38] = x8;
     J_c[39] = x287;
     J_c[40] = x290;
     J_c[41] = x293;

@@ -227,7 +227,7 @@ void solo12_centre_of_mass(const double *SOLO12_RESTRICT q, double *SOLO12_RESTR
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
- * Operations: 522 mul, 336 add, 24 fn.
+ * Operations: 513 mul, 336 add, 24 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
  * J_c[54] (out): 3 x 18, row-major
  */

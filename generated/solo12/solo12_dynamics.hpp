@@ -8264,7 +8264,7 @@ Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 19, 1>& q
     return c;
 }
 
-// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 522 mul, 336 add, 24 fn.
+// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 513 mul, 336 add, 24 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 18> com_jacobian(const Eigen::Matrix<Scalar, 19, 1>& q)
 {
@@ -8566,15 +8566,6 @@ Eigen::Matrix<Scalar, 3, 18> com_jacobian(const Eigen::Matrix<Scalar, 19, 1>& q)
     const Scalar x273 = x122*x272 - x124*x271;
     const Scalar x274 = x124*x270 - x120*x272;
     const Scalar x275 = x120*x271 - x122*x270;
-    const Scalar x276 = 1.0*x0;
-    const Scalar x277 = 1.0*x3;
-    const Scalar x278 = 1.0*x6;
-    const Scalar x279 = 1.0*x1;
-    const Scalar x280 = 1.0*x4;
-    const Scalar x281 = 1.0*x7;
-    const Scalar x282 = 1.0*x2;
-    const Scalar x283 = 1.0*x5;
-    const Scalar x284 = 1.0*x8;
     const Scalar x285 = 0.3999995536004982*x195;
     const Scalar x286 = 0.3999995536004982*x196;
     const Scalar x287 = 0.3999995536004982*x197;
@@ -8621,9 +8612,9 @@ Eigen::Matrix<Scalar, 3, 18> com_jacobian(const Eigen::Matrix<Scalar, 19, 1>& q)
     const Scalar x328 = 0.3999995536004982*x274;
     const Scalar x329 = 0.3999995536004982*x275;
     Eigen::Matrix<Scalar, 3, 18> J_c;
-    J_c(0, 0) = x276;
-    J_c(0, 1) = x279;
-    J_c(0, 2) = x282;
+    J_c(0, 0) = x0;
+    J_c(0, 1) = x1;
+    J_c(0, 2) = x2;
     J_c(0, 3) = x285;
     J_c(0, 4) = x288;
     J_c(0, 5) = x291;
@@ -8639,9 +8630,9 @@ Eigen::Matrix<Scalar, 3, 18> com_jacobian(const Eigen::Matrix<Scalar, 19, 1>& q)
     J_c(0, 15) = x321;
     J_c(0, 16) = x324;
     J_c(0, 17) = x327;
-    J_c(1, 0) = x277;
-    J_c(1, 1) = x280;
-    J_c(1, 2) = x283;
+    J_c(1, 0) = x3;
+    J_c(1, 1) = x4;
+    J_c(1, 2) = x5;
     J_c(1, 3) = x286;
     J_c(1, 4) = x289;
     J_c(1, 5) = x292;
@@ -8657,9 +8648,9 @@ Eigen::Matrix<Scalar, 3, 18> com_jacobian(const Eigen::Matrix<Scalar, 19, 1>& q)
     J_c(1, 15) = x322;
     J_c(1, 16) = x325;
     J_c(1, 17) = x328;
-    J_c(2, 0) = x278;
-    J_c(2, 1) = x281;
-    J_c(2, 2) = x284;
+    J_c(2, 0) = x6;
+    J_c(2, 1) = x7;
+    J_c(2, 2) = x8;
     J_c(2, 3) = x287;
     J_c(2, 4) = x290;
     J_c(2, 5) = x293;
@@ -9695,7 +9686,7 @@ Eigen::Matrix<Scalar, 3, 1> centre_of_mass(const Eigen::Matrix<Scalar, 19, 1>& q
 }
 
 /// J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
-/// Operations: 522 mul, 336 add, 24 fn.
+/// Operations: 513 mul, 336 add, 24 fn.
 /// q[19]: joint positions
 /// Returns J_c, 3 x 18.
 template <typename Scalar>

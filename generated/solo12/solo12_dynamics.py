@@ -11106,7 +11106,7 @@ def centre_of_mass(q):
 def com_jacobian(q):
     """J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
 
-    Operations: 522 mul, 336 add, 24 fn.
+    Operations: 513 mul, 336 add, 24 fn.
     Arrays of shape (..., 18). Returns J_c, shape (..., 3, 18).
     """
     batch_q, q = _split(q, 19, "q")
@@ -11553,24 +11553,6 @@ def com_jacobian(q):
     del x124, x272
     x275 = x120*x271 - x122*x270
     del x120, x122, x270, x271
-    x276 = 1.0*x0
-    del x0
-    x277 = 1.0*x3
-    del x3
-    x278 = 1.0*x6
-    del x6
-    x279 = 1.0*x1
-    del x1
-    x280 = 1.0*x4
-    del x4
-    x281 = 1.0*x7
-    del x7
-    x282 = 1.0*x2
-    del x2
-    x283 = 1.0*x5
-    del x5
-    x284 = 1.0*x8
-    del x8
     x285 = 0.3999995536004982*x195
     del x195
     x286 = 0.3999995536004982*x196
@@ -11662,9 +11644,9 @@ def com_jacobian(q):
     x329 = 0.3999995536004982*x275
     del x275
     J_c = numpy.empty(batch + (3, 18))
-    J_c[..., 0, 0] = x276
-    J_c[..., 0, 1] = x279
-    J_c[..., 0, 2] = x282
+    J_c[..., 0, 0] = x0
+    J_c[..., 0, 1] = x1
+    J_c[..., 0, 2] = x2
     J_c[..., 0, 3] = x285
     J_c[..., 0, 4] = x288
     J_c[..., 0, 5] = x291
@@ -11680,9 +11662,9 @@ def com_jacobian(q):
     J_c[..., 0, 15] = x321
     J_c[..., 0, 16] = x324
     J_c[..., 0, 17] = x327
-    J_c[..., 1, 0] = x277
-    J_c[..., 1, 1] = x280
-    J_c[..., 1, 2] = x283
+    J_c[..., 1, 0] = x3
+    J_c[..., 1, 1] = x4
+    J_c[..., 1, 2] = x5
     J_c[..., 1, 3] = x286
     J_c[..., 1, 4] = x289
     J_c[..., 1, 5] = x292
@@ -11698,9 +11680,9 @@ def com_jacobian(q):
     J_c[..., 1, 15] = x322
     J_c[..., 1, 16] = x325
     J_c[..., 1, 17] = x328
-    J_c[..., 2, 0] = x278
-    J_c[..., 2, 1] = x281
-    J_c[..., 2, 2] = x284
+    J_c[..., 2, 0] = x6
+    J_c[..., 2, 1] = x7
+    J_c[..., 2, 2] = x8
     J_c[..., 2, 3] = x287
     J_c[..., 2, 4] = x290
     J_c[..., 2, 5] = x293

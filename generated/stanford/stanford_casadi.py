@@ -2471,7 +2471,7 @@ def forward_dynamics_derivatives(coulomb="sign", eps=0.01):
 def coriolis_b(coulomb="sign", eps=0.01):
     """B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
 
-    coriolis_b(q[6]) -> B[6x15]. Operations: 468 mul, 239 add, 8 fn; 850 CasADi instructions.
+    coriolis_b(q[6]) -> B[6x15]. Operations: 468 mul, 237 add, 8 fn; 850 CasADi instructions.
     """
     _sign = _coulomb(coulomb, eps)
     q = ca.SX.sym("q", 6)
@@ -2615,7 +2615,6 @@ def coriolis_b(coulomb="sign", eps=0.01):
     x189 = 0.14912999999999998*x7
     x190 = 0.14912999999999998*x188
     x191 = c2*0.005365440000000001 + x1*0.20597355999999994
-    x192 = 0.0
     x193 = c5*x1
     x194 = -(s5*x1)
     x196 = -(s5*x2)
@@ -2647,11 +2646,10 @@ def coriolis_b(coulomb="sign", eps=0.01):
     x244 = x189 + x209
     x245 = x190 - x241
     x246 = x191 + x242
-    x247 = x192 + x239
     x248 = c4*x240 - s4*x244
     x249 = c4*x244 + s4*x240
-    x250 = c4*x246 - s4*x247
-    x251 = c4*x247 + s4*x246
+    x250 = c4*x246 - s4*x239
+    x251 = c4*x239 + s4*x246
     x252 = x251 - x245*0.0203
     x253 = x249*0.0203 - x243
     x254 = x252 + q3*x248 + x245*0.154
@@ -2665,7 +2663,6 @@ def coriolis_b(coulomb="sign", eps=0.01):
     x267 = x239*2.0
     x268 = x234*2.0
     x269 = 0.20597355999999994*s4
-    x270 = 0.0
     x271 = c5*s4
     x272 = -(s4*s5)
     x274 = -(s5*x45)
@@ -2691,11 +2688,10 @@ def coriolis_b(coulomb="sign", eps=0.01):
     x316 = c5*x311 + s5*x310
     x317 = -(x162 + x314)
     x318 = x269 + x315
-    x319 = x270 + x312
     x320 = c4*x313 - s4*x287
     x321 = c4*x287 + s4*x313
-    x322 = c4*x318 - s4*x319
-    x323 = c4*x319 + s4*x318
+    x322 = c4*x318 - s4*x312
+    x323 = c4*x312 + s4*x318
     x324 = x323 - x317*0.0203
     x325 = x321*0.0203 - x316
     x326 = x324 + q3*x320 + x317*0.154

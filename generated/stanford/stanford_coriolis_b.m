@@ -6,7 +6,7 @@ function B = stanford_coriolis_b(q)
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
 %   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool.
-%   Operations: 468 mul, 239 add, 8 fn.
+%   Operations: 468 mul, 237 add, 8 fn.
 %
 %   Closed-form rigid-body dynamics of the robot stanford (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -163,7 +163,6 @@ function B = stanford_coriolis_b(q)
   x189 = 0.14912999999999998*x7;
   x190 = 0.14912999999999998*x188;
   x191 = 0.005365440000000001*c2 + 0.20597355999999994*x1;
-  x192 = 0;
   x193 = c5.*x1;
   x194 = -s5.*x1;
   x196 = -s5.*x2;
@@ -195,11 +194,10 @@ function B = stanford_coriolis_b(q)
   x244 = x189 + x209;
   x245 = x190 - x241;
   x246 = x191 + x242;
-  x247 = x192 + x239;
   x248 = c4.*x240 - s4.*x244;
   x249 = c4.*x244 + s4.*x240;
-  x250 = c4.*x246 - s4.*x247;
-  x251 = c4.*x247 + s4.*x246;
+  x250 = c4.*x246 - s4.*x239;
+  x251 = c4.*x239 + s4.*x246;
   x252 = x251 - 0.0203*x245;
   x253 = -x243 + 0.0203*x249;
   x254 = x252 + 0.154*x245 + q3.*x248;
@@ -213,7 +211,6 @@ function B = stanford_coriolis_b(q)
   x267 = 2*x239;
   x268 = 2*x234;
   x269 = 0.20597355999999994*s4;
-  x270 = 0;
   x271 = c5.*s4;
   x272 = -s4.*s5;
   x274 = -s5.*x45;
@@ -239,11 +236,10 @@ function B = stanford_coriolis_b(q)
   x316 = c5.*x311 + s5.*x310;
   x317 = -x162 - x314;
   x318 = x269 + x315;
-  x319 = x270 + x312;
   x320 = c4.*x313 - s4.*x287;
   x321 = c4.*x287 + s4.*x313;
-  x322 = c4.*x318 - s4.*x319;
-  x323 = c4.*x319 + s4.*x318;
+  x322 = c4.*x318 - s4.*x312;
+  x323 = c4.*x312 + s4.*x318;
   x324 = x323 - 0.0203*x317;
   x325 = -x316 + 0.0203*x321;
   x326 = x324 + 0.154*x317 + q3.*x320;

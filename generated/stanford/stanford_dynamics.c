@@ -2597,7 +2597,7 @@ void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     dqdd_dx[107] = D_inv6;
 }
 
-/* B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 468 mul, 239 add, 8 fn. */
+/* B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 468 mul, 237 add, 8 fn. */
 void stanford_coriolis_b(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT B)
 {
     const double q2 = q[1];
@@ -2744,7 +2744,6 @@ void stanford_coriolis_b(const double *STANFORD_RESTRICT q, double *STANFORD_RES
     const double x189 = 0.14912999999999998*x7;
     const double x190 = 0.14912999999999998*x188;
     const double x191 = 0.005365440000000001*c2 + 0.20597355999999994*x1;
-    const double x192 = 0;
     const double x193 = c5*x1;
     const double x194 = -s5*x1;
     const double x196 = -s5*x2;
@@ -2776,11 +2775,10 @@ void stanford_coriolis_b(const double *STANFORD_RESTRICT q, double *STANFORD_RES
     const double x244 = x189 + x209;
     const double x245 = x190 - x241;
     const double x246 = x191 + x242;
-    const double x247 = x192 + x239;
     const double x248 = c4*x240 - s4*x244;
     const double x249 = c4*x244 + s4*x240;
-    const double x250 = c4*x246 - s4*x247;
-    const double x251 = c4*x247 + s4*x246;
+    const double x250 = c4*x246 - s4*x239;
+    const double x251 = c4*x239 + s4*x246;
     const double x252 = x251 - 0.0203*x245;
     const double x253 = -x243 + 0.0203*x249;
     const double x254 = x252 + 0.154*x245 + q3*x248;
@@ -2794,7 +2792,6 @@ void stanford_coriolis_b(const double *STANFORD_RESTRICT q, double *STANFORD_RES
     const double x267 = 2*x239;
     const double x268 = 2*x234;
     const double x269 = 0.20597355999999994*s4;
-    const double x270 = 0;
     const double x271 = c5*s4;
     const double x272 = -s4*s5;
     const double x274 = -s5*x45;
@@ -2820,11 +2817,10 @@ void stanford_coriolis_b(const double *STANFORD_RESTRICT q, double *STANFORD_RES
     const double x316 = c5*x311 + s5*x310;
     const double x317 = -x162 - x314;
     const double x318 = x269 + x315;
-    const double x319 = x270 + x312;
     const double x320 = c4*x313 - s4*x287;
     const double x321 = c4*x287 + s4*x313;
-    const double x322 = c4*x318 - s4*x319;
-    const double x323 = c4*x319 + s4*x318;
+    const double x322 = c4*x318 - s4*x312;
+    const double x323 = c4*x312 + s4*x318;
     const double x324 = x323 - 0.0203*x317;
     const double x325 = -x316 + 0.0203*x321;
     const double x326 = x324 + 0.154*x317 + q3*x320;

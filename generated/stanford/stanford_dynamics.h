@@ -214,7 +214,7 @@ void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 468 mul, 239 add, 8 fn.
+ * Operations: 468 mul, 237 add, 8 fn.
  * q[6]: joint positions
  * B[90] (out): 6 x 15, row-major
  */

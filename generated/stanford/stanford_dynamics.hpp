@@ -2663,7 +2663,7 @@ Eigen::Matrix<Scalar, 6, 18> forward_dynamics_derivatives(const Eigen::Matrix<Sc
     return dqdd_dx;
 }
 
-// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 468 mul, 239 add, 8 fn.
+// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 468 mul, 237 add, 8 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 15> coriolis_b(const Eigen::Matrix<Scalar, 6, 1>& q)
 {
@@ -2811,7 +2811,6 @@ Eigen::Matrix<Scalar, 6, 15> coriolis_b(const Eigen::Matrix<Scalar, 6, 1>& q)
     const Scalar x189 = 0.14912999999999998*x7;
     const Scalar x190 = 0.14912999999999998*x188;
     const Scalar x191 = 0.005365440000000001*c2 + 0.20597355999999994*x1;
-    const Scalar x192 = 0;
     const Scalar x193 = c5*x1;
     const Scalar x194 = -s5*x1;
     const Scalar x196 = -s5*x2;
@@ -2843,11 +2842,10 @@ Eigen::Matrix<Scalar, 6, 15> coriolis_b(const Eigen::Matrix<Scalar, 6, 1>& q)
     const Scalar x244 = x189 + x209;
     const Scalar x245 = x190 - x241;
     const Scalar x246 = x191 + x242;
-    const Scalar x247 = x192 + x239;
     const Scalar x248 = c4*x240 - s4*x244;
     const Scalar x249 = c4*x244 + s4*x240;
-    const Scalar x250 = c4*x246 - s4*x247;
-    const Scalar x251 = c4*x247 + s4*x246;
+    const Scalar x250 = c4*x246 - s4*x239;
+    const Scalar x251 = c4*x239 + s4*x246;
     const Scalar x252 = x251 - 0.0203*x245;
     const Scalar x253 = -x243 + 0.0203*x249;
     const Scalar x254 = x252 + 0.154*x245 + q3*x248;
@@ -2861,7 +2859,6 @@ Eigen::Matrix<Scalar, 6, 15> coriolis_b(const Eigen::Matrix<Scalar, 6, 1>& q)
     const Scalar x267 = 2*x239;
     const Scalar x268 = 2*x234;
     const Scalar x269 = 0.20597355999999994*s4;
-    const Scalar x270 = 0;
     const Scalar x271 = c5*s4;
     const Scalar x272 = -s4*s5;
     const Scalar x274 = -s5*x45;
@@ -2887,11 +2884,10 @@ Eigen::Matrix<Scalar, 6, 15> coriolis_b(const Eigen::Matrix<Scalar, 6, 1>& q)
     const Scalar x316 = c5*x311 + s5*x310;
     const Scalar x317 = -x162 - x314;
     const Scalar x318 = x269 + x315;
-    const Scalar x319 = x270 + x312;
     const Scalar x320 = c4*x313 - s4*x287;
     const Scalar x321 = c4*x287 + s4*x313;
-    const Scalar x322 = c4*x318 - s4*x319;
-    const Scalar x323 = c4*x319 + s4*x318;
+    const Scalar x322 = c4*x318 - s4*x312;
+    const Scalar x323 = c4*x312 + s4*x318;
     const Scalar x324 = x323 - 0.0203*x317;
     const Scalar x325 = -x316 + 0.0203*x321;
     const Scalar x326 = x324 + 0.154*x317 + q3*x320;
@@ -7073,7 +7069,7 @@ Eigen::Matrix<Scalar, 6, 18> forward_dynamics_derivatives(const Eigen::Matrix<Sc
 }
 
 /// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
-/// Operations: 468 mul, 239 add, 8 fn.
+/// Operations: 468 mul, 237 add, 8 fn.
 /// q[6]: joint positions
 /// Returns B, 6 x 15.
 template <typename Scalar>

@@ -3889,7 +3889,7 @@ def forward_dynamics_derivatives(q, qd, tau):
 def coriolis_b(q):
     """B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
 
-    Operations: 468 mul, 239 add, 8 fn.
+    Operations: 468 mul, 237 add, 8 fn.
     Arrays of shape (..., 6). Returns B, shape (..., 6, 15).
     """
     batch_q, q = _split(q, 6, "q")
@@ -4105,7 +4105,6 @@ def coriolis_b(q):
     del x7
     x190 = 0.14912999999999998*x188
     x191 = 0.005365440000000001*c2 + 0.20597355999999994*x1
-    x192 = 0
     x193 = c5*x1
     x194 = -s5*x1
     x196 = -s5*x2
@@ -4155,14 +4154,12 @@ def coriolis_b(q):
     del x190, x241
     x246 = x191 + x242
     del x191, x242
-    x247 = x192 + x239
-    del x192
     x248 = c4*x240 - s4*x244
     x249 = c4*x244 + s4*x240
     del x240, x244
-    x250 = c4*x246 - s4*x247
-    x251 = c4*x247 + s4*x246
-    del x246, x247
+    x250 = c4*x246 - s4*x239
+    x251 = c4*x239 + s4*x246
+    del x246
     x252 = x251 - 0.0203*x245
     del x251
     x253 = -x243 + 0.0203*x249
@@ -4187,7 +4184,6 @@ def coriolis_b(q):
     x268 = 2*x234
     del x234
     x269 = 0.20597355999999994*s4
-    x270 = 0
     x271 = c5*s4
     x272 = -s4*s5
     x274 = -s5*x45
@@ -4229,14 +4225,12 @@ def coriolis_b(q):
     del x162, x314
     x318 = x269 + x315
     del x269, x315
-    x319 = x270 + x312
-    del x270
     x320 = c4*x313 - s4*x287
     x321 = c4*x287 + s4*x313
     del x287, x313
-    x322 = c4*x318 - s4*x319
-    x323 = c4*x319 + s4*x318
-    del x318, x319
+    x322 = c4*x318 - s4*x312
+    x323 = c4*x312 + s4*x318
+    del x318
     x324 = x323 - 0.0203*x317
     del x323
     x325 = -x316 + 0.0203*x321

@@ -2162,10 +2162,10 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     del x31, x172, x179
     x0 = c2*qd2
     x1 = -qd2*s2
-    x3 = -2*x9
-    x4 = -x3*x8
-    x5 = c2*x3
-    del x3
+    x2 = -2*x9
+    x4 = -x2*x8
+    x5 = c2*x2
+    del x2
     x6 = (x9*x9) - (x8*x8)
     x16 = c2*x8 + s2*x9
     x17 = x14 + qd2*x9
@@ -2420,13 +2420,13 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     x312 = (x98*x98) - (x97*x97)
     x313 = x238 + x291*x98 + x293*x97
     x314 = -x66 + c5*x97 + s5*x98
-    x315 = -2*x103
-    x316 = -2*x97
-    x317 = x290*x316 + x315*x66
-    x318 = x316*x98
-    x319 = x291*x316 - x224*x315
-    x320 = s5*x316
-    del x316
+    x315 = -2*x97
+    x316 = -2*x103
+    x317 = x290*x315 + x316*x66
+    x318 = x315*x98
+    x319 = x291*x315 - x224*x316
+    x320 = s5*x315
+    del x315
     x321 = x305 + x103*x292 + x66*x98
     x322 = x105 - x103*x97
     x323 = x306 + x103*x293 - x224*x98
@@ -2447,8 +2447,8 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     del x319
     x333 = 0.0351648539*x320
     del x320
-    x334 = 0.0351648539*x315
-    del x315
+    x334 = 0.0351648539*x316
+    del x316
     x335 = 0.0351648539*x321
     del x321
     x336 = 0.0351648539*x322
@@ -3807,13 +3807,13 @@ def forward_dynamics_derivatives(q, qd, tau):
     x479 = (x150*x150) - (x149*x149)
     x480 = x409 + x149*x19 + x150*x18
     x481 = -x111 + c5*x149 + s5*x150
-    x482 = -2*x154
-    x483 = -2*x149
-    x484 = x111*x482 + x459*x483
-    x485 = x150*x483
-    x486 = x18*x483 - x12*x482
-    x487 = s5*x483
-    del x483
+    x482 = -2*x149
+    x483 = -2*x154
+    x484 = x111*x483 + x459*x482
+    x485 = x150*x482
+    x486 = x18*x482 - x12*x483
+    x487 = s5*x482
+    del x482
     x488 = x472 + x111*x150 + x154*x460
     x489 = x282 - x149*x154
     x490 = x473 + x154*x19 - x12*x150
@@ -3834,8 +3834,8 @@ def forward_dynamics_derivatives(q, qd, tau):
     del x486
     x499 = 0.0351648539*x487
     del x487
-    x500 = 0.0351648539*x482
-    del x482
+    x500 = 0.0351648539*x483
+    del x483
     x501 = 0.0351648539*x488
     del x488
     x502 = 0.0351648539*x489

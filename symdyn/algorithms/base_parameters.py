@@ -214,8 +214,5 @@ def base_regressor(d):
     """Y_b(q, qd, qdd): the columns of Y that the base parameters keep."""
     Y = d.programs["regressor"]
     base = d.base if d.base is not None else base_parameters(d.robot, Y)
-    program = Y.with_outputs(Y.outputs[:, list(base.columns)], name="base_regressor")
-    from ..programs.program import Program
-
-    return Program(program.name, program.inputs, program.assignments, program.outputs, d.doc("base_regressor"),
-                   {"base_parameters": base})
+    program = Y.with_outputs(Y.output_nodes()[:, list(base.columns)], name="base_regressor")
+    return program.replaced(doc=d.doc("base_regressor"), metadata={"base_parameters": base})

@@ -28,7 +28,6 @@ which one wins depends on the robot (forward on a UR5, reverse on 7-joint arms).
 
 from __future__ import annotations
 
-import sympy as sp
 
 from ..model import spatial
 from ..programs.differentiation import MODES, jacobian_program
@@ -55,7 +54,7 @@ def inverse_dynamics_jacobian(d, mode: str | None = None) -> Program:
     candidates = []
     for m in (MODES if mode is None else (mode,)):
         J = jacobian_program(tau, wrt, m, "inverse_dynamics_derivatives", d.doc("inverse_dynamics_derivatives")).folded()
-        candidates.append(Program(J.name, J.inputs, J.assignments, J.outputs, J.doc, {"mode": m}))
+        candidates.append(J.replaced(metadata={"mode": m}))
     best = min(candidates, key=cost)
     return tangent_map(d, best) if d.robot.floating else best
 
@@ -69,7 +68,7 @@ def tangent_map(d, J: Program) -> Program:
     record = merger.record
     out = merger.add(J)
     x, y, z, w = d.q[3:7]
-    R = quaternion_rotation(x, y, z, w).applyfunc(record)
+    R = Matrix.of(quaternion_rotation(x, y, z, w)).applyfunc(record)
     u = Matrix([x, y, z])
     quaternion = Matrix.vstack(w * Matrix.eye(3) + spatial.skew(u), -u.T) / 2
     T = Matrix.zeros(nq, d.n)
@@ -79,10 +78,9 @@ def tangent_map(d, J: Program) -> Program:
     columns = []
     for k in range(d.n):
         rows = [r for r in range(nq) if T[r, k] != 0]
-        columns.append([record(sum((out[i, r] * T[r, k] for r in rows), sp.Integer(0))) for i in range(d.n)])
+        columns.append([record(sum((out[i, r] * T[r, k] for r in rows), 0)) for i in range(d.n)])
     mapped = Matrix(d.n, d.n, lambda i, k: columns[k][i]).row_join(out[:, nq:])
-    program = merger.program(J.name, J.inputs, mapped, J.doc)
-    return Program(program.name, program.inputs, program.assignments, program.outputs, program.doc, J.metadata)
+    return merger.program(J.name, J.inputs, mapped, J.doc, J.metadata)
 
 
 def inverse_dynamics_derivatives(d) -> Program:
@@ -97,17 +95,17 @@ def forward_dynamics_derivatives(d) -> Program:
     record = merger.record
     qdd = factor.substitute(r, record)
     dtau = merger.add(d.programs["inverse_dynamics_derivatives"], dict(zip(d.qdd, qdd)))
-    out = sp.zeros(n, 3 * n)
+    out = Matrix.zeros(n, 3 * n)
     for c in range(2 * n):
         column = factor.substitute([-dtau[i, c] for i in range(n)], record)
         for i in range(n):
             out[i, c] = column[i]
     for k in range(n):
-        e_k = [sp.Integer(1) if i == k else sp.Integer(0) for i in range(n)]
+        e_k = [1 if i == k else 0 for i in range(n)]
         column = factor.substitute(e_k, record)
         for i in range(k, n):
             out[i, 2 * n + k] = out[k, 2 * n + i] = column[i]
     mode = d.programs["inverse_dynamics_derivatives"].metadata.get("mode")
     program = merger.program("forward_dynamics_derivatives", d.inputs("forward_dynamics_derivatives"), out,
                              d.doc("forward_dynamics_derivatives")).folded()
-    return Program(program.name, program.inputs, program.assignments, program.outputs, program.doc, {"mode": mode})
+    return program.replaced(metadata={"mode": mode})

@@ -64,9 +64,9 @@ def ldl_factor(M: sp.MatrixBase, record) -> LDL:
     D_inv: list[sp.Expr] = []
     for j in range(n):
         for i in range(j, n):
-            s = M[i, j] - sum((LD[i, k] * L[j, k] for k in range(j)), sp.Integer(0))
+            s = M[i, j] - sum((LD[i, k] * L[j, k] for k in range(j)), 0)
             if i == j:
-                if sp.sympify(s).is_zero:
+                if s == 0:
                     raise ZeroPivot(j)
                 D = record(s, name=f"D{j + 1}")
                 D_inv.append(record(1 / D, name=f"D_inv{j + 1}"))
@@ -81,7 +81,7 @@ def ldl_forward(factor: LDL, r: Sequence[sp.Expr], record) -> list[sp.Expr]:
     L = factor.L
     z: list[sp.Expr] = []
     for i in range(factor.n):
-        z.append(record(r[i] - sum((L[i, k] * z[k] for k in range(i)), sp.Integer(0))))
+        z.append(record(r[i] - sum((L[i, k] * z[k] for k in range(i)), 0)))
     return z
 
 
@@ -89,9 +89,9 @@ def ldl_substitute(factor: LDL, r: Sequence[sp.Expr], record) -> list[sp.Expr]:
     """x with L D L^T x = r: L z = r, y = D^-1 z, L^T x = y (every intermediate through `record`)."""
     n, L, D_inv = factor.n, factor.L, factor.D_inv
     z = ldl_forward(factor, r, record)
-    x: list[sp.Expr] = [sp.Integer(0)] * n
+    x: list[sp.Expr] = [0] * n
     for i in reversed(range(n)):
-        x[i] = record(z[i] * D_inv[i] - sum((L[k, i] * x[k] for k in range(i + 1, n)), sp.Integer(0)))
+        x[i] = record(z[i] * D_inv[i] - sum((L[k, i] * x[k] for k in range(i + 1, n)), 0))
     return x
 
 
@@ -145,9 +145,9 @@ def ltdl_factor(M: sp.MatrixBase, parents: Sequence[int], record) -> LTDL:
             H[i, j] = M[i, j]
             j = parents[j]
     L: dict[tuple[int, int], sp.Expr] = {}
-    D_inv: list[sp.Expr] = [sp.Integer(0)] * n
+    D_inv: list[sp.Expr] = [0] * n
     for k in reversed(range(n)):
-        if sp.sympify(H[k, k]).is_zero:
+        if H[k, k] == 0:
             raise ZeroPivot(k)
         D = record(H[k, k], name=f"D{k + 1}")
         D_inv[k] = record(1 / D, name=f"D_inv{k + 1}")
@@ -175,7 +175,7 @@ def ltdl_substitute(factor: LTDL, r: Sequence[sp.Expr], record) -> list[sp.Expr]
     for i in range(n):
         x[i] = record(x[i] * factor.D_inv[i])
     for i in range(n):
-        x[i] = record(x[i] - sum((L[i, j] * x[j] for j in factor.ancestors(i)), sp.Integer(0)))
+        x[i] = record(x[i] - sum((L[i, j] * x[j] for j in factor.ancestors(i)), 0))
     return x
 
 
@@ -198,13 +198,13 @@ def factored_bias(d):
     tau = d.group("tau")
     merger = Merger(set(d.q) | set(d.qd) | set(d.qdd) | set(tau) | set(d.parameters))
     M = merger.add(d.programs["mass_matrix"])
-    bias = merger.add(d.programs["inverse_dynamics"], {s: sp.Integer(0) for s in d.qdd})
+    bias = merger.add(d.programs["inverse_dynamics"], {s: 0 for s in d.qdd})
     r = [merger.record(tau[i] - bias[i]) for i in range(d.n)]
     tree = not d.robot.mimic and (not d.robot.is_chain() or d.robot.floating)
     try:
         factor = ltdl_factor(M, d.robot.v_parents, merger.record) if tree else ldl_factor(M, merger.record)
     except ZeroPivot as exc:
-        raise singular_joint(d.robot, exc.index, sp.sympify(M[exc.index, exc.index]).is_zero) from None
+        raise singular_joint(d.robot, exc.index, M[exc.index, exc.index] == 0) from None
     return merger, factor, r
 
 
@@ -212,7 +212,7 @@ def forward_dynamics(d):
     """qdd(q, qd, tau[, p]) from the mass matrix and the bias, merged into one program."""
     merger, factor, r = factored_bias(d)
     qdd = factor.substitute(r, merger.record)
-    return merger.program("forward_dynamics", d.inputs("forward_dynamics"), sp.Matrix(qdd), d.doc("forward_dynamics"))
+    return merger.program("forward_dynamics", d.inputs("forward_dynamics"), qdd, d.doc("forward_dynamics"))
 
 
 def singular_joint(robot: Robot, k: int, massless: bool = True) -> Undefined:

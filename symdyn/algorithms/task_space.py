@@ -25,8 +25,8 @@ function's doc names them.
 from __future__ import annotations
 
 import numpy as np
-import sympy as sp
 
+from ..programs.matrix import Matrix
 from ..programs.program import Merger, Program
 from .forward_dynamics import ZeroPivot, ldl_factor, ldl_forward, ldl_substitute, singular_joint
 
@@ -58,8 +58,7 @@ def _program(d, merger, term: str, outputs, rows) -> Program:
     doc = d.doc(term)
     if len(rows) < 6:
         doc += f"; task rows {' '.join(ROWS[r] for r in rows)} (the rows of J this arm controls)"
-    program = merger.program(term, d.inputs(term), outputs, doc)
-    return Program(program.name, program.inputs, program.assignments, program.outputs, program.doc, {"task_rows": rows})
+    return merger.program(term, d.inputs(term), outputs, doc, {"task_rows": rows})
 
 
 def _task_space(d, extra=()):
@@ -77,13 +76,13 @@ def _task_space(d, extra=()):
     try:
         factor = ldl_factor(M, record)
     except ZeroPivot as exc:  # M singular at every q: no task-space inertia either
-        raise singular_joint(d.robot, exc.index, sp.sympify(M[exc.index, exc.index]).is_zero) from None
+        raise singular_joint(d.robot, exc.index, M[exc.index, exc.index] == 0) from None
     Z = [ldl_forward(factor, list(J[k, :]), record) for k in range(m)]  # the columns of L^-1 J^T
     DZ = [[record(Z[k][j] * factor.D_inv[j]) for j in range(d.n)] for k in range(m)]
-    A = sp.zeros(m, m)
+    A = Matrix.zeros(m, m)
     for k in range(m):
         for i in range(k, m):
-            A[i, k] = A[k, i] = record(sum((Z[i][j] * DZ[k][j] for j in range(d.n)), sp.Integer(0)))
+            A[i, k] = A[k, i] = record(sum((Z[i][j] * DZ[k][j] for j in range(d.n)), 0))
     return merger, factor, rows, DZ, ldl_factor(A, record), added
 
 
@@ -92,9 +91,9 @@ def task_inertia(d):
     A^-1 e_k, the lower triangle computed, the upper one mirrored."""
     merger, _, rows, _, inverse, _ = _task_space(d)
     m = len(rows)
-    Lambda = sp.zeros(m, m)
+    Lambda = Matrix.zeros(m, m)
     for k in range(m):
-        e_k = [sp.Integer(1) if i == k else sp.Integer(0) for i in range(m)]
+        e_k = [1 if i == k else 0 for i in range(m)]
         column = ldl_substitute(inverse, e_k, merger.record)
         for i in range(k, m):
             Lambda[i, k] = Lambda[k, i] = column[i]
@@ -108,6 +107,6 @@ def task_bias(d):
     record = merger.record
     b = [record(V[i] + G[i]) for i in range(d.n)]  # V + G: the programs of the terms (no friction)
     w = ldl_forward(factor, b, record)
-    h = [record(sum((DZ[i][j] * w[j] for j in range(d.n)), sp.Integer(0)) - Jdqd[r]) for i, r in enumerate(rows)]
+    h = [record(sum((DZ[i][j] * w[j] for j in range(d.n)), 0) - Jdqd[r]) for i, r in enumerate(rows)]
     out = ldl_substitute(inverse, h, record)
-    return _program(d, merger, "task_bias", sp.Matrix(out), rows)
+    return _program(d, merger, "task_bias", out, rows)

@@ -29,6 +29,7 @@ import re
 import sympy as sp
 
 from ..model.robot import Robot
+from ..programs.matrix import Matrix
 from ..programs.program import Merger, Program
 
 __all__ = ["carry", "trig_table"]
@@ -83,12 +84,11 @@ def carry(program: Program, robot: Robot, joint_axes: str, trig: dict[sp.Symbol,
     merger = Merger(reserved)
     for symbol, expr in trig.items():
         merger.record(expr, name=symbol.name)
-    out = sp.Matrix(merger.add(program, values))
+    out = merger.add(program, values)
     axes = set(joint_axes.split())
     if "rows" in axes:
-        out = G.T * out
+        out = Matrix.of(G).T * out
     if "cols" in axes:
-        out = out * G
+        out = out * Matrix.of(G)
     out = out.applyfunc(merger.record)
-    return Program(program.name, tuple(inputs), tuple(merger.record.assignments), sp.ImmutableMatrix(out),
-                   program.doc, program.metadata).pruned()
+    return merger.program(program.name, inputs, out, program.doc, program.metadata)

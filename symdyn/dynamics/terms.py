@@ -145,8 +145,7 @@ class Derivation:
         inputs = self.inputs(term)
         rows = Matrix.of(outputs).tolist() if hasattr(outputs, "shape") else list(outputs)
         graph = record.program(term, [(g, [s.name for s in symbols]) for g, symbols in inputs], rows)
-        _, assignments, out = graph.to_sympy({s.name: s for _, symbols in inputs for s in symbols})
-        return Program(term, tuple(inputs), assignments, out, doc or self.doc(term)).folded()
+        return Program.from_ir(graph, tuple(inputs), doc or self.doc(term)).folded()
 
 
 @dataclass
@@ -422,7 +421,7 @@ def _derive(robot: Robot, terms, method: str, parameters: str, progress) -> Dyna
         context = Derivation(robot, method, context.trig, progress=progress, bodies=bodies, drives=drives,
                              parameters=symbols, base=base)
         # the regressor does not depend on the inertial parameters: the one already built, on beta's p
-        context.programs["regressor"] = Program(Y.name, tuple(context.inputs("regressor")), Y.assignments, Y.outputs, Y.doc)
+        context.programs["regressor"] = Y.with_inputs(context.inputs("regressor"))
     undefined = {}
     for term in _build_order(terms):
         if term in context.programs:

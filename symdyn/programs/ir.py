@@ -28,7 +28,8 @@ automatic evaluation does: ``(a + b) + c`` is one ``lin``, ``(x*y)*z`` one ``mon
 (``2*(a + b)`` is ``2*a + 2*b``, floats too, like SymPy 1.14), and a product that reduces to a
 number times one sum distributes as well (SymPy's two-argument rule). Like terms and like factors
 combine exactly; a zero coefficient or exponent drops its term or factor, so ``(a + b) - (b + a)``
-is the exact zero node. ``sqrt(a)**2`` folds to ``a``. Exact zeros and ones fold at construction
+is the exact zero node; a coefficient of +-1.0 is the exact +-1 (``1.0*x`` is ``x`` in IEEE
+arithmetic, where SymPy keeps the multiplication). ``sqrt(a)**2`` folds to ``a``. Exact zeros and ones fold at construction
 (``x*0``, ``x*1``, ``x + 0``, ``x**0``), constants fold (exact `Fraction` arithmetic; floats
 evaluate; a float zero becomes the exact zero, like SymPy's ``0.0*x -> 0``), and sin, cos, tan,
 sign, abs, ... take a negative (or, for sign and abs, positive) coefficient out of a one-term
@@ -72,7 +73,7 @@ __all__ = [
     "Node", "Graph", "Program", "KINDS", "FUNCTIONS",
     "sin", "cos", "tan", "exp", "log", "sqrt", "sign", "abs", "absolute", "asin", "acos", "atan", "sinh",
     "cosh", "tanh",
-    "from_sympy", "to_sympy", "replay", "operations", "partial", "c_code", "python_code",
+    "from_sympy", "to_sympy", "replay", "transfer", "leaves", "operations", "partial", "c_code", "python_code",
 ]
 
 INPUT, CONST, LIN, MONO, FN, VAR = range(6)
@@ -142,6 +143,17 @@ def _nsign(v) -> int:
 
 
 # ------------------------------------------------------------------------------------------ nodes
+
+try:  # SymPy's strict sympify asks float() of an operand: a node answers that it is not SymPy's
+    from sympy.core.sympify import SympifyError as _SympifyError
+except ImportError:  # pragma: no cover - SymPy is a dependency; the IR itself does not need it
+    _SympifyError = TypeError
+
+
+class _NoValue(TypeError, _SympifyError):
+    """float() of a node that is not a constant (a TypeError; to SymPy, not sympifiable, so that
+    SymPy's operators return NotImplemented and the node's reflected operator runs)."""
+
 
 class Node:
     """A value of a `Graph` (a small handle: its graph, index, kind and payload).
@@ -220,48 +232,78 @@ class Node:
     def __float__(self):
         if self.kind == CONST:
             return float(self.a)
-        raise TypeError(f"the {KINDS[self.kind]} node {self} has no numeric value")
+        raise _NoValue(f"the {KINDS[self.kind]} node {self} has no numeric value")
 
-    # -- arithmetic
+    # -- arithmetic (a SymPy operand is lowered into the graph: inputs by its symbols' names)
+    def _foreign(self, other):
+        """`other` (a SymPy scalar expression) as a node or number of this graph, else None."""
+        if getattr(other, "is_Matrix", True) is False and hasattr(other, "free_symbols"):
+            return self.g.lower(other)
+        return None
+
     def __add__(self, other):
         if other.__class__ is Node:
             return self.g._add(self, other, 1)
         v = _number(other)
-        return NotImplemented if v is NotImplemented else self.g._shift(self, v)
+        if v is NotImplemented:
+            o = self._foreign(other)
+            return NotImplemented if o is None else self + o
+        return self.g._shift(self, v)
 
     def __radd__(self, other):
         v = _number(other)
-        return NotImplemented if v is NotImplemented else self.g._shift(self, v)
+        if v is NotImplemented:
+            o = self._foreign(other)
+            return NotImplemented if o is None else o + self
+        return self.g._shift(self, v)
 
     def __sub__(self, other):
         if other.__class__ is Node:
             return self.g._add(self, other, -1)
         v = _number(other)
-        return NotImplemented if v is NotImplemented else self.g._shift(self, -v)
+        if v is NotImplemented:
+            o = self._foreign(other)
+            return NotImplemented if o is None else self - o
+        return self.g._shift(self, -v)
 
     def __rsub__(self, other):
         v = _number(other)
-        return NotImplemented if v is NotImplemented else self.g._shift(self.g.scale(self, -1), v)
+        if v is NotImplemented:
+            o = self._foreign(other)
+            return NotImplemented if o is None else o - self
+        return self.g._shift(self.g.scale(self, -1), v)
 
     def __mul__(self, other):
         if other.__class__ is Node:
             return self.g._mul(self, other)
         v = _number(other)
-        return NotImplemented if v is NotImplemented else self.g.scale(self, v)
+        if v is NotImplemented:
+            o = self._foreign(other)
+            return NotImplemented if o is None else self * o
+        return self.g.scale(self, v)
 
     def __rmul__(self, other):
         v = _number(other)
-        return NotImplemented if v is NotImplemented else self.g.scale(self, v)
+        if v is NotImplemented:
+            o = self._foreign(other)
+            return NotImplemented if o is None else o * self
+        return self.g.scale(self, v)
 
     def __truediv__(self, other):
         if other.__class__ is Node:
             return self.g._div(self, other)
         v = _number(other)
-        return NotImplemented if v is NotImplemented else self.g.scale(self, _ninv(v))
+        if v is NotImplemented:
+            o = self._foreign(other)
+            return NotImplemented if o is None else self / o
+        return self.g.scale(self, _ninv(v))
 
     def __rtruediv__(self, other):
         v = _number(other)
-        return NotImplemented if v is NotImplemented else self.g._prod(((self, -1),), v)
+        if v is NotImplemented:
+            o = self._foreign(other)
+            return NotImplemented if o is None else o / self
+        return self.g._prod(((self, -1),), v)
 
     def __neg__(self):
         return self.g.scale(self, -1)
@@ -320,6 +362,9 @@ class Graph:
             return self._check(x)
         v = _number(x)
         if v is NotImplemented:
+            if getattr(x, "is_Matrix", True) is False and hasattr(x, "free_symbols"):  # SymPy: lowered
+                v = self.lower(x)
+                return v if v.__class__ is Node else self.const(v)
             raise TypeError(f"cannot make a node of {x!r}")
         return self.const(v)
 
@@ -367,6 +412,10 @@ class Graph:
                 if k == 1 and k.__class__ is not float:
                     return self.nodes[i]
         items = sorted(d.items())
+        if any(k.__class__ is float and (k == 1 or k == -1) for _, k in items):  # 1.0*x is x, exactly
+            items = [(i, (1 if k > 0 else -1) if k.__class__ is float and (k == 1 or k == -1) else k) for i, k in items]
+            if n == 1 and c == 0 and items[0][1] == 1:
+                return self.nodes[items[0][0]]
         key = (LIN, c if c.__class__ is not float else (c,),
                tuple([(i, k) if k.__class__ is not float else (i, (k,)) for i, k in items]))
         hit = self._table.get(key)
@@ -436,8 +485,10 @@ class Graph:
         """k * x for a number k (distributed over an unnamed sum)."""
         if k == 0:
             return self.zero
-        if k == 1 and k.__class__ is not float:
+        if k == 1:  # 1.0*x is x, exactly
             return x
+        if k == -1 and k.__class__ is float:
+            k = -1
         kind = x.kind
         if kind == CONST:
             return self.const(x.a * k)
@@ -959,6 +1010,47 @@ class Program:
             self._ops = total
         return dict(self._ops)
 
+    def folded(self) -> "Program":
+        """Scaled copies x = k y (k a number, y an input or variable) substituted into their readers
+        where that does not add operations (symdyn's `Program.folded`): c x becomes (c k) y, a
+        multiplication saved wherever x is only ever scaled by numbers. The result is a new graph."""
+        g = self.graph
+        nodes = g.nodes
+        exprs = [v.b for v in self.assignments] + self.output_list()
+        readers: dict[int, list[int]] = {}
+        for k, e in enumerate(exprs):
+            for leaf in leaves(e):
+                if leaf.kind == VAR:
+                    readers.setdefault(leaf.index, []).append(k)
+        table: dict[int, Node] = {}
+        memo: dict[int, Node] = {}  # of `_substitute` under the current table
+        counts: dict = {}
+        for k, v in enumerate(self.assignments):
+            d = g._substitute(exprs[k], table, memo) if table else exprs[k]
+            exprs[k] = d
+            if not (d.kind == LIN and d.b == 0 and len(d.a) == 1):
+                continue
+            ((i, _),) = d.a.items()
+            if nodes[i].kind not in (INPUT, VAR):
+                continue
+            before, after = 1, 0
+            one = {v.index: d}
+            for r in readers.get(v.index, ()):
+                e = g._substitute(exprs[r], table, memo) if table else exprs[r]
+                m, a, _ = _count(e, counts)
+                before += m + a
+                m, a, _ = _count(g._substitute(e, one, {}), counts)
+                after += m + a
+            if after < before:
+                table[v.index] = d
+                memo = {}
+        if not table:
+            return self
+        h = Graph(g.prefix, g._reserved)
+        rows = transfer(self, h, inline=table)
+        return h.program(self.name, [(grp, [s.a for s in group]) for grp, group in self.inputs], [list(r) for r in rows],
+                         self.doc)
+
     def inlined(self, keep: Callable[[Node], bool] = lambda v: False) -> tuple:
         """The output rows with every variable replaced by its (inlined) definition, except the
         variables `keep` selects."""
@@ -1056,6 +1148,84 @@ def _count(x: Node, memo: dict) -> tuple[int, int, int]:
             m, a, f = cm, ca, cf + 1
         memo[n.index] = (m, a, f)
     return memo[x.index]
+
+
+def leaves(x: Node) -> list[Node]:
+    """The inputs and variables x's tree reads (not looking into variables), by index."""
+    nodes = x.g.nodes
+    seen: set[int] = set()
+    out: list[Node] = []
+    stack = [x]
+    while stack:
+        n = stack.pop()
+        if n.index in seen:
+            continue
+        seen.add(n.index)
+        k = n.kind
+        if k == INPUT or k == VAR:
+            out.append(n)
+        elif k == LIN or k == MONO:
+            stack.extend(nodes[i] for i in n.a)
+        elif k == FN:
+            stack.append(n.b)
+    out.sort(key=lambda n: n.index)
+    return out
+
+
+def transfer(program: "Program", graph: Graph, values: Mapping[str, object] | None = None, inline=()) -> tuple:
+    """`program`'s assignments re-recorded into `graph` under their names (symdyn's `Merger.add`;
+    a name taken there gets the next free one), each definition rebuilt through the construction
+    rules, so that what `graph` already holds is shared and what becomes trivial disappears. An
+    input is `values[name]` (a node of `graph` or a number) or `graph`'s input of its name; the
+    variables whose indices are in `inline` are replaced by their definitions instead of recorded.
+    Returns the output rows (nodes of `graph`)."""
+    source = program.graph.nodes
+    values = values or {}
+    memo: dict[int, Node] = {}
+    record = graph.record
+    linear = graph._linear
+    prod = graph._prod
+
+    def build(x: Node) -> Node:
+        hit = memo.get(x.index)
+        if hit is not None:
+            return hit
+        stack = [x]
+        while stack:
+            n = stack[-1]
+            if n.index in memo:
+                stack.pop()
+                continue
+            k = n.kind
+            if k == INPUT:
+                v = values.get(n.a)
+                memo[n.index] = graph.input(n.a) if v is None else graph.node(v)
+                stack.pop()
+                continue
+            if k == CONST:
+                memo[n.index] = graph.const(n.a)
+                stack.pop()
+                continue
+            if k == VAR:
+                raise ValueError(f"{program.name} reads the variable {n.a} before its assignment")
+            children = [source[i] for i in n.a] if k in (LIN, MONO) else [n.b]
+            missing = [c for c in children if c.index not in memo]
+            if missing:
+                stack.extend(missing)
+                continue
+            stack.pop()
+            if k == LIN:
+                memo[n.index] = linear([(memo[i], c) for i, c in n.a.items()], n.b)
+            elif k == MONO:
+                memo[n.index] = prod([(memo[i], e) for i, e in n.a.items()], 1)
+            else:
+                memo[n.index] = graph.fn(n.a, memo[n.b.index])
+        return memo[x.index]
+
+    for v in program.assignments:
+        d = build(v.b)
+        memo[v.index] = d if v.index in inline else record(d, v.a)
+    return tuple(tuple(build(x) for x in row) for row in program.outputs)
 
 
 def operations(x: Node) -> dict[str, int]:

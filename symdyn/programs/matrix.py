@@ -25,12 +25,15 @@ __all__ = ["Matrix", "total"]
 
 def total(terms: list):
     """The sum of `terms` in one step, as the scalars' type builds it: `sympy.Add(*terms)` for SymPy
-    (what `sympy.Matrix` products build), `Graph.sum` for IR nodes, else left to right."""
+    (what `sympy.Matrix` products build), `Graph.sum` for IR nodes (SymPy values among them
+    lowered), else left to right."""
+    for t in terms:
+        if isinstance(t, Node):  # SymPy values among nodes are lowered into the nodes' graph
+            g = t.g
+            return g.sum([g.node(x) for x in terms])
     for t in terms:
         if isinstance(t, sp.Basic):
             return sp.Add(*terms)
-        if isinstance(t, Node):
-            return t.g.sum(terms)
     return sum(terms)
 
 

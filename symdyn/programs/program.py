@@ -15,12 +15,12 @@ matrix. Exporters print programs; `closed_form` substitutes them back entry by e
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Callable, Iterable, Mapping, Sequence
 
 import sympy as sp
 
+from . import ir
 from .matrix import Matrix
 
 __all__ = ["Recorder", "Program", "Merger", "parameter_vector", "Hook", "no_record", "named_vector", "count_operations", "is_trivial"]
@@ -122,26 +122,82 @@ class Recorder:
         return Program(name, tuple((k, tuple(v)) for k, v in inputs), tuple(self.assignments), sp.ImmutableMatrix(outputs)).pruned()
 
 
-@dataclass(frozen=True)
 class Program:
-    """A straight-line program computing `outputs` from `inputs` through `assignments`."""
+    """A straight-line program computing `outputs` from `inputs` through `assignments`.
 
-    name: str
-    inputs: tuple[tuple[str, tuple[sp.Symbol, ...]], ...]
-    assignments: tuple[tuple[sp.Symbol, sp.Expr], ...]
-    outputs: sp.ImmutableMatrix
-    doc: str = ""
-    metadata: dict = field(default_factory=dict, compare=False, hash=False)
+    Held in one of two forms and converted to the other on demand (once, cached): an IR program
+    (`ir`, `symdyn.programs.ir.Program`: what the recursions, the merging, the differentiation,
+    the printers, CasADi and the evaluators read) or SymPy (`assignments`, (Symbol, expr) pairs,
+    and `outputs`, a matrix: what users, the closed forms and LaTeX read). `Program(name, inputs,
+    assignments, outputs)` makes a SymPy one, `Program.from_ir` an IR one; `inputs` are (group,
+    Symbols) pairs either way."""
+
+    def __init__(self, name: str, inputs, assignments=None, outputs=None, doc: str = "",
+                 metadata: dict | None = None):
+        self.name = name
+        self.inputs: tuple[tuple[str, tuple[sp.Symbol, ...]], ...] = tuple((k, tuple(v)) for k, v in inputs)
+        self.doc = doc
+        self.metadata = {} if metadata is None else metadata
+        self._sympy = None if outputs is None else (tuple(assignments or ()), sp.ImmutableMatrix(outputs))
+        self._ir = None
+        self._ops = None
+
+    @classmethod
+    def from_ir(cls, program: "ir.Program", inputs, doc: str | None = None, metadata: dict | None = None) -> "Program":
+        """The program of an IR program whose input groups are named as the Symbols of `inputs`."""
+        p = cls(program.name, inputs, doc=program.doc if doc is None else doc, metadata=metadata)
+        p._ir = program
+        return p
+
+    def replaced(self, name: str | None = None, doc: str | None = None, metadata: dict | None = None) -> "Program":
+        """The same program (both forms shared) under another name, doc or metadata."""
+        p = Program(self.name if name is None else name, self.inputs, doc=self.doc if doc is None else doc,
+                    metadata=self.metadata if metadata is None else metadata)
+        p._sympy, p._ir, p._ops = self._sympy, self._ir, self._ops
+        return p
+
+    # -- the two forms
+    @property
+    def ir(self) -> "ir.Program":
+        """The IR form (a SymPy program lowered on first use)."""
+        if self._ir is None:
+            self._ir = ir.replay(self)
+        return self._ir
+
+    @property
+    def has_ir(self) -> bool:
+        return self._ir is not None
+
+    def _symbols(self) -> dict:
+        return {s.name: s for _, group in self.inputs for s in group}
+
+    def _raised(self) -> tuple:
+        if self._sympy is None:
+            _, assignments, outputs = self._ir.to_sympy(self._symbols())
+            self._sympy = (assignments, outputs)
+        return self._sympy
+
+    @property
+    def assignments(self) -> tuple[tuple[sp.Symbol, sp.Expr], ...]:
+        """(Symbol, expression) per intermediate, in order (SymPy, raised on first use)."""
+        return self._raised()[0]
+
+    @property
+    def outputs(self) -> sp.ImmutableMatrix:
+        """The output matrix (SymPy, raised on first use)."""
+        return self._raised()[1]
 
     @property
     def shape(self) -> tuple[int, int]:
-        return self.outputs.shape
+        return self._sympy[1].shape if self._sympy is not None else self._ir.shape
 
     def input_symbols(self) -> tuple[sp.Symbol, ...]:
         return tuple(s for _, group in self.inputs for s in group)
 
     def pruned(self) -> "Program":
         """Drop assignments that no output depends on (dead code elimination)."""
+        if self._ir is not None:
+            return Program.from_ir(self._ir.pruned(), self.inputs, self.doc, self.metadata)
         needed = set().union(*(e.free_symbols for e in self.outputs)) if len(self.outputs) else set()
         kept = []
         for symbol, expr in reversed(self.assignments):
@@ -153,38 +209,43 @@ class Program:
     def folded(self) -> "Program":
         """Scaled copies x = k y (k a number) substituted into their readers when that does not add
         operations: c x becomes (c k) y, a multiplication saved wherever x is only ever scaled by
-        numbers (the doubled diagonal of the bilinear [w][w], a length times a scaled quantity)."""
-        readers: dict[sp.Symbol, list[int]] = {}
-        exprs = [e for _, e in self.assignments] + list(self.outputs)
-        for k, e in enumerate(exprs):
-            for a in e.free_symbols:
-                readers.setdefault(a, []).append(k)
-        table: dict[sp.Symbol, sp.Expr] = {}
-        for k, (symbol, expr) in enumerate(self.assignments):
-            expr = expr.xreplace(table) if table else expr
-            exprs[k] = expr
-            coeff, rest = expr.as_coeff_Mul()
-            if not (expr.is_Mul and coeff.is_Number and rest.is_Symbol):
-                continue
-            before, after = 1, 0
-            for r in readers.get(symbol, []):
-                e = exprs[r].xreplace(table) if table else exprs[r]
-                ops_old, ops_new = count_operations(e), count_operations(e.xreplace({symbol: expr}))
-                before += ops_old["mul"] + ops_old["add"]
-                after += ops_new["mul"] + ops_new["add"]
-            if after < before:
-                table[symbol] = expr
-        if not table:
-            return self
-        assignments = tuple((s, e.xreplace(table)) for s, e in self.assignments if s not in table)
-        return Program(self.name, self.inputs, assignments, self.outputs.xreplace(table), self.doc, self.metadata).pruned()
+        numbers (the doubled diagonal of the bilinear [w][w], a length times a scaled quantity).
+        On the IR (`ir.Program.folded`)."""
+        return Program.from_ir(self.ir.folded(), self.inputs, self.doc, self.metadata)
 
     def with_outputs(self, outputs, name: str | None = None) -> "Program":
-        """The same assignments feeding new outputs (pruned)."""
-        return Program(name or self.name, self.inputs, self.assignments, sp.ImmutableMatrix(outputs), self.doc, self.metadata).pruned()
+        """The same assignments feeding new outputs (pruned): a SymPy matrix in the program's
+        symbols, or for an IR program a matrix of its graph's nodes."""
+        if self._ir is not None and not any(isinstance(x, sp.Basic) for x in Matrix.of(outputs)):
+            return Program.from_ir(self._ir.with_outputs(Matrix.of(outputs).tolist(), name), self.inputs, self.doc,
+                                   self.metadata)
+        return Program(name or self.name, self.inputs, self.assignments, sp.ImmutableMatrix(outputs), self.doc,
+                       self.metadata).pruned()
 
-    def inlined(self, keep: Callable[[sp.Symbol, sp.Expr], bool] = lambda s, e: False) -> sp.ImmutableMatrix:
+    def with_inputs(self, inputs) -> "Program":
+        """The same program on other input groups ((group, Symbols) pairs; the symbols it reads
+        must be among them, by name)."""
+        inputs = tuple((k, tuple(v)) for k, v in inputs)
+        if self._ir is None:
+            return Program(self.name, inputs, self.assignments, self.outputs, self.doc, self.metadata)
+        program = self._ir
+        graph = program.graph
+        groups = tuple((g, tuple(graph.input(s.name) for s in group)) for g, group in inputs)
+        moved = ir.Program(program.name, graph, groups, program.assignments, program.outputs, program.doc)
+        return Program.from_ir(moved, inputs, self.doc, self.metadata)
+
+    def output_nodes(self) -> Matrix:
+        """The outputs as a matrix of the IR graph's nodes."""
+        return Matrix(self.ir.outputs)
+
+    def inlined(self, keep: Callable[[sp.Symbol, sp.Expr], bool] | None = None) -> sp.ImmutableMatrix:
         """The outputs with every intermediate substituted back, except those `keep` selects."""
+        if keep is None and self._ir is not None:
+            symbols, cache = self._symbols(), {}
+            rows, cols = self.shape
+            return sp.ImmutableMatrix(rows, cols, [ir.to_sympy(x, symbols, inline=True, cache=cache)
+                                                   for x in self._ir.output_list()])
+        keep = keep or (lambda s, e: False)
         table: dict[sp.Symbol, sp.Expr] = {}
         for symbol, expr in self.assignments:
             if keep(symbol, expr):
@@ -194,15 +255,16 @@ class Program:
 
     def operations(self) -> dict[str, int]:
         """Multiplications, additions and function calls of the whole program."""
-        return dict(self._operations)
-
-    @cached_property
-    def _operations(self) -> dict[str, int]:
-        total = {"mul": 0, "add": 0, "fn": 0}
-        for expr in [e for _, e in self.assignments] + list(self.outputs):
-            for k, v in count_operations(expr).items():
-                total[k] += v
-        return total
+        if self._ops is None:
+            if self._ir is not None:
+                self._ops = self._ir.operations()
+            else:
+                total = {"mul": 0, "add": 0, "fn": 0}
+                for expr in [e for _, e in self.assignments] + list(self.outputs):
+                    for k, v in count_operations(expr).items():
+                        total[k] += v
+                self._ops = total
+        return dict(self._ops)
 
     def __call__(self, *groups, **named):
         """The outputs at numbers: `dynamics.M(q)`, `dynamics.tau(q, qd, qdd, p)`.
@@ -250,11 +312,15 @@ class Program:
         "numpy", every input an array whose last axis holds the group and the outputs an array of
         shape batch + (rows, cols), batch broadcast over the inputs' leading axes. Symbols get
         positional identifiers, so any name evaluates. Exporters print their own code."""
+        if module not in ("math", "numpy"):
+            raise ValueError(f"module must be 'math' or 'numpy', not {module!r}")
+        try:
+            return self.ir.evaluator(module)
+        except NotImplementedError:  # a user's expression outside the IR's functions: SymPy prints it
+            pass
         from sympy.printing.numpy import NumPyPrinter
         from sympy.printing.pycode import PythonCodePrinter
 
-        if module not in ("math", "numpy"):
-            raise ValueError(f"module must be 'math' or 'numpy', not {module!r}")
         vectorized = module == "numpy"
         safe: dict[sp.Symbol, sp.Symbol] = {}
         for k, s in enumerate([s for _, group in self.inputs for s in group] + [s for s, _ in self.assignments]):
@@ -305,22 +371,26 @@ def parameter_vector(symbols: Sequence[sp.Symbol], values: Mapping) -> list:
 
 
 class Merger:
-    """Re-records the assignments of several programs into one `Recorder`, so that expressions equal
-    after renaming (the sines and cosines of every term, shared rotations) are computed once.
-    Substitutions (e.g. qdd -> 0) are applied on the way; what becomes trivial disappears."""
+    """Re-records the assignments of several programs into one IR graph (`record`), so that
+    expressions equal after renaming (the sines and cosines of every term, shared rotations) are
+    computed once (`ir.transfer`). Substitutions (e.g. qdd -> 0) are applied on the way; what
+    becomes trivial disappears. Outputs come back as matrices of the graph's nodes, which the
+    algorithms combine with ordinary arithmetic (SymPy values mixed in are lowered)."""
 
     def __init__(self, reserved: Iterable[sp.Symbol]):
-        self.record = Recorder("x", reserved)
+        self.record = ir.Graph("x", {getattr(s, "name", s) for s in reserved})
 
-    def add(self, program: Program, values: Mapping[sp.Symbol, sp.Expr] | None = None) -> sp.ImmutableMatrix:
-        """Append `program`'s assignments (renamed where their names are taken); its outputs."""
-        table: dict[sp.Symbol, sp.Expr] = dict(values or {})
-        for symbol, expr in program.assignments:
-            table[symbol] = self.record(expr.xreplace(table), name=symbol.name)
-        return program.outputs.xreplace(table)
+    def add(self, program: Program, values: Mapping | None = None) -> Matrix:
+        """Append `program`'s assignments (renamed where their names are taken); its outputs.
+        `values` maps input Symbols (or names) to nodes, numbers or SymPy expressions."""
+        values = {getattr(k, "name", k): self.record.node(v) for k, v in (values or {}).items()}
+        return Matrix(ir.transfer(program.ir, self.record, values))
 
-    def program(self, name: str, inputs, outputs, doc: str = "") -> Program:
-        return Program(name, tuple((k, tuple(v)) for k, v in inputs), tuple(self.record.assignments), sp.ImmutableMatrix(outputs), doc).pruned()
+    def program(self, name: str, inputs, outputs, doc: str = "", metadata: dict | None = None) -> Program:
+        inputs = tuple((k, tuple(v)) for k, v in inputs)
+        rows = Matrix.of(outputs).tolist()
+        program = self.record.program(name, [(g, [s.name for s in group]) for g, group in inputs], rows, doc)
+        return Program.from_ir(program, inputs, doc, metadata)
 
 
 def count_operations(expr: sp.Expr) -> dict[str, int]:
