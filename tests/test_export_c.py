@@ -309,20 +309,6 @@ def test_sanitizers(tmp_path):
     assert "0 failures" in run.stdout and "runtime error" not in run.stderr
 
 
-def test_constants_print_as_c99_doubles():
-    """Rationals and irrational constants become the nearest double (no 1/3, no M_SQRT2, no M_PI),
-    integer powers become products, sign becomes the helper."""
-    from symdyn.export.printing import code
-    from symdyn.programs.program import Program
-
-    x = sp.Symbol("x", real=True)
-    y = sp.Symbol("y", real=True)
-    program = Program("f", (("q", (x,)),), ((y, sp.sqrt(2) * x + sp.pi / 2),), sp.ImmutableMatrix([[sp.Rational(1, 3) * y**3], [sp.sign(x) * x**-2]]))
-    printed = code(program, c.CPrinter, c.LOCAL_NAMES)
-    assert printed.statements == (("y", "1.5707963267948966 + 1.4142135623730951*x", ()),)  # SymPy's argument order
-    assert [value for *_, value in printed.outputs] == ["0.3333333333333333*(y*y*y)", "symdyn_sign(x)/(x*x)"]
-
-
 URDF_ARMS = [
     # (file, tip, joints off the chain that Pinocchio locks at zero), as in tests/test_urdf.py; the
     # Panda (hand merged, fingers locked) takes about 5 s

@@ -29,6 +29,7 @@ from symdyn.export.casadi_export import (
 )
 from symdyn.export.manifest import model_hash
 from symdyn.model.robot import Link, Robot
+from symdyn.programs import ir
 from symdyn.programs.program import Program
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -259,16 +260,28 @@ def test_smooth_coulomb_friction(arm):
 # -- the lowering -----------------------------------------------------------------------------------
 
 
+def _lowered(expr, *symbols):
+    """`expr` (SymPy) as a node of a new IR graph whose inputs are `symbols`, and those inputs."""
+    g = ir.Graph()
+    nodes = {s: g.input(s.name) for s in symbols}
+    return g.node(ir.from_sympy(expr, g, nodes)), nodes
+
+
 def test_printer_folds_signs_and_shared_coefficients():
     a, b, c = sp.symbols("a b c", real=True)
     printer = CasadiCodePrinter()
-    assert printer.doprint(a - b) == "a - b"
-    assert printer.doprint(-a - b) == "-(a + b)"
-    assert printer.doprint(sp.Float(0.5) * a + sp.Float(0.5) * b - c) == "(a + b)*0.5 - c"
-    assert printer.doprint(-sp.Float(0.25) * a * b + sp.Float(0.25) * c) == "(c - a*b)*0.25"
-    assert printer.doprint(2 * a / (b * c**2)) == "a/(b*c**2)*2.0"
-    assert printer.doprint(-a**2) == "-a**2"
-    assert printer.doprint(sp.cos(a) * sp.sign(b)) == "ca.cos(a)*_sign(b)"
+    cases = {
+        a - b: "a - b",
+        -a - b: "-(a + b)",
+        sp.Float(0.5) * a + sp.Float(0.5) * b - c: "(a + b)*0.5 - c",
+        -sp.Float(0.25) * a * b + sp.Float(0.25) * c: "(c - a*b)*0.25",
+        2 * a / (b * c**2): "a/(b*c**2)*2.0",
+        -a**2: "-a**2",
+        sp.cos(a) * sp.sign(b): "ca.cos(a)*_sign(b)",
+        sp.sqrt(2) * a: "a*1.4142135623730951",  # an irrational constant is a factor of the monomial
+    }
+    for expr, text in cases.items():
+        assert printer.doprint(_lowered(expr, a, b, c)[0]) == text, expr
 
 
 def test_builder_and_printer_make_the_same_graph():
@@ -281,14 +294,15 @@ def test_builder_and_printer_make_the_same_graph():
         1 / a - 2 / b**2 + sp.sqrt(a**2 + 1) * sp.Abs(b),
         (a + b) ** 3 - sp.exp(-a) + sp.tan(b) / (a * b),
         sp.Float(-1.5) + a * sp.sign(b) + b**-1,
+        sp.atan(a) * sp.asin(b / 4) - sp.cosh(a) / sp.sqrt(b**2),
     ]
     x = ca.SX.sym("x", 2)
-    builder = SXBuilder({a: x[0], b: x[1]})
-    printer = CasadiCodePrinter()
     point = {a: 0.7, b: -1.3}
     for expr in expressions:
-        direct = ca.Function("f", [x], [ca.cse(ca.SX(builder.value(expr)))])
-        printed = eval(printer.doprint(expr), {"ca": ca, "_sign": ca.sign, "a": x[0], "b": x[1]})  # noqa: S307
+        node, nodes = _lowered(expr, a, b)
+        builder = SXBuilder({nodes[a].index: x[0], nodes[b].index: x[1]})
+        direct = ca.Function("f", [x], [ca.cse(ca.SX(builder.value(node)))])
+        printed = eval(CasadiCodePrinter().doprint(node), {"ca": ca, "_sign": ca.sign, "a": x[0], "b": x[1]})  # noqa: S307
         replayed = ca.Function("f", [x], [ca.cse(ca.SX(printed))])
         assert casadi_export.serialize(direct) == casadi_export.serialize(replayed), expr
         assert float(direct([0.7, -1.3])) == pytest.approx(float(expr.subs(point)), rel=1e-14)
@@ -296,11 +310,13 @@ def test_builder_and_printer_make_the_same_graph():
 
 def test_unknown_functions_and_symbols_are_refused():
     a, b = sp.symbols("a b", real=True)
-    builder = SXBuilder({a: ca.SX.sym("a")})
+    node, nodes = _lowered(a + b, a, b)
+    builder = SXBuilder({nodes[a].index: ca.SX.sym("a")})
     with pytest.raises(ValueError, match="neither an input"):
-        builder.value(a + b)
-    with pytest.raises(TypeError, match="unsupported function"):
-        builder.value(sp.besselj(0, a))
+        builder.value(node)
+    program = Program("f", (("q", (a,)),), (), sp.ImmutableMatrix([sp.besselj(0, a)]))
+    with pytest.raises(NotImplementedError, match="cannot lower"):
+        casadi_export.function(program, "y")
 
 
 def test_program_with_numeric_entries_and_a_single_input():

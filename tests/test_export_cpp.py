@@ -277,8 +277,8 @@ def test_printer_calls_unqualified_functions_and_the_sign_helper():
 
     x, y = sp.symbols("x y", real=True)
     program = Program("f", (("q", (x,)),), ((y, sp.sin(x) + sp.Abs(x)),), sp.ImmutableMatrix([[sp.sign(x) * y**-2], [sp.sqrt(y)]]))
-    printed = code(program, cpp.CppPrinter, cpp.LOCAL_NAMES)
-    assert printed.statements == (("y", "abs(x) + sin(x)", ()),)  # SymPy's argument order
+    printed = code(program, cpp.LANGUAGE, cpp.LOCAL_NAMES)
+    assert printed.statements == (("y", "abs(x) + sin(x)", ()),)
     assert [value for *_, value in printed.outputs] == ["detail::sign(x)/(y*y)", "sqrt(y)"]
 
 

@@ -167,8 +167,8 @@ def test_printer_is_elementwise():
 
     x, y = sp.symbols("x y", real=True)
     program = Program("f", (("q", (x, y)),), (), sp.ImmutableMatrix([[x**3 * y], [1 / (x * x)], [sp.sign(x) / y]]))
-    printed_code = code(program, matlab.MatlabPrinter, matlab.LOCAL_NAMES)
-    assert [value for *_, value in printed_code.outputs] == ["y.*(x.*x.*x)", "1.0./(x.*x)", "sign(x)./y"]
+    printed_code = code(program, matlab.LANGUAGE, matlab.LOCAL_NAMES)
+    assert [value for *_, value in printed_code.outputs] == ["x.*x.*x.*y", "1.0./(x.*x)", "sign(x)./y"]
     assert not re.search(r"[^.][*/^]", " ".join(value for *_, value in printed_code.outputs).replace("1.0./", ""))
 
 

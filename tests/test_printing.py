@@ -1,19 +1,21 @@
-"""The code targets' own printing of the straight-line subset (`CodePrinting.doprint`) against
-SymPy's printers, which it must match byte for byte."""
+"""The code targets' printing of programs from the IR (`ir.Printer` in each target's `ir.Language`):
+the text of every target means what the SymPy expression means, and each target writes its own
+operators and functions."""
 
 from __future__ import annotations
 
+import math
+import random
+
+import numpy
 import pytest
 import sympy as sp
 
-import symdyn
-from symdyn.export.c import CPrinter
-from symdyn.export.cpp import CppPrinter
-from symdyn.export.matlab import MatlabPrinter
-from symdyn.export.numpy_code import NumPyCodePrinter
-from symdyn.export.printing import CodePrinting, _Unsupported, _analysis
+from symdyn.export import c, cpp, matlab, numpy_code
+from symdyn.export.printing import code
+from symdyn.programs import ir
+from symdyn.programs.program import Program
 
-PRINTERS = (CPrinter, CppPrinter, MatlabPrinter, NumPyCodePrinter)
 x, y, z, w = sp.symbols("x y z w", real=True)
 F = sp.Float
 CORPUS = [
@@ -24,34 +26,92 @@ CORPUS = [
     sp.Mul(2, x + y, evaluate=False), sp.Mul(-2, x + y, evaluate=False), sp.Integer(0), sp.Integer(-7),
     sp.Integer(2**40) * x, sp.exp(x) * sp.log(y), sp.tanh(x - y), F(1e-300) * x, sp.sign(x) * F(-0.25),
     x * y * z * w - x * y + F(1.5) * z**2 / w**3 - sp.sin(x) * sp.cos(y) / (z + w),
-    # outside the subset: SymPy's printer prints these
-    x**9, x ** F(0.5), sp.sqrt(x), sp.Rational(1, 3) * x, sp.pi * x,
+    x**9, x**-9, sp.sqrt(y), 1 / sp.sqrt(y), sp.Rational(1, 3) * x, sp.pi * x, sp.sqrt(2) * x, sp.atan(x) + sp.asin(x / 4),
 ]
+VALUES = {x: 0.7, y: 1.9, z: -0.45, w: 1.3}
 
 
-def _sympy(printer, expr) -> str:
-    return super(CodePrinting, printer).doprint(expr)
+def _printed(language, expr) -> str:
+    g = ir.Graph()
+    nodes = {s: g.input(s.name) for s in VALUES}
+    node = g.node(ir.from_sympy(expr, g, nodes))
+    return ir.Printer(g, {n.index: n.a for n in nodes.values()}, language).expr(node)
 
 
-@pytest.mark.parametrize("printer_class", PRINTERS, ids=lambda c: c.__name__)
-def test_own_printing_is_sympys(printer_class):
-    printer = printer_class(None, names={s: s.name for s in (x, y, z, w)})
+@pytest.mark.parametrize("module", ["numpy", "math"])
+def test_python_text_evaluates_as_sympy(module):
+    """NumPy's and math's text of every corpus expression evaluates to SymPy's value (1e-14)."""
+    namespace = {"numpy": numpy, "math": math, "_sign": lambda v: float((v > 0) - (v < 0)),
+                 **{s.name: v for s, v in VALUES.items()}}
     for expr in CORPUS:
-        assert printer.doprint(expr) == _sympy(printer, expr), expr
+        text = _printed(ir.LANGUAGES[module], expr)
+        got = eval(text, namespace)  # noqa: S307 - our own printed code
+        assert got == pytest.approx(float(expr.xreplace(VALUES).evalf(30)), rel=1e-14, abs=1e-300), (expr, text)
 
 
-def test_programs_print_without_sympys_printers():
-    """Every assignment and output of a derivation is in the subset (none falls back to SymPy's
-    printers, which took most of the generation time) and prints as SymPy prints it."""
-    dynamics = symdyn.derive(symdyn.robots.load("planar2r"))
-    for printer_class in PRINTERS:
-        for program in dynamics.programs.values():
-            names = {s: s.name for s in program.input_symbols()} | {s: s.name for s, _ in program.assignments}
-            printer = printer_class(None, names=names)
-            analysis = _analysis(program)
-            for expr in analysis.decimals + analysis.outputs:
-                try:
-                    text = printer._text(expr)
-                except _Unsupported:  # pragma: no cover - the failure below names it
-                    pytest.fail(f"{printer_class.__name__} falls back to SymPy for {expr}")
-                assert text == _sympy(printer, expr), expr
+def test_matlab_text_evaluates_as_sympy_elementwise():
+    """MATLAB's text, with `.*`, `./` and `.^` read as NumPy's element-wise operators, on arrays of
+    samples: every product and quotient is element-wise (a matrix product would fail or differ)."""
+    samples = {s: numpy.array([v, v + 0.25, v - 0.125]) for s, v in VALUES.items()}
+    namespace = {f: getattr(numpy, f) for f in ("sin", "cos", "tan", "exp", "log", "sqrt", "sign", "abs", "sinh", "cosh", "tanh")}
+    namespace.update(asin=numpy.arcsin, acos=numpy.arccos, atan=numpy.arctan, **{s.name: v for s, v in samples.items()})
+    for expr in CORPUS:
+        text = _printed(matlab.LANGUAGE, expr)
+        python = text.replace(".^", "**").replace(".*", "*").replace("./", "/")
+        got = numpy.broadcast_to(eval(python, namespace), (3,))  # noqa: S307 - our own printed code
+        want = [float(expr.xreplace({s: v[k] for s, v in samples.items()}).evalf(30)) for k in range(3)]
+        assert got == pytest.approx(want, rel=1e-14, abs=1e-300), (expr, text)
+
+
+def test_each_target_writes_its_own_operators_and_functions():
+    cases = {
+        c.LANGUAGE: {sp.Abs(x * y): "fabs(x*y)", sp.sign(x - y): "symdyn_sign(x - y)", x**9: "pow(x, 9.0)",
+                     x / (y * z): "x/(y*z)", x**-2: "1.0/(x*x)"},
+        cpp.LANGUAGE: {sp.Abs(x * y): "abs(x*y)", sp.sign(x): "detail::sign(x)", x**9: "pow(x, 9)",
+                       sp.sin(x): "sin(x)"},
+        numpy_code.LANGUAGE: {sp.Abs(x): "numpy.abs(x)", sp.atan(x): "numpy.arctan(x)", x**9: "x**9",
+                              x**3: "x*x*x"},
+        matlab.LANGUAGE: {x * y: "x.*y", x / (y * z): "x./(y.*z)", x**9: "x.^9", x**2: "x.*x", 2 * x: "2.0*x",
+                          1 / x: "1.0./x"},
+    }
+    for language, expected in cases.items():
+        for expr, text in expected.items():
+            assert _printed(language, expr) == text, (language.name, expr)
+
+
+def test_constants_print_as_c99_doubles():
+    """Rationals and irrational constants become the nearest double (no 1/3, no M_SQRT2, no M_PI),
+    integer powers become products, sign becomes the helper."""
+    program = Program("f", (("q", (x,)),), ((y, sp.sqrt(2) * x + sp.pi / 2),),
+                      sp.ImmutableMatrix([[sp.Rational(1, 3) * y**3], [sp.sign(x) * x**-2]]))
+    printed = code(program, c.LANGUAGE, c.LOCAL_NAMES)
+    assert printed.statements == (("y", "1.4142135623730951*x + 1.5707963267948966", ()),)
+    assert [value for *_, value in printed.outputs] == ["0.3333333333333333*y*y*y", "symdyn_sign(x)/(x*x)"]
+
+
+def test_random_programs_print_the_same_values_in_every_python_target():
+    """A random straight-line program printed as a NumPy module function and evaluated matches its
+    SymPy form (the statements, loads and outputs of `code` in order)."""
+    rng = random.Random(7)
+    symbols = list(VALUES)
+    assignments, pool = [], list(symbols)
+    for k in range(30):
+        a, b = rng.sample(pool, 2)
+        expr = rng.choice([a * b, a + F(0.5) * b, a - b * b, sp.sin(a) * b, a / (1 + b * b)])
+        s = sp.Symbol(f"v{k}", real=True)
+        assignments.append((s, expr))
+        pool.append(s)
+    program = Program("f", (("q", tuple(symbols)),), tuple(assignments), sp.ImmutableMatrix([pool[-1], pool[-2] * pool[-3]]))
+    printed = code(program, numpy_code.LANGUAGE, numpy_code.LOCAL_NAMES)
+    namespace = {"numpy": numpy}
+    for group in printed.inputs:
+        for name, index in group.loads:
+            namespace[name] = VALUES[symbols[index]]
+    for name, value, _ in printed.statements:
+        namespace[name] = eval(value, namespace)  # noqa: S307 - our own printed code
+    got = [eval(value, namespace) for *_, value in printed.outputs]  # noqa: S307
+    table = dict(VALUES)
+    for s, e in assignments:
+        table[s] = float(e.xreplace(table))
+    want = [float(e.xreplace(table)) for e in program.outputs]
+    assert got == pytest.approx(want, rel=1e-12)

@@ -20,9 +20,9 @@ function F = mr3link_friction(qd)
   qd = symdyn_samples(qd, 3, 'qd');
   N = symdyn_batch([size(qd, 2)]);
   F = zeros(3, N);
-  F(1, :) = 0;
-  F(2, :) = 0;
-  F(3, :) = 0;
+  F(1, :) = 0.0;
+  F(2, :) = 0.0;
+  F(3, :) = 0.0;
 end
 
 function x = symdyn_samples(x, n, name)

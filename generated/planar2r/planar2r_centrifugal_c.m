@@ -26,18 +26,18 @@ function Cc = planar2r_centrifugal_c(q, p)
   l1 = p(1, :);
   l2 = p(2, :);
   m2 = p(4, :);
-  x2 = l2.*m2;
+  x2 = m2.*l2;
   s2 = sin(q2);
   x5 = l1.*s2;
   x6 = x2.*x5;
-  x8 = -s2.*x2;
+  x8 = -x2.*s2;
   x10 = x6 + l1.*x8;
   x11 = l1.*x8;
   Cc = zeros(2, 2, N);
   Cc(1, 1, :) = x10;
   Cc(1, 2, :) = x11;
   Cc(2, 1, :) = x6;
-  Cc(2, 2, :) = 0;
+  Cc(2, 2, :) = 0.0;
 end
 
 function x = symdyn_samples(x, n, name)

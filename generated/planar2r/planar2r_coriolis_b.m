@@ -29,11 +29,11 @@ function B = planar2r_coriolis_b(q, p)
   s2 = sin(q2);
   x2 = l2.*m2;
   x10 = -s2.*x2;
-  x11 = l1.*x10;
-  x12 = 2*x11;
+  x11 = x10.*l1;
+  x12 = 2.0*x11;
   B = zeros(2, N);
   B(1, :) = x12;
-  B(2, :) = 0;
+  B(2, :) = 0.0;
 end
 
 function x = symdyn_samples(x, n, name)

@@ -90,17 +90,17 @@ def _inverse_dynamics(q, qd, qdd, p):
     m2 = p[3]
     g = p[4]
     x0 = l1*m1 + l1*m2
-    x1 = m1*(l1*l1) + m2*(l1*l1)
-    x2 = l2*m2
-    x3 = m2*(l2*l2)
+    x1 = l1*l1*m1 + l1*l1*m2
+    x2 = m2*l2
+    x3 = m2*l2*l2
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
     x4 = g*s1
     del s1
-    x5 = c1*g
+    x5 = g*c1
     del c1
-    x6 = -(qd1*qd1)
-    x10 = qdd1*x1 + x0*x5
+    x6 = -qd1*qd1
+    x10 = x1*qdd1 + x0*x5
     del x0, x1
     x11 = x4 + l1*x6
     del x4, x6
@@ -108,18 +108,18 @@ def _inverse_dynamics(q, qd, qdd, p):
     del x5
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
-    x14 = c2*x12 - s2*x11
+    x14 = -x11*s2 + x12*c2
     del x11, x12
     x15 = qd1 + qd2
     x16 = qdd1 + qdd2
-    x17 = -(x15*x15)
+    x17 = -x15*x15
     del x15
-    x18 = x17*x2
+    x18 = x2*x17
     del x17
-    x19 = x16*x2
-    x21 = x14*x2 + x16*x3
+    x19 = x2*x16
+    x21 = x3*x16 + x2*x14
     del x2, x3, x14, x16
-    x23 = c2*x19 + s2*x18
+    x23 = s2*x18 + c2*x19
     del c2, s2, x18, x19
     x26 = x10 + x21 + l1*x23
     del x10, x23
@@ -156,14 +156,14 @@ def mass_matrix(q, p):
     l2 = p[1]
     m1 = p[2]
     m2 = p[3]
-    x1 = m1*(l1*l1) + m2*(l1*l1)
-    x2 = l2*m2
-    x3 = m2*(l2*l2)
+    x1 = l1*l1*m1 + l1*l1*m2
+    x2 = m2*l2
+    x3 = m2*l2*l2
     c2 = numpy.cos(q2)
-    x5 = c2*l1
+    x5 = l1*c2
     x6 = x3 + x2*x5
     del x5
-    x8 = c2*x2
+    x8 = x2*c2
     del x2, c2
     x10 = x1 + x6 + l1*x8
     del x1, x8
@@ -191,17 +191,17 @@ def coriolis_vector(q, qd, p):
     l1 = p[0]
     l2 = p[1]
     m2 = p[3]
-    x2 = l2*m2
-    x4 = -(qd1*qd1)
+    x2 = m2*l2
+    x4 = -qd1*qd1
     x7 = l1*x4
     del x4
     s2 = numpy.sin(q2)
-    x9 = -s2*x7
+    x9 = -x7*s2
     del x7
     x10 = qd1 + qd2
-    x11 = -(x10*x10)
+    x11 = -x10*x10
     del x10
-    x12 = x11*x2
+    x12 = x2*x11
     del x11
     x14 = x2*x9
     del x2, x9
@@ -231,21 +231,21 @@ def coriolis_matrix(q, qd, p):
     l1 = p[0]
     l2 = p[1]
     m2 = p[3]
-    x2 = l2*m2
+    x2 = m2*l2
     x6 = 0.5*x2
     del x2
-    x8 = -2*qd1
+    x8 = -2.0*qd1
     x11 = l1*x8
     del x8
     s2 = numpy.sin(q2)
-    x13 = -s2*x11
+    x13 = -x11*s2
     del x11
     x14 = qd1 + qd2
-    x15 = -2*x14
+    x15 = -2.0*x14
     del x14
-    x16 = x15*x6
+    x16 = x6*x15
     del x15
-    x18 = x13*x6
+    x18 = x6*x13
     del x6, x13
     x20 = s2*x16
     del s2, x16
@@ -256,7 +256,7 @@ def coriolis_matrix(q, qd, p):
     C[..., 0, 0] = x22
     C[..., 0, 1] = x23
     C[..., 1, 0] = x18
-    C[..., 1, 1] = 0
+    C[..., 1, 1] = 0.0
     return C
 
 
@@ -277,18 +277,18 @@ def gravity_vector(q, p):
     m2 = p[3]
     g = p[4]
     x0 = l1*m1 + l1*m2
-    x2 = l2*m2
+    x2 = m2*l2
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
     x4 = g*s1
     del s1
-    x5 = c1*g
+    x5 = g*c1
     del c1
     x6 = x0*x5
     del x0
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
-    x8 = c2*x5 - s2*x4
+    x8 = -x4*s2 + x5*c2
     del x4, x5, c2, s2
     x9 = x2*x8
     del x2, x8
@@ -310,8 +310,8 @@ def friction(qd, p):
     batch_p, p = _split(p, 5, "p")
     batch = numpy.broadcast_shapes(batch_qd, batch_p)
     F = numpy.empty(batch + (2,))
-    F[..., 0] = 0
-    F[..., 1] = 0
+    F[..., 0] = 0.0
+    F[..., 1] = 0.0
     return F
 
 
@@ -333,8 +333,8 @@ def tip_wrench(q, f_tip, p):
     l2 = p[1]
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
-    x5 = f_tip6 + f_tip2*l2
-    x7 = c2*f_tip2 + f_tip1*s2
+    x5 = f_tip6 + l2*f_tip2
+    x7 = s2*f_tip1 + c2*f_tip2
     del c2, s2
     x11 = x5 + l1*x7
     del x7
@@ -362,58 +362,58 @@ def _forward_dynamics(q, qd, tau, p):
     m1 = p[2]
     m2 = p[3]
     g = p[4]
-    x1 = m1*(l1*l1) + m2*(l1*l1)
-    x2 = l2*m2
-    x3 = m2*(l2*l2)
+    x1 = m2*l1*l1 + l1*l1*m1
+    x2 = m2*l2
+    x3 = m2*l2*l2
     c2 = numpy.cos(q2)
-    x5 = c2*l1
+    x5 = l1*c2
     x6 = x3 + x2*x5
     del x5
-    x8 = c2*x2
+    x8 = x2*c2
     x10 = x1 + x6 + l1*x8
     del x1, x8
-    x0 = l1*m1 + l1*m2
+    x0 = m2*l1 + l1*m1
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
-    x4 = g*s1
+    x4 = s1*g
     del s1
     x7 = c1*g
     del c1
-    x9 = -(qd1*qd1)
+    x9 = -qd1*qd1
     x11 = x0*x7
     del x0
     x12 = x4 + l1*x9
     del x4, x9
     s2 = numpy.sin(q2)
-    x14 = c2*x7 - s2*x12
+    x14 = c2*x7 - x12*s2
     del c2, x7, x12
     x15 = qd1 + qd2
-    x17 = -(x15*x15)
+    x17 = -x15*x15
     del x15
-    x18 = x17*x2
+    x18 = x2*x17
     del x17
-    x21 = x14*x2
+    x21 = x2*x14
     del x2, x14
     x23 = s2*x18
     del s2, x18
     x26 = x11 + x21 + l1*x23
     del x11, x23
-    x13 = tau1 - x26
+    x13 = -x26 + tau1
     del x26
-    x16 = tau2 - x21
+    x16 = -x21 + tau2
     del x21
     D_inv1 = 1.0/x10
     del x10
-    L2_1 = D_inv1*x6
-    D2 = x3 - L2_1*x6
+    L2_1 = x6*D_inv1
+    D2 = x3 - x6*L2_1
     del x3, x6
     D_inv2 = 1.0/D2
     del D2
-    x19 = x16 - L2_1*x13
+    x19 = x16 - x13*L2_1
     del x16
     x20 = D_inv2*x19
     del D_inv2, x19
-    x22 = D_inv1*x13 - L2_1*x20
+    x22 = x13*D_inv1 - L2_1*x20
     del x13, D_inv1, L2_1
     qdd = numpy.empty(batch + (2,))
     qdd[..., 0] = x22
@@ -455,15 +455,15 @@ def inverse_dynamics_derivatives(q, qd, qdd, p):
     m1 = p[2]
     m2 = p[3]
     g = p[4]
-    x0 = l1*m1 + l1*m2
-    x2 = l2*m2
+    x0 = m2*l1 + l1*m1
+    x2 = m2*l2
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
-    x4 = g*s1
+    x4 = s1*g
     del s1
     x5 = c1*g
     del c1
-    x6 = -(qd1*qd1)
+    x6 = -qd1*qd1
     x11 = x4 + l1*x6
     del x6
     x12 = x5 + l1*qdd1
@@ -471,37 +471,37 @@ def inverse_dynamics_derivatives(q, qd, qdd, p):
     s2 = numpy.sin(q2)
     x15 = qd1 + qd2
     x16 = qdd1 + qdd2
-    x17 = -(x15*x15)
-    x18 = x17*x2
+    x17 = -x15*x15
+    x18 = x2*x17
     del x17
-    x19 = x16*x2
+    x19 = x2*x16
     del x16
-    x7 = -2*qd1
+    x7 = -2.0*qd1
     x8 = -x0*x4
     del x0
     x9 = l1*x7
     del x7
-    x13 = -c2*x4 - s2*x5
+    x13 = -x5*s2 - x4*c2
     del x4, x5
-    x20 = -c2*x11 - s2*x12
+    x20 = -x12*s2 - x11*c2
     del x11, x12
     x22 = -s2*x9
     del x9
-    x24 = -2*x15
+    x24 = -2.0*x15
     del x15
     x25 = x2*x24
     del x24
-    x27 = x13*x2
+    x27 = x2*x13
     del x13
     x28 = x2*x20
     del x20
     x29 = x2*x22
     del x2, x22
-    x30 = c2*x18 - s2*x19
+    x30 = -s2*x19 + c2*x18
     del c2, x18, x19
     x31 = s2*x25
     del s2, x25
-    x32 = x27 + x8
+    x32 = x8 + x27
     del x8
     x33 = x28 + l1*x30
     del x30
@@ -516,7 +516,7 @@ def inverse_dynamics_derivatives(q, qd, qdd, p):
     dtau_dx[..., 1, 0] = x27
     dtau_dx[..., 1, 1] = x28
     dtau_dx[..., 1, 2] = x29
-    dtau_dx[..., 1, 3] = 0
+    dtau_dx[..., 1, 3] = 0.0
     return dtau_dx
 
 
@@ -542,72 +542,72 @@ def forward_dynamics_derivatives(q, qd, tau, p):
     m1 = p[2]
     m2 = p[3]
     g = p[4]
-    x1 = m1*(l1*l1) + m2*(l1*l1)
-    x2 = l2*m2
-    x3 = m2*(l2*l2)
+    x1 = m2*l1*l1 + l1*l1*m1
+    x2 = m2*l2
+    x3 = m2*l2*l2
     c2 = numpy.cos(q2)
-    x5 = c2*l1
+    x5 = l1*c2
     x6 = x3 + x2*x5
     del x5
-    x8 = c2*x2
+    x8 = x2*c2
     x10 = x1 + x6 + l1*x8
     del x1, x8
-    x0 = l1*m1 + l1*m2
+    x0 = m2*l1 + l1*m1
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
-    x4 = g*s1
+    x4 = s1*g
     del s1
     x7 = c1*g
     del c1
-    x9 = -(qd1*qd1)
+    x9 = -qd1*qd1
     x11 = x0*x7
     x12 = x4 + l1*x9
     del x9
     s2 = numpy.sin(q2)
-    x14 = c2*x7 - s2*x12
+    x14 = c2*x7 - x12*s2
     x15 = qd1 + qd2
-    x17 = -(x15*x15)
-    x18 = x17*x2
+    x17 = -x15*x15
+    x18 = x2*x17
     del x17
-    x21 = x14*x2
+    x21 = x2*x14
     del x14
     x23 = s2*x18
     x26 = x11 + x21 + l1*x23
     del x11, x23
-    x13 = tau1 - x26
+    x13 = -x26 + tau1
     del x26
-    x16 = tau2 - x21
+    x16 = -x21 + tau2
     del x21
     D_inv1 = 1.0/x10
     del x10
-    L2_1 = D_inv1*x6
-    D2 = x3 - L2_1*x6
+    L2_1 = x6*D_inv1
+    D2 = x3 - x6*L2_1
     del x3, x6
     D_inv2 = 1.0/D2
     del D2
-    x19 = x16 - L2_1*x13
+    x19 = x16 - x13*L2_1
     del x16
     x20 = D_inv2*x19
     del x19
-    x22 = D_inv1*x13 - L2_1*x20
+    x22 = x13*D_inv1 - L2_1*x20
     del x13
     x24 = x7 + l1*x22
     x25 = x20 + x22
     del x20, x22
     x27 = x2*x25
     del x25
-    x28 = -2*qd1
+    x28 = -2.0*qd1
     x29 = -x0*x4
     del x0
     x30 = l1*x28
     del x28
-    x31 = -c2*x4 - s2*x7
+    x31 = -c2*x4 - x7*s2
     del x4, x7
     x32 = -c2*x12 - s2*x24
     del x12, x24
     x33 = -s2*x30
     del x30
-    x34 = -2*x15
+    x34 = -2.0*x15
     del x15
     x35 = x2*x34
     del x34
@@ -651,7 +651,7 @@ def forward_dynamics_derivatives(q, qd, tau, p):
     del x54
     x56 = -D_inv1*x44 - L2_1*x55
     del x44
-    x57 = -D_inv2*L2_1
+    x57 = -L2_1*D_inv2
     x58 = D_inv1 - L2_1*x57
     del D_inv1, L2_1
     dqdd_dx = numpy.empty(batch + (2, 6))
@@ -687,13 +687,13 @@ def coriolis_b(q, p):
     x2 = l2*m2
     x10 = -s2*x2
     del s2, x2
-    x11 = l1*x10
+    x11 = x10*l1
     del x10
-    x12 = 2*x11
+    x12 = 2.0*x11
     del x11
     B = numpy.empty(batch + (2,))
     B[..., 0] = x12
-    B[..., 1] = 0
+    B[..., 1] = 0.0
     return B
 
 
@@ -710,12 +710,12 @@ def centrifugal_c(q, p):
     l1 = p[0]
     l2 = p[1]
     m2 = p[3]
-    x2 = l2*m2
+    x2 = m2*l2
     s2 = numpy.sin(q2)
     x5 = l1*s2
     x6 = x2*x5
     del x5
-    x8 = -s2*x2
+    x8 = -x2*s2
     del x2, s2
     x10 = x6 + l1*x8
     x11 = l1*x8
@@ -724,7 +724,7 @@ def centrifugal_c(q, p):
     Cc[..., 0, 0] = x10
     Cc[..., 0, 1] = x11
     Cc[..., 1, 0] = x6
-    Cc[..., 1, 1] = 0
+    Cc[..., 1, 1] = 0.0
     return Cc
 
 
@@ -745,21 +745,21 @@ def kinetic_energy(q, qd, p):
     l2 = p[1]
     m1 = p[2]
     m2 = p[3]
-    x1 = m1*(l1*l1) + m2*(l1*l1)
-    x2 = l2*m2
-    x3 = m2*(l2*l2)
+    x1 = l1*l1*m1 + l1*l1*m2
+    x2 = m2*l2
+    x3 = m2*l2*l2
     c2 = numpy.cos(q2)
     x8 = qd1 + qd2
     x10 = l1*qd1
     x12 = c2*x10
     del c2, x10
-    x13 = qd1*x1
+    x13 = x1*qd1
     del x1
     x14 = qd1*x13
     del x13
     x15 = x3*x8
     del x3
-    x16 = x15*x8 + 2*x12*x2*x8
+    x16 = 2.0*x2*x8*x12 + x8*x15
     del x2, x8, x12, x15
     x17 = 0.5*x14 + 0.5*x16
     del x14, x16
@@ -784,25 +784,25 @@ def potential_energy(q, p):
     m1 = p[2]
     m2 = p[3]
     g = p[4]
-    x0 = l1*m1
-    x2 = l2*m2
+    x0 = m1*l1
+    x2 = m2*l2
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
     x4 = -g*s1
     del s1
-    x5 = -c1*g
+    x5 = -g*c1
     del c1
     x6 = x0*x4
     del x0
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
-    x7 = c2*x4 + s2*x5
+    x7 = x4*c2 + x5*s2
     del x5, c2, s2
     x9 = l1*x4
     del x4
     x10 = m2*x9 + x2*x7
     del x2, x7, x9
-    x11 = -x10 - x6
+    x11 = -x6 - x10
     del x6, x10
     U = numpy.empty(batch + (1,))
     U[..., 0] = x11
@@ -832,23 +832,23 @@ def regressor(q, qd, qdd, p):
     s1 = numpy.sin(q1)
     x0 = g*s1
     del s1
-    x1 = c1*g
+    x1 = g*c1
     del c1
-    x2 = -(qd1*qd1)
-    x3 = x0 + l1*x2
+    x2 = -qd1*qd1
+    x3 = x0 + x2*l1
     del x2
-    x4 = x1 + l1*qdd1
+    x4 = x1 + qdd1*l1
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
-    x5 = c2*x3 + s2*x4
-    x6 = c2*x4 - s2*x3
+    x5 = x3*c2 + x4*s2
+    x6 = -x3*s2 + x4*c2
     del x3, x4
     x7 = qd1 + qd2
     x8 = qdd1 + qdd2
-    x9 = -(x7*x7)
+    x9 = -x7*x7
     del x7
     x10 = numpy.sign(qd1)
-    x11 = (numpy.sign(qd1)*numpy.sign(qd1))
+    x11 = numpy.sign(qd1)*numpy.sign(qd1)
     x12 = c2*x8 + s2*x9
     x13 = s2*x8 - c2*x9
     del x9
@@ -861,60 +861,60 @@ def regressor(q, qd, qdd, p):
     x18 = -l1*x16
     del x16
     x19 = numpy.sign(qd2)
-    x20 = (numpy.sign(qd2)*numpy.sign(qd2))
+    x20 = numpy.sign(qd2)*numpy.sign(qd2)
     Y = numpy.empty(batch + (2, 28))
-    Y[..., 0, 0] = 0
-    Y[..., 0, 1] = 0
-    Y[..., 0, 2] = 0
-    Y[..., 0, 3] = 0
-    Y[..., 0, 4] = 0
+    Y[..., 0, 0] = 0.0
+    Y[..., 0, 1] = 0.0
+    Y[..., 0, 2] = 0.0
+    Y[..., 0, 3] = 0.0
+    Y[..., 0, 4] = 0.0
     Y[..., 0, 5] = qdd1
     Y[..., 0, 6] = x1
     Y[..., 0, 7] = -x0
-    Y[..., 0, 8] = 0
-    Y[..., 0, 9] = 0
+    Y[..., 0, 8] = 0.0
+    Y[..., 0, 9] = 0.0
     Y[..., 0, 10] = qdd1
     Y[..., 0, 11] = qd1
     Y[..., 0, 12] = x10
     Y[..., 0, 13] = x11
-    Y[..., 0, 14] = 0
-    Y[..., 0, 15] = 0
-    Y[..., 0, 16] = 0
-    Y[..., 0, 17] = 0
-    Y[..., 0, 18] = 0
+    Y[..., 0, 14] = 0.0
+    Y[..., 0, 15] = 0.0
+    Y[..., 0, 16] = 0.0
+    Y[..., 0, 17] = 0.0
+    Y[..., 0, 18] = 0.0
     Y[..., 0, 19] = x8
     Y[..., 0, 20] = x14
     Y[..., 0, 21] = x15
-    Y[..., 0, 22] = 0
+    Y[..., 0, 22] = 0.0
     Y[..., 0, 23] = x18
-    Y[..., 0, 24] = 0
-    Y[..., 0, 25] = 0
-    Y[..., 0, 26] = 0
-    Y[..., 0, 27] = 0
-    Y[..., 1, 0] = 0
-    Y[..., 1, 1] = 0
-    Y[..., 1, 2] = 0
-    Y[..., 1, 3] = 0
-    Y[..., 1, 4] = 0
-    Y[..., 1, 5] = 0
-    Y[..., 1, 6] = 0
-    Y[..., 1, 7] = 0
-    Y[..., 1, 8] = 0
-    Y[..., 1, 9] = 0
-    Y[..., 1, 10] = 0
-    Y[..., 1, 11] = 0
-    Y[..., 1, 12] = 0
-    Y[..., 1, 13] = 0
-    Y[..., 1, 14] = 0
-    Y[..., 1, 15] = 0
-    Y[..., 1, 16] = 0
-    Y[..., 1, 17] = 0
-    Y[..., 1, 18] = 0
+    Y[..., 0, 24] = 0.0
+    Y[..., 0, 25] = 0.0
+    Y[..., 0, 26] = 0.0
+    Y[..., 0, 27] = 0.0
+    Y[..., 1, 0] = 0.0
+    Y[..., 1, 1] = 0.0
+    Y[..., 1, 2] = 0.0
+    Y[..., 1, 3] = 0.0
+    Y[..., 1, 4] = 0.0
+    Y[..., 1, 5] = 0.0
+    Y[..., 1, 6] = 0.0
+    Y[..., 1, 7] = 0.0
+    Y[..., 1, 8] = 0.0
+    Y[..., 1, 9] = 0.0
+    Y[..., 1, 10] = 0.0
+    Y[..., 1, 11] = 0.0
+    Y[..., 1, 12] = 0.0
+    Y[..., 1, 13] = 0.0
+    Y[..., 1, 14] = 0.0
+    Y[..., 1, 15] = 0.0
+    Y[..., 1, 16] = 0.0
+    Y[..., 1, 17] = 0.0
+    Y[..., 1, 18] = 0.0
     Y[..., 1, 19] = x8
     Y[..., 1, 20] = x6
     Y[..., 1, 21] = -x5
-    Y[..., 1, 22] = 0
-    Y[..., 1, 23] = 0
+    Y[..., 1, 22] = 0.0
+    Y[..., 1, 23] = 0.0
     Y[..., 1, 24] = qdd2
     Y[..., 1, 25] = qd2
     Y[..., 1, 26] = x19
@@ -945,23 +945,23 @@ def base_regressor(q, qd, qdd, p):
     s1 = numpy.sin(q1)
     x0 = g*s1
     del s1
-    x1 = c1*g
+    x1 = g*c1
     del c1
-    x2 = -(qd1*qd1)
-    x3 = x0 + l1*x2
+    x2 = -qd1*qd1
+    x3 = x0 + x2*l1
     del x2
-    x4 = x1 + l1*qdd1
+    x4 = x1 + qdd1*l1
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
-    x5 = c2*x3 + s2*x4
-    x6 = c2*x4 - s2*x3
+    x5 = x3*c2 + x4*s2
+    x6 = -x3*s2 + x4*c2
     del x3, x4
     x7 = qd1 + qd2
     x8 = qdd1 + qdd2
-    x9 = -(x7*x7)
+    x9 = -x7*x7
     del x7
     x10 = numpy.sign(qd1)
-    x11 = (numpy.sign(qd1)*numpy.sign(qd1))
+    x11 = numpy.sign(qd1)*numpy.sign(qd1)
     x12 = c2*x8 + s2*x9
     x13 = s2*x8 - c2*x9
     del c2, s2, x9
@@ -970,7 +970,7 @@ def base_regressor(q, qd, qdd, p):
     x15 = -x5 - l1*x13
     del x13
     x19 = numpy.sign(qd2)
-    x20 = (numpy.sign(qd2)*numpy.sign(qd2))
+    x20 = numpy.sign(qd2)*numpy.sign(qd2)
     Y_b = numpy.empty(batch + (2, 13))
     Y_b[..., 0, 0] = qdd1
     Y_b[..., 0, 1] = x1
@@ -981,16 +981,16 @@ def base_regressor(q, qd, qdd, p):
     Y_b[..., 0, 6] = x8
     Y_b[..., 0, 7] = x14
     Y_b[..., 0, 8] = x15
-    Y_b[..., 0, 9] = 0
-    Y_b[..., 0, 10] = 0
-    Y_b[..., 0, 11] = 0
-    Y_b[..., 0, 12] = 0
-    Y_b[..., 1, 0] = 0
-    Y_b[..., 1, 1] = 0
-    Y_b[..., 1, 2] = 0
-    Y_b[..., 1, 3] = 0
-    Y_b[..., 1, 4] = 0
-    Y_b[..., 1, 5] = 0
+    Y_b[..., 0, 9] = 0.0
+    Y_b[..., 0, 10] = 0.0
+    Y_b[..., 0, 11] = 0.0
+    Y_b[..., 0, 12] = 0.0
+    Y_b[..., 1, 0] = 0.0
+    Y_b[..., 1, 1] = 0.0
+    Y_b[..., 1, 2] = 0.0
+    Y_b[..., 1, 3] = 0.0
+    Y_b[..., 1, 4] = 0.0
+    Y_b[..., 1, 5] = 0.0
     Y_b[..., 1, 6] = x8
     Y_b[..., 1, 7] = x6
     Y_b[..., 1, 8] = -x5
@@ -1019,33 +1019,33 @@ def forward_kinematics(q, p):
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
     x0 = c1*c2 - s1*s2
-    x1 = -c1*s2 - c2*s1
+    x1 = -c1*s2 - s1*c2
     del c2, s2
     x2 = c1*l1
     del c1
-    x3 = l1*s1
+    x3 = s1*l1
     del s1
-    x4 = x2 + l2*x0
+    x4 = x2 + x0*l2
     del x2
-    x5 = x3 - l2*x1
+    x5 = x3 - x1*l2
     del x3
     T = numpy.empty(batch + (4, 4))
     T[..., 0, 0] = x0
     T[..., 0, 1] = x1
-    T[..., 0, 2] = 0
+    T[..., 0, 2] = 0.0
     T[..., 0, 3] = x4
     T[..., 1, 0] = -x1
     T[..., 1, 1] = x0
-    T[..., 1, 2] = 0
+    T[..., 1, 2] = 0.0
     T[..., 1, 3] = x5
-    T[..., 2, 0] = 0
-    T[..., 2, 1] = 0
-    T[..., 2, 2] = 1
-    T[..., 2, 3] = 0
-    T[..., 3, 0] = 0
-    T[..., 3, 1] = 0
-    T[..., 3, 2] = 0
-    T[..., 3, 3] = 1
+    T[..., 2, 0] = 0.0
+    T[..., 2, 1] = 0.0
+    T[..., 2, 2] = 1.0
+    T[..., 2, 3] = 0.0
+    T[..., 3, 0] = 0.0
+    T[..., 3, 1] = 0.0
+    T[..., 3, 2] = 0.0
+    T[..., 3, 3] = 1.0
     return T
 
 
@@ -1066,43 +1066,43 @@ def link_poses(q, p):
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
     x0 = c1*c2 - s1*s2
-    x1 = -c1*s2 - c2*s1
+    x1 = -c1*s2 - s1*c2
     del c2, s2
     x2 = c1*l1
-    x3 = l1*s1
+    x3 = s1*l1
     T_links = numpy.empty(batch + (8, 4))
     T_links[..., 0, 0] = c1
     T_links[..., 0, 1] = -s1
-    T_links[..., 0, 2] = 0
-    T_links[..., 0, 3] = 0
+    T_links[..., 0, 2] = 0.0
+    T_links[..., 0, 3] = 0.0
     T_links[..., 1, 0] = s1
     T_links[..., 1, 1] = c1
-    T_links[..., 1, 2] = 0
-    T_links[..., 1, 3] = 0
-    T_links[..., 2, 0] = 0
-    T_links[..., 2, 1] = 0
-    T_links[..., 2, 2] = 1
-    T_links[..., 2, 3] = 0
-    T_links[..., 3, 0] = 0
-    T_links[..., 3, 1] = 0
-    T_links[..., 3, 2] = 0
-    T_links[..., 3, 3] = 1
+    T_links[..., 1, 2] = 0.0
+    T_links[..., 1, 3] = 0.0
+    T_links[..., 2, 0] = 0.0
+    T_links[..., 2, 1] = 0.0
+    T_links[..., 2, 2] = 1.0
+    T_links[..., 2, 3] = 0.0
+    T_links[..., 3, 0] = 0.0
+    T_links[..., 3, 1] = 0.0
+    T_links[..., 3, 2] = 0.0
+    T_links[..., 3, 3] = 1.0
     T_links[..., 4, 0] = x0
     T_links[..., 4, 1] = x1
-    T_links[..., 4, 2] = 0
+    T_links[..., 4, 2] = 0.0
     T_links[..., 4, 3] = x2
     T_links[..., 5, 0] = -x1
     T_links[..., 5, 1] = x0
-    T_links[..., 5, 2] = 0
+    T_links[..., 5, 2] = 0.0
     T_links[..., 5, 3] = x3
-    T_links[..., 6, 0] = 0
-    T_links[..., 6, 1] = 0
-    T_links[..., 6, 2] = 1
-    T_links[..., 6, 3] = 0
-    T_links[..., 7, 0] = 0
-    T_links[..., 7, 1] = 0
-    T_links[..., 7, 2] = 0
-    T_links[..., 7, 3] = 1
+    T_links[..., 6, 0] = 0.0
+    T_links[..., 6, 1] = 0.0
+    T_links[..., 6, 2] = 1.0
+    T_links[..., 6, 3] = 0.0
+    T_links[..., 7, 0] = 0.0
+    T_links[..., 7, 1] = 0.0
+    T_links[..., 7, 2] = 0.0
+    T_links[..., 7, 3] = 1.0
     return T_links
 
 
@@ -1124,33 +1124,33 @@ def tip_poses(q, p):
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
     x0 = c1*c2 - s1*s2
-    x1 = -c1*s2 - c2*s1
+    x1 = -c1*s2 - s1*c2
     del c2, s2
     x2 = c1*l1
     del c1
-    x3 = l1*s1
+    x3 = s1*l1
     del s1
-    x4 = x2 + l2*x0
+    x4 = x2 + x0*l2
     del x2
-    x5 = x3 - l2*x1
+    x5 = x3 - x1*l2
     del x3
     T_tips = numpy.empty(batch + (4, 4))
     T_tips[..., 0, 0] = x0
     T_tips[..., 0, 1] = x1
-    T_tips[..., 0, 2] = 0
+    T_tips[..., 0, 2] = 0.0
     T_tips[..., 0, 3] = x4
     T_tips[..., 1, 0] = -x1
     T_tips[..., 1, 1] = x0
-    T_tips[..., 1, 2] = 0
+    T_tips[..., 1, 2] = 0.0
     T_tips[..., 1, 3] = x5
-    T_tips[..., 2, 0] = 0
-    T_tips[..., 2, 1] = 0
-    T_tips[..., 2, 2] = 1
-    T_tips[..., 2, 3] = 0
-    T_tips[..., 3, 0] = 0
-    T_tips[..., 3, 1] = 0
-    T_tips[..., 3, 2] = 0
-    T_tips[..., 3, 3] = 1
+    T_tips[..., 2, 0] = 0.0
+    T_tips[..., 2, 1] = 0.0
+    T_tips[..., 2, 2] = 1.0
+    T_tips[..., 2, 3] = 0.0
+    T_tips[..., 3, 0] = 0.0
+    T_tips[..., 3, 1] = 0.0
+    T_tips[..., 3, 2] = 0.0
+    T_tips[..., 3, 3] = 1.0
     return T_tips
 
 
@@ -1172,33 +1172,33 @@ def jacobian(q, p):
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
     x0 = c1*c2 - s1*s2
-    x1 = -c1*s2 - c2*s1
+    x1 = -c1*s2 - s1*c2
     del c2, s2
     x2 = c1*l1
     del c1
-    x3 = l1*s1
+    x3 = s1*l1
     del s1
-    x4 = x2 + l2*x0
+    x4 = x2 + x0*l2
     del x0
-    x5 = x3 - l2*x1
+    x5 = x3 - x1*l2
     del x1
-    x6 = x4 - x2
+    x6 = -x2 + x4
     del x2
-    x7 = x5 - x3
+    x7 = -x3 + x5
     del x3
     J = numpy.empty(batch + (6, 2))
     J[..., 0, 0] = -x5
     J[..., 0, 1] = -x7
     J[..., 1, 0] = x4
     J[..., 1, 1] = x6
-    J[..., 2, 0] = 0
-    J[..., 2, 1] = 0
-    J[..., 3, 0] = 0
-    J[..., 3, 1] = 0
-    J[..., 4, 0] = 0
-    J[..., 4, 1] = 0
-    J[..., 5, 0] = 1
-    J[..., 5, 1] = 1
+    J[..., 2, 0] = 0.0
+    J[..., 2, 1] = 0.0
+    J[..., 3, 0] = 0.0
+    J[..., 3, 1] = 0.0
+    J[..., 4, 0] = 0.0
+    J[..., 4, 1] = 0.0
+    J[..., 5, 0] = 1.0
+    J[..., 5, 1] = 1.0
     return J
 
 
@@ -1220,37 +1220,37 @@ def tool_jacobian(q, p):
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
     x0 = c1*c2 - s1*s2
-    x1 = -c1*s2 - c2*s1
+    x1 = -c1*s2 - s1*c2
     del c2, s2
     x2 = c1*l1
     del c1
-    x3 = l1*s1
+    x3 = s1*l1
     del s1
-    x4 = x2 + l2*x0
-    x5 = x3 - l2*x1
-    x6 = x4 - x2
+    x4 = x2 + x0*l2
+    x5 = x3 - x1*l2
+    x6 = -x2 + x4
     del x2
-    x7 = x5 - x3
+    x7 = -x3 + x5
     del x3
     x8 = -x0*x5 - x1*x4
-    x9 = x0*x4 - x1*x5
+    x9 = -x1*x5 + x0*x4
     del x4, x5
     x10 = -x0*x7 - x1*x6
-    x11 = x0*x6 - x1*x7
+    x11 = -x1*x7 + x0*x6
     del x0, x1, x6, x7
     J_tool = numpy.empty(batch + (6, 2))
     J_tool[..., 0, 0] = x8
     J_tool[..., 0, 1] = x10
     J_tool[..., 1, 0] = x9
     J_tool[..., 1, 1] = x11
-    J_tool[..., 2, 0] = 0
-    J_tool[..., 2, 1] = 0
-    J_tool[..., 3, 0] = 0
-    J_tool[..., 3, 1] = 0
-    J_tool[..., 4, 0] = 0
-    J_tool[..., 4, 1] = 0
-    J_tool[..., 5, 0] = 1
-    J_tool[..., 5, 1] = 1
+    J_tool[..., 2, 0] = 0.0
+    J_tool[..., 2, 1] = 0.0
+    J_tool[..., 3, 0] = 0.0
+    J_tool[..., 3, 1] = 0.0
+    J_tool[..., 4, 0] = 0.0
+    J_tool[..., 4, 1] = 0.0
+    J_tool[..., 5, 0] = 1.0
+    J_tool[..., 5, 1] = 1.0
     return J_tool
 
 
@@ -1272,37 +1272,37 @@ def tip_jacobians(q, p):
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
     x0 = c1*c2 - s1*s2
-    x1 = -c1*s2 - c2*s1
+    x1 = -c1*s2 - s1*c2
     del c2, s2
     x2 = c1*l1
     del c1
-    x3 = l1*s1
+    x3 = s1*l1
     del s1
-    x4 = x2 + l2*x0
-    x5 = x3 - l2*x1
-    x6 = x4 - x2
+    x4 = x2 + x0*l2
+    x5 = x3 - x1*l2
+    x6 = -x2 + x4
     del x2
-    x7 = x5 - x3
+    x7 = -x3 + x5
     del x3
     x8 = -x0*x5 - x1*x4
-    x9 = x0*x4 - x1*x5
+    x9 = -x1*x5 + x0*x4
     del x4, x5
     x10 = -x0*x7 - x1*x6
-    x11 = x0*x6 - x1*x7
+    x11 = -x1*x7 + x0*x6
     del x0, x1, x6, x7
     J_tips = numpy.empty(batch + (6, 2))
     J_tips[..., 0, 0] = x8
     J_tips[..., 0, 1] = x10
     J_tips[..., 1, 0] = x9
     J_tips[..., 1, 1] = x11
-    J_tips[..., 2, 0] = 0
-    J_tips[..., 2, 1] = 0
-    J_tips[..., 3, 0] = 0
-    J_tips[..., 3, 1] = 0
-    J_tips[..., 4, 0] = 0
-    J_tips[..., 4, 1] = 0
-    J_tips[..., 5, 0] = 1
-    J_tips[..., 5, 1] = 1
+    J_tips[..., 2, 0] = 0.0
+    J_tips[..., 2, 1] = 0.0
+    J_tips[..., 3, 0] = 0.0
+    J_tips[..., 3, 1] = 0.0
+    J_tips[..., 4, 0] = 0.0
+    J_tips[..., 4, 1] = 0.0
+    J_tips[..., 5, 0] = 1.0
+    J_tips[..., 5, 1] = 1.0
     return J_tips
 
 
@@ -1324,32 +1324,32 @@ def jacobian_dot_qd(q, qd, p):
     l2 = p[1]
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
-    x0 = -(qd1*qd1)
-    x1 = l1*x0
+    x0 = -qd1*qd1
+    x1 = x0*l1
     del x0
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
-    x2 = c2*x1
-    x3 = -s2*x1
+    x2 = x1*c2
+    x3 = -x1*s2
     del x1
     x4 = qd1 + qd2
-    x5 = -(x4*x4)
+    x5 = -x4*x4
     del x4
-    x6 = x2 + l2*x5
+    x6 = x2 + x5*l2
     del x2, x5
     x7 = c1*c2 - s1*s2
-    x8 = -c1*s2 - c2*s1
+    x8 = -c1*s2 - s1*c2
     del c1, s1, c2, s2
-    x11 = x3*x8 + x6*x7
-    x12 = x3*x7 - x6*x8
+    x11 = x6*x7 + x3*x8
+    x12 = -x6*x8 + x3*x7
     del x3, x6, x7, x8
     Jdot_qd = numpy.empty(batch + (6,))
     Jdot_qd[..., 0] = x11
     Jdot_qd[..., 1] = x12
-    Jdot_qd[..., 2] = 0
-    Jdot_qd[..., 3] = 0
-    Jdot_qd[..., 4] = 0
-    Jdot_qd[..., 5] = 0
+    Jdot_qd[..., 2] = 0.0
+    Jdot_qd[..., 3] = 0.0
+    Jdot_qd[..., 4] = 0.0
+    Jdot_qd[..., 5] = 0.0
     return Jdot_qd
 
 
@@ -1368,26 +1368,26 @@ def centre_of_mass(q, p):
     l2 = p[1]
     m1 = p[2]
     m2 = p[3]
-    x0 = l1*m1
-    x2 = l2*m2
+    x0 = m1*l1
+    x2 = m2*l2
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
     x4 = c1*c2 - s1*s2
-    x5 = -c1*s2 - c2*s1
+    x5 = -c1*s2 - s1*c2
     del c2, s2
-    x6 = c1*l1
+    x6 = l1*c1
     x7 = l1*s1
     x8 = m1 + m2
-    x9 = (c1*x0 + m2*x6 + x2*x4)/x8
+    x9 = (x0*c1 + m2*x6 + x2*x4)/x8
     del c1, x4, x6
-    x10 = (m2*x7 + s1*x0 - x2*x5)/x8
+    x10 = (x0*s1 + m2*x7 - x2*x5)/x8
     del x0, x2, s1, x5, x7, x8
     c = numpy.empty(batch + (3,))
     c[..., 0] = x9
     c[..., 1] = x10
-    c[..., 2] = 0
+    c[..., 2] = 0.0
     return c
 
 
@@ -1406,19 +1406,19 @@ def com_jacobian(q, p):
     l2 = p[1]
     m1 = p[2]
     m2 = p[3]
-    x0 = l1*m1
-    x2 = l2*m2
+    x0 = m1*l1
+    x2 = m2*l2
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
-    x4 = c1*x0
-    x5 = s1*x0
+    x4 = x0*c1
+    x5 = x0*s1
     del x0
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
     x6 = c1*c2 - s1*s2
-    x7 = -c1*s2 - c2*s1
+    x7 = -c1*s2 - s1*c2
     del c2, s2
-    x8 = c1*l1
+    x8 = l1*c1
     del c1
     x9 = l1*s1
     del s1
@@ -1427,15 +1427,15 @@ def com_jacobian(q, p):
     x11 = m2*x9 - x2*x7
     del x2, x7
     x12 = m1 + m2
-    x13 = x10 + x4
+    x13 = x4 + x10
     del x4
-    x14 = x11 + x5
+    x14 = x5 + x11
     del x5
     x15 = 1.0/x12
     del x12
-    x16 = x10 - m2*x8
+    x16 = -m2*x8 + x10
     del x8, x10
-    x17 = x11 - m2*x9
+    x17 = -m2*x9 + x11
     del x9, x11
     x18 = -x14*x15
     del x14
@@ -1450,8 +1450,8 @@ def com_jacobian(q, p):
     J_c[..., 0, 1] = x20
     J_c[..., 1, 0] = x19
     J_c[..., 1, 1] = x21
-    J_c[..., 2, 0] = 0
-    J_c[..., 2, 1] = 0
+    J_c[..., 2, 0] = 0.0
+    J_c[..., 2, 1] = 0.0
     return J_c
 
 
@@ -1470,21 +1470,21 @@ def centroidal_momentum_matrix(q, p):
     l2 = p[1]
     m1 = p[2]
     m2 = p[3]
-    x0 = l1*m1
-    x1 = m1*(l1*l1)
-    x2 = l2*m2
-    x3 = m2*(l2*l2)
+    x0 = m1*l1
+    x1 = m1*l1*l1
+    x2 = m2*l2
+    x3 = m2*l2*l2
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
-    x4 = c1*x0
-    x5 = s1*x0
+    x4 = x0*c1
+    x5 = x0*s1
     del x0
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
     x6 = c1*c2 - s1*s2
-    x7 = -c1*s2 - c2*s1
+    x7 = -c1*s2 - s1*c2
     del c2, s2
-    x8 = c1*l1
+    x8 = l1*c1
     del c1
     x9 = l1*s1
     del s1
@@ -1494,15 +1494,15 @@ def centroidal_momentum_matrix(q, p):
     del x6
     x18 = -x2*x7
     del x2, x7
-    x21 = (x8*x8) + (x9*x9)
-    x22 = x17*x8 + x18*x9
+    x21 = x8*x8 + x9*x9
+    x22 = x8*x17 + x9*x18
     del x17, x18
-    x26 = x3 + 2*x22 + m2*x21
+    x26 = x3 + 2.0*x22 + m2*x21
     del x3, x21, x22
     x27 = m1 + m2
-    x28 = x10 + x4
+    x28 = x4 + x10
     del x4
-    x29 = x11 + x5
+    x29 = x5 + x11
     del x5
     x33 = x1 + x26
     del x1
@@ -1513,21 +1513,21 @@ def centroidal_momentum_matrix(q, p):
     del x34
     x37 = x33 - x28*x35 - x29*x36
     del x33
-    x38 = -x11 + m2*x9
-    x39 = x10 - m2*x8
-    x40 = x26 + x36*x38 - x10*x8 - x11*x9 - x35*x39
+    x38 = m2*x9 - x11
+    x39 = -m2*x8 + x10
+    x40 = x26 - x8*x10 - x9*x11 - x35*x39 + x36*x38
     del x8, x9, x10, x11, x26, x35, x36
     A_G = numpy.empty(batch + (6, 2))
     A_G[..., 0, 0] = -x29
     A_G[..., 0, 1] = x38
     A_G[..., 1, 0] = x28
     A_G[..., 1, 1] = x39
-    A_G[..., 2, 0] = 0
-    A_G[..., 2, 1] = 0
-    A_G[..., 3, 0] = 0
-    A_G[..., 3, 1] = 0
-    A_G[..., 4, 0] = 0
-    A_G[..., 4, 1] = 0
+    A_G[..., 2, 0] = 0.0
+    A_G[..., 2, 1] = 0.0
+    A_G[..., 3, 0] = 0.0
+    A_G[..., 3, 1] = 0.0
+    A_G[..., 4, 0] = 0.0
+    A_G[..., 4, 1] = 0.0
     A_G[..., 5, 0] = x37
     A_G[..., 5, 1] = x40
     return A_G
@@ -1548,24 +1548,24 @@ def task_inertia(q, p):
     l2 = p[1]
     m1 = p[2]
     m2 = p[3]
-    x1 = m1*(l1*l1) + m2*(l1*l1)
-    x2 = l2*m2
-    x3 = m2*(l2*l2)
+    x1 = m2*l1*l1 + l1*l1*m1
+    x2 = m2*l2
+    x3 = m2*l2*l2
     c2 = numpy.cos(q2)
-    x5 = c2*l1
+    x5 = l1*c2
     x6 = x3 + x2*x5
     del x5
-    x8 = c2*x2
+    x8 = x2*c2
     del x2
     x10 = x1 + x6 + l1*x8
     del x1, x8
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
     s2 = numpy.sin(q2)
-    x0 = c1*c2 - s1*s2
-    x4 = -c1*s2 - c2*s1
+    x0 = -s1*s2 + c2*c1
+    x4 = -c2*s1 - c1*s2
     del c2, s2
-    x7 = c1*l1
+    x7 = l1*c1
     del c1
     x9 = l1*s1
     del s1
@@ -1573,28 +1573,28 @@ def task_inertia(q, p):
     del x0
     x12 = x9 - l2*x4
     del x4
-    x13 = x11 - x7
+    x13 = -x7 + x11
     del x7
-    x14 = x12 - x9
+    x14 = -x9 + x12
     del x9
     D_inv1 = 1.0/x10
     del x10
-    L2_1 = D_inv1*x6
-    D2 = x3 - L2_1*x6
+    L2_1 = x6*D_inv1
+    D2 = x3 - x6*L2_1
     del x3, x6
     D_inv2 = 1.0/D2
     del D2
-    x15 = -x14 + L2_1*x12
+    x15 = -x14 + x12*L2_1
     del x14
-    x16 = x13 - L2_1*x11
+    x16 = x13 - x11*L2_1
     del x13, L2_1
-    x17 = -D_inv1*x12
+    x17 = -x12*D_inv1
     x18 = D_inv2*x15
-    x19 = D_inv1*x11
+    x19 = x11*D_inv1
     del D_inv1
     x20 = D_inv2*x16
     del D_inv2
-    x21 = x15*x18 - x12*x17
+    x21 = -x12*x17 + x15*x18
     del x12, x15
     x22 = x11*x17 + x16*x18
     del x17, x18
@@ -1637,53 +1637,53 @@ def task_bias(q, qd, p):
     m1 = p[2]
     m2 = p[3]
     g = p[4]
-    x1 = m1*(l1*l1) + m2*(l1*l1)
-    x2 = l2*m2
-    x3 = m2*(l2*l2)
+    x1 = m2*l1*l1 + l1*l1*m1
+    x2 = m2*l2
+    x3 = m2*l2*l2
     c2 = numpy.cos(q2)
-    x5 = c2*l1
+    x5 = l1*c2
     x6 = x3 + x2*x5
     del x5
-    x8 = c2*x2
+    x8 = x2*c2
     x10 = x1 + x6 + l1*x8
     del x1, x8
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
     s2 = numpy.sin(q2)
-    x0 = c1*c2 - s1*s2
-    x4 = -c1*s2 - c2*s1
-    x7 = c1*l1
+    x0 = -s1*s2 + c2*c1
+    x4 = -c2*s1 - c1*s2
+    x7 = l1*c1
     x9 = l1*s1
     x11 = x7 + l2*x0
     x12 = x9 - l2*x4
-    x13 = x11 - x7
+    x13 = -x7 + x11
     del x7
-    x14 = x12 - x9
+    x14 = -x9 + x12
     del x9
-    x15 = -(qd1*qd1)
+    x15 = -qd1*qd1
     x16 = l1*x15
     del x15
     x17 = c2*x16
     x18 = -s2*x16
     del x16
     x19 = qd1 + qd2
-    x20 = -(x19*x19)
+    x20 = -x19*x19
     del x19
     x21 = x17 + l2*x20
     del x17
-    x22 = x0*x21 + x18*x4
-    x23 = x0*x18 - x21*x4
+    x22 = x4*x18 + x0*x21
+    x23 = x0*x18 - x4*x21
     del x0, x4, x21
     x24 = x2*x20
     del x20
-    x25 = x18*x2
+    x25 = x2*x18
     del x18
     x26 = s2*x24
     del x24
     x27 = x25 + l1*x26
     del x26
-    x28 = l1*m1 + l1*m2
-    x29 = g*s1
+    x28 = m2*l1 + l1*m1
+    x29 = s1*g
     del s1
     x30 = c1*g
     del c1
@@ -1697,22 +1697,22 @@ def task_bias(q, qd, p):
     del x31
     D_inv1 = 1.0/x10
     del x10
-    L2_1 = D_inv1*x6
-    D2 = x3 - L2_1*x6
+    L2_1 = x6*D_inv1
+    D2 = x3 - x6*L2_1
     del x3, x6
     D_inv2 = 1.0/D2
     del D2
-    x35 = -x14 + L2_1*x12
+    x35 = -x14 + x12*L2_1
     del x14
-    x36 = x13 - L2_1*x11
+    x36 = x13 - x11*L2_1
     del x13
-    x37 = -D_inv1*x12
+    x37 = -x12*D_inv1
     x38 = D_inv2*x35
-    x39 = D_inv1*x11
+    x39 = x11*D_inv1
     del D_inv1
     x40 = D_inv2*x36
     del D_inv2
-    x41 = x35*x38 - x12*x37
+    x41 = -x12*x37 + x35*x38
     del x12, x35
     x42 = x11*x37 + x36*x38
     x43 = x11*x39 + x36*x40

@@ -23,8 +23,8 @@ function F = planar2r_friction(qd, p)
   p = symdyn_samples(p, 5, 'p');
   N = symdyn_batch([size(qd, 2), size(p, 2)]);
   F = zeros(2, N);
-  F(1, :) = 0;
-  F(2, :) = 0;
+  F(1, :) = 0.0;
+  F(2, :) = 0.0;
 end
 
 function x = symdyn_samples(x, n, name)

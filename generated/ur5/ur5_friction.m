@@ -20,12 +20,12 @@ function F = ur5_friction(qd)
   qd = symdyn_samples(qd, 6, 'qd');
   N = symdyn_batch([size(qd, 2)]);
   F = zeros(6, N);
-  F(1, :) = 0;
-  F(2, :) = 0;
-  F(3, :) = 0;
-  F(4, :) = 0;
-  F(5, :) = 0;
-  F(6, :) = 0;
+  F(1, :) = 0.0;
+  F(2, :) = 0.0;
+  F(3, :) = 0.0;
+  F(4, :) = 0.0;
+  F(5, :) = 0.0;
+  F(6, :) = 0.0;
 end
 
 function x = symdyn_samples(x, n, name)

@@ -8,9 +8,6 @@ parameter vector `p` as the last input, in the order of the header's `<PREFIX>_P
 
 from __future__ import annotations
 
-import sympy as sp
-from sympy.printing.c import C99CodePrinter
-
 from .. import __version__
 from ..dynamics import registry
 from .context import (
@@ -24,10 +21,11 @@ from .context import (
     tips_note,
 )
 from .manifest import model_hash
-from .printing import C_RESERVED, CodePrinting, Namer, identifier
+from ..programs import ir
+from .printing import C_RESERVED, Namer, identifier
 from .templating import render
 
-__all__ = ["CPrinter", "context", "export", "file_names", "rendered"]
+__all__ = ["LANGUAGE", "context", "export", "file_names", "rendered"]
 
 SIGN = "symdyn_sign"  # static inline helper of the source file
 # array arguments, locals of the templates (every input group and result letter), and the header's
@@ -38,11 +36,8 @@ FIXED_GLOBALS = ("DOF", "NUM_PARAMETERS", "PARAMETER_NAMES", "RESTRICT", "DYNAMI
                  "BASE_VALUES", "NUM_TIPS", "TIP_NAMES")
 
 
-class CPrinter(CodePrinting, C99CodePrinter):
-    """C99 with repr-exact doubles, x*x for powers and sign(x) -> symdyn_sign(x)."""
-
-    def _print_sign(self, expr):
-        return f"{SIGN}({self._print(expr.args[0])})"
+LANGUAGE = ir.LANGUAGES["c"].replaced(name="C99", functions={"sign": SIGN})
+"""C99: repr-exact doubles, x*x for powers, fabs, sign(x) -> symdyn_sign(x) (the source's helper)."""
 
 
 def file_names(robot_name: str) -> tuple[str, str]:
@@ -52,7 +47,7 @@ def file_names(robot_name: str) -> tuple[str, str]:
 
 
 def _uses_sign(program) -> bool:
-    return any(e.has(sp.sign) for e in [e for _, e in program.assignments] + list(program.outputs))
+    return any(n.kind_name == "fn" and n.a == "sign" for n in ir.reachable(program.ir))
 
 
 def context(dynamics, name: str | None = None) -> dict:
@@ -87,7 +82,7 @@ def context(dynamics, name: str | None = None) -> dict:
     reserved |= {e for e, _ in joints} | {e for e, _, _ in parameters} | {f"{PREFIX}_{g}" for g in FIXED_GLOBALS}
     reserved |= {e for e, *_ in base_enums} | {e for e, *_ in tip_names}
 
-    entries = function_context(dynamics, CPrinter, reserved, prefix=f"{prefix}_")
+    entries = function_context(dynamics, LANGUAGE, reserved, prefix=f"{prefix}_")
     tip = tip_context(entries)
     return dict(
         prefix=prefix,

@@ -34,13 +34,12 @@ factored, `c a + c b -> c (a + b)`. Both end with `casadi.cse` on the outputs.
 
 from __future__ import annotations
 
-from functools import lru_cache
 from typing import Callable, Mapping
 
 import casadi as ca
 import sympy as sp
-from sympy.printing.printer import Printer
 
+from ..programs import ir
 from ..programs.program import Program
 from ..dynamics.terms import Dynamics
 from .context import (
@@ -54,7 +53,7 @@ from .context import (
     tips_note,
 )
 from .manifest import model_hash
-from .printing import PYTHON_RESERVED, Namer, float_text, identifier, negative_number
+from .printing import PYTHON_RESERVED, Namer, float_text, identifier
 from .templating import render
 
 __all__ = [
@@ -98,7 +97,7 @@ def user_programs(dynamics: Dynamics) -> dict[str, Program]:
     return {name: dynamics.with_tip(name) for name in exported(dynamics)}
 
 
-# -- lowering SymPy trees to CasADi operations ----------------------------------------------------
+# -- lowering IR nodes to CasADi operations ----------------------------------------------------
 
 
 def coulomb_function(coulomb: str, eps: float) -> Callable:
@@ -112,43 +111,27 @@ def coulomb_function(coulomb: str, eps: float) -> Callable:
     raise ValueError(f"coulomb must be one of {COULOMB}, got {coulomb!r}")
 
 
-@lru_cache(maxsize=1 << 16)
-def _sum_plan(expr) -> tuple:
-    """How `CasadiLowering` folds a sum: (|coefficient|, ((negative, rest), ...)) per coefficient in
-    order of first appearance, (("number", term), ()) for a number term. Cached: the SX builder and
-    the code printer lower the same expressions."""
-    groups: dict = {}
-    for term in expr.args:
-        c, rest = term.as_coeff_Mul()
-        groups.setdefault(abs(c) if rest is not sp.S.One else ("number", term), []).append((negative_number(c), rest))
-    return tuple((key, tuple(members) if not isinstance(key, tuple) else ()) for key, members in groups.items())
+class CasadiLowering:
+    """IR nodes -> CasADi operations, shared by the SX builder and the code printer.
 
+    A linear combination adds its positive terms and subtracts the others (so `a - b` costs one
+    operation, not a negation and an addition) and factors the terms with the same coefficient,
+    `c a + c b -> c (a + b)` (groups in the order of their first term); a monomial multiplies its
+    factors left to right (`x**k` for a power), divides by the product of those with negative
+    exponents. A function of a constant is its double. Sub-trees are lowered once per assignment
+    (`value`). Subclasses supply the algebra (`_leaf`, `_number`, `_add`, `_sub`, `_mul`, `_div`,
+    `_neg`, `_pow`, `_call`, `_coulomb`)."""
 
-@lru_cache(maxsize=1 << 16)
-def _product_plan(expr) -> tuple:
-    """How `CasadiLowering` folds a product: (numerator factors, denominator factors, |coefficient|,
-    negative); cached as `_sum_plan`."""
-    c, factors = expr.as_coeff_mul()
-    numerator, denominator = [], []
-    for factor in factors:
-        base, exponent = factor.as_base_exp()
-        if exponent.is_Number and negative_number(exponent):
-            denominator.append(base if exponent == -1 else sp.Pow(base, -exponent))
-        else:
-            numerator.append(factor)
-    return tuple(numerator), tuple(denominator), abs(c), negative_number(c)
+    calls = {"sin": "sin", "cos": "cos", "tan": "tan", "exp": "exp", "log": "log", "sqrt": "sqrt", "abs": "fabs",
+             "asin": "asin", "acos": "acos", "atan": "atan", "sinh": "sinh", "cosh": "cosh", "tanh": "tanh"}
 
+    def __init__(self):
+        self._memo: dict = {}
 
-class CasadiLowering(Printer):
-    """SymPy -> CasADi operations, shared by the SX builder and the code printer.
-
-    A sum adds its positive terms and subtracts the others (so `a - b` costs one operation, not a
-    negation and an addition) and factors terms with the same numeric coefficient; a product
-    multiplies its factors left to right, divides by the factors with negative exponents, and applies
-    the numeric coefficient last. Subclasses supply the algebra (`_number`, `_add`, `_sub`, `_mul`,
-    `_div`, `_neg`, `_pow`, `_call`, `_coulomb`)."""
-
-    calls = {"sin": "sin", "cos": "cos", "tan": "tan", "exp": "exp", "log": "log", "tanh": "tanh", "Abs": "fabs"}
+    def value(self, node: ir.Node):
+        """The lowered `node` (a fresh memo: one assignment's sub-trees)."""
+        self._memo = {}
+        return self._lower(node)
 
     def _signed_sum(self, items: list) -> tuple[bool, object]:
         """Fold (negative, value) pairs into (negative, sum) with the fewest negations."""
@@ -159,98 +142,72 @@ class CasadiLowering(Printer):
                 total = self._sub(total, value) if neg != negative else self._add(total, value)
         return negative, total
 
-    def _print_Add(self, expr):
-        items = []
-        for key, members in _sum_plan(expr):
-            if isinstance(key, tuple):
-                items.append((negative_number(key[1]), self._print_Number(abs(key[1]))))
-                continue
-            negative, inner = self._signed_sum([(neg, self._print(rest)) for neg, rest in members])
-            items.append((negative, inner if key == 1 else self._mul(inner, self._print_Number(key))))
-        negative, total = self._signed_sum(items)
-        return self._neg(total) if negative else total
-
     def _product(self, factors: list):
         value = None
         for factor in factors:
-            printed = self._print(factor)
-            value = printed if value is None else self._mul(value, printed)
+            value = factor if value is None else self._mul(value, factor)
         return value
 
-    def _print_Mul(self, expr):
-        numerator, denominator, magnitude, negative = _product_plan(expr)
-        value = self._product(numerator)
-        if value is None:
-            value, magnitude = self._print_Number(magnitude), 1
-        if denominator:
-            value = self._div(value, self._product(denominator))
-        if magnitude != 1:
-            value = self._mul(value, self._print_Number(magnitude))
-        return self._neg(value) if negative else value
-
-    def _print_Pow(self, expr):
-        base, exponent = expr.args
-        if exponent.is_Integer and exponent.p > 0:
-            return self._pow(self._print(base), int(exponent))
-        if exponent == sp.Rational(1, 2):
-            return self._call("sqrt", self._print(base))
-        if exponent.is_Number and negative_number(exponent):
-            return self._div(self._print_Number(sp.Integer(1)), self._print(sp.Pow(base, -exponent)))
-        if exponent.is_Number:
-            return self._pow(self._print(base), float(exponent))
-        raise TypeError(f"CasADi export: symbolic exponent in {expr}")
-
-    def _print_Number(self, expr):
-        value = float(expr)
-        if value != value or value in (float("inf"), float("-inf")):
-            raise ValueError(f"CasADi export: non-finite number {expr}")
-        return self._number(value)
-
-    def _print_Function(self, expr):
-        name = type(expr).__name__
-        if len(expr.args) != 1:
-            raise TypeError(f"CasADi export: unsupported function {expr}")
-        if name == "sign":
-            return self._coulomb(self._print(expr.args[0]))
-        if name not in self.calls:
-            raise TypeError(f"CasADi export: unsupported function {name} in {expr}")
-        return self._call(self.calls[name], self._print(expr.args[0]))
-
-    def _print_Symbol(self, expr):
-        raise ValueError(f"CasADi export: {expr} is neither an input nor an earlier assignment")
-
-    def emptyPrinter(self, expr):
-        raise TypeError(f"CasADi export: cannot lower {type(expr).__name__} {expr}")
+    def _lower(self, n: ir.Node):
+        hit = self._memo.get(n.index)
+        if hit is not None:
+            return hit
+        kind = n.kind_name
+        if kind in ("input", "var"):
+            return self._leaf(n)
+        if kind == "const":
+            value = self._number(float(n.a))
+        elif kind == "fn":
+            if n.b.kind_name == "const":
+                value = self._number(float(getattr(ir, n.a)(float(n.b.a))))
+            elif n.a == "sign":
+                value = self._coulomb(self._lower(n.b))
+            else:
+                value = self._call(self.calls[n.a], self._lower(n.b))
+        elif kind == "mono":
+            above, below = [], []
+            for node, e in zip(n.operands(), n.a.values()):
+                base = self._lower(node)
+                factor = base if abs(e) == 1 else self._pow(base, abs(e))
+                (above if e > 0 else below).append(factor)
+            value = self._product(above) if above else self._number(1.0)
+            if below:
+                value = self._div(value, self._product(below))
+        else:  # lin
+            groups: dict = {}
+            for node, c in zip(n.operands(), n.a.values()):
+                groups.setdefault(abs(c), []).append((c < 0, self._lower(node)))
+            items = [(n.b < 0, self._number(float(abs(n.b))))] if n.b != 0 else []
+            for magnitude, members in groups.items():
+                negative, inner = self._signed_sum(members)
+                items.append((negative, inner if magnitude == 1 else self._mul(inner, self._number(float(magnitude)))))
+            negative, value = self._signed_sum(items)
+            if negative:
+                value = self._neg(value)
+        self._memo[n.index] = value
+        return value
 
 
 class SXBuilder(CasadiLowering):
-    """Builds CasADi SX from SymPy trees: numbers stay Python floats (CasADi shares equal constants),
-    everything else becomes SX. `symbols` maps input symbols to SX scalars; `assign` adds one
-    assignment. Sub-trees are memoized within an assignment; the printed module computes a repeated
-    sub-tree twice, and `casadi.cse`, which both apply to the outputs, merges the copies, so the
-    two graphs are the same, byte for byte once serialized."""
+    """Builds CasADi SX from IR nodes: numbers stay Python floats (CasADi shares equal constants),
+    everything else becomes SX. `symbols` maps input node indices to SX scalars; `assign` adds one
+    assignment (a variable node). The printed module computes a sub-tree used by two assignments
+    twice, and `casadi.cse`, which both apply to the outputs, merges the copies, so the two graphs
+    are the same, byte for byte once serialized."""
 
     def __init__(self, symbols: dict, coulomb: str = "sign", eps: float = DEFAULT_EPS):
         super().__init__()
         self.symbols = dict(symbols)
-        self._memo: dict = {}
         self._sign = coulomb_function(coulomb, eps)
 
-    def value(self, expr):
-        """The SX of `expr` (a float for a number)."""
-        self._memo = {}
-        return self._print(sp.sympify(expr))
+    def assign(self, variable: ir.Node) -> None:
+        self.symbols[variable.index] = self.value(variable.b)
 
-    def assign(self, symbol: sp.Symbol, expr) -> None:
-        self.symbols[symbol] = self.value(expr)
-
-    def _print(self, expr, **kwargs):
-        hit = self.symbols.get(expr) if expr.is_Symbol else self._memo.get(expr)
-        if hit is None:
-            hit = super()._print(expr, **kwargs)
-            if not expr.is_Symbol:
-                self._memo[expr] = hit
-        return hit
+    def _leaf(self, n):
+        try:
+            return self.symbols[n.index]
+        except KeyError:
+            raise ValueError(f"CasADi export: {n.a} is neither an input nor an earlier assignment") from None
 
     def _number(self, value):
         return value
@@ -296,20 +253,21 @@ class _Code:
 
 
 class CasadiCodePrinter(CasadiLowering):
-    """Prints SymPy trees as Python source with casadi calls (`ca.sin`, ...), operation for operation
-    as `SXBuilder` builds them; Python's left-to-right evaluation replays the same folds. Symbols
-    print under the identifiers of `names` (their own names when absent), floats repr-exact; Coulomb
-    terms call `_sign`, which the generated module binds to `ca.sign` or the smooth switch."""
+    """Prints IR nodes as Python source with casadi calls (`ca.sin`, ...), operation for operation
+    as `SXBuilder` builds them; Python's left-to-right evaluation replays the same folds. Inputs and
+    variables print under the identifiers of `names` (node index -> identifier; their own names
+    when absent), floats repr-exact; Coulomb terms call `_sign`, which the generated module binds
+    to `ca.sign` or the smooth switch."""
 
-    def __init__(self, names: Mapping[sp.Symbol, str] | None = None):
+    def __init__(self, names: Mapping[int, str] | None = None):
         super().__init__()
         self._names = dict(names or {})
 
-    def doprint(self, expr) -> str:
-        return self._print(sp.sympify(expr)).text
+    def doprint(self, node: ir.Node) -> str:
+        return self.value(node).text
 
-    def _print_Symbol(self, expr):
-        return _Code(self._names.get(expr, expr.name), _Code.ATOM)
+    def _leaf(self, n):
+        return _Code(self._names.get(n.index, n.a), _Code.ATOM)
 
     def _number(self, value):
         return _Code(float_text(value), _Code.ATOM if value >= 0 else _Code.NEG)
@@ -353,12 +311,13 @@ def _assemble(entries, shape):
 
 def function(program: Program, output: str, *, coulomb: str = "sign", eps: float = DEFAULT_EPS) -> ca.Function:
     """The `casadi.Function` of one program: inputs named by the program's groups, one output."""
-    inputs = [ca.SX.sym(group, len(symbols)) for group, symbols in program.inputs]
-    table = {s: x[k] for x, (_, symbols) in zip(inputs, program.inputs) for k, s in enumerate(symbols)}
+    p = program.ir
+    inputs = [ca.SX.sym(group, len(nodes)) for group, nodes in p.inputs]
+    table = {s.index: x[k] for x, (_, nodes) in zip(inputs, p.inputs) for k, s in enumerate(nodes)}
     builder = SXBuilder(table, coulomb, eps)
-    for symbol, expr in program.assignments:
-        builder.assign(symbol, expr)
-    out = _assemble([builder.value(e) for e in program.outputs], program.shape)
+    for v in p.assignments:
+        builder.assign(v)
+    out = _assemble([builder.value(x) for x in p.output_list()], p.shape)
     return ca.Function(program.name, inputs, [ca.cse(out)], [group for group, _ in program.inputs], [output])
 
 
@@ -398,18 +357,20 @@ def file_names(robot_name: str) -> tuple[str, Callable[[str], str]]:
 def _module_function(program: Program, output: str, f: ca.Function) -> dict:
     """The template's view of one function: inputs, printed assignments and output entries, every
     symbol under a Python identifier kept off the module's names."""
+    p = program.ir
     namer = Namer(set(PYTHON_RESERVED) | set(MODULE_NAMES) | set(LOCAL_NAMES))
-    names = {s: namer(s, s.name) for _, group in program.inputs for s in group}
-    names.update({s: namer(s, s.name) for s, _ in program.assignments})
+    names = {s.index: namer(s.index, s.a) for _, group in p.inputs for s in group}
+    names.update({v.index: namer(v.index, v.a) for v in p.assignments})
     printer = CasadiCodePrinter(names)
 
-    def entry(expr):
-        code = printer.doprint(expr)
-        return f"ca.SX({code})" if expr.is_Number else code
+    def entry(x):
+        code = printer.doprint(x)
+        numeric = x.kind_name == "const" or (x.kind_name == "fn" and x.b.kind_name == "const")
+        return f"ca.SX({code})" if numeric else code
 
     rows, cols = program.shape
-    entries = [entry(e) for e in program.outputs]
-    targets = lambda group: ", ".join(names[s] for s in group) + ("," if len(group) == 1 else "")  # noqa: E731
+    entries = [entry(x) for x in p.output_list()]
+    targets = lambda group: ", ".join(names[s.index] for s in group) + ("," if len(group) == 1 else "")  # noqa: E731
     size = f"{rows}" if cols == 1 else f"{rows}x{cols}"
     return {
         "name": program.name,
@@ -417,8 +378,8 @@ def _module_function(program: Program, output: str, f: ca.Function) -> dict:
         "signature": f"{program.name}({', '.join(f'{g}[{len(s)}]' for g, s in program.inputs)}) -> {output}[{size}]",
         "ops": program.operations(),
         "instructions": f.n_instructions(),
-        "inputs": [{"name": g, "size": len(symbols), "targets": targets(symbols)} for g, symbols in program.inputs],
-        "lines": [(names[symbol], printer.doprint(expr)) for symbol, expr in program.assignments],
+        "inputs": [{"name": g, "size": len(nodes), "targets": targets(nodes)} for g, nodes in p.inputs],
+        "lines": [(names[v.index], printer.doprint(v.b)) for v in p.assignments],
         "output": output,
         "matrix": cols > 1,
         "rows": [entries[r * cols:(r + 1) * cols] for r in range(rows)],

@@ -145,7 +145,7 @@ def functions(dynamics) -> tuple[Function, ...]:
     return tuple(Function(name, dynamics.program(name), OUTPUTS[name], registry.term(name).tip) for name in exported(dynamics))
 
 
-def function_context(dynamics, printer, reserved, options=None, prefix: str = "") -> list[dict]:
+def function_context(dynamics, language, reserved, prefix: str = "") -> list[dict]:
     """Per exported function, what a template prints it from: `term`, `name` (with `prefix`), `doc`,
     `ops` (and `tip_ops` when it takes f_tip), `tip` (the sign), `inputs` (name, size, doc,
     `optional`: the f_tip of a function that takes it or not; f_tip before p), `output` (name, rows,
@@ -156,7 +156,7 @@ def function_context(dynamics, printer, reserved, options=None, prefix: str = ""
     docs["f_tip"] = tip_doc(dynamics.robot, docs["f_tip"])
     entries = []
     for f in functions(dynamics):
-        main = code(f.program, printer, reserved, options)
+        main = code(f.program, language, reserved)
         groups = [g for g, _ in f.program.inputs if g != "p"] + (["f_tip"] if f.tip else [])
         groups += ["p"] if dynamics.parameters else []
         entries.append(dict(

@@ -11,14 +11,12 @@ so the same code runs with `double`, `float` and automatic-differentiation or sy
 joint and parameter indices and names. The functions taking the tip wrench have two overloads, with
 and without `f_tip`; a model with free symbols takes the parameter vector `p` last, as in C.
 
-The math is printed by `CppPrinter`: elementary functions unqualified (`sin(x)`), found through the
+The math is printed in `LANGUAGE`: elementary functions unqualified (`sin(x)`), found through the
 namespace's `using std::sin` for built-in types and by argument-dependent lookup for the scalar's
 own (`Eigen::sin` of an AutoDiffScalar), and sign(x) as a templated helper.
 """
 
 from __future__ import annotations
-
-from sympy.printing.cxx import CXX17CodePrinter
 
 from .. import __version__
 from ..dynamics import registry
@@ -34,10 +32,11 @@ from .context import (
     tips_note,
 )
 from .manifest import model_hash
-from .printing import CPP_RESERVED, CodePrinting, Namer, identifier
+from ..programs import ir
+from .printing import CPP_RESERVED, Namer, identifier
 from .templating import render
 
-__all__ = ["CppPrinter", "context", "export", "file_name"]
+__all__ = ["LANGUAGE", "context", "export", "file_name"]
 
 TEMPLATE = "cpp/dynamics.hpp.jinja"
 SIGN = "detail::sign"  # the helper of the header's detail namespace
@@ -50,17 +49,10 @@ NAMESPACE_NAMES = ("dof", "num_parameters", "num_tips", "joint_names", "paramete
 LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "tau_tip", *(t.letter for t in registry.REGISTRY if t.exported))
 
 
-class CppPrinter(CodePrinting, CXX17CodePrinter):
-    """C++17 on a template scalar: repr-exact double constants, x*x for powers, elementary
-    functions unqualified (for argument-dependent lookup), abs for Abs, sign(x) -> detail::sign(x)."""
-
-    _ns = ""  # sin(x), not std::sin(x): the scalar's namespace may have its own
-
-    def _print_sign(self, expr):
-        return f"{SIGN}({self._print(expr.args[0])})"
-
-    def _print_Abs(self, expr):
-        return f"abs({self._print(expr.args[0])})"
+LANGUAGE = ir.LANGUAGES["c"].replaced(name="C++17", functions={"abs": "abs", "sign": SIGN}, power="pow({0}, {1})")
+"""C++17 on a template scalar: repr-exact double constants, x*x for powers, elementary functions
+unqualified (sin(x), not std::sin(x): found by argument-dependent lookup in the scalar's namespace),
+abs, sign(x) -> detail::sign(x)."""
 
 
 def file_name(robot_name: str) -> str:
@@ -77,7 +69,7 @@ def context(dynamics, name: str | None = None) -> dict:
     namespace = Namer(CPP_RESERVED)(stem, stem, "robot")
     parameters = Namer(CPP_RESERVED)
     reserved = set(CPP_RESERVED) | set(NAMESPACE_NAMES) | set(LOCAL_NAMES) | {namespace}
-    functions = function_context(dynamics, CppPrinter, reserved)
+    functions = function_context(dynamics, LANGUAGE, reserved)
     return dict(
         namespace=namespace,
         guard=f"{stem.upper()}_DYNAMICS_HPP",

@@ -13,8 +13,6 @@ and parameter order. Runs in GNU Octave and in MATLAB R2016b or later (implicit 
 
 from __future__ import annotations
 
-from sympy.printing.octave import OctaveCodePrinter
-
 from .. import __version__
 from ..dynamics import registry
 from .context import (
@@ -29,21 +27,20 @@ from .context import (
     tips_note,
 )
 from .manifest import model_hash
-from .printing import MATLAB_RESERVED, CodePrinting, Namer, identifier
+from ..programs import ir
+from .printing import MATLAB_RESERVED, Namer, identifier
 from .templating import render
 
-__all__ = ["MatlabPrinter", "context", "export", "file_name"]
+__all__ = ["LANGUAGE", "context", "export", "file_name"]
 
 TEMPLATE = "matlab/function.m.jinja"
 HELPERS = ("symdyn_samples", "symdyn_batch")  # local functions of every file
 LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "N", "tau_tip", *HELPERS, *(t.letter for t in registry.REGISTRY if t.exported))
 
 
-class MatlabPrinter(CodePrinting, OctaveCodePrinter):
-    """MATLAB/Octave, element-wise on rows of samples: repr-exact doubles, x.*x for integer powers,
-    `.*` and `./` between variables."""
-
-    elementwise = True
+LANGUAGE = ir.Language("MATLAB", {f: f for f in ir.FUNCTIONS}, times=".*", over="./", power="{0}.^{1}")
+"""MATLAB/Octave, element-wise on rows of samples: repr-exact doubles, x.*x for integer powers,
+`.*` and `./` between factors."""
 
 
 def file_name(robot_name: str, function: str) -> str:
@@ -60,7 +57,7 @@ def context(dynamics, name: str | None = None) -> dict:
     prefix = identifier(name or robot.name, "robot").lower()
     reserved = set(MATLAB_RESERVED) | set(LOCAL_NAMES) | {f"{prefix}_{f}" for f in FUNCTIONS}
     parameters = Namer()
-    functions = function_context(dynamics, MatlabPrinter, reserved, prefix=f"{prefix}_")
+    functions = function_context(dynamics, LANGUAGE, reserved, prefix=f"{prefix}_")
     return dict(
         prefix=prefix,
         PREFIX=prefix.upper(),

@@ -9,9 +9,6 @@ last argument.
 
 from __future__ import annotations
 
-
-from sympy.printing.numpy import NumPyPrinter
-
 from .. import __version__
 from ..dynamics import registry
 from .context import (
@@ -25,10 +22,11 @@ from .context import (
     tips_note,
 )
 from .manifest import model_hash
-from .printing import PYTHON_RESERVED, CodePrinting, Namer, identifier
+from ..programs import ir
+from .printing import PYTHON_RESERVED, Namer, identifier
 from .templating import render
 
-__all__ = ["NumPyCodePrinter", "context", "export", "file_name"]
+__all__ = ["LANGUAGE", "context", "export", "file_name"]
 
 MODULE_NAMES = ("DOF", "JOINTS", "TIPS", "PARAMETERS", "STANDARD_PARAMETERS", "BASE_PARAMETERS", "STANDARD_VALUES", "BASE_VALUES",
                 "_split", "_need", "_by_name")
@@ -36,8 +34,8 @@ GROUPS = ("q", "qd", "qdd", "tau", "f_tip", "p")
 LOCAL_NAMES = (*GROUPS, "batch", "tau_tip", *(t.letter for t in registry.REGISTRY if t.exported))
 
 
-class NumPyCodePrinter(CodePrinting, NumPyPrinter):
-    """NumPy with repr-exact floats and x*x for powers (functions as numpy.sin, numpy.sign, ...)."""
+LANGUAGE = ir.LANGUAGES["numpy"]
+"""NumPy: repr-exact floats, x*x for powers, functions as numpy.sin, numpy.sign, ..."""
 
 
 def file_name(robot_name: str) -> str:
@@ -51,7 +49,6 @@ def context(dynamics, name: str | None = None) -> dict:
     robot = dynamics.robot
     reserved = set(PYTHON_RESERVED) | set(MODULE_NAMES) | set(LOCAL_NAMES) | set(FUNCTIONS)
     reserved |= {f"batch_{g}" for g in GROUPS} | {"_" + f for f in FUNCTIONS}
-    options = {"fully_qualified_modules": True}
     names = Namer()
     values = dict(
         robot=identifier(name or robot.name, "robot").lower(),
@@ -63,7 +60,7 @@ def context(dynamics, name: str | None = None) -> dict:
         tip_names=tip_identifiers(robot),
         parameters=[names(s, s.name, "p") for s in dynamics.parameters],
         has_p=bool(dynamics.parameters),
-        functions=function_context(dynamics, NumPyCodePrinter, reserved, options),
+        functions=function_context(dynamics, LANGUAGE, reserved),
         **parameter_context(dynamics),
         model_hash=model_hash(robot),
         version=__version__,

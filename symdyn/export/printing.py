@@ -2,10 +2,10 @@
 
 A name taken from a robot description (robot, link, joint, parameter) never reaches generated code
 as it is: `identifier` turns it into a valid identifier and `Namer` makes the identifiers of one
-scope unique and keeps them off a target's reserved words. `CodePrinting` is mixed into a SymPy code
-printer so that floats print repr-exact (shortest text that reads back to the same double), integer
-powers print as products (x*x, not pow(x, 2)), and every symbol prints under its given identifier;
-it prints the programs' straight-line subset itself, as SymPy's printer would, byte for byte.
+scope unique and keeps them off a target's reserved words. The math is printed from the program's
+IR (`symdyn.programs.ir.Printer` in a target's `ir.Language`: its function names, MATLAB's
+element-wise operators): floats repr-exact (the shortest text that reads back to the same double),
+integer powers as products (x*x, not pow(x, 2)), every input and intermediate under its identifier.
 `code` turns a `Program` into the pieces a template needs: input loads, statements and outputs
 (what does not depend on the target, `_analysis`, once per program).
 """
@@ -17,11 +17,10 @@ import re
 import unicodedata
 import weakref
 from dataclasses import dataclass
-from typing import Iterable, Mapping
+from typing import Iterable
 
-import sympy as sp
-from sympy.printing.precedence import PRECEDENCE
 
+from ..programs import ir
 from ..programs.program import Program
 
 __all__ = [
@@ -32,8 +31,6 @@ __all__ = [
     "identifier",
     "Namer",
     "float_text",
-    "negative_number",
-    "CodePrinting",
     "Load",
     "Code",
     "code",
@@ -121,227 +118,6 @@ def float_text(value) -> str:
     return repr(number)
 
 
-def negative_number(number) -> bool:
-    """`number < 0` for a SymPy number without the assumptions system (which deduces every fact
-    of each new Float the first time it is asked one)."""
-    if number.is_Float:
-        sign, mantissa = number._mpf_[:2]
-        return sign == 1 and mantissa != 0
-    if number.is_Rational:
-        return number.p < 0
-    return bool(number.is_extended_negative)
-
-
-class _Unsupported(Exception):
-    """An expression outside the straight-line subset `CodePrinting.doprint` prints itself."""
-
-
-_ATOM, _FUNC, _POW, _MUL, _ADD = (PRECEDENCE[k] for k in ("Atom", "Func", "Pow", "Mul", "Add"))
-_UNARY = 0.5 * (_POW + _MUL)  # SymPy's weight of a unary minus in C-like printers
-# one-argument functions printed from a template (the printer's own text of f(placeholder))
-_TEMPLATED = (sp.sin, sp.cos, sp.tan, sp.asin, sp.acos, sp.atan, sp.sinh, sp.cosh, sp.tanh, sp.exp, sp.log,
-              sp.sign, sp.Abs)
-_PLACEHOLDERS = (sp.Symbol("symdyn_placeholder_a"), sp.Symbol("symdyn_placeholder_b"))
-_TEMPLATES: dict[tuple, tuple[str, ...] | None] = {}
-
-
-class CodePrinting:
-    """Mixin for a SymPy code printer: symbol names from a table, repr-exact floats, products for
-    integer powers. The printer class must be constructed with `names=` (Symbol -> identifier).
-
-    `doprint` prints the straight-line subset the programs hold (sums, products, integer powers,
-    the elementary functions of `_TEMPLATED`, floats, integers, symbols) by itself, with the rules of
-    SymPy's `StrPrinter._print_Add` and `CodePrinter._print_Mul` (the elementwise MATLAB printer:
-    `OctaveCodePrinter._print_Mul`) and the precedences of `sympy.printing.precedence`, so its text
-    is SymPy's byte for byte without SymPy building the intermediate expressions its printers build
-    (`-c*x`, `x**k`) that took most of the printing time; anything else goes to SymPy's printer."""
-
-    elementwise = False  # MATLAB: .* ./ between non-numbers
-
-    def __init__(self, settings=None, names: Mapping[sp.Symbol, str] | None = None):
-        # the terms of a sum in SymPy's canonical argument order (deterministic): sorting them for
-        # print took a third of the printing time
-        super().__init__({"order": "none", **(settings or {})})
-        self._names = dict(names or {})
-        self._templates_key = (type(self), repr(sorted(self._settings.items(), key=lambda item: item[0])))
-
-    def doprint(self, expr, assign_to=None):
-        if (assign_to is None and isinstance(expr, sp.Basic) and self._settings.get("human", True)
-                and self._settings.get("order") == "none"):
-            try:
-                return self._text(expr)
-            except _Unsupported:
-                pass
-        return super().doprint(expr, assign_to)
-
-    def _template(self, function: type) -> tuple[str, ...] | None:
-        """The printer's text of `function(a)` split around `a`, if that text holds for any `a`
-        (checked on a sum, a negation and a product), else None."""
-        key = (*self._templates_key, function)  # the printer's settings may name the functions
-        if key not in _TEMPLATES:
-            a, b = _PLACEHOLDERS
-            probe = type(self)(dict(self._settings), names={a: a.name, b: b.name})
-            parts = tuple(super(CodePrinting, probe).doprint(function(a)).split(a.name))
-            sympy = super(CodePrinting, probe).doprint
-            fits = all(sympy(function(arg, evaluate=False)) == sympy(arg).join(parts) for arg in (a + b, -a, a * b))
-            _TEMPLATES[key] = parts if len(parts) > 1 and fits else None
-        return _TEMPLATES[key]
-
-    def _precedence(self, expr) -> float:
-        """`sympy.printing.precedence.precedence` on the subset."""
-        if expr.is_Add:
-            return _ADD
-        if expr.is_Mul:
-            first = expr.args[0]
-            return _ADD if first.is_Number and negative_number(first) else _MUL
-        if expr.is_Pow:
-            return _POW
-        if expr.is_Number:
-            if negative_number(expr):
-                return _ADD
-            return _MUL if expr.is_Rational and not expr.is_Integer else _ATOM
-        if expr.is_Function:
-            return _FUNC
-        return _ATOM
-
-    def _wrapped(self, expr, level) -> str:
-        """`parenthesize(expr, level)`."""
-        text = self._text(expr)
-        return f"({text})" if self._precedence(expr) <= level else text
-
-    def _text(self, expr) -> str:
-        if expr.is_Symbol:
-            try:
-                return self._names[expr]
-            except KeyError:
-                raise _Unsupported from None
-        if expr.is_Add:
-            out = []
-            for term in expr.args:
-                text = self._text(term)
-                if text.startswith("-"):
-                    out += ["-", text[1:]]
-                else:
-                    out += ["+", text]
-            return ("" if out[0] == "+" else "-") + " ".join(out[1:])
-        if expr.is_Mul:
-            return self._product(expr)
-        if expr.is_Pow:
-            base, exp = expr.args
-            if not exp.is_Integer:
-                raise _Unsupported
-            return self._power(base, int(exp))
-        if expr.is_Float:
-            return float_text(expr)
-        if expr.is_Integer:
-            value = int(expr)
-            return str(value) if abs(value) < 2**31 else float_text(value)
-        if expr.is_Function and isinstance(expr, _TEMPLATED) and len(expr.args) == 1:
-            parts = self._template(type(expr))
-            if parts is not None:
-                return self._text(expr.args[0]).join(parts)
-        raise _Unsupported
-
-    def _power(self, base, exp: int) -> str:
-        """`_print_Pow` of base**exp, 1 <= |exp| <= 8."""
-        if exp == 0 or abs(exp) > 8 or base.is_Number:
-            raise _Unsupported
-        times, over = (".*", "1.0./") if self.elementwise else ("*", "1.0/")
-        factor = self._wrapped(base, _MUL)
-        if abs(exp) == 1:
-            return f"{over}{factor}"
-        product = "(" + times.join([factor] * abs(exp)) + ")"
-        return product if exp > 0 else f"{over}{product}"
-
-    def _product(self, expr) -> str:
-        """`CodePrinter._print_Mul` (elementwise: `OctaveCodePrinter._print_Mul`) with order none."""
-        args = expr.args
-        first = args[0]
-        level = self._precedence(expr)
-        sign = ""
-        if first.is_Number and negative_number(first):
-            if not (first.is_Integer or first.is_Float):
-                raise _Unsupported
-            # SymPy prints _keep_coeff(-c, rest): rest alone for c = -1 (not -1.0), else -c first
-            sign, coefficient, rest = "-", -first, args[1:]
-            args = rest if coefficient is sp.S.One else (coefficient, *rest)
-        # (text, precedence, is a number) of the numerator's and the denominator's factors
-        above: list[tuple[str, float, bool]] = []
-        below: list[tuple[str, float, bool]] = []
-        for item in args:
-            if item.is_Pow and item.exp.is_Rational and item.exp.p < 0:
-                base, exp = item.args
-                if not exp.is_Integer or base.is_Mul:
-                    raise _Unsupported
-                if exp == -1:
-                    below.append((self._text(base), self._precedence(base), base.is_Number))
-                else:
-                    below.append((self._power(base, -int(exp)), _POW, False))
-            else:
-                if item.is_Rational and not item.is_Integer:
-                    raise _Unsupported
-                above.append((self._text(item), self._precedence(item), item.is_Number))
-        above = above or [("1", _ATOM, True)]
-
-        def wrap(factor, level):
-            text, precedence, _ = factor
-            return f"({text})" if precedence <= level else text
-
-        if not self.elementwise:
-            if len(above) == 1 and sign == "-":
-                numerator = wrap(above[0], _UNARY)
-            else:
-                numerator = "*".join(wrap(f, level) for f in above)
-            if not below:
-                return sign + numerator
-            if len(below) == 1:
-                return sign + numerator + "/" + wrap(below[0], level)
-            return sign + numerator + "/(" + "*".join(wrap(f, level) for f in below) + ")"
-
-        def join(factors):
-            text = wrap(factors[0], level)
-            for previous, factor in zip(factors, factors[1:]):
-                text += ("*" if previous[2] else ".*") + wrap(factor, level)
-            return text
-
-        if not below:
-            return sign + join(above)
-        if len(below) == 1:
-            return sign + join(above) + ("/" if below[0][2] else "./") + wrap(below[0], level)
-        return sign + join(above) + ("/" if all(f[2] for f in below) else "./") + "(" + join(below) + ")"
-
-    def _handle_UnevaluatedExpr(self, expr):
-        return expr  # programs hold none: skip SymPy's tree walk looking for them
-
-    def _print_Symbol(self, expr):
-        try:
-            return self._names[expr]
-        except KeyError:
-            raise KeyError(f"symbol {expr} has no identifier in this scope") from None
-
-    def _print_Float(self, expr):
-        return float_text(expr)
-
-    def _print_Rational(self, expr):
-        return float_text(expr)
-
-    def _print_Integer(self, expr):
-        value = int(expr)
-        return str(value) if abs(value) < 2**31 else float_text(value)  # no int overflow in C
-
-    def _print_Pow(self, expr):
-        base, exp = expr.args
-        if exp.is_Integer and exp != 0 and abs(int(exp)) <= 8:
-            times, over = (".*", "1.0./") if self.elementwise else ("*", "1.0/")
-            factor = self.parenthesize(base, PRECEDENCE["Mul"])
-            if abs(int(exp)) == 1:
-                return f"{over}{factor}"
-            # parenthesized: the product may stand in a denominator, a/(x*x)
-            product = "(" + times.join([factor] * abs(int(exp))) + ")"
-            return product if exp > 0 else f"{over}{product}"
-        return super()._print_Pow(expr)
-
-
 @dataclass(frozen=True)
 class Load:
     """One input group of a function: the array's name, its size, and the scalars read from it."""
@@ -366,95 +142,58 @@ class Code:
     operations: dict
 
 
-def _decimal(expr: sp.Expr) -> sp.Expr:
-    """Every non-integer constant (1/2, sqrt(2), pi/2) as the double nearest to it, except in
-    exponents, so that nothing prints as an integer division or a non-C99 constant (M_SQRT2)."""
-    return _decimal_numeric(expr)[0]
-
-
-def _decimal_numeric(expr: sp.Expr) -> tuple[sp.Expr, bool]:
-    """(`_decimal` of `expr`, whether `expr` is a number): one pass from the leaves, a number's
-    `is_number` not asked again at every level above it. Floats stay as they are (they print as
-    the same double)."""
-    if expr.is_Atom or not expr.args:
-        if expr.is_Integer or (expr.is_Float and expr._prec <= 53):
-            return expr, True
-        if expr.is_number:
-            return sp.Float(float(sp.N(expr, 30))), True
-        return expr, False
-    if expr.is_Pow:
-        base, numeric = _decimal_numeric(expr.args[0])
-        if numeric and expr.args[1].is_number:
-            return sp.Float(float(sp.N(expr, 30))), True
-        return (expr if base is expr.args[0] else sp.Pow(base, expr.args[1])), False
-    pairs = [_decimal_numeric(a) for a in expr.args]
-    if all(numeric for _, numeric in pairs) and expr.is_number:
-        return sp.Float(float(sp.N(expr, 30))), True
-    args = [a for a, _ in pairs]
-    return (expr.func(*args) if any(a is not b for a, b in zip(args, expr.args)) else expr), False
-
-
 @dataclass(frozen=True)
 class _Analysis:
-    """What `code` needs of a program whatever the target: the `_decimal` right-hand sides and
-    outputs (row-major), the input symbols used, and per assignment the intermediates whose last
-    use it is and that no output needs."""
+    """What `code` needs of a program whatever the target: the input indices used, and per
+    assignment the intermediates whose last use it is and that no output needs."""
 
-    decimals: tuple[sp.Expr, ...]
-    outputs: tuple[sp.Expr, ...]
     used: frozenset
-    dead: tuple[tuple[sp.Symbol, ...], ...]
+    dead: tuple[tuple[ir.Node, ...], ...]
 
 
-_ANALYSES: "weakref.WeakKeyDictionary[Program, _Analysis]" = weakref.WeakKeyDictionary()
+_ANALYSES: "weakref.WeakKeyDictionary[ir.Program, _Analysis]" = weakref.WeakKeyDictionary()
 
 
-def _analysis(program: Program) -> _Analysis:
+def _analysis(program: ir.Program) -> _Analysis:
     """`_Analysis` of `program`, once per program for all the code targets."""
     hit = _ANALYSES.get(program)
     if hit is not None:
         return hit
-    used: set[sp.Symbol] = set()
-    last_use: dict[sp.Symbol, int] = {}
-    for k, (_, e) in enumerate(program.assignments):
-        symbols = e.free_symbols
-        used |= symbols
-        for s in symbols:
-            last_use[s] = k
-    in_outputs = set().union(*(e.free_symbols for e in program.outputs))
-    used |= in_outputs
-    dead: list[list[sp.Symbol]] = [[] for _ in program.assignments]
-    for s, _ in program.assignments:
-        if s in last_use and s not in in_outputs:
-            dead[last_use[s]].append(s)
-    hit = _Analysis(tuple(_decimal(e) for _, e in program.assignments), tuple(_decimal(e) for e in program.outputs),
-                    frozenset(used), tuple(tuple(d) for d in dead))
+    last_use: dict[int, int] = {}
+    for k, v in enumerate(program.assignments):
+        for leaf in ir.leaves(v.b):
+            last_use[leaf.index] = k
+    in_outputs = {leaf.index for x in program.output_list() for leaf in ir.leaves(x)}
+    dead: list[list[ir.Node]] = [[] for _ in program.assignments]
+    for v in program.assignments:
+        if v.index in last_use and v.index not in in_outputs:
+            dead[last_use[v.index]].append(v)
+    hit = _Analysis(frozenset(ir.used_inputs(program)), tuple(tuple(d) for d in dead))
     _ANALYSES[program] = hit
     return hit
 
 
-def code(program: Program, printer_class, reserved: Iterable[str], settings=None) -> Code:
-    """Print `program` with `printer_class` (a `CodePrinting` printer): every symbol gets a unique
-    identifier kept off `reserved` (input groups' array names should be in it)."""
+def code(program: Program, language: ir.Language, reserved: Iterable[str]) -> Code:
+    """Print `program` in `language`: every input and intermediate gets a unique identifier kept
+    off `reserved` (input groups' array names should be in it)."""
+    p = program.ir
     namer = Namer(reserved)
-    names: dict[sp.Symbol, str] = {}
-    for _, symbols in program.inputs:
-        for s in symbols:
-            names[s] = namer(s, s.name)
-    for s, _ in program.assignments:
-        names[s] = namer(s, s.name)
-    printer = printer_class(settings, names=names)
-    analysis = _analysis(program)
+    names: dict[int, str] = {}
+    for _, nodes in p.inputs:
+        for s in nodes:
+            names[s.index] = namer(s.index, s.a)
+    for v in p.assignments:
+        names[v.index] = namer(v.index, v.a)
+    printer = ir.Printer(p.graph, names, language)
+    analysis = _analysis(p)
     loads = tuple(
-        Load(group, len(symbols), tuple((names[s], i) for i, s in enumerate(symbols) if s in analysis.used))
-        for group, symbols in program.inputs
+        Load(group, len(nodes), tuple((names[s.index], i) for i, s in enumerate(nodes) if s.index in analysis.used))
+        for group, nodes in p.inputs
     )
-    statements = tuple((names[s], printer.doprint(e), tuple(names[x] for x in d))
-                       for (s, _), e, d in zip(program.assignments, analysis.decimals, analysis.dead))
-    rows, cols = program.shape
-    outputs = tuple(
-        (r * cols + c, r, c, printer.doprint(analysis.outputs[r * cols + c])) for r in range(rows) for c in range(cols)
-    )
+    statements = tuple((names[v.index], printer.expr(v.b), tuple(names[x.index] for x in d))
+                       for v, d in zip(p.assignments, analysis.dead))
+    rows, cols = p.shape
+    outputs = tuple((r * cols + c, r, c, printer.expr(x)) for r, row in enumerate(p.outputs) for c, x in enumerate(row))
     return Code(program.name, program.doc, loads, statements, outputs, rows, cols, program.operations())
 
 

@@ -74,6 +74,7 @@ __all__ = [
     "sin", "cos", "tan", "exp", "log", "sqrt", "sign", "abs", "absolute", "asin", "acos", "atan", "sinh",
     "cosh", "tanh",
     "from_sympy", "to_sympy", "replay", "transfer", "leaves", "operations", "partial", "c_code", "python_code",
+    "Language", "LANGUAGES", "Printer", "used_inputs", "reachable",
 ]
 
 INPUT, CONST, LIN, MONO, FN, VAR = range(6)
@@ -906,7 +907,7 @@ class Graph:
 
     def text(self, x: Node) -> str:
         """`x` as readable text (names as given, exact numbers as p/q)."""
-        return _Printer(self, None, "str", self._text_cache).expr(x)
+        return Printer(self, None, "str", self._text_cache).expr(x)
 
 
 def _rows(g: Graph, outputs) -> tuple:
@@ -1169,6 +1170,26 @@ def leaves(x: Node) -> list[Node]:
         elif k == FN:
             stack.append(n.b)
     out.sort(key=lambda n: n.index)
+    return out
+
+
+def reachable(program: "Program") -> list[Node]:
+    """Every node the program's assignments and outputs read (variables' definitions included)."""
+    nodes = program.graph.nodes
+    seen: set[int] = set()
+    out: list[Node] = []
+    stack = [v.b for v in program.assignments] + program.output_list()
+    while stack:
+        n = stack.pop()
+        if n.index in seen:
+            continue
+        seen.add(n.index)
+        out.append(n)
+        k = n.kind
+        if k == LIN or k == MONO:
+            stack.extend(nodes[i] for i in n.a)
+        elif k == FN:
+            stack.append(n.b)
     return out
 
 
@@ -1554,36 +1575,65 @@ _PY_RESERVED = frozenset(keyword.kwlist) | frozenset(keyword.softkwlist) | froze
 _ATOM, _MUL, _ADD = 3, 2, 1
 
 
-def _number_text(v, lang: str) -> str:
-    if lang == "str" and v.__class__ is not float:
-        return str(v)
-    f = float(v)
-    if not math.isfinite(f):
-        raise ValueError(f"cannot print the non-finite number {v}")
-    return repr(f)  # the shortest decimal that reads back as the same double
+class Language:
+    """How one target writes the IR's expressions: the name each function is called by
+    (`functions`, IR name -> text), the operators between the factors of a product (`times`) and
+    before a denominator (`over`; MATLAB's element-wise ``.*`` and ``./``), `power` the text of
+    ``x**e`` for e > 8 (a format of the base and e; smaller powers are products), and `exact`
+    (numbers as p/q instead of the shortest decimal that reads back as the same double)."""
+
+    __slots__ = ("name", "functions", "times", "over", "power", "exact")
+
+    def __init__(self, name: str, functions: Mapping[str, str], times: str = "*", over: str = "/",
+                 power: str = "{0}**{1}", exact: bool = False):
+        missing = [f for f in FUNCTIONS if f not in functions]
+        if missing:
+            raise ValueError(f"language {name} does not name {', '.join(missing)}")
+        self.name = name
+        self.functions = dict(functions)
+        self.times = times
+        self.over = over
+        self.power = power
+        self.exact = exact
+
+    def replaced(self, **changes) -> "Language":
+        """This language with some functions renamed (`functions=` a partial map) or settings changed."""
+        values = {k: getattr(self, k) for k in self.__slots__}
+        values["functions"] = {**self.functions, **changes.pop("functions", {})}
+        values.update(changes)
+        return Language(**values)
+
+    def number(self, v) -> str:
+        if self.exact and v.__class__ is not float:
+            return str(v)
+        f = float(v)
+        if not math.isfinite(f):
+            raise ValueError(f"cannot print the non-finite number {v}")
+        return repr(f)  # the shortest decimal that reads back as the same double
 
 
-class _Printer:
-    """Expression text of nodes in C ("c"), Python with NumPy ("numpy") or math ("math"), or
-    readable text ("str"); `names` maps input and variable indices to identifiers."""
+_SAME = {f: f for f in FUNCTIONS}
+LANGUAGES = {
+    "c": Language("c", {**_SAME, "abs": "fabs", "sign": "ir_sign"}, power="pow({0}, {1}.0)"),
+    "numpy": Language("numpy", {**{f: f"numpy.{f}" for f in FUNCTIONS}, "asin": "numpy.arcsin", "acos": "numpy.arccos",
+                                "atan": "numpy.arctan"}),
+    "math": Language("math", {**{f: f"math.{f}" for f in FUNCTIONS}, "abs": "abs", "sign": "_sign"}),
+    "str": Language("str", _SAME, exact=True),
+}
 
-    def __init__(self, g: Graph, names: dict | None, lang: str, cache: dict | None = None):
+
+class Printer:
+    """Expression text of nodes in a `Language` (or the name of one of `LANGUAGES`: C, Python with
+    NumPy or math, readable text); `names` maps input and variable indices to identifiers.
+    A function of a constant prints as its double (not in exact text)."""
+
+    def __init__(self, g: Graph, names: dict | None, lang, cache: dict | None = None):
         self.g = g
         self.names = names
-        self.lang = lang
+        self.lang = LANGUAGES[lang] if isinstance(lang, str) else lang
         self.cache = {} if cache is None else cache
         self.used: set[str] = set()  # functions used (membership only)
-        if lang == "c":
-            self.fns = {f: f for f in FUNCTIONS}
-            self.fns.update(abs="fabs", sign="ir_sign")
-        elif lang == "numpy":
-            self.fns = {f: f"numpy.{f}" for f in FUNCTIONS}
-            self.fns.update(asin="numpy.arcsin", acos="numpy.arccos", atan="numpy.arctan")
-        elif lang == "math":
-            self.fns = {f: f"math.{f}" for f in FUNCTIONS}
-            self.fns.update(abs="abs", sign="_sign")
-        else:
-            self.fns = {f: f for f in FUNCTIONS}
+        self.fns = self.lang.functions
 
     def expr(self, x: Node) -> str:
         return self._text(x)[0]
@@ -1592,17 +1642,19 @@ class _Printer:
         return n.a if self.names is None else self.names[n.index]
 
     def _power(self, text: str, prec: int, e: int) -> str:
-        """text ** e for e >= 1, as a product of factors (pow for e > 8)."""
+        """text ** e for e >= 1, as a product of factors (the language's power for e > 8)."""
         factor = f"({text})" if prec <= _MUL else text
         if e == 1:
             return factor
-        if self.lang == "str":
+        if self.lang.exact:
             return f"{factor}**{e}"
         if e <= 8:
-            return "*".join([factor] * e)
-        if self.lang == "c":
-            return f"pow({text}, {e}.0)"
-        return f"{factor}**{e}"
+            return self.lang.times.join([factor] * e)
+        return self.lang.power.format(factor, e)
+
+    def _number(self, v) -> tuple[str, int]:
+        t = self.lang.number(v)
+        return t, (_ADD if v < 0 else (_MUL if "/" in t else _ATOM))
 
     def _text(self, x: Node) -> tuple[str, int]:
         hit = self.cache.get(x.index)
@@ -1621,8 +1673,11 @@ class _Printer:
                 stack.pop()
                 continue
             if k == CONST:
-                t = _number_text(n.a, self.lang)
-                self.cache[n.index] = (t, _ADD if n.a < 0 else (_MUL if "/" in t else _ATOM))
+                self.cache[n.index] = self._number(n.a)
+                stack.pop()
+                continue
+            if k == FN and n.b.kind == CONST and not self.lang.exact:  # sqrt(2): its double
+                self.cache[n.index] = self._number(_FLOAT_FN[n.a](float(n.b.a)))
                 stack.pop()
                 continue
             children = [nodes[i] for i in n.a] if k in (LIN, MONO) else [n.b]
@@ -1642,19 +1697,23 @@ class _Printer:
             return f"{self.fns[n.a]}({cache[n.b.index][0]})", _ATOM
         if k == MONO:
             above, below = [], []
+            nodes = self.g.nodes
             for i, e in n.a.items():
                 t, p = cache[i]
                 if e > 0:
-                    above.append(self._power(t, p, e))
+                    numeric = nodes[i].kind == FN and nodes[i].b.kind == CONST and not self.lang.exact
+                    above.insert(0, self._power(t, p, e)) if numeric else above.append(self._power(t, p, e))
                 else:
                     below.append(self._power(t, p, -e))
-            numerator = "*".join(above) if above else "1.0"
+            times, over = self.lang.times, self.lang.over
+            numerator = times.join(above) if above else "1.0"
             if not below:
                 return numerator, _MUL
-            if len(below) == 1 and "*" not in below[0]:
-                return f"{numerator}/{below[0]}", _MUL
-            return f"{numerator}/({'*'.join(below)})", _MUL
+            if len(below) == 1 and times not in below[0]:
+                return f"{numerator}{over}{below[0]}", _MUL
+            return f"{numerator}{over}({times.join(below)})", _MUL
         # LIN
+        number = self.lang.number
         parts = []
         for i, c in n.a.items():
             t, p = cache[i]
@@ -1664,10 +1723,10 @@ class _Printer:
                 parts.append(("-", f"({t})" if p <= _ADD else t))
             else:
                 negative = c < 0
-                body = f"{_number_text(-c if negative else c, self.lang)}*{f'({t})' if p <= _ADD else t}"
+                body = f"{number(-c if negative else c)}*{f'({t})' if p <= _ADD else t}"
                 parts.append(("-" if negative else "+", body))
         if n.b != 0:
-            parts.append(("-" if n.b < 0 else "+", _number_text(-n.b if n.b < 0 else n.b, self.lang)))
+            parts.append(("-" if n.b < 0 else "+", number(-n.b if n.b < 0 else n.b)))
         sign, body = parts[0]
         text = ("-" if sign == "-" else "") + body
         for sign, body in parts[1:]:
@@ -1711,7 +1770,7 @@ def _identifiers(program: Program, reserved) -> tuple[list[str], dict[int, str]]
     return groups, names
 
 
-def _used_inputs(program: Program) -> set[int]:
+def used_inputs(program: Program) -> set[int]:
     """The input indices the assignments and outputs read (membership only); a ValueError if they
     read an input outside the program's input groups or a variable outside its assignments."""
     nodes = program.graph.nodes
@@ -1748,8 +1807,8 @@ def c_code(program: Program, function: str | None = None) -> str:
     program = program.pruned()
     groups, names = _identifiers(program, _C_RESERVED)
     function = _Namer(_C_RESERVED | set(groups))(function or program.name, "f")
-    printer = _Printer(program.graph, names, "c")
-    used = _used_inputs(program)
+    printer = Printer(program.graph, names, "c")
+    used = used_inputs(program)
     body = []
     for (_, symbols), gname in zip(program.inputs, groups):
         loads = [(names[s.index], k) for k, s in enumerate(symbols) if s.index in used]
@@ -1778,8 +1837,8 @@ def python_code(program: Program, module: str = "numpy", function: str = "evalua
     if module not in ("numpy", "math"):
         raise ValueError(f"module must be 'numpy' or 'math', not {module!r}")
     groups, names = _identifiers(program, _PY_RESERVED | {function})
-    printer = _Printer(program.graph, names, module)
-    used = _used_inputs(program)
+    printer = Printer(program.graph, names, module)
+    used = used_inputs(program)
     lines = [f"def {function}({', '.join(groups)}):"]
     for (_, symbols), gname in zip(program.inputs, groups):
         if module == "numpy":
