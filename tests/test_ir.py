@@ -745,3 +745,32 @@ def test_bench_chain_on_nodes_floats_and_sympy():
     assert len(program.assignments) == len(sympy_program.assignments)
     mine, theirs = program.operations(), sympy_program.operations()
     assert mine["mul"] + mine["add"] <= theirs["mul"] + theirs["add"]
+
+
+@pytest.mark.parametrize("term", ["coriolis_b", "inverse_dynamics_derivatives", "forward_dynamics"])
+def test_folding_rule_counts_as_the_substitution_does(term):
+    """`Program.folded` judges each scaled copy x = k y by a local rule (`_fold_delta`) where it
+    applies: on real programs, its change in operations equals that of substituting and counting."""
+    import symdyn
+
+    program = symdyn.derive(symdyn.load("ur5"), [term], progress=False).program(term).ir
+    g, nodes = program.graph, program.graph.nodes
+    exprs = [v.b for v in program.assignments] + program.output_list()
+    judged = 0
+    for v in program.assignments:
+        d = v.b
+        if not (d.kind_name == "lin" and d.b == 0 and len(d.a) == 1):
+            continue
+        ((y, k),) = d.a.items()
+        if nodes[y].kind_name not in ("input", "var"):
+            continue
+        for e in exprs:
+            if v not in ir.leaves(e) and e is not v:
+                continue
+            fast = ir._fold_delta(e, v.index, k, y, {})
+            if fast is None:
+                continue
+            before, after = ir.operations(e), ir.operations(g._substitute(e, {v.index: d}, {}))
+            assert fast == after["mul"] + after["add"] - before["mul"] - before["add"], (v.name, g.text(e))
+            judged += 1
+    assert judged > 10

@@ -518,9 +518,9 @@ def coriolis_b(coulomb="sign", eps=0.01):
     p = ca.SX.sym("p", 5)
     l1, l2, m1, m2, g = ca.vertsplit(p)
     s2 = ca.sin(q2)
-    x2 = l2*m2
+    x2 = m2*l2
     x10 = -(s2*x2)
-    x11 = x10*l1
+    x11 = l1*x10
     x12 = x11*2.0
     B = ca.vertcat(
         x12,

@@ -415,9 +415,9 @@ void planar2r_coriolis_b(const double *PLANAR2R_RESTRICT q, const double *PLANAR
     const double l2 = p[1];
     const double m2 = p[3];
     const double s2 = sin(q2);
-    const double x2 = l2*m2;
+    const double x2 = m2*l2;
     const double x10 = -s2*x2;
-    const double x11 = x10*l1;
+    const double x11 = l1*x10;
     const double x12 = 2.0*x11;
     B[0] = x12;
     B[1] = 0.0;

@@ -490,9 +490,9 @@ Eigen::Matrix<Scalar, 2, 1> coriolis_b(const Eigen::Matrix<Scalar, 2, 1>& q, con
     const Scalar l2 = p(1);
     const Scalar m2 = p(3);
     const Scalar s2 = sin(q2);
-    const Scalar x2 = l2*m2;
+    const Scalar x2 = m2*l2;
     const Scalar x10 = -s2*x2;
-    const Scalar x11 = x10*l1;
+    const Scalar x11 = l1*x10;
     const Scalar x12 = 2.0*x11;
     Eigen::Matrix<Scalar, 2, 1> B;
     B(0) = x12;

@@ -684,10 +684,10 @@ def coriolis_b(q, p):
     l2 = p[1]
     m2 = p[3]
     s2 = numpy.sin(q2)
-    x2 = l2*m2
+    x2 = m2*l2
     x10 = -s2*x2
     del s2, x2
-    x11 = x10*l1
+    x11 = l1*x10
     del x10
     x12 = 2.0*x11
     del x11

@@ -140,7 +140,7 @@ def base_parameters(robot, regressor_program, *, samples: int | None = None, see
     n = robot.nv  # the rows of Y: one per velocity coordinate (mimic joints follow theirs)
     pi = standard_symbols(robot)
     g = _regrouped(robot, pi)
-    outputs = regressor_program.outputs
+    outputs = regressor_program.output_nodes()
     candidates = [c for c in range(len(pi)) if g[c] != 0 and any(outputs[i, c] != 0 for i in range(n))]
     samples = samples or max(20, 3 * len(pi) // max(n, 1))
     W = _stacked(regressor_program, robot, samples, seed)

@@ -32,7 +32,7 @@ from __future__ import annotations
 from ..model import spatial
 from ..programs.differentiation import MODES, jacobian_program
 from ..model.joints import quaternion_rotation
-from ..programs.matrix import Matrix
+from ..programs.matrix import Matrix, total
 from ..programs.program import Merger, Program
 from .forward_dynamics import factored_bias
 
@@ -78,7 +78,7 @@ def tangent_map(d, J: Program) -> Program:
     columns = []
     for k in range(d.n):
         rows = [r for r in range(nq) if T[r, k] != 0]
-        columns.append([record(sum((out[i, r] * T[r, k] for r in rows), 0)) for i in range(d.n)])
+        columns.append([record(total([out[i, r] * T[r, k] for r in rows])) for i in range(d.n)])
     mapped = Matrix(d.n, d.n, lambda i, k: columns[k][i]).row_join(out[:, nq:])
     return merger.program(J.name, J.inputs, mapped, J.doc, J.metadata)
 

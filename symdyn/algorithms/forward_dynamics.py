@@ -21,6 +21,7 @@ from typing import Iterable, Sequence
 import sympy as sp
 
 from ..model.robot import Robot, Undefined
+from ..programs.matrix import total
 from ..programs.program import Merger
 
 __all__ = ["LDL", "LTDL", "ZeroPivot", "ldl_factor", "ldl_forward", "ldl_substitute", "ldl_solve", "ltdl_factor",
@@ -64,7 +65,7 @@ def ldl_factor(M: sp.MatrixBase, record) -> LDL:
     D_inv: list[sp.Expr] = []
     for j in range(n):
         for i in range(j, n):
-            s = M[i, j] - sum((LD[i, k] * L[j, k] for k in range(j)), 0)
+            s = M[i, j] - total([LD[i, k] * L[j, k] for k in range(j)])
             if i == j:
                 if s == 0:
                     raise ZeroPivot(j)
@@ -81,7 +82,7 @@ def ldl_forward(factor: LDL, r: Sequence[sp.Expr], record) -> list[sp.Expr]:
     L = factor.L
     z: list[sp.Expr] = []
     for i in range(factor.n):
-        z.append(record(r[i] - sum((L[i, k] * z[k] for k in range(i)), 0)))
+        z.append(record(r[i] - total([L[i, k] * z[k] for k in range(i)])))
     return z
 
 
@@ -91,7 +92,7 @@ def ldl_substitute(factor: LDL, r: Sequence[sp.Expr], record) -> list[sp.Expr]:
     z = ldl_forward(factor, r, record)
     x: list[sp.Expr] = [0] * n
     for i in reversed(range(n)):
-        x[i] = record(z[i] * D_inv[i] - sum((L[k, i] * x[k] for k in range(i + 1, n)), 0))
+        x[i] = record(z[i] * D_inv[i] - total([L[k, i] * x[k] for k in range(i + 1, n)]))
     return x
 
 
@@ -175,7 +176,7 @@ def ltdl_substitute(factor: LTDL, r: Sequence[sp.Expr], record) -> list[sp.Expr]
     for i in range(n):
         x[i] = record(x[i] * factor.D_inv[i])
     for i in range(n):
-        x[i] = record(x[i] - sum((L[i, j] * x[j] for j in factor.ancestors(i)), 0))
+        x[i] = record(x[i] - total([L[i, j] * x[j] for j in factor.ancestors(i)]))
     return x
 
 

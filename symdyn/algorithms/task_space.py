@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..programs.matrix import Matrix
+from ..programs.matrix import Matrix, total
 from ..programs.program import Merger, Program
 from .forward_dynamics import ZeroPivot, ldl_factor, ldl_forward, ldl_substitute, singular_joint
 
@@ -82,7 +82,7 @@ def _task_space(d, extra=()):
     A = Matrix.zeros(m, m)
     for k in range(m):
         for i in range(k, m):
-            A[i, k] = A[k, i] = record(sum((Z[i][j] * DZ[k][j] for j in range(d.n)), 0))
+            A[i, k] = A[k, i] = record(total([Z[i][j] * DZ[k][j] for j in range(d.n)]))
     return merger, factor, rows, DZ, ldl_factor(A, record), added
 
 
@@ -107,6 +107,6 @@ def task_bias(d):
     record = merger.record
     b = [record(V[i] + G[i]) for i in range(d.n)]  # V + G: the programs of the terms (no friction)
     w = ldl_forward(factor, b, record)
-    h = [record(sum((DZ[i][j] * w[j] for j in range(d.n)), 0) - Jdqd[r]) for i, r in enumerate(rows)]
+    h = [record(total([DZ[i][j] * w[j] for j in range(d.n)]) - Jdqd[r]) for i, r in enumerate(rows)]
     out = ldl_substitute(inverse, h, record)
     return _program(d, merger, "task_bias", out, rows)

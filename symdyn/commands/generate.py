@@ -95,7 +95,7 @@ def _term_table(dynamics) -> list[str]:
     lines = [f"  {'term':18} {'size':>5} {'intermediates':>13} {'mul':>7} {'add':>7} {'fn':>5} {'time':>8}"]
     for term, program in dynamics.programs.items():
         ops = program.operations()
-        size = f"{program.outputs.shape[0]}x{program.outputs.shape[1]}"
-        lines.append(f"  {term:18} {size:>5} {len(program.assignments):13} {ops['mul']:7} {ops['add']:7} {ops['fn']:5} "
+        size = f"{program.shape[0]}x{program.shape[1]}"
+        lines.append(f"  {term:18} {size:>5} {program.intermediates:13} {ops['mul']:7} {ops['add']:7} {ops['fn']:5} "
                      f"{dynamics.seconds[term]:6.2f} s")
     return lines

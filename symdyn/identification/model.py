@@ -80,7 +80,7 @@ class Regressors:
     def _numeric(self, dynamics: Dynamics, program):
         """`program`, refused (`ModelError`) when it depends on a symbol of the model (a length,
         gravity, a tool offset): identification needs numeric geometry."""
-        used = set(program.outputs.free_symbols).union(*(expr.free_symbols for _, expr in program.assignments))
+        used = program.used_symbols()
         symbolic = [s.name for s in dynamics.parameters if s in used]
         if symbolic:
             raise ModelError(f"robot {self.robot.name!r}", "identification needs numeric geometry and gravity, and the "
@@ -119,7 +119,7 @@ class Regressors:
         """The base parameters (indices, in `names` order) that the first `rows` rows of Y_b see: its
         columns that are not exactly zero there. On a floating base's six rows, every parameter
         but those of the drives (rotor inertia, friction; and the combinations they enter) is seen."""
-        Y = self.dynamics.program("base_regressor").outputs
+        Y = self.dynamics.program("base_regressor").output_nodes()
         return tuple(k for k in range(Y.shape[1]) if any(Y[i, k] != 0 for i in range(rows)))
 
     def unseen(self, fit: Fit) -> list[str]:

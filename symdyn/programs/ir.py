@@ -878,7 +878,9 @@ class Graph:
                 stack.extend(missing)
                 continue
             stack.pop()
-            if k == LIN:
+            if all(memo[c.index] is c for c in children):  # nothing below changed: the node itself
+                memo[n.index] = n
+            elif k == LIN:
                 memo[n.index] = self._linear([(memo[i], c) for i, c in n.a.items()], n.b)
             elif k == MONO:
                 memo[n.index] = self._prod([(memo[i], e) for i, e in n.a.items()], 1)
@@ -994,7 +996,11 @@ class Program:
         return Program(self.name, self.graph, self.inputs, kept, self.outputs, self.doc)
 
     def with_outputs(self, outputs, name: str | None = None) -> "Program":
-        return Program(name or self.name, self.graph, self.inputs, tuple(self.graph.variables),
+        """The same assignments (and the graph's other recorded variables) feeding new outputs,
+        pruned; in index order, which is an order of definition."""
+        variables = {v.index: v for v in self.graph.variables}
+        variables.update((v.index, v) for v in self.assignments)
+        return Program(name or self.name, self.graph, self.inputs, tuple(variables[i] for i in sorted(variables)),
                        _rows(self.graph, outputs), self.doc).pruned()
 
     def operations(self) -> dict[str, int]:
@@ -1023,34 +1029,62 @@ class Program:
             for leaf in leaves(e):
                 if leaf.kind == VAR:
                     readers.setdefault(leaf.index, []).append(k)
+        # each candidate is judged on the original readers with only itself substituted (earlier
+        # decisions are applied at the end, by `transfer`: a folded y = k x inside x' = k' y is
+        # x' = k' k x, judged the same way, as a number times a leaf)
         table: dict[int, Node] = {}
-        memo: dict[int, Node] = {}  # of `_substitute` under the current table
         counts: dict = {}
-        for k, v in enumerate(self.assignments):
-            d = g._substitute(exprs[k], table, memo) if table else exprs[k]
-            exprs[k] = d
+        for v in self.assignments:
+            d = v.b
             if not (d.kind == LIN and d.b == 0 and len(d.a) == 1):
                 continue
             ((i, _),) = d.a.items()
             if nodes[i].kind not in (INPUT, VAR):
                 continue
-            before, after = 1, 0
-            one = {v.index: d}
+            ((y, k),) = d.a.items()
+            change = 0  # operations of the readers after the substitution less before
+            one = None
             for r in readers.get(v.index, ()):
-                e = g._substitute(exprs[r], table, memo) if table else exprs[r]
-                m, a, _ = _count(e, counts)
-                before += m + a
-                m, a, _ = _count(g._substitute(e, one, {}), counts)
-                after += m + a
-            if after < before:
+                e = exprs[r]
+                delta = _fold_delta(e, v.index, k, y, {})
+                if delta is None:  # a case the local rule does not cover: substitute and count
+                    one = one or {v.index: d}
+                    m0, a0, _ = _count(e, counts)
+                    m1, a1, _ = _count(g._substitute(e, one, {}), counts)
+                    delta = m1 + a1 - m0 - a0
+                change += delta
+            if change < 1:  # v's own multiplication is saved
                 table[v.index] = d
-                memo = {}
         if not table:
             return self
-        h = Graph(g.prefix, g._reserved)
-        rows = transfer(self, h, inline=table)
-        return h.program(self.name, [(grp, [s.a for s in group]) for grp, group in self.inputs], [list(r) for r in rows],
-                         self.doc)
+        # substituted in this graph: only what reads a folded variable is rebuilt, a variable whose
+        # definition changes becomes a new variable node of the same name, one variable per so that definitions made equal (or opposite) by the substitution share one
+        replaced: dict[int, Node] = {}
+        memo: dict[int, Node] = {}
+        defined: dict[int, Node] = {}  # definition index -> its variable, in the folded program
+        assignments = []
+        for v in self.assignments:
+            d = g._substitute(v.b, replaced, memo)
+            if v.index in table or (d is not v.b and g.is_trivial(d)):
+                replaced[v.index] = d
+                continue
+            hit = defined.get(d.index)
+            if hit is None:
+                negation = g.find_negation(d)
+                hit = defined.get(negation.index) if negation is not None else None
+                if hit is not None:
+                    hit = g.scale(hit, -1)
+            if hit is not None:
+                replaced[v.index] = hit
+                continue
+            if d is not v.b:
+                w = g._new(VAR, v.a, d, None)
+                replaced[v.index] = w
+                v = w
+            defined[d.index] = v
+            assignments.append(v)
+        outputs = tuple(tuple(g._substitute(x, replaced, memo) for x in row) for row in self.outputs)
+        return Program(self.name, g, self.inputs, tuple(assignments), outputs, self.doc).pruned()
 
     def inlined(self, keep: Callable[[Node], bool] = lambda v: False) -> tuple:
         """The output rows with every variable replaced by its (inlined) definition, except the
@@ -1149,6 +1183,84 @@ def _count(x: Node, memo: dict) -> tuple[int, int, int]:
             m, a, f = cm, ca, cf + 1
         memo[n.index] = (m, a, f)
     return memo[x.index]
+
+
+def _scale_cost(c) -> int:
+    return 0 if c == 1 or c == -1 else 1
+
+
+def _fold_delta(e: Node, v: int, k, y: int, memo: dict, root: bool = True):
+    """The change in `operations` of e's tree when the variable v is replaced by k * (node y), in
+    the cases where it follows locally: v a term c v of a sum without a y term (c v becomes (c k)
+    y), v ** p a factor of a monomial without y, the monomial a term of a sum or the root (its
+    coefficient gains k ** p); None in the others (v a function's argument, a one-term sum or a
+    monomial with v below a function, y beside v), which the caller counts by substitution."""
+    if e.index in memo:
+        return memo[e.index]
+    if e.index == v:  # the root is v itself (an output): k v
+        return _scale_cost(k)
+    kind = e.kind
+    nodes = e.g.nodes
+    total = 0
+    if kind == LIN:
+        if not root and len(e.a) == 1 and e.b == 0:  # a function's argument c * t: its sign may move out
+            ((i, _),) = e.a.items()
+            if i == v or (nodes[i].kind == MONO and v in nodes[i].a):
+                memo[e.index] = None
+                return None
+        c = e.a.get(v)
+        if c is not None:
+            if y in e.a:
+                memo[e.index] = None
+                return None
+            total += _scale_cost(c * k) - _scale_cost(c)
+        for i, c in e.a.items():
+            n = nodes[i]
+            if n.kind == MONO and v in n.a:  # the term c * (v**p * rest): coefficient c k**p
+                if y in n.a:
+                    memo[e.index] = None
+                    return None
+                total += _scale_cost(c * _npow(k, n.a[v])) - _scale_cost(c)
+                delta = _fold_children(n, v, k, y, memo, skip=v)
+            elif n.kind in (LIN, MONO, FN):
+                delta = _fold_delta(n, v, k, y, memo, False)
+            else:
+                continue
+            if delta is None:
+                memo[e.index] = None
+                return None
+            total += delta
+    elif kind == MONO:
+        if v in e.a:
+            if not root or y in e.a:
+                memo[e.index] = None
+                return None
+            total += _scale_cost(_npow(k, e.a[v]))  # the root monomial gains a coefficient
+        delta = _fold_children(e, v, k, y, memo, skip=v)
+        if delta is None:
+            memo[e.index] = None
+            return None
+        total += delta
+    elif kind == FN:
+        if e.b.index == v:
+            memo[e.index] = None
+            return None
+        total = _fold_children(e, v, k, y, memo)
+    memo[e.index] = total
+    return total
+
+
+def _fold_children(e: Node, v: int, k, y: int, memo: dict, skip: int | None = None):
+    """`_fold_delta` summed over the operands of the monomial or function e (not `skip`)."""
+    total = 0
+    for n in e.operands():
+        if n.index == skip or n.kind in (INPUT, CONST, VAR):
+            continue
+        delta = _fold_delta(n, v, k, y, memo, False)
+        if delta is None:
+            return None
+        total += delta
+    return total
 
 
 def leaves(x: Node) -> list[Node]:

@@ -191,6 +191,20 @@ class Program:
     def shape(self) -> tuple[int, int]:
         return self._sympy[1].shape if self._sympy is not None else self._ir.shape
 
+    @property
+    def intermediates(self) -> int:
+        """The number of assignments (without raising an IR program to SymPy)."""
+        return len(self._ir.assignments) if self._ir is not None else len(self._sympy[0])
+
+    def used_symbols(self) -> set[sp.Symbol]:
+        """The input Symbols the assignments and outputs read."""
+        if self._ir is None:
+            return set(self.outputs.free_symbols).union(*(e.free_symbols for _, e in self.assignments)) & set(
+                self.input_symbols())
+        nodes = self._ir.graph.nodes
+        names = {nodes[i].a for i in ir.used_inputs(self._ir)}
+        return {s for s in self.input_symbols() if s.name in names}
+
     def input_symbols(self) -> tuple[sp.Symbol, ...]:
         return tuple(s for _, group in self.inputs for s in group)
 
@@ -302,7 +316,7 @@ class Program:
         rows, cols = self.shape
         ops = self.operations()
         arguments = ", ".join(g for g, _ in self.inputs)
-        return (f"<Program {self.name}({arguments}) -> {rows}x{cols}: {len(self.assignments)} assignments, "
+        return (f"<Program {self.name}({arguments}) -> {rows}x{cols}: {self.intermediates} assignments, "
                 f"{ops['mul']} mul, {ops['add']} add, {ops['fn']} fn>")
 
     def evaluator(self, module: str = "math") -> Callable:
