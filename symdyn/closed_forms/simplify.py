@@ -224,6 +224,9 @@ class _Trig:
         return out
 
 
+_UNIT_MPF = (RR(1)._mpf_, RR(-1)._mpf_)
+
+
 class _Polynomials:
     """The sparse ring and the operations of steps 1-4 on its elements."""
 
@@ -362,9 +365,19 @@ class _Polynomials:
     def cost(self, p) -> int:
         """A quick operation estimate: multiplications and additions of the flat sum."""
         total = max(len(p) - 1, 0)
+        unit = self.unit
         for monom, coeff in p.items():
-            total += max(sum(monom) - 1, 0) + (0 if coeff in (1, -1) else 1) if sum(monom) else 0
+            degree = sum(monom)
+            if degree:
+                total += degree - 1 + (0 if unit(coeff) else 1)
         return total
+
+    def unit(self, coeff) -> bool:
+        """coeff is +-1 (for RR by its mpf tuple: comparing an mpf with an int converts the int each time)."""
+        mpf = getattr(coeff, "_mpf_", None)
+        if mpf is not None:
+            return mpf in _UNIT_MPF
+        return coeff == 1 or coeff == -1
 
     def to_sympy(self, coeff) -> sp.Expr:
         if self.domain == RR and abs(coeff) == 1:  # 1.0*c12 reads as c12
@@ -518,7 +531,9 @@ def _flat_ops(p, weights: Sequence[int] = ()) -> int:
     total = len(p) - 1
     negative = 0
     for monom, coeff in p.items():
-        factors = sum(1 for e in monom if e) + (0 if abs(coeff) == 1 else 1)
+        mpf = getattr(coeff, "_mpf_", None)
+        unit = mpf in _UNIT_MPF if mpf is not None else (coeff == 1 or coeff == -1)
+        factors = sum(1 for e in monom if e) + (0 if unit else 1)
         total += max(factors - 1, 0) + sum(1 for e in monom if e > 1)
         total += sum(w for w, e in zip(weights, monom) if e)
         negative += coeff < 0
@@ -787,14 +802,23 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
     counts = [[(0, 0)] * cols for _ in range(rows)]
     polynomial_ops = terms_ops = 0
     nested_ops = 0 if layout == "nested" or compare else None
+    polynomials: dict = {}  # the entries in the ring, all first: an over-budget form is refused before any normal form
+    for i in range(rows):
+        for j in range(cols):
+            if not (symmetric and j < i):
+                polynomials[i, j] = polys.chop(evaluate(out[i, j]))
+                if limit is not None and sum(len(p) // 2 for p in polynomials.values()) > budget:
+                    raise TooLong(f"{program.name}: more than {budget} operations")  # the normal forms do not halve it
+    ahead = sum(len(p) // 2 for p in polynomials.values())  # the lower bounds of the entries still to come
     for i in range(rows):
         for j in range(cols):
             if symmetric and j < i:
                 for grid in (entries, ops, items, bounds, scales, sizes, counts):
                     grid[i][j] = grid[j][i]
                 continue
-            p = polys.chop(evaluate(out[i, j]))
-            if limit is not None and terms_ops + len(p) // 2 > budget:  # the normal forms do not halve it
+            p = polynomials[i, j]
+            ahead -= len(p) // 2
+            if limit is not None and terms_ops + len(p) // 2 + ahead > budget:  # the normal forms do not halve it
                 raise TooLong(f"{program.name}: more than {budget} operations")
             bare = polys.shortest_normal_form(p, base_keys)
             polynomial_ops += _flat_ops(bare, weights) if domain != EX else polys.cost(bare)
@@ -811,7 +835,7 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
                 sizes[i][j] = reading.sizes(kept)
             counts[i][j] = (len(best), len(kept))
             flat = _flat_ops(kept, weights) if domain != EX else polys.cost(kept)
-            if budget is not None and layout == "terms" and terms_ops + flat > budget:
+            if budget is not None and layout == "terms" and terms_ops + flat + ahead > budget:
                 raise TooLong(f"{program.name}: more than {budget} operations")
             items[i][j] = reading.items(kept, opaque_back)
             expr = _sum_of_items(items[i][j])
