@@ -747,30 +747,63 @@ def test_bench_chain_on_nodes_floats_and_sympy():
     assert mine["mul"] + mine["add"] <= theirs["mul"] + theirs["add"]
 
 
-@pytest.mark.parametrize("term", ["coriolis_b", "inverse_dynamics_derivatives", "forward_dynamics"])
-def test_folding_rule_counts_as_the_substitution_does(term):
+@pytest.mark.parametrize("robot, term", [("ur5", "coriolis_b"), ("ur5", "inverse_dynamics_derivatives"),
+                                         ("puma560", "forward_dynamics_derivatives"), ("solo12", "coriolis_matrix")])
+def test_folding_rule_counts_as_the_substitution_does(robot, term, monkeypatch):
     """`Program.folded` judges each scaled copy x = k y by a local rule (`_fold_delta`) where it
-    applies: on real programs, its change in operations equals that of substituting and counting."""
+    applies: at every judgement folding real programs makes, its change in operations equals that
+    of substituting and counting."""
     import symdyn
 
-    program = symdyn.derive(symdyn.load("ur5"), [term], progress=False).program(term).ir
-    g, nodes = program.graph, program.graph.nodes
-    exprs = [v.b for v in program.assignments] + program.output_list()
+    rule = ir._fold_delta
+    judged = []
+
+    def checked(e, v, k, y, memo, root=True):
+        fast = rule(e, v, k, y, memo, root)
+        if fast is not None and root:
+            g = e.g
+            after = ir.operations(g._substitute(e, {v: g.scale(g.nodes[y], k)}, {}))
+            before = ir.operations(e)
+            assert fast == after["mul"] + after["add"] - before["mul"] - before["add"], (g.nodes[v].name, g.text(e))
+            judged.append(v)
+        return fast
+
+    monkeypatch.setattr(ir, "_fold_delta", checked)
+    symdyn.derive(symdyn.load(robot), [term], progress=False).program(term)
+    assert len(judged) > 10
+
+
+def test_folding_rule_on_random_readers():
+    """The local rule against substitution on random sums, products and functions of v = k y and
+    its neighbours (terms that merge once v is y, y beside v, powers, negative coefficients)."""
+    rng = random.Random(5)
     judged = 0
-    for v in program.assignments:
-        d = v.b
-        if not (d.kind_name == "lin" and d.b == 0 and len(d.a) == 1):
+    for _ in range(400):
+        g = ir.Graph()
+        a, b, c = g.inputs("abc")
+        y = g.record(a * b + c)
+        k = rng.choice([2, -2, 0.5, -1.5, Fraction(1, 3), 3.25])
+        v = g.record(k * y)
+
+        def monomial():  # one or two factors of a few leaves: v x and y x meet often
+            factors = rng.sample([a, c, y, v], rng.choice([1, 2]))
+            return g.product(factors, rng.choice([1, -1, 2, 0.5, -3])) ** rng.choice([1, 1, 1, 2])
+
+        def term(depth=0):
+            r = rng.random()
+            if r < 0.5 or depth > 2:
+                return g.sum([monomial() for _ in range(rng.choice([1, 2, 3, 4]))])
+            if r < 0.7:
+                return term(depth + 1) * term(depth + 1)
+            if r < 0.8:
+                return ir.sin(term(depth + 1))
+            return term(depth + 1) + term(depth + 1)
+
+        e = g.node(term())
+        fast = ir._fold_delta(e, v.index, k, y.index, {})
+        if fast is None or v not in ir.leaves(e):
             continue
-        ((y, k),) = d.a.items()
-        if nodes[y].kind_name not in ("input", "var"):
-            continue
-        for e in exprs:
-            if v not in ir.leaves(e) and e is not v:
-                continue
-            fast = ir._fold_delta(e, v.index, k, y, {})
-            if fast is None:
-                continue
-            before, after = ir.operations(e), ir.operations(g._substitute(e, {v.index: d}, {}))
-            assert fast == after["mul"] + after["add"] - before["mul"] - before["add"], (v.name, g.text(e))
-            judged += 1
-    assert judged > 10
+        before, after = ir.operations(e), ir.operations(g._substitute(e, {v.index: g.scale(y, k)}, {}))
+        assert fast == after["mul"] + after["add"] - before["mul"] - before["add"], g.text(e)
+        judged += 1
+    assert judged > 50

@@ -17,12 +17,10 @@ aba (M^-1 (tau - nle) with mimic joints, which Pinocchio's aba refuses; not at a
 singular, romeo's) to 1e-9 at random states, joints matched by name, or is refused in one line as
 above. Where Pinocchio cannot build its mimic model (romeo, talos_full_v2: "The parent joint of
 the mimic joint is not in the kinematic tree") the oracle is its model with every joint free at
-q_links = G q + b, its terms carried by G (`Robot.mimic_map`). Size rule: above `LARGE` (18) joint
-velocities the mass matrix (one inverse dynamics per column), V and the forward dynamics take too
-long to derive for a sweep (talos_reduced, nv 38: 90 s), so only G and tau are derived
-(`TREE_TERMS`) and V, M and qdd are compared through the generated tau: tau(q, v, 0) - G, the
-columns tau(q, 0, e_j) - G and M^-1 (tau - V - G). The counts, with the reasons, and a table of
-the trees (nv, derivation seconds, largest error) are printed at the end (`-rA` not needed).
+q_links = G q + b, its terms carried by G (`Robot.mimic_map`). Every tree, the humanoids included
+(talos_full_v2, nv 38), is derived with the default terms and its generated M, V and qdd are
+compared as they are. The counts, with the reasons, and a table of the trees (nv, derivation
+seconds, largest error) are printed at the end (`-rA` not needed).
 
 Slow (minutes): `python -m pytest -m sweep`, its own CI step.
 """
@@ -61,8 +59,6 @@ FIXED_BASE = ("allegro_hand_description/", "baxter_description/", "panda_descrip
 FLOATING_MIMIC = ("pr2_description/urdf/pr2.urdf", "romeo_description/urdf/romeo.urdf",
                   "talos_data/robots/talos_full_v2.urdf", "talos_data/robots/talos_full_v2_box.urdf",
                   "tiago_pro_description/robots/tiago_pro.urdf")
-LARGE = 18  # nv (moving joints in the file, + 6 floating): above it, only G and tau are derived (`TREE_TERMS`)
-TREE_TERMS = {False: "M,V,G,F,tau,qdd", True: "G,F,tau"}  # by "is it LARGE"
 
 ROOT = find_robots_dir()
 FILES = sorted(p.relative_to(ROOT).as_posix() for p in ROOT.rglob("*.urdf")) if ROOT else []
@@ -220,12 +216,11 @@ def test_every_tree_runs_as_a_tree_and_matches_pinocchio_or_is_refused_in_one_li
 
     path = ROOT / relative
     floating = not relative.startswith(FIXED_BASE)
-    large = moving_joints(path)[0] + 6 * floating > LARGE
     options = ["--all-joints", "--allow-nonphysical"] + (["--floating"] if floating else [])
-    label = ("floating" if floating else "fixed") + (f", --terms {TREE_TERMS[large]}" if large else "")
+    label = "floating" if floating else "fixed"
     start = time.perf_counter()
     try:
-        result = run_symdyn("generate", path, *options, "--terms", TREE_TERMS[large], "--target", "numpy",
+        result = run_symdyn("generate", path, *options, "--target", "numpy",
                             "--out", tmp_path / "out", "--verbose", cwd=tmp_path, timeout=TIMEOUT)
     except subprocess.TimeoutExpired:
         pytest.fail(f"{relative}: symdyn generate {' '.join(options)} ran longer than {TIMEOUT} s")
@@ -294,17 +289,10 @@ def test_every_tree_runs_as_a_tree_and_matches_pinocchio_or_is_refused_in_one_li
         def rigid(v, a):  # symdyn's tau without the joint friction (Pinocchio has none)
             return module["inverse_dynamics"](q, v, a) - module["friction"](v)
 
-        zero = np.zeros(robot.nv)
-        ours = {"G": module["gravity_vector"](q), "tau": rigid(v, a)}
-        if large:  # V and M through tau: tau(q, v, 0) - G and the columns tau(q, 0, e_j) - G
-            ours["V"] = rigid(v, zero) - ours["G"]
-            ours["M"] = np.column_stack([rigid(zero, e) - ours["G"] for e in np.eye(robot.nv)])
-            if not singular:
-                ours["qdd"] = np.linalg.solve(ours["M"], tau - ours["V"] - ours["G"])
-        else:
-            ours["V"], ours["M"] = module["coriolis_vector"](q, v), module["mass_matrix"](q)
-            if not singular:
-                ours["qdd"] = module["forward_dynamics"](q, v, tau + module["friction"](v))
+        ours = {"G": module["gravity_vector"](q), "tau": rigid(v, a), "V": module["coriolis_vector"](q, v),
+                "M": module["mass_matrix"](q)}
+        if not singular:
+            ours["qdd"] = module["forward_dynamics"](q, v, tau + module["friction"](v))
         if not carried:
             ours = {key: P @ value @ P.T if key == "M" else P @ value for key, value in ours.items()}
         for key in theirs:

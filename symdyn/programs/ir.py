@@ -1029,23 +1029,29 @@ class Program:
             for leaf in leaves(e):
                 if leaf.kind == VAR:
                     readers.setdefault(leaf.index, []).append(k)
-        # each candidate is judged on the original readers with only itself substituted (earlier
-        # decisions are applied at the end, by `transfer`: a folded y = k x inside x' = k' y is
-        # x' = k' k x, judged the same way, as a number times a leaf)
+        # in order, each candidate judged on its readers as the earlier decisions left them (a
+        # reader is brought up to date, by the variables folded since, when it is next read)
         table: dict[int, Node] = {}
         counts: dict = {}
-        for v in self.assignments:
-            d = v.b
+        pending: dict[int, list[int]] = {}  # expression -> variables folded since it was last brought up to date
+
+        def current(r: int) -> Node:
+            folded = pending.pop(r, None)
+            if folded:
+                exprs[r] = g._substitute(exprs[r], {i: table[i] for i in folded}, {})
+            return exprs[r]
+
+        for position, v in enumerate(self.assignments):
+            d = current(position)
             if not (d.kind == LIN and d.b == 0 and len(d.a) == 1):
                 continue
-            ((i, _),) = d.a.items()
-            if nodes[i].kind not in (INPUT, VAR):
-                continue
             ((y, k),) = d.a.items()
+            if nodes[y].kind not in (INPUT, VAR):
+                continue
             change = 0  # operations of the readers after the substitution less before
             one = None
             for r in readers.get(v.index, ()):
-                e = exprs[r]
+                e = current(r)
                 delta = _fold_delta(e, v.index, k, y, {})
                 if delta is None:  # a case the local rule does not cover: substitute and count
                     one = one or {v.index: d}
@@ -1055,6 +1061,8 @@ class Program:
                 change += delta
             if change < 1:  # v's own multiplication is saved
                 table[v.index] = d
+                for r in readers.get(v.index, ()):
+                    pending.setdefault(r, []).append(v.index)
         if not table:
             return self
         # substituted in this graph: only what reads a folded variable is rebuilt, a variable whose
@@ -1214,6 +1222,17 @@ def _fold_delta(e: Node, v: int, k, y: int, memo: dict, root: bool = True):
                 memo[e.index] = None
                 return None
             total += _scale_cost(c * k) - _scale_cost(c)
+        monomials = [nodes[i].a for i in e.a if nodes[i].kind == MONO]
+        if any(v in m for m in monomials):  # v y' becoming y y': a term the sum already has merges with it
+            keys = [tuple(sorted(m.items())) for m in monomials if v not in m]
+            for m in monomials:
+                if v in m:
+                    moved = dict(m)
+                    moved[y] = moved.get(y, 0) + moved.pop(v)
+                    keys.append(tuple(sorted(moved.items())))
+            if len(set(keys)) < len(keys):
+                memo[e.index] = None
+                return None
         for i, c in e.a.items():
             n = nodes[i]
             if n.kind == MONO and v in n.a:  # the term c * (v**p * rest): coefficient c k**p
