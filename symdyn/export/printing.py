@@ -72,9 +72,14 @@ MATLAB_RESERVED = frozenset(
 )
 
 
+_PLAIN = re.compile(r"[A-Za-z](?:_?[A-Za-z0-9])*")
+
+
 def identifier(text: str, fallback: str = "x") -> str:
     """`text` as a valid C and Python identifier: ASCII letters, digits and single underscores, not
     starting with a digit or an underscore (C reserves `_X` and `__`). Empty results give `fallback`."""
+    if isinstance(text, str) and _PLAIN.fullmatch(text):  # already one (every intermediate, x12): as it is
+        return text
     ascii_text = unicodedata.normalize("NFKD", str(text)).encode("ascii", "ignore").decode("ascii")
     name = re.sub(r"[^A-Za-z0-9]+", "_", ascii_text).strip("_")
     if not name:

@@ -1787,38 +1787,47 @@ class Printer:
         t = self.lang.number(v)
         return t, (_ADD if v < 0 else (_MUL if "/" in t else _ATOM))
 
+    def _leaf(self, n: Node):
+        """The text of an input, variable, constant or function of a constant, else None."""
+        k = n.kind
+        if k == INPUT or k == VAR:
+            return self._name(n), _ATOM
+        if k == CONST:
+            return self._number(n.a)
+        if k == FN and n.b.kind == CONST and not self.lang.exact:  # sqrt(2): its double
+            return self._number(_FLOAT_FN[n.a](float(n.b.a)))
+        return None
+
     def _text(self, x: Node) -> tuple[str, int]:
-        hit = self.cache.get(x.index)
+        cache = self.cache
+        hit = cache.get(x.index)
         if hit is not None:
             return hit
+        leaf = self._leaf(x)
+        if leaf is not None:
+            cache[x.index] = leaf
+            return leaf
         nodes = self.g.nodes
         stack = [x]
         while stack:
             n = stack[-1]
-            if n.index in self.cache:
+            if n.index in cache:
                 stack.pop()
                 continue
-            k = n.kind
-            if k in (INPUT, VAR):
-                self.cache[n.index] = (self._name(n), _ATOM)
-                stack.pop()
-                continue
-            if k == CONST:
-                self.cache[n.index] = self._number(n.a)
-                stack.pop()
-                continue
-            if k == FN and n.b.kind == CONST and not self.lang.exact:  # sqrt(2): its double
-                self.cache[n.index] = self._number(_FLOAT_FN[n.a](float(n.b.a)))
-                stack.pop()
-                continue
-            children = [nodes[i] for i in n.a] if k in (LIN, MONO) else [n.b]
-            missing = [c for c in children if c.index not in self.cache]
+            missing = False
+            for c in ([nodes[i] for i in n.a] if n.kind in (LIN, MONO) else (n.b,)):
+                if c.index not in cache:
+                    leaf = self._leaf(c)
+                    if leaf is None:
+                        stack.append(c)
+                        missing = True
+                    else:
+                        cache[c.index] = leaf
             if missing:
-                stack.extend(missing)
                 continue
             stack.pop()
-            self.cache[n.index] = self._compose(n)
-        return self.cache[x.index]
+            cache[n.index] = self._compose(n)
+        return cache[x.index]
 
     def _compose(self, n: Node) -> tuple[str, int]:
         cache = self.cache
