@@ -63,6 +63,7 @@ from sympy.polys.domains import EX, QQ, RR
 from sympy.polys.rings import PolyRing
 
 from ..model.robot import REVOLUTE, Robot, natural_sorted
+from ..programs import ir
 from ..programs.program import Program
 from ..dynamics.registry import CLOSED_FORM_TERMS
 
@@ -387,78 +388,137 @@ class _Polynomials:
         return self.domain.to_sympy(coeff)
 
 
+class _Program:
+    """What the ring reads of a program's IR: the assignments in order (the trig table's variables
+    left out: they are generators), the output nodes, the opaque sub-expressions (what the ring
+    cannot represent, sign(qd1), 1/l1, sqrt(...): generators too, keyed by (node index, exponent),
+    with their SymPy forms) and the coefficient domain (RR with any float, EX with an irrational
+    constant such as sqrt(2), else QQ; SymPy's atoms of the same expressions)."""
+
+    def __init__(self, program: Program, trig_names: set[str]):
+        p = program.ir
+        self.ir = p
+        self.symbols = {s.name: s for s in program.input_symbols()}
+        self.assignments = [v for v in p.assignments if v.a not in trig_names]
+        self.outputs = p.outputs
+        roots = [v.b for v in self.assignments] + p.output_list()
+        self.opaque: dict[tuple[int, int], None] = {}  # in order of discovery (sorted later)
+        seen: set[int] = set()
+        for root in roots:  # the ring's view: sums and products of positive powers; the rest opaque
+            stack = [root]
+            while stack:
+                n = stack.pop()
+                if n.index in seen:
+                    continue
+                seen.add(n.index)
+                kind = n.kind_name
+                if kind == "fn" and n.b.kind_name != "const":
+                    self.opaque.setdefault((n.index, 1))
+                elif kind == "lin":
+                    stack.extend(n.operands())
+                elif kind == "mono":
+                    for node, e in zip(n.operands(), n.a.values()):
+                        if e < 0:
+                            self.opaque.setdefault((node.index, e))
+                        else:
+                            stack.append(node)
+        floats = irrational = False
+        seen = set()
+        for root in roots:  # every number, inside the opaque ones too
+            stack = [root]
+            while stack:
+                n = stack.pop()
+                if n.index in seen:
+                    continue
+                seen.add(n.index)
+                kind = n.kind_name
+                if kind == "const":
+                    floats = floats or isinstance(n.a, float)
+                elif kind == "lin":
+                    floats = floats or isinstance(n.b, float) or any(isinstance(c, float) for c in n.a.values())
+                    stack.extend(n.operands())
+                elif kind == "mono":
+                    stack.extend(n.operands())
+                elif kind == "fn":
+                    irrational = irrational or n.b.kind_name == "const"
+                    stack.append(n.b)
+        self.domain = RR if floats else (EX if irrational else QQ)
+
+    def sympy(self, key, inline: bool = False) -> sp.Expr:
+        """The SymPy form of an opaque key (its intermediates written out with `inline`)."""
+        index, e = key
+        node = self.ir.graph.nodes[index]
+        return ir.to_sympy(node, dict(self.symbols), inline=inline) ** e
+
+
 class _RingEvaluator:
-    """Evaluates a program's assignments in the ring, in order, each once."""
+    """Evaluates a program's IR nodes in the ring: `env` maps input names, variable and opaque
+    keys to ring elements; every node once per call (assignments are evaluated in order, each
+    once, into `env`)."""
 
     def __init__(self, polys: _Polynomials, env: dict, limit: int | None = None):
         self.polys = polys
         self.env = env
         self.ring = polys.ring
         self.limit = limit  # raise TooLong when a polynomial outgrows this many terms
+        self._grounds: dict = {}
 
-    def __call__(self, expr):
-        cache: dict = {}
-
-        def visit(e):
-            hit = self.env.get(e)
-            if hit is not None:
-                return hit
-            hit = cache.get(e)
-            if hit is not None:
-                return hit
-            if not e.free_symbols:
-                result = self.ring.ground_new(self.polys.domain.from_sympy(e if self.polys.domain != RR else sp.Float(e.evalf())))
-            elif e.is_Add:
-                result = self.ring.zero
-                for a in e.args:
-                    result = result + visit(a)
-            elif e.is_Mul:
-                result = self.ring.one
-                for a in e.args:
-                    result = self.polys.canonical(result * visit(a))
-            elif e.is_Pow and e.exp.is_Integer and e.exp > 0:
-                result = self.polys.canonical(visit(e.base) ** int(e.exp))
+    def ground(self, v):
+        hit = self._grounds.get(v.__class__, {}).get(v)
+        if hit is None:
+            domain = self.polys.domain
+            if domain == RR:
+                value = domain(float(v))
+            elif domain == QQ:
+                value = domain(v.numerator, v.denominator) if isinstance(v, Fraction) else domain(int(v))
             else:
-                raise KeyError(e)
+                value = domain.from_sympy(sp.Rational(v.numerator, v.denominator) if isinstance(v, Fraction)
+                                          else sp.Float(v) if isinstance(v, float) else sp.Integer(v))
+            hit = self._grounds.setdefault(v.__class__, {})[v] = self.ring.ground_new(value)
+        return hit
+
+    def __call__(self, node):
+        env, polys, cache = self.env, self.polys, {}
+        nodes = node.g.nodes
+
+        def visit(n):
+            hit = cache.get(n.index)
+            if hit is not None:
+                return hit
+            kind = n.kind_name
+            if kind == "input":
+                result = env[n.a]
+            elif kind == "var":
+                result = env[n.index]
+            elif kind == "const":
+                result = self.ground(n.a)
+            elif kind == "fn":
+                if n.b.kind_name == "const":
+                    value = ir.to_sympy(n)
+                    result = self.ring.ground_new(polys.domain.from_sympy(value if polys.domain != RR else sp.Float(value.evalf())))
+                else:
+                    result = env[(n.index, 1)]
+            elif kind == "lin":
+                result = self.ground(n.b) if n.b != 0 else self.ring.zero
+                for i, c in n.a.items():
+                    t = visit(nodes[i])
+                    result = result + (t if (c == 1 and not isinstance(c, float)) else t * self.ground(c))
+            else:  # mono
+                result = self.ring.one
+                for i, e in n.a.items():
+                    factor = nodes[i]
+                    if e < 0:
+                        result = polys.canonical(result * env[(i, e)])
+                    elif e == 1:
+                        result = polys.canonical(result * visit(factor))
+                    else:
+                        result = polys.canonical(result * polys.canonical(visit(factor) ** e))
             if self.limit is not None and len(result) > self.limit:
                 raise TooLong(f"an intermediate of {len(result)} terms")
-            cache[e] = result
+            cache[n.index] = result
             return result
 
-        return visit(expr)
-
-
-def _opaque(expr, known: set) -> set:
-    """Sub-expressions the ring cannot represent (sign(qd1), 1/l1, ...): they become generators."""
-    found = set()
-
-    def visit(e):
-        if e in known or e.is_Atom or not e.free_symbols:
-            return
-        if e.is_Add or e.is_Mul:
-            for a in e.args:
-                visit(a)
-        elif e.is_Pow and e.exp.is_Integer and e.exp > 0:
-            visit(e.base)
-        else:
-            found.add(e)
-
-    visit(expr)
-    return found
-
-
-def _domain(exprs: Iterable[sp.Expr]):
-    domain = QQ
-    for e in exprs:
-        for atom in e.atoms(sp.Number, sp.NumberSymbol):
-            if isinstance(atom, sp.Float):
-                return RR
-            if not atom.is_Rational:
-                domain = EX
-        for sub in e.atoms(sp.Pow):
-            if sub.is_number and not sub.is_Rational:
-                domain = EX
-    return domain
+        return visit(node)
 
 
 # -- step 5: grouping ---------------------------------------------------------------------------
@@ -741,25 +801,25 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
     taken = {s.name for s in inputs} | {s.name for s in dynamics.trig}
     trig = _Trig(dynamics.trig, q, parallel_runs(dynamics.robot), taken)
     trig_symbols = {x for pair in trig.symbols.values() for x in pair}
-    assignments = [(s, e) for s, e in program.assignments if s not in dynamics.trig]
-    exprs = [e for _, e in assignments] + list(program.outputs)
-    known = set(inputs) | set(dynamics.trig) | {s for s, _ in assignments}
-    opaque: set = set()
-    for e in exprs:
-        opaque |= _opaque(e, known)
+    parts = _Program(program, {s.name for s in dynamics.trig})
     extra_trig = set(dynamics.trig) - trig_symbols  # trig symbols left out of the ring (odd angles)
     symbols = natural_sorted(s for s in inputs if s not in trig_symbols) + natural_sorted(extra_trig)
-    opaque_symbols = {e: sp.Dummy(f"opaque{k}") for k, e in enumerate(sorted(opaque, key=sp.default_sort_key))}
-    domain = _domain(exprs)
+    opaque = {parts.sympy(key): key for key in parts.opaque}  # the SymPy forms sort the generators
+    opaque_symbols = {opaque[e]: sp.Dummy(f"opaque{k}") for k, e in enumerate(sorted(opaque, key=sp.default_sort_key))}
+    domain = parts.domain
     polys = _Polynomials(trig, symbols + list(opaque_symbols.values()), domain, roundoff)
     R = polys.ring
-    env = {g: R.gens[k] for k, g in enumerate(polys.gens)}
-    env.update({e: env[d] for e, d in opaque_symbols.items()})
+    env: dict = {g.name: R.gens[k] for k, g in enumerate(polys.gens) if not isinstance(g, sp.Dummy)}
+    kept = {v.index for v in parts.assignments}
+    for v in parts.ir.assignments:  # the trig table's variables: their generators
+        if v.index not in kept and v.a in env:
+            env[v.index] = env[v.a]
+    env.update({key: R.gens[polys.position[d]] for key, d in opaque_symbols.items()})
     # a bounded expansion: an exact closed form over budget shows in its intermediates already
     limit = budget + 200 if budget is not None and not tolerance else None
     evaluate = _RingEvaluator(polys, env, limit)
-    for symbol, expr in assignments:
-        env[symbol] = evaluate(expr)
+    for v in parts.assignments:
+        env[v.index] = evaluate(v.b)
 
     # variants: one per combination of run partitions (cumulative angles per block)
     per_run = [list(_partitions(run)) for run in trig.runs]
@@ -777,13 +837,7 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
     # a model in its base parameters reads as a linear combination of them (Khalil & Dombre 14.5)
     collect = [polys.position[s] for s in getattr(dynamics, "collect", ()) if s in polys.position]
 
-    opaque_back = {d: e for e, d in opaque_symbols.items()}
-    intermediates = {s for s, _ in assignments}
-    if any(e.free_symbols & intermediates for e in opaque):  # e.g. sign(x5): write x5 out
-        table: dict = {}
-        for symbol, expr in assignments:
-            table[symbol] = expr.xreplace(table)
-        opaque_back = {d: e.xreplace(table) for d, e in opaque_back.items()}
+    opaque_back = {d: parts.sympy(key, inline=True) for key, d in opaque_symbols.items()}  # sign(x5): x5 written out
     weights = [sp.count_ops(opaque_back[g]) if g in opaque_back else 0 for g in polys.gens]
     ranges = _ranges(polys, trig, dynamics, opaque_back)
     if tolerance and any(math.isnan(r) for r in ranges):
@@ -791,8 +845,8 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
                          f"{', '.join(g.name for g, r in zip(polys.gens, ranges) if math.isnan(r))})")
     reading = _Reading(polys, ranges, velocity, collect, grouping)
     rows, cols = program.shape
-    out = program.outputs
-    symmetric = rows == cols and all(out[i, j] == out[j, i] for i in range(rows) for j in range(i))
+    out = parts.outputs
+    symmetric = rows == cols and all(out[i][j] is out[j][i] for i in range(rows) for j in range(i))
     entries = [[sp.Integer(0)] * cols for _ in range(rows)]
     ops = [[0] * cols for _ in range(rows)]
     items = [[()] * cols for _ in range(rows)]
@@ -806,7 +860,7 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
     for i in range(rows):
         for j in range(cols):
             if not (symmetric and j < i):
-                polynomials[i, j] = polys.chop(evaluate(out[i, j]))
+                polynomials[i, j] = polys.chop(evaluate(out[i][j]))
                 if limit is not None and sum(len(p) // 2 for p in polynomials.values()) > budget:
                     raise TooLong(f"{program.name}: more than {budget} operations")  # the normal forms do not halve it
     ahead = sum(len(p) // 2 for p in polynomials.values())  # the lower bounds of the entries still to come
