@@ -403,45 +403,35 @@ class _Program:
         self.outputs = p.outputs
         roots = [v.b for v in self.assignments] + p.output_list()
         self.opaque: dict[tuple[int, int], None] = {}  # in order of discovery (sorted later)
-        seen: set[int] = set()
-        for root in roots:  # the ring's view: sums and products of positive powers; the rest opaque
-            stack = [root]
-            while stack:
-                n = stack.pop()
-                if n.index in seen:
-                    continue
-                seen.add(n.index)
-                kind = n.kind_name
-                if kind == "fn" and n.b.kind_name != "const":
-                    self.opaque.setdefault((n.index, 1))
-                elif kind == "lin":
-                    stack.extend(n.operands())
-                elif kind == "mono":
-                    for node, e in zip(n.operands(), n.a.values()):
-                        if e < 0:
-                            self.opaque.setdefault((node.index, e))
-                        else:
-                            stack.append(node)
-        floats = irrational = False
-        seen = set()
-        for root in roots:  # every number, inside the opaque ones too
-            stack = [root]
-            while stack:
-                n = stack.pop()
-                if n.index in seen:
-                    continue
-                seen.add(n.index)
-                kind = n.kind_name
-                if kind == "const":
-                    floats = floats or isinstance(n.a, float)
-                elif kind == "lin":
-                    floats = floats or isinstance(n.b, float) or any(isinstance(c, float) for c in n.a.values())
-                    stack.extend(n.operands())
-                elif kind == "mono":
-                    stack.extend(n.operands())
-                elif kind == "fn":
-                    irrational = irrational or n.b.kind_name == "const"
-                    stack.append(n.b)
+
+        def ring_view(n):  # sums and products of positive powers: the ring's; the rest opaque
+            kind = n.kind_name
+            if kind == "fn" and n.b.kind_name != "const":
+                self.opaque.setdefault((n.index, 1))
+            elif kind == "lin":
+                return n.operands()
+            elif kind == "mono":
+                for node, e in zip(n.operands(), n.a.values()):
+                    if e < 0:
+                        self.opaque.setdefault((node.index, e))
+                return [node for node, e in zip(n.operands(), n.a.values()) if e > 0]
+            return ()
+
+        found = {"floats": False, "irrational": False}
+
+        def numbers(n):  # every number, inside the opaque sub-expressions too
+            kind = n.kind_name
+            if kind == "const":
+                found["floats"] = found["floats"] or isinstance(n.a, float)
+            elif kind == "lin":
+                found["floats"] = found["floats"] or isinstance(n.b, float) or any(isinstance(c, float) for c in n.a.values())
+            elif kind == "fn":
+                found["irrational"] = found["irrational"] or n.b.kind_name == "const"
+            return n.operands()
+
+        _walk(roots, ring_view)
+        _walk(roots, numbers)
+        floats, irrational = found["floats"], found["irrational"]
         self.domain = RR if floats else (EX if irrational else QQ)
 
     def sympy(self, key, inline: bool = False) -> sp.Expr:
@@ -449,6 +439,17 @@ class _Program:
         index, e = key
         node = self.ir.graph.nodes[index]
         return ir.to_sympy(node, dict(self.symbols), inline=inline) ** e
+
+
+def _walk(roots, visit) -> None:
+    """Every node below `roots` once (not into variables): `visit(node)` returns the nodes to go on to."""
+    seen: set[int] = set()
+    stack = list(roots)
+    while stack:
+        n = stack.pop()
+        if n.index not in seen:
+            seen.add(n.index)
+            stack.extend(visit(n))
 
 
 class _RingEvaluator:

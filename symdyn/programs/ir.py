@@ -856,37 +856,7 @@ class Graph:
         return self._substitute(x, table, {} if cache is None else cache)
 
     def _substitute(self, x: Node, table: dict, memo: dict) -> Node:
-        nodes = self.nodes
-        stack = [x]
-        while stack:  # iterative post-order (deep sums must not hit the recursion limit)
-            n = stack[-1]
-            if n.index in memo:
-                stack.pop()
-                continue
-            k = n.kind
-            if k in (INPUT, VAR):
-                memo[n.index] = table.get(n.index, n)
-                stack.pop()
-                continue
-            if k == CONST:
-                memo[n.index] = n
-                stack.pop()
-                continue
-            children = [nodes[i] for i in n.a] if k in (LIN, MONO) else [n.b]
-            missing = [c for c in children if c.index not in memo]
-            if missing:
-                stack.extend(missing)
-                continue
-            stack.pop()
-            if all(memo[c.index] is c for c in children):  # nothing below changed: the node itself
-                memo[n.index] = n
-            elif k == LIN:
-                memo[n.index] = self._linear([(memo[i], c) for i, c in n.a.items()], n.b)
-            elif k == MONO:
-                memo[n.index] = self._prod([(memo[i], e) for i, e in n.a.items()], 1)
-            else:
-                memo[n.index] = self.fn(n.a, memo[n.b.index])
-        return memo[x.index]
+        return _rebuild(x, self, lambda n: table.get(n.index, n), memo)
 
     # -- inspection
     def dump(self) -> str:
@@ -1145,8 +1115,11 @@ class Program:
                 f"{len(self.assignments)} assignments, {ops['mul']} mul, {ops['add']} add, {ops['fn']} fn>")
 
 
-def _count(x: Node, memo: dict) -> tuple[int, int, int]:
-    """(mul, add, fn) of x's tree (variables, inputs, constants are leaves)."""
+def _postorder(x: Node, memo: dict, leaf: Callable, compose: Callable, inline: bool = False):
+    """memo[x.index] = the value of x, every operand's first (iteratively: deep sums must not hit
+    the recursion limit). Inputs, constants and, unless `inline`, variables are leaves
+    (`leaf(node)`); the other nodes are `compose(node)`, their operands' values in `memo` (a
+    variable's definition its operand when `inline`)."""
     hit = memo.get(x.index)
     if hit is not None:
         return hit
@@ -1158,25 +1131,51 @@ def _count(x: Node, memo: dict) -> tuple[int, int, int]:
             stack.pop()
             continue
         k = n.kind
-        if k in (INPUT, CONST, VAR):
-            memo[n.index] = (0, 0, 0)
+        if k == INPUT or k == CONST or (k == VAR and not inline):
+            memo[n.index] = leaf(n)
             stack.pop()
             continue
-        children = [nodes[i] for i in n.a] if k in (LIN, MONO) else [n.b]
+        children = [nodes[i] for i in n.a] if k == LIN or k == MONO else (n.b,)
         missing = [c for c in children if c.index not in memo]
         if missing:
             stack.extend(missing)
             continue
         stack.pop()
+        memo[n.index] = compose(n)
+    return memo[x.index]
+
+
+def _nodes_below(roots) -> Iterable[Node]:
+    """Every node the roots' trees hold, once each (not into variables' definitions)."""
+    seen: set[int] = set()
+    stack = list(roots)
+    while stack:
+        n = stack.pop()
+        if n.index in seen:
+            continue
+        seen.add(n.index)
+        yield n
+        k = n.kind
+        if k == LIN or k == MONO:
+            stack.extend(n.g.nodes[i] for i in n.a)
+        elif k == FN:
+            stack.append(n.b)
+
+
+def _count(x: Node, memo: dict) -> tuple[int, int, int]:
+    """(mul, add, fn) of x's tree (variables, inputs, constants are leaves)."""
+    nodes = x.g.nodes
+
+    def compose(n):
         m = a = f = 0
-        if k == LIN:
+        if n.kind == LIN:
             a = len(n.a) - (0 if n.b != 0 else 1)
             for i, c in n.a.items():
                 cm, ca, cf = memo[i]
                 m += cm + (0 if (c == 1 or c == -1) and c.__class__ is not float else 1)
                 a += ca
                 f += cf
-        elif k == MONO:
+        elif n.kind == MONO:
             m = len(n.a) - 1
             for i, e in n.a.items():
                 cm, ca, cf = memo[i]
@@ -1189,8 +1188,13 @@ def _count(x: Node, memo: dict) -> tuple[int, int, int]:
         else:
             cm, ca, cf = memo[n.b.index]
             m, a, f = cm, ca, cf + 1
-        memo[n.index] = (m, a, f)
-    return memo[x.index]
+        return m, a, f
+
+    return _postorder(x, memo, _no_operations, compose)
+
+
+def _no_operations(n) -> tuple[int, int, int]:
+    return (0, 0, 0)
 
 
 def _scale_cost(c) -> int:
@@ -1284,44 +1288,33 @@ def _fold_children(e: Node, v: int, k, y: int, memo: dict, skip: int | None = No
 
 def leaves(x: Node) -> list[Node]:
     """The inputs and variables x's tree reads (not looking into variables), by index."""
-    nodes = x.g.nodes
-    seen: set[int] = set()
-    out: list[Node] = []
-    stack = [x]
-    while stack:
-        n = stack.pop()
-        if n.index in seen:
-            continue
-        seen.add(n.index)
-        k = n.kind
-        if k == INPUT or k == VAR:
-            out.append(n)
-        elif k == LIN or k == MONO:
-            stack.extend(nodes[i] for i in n.a)
-        elif k == FN:
-            stack.append(n.b)
-    out.sort(key=lambda n: n.index)
-    return out
+    return sorted((n for n in _nodes_below([x]) if n.kind == INPUT or n.kind == VAR), key=lambda n: n.index)
 
 
 def reachable(program: "Program") -> list[Node]:
     """Every node the program's assignments and outputs read (variables' definitions included)."""
-    nodes = program.graph.nodes
-    seen: set[int] = set()
-    out: list[Node] = []
-    stack = [v.b for v in program.assignments] + program.output_list()
-    while stack:
-        n = stack.pop()
-        if n.index in seen:
-            continue
-        seen.add(n.index)
-        out.append(n)
+    return list(_nodes_below([v.b for v in program.assignments] + program.output_list()))
+
+
+def _rebuild(x: Node, graph: Graph, leaf: Callable[[Node], Node], memo: dict) -> Node:
+    """x rebuilt in `graph` through its construction rules (so that the result flattens and
+    folds), its inputs, variables and constants mapped by `leaf` (once each, into `memo`, which
+    also keeps what was rebuilt); in x's own graph a node whose operands are unchanged is kept as
+    it is."""
+    nodes = x.g.nodes
+    same = x.g is graph
+
+    def compose(n):
         k = n.kind
-        if k == LIN or k == MONO:
-            stack.extend(nodes[i] for i in n.a)
-        elif k == FN:
-            stack.append(n.b)
-    return out
+        if same and (memo[n.b.index] is n.b if k == FN else all(memo[i] is nodes[i] for i in n.a)):
+            return n  # nothing below changed: the node itself
+        if k == LIN:
+            return graph._linear([(memo[i], c) for i, c in n.a.items()], n.b)
+        if k == MONO:
+            return graph._prod([(memo[i], e) for i, e in n.a.items()], 1)
+        return graph.fn(n.a, memo[n.b.index])
+
+    return _postorder(x, memo, leaf, compose)
 
 
 def transfer(program: "Program", graph: Graph, values: Mapping[str, object] | None = None, inline=()) -> tuple:
@@ -1331,48 +1324,20 @@ def transfer(program: "Program", graph: Graph, values: Mapping[str, object] | No
     input is `values[name]` (a node of `graph` or a number) or `graph`'s input of its name; the
     variables whose indices are in `inline` are replaced by their definitions instead of recorded.
     Returns the output rows (nodes of `graph`)."""
-    source = program.graph.nodes
     values = values or {}
     memo: dict[int, Node] = {}
     record = graph.record
-    linear = graph._linear
-    prod = graph._prod
+
+    def leaf(n: Node) -> Node:
+        if n.kind == INPUT:
+            v = values.get(n.a)
+            return graph.input(n.a) if v is None else graph.node(v)
+        if n.kind == CONST:
+            return graph.const(n.a)
+        raise ValueError(f"{program.name} reads the variable {n.a} before its assignment")
 
     def build(x: Node) -> Node:
-        hit = memo.get(x.index)
-        if hit is not None:
-            return hit
-        stack = [x]
-        while stack:
-            n = stack[-1]
-            if n.index in memo:
-                stack.pop()
-                continue
-            k = n.kind
-            if k == INPUT:
-                v = values.get(n.a)
-                memo[n.index] = graph.input(n.a) if v is None else graph.node(v)
-                stack.pop()
-                continue
-            if k == CONST:
-                memo[n.index] = graph.const(n.a)
-                stack.pop()
-                continue
-            if k == VAR:
-                raise ValueError(f"{program.name} reads the variable {n.a} before its assignment")
-            children = [source[i] for i in n.a] if k in (LIN, MONO) else [n.b]
-            missing = [c for c in children if c.index not in memo]
-            if missing:
-                stack.extend(missing)
-                continue
-            stack.pop()
-            if k == LIN:
-                memo[n.index] = linear([(memo[i], c) for i, c in n.a.items()], n.b)
-            elif k == MONO:
-                memo[n.index] = prod([(memo[i], e) for i, e in n.a.items()], 1)
-            else:
-                memo[n.index] = graph.fn(n.a, memo[n.b.index])
-        return memo[x.index]
+        return _rebuild(x, graph, leaf, memo)
 
     for v in program.assignments:
         d = build(v.b)
@@ -1395,30 +1360,15 @@ def partial(x: Node, wrt: Node) -> Node:
     g = x.g
     nodes = g.nodes
     memo: dict[int, Node] = {}
-    stack = [x]
-    while stack:
-        n = stack[-1]
-        if n.index in memo:
-            stack.pop()
-            continue
+
+    def leaf(n):
+        return g.one if n is wrt else g.zero
+
+    def compose(n):
         k = n.kind
-        if n is wrt:
-            memo[n.index] = g.one
-            stack.pop()
-            continue
-        if k in (INPUT, CONST, VAR):
-            memo[n.index] = g.zero
-            stack.pop()
-            continue
-        children = [nodes[i] for i in n.a] if k in (LIN, MONO) else [n.b]
-        missing = [c for c in children if c.index not in memo]
-        if missing:
-            stack.extend(missing)
-            continue
-        stack.pop()
         if k == LIN:
-            memo[n.index] = g._linear([(memo[i], c) for i, c in n.a.items()], 0)
-        elif k == MONO:
+            return g._linear([(memo[i], c) for i, c in n.a.items()], 0)
+        if k == MONO:
             terms = []
             for i, e in n.a.items():
                 di = memo[i]
@@ -1426,44 +1376,46 @@ def partial(x: Node, wrt: Node) -> Node:
                     continue
                 rest = [(nodes[j], ej) for j, ej in n.a.items() if j != i]
                 terms.append((g._prod(rest + [(nodes[i], e - 1), (di, 1)], e), 1))
-            memo[n.index] = g._linear(terms, 0)
-        else:
-            a = n.b
-            da = memo[a.index]
-            if da is g.zero:
-                memo[n.index] = g.zero
-                continue
-            f = n.a
-            if f == "sin":
-                d = g.fn("cos", a)
-            elif f == "cos":
-                d = -g.fn("sin", a)
-            elif f == "tan":
-                d = 1 + n * n
-            elif f == "exp":
-                d = n
-            elif f == "log":
-                d = g.pow(a, -1)
-            elif f == "sqrt":
-                d = g._prod(((n, -1),), Fraction(1, 2))
-            elif f == "sign":
-                d = g.zero
-            elif f == "abs":
-                d = g.fn("sign", a)
-            elif f == "asin":
-                d = g.pow(1 - a * a, Fraction(-1, 2))
-            elif f == "acos":
-                d = -g.pow(1 - a * a, Fraction(-1, 2))
-            elif f == "atan":
-                d = g.pow(1 + a * a, -1)
-            elif f == "sinh":
-                d = g.fn("cosh", a)
-            elif f == "cosh":
-                d = g.fn("sinh", a)
-            else:  # tanh
-                d = 1 - n * n
-            memo[n.index] = d * da
-    return memo[x.index]
+            return g._linear(terms, 0)
+        a = n.b
+        da = memo[a.index]
+        if da is g.zero:
+            return g.zero
+        return _derivative(n) * da
+
+    return _postorder(x, memo, leaf, compose)
+
+
+def _derivative(n: Node) -> Node:
+    """f'(a) of the function node n = f(a); sign' = 0, abs' = sign."""
+    g, f, a = n.g, n.a, n.b
+    if f == "sin":
+        return g.fn("cos", a)
+    if f == "cos":
+        return -g.fn("sin", a)
+    if f == "tan":
+        return 1 + n * n
+    if f == "exp":
+        return n
+    if f == "log":
+        return g.pow(a, -1)
+    if f == "sqrt":
+        return g._prod(((n, -1),), Fraction(1, 2))
+    if f == "sign":
+        return g.zero
+    if f == "abs":
+        return g.fn("sign", a)
+    if f == "asin":
+        return g.pow(1 - a * a, Fraction(-1, 2))
+    if f == "acos":
+        return -g.pow(1 - a * a, Fraction(-1, 2))
+    if f == "atan":
+        return g.pow(1 + a * a, -1)
+    if f == "sinh":
+        return g.fn("cosh", a)
+    if f == "cosh":
+        return g.fn("sinh", a)
+    return 1 - n * n  # tanh
 
 
 # ---------------------------------------------------------------------------------------- SymPy
@@ -1608,7 +1560,6 @@ def to_sympy(x: Node, symbols: dict | None = None, inline: bool = False, cache: 
 
     symbols = {} if symbols is None else symbols
     memo = {} if cache is None else cache
-    nodes = x.g.nodes
     funcs = {name: f for f, name in _sympy_functions().items()}
     funcs["sqrt"] = sp.sqrt
 
@@ -1625,44 +1576,24 @@ def to_sympy(x: Node, symbols: dict | None = None, inline: bool = False, cache: 
             s = symbols[name] = sp.Symbol(name, real=True)
         return s
 
-    stack = [x]
-    while stack:
-        n = stack[-1]
-        if n.index in memo:
-            stack.pop()
-            continue
+    def leaf(n):
+        return number(n.a) if n.kind == CONST else symbol(n.a)
+
+    def compose(n):
         k = n.kind
-        if k == VAR and inline:
-            children = [n.b]
-        elif k in (LIN, MONO):
-            children = [nodes[i] for i in n.a]
-        elif k == FN:
-            children = [n.b]
-        else:
-            children = []
-        missing = [c for c in children if c.index not in memo]
-        if missing:
-            stack.extend(missing)
-            continue
-        stack.pop()
-        if k == INPUT or (k == VAR and not inline):
-            e = symbol(n.a)
-        elif k == VAR:
-            e = memo[n.b.index]
-        elif k == CONST:
-            e = number(n.a)
-        elif k == LIN:
+        if k == VAR:  # inline
+            return memo[n.b.index]
+        if k == LIN:
             terms = [memo[i] if (c == 1 and c.__class__ is not float) else sp.Mul(number(c), memo[i])
                      for i, c in n.a.items()]
             if n.b != 0:
                 terms.append(number(n.b))
-            e = sp.Add(*terms)
-        elif k == MONO:
-            e = sp.Mul(*[memo[i] if ex == 1 else sp.Pow(memo[i], ex) for i, ex in n.a.items()])
-        else:
-            e = funcs[n.a](memo[n.b.index])
-        memo[n.index] = e
-    return memo[x.index]
+            return sp.Add(*terms)
+        if k == MONO:
+            return sp.Mul(*[memo[i] if ex == 1 else sp.Pow(memo[i], ex) for i, ex in n.a.items()])
+        return funcs[n.a](memo[n.b.index])
+
+    return _postorder(x, memo, leaf, compose, inline)
 
 
 def replay(program, graph: Graph | None = None, name: str | None = None, values: Mapping | None = None) -> Program:
@@ -1914,23 +1845,12 @@ def used_inputs(program: Program) -> set[int]:
     """The input indices the assignments and outputs read (membership only); a ValueError if they
     read an input outside the program's input groups or a variable outside its assignments."""
     nodes = program.graph.nodes
-    seen: set[int] = set()
     used: set[int] = set()
     assigned = {v.index for v in program.assignments}
-    stack = [v.b for v in program.assignments] + program.output_list()
-    while stack:
-        n = stack.pop()
-        if n.index in seen:
-            continue
-        seen.add(n.index)
-        k = n.kind
-        if k == INPUT:
+    for n in _nodes_below([v.b for v in program.assignments] + program.output_list()):
+        if n.kind == INPUT:
             used.add(n.index)
-        elif k in (LIN, MONO):
-            stack.extend(nodes[i] for i in n.a)
-        elif k == FN:
-            stack.append(n.b)
-        elif k == VAR and n.index not in assigned:
+        elif n.kind == VAR and n.index not in assigned:
             raise ValueError(f"{program.name} reads the variable {n.a}, which is not one of its assignments")
     declared = {s.index for s in program.input_nodes()}
     for i in used:
