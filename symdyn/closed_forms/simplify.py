@@ -226,6 +226,7 @@ class _Trig:
 
 
 _UNIT_MPF = (RR(1)._mpf_, RR(-1)._mpf_)
+_FLOATS: dict[float, sp.Float] = {}  # the coefficients' Floats, shared (`_Polynomials.to_sympy`)
 
 
 class _Polynomials:
@@ -381,10 +382,16 @@ class _Polynomials:
         return coeff == 1 or coeff == -1
 
     def to_sympy(self, coeff) -> sp.Expr:
-        if self.domain == RR and abs(coeff) == 1:  # 1.0*c12 reads as c12
+        if self.domain == RR and self.unit(coeff):  # 1.0*c12 reads as c12
             return sp.Integer(1 if coeff > 0 else -1)
         if self.domain == RR:  # 12 significant digits: no round-off noise (0.000302160000000005)
-            return sp.Float(float(f"{float(coeff):.12g}"))
+            value = float(f"{float(coeff):.12g}")
+            hit = _FLOATS.get(value)
+            if hit is None:  # one Float per value: SymPy deduces a new Float's facts on its first question
+                hit = _FLOATS[value] = sp.Float(value)
+                if len(_FLOATS) > 1 << 16:
+                    _FLOATS.clear()
+            return hit
         return self.domain.to_sympy(coeff)
 
 
