@@ -155,3 +155,56 @@ def test_a_budget_stops_the_expansion_early():
     assert numeric_error(dynamics, nested) < 1e-10
     with pytest.raises(ValueError, match="layout"):
         closed_forms(dynamics, TERMS[:1], layout="flat")
+
+
+def test_count_ops_is_sympys_on_random_real_expressions():
+    """`simplify.count_ops` against `sympy.count_ops` on random sums, products, powers (negative,
+    fractional), negations, rational and float coefficients and functions of real symbols."""
+    import random
+
+    from symdyn.closed_forms.simplify import count_ops
+
+    x, y, z = sp.symbols("x y z", real=True)
+    rng = random.Random(3)
+    atoms = [x, y, z, sp.Dummy("opaque0"), sp.sign(x), sp.sqrt(y), sp.Float(0.5), sp.Float(-2.25),
+             sp.Rational(1, 3), sp.Rational(-2, 5), sp.Integer(3), sp.Integer(-1), sp.Integer(-4)]
+
+    def expression(depth=0):
+        r = rng.random()
+        if depth > 3 or r < 0.3:
+            return rng.choice(atoms)
+        if r < 0.5:
+            return sp.Add(*[expression(depth + 1) for _ in range(rng.randint(2, 4))])
+        if r < 0.75:
+            return sp.Mul(*[expression(depth + 1) for _ in range(rng.randint(2, 3))])
+        if r < 0.85:
+            return expression(depth + 1) ** rng.choice([2, 3, -1, -2, sp.Rational(1, 2), sp.Rational(-1, 2)])
+        if r < 0.9:
+            return -expression(depth + 1)
+        return rng.choice([sp.sin, sp.cos, sp.sign, sp.Abs])(expression(depth + 1))
+
+    checked = 0
+    for _ in range(3000):
+        e = expression()
+        if e.has(sp.I):  # real models only
+            continue
+        assert count_ops(e) == sp.count_ops(e), sp.srepr(e)
+        checked += 1
+    assert checked > 2500
+
+
+@pytest.mark.parametrize("robot", ["puma560", "stanford", "mr3link"])
+def test_count_ops_is_sympys_on_the_closed_forms(robot):
+    """Every entry of every closed form (reading and nested layouts) of bundled robots."""
+    from symdyn.closed_forms.simplify import closed_forms, count_ops
+
+    d = symdyn.derive(symdyn.robots.load(robot), progress=False)
+    entries = 0
+    for layout in ("terms", "nested"):
+        for form in closed_forms(d, layout=layout).values():
+            if form is None:
+                continue
+            for e in form.entries:
+                assert count_ops(e) == sp.count_ops(e), e
+                entries += 1
+    assert entries > 40

@@ -529,6 +529,111 @@ class _RingEvaluator:
         return visit(node)
 
 
+# -- counting ------------------------------------------------------------------------------------
+
+
+def count_ops(expr: sp.Expr) -> int:
+    """`sympy.count_ops(expr)` (visual=False), computed without building the negations and the
+    numerator and denominator products SymPy's walk builds (most of the closed forms' time went
+    there). Sums, products, powers, numbers, symbols and functions follow SymPy's rules, quirks
+    included (the additions of a negated sum are not counted); anything else is SymPy's."""
+    if expr.is_Rational:
+        return 0 if expr is sp.S.One else (expr.p < 0) + (expr.q != 1)
+    if expr.is_Atom:
+        return 0
+    if expr.is_Mul:
+        args = expr.args
+        if sum(1 for a in args if a.is_Number) > 1:  # an unevaluated product: as SymPy walks it
+            return sp.count_ops(expr)
+        return _mul_ops(args[0], args[1:]) if args[0].is_Number else _mul_ops(sp.S.One, args)
+    if expr.is_Add:
+        total = 0
+        negatives = 0
+        for i, term in enumerate(expr.args):
+            if _is_negative_term(term):
+                negatives += 1
+                total += _negated_ops(term) + (i > 0)
+            else:
+                total += count_ops(term) + (i > 0)
+        return total + (negatives == len(expr.args))
+    if expr.is_Pow:
+        if expr.exp is sp.S.NegativeOne:
+            return 1 + count_ops(expr.base)
+        if expr.base is sp.S.Exp1:
+            return sp.count_ops(expr)
+        return 1 + count_ops(expr.base) + count_ops(expr.exp)
+    if expr.is_Function and not isinstance(expr, sp.exp):
+        return 1 + sum(count_ops(a) for a in expr.args)
+    return sp.count_ops(expr)
+
+
+def _is_negative_term(term) -> bool:
+    """SymPy's `_coeff_isneg`: a negative number, or a product with a negative number first."""
+    first = term.args[0] if term.is_Mul else term
+    return first.is_Number and bool(first.is_extended_negative)
+
+
+def _negated_ops(term) -> int:
+    """count_ops of -term for a term with a negative coefficient (SymPy builds -term)."""
+    if term.is_Number:
+        return count_ops(-term)
+    c, rest = term.args[0], term.args[1:]
+    if c is sp.S.NegativeOne:
+        return count_ops(rest[0]) if len(rest) == 1 else _mul_ops(sp.S.One, rest)
+    if len(rest) == 1 and rest[0].is_Add:  # -c (a + b): SymPy distributes it
+        return count_ops(sp.Mul(-c, rest[0]))
+    return _mul_ops(-c, rest)
+
+
+def _mul_ops(c, factors) -> int:
+    """count_ops of the product c * factors (c a SymPy number, One for none; factors not numbers),
+    as SymPy walks a Mul: a negative coefficient a negation (and the negated product in its
+    place), then the numerator over the denominator (`sympy.fraction`), else one multiplication
+    fewer than the arguments."""
+    total = 0
+    if c.is_extended_negative:
+        total += 1
+        if c is sp.S.NegativeOne:
+            if len(factors) == 1:  # SymPy goes on with the factor itself, still in its product branch
+                return total + _fraction_ops(sp.S.One, factors, single=True)
+            c = sp.S.One
+        elif len(factors) == 1 and factors[0].is_Add:  # -(c (a + b)) is distributed: a sum, its terms' operations
+            return total + sum(count_ops(t) for t in sp.Mul(-c, factors[0]).args)
+        else:
+            c = -c
+    return total + _fraction_ops(c, factors)
+
+
+def _fraction_ops(c, factors, single: bool = False) -> int:
+    args = ([c] if c is not sp.S.One else []) + list(factors)
+    numer, denom = [], []
+    for term in args:
+        if term.is_Pow:
+            base, e = term.args
+            if e.is_negative:
+                denom.append(base if e is sp.S.NegativeOne else sp.Pow(base, -e))
+            else:
+                numer.append(term)
+        elif term.is_Rational and not term.is_Integer:
+            if term.p != 1:
+                numer.append(sp.Integer(term.p))
+            denom.append(sp.Integer(term.q))
+        else:
+            numer.append(term)
+    if all(t.is_Integer for t in numer):  # n an integer: one division
+        value = math.prod(int(t) for t in numer)
+        return 1 + (value < 0) + count_ops(sp.Mul(*denom))
+    if denom:
+        d = sp.Mul(*denom)
+        n = numer[0] if len(numer) == 1 else sp.Mul(*numer)
+        return (0 if d.is_Integer else count_ops(d)) + 1 + count_ops(n)
+    if single:  # -x of a lone factor x: SymPy counts x's own operation, then its arguments
+        (a,) = args
+        own = 1 if a.args and (a.is_Pow or a.is_Function) else 0
+        return own + sum(count_ops(arg) for arg in a.args)
+    return len(args) - 1 + sum(count_ops(t) for t in args)
+
+
 # -- step 5: grouping ---------------------------------------------------------------------------
 
 
@@ -563,7 +668,7 @@ def _coefficient_expr(terms: dict, gens, to_sympy) -> sp.Expr:
     grouped = sp.factor_terms(_horner(leaves, gens))
     if len(terms) <= 12 and not any(isinstance(c, sp.Float) for c in leaves.values()):
         factored = sp.factor(sp.Add(*(c * sp.Mul(*(g**e for g, e in zip(gens, m))) for m, c in leaves.items())))
-        if sp.count_ops(factored) < sp.count_ops(grouped):
+        if count_ops(factored) < count_ops(grouped):
             return factored
     return grouped
 
@@ -846,7 +951,7 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
     collect = [polys.position[s] for s in getattr(dynamics, "collect", ()) if s in polys.position]
 
     opaque_back = {d: parts.sympy(key, inline=True) for key, d in opaque_symbols.items()}  # sign(x5): x5 written out
-    weights = [sp.count_ops(opaque_back[g]) if g in opaque_back else 0 for g in polys.gens]
+    weights = [count_ops(opaque_back[g]) if g in opaque_back else 0 for g in polys.gens]
     ranges = _ranges(polys, trig, dynamics, opaque_back)
     if tolerance and any(math.isnan(r) for r in ranges):
         raise ValueError(f"{program.name}: tolerance needs a numeric model (free parameters: "
@@ -901,15 +1006,15 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
                 raise TooLong(f"{program.name}: more than {budget} operations")
             items[i][j] = reading.items(kept, opaque_back)
             expr = _sum_of_items(items[i][j])
-            count = sp.count_ops(expr)
+            count = count_ops(expr)
             terms_ops += count
             if nested_ops is not None:
                 grouped = _group(kept, polys, collect or grouping).xreplace(opaque_back)
-                nested_count = sp.count_ops(grouped)
+                nested_count = count_ops(grouped)
                 if domain != EX and _flat_ops(kept, weights) < nested_count:  # grouping did not pay
                     flat_expr = _flat(kept, polys).xreplace(opaque_back)
-                    if sp.count_ops(flat_expr) < nested_count:
-                        grouped, nested_count = flat_expr, sp.count_ops(flat_expr)
+                    if count_ops(flat_expr) < nested_count:
+                        grouped, nested_count = flat_expr, count_ops(flat_expr)
                 nested_ops += nested_count
                 if layout == "nested":
                     expr, count = grouped, nested_count
