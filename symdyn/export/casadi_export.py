@@ -152,36 +152,45 @@ class CasadiLowering:
         hit = self._memo.get(n.index)
         if hit is not None:
             return hit
-        kind = n.kind_name
-        if kind in ("input", "var"):
+        kind = n.kind
+        if kind == ir.INPUT or kind == ir.VAR:
             return self._leaf(n)
-        if kind == "const":
+        nodes = n.g.nodes
+        lower = self._lower
+        if kind == ir.CONST:
             value = self._number(float(n.a))
-        elif kind == "fn":
-            if n.b.kind_name == "const":
+        elif kind == ir.FN:
+            if n.b.kind == ir.CONST:
                 value = self._number(float(getattr(ir, n.a)(float(n.b.a))))
             elif n.a == "sign":
-                value = self._coulomb(self._lower(n.b))
+                value = self._coulomb(lower(n.b))
             else:
-                value = self._call(self.calls[n.a], self._lower(n.b))
-        elif kind == "mono":
+                value = self._call(self.calls[n.a], lower(n.b))
+        elif kind == ir.MONO:
             above, below = [], []
-            for node, e in zip(n.operands(), n.a.values()):
-                base = self._lower(node)
-                factor = base if abs(e) == 1 else self._pow(base, abs(e))
-                (above if e > 0 else below).append(factor)
+            for i, e in n.a.items():
+                base = lower(nodes[i])
+                if e > 0:
+                    above.append(base if e == 1 else self._pow(base, e))
+                else:
+                    below.append(base if e == -1 else self._pow(base, -e))
             value = self._product(above) if above else self._number(1.0)
             if below:
                 value = self._div(value, self._product(below))
-        else:  # lin
+        else:  # a linear combination
             groups: dict = {}
-            for node, c in zip(n.operands(), n.a.values()):
-                groups.setdefault(abs(c), []).append((c < 0, self._lower(node)))
+            for i, c in n.a.items():
+                member = (c < 0, lower(nodes[i]))
+                group = groups.get(abs(c))
+                if group is None:
+                    groups[abs(c)] = [member]
+                else:
+                    group.append(member)
             items = [(n.b < 0, self._number(float(abs(n.b))))] if n.b != 0 else []
             for magnitude, members in groups.items():
-                negative, inner = self._signed_sum(members)
+                negative, inner = self._signed_sum(members) if len(members) > 1 else members[0]
                 items.append((negative, inner if magnitude == 1 else self._mul(inner, self._number(float(magnitude)))))
-            negative, value = self._signed_sum(items)
+            negative, value = self._signed_sum(items) if len(items) > 1 else items[0]
             if negative:
                 value = self._neg(value)
         self._memo[n.index] = value
