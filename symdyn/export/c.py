@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from .. import __version__
 from ..dynamics import registry
+from ..programs import ir
 from .context import (
     FUNCTIONS,
     floating_note,
@@ -21,7 +22,6 @@ from .context import (
     tips_note,
 )
 from .manifest import model_hash
-from ..programs import ir
 from .printing import C_RESERVED, Namer, identifier
 from .templating import render
 

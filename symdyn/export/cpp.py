@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from .. import __version__
 from ..dynamics import registry
+from ..programs import ir
 from .context import (
     FUNCTIONS,
     INPUT_DOCS,
@@ -32,7 +33,6 @@ from .context import (
     tips_note,
 )
 from .manifest import model_hash
-from ..programs import ir
 from .printing import CPP_RESERVED, Namer, identifier
 from .templating import render
 

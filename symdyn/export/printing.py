@@ -16,9 +16,8 @@ import keyword
 import re
 import unicodedata
 import weakref
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Iterable
-
 
 from ..programs import ir
 from ..programs.program import Program
