@@ -140,8 +140,8 @@ class Derivation:
 
     def program(self, term: str, record: ir.Graph, outputs, doc: str | None = None) -> Program:
         """The program of `term` from `record`'s variables and `outputs` (a matrix or a column of
-        its nodes), raised to SymPy (`ir.Program.to_sympy`: the variables as Symbols of their names,
-        the inputs as the derivation's symbols)."""
+        its nodes), folded: an IR program, its input groups named as the derivation's symbols (its
+        SymPy form is made on demand)."""
         inputs = self.inputs(term)
         rows = Matrix.of(outputs).tolist() if hasattr(outputs, "shape") else list(outputs)
         graph = record.program(term, [(g, [s.name for s in symbols]) for g, symbols in inputs], rows)

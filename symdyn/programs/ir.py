@@ -990,7 +990,8 @@ class Program:
     def folded(self) -> "Program":
         """Scaled copies x = k y (k a number, y an input or variable) substituted into their readers
         where that does not add operations (symdyn's `Program.folded`): c x becomes (c k) y, a
-        multiplication saved wherever x is only ever scaled by numbers. The result is a new graph."""
+        multiplication saved wherever x is only ever scaled by numbers. The folded program is built
+        in this graph."""
         g = self.graph
         nodes = g.nodes
         exprs = [v.b for v in self.assignments] + self.output_list()
@@ -1035,8 +1036,9 @@ class Program:
                     pending.setdefault(r, []).append(v.index)
         if not table:
             return self
-        # substituted in this graph: only what reads a folded variable is rebuilt, a variable whose
-        # definition changes becomes a new variable node of the same name, one variable per so that definitions made equal (or opposite) by the substitution share one
+        # substituted in this graph: only what reads a folded variable is rebuilt; a variable whose
+        # definition changes becomes a new variable node of the same name; definitions made equal
+        # (or opposite) by the substitution share one variable
         replaced: dict[int, Node] = {}
         memo: dict[int, Node] = {}
         defined: dict[int, Node] = {}  # definition index -> its variable, in the folded program
@@ -1317,12 +1319,11 @@ def _rebuild(x: Node, graph: Graph, leaf: Callable[[Node], Node], memo: dict) ->
     return _postorder(x, memo, leaf, compose)
 
 
-def transfer(program: "Program", graph: Graph, values: Mapping[str, object] | None = None, inline=()) -> tuple:
+def transfer(program: "Program", graph: Graph, values: Mapping[str, object] | None = None) -> tuple:
     """`program`'s assignments re-recorded into `graph` under their names (symdyn's `Merger.add`;
     a name taken there gets the next free one), each definition rebuilt through the construction
     rules, so that what `graph` already holds is shared and what becomes trivial disappears. An
-    input is `values[name]` (a node of `graph` or a number) or `graph`'s input of its name; the
-    variables whose indices are in `inline` are replaced by their definitions instead of recorded.
+    input is `values[name]` (a node of `graph` or a number) or `graph`'s input of its name.
     Returns the output rows (nodes of `graph`)."""
     values = values or {}
     memo: dict[int, Node] = {}
@@ -1340,8 +1341,7 @@ def transfer(program: "Program", graph: Graph, values: Mapping[str, object] | No
         return _rebuild(x, graph, leaf, memo)
 
     for v in program.assignments:
-        d = build(v.b)
-        memo[v.index] = d if v.index in inline else record(d, v.a)
+        memo[v.index] = record(build(v.b), v.a)
     return tuple(tuple(build(x) for x in row) for row in program.outputs)
 
 

@@ -164,10 +164,6 @@ class Program:
             self._ir = ir.replay(self)
         return self._ir
 
-    @property
-    def has_ir(self) -> bool:
-        return self._ir is not None
-
     def _symbols(self) -> dict:
         return {s.name: s for _, group in self.inputs for s in group}
 
