@@ -188,7 +188,7 @@ def document(joint: str = "a = 0", parameters: str = 'symbols = ["l1"]', top: st
         (document("a = inf"), "arm.toml: joint[2].a: expected a finite number"),
         (document("a = true"), "arm.toml: joint[2].a: expected a number or an expression string"),
         (document("alhpa = 0"), "arm.toml: joint[2].alhpa: unknown key"),
-        (document('type = "spherical"'), "arm.toml: joint[2].type: expected 'revolute' or 'prismatic'"),
+        (document('type = "spherical"'), "arm.toml: joint[2].type: expected 'revolute', 'prismatic', got 'spherical' (a spherical joint needs convention = \"frames\")"),
         (document("com = [1, 2]"), "arm.toml: joint[2].com: expected a list of 3 values"),
         (document("coulomb = [1, 2, 3]"), "arm.toml: joint[2].coulomb: expected a list of 2 values"),
         (document("inertia = [0.1, 0.1, 0.3, 0, 0, 0]\nmass = 1"), "arm.toml: joint[2]: principal moments 0.1, 0.1, 0.3 violate the triangle inequality"),

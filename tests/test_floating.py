@@ -145,13 +145,14 @@ def test_the_free_flyer_sizes_and_symbols(tmp_path):
     assert not fixed.floating and fixed.nq == fixed.nv == fixed.dof == 4
 
 
-def test_only_the_root_may_float():
+def test_a_free_body_below_the_root_is_a_joint_not_a_floating_base():
     robot = symdyn.load("planar2r")
     with pytest.raises(ModelError, match="already has a floating base"):
         robot.floating_base().floating_base()
     links = robot.floating_base().links
-    with pytest.raises(ModelError, match="only the root link"):
-        robot.replace(links=(links[1].replace(parent=-1), links[0].replace(parent=0), links[2]))
+    moved = robot.replace(links=(links[1].replace(parent=-1), links[0].replace(parent=0), links[2]))
+    assert not moved.floating and moved.multi_dof and (moved.nq, moved.nv) == (9, 8)
+    assert repr(moved).startswith("<Robot 'planar2r': 3 joints RFR")
 
 
 # -- against Pinocchio -----------------------------------------------------------------------------

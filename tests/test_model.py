@@ -16,7 +16,7 @@ from symdyn.export.latex import latex_name
 from symdyn.export.manifest import canonical_text, model_hash
 from symdyn.model.inertia import add_moved, parallel_axis
 from symdyn.algorithms.kinematics import JointTransforms
-from symdyn.model.robot import Frame, Link, ModelError
+from symdyn.model.robot import Frame, Link, ModelError, Robot
 
 from conftest import random_chain
 
@@ -25,17 +25,19 @@ def test_joint_models_carry_what_differs_between_joint_types():
     Z = sp.Matrix([0, 0, 1])
     revolute, prismatic = joints.model("revolute"), joints.model("prismatic")
     assert (revolute.nq, revolute.nv, prismatic.nq, prismatic.nv) == (1, 1, 1, 1)
-    assert revolute.subspace(Z) == (Z, sp.zeros(3, 1)) and prismatic.subspace(Z) == (sp.zeros(3, 1), Z)
+    joint = {kind: JointTransforms(Robot("r", (Link("l", -1, kind),)), [0]).joint(0) for kind in ("revolute", "prismatic")}
+    assert revolute.subspace(joint["revolute"]) == (Z, sp.zeros(3, 1))
+    assert prismatic.subspace(joint["prismatic"]) == (sp.zeros(3, 1), Z)
     n, f = sp.Matrix(sp.symbols("n1:4")), sp.Matrix(sp.symbols("f1:4"))
-    assert revolute.project(Z, n, f) == n[2] and prismatic.project(Z, n, f) == f[2]
+    assert revolute.project(joint["revolute"], n, f) == n[2] and prismatic.project(joint["prismatic"], n, f) == f[2]
     c = sp.Matrix(sp.symbols("cx cy cz"))
-    assert revolute.screw(Z, c) == sp.Matrix.vstack(Z, Z.cross(c))
-    assert prismatic.screw(Z, c) == sp.Matrix.vstack(sp.zeros(3, 1), Z)
+    assert revolute.screw(joint["revolute"], c) == sp.Matrix.vstack(Z, Z.cross(c))
+    assert prismatic.screw(joint["prismatic"], c) == sp.Matrix.vstack(sp.zeros(3, 1), Z)
     assert revolute.regroupable and not prismatic.regroupable
     assert (revolute.dh_variable, prismatic.dh_variable) == ("theta", "d")
     assert Link("l", -1, "prismatic").joint_model is prismatic
-    with pytest.raises(ModelError, match=r"unknown joint type 'helical' \(expected revolute or prismatic\)"):
-        Link("l", -1, "helical")
+    with pytest.raises(ModelError, match=r"unknown joint type 'screw' \(expected one of revolute, prismatic, helical"):
+        Link("l", -1, "screw")
 
 
 def test_joint_motion_places_the_frames_as_the_origin_and_rotation_maps_do():

@@ -290,16 +290,12 @@ HOSTILE = {
     "implausible inertia": (robot_xml(link("base"), link("arm", 1, (1e7, 1e7, 1e7, 0, 0, 0)), link("hand"), *TWO), "bad.urdf: link 'arm'", "inertia ixx: 1e+07 is too large"),
     "implausible inertial origin": (robot_xml(link("base"), link("arm", xyz="0 3e6 0"), link("hand"), *TWO), "bad.urdf: link 'arm'", "inertial origin xyz: 3e+06 is too large"),
     "implausible damping": (robot_xml(*ARM, TWO[0], joint("j2", "revolute", "arm", "hand", extra='<dynamics damping="1e9"/>')), "bad.urdf: joint 'j2'", "dynamics damping: 1e+09 is too large"),
-    "only joint planar": (robot_xml(link("base"), link("arm"), joint("j1", "planar", "base", "arm")), "bad.urdf: joint 'j1'", "planar joints are not supported"),
-    "only joint floating": (robot_xml(link("base"), link("arm"), joint("j1", "floating", "base", "arm")), "bad.urdf: joint 'j1'", "floating joints (free bodies) are not supported"),
     "long number": (robot_xml(*ARM, joint("j1", "revolute", "base", "arm", xyz="9" * 10_000 + " 0 0"), TWO[1]), "bad.urdf: joint 'j1'", "longer than"),
     "not a number": (robot_xml(*ARM, joint("j1", "revolute", "base", "arm", xyz="0 0 nan"), TWO[1]), "bad.urdf: joint 'j1'", "not a number"),
     "too many links": ("<robot>" + '<link name="x"/>' * 1001 + "</robot>", "bad.urdf", "more than 1000 links"),
     "malformed": ('<robot name="x"><link name="a"></robot>', "bad.urdf", "malformed XML"),
     "not a robot": ("<html/>", "bad.urdf", "expected <robot>"),
     "unknown joint type": (robot_xml(*ARM, joint("j1", "ball", "base", "arm"), TWO[1]), "bad.urdf: joint 'j1'", "unknown joint type 'ball'"),
-    "floating joint": (robot_xml(*ARM, joint("j1", "floating", "base", "arm"), TWO[1]), "bad.urdf: joint 'j1'", "floating"),
-    "planar joint": (robot_xml(*ARM, TWO[0], joint("j2", "planar", "arm", "hand")), "bad.urdf: joint 'j2'", "planar"),
     "mimic loop": (robot_xml(*ARM, joint("j1", "revolute", "base", "arm", extra='<mimic joint="j2"/>'), joint("j2", "revolute", "arm", "hand", extra='<mimic joint="j1"/>')), "bad.urdf: joint", "loop"),
     "mimic of a fixed joint": (robot_xml(*ARM, joint("j1", "fixed", "base", "arm"), joint("j2", "revolute", "arm", "hand", extra='<mimic joint="j1"/>')), "bad.urdf: joint 'j2'", "which is fixed"),
     "mimic without a leader": (robot_xml(*ARM, TWO[0], joint("j2", "revolute", "arm", "hand", extra='<mimic multiplier="2"/>')), "bad.urdf: joint 'j2'", "no joint attribute"),
@@ -545,7 +541,7 @@ def test_a_floating_base_takes_mimic_joints_and_never_mimics():
     assert robot.floating and (robot.nq, robot.nv) == (fixed.dof + 7, fixed.dof + 6)
     shifted = tuple(symdyn.model.robot.Mimic(m.joint + 1, m.leader + 1, m.multiplier, m.offset) for m in fixed.mimic)
     assert robot.mimic == shifted
-    with pytest.raises(ModelError, match="a floating base can neither mimic nor be mimicked"):
+    with pytest.raises(ModelError, match="a floating joint can neither mimic nor be mimicked"):
         robot.replace(mimic=(symdyn.model.robot.Mimic(1, 0),))
 
 

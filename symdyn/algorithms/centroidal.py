@@ -96,7 +96,7 @@ def _momentum_columns(d, angular: bool):
     index = d.robot.v_index()
     for j, link in enumerate(d.robot.links):
         R_j, p_j = kin.pose(j)
-        S_w, S_v = link.joint_model.subspace(kin.axis(j))
+        S_w, S_v = kin.subspace(j)
         arm = None if angular else named_vector(record, first[j] - mass[j] * p_j)  # L = m_j v + w x arm
         for k in range(S_w.shape[1]):
             w = named_vector(record, R_j * S_w[:, k])

@@ -2,17 +2,18 @@
 velocity-product terms of the recursion at (e_j, qd), so that C qd = V and Mdot - 2C is
 skew-symmetric (Craig 6.8; see `craig`'s `qd2`).
 
-On a floating base the free-flyer's six velocities (linear, angular, in the base frame) are not
-time derivatives of coordinates: their Christoffel symbols gain the structure constants of se(3)
-(Boltzmann-Hamel), C e_j += 1/2 M (v_b x e_j) for the six base columns j, with v_b x the motion
-cross product of the base twist (Featherstone 2.9). The term is one more acceleration in the same
+The velocities of a free-flyer, a ball joint and a planar joint (the child's twist in its own
+frame) are not time derivatives of coordinates: their Christoffel symbols gain the structure
+constants of their group (se(3), so(3), se(2); Boltzmann-Hamel), C e_j += 1/2 M (v_J x e_j) for
+their columns j, with v_J x the motion cross product of the joint's twist (Featherstone 2.9). The term is one more acceleration in the same
 bilinear pass (whose halved inertias give 1/2 M qdd); C then equals Pinocchio's
 computeCoriolisMatrix, and C qd = V and the skew symmetry still hold."""
 
 from __future__ import annotations
 
-from ..model import spatial
 from ..programs.matrix import Matrix
+from ..programs.program import no_record
+from .kinematics import JointTransforms
 
 __all__ = ["coriolis_matrix"]
 
@@ -32,18 +33,23 @@ def coriolis_matrix(d):
 
 
 def _structure_terms(d) -> dict[int, list]:
-    """Per base velocity column j, the acceleration v_b x e_j (Pinocchio's (linear; angular) order:
-    (w x e_lin + v x e_ang; w x e_ang)) in the free-flyer's six coordinates, zero elsewhere."""
+    """Per velocity column j of a `lie` joint (`symdyn.model.joints`: free-flyer, spherical, planar,
+    whose S is constant with orthonormal columns), the acceleration S^T (V_J x S e_j) in the
+    joint's coordinates, V_J = S qd_J its twist and x the motion cross product
+    (w x e_w; w x e_v + v x e_w) (Featherstone 2.9); zero elsewhere."""
     out = {}
-    for link, start in zip(d.robot.links, d.robot.v_index()):
-        if link.joint_model.nv != 6:
+    kin = JointTransforms(d.robot, d.q, no_record)
+    for i, (link, start) in enumerate(zip(d.robot.links, d.robot.v_index())):
+        model = link.joint_model
+        if not model.lie:
             continue
-        v = Matrix(d.qd[start:start + 3])
-        w = Matrix(d.qd[start + 3:start + 6])
-        W, V = spatial.skew(w), spatial.skew(v)
-        cross = Matrix.vstack(Matrix.hstack(W, V), Matrix.hstack(Matrix.zeros(3, 3), W))
-        for k in range(6):
+        Sw, Sv = kin.subspace(i)
+        qd = Matrix(d.qd[start:start + model.nv])
+        w, v = Sw * qd, Sv * qd
+        for k in range(model.nv):
+            e_w, e_v = Sw[:, k], Sv[:, k]
+            a = Sw.T * w.cross(e_w) + Sv.T * (w.cross(e_v) + v.cross(e_w))
             acceleration = [0] * d.n
-            acceleration[start:start + 6] = list(cross[:, k])
+            acceleration[start:start + model.nv] = list(a)
             out[start + k] = acceleration
     return out

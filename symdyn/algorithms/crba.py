@@ -101,18 +101,17 @@ def mass_matrix(robot: Robot, q, record: Callable, kinematics: JointTransforms |
     for i in reversed(range(n)):
         link = robot.links[i]
         m, MS, J = composite[i]
-        Z = kin.axis(i)
-        wrenches = link.joint_model.unit_wrench(Z, m, MS, J)
+        wrenches = link.joint_model.unit_wrench(kin.joint(i), m, MS, J)
         for c in range(link.joint_model.nv):
             F = wrenches[0][:, c].applyfunc(record)
             N = wrenches[1][:, c].applyfunc(record)
-            put(i, start[i] + c, link.joint_model.project(Z, N, F))
+            put(i, start[i] + c, link.joint_model.project(kin.joint(i), N, F))
             k = i
             while robot.links[k].parent >= 0:
                 p = robot.links[k].parent
                 F = kin.to_parent(k, F)
                 N = (kin.to_parent(k, N) + kin.origin(k).cross(F)).applyfunc(record)
-                put(p, start[i] + c, robot.links[p].joint_model.project(kin.axis(p), N, F))
+                put(p, start[i] + c, robot.links[p].joint_model.project(kin.joint(p), N, F))
                 k = p
         if link.parent >= 0:
             P = kin.origin(i)  # (named in this order: P, R MS, R J R^T)

@@ -15,11 +15,11 @@ triangle solved and mirrored. Friction and rotor inertia are included: rotor ine
 viscous friction as Fv on the diagonal of dtau/dqd; the Coulomb term Fc sign(qd) has derivative
 0 away from qd = 0 (undefined at qd = 0, where 0 is returned). The tip wrench is not an input.
 
-On a floating base the q columns are in the tangent space, as Pinocchio's (nv of them, not nq):
-the Jacobian in q's own coordinates times dq/ddelta at delta = 0 for q (+) delta = integrate(q,
-delta), the base's block (dp = R dv, dquat = 1/2 quat (dw; 0)), the identity for the joints
-(`tangent_map`); the quaternion's derivative is taken along the unit sphere, where the rotation
-formula is exact.
+The q columns are in the tangent space, as Pinocchio's (nv of them, not nq): the Jacobian in q's
+own coordinates times dq/ddelta at delta = 0 for q (+) delta = integrate(q, delta), a free-flyer's
+block (dp = R dv, dquat = 1/2 quat (dw; 0)), a ball joint's and a planar joint's likewise, the
+identity for the others (`tangent_map`); a quaternion's derivative is taken along the unit
+sphere, where the rotation formula is exact.
 
 The inverse-dynamics Jacobian is built in forward mode (one tangent per q_j, qd_j) and in reverse
 mode (one adjoint per tau_i), and the program with fewer operations is kept (`metadata["mode"]`):
@@ -29,9 +29,9 @@ which one wins depends on the robot (forward on a UR5, reverse on 7-joint arms).
 from __future__ import annotations
 
 
-from ..model import spatial
+import sympy as sp
+
 from ..programs.differentiation import MODES, jacobian_program
-from ..model.joints import quaternion_rotation
 from ..programs.matrix import Matrix, total
 from ..programs.program import Merger, Program
 from .forward_dynamics import factored_bias
@@ -56,30 +56,33 @@ def inverse_dynamics_jacobian(d, mode: str | None = None) -> Program:
         J = jacobian_program(tau, wrt, m, "inverse_dynamics_derivatives", d.doc("inverse_dynamics_derivatives")).folded()
         candidates.append(J.replaced(metadata={"mode": m}))
     best = min(candidates, key=cost)
-    return tangent_map(d, best) if d.robot.floating else best
+    return tangent_map(d, best) if any(link.joint_model.lie for link in d.robot.links) else best
 
 
 def tangent_map(d, J: Program) -> Program:
-    """`J` = [dtau/dq dtau/dqd] with its nq q columns of a floating base (the root's free-flyer,
-    q[0:7]) mapped to the nv of the tangent space: the position's columns times R (dp = R dv), the quaternion's times
-    1/2 [s 1 + [u]; -u^T] (dquat = 1/2 quat (dw; 0), quat = (u, s)), the joints' as they are."""
+    """`J` = [dtau/dq dtau/dqd] with its nq q columns mapped to the nv of the tangent space: the
+    columns of each `lie` joint's coordinates (a free-flyer's, a ball's, a planar joint's) times
+    its `JointModel.tangent` (a free-flyer's position columns times R, as dp = R dv, its and a ball's
+    quaternion columns times 1/2 [s 1 + [u]; -u^T], as dquat = 1/2 quat (dw; 0), quat = (u, s)),
+    the other joints' as they are."""
     nq = len(d.q)
     merger = Merger(set(d.q) | set(d.qd) | set(d.qdd) | set(d.parameters))
     record = merger.record
     out = merger.add(J)
-    x, y, z, w = d.q[3:7]
-    R = Matrix.of(quaternion_rotation(x, y, z, w)).applyfunc(record)
-    u = Matrix([x, y, z])
-    quaternion = Matrix.vstack(w * Matrix.eye(3) + spatial.skew(u), -u.T) / 2
     T = Matrix.zeros(nq, d.n)
-    T[0:3, 0:3] = R
-    T[3:7, 3:6] = quaternion
-    T[7:, 6:] = Matrix.eye(d.n - 6)
-    columns = []
+    rows, columns = d.robot.coordinate_index("q"), d.robot.coordinate_index("v")
+    for i in d.robot.coordinates:
+        model, r, c = d.robot.links[i].joint_model, rows[i], columns[i]
+        block = model.tangent(list(d.q[r:r + model.nq])) if model.lie else sp.eye(model.nq)
+        for a in range(model.nq):
+            for b in range(model.nv):
+                e = block[a, b]
+                T[r + a, c + b] = record(e) if e.has(sp.Add) else e  # the rotation's entries named
+    mapped = []
     for k in range(d.n):
-        rows = [r for r in range(nq) if T[r, k] != 0]
-        columns.append([record(total([out[i, r] * T[r, k] for r in rows])) for i in range(d.n)])
-    mapped = Matrix(d.n, d.n, lambda i, k: columns[k][i]).row_join(out[:, nq:])
+        used = [r for r in range(nq) if T[r, k] != 0]
+        mapped.append([record(total([out[i, r] * T[r, k] for r in used])) for i in range(d.n)])
+    mapped = Matrix(d.n, d.n, lambda i, k: mapped[k][i]).row_join(out[:, nq:])
     return merger.program(J.name, J.inputs, mapped, J.doc, J.metadata)
 
 

@@ -44,7 +44,7 @@ def frame_columns(d, kin, record, frame) -> tuple[Matrix, Matrix]:
     for i in kin.chain(frame.link):
         link = d.robot.links[i]
         R_i, p_i = kin.pose(i)
-        S_w, S_v = link.joint_model.subspace(kin.axis(i))
+        S_w, S_v = kin.subspace(i)
         for c in range(S_w.shape[1]):  # one column per velocity coordinate (six for a free-flyer)
             w = named_vector(record, R_i * S_w[:, c])
             v = named_vector(record, R_i * S_v[:, c])

@@ -19,7 +19,35 @@ from ..model.robot import Robot
 from ..programs.matrix import Matrix
 from ..programs.program import Hook, named_vector, no_record
 
-__all__ = ["JointTransforms"]
+__all__ = ["JointTransforms", "Joint"]
+
+
+class Joint:
+    """What a joint model (`symdyn.model.joints`) reads of link i: the axis Z (`axis`), its unit
+    vector (`unit`), the second axis (`second`, unit) and the pitch in the hook's scalars, the
+    link's coordinates in SymPy (`q`), the named cosine and sine of coordinate k (`cos_sin(k)`),
+    `named` (a SymPy value lowered and named) and `record`."""
+
+    def __init__(self, kin: "JointTransforms", i: int):
+        link = kin.robot.links[i]
+        self.link = link
+        self.record = kin.record
+        self.axis = kin.axis(i)
+        self.unit = kin.constant(Matrix(link.axis) / axis_norm(link.axis))
+        self.second = kin.constant(Matrix(link.axis2) / axis_norm(link.axis2))
+        self.pitch = kin.record.lower(link.pitch)
+        self.q = kin.q[i] if isinstance(kin.q[i], list) else [kin.q[i]]
+        self._kin, self._i = kin, i
+
+    def cos_sin(self, k: int = 0):
+        return self._kin.cos_sin(self._i, k)
+
+    @property
+    def subspace(self):
+        return self._kin.subspace(self._i)
+
+    def named(self, expr):
+        return self.record(self.record.lower(expr))
 
 
 class JointTransforms:
@@ -42,6 +70,9 @@ class JointTransforms:
         self._pose: dict[int, tuple[Matrix, Matrix]] = {}
         self._rotations: dict[tuple[str, int], Matrix] = {}
         self._axes: dict[int, Matrix] = {}
+        self._joints: dict[int, Joint] = {}
+        self._subspaces: dict[int, tuple[Matrix, Matrix]] = {}
+        self._numbered = robot.multi_dof  # q's entries are not one per link: c8 = cos(q8) by q's name
 
     def constant(self, M) -> Matrix:
         """A matrix of the model (SymPy) in the hook's scalars."""
@@ -53,47 +84,52 @@ class JointTransforms:
             self._axes[i] = self.constant(self.robot.links[i].axis)
         return self._axes[i]
 
-    def _trig(self, expr, kind: str, i: int):
+    def joint(self, i: int) -> Joint:
+        """Link i's joint as its joint model reads it."""
+        if i not in self._joints:
+            self._joints[i] = Joint(self, i)
+        return self._joints[i]
+
+    def subspace(self, i: int) -> tuple[Matrix, Matrix]:
+        """Link i's motion subspace (S_w, S_v) in its joint frame (`JointModel.subspace`), once."""
+        if i not in self._subspaces:
+            self._subspaces[i] = self.robot.links[i].joint_model.subspace(self.joint(i))
+        return self._subspaces[i]
+
+    def _trig(self, expr, kind: str, i: int, q, k: int):
         coeff, rest = expr.as_coeff_Mul()
-        q = self.q[i]
         lower = self.record.lower
         if isinstance(q, sp.Symbol) and rest in (sp.sin(q), sp.cos(q)):
             prefix = "s" if isinstance(rest, sp.sin) else "c"
-            k = q.name[1:] if self.robot.floating and q.name[1:].isdigit() else i + 1  # c8 = cos(q8)
+            k = q.name[1:] if self._numbered and q.name[1:].isdigit() else i + 1  # c8 = cos(q8)
             expr, name = rest, f"{prefix}{k}"
         else:
-            coeff, name = 1, f"{kind}{i + 1}"
+            coeff, name = 1, f"{kind}{i + 1}" + (f"_{k + 1}" if isinstance(self.q[i], list) else "")
         named = self.record(lower(expr), name=name)
         if getattr(named, "name", None):
             self.trig[sp.Symbol(named.name, real=True)] = expr
         return lower(coeff) * named
 
-    def cos_sin(self, i: int):
-        """cos and sin of |axis_i| theta_i, named c_i, s_i."""
-        if i not in self._cs:
+    def cos_sin(self, i: int, k: int = 0):
+        """cos and sin of |axis_i| theta_i (of coordinate k of a joint of several: the angle q_ik),
+        named c_i, s_i (by q's entry where q is not one per link)."""
+        if (i, k) not in self._cs:
             link = self.robot.links[i]
-            theta = (self.q[i] + link.offset) * axis_norm(link.axis)
-            self._cs[i] = (self._trig(sp.cos(theta), "c", i), self._trig(sp.sin(theta), "s", i))
-        return self._cs[i]
+            q = self.q[i][k] if isinstance(self.q[i], list) else self.q[i]
+            theta = link.joint_model.angle(link, self.q[i], k)
+            self._cs[i, k] = (self._trig(sp.cos(theta), "c", i, q, k), self._trig(sp.sin(theta), "s", i, q, k))
+        return self._cs[i, k]
 
     def joint_rotation(self, i: int) -> Matrix:
         """The rotation of the joint's own motion (identity for a prismatic joint)."""
         if i not in self._Rj:
-            link = self.robot.links[i]
-            if link.joint_model.nq > 1:  # a free-flyer: the quaternion's rotation, named
-                R = link.joint_model.placement(self.q[i])[0]
-                self._Rj[i] = R.applyfunc(lambda e: self.record(self.record.lower(e)))
-            else:
-                unit = self.constant(Matrix(link.axis) / axis_norm(link.axis))
-                self._Rj[i] = link.joint_model.rotation(unit, lambda: self.cos_sin(i))
+            self._Rj[i] = self.robot.links[i].joint_model.rotation(self.joint(i))
         return self._Rj[i]
 
     def _translation(self, i: int) -> Matrix:
         """The translation of Motion_i(q_i + offset_i), in SymPy."""
         link = self.robot.links[i]
-        if link.joint_model.nq > 1:
-            return link.joint_model.placement(self.q[i])[1]
-        return link.joint_model.translation(link.axis) * (self.q[i] + link.offset)
+        return link.joint_model.translation(link, self.q[i])
 
     def joint_motion(self, i: int) -> Matrix:
         """Motion_i(q_i + offset_i) as a 4x4 transform."""

@@ -126,7 +126,6 @@ def outward(robot: Robot, q, qd, qdd, kin: JointTransforms, record: Hook = no_re
     motion = Motion(w, w2, wd, vd, U, bilinear)
     for i, link in enumerate(robot.links):
         p = link.parent
-        Z = kin.axis(i)
         P = kin.origin(i)
         if p < 0:
             w_p = w2_p = wd_p = zero
@@ -140,9 +139,10 @@ def outward(robot: Robot, q, qd, qdd, kin: JointTransforms, record: Hook = no_re
         Rw2 = Rw if not bilinear else kin.to_child(i, w2_p)
         Rwd = kin.to_child(i, wd_p)
         vd_i = kin.to_child(i, lin)
-        Sw, Sv = link.joint_model.subspace(Z)
+        Sw, Sv = kin.subspace(i)
         if link.joint_model.nv > 1:
-            _free_motion(motion, i, (Rw, Rw2, Rwd, vd_i), (Sw, Sv), (qd[i], qd2[i], qdd[i]), sym, record)
+            bias = _bias(link.joint_model, kin.joint(i), (qd[i], qd2[i]), sym)
+            _free_motion(motion, i, (Rw, Rw2, Rwd, vd_i), (Sw, Sv), (qd[i], qd2[i], qdd[i]), sym, record, bias)
             U[i] = U_matrix(w[i], w2[i], wd[i])
             if each is not None:
                 each(motion, i)
@@ -157,18 +157,28 @@ def outward(robot: Robot, q, qd, qdd, kin: JointTransforms, record: Hook = no_re
     return motion
 
 
-def _free_motion(motion: Motion, i: int, carried, S, rates, sym, record: Hook) -> None:
-    """Link i's w, w2, wd, vd for a joint of several velocities (a free-flyer: v = S qd, the body's
-    velocity relative to the parent in its own frame): w = Rw + S_w qd, wd = Rwd + Rw x S_w qd + S_w qdd,
-    vd = Rvd + (Rw + w) x S_v qd + S_v qdd (the relative linear velocity seen from the parent, its
-    Coriolis term and the rotation of its own frame; Featherstone 2.9's classical acceleration)."""
-    (Rw, Rw2, Rwd, vd_in), (Sw, Sv), (qd, qd2, qdd) = carried, S, rates
+def _bias(model, joint, rates, sym):
+    """The joint's bias acceleration Sdot qd as (angular, linear), in `sym`'s form (zero where S
+    does not depend on q)."""
+    (qd, qd2), zero = rates, Matrix.zeros(3, 1)
+    if not model.varying:
+        return zero, zero
+    return tuple(sym(lambda x, y, part=part: model.bias(joint, x, y)[part], qd, qd, qd2, qd2) for part in (0, 1))
+
+
+def _free_motion(motion: Motion, i: int, carried, S, rates, sym, record: Hook, bias) -> None:
+    """Link i's w, w2, wd, vd for a joint of several velocities (v = S(q) qd, the child's velocity
+    relative to the parent in its own frame, `symdyn.model.joints`): w = Rw + S_w qd,
+    wd = Rwd + Rw x S_w qd + S_w qdd + c_w, vd = Rvd + (Rw + w) x S_v qd + S_v qdd + c_v (the
+    relative linear velocity seen from the parent, its Coriolis term and the rotation of its own
+    frame; Featherstone 2.9's classical acceleration, with the joint's bias c = Sdot qd)."""
+    (Rw, Rw2, Rwd, vd_in), (Sw, Sv), (qd, qd2, qdd), (cw, cv) = carried, S, rates, bias
     qd, qd2, qdd = Matrix(qd), Matrix(qd2), Matrix(qdd)
     motion.w[i] = named_vector(record, Rw + Sw * qd)
     motion.w2[i] = motion.w[i] if not motion.bilinear else named_vector(record, Rw2 + Sw * qd2)
-    motion.wd[i] = named_vector(record, Rwd + sym(lambda a, b: a.cross(Sw * b), Rw, qd, Rw2, qd2) + Sw * qdd)
+    motion.wd[i] = named_vector(record, Rwd + sym(lambda a, b: a.cross(Sw * b), Rw, qd, Rw2, qd2) + Sw * qdd + cw)
     motion.vd[i] = named_vector(record, vd_in + sym(lambda a, b: a.cross(Sv * b), Rw + motion.w[i], qd,
-                                                    Rw2 + motion.w2[i], qd2) + Sv * qdd)
+                                                    Rw2 + motion.w2[i], qd2) + Sv * qdd + cv)
 
 
 def angular_velocities(robot: Robot, qd, kin: JointTransforms, record: Hook = no_record) -> list:
@@ -179,7 +189,7 @@ def angular_velocities(robot: Robot, qd, kin: JointTransforms, record: Hook = no
     for i, link in enumerate(robot.links):
         p = link.parent
         Rw = kin.to_child(i, Matrix.zeros(3, 1) if p < 0 else w[p])
-        Sw, _ = link.joint_model.subspace(kin.axis(i))
+        Sw, _ = kin.subspace(i)
         w[i] = named_vector(record, Rw + (Sw * Matrix(qd[i]) if link.joint_model.nv > 1 else qd[i] * Sw))
     return w
 
@@ -194,7 +204,7 @@ def velocities(robot: Robot, q, qd, kin: JointTransforms, record: Hook = no_reco
     v = [None] * n
     for i, link in enumerate(robot.links):
         p = link.parent
-        _, Sv = link.joint_model.subspace(kin.axis(i))
+        _, Sv = kin.subspace(i)
         if p < 0:
             v_i = Matrix.zeros(3, 1)
         else:
@@ -254,7 +264,7 @@ def inward(robot: Robot, kin: JointTransforms, F: Sequence, N: Sequence, record:
         link = robot.links[i]
         f[i] = named_vector(record, f[i])
         nm[i] = named_vector(record, nm[i])
-        tau[i] = link.joint_model.project(kin.axis(i), nm[i], f[i])
+        tau[i] = link.joint_model.project(kin.joint(i), nm[i], f[i])
         tau[i] = [record(x) for x in tau[i]] if isinstance(tau[i], list) else record(tau[i])
         p = link.parent
         if p >= 0:
@@ -291,7 +301,7 @@ def modern_robotics(
         Gi[:3, :3] = I
         Gi[3:, 3:] = m * Matrix.eye(3)
         G.append(Gi)
-        A.append(link.joint_model.screw(kin.axis(i), c))
+        A.append(link.joint_model.screw(kin.joint(i), c))
 
     def T_parent_child(i):
         """^{i-1}T_{i}(theta): CoM frame {i} in CoM frame {i-1} (the base frame for i = 0)."""

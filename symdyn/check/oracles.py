@@ -11,13 +11,39 @@ import numpy as np
 import sympy as sp
 
 from ..model.inertia import body_in_joint_frame
-from ..model.joints import FLOATING, PRISMATIC, REVOLUTE
+from ..model.joints import PRISMATIC, REVOLUTE
 from ..algorithms.kinematics import JointTransforms
 from ..model.robot import Robot
 
 __all__ = ["to_pinocchio", "pinocchio_terms"]
 
 _PINOCCHIO_JOINTS = {REVOLUTE: "JointModelRevoluteUnaligned", PRISMATIC: "JointModelPrismaticUnaligned"}
+
+
+def _joint(pin, link):
+    """The Pinocchio joint model of a link's joint (the same q and v; unit axes for the joints of
+    several coordinates and the helical one)."""
+    def unit(axis):
+        a = _numeric(axis).ravel()
+        return a / np.linalg.norm(a)
+
+    kind = link.joint
+    if kind in _PINOCCHIO_JOINTS:
+        return getattr(pin, _PINOCCHIO_JOINTS[kind])(_numeric(link.axis).ravel())
+    if kind == "helical":
+        return pin.JointModelHelicalUnaligned(unit(link.axis), float(_numeric(sp.Matrix([link.pitch]))[0, 0]))
+    if kind == "cylindrical":
+        joint = pin.JointModelComposite(2)
+        joint.addJoint(pin.JointModelRevoluteUnaligned(unit(link.axis)))
+        joint.addJoint(pin.JointModelPrismaticUnaligned(unit(link.axis)))
+        return joint
+    if kind == "universal":
+        return pin.JointModelUniversal(unit(link.axis), unit(link.axis2))
+    if kind == "planar" and not np.allclose(unit(link.axis), [0, 0, 1]):
+        raise ValueError(f"link {link.name!r}: Pinocchio's planar joint moves in its frame's x-y plane (axis z)")
+    return getattr(pin, {"spherical_zyx": "JointModelSphericalZYX", "translation": "JointModelTranslation",
+                         "planar": "JointModelPlanar", "spherical": "JointModelSpherical",
+                         "floating": "JointModelFreeFlyer"}[kind])()
 
 
 def _numeric(M) -> np.ndarray:
@@ -40,13 +66,10 @@ def to_pinocchio(robot: Robot, armature: bool = False):
     model = pin.Model()
     model.gravity.linear = _numeric(robot.gravity).ravel()
     ids = []
-    at_zero = JointTransforms(robot, [0] * len(robot.links))  # Motion(offset): the joints at q = 0
+    at_zero = JointTransforms(robot, [link.joint_model.neutral() if link.joint_model.nq > 1 else 0 for link in robot.links])
     for i, link in enumerate(robot.links):
-        if link.joint == FLOATING:  # its placement at the neutral q is the identity
-            joint, T = pin.JointModelFreeFlyer(), _numeric(link.X_tree)
-        else:
-            joint = getattr(pin, _PINOCCHIO_JOINTS[link.joint])(_numeric(link.axis).ravel())
-            T = _numeric(sp.Matrix(link.X_tree) * at_zero.joint_motion(i))
+        joint = _joint(pin, link)  # placement * motion(q) = X_tree * motion(q + offset), Motion(offset) at q = 0
+        T = _numeric(sp.Matrix(link.X_tree) * at_zero.joint_motion(i))
         placement = pin.SE3(T[:3, :3], T[:3, 3])
         parent = 0 if link.parent < 0 else ids[link.parent]
         jid = model.addJoint(parent, joint, placement, f"j{i + 1}")
@@ -56,8 +79,8 @@ def to_pinocchio(robot: Robot, armature: bool = False):
         model.appendBodyToJoint(jid, pin.Inertia(mass, _numeric(c).ravel(), _numeric(I)), pin.SE3.Identity())
         ids.append(jid)
     if armature:
-        rotors = [float(_numeric(sp.Matrix([l.gear_ratio**2 * l.motor_inertia]))[0, 0]) for l in robot.links if l.joint != FLOATING]
-        model.armature = np.array([0.0] * (robot.nv - len(rotors)) + rotors)
+        model.armature = np.array([float(_numeric(sp.Matrix([l.gear_ratio**2 * l.motor_inertia]))[0, 0]) if l.joint_model.nv == 1 else 0.0
+                                   for l in robot.links for _ in range(l.joint_model.nv)])
     for frame in robot.named_frames:
         T = _numeric(frame.pose)
         model.addFrame(pin.Frame(frame.name, ids[frame.link], pin.SE3(T[:3, :3], T[:3, 3]), pin.FrameType.OP_FRAME))

@@ -21,6 +21,11 @@ __all__ = ["canonical_text", "model_hash", "manifest"]
 _IGNORED = ("table", "source", "provenance")  # provenance only: the links carry everything they define
 _LISTS = ("links", "frames", "mimic")  # one line per field of each element
 _OPTIONAL = ("frames", "parameter_order", "mimic", "tool_link", "tool_name")  # fields added later: left out while empty, so earlier models keep their hash
+_OPTIONAL_ITEM = ("axis2", "pitch")  # a link's fields added later: left out at their defaults, likewise
+
+
+def _default(f):
+    return f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
 
 
 def _canonical(value) -> str:
@@ -40,6 +45,8 @@ def canonical_text(robot) -> str:
         if f.name in _LISTS:
             for i, item in enumerate(getattr(robot, f.name)):
                 for g in dataclasses.fields(item):
+                    if g.name in _OPTIONAL_ITEM and getattr(item, g.name) == _default(g):
+                        continue
                     lines.append(f"{f.name}[{i}].{g.name}={_canonical(getattr(item, g.name))}")
         else:
             lines.append(f"{f.name}={_canonical(getattr(robot, f.name))}")

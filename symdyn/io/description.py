@@ -29,7 +29,7 @@ from .expressions import CONSTANTS, FUNCTIONS, parse_expression
 
 __all__ = ["read_description", "parse_description", "CONVENTIONS", "MAX_BYTES", "MAX_MAGNITUDE"]
 
-CONVENTIONS = ("dh", "mdh", "poe")
+CONVENTIONS = ("dh", "mdh", "poe", "frames")
 MAX_BYTES = 1024 * 1024
 
 TOP_KEYS = ("name", "convention", "gravity", "tool", "source", "parameters", "base", "joint")
@@ -39,7 +39,9 @@ JOINT_KEYS = {
     "dh": ("name", "parent", "type", "a", "alpha", "d", "theta", "com") + DYNAMIC_KEYS,
     "mdh": ("name", "parent", "type", "a", "alpha", "d", "theta", "com") + DYNAMIC_KEYS,
     "poe": ("name", "parent", "type", "screw", "home") + DYNAMIC_KEYS,
+    "frames": ("name", "parent", "type", "xyz", "rpy", "axis", "axes", "pitch", "com") + DYNAMIC_KEYS,
 }
+ONE_DOF = ("revolute", "prismatic")  # the joints a DH table or a screw axis writes
 FRICTION_FIELDS = ("viscous", "coulomb_pos", "coulomb_neg", "motor_inertia", "gear_ratio", "limits")
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _RESERVED = re.compile(r"(q|qd|qdd|f_tip)\d+\Z")
@@ -219,13 +221,16 @@ def parse_description(text: str, *, filename: str = "robot.toml", allow_nonphysi
     try:
         if convention == "poe":
             robot = _from_poe(reader, rows, name=name, gravity=gravity, tool=tool, source=source)
+        elif convention == "frames":
+            robot = _from_frames(reader, rows, names, name=name, gravity=gravity, tool=tool, source=source)
         else:
             build = from_dh if convention == "dh" else from_mdh
             robot = build([row for row, _ in rows], name=name, gravity=gravity, tool=tool, source=source)
     except ModelError as exc:
         raise ModelError(reader.where(exc.where), exc.problem) from None
     n = len(robot.links)
-    frame = {"dh": f"DH frame {{{n}}}", "mdh": f"frame {{{n}}}", "poe": f"link {n}'s frame (M_{{{n},{n + 1}}})"}[convention]
+    frame = {"dh": f"DH frame {{{n}}}", "mdh": f"frame {{{n}}}", "poe": f"link {n}'s frame (M_{{{n},{n + 1}}})",
+             "frames": f"link {robot.links[-1].name}'s frame"}[convention]
     chosen = f"[tool] of {filename}, in {frame}" if tool is not None else f"{frame}: {filename} has no [tool]"
     robot = robot.replace(parameter_order=tuple(reader.declared),  # p in the order of [parameters] symbols
                           provenance=(("tool frame", chosen),))
@@ -237,8 +242,10 @@ def _row(reader: _Reader, row, convention: str, path: str) -> tuple[DH, dict]:
     reader.table(row, path, JOINT_KEYS[convention])
     fields: dict = {}
     joint = row.get("type", REVOLUTE)
-    if joint not in JOINT_TYPES:
-        reader.fail(f"{path}.type", f"expected 'revolute' or 'prismatic', got {joint!r}")
+    types = JOINT_TYPES if convention == "frames" else ONE_DOF
+    if joint not in types:
+        hint = "" if convention == "frames" or joint not in JOINT_TYPES else f' (a {joint} joint needs convention = "frames")'
+        reader.fail(f"{path}.type", f"expected {', '.join(map(repr, types))}, got {joint!r}{hint}")
     fields["joint"] = joint
     for key in ("name", "parent"):
         if key in row:
@@ -270,6 +277,22 @@ def _row(reader: _Reader, row, convention: str, path: str) -> tuple[DH, dict]:
         extra["screw"] = reader.vector(row["screw"], 6, f"{path}.screw")
         extra["home"] = reader.pose(row["home"], f"{path}.home")
         extra["type_given"] = "type" in row
+    if convention == "frames":
+        extra["X_tree"] = reader.pose({k: row[k] for k in ("xyz", "rpy") if k in row}, path)
+        if joint == "universal":
+            if "axes" not in row or "axis" in row:
+                reader.fail(path, "a universal joint takes axes = [[...], [...]] (its two axes), not axis")
+            axes = row["axes"]
+            if not isinstance(axes, list) or len(axes) != 2:
+                reader.fail(f"{path}.axes", f"expected a list of two axes, got {_kind(axes)}")
+            extra["axis"], extra["axis2"] = (reader.vector(a, 3, f"{path}.axes[{k}]") for k, a in enumerate(axes))
+        else:
+            if "axes" in row:
+                reader.fail(f"{path}.axes", "only a universal joint takes two axes (the others: axis)")
+            extra["axis"] = reader.vector(row.get("axis", [0, 0, 1]), 3, f"{path}.axis")
+        if "pitch" in row and joint != "helical":
+            reader.fail(f"{path}.pitch", "only a helical joint takes a pitch")
+        extra["pitch"] = reader.value(row.get("pitch", 0), f"{path}.pitch")
     return DH(**fields), extra
 
 
@@ -294,6 +317,26 @@ def _from_poe(reader: _Reader, rows, *, name, gravity, tool, source) -> Robot:
         dynamics = row_dynamics(row, reader.where(f"joint[{i}]"))
         links.append(link.replace(name=row.name or link.name, **{k: dynamics[k] for k in FRICTION_FIELDS}))
     return robot.replace(links=tuple(links))
+
+
+def _from_frames(reader: _Reader, rows, names, *, name, gravity, tool, source) -> Robot:
+    """URDF's model: each link's joint frame placed by xyz/rpy in its parent's frame, the joint's
+    axis (axes, pitch) in it, the inertial data about the centre of mass in the link's frame."""
+    from ..model.robot import Link
+
+    tree = parents([row for row, _ in rows], names, "frames")
+    links = []
+    for i, ((row, extra), parent) in enumerate(zip(rows, tree), start=1):
+        where = f"joint[{i}]"
+        try:
+            links.append(Link(name=names[i - 1], parent=parent, joint=row.joint, joint_name=f"joint{i}",
+                              X_tree=extra["X_tree"], axis=extra["axis"], axis2=extra.get("axis2", (0, 1, 0)),
+                              pitch=extra["pitch"], **row_dynamics(row, where)))
+        except ModelError as exc:
+            key = ".axes" if "parallel" in exc.problem else ".axis" if "axis" in exc.problem else ""
+            raise ModelError(f"joint[{i}]{key}", exc.problem) from None  # the caller adds the file
+    return Robot(name, tuple(links), gravity=gravity, tool=sp.eye(4) if tool is None else tool, convention="frames",
+                 source=source)
 
 
 def read_description(path: str | os.PathLike, *, allow_nonphysical: bool = False, floating: bool = False) -> Robot:

@@ -2,7 +2,9 @@
 
 Mapping onto `symdyn.model.robot` (URDF joint frame = child link frame):
 
-- revolute and continuous joints become revolute links, prismatic joints prismatic links; joint
+- revolute and continuous joints become revolute links, prismatic joints prismatic links, planar
+  joints planar links (the plane normal to the axis, Pinocchio's `JointModelPlanar` for axis z),
+  floating joints free-flyers (a floating joint from the root link is a floating base); joint
   frame {i} is the child link frame of moving joint i, `axis` the URDF axis (normalized);
 - a moving joint with `<mimic joint multiplier offset>` follows its leader, q = multiplier q_leader +
   offset (`symdyn.model.robot.Mimic`; chains of mimic joints are resolved to the independent leader):
@@ -95,7 +97,7 @@ import sympy as sp
 from ..model import spatial
 from ..model.builders import DEFAULT_GRAVITY
 from ..model.inertia import in_frame, parallel_axis
-from ..model.joints import PRISMATIC, REVOLUTE
+from ..model.joints import FLOATING, PRISMATIC, REVOLUTE
 from .files import MAX_MAGNITUDE, check_magnitude, read_bounded
 from ..model.robot import TOOL, Frame, Link, Mimic, ModelError, ModelWarning, Robot, check_inertia, inertia_matrix
 
@@ -109,9 +111,8 @@ MAX_DEPTH = 64
 MAX_LINKS = 1000
 MAX_NUMBER_LENGTH = 64
 
-MOVING = {"revolute": REVOLUTE, "continuous": REVOLUTE, "prismatic": PRISMATIC}
-UNSUPPORTED = {"floating": "floating joints (free bodies) are not supported", "planar": "planar joints are not supported"}
-KNOWN_TYPES = set(MOVING) | set(UNSUPPORTED) | {"fixed"}
+MOVING = {"revolute": REVOLUTE, "continuous": REVOLUTE, "prismatic": PRISMATIC, "planar": "planar", "floating": FLOATING}
+KNOWN_TYPES = set(MOVING) | {"fixed"}
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?\Z")
 
 
@@ -559,10 +560,6 @@ def _parse(data, filename, base, tip, tips, all_joints, tolerance, zero_toleranc
             raise ModelError(filename, f"{role} link {link!r} is not defined (links: {', '.join(doc.links)})")
     if len(set(tips)) < len(tips):
         raise ModelError(filename, f"a tip link is given twice ({', '.join(tips)})")
-    for _, joint in doc.walk(base):
-        if joint is not None and joint.type in UNSUPPORTED:
-            raise ModelError(joint.where, f"{UNSUPPORTED[joint.type]} (a --base below it, such as its child link "
-                             f"{joint.child!r}, models what it carries)")
     tree = all_joints or len(tips) > 1
     if not tips and not all_joints:
         tips = [doc.default_tip(base)]

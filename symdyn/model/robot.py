@@ -157,8 +157,8 @@ def check_inertia(mass, inertia: sp.Matrix, where: str, tolerance: float = 1e-9,
 
 def joint_model(joint: str, where: str) -> joints.JointModel:
     """The joint model of a joint type name; an unknown name is a `ModelError` at `where`."""
-    if joint not in JOINT_TYPES and joint != joints.FLOATING:
-        raise ModelError(where, f"unknown joint type {joint!r} (expected {' or '.join(JOINT_TYPES)})")
+    if joint not in JOINT_TYPES:
+        raise ModelError(where, f"unknown joint type {joint!r} (expected one of {', '.join(JOINT_TYPES)})")
     return joints.model(joint)
 
 
@@ -183,6 +183,8 @@ class Link:
     motor_inertia: sp.Expr = sp.Integer(0)
     gear_ratio: sp.Expr = sp.Integer(1)
     limits: tuple = ()
+    axis2: sp.ImmutableMatrix = field(default_factory=lambda: sp.ImmutableMatrix([0, 1, 0]))  # a universal joint's second axis
+    pitch: sp.Expr = sp.Integer(0)  # a helical joint's translation per radian
 
     def __post_init__(self):
         where = f"link {self.name!r}"
@@ -191,6 +193,7 @@ class Link:
         conv(self, "X_tree", sp.ImmutableMatrix(self.X_tree))
         conv(self, "X_body", sp.ImmutableMatrix(self.X_body))
         conv(self, "axis", _vector(self.axis, 3, where + " axis"))
+        conv(self, "axis2", _vector(self.axis2, 3, where + " second axis"))
         conv(self, "com", _vector(self.com, 3, where + " centre of mass"))
         inertia = self.inertia
         if not isinstance(inertia, (sp.MatrixBase, Matrix)):
@@ -199,10 +202,19 @@ class Link:
                 raise ModelError(where, "inertia needs six entries (Ixx, Iyy, Izz, Ixy, Iyz, Ixz)")
             inertia = inertia_matrix(*values)
         conv(self, "inertia", sp.ImmutableMatrix(inertia))
-        for name in ("offset", "mass", "viscous", "coulomb_pos", "coulomb_neg", "motor_inertia", "gear_ratio"):
+        for name in ("offset", "mass", "viscous", "coulomb_pos", "coulomb_neg", "motor_inertia", "gear_ratio", "pitch"):
             conv(self, name, to_sympy(getattr(self, name), f"{where} {name}"))
         if all(a == 0 for a in self.axis):
             raise ModelError(where, "joint axis is the zero vector")
+        model = self.joint_model
+        if model.two_axes:
+            cross = sp.Matrix(self.axis).cross(sp.Matrix(self.axis2))
+            if all(sp.simplify(c) == 0 for c in cross):
+                raise ModelError(where, f"the {self.joint} joint's two axes are parallel")
+        if self.joint == "planar" and sum(1 for a in self.axis if a != 0) != 1:
+            raise ModelError(where, "a planar joint's axis (the plane's normal) must be a coordinate axis of its frame")
+        if model.nq > 1 and self.offset != 0:
+            raise ModelError(where, f"a {self.joint} joint takes no offset")
         check_inertia(self.mass, self.inertia, where, triangle=False)
 
     @property
@@ -315,21 +327,20 @@ class Robot:
                 raise ModelError(where, "its joint follows itself or two leaders")
             followers.add(m.joint)
         for i, link in enumerate(self.links):
-            if link.joint == joints.FLOATING and (i != 0 or link.parent != -1):
-                raise ModelError(f"link {link.name!r}", "only the root link (the first, on the base) may float")
             if i > 0 and link.parent < 0 and self.floating:
                 raise ModelError(f"link {link.name!r}", "a floating base must be the only root: its parent index is -1")
         for m in self.mimic:
-            if joints.FLOATING in (self.links[m.joint].joint, self.links[m.leader].joint):
-                raise ModelError(f"link {self.links[m.joint].name!r}",
-                                 "a floating base can neither mimic nor be mimicked")
+            for k in (m.joint, m.leader):
+                if self.links[k].joint_model.nv != 1:
+                    raise ModelError(f"link {self.links[m.joint].name!r}",
+                                     f"a {self.links[k].joint} joint can neither mimic nor be mimicked")
         if any(m.leader in followers for m in self.mimic):
             raise ModelError(f"robot {self.name!r}", "a mimic joint's leader must be independent (resolve mimic chains first)")
         if len(followers) == len(self.links):
             raise ModelError(f"robot {self.name!r}", "has no independent joints")
 
     def __repr__(self) -> str:
-        kinds = "".join({PRISMATIC: "P", joints.FLOATING: "F"}.get(link.joint, "R") for link in self.links)
+        kinds = "".join(link.joint_model.letter for link in self.links)
         convention = f", {self.convention}" if self.convention else ""
         p = self.parameters()
         shown = ", ".join(s.name for s in p[:6]) + (", ..." if len(p) > 6 else "")
@@ -346,6 +357,12 @@ class Robot:
         """Whether the root link is a free body (`floating_base`): q and v then start with its 7 and 6
         free-flyer coordinates (`symdyn.model.joints.FreeFlyer`)."""
         return self.links[0].joint == joints.FLOATING
+
+    @property
+    def multi_dof(self) -> bool:
+        """Whether a joint has other than one position and one velocity coordinate (a floating base,
+        a ball joint, ...): q and v are then not one entry per link (`per_link`)."""
+        return any(link.joint_model.nq != 1 or link.joint_model.nv != 1 for link in self.links)
 
     @property
     def nq(self) -> int:
@@ -384,9 +401,9 @@ class Robot:
 
     def per_link(self, values, kind: str = "v") -> list:
         """A flat q (`kind` "q") or v vector as one entry per link: a number for a one-DOF joint, a
-        list for a free-flyer; a vector that is already per link comes back as it is."""
+        list for one of several coordinates; a vector that is already per link comes back as it is."""
         values = list(values)
-        if not self.floating or len(values) == len(self.links):
+        if not self.multi_dof or len(values) == len(self.links):
             return values
         out, k = [], 0
         for link in self.links:
