@@ -380,9 +380,11 @@ def test_check_compares_with_pinocchio_and_simulate_writes_the_base_coordinates(
 
 
 def test_a_floating_biped_simulates_on_se3_as_rk4_on_pinocchios_aba_and_integrate(tmp_path):
-    """RK4 with every stage's q advanced by q (+) dv: equal to the same scheme on pin.aba and
-    pin.integrate to 1e-12; the quaternion stays unit, the energy of the falling, passive biped
-    constant; CVODES agrees; a Euclidean update of the quaternion would not."""
+    """Runge-Kutta-Munthe-Kaas with every stage's q advanced by q (+) theta and theta's rate
+    dexp^-1_theta(v) = v + [theta, v]/2 + [theta, [theta, v]]/12: equal to the same scheme on
+    pin.aba, pin.integrate and Pinocchio's motion cross product to 1e-12; the quaternion stays
+    unit, the energy of the falling, passive biped constant to 1e-10; CVODES agrees; a Euclidean
+    update of the quaternion would not."""
     from symdyn.simulation.integration import integrate, simulate
 
     (tmp_path / "biped.urdf").write_text(BIPED)
@@ -398,24 +400,36 @@ def test_a_floating_biped_simulates_on_se3_as_rk4_on_pinocchios_aba_and_integrat
     trajectory = simulate(dynamics, duration, q0=q0, qd0=v0, prefer="numpy")
     q, v, tau = q0.copy(), v0.copy(), np.zeros(model.nv)
     f = lambda q, v: pin.aba(model, data, q, v, tau).copy()  # noqa: E731
+
+    def rate(theta, v):
+        """dexp^-1 on the base's six (Pinocchio's Motion: linear first), v on the joints."""
+        out = v.copy()
+        t, x = pin.Motion(theta[:6]), pin.Motion(v[:6])
+        inner = t.cross(x)
+        out[:6] = x.vector + inner.vector / 2 + t.cross(inner).vector / 12
+        return out
+
     euclidean = q0.copy()
     for _ in range(round(duration / dt)):
         a1 = f(q, v)
-        q2, v2 = pin.integrate(model, q, dt / 2 * v), v + dt / 2 * a1
-        a2 = f(q2, v2)
-        q3, v3 = pin.integrate(model, q, dt / 2 * v2), v + dt / 2 * a2
-        a3 = f(q3, v3)
-        q4, v4 = pin.integrate(model, q, dt * v3), v + dt * a3
-        a4 = f(q4, v4)
-        step = dt / 6 * (v + 2 * v2 + 2 * v3 + v4)
+        t2, v2 = dt / 2 * v, v + dt / 2 * a1
+        q2 = pin.integrate(model, q, t2)
+        a2, r2 = f(q2, v2), rate(t2, v2)
+        t3, v3 = dt / 2 * r2, v + dt / 2 * a2
+        q3 = pin.integrate(model, q, t3)
+        a3, r3 = f(q3, v3), rate(t3, v3)
+        t4, v4 = dt * r3, v + dt * a3
+        q4 = pin.integrate(model, q, t4)
+        a4, r4 = f(q4, v4), rate(t4, v4)
+        step = dt / 6 * (v + 2 * r2 + 2 * r3 + r4)
         euclidean[:3] += step[:3]
         q, v = pin.integrate(model, q, step), v + dt / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
     assert np.max(np.abs(trajectory.q[-1] - q)) < 1e-12 and np.max(np.abs(trajectory.qd[-1] - v)) < 1e-12
     assert np.max(np.abs(trajectory.q[-1][:3] - euclidean[:3])) > 1e-3  # the base's v is in its own frame
     assert np.max(np.abs(np.linalg.norm(trajectory.q[:, 3:7], axis=1) - 1)) < 1e-14
-    assert np.max(np.abs(trajectory.energy - trajectory.energy[0])) < 1e-6
+    assert np.max(np.abs(trajectory.energy - trajectory.energy[0])) < 1e-10
     cvodes = simulate(dynamics, duration, q0=q0, qd0=v0, prefer="numpy", integrator="cvodes")
-    assert np.max(np.abs(cvodes.q - trajectory.q)) < 1e-6 and np.max(np.abs(cvodes.qd - trajectory.qd)) < 1e-6
+    assert np.max(np.abs(cvodes.q - trajectory.q)) < 1e-8 and np.max(np.abs(cvodes.qd - trajectory.qd)) < 1e-8
 
 
 def test_symbolic_parameters_on_a_floating_base():

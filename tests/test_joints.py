@@ -151,7 +151,7 @@ def test_the_joint_models_integrate_as_pinocchio():
         for link in robot.links:
             jm = link.joint_model
             ours.append(jm.integrate(q[k:k + jm.nq], v[j:j + jm.nv]))
-            T = np.array(jm.tangent(list(q[k:k + jm.nq])).tolist(), dtype=float)
+            T = np.array(jm.tangent(list(q[k:k + jm.nq])), dtype=float)
             h = 1e-7
             for c in range(jm.nv):
                 e = np.zeros(model.nv)
@@ -211,3 +211,27 @@ def test_urdf_floating_and_planar_joints_load_as_pinocchio_reads_them(tmp_path):
         M = pin.crba(model, data, q)
         np.testing.assert_allclose(f.mass_matrix(q), np.triu(M) + np.triu(M, 1).T, atol=1e-12)
         np.testing.assert_allclose(f.inverse_dynamics(q, qd, qdd).ravel(), pin.rnea(model, data, q, qd, qdd), atol=1e-11)
+
+
+def test_a_ball_pendulum_keeps_its_energy_and_its_unit_quaternion():
+    """simulate on the joints' groups: a passive ball-jointed pendulum under an Euler-angle wrist,
+    RK4 through `JointModel.integrate`; CVODES through `tangent`; both agree."""
+    from symdyn.simulation.integration import simulate
+
+    robot = parse_description(frames_file(["spherical", "spherical_zyx"]), filename="ball.toml")
+    dynamics = symdyn.derive(robot, ["forward_dynamics", "inverse_dynamics", "kinetic_energy", "potential_energy"])
+    qd0 = [0.8, -0.4, 0.3, 0.5, -0.2, 0.1]
+    rk4 = simulate(dynamics, 0.5, dt=2e-4, qd0=qd0, prefer="numpy")
+    assert np.ptp(rk4.energy) < 1e-10  # order 4 on the groups (order 2 without the dexp correction: 4e-8)
+    np.testing.assert_allclose(np.linalg.norm(rk4.q[:, 0:4], axis=1), 1, atol=1e-12)
+    cvodes = simulate(dynamics, 0.5, dt=1e-2, qd0=qd0, integrator="cvodes")
+    np.testing.assert_allclose(cvodes.q[-1], rk4.q[-1], atol=1e-7)
+
+
+def test_the_compiled_c_of_a_mixed_tree_equals_its_numpy_module(tree):
+    robot, f, model = tree
+    c = symdyn.derive(robot, ["mass_matrix", "inverse_dynamics", "forward_dynamics"]).compiled()
+    for q, qd, qdd in states(model, seed=8):
+        np.testing.assert_allclose(c.mass_matrix(q), f.mass_matrix(q), rtol=1e-13, atol=1e-14)
+        np.testing.assert_allclose(c.inverse_dynamics(q, qd, qdd), f.inverse_dynamics(q, qd, qdd), rtol=1e-13, atol=1e-13)
+        np.testing.assert_allclose(c.forward_dynamics(q, qd, qdd), f.forward_dynamics(q, qd, qdd), rtol=1e-12, atol=1e-12)

@@ -73,7 +73,7 @@ def tangent_map(d, J: Program) -> Program:
     rows, columns = d.robot.coordinate_index("q"), d.robot.coordinate_index("v")
     for i in d.robot.coordinates:
         model, r, c = d.robot.links[i].joint_model, rows[i], columns[i]
-        block = model.tangent(list(d.q[r:r + model.nq])) if model.lie else sp.eye(model.nq)
+        block = sp.Matrix(model.tangent(list(d.q[r:r + model.nq])))
         for a in range(model.nq):
             for b in range(model.nv):
                 e = block[a, b]

@@ -23,7 +23,8 @@ from ..dynamics import registry
 from ..model import parameters
 from ..dynamics.terms import Dynamics
 
-__all__ = ["Result", "run_checks", "urdf_model", "JointMap", "CHECKED_FLOATING_TERMS", "configuration_rate"]
+__all__ = ["Result", "run_checks", "urdf_model", "JointMap", "CHECKED_FLOATING_TERMS", "configuration_rate",
+           "configurations"]
 
 #: the terms the checks of a floating base use (what `symdyn check` derives for one: `Term.checked_floating`)
 CHECKED_FLOATING_TERMS = registry.CHECKED_FLOATING_TERMS
@@ -93,7 +94,7 @@ def run_checks(dynamics: Dynamics, *, samples: int = 20, seed: int = 0, urdf: st
     progress("rendering the NumPy module")
     m = dynamics.numpy()
     rng = np.random.default_rng(seed)
-    if robot.floating:
+    if robot.multi_dof:
         return _floating_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance)
     n = robot.dof
     extra = {}
@@ -141,40 +142,54 @@ def run_checks(dynamics: Dynamics, *, samples: int = 20, seed: int = 0, urdf: st
     return results
 
 
-def floating_states(robot, samples: int, rng) -> tuple:
-    """Random (q, qd, qdd) of a floating base: base position in (-1, 1), a normalized random
-    quaternion, joints in (-1.5, 1.5); velocities and accelerations of size nv."""
-    quaternion = rng.normal(size=(samples, 4))
-    q = np.concatenate([rng.uniform(-1, 1, (samples, 3)), quaternion / np.linalg.norm(quaternion, axis=-1, keepdims=True),
-                        rng.uniform(-1.5, 1.5, (samples, robot.nq - 7))], axis=-1)
+def configurations(robot, samples: int, rng) -> tuple:
+    """Random (q, qd, qdd) of a robot with joints of several coordinates: per joint, positions in
+    (-1, 1) (a free-flyer's, a planar joint's x, y) or (-1.5, 1.5) (the others), normalized random
+    quaternions, a planar joint's cosine and sine of a random angle; velocities and accelerations
+    of size nv in (-1.5, 1.5)."""
+    blocks = []
+    for link in robot.coordinate_links:
+        kind = link.joint_model.name
+        if kind in ("floating", "spherical"):
+            quaternion = rng.normal(size=(samples, 4))
+            quaternion /= np.linalg.norm(quaternion, axis=-1, keepdims=True)
+            blocks += [rng.uniform(-1, 1, (samples, 3)), quaternion] if kind == "floating" else [quaternion]
+        elif kind == "planar":
+            angle = rng.uniform(-np.pi, np.pi, (samples, 1))
+            blocks += [rng.uniform(-1, 1, (samples, 2)), np.cos(angle), np.sin(angle)]
+        else:
+            blocks.append(rng.uniform(-1.5, 1.5, (samples, link.joint_model.nq)))
     qd, qdd = rng.uniform(-1.5, 1.5, (2, samples, robot.nv))
-    return q, qd, qdd
+    return np.concatenate(blocks, axis=-1), qd, qdd
 
 
-def configuration_rate(q, qd) -> np.ndarray:
-    """dq/dt of a floating base's q = (p, quaternion x y z w, joints) at the velocity qd (base
-    linear and angular velocity in the base frame, joints): p' = R v, quat' = 1/2 quat (w; 0)."""
-    u, s = q[..., 3:6], q[..., 6:7]
-    v, w = qd[..., 0:3], qd[..., 3:6]
-    uv = np.cross(u, v)
-    p_rate = v + 2 * s * uv + 2 * np.cross(u, uv)
-    quaternion_rate = 0.5 * np.concatenate([s * w + np.cross(u, w), -np.sum(u * w, axis=-1, keepdims=True)], axis=-1)
-    return np.concatenate([p_rate, quaternion_rate, qd[..., 6:]], axis=-1)
+def configuration_rate(robot, q, qd) -> np.ndarray:
+    """dq/dt at the velocity qd, joint by joint `JointModel.tangent(q) v` (a free-flyer's
+    p' = R v, quat' = 1/2 quat (w; 0); q' = v for the joints whose v is dq/dt)."""
+    out, k, j = [], 0, 0
+    for link in robot.coordinate_links:
+        model = link.joint_model
+        T = model.tangent([q[..., k + r] for r in range(model.nq)])
+        out += [sum(T[r][c] * qd[..., j + c] for c in range(model.nv)) * np.ones(q.shape[:-1]) for r in range(model.nq)]
+        k, j = k + model.nq, j + model.nv
+    return np.stack(out, axis=-1)
 
 
 def _floating_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance) -> list[Result]:
-    """The checks of a floating base (the terms it has): M symmetric positive definite, V(q, 2 qd)
-    = 4 V, V = C qd, Mdot - 2C skew-symmetric (Mdot by central differences along
-    `configuration_rate`), tau = M qdd + V + G + F, forward dynamics undoing inverse dynamics, and
-    Pinocchio's free-flyer model of the URDF file (joints matched by name)."""
+    """The checks of a floating base or of joints of several coordinates (the terms it has): M
+    symmetric positive definite, V(q, 2 qd) = 4 V, V = C qd, Mdot - 2C skew-symmetric (Mdot by
+    central differences along `configuration_rate`), tau = M qdd + V + G + F, forward dynamics
+    undoing inverse dynamics, and Pinocchio: a floating base's free-flyer model of the URDF file
+    (joints matched by name), else the model's own joints (`symdyn.check.oracles.to_pinocchio`)."""
     robot = dynamics.robot
     extra = {"p": _parameter_values(dynamics.parameters, rng)} if dynamics.parameters else {}
-    q, qd, qdd = floating_states(robot, samples, rng)
+    q, qd, qdd = configurations(robot, samples, rng)
     progress("checking properties")
     M, V, G = m.mass_matrix(q, **extra), m.coriolis_vector(q, qd, **extra), m.gravity_vector(q, **extra)
     F, tau = m.friction(qd, **extra), m.inverse_dynamics(q, qd, qdd, **extra)
     smallest = float(np.min(np.linalg.eigvalsh(M)))
-    results = [Result("M symmetric", _relative(M, np.swapaxes(M, -1, -2)) <= tolerance, "on a floating base"),
+    where = "on a floating base" if robot.floating else "with joints of several coordinates"
+    results = [Result("M symmetric", _relative(M, np.swapaxes(M, -1, -2)) <= tolerance, where),
                Result("M positive definite", smallest > 0, f"smallest eigenvalue {smallest:.3e}")]
     checks = [("V(q, 2 qd) = 4 V(q, qd)", m.coriolis_vector(q, 2 * qd, **extra), 4 * V),
               ("M qdd + V + G + F = inverse dynamics", np.einsum("...ij,...j->...i", M, qdd) + V + G + F, tau)]
@@ -188,22 +203,34 @@ def _floating_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance)
         error = _relative(ours, theirs)
         results.append(Result(name, error <= tolerance, f"max relative error {error:.1e}"))
     if coriolis:
-        h, rate = 1e-6, configuration_rate(q, qd)
+        h, rate = 1e-6, configuration_rate(robot, q, qd)
         S = (m.mass_matrix(q + h * rate, **extra) - m.mass_matrix(q - h * rate, **extra)) / (2 * h) - 2 * C
         error = _relative(S, -np.swapaxes(S, -1, -2))
         results.append(Result("Mdot - 2C skew-symmetric", error <= 1e-6,
                               f"max relative asymmetry {error:.1e} (finite differences)"))
     progress("Pinocchio cross-check")
-    name = "Pinocchio cross-check (free-flyer)"
+    on_urdf = urdf is not None and robot.floating
+    name = "Pinocchio cross-check" + (" (free-flyer)" if on_urdf else "")
     try:
         import pinocchio as pin
     except ImportError:
         return results + [_skip(name, "pinocchio is not installed")]
-    if urdf is None or base is not None or dynamics.parameters:
-        return results + [_skip(name, "a floating base is compared on its URDF file, from the root, without free parameters")]
-    model = pin.buildModelFromUrdf(os.fspath(urdf), pin.JointModelFreeFlyer())
-    if [model.names[i] for i in range(1, model.njoints)] != [link.joint_name for link in robot.links]:
-        return results + [_skip(name, "symdyn's joints are not all of Pinocchio's (a --tip chain): use --all-joints")]
+    if dynamics.parameters or (on_urdf and base is not None) or (robot.floating and not on_urdf) or robot.mimic:
+        return results + [_skip(name, "a floating base is compared on its URDF file, from the root, without free parameters"
+                                if robot.floating else "compared without free parameters and mimic joints")]
+    if on_urdf:
+        model = pin.buildModelFromUrdf(os.fspath(urdf), pin.JointModelFreeFlyer())
+        if [model.names[i] for i in range(1, model.njoints)] != [link.joint_name for link in robot.links]:
+            return results + [_skip(name, "symdyn's joints are not all of Pinocchio's (a --tip chain): use --all-joints")]
+    else:
+        from .oracles import to_pinocchio
+
+        try:
+            model = to_pinocchio(robot)
+        except ValueError as exc:
+            return results + [_skip(name, str(exc))]
+    # Pinocchio's computeCoriolisMatrix leaves out Sdot of the joints whose S depends on q
+    coriolis = coriolis and not any(link.joint_model.varying for link in robot.links)
     data = model.createData()
     rotor = np.diag([float(dr["Ia"]) for dr in _drives(robot)])
     worst = {"M": 0.0, "G": 0.0, "V": 0.0, "tau": 0.0} | ({"C": 0.0} if coriolis else {})
@@ -217,7 +244,8 @@ def _floating_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance)
         worst["tau"] = max(worst["tau"], _relative(rigid, pin.rnea(model, data, qi, qdi, qddi)))
         if coriolis:
             worst["C"] = max(worst["C"], _relative(m.coriolis_matrix(qi, qdi), pin.computeCoriolisMatrix(model, data, qi, qdi)))
-    return results + [Result(f"Pinocchio {key} (free-flyer, on the URDF)", err <= tolerance, f"max relative error {err:.1e}")
+    how = " (free-flyer, on the URDF)" if on_urdf else " (its joint models)"
+    return results + [Result(f"Pinocchio {key}{how}", err <= tolerance, f"max relative error {err:.1e}")
                       for key, err in worst.items()]
 
 

@@ -93,7 +93,8 @@ def run(args) -> int:
         raise UsageError("symdyn simulate: --q-ref needs --controller computed-torque")
     robot = load_robot(args)
     # a floating base: q of nq = n + 7 (p, quaternion x y z w, joints), qd and tau of nv = n + 6
-    each = ("entry of q: p, quaternion x y z w, joints", "entry of v: linear, angular velocity, joints") if robot.floating else ("joint", "joint")
+    each = ("entry of q: p, quaternion x y z w, joints", "entry of v: linear, angular velocity, joints") if robot.floating else \
+        ("entry of q (joint by joint, as `symdyn show` lists them)", "entry of v") if robot.multi_dof else ("joint", "joint")
     q0 = _vector(args.q0, robot.nq, "--q0", each[0])
     qd0, tau = (_vector(getattr(args, k), robot.nv, f"--{k}", each[1]) for k in ("qd0", "tau"))
     if q0 is not None and robot.floating and args.q0.strip() == "0":
@@ -175,17 +176,10 @@ def figures(trajectory, robot) -> dict[str, bytes]:
 
 def coordinate_units(robot) -> tuple[list[str], list[tuple[str, str]]]:
     """Per entry of q its unit; per entry of v the units of the velocity and of the force or torque
-    (a floating base: position m, quaternion 1, linear m/s and N, angular rad/s and N m)."""
+    (`JointModel.q_units`, `v_units`; a floating base: position m, quaternion 1, linear m/s and N,
+    angular rad/s and N m)."""
     q_units, v_units = [], []
-    for i in robot.coordinates:
-        model = robot.links[i].joint_model
-        if model.nv == 6:
-            q_units += ["m"] * 3 + ["1"] * 4
-            v_units += [("m/s", "N")] * 3 + [("rad/s", "N m")] * 3
-        elif model.rotates:
-            q_units.append("rad")
-            v_units.append(("rad/s", "N m"))
-        else:
-            q_units.append("m")
-            v_units.append(("m/s", "N"))
+    for link in robot.coordinate_links:
+        q_units += link.joint_model.q_units
+        v_units += link.joint_model.v_units
     return q_units, v_units

@@ -78,6 +78,9 @@ class JointModel:
     two_axes = False
     #: S depends on q (a bias acceleration c = Sdot qd, `bias`)
     varying = False
+    #: the unit of each position coordinate, and (velocity, force) of each velocity coordinate
+    q_units: tuple = ("m",)
+    v_units: tuple = (("m/s", "N"),)
 
     def rotation(self, joint) -> Matrix:
         """The rotation R of Motion(q) in the hook's scalars."""
@@ -132,16 +135,17 @@ class JointModel:
         but for the `lie` joints."""
         return q + v
 
-    def tangent(self, q) -> sp.Matrix:
-        """dq/ddelta at delta = 0 of q (+) delta, nq x nv, in the entries of `q` (any arithmetic)."""
-        return sp.eye(self.nq)
-
-    def rate(self, q, v):
-        """dq/dt at the velocity v (NumPy): `tangent(q) v`."""
+    def bracket(self, a, b):
+        """The Lie bracket [a, b] of two velocities of the joint (NumPy vectors): zero but for the
+        `lie` joints (the motion cross product of their twists, Featherstone 2.9)."""
         import numpy as np
 
-        T = np.array(self.tangent(list(q)).tolist(), dtype=float) if self.lie else np.eye(self.nq)
-        return T @ v
+        return np.zeros(self.nv)
+
+    def tangent(self, q) -> list:
+        """dq/ddelta at delta = 0 of q (+) delta: nq rows of nv entries in the arithmetic of `q`'s
+        entries (SymPy, NumPy, CasADi); dq/dt = tangent(q) v."""
+        return [[1 if r == c else 0 for c in range(self.nv)] for r in range(self.nq)]
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}()"
@@ -156,6 +160,8 @@ class Revolute(JointModel):
     regroupable = True
     dh_variable = "theta"
 
+    q_units = ("rad",)
+    v_units = (("rad/s", "N m"),)
     def rotation(self, joint):
         c, s = joint.cos_sin()
         return spatial.rot_axis(joint.unit, c, s)
@@ -220,6 +226,8 @@ class Cylindrical(JointModel):
     nq = nv = 2
     rotates = True
 
+    q_units = ("rad", "m")
+    v_units = (("rad/s", "N m"), ("m/s", "N"))
     def rotation(self, joint):
         c, s = joint.cos_sin(0)
         return spatial.rot_axis(joint.unit, c, s)
@@ -286,6 +294,8 @@ class Universal(_Rotations):
     nq = nv = 2
     two_axes = True
 
+    q_units = ("rad",) * 2
+    v_units = (("rad/s", "N m"),) * 2
     def axes(self, joint):
         return [joint.unit, joint.second]
 
@@ -298,6 +308,8 @@ class SphericalZYX(_Rotations):
     letter = "E"
     nq = nv = 3
 
+    q_units = ("rad",) * 3
+    v_units = (("rad/s", "N m"),) * 3
     def axes(self, joint):
         return [Matrix([0, 0, 1]), Matrix([0, 1, 0]), Matrix([1, 0, 0])]
 
@@ -309,6 +321,8 @@ class Translation(JointModel):
     letter = "T"
     nq = nv = 3
 
+    q_units = ("m",) * 3
+    v_units = (("m/s", "N"),) * 3
     def translation(self, link, q):
         return Matrix(list(q))
 
@@ -337,6 +351,8 @@ class Planar(JointModel):
     rotates = True
     lie = True
 
+    q_units = ("m", "m", "1", "1")
+    v_units = (("m/s", "N"), ("m/s", "N"), ("rad/s", "N m"))
     def rotation(self, joint):
         return spatial.rot_axis(joint.unit, joint.named(joint.q[2]), joint.named(joint.q[3]))
 
@@ -364,9 +380,14 @@ class Planar(JointModel):
         return np.array([x + np.cos(theta) * dx - np.sin(theta) * dy, y + np.sin(theta) * dx + np.cos(theta) * dy,
                          np.cos(theta + w), np.sin(theta + w)])
 
+    def bracket(self, a, b):
+        import numpy as np
+
+        return np.array([b[2] * a[1] - a[2] * b[1], a[2] * b[0] - b[2] * a[0], 0.0])
+
     def tangent(self, q):
         x, y, c, s = q
-        return sp.Matrix([[c, -s, 0], [s, c, 0], [0, 0, -s], [0, 0, c]])
+        return [[c, -s, 0], [s, c, 0], [0, 0, -s], [0, 0, c]]
 
 
 def quaternion_product(a, b) -> list:
@@ -388,9 +409,9 @@ def _quaternion_integrate(quat, w):
     return out / np.linalg.norm(out)
 
 
-def _quaternion_tangent(x, y, z, w) -> sp.Matrix:
+def _quaternion_tangent(x, y, z, w) -> list:
     """d quat / d delta at 0 of quat (x) exp(delta / 2): 1/2 [w 1 + [u]; -u^T], quat = (u, w)."""
-    return sp.Matrix([[w, -z, y], [z, w, -x], [-y, x, w], [-x, -y, -z]]) / 2
+    return [[e / 2 for e in row] for row in ([w, -z, y], [z, w, -x], [-y, x, w], [-x, -y, -z])]
 
 
 class Spherical(JointModel):
@@ -403,6 +424,8 @@ class Spherical(JointModel):
     rotates = True
     lie = True
 
+    q_units = ("1",) * 4
+    v_units = (("rad/s", "N m"),) * 3
     def rotation(self, joint):
         return quaternion_rotation(*joint.q).applyfunc(joint.named)
 
@@ -417,6 +440,11 @@ class Spherical(JointModel):
 
     def integrate(self, q, v):
         return _quaternion_integrate(q, v)
+
+    def bracket(self, a, b):
+        import numpy as np
+
+        return np.cross(a, b)
 
     def tangent(self, q):
         return _quaternion_tangent(*q)
@@ -452,6 +480,8 @@ class FreeFlyer(JointModel):
     rotates = True
     lie = True
 
+    q_units = ("m",) * 3 + ("1",) * 4
+    v_units = (("m/s", "N"),) * 3 + (("rad/s", "N m"),) * 3
     def placement(self, q) -> tuple[Matrix, Matrix]:
         """(R, p) of the body in its parent's frame for q = (p_x, p_y, p_z, x, y, z, w)."""
         return quaternion_rotation(*q[3:7]), Matrix(q[0:3])
@@ -495,11 +525,16 @@ class FreeFlyer(JointModel):
         p = q[0:3] + np.array(quaternion_rotation_rows(*q[3:7])) @ (u + a * wu + b * np.cross(w, wu))
         return np.concatenate([p, _quaternion_integrate(q[3:7], w)])
 
+    def bracket(self, a, b):
+        """(w1 x v2 + v1 x w2; w1 x w2) of a = (v1; w1), b = (v2; w2), linear parts first."""
+        import numpy as np
+
+        return np.concatenate([np.cross(a[3:], b[:3]) + np.cross(a[:3], b[3:]), np.cross(a[3:], b[3:])])
+
     def tangent(self, q):
-        T = sp.zeros(7, 6)
-        T[0:3, 0:3] = sp.Matrix(quaternion_rotation_rows(*q[3:7]))
-        T[3:7, 3:6] = _quaternion_tangent(*q[3:7])
-        return T
+        zero = [0, 0, 0]
+        return ([row + zero for row in quaternion_rotation_rows(*q[3:7])]
+                + [zero + row for row in _quaternion_tangent(*q[3:7])])
 
 
 _MODELS = {m.name: m for m in (Revolute(), Prismatic(), Helical(), Cylindrical(), Universal(), SphericalZYX(),

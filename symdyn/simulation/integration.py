@@ -11,12 +11,16 @@ The total energy E = T + U (`kinetic_energy`, `potential_energy`) comes with eve
 passive frictionless arm it stays constant, so its drift measures the integration error.
 
 A floating base (Pinocchio's free-flyer, q = (p, quaternion x y z w, joints), v = (linear, angular
-velocity in the base frame, joints)) moves on SE(3): RK4's stages and its step advance q by
-`integrate` (q (+) dv, the exponential of se(3) for the base, M exp(dv), as Pinocchio's
-`integrate`; a sum for the joints), so the quaternion stays a unit quaternion; CVODES integrates
-dp/dt = R v_lin and dquat/dt = 1/2 quat (w; 0) and the samples' quaternions are normalized. The
-initial q0 defaults to the base at the origin with the identity quaternion; computed torque, which
-needs every coordinate actuated, is refused.
+velocity in the base frame, joints)), a ball joint (a quaternion, v the angular velocity) and a
+planar joint (x, y, cos, sin; v the planar twist) move on their groups SE(3), SO(3), SE(2): RK4's
+stages and its step advance q by `integrate` (q (+) theta, the group's exponential, as
+Pinocchio's `integrate`; a sum for the other joints), with each stage's theta rate
+`dexp_inverse(theta, v)` (Runge-Kutta-Munthe-Kaas, order 4 on the groups: without it, order 2),
+so the quaternions stay unit quaternions; CVODES integrates dq/dt = `JointModel.tangent(q)` v
+(dp/dt = R v_lin, dquat/dt = 1/2 quat (w; 0)) and the samples' unit vectors are normalized. The
+initial q0 defaults to every joint's neutral configuration (the base at the origin with the
+identity quaternion); computed torque, which needs every coordinate actuated, is refused on a
+floating base.
 
 Coulomb friction `sign(qd)` is discontinuous: the integrators evaluate it as it is (sign(0) = 0),
 so an arm that comes to rest under Coulomb friction chatters about qd = 0 with an amplitude of the
@@ -32,7 +36,6 @@ from typing import Callable
 
 import numpy as np
 
-from ..model.joints import quaternion_rotation_rows
 
 __all__ = ["Trajectory", "simulate", "backend", "integrate", "neutral", "initial_state", "DEFAULT_DT", "INTEGRATORS"]
 
@@ -78,17 +81,36 @@ def backend(dynamics, prefer: str = "auto"):
 
 
 def neutral(robot) -> np.ndarray:
-    """The default q0: zeros, and a floating base at the origin with the identity quaternion."""
-    q = np.zeros(robot.nq)
-    if robot.floating:
-        q[6] = 1.0
-    return q
+    """The default q0: every joint's `JointModel.neutral` (zeros; identity quaternions; a planar
+    joint's cosine 1)."""
+    return np.array([x for link in robot.coordinate_links for x in link.joint_model.neutral()], dtype=float)
+
+
+def _blocks(robot):
+    """(link, q slice, v slice) per coordinate."""
+    k = j = 0
+    for link in robot.coordinate_links:
+        model = link.joint_model
+        yield link, slice(k, k + model.nq), slice(j, j + model.nv)
+        k, j = k + model.nq, j + model.nv
+
+
+def _units(robot) -> list:
+    """(what, q slice) of the unit vectors in q: quaternions (x y z w), a planar joint's cosine and sine."""
+    out = []
+    for link, q, _ in _blocks(robot):
+        kind = link.joint_model.name
+        if kind in ("floating", "spherical"):
+            out.append((f"quaternion of {link.name!r}", slice(q.stop - 4, q.stop)))
+        elif kind == "planar":
+            out.append((f"cosine and sine of {link.name!r}", slice(q.start + 2, q.stop)))
+    return out
 
 
 def initial_state(robot, q0=None, qd0=None, tau=None, controller=None) -> tuple[np.ndarray, np.ndarray]:
     """q0 (default `neutral`) and qd0 (default zeros) as arrays, after checking the sizes of q0, qd0,
-    tau and the controller's q_ref, and a floating base's quaternion (unit to 1e-6, then normalized);
-    a `ValueError` says what is wrong."""
+    tau and the controller's q_ref, and the unit vectors in q0 (quaternions, a planar joint's
+    cosine and sine: unit to 1e-6, then normalized); a `ValueError` says what is wrong."""
     nq, n = robot.nq, robot.nv
     if controller is not None and robot.floating:
         raise ValueError("computed torque needs every coordinate actuated; a floating base's six are not")
@@ -98,41 +120,42 @@ def initial_state(robot, q0=None, qd0=None, tau=None, controller=None) -> tuple[
                           ("q_ref", None if controller is None else controller[0], nq)):
         if x is not None and np.shape(x) != (size,):
             raise ValueError(f"{name} must have {size} entries, got shape {np.shape(x)}")
-    if robot.floating:
-        norm = float(np.linalg.norm(q0[3:7]))
+    q0 = q0.copy()
+    for what, part in _units(robot):
+        norm = float(np.linalg.norm(q0[part]))
         if abs(norm - 1) > 1e-6:
-            raise ValueError(f"q0's quaternion (entries 4 to 7, x y z w) must be a unit quaternion, its norm is {norm:g}")
-        q0 = np.concatenate([q0[:3], q0[3:7] / norm, q0[7:]])
+            raise ValueError(f"q0's {what} (entries {part.start + 1} to {part.stop}) must be a unit vector, its norm is {norm:g}")
+        q0[part] /= norm
     return q0, qd0
 
 
-def _quaternion_product(a, b) -> np.ndarray:
-    """a b for quaternions (x, y, z, w)."""
-    u, s, v, t = a[:3], a[3], b[:3], b[3]
-    return np.concatenate([s * v + t * u + np.cross(u, v), [s * t - u @ v]])
-
-
 def integrate(robot, q, dv) -> np.ndarray:
-    """q (+) dv (Pinocchio's `integrate`): q + dv for the joints; a floating base's placement M =
-    (R(quat), p) times exp(dv[0:6]) of se(3) (Murray, Li & Sastry 2.36: rotation exp([w]), p +=
-    R (u + (1 - cos t)/t^2 w x u + (t - sin t)/t^3 w x (w x u)), t = |w|), the quaternion normalized."""
+    """q (+) dv (Pinocchio's `integrate`), joint by joint `JointModel.integrate`: q + dv but for
+    a free-flyer (its placement times exp(dv) of se(3)), a ball joint (the quaternion's
+    exponential) and a planar joint (SE(2))."""
     q, dv = np.asarray(q, float), np.asarray(dv, float)
-    if not robot.floating:
+    if not robot.multi_dof:
         return q + dv
     out = np.empty_like(q)
-    out[7:] = q[7:] + dv[6:]
-    u, w = dv[0:3], dv[3:6]
-    t = float(np.linalg.norm(w))
-    if t < 1e-6:  # the series, exact to rounding here
-        a, b = 1 / 2, 1 / 6
-        half = np.concatenate([w * (0.5 - t * t / 48), [1 - t * t / 8]])
-    else:
-        a, b = (1 - np.cos(t)) / t**2, (t - np.sin(t)) / t**3
-        half = np.concatenate([w * (np.sin(t / 2) / t), [np.cos(t / 2)]])
-    wu = np.cross(w, u)
-    out[0:3] = q[0:3] + np.array(quaternion_rotation_rows(*q[3:7])) @ (u + a * wu + b * np.cross(w, wu))
-    quaternion = _quaternion_product(q[3:7], half)
-    out[3:7] = quaternion / np.linalg.norm(quaternion)
+    for link, a, b in _blocks(robot):
+        out[a] = link.joint_model.integrate(q[a], dv[b])
+    return out
+
+
+def dexp_inverse(robot, theta, v) -> np.ndarray:
+    """d theta/dt of q(t) = q0 (+) theta(t) moving at the velocity v, to third order:
+    v + 1/2 [theta, v] + 1/12 [theta, [theta, v]] joint by joint (`JointModel.bracket`; the inverse
+    of the exponential's derivative, Iserles et al. 2000, 2.4), v itself for the joints whose v is
+    dq/dt: what keeps Runge-Kutta-Munthe-Kaas of order 4 on the joints' groups."""
+    if not robot.multi_dof:
+        return v
+    out = np.array(v, dtype=float)
+    for link, _, b in _blocks(robot):
+        model = link.joint_model
+        if model.lie:
+            t, x = theta[b], v[b]
+            inner = model.bracket(t, x)
+            out[b] = x + inner / 2 + model.bracket(t, inner) / 12
     return out
 
 
@@ -167,7 +190,8 @@ def simulate(dynamics, duration: float, *, dt: float = DEFAULT_DT, q0=None, qd0=
     torque = _torque(module, n, tau, controller)
     start = time.perf_counter()
     if integrator == "rk4":
-        x = _rk4(module, torque, t, q0, qd0, lambda q, dv: integrate(robot, q, dv), progress)
+        x = _rk4(module, torque, t, q0, qd0, lambda q, dv: integrate(robot, q, dv),
+                 lambda theta, v: dexp_inverse(robot, theta, v), progress)
     elif integrator == "cvodes":
         x = _cvodes(dynamics, t, q0, qd0, tau, controller)
         name = "casadi cvodes"
@@ -181,9 +205,10 @@ def simulate(dynamics, duration: float, *, dt: float = DEFAULT_DT, q0=None, qd0=
     return Trajectory(t, q, qd, qdd, taus, energy, name, seconds)
 
 
-def _rk4(module, torque, t, q0, qd0, integrate, progress):
-    """RK4 with the stages' and the step's q advanced by `integrate(q, dv)` (q + dv, or a floating
-    base's exponential map: the tangent-space RK4 of Munthe-Kaas with the tangent taken at q)."""
+def _rk4(module, torque, t, q0, qd0, integrate, dexp_inverse, progress):
+    """RK4 with q advanced by `integrate(q, theta)` (q + theta, or a joint's exponential map):
+    Runge-Kutta-Munthe-Kaas, each stage's theta rate `dexp_inverse(theta, v)` (v itself where v
+    is dq/dt), so that the scheme keeps its order 4 on the groups (Iserles et al. 2000, 4.2)."""
     fd = module.forward_dynamics
     nq = len(q0)
     out = np.empty((len(t), nq + len(qd0)))
@@ -192,14 +217,17 @@ def _rk4(module, torque, t, q0, qd0, integrate, progress):
     every = max(1, (len(t) - 1) // 100)
     for k in range(len(t) - 1):
         h = t[k + 1] - t[k]
-        a1 = fd(q, qd, torque(q, qd))
-        q2, qd2 = integrate(q, h / 2 * qd), qd + h / 2 * a1
-        a2 = fd(q2, qd2, torque(q2, qd2))
-        q3, qd3 = integrate(q, h / 2 * qd2), qd + h / 2 * a2
-        a3 = fd(q3, qd3, torque(q3, qd3))
-        q4, qd4 = integrate(q, h * qd3), qd + h * a3
-        a4 = fd(q4, qd4, torque(q4, qd4))
-        q = integrate(q, h / 6 * (qd + 2 * qd2 + 2 * qd3 + qd4))
+        a1, r1 = fd(q, qd, torque(q, qd)), qd
+        theta, qd2 = h / 2 * r1, qd + h / 2 * a1
+        q2 = integrate(q, theta)
+        a2, r2 = fd(q2, qd2, torque(q2, qd2)), dexp_inverse(theta, qd2)
+        theta, qd3 = h / 2 * r2, qd + h / 2 * a2
+        q3 = integrate(q, theta)
+        a3, r3 = fd(q3, qd3, torque(q3, qd3)), dexp_inverse(theta, qd3)
+        theta, qd4 = h * r3, qd + h * a3
+        q4 = integrate(q, theta)
+        a4, r4 = fd(q4, qd4, torque(q4, qd4)), dexp_inverse(theta, qd4)
+        q = integrate(q, h / 6 * (r1 + 2 * r2 + 2 * r3 + r4))
         qd = qd + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
         out[k + 1, :nq], out[k + 1, nq:] = q, qd
         if progress and k % every == 0:
@@ -223,16 +251,18 @@ def _cvodes(dynamics, t, q0, qd0, tau, controller, tolerance: float = 1e-10):
     else:
         u = ca.DM.zeros(n) if tau is None else ca.DM(np.asarray(tau, float))
     rate = qd
-    if dynamics.robot.floating:  # dp/dt = R v_lin, dquat/dt = 1/2 quat (w; 0), quat = (u, s)
-        vector, scalar, w = q[3:6], q[6], qd[3:6]
-        R = ca.vertcat(*(ca.horzcat(*row) for row in quaternion_rotation_rows(*(q[k] for k in range(3, 7)))))
-        rate = ca.vertcat(R @ qd[0:3], (scalar * w + ca.cross(vector, w)) / 2, -ca.dot(vector, w) / 2, qd[6:])
+    if dynamics.robot.multi_dof:  # dq/dt = tangent(q) v joint by joint (dp/dt = R v_lin, dquat/dt = 1/2 quat (w; 0))
+        rates = []
+        for link, a, b in _blocks(dynamics.robot):
+            T = link.joint_model.tangent([q[k] for k in range(a.start, a.stop)])
+            rates += [sum((T[r][c] * qd[b.start + c] for c in range(b.stop - b.start)), ca.SX(0)) for r in range(len(T))]
+        rate = ca.vertcat(*rates)
     ode = ca.vertcat(rate, f["forward_dynamics"](q, qd, u, no_tip))
     solver = ca.integrator("simulate", "cvodes", {"x": x, "ode": ode}, float(t[0]), [float(s) for s in t[1:]],
                            {"abstol": tolerance, "reltol": tolerance})
     xf = np.array(solver(x0=np.concatenate([q0, qd0]))["xf"]).T
     out = np.vstack([np.concatenate([q0, qd0]), xf])
-    if dynamics.robot.floating:
-        out[:, 3:7] /= np.linalg.norm(out[:, 3:7], axis=1)[:, None]
+    for _, part in _units(dynamics.robot):
+        out[:, part] /= np.linalg.norm(out[:, part], axis=1)[:, None]
     return out
 
