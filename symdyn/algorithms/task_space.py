@@ -35,13 +35,15 @@ __all__ = ["ROWS", "task_rows", "task_inertia", "task_bias"]
 ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
 
 
-def task_rows(jacobian, samples: int = 3, seed: int = 0) -> tuple[int, ...]:
+def task_rows(jacobian, samples: int = 3, seed: int = 0, robot=None) -> tuple[int, ...]:
     """The rows of the Jacobian program a task-space controller can use: each row kept when it
-    raises the rank of the rows kept before it, at random configurations (and parameters)."""
+    raises the rank of the rows kept before it, at random configurations (and parameters): q
+    uniform in (-pi, pi), or each joint's `JointModel.random` configurations given the `robot`."""
     rng = np.random.default_rng(seed)
     groups = dict(jacobian.inputs)
-    args = {"q": rng.uniform(-np.pi, np.pi, (samples, len(groups["q"]))),
-            "p": rng.uniform(0.5, 1.5, (samples, len(groups.get("p", ()))))}
+    q = rng.uniform(-np.pi, np.pi, (samples, len(groups["q"]))) if robot is None else \
+        np.concatenate([link.joint_model.random(rng, samples) for link in robot.coordinate_links], axis=-1)
+    args = {"q": q, "p": rng.uniform(0.5, 1.5, (samples, len(groups.get("p", ()))))}
     J = np.asarray(jacobian.evaluator("numpy")(*[args[g] for g, _ in jacobian.inputs]), dtype=float)
     kept: list[int] = []
     for r in range(J.shape[1]):

@@ -143,24 +143,12 @@ def run_checks(dynamics: Dynamics, *, samples: int = 20, seed: int = 0, urdf: st
 
 
 def configurations(robot, samples: int, rng) -> tuple:
-    """Random (q, qd, qdd) of a robot with joints of several coordinates: per joint, positions in
-    (-1, 1) (a free-flyer's, a planar joint's x, y) or (-1.5, 1.5) (the others), normalized random
-    quaternions, a planar joint's cosine and sine of a random angle; velocities and accelerations
-    of size nv in (-1.5, 1.5)."""
-    blocks = []
-    for link in robot.coordinate_links:
-        kind = link.joint_model.name
-        if kind in ("floating", "spherical"):
-            quaternion = rng.normal(size=(samples, 4))
-            quaternion /= np.linalg.norm(quaternion, axis=-1, keepdims=True)
-            blocks += [rng.uniform(-1, 1, (samples, 3)), quaternion] if kind == "floating" else [quaternion]
-        elif kind == "planar":
-            angle = rng.uniform(-np.pi, np.pi, (samples, 1))
-            blocks += [rng.uniform(-1, 1, (samples, 2)), np.cos(angle), np.sin(angle)]
-        else:
-            blocks.append(rng.uniform(-1.5, 1.5, (samples, link.joint_model.nq)))
+    """Random (q, qd, qdd) of a robot with joints of several coordinates: per joint its
+    `JointModel.random` configurations (unit quaternions, a planar joint's cosine and sine);
+    velocities and accelerations of size nv in (-1.5, 1.5)."""
+    q = np.concatenate([link.joint_model.random(rng, samples) for link in robot.coordinate_links], axis=-1)
     qd, qdd = rng.uniform(-1.5, 1.5, (2, samples, robot.nv))
-    return np.concatenate(blocks, axis=-1), qd, qdd
+    return q, qd, qdd
 
 
 def configuration_rate(robot, q, qd) -> np.ndarray:

@@ -15,7 +15,7 @@ from ..model.joints import PRISMATIC, REVOLUTE
 from ..algorithms.kinematics import JointTransforms
 from ..model.robot import Robot
 
-__all__ = ["to_pinocchio", "pinocchio_terms"]
+__all__ = ["to_pinocchio", "pinocchio_terms", "pinocchio_constraint_dynamics"]
 
 _PINOCCHIO_JOINTS = {REVOLUTE: "JointModelRevoluteUnaligned", PRISMATIC: "JointModelPrismaticUnaligned"}
 
@@ -117,3 +117,37 @@ def pinocchio_terms(model, q, qd, qdd) -> dict[str, np.ndarray]:
     V = pin.nonLinearEffects(model, data, q, qd).copy() - G
     C = pin.computeCoriolisMatrix(model, data, q, qd).copy()
     return {"tau": tau, "M": M, "G": G, "V": V, "C": C}
+
+
+def pinocchio_constraint_dynamics(robot: Robot, model, q, qd, tau) -> np.ndarray:
+    """qdd of the closed chain from Pinocchio's `constraintDynamics` (after `initConstraintDynamics`)
+    on `model` (`to_pinocchio`): a point loop as a `RigidConstraintModel` CONTACT_3D between the
+    two closing frames, a weld as CONTACT_6D, a revolute loop as two CONTACT_3D points on the hinge
+    axis (6 rows of rank 5: Pinocchio's proximal solver takes the redundant row); LOCAL frames."""
+    import pinocchio as pin
+
+    models = pin.StdVec_RigidConstraintModel()
+
+    def add(kind, loop, offset):
+        ends = []
+        for link, pose in ((loop.a, loop.a_pose), (loop.b, loop.b_pose)):
+            T = _numeric(sp.Matrix(pose) * sp.Matrix([[1, 0, 0, offset[0]], [0, 1, 0, offset[1]], [0, 0, 1, offset[2]], [0, 0, 0, 1]]))
+            ends += [0 if link < 0 else link + 1, pin.SE3(T[:3, :3], T[:3, 3])]
+        models.append(pin.RigidConstraintModel(kind, model, *ends, pin.ReferenceFrame.LOCAL))
+
+    for loop in robot.loops:
+        if loop.type == "weld":
+            add(pin.ContactType.CONTACT_6D, loop, (0, 0, 0))
+        else:
+            add(pin.ContactType.CONTACT_3D, loop, (0, 0, 0))
+        if loop.type == "revolute":
+            u = _numeric(loop.axis).ravel()
+            add(pin.ContactType.CONTACT_3D, loop, tuple(0.1 * u / np.linalg.norm(u)))
+    datas = pin.StdVec_RigidConstraintData()
+    for m in models:
+        datas.append(m.createData())
+    data = model.createData()
+    pin.initConstraintDynamics(model, data, models, datas)
+    settings = pin.ProximalSettings(1e-14, 1e-10, 200)
+    return pin.constraintDynamics(model, data, np.asarray(q, float), np.asarray(qd, float), np.asarray(tau, float),
+                                  models, datas, settings).copy()

@@ -61,6 +61,7 @@ class Term:
     approximation: str = ""  # the prefix of its approximate model's intermediates ("" for none; `symdyn.closed_forms.approximation`)
     checked_floating: bool = False  # derived by `symdyn check` on a floating base (what its checks compare)
     derivative: bool = False  # a derivative of other terms: printed in closed form only where that is short
+    loops: bool = False  # a term of the closed loops (`Robot.loops`): written only for robots that have them
 
 
 REGISTRY: tuple[Term, ...] = (
@@ -254,6 +255,52 @@ REGISTRY: tuple[Term, ...] = (
         ("q", "qd"), "task_space:task_bias",
         requires=("mass_matrix", "jacobian", "jacobian_dot_qd", "coriolis_vector", "gravity_vector"),
         fragment="mu_p", recursion=False, section="kinematics",
+    ),
+    Term(
+        "loop_residual", "phi", "\\phi", "loop equations", "\\phi(q)",
+        "phi(q) = 0 on the closed chain: per loop the position error p_A - p_B of its two frames (and the "
+        "orientation error of a revolute or weld loop), base-frame axes (Featherstone RBDA 8.1)",
+        ("q",), "loops:loop_residual", fragment="phi", recursion=False, section="kinematics", closed_form=True,
+        floating=True, loops=True,
+    ),
+    Term(
+        "constraint_jacobian", "J_c", "J_c", "loop constraint Jacobian", "J_c(q)",
+        "J_c(q), m x nv, J_c qd = dphi/dt: the difference of the loop frames' Jacobians (base-frame axes; "
+        "the orientation rows exact where the loops are closed), so that J_c qd = 0 on the mechanism",
+        ("q",), "loops:constraint_jacobian", fragment="Jc", recursion=False, section="kinematics", floating=True,
+        loops=True,
+    ),
+    Term(
+        "constraint_bias", "gamma", "\\gamma", "loop constraint bias", "\\gamma(q, \\dot{q})",
+        "gamma(q, qd) = Jdot_c qd: the loop frames' relative accelerations at qdd = 0, so that "
+        "J_c qdd + gamma = 0 on the mechanism",
+        ("q", "qd"), "loops:constraint_bias", fragment="gamma", recursion=False, section="kinematics", floating=True,
+        loops=True,
+    ),
+    Term(
+        "constrained_forward_dynamics", "qdd_c", "\\ddot{q}_{c}", "closed-chain joint accelerations", "\\ddot{q}",
+        "qdd of the closed chain: the KKT system [M J^T; J 0] [qdd; -lambda] = [tau - b; -gamma] solved through "
+        "M = L D L^T and the Schur complement J M^-1 J^T (no inverse), J the independent rows of J_c "
+        "(Featherstone RBDA 8.3; Pinocchio constraintDynamics)",
+        ("q", "qd", "tau"), "loops:constrained_forward_dynamics",
+        requires=("mass_matrix", "inverse_dynamics", "constraint_jacobian", "constraint_bias"),
+        fragment="qdd_c", recursion=False, floating=True, loops=True,
+    ),
+    Term(
+        "constraint_forces", "lam", "\\lambda", "loop forces", "\\lambda",
+        "lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) "
+        "each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in "
+        "joint space",
+        ("q", "qd", "tau"), "loops:constraint_forces",
+        requires=("mass_matrix", "inverse_dynamics", "constraint_jacobian", "constraint_bias"),
+        fragment="lambda", recursion=False, floating=True, loops=True,
+    ),
+    Term(
+        "constrained_inverse_dynamics", "tau_a", "\\tau_{a}", "actuated joint forces of the closed chain", "\\tau_{a}",
+        "tau_a = tau_a,tree - J_a^T mu with J_p^T mu = tau_p,tree: the actuated joints' forces for (q, qd, qdd) "
+        "on the closed chain (Khalil & Dombre 7.10; the tree's inverse dynamics projected by W = dq/dq_a)",
+        ("q", "qd", "qdd"), "loops:constrained_inverse_dynamics", requires=("inverse_dynamics", "constraint_jacobian"),
+        fragment="tau_a", recursion=False, floating=True, loops=True,
     ),
 )
 

@@ -401,6 +401,8 @@ def _derive(robot: Robot, terms, method: str, parameters: str, progress) -> Dyna
     else:
         written = exports(terms)
         terms = registry.selection(TERMS if terms is None else terms)
+    if not robot.loops:  # the closed loops' terms: only for robots that have loops
+        written = tuple(f for f in written if not registry.term(f).loops)
     if parameters not in ("model", "base"):
         raise ValueError(f"parameters must be 'model' or 'base', not {parameters!r}")
     if robot.mimic:

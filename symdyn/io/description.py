@@ -24,7 +24,7 @@ from ..model import parameters, spatial
 from ..model.builders import BASE, DEFAULT_GRAVITY, DH, from_dh, from_mdh, from_poe, parents, row_dynamics
 from .files import MAX_MAGNITUDE, check_magnitude, read_bounded
 from ..model.joints import JOINT_TYPES, REVOLUTE
-from ..model.robot import ModelError, Robot, check_inertia, inertia_matrix
+from ..model.robot import LOOP_TYPES, ModelError, Robot, check_inertia, inertia_matrix
 from .expressions import CONSTANTS, FUNCTIONS, parse_expression
 
 __all__ = ["read_description", "parse_description", "CONVENTIONS", "MAX_BYTES", "MAX_MAGNITUDE"]
@@ -32,9 +32,10 @@ __all__ = ["read_description", "parse_description", "CONVENTIONS", "MAX_BYTES", 
 CONVENTIONS = ("dh", "mdh", "poe", "frames")
 MAX_BYTES = 1024 * 1024
 
-TOP_KEYS = ("name", "convention", "gravity", "tool", "source", "parameters", "base", "joint")
+TOP_KEYS = ("name", "convention", "gravity", "tool", "source", "parameters", "base", "joint", "loop")
+LOOP_KEYS = ("name", "type", "a", "a_xyz", "a_rpy", "b", "b_xyz", "b_rpy", "axis")
 BASES = ("fixed", "floating")  # `base = "floating"`: the base is a free body (`Robot.floating_base`)
-DYNAMIC_KEYS = ("mass", "inertia", "viscous", "coulomb", "motor_inertia", "gear_ratio", "limits")
+DYNAMIC_KEYS = ("mass", "inertia", "viscous", "coulomb", "motor_inertia", "gear_ratio", "limits", "actuated")
 JOINT_KEYS = {
     "dh": ("name", "parent", "type", "a", "alpha", "d", "theta", "com") + DYNAMIC_KEYS,
     "mdh": ("name", "parent", "type", "a", "alpha", "d", "theta", "com") + DYNAMIC_KEYS,
@@ -234,6 +235,7 @@ def parse_description(text: str, *, filename: str = "robot.toml", allow_nonphysi
     chosen = f"[tool] of {filename}, in {frame}" if tool is not None else f"{frame}: {filename} has no [tool]"
     robot = robot.replace(parameter_order=tuple(reader.declared),  # p in the order of [parameters] symbols
                           provenance=(("tool frame", chosen),))
+    robot = _closed(reader, robot, rows, data.get("loop", []))
     return robot.floating_base() if floating or base == "floating" else robot
 
 
@@ -269,7 +271,9 @@ def _row(reader: _Reader, row, convention: str, path: str) -> tuple[DH, dict]:
     if "inertia" in row or "mass" in row:
         check_inertia(fields.get("mass", sp.Integer(0)), inertia_matrix(*fields.get("inertia", (0,) * 6)), reader.where(path),
                       allow_nonphysical=reader.allow_nonphysical)
-    extra = {}
+    extra = {"actuated": row.get("actuated", True)}
+    if not isinstance(extra["actuated"], bool):
+        reader.fail(f"{path}.actuated", f"expected true or false, got {_kind(extra['actuated'])}")
     if convention == "poe":
         for key in ("screw", "home"):
             if key not in row:
@@ -317,6 +321,56 @@ def _from_poe(reader: _Reader, rows, *, name, gravity, tool, source) -> Robot:
         dynamics = row_dynamics(row, reader.where(f"joint[{i}]"))
         links.append(link.replace(name=row.name or link.name, **{k: dynamics[k] for k in FRICTION_FIELDS}))
     return robot.replace(links=tuple(links))
+
+
+def _closed(reader: _Reader, robot: Robot, rows, loops) -> Robot:
+    """The robot with its joints' `actuated` flags and the file's [[loop]] tables (`Loop`)."""
+    from ..model.robot import Loop
+
+    links = tuple(link.replace(actuated=extra["actuated"]) if not extra["actuated"] else link
+                  for link, (_, extra) in zip(robot.links, rows))
+    if not isinstance(loops, list) or not all(isinstance(t, dict) for t in loops):
+        reader.fail("loop", "expected [[loop]] tables")
+    names = [link.name for link in links]
+    out = []
+    for i, table in enumerate(loops, start=1):
+        path = f"loop[{i}]"
+        reader.table(table, path, LOOP_KEYS)
+        kind = table.get("type", "point")
+        if kind not in LOOP_TYPES:
+            reader.fail(f"{path}.type", f"expected one of {', '.join(map(repr, LOOP_TYPES))}, got {kind!r}")
+        ends = []
+        for side in ("a", "b"):
+            if side not in table:
+                what = "a link name" + (' or "base"' if side == "b" else "")
+                reader.fail(path, f"a loop needs '{side}' ({what})")
+            name = table[side]
+            if side == "b" and name == BASE:
+                ends.append(-1)
+            elif name in names:
+                ends.append(names.index(name))
+            else:
+                reader.fail(f"{path}.{side}", f"{name!r} is not a link ({', '.join(names)}{' or base' if side == 'b' else ''})")
+        if ends[0] == ends[1]:
+            reader.fail(f"{path}.b", f"the loop closes between link {table['a']!r} and itself")
+        if kind == "revolute" and "axis" not in table:
+            reader.fail(path, "a revolute loop needs its hinge axis (axis = [x, y, z], in a's closing frame)")
+        if kind != "revolute" and "axis" in table:
+            reader.fail(f"{path}.axis", f"only a revolute loop takes an axis (this one is {kind!r})")
+        poses = [reader.pose({k[2:]: table[k] for k in (f"{side}_xyz", f"{side}_rpy") if k in table}, f"{path}.{side}_xyz")
+                 for side in ("a", "b")]
+        axis = reader.vector(table["axis"], 3, f"{path}.axis") if "axis" in table else (0, 0, 1)
+        name = table.get("name", f"loop{i}")
+        if not isinstance(name, str) or not _NAME.match(name):
+            reader.fail(f"{path}.name", f"{name!r} is not a valid loop name (letters, digits, underscores)")
+        try:
+            out.append(Loop(name, kind, ends[0], ends[1], poses[0], poses[1], axis))
+        except ModelError as exc:
+            reader.fail(f"{path}.axis" if "axis" in exc.problem else path, exc.problem)
+    try:
+        return robot.replace(links=links, loops=tuple(out))
+    except ModelError as exc:
+        raise ModelError(reader.where("loop"), exc.problem) from None
 
 
 def _from_frames(reader: _Reader, rows, names, *, name, gravity, tool, source) -> Robot:

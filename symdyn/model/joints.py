@@ -130,6 +130,12 @@ class JointModel:
         """The coordinates of the joint at rest (Pinocchio's `neutral`)."""
         return [0] * self.nq
 
+    def random(self, rng, samples: int):
+        """`samples` random configurations (NumPy, samples x nq): angles and lengths in (-1.5, 1.5),
+        translations of a free-flyer and a planar joint in (-1, 1), random unit quaternions and a
+        planar joint's cosine and sine of a random angle."""
+        return rng.uniform(-1.5, 1.5, (samples, self.nq))
+
     def integrate(self, q, v):
         """q (+) v (Pinocchio's `integrate`) for NumPy vectors of the joint's coordinates: q + v,
         but for the `lie` joints."""
@@ -368,6 +374,12 @@ class Planar(JointModel):
     def neutral(self):
         return [0, 0, 1, 0]
 
+    def random(self, rng, samples):
+        import numpy as np
+
+        angle = rng.uniform(-np.pi, np.pi, (samples, 1))
+        return np.concatenate([rng.uniform(-1, 1, (samples, 2)), np.cos(angle), np.sin(angle)], axis=-1)
+
     def integrate(self, q, v):
         """The SE(2) exponential of v applied in the child's frame (Pinocchio's `integrate`)."""
         import numpy as np
@@ -409,6 +421,14 @@ def _quaternion_integrate(quat, w):
     return out / np.linalg.norm(out)
 
 
+def _random_quaternions(rng, samples: int):
+    """Random unit quaternions (x, y, z, w), samples x 4 (normalized normal vectors: uniform on SO(3))."""
+    import numpy as np
+
+    quaternion = rng.normal(size=(samples, 4))
+    return quaternion / np.linalg.norm(quaternion, axis=-1, keepdims=True)
+
+
 def _quaternion_tangent(x, y, z, w) -> list:
     """d quat / d delta at 0 of quat (x) exp(delta / 2): 1/2 [w 1 + [u]; -u^T], quat = (u, w)."""
     return [[e / 2 for e in row] for row in ([w, -z, y], [z, w, -x], [-y, x, w], [-x, -y, -z])]
@@ -437,6 +457,9 @@ class Spherical(JointModel):
 
     def neutral(self):
         return [0, 0, 0, 1]
+
+    def random(self, rng, samples):
+        return _random_quaternions(rng, samples)
 
     def integrate(self, q, v):
         return _quaternion_integrate(q, v)
@@ -508,6 +531,11 @@ class FreeFlyer(JointModel):
 
     def neutral(self):
         return [0, 0, 0, 0, 0, 0, 1]
+
+    def random(self, rng, samples):
+        import numpy as np
+
+        return np.concatenate([rng.uniform(-1, 1, (samples, 3)), _random_quaternions(rng, samples)], axis=-1)
 
     def integrate(self, q, v):
         """The placement (R(quat), p) times exp(v) of se(3) (Murray, Li & Sastry 2.36: rotation

@@ -47,6 +47,8 @@ __all__ = [
     "ModelWarning",
     "Undefined",
     "Mimic",
+    "Loop",
+    "LOOP_TYPES",
     "Link",
     "Frame",
     "Robot",
@@ -185,6 +187,7 @@ class Link:
     limits: tuple = ()
     axis2: sp.ImmutableMatrix = field(default_factory=lambda: sp.ImmutableMatrix([0, 1, 0]))  # a universal joint's second axis
     pitch: sp.Expr = sp.Integer(0)  # a helical joint's translation per radian
+    actuated: bool = True  # a motor drives the joint (a closed chain's passive joints: False)
 
     def __post_init__(self):
         where = f"link {self.name!r}"
@@ -261,6 +264,47 @@ class Mimic:
         object.__setattr__(self, "offset", to_sympy(self.offset, where))
 
 
+#: the loop types and their numbers of equations (`Loop`)
+LOOP_TYPES = {"point": 3, "revolute": 5, "weld": 6}
+
+
+@dataclass(frozen=True)
+class Loop:
+    """A closed kinematic loop: the frame at `a_pose` on link `a` (an index into `Robot.links`) is
+    held to the frame at `b_pose` on link `b` (-1: the base) by a ball joint (`type` "point": their
+    origins coincide, 3 equations), a hinge ("revolute": and `axis`, the same in both frames, stays
+    aligned, 5) or a weld ("weld": the frames coincide, 6). The joints of the tree are the
+    spanning tree; the loop adds phi(q) = 0 (`symdyn.algorithms.loops`)."""
+
+    name: str
+    type: str
+    a: int
+    b: int
+    a_pose: sp.ImmutableMatrix = field(default_factory=lambda: sp.ImmutableMatrix(sp.eye(4)))
+    b_pose: sp.ImmutableMatrix = field(default_factory=lambda: sp.ImmutableMatrix(sp.eye(4)))
+    axis: sp.ImmutableMatrix = field(default_factory=lambda: sp.ImmutableMatrix([0, 0, 1]))
+
+    def __post_init__(self):
+        where = f"loop {self.name!r}"
+        if self.type not in LOOP_TYPES:
+            raise ModelError(where, f"unknown loop type {self.type!r} (expected one of {', '.join(LOOP_TYPES)})")
+        for key in ("a_pose", "b_pose"):
+            pose = sp.ImmutableMatrix(getattr(self, key))
+            if pose.shape != (4, 4):
+                raise ModelError(where, f"{key} must be a 4x4 transform, got shape {pose.shape}")
+            object.__setattr__(self, key, pose)
+        object.__setattr__(self, "axis", _vector(self.axis, 3, where + " axis"))
+        if all(x == 0 for x in self.axis):
+            raise ModelError(where, "the hinge axis is the zero vector")
+        if self.a == self.b:
+            raise ModelError(where, "closes between a link and itself")
+
+    @property
+    def size(self) -> int:
+        """The number of its equations."""
+        return LOOP_TYPES[self.type]
+
+
 @dataclass(frozen=True)
 class Robot:
     """A robot: links in topological order (parents first), gravity in the base frame, named frames.
@@ -288,6 +332,7 @@ class Robot:
     provenance: tuple[tuple[str, str], ...] = ()
     tool_link: int | None = None  # the link the tool frame is on (None: the last; a tree's first tip)
     tool_name: str = ""  # the source's name of the tool frame (a URDF's tip link), published in `tip_names`; "" for "tool"
+    loops: tuple[Loop, ...] = ()  # closed loops on the tree of links (its spanning tree)
 
     def __post_init__(self):
         conv = object.__setattr__
@@ -334,6 +379,14 @@ class Robot:
                 if self.links[k].joint_model.nv != 1:
                     raise ModelError(f"link {self.links[m.joint].name!r}",
                                      f"a {self.links[k].joint} joint can neither mimic nor be mimicked")
+        conv(self, "loops", tuple(self.loops))
+        for loop in self.loops:
+            if not isinstance(loop, Loop):
+                raise ModelError(f"robot {self.name!r}", f"loops holds {loop!r}, not a Loop")
+            if not (0 <= loop.a < len(self.links) and -1 <= loop.b < len(self.links)):
+                raise ModelError(f"loop {loop.name!r}", f"link indices {loop.a}, {loop.b} are not links of the {len(self.links)} (or -1, the base)")
+        if self.loops and self.mimic:
+            raise ModelError(f"robot {self.name!r}", "closed loops and mimic joints together are not supported")
         if any(m.leader in followers for m in self.mimic):
             raise ModelError(f"robot {self.name!r}", "a mimic joint's leader must be independent (resolve mimic chains first)")
         if len(followers) == len(self.links):
@@ -424,18 +477,20 @@ class Robot:
         links = (base,) + tuple(link.replace(parent=link.parent + 1) for link in self.links)
         frames = tuple(dataclasses.replace(f, link=f.link + 1) for f in self.frames)
         mimic = tuple(dataclasses.replace(m, joint=m.joint + 1, leader=m.leader + 1) for m in self.mimic)
-        return self.replace(links=links, frames=frames, mimic=mimic, gravity=self.gravity if gravity is None else gravity,
+        loops = tuple(dataclasses.replace(c, a=c.a + 1, b=c.b + 1) for c in self.loops)  # the base is now link 0
+        return self.replace(links=links, frames=frames, mimic=mimic, loops=loops, gravity=self.gravity if gravity is None else gravity,
                             tool_link=None if self.tool_link is None else self.tool_link + 1)
 
     def without_floating_base(self) -> Robot:
         """The inverse of `floating_base`: the links on a fixed base (the free body's data dropped)."""
         if not self.floating:
             return self
-        if any(f.link == 0 for f in self.frames) or self.tool_link == 0:
+        if any(f.link == 0 for f in self.frames) or self.tool_link == 0 or any(c.a == 0 for c in self.loops):
             raise ModelError(f"robot {self.name!r}", "a frame on the floating base has no place on a fixed one")
         links = tuple(link.replace(parent=link.parent - 1) for link in self.links[1:])
         frames = tuple(dataclasses.replace(f, link=f.link - 1) for f in self.frames)
-        return self.replace(links=links, frames=frames, tool_link=None if self.tool_link is None else self.tool_link - 1)
+        loops = tuple(dataclasses.replace(c, a=c.a - 1, b=max(c.b - 1, -1)) for c in self.loops)
+        return self.replace(links=links, frames=frames, loops=loops, tool_link=None if self.tool_link is None else self.tool_link - 1)
 
     @property
     def coordinates(self) -> tuple[int, ...]:
@@ -553,6 +608,8 @@ class Robot:
         symbols: set[sp.Symbol] = set(self.gravity.free_symbols) | set(self.tool.free_symbols)
         for frame in self.frames:
             symbols |= frame.pose.free_symbols
+        for loop in self.loops:
+            symbols |= loop.a_pose.free_symbols | loop.b_pose.free_symbols
         for link in self.links:
             for value in dataclasses.astuple(link)[2:]:
                 if isinstance(value, sp.Basic):
@@ -605,10 +662,11 @@ class Robot:
             changes = {f.name: sub(getattr(link, f.name)) for f in dataclasses.fields(link) if isinstance(getattr(link, f.name), sp.Basic)}
             links.append(link.replace(**changes))
         frames = tuple(dataclasses.replace(f, pose=sub(f.pose)) for f in self.frames)
+        loops = tuple(dataclasses.replace(c, a_pose=sub(c.a_pose), b_pose=sub(c.b_pose)) for c in self.loops)
         order: list[sp.Symbol] = []  # a renamed parameter keeps its declared place
         for s in self.parameter_order:
             order += [x for x in natural_sorted(sp.sympify(sub(s)).free_symbols) if x not in order]
-        return self.replace(links=tuple(links), gravity=sub(self.gravity), tool=sub(self.tool), frames=frames,
+        return self.replace(links=tuple(links), gravity=sub(self.gravity), tool=sub(self.tool), frames=frames, loops=loops,
                             parameter_order=tuple(order))
 
 

@@ -1,0 +1,261 @@
+"""Closed kinematic loops on the tree of links (its spanning tree): the loop equations phi(q) = 0,
+their Jacobian and bias, and the dynamics of the closed chain (Featherstone, RBDA ch. 8; Khalil &
+Dombre 7.10 for the inverse dynamic model of closed chains).
+
+Each loop (`symdyn.model.robot.Loop`) holds frame A (on link a) to frame B (on link b or the base),
+with A's and B's origins p_A, p_B and rotations R_A, R_B in the base frame:
+
+    point      phi = p_A - p_B                                                   3 rows
+    revolute   and (R_A e2).(R_B u), -(R_A e1).(R_B u)                           5 rows
+    weld       and vee(R_A R_B^T - R_B R_A^T) / 2                                6 rows
+
+(u the hinge axis in both frames, (e1, e2, u) right-handed; vee of a skew matrix its vector).
+Every row is in base-frame axes. The velocity rows J_c qd are the derivatives of these: v_A - v_B
+(the frames' Jacobians, `symdyn.algorithms.jacobian.frame_columns`), then (R_A e1).(w_A - w_B),
+(R_A e2).(w_A - w_B) or w_A - w_B, exact derivatives of the orientation rows where the loop is
+closed (off it the orientation rows are a measure of the error, and J_c is the constraint on the
+velocities). gamma = Jdot_c qd is J_c qd's time derivative at qdd = 0, from the outward pass
+(`rnea.outward`): a_A - a_B, then (w_A x r).dw + r.(wd_A - wd_B) for the rows r.dw.
+
+The dynamics use the independent rows of J_c (`loop_rows`: each row kept when it raises the rank
+at random configurations, as `task_space.task_rows`; a planar four-bar closed by a point loop
+keeps x and y): with M = L D L^T,
+
+    M qdd - J^T lambda = tau - b,   J qdd + gamma = 0
+    lambda = -(J M^-1 J^T)^-1 (J M^-1 (tau - b) + gamma),   qdd = M^-1 (tau - b + J^T lambda)
+
+(the KKT system [M J^T; J 0] [qdd; -lambda] = [tau - b; -gamma] by the Schur complement, no
+inverse). lambda is the force (and moment, for the orientation rows) the loop applies to link a
+at frame A, in base axes (minus it on b); J^T lambda is the generalized force of the loops.
+"""
+
+from __future__ import annotations
+
+from ..model import spatial
+from ..model.robot import Frame, Undefined
+from ..programs.matrix import Matrix, total
+from ..programs.program import Merger, named_vector
+from . import rnea
+from .forward_dynamics import ZeroPivot, ldl_factor, ldl_forward, ldl_substitute, singular_joint
+from .jacobian import frame_columns
+from .task_space import task_rows
+
+__all__ = ["loop_residual", "constraint_jacobian", "constraint_bias", "constrained_forward_dynamics",
+           "constraint_forces", "constrained_inverse_dynamics", "loop_rows", "row_names", "hinge_basis"]
+
+
+def hinge_basis(axis) -> tuple[Matrix, Matrix, Matrix]:
+    """(e1, e2, u): the unit hinge axis u and two unit vectors across it, (e1, e2, u) right-handed,
+    e1 along the coordinate axis least aligned with u, made orthogonal to it (SymPy)."""
+    import sympy as sp
+
+    u = sp.Matrix(axis) / sp.sqrt(sum(a**2 for a in axis))
+    k = min(range(3), key=lambda i: (abs(float(u[i])), i))
+    e = sp.Matrix([1 if i == k else 0 for i in range(3)])
+    e1 = e - u * u.dot(e)
+    e1 = e1 / sp.sqrt(e1.dot(e1))
+    return Matrix(e1), Matrix(u.cross(e1)), Matrix(u)
+
+
+def _require_loops(d) -> None:
+    if not d.robot.loops:
+        raise Undefined(f"robot {d.robot.name!r}", "has no closed loops")
+
+
+class _Side:
+    """One closing frame: its pose, Jacobian (6 x n, base axes), and at qdd = 0 its angular
+    velocity, angular and linear acceleration in base axes (zero on the base)."""
+
+    def __init__(self, d, kin, record, link: int, pose, motion=None):
+        self.on_base = link < 0
+        if self.on_base:
+            self.R, self.p = spatial.split(kin.constant(pose))
+            self.J = Matrix.zeros(6, d.n)
+            zero = Matrix.zeros(3, 1)
+            self.w = self.alpha = self.a = zero
+            return
+        self.J, self.R = frame_columns(d, kin, record, Frame("closing", link, pose))
+        self.p = kin.frame_pose(link, pose)[1]
+        if motion is not None:
+            R_l, _ = kin.pose(link)
+            p_f = kin.constant(pose[:3, 3])
+            self.w = named_vector(record, R_l * motion.w[link])
+            self.alpha = named_vector(record, R_l * motion.wd[link])
+            self.a = named_vector(record, R_l * named_vector(record, motion.vd[link] + motion.U[link] * p_f))
+
+
+def _sides(d, kin, record, loop, motion=None):
+    return (_Side(d, kin, record, loop.a, loop.a_pose, motion), _Side(d, kin, record, loop.b, loop.b_pose, motion))
+
+
+def _orientation_rows(kin, loop, A):
+    """The rows r (base axes) with r.(w_A - w_B) the loop's orientation velocity rows."""
+    if loop.type == "point":
+        return []
+    if loop.type == "weld":
+        return [Matrix([1 if i == k else 0 for i in range(3)]) for k in range(3)]
+    e1, e2, _ = hinge_basis(loop.axis)
+    return [A.R * kin.constant(e1), A.R * kin.constant(e2)]
+
+
+def row_names(robot) -> list[str]:
+    """The names of phi's rows: loop name, then x y z (position) and rx ry rz (orientation; the
+    two across the hinge of a revolute loop: r1 r2)."""
+    out = []
+    for loop in robot.loops:
+        rot = {"point": [], "revolute": ["r1", "r2"], "weld": ["rx", "ry", "rz"]}[loop.type]
+        out += [f"{loop.name}.{k}" for k in ["x", "y", "z"] + rot]
+    return out
+
+
+def loop_residual(d):
+    """phi(q), the loops' equations stacked (see the module docstring)."""
+    _require_loops(d)
+    record = d.recorder()
+    kin = d.kinematics(record)
+    rows = []
+    for loop in d.robot.loops:
+        A, B = _sides(d, kin, record, loop)
+        rows += list(named_vector(record, A.p - B.p))
+        if loop.type == "revolute":
+            e1, e2, u = (kin.constant(v) for v in hinge_basis(loop.axis))
+            uB = named_vector(record, B.R * u)
+            rows += [record((A.R * e2).dot(uB)), record(-(A.R * e1).dot(uB))]
+        elif loop.type == "weld":
+            E = (A.R * B.R.T).applyfunc(record)
+            rows += [record((E[2, 1] - E[1, 2]) / 2), record((E[0, 2] - E[2, 0]) / 2), record((E[1, 0] - E[0, 1]) / 2)]
+    return d.program("loop_residual", record, Matrix([[x] for x in rows]))
+
+
+def constraint_jacobian(d):
+    """J_c(q), m x nv: J_c qd = dphi/dt (the module docstring)."""
+    _require_loops(d)
+    record = d.recorder()
+    kin = d.kinematics(record)
+    rows = []
+    for loop in d.robot.loops:
+        A, B = _sides(d, kin, record, loop)
+        dJ = (A.J - B.J).applyfunc(record)
+        rows += [dJ[k, :] for k in range(3)]
+        for r in _orientation_rows(kin, loop, A):
+            rows.append(Matrix([[record(total([r[k] * dJ[3 + k, j] for k in range(3)])) for j in range(d.n)]]))
+    return d.program("constraint_jacobian", record, Matrix.vstack(*rows))
+
+
+def constraint_bias(d):
+    """gamma(q, qd) = Jdot_c qd, so that J_c qdd + gamma = 0 on the closed chain."""
+    _require_loops(d)
+    record = d.recorder()
+    kin = d.kinematics(record)
+    motion = rnea.outward(d.robot, d.q, d.qd, d.zeros, kin, record, gravity=False)
+    out = []
+    for loop in d.robot.loops:
+        A, B = _sides(d, kin, record, loop, motion)
+        out += list(named_vector(record, A.a - B.a))
+        dw = named_vector(record, A.w - B.w)
+        dalpha = named_vector(record, A.alpha - B.alpha)
+        for r in _orientation_rows(kin, loop, A):
+            out.append(record(A.w.cross(r).dot(dw) + r.dot(dalpha)) if loop.type == "revolute" else record(r.dot(dalpha)))
+    return d.program("constraint_bias", record, Matrix([[x] for x in out]))
+
+
+def loop_rows(d) -> tuple[int, ...]:
+    """The independent rows of J_c (`task_space.task_rows` at random configurations of the joints)."""
+    return task_rows(d.programs["constraint_jacobian"], robot=d.robot)
+
+
+def _kkt(d):
+    """The merged program of M, the bias b = tau(q, qd, 0), J (the independent rows of J_c) and
+    gamma; M = L D L^T, qdd0 = M^-1 (tau - b), and lambda from the Schur complement A = J M^-1 J^T."""
+    tau = d.group("tau")
+    merger = Merger(set(d.q) | set(d.qd) | set(d.qdd) | set(tau) | set(d.parameters))
+    record = merger.record
+    M = merger.add(d.programs["mass_matrix"])
+    bias = merger.add(d.programs["inverse_dynamics"], {s: 0 for s in d.qdd})
+    rows = loop_rows(d)
+    J = merger.add(d.programs["constraint_jacobian"])[list(rows), :]
+    gamma = merger.add(d.programs["constraint_bias"])
+    m = len(rows)
+    try:
+        factor = ldl_factor(M, record)
+    except ZeroPivot as exc:
+        raise singular_joint(d.robot, exc.index, M[exc.index, exc.index] == 0) from None
+    r = [record(tau[i] - bias[i]) for i in range(d.n)]
+    qdd0 = ldl_substitute(factor, r, record)
+    Z = [ldl_forward(factor, list(J[k, :]), record) for k in range(m)]  # the columns of L^-1 J^T
+    DZ = [[record(Z[k][j] * factor.D_inv[j]) for j in range(d.n)] for k in range(m)]
+    A = Matrix.zeros(m, m)
+    for k in range(m):
+        for i in range(k, m):
+            A[i, k] = A[k, i] = record(total([Z[i][j] * DZ[k][j] for j in range(d.n)]))
+    h = [record(total([J[k, j] * qdd0[j] for j in range(d.n)]) + gamma[rows[k]]) for k in range(m)]
+    lam = [record(-x) for x in ldl_substitute(ldl_factor(A, record), h, record)]
+    return merger, factor, J, rows, qdd0, lam
+
+
+def _doc(d, term: str, rows) -> str:
+    names = row_names(d.robot)
+    doc = d.doc(term)
+    if len(rows) < len(names):
+        doc += f"; loop rows {' '.join(names[r] for r in rows)} (the independent ones of {len(names)})"
+    return doc
+
+
+def constrained_forward_dynamics(d):
+    """qdd of the closed chain: qdd0 + M^-1 J^T lambda (the module docstring)."""
+    _require_loops(d)
+    merger, factor, J, rows, qdd0, lam = _kkt(d)
+    record = merger.record
+    force = [record(total([J[k, j] * lam[k] for k in range(len(rows))])) for j in range(d.n)]
+    dq = ldl_substitute(factor, force, record)
+    qdd = [record(a + b) for a, b in zip(qdd0, dq)]
+    return merger.program("constrained_forward_dynamics", d.inputs("constrained_forward_dynamics"), qdd,
+                          _doc(d, "constrained_forward_dynamics", rows), {"loop_rows": rows})
+
+
+def constraint_forces(d):
+    """lambda of the closed chain, one entry per independent loop row (the module docstring)."""
+    _require_loops(d)
+    merger, _, _, rows, _, lam = _kkt(d)
+    return merger.program("constraint_forces", d.inputs("constraint_forces"), lam, _doc(d, "constraint_forces", rows),
+                          {"loop_rows": rows})
+
+
+def constrained_inverse_dynamics(d):
+    """tau_a = tau_a,tree - J_a^T mu, J_p^T mu = tau_p,tree: the actuated joints' forces that move
+    the closed chain at (q, qd, qdd) (Khalil & Dombre 7.10: the tree's inverse dynamics projected
+    on the actuated coordinates, W = dq/dq_a = [1; -J_p^-1 J_a]); mu, the loops' forces, from the
+    normal equations (J_p J_p^T) mu = J_p tau_p by LDL^T. Defined where the actuated joints
+    parameterise the mechanism: as many independent loop rows as passive velocities."""
+    _require_loops(d)
+    robot = d.robot
+    passive = [k for i in robot.coordinates for k in _velocities(robot, i) if not robot.links[i].actuated]
+    active = [k for k in range(d.n) if k not in passive]
+    rows = loop_rows(d)
+    if len(rows) != len(passive) or not active:
+        raise Undefined(f"robot {robot.name!r}", f"{len(rows)} independent loop equations and {len(passive)} passive "
+                        "velocities: the actuated joints do not parameterise the mechanism (mark the passive joints "
+                        "actuated = false)")
+    merger = Merger(set(d.q) | set(d.qd) | set(d.qdd) | set(d.parameters))
+    record = merger.record
+    tau = merger.add(d.programs["inverse_dynamics"])
+    J = merger.add(d.programs["constraint_jacobian"])[list(rows), :]
+    Jp, Ja = J[:, passive], J[:, active]
+    m = len(rows)
+    N = Matrix.zeros(m, m)
+    for i in range(m):
+        for k in range(i + 1):
+            N[i, k] = N[k, i] = record(total([Jp[i, j] * Jp[k, j] for j in range(m)]))
+    rhs = [record(total([Jp[i, j] * tau[passive[j]] for j in range(m)])) for i in range(m)]
+    try:
+        mu = ldl_substitute(ldl_factor(N, record), rhs, record)
+    except ZeroPivot:
+        raise Undefined(f"robot {robot.name!r}", "the passive joints' loop Jacobian is singular at every configuration") from None
+    out = [record(tau[a] - total([Ja[k, c] * mu[k] for k in range(m)])) for c, a in enumerate(active)]
+    return merger.program("constrained_inverse_dynamics", d.inputs("constrained_inverse_dynamics"), out,
+                          _doc(d, "constrained_inverse_dynamics", rows), {"loop_rows": rows, "actuated": tuple(active)})
+
+
+def _velocities(robot, i: int) -> range:
+    start = robot.coordinate_index("v")[i]
+    return range(start, start + robot.links[i].joint_model.nv)

@@ -1,0 +1,78 @@
+"""Closed chains at the position and velocity level: `assemble` solves the loop equations
+phi(q) = 0 for the passive joints (`Link.actuated` false) by Newton's method on the generated
+residual and constraint Jacobian (`loop_residual`, `constraint_jacobian` of the NumPy module or
+of the compiled C, whichever `module` is), and `loop_velocities` gives the passive joints'
+velocities that keep the loops closed, J_c qd = 0.
+
+Each Newton step solves J_p delta = -phi in the least-squares, minimum-norm sense (redundant loop
+rows, such as a planar four-bar's out-of-plane row, are consistent and cost nothing) and moves q
+by delta on the passive joints' groups (`integrate`), halved until |phi| decreases (a damped
+Newton method: far from a solution the full step may overshoot). The iteration stops when |phi|_inf <=
+`tolerance` (default 1e-12) and fails after `iterations` (default 50) steps with an
+`AssemblyError` naming the residual: a configuration the actuated joints cannot reach, or a guess
+in the basin of none.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .integration import integrate
+
+__all__ = ["AssemblyError", "assemble", "loop_velocities", "passive_velocities"]
+
+TOLERANCE = 1e-12
+ITERATIONS = 50
+
+
+class AssemblyError(ValueError):
+    """The loops could not be closed (`assemble`)."""
+
+
+def passive_velocities(robot) -> list[int]:
+    """The indices in v of the passive joints' velocities."""
+    start = robot.coordinate_index("v")
+    return [start[i] + k for i in robot.coordinates if not robot.links[i].actuated
+            for k in range(robot.links[i].joint_model.nv)]
+
+
+def assemble(robot, module, q, *, tolerance: float = TOLERANCE, iterations: int = ITERATIONS) -> np.ndarray:
+    """q with its passive joints moved so that phi(q) = 0, the actuated ones as given (`q` is also
+    the starting guess of the passive ones)."""
+    passive = passive_velocities(robot)
+    if not passive:
+        raise AssemblyError(f"robot {robot.name!r} has no passive joints to assemble (mark them actuated = false)")
+    q = np.asarray(q, dtype=float).copy()
+
+    def residual(q):
+        return np.asarray(module.loop_residual(q), dtype=float).ravel()
+
+    phi = residual(q)
+    for _ in range(iterations + 1):
+        error = float(np.max(np.abs(phi)))
+        if error <= tolerance:
+            return q
+        J = np.asarray(module.constraint_jacobian(q), dtype=float)[:, passive]
+        step = np.zeros(robot.nv)
+        step[passive] = np.linalg.lstsq(J, -phi, rcond=None)[0]
+        for _ in range(30):  # backtracking: the full step, else halved until |phi| decreases
+            trial = integrate(robot, q, step)
+            trial_phi = residual(trial)
+            if np.linalg.norm(trial_phi) < np.linalg.norm(phi):
+                break
+            step /= 2
+        q, phi = trial, trial_phi
+    raise AssemblyError(f"the loops of {robot.name!r} did not close in {iterations} Newton steps "
+                        f"(|phi| = {error:.2e} > {tolerance:g}): the actuated joints cannot reach this configuration, "
+                        "or the guess is too far from one")
+
+
+def loop_velocities(robot, module, q, qd) -> np.ndarray:
+    """qd with its passive entries solving J_c qd = 0 for the actuated ones as given
+    (least squares, minimum norm)."""
+    passive = passive_velocities(robot)
+    qd = np.asarray(qd, dtype=float).copy()
+    J = np.asarray(module.constraint_jacobian(q), dtype=float)
+    active = [k for k in range(robot.nv) if k not in passive]
+    qd[passive] = np.linalg.lstsq(J[:, passive], -J[:, active] @ qd[active], rcond=None)[0]
+    return qd
