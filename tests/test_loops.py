@@ -328,3 +328,18 @@ def test_bad_loops_are_one_line_naming_the_key(case):
 def test_a_loopless_robot_writes_no_loop_functions():
     dynamics = symdyn.derive(symdyn.load("planar2r"))
     assert not any(name.startswith(("loop", "constrain")) for name in dynamics.exports)
+
+
+def test_a_passive_four_bar_swings_on_its_loop_with_its_energy():
+    """simulate: RK4 on constrained_forward_dynamics with the state projected onto the loop after
+    each step, 2 s of a passive four-bar at the default step: |phi| <= 1e-8, the energy within 1e-6
+    (it swings through about 4.5 rad of the crank)."""
+    from symdyn.simulation.integration import simulate
+
+    dynamics = symdyn.derive(fourbar.build())
+    trajectory = simulate(dynamics, 2.0, q0=[0.5, -0.3, 1.6], prefer="numpy")
+    f = dynamics.numpy()
+    assert np.abs(f.loop_residual(trajectory.q)).max() <= 1e-8
+    assert np.abs(np.einsum("kij,kj->ki", f.constraint_jacobian(trajectory.q), trajectory.qd)).max() <= 1e-10
+    assert np.ptp(trajectory.energy) <= 1e-6
+    assert np.ptp(trajectory.q[:, 0]) > 3  # it does swing

@@ -95,7 +95,7 @@ def run_checks(dynamics: Dynamics, *, samples: int = 20, seed: int = 0, urdf: st
     m = dynamics.numpy()
     rng = np.random.default_rng(seed)
     if robot.multi_dof:
-        return _floating_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance)
+        return _floating_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance) + _loop_checks(dynamics, m, rng, tolerance)
     n = robot.dof
     extra = {}
     if dynamics.parameters:
@@ -139,7 +139,55 @@ def run_checks(dynamics: Dynamics, *, samples: int = 20, seed: int = 0, urdf: st
     results.extend(_kinematic_checks(dynamics, m, extra, q, qd, rng, tolerance))
     progress("Pinocchio cross-check")
     results.extend(_pinocchio_checks(dynamics, m, urdf, base, q, qd, qdd, tolerance))
-    return results
+    return results + _loop_checks(dynamics, m, rng, tolerance)
+
+
+def _loop_checks(dynamics, m, rng, tolerance, attempts: int = 20) -> list[Result]:
+    """The closed loops' terms at assembled states (`symdyn.simulation.assembly.assemble` from
+    random starts): J_c qd against central differences of phi along qd (loop-consistent qd),
+    gamma against those of J_c qd along any qd, J_c qdd + gamma = 0, and qdd and lambda against
+    a dense solve of the KKT system [M J^T; J 0] [qdd; -lambda] = [tau - b; -gamma]."""
+    robot = dynamics.robot
+    if not robot.loops or dynamics.parameters:
+        return [_skip("loop terms", "compared without free parameters")] if robot.loops else []
+    from ..simulation.assembly import AssemblyError, assemble, loop_velocities
+    from ..simulation.integration import integrate
+
+    states = []
+    for _ in range(attempts):
+        q0 = np.concatenate([link.joint_model.random(rng, 1)[0] for link in robot.coordinate_links])
+        try:
+            q = assemble(robot, m, q0)
+        except AssemblyError:
+            continue
+        states.append((q, loop_velocities(robot, m, q, rng.uniform(-1, 1, robot.nv)), rng.uniform(-1, 1, robot.nv)))
+        if len(states) == 3:
+            break
+    if not states:
+        return [_skip("loop terms", f"no assembled state from {attempts} random starts")]
+    rows = list(dynamics.program("constrained_forward_dynamics").metadata["loop_rows"])
+    h, worst = 1e-6, {"J_c = dphi/dq": 0.0, "gamma = Jdot_c qd": 0.0, "J_c qdd + gamma = 0": 0.0, "KKT": 0.0}
+    for q, qd, tau in states:
+        J = np.asarray(m.constraint_jacobian(q))
+        dphi = (np.asarray(m.loop_residual(integrate(robot, q, h * qd))) - np.asarray(m.loop_residual(integrate(robot, q, -h * qd)))).ravel() / (2 * h)
+        worst["J_c = dphi/dq"] = max(worst["J_c = dphi/dq"], _relative(J @ qd, dphi))
+        v = rng.uniform(-1, 1, robot.nv)
+        dJ = (np.asarray(m.constraint_jacobian(integrate(robot, q, h * v))) - np.asarray(m.constraint_jacobian(integrate(robot, q, -h * v)))) / (2 * h)
+        worst["gamma = Jdot_c qd"] = max(worst["gamma = Jdot_c qd"], _relative(np.asarray(m.constraint_bias(q, v)).ravel(), dJ @ v))
+        qdd = np.asarray(m.constrained_forward_dynamics(q, qd, tau)).ravel()
+        gamma = np.asarray(m.constraint_bias(q, qd)).ravel()
+        worst["J_c qdd + gamma = 0"] = max(worst["J_c qdd + gamma = 0"], float(np.max(np.abs(J @ qdd + gamma))) / max(1.0, float(np.max(np.abs(gamma)))))
+        M, b = np.asarray(m.mass_matrix(q)), np.asarray(m.inverse_dynamics(q, qd, 0 * qd)).ravel()
+        Jk = J[rows]
+        K = np.block([[M, Jk.T], [Jk, np.zeros((len(rows), len(rows)))]])
+        x = np.linalg.solve(K, np.concatenate([tau - b, -gamma[rows]]))
+        ours = np.concatenate([qdd, -np.asarray(m.constraint_forces(q, qd, tau)).ravel()])
+        worst["KKT"] = max(worst["KKT"], _relative(ours, x))
+    limits = {"J_c = dphi/dq": 1e-6, "gamma = Jdot_c qd": 1e-6}
+    detail = {"J_c = dphi/dq": "finite differences", "gamma = Jdot_c qd": "finite differences", "KKT": "against a dense solve"}
+    return [Result(f"loops: {name}", error <= limits.get(name, max(tolerance, 1e-9)),
+                   f"max relative error {error:.1e} ({detail.get(name, 'at assembled states')}, {len(states)} states)")
+            for name, error in worst.items()]
 
 
 def configurations(robot, samples: int, rng) -> tuple:

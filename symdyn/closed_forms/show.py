@@ -88,6 +88,14 @@ def model_table(robot: Robot) -> str:
             number = lambda x: f"{float(x):g}" if x.is_number else sp.sstr(x)  # noqa: E731
             out.append(f"mimic: {follower.joint_name or follower.name} (link {m.joint + 1}) = {number(m.multiplier)} "
                        f"q{column[m.leader] + 1} + {number(m.offset)}, following {leader.joint_name or leader.name}\n")
+    for loop in robot.loops:
+        ends = [f"{'base' if k < 0 else robot.links[k].name} at {_vector(pose[:3, 3])}"
+                for k, pose in ((loop.a, loop.a_pose), (loop.b, loop.b_pose))]
+        hinge = f", hinge axis {_vector(loop.axis)}" if loop.type == "revolute" else ""
+        out.append(f"loop {loop.name}: {loop.type}, {ends[0]} to {ends[1]}{hinge} ({loop.size} equations)\n")
+    if robot.loops:
+        passive = [link.joint_name or link.name for link in robot.links if not link.actuated]
+        out.append(f"passive joints: {', '.join(passive) or 'none'} (the terms but the loops' are the spanning tree's)\n")
     out.append(f"gravity: {_vector(robot.gravity)}\n")
     tool, frame = tool_as_given(robot)
     out.append(f"tool origin: {_vector(tool[:3, 3])}, rpy {_vector(rpy(tool[:3, :3]))} ({frame})\n")

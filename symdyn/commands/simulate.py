@@ -77,6 +77,7 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     from ..export.pipeline import check_writable, write_folder
+    from ..simulation.assembly import AssemblyError
     from ..simulation.integration import DEFAULT_DT, initial_state, simulate
     from ..dynamics.terms import derive
 
@@ -120,8 +121,11 @@ def run(args) -> int:
     dynamics = derive(robot, progress=progress.derivation())
     progress("building the generated functions")
     progress("integrating")
-    trajectory = simulate(dynamics, args.duration, dt=dt, q0=q0, qd0=qd0, tau=tau, controller=controller,
-                          integrator=args.integrator, progress=lambda f: progress.detail(f"{100 * f:.0f} %"))
+    try:
+        trajectory = simulate(dynamics, args.duration, dt=dt, q0=q0, qd0=qd0, tau=tau, controller=controller,
+                              integrator=args.integrator, progress=lambda f: progress.detail(f"{100 * f:.0f} %"))
+    except AssemblyError as exc:  # a closed chain whose loops do not close (at q0 or on the way)
+        raise UsageError(f"symdyn simulate: {exc}") from None
     files = {"trajectory.csv": trajectory.csv().encode()}
     note = ""
     try:

@@ -606,7 +606,8 @@ def export(
 
     robot = dynamics.robot
     stem = _file_stem(name or robot.name)
-    terms = [t for t in terms if t in dynamics.programs or t in DERIVATIVES]  # those built from them: if short
+    terms = [t for t in terms if t in dynamics.programs or t in DERIVATIVES  # those built from them: if short
+             or (t in dynamics.exports and not registry.term(t).recursion and dynamics.available(t) is not None)]  # the loops' phi
     forms = dict(forms or {})
     options = dict(budget=max_ops, compare=True, layout=layout, tolerance=tolerance)
     missing = [t for t in terms if t not in forms and t not in DERIVATIVES]

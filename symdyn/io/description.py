@@ -205,7 +205,9 @@ def parse_description(text: str, *, filename: str = "robot.toml", allow_nonphysi
     if base not in BASES:
         reader.fail("base", f"expected {' or '.join(map(repr, BASES))}, got {base!r}")
     gravity = reader.vector(data["gravity"], 3, "gravity") if "gravity" in data else DEFAULT_GRAVITY
-    tool = reader.pose(data["tool"], "tool") if "tool" in data else None
+    tool_table = data.get("tool", {})
+    tool_link = tool_table.pop("link", None) if isinstance(tool_table, dict) and convention == "frames" else None
+    tool = reader.pose(tool_table, "tool") if "tool" in data else None
     joints = data.get("joint")
     if not isinstance(joints, list) or not joints:
         reader.fail("joint", "expected one or more [[joint]] tables")
@@ -236,6 +238,11 @@ def parse_description(text: str, *, filename: str = "robot.toml", allow_nonphysi
     robot = robot.replace(parameter_order=tuple(reader.declared),  # p in the order of [parameters] symbols
                           provenance=(("tool frame", chosen),))
     robot = _closed(reader, robot, rows, data.get("loop", []))
+    if tool_link is not None:  # the frames convention's [tool] link = "name": the tool on that link
+        if tool_link not in names:
+            reader.fail("tool.link", f"{tool_link!r} is not a link ({', '.join(names)})")
+        index = names.index(tool_link)
+        robot = robot.replace(tool_link=index, provenance=(("tool frame", f"[tool] of {filename}, in link {tool_link}'s frame"),))
     return robot.floating_base() if floating or base == "floating" else robot
 
 

@@ -29,7 +29,8 @@ source = "{DESCRIPTION}"
 gravity = [0, -9.81, 0]
 
 [tool]
-xyz = [{C!r}, 0, 0]          # the rocker's end: the pin, where the coupler's end meets it
+link = "coupler"
+xyz = [{B / 2!r}, 0.05, 0]   # a coupler point, off the bar: its curve is the four-bar's output
 
 [[joint]]
 name = "crank"

@@ -8,9 +8,10 @@ Each Newton step solves J_p delta = -phi in the least-squares, minimum-norm sens
 rows, such as a planar four-bar's out-of-plane row, are consistent and cost nothing) and moves q
 by delta on the passive joints' groups (`integrate`), halved until |phi| decreases (a damped
 Newton method: far from a solution the full step may overshoot). The iteration stops when |phi|_inf <=
-`tolerance` (default 1e-12) and fails after `iterations` (default 50) steps with an
-`AssemblyError` naming the residual: a configuration the actuated joints cannot reach, or a guess
-in the basin of none.
+`tolerance` (default 1e-12) and fails after `iterations` (default 50) steps; it then starts again
+from `restarts` (default 10) seeded random configurations of the passive joints, and then raises
+an `AssemblyError` naming the residual: a configuration the actuated joints cannot reach (or
+guesses in the basin of none).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ __all__ = ["AssemblyError", "assemble", "loop_velocities", "passive_velocities"]
 
 TOLERANCE = 1e-12
 ITERATIONS = 50
+RESTARTS = 10
 
 
 class AssemblyError(ValueError):
@@ -36,13 +38,35 @@ def passive_velocities(robot) -> list[int]:
             for k in range(robot.links[i].joint_model.nv)]
 
 
-def assemble(robot, module, q, *, tolerance: float = TOLERANCE, iterations: int = ITERATIONS) -> np.ndarray:
+def assemble(robot, module, q, *, tolerance: float = TOLERANCE, iterations: int = ITERATIONS,
+             restarts: int = RESTARTS) -> np.ndarray:
     """q with its passive joints moved so that phi(q) = 0, the actuated ones as given (`q` is also
-    the starting guess of the passive ones)."""
+    the starting guess of the passive ones); if Newton's method fails from it, from up to
+    `restarts` random configurations of the passive joints (`JointModel.random`, seeded: the same
+    every run)."""
     passive = passive_velocities(robot)
     if not passive:
         raise AssemblyError(f"robot {robot.name!r} has no passive joints to assemble (mark them actuated = false)")
-    q = np.asarray(q, dtype=float).copy()
+    q = np.asarray(q, dtype=float)
+    rng = np.random.default_rng(0)
+    start = robot.coordinate_index("q")
+    for attempt in range(restarts + 1):
+        guess = q.copy()
+        if attempt:
+            for i in robot.coordinates:
+                link = robot.links[i]
+                if not link.actuated:
+                    guess[start[i]:start[i] + link.joint_model.nq] = link.joint_model.random(rng, 1)[0]
+        try:
+            return _newton(robot, module, guess, passive, tolerance, iterations)
+        except AssemblyError as exc:
+            failure = exc
+    raise AssemblyError(f"{failure} (and from {restarts} random starts of the passive joints)")
+
+
+def _newton(robot, module, q, passive, tolerance, iterations) -> np.ndarray:
+    """Damped Newton on the passive joints from `q` (see the module docstring)."""
+    q = q.copy()
 
     def residual(q):
         return np.asarray(module.loop_residual(q), dtype=float).ravel()

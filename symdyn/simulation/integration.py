@@ -188,10 +188,26 @@ def simulate(dynamics, duration: float, *, dt: float = DEFAULT_DT, q0=None, qd0=
         t = np.append(t[t < duration], duration)
     module, name = backend(dynamics, prefer)
     torque = _torque(module, n, tau, controller)
+    fd, project = module.forward_dynamics, None
+    if robot.loops:  # a closed chain: its own forward dynamics, the state projected onto the loops
+        from .assembly import assemble, loop_velocities
+
+        if controller is not None:
+            raise ValueError("computed torque is not available for closed chains (the passive joints take no torque)")
+        if integrator != "rk4":
+            raise ValueError("a closed chain is simulated by rk4 with projection onto the loops")
+        fd = module.constrained_forward_dynamics
+
+        def project(q, qd):
+            q = assemble(robot, module, q)
+            return q, _closing_velocities(module, q, qd)
+
+        q0 = assemble(robot, module, q0)
+        qd0 = loop_velocities(robot, module, q0, qd0)
     start = time.perf_counter()
     if integrator == "rk4":
-        x = _rk4(module, torque, t, q0, qd0, lambda q, dv: integrate(robot, q, dv),
-                 lambda theta, v: dexp_inverse(robot, theta, v), progress)
+        x = _rk4(fd, torque, t, q0, qd0, lambda q, dv: integrate(robot, q, dv),
+                 lambda theta, v: dexp_inverse(robot, theta, v), progress, project)
     elif integrator == "cvodes":
         x = _cvodes(dynamics, t, q0, qd0, tau, controller)
         name = "casadi cvodes"
@@ -200,16 +216,24 @@ def simulate(dynamics, duration: float, *, dt: float = DEFAULT_DT, q0=None, qd0=
     seconds = time.perf_counter() - start
     q, qd = x[:, :nq], x[:, nq:]
     taus = np.array([torque(a, b) for a, b in zip(q, qd)]).reshape(len(t), n)
-    qdd = module.forward_dynamics(q, qd, taus)
+    qdd = fd(q, qd, taus)
     energy = module.kinetic_energy(q, qd)[:, 0] + module.potential_energy(q)[:, 0]
     return Trajectory(t, q, qd, qdd, taus, energy, name, seconds)
 
 
-def _rk4(module, torque, t, q0, qd0, integrate, dexp_inverse, progress):
-    """RK4 with q advanced by `integrate(q, theta)` (q + theta, or a joint's exponential map):
-    Runge-Kutta-Munthe-Kaas, each stage's theta rate `dexp_inverse(theta, v)` (v itself where v
-    is dq/dt), so that the scheme keeps its order 4 on the groups (Iserles et al. 2000, 4.2)."""
-    fd = module.forward_dynamics
+def _closing_velocities(module, q, qd) -> np.ndarray:
+    """qd less its component off the loops' tangent space, in the least-squares sense
+    (qd - J^+ J qd, J = J_c(q)): the velocity projection after each step of a closed chain."""
+    J = np.asarray(module.constraint_jacobian(q), dtype=float)
+    return qd - np.linalg.lstsq(J, J @ qd, rcond=None)[0]
+
+
+def _rk4(fd, torque, t, q0, qd0, integrate, dexp_inverse, progress, project=None):
+    """RK4 of qdd = fd(q, qd, tau) with q advanced by `integrate(q, theta)` (q + theta, or a joint's
+    exponential map): Runge-Kutta-Munthe-Kaas, each stage's theta rate `dexp_inverse(theta, v)`
+    (v itself where v is dq/dt), so that the scheme keeps its order 4 on the groups (Iserles et
+    al. 2000, 4.2). `project(q, qd)`, if given, moves each step's state back onto a closed chain's
+    loops (position by `assemble`, velocity by `_closing_velocities`)."""
     nq = len(q0)
     out = np.empty((len(t), nq + len(qd0)))
     q, qd = q0.copy(), qd0.copy()
@@ -229,6 +253,8 @@ def _rk4(module, torque, t, q0, qd0, integrate, dexp_inverse, progress):
         a4, r4 = fd(q4, qd4, torque(q4, qd4)), dexp_inverse(theta, qd4)
         q = integrate(q, h / 6 * (r1 + 2 * r2 + 2 * r3 + r4))
         qd = qd + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+        if project is not None:
+            q, qd = project(q, qd)
         out[k + 1, :nq], out[k + 1, nq:] = q, qd
         if progress and k % every == 0:
             progress((k + 1) / (len(t) - 1))
