@@ -83,7 +83,7 @@ def test_agrees_with_numpy_module(robot_case, cc):
     for q, qd, qdd, tau, f_tip in states(rng, lib.n, 10):
         for tip in (None, f_tip):
             state = dict(q=q, qd=qd, qdd=qdd, tau=tau, f_tip=tip)
-            for function in context.FUNCTIONS:
+            for function in context.TREE_FUNCTIONS:
                 if function == "tip_wrench" and tip is None:
                     continue  # the one function whose f_tip is not optional
                 assert_close(*both(lib, module, function, state, p), what=f"{cc} {function}")
@@ -128,7 +128,7 @@ def test_every_function_agrees_with_pinocchio(ur5_library):
     lib, pin = ur5_library
     for q, qd, qdd, tau, f_tip in states(np.random.default_rng(9), 6, 5):
         state = dict(q=q, qd=qd, qdd=qdd, tau=tau, f_tip=f_tip)
-        for name in context.FUNCTIONS:
+        for name in context.TREE_FUNCTIONS:
             expected = getattr(pin, name)(*[state[k] for k in inputs_of(name)])
             assert_close(call(lib, name, state, like=expected), expected, pin.tolerance(name, q), what=name)
 
@@ -216,7 +216,7 @@ def test_hostile_names_are_sanitized(tmp_path, cc):
     p = np.array([1.5, 2.0, 0.7])
     for q, qd, qdd, tau, f_tip in states(np.random.default_rng(5), 3, 3):
         state = dict(q=q, qd=qd, qdd=qdd, tau=tau, f_tip=f_tip)
-        for function in context.FUNCTIONS:
+        for function in context.TREE_FUNCTIONS:
             assert_close(*both(lib, module, function, state, p), what=function)
 
 

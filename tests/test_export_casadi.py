@@ -18,8 +18,8 @@ import symdyn
 from casadi_pinocchio_helpers import PinocchioOracle, ur5_like
 from symdyn.model import spatial
 from symdyn.export import casadi_export
+from symdyn.dynamics.registry import TREE_FUNCTIONS as FUNCTIONS  # a robot without loops
 from symdyn.export.casadi_export import (
-    FUNCTIONS,
     OUTPUT_NAMES,
     CasadiCodePrinter,
     SXBuilder,

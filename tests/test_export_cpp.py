@@ -85,9 +85,9 @@ def test_one_header_every_function_generic_templates(case):
     (text,) = files.values()
     assert f"namespace {name} {{" in text and "inline constexpr int dof = " in text
     assert "std::array<std::string_view, dof> joint_names" in text
-    for term in registry.FUNCTIONS:  # every exported function of the registry, whatever it is
+    for term in registry.TREE_FUNCTIONS:  # every exported function of the registry, whatever it is
         assert re.search(rf"^{re.escape('Eigen::Matrix<Scalar, ')}\d+, \d+> {term}\(", text, re.M), term
-    assert [f["term"] for f in values["functions"]] == list(registry.FUNCTIONS)
+    assert [f["term"] for f in values["functions"]] == list(registry.TREE_FUNCTIONS)
     for banned in ("new ", "malloc", "std::vector", "Eigen::Dynamic", "VectorXd", "MatrixXd", "std::sin(", "pow("):
         assert banned not in text
     # the templates know no term: only the generic properties of a function (tip, inputs, output)
@@ -159,7 +159,7 @@ def test_double_equals_the_c_target(case, cxx, tmp_path_factory):
     for q, qd, qdd, tau, f_tip in states(rng, lib_c.n, 10):
         for tip in (None, f_tip):
             state = dict(q=q, qd=qd, qdd=qdd, tau=tau, f_tip=tip)
-            for function in context.FUNCTIONS:
+            for function in context.TREE_FUNCTIONS:
                 if function == "tip_wrench" and tip is None:
                     continue  # the one function whose f_tip is not optional
                 # the same expressions in the same order: equal to round-off of a few operations
@@ -235,7 +235,7 @@ def test_autodiff_derivatives_equal_the_casadi_jacobians(ad_case, tmp_path):
         term, index, *numbers = line.split()
         printed.setdefault(term, {})[int(index)] = np.array(numbers, float)
     functions = to_casadi(dynamics)
-    assert set(printed) == set(registry.FUNCTIONS)
+    assert set(printed) == set(registry.TREE_FUNCTIONS)
     for fn in values["functions"]:
         f = functions[fn["term"]]
         assert list(f.name_in()) == [a["name"] for a in fn["inputs"]]

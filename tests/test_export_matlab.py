@@ -64,7 +64,7 @@ def case(request, tmp_path_factory):
 
 def test_one_file_per_exported_function(case):
     name, dynamics, files, _ = case
-    assert sorted(files) == sorted(f"{name}_{f}.m" for f in registry.FUNCTIONS)
+    assert sorted(files) == sorted(f"{name}_{f}.m" for f in registry.TREE_FUNCTIONS)
     for f in context.functions(dynamics):
         text = files[f"{name}_{f.name}.m"]
         first = text.splitlines()[0]
@@ -149,7 +149,7 @@ def test_help_names_the_equation_and_errors_name_the_argument(case):
 def test_hostile_names_run(tmp_path):
     dynamics = symdyn.derive(bad_robot())
     files = matlab.export(dynamics)
-    assert sorted(files) == sorted(f"bad_name_define_{f}.m" for f in registry.FUNCTIONS)
+    assert sorted(files) == sorted(f"bad_name_define_{f}.m" for f in registry.TREE_FUNCTIONS)
     for text in files.values():
         assert "bad name" not in text and "#define x" not in text
     write(files, tmp_path)
@@ -188,7 +188,7 @@ def test_generated_files_equal_the_generated_numpy_module(robot, tmp_path):
     p = rng.uniform(0.5, 2.0, len(module.PARAMETERS)) if module.PARAMETERS else None
     calls = {  # the NumPy module's argument names are the MATLAB files' (minus p and f_tip, given by keyword)
         name: [a for a in getattr(module, name).__code__.co_varnames[:getattr(module, name).__code__.co_argcount]]
-        for name in registry.FUNCTIONS if hasattr(module, name)  # a floating base leaves some out
+        for name in registry.TREE_FUNCTIONS if hasattr(module, name)  # a floating base leaves some out
     }
     assert len(calls) >= 8
     lines = [f"{k} = {literal(v)};" for k, v in data.items()] + ([f"p = {literal(p)};"] if p is not None else [])

@@ -134,7 +134,7 @@ def test_every_function_agrees_with_pinocchio(ur5):
     pin = PinocchioOracle(dynamics.robot, dynamics.base_parameters.columns)
     batch = list(states(np.random.default_rng(11), 6, 5))
     columns = dict(zip(("q", "qd", "qdd", "tau", "f_tip"), (np.array(x) for x in zip(*batch))))
-    for name in context.FUNCTIONS:
+    for name in context.TREE_FUNCTIONS:
         groups = symdyn.dynamics.registry.term(name).inputs + (("f_tip",) if symdyn.dynamics.registry.term(name).tip else ())
         got = getattr(m, name)(*[columns[g] for g in groups])
         for k in range(len(batch)):

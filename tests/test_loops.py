@@ -343,3 +343,32 @@ def test_a_passive_four_bar_swings_on_its_loop_with_its_energy():
     assert np.abs(np.einsum("kij,kj->ki", f.constraint_jacobian(trajectory.q), trajectory.qd)).max() <= 1e-10
     assert np.ptp(trajectory.energy) <= 1e-6
     assert np.ptp(trajectory.q[:, 0]) > 3  # it does swing
+
+
+@pytest.mark.parametrize("name", ["delta", "stewart"])
+def test_the_bundled_delta_and_stewart_platform_equal_pinocchio(name):
+    """The Delta (three arms, U-S parallelograms, 5 point loops) and the 6-UPS Gough-Stewart
+    platform: closed at q = 0, assembled near it, qdd as Pinocchio's constraintDynamics, and
+    constrained inverse dynamics undoing constrained forward dynamics with the actuated joints'
+    torques only."""
+    from symdyn.simulation.integration import neutral
+
+    robot = symdyn.load(name)
+    f = symdyn.derive(robot, ["loop_residual", "constraint_jacobian", "constrained_forward_dynamics",
+                              "constrained_inverse_dynamics"]).numpy()
+    assert np.abs(f.loop_residual(neutral(robot))).max() < 1e-12
+    model = to_pinocchio(robot)
+    active = [robot.coordinate_index("v")[i] for i in robot.coordinates if robot.links[i].actuated]
+    rng = np.random.default_rng(2)
+    for _ in range(2):
+        q = neutral(robot)
+        q[active] += rng.uniform(-0.1, 0.1, len(active))  # one coordinate each: q and v indices agree for them
+        q = assemble(robot, f, q)
+        qd = np.zeros(robot.nv)
+        qd[active] = rng.normal(size=len(active))
+        qd = loop_velocities(robot, f, q, qd)
+        tau = np.zeros(robot.nv)
+        tau[active] = rng.normal(size=len(active))
+        qdd = f.constrained_forward_dynamics(q, qd, tau).ravel()
+        np.testing.assert_allclose(qdd, pinocchio_constraint_dynamics(robot, model, q, qd, tau), atol=1e-9)
+        np.testing.assert_allclose(f.constrained_inverse_dynamics(q, qd, qdd).ravel(), tau[active], atol=1e-10)

@@ -18,7 +18,7 @@ def test_manifest_content():
     data = json.loads(text)
     assert data["symdyn"] == symdyn.__version__ and data["sympy"] == sp.__version__
     assert data["parameters"] == ["l1", "l2", "m1", "m2", "g"] and data["dof"] == 2
-    assert set(data["operations"]) == set(context.FUNCTIONS) and data["functions"] == list(context.FUNCTIONS)
+    assert set(data["operations"]) == set(context.TREE_FUNCTIONS) and data["functions"] == list(context.TREE_FUNCTIONS)
     assert data["operations"]["mass_matrix"] == dynamics.programs["mass_matrix"].operations()
     assert text == json.dumps(data, sort_keys=True, indent=2) + "\n"
 

@@ -125,7 +125,7 @@ def test_terms_bring_what_they_require(tmp_path):
     assert symdyn.derive(symdyn.load("planar2r"), "tau").exports == ("inverse_dynamics", "tip_wrench")
     assert symdyn.derive(symdyn.load("planar2r"), "qdd").exports == ("inverse_dynamics", "mass_matrix", "tip_wrench",
                                                                      "forward_dynamics")
-    assert symdyn.derive(symdyn.load("planar2r")).exports == symdyn.dynamics.registry.FUNCTIONS
+    assert symdyn.derive(symdyn.load("planar2r")).exports == symdyn.dynamics.registry.TREE_FUNCTIONS
 
 
 def test_show_and_report_take_terms(tmp_path):

@@ -247,7 +247,7 @@ def test_the_worked_example_follows_the_registry(tmp_path):
     dynamics = derived("ur5_like")
     files = pipeline.generate_files(dynamics, ["c", "fixed"], "ur5_like", templates=tmp_path / "my_templates")
     header = files["ur5_like_fixed.h"].decode()
-    for term in symdyn.dynamics.registry.FUNCTIONS:
+    for term in symdyn.dynamics.registry.TREE_FUNCTIONS:
         assert f"static inline void ur5_like_fixed_{term}(ur5_like_fixed *s)" in header
     assert "double p[" not in header
     if shutil.which("gcc"):

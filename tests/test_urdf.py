@@ -406,7 +406,7 @@ def test_a_joint_that_moves_no_inertia_leaves_forward_dynamics_out(tmp_path):
     d = symdyn.derive(robot)
     undefined = d.undefined()  # forward dynamics and the task-space terms need M^-1
     assert set(undefined) == {"forward_dynamics", "forward_dynamics_derivatives", "task_inertia", "task_bias"}
-    assert d.defined() == tuple(f for f in symdyn.dynamics.registry.FUNCTIONS if f not in undefined)
+    assert d.defined() == tuple(f for f in symdyn.dynamics.registry.TREE_FUNCTIONS if f not in undefined)
     name = "forward_dynamics"
     message = str(undefined[name])
     assert message.startswith("joint 'wrist': moves no mass or inertia about its axis (it moves hand)")

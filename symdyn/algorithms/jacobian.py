@@ -42,7 +42,6 @@ def frame_columns(d, kin, record, frame) -> tuple[Matrix, Matrix]:
     J = Matrix.zeros(6, d.n)
     first = d.robot.v_index()
     for i in kin.chain(frame.link):
-        link = d.robot.links[i]
         R_i, p_i = kin.pose(i)
         S_w, S_v = kin.subspace(i)
         for c in range(S_w.shape[1]):  # one column per velocity coordinate (six for a free-flyer)

@@ -18,7 +18,7 @@ import importlib
 from dataclasses import dataclass
 from typing import Callable
 
-__all__ = ["Term", "REGISTRY", "TERMS", "FUNCTIONS", "CLOSED_FORM_TERMS", "DERIVATIVE_TERMS", "APPROXIMATED_TERMS",
+__all__ = ["Term", "REGISTRY", "TERMS", "FUNCTIONS", "TREE_FUNCTIONS", "LOOP_FUNCTIONS", "CLOSED_FORM_TERMS", "DERIVATIVE_TERMS", "APPROXIMATED_TERMS",
            "CHECKED_FLOATING_TERMS", "entry_unit", "term", "builder", "resolve",
            "canonical", "selection", "choices",
            "configuration_space"]
@@ -315,11 +315,15 @@ def _names(keep: Callable[[Term], bool]) -> tuple[str, ...]:
 TERMS: tuple[str, ...] = _names(lambda t: t.recursion)
 # the functions of every code target, in this order
 FUNCTIONS: tuple[str, ...] = _names(lambda t: t.exported)
+# those of a robot without closed loops (`Term.loops`)
+TREE_FUNCTIONS: tuple[str, ...] = _names(lambda t: t.exported and not t.loops)
 # a floating base's default set (the others on request: B and C of Craig's form and the regressors,
 # O(nv^3) and O(nv^2) entries, the derivatives and the tool's task-space terms are most of an 18-DOF
 # quadruped's code and of its compile time)
 FLOATING_TERMS: tuple[str, ...] = _names(lambda t: t.recursion and t.floating)
-FLOATING_FUNCTIONS: tuple[str, ...] = _names(lambda t: t.exported and t.floating)
+FLOATING_FUNCTIONS: tuple[str, ...] = _names(lambda t: t.exported and t.floating and not t.loops)
+# the closed loops' functions (`Term.loops`), written for the robots that have loops
+LOOP_FUNCTIONS: tuple[str, ...] = _names(lambda t: t.exported and t.loops)
 # the terms printed in closed form (show --terms, the LaTeX report)
 CLOSED_FORM_TERMS: tuple[str, ...] = _names(lambda t: t.closed_form)
 # the derivatives, printed in closed form only where short (the LaTeX report)

@@ -397,7 +397,7 @@ class _SlowStages:
 
 def _derive(robot: Robot, terms, method: str, parameters: str, progress) -> Dynamics:
     if terms is None and robot.floating:  # the rest on request: registry.Term.floating
-        written, terms = registry.FLOATING_FUNCTIONS, list(registry.FLOATING_TERMS)
+        written, terms = registry.FLOATING_FUNCTIONS + (registry.LOOP_FUNCTIONS if robot.loops else ()), list(registry.FLOATING_TERMS)
     else:
         written = exports(terms)
         terms = registry.selection(TERMS if terms is None else terms)
@@ -430,7 +430,13 @@ def _derive(robot: Robot, terms, method: str, parameters: str, progress) -> Dyna
             continue
         context.report(term)
         start = time.perf_counter()
-        context.programs[term] = registry.builder(term)(context)
+        try:
+            context.programs[term] = registry.builder(term)(context)
+        except Undefined as exc:  # a term built from others that this model does not have (no loops, M singular)
+            if registry.term(term).recursion:
+                raise
+            undefined[term] = exc
+            continue
         seconds[term] = time.perf_counter() - start
     base = base if parameters == "base" else None
     collect = tuple(base.symbols) if base is not None else ()

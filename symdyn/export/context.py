@@ -33,10 +33,10 @@ from dataclasses import dataclass
 from ..dynamics import registry
 from ..model.robot import TOOL
 from ..programs.program import Program
-from ..dynamics.registry import FUNCTIONS
+from ..dynamics.registry import FUNCTIONS, TREE_FUNCTIONS
 from .printing import Namer, code, comment_text
 
-__all__ = ["FUNCTIONS", "OUTPUTS", "INPUT_DOCS", "FLOATING_INPUT_DOCS", "floating_note", "tip_doc", "tips_note", "Function", "exported", "functions", "function_context", "tip_context",
+__all__ = ["FUNCTIONS", "TREE_FUNCTIONS", "OUTPUTS", "INPUT_DOCS", "FLOATING_INPUT_DOCS", "floating_note", "tip_doc", "tips_note", "Function", "exported", "functions", "function_context", "tip_context",
            "has_base_parameters", "joint_identifiers", "tip_identifiers",
            "parameter_context"]
 

@@ -1,13 +1,14 @@
 """Closed chains at the position and velocity level: `assemble` solves the loop equations
-phi(q) = 0 for the passive joints (`Link.actuated` false) by Newton's method on the generated
+phi(q) = 0 for the passive joints (`Link.actuated` false) by a damped Newton method on the generated
 residual and constraint Jacobian (`loop_residual`, `constraint_jacobian` of the NumPy module or
 of the compiled C, whichever `module` is), and `loop_velocities` gives the passive joints'
 velocities that keep the loops closed, J_c qd = 0.
 
-Each Newton step solves J_p delta = -phi in the least-squares, minimum-norm sense (redundant loop
-rows, such as a planar four-bar's out-of-plane row, are consistent and cost nothing) and moves q
-by delta on the passive joints' groups (`integrate`), halved until |phi| decreases (a damped
-Newton method: far from a solution the full step may overshoot). The iteration stops when |phi|_inf <=
+Each step is Levenberg-Marquardt's (J_p^T J_p + mu 1) delta = -J_p^T phi (redundant loop rows,
+such as a planar four-bar's out-of-plane row, are consistent and cost nothing), q moved by delta
+on the passive joints' groups (`integrate`), mu raised until |phi| decreases and lowered after
+each success, so that near a solution the steps are Gauss-Newton's (quadratic convergence) and far
+from it they do not overshoot into a singular configuration of the passive joints. The iteration stops when |phi|_inf <=
 `tolerance` (default 1e-12) and fails after `iterations` (default 50) steps; it then starts again
 from `restarts` (default 10) seeded random configurations of the passive joints, and then raises
 an `AssemblyError` naming the residual: a configuration the actuated joints cannot reach (or
@@ -18,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .integration import integrate
+from .configuration import integrate
 
 __all__ = ["AssemblyError", "assemble", "loop_velocities", "passive_velocities"]
 
@@ -65,26 +66,33 @@ def assemble(robot, module, q, *, tolerance: float = TOLERANCE, iterations: int 
 
 
 def _newton(robot, module, q, passive, tolerance, iterations) -> np.ndarray:
-    """Damped Newton on the passive joints from `q` (see the module docstring)."""
+    """Levenberg-Marquardt on the passive joints from `q` (see the module docstring)."""
     q = q.copy()
 
     def residual(q):
         return np.asarray(module.loop_residual(q), dtype=float).ravel()
 
     phi = residual(q)
+    damping = None
     for _ in range(iterations + 1):
         error = float(np.max(np.abs(phi)))
         if error <= tolerance:
             return q
         J = np.asarray(module.constraint_jacobian(q), dtype=float)[:, passive]
-        step = np.zeros(robot.nv)
-        step[passive] = np.linalg.lstsq(J, -phi, rcond=None)[0]
-        for _ in range(30):  # backtracking: the full step, else halved until |phi| decreases
+        A, g = J.T @ J, J.T @ phi
+        if damping is None:
+            damping = 1e-6 * max(1.0, float(np.max(np.diag(A))))
+        for _ in range(40):  # Levenberg-Marquardt: (J^T J + mu 1) delta = -J^T phi, mu raised until |phi| decreases
+            step = np.zeros(robot.nv)
+            step[passive] = np.linalg.solve(A + damping * np.eye(len(passive)), -g)
             trial = integrate(robot, q, step)
             trial_phi = residual(trial)
             if np.linalg.norm(trial_phi) < np.linalg.norm(phi):
+                damping = max(damping / 4, 1e-300)
                 break
-            step /= 2
+            damping *= 4
+            if damping > 1e300:
+                break
         q, phi = trial, trial_phi
     raise AssemblyError(f"the loops of {robot.name!r} did not close in {iterations} Newton steps "
                         f"(|phi| = {error:.2e} > {tolerance:g}): the actuated joints cannot reach this configuration, "

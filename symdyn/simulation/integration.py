@@ -36,6 +36,8 @@ from typing import Callable
 
 import numpy as np
 
+from .configuration import blocks, dexp_inverse, integrate, neutral, unit_vectors  # noqa: F401 - integrate, neutral re-exported
+
 
 __all__ = ["Trajectory", "simulate", "backend", "integrate", "neutral", "initial_state", "DEFAULT_DT", "INTEGRATORS"]
 
@@ -80,33 +82,6 @@ def backend(dynamics, prefer: str = "auto"):
     return dynamics.numpy(), "numpy"
 
 
-def neutral(robot) -> np.ndarray:
-    """The default q0: every joint's `JointModel.neutral` (zeros; identity quaternions; a planar
-    joint's cosine 1)."""
-    return np.array([x for link in robot.coordinate_links for x in link.joint_model.neutral()], dtype=float)
-
-
-def _blocks(robot):
-    """(link, q slice, v slice) per coordinate."""
-    k = j = 0
-    for link in robot.coordinate_links:
-        model = link.joint_model
-        yield link, slice(k, k + model.nq), slice(j, j + model.nv)
-        k, j = k + model.nq, j + model.nv
-
-
-def _units(robot) -> list:
-    """(what, q slice) of the unit vectors in q: quaternions (x y z w), a planar joint's cosine and sine."""
-    out = []
-    for link, q, _ in _blocks(robot):
-        kind = link.joint_model.name
-        if kind in ("floating", "spherical"):
-            out.append((f"quaternion of {link.name!r}", slice(q.stop - 4, q.stop)))
-        elif kind == "planar":
-            out.append((f"cosine and sine of {link.name!r}", slice(q.start + 2, q.stop)))
-    return out
-
-
 def initial_state(robot, q0=None, qd0=None, tau=None, controller=None) -> tuple[np.ndarray, np.ndarray]:
     """q0 (default `neutral`) and qd0 (default zeros) as arrays, after checking the sizes of q0, qd0,
     tau and the controller's q_ref, and the unit vectors in q0 (quaternions, a planar joint's
@@ -121,42 +96,12 @@ def initial_state(robot, q0=None, qd0=None, tau=None, controller=None) -> tuple[
         if x is not None and np.shape(x) != (size,):
             raise ValueError(f"{name} must have {size} entries, got shape {np.shape(x)}")
     q0 = q0.copy()
-    for what, part in _units(robot):
+    for what, part in unit_vectors(robot):
         norm = float(np.linalg.norm(q0[part]))
         if abs(norm - 1) > 1e-6:
             raise ValueError(f"q0's {what} (entries {part.start + 1} to {part.stop}) must be a unit vector, its norm is {norm:g}")
         q0[part] /= norm
     return q0, qd0
-
-
-def integrate(robot, q, dv) -> np.ndarray:
-    """q (+) dv (Pinocchio's `integrate`), joint by joint `JointModel.integrate`: q + dv but for
-    a free-flyer (its placement times exp(dv) of se(3)), a ball joint (the quaternion's
-    exponential) and a planar joint (SE(2))."""
-    q, dv = np.asarray(q, float), np.asarray(dv, float)
-    if not robot.multi_dof:
-        return q + dv
-    out = np.empty_like(q)
-    for link, a, b in _blocks(robot):
-        out[a] = link.joint_model.integrate(q[a], dv[b])
-    return out
-
-
-def dexp_inverse(robot, theta, v) -> np.ndarray:
-    """d theta/dt of q(t) = q0 (+) theta(t) moving at the velocity v, to third order:
-    v + 1/2 [theta, v] + 1/12 [theta, [theta, v]] joint by joint (`JointModel.bracket`; the inverse
-    of the exponential's derivative, Iserles et al. 2000, 2.4), v itself for the joints whose v is
-    dq/dt: what keeps Runge-Kutta-Munthe-Kaas of order 4 on the joints' groups."""
-    if not robot.multi_dof:
-        return v
-    out = np.array(v, dtype=float)
-    for link, _, b in _blocks(robot):
-        model = link.joint_model
-        if model.lie:
-            t, x = theta[b], v[b]
-            inner = model.bracket(t, x)
-            out[b] = x + inner / 2 + model.bracket(t, inner) / 12
-    return out
 
 
 def _torque(module, n, tau, controller):
@@ -279,7 +224,7 @@ def _cvodes(dynamics, t, q0, qd0, tau, controller, tolerance: float = 1e-10):
     rate = qd
     if dynamics.robot.multi_dof:  # dq/dt = tangent(q) v joint by joint (dp/dt = R v_lin, dquat/dt = 1/2 quat (w; 0))
         rates = []
-        for link, a, b in _blocks(dynamics.robot):
+        for link, a, b in blocks(dynamics.robot):
             T = link.joint_model.tangent([q[k] for k in range(a.start, a.stop)])
             rates += [sum((T[r][c] * qd[b.start + c] for c in range(b.stop - b.start)), ca.SX(0)) for r in range(len(T))]
         rate = ca.vertcat(*rates)
@@ -288,7 +233,7 @@ def _cvodes(dynamics, t, q0, qd0, tau, controller, tolerance: float = 1e-10):
                            {"abstol": tolerance, "reltol": tolerance})
     xf = np.array(solver(x0=np.concatenate([q0, qd0]))["xf"]).T
     out = np.vstack([np.concatenate([q0, qd0]), xf])
-    for _, part in _units(dynamics.robot):
+    for _, part in unit_vectors(dynamics.robot):
         out[:, part] /= np.linalg.norm(out[:, part], axis=1)[:, None]
     return out
 
