@@ -2,7 +2,7 @@
  * Model sha256 e9dee347d547aadc38b50e2b0a7722829d82a15f7590f48c3a4fed6b853aeb7a. */
 
 /*
- * Closed-form rigid-body dynamics of the robot `delta` (18 joints):
+ * Closed-form rigid-body dynamics of the robot `delta` (10 joints (nq 19, nv 18)):
  *
  *     tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip        (Craig 6.59)
  *
@@ -15,6 +15,12 @@
  * 18 x 18; each function's comment gives the size of its result).
  * f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then
  * moment, in the tool frame; pass NULL for free motion.
+ * Joints of several coordinates (spherical, universal; symdyn.model.joints): q has nq = 19
+ * entries, qd, qdd, tau and the rows and columns of M nv = 18, joint by joint in the joint order,
+ * with Pinocchio's coordinates (a ball joint's quaternion x, y, z, w and angular velocity in its
+ * link's frame; a planar joint's x, y, cos, sin and planar twist); the derivatives' q columns are
+ * in the tangent space (nv of them, as Pinocchio's dtau_dq).
+ * DELTA_NQ = 19 is the size of q, DELTA_DOF = 18 that of qd, qdd and tau.
  * Outputs must not overlap any input (restrict). No allocation, no state: thread-safe.
  */
 #ifndef DELTA_DYNAMICS_H
@@ -40,6 +46,7 @@ enum delta_joint {
     DELTA_JOINT_JOINT9 = 8,
     DELTA_JOINT_JOINT10 = 9,
     DELTA_DOF = 18
+    , DELTA_NQ = 19
 };
 
 /* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */

@@ -28,7 +28,7 @@ Model sha256 a68fbfd7cde30d5e04601c129c3736aca27ca1578be665b5787006d9ca2c3dfd.
 import casadi as ca
 
 DOF = 18
-NQ = 19  # the size of q (floating base); DOF is the size of qd, qdd and tau
+NQ = 19  # the size of q; DOF is the size of qd, qdd and tau
 JOINTS = ("root_joint", "FL_HAA", "FL_HFE", "FL_KFE", "FR_HAA", "FR_HFE", "FR_KFE", "HL_HAA", "HL_HFE", "HL_KFE", "HR_HAA", "HR_HFE", "HR_KFE")  # the order of q, qd, qdd, tau
 TIPS = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")  # the order of f_tip (6 each) and of the stacked tip poses and Jacobians
 PARAMETERS = ()

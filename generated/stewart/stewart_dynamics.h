@@ -2,7 +2,7 @@
  * Model sha256 c448b0ed1c4090837d99e64dd5eb319c398329455f1b36fc38e93d7ac05ac399. */
 
 /*
- * Closed-form rigid-body dynamics of the robot `stewart` (21 joints):
+ * Closed-form rigid-body dynamics of the robot `stewart` (13 joints (nq 22, nv 21)):
  *
  *     tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip        (Craig 6.59)
  *
@@ -15,6 +15,12 @@
  * 21 x 21; each function's comment gives the size of its result).
  * f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then
  * moment, in the tool frame; pass NULL for free motion.
+ * Joints of several coordinates (spherical, universal; symdyn.model.joints): q has nq = 22
+ * entries, qd, qdd, tau and the rows and columns of M nv = 21, joint by joint in the joint order,
+ * with Pinocchio's coordinates (a ball joint's quaternion x, y, z, w and angular velocity in its
+ * link's frame; a planar joint's x, y, cos, sin and planar twist); the derivatives' q columns are
+ * in the tangent space (nv of them, as Pinocchio's dtau_dq).
+ * STEWART_NQ = 22 is the size of q, STEWART_DOF = 21 that of qd, qdd and tau.
  * Outputs must not overlap any input (restrict). No allocation, no state: thread-safe.
  */
 #ifndef STEWART_DYNAMICS_H
@@ -43,6 +49,7 @@ enum stewart_joint {
     STEWART_JOINT_JOINT12 = 11,
     STEWART_JOINT_JOINT13 = 12,
     STEWART_DOF = 21
+    , STEWART_NQ = 22
 };
 
 /* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */

@@ -14,6 +14,7 @@ from ..programs import ir
 from .context import (
     FUNCTIONS,
     floating_note,
+    robot_phrase,
     function_context,
     functions,
     parameter_context,
@@ -90,6 +91,7 @@ def context(dynamics, name: str | None = None) -> dict:
         header=header,
         dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
         floating=floating_note(robot),
+        size=robot_phrase(robot),
         tips=tips_note(robot),
         nq=robot.nq,
         joints=joints,

@@ -47,6 +47,7 @@ from .context import (
     OUTPUTS,
     exported,
     floating_note,
+    robot_phrase,
     has_base_parameters,
     joint_identifiers,
     tip_identifiers,
@@ -435,6 +436,7 @@ def export(
         robot=identifier(name or robot.name, "robot").lower(),
         dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
         floating=floating_note(robot),
+        size=robot_phrase(robot),
         tips=tips_note(robot),
         nq=robot.nq,
         joints=joint_identifiers(robot),

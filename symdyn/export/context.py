@@ -36,7 +36,7 @@ from ..programs.program import Program
 from ..dynamics.registry import FUNCTIONS, TREE_FUNCTIONS
 from .printing import Namer, code, comment_text
 
-__all__ = ["FUNCTIONS", "TREE_FUNCTIONS", "OUTPUTS", "INPUT_DOCS", "FLOATING_INPUT_DOCS", "floating_note", "tip_doc", "tips_note", "Function", "exported", "functions", "function_context", "tip_context",
+__all__ = ["FUNCTIONS", "TREE_FUNCTIONS", "OUTPUTS", "INPUT_DOCS", "FLOATING_INPUT_DOCS", "floating_note", "robot_phrase", "tip_doc", "tips_note", "Function", "exported", "functions", "function_context", "tip_context",
            "has_base_parameters", "joint_identifiers", "tip_identifiers",
            "parameter_context"]
 
@@ -84,8 +84,26 @@ def tips_note(robot) -> str:
             "tip_poses and tip_jacobians stack the tips in the same order.")
 
 
+def robot_phrase(robot) -> str:
+    """How every target sizes the robot in its first line: "6 joints", "12 joints on a floating
+    base", "4 joints (nq 7, nv 6)"."""
+    if robot.floating:
+        return f"{robot.nv - 6} joints on a floating base"
+    if robot.multi_dof:
+        return f"{len(robot.coordinates)} joints (nq {robot.nq}, nv {robot.nv})"
+    return f"{robot.nv} joints"
+
+
 def floating_note(robot) -> str:
-    """What every target says about a floating base's vectors (empty for a fixed base)."""
+    """What every target says about the vectors of a floating base, or of joints of several
+    coordinates (empty for one-coordinate joints on a fixed base)."""
+    if not robot.floating and robot.multi_dof:
+        kinds = ", ".join(sorted({link.joint for link in robot.links if link.joint_model.nq != 1 or link.joint_model.nv != 1}))
+        return (f"Joints of several coordinates ({kinds}; symdyn.model.joints): q has nq = {robot.nq} entries, "
+                f"qd, qdd, tau and the rows and columns of M nv = {robot.nv}, joint by joint in the joint order, "
+                f"with Pinocchio's coordinates (a ball joint's quaternion x, y, z, w and angular velocity in its "
+                f"link's frame; a planar joint's x, y, cos, sin and planar twist); the derivatives' q columns are in "
+                f"the tangent space (nv of them, as Pinocchio's dtau_dq).")
     if not robot.floating:
         return ""
     return (f"Floating base (Pinocchio's free-flyer): q has nq = {robot.nq} entries (base position p_x, p_y, p_z, "

@@ -25,6 +25,7 @@ from .context import (
     FUNCTIONS,
     INPUT_DOCS,
     floating_note,
+    robot_phrase,
     function_context,
     joint_identifiers,
     tip_context,
@@ -76,6 +77,7 @@ def context(dynamics, name: str | None = None) -> dict:
         header=file_name(stem),
         dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
         floating=floating_note(robot),
+        size=robot_phrase(robot),
         tips=tips_note(robot),
         nq=robot.nq,
         joints=[(joint, i) for i, joint in enumerate(joint_identifiers(robot, CPP_RESERVED))],

@@ -19,6 +19,7 @@ from .context import (
     tip_context,
     tip_identifiers,
     floating_note,
+    robot_phrase,
     tips_note,
 )
 from .manifest import model_hash
@@ -54,6 +55,7 @@ def context(dynamics, name: str | None = None) -> dict:
         robot=identifier(name or robot.name, "robot").lower(),
         dof=robot.nv,  # the size of qd, qdd, tau (and of q without a floating base)
         floating=floating_note(robot),
+        size=robot_phrase(robot),
         tips=tips_note(robot),
         nq=robot.nq,
         joints=joint_identifiers(robot),

@@ -19,7 +19,7 @@ from ..io.description import parse_description
 from .mechanisms import frame_of, joint, loop, rod_inertia
 
 DESCRIPTION = ("Delta robot: three actuated arms, U-S rod parallelograms, a ball-jointed platform "
-               "(representative dimensions: base radius 0.2 m, arms 0.35 m, rods 0.8 m); 5 point loops")
+               "(representative parameters, not a vendor's: base radius 0.2 m, arms 0.35 m, rods 0.8 m); 5 point loops")
 
 BASE_RADIUS, ARM, ROD, PLATFORM_RADIUS, WIDTH = 0.2, 0.35, 0.8, 0.05, 0.1
 ARM_MASS, ROD_MASS, PLATFORM_MASS = 0.3, 0.05, 0.4

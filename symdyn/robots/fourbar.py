@@ -11,7 +11,7 @@ Grashof: a + b <= c + d, so the crank turns fully.
 
 from ..io.description import parse_description
 
-DESCRIPTION = ("planar four-bar crank-rocker (a = 0.1, b = 0.3, c = 0.25, d = 0.3 m; slender bars), "
+DESCRIPTION = ("planar four-bar crank-rocker, textbook parameters (a = 0.1, b = 0.3, c = 0.25, d = 0.3 m; slender bars), "
                "a closed chain with one point loop (Norton, Design of Machinery, ch. 4)")
 
 A, B, C, D = 0.1, 0.3, 0.25, 0.3  # crank, coupler, rocker, ground (m)

@@ -17,7 +17,7 @@ import numpy as np
 from ..io.description import parse_description
 from .mechanisms import frame_along_z, joint, loop, rod_inertia
 
-DESCRIPTION = ("Gough-Stewart platform 6-UPS (representative: base radius 0.5 m, platform 0.3 m, "
+DESCRIPTION = ("Gough-Stewart platform 6-UPS (representative parameters: base radius 0.5 m, platform 0.3 m, "
                "0.6 m high; 10 kg platform); 5 point loops")
 
 BASE_RADIUS, PLATFORM_RADIUS, HEIGHT, PAIR = 0.5, 0.3, 0.6, np.radians(30.0)
