@@ -345,7 +345,7 @@ def test_a_passive_four_bar_swings_on_its_loop_with_its_energy():
     assert np.ptp(trajectory.q[:, 0]) > 3  # it does swing
 
 
-@pytest.mark.parametrize("name", ["delta", "stewart"])
+@pytest.mark.parametrize("name", ["fivebar", "delta", "stewart"])
 def test_the_bundled_delta_and_stewart_platform_equal_pinocchio(name):
     """The Delta (three arms, U-S parallelograms, 5 point loops) and the 6-UPS Gough-Stewart
     platform: closed at q = 0, assembled near it, qdd as Pinocchio's constraintDynamics, and

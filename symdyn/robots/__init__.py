@@ -17,8 +17,8 @@ from ..model.robot import ModelError, Robot
 
 __all__ = ["NAMES", "load", "describe"]
 
-NAMES = ("planar2r", "puma560", "puma560_mdh", "stanford", "ur5", "panda", "mr3link", "dual_puma560", "solo12", "fourbar", "delta",
-         "stewart")
+NAMES = ("planar2r", "puma560", "puma560_mdh", "stanford", "ur5", "panda", "mr3link", "dual_puma560", "solo12", "fourbar", "fivebar",
+         "delta", "stewart")
 
 
 def load(name: str) -> Robot:
