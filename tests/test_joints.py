@@ -235,3 +235,18 @@ def test_the_compiled_c_of_a_mixed_tree_equals_its_numpy_module(tree):
         np.testing.assert_allclose(c.mass_matrix(q), f.mass_matrix(q), rtol=1e-13, atol=1e-14)
         np.testing.assert_allclose(c.inverse_dynamics(q, qd, qdd), f.inverse_dynamics(q, qd, qdd), rtol=1e-13, atol=1e-13)
         np.testing.assert_allclose(c.forward_dynamics(q, qd, qdd), f.forward_dynamics(q, qd, qdd), rtol=1e-12, atol=1e-12)
+
+
+def test_the_regressors_are_linear_in_the_parameters_on_joints_of_several_coordinates():
+    """Y(q, qd, qdd) pi = tau (Pinocchio's rnea) and Y_b beta = tau, with a ball and a universal
+    joint in the tree (the base parameters found at unit quaternions)."""
+    robot = parse_description(frames_file(["revolute", "spherical", "universal", "prismatic"], [-1, 0, 1, 1]), filename="m.toml")
+    f = symdyn.derive(robot, ["regressor", "base_regressor"]).numpy()
+    model = to_pinocchio(robot)
+    data = model.createData()
+    pi, beta = np.array(f.STANDARD_VALUES, dtype=float), np.array(f.BASE_VALUES, dtype=float)
+    assert len(beta) < len(pi)
+    for q, qd, qdd in states(model, seed=9):
+        tau = pin.rnea(model, data, q, qd, qdd)
+        np.testing.assert_allclose(f.regressor(q, qd, qdd) @ pi, tau, atol=1e-11)
+        np.testing.assert_allclose(f.base_regressor(q, qd, qdd) @ beta, tau, atol=1e-9)

@@ -106,7 +106,7 @@ def _values(robot) -> list[sp.Expr]:
 
 def _stacked(program, robot, samples: int, seed: int) -> np.ndarray:
     """Y at `samples` random states (rows stacked), random values for free geometry symbols (a
-    floating base's quaternion normalized)."""
+    floating base's quaternion normalized, and every other unit vector of q)."""
     rng = np.random.default_rng(seed)
     n = robot.nv
     groups = dict(program.inputs)
@@ -114,6 +114,11 @@ def _stacked(program, robot, samples: int, seed: int) -> np.ndarray:
     if robot.floating:
         q[:, 3:7] = rng.normal(size=(samples, 4))
         q[:, 3:7] /= np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
+    start = robot.coordinate_index("q")
+    for i in robot.coordinates[1 if robot.floating else 0:]:  # the other unit vectors: normalized as drawn
+        for a, b in robot.links[i].joint_model.unit_vectors:
+            part = slice(start[i] + a, start[i] + b)
+            q[:, part] /= np.linalg.norm(q[:, part], axis=1, keepdims=True)
     args = {
         "q": q,
         "qd": rng.normal(size=(samples, n)),

@@ -78,6 +78,8 @@ class JointModel:
     two_axes = False
     #: S depends on q (a bias acceleration c = Sdot qd, `bias`)
     varying = False
+    #: the (start, stop) of each unit vector among the joint's q (a quaternion; a planar joint's cos, sin)
+    unit_vectors: tuple = ()
     #: the unit of each position coordinate, and (velocity, force) of each velocity coordinate
     q_units: tuple = ("m",)
     v_units: tuple = (("m/s", "N"),)
@@ -353,6 +355,7 @@ class Planar(JointModel):
 
     name = "planar"
     letter = "L"
+    unit_vectors = ((2, 4),)
     nq, nv = 4, 3
     rotates = True
     lie = True
@@ -440,6 +443,7 @@ class Spherical(JointModel):
 
     name = SPHERICAL
     letter = "S"
+    unit_vectors = ((0, 4),)
     nq, nv = 4, 3
     rotates = True
     lie = True
@@ -498,6 +502,7 @@ class FreeFlyer(JointModel):
 
     name = FLOATING
     letter = "F"
+    unit_vectors = ((3, 7),)
     nq = 7
     nv = 6
     rotates = True

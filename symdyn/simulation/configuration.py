@@ -27,14 +27,12 @@ def blocks(robot):
 
 
 def unit_vectors(robot) -> list:
-    """(what, q slice) of the unit vectors in q: quaternions (x y z w), a planar joint's cosine and sine."""
+    """(what, q slice) of the unit vectors in q (`JointModel.unit_vectors`): quaternions (x y z w),
+    a planar joint's cosine and sine."""
     out = []
     for link, q, _ in blocks(robot):
-        kind = link.joint_model.name
-        if kind in ("floating", "spherical"):
-            out.append((f"quaternion of {link.name!r}", slice(q.stop - 4, q.stop)))
-        elif kind == "planar":
-            out.append((f"cosine and sine of {link.name!r}", slice(q.start + 2, q.stop)))
+        what = "cosine and sine" if link.joint_model.name == "planar" else "quaternion"
+        out += [(f"{what} of {link.name!r}", slice(q.start + a, q.start + b)) for a, b in link.joint_model.unit_vectors]
     return out
 
 
