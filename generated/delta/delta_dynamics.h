@@ -61,7 +61,7 @@ enum delta_tip {
 /*
  * tau = Y(q, qd, qdd) pi with 112 standard parameters, 14 per joint (XX XY XZ YY YZ ZZ
  * about the joint-frame origin, MX MY MZ first moment, m mass, Ia rotor inertia, Fv Fc Fo friction),
- * and tau = Y_b(q, qd, qdd) beta with the 82 base parameters of enum delta_base_parameter.
+ * and tau = Y_b(q, qd, qdd) beta with the 81 base parameters of enum delta_base_parameter.
  * Initializers: static const double beta[] = DELTA_BASE_VALUES;
  */
 #define DELTA_NUM_STANDARD_PARAMETERS 112
@@ -70,19 +70,19 @@ enum delta_tip {
 
 /* Order of the base parameters beta; each is a combination of the standard ones. */
 enum delta_base_parameter {
-    DELTA_B_ZZ1R = 0, /* ZZ1R = Ia1 + 2.181013593e-12*Ia5 + ZZ1 + 49*m2/400 + 49*m4/400 - 1.094316811e-11*m6 - 1.094311641e-11*m7 */
-    DELTA_B_MX1R = 1, /* MX1R = MX1 + 7*m2/20 + 7*m4/20 + 2.221111297e-12*m6 + 2.221123025e-12*m7 */
+    DELTA_B_ZZ1R = 0, /* ZZ1R = Ia1 + ZZ1 + 49*m2/400 + 49*m3/400 + 49*m4/400 */
+    DELTA_B_MX1R = 1, /* MX1R = MX1 + 7*m2/20 + 7*m3/20 + 7*m4/20 */
     DELTA_B_MY1 = 2, /* MY1 = MY1 */
-    DELTA_B_FV1R = 3, /* Fv1R = Fv1 + 4.075485106e-12*Ia5 - 2.093964998e-12*Ia8 + 5.585775251e-12*m2 + 5.585941215e-12*m4 - 1.939660098e-12*m6 - 1.938849603e-12*m7 */
-    DELTA_B_FC1R = 4, /* Fc1R = Fc1 - 1.193540074e-12*Ia8 - 4.130341685e-12*m2 - 4.130576144e-12*m4 + 8.189938649e-12*m6 + 8.18954424e-12*m7 */
-    DELTA_B_FO1R = 5, /* Fo1R = Fo1 + 3.646156926e-12*Ia5 - 1.612987934e-11*m6 - 1.613007695e-11*m7 */
-    DELTA_B_XX2R = 6, /* XX2R = -1.651531255e-12*Ia5 + XX2 + 5.106009082e-12*m6 + 5.105966555e-12*m7 */
-    DELTA_B_XY2R = 7, /* XY2R = 1.085072336e-12*Ia5 + XY2 - 6.681289298e-12*m6 - 6.681250048e-12*m7 */
-    DELTA_B_XZ2R = 8, /* XZ2R = XZ2 + 2.680550999e-12*m6 + 2.6805538e-12*m7 */
-    DELTA_B_YY2R = 9, /* YY2R = 3.209329316e-12*Ia5 - 1.463183935e-12*Ia8 + YY2 - 3.225076556e-12*m6 - 3.224669348e-12*m7 */
-    DELTA_B_YZ2R = 10, /* YZ2R = YZ2 - 1.728815308e-12*m6 - 1.728933466e-12*m7 */
-    DELTA_B_ZZ2R = 11, /* ZZ2R = -2.594773688e-12*Ia5 + ZZ2 + 4.742668234e-12*m6 + 4.742663235e-12*m7 */
-    DELTA_B_MX2R = 12, /* MX2R = MX2 - 1.142869019e-12*m6 - 1.142854143e-12*m7 */
+    DELTA_B_FV1 = 3, /* Fv1 = Fv1 */
+    DELTA_B_FC1 = 4, /* Fc1 = Fc1 */
+    DELTA_B_FO1 = 5, /* Fo1 = Fo1 */
+    DELTA_B_XX2 = 6, /* XX2 = XX2 */
+    DELTA_B_XY2 = 7, /* XY2 = XY2 */
+    DELTA_B_XZ2 = 8, /* XZ2 = XZ2 */
+    DELTA_B_YY2R = 9, /* YY2R = YY2 + 16*m3/25 */
+    DELTA_B_YZ2 = 10, /* YZ2 = YZ2 */
+    DELTA_B_ZZ2R = 11, /* ZZ2R = ZZ2 + 16*m3/25 */
+    DELTA_B_MX2R = 12, /* MX2R = MX2 + 4*m3/5 */
     DELTA_B_MY2 = 13, /* MY2 = MY2 */
     DELTA_B_MZ2 = 14, /* MZ2 = MZ2 */
     DELTA_B_XX3 = 15, /* XX3 = XX3 */
@@ -94,68 +94,67 @@ enum delta_base_parameter {
     DELTA_B_MX3 = 21, /* MX3 = MX3 */
     DELTA_B_MY3 = 22, /* MY3 = MY3 */
     DELTA_B_MZ3 = 23, /* MZ3 = MZ3 */
-    DELTA_B_M3 = 24, /* m3 = m3 */
-    DELTA_B_XX4R = 25, /* XX4R = 1.599077295e-12*Ia5 + XX4 - 3.380438392e-12*m6 - 3.380458992e-12*m7 */
-    DELTA_B_XY4R = 26, /* XY4R = XY4 - 3.542930706e-12*m6 - 3.542954125e-12*m7 */
-    DELTA_B_XZ4 = 27, /* XZ4 = XZ4 */
-    DELTA_B_YY4R = 28, /* YY4R = -3.677449838e-12*Ia5 + 1.580071461e-12*Ia8 + YY4 + 4.575707868e-12*m6 + 4.576030527e-12*m7 */
-    DELTA_B_YZ4R = 29, /* YZ4R = YZ4 - 6.113942685e-12*m6 - 6.114012074e-12*m7 */
-    DELTA_B_ZZ4R = 30, /* ZZ4R = -1.232798585e-12*Ia8 + ZZ4 + 1.101344016e-11*m6 + 1.101327363e-11*m7 */
-    DELTA_B_MX4R = 31, /* MX4R = MX4 + 1.257570437e-12*m6 + 1.257556559e-12*m7 */
-    DELTA_B_MY4R = 32, /* MY4R = MY4 - 1.010396627e-12*m6 - 1.010368872e-12*m7 */
-    DELTA_B_MZ4 = 33, /* MZ4 = MZ4 */
-    DELTA_B_ZZ5R = 34, /* ZZ5R = Ia5 + ZZ5 + 49*m6/400 + 49*m7/400 */
-    DELTA_B_MX5R = 35, /* MX5R = MX5 + 7*m6/20 + 7*m7/20 */
-    DELTA_B_MY5 = 36, /* MY5 = MY5 */
-    DELTA_B_FV5 = 37, /* Fv5 = Fv5 */
-    DELTA_B_FC5 = 38, /* Fc5 = Fc5 */
-    DELTA_B_FO5 = 39, /* Fo5 = Fo5 */
-    DELTA_B_XX6 = 40, /* XX6 = XX6 */
-    DELTA_B_XY6 = 41, /* XY6 = XY6 */
-    DELTA_B_XZ6 = 42, /* XZ6 = XZ6 */
-    DELTA_B_YY6 = 43, /* YY6 = YY6 */
-    DELTA_B_YZ6 = 44, /* YZ6 = YZ6 */
-    DELTA_B_ZZ6 = 45, /* ZZ6 = ZZ6 */
-    DELTA_B_MX6 = 46, /* MX6 = MX6 */
-    DELTA_B_MY6 = 47, /* MY6 = MY6 */
-    DELTA_B_MZ6 = 48, /* MZ6 = MZ6 */
-    DELTA_B_XX7 = 49, /* XX7 = XX7 */
-    DELTA_B_XY7 = 50, /* XY7 = XY7 */
-    DELTA_B_XZ7 = 51, /* XZ7 = XZ7 */
-    DELTA_B_YY7 = 52, /* YY7 = YY7 */
-    DELTA_B_YZ7 = 53, /* YZ7 = YZ7 */
-    DELTA_B_ZZ7 = 54, /* ZZ7 = ZZ7 */
-    DELTA_B_MX7 = 55, /* MX7 = MX7 */
-    DELTA_B_MY7 = 56, /* MY7 = MY7 */
-    DELTA_B_MZ7 = 57, /* MZ7 = MZ7 */
-    DELTA_B_ZZ8R = 58, /* ZZ8R = Ia8 + ZZ8 + 49*m10/400 + 49*m9/400 */
-    DELTA_B_MX8R = 59, /* MX8R = MX8 + 7*m10/20 + 7*m9/20 */
-    DELTA_B_MY8 = 60, /* MY8 = MY8 */
-    DELTA_B_FV8 = 61, /* Fv8 = Fv8 */
-    DELTA_B_FC8 = 62, /* Fc8 = Fc8 */
-    DELTA_B_FO8 = 63, /* Fo8 = Fo8 */
-    DELTA_B_XX9 = 64, /* XX9 = XX9 */
-    DELTA_B_XY9 = 65, /* XY9 = XY9 */
-    DELTA_B_XZ9 = 66, /* XZ9 = XZ9 */
-    DELTA_B_YY9 = 67, /* YY9 = YY9 */
-    DELTA_B_YZ9 = 68, /* YZ9 = YZ9 */
-    DELTA_B_ZZ9 = 69, /* ZZ9 = ZZ9 */
-    DELTA_B_MX9 = 70, /* MX9 = MX9 */
-    DELTA_B_MY9 = 71, /* MY9 = MY9 */
-    DELTA_B_MZ9 = 72, /* MZ9 = MZ9 */
-    DELTA_B_XX10 = 73, /* XX10 = XX10 */
-    DELTA_B_XY10 = 74, /* XY10 = XY10 */
-    DELTA_B_XZ10 = 75, /* XZ10 = XZ10 */
-    DELTA_B_YY10 = 76, /* YY10 = YY10 */
-    DELTA_B_YZ10 = 77, /* YZ10 = YZ10 */
-    DELTA_B_ZZ10 = 78, /* ZZ10 = ZZ10 */
-    DELTA_B_MX10 = 79, /* MX10 = MX10 */
-    DELTA_B_MY10 = 80, /* MY10 = MY10 */
-    DELTA_B_MZ10 = 81, /* MZ10 = MZ10 */
-    DELTA_NUM_BASE_PARAMETERS = 82
+    DELTA_B_XX4 = 24, /* XX4 = XX4 */
+    DELTA_B_XY4 = 25, /* XY4 = XY4 */
+    DELTA_B_XZ4 = 26, /* XZ4 = XZ4 */
+    DELTA_B_YY4 = 27, /* YY4 = YY4 */
+    DELTA_B_YZ4 = 28, /* YZ4 = YZ4 */
+    DELTA_B_ZZ4 = 29, /* ZZ4 = ZZ4 */
+    DELTA_B_MX4 = 30, /* MX4 = MX4 */
+    DELTA_B_MY4 = 31, /* MY4 = MY4 */
+    DELTA_B_MZ4 = 32, /* MZ4 = MZ4 */
+    DELTA_B_ZZ5R = 33, /* ZZ5R = Ia5 + ZZ5 + 49*m6/400 + 49*m7/400 */
+    DELTA_B_MX5R = 34, /* MX5R = MX5 + 7*m6/20 + 7*m7/20 */
+    DELTA_B_MY5 = 35, /* MY5 = MY5 */
+    DELTA_B_FV5 = 36, /* Fv5 = Fv5 */
+    DELTA_B_FC5 = 37, /* Fc5 = Fc5 */
+    DELTA_B_FO5 = 38, /* Fo5 = Fo5 */
+    DELTA_B_XX6 = 39, /* XX6 = XX6 */
+    DELTA_B_XY6 = 40, /* XY6 = XY6 */
+    DELTA_B_XZ6 = 41, /* XZ6 = XZ6 */
+    DELTA_B_YY6 = 42, /* YY6 = YY6 */
+    DELTA_B_YZ6 = 43, /* YZ6 = YZ6 */
+    DELTA_B_ZZ6 = 44, /* ZZ6 = ZZ6 */
+    DELTA_B_MX6 = 45, /* MX6 = MX6 */
+    DELTA_B_MY6 = 46, /* MY6 = MY6 */
+    DELTA_B_MZ6 = 47, /* MZ6 = MZ6 */
+    DELTA_B_XX7 = 48, /* XX7 = XX7 */
+    DELTA_B_XY7 = 49, /* XY7 = XY7 */
+    DELTA_B_XZ7 = 50, /* XZ7 = XZ7 */
+    DELTA_B_YY7 = 51, /* YY7 = YY7 */
+    DELTA_B_YZ7 = 52, /* YZ7 = YZ7 */
+    DELTA_B_ZZ7 = 53, /* ZZ7 = ZZ7 */
+    DELTA_B_MX7 = 54, /* MX7 = MX7 */
+    DELTA_B_MY7 = 55, /* MY7 = MY7 */
+    DELTA_B_MZ7 = 56, /* MZ7 = MZ7 */
+    DELTA_B_ZZ8R = 57, /* ZZ8R = Ia8 + ZZ8 + 49*m10/400 + 49*m9/400 */
+    DELTA_B_MX8R = 58, /* MX8R = MX8 + 7*m10/20 + 7*m9/20 */
+    DELTA_B_MY8 = 59, /* MY8 = MY8 */
+    DELTA_B_FV8 = 60, /* Fv8 = Fv8 */
+    DELTA_B_FC8 = 61, /* Fc8 = Fc8 */
+    DELTA_B_FO8 = 62, /* Fo8 = Fo8 */
+    DELTA_B_XX9 = 63, /* XX9 = XX9 */
+    DELTA_B_XY9 = 64, /* XY9 = XY9 */
+    DELTA_B_XZ9 = 65, /* XZ9 = XZ9 */
+    DELTA_B_YY9 = 66, /* YY9 = YY9 */
+    DELTA_B_YZ9 = 67, /* YZ9 = YZ9 */
+    DELTA_B_ZZ9 = 68, /* ZZ9 = ZZ9 */
+    DELTA_B_MX9 = 69, /* MX9 = MX9 */
+    DELTA_B_MY9 = 70, /* MY9 = MY9 */
+    DELTA_B_MZ9 = 71, /* MZ9 = MZ9 */
+    DELTA_B_XX10 = 72, /* XX10 = XX10 */
+    DELTA_B_XY10 = 73, /* XY10 = XY10 */
+    DELTA_B_XZ10 = 74, /* XZ10 = XZ10 */
+    DELTA_B_YY10 = 75, /* YY10 = YY10 */
+    DELTA_B_YZ10 = 76, /* YZ10 = YZ10 */
+    DELTA_B_ZZ10 = 77, /* ZZ10 = ZZ10 */
+    DELTA_B_MX10 = 78, /* MX10 = MX10 */
+    DELTA_B_MY10 = 79, /* MY10 = MY10 */
+    DELTA_B_MZ10 = 80, /* MZ10 = MZ10 */
+    DELTA_NUM_BASE_PARAMETERS = 81
 };
-#define DELTA_BASE_PARAMETER_NAMES { "ZZ1R", "MX1R", "MY1", "Fv1R", "Fc1R", "Fo1R", "XX2R", "XY2R", "XZ2R", "YY2R", "YZ2R", "ZZ2R", "MX2R", "MY2", "MZ2", "XX3", "XY3", "XZ3", "YY3", "YZ3", "ZZ3", "MX3", "MY3", "MZ3", "m3", "XX4R", "XY4R", "XZ4", "YY4R", "YZ4R", "ZZ4R", "MX4R", "MY4R", "MZ4", "ZZ5R", "MX5R", "MY5", "Fv5", "Fc5", "Fo5", "XX6", "XY6", "XZ6", "YY6", "YZ6", "ZZ6", "MX6", "MY6", "MZ6", "XX7", "XY7", "XZ7", "YY7", "YZ7", "ZZ7", "MX7", "MY7", "MZ7", "ZZ8R", "MX8R", "MY8", "Fv8", "Fc8", "Fo8", "XX9", "XY9", "XZ9", "YY9", "YZ9", "ZZ9", "MX9", "MY9", "MZ9", "XX10", "XY10", "XZ10", "YY10", "YZ10", "ZZ10", "MX10", "MY10", "MZ10" }
-#define DELTA_BASE_VALUES { 0.02452999999890568, 0.0875000000002221, 0.0, 3.6466033824999995e-13, 4.0592825299999997e-13, -1.6129978145000002e-12, 6.250005105987819e-07, -6.681269673e-13, 2.6805523995e-13, 0.010666979166344513, -1.728874387e-13, 0.010666979167141268, 0.01999999999988572, 0.0, 0.0, 0.0006, 0.0, 0.0, 0.0006, 0.0, 0.001, 0.0, 0.0, 0.0, 0.4, 6.249996619551309e-07, -3.5429424155e-13, 0.0, 0.010666979167124589, -6.113977379500001e-13, 0.010666979167768337, 0.02000000000012576, -1.0103827495000001e-13, 0.0, 0.024529999999999996, 0.0875, 0.0, 0.0, 0.0, 0.0, 6.25e-07, 0.0, 0.0, 0.010666979166667001, 0.0, 0.010666979166667001, 0.020000000000000004, 0.0, 0.0, 6.25e-07, 0.0, 0.0, 0.010666979166667001, 0.0, 0.010666979166667001, 0.020000000000000004, 0.0, 0.0, 0.024529999999999996, 0.0875, 0.0, 0.0, 0.0, 0.0, 6.25e-07, 0.0, 0.0, 0.010666979166667001, 0.0, 0.010666979166667001, 0.020000000000000004, 0.0, 0.0, 6.25e-07, 0.0, 0.0, 0.010666979166667001, 0.0, 0.010666979166667001, 0.020000000000000004, 0.0, 0.0 }
+#define DELTA_BASE_PARAMETER_NAMES { "ZZ1R", "MX1R", "MY1", "Fv1", "Fc1", "Fo1", "XX2", "XY2", "XZ2", "YY2R", "YZ2", "ZZ2R", "MX2R", "MY2", "MZ2", "XX3", "XY3", "XZ3", "YY3", "YZ3", "ZZ3", "MX3", "MY3", "MZ3", "XX4", "XY4", "XZ4", "YY4", "YZ4", "ZZ4", "MX4", "MY4", "MZ4", "ZZ5R", "MX5R", "MY5", "Fv5", "Fc5", "Fo5", "XX6", "XY6", "XZ6", "YY6", "YZ6", "ZZ6", "MX6", "MY6", "MZ6", "XX7", "XY7", "XZ7", "YY7", "YZ7", "ZZ7", "MX7", "MY7", "MZ7", "ZZ8R", "MX8R", "MY8", "Fv8", "Fc8", "Fo8", "XX9", "XY9", "XZ9", "YY9", "YZ9", "ZZ9", "MX9", "MY9", "MZ9", "XX10", "XY10", "XZ10", "YY10", "YZ10", "ZZ10", "MX10", "MY10", "MZ10" }
+#define DELTA_BASE_VALUES { 0.07353, 0.22749999999999995, 0.0, 0.0, 0.0, 0.0, 6.25e-07, 0.0, 0.0, 0.266666979166667, 0.0, 0.266666979166667, 0.3400000000000001, 0.0, 0.0, 0.0006, 0.0, 0.0, 0.0006, 0.0, 0.001, 0.0, 0.0, 0.0, 6.25e-07, 0.0, 0.0, 0.010666979166667001, 0.0, 0.010666979166667001, 0.020000000000000004, 0.0, 0.0, 0.024529999999999996, 0.0875, 0.0, 0.0, 0.0, 0.0, 6.25e-07, 0.0, 0.0, 0.010666979166667001, 0.0, 0.010666979166667001, 0.020000000000000004, 0.0, 0.0, 6.25e-07, 0.0, 0.0, 0.010666979166667001, 0.0, 0.010666979166667001, 0.020000000000000004, 0.0, 0.0, 0.024529999999999996, 0.0875, 0.0, 0.0, 0.0, 0.0, 6.25e-07, 0.0, 0.0, 0.010666979166667001, 0.0, 0.010666979166667001, 0.020000000000000004, 0.0, 0.0, 6.25e-07, 0.0, 0.0, 0.010666979166667001, 0.0, 0.010666979166667001, 0.020000000000000004, 0.0, 0.0 }
 
 /*
  * tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler).
@@ -295,11 +294,11 @@ void delta_regressor(const double *DELTA_RESTRICT q, const double *DELTA_RESTRIC
 
 /*
  * Y_b(q, qd, qdd) with tau = Y_b beta, the columns of Y that the base parameters beta keep (Gautier & Khalil 1990).
- * Operations: 976 mul, 575 add, 36 fn.
+ * Operations: 948 mul, 558 add, 36 fn.
  * q[19]: joint positions
  * qd[18]: joint velocities
  * qdd[18]: joint accelerations
- * Y_b[1476] (out): 18 x 82, row-major
+ * Y_b[1458] (out): 18 x 81, row-major
  */
 void delta_base_regressor(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT qdd, double *DELTA_RESTRICT Y_b);
 
