@@ -21,10 +21,10 @@ from typing import Iterable, Sequence
 import sympy as sp
 
 from ..model.robot import Robot, Undefined
-from ..programs.matrix import total
+from ..programs.matrix import Matrix, total
 from ..programs.program import Merger
 
-__all__ = ["LDL", "LTDL", "ZeroPivot", "ldl_factor", "ldl_forward", "ldl_substitute", "ldl_solve", "ltdl_factor",
+__all__ = ["LDL", "LTDL", "ZeroPivot", "ldl_factor", "ldl_forward", "ldl_substitute", "ldl_schur", "ldl_solve", "ltdl_factor",
            "ltdl_substitute", "ltdl_solve", "tau_symbols", "factored_bias", "forward_dynamics", "singular_joint"]
 
 
@@ -94,6 +94,20 @@ def ldl_substitute(factor: LDL, r: Sequence[sp.Expr], record) -> list[sp.Expr]:
     for i in reversed(range(n)):
         x[i] = record(z[i] * D_inv[i] - total([L[k, i] * x[k] for k in range(i + 1, n)]))
     return x
+
+
+def ldl_schur(factor: LDL, J, record) -> tuple[list, Matrix]:
+    """(D^-1 Z, A) for the rows of J and M = L D L^T: Z = L^-1 J^T by forward substitution, so that
+    A = J M^-1 J^T = Z^T D^-1 Z (symmetric, the lower triangle computed): the Schur complement of
+    the task space (Khatib) and of the closed chains' KKT system."""
+    m, n = J.shape
+    Z = [ldl_forward(factor, list(J[k, :]), record) for k in range(m)]  # the columns of L^-1 J^T
+    DZ = [[record(Z[k][j] * factor.D_inv[j]) for j in range(n)] for k in range(m)]
+    A = Matrix.zeros(m, m)
+    for k in range(m):
+        for i in range(k, m):
+            A[i, k] = A[k, i] = record(total([Z[i][j] * DZ[k][j] for j in range(n)]))
+    return DZ, A
 
 
 def ldl_solve(M: sp.MatrixBase, r: Sequence[sp.Expr], record) -> list[sp.Expr]:

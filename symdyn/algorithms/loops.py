@@ -36,7 +36,7 @@ from ..model.robot import Frame, Undefined
 from ..programs.matrix import Matrix, total
 from ..programs.program import Merger, named_vector
 from . import rnea
-from .forward_dynamics import ZeroPivot, ldl_factor, ldl_forward, ldl_substitute, singular_joint
+from .forward_dynamics import ZeroPivot, ldl_factor, ldl_schur, ldl_substitute, singular_joint
 from .jacobian import frame_columns
 from .task_space import task_rows
 
@@ -108,14 +108,21 @@ def row_names(robot) -> list[str]:
     return out
 
 
-def loop_residual(d):
-    """phi(q), the loops' equations stacked (see the module docstring)."""
+def _loops(d, accelerations: bool = False):
+    """(record, kin, [(loop, A, B)]) on one recorder: each loop's two closing frames (`_Side`, with
+    their velocities and accelerations at qdd = 0 from one outward pass when `accelerations`)."""
     _require_loops(d)
     record = d.recorder()
     kin = d.kinematics(record)
+    motion = rnea.outward(d.robot, d.q, d.qd, d.zeros, kin, record, gravity=False) if accelerations else None
+    return record, kin, [(loop, *_sides(d, kin, record, loop, motion)) for loop in d.robot.loops]
+
+
+def loop_residual(d):
+    """phi(q), the loops' equations stacked (see the module docstring)."""
+    record, kin, loops = _loops(d)
     rows = []
-    for loop in d.robot.loops:
-        A, B = _sides(d, kin, record, loop)
+    for loop, A, B in loops:
         rows += list(named_vector(record, A.p - B.p))
         if loop.type == "revolute":
             e1, e2, u = (kin.constant(v) for v in hinge_basis(loop.axis))
@@ -129,12 +136,9 @@ def loop_residual(d):
 
 def constraint_jacobian(d):
     """J_c(q), m x nv: J_c qd = dphi/dt (the module docstring)."""
-    _require_loops(d)
-    record = d.recorder()
-    kin = d.kinematics(record)
+    record, kin, loops = _loops(d)
     rows = []
-    for loop in d.robot.loops:
-        A, B = _sides(d, kin, record, loop)
+    for loop, A, B in loops:
         dJ = (A.J - B.J).applyfunc(record)
         rows += [dJ[k, :] for k in range(3)]
         for r in _orientation_rows(kin, loop, A):
@@ -144,13 +148,9 @@ def constraint_jacobian(d):
 
 def constraint_bias(d):
     """gamma(q, qd) = Jdot_c qd, so that J_c qdd + gamma = 0 on the closed chain."""
-    _require_loops(d)
-    record = d.recorder()
-    kin = d.kinematics(record)
-    motion = rnea.outward(d.robot, d.q, d.qd, d.zeros, kin, record, gravity=False)
+    record, kin, loops = _loops(d, accelerations=True)
     out = []
-    for loop in d.robot.loops:
-        A, B = _sides(d, kin, record, loop, motion)
+    for loop, A, B in loops:
         out += list(named_vector(record, A.a - B.a))
         dw = named_vector(record, A.w - B.w)
         dalpha = named_vector(record, A.alpha - B.alpha)
@@ -182,12 +182,7 @@ def _kkt(d):
         raise singular_joint(d.robot, exc.index, M[exc.index, exc.index] == 0) from None
     r = [record(tau[i] - bias[i]) for i in range(d.n)]
     qdd0 = ldl_substitute(factor, r, record)
-    Z = [ldl_forward(factor, list(J[k, :]), record) for k in range(m)]  # the columns of L^-1 J^T
-    DZ = [[record(Z[k][j] * factor.D_inv[j]) for j in range(d.n)] for k in range(m)]
-    A = Matrix.zeros(m, m)
-    for k in range(m):
-        for i in range(k, m):
-            A[i, k] = A[k, i] = record(total([Z[i][j] * DZ[k][j] for j in range(d.n)]))
+    _, A = ldl_schur(factor, J, record)
     h = [record(total([J[k, j] * qdd0[j] for j in range(d.n)]) + gamma[rows[k]]) for k in range(m)]
     lam = [record(-x) for x in ldl_substitute(ldl_factor(A, record), h, record)]
     return merger, factor, J, rows, qdd0, lam

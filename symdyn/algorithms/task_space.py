@@ -28,7 +28,7 @@ import numpy as np
 
 from ..programs.matrix import Matrix, total
 from ..programs.program import Merger, Program
-from .forward_dynamics import ZeroPivot, ldl_factor, ldl_forward, ldl_substitute, singular_joint
+from .forward_dynamics import ZeroPivot, ldl_factor, ldl_forward, ldl_schur, ldl_substitute, singular_joint
 
 __all__ = ["ROWS", "task_rows", "task_inertia", "task_bias"]
 
@@ -74,17 +74,11 @@ def _task_space(d, extra=()):
     added = [merger.add(d.programs[name]) for name in extra]
     rows = task_rows(d.programs["jacobian"])
     J = J_all[list(rows), :]
-    m = len(rows)
     try:
         factor = ldl_factor(M, record)
     except ZeroPivot as exc:  # M singular at every q: no task-space inertia either
         raise singular_joint(d.robot, exc.index, M[exc.index, exc.index] == 0) from None
-    Z = [ldl_forward(factor, list(J[k, :]), record) for k in range(m)]  # the columns of L^-1 J^T
-    DZ = [[record(Z[k][j] * factor.D_inv[j]) for j in range(d.n)] for k in range(m)]
-    A = Matrix.zeros(m, m)
-    for k in range(m):
-        for i in range(k, m):
-            A[i, k] = A[k, i] = record(total([Z[i][j] * DZ[k][j] for j in range(d.n)]))
+    DZ, A = ldl_schur(factor, J, record)
     return merger, factor, rows, DZ, ldl_factor(A, record), added
 
 

@@ -64,6 +64,8 @@ class Term:
     loops: bool = False  # a term of the closed loops (`Robot.loops`): written only for robots that have them
 
 
+_KKT = ("mass_matrix", "inverse_dynamics", "constraint_jacobian", "constraint_bias")  # the closed chains' KKT system
+
 REGISTRY: tuple[Term, ...] = (
     Term(
         "inverse_dynamics", "tau", "\\tau", "joint torques", "\\tau",
@@ -283,8 +285,7 @@ REGISTRY: tuple[Term, ...] = (
         "M = L D L^T and the Schur complement J M^-1 J^T (no inverse), J the independent rows of J_c "
         "(Featherstone RBDA 8.3; Pinocchio constraintDynamics)",
         ("q", "qd", "tau"), "loops:constrained_forward_dynamics",
-        requires=("mass_matrix", "inverse_dynamics", "constraint_jacobian", "constraint_bias"),
-        fragment="qdd_c", recursion=False, floating=True, loops=True,
+        requires=_KKT, fragment="qdd_c", recursion=False, floating=True, loops=True,
     ),
     Term(
         "constraint_forces", "lam", "\\lambda", "loop forces", "\\lambda",
@@ -292,8 +293,7 @@ REGISTRY: tuple[Term, ...] = (
         "each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in "
         "joint space",
         ("q", "qd", "tau"), "loops:constraint_forces",
-        requires=("mass_matrix", "inverse_dynamics", "constraint_jacobian", "constraint_bias"),
-        fragment="lambda", recursion=False, floating=True, loops=True,
+        requires=_KKT, fragment="lambda", recursion=False, floating=True, loops=True,
     ),
     Term(
         "constrained_inverse_dynamics", "tau_a", "\\tau_{a}", "actuated joint forces of the closed chain", "\\tau_{a}",
