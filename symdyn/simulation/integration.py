@@ -99,7 +99,8 @@ def initial_state(robot, q0=None, qd0=None, tau=None, controller=None) -> tuple[
     for what, part in unit_vectors(robot):
         norm = float(np.linalg.norm(q0[part]))
         if abs(norm - 1) > 1e-6:
-            raise ValueError(f"q0's {what} (entries {part.start + 1} to {part.stop}) must be a unit vector, its norm is {norm:g}")
+            unit = "a unit quaternion" if "quaternion" in what else "a unit vector"
+            raise ValueError(f"q0's {what} (entries {part.start + 1} to {part.stop}) must be {unit}, its norm is {norm:g}")
         q0[part] /= norm
     return q0, qd0
 
