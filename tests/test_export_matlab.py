@@ -184,11 +184,12 @@ def test_generated_files_equal_the_generated_numpy_module(robot, tmp_path):
     n = module.DOF
     rng = np.random.default_rng(23)
     data = dict(q=rng.uniform(-np.pi, np.pi, (4, getattr(module, "NQ", n))), qd=rng.normal(size=(4, n)), qdd=rng.normal(size=(4, n)),
-                tau=rng.normal(size=(4, n)) * 10, f_tip=rng.normal(size=(4, 6 * len(module.TIPS))))  # 6 per tip
+                tau=rng.normal(size=(4, n)) * 10, f_tip=rng.normal(size=(4, 6 * len(module.TIPS))),  # 6 per tip
+                baumgarte=rng.uniform(0, 10, (4, 2)))  # a closed chain's stabilization gains
     p = rng.uniform(0.5, 2.0, len(module.PARAMETERS)) if module.PARAMETERS else None
     calls = {  # the NumPy module's argument names are the MATLAB files' (minus p and f_tip, given by keyword)
         name: [a for a in getattr(module, name).__code__.co_varnames[:getattr(module, name).__code__.co_argcount]]
-        for name in registry.TREE_FUNCTIONS if hasattr(module, name)  # a floating base leaves some out
+        for name in registry.FUNCTIONS if hasattr(module, name)  # a floating base leaves some out, a tree the loops'
     }
     assert len(calls) >= 8
     lines = [f"{k} = {literal(v)};" for k, v in data.items()] + ([f"p = {literal(p)};"] if p is not None else [])

@@ -372,3 +372,37 @@ def test_the_bundled_delta_and_stewart_platform_equal_pinocchio(name):
         qdd = f.constrained_forward_dynamics(q, qd, tau).ravel()
         np.testing.assert_allclose(qdd, pinocchio_constraint_dynamics(robot, model, q, qd, tau), atol=1e-9)
         np.testing.assert_allclose(f.constrained_inverse_dynamics(q, qd, qdd).ravel(), tau[active], atol=1e-10)
+
+
+def test_baumgarte_stabilization_drives_the_loop_error_as_a_damped_oscillator(four_bar):
+    """stabilized_forward_dynamics: at (alpha, beta) = (0, 0) the plain KKT solution; off the loop,
+    J qdd + gamma + 2 alpha J qd + beta^2 phi = 0 (so phi'' + 2 alpha phi' + beta^2 phi = 0), the
+    compiled C the same."""
+    robot, f = four_bar
+    c = symdyn.derive(robot, ["stabilized_forward_dynamics", "constrained_forward_dynamics"]).compiled()
+    for q, qd, tau in states(robot, f, 2, 13, np.array([0.0, -0.3, 1.6])):
+        np.testing.assert_allclose(f.stabilized_forward_dynamics(q, qd, tau, [0, 0]).ravel(),
+                                   f.constrained_forward_dynamics(q, qd, tau).ravel(), atol=1e-12)
+        q_off, qd_off = q + [0, 0.01, -0.02], qd + [0, 0.1, 0.05]  # the loop open by about a centimetre
+        alpha, beta = 5.0, 10.0
+        qdd = f.stabilized_forward_dynamics(q_off, qd_off, tau, [alpha, beta]).ravel()
+        J, gamma, phi = f.constraint_jacobian(q_off), f.constraint_bias(q_off, qd_off).ravel(), f.loop_residual(q_off).ravel()
+        np.testing.assert_allclose((J @ qdd + gamma + 2 * alpha * J @ qd_off + beta**2 * phi)[:2], 0, atol=1e-12)
+        np.testing.assert_allclose(c.stabilized_forward_dynamics(q_off, qd_off, tau, [alpha, beta]).ravel(), qdd, rtol=1e-12, atol=1e-12)
+
+
+def test_the_casadi_functions_of_the_loop_terms_equal_the_numpy_module(four_bar):
+    import casadi as ca
+
+    from symdyn.export.casadi_export import to_casadi
+
+    robot, f = four_bar
+    functions = to_casadi(symdyn.derive(robot))
+    q = assemble(robot, f, [0.4, -0.3, 1.6])
+    qd, tau, gains = loop_velocities(robot, f, q, [0.7, 0, 0]), np.array([0.1, 0, 0]), np.array([3.0, 4.0])
+    args = {"q": q, "qd": qd, "qdd": f.constrained_forward_dynamics(q, qd, tau).ravel(), "tau": tau, "baumgarte": gains}
+    for name in symdyn.dynamics.registry.LOOP_FUNCTIONS:
+        function = functions[name]
+        inputs = [ca.DM(args[function.name_in(k)]) for k in range(function.n_in())]
+        expected = getattr(f, name)(*[args[function.name_in(k)] for k in range(function.n_in())])
+        np.testing.assert_allclose(np.array(function(*inputs)).ravel(), np.asarray(expected).ravel(), rtol=1e-12, atol=1e-13)

@@ -436,6 +436,17 @@ void delta_constraint_bias(const double *DELTA_RESTRICT q, const double *DELTA_R
 void delta_constrained_forward_dynamics(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT tau, double *DELTA_RESTRICT qdd_c);
 
 /*
+ * qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics.
+ * Operations: 5209 mul, 4046 add, 30 fn.
+ * q[19]: joint positions
+ * qd[18]: joint velocities
+ * tau[18]: joint forces/torques
+ * baumgarte[2]: Baumgarte gains (alpha, beta) of the loops' stabilization, (0, 0) for none
+ * qdd_s[18] (out)
+ */
+void delta_stabilized_forward_dynamics(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT tau, const double *DELTA_RESTRICT baumgarte, double *DELTA_RESTRICT qdd_s);
+
+/*
  * lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space.
  * Operations: 4799 mul, 3656 add, 30 fn.
  * q[19]: joint positions

@@ -6,7 +6,7 @@ and the kinematics of the tool frame (pose T, Jacobians J and J_tool with rows l
 velocity, Jdot qd, task-space inertia Lambda and bias mu + p).
 
 Depends only on casadi. Each builder below rebuilds one SX graph; `functions()` returns them all as
-casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, C, G, F, tau_tip, qdd, dtau_dx, dqdd_dx, B, Cc, T, U, Y, Y_b, T, T_links, T_tips, J, J_tool, J_tips, Jdot_qd, c, J_c, A_G, Lambda, mu_p, phi, J_c, gamma, qdd_c, lam, tau_a).
+casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, C, G, F, tau_tip, qdd, dtau_dx, dqdd_dx, B, Cc, T, U, Y, Y_b, T, T_links, T_tips, J, J_tool, J_tips, Jdot_qd, c, J_c, A_G, Lambda, mu_p, phi, J_c, gamma, qdd_c, qdd_s, lam, tau_a).
 f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then moment,
 in the tool frame. Coulomb friction uses sign(qd), or tanh(qd / eps) with coulomb="smooth".
 
@@ -23,7 +23,7 @@ PARAMETERS = ()
 # tau = regressor(q, qd, qdd) @ pi and tau = base_regressor(q, qd, qdd) @ beta, beta = base_parameters()(pi)
 STANDARD_PARAMETERS = ("XX1", "XY1", "XZ1", "YY1", "YZ1", "ZZ1", "MX1", "MY1", "MZ1", "m1", "Ia1", "Fv1", "Fc1", "Fo1", "XX2", "XY2", "XZ2", "YY2", "YZ2", "ZZ2", "MX2", "MY2", "MZ2", "m2", "Ia2", "Fv2", "Fc2", "Fo2", "XX3", "XY3", "XZ3", "YY3", "YZ3", "ZZ3", "MX3", "MY3", "MZ3", "m3", "Ia3", "Fv3", "Fc3", "Fo3", "XX4", "XY4", "XZ4", "YY4", "YZ4", "ZZ4", "MX4", "MY4", "MZ4", "m4", "Ia4", "Fv4", "Fc4", "Fo4")
 BASE_PARAMETERS = ("ZZ1R", "MX1R", "MY1", "Fv1", "Fc1", "Fo1", "ZZ2", "MX2", "MY2", "Ia2", "Fv2", "Fc2", "Fo2", "ZZ3R", "MX3R", "MY3", "Fv3", "Fc3", "Fo3", "ZZ4", "MX4", "MY4", "Ia4", "Fv4", "Fc4", "Fo4")
-FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "tip_poses", "jacobian", "tool_jacobian", "tip_jacobians", "jacobian_dot_qd", "centre_of_mass", "com_jacobian", "centroidal_momentum_matrix", "task_inertia", "task_bias", "loop_residual", "constraint_jacobian", "constraint_bias", "constrained_forward_dynamics", "constraint_forces", "constrained_inverse_dynamics")
+FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "tip_poses", "jacobian", "tool_jacobian", "tip_jacobians", "jacobian_dot_qd", "centre_of_mass", "com_jacobian", "centroidal_momentum_matrix", "task_inertia", "task_bias", "loop_residual", "constraint_jacobian", "constraint_bias", "constrained_forward_dynamics", "stabilized_forward_dynamics", "constraint_forces", "constrained_inverse_dynamics")
 
 
 def _coulomb(coulomb, eps):
@@ -2058,6 +2058,186 @@ def constrained_forward_dynamics(coulomb="sign", eps=0.01):
     )
 
 
+def stabilized_forward_dynamics(coulomb="sign", eps=0.01):
+    """qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics; loop rows tip.x tip.y (the independent ones of 3).
+
+    stabilized_forward_dynamics(q[4], qd[4], tau[4], baumgarte[2]) -> qdd_s[4]. Operations: 190 mul, 118 add, 8 fn; 346 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 4)
+    q1, q2, q3, q4 = ca.vertsplit(q)
+    qd = ca.SX.sym("qd", 4)
+    qd1, qd2, qd3, qd4 = ca.vertsplit(qd)
+    tau = ca.SX.sym("tau", 4)
+    tau1, tau2, tau3, tau4 = ca.vertsplit(tau)
+    baumgarte = ca.SX.sym("baumgarte", 2)
+    baumgarte_alpha, baumgarte_beta = ca.vertsplit(baumgarte)
+    c4 = ca.cos(q4)
+    s4 = ca.sin(q4)
+    x3 = c4*0.05558677611603818 - s4*0.050349879056711226
+    x4 = 0.0150125 + x3*0.2
+    x19 = 0.040355833333333 + x3*0.4
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    x24 = c2*0.05558677611603818 + s2*0.050349879056711226
+    x25 = 0.0150125 + x24*0.2
+    x40 = 0.040355833333333 + x24*0.4
+    c1 = ca.cos(q1)
+    s1 = ca.sin(q1)
+    x0 = c1*9.66096405704976 - s1*1.7034886229125907
+    x1 = -(c1*1.7034886229125907 + s1*9.66096405704976)
+    x2 = -qd1**2
+    x6 = x1*0.14
+    x7 = x0 + x2*0.2
+    x9 = x7*0.741157014880509 - x1*0.6713317207561497
+    x10 = x1*0.741157014880509 + x7*0.6713317207561497
+    x12 = c2*x10 - s2*x9
+    x13 = qd1 + qd2
+    x15 = -x13**2
+    x16 = x15*0.075
+    x5 = x12*0.075
+    c3 = ca.cos(q3)
+    s3 = ca.sin(q3)
+    x20 = c3*9.660964057049762 + s3*1.7034886229125834
+    x21 = c3*1.7034886229125834 - s3*9.660964057049762
+    x22 = -qd3**2
+    x26 = x21*0.14
+    x27 = x20 + x22*0.2
+    x29 = x21*0.6713317207561497 + x27*0.741157014880509
+    x30 = x21*0.741157014880509 - x27*0.6713317207561497
+    x32 = c4*x30 - s4*x29
+    x33 = qd3 + qd4
+    x35 = -x33**2
+    x36 = x35*0.075
+    x39 = x32*0.075
+    x8 = c4*x36
+    x41 = s4*x36
+    x43 = x8*0.6713317207561497 + x41*0.741157014880509
+    x46 = x26 + x39 + x43*0.2
+    x47 = c2*x16
+    x48 = s2*x16
+    x50 = x48*0.741157014880509 - x47*0.6713317207561497
+    x53 = x6 + x5 + x50*0.2
+    x11 = -(c1*0.17364817766693075 + s1*0.984807753012208)
+    x14 = s1*0.17364817766693075 - c1*0.984807753012208
+    x17 = x11*0.741157014880509 - x14*0.6713317207561497
+    x18 = x11*0.6713317207561497 + x14*0.741157014880509
+    x23 = s2*x18 + c2*x17
+    x28 = c2*x18 - s2*x17
+    x31 = x11*0.2
+    x34 = -(x14*0.2)
+    x37 = x23*0.3 + x31
+    x38 = x34 - x28*0.3
+    x42 = x37 - x31
+    x44 = x38 - x34
+    x45 = c3*0.17364817766693 - s3*0.9848077530122081
+    x49 = -(c3*0.9848077530122081 + s3*0.17364817766693)
+    x51 = x45*0.741157014880509 + x49*0.6713317207561497
+    x52 = x49*0.741157014880509 - x45*0.6713317207561497
+    x54 = s4*x52 + c4*x51
+    x55 = c4*x52 - s4*x51
+    x56 = 0.25 + x45*0.2
+    x57 = -(x49*0.2)
+    x58 = x54*0.3 + x56
+    x59 = x57 - x55*0.3
+    x60 = x58 - 0.25
+    x61 = x58 - x56
+    x62 = x59 - x57
+    x63 = x2*0.1482314029761018
+    x64 = x2*0.13426634415122993
+    x65 = c2*x63 + s2*x64
+    x66 = c2*x64 - s2*x63
+    x67 = x22*0.1482314029761018
+    x68 = -(x22*0.13426634415122993)
+    x69 = c4*x67 + s4*x68
+    x70 = c4*x68 - s4*x67
+    x71 = x15*0.3 + x65
+    x72 = x23*x71 + x28*x66
+    x73 = x23*x66 - x28*x71
+    x74 = x35*0.3 + x69
+    x75 = x54*x74 + x55*x70
+    x76 = x54*x70 - x55*x74
+    x77 = x72 - x75
+    x78 = x73 - x76
+    x79 = x37 - x58
+    x80 = x38 - x59
+    x81 = baumgarte_alpha*2.0
+    x82 = baumgarte_beta**2
+    x83 = qd3*x59 - qd1*x38 - qd2*x44 + qd4*x62
+    x84 = x77 + x81*x83 + x79*x82
+    x85 = qd1*x37 + qd2*x42 - qd3*x60 - qd4*x61
+    x86 = x78 + x81*x85 + x80*x82
+    D_inv1 = 1.0/x40
+    L2_1 = x25*D_inv1
+    D2 = 0.0150125 - x25*L2_1
+    D_inv2 = 1.0/D2
+    D_inv3 = 1.0/x19
+    L4_3 = x4*D_inv3
+    D4 = 0.0150125 - x4*L4_3
+    D_inv4 = 1.0/D4
+    x87 = tau1 - x53
+    x88 = tau2 - x5
+    x89 = tau3 - x46
+    x90 = tau4 - x39
+    x91 = x88 - L2_1*x87
+    x92 = x90 - L4_3*x89
+    x93 = D_inv4*x92
+    x94 = D_inv3*x89 - L4_3*x93
+    x95 = D_inv2*x91
+    x96 = D_inv1*x87 - L2_1*x95
+    x97 = x38*L2_1 - x44
+    x98 = x62 - x59*L4_3
+    x99 = x42 - x37*L2_1
+    x100 = x60*L4_3 - x61
+    x101 = -(x38*D_inv1)
+    x102 = D_inv2*x97
+    x103 = x59*D_inv3
+    x104 = D_inv4*x98
+    x105 = x37*D_inv1
+    x106 = D_inv2*x99
+    x107 = -(x60*D_inv3)
+    x108 = D_inv4*x100
+    x109 = x97*x102 - x38*x101 + x59*x103 + x98*x104
+    x110 = x37*x101 + x99*x102 - x60*x103 + x100*x104
+    x111 = x37*x105 + x99*x106 - x60*x107 + x100*x108
+    x112 = x84 - x38*x96 - x44*x95 + x59*x94 + x62*x93
+    x113 = x86 + x37*x96 + x42*x95 - x60*x94 - x61*x93
+    x114 = 1.0/x109
+    x115 = x110*x114
+    x116 = x111 - x110*x115
+    x117 = 1.0/x116
+    x118 = x113 - x112*x115
+    x119 = x117*x118
+    x120 = x112*x114 - x115*x119
+    x121 = x38*x120 - x37*x119
+    x122 = x44*x120 - x42*x119
+    x123 = x60*x119 - x59*x120
+    x124 = x61*x119 - x62*x120
+    x125 = x122 - L2_1*x121
+    x126 = x124 - L4_3*x123
+    x127 = D_inv4*x126
+    x128 = D_inv3*x123 - L4_3*x127
+    x129 = D_inv2*x125
+    x130 = D_inv1*x121 - L2_1*x129
+    x131 = x96 + x130
+    x132 = x95 + x129
+    x133 = x94 + x128
+    x134 = x93 + x127
+    qdd_s = ca.vertcat(
+        x131,
+        x132,
+        x133,
+        x134,
+    )
+    return ca.Function(
+        "stabilized_forward_dynamics",
+        [q, qd, tau, baumgarte],
+        [ca.cse(qdd_s)],
+        ["q", "qd", "tau", "baumgarte"],
+        ["qdd_s"],
+    )
+
+
 def constraint_forces(coulomb="sign", eps=0.01):
     """lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space; loop rows tip.x tip.y (the independent ones of 3).
 
@@ -2357,6 +2537,7 @@ def functions(coulomb="sign", eps=0.01):
         "constraint_jacobian": constraint_jacobian(coulomb, eps),
         "constraint_bias": constraint_bias(coulomb, eps),
         "constrained_forward_dynamics": constrained_forward_dynamics(coulomb, eps),
+        "stabilized_forward_dynamics": stabilized_forward_dynamics(coulomb, eps),
         "constraint_forces": constraint_forces(coulomb, eps),
         "constrained_inverse_dynamics": constrained_inverse_dynamics(coulomb, eps),
     }

@@ -368,6 +368,17 @@ void fivebar_constraint_bias(const double *FIVEBAR_RESTRICT q, const double *FIV
 void fivebar_constrained_forward_dynamics(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, double *FIVEBAR_RESTRICT qdd_c);
 
 /*
+ * qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics; loop rows tip.x tip.y (the independent ones of 3).
+ * Operations: 190 mul, 118 add, 8 fn.
+ * q[4]: joint positions
+ * qd[4]: joint velocities
+ * tau[4]: joint forces/torques
+ * baumgarte[2]: Baumgarte gains (alpha, beta) of the loops' stabilization, (0, 0) for none
+ * qdd_s[4] (out)
+ */
+void fivebar_stabilized_forward_dynamics(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, const double *FIVEBAR_RESTRICT baumgarte, double *FIVEBAR_RESTRICT qdd_s);
+
+/*
  * lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space; loop rows tip.x tip.y (the independent ones of 3).
  * Operations: 160 mul, 94 add, 8 fn.
  * q[4]: joint positions

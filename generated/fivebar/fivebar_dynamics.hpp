@@ -2466,6 +2466,183 @@ Eigen::Matrix<Scalar, 4, 1> constrained_forward_dynamics(const Eigen::Matrix<Sca
     return qdd_c;
 }
 
+// qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics; loop rows tip.x tip.y (the independent ones of 3). Operations: 190 mul, 118 add, 8 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 4, 1> stabilized_forward_dynamics(const Eigen::Matrix<Scalar, 4, 1>& q, const Eigen::Matrix<Scalar, 4, 1>& qd, const Eigen::Matrix<Scalar, 4, 1>& tau, const Eigen::Matrix<Scalar, 2, 1>& baumgarte)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar q4 = q(3);
+    const Scalar qd1 = qd(0);
+    const Scalar qd2 = qd(1);
+    const Scalar qd3 = qd(2);
+    const Scalar qd4 = qd(3);
+    const Scalar tau1 = tau(0);
+    const Scalar tau2 = tau(1);
+    const Scalar tau3 = tau(2);
+    const Scalar tau4 = tau(3);
+    const Scalar baumgarte_alpha = baumgarte(0);
+    const Scalar baumgarte_beta = baumgarte(1);
+    const Scalar c4 = cos(q4);
+    const Scalar s4 = sin(q4);
+    const Scalar x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
+    const Scalar x4 = 0.2*x3 + 0.0150125;
+    const Scalar x19 = 0.4*x3 + 0.040355833333333;
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
+    const Scalar x25 = 0.2*x24 + 0.0150125;
+    const Scalar x40 = 0.4*x24 + 0.040355833333333;
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+    const Scalar x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+    const Scalar x2 = -qd1*qd1;
+    const Scalar x6 = 0.14*x1;
+    const Scalar x7 = x0 + 0.2*x2;
+    const Scalar x9 = -0.6713317207561497*x1 + 0.741157014880509*x7;
+    const Scalar x10 = 0.741157014880509*x1 + 0.6713317207561497*x7;
+    const Scalar x12 = c2*x10 - s2*x9;
+    const Scalar x13 = qd1 + qd2;
+    const Scalar x15 = -x13*x13;
+    const Scalar x16 = 0.075*x15;
+    const Scalar x5 = 0.075*x12;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x20 = 9.660964057049762*c3 + 1.7034886229125834*s3;
+    const Scalar x21 = 1.7034886229125834*c3 - 9.660964057049762*s3;
+    const Scalar x22 = -qd3*qd3;
+    const Scalar x26 = 0.14*x21;
+    const Scalar x27 = x20 + 0.2*x22;
+    const Scalar x29 = 0.6713317207561497*x21 + 0.741157014880509*x27;
+    const Scalar x30 = 0.741157014880509*x21 - 0.6713317207561497*x27;
+    const Scalar x32 = c4*x30 - s4*x29;
+    const Scalar x33 = qd3 + qd4;
+    const Scalar x35 = -x33*x33;
+    const Scalar x36 = 0.075*x35;
+    const Scalar x39 = 0.075*x32;
+    const Scalar x8 = c4*x36;
+    const Scalar x41 = s4*x36;
+    const Scalar x43 = 0.6713317207561497*x8 + 0.741157014880509*x41;
+    const Scalar x46 = x26 + x39 + 0.2*x43;
+    const Scalar x47 = c2*x16;
+    const Scalar x48 = s2*x16;
+    const Scalar x50 = -0.6713317207561497*x47 + 0.741157014880509*x48;
+    const Scalar x53 = x6 + x5 + 0.2*x50;
+    const Scalar x11 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+    const Scalar x14 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+    const Scalar x17 = 0.741157014880509*x11 - 0.6713317207561497*x14;
+    const Scalar x18 = 0.6713317207561497*x11 + 0.741157014880509*x14;
+    const Scalar x23 = s2*x18 + c2*x17;
+    const Scalar x28 = c2*x18 - s2*x17;
+    const Scalar x31 = 0.2*x11;
+    const Scalar x34 = -0.2*x14;
+    const Scalar x37 = 0.3*x23 + x31;
+    const Scalar x38 = -0.3*x28 + x34;
+    const Scalar x42 = -x31 + x37;
+    const Scalar x44 = -x34 + x38;
+    const Scalar x45 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+    const Scalar x49 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+    const Scalar x51 = 0.741157014880509*x45 + 0.6713317207561497*x49;
+    const Scalar x52 = -0.6713317207561497*x45 + 0.741157014880509*x49;
+    const Scalar x54 = s4*x52 + c4*x51;
+    const Scalar x55 = c4*x52 - s4*x51;
+    const Scalar x56 = 0.2*x45 + 0.25;
+    const Scalar x57 = -0.2*x49;
+    const Scalar x58 = 0.3*x54 + x56;
+    const Scalar x59 = -0.3*x55 + x57;
+    const Scalar x60 = x58 - 0.25;
+    const Scalar x61 = -x56 + x58;
+    const Scalar x62 = -x57 + x59;
+    const Scalar x63 = 0.1482314029761018*x2;
+    const Scalar x64 = 0.13426634415122993*x2;
+    const Scalar x65 = c2*x63 + s2*x64;
+    const Scalar x66 = -s2*x63 + c2*x64;
+    const Scalar x67 = 0.1482314029761018*x22;
+    const Scalar x68 = -0.13426634415122993*x22;
+    const Scalar x69 = c4*x67 + s4*x68;
+    const Scalar x70 = -s4*x67 + c4*x68;
+    const Scalar x71 = 0.3*x15 + x65;
+    const Scalar x72 = x23*x71 + x28*x66;
+    const Scalar x73 = -x28*x71 + x23*x66;
+    const Scalar x74 = 0.3*x35 + x69;
+    const Scalar x75 = x54*x74 + x55*x70;
+    const Scalar x76 = -x55*x74 + x54*x70;
+    const Scalar x77 = x72 - x75;
+    const Scalar x78 = x73 - x76;
+    const Scalar x79 = x37 - x58;
+    const Scalar x80 = x38 - x59;
+    const Scalar x81 = 2.0*baumgarte_alpha;
+    const Scalar x82 = baumgarte_beta*baumgarte_beta;
+    const Scalar x83 = -qd1*x38 - qd2*x44 + qd3*x59 + qd4*x62;
+    const Scalar x84 = x77 + x81*x83 + x79*x82;
+    const Scalar x85 = qd1*x37 + qd2*x42 - qd3*x60 - qd4*x61;
+    const Scalar x86 = x78 + x81*x85 + x80*x82;
+    const Scalar D_inv1 = 1.0/x40;
+    const Scalar L2_1 = x25*D_inv1;
+    const Scalar D2 = -x25*L2_1 + 0.0150125;
+    const Scalar D_inv2 = 1.0/D2;
+    const Scalar D_inv3 = 1.0/x19;
+    const Scalar L4_3 = x4*D_inv3;
+    const Scalar D4 = -x4*L4_3 + 0.0150125;
+    const Scalar D_inv4 = 1.0/D4;
+    const Scalar x87 = -x53 + tau1;
+    const Scalar x88 = -x5 + tau2;
+    const Scalar x89 = -x46 + tau3;
+    const Scalar x90 = -x39 + tau4;
+    const Scalar x91 = x88 - L2_1*x87;
+    const Scalar x92 = x90 - L4_3*x89;
+    const Scalar x93 = D_inv4*x92;
+    const Scalar x94 = D_inv3*x89 - L4_3*x93;
+    const Scalar x95 = D_inv2*x91;
+    const Scalar x96 = D_inv1*x87 - L2_1*x95;
+    const Scalar x97 = -x44 + x38*L2_1;
+    const Scalar x98 = x62 - x59*L4_3;
+    const Scalar x99 = x42 - x37*L2_1;
+    const Scalar x100 = -x61 + x60*L4_3;
+    const Scalar x101 = -x38*D_inv1;
+    const Scalar x102 = D_inv2*x97;
+    const Scalar x103 = x59*D_inv3;
+    const Scalar x104 = D_inv4*x98;
+    const Scalar x105 = x37*D_inv1;
+    const Scalar x106 = D_inv2*x99;
+    const Scalar x107 = -x60*D_inv3;
+    const Scalar x108 = D_inv4*x100;
+    const Scalar x109 = -x38*x101 + x97*x102 + x59*x103 + x98*x104;
+    const Scalar x110 = x37*x101 + x99*x102 - x60*x103 + x100*x104;
+    const Scalar x111 = x37*x105 + x99*x106 - x60*x107 + x100*x108;
+    const Scalar x112 = x84 - x38*x96 - x44*x95 + x59*x94 + x62*x93;
+    const Scalar x113 = x86 + x37*x96 + x42*x95 - x60*x94 - x61*x93;
+    const Scalar x114 = 1.0/x109;
+    const Scalar x115 = x110*x114;
+    const Scalar x116 = x111 - x110*x115;
+    const Scalar x117 = 1.0/x116;
+    const Scalar x118 = x113 - x112*x115;
+    const Scalar x119 = x117*x118;
+    const Scalar x120 = x112*x114 - x115*x119;
+    const Scalar x121 = x38*x120 - x37*x119;
+    const Scalar x122 = x44*x120 - x42*x119;
+    const Scalar x123 = -x59*x120 + x60*x119;
+    const Scalar x124 = -x62*x120 + x61*x119;
+    const Scalar x125 = x122 - L2_1*x121;
+    const Scalar x126 = x124 - L4_3*x123;
+    const Scalar x127 = D_inv4*x126;
+    const Scalar x128 = D_inv3*x123 - L4_3*x127;
+    const Scalar x129 = D_inv2*x125;
+    const Scalar x130 = D_inv1*x121 - L2_1*x129;
+    const Scalar x131 = x96 + x130;
+    const Scalar x132 = x95 + x129;
+    const Scalar x133 = x94 + x128;
+    const Scalar x134 = x93 + x127;
+    Eigen::Matrix<Scalar, 4, 1> qdd_s;
+    qdd_s(0) = x131;
+    qdd_s(1) = x132;
+    qdd_s(2) = x133;
+    qdd_s(3) = x134;
+    return qdd_s;
+}
+
 // lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space; loop rows tip.x tip.y (the independent ones of 3). Operations: 160 mul, 94 add, 8 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 2, 1> constraint_forces(const Eigen::Matrix<Scalar, 4, 1>& q, const Eigen::Matrix<Scalar, 4, 1>& qd, const Eigen::Matrix<Scalar, 4, 1>& tau)
@@ -3082,6 +3259,19 @@ template <typename Scalar>
 Eigen::Matrix<Scalar, 4, 1> constrained_forward_dynamics(const Eigen::Matrix<Scalar, 4, 1>& q, const Eigen::Matrix<Scalar, 4, 1>& qd, const Eigen::Matrix<Scalar, 4, 1>& tau)
 {
     return detail::constrained_forward_dynamics<Scalar>(q, qd, tau);
+}
+
+/// qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics; loop rows tip.x tip.y (the independent ones of 3).
+/// Operations: 190 mul, 118 add, 8 fn.
+/// q[4]: joint positions
+/// qd[4]: joint velocities
+/// tau[4]: joint forces/torques
+/// baumgarte[2]: Baumgarte gains (alpha, beta) of the loops' stabilization, (0, 0) for none
+/// Returns qdd_s[4].
+template <typename Scalar>
+Eigen::Matrix<Scalar, 4, 1> stabilized_forward_dynamics(const Eigen::Matrix<Scalar, 4, 1>& q, const Eigen::Matrix<Scalar, 4, 1>& qd, const Eigen::Matrix<Scalar, 4, 1>& tau, const Eigen::Matrix<Scalar, 2, 1>& baumgarte)
+{
+    return detail::stabilized_forward_dynamics<Scalar>(q, qd, tau, baumgarte);
 }
 
 /// lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space; loop rows tip.x tip.y (the independent ones of 3).

@@ -3241,6 +3241,274 @@ def constrained_forward_dynamics(q, qd, tau):
     return qdd_c
 
 
+def stabilized_forward_dynamics(q, qd, tau, baumgarte):
+    """qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics; loop rows tip.x tip.y (the independent ones of 3).
+
+    Operations: 190 mul, 118 add, 8 fn.
+    Arrays of shape (..., 4); baumgarte (..., 2). Returns qdd_s, shape (..., 4).
+    """
+    batch_q, q = _split(q, 4, "q")
+    batch_qd, qd = _split(qd, 4, "qd")
+    batch_tau, tau = _split(tau, 4, "tau")
+    batch_baumgarte, baumgarte = _split(baumgarte, 2, "baumgarte")
+    batch = numpy.broadcast_shapes(batch_q, batch_qd, batch_tau, batch_baumgarte)
+    q1 = q[0]
+    q2 = q[1]
+    q3 = q[2]
+    q4 = q[3]
+    qd1 = qd[0]
+    qd2 = qd[1]
+    qd3 = qd[2]
+    qd4 = qd[3]
+    tau1 = tau[0]
+    tau2 = tau[1]
+    tau3 = tau[2]
+    tau4 = tau[3]
+    baumgarte_alpha = baumgarte[0]
+    baumgarte_beta = baumgarte[1]
+    c4 = numpy.cos(q4)
+    s4 = numpy.sin(q4)
+    x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4
+    x4 = 0.2*x3 + 0.0150125
+    x19 = 0.4*x3 + 0.040355833333333
+    del x3
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2
+    x25 = 0.2*x24 + 0.0150125
+    x40 = 0.4*x24 + 0.040355833333333
+    del x24
+    c1 = numpy.cos(q1)
+    s1 = numpy.sin(q1)
+    x0 = 9.66096405704976*c1 - 1.7034886229125907*s1
+    x1 = -1.7034886229125907*c1 - 9.66096405704976*s1
+    x2 = -qd1*qd1
+    x6 = 0.14*x1
+    x7 = x0 + 0.2*x2
+    del x0
+    x9 = -0.6713317207561497*x1 + 0.741157014880509*x7
+    x10 = 0.741157014880509*x1 + 0.6713317207561497*x7
+    del x1, x7
+    x12 = c2*x10 - s2*x9
+    del x9, x10
+    x13 = qd1 + qd2
+    x15 = -x13*x13
+    del x13
+    x16 = 0.075*x15
+    x5 = 0.075*x12
+    del x12
+    c3 = numpy.cos(q3)
+    s3 = numpy.sin(q3)
+    x20 = 9.660964057049762*c3 + 1.7034886229125834*s3
+    x21 = 1.7034886229125834*c3 - 9.660964057049762*s3
+    x22 = -qd3*qd3
+    x26 = 0.14*x21
+    x27 = x20 + 0.2*x22
+    del x20
+    x29 = 0.6713317207561497*x21 + 0.741157014880509*x27
+    x30 = 0.741157014880509*x21 - 0.6713317207561497*x27
+    del x21, x27
+    x32 = c4*x30 - s4*x29
+    del x29, x30
+    x33 = qd3 + qd4
+    x35 = -x33*x33
+    del x33
+    x36 = 0.075*x35
+    x39 = 0.075*x32
+    del x32
+    x8 = c4*x36
+    x41 = s4*x36
+    del x36
+    x43 = 0.6713317207561497*x8 + 0.741157014880509*x41
+    del x8, x41
+    x46 = x26 + x39 + 0.2*x43
+    del x26, x43
+    x47 = c2*x16
+    x48 = s2*x16
+    del x16
+    x50 = -0.6713317207561497*x47 + 0.741157014880509*x48
+    del x47, x48
+    x53 = x6 + x5 + 0.2*x50
+    del x6, x50
+    x11 = -0.17364817766693075*c1 - 0.984807753012208*s1
+    x14 = -0.984807753012208*c1 + 0.17364817766693075*s1
+    del c1, s1
+    x17 = 0.741157014880509*x11 - 0.6713317207561497*x14
+    x18 = 0.6713317207561497*x11 + 0.741157014880509*x14
+    x23 = s2*x18 + c2*x17
+    x28 = c2*x18 - s2*x17
+    del x17, x18
+    x31 = 0.2*x11
+    del x11
+    x34 = -0.2*x14
+    del x14
+    x37 = 0.3*x23 + x31
+    x38 = -0.3*x28 + x34
+    x42 = -x31 + x37
+    del x31
+    x44 = -x34 + x38
+    del x34
+    x45 = 0.17364817766693*c3 - 0.9848077530122081*s3
+    x49 = -0.9848077530122081*c3 - 0.17364817766693*s3
+    del c3, s3
+    x51 = 0.741157014880509*x45 + 0.6713317207561497*x49
+    x52 = -0.6713317207561497*x45 + 0.741157014880509*x49
+    x54 = s4*x52 + c4*x51
+    x55 = c4*x52 - s4*x51
+    del x51, x52
+    x56 = 0.2*x45 + 0.25
+    del x45
+    x57 = -0.2*x49
+    del x49
+    x58 = 0.3*x54 + x56
+    x59 = -0.3*x55 + x57
+    x60 = x58 - 0.25
+    x61 = -x56 + x58
+    del x56
+    x62 = -x57 + x59
+    del x57
+    x63 = 0.1482314029761018*x2
+    x64 = 0.13426634415122993*x2
+    del x2
+    x65 = c2*x63 + s2*x64
+    x66 = -s2*x63 + c2*x64
+    del c2, s2, x63, x64
+    x67 = 0.1482314029761018*x22
+    x68 = -0.13426634415122993*x22
+    del x22
+    x69 = c4*x67 + s4*x68
+    x70 = -s4*x67 + c4*x68
+    del c4, s4, x67, x68
+    x71 = 0.3*x15 + x65
+    del x15, x65
+    x72 = x23*x71 + x28*x66
+    x73 = -x28*x71 + x23*x66
+    del x23, x28, x66, x71
+    x74 = 0.3*x35 + x69
+    del x35, x69
+    x75 = x54*x74 + x55*x70
+    x76 = -x55*x74 + x54*x70
+    del x54, x55, x70, x74
+    x77 = x72 - x75
+    del x72, x75
+    x78 = x73 - x76
+    del x73, x76
+    x79 = x37 - x58
+    del x58
+    x80 = x38 - x59
+    x81 = 2.0*baumgarte_alpha
+    x82 = baumgarte_beta*baumgarte_beta
+    x83 = -qd1*x38 - qd2*x44 + qd3*x59 + qd4*x62
+    x84 = x77 + x81*x83 + x79*x82
+    del x77, x79, x83
+    x85 = qd1*x37 + qd2*x42 - qd3*x60 - qd4*x61
+    x86 = x78 + x81*x85 + x80*x82
+    del x78, x80, x81, x82, x85
+    D_inv1 = 1.0/x40
+    del x40
+    L2_1 = x25*D_inv1
+    D2 = -x25*L2_1 + 0.0150125
+    del x25
+    D_inv2 = 1.0/D2
+    del D2
+    D_inv3 = 1.0/x19
+    del x19
+    L4_3 = x4*D_inv3
+    D4 = -x4*L4_3 + 0.0150125
+    del x4
+    D_inv4 = 1.0/D4
+    del D4
+    x87 = -x53 + tau1
+    del x53
+    x88 = -x5 + tau2
+    del x5
+    x89 = -x46 + tau3
+    del x46
+    x90 = -x39 + tau4
+    del x39
+    x91 = x88 - L2_1*x87
+    del x88
+    x92 = x90 - L4_3*x89
+    del x90
+    x93 = D_inv4*x92
+    del x92
+    x94 = D_inv3*x89 - L4_3*x93
+    del x89
+    x95 = D_inv2*x91
+    del x91
+    x96 = D_inv1*x87 - L2_1*x95
+    del x87
+    x97 = -x44 + x38*L2_1
+    x98 = x62 - x59*L4_3
+    x99 = x42 - x37*L2_1
+    x100 = -x61 + x60*L4_3
+    x101 = -x38*D_inv1
+    x102 = D_inv2*x97
+    x103 = x59*D_inv3
+    x104 = D_inv4*x98
+    x105 = x37*D_inv1
+    x106 = D_inv2*x99
+    x107 = -x60*D_inv3
+    x108 = D_inv4*x100
+    x109 = -x38*x101 + x97*x102 + x59*x103 + x98*x104
+    del x97, x98
+    x110 = x37*x101 + x99*x102 - x60*x103 + x100*x104
+    del x101, x102, x103, x104
+    x111 = x37*x105 + x99*x106 - x60*x107 + x100*x108
+    del x99, x100, x105, x106, x107, x108
+    x112 = x84 - x38*x96 - x44*x95 + x59*x94 + x62*x93
+    del x84
+    x113 = x86 + x37*x96 + x42*x95 - x60*x94 - x61*x93
+    del x86
+    x114 = 1.0/x109
+    del x109
+    x115 = x110*x114
+    x116 = x111 - x110*x115
+    del x110, x111
+    x117 = 1.0/x116
+    del x116
+    x118 = x113 - x112*x115
+    del x113
+    x119 = x117*x118
+    del x117, x118
+    x120 = x112*x114 - x115*x119
+    del x112, x114, x115
+    x121 = x38*x120 - x37*x119
+    del x37, x38
+    x122 = x44*x120 - x42*x119
+    del x42, x44
+    x123 = -x59*x120 + x60*x119
+    del x59, x60
+    x124 = -x62*x120 + x61*x119
+    del x61, x62, x119, x120
+    x125 = x122 - L2_1*x121
+    del x122
+    x126 = x124 - L4_3*x123
+    del x124
+    x127 = D_inv4*x126
+    del D_inv4, x126
+    x128 = D_inv3*x123 - L4_3*x127
+    del D_inv3, L4_3, x123
+    x129 = D_inv2*x125
+    del D_inv2, x125
+    x130 = D_inv1*x121 - L2_1*x129
+    del D_inv1, L2_1, x121
+    x131 = x96 + x130
+    del x96, x130
+    x132 = x95 + x129
+    del x95, x129
+    x133 = x94 + x128
+    del x94, x128
+    x134 = x93 + x127
+    del x93, x127
+    qdd_s = numpy.empty(batch + (4,))
+    qdd_s[..., 0] = x131
+    qdd_s[..., 1] = x132
+    qdd_s[..., 2] = x133
+    qdd_s[..., 3] = x134
+    return qdd_s
+
+
 def constraint_forces(q, qd, tau):
     """lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space; loop rows tip.x tip.y (the independent ones of 3).
 

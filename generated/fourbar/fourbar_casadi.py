@@ -6,7 +6,7 @@ and the kinematics of the tool frame (pose T, Jacobians J and J_tool with rows l
 velocity, Jdot qd, task-space inertia Lambda and bias mu + p).
 
 Depends only on casadi. Each builder below rebuilds one SX graph; `functions()` returns them all as
-casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, C, G, F, tau_tip, qdd, dtau_dx, dqdd_dx, B, Cc, T, U, Y, Y_b, T, T_links, T_tips, J, J_tool, J_tips, Jdot_qd, c, J_c, A_G, Lambda, mu_p, phi, J_c, gamma, qdd_c, lam, tau_a).
+casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, C, G, F, tau_tip, qdd, dtau_dx, dqdd_dx, B, Cc, T, U, Y, Y_b, T, T_links, T_tips, J, J_tool, J_tips, Jdot_qd, c, J_c, A_G, Lambda, mu_p, phi, J_c, gamma, qdd_c, qdd_s, lam, tau_a).
 f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then moment,
 in the tool frame. Coulomb friction uses sign(qd), or tanh(qd / eps) with coulomb="smooth".
 
@@ -23,7 +23,7 @@ PARAMETERS = ()
 # tau = regressor(q, qd, qdd) @ pi and tau = base_regressor(q, qd, qdd) @ beta, beta = base_parameters()(pi)
 STANDARD_PARAMETERS = ("XX1", "XY1", "XZ1", "YY1", "YZ1", "ZZ1", "MX1", "MY1", "MZ1", "m1", "Ia1", "Fv1", "Fc1", "Fo1", "XX2", "XY2", "XZ2", "YY2", "YZ2", "ZZ2", "MX2", "MY2", "MZ2", "m2", "Ia2", "Fv2", "Fc2", "Fo2", "XX3", "XY3", "XZ3", "YY3", "YZ3", "ZZ3", "MX3", "MY3", "MZ3", "m3", "Ia3", "Fv3", "Fc3", "Fo3")
 BASE_PARAMETERS = ("ZZ1R", "MX1R", "MY1", "Fv1", "Fc1", "Fo1", "ZZ2", "MX2", "MY2", "Ia2", "Fv2", "Fc2", "Fo2", "ZZ3R", "MX3", "MY3", "Fv3", "Fc3", "Fo3")
-FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "tip_poses", "jacobian", "tool_jacobian", "tip_jacobians", "jacobian_dot_qd", "centre_of_mass", "com_jacobian", "centroidal_momentum_matrix", "task_inertia", "task_bias", "loop_residual", "constraint_jacobian", "constraint_bias", "constrained_forward_dynamics", "constraint_forces", "constrained_inverse_dynamics")
+FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "tip_poses", "jacobian", "tool_jacobian", "tip_jacobians", "jacobian_dot_qd", "centre_of_mass", "com_jacobian", "centroidal_momentum_matrix", "task_inertia", "task_bias", "loop_residual", "constraint_jacobian", "constraint_bias", "constrained_forward_dynamics", "stabilized_forward_dynamics", "constraint_forces", "constrained_inverse_dynamics")
 
 
 def _coulomb(coulomb, eps):
@@ -1476,6 +1476,127 @@ def constrained_forward_dynamics(coulomb="sign", eps=0.01):
     )
 
 
+def stabilized_forward_dynamics(coulomb="sign", eps=0.01):
+    """qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics; loop rows pin.x pin.y (the independent ones of 3).
+
+    stabilized_forward_dynamics(q[3], qd[3], tau[3], baumgarte[2]) -> qdd_s[3]. Operations: 100 mul, 61 add, 6 fn; 185 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 3)
+    q1, q2, q3 = ca.vertsplit(q)
+    qd = ca.SX.sym("qd", 3)
+    qd1, qd2, qd3 = ca.vertsplit(qd)
+    tau = ca.SX.sym("tau", 3)
+    tau1, tau2, tau3 = ca.vertsplit(tau)
+    baumgarte = ca.SX.sym("baumgarte", 2)
+    baumgarte_alpha, baumgarte_beta = ca.vertsplit(baumgarte)
+    c2 = ca.cos(q2)
+    x2 = 0.018 + c2*0.009
+    x13 = 0.024666666666666667 + c2*0.018
+    c1 = ca.cos(q1)
+    s1 = ca.sin(q1)
+    x0 = s1*9.81
+    x1 = c1*9.81
+    x3 = -qd1**2
+    x6 = x1*0.07
+    x7 = x0 + x3*0.1
+    s2 = ca.sin(q2)
+    x10 = c2*x1 - x7*s2
+    x11 = qd1 + qd2
+    x4 = -x11**2
+    x14 = x4*0.09
+    x17 = x10*0.09
+    c3 = ca.cos(q3)
+    x24 = c3*0.613125
+    x26 = s2*x14
+    x29 = x6 + x17 + x26*0.1
+    x5 = c2*c1 - s1*s2
+    x8 = -(c2*s1 + c1*s2)
+    x9 = c1*0.1
+    x12 = s1*0.1
+    x15 = x5*0.3 + x9
+    x16 = x12 - x8*0.3
+    x18 = x15 - x9
+    x19 = x16 - x12
+    s3 = ca.sin(q3)
+    x20 = 0.3 + c3*0.25
+    x21 = s3*0.25
+    x22 = x20 - 0.3
+    x23 = x3*0.1
+    x25 = c2*x23
+    x27 = -(s2*x23)
+    x28 = -qd3**2
+    x30 = x4*0.3 + x25
+    x31 = x8*x27 + x5*x30
+    x32 = x5*x27 - x8*x30
+    x33 = x28*0.25
+    x34 = c3*x33
+    x35 = s3*x33
+    x36 = x31 - x34
+    x37 = x32 - x35
+    x38 = x15 - x20
+    x39 = x16 - x21
+    x40 = baumgarte_alpha*2.0
+    x41 = baumgarte_beta**2
+    x42 = x21*qd3 - qd1*x16 - qd2*x19
+    x43 = x36 + x40*x42 + x38*x41
+    x44 = qd1*x15 + qd2*x18 - x22*qd3
+    x45 = x37 + x40*x44 + x39*x41
+    D_inv1 = 1.0/x13
+    L2_1 = x2*D_inv1
+    D2 = 0.018 - x2*L2_1
+    D_inv2 = 1.0/D2
+    x46 = tau1 - x29
+    x47 = tau2 - x17
+    x48 = tau3 - x24
+    x49 = x47 - L2_1*x46
+    x50 = x48*96.0
+    x51 = D_inv2*x49
+    x52 = D_inv1*x46 - L2_1*x51
+    x53 = x16*L2_1 - x19
+    x54 = x18 - x15*L2_1
+    x55 = -(x16*D_inv1)
+    x56 = D_inv2*x53
+    x57 = x21*96.0
+    x58 = x15*D_inv1
+    x59 = D_inv2*x54
+    x60 = -(x22*96.0)
+    x61 = x53*x56 - x16*x55 + x21*x57
+    x62 = x15*x55 + x54*x56 - x22*x57
+    x63 = x15*x58 + x54*x59 - x22*x60
+    x64 = x43 - x16*x52 - x19*x51 + x21*x50
+    x65 = x45 + x15*x52 + x18*x51 - x22*x50
+    x66 = 1.0/x61
+    x67 = x62*x66
+    x68 = x63 - x62*x67
+    x69 = 1.0/x68
+    x70 = x65 - x64*x67
+    x71 = x69*x70
+    x72 = x64*x66 - x67*x71
+    x73 = x16*x72 - x15*x71
+    x74 = x19*x72 - x18*x71
+    x75 = x22*x71 - x21*x72
+    x76 = x74 - L2_1*x73
+    x77 = x75*96.0
+    x78 = D_inv2*x76
+    x79 = D_inv1*x73 - L2_1*x78
+    x80 = x52 + x79
+    x81 = x51 + x78
+    x82 = x50 + x77
+    qdd_s = ca.vertcat(
+        x80,
+        x81,
+        x82,
+    )
+    return ca.Function(
+        "stabilized_forward_dynamics",
+        [q, qd, tau, baumgarte],
+        [ca.cse(qdd_s)],
+        ["q", "qd", "tau", "baumgarte"],
+        ["qdd_s"],
+    )
+
+
 def constraint_forces(coulomb="sign", eps=0.01):
     """lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space; loop rows pin.x pin.y (the independent ones of 3).
 
@@ -1681,6 +1802,7 @@ def functions(coulomb="sign", eps=0.01):
         "constraint_jacobian": constraint_jacobian(coulomb, eps),
         "constraint_bias": constraint_bias(coulomb, eps),
         "constrained_forward_dynamics": constrained_forward_dynamics(coulomb, eps),
+        "stabilized_forward_dynamics": stabilized_forward_dynamics(coulomb, eps),
         "constraint_forces": constraint_forces(coulomb, eps),
         "constrained_inverse_dynamics": constrained_inverse_dynamics(coulomb, eps),
     }

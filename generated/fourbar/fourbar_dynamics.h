@@ -360,6 +360,17 @@ void fourbar_constraint_bias(const double *FOURBAR_RESTRICT q, const double *FOU
 void fourbar_constrained_forward_dynamics(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, double *FOURBAR_RESTRICT qdd_c);
 
 /*
+ * qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics; loop rows pin.x pin.y (the independent ones of 3).
+ * Operations: 100 mul, 61 add, 6 fn.
+ * q[3]: joint positions
+ * qd[3]: joint velocities
+ * tau[3]: joint forces/torques
+ * baumgarte[2]: Baumgarte gains (alpha, beta) of the loops' stabilization, (0, 0) for none
+ * qdd_s[3] (out)
+ */
+void fourbar_stabilized_forward_dynamics(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, const double *FOURBAR_RESTRICT baumgarte, double *FOURBAR_RESTRICT qdd_s);
+
+/*
  * lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space; loop rows pin.x pin.y (the independent ones of 3).
  * Operations: 77 mul, 43 add, 6 fn.
  * q[3]: joint positions

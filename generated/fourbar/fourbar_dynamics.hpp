@@ -1589,6 +1589,121 @@ Eigen::Matrix<Scalar, 3, 1> constrained_forward_dynamics(const Eigen::Matrix<Sca
     return qdd_c;
 }
 
+// qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics; loop rows pin.x pin.y (the independent ones of 3). Operations: 100 mul, 61 add, 6 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 1> stabilized_forward_dynamics(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd, const Eigen::Matrix<Scalar, 3, 1>& tau, const Eigen::Matrix<Scalar, 2, 1>& baumgarte)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar qd1 = qd(0);
+    const Scalar qd2 = qd(1);
+    const Scalar qd3 = qd(2);
+    const Scalar tau1 = tau(0);
+    const Scalar tau2 = tau(1);
+    const Scalar tau3 = tau(2);
+    const Scalar baumgarte_alpha = baumgarte(0);
+    const Scalar baumgarte_beta = baumgarte(1);
+    const Scalar c2 = cos(q2);
+    const Scalar x2 = 0.009*c2 + 0.018;
+    const Scalar x13 = 0.018*c2 + 0.024666666666666667;
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar x0 = 9.81*s1;
+    const Scalar x1 = 9.81*c1;
+    const Scalar x3 = -qd1*qd1;
+    const Scalar x6 = 0.07*x1;
+    const Scalar x7 = x0 + 0.1*x3;
+    const Scalar s2 = sin(q2);
+    const Scalar x10 = c2*x1 - x7*s2;
+    const Scalar x11 = qd1 + qd2;
+    const Scalar x4 = -x11*x11;
+    const Scalar x14 = 0.09*x4;
+    const Scalar x17 = 0.09*x10;
+    const Scalar c3 = cos(q3);
+    const Scalar x24 = 0.613125*c3;
+    const Scalar x26 = s2*x14;
+    const Scalar x29 = x6 + x17 + 0.1*x26;
+    const Scalar x5 = -s1*s2 + c2*c1;
+    const Scalar x8 = -c2*s1 - c1*s2;
+    const Scalar x9 = 0.1*c1;
+    const Scalar x12 = 0.1*s1;
+    const Scalar x15 = 0.3*x5 + x9;
+    const Scalar x16 = -0.3*x8 + x12;
+    const Scalar x18 = -x9 + x15;
+    const Scalar x19 = -x12 + x16;
+    const Scalar s3 = sin(q3);
+    const Scalar x20 = 0.25*c3 + 0.3;
+    const Scalar x21 = 0.25*s3;
+    const Scalar x22 = x20 - 0.3;
+    const Scalar x23 = 0.1*x3;
+    const Scalar x25 = c2*x23;
+    const Scalar x27 = -s2*x23;
+    const Scalar x28 = -qd3*qd3;
+    const Scalar x30 = 0.3*x4 + x25;
+    const Scalar x31 = x8*x27 + x5*x30;
+    const Scalar x32 = x5*x27 - x8*x30;
+    const Scalar x33 = 0.25*x28;
+    const Scalar x34 = c3*x33;
+    const Scalar x35 = s3*x33;
+    const Scalar x36 = x31 - x34;
+    const Scalar x37 = x32 - x35;
+    const Scalar x38 = x15 - x20;
+    const Scalar x39 = x16 - x21;
+    const Scalar x40 = 2.0*baumgarte_alpha;
+    const Scalar x41 = baumgarte_beta*baumgarte_beta;
+    const Scalar x42 = -qd1*x16 - qd2*x19 + x21*qd3;
+    const Scalar x43 = x36 + x40*x42 + x38*x41;
+    const Scalar x44 = qd1*x15 + qd2*x18 - x22*qd3;
+    const Scalar x45 = x37 + x40*x44 + x39*x41;
+    const Scalar D_inv1 = 1.0/x13;
+    const Scalar L2_1 = x2*D_inv1;
+    const Scalar D2 = -x2*L2_1 + 0.018;
+    const Scalar D_inv2 = 1.0/D2;
+    const Scalar x46 = -x29 + tau1;
+    const Scalar x47 = -x17 + tau2;
+    const Scalar x48 = -x24 + tau3;
+    const Scalar x49 = x47 - L2_1*x46;
+    const Scalar x50 = 96.0*x48;
+    const Scalar x51 = D_inv2*x49;
+    const Scalar x52 = D_inv1*x46 - L2_1*x51;
+    const Scalar x53 = -x19 + x16*L2_1;
+    const Scalar x54 = x18 - x15*L2_1;
+    const Scalar x55 = -x16*D_inv1;
+    const Scalar x56 = D_inv2*x53;
+    const Scalar x57 = 96.0*x21;
+    const Scalar x58 = x15*D_inv1;
+    const Scalar x59 = D_inv2*x54;
+    const Scalar x60 = -96.0*x22;
+    const Scalar x61 = -x16*x55 + x53*x56 + x21*x57;
+    const Scalar x62 = x15*x55 + x54*x56 - x22*x57;
+    const Scalar x63 = x15*x58 + x54*x59 - x22*x60;
+    const Scalar x64 = x43 - x16*x52 - x19*x51 + x21*x50;
+    const Scalar x65 = x45 + x15*x52 + x18*x51 - x22*x50;
+    const Scalar x66 = 1.0/x61;
+    const Scalar x67 = x62*x66;
+    const Scalar x68 = x63 - x62*x67;
+    const Scalar x69 = 1.0/x68;
+    const Scalar x70 = x65 - x64*x67;
+    const Scalar x71 = x69*x70;
+    const Scalar x72 = x64*x66 - x67*x71;
+    const Scalar x73 = x16*x72 - x15*x71;
+    const Scalar x74 = x19*x72 - x18*x71;
+    const Scalar x75 = -x21*x72 + x22*x71;
+    const Scalar x76 = x74 - L2_1*x73;
+    const Scalar x77 = 96.0*x75;
+    const Scalar x78 = D_inv2*x76;
+    const Scalar x79 = D_inv1*x73 - L2_1*x78;
+    const Scalar x80 = x52 + x79;
+    const Scalar x81 = x51 + x78;
+    const Scalar x82 = x50 + x77;
+    Eigen::Matrix<Scalar, 3, 1> qdd_s;
+    qdd_s(0) = x80;
+    qdd_s(1) = x81;
+    qdd_s(2) = x82;
+    return qdd_s;
+}
+
 // lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space; loop rows pin.x pin.y (the independent ones of 3). Operations: 77 mul, 43 add, 6 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 2, 1> constraint_forces(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd, const Eigen::Matrix<Scalar, 3, 1>& tau)
@@ -2104,6 +2219,19 @@ template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 1> constrained_forward_dynamics(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd, const Eigen::Matrix<Scalar, 3, 1>& tau)
 {
     return detail::constrained_forward_dynamics<Scalar>(q, qd, tau);
+}
+
+/// qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics; loop rows pin.x pin.y (the independent ones of 3).
+/// Operations: 100 mul, 61 add, 6 fn.
+/// q[3]: joint positions
+/// qd[3]: joint velocities
+/// tau[3]: joint forces/torques
+/// baumgarte[2]: Baumgarte gains (alpha, beta) of the loops' stabilization, (0, 0) for none
+/// Returns qdd_s[3].
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 1> stabilized_forward_dynamics(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd, const Eigen::Matrix<Scalar, 3, 1>& tau, const Eigen::Matrix<Scalar, 2, 1>& baumgarte)
+{
+    return detail::stabilized_forward_dynamics<Scalar>(q, qd, tau, baumgarte);
 }
 
 /// lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space; loop rows pin.x pin.y (the independent ones of 3).

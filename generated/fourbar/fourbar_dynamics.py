@@ -2097,6 +2097,182 @@ def constrained_forward_dynamics(q, qd, tau):
     return qdd_c
 
 
+def stabilized_forward_dynamics(q, qd, tau, baumgarte):
+    """qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics; loop rows pin.x pin.y (the independent ones of 3).
+
+    Operations: 100 mul, 61 add, 6 fn.
+    Arrays of shape (..., 3); baumgarte (..., 2). Returns qdd_s, shape (..., 3).
+    """
+    batch_q, q = _split(q, 3, "q")
+    batch_qd, qd = _split(qd, 3, "qd")
+    batch_tau, tau = _split(tau, 3, "tau")
+    batch_baumgarte, baumgarte = _split(baumgarte, 2, "baumgarte")
+    batch = numpy.broadcast_shapes(batch_q, batch_qd, batch_tau, batch_baumgarte)
+    q1 = q[0]
+    q2 = q[1]
+    q3 = q[2]
+    qd1 = qd[0]
+    qd2 = qd[1]
+    qd3 = qd[2]
+    tau1 = tau[0]
+    tau2 = tau[1]
+    tau3 = tau[2]
+    baumgarte_alpha = baumgarte[0]
+    baumgarte_beta = baumgarte[1]
+    c2 = numpy.cos(q2)
+    x2 = 0.009*c2 + 0.018
+    x13 = 0.018*c2 + 0.024666666666666667
+    c1 = numpy.cos(q1)
+    s1 = numpy.sin(q1)
+    x0 = 9.81*s1
+    x1 = 9.81*c1
+    x3 = -qd1*qd1
+    x6 = 0.07*x1
+    x7 = x0 + 0.1*x3
+    del x0
+    s2 = numpy.sin(q2)
+    x10 = c2*x1 - x7*s2
+    del x1, x7
+    x11 = qd1 + qd2
+    x4 = -x11*x11
+    del x11
+    x14 = 0.09*x4
+    x17 = 0.09*x10
+    del x10
+    c3 = numpy.cos(q3)
+    x24 = 0.613125*c3
+    x26 = s2*x14
+    del x14
+    x29 = x6 + x17 + 0.1*x26
+    del x6, x26
+    x5 = -s1*s2 + c2*c1
+    x8 = -c2*s1 - c1*s2
+    x9 = 0.1*c1
+    del c1
+    x12 = 0.1*s1
+    del s1
+    x15 = 0.3*x5 + x9
+    x16 = -0.3*x8 + x12
+    x18 = -x9 + x15
+    del x9
+    x19 = -x12 + x16
+    del x12
+    s3 = numpy.sin(q3)
+    x20 = 0.25*c3 + 0.3
+    x21 = 0.25*s3
+    x22 = x20 - 0.3
+    x23 = 0.1*x3
+    del x3
+    x25 = c2*x23
+    del c2
+    x27 = -s2*x23
+    del s2, x23
+    x28 = -qd3*qd3
+    x30 = 0.3*x4 + x25
+    del x4, x25
+    x31 = x8*x27 + x5*x30
+    x32 = x5*x27 - x8*x30
+    del x5, x8, x27, x30
+    x33 = 0.25*x28
+    del x28
+    x34 = c3*x33
+    del c3
+    x35 = s3*x33
+    del s3, x33
+    x36 = x31 - x34
+    del x31, x34
+    x37 = x32 - x35
+    del x32, x35
+    x38 = x15 - x20
+    del x20
+    x39 = x16 - x21
+    x40 = 2.0*baumgarte_alpha
+    x41 = baumgarte_beta*baumgarte_beta
+    x42 = -qd1*x16 - qd2*x19 + x21*qd3
+    x43 = x36 + x40*x42 + x38*x41
+    del x36, x38, x42
+    x44 = qd1*x15 + qd2*x18 - x22*qd3
+    x45 = x37 + x40*x44 + x39*x41
+    del x37, x39, x40, x41, x44
+    D_inv1 = 1.0/x13
+    del x13
+    L2_1 = x2*D_inv1
+    D2 = -x2*L2_1 + 0.018
+    del x2
+    D_inv2 = 1.0/D2
+    del D2
+    x46 = -x29 + tau1
+    del x29
+    x47 = -x17 + tau2
+    del x17
+    x48 = -x24 + tau3
+    del x24
+    x49 = x47 - L2_1*x46
+    del x47
+    x50 = 96.0*x48
+    del x48
+    x51 = D_inv2*x49
+    del x49
+    x52 = D_inv1*x46 - L2_1*x51
+    del x46
+    x53 = -x19 + x16*L2_1
+    x54 = x18 - x15*L2_1
+    x55 = -x16*D_inv1
+    x56 = D_inv2*x53
+    x57 = 96.0*x21
+    x58 = x15*D_inv1
+    x59 = D_inv2*x54
+    x60 = -96.0*x22
+    x61 = -x16*x55 + x53*x56 + x21*x57
+    del x53
+    x62 = x15*x55 + x54*x56 - x22*x57
+    del x55, x56, x57
+    x63 = x15*x58 + x54*x59 - x22*x60
+    del x54, x58, x59, x60
+    x64 = x43 - x16*x52 - x19*x51 + x21*x50
+    del x43
+    x65 = x45 + x15*x52 + x18*x51 - x22*x50
+    del x45
+    x66 = 1.0/x61
+    del x61
+    x67 = x62*x66
+    x68 = x63 - x62*x67
+    del x62, x63
+    x69 = 1.0/x68
+    del x68
+    x70 = x65 - x64*x67
+    del x65
+    x71 = x69*x70
+    del x69, x70
+    x72 = x64*x66 - x67*x71
+    del x64, x66, x67
+    x73 = x16*x72 - x15*x71
+    del x15, x16
+    x74 = x19*x72 - x18*x71
+    del x18, x19
+    x75 = -x21*x72 + x22*x71
+    del x21, x22, x71, x72
+    x76 = x74 - L2_1*x73
+    del x74
+    x77 = 96.0*x75
+    del x75
+    x78 = D_inv2*x76
+    del D_inv2, x76
+    x79 = D_inv1*x73 - L2_1*x78
+    del D_inv1, L2_1, x73
+    x80 = x52 + x79
+    del x52, x79
+    x81 = x51 + x78
+    del x51, x78
+    x82 = x50 + x77
+    del x50, x77
+    qdd_s = numpy.empty(batch + (3,))
+    qdd_s[..., 0] = x80
+    qdd_s[..., 1] = x81
+    qdd_s[..., 2] = x82
+    return qdd_s
+
+
 def constraint_forces(q, qd, tau):
     """lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space; loop rows pin.x pin.y (the independent ones of 3).
 

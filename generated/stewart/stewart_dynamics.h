@@ -469,6 +469,17 @@ void stewart_constraint_bias(const double *STEWART_RESTRICT q, const double *STE
 void stewart_constrained_forward_dynamics(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT tau, double *STEWART_RESTRICT qdd_c);
 
 /*
+ * qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics.
+ * Operations: 4158 mul, 3180 add, 24 fn.
+ * q[22]: joint positions
+ * qd[21]: joint velocities
+ * tau[21]: joint forces/torques
+ * baumgarte[2]: Baumgarte gains (alpha, beta) of the loops' stabilization, (0, 0) for none
+ * qdd_s[21] (out)
+ */
+void stewart_stabilized_forward_dynamics(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT tau, const double *STEWART_RESTRICT baumgarte, double *STEWART_RESTRICT qdd_s);
+
+/*
  * lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space.
  * Operations: 3805 mul, 2850 add, 24 fn.
  * q[22]: joint positions

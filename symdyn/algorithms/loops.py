@@ -40,7 +40,7 @@ from .forward_dynamics import ZeroPivot, ldl_factor, ldl_schur, ldl_substitute, 
 from .jacobian import frame_columns
 from .task_space import task_rows
 
-__all__ = ["loop_residual", "constraint_jacobian", "constraint_bias", "constrained_forward_dynamics",
+__all__ = ["loop_residual", "constraint_jacobian", "constraint_bias", "constrained_forward_dynamics", "stabilized_forward_dynamics",
            "constraint_forces", "constrained_inverse_dynamics", "loop_rows", "row_names", "hinge_basis"]
 
 
@@ -164,17 +164,27 @@ def loop_rows(d) -> tuple[int, ...]:
     return task_rows(d.programs["constraint_jacobian"], robot=d.robot)
 
 
-def _kkt(d):
+def _kkt(d, stabilized: bool = False):
     """The merged program of M, the bias b = tau(q, qd, 0), J (the independent rows of J_c) and
-    gamma; M = L D L^T, qdd0 = M^-1 (tau - b), and lambda from the Schur complement A = J M^-1 J^T."""
+    gamma; M = L D L^T, qdd0 = M^-1 (tau - b), and lambda from the Schur complement A = J M^-1 J^T;
+    `stabilized`: gamma + 2 alpha J qd + beta^2 phi in place of gamma (Baumgarte)."""
     tau = d.group("tau")
-    merger = Merger(set(d.q) | set(d.qd) | set(d.qdd) | set(tau) | set(d.parameters))
+    gains = d.group("baumgarte") if stabilized else ()
+    merger = Merger(set(d.q) | set(d.qd) | set(d.qdd) | set(tau) | set(gains) | set(d.parameters))
     record = merger.record
     M = merger.add(d.programs["mass_matrix"])
     bias = merger.add(d.programs["inverse_dynamics"], {s: 0 for s in d.qdd})
     rows = loop_rows(d)
     J = merger.add(d.programs["constraint_jacobian"])[list(rows), :]
-    gamma = merger.add(d.programs["constraint_bias"])
+    gamma = list(merger.add(d.programs["constraint_bias"]))
+    if stabilized:  # Baumgarte: phi'' + 2 alpha phi' + beta^2 phi = 0
+        alpha, beta = gains
+        phi = merger.add(d.programs["loop_residual"])
+        Jc = merger.add(d.programs["constraint_jacobian"])
+        twice, square = merger.record(2 * alpha), merger.record(beta * beta)
+        for r in rows:
+            rate = merger.record(total([Jc[r, j] * d.qd[j] for j in range(d.n)]))
+            gamma[r] = merger.record(gamma[r] + twice * rate + square * phi[r])
     m = len(rows)
     try:
         factor = ldl_factor(M, record)
@@ -196,16 +206,21 @@ def _doc(d, term: str, rows) -> str:
     return doc
 
 
-def constrained_forward_dynamics(d):
+def constrained_forward_dynamics(d, term: str = "constrained_forward_dynamics"):
     """qdd of the closed chain: qdd0 + M^-1 J^T lambda (the module docstring)."""
     _require_loops(d)
-    merger, factor, J, rows, qdd0, lam = _kkt(d)
+    merger, factor, J, rows, qdd0, lam = _kkt(d, stabilized=term == "stabilized_forward_dynamics")
     record = merger.record
     force = [record(total([J[k, j] * lam[k] for k in range(len(rows))])) for j in range(d.n)]
     dq = ldl_substitute(factor, force, record)
     qdd = [record(a + b) for a, b in zip(qdd0, dq)]
-    return merger.program("constrained_forward_dynamics", d.inputs("constrained_forward_dynamics"), qdd,
-                          _doc(d, "constrained_forward_dynamics", rows), {"loop_rows": rows})
+    return merger.program(term, d.inputs(term), qdd, _doc(d, term, rows), {"loop_rows": rows})
+
+
+def stabilized_forward_dynamics(d):
+    """qdd of the closed chain with Baumgarte's stabilization: J qdd + gamma + 2 alpha J qd +
+    beta^2 phi = 0 (Baumgarte 1972; Featherstone RBDA 8.3), (alpha, beta) the input `baumgarte`."""
+    return constrained_forward_dynamics(d, "stabilized_forward_dynamics")
 
 
 def constraint_forces(d):

@@ -288,6 +288,16 @@ REGISTRY: tuple[Term, ...] = (
         requires=_KKT, fragment="qdd_c", recursion=False, floating=True, loops=True,
     ),
     Term(
+        "stabilized_forward_dynamics", "qdd_s", "\\ddot{q}_{s}", "closed-chain joint accelerations, Baumgarte-stabilized",
+        "\\ddot{q}",
+        "qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of "
+        "constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error "
+        "decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives "
+        "constrained_forward_dynamics",
+        ("q", "qd", "tau", "baumgarte"), "loops:stabilized_forward_dynamics", requires=_KKT + ("loop_residual",),
+        fragment="qdd_s", recursion=False, floating=True, loops=True,
+    ),
+    Term(
         "constraint_forces", "lam", "\\lambda", "loop forces", "\\lambda",
         "lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) "
         "each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in "

@@ -128,6 +128,10 @@ class Derivation:
             return tau_symbols(self.n, self.parameters)
         if name == "p":
             return tuple(self.parameters)
+        if name == "baumgarte":  # the closed chains' stabilization gains (alpha, beta)
+            taken = {s.name for s in self.parameters}
+            stem = "baumgarte_" if not taken & {"baumgarte_alpha", "baumgarte_beta"} else "baumgarte__"
+            return (sp.Symbol(stem + "alpha", real=True), sp.Symbol(stem + "beta", real=True))
         return tuple(getattr(self, name))
 
     def inputs(self, term: str) -> list[tuple[str, tuple]]:

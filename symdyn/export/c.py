@@ -31,7 +31,7 @@ __all__ = ["LANGUAGE", "context", "export", "file_names", "rendered"]
 SIGN = "symdyn_sign"  # static inline helper of the source file
 # array arguments, locals of the templates (every input group and result letter), and the header's
 # fixed macro/enum suffixes
-LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "tau_tip", "u", "i", *(t.letter for t in registry.REGISTRY if t.exported), SIGN)
+LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "baumgarte", "tau_tip", "u", "i", *(t.letter for t in registry.REGISTRY if t.exported), SIGN)
 FIXED_GLOBALS = ("DOF", "NUM_PARAMETERS", "PARAMETER_NAMES", "RESTRICT", "DYNAMICS_H", "NUM_STANDARD_PARAMETERS",
                  "STANDARD_PARAMETER_NAMES", "STANDARD_VALUES", "NUM_BASE_PARAMETERS", "BASE_PARAMETER_NAMES",
                  "BASE_VALUES", "NUM_TIPS", "TIP_NAMES")

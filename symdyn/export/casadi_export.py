@@ -364,7 +364,7 @@ def serialize(f: ca.Function) -> bytes:
 MODULE_TEMPLATE = "casadi/module.py.jinja"
 MODULE_NAMES = ("ca", "DOF", "JOINTS", "TIPS", "PARAMETERS", "FUNCTIONS", "STANDARD_PARAMETERS", "BASE_PARAMETERS", "functions", "_coulomb",
                 "base_parameters", *FUNCTIONS)
-LOCAL_NAMES = ("_sign", "coulomb", "eps", "q", "qd", "qdd", "tau", "f_tip", "p", "pi", "beta", *OUTPUT_NAMES.values())
+LOCAL_NAMES = ("_sign", "coulomb", "eps", "q", "qd", "qdd", "tau", "f_tip", "p", "baumgarte", "pi", "beta", *OUTPUT_NAMES.values())
 
 
 def file_names(robot_name: str) -> tuple[str, Callable[[str], str]]:

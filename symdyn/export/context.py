@@ -50,6 +50,7 @@ INPUT_DOCS = {
     "tau": "joint forces/torques",
     "f_tip": "tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame",
     "p": "model parameters, see the parameter enum",
+    "baumgarte": "Baumgarte gains (alpha, beta) of the loops' stabilization, (0, 0) for none",
 }
 # a floating base's vectors (Pinocchio's free-flyer), `floating_note` says it once per file
 FLOATING_INPUT_DOCS = {

@@ -47,7 +47,7 @@ MATH = ("abs", "sqrt", "exp", "log", "pow", "sin", "cos", "tan", "asin", "acos",
 NAMESPACE_NAMES = ("dof", "num_parameters", "num_tips", "joint_names", "parameter_names", "tip_names", "joint", "parameter", "tip",
                    "detail", "sign",
                    "tip_wrench", *FUNCTIONS, *MATH)
-LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "tau_tip", *(t.letter for t in registry.REGISTRY if t.exported))
+LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "baumgarte", "tau_tip", *(t.letter for t in registry.REGISTRY if t.exported))
 
 
 LANGUAGE = ir.LANGUAGES["c"].replaced(name="C++17", functions={"abs": "abs", "sign": SIGN}, power="pow({0}, {1})")

@@ -36,7 +36,7 @@ __all__ = ["LANGUAGE", "context", "export", "file_name"]
 
 TEMPLATE = "matlab/function.m.jinja"
 HELPERS = ("symdyn_samples", "symdyn_batch")  # local functions of every file
-LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "N", "tau_tip", *HELPERS, *(t.letter for t in registry.REGISTRY if t.exported))
+LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "baumgarte", "N", "tau_tip", *HELPERS, *(t.letter for t in registry.REGISTRY if t.exported))
 
 
 LANGUAGE = ir.Language("MATLAB", {f: f for f in ir.FUNCTIONS}, times=".*", over="./", power="{0}.^{1}")

@@ -31,7 +31,7 @@ __all__ = ["LANGUAGE", "context", "export", "file_name"]
 
 MODULE_NAMES = ("DOF", "JOINTS", "TIPS", "PARAMETERS", "STANDARD_PARAMETERS", "BASE_PARAMETERS", "STANDARD_VALUES", "BASE_VALUES",
                 "_split", "_need", "_by_name")
-GROUPS = ("q", "qd", "qdd", "tau", "f_tip", "p")
+GROUPS = ("q", "qd", "qdd", "tau", "f_tip", "p", "baumgarte")
 LOCAL_NAMES = (*GROUPS, "batch", "tau_tip", *(t.letter for t in registry.REGISTRY if t.exported))
 
 
