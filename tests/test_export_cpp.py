@@ -300,7 +300,7 @@ def test_generated_headers_equal_the_generated_c(robot, tmp_path):
     p = rng.uniform(0.5, 2.0, len(dynamics.parameters)) if dynamics.parameters else None
     for q, qd, qdd, tau, f_tip in states(rng, lib_c.n, 3, nq=dynamics.robot.nq, ntips=len(dynamics.robot.tips)):
         for tip in (None, f_tip):
-            state = dict(q=q, qd=qd, qdd=qdd, tau=tau, f_tip=tip)
+            state = dict(q=q, qd=qd, qdd=qdd, tau=tau, f_tip=tip, baumgarte=np.array([3.0, 4.0]))  # a closed chain's gains
             for function in context.exported(dynamics):  # a floating base leaves some out
                 if function == "tip_wrench" and tip is None:
                     continue  # f_tip is not optional there
