@@ -22,7 +22,6 @@ program sizes.
 from __future__ import annotations
 
 import argparse
-import subprocess
 import sys
 import tempfile
 import time

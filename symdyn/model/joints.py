@@ -54,10 +54,6 @@ def axis_norm(axis) -> sp.Expr:
     return sp.Integer(1) if n2 == 1 else sp.sqrt(n2)
 
 
-def _columns(*columns) -> Matrix:
-    return Matrix.hstack(*[Matrix(c) for c in columns])
-
-
 class JointModel:
     """One joint type; see the module docstring for the table of joints and the `joint` argument."""
 
@@ -510,10 +506,6 @@ class FreeFlyer(JointModel):
 
     q_units = ("m",) * 3 + ("1",) * 4
     v_units = (("m/s", "N"),) * 3 + (("rad/s", "N m"),) * 3
-    def placement(self, q) -> tuple[Matrix, Matrix]:
-        """(R, p) of the body in its parent's frame for q = (p_x, p_y, p_z, x, y, z, w)."""
-        return quaternion_rotation(*q[3:7]), Matrix(q[0:3])
-
     def rotation(self, joint):
         return quaternion_rotation(*joint.q[3:7]).applyfunc(joint.named)
 
