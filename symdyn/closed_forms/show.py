@@ -88,6 +88,11 @@ def model_table(robot: Robot) -> str:
             number = lambda x: f"{float(x):g}" if x.is_number else sp.sstr(x)  # noqa: E731
             out.append(f"mimic: {follower.joint_name or follower.name} (link {m.joint + 1}) = {number(m.multiplier)} "
                        f"q{column[m.leader] + 1} + {number(m.offset)}, following {leader.joint_name or leader.name}\n")
+    for link in robot.links:  # what the joint table has no column for
+        if link.joint_model.two_axes:
+            out.append(f"{link.joint_name or link.name} ({link.joint}): second axis {_vector(link.axis2)}\n")
+        elif link.joint == "helical":
+            out.append(f"{link.joint_name or link.name} (helical): pitch {value_text(link.pitch)} per radian\n")
     for loop in robot.loops:
         ends = [f"{'base' if k < 0 else robot.links[k].name} at {_vector(pose[:3, 3])}"
                 for k, pose in ((loop.a, loop.a_pose), (loop.b, loop.b_pose))]
