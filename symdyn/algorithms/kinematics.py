@@ -34,10 +34,16 @@ class Joint:
         self.record = kin.record
         self.axis = kin.axis(i)
         self.unit = kin.constant(Matrix(link.axis) / axis_norm(link.axis))
-        self.second = kin.constant(Matrix(link.axis2) / axis_norm(link.axis2))
-        self.pitch = kin.record.lower(link.pitch)
         self.q = kin.q[i] if isinstance(kin.q[i], list) else [kin.q[i]]
         self._kin, self._i = kin, i
+
+    @property
+    def second(self) -> Matrix:
+        return self._kin.constant(Matrix(self.link.axis2) / axis_norm(self.link.axis2))
+
+    @property
+    def pitch(self):
+        return self.record.lower(self.link.pitch)
 
     def cos_sin(self, k: int = 0):
         return self._kin.cos_sin(self._i, k)

@@ -31,6 +31,8 @@ at frame A, in base axes (minus it on b); J^T lambda is the generalized force of
 
 from __future__ import annotations
 
+import sympy as sp
+
 from ..model import spatial
 from ..model.robot import Frame, Undefined
 from ..programs.matrix import Matrix, total
@@ -47,8 +49,6 @@ __all__ = ["loop_residual", "constraint_jacobian", "constraint_bias", "constrain
 def hinge_basis(axis) -> tuple[Matrix, Matrix, Matrix]:
     """(e1, e2, u): the unit hinge axis u and two unit vectors across it, (e1, e2, u) right-handed,
     e1 along the coordinate axis least aligned with u, made orthogonal to it (SymPy)."""
-    import sympy as sp
-
     u = sp.Matrix(axis) / sp.sqrt(sum(a**2 for a in axis))
     k = min(range(3), key=lambda i: (abs(float(u[i])), i))
     e = sp.Matrix([1 if i == k else 0 for i in range(3)])
@@ -175,12 +175,12 @@ def _kkt(d, stabilized: bool = False):
     M = merger.add(d.programs["mass_matrix"])
     bias = merger.add(d.programs["inverse_dynamics"], {s: 0 for s in d.qdd})
     rows = loop_rows(d)
-    J = merger.add(d.programs["constraint_jacobian"])[list(rows), :]
+    Jc = merger.add(d.programs["constraint_jacobian"])
+    J = Jc[list(rows), :]
     gamma = list(merger.add(d.programs["constraint_bias"]))
     if stabilized:  # Baumgarte: phi'' + 2 alpha phi' + beta^2 phi = 0
         alpha, beta = gains
         phi = merger.add(d.programs["loop_residual"])
-        Jc = merger.add(d.programs["constraint_jacobian"])
         twice, square = merger.record(2 * alpha), merger.record(beta * beta)
         for r in rows:
             rate = merger.record(total([Jc[r, j] * d.qd[j] for j in range(d.n)]))
@@ -239,7 +239,7 @@ def constrained_inverse_dynamics(d):
     parameterise the mechanism: as many independent loop rows as passive velocities."""
     _require_loops(d)
     robot = d.robot
-    passive = [k for i in robot.coordinates for k in _velocities(robot, i) if not robot.links[i].actuated]
+    passive = robot.passive_velocities()
     active = [k for k in range(d.n) if k not in passive]
     rows = loop_rows(d)
     if len(rows) != len(passive) or not active:
@@ -265,7 +265,3 @@ def constrained_inverse_dynamics(d):
     return merger.program("constrained_inverse_dynamics", d.inputs("constrained_inverse_dynamics"), out,
                           _doc(d, "constrained_inverse_dynamics", rows), {"loop_rows": rows, "actuated": tuple(active)})
 
-
-def _velocities(robot, i: int) -> range:
-    start = robot.coordinate_index("v")[i]
-    return range(start, start + robot.links[i].joint_model.nv)

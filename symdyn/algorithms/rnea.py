@@ -163,7 +163,8 @@ def _bias(model, joint, rates, sym):
     (qd, qd2), zero = rates, Matrix.zeros(3, 1)
     if not model.varying:
         return zero, zero
-    return tuple(sym(lambda x, y, part=part: model.bias(joint, x, y)[part], qd, qd, qd2, qd2) for part in (0, 1))
+    c = sym(lambda x, y: Matrix.vstack(*model.bias(joint, x, y)), qd, qd, qd2, qd2)  # (angular; linear), once
+    return c[:3, :], c[3:, :]
 
 
 def _free_motion(motion: Motion, i: int, carried, S, rates, sym, record: Hook, bias) -> None:

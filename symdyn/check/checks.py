@@ -95,7 +95,7 @@ def run_checks(dynamics: Dynamics, *, samples: int = 20, seed: int = 0, urdf: st
     m = dynamics.numpy()
     rng = np.random.default_rng(seed)
     if robot.multi_dof:
-        return _floating_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance) + _loop_checks(dynamics, m, rng, tolerance)
+        return _manifold_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance) + _loop_checks(dynamics, m, rng, tolerance)
     n = robot.dof
     extra = {}
     if dynamics.parameters:
@@ -211,7 +211,7 @@ def configuration_rate(robot, q, qd) -> np.ndarray:
     return np.stack(out, axis=-1)
 
 
-def _floating_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance) -> list[Result]:
+def _manifold_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance) -> list[Result]:
     """The checks of a floating base or of joints of several coordinates (the terms it has): M
     symmetric positive definite, V(q, 2 qd) = 4 V, V = C qd, Mdot - 2C skew-symmetric (Mdot by
     central differences along `configuration_rate`), tau = M qdd + V + G + F, forward dynamics

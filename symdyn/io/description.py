@@ -206,7 +206,10 @@ def parse_description(text: str, *, filename: str = "robot.toml", allow_nonphysi
         reader.fail("base", f"expected {' or '.join(map(repr, BASES))}, got {base!r}")
     gravity = reader.vector(data["gravity"], 3, "gravity") if "gravity" in data else DEFAULT_GRAVITY
     tool_table = data.get("tool", {})
-    tool_link = tool_table.pop("link", None) if isinstance(tool_table, dict) and convention == "frames" else None
+    tool_link = None
+    if isinstance(tool_table, dict) and convention == "frames" and "link" in tool_table:
+        tool_table = {k: v for k, v in tool_table.items() if k != "link"}  # the pose, without the frame it is on
+        tool_link = data["tool"]["link"]
     tool = reader.pose(tool_table, "tool") if "tool" in data else None
     joints = data.get("joint")
     if not isinstance(joints, list) or not joints:

@@ -163,9 +163,9 @@ class Revolute(JointModel):
     rotates = True
     regroupable = True
     dh_variable = "theta"
-
     q_units = ("rad",)
     v_units = (("rad/s", "N m"),)
+
     def rotation(self, joint):
         c, s = joint.cos_sin()
         return spatial.rot_axis(joint.unit, c, s)
@@ -229,9 +229,9 @@ class Cylindrical(JointModel):
     letter = "C"
     nq = nv = 2
     rotates = True
-
     q_units = ("rad", "m")
     v_units = (("rad/s", "N m"), ("m/s", "N"))
+
     def rotation(self, joint):
         c, s = joint.cos_sin(0)
         return spatial.rot_axis(joint.unit, c, s)
@@ -297,9 +297,9 @@ class Universal(_Rotations):
     letter = "U"
     nq = nv = 2
     two_axes = True
-
     q_units = ("rad",) * 2
     v_units = (("rad/s", "N m"),) * 2
+
     def axes(self, joint):
         return [joint.unit, joint.second]
 
@@ -311,9 +311,9 @@ class SphericalZYX(_Rotations):
     name = "spherical_zyx"
     letter = "E"
     nq = nv = 3
-
     q_units = ("rad",) * 3
     v_units = (("rad/s", "N m"),) * 3
+
     def axes(self, joint):
         return [Matrix([0, 0, 1]), Matrix([0, 1, 0]), Matrix([1, 0, 0])]
 
@@ -324,9 +324,9 @@ class Translation(JointModel):
     name = "translation"
     letter = "T"
     nq = nv = 3
-
     q_units = ("m",) * 3
     v_units = (("m/s", "N"),) * 3
+
     def translation(self, link, q):
         return Matrix(list(q))
 
@@ -355,9 +355,9 @@ class Planar(JointModel):
     nq, nv = 4, 3
     rotates = True
     lie = True
-
     q_units = ("m", "m", "1", "1")
     v_units = (("m/s", "N"), ("m/s", "N"), ("rad/s", "N m"))
+
     def rotation(self, joint):
         return spatial.rot_axis(joint.unit, joint.named(joint.q[2]), joint.named(joint.q[3]))
 
@@ -443,9 +443,9 @@ class Spherical(JointModel):
     nq, nv = 4, 3
     rotates = True
     lie = True
-
     q_units = ("1",) * 4
     v_units = (("rad/s", "N m"),) * 3
+
     def rotation(self, joint):
         return quaternion_rotation(*joint.q).applyfunc(joint.named)
 
@@ -503,9 +503,9 @@ class FreeFlyer(JointModel):
     nv = 6
     rotates = True
     lie = True
-
     q_units = ("m",) * 3 + ("1",) * 4
     v_units = (("m/s", "N"),) * 3 + (("rad/s", "N m"),) * 3
+
     def rotation(self, joint):
         return quaternion_rotation(*joint.q[3:7]).applyfunc(joint.named)
 

@@ -498,6 +498,13 @@ class Robot:
         followers = {m.joint for m in self.mimic}
         return tuple(i for i in range(len(self.links)) if i not in followers)
 
+    def passive_velocities(self) -> list[int]:
+        """The indices in v of the passive joints' velocities (`Link.actuated` false: a closed
+        chain's joints without a motor)."""
+        start = self.coordinate_index("v")
+        return [start[i] + k for i in self.coordinates if not self.links[i].actuated
+                for k in range(self.links[i].joint_model.nv)]
+
     @property
     def coordinate_links(self) -> tuple[Link, ...]:
         """The links of the coordinates: their joint names name the inputs of every function."""

@@ -21,7 +21,7 @@ import numpy as np
 
 from .configuration import integrate
 
-__all__ = ["AssemblyError", "assemble", "loop_velocities", "passive_velocities"]
+__all__ = ["AssemblyError", "assemble", "loop_velocities", "closing_velocities"]
 
 TOLERANCE = 1e-12
 ITERATIONS = 50
@@ -32,20 +32,13 @@ class AssemblyError(ValueError):
     """The loops could not be closed (`assemble`)."""
 
 
-def passive_velocities(robot) -> list[int]:
-    """The indices in v of the passive joints' velocities."""
-    start = robot.coordinate_index("v")
-    return [start[i] + k for i in robot.coordinates if not robot.links[i].actuated
-            for k in range(robot.links[i].joint_model.nv)]
-
-
 def assemble(robot, module, q, *, tolerance: float = TOLERANCE, iterations: int = ITERATIONS,
              restarts: int = RESTARTS) -> np.ndarray:
     """q with its passive joints moved so that phi(q) = 0, the actuated ones as given (`q` is also
     the starting guess of the passive ones); if Newton's method fails from it, from up to
     `restarts` random configurations of the passive joints (`JointModel.random`, seeded: the same
     every run)."""
-    passive = passive_velocities(robot)
+    passive = robot.passive_velocities()
     if not passive:
         raise AssemblyError(f"robot {robot.name!r} has no passive joints to assemble (mark them actuated = false)")
     q = np.asarray(q, dtype=float)
@@ -102,9 +95,18 @@ def _newton(robot, module, q, passive, tolerance, iterations) -> np.ndarray:
 def loop_velocities(robot, module, q, qd) -> np.ndarray:
     """qd with its passive entries solving J_c qd = 0 for the actuated ones as given
     (least squares, minimum norm)."""
-    passive = passive_velocities(robot)
+    passive = robot.passive_velocities()
     qd = np.asarray(qd, dtype=float).copy()
     J = np.asarray(module.constraint_jacobian(q), dtype=float)
     active = [k for k in range(robot.nv) if k not in passive]
     qd[passive] = np.linalg.lstsq(J[:, passive], -J[:, active] @ qd[active], rcond=None)[0]
     return qd
+
+
+def closing_velocities(module, q, qd) -> np.ndarray:
+    """qd less its component off the loops' tangent space, in the least-squares sense
+    (qd - J^+ J qd, J = J_c(q)): the velocity projection after each step of a closed chain's
+    simulation, which moves every joint's velocity as little as it can (`loop_velocities` keeps
+    the actuated ones)."""
+    J = np.asarray(module.constraint_jacobian(q), dtype=float)
+    return qd - np.linalg.lstsq(J, J @ qd, rcond=None)[0]

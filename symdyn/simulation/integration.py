@@ -36,6 +36,7 @@ from typing import Callable
 
 import numpy as np
 
+from .assembly import assemble, closing_velocities, loop_velocities
 from .configuration import blocks, dexp_inverse, integrate, neutral, unit_vectors  # noqa: F401 - integrate, neutral re-exported
 
 
@@ -99,7 +100,7 @@ def initial_state(robot, q0=None, qd0=None, tau=None, controller=None) -> tuple[
     for what, part in unit_vectors(robot):
         norm = float(np.linalg.norm(q0[part]))
         if abs(norm - 1) > 1e-6:
-            unit = "a unit quaternion" if "quaternion" in what else "a unit vector"
+            unit = "a unit quaternion" if what.startswith("quaternion") else "a unit vector"
             raise ValueError(f"q0's {what} (entries {part.start + 1} to {part.stop}) must be {unit}, its norm is {norm:g}")
         q0[part] /= norm
     return q0, qd0
@@ -136,8 +137,6 @@ def simulate(dynamics, duration: float, *, dt: float = DEFAULT_DT, q0=None, qd0=
     torque = _torque(module, n, tau, controller)
     fd, project = module.forward_dynamics, None
     if robot.loops:  # a closed chain: its own forward dynamics, the state projected onto the loops
-        from .assembly import assemble, loop_velocities
-
         if controller is not None:
             raise ValueError("computed torque is not available for closed chains (the passive joints take no torque)")
         if integrator != "rk4":
@@ -146,7 +145,7 @@ def simulate(dynamics, duration: float, *, dt: float = DEFAULT_DT, q0=None, qd0=
 
         def project(q, qd):
             q = assemble(robot, module, q)
-            return q, _closing_velocities(module, q, qd)
+            return q, closing_velocities(module, q, qd)
 
         q0 = assemble(robot, module, q0)
         qd0 = loop_velocities(robot, module, q0, qd0)
@@ -167,19 +166,12 @@ def simulate(dynamics, duration: float, *, dt: float = DEFAULT_DT, q0=None, qd0=
     return Trajectory(t, q, qd, qdd, taus, energy, name, seconds)
 
 
-def _closing_velocities(module, q, qd) -> np.ndarray:
-    """qd less its component off the loops' tangent space, in the least-squares sense
-    (qd - J^+ J qd, J = J_c(q)): the velocity projection after each step of a closed chain."""
-    J = np.asarray(module.constraint_jacobian(q), dtype=float)
-    return qd - np.linalg.lstsq(J, J @ qd, rcond=None)[0]
-
-
 def _rk4(fd, torque, t, q0, qd0, integrate, dexp_inverse, progress, project=None):
     """RK4 of qdd = fd(q, qd, tau) with q advanced by `integrate(q, theta)` (q + theta, or a joint's
     exponential map): Runge-Kutta-Munthe-Kaas, each stage's theta rate `dexp_inverse(theta, v)`
     (v itself where v is dq/dt), so that the scheme keeps its order 4 on the groups (Iserles et
     al. 2000, 4.2). `project(q, qd)`, if given, moves each step's state back onto a closed chain's
-    loops (position by `assemble`, velocity by `_closing_velocities`)."""
+    loops (position by `assemble`, velocity by `closing_velocities`)."""
     nq = len(q0)
     out = np.empty((len(t), nq + len(qd0)))
     q, qd = q0.copy(), qd0.copy()
