@@ -150,6 +150,65 @@ def test_the_crank_torque_is_the_textbook_one_degree_of_freedom_equation(four_ba
         np.testing.assert_allclose(f.constrained_forward_dynamics(q, qd, tau).ravel(), qdd, atol=1e-6)
 
 
+def test_the_reduced_equation_is_the_textbook_one_and_its_printed_form_agrees(four_bar):
+    """M_a and h_a against the energy method (M_red = tau at theta_dd = 1 less tau at 0, h = tau
+    at 0); tau_a = M_a qdd_a + h_a = constrained_inverse_dynamics; the printed form N_M / Delta^2
+    and N_h / Delta^2 (the LaTeX report's) equals them; the actuation margin in (0, 1]."""
+    robot, f = four_bar
+    d = symdyn.derive(robot)
+    rng = np.random.default_rng(11)
+    checked = 0
+    for theta in rng.uniform(-np.pi, np.pi, 6):
+        theta_d = rng.normal()
+        q = closed_form_q(theta, assemble(robot, f, np.array([theta, -0.3, 1.6])))
+        if np.abs(wrap(q[1] + q[0] - freudenstein(theta)[0][0])) > 1e-6:
+            continue  # the crossed circuit
+        qd = loop_velocities(robot, f, q, np.array([theta_d, 0, 0]))
+        Ma, ha = f.reduced_mass_matrix(q).reshape(1, 1), f.reduced_bias(q, qd).ravel()
+        textbook_h = reduced_equation(theta, theta_d, 0.0)
+        np.testing.assert_allclose(Ma[0, 0], reduced_equation(theta, theta_d, 1.0) - textbook_h, rtol=1e-6)
+        np.testing.assert_allclose(ha[0], textbook_h, rtol=1e-5, atol=1e-7)
+        delta = d.program("actuation_determinant")(q)[0]
+        np.testing.assert_allclose(d.program("reduced_mass_numerator")(q).reshape(1, 1) / delta**2, Ma, rtol=1e-12)
+        np.testing.assert_allclose(d.program("reduced_bias_numerator")(q, qd) / delta**2, ha, rtol=1e-10)
+        margin = f.actuation_margin(q).ravel()[0]
+        assert 0 < margin <= 1
+        checked += 1
+    assert checked >= 2
+    for q, qd, qdd in states(robot, f, 3, 2, np.array([0.0, -0.3, 1.6])):
+        qdd = loop_velocities(robot, f, q, qdd) - np.linalg.lstsq(f.constraint_jacobian(q), f.constraint_bias(q, qd).ravel(), rcond=None)[0]
+        np.testing.assert_allclose(f.constraint_jacobian(q) @ qdd + f.constraint_bias(q, qd).ravel(), 0, atol=1e-10)
+        np.testing.assert_allclose(f.reduced_mass_matrix(q).reshape(1, 1) @ qdd[:1] + f.reduced_bias(q, qd).ravel(),
+                                   f.constrained_inverse_dynamics(q, qd, qdd).ravel(), rtol=1e-10, atol=1e-12)
+
+
+def test_the_actuation_margin_is_zero_at_the_dead_centre_of_a_rocker_driven_four_bar():
+    """The four-bar driven from its rocker has dead centres (Norton 4.12): crank and coupler in
+    line (q2 = 0), where the rocker does not determine the crank. The actuation margin is 0 there
+    and positive around it; the constrained inverse dynamics is not finite there, which is what
+    the margin warns of."""
+    toml = fourbar.TOML.replace('name = "coupler"\nparent = "crank"', 'name = "coupler"\nparent = "crank"')
+    toml = toml.replace('parent = "base"\nmass', 'parent = "base"\nactuated = false\nmass', 1)
+    toml = toml.replace('xyz = [0.3, 0, 0]\nactuated = false', 'xyz = [0.3, 0, 0]', 1)
+    robot = parse_description(toml, filename="rocker_driven.toml")
+    assert [link.actuated for link in robot.links] == [False, False, True]
+    f = symdyn.derive(robot).numpy()
+    a, b, c, d = fourbar.A, fourbar.B, fourbar.C, fourbar.D
+    theta = np.arccos(((a + b) ** 2 + d * d - c * c) / (2 * (a + b) * d))  # crank and coupler in line
+    pin = (a + b) * np.array([np.cos(theta), np.sin(theta)])
+    q = np.array([theta, 0.0, np.arctan2(pin[1], pin[0] - d)])
+    assert np.abs(f.loop_residual(q)).max() <= 1e-12
+    assert abs(f.actuation_margin(q).ravel()[0]) <= 1e-12
+    with np.errstate(all="ignore"):
+        assert not np.isfinite(f.constrained_inverse_dynamics(q, np.zeros(3), np.zeros(3))).all()
+    q[2] += 0.1  # into the rocker's range (the dead centre is one end of it)
+    q = assemble(robot, f, q)
+    assert f.actuation_margin(q).ravel()[0] > 1e-3
+    q[2] -= 0.2  # out of it: no assembly
+    with pytest.raises(AssemblyError, match="did not close"):
+        assemble(robot, f, q)
+
+
 def test_the_jacobian_and_bias_are_the_derivatives_of_the_loop_equations(four_bar):
     robot, f = four_bar
     h = 1e-6

@@ -39,10 +39,11 @@ class ZeroPivot(ZeroDivisionError):
 @dataclass(frozen=True)
 class LDL:
     """The unrolled factorization M = L D L^T: L's entries below the diagonal by (i, j), the
-    reciprocals of D."""
+    reciprocals of D (and D, for det M = prod D)."""
 
     L: dict
     D_inv: tuple
+    D: tuple = ()
 
     @property
     def n(self) -> int:
@@ -63,18 +64,19 @@ def ldl_factor(M: sp.MatrixBase, record) -> LDL:
     L: dict[tuple[int, int], sp.Expr] = {}
     LD: dict[tuple[int, int], sp.Expr] = {}  # L_ik D_k
     D_inv: list[sp.Expr] = []
+    pivots: list[sp.Expr] = []
     for j in range(n):
         for i in range(j, n):
             s = M[i, j] - total([LD[i, k] * L[j, k] for k in range(j)])
             if i == j:
                 if s == 0:
                     raise ZeroPivot(j)
-                D = record(s, name=f"D{j + 1}")
-                D_inv.append(record(1 / D, name=f"D_inv{j + 1}"))
+                pivots.append(record(s, name=f"D{j + 1}"))
+                D_inv.append(record(1 / pivots[-1], name=f"D_inv{j + 1}"))
             else:
                 LD[i, j] = record(s)
                 L[i, j] = record(LD[i, j] * D_inv[j], name=f"L{i + 1}_{j + 1}")
-    return LDL(L, tuple(D_inv))
+    return LDL(L, tuple(D_inv), tuple(pivots))
 
 
 def ldl_forward(factor: LDL, r: Sequence[sp.Expr], record) -> list[sp.Expr]:

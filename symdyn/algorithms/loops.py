@@ -43,7 +43,8 @@ from .jacobian import frame_columns
 from .task_space import task_rows
 
 __all__ = ["loop_residual", "constraint_jacobian", "constraint_bias", "constrained_forward_dynamics", "stabilized_forward_dynamics",
-           "constraint_forces", "constrained_inverse_dynamics", "loop_rows", "row_names", "hinge_basis"]
+           "constraint_forces", "constrained_inverse_dynamics", "reduced_mass_matrix", "reduced_bias",
+           "actuation_margin", "actuation_determinant", "reduced_mass_numerator", "reduced_bias_numerator", "loop_rows", "row_names", "hinge_basis"]
 
 
 def hinge_basis(axis) -> tuple[Matrix, Matrix, Matrix]:
@@ -231,37 +232,204 @@ def constraint_forces(d):
                           {"loop_rows": rows})
 
 
-def constrained_inverse_dynamics(d):
-    """tau_a = tau_a,tree - J_a^T mu, J_p^T mu = tau_p,tree: the actuated joints' forces that move
-    the closed chain at (q, qd, qdd) (Khalil & Dombre 7.10: the tree's inverse dynamics projected
-    on the actuated coordinates, W = dq/dq_a = [1; -J_p^-1 J_a]); mu, the loops' forces, from the
-    normal equations (J_p J_p^T) mu = J_p tau_p by LDL^T. Defined where the actuated joints
+class _Actuation:
+    """The closed chain in its actuated coordinates q_a (Khalil & Dombre 7.10): the passive and
+    actuated velocities, the independent loop rows J = [J_a J_p] (J_p square), and the normal
+    equations' factor N = J_p J_p^T = L D L^T, so that W = dq/dq_a = [1; -J_p^-1 J_a] and
+    W^T x = x_a - J_a^T mu with N mu = J_p x_p (`project`). Defined where the actuated joints
     parameterise the mechanism: as many independent loop rows as passive velocities."""
-    _require_loops(d)
-    robot = d.robot
-    passive = robot.passive_velocities()
-    active = [k for k in range(d.n) if k not in passive]
-    rows = loop_rows(d)
-    if len(rows) != len(passive) or not active:
-        raise Undefined(f"robot {robot.name!r}", f"{len(rows)} independent loop equations and {len(passive)} passive "
-                        "velocities: the actuated joints do not parameterise the mechanism (mark the passive joints "
-                        "actuated = false)")
-    merger = Merger(set(d.q) | set(d.qd) | set(d.qdd) | set(d.parameters))
-    record = merger.record
-    tau = merger.add(d.programs["inverse_dynamics"])
-    J = merger.add(d.programs["constraint_jacobian"])[list(rows), :]
-    Jp, Ja = J[:, passive], J[:, active]
-    m = len(rows)
-    N = Matrix.zeros(m, m)
-    for i in range(m):
-        for k in range(i + 1):
-            N[i, k] = N[k, i] = record(total([Jp[i, j] * Jp[k, j] for j in range(m)]))
-    rhs = [record(total([Jp[i, j] * tau[passive[j]] for j in range(m)])) for i in range(m)]
-    try:
-        mu = ldl_substitute(ldl_factor(N, record), rhs, record)
-    except ZeroPivot:
-        raise Undefined(f"robot {robot.name!r}", "the passive joints' loop Jacobian is singular at every configuration") from None
-    out = [record(tau[a] - total([Ja[k, c] * mu[k] for k in range(m)])) for c, a in enumerate(active)]
-    return merger.program("constrained_inverse_dynamics", d.inputs("constrained_inverse_dynamics"), out,
-                          _doc(d, "constrained_inverse_dynamics", rows), {"loop_rows": rows, "actuated": tuple(active)})
 
+    def __init__(self, d, merger):
+        _require_loops(d)
+        robot = d.robot
+        self.d, self.record = d, merger.record
+        self.passive = robot.passive_velocities()
+        self.active = [k for k in range(d.n) if k not in self.passive]
+        self.rows = loop_rows(d)
+        if len(self.rows) != len(self.passive) or not self.active:
+            raise Undefined(f"robot {robot.name!r}", f"{len(self.rows)} independent loop equations and {len(self.passive)} "
+                            "passive velocities: the actuated joints do not parameterise the mechanism (mark the passive "
+                            "joints actuated = false)")
+        J = merger.add(d.programs["constraint_jacobian"])[list(self.rows), :]
+        self.Jp, self.Ja = J[:, self.passive], J[:, self.active]
+        m, record = len(self.rows), self.record
+        self.N = N = Matrix.zeros(m, m)
+        for i in range(m):
+            for k in range(i + 1):
+                N[i, k] = N[k, i] = record(total([self.Jp[i, j] * self.Jp[k, j] for j in range(m)]))
+        try:
+            self.factor = ldl_factor(N, record)
+        except ZeroPivot:
+            raise Undefined(f"robot {robot.name!r}", "the passive joints' loop Jacobian is singular at every configuration") from None
+
+    def passive_solve(self, r) -> list:
+        """x_p = -J_p^-1 r = -J_p^T N^-1 r (r: one entry per loop row)."""
+        y = ldl_substitute(self.factor, r, self.record)
+        m = len(self.rows)
+        return [self.record(-total([self.Jp[k, j] * y[k] for k in range(m)])) for j in range(m)]
+
+    def joint_vector(self, active, passive) -> list:
+        """The nv-vector with these actuated and passive entries."""
+        out = [0] * self.d.n
+        for k, x in zip(self.active, active):
+            out[k] = x
+        for k, x in zip(self.passive, passive):
+            out[k] = x
+        return out
+
+    def project(self, x) -> list:
+        """W^T x: the actuated coordinates' share of the joint-space force x."""
+        m, record = len(self.rows), self.record
+        mu = ldl_substitute(self.factor, [record(total([self.Jp[i, j] * x[self.passive[j]] for j in range(m)]))
+                                          for i in range(m)], record)
+        return [record(x[a] - total([self.Ja[k, c] * mu[k] for k in range(m)])) for c, a in enumerate(self.active)]
+
+
+def _actuated_program(d, term: str, merger, actuation, out):
+    return merger.program(term, d.inputs(term), out, _doc(d, term, actuation.rows),
+                          {"loop_rows": actuation.rows, "actuated": tuple(actuation.active)})
+
+
+def _merger(d, *groups):
+    return Merger(set(d.parameters).union(*groups))
+
+
+def constrained_inverse_dynamics(d):
+    """tau_a = W^T tau_tree = tau_a,tree - J_a^T mu, J_p^T mu = tau_p,tree: the actuated joints'
+    forces that move the closed chain at (q, qd, qdd) (Khalil & Dombre 7.10: the tree's inverse
+    dynamics projected on the actuated coordinates, `_Actuation`)."""
+    merger = _merger(d, d.q, d.qd, d.qdd)
+    actuation = _Actuation(d, merger)
+    tau = merger.add(d.programs["inverse_dynamics"])
+    return _actuated_program(d, "constrained_inverse_dynamics", merger, actuation, actuation.project(tau))
+
+
+def reduced_mass_matrix(d):
+    """M_a(q) = W^T M W, the closed chain's mass matrix in its actuated coordinates (Khalil &
+    Dombre 7.10), so that tau_a = M_a qdd_a + h_a (`reduced_bias`)."""
+    merger = _merger(d, d.q)
+    actuation = _Actuation(d, merger)
+    record = merger.record
+    M = merger.add(d.programs["mass_matrix"])
+    na = len(actuation.active)
+    columns = []
+    for c in range(na):  # W's column c: e_c on the actuated joints, -J_p^-1 J_a e_c on the passive
+        W = actuation.joint_vector([1 if k == c else 0 for k in range(na)], actuation.passive_solve(list(actuation.Ja[:, c])))
+        columns.append(actuation.project([record(total([M[i, j] * W[j] for j in range(d.n)])) for i in range(d.n)]))
+    out = Matrix.zeros(na, na)
+    for c in range(na):
+        for i in range(c, na):
+            out[i, c] = out[c, i] = columns[c][i]
+    return _actuated_program(d, "reduced_mass_matrix", merger, actuation, out)
+
+
+def reduced_bias(d):
+    """h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma] the joint accelerations at qdd_a = 0 and
+    b = tau(q, qd, 0): the closed chain's Coriolis, centrifugal, gravity and friction forces in its
+    actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10)."""
+    merger = _merger(d, d.q, d.qd)
+    actuation = _Actuation(d, merger)
+    gamma = merger.add(d.programs["constraint_bias"])
+    w = actuation.joint_vector([0] * len(actuation.active), actuation.passive_solve([gamma[r] for r in actuation.rows]))
+    tau = merger.add(d.programs["inverse_dynamics"], {s: x for s, x in zip(d.qdd, w)})
+    return _actuated_program(d, "reduced_bias", merger, actuation, actuation.project(tau))
+
+
+def actuation_margin(d):
+    """rho(q) = det(N) / prod N_ii, N = J_p J_p^T (the Hadamard ratio of the passive joints' loop
+    Jacobian): 1 where the loop rows of the passive joints are orthogonal, 0 at a parallel
+    (type II) singularity, where the actuated joints do not determine the passive ones
+    (Gosselin & Angeles 1990) and constrained_inverse_dynamics, reduced_mass_matrix and
+    reduced_bias divide by zero: the status to check before trusting them."""
+    merger = _merger(d, d.q)
+    actuation = _Actuation(d, merger)
+    record = merger.record
+    det, diagonal = 1, 1
+    for i, D in enumerate(actuation.factor.D):  # det N = prod D_i (the last pivot never divides)
+        det, diagonal = record(det * D), record(diagonal * actuation.N[i, i])
+    return _actuated_program(d, "actuation_margin", merger, actuation, Matrix([[record(det / diagonal)]]))
+
+
+# -- the equation of motion in the actuated coordinates, for reading ------------------------------
+# W = [1; -J_p^-1 J_a] = w / Delta with Delta = det J_p and w = [Delta 1; -adj(J_p) J_a] polynomial
+# in the joints' sines and cosines, so that tau_a = (N_M qdd_a + N_h) / Delta^2 with
+# N_M = w^T M w and N_h = w^T (Delta b - M [0; adj(J_p) gamma]): trigonometric polynomials, printed
+# in closed form by the LaTeX report where J_p is small (READABLE_PASSIVE); the code targets use
+# the factorized form above (reduced_mass_matrix, reduced_bias).
+
+READABLE_PASSIVE = 3  # the largest J_p whose adjugate is written out
+
+
+def _minor(A, i: int, j: int):
+    return A[[r for r in range(A.shape[0]) if r != i], [c for c in range(A.shape[1]) if c != j]]
+
+
+def _determinant(A, record):
+    """det A by Laplace expansion along the first row (A small: `READABLE_PASSIVE`)."""
+    if A.shape[0] == 1:
+        return A[0, 0]
+    return record(total([(-1) ** j * A[0, j] * _determinant(_minor(A, 0, j), record) for j in range(A.shape[1])]))
+
+
+def _adjugate(A, record) -> Matrix:
+    m = A.shape[0]
+    if m == 1:
+        return Matrix([[1]])
+    return Matrix([[record((-1) ** (i + j) * _determinant(_minor(A, j, i), record)) for j in range(m)] for i in range(m)])
+
+
+def _readable(d, merger):
+    """(actuation, Delta, w): W = w / Delta (the comment above); Undefined where J_p is larger
+    than READABLE_PASSIVE."""
+    actuation = _Actuation(d, merger)
+    if len(actuation.passive) > READABLE_PASSIVE:
+        raise Undefined(f"robot {d.robot.name!r}", f"{len(actuation.passive)} passive velocities: the reduced equation is "
+                        f"written out for at most {READABLE_PASSIVE}")
+    record = merger.record
+    Jp = Matrix(actuation.Jp)
+    delta = _determinant(Jp, record)
+    adj = _adjugate(Jp, record)
+    na = len(actuation.active)
+    w = []
+    for c in range(na):
+        wp = [record(-total([adj[i, k] * actuation.Ja[k, c] for k in range(adj.shape[1])])) for i in range(adj.shape[0])]
+        w.append(actuation.joint_vector([delta if k == c else 0 for k in range(na)], wp))
+    return actuation, delta, adj, w
+
+
+def actuation_determinant(d):
+    """Delta(q) = det J_p, the denominator of the reduced equation (the comment above)."""
+    merger = _merger(d, d.q)
+    actuation, delta, _, _ = _readable(d, merger)
+    return _actuated_program(d, "actuation_determinant", merger, actuation, Matrix([[delta]]))
+
+
+def reduced_mass_numerator(d):
+    """N_M(q) = w^T M w = Delta^2 M_a (the comment above)."""
+    merger = _merger(d, d.q)
+    actuation, _, _, w = _readable(d, merger)
+    record = merger.record
+    M = merger.add(d.programs["mass_matrix"])
+    Mw = [[record(total([M[i, j] * col[j] for j in range(d.n)])) for i in range(d.n)] for col in w]
+    na = len(w)
+    out = Matrix.zeros(na, na)
+    for c in range(na):
+        for i in range(c, na):
+            out[i, c] = out[c, i] = record(total([w[i][j] * Mw[c][j] for j in range(d.n)]))
+    return _actuated_program(d, "reduced_mass_numerator", merger, actuation, out)
+
+
+def reduced_bias_numerator(d):
+    """N_h(q, qd) = w^T (Delta b - M [0; adj(J_p) gamma]) = Delta^2 h_a (the comment above)."""
+    merger = _merger(d, d.q, d.qd)
+    actuation, delta, adj, w = _readable(d, merger)
+    record = merger.record
+    M = merger.add(d.programs["mass_matrix"])
+    b = merger.add(d.programs["inverse_dynamics"], {s: 0 for s in d.qdd})
+    gamma = merger.add(d.programs["constraint_bias"])
+    rows = actuation.rows
+    u = actuation.joint_vector([0] * len(w), [record(total([adj[i, k] * gamma[rows[k]] for k in range(len(rows))]))
+                                              for i in range(len(rows))])
+    f = [record(delta * b[i] - total([M[i, j] * u[j] for j in range(d.n)])) for i in range(d.n)]
+    out = [record(total([col[j] * f[j] for j in range(d.n)])) for col in w]
+    return _actuated_program(d, "reduced_bias_numerator", merger, actuation, Matrix([[x] for x in out]))

@@ -312,6 +312,49 @@ REGISTRY: tuple[Term, ...] = (
         ("q", "qd", "qdd"), "loops:constrained_inverse_dynamics", requires=("inverse_dynamics", "constraint_jacobian"),
         fragment="tau_a", recursion=False, floating=True, loops=True,
     ),
+    Term(
+        "reduced_mass_matrix", "M_a", "M_{a}", "mass matrix of the closed chain in its actuated coordinates", "M_{a}(q)",
+        "M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated "
+        "coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10)",
+        ("q",), "loops:reduced_mass_matrix", requires=("mass_matrix", "constraint_jacobian"), fragment="Ma",
+        symmetric=True, recursion=False, floating=True, loops=True,
+    ),
+    Term(
+        "reduced_bias", "h_a", "h_{a}", "bias forces of the closed chain in its actuated coordinates", "h_{a}(q, \\dot{q})",
+        "h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, "
+        "gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a "
+        "(Khalil & Dombre 7.10)",
+        ("q", "qd"), "loops:reduced_bias", requires=("mass_matrix", "inverse_dynamics", "constraint_jacobian", "constraint_bias"),
+        fragment="ha", recursion=False, floating=True, loops=True,
+    ),
+    Term(
+        "actuation_margin", "rho", "\\rho", "actuation margin of the closed chain", "\\rho(q)",
+        "rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where "
+        "the actuated joints do not determine the passive ones and constrained_inverse_dynamics, "
+        "reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990)",
+        ("q",), "loops:actuation_margin", requires=("constraint_jacobian",), fragment="rho", recursion=False,
+        section="kinematics", floating=True, loops=True,
+    ),
+    Term(
+        "actuation_determinant", "Delta", "\\Delta", "determinant of the passive joints' loop Jacobian", "\\Delta(q)",
+        "Delta(q) = det J_p, W = dq/dq_a = w / Delta: the denominator of the closed chain's equation in its "
+        "actuated coordinates, tau_a = (N_M qdd_a + N_h) / Delta^2 (for reading: at most 3 passive velocities)",
+        ("q",), "loops:actuation_determinant", requires=("constraint_jacobian",), fragment="Delta", closed_form=True,
+        recursion=False, exported=False, floating=True, loops=True,
+    ),
+    Term(
+        "reduced_mass_numerator", "N_M", "N_{M}", "numerator of the mass matrix in the actuated coordinates", "N_{M}(q)",
+        "N_M(q) = w^T M w = Delta^2 M_a, w = Delta W = [Delta 1; -adj(J_p) J_a] (for reading)",
+        ("q",), "loops:reduced_mass_numerator", requires=("mass_matrix", "constraint_jacobian"), fragment="NM",
+        symmetric=True, closed_form=True, recursion=False, exported=False, floating=True, loops=True,
+    ),
+    Term(
+        "reduced_bias_numerator", "N_h", "N_{h}", "numerator of the bias forces in the actuated coordinates",
+        "N_{h}(q, \\dot{q})",
+        "N_h(q, qd) = w^T (Delta b - M [0; adj(J_p) gamma]) = Delta^2 h_a (for reading)",
+        ("q", "qd"), "loops:reduced_bias_numerator", requires=("mass_matrix", "inverse_dynamics", "constraint_jacobian", "constraint_bias"),
+        fragment="Nh", closed_form=True, recursion=False, exported=False, floating=True, loops=True,
+    ),
 )
 
 TERMS_BY_NAME: dict[str, Term] = {t.name: t for t in REGISTRY}

@@ -401,7 +401,10 @@ def _file_stem(name: str) -> str:
 
 
 def _label(letter: str, index: tuple[int, ...], n: int) -> tuple[str, float]:
-    """M_{12}, V_{3}, {\\tau_{\\mathrm{tip}}}_{1} (a letter with its own subscript is braced)."""
+    """M_{12}, V_{3}, {\\tau_{\\mathrm{tip}}}_{1} (a letter with its own subscript is braced); a
+    scalar (1 x 1) is its letter."""
+    if n == 1 and len(index) == 1:
+        return letter, 9 + (14 if "_" in letter else 0)
     sep = "," if n >= 10 else ""
     sub = sep.join(str(i + 1) for i in index)
     base = f"{{{letter}}}" if "_" in letter else letter
@@ -607,7 +610,8 @@ def export(
     robot = dynamics.robot
     stem = _file_stem(name or robot.name)
     terms = [t for t in terms if t in dynamics.programs or t in DERIVATIVES  # those built from them: if short
-             or (t in dynamics.exports and not registry.term(t).recursion and dynamics.available(t) is not None)]  # the loops' phi
+             or ((t in dynamics.exports or not registry.term(t).exported) and not registry.term(t).recursion
+                 and dynamics.available(t) is not None)]  # the loops' phi, the closed chain's reduced equation
     forms = dict(forms or {})
     options = dict(budget=max_ops, compare=True, layout=layout, tolerance=tolerance)
     missing = [t for t in terms if t not in forms and t not in DERIVATIVES]
@@ -638,7 +642,8 @@ def export(
         counts = (form.term_count(kept=False), form.term_count()) if form is not None and form.counts else None
         block.update(
             term=t, letter=letter, what=what, argument=argument, as_program=as_program,
-            symmetric=form.symmetric if form is not None else _symmetric(program),
+            symmetric=(form.symmetric if form is not None else _symmetric(program)) and program.shape[0] > 1,
+            braced=f"{{{letter}}}" if "_" in letter else letter,
             section=registry.term(t).section, max_ops=max_ops,
             closed_ops=form.total_ops if form is not None else None,
             terms_ops=form.terms_ops if form is not None else None,
@@ -670,6 +675,8 @@ def export(
         abbreviations=abbreviations,
         terms=blocks,
         equation="M(q)\\ddot{q} + V(q, \\dot{q}) + G(q) + F(\\dot{q})" + (_tip_term(robot) if "tip_wrench" in terms else ""),
+        reduced="reduced_mass_numerator" in terms and "reduced_bias_numerator" in terms and "actuation_determinant" in terms,
+        actuated=", ".join(f"${setter.inline(dynamics.q[k])}$" for k in range(robot.nv) if k not in robot.passive_velocities()) if robot.loops else "",
         **banner,
     )
     fragments = ["parameters", "abbreviations", "operations"]

@@ -75,7 +75,7 @@ def _newton(robot, module, q, passive, tolerance, iterations) -> np.ndarray:
         A, g = J.T @ J, J.T @ phi
         if damping is None:
             damping = 1e-6 * max(1.0, float(np.max(np.diag(A))))
-        for _ in range(40):  # Levenberg-Marquardt: (J^T J + mu 1) delta = -J^T phi, mu raised until |phi| decreases
+        for _ in range(60):  # Levenberg-Marquardt: (J^T J + mu 1) delta = -J^T phi, mu raised until |phi| decreases
             step = np.zeros(robot.nv)
             step[passive] = np.linalg.solve(A + damping * np.eye(len(passive)), -g)
             trial = integrate(robot, q, step)
@@ -84,8 +84,8 @@ def _newton(robot, module, q, passive, tolerance, iterations) -> np.ndarray:
                 damping = max(damping / 4, 1e-300)
                 break
             damping *= 4
-            if damping > 1e300:
-                break
+        else:
+            break  # no step decreases |phi|: a local minimum of |phi| (the loops cannot close from here)
         q, phi = trial, trial_phi
     raise AssemblyError(f"the loops of {robot.name!r} did not close in {iterations} Newton steps "
                         f"(|phi| = {error:.2e} > {tolerance:g}): the actuated joints cannot reach this configuration, "
