@@ -465,3 +465,45 @@ def test_the_casadi_functions_of_the_loop_terms_equal_the_numpy_module(four_bar)
         inputs = [ca.DM(args[function.name_in(k)]) for k in range(function.n_in())]
         expected = getattr(f, name)(*[args[function.name_in(k)] for k in range(function.n_in())])
         np.testing.assert_allclose(np.array(function(*inputs)).ravel(), np.asarray(expected).ravel(), rtol=1e-12, atol=1e-13)
+
+
+@pytest.mark.parametrize("name", ["fourbar", "fivebar", "delta", "stewart"])
+def test_the_generated_c_assembles_as_the_python_assembly(name, tmp_path):
+    """`<prefix>_assemble` of the C target (compiled strict): from the same guesses the same
+    configuration as `symdyn.simulation.assembly.assemble` on the NumPy module, |phi| <= 1e-12,
+    quaternions unit; -1 for a configuration the actuated joints cannot reach."""
+    import ctypes
+
+    from codegen_helpers import compile_shared
+
+    from symdyn.export import c
+    from symdyn.simulation.configuration import unit_vectors
+    from symdyn.simulation.integration import neutral
+
+    robot = symdyn.load(name)
+    dynamics = symdyn.derive(robot, ["loop_residual", "constraint_jacobian"])
+    f = dynamics.numpy()
+    prefix = c.context(dynamics)["prefix"]
+    lib = ctypes.CDLL(str(compile_shared(c.export(dynamics), tmp_path)))
+    assemble_c = getattr(lib, f"{prefix}_assemble")
+    assemble_c.restype = ctypes.c_int
+    assemble_c.argtypes = [np.ctypeslib.ndpointer(np.float64, flags="C_CONTIGUOUS,WRITEABLE"), ctypes.c_int, ctypes.c_double]
+    active = [robot.coordinate_index("q")[i] for i in robot.coordinates if robot.links[i].actuated]
+    guess = {"fourbar": np.array([0.0, -0.3, 1.6])}.get(name, neutral(robot))
+    rng = np.random.default_rng(4)
+    for _ in range(3):
+        q0 = guess.copy()
+        q0[active] += rng.uniform(-0.1, 0.1, len(active))
+        expected = assemble(robot, f, q0)
+        q = q0.copy()
+        steps = assemble_c(q, 50, 1e-12)
+        assert 0 < steps <= 50
+        assert np.abs(f.loop_residual(q)).max() <= 1e-12
+        np.testing.assert_allclose(q[active], q0[active], rtol=0, atol=0)  # the actuated joints untouched
+        np.testing.assert_allclose(q, expected, atol=1e-8)
+        for _, block in unit_vectors(robot):
+            assert abs(np.linalg.norm(q[block]) - 1) <= 1e-14
+    q = guess.copy()
+    q[active[0]] += 10.0 if name == "stewart" else 0.0
+    if name == "stewart":  # one leg ten metres longer: out of reach
+        assert assemble_c(q, 50, 1e-12) == -1

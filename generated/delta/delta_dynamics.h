@@ -466,6 +466,42 @@ void delta_constraint_forces(const double *DELTA_RESTRICT q, const double *DELTA
  */
 void delta_constrained_inverse_dynamics(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT qdd, double *DELTA_RESTRICT tau_a);
 
+/*
+ * M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10).
+ * Operations: 4083 mul, 3307 add, 30 fn.
+ * q[19]: joint positions
+ * M_a[9] (out): 3 x 3, row-major
+ */
+void delta_reduced_mass_matrix(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT M_a);
+
+/*
+ * h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10).
+ * Operations: 3464 mul, 2675 add, 30 fn.
+ * q[19]: joint positions
+ * qd[18]: joint velocities
+ * h_a[3] (out)
+ */
+void delta_reduced_bias(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT h_a);
+
+/*
+ * rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990).
+ * Operations: 1985 mul, 1495 add, 30 fn.
+ * q[19]: joint positions
+ * rho[1] (out)
+ */
+void delta_actuation_margin(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT rho);
+
+/*
+ * Closes the loops: moves the passive joints of q (1, 2, 3, 4, 5, 6, 7, 9, 10, 11, 12, 14, 15, 16, 17 of qd, 0-based) so
+ * that delta_loop_residual(q) = 0, the actuated joints as given; q (in/out) is also the starting
+ * guess. Levenberg-Marquardt steps (J_p^T J_p + mu 1) dv = -J_p^T phi on the passive velocities,
+ * q moved by the first-order retraction (quaternions normalized), mu raised until |phi| decreases.
+ * Returns the number of steps taken when |phi|_inf <= tolerance (1e-12 is symdyn's default, with
+ * iterations = 50), -1 when it runs out of iterations or no step decreases |phi| (q is then the
+ * last iterate): a configuration the actuated joints cannot reach, or a guess too far from one.
+ */
+int delta_assemble(double *DELTA_RESTRICT q, int iterations, double tolerance);
+
 #ifdef __cplusplus
 }
 #endif

@@ -6,7 +6,7 @@ and the kinematics of the tool frame (pose T, Jacobians J and J_tool with rows l
 velocity, Jdot qd, task-space inertia Lambda and bias mu + p).
 
 Depends only on casadi. Each builder below rebuilds one SX graph; `functions()` returns them all as
-casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, C, G, F, tau_tip, qdd, dtau_dx, dqdd_dx, B, Cc, T, U, Y, Y_b, T, T_links, T_tips, J, J_tool, J_tips, Jdot_qd, c, J_c, A_G, Lambda, mu_p, phi, J_c, gamma, qdd_c, qdd_s, lam, tau_a).
+casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, C, G, F, tau_tip, qdd, dtau_dx, dqdd_dx, B, Cc, T, U, Y, Y_b, T, T_links, T_tips, J, J_tool, J_tips, Jdot_qd, c, J_c, A_G, Lambda, mu_p, phi, J_c, gamma, qdd_c, qdd_s, lam, tau_a, M_a, h_a, rho).
 f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then moment,
 in the tool frame. Coulomb friction uses sign(qd), or tanh(qd / eps) with coulomb="smooth".
 
@@ -23,7 +23,7 @@ PARAMETERS = ()
 # tau = regressor(q, qd, qdd) @ pi and tau = base_regressor(q, qd, qdd) @ beta, beta = base_parameters()(pi)
 STANDARD_PARAMETERS = ("XX1", "XY1", "XZ1", "YY1", "YZ1", "ZZ1", "MX1", "MY1", "MZ1", "m1", "Ia1", "Fv1", "Fc1", "Fo1", "XX2", "XY2", "XZ2", "YY2", "YZ2", "ZZ2", "MX2", "MY2", "MZ2", "m2", "Ia2", "Fv2", "Fc2", "Fo2", "XX3", "XY3", "XZ3", "YY3", "YZ3", "ZZ3", "MX3", "MY3", "MZ3", "m3", "Ia3", "Fv3", "Fc3", "Fo3", "XX4", "XY4", "XZ4", "YY4", "YZ4", "ZZ4", "MX4", "MY4", "MZ4", "m4", "Ia4", "Fv4", "Fc4", "Fo4")
 BASE_PARAMETERS = ("ZZ1R", "MX1R", "MY1", "Fv1", "Fc1", "Fo1", "ZZ2", "MX2", "MY2", "Ia2", "Fv2", "Fc2", "Fo2", "ZZ3R", "MX3R", "MY3", "Fv3", "Fc3", "Fo3", "ZZ4", "MX4", "MY4", "Ia4", "Fv4", "Fc4", "Fo4")
-FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "tip_poses", "jacobian", "tool_jacobian", "tip_jacobians", "jacobian_dot_qd", "centre_of_mass", "com_jacobian", "centroidal_momentum_matrix", "task_inertia", "task_bias", "loop_residual", "constraint_jacobian", "constraint_bias", "constrained_forward_dynamics", "stabilized_forward_dynamics", "constraint_forces", "constrained_inverse_dynamics")
+FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "tip_poses", "jacobian", "tool_jacobian", "tip_jacobians", "jacobian_dot_qd", "centre_of_mass", "com_jacobian", "centroidal_momentum_matrix", "task_inertia", "task_bias", "loop_residual", "constraint_jacobian", "constraint_bias", "constrained_forward_dynamics", "stabilized_forward_dynamics", "constraint_forces", "constrained_inverse_dynamics", "reduced_mass_matrix", "reduced_bias", "actuation_margin")
 
 
 def _coulomb(coulomb, eps):
@@ -2406,89 +2406,89 @@ def constrained_inverse_dynamics(coulomb="sign", eps=0.01):
     qdd1, qdd2, qdd3, qdd4 = ca.vertsplit(qdd)
     c1 = ca.cos(q1)
     s1 = ca.sin(q1)
-    x0 = c1*9.66096405704976 - s1*1.7034886229125907
-    x1 = -(c1*1.7034886229125907 + s1*9.66096405704976)
-    x2 = -qd1**2
-    x6 = x1*0.14 + qdd1*0.025343333333333003
-    x7 = x0 + x2*0.2
-    x8 = x1 + qdd1*0.2
+    x0 = -(c1*0.17364817766693075 + s1*0.984807753012208)
+    x1 = s1*0.17364817766693075 - c1*0.984807753012208
+    x2 = x0*0.741157014880509 - x1*0.6713317207561497
+    x3 = x0*0.6713317207561497 + x1*0.741157014880509
     c2 = ca.cos(q2)
     s2 = ca.sin(q2)
-    x9 = x7*0.741157014880509 - x8*0.6713317207561497
-    x10 = x7*0.6713317207561497 + x8*0.741157014880509
-    x12 = c2*x10 - s2*x9
-    x13 = qd1 + qd2
-    x14 = qdd1 + qdd2
-    x15 = -x13**2
-    x16 = x15*0.075
-    x17 = x14*0.075
-    x19 = x12*0.075 + x14*0.0150125
+    x4 = x3*s2 + x2*c2
+    x5 = x3*c2 - x2*s2
+    x6 = x0*0.2
+    x7 = -(x1*0.2)
+    x8 = x4*0.3 + x6
+    x9 = x7 - x5*0.3
+    x10 = x8 - x6
+    x11 = x9 - x7
     c3 = ca.cos(q3)
     s3 = ca.sin(q3)
-    x20 = c3*9.660964057049762 + s3*1.7034886229125834
-    x21 = c3*1.7034886229125834 - s3*9.660964057049762
-    x22 = -qd3**2
-    x26 = x21*0.14 + qdd3*0.025343333333333003
-    x27 = x20 + x22*0.2
-    x28 = x21 + qdd3*0.2
+    x12 = c3*0.17364817766693 - s3*0.9848077530122081
+    x13 = -(c3*0.9848077530122081 + s3*0.17364817766693)
+    x14 = x12*0.741157014880509 + x13*0.6713317207561497
+    x15 = x13*0.741157014880509 - x12*0.6713317207561497
     c4 = ca.cos(q4)
     s4 = ca.sin(q4)
-    x29 = x27*0.741157014880509 + x28*0.6713317207561497
-    x30 = x28*0.741157014880509 - x27*0.6713317207561497
-    x32 = c4*x30 - s4*x29
-    x33 = qd3 + qd4
-    x34 = qdd3 + qdd4
-    x35 = -x33**2
-    x36 = x35*0.075
-    x37 = x34*0.075
-    x39 = x32*0.075 + x34*0.0150125
-    x40 = c4*x36 - s4*x37
-    x41 = c4*x37 + s4*x36
-    x43 = x40*0.6713317207561497 + x41*0.741157014880509
-    x46 = x26 + x39 + x43*0.2
-    x47 = c2*x16 - s2*x17
-    x48 = c2*x17 + s2*x16
-    x50 = x48*0.741157014880509 - x47*0.6713317207561497
-    x53 = x6 + x19 + x50*0.2
-    x3 = -(c1*0.17364817766693075 + s1*0.984807753012208)
-    x4 = s1*0.17364817766693075 - c1*0.984807753012208
-    x5 = x3*0.741157014880509 - x4*0.6713317207561497
-    x11 = x3*0.6713317207561497 + x4*0.741157014880509
-    x18 = s2*x11 + c2*x5
-    x23 = c2*x11 - s2*x5
-    x24 = x3*0.2
-    x25 = -(x4*0.2)
-    x31 = x18*0.3 + x24
-    x38 = x25 - x23*0.3
-    x42 = x31 - x24
-    x44 = x38 - x25
-    x45 = c3*0.17364817766693 - s3*0.9848077530122081
-    x49 = -(c3*0.9848077530122081 + s3*0.17364817766693)
-    x51 = x45*0.741157014880509 + x49*0.6713317207561497
-    x52 = x49*0.741157014880509 - x45*0.6713317207561497
-    x54 = s4*x52 + c4*x51
-    x55 = c4*x52 - s4*x51
-    x56 = 0.25 + x45*0.2
-    x57 = -(x49*0.2)
-    x58 = x54*0.3 + x56
-    x59 = x57 - x55*0.3
-    x60 = x58 - 0.25
-    x61 = x58 - x56
-    x62 = x59 - x57
-    x63 = x44**2 + x62**2
-    x64 = -(x42*x44 + x61*x62)
-    x65 = x42**2 + x61**2
-    x66 = x39*x62 - x19*x44
-    x67 = x19*x42 - x39*x61
-    D_inv1 = 1.0/x63
-    L2_1 = x64*D_inv1
-    D2 = x65 - x64*L2_1
+    x16 = x15*s4 + x14*c4
+    x17 = x15*c4 - x14*s4
+    x18 = 0.25 + x12*0.2
+    x19 = -(x13*0.2)
+    x20 = x16*0.3 + x18
+    x21 = x19 - x17*0.3
+    x22 = x20 - 0.25
+    x23 = x20 - x18
+    x24 = x21 - x19
+    x25 = x11**2 + x24**2
+    x26 = -(x10*x11 + x23*x24)
+    x27 = x10**2 + x23**2
+    D_inv1 = 1.0/x25
+    L2_1 = x26*D_inv1
+    D2 = x27 - x26*L2_1
     D_inv2 = 1.0/D2
-    x68 = x67 - x66*L2_1
+    x28 = c1*9.66096405704976 - s1*1.7034886229125907
+    x29 = -(c1*1.7034886229125907 + s1*9.66096405704976)
+    x30 = -qd1**2
+    x31 = x29*0.14 + qdd1*0.025343333333333003
+    x32 = x28 + x30*0.2
+    x33 = x29 + qdd1*0.2
+    x34 = x32*0.741157014880509 - x33*0.6713317207561497
+    x35 = x32*0.6713317207561497 + x33*0.741157014880509
+    x36 = c2*x35 - s2*x34
+    x37 = qd1 + qd2
+    x38 = qdd1 + qdd2
+    x39 = -x37**2
+    x40 = x39*0.075
+    x41 = x38*0.075
+    x42 = x36*0.075 + x38*0.0150125
+    x43 = c3*9.660964057049762 + s3*1.7034886229125834
+    x44 = c3*1.7034886229125834 - s3*9.660964057049762
+    x45 = -qd3**2
+    x46 = x44*0.14 + qdd3*0.025343333333333003
+    x47 = x43 + x45*0.2
+    x48 = x44 + qdd3*0.2
+    x49 = x47*0.741157014880509 + x48*0.6713317207561497
+    x50 = x48*0.741157014880509 - x47*0.6713317207561497
+    x51 = c4*x50 - s4*x49
+    x52 = qd3 + qd4
+    x53 = qdd3 + qdd4
+    x54 = -x52**2
+    x55 = x54*0.075
+    x56 = x53*0.075
+    x57 = x51*0.075 + x53*0.0150125
+    x58 = c4*x55 - s4*x56
+    x59 = c4*x56 + s4*x55
+    x60 = x58*0.6713317207561497 + x59*0.741157014880509
+    x61 = x46 + x57 + x60*0.2
+    x62 = c2*x40 - s2*x41
+    x63 = c2*x41 + s2*x40
+    x64 = x63*0.741157014880509 - x62*0.6713317207561497
+    x65 = x31 + x42 + x64*0.2
+    x66 = x24*x57 - x11*x42
+    x67 = x10*x42 - x23*x57
+    x68 = x67 - L2_1*x66
     x69 = D_inv2*x68
-    x70 = x66*D_inv1 - L2_1*x69
-    x71 = x53 + x38*x70 - x31*x69
-    x72 = x46 - x59*x70 + x60*x69
+    x70 = D_inv1*x66 - L2_1*x69
+    x71 = x65 + x9*x70 - x8*x69
+    x72 = x61 - x21*x70 + x22*x69
     tau_a = ca.vertcat(
         x71,
         x72,
@@ -2499,6 +2499,289 @@ def constrained_inverse_dynamics(coulomb="sign", eps=0.01):
         [ca.cse(tau_a)],
         ["q", "qd", "qdd"],
         ["tau_a"],
+    )
+
+
+def reduced_mass_matrix(coulomb="sign", eps=0.01):
+    """M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows tip.x tip.y (the independent ones of 3).
+
+    reduced_mass_matrix(q[4]) -> M_a[2x2]. Operations: 95 mul, 58 add, 8 fn; 177 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 4)
+    q1, q2, q3, q4 = ca.vertsplit(q)
+    c1 = ca.cos(q1)
+    s1 = ca.sin(q1)
+    x0 = -(c1*0.17364817766693075 + s1*0.984807753012208)
+    x1 = s1*0.17364817766693075 - c1*0.984807753012208
+    x2 = x0*0.741157014880509 - x1*0.6713317207561497
+    x3 = x0*0.6713317207561497 + x1*0.741157014880509
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    x4 = x3*s2 + x2*c2
+    x5 = x3*c2 - x2*s2
+    x6 = x0*0.2
+    x7 = -(x1*0.2)
+    x8 = x4*0.3 + x6
+    x9 = x7 - x5*0.3
+    x10 = x8 - x6
+    x11 = x9 - x7
+    c3 = ca.cos(q3)
+    s3 = ca.sin(q3)
+    x12 = c3*0.17364817766693 - s3*0.9848077530122081
+    x13 = -(c3*0.9848077530122081 + s3*0.17364817766693)
+    x14 = x12*0.741157014880509 + x13*0.6713317207561497
+    x15 = x13*0.741157014880509 - x12*0.6713317207561497
+    c4 = ca.cos(q4)
+    s4 = ca.sin(q4)
+    x16 = x15*s4 + x14*c4
+    x17 = x15*c4 - x14*s4
+    x18 = 0.25 + x12*0.2
+    x19 = -(x13*0.2)
+    x20 = x16*0.3 + x18
+    x21 = x19 - x17*0.3
+    x22 = x20 - 0.25
+    x23 = x20 - x18
+    x24 = x21 - x19
+    x25 = x11**2 + x24**2
+    x26 = -(x10*x11 + x23*x24)
+    x27 = x10**2 + x23**2
+    D_inv1 = 1.0/x25
+    L2_1 = x26*D_inv1
+    D2 = x27 - x26*L2_1
+    D_inv2 = 1.0/D2
+    x28 = c4*0.05558677611603818 - s4*0.050349879056711226
+    x29 = 0.0150125 + x28*0.2
+    x30 = 0.040355833333333 + x28*0.4
+    x31 = c2*0.05558677611603818 + s2*0.050349879056711226
+    x32 = 0.0150125 + x31*0.2
+    x40 = 0.040355833333333 + x31*0.4
+    x33 = x8 + x9*L2_1
+    x34 = D_inv2*x33
+    x35 = -(x9*D_inv1 + L2_1*x34)
+    x36 = x11*x35 - x10*x34
+    x37 = x23*x34 - x24*x35
+    x38 = x40 + x32*x36
+    x39 = x32 + x36*0.0150125
+    x41 = x29*x37
+    x42 = x37*0.0150125
+    x43 = x24*x42 - x11*x39
+    x44 = x10*x39 - x23*x42
+    x45 = x44 - L2_1*x43
+    x46 = D_inv2*x45
+    x47 = D_inv1*x43 - L2_1*x46
+    x48 = x38 + x9*x47 - x8*x46
+    x49 = x41 - x21*x47 + x22*x46
+    x50 = -(x22 + x21*L2_1)
+    x51 = D_inv2*x50
+    x52 = x21*D_inv1 - L2_1*x51
+    x53 = x11*x52 - x10*x51
+    x54 = x23*x51 - x24*x52
+    x56 = x53*0.0150125
+    x57 = x30 + x29*x54
+    x58 = x29 + x54*0.0150125
+    x59 = x24*x58 - x11*x56
+    x60 = x10*x56 - x23*x58
+    x61 = x60 - L2_1*x59
+    x62 = D_inv2*x61
+    x63 = D_inv1*x59 - L2_1*x62
+    x65 = x57 - x21*x63 + x22*x62
+    M_a = ca.blockcat([
+        [x48, x49],
+        [x49, x65],
+    ])
+    return ca.Function(
+        "reduced_mass_matrix",
+        [q],
+        [ca.cse(M_a)],
+        ["q"],
+        ["M_a"],
+    )
+
+
+def reduced_bias(coulomb="sign", eps=0.01):
+    """h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows tip.x tip.y (the independent ones of 3).
+
+    reduced_bias(q[4], qd[4]) -> h_a[2]. Operations: 134 mul, 76 add, 8 fn; 240 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 4)
+    q1, q2, q3, q4 = ca.vertsplit(q)
+    qd = ca.SX.sym("qd", 4)
+    qd1, qd2, qd3, qd4 = ca.vertsplit(qd)
+    c1 = ca.cos(q1)
+    s1 = ca.sin(q1)
+    x0 = -(c1*0.17364817766693075 + s1*0.984807753012208)
+    x1 = s1*0.17364817766693075 - c1*0.984807753012208
+    x2 = x0*0.741157014880509 - x1*0.6713317207561497
+    x3 = x0*0.6713317207561497 + x1*0.741157014880509
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    x4 = x3*s2 + x2*c2
+    x5 = x3*c2 - x2*s2
+    x6 = x0*0.2
+    x7 = -(x1*0.2)
+    x8 = x4*0.3 + x6
+    x9 = x7 - x5*0.3
+    x10 = x8 - x6
+    x11 = x9 - x7
+    c3 = ca.cos(q3)
+    s3 = ca.sin(q3)
+    x12 = c3*0.17364817766693 - s3*0.9848077530122081
+    x13 = -(c3*0.9848077530122081 + s3*0.17364817766693)
+    x14 = x12*0.741157014880509 + x13*0.6713317207561497
+    x15 = x13*0.741157014880509 - x12*0.6713317207561497
+    c4 = ca.cos(q4)
+    s4 = ca.sin(q4)
+    x16 = x15*s4 + x14*c4
+    x17 = x15*c4 - x14*s4
+    x18 = 0.25 + x12*0.2
+    x19 = -(x13*0.2)
+    x20 = x16*0.3 + x18
+    x21 = x19 - x17*0.3
+    x22 = x20 - 0.25
+    x23 = x20 - x18
+    x24 = x21 - x19
+    x25 = x11**2 + x24**2
+    x26 = -(x10*x11 + x23*x24)
+    x27 = x10**2 + x23**2
+    D_inv1 = 1.0/x25
+    L2_1 = x26*D_inv1
+    D2 = x27 - x26*L2_1
+    D_inv2 = 1.0/D2
+    x28 = -qd1**2
+    x29 = x28*0.1482314029761018
+    x30 = x28*0.13426634415122993
+    x31 = c2*x29 + s2*x30
+    x32 = c2*x30 - s2*x29
+    x33 = qd1 + qd2
+    x34 = -x33**2
+    x35 = -qd3**2
+    x36 = x35*0.1482314029761018
+    x37 = -(x35*0.13426634415122993)
+    x38 = c4*x36 + s4*x37
+    x39 = c4*x37 - s4*x36
+    x40 = qd3 + qd4
+    x41 = -x40**2
+    x42 = x31 + x34*0.3
+    x43 = x4*x42 + x5*x32
+    x44 = x4*x32 - x5*x42
+    x45 = x38 + x41*0.3
+    x46 = x16*x45 + x17*x39
+    x47 = x16*x39 - x17*x45
+    x48 = x43 - x46
+    x49 = x44 - x47
+    x50 = x49 - L2_1*x48
+    x51 = D_inv2*x50
+    x52 = D_inv1*x48 - L2_1*x51
+    x53 = x11*x52 - x10*x51
+    x54 = x23*x51 - x24*x52
+    x55 = c1*9.66096405704976 - s1*1.7034886229125907
+    x56 = -(c1*1.7034886229125907 + s1*9.66096405704976)
+    x57 = x56*0.14
+    x58 = x28*0.2 + x55
+    x59 = x58*0.741157014880509 - x56*0.6713317207561497
+    x60 = x56*0.741157014880509 + x58*0.6713317207561497
+    x61 = c2*x60 - s2*x59
+    x62 = x34*0.075
+    x63 = x53*0.075
+    x64 = x53*0.0150125 + x61*0.075
+    x65 = c3*9.660964057049762 + s3*1.7034886229125834
+    x66 = c3*1.7034886229125834 - s3*9.660964057049762
+    x67 = x66*0.14
+    x68 = x35*0.2 + x65
+    x69 = x66*0.6713317207561497 + x68*0.741157014880509
+    x70 = x66*0.741157014880509 - x68*0.6713317207561497
+    x71 = c4*x70 - s4*x69
+    x72 = x41*0.075
+    x73 = x54*0.075
+    x74 = x54*0.0150125 + x71*0.075
+    x75 = c4*x72 - s4*x73
+    x76 = c4*x73 + s4*x72
+    x77 = x75*0.6713317207561497 + x76*0.741157014880509
+    x78 = x67 + x74 + x77*0.2
+    x79 = c2*x62 - s2*x63
+    x80 = c2*x63 + s2*x62
+    x81 = x80*0.741157014880509 - x79*0.6713317207561497
+    x82 = x57 + x64 + x81*0.2
+    x83 = x24*x74 - x11*x64
+    x84 = x10*x64 - x23*x74
+    x85 = x84 - L2_1*x83
+    x86 = D_inv2*x85
+    x87 = D_inv1*x83 - L2_1*x86
+    x88 = x82 + x9*x87 - x8*x86
+    x89 = x78 - x21*x87 + x22*x86
+    h_a = ca.vertcat(
+        x88,
+        x89,
+    )
+    return ca.Function(
+        "reduced_bias",
+        [q, qd],
+        [ca.cse(h_a)],
+        ["q", "qd"],
+        ["h_a"],
+    )
+
+
+def actuation_margin(coulomb="sign", eps=0.01):
+    """rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990); loop rows tip.x tip.y (the independent ones of 3).
+
+    actuation_margin(q[4]) -> rho[1]. Operations: 45 mul, 25 add, 8 fn; 75 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 4)
+    q1, q2, q3, q4 = ca.vertsplit(q)
+    c1 = ca.cos(q1)
+    s1 = ca.sin(q1)
+    x0 = -(c1*0.17364817766693075 + s1*0.984807753012208)
+    x1 = s1*0.17364817766693075 - c1*0.984807753012208
+    x2 = x0*0.741157014880509 - x1*0.6713317207561497
+    x3 = x0*0.6713317207561497 + x1*0.741157014880509
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    x4 = x3*s2 + x2*c2
+    x5 = x3*c2 - x2*s2
+    x6 = x0*0.2
+    x7 = -(x1*0.2)
+    x8 = x4*0.3 + x6
+    x9 = x7 - x5*0.3
+    x10 = x8 - x6
+    x11 = x9 - x7
+    c3 = ca.cos(q3)
+    s3 = ca.sin(q3)
+    x12 = c3*0.17364817766693 - s3*0.9848077530122081
+    x13 = -(c3*0.9848077530122081 + s3*0.17364817766693)
+    x14 = x12*0.741157014880509 + x13*0.6713317207561497
+    x15 = x13*0.741157014880509 - x12*0.6713317207561497
+    c4 = ca.cos(q4)
+    s4 = ca.sin(q4)
+    x16 = x15*s4 + x14*c4
+    x17 = x15*c4 - x14*s4
+    x18 = 0.25 + x12*0.2
+    x19 = -(x13*0.2)
+    x20 = x16*0.3 + x18
+    x21 = x19 - x17*0.3
+    x23 = x20 - x18
+    x24 = x21 - x19
+    x25 = x11**2 + x24**2
+    x26 = -(x10*x11 + x23*x24)
+    x27 = x10**2 + x23**2
+    D_inv1 = 1.0/x25
+    L2_1 = x26*D_inv1
+    D2 = x27 - x26*L2_1
+    x28 = x25*D2
+    x29 = x25*x27
+    x30 = x28/x29
+    rho = ca.vertcat(
+        x30,
+    )
+    return ca.Function(
+        "actuation_margin",
+        [q],
+        [ca.cse(rho)],
+        ["q"],
+        ["rho"],
     )
 
 
@@ -2540,6 +2823,9 @@ def functions(coulomb="sign", eps=0.01):
         "stabilized_forward_dynamics": stabilized_forward_dynamics(coulomb, eps),
         "constraint_forces": constraint_forces(coulomb, eps),
         "constrained_inverse_dynamics": constrained_inverse_dynamics(coulomb, eps),
+        "reduced_mass_matrix": reduced_mass_matrix(coulomb, eps),
+        "reduced_bias": reduced_bias(coulomb, eps),
+        "actuation_margin": actuation_margin(coulomb, eps),
     }
 
 

@@ -2675,89 +2675,481 @@ void fivebar_constrained_inverse_dynamics(const double *FIVEBAR_RESTRICT q, cons
     const double qdd4 = qdd[3];
     const double c1 = cos(q1);
     const double s1 = sin(q1);
-    const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
-    const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
-    const double x2 = -qd1*qd1;
-    const double x6 = 0.14*x1 + 0.025343333333333003*qdd1;
-    const double x7 = x0 + 0.2*x2;
-    const double x8 = x1 + 0.2*qdd1;
+    const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+    const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+    const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+    const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
     const double c2 = cos(q2);
     const double s2 = sin(q2);
-    const double x9 = 0.741157014880509*x7 - 0.6713317207561497*x8;
-    const double x10 = 0.6713317207561497*x7 + 0.741157014880509*x8;
-    const double x12 = c2*x10 - s2*x9;
-    const double x13 = qd1 + qd2;
-    const double x14 = qdd1 + qdd2;
-    const double x15 = -x13*x13;
-    const double x16 = 0.075*x15;
-    const double x17 = 0.075*x14;
-    const double x19 = 0.075*x12 + 0.0150125*x14;
+    const double x4 = x3*s2 + x2*c2;
+    const double x5 = x3*c2 - x2*s2;
+    const double x6 = 0.2*x0;
+    const double x7 = -0.2*x1;
+    const double x8 = 0.3*x4 + x6;
+    const double x9 = -0.3*x5 + x7;
+    const double x10 = -x6 + x8;
+    const double x11 = -x7 + x9;
     const double c3 = cos(q3);
     const double s3 = sin(q3);
-    const double x20 = 9.660964057049762*c3 + 1.7034886229125834*s3;
-    const double x21 = 1.7034886229125834*c3 - 9.660964057049762*s3;
-    const double x22 = -qd3*qd3;
-    const double x26 = 0.14*x21 + 0.025343333333333003*qdd3;
-    const double x27 = x20 + 0.2*x22;
-    const double x28 = x21 + 0.2*qdd3;
+    const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+    const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+    const double x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
+    const double x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
     const double c4 = cos(q4);
     const double s4 = sin(q4);
-    const double x29 = 0.741157014880509*x27 + 0.6713317207561497*x28;
-    const double x30 = -0.6713317207561497*x27 + 0.741157014880509*x28;
-    const double x32 = c4*x30 - s4*x29;
-    const double x33 = qd3 + qd4;
-    const double x34 = qdd3 + qdd4;
-    const double x35 = -x33*x33;
-    const double x36 = 0.075*x35;
-    const double x37 = 0.075*x34;
-    const double x39 = 0.075*x32 + 0.0150125*x34;
-    const double x40 = -s4*x37 + c4*x36;
-    const double x41 = c4*x37 + s4*x36;
-    const double x43 = 0.6713317207561497*x40 + 0.741157014880509*x41;
-    const double x46 = x26 + x39 + 0.2*x43;
-    const double x47 = -s2*x17 + c2*x16;
-    const double x48 = c2*x17 + s2*x16;
-    const double x50 = -0.6713317207561497*x47 + 0.741157014880509*x48;
-    const double x53 = x6 + x19 + 0.2*x50;
-    const double x3 = -0.17364817766693075*c1 - 0.984807753012208*s1;
-    const double x4 = -0.984807753012208*c1 + 0.17364817766693075*s1;
-    const double x5 = 0.741157014880509*x3 - 0.6713317207561497*x4;
-    const double x11 = 0.6713317207561497*x3 + 0.741157014880509*x4;
-    const double x18 = s2*x11 + c2*x5;
-    const double x23 = c2*x11 - s2*x5;
-    const double x24 = 0.2*x3;
-    const double x25 = -0.2*x4;
-    const double x31 = 0.3*x18 + x24;
-    const double x38 = -0.3*x23 + x25;
-    const double x42 = -x24 + x31;
-    const double x44 = -x25 + x38;
-    const double x45 = 0.17364817766693*c3 - 0.9848077530122081*s3;
-    const double x49 = -0.9848077530122081*c3 - 0.17364817766693*s3;
-    const double x51 = 0.741157014880509*x45 + 0.6713317207561497*x49;
-    const double x52 = -0.6713317207561497*x45 + 0.741157014880509*x49;
-    const double x54 = s4*x52 + c4*x51;
-    const double x55 = c4*x52 - s4*x51;
-    const double x56 = 0.2*x45 + 0.25;
-    const double x57 = -0.2*x49;
-    const double x58 = 0.3*x54 + x56;
-    const double x59 = -0.3*x55 + x57;
-    const double x60 = x58 - 0.25;
-    const double x61 = -x56 + x58;
-    const double x62 = -x57 + x59;
-    const double x63 = x44*x44 + x62*x62;
-    const double x64 = -x42*x44 - x61*x62;
-    const double x65 = x42*x42 + x61*x61;
-    const double x66 = -x19*x44 + x39*x62;
-    const double x67 = x19*x42 - x39*x61;
-    const double D_inv1 = 1.0/x63;
-    const double L2_1 = x64*D_inv1;
-    const double D2 = x65 - x64*L2_1;
+    const double x16 = x15*s4 + x14*c4;
+    const double x17 = x15*c4 - x14*s4;
+    const double x18 = 0.2*x12 + 0.25;
+    const double x19 = -0.2*x13;
+    const double x20 = 0.3*x16 + x18;
+    const double x21 = -0.3*x17 + x19;
+    const double x22 = x20 - 0.25;
+    const double x23 = -x18 + x20;
+    const double x24 = -x19 + x21;
+    const double x25 = x11*x11 + x24*x24;
+    const double x26 = -x10*x11 - x23*x24;
+    const double x27 = x10*x10 + x23*x23;
+    const double D_inv1 = 1.0/x25;
+    const double L2_1 = x26*D_inv1;
+    const double D2 = x27 - x26*L2_1;
     const double D_inv2 = 1.0/D2;
-    const double x68 = x67 - x66*L2_1;
+    const double x28 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+    const double x29 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+    const double x30 = -qd1*qd1;
+    const double x31 = 0.14*x29 + 0.025343333333333003*qdd1;
+    const double x32 = x28 + 0.2*x30;
+    const double x33 = x29 + 0.2*qdd1;
+    const double x34 = 0.741157014880509*x32 - 0.6713317207561497*x33;
+    const double x35 = 0.6713317207561497*x32 + 0.741157014880509*x33;
+    const double x36 = c2*x35 - s2*x34;
+    const double x37 = qd1 + qd2;
+    const double x38 = qdd1 + qdd2;
+    const double x39 = -x37*x37;
+    const double x40 = 0.075*x39;
+    const double x41 = 0.075*x38;
+    const double x42 = 0.075*x36 + 0.0150125*x38;
+    const double x43 = 9.660964057049762*c3 + 1.7034886229125834*s3;
+    const double x44 = 1.7034886229125834*c3 - 9.660964057049762*s3;
+    const double x45 = -qd3*qd3;
+    const double x46 = 0.14*x44 + 0.025343333333333003*qdd3;
+    const double x47 = x43 + 0.2*x45;
+    const double x48 = x44 + 0.2*qdd3;
+    const double x49 = 0.741157014880509*x47 + 0.6713317207561497*x48;
+    const double x50 = -0.6713317207561497*x47 + 0.741157014880509*x48;
+    const double x51 = c4*x50 - s4*x49;
+    const double x52 = qd3 + qd4;
+    const double x53 = qdd3 + qdd4;
+    const double x54 = -x52*x52;
+    const double x55 = 0.075*x54;
+    const double x56 = 0.075*x53;
+    const double x57 = 0.075*x51 + 0.0150125*x53;
+    const double x58 = -s4*x56 + c4*x55;
+    const double x59 = c4*x56 + s4*x55;
+    const double x60 = 0.6713317207561497*x58 + 0.741157014880509*x59;
+    const double x61 = x46 + x57 + 0.2*x60;
+    const double x62 = -s2*x41 + c2*x40;
+    const double x63 = c2*x41 + s2*x40;
+    const double x64 = -0.6713317207561497*x62 + 0.741157014880509*x63;
+    const double x65 = x31 + x42 + 0.2*x64;
+    const double x66 = -x11*x42 + x24*x57;
+    const double x67 = x10*x42 - x23*x57;
+    const double x68 = x67 - L2_1*x66;
     const double x69 = D_inv2*x68;
-    const double x70 = x66*D_inv1 - L2_1*x69;
-    const double x71 = x53 + x38*x70 - x31*x69;
-    const double x72 = x46 - x59*x70 + x60*x69;
+    const double x70 = D_inv1*x66 - L2_1*x69;
+    const double x71 = x65 + x9*x70 - x8*x69;
+    const double x72 = x61 - x21*x70 + x22*x69;
     tau_a[0] = x71;
     tau_a[1] = x72;
+}
+
+/* M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows tip.x tip.y (the independent ones of 3). Operations: 95 mul, 58 add, 8 fn. */
+void fivebar_reduced_mass_matrix(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT M_a)
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double q4 = q[3];
+    const double c1 = cos(q1);
+    const double s1 = sin(q1);
+    const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+    const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+    const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+    const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+    const double c2 = cos(q2);
+    const double s2 = sin(q2);
+    const double x4 = x3*s2 + x2*c2;
+    const double x5 = x3*c2 - x2*s2;
+    const double x6 = 0.2*x0;
+    const double x7 = -0.2*x1;
+    const double x8 = 0.3*x4 + x6;
+    const double x9 = -0.3*x5 + x7;
+    const double x10 = -x6 + x8;
+    const double x11 = -x7 + x9;
+    const double c3 = cos(q3);
+    const double s3 = sin(q3);
+    const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+    const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+    const double x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
+    const double x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
+    const double c4 = cos(q4);
+    const double s4 = sin(q4);
+    const double x16 = x15*s4 + x14*c4;
+    const double x17 = x15*c4 - x14*s4;
+    const double x18 = 0.2*x12 + 0.25;
+    const double x19 = -0.2*x13;
+    const double x20 = 0.3*x16 + x18;
+    const double x21 = -0.3*x17 + x19;
+    const double x22 = x20 - 0.25;
+    const double x23 = -x18 + x20;
+    const double x24 = -x19 + x21;
+    const double x25 = x11*x11 + x24*x24;
+    const double x26 = -x10*x11 - x23*x24;
+    const double x27 = x10*x10 + x23*x23;
+    const double D_inv1 = 1.0/x25;
+    const double L2_1 = x26*D_inv1;
+    const double D2 = x27 - x26*L2_1;
+    const double D_inv2 = 1.0/D2;
+    const double x28 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
+    const double x29 = 0.2*x28 + 0.0150125;
+    const double x30 = 0.4*x28 + 0.040355833333333;
+    const double x31 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
+    const double x32 = 0.2*x31 + 0.0150125;
+    const double x40 = 0.4*x31 + 0.040355833333333;
+    const double x33 = x8 + x9*L2_1;
+    const double x34 = D_inv2*x33;
+    const double x35 = -x9*D_inv1 - L2_1*x34;
+    const double x36 = x11*x35 - x10*x34;
+    const double x37 = -x24*x35 + x23*x34;
+    const double x38 = x40 + x32*x36;
+    const double x39 = x32 + 0.0150125*x36;
+    const double x41 = x29*x37;
+    const double x42 = 0.0150125*x37;
+    const double x43 = -x11*x39 + x24*x42;
+    const double x44 = x10*x39 - x23*x42;
+    const double x45 = x44 - L2_1*x43;
+    const double x46 = D_inv2*x45;
+    const double x47 = D_inv1*x43 - L2_1*x46;
+    const double x48 = x38 + x9*x47 - x8*x46;
+    const double x49 = x41 - x21*x47 + x22*x46;
+    const double x50 = -x22 - x21*L2_1;
+    const double x51 = D_inv2*x50;
+    const double x52 = x21*D_inv1 - L2_1*x51;
+    const double x53 = x11*x52 - x10*x51;
+    const double x54 = -x24*x52 + x23*x51;
+    const double x56 = 0.0150125*x53;
+    const double x57 = x30 + x29*x54;
+    const double x58 = x29 + 0.0150125*x54;
+    const double x59 = -x11*x56 + x24*x58;
+    const double x60 = x10*x56 - x23*x58;
+    const double x61 = x60 - L2_1*x59;
+    const double x62 = D_inv2*x61;
+    const double x63 = D_inv1*x59 - L2_1*x62;
+    const double x65 = x57 - x21*x63 + x22*x62;
+    M_a[0] = x48;
+    M_a[1] = x49;
+    M_a[2] = x49;
+    M_a[3] = x65;
+}
+
+/* h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows tip.x tip.y (the independent ones of 3). Operations: 134 mul, 76 add, 8 fn. */
+void fivebar_reduced_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT h_a)
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double q4 = q[3];
+    const double qd1 = qd[0];
+    const double qd2 = qd[1];
+    const double qd3 = qd[2];
+    const double qd4 = qd[3];
+    const double c1 = cos(q1);
+    const double s1 = sin(q1);
+    const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+    const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+    const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+    const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+    const double c2 = cos(q2);
+    const double s2 = sin(q2);
+    const double x4 = x3*s2 + x2*c2;
+    const double x5 = x3*c2 - x2*s2;
+    const double x6 = 0.2*x0;
+    const double x7 = -0.2*x1;
+    const double x8 = 0.3*x4 + x6;
+    const double x9 = -0.3*x5 + x7;
+    const double x10 = -x6 + x8;
+    const double x11 = -x7 + x9;
+    const double c3 = cos(q3);
+    const double s3 = sin(q3);
+    const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+    const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+    const double x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
+    const double x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
+    const double c4 = cos(q4);
+    const double s4 = sin(q4);
+    const double x16 = x15*s4 + x14*c4;
+    const double x17 = x15*c4 - x14*s4;
+    const double x18 = 0.2*x12 + 0.25;
+    const double x19 = -0.2*x13;
+    const double x20 = 0.3*x16 + x18;
+    const double x21 = -0.3*x17 + x19;
+    const double x22 = x20 - 0.25;
+    const double x23 = -x18 + x20;
+    const double x24 = -x19 + x21;
+    const double x25 = x11*x11 + x24*x24;
+    const double x26 = -x10*x11 - x23*x24;
+    const double x27 = x10*x10 + x23*x23;
+    const double D_inv1 = 1.0/x25;
+    const double L2_1 = x26*D_inv1;
+    const double D2 = x27 - x26*L2_1;
+    const double D_inv2 = 1.0/D2;
+    const double x28 = -qd1*qd1;
+    const double x29 = 0.1482314029761018*x28;
+    const double x30 = 0.13426634415122993*x28;
+    const double x31 = c2*x29 + s2*x30;
+    const double x32 = -s2*x29 + c2*x30;
+    const double x33 = qd1 + qd2;
+    const double x34 = -x33*x33;
+    const double x35 = -qd3*qd3;
+    const double x36 = 0.1482314029761018*x35;
+    const double x37 = -0.13426634415122993*x35;
+    const double x38 = c4*x36 + s4*x37;
+    const double x39 = -s4*x36 + c4*x37;
+    const double x40 = qd3 + qd4;
+    const double x41 = -x40*x40;
+    const double x42 = x31 + 0.3*x34;
+    const double x43 = x4*x42 + x5*x32;
+    const double x44 = -x5*x42 + x4*x32;
+    const double x45 = x38 + 0.3*x41;
+    const double x46 = x16*x45 + x17*x39;
+    const double x47 = -x17*x45 + x16*x39;
+    const double x48 = x43 - x46;
+    const double x49 = x44 - x47;
+    const double x50 = x49 - L2_1*x48;
+    const double x51 = D_inv2*x50;
+    const double x52 = D_inv1*x48 - L2_1*x51;
+    const double x53 = x11*x52 - x10*x51;
+    const double x54 = -x24*x52 + x23*x51;
+    const double x55 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+    const double x56 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+    const double x57 = 0.14*x56;
+    const double x58 = 0.2*x28 + x55;
+    const double x59 = -0.6713317207561497*x56 + 0.741157014880509*x58;
+    const double x60 = 0.741157014880509*x56 + 0.6713317207561497*x58;
+    const double x61 = c2*x60 - s2*x59;
+    const double x62 = 0.075*x34;
+    const double x63 = 0.075*x53;
+    const double x64 = 0.0150125*x53 + 0.075*x61;
+    const double x65 = 9.660964057049762*c3 + 1.7034886229125834*s3;
+    const double x66 = 1.7034886229125834*c3 - 9.660964057049762*s3;
+    const double x67 = 0.14*x66;
+    const double x68 = 0.2*x35 + x65;
+    const double x69 = 0.6713317207561497*x66 + 0.741157014880509*x68;
+    const double x70 = 0.741157014880509*x66 - 0.6713317207561497*x68;
+    const double x71 = c4*x70 - s4*x69;
+    const double x72 = 0.075*x41;
+    const double x73 = 0.075*x54;
+    const double x74 = 0.0150125*x54 + 0.075*x71;
+    const double x75 = -s4*x73 + c4*x72;
+    const double x76 = c4*x73 + s4*x72;
+    const double x77 = 0.6713317207561497*x75 + 0.741157014880509*x76;
+    const double x78 = x67 + x74 + 0.2*x77;
+    const double x79 = -s2*x63 + c2*x62;
+    const double x80 = c2*x63 + s2*x62;
+    const double x81 = -0.6713317207561497*x79 + 0.741157014880509*x80;
+    const double x82 = x57 + x64 + 0.2*x81;
+    const double x83 = -x11*x64 + x24*x74;
+    const double x84 = x10*x64 - x23*x74;
+    const double x85 = x84 - L2_1*x83;
+    const double x86 = D_inv2*x85;
+    const double x87 = D_inv1*x83 - L2_1*x86;
+    const double x88 = x82 + x9*x87 - x8*x86;
+    const double x89 = x78 - x21*x87 + x22*x86;
+    h_a[0] = x88;
+    h_a[1] = x89;
+}
+
+/* rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990); loop rows tip.x tip.y (the independent ones of 3). Operations: 45 mul, 25 add, 8 fn. */
+void fivebar_actuation_margin(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT rho)
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double q4 = q[3];
+    const double c1 = cos(q1);
+    const double s1 = sin(q1);
+    const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+    const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+    const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+    const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+    const double c2 = cos(q2);
+    const double s2 = sin(q2);
+    const double x4 = x3*s2 + x2*c2;
+    const double x5 = x3*c2 - x2*s2;
+    const double x6 = 0.2*x0;
+    const double x7 = -0.2*x1;
+    const double x8 = 0.3*x4 + x6;
+    const double x9 = -0.3*x5 + x7;
+    const double x10 = -x6 + x8;
+    const double x11 = -x7 + x9;
+    const double c3 = cos(q3);
+    const double s3 = sin(q3);
+    const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+    const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+    const double x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
+    const double x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
+    const double c4 = cos(q4);
+    const double s4 = sin(q4);
+    const double x16 = x15*s4 + x14*c4;
+    const double x17 = x15*c4 - x14*s4;
+    const double x18 = 0.2*x12 + 0.25;
+    const double x19 = -0.2*x13;
+    const double x20 = 0.3*x16 + x18;
+    const double x21 = -0.3*x17 + x19;
+    const double x23 = -x18 + x20;
+    const double x24 = -x19 + x21;
+    const double x25 = x11*x11 + x24*x24;
+    const double x26 = -x10*x11 - x23*x24;
+    const double x27 = x10*x10 + x23*x23;
+    const double D_inv1 = 1.0/x25;
+    const double L2_1 = x26*D_inv1;
+    const double D2 = x27 - x26*L2_1;
+    const double x28 = x25*D2;
+    const double x29 = x25*x27;
+    const double x30 = x28/x29;
+    rho[0] = x30;
+}
+
+/* q (+) v to first order, each quaternion (and a planar joint's cosine and sine) normalized: the
+ * assembly's step. Operations: 0 mul, 4 add, 0 fn. */
+static void fivebar_assembly_step(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT out)
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double q4 = q[3];
+    const double qd1 = qd[0];
+    const double qd2 = qd[1];
+    const double qd3 = qd[2];
+    const double qd4 = qd[3];
+    const double x0 = q1 + qd1;
+    const double x1 = q2 + qd2;
+    const double x2 = q3 + qd3;
+    const double x3 = q4 + qd4;
+    out[0] = x0;
+    out[1] = x1;
+    out[2] = x2;
+    out[3] = x3;
+}
+
+/* x = (A + mu 1)^-1 b by Cholesky (A n x n, row-major; L in `work`); 0 where A + mu 1 is not
+ * positive definite. */
+static int fivebar_assembly_solve(int n, const double *A, double mu, const double *b, double *work, double *x)
+{
+    for (int j = 0; j < n; ++j) {
+        for (int i = j; i < n; ++i) {
+            double s = A[i * n + j] + (i == j ? mu : 0.0);
+            for (int k = 0; k < j; ++k) {
+                s -= work[i * n + k] * work[j * n + k];
+            }
+            if (i == j) {
+                if (!(s > 0.0)) {
+                    return 0;
+                }
+                work[j * n + j] = sqrt(s);
+            } else {
+                work[i * n + j] = s / work[j * n + j];
+            }
+        }
+    }
+    for (int i = 0; i < n; ++i) {
+        double s = b[i];
+        for (int k = 0; k < i; ++k) {
+            s -= work[i * n + k] * x[k];
+        }
+        x[i] = s / work[i * n + i];
+    }
+    for (int i = n - 1; i >= 0; --i) {
+        double s = x[i];
+        for (int k = i + 1; k < n; ++k) {
+            s -= work[k * n + i] * x[k];
+        }
+        x[i] = s / work[i * n + i];
+    }
+    return 1;
+}
+
+/* Closes the loops by Levenberg-Marquardt on the passive joints; see fivebar_dynamics.h. */
+int fivebar_assemble(double *FIVEBAR_RESTRICT q, int iterations, double tolerance)
+{
+    static const int passive[2] = { 1, 3 };
+    enum { NP = 2, M = 3, NV = 4, NQ = 4 };
+    double phi[M], trial_phi[M], J[M * NV], A[NP * NP], g[NP], work[NP * NP], x[NP], v[NV], trial[NQ];
+    double mu = -1.0;
+    fivebar_loop_residual(q, phi);
+    for (int step = 0;; ++step) {
+        double error = 0.0, size = 0.0;
+        for (int r = 0; r < M; ++r) {
+            error = fmax(error, fabs(phi[r]));
+            size += phi[r] * phi[r];
+        }
+        if (error <= tolerance) {
+            return step;
+        }
+        if (step >= iterations) {
+            return -1;
+        }
+        fivebar_constraint_jacobian(q, J);
+        for (int i = 0; i < NP; ++i) {
+            g[i] = 0.0;
+            for (int r = 0; r < M; ++r) {
+                g[i] += J[r * NV + passive[i]] * phi[r];
+            }
+            for (int k = 0; k <= i; ++k) {
+                double s = 0.0;
+                for (int r = 0; r < M; ++r) {
+                    s += J[r * NV + passive[i]] * J[r * NV + passive[k]];
+                }
+                A[i * NP + k] = A[k * NP + i] = s;
+            }
+        }
+        if (mu < 0.0) {
+            mu = 1.0;
+            for (int i = 0; i < NP; ++i) {
+                mu = fmax(mu, A[i * NP + i]);
+            }
+            mu *= 1e-6;
+        }
+        int improved = 0;
+        for (int t = 0; t < 60 && !improved; ++t) {
+            if (fivebar_assembly_solve(NP, A, mu, g, work, x)) {
+                for (int i = 0; i < NV; ++i) {
+                    v[i] = 0.0;
+                }
+                for (int i = 0; i < NP; ++i) {
+                    v[passive[i]] = -x[i];
+                }
+                fivebar_assembly_step(q, v, trial);
+                fivebar_loop_residual(trial, trial_phi);
+                double trial_size = 0.0;
+                for (int r = 0; r < M; ++r) {
+                    trial_size += trial_phi[r] * trial_phi[r];
+                }
+                if (trial_size < size) {
+                    improved = 1;
+                    mu = fmax(mu / 4.0, 1e-300);
+                    break;
+                }
+            }
+            mu *= 4.0;
+        }
+        if (!improved) {
+            return -1;
+        }
+        for (int i = 0; i < NQ; ++i) {
+            q[i] = trial[i];
+        }
+        for (int r = 0; r < M; ++r) {
+            phi[r] = trial_phi[r];
+        }
+    }
 }

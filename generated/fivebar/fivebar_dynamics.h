@@ -398,6 +398,42 @@ void fivebar_constraint_forces(const double *FIVEBAR_RESTRICT q, const double *F
  */
 void fivebar_constrained_inverse_dynamics(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, double *FIVEBAR_RESTRICT tau_a);
 
+/*
+ * M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows tip.x tip.y (the independent ones of 3).
+ * Operations: 95 mul, 58 add, 8 fn.
+ * q[4]: joint positions
+ * M_a[4] (out): 2 x 2, row-major
+ */
+void fivebar_reduced_mass_matrix(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT M_a);
+
+/*
+ * h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows tip.x tip.y (the independent ones of 3).
+ * Operations: 134 mul, 76 add, 8 fn.
+ * q[4]: joint positions
+ * qd[4]: joint velocities
+ * h_a[2] (out)
+ */
+void fivebar_reduced_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT h_a);
+
+/*
+ * rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990); loop rows tip.x tip.y (the independent ones of 3).
+ * Operations: 45 mul, 25 add, 8 fn.
+ * q[4]: joint positions
+ * rho[1] (out)
+ */
+void fivebar_actuation_margin(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT rho);
+
+/*
+ * Closes the loops: moves the passive joints of q (1, 3 of qd, 0-based) so
+ * that fivebar_loop_residual(q) = 0, the actuated joints as given; q (in/out) is also the starting
+ * guess. Levenberg-Marquardt steps (J_p^T J_p + mu 1) dv = -J_p^T phi on the passive velocities,
+ * q moved by the first-order retraction (quaternions normalized), mu raised until |phi| decreases.
+ * Returns the number of steps taken when |phi|_inf <= tolerance (1e-12 is symdyn's default, with
+ * iterations = 50), -1 when it runs out of iterations or no step decreases |phi| (q is then the
+ * last iterate): a configuration the actuated joints cannot reach, or a guess too far from one.
+ */
+int fivebar_assemble(double *FIVEBAR_RESTRICT q, int iterations, double tolerance);
+
 #ifdef __cplusplus
 }
 #endif

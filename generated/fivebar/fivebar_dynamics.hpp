@@ -2812,93 +2812,359 @@ Eigen::Matrix<Scalar, 2, 1> constrained_inverse_dynamics(const Eigen::Matrix<Sca
     const Scalar qdd4 = qdd(3);
     const Scalar c1 = cos(q1);
     const Scalar s1 = sin(q1);
-    const Scalar x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
-    const Scalar x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
-    const Scalar x2 = -qd1*qd1;
-    const Scalar x6 = 0.14*x1 + 0.025343333333333003*qdd1;
-    const Scalar x7 = x0 + 0.2*x2;
-    const Scalar x8 = x1 + 0.2*qdd1;
+    const Scalar x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+    const Scalar x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+    const Scalar x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+    const Scalar x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
     const Scalar c2 = cos(q2);
     const Scalar s2 = sin(q2);
-    const Scalar x9 = 0.741157014880509*x7 - 0.6713317207561497*x8;
-    const Scalar x10 = 0.6713317207561497*x7 + 0.741157014880509*x8;
-    const Scalar x12 = c2*x10 - s2*x9;
-    const Scalar x13 = qd1 + qd2;
-    const Scalar x14 = qdd1 + qdd2;
-    const Scalar x15 = -x13*x13;
-    const Scalar x16 = 0.075*x15;
-    const Scalar x17 = 0.075*x14;
-    const Scalar x19 = 0.075*x12 + 0.0150125*x14;
+    const Scalar x4 = x3*s2 + x2*c2;
+    const Scalar x5 = x3*c2 - x2*s2;
+    const Scalar x6 = 0.2*x0;
+    const Scalar x7 = -0.2*x1;
+    const Scalar x8 = 0.3*x4 + x6;
+    const Scalar x9 = -0.3*x5 + x7;
+    const Scalar x10 = -x6 + x8;
+    const Scalar x11 = -x7 + x9;
     const Scalar c3 = cos(q3);
     const Scalar s3 = sin(q3);
-    const Scalar x20 = 9.660964057049762*c3 + 1.7034886229125834*s3;
-    const Scalar x21 = 1.7034886229125834*c3 - 9.660964057049762*s3;
-    const Scalar x22 = -qd3*qd3;
-    const Scalar x26 = 0.14*x21 + 0.025343333333333003*qdd3;
-    const Scalar x27 = x20 + 0.2*x22;
-    const Scalar x28 = x21 + 0.2*qdd3;
+    const Scalar x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+    const Scalar x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+    const Scalar x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
+    const Scalar x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
     const Scalar c4 = cos(q4);
     const Scalar s4 = sin(q4);
-    const Scalar x29 = 0.741157014880509*x27 + 0.6713317207561497*x28;
-    const Scalar x30 = -0.6713317207561497*x27 + 0.741157014880509*x28;
-    const Scalar x32 = c4*x30 - s4*x29;
-    const Scalar x33 = qd3 + qd4;
-    const Scalar x34 = qdd3 + qdd4;
-    const Scalar x35 = -x33*x33;
-    const Scalar x36 = 0.075*x35;
-    const Scalar x37 = 0.075*x34;
-    const Scalar x39 = 0.075*x32 + 0.0150125*x34;
-    const Scalar x40 = -s4*x37 + c4*x36;
-    const Scalar x41 = c4*x37 + s4*x36;
-    const Scalar x43 = 0.6713317207561497*x40 + 0.741157014880509*x41;
-    const Scalar x46 = x26 + x39 + 0.2*x43;
-    const Scalar x47 = -s2*x17 + c2*x16;
-    const Scalar x48 = c2*x17 + s2*x16;
-    const Scalar x50 = -0.6713317207561497*x47 + 0.741157014880509*x48;
-    const Scalar x53 = x6 + x19 + 0.2*x50;
-    const Scalar x3 = -0.17364817766693075*c1 - 0.984807753012208*s1;
-    const Scalar x4 = -0.984807753012208*c1 + 0.17364817766693075*s1;
-    const Scalar x5 = 0.741157014880509*x3 - 0.6713317207561497*x4;
-    const Scalar x11 = 0.6713317207561497*x3 + 0.741157014880509*x4;
-    const Scalar x18 = s2*x11 + c2*x5;
-    const Scalar x23 = c2*x11 - s2*x5;
-    const Scalar x24 = 0.2*x3;
-    const Scalar x25 = -0.2*x4;
-    const Scalar x31 = 0.3*x18 + x24;
-    const Scalar x38 = -0.3*x23 + x25;
-    const Scalar x42 = -x24 + x31;
-    const Scalar x44 = -x25 + x38;
-    const Scalar x45 = 0.17364817766693*c3 - 0.9848077530122081*s3;
-    const Scalar x49 = -0.9848077530122081*c3 - 0.17364817766693*s3;
-    const Scalar x51 = 0.741157014880509*x45 + 0.6713317207561497*x49;
-    const Scalar x52 = -0.6713317207561497*x45 + 0.741157014880509*x49;
-    const Scalar x54 = s4*x52 + c4*x51;
-    const Scalar x55 = c4*x52 - s4*x51;
-    const Scalar x56 = 0.2*x45 + 0.25;
-    const Scalar x57 = -0.2*x49;
-    const Scalar x58 = 0.3*x54 + x56;
-    const Scalar x59 = -0.3*x55 + x57;
-    const Scalar x60 = x58 - 0.25;
-    const Scalar x61 = -x56 + x58;
-    const Scalar x62 = -x57 + x59;
-    const Scalar x63 = x44*x44 + x62*x62;
-    const Scalar x64 = -x42*x44 - x61*x62;
-    const Scalar x65 = x42*x42 + x61*x61;
-    const Scalar x66 = -x19*x44 + x39*x62;
-    const Scalar x67 = x19*x42 - x39*x61;
-    const Scalar D_inv1 = 1.0/x63;
-    const Scalar L2_1 = x64*D_inv1;
-    const Scalar D2 = x65 - x64*L2_1;
+    const Scalar x16 = x15*s4 + x14*c4;
+    const Scalar x17 = x15*c4 - x14*s4;
+    const Scalar x18 = 0.2*x12 + 0.25;
+    const Scalar x19 = -0.2*x13;
+    const Scalar x20 = 0.3*x16 + x18;
+    const Scalar x21 = -0.3*x17 + x19;
+    const Scalar x22 = x20 - 0.25;
+    const Scalar x23 = -x18 + x20;
+    const Scalar x24 = -x19 + x21;
+    const Scalar x25 = x11*x11 + x24*x24;
+    const Scalar x26 = -x10*x11 - x23*x24;
+    const Scalar x27 = x10*x10 + x23*x23;
+    const Scalar D_inv1 = 1.0/x25;
+    const Scalar L2_1 = x26*D_inv1;
+    const Scalar D2 = x27 - x26*L2_1;
     const Scalar D_inv2 = 1.0/D2;
-    const Scalar x68 = x67 - x66*L2_1;
+    const Scalar x28 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+    const Scalar x29 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+    const Scalar x30 = -qd1*qd1;
+    const Scalar x31 = 0.14*x29 + 0.025343333333333003*qdd1;
+    const Scalar x32 = x28 + 0.2*x30;
+    const Scalar x33 = x29 + 0.2*qdd1;
+    const Scalar x34 = 0.741157014880509*x32 - 0.6713317207561497*x33;
+    const Scalar x35 = 0.6713317207561497*x32 + 0.741157014880509*x33;
+    const Scalar x36 = c2*x35 - s2*x34;
+    const Scalar x37 = qd1 + qd2;
+    const Scalar x38 = qdd1 + qdd2;
+    const Scalar x39 = -x37*x37;
+    const Scalar x40 = 0.075*x39;
+    const Scalar x41 = 0.075*x38;
+    const Scalar x42 = 0.075*x36 + 0.0150125*x38;
+    const Scalar x43 = 9.660964057049762*c3 + 1.7034886229125834*s3;
+    const Scalar x44 = 1.7034886229125834*c3 - 9.660964057049762*s3;
+    const Scalar x45 = -qd3*qd3;
+    const Scalar x46 = 0.14*x44 + 0.025343333333333003*qdd3;
+    const Scalar x47 = x43 + 0.2*x45;
+    const Scalar x48 = x44 + 0.2*qdd3;
+    const Scalar x49 = 0.741157014880509*x47 + 0.6713317207561497*x48;
+    const Scalar x50 = -0.6713317207561497*x47 + 0.741157014880509*x48;
+    const Scalar x51 = c4*x50 - s4*x49;
+    const Scalar x52 = qd3 + qd4;
+    const Scalar x53 = qdd3 + qdd4;
+    const Scalar x54 = -x52*x52;
+    const Scalar x55 = 0.075*x54;
+    const Scalar x56 = 0.075*x53;
+    const Scalar x57 = 0.075*x51 + 0.0150125*x53;
+    const Scalar x58 = -s4*x56 + c4*x55;
+    const Scalar x59 = c4*x56 + s4*x55;
+    const Scalar x60 = 0.6713317207561497*x58 + 0.741157014880509*x59;
+    const Scalar x61 = x46 + x57 + 0.2*x60;
+    const Scalar x62 = -s2*x41 + c2*x40;
+    const Scalar x63 = c2*x41 + s2*x40;
+    const Scalar x64 = -0.6713317207561497*x62 + 0.741157014880509*x63;
+    const Scalar x65 = x31 + x42 + 0.2*x64;
+    const Scalar x66 = -x11*x42 + x24*x57;
+    const Scalar x67 = x10*x42 - x23*x57;
+    const Scalar x68 = x67 - L2_1*x66;
     const Scalar x69 = D_inv2*x68;
-    const Scalar x70 = x66*D_inv1 - L2_1*x69;
-    const Scalar x71 = x53 + x38*x70 - x31*x69;
-    const Scalar x72 = x46 - x59*x70 + x60*x69;
+    const Scalar x70 = D_inv1*x66 - L2_1*x69;
+    const Scalar x71 = x65 + x9*x70 - x8*x69;
+    const Scalar x72 = x61 - x21*x70 + x22*x69;
     Eigen::Matrix<Scalar, 2, 1> tau_a;
     tau_a(0) = x71;
     tau_a(1) = x72;
     return tau_a;
+}
+
+// M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows tip.x tip.y (the independent ones of 3). Operations: 95 mul, 58 add, 8 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 2, 2> reduced_mass_matrix(const Eigen::Matrix<Scalar, 4, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar q4 = q(3);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+    const Scalar x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+    const Scalar x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+    const Scalar x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x4 = x3*s2 + x2*c2;
+    const Scalar x5 = x3*c2 - x2*s2;
+    const Scalar x6 = 0.2*x0;
+    const Scalar x7 = -0.2*x1;
+    const Scalar x8 = 0.3*x4 + x6;
+    const Scalar x9 = -0.3*x5 + x7;
+    const Scalar x10 = -x6 + x8;
+    const Scalar x11 = -x7 + x9;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+    const Scalar x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+    const Scalar x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
+    const Scalar x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
+    const Scalar c4 = cos(q4);
+    const Scalar s4 = sin(q4);
+    const Scalar x16 = x15*s4 + x14*c4;
+    const Scalar x17 = x15*c4 - x14*s4;
+    const Scalar x18 = 0.2*x12 + 0.25;
+    const Scalar x19 = -0.2*x13;
+    const Scalar x20 = 0.3*x16 + x18;
+    const Scalar x21 = -0.3*x17 + x19;
+    const Scalar x22 = x20 - 0.25;
+    const Scalar x23 = -x18 + x20;
+    const Scalar x24 = -x19 + x21;
+    const Scalar x25 = x11*x11 + x24*x24;
+    const Scalar x26 = -x10*x11 - x23*x24;
+    const Scalar x27 = x10*x10 + x23*x23;
+    const Scalar D_inv1 = 1.0/x25;
+    const Scalar L2_1 = x26*D_inv1;
+    const Scalar D2 = x27 - x26*L2_1;
+    const Scalar D_inv2 = 1.0/D2;
+    const Scalar x28 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
+    const Scalar x29 = 0.2*x28 + 0.0150125;
+    const Scalar x30 = 0.4*x28 + 0.040355833333333;
+    const Scalar x31 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
+    const Scalar x32 = 0.2*x31 + 0.0150125;
+    const Scalar x40 = 0.4*x31 + 0.040355833333333;
+    const Scalar x33 = x8 + x9*L2_1;
+    const Scalar x34 = D_inv2*x33;
+    const Scalar x35 = -x9*D_inv1 - L2_1*x34;
+    const Scalar x36 = x11*x35 - x10*x34;
+    const Scalar x37 = -x24*x35 + x23*x34;
+    const Scalar x38 = x40 + x32*x36;
+    const Scalar x39 = x32 + 0.0150125*x36;
+    const Scalar x41 = x29*x37;
+    const Scalar x42 = 0.0150125*x37;
+    const Scalar x43 = -x11*x39 + x24*x42;
+    const Scalar x44 = x10*x39 - x23*x42;
+    const Scalar x45 = x44 - L2_1*x43;
+    const Scalar x46 = D_inv2*x45;
+    const Scalar x47 = D_inv1*x43 - L2_1*x46;
+    const Scalar x48 = x38 + x9*x47 - x8*x46;
+    const Scalar x49 = x41 - x21*x47 + x22*x46;
+    const Scalar x50 = -x22 - x21*L2_1;
+    const Scalar x51 = D_inv2*x50;
+    const Scalar x52 = x21*D_inv1 - L2_1*x51;
+    const Scalar x53 = x11*x52 - x10*x51;
+    const Scalar x54 = -x24*x52 + x23*x51;
+    const Scalar x56 = 0.0150125*x53;
+    const Scalar x57 = x30 + x29*x54;
+    const Scalar x58 = x29 + 0.0150125*x54;
+    const Scalar x59 = -x11*x56 + x24*x58;
+    const Scalar x60 = x10*x56 - x23*x58;
+    const Scalar x61 = x60 - L2_1*x59;
+    const Scalar x62 = D_inv2*x61;
+    const Scalar x63 = D_inv1*x59 - L2_1*x62;
+    const Scalar x65 = x57 - x21*x63 + x22*x62;
+    Eigen::Matrix<Scalar, 2, 2> M_a;
+    M_a(0, 0) = x48;
+    M_a(0, 1) = x49;
+    M_a(1, 0) = x49;
+    M_a(1, 1) = x65;
+    return M_a;
+}
+
+// h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows tip.x tip.y (the independent ones of 3). Operations: 134 mul, 76 add, 8 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 2, 1> reduced_bias(const Eigen::Matrix<Scalar, 4, 1>& q, const Eigen::Matrix<Scalar, 4, 1>& qd)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar q4 = q(3);
+    const Scalar qd1 = qd(0);
+    const Scalar qd2 = qd(1);
+    const Scalar qd3 = qd(2);
+    const Scalar qd4 = qd(3);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+    const Scalar x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+    const Scalar x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+    const Scalar x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x4 = x3*s2 + x2*c2;
+    const Scalar x5 = x3*c2 - x2*s2;
+    const Scalar x6 = 0.2*x0;
+    const Scalar x7 = -0.2*x1;
+    const Scalar x8 = 0.3*x4 + x6;
+    const Scalar x9 = -0.3*x5 + x7;
+    const Scalar x10 = -x6 + x8;
+    const Scalar x11 = -x7 + x9;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+    const Scalar x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+    const Scalar x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
+    const Scalar x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
+    const Scalar c4 = cos(q4);
+    const Scalar s4 = sin(q4);
+    const Scalar x16 = x15*s4 + x14*c4;
+    const Scalar x17 = x15*c4 - x14*s4;
+    const Scalar x18 = 0.2*x12 + 0.25;
+    const Scalar x19 = -0.2*x13;
+    const Scalar x20 = 0.3*x16 + x18;
+    const Scalar x21 = -0.3*x17 + x19;
+    const Scalar x22 = x20 - 0.25;
+    const Scalar x23 = -x18 + x20;
+    const Scalar x24 = -x19 + x21;
+    const Scalar x25 = x11*x11 + x24*x24;
+    const Scalar x26 = -x10*x11 - x23*x24;
+    const Scalar x27 = x10*x10 + x23*x23;
+    const Scalar D_inv1 = 1.0/x25;
+    const Scalar L2_1 = x26*D_inv1;
+    const Scalar D2 = x27 - x26*L2_1;
+    const Scalar D_inv2 = 1.0/D2;
+    const Scalar x28 = -qd1*qd1;
+    const Scalar x29 = 0.1482314029761018*x28;
+    const Scalar x30 = 0.13426634415122993*x28;
+    const Scalar x31 = c2*x29 + s2*x30;
+    const Scalar x32 = -s2*x29 + c2*x30;
+    const Scalar x33 = qd1 + qd2;
+    const Scalar x34 = -x33*x33;
+    const Scalar x35 = -qd3*qd3;
+    const Scalar x36 = 0.1482314029761018*x35;
+    const Scalar x37 = -0.13426634415122993*x35;
+    const Scalar x38 = c4*x36 + s4*x37;
+    const Scalar x39 = -s4*x36 + c4*x37;
+    const Scalar x40 = qd3 + qd4;
+    const Scalar x41 = -x40*x40;
+    const Scalar x42 = x31 + 0.3*x34;
+    const Scalar x43 = x4*x42 + x5*x32;
+    const Scalar x44 = -x5*x42 + x4*x32;
+    const Scalar x45 = x38 + 0.3*x41;
+    const Scalar x46 = x16*x45 + x17*x39;
+    const Scalar x47 = -x17*x45 + x16*x39;
+    const Scalar x48 = x43 - x46;
+    const Scalar x49 = x44 - x47;
+    const Scalar x50 = x49 - L2_1*x48;
+    const Scalar x51 = D_inv2*x50;
+    const Scalar x52 = D_inv1*x48 - L2_1*x51;
+    const Scalar x53 = x11*x52 - x10*x51;
+    const Scalar x54 = -x24*x52 + x23*x51;
+    const Scalar x55 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+    const Scalar x56 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+    const Scalar x57 = 0.14*x56;
+    const Scalar x58 = 0.2*x28 + x55;
+    const Scalar x59 = -0.6713317207561497*x56 + 0.741157014880509*x58;
+    const Scalar x60 = 0.741157014880509*x56 + 0.6713317207561497*x58;
+    const Scalar x61 = c2*x60 - s2*x59;
+    const Scalar x62 = 0.075*x34;
+    const Scalar x63 = 0.075*x53;
+    const Scalar x64 = 0.0150125*x53 + 0.075*x61;
+    const Scalar x65 = 9.660964057049762*c3 + 1.7034886229125834*s3;
+    const Scalar x66 = 1.7034886229125834*c3 - 9.660964057049762*s3;
+    const Scalar x67 = 0.14*x66;
+    const Scalar x68 = 0.2*x35 + x65;
+    const Scalar x69 = 0.6713317207561497*x66 + 0.741157014880509*x68;
+    const Scalar x70 = 0.741157014880509*x66 - 0.6713317207561497*x68;
+    const Scalar x71 = c4*x70 - s4*x69;
+    const Scalar x72 = 0.075*x41;
+    const Scalar x73 = 0.075*x54;
+    const Scalar x74 = 0.0150125*x54 + 0.075*x71;
+    const Scalar x75 = -s4*x73 + c4*x72;
+    const Scalar x76 = c4*x73 + s4*x72;
+    const Scalar x77 = 0.6713317207561497*x75 + 0.741157014880509*x76;
+    const Scalar x78 = x67 + x74 + 0.2*x77;
+    const Scalar x79 = -s2*x63 + c2*x62;
+    const Scalar x80 = c2*x63 + s2*x62;
+    const Scalar x81 = -0.6713317207561497*x79 + 0.741157014880509*x80;
+    const Scalar x82 = x57 + x64 + 0.2*x81;
+    const Scalar x83 = -x11*x64 + x24*x74;
+    const Scalar x84 = x10*x64 - x23*x74;
+    const Scalar x85 = x84 - L2_1*x83;
+    const Scalar x86 = D_inv2*x85;
+    const Scalar x87 = D_inv1*x83 - L2_1*x86;
+    const Scalar x88 = x82 + x9*x87 - x8*x86;
+    const Scalar x89 = x78 - x21*x87 + x22*x86;
+    Eigen::Matrix<Scalar, 2, 1> h_a;
+    h_a(0) = x88;
+    h_a(1) = x89;
+    return h_a;
+}
+
+// rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990); loop rows tip.x tip.y (the independent ones of 3). Operations: 45 mul, 25 add, 8 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 1, 1> actuation_margin(const Eigen::Matrix<Scalar, 4, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar q4 = q(3);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+    const Scalar x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+    const Scalar x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+    const Scalar x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x4 = x3*s2 + x2*c2;
+    const Scalar x5 = x3*c2 - x2*s2;
+    const Scalar x6 = 0.2*x0;
+    const Scalar x7 = -0.2*x1;
+    const Scalar x8 = 0.3*x4 + x6;
+    const Scalar x9 = -0.3*x5 + x7;
+    const Scalar x10 = -x6 + x8;
+    const Scalar x11 = -x7 + x9;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+    const Scalar x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+    const Scalar x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
+    const Scalar x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
+    const Scalar c4 = cos(q4);
+    const Scalar s4 = sin(q4);
+    const Scalar x16 = x15*s4 + x14*c4;
+    const Scalar x17 = x15*c4 - x14*s4;
+    const Scalar x18 = 0.2*x12 + 0.25;
+    const Scalar x19 = -0.2*x13;
+    const Scalar x20 = 0.3*x16 + x18;
+    const Scalar x21 = -0.3*x17 + x19;
+    const Scalar x23 = -x18 + x20;
+    const Scalar x24 = -x19 + x21;
+    const Scalar x25 = x11*x11 + x24*x24;
+    const Scalar x26 = -x10*x11 - x23*x24;
+    const Scalar x27 = x10*x10 + x23*x23;
+    const Scalar D_inv1 = 1.0/x25;
+    const Scalar L2_1 = x26*D_inv1;
+    const Scalar D2 = x27 - x26*L2_1;
+    const Scalar x28 = x25*D2;
+    const Scalar x29 = x25*x27;
+    const Scalar x30 = x28/x29;
+    Eigen::Matrix<Scalar, 1, 1> rho;
+    rho(0) = x30;
+    return rho;
 }
 
 }  // namespace detail
@@ -3296,6 +3562,37 @@ template <typename Scalar>
 Eigen::Matrix<Scalar, 2, 1> constrained_inverse_dynamics(const Eigen::Matrix<Scalar, 4, 1>& q, const Eigen::Matrix<Scalar, 4, 1>& qd, const Eigen::Matrix<Scalar, 4, 1>& qdd)
 {
     return detail::constrained_inverse_dynamics<Scalar>(q, qd, qdd);
+}
+
+/// M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows tip.x tip.y (the independent ones of 3).
+/// Operations: 95 mul, 58 add, 8 fn.
+/// q[4]: joint positions
+/// Returns M_a, 2 x 2.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 2, 2> reduced_mass_matrix(const Eigen::Matrix<Scalar, 4, 1>& q)
+{
+    return detail::reduced_mass_matrix<Scalar>(q);
+}
+
+/// h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows tip.x tip.y (the independent ones of 3).
+/// Operations: 134 mul, 76 add, 8 fn.
+/// q[4]: joint positions
+/// qd[4]: joint velocities
+/// Returns h_a[2].
+template <typename Scalar>
+Eigen::Matrix<Scalar, 2, 1> reduced_bias(const Eigen::Matrix<Scalar, 4, 1>& q, const Eigen::Matrix<Scalar, 4, 1>& qd)
+{
+    return detail::reduced_bias<Scalar>(q, qd);
+}
+
+/// rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990); loop rows tip.x tip.y (the independent ones of 3).
+/// Operations: 45 mul, 25 add, 8 fn.
+/// q[4]: joint positions
+/// Returns rho[1].
+template <typename Scalar>
+Eigen::Matrix<Scalar, 1, 1> actuation_margin(const Eigen::Matrix<Scalar, 4, 1>& q)
+{
+    return detail::actuation_margin<Scalar>(q);
 }
 
 }  // namespace fivebar

@@ -3763,136 +3763,535 @@ def constrained_inverse_dynamics(q, qd, qdd):
     qdd4 = qdd[3]
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
-    x0 = 9.66096405704976*c1 - 1.7034886229125907*s1
-    x1 = -1.7034886229125907*c1 - 9.66096405704976*s1
-    x2 = -qd1*qd1
-    x6 = 0.14*x1 + 0.025343333333333003*qdd1
-    x7 = x0 + 0.2*x2
-    del x0, x2
-    x8 = x1 + 0.2*qdd1
-    del x1
+    x0 = -0.17364817766693075*c1 - 0.984807753012208*s1
+    x1 = -0.984807753012208*c1 + 0.17364817766693075*s1
+    x2 = 0.741157014880509*x0 - 0.6713317207561497*x1
+    x3 = 0.6713317207561497*x0 + 0.741157014880509*x1
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
-    x9 = 0.741157014880509*x7 - 0.6713317207561497*x8
-    x10 = 0.6713317207561497*x7 + 0.741157014880509*x8
-    del x7, x8
-    x12 = c2*x10 - s2*x9
-    del x9, x10
-    x13 = qd1 + qd2
-    x14 = qdd1 + qdd2
-    x15 = -x13*x13
-    del x13
-    x16 = 0.075*x15
-    del x15
-    x17 = 0.075*x14
-    x19 = 0.075*x12 + 0.0150125*x14
-    del x12, x14
+    x4 = x3*s2 + x2*c2
+    x5 = x3*c2 - x2*s2
+    del x2, x3
+    x6 = 0.2*x0
+    del x0
+    x7 = -0.2*x1
+    del x1
+    x8 = 0.3*x4 + x6
+    del x4
+    x9 = -0.3*x5 + x7
+    del x5
+    x10 = -x6 + x8
+    del x6
+    x11 = -x7 + x9
+    del x7
     c3 = numpy.cos(q3)
     s3 = numpy.sin(q3)
-    x20 = 9.660964057049762*c3 + 1.7034886229125834*s3
-    x21 = 1.7034886229125834*c3 - 9.660964057049762*s3
-    x22 = -qd3*qd3
-    x26 = 0.14*x21 + 0.025343333333333003*qdd3
-    x27 = x20 + 0.2*x22
-    del x20, x22
-    x28 = x21 + 0.2*qdd3
-    del x21
+    x12 = 0.17364817766693*c3 - 0.9848077530122081*s3
+    x13 = -0.9848077530122081*c3 - 0.17364817766693*s3
+    x14 = 0.741157014880509*x12 + 0.6713317207561497*x13
+    x15 = -0.6713317207561497*x12 + 0.741157014880509*x13
     c4 = numpy.cos(q4)
     s4 = numpy.sin(q4)
-    x29 = 0.741157014880509*x27 + 0.6713317207561497*x28
-    x30 = -0.6713317207561497*x27 + 0.741157014880509*x28
-    del x27, x28
-    x32 = c4*x30 - s4*x29
-    del x29, x30
-    x33 = qd3 + qd4
-    x34 = qdd3 + qdd4
-    x35 = -x33*x33
-    del x33
-    x36 = 0.075*x35
-    del x35
-    x37 = 0.075*x34
-    x39 = 0.075*x32 + 0.0150125*x34
-    del x32, x34
-    x40 = -s4*x37 + c4*x36
-    x41 = c4*x37 + s4*x36
-    del x36, x37
-    x43 = 0.6713317207561497*x40 + 0.741157014880509*x41
-    del x40, x41
-    x46 = x26 + x39 + 0.2*x43
-    del x26, x43
-    x47 = -s2*x17 + c2*x16
-    x48 = c2*x17 + s2*x16
-    del x16, x17
-    x50 = -0.6713317207561497*x47 + 0.741157014880509*x48
-    del x47, x48
-    x53 = x6 + x19 + 0.2*x50
-    del x6, x50
-    x3 = -0.17364817766693075*c1 - 0.984807753012208*s1
-    x4 = -0.984807753012208*c1 + 0.17364817766693075*s1
-    del c1, s1
-    x5 = 0.741157014880509*x3 - 0.6713317207561497*x4
-    x11 = 0.6713317207561497*x3 + 0.741157014880509*x4
-    x18 = s2*x11 + c2*x5
-    x23 = c2*x11 - s2*x5
-    del c2, s2, x5, x11
-    x24 = 0.2*x3
-    del x3
-    x25 = -0.2*x4
-    del x4
-    x31 = 0.3*x18 + x24
-    del x18
-    x38 = -0.3*x23 + x25
-    del x23
-    x42 = -x24 + x31
-    del x24
-    x44 = -x25 + x38
+    x16 = x15*s4 + x14*c4
+    x17 = x15*c4 - x14*s4
+    del x14, x15
+    x18 = 0.2*x12 + 0.25
+    del x12
+    x19 = -0.2*x13
+    del x13
+    x20 = 0.3*x16 + x18
+    del x16
+    x21 = -0.3*x17 + x19
+    del x17
+    x22 = x20 - 0.25
+    x23 = -x18 + x20
+    del x18, x20
+    x24 = -x19 + x21
+    del x19
+    x25 = x11*x11 + x24*x24
+    x26 = -x10*x11 - x23*x24
+    x27 = x10*x10 + x23*x23
+    D_inv1 = 1.0/x25
     del x25
-    x45 = 0.17364817766693*c3 - 0.9848077530122081*s3
-    x49 = -0.9848077530122081*c3 - 0.17364817766693*s3
-    del c3, s3
-    x51 = 0.741157014880509*x45 + 0.6713317207561497*x49
-    x52 = -0.6713317207561497*x45 + 0.741157014880509*x49
-    x54 = s4*x52 + c4*x51
-    x55 = c4*x52 - s4*x51
-    del c4, s4, x51, x52
-    x56 = 0.2*x45 + 0.25
-    del x45
-    x57 = -0.2*x49
-    del x49
-    x58 = 0.3*x54 + x56
-    del x54
-    x59 = -0.3*x55 + x57
-    del x55
-    x60 = x58 - 0.25
-    x61 = -x56 + x58
-    del x56, x58
-    x62 = -x57 + x59
-    del x57
-    x63 = x44*x44 + x62*x62
-    x64 = -x42*x44 - x61*x62
-    x65 = x42*x42 + x61*x61
-    x66 = -x19*x44 + x39*x62
-    del x44, x62
-    x67 = x19*x42 - x39*x61
-    del x19, x39, x42, x61
-    D_inv1 = 1.0/x63
-    del x63
-    L2_1 = x64*D_inv1
-    D2 = x65 - x64*L2_1
-    del x64, x65
+    L2_1 = x26*D_inv1
+    D2 = x27 - x26*L2_1
+    del x26, x27
     D_inv2 = 1.0/D2
     del D2
-    x68 = x67 - x66*L2_1
+    x28 = 9.66096405704976*c1 - 1.7034886229125907*s1
+    x29 = -1.7034886229125907*c1 - 9.66096405704976*s1
+    del c1, s1
+    x30 = -qd1*qd1
+    x31 = 0.14*x29 + 0.025343333333333003*qdd1
+    x32 = x28 + 0.2*x30
+    del x28, x30
+    x33 = x29 + 0.2*qdd1
+    del x29
+    x34 = 0.741157014880509*x32 - 0.6713317207561497*x33
+    x35 = 0.6713317207561497*x32 + 0.741157014880509*x33
+    del x32, x33
+    x36 = c2*x35 - s2*x34
+    del x34, x35
+    x37 = qd1 + qd2
+    x38 = qdd1 + qdd2
+    x39 = -x37*x37
+    del x37
+    x40 = 0.075*x39
+    del x39
+    x41 = 0.075*x38
+    x42 = 0.075*x36 + 0.0150125*x38
+    del x36, x38
+    x43 = 9.660964057049762*c3 + 1.7034886229125834*s3
+    x44 = 1.7034886229125834*c3 - 9.660964057049762*s3
+    del c3, s3
+    x45 = -qd3*qd3
+    x46 = 0.14*x44 + 0.025343333333333003*qdd3
+    x47 = x43 + 0.2*x45
+    del x43, x45
+    x48 = x44 + 0.2*qdd3
+    del x44
+    x49 = 0.741157014880509*x47 + 0.6713317207561497*x48
+    x50 = -0.6713317207561497*x47 + 0.741157014880509*x48
+    del x47, x48
+    x51 = c4*x50 - s4*x49
+    del x49, x50
+    x52 = qd3 + qd4
+    x53 = qdd3 + qdd4
+    x54 = -x52*x52
+    del x52
+    x55 = 0.075*x54
+    del x54
+    x56 = 0.075*x53
+    x57 = 0.075*x51 + 0.0150125*x53
+    del x51, x53
+    x58 = -s4*x56 + c4*x55
+    x59 = c4*x56 + s4*x55
+    del c4, s4, x55, x56
+    x60 = 0.6713317207561497*x58 + 0.741157014880509*x59
+    del x58, x59
+    x61 = x46 + x57 + 0.2*x60
+    del x46, x60
+    x62 = -s2*x41 + c2*x40
+    x63 = c2*x41 + s2*x40
+    del c2, s2, x40, x41
+    x64 = -0.6713317207561497*x62 + 0.741157014880509*x63
+    del x62, x63
+    x65 = x31 + x42 + 0.2*x64
+    del x31, x64
+    x66 = -x11*x42 + x24*x57
+    del x11, x24
+    x67 = x10*x42 - x23*x57
+    del x10, x23, x42, x57
+    x68 = x67 - L2_1*x66
     del x67
     x69 = D_inv2*x68
     del D_inv2, x68
-    x70 = x66*D_inv1 - L2_1*x69
-    del x66, D_inv1, L2_1
-    x71 = x53 + x38*x70 - x31*x69
-    del x53, x31, x38
-    x72 = x46 - x59*x70 + x60*x69
-    del x46, x59, x60, x69, x70
+    x70 = D_inv1*x66 - L2_1*x69
+    del D_inv1, L2_1, x66
+    x71 = x65 + x9*x70 - x8*x69
+    del x8, x9, x65
+    x72 = x61 - x21*x70 + x22*x69
+    del x21, x22, x61, x69, x70
     tau_a = numpy.empty(batch + (2,))
     tau_a[..., 0] = x71
     tau_a[..., 1] = x72
     return tau_a
+
+
+def reduced_mass_matrix(q):
+    """M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows tip.x tip.y (the independent ones of 3).
+
+    Operations: 95 mul, 58 add, 8 fn.
+    Arrays of shape (..., 4). Returns M_a, shape (..., 2, 2).
+    """
+    batch_q, q = _split(q, 4, "q")
+    batch = numpy.broadcast_shapes(batch_q)
+    q1 = q[0]
+    q2 = q[1]
+    q3 = q[2]
+    q4 = q[3]
+    c1 = numpy.cos(q1)
+    s1 = numpy.sin(q1)
+    x0 = -0.17364817766693075*c1 - 0.984807753012208*s1
+    x1 = -0.984807753012208*c1 + 0.17364817766693075*s1
+    del c1, s1
+    x2 = 0.741157014880509*x0 - 0.6713317207561497*x1
+    x3 = 0.6713317207561497*x0 + 0.741157014880509*x1
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    x4 = x3*s2 + x2*c2
+    x5 = x3*c2 - x2*s2
+    del x2, x3
+    x6 = 0.2*x0
+    del x0
+    x7 = -0.2*x1
+    del x1
+    x8 = 0.3*x4 + x6
+    del x4
+    x9 = -0.3*x5 + x7
+    del x5
+    x10 = -x6 + x8
+    del x6
+    x11 = -x7 + x9
+    del x7
+    c3 = numpy.cos(q3)
+    s3 = numpy.sin(q3)
+    x12 = 0.17364817766693*c3 - 0.9848077530122081*s3
+    x13 = -0.9848077530122081*c3 - 0.17364817766693*s3
+    del c3, s3
+    x14 = 0.741157014880509*x12 + 0.6713317207561497*x13
+    x15 = -0.6713317207561497*x12 + 0.741157014880509*x13
+    c4 = numpy.cos(q4)
+    s4 = numpy.sin(q4)
+    x16 = x15*s4 + x14*c4
+    x17 = x15*c4 - x14*s4
+    del x14, x15
+    x18 = 0.2*x12 + 0.25
+    del x12
+    x19 = -0.2*x13
+    del x13
+    x20 = 0.3*x16 + x18
+    del x16
+    x21 = -0.3*x17 + x19
+    del x17
+    x22 = x20 - 0.25
+    x23 = -x18 + x20
+    del x18, x20
+    x24 = -x19 + x21
+    del x19
+    x25 = x11*x11 + x24*x24
+    x26 = -x10*x11 - x23*x24
+    x27 = x10*x10 + x23*x23
+    D_inv1 = 1.0/x25
+    del x25
+    L2_1 = x26*D_inv1
+    D2 = x27 - x26*L2_1
+    del x26, x27
+    D_inv2 = 1.0/D2
+    del D2
+    x28 = 0.05558677611603818*c4 - 0.050349879056711226*s4
+    del c4, s4
+    x29 = 0.2*x28 + 0.0150125
+    x30 = 0.4*x28 + 0.040355833333333
+    del x28
+    x31 = 0.05558677611603818*c2 + 0.050349879056711226*s2
+    del c2, s2
+    x32 = 0.2*x31 + 0.0150125
+    x40 = 0.4*x31 + 0.040355833333333
+    del x31
+    x33 = x8 + x9*L2_1
+    x34 = D_inv2*x33
+    del x33
+    x35 = -x9*D_inv1 - L2_1*x34
+    x36 = x11*x35 - x10*x34
+    x37 = -x24*x35 + x23*x34
+    del x34, x35
+    x38 = x40 + x32*x36
+    del x40
+    x39 = x32 + 0.0150125*x36
+    del x32, x36
+    x41 = x29*x37
+    x42 = 0.0150125*x37
+    del x37
+    x43 = -x11*x39 + x24*x42
+    x44 = x10*x39 - x23*x42
+    del x39, x42
+    x45 = x44 - L2_1*x43
+    del x44
+    x46 = D_inv2*x45
+    del x45
+    x47 = D_inv1*x43 - L2_1*x46
+    del x43
+    x48 = x38 + x9*x47 - x8*x46
+    del x8, x9, x38
+    x49 = x41 - x21*x47 + x22*x46
+    del x41, x46, x47
+    x50 = -x22 - x21*L2_1
+    x51 = D_inv2*x50
+    del x50
+    x52 = x21*D_inv1 - L2_1*x51
+    x53 = x11*x52 - x10*x51
+    x54 = -x24*x52 + x23*x51
+    del x51, x52
+    x56 = 0.0150125*x53
+    del x53
+    x57 = x30 + x29*x54
+    del x30
+    x58 = x29 + 0.0150125*x54
+    del x29, x54
+    x59 = -x11*x56 + x24*x58
+    del x11, x24
+    x60 = x10*x56 - x23*x58
+    del x10, x23, x56, x58
+    x61 = x60 - L2_1*x59
+    del x60
+    x62 = D_inv2*x61
+    del D_inv2, x61
+    x63 = D_inv1*x59 - L2_1*x62
+    del D_inv1, L2_1, x59
+    x65 = x57 - x21*x63 + x22*x62
+    del x21, x22, x57, x62, x63
+    M_a = numpy.empty(batch + (2, 2))
+    M_a[..., 0, 0] = x48
+    M_a[..., 0, 1] = x49
+    M_a[..., 1, 0] = x49
+    M_a[..., 1, 1] = x65
+    return M_a
+
+
+def reduced_bias(q, qd):
+    """h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows tip.x tip.y (the independent ones of 3).
+
+    Operations: 134 mul, 76 add, 8 fn.
+    Arrays of shape (..., 4). Returns h_a, shape (..., 2).
+    """
+    batch_q, q = _split(q, 4, "q")
+    batch_qd, qd = _split(qd, 4, "qd")
+    batch = numpy.broadcast_shapes(batch_q, batch_qd)
+    q1 = q[0]
+    q2 = q[1]
+    q3 = q[2]
+    q4 = q[3]
+    qd1 = qd[0]
+    qd2 = qd[1]
+    qd3 = qd[2]
+    qd4 = qd[3]
+    c1 = numpy.cos(q1)
+    s1 = numpy.sin(q1)
+    x0 = -0.17364817766693075*c1 - 0.984807753012208*s1
+    x1 = -0.984807753012208*c1 + 0.17364817766693075*s1
+    x2 = 0.741157014880509*x0 - 0.6713317207561497*x1
+    x3 = 0.6713317207561497*x0 + 0.741157014880509*x1
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    x4 = x3*s2 + x2*c2
+    x5 = x3*c2 - x2*s2
+    del x2, x3
+    x6 = 0.2*x0
+    del x0
+    x7 = -0.2*x1
+    del x1
+    x8 = 0.3*x4 + x6
+    x9 = -0.3*x5 + x7
+    x10 = -x6 + x8
+    del x6
+    x11 = -x7 + x9
+    del x7
+    c3 = numpy.cos(q3)
+    s3 = numpy.sin(q3)
+    x12 = 0.17364817766693*c3 - 0.9848077530122081*s3
+    x13 = -0.9848077530122081*c3 - 0.17364817766693*s3
+    x14 = 0.741157014880509*x12 + 0.6713317207561497*x13
+    x15 = -0.6713317207561497*x12 + 0.741157014880509*x13
+    c4 = numpy.cos(q4)
+    s4 = numpy.sin(q4)
+    x16 = x15*s4 + x14*c4
+    x17 = x15*c4 - x14*s4
+    del x14, x15
+    x18 = 0.2*x12 + 0.25
+    del x12
+    x19 = -0.2*x13
+    del x13
+    x20 = 0.3*x16 + x18
+    x21 = -0.3*x17 + x19
+    x22 = x20 - 0.25
+    x23 = -x18 + x20
+    del x18, x20
+    x24 = -x19 + x21
+    del x19
+    x25 = x11*x11 + x24*x24
+    x26 = -x10*x11 - x23*x24
+    x27 = x10*x10 + x23*x23
+    D_inv1 = 1.0/x25
+    del x25
+    L2_1 = x26*D_inv1
+    D2 = x27 - x26*L2_1
+    del x26, x27
+    D_inv2 = 1.0/D2
+    del D2
+    x28 = -qd1*qd1
+    x29 = 0.1482314029761018*x28
+    x30 = 0.13426634415122993*x28
+    x31 = c2*x29 + s2*x30
+    x32 = -s2*x29 + c2*x30
+    del x29, x30
+    x33 = qd1 + qd2
+    x34 = -x33*x33
+    del x33
+    x35 = -qd3*qd3
+    x36 = 0.1482314029761018*x35
+    x37 = -0.13426634415122993*x35
+    x38 = c4*x36 + s4*x37
+    x39 = -s4*x36 + c4*x37
+    del x36, x37
+    x40 = qd3 + qd4
+    x41 = -x40*x40
+    del x40
+    x42 = x31 + 0.3*x34
+    del x31
+    x43 = x4*x42 + x5*x32
+    x44 = -x5*x42 + x4*x32
+    del x4, x5, x32, x42
+    x45 = x38 + 0.3*x41
+    del x38
+    x46 = x16*x45 + x17*x39
+    x47 = -x17*x45 + x16*x39
+    del x16, x17, x39, x45
+    x48 = x43 - x46
+    del x43, x46
+    x49 = x44 - x47
+    del x44, x47
+    x50 = x49 - L2_1*x48
+    del x49
+    x51 = D_inv2*x50
+    del x50
+    x52 = D_inv1*x48 - L2_1*x51
+    del x48
+    x53 = x11*x52 - x10*x51
+    x54 = -x24*x52 + x23*x51
+    del x51, x52
+    x55 = 9.66096405704976*c1 - 1.7034886229125907*s1
+    x56 = -1.7034886229125907*c1 - 9.66096405704976*s1
+    del c1, s1
+    x57 = 0.14*x56
+    x58 = 0.2*x28 + x55
+    del x28, x55
+    x59 = -0.6713317207561497*x56 + 0.741157014880509*x58
+    x60 = 0.741157014880509*x56 + 0.6713317207561497*x58
+    del x56, x58
+    x61 = c2*x60 - s2*x59
+    del x59, x60
+    x62 = 0.075*x34
+    del x34
+    x63 = 0.075*x53
+    x64 = 0.0150125*x53 + 0.075*x61
+    del x53, x61
+    x65 = 9.660964057049762*c3 + 1.7034886229125834*s3
+    x66 = 1.7034886229125834*c3 - 9.660964057049762*s3
+    del c3, s3
+    x67 = 0.14*x66
+    x68 = 0.2*x35 + x65
+    del x35, x65
+    x69 = 0.6713317207561497*x66 + 0.741157014880509*x68
+    x70 = 0.741157014880509*x66 - 0.6713317207561497*x68
+    del x66, x68
+    x71 = c4*x70 - s4*x69
+    del x69, x70
+    x72 = 0.075*x41
+    del x41
+    x73 = 0.075*x54
+    x74 = 0.0150125*x54 + 0.075*x71
+    del x54, x71
+    x75 = -s4*x73 + c4*x72
+    x76 = c4*x73 + s4*x72
+    del c4, s4, x72, x73
+    x77 = 0.6713317207561497*x75 + 0.741157014880509*x76
+    del x75, x76
+    x78 = x67 + x74 + 0.2*x77
+    del x67, x77
+    x79 = -s2*x63 + c2*x62
+    x80 = c2*x63 + s2*x62
+    del c2, s2, x62, x63
+    x81 = -0.6713317207561497*x79 + 0.741157014880509*x80
+    del x79, x80
+    x82 = x57 + x64 + 0.2*x81
+    del x57, x81
+    x83 = -x11*x64 + x24*x74
+    del x11, x24
+    x84 = x10*x64 - x23*x74
+    del x10, x23, x64, x74
+    x85 = x84 - L2_1*x83
+    del x84
+    x86 = D_inv2*x85
+    del D_inv2, x85
+    x87 = D_inv1*x83 - L2_1*x86
+    del D_inv1, L2_1, x83
+    x88 = x82 + x9*x87 - x8*x86
+    del x8, x9, x82
+    x89 = x78 - x21*x87 + x22*x86
+    del x21, x22, x78, x86, x87
+    h_a = numpy.empty(batch + (2,))
+    h_a[..., 0] = x88
+    h_a[..., 1] = x89
+    return h_a
+
+
+def actuation_margin(q):
+    """rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990); loop rows tip.x tip.y (the independent ones of 3).
+
+    Operations: 45 mul, 25 add, 8 fn.
+    Arrays of shape (..., 4). Returns rho, shape (..., 1).
+    """
+    batch_q, q = _split(q, 4, "q")
+    batch = numpy.broadcast_shapes(batch_q)
+    q1 = q[0]
+    q2 = q[1]
+    q3 = q[2]
+    q4 = q[3]
+    c1 = numpy.cos(q1)
+    s1 = numpy.sin(q1)
+    x0 = -0.17364817766693075*c1 - 0.984807753012208*s1
+    x1 = -0.984807753012208*c1 + 0.17364817766693075*s1
+    del c1, s1
+    x2 = 0.741157014880509*x0 - 0.6713317207561497*x1
+    x3 = 0.6713317207561497*x0 + 0.741157014880509*x1
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    x4 = x3*s2 + x2*c2
+    x5 = x3*c2 - x2*s2
+    del x2, x3, c2, s2
+    x6 = 0.2*x0
+    del x0
+    x7 = -0.2*x1
+    del x1
+    x8 = 0.3*x4 + x6
+    del x4
+    x9 = -0.3*x5 + x7
+    del x5
+    x10 = -x6 + x8
+    del x6, x8
+    x11 = -x7 + x9
+    del x7, x9
+    c3 = numpy.cos(q3)
+    s3 = numpy.sin(q3)
+    x12 = 0.17364817766693*c3 - 0.9848077530122081*s3
+    x13 = -0.9848077530122081*c3 - 0.17364817766693*s3
+    del c3, s3
+    x14 = 0.741157014880509*x12 + 0.6713317207561497*x13
+    x15 = -0.6713317207561497*x12 + 0.741157014880509*x13
+    c4 = numpy.cos(q4)
+    s4 = numpy.sin(q4)
+    x16 = x15*s4 + x14*c4
+    x17 = x15*c4 - x14*s4
+    del x14, x15, c4, s4
+    x18 = 0.2*x12 + 0.25
+    del x12
+    x19 = -0.2*x13
+    del x13
+    x20 = 0.3*x16 + x18
+    del x16
+    x21 = -0.3*x17 + x19
+    del x17
+    x23 = -x18 + x20
+    del x18, x20
+    x24 = -x19 + x21
+    del x19, x21
+    x25 = x11*x11 + x24*x24
+    x26 = -x10*x11 - x23*x24
+    del x11, x24
+    x27 = x10*x10 + x23*x23
+    del x10, x23
+    D_inv1 = 1.0/x25
+    L2_1 = x26*D_inv1
+    del D_inv1
+    D2 = x27 - x26*L2_1
+    del x26, L2_1
+    x28 = x25*D2
+    del D2
+    x29 = x25*x27
+    del x25, x27
+    x30 = x28/x29
+    del x28, x29
+    rho = numpy.empty(batch + (1,))
+    rho[..., 0] = x30
+    return rho

@@ -6,7 +6,7 @@ and the kinematics of the tool frame (pose T, Jacobians J and J_tool with rows l
 velocity, Jdot qd, task-space inertia Lambda and bias mu + p).
 
 Depends only on casadi. Each builder below rebuilds one SX graph; `functions()` returns them all as
-casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, C, G, F, tau_tip, qdd, dtau_dx, dqdd_dx, B, Cc, T, U, Y, Y_b, T, T_links, T_tips, J, J_tool, J_tips, Jdot_qd, c, J_c, A_G, Lambda, mu_p, phi, J_c, gamma, qdd_c, qdd_s, lam, tau_a).
+casadi.Function objects with named inputs (q, qd, qdd, tau, f_tip) and outputs (tau, M, V, C, G, F, tau_tip, qdd, dtau_dx, dqdd_dx, B, Cc, T, U, Y, Y_b, T, T_links, T_tips, J, J_tool, J_tips, Jdot_qd, c, J_c, A_G, Lambda, mu_p, phi, J_c, gamma, qdd_c, qdd_s, lam, tau_a, M_a, h_a, rho).
 f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then moment,
 in the tool frame. Coulomb friction uses sign(qd), or tanh(qd / eps) with coulomb="smooth".
 
@@ -23,7 +23,7 @@ PARAMETERS = ()
 # tau = regressor(q, qd, qdd) @ pi and tau = base_regressor(q, qd, qdd) @ beta, beta = base_parameters()(pi)
 STANDARD_PARAMETERS = ("XX1", "XY1", "XZ1", "YY1", "YZ1", "ZZ1", "MX1", "MY1", "MZ1", "m1", "Ia1", "Fv1", "Fc1", "Fo1", "XX2", "XY2", "XZ2", "YY2", "YZ2", "ZZ2", "MX2", "MY2", "MZ2", "m2", "Ia2", "Fv2", "Fc2", "Fo2", "XX3", "XY3", "XZ3", "YY3", "YZ3", "ZZ3", "MX3", "MY3", "MZ3", "m3", "Ia3", "Fv3", "Fc3", "Fo3")
 BASE_PARAMETERS = ("ZZ1R", "MX1R", "MY1", "Fv1", "Fc1", "Fo1", "ZZ2", "MX2", "MY2", "Ia2", "Fv2", "Fc2", "Fo2", "ZZ3R", "MX3", "MY3", "Fv3", "Fc3", "Fo3")
-FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "tip_poses", "jacobian", "tool_jacobian", "tip_jacobians", "jacobian_dot_qd", "centre_of_mass", "com_jacobian", "centroidal_momentum_matrix", "task_inertia", "task_bias", "loop_residual", "constraint_jacobian", "constraint_bias", "constrained_forward_dynamics", "stabilized_forward_dynamics", "constraint_forces", "constrained_inverse_dynamics")
+FUNCTIONS = ("inverse_dynamics", "mass_matrix", "coriolis_vector", "coriolis_matrix", "gravity_vector", "friction", "tip_wrench", "forward_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "coriolis_b", "centrifugal_c", "kinetic_energy", "potential_energy", "regressor", "base_regressor", "forward_kinematics", "link_poses", "tip_poses", "jacobian", "tool_jacobian", "tip_jacobians", "jacobian_dot_qd", "centre_of_mass", "com_jacobian", "centroidal_momentum_matrix", "task_inertia", "task_bias", "loop_residual", "constraint_jacobian", "constraint_bias", "constrained_forward_dynamics", "stabilized_forward_dynamics", "constraint_forces", "constrained_inverse_dynamics", "reduced_mass_matrix", "reduced_bias", "actuation_margin")
 
 
 def _coulomb(coulomb, eps):
@@ -1711,50 +1711,50 @@ def constrained_inverse_dynamics(coulomb="sign", eps=0.01):
     qdd1, qdd2, qdd3 = ca.vertsplit(qdd)
     c1 = ca.cos(q1)
     s1 = ca.sin(q1)
-    x0 = s1*9.81
-    x1 = c1*9.81
-    x2 = -qd1**2
-    x6 = x1*0.07 + qdd1*0.006666666666666668
-    x7 = x0 + x2*0.1
-    x8 = x1 + qdd1*0.1
     c2 = ca.cos(q2)
     s2 = ca.sin(q2)
-    x10 = x8*c2 - x7*s2
-    x11 = qd1 + qd2
-    x12 = qdd1 + qdd2
-    x13 = -x11**2
-    x14 = x13*0.09
-    x15 = x12*0.09
-    x17 = x10*0.09 + x12*0.018
+    x0 = c1*c2 - s1*s2
+    x1 = -(s1*c2 + c1*s2)
+    x2 = c1*0.1
+    x3 = s1*0.1
+    x4 = x0*0.3 + x2
+    x5 = x3 - x1*0.3
+    x6 = x4 - x2
+    x7 = x5 - x3
     c3 = ca.cos(q3)
-    x24 = c3*0.613125 + qdd3*0.010416666666666666
-    x26 = c2*x15 + s2*x14
-    x29 = x6 + x17 + x26*0.1
-    x3 = c1*c2 - s1*s2
-    x4 = -(s1*c2 + c1*s2)
-    x5 = c1*0.1
-    x9 = s1*0.1
-    x16 = x3*0.3 + x5
-    x18 = x9 - x4*0.3
-    x19 = x16 - x5
-    x20 = x18 - x9
     s3 = ca.sin(q3)
-    x21 = 0.3 + c3*0.25
-    x22 = s3*0.25
-    x23 = x21 - 0.3
-    x25 = x20**2 + x22**2
-    x27 = -(x19*x20 + x22*x23)
-    x28 = x19**2 + x23**2
-    x30 = x24*x22 - x17*x20
-    x31 = x17*x19 - x24*x23
-    D_inv1 = 1.0/x25
-    L2_1 = x27*D_inv1
-    D2 = x28 - x27*L2_1
+    x8 = 0.3 + c3*0.25
+    x9 = s3*0.25
+    x10 = x8 - 0.3
+    x11 = x7**2 + x9**2
+    x12 = -(x6*x7 + x9*x10)
+    x13 = x6**2 + x10**2
+    D_inv1 = 1.0/x11
+    L2_1 = x12*D_inv1
+    D2 = x13 - x12*L2_1
     D_inv2 = 1.0/D2
-    x32 = x31 - x30*L2_1
+    x14 = s1*9.81
+    x15 = c1*9.81
+    x16 = -qd1**2
+    x17 = x15*0.07 + qdd1*0.006666666666666668
+    x18 = x14 + x16*0.1
+    x19 = x15 + qdd1*0.1
+    x20 = c2*x19 - s2*x18
+    x21 = qd1 + qd2
+    x22 = qdd1 + qdd2
+    x23 = -x21**2
+    x24 = x23*0.09
+    x25 = x22*0.09
+    x26 = x20*0.09 + x22*0.018
+    x27 = c3*0.613125 + qdd3*0.010416666666666666
+    x28 = c2*x25 + s2*x24
+    x29 = x17 + x26 + x28*0.1
+    x30 = x9*x27 - x7*x26
+    x31 = x6*x26 - x10*x27
+    x32 = x31 - L2_1*x30
     x33 = D_inv2*x32
-    x34 = x30*D_inv1 - L2_1*x33
-    x35 = x29 + x18*x34 - x16*x33
+    x34 = D_inv1*x30 - L2_1*x33
+    x35 = x29 + x5*x34 - x4*x33
     tau_a = ca.vertcat(
         x35,
     )
@@ -1764,6 +1764,195 @@ def constrained_inverse_dynamics(coulomb="sign", eps=0.01):
         [ca.cse(tau_a)],
         ["q", "qd", "qdd"],
         ["tau_a"],
+    )
+
+
+def reduced_mass_matrix(coulomb="sign", eps=0.01):
+    """M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows pin.x pin.y (the independent ones of 3).
+
+    reduced_mass_matrix(q[3]) -> M_a[1]. Operations: 43 mul, 26 add, 6 fn; 80 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 3)
+    q1, q2, q3 = ca.vertsplit(q)
+    c1 = ca.cos(q1)
+    s1 = ca.sin(q1)
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    x0 = c1*c2 - s1*s2
+    x1 = -(s1*c2 + c1*s2)
+    x2 = c1*0.1
+    x3 = s1*0.1
+    x4 = x0*0.3 + x2
+    x5 = x3 - x1*0.3
+    x6 = x4 - x2
+    x7 = x5 - x3
+    c3 = ca.cos(q3)
+    s3 = ca.sin(q3)
+    x8 = 0.3 + c3*0.25
+    x9 = s3*0.25
+    x10 = x8 - 0.3
+    x11 = x7**2 + x9**2
+    x12 = -(x6*x7 + x9*x10)
+    x13 = x6**2 + x10**2
+    D_inv1 = 1.0/x11
+    L2_1 = x12*D_inv1
+    D2 = x13 - x12*L2_1
+    D_inv2 = 1.0/D2
+    x14 = 0.018 + c2*0.009
+    x15 = 0.024666666666666667 + c2*0.018
+    x16 = x4 + x5*L2_1
+    x17 = D_inv2*x16
+    x18 = -(x5*D_inv1 + L2_1*x17)
+    x19 = x7*x18 - x6*x17
+    x20 = x10*x17 - x9*x18
+    x21 = x15 + x14*x19
+    x22 = x14 + x19*0.018
+    x23 = x20*0.010416666666666666
+    x24 = x9*x23 - x7*x22
+    x25 = x6*x22 - x10*x23
+    x26 = x25 - L2_1*x24
+    x27 = D_inv2*x26
+    x28 = D_inv1*x24 - L2_1*x27
+    x29 = x21 + x5*x28 - x4*x27
+    M_a = ca.vertcat(
+        x29,
+    )
+    return ca.Function(
+        "reduced_mass_matrix",
+        [q],
+        [ca.cse(M_a)],
+        ["q"],
+        ["M_a"],
+    )
+
+
+def reduced_bias(coulomb="sign", eps=0.01):
+    """h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows pin.x pin.y (the independent ones of 3).
+
+    reduced_bias(q[3], qd[3]) -> h_a[1]. Operations: 67 mul, 35 add, 6 fn; 117 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 3)
+    q1, q2, q3 = ca.vertsplit(q)
+    qd = ca.SX.sym("qd", 3)
+    qd1, qd2, qd3 = ca.vertsplit(qd)
+    c1 = ca.cos(q1)
+    s1 = ca.sin(q1)
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    x0 = c1*c2 - s1*s2
+    x1 = -(s1*c2 + c1*s2)
+    x2 = c1*0.1
+    x3 = s1*0.1
+    x4 = x0*0.3 + x2
+    x5 = x3 - x1*0.3
+    x6 = x4 - x2
+    x7 = x5 - x3
+    c3 = ca.cos(q3)
+    s3 = ca.sin(q3)
+    x8 = 0.3 + c3*0.25
+    x9 = s3*0.25
+    x10 = x8 - 0.3
+    x11 = x7**2 + x9**2
+    x12 = -(x6*x7 + x9*x10)
+    x13 = x6**2 + x10**2
+    D_inv1 = 1.0/x11
+    L2_1 = x12*D_inv1
+    D2 = x13 - x12*L2_1
+    D_inv2 = 1.0/D2
+    x14 = -qd1**2
+    x15 = x14*0.1
+    x16 = c2*x15
+    x17 = -(s2*x15)
+    x18 = qd1 + qd2
+    x19 = -x18**2
+    x20 = -qd3**2
+    x21 = x16 + x19*0.3
+    x22 = x1*x17 + x0*x21
+    x23 = x0*x17 - x1*x21
+    x24 = x20*0.25
+    x25 = c3*x24
+    x26 = s3*x24
+    x27 = x22 - x25
+    x28 = x23 - x26
+    x29 = x28 - L2_1*x27
+    x30 = D_inv2*x29
+    x31 = D_inv1*x27 - L2_1*x30
+    x32 = x7*x31 - x6*x30
+    x33 = x10*x30 - x9*x31
+    x34 = s1*9.81
+    x35 = c1*9.81
+    x36 = x35*0.07
+    x37 = x14*0.1 + x34
+    x38 = c2*x35 - s2*x37
+    x39 = x19*0.09
+    x40 = x32*0.09
+    x41 = x32*0.018 + x38*0.09
+    x42 = c3*0.613125 + x33*0.010416666666666666
+    x43 = c2*x40 + s2*x39
+    x44 = x36 + x41 + x43*0.1
+    x45 = x9*x42 - x7*x41
+    x46 = x6*x41 - x10*x42
+    x47 = x46 - L2_1*x45
+    x48 = D_inv2*x47
+    x49 = D_inv1*x45 - L2_1*x48
+    x50 = x44 + x5*x49 - x4*x48
+    h_a = ca.vertcat(
+        x50,
+    )
+    return ca.Function(
+        "reduced_bias",
+        [q, qd],
+        [ca.cse(h_a)],
+        ["q", "qd"],
+        ["h_a"],
+    )
+
+
+def actuation_margin(coulomb="sign", eps=0.01):
+    """rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990); loop rows pin.x pin.y (the independent ones of 3).
+
+    actuation_margin(q[3]) -> rho[1]. Operations: 23 mul, 12 add, 6 fn; 37 CasADi instructions.
+    """
+    _sign = _coulomb(coulomb, eps)
+    q = ca.SX.sym("q", 3)
+    q1, q2, q3 = ca.vertsplit(q)
+    c1 = ca.cos(q1)
+    s1 = ca.sin(q1)
+    c2 = ca.cos(q2)
+    s2 = ca.sin(q2)
+    x0 = c1*c2 - s1*s2
+    x1 = -(s1*c2 + c1*s2)
+    x2 = c1*0.1
+    x3 = s1*0.1
+    x4 = x0*0.3 + x2
+    x5 = x3 - x1*0.3
+    x6 = x4 - x2
+    x7 = x5 - x3
+    c3 = ca.cos(q3)
+    s3 = ca.sin(q3)
+    x8 = 0.3 + c3*0.25
+    x9 = s3*0.25
+    x10 = x8 - 0.3
+    x11 = x7**2 + x9**2
+    x12 = -(x6*x7 + x9*x10)
+    x13 = x6**2 + x10**2
+    D_inv1 = 1.0/x11
+    L2_1 = x12*D_inv1
+    D2 = x13 - x12*L2_1
+    x14 = x11*D2
+    x15 = x11*x13
+    x16 = x14/x15
+    rho = ca.vertcat(
+        x16,
+    )
+    return ca.Function(
+        "actuation_margin",
+        [q],
+        [ca.cse(rho)],
+        ["q"],
+        ["rho"],
     )
 
 
@@ -1805,6 +1994,9 @@ def functions(coulomb="sign", eps=0.01):
         "stabilized_forward_dynamics": stabilized_forward_dynamics(coulomb, eps),
         "constraint_forces": constraint_forces(coulomb, eps),
         "constrained_inverse_dynamics": constrained_inverse_dynamics(coulomb, eps),
+        "reduced_mass_matrix": reduced_mass_matrix(coulomb, eps),
+        "reduced_bias": reduced_bias(coulomb, eps),
+        "actuation_margin": actuation_margin(coulomb, eps),
     }
 
 

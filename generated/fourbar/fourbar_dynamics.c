@@ -1676,49 +1676,337 @@ void fourbar_constrained_inverse_dynamics(const double *FOURBAR_RESTRICT q, cons
     const double qdd3 = qdd[2];
     const double c1 = cos(q1);
     const double s1 = sin(q1);
-    const double x0 = 9.81*s1;
-    const double x1 = 9.81*c1;
-    const double x2 = -qd1*qd1;
-    const double x6 = 0.07*x1 + 0.006666666666666668*qdd1;
-    const double x7 = x0 + 0.1*x2;
-    const double x8 = x1 + 0.1*qdd1;
     const double c2 = cos(q2);
     const double s2 = sin(q2);
-    const double x10 = x8*c2 - x7*s2;
-    const double x11 = qd1 + qd2;
-    const double x12 = qdd1 + qdd2;
-    const double x13 = -x11*x11;
-    const double x14 = 0.09*x13;
-    const double x15 = 0.09*x12;
-    const double x17 = 0.09*x10 + 0.018*x12;
+    const double x0 = -s1*s2 + c1*c2;
+    const double x1 = -s1*c2 - c1*s2;
+    const double x2 = 0.1*c1;
+    const double x3 = 0.1*s1;
+    const double x4 = 0.3*x0 + x2;
+    const double x5 = -0.3*x1 + x3;
+    const double x6 = -x2 + x4;
+    const double x7 = -x3 + x5;
     const double c3 = cos(q3);
-    const double x24 = 0.613125*c3 + 0.010416666666666666*qdd3;
-    const double x26 = c2*x15 + s2*x14;
-    const double x29 = x6 + x17 + 0.1*x26;
-    const double x3 = -s1*s2 + c1*c2;
-    const double x4 = -s1*c2 - c1*s2;
-    const double x5 = 0.1*c1;
-    const double x9 = 0.1*s1;
-    const double x16 = 0.3*x3 + x5;
-    const double x18 = -0.3*x4 + x9;
-    const double x19 = -x5 + x16;
-    const double x20 = -x9 + x18;
     const double s3 = sin(q3);
-    const double x21 = 0.25*c3 + 0.3;
-    const double x22 = 0.25*s3;
-    const double x23 = x21 - 0.3;
-    const double x25 = x20*x20 + x22*x22;
-    const double x27 = -x19*x20 - x22*x23;
-    const double x28 = x19*x19 + x23*x23;
-    const double x30 = -x17*x20 + x24*x22;
-    const double x31 = x17*x19 - x24*x23;
-    const double D_inv1 = 1.0/x25;
-    const double L2_1 = x27*D_inv1;
-    const double D2 = x28 - x27*L2_1;
+    const double x8 = 0.25*c3 + 0.3;
+    const double x9 = 0.25*s3;
+    const double x10 = x8 - 0.3;
+    const double x11 = x7*x7 + x9*x9;
+    const double x12 = -x6*x7 - x9*x10;
+    const double x13 = x6*x6 + x10*x10;
+    const double D_inv1 = 1.0/x11;
+    const double L2_1 = x12*D_inv1;
+    const double D2 = x13 - x12*L2_1;
     const double D_inv2 = 1.0/D2;
-    const double x32 = x31 - x30*L2_1;
+    const double x14 = 9.81*s1;
+    const double x15 = 9.81*c1;
+    const double x16 = -qd1*qd1;
+    const double x17 = 0.07*x15 + 0.006666666666666668*qdd1;
+    const double x18 = x14 + 0.1*x16;
+    const double x19 = x15 + 0.1*qdd1;
+    const double x20 = c2*x19 - s2*x18;
+    const double x21 = qd1 + qd2;
+    const double x22 = qdd1 + qdd2;
+    const double x23 = -x21*x21;
+    const double x24 = 0.09*x23;
+    const double x25 = 0.09*x22;
+    const double x26 = 0.09*x20 + 0.018*x22;
+    const double x27 = 0.613125*c3 + 0.010416666666666666*qdd3;
+    const double x28 = c2*x25 + s2*x24;
+    const double x29 = x17 + x26 + 0.1*x28;
+    const double x30 = -x7*x26 + x9*x27;
+    const double x31 = x6*x26 - x10*x27;
+    const double x32 = x31 - L2_1*x30;
     const double x33 = D_inv2*x32;
-    const double x34 = x30*D_inv1 - L2_1*x33;
-    const double x35 = x29 + x18*x34 - x16*x33;
+    const double x34 = D_inv1*x30 - L2_1*x33;
+    const double x35 = x29 + x5*x34 - x4*x33;
     tau_a[0] = x35;
+}
+
+/* M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows pin.x pin.y (the independent ones of 3). Operations: 43 mul, 26 add, 6 fn. */
+void fourbar_reduced_mass_matrix(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT M_a)
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double c1 = cos(q1);
+    const double s1 = sin(q1);
+    const double c2 = cos(q2);
+    const double s2 = sin(q2);
+    const double x0 = -s1*s2 + c1*c2;
+    const double x1 = -s1*c2 - c1*s2;
+    const double x2 = 0.1*c1;
+    const double x3 = 0.1*s1;
+    const double x4 = 0.3*x0 + x2;
+    const double x5 = -0.3*x1 + x3;
+    const double x6 = -x2 + x4;
+    const double x7 = -x3 + x5;
+    const double c3 = cos(q3);
+    const double s3 = sin(q3);
+    const double x8 = 0.25*c3 + 0.3;
+    const double x9 = 0.25*s3;
+    const double x10 = x8 - 0.3;
+    const double x11 = x7*x7 + x9*x9;
+    const double x12 = -x6*x7 - x9*x10;
+    const double x13 = x6*x6 + x10*x10;
+    const double D_inv1 = 1.0/x11;
+    const double L2_1 = x12*D_inv1;
+    const double D2 = x13 - x12*L2_1;
+    const double D_inv2 = 1.0/D2;
+    const double x14 = 0.009*c2 + 0.018;
+    const double x15 = 0.018*c2 + 0.024666666666666667;
+    const double x16 = x4 + x5*L2_1;
+    const double x17 = D_inv2*x16;
+    const double x18 = -x5*D_inv1 - L2_1*x17;
+    const double x19 = x7*x18 - x6*x17;
+    const double x20 = -x9*x18 + x10*x17;
+    const double x21 = x15 + x14*x19;
+    const double x22 = x14 + 0.018*x19;
+    const double x23 = 0.010416666666666666*x20;
+    const double x24 = -x7*x22 + x9*x23;
+    const double x25 = x6*x22 - x10*x23;
+    const double x26 = x25 - L2_1*x24;
+    const double x27 = D_inv2*x26;
+    const double x28 = D_inv1*x24 - L2_1*x27;
+    const double x29 = x21 + x5*x28 - x4*x27;
+    M_a[0] = x29;
+}
+
+/* h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows pin.x pin.y (the independent ones of 3). Operations: 67 mul, 35 add, 6 fn. */
+void fourbar_reduced_bias(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT h_a)
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double qd1 = qd[0];
+    const double qd2 = qd[1];
+    const double qd3 = qd[2];
+    const double c1 = cos(q1);
+    const double s1 = sin(q1);
+    const double c2 = cos(q2);
+    const double s2 = sin(q2);
+    const double x0 = -s1*s2 + c1*c2;
+    const double x1 = -s1*c2 - c1*s2;
+    const double x2 = 0.1*c1;
+    const double x3 = 0.1*s1;
+    const double x4 = 0.3*x0 + x2;
+    const double x5 = -0.3*x1 + x3;
+    const double x6 = -x2 + x4;
+    const double x7 = -x3 + x5;
+    const double c3 = cos(q3);
+    const double s3 = sin(q3);
+    const double x8 = 0.25*c3 + 0.3;
+    const double x9 = 0.25*s3;
+    const double x10 = x8 - 0.3;
+    const double x11 = x7*x7 + x9*x9;
+    const double x12 = -x6*x7 - x9*x10;
+    const double x13 = x6*x6 + x10*x10;
+    const double D_inv1 = 1.0/x11;
+    const double L2_1 = x12*D_inv1;
+    const double D2 = x13 - x12*L2_1;
+    const double D_inv2 = 1.0/D2;
+    const double x14 = -qd1*qd1;
+    const double x15 = 0.1*x14;
+    const double x16 = c2*x15;
+    const double x17 = -s2*x15;
+    const double x18 = qd1 + qd2;
+    const double x19 = -x18*x18;
+    const double x20 = -qd3*qd3;
+    const double x21 = x16 + 0.3*x19;
+    const double x22 = x1*x17 + x0*x21;
+    const double x23 = x0*x17 - x1*x21;
+    const double x24 = 0.25*x20;
+    const double x25 = c3*x24;
+    const double x26 = s3*x24;
+    const double x27 = x22 - x25;
+    const double x28 = x23 - x26;
+    const double x29 = x28 - L2_1*x27;
+    const double x30 = D_inv2*x29;
+    const double x31 = D_inv1*x27 - L2_1*x30;
+    const double x32 = x7*x31 - x6*x30;
+    const double x33 = -x9*x31 + x10*x30;
+    const double x34 = 9.81*s1;
+    const double x35 = 9.81*c1;
+    const double x36 = 0.07*x35;
+    const double x37 = 0.1*x14 + x34;
+    const double x38 = c2*x35 - s2*x37;
+    const double x39 = 0.09*x19;
+    const double x40 = 0.09*x32;
+    const double x41 = 0.018*x32 + 0.09*x38;
+    const double x42 = 0.613125*c3 + 0.010416666666666666*x33;
+    const double x43 = c2*x40 + s2*x39;
+    const double x44 = x36 + x41 + 0.1*x43;
+    const double x45 = -x7*x41 + x9*x42;
+    const double x46 = x6*x41 - x10*x42;
+    const double x47 = x46 - L2_1*x45;
+    const double x48 = D_inv2*x47;
+    const double x49 = D_inv1*x45 - L2_1*x48;
+    const double x50 = x44 + x5*x49 - x4*x48;
+    h_a[0] = x50;
+}
+
+/* rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990); loop rows pin.x pin.y (the independent ones of 3). Operations: 23 mul, 12 add, 6 fn. */
+void fourbar_actuation_margin(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT rho)
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double c1 = cos(q1);
+    const double s1 = sin(q1);
+    const double c2 = cos(q2);
+    const double s2 = sin(q2);
+    const double x0 = -s1*s2 + c1*c2;
+    const double x1 = -s1*c2 - c1*s2;
+    const double x2 = 0.1*c1;
+    const double x3 = 0.1*s1;
+    const double x4 = 0.3*x0 + x2;
+    const double x5 = -0.3*x1 + x3;
+    const double x6 = -x2 + x4;
+    const double x7 = -x3 + x5;
+    const double c3 = cos(q3);
+    const double s3 = sin(q3);
+    const double x8 = 0.25*c3 + 0.3;
+    const double x9 = 0.25*s3;
+    const double x10 = x8 - 0.3;
+    const double x11 = x7*x7 + x9*x9;
+    const double x12 = -x6*x7 - x9*x10;
+    const double x13 = x6*x6 + x10*x10;
+    const double D_inv1 = 1.0/x11;
+    const double L2_1 = x12*D_inv1;
+    const double D2 = x13 - x12*L2_1;
+    const double x14 = x11*D2;
+    const double x15 = x11*x13;
+    const double x16 = x14/x15;
+    rho[0] = x16;
+}
+
+/* q (+) v to first order, each quaternion (and a planar joint's cosine and sine) normalized: the
+ * assembly's step. Operations: 0 mul, 3 add, 0 fn. */
+static void fourbar_assembly_step(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT out)
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double qd1 = qd[0];
+    const double qd2 = qd[1];
+    const double qd3 = qd[2];
+    const double x0 = q1 + qd1;
+    const double x1 = q2 + qd2;
+    const double x2 = q3 + qd3;
+    out[0] = x0;
+    out[1] = x1;
+    out[2] = x2;
+}
+
+/* x = (A + mu 1)^-1 b by Cholesky (A n x n, row-major; L in `work`); 0 where A + mu 1 is not
+ * positive definite. */
+static int fourbar_assembly_solve(int n, const double *A, double mu, const double *b, double *work, double *x)
+{
+    for (int j = 0; j < n; ++j) {
+        for (int i = j; i < n; ++i) {
+            double s = A[i * n + j] + (i == j ? mu : 0.0);
+            for (int k = 0; k < j; ++k) {
+                s -= work[i * n + k] * work[j * n + k];
+            }
+            if (i == j) {
+                if (!(s > 0.0)) {
+                    return 0;
+                }
+                work[j * n + j] = sqrt(s);
+            } else {
+                work[i * n + j] = s / work[j * n + j];
+            }
+        }
+    }
+    for (int i = 0; i < n; ++i) {
+        double s = b[i];
+        for (int k = 0; k < i; ++k) {
+            s -= work[i * n + k] * x[k];
+        }
+        x[i] = s / work[i * n + i];
+    }
+    for (int i = n - 1; i >= 0; --i) {
+        double s = x[i];
+        for (int k = i + 1; k < n; ++k) {
+            s -= work[k * n + i] * x[k];
+        }
+        x[i] = s / work[i * n + i];
+    }
+    return 1;
+}
+
+/* Closes the loops by Levenberg-Marquardt on the passive joints; see fourbar_dynamics.h. */
+int fourbar_assemble(double *FOURBAR_RESTRICT q, int iterations, double tolerance)
+{
+    static const int passive[2] = { 1, 2 };
+    enum { NP = 2, M = 3, NV = 3, NQ = 3 };
+    double phi[M], trial_phi[M], J[M * NV], A[NP * NP], g[NP], work[NP * NP], x[NP], v[NV], trial[NQ];
+    double mu = -1.0;
+    fourbar_loop_residual(q, phi);
+    for (int step = 0;; ++step) {
+        double error = 0.0, size = 0.0;
+        for (int r = 0; r < M; ++r) {
+            error = fmax(error, fabs(phi[r]));
+            size += phi[r] * phi[r];
+        }
+        if (error <= tolerance) {
+            return step;
+        }
+        if (step >= iterations) {
+            return -1;
+        }
+        fourbar_constraint_jacobian(q, J);
+        for (int i = 0; i < NP; ++i) {
+            g[i] = 0.0;
+            for (int r = 0; r < M; ++r) {
+                g[i] += J[r * NV + passive[i]] * phi[r];
+            }
+            for (int k = 0; k <= i; ++k) {
+                double s = 0.0;
+                for (int r = 0; r < M; ++r) {
+                    s += J[r * NV + passive[i]] * J[r * NV + passive[k]];
+                }
+                A[i * NP + k] = A[k * NP + i] = s;
+            }
+        }
+        if (mu < 0.0) {
+            mu = 1.0;
+            for (int i = 0; i < NP; ++i) {
+                mu = fmax(mu, A[i * NP + i]);
+            }
+            mu *= 1e-6;
+        }
+        int improved = 0;
+        for (int t = 0; t < 60 && !improved; ++t) {
+            if (fourbar_assembly_solve(NP, A, mu, g, work, x)) {
+                for (int i = 0; i < NV; ++i) {
+                    v[i] = 0.0;
+                }
+                for (int i = 0; i < NP; ++i) {
+                    v[passive[i]] = -x[i];
+                }
+                fourbar_assembly_step(q, v, trial);
+                fourbar_loop_residual(trial, trial_phi);
+                double trial_size = 0.0;
+                for (int r = 0; r < M; ++r) {
+                    trial_size += trial_phi[r] * trial_phi[r];
+                }
+                if (trial_size < size) {
+                    improved = 1;
+                    mu = fmax(mu / 4.0, 1e-300);
+                    break;
+                }
+            }
+            mu *= 4.0;
+        }
+        if (!improved) {
+            return -1;
+        }
+        for (int i = 0; i < NQ; ++i) {
+            q[i] = trial[i];
+        }
+        for (int r = 0; r < M; ++r) {
+            phi[r] = trial_phi[r];
+        }
+    }
 }

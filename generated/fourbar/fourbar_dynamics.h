@@ -390,6 +390,42 @@ void fourbar_constraint_forces(const double *FOURBAR_RESTRICT q, const double *F
  */
 void fourbar_constrained_inverse_dynamics(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, double *FOURBAR_RESTRICT tau_a);
 
+/*
+ * M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows pin.x pin.y (the independent ones of 3).
+ * Operations: 43 mul, 26 add, 6 fn.
+ * q[3]: joint positions
+ * M_a[1] (out)
+ */
+void fourbar_reduced_mass_matrix(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT M_a);
+
+/*
+ * h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows pin.x pin.y (the independent ones of 3).
+ * Operations: 67 mul, 35 add, 6 fn.
+ * q[3]: joint positions
+ * qd[3]: joint velocities
+ * h_a[1] (out)
+ */
+void fourbar_reduced_bias(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT h_a);
+
+/*
+ * rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990); loop rows pin.x pin.y (the independent ones of 3).
+ * Operations: 23 mul, 12 add, 6 fn.
+ * q[3]: joint positions
+ * rho[1] (out)
+ */
+void fourbar_actuation_margin(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT rho);
+
+/*
+ * Closes the loops: moves the passive joints of q (1, 2 of qd, 0-based) so
+ * that fourbar_loop_residual(q) = 0, the actuated joints as given; q (in/out) is also the starting
+ * guess. Levenberg-Marquardt steps (J_p^T J_p + mu 1) dv = -J_p^T phi on the passive velocities,
+ * q moved by the first-order retraction (quaternions normalized), mu raised until |phi| decreases.
+ * Returns the number of steps taken when |phi|_inf <= tolerance (1e-12 is symdyn's default, with
+ * iterations = 50), -1 when it runs out of iterations or no step decreases |phi| (q is then the
+ * last iterate): a configuration the actuated joints cannot reach, or a guess too far from one.
+ */
+int fourbar_assemble(double *FOURBAR_RESTRICT q, int iterations, double tolerance);
+
 #ifdef __cplusplus
 }
 #endif

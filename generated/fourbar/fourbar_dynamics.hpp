@@ -1812,53 +1812,219 @@ Eigen::Matrix<Scalar, 1, 1> constrained_inverse_dynamics(const Eigen::Matrix<Sca
     const Scalar qdd3 = qdd(2);
     const Scalar c1 = cos(q1);
     const Scalar s1 = sin(q1);
-    const Scalar x0 = 9.81*s1;
-    const Scalar x1 = 9.81*c1;
-    const Scalar x2 = -qd1*qd1;
-    const Scalar x6 = 0.07*x1 + 0.006666666666666668*qdd1;
-    const Scalar x7 = x0 + 0.1*x2;
-    const Scalar x8 = x1 + 0.1*qdd1;
     const Scalar c2 = cos(q2);
     const Scalar s2 = sin(q2);
-    const Scalar x10 = x8*c2 - x7*s2;
-    const Scalar x11 = qd1 + qd2;
-    const Scalar x12 = qdd1 + qdd2;
-    const Scalar x13 = -x11*x11;
-    const Scalar x14 = 0.09*x13;
-    const Scalar x15 = 0.09*x12;
-    const Scalar x17 = 0.09*x10 + 0.018*x12;
+    const Scalar x0 = -s1*s2 + c1*c2;
+    const Scalar x1 = -s1*c2 - c1*s2;
+    const Scalar x2 = 0.1*c1;
+    const Scalar x3 = 0.1*s1;
+    const Scalar x4 = 0.3*x0 + x2;
+    const Scalar x5 = -0.3*x1 + x3;
+    const Scalar x6 = -x2 + x4;
+    const Scalar x7 = -x3 + x5;
     const Scalar c3 = cos(q3);
-    const Scalar x24 = 0.613125*c3 + 0.010416666666666666*qdd3;
-    const Scalar x26 = c2*x15 + s2*x14;
-    const Scalar x29 = x6 + x17 + 0.1*x26;
-    const Scalar x3 = -s1*s2 + c1*c2;
-    const Scalar x4 = -s1*c2 - c1*s2;
-    const Scalar x5 = 0.1*c1;
-    const Scalar x9 = 0.1*s1;
-    const Scalar x16 = 0.3*x3 + x5;
-    const Scalar x18 = -0.3*x4 + x9;
-    const Scalar x19 = -x5 + x16;
-    const Scalar x20 = -x9 + x18;
     const Scalar s3 = sin(q3);
-    const Scalar x21 = 0.25*c3 + 0.3;
-    const Scalar x22 = 0.25*s3;
-    const Scalar x23 = x21 - 0.3;
-    const Scalar x25 = x20*x20 + x22*x22;
-    const Scalar x27 = -x19*x20 - x22*x23;
-    const Scalar x28 = x19*x19 + x23*x23;
-    const Scalar x30 = -x17*x20 + x24*x22;
-    const Scalar x31 = x17*x19 - x24*x23;
-    const Scalar D_inv1 = 1.0/x25;
-    const Scalar L2_1 = x27*D_inv1;
-    const Scalar D2 = x28 - x27*L2_1;
+    const Scalar x8 = 0.25*c3 + 0.3;
+    const Scalar x9 = 0.25*s3;
+    const Scalar x10 = x8 - 0.3;
+    const Scalar x11 = x7*x7 + x9*x9;
+    const Scalar x12 = -x6*x7 - x9*x10;
+    const Scalar x13 = x6*x6 + x10*x10;
+    const Scalar D_inv1 = 1.0/x11;
+    const Scalar L2_1 = x12*D_inv1;
+    const Scalar D2 = x13 - x12*L2_1;
     const Scalar D_inv2 = 1.0/D2;
-    const Scalar x32 = x31 - x30*L2_1;
+    const Scalar x14 = 9.81*s1;
+    const Scalar x15 = 9.81*c1;
+    const Scalar x16 = -qd1*qd1;
+    const Scalar x17 = 0.07*x15 + 0.006666666666666668*qdd1;
+    const Scalar x18 = x14 + 0.1*x16;
+    const Scalar x19 = x15 + 0.1*qdd1;
+    const Scalar x20 = c2*x19 - s2*x18;
+    const Scalar x21 = qd1 + qd2;
+    const Scalar x22 = qdd1 + qdd2;
+    const Scalar x23 = -x21*x21;
+    const Scalar x24 = 0.09*x23;
+    const Scalar x25 = 0.09*x22;
+    const Scalar x26 = 0.09*x20 + 0.018*x22;
+    const Scalar x27 = 0.613125*c3 + 0.010416666666666666*qdd3;
+    const Scalar x28 = c2*x25 + s2*x24;
+    const Scalar x29 = x17 + x26 + 0.1*x28;
+    const Scalar x30 = -x7*x26 + x9*x27;
+    const Scalar x31 = x6*x26 - x10*x27;
+    const Scalar x32 = x31 - L2_1*x30;
     const Scalar x33 = D_inv2*x32;
-    const Scalar x34 = x30*D_inv1 - L2_1*x33;
-    const Scalar x35 = x29 + x18*x34 - x16*x33;
+    const Scalar x34 = D_inv1*x30 - L2_1*x33;
+    const Scalar x35 = x29 + x5*x34 - x4*x33;
     Eigen::Matrix<Scalar, 1, 1> tau_a;
     tau_a(0) = x35;
     return tau_a;
+}
+
+// M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows pin.x pin.y (the independent ones of 3). Operations: 43 mul, 26 add, 6 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 1, 1> reduced_mass_matrix(const Eigen::Matrix<Scalar, 3, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x0 = -s1*s2 + c1*c2;
+    const Scalar x1 = -s1*c2 - c1*s2;
+    const Scalar x2 = 0.1*c1;
+    const Scalar x3 = 0.1*s1;
+    const Scalar x4 = 0.3*x0 + x2;
+    const Scalar x5 = -0.3*x1 + x3;
+    const Scalar x6 = -x2 + x4;
+    const Scalar x7 = -x3 + x5;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x8 = 0.25*c3 + 0.3;
+    const Scalar x9 = 0.25*s3;
+    const Scalar x10 = x8 - 0.3;
+    const Scalar x11 = x7*x7 + x9*x9;
+    const Scalar x12 = -x6*x7 - x9*x10;
+    const Scalar x13 = x6*x6 + x10*x10;
+    const Scalar D_inv1 = 1.0/x11;
+    const Scalar L2_1 = x12*D_inv1;
+    const Scalar D2 = x13 - x12*L2_1;
+    const Scalar D_inv2 = 1.0/D2;
+    const Scalar x14 = 0.009*c2 + 0.018;
+    const Scalar x15 = 0.018*c2 + 0.024666666666666667;
+    const Scalar x16 = x4 + x5*L2_1;
+    const Scalar x17 = D_inv2*x16;
+    const Scalar x18 = -x5*D_inv1 - L2_1*x17;
+    const Scalar x19 = x7*x18 - x6*x17;
+    const Scalar x20 = -x9*x18 + x10*x17;
+    const Scalar x21 = x15 + x14*x19;
+    const Scalar x22 = x14 + 0.018*x19;
+    const Scalar x23 = 0.010416666666666666*x20;
+    const Scalar x24 = -x7*x22 + x9*x23;
+    const Scalar x25 = x6*x22 - x10*x23;
+    const Scalar x26 = x25 - L2_1*x24;
+    const Scalar x27 = D_inv2*x26;
+    const Scalar x28 = D_inv1*x24 - L2_1*x27;
+    const Scalar x29 = x21 + x5*x28 - x4*x27;
+    Eigen::Matrix<Scalar, 1, 1> M_a;
+    M_a(0) = x29;
+    return M_a;
+}
+
+// h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows pin.x pin.y (the independent ones of 3). Operations: 67 mul, 35 add, 6 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 1, 1> reduced_bias(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar qd1 = qd(0);
+    const Scalar qd2 = qd(1);
+    const Scalar qd3 = qd(2);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x0 = -s1*s2 + c1*c2;
+    const Scalar x1 = -s1*c2 - c1*s2;
+    const Scalar x2 = 0.1*c1;
+    const Scalar x3 = 0.1*s1;
+    const Scalar x4 = 0.3*x0 + x2;
+    const Scalar x5 = -0.3*x1 + x3;
+    const Scalar x6 = -x2 + x4;
+    const Scalar x7 = -x3 + x5;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x8 = 0.25*c3 + 0.3;
+    const Scalar x9 = 0.25*s3;
+    const Scalar x10 = x8 - 0.3;
+    const Scalar x11 = x7*x7 + x9*x9;
+    const Scalar x12 = -x6*x7 - x9*x10;
+    const Scalar x13 = x6*x6 + x10*x10;
+    const Scalar D_inv1 = 1.0/x11;
+    const Scalar L2_1 = x12*D_inv1;
+    const Scalar D2 = x13 - x12*L2_1;
+    const Scalar D_inv2 = 1.0/D2;
+    const Scalar x14 = -qd1*qd1;
+    const Scalar x15 = 0.1*x14;
+    const Scalar x16 = c2*x15;
+    const Scalar x17 = -s2*x15;
+    const Scalar x18 = qd1 + qd2;
+    const Scalar x19 = -x18*x18;
+    const Scalar x20 = -qd3*qd3;
+    const Scalar x21 = x16 + 0.3*x19;
+    const Scalar x22 = x1*x17 + x0*x21;
+    const Scalar x23 = x0*x17 - x1*x21;
+    const Scalar x24 = 0.25*x20;
+    const Scalar x25 = c3*x24;
+    const Scalar x26 = s3*x24;
+    const Scalar x27 = x22 - x25;
+    const Scalar x28 = x23 - x26;
+    const Scalar x29 = x28 - L2_1*x27;
+    const Scalar x30 = D_inv2*x29;
+    const Scalar x31 = D_inv1*x27 - L2_1*x30;
+    const Scalar x32 = x7*x31 - x6*x30;
+    const Scalar x33 = -x9*x31 + x10*x30;
+    const Scalar x34 = 9.81*s1;
+    const Scalar x35 = 9.81*c1;
+    const Scalar x36 = 0.07*x35;
+    const Scalar x37 = 0.1*x14 + x34;
+    const Scalar x38 = c2*x35 - s2*x37;
+    const Scalar x39 = 0.09*x19;
+    const Scalar x40 = 0.09*x32;
+    const Scalar x41 = 0.018*x32 + 0.09*x38;
+    const Scalar x42 = 0.613125*c3 + 0.010416666666666666*x33;
+    const Scalar x43 = c2*x40 + s2*x39;
+    const Scalar x44 = x36 + x41 + 0.1*x43;
+    const Scalar x45 = -x7*x41 + x9*x42;
+    const Scalar x46 = x6*x41 - x10*x42;
+    const Scalar x47 = x46 - L2_1*x45;
+    const Scalar x48 = D_inv2*x47;
+    const Scalar x49 = D_inv1*x45 - L2_1*x48;
+    const Scalar x50 = x44 + x5*x49 - x4*x48;
+    Eigen::Matrix<Scalar, 1, 1> h_a;
+    h_a(0) = x50;
+    return h_a;
+}
+
+// rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990); loop rows pin.x pin.y (the independent ones of 3). Operations: 23 mul, 12 add, 6 fn.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 1, 1> actuation_margin(const Eigen::Matrix<Scalar, 3, 1>& q)
+{
+    const Scalar q1 = q(0);
+    const Scalar q2 = q(1);
+    const Scalar q3 = q(2);
+    const Scalar c1 = cos(q1);
+    const Scalar s1 = sin(q1);
+    const Scalar c2 = cos(q2);
+    const Scalar s2 = sin(q2);
+    const Scalar x0 = -s1*s2 + c1*c2;
+    const Scalar x1 = -s1*c2 - c1*s2;
+    const Scalar x2 = 0.1*c1;
+    const Scalar x3 = 0.1*s1;
+    const Scalar x4 = 0.3*x0 + x2;
+    const Scalar x5 = -0.3*x1 + x3;
+    const Scalar x6 = -x2 + x4;
+    const Scalar x7 = -x3 + x5;
+    const Scalar c3 = cos(q3);
+    const Scalar s3 = sin(q3);
+    const Scalar x8 = 0.25*c3 + 0.3;
+    const Scalar x9 = 0.25*s3;
+    const Scalar x10 = x8 - 0.3;
+    const Scalar x11 = x7*x7 + x9*x9;
+    const Scalar x12 = -x6*x7 - x9*x10;
+    const Scalar x13 = x6*x6 + x10*x10;
+    const Scalar D_inv1 = 1.0/x11;
+    const Scalar L2_1 = x12*D_inv1;
+    const Scalar D2 = x13 - x12*L2_1;
+    const Scalar x14 = x11*D2;
+    const Scalar x15 = x11*x13;
+    const Scalar x16 = x14/x15;
+    Eigen::Matrix<Scalar, 1, 1> rho;
+    rho(0) = x16;
+    return rho;
 }
 
 }  // namespace detail
@@ -2256,6 +2422,37 @@ template <typename Scalar>
 Eigen::Matrix<Scalar, 1, 1> constrained_inverse_dynamics(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd, const Eigen::Matrix<Scalar, 3, 1>& qdd)
 {
     return detail::constrained_inverse_dynamics<Scalar>(q, qd, qdd);
+}
+
+/// M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows pin.x pin.y (the independent ones of 3).
+/// Operations: 43 mul, 26 add, 6 fn.
+/// q[3]: joint positions
+/// Returns M_a[1].
+template <typename Scalar>
+Eigen::Matrix<Scalar, 1, 1> reduced_mass_matrix(const Eigen::Matrix<Scalar, 3, 1>& q)
+{
+    return detail::reduced_mass_matrix<Scalar>(q);
+}
+
+/// h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows pin.x pin.y (the independent ones of 3).
+/// Operations: 67 mul, 35 add, 6 fn.
+/// q[3]: joint positions
+/// qd[3]: joint velocities
+/// Returns h_a[1].
+template <typename Scalar>
+Eigen::Matrix<Scalar, 1, 1> reduced_bias(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd)
+{
+    return detail::reduced_bias<Scalar>(q, qd);
+}
+
+/// rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990); loop rows pin.x pin.y (the independent ones of 3).
+/// Operations: 23 mul, 12 add, 6 fn.
+/// q[3]: joint positions
+/// Returns rho[1].
+template <typename Scalar>
+Eigen::Matrix<Scalar, 1, 1> actuation_margin(const Eigen::Matrix<Scalar, 3, 1>& q)
+{
+    return detail::actuation_margin<Scalar>(q);
 }
 
 }  // namespace fourbar

@@ -2438,77 +2438,330 @@ def constrained_inverse_dynamics(q, qd, qdd):
     qdd3 = qdd[2]
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
-    x0 = 9.81*s1
-    x1 = 9.81*c1
-    x2 = -qd1*qd1
-    x6 = 0.07*x1 + 0.006666666666666668*qdd1
-    x7 = x0 + 0.1*x2
-    del x0, x2
-    x8 = x1 + 0.1*qdd1
-    del x1
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
-    x10 = x8*c2 - x7*s2
-    del x7, x8
-    x11 = qd1 + qd2
-    x12 = qdd1 + qdd2
-    x13 = -x11*x11
-    del x11
-    x14 = 0.09*x13
-    del x13
-    x15 = 0.09*x12
-    x17 = 0.09*x10 + 0.018*x12
-    del x10, x12
-    c3 = numpy.cos(q3)
-    x24 = 0.613125*c3 + 0.010416666666666666*qdd3
-    x26 = c2*x15 + s2*x14
-    del x14, x15
-    x29 = x6 + x17 + 0.1*x26
-    del x6, x26
-    x3 = -s1*s2 + c1*c2
-    x4 = -s1*c2 - c1*s2
-    del c2, s2
-    x5 = 0.1*c1
-    del c1
-    x9 = 0.1*s1
-    del s1
-    x16 = 0.3*x3 + x5
+    x0 = -s1*s2 + c1*c2
+    x1 = -s1*c2 - c1*s2
+    x2 = 0.1*c1
+    x3 = 0.1*s1
+    x4 = 0.3*x0 + x2
+    del x0
+    x5 = -0.3*x1 + x3
+    del x1
+    x6 = -x2 + x4
+    del x2
+    x7 = -x3 + x5
     del x3
-    x18 = -0.3*x4 + x9
-    del x4
-    x19 = -x5 + x16
-    del x5
-    x20 = -x9 + x18
-    del x9
+    c3 = numpy.cos(q3)
     s3 = numpy.sin(q3)
-    x21 = 0.25*c3 + 0.3
-    del c3
-    x22 = 0.25*s3
+    x8 = 0.25*c3 + 0.3
+    x9 = 0.25*s3
     del s3
-    x23 = x21 - 0.3
-    del x21
-    x25 = x20*x20 + x22*x22
-    x27 = -x19*x20 - x22*x23
-    x28 = x19*x19 + x23*x23
-    x30 = -x17*x20 + x24*x22
-    del x20, x22
-    x31 = x17*x19 - x24*x23
-    del x17, x24, x19, x23
-    D_inv1 = 1.0/x25
-    del x25
-    L2_1 = x27*D_inv1
-    D2 = x28 - x27*L2_1
-    del x27, x28
+    x10 = x8 - 0.3
+    del x8
+    x11 = x7*x7 + x9*x9
+    x12 = -x6*x7 - x9*x10
+    x13 = x6*x6 + x10*x10
+    D_inv1 = 1.0/x11
+    del x11
+    L2_1 = x12*D_inv1
+    D2 = x13 - x12*L2_1
+    del x12, x13
     D_inv2 = 1.0/D2
     del D2
-    x32 = x31 - x30*L2_1
+    x14 = 9.81*s1
+    del s1
+    x15 = 9.81*c1
+    del c1
+    x16 = -qd1*qd1
+    x17 = 0.07*x15 + 0.006666666666666668*qdd1
+    x18 = x14 + 0.1*x16
+    del x14, x16
+    x19 = x15 + 0.1*qdd1
+    del x15
+    x20 = c2*x19 - s2*x18
+    del x18, x19
+    x21 = qd1 + qd2
+    x22 = qdd1 + qdd2
+    x23 = -x21*x21
+    del x21
+    x24 = 0.09*x23
+    del x23
+    x25 = 0.09*x22
+    x26 = 0.09*x20 + 0.018*x22
+    del x20, x22
+    x27 = 0.613125*c3 + 0.010416666666666666*qdd3
+    del c3
+    x28 = c2*x25 + s2*x24
+    del c2, s2, x24, x25
+    x29 = x17 + x26 + 0.1*x28
+    del x17, x28
+    x30 = -x7*x26 + x9*x27
+    del x7, x9
+    x31 = x6*x26 - x10*x27
+    del x6, x10, x26, x27
+    x32 = x31 - L2_1*x30
     del x31
     x33 = D_inv2*x32
     del D_inv2, x32
-    x34 = x30*D_inv1 - L2_1*x33
-    del x30, D_inv1, L2_1
-    x35 = x29 + x18*x34 - x16*x33
-    del x29, x16, x18, x33, x34
+    x34 = D_inv1*x30 - L2_1*x33
+    del D_inv1, L2_1, x30
+    x35 = x29 + x5*x34 - x4*x33
+    del x4, x5, x29, x33, x34
     tau_a = numpy.empty(batch + (1,))
     tau_a[..., 0] = x35
     return tau_a
+
+
+def reduced_mass_matrix(q):
+    """M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows pin.x pin.y (the independent ones of 3).
+
+    Operations: 43 mul, 26 add, 6 fn.
+    Arrays of shape (..., 3). Returns M_a, shape (..., 1).
+    """
+    batch_q, q = _split(q, 3, "q")
+    batch = numpy.broadcast_shapes(batch_q)
+    q1 = q[0]
+    q2 = q[1]
+    q3 = q[2]
+    c1 = numpy.cos(q1)
+    s1 = numpy.sin(q1)
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    x0 = -s1*s2 + c1*c2
+    x1 = -s1*c2 - c1*s2
+    del s2
+    x2 = 0.1*c1
+    del c1
+    x3 = 0.1*s1
+    del s1
+    x4 = 0.3*x0 + x2
+    del x0
+    x5 = -0.3*x1 + x3
+    del x1
+    x6 = -x2 + x4
+    del x2
+    x7 = -x3 + x5
+    del x3
+    c3 = numpy.cos(q3)
+    s3 = numpy.sin(q3)
+    x8 = 0.25*c3 + 0.3
+    del c3
+    x9 = 0.25*s3
+    del s3
+    x10 = x8 - 0.3
+    del x8
+    x11 = x7*x7 + x9*x9
+    x12 = -x6*x7 - x9*x10
+    x13 = x6*x6 + x10*x10
+    D_inv1 = 1.0/x11
+    del x11
+    L2_1 = x12*D_inv1
+    D2 = x13 - x12*L2_1
+    del x12, x13
+    D_inv2 = 1.0/D2
+    del D2
+    x14 = 0.009*c2 + 0.018
+    x15 = 0.018*c2 + 0.024666666666666667
+    del c2
+    x16 = x4 + x5*L2_1
+    x17 = D_inv2*x16
+    del x16
+    x18 = -x5*D_inv1 - L2_1*x17
+    x19 = x7*x18 - x6*x17
+    x20 = -x9*x18 + x10*x17
+    del x17, x18
+    x21 = x15 + x14*x19
+    del x15
+    x22 = x14 + 0.018*x19
+    del x14, x19
+    x23 = 0.010416666666666666*x20
+    del x20
+    x24 = -x7*x22 + x9*x23
+    del x7, x9
+    x25 = x6*x22 - x10*x23
+    del x6, x10, x22, x23
+    x26 = x25 - L2_1*x24
+    del x25
+    x27 = D_inv2*x26
+    del D_inv2, x26
+    x28 = D_inv1*x24 - L2_1*x27
+    del D_inv1, L2_1, x24
+    x29 = x21 + x5*x28 - x4*x27
+    del x4, x5, x21, x27, x28
+    M_a = numpy.empty(batch + (1,))
+    M_a[..., 0] = x29
+    return M_a
+
+
+def reduced_bias(q, qd):
+    """h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows pin.x pin.y (the independent ones of 3).
+
+    Operations: 67 mul, 35 add, 6 fn.
+    Arrays of shape (..., 3). Returns h_a, shape (..., 1).
+    """
+    batch_q, q = _split(q, 3, "q")
+    batch_qd, qd = _split(qd, 3, "qd")
+    batch = numpy.broadcast_shapes(batch_q, batch_qd)
+    q1 = q[0]
+    q2 = q[1]
+    q3 = q[2]
+    qd1 = qd[0]
+    qd2 = qd[1]
+    qd3 = qd[2]
+    c1 = numpy.cos(q1)
+    s1 = numpy.sin(q1)
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    x0 = -s1*s2 + c1*c2
+    x1 = -s1*c2 - c1*s2
+    x2 = 0.1*c1
+    x3 = 0.1*s1
+    x4 = 0.3*x0 + x2
+    x5 = -0.3*x1 + x3
+    x6 = -x2 + x4
+    del x2
+    x7 = -x3 + x5
+    del x3
+    c3 = numpy.cos(q3)
+    s3 = numpy.sin(q3)
+    x8 = 0.25*c3 + 0.3
+    x9 = 0.25*s3
+    x10 = x8 - 0.3
+    del x8
+    x11 = x7*x7 + x9*x9
+    x12 = -x6*x7 - x9*x10
+    x13 = x6*x6 + x10*x10
+    D_inv1 = 1.0/x11
+    del x11
+    L2_1 = x12*D_inv1
+    D2 = x13 - x12*L2_1
+    del x12, x13
+    D_inv2 = 1.0/D2
+    del D2
+    x14 = -qd1*qd1
+    x15 = 0.1*x14
+    x16 = c2*x15
+    x17 = -s2*x15
+    del x15
+    x18 = qd1 + qd2
+    x19 = -x18*x18
+    del x18
+    x20 = -qd3*qd3
+    x21 = x16 + 0.3*x19
+    del x16
+    x22 = x1*x17 + x0*x21
+    x23 = x0*x17 - x1*x21
+    del x0, x1, x17, x21
+    x24 = 0.25*x20
+    del x20
+    x25 = c3*x24
+    x26 = s3*x24
+    del s3, x24
+    x27 = x22 - x25
+    del x22, x25
+    x28 = x23 - x26
+    del x23, x26
+    x29 = x28 - L2_1*x27
+    del x28
+    x30 = D_inv2*x29
+    del x29
+    x31 = D_inv1*x27 - L2_1*x30
+    del x27
+    x32 = x7*x31 - x6*x30
+    x33 = -x9*x31 + x10*x30
+    del x30, x31
+    x34 = 9.81*s1
+    del s1
+    x35 = 9.81*c1
+    del c1
+    x36 = 0.07*x35
+    x37 = 0.1*x14 + x34
+    del x14, x34
+    x38 = c2*x35 - s2*x37
+    del x35, x37
+    x39 = 0.09*x19
+    del x19
+    x40 = 0.09*x32
+    x41 = 0.018*x32 + 0.09*x38
+    del x32, x38
+    x42 = 0.613125*c3 + 0.010416666666666666*x33
+    del c3, x33
+    x43 = c2*x40 + s2*x39
+    del c2, s2, x39, x40
+    x44 = x36 + x41 + 0.1*x43
+    del x36, x43
+    x45 = -x7*x41 + x9*x42
+    del x7, x9
+    x46 = x6*x41 - x10*x42
+    del x6, x10, x41, x42
+    x47 = x46 - L2_1*x45
+    del x46
+    x48 = D_inv2*x47
+    del D_inv2, x47
+    x49 = D_inv1*x45 - L2_1*x48
+    del D_inv1, L2_1, x45
+    x50 = x44 + x5*x49 - x4*x48
+    del x4, x5, x44, x48, x49
+    h_a = numpy.empty(batch + (1,))
+    h_a[..., 0] = x50
+    return h_a
+
+
+def actuation_margin(q):
+    """rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990); loop rows pin.x pin.y (the independent ones of 3).
+
+    Operations: 23 mul, 12 add, 6 fn.
+    Arrays of shape (..., 3). Returns rho, shape (..., 1).
+    """
+    batch_q, q = _split(q, 3, "q")
+    batch = numpy.broadcast_shapes(batch_q)
+    q1 = q[0]
+    q2 = q[1]
+    q3 = q[2]
+    c1 = numpy.cos(q1)
+    s1 = numpy.sin(q1)
+    c2 = numpy.cos(q2)
+    s2 = numpy.sin(q2)
+    x0 = -s1*s2 + c1*c2
+    x1 = -s1*c2 - c1*s2
+    del c2, s2
+    x2 = 0.1*c1
+    del c1
+    x3 = 0.1*s1
+    del s1
+    x4 = 0.3*x0 + x2
+    del x0
+    x5 = -0.3*x1 + x3
+    del x1
+    x6 = -x2 + x4
+    del x2, x4
+    x7 = -x3 + x5
+    del x3, x5
+    c3 = numpy.cos(q3)
+    s3 = numpy.sin(q3)
+    x8 = 0.25*c3 + 0.3
+    del c3
+    x9 = 0.25*s3
+    del s3
+    x10 = x8 - 0.3
+    del x8
+    x11 = x7*x7 + x9*x9
+    x12 = -x6*x7 - x9*x10
+    del x7, x9
+    x13 = x6*x6 + x10*x10
+    del x6, x10
+    D_inv1 = 1.0/x11
+    L2_1 = x12*D_inv1
+    del D_inv1
+    D2 = x13 - x12*L2_1
+    del x12, L2_1
+    x14 = x11*D2
+    del D2
+    x15 = x11*x13
+    del x11, x13
+    x16 = x14/x15
+    del x14, x15
+    rho = numpy.empty(batch + (1,))
+    rho[..., 0] = x16
+    return rho

@@ -499,6 +499,42 @@ void stewart_constraint_forces(const double *STEWART_RESTRICT q, const double *S
  */
 void stewart_constrained_inverse_dynamics(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT qdd, double *STEWART_RESTRICT tau_a);
 
+/*
+ * M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10).
+ * Operations: 5711 mul, 4718 add, 24 fn.
+ * q[22]: joint positions
+ * M_a[36] (out): 6 x 6, row-major
+ */
+void stewart_reduced_mass_matrix(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT M_a);
+
+/*
+ * h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10).
+ * Operations: 3330 mul, 2566 add, 24 fn.
+ * q[22]: joint positions
+ * qd[21]: joint velocities
+ * h_a[6] (out)
+ */
+void stewart_reduced_bias(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, double *STEWART_RESTRICT h_a);
+
+/*
+ * rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990).
+ * Operations: 1918 mul, 1441 add, 24 fn.
+ * q[22]: joint positions
+ * rho[1] (out)
+ */
+void stewart_actuation_margin(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT rho);
+
+/*
+ * Closes the loops: moves the passive joints of q (0, 1, 3, 4, 5, 6, 7, 9, 10, 12, 13, 15, 16, 18, 19 of qd, 0-based) so
+ * that stewart_loop_residual(q) = 0, the actuated joints as given; q (in/out) is also the starting
+ * guess. Levenberg-Marquardt steps (J_p^T J_p + mu 1) dv = -J_p^T phi on the passive velocities,
+ * q moved by the first-order retraction (quaternions normalized), mu raised until |phi| decreases.
+ * Returns the number of steps taken when |phi|_inf <= tolerance (1e-12 is symdyn's default, with
+ * iterations = 50), -1 when it runs out of iterations or no step decreases |phi| (q is then the
+ * last iterate): a configuration the actuated joints cannot reach, or a guess too far from one.
+ */
+int stewart_assemble(double *STEWART_RESTRICT q, int iterations, double tolerance);
+
 #ifdef __cplusplus
 }
 #endif

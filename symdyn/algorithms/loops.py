@@ -36,6 +36,7 @@ import sympy as sp
 from ..model import spatial
 from ..model.robot import Frame, Undefined
 from ..programs.matrix import Matrix, total
+from ..programs import ir
 from ..programs.program import Merger, named_vector
 from . import rnea
 from .forward_dynamics import ZeroPivot, ldl_factor, ldl_schur, ldl_substitute, singular_joint
@@ -44,7 +45,7 @@ from .task_space import task_rows
 
 __all__ = ["loop_residual", "constraint_jacobian", "constraint_bias", "constrained_forward_dynamics", "stabilized_forward_dynamics",
            "constraint_forces", "constrained_inverse_dynamics", "reduced_mass_matrix", "reduced_bias",
-           "actuation_margin", "actuation_determinant", "reduced_mass_numerator", "reduced_bias_numerator", "loop_rows", "row_names", "hinge_basis"]
+           "actuation_margin", "actuation_determinant", "reduced_mass_numerator", "reduced_bias_numerator", "assembly_step", "loop_rows", "row_names", "hinge_basis"]
 
 
 def hinge_basis(axis) -> tuple[Matrix, Matrix, Matrix]:
@@ -433,3 +434,26 @@ def reduced_bias_numerator(d):
     f = [record(delta * b[i] - total([M[i, j] * u[j] for j in range(d.n)])) for i in range(d.n)]
     out = [record(total([col[j] * f[j] for j in range(d.n)])) for col in w]
     return _actuated_program(d, "reduced_bias_numerator", merger, actuation, Matrix([[x] for x in out]))
+
+
+def assembly_step(d):
+    """q (+) v to first order: q + T(q) v (T = `JointModel.tangent`, dq/dt = T(q) v), each unit
+    block (a quaternion, a planar joint's cosine and sine) normalized: a retraction of the
+    configuration manifold (Absil, Mahony & Sepulchre 2008, 4.1), equal to `integrate` to first
+    order, so that Newton's method on phi converges with it as with the exponential. The step of
+    the generated `assemble` (the C target)."""
+    _require_loops(d)
+    record = d.recorder()
+    q, v = [record.node(s) for s in d.q], [record.node(s) for s in d.qd]
+    out, k, j = [], 0, 0
+    for link in d.robot.coordinate_links:
+        model = link.joint_model
+        block, rate = q[k:k + model.nq], v[j:j + model.nv]
+        T = model.tangent(block)
+        moved = [record(block[r] + total([T[r][c] * rate[c] for c in range(model.nv)])) for r in range(model.nq)]
+        for a, b in model.unit_vectors:
+            scale = record(1 / ir.sqrt(total([x * x for x in moved[a:b]])))
+            moved[a:b] = [record(x * scale) for x in moved[a:b]]
+        out += moved
+        k, j = k + model.nq, j + model.nv
+    return d.program("assembly_step", record, Matrix([[x] for x in out]))

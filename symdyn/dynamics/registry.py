@@ -355,6 +355,12 @@ REGISTRY: tuple[Term, ...] = (
         ("q", "qd"), "loops:reduced_bias_numerator", requires=("mass_matrix", "inverse_dynamics", "constraint_jacobian", "constraint_bias"),
         fragment="Nh", closed_form=True, recursion=False, exported=False, floating=True, loops=True,
     ),
+    Term(
+        "assembly_step", "q_next", "q^{+}", "configuration after a step", "q^{+}(q, v)",
+        "q (+) v to first order, q + T(q) v with each quaternion (and a planar joint's cosine and sine) "
+        "normalized: a retraction, the step of the generated assemble",
+        ("q", "qd"), "loops:assembly_step", recursion=False, exported=False, floating=True, loops=True,
+    ),
 )
 
 TERMS_BY_NAME: dict[str, Term] = {t.name: t for t in REGISTRY}

@@ -23,7 +23,7 @@ from .context import (
     tips_note,
 )
 from .manifest import model_hash
-from .printing import C_RESERVED, Namer, identifier
+from .printing import C_RESERVED, Namer, code, identifier
 from .templating import render
 
 __all__ = ["LANGUAGE", "context", "export", "file_names", "rendered"]
@@ -78,11 +78,13 @@ def context(dynamics, name: str | None = None) -> dict:
         (enums(("beta", k), f"{PREFIX}_B_{identifier(name, 'b')}".upper()), k, name, expression)
         for k, (name, expression) in enumerate(zip(constants["base_parameters"] or (), constants["base_expressions"] or ()))
     ]
-    static = {"solve": f"{prefix}_solve_forward_dynamics"}
+    static = {"solve": f"{prefix}_solve_forward_dynamics", "step": f"{prefix}_assembly_step",
+              "cholesky": f"{prefix}_assembly_solve"}
     reserved = set(C_RESERVED) | set(LOCAL_NAMES) | set(static.values()) | {f"{prefix}_{f}" for f in FUNCTIONS}
     reserved |= {e for e, _ in joints} | {e for e, _, _ in parameters} | {f"{PREFIX}_{g}" for g in FIXED_GLOBALS}
     reserved |= {e for e, *_ in base_enums} | {e for e, *_ in tip_names}
 
+    reserved |= {f"{prefix}_assemble"}
     entries = function_context(dynamics, LANGUAGE, reserved, prefix=f"{prefix}_")
     tip = tip_context(entries)
     return dict(
@@ -102,12 +104,30 @@ def context(dynamics, name: str | None = None) -> dict:
         functions=entries,
         **tip,
         static=static,
+        assembly=_assembly(dynamics, entries, reserved, prefix),
         has_p=bool(dynamics.parameters),
         sign=SIGN,
         uses_sign=any(_uses_sign(f.program) for f in functions(dynamics)),
         model_hash=model_hash(robot),
         version=__version__,
     )
+
+
+def _assembly(dynamics, entries, reserved, prefix: str) -> dict | None:
+    """What `<prefix>_assemble` is printed from (a closed chain whose loop residual and constraint
+    Jacobian are exported): its `name`, the `passive` velocities it moves, the sizes `rows` (of
+    phi), `nq`, `nv`, the residual's and the Jacobian's names, and the `code` of its step
+    (`symdyn.algorithms.loops.assembly_step`); None otherwise."""
+    robot = dynamics.robot
+    names = {e["term"]: e["name"] for e in entries}
+    passive = robot.passive_velocities() if robot.loops else ()
+    if not passive or "loop_residual" not in names or "constraint_jacobian" not in names:
+        return None
+    step = dynamics.program("assembly_step")
+    residual = next(e for e in entries if e["term"] == "loop_residual")
+    return dict(name=f"{prefix}_assemble", passive=list(passive), rows=residual["output"]["rows"], nq=robot.nq,
+                nv=robot.nv, residual=names["loop_residual"], jacobian=names["constraint_jacobian"],
+                code=code(step, LANGUAGE, reserved), tolerance="1e-12", iterations=50)
 
 
 def export(dynamics, name: str | None = None, templates=None) -> dict[str, str]:
