@@ -397,7 +397,7 @@ def test_a_floating_biped_simulates_on_se3_as_rk4_on_pinocchios_aba_and_integrat
         assert np.max(np.abs(integrate(robot, q0, scale * dv) - pin.integrate(model, q0, scale * dv))) < 1e-15
     dynamics = symdyn.derive(robot)
     duration, dt = 0.1, 5e-4
-    trajectory = simulate(dynamics, duration, q0=q0, qd0=v0, prefer="numpy")
+    trajectory = simulate(dynamics, duration, q0=q0, qd0=v0, prefer="numpy", integrator="rk4")
     q, v, tau = q0.copy(), v0.copy(), np.zeros(model.nv)
     f = lambda q, v: pin.aba(model, data, q, v, tau).copy()  # noqa: E731
 

@@ -78,7 +78,7 @@ def test_noise_free_csv_recovers_the_base_values(puma, noise_free, tmp_path):
     assert 1 < data["condition_number"] < 1e5
     out = result.stdout
     assert "58 base parameters, 300 samples from samples.csv" in out and "condition number" in out
-    assert out.strip().splitlines()[-1].startswith("wrote 1 file to fit/")
+    assert out.strip().splitlines()[-1].startswith("wrote ")
 
     # again into the same folder (recognized as symdyn's), weighted, with the physical fit
     assert cli.main(["identify", "puma560", "--data", str(tmp_path / "samples.csv"), "--out", str(tmp_path / "fit"),
@@ -90,7 +90,7 @@ def test_noise_free_csv_recovers_the_base_values(puma, noise_free, tmp_path):
     assert [p["name"] for p in physical["parameters"]] == list(module.STANDARD_PARAMETERS)
     assert all(m > 0 for m in physical["masses"]) and all(e > 0 for e in physical["min_eigenvalues"])
     assert physical["shift"]["relative"] < 1e-3  # exact data: physical parameters exist that fit them
-    assert sorted(p.name for p in (tmp_path / "fit").iterdir()) == ["identified.json"]
+    assert {p.name for p in (tmp_path / "fit").iterdir()} <= {"identified.json", "identification.png", "identification.svg"}
 
 
 @pytest.mark.slow
@@ -373,3 +373,32 @@ def test_solo12_from_its_urdf_with_four_feet_wrenches(tmp_path):
     base_rows = symdyn.identify(reg, dataclasses.replace(samples, tau=samples.tau[:, :6]))
     assert len(base_rows.names) == 94 and len(reg.unseen(base_rows)) == 48
     assert relative_error(base_rows.estimates, reg.values("base")[list(reg.seen(6))]) < 1e-9
+
+
+def test_the_summary_sets_the_model_beside_the_fit_and_the_figure_shows_the_residuals(tmp_path):
+    """A frictionless, rotorless arm identified with --physical from exact torques: the summary
+    has the model's value beside each estimate; the rotor inertias and friction, zero in the
+    model, end on their bound 0 and are said to be (printed as 0 with a warning, listed in the
+    JSON), not shown as fitted values; identification.png and .svg plot measured against
+    predicted torque and the residual per joint."""
+    dynamics = symdyn.derive(symdyn.load("mr3link"))
+    module = dynamics.numpy()
+    t, q, qd, qdd = excitation(module.DOF, seed=3, samples=400)
+    write_csv(tmp_path / "samples.csv", Samples(q=q, qd=qd, qdd=qdd, tau=module.inverse_dynamics(q, qd, qdd), t=t))
+    result = run_symdyn("identify", "mr3link", "--data", "samples.csv", "--physical", "--out", "fit", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    header = next(line for line in result.stdout.splitlines() if line.startswith("parameter"))
+    assert header.split() == ["parameter", "value", "std", "%std", "model"]
+    data = json.loads((tmp_path / "fit" / "identified.json").read_text(encoding="utf-8"))
+    on_bounds = data["physical"]["on_bounds"]
+    assert {"Fv1", "Fc1", "Fv2", "Fc2", "Fv3", "Fc3"} <= set(on_bounds), on_bounds  # zero in the model
+    assert all(n.startswith(("Ia", "Fv", "Fc")) for n in on_bounds)
+    assert "on the bound 0: the samples do not determine them" in result.stdout
+    assert "on its bound (>= 0)" in result.stdout
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        assert "pip install 'symdyn[plot]'" in result.stdout
+    else:
+        assert (tmp_path / "fit" / "identification.png").stat().st_size > 10_000
+        assert b"residual" in (tmp_path / "fit" / "identification.svg").read_bytes()

@@ -221,9 +221,12 @@ def test_a_ball_pendulum_keeps_its_energy_and_its_unit_quaternion():
     robot = parse_description(frames_file(["spherical", "spherical_zyx"]), filename="ball.toml")
     dynamics = symdyn.derive(robot, ["forward_dynamics", "inverse_dynamics", "kinetic_energy", "potential_energy"])
     qd0 = [0.8, -0.4, 0.3, 0.5, -0.2, 0.1]
-    rk4 = simulate(dynamics, 0.5, dt=2e-4, qd0=qd0, prefer="numpy")
+    rk4 = simulate(dynamics, 0.5, dt=2e-4, qd0=qd0, prefer="numpy", integrator="rk4")
     assert np.ptp(rk4.energy) < 1e-10  # order 4 on the groups (order 2 without the dexp correction: 4e-8)
     np.testing.assert_allclose(np.linalg.norm(rk4.q[:, 0:4], axis=1), 1, atol=1e-12)
+    dopri5 = simulate(dynamics, 0.5, dt=1e-2, qd0=qd0, prefer="numpy")  # the default: order 5 on the groups
+    assert np.ptp(dopri5.energy) < 1e-10 and dopri5.steps < 500  # against rk4's 2500
+    np.testing.assert_allclose(dopri5.q[-1], rk4.q[-1], atol=1e-8)
     cvodes = simulate(dynamics, 0.5, dt=1e-2, qd0=qd0, integrator="cvodes")
     np.testing.assert_allclose(cvodes.q[-1], rk4.q[-1], atol=1e-7)
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 import time
 
 from .cli import Progress, add_output_flags, add_source
@@ -69,6 +70,11 @@ def run(args) -> int:
     reg = regressors(robot)  # derived once the samples are read: a bad file fails at once
     fit = identify(reg, args.data, method=args.method, physical=args.physical, cutoff=args.cutoff, progress=progress)
     files = {"identified.json": (json.dumps(document(fit, reg, args.data), sort_keys=True, indent=2) + "\n").encode("utf-8")}
+    note = ""
+    try:
+        files.update(figures(fit, robot))
+    except ImportError:
+        note = "; for the figure, pip install 'symdyn[plot]' (matplotlib)"
     write_folder(files, out)
     progress.done()
     if not args.quiet:
@@ -78,6 +84,61 @@ def run(args) -> int:
         if unseen:
             print(f"the base's six rows alone (no joint torques given) identify {len(fit.names)} of them; not the "
                   f"{len(unseen)} of the drives: {', '.join(unseen)}")
-        print(fit.summary())
-        print(wrote(files, out, time.perf_counter() - start))
+        print(fit.summary(model_values(fit, reg)))
+        print(wrote(files, out, time.perf_counter() - start, note))
+    elif fit.physical is not None and fit.physical.on_bounds():
+        print(f"symdyn identify: warning: {', '.join(fit.physical.on_bounds())} on the bound 0 in the physical fit",
+              file=sys.stderr)
     return 0
+
+
+def model_values(fit, reg):
+    """The model's own value of each identified base parameter (None when symbolic)."""
+    values = reg.values("base")
+    if values is None:
+        return None
+    index = {name: k for k, name in enumerate(reg.names)}
+    return [float(values[index[n]]) for n in fit.names]
+
+
+def figures(fit, robot) -> dict[str, bytes]:
+    """identification.png and .svg: per equation row the measured torque and the one the fit
+    predicts, and beside it their difference, against time (or the sample index); ImportError
+    without matplotlib."""
+    import io
+
+    import matplotlib
+    import numpy as np
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    from .simulate import coordinate_units
+
+    measured, predicted = fit.measured, fit.predicted
+    rows = measured.shape[1]
+    x = fit.t if fit.t is not None else np.arange(len(measured))
+    units = [f for _, f in coordinate_units(robot)[1]]
+    fig = Figure(figsize=(10, 1.6 * rows + 1), layout="constrained")
+    axes = fig.subplots(rows, 2, sharex=True, squeeze=False)
+    for j in range(rows):
+        left, right = axes[j]
+        left.plot(x, measured[:, j], color="0.6", linewidth=0.8, label="measured")
+        left.plot(x, predicted[:, j], color="tab:blue", linewidth=0.8, label="predicted, Y_b beta")
+        left.set_ylabel(f"tau{j + 1} [{units[j]}]")
+        right.plot(x, measured[:, j] - predicted[:, j], color="tab:red", linewidth=0.6)
+        right.set_ylabel(f"residual {j + 1} [{units[j]}]")
+        for ax in (left, right):
+            ax.grid(True, alpha=0.3)
+    axes[0][0].legend(loc="upper right", fontsize="small")
+    axes[0][0].set_title("measured and predicted torque", fontsize="small")
+    axes[0][1].set_title(f"residual (RMS {', '.join(f'{r:.3g}' for r in fit.residual_rms)})", fontsize="small")
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]" if fit.t is not None else "sample")
+    fig.suptitle(f"{robot.name}: {len(fit.names)} base parameters by {fit.method}, {fit.samples} samples")
+    out = {}
+    for ext in ("png", "svg"):
+        buffer = io.BytesIO()
+        fig.savefig(buffer, format=ext, dpi=110, metadata={"Date": None} if ext == "svg" else {"Software": None})
+        out[f"identification.{ext}"] = buffer.getvalue()
+    return out

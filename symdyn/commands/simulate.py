@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import io
 import math
+import sys
 import time
 
 from .cli import Progress, UsageError, add_output_flags, add_source
@@ -13,16 +14,20 @@ from .common import file_name, load_robot
 NAME = "simulate"
 HELP = "integrate the forward dynamics in time, write the trajectory and a figure"
 DESCRIPTION = ("Integrate qdd = forward_dynamics(q, qd, tau) from an initial state with the generated code (the C "
-               "compiled by the system compiler when there is one, else the NumPy module; CasADi's CVODES with "
-               "--integrator cvodes). Writes DIR/trajectory.csv (t, q, qd, qdd, tau, total energy T + U) and, with "
-               "matplotlib installed, DIR/trajectory.png and .svg. Coulomb friction sign(qd) is integrated as it "
-               "is (discontinuous at qd = 0: chatter of the order of the step near rest). A floating base moves on SE(3): "
-               "q0 has nq entries (p, quaternion x y z w, joints; default: the base at the origin, identity quaternion), "
-               "--qd0 and --tau nv (base linear and angular velocity in the base frame, joints).")
+               "compiled by the system compiler when there is one, else the NumPy module): by default Dormand-Prince "
+               "5(4) with error control (--rtol, --atol), sampled every --dt from its continuous extension; "
+               "--integrator rk4 --step H for fixed-step Runge-Kutta 4, cvodes for CasADi's BDF (stiff models). "
+               "Writes DIR/trajectory.csv (t, q, qd, qdd, tau, total energy E = T + U, the torques' work W, the "
+               "energy D dissipated by friction, and the balance E - E(0) - W + D, zero but for the integration "
+               "error) and, with matplotlib installed, DIR/trajectory.png and .svg. Stiffness and joint limits "
+               "crossed are reported (--limits warn, the default), or end the run (--limits stop). A floating base "
+               "moves on SE(3): q0 has nq entries (p, quaternion x y z w, joints; default: the base at the origin, "
+               "identity quaternion), --qd0 and --tau nv (base linear and angular velocity in the base frame, joints).")
 EXAMPLES = """examples:
   symdyn simulate ur5 --duration 2 --q0 0,-1,0.5,0,0,0
   symdyn simulate puma560 --duration 5 --controller computed-torque --q-ref 0.5,0,0,0,0,0
-  symdyn simulate arm.urdf --duration 1 --tau 0,1.5 --integrator cvodes --out arm_sim"""
+  symdyn simulate arm.urdf --duration 1 --tau 0,1.5 --integrator cvodes --out arm_sim
+  symdyn simulate ur5 --duration 2 --integrator rk4 --step 0.0002 --sample-rate 100"""
 
 
 def _positive(what: str):
@@ -61,7 +66,17 @@ def add_arguments(parser) -> None:
     add_source(parser)
     parser.add_argument("--duration", metavar="T", type=_positive("--duration"), help="seconds to simulate (required)")
     parser.add_argument("--dt", metavar="H", type=_positive("--dt"), default=None,
-                        help="step and sampling interval in seconds (default 0.0005)")
+                        help="sampling interval of the output in seconds (default 0.0005)")
+    parser.add_argument("--sample-rate", metavar="HZ", type=_positive("--sample-rate"), default=None,
+                        help="samples per second instead of --dt")
+    parser.add_argument("--rtol", type=_positive("--rtol"), default=None,
+                        help="relative tolerance of dopri5 and cvodes (default 1e-11)")
+    parser.add_argument("--atol", type=_positive("--atol"), default=None,
+                        help="absolute tolerance of dopri5 and cvodes (default 1e-11)")
+    parser.add_argument("--step", metavar="H", type=_positive("--step"), default=None,
+                        help="the fixed step of --integrator rk4 in seconds (default: --dt)")
+    parser.add_argument("--limits", choices=["warn", "stop", "ignore"], default="warn",
+                        help="joint limits: say when each is first crossed (default), end the run there, or ignore them")
     parser.add_argument("--q0", metavar="A,B,...", help="initial joint positions (default zeros)")
     parser.add_argument("--qd0", metavar="A,B,...", help="initial joint velocities (default zeros)")
     parser.add_argument("--tau", metavar="0|A,B,...", help="constant joint torques (default 0)")
@@ -69,8 +84,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--q-ref", metavar="A,B,...", help="set point of the controller")
     parser.add_argument("--kp", type=_positive("--kp"), default=100.0, help="controller stiffness (default 100 1/s^2)")
     parser.add_argument("--kd", type=_positive("--kd"), default=20.0, help="controller damping (default 20 1/s)")
-    parser.add_argument("--integrator", choices=["rk4", "cvodes"], default="rk4",
-                        help="fixed-step Runge-Kutta 4 (default) or CasADi's CVODES")
+    parser.add_argument("--integrator", choices=["dopri5", "rk4", "cvodes"], default="dopri5",
+                        help="Dormand-Prince 5(4) with error control (default), fixed-step Runge-Kutta 4, or "
+                             "CasADi's CVODES (BDF, for stiff models)")
     parser.add_argument("--out", metavar="DIR", help="output folder (default: ./<name>_simulation)")
     add_output_flags(parser)
 
@@ -78,14 +94,23 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     from ..export.pipeline import check_writable, write_folder
     from ..simulation.assembly import AssemblyError
-    from ..simulation.integration import DEFAULT_DT, initial_state, simulate
+    from ..simulation.integration import ATOL, DEFAULT_DT, RTOL, SimulationError, initial_state, simulate
     from ..dynamics.terms import derive
 
     if args.duration is None:
         raise UsageError("symdyn simulate: --duration T is required")
-    dt = DEFAULT_DT if args.dt is None else args.dt
+    if args.dt is not None and args.sample_rate is not None:
+        raise UsageError("symdyn simulate: --dt and --sample-rate exclude each other")
+    dt = 1.0 / args.sample_rate if args.sample_rate is not None else DEFAULT_DT if args.dt is None else args.dt
     if dt > args.duration:
-        raise UsageError(f"symdyn simulate: --dt {dt:g} is longer than --duration {args.duration:g}")
+        raise UsageError(f"symdyn simulate: the sampling interval {dt:g} s is longer than --duration {args.duration:g}")
+    if args.step is not None and args.integrator != "rk4":
+        raise UsageError("symdyn simulate: --step is the fixed step of --integrator rk4; dopri5 and cvodes choose "
+                         "their steps (--rtol, --atol)")
+    if args.integrator == "rk4" and (args.rtol is not None or args.atol is not None):
+        raise UsageError("symdyn simulate: --rtol and --atol are for dopri5 and cvodes; rk4 takes --step")
+    if args.step is not None and args.step > args.duration:
+        raise UsageError(f"symdyn simulate: --step {args.step:g} is longer than --duration {args.duration:g}")
     if args.controller and args.tau is not None:
         raise UsageError("symdyn simulate: --tau and --controller exclude each other")
     if args.controller and args.q_ref is None:
@@ -108,6 +133,10 @@ def run(args) -> int:
     if robot.parameters():
         raise UsageError(f"symdyn simulate: {robot.name} has free parameters "
                          f"({', '.join(s.name for s in robot.parameters()[:6])}...); simulate needs a numeric model")
+    if robot.loops and args.integrator == "cvodes":
+        raise UsageError("symdyn simulate: a closed chain is simulated by dopri5 or rk4 with projection onto the loops")
+    if robot.loops and args.controller:
+        raise UsageError("symdyn simulate: computed torque is not available for closed chains")
     name = file_name(robot)
     out = args.out or f"{name}_simulation"
     check_writable(out)
@@ -116,36 +145,79 @@ def run(args) -> int:
             import casadi  # noqa: F401
         except ImportError:
             raise UsageError("symdyn simulate: --integrator cvodes needs casadi (pip install casadi)") from None
+    rtol = RTOL if args.rtol is None else args.rtol
+    atol = ATOL if args.atol is None else args.atol
     progress = Progress(args.quiet, args.verbose)
     start = time.perf_counter()
     dynamics = derive(robot, progress=progress.derivation())
     progress("building the generated functions")
     progress("integrating")
+    clock = _Clock(args.duration, args.quiet, progress)
     try:
         trajectory = simulate(dynamics, args.duration, dt=dt, q0=q0, qd0=qd0, tau=tau, controller=controller,
-                              integrator=args.integrator, progress=lambda f: progress.detail(f"{100 * f:.0f} %"))
-    except AssemblyError as exc:  # a closed chain whose loops do not close (at q0 or on the way)
+                              integrator=args.integrator, rtol=rtol, atol=atol, step=args.step, limits=args.limits,
+                              progress=clock)
+    except (AssemblyError, SimulationError) as exc:  # the loops do not close; the integration cannot go on
+        progress.clear()
         raise UsageError(f"symdyn simulate: {exc}") from None
     files = {"trajectory.csv": trajectory.csv().encode()}
     note = ""
     try:
-        files.update(figures(trajectory, robot))
+        files.update(figures(trajectory, robot, controller))
     except ImportError:
         note = "; for the figure, pip install 'symdyn[plot]' (matplotlib)"
     write_folder(files, out)
     progress.done()
+    for warning in trajectory.warnings:
+        print(f"symdyn simulate: warning: {warning}", file=sys.stderr)
     if not args.quiet:
-        drift = float(abs(trajectory.energy - trajectory.energy[0]).max())
-        print(f"{robot.name}: {len(trajectory.t) - 1} steps of {dt:g} s over {args.duration:g} s by "
-              f"{args.integrator} on {trajectory.backend} in {trajectory.seconds:.2f} s; energy drift {drift:.2e} J")
+        print(summary(robot, trajectory, args.duration, dt, rtol, atol, args.step))
         print(f"wrote {len(files)} files to {out.rstrip('/')}/ in {time.perf_counter() - start:.1f} s{note}: "
               + ", ".join(files))
     return 0
 
 
-def figures(trajectory, robot) -> dict[str, bytes]:
-    """trajectory.png and .svg: joint positions, velocities, torques and the energy drift, against
-    time (ImportError without matplotlib)."""
+class _Clock:
+    """Progress of the integration on stderr: on a terminal the live line (simulated time of the
+    duration, wall time); elsewhere a line every 5 s once a run has taken more than a second;
+    nothing with --quiet."""
+
+    def __init__(self, duration: float, quiet: bool, progress):
+        self.duration, self.quiet, self.progress = duration, quiet, progress
+        self.start = self.last = time.perf_counter()
+
+    def __call__(self, t: float) -> None:
+        if self.quiet:
+            return
+        now = time.perf_counter()
+        text = f"t = {t:.3g} of {self.duration:g} s simulated in {now - self.start:.1f} s"
+        if self.progress.live:
+            self.progress.detail(text)
+        elif now - self.start > 1.0 and now - self.last > 5.0:
+            self.last = now
+            print(f"symdyn simulate: {text}", file=sys.stderr, flush=True)
+
+
+def summary(robot, trajectory, duration: float, dt: float, rtol: float, atol: float, step) -> str:
+    """The run in two lines: what integrated it, how far, the energy balance, work and dissipation."""
+    how = {"dopri5": f"dopri5 (rtol {rtol:g}, atol {atol:g}): {trajectory.steps} steps, {trajectory.rejected} rejected",
+           "rk4": f"rk4: {trajectory.steps} steps of {step or dt:g} s",
+           "cvodes": f"cvodes (rtol {rtol:g}, atol {atol:g})"}[trajectory.integrator]
+    end = float(trajectory.t[-1])
+    until = f"{end:g} s of {duration:g} s (stopped at a joint limit)" if trajectory.stopped else f"{duration:g} s"
+    balance = float(abs(trajectory.balance).max())
+    engine = "C" if trajectory.backend == "c" else trajectory.backend
+    return (f"{robot.name}: {until} by {how}, on the generated {engine} "
+            f"forward dynamics in {trajectory.seconds:.2f} s, {len(trajectory.t)} samples every {dt:g} s\n"
+            f"energy balance |E - E(0) - W + D| <= {balance:.2e} J (W = {trajectory.work[-1]:.4g} J of work by the "
+            f"torques, D = {trajectory.dissipated[-1]:.4g} J dissipated by friction, E(end) - E(0) = "
+            f"{trajectory.energy[-1] - trajectory.energy[0]:.4g} J)")
+
+
+def figures(trajectory, robot, controller=None) -> dict[str, bytes]:
+    """trajectory.png and .svg: joint positions (and the controller's set point), velocities,
+    torques, and the energy: E - E(0), the work W, the dissipation D and the balance E - E(0) - W
+    + D, against time (ImportError without matplotlib)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -161,19 +233,29 @@ def figures(trajectory, robot) -> dict[str, bytes]:
               ("tau", trajectory.tau, 2, "base wrench, joint torques" if robot.floating else "joint torques")]
     for ax, (letter, values, u, title) in zip(axes, panels):
         for i in range(values.shape[1]):
-            ax.plot(trajectory.t, values[:, i], label=f"{letter}{i + 1}" + (f" [{units[u][i]}]" if mixed else ""))
+            line, = ax.plot(trajectory.t, values[:, i], label=f"{letter}{i + 1}" + (f" [{units[u][i]}]" if mixed else ""))
+            if letter == "q" and controller is not None:
+                ax.axhline(controller[0][i], color=line.get_color(), linestyle="--", linewidth=0.8)
         ax.set_ylabel(f"{title}" + ("" if mixed else f" [{units[u][0]}]"))
         ax.grid(True, alpha=0.3)
     axes[0].legend(loc="upper right", ncols=min(4, robot.dof), fontsize="small")
-    axes[3].plot(trajectory.t, trajectory.energy - trajectory.energy[0], color="k")
-    axes[3].set_ylabel("energy drift E - E(0) [J]")
-    axes[3].set_xlabel("time [s]")
-    axes[3].grid(True, alpha=0.3)
-    fig.suptitle(f"{robot.name}: {trajectory.backend}, E = T + U")
+    if controller is not None:
+        axes[0].set_title("dashed: the computed-torque set point q_ref", fontsize="small")
+    energy = axes[3]
+    energy.plot(trajectory.t, trajectory.energy - trajectory.energy[0], color="k", label="E - E(0)")
+    energy.plot(trajectory.t, trajectory.work, color="tab:blue", label="W, work of the torques")
+    energy.plot(trajectory.t, -trajectory.dissipated, color="tab:red", label="-D, dissipated by friction")
+    energy.plot(trajectory.t, trajectory.balance, color="tab:green", label="balance E - E(0) - W + D")
+    energy.set_ylabel("energy [J]")
+    energy.legend(loc="best", fontsize="small")
+    energy.set_xlabel("time [s]")
+    energy.grid(True, alpha=0.3)
+    engine = "C" if trajectory.backend == "c" else trajectory.backend
+    fig.suptitle(f"{robot.name}: {trajectory.integrator} on the generated {engine} forward dynamics, E = T + U")
     out = {}
     for ext in ("png", "svg"):
         buffer = io.BytesIO()
-        fig.savefig(buffer, format=ext, dpi=120)
+        fig.savefig(buffer, format=ext, dpi=120, metadata={"Date": None} if ext == "svg" else {"Software": None})
         out[f"trajectory.{ext}"] = buffer.getvalue()
     return out
 

@@ -146,6 +146,9 @@ class Fit:
     method: str
     samples: int
     physical: PhysicalFit | None = None
+    measured: np.ndarray | None = None  # (N, rows) the torques fitted (the tip wrenches taken out)
+    predicted: np.ndarray | None = None  # (N, rows) Y_b beta at this estimate
+    t: np.ndarray | None = None  # (N,) the samples' times, when the data have them
 
     def shift(self) -> dict | None:
         """How far the physical fit moves from this one, None without it: the base parameters of
@@ -187,13 +190,14 @@ class Fit:
         """JSON with sorted keys; floats as Python's shortest repr, non-finite ones as null."""
         return json.dumps(self.to_dict(), sort_keys=True, indent=2) + "\n"
 
-    def summary(self) -> str:
-        """A table of name, value, std, %std, then the statistics, for the terminal."""
+    def summary(self, model=None) -> str:
+        """A table of name, value, std, %std (and the model's own value beside them, `model` in the
+        order of `names`), then the statistics, for the terminal."""
         width = max([len("parameter")] + [len(n) for n in self.names])
-        lines = [f"{'parameter':<{width}}  {'value':>14}  {'std':>10}  {'%std':>8}"]
-        for n, v, s, r in zip(self.names, self.estimates, self.std, self.relative_std):
+        lines = [f"{'parameter':<{width}}  {'value':>14}  {'std':>10}  {'%std':>8}" + (f"  {'model':>14}" if model is not None else "")]
+        for k, (n, v, s, r) in enumerate(zip(self.names, self.estimates, self.std, self.relative_std)):
             rel = f"{r:8.2f}" if math.isfinite(r) and r < 1e6 else f"{'>1e6' if math.isfinite(r) or r > 0 else 'inf':>8}"
-            lines.append(f"{n:<{width}}  {v:>14.6g}  {s:>10.3g}  {rel}")
+            lines.append(f"{n:<{width}}  {v:>14.6g}  {s:>10.3g}  {rel}" + (f"  {model[k]:>14.6g}" if model is not None else ""))
         title = {"ols": "ordinary least squares", "wls": "weighted least squares (Gautier & Poignet)"}.get(self.method, self.method)
         lines += [
             "",
@@ -295,7 +299,8 @@ def least_squares(W, y, *, dof: int, weights=None, names: Sequence[str] | None =
         method = "wls"
     with np.errstate(divide="ignore"):
         relative = np.where(theta != 0, 100.0 * std / np.where(theta != 0, np.abs(theta), 1.0), np.inf)
-    return Fit(names, theta, std, relative, cond, per_joint_rms(r, dof), joint_sigma, method, N)
+    return Fit(names, theta, std, relative, cond, per_joint_rms(r, dof), joint_sigma, method, N,
+               measured=y.reshape(N, dof), predicted=(W @ theta).reshape(N, dof))
 
 
 def identify(base_regressor: Regressor, samples: Samples, *, names: Sequence[str], method: str = "ols") -> Fit:

@@ -225,6 +225,7 @@ def identify(source, samples, *, method: str = "ols", physical: bool = False, cu
     report("least squares")
     names = tuple(reg.names[k] for k in seen)
     fit = identify_base(lambda q, qd, qdd: reg.base(q, qd, qdd)[:, :, list(seen)], samples, names=names, method=method)
+    fit = dataclasses.replace(fit, t=samples.t)
     if physical:
         report("physically consistent fit")
         fit = _with_physical(fit, reg, samples, seen)

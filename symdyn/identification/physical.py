@@ -22,6 +22,7 @@ STANDARD_PARAMETERS = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M"
 #: multiplies qdd_j, viscous friction qd_j, Coulomb friction sign(qd_j); the Coulomb offset (the even
 #: part of an asymmetric Coulomb law, sign(qd_j)^2) may have either sign.
 DRIVE_KINDS = {"rotor": 0.0, "viscous": 0.0, "coulomb": 0.0, "offset": None}
+BOUND_TOLERANCE = 1e-6  # SI units (kg m^2, N m s, N m): a drive parameter this close to its bound is on it (IPOPT stops within about 1e-7 of it)
 
 
 # physically consistent standard parameters
@@ -111,6 +112,7 @@ class PhysicalFit:
     samples: int
     regularization: float  # the one used (raised if IPOPT failed with the one asked for)
     base_estimates: np.ndarray | None = None  # the base parameters of `parameters`, with `base` given
+    lower_bounds: tuple = ()  # per parameter its lower bound (None: free), the links' ten free
 
     def renamed(self, names: Sequence[str], order: Sequence[int]) -> PhysicalFit:
         """The same fit with the parameters in another order: parameter k of the result is
@@ -118,11 +120,20 @@ class PhysicalFit:
         order = list(order)
         if len(names) != len(self.names) or sorted(order) != list(range(len(self.names))):
             raise ModelError("physical fit", f"renamed needs {len(self.names)} names and a permutation of as many columns")
-        return dataclasses.replace(self, names=tuple(names), parameters=self.parameters[order].copy())
+        bounds = tuple(self.lower_bounds[k] for k in order) if self.lower_bounds else ()
+        return dataclasses.replace(self, names=tuple(names), parameters=self.parameters[order].copy(), lower_bounds=bounds)
+
+    def on_bounds(self) -> tuple[str, ...]:
+        """The drive parameters the fit leaves on their lower bound 0 (within `BOUND_TOLERANCE`,
+        IPOPT's interior point stops just off it): the data do not pull them off it, so their
+        value is the bound's, not a measurement."""
+        return tuple(n for n, v, lower in zip(self.names, self.parameters, self.lower_bounds)
+                     if lower is not None and v - lower <= BOUND_TOLERANCE)
 
     def to_dict(self) -> dict:
         return {
             "parameters": [{"name": n, "value": float(v)} for n, v in zip(self.names, self.parameters)],
+            "on_bounds": list(self.on_bounds()),
             "regularization": self.regularization,
             "masses": [float(x) for x in self.masses],
             "min_eigenvalues": [float(x) for x in self.min_eigenvalues],
@@ -138,8 +149,10 @@ class PhysicalFit:
 
     def summary(self) -> str:
         width = max([len("parameter")] + [len(n) for n in self.names])
+        bounded = set(self.on_bounds())
         lines = [f"{'parameter':<{width}}  {'value':>14}"]
-        lines += [f"{n:<{width}}  {v:>14.6g}" for n, v in zip(self.names, self.parameters)]
+        lines += [f"{n:<{width}}  {v:>14.6g}" if n not in bounded else f"{n:<{width}}  {0:>14g}  on its bound (>= 0)"
+                  for n, v in zip(self.names, self.parameters)]
         lines += [
             "",
             f"solver:                          IPOPT, {self.status}, {self.iterations} iterations, regularization {self.regularization:g}",
@@ -149,6 +162,9 @@ class PhysicalFit:
             "residual RMS per joint, LS:       " + "  ".join(f"{x:.4g}" for x in self.ls_residual_rms),
             "RMS of physical - LS torque:      " + "  ".join(f"{x:.4g}" for x in self.prediction_gap_rms),
         ]
+        if bounded:
+            lines.append(f"warning: {', '.join(n for n in self.names if n in bounded)} on the bound 0: the samples do "
+                         "not determine them (excite those joints more, or fix them to known values)")
         return "\n".join(lines) + "\n"
 
 
@@ -269,6 +285,7 @@ def physical_fit(
         samples=N,
         regularization=used,
         base_estimates=base.beta(estimate) if base is not None else None,
+        lower_bounds=(None,) * (10 * L) + tuple(lower),
     )
 
 

@@ -1,37 +1,60 @@
 """Forward dynamics in time: integrate qdd = forward_dynamics(q, qd, tau) from an initial state.
 
-`simulate` runs the classical fourth-order Runge-Kutta method at a fixed step on the generated
-functions (the compiled C when a compiler is there, `Dynamics.compiled`, else the NumPy module,
-`Dynamics.numpy`), or CasADi's CVODES (variable-order BDF with error control) on the CasADi
-functions, reporting the state at the same fixed grid. The torque is zero, a constant vector, or a
-computed-torque controller tau = inverse_dynamics(q, qd, Kp (q_ref - q) - Kd qd) (Craig 10.4;
-for the exact model it makes the error obey e'' + Kd e' + Kp e = 0), evaluated at every stage.
+`simulate` integrates on the generated functions (the compiled C when a compiler is there,
+`Dynamics.compiled`, else the NumPy module, `Dynamics.numpy`) by
 
-The total energy E = T + U (`kinetic_energy`, `potential_energy`) comes with every sample: for a
-passive frictionless arm it stays constant, so its drift measures the integration error.
+- `dopri5` (the default): Dormand and Prince's embedded Runge-Kutta pair of orders 5 and 4 with
+  error control (Hairer, Norsett & Wanner I, II.4-II.6): the step is chosen so that the local error
+  of every coordinate and velocity stays within atol + rtol |x| (defaults `RTOL`, `ATOL`: within
+  1e-6 rad and rad/s of a converged run over seconds on the tests' arms), and the samples, every `dt`, come from
+  the pair's continuous extension of order 4 between steps, not from the step;
+- `rk4`: the classical fourth-order method at the fixed step `step` (default: `dt`);
+- `cvodes`: CasADi's CVODES (variable-order BDF with error control, for stiff models) at rtol, atol.
+
+A step that keeps shrinking is reported instead of run forever: below `MIN_STEP` times the
+duration the integration stops with a `SimulationError` naming the time. Stiffness (the step
+limited by stability, not accuracy: a light link on a heavy arm) is detected as in Hairer's
+DOPRI5 (h |df/dx| estimated from the last two stages, above 3.25 on 15 accepted steps) and
+reported once in `Trajectory.warnings`, with the advice to take CVODES.
+
+The torque is zero, a constant vector, or a computed-torque controller tau = inverse_dynamics(q,
+qd, Kp (q_ref - q) - Kd qd) (Craig 10.4; for the exact model the error obeys e'' + Kd e' + Kp e =
+0), evaluated at every stage.
+
+Energy, honestly: every sample has the total energy E = T + U (`kinetic_energy`,
+`potential_energy`), the work W of the joint torques (the integral of tau . qd) and the energy D
+dissipated by friction (the integral of F(qd) . qd), integrated with the state, so that the
+balance E - E(0) - W + D is zero but for the integration error, with friction and a controller as
+well as passive.
+
+Joint limits (`Link.limits` of the one-coordinate joints): `limits="warn"` (the default) says in
+`Trajectory.warnings` when each limit is first crossed (joint, time, value), "stop" ends the
+integration there (`Trajectory.stopped`), "ignore" does neither.
 
 A floating base (Pinocchio's free-flyer, q = (p, quaternion x y z w, joints), v = (linear, angular
 velocity in the base frame, joints)), a ball joint (a quaternion, v the angular velocity) and a
-planar joint (x, y, cos, sin; v the planar twist) move on their groups SE(3), SO(3), SE(2): RK4's
-stages and its step advance q by `integrate` (q (+) theta, the group's exponential, as
+planar joint (x, y, cos, sin; v the planar twist) move on their groups SE(3), SO(3), SE(2): the
+stages and the step advance q by `integrate` (q (+) theta, the group's exponential, as
 Pinocchio's `integrate`; a sum for the other joints), with each stage's theta rate
-`dexp_inverse(theta, v)` (Runge-Kutta-Munthe-Kaas, order 4 on the groups: without it, order 2),
-so the quaternions stay unit quaternions; CVODES integrates dq/dt = `JointModel.tangent(q)` v
-(dp/dt = R v_lin, dquat/dt = 1/2 quat (w; 0)) and the samples' unit vectors are normalized. The
-initial q0 defaults to every joint's neutral configuration (the base at the origin with the
-identity quaternion); computed torque, which needs every coordinate actuated, is refused on a
-floating base.
+`dexp_inverse(theta, v)` (Runge-Kutta-Munthe-Kaas: the method's order on the groups), so the
+quaternions stay unit quaternions; CVODES integrates dq/dt = `JointModel.tangent(q)` v and the
+samples' unit vectors are normalized. A closed chain (`Robot.loops`) runs
+`constrained_forward_dynamics` with each step's state projected back onto the loops (`assemble`,
+`closing_velocities`), and its samples too. The initial q0 defaults to every joint's neutral
+configuration; computed torque, which needs every coordinate actuated, is refused on a floating
+base.
 
 Coulomb friction `sign(qd)` is discontinuous: the integrators evaluate it as it is (sign(0) = 0),
-so an arm that comes to rest under Coulomb friction chatters about qd = 0 with an amplitude of the
-order of the step times Fc / M (RK4), or makes CVODES take very small steps. For a smooth model,
-the CasADi target's `coulomb="smooth"` replaces sign by tanh(qd / eps).
+so near rest dopri5 and CVODES take small steps and RK4 chatters about qd = 0 with an amplitude of
+the order of the step times Fc / M. For a smooth model, the CasADi target's `coulomb="smooth"`
+replaces sign by tanh(qd / eps).
 """
 
 from __future__ import annotations
 
+import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -40,16 +63,59 @@ from .assembly import assemble, closing_velocities, loop_velocities
 from .configuration import blocks, dexp_inverse, integrate, neutral, unit_vectors  # noqa: F401 - integrate, neutral re-exported
 
 
-__all__ = ["Trajectory", "simulate", "backend", "integrate", "neutral", "initial_state", "DEFAULT_DT", "INTEGRATORS"]
+__all__ = ["Trajectory", "SimulationError", "simulate", "backend", "integrate", "neutral", "initial_state", "DEFAULT_DT",
+           "RTOL", "ATOL", "INTEGRATORS", "LIMITS"]
 
-DEFAULT_DT = 5e-4
-INTEGRATORS = ("rk4", "cvodes")
+DEFAULT_DT = 5e-4  # the sampling interval (and RK4's default step)
+RTOL, ATOL = 1e-11, 1e-11  # dopri5's and CVODES's default tolerances (the measurements in docs/simulation.md)
+MIN_STEP = 1e-12  # of the duration: a smaller step ends the integration
+STICK_SPEED, STICK_TIME = 1e-4, 1e-3  # Coulomb friction holds a joint below this speed, at rest after about this time
+INTEGRATORS = ("dopri5", "rk4", "cvodes")
+LIMITS = ("warn", "stop", "ignore")
+
+
+class SimulationError(RuntimeError):
+    """The integration could not go on (the step collapsed, CVODES failed): the message says where."""
+
+
+@dataclass(frozen=True)
+class Tableau:
+    """An explicit Runge-Kutta method: nodes c, the stage matrix a (row i: stage i's weights),
+    the weights b of the solution, `error` the weights of the embedded error estimate (b - b_hat,
+    none for a fixed-step method), `dense` the weights of the continuous extension's last term
+    (Hairer, Norsett & Wanner I, II.6), `fsal`: the last stage is the next step's first."""
+
+    c: tuple
+    a: tuple
+    b: tuple
+    order: int
+    error: tuple | None = None
+    dense: tuple | None = None
+    fsal: bool = False
+
+
+RK4 = Tableau(c=(0, 0.5, 0.5, 1), a=((), (0.5,), (0, 0.5), (0, 0, 1)), b=(1 / 6, 1 / 3, 1 / 3, 1 / 6), order=4)
+_DP_B = (35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0)
+DOPRI5 = Tableau(
+    c=(0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1, 1),
+    a=((), (1 / 5,), (3 / 40, 9 / 40), (44 / 45, -56 / 15, 32 / 9),
+       (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
+       (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656), _DP_B[:6]),
+    b=_DP_B, order=5,
+    error=(71 / 57600, 0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40),
+    dense=(-12715105075 / 11282082432, 0, 87487479700 / 32700410799, -10690763975 / 1880347072,
+           701980252875 / 199316789632, -1453857185 / 822651844, 69997945 / 29380423),
+    fsal=True,
+)
 
 
 @dataclass
 class Trajectory:
-    """Samples at the times t (shape (k,)); q, qd, qdd, tau of shape (k, n); energy (k,).
-    `backend` says what evaluated the dynamics, `seconds` how long the integration took."""
+    """Samples at the times t (shape (k,)); q, qd, qdd, tau of shape (k, n); energy E = T + U,
+    the torques' work W and the friction's dissipation D, (k,) each (`balance` = E - E(0) - W + D).
+    `backend` says what evaluated the dynamics, `integrator` how, `seconds` how long it took,
+    `steps` and `rejected` the accepted and rejected steps, `warnings` what the run noticed
+    (stiffness, joint limits), `stopped` why it ended before the duration (None if it did not)."""
 
     t: np.ndarray
     q: np.ndarray
@@ -59,13 +125,27 @@ class Trajectory:
     energy: np.ndarray
     backend: str
     seconds: float
+    work: np.ndarray = None
+    dissipated: np.ndarray = None
+    integrator: str = "dopri5"
+    steps: int = 0
+    rejected: int = 0
+    warnings: list = field(default_factory=list)
+    stopped: str | None = None
+
+    @property
+    def balance(self) -> np.ndarray:
+        """E(t) - E(0) - W(t) + D(t): zero for the exact solution."""
+        return self.energy - self.energy[0] - self.work + self.dissipated
 
     def table(self) -> tuple[list[str], np.ndarray]:
-        """The CSV header and rows: t, q1..qn, qd1..qdn, qdd1..qddn, tau1..taun, energy."""
+        """The CSV header and rows: t, q1..qn, qd1..qdn, qdd1..qddn, tau1..taun, energy, work,
+        dissipated, balance."""
         nq, nv = self.q.shape[1], self.qd.shape[1]
         header = ["t"] + [f"{g}{i}" for g, n in (("q", nq), ("qd", nv), ("qdd", nv), ("tau", nv)) for i in range(1, n + 1)]
-        header.append("energy")
-        return header, np.column_stack([self.t, self.q, self.qd, self.qdd, self.tau, self.energy])
+        header += ["energy", "work", "dissipated", "balance"]
+        return header, np.column_stack([self.t, self.q, self.qd, self.qdd, self.tau, self.energy, self.work,
+                                        self.dissipated, self.balance])
 
     def csv(self) -> str:
         header, rows = self.table()
@@ -117,89 +197,331 @@ def _torque(module, n, tau, controller):
 
 
 def simulate(dynamics, duration: float, *, dt: float = DEFAULT_DT, q0=None, qd0=None, tau=None,
-             controller: tuple | None = None, integrator: str = "rk4", prefer: str = "auto",
+             controller: tuple | None = None, integrator: str = "dopri5", rtol: float = RTOL, atol: float = ATOL,
+             step: float | None = None, limits: str = "warn", prefer: str = "auto",
              progress: Callable[[float], None] | None = None) -> Trajectory:
     """Integrate the forward dynamics of a numeric `dynamics` over [0, duration] with samples
     every `dt` (the last one at `duration`). `tau`: None (zero) or a constant vector;
-    `controller`: (q_ref, Kp, Kd) for computed torque. `progress(fraction)` is called now and then."""
+    `controller`: (q_ref, Kp, Kd) for computed torque; `integrator` one of `INTEGRATORS` (rtol and
+    atol for dopri5 and cvodes, `step` for rk4, default dt); `limits` one of `LIMITS`.
+    `progress(t)` is called with the simulated time now and then. A `SimulationError` says where
+    an integration failed."""
     if dynamics.parameters:
         raise ValueError("the model has free parameters; simulate needs numbers")
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"unknown integrator {integrator!r}; choose from {', '.join(INTEGRATORS)}")
+    if limits not in LIMITS:
+        raise ValueError(f"limits is one of {', '.join(LIMITS)}, not {limits!r}")
+    if not (rtol > 0 and atol > 0):
+        raise ValueError(f"need positive tolerances, got rtol={rtol}, atol={atol}")
     robot = dynamics.robot
     nq, n = robot.nq, robot.nv
     q0, qd0 = initial_state(robot, q0, qd0, tau, controller)
     if not (duration > 0 and 0 < dt <= duration):
         raise ValueError(f"need 0 < dt <= duration, got dt={dt}, duration={duration}")
-    steps = max(1, int(round(duration / dt)))
-    t = np.linspace(0.0, steps * dt, steps + 1)
+    step = dt if step is None else step
+    if not 0 < step <= duration:
+        raise ValueError(f"need 0 < step <= duration, got step={step}")
+    samples = max(1, int(round(duration / dt)))
+    t = np.linspace(0.0, samples * dt, samples + 1)
     if abs(t[-1] - duration) > 1e-9 * max(1.0, duration):
         t = np.append(t[t < duration], duration)
     module, name = backend(dynamics, prefer)
-    torque = _torque(module, n, tau, controller)
-    fd, project = module.forward_dynamics, None
+    system = _System(robot, module, _torque(module, n, tau, controller))
     if robot.loops:  # a closed chain: its own forward dynamics, the state projected onto the loops
         if controller is not None:
             raise ValueError("computed torque is not available for closed chains (the passive joints take no torque)")
-        if integrator != "rk4":
-            raise ValueError("a closed chain is simulated by rk4 with projection onto the loops")
-        fd = module.constrained_forward_dynamics
-
-        def project(q, qd):
-            q = assemble(robot, module, q)
-            return q, closing_velocities(module, q, qd)
-
+        if integrator == "cvodes":
+            raise ValueError("a closed chain is simulated by dopri5 or rk4 with projection onto the loops")
         q0 = assemble(robot, module, q0)
         qd0 = loop_velocities(robot, module, q0, qd0)
     start = time.perf_counter()
-    if integrator == "rk4":
-        x = _rk4(fd, torque, t, q0, qd0, lambda q, dv: integrate(robot, q, dv),
-                 lambda theta, v: dexp_inverse(robot, theta, v), progress, project)
-    elif integrator == "cvodes":
-        x = _cvodes(dynamics, t, q0, qd0, tau, controller)
+    run = _Run(robot, t, limits, progress)
+    if integrator == "cvodes":
+        x = _cvodes(dynamics, t, q0, qd0, tau, controller, rtol, atol)
         name = "casadi cvodes"
+        q, qd = x[:, :nq], x[:, nq:]
+        run.check_limits_samples(q)
+        work = dissipated = None
     else:
-        raise ValueError(f"unknown integrator {integrator!r}; choose from {INTEGRATORS}")
+        tableau, adaptive = (DOPRI5, True) if integrator == "dopri5" else (RK4, False)
+        q, qd, work, dissipated = _runge_kutta(system, tableau, run, q0, qd0, duration, step, adaptive, rtol, atol)
     seconds = time.perf_counter() - start
-    q, qd = x[:, :nq], x[:, nq:]
-    taus = np.array([torque(a, b) for a, b in zip(q, qd)]).reshape(len(t), n)
-    qdd = fd(q, qd, taus)
+    k = len(q)
+    taus = np.array([system.torque(a, b) for a, b in zip(q, qd)]).reshape(k, n)
+    qdd = system.fd(q, qd, taus)
     energy = module.kinetic_energy(q, qd)[:, 0] + module.potential_energy(q)[:, 0]
-    return Trajectory(t, q, qd, qdd, taus, energy, name, seconds)
+    if work is None:  # CVODES: the power balance by the trapezoidal rule on the samples
+        work = _cumulative(run.t[:k], np.einsum("ij,ij->i", taus, qd))
+        dissipated = _cumulative(run.t[:k], np.einsum("ij,ij->i", system.friction(qd), qd))
+    return Trajectory(run.t[:k], q, qd, qdd, taus, energy, name, seconds, work, dissipated, integrator,
+                      run.steps, run.rejected, run.warnings, run.stopped)
 
 
-def _rk4(fd, torque, t, q0, qd0, integrate, dexp_inverse, progress, project=None):
-    """RK4 of qdd = fd(q, qd, tau) with q advanced by `integrate(q, theta)` (q + theta, or a joint's
-    exponential map): Runge-Kutta-Munthe-Kaas, each stage's theta rate `dexp_inverse(theta, v)`
-    (v itself where v is dq/dt), so that the scheme keeps its order 4 on the groups (Iserles et
-    al. 2000, 4.2). `project(q, qd)`, if given, moves each step's state back onto a closed chain's
-    loops (position by `assemble`, velocity by `closing_velocities`)."""
-    nq = len(q0)
-    out = np.empty((len(t), nq + len(qd0)))
-    q, qd = q0.copy(), qd0.copy()
-    out[0, :nq], out[0, nq:] = q, qd
-    every = max(1, (len(t) - 1) // 100)
-    for k in range(len(t) - 1):
-        h = t[k + 1] - t[k]
-        a1, r1 = fd(q, qd, torque(q, qd)), qd
-        theta, qd2 = h / 2 * r1, qd + h / 2 * a1
-        q2 = integrate(q, theta)
-        a2, r2 = fd(q2, qd2, torque(q2, qd2)), dexp_inverse(theta, qd2)
-        theta, qd3 = h / 2 * r2, qd + h / 2 * a2
-        q3 = integrate(q, theta)
-        a3, r3 = fd(q3, qd3, torque(q3, qd3)), dexp_inverse(theta, qd3)
-        theta, qd4 = h * r3, qd + h * a3
-        q4 = integrate(q, theta)
-        a4, r4 = fd(q4, qd4, torque(q4, qd4)), dexp_inverse(theta, qd4)
-        q = integrate(q, h / 6 * (r1 + 2 * r2 + 2 * r3 + r4))
-        qd = qd + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
-        if project is not None:
-            q, qd = project(q, qd)
-        out[k + 1, :nq], out[k + 1, nq:] = q, qd
-        if progress and k % every == 0:
-            progress((k + 1) / (len(t) - 1))
-    return out
+def _cumulative(t, power) -> np.ndarray:
+    return np.concatenate([[0.0], np.cumsum(np.diff(t) * (power[1:] + power[:-1]) / 2)])
 
 
-def _cvodes(dynamics, t, q0, qd0, tau, controller, tolerance: float = 1e-10):
+class _System:
+    """The right-hand side on the state (q, x), x = (qd, W, D): x's rate (qdd, tau . qd, f . qd)
+    from the generated forward dynamics (a closed chain's constrained one), f the friction torques
+    applied, and q's theta rate `dexp_inverse(theta, qd)`.
+
+    Coulomb friction sticks (Karnopp 1985): a joint with Coulomb friction whose speed is below
+    `STICK_SPEED` is held (its acceleration -qd / `STICK_TIME`, bringing it to rest) as long as the
+    torque that holds it is within its Coulomb levels; beyond them it slips, the friction at its
+    level opposing the motion to come. Without it an error-controlled integration of sign(qd)
+    from rest chatters at steps of picoseconds (and a fixed step chatters at the step's size)."""
+
+    def __init__(self, robot, module, torque):
+        self.robot, self.module, self.torque = robot, module, torque
+        self.fd = module.constrained_forward_dynamics if robot.loops else module.forward_dynamics
+        frictionless = all(link.viscous == 0 and link.coulomb_pos == 0 and link.coulomb_neg == 0 for link in robot.links)
+        if not hasattr(module, "friction") and not frictionless:
+            raise ValueError("simulating a model with friction needs its friction term: derive it (or derive all terms)")
+        self.n = n = robot.nv
+        self.friction = module.friction if hasattr(module, "friction") else (lambda qd: np.zeros_like(qd))
+        # the Coulomb levels F(+0), -F(-0) (the viscous share vanishes at a speed of 1e-300)
+        tiny = np.full(n, 1e-300)
+        self.up = np.asarray(self.friction(tiny), dtype=float).ravel()
+        self.down = -np.asarray(self.friction(-tiny), dtype=float).ravel()
+        self.sticky = (self.up + self.down > 0) if not robot.loops and hasattr(module, "mass_matrix") else np.zeros(n, bool)
+
+    def rate(self, q, x) -> np.ndarray:
+        qd = x[:self.n]
+        tau = np.asarray(self.torque(q, qd), dtype=float)
+        band = self.sticky & (np.abs(qd) < STICK_SPEED)
+        if band.any():
+            qdd, friction = self._stick(q, qd, tau, band)
+        else:
+            qdd = np.asarray(self.fd(q, qd, tau), dtype=float).ravel()
+            friction = np.asarray(self.friction(qd), dtype=float).ravel()
+        return np.concatenate([qdd, [float(np.dot(tau, qd)), float(np.dot(friction, qd))]])
+
+    def _stick(self, q, qd, tau, band):
+        """(qdd, friction) with the joints of `band` held where their Coulomb friction can hold
+        them (the class docstring): M qdd + b + f = tau, b the bias without Coulomb friction."""
+        module, n = self.module, self.n
+        M = np.asarray(module.mass_matrix(q), dtype=float).reshape(n, n)
+        coulomb = np.where(qd > 0, self.up, np.where(qd < 0, -self.down, 0.0))
+        total = np.asarray(self.friction(qd), dtype=float).ravel()
+        b = np.asarray(module.inverse_dynamics(q, qd, np.zeros(n)), dtype=float).ravel() - coulomb
+        f = np.where(band, 0.0, coulomb)
+        stuck = band.copy()
+        qdd = np.zeros(n)
+        for _ in range(n + 1):
+            free = ~stuck
+            qdd[stuck] = -qd[stuck] / STICK_TIME
+            r = tau - b - f
+            if free.any():
+                qdd[free] = np.linalg.solve(M[np.ix_(free, free)], r[free] - M[np.ix_(free, stuck)] @ qdd[stuck])
+            hold = r - M @ qdd  # the friction each held joint needs
+            excess = np.where(stuck, np.maximum(hold - self.up, -self.down - hold), 0.0)
+            k = int(np.argmax(excess))
+            if excess[k] <= 0:
+                f[stuck] = hold[stuck]
+                break
+            stuck[k] = False  # the joint held least well slips (one at a time: the others' holds change with it),
+            f[k] = self.up[k] if hold[k] > 0 else -self.down[k]  # its Coulomb level opposing the way it is driven
+        return qdd, total - coulomb + f
+
+    def integrate(self, q, theta):
+        return integrate(self.robot, q, theta)
+
+    def theta_rate(self, theta, x):
+        return dexp_inverse(self.robot, theta, x[:self.n])
+
+    def project(self, q, x):
+        """A closed chain's state moved back onto its loops; the others' as they are."""
+        if not self.robot.loops:
+            return q, x
+        q = assemble(self.robot, self.module, q)
+        x = x.copy()
+        x[:self.n] = closing_velocities(self.module, q, x[:self.n])
+        return q, x
+
+
+class _Run:
+    """What one integration notices on its way: the sample times, the accepted and rejected steps,
+    stiffness, the joint limits first crossed (`limits` "warn" or "stop"), progress."""
+
+    def __init__(self, robot, t, limits, progress):
+        self.t, self.limits, self.progress = t, limits, progress
+        self.steps = self.rejected = 0
+        self.warnings: list[str] = []
+        self.stopped: str | None = None
+        self.stiff, self.calm, self.stiff_reported = 0, 0, False
+        start = robot.coordinate_index("q")
+        self.bounded = []
+        for i in robot.coordinates:
+            link = robot.links[i]
+            if link.limits and link.joint_model.nq == 1:
+                try:
+                    lo, hi = (float(x) for x in link.limits)
+                except TypeError:  # symbolic limits: nothing to compare with
+                    continue
+                self.bounded.append((start[i], link.joint_name or link.name, lo, hi))
+        self.crossed: set = set()
+        self.last_report = time.perf_counter()
+
+    def stiffness(self, t: float, h: float, estimate: float) -> None:
+        """Hairer's test: h |df/dx| > 3.25 on 15 accepted steps (6 calm ones reset it)."""
+        if estimate > 3.25:
+            self.calm, self.stiff = 0, self.stiff + 1
+            if self.stiff == 15 and not self.stiff_reported:
+                self.stiff_reported = True
+                self.warnings.append(f"the dynamics are stiff from t = {t:.4g} s: the steps (about {h:.2g} s) are "
+                                     "limited by stability, not accuracy (a light link on a heavy arm?); "
+                                     "--integrator cvodes is made for this")
+        else:
+            self.calm += 1
+            if self.calm == 6:
+                self.stiff = 0
+
+    def limit_crossing(self, t0: float, t1: float, q0, q1) -> float | None:
+        """The first time in (t0, t1] at which a joint leaves its limits (linear between the step's
+        ends), recorded once per limit; with limits "stop" the time the run ends at."""
+        if self.limits == "ignore" or not self.bounded:
+            return None
+        first = None
+        for k, joint, lo, hi in self.bounded:
+            for side, bound, out in (("lower", lo, q1[k] < lo), ("upper", hi, q1[k] > hi)):
+                if not out or (joint, side) in self.crossed:
+                    continue
+                self.crossed.add((joint, side))
+                share = (bound - q0[k]) / (q1[k] - q0[k]) if q1[k] != q0[k] else 1.0
+                when = t0 + min(max(share, 0.0), 1.0) * (t1 - t0)
+                self.warnings.append(f"joint {joint!r} passes its {side} limit {bound:g} at t = {when:.4g} s")
+                first = when if first is None else min(first, when)
+        if first is not None and self.limits == "stop":
+            self.stopped = self.warnings[-1] + " (--limits stop: the run ends there)"
+            return first
+        return None
+
+    def check_limits_samples(self, q) -> None:
+        for k in range(1, len(q)):
+            when = self.limit_crossing(self.t[k - 1], self.t[k], q[k - 1], q[k])
+            if when is not None:
+                self.t = self.t[self.t <= when]
+                return
+
+    def report(self, t: float) -> None:
+        if self.progress is not None and time.perf_counter() - self.last_report > 0.2:
+            self.last_report = time.perf_counter()
+            self.progress(t)
+
+
+def _runge_kutta(system, tab: Tableau, run: _Run, q0, qd0, duration: float, step: float, adaptive: bool,
+                 rtol: float, atol: float):
+    """An explicit Runge-Kutta-Munthe-Kaas method (`tab`) on (q, x) from 0 to `duration`: stage i
+    at q (+) theta_i, theta_i = h sum_j a_ij r_j, x_i = x + h sum_j a_ij k_j, with r_j =
+    dexp_inverse(theta_j, qd_j) and k_j the rate of x (Iserles et al. 2000, 4.2). `adaptive`: the
+    step from the embedded error estimate (Hairer I, II.4, in the max norm: err = max |e_i| / (atol +
+    rtol |y_i|) over theta and qd, so that every coordinate is held to it; h *= min(5, max(0.2, 0.9
+    err^-1/5)), no growth right after a rejection); else the
+    fixed `step`. The samples `run.t` come from the continuous extension (Hermite's cubic for a
+    method without one), a closed chain's projected onto its loops. Returns (q, qd, W, D) at the
+    samples."""
+    n, t = len(qd0), run.t
+    x = np.concatenate([qd0, [0.0, 0.0]])
+    q = q0.copy()
+    out_q, out_x = np.empty((len(t), len(q0))), np.empty((len(t), len(x)))
+    out_q[0], out_x[0] = q, x
+    sample, now = 1, 0.0
+    h = min(step, duration) if not adaptive else min(1e-3, duration, t[1])
+    k_first = system.rate(q, x)
+    stages, rejected = len(tab.c), False
+    while sample < len(t):
+        h = min(h, duration - now)
+        last = now + h >= duration * (1 - 1e-12)
+        R, K = [x[:n].copy()], [k_first]
+        for i in range(1, stages):
+            theta = h * sum(a * r for a, r in zip(tab.a[i], R) if a)
+            xi = x + h * sum(a * k for a, k in zip(tab.a[i], K) if a)
+            K.append(system.rate(system.integrate(q, theta), xi))
+            R.append(system.theta_rate(theta, xi))
+        theta_new = h * sum(b * r for b, r in zip(tab.b, R) if b)
+        x_new = x + h * sum(b * k for b, k in zip(tab.b, K) if b)
+        if adaptive:
+            e_theta = h * sum(c * r for c, r in zip(tab.error, R) if c)
+            e_x = h * sum(c * k for c, k in zip(tab.error, K) if c)
+            scale = np.concatenate([atol + rtol * np.maximum(1.0, np.abs(theta_new)),
+                                    atol + rtol * np.maximum(np.abs(x[:n]), np.abs(x_new[:n]))])
+            err = float(np.max(np.abs(np.concatenate([e_theta, e_x[:n]]) / scale)))
+            err = err if math.isfinite(err) else 1e10
+            factor = min(5.0, max(0.2, 0.9 * err ** -0.2)) if err > 0 else 5.0
+            if err > 1.0:
+                run.rejected += 1
+                rejected = True
+                h *= factor
+                if h < MIN_STEP * duration:
+                    raise SimulationError(f"the step size fell to {h:.2g} s at t = {now:.6g} s: the integrator cannot "
+                                          f"meet rtol {rtol:g}, atol {atol:g} there (a singular or exploding model?)")
+                continue
+        q_new = system.integrate(q, theta_new)
+        if tab.fsal:  # the last stage is at (q_new, x_new)
+            k_end, r_end = K[-1], R[-1]
+        else:
+            k_end, r_end = system.rate(q_new, x_new), system.theta_rate(theta_new, x_new)
+        run.steps += 1
+        t_new = duration if last else now + h
+        if adaptive:  # Hairer's stiffness test from the two stages at t + h
+            theta6 = h * sum(a * r for a, r in zip(tab.a[stages - 2], R) if a)
+            x6 = x + h * sum(a * k for a, k in zip(tab.a[stages - 2], K) if a)
+            num = float(np.sum((K[-1][:n] - K[-2][:n]) ** 2) + np.sum((R[-1] - R[-2]) ** 2))
+            den = float(np.sum((x_new[:n] - x6[:n]) ** 2) + np.sum((theta_new - theta6) ** 2))
+            if den > 0:
+                run.stiffness(now, h, h * math.sqrt(num / den))
+        stop = run.limit_crossing(now, t_new, q, q_new)
+        end = t_new if stop is None else stop
+        rates = (R[0], r_end, K[0], k_end)
+        while sample < len(t) and t[sample] <= end + 1e-12 * duration:
+            out_q[sample], out_x[sample] = _sample(system, tab, (t[sample] - now) / (t_new - now), h, q, x, q_new,
+                                                   x_new, theta_new, R, K, rates)
+            sample += 1
+        if stop is not None:
+            if t[sample - 1] < stop:
+                out_q[sample], out_x[sample] = _sample(system, tab, (stop - now) / (t_new - now), h, q, x, q_new,
+                                                       x_new, theta_new, R, K, rates)
+                sample += 1
+                run.t = np.append(t[:sample - 1], stop)
+            else:
+                run.t = t[:sample]
+            break
+        q, x = system.project(q_new, x_new)
+        k_first = system.rate(q, x) if system.robot.loops else k_end
+        now = t_new
+        run.report(now)
+        if adaptive:
+            h *= min(factor, 1.0) if rejected else factor
+            rejected = False
+        if last:
+            break
+    return out_q[:sample], out_x[:sample, :n], out_x[:sample, n], out_x[:sample, n + 1]
+
+
+def _sample(system, tab: Tableau, s: float, h: float, q, x, q_new, x_new, theta_new, R, K, rates):
+    """The state at the fraction s of the step (a closed chain's projected onto its loops): the
+    end itself at s = 1, else the continuous extension in theta (the algebra) and x."""
+    if s >= 1 - 1e-12:
+        return system.project(q_new, x_new)
+    r0, r1, k0, k1 = rates
+    theta = _dense(tab, s, h, np.zeros_like(theta_new), theta_new, r0, r1, R)
+    return system.project(system.integrate(q, theta), _dense(tab, s, h, x, x_new, k0, k1, K))
+
+
+def _dense(tab: Tableau, s: float, h: float, y0, y1, f0, f1, F):
+    """y at the fraction s of a step from y0 to y1 with the rates f0, f1 at its ends and the
+    stages' F: Dormand-Prince's continuous extension of order 4 (Hairer I, II.6: Hermite's cubic
+    plus s^2 (1 - s)^2 h sum_i d_i F_i), Hermite's cubic for a method without one."""
+    diff = y1 - y0
+    b = h * f0 - diff
+    c = diff - h * f1 - b
+    d = h * sum(w * f for w, f in zip(tab.dense, F) if w) if tab.dense else 0.0
+    return y0 + s * (diff + (1 - s) * (b + s * (c + (1 - s) * d)))
+
+
+def _cvodes(dynamics, t, q0, qd0, tau, controller, rtol: float, atol: float):
     import casadi as ca
 
     from ..export.casadi_export import to_casadi
@@ -222,11 +544,34 @@ def _cvodes(dynamics, t, q0, qd0, tau, controller, tolerance: float = 1e-10):
             rates += [sum((T[r][c] * qd[b.start + c] for c in range(b.stop - b.start)), ca.SX(0)) for r in range(len(T))]
         rate = ca.vertcat(*rates)
     ode = ca.vertcat(rate, f["forward_dynamics"](q, qd, u, no_tip))
-    solver = ca.integrator("simulate", "cvodes", {"x": x, "ode": ode}, float(t[0]), [float(s) for s in t[1:]],
-                           {"abstol": tolerance, "reltol": tolerance})
-    xf = np.array(solver(x0=np.concatenate([q0, qd0]))["xf"]).T
-    out = np.vstack([np.concatenate([q0, qd0]), xf])
+    options = {"abstol": atol, "reltol": rtol, "max_num_steps": 100000, "disable_internal_warnings": True}
+
+    def solve(x0, grid):
+        solver = ca.integrator("simulate", "cvodes", {"x": x, "ode": ode}, float(grid[0]), [float(s) for s in grid[1:]],
+                               options)
+        return np.array(solver(x0=x0)["xf"]).T
+
+    start = np.concatenate([q0, qd0])
+    try:
+        xf = solve(start, t)
+    except RuntimeError as exc:
+        flag = next((w for w in ("CV_TOO_MUCH_WORK", "CV_TOO_MUCH_ACC", "CV_ERR_FAILURE", "CV_CONV_FAILURE")
+                     if w in str(exc)), "a CVODES failure")
+        where = ""
+        pieces = np.array_split(np.arange(len(t)), min(20, len(t) - 1))
+        x0 = start
+        for piece in pieces:  # where: again piece by piece up to the one that fails
+            grid = t[max(piece[0] - 1, 0):piece[-1] + 1]
+            if len(grid) < 2:
+                continue
+            try:
+                x0 = solve(x0, grid)[-1]
+            except RuntimeError:
+                where = f" between t = {grid[0]:.4g} and {grid[-1]:.4g} s"
+                break
+        raise SimulationError(f"CVODES could not meet the tolerance (rtol {rtol:g}, atol {atol:g}){where}: {flag}; "
+                              "loosen --rtol/--atol, or take --integrator dopri5") from None
+    out = np.vstack([start, xf])
     for _, part in unit_vectors(dynamics.robot):
         out[:, part] /= np.linalg.norm(out[:, part], axis=1)[:, None]
     return out
-
