@@ -71,7 +71,8 @@ def main() -> None:
                 continue
             q_err = float(np.abs(run.q - converged.q).max())
             qd_err = float(np.abs(run.qd - converged.qd).max())
-            print(f"{name:8} {label:18} {statistics.median(times):7.2f} {run.steps:7d} {q_err:12.2e} {qd_err:12.2e} "
+            steps = "-" if options["integrator"] == "cvodes" else str(run.steps)
+            print(f"{name:8} {label:18} {statistics.median(times):7.2f} {steps:>7} {q_err:12.2e} {qd_err:12.2e} "
                   f"{float(np.abs(run.balance).max()):10.2e}", flush=True)
 
 

@@ -168,6 +168,7 @@ def test_coulomb_friction_holds_a_pendulum_at_rest_and_lets_a_heavier_torque_sli
     dynamics = symdyn.derive(pendulum(coulomb=2.0))
     held = simulate(dynamics, 1.0, q0=[-np.pi / 2 + 0.3], prefer="numpy")  # 4.905 sin(0.3) = 1.45 < 2
     assert np.all(held.q == held.q[0]) and np.all(held.qd == 0) and held.steps < 50
+    assert np.all(held.qdd == 0)  # the CSV's qdd is the one integrated, friction holding it
     falls = simulate(dynamics, 3.0, q0=[0.5], prefer="numpy")
     inertia = 0.02 + 1.0 * 0.25**2
     start = falls.qdd[1][0]

@@ -249,7 +249,10 @@ def simulate(dynamics, duration: float, *, dt: float = DEFAULT_DT, q0=None, qd0=
     seconds = time.perf_counter() - start
     k = len(q)
     taus = np.array([system.torque(a, b) for a, b in zip(q, qd)]).reshape(k, n)
-    qdd = system.fd(q, qd, taus)
+    if system.sticky.any():  # the accelerations the integration used: with the joints friction holds
+        qdd = np.array([system.rate(a, np.concatenate([b, [0.0, 0.0]]))[:n] for a, b in zip(q, qd)]).reshape(k, n)
+    else:
+        qdd = np.asarray(system.fd(q, qd, taus), dtype=float).reshape(k, n)
     energy = module.kinetic_energy(q, qd)[:, 0] + module.potential_energy(q)[:, 0]
     if work is None:  # CVODES: the power balance by the trapezoidal rule on the samples
         work = _cumulative(run.t[:k], np.einsum("ij,ij->i", taus, qd))
