@@ -507,3 +507,15 @@ def test_the_generated_c_assembles_as_the_python_assembly(name, tmp_path):
     q[active[0]] += 10.0 if name == "stewart" else 0.0
     if name == "stewart":  # one leg ten metres longer: out of reach
         assert assemble_c(q, 50, 1e-12) == -1
+    q = guess.copy()
+    q[active[0]] = np.nan  # NaN is no solution
+    assert assemble_c(q, 50, 1e-12) == -1
+
+
+def test_show_reads_the_reduced_terms_as_numerator_over_delta_squared(tmp_path):
+    from cli_helpers import run_symdyn
+
+    result = run_symdyn("show", "fourbar", "--terms", "reduced_mass_matrix", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "M_a = N_M / Delta^2" in result.stdout and "Delta1 = 0.075 c3 s12 - 0.075 c12 s3" in result.stdout
+    assert "N_M1 = " in result.stdout and "**(-" not in result.stdout  # no nested fractions

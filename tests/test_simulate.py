@@ -272,3 +272,32 @@ def test_passive_arms_from_urdf_at_the_defaults_match_pinocchio(relative, tip, q
     run = simulate(dynamics, 1.0, q0=q0)
     q, v = pinocchio_reference(pin, reduced_pinocchio(pin, path, robot), q0, 1.0, 2.5e-5)
     assert np.abs(run.q[-1] - q).max() <= 1e-6 and np.abs(run.qd[-1] - v).max() <= 1e-5
+
+
+def test_friction_holds_at_any_step_and_does_not_limit_it():
+    """The hold's relaxation is never stiffer than the step: RK4 at 10 ms keeps the held pendulum
+    where it was (an explicit 1 ms relaxation would make it unstable above 2.8 ms), dopri5 holds it
+    10 s in a handful of steps, with no stiffness reported."""
+    dynamics = symdyn.derive(pendulum(coulomb=2.0))
+    q0 = [-np.pi / 2 + 0.3]
+    rk4 = simulate(dynamics, 2.0, q0=q0, qd0=[5e-5], integrator="rk4", step=0.01, dt=0.01, prefer="numpy")
+    assert np.abs(rk4.q - q0[0]).max() < 1e-6 and np.abs(rk4.balance).max() < 1e-9
+    dopri5 = simulate(dynamics, 10.0, q0=q0, qd0=[5e-5], dt=0.01, prefer="numpy")
+    assert dopri5.steps < 100 and dopri5.warnings == [] and np.abs(dopri5.qd[-1]).max() < 1e-9
+
+
+def test_cvodes_stops_at_a_limit_too_and_the_grid_ends_at_the_duration():
+    dynamics = symdyn.derive(pendulum(coulomb=0.0, limits=(-1.0, 1.0)))
+    stopped = simulate(dynamics, 2.0, q0=[0.5], limits="stop", integrator="cvodes", prefer="numpy")
+    assert stopped.stopped and stopped.t[-1] < 0.5 and len(stopped.q) == len(stopped.t) == len(stopped.balance)
+    odd = simulate(dynamics, 1.0, q0=[0.5], dt=0.3333333334, limits="ignore", prefer="numpy")
+    assert odd.t[-1] == 1.0 and len(odd.t) == 4
+
+
+def test_the_figures_are_the_same_bytes_each_time():
+    pytest.importorskip("matplotlib")
+    from symdyn.commands.simulate import figures
+
+    robot = pendulum(coulomb=0.0)
+    trajectory = simulate(symdyn.derive(robot), 0.2, q0=[0.5], prefer="numpy")
+    assert figures(trajectory, robot) == figures(trajectory, robot)

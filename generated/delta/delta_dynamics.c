@@ -31722,6 +31722,9 @@ int delta_assemble(double *DELTA_RESTRICT q, int iterations, double tolerance)
     for (int step = 0;; ++step) {
         double error = 0.0, size = 0.0;
         for (int r = 0; r < M; ++r) {
+            if (isnan(phi[r])) {
+                return -1;
+            }
             error = fmax(error, fabs(phi[r]));
             size += phi[r] * phi[r];
         }

@@ -3089,6 +3089,9 @@ int fivebar_assemble(double *FIVEBAR_RESTRICT q, int iterations, double toleranc
     for (int step = 0;; ++step) {
         double error = 0.0, size = 0.0;
         for (int r = 0; r < M; ++r) {
+            if (isnan(phi[r])) {
+                return -1;
+            }
             error = fmax(error, fabs(phi[r]));
             size += phi[r] * phi[r];
         }

@@ -421,8 +421,8 @@ void fourbar_actuation_margin(const double *FOURBAR_RESTRICT q, double *FOURBAR_
  * guess. Levenberg-Marquardt steps (J_p^T J_p + mu 1) dv = -J_p^T phi on the passive velocities,
  * q moved by the first-order retraction (quaternions normalized), mu raised until |phi| decreases.
  * Returns the number of steps taken when |phi|_inf <= tolerance (1e-12 is symdyn's default, with
- * iterations = 50), -1 when it runs out of iterations or no step decreases |phi| (q is then the
- * last iterate): a configuration the actuated joints cannot reach, or a guess too far from one.
+ * iterations = 50), -1 when it runs out of iterations, no step decreases |phi| or phi is NaN (q is
+ * then the last iterate): a configuration the actuated joints cannot reach, or a guess too far from one.
  */
 int fourbar_assemble(double *FOURBAR_RESTRICT q, int iterations, double tolerance);
 

@@ -380,8 +380,8 @@ def _adjugate(A, record) -> Matrix:
 
 
 def _readable(d, merger):
-    """(actuation, Delta, w): W = w / Delta (the comment above); Undefined where J_p is larger
-    than READABLE_PASSIVE."""
+    """(actuation, Delta, adj(J_p), w): W = w / Delta, w one nv-vector per actuated coordinate (the
+    comment above); Undefined where J_p is larger than READABLE_PASSIVE."""
     actuation = _Actuation(d, merger)
     if len(actuation.passive) > READABLE_PASSIVE:
         raise Undefined(f"robot {d.robot.name!r}", f"{len(actuation.passive)} passive velocities: the reduced equation is "

@@ -105,3 +105,19 @@ def _listing(files) -> str:
         else:
             entries.append(name)
     return ", ".join(f"{e}/ ({folders[e]} files)" if e in folders else e for e in entries)
+
+
+def figure_files(figure, stem: str, dpi: int) -> dict[str, bytes]:
+    """`stem`.png and `stem`.svg of a matplotlib figure, the same bytes for the same figure: no date
+    or software stamp, the SVG's ids salted by a constant (matplotlib salts them at random)."""
+    import io
+
+    import matplotlib
+
+    out = {}
+    with matplotlib.rc_context({"svg.hashsalt": "symdyn"}):
+        for ext in ("png", "svg"):
+            buffer = io.BytesIO()
+            figure.savefig(buffer, format=ext, dpi=dpi, metadata={"Date": None} if ext == "svg" else {"Software": None})
+            out[f"{stem}.{ext}"] = buffer.getvalue()
+    return out

@@ -10,7 +10,7 @@ import sys
 import time
 
 from .cli import Progress, add_output_flags, add_source
-from .common import robot_and_folder, wrote
+from .common import figure_files, robot_and_folder, wrote
 
 NAME = "identify"
 HELP = "identify the base parameters from measured motion and torques"
@@ -105,8 +105,6 @@ def figures(fit, robot) -> dict[str, bytes]:
     """identification.png and .svg: per equation row the measured torque and the one the fit
     predicts, and beside it their difference, against time (or the sample index); ImportError
     without matplotlib."""
-    import io
-
     import matplotlib
     import numpy as np
 
@@ -136,9 +134,4 @@ def figures(fit, robot) -> dict[str, bytes]:
     for ax in axes[-1]:
         ax.set_xlabel("time [s]" if fit.t is not None else "sample")
     fig.suptitle(f"{robot.name}: {len(fit.names)} base parameters by {fit.method}, {fit.samples} samples")
-    out = {}
-    for ext in ("png", "svg"):
-        buffer = io.BytesIO()
-        fig.savefig(buffer, format=ext, dpi=110, metadata={"Date": None} if ext == "svg" else {"Software": None})
-        out[f"identification.{ext}"] = buffer.getvalue()
-    return out
+    return figure_files(fig, "identification", 110)

@@ -71,13 +71,16 @@ def run(args) -> int:
     check_tolerance(args, robot)
     print(model_table(robot), end="")
     if args.terms is not None:
-        from ..dynamics.registry import CLOSED_FORM_TERMS, configuration_space
+        from ..dynamics.registry import CLOSED_FORM_TERMS, configuration_space, for_reading
         from ..dynamics.terms import derive
 
         base = args.base_parameters or args.symbolic_inertia
         terms = args.terms or CLOSED_FORM_TERMS
         terms = configuration_space(terms) if args.configuration_space else terms
+        terms, notes = for_reading(terms)
         dynamics = derive(robot, terms, parameters="base" if base else "model", progress=False)
         print()
+        for note in notes:
+            print(note)
         print(terms_text(dynamics, terms, layout=args.layout, tolerance=args.tolerance, digits=args.digits), end="")
     return 0

@@ -3,13 +3,12 @@ and, with matplotlib (`pip install 'symdyn[plot]'`), a figure."""
 
 from __future__ import annotations
 
-import io
 import math
 import sys
 import time
 
 from .cli import Progress, UsageError, add_output_flags, add_source
-from .common import file_name, load_robot
+from .common import figure_files, file_name, load_robot
 
 NAME = "simulate"
 HELP = "integrate the forward dynamics in time, write the trajectory and a figure"
@@ -252,12 +251,7 @@ def figures(trajectory, robot, controller=None) -> dict[str, bytes]:
     energy.grid(True, alpha=0.3)
     engine = "C" if trajectory.backend == "c" else trajectory.backend
     fig.suptitle(f"{robot.name}: {trajectory.integrator} on the generated {engine} forward dynamics, E = T + U")
-    out = {}
-    for ext in ("png", "svg"):
-        buffer = io.BytesIO()
-        fig.savefig(buffer, format=ext, dpi=120, metadata={"Date": None} if ext == "svg" else {"Software": None})
-        out[f"trajectory.{ext}"] = buffer.getvalue()
-    return out
+    return figure_files(fig, "trajectory", 120)
 
 
 def coordinate_units(robot) -> tuple[list[str], list[tuple[str, str]]]:

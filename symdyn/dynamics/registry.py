@@ -21,7 +21,7 @@ from typing import Callable
 __all__ = ["Term", "REGISTRY", "TERMS", "FUNCTIONS", "TREE_FUNCTIONS", "LOOP_FUNCTIONS", "CLOSED_FORM_TERMS", "DERIVATIVE_TERMS", "APPROXIMATED_TERMS",
            "CHECKED_FLOATING_TERMS", "entry_unit", "term", "builder", "resolve",
            "canonical", "selection", "choices",
-           "configuration_space"]
+           "configuration_space", "for_reading"]
 
 
 @dataclass(frozen=True)
@@ -62,6 +62,7 @@ class Term:
     checked_floating: bool = False  # derived by `symdyn check` on a floating base (what its checks compare)
     derivative: bool = False  # a derivative of other terms: printed in closed form only where that is short
     loops: bool = False  # a term of the closed loops (`Robot.loops`): written only for robots that have them
+    reading: tuple[str, ...] = ()  # (its form for reading, the terms printed for it): show --terms prints those
 
 
 _KKT = ("mass_matrix", "inverse_dynamics", "constraint_jacobian", "constraint_bias")  # the closed chains' KKT system
@@ -318,6 +319,7 @@ REGISTRY: tuple[Term, ...] = (
         "coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10)",
         ("q",), "loops:reduced_mass_matrix", requires=("mass_matrix", "constraint_jacobian"), fragment="Ma",
         symmetric=True, recursion=False, floating=True, loops=True,
+        reading=("M_a = N_M / Delta^2", "actuation_determinant", "reduced_mass_numerator"),
     ),
     Term(
         "reduced_bias", "h_a", "h_{a}", "bias forces of the closed chain in its actuated coordinates", "h_{a}(q, \\dot{q})",
@@ -326,6 +328,7 @@ REGISTRY: tuple[Term, ...] = (
         "(Khalil & Dombre 7.10)",
         ("q", "qd"), "loops:reduced_bias", requires=("mass_matrix", "inverse_dynamics", "constraint_jacobian", "constraint_bias"),
         fragment="ha", recursion=False, floating=True, loops=True,
+        reading=("h_a = N_h / Delta^2", "actuation_determinant", "reduced_bias_numerator"),
     ),
     Term(
         "actuation_margin", "rho", "\\rho", "actuation margin of the closed chain", "\\rho(q)",
@@ -407,6 +410,20 @@ def entry_unit(name: str, revolute) -> "Callable[[int, int], str] | None":
         return unit, int(revolute[i]) + (int(revolute[j]) if per == 2 else 0)
 
     return of
+
+
+def for_reading(terms) -> tuple[tuple[str, ...], list[str]]:
+    """(terms, notes): each term with a form for reading (`Term.reading`: the closed chain's M_a and
+    h_a, whose closed forms are rational) replaced by the terms it is read from, with a note on how."""
+    out, notes = [], []
+    for name in terms:
+        reading = term(name).reading
+        if reading:
+            notes.append(f"{reading[0]} (its closed form is rational; the code targets compute {term(name).letter} directly)")
+        for t in reading[1:] or (name,):
+            if t not in out:
+                out.append(t)
+    return tuple(out), notes
 
 
 def configuration_space(terms) -> tuple[str, ...]:

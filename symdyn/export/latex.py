@@ -676,7 +676,7 @@ def export(
         terms=blocks,
         equation="M(q)\\ddot{q} + V(q, \\dot{q}) + G(q) + F(\\dot{q})" + (_tip_term(robot) if "tip_wrench" in terms else ""),
         reduced="reduced_mass_numerator" in terms and "reduced_bias_numerator" in terms and "actuation_determinant" in terms,
-        actuated=", ".join(f"${setter.inline(dynamics.q[k])}$" for k in range(robot.nv) if k not in robot.passive_velocities()) if robot.loops else "",
+        actuated=", ".join(escape(link.joint_name or link.name) for link in robot.coordinate_links if link.actuated) if robot.loops else "",
         **banner,
     )
     fragments = ["parameters", "abbreviations", "operations"]

@@ -163,8 +163,10 @@ class PhysicalFit:
             "RMS of physical - LS torque:      " + "  ".join(f"{x:.4g}" for x in self.prediction_gap_rms),
         ]
         if bounded:
-            lines.append(f"warning: {', '.join(n for n in self.names if n in bounded)} on the bound 0: the samples do "
-                         "not determine them (excite those joints more, or fix them to known values)")
+            names = [n for n in self.names if n in bounded]
+            it = "it" if len(names) == 1 else "them"
+            lines.append(f"warning: {', '.join(names)} on the bound 0: the samples do not determine {it} (excite "
+                         f"those joints more, or fix {it} to known values)")
         return "\n".join(lines) + "\n"
 
 

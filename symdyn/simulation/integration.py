@@ -5,7 +5,8 @@
 
 - `dopri5` (the default): Dormand and Prince's embedded Runge-Kutta pair of orders 5 and 4 with
   error control (Hairer, Norsett & Wanner I, II.4-II.6): the step is chosen so that the local error
-  of every coordinate and velocity stays within atol + rtol |x| (defaults `RTOL`, `ATOL`: within
+  of every velocity stays within atol + rtol |qd| and of every coordinate within atol + rtol
+  (max(1, |step|): radians and metres are of order one) (defaults `RTOL`, `ATOL`: within
   1e-6 rad and rad/s of a converged run over seconds on the tests' arms), and the samples, every `dt`, come from
   the pair's continuous extension of order 4 between steps, not from the step;
 - `rk4`: the classical fourth-order method at the fixed step `step` (default: `dt`);
@@ -44,10 +45,11 @@ samples' unit vectors are normalized. A closed chain (`Robot.loops`) runs
 configuration; computed torque, which needs every coordinate actuated, is refused on a floating
 base.
 
-Coulomb friction `sign(qd)` is discontinuous: the integrators evaluate it as it is (sign(0) = 0),
-so near rest dopri5 and CVODES take small steps and RK4 chatters about qd = 0 with an amplitude of
-the order of the step times Fc / M. For a smooth model, the CasADi target's `coulomb="smooth"`
-replaces sign by tanh(qd / eps).
+Coulomb friction `sign(qd)` is discontinuous at rest: dopri5 and rk4 hold a joint there as long as
+its friction can (Karnopp's stick model, `_System`), so an arm at rest under friction stays at rest
+instead of chattering. CVODES and closed chains evaluate sign(qd) as it is (sign(0) = 0): near
+rest CVODES takes very small steps, or fails in one line. For a smooth model, the CasADi target's
+`coulomb="smooth"` replaces sign by tanh(qd / eps).
 """
 
 from __future__ import annotations
@@ -226,6 +228,7 @@ def simulate(dynamics, duration: float, *, dt: float = DEFAULT_DT, q0=None, qd0=
     t = np.linspace(0.0, samples * dt, samples + 1)
     if abs(t[-1] - duration) > 1e-9 * max(1.0, duration):
         t = np.append(t[t < duration], duration)
+    t[-1] = duration
     module, name = backend(dynamics, prefer)
     system = _System(robot, module, _torque(module, n, tau, controller))
     if robot.loops:  # a closed chain: its own forward dynamics, the state projected onto the loops
@@ -242,6 +245,7 @@ def simulate(dynamics, duration: float, *, dt: float = DEFAULT_DT, q0=None, qd0=
         name = "casadi cvodes"
         q, qd = x[:, :nq], x[:, nq:]
         run.check_limits_samples(q)
+        q, qd = q[:len(run.t)], qd[:len(run.t)]
         work = dissipated = None
     else:
         tableau, adaptive = (DOPRI5, True) if integrator == "dopri5" else (RK4, False)
@@ -249,7 +253,7 @@ def simulate(dynamics, duration: float, *, dt: float = DEFAULT_DT, q0=None, qd0=
     seconds = time.perf_counter() - start
     k = len(q)
     taus = np.array([system.torque(a, b) for a, b in zip(q, qd)]).reshape(k, n)
-    if system.sticky.any():  # the accelerations the integration used: with the joints friction holds
+    if system.sticky.any() and integrator != "cvodes":  # the accelerations integrated: friction holding joints
         qdd = np.array([system.rate(a, np.concatenate([b, [0.0, 0.0]]))[:n] for a, b in zip(q, qd)]).reshape(k, n)
     else:
         qdd = np.asarray(system.fd(q, qd, taus), dtype=float).reshape(k, n)
@@ -271,7 +275,8 @@ class _System:
     applied, and q's theta rate `dexp_inverse(theta, qd)`.
 
     Coulomb friction sticks (Karnopp 1985): a joint with Coulomb friction whose speed is below
-    `STICK_SPEED` is held (its acceleration -qd / `STICK_TIME`, bringing it to rest) as long as the
+    `STICK_SPEED` is held (its acceleration -qd / max(`STICK_TIME`, 2 h), bringing it to rest
+    within a few steps h and without limiting them) as long as the
     torque that holds it is within its Coulomb levels; beyond them it slips, the friction at its
     level opposing the motion to come. Without it an error-controlled integration of sign(qd)
     from rest chatters at steps of picoseconds (and a fixed step chatters at the step's size)."""
@@ -289,12 +294,15 @@ class _System:
         self.up = np.asarray(self.friction(tiny), dtype=float).ravel()
         self.down = -np.asarray(self.friction(-tiny), dtype=float).ravel()
         self.sticky = (self.up + self.down > 0) if not robot.loops and hasattr(module, "mass_matrix") else np.zeros(n, bool)
+        self.relax = STICK_TIME  # the held joints' time constant: never below twice the step (`_runge_kutta` sets it)
+        self.holding = False  # whether the last `rate` held a joint
 
     def rate(self, q, x) -> np.ndarray:
         qd = x[:self.n]
         tau = np.asarray(self.torque(q, qd), dtype=float)
         band = self.sticky & (np.abs(qd) < STICK_SPEED)
-        if band.any():
+        self.holding = bool(band.any())
+        if self.holding:
             qdd, friction = self._stick(q, qd, tau, band)
         else:
             qdd = np.asarray(self.fd(q, qd, tau), dtype=float).ravel()
@@ -314,7 +322,7 @@ class _System:
         qdd = np.zeros(n)
         for _ in range(n + 1):
             free = ~stuck
-            qdd[stuck] = -qd[stuck] / STICK_TIME
+            qdd[stuck] = -qd[stuck] / self.relax
             r = tau - b - f
             if free.any():
                 qdd[free] = np.linalg.solve(M[np.ix_(free, free)], r[free] - M[np.ix_(free, stuck)] @ qdd[stuck])
@@ -386,7 +394,7 @@ class _Run:
         ends), recorded once per limit; with limits "stop" the time the run ends at."""
         if self.limits == "ignore" or not self.bounded:
             return None
-        first = None
+        first, message = None, None
         for k, joint, lo, hi in self.bounded:
             for side, bound, out in (("lower", lo, q1[k] < lo), ("upper", hi, q1[k] > hi)):
                 if not out or (joint, side) in self.crossed:
@@ -395,9 +403,10 @@ class _Run:
                 share = (bound - q0[k]) / (q1[k] - q0[k]) if q1[k] != q0[k] else 1.0
                 when = t0 + min(max(share, 0.0), 1.0) * (t1 - t0)
                 self.warnings.append(f"joint {joint!r} passes its {side} limit {bound:g} at t = {when:.4g} s")
-                first = when if first is None else min(first, when)
+                if first is None or when < first:
+                    first, message = when, self.warnings[-1]
         if first is not None and self.limits == "stop":
-            self.stopped = self.warnings[-1] + " (--limits stop: the run ends there)"
+            self.stopped = message + " (--limits stop: the run ends there)"
             return first
         return None
 
@@ -420,7 +429,7 @@ def _runge_kutta(system, tab: Tableau, run: _Run, q0, qd0, duration: float, step
     at q (+) theta_i, theta_i = h sum_j a_ij r_j, x_i = x + h sum_j a_ij k_j, with r_j =
     dexp_inverse(theta_j, qd_j) and k_j the rate of x (Iserles et al. 2000, 4.2). `adaptive`: the
     step from the embedded error estimate (Hairer I, II.4, in the max norm: err = max |e_i| / (atol +
-    rtol |y_i|) over theta and qd, so that every coordinate is held to it; h *= min(5, max(0.2, 0.9
+    rtol |y_i|) over theta (|y_i| at least 1) and qd, so that every coordinate is held to it; h *= min(5, max(0.2, 0.9
     err^-1/5)), no growth right after a rejection); else the
     fixed `step`. The samples `run.t` come from the continuous extension (Hermite's cubic for a
     method without one), a closed chain's projected onto its loops. Returns (q, qd, W, D) at the
@@ -436,6 +445,11 @@ def _runge_kutta(system, tab: Tableau, run: _Run, q0, qd0, duration: float, step
     stages, rejected = len(tab.c), False
     while sample < len(t):
         h = min(h, duration - now)
+        relax = max(STICK_TIME, 2 * h)  # a held joint comes to rest within a few steps, and stably
+        if relax != system.relax:
+            system.relax = relax
+            if system.holding:  # the first stage with this step's hold
+                k_first = system.rate(q, x)
         last = now + h >= duration * (1 - 1e-12)
         R, K = [x[:n].copy()], [k_first]
         for i in range(1, stages):
