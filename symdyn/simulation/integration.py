@@ -12,8 +12,10 @@
 - `rk4`: the classical fourth-order method at the fixed step `step` (default: `dt`);
 - `cvodes`: CasADi's CVODES (variable-order BDF with error control, for stiff models) at rtol, atol.
 
-A step that keeps shrinking is reported instead of run forever: below `MIN_STEP` times the
-duration the integration stops with a `SimulationError` naming the time. Stiffness (the step
+A step that keeps shrinking is reported instead of run forever: at `MIN_STEP` times the duration a
+step is taken over the tolerance (it crosses a discontinuity, friction's at a joint that starts to
+slip), and `FORCED_STEPS` of them in a row stop the integration with a `SimulationError` naming
+the time. Stiffness (the step
 limited by stability, not accuracy: a light link on a heavy arm) is detected as in Hairer's
 DOPRI5 (h |df/dx| estimated from the last two stages, above 3.25 on 15 accepted steps) and
 reported once in `Trajectory.warnings`, with the advice to take CVODES.
@@ -70,7 +72,8 @@ __all__ = ["Trajectory", "SimulationError", "simulate", "backend", "integrate", 
 
 DEFAULT_DT = 5e-4  # the sampling interval (and RK4's default step)
 RTOL, ATOL = 1e-11, 1e-11  # dopri5's and CVODES's default tolerances (the measurements in docs/simulation.md)
-MIN_STEP = 1e-12  # of the duration: a smaller step ends the integration
+MIN_STEP = 1e-12  # of the duration: the smallest step; taken even when over the tolerance (a discontinuity) ...
+FORCED_STEPS = 1000  # ... but this many times in a row ends the integration
 STICK_SPEED, STICK_TIME = 1e-4, 1e-3  # Coulomb friction holds a joint below this speed, at rest after about this time
 INTEGRATORS = ("dopri5", "rk4", "cvodes")
 LIMITS = ("warn", "stop", "ignore")
@@ -442,7 +445,8 @@ def _runge_kutta(system, tab: Tableau, run: _Run, q0, qd0, duration: float, step
     sample, now = 1, 0.0
     h = min(step, duration) if not adaptive else min(1e-3, duration, t[1])
     k_first = system.rate(q, x)
-    stages, rejected = len(tab.c), False
+    stages, rejected, forced = len(tab.c), False, 0
+    floor = MIN_STEP * duration
     while sample < len(t):
         h = min(h, duration - now)
         relax = max(STICK_TIME, 2 * h)  # a held joint comes to rest within a few steps, and stably
@@ -467,14 +471,15 @@ def _runge_kutta(system, tab: Tableau, run: _Run, q0, qd0, duration: float, step
             err = float(np.max(np.abs(np.concatenate([e_theta, e_x[:n]]) / scale)))
             err = err if math.isfinite(err) else 1e10
             factor = min(5.0, max(0.2, 0.9 * err ** -0.2)) if err > 0 else 5.0
-            if err > 1.0:
+            if err > 1.0 and h > floor:
                 run.rejected += 1
                 rejected = True
-                h *= factor
-                if h < MIN_STEP * duration:
-                    raise SimulationError(f"the step size fell to {h:.2g} s at t = {now:.6g} s: the integrator cannot "
-                                          f"meet rtol {rtol:g}, atol {atol:g} there (a singular or exploding model?)")
+                h = max(h * factor, floor)
                 continue
+            forced = forced + 1 if err > 1.0 else 0  # a step at the floor crosses a discontinuity (friction)
+            if forced > FORCED_STEPS:
+                raise SimulationError(f"the step size stayed at {floor:.2g} s from t = {now:.6g} s: the integrator "
+                                      f"cannot meet rtol {rtol:g}, atol {atol:g} there (a singular or exploding model?)")
         q_new = system.integrate(q, theta_new)
         if tab.fsal:  # the last stage is at (q_new, x_new)
             k_end, r_end = K[-1], R[-1]
