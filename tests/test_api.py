@@ -67,6 +67,15 @@ def test_terms_are_callable_with_arrays(planar):
     np.testing.assert_allclose(tau, M @ qdd + planar.V(q, qd, VALUES) + G + F)
 
 
+@pytest.mark.parametrize("q", [np.zeros(4), np.zeros((5, 4)), np.zeros(2), 0.0])
+def test_a_call_with_the_wrong_size_says_so_as_the_generated_module_does(q):
+    """mr3link has 3 joints: 4 or 2 entries (or a scalar) are refused, never broadcast or cut."""
+    dynamics = symdyn.derive(symdyn.load("mr3link"), ["mass_matrix"])
+    with pytest.raises(ValueError, match=r"mass_matrix\(q\): q must have shape \(\.\.\., 3\), got"):
+        dynamics.M(q)
+    assert dynamics.M(np.zeros((5, 3))).shape == (5, 3, 3)
+
+
 def test_calls_batch_over_leading_axes(planar):
     rng = np.random.default_rng(1)
     q = rng.uniform(-1, 1, (4, 3, 2))

@@ -281,8 +281,8 @@ def test_generate_bundled_robot_writes_what_the_pipeline_renders(tmp_path):
     written = {k: v for k, v in snapshot(tmp_path / "arm").items() if v is not None}
     assert written == expected
     assert {p.name for p in tmp_path.iterdir()} == {"arm"}  # no temporary folder left
-    for name in ("manifest.json", "planar2r_dynamics.c", "planar2r_dynamics.py", "planar2r_report.tex"):
-        assert name in lines[-1]
+    # 75 files: the line counts them by kind (it used to list all, 2.5 kB); --verbose lists them
+    assert lines[-1].endswith(": 29 .casadi, 28 .m, 12 .tex, 2 .py, 1 .c, 1 .h, 1 .hpp, 1 .json (--verbose lists them)")
 
 
 def test_generate_defaults_to_puma560_and_quiet_prints_nothing(tmp_path):
@@ -524,6 +524,9 @@ def test_verbose_times_every_stage_without_a_terminal(tmp_path):
     assert stages == [f"deriving {t}" for t in TERMS] + ["writing c"]
     assert all(line.endswith(" s") for line in result.stderr.splitlines())
     assert "\r" not in result.stderr
+    everything = run_symdyn("generate", "planar2r", "--verbose", "--out", "all", cwd=tmp_path)
+    listed = everything.stdout.splitlines()[-1]
+    assert "manifest.json" in listed and "planar2r_dynamics.c" in listed and "(--verbose lists them)" not in listed
 
 
 def _stderr_on_a_terminal(*args, cwd) -> str:
@@ -774,3 +777,15 @@ def test_check_compares_with_pinocchio_on_the_angles_symdyn_took_as_exact(tmp_pa
     from symdyn.io.urdf import snapped
 
     assert 'rpy="1.5707963267948966 0 0"' in snapped(text, 1e-5) and snapped(text) == text
+
+
+def test_a_file_that_cannot_be_read_is_named_with_its_folder(tmp_path):
+    result = run_symdyn("generate", "no_such_folder/arm.urdf", cwd=tmp_path)
+    assert result.returncode == 2 and result.stderr.strip() == (
+        "symdyn: error: no_such_folder/arm.urdf: cannot read: No such file or directory"), result.stderr
+
+
+def test_identify_without_data_says_what_it_needs_in_its_own_words(tmp_path):
+    result = run_symdyn("identify", "puma560", cwd=tmp_path)
+    assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1, result.stderr
+    assert result.stderr.startswith("symdyn identify: --data CSV is required"), result.stderr

@@ -138,7 +138,7 @@ def bad_inputs(tmp_path):
         (["--data", "few.csv"], "few.csv: only 5 data row(s)"),
         (["planar2r", "--data", "planar.csv"], "identification needs numeric geometry and gravity, and the regressor depends on the symbol(s) l1, g:"),
         (["--data", "few.csv", "--method", "ml"], "argument --method: invalid choice: 'ml'"),
-        ([], "the following arguments are required: --data"),
+        ([], "symdyn identify: --data CSV is required"),
         (["--data", "few.csv", "--cutoff", "-1"], "argument --cutoff: expected a positive number"),
     ]
 

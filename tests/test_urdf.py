@@ -556,3 +556,8 @@ def test_alex_psyonic_hands_loads_its_broken_mimic_joints_as_independent_ones():
     model = pin.buildModelFromUrdf(str(path))
     assert not robot.mimic and robot.dof == model.nv == 39
     assert [link.joint_name for link in robot.coordinate_links] == [model.names[j] for j in range(1, model.njoints)]
+
+
+def test_a_negative_mass_is_printed_as_the_file_wrote_it():
+    with pytest.raises(ModelError, match=r"negative mass -0\.67332551$"):
+        parse_urdf(robot_xml(link("base"), link("arm", -0.67332551), link("hand"), *TWO), filename="bad.urdf")

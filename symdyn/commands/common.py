@@ -86,14 +86,19 @@ def robot_and_folder(args, suffix: str):
     return robot, name, out
 
 
-def wrote(files, out: str, seconds: float, note: str = "") -> str:
-    """The summary line: "wrote 3 files to out/ in 1.2 s: casadi/ (8 files), a.c, a.h"."""
+def wrote(files, out: str, seconds: float, note: str = "", every: bool = False) -> str:
+    """The summary line: "wrote 3 files to out/ in 1.2 s: casadi/ (8 files), a.c, a.h" (many files
+    by kind unless `every`: `_listing`)."""
     count = f"{len(files)} file" + ("" if len(files) == 1 else "s")
-    return f"wrote {count} to {out.rstrip(os.sep) + os.sep} in {seconds:.1f} s{note}: {_listing(files)}"
+    return f"wrote {count} to {out.rstrip(os.sep) + os.sep} in {seconds:.1f} s{note}: {_listing(files, every)}"
 
 
-def _listing(files) -> str:
-    """The top-level entries of `files`, a subfolder counted once."""
+LISTED = 8  # more entries than this are summarized by kind (`symdyn generate --verbose` lists them all)
+
+
+def _listing(files, every: bool = False) -> str:
+    """The top-level entries of `files`, a subfolder counted once; beyond `LISTED` of them (unless
+    `every`) their count per file type: "18 .m, 18 .casadi, 8 .tex, ..." ."""
     folders: dict[str, int] = {}
     entries = []
     for name in files:
@@ -104,6 +109,14 @@ def _listing(files) -> str:
             folders[head] = folders.get(head, 0) + 1
         else:
             entries.append(name)
+    if len(entries) > LISTED and not every:
+        kinds: dict[str, int] = {}
+        for e in entries:
+            kind = f"{e}/" if e in folders else (os.path.splitext(e)[1] or e)
+            kinds[kind] = kinds.get(kind, 0) + 1
+        ranked = sorted(kinds.items(), key=lambda kv: (-kv[1], kv[0]))
+        return ", ".join(f"{n} {kind}" if kind.startswith(".") else (f"{kind} ({folders[kind[:-1]]} files)" if kind.endswith("/") else kind)
+                         for kind, n in ranked) + " (--verbose lists them)"
     return ", ".join(f"{e}/ ({folders[e]} files)" if e in folders else e for e in entries)
 
 

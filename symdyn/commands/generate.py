@@ -72,7 +72,7 @@ def run(args) -> int:
         if args.terms:
             print(f"functions: {', '.join(dynamics.defined())} (the --terms and what they require)")
         print("\n".join(_term_table(dynamics)))
-        print(wrote(files, out, time.perf_counter() - start))
+        print(wrote(files, out, time.perf_counter() - start, every=args.verbose))
     return 0
 
 

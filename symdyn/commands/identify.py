@@ -9,7 +9,7 @@ import math
 import sys
 import time
 
-from .cli import Progress, add_output_flags, add_source
+from .cli import Progress, UsageError, add_output_flags, add_source
 from .common import figure_files, robot_and_folder, wrote
 
 NAME = "identify"
@@ -48,7 +48,7 @@ def _positive(text: str) -> float:
 
 def add_arguments(parser) -> None:
     add_source(parser)
-    parser.add_argument("--data", metavar="CSV", required=True, help="the measured samples (see above)")
+    parser.add_argument("--data", metavar="CSV", help="the measured samples (see above; required)")
     parser.add_argument("--out", metavar="DIR", help="output folder (default: ./<name>_identified)")
     parser.add_argument("--method", choices=("ols", "wls"), default="ols",
                         help="ordinary least squares, or weighted by each joint's noise (Gautier & Poignet) (default ols)")
@@ -64,6 +64,9 @@ def run(args) -> int:
     from ..identification.model import document, identify, regressors
     from ..export.pipeline import write_folder
 
+    if args.data is None:
+        raise UsageError("symdyn identify: --data CSV is required (the measured samples: q, qd, qdd, tau per joint, "
+                         "or t, q, tau)")
     robot, _, out = robot_and_folder(args, "identified")
     progress = Progress(args.quiet, args.verbose)
     start = time.perf_counter()

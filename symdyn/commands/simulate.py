@@ -8,7 +8,7 @@ import sys
 import time
 
 from .cli import Progress, UsageError, add_output_flags, add_source
-from .common import figure_files, file_name, load_robot
+from .common import figure_files, file_name, load_robot, wrote
 
 NAME = "simulate"
 HELP = "integrate the forward dynamics in time, write the trajectory and a figure"
@@ -171,8 +171,7 @@ def run(args) -> int:
         print(f"symdyn simulate: warning: {warning}", file=sys.stderr)
     if not args.quiet:
         print(summary(robot, trajectory, args.duration, dt, rtol, atol, args.step))
-        print(f"wrote {len(files)} files to {out.rstrip('/')}/ in {time.perf_counter() - start:.1f} s{note}: "
-              + ", ".join(files))
+        print(wrote(files, out, time.perf_counter() - start, note))
     return 0
 
 

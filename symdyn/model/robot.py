@@ -133,7 +133,7 @@ def check_inertia(mass, inertia: sp.Matrix, where: str, tolerance: float = 1e-9,
     with it, and with `allow_nonphysical` a triangle violation is one `ModelWarning` (the tensor
     is used as given, as Pinocchio does), which `strict` refuses; the other faults stay errors."""
     if mass.is_number and float(mass) < 0:
-        raise ModelError(where, f"negative mass {mass}")
+        raise ModelError(where, f"negative mass {float(mass)!r}")  # as the file wrote it, not SymPy's 15 digits
     if not all(e.is_number for e in inertia):
         return
     import numpy as np

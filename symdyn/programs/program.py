@@ -301,6 +301,11 @@ class Program:
             raise TypeError(f"{signature} is missing {', '.join(missing)}")
         if isinstance(values.get("p"), Mapping):
             values["p"] = parameter_vector(dict(self.inputs)["p"], values["p"])
+        sizes = dict(self.inputs)
+        for g in names:  # as the generated modules check them: the last axis holds the group
+            values[g] = numpy.asarray(values[g], dtype=float)
+            if values[g].ndim == 0 or values[g].shape[-1] != len(sizes[g]):
+                raise ValueError(f"{signature}: {g} must have shape (..., {len(sizes[g])}), got {values[g].shape}")
         out = self._numpy(*(values[g] for g in names))
         return out[..., 0] if self.shape[1] == 1 else out
 
