@@ -134,3 +134,14 @@ def figure_files(figure, stem: str, dpi: int) -> dict[str, bytes]:
             figure.savefig(buffer, format=ext, dpi=dpi, metadata={"Date": None} if ext == "svg" else {"Software": None})
             out[f"{stem}.{ext}"] = buffer.getvalue()
     return out
+
+
+def coordinate_units(robot) -> tuple[list[str], list[tuple[str, str]]]:
+    """Per entry of q its unit; per entry of v the units of the velocity and of the force or torque
+    (`JointModel.q_units`, `v_units`; a floating base: position m, quaternion 1, linear m/s and N,
+    angular rad/s and N m)."""
+    q_units, v_units = [], []
+    for link in robot.coordinate_links:
+        q_units += link.joint_model.q_units
+        v_units += link.joint_model.v_units
+    return q_units, v_units

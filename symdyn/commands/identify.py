@@ -10,7 +10,7 @@ import sys
 import time
 
 from .cli import Progress, UsageError, add_output_flags, add_source
-from .common import figure_files, robot_and_folder, wrote
+from .common import coordinate_units, figure_files, robot_and_folder, wrote
 
 NAME = "identify"
 HELP = "identify the base parameters from measured motion and torques"
@@ -61,7 +61,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from ..identification.model import document, identify, regressors
+    from ..identification.model import document, identify, model_values, regressors
     from ..export.pipeline import write_folder
 
     if args.data is None:
@@ -95,15 +95,6 @@ def run(args) -> int:
     return 0
 
 
-def model_values(fit, reg):
-    """The model's own value of each identified base parameter (None when symbolic)."""
-    values = reg.values("base")
-    if values is None:
-        return None
-    index = {name: k for k, name in enumerate(reg.names)}
-    return [float(values[index[n]]) for n in fit.names]
-
-
 def figures(fit, robot) -> dict[str, bytes]:
     """identification.png and .svg: per equation row the measured torque and the one the fit
     predicts, and beside it their difference, against time (or the sample index); ImportError
@@ -113,8 +104,6 @@ def figures(fit, robot) -> dict[str, bytes]:
 
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
-
-    from .simulate import coordinate_units
 
     measured, predicted = fit.measured, fit.predicted
     rows = measured.shape[1]

@@ -8,7 +8,7 @@ import sys
 import time
 
 from .cli import Progress, UsageError, add_output_flags, add_source
-from .common import figure_files, file_name, load_robot, wrote
+from .common import coordinate_units, figure_files, file_name, load_robot, wrote
 
 NAME = "simulate"
 HELP = "integrate the forward dynamics in time, write the trajectory and a figure"
@@ -251,14 +251,3 @@ def figures(trajectory, robot, controller=None) -> dict[str, bytes]:
     engine = "C" if trajectory.backend == "c" else trajectory.backend
     fig.suptitle(f"{robot.name}: {trajectory.integrator} on the generated {engine} forward dynamics, E = T + U")
     return figure_files(fig, "trajectory", 120)
-
-
-def coordinate_units(robot) -> tuple[list[str], list[tuple[str, str]]]:
-    """Per entry of q its unit; per entry of v the units of the velocity and of the force or torque
-    (`JointModel.q_units`, `v_units`; a floating base: position m, quaternion 1, linear m/s and N,
-    angular rad/s and N m)."""
-    q_units, v_units = [], []
-    for link in robot.coordinate_links:
-        q_units += link.joint_model.q_units
-        v_units += link.joint_model.v_units
-    return q_units, v_units

@@ -33,7 +33,7 @@ from .least_squares import identify as identify_base
 from ..model.robot import ModelError, Robot
 from ..dynamics.terms import Dynamics, derive
 
-__all__ = ["SLOT_KINDS", "Regressors", "document", "identify", "regressors"]
+__all__ = ["SLOT_KINDS", "Regressors", "document", "identify", "model_values", "regressors"]
 
 #: The drive slots of the standard parameters (`DRIVE_SLOTS`) and their kinds in
 #: `identification.physical.physical_fit`.
@@ -262,6 +262,16 @@ def _with_physical(fit: Fit, reg: Regressors, samples: Samples, seen: tuple[int,
     return dataclasses.replace(fit, physical=result.renamed(names, position))
 
 
+def model_values(fit: Fit, reg: Regressors) -> list[float] | None:
+    """The model's own value of each base parameter the fit identified, in `fit.names` order (None
+    when the model's values are symbolic)."""
+    values = reg.values("base")
+    if values is None:
+        return None
+    index = {name: k for k, name in enumerate(reg.names)}
+    return [float(values[index[n]]) for n in fit.names]
+
+
 def document(fit: Fit, reg: Regressors, data: str | None = None) -> dict:
     """What `symdyn identify` writes to identified.json: the fit (`Fit.to_dict`: parameters in
     BASE_PARAMETERS order with value, std and relative_std, each with its expression in the
@@ -274,12 +284,11 @@ def document(fit: Fit, reg: Regressors, data: str | None = None) -> dict:
 
     out = fit.to_dict()
     bp = reg.base_parameters
-    model = reg.values("base")
+    model = model_values(fit, reg)
     index = {name: k for k, name in enumerate(reg.names)}
-    for entry in out["parameters"]:
-        k = index[entry["name"]]
-        entry["expression"] = str(bp.expressions[k])
-        entry["model"] = None if model is None else float(model[k])
+    for i, entry in enumerate(out["parameters"]):
+        entry["expression"] = str(bp.expressions[index[entry["name"]]])
+        entry["model"] = None if model is None else model[i]
     unseen = reg.unseen(fit)
     if unseen:  # a floating base's six rows alone do not see the drives
         out["not_identified"] = unseen

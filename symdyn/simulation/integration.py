@@ -256,10 +256,10 @@ def simulate(dynamics, duration: float, *, dt: float = DEFAULT_DT, q0=None, qd0=
     seconds = time.perf_counter() - start
     k = len(q)
     taus = np.array([system.torque(a, b) for a, b in zip(q, qd)]).reshape(k, n)
-    if system.sticky.any() and integrator != "cvodes":  # the accelerations integrated: friction holding joints
-        qdd = np.array([system.rate(a, np.concatenate([b, [0.0, 0.0]]))[:n] for a, b in zip(q, qd)]).reshape(k, n)
-    else:
-        qdd = np.asarray(system.fd(q, qd, taus), dtype=float).reshape(k, n)
+    qdd = np.asarray(system.fd(q, qd, taus), dtype=float).reshape(k, n)
+    if integrator != "cvodes":  # the accelerations integrated: where friction holds a joint, the stick model's
+        for i in np.flatnonzero((system.sticky & (np.abs(qd) < STICK_SPEED)).any(axis=1)):
+            qdd[i] = system.rate(q[i], np.concatenate([qd[i], [0.0, 0.0]]))[:n]
     energy = module.kinetic_energy(q, qd)[:, 0] + module.potential_energy(q)[:, 0]
     if work is None:  # CVODES: the power balance by the trapezoidal rule on the samples
         work = _cumulative(run.t[:k], np.einsum("ij,ij->i", taus, qd))
@@ -455,17 +455,16 @@ def _runge_kutta(system, tab: Tableau, run: _Run, q0, qd0, duration: float, step
             if system.holding:  # the first stage with this step's hold
                 k_first = system.rate(q, x)
         last = now + h >= duration * (1 - 1e-12)
-        R, K = [x[:n].copy()], [k_first]
+        R, K, thetas, xs = [x[:n].copy()], [k_first], [0.0], [x]  # the stages' rates and points
         for i in range(1, stages):
-            theta = h * sum(a * r for a, r in zip(tab.a[i], R) if a)
-            xi = x + h * sum(a * k for a, k in zip(tab.a[i], K) if a)
-            K.append(system.rate(system.integrate(q, theta), xi))
-            R.append(system.theta_rate(theta, xi))
-        theta_new = h * sum(b * r for b, r in zip(tab.b, R) if b)
-        x_new = x + h * sum(b * k for b, k in zip(tab.b, K) if b)
+            thetas.append(_weighted(h, tab.a[i], R))
+            xs.append(x + _weighted(h, tab.a[i], K))
+            K.append(system.rate(system.integrate(q, thetas[-1]), xs[-1]))
+            R.append(system.theta_rate(thetas[-1], xs[-1]))
+        theta_new = _weighted(h, tab.b, R)
+        x_new = x + _weighted(h, tab.b, K)
         if adaptive:
-            e_theta = h * sum(c * r for c, r in zip(tab.error, R) if c)
-            e_x = h * sum(c * k for c, k in zip(tab.error, K) if c)
+            e_theta, e_x = _weighted(h, tab.error, R), _weighted(h, tab.error, K)
             scale = np.concatenate([atol + rtol * np.maximum(1.0, np.abs(theta_new)),
                                     atol + rtol * np.maximum(np.abs(x[:n]), np.abs(x_new[:n]))])
             err = float(np.max(np.abs(np.concatenate([e_theta, e_x[:n]]) / scale)))
@@ -488,29 +487,35 @@ def _runge_kutta(system, tab: Tableau, run: _Run, q0, qd0, duration: float, step
         run.steps += 1
         t_new = duration if last else now + h
         if adaptive:  # Hairer's stiffness test from the two stages at t + h
-            theta6 = h * sum(a * r for a, r in zip(tab.a[stages - 2], R) if a)
-            x6 = x + h * sum(a * k for a, k in zip(tab.a[stages - 2], K) if a)
             num = float(np.sum((K[-1][:n] - K[-2][:n]) ** 2) + np.sum((R[-1] - R[-2]) ** 2))
-            den = float(np.sum((x_new[:n] - x6[:n]) ** 2) + np.sum((theta_new - theta6) ** 2))
+            den = float(np.sum((x_new[:n] - xs[-2][:n]) ** 2) + np.sum((theta_new - thetas[-2]) ** 2))
             if den > 0:
                 run.stiffness(now, h, h * math.sqrt(num / den))
         stop = run.limit_crossing(now, t_new, q, q_new)
         end = t_new if stop is None else stop
-        rates = (R[0], r_end, K[0], k_end)
+        q_end, x_end = system.project(q_new, x_new)  # once per step: a closed chain's onto its loops
+
+        def state(at: float):
+            """The state at time `at` of this step: its (projected) end, or the continuous
+            extension in theta (the algebra) and x, projected."""
+            s = (at - now) / (t_new - now)
+            if s >= 1 - 1e-12:
+                return q_end, x_end
+            theta = _dense(tab, s, h, np.zeros_like(theta_new), theta_new, R[0], r_end, R)
+            return system.project(system.integrate(q, theta), _dense(tab, s, h, x, x_new, K[0], k_end, K))
+
         while sample < len(t) and t[sample] <= end + 1e-12 * duration:
-            out_q[sample], out_x[sample] = _sample(system, tab, (t[sample] - now) / (t_new - now), h, q, x, q_new,
-                                                   x_new, theta_new, R, K, rates)
+            out_q[sample], out_x[sample] = state(t[sample])
             sample += 1
         if stop is not None:
             if t[sample - 1] < stop:
-                out_q[sample], out_x[sample] = _sample(system, tab, (stop - now) / (t_new - now), h, q, x, q_new,
-                                                       x_new, theta_new, R, K, rates)
+                out_q[sample], out_x[sample] = state(stop)
                 sample += 1
                 run.t = np.append(t[:sample - 1], stop)
             else:
                 run.t = t[:sample]
             break
-        q, x = system.project(q_new, x_new)
+        q, x = q_end, x_end
         k_first = system.rate(q, x) if system.robot.loops else k_end
         now = t_new
         run.report(now)
@@ -522,14 +527,9 @@ def _runge_kutta(system, tab: Tableau, run: _Run, q0, qd0, duration: float, step
     return out_q[:sample], out_x[:sample, :n], out_x[:sample, n], out_x[:sample, n + 1]
 
 
-def _sample(system, tab: Tableau, s: float, h: float, q, x, q_new, x_new, theta_new, R, K, rates):
-    """The state at the fraction s of the step (a closed chain's projected onto its loops): the
-    end itself at s = 1, else the continuous extension in theta (the algebra) and x."""
-    if s >= 1 - 1e-12:
-        return system.project(q_new, x_new)
-    r0, r1, k0, k1 = rates
-    theta = _dense(tab, s, h, np.zeros_like(theta_new), theta_new, r0, r1, R)
-    return system.project(system.integrate(q, theta), _dense(tab, s, h, x, x_new, k0, k1, K))
+def _weighted(h: float, weights, vectors):
+    """h sum_i w_i v_i over the non-zero weights (a stage's, the solution's, the error's)."""
+    return h * sum(w * v for w, v in zip(weights, vectors) if w)
 
 
 def _dense(tab: Tableau, s: float, h: float, y0, y1, f0, f1, F):
@@ -539,7 +539,7 @@ def _dense(tab: Tableau, s: float, h: float, y0, y1, f0, f1, F):
     diff = y1 - y0
     b = h * f0 - diff
     c = diff - h * f1 - b
-    d = h * sum(w * f for w, f in zip(tab.dense, F) if w) if tab.dense else 0.0
+    d = _weighted(h, tab.dense, F) if tab.dense else 0.0
     return y0 + s * (diff + (1 - s) * (b + s * (c + (1 - s) * d)))
 
 
