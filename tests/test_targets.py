@@ -17,7 +17,7 @@ from symdyn.export.templating import template_dir
 
 
 def test_registry_order_is_the_pipeline_s():
-    assert tuple(targets.TARGETS) == pipeline.TARGETS == ("c", "numpy", "casadi", "latex", "cpp", "matlab")
+    assert tuple(targets.TARGETS) == pipeline.TARGETS == ("c", "numpy", "casadi", "latex", "cpp", "matlab", "jax", "torch")
     for name, target in targets.TARGETS.items():
         assert target.name == name and target.description
         assert (template_dir() / target.template_folder).is_dir()
@@ -32,7 +32,7 @@ def test_export_is_the_exporter_module_s():
 def test_unknown_target():
     with pytest.raises(symdyn.ModelError) as raised:
         targets.target("fortran")
-    assert str(raised.value) == ("--target: unknown target 'fortran'; choose from c, numpy, casadi, latex, cpp, matlab "
+    assert str(raised.value) == ("--target: unknown target 'fortran'; choose from c, numpy, casadi, latex, cpp, matlab, jax, torch "
                                  "(or --templates DIR with DIR/fortran/)")
     with pytest.raises(symdyn.ModelError, match="unknown target 'fortran'"):
         pipeline.generate_files(symdyn.derive(symdyn.load("planar2r")), ["c", "fortran"])

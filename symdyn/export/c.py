@@ -1,12 +1,15 @@
 """C99 exporter: one header and one source file per robot, from `templates/c/`.
 
 The functions are those of `symdyn.export.context` with the robot's identifier as prefix
-(`ur5_mass_matrix`, ...). Arrays are `double`, matrices row-major; no allocation, no mutable state,
-`restrict` on every pointer (outputs must not overlap inputs). A model with free symbols takes the
+(`ur5_mass_matrix`, ...), each with a `_batch` twin over arrays of states whose loop the compiler
+vectorizes. Arrays are `double`, matrices row-major; no allocation, no mutable state, `restrict`
+on every pointer (outputs must not overlap inputs). A model with free symbols takes the
 parameter vector `p` as the last input, in the order of the header's `<PREFIX>_P_*` enum.
 """
 
 from __future__ import annotations
+
+import re
 
 from .. import __version__
 from ..dynamics import registry
@@ -31,7 +34,7 @@ __all__ = ["LANGUAGE", "context", "export", "file_names", "rendered"]
 SIGN = "symdyn_sign"  # static inline helper of the source file
 # array arguments, locals of the templates (every input group and result letter), and the header's
 # fixed macro/enum suffixes
-LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "baumgarte", "tau_tip", "u", "i", *(t.letter for t in registry.REGISTRY if t.exported), SIGN)
+LOCAL_NAMES = ("q", "qd", "qdd", "tau", "f_tip", "p", "baumgarte", "tau_tip", "u", "i", "k", "count", "start", "block", "trig", *(t.letter for t in registry.REGISTRY if t.exported), SIGN)
 FIXED_GLOBALS = ("DOF", "NUM_PARAMETERS", "PARAMETER_NAMES", "RESTRICT", "DYNAMICS_H", "NUM_STANDARD_PARAMETERS",
                  "STANDARD_PARAMETER_NAMES", "STANDARD_VALUES", "NUM_BASE_PARAMETERS", "BASE_PARAMETER_NAMES",
                  "BASE_VALUES", "NUM_TIPS", "TIP_NAMES")
@@ -47,8 +50,8 @@ def file_names(robot_name: str) -> tuple[str, str]:
     return f"{prefix}_dynamics.h", f"{prefix}_dynamics.c"
 
 
-def _uses_sign(program) -> bool:
-    return any(n.kind_name == "fn" and n.a == "sign" for n in ir.reachable(program.ir))
+def _functions_used(program) -> set[str]:
+    return {n.a for n in ir.reachable(program.ir) if n.kind_name == "fn"}
 
 
 def context(dynamics, name: str | None = None) -> dict:
@@ -56,7 +59,8 @@ def context(dynamics, name: str | None = None) -> dict:
     robot's `prefix`, `PREFIX`, `header`, `dof`, `joints`, `parameters` and `tip_names` (enum, index[, name]),
     the `functions` of `function_context` printed as C99, the public tip wrench the functions taking
     f_tip call (`tip`, `tip_name`, `tip_doc` of `tip_context`), the `static` helper's name (the
-    forward dynamics without f_tip), `has_p`, `sign`, `uses_sign`, `model_hash`, `version`."""
+    forward dynamics without f_tip), `has_p`, `sign`, `uses_sign`, `uses_trig` (sin or cos: the
+    batch loops' libmvec declarations), `model_hash`, `version`."""
     robot = dynamics.robot
     prefix = identifier(name or robot.name, "robot").lower()
     PREFIX = prefix.upper()
@@ -85,7 +89,11 @@ def context(dynamics, name: str | None = None) -> dict:
     reserved |= {e for e, *_ in base_enums} | {e for e, *_ in tip_names}
 
     reserved |= {f"{prefix}_assemble"}
+    reserved |= {f"{prefix}_{f}_batch" for f in FUNCTIONS}
     entries = function_context(dynamics, LANGUAGE, reserved, prefix=f"{prefix}_")
+    for entry in entries:
+        entry["trig"] = batch_trig(entry["code"])
+    used = set().union(*(_functions_used(f.program) for f in functions(dynamics)))
     tip = tip_context(entries)
     return dict(
         prefix=prefix,
@@ -107,10 +115,35 @@ def context(dynamics, name: str | None = None) -> dict:
         assembly=_assembly(dynamics, entries, reserved, prefix),
         has_p=bool(dynamics.parameters),
         sign=SIGN,
-        uses_sign=any(_uses_sign(f.program) for f in functions(dynamics)),
+        uses_sign="sign" in used,
+        uses_trig=bool(used & {"sin", "cos"}),
         model_hash=model_hash(robot),
         version=__version__,
     )
+
+
+_TRIG = re.compile(r"(sin|cos)\((\w+)\)")
+_WORD = re.compile(r"[A-Za-z_]\w*")
+
+
+def batch_trig(code) -> dict:
+    """How a `_batch` function computes the sines and cosines of its inputs: ahead of the body,
+    for a block of states, in a loop of sines and a loop of cosines (`sin`, `cos`: (identifier,
+    group, index) each), so that GCC calls libmvec's vector variants there (sin and cos of one
+    angle in one loop become sincos, which does not vectorize) and the body's loop is free of
+    calls. `hoisted` holds their identifiers and those of the loads only they read (the body
+    skips them)."""
+    loads = {name: (group.group, group.size, index) for group in code.inputs for name, index in group.loads}
+    found = {"sin": [], "cos": []}
+    for name, value, _ in code.statements:
+        match = _TRIG.fullmatch(value)
+        if match and match.group(2) in loads:
+            group, size, index = loads[match.group(2)]
+            found[match.group(1)].append((name, group, size, index))
+    hoisted = {n for n, *_ in found["sin"] + found["cos"]}
+    texts = [value for name, value, _ in code.statements if name not in hoisted] + [v for *_, v in code.outputs]
+    read = set(_WORD.findall(" ".join(texts)))
+    return dict(sin=found["sin"], cos=found["cos"], hoisted=hoisted | {n for n in loads if n not in read})
 
 
 def _assembly(dynamics, entries, reserved, prefix: str) -> dict | None:

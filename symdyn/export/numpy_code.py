@@ -43,12 +43,14 @@ def file_name(robot_name: str) -> str:
     return f"{identifier(robot_name, 'robot').lower()}_dynamics.py"
 
 
-def context(dynamics, name: str | None = None) -> dict:
+def context(dynamics, name: str | None = None, language: ir.Language = LANGUAGE, module_names=MODULE_NAMES) -> dict:
     """What the NumPy template is rendered with: `robot`, `dof`, `joints`, `tip_names` and
     `parameters` (identifiers), `has_p`, the `functions` of `function_context` printed for NumPy, the public tip
-    wrench the functions taking f_tip call (`tip_context`), `model_hash`, `version`."""
+    wrench the functions taking f_tip call (`tip_context`), `model_hash`, `version`. The JAX and
+    PyTorch modules (`symdyn.export.frameworks`) are rendered from the same context in their
+    `language`, with their own `module_names` kept off the identifiers."""
     robot = dynamics.robot
-    reserved = set(PYTHON_RESERVED) | set(MODULE_NAMES) | set(LOCAL_NAMES) | set(FUNCTIONS)
+    reserved = set(PYTHON_RESERVED) | set(module_names) | set(LOCAL_NAMES) | set(FUNCTIONS)
     reserved |= {f"batch_{g}" for g in GROUPS} | {"_" + f for f in FUNCTIONS}
     names = Namer()
     values = dict(
@@ -62,7 +64,7 @@ def context(dynamics, name: str | None = None) -> dict:
         tip_names=tip_identifiers(robot),
         parameters=[names(s, s.name, "p") for s in dynamics.parameters],
         has_p=bool(dynamics.parameters),
-        functions=function_context(dynamics, LANGUAGE, reserved),
+        functions=function_context(dynamics, language, reserved),
         **parameter_context(dynamics),
         model_hash=model_hash(robot),
         version=__version__,

@@ -24,7 +24,7 @@ __all__ = ["TARGETS", "GENERATED_TARGETS", "generate_files", "check_writable", "
            "generated_dir"]
 
 TARGETS = tuple(_targets.TARGETS)  # the names, in order (`symdyn.export.targets` declares them)
-GENERATED_TARGETS = ("c", "numpy", "casadi", "latex", "cpp", "matlab")
+GENERATED_TARGETS = ("c", "numpy", "casadi", "latex", "cpp", "matlab", "jax", "torch")
 
 
 def generate_files(dynamics: Dynamics, targets: Iterable[str] = TARGETS, name: str | None = None,

@@ -54,6 +54,8 @@ _DECLARED = (
     Target("latex", "a LaTeX report and fragments for \\input{}", "symdyn.export.latex", "latex"),
     Target("cpp", "a header-only C++17 file on Eigen, templated on the scalar", "symdyn.export.cpp", "cpp"),
     Target("matlab", "MATLAB/Octave function files, vectorised over samples", "symdyn.export.matlab", "matlab"),
+    Target("jax", "a Python module on jax.numpy: batched, jit, vmap and grad", "symdyn.export.jax_code", "jax"),
+    Target("torch", "a Python module on PyTorch: batched, any device, autograd", "symdyn.export.torch_code", "torch"),
 )
 
 TARGETS: dict[str, Target] = {t.name: t for t in _DECLARED}

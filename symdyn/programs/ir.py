@@ -1679,6 +1679,9 @@ LANGUAGES = {
     "c": Language("c", {**_SAME, "abs": "fabs", "sign": "ir_sign"}, power="pow({0}, {1}.0)"),
     "numpy": Language("numpy", {**{f: f"numpy.{f}" for f in FUNCTIONS}, "asin": "numpy.arcsin", "acos": "numpy.arccos",
                                 "atan": "numpy.arctan"}),
+    "jax": Language("jax", {**{f: f"jnp.{f}" for f in FUNCTIONS}, "asin": "jnp.arcsin", "acos": "jnp.arccos",
+                            "atan": "jnp.arctan"}),
+    "torch": Language("torch", {f: f"torch.{f}" for f in FUNCTIONS}),
     "math": Language("math", {**{f: f"math.{f}" for f in FUNCTIONS}, "abs": "abs", "sign": "_sign"}),
     "str": Language("str", _SAME, exact=True),
 }
