@@ -6,7 +6,6 @@ inverse_dynamics is inverse_dynamics_derivatives."""
 from __future__ import annotations
 
 import ctypes
-import platform
 import subprocess
 from pathlib import Path
 
@@ -90,13 +89,11 @@ class BatchLibrary:
         return out.T
 
 
-def assert_batch_equals_scalar(dynamics, lib: BatchLibrary, count: int, rtol: float = 1e-14):
+def assert_batch_equals_scalar(dynamics, lib: BatchLibrary, count: int):
     """Every exported function: the batch of `count` states (more than a block, not a multiple of
-    it) against the scalar function, with f_tip absent and given, to `rtol` relative plus what the
-    function itself moves when q moves by 4 ulp: libmvec's sin and cos are within 4 ulp of libm's,
-    and even without them the scalar function's sincos (GCC fuses sin and cos of one angle) can
-    differ from sin and cos in the last bit; an ill-conditioned solve (Lambda near a singularity)
-    amplifies that."""
+    it) against the scalar function, with f_tip absent and given, to 1e-14 relative: the same IEEE
+    operations, vectorized, and the same sincos (bit for bit at -O3 without -march; with AVX2, a
+    few entries in 10^4 differ in the last bit)."""
     states = batch_states(dynamics, count)
     p = parameters_of(dynamics)
     module = load_module(numpy_code.export(dynamics))
@@ -109,22 +106,15 @@ def assert_batch_equals_scalar(dynamics, lib: BatchLibrary, count: int, rtol: fl
             groups = [(k, given[k]) for k in inputs_of(f.name)] + ([("p", p)] if p is not None else [])
             expected = lib.scalar(f.name, groups, size)
             actual = lib.batch(f.name, groups, size)
-            what = f"{f.name} batch, f_tip {'given' if tip is not None else 'NULL'}"
-            assert np.isfinite(actual).all() == np.isfinite(expected).all(), f"{what}: entries left unwritten"
-            moved = lib.scalar(f.name, [(k, g * (1 + 2.0 ** -50) if k == "q" else g) for k, g in groups], size)
-            error = np.max(np.abs(actual - expected))
-            allowed = rtol * np.max(np.abs(expected)) + 1e-14 + np.max(np.abs(moved - expected))
-            assert error <= allowed, f"{what}: error {error:.3g}, allowed {allowed:.3g}"
+            what = f"{f.name} batch" + (f", f_tip {'given' if tip is not None else 'NULL'}" if f.tip else "")
+            assert_close(actual, expected, 1e-14, what=what)
 
 
 @pytest.mark.skipif(not COMPILERS, reason="no C compiler")
 @pytest.mark.parametrize("cc", COMPILERS)
 def test_c_batch_equals_scalar(cc, tmp_path):
     dynamics = derived("planar2r")  # symbolic parameters p, shared by every state
-    files = c.export(dynamics)
-    assert_batch_equals_scalar(dynamics, BatchLibrary(files, tmp_path, cc), count=131)
-    scalar_trig = ("-O3", "-march=native", "-DPLANAR2R_NO_LIBMVEC")
-    assert_batch_equals_scalar(dynamics, BatchLibrary(files, tmp_path, cc, scalar_trig), count=131)
+    assert_batch_equals_scalar(dynamics, BatchLibrary(c.export(dynamics), tmp_path, cc), count=131)
 
 
 @pytest.mark.skipif("gcc" not in COMPILERS, reason="no gcc")
@@ -134,45 +124,61 @@ def test_c_batch_compiles_as_plain_c99(tmp_path):
     assert_batch_equals_scalar(dynamics, BatchLibrary(c.export(dynamics), tmp_path, "gcc", flags=("-O0",)), count=70)
 
 
-def _avx2() -> bool:
-    try:
-        return platform.machine() == "x86_64" and " avx2 " in Path("/proc/cpuinfo").read_text().replace("\n", " ")
-    except OSError:
-        return False
-
-
-@pytest.mark.skipif("gcc" not in COMPILERS or not _avx2(), reason="needs gcc on an x86-64 CPU with AVX2")
-def test_c_batch_vectorizes_with_libmvec(tmp_path):
-    """gcc -O3 -march=native calls libmvec's 4-wide sin and cos in the batch loops (the scalar
-    functions keep libm's), and the NO_LIBMVEC switch takes them out."""
+@pytest.mark.skipif("gcc" not in COMPILERS, reason="no gcc")
+def test_c_batch_loops_vectorize(tmp_path):
+    """gcc -O3 vectorizes every loop over states of the _batch functions: the sincos loop and the
+    body (-fopt-info-vec names each loop it vectorized by its line)."""
     dynamics = derived("planar2r")
     files = c.export(dynamics)
     write(files, tmp_path)
     source = next(tmp_path / n for n in files if n.endswith(".c"))
+    # no identical-code folding (tip_poses is forward_kinematics with one tip) nor memset for all-zero loops
+    flags = ["-O3", "-march=native", "-fno-ipa-icf", "-fno-tree-loop-distribute-patterns", "-fopt-info-vec-optimized"]
+    run = subprocess.run(["gcc", *STRICT, *flags, "-c", str(source),
+                          "-o", str(tmp_path / "batch.o")], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    vectorized = {int(line.split(":")[1]) for line in run.stderr.splitlines() if "optimized: loop vectorized" in line}
+    lines = source.read_text().splitlines()
+    loops = [k + 2 for k, line in enumerate(lines) if line.strip() == "PLANAR2R_VECTORIZE"]  # the loop's line, 1-based
+    assert loops and all(lines[k - 1].strip().startswith("for (int k = 0; k < block; ++k)") for k in loops)
+    assert set(loops) <= vectorized, f"loops at lines {sorted(set(loops) - vectorized)} not vectorized"
 
-    def symbols(*flags):
-        obj = tmp_path / "batch.o"
-        run = subprocess.run(["gcc", *STRICT, "-O3", "-march=native", *flags, "-c", str(source), "-o", str(obj)],
-                             capture_output=True, text=True)
-        assert run.returncode == 0 and not run.stderr, run.stderr
-        return subprocess.run(["nm", "-u", str(obj)], capture_output=True, text=True, check=True).stdout.split()
 
-    vector = symbols()
-    assert {"_ZGVdN4v_sin", "_ZGVdN4v_cos"} <= set(vector) and {"sin", "cos"} <= set(vector), vector
-    assert not any(s.startswith("_ZGV") for s in symbols("-DPLANAR2R_NO_LIBMVEC"))
+@pytest.mark.skipif("gcc" not in COMPILERS, reason="no gcc")
+def test_c_sincos_agrees_with_libm(tmp_path):
+    """The C functions' sincos, over angles from 1e-9 to 1e5, multiples of pi/2 and pi/4 (the
+    reduction's ends), negative zero, and beyond its range (1e7, where libm's is taken), NaN and
+    infinity: the planar arm's tool pose (sums of products of sines and cosines, link lengths 1)
+    agrees with NumPy's (libm's sin and cos) to 1e-15 (Cephes' polynomials are within 2.3e-16 of
+    libm's), scalar and batch alike."""
+    dynamics = derived("planar2r")
+    lib = BatchLibrary(c.export(dynamics), tmp_path, "gcc")
+    module = load_module(numpy_code.export(dynamics))
+    rng = np.random.default_rng(9)
+    angles = np.concatenate([rng.uniform(-1e5, 1e5, 400), rng.uniform(-10, 10, 400), 10.0 ** rng.uniform(-9, 0, 100),
+                             np.arange(-400, 400) * np.pi / 4, np.arange(-400, 400) * np.pi / 2, [-0.0, 0.0, 1e7, -3e9]])
+    q = np.stack([angles, rng.permutation(angles)], axis=1)
+    p = np.ones(len(dynamics.parameters))
+    with np.errstate(invalid="ignore"):
+        expected = module.forward_kinematics(q, p).reshape(len(q), 16)
+    for actual in (lib.scalar("forward_kinematics", [("q", q), ("p", p)], 16),
+                   lib.batch("forward_kinematics", [("q", q), ("p", p)], 16)):
+        assert np.max(np.abs(actual - expected)) <= 1e-15
+    q_bad = np.array([[np.nan, 1.0], [np.inf, 1.0], [1.0, -np.inf]] * 30)
+    bad = lib.batch("forward_kinematics", [("q", q_bad), ("p", p)], 16)
+    with np.errstate(invalid="ignore"):
+        reference = module.forward_kinematics(q_bad, p).reshape(len(q_bad), 16)
+    np.testing.assert_array_equal(np.isnan(bad), np.isnan(reference))
 
 
 @pytest.mark.slow
 @pytest.mark.skipif("gcc" not in COMPILERS, reason="no gcc")
 @pytest.mark.parametrize("robot", ["ur5", "solo12", "fourbar"])
 def test_c_batch_of_bundled_robots(robot, tmp_path):
-    """The checked-in C of a 6-joint arm, a floating base and a closed chain: every function's batch
-    at -O3 -march=native equals the scalar one to 1e-14 relative."""
+    """A 6-joint arm, a floating base and a closed chain: every function's batch at -O3
+    -march=native equals the scalar one to 1e-14 relative."""
     dynamics = symdyn.derive(symdyn.load(robot), progress=False)
-    files = c.export(dynamics)
-    assert_batch_equals_scalar(dynamics, BatchLibrary(files, tmp_path, "gcc"), count=97)
-    scalar_trig = ("-O3", "-march=native", f"-D{robot.upper()}_NO_LIBMVEC")
-    assert_batch_equals_scalar(dynamics, BatchLibrary(files, tmp_path, "gcc", scalar_trig), count=97)
+    assert_batch_equals_scalar(dynamics, BatchLibrary(c.export(dynamics), tmp_path, "gcc"), count=97)
 
 
 # ---------------------------------------------------------------------------------- JAX, PyTorch

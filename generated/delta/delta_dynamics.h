@@ -22,6 +22,16 @@
  * in the tangent space (nv of them, as Pinocchio's dtau_dq).
  * DELTA_NQ = 19 is the size of q, DELTA_DOF = 18 that of qd, qdd and tau.
  * Outputs must not overlap any input (restrict). No allocation, no state: thread-safe.
+ *
+ * Every function f has f_batch(count, ...), the same for `count` states as structures of arrays:
+ * an input of size n is an n x count row-major array, entry i of state k at q[i * count + k] (the
+ * transpose of a C-contiguous (count, n) array), and so is the result (rows * cols) x count, entry
+ * (r, c) of state k at out[(r * cols + c) * count + k]; p and the Baumgarte gains are one vector
+ * for all states, f_tip NULL or (6 per tip) x count. Each is a loop over states that the compiler
+ * vectorizes across states at -O3 (-march=native for AVX2 or AVX-512; an array of structures,
+ * state by state, does not vectorize): the sines and cosines of the joint angles by a branch-free
+ * sincos of the source (within 2 ulp of libm's; libm's beyond |q| = 1e5), then the body. With
+ * f_tip, the states are computed one by one.
  */
 #ifndef DELTA_DYNAMICS_H
 #define DELTA_DYNAMICS_H
@@ -166,6 +176,7 @@ enum delta_base_parameter {
  * tau[18] (out)
  */
 void delta_inverse_dynamics(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT qdd, const double *DELTA_RESTRICT f_tip, double *DELTA_RESTRICT tau);
+void delta_inverse_dynamics_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT qdd, const double *DELTA_RESTRICT f_tip, double *DELTA_RESTRICT tau);
 
 /*
  * M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal.
@@ -174,6 +185,7 @@ void delta_inverse_dynamics(const double *DELTA_RESTRICT q, const double *DELTA_
  * M[324] (out): 18 x 18, row-major
  */
 void delta_mass_matrix(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT M);
+void delta_mass_matrix_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT M);
 
 /*
  * V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8).
@@ -183,6 +195,7 @@ void delta_mass_matrix(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT M)
  * V[18] (out)
  */
 void delta_coriolis_vector(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT V);
+void delta_coriolis_vector_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT V);
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
@@ -192,6 +205,7 @@ void delta_coriolis_vector(const double *DELTA_RESTRICT q, const double *DELTA_R
  * C[324] (out): 18 x 18, row-major
  */
 void delta_coriolis_matrix(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT C);
+void delta_coriolis_matrix_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT C);
 
 /*
  * G(q) = tau(q, 0, 0) with gravity (Craig 6.8).
@@ -200,6 +214,7 @@ void delta_coriolis_matrix(const double *DELTA_RESTRICT q, const double *DELTA_R
  * G[18] (out)
  */
 void delta_gravity_vector(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT G);
+void delta_gravity_vector_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT G);
 
 /*
  * F(qd) = B qd + Coulomb friction (Craig 6.9).
@@ -208,6 +223,7 @@ void delta_gravity_vector(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT
  * F[18] (out)
  */
 void delta_friction(const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT F);
+void delta_friction_batch(int count, const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT F);
 
 /*
  * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
@@ -217,6 +233,7 @@ void delta_friction(const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT F);
  * tau_tip[18] (out)
  */
 void delta_tip_wrench(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT f_tip, double *DELTA_RESTRICT tau_tip);
+void delta_tip_wrench_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT f_tip, double *DELTA_RESTRICT tau_tip);
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
@@ -228,6 +245,7 @@ void delta_tip_wrench(const double *DELTA_RESTRICT q, const double *DELTA_RESTRI
  * qdd[18] (out)
  */
 void delta_forward_dynamics(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT tau, const double *DELTA_RESTRICT f_tip, double *DELTA_RESTRICT qdd);
+void delta_forward_dynamics_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT tau, const double *DELTA_RESTRICT f_tip, double *DELTA_RESTRICT qdd);
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
@@ -238,6 +256,7 @@ void delta_forward_dynamics(const double *DELTA_RESTRICT q, const double *DELTA_
  * dtau_dx[648] (out): 18 x 36, row-major
  */
 void delta_inverse_dynamics_derivatives(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT qdd, double *DELTA_RESTRICT dtau_dx);
+void delta_inverse_dynamics_derivatives_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT qdd, double *DELTA_RESTRICT dtau_dx);
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
@@ -248,6 +267,7 @@ void delta_inverse_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
  * dqdd_dx[972] (out): 18 x 54, row-major
  */
 void delta_forward_dynamics_derivatives(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT tau, double *DELTA_RESTRICT dqdd_dx);
+void delta_forward_dynamics_derivatives_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT tau, double *DELTA_RESTRICT dqdd_dx);
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
@@ -256,6 +276,7 @@ void delta_forward_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
  * B[2754] (out): 18 x 153, row-major
  */
 void delta_coriolis_b(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT B);
+void delta_coriolis_b_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT B);
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
@@ -264,6 +285,7 @@ void delta_coriolis_b(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT B);
  * Cc[324] (out): 18 x 18, row-major
  */
 void delta_centrifugal_c(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT Cc);
+void delta_centrifugal_c_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT Cc);
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
@@ -273,6 +295,7 @@ void delta_centrifugal_c(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT 
  * T[1] (out)
  */
 void delta_kinetic_energy(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT T);
+void delta_kinetic_energy_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT T);
 
 /*
  * U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy).
@@ -281,6 +304,7 @@ void delta_kinetic_energy(const double *DELTA_RESTRICT q, const double *DELTA_RE
  * U[1] (out)
  */
 void delta_potential_energy(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT U);
+void delta_potential_energy_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT U);
 
 /*
  * Y(q, qd, qdd) with tau = Y pi, linear in the 14 standard parameters per joint (XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo; Khalil & Dombre 14.2).
@@ -291,6 +315,7 @@ void delta_potential_energy(const double *DELTA_RESTRICT q, double *DELTA_RESTRI
  * Y[2016] (out): 18 x 112, row-major
  */
 void delta_regressor(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT qdd, double *DELTA_RESTRICT Y);
+void delta_regressor_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT qdd, double *DELTA_RESTRICT Y);
 
 /*
  * Y_b(q, qd, qdd) with tau = Y_b beta, the columns of Y that the base parameters beta keep (Gautier & Khalil 1990).
@@ -301,6 +326,7 @@ void delta_regressor(const double *DELTA_RESTRICT q, const double *DELTA_RESTRIC
  * Y_b[1458] (out): 18 x 81, row-major
  */
 void delta_base_regressor(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT qdd, double *DELTA_RESTRICT Y_b);
+void delta_base_regressor_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT qdd, double *DELTA_RESTRICT Y_b);
 
 /*
  * T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6).
@@ -309,6 +335,7 @@ void delta_base_regressor(const double *DELTA_RESTRICT q, const double *DELTA_RE
  * T[16] (out): 4 x 4, row-major
  */
 void delta_forward_kinematics(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT T);
+void delta_forward_kinematics_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT T);
 
 /*
  * ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base).
@@ -317,6 +344,7 @@ void delta_forward_kinematics(const double *DELTA_RESTRICT q, double *DELTA_REST
  * T_links[160] (out): 40 x 4, row-major
  */
 void delta_link_poses(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT T_links);
+void delta_link_poses_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT T_links);
 
 /*
  * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
@@ -325,6 +353,7 @@ void delta_link_poses(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT T_l
  * T_tips[16] (out): 4 x 4, row-major
  */
 void delta_tip_poses(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT T_tips);
+void delta_tip_poses_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT T_tips);
 
 /*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
@@ -333,6 +362,7 @@ void delta_tip_poses(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT T_ti
  * J[108] (out): 6 x 18, row-major
  */
 void delta_jacobian(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT J);
+void delta_jacobian_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT J);
 
 /*
  * J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip.
@@ -341,6 +371,7 @@ void delta_jacobian(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT J);
  * J_tool[108] (out): 6 x 18, row-major
  */
 void delta_tool_jacobian(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT J_tool);
+void delta_tool_jacobian_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT J_tool);
 
 /*
  * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
@@ -349,6 +380,7 @@ void delta_tool_jacobian(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT 
  * J_tips[108] (out): 6 x 18, row-major
  */
 void delta_tip_jacobians(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT J_tips);
+void delta_tip_jacobians_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT J_tips);
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
@@ -358,6 +390,7 @@ void delta_tip_jacobians(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT 
  * Jdot_qd[6] (out)
  */
 void delta_jacobian_dot_qd(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT Jdot_qd);
+void delta_jacobian_dot_qd_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT Jdot_qd);
 
 /*
  * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
@@ -366,6 +399,7 @@ void delta_jacobian_dot_qd(const double *DELTA_RESTRICT q, const double *DELTA_R
  * c[3] (out)
  */
 void delta_centre_of_mass(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT c);
+void delta_centre_of_mass_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT c);
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
@@ -374,6 +408,7 @@ void delta_centre_of_mass(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT
  * J_c[54] (out): 3 x 18, row-major
  */
 void delta_com_jacobian(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT J_c);
+void delta_com_jacobian_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT J_c);
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
@@ -382,6 +417,7 @@ void delta_com_jacobian(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT J
  * A_G[108] (out): 6 x 18, row-major
  */
 void delta_centroidal_momentum_matrix(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT A_G);
+void delta_centroidal_momentum_matrix_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT A_G);
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
@@ -390,6 +426,7 @@ void delta_centroidal_momentum_matrix(const double *DELTA_RESTRICT q, double *DE
  * Lambda[36] (out): 6 x 6, row-major
  */
 void delta_task_inertia(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT Lambda);
+void delta_task_inertia_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT Lambda);
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction).
@@ -399,6 +436,7 @@ void delta_task_inertia(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT L
  * mu_p[6] (out)
  */
 void delta_task_bias(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT mu_p);
+void delta_task_bias_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT mu_p);
 
 /*
  * phi(q) = 0 on the closed chain: per loop the position error p_A - p_B of its two frames (and the orientation error of a revolute or weld loop), base-frame axes (Featherstone RBDA 8.1).
@@ -407,6 +445,7 @@ void delta_task_bias(const double *DELTA_RESTRICT q, const double *DELTA_RESTRIC
  * phi[15] (out)
  */
 void delta_loop_residual(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT phi);
+void delta_loop_residual_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT phi);
 
 /*
  * J_c(q), m x nv, J_c qd = dphi/dt: the difference of the loop frames' Jacobians (base-frame axes; the orientation rows exact where the loops are closed), so that J_c qd = 0 on the mechanism.
@@ -415,6 +454,7 @@ void delta_loop_residual(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT 
  * J_c[270] (out): 15 x 18, row-major
  */
 void delta_constraint_jacobian(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT J_c);
+void delta_constraint_jacobian_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT J_c);
 
 /*
  * gamma(q, qd) = Jdot_c qd: the loop frames' relative accelerations at qdd = 0, so that J_c qdd + gamma = 0 on the mechanism.
@@ -424,6 +464,7 @@ void delta_constraint_jacobian(const double *DELTA_RESTRICT q, double *DELTA_RES
  * gamma[15] (out)
  */
 void delta_constraint_bias(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT gamma);
+void delta_constraint_bias_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT gamma);
 
 /*
  * qdd of the closed chain: the KKT system [M J^T; J 0] [qdd; -lambda] = [tau - b; -gamma] solved through M = L D L^T and the Schur complement J M^-1 J^T (no inverse), J the independent rows of J_c (Featherstone RBDA 8.3; Pinocchio constraintDynamics).
@@ -434,6 +475,7 @@ void delta_constraint_bias(const double *DELTA_RESTRICT q, const double *DELTA_R
  * qdd_c[18] (out)
  */
 void delta_constrained_forward_dynamics(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT tau, double *DELTA_RESTRICT qdd_c);
+void delta_constrained_forward_dynamics_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT tau, double *DELTA_RESTRICT qdd_c);
 
 /*
  * qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics.
@@ -445,6 +487,7 @@ void delta_constrained_forward_dynamics(const double *DELTA_RESTRICT q, const do
  * qdd_s[18] (out)
  */
 void delta_stabilized_forward_dynamics(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT tau, const double *DELTA_RESTRICT baumgarte, double *DELTA_RESTRICT qdd_s);
+void delta_stabilized_forward_dynamics_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT tau, const double *DELTA_RESTRICT baumgarte, double *DELTA_RESTRICT qdd_s);
 
 /*
  * lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space.
@@ -455,6 +498,7 @@ void delta_stabilized_forward_dynamics(const double *DELTA_RESTRICT q, const dou
  * lam[15] (out)
  */
 void delta_constraint_forces(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT tau, double *DELTA_RESTRICT lam);
+void delta_constraint_forces_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT tau, double *DELTA_RESTRICT lam);
 
 /*
  * tau_a = tau_a,tree - J_a^T mu with J_p^T mu = tau_p,tree: the actuated joints' forces for (q, qd, qdd) on the closed chain (Khalil & Dombre 7.10; the tree's inverse dynamics projected by W = dq/dq_a).
@@ -465,6 +509,7 @@ void delta_constraint_forces(const double *DELTA_RESTRICT q, const double *DELTA
  * tau_a[3] (out)
  */
 void delta_constrained_inverse_dynamics(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT qdd, double *DELTA_RESTRICT tau_a);
+void delta_constrained_inverse_dynamics_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT qdd, double *DELTA_RESTRICT tau_a);
 
 /*
  * M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10).
@@ -473,6 +518,7 @@ void delta_constrained_inverse_dynamics(const double *DELTA_RESTRICT q, const do
  * M_a[9] (out): 3 x 3, row-major
  */
 void delta_reduced_mass_matrix(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT M_a);
+void delta_reduced_mass_matrix_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT M_a);
 
 /*
  * h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10).
@@ -482,6 +528,7 @@ void delta_reduced_mass_matrix(const double *DELTA_RESTRICT q, double *DELTA_RES
  * h_a[3] (out)
  */
 void delta_reduced_bias(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT h_a);
+void delta_reduced_bias_batch(int count, const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, double *DELTA_RESTRICT h_a);
 
 /*
  * rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990).
@@ -490,6 +537,7 @@ void delta_reduced_bias(const double *DELTA_RESTRICT q, const double *DELTA_REST
  * rho[1] (out)
  */
 void delta_actuation_margin(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT rho);
+void delta_actuation_margin_batch(int count, const double *DELTA_RESTRICT q, double *DELTA_RESTRICT rho);
 
 /*
  * Closes the loops: moves the passive joints of q (1, 2, 3, 4, 5, 6, 7, 9, 10, 11, 12, 14, 15, 16, 17 of qd, 0-based) so

@@ -18,6 +18,16 @@
  * environment, force then moment, in the tip's own frame; the torques gain sum_k J_k^T f_k.
  * tip_poses and tip_jacobians stack the tips in the same order. Pass NULL for free motion.
  * Outputs must not overlap any input (restrict). No allocation, no state: thread-safe.
+ *
+ * Every function f has f_batch(count, ...), the same for `count` states as structures of arrays:
+ * an input of size n is an n x count row-major array, entry i of state k at q[i * count + k] (the
+ * transpose of a C-contiguous (count, n) array), and so is the result (rows * cols) x count, entry
+ * (r, c) of state k at out[(r * cols + c) * count + k]; p and the Baumgarte gains are one vector
+ * for all states, f_tip NULL or (6 per tip) x count. Each is a loop over states that the compiler
+ * vectorizes across states at -O3 (-march=native for AVX2 or AVX-512; an array of structures,
+ * state by state, does not vectorize): the sines and cosines of the joint angles by a branch-free
+ * sincos of the source (within 2 ulp of libm's; libm's beyond |q| = 1e5), then the body. With
+ * f_tip, the states are computed one by one.
  */
 #ifndef DUAL_PUMA560_DYNAMICS_H
 #define DUAL_PUMA560_DYNAMICS_H
@@ -199,6 +209,7 @@ enum dual_puma560_base_parameter {
  * tau[12] (out)
  */
 void dual_puma560_inverse_dynamics(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, const double *DUAL_PUMA560_RESTRICT qdd, const double *DUAL_PUMA560_RESTRICT f_tip, double *DUAL_PUMA560_RESTRICT tau);
+void dual_puma560_inverse_dynamics_batch(int count, const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, const double *DUAL_PUMA560_RESTRICT qdd, const double *DUAL_PUMA560_RESTRICT f_tip, double *DUAL_PUMA560_RESTRICT tau);
 
 /*
  * M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal.
@@ -207,6 +218,7 @@ void dual_puma560_inverse_dynamics(const double *DUAL_PUMA560_RESTRICT q, const 
  * M[144] (out): 12 x 12, row-major
  */
 void dual_puma560_mass_matrix(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT M);
+void dual_puma560_mass_matrix_batch(int count, const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT M);
 
 /*
  * V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8).
@@ -216,6 +228,7 @@ void dual_puma560_mass_matrix(const double *DUAL_PUMA560_RESTRICT q, double *DUA
  * V[12] (out)
  */
 void dual_puma560_coriolis_vector(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, double *DUAL_PUMA560_RESTRICT V);
+void dual_puma560_coriolis_vector_batch(int count, const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, double *DUAL_PUMA560_RESTRICT V);
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
@@ -225,6 +238,7 @@ void dual_puma560_coriolis_vector(const double *DUAL_PUMA560_RESTRICT q, const d
  * C[144] (out): 12 x 12, row-major
  */
 void dual_puma560_coriolis_matrix(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, double *DUAL_PUMA560_RESTRICT C);
+void dual_puma560_coriolis_matrix_batch(int count, const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, double *DUAL_PUMA560_RESTRICT C);
 
 /*
  * G(q) = tau(q, 0, 0) with gravity (Craig 6.8).
@@ -233,6 +247,7 @@ void dual_puma560_coriolis_matrix(const double *DUAL_PUMA560_RESTRICT q, const d
  * G[12] (out)
  */
 void dual_puma560_gravity_vector(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT G);
+void dual_puma560_gravity_vector_batch(int count, const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT G);
 
 /*
  * F(qd) = B qd + Coulomb friction (Craig 6.9).
@@ -241,6 +256,7 @@ void dual_puma560_gravity_vector(const double *DUAL_PUMA560_RESTRICT q, double *
  * F[12] (out)
  */
 void dual_puma560_friction(const double *DUAL_PUMA560_RESTRICT qd, double *DUAL_PUMA560_RESTRICT F);
+void dual_puma560_friction_batch(int count, const double *DUAL_PUMA560_RESTRICT qd, double *DUAL_PUMA560_RESTRICT F);
 
 /*
  * tau_tip = sum_k J_k(q)^T f_k, the joint torques of the 2 tip wrenches f_tip = (f_1, f_2), each (force, moment) in its tip's frame, tips in order tool, right_tool: tau(q, 0, 0) without gravity, the wrenches on (Craig ch. 5, static forces).
@@ -250,6 +266,7 @@ void dual_puma560_friction(const double *DUAL_PUMA560_RESTRICT qd, double *DUAL_
  * tau_tip[12] (out)
  */
 void dual_puma560_tip_wrench(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT f_tip, double *DUAL_PUMA560_RESTRICT tau_tip);
+void dual_puma560_tip_wrench_batch(int count, const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT f_tip, double *DUAL_PUMA560_RESTRICT tau_tip);
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
@@ -261,6 +278,7 @@ void dual_puma560_tip_wrench(const double *DUAL_PUMA560_RESTRICT q, const double
  * qdd[12] (out)
  */
 void dual_puma560_forward_dynamics(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, const double *DUAL_PUMA560_RESTRICT tau, const double *DUAL_PUMA560_RESTRICT f_tip, double *DUAL_PUMA560_RESTRICT qdd);
+void dual_puma560_forward_dynamics_batch(int count, const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, const double *DUAL_PUMA560_RESTRICT tau, const double *DUAL_PUMA560_RESTRICT f_tip, double *DUAL_PUMA560_RESTRICT qdd);
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
@@ -271,6 +289,7 @@ void dual_puma560_forward_dynamics(const double *DUAL_PUMA560_RESTRICT q, const 
  * dtau_dx[288] (out): 12 x 24, row-major
  */
 void dual_puma560_inverse_dynamics_derivatives(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, const double *DUAL_PUMA560_RESTRICT qdd, double *DUAL_PUMA560_RESTRICT dtau_dx);
+void dual_puma560_inverse_dynamics_derivatives_batch(int count, const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, const double *DUAL_PUMA560_RESTRICT qdd, double *DUAL_PUMA560_RESTRICT dtau_dx);
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
@@ -281,6 +300,7 @@ void dual_puma560_inverse_dynamics_derivatives(const double *DUAL_PUMA560_RESTRI
  * dqdd_dx[432] (out): 12 x 36, row-major
  */
 void dual_puma560_forward_dynamics_derivatives(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, const double *DUAL_PUMA560_RESTRICT tau, double *DUAL_PUMA560_RESTRICT dqdd_dx);
+void dual_puma560_forward_dynamics_derivatives_batch(int count, const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, const double *DUAL_PUMA560_RESTRICT tau, double *DUAL_PUMA560_RESTRICT dqdd_dx);
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
@@ -289,6 +309,7 @@ void dual_puma560_forward_dynamics_derivatives(const double *DUAL_PUMA560_RESTRI
  * B[792] (out): 12 x 66, row-major
  */
 void dual_puma560_coriolis_b(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT B);
+void dual_puma560_coriolis_b_batch(int count, const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT B);
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
@@ -297,6 +318,7 @@ void dual_puma560_coriolis_b(const double *DUAL_PUMA560_RESTRICT q, double *DUAL
  * Cc[144] (out): 12 x 12, row-major
  */
 void dual_puma560_centrifugal_c(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT Cc);
+void dual_puma560_centrifugal_c_batch(int count, const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT Cc);
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
@@ -306,6 +328,7 @@ void dual_puma560_centrifugal_c(const double *DUAL_PUMA560_RESTRICT q, double *D
  * T[1] (out)
  */
 void dual_puma560_kinetic_energy(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, double *DUAL_PUMA560_RESTRICT T);
+void dual_puma560_kinetic_energy_batch(int count, const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, double *DUAL_PUMA560_RESTRICT T);
 
 /*
  * U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy).
@@ -314,6 +337,7 @@ void dual_puma560_kinetic_energy(const double *DUAL_PUMA560_RESTRICT q, const do
  * U[1] (out)
  */
 void dual_puma560_potential_energy(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT U);
+void dual_puma560_potential_energy_batch(int count, const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT U);
 
 /*
  * Y(q, qd, qdd) with tau = Y pi, linear in the 14 standard parameters per joint (XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo; Khalil & Dombre 14.2).
@@ -324,6 +348,7 @@ void dual_puma560_potential_energy(const double *DUAL_PUMA560_RESTRICT q, double
  * Y[2016] (out): 12 x 168, row-major
  */
 void dual_puma560_regressor(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, const double *DUAL_PUMA560_RESTRICT qdd, double *DUAL_PUMA560_RESTRICT Y);
+void dual_puma560_regressor_batch(int count, const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, const double *DUAL_PUMA560_RESTRICT qdd, double *DUAL_PUMA560_RESTRICT Y);
 
 /*
  * Y_b(q, qd, qdd) with tau = Y_b beta, the columns of Y that the base parameters beta keep (Gautier & Khalil 1990).
@@ -334,6 +359,7 @@ void dual_puma560_regressor(const double *DUAL_PUMA560_RESTRICT q, const double 
  * Y_b[1392] (out): 12 x 116, row-major
  */
 void dual_puma560_base_regressor(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, const double *DUAL_PUMA560_RESTRICT qdd, double *DUAL_PUMA560_RESTRICT Y_b);
+void dual_puma560_base_regressor_batch(int count, const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, const double *DUAL_PUMA560_RESTRICT qdd, double *DUAL_PUMA560_RESTRICT Y_b);
 
 /*
  * T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6).
@@ -342,6 +368,7 @@ void dual_puma560_base_regressor(const double *DUAL_PUMA560_RESTRICT q, const do
  * T[16] (out): 4 x 4, row-major
  */
 void dual_puma560_forward_kinematics(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT T);
+void dual_puma560_forward_kinematics_batch(int count, const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT T);
 
 /*
  * ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base).
@@ -350,6 +377,7 @@ void dual_puma560_forward_kinematics(const double *DUAL_PUMA560_RESTRICT q, doub
  * T_links[192] (out): 48 x 4, row-major
  */
 void dual_puma560_link_poses(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT T_links);
+void dual_puma560_link_poses_batch(int count, const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT T_links);
 
 /*
  * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
@@ -358,6 +386,7 @@ void dual_puma560_link_poses(const double *DUAL_PUMA560_RESTRICT q, double *DUAL
  * T_tips[32] (out): 8 x 4, row-major
  */
 void dual_puma560_tip_poses(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT T_tips);
+void dual_puma560_tip_poses_batch(int count, const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT T_tips);
 
 /*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
@@ -366,6 +395,7 @@ void dual_puma560_tip_poses(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_
  * J[72] (out): 6 x 12, row-major
  */
 void dual_puma560_jacobian(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT J);
+void dual_puma560_jacobian_batch(int count, const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT J);
 
 /*
  * J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip.
@@ -374,6 +404,7 @@ void dual_puma560_jacobian(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_P
  * J_tool[72] (out): 6 x 12, row-major
  */
 void dual_puma560_tool_jacobian(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT J_tool);
+void dual_puma560_tool_jacobian_batch(int count, const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT J_tool);
 
 /*
  * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
@@ -382,6 +413,7 @@ void dual_puma560_tool_jacobian(const double *DUAL_PUMA560_RESTRICT q, double *D
  * J_tips[144] (out): 12 x 12, row-major
  */
 void dual_puma560_tip_jacobians(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT J_tips);
+void dual_puma560_tip_jacobians_batch(int count, const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT J_tips);
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
@@ -391,6 +423,7 @@ void dual_puma560_tip_jacobians(const double *DUAL_PUMA560_RESTRICT q, double *D
  * Jdot_qd[6] (out)
  */
 void dual_puma560_jacobian_dot_qd(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, double *DUAL_PUMA560_RESTRICT Jdot_qd);
+void dual_puma560_jacobian_dot_qd_batch(int count, const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, double *DUAL_PUMA560_RESTRICT Jdot_qd);
 
 /*
  * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
@@ -399,6 +432,7 @@ void dual_puma560_jacobian_dot_qd(const double *DUAL_PUMA560_RESTRICT q, const d
  * c[3] (out)
  */
 void dual_puma560_centre_of_mass(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT c);
+void dual_puma560_centre_of_mass_batch(int count, const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT c);
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
@@ -407,6 +441,7 @@ void dual_puma560_centre_of_mass(const double *DUAL_PUMA560_RESTRICT q, double *
  * J_c[36] (out): 3 x 12, row-major
  */
 void dual_puma560_com_jacobian(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT J_c);
+void dual_puma560_com_jacobian_batch(int count, const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT J_c);
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
@@ -415,6 +450,7 @@ void dual_puma560_com_jacobian(const double *DUAL_PUMA560_RESTRICT q, double *DU
  * A_G[72] (out): 6 x 12, row-major
  */
 void dual_puma560_centroidal_momentum_matrix(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT A_G);
+void dual_puma560_centroidal_momentum_matrix_batch(int count, const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT A_G);
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
@@ -423,6 +459,7 @@ void dual_puma560_centroidal_momentum_matrix(const double *DUAL_PUMA560_RESTRICT
  * Lambda[36] (out): 6 x 6, row-major
  */
 void dual_puma560_task_inertia(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT Lambda);
+void dual_puma560_task_inertia_batch(int count, const double *DUAL_PUMA560_RESTRICT q, double *DUAL_PUMA560_RESTRICT Lambda);
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction).
@@ -432,6 +469,7 @@ void dual_puma560_task_inertia(const double *DUAL_PUMA560_RESTRICT q, double *DU
  * mu_p[6] (out)
  */
 void dual_puma560_task_bias(const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, double *DUAL_PUMA560_RESTRICT mu_p);
+void dual_puma560_task_bias_batch(int count, const double *DUAL_PUMA560_RESTRICT q, const double *DUAL_PUMA560_RESTRICT qd, double *DUAL_PUMA560_RESTRICT mu_p);
 
 #ifdef __cplusplus
 }

@@ -8,6 +8,56 @@
 #include <math.h>
 #include <stddef.h>
 
+/* The _batch functions' loops over states, vectorized across states by the compiler at -O3. */
+#if defined(_OPENMP)
+#define FIVEBAR_VECTORIZE _Pragma("omp simd")
+#elif defined(__GNUC__) && !defined(__clang__)
+#define FIVEBAR_VECTORIZE _Pragma("GCC ivdep")
+#else
+#define FIVEBAR_VECTORIZE
+#endif
+#ifndef FIVEBAR_BLOCK
+#define FIVEBAR_BLOCK 64 /* states per block of the _batch functions' loops */
+#endif
+#define FIVEBAR_SINCOS_RANGE 1e5 /* |x| up to which the functions' sincos is used, libm's beyond */
+
+/* sin x and cos x for |x| <= FIVEBAR_SINCOS_RANGE (Cephes' sin.c: x reduced by a multiple of
+ * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4]; within 2.3e-16 of libm's),
+ * with neither branches nor calls, so that the _batch functions' loops vectorize it (the scalar
+ * functions call it too: both agree bit for bit, on every platform's libm): the multiple
+ * is rounded by the addition of 2^52, the quadrant chosen by blends with 0 and 1. */
+static inline void fivebar_sincos(double x, double *s, double *c)
+{
+    const double a = fabs(x);
+    const double h = (a * 0.63661977236758134308 + 4503599627370496.0) - 4503599627370496.0; /* a / (pi/2), rounded */
+    const double d = h - 4.0 * ((0.25 * h + 4503599627370496.0) - 4503599627370496.0);     /* h mod 4, in -2..2 */
+    const double y = h + h;
+    const double z = ((a - y * 7.85398125648498535156e-1) - y * 3.77489470793079817668e-8) - y * 2.69515142907905952645e-15;
+    const double zz = z * z;
+    const double ps = z + z * zz * (((((1.58962301576546568060e-10 * zz - 2.50507477628578072866e-8) * zz
+        + 2.75573136213857245213e-6) * zz - 1.98412698295895385996e-4) * zz + 8.33333333332211858878e-3) * zz
+        - 1.66666666666666307295e-1);
+    const double pc = 1.0 - 0.5 * zz + zz * zz * (((((-1.13585365213876817300e-11 * zz + 2.08757008419747316778e-9) * zz
+        - 2.75573141792967388112e-7) * zz + 2.48015872888517045348e-5) * zz - 1.38888888888730564116e-3) * zz
+        + 4.16666666666665929218e-2);
+    const int odd = (d == 1.0) | (d == -1.0), half = (d == 2.0) | (d == -2.0);
+    const double on = (double)odd, off = 1.0 - on; /* exact blends: selects of values can become branches */
+    const double sa = on * pc + off * ps, ca = on * ps + off * pc;
+    *s = (1.0 - 2.0 * (double)((half | (d == -1.0)) != (x < 0.0))) * sa;
+    *c = (1.0 - 2.0 * (double)(half | (d == 1.0))) * ca;
+}
+
+/* sin x and cos x: fivebar_sincos within its range, libm's beyond (and for NaN). */
+static inline void fivebar_trig(double x, double *s, double *c)
+{
+    if (fabs(x) <= FIVEBAR_SINCOS_RANGE) {
+        fivebar_sincos(x, s, c);
+    } else {
+        *s = sin(x);
+        *c = cos(x);
+    }
+}
+
 /* sign(x): -1, 0 or +1 (Coulomb friction). */
 static inline double symdyn_sign(double x)
 {
@@ -29,16 +79,20 @@ void fivebar_inverse_dynamics(const double *FIVEBAR_RESTRICT q, const double *FI
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
     const double qdd4 = qdd[3];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
     const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
     const double x2 = -qd1*qd1;
     const double x6 = 0.025343333333333003*qdd1 + 0.14*x1;
     const double x7 = x0 + 0.2*x2;
     const double x8 = 0.2*qdd1 + x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x9 = 0.741157014880509*x7 - 0.6713317207561497*x8;
     const double x10 = 0.6713317207561497*x7 + 0.741157014880509*x8;
     const double x12 = -s2*x9 + c2*x10;
@@ -48,16 +102,12 @@ void fivebar_inverse_dynamics(const double *FIVEBAR_RESTRICT q, const double *FI
     const double x16 = 0.075*x15;
     const double x17 = 0.075*x14;
     const double x19 = 0.075*x12 + 0.0150125*x14;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x20 = 9.660964057049762*c3 + 1.7034886229125834*s3;
     const double x21 = 1.7034886229125834*c3 - 9.660964057049762*s3;
     const double x22 = -qd3*qd3;
     const double x26 = 0.025343333333333003*qdd3 + 0.14*x21;
     const double x27 = x20 + 0.2*x22;
     const double x28 = 0.2*qdd3 + x21;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x29 = 0.741157014880509*x27 + 0.6713317207561497*x28;
     const double x30 = -0.6713317207561497*x27 + 0.741157014880509*x28;
     const double x32 = -s4*x29 + c4*x30;
@@ -88,18 +138,139 @@ void fivebar_inverse_dynamics(const double *FIVEBAR_RESTRICT q, const double *FI
     }
 }
 
+/* fivebar_inverse_dynamics of `count` states; see fivebar_dynamics.h. */
+void fivebar_inverse_dynamics_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, const double *FIVEBAR_RESTRICT f_tip, double *FIVEBAR_RESTRICT tau)
+{
+    if (f_tip != NULL) {
+        for (int k = 0; k < count; ++k) {
+            double q_k[4];
+            double qd_k[4];
+            double qdd_k[4];
+            double f_tip_k[6];
+            double tau_k[4];
+            for (int i = 0; i < 4; ++i) {
+                q_k[i] = q[i * count + k];
+            }
+            for (int i = 0; i < 4; ++i) {
+                qd_k[i] = qd[i * count + k];
+            }
+            for (int i = 0; i < 4; ++i) {
+                qdd_k[i] = qdd[i * count + k];
+            }
+            for (int i = 0; i < 6; ++i) {
+                f_tip_k[i] = f_tip[i * count + k];
+            }
+            fivebar_inverse_dynamics(q_k, qd_k, qdd_k, f_tip_k, tau_k);
+            for (int i = 0; i < 4; ++i) {
+                tau[i * count + k] = tau_k[i];
+            }
+        }
+        return;
+    }
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            const double x3 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double s4 = trig[6][k];
+            const double c4 = trig[7][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qd4 = qd[3 * count + start + k];
+            const double qdd1 = qdd[0 * count + start + k];
+            const double qdd2 = qdd[1 * count + start + k];
+            const double qdd3 = qdd[2 * count + start + k];
+            const double qdd4 = qdd[3 * count + start + k];
+            const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+            const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+            const double x2 = -qd1*qd1;
+            const double x6 = 0.025343333333333003*qdd1 + 0.14*x1;
+            const double x7 = x0 + 0.2*x2;
+            const double x8 = 0.2*qdd1 + x1;
+            const double x9 = 0.741157014880509*x7 - 0.6713317207561497*x8;
+            const double x10 = 0.6713317207561497*x7 + 0.741157014880509*x8;
+            const double x12 = -s2*x9 + c2*x10;
+            const double x13 = qd1 + qd2;
+            const double x14 = qdd1 + qdd2;
+            const double x15 = -x13*x13;
+            const double x16 = 0.075*x15;
+            const double x17 = 0.075*x14;
+            const double x19 = 0.075*x12 + 0.0150125*x14;
+            const double x20 = 9.660964057049762*c3 + 1.7034886229125834*s3;
+            const double x21 = 1.7034886229125834*c3 - 9.660964057049762*s3;
+            const double x22 = -qd3*qd3;
+            const double x26 = 0.025343333333333003*qdd3 + 0.14*x21;
+            const double x27 = x20 + 0.2*x22;
+            const double x28 = 0.2*qdd3 + x21;
+            const double x29 = 0.741157014880509*x27 + 0.6713317207561497*x28;
+            const double x30 = -0.6713317207561497*x27 + 0.741157014880509*x28;
+            const double x32 = -s4*x29 + c4*x30;
+            const double x33 = qd3 + qd4;
+            const double x34 = qdd3 + qdd4;
+            const double x35 = -x33*x33;
+            const double x36 = 0.075*x35;
+            const double x37 = 0.075*x34;
+            const double x39 = 0.075*x32 + 0.0150125*x34;
+            const double x40 = c4*x36 - s4*x37;
+            const double x41 = s4*x36 + c4*x37;
+            const double x43 = 0.6713317207561497*x40 + 0.741157014880509*x41;
+            const double x46 = x26 + x39 + 0.2*x43;
+            const double x47 = c2*x16 - s2*x17;
+            const double x48 = s2*x16 + c2*x17;
+            const double x50 = -0.6713317207561497*x47 + 0.741157014880509*x48;
+            const double x53 = x6 + x19 + 0.2*x50;
+            tau[0 * count + start + k] = x53;
+            tau[1 * count + start + k] = x19;
+            tau[2 * count + start + k] = x46;
+            tau[3 * count + start + k] = x39;
+
+        }
+    }
+}
+
 /* M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal. Operations: 8 mul, 6 add, 4 fn. */
 void fivebar_mass_matrix(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT M)
 {
     const double q2 = q[1];
     const double q4 = q[3];
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
     const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
     const double x4 = 0.2*x3 + 0.0150125;
     const double x19 = 0.4*x3 + 0.040355833333333;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
     const double x25 = 0.2*x24 + 0.0150125;
     const double x40 = 0.4*x24 + 0.040355833333333;
@@ -121,6 +292,61 @@ void fivebar_mass_matrix(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTR
     M[15] = 0.0150125;
 }
 
+/* fivebar_mass_matrix of `count` states; see fivebar_dynamics.h. */
+void fivebar_mass_matrix_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT M)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[4][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[3 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[3 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s4 = trig[0][k];
+            const double c4 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
+            const double x4 = 0.2*x3 + 0.0150125;
+            const double x19 = 0.4*x3 + 0.040355833333333;
+            const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
+            const double x25 = 0.2*x24 + 0.0150125;
+            const double x40 = 0.4*x24 + 0.040355833333333;
+            M[0 * count + start + k] = x40;
+            M[1 * count + start + k] = x25;
+            M[2 * count + start + k] = 0.0;
+            M[3 * count + start + k] = 0.0;
+            M[4 * count + start + k] = x25;
+            M[5 * count + start + k] = 0.0150125;
+            M[6 * count + start + k] = 0.0;
+            M[7 * count + start + k] = 0.0;
+            M[8 * count + start + k] = 0.0;
+            M[9 * count + start + k] = 0.0;
+            M[10 * count + start + k] = x19;
+            M[11 * count + start + k] = x4;
+            M[12 * count + start + k] = 0.0;
+            M[13 * count + start + k] = 0.0;
+            M[14 * count + start + k] = x4;
+            M[15 * count + start + k] = 0.0150125;
+
+        }
+    }
+}
+
 /* V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8). Operations: 26 mul, 8 add, 4 fn. */
 void fivebar_coriolis_vector(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT V)
 {
@@ -130,9 +356,11 @@ void fivebar_coriolis_vector(const double *FIVEBAR_RESTRICT q, const double *FIV
     const double qd2 = qd[1];
     const double qd3 = qd[2];
     const double qd4 = qd[3];
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = -qd1*qd1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x4 = 0.1482314029761018*x0;
     const double x5 = 0.13426634415122993*x0;
     const double x7 = c2*x5 - s2*x4;
@@ -141,8 +369,6 @@ void fivebar_coriolis_vector(const double *FIVEBAR_RESTRICT q, const double *FIV
     const double x10 = 0.075*x9;
     const double x12 = 0.075*x7;
     const double x13 = -qd3*qd3;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x17 = 0.1482314029761018*x13;
     const double x18 = -0.13426634415122993*x13;
     const double x20 = c4*x18 - s4*x17;
@@ -164,6 +390,71 @@ void fivebar_coriolis_vector(const double *FIVEBAR_RESTRICT q, const double *FIV
     V[3] = x25;
 }
 
+/* fivebar_coriolis_vector of `count` states; see fivebar_dynamics.h. */
+void fivebar_coriolis_vector_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT V)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[4][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s4 = trig[2][k];
+            const double c4 = trig[3][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qd4 = qd[3 * count + start + k];
+            const double x0 = -qd1*qd1;
+            const double x4 = 0.1482314029761018*x0;
+            const double x5 = 0.13426634415122993*x0;
+            const double x7 = c2*x5 - s2*x4;
+            const double x8 = qd1 + qd2;
+            const double x9 = -x8*x8;
+            const double x10 = 0.075*x9;
+            const double x12 = 0.075*x7;
+            const double x13 = -qd3*qd3;
+            const double x17 = 0.1482314029761018*x13;
+            const double x18 = -0.13426634415122993*x13;
+            const double x20 = c4*x18 - s4*x17;
+            const double x21 = qd3 + qd4;
+            const double x22 = -x21*x21;
+            const double x23 = 0.075*x22;
+            const double x25 = 0.075*x20;
+            const double x26 = c4*x23;
+            const double x27 = s4*x23;
+            const double x29 = 0.6713317207561497*x26 + 0.741157014880509*x27;
+            const double x31 = 0.2*x29 + x25;
+            const double x32 = c2*x10;
+            const double x33 = s2*x10;
+            const double x35 = -0.6713317207561497*x32 + 0.741157014880509*x33;
+            const double x37 = 0.2*x35 + x12;
+            V[0 * count + start + k] = x37;
+            V[1 * count + start + k] = x12;
+            V[2 * count + start + k] = x31;
+            V[3 * count + start + k] = x25;
+
+        }
+    }
+}
+
 /* C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric. Operations: 24 mul, 8 add, 4 fn. */
 void fivebar_coriolis_matrix(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT C)
 {
@@ -173,16 +464,16 @@ void fivebar_coriolis_matrix(const double *FIVEBAR_RESTRICT q, const double *FIV
     const double qd2 = qd[1];
     const double qd3 = qd[2];
     const double qd4 = qd[3];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x4 = -0.2964628059522036*qd1;
     const double x5 = -0.26853268830245985*qd1;
     const double x7 = c2*x5 - s2*x4;
     const double x8 = qd1 + qd2;
     const double x10 = -0.075*x8;
     const double x12 = 0.0375*x7;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x14 = qd3 + qd4;
     const double x16 = c2*x10;
     const double x17 = s2*x10;
@@ -217,6 +508,81 @@ void fivebar_coriolis_matrix(const double *FIVEBAR_RESTRICT q, const double *FIV
     C[15] = 0.0;
 }
 
+/* fivebar_coriolis_matrix of `count` states; see fivebar_dynamics.h. */
+void fivebar_coriolis_matrix_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT C)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[4][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s4 = trig[2][k];
+            const double c4 = trig[3][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qd4 = qd[3 * count + start + k];
+            const double x4 = -0.2964628059522036*qd1;
+            const double x5 = -0.26853268830245985*qd1;
+            const double x7 = c2*x5 - s2*x4;
+            const double x8 = qd1 + qd2;
+            const double x10 = -0.075*x8;
+            const double x12 = 0.0375*x7;
+            const double x14 = qd3 + qd4;
+            const double x16 = c2*x10;
+            const double x17 = s2*x10;
+            const double x19 = -0.6713317207561497*x16 + 0.741157014880509*x17;
+            const double x21 = x12 + 0.2*x19;
+            const double x22 = 0.2*x19;
+            const double x26 = -0.2964628059522036*qd3;
+            const double x27 = 0.26853268830245985*qd3;
+            const double x29 = c4*x27 - s4*x26;
+            const double x31 = -0.075*x14;
+            const double x32 = 0.0375*x29;
+            const double x33 = c4*x31;
+            const double x34 = s4*x31;
+            const double x36 = 0.6713317207561497*x33 + 0.741157014880509*x34;
+            const double x38 = x32 + 0.2*x36;
+            const double x39 = 0.2*x36;
+            C[0 * count + start + k] = x21;
+            C[1 * count + start + k] = x22;
+            C[2 * count + start + k] = 0.0;
+            C[3 * count + start + k] = 0.0;
+            C[4 * count + start + k] = x12;
+            C[5 * count + start + k] = 0.0;
+            C[6 * count + start + k] = 0.0;
+            C[7 * count + start + k] = 0.0;
+            C[8 * count + start + k] = 0.0;
+            C[9 * count + start + k] = 0.0;
+            C[10 * count + start + k] = x38;
+            C[11 * count + start + k] = x39;
+            C[12 * count + start + k] = 0.0;
+            C[13 * count + start + k] = 0.0;
+            C[14 * count + start + k] = x32;
+            C[15 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* G(q) = tau(q, 0, 0) with gravity (Craig 6.8). Operations: 24 mul, 12 add, 8 fn. */
 void fivebar_gravity_vector(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT G)
 {
@@ -224,24 +590,24 @@ void fivebar_gravity_vector(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RE
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
     const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
     const double x2 = 0.14*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x3 = 0.741157014880509*x0 - 0.6713317207561497*x1;
     const double x4 = 0.6713317207561497*x0 + 0.741157014880509*x1;
     const double x6 = -s2*x3 + c2*x4;
     const double x7 = 0.075*x6;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x8 = 9.660964057049762*c3 + 1.7034886229125834*s3;
     const double x9 = 1.7034886229125834*c3 - 9.660964057049762*s3;
     const double x10 = 0.14*x9;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x11 = 0.741157014880509*x8 + 0.6713317207561497*x9;
     const double x12 = -0.6713317207561497*x8 + 0.741157014880509*x9;
     const double x14 = -s4*x11 + c4*x12;
@@ -254,6 +620,71 @@ void fivebar_gravity_vector(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RE
     G[3] = x15;
 }
 
+/* fivebar_gravity_vector of `count` states; see fivebar_dynamics.h. */
+void fivebar_gravity_vector_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT G)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            const double x3 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double s4 = trig[6][k];
+            const double c4 = trig[7][k];
+            const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+            const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+            const double x2 = 0.14*x1;
+            const double x3 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x4 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x6 = -s2*x3 + c2*x4;
+            const double x7 = 0.075*x6;
+            const double x8 = 9.660964057049762*c3 + 1.7034886229125834*s3;
+            const double x9 = 1.7034886229125834*c3 - 9.660964057049762*s3;
+            const double x10 = 0.14*x9;
+            const double x11 = 0.741157014880509*x8 + 0.6713317207561497*x9;
+            const double x12 = -0.6713317207561497*x8 + 0.741157014880509*x9;
+            const double x14 = -s4*x11 + c4*x12;
+            const double x15 = 0.075*x14;
+            const double x16 = x10 + x15;
+            const double x17 = x2 + x7;
+            G[0 * count + start + k] = x17;
+            G[1 * count + start + k] = x7;
+            G[2 * count + start + k] = x16;
+            G[3 * count + start + k] = x15;
+
+        }
+    }
+}
+
 /* F(qd) = B qd + Coulomb friction (Craig 6.9). Operations: 0 mul, 0 add, 0 fn. */
 void fivebar_friction(const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT F)
 {
@@ -264,6 +695,23 @@ void fivebar_friction(const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRIC
     F[3] = 0.0;
 }
 
+/* fivebar_friction of `count` states; see fivebar_dynamics.h. */
+void fivebar_friction_batch(int count, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT F)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            (void)qd;
+            F[0 * count + start + k] = 0.0;
+            F[1 * count + start + k] = 0.0;
+            F[2 * count + start + k] = 0.0;
+            F[3 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces). Operations: 8 mul, 5 add, 2 fn. */
 void fivebar_tip_wrench(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT f_tip, double *FIVEBAR_RESTRICT tau_tip)
 {
@@ -271,8 +719,8 @@ void fivebar_tip_wrench(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_
     const double f_tip1 = f_tip[0];
     const double f_tip2 = f_tip[1];
     const double f_tip6 = f_tip[5];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
     const double x1 = 0.3*f_tip2 + f_tip6;
     const double x2 = c2*f_tip1 - s2*f_tip2;
     const double x3 = s2*f_tip1 + c2*f_tip2;
@@ -282,6 +730,45 @@ void fivebar_tip_wrench(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_
     tau_tip[1] = x1;
     tau_tip[2] = 0.0;
     tau_tip[3] = 0.0;
+}
+
+/* fivebar_tip_wrench of `count` states; see fivebar_dynamics.h. */
+void fivebar_tip_wrench_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT f_tip, double *FIVEBAR_RESTRICT tau_tip)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[2][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double f_tip1 = f_tip[0 * count + start + k];
+            const double f_tip2 = f_tip[1 * count + start + k];
+            const double f_tip6 = f_tip[5 * count + start + k];
+            const double x1 = 0.3*f_tip2 + f_tip6;
+            const double x2 = c2*f_tip1 - s2*f_tip2;
+            const double x3 = s2*f_tip1 + c2*f_tip2;
+            const double x5 = -0.6713317207561497*x2 + 0.741157014880509*x3;
+            const double x11 = x1 + 0.2*x5;
+            tau_tip[0 * count + start + k] = x11;
+            tau_tip[1 * count + start + k] = x1;
+            tau_tip[2 * count + start + k] = 0.0;
+            tau_tip[3 * count + start + k] = 0.0;
+
+        }
+    }
 }
 
 /* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 64 mul, 36 add, 8 fn. */
@@ -299,18 +786,20 @@ static void fivebar_solve_forward_dynamics(const double *FIVEBAR_RESTRICT q, con
     const double tau2 = tau[1];
     const double tau3 = tau[2];
     const double tau4 = tau[3];
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
     const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
     const double x4 = 0.2*x3 + 0.0150125;
     const double x19 = 0.4*x3 + 0.040355833333333;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
     const double x25 = 0.2*x24 + 0.0150125;
     const double x40 = 0.4*x24 + 0.040355833333333;
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
     const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
     const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
     const double x2 = -qd1*qd1;
@@ -323,8 +812,6 @@ static void fivebar_solve_forward_dynamics(const double *FIVEBAR_RESTRICT q, con
     const double x15 = -x13*x13;
     const double x16 = 0.075*x15;
     const double x5 = 0.075*x12;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x20 = 9.660964057049762*c3 + 1.7034886229125834*s3;
     const double x21 = 1.7034886229125834*c3 - 9.660964057049762*s3;
     const double x22 = -qd3*qd3;
@@ -384,6 +871,145 @@ void fivebar_forward_dynamics(const double *FIVEBAR_RESTRICT q, const double *FI
     }
 }
 
+/* fivebar_forward_dynamics of `count` states; see fivebar_dynamics.h. */
+void fivebar_forward_dynamics_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, const double *FIVEBAR_RESTRICT f_tip, double *FIVEBAR_RESTRICT qdd)
+{
+    if (f_tip != NULL) {
+        for (int k = 0; k < count; ++k) {
+            double q_k[4];
+            double qd_k[4];
+            double tau_k[4];
+            double f_tip_k[6];
+            double qdd_k[4];
+            for (int i = 0; i < 4; ++i) {
+                q_k[i] = q[i * count + k];
+            }
+            for (int i = 0; i < 4; ++i) {
+                qd_k[i] = qd[i * count + k];
+            }
+            for (int i = 0; i < 4; ++i) {
+                tau_k[i] = tau[i * count + k];
+            }
+            for (int i = 0; i < 6; ++i) {
+                f_tip_k[i] = f_tip[i * count + k];
+            }
+            fivebar_forward_dynamics(q_k, qd_k, tau_k, f_tip_k, qdd_k);
+            for (int i = 0; i < 4; ++i) {
+                qdd[i * count + k] = qdd_k[i];
+            }
+        }
+        return;
+    }
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[3 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[0 * count + start + k];
+            const double x3 = q[2 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[3 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[0 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s4 = trig[0][k];
+            const double c4 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s1 = trig[4][k];
+            const double c1 = trig[5][k];
+            const double s3 = trig[6][k];
+            const double c3 = trig[7][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qd4 = qd[3 * count + start + k];
+            const double tau1 = tau[0 * count + start + k];
+            const double tau2 = tau[1 * count + start + k];
+            const double tau3 = tau[2 * count + start + k];
+            const double tau4 = tau[3 * count + start + k];
+            const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
+            const double x4 = 0.2*x3 + 0.0150125;
+            const double x19 = 0.4*x3 + 0.040355833333333;
+            const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
+            const double x25 = 0.2*x24 + 0.0150125;
+            const double x40 = 0.4*x24 + 0.040355833333333;
+            const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+            const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+            const double x2 = -qd1*qd1;
+            const double x6 = 0.14*x1;
+            const double x7 = x0 + 0.2*x2;
+            const double x9 = -0.6713317207561497*x1 + 0.741157014880509*x7;
+            const double x10 = 0.741157014880509*x1 + 0.6713317207561497*x7;
+            const double x12 = c2*x10 - s2*x9;
+            const double x13 = qd1 + qd2;
+            const double x15 = -x13*x13;
+            const double x16 = 0.075*x15;
+            const double x5 = 0.075*x12;
+            const double x20 = 9.660964057049762*c3 + 1.7034886229125834*s3;
+            const double x21 = 1.7034886229125834*c3 - 9.660964057049762*s3;
+            const double x22 = -qd3*qd3;
+            const double x26 = 0.14*x21;
+            const double x27 = x20 + 0.2*x22;
+            const double x29 = 0.6713317207561497*x21 + 0.741157014880509*x27;
+            const double x30 = 0.741157014880509*x21 - 0.6713317207561497*x27;
+            const double x32 = c4*x30 - s4*x29;
+            const double x33 = qd3 + qd4;
+            const double x35 = -x33*x33;
+            const double x36 = 0.075*x35;
+            const double x39 = 0.075*x32;
+            const double x8 = c4*x36;
+            const double x41 = s4*x36;
+            const double x43 = 0.6713317207561497*x8 + 0.741157014880509*x41;
+            const double x46 = x26 + x39 + 0.2*x43;
+            const double x47 = c2*x16;
+            const double x48 = s2*x16;
+            const double x50 = -0.6713317207561497*x47 + 0.741157014880509*x48;
+            const double x53 = x6 + x5 + 0.2*x50;
+            const double x11 = -x53 + tau1;
+            const double x14 = -x5 + tau2;
+            const double x17 = -x46 + tau3;
+            const double x18 = -x39 + tau4;
+            const double L4_3 = 66.61115736885928*x4;
+            const double x23 = x19 - x4*L4_3;
+            const double D_inv3 = 1.0/x23;
+            const double L2_1 = 66.61115736885928*x25;
+            const double x28 = x40 - x25*L2_1;
+            const double D_inv1 = 1.0/x28;
+            const double x31 = x17 - x18*L4_3;
+            const double x34 = x11 - x14*L2_1;
+            const double x37 = D_inv1*x34;
+            const double x38 = 66.61115736885928*x14;
+            const double x42 = D_inv3*x31;
+            const double x44 = 66.61115736885928*x18;
+            const double x45 = x38 - L2_1*x37;
+            const double x49 = x44 - L4_3*x42;
+            qdd[0 * count + start + k] = x37;
+            qdd[1 * count + start + k] = x45;
+            qdd[2 * count + start + k] = x42;
+            qdd[3 * count + start + k] = x49;
+
+        }
+    }
+}
+
 /* [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives). Operations: 88 mul, 40 add, 8 fn. */
 void fivebar_inverse_dynamics_derivatives(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, double *FIVEBAR_RESTRICT dtau_dx)
 {
@@ -399,15 +1025,19 @@ void fivebar_inverse_dynamics_derivatives(const double *FIVEBAR_RESTRICT q, cons
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
     const double qdd4 = qdd[3];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
     const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
     const double x2 = -qd1*qd1;
     const double x7 = x0 + 0.2*x2;
     const double x8 = x1 + 0.2*qdd1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x9 = 0.741157014880509*x7 - 0.6713317207561497*x8;
     const double x10 = 0.6713317207561497*x7 + 0.741157014880509*x8;
     const double x13 = qd1 + qd2;
@@ -415,15 +1045,11 @@ void fivebar_inverse_dynamics_derivatives(const double *FIVEBAR_RESTRICT q, cons
     const double x15 = -x13*x13;
     const double x16 = 0.075*x15;
     const double x17 = 0.075*x14;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x20 = 9.660964057049762*c3 + 1.7034886229125834*s3;
     const double x21 = 1.7034886229125834*c3 - 9.660964057049762*s3;
     const double x22 = -qd3*qd3;
     const double x27 = x20 + 0.2*x22;
     const double x28 = x21 + 0.2*qdd3;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x29 = 0.741157014880509*x27 + 0.6713317207561497*x28;
     const double x30 = -0.6713317207561497*x27 + 0.741157014880509*x28;
     const double x33 = qd3 + qd4;
@@ -509,6 +1135,159 @@ void fivebar_inverse_dynamics_derivatives(const double *FIVEBAR_RESTRICT q, cons
     dtau_dx[31] = 0.0;
 }
 
+/* fivebar_inverse_dynamics_derivatives of `count` states; see fivebar_dynamics.h. */
+void fivebar_inverse_dynamics_derivatives_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, double *FIVEBAR_RESTRICT dtau_dx)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            const double x3 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double s4 = trig[6][k];
+            const double c4 = trig[7][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qd4 = qd[3 * count + start + k];
+            const double qdd1 = qdd[0 * count + start + k];
+            const double qdd2 = qdd[1 * count + start + k];
+            const double qdd3 = qdd[2 * count + start + k];
+            const double qdd4 = qdd[3 * count + start + k];
+            const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+            const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+            const double x2 = -qd1*qd1;
+            const double x7 = x0 + 0.2*x2;
+            const double x8 = x1 + 0.2*qdd1;
+            const double x9 = 0.741157014880509*x7 - 0.6713317207561497*x8;
+            const double x10 = 0.6713317207561497*x7 + 0.741157014880509*x8;
+            const double x13 = qd1 + qd2;
+            const double x14 = qdd1 + qdd2;
+            const double x15 = -x13*x13;
+            const double x16 = 0.075*x15;
+            const double x17 = 0.075*x14;
+            const double x20 = 9.660964057049762*c3 + 1.7034886229125834*s3;
+            const double x21 = 1.7034886229125834*c3 - 9.660964057049762*s3;
+            const double x22 = -qd3*qd3;
+            const double x27 = x20 + 0.2*x22;
+            const double x28 = x21 + 0.2*qdd3;
+            const double x29 = 0.741157014880509*x27 + 0.6713317207561497*x28;
+            const double x30 = -0.6713317207561497*x27 + 0.741157014880509*x28;
+            const double x33 = qd3 + qd4;
+            const double x34 = qdd3 + qdd4;
+            const double x35 = -x33*x33;
+            const double x36 = 0.075*x35;
+            const double x37 = 0.075*x34;
+            const double x40 = -s4*x37 + c4*x36;
+            const double x41 = c4*x37 + s4*x36;
+            const double x47 = -s2*x17 + c2*x16;
+            const double x48 = c2*x17 + s2*x16;
+            const double x4 = -0.14*x0;
+            const double x11 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x18 = -0.2964628059522036*qd1;
+            const double x23 = -0.741157014880509*x0 + 0.6713317207561497*x1;
+            const double x24 = -0.26853268830245985*qd1;
+            const double x25 = -s2*x11 + c2*x23;
+            const double x31 = -s2*x10 - c2*x9;
+            const double x38 = c2*x24 - s2*x18;
+            const double x44 = -0.15*x13;
+            const double x45 = 0.075*x25;
+            const double x49 = 0.075*x31;
+            const double x51 = 0.075*x38;
+            const double x54 = -0.14*x20;
+            const double x56 = -0.6713317207561497*x20 + 0.741157014880509*x21;
+            const double x57 = -0.2964628059522036*qd3;
+            const double x58 = -0.741157014880509*x20 - 0.6713317207561497*x21;
+            const double x59 = 0.26853268830245985*qd3;
+            const double x60 = -s4*x56 + c4*x58;
+            const double x61 = -s4*x30 - c4*x29;
+            const double x62 = c4*x59 - s4*x57;
+            const double x64 = -0.15*x33;
+            const double x65 = 0.075*x60;
+            const double x66 = 0.075*x61;
+            const double x67 = 0.075*x62;
+            const double x68 = c4*x64;
+            const double x69 = s4*x64;
+            const double x70 = 0.741157014880509*x40 - 0.6713317207561497*x41;
+            const double x71 = 0.6713317207561497*x68 + 0.741157014880509*x69;
+            const double x72 = x54 + x65;
+            const double x73 = x66 + 0.2*x70;
+            const double x74 = x67 + 0.2*x71;
+            const double x75 = 0.2*x71;
+            const double x76 = c2*x44;
+            const double x77 = s2*x44;
+            const double x78 = 0.741157014880509*x47 + 0.6713317207561497*x48;
+            const double x79 = -0.6713317207561497*x76 + 0.741157014880509*x77;
+            const double x80 = x4 + x45;
+            const double x81 = x49 + 0.2*x78;
+            const double x82 = x51 + 0.2*x79;
+            const double x83 = 0.2*x79;
+            dtau_dx[0 * count + start + k] = x80;
+            dtau_dx[1 * count + start + k] = x81;
+            dtau_dx[2 * count + start + k] = 0.0;
+            dtau_dx[3 * count + start + k] = 0.0;
+            dtau_dx[4 * count + start + k] = x82;
+            dtau_dx[5 * count + start + k] = x83;
+            dtau_dx[6 * count + start + k] = 0.0;
+            dtau_dx[7 * count + start + k] = 0.0;
+            dtau_dx[8 * count + start + k] = x45;
+            dtau_dx[9 * count + start + k] = x49;
+            dtau_dx[10 * count + start + k] = 0.0;
+            dtau_dx[11 * count + start + k] = 0.0;
+            dtau_dx[12 * count + start + k] = x51;
+            dtau_dx[13 * count + start + k] = 0.0;
+            dtau_dx[14 * count + start + k] = 0.0;
+            dtau_dx[15 * count + start + k] = 0.0;
+            dtau_dx[16 * count + start + k] = 0.0;
+            dtau_dx[17 * count + start + k] = 0.0;
+            dtau_dx[18 * count + start + k] = x72;
+            dtau_dx[19 * count + start + k] = x73;
+            dtau_dx[20 * count + start + k] = 0.0;
+            dtau_dx[21 * count + start + k] = 0.0;
+            dtau_dx[22 * count + start + k] = x74;
+            dtau_dx[23 * count + start + k] = x75;
+            dtau_dx[24 * count + start + k] = 0.0;
+            dtau_dx[25 * count + start + k] = 0.0;
+            dtau_dx[26 * count + start + k] = x65;
+            dtau_dx[27 * count + start + k] = x66;
+            dtau_dx[28 * count + start + k] = 0.0;
+            dtau_dx[29 * count + start + k] = 0.0;
+            dtau_dx[30 * count + start + k] = x67;
+            dtau_dx[31 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives). Operations: 168 mul, 82 add, 8 fn. */
 void fivebar_forward_dynamics_derivatives(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, double *FIVEBAR_RESTRICT dqdd_dx)
 {
@@ -524,18 +1303,20 @@ void fivebar_forward_dynamics_derivatives(const double *FIVEBAR_RESTRICT q, cons
     const double tau2 = tau[1];
     const double tau3 = tau[2];
     const double tau4 = tau[3];
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
     const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
     const double x4 = 0.2*x3 + 0.0150125;
     const double x19 = 0.4*x3 + 0.040355833333333;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
     const double x25 = 0.2*x24 + 0.0150125;
     const double x40 = 0.4*x24 + 0.040355833333333;
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
     const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
     const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
     const double x2 = -qd1*qd1;
@@ -548,8 +1329,6 @@ void fivebar_forward_dynamics_derivatives(const double *FIVEBAR_RESTRICT q, cons
     const double x15 = -x13*x13;
     const double x16 = 0.075*x15;
     const double x5 = 0.075*x12;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x20 = 9.660964057049762*c3 + 1.7034886229125834*s3;
     const double x21 = 1.7034886229125834*c3 - 9.660964057049762*s3;
     const double x22 = -qd3*qd3;
@@ -724,15 +1503,258 @@ void fivebar_forward_dynamics_derivatives(const double *FIVEBAR_RESTRICT q, cons
     dqdd_dx[47] = x137;
 }
 
+/* fivebar_forward_dynamics_derivatives of `count` states; see fivebar_dynamics.h. */
+void fivebar_forward_dynamics_derivatives_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, double *FIVEBAR_RESTRICT dqdd_dx)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[3 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[0 * count + start + k];
+            const double x3 = q[2 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[3 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[0 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s4 = trig[0][k];
+            const double c4 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s1 = trig[4][k];
+            const double c1 = trig[5][k];
+            const double s3 = trig[6][k];
+            const double c3 = trig[7][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qd4 = qd[3 * count + start + k];
+            const double tau1 = tau[0 * count + start + k];
+            const double tau2 = tau[1 * count + start + k];
+            const double tau3 = tau[2 * count + start + k];
+            const double tau4 = tau[3 * count + start + k];
+            const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
+            const double x4 = 0.2*x3 + 0.0150125;
+            const double x19 = 0.4*x3 + 0.040355833333333;
+            const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
+            const double x25 = 0.2*x24 + 0.0150125;
+            const double x40 = 0.4*x24 + 0.040355833333333;
+            const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+            const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+            const double x2 = -qd1*qd1;
+            const double x6 = 0.14*x1;
+            const double x7 = x0 + 0.2*x2;
+            const double x9 = -0.6713317207561497*x1 + 0.741157014880509*x7;
+            const double x10 = 0.741157014880509*x1 + 0.6713317207561497*x7;
+            const double x12 = c2*x10 - s2*x9;
+            const double x13 = qd1 + qd2;
+            const double x15 = -x13*x13;
+            const double x16 = 0.075*x15;
+            const double x5 = 0.075*x12;
+            const double x20 = 9.660964057049762*c3 + 1.7034886229125834*s3;
+            const double x21 = 1.7034886229125834*c3 - 9.660964057049762*s3;
+            const double x22 = -qd3*qd3;
+            const double x26 = 0.14*x21;
+            const double x27 = x20 + 0.2*x22;
+            const double x29 = 0.6713317207561497*x21 + 0.741157014880509*x27;
+            const double x30 = 0.741157014880509*x21 - 0.6713317207561497*x27;
+            const double x32 = c4*x30 - s4*x29;
+            const double x33 = qd3 + qd4;
+            const double x35 = -x33*x33;
+            const double x36 = 0.075*x35;
+            const double x39 = 0.075*x32;
+            const double x8 = c4*x36;
+            const double x41 = s4*x36;
+            const double x43 = 0.6713317207561497*x8 + 0.741157014880509*x41;
+            const double x46 = x26 + x39 + 0.2*x43;
+            const double x47 = c2*x16;
+            const double x48 = s2*x16;
+            const double x50 = -0.6713317207561497*x47 + 0.741157014880509*x48;
+            const double x53 = x6 + x5 + 0.2*x50;
+            const double x11 = -x53 + tau1;
+            const double x14 = -x5 + tau2;
+            const double x17 = -x46 + tau3;
+            const double x18 = -x39 + tau4;
+            const double L4_3 = 66.61115736885928*x4;
+            const double x23 = x19 - x4*L4_3;
+            const double D_inv3 = 1.0/x23;
+            const double L2_1 = 66.61115736885928*x25;
+            const double x28 = x40 - x25*L2_1;
+            const double D_inv1 = 1.0/x28;
+            const double x31 = x17 - x18*L4_3;
+            const double x34 = x11 - x14*L2_1;
+            const double x37 = D_inv1*x34;
+            const double x38 = 66.61115736885928*x14;
+            const double x42 = D_inv3*x31;
+            const double x44 = 66.61115736885928*x18;
+            const double x45 = x38 - L2_1*x37;
+            const double x49 = x44 - L4_3*x42;
+            const double x51 = x1 + 0.2*x37;
+            const double x52 = 0.741157014880509*x7 - 0.6713317207561497*x51;
+            const double x54 = 0.6713317207561497*x7 + 0.741157014880509*x51;
+            const double x55 = x37 + x45;
+            const double x56 = 0.075*x55;
+            const double x57 = x21 + 0.2*x42;
+            const double x58 = 0.741157014880509*x27 + 0.6713317207561497*x57;
+            const double x59 = -0.6713317207561497*x27 + 0.741157014880509*x57;
+            const double x60 = x42 + x49;
+            const double x61 = 0.075*x60;
+            const double x62 = c4*x36 - s4*x61;
+            const double x63 = s4*x36 + c4*x61;
+            const double x64 = c2*x16 - s2*x56;
+            const double x65 = s2*x16 + c2*x56;
+            const double x66 = -0.14*x0;
+            const double x67 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x68 = -0.2964628059522036*qd1;
+            const double x69 = -0.741157014880509*x0 + 0.6713317207561497*x1;
+            const double x70 = -0.26853268830245985*qd1;
+            const double x71 = c2*x69 - s2*x67;
+            const double x72 = -c2*x52 - s2*x54;
+            const double x73 = -s2*x68 + c2*x70;
+            const double x74 = -0.15*x13;
+            const double x75 = 0.075*x71;
+            const double x76 = 0.075*x72;
+            const double x77 = 0.075*x73;
+            const double x78 = -0.14*x20;
+            const double x79 = -0.6713317207561497*x20 + 0.741157014880509*x21;
+            const double x80 = -0.2964628059522036*qd3;
+            const double x81 = -0.741157014880509*x20 - 0.6713317207561497*x21;
+            const double x82 = 0.26853268830245985*qd3;
+            const double x83 = c4*x81 - s4*x79;
+            const double x84 = -c4*x58 - s4*x59;
+            const double x85 = -s4*x80 + c4*x82;
+            const double x86 = -0.15*x33;
+            const double x87 = 0.075*x83;
+            const double x88 = 0.075*x84;
+            const double x89 = 0.075*x85;
+            const double x90 = c4*x86;
+            const double x91 = s4*x86;
+            const double x92 = 0.741157014880509*x62 - 0.6713317207561497*x63;
+            const double x93 = 0.6713317207561497*x90 + 0.741157014880509*x91;
+            const double x94 = x78 + x87;
+            const double x95 = x88 + 0.2*x92;
+            const double x96 = x89 + 0.2*x93;
+            const double x97 = 0.2*x93;
+            const double x98 = c2*x74;
+            const double x99 = s2*x74;
+            const double x100 = 0.741157014880509*x64 + 0.6713317207561497*x65;
+            const double x101 = -0.6713317207561497*x98 + 0.741157014880509*x99;
+            const double x102 = x66 + x75;
+            const double x103 = x76 + 0.2*x100;
+            const double x104 = x77 + 0.2*x101;
+            const double x105 = 0.2*x101;
+            const double x106 = -x102 + L2_1*x75;
+            const double x107 = D_inv1*x106;
+            const double x108 = -66.61115736885928*x75;
+            const double x109 = x108 - L2_1*x107;
+            const double x110 = -x103 + L2_1*x76;
+            const double x111 = D_inv1*x110;
+            const double x112 = -66.61115736885928*x76;
+            const double x113 = x112 - L2_1*x111;
+            const double x114 = -x94 + L4_3*x87;
+            const double x115 = D_inv3*x114;
+            const double x116 = -66.61115736885928*x87;
+            const double x117 = x116 - L4_3*x115;
+            const double x118 = -x95 + L4_3*x88;
+            const double x119 = D_inv3*x118;
+            const double x120 = -66.61115736885928*x88;
+            const double x121 = x120 - L4_3*x119;
+            const double x122 = -x104 + L2_1*x77;
+            const double x123 = D_inv1*x122;
+            const double x124 = -66.61115736885928*x77;
+            const double x125 = x124 - L2_1*x123;
+            const double x126 = -D_inv1*x105;
+            const double x127 = -L2_1*x126;
+            const double x128 = -x96 + L4_3*x89;
+            const double x129 = D_inv3*x128;
+            const double x130 = -66.61115736885928*x89;
+            const double x131 = x130 - L4_3*x129;
+            const double x132 = -D_inv3*x97;
+            const double x133 = -L4_3*x132;
+            const double x134 = -L2_1*D_inv1;
+            const double x135 = -L2_1*x134 + 66.61115736885928;
+            const double x136 = -L4_3*D_inv3;
+            const double x137 = -L4_3*x136 + 66.61115736885928;
+            dqdd_dx[0 * count + start + k] = x107;
+            dqdd_dx[1 * count + start + k] = x111;
+            dqdd_dx[2 * count + start + k] = 0.0;
+            dqdd_dx[3 * count + start + k] = 0.0;
+            dqdd_dx[4 * count + start + k] = x123;
+            dqdd_dx[5 * count + start + k] = x126;
+            dqdd_dx[6 * count + start + k] = 0.0;
+            dqdd_dx[7 * count + start + k] = 0.0;
+            dqdd_dx[8 * count + start + k] = D_inv1;
+            dqdd_dx[9 * count + start + k] = x134;
+            dqdd_dx[10 * count + start + k] = 0.0;
+            dqdd_dx[11 * count + start + k] = 0.0;
+            dqdd_dx[12 * count + start + k] = x109;
+            dqdd_dx[13 * count + start + k] = x113;
+            dqdd_dx[14 * count + start + k] = 0.0;
+            dqdd_dx[15 * count + start + k] = 0.0;
+            dqdd_dx[16 * count + start + k] = x125;
+            dqdd_dx[17 * count + start + k] = x127;
+            dqdd_dx[18 * count + start + k] = 0.0;
+            dqdd_dx[19 * count + start + k] = 0.0;
+            dqdd_dx[20 * count + start + k] = x134;
+            dqdd_dx[21 * count + start + k] = x135;
+            dqdd_dx[22 * count + start + k] = 0.0;
+            dqdd_dx[23 * count + start + k] = 0.0;
+            dqdd_dx[24 * count + start + k] = 0.0;
+            dqdd_dx[25 * count + start + k] = 0.0;
+            dqdd_dx[26 * count + start + k] = x115;
+            dqdd_dx[27 * count + start + k] = x119;
+            dqdd_dx[28 * count + start + k] = 0.0;
+            dqdd_dx[29 * count + start + k] = 0.0;
+            dqdd_dx[30 * count + start + k] = x129;
+            dqdd_dx[31 * count + start + k] = x132;
+            dqdd_dx[32 * count + start + k] = 0.0;
+            dqdd_dx[33 * count + start + k] = 0.0;
+            dqdd_dx[34 * count + start + k] = D_inv3;
+            dqdd_dx[35 * count + start + k] = x136;
+            dqdd_dx[36 * count + start + k] = 0.0;
+            dqdd_dx[37 * count + start + k] = 0.0;
+            dqdd_dx[38 * count + start + k] = x117;
+            dqdd_dx[39 * count + start + k] = x121;
+            dqdd_dx[40 * count + start + k] = 0.0;
+            dqdd_dx[41 * count + start + k] = 0.0;
+            dqdd_dx[42 * count + start + k] = x131;
+            dqdd_dx[43 * count + start + k] = x133;
+            dqdd_dx[44 * count + start + k] = 0.0;
+            dqdd_dx[45 * count + start + k] = 0.0;
+            dqdd_dx[46 * count + start + k] = x136;
+            dqdd_dx[47 * count + start + k] = x137;
+
+        }
+    }
+}
+
 /* B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 6 mul, 2 add, 4 fn. */
 void fivebar_coriolis_b(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT B)
 {
     const double q2 = q[1];
     const double q4 = q[3];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x3 = 0.050349879056711226*c2 - 0.05558677611603818*s2;
     const double x5 = 0.4*x3;
     const double x9 = -0.050349879056711226*c4 - 0.05558677611603818*s4;
@@ -763,17 +1785,78 @@ void fivebar_coriolis_b(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRI
     B[23] = 0.0;
 }
 
+/* fivebar_coriolis_b of `count` states; see fivebar_dynamics.h. */
+void fivebar_coriolis_b_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT B)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[4][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s4 = trig[2][k];
+            const double c4 = trig[3][k];
+            const double x3 = 0.050349879056711226*c2 - 0.05558677611603818*s2;
+            const double x5 = 0.4*x3;
+            const double x9 = -0.050349879056711226*c4 - 0.05558677611603818*s4;
+            const double x11 = 0.4*x9;
+            B[0 * count + start + k] = x5;
+            B[1 * count + start + k] = 0.0;
+            B[2 * count + start + k] = 0.0;
+            B[3 * count + start + k] = 0.0;
+            B[4 * count + start + k] = 0.0;
+            B[5 * count + start + k] = 0.0;
+            B[6 * count + start + k] = 0.0;
+            B[7 * count + start + k] = 0.0;
+            B[8 * count + start + k] = 0.0;
+            B[9 * count + start + k] = 0.0;
+            B[10 * count + start + k] = 0.0;
+            B[11 * count + start + k] = 0.0;
+            B[12 * count + start + k] = 0.0;
+            B[13 * count + start + k] = 0.0;
+            B[14 * count + start + k] = 0.0;
+            B[15 * count + start + k] = 0.0;
+            B[16 * count + start + k] = 0.0;
+            B[17 * count + start + k] = x11;
+            B[18 * count + start + k] = 0.0;
+            B[19 * count + start + k] = 0.0;
+            B[20 * count + start + k] = 0.0;
+            B[21 * count + start + k] = 0.0;
+            B[22 * count + start + k] = 0.0;
+            B[23 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form). Operations: 14 mul, 6 add, 4 fn. */
 void fivebar_centrifugal_c(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT Cc)
 {
     const double q2 = q[1];
     const double q4 = q[3];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x1 = -0.13426634415122993*c2 + 0.1482314029761018*s2;
     const double x2 = 0.075*x1;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x6 = 0.050349879056711226*c2 - 0.05558677611603818*s2;
     const double x8 = x2 + 0.2*x6;
     const double x9 = 0.2*x6;
@@ -800,6 +1883,65 @@ void fivebar_centrifugal_c(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RES
     Cc[15] = 0.0;
 }
 
+/* fivebar_centrifugal_c of `count` states; see fivebar_dynamics.h. */
+void fivebar_centrifugal_c_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT Cc)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[4][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s4 = trig[2][k];
+            const double c4 = trig[3][k];
+            const double x1 = -0.13426634415122993*c2 + 0.1482314029761018*s2;
+            const double x2 = 0.075*x1;
+            const double x6 = 0.050349879056711226*c2 - 0.05558677611603818*s2;
+            const double x8 = x2 + 0.2*x6;
+            const double x9 = 0.2*x6;
+            const double x11 = 0.13426634415122993*c4 + 0.1482314029761018*s4;
+            const double x12 = 0.075*x11;
+            const double x16 = -0.050349879056711226*c4 - 0.05558677611603818*s4;
+            const double x18 = x12 + 0.2*x16;
+            const double x19 = 0.2*x16;
+            Cc[0 * count + start + k] = x8;
+            Cc[1 * count + start + k] = x9;
+            Cc[2 * count + start + k] = 0.0;
+            Cc[3 * count + start + k] = 0.0;
+            Cc[4 * count + start + k] = x2;
+            Cc[5 * count + start + k] = 0.0;
+            Cc[6 * count + start + k] = 0.0;
+            Cc[7 * count + start + k] = 0.0;
+            Cc[8 * count + start + k] = 0.0;
+            Cc[9 * count + start + k] = 0.0;
+            Cc[10 * count + start + k] = x18;
+            Cc[11 * count + start + k] = x19;
+            Cc[12 * count + start + k] = 0.0;
+            Cc[13 * count + start + k] = 0.0;
+            Cc[14 * count + start + k] = x12;
+            Cc[15 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3). Operations: 24 mul, 9 add, 4 fn. */
 void fivebar_kinetic_energy(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT T)
 {
@@ -809,11 +1951,11 @@ void fivebar_kinetic_energy(const double *FIVEBAR_RESTRICT q, const double *FIVE
     const double qd2 = qd[1];
     const double qd3 = qd[2];
     const double qd4 = qd[3];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x6 = qd1 + qd2;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x14 = qd3 + qd4;
     const double x17 = -0.13426634415122993*qd1;
     const double x18 = 0.1482314029761018*qd1;
@@ -833,6 +1975,61 @@ void fivebar_kinetic_energy(const double *FIVEBAR_RESTRICT q, const double *FIVE
     T[0] = x34;
 }
 
+/* fivebar_kinetic_energy of `count` states; see fivebar_dynamics.h. */
+void fivebar_kinetic_energy_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT T)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[4][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s4 = trig[2][k];
+            const double c4 = trig[3][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qd4 = qd[3 * count + start + k];
+            const double x6 = qd1 + qd2;
+            const double x14 = qd3 + qd4;
+            const double x17 = -0.13426634415122993*qd1;
+            const double x18 = 0.1482314029761018*qd1;
+            const double x20 = c2*x18 - s2*x17;
+            const double x22 = 0.13426634415122993*qd3;
+            const double x23 = 0.1482314029761018*qd3;
+            const double x25 = c4*x23 - s4*x22;
+            const double x26 = 0.025343333333333003*qd1;
+            const double x27 = qd1*x26;
+            const double x28 = 0.0150125*x6;
+            const double x29 = x6*x28 + 0.15*x6*x20;
+            const double x30 = 0.025343333333333003*qd3;
+            const double x31 = qd3*x30;
+            const double x32 = 0.0150125*x14;
+            const double x33 = x14*x32 + 0.15*x14*x25;
+            const double x34 = 0.5*x27 + 0.5*x31 + 0.5*x29 + 0.5*x33;
+            T[0 * count + start + k] = x34;
+
+        }
+    }
+}
+
 /* U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy). Operations: 26 mul, 15 add, 8 fn. */
 void fivebar_potential_energy(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT U)
 {
@@ -840,30 +2037,91 @@ void fivebar_potential_energy(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = -9.66096405704976*c1 + 1.7034886229125907*s1;
     const double x1 = 1.7034886229125907*c1 + 9.66096405704976*s1;
     const double x2 = 0.04000000000000001*x0;
     const double x3 = 0.741157014880509*x0 - 0.6713317207561497*x1;
     const double x4 = 0.6713317207561497*x0 + 0.741157014880509*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x5 = x3*c2 + x4*s2;
     const double x8 = 0.1*x0 + 0.075*x5;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x9 = -9.660964057049762*c3 - 1.7034886229125834*s3;
     const double x10 = -1.7034886229125834*c3 + 9.660964057049762*s3;
     const double x11 = 0.04000000000000001*x9;
     const double x12 = 0.741157014880509*x9 + 0.6713317207561497*x10;
     const double x13 = -0.6713317207561497*x9 + 0.741157014880509*x10;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x14 = x12*c4 + x13*s4;
     const double x17 = 0.1*x9 + 0.075*x14;
     const double x18 = -x2 - x11 - x8 - x17;
     U[0] = x18;
+}
+
+/* fivebar_potential_energy of `count` states; see fivebar_dynamics.h. */
+void fivebar_potential_energy_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT U)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            const double x3 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double s4 = trig[6][k];
+            const double c4 = trig[7][k];
+            const double x0 = -9.66096405704976*c1 + 1.7034886229125907*s1;
+            const double x1 = 1.7034886229125907*c1 + 9.66096405704976*s1;
+            const double x2 = 0.04000000000000001*x0;
+            const double x3 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x4 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x5 = x3*c2 + x4*s2;
+            const double x8 = 0.1*x0 + 0.075*x5;
+            const double x9 = -9.660964057049762*c3 - 1.7034886229125834*s3;
+            const double x10 = -1.7034886229125834*c3 + 9.660964057049762*s3;
+            const double x11 = 0.04000000000000001*x9;
+            const double x12 = 0.741157014880509*x9 + 0.6713317207561497*x10;
+            const double x13 = -0.6713317207561497*x9 + 0.741157014880509*x10;
+            const double x14 = x12*c4 + x13*s4;
+            const double x17 = 0.1*x9 + 0.075*x14;
+            const double x18 = -x2 - x11 - x8 - x17;
+            U[0 * count + start + k] = x18;
+
+        }
+    }
 }
 
 /* Y(q, qd, qdd) with tau = Y pi, linear in the 14 standard parameters per joint (XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo; Khalil & Dombre 14.2). Operations: 70 mul, 38 add, 16 fn. */
@@ -881,15 +2139,19 @@ void fivebar_regressor(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_R
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
     const double qdd4 = qdd[3];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
     const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
     const double x2 = -qd1*qd1;
     const double x3 = x0 + 0.2*x2;
     const double x4 = 0.2*qdd1 + x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x5 = 0.741157014880509*x3 - 0.6713317207561497*x4;
     const double x6 = 0.6713317207561497*x3 + 0.741157014880509*x4;
     const double x7 = c2*x5 + s2*x6;
@@ -897,15 +2159,11 @@ void fivebar_regressor(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_R
     const double x9 = qd1 + qd2;
     const double x10 = qdd1 + qdd2;
     const double x11 = -x9*x9;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x12 = 9.660964057049762*c3 + 1.7034886229125834*s3;
     const double x13 = 1.7034886229125834*c3 - 9.660964057049762*s3;
     const double x14 = -qd3*qd3;
     const double x15 = x12 + 0.2*x14;
     const double x16 = 0.2*qdd3 + x13;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x17 = 0.741157014880509*x15 + 0.6713317207561497*x16;
     const double x18 = -0.6713317207561497*x15 + 0.741157014880509*x16;
     const double x19 = c4*x17 + s4*x18;
@@ -1167,6 +2425,335 @@ void fivebar_regressor(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_R
     Y[223] = x53;
 }
 
+/* fivebar_regressor of `count` states; see fivebar_dynamics.h. */
+void fivebar_regressor_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, double *FIVEBAR_RESTRICT Y)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            const double x3 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double s4 = trig[6][k];
+            const double c4 = trig[7][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qd4 = qd[3 * count + start + k];
+            const double qdd1 = qdd[0 * count + start + k];
+            const double qdd2 = qdd[1 * count + start + k];
+            const double qdd3 = qdd[2 * count + start + k];
+            const double qdd4 = qdd[3 * count + start + k];
+            const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+            const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+            const double x2 = -qd1*qd1;
+            const double x3 = x0 + 0.2*x2;
+            const double x4 = 0.2*qdd1 + x1;
+            const double x5 = 0.741157014880509*x3 - 0.6713317207561497*x4;
+            const double x6 = 0.6713317207561497*x3 + 0.741157014880509*x4;
+            const double x7 = c2*x5 + s2*x6;
+            const double x8 = -s2*x5 + c2*x6;
+            const double x9 = qd1 + qd2;
+            const double x10 = qdd1 + qdd2;
+            const double x11 = -x9*x9;
+            const double x12 = 9.660964057049762*c3 + 1.7034886229125834*s3;
+            const double x13 = 1.7034886229125834*c3 - 9.660964057049762*s3;
+            const double x14 = -qd3*qd3;
+            const double x15 = x12 + 0.2*x14;
+            const double x16 = 0.2*qdd3 + x13;
+            const double x17 = 0.741157014880509*x15 + 0.6713317207561497*x16;
+            const double x18 = -0.6713317207561497*x15 + 0.741157014880509*x16;
+            const double x19 = c4*x17 + s4*x18;
+            const double x20 = -s4*x17 + c4*x18;
+            const double x21 = qd3 + qd4;
+            const double x22 = qdd3 + qdd4;
+            const double x23 = -x21*x21;
+            const double x24 = symdyn_sign(qd1);
+            const double x25 = symdyn_sign(qd1)*symdyn_sign(qd1);
+            const double x26 = c2*x10 + s2*x11;
+            const double x27 = s2*x10 - c2*x11;
+            const double x28 = 0.741157014880509*x26 + 0.6713317207561497*x27;
+            const double x29 = -0.6713317207561497*x26 + 0.741157014880509*x27;
+            const double x30 = x8 + 0.2*x28;
+            const double x31 = -x7 - 0.2*x29;
+            const double x32 = -c2*x8 - s2*x7;
+            const double x33 = -s2*x8 + c2*x7;
+            const double x34 = 0.741157014880509*x32 + 0.6713317207561497*x33;
+            const double x36 = -0.2*x34;
+            const double x37 = symdyn_sign(qd2);
+            const double x38 = symdyn_sign(qd2)*symdyn_sign(qd2);
+            const double x39 = symdyn_sign(qd3);
+            const double x40 = symdyn_sign(qd3)*symdyn_sign(qd3);
+            const double x41 = c4*x22 + s4*x23;
+            const double x42 = s4*x22 - c4*x23;
+            const double x43 = 0.741157014880509*x41 - 0.6713317207561497*x42;
+            const double x44 = 0.6713317207561497*x41 + 0.741157014880509*x42;
+            const double x45 = x20 + 0.2*x43;
+            const double x46 = -x19 - 0.2*x44;
+            const double x47 = -c4*x20 - s4*x19;
+            const double x48 = -s4*x20 + c4*x19;
+            const double x49 = 0.741157014880509*x47 - 0.6713317207561497*x48;
+            const double x51 = -0.2*x49;
+            const double x52 = symdyn_sign(qd4);
+            const double x53 = symdyn_sign(qd4)*symdyn_sign(qd4);
+            Y[0 * count + start + k] = 0.0;
+            Y[1 * count + start + k] = 0.0;
+            Y[2 * count + start + k] = 0.0;
+            Y[3 * count + start + k] = 0.0;
+            Y[4 * count + start + k] = 0.0;
+            Y[5 * count + start + k] = qdd1;
+            Y[6 * count + start + k] = x1;
+            Y[7 * count + start + k] = -x0;
+            Y[8 * count + start + k] = 0.0;
+            Y[9 * count + start + k] = 0.0;
+            Y[10 * count + start + k] = qdd1;
+            Y[11 * count + start + k] = qd1;
+            Y[12 * count + start + k] = x24;
+            Y[13 * count + start + k] = x25;
+            Y[14 * count + start + k] = 0.0;
+            Y[15 * count + start + k] = 0.0;
+            Y[16 * count + start + k] = 0.0;
+            Y[17 * count + start + k] = 0.0;
+            Y[18 * count + start + k] = 0.0;
+            Y[19 * count + start + k] = x10;
+            Y[20 * count + start + k] = x30;
+            Y[21 * count + start + k] = x31;
+            Y[22 * count + start + k] = 0.0;
+            Y[23 * count + start + k] = x36;
+            Y[24 * count + start + k] = 0.0;
+            Y[25 * count + start + k] = 0.0;
+            Y[26 * count + start + k] = 0.0;
+            Y[27 * count + start + k] = 0.0;
+            Y[28 * count + start + k] = 0.0;
+            Y[29 * count + start + k] = 0.0;
+            Y[30 * count + start + k] = 0.0;
+            Y[31 * count + start + k] = 0.0;
+            Y[32 * count + start + k] = 0.0;
+            Y[33 * count + start + k] = 0.0;
+            Y[34 * count + start + k] = 0.0;
+            Y[35 * count + start + k] = 0.0;
+            Y[36 * count + start + k] = 0.0;
+            Y[37 * count + start + k] = 0.0;
+            Y[38 * count + start + k] = 0.0;
+            Y[39 * count + start + k] = 0.0;
+            Y[40 * count + start + k] = 0.0;
+            Y[41 * count + start + k] = 0.0;
+            Y[42 * count + start + k] = 0.0;
+            Y[43 * count + start + k] = 0.0;
+            Y[44 * count + start + k] = 0.0;
+            Y[45 * count + start + k] = 0.0;
+            Y[46 * count + start + k] = 0.0;
+            Y[47 * count + start + k] = 0.0;
+            Y[48 * count + start + k] = 0.0;
+            Y[49 * count + start + k] = 0.0;
+            Y[50 * count + start + k] = 0.0;
+            Y[51 * count + start + k] = 0.0;
+            Y[52 * count + start + k] = 0.0;
+            Y[53 * count + start + k] = 0.0;
+            Y[54 * count + start + k] = 0.0;
+            Y[55 * count + start + k] = 0.0;
+            Y[56 * count + start + k] = 0.0;
+            Y[57 * count + start + k] = 0.0;
+            Y[58 * count + start + k] = 0.0;
+            Y[59 * count + start + k] = 0.0;
+            Y[60 * count + start + k] = 0.0;
+            Y[61 * count + start + k] = 0.0;
+            Y[62 * count + start + k] = 0.0;
+            Y[63 * count + start + k] = 0.0;
+            Y[64 * count + start + k] = 0.0;
+            Y[65 * count + start + k] = 0.0;
+            Y[66 * count + start + k] = 0.0;
+            Y[67 * count + start + k] = 0.0;
+            Y[68 * count + start + k] = 0.0;
+            Y[69 * count + start + k] = 0.0;
+            Y[70 * count + start + k] = 0.0;
+            Y[71 * count + start + k] = 0.0;
+            Y[72 * count + start + k] = 0.0;
+            Y[73 * count + start + k] = 0.0;
+            Y[74 * count + start + k] = 0.0;
+            Y[75 * count + start + k] = x10;
+            Y[76 * count + start + k] = x8;
+            Y[77 * count + start + k] = -x7;
+            Y[78 * count + start + k] = 0.0;
+            Y[79 * count + start + k] = 0.0;
+            Y[80 * count + start + k] = qdd2;
+            Y[81 * count + start + k] = qd2;
+            Y[82 * count + start + k] = x37;
+            Y[83 * count + start + k] = x38;
+            Y[84 * count + start + k] = 0.0;
+            Y[85 * count + start + k] = 0.0;
+            Y[86 * count + start + k] = 0.0;
+            Y[87 * count + start + k] = 0.0;
+            Y[88 * count + start + k] = 0.0;
+            Y[89 * count + start + k] = 0.0;
+            Y[90 * count + start + k] = 0.0;
+            Y[91 * count + start + k] = 0.0;
+            Y[92 * count + start + k] = 0.0;
+            Y[93 * count + start + k] = 0.0;
+            Y[94 * count + start + k] = 0.0;
+            Y[95 * count + start + k] = 0.0;
+            Y[96 * count + start + k] = 0.0;
+            Y[97 * count + start + k] = 0.0;
+            Y[98 * count + start + k] = 0.0;
+            Y[99 * count + start + k] = 0.0;
+            Y[100 * count + start + k] = 0.0;
+            Y[101 * count + start + k] = 0.0;
+            Y[102 * count + start + k] = 0.0;
+            Y[103 * count + start + k] = 0.0;
+            Y[104 * count + start + k] = 0.0;
+            Y[105 * count + start + k] = 0.0;
+            Y[106 * count + start + k] = 0.0;
+            Y[107 * count + start + k] = 0.0;
+            Y[108 * count + start + k] = 0.0;
+            Y[109 * count + start + k] = 0.0;
+            Y[110 * count + start + k] = 0.0;
+            Y[111 * count + start + k] = 0.0;
+            Y[112 * count + start + k] = 0.0;
+            Y[113 * count + start + k] = 0.0;
+            Y[114 * count + start + k] = 0.0;
+            Y[115 * count + start + k] = 0.0;
+            Y[116 * count + start + k] = 0.0;
+            Y[117 * count + start + k] = 0.0;
+            Y[118 * count + start + k] = 0.0;
+            Y[119 * count + start + k] = 0.0;
+            Y[120 * count + start + k] = 0.0;
+            Y[121 * count + start + k] = 0.0;
+            Y[122 * count + start + k] = 0.0;
+            Y[123 * count + start + k] = 0.0;
+            Y[124 * count + start + k] = 0.0;
+            Y[125 * count + start + k] = 0.0;
+            Y[126 * count + start + k] = 0.0;
+            Y[127 * count + start + k] = 0.0;
+            Y[128 * count + start + k] = 0.0;
+            Y[129 * count + start + k] = 0.0;
+            Y[130 * count + start + k] = 0.0;
+            Y[131 * count + start + k] = 0.0;
+            Y[132 * count + start + k] = 0.0;
+            Y[133 * count + start + k] = 0.0;
+            Y[134 * count + start + k] = 0.0;
+            Y[135 * count + start + k] = 0.0;
+            Y[136 * count + start + k] = 0.0;
+            Y[137 * count + start + k] = 0.0;
+            Y[138 * count + start + k] = 0.0;
+            Y[139 * count + start + k] = 0.0;
+            Y[140 * count + start + k] = 0.0;
+            Y[141 * count + start + k] = 0.0;
+            Y[142 * count + start + k] = 0.0;
+            Y[143 * count + start + k] = 0.0;
+            Y[144 * count + start + k] = 0.0;
+            Y[145 * count + start + k] = qdd3;
+            Y[146 * count + start + k] = x13;
+            Y[147 * count + start + k] = -x12;
+            Y[148 * count + start + k] = 0.0;
+            Y[149 * count + start + k] = 0.0;
+            Y[150 * count + start + k] = qdd3;
+            Y[151 * count + start + k] = qd3;
+            Y[152 * count + start + k] = x39;
+            Y[153 * count + start + k] = x40;
+            Y[154 * count + start + k] = 0.0;
+            Y[155 * count + start + k] = 0.0;
+            Y[156 * count + start + k] = 0.0;
+            Y[157 * count + start + k] = 0.0;
+            Y[158 * count + start + k] = 0.0;
+            Y[159 * count + start + k] = x22;
+            Y[160 * count + start + k] = x45;
+            Y[161 * count + start + k] = x46;
+            Y[162 * count + start + k] = 0.0;
+            Y[163 * count + start + k] = x51;
+            Y[164 * count + start + k] = 0.0;
+            Y[165 * count + start + k] = 0.0;
+            Y[166 * count + start + k] = 0.0;
+            Y[167 * count + start + k] = 0.0;
+            Y[168 * count + start + k] = 0.0;
+            Y[169 * count + start + k] = 0.0;
+            Y[170 * count + start + k] = 0.0;
+            Y[171 * count + start + k] = 0.0;
+            Y[172 * count + start + k] = 0.0;
+            Y[173 * count + start + k] = 0.0;
+            Y[174 * count + start + k] = 0.0;
+            Y[175 * count + start + k] = 0.0;
+            Y[176 * count + start + k] = 0.0;
+            Y[177 * count + start + k] = 0.0;
+            Y[178 * count + start + k] = 0.0;
+            Y[179 * count + start + k] = 0.0;
+            Y[180 * count + start + k] = 0.0;
+            Y[181 * count + start + k] = 0.0;
+            Y[182 * count + start + k] = 0.0;
+            Y[183 * count + start + k] = 0.0;
+            Y[184 * count + start + k] = 0.0;
+            Y[185 * count + start + k] = 0.0;
+            Y[186 * count + start + k] = 0.0;
+            Y[187 * count + start + k] = 0.0;
+            Y[188 * count + start + k] = 0.0;
+            Y[189 * count + start + k] = 0.0;
+            Y[190 * count + start + k] = 0.0;
+            Y[191 * count + start + k] = 0.0;
+            Y[192 * count + start + k] = 0.0;
+            Y[193 * count + start + k] = 0.0;
+            Y[194 * count + start + k] = 0.0;
+            Y[195 * count + start + k] = 0.0;
+            Y[196 * count + start + k] = 0.0;
+            Y[197 * count + start + k] = 0.0;
+            Y[198 * count + start + k] = 0.0;
+            Y[199 * count + start + k] = 0.0;
+            Y[200 * count + start + k] = 0.0;
+            Y[201 * count + start + k] = 0.0;
+            Y[202 * count + start + k] = 0.0;
+            Y[203 * count + start + k] = 0.0;
+            Y[204 * count + start + k] = 0.0;
+            Y[205 * count + start + k] = 0.0;
+            Y[206 * count + start + k] = 0.0;
+            Y[207 * count + start + k] = 0.0;
+            Y[208 * count + start + k] = 0.0;
+            Y[209 * count + start + k] = 0.0;
+            Y[210 * count + start + k] = 0.0;
+            Y[211 * count + start + k] = 0.0;
+            Y[212 * count + start + k] = 0.0;
+            Y[213 * count + start + k] = 0.0;
+            Y[214 * count + start + k] = 0.0;
+            Y[215 * count + start + k] = x22;
+            Y[216 * count + start + k] = x20;
+            Y[217 * count + start + k] = -x19;
+            Y[218 * count + start + k] = 0.0;
+            Y[219 * count + start + k] = 0.0;
+            Y[220 * count + start + k] = qdd4;
+            Y[221 * count + start + k] = qd4;
+            Y[222 * count + start + k] = x52;
+            Y[223 * count + start + k] = x53;
+
+        }
+    }
+}
+
 /* Y_b(q, qd, qdd) with tau = Y_b beta, the columns of Y that the base parameters beta keep (Gautier & Khalil 1990). Operations: 56 mul, 32 add, 16 fn. */
 void fivebar_base_regressor(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, double *FIVEBAR_RESTRICT Y_b)
 {
@@ -1182,15 +2769,19 @@ void fivebar_base_regressor(const double *FIVEBAR_RESTRICT q, const double *FIVE
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
     const double qdd4 = qdd[3];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
     const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
     const double x2 = -qd1*qd1;
     const double x3 = x0 + 0.2*x2;
     const double x4 = 0.2*qdd1 + x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x5 = 0.741157014880509*x3 - 0.6713317207561497*x4;
     const double x6 = 0.6713317207561497*x3 + 0.741157014880509*x4;
     const double x7 = c2*x5 + s2*x6;
@@ -1198,15 +2789,11 @@ void fivebar_base_regressor(const double *FIVEBAR_RESTRICT q, const double *FIVE
     const double x9 = qd1 + qd2;
     const double x10 = qdd1 + qdd2;
     const double x11 = -x9*x9;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x12 = 9.660964057049762*c3 + 1.7034886229125834*s3;
     const double x13 = 1.7034886229125834*c3 - 9.660964057049762*s3;
     const double x14 = -qd3*qd3;
     const double x15 = x12 + 0.2*x14;
     const double x16 = 0.2*qdd3 + x13;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x17 = 0.741157014880509*x15 + 0.6713317207561497*x16;
     const double x18 = -0.6713317207561497*x15 + 0.741157014880509*x16;
     const double x19 = c4*x17 + s4*x18;
@@ -1340,19 +2927,220 @@ void fivebar_base_regressor(const double *FIVEBAR_RESTRICT q, const double *FIVE
     Y_b[103] = x53;
 }
 
+/* fivebar_base_regressor of `count` states; see fivebar_dynamics.h. */
+void fivebar_base_regressor_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, double *FIVEBAR_RESTRICT Y_b)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            const double x3 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double s4 = trig[6][k];
+            const double c4 = trig[7][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qd4 = qd[3 * count + start + k];
+            const double qdd1 = qdd[0 * count + start + k];
+            const double qdd2 = qdd[1 * count + start + k];
+            const double qdd3 = qdd[2 * count + start + k];
+            const double qdd4 = qdd[3 * count + start + k];
+            const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+            const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+            const double x2 = -qd1*qd1;
+            const double x3 = x0 + 0.2*x2;
+            const double x4 = 0.2*qdd1 + x1;
+            const double x5 = 0.741157014880509*x3 - 0.6713317207561497*x4;
+            const double x6 = 0.6713317207561497*x3 + 0.741157014880509*x4;
+            const double x7 = c2*x5 + s2*x6;
+            const double x8 = -s2*x5 + c2*x6;
+            const double x9 = qd1 + qd2;
+            const double x10 = qdd1 + qdd2;
+            const double x11 = -x9*x9;
+            const double x12 = 9.660964057049762*c3 + 1.7034886229125834*s3;
+            const double x13 = 1.7034886229125834*c3 - 9.660964057049762*s3;
+            const double x14 = -qd3*qd3;
+            const double x15 = x12 + 0.2*x14;
+            const double x16 = 0.2*qdd3 + x13;
+            const double x17 = 0.741157014880509*x15 + 0.6713317207561497*x16;
+            const double x18 = -0.6713317207561497*x15 + 0.741157014880509*x16;
+            const double x19 = c4*x17 + s4*x18;
+            const double x20 = -s4*x17 + c4*x18;
+            const double x21 = qd3 + qd4;
+            const double x22 = qdd3 + qdd4;
+            const double x23 = -x21*x21;
+            const double x24 = symdyn_sign(qd1);
+            const double x25 = symdyn_sign(qd1)*symdyn_sign(qd1);
+            const double x26 = c2*x10 + s2*x11;
+            const double x27 = s2*x10 - c2*x11;
+            const double x28 = 0.741157014880509*x26 + 0.6713317207561497*x27;
+            const double x29 = -0.6713317207561497*x26 + 0.741157014880509*x27;
+            const double x30 = x8 + 0.2*x28;
+            const double x31 = -x7 - 0.2*x29;
+            const double x37 = symdyn_sign(qd2);
+            const double x38 = symdyn_sign(qd2)*symdyn_sign(qd2);
+            const double x39 = symdyn_sign(qd3);
+            const double x40 = symdyn_sign(qd3)*symdyn_sign(qd3);
+            const double x41 = c4*x22 + s4*x23;
+            const double x42 = s4*x22 - c4*x23;
+            const double x43 = 0.741157014880509*x41 - 0.6713317207561497*x42;
+            const double x44 = 0.6713317207561497*x41 + 0.741157014880509*x42;
+            const double x45 = x20 + 0.2*x43;
+            const double x46 = -x19 - 0.2*x44;
+            const double x52 = symdyn_sign(qd4);
+            const double x53 = symdyn_sign(qd4)*symdyn_sign(qd4);
+            Y_b[0 * count + start + k] = qdd1;
+            Y_b[1 * count + start + k] = x1;
+            Y_b[2 * count + start + k] = -x0;
+            Y_b[3 * count + start + k] = qd1;
+            Y_b[4 * count + start + k] = x24;
+            Y_b[5 * count + start + k] = x25;
+            Y_b[6 * count + start + k] = x10;
+            Y_b[7 * count + start + k] = x30;
+            Y_b[8 * count + start + k] = x31;
+            Y_b[9 * count + start + k] = 0.0;
+            Y_b[10 * count + start + k] = 0.0;
+            Y_b[11 * count + start + k] = 0.0;
+            Y_b[12 * count + start + k] = 0.0;
+            Y_b[13 * count + start + k] = 0.0;
+            Y_b[14 * count + start + k] = 0.0;
+            Y_b[15 * count + start + k] = 0.0;
+            Y_b[16 * count + start + k] = 0.0;
+            Y_b[17 * count + start + k] = 0.0;
+            Y_b[18 * count + start + k] = 0.0;
+            Y_b[19 * count + start + k] = 0.0;
+            Y_b[20 * count + start + k] = 0.0;
+            Y_b[21 * count + start + k] = 0.0;
+            Y_b[22 * count + start + k] = 0.0;
+            Y_b[23 * count + start + k] = 0.0;
+            Y_b[24 * count + start + k] = 0.0;
+            Y_b[25 * count + start + k] = 0.0;
+            Y_b[26 * count + start + k] = 0.0;
+            Y_b[27 * count + start + k] = 0.0;
+            Y_b[28 * count + start + k] = 0.0;
+            Y_b[29 * count + start + k] = 0.0;
+            Y_b[30 * count + start + k] = 0.0;
+            Y_b[31 * count + start + k] = 0.0;
+            Y_b[32 * count + start + k] = x10;
+            Y_b[33 * count + start + k] = x8;
+            Y_b[34 * count + start + k] = -x7;
+            Y_b[35 * count + start + k] = qdd2;
+            Y_b[36 * count + start + k] = qd2;
+            Y_b[37 * count + start + k] = x37;
+            Y_b[38 * count + start + k] = x38;
+            Y_b[39 * count + start + k] = 0.0;
+            Y_b[40 * count + start + k] = 0.0;
+            Y_b[41 * count + start + k] = 0.0;
+            Y_b[42 * count + start + k] = 0.0;
+            Y_b[43 * count + start + k] = 0.0;
+            Y_b[44 * count + start + k] = 0.0;
+            Y_b[45 * count + start + k] = 0.0;
+            Y_b[46 * count + start + k] = 0.0;
+            Y_b[47 * count + start + k] = 0.0;
+            Y_b[48 * count + start + k] = 0.0;
+            Y_b[49 * count + start + k] = 0.0;
+            Y_b[50 * count + start + k] = 0.0;
+            Y_b[51 * count + start + k] = 0.0;
+            Y_b[52 * count + start + k] = 0.0;
+            Y_b[53 * count + start + k] = 0.0;
+            Y_b[54 * count + start + k] = 0.0;
+            Y_b[55 * count + start + k] = 0.0;
+            Y_b[56 * count + start + k] = 0.0;
+            Y_b[57 * count + start + k] = 0.0;
+            Y_b[58 * count + start + k] = 0.0;
+            Y_b[59 * count + start + k] = 0.0;
+            Y_b[60 * count + start + k] = 0.0;
+            Y_b[61 * count + start + k] = 0.0;
+            Y_b[62 * count + start + k] = 0.0;
+            Y_b[63 * count + start + k] = 0.0;
+            Y_b[64 * count + start + k] = 0.0;
+            Y_b[65 * count + start + k] = qdd3;
+            Y_b[66 * count + start + k] = x13;
+            Y_b[67 * count + start + k] = -x12;
+            Y_b[68 * count + start + k] = qd3;
+            Y_b[69 * count + start + k] = x39;
+            Y_b[70 * count + start + k] = x40;
+            Y_b[71 * count + start + k] = x22;
+            Y_b[72 * count + start + k] = x45;
+            Y_b[73 * count + start + k] = x46;
+            Y_b[74 * count + start + k] = 0.0;
+            Y_b[75 * count + start + k] = 0.0;
+            Y_b[76 * count + start + k] = 0.0;
+            Y_b[77 * count + start + k] = 0.0;
+            Y_b[78 * count + start + k] = 0.0;
+            Y_b[79 * count + start + k] = 0.0;
+            Y_b[80 * count + start + k] = 0.0;
+            Y_b[81 * count + start + k] = 0.0;
+            Y_b[82 * count + start + k] = 0.0;
+            Y_b[83 * count + start + k] = 0.0;
+            Y_b[84 * count + start + k] = 0.0;
+            Y_b[85 * count + start + k] = 0.0;
+            Y_b[86 * count + start + k] = 0.0;
+            Y_b[87 * count + start + k] = 0.0;
+            Y_b[88 * count + start + k] = 0.0;
+            Y_b[89 * count + start + k] = 0.0;
+            Y_b[90 * count + start + k] = 0.0;
+            Y_b[91 * count + start + k] = 0.0;
+            Y_b[92 * count + start + k] = 0.0;
+            Y_b[93 * count + start + k] = 0.0;
+            Y_b[94 * count + start + k] = 0.0;
+            Y_b[95 * count + start + k] = 0.0;
+            Y_b[96 * count + start + k] = 0.0;
+            Y_b[97 * count + start + k] = x22;
+            Y_b[98 * count + start + k] = x20;
+            Y_b[99 * count + start + k] = -x19;
+            Y_b[100 * count + start + k] = qdd4;
+            Y_b[101 * count + start + k] = qd4;
+            Y_b[102 * count + start + k] = x52;
+            Y_b[103 * count + start + k] = x53;
+
+        }
+    }
+}
+
 /* T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6). Operations: 16 mul, 8 add, 4 fn. */
 void fivebar_forward_kinematics(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT T)
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
     const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x4 = x2*c2 + x3*s2;
     const double x5 = -x2*s2 + x3*c2;
     const double x6 = 0.2*x0;
@@ -1377,6 +3165,65 @@ void fivebar_forward_kinematics(const double *FIVEBAR_RESTRICT q, double *FIVEBA
     T[15] = 1.0;
 }
 
+/* fivebar_forward_kinematics of `count` states; see fivebar_dynamics.h. */
+void fivebar_forward_kinematics_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT T)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[4][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x4 = x2*c2 + x3*s2;
+            const double x5 = -x2*s2 + x3*c2;
+            const double x6 = 0.2*x0;
+            const double x7 = -0.2*x1;
+            const double x8 = 0.3*x4 + x6;
+            const double x9 = -0.3*x5 + x7;
+            T[0 * count + start + k] = x4;
+            T[1 * count + start + k] = x5;
+            T[2 * count + start + k] = 0.0;
+            T[3 * count + start + k] = x8;
+            T[4 * count + start + k] = -x5;
+            T[5 * count + start + k] = x4;
+            T[6 * count + start + k] = 0.0;
+            T[7 * count + start + k] = x9;
+            T[8 * count + start + k] = 0.0;
+            T[9 * count + start + k] = 0.0;
+            T[10 * count + start + k] = 1.0;
+            T[11 * count + start + k] = 0.0;
+            T[12 * count + start + k] = 0.0;
+            T[13 * count + start + k] = 0.0;
+            T[14 * count + start + k] = 0.0;
+            T[15 * count + start + k] = 1.0;
+
+        }
+    }
+}
+
 /* ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base). Operations: 28 mul, 13 add, 8 fn. */
 void fivebar_link_poses(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT T_links)
 {
@@ -1384,26 +3231,26 @@ void fivebar_link_poses(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRI
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
     const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x4 = x2*c2 + x3*s2;
     const double x5 = -x2*s2 + x3*c2;
     const double x6 = 0.2*x0;
     const double x7 = -0.2*x1;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x8 = 0.17364817766693*c3 - 0.9848077530122081*s3;
     const double x9 = -0.9848077530122081*c3 - 0.17364817766693*s3;
     const double x10 = 0.741157014880509*x8 + 0.6713317207561497*x9;
     const double x11 = -0.6713317207561497*x8 + 0.741157014880509*x9;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x12 = x10*c4 + x11*s4;
     const double x13 = -x10*s4 + x11*c4;
     const double x14 = 0.2*x8 + 0.25;
@@ -1474,19 +3321,144 @@ void fivebar_link_poses(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRI
     T_links[63] = 1.0;
 }
 
+/* fivebar_link_poses of `count` states; see fivebar_dynamics.h. */
+void fivebar_link_poses_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT T_links)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            const double x3 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double s4 = trig[6][k];
+            const double c4 = trig[7][k];
+            const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x4 = x2*c2 + x3*s2;
+            const double x5 = -x2*s2 + x3*c2;
+            const double x6 = 0.2*x0;
+            const double x7 = -0.2*x1;
+            const double x8 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+            const double x9 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+            const double x10 = 0.741157014880509*x8 + 0.6713317207561497*x9;
+            const double x11 = -0.6713317207561497*x8 + 0.741157014880509*x9;
+            const double x12 = x10*c4 + x11*s4;
+            const double x13 = -x10*s4 + x11*c4;
+            const double x14 = 0.2*x8 + 0.25;
+            const double x15 = -0.2*x9;
+            T_links[0 * count + start + k] = x0;
+            T_links[1 * count + start + k] = x1;
+            T_links[2 * count + start + k] = 0.0;
+            T_links[3 * count + start + k] = 0.0;
+            T_links[4 * count + start + k] = -x1;
+            T_links[5 * count + start + k] = x0;
+            T_links[6 * count + start + k] = 0.0;
+            T_links[7 * count + start + k] = 0.0;
+            T_links[8 * count + start + k] = 0.0;
+            T_links[9 * count + start + k] = 0.0;
+            T_links[10 * count + start + k] = 1.0;
+            T_links[11 * count + start + k] = 0.0;
+            T_links[12 * count + start + k] = 0.0;
+            T_links[13 * count + start + k] = 0.0;
+            T_links[14 * count + start + k] = 0.0;
+            T_links[15 * count + start + k] = 1.0;
+            T_links[16 * count + start + k] = x4;
+            T_links[17 * count + start + k] = x5;
+            T_links[18 * count + start + k] = 0.0;
+            T_links[19 * count + start + k] = x6;
+            T_links[20 * count + start + k] = -x5;
+            T_links[21 * count + start + k] = x4;
+            T_links[22 * count + start + k] = 0.0;
+            T_links[23 * count + start + k] = x7;
+            T_links[24 * count + start + k] = 0.0;
+            T_links[25 * count + start + k] = 0.0;
+            T_links[26 * count + start + k] = 1.0;
+            T_links[27 * count + start + k] = 0.0;
+            T_links[28 * count + start + k] = 0.0;
+            T_links[29 * count + start + k] = 0.0;
+            T_links[30 * count + start + k] = 0.0;
+            T_links[31 * count + start + k] = 1.0;
+            T_links[32 * count + start + k] = x8;
+            T_links[33 * count + start + k] = x9;
+            T_links[34 * count + start + k] = 0.0;
+            T_links[35 * count + start + k] = 0.25;
+            T_links[36 * count + start + k] = -x9;
+            T_links[37 * count + start + k] = x8;
+            T_links[38 * count + start + k] = 0.0;
+            T_links[39 * count + start + k] = 0.0;
+            T_links[40 * count + start + k] = 0.0;
+            T_links[41 * count + start + k] = 0.0;
+            T_links[42 * count + start + k] = 1.0;
+            T_links[43 * count + start + k] = 0.0;
+            T_links[44 * count + start + k] = 0.0;
+            T_links[45 * count + start + k] = 0.0;
+            T_links[46 * count + start + k] = 0.0;
+            T_links[47 * count + start + k] = 1.0;
+            T_links[48 * count + start + k] = x12;
+            T_links[49 * count + start + k] = x13;
+            T_links[50 * count + start + k] = 0.0;
+            T_links[51 * count + start + k] = x14;
+            T_links[52 * count + start + k] = -x13;
+            T_links[53 * count + start + k] = x12;
+            T_links[54 * count + start + k] = 0.0;
+            T_links[55 * count + start + k] = x15;
+            T_links[56 * count + start + k] = 0.0;
+            T_links[57 * count + start + k] = 0.0;
+            T_links[58 * count + start + k] = 1.0;
+            T_links[59 * count + start + k] = 0.0;
+            T_links[60 * count + start + k] = 0.0;
+            T_links[61 * count + start + k] = 0.0;
+            T_links[62 * count + start + k] = 0.0;
+            T_links[63 * count + start + k] = 1.0;
+
+        }
+    }
+}
+
 /* ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6). Operations: 16 mul, 8 add, 4 fn. */
 void fivebar_tip_poses(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT T_tips)
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
     const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x4 = x2*c2 + x3*s2;
     const double x5 = -x2*s2 + x3*c2;
     const double x6 = 0.2*x0;
@@ -1511,19 +3483,78 @@ void fivebar_tip_poses(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRIC
     T_tips[15] = 1.0;
 }
 
+/* fivebar_tip_poses of `count` states; see fivebar_dynamics.h. */
+void fivebar_tip_poses_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT T_tips)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[4][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x4 = x2*c2 + x3*s2;
+            const double x5 = -x2*s2 + x3*c2;
+            const double x6 = 0.2*x0;
+            const double x7 = -0.2*x1;
+            const double x8 = 0.3*x4 + x6;
+            const double x9 = -0.3*x5 + x7;
+            T_tips[0 * count + start + k] = x4;
+            T_tips[1 * count + start + k] = x5;
+            T_tips[2 * count + start + k] = 0.0;
+            T_tips[3 * count + start + k] = x8;
+            T_tips[4 * count + start + k] = -x5;
+            T_tips[5 * count + start + k] = x4;
+            T_tips[6 * count + start + k] = 0.0;
+            T_tips[7 * count + start + k] = x9;
+            T_tips[8 * count + start + k] = 0.0;
+            T_tips[9 * count + start + k] = 0.0;
+            T_tips[10 * count + start + k] = 1.0;
+            T_tips[11 * count + start + k] = 0.0;
+            T_tips[12 * count + start + k] = 0.0;
+            T_tips[13 * count + start + k] = 0.0;
+            T_tips[14 * count + start + k] = 0.0;
+            T_tips[15 * count + start + k] = 1.0;
+
+        }
+    }
+}
+
 /* J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5). Operations: 16 mul, 10 add, 4 fn. */
 void fivebar_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J)
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
     const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x4 = x2*c2 + x3*s2;
     const double x5 = -x2*s2 + x3*c2;
     const double x6 = 0.2*x0;
@@ -1558,19 +3589,88 @@ void fivebar_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT
     J[23] = 0.0;
 }
 
+/* fivebar_jacobian of `count` states; see fivebar_dynamics.h. */
+void fivebar_jacobian_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[4][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x4 = x2*c2 + x3*s2;
+            const double x5 = -x2*s2 + x3*c2;
+            const double x6 = 0.2*x0;
+            const double x7 = -0.2*x1;
+            const double x8 = 0.3*x4 + x6;
+            const double x9 = -0.3*x5 + x7;
+            const double x10 = -x6 + x8;
+            const double x11 = -x7 + x9;
+            J[0 * count + start + k] = -x9;
+            J[1 * count + start + k] = -x11;
+            J[2 * count + start + k] = 0.0;
+            J[3 * count + start + k] = 0.0;
+            J[4 * count + start + k] = x8;
+            J[5 * count + start + k] = x10;
+            J[6 * count + start + k] = 0.0;
+            J[7 * count + start + k] = 0.0;
+            J[8 * count + start + k] = 0.0;
+            J[9 * count + start + k] = 0.0;
+            J[10 * count + start + k] = 0.0;
+            J[11 * count + start + k] = 0.0;
+            J[12 * count + start + k] = 0.0;
+            J[13 * count + start + k] = 0.0;
+            J[14 * count + start + k] = 0.0;
+            J[15 * count + start + k] = 0.0;
+            J[16 * count + start + k] = 0.0;
+            J[17 * count + start + k] = 0.0;
+            J[18 * count + start + k] = 0.0;
+            J[19 * count + start + k] = 0.0;
+            J[20 * count + start + k] = 1.0;
+            J[21 * count + start + k] = 1.0;
+            J[22 * count + start + k] = 0.0;
+            J[23 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip. Operations: 24 mul, 14 add, 4 fn. */
 void fivebar_tool_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J_tool)
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
     const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x4 = x2*c2 + x3*s2;
     const double x5 = -x2*s2 + x3*c2;
     const double x6 = 0.2*x0;
@@ -1609,19 +3709,92 @@ void fivebar_tool_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RES
     J_tool[23] = 0.0;
 }
 
+/* fivebar_tool_jacobian of `count` states; see fivebar_dynamics.h. */
+void fivebar_tool_jacobian_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J_tool)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[4][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x4 = x2*c2 + x3*s2;
+            const double x5 = -x2*s2 + x3*c2;
+            const double x6 = 0.2*x0;
+            const double x7 = -0.2*x1;
+            const double x8 = 0.3*x4 + x6;
+            const double x9 = -0.3*x5 + x7;
+            const double x10 = -x6 + x8;
+            const double x11 = -x7 + x9;
+            const double x12 = -x4*x9 - x5*x8;
+            const double x13 = -x5*x9 + x4*x8;
+            const double x14 = -x4*x11 - x5*x10;
+            const double x15 = -x5*x11 + x4*x10;
+            J_tool[0 * count + start + k] = x12;
+            J_tool[1 * count + start + k] = x14;
+            J_tool[2 * count + start + k] = 0.0;
+            J_tool[3 * count + start + k] = 0.0;
+            J_tool[4 * count + start + k] = x13;
+            J_tool[5 * count + start + k] = x15;
+            J_tool[6 * count + start + k] = 0.0;
+            J_tool[7 * count + start + k] = 0.0;
+            J_tool[8 * count + start + k] = 0.0;
+            J_tool[9 * count + start + k] = 0.0;
+            J_tool[10 * count + start + k] = 0.0;
+            J_tool[11 * count + start + k] = 0.0;
+            J_tool[12 * count + start + k] = 0.0;
+            J_tool[13 * count + start + k] = 0.0;
+            J_tool[14 * count + start + k] = 0.0;
+            J_tool[15 * count + start + k] = 0.0;
+            J_tool[16 * count + start + k] = 0.0;
+            J_tool[17 * count + start + k] = 0.0;
+            J_tool[18 * count + start + k] = 0.0;
+            J_tool[19 * count + start + k] = 0.0;
+            J_tool[20 * count + start + k] = 1.0;
+            J_tool[21 * count + start + k] = 1.0;
+            J_tool[22 * count + start + k] = 0.0;
+            J_tool[23 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k. Operations: 24 mul, 14 add, 4 fn. */
 void fivebar_tip_jacobians(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J_tips)
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
     const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x4 = x2*c2 + x3*s2;
     const double x5 = -x2*s2 + x3*c2;
     const double x6 = 0.2*x0;
@@ -1660,6 +3833,79 @@ void fivebar_tip_jacobians(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RES
     J_tips[23] = 0.0;
 }
 
+/* fivebar_tip_jacobians of `count` states; see fivebar_dynamics.h. */
+void fivebar_tip_jacobians_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J_tips)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[4][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x4 = x2*c2 + x3*s2;
+            const double x5 = -x2*s2 + x3*c2;
+            const double x6 = 0.2*x0;
+            const double x7 = -0.2*x1;
+            const double x8 = 0.3*x4 + x6;
+            const double x9 = -0.3*x5 + x7;
+            const double x10 = -x6 + x8;
+            const double x11 = -x7 + x9;
+            const double x12 = -x4*x9 - x5*x8;
+            const double x13 = -x5*x9 + x4*x8;
+            const double x14 = -x4*x11 - x5*x10;
+            const double x15 = -x5*x11 + x4*x10;
+            J_tips[0 * count + start + k] = x12;
+            J_tips[1 * count + start + k] = x14;
+            J_tips[2 * count + start + k] = 0.0;
+            J_tips[3 * count + start + k] = 0.0;
+            J_tips[4 * count + start + k] = x13;
+            J_tips[5 * count + start + k] = x15;
+            J_tips[6 * count + start + k] = 0.0;
+            J_tips[7 * count + start + k] = 0.0;
+            J_tips[8 * count + start + k] = 0.0;
+            J_tips[9 * count + start + k] = 0.0;
+            J_tips[10 * count + start + k] = 0.0;
+            J_tips[11 * count + start + k] = 0.0;
+            J_tips[12 * count + start + k] = 0.0;
+            J_tips[13 * count + start + k] = 0.0;
+            J_tips[14 * count + start + k] = 0.0;
+            J_tips[15 * count + start + k] = 0.0;
+            J_tips[16 * count + start + k] = 0.0;
+            J_tips[17 * count + start + k] = 0.0;
+            J_tips[18 * count + start + k] = 0.0;
+            J_tips[19 * count + start + k] = 0.0;
+            J_tips[20 * count + start + k] = 1.0;
+            J_tips[21 * count + start + k] = 1.0;
+            J_tips[22 * count + start + k] = 0.0;
+            J_tips[23 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd. Operations: 25 mul, 12 add, 4 fn. */
 void fivebar_jacobian_dot_qd(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT Jdot_qd)
 {
@@ -1667,11 +3913,11 @@ void fivebar_jacobian_dot_qd(const double *FIVEBAR_RESTRICT q, const double *FIV
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
     const double x0 = -qd1*qd1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x2 = 0.1482314029761018*x0;
     const double x3 = 0.13426634415122993*x0;
     const double x4 = s2*x3 + c2*x2;
@@ -1695,6 +3941,63 @@ void fivebar_jacobian_dot_qd(const double *FIVEBAR_RESTRICT q, const double *FIV
     Jdot_qd[5] = 0.0;
 }
 
+/* fivebar_jacobian_dot_qd of `count` states; see fivebar_dynamics.h. */
+void fivebar_jacobian_dot_qd_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT Jdot_qd)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[4][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double x0 = -qd1*qd1;
+            const double x2 = 0.1482314029761018*x0;
+            const double x3 = 0.13426634415122993*x0;
+            const double x4 = s2*x3 + c2*x2;
+            const double x5 = c2*x3 - s2*x2;
+            const double x6 = qd1 + qd2;
+            const double x7 = -x6*x6;
+            const double x16 = 0.3*x7 + x4;
+            const double x17 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x18 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x19 = 0.741157014880509*x17 - 0.6713317207561497*x18;
+            const double x20 = 0.6713317207561497*x17 + 0.741157014880509*x18;
+            const double x21 = c2*x19 + s2*x20;
+            const double x22 = -s2*x19 + c2*x20;
+            const double x25 = x22*x5 + x21*x16;
+            const double x26 = x21*x5 - x22*x16;
+            Jdot_qd[0 * count + start + k] = x25;
+            Jdot_qd[1 * count + start + k] = x26;
+            Jdot_qd[2 * count + start + k] = 0.0;
+            Jdot_qd[3 * count + start + k] = 0.0;
+            Jdot_qd[4 * count + start + k] = 0.0;
+            Jdot_qd[5 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass). Operations: 34 mul, 21 add, 8 fn. */
 void fivebar_centre_of_mass(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT c)
 {
@@ -1702,24 +4005,24 @@ void fivebar_centre_of_mass(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RE
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
     const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x4 = x2*c2 + x3*s2;
     const double x5 = -x2*s2 + x3*c2;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x8 = 0.17364817766693*c3 - 0.9848077530122081*s3;
     const double x9 = -0.9848077530122081*c3 - 0.17364817766693*s3;
     const double x10 = 0.741157014880509*x8 + 0.6713317207561497*x9;
     const double x11 = -0.6713317207561497*x8 + 0.741157014880509*x9;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x12 = x10*c4 + x11*s4;
     const double x13 = -x10*s4 + x11*c4;
     const double x14 = 0.2*x8 + 0.25;
@@ -1730,6 +4033,69 @@ void fivebar_centre_of_mass(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RE
     c[2] = 0.0;
 }
 
+/* fivebar_centre_of_mass of `count` states; see fivebar_dynamics.h. */
+void fivebar_centre_of_mass_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT c)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            const double x3 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double s4 = trig[6][k];
+            const double c4 = trig[7][k];
+            const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x4 = x2*c2 + x3*s2;
+            const double x5 = -x2*s2 + x3*c2;
+            const double x8 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+            const double x9 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+            const double x10 = 0.741157014880509*x8 + 0.6713317207561497*x9;
+            const double x11 = -0.6713317207561497*x8 + 0.741157014880509*x9;
+            const double x12 = x10*c4 + x11*s4;
+            const double x13 = -x10*s4 + x11*c4;
+            const double x14 = 0.2*x8 + 0.25;
+            const double x16 = 0.07777777777777778*x0 + 0.041666666666666664*x4 + 0.022222222222222227*x8 + 0.041666666666666664*x12 + 0.2777777777777778*x14 + 0.05555555555555556;
+            const double x17 = -0.07777777777777778*x1 - 0.041666666666666664*x5 - 0.07777777777777778*x9 - 0.041666666666666664*x13;
+            c[0 * count + start + k] = x16;
+            c[1 * count + start + k] = x17;
+            c[2 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 49 mul, 27 add, 8 fn. */
 void fivebar_com_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J_c)
 {
@@ -1737,30 +4103,30 @@ void fivebar_com_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_REST
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.04000000000000001*x0;
     const double x3 = -0.04000000000000001*x1;
     const double x4 = 0.741157014880509*x0 - 0.6713317207561497*x1;
     const double x5 = 0.6713317207561497*x0 + 0.741157014880509*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x6 = x4*c2 + x5*s2;
     const double x7 = -x4*s2 + x5*c2;
     const double x10 = 0.1*x0 + 0.075*x6;
     const double x11 = -0.1*x1 - 0.075*x7;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
     const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
     const double x14 = 0.04000000000000001*x12 + 0.1;
     const double x15 = -0.04000000000000001*x13;
     const double x16 = 0.741157014880509*x12 + 0.6713317207561497*x13;
     const double x17 = -0.6713317207561497*x12 + 0.741157014880509*x13;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x18 = x16*c4 + x17*s4;
     const double x19 = -x16*s4 + x17*c4;
     const double x20 = 0.2*x12 + 0.25;
@@ -1797,6 +4163,101 @@ void fivebar_com_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_REST
     J_c[11] = 0.0;
 }
 
+/* fivebar_com_jacobian of `count` states; see fivebar_dynamics.h. */
+void fivebar_com_jacobian_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J_c)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            const double x3 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double s4 = trig[6][k];
+            const double c4 = trig[7][k];
+            const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x2 = 0.04000000000000001*x0;
+            const double x3 = -0.04000000000000001*x1;
+            const double x4 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x5 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x6 = x4*c2 + x5*s2;
+            const double x7 = -x4*s2 + x5*c2;
+            const double x10 = 0.1*x0 + 0.075*x6;
+            const double x11 = -0.1*x1 - 0.075*x7;
+            const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+            const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+            const double x14 = 0.04000000000000001*x12 + 0.1;
+            const double x15 = -0.04000000000000001*x13;
+            const double x16 = 0.741157014880509*x12 + 0.6713317207561497*x13;
+            const double x17 = -0.6713317207561497*x12 + 0.741157014880509*x13;
+            const double x18 = x16*c4 + x17*s4;
+            const double x19 = -x16*s4 + x17*c4;
+            const double x20 = 0.2*x12 + 0.25;
+            const double x22 = 0.075*x18 + 0.5*x20;
+            const double x23 = -0.1*x13 - 0.075*x19;
+            const double x24 = x14 + x22;
+            const double x25 = x15 + x23;
+            const double x26 = x2 + x10;
+            const double x27 = x3 + x11;
+            const double x28 = -0.1*x0 + x10;
+            const double x29 = 0.1*x1 + x11;
+            const double x30 = x24 - 0.225;
+            const double x31 = -0.5*x20 + x22;
+            const double x32 = 0.1*x13 + x23;
+            const double x33 = -0.5555555555555556*x27;
+            const double x34 = 0.5555555555555556*x26;
+            const double x35 = -0.5555555555555556*x29;
+            const double x36 = 0.5555555555555556*x28;
+            const double x37 = -0.5555555555555556*x25;
+            const double x38 = 0.5555555555555556*x30;
+            const double x39 = -0.5555555555555556*x32;
+            const double x40 = 0.5555555555555556*x31;
+            J_c[0 * count + start + k] = x33;
+            J_c[1 * count + start + k] = x35;
+            J_c[2 * count + start + k] = x37;
+            J_c[3 * count + start + k] = x39;
+            J_c[4 * count + start + k] = x34;
+            J_c[5 * count + start + k] = x36;
+            J_c[6 * count + start + k] = x38;
+            J_c[7 * count + start + k] = x40;
+            J_c[8 * count + start + k] = 0.0;
+            J_c[9 * count + start + k] = 0.0;
+            J_c[10 * count + start + k] = 0.0;
+            J_c[11 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba). Operations: 78 mul, 53 add, 8 fn. */
 void fivebar_centroidal_momentum_matrix(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT A_G)
 {
@@ -1804,32 +4265,32 @@ void fivebar_centroidal_momentum_matrix(const double *FIVEBAR_RESTRICT q, double
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.04000000000000001*x0;
     const double x3 = -0.04000000000000001*x1;
     const double x4 = 0.741157014880509*x0 - 0.6713317207561497*x1;
     const double x5 = 0.6713317207561497*x0 + 0.741157014880509*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x6 = x4*c2 + x5*s2;
     const double x7 = -x4*s2 + x5*c2;
     const double x8 = 0.2*x0;
     const double x9 = -0.2*x1;
     const double x10 = 0.075*x6 + 0.5*x8;
     const double x11 = -0.075*x7 + 0.5*x9;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
     const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
     const double x14 = 0.04000000000000001*x12 + 0.1;
     const double x15 = -0.04000000000000001*x13;
     const double x16 = 0.741157014880509*x12 + 0.6713317207561497*x13;
     const double x17 = -0.6713317207561497*x12 + 0.741157014880509*x13;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x18 = x16*c4 + x17*s4;
     const double x19 = -x16*s4 + x17*c4;
     const double x20 = 0.2*x12 + 0.25;
@@ -1890,18 +4351,139 @@ void fivebar_centroidal_momentum_matrix(const double *FIVEBAR_RESTRICT q, double
     A_G[23] = x87;
 }
 
+/* fivebar_centroidal_momentum_matrix of `count` states; see fivebar_dynamics.h. */
+void fivebar_centroidal_momentum_matrix_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT A_G)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            const double x3 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double s4 = trig[6][k];
+            const double c4 = trig[7][k];
+            const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x2 = 0.04000000000000001*x0;
+            const double x3 = -0.04000000000000001*x1;
+            const double x4 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x5 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x6 = x4*c2 + x5*s2;
+            const double x7 = -x4*s2 + x5*c2;
+            const double x8 = 0.2*x0;
+            const double x9 = -0.2*x1;
+            const double x10 = 0.075*x6 + 0.5*x8;
+            const double x11 = -0.075*x7 + 0.5*x9;
+            const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+            const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+            const double x14 = 0.04000000000000001*x12 + 0.1;
+            const double x15 = -0.04000000000000001*x13;
+            const double x16 = 0.741157014880509*x12 + 0.6713317207561497*x13;
+            const double x17 = -0.6713317207561497*x12 + 0.741157014880509*x13;
+            const double x18 = x16*c4 + x17*s4;
+            const double x19 = -x16*s4 + x17*c4;
+            const double x20 = 0.2*x12 + 0.25;
+            const double x21 = -0.2*x13;
+            const double x22 = 0.075*x18 + 0.5*x20;
+            const double x23 = -0.075*x19 + 0.5*x21;
+            const double x31 = 0.075*x6;
+            const double x32 = -0.075*x7;
+            const double x37 = x8*x8 + x9*x9;
+            const double x38 = x8*x31 + x9*x32;
+            const double x42 = 0.5*x37 + 2.0*x38 + 0.0150125;
+            const double x52 = 0.020000000000000004*x12 + 0.030343333333333;
+            const double x53 = 0.075*x18;
+            const double x54 = -0.075*x19;
+            const double x59 = x20*x20 + x21*x21;
+            const double x60 = x20*x53 + x21*x54;
+            const double x64 = 0.5*x59 + 2.0*x60 + 0.0150125;
+            const double x65 = x14 + x22;
+            const double x66 = x15 + x23;
+            const double x70 = x64 + x52;
+            const double x71 = x2 + x10;
+            const double x72 = x3 + x11;
+            const double x76 = x42 + 0.0053433333333330005;
+            const double x77 = 0.5555555555555556*x65 + 0.5555555555555556*x71;
+            const double x78 = 0.5555555555555556*x66 + 0.5555555555555556*x72;
+            const double x79 = x76 - x71*x77 - x72*x78;
+            const double x80 = 0.5*x9 - x11;
+            const double x81 = -0.5*x8 + x10;
+            const double x82 = x42 - x8*x10 - x9*x11 - x77*x81 + x78*x80;
+            const double x83 = x65 - 0.225;
+            const double x84 = -0.25*x65 - x77*x83 - x66*x78 + x70;
+            const double x85 = 0.5*x21 - x23;
+            const double x86 = -0.5*x20 + x22;
+            const double x87 = x64 - x20*x22 - x21*x23 - x77*x86 + x78*x85;
+            A_G[0 * count + start + k] = -x72;
+            A_G[1 * count + start + k] = x80;
+            A_G[2 * count + start + k] = -x66;
+            A_G[3 * count + start + k] = x85;
+            A_G[4 * count + start + k] = x71;
+            A_G[5 * count + start + k] = x81;
+            A_G[6 * count + start + k] = x83;
+            A_G[7 * count + start + k] = x86;
+            A_G[8 * count + start + k] = 0.0;
+            A_G[9 * count + start + k] = 0.0;
+            A_G[10 * count + start + k] = 0.0;
+            A_G[11 * count + start + k] = 0.0;
+            A_G[12 * count + start + k] = 0.0;
+            A_G[13 * count + start + k] = 0.0;
+            A_G[14 * count + start + k] = 0.0;
+            A_G[15 * count + start + k] = 0.0;
+            A_G[16 * count + start + k] = 0.0;
+            A_G[17 * count + start + k] = 0.0;
+            A_G[18 * count + start + k] = 0.0;
+            A_G[19 * count + start + k] = 0.0;
+            A_G[20 * count + start + k] = x79;
+            A_G[21 * count + start + k] = x82;
+            A_G[22 * count + start + k] = x84;
+            A_G[23 * count + start + k] = x87;
+
+        }
+    }
+}
+
 /* Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy (the rows of J this arm controls). Operations: 42 mul, 21 add, 4 fn. */
 void fivebar_task_inertia(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT Lambda)
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
     const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
     const double x25 = 0.2*x24 + 0.0150125;
     const double x40 = 0.4*x24 + 0.040355833333333;
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
@@ -1939,6 +4521,77 @@ void fivebar_task_inertia(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_REST
     Lambda[3] = x29;
 }
 
+/* fivebar_task_inertia of `count` states; see fivebar_dynamics.h. */
+void fivebar_task_inertia_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT Lambda)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[4][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[0 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[0 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s1 = trig[2][k];
+            const double c1 = trig[3][k];
+            const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
+            const double x25 = 0.2*x24 + 0.0150125;
+            const double x40 = 0.4*x24 + 0.040355833333333;
+            const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x5 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x6 = s2*x5 + c2*x2;
+            const double x7 = c2*x5 - s2*x2;
+            const double x8 = 0.2*x0;
+            const double x9 = -0.2*x1;
+            const double x10 = 0.3*x6 + x8;
+            const double x11 = -0.3*x7 + x9;
+            const double x12 = -x8 + x10;
+            const double x13 = -x9 + x11;
+            const double D_inv1 = 1.0/x40;
+            const double L2_1 = x25*D_inv1;
+            const double D2 = -x25*L2_1 + 0.0150125;
+            const double D_inv2 = 1.0/D2;
+            const double x14 = -x13 + x11*L2_1;
+            const double x15 = x12 - x10*L2_1;
+            const double x16 = -x11*D_inv1;
+            const double x17 = D_inv2*x14;
+            const double x18 = x10*D_inv1;
+            const double x20 = D_inv2*x15;
+            const double x21 = -x11*x16 + x14*x17;
+            const double x22 = x10*x16 + x15*x17;
+            const double x23 = x10*x18 + x15*x20;
+            const double x26 = 1.0/x21;
+            const double x27 = x22*x26;
+            const double x28 = x23 - x22*x27;
+            const double x29 = 1.0/x28;
+            const double x30 = -x27*x29;
+            const double x31 = x26 - x27*x30;
+            Lambda[0 * count + start + k] = x31;
+            Lambda[1 * count + start + k] = x30;
+            Lambda[2 * count + start + k] = x30;
+            Lambda[3 * count + start + k] = x29;
+
+        }
+    }
+}
+
 /* mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction); task rows vx vy (the rows of J this arm controls). Operations: 81 mul, 43 add, 4 fn. */
 void fivebar_task_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT mu_p)
 {
@@ -1946,13 +4599,13 @@ void fivebar_task_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_R
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
     const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
     const double x25 = 0.2*x24 + 0.0150125;
     const double x40 = 0.4*x24 + 0.040355833333333;
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
@@ -2018,6 +4671,107 @@ void fivebar_task_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_R
     mu_p[1] = x84;
 }
 
+/* fivebar_task_bias of `count` states; see fivebar_dynamics.h. */
+void fivebar_task_bias_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT mu_p)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[4][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[0 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[0 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s1 = trig[2][k];
+            const double c1 = trig[3][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
+            const double x25 = 0.2*x24 + 0.0150125;
+            const double x40 = 0.4*x24 + 0.040355833333333;
+            const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x5 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x6 = s2*x5 + c2*x2;
+            const double x7 = c2*x5 - s2*x2;
+            const double x8 = 0.2*x0;
+            const double x9 = -0.2*x1;
+            const double x10 = 0.3*x6 + x8;
+            const double x11 = -0.3*x7 + x9;
+            const double x12 = -x8 + x10;
+            const double x13 = -x9 + x11;
+            const double x14 = -qd1*qd1;
+            const double x15 = 0.1482314029761018*x14;
+            const double x16 = 0.13426634415122993*x14;
+            const double x17 = c2*x15 + s2*x16;
+            const double x18 = -s2*x15 + c2*x16;
+            const double x20 = qd1 + qd2;
+            const double x21 = -x20*x20;
+            const double x22 = x17 + 0.3*x21;
+            const double x23 = x6*x22 + x7*x18;
+            const double x26 = -x7*x22 + x6*x18;
+            const double x27 = 0.075*x21;
+            const double x28 = 0.075*x18;
+            const double x42 = c2*x27;
+            const double x43 = s2*x27;
+            const double x44 = -0.6713317207561497*x42 + 0.741157014880509*x43;
+            const double x45 = x28 + 0.2*x44;
+            const double x46 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+            const double x47 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+            const double x48 = 0.14*x47;
+            const double x49 = 0.741157014880509*x46 - 0.6713317207561497*x47;
+            const double x50 = 0.6713317207561497*x46 + 0.741157014880509*x47;
+            const double x51 = c2*x50 - s2*x49;
+            const double x52 = 0.075*x51;
+            const double x61 = x48 + x52;
+            const double D_inv1 = 1.0/x40;
+            const double L2_1 = x25*D_inv1;
+            const double D2 = -x25*L2_1 + 0.0150125;
+            const double D_inv2 = 1.0/D2;
+            const double x62 = -x13 + x11*L2_1;
+            const double x63 = x12 - x10*L2_1;
+            const double x64 = -x11*D_inv1;
+            const double x65 = D_inv2*x62;
+            const double x66 = x10*D_inv1;
+            const double x67 = D_inv2*x63;
+            const double x68 = -x11*x64 + x62*x65;
+            const double x69 = x10*x64 + x63*x65;
+            const double x70 = x10*x66 + x63*x67;
+            const double x71 = 1.0/x68;
+            const double x72 = x69*x71;
+            const double x73 = x70 - x69*x72;
+            const double x74 = 1.0/x73;
+            const double x75 = x45 + x61;
+            const double x76 = x28 + x52;
+            const double x79 = x76 - L2_1*x75;
+            const double x81 = -x23 + x64*x75 + x65*x79;
+            const double x82 = -x26 + x66*x75 + x67*x79;
+            const double x83 = x82 - x72*x81;
+            const double x84 = x74*x83;
+            const double x85 = x71*x81 - x72*x84;
+            mu_p[0 * count + start + k] = x85;
+            mu_p[1 * count + start + k] = x84;
+
+        }
+    }
+}
+
 /* phi(q) = 0 on the closed chain: per loop the position error p_A - p_B of its two frames (and the orientation error of a revolute or weld loop), base-frame axes (Featherstone RBDA 8.1). Operations: 32 mul, 19 add, 8 fn. */
 void fivebar_loop_residual(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT phi)
 {
@@ -2025,28 +4779,28 @@ void fivebar_loop_residual(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RES
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
     const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x4 = x2*c2 + x3*s2;
     const double x5 = -x2*s2 + x3*c2;
     const double x6 = 0.2*x0;
     const double x7 = -0.2*x1;
     const double x8 = 0.3*x4 + x6;
     const double x9 = -0.3*x5 + x7;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
     const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
     const double x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
     const double x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x16 = x14*c4 + x15*s4;
     const double x17 = -x14*s4 + x15*c4;
     const double x18 = 0.2*x12 + 0.25;
@@ -2060,6 +4814,76 @@ void fivebar_loop_residual(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RES
     phi[2] = 0.0;
 }
 
+/* fivebar_loop_residual of `count` states; see fivebar_dynamics.h. */
+void fivebar_loop_residual_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT phi)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            const double x3 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double s4 = trig[6][k];
+            const double c4 = trig[7][k];
+            const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x4 = x2*c2 + x3*s2;
+            const double x5 = -x2*s2 + x3*c2;
+            const double x6 = 0.2*x0;
+            const double x7 = -0.2*x1;
+            const double x8 = 0.3*x4 + x6;
+            const double x9 = -0.3*x5 + x7;
+            const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+            const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+            const double x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
+            const double x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
+            const double x16 = x14*c4 + x15*s4;
+            const double x17 = -x14*s4 + x15*c4;
+            const double x18 = 0.2*x12 + 0.25;
+            const double x19 = -0.2*x13;
+            const double x20 = 0.3*x16 + x18;
+            const double x21 = -0.3*x17 + x19;
+            const double x25 = x8 - x20;
+            const double x26 = x9 - x21;
+            phi[0 * count + start + k] = x25;
+            phi[1 * count + start + k] = x26;
+            phi[2 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* J_c(q), m x nv, J_c qd = dphi/dt: the difference of the loop frames' Jacobians (base-frame axes; the orientation rows exact where the loops are closed), so that J_c qd = 0 on the mechanism. Operations: 32 mul, 22 add, 8 fn. */
 void fivebar_constraint_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J_c)
 {
@@ -2067,14 +4891,18 @@ void fivebar_constraint_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEB
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
     const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x4 = x2*c2 + x3*s2;
     const double x5 = -x2*s2 + x3*c2;
     const double x6 = 0.2*x0;
@@ -2083,14 +4911,10 @@ void fivebar_constraint_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEB
     const double x9 = -0.3*x5 + x7;
     const double x10 = -x6 + x8;
     const double x11 = -x7 + x9;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
     const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
     const double x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
     const double x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x16 = x14*c4 + x15*s4;
     const double x17 = -x14*s4 + x15*c4;
     const double x18 = 0.2*x12 + 0.25;
@@ -2114,6 +4938,88 @@ void fivebar_constraint_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEB
     J_c[11] = 0.0;
 }
 
+/* fivebar_constraint_jacobian of `count` states; see fivebar_dynamics.h. */
+void fivebar_constraint_jacobian_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J_c)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            const double x3 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double s4 = trig[6][k];
+            const double c4 = trig[7][k];
+            const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x4 = x2*c2 + x3*s2;
+            const double x5 = -x2*s2 + x3*c2;
+            const double x6 = 0.2*x0;
+            const double x7 = -0.2*x1;
+            const double x8 = 0.3*x4 + x6;
+            const double x9 = -0.3*x5 + x7;
+            const double x10 = -x6 + x8;
+            const double x11 = -x7 + x9;
+            const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+            const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+            const double x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
+            const double x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
+            const double x16 = x14*c4 + x15*s4;
+            const double x17 = -x14*s4 + x15*c4;
+            const double x18 = 0.2*x12 + 0.25;
+            const double x19 = -0.2*x13;
+            const double x20 = 0.3*x16 + x18;
+            const double x21 = -0.3*x17 + x19;
+            const double x22 = x20 - 0.25;
+            const double x23 = -x18 + x20;
+            const double x24 = -x19 + x21;
+            J_c[0 * count + start + k] = -x9;
+            J_c[1 * count + start + k] = -x11;
+            J_c[2 * count + start + k] = x21;
+            J_c[3 * count + start + k] = x24;
+            J_c[4 * count + start + k] = x8;
+            J_c[5 * count + start + k] = x10;
+            J_c[6 * count + start + k] = -x22;
+            J_c[7 * count + start + k] = -x23;
+            J_c[8 * count + start + k] = 0.0;
+            J_c[9 * count + start + k] = 0.0;
+            J_c[10 * count + start + k] = 0.0;
+            J_c[11 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* gamma(q, qd) = Jdot_c qd: the loop frames' relative accelerations at qdd = 0, so that J_c qdd + gamma = 0 on the mechanism. Operations: 50 mul, 26 add, 8 fn. */
 void fivebar_constraint_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT gamma)
 {
@@ -2125,22 +5031,22 @@ void fivebar_constraint_bias(const double *FIVEBAR_RESTRICT q, const double *FIV
     const double qd2 = qd[1];
     const double qd3 = qd[2];
     const double qd4 = qd[3];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = -qd1*qd1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x2 = 0.1482314029761018*x0;
     const double x3 = 0.13426634415122993*x0;
     const double x4 = s2*x3 + c2*x2;
     const double x5 = c2*x3 - s2*x2;
     const double x6 = qd1 + qd2;
     const double x7 = -x6*x6;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x8 = -qd3*qd3;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x10 = 0.1482314029761018*x8;
     const double x11 = -0.13426634415122993*x8;
     const double x12 = s4*x11 + c4*x10;
@@ -2172,6 +5078,92 @@ void fivebar_constraint_bias(const double *FIVEBAR_RESTRICT q, const double *FIV
     gamma[2] = 0.0;
 }
 
+/* fivebar_constraint_bias of `count` states; see fivebar_dynamics.h. */
+void fivebar_constraint_bias_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT gamma)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            const double x3 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double s4 = trig[6][k];
+            const double c4 = trig[7][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qd4 = qd[3 * count + start + k];
+            const double x0 = -qd1*qd1;
+            const double x2 = 0.1482314029761018*x0;
+            const double x3 = 0.13426634415122993*x0;
+            const double x4 = s2*x3 + c2*x2;
+            const double x5 = c2*x3 - s2*x2;
+            const double x6 = qd1 + qd2;
+            const double x7 = -x6*x6;
+            const double x8 = -qd3*qd3;
+            const double x10 = 0.1482314029761018*x8;
+            const double x11 = -0.13426634415122993*x8;
+            const double x12 = s4*x11 + c4*x10;
+            const double x13 = c4*x11 - s4*x10;
+            const double x14 = qd3 + qd4;
+            const double x15 = -x14*x14;
+            const double x16 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x17 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x18 = 0.741157014880509*x16 - 0.6713317207561497*x17;
+            const double x19 = 0.6713317207561497*x16 + 0.741157014880509*x17;
+            const double x20 = c2*x18 + s2*x19;
+            const double x21 = -s2*x18 + c2*x19;
+            const double x28 = 0.3*x7 + x4;
+            const double x29 = x21*x5 + x20*x28;
+            const double x30 = x20*x5 - x21*x28;
+            const double x31 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+            const double x32 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+            const double x33 = 0.741157014880509*x31 + 0.6713317207561497*x32;
+            const double x34 = -0.6713317207561497*x31 + 0.741157014880509*x32;
+            const double x35 = c4*x33 + s4*x34;
+            const double x36 = -s4*x33 + c4*x34;
+            const double x44 = 0.3*x15 + x12;
+            const double x45 = x36*x13 + x35*x44;
+            const double x46 = x35*x13 - x36*x44;
+            const double x47 = x29 - x45;
+            const double x48 = x30 - x46;
+            gamma[0 * count + start + k] = x47;
+            gamma[1 * count + start + k] = x48;
+            gamma[2 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* qdd of the closed chain: the KKT system [M J^T; J 0] [qdd; -lambda] = [tau - b; -gamma] solved through M = L D L^T and the Schur complement J M^-1 J^T (no inverse), J the independent rows of J_c (Featherstone RBDA 8.3; Pinocchio constraintDynamics); loop rows tip.x tip.y (the independent ones of 3). Operations: 176 mul, 106 add, 8 fn. */
 void fivebar_constrained_forward_dynamics(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, double *FIVEBAR_RESTRICT qdd_c)
 {
@@ -2187,18 +5179,20 @@ void fivebar_constrained_forward_dynamics(const double *FIVEBAR_RESTRICT q, cons
     const double tau2 = tau[1];
     const double tau3 = tau[2];
     const double tau4 = tau[3];
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
     const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
     const double x4 = 0.2*x3 + 0.0150125;
     const double x19 = 0.4*x3 + 0.040355833333333;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
     const double x25 = 0.2*x24 + 0.0150125;
     const double x40 = 0.4*x24 + 0.040355833333333;
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
     const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
     const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
     const double x2 = -qd1*qd1;
@@ -2211,8 +5205,6 @@ void fivebar_constrained_forward_dynamics(const double *FIVEBAR_RESTRICT q, cons
     const double x15 = -x13*x13;
     const double x16 = 0.075*x15;
     const double x5 = 0.075*x12;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x20 = 9.660964057049762*c3 + 1.7034886229125834*s3;
     const double x21 = 1.7034886229125834*c3 - 9.660964057049762*s3;
     const double x22 = -qd3*qd3;
@@ -2336,6 +5328,198 @@ void fivebar_constrained_forward_dynamics(const double *FIVEBAR_RESTRICT q, cons
     qdd_c[3] = x126;
 }
 
+/* fivebar_constrained_forward_dynamics of `count` states; see fivebar_dynamics.h. */
+void fivebar_constrained_forward_dynamics_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, double *FIVEBAR_RESTRICT qdd_c)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[3 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[0 * count + start + k];
+            const double x3 = q[2 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[3 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[0 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s4 = trig[0][k];
+            const double c4 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s1 = trig[4][k];
+            const double c1 = trig[5][k];
+            const double s3 = trig[6][k];
+            const double c3 = trig[7][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qd4 = qd[3 * count + start + k];
+            const double tau1 = tau[0 * count + start + k];
+            const double tau2 = tau[1 * count + start + k];
+            const double tau3 = tau[2 * count + start + k];
+            const double tau4 = tau[3 * count + start + k];
+            const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
+            const double x4 = 0.2*x3 + 0.0150125;
+            const double x19 = 0.4*x3 + 0.040355833333333;
+            const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
+            const double x25 = 0.2*x24 + 0.0150125;
+            const double x40 = 0.4*x24 + 0.040355833333333;
+            const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+            const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+            const double x2 = -qd1*qd1;
+            const double x6 = 0.14*x1;
+            const double x7 = x0 + 0.2*x2;
+            const double x9 = -0.6713317207561497*x1 + 0.741157014880509*x7;
+            const double x10 = 0.741157014880509*x1 + 0.6713317207561497*x7;
+            const double x12 = c2*x10 - s2*x9;
+            const double x13 = qd1 + qd2;
+            const double x15 = -x13*x13;
+            const double x16 = 0.075*x15;
+            const double x5 = 0.075*x12;
+            const double x20 = 9.660964057049762*c3 + 1.7034886229125834*s3;
+            const double x21 = 1.7034886229125834*c3 - 9.660964057049762*s3;
+            const double x22 = -qd3*qd3;
+            const double x26 = 0.14*x21;
+            const double x27 = x20 + 0.2*x22;
+            const double x29 = 0.6713317207561497*x21 + 0.741157014880509*x27;
+            const double x30 = 0.741157014880509*x21 - 0.6713317207561497*x27;
+            const double x32 = c4*x30 - s4*x29;
+            const double x33 = qd3 + qd4;
+            const double x35 = -x33*x33;
+            const double x36 = 0.075*x35;
+            const double x39 = 0.075*x32;
+            const double x8 = c4*x36;
+            const double x41 = s4*x36;
+            const double x43 = 0.6713317207561497*x8 + 0.741157014880509*x41;
+            const double x46 = x26 + x39 + 0.2*x43;
+            const double x47 = c2*x16;
+            const double x48 = s2*x16;
+            const double x50 = -0.6713317207561497*x47 + 0.741157014880509*x48;
+            const double x53 = x6 + x5 + 0.2*x50;
+            const double x11 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x14 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x17 = 0.741157014880509*x11 - 0.6713317207561497*x14;
+            const double x18 = 0.6713317207561497*x11 + 0.741157014880509*x14;
+            const double x23 = s2*x18 + c2*x17;
+            const double x28 = c2*x18 - s2*x17;
+            const double x31 = 0.2*x11;
+            const double x34 = -0.2*x14;
+            const double x37 = 0.3*x23 + x31;
+            const double x38 = -0.3*x28 + x34;
+            const double x42 = -x31 + x37;
+            const double x44 = -x34 + x38;
+            const double x45 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+            const double x49 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+            const double x51 = 0.741157014880509*x45 + 0.6713317207561497*x49;
+            const double x52 = -0.6713317207561497*x45 + 0.741157014880509*x49;
+            const double x54 = s4*x52 + c4*x51;
+            const double x55 = c4*x52 - s4*x51;
+            const double x56 = 0.2*x45 + 0.25;
+            const double x57 = -0.2*x49;
+            const double x58 = 0.3*x54 + x56;
+            const double x59 = -0.3*x55 + x57;
+            const double x60 = x58 - 0.25;
+            const double x61 = -x56 + x58;
+            const double x62 = -x57 + x59;
+            const double x63 = 0.1482314029761018*x2;
+            const double x64 = 0.13426634415122993*x2;
+            const double x65 = c2*x63 + s2*x64;
+            const double x66 = -s2*x63 + c2*x64;
+            const double x67 = 0.1482314029761018*x22;
+            const double x68 = -0.13426634415122993*x22;
+            const double x69 = c4*x67 + s4*x68;
+            const double x70 = -s4*x67 + c4*x68;
+            const double x71 = 0.3*x15 + x65;
+            const double x72 = x23*x71 + x28*x66;
+            const double x73 = -x28*x71 + x23*x66;
+            const double x74 = 0.3*x35 + x69;
+            const double x75 = x54*x74 + x55*x70;
+            const double x76 = -x55*x74 + x54*x70;
+            const double x77 = x72 - x75;
+            const double x78 = x73 - x76;
+            const double D_inv1 = 1.0/x40;
+            const double L2_1 = x25*D_inv1;
+            const double D2 = -x25*L2_1 + 0.0150125;
+            const double D_inv2 = 1.0/D2;
+            const double D_inv3 = 1.0/x19;
+            const double L4_3 = x4*D_inv3;
+            const double D4 = -x4*L4_3 + 0.0150125;
+            const double D_inv4 = 1.0/D4;
+            const double x79 = -x53 + tau1;
+            const double x80 = -x5 + tau2;
+            const double x81 = -x46 + tau3;
+            const double x82 = -x39 + tau4;
+            const double x83 = x80 - L2_1*x79;
+            const double x84 = x82 - L4_3*x81;
+            const double x85 = D_inv4*x84;
+            const double x86 = D_inv3*x81 - L4_3*x85;
+            const double x87 = D_inv2*x83;
+            const double x88 = D_inv1*x79 - L2_1*x87;
+            const double x89 = -x44 + x38*L2_1;
+            const double x90 = x62 - x59*L4_3;
+            const double x91 = x42 - x37*L2_1;
+            const double x92 = -x61 + x60*L4_3;
+            const double x93 = -x38*D_inv1;
+            const double x94 = D_inv2*x89;
+            const double x95 = x59*D_inv3;
+            const double x96 = D_inv4*x90;
+            const double x97 = x37*D_inv1;
+            const double x98 = D_inv2*x91;
+            const double x99 = -x60*D_inv3;
+            const double x100 = D_inv4*x92;
+            const double x101 = -x38*x93 + x89*x94 + x59*x95 + x90*x96;
+            const double x102 = x37*x93 + x91*x94 - x60*x95 + x92*x96;
+            const double x103 = x37*x97 + x91*x98 - x60*x99 + x92*x100;
+            const double x104 = x77 - x38*x88 - x44*x87 + x59*x86 + x62*x85;
+            const double x105 = x78 + x37*x88 + x42*x87 - x60*x86 - x61*x85;
+            const double x106 = 1.0/x101;
+            const double x107 = x102*x106;
+            const double x108 = x103 - x102*x107;
+            const double x109 = 1.0/x108;
+            const double x110 = x105 - x104*x107;
+            const double x111 = x109*x110;
+            const double x112 = x104*x106 - x107*x111;
+            const double x113 = x38*x112 - x37*x111;
+            const double x114 = x44*x112 - x42*x111;
+            const double x115 = -x59*x112 + x60*x111;
+            const double x116 = -x62*x112 + x61*x111;
+            const double x117 = x114 - L2_1*x113;
+            const double x118 = x116 - L4_3*x115;
+            const double x119 = D_inv4*x118;
+            const double x120 = D_inv3*x115 - L4_3*x119;
+            const double x121 = D_inv2*x117;
+            const double x122 = D_inv1*x113 - L2_1*x121;
+            const double x123 = x88 + x122;
+            const double x124 = x87 + x121;
+            const double x125 = x86 + x120;
+            const double x126 = x85 + x119;
+            qdd_c[0 * count + start + k] = x123;
+            qdd_c[1 * count + start + k] = x124;
+            qdd_c[2 * count + start + k] = x125;
+            qdd_c[3 * count + start + k] = x126;
+
+        }
+    }
+}
+
 /* qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics; loop rows tip.x tip.y (the independent ones of 3). Operations: 190 mul, 118 add, 8 fn. */
 void fivebar_stabilized_forward_dynamics(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, const double *FIVEBAR_RESTRICT baumgarte, double *FIVEBAR_RESTRICT qdd_s)
 {
@@ -2353,18 +5537,20 @@ void fivebar_stabilized_forward_dynamics(const double *FIVEBAR_RESTRICT q, const
     const double tau4 = tau[3];
     const double baumgarte_alpha = baumgarte[0];
     const double baumgarte_beta = baumgarte[1];
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
     const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
     const double x4 = 0.2*x3 + 0.0150125;
     const double x19 = 0.4*x3 + 0.040355833333333;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
     const double x25 = 0.2*x24 + 0.0150125;
     const double x40 = 0.4*x24 + 0.040355833333333;
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
     const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
     const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
     const double x2 = -qd1*qd1;
@@ -2377,8 +5563,6 @@ void fivebar_stabilized_forward_dynamics(const double *FIVEBAR_RESTRICT q, const
     const double x15 = -x13*x13;
     const double x16 = 0.075*x15;
     const double x5 = 0.075*x12;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x20 = 9.660964057049762*c3 + 1.7034886229125834*s3;
     const double x21 = 1.7034886229125834*c3 - 9.660964057049762*s3;
     const double x22 = -qd3*qd3;
@@ -2510,6 +5694,208 @@ void fivebar_stabilized_forward_dynamics(const double *FIVEBAR_RESTRICT q, const
     qdd_s[3] = x134;
 }
 
+/* fivebar_stabilized_forward_dynamics of `count` states; see fivebar_dynamics.h. */
+void fivebar_stabilized_forward_dynamics_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, const double *FIVEBAR_RESTRICT baumgarte, double *FIVEBAR_RESTRICT qdd_s)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[3 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[0 * count + start + k];
+            const double x3 = q[2 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[3 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[0 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s4 = trig[0][k];
+            const double c4 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s1 = trig[4][k];
+            const double c1 = trig[5][k];
+            const double s3 = trig[6][k];
+            const double c3 = trig[7][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qd4 = qd[3 * count + start + k];
+            const double tau1 = tau[0 * count + start + k];
+            const double tau2 = tau[1 * count + start + k];
+            const double tau3 = tau[2 * count + start + k];
+            const double tau4 = tau[3 * count + start + k];
+            const double baumgarte_alpha = baumgarte[0];
+            const double baumgarte_beta = baumgarte[1];
+            const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
+            const double x4 = 0.2*x3 + 0.0150125;
+            const double x19 = 0.4*x3 + 0.040355833333333;
+            const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
+            const double x25 = 0.2*x24 + 0.0150125;
+            const double x40 = 0.4*x24 + 0.040355833333333;
+            const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+            const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+            const double x2 = -qd1*qd1;
+            const double x6 = 0.14*x1;
+            const double x7 = x0 + 0.2*x2;
+            const double x9 = -0.6713317207561497*x1 + 0.741157014880509*x7;
+            const double x10 = 0.741157014880509*x1 + 0.6713317207561497*x7;
+            const double x12 = c2*x10 - s2*x9;
+            const double x13 = qd1 + qd2;
+            const double x15 = -x13*x13;
+            const double x16 = 0.075*x15;
+            const double x5 = 0.075*x12;
+            const double x20 = 9.660964057049762*c3 + 1.7034886229125834*s3;
+            const double x21 = 1.7034886229125834*c3 - 9.660964057049762*s3;
+            const double x22 = -qd3*qd3;
+            const double x26 = 0.14*x21;
+            const double x27 = x20 + 0.2*x22;
+            const double x29 = 0.6713317207561497*x21 + 0.741157014880509*x27;
+            const double x30 = 0.741157014880509*x21 - 0.6713317207561497*x27;
+            const double x32 = c4*x30 - s4*x29;
+            const double x33 = qd3 + qd4;
+            const double x35 = -x33*x33;
+            const double x36 = 0.075*x35;
+            const double x39 = 0.075*x32;
+            const double x8 = c4*x36;
+            const double x41 = s4*x36;
+            const double x43 = 0.6713317207561497*x8 + 0.741157014880509*x41;
+            const double x46 = x26 + x39 + 0.2*x43;
+            const double x47 = c2*x16;
+            const double x48 = s2*x16;
+            const double x50 = -0.6713317207561497*x47 + 0.741157014880509*x48;
+            const double x53 = x6 + x5 + 0.2*x50;
+            const double x11 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x14 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x17 = 0.741157014880509*x11 - 0.6713317207561497*x14;
+            const double x18 = 0.6713317207561497*x11 + 0.741157014880509*x14;
+            const double x23 = s2*x18 + c2*x17;
+            const double x28 = c2*x18 - s2*x17;
+            const double x31 = 0.2*x11;
+            const double x34 = -0.2*x14;
+            const double x37 = 0.3*x23 + x31;
+            const double x38 = -0.3*x28 + x34;
+            const double x42 = -x31 + x37;
+            const double x44 = -x34 + x38;
+            const double x45 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+            const double x49 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+            const double x51 = 0.741157014880509*x45 + 0.6713317207561497*x49;
+            const double x52 = -0.6713317207561497*x45 + 0.741157014880509*x49;
+            const double x54 = s4*x52 + c4*x51;
+            const double x55 = c4*x52 - s4*x51;
+            const double x56 = 0.2*x45 + 0.25;
+            const double x57 = -0.2*x49;
+            const double x58 = 0.3*x54 + x56;
+            const double x59 = -0.3*x55 + x57;
+            const double x60 = x58 - 0.25;
+            const double x61 = -x56 + x58;
+            const double x62 = -x57 + x59;
+            const double x63 = 0.1482314029761018*x2;
+            const double x64 = 0.13426634415122993*x2;
+            const double x65 = c2*x63 + s2*x64;
+            const double x66 = -s2*x63 + c2*x64;
+            const double x67 = 0.1482314029761018*x22;
+            const double x68 = -0.13426634415122993*x22;
+            const double x69 = c4*x67 + s4*x68;
+            const double x70 = -s4*x67 + c4*x68;
+            const double x71 = 0.3*x15 + x65;
+            const double x72 = x23*x71 + x28*x66;
+            const double x73 = -x28*x71 + x23*x66;
+            const double x74 = 0.3*x35 + x69;
+            const double x75 = x54*x74 + x55*x70;
+            const double x76 = -x55*x74 + x54*x70;
+            const double x77 = x72 - x75;
+            const double x78 = x73 - x76;
+            const double x79 = x37 - x58;
+            const double x80 = x38 - x59;
+            const double x81 = 2.0*baumgarte_alpha;
+            const double x82 = baumgarte_beta*baumgarte_beta;
+            const double x83 = -qd1*x38 - qd2*x44 + qd3*x59 + qd4*x62;
+            const double x84 = x77 + x81*x83 + x79*x82;
+            const double x85 = qd1*x37 + qd2*x42 - qd3*x60 - qd4*x61;
+            const double x86 = x78 + x81*x85 + x80*x82;
+            const double D_inv1 = 1.0/x40;
+            const double L2_1 = x25*D_inv1;
+            const double D2 = -x25*L2_1 + 0.0150125;
+            const double D_inv2 = 1.0/D2;
+            const double D_inv3 = 1.0/x19;
+            const double L4_3 = x4*D_inv3;
+            const double D4 = -x4*L4_3 + 0.0150125;
+            const double D_inv4 = 1.0/D4;
+            const double x87 = -x53 + tau1;
+            const double x88 = -x5 + tau2;
+            const double x89 = -x46 + tau3;
+            const double x90 = -x39 + tau4;
+            const double x91 = x88 - L2_1*x87;
+            const double x92 = x90 - L4_3*x89;
+            const double x93 = D_inv4*x92;
+            const double x94 = D_inv3*x89 - L4_3*x93;
+            const double x95 = D_inv2*x91;
+            const double x96 = D_inv1*x87 - L2_1*x95;
+            const double x97 = -x44 + x38*L2_1;
+            const double x98 = x62 - x59*L4_3;
+            const double x99 = x42 - x37*L2_1;
+            const double x100 = -x61 + x60*L4_3;
+            const double x101 = -x38*D_inv1;
+            const double x102 = D_inv2*x97;
+            const double x103 = x59*D_inv3;
+            const double x104 = D_inv4*x98;
+            const double x105 = x37*D_inv1;
+            const double x106 = D_inv2*x99;
+            const double x107 = -x60*D_inv3;
+            const double x108 = D_inv4*x100;
+            const double x109 = -x38*x101 + x97*x102 + x59*x103 + x98*x104;
+            const double x110 = x37*x101 + x99*x102 - x60*x103 + x100*x104;
+            const double x111 = x37*x105 + x99*x106 - x60*x107 + x100*x108;
+            const double x112 = x84 - x38*x96 - x44*x95 + x59*x94 + x62*x93;
+            const double x113 = x86 + x37*x96 + x42*x95 - x60*x94 - x61*x93;
+            const double x114 = 1.0/x109;
+            const double x115 = x110*x114;
+            const double x116 = x111 - x110*x115;
+            const double x117 = 1.0/x116;
+            const double x118 = x113 - x112*x115;
+            const double x119 = x117*x118;
+            const double x120 = x112*x114 - x115*x119;
+            const double x121 = x38*x120 - x37*x119;
+            const double x122 = x44*x120 - x42*x119;
+            const double x123 = -x59*x120 + x60*x119;
+            const double x124 = -x62*x120 + x61*x119;
+            const double x125 = x122 - L2_1*x121;
+            const double x126 = x124 - L4_3*x123;
+            const double x127 = D_inv4*x126;
+            const double x128 = D_inv3*x123 - L4_3*x127;
+            const double x129 = D_inv2*x125;
+            const double x130 = D_inv1*x121 - L2_1*x129;
+            const double x131 = x96 + x130;
+            const double x132 = x95 + x129;
+            const double x133 = x94 + x128;
+            const double x134 = x93 + x127;
+            qdd_s[0 * count + start + k] = x131;
+            qdd_s[1 * count + start + k] = x132;
+            qdd_s[2 * count + start + k] = x133;
+            qdd_s[3 * count + start + k] = x134;
+
+        }
+    }
+}
+
 /* lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space; loop rows tip.x tip.y (the independent ones of 3). Operations: 160 mul, 94 add, 8 fn. */
 void fivebar_constraint_forces(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, double *FIVEBAR_RESTRICT lam)
 {
@@ -2525,18 +5911,20 @@ void fivebar_constraint_forces(const double *FIVEBAR_RESTRICT q, const double *F
     const double tau2 = tau[1];
     const double tau3 = tau[2];
     const double tau4 = tau[3];
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
     const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
     const double x4 = 0.2*x3 + 0.0150125;
     const double x19 = 0.4*x3 + 0.040355833333333;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
     const double x25 = 0.2*x24 + 0.0150125;
     const double x40 = 0.4*x24 + 0.040355833333333;
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
     const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
     const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
     const double x2 = -qd1*qd1;
@@ -2549,8 +5937,6 @@ void fivebar_constraint_forces(const double *FIVEBAR_RESTRICT q, const double *F
     const double x15 = -x13*x13;
     const double x16 = 0.075*x15;
     const double x5 = 0.075*x12;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x20 = 9.660964057049762*c3 + 1.7034886229125834*s3;
     const double x21 = 1.7034886229125834*c3 - 9.660964057049762*s3;
     const double x22 = -qd3*qd3;
@@ -2658,6 +6044,182 @@ void fivebar_constraint_forces(const double *FIVEBAR_RESTRICT q, const double *F
     lam[1] = -x111;
 }
 
+/* fivebar_constraint_forces of `count` states; see fivebar_dynamics.h. */
+void fivebar_constraint_forces_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, double *FIVEBAR_RESTRICT lam)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[3 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[0 * count + start + k];
+            const double x3 = q[2 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[3 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[0 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s4 = trig[0][k];
+            const double c4 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s1 = trig[4][k];
+            const double c1 = trig[5][k];
+            const double s3 = trig[6][k];
+            const double c3 = trig[7][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qd4 = qd[3 * count + start + k];
+            const double tau1 = tau[0 * count + start + k];
+            const double tau2 = tau[1 * count + start + k];
+            const double tau3 = tau[2 * count + start + k];
+            const double tau4 = tau[3 * count + start + k];
+            const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
+            const double x4 = 0.2*x3 + 0.0150125;
+            const double x19 = 0.4*x3 + 0.040355833333333;
+            const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
+            const double x25 = 0.2*x24 + 0.0150125;
+            const double x40 = 0.4*x24 + 0.040355833333333;
+            const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+            const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+            const double x2 = -qd1*qd1;
+            const double x6 = 0.14*x1;
+            const double x7 = x0 + 0.2*x2;
+            const double x9 = -0.6713317207561497*x1 + 0.741157014880509*x7;
+            const double x10 = 0.741157014880509*x1 + 0.6713317207561497*x7;
+            const double x12 = c2*x10 - s2*x9;
+            const double x13 = qd1 + qd2;
+            const double x15 = -x13*x13;
+            const double x16 = 0.075*x15;
+            const double x5 = 0.075*x12;
+            const double x20 = 9.660964057049762*c3 + 1.7034886229125834*s3;
+            const double x21 = 1.7034886229125834*c3 - 9.660964057049762*s3;
+            const double x22 = -qd3*qd3;
+            const double x26 = 0.14*x21;
+            const double x27 = x20 + 0.2*x22;
+            const double x29 = 0.6713317207561497*x21 + 0.741157014880509*x27;
+            const double x30 = 0.741157014880509*x21 - 0.6713317207561497*x27;
+            const double x32 = c4*x30 - s4*x29;
+            const double x33 = qd3 + qd4;
+            const double x35 = -x33*x33;
+            const double x36 = 0.075*x35;
+            const double x39 = 0.075*x32;
+            const double x8 = c4*x36;
+            const double x41 = s4*x36;
+            const double x43 = 0.6713317207561497*x8 + 0.741157014880509*x41;
+            const double x46 = x26 + x39 + 0.2*x43;
+            const double x47 = c2*x16;
+            const double x48 = s2*x16;
+            const double x50 = -0.6713317207561497*x47 + 0.741157014880509*x48;
+            const double x53 = x6 + x5 + 0.2*x50;
+            const double x11 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x14 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x17 = 0.741157014880509*x11 - 0.6713317207561497*x14;
+            const double x18 = 0.6713317207561497*x11 + 0.741157014880509*x14;
+            const double x23 = s2*x18 + c2*x17;
+            const double x28 = c2*x18 - s2*x17;
+            const double x31 = 0.2*x11;
+            const double x34 = -0.2*x14;
+            const double x37 = 0.3*x23 + x31;
+            const double x38 = -0.3*x28 + x34;
+            const double x42 = -x31 + x37;
+            const double x44 = -x34 + x38;
+            const double x45 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+            const double x49 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+            const double x51 = 0.741157014880509*x45 + 0.6713317207561497*x49;
+            const double x52 = -0.6713317207561497*x45 + 0.741157014880509*x49;
+            const double x54 = s4*x52 + c4*x51;
+            const double x55 = c4*x52 - s4*x51;
+            const double x56 = 0.2*x45 + 0.25;
+            const double x57 = -0.2*x49;
+            const double x58 = 0.3*x54 + x56;
+            const double x59 = -0.3*x55 + x57;
+            const double x60 = x58 - 0.25;
+            const double x61 = -x56 + x58;
+            const double x62 = -x57 + x59;
+            const double x63 = 0.1482314029761018*x2;
+            const double x64 = 0.13426634415122993*x2;
+            const double x65 = c2*x63 + s2*x64;
+            const double x66 = -s2*x63 + c2*x64;
+            const double x67 = 0.1482314029761018*x22;
+            const double x68 = -0.13426634415122993*x22;
+            const double x69 = c4*x67 + s4*x68;
+            const double x70 = -s4*x67 + c4*x68;
+            const double x71 = 0.3*x15 + x65;
+            const double x72 = x23*x71 + x28*x66;
+            const double x73 = -x28*x71 + x23*x66;
+            const double x74 = 0.3*x35 + x69;
+            const double x75 = x54*x74 + x55*x70;
+            const double x76 = -x55*x74 + x54*x70;
+            const double x77 = x72 - x75;
+            const double x78 = x73 - x76;
+            const double D_inv1 = 1.0/x40;
+            const double L2_1 = x25*D_inv1;
+            const double D2 = -x25*L2_1 + 0.0150125;
+            const double D_inv2 = 1.0/D2;
+            const double D_inv3 = 1.0/x19;
+            const double L4_3 = x4*D_inv3;
+            const double D4 = -x4*L4_3 + 0.0150125;
+            const double D_inv4 = 1.0/D4;
+            const double x79 = -x53 + tau1;
+            const double x80 = -x5 + tau2;
+            const double x81 = -x46 + tau3;
+            const double x82 = -x39 + tau4;
+            const double x83 = x80 - L2_1*x79;
+            const double x84 = x82 - L4_3*x81;
+            const double x85 = D_inv4*x84;
+            const double x86 = D_inv3*x81 - L4_3*x85;
+            const double x87 = D_inv2*x83;
+            const double x88 = D_inv1*x79 - L2_1*x87;
+            const double x89 = -x44 + x38*L2_1;
+            const double x90 = x62 - x59*L4_3;
+            const double x91 = x42 - x37*L2_1;
+            const double x92 = -x61 + x60*L4_3;
+            const double x93 = -x38*D_inv1;
+            const double x94 = D_inv2*x89;
+            const double x95 = x59*D_inv3;
+            const double x96 = D_inv4*x90;
+            const double x97 = x37*D_inv1;
+            const double x98 = D_inv2*x91;
+            const double x99 = -x60*D_inv3;
+            const double x100 = D_inv4*x92;
+            const double x101 = -x38*x93 + x89*x94 + x59*x95 + x90*x96;
+            const double x102 = x37*x93 + x91*x94 - x60*x95 + x92*x96;
+            const double x103 = x37*x97 + x91*x98 - x60*x99 + x92*x100;
+            const double x104 = x77 - x38*x88 - x44*x87 + x59*x86 + x62*x85;
+            const double x105 = x78 + x37*x88 + x42*x87 - x60*x86 - x61*x85;
+            const double x106 = 1.0/x101;
+            const double x107 = x102*x106;
+            const double x108 = x103 - x102*x107;
+            const double x109 = 1.0/x108;
+            const double x110 = x105 - x104*x107;
+            const double x111 = x109*x110;
+            const double x112 = x104*x106 - x107*x111;
+            lam[0 * count + start + k] = -x112;
+            lam[1 * count + start + k] = -x111;
+
+        }
+    }
+}
+
 /* tau_a = tau_a,tree - J_a^T mu with J_p^T mu = tau_p,tree: the actuated joints' forces for (q, qd, qdd) on the closed chain (Khalil & Dombre 7.10; the tree's inverse dynamics projected by W = dq/dq_a); loop rows tip.x tip.y (the independent ones of 3). Operations: 108 mul, 66 add, 8 fn. */
 void fivebar_constrained_inverse_dynamics(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, double *FIVEBAR_RESTRICT tau_a)
 {
@@ -2673,14 +6235,18 @@ void fivebar_constrained_inverse_dynamics(const double *FIVEBAR_RESTRICT q, cons
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
     const double qdd4 = qdd[3];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
     const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x4 = x3*s2 + x2*c2;
     const double x5 = x3*c2 - x2*s2;
     const double x6 = 0.2*x0;
@@ -2689,14 +6255,10 @@ void fivebar_constrained_inverse_dynamics(const double *FIVEBAR_RESTRICT q, cons
     const double x9 = -0.3*x5 + x7;
     const double x10 = -x6 + x8;
     const double x11 = -x7 + x9;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
     const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
     const double x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
     const double x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x16 = x15*s4 + x14*c4;
     const double x17 = x15*c4 - x14*s4;
     const double x18 = 0.2*x12 + 0.25;
@@ -2762,6 +6324,138 @@ void fivebar_constrained_inverse_dynamics(const double *FIVEBAR_RESTRICT q, cons
     tau_a[1] = x72;
 }
 
+/* fivebar_constrained_inverse_dynamics of `count` states; see fivebar_dynamics.h. */
+void fivebar_constrained_inverse_dynamics_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, double *FIVEBAR_RESTRICT tau_a)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            const double x3 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double s4 = trig[6][k];
+            const double c4 = trig[7][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qd4 = qd[3 * count + start + k];
+            const double qdd1 = qdd[0 * count + start + k];
+            const double qdd2 = qdd[1 * count + start + k];
+            const double qdd3 = qdd[2 * count + start + k];
+            const double qdd4 = qdd[3 * count + start + k];
+            const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x4 = x3*s2 + x2*c2;
+            const double x5 = x3*c2 - x2*s2;
+            const double x6 = 0.2*x0;
+            const double x7 = -0.2*x1;
+            const double x8 = 0.3*x4 + x6;
+            const double x9 = -0.3*x5 + x7;
+            const double x10 = -x6 + x8;
+            const double x11 = -x7 + x9;
+            const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+            const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+            const double x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
+            const double x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
+            const double x16 = x15*s4 + x14*c4;
+            const double x17 = x15*c4 - x14*s4;
+            const double x18 = 0.2*x12 + 0.25;
+            const double x19 = -0.2*x13;
+            const double x20 = 0.3*x16 + x18;
+            const double x21 = -0.3*x17 + x19;
+            const double x22 = x20 - 0.25;
+            const double x23 = -x18 + x20;
+            const double x24 = -x19 + x21;
+            const double x25 = x11*x11 + x24*x24;
+            const double x26 = -x10*x11 - x23*x24;
+            const double x27 = x10*x10 + x23*x23;
+            const double D_inv1 = 1.0/x25;
+            const double L2_1 = x26*D_inv1;
+            const double D2 = x27 - x26*L2_1;
+            const double D_inv2 = 1.0/D2;
+            const double x28 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+            const double x29 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+            const double x30 = -qd1*qd1;
+            const double x31 = 0.14*x29 + 0.025343333333333003*qdd1;
+            const double x32 = x28 + 0.2*x30;
+            const double x33 = x29 + 0.2*qdd1;
+            const double x34 = 0.741157014880509*x32 - 0.6713317207561497*x33;
+            const double x35 = 0.6713317207561497*x32 + 0.741157014880509*x33;
+            const double x36 = c2*x35 - s2*x34;
+            const double x37 = qd1 + qd2;
+            const double x38 = qdd1 + qdd2;
+            const double x39 = -x37*x37;
+            const double x40 = 0.075*x39;
+            const double x41 = 0.075*x38;
+            const double x42 = 0.075*x36 + 0.0150125*x38;
+            const double x43 = 9.660964057049762*c3 + 1.7034886229125834*s3;
+            const double x44 = 1.7034886229125834*c3 - 9.660964057049762*s3;
+            const double x45 = -qd3*qd3;
+            const double x46 = 0.14*x44 + 0.025343333333333003*qdd3;
+            const double x47 = x43 + 0.2*x45;
+            const double x48 = x44 + 0.2*qdd3;
+            const double x49 = 0.741157014880509*x47 + 0.6713317207561497*x48;
+            const double x50 = -0.6713317207561497*x47 + 0.741157014880509*x48;
+            const double x51 = c4*x50 - s4*x49;
+            const double x52 = qd3 + qd4;
+            const double x53 = qdd3 + qdd4;
+            const double x54 = -x52*x52;
+            const double x55 = 0.075*x54;
+            const double x56 = 0.075*x53;
+            const double x57 = 0.075*x51 + 0.0150125*x53;
+            const double x58 = -s4*x56 + c4*x55;
+            const double x59 = c4*x56 + s4*x55;
+            const double x60 = 0.6713317207561497*x58 + 0.741157014880509*x59;
+            const double x61 = x46 + x57 + 0.2*x60;
+            const double x62 = -s2*x41 + c2*x40;
+            const double x63 = c2*x41 + s2*x40;
+            const double x64 = -0.6713317207561497*x62 + 0.741157014880509*x63;
+            const double x65 = x31 + x42 + 0.2*x64;
+            const double x66 = -x11*x42 + x24*x57;
+            const double x67 = x10*x42 - x23*x57;
+            const double x68 = x67 - L2_1*x66;
+            const double x69 = D_inv2*x68;
+            const double x70 = D_inv1*x66 - L2_1*x69;
+            const double x71 = x65 + x9*x70 - x8*x69;
+            const double x72 = x61 - x21*x70 + x22*x69;
+            tau_a[0 * count + start + k] = x71;
+            tau_a[1 * count + start + k] = x72;
+
+        }
+    }
+}
+
 /* M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows tip.x tip.y (the independent ones of 3). Operations: 95 mul, 58 add, 8 fn. */
 void fivebar_reduced_mass_matrix(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT M_a)
 {
@@ -2769,14 +6463,18 @@ void fivebar_reduced_mass_matrix(const double *FIVEBAR_RESTRICT q, double *FIVEB
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
     const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x4 = x3*s2 + x2*c2;
     const double x5 = x3*c2 - x2*s2;
     const double x6 = 0.2*x0;
@@ -2785,14 +6483,10 @@ void fivebar_reduced_mass_matrix(const double *FIVEBAR_RESTRICT q, double *FIVEB
     const double x9 = -0.3*x5 + x7;
     const double x10 = -x6 + x8;
     const double x11 = -x7 + x9;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
     const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
     const double x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
     const double x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x16 = x15*s4 + x14*c4;
     const double x17 = x15*c4 - x14*s4;
     const double x18 = 0.2*x12 + 0.25;
@@ -2851,6 +6545,123 @@ void fivebar_reduced_mass_matrix(const double *FIVEBAR_RESTRICT q, double *FIVEB
     M_a[3] = x65;
 }
 
+/* fivebar_reduced_mass_matrix of `count` states; see fivebar_dynamics.h. */
+void fivebar_reduced_mass_matrix_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT M_a)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            const double x3 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double s4 = trig[6][k];
+            const double c4 = trig[7][k];
+            const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x4 = x3*s2 + x2*c2;
+            const double x5 = x3*c2 - x2*s2;
+            const double x6 = 0.2*x0;
+            const double x7 = -0.2*x1;
+            const double x8 = 0.3*x4 + x6;
+            const double x9 = -0.3*x5 + x7;
+            const double x10 = -x6 + x8;
+            const double x11 = -x7 + x9;
+            const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+            const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+            const double x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
+            const double x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
+            const double x16 = x15*s4 + x14*c4;
+            const double x17 = x15*c4 - x14*s4;
+            const double x18 = 0.2*x12 + 0.25;
+            const double x19 = -0.2*x13;
+            const double x20 = 0.3*x16 + x18;
+            const double x21 = -0.3*x17 + x19;
+            const double x22 = x20 - 0.25;
+            const double x23 = -x18 + x20;
+            const double x24 = -x19 + x21;
+            const double x25 = x11*x11 + x24*x24;
+            const double x26 = -x10*x11 - x23*x24;
+            const double x27 = x10*x10 + x23*x23;
+            const double D_inv1 = 1.0/x25;
+            const double L2_1 = x26*D_inv1;
+            const double D2 = x27 - x26*L2_1;
+            const double D_inv2 = 1.0/D2;
+            const double x28 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
+            const double x29 = 0.2*x28 + 0.0150125;
+            const double x30 = 0.4*x28 + 0.040355833333333;
+            const double x31 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
+            const double x32 = 0.2*x31 + 0.0150125;
+            const double x40 = 0.4*x31 + 0.040355833333333;
+            const double x33 = x8 + x9*L2_1;
+            const double x34 = D_inv2*x33;
+            const double x35 = -x9*D_inv1 - L2_1*x34;
+            const double x36 = x11*x35 - x10*x34;
+            const double x37 = -x24*x35 + x23*x34;
+            const double x38 = x40 + x32*x36;
+            const double x39 = x32 + 0.0150125*x36;
+            const double x41 = x29*x37;
+            const double x42 = 0.0150125*x37;
+            const double x43 = -x11*x39 + x24*x42;
+            const double x44 = x10*x39 - x23*x42;
+            const double x45 = x44 - L2_1*x43;
+            const double x46 = D_inv2*x45;
+            const double x47 = D_inv1*x43 - L2_1*x46;
+            const double x48 = x38 + x9*x47 - x8*x46;
+            const double x49 = x41 - x21*x47 + x22*x46;
+            const double x50 = -x22 - x21*L2_1;
+            const double x51 = D_inv2*x50;
+            const double x52 = x21*D_inv1 - L2_1*x51;
+            const double x53 = x11*x52 - x10*x51;
+            const double x54 = -x24*x52 + x23*x51;
+            const double x56 = 0.0150125*x53;
+            const double x57 = x30 + x29*x54;
+            const double x58 = x29 + 0.0150125*x54;
+            const double x59 = -x11*x56 + x24*x58;
+            const double x60 = x10*x56 - x23*x58;
+            const double x61 = x60 - L2_1*x59;
+            const double x62 = D_inv2*x61;
+            const double x63 = D_inv1*x59 - L2_1*x62;
+            const double x65 = x57 - x21*x63 + x22*x62;
+            M_a[0 * count + start + k] = x48;
+            M_a[1 * count + start + k] = x49;
+            M_a[2 * count + start + k] = x49;
+            M_a[3 * count + start + k] = x65;
+
+        }
+    }
+}
+
 /* h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows tip.x tip.y (the independent ones of 3). Operations: 134 mul, 76 add, 8 fn. */
 void fivebar_reduced_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT h_a)
 {
@@ -2862,14 +6673,18 @@ void fivebar_reduced_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBA
     const double qd2 = qd[1];
     const double qd3 = qd[2];
     const double qd4 = qd[3];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
     const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x4 = x3*s2 + x2*c2;
     const double x5 = x3*c2 - x2*s2;
     const double x6 = 0.2*x0;
@@ -2878,14 +6693,10 @@ void fivebar_reduced_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBA
     const double x9 = -0.3*x5 + x7;
     const double x10 = -x6 + x8;
     const double x11 = -x7 + x9;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
     const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
     const double x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
     const double x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x16 = x15*s4 + x14*c4;
     const double x17 = x15*c4 - x14*s4;
     const double x18 = 0.2*x12 + 0.25;
@@ -2968,6 +6779,151 @@ void fivebar_reduced_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBA
     h_a[1] = x89;
 }
 
+/* fivebar_reduced_bias of `count` states; see fivebar_dynamics.h. */
+void fivebar_reduced_bias_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT h_a)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            const double x3 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double s4 = trig[6][k];
+            const double c4 = trig[7][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qd4 = qd[3 * count + start + k];
+            const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x4 = x3*s2 + x2*c2;
+            const double x5 = x3*c2 - x2*s2;
+            const double x6 = 0.2*x0;
+            const double x7 = -0.2*x1;
+            const double x8 = 0.3*x4 + x6;
+            const double x9 = -0.3*x5 + x7;
+            const double x10 = -x6 + x8;
+            const double x11 = -x7 + x9;
+            const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+            const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+            const double x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
+            const double x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
+            const double x16 = x15*s4 + x14*c4;
+            const double x17 = x15*c4 - x14*s4;
+            const double x18 = 0.2*x12 + 0.25;
+            const double x19 = -0.2*x13;
+            const double x20 = 0.3*x16 + x18;
+            const double x21 = -0.3*x17 + x19;
+            const double x22 = x20 - 0.25;
+            const double x23 = -x18 + x20;
+            const double x24 = -x19 + x21;
+            const double x25 = x11*x11 + x24*x24;
+            const double x26 = -x10*x11 - x23*x24;
+            const double x27 = x10*x10 + x23*x23;
+            const double D_inv1 = 1.0/x25;
+            const double L2_1 = x26*D_inv1;
+            const double D2 = x27 - x26*L2_1;
+            const double D_inv2 = 1.0/D2;
+            const double x28 = -qd1*qd1;
+            const double x29 = 0.1482314029761018*x28;
+            const double x30 = 0.13426634415122993*x28;
+            const double x31 = c2*x29 + s2*x30;
+            const double x32 = -s2*x29 + c2*x30;
+            const double x33 = qd1 + qd2;
+            const double x34 = -x33*x33;
+            const double x35 = -qd3*qd3;
+            const double x36 = 0.1482314029761018*x35;
+            const double x37 = -0.13426634415122993*x35;
+            const double x38 = c4*x36 + s4*x37;
+            const double x39 = -s4*x36 + c4*x37;
+            const double x40 = qd3 + qd4;
+            const double x41 = -x40*x40;
+            const double x42 = x31 + 0.3*x34;
+            const double x43 = x4*x42 + x5*x32;
+            const double x44 = -x5*x42 + x4*x32;
+            const double x45 = x38 + 0.3*x41;
+            const double x46 = x16*x45 + x17*x39;
+            const double x47 = -x17*x45 + x16*x39;
+            const double x48 = x43 - x46;
+            const double x49 = x44 - x47;
+            const double x50 = x49 - L2_1*x48;
+            const double x51 = D_inv2*x50;
+            const double x52 = D_inv1*x48 - L2_1*x51;
+            const double x53 = x11*x52 - x10*x51;
+            const double x54 = -x24*x52 + x23*x51;
+            const double x55 = 9.66096405704976*c1 - 1.7034886229125907*s1;
+            const double x56 = -1.7034886229125907*c1 - 9.66096405704976*s1;
+            const double x57 = 0.14*x56;
+            const double x58 = 0.2*x28 + x55;
+            const double x59 = -0.6713317207561497*x56 + 0.741157014880509*x58;
+            const double x60 = 0.741157014880509*x56 + 0.6713317207561497*x58;
+            const double x61 = c2*x60 - s2*x59;
+            const double x62 = 0.075*x34;
+            const double x63 = 0.075*x53;
+            const double x64 = 0.0150125*x53 + 0.075*x61;
+            const double x65 = 9.660964057049762*c3 + 1.7034886229125834*s3;
+            const double x66 = 1.7034886229125834*c3 - 9.660964057049762*s3;
+            const double x67 = 0.14*x66;
+            const double x68 = 0.2*x35 + x65;
+            const double x69 = 0.6713317207561497*x66 + 0.741157014880509*x68;
+            const double x70 = 0.741157014880509*x66 - 0.6713317207561497*x68;
+            const double x71 = c4*x70 - s4*x69;
+            const double x72 = 0.075*x41;
+            const double x73 = 0.075*x54;
+            const double x74 = 0.0150125*x54 + 0.075*x71;
+            const double x75 = -s4*x73 + c4*x72;
+            const double x76 = c4*x73 + s4*x72;
+            const double x77 = 0.6713317207561497*x75 + 0.741157014880509*x76;
+            const double x78 = x67 + x74 + 0.2*x77;
+            const double x79 = -s2*x63 + c2*x62;
+            const double x80 = c2*x63 + s2*x62;
+            const double x81 = -0.6713317207561497*x79 + 0.741157014880509*x80;
+            const double x82 = x57 + x64 + 0.2*x81;
+            const double x83 = -x11*x64 + x24*x74;
+            const double x84 = x10*x64 - x23*x74;
+            const double x85 = x84 - L2_1*x83;
+            const double x86 = D_inv2*x85;
+            const double x87 = D_inv1*x83 - L2_1*x86;
+            const double x88 = x82 + x9*x87 - x8*x86;
+            const double x89 = x78 - x21*x87 + x22*x86;
+            h_a[0 * count + start + k] = x88;
+            h_a[1 * count + start + k] = x89;
+
+        }
+    }
+}
+
 /* rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990); loop rows tip.x tip.y (the independent ones of 3). Operations: 45 mul, 25 add, 8 fn. */
 void fivebar_actuation_margin(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT rho)
 {
@@ -2975,14 +6931,18 @@ void fivebar_actuation_margin(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fivebar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fivebar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fivebar_trig(q3, &s3, &c3);
+    double s4, c4;
+    fivebar_trig(q4, &s4, &c4);
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
     const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x4 = x3*s2 + x2*c2;
     const double x5 = x3*c2 - x2*s2;
     const double x6 = 0.2*x0;
@@ -2991,14 +6951,10 @@ void fivebar_actuation_margin(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_
     const double x9 = -0.3*x5 + x7;
     const double x10 = -x6 + x8;
     const double x11 = -x7 + x9;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
     const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
     const double x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
     const double x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
-    const double c4 = cos(q4);
-    const double s4 = sin(q4);
     const double x16 = x15*s4 + x14*c4;
     const double x17 = x15*c4 - x14*s4;
     const double x18 = 0.2*x12 + 0.25;
@@ -3017,6 +6973,85 @@ void fivebar_actuation_margin(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_
     const double x29 = x25*x27;
     const double x30 = x28/x29;
     rho[0] = x30;
+}
+
+/* fivebar_actuation_margin of `count` states; see fivebar_dynamics.h. */
+void fivebar_actuation_margin_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT rho)
+{
+    for (int start = 0; start < count; start += FIVEBAR_BLOCK) {
+        const int block = count - start < FIVEBAR_BLOCK ? count - start : FIVEBAR_BLOCK;
+        double trig[8][FIVEBAR_BLOCK];
+        int large = 0;
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            const double x3 = q[3 * count + start + k];
+            large |= fabs(x0) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x2, &trig[4][k], &trig[5][k]);
+            large |= fabs(x3) > FIVEBAR_SINCOS_RANGE;
+            fivebar_sincos(x3, &trig[6][k], &trig[7][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fivebar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fivebar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fivebar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+                fivebar_trig(q[3 * count + start + k], &trig[6][k], &trig[7][k]);
+            }
+        }
+        FIVEBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double s4 = trig[6][k];
+            const double c4 = trig[7][k];
+            const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
+            const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
+            const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
+            const double x3 = 0.6713317207561497*x0 + 0.741157014880509*x1;
+            const double x4 = x3*s2 + x2*c2;
+            const double x5 = x3*c2 - x2*s2;
+            const double x6 = 0.2*x0;
+            const double x7 = -0.2*x1;
+            const double x8 = 0.3*x4 + x6;
+            const double x9 = -0.3*x5 + x7;
+            const double x10 = -x6 + x8;
+            const double x11 = -x7 + x9;
+            const double x12 = 0.17364817766693*c3 - 0.9848077530122081*s3;
+            const double x13 = -0.9848077530122081*c3 - 0.17364817766693*s3;
+            const double x14 = 0.741157014880509*x12 + 0.6713317207561497*x13;
+            const double x15 = -0.6713317207561497*x12 + 0.741157014880509*x13;
+            const double x16 = x15*s4 + x14*c4;
+            const double x17 = x15*c4 - x14*s4;
+            const double x18 = 0.2*x12 + 0.25;
+            const double x19 = -0.2*x13;
+            const double x20 = 0.3*x16 + x18;
+            const double x21 = -0.3*x17 + x19;
+            const double x23 = -x18 + x20;
+            const double x24 = -x19 + x21;
+            const double x25 = x11*x11 + x24*x24;
+            const double x26 = -x10*x11 - x23*x24;
+            const double x27 = x10*x10 + x23*x23;
+            const double D_inv1 = 1.0/x25;
+            const double L2_1 = x26*D_inv1;
+            const double D2 = x27 - x26*L2_1;
+            const double x28 = x25*D2;
+            const double x29 = x25*x27;
+            const double x30 = x28/x29;
+            rho[0 * count + start + k] = x30;
+
+        }
+    }
 }
 
 /* q (+) v to first order, each quaternion (and a planar joint's cosine and sine) normalized: the

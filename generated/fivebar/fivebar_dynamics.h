@@ -16,6 +16,16 @@
  * f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then
  * moment, in the tool frame; pass NULL for free motion.
  * Outputs must not overlap any input (restrict). No allocation, no state: thread-safe.
+ *
+ * Every function f has f_batch(count, ...), the same for `count` states as structures of arrays:
+ * an input of size n is an n x count row-major array, entry i of state k at q[i * count + k] (the
+ * transpose of a C-contiguous (count, n) array), and so is the result (rows * cols) x count, entry
+ * (r, c) of state k at out[(r * cols + c) * count + k]; p and the Baumgarte gains are one vector
+ * for all states, f_tip NULL or (6 per tip) x count. Each is a loop over states that the compiler
+ * vectorizes across states at -O3 (-march=native for AVX2 or AVX-512; an array of structures,
+ * state by state, does not vectorize): the sines and cosines of the joint angles by a branch-free
+ * sincos of the source (within 2 ulp of libm's; libm's beyond |q| = 1e5), then the body. With
+ * f_tip, the states are computed one by one.
  */
 #ifndef FIVEBAR_DYNAMICS_H
 #define FIVEBAR_DYNAMICS_H
@@ -98,6 +108,7 @@ enum fivebar_base_parameter {
  * tau[4] (out)
  */
 void fivebar_inverse_dynamics(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, const double *FIVEBAR_RESTRICT f_tip, double *FIVEBAR_RESTRICT tau);
+void fivebar_inverse_dynamics_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, const double *FIVEBAR_RESTRICT f_tip, double *FIVEBAR_RESTRICT tau);
 
 /*
  * M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal.
@@ -106,6 +117,7 @@ void fivebar_inverse_dynamics(const double *FIVEBAR_RESTRICT q, const double *FI
  * M[16] (out): 4 x 4, row-major
  */
 void fivebar_mass_matrix(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT M);
+void fivebar_mass_matrix_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT M);
 
 /*
  * V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8).
@@ -115,6 +127,7 @@ void fivebar_mass_matrix(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTR
  * V[4] (out)
  */
 void fivebar_coriolis_vector(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT V);
+void fivebar_coriolis_vector_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT V);
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
@@ -124,6 +137,7 @@ void fivebar_coriolis_vector(const double *FIVEBAR_RESTRICT q, const double *FIV
  * C[16] (out): 4 x 4, row-major
  */
 void fivebar_coriolis_matrix(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT C);
+void fivebar_coriolis_matrix_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT C);
 
 /*
  * G(q) = tau(q, 0, 0) with gravity (Craig 6.8).
@@ -132,6 +146,7 @@ void fivebar_coriolis_matrix(const double *FIVEBAR_RESTRICT q, const double *FIV
  * G[4] (out)
  */
 void fivebar_gravity_vector(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT G);
+void fivebar_gravity_vector_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT G);
 
 /*
  * F(qd) = B qd + Coulomb friction (Craig 6.9).
@@ -140,6 +155,7 @@ void fivebar_gravity_vector(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RE
  * F[4] (out)
  */
 void fivebar_friction(const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT F);
+void fivebar_friction_batch(int count, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT F);
 
 /*
  * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
@@ -149,6 +165,7 @@ void fivebar_friction(const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRIC
  * tau_tip[4] (out)
  */
 void fivebar_tip_wrench(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT f_tip, double *FIVEBAR_RESTRICT tau_tip);
+void fivebar_tip_wrench_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT f_tip, double *FIVEBAR_RESTRICT tau_tip);
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
@@ -160,6 +177,7 @@ void fivebar_tip_wrench(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_
  * qdd[4] (out)
  */
 void fivebar_forward_dynamics(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, const double *FIVEBAR_RESTRICT f_tip, double *FIVEBAR_RESTRICT qdd);
+void fivebar_forward_dynamics_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, const double *FIVEBAR_RESTRICT f_tip, double *FIVEBAR_RESTRICT qdd);
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
@@ -170,6 +188,7 @@ void fivebar_forward_dynamics(const double *FIVEBAR_RESTRICT q, const double *FI
  * dtau_dx[32] (out): 4 x 8, row-major
  */
 void fivebar_inverse_dynamics_derivatives(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, double *FIVEBAR_RESTRICT dtau_dx);
+void fivebar_inverse_dynamics_derivatives_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, double *FIVEBAR_RESTRICT dtau_dx);
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
@@ -180,6 +199,7 @@ void fivebar_inverse_dynamics_derivatives(const double *FIVEBAR_RESTRICT q, cons
  * dqdd_dx[48] (out): 4 x 12, row-major
  */
 void fivebar_forward_dynamics_derivatives(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, double *FIVEBAR_RESTRICT dqdd_dx);
+void fivebar_forward_dynamics_derivatives_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, double *FIVEBAR_RESTRICT dqdd_dx);
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
@@ -188,6 +208,7 @@ void fivebar_forward_dynamics_derivatives(const double *FIVEBAR_RESTRICT q, cons
  * B[24] (out): 4 x 6, row-major
  */
 void fivebar_coriolis_b(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT B);
+void fivebar_coriolis_b_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT B);
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
@@ -196,6 +217,7 @@ void fivebar_coriolis_b(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRI
  * Cc[16] (out): 4 x 4, row-major
  */
 void fivebar_centrifugal_c(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT Cc);
+void fivebar_centrifugal_c_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT Cc);
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
@@ -205,6 +227,7 @@ void fivebar_centrifugal_c(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RES
  * T[1] (out)
  */
 void fivebar_kinetic_energy(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT T);
+void fivebar_kinetic_energy_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT T);
 
 /*
  * U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy).
@@ -213,6 +236,7 @@ void fivebar_kinetic_energy(const double *FIVEBAR_RESTRICT q, const double *FIVE
  * U[1] (out)
  */
 void fivebar_potential_energy(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT U);
+void fivebar_potential_energy_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT U);
 
 /*
  * Y(q, qd, qdd) with tau = Y pi, linear in the 14 standard parameters per joint (XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo; Khalil & Dombre 14.2).
@@ -223,6 +247,7 @@ void fivebar_potential_energy(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_
  * Y[224] (out): 4 x 56, row-major
  */
 void fivebar_regressor(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, double *FIVEBAR_RESTRICT Y);
+void fivebar_regressor_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, double *FIVEBAR_RESTRICT Y);
 
 /*
  * Y_b(q, qd, qdd) with tau = Y_b beta, the columns of Y that the base parameters beta keep (Gautier & Khalil 1990).
@@ -233,6 +258,7 @@ void fivebar_regressor(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_R
  * Y_b[104] (out): 4 x 26, row-major
  */
 void fivebar_base_regressor(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, double *FIVEBAR_RESTRICT Y_b);
+void fivebar_base_regressor_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, double *FIVEBAR_RESTRICT Y_b);
 
 /*
  * T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6).
@@ -241,6 +267,7 @@ void fivebar_base_regressor(const double *FIVEBAR_RESTRICT q, const double *FIVE
  * T[16] (out): 4 x 4, row-major
  */
 void fivebar_forward_kinematics(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT T);
+void fivebar_forward_kinematics_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT T);
 
 /*
  * ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base).
@@ -249,6 +276,7 @@ void fivebar_forward_kinematics(const double *FIVEBAR_RESTRICT q, double *FIVEBA
  * T_links[64] (out): 16 x 4, row-major
  */
 void fivebar_link_poses(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT T_links);
+void fivebar_link_poses_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT T_links);
 
 /*
  * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
@@ -257,6 +285,7 @@ void fivebar_link_poses(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRI
  * T_tips[16] (out): 4 x 4, row-major
  */
 void fivebar_tip_poses(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT T_tips);
+void fivebar_tip_poses_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT T_tips);
 
 /*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
@@ -265,6 +294,7 @@ void fivebar_tip_poses(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRIC
  * J[24] (out): 6 x 4, row-major
  */
 void fivebar_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J);
+void fivebar_jacobian_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J);
 
 /*
  * J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip.
@@ -273,6 +303,7 @@ void fivebar_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT
  * J_tool[24] (out): 6 x 4, row-major
  */
 void fivebar_tool_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J_tool);
+void fivebar_tool_jacobian_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J_tool);
 
 /*
  * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
@@ -281,6 +312,7 @@ void fivebar_tool_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RES
  * J_tips[24] (out): 6 x 4, row-major
  */
 void fivebar_tip_jacobians(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J_tips);
+void fivebar_tip_jacobians_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J_tips);
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
@@ -290,6 +322,7 @@ void fivebar_tip_jacobians(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RES
  * Jdot_qd[6] (out)
  */
 void fivebar_jacobian_dot_qd(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT Jdot_qd);
+void fivebar_jacobian_dot_qd_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT Jdot_qd);
 
 /*
  * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
@@ -298,6 +331,7 @@ void fivebar_jacobian_dot_qd(const double *FIVEBAR_RESTRICT q, const double *FIV
  * c[3] (out)
  */
 void fivebar_centre_of_mass(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT c);
+void fivebar_centre_of_mass_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT c);
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
@@ -306,6 +340,7 @@ void fivebar_centre_of_mass(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RE
  * J_c[12] (out): 3 x 4, row-major
  */
 void fivebar_com_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J_c);
+void fivebar_com_jacobian_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J_c);
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
@@ -314,6 +349,7 @@ void fivebar_com_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_REST
  * A_G[24] (out): 6 x 4, row-major
  */
 void fivebar_centroidal_momentum_matrix(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT A_G);
+void fivebar_centroidal_momentum_matrix_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT A_G);
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy (the rows of J this arm controls).
@@ -322,6 +358,7 @@ void fivebar_centroidal_momentum_matrix(const double *FIVEBAR_RESTRICT q, double
  * Lambda[4] (out): 2 x 2, row-major
  */
 void fivebar_task_inertia(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT Lambda);
+void fivebar_task_inertia_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT Lambda);
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction); task rows vx vy (the rows of J this arm controls).
@@ -331,6 +368,7 @@ void fivebar_task_inertia(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_REST
  * mu_p[2] (out)
  */
 void fivebar_task_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT mu_p);
+void fivebar_task_bias_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT mu_p);
 
 /*
  * phi(q) = 0 on the closed chain: per loop the position error p_A - p_B of its two frames (and the orientation error of a revolute or weld loop), base-frame axes (Featherstone RBDA 8.1).
@@ -339,6 +377,7 @@ void fivebar_task_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_R
  * phi[3] (out)
  */
 void fivebar_loop_residual(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT phi);
+void fivebar_loop_residual_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT phi);
 
 /*
  * J_c(q), m x nv, J_c qd = dphi/dt: the difference of the loop frames' Jacobians (base-frame axes; the orientation rows exact where the loops are closed), so that J_c qd = 0 on the mechanism.
@@ -347,6 +386,7 @@ void fivebar_loop_residual(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RES
  * J_c[12] (out): 3 x 4, row-major
  */
 void fivebar_constraint_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J_c);
+void fivebar_constraint_jacobian_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT J_c);
 
 /*
  * gamma(q, qd) = Jdot_c qd: the loop frames' relative accelerations at qdd = 0, so that J_c qdd + gamma = 0 on the mechanism.
@@ -356,6 +396,7 @@ void fivebar_constraint_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEB
  * gamma[3] (out)
  */
 void fivebar_constraint_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT gamma);
+void fivebar_constraint_bias_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT gamma);
 
 /*
  * qdd of the closed chain: the KKT system [M J^T; J 0] [qdd; -lambda] = [tau - b; -gamma] solved through M = L D L^T and the Schur complement J M^-1 J^T (no inverse), J the independent rows of J_c (Featherstone RBDA 8.3; Pinocchio constraintDynamics); loop rows tip.x tip.y (the independent ones of 3).
@@ -366,6 +407,7 @@ void fivebar_constraint_bias(const double *FIVEBAR_RESTRICT q, const double *FIV
  * qdd_c[4] (out)
  */
 void fivebar_constrained_forward_dynamics(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, double *FIVEBAR_RESTRICT qdd_c);
+void fivebar_constrained_forward_dynamics_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, double *FIVEBAR_RESTRICT qdd_c);
 
 /*
  * qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics; loop rows tip.x tip.y (the independent ones of 3).
@@ -377,6 +419,7 @@ void fivebar_constrained_forward_dynamics(const double *FIVEBAR_RESTRICT q, cons
  * qdd_s[4] (out)
  */
 void fivebar_stabilized_forward_dynamics(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, const double *FIVEBAR_RESTRICT baumgarte, double *FIVEBAR_RESTRICT qdd_s);
+void fivebar_stabilized_forward_dynamics_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, const double *FIVEBAR_RESTRICT baumgarte, double *FIVEBAR_RESTRICT qdd_s);
 
 /*
  * lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space; loop rows tip.x tip.y (the independent ones of 3).
@@ -387,6 +430,7 @@ void fivebar_stabilized_forward_dynamics(const double *FIVEBAR_RESTRICT q, const
  * lam[2] (out)
  */
 void fivebar_constraint_forces(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, double *FIVEBAR_RESTRICT lam);
+void fivebar_constraint_forces_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT tau, double *FIVEBAR_RESTRICT lam);
 
 /*
  * tau_a = tau_a,tree - J_a^T mu with J_p^T mu = tau_p,tree: the actuated joints' forces for (q, qd, qdd) on the closed chain (Khalil & Dombre 7.10; the tree's inverse dynamics projected by W = dq/dq_a); loop rows tip.x tip.y (the independent ones of 3).
@@ -397,6 +441,7 @@ void fivebar_constraint_forces(const double *FIVEBAR_RESTRICT q, const double *F
  * tau_a[2] (out)
  */
 void fivebar_constrained_inverse_dynamics(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, double *FIVEBAR_RESTRICT tau_a);
+void fivebar_constrained_inverse_dynamics_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, const double *FIVEBAR_RESTRICT qdd, double *FIVEBAR_RESTRICT tau_a);
 
 /*
  * M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows tip.x tip.y (the independent ones of 3).
@@ -405,6 +450,7 @@ void fivebar_constrained_inverse_dynamics(const double *FIVEBAR_RESTRICT q, cons
  * M_a[4] (out): 2 x 2, row-major
  */
 void fivebar_reduced_mass_matrix(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT M_a);
+void fivebar_reduced_mass_matrix_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT M_a);
 
 /*
  * h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows tip.x tip.y (the independent ones of 3).
@@ -414,6 +460,7 @@ void fivebar_reduced_mass_matrix(const double *FIVEBAR_RESTRICT q, double *FIVEB
  * h_a[2] (out)
  */
 void fivebar_reduced_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT h_a);
+void fivebar_reduced_bias_batch(int count, const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_RESTRICT qd, double *FIVEBAR_RESTRICT h_a);
 
 /*
  * rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990); loop rows tip.x tip.y (the independent ones of 3).
@@ -422,6 +469,7 @@ void fivebar_reduced_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBA
  * rho[1] (out)
  */
 void fivebar_actuation_margin(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT rho);
+void fivebar_actuation_margin_batch(int count, const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT rho);
 
 /*
  * Closes the loops: moves the passive joints of q (1, 3 of qd, 0-based) so

@@ -8,6 +8,56 @@
 #include <math.h>
 #include <stddef.h>
 
+/* The _batch functions' loops over states, vectorized across states by the compiler at -O3. */
+#if defined(_OPENMP)
+#define FOURBAR_VECTORIZE _Pragma("omp simd")
+#elif defined(__GNUC__) && !defined(__clang__)
+#define FOURBAR_VECTORIZE _Pragma("GCC ivdep")
+#else
+#define FOURBAR_VECTORIZE
+#endif
+#ifndef FOURBAR_BLOCK
+#define FOURBAR_BLOCK 64 /* states per block of the _batch functions' loops */
+#endif
+#define FOURBAR_SINCOS_RANGE 1e5 /* |x| up to which the functions' sincos is used, libm's beyond */
+
+/* sin x and cos x for |x| <= FOURBAR_SINCOS_RANGE (Cephes' sin.c: x reduced by a multiple of
+ * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4]; within 2.3e-16 of libm's),
+ * with neither branches nor calls, so that the _batch functions' loops vectorize it (the scalar
+ * functions call it too: both agree bit for bit, on every platform's libm): the multiple
+ * is rounded by the addition of 2^52, the quadrant chosen by blends with 0 and 1. */
+static inline void fourbar_sincos(double x, double *s, double *c)
+{
+    const double a = fabs(x);
+    const double h = (a * 0.63661977236758134308 + 4503599627370496.0) - 4503599627370496.0; /* a / (pi/2), rounded */
+    const double d = h - 4.0 * ((0.25 * h + 4503599627370496.0) - 4503599627370496.0);     /* h mod 4, in -2..2 */
+    const double y = h + h;
+    const double z = ((a - y * 7.85398125648498535156e-1) - y * 3.77489470793079817668e-8) - y * 2.69515142907905952645e-15;
+    const double zz = z * z;
+    const double ps = z + z * zz * (((((1.58962301576546568060e-10 * zz - 2.50507477628578072866e-8) * zz
+        + 2.75573136213857245213e-6) * zz - 1.98412698295895385996e-4) * zz + 8.33333333332211858878e-3) * zz
+        - 1.66666666666666307295e-1);
+    const double pc = 1.0 - 0.5 * zz + zz * zz * (((((-1.13585365213876817300e-11 * zz + 2.08757008419747316778e-9) * zz
+        - 2.75573141792967388112e-7) * zz + 2.48015872888517045348e-5) * zz - 1.38888888888730564116e-3) * zz
+        + 4.16666666666665929218e-2);
+    const int odd = (d == 1.0) | (d == -1.0), half = (d == 2.0) | (d == -2.0);
+    const double on = (double)odd, off = 1.0 - on; /* exact blends: selects of values can become branches */
+    const double sa = on * pc + off * ps, ca = on * ps + off * pc;
+    *s = (1.0 - 2.0 * (double)((half | (d == -1.0)) != (x < 0.0))) * sa;
+    *c = (1.0 - 2.0 * (double)(half | (d == 1.0))) * ca;
+}
+
+/* sin x and cos x: fourbar_sincos within its range, libm's beyond (and for NaN). */
+static inline void fourbar_trig(double x, double *s, double *c)
+{
+    if (fabs(x) <= FOURBAR_SINCOS_RANGE) {
+        fourbar_sincos(x, s, c);
+    } else {
+        *s = sin(x);
+        *c = cos(x);
+    }
+}
+
 /* sign(x): -1, 0 or +1 (Coulomb friction). */
 static inline double symdyn_sign(double x)
 {
@@ -25,16 +75,18 @@ void fourbar_inverse_dynamics(const double *FOURBAR_RESTRICT q, const double *FO
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double c3_sin, c3;
+    fourbar_trig(q3, &c3_sin, &c3);
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x2 = -qd1*qd1;
     const double x6 = 0.006666666666666668*qdd1 + 0.07*x1;
     const double x7 = x0 + 0.1*x2;
     const double x8 = 0.1*qdd1 + x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x10 = -x7*s2 + x8*c2;
     const double x11 = qd1 + qd2;
     const double x12 = qdd1 + qdd2;
@@ -42,7 +94,6 @@ void fourbar_inverse_dynamics(const double *FOURBAR_RESTRICT q, const double *FO
     const double x14 = 0.09*x13;
     const double x15 = 0.09*x12;
     const double x17 = 0.09*x10 + 0.018*x12;
-    const double c3 = cos(q3);
     const double x24 = 0.010416666666666666*qdd3 + 0.613125*c3;
     const double x26 = s2*x14 + c2*x15;
     const double x29 = x6 + x17 + 0.1*x26;
@@ -58,11 +109,100 @@ void fourbar_inverse_dynamics(const double *FOURBAR_RESTRICT q, const double *FO
     }
 }
 
+/* fourbar_inverse_dynamics of `count` states; see fourbar_dynamics.h. */
+void fourbar_inverse_dynamics_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, const double *FOURBAR_RESTRICT f_tip, double *FOURBAR_RESTRICT tau)
+{
+    if (f_tip != NULL) {
+        for (int k = 0; k < count; ++k) {
+            double q_k[3];
+            double qd_k[3];
+            double qdd_k[3];
+            double f_tip_k[6];
+            double tau_k[3];
+            for (int i = 0; i < 3; ++i) {
+                q_k[i] = q[i * count + k];
+            }
+            for (int i = 0; i < 3; ++i) {
+                qd_k[i] = qd[i * count + k];
+            }
+            for (int i = 0; i < 3; ++i) {
+                qdd_k[i] = qdd[i * count + k];
+            }
+            for (int i = 0; i < 6; ++i) {
+                f_tip_k[i] = f_tip[i * count + k];
+            }
+            fourbar_inverse_dynamics(q_k, qd_k, qdd_k, f_tip_k, tau_k);
+            for (int i = 0; i < 3; ++i) {
+                tau[i * count + k] = tau_k[i];
+            }
+        }
+        return;
+    }
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double c3 = trig[5][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qdd1 = qdd[0 * count + start + k];
+            const double qdd2 = qdd[1 * count + start + k];
+            const double qdd3 = qdd[2 * count + start + k];
+            const double x0 = 9.81*s1;
+            const double x1 = 9.81*c1;
+            const double x2 = -qd1*qd1;
+            const double x6 = 0.006666666666666668*qdd1 + 0.07*x1;
+            const double x7 = x0 + 0.1*x2;
+            const double x8 = 0.1*qdd1 + x1;
+            const double x10 = -x7*s2 + x8*c2;
+            const double x11 = qd1 + qd2;
+            const double x12 = qdd1 + qdd2;
+            const double x13 = -x11*x11;
+            const double x14 = 0.09*x13;
+            const double x15 = 0.09*x12;
+            const double x17 = 0.09*x10 + 0.018*x12;
+            const double x24 = 0.010416666666666666*qdd3 + 0.613125*c3;
+            const double x26 = s2*x14 + c2*x15;
+            const double x29 = x6 + x17 + 0.1*x26;
+            tau[0 * count + start + k] = x29;
+            tau[1 * count + start + k] = x17;
+            tau[2 * count + start + k] = x24;
+
+        }
+    }
+}
+
 /* M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal. Operations: 2 mul, 2 add, 1 fn. */
 void fourbar_mass_matrix(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT M)
 {
     const double q2 = q[1];
-    const double c2 = cos(q2);
+    double c2_sin, c2;
+    fourbar_trig(q2, &c2_sin, &c2);
     const double x2 = 0.009*c2 + 0.018;
     const double x13 = 0.018*c2 + 0.024666666666666667;
     M[0] = x13;
@@ -76,15 +216,53 @@ void fourbar_mass_matrix(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTR
     M[8] = 0.010416666666666666;
 }
 
+/* fourbar_mass_matrix of `count` states; see fourbar_dynamics.h. */
+void fourbar_mass_matrix_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT M)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[2][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double c2 = trig[1][k];
+            const double x2 = 0.009*c2 + 0.018;
+            const double x13 = 0.018*c2 + 0.024666666666666667;
+            M[0 * count + start + k] = x13;
+            M[1 * count + start + k] = x2;
+            M[2 * count + start + k] = 0.0;
+            M[3 * count + start + k] = x2;
+            M[4 * count + start + k] = 0.018;
+            M[5 * count + start + k] = 0.0;
+            M[6 * count + start + k] = 0.0;
+            M[7 * count + start + k] = 0.0;
+            M[8 * count + start + k] = 0.010416666666666666;
+
+        }
+    }
+}
+
 /* V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8). Operations: 8 mul, 2 add, 1 fn. */
 void fourbar_coriolis_vector(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT V)
 {
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
+    double s2, s2_cos;
+    fourbar_trig(q2, &s2, &s2_cos);
     const double x0 = -qd1*qd1;
     const double x3 = 0.1*x0;
-    const double s2 = sin(q2);
     const double x5 = -x3*s2;
     const double x6 = qd1 + qd2;
     const double x7 = -x6*x6;
@@ -97,14 +275,55 @@ void fourbar_coriolis_vector(const double *FOURBAR_RESTRICT q, const double *FOU
     V[2] = 0.0;
 }
 
+/* fourbar_coriolis_vector of `count` states; see fourbar_dynamics.h. */
+void fourbar_coriolis_vector_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT V)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[2][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double x0 = -qd1*qd1;
+            const double x3 = 0.1*x0;
+            const double x5 = -x3*s2;
+            const double x6 = qd1 + qd2;
+            const double x7 = -x6*x6;
+            const double x8 = 0.09*x7;
+            const double x10 = 0.09*x5;
+            const double x15 = s2*x8;
+            const double x17 = x10 + 0.1*x15;
+            V[0 * count + start + k] = x17;
+            V[1 * count + start + k] = x10;
+            V[2 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric. Operations: 7 mul, 2 add, 1 fn. */
 void fourbar_coriolis_matrix(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT C)
 {
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
+    double s2, s2_cos;
+    fourbar_trig(q2, &s2, &s2_cos);
     const double x3 = -0.2*qd1;
-    const double s2 = sin(q2);
     const double x5 = -s2*x3;
     const double x6 = qd1 + qd2;
     const double x8 = -0.09*x6;
@@ -123,27 +342,121 @@ void fourbar_coriolis_matrix(const double *FOURBAR_RESTRICT q, const double *FOU
     C[8] = 0.0;
 }
 
+/* fourbar_coriolis_matrix of `count` states; see fourbar_dynamics.h. */
+void fourbar_coriolis_matrix_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT C)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[2][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double x3 = -0.2*qd1;
+            const double x5 = -s2*x3;
+            const double x6 = qd1 + qd2;
+            const double x8 = -0.09*x6;
+            const double x10 = 0.045*x5;
+            const double x13 = s2*x8;
+            const double x15 = x10 + 0.1*x13;
+            const double x16 = 0.1*x13;
+            C[0 * count + start + k] = x15;
+            C[1 * count + start + k] = x16;
+            C[2 * count + start + k] = 0.0;
+            C[3 * count + start + k] = x10;
+            C[4 * count + start + k] = 0.0;
+            C[5 * count + start + k] = 0.0;
+            C[6 * count + start + k] = 0.0;
+            C[7 * count + start + k] = 0.0;
+            C[8 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* G(q) = tau(q, 0, 0) with gravity (Craig 6.8). Operations: 7 mul, 2 add, 5 fn. */
 void fourbar_gravity_vector(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT G)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double c3_sin, c3;
+    fourbar_trig(q3, &c3_sin, &c3);
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x2 = 0.07*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x4 = -x0*s2 + x1*c2;
     const double x5 = 0.09*x4;
-    const double c3 = cos(q3);
     const double x8 = 0.613125*c3;
     const double x9 = x2 + x5;
     G[0] = x9;
     G[1] = x5;
     G[2] = x8;
+}
+
+/* fourbar_gravity_vector of `count` states; see fourbar_dynamics.h. */
+void fourbar_gravity_vector_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT G)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double c3 = trig[5][k];
+            const double x0 = 9.81*s1;
+            const double x1 = 9.81*c1;
+            const double x2 = 0.07*x1;
+            const double x4 = -x0*s2 + x1*c2;
+            const double x5 = 0.09*x4;
+            const double x8 = 0.613125*c3;
+            const double x9 = x2 + x5;
+            G[0 * count + start + k] = x9;
+            G[1 * count + start + k] = x5;
+            G[2 * count + start + k] = x8;
+
+        }
+    }
 }
 
 /* F(qd) = B qd + Coulomb friction (Craig 6.9). Operations: 0 mul, 0 add, 0 fn. */
@@ -155,6 +468,22 @@ void fourbar_friction(const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRIC
     F[2] = 0.0;
 }
 
+/* fourbar_friction of `count` states; see fourbar_dynamics.h. */
+void fourbar_friction_batch(int count, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT F)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            (void)qd;
+            F[0 * count + start + k] = 0.0;
+            F[1 * count + start + k] = 0.0;
+            F[2 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces). Operations: 5 mul, 4 add, 2 fn. */
 void fourbar_tip_wrench(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT f_tip, double *FOURBAR_RESTRICT tau_tip)
 {
@@ -162,14 +491,50 @@ void fourbar_tip_wrench(const double *FOURBAR_RESTRICT q, const double *FOURBAR_
     const double f_tip1 = f_tip[0];
     const double f_tip2 = f_tip[1];
     const double f_tip6 = f_tip[5];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
     const double x2 = -0.05*f_tip1 + 0.15*f_tip2 + f_tip6;
     const double x4 = s2*f_tip1 + c2*f_tip2;
     const double x8 = x2 + 0.1*x4;
     tau_tip[0] = x8;
     tau_tip[1] = x2;
     tau_tip[2] = 0.0;
+}
+
+/* fourbar_tip_wrench of `count` states; see fourbar_dynamics.h. */
+void fourbar_tip_wrench_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT f_tip, double *FOURBAR_RESTRICT tau_tip)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[2][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double f_tip1 = f_tip[0 * count + start + k];
+            const double f_tip2 = f_tip[1 * count + start + k];
+            const double f_tip6 = f_tip[5 * count + start + k];
+            const double x2 = -0.05*f_tip1 + 0.15*f_tip2 + f_tip6;
+            const double x4 = s2*f_tip1 + c2*f_tip2;
+            const double x8 = x2 + 0.1*x4;
+            tau_tip[0 * count + start + k] = x8;
+            tau_tip[1 * count + start + k] = x2;
+            tau_tip[2 * count + start + k] = 0.0;
+
+        }
+    }
 }
 
 /* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 23 mul, 13 add, 5 fn. */
@@ -183,23 +548,24 @@ static void fourbar_solve_forward_dynamics(const double *FOURBAR_RESTRICT q, con
     const double tau1 = tau[0];
     const double tau2 = tau[1];
     const double tau3 = tau[2];
-    const double c2 = cos(q2);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double c3_sin, c3;
+    fourbar_trig(q3, &c3_sin, &c3);
     const double x2 = 0.009*c2 + 0.018;
     const double x13 = 0.018*c2 + 0.024666666666666667;
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x3 = -qd1*qd1;
     const double x6 = 0.07*x1;
     const double x7 = x0 + 0.1*x3;
-    const double s2 = sin(q2);
     const double x10 = c2*x1 - x7*s2;
     const double x11 = qd1 + qd2;
     const double x4 = -x11*x11;
     const double x14 = 0.09*x4;
     const double x17 = 0.09*x10;
-    const double c3 = cos(q3);
     const double x24 = 0.613125*c3;
     const double x26 = s2*x14;
     const double x29 = x6 + x17 + 0.1*x26;
@@ -234,6 +600,104 @@ void fourbar_forward_dynamics(const double *FOURBAR_RESTRICT q, const double *FO
     }
 }
 
+/* fourbar_forward_dynamics of `count` states; see fourbar_dynamics.h. */
+void fourbar_forward_dynamics_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, const double *FOURBAR_RESTRICT f_tip, double *FOURBAR_RESTRICT qdd)
+{
+    if (f_tip != NULL) {
+        for (int k = 0; k < count; ++k) {
+            double q_k[3];
+            double qd_k[3];
+            double tau_k[3];
+            double f_tip_k[6];
+            double qdd_k[3];
+            for (int i = 0; i < 3; ++i) {
+                q_k[i] = q[i * count + k];
+            }
+            for (int i = 0; i < 3; ++i) {
+                qd_k[i] = qd[i * count + k];
+            }
+            for (int i = 0; i < 3; ++i) {
+                tau_k[i] = tau[i * count + k];
+            }
+            for (int i = 0; i < 6; ++i) {
+                f_tip_k[i] = f_tip[i * count + k];
+            }
+            fourbar_forward_dynamics(q_k, qd_k, tau_k, f_tip_k, qdd_k);
+            for (int i = 0; i < 3; ++i) {
+                qdd[i * count + k] = qdd_k[i];
+            }
+        }
+        return;
+    }
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[0 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[0 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s1 = trig[2][k];
+            const double c1 = trig[3][k];
+            const double c3 = trig[5][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double tau1 = tau[0 * count + start + k];
+            const double tau2 = tau[1 * count + start + k];
+            const double tau3 = tau[2 * count + start + k];
+            const double x2 = 0.009*c2 + 0.018;
+            const double x13 = 0.018*c2 + 0.024666666666666667;
+            const double x0 = 9.81*s1;
+            const double x1 = 9.81*c1;
+            const double x3 = -qd1*qd1;
+            const double x6 = 0.07*x1;
+            const double x7 = x0 + 0.1*x3;
+            const double x10 = c2*x1 - x7*s2;
+            const double x11 = qd1 + qd2;
+            const double x4 = -x11*x11;
+            const double x14 = 0.09*x4;
+            const double x17 = 0.09*x10;
+            const double x24 = 0.613125*c3;
+            const double x26 = s2*x14;
+            const double x29 = x6 + x17 + 0.1*x26;
+            const double x5 = -x29 + tau1;
+            const double x8 = -x17 + tau2;
+            const double x9 = -x24 + tau3;
+            const double L2_1 = 55.55555555555556*x2;
+            const double x12 = x13 - x2*L2_1;
+            const double D_inv1 = 1.0/x12;
+            const double x15 = x5 - x8*L2_1;
+            const double x16 = D_inv1*x15;
+            const double x18 = 55.55555555555556*x8;
+            const double x19 = 96.0*x9;
+            const double x20 = x18 - L2_1*x16;
+            qdd[0 * count + start + k] = x16;
+            qdd[1 * count + start + k] = x20;
+            qdd[2 * count + start + k] = x19;
+
+        }
+    }
+}
+
 /* [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives). Operations: 26 mul, 10 add, 5 fn. */
 void fourbar_inverse_dynamics_derivatives(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, double *FOURBAR_RESTRICT dtau_dx)
 {
@@ -244,15 +708,15 @@ void fourbar_inverse_dynamics_derivatives(const double *FOURBAR_RESTRICT q, cons
     const double qd2 = qd[1];
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x2 = -qd1*qd1;
     const double x7 = x0 + 0.1*x2;
     const double x8 = x1 + 0.1*qdd1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x11 = qd1 + qd2;
     const double x12 = qdd1 + qdd2;
     const double x13 = -x11*x11;
@@ -295,6 +759,89 @@ void fourbar_inverse_dynamics_derivatives(const double *FOURBAR_RESTRICT q, cons
     dtau_dx[17] = 0.0;
 }
 
+/* fourbar_inverse_dynamics_derivatives of `count` states; see fourbar_dynamics.h. */
+void fourbar_inverse_dynamics_derivatives_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, double *FOURBAR_RESTRICT dtau_dx)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[4][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double q3 = q[2 * count + start + k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qdd1 = qdd[0 * count + start + k];
+            const double qdd2 = qdd[1 * count + start + k];
+            const double x0 = 9.81*s1;
+            const double x1 = 9.81*c1;
+            const double x2 = -qd1*qd1;
+            const double x7 = x0 + 0.1*x2;
+            const double x8 = x1 + 0.1*qdd1;
+            const double x11 = qd1 + qd2;
+            const double x12 = qdd1 + qdd2;
+            const double x13 = -x11*x11;
+            const double x14 = 0.09*x13;
+            const double x15 = 0.09*x12;
+            const double x4 = -0.07*x0;
+            const double x5 = -0.2*qd1;
+            const double x9 = -x1*s2 - x0*c2;
+            const double x16 = -x8*s2 - x7*c2;
+            const double x18 = -s2*x5;
+            const double x20 = -0.18*x11;
+            const double x21 = 0.09*x9;
+            const double x22 = 0.09*x16;
+            const double x23 = 0.09*x18;
+            const double x25 = -sin(q3);
+            const double x27 = 0.613125*x25;
+            const double x28 = -s2*x15 + c2*x14;
+            const double x30 = s2*x20;
+            const double x31 = x4 + x21;
+            const double x32 = x22 + 0.1*x28;
+            const double x33 = x23 + 0.1*x30;
+            const double x34 = 0.1*x30;
+            dtau_dx[0 * count + start + k] = x31;
+            dtau_dx[1 * count + start + k] = x32;
+            dtau_dx[2 * count + start + k] = 0.0;
+            dtau_dx[3 * count + start + k] = x33;
+            dtau_dx[4 * count + start + k] = x34;
+            dtau_dx[5 * count + start + k] = 0.0;
+            dtau_dx[6 * count + start + k] = x21;
+            dtau_dx[7 * count + start + k] = x22;
+            dtau_dx[8 * count + start + k] = 0.0;
+            dtau_dx[9 * count + start + k] = x23;
+            dtau_dx[10 * count + start + k] = 0.0;
+            dtau_dx[11 * count + start + k] = 0.0;
+            dtau_dx[12 * count + start + k] = 0.0;
+            dtau_dx[13 * count + start + k] = 0.0;
+            dtau_dx[14 * count + start + k] = x27;
+            dtau_dx[15 * count + start + k] = 0.0;
+            dtau_dx[16 * count + start + k] = 0.0;
+            dtau_dx[17 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives). Operations: 57 mul, 27 add, 5 fn. */
 void fourbar_forward_dynamics_derivatives(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, double *FOURBAR_RESTRICT dqdd_dx)
 {
@@ -305,17 +852,17 @@ void fourbar_forward_dynamics_derivatives(const double *FOURBAR_RESTRICT q, cons
     const double qd2 = qd[1];
     const double tau1 = tau[0];
     const double tau2 = tau[1];
-    const double c2 = cos(q2);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
     const double x2 = 0.009*c2 + 0.018;
     const double x13 = 0.018*c2 + 0.024666666666666667;
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x3 = -qd1*qd1;
     const double x6 = 0.07*x1;
     const double x7 = x0 + 0.1*x3;
-    const double s2 = sin(q2);
     const double x10 = c2*x1 - x7*s2;
     const double x11 = qd1 + qd2;
     const double x4 = -x11*x11;
@@ -397,11 +944,136 @@ void fourbar_forward_dynamics_derivatives(const double *FOURBAR_RESTRICT q, cons
     dqdd_dx[26] = 96.0;
 }
 
+/* fourbar_forward_dynamics_derivatives of `count` states; see fourbar_dynamics.h. */
+void fourbar_forward_dynamics_derivatives_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, double *FOURBAR_RESTRICT dqdd_dx)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[4][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[0 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[0 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s1 = trig[2][k];
+            const double c1 = trig[3][k];
+            const double q3 = q[2 * count + start + k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double tau1 = tau[0 * count + start + k];
+            const double tau2 = tau[1 * count + start + k];
+            const double x2 = 0.009*c2 + 0.018;
+            const double x13 = 0.018*c2 + 0.024666666666666667;
+            const double x0 = 9.81*s1;
+            const double x1 = 9.81*c1;
+            const double x3 = -qd1*qd1;
+            const double x6 = 0.07*x1;
+            const double x7 = x0 + 0.1*x3;
+            const double x10 = c2*x1 - x7*s2;
+            const double x11 = qd1 + qd2;
+            const double x4 = -x11*x11;
+            const double x14 = 0.09*x4;
+            const double x17 = 0.09*x10;
+            const double x26 = s2*x14;
+            const double x29 = x6 + x17 + 0.1*x26;
+            const double x5 = -x29 + tau1;
+            const double x8 = -x17 + tau2;
+            const double L2_1 = 55.55555555555556*x2;
+            const double x12 = x13 - x2*L2_1;
+            const double D_inv1 = 1.0/x12;
+            const double x15 = x5 - x8*L2_1;
+            const double x16 = D_inv1*x15;
+            const double x18 = 55.55555555555556*x8;
+            const double x20 = x18 - L2_1*x16;
+            const double x21 = x1 + 0.1*x16;
+            const double x22 = x16 + x20;
+            const double x23 = 0.09*x22;
+            const double x25 = -0.07*x0;
+            const double x27 = -0.2*qd1;
+            const double x28 = -c2*x0 - x1*s2;
+            const double x30 = -c2*x7 - s2*x21;
+            const double x31 = -s2*x27;
+            const double x32 = -0.18*x11;
+            const double x33 = 0.09*x28;
+            const double x34 = 0.09*x30;
+            const double x35 = 0.09*x31;
+            const double x36 = -sin(q3);
+            const double x38 = c2*x14 - s2*x23;
+            const double x39 = s2*x32;
+            const double x40 = x25 + x33;
+            const double x41 = x34 + 0.1*x38;
+            const double x42 = x35 + 0.1*x39;
+            const double x43 = 0.1*x39;
+            const double x44 = -x40 + L2_1*x33;
+            const double x45 = D_inv1*x44;
+            const double x46 = -55.55555555555556*x33;
+            const double x47 = x46 - L2_1*x45;
+            const double x48 = -x41 + L2_1*x34;
+            const double x49 = D_inv1*x48;
+            const double x50 = -55.55555555555556*x34;
+            const double x51 = x50 - L2_1*x49;
+            const double x52 = -58.86*x36;
+            const double x53 = -x42 + L2_1*x35;
+            const double x54 = D_inv1*x53;
+            const double x55 = -55.55555555555556*x35;
+            const double x56 = x55 - L2_1*x54;
+            const double x57 = -D_inv1*x43;
+            const double x58 = -L2_1*x57;
+            const double x59 = -L2_1*D_inv1;
+            const double x60 = -L2_1*x59 + 55.55555555555556;
+            dqdd_dx[0 * count + start + k] = x45;
+            dqdd_dx[1 * count + start + k] = x49;
+            dqdd_dx[2 * count + start + k] = 0.0;
+            dqdd_dx[3 * count + start + k] = x54;
+            dqdd_dx[4 * count + start + k] = x57;
+            dqdd_dx[5 * count + start + k] = 0.0;
+            dqdd_dx[6 * count + start + k] = D_inv1;
+            dqdd_dx[7 * count + start + k] = x59;
+            dqdd_dx[8 * count + start + k] = 0.0;
+            dqdd_dx[9 * count + start + k] = x47;
+            dqdd_dx[10 * count + start + k] = x51;
+            dqdd_dx[11 * count + start + k] = 0.0;
+            dqdd_dx[12 * count + start + k] = x56;
+            dqdd_dx[13 * count + start + k] = x58;
+            dqdd_dx[14 * count + start + k] = 0.0;
+            dqdd_dx[15 * count + start + k] = x59;
+            dqdd_dx[16 * count + start + k] = x60;
+            dqdd_dx[17 * count + start + k] = 0.0;
+            dqdd_dx[18 * count + start + k] = 0.0;
+            dqdd_dx[19 * count + start + k] = 0.0;
+            dqdd_dx[20 * count + start + k] = x52;
+            dqdd_dx[21 * count + start + k] = 0.0;
+            dqdd_dx[22 * count + start + k] = 0.0;
+            dqdd_dx[23 * count + start + k] = 0.0;
+            dqdd_dx[24 * count + start + k] = 0.0;
+            dqdd_dx[25 * count + start + k] = 0.0;
+            dqdd_dx[26 * count + start + k] = 96.0;
+
+        }
+    }
+}
+
 /* B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 1 mul, 0 add, 1 fn. */
 void fourbar_coriolis_b(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT B)
 {
     const double q2 = q[1];
-    const double s2 = sin(q2);
+    double s2, s2_cos;
+    fourbar_trig(q2, &s2, &s2_cos);
     const double x3 = -0.018*s2;
     B[0] = x3;
     B[1] = 0.0;
@@ -414,11 +1086,48 @@ void fourbar_coriolis_b(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRI
     B[8] = 0.0;
 }
 
+/* fourbar_coriolis_b of `count` states; see fourbar_dynamics.h. */
+void fourbar_coriolis_b_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT B)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[2][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double x3 = -0.018*s2;
+            B[0 * count + start + k] = x3;
+            B[1 * count + start + k] = 0.0;
+            B[2 * count + start + k] = 0.0;
+            B[3 * count + start + k] = 0.0;
+            B[4 * count + start + k] = 0.0;
+            B[5 * count + start + k] = 0.0;
+            B[6 * count + start + k] = 0.0;
+            B[7 * count + start + k] = 0.0;
+            B[8 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form). Operations: 2 mul, 1 add, 1 fn. */
 void fourbar_centrifugal_c(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT Cc)
 {
     const double q2 = q[1];
-    const double s2 = sin(q2);
+    double s2, s2_cos;
+    fourbar_trig(q2, &s2, &s2_cos);
     const double x2 = 0.009*s2;
     const double x6 = -0.009*s2 + x2;
     Cc[0] = x6;
@@ -432,6 +1141,43 @@ void fourbar_centrifugal_c(const double *FOURBAR_RESTRICT q, double *FOURBAR_RES
     Cc[8] = 0.0;
 }
 
+/* fourbar_centrifugal_c of `count` states; see fourbar_dynamics.h. */
+void fourbar_centrifugal_c_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT Cc)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[2][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double x2 = 0.009*s2;
+            const double x6 = -0.009*s2 + x2;
+            Cc[0 * count + start + k] = x6;
+            Cc[1 * count + start + k] = -x2;
+            Cc[2 * count + start + k] = 0.0;
+            Cc[3 * count + start + k] = x2;
+            Cc[4 * count + start + k] = 0.0;
+            Cc[5 * count + start + k] = 0.0;
+            Cc[6 * count + start + k] = 0.0;
+            Cc[7 * count + start + k] = 0.0;
+            Cc[8 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3). Operations: 13 mul, 4 add, 1 fn. */
 void fourbar_kinetic_energy(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT T)
 {
@@ -439,7 +1185,8 @@ void fourbar_kinetic_energy(const double *FOURBAR_RESTRICT q, const double *FOUR
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    const double c2 = cos(q2);
+    double c2_sin, c2;
+    fourbar_trig(q2, &c2_sin, &c2);
     const double x4 = qd1 + qd2;
     const double x7 = 0.1*qd1;
     const double x9 = c2*x7;
@@ -453,25 +1200,112 @@ void fourbar_kinetic_energy(const double *FOURBAR_RESTRICT q, const double *FOUR
     T[0] = x16;
 }
 
+/* fourbar_kinetic_energy of `count` states; see fourbar_dynamics.h. */
+void fourbar_kinetic_energy_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT T)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[2][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double c2 = trig[1][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double x4 = qd1 + qd2;
+            const double x7 = 0.1*qd1;
+            const double x9 = c2*x7;
+            const double x10 = 0.006666666666666668*qd1;
+            const double x11 = qd1*x10;
+            const double x12 = 0.018*x4;
+            const double x13 = 0.18*x4*x9 + x4*x12;
+            const double x14 = 0.010416666666666666*qd3;
+            const double x15 = qd3*x14;
+            const double x16 = 0.5*x11 + 0.5*x13 + 0.5*x15;
+            T[0 * count + start + k] = x16;
+
+        }
+    }
+}
+
 /* U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy). Operations: 8 mul, 4 add, 5 fn. */
 void fourbar_potential_energy(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT U)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s3, s3_cos;
+    fourbar_trig(q3, &s3, &s3_cos);
     const double x0 = -9.81*s1;
     const double x1 = -9.81*c1;
     const double x2 = 0.010000000000000002*x0;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x3 = x0*c2 + x1*s2;
     const double x6 = 0.06*x0 + 0.09*x3;
-    const double s3 = sin(q3);
     const double x9 = -0.613125*s3;
     const double x10 = -x2 - x6 - x9;
     U[0] = x10;
+}
+
+/* fourbar_potential_energy of `count` states; see fourbar_dynamics.h. */
+void fourbar_potential_energy_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT U)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double x0 = -9.81*s1;
+            const double x1 = -9.81*c1;
+            const double x2 = 0.010000000000000002*x0;
+            const double x3 = x0*c2 + x1*s2;
+            const double x6 = 0.06*x0 + 0.09*x3;
+            const double x9 = -0.613125*s3;
+            const double x10 = -x2 - x6 - x9;
+            U[0 * count + start + k] = x10;
+
+        }
+    }
 }
 
 /* Y(q, qd, qdd) with tau = Y pi, linear in the 14 standard parameters per joint (XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo; Khalil & Dombre 14.2). Operations: 24 mul, 11 add, 12 fn. */
@@ -486,22 +1320,22 @@ void fourbar_regressor(const double *FOURBAR_RESTRICT q, const double *FOURBAR_R
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fourbar_trig(q3, &s3, &c3);
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x2 = -qd1*qd1;
     const double x3 = x0 + 0.1*x2;
     const double x4 = 0.1*qdd1 + x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x5 = x3*c2 + x4*s2;
     const double x6 = -x3*s2 + x4*c2;
     const double x7 = qd1 + qd2;
     const double x8 = qdd1 + qdd2;
     const double x9 = -x7*x7;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x10 = 9.81*s3;
     const double x11 = 9.81*c3;
     const double x13 = symdyn_sign(qd1);
@@ -644,6 +1478,201 @@ void fourbar_regressor(const double *FOURBAR_RESTRICT q, const double *FOURBAR_R
     Y[125] = x25;
 }
 
+/* fourbar_regressor of `count` states; see fourbar_dynamics.h. */
+void fourbar_regressor_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, double *FOURBAR_RESTRICT Y)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qdd1 = qdd[0 * count + start + k];
+            const double qdd2 = qdd[1 * count + start + k];
+            const double qdd3 = qdd[2 * count + start + k];
+            const double x0 = 9.81*s1;
+            const double x1 = 9.81*c1;
+            const double x2 = -qd1*qd1;
+            const double x3 = x0 + 0.1*x2;
+            const double x4 = 0.1*qdd1 + x1;
+            const double x5 = x3*c2 + x4*s2;
+            const double x6 = -x3*s2 + x4*c2;
+            const double x7 = qd1 + qd2;
+            const double x8 = qdd1 + qdd2;
+            const double x9 = -x7*x7;
+            const double x10 = 9.81*s3;
+            const double x11 = 9.81*c3;
+            const double x13 = symdyn_sign(qd1);
+            const double x14 = symdyn_sign(qd1)*symdyn_sign(qd1);
+            const double x15 = c2*x8 + s2*x9;
+            const double x16 = s2*x8 - c2*x9;
+            const double x17 = x6 + 0.1*x15;
+            const double x18 = -x5 - 0.1*x16;
+            const double x19 = -c2*x6 - s2*x5;
+            const double x21 = -0.1*x19;
+            const double x22 = symdyn_sign(qd2);
+            const double x23 = symdyn_sign(qd2)*symdyn_sign(qd2);
+            const double x24 = symdyn_sign(qd3);
+            const double x25 = symdyn_sign(qd3)*symdyn_sign(qd3);
+            Y[0 * count + start + k] = 0.0;
+            Y[1 * count + start + k] = 0.0;
+            Y[2 * count + start + k] = 0.0;
+            Y[3 * count + start + k] = 0.0;
+            Y[4 * count + start + k] = 0.0;
+            Y[5 * count + start + k] = qdd1;
+            Y[6 * count + start + k] = x1;
+            Y[7 * count + start + k] = -x0;
+            Y[8 * count + start + k] = 0.0;
+            Y[9 * count + start + k] = 0.0;
+            Y[10 * count + start + k] = qdd1;
+            Y[11 * count + start + k] = qd1;
+            Y[12 * count + start + k] = x13;
+            Y[13 * count + start + k] = x14;
+            Y[14 * count + start + k] = 0.0;
+            Y[15 * count + start + k] = 0.0;
+            Y[16 * count + start + k] = 0.0;
+            Y[17 * count + start + k] = 0.0;
+            Y[18 * count + start + k] = 0.0;
+            Y[19 * count + start + k] = x8;
+            Y[20 * count + start + k] = x17;
+            Y[21 * count + start + k] = x18;
+            Y[22 * count + start + k] = 0.0;
+            Y[23 * count + start + k] = x21;
+            Y[24 * count + start + k] = 0.0;
+            Y[25 * count + start + k] = 0.0;
+            Y[26 * count + start + k] = 0.0;
+            Y[27 * count + start + k] = 0.0;
+            Y[28 * count + start + k] = 0.0;
+            Y[29 * count + start + k] = 0.0;
+            Y[30 * count + start + k] = 0.0;
+            Y[31 * count + start + k] = 0.0;
+            Y[32 * count + start + k] = 0.0;
+            Y[33 * count + start + k] = 0.0;
+            Y[34 * count + start + k] = 0.0;
+            Y[35 * count + start + k] = 0.0;
+            Y[36 * count + start + k] = 0.0;
+            Y[37 * count + start + k] = 0.0;
+            Y[38 * count + start + k] = 0.0;
+            Y[39 * count + start + k] = 0.0;
+            Y[40 * count + start + k] = 0.0;
+            Y[41 * count + start + k] = 0.0;
+            Y[42 * count + start + k] = 0.0;
+            Y[43 * count + start + k] = 0.0;
+            Y[44 * count + start + k] = 0.0;
+            Y[45 * count + start + k] = 0.0;
+            Y[46 * count + start + k] = 0.0;
+            Y[47 * count + start + k] = 0.0;
+            Y[48 * count + start + k] = 0.0;
+            Y[49 * count + start + k] = 0.0;
+            Y[50 * count + start + k] = 0.0;
+            Y[51 * count + start + k] = 0.0;
+            Y[52 * count + start + k] = 0.0;
+            Y[53 * count + start + k] = 0.0;
+            Y[54 * count + start + k] = 0.0;
+            Y[55 * count + start + k] = 0.0;
+            Y[56 * count + start + k] = 0.0;
+            Y[57 * count + start + k] = 0.0;
+            Y[58 * count + start + k] = 0.0;
+            Y[59 * count + start + k] = 0.0;
+            Y[60 * count + start + k] = 0.0;
+            Y[61 * count + start + k] = x8;
+            Y[62 * count + start + k] = x6;
+            Y[63 * count + start + k] = -x5;
+            Y[64 * count + start + k] = 0.0;
+            Y[65 * count + start + k] = 0.0;
+            Y[66 * count + start + k] = qdd2;
+            Y[67 * count + start + k] = qd2;
+            Y[68 * count + start + k] = x22;
+            Y[69 * count + start + k] = x23;
+            Y[70 * count + start + k] = 0.0;
+            Y[71 * count + start + k] = 0.0;
+            Y[72 * count + start + k] = 0.0;
+            Y[73 * count + start + k] = 0.0;
+            Y[74 * count + start + k] = 0.0;
+            Y[75 * count + start + k] = 0.0;
+            Y[76 * count + start + k] = 0.0;
+            Y[77 * count + start + k] = 0.0;
+            Y[78 * count + start + k] = 0.0;
+            Y[79 * count + start + k] = 0.0;
+            Y[80 * count + start + k] = 0.0;
+            Y[81 * count + start + k] = 0.0;
+            Y[82 * count + start + k] = 0.0;
+            Y[83 * count + start + k] = 0.0;
+            Y[84 * count + start + k] = 0.0;
+            Y[85 * count + start + k] = 0.0;
+            Y[86 * count + start + k] = 0.0;
+            Y[87 * count + start + k] = 0.0;
+            Y[88 * count + start + k] = 0.0;
+            Y[89 * count + start + k] = 0.0;
+            Y[90 * count + start + k] = 0.0;
+            Y[91 * count + start + k] = 0.0;
+            Y[92 * count + start + k] = 0.0;
+            Y[93 * count + start + k] = 0.0;
+            Y[94 * count + start + k] = 0.0;
+            Y[95 * count + start + k] = 0.0;
+            Y[96 * count + start + k] = 0.0;
+            Y[97 * count + start + k] = 0.0;
+            Y[98 * count + start + k] = 0.0;
+            Y[99 * count + start + k] = 0.0;
+            Y[100 * count + start + k] = 0.0;
+            Y[101 * count + start + k] = 0.0;
+            Y[102 * count + start + k] = 0.0;
+            Y[103 * count + start + k] = 0.0;
+            Y[104 * count + start + k] = 0.0;
+            Y[105 * count + start + k] = 0.0;
+            Y[106 * count + start + k] = 0.0;
+            Y[107 * count + start + k] = 0.0;
+            Y[108 * count + start + k] = 0.0;
+            Y[109 * count + start + k] = 0.0;
+            Y[110 * count + start + k] = 0.0;
+            Y[111 * count + start + k] = 0.0;
+            Y[112 * count + start + k] = 0.0;
+            Y[113 * count + start + k] = 0.0;
+            Y[114 * count + start + k] = 0.0;
+            Y[115 * count + start + k] = 0.0;
+            Y[116 * count + start + k] = 0.0;
+            Y[117 * count + start + k] = qdd3;
+            Y[118 * count + start + k] = x11;
+            Y[119 * count + start + k] = -x10;
+            Y[120 * count + start + k] = 0.0;
+            Y[121 * count + start + k] = 0.0;
+            Y[122 * count + start + k] = qdd3;
+            Y[123 * count + start + k] = qd3;
+            Y[124 * count + start + k] = x24;
+            Y[125 * count + start + k] = x25;
+
+        }
+    }
+}
+
 /* Y_b(q, qd, qdd) with tau = Y_b beta, the columns of Y that the base parameters beta keep (Gautier & Khalil 1990). Operations: 21 mul, 10 add, 12 fn. */
 void fourbar_base_regressor(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, double *FOURBAR_RESTRICT Y_b)
 {
@@ -656,22 +1685,22 @@ void fourbar_base_regressor(const double *FOURBAR_RESTRICT q, const double *FOUR
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fourbar_trig(q3, &s3, &c3);
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x2 = -qd1*qd1;
     const double x3 = x0 + 0.1*x2;
     const double x4 = 0.1*qdd1 + x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x5 = x3*c2 + x4*s2;
     const double x6 = -x3*s2 + x4*c2;
     const double x7 = qd1 + qd2;
     const double x8 = qdd1 + qdd2;
     const double x9 = -x7*x7;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x10 = 9.81*s3;
     const double x11 = 9.81*c3;
     const double x13 = symdyn_sign(qd1);
@@ -743,15 +1772,139 @@ void fourbar_base_regressor(const double *FOURBAR_RESTRICT q, const double *FOUR
     Y_b[56] = x25;
 }
 
+/* fourbar_base_regressor of `count` states; see fourbar_dynamics.h. */
+void fourbar_base_regressor_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, double *FOURBAR_RESTRICT Y_b)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qdd1 = qdd[0 * count + start + k];
+            const double qdd2 = qdd[1 * count + start + k];
+            const double qdd3 = qdd[2 * count + start + k];
+            const double x0 = 9.81*s1;
+            const double x1 = 9.81*c1;
+            const double x2 = -qd1*qd1;
+            const double x3 = x0 + 0.1*x2;
+            const double x4 = 0.1*qdd1 + x1;
+            const double x5 = x3*c2 + x4*s2;
+            const double x6 = -x3*s2 + x4*c2;
+            const double x7 = qd1 + qd2;
+            const double x8 = qdd1 + qdd2;
+            const double x9 = -x7*x7;
+            const double x10 = 9.81*s3;
+            const double x11 = 9.81*c3;
+            const double x13 = symdyn_sign(qd1);
+            const double x14 = symdyn_sign(qd1)*symdyn_sign(qd1);
+            const double x15 = c2*x8 + s2*x9;
+            const double x16 = s2*x8 - c2*x9;
+            const double x17 = x6 + 0.1*x15;
+            const double x18 = -x5 - 0.1*x16;
+            const double x22 = symdyn_sign(qd2);
+            const double x23 = symdyn_sign(qd2)*symdyn_sign(qd2);
+            const double x24 = symdyn_sign(qd3);
+            const double x25 = symdyn_sign(qd3)*symdyn_sign(qd3);
+            Y_b[0 * count + start + k] = qdd1;
+            Y_b[1 * count + start + k] = x1;
+            Y_b[2 * count + start + k] = -x0;
+            Y_b[3 * count + start + k] = qd1;
+            Y_b[4 * count + start + k] = x13;
+            Y_b[5 * count + start + k] = x14;
+            Y_b[6 * count + start + k] = x8;
+            Y_b[7 * count + start + k] = x17;
+            Y_b[8 * count + start + k] = x18;
+            Y_b[9 * count + start + k] = 0.0;
+            Y_b[10 * count + start + k] = 0.0;
+            Y_b[11 * count + start + k] = 0.0;
+            Y_b[12 * count + start + k] = 0.0;
+            Y_b[13 * count + start + k] = 0.0;
+            Y_b[14 * count + start + k] = 0.0;
+            Y_b[15 * count + start + k] = 0.0;
+            Y_b[16 * count + start + k] = 0.0;
+            Y_b[17 * count + start + k] = 0.0;
+            Y_b[18 * count + start + k] = 0.0;
+            Y_b[19 * count + start + k] = 0.0;
+            Y_b[20 * count + start + k] = 0.0;
+            Y_b[21 * count + start + k] = 0.0;
+            Y_b[22 * count + start + k] = 0.0;
+            Y_b[23 * count + start + k] = 0.0;
+            Y_b[24 * count + start + k] = 0.0;
+            Y_b[25 * count + start + k] = x8;
+            Y_b[26 * count + start + k] = x6;
+            Y_b[27 * count + start + k] = -x5;
+            Y_b[28 * count + start + k] = qdd2;
+            Y_b[29 * count + start + k] = qd2;
+            Y_b[30 * count + start + k] = x22;
+            Y_b[31 * count + start + k] = x23;
+            Y_b[32 * count + start + k] = 0.0;
+            Y_b[33 * count + start + k] = 0.0;
+            Y_b[34 * count + start + k] = 0.0;
+            Y_b[35 * count + start + k] = 0.0;
+            Y_b[36 * count + start + k] = 0.0;
+            Y_b[37 * count + start + k] = 0.0;
+            Y_b[38 * count + start + k] = 0.0;
+            Y_b[39 * count + start + k] = 0.0;
+            Y_b[40 * count + start + k] = 0.0;
+            Y_b[41 * count + start + k] = 0.0;
+            Y_b[42 * count + start + k] = 0.0;
+            Y_b[43 * count + start + k] = 0.0;
+            Y_b[44 * count + start + k] = 0.0;
+            Y_b[45 * count + start + k] = 0.0;
+            Y_b[46 * count + start + k] = 0.0;
+            Y_b[47 * count + start + k] = 0.0;
+            Y_b[48 * count + start + k] = 0.0;
+            Y_b[49 * count + start + k] = 0.0;
+            Y_b[50 * count + start + k] = 0.0;
+            Y_b[51 * count + start + k] = qdd3;
+            Y_b[52 * count + start + k] = x11;
+            Y_b[53 * count + start + k] = -x10;
+            Y_b[54 * count + start + k] = qd3;
+            Y_b[55 * count + start + k] = x24;
+            Y_b[56 * count + start + k] = x25;
+
+        }
+    }
+}
+
 /* T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6). Operations: 10 mul, 6 add, 4 fn. */
 void fourbar_forward_kinematics(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT T)
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.1*c1;
@@ -776,22 +1929,77 @@ void fourbar_forward_kinematics(const double *FOURBAR_RESTRICT q, double *FOURBA
     T[15] = 1.0;
 }
 
+/* fourbar_forward_kinematics of `count` states; see fourbar_dynamics.h. */
+void fourbar_forward_kinematics_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT T)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[4][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double x0 = c1*c2 - s1*s2;
+            const double x1 = -c1*s2 - s1*c2;
+            const double x2 = 0.1*c1;
+            const double x3 = 0.1*s1;
+            const double x4 = 0.15*x0 + 0.05*x1 + x2;
+            const double x5 = 0.05*x0 - 0.15*x1 + x3;
+            T[0 * count + start + k] = x0;
+            T[1 * count + start + k] = x1;
+            T[2 * count + start + k] = 0.0;
+            T[3 * count + start + k] = x4;
+            T[4 * count + start + k] = -x1;
+            T[5 * count + start + k] = x0;
+            T[6 * count + start + k] = 0.0;
+            T[7 * count + start + k] = x5;
+            T[8 * count + start + k] = 0.0;
+            T[9 * count + start + k] = 0.0;
+            T[10 * count + start + k] = 1.0;
+            T[11 * count + start + k] = 0.0;
+            T[12 * count + start + k] = 0.0;
+            T[13 * count + start + k] = 0.0;
+            T[14 * count + start + k] = 0.0;
+            T[15 * count + start + k] = 1.0;
+
+        }
+    }
+}
+
 /* ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base). Operations: 6 mul, 2 add, 6 fn. */
 void fourbar_link_poses(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT T_links)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fourbar_trig(q3, &s3, &c3);
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.1*c1;
     const double x3 = 0.1*s1;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     T_links[0] = c1;
     T_links[1] = -s1;
     T_links[2] = 0.0;
@@ -842,15 +2050,106 @@ void fourbar_link_poses(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRI
     T_links[47] = 1.0;
 }
 
+/* fourbar_link_poses of `count` states; see fourbar_dynamics.h. */
+void fourbar_link_poses_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT T_links)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double x0 = c1*c2 - s1*s2;
+            const double x1 = -c1*s2 - s1*c2;
+            const double x2 = 0.1*c1;
+            const double x3 = 0.1*s1;
+            T_links[0 * count + start + k] = c1;
+            T_links[1 * count + start + k] = -s1;
+            T_links[2 * count + start + k] = 0.0;
+            T_links[3 * count + start + k] = 0.0;
+            T_links[4 * count + start + k] = s1;
+            T_links[5 * count + start + k] = c1;
+            T_links[6 * count + start + k] = 0.0;
+            T_links[7 * count + start + k] = 0.0;
+            T_links[8 * count + start + k] = 0.0;
+            T_links[9 * count + start + k] = 0.0;
+            T_links[10 * count + start + k] = 1.0;
+            T_links[11 * count + start + k] = 0.0;
+            T_links[12 * count + start + k] = 0.0;
+            T_links[13 * count + start + k] = 0.0;
+            T_links[14 * count + start + k] = 0.0;
+            T_links[15 * count + start + k] = 1.0;
+            T_links[16 * count + start + k] = x0;
+            T_links[17 * count + start + k] = x1;
+            T_links[18 * count + start + k] = 0.0;
+            T_links[19 * count + start + k] = x2;
+            T_links[20 * count + start + k] = -x1;
+            T_links[21 * count + start + k] = x0;
+            T_links[22 * count + start + k] = 0.0;
+            T_links[23 * count + start + k] = x3;
+            T_links[24 * count + start + k] = 0.0;
+            T_links[25 * count + start + k] = 0.0;
+            T_links[26 * count + start + k] = 1.0;
+            T_links[27 * count + start + k] = 0.0;
+            T_links[28 * count + start + k] = 0.0;
+            T_links[29 * count + start + k] = 0.0;
+            T_links[30 * count + start + k] = 0.0;
+            T_links[31 * count + start + k] = 1.0;
+            T_links[32 * count + start + k] = c3;
+            T_links[33 * count + start + k] = -s3;
+            T_links[34 * count + start + k] = 0.0;
+            T_links[35 * count + start + k] = 0.3;
+            T_links[36 * count + start + k] = s3;
+            T_links[37 * count + start + k] = c3;
+            T_links[38 * count + start + k] = 0.0;
+            T_links[39 * count + start + k] = 0.0;
+            T_links[40 * count + start + k] = 0.0;
+            T_links[41 * count + start + k] = 0.0;
+            T_links[42 * count + start + k] = 1.0;
+            T_links[43 * count + start + k] = 0.0;
+            T_links[44 * count + start + k] = 0.0;
+            T_links[45 * count + start + k] = 0.0;
+            T_links[46 * count + start + k] = 0.0;
+            T_links[47 * count + start + k] = 1.0;
+
+        }
+    }
+}
+
 /* ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6). Operations: 10 mul, 6 add, 4 fn. */
 void fourbar_tip_poses(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT T_tips)
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.1*c1;
@@ -875,15 +2174,70 @@ void fourbar_tip_poses(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRIC
     T_tips[15] = 1.0;
 }
 
+/* fourbar_tip_poses of `count` states; see fourbar_dynamics.h. */
+void fourbar_tip_poses_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT T_tips)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[4][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double x0 = c1*c2 - s1*s2;
+            const double x1 = -c1*s2 - s1*c2;
+            const double x2 = 0.1*c1;
+            const double x3 = 0.1*s1;
+            const double x4 = 0.15*x0 + 0.05*x1 + x2;
+            const double x5 = 0.05*x0 - 0.15*x1 + x3;
+            T_tips[0 * count + start + k] = x0;
+            T_tips[1 * count + start + k] = x1;
+            T_tips[2 * count + start + k] = 0.0;
+            T_tips[3 * count + start + k] = x4;
+            T_tips[4 * count + start + k] = -x1;
+            T_tips[5 * count + start + k] = x0;
+            T_tips[6 * count + start + k] = 0.0;
+            T_tips[7 * count + start + k] = x5;
+            T_tips[8 * count + start + k] = 0.0;
+            T_tips[9 * count + start + k] = 0.0;
+            T_tips[10 * count + start + k] = 1.0;
+            T_tips[11 * count + start + k] = 0.0;
+            T_tips[12 * count + start + k] = 0.0;
+            T_tips[13 * count + start + k] = 0.0;
+            T_tips[14 * count + start + k] = 0.0;
+            T_tips[15 * count + start + k] = 1.0;
+
+        }
+    }
+}
+
 /* J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5). Operations: 10 mul, 8 add, 4 fn. */
 void fourbar_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J)
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.1*c1;
@@ -912,15 +2266,74 @@ void fourbar_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT
     J[17] = 0.0;
 }
 
+/* fourbar_jacobian of `count` states; see fourbar_dynamics.h. */
+void fourbar_jacobian_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[4][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double x0 = c1*c2 - s1*s2;
+            const double x1 = -c1*s2 - s1*c2;
+            const double x2 = 0.1*c1;
+            const double x3 = 0.1*s1;
+            const double x4 = 0.15*x0 + 0.05*x1 + x2;
+            const double x5 = 0.05*x0 - 0.15*x1 + x3;
+            const double x6 = -x2 + x4;
+            const double x7 = -x3 + x5;
+            J[0 * count + start + k] = -x5;
+            J[1 * count + start + k] = -x7;
+            J[2 * count + start + k] = 0.0;
+            J[3 * count + start + k] = x4;
+            J[4 * count + start + k] = x6;
+            J[5 * count + start + k] = 0.0;
+            J[6 * count + start + k] = 0.0;
+            J[7 * count + start + k] = 0.0;
+            J[8 * count + start + k] = 0.0;
+            J[9 * count + start + k] = 0.0;
+            J[10 * count + start + k] = 0.0;
+            J[11 * count + start + k] = 0.0;
+            J[12 * count + start + k] = 0.0;
+            J[13 * count + start + k] = 0.0;
+            J[14 * count + start + k] = 0.0;
+            J[15 * count + start + k] = 1.0;
+            J[16 * count + start + k] = 1.0;
+            J[17 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip. Operations: 18 mul, 12 add, 4 fn. */
 void fourbar_tool_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J_tool)
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.1*c1;
@@ -953,15 +2366,78 @@ void fourbar_tool_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_RES
     J_tool[17] = 0.0;
 }
 
+/* fourbar_tool_jacobian of `count` states; see fourbar_dynamics.h. */
+void fourbar_tool_jacobian_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J_tool)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[4][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double x0 = c1*c2 - s1*s2;
+            const double x1 = -c1*s2 - s1*c2;
+            const double x2 = 0.1*c1;
+            const double x3 = 0.1*s1;
+            const double x4 = 0.15*x0 + 0.05*x1 + x2;
+            const double x5 = 0.05*x0 - 0.15*x1 + x3;
+            const double x6 = -x2 + x4;
+            const double x7 = -x3 + x5;
+            const double x8 = -x0*x5 - x1*x4;
+            const double x9 = -x1*x5 + x0*x4;
+            const double x10 = -x0*x7 - x1*x6;
+            const double x11 = -x1*x7 + x0*x6;
+            J_tool[0 * count + start + k] = x8;
+            J_tool[1 * count + start + k] = x10;
+            J_tool[2 * count + start + k] = 0.0;
+            J_tool[3 * count + start + k] = x9;
+            J_tool[4 * count + start + k] = x11;
+            J_tool[5 * count + start + k] = 0.0;
+            J_tool[6 * count + start + k] = 0.0;
+            J_tool[7 * count + start + k] = 0.0;
+            J_tool[8 * count + start + k] = 0.0;
+            J_tool[9 * count + start + k] = 0.0;
+            J_tool[10 * count + start + k] = 0.0;
+            J_tool[11 * count + start + k] = 0.0;
+            J_tool[12 * count + start + k] = 0.0;
+            J_tool[13 * count + start + k] = 0.0;
+            J_tool[14 * count + start + k] = 0.0;
+            J_tool[15 * count + start + k] = 1.0;
+            J_tool[16 * count + start + k] = 1.0;
+            J_tool[17 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k. Operations: 18 mul, 12 add, 4 fn. */
 void fourbar_tip_jacobians(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J_tips)
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.1*c1;
@@ -994,6 +2470,69 @@ void fourbar_tip_jacobians(const double *FOURBAR_RESTRICT q, double *FOURBAR_RES
     J_tips[17] = 0.0;
 }
 
+/* fourbar_tip_jacobians of `count` states; see fourbar_dynamics.h. */
+void fourbar_tip_jacobians_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J_tips)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[4][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double x0 = c1*c2 - s1*s2;
+            const double x1 = -c1*s2 - s1*c2;
+            const double x2 = 0.1*c1;
+            const double x3 = 0.1*s1;
+            const double x4 = 0.15*x0 + 0.05*x1 + x2;
+            const double x5 = 0.05*x0 - 0.15*x1 + x3;
+            const double x6 = -x2 + x4;
+            const double x7 = -x3 + x5;
+            const double x8 = -x0*x5 - x1*x4;
+            const double x9 = -x1*x5 + x0*x4;
+            const double x10 = -x0*x7 - x1*x6;
+            const double x11 = -x1*x7 + x0*x6;
+            J_tips[0 * count + start + k] = x8;
+            J_tips[1 * count + start + k] = x10;
+            J_tips[2 * count + start + k] = 0.0;
+            J_tips[3 * count + start + k] = x9;
+            J_tips[4 * count + start + k] = x11;
+            J_tips[5 * count + start + k] = 0.0;
+            J_tips[6 * count + start + k] = 0.0;
+            J_tips[7 * count + start + k] = 0.0;
+            J_tips[8 * count + start + k] = 0.0;
+            J_tips[9 * count + start + k] = 0.0;
+            J_tips[10 * count + start + k] = 0.0;
+            J_tips[11 * count + start + k] = 0.0;
+            J_tips[12 * count + start + k] = 0.0;
+            J_tips[13 * count + start + k] = 0.0;
+            J_tips[14 * count + start + k] = 0.0;
+            J_tips[15 * count + start + k] = 1.0;
+            J_tips[16 * count + start + k] = 1.0;
+            J_tips[17 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd. Operations: 15 mul, 7 add, 4 fn. */
 void fourbar_jacobian_dot_qd(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT Jdot_qd)
 {
@@ -1001,12 +2540,12 @@ void fourbar_jacobian_dot_qd(const double *FOURBAR_RESTRICT q, const double *FOU
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
     const double x0 = -qd1*qd1;
     const double x1 = 0.1*x0;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x2 = x1*c2;
     const double x3 = -x1*s2;
     const double x4 = qd1 + qd2;
@@ -1025,25 +2564,124 @@ void fourbar_jacobian_dot_qd(const double *FOURBAR_RESTRICT q, const double *FOU
     Jdot_qd[5] = 0.0;
 }
 
+/* fourbar_jacobian_dot_qd of `count` states; see fourbar_dynamics.h. */
+void fourbar_jacobian_dot_qd_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT Jdot_qd)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[4][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double x0 = -qd1*qd1;
+            const double x1 = 0.1*x0;
+            const double x2 = x1*c2;
+            const double x3 = -x1*s2;
+            const double x4 = qd1 + qd2;
+            const double x5 = -x4*x4;
+            const double x7 = x2 + 0.15*x5;
+            const double x8 = x3 + 0.05*x5;
+            const double x9 = c1*c2 - s1*s2;
+            const double x10 = -c1*s2 - s1*c2;
+            const double x13 = x7*x9 + x8*x10;
+            const double x14 = -x7*x10 + x8*x9;
+            Jdot_qd[0 * count + start + k] = x13;
+            Jdot_qd[1 * count + start + k] = x14;
+            Jdot_qd[2 * count + start + k] = 0.0;
+            Jdot_qd[3 * count + start + k] = 0.0;
+            Jdot_qd[4 * count + start + k] = 0.0;
+            Jdot_qd[5 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass). Operations: 10 mul, 7 add, 6 fn. */
 void fourbar_centre_of_mass(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT c)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fourbar_trig(q3, &s3, &c3);
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x4 = 0.05384615384615384*c1 + 0.06923076923076922*x0 + 0.04807692307692307*c3 + 0.11538461538461536;
     const double x5 = 0.05384615384615384*s1 - 0.06923076923076922*x1 + 0.04807692307692307*s3;
     c[0] = x4;
     c[1] = x5;
     c[2] = 0.0;
+}
+
+/* fourbar_centre_of_mass of `count` states; see fourbar_dynamics.h. */
+void fourbar_centre_of_mass_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT c)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double x0 = c1*c2 - s1*s2;
+            const double x1 = -c1*s2 - s1*c2;
+            const double x4 = 0.05384615384615384*c1 + 0.06923076923076922*x0 + 0.04807692307692307*c3 + 0.11538461538461536;
+            const double x5 = 0.05384615384615384*s1 - 0.06923076923076922*x1 + 0.04807692307692307*s3;
+            c[0 * count + start + k] = x4;
+            c[1 * count + start + k] = x5;
+            c[2 * count + start + k] = 0.0;
+
+        }
+    }
 }
 
 /* J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 19 mul, 10 add, 6 fn. */
@@ -1052,18 +2690,18 @@ void fourbar_com_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_REST
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fourbar_trig(q3, &s3, &c3);
     const double x0 = 0.010000000000000002*c1;
     const double x1 = 0.010000000000000002*s1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x2 = c1*c2 - s1*s2;
     const double x3 = -c1*s2 - s1*c2;
     const double x6 = 0.06*c1 + 0.09*x2;
     const double x7 = 0.06*s1 - 0.09*x3;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x8 = 0.0625*c3 + 0.15;
     const double x10 = x0 + x6;
     const double x11 = x1 + x7;
@@ -1087,26 +2725,92 @@ void fourbar_com_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_REST
     J_c[8] = 0.0;
 }
 
+/* fourbar_com_jacobian of `count` states; see fourbar_dynamics.h. */
+void fourbar_com_jacobian_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J_c)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double x0 = 0.010000000000000002*c1;
+            const double x1 = 0.010000000000000002*s1;
+            const double x2 = c1*c2 - s1*s2;
+            const double x3 = -c1*s2 - s1*c2;
+            const double x6 = 0.06*c1 + 0.09*x2;
+            const double x7 = 0.06*s1 - 0.09*x3;
+            const double x8 = 0.0625*c3 + 0.15;
+            const double x10 = x0 + x6;
+            const double x11 = x1 + x7;
+            const double x12 = -0.06*c1 + x6;
+            const double x13 = -0.06*s1 + x7;
+            const double x14 = x8 - 0.15;
+            const double x15 = -0.7692307692307692*x11;
+            const double x16 = 0.7692307692307692*x10;
+            const double x17 = -0.7692307692307692*x13;
+            const double x18 = 0.7692307692307692*x12;
+            const double x19 = -0.04807692307692307*s3;
+            const double x20 = 0.7692307692307692*x14;
+            J_c[0 * count + start + k] = x15;
+            J_c[1 * count + start + k] = x17;
+            J_c[2 * count + start + k] = x19;
+            J_c[3 * count + start + k] = x16;
+            J_c[4 * count + start + k] = x18;
+            J_c[5 * count + start + k] = x20;
+            J_c[6 * count + start + k] = 0.0;
+            J_c[7 * count + start + k] = 0.0;
+            J_c[8 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba). Operations: 38 mul, 27 add, 6 fn. */
 void fourbar_centroidal_momentum_matrix(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT A_G)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fourbar_trig(q3, &s3, &c3);
     const double x0 = 0.010000000000000002*c1;
     const double x1 = 0.010000000000000002*s1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x2 = c1*c2 - s1*s2;
     const double x3 = -c1*s2 - s1*c2;
     const double x4 = 0.1*c1;
     const double x5 = 0.1*s1;
     const double x6 = 0.09*x2 + 0.6*x4;
     const double x7 = -0.09*x3 + 0.6*x5;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x8 = 0.0625*c3 + 0.15;
     const double x9 = 0.0625*s3;
     const double x17 = 0.09*x2;
@@ -1146,17 +2850,101 @@ void fourbar_centroidal_momentum_matrix(const double *FOURBAR_RESTRICT q, double
     A_G[17] = x52;
 }
 
+/* fourbar_centroidal_momentum_matrix of `count` states; see fourbar_dynamics.h. */
+void fourbar_centroidal_momentum_matrix_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT A_G)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double x0 = 0.010000000000000002*c1;
+            const double x1 = 0.010000000000000002*s1;
+            const double x2 = c1*c2 - s1*s2;
+            const double x3 = -c1*s2 - s1*c2;
+            const double x4 = 0.1*c1;
+            const double x5 = 0.1*s1;
+            const double x6 = 0.09*x2 + 0.6*x4;
+            const double x7 = -0.09*x3 + 0.6*x5;
+            const double x8 = 0.0625*c3 + 0.15;
+            const double x9 = 0.0625*s3;
+            const double x17 = 0.09*x2;
+            const double x18 = -0.09*x3;
+            const double x23 = x4*x4 + x5*x5;
+            const double x24 = x4*x17 + x5*x18;
+            const double x28 = 0.6*x23 + 2.0*x24 + 0.018;
+            const double x38 = 0.0375*c3 + 0.05541666666666666;
+            const double x39 = x0 + x6;
+            const double x40 = x1 + x7;
+            const double x44 = x28 + 0.0006666666666666669;
+            const double x45 = 0.7692307692307692*x8 + 0.7692307692307692*x39;
+            const double x46 = 0.7692307692307692*x9 + 0.7692307692307692*x40;
+            const double x47 = x44 - x39*x45 - x40*x46;
+            const double x48 = 0.6*x5 - x7;
+            const double x49 = -0.6*x4 + x6;
+            const double x50 = x28 - x4*x6 - x5*x7 - x45*x49 + x46*x48;
+            const double x51 = x8 - 0.15;
+            const double x52 = -0.3*x8 - x45*x51 - x9*x46 + x38;
+            A_G[0 * count + start + k] = -x40;
+            A_G[1 * count + start + k] = x48;
+            A_G[2 * count + start + k] = -x9;
+            A_G[3 * count + start + k] = x39;
+            A_G[4 * count + start + k] = x49;
+            A_G[5 * count + start + k] = x51;
+            A_G[6 * count + start + k] = 0.0;
+            A_G[7 * count + start + k] = 0.0;
+            A_G[8 * count + start + k] = 0.0;
+            A_G[9 * count + start + k] = 0.0;
+            A_G[10 * count + start + k] = 0.0;
+            A_G[11 * count + start + k] = 0.0;
+            A_G[12 * count + start + k] = 0.0;
+            A_G[13 * count + start + k] = 0.0;
+            A_G[14 * count + start + k] = 0.0;
+            A_G[15 * count + start + k] = x47;
+            A_G[16 * count + start + k] = x50;
+            A_G[17 * count + start + k] = x52;
+
+        }
+    }
+}
+
 /* Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy (the rows of J this arm controls). Operations: 34 mul, 18 add, 4 fn. */
 void fourbar_task_inertia(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT Lambda)
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double c2 = cos(q2);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
     const double x2 = 0.009*c2 + 0.018;
     const double x13 = 0.018*c2 + 0.024666666666666667;
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
-    const double s2 = sin(q2);
     const double x0 = -s1*s2 + c2*c1;
     const double x1 = -c2*s1 - c1*s2;
     const double x3 = 0.1*c1;
@@ -1190,6 +2978,72 @@ void fourbar_task_inertia(const double *FOURBAR_RESTRICT q, double *FOURBAR_REST
     Lambda[3] = x22;
 }
 
+/* fourbar_task_inertia of `count` states; see fourbar_dynamics.h. */
+void fourbar_task_inertia_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT Lambda)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[4][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[0 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[0 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s1 = trig[2][k];
+            const double c1 = trig[3][k];
+            const double x2 = 0.009*c2 + 0.018;
+            const double x13 = 0.018*c2 + 0.024666666666666667;
+            const double x0 = -s1*s2 + c2*c1;
+            const double x1 = -c2*s1 - c1*s2;
+            const double x3 = 0.1*c1;
+            const double x4 = 0.1*s1;
+            const double x5 = 0.15*x0 + 0.05*x1 + x3;
+            const double x6 = 0.05*x0 - 0.15*x1 + x4;
+            const double x7 = -x3 + x5;
+            const double x8 = -x4 + x6;
+            const double D_inv1 = 1.0/x13;
+            const double L2_1 = x2*D_inv1;
+            const double D2 = -x2*L2_1 + 0.018;
+            const double D_inv2 = 1.0/D2;
+            const double x9 = -x8 + x6*L2_1;
+            const double x10 = x7 - x5*L2_1;
+            const double x11 = -x6*D_inv1;
+            const double x12 = D_inv2*x9;
+            const double x14 = x5*D_inv1;
+            const double x15 = D_inv2*x10;
+            const double x16 = -x6*x11 + x9*x12;
+            const double x17 = x5*x11 + x10*x12;
+            const double x18 = x5*x14 + x10*x15;
+            const double x19 = 1.0/x16;
+            const double x20 = x17*x19;
+            const double x21 = x18 - x17*x20;
+            const double x22 = 1.0/x21;
+            const double x23 = -x20*x22;
+            const double x24 = x19 - x20*x23;
+            Lambda[0 * count + start + k] = x24;
+            Lambda[1 * count + start + k] = x23;
+            Lambda[2 * count + start + k] = x23;
+            Lambda[3 * count + start + k] = x22;
+
+        }
+    }
+}
+
 /* mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction); task rows vx vy (the rows of J this arm controls). Operations: 62 mul, 34 add, 4 fn. */
 void fourbar_task_bias(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT mu_p)
 {
@@ -1197,12 +3051,12 @@ void fourbar_task_bias(const double *FOURBAR_RESTRICT q, const double *FOURBAR_R
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    const double c2 = cos(q2);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
     const double x2 = 0.009*c2 + 0.018;
     const double x13 = 0.018*c2 + 0.024666666666666667;
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
-    const double s2 = sin(q2);
     const double x0 = -s1*s2 + c2*c1;
     const double x1 = -c2*s1 - c1*s2;
     const double x3 = 0.1*c1;
@@ -1260,24 +3114,116 @@ void fourbar_task_bias(const double *FOURBAR_RESTRICT q, const double *FOURBAR_R
     mu_p[1] = x50;
 }
 
+/* fourbar_task_bias of `count` states; see fourbar_dynamics.h. */
+void fourbar_task_bias_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT mu_p)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[4][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[0 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[0 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s1 = trig[2][k];
+            const double c1 = trig[3][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double x2 = 0.009*c2 + 0.018;
+            const double x13 = 0.018*c2 + 0.024666666666666667;
+            const double x0 = -s1*s2 + c2*c1;
+            const double x1 = -c2*s1 - c1*s2;
+            const double x3 = 0.1*c1;
+            const double x4 = 0.1*s1;
+            const double x5 = 0.15*x0 + 0.05*x1 + x3;
+            const double x6 = 0.05*x0 - 0.15*x1 + x4;
+            const double x7 = -x3 + x5;
+            const double x8 = -x4 + x6;
+            const double x9 = -qd1*qd1;
+            const double x10 = 0.1*x9;
+            const double x11 = c2*x10;
+            const double x12 = -s2*x10;
+            const double x14 = qd1 + qd2;
+            const double x15 = -x14*x14;
+            const double x16 = x11 + 0.15*x15;
+            const double x17 = x12 + 0.05*x15;
+            const double x18 = x1*x17 + x0*x16;
+            const double x19 = x0*x17 - x1*x16;
+            const double x20 = 0.09*x15;
+            const double x21 = 0.09*x12;
+            const double x22 = s2*x20;
+            const double x23 = x21 + 0.1*x22;
+            const double x24 = 9.81*s1;
+            const double x25 = 9.81*c1;
+            const double x26 = 0.07*x25;
+            const double x27 = c2*x25 - s2*x24;
+            const double x28 = 0.09*x27;
+            const double x30 = x26 + x28;
+            const double D_inv1 = 1.0/x13;
+            const double L2_1 = x2*D_inv1;
+            const double D2 = -x2*L2_1 + 0.018;
+            const double D_inv2 = 1.0/D2;
+            const double x31 = -x8 + x6*L2_1;
+            const double x32 = x7 - x5*L2_1;
+            const double x33 = -x6*D_inv1;
+            const double x34 = D_inv2*x31;
+            const double x35 = x5*D_inv1;
+            const double x36 = D_inv2*x32;
+            const double x37 = -x6*x33 + x31*x34;
+            const double x38 = x5*x33 + x32*x34;
+            const double x39 = x5*x35 + x32*x36;
+            const double x40 = 1.0/x37;
+            const double x41 = x38*x40;
+            const double x42 = x39 - x38*x41;
+            const double x43 = 1.0/x42;
+            const double x44 = x23 + x30;
+            const double x45 = x21 + x28;
+            const double x46 = x45 - L2_1*x44;
+            const double x47 = -x18 + x33*x44 + x34*x46;
+            const double x48 = -x19 + x35*x44 + x36*x46;
+            const double x49 = x48 - x41*x47;
+            const double x50 = x43*x49;
+            const double x51 = x40*x47 - x41*x50;
+            mu_p[0 * count + start + k] = x51;
+            mu_p[1 * count + start + k] = x50;
+
+        }
+    }
+}
+
 /* phi(q) = 0 on the closed chain: per loop the position error p_A - p_B of its two frames (and the orientation error of a revolute or weld loop), base-frame axes (Featherstone RBDA 8.1). Operations: 10 mul, 7 add, 6 fn. */
 void fourbar_loop_residual(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT phi)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fourbar_trig(q3, &s3, &c3);
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.1*c1;
     const double x3 = 0.1*s1;
     const double x4 = 0.3*x0 + x2;
     const double x5 = -0.3*x1 + x3;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x8 = 0.25*c3 + 0.3;
     const double x9 = 0.25*s3;
     const double x11 = x4 - x8;
@@ -1287,16 +3233,70 @@ void fourbar_loop_residual(const double *FOURBAR_RESTRICT q, double *FOURBAR_RES
     phi[2] = 0.0;
 }
 
+/* fourbar_loop_residual of `count` states; see fourbar_dynamics.h. */
+void fourbar_loop_residual_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT phi)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double x0 = c1*c2 - s1*s2;
+            const double x1 = -c1*s2 - s1*c2;
+            const double x2 = 0.1*c1;
+            const double x3 = 0.1*s1;
+            const double x4 = 0.3*x0 + x2;
+            const double x5 = -0.3*x1 + x3;
+            const double x8 = 0.25*c3 + 0.3;
+            const double x9 = 0.25*s3;
+            const double x11 = x4 - x8;
+            const double x12 = x5 - x9;
+            phi[0 * count + start + k] = x11;
+            phi[1 * count + start + k] = x12;
+            phi[2 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* J_c(q), m x nv, J_c qd = dphi/dt: the difference of the loop frames' Jacobians (base-frame axes; the orientation rows exact where the loops are closed), so that J_c qd = 0 on the mechanism. Operations: 10 mul, 8 add, 6 fn. */
 void fourbar_constraint_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J_c)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fourbar_trig(q3, &s3, &c3);
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.1*c1;
@@ -1305,8 +3305,6 @@ void fourbar_constraint_jacobian(const double *FOURBAR_RESTRICT q, double *FOURB
     const double x5 = -0.3*x1 + x3;
     const double x6 = -x2 + x4;
     const double x7 = -x3 + x5;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x8 = 0.25*c3 + 0.3;
     const double x9 = 0.25*s3;
     const double x10 = x8 - 0.3;
@@ -1321,6 +3319,65 @@ void fourbar_constraint_jacobian(const double *FOURBAR_RESTRICT q, double *FOURB
     J_c[8] = 0.0;
 }
 
+/* fourbar_constraint_jacobian of `count` states; see fourbar_dynamics.h. */
+void fourbar_constraint_jacobian_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J_c)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double x0 = c1*c2 - s1*s2;
+            const double x1 = -c1*s2 - s1*c2;
+            const double x2 = 0.1*c1;
+            const double x3 = 0.1*s1;
+            const double x4 = 0.3*x0 + x2;
+            const double x5 = -0.3*x1 + x3;
+            const double x6 = -x2 + x4;
+            const double x7 = -x3 + x5;
+            const double x8 = 0.25*c3 + 0.3;
+            const double x9 = 0.25*s3;
+            const double x10 = x8 - 0.3;
+            J_c[0 * count + start + k] = -x5;
+            J_c[1 * count + start + k] = -x7;
+            J_c[2 * count + start + k] = x9;
+            J_c[3 * count + start + k] = x4;
+            J_c[4 * count + start + k] = x6;
+            J_c[5 * count + start + k] = -x10;
+            J_c[6 * count + start + k] = 0.0;
+            J_c[7 * count + start + k] = 0.0;
+            J_c[8 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* gamma(q, qd) = Jdot_c qd: the loop frames' relative accelerations at qdd = 0, so that J_c qdd + gamma = 0 on the mechanism. Operations: 18 mul, 8 add, 6 fn. */
 void fourbar_constraint_bias(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT gamma)
 {
@@ -1330,18 +3387,18 @@ void fourbar_constraint_bias(const double *FOURBAR_RESTRICT q, const double *FOU
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fourbar_trig(q3, &s3, &c3);
     const double x0 = -qd1*qd1;
     const double x1 = 0.1*x0;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x2 = x1*c2;
     const double x3 = -x1*s2;
     const double x4 = qd1 + qd2;
     const double x5 = -x4*x4;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x6 = -qd3*qd3;
     const double x7 = c1*c2 - s1*s2;
     const double x8 = -c1*s2 - s1*c2;
@@ -1358,6 +3415,68 @@ void fourbar_constraint_bias(const double *FOURBAR_RESTRICT q, const double *FOU
     gamma[2] = 0.0;
 }
 
+/* fourbar_constraint_bias of `count` states; see fourbar_dynamics.h. */
+void fourbar_constraint_bias_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT gamma)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double x0 = -qd1*qd1;
+            const double x1 = 0.1*x0;
+            const double x2 = x1*c2;
+            const double x3 = -x1*s2;
+            const double x4 = qd1 + qd2;
+            const double x5 = -x4*x4;
+            const double x6 = -qd3*qd3;
+            const double x7 = c1*c2 - s1*s2;
+            const double x8 = -c1*s2 - s1*c2;
+            const double x15 = x2 + 0.3*x5;
+            const double x16 = x7*x15 + x3*x8;
+            const double x17 = -x8*x15 + x3*x7;
+            const double x21 = 0.25*x6;
+            const double x22 = c3*x21;
+            const double x23 = s3*x21;
+            const double x24 = x16 - x22;
+            const double x25 = x17 - x23;
+            gamma[0 * count + start + k] = x24;
+            gamma[1 * count + start + k] = x25;
+            gamma[2 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* qdd of the closed chain: the KKT system [M J^T; J 0] [qdd; -lambda] = [tau - b; -gamma] solved through M = L D L^T and the Schur complement J M^-1 J^T (no inverse), J the independent rows of J_c (Featherstone RBDA 8.3; Pinocchio constraintDynamics); loop rows pin.x pin.y (the independent ones of 3). Operations: 88 mul, 51 add, 6 fn. */
 void fourbar_constrained_forward_dynamics(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, double *FOURBAR_RESTRICT qdd_c)
 {
@@ -1370,23 +3489,24 @@ void fourbar_constrained_forward_dynamics(const double *FOURBAR_RESTRICT q, cons
     const double tau1 = tau[0];
     const double tau2 = tau[1];
     const double tau3 = tau[2];
-    const double c2 = cos(q2);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s3, c3;
+    fourbar_trig(q3, &s3, &c3);
     const double x2 = 0.009*c2 + 0.018;
     const double x13 = 0.018*c2 + 0.024666666666666667;
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x3 = -qd1*qd1;
     const double x6 = 0.07*x1;
     const double x7 = x0 + 0.1*x3;
-    const double s2 = sin(q2);
     const double x10 = c2*x1 - x7*s2;
     const double x11 = qd1 + qd2;
     const double x4 = -x11*x11;
     const double x14 = 0.09*x4;
     const double x17 = 0.09*x10;
-    const double c3 = cos(q3);
     const double x24 = 0.613125*c3;
     const double x26 = s2*x14;
     const double x29 = x6 + x17 + 0.1*x26;
@@ -1398,7 +3518,6 @@ void fourbar_constrained_forward_dynamics(const double *FOURBAR_RESTRICT q, cons
     const double x16 = -0.3*x8 + x12;
     const double x18 = -x9 + x15;
     const double x19 = -x12 + x16;
-    const double s3 = sin(q3);
     const double x20 = 0.25*c3 + 0.3;
     const double x21 = 0.25*s3;
     const double x22 = x20 - 0.3;
@@ -1460,6 +3579,133 @@ void fourbar_constrained_forward_dynamics(const double *FOURBAR_RESTRICT q, cons
     qdd_c[2] = x74;
 }
 
+/* fourbar_constrained_forward_dynamics of `count` states; see fourbar_dynamics.h. */
+void fourbar_constrained_forward_dynamics_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, double *FOURBAR_RESTRICT qdd_c)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[0 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[0 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s1 = trig[2][k];
+            const double c1 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double tau1 = tau[0 * count + start + k];
+            const double tau2 = tau[1 * count + start + k];
+            const double tau3 = tau[2 * count + start + k];
+            const double x2 = 0.009*c2 + 0.018;
+            const double x13 = 0.018*c2 + 0.024666666666666667;
+            const double x0 = 9.81*s1;
+            const double x1 = 9.81*c1;
+            const double x3 = -qd1*qd1;
+            const double x6 = 0.07*x1;
+            const double x7 = x0 + 0.1*x3;
+            const double x10 = c2*x1 - x7*s2;
+            const double x11 = qd1 + qd2;
+            const double x4 = -x11*x11;
+            const double x14 = 0.09*x4;
+            const double x17 = 0.09*x10;
+            const double x24 = 0.613125*c3;
+            const double x26 = s2*x14;
+            const double x29 = x6 + x17 + 0.1*x26;
+            const double x5 = -s1*s2 + c2*c1;
+            const double x8 = -c2*s1 - c1*s2;
+            const double x9 = 0.1*c1;
+            const double x12 = 0.1*s1;
+            const double x15 = 0.3*x5 + x9;
+            const double x16 = -0.3*x8 + x12;
+            const double x18 = -x9 + x15;
+            const double x19 = -x12 + x16;
+            const double x20 = 0.25*c3 + 0.3;
+            const double x21 = 0.25*s3;
+            const double x22 = x20 - 0.3;
+            const double x23 = 0.1*x3;
+            const double x25 = c2*x23;
+            const double x27 = -s2*x23;
+            const double x28 = -qd3*qd3;
+            const double x30 = 0.3*x4 + x25;
+            const double x31 = x8*x27 + x5*x30;
+            const double x32 = x5*x27 - x8*x30;
+            const double x33 = 0.25*x28;
+            const double x34 = c3*x33;
+            const double x35 = s3*x33;
+            const double x36 = x31 - x34;
+            const double x37 = x32 - x35;
+            const double D_inv1 = 1.0/x13;
+            const double L2_1 = x2*D_inv1;
+            const double D2 = -x2*L2_1 + 0.018;
+            const double D_inv2 = 1.0/D2;
+            const double x38 = -x29 + tau1;
+            const double x39 = -x17 + tau2;
+            const double x40 = -x24 + tau3;
+            const double x41 = x39 - L2_1*x38;
+            const double x42 = 96.0*x40;
+            const double x43 = D_inv2*x41;
+            const double x44 = D_inv1*x38 - L2_1*x43;
+            const double x45 = -x19 + x16*L2_1;
+            const double x46 = x18 - x15*L2_1;
+            const double x47 = -x16*D_inv1;
+            const double x48 = D_inv2*x45;
+            const double x49 = 96.0*x21;
+            const double x50 = x15*D_inv1;
+            const double x51 = D_inv2*x46;
+            const double x52 = -96.0*x22;
+            const double x53 = -x16*x47 + x45*x48 + x21*x49;
+            const double x54 = x15*x47 + x46*x48 - x22*x49;
+            const double x55 = x15*x50 + x46*x51 - x22*x52;
+            const double x56 = x36 - x16*x44 - x19*x43 + x21*x42;
+            const double x57 = x37 + x15*x44 + x18*x43 - x22*x42;
+            const double x58 = 1.0/x53;
+            const double x59 = x54*x58;
+            const double x60 = x55 - x54*x59;
+            const double x61 = 1.0/x60;
+            const double x62 = x57 - x56*x59;
+            const double x63 = x61*x62;
+            const double x64 = x56*x58 - x59*x63;
+            const double x65 = x16*x64 - x15*x63;
+            const double x66 = x19*x64 - x18*x63;
+            const double x67 = -x21*x64 + x22*x63;
+            const double x68 = x66 - L2_1*x65;
+            const double x69 = 96.0*x67;
+            const double x70 = D_inv2*x68;
+            const double x71 = D_inv1*x65 - L2_1*x70;
+            const double x72 = x44 + x71;
+            const double x73 = x43 + x70;
+            const double x74 = x42 + x69;
+            qdd_c[0 * count + start + k] = x72;
+            qdd_c[1 * count + start + k] = x73;
+            qdd_c[2 * count + start + k] = x74;
+
+        }
+    }
+}
+
 /* qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics; loop rows pin.x pin.y (the independent ones of 3). Operations: 100 mul, 61 add, 6 fn. */
 void fourbar_stabilized_forward_dynamics(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, const double *FOURBAR_RESTRICT baumgarte, double *FOURBAR_RESTRICT qdd_s)
 {
@@ -1474,23 +3720,24 @@ void fourbar_stabilized_forward_dynamics(const double *FOURBAR_RESTRICT q, const
     const double tau3 = tau[2];
     const double baumgarte_alpha = baumgarte[0];
     const double baumgarte_beta = baumgarte[1];
-    const double c2 = cos(q2);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s3, c3;
+    fourbar_trig(q3, &s3, &c3);
     const double x2 = 0.009*c2 + 0.018;
     const double x13 = 0.018*c2 + 0.024666666666666667;
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x3 = -qd1*qd1;
     const double x6 = 0.07*x1;
     const double x7 = x0 + 0.1*x3;
-    const double s2 = sin(q2);
     const double x10 = c2*x1 - x7*s2;
     const double x11 = qd1 + qd2;
     const double x4 = -x11*x11;
     const double x14 = 0.09*x4;
     const double x17 = 0.09*x10;
-    const double c3 = cos(q3);
     const double x24 = 0.613125*c3;
     const double x26 = s2*x14;
     const double x29 = x6 + x17 + 0.1*x26;
@@ -1502,7 +3749,6 @@ void fourbar_stabilized_forward_dynamics(const double *FOURBAR_RESTRICT q, const
     const double x16 = -0.3*x8 + x12;
     const double x18 = -x9 + x15;
     const double x19 = -x12 + x16;
-    const double s3 = sin(q3);
     const double x20 = 0.25*c3 + 0.3;
     const double x21 = 0.25*s3;
     const double x22 = x20 - 0.3;
@@ -1572,6 +3818,143 @@ void fourbar_stabilized_forward_dynamics(const double *FOURBAR_RESTRICT q, const
     qdd_s[2] = x82;
 }
 
+/* fourbar_stabilized_forward_dynamics of `count` states; see fourbar_dynamics.h. */
+void fourbar_stabilized_forward_dynamics_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, const double *FOURBAR_RESTRICT baumgarte, double *FOURBAR_RESTRICT qdd_s)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[0 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[0 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s1 = trig[2][k];
+            const double c1 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double tau1 = tau[0 * count + start + k];
+            const double tau2 = tau[1 * count + start + k];
+            const double tau3 = tau[2 * count + start + k];
+            const double baumgarte_alpha = baumgarte[0];
+            const double baumgarte_beta = baumgarte[1];
+            const double x2 = 0.009*c2 + 0.018;
+            const double x13 = 0.018*c2 + 0.024666666666666667;
+            const double x0 = 9.81*s1;
+            const double x1 = 9.81*c1;
+            const double x3 = -qd1*qd1;
+            const double x6 = 0.07*x1;
+            const double x7 = x0 + 0.1*x3;
+            const double x10 = c2*x1 - x7*s2;
+            const double x11 = qd1 + qd2;
+            const double x4 = -x11*x11;
+            const double x14 = 0.09*x4;
+            const double x17 = 0.09*x10;
+            const double x24 = 0.613125*c3;
+            const double x26 = s2*x14;
+            const double x29 = x6 + x17 + 0.1*x26;
+            const double x5 = -s1*s2 + c2*c1;
+            const double x8 = -c2*s1 - c1*s2;
+            const double x9 = 0.1*c1;
+            const double x12 = 0.1*s1;
+            const double x15 = 0.3*x5 + x9;
+            const double x16 = -0.3*x8 + x12;
+            const double x18 = -x9 + x15;
+            const double x19 = -x12 + x16;
+            const double x20 = 0.25*c3 + 0.3;
+            const double x21 = 0.25*s3;
+            const double x22 = x20 - 0.3;
+            const double x23 = 0.1*x3;
+            const double x25 = c2*x23;
+            const double x27 = -s2*x23;
+            const double x28 = -qd3*qd3;
+            const double x30 = 0.3*x4 + x25;
+            const double x31 = x8*x27 + x5*x30;
+            const double x32 = x5*x27 - x8*x30;
+            const double x33 = 0.25*x28;
+            const double x34 = c3*x33;
+            const double x35 = s3*x33;
+            const double x36 = x31 - x34;
+            const double x37 = x32 - x35;
+            const double x38 = x15 - x20;
+            const double x39 = x16 - x21;
+            const double x40 = 2.0*baumgarte_alpha;
+            const double x41 = baumgarte_beta*baumgarte_beta;
+            const double x42 = -qd1*x16 - qd2*x19 + x21*qd3;
+            const double x43 = x36 + x40*x42 + x38*x41;
+            const double x44 = qd1*x15 + qd2*x18 - x22*qd3;
+            const double x45 = x37 + x40*x44 + x39*x41;
+            const double D_inv1 = 1.0/x13;
+            const double L2_1 = x2*D_inv1;
+            const double D2 = -x2*L2_1 + 0.018;
+            const double D_inv2 = 1.0/D2;
+            const double x46 = -x29 + tau1;
+            const double x47 = -x17 + tau2;
+            const double x48 = -x24 + tau3;
+            const double x49 = x47 - L2_1*x46;
+            const double x50 = 96.0*x48;
+            const double x51 = D_inv2*x49;
+            const double x52 = D_inv1*x46 - L2_1*x51;
+            const double x53 = -x19 + x16*L2_1;
+            const double x54 = x18 - x15*L2_1;
+            const double x55 = -x16*D_inv1;
+            const double x56 = D_inv2*x53;
+            const double x57 = 96.0*x21;
+            const double x58 = x15*D_inv1;
+            const double x59 = D_inv2*x54;
+            const double x60 = -96.0*x22;
+            const double x61 = -x16*x55 + x53*x56 + x21*x57;
+            const double x62 = x15*x55 + x54*x56 - x22*x57;
+            const double x63 = x15*x58 + x54*x59 - x22*x60;
+            const double x64 = x43 - x16*x52 - x19*x51 + x21*x50;
+            const double x65 = x45 + x15*x52 + x18*x51 - x22*x50;
+            const double x66 = 1.0/x61;
+            const double x67 = x62*x66;
+            const double x68 = x63 - x62*x67;
+            const double x69 = 1.0/x68;
+            const double x70 = x65 - x64*x67;
+            const double x71 = x69*x70;
+            const double x72 = x64*x66 - x67*x71;
+            const double x73 = x16*x72 - x15*x71;
+            const double x74 = x19*x72 - x18*x71;
+            const double x75 = -x21*x72 + x22*x71;
+            const double x76 = x74 - L2_1*x73;
+            const double x77 = 96.0*x75;
+            const double x78 = D_inv2*x76;
+            const double x79 = D_inv1*x73 - L2_1*x78;
+            const double x80 = x52 + x79;
+            const double x81 = x51 + x78;
+            const double x82 = x50 + x77;
+            qdd_s[0 * count + start + k] = x80;
+            qdd_s[1 * count + start + k] = x81;
+            qdd_s[2 * count + start + k] = x82;
+
+        }
+    }
+}
+
 /* lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space; loop rows pin.x pin.y (the independent ones of 3). Operations: 77 mul, 43 add, 6 fn. */
 void fourbar_constraint_forces(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, double *FOURBAR_RESTRICT lam)
 {
@@ -1584,23 +3967,24 @@ void fourbar_constraint_forces(const double *FOURBAR_RESTRICT q, const double *F
     const double tau1 = tau[0];
     const double tau2 = tau[1];
     const double tau3 = tau[2];
-    const double c2 = cos(q2);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s3, c3;
+    fourbar_trig(q3, &s3, &c3);
     const double x2 = 0.009*c2 + 0.018;
     const double x13 = 0.018*c2 + 0.024666666666666667;
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x3 = -qd1*qd1;
     const double x6 = 0.07*x1;
     const double x7 = x0 + 0.1*x3;
-    const double s2 = sin(q2);
     const double x10 = c2*x1 - x7*s2;
     const double x11 = qd1 + qd2;
     const double x4 = -x11*x11;
     const double x14 = 0.09*x4;
     const double x17 = 0.09*x10;
-    const double c3 = cos(q3);
     const double x24 = 0.613125*c3;
     const double x26 = s2*x14;
     const double x29 = x6 + x17 + 0.1*x26;
@@ -1612,7 +3996,6 @@ void fourbar_constraint_forces(const double *FOURBAR_RESTRICT q, const double *F
     const double x16 = -0.3*x8 + x12;
     const double x18 = -x9 + x15;
     const double x19 = -x12 + x16;
-    const double s3 = sin(q3);
     const double x20 = 0.25*c3 + 0.3;
     const double x21 = 0.25*s3;
     const double x22 = x20 - 0.3;
@@ -1663,6 +4046,122 @@ void fourbar_constraint_forces(const double *FOURBAR_RESTRICT q, const double *F
     lam[1] = -x63;
 }
 
+/* fourbar_constraint_forces of `count` states; see fourbar_dynamics.h. */
+void fourbar_constraint_forces_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, double *FOURBAR_RESTRICT lam)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[0 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[0 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s1 = trig[2][k];
+            const double c1 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double tau1 = tau[0 * count + start + k];
+            const double tau2 = tau[1 * count + start + k];
+            const double tau3 = tau[2 * count + start + k];
+            const double x2 = 0.009*c2 + 0.018;
+            const double x13 = 0.018*c2 + 0.024666666666666667;
+            const double x0 = 9.81*s1;
+            const double x1 = 9.81*c1;
+            const double x3 = -qd1*qd1;
+            const double x6 = 0.07*x1;
+            const double x7 = x0 + 0.1*x3;
+            const double x10 = c2*x1 - x7*s2;
+            const double x11 = qd1 + qd2;
+            const double x4 = -x11*x11;
+            const double x14 = 0.09*x4;
+            const double x17 = 0.09*x10;
+            const double x24 = 0.613125*c3;
+            const double x26 = s2*x14;
+            const double x29 = x6 + x17 + 0.1*x26;
+            const double x5 = -s1*s2 + c2*c1;
+            const double x8 = -c2*s1 - c1*s2;
+            const double x9 = 0.1*c1;
+            const double x12 = 0.1*s1;
+            const double x15 = 0.3*x5 + x9;
+            const double x16 = -0.3*x8 + x12;
+            const double x18 = -x9 + x15;
+            const double x19 = -x12 + x16;
+            const double x20 = 0.25*c3 + 0.3;
+            const double x21 = 0.25*s3;
+            const double x22 = x20 - 0.3;
+            const double x23 = 0.1*x3;
+            const double x25 = c2*x23;
+            const double x27 = -s2*x23;
+            const double x28 = -qd3*qd3;
+            const double x30 = 0.3*x4 + x25;
+            const double x31 = x8*x27 + x5*x30;
+            const double x32 = x5*x27 - x8*x30;
+            const double x33 = 0.25*x28;
+            const double x34 = c3*x33;
+            const double x35 = s3*x33;
+            const double x36 = x31 - x34;
+            const double x37 = x32 - x35;
+            const double D_inv1 = 1.0/x13;
+            const double L2_1 = x2*D_inv1;
+            const double D2 = -x2*L2_1 + 0.018;
+            const double D_inv2 = 1.0/D2;
+            const double x38 = -x29 + tau1;
+            const double x39 = -x17 + tau2;
+            const double x40 = -x24 + tau3;
+            const double x41 = x39 - L2_1*x38;
+            const double x42 = 96.0*x40;
+            const double x43 = D_inv2*x41;
+            const double x44 = D_inv1*x38 - L2_1*x43;
+            const double x45 = -x19 + x16*L2_1;
+            const double x46 = x18 - x15*L2_1;
+            const double x47 = -x16*D_inv1;
+            const double x48 = D_inv2*x45;
+            const double x49 = 96.0*x21;
+            const double x50 = x15*D_inv1;
+            const double x51 = D_inv2*x46;
+            const double x52 = -96.0*x22;
+            const double x53 = -x16*x47 + x45*x48 + x21*x49;
+            const double x54 = x15*x47 + x46*x48 - x22*x49;
+            const double x55 = x15*x50 + x46*x51 - x22*x52;
+            const double x56 = x36 - x16*x44 - x19*x43 + x21*x42;
+            const double x57 = x37 + x15*x44 + x18*x43 - x22*x42;
+            const double x58 = 1.0/x53;
+            const double x59 = x54*x58;
+            const double x60 = x55 - x54*x59;
+            const double x61 = 1.0/x60;
+            const double x62 = x57 - x56*x59;
+            const double x63 = x61*x62;
+            const double x64 = x56*x58 - x59*x63;
+            lam[0 * count + start + k] = -x64;
+            lam[1 * count + start + k] = -x63;
+
+        }
+    }
+}
+
 /* tau_a = tau_a,tree - J_a^T mu with J_p^T mu = tau_p,tree: the actuated joints' forces for (q, qd, qdd) on the closed chain (Khalil & Dombre 7.10; the tree's inverse dynamics projected by W = dq/dq_a); loop rows pin.x pin.y (the independent ones of 3). Operations: 49 mul, 29 add, 6 fn. */
 void fourbar_constrained_inverse_dynamics(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, double *FOURBAR_RESTRICT tau_a)
 {
@@ -1674,10 +4173,12 @@ void fourbar_constrained_inverse_dynamics(const double *FOURBAR_RESTRICT q, cons
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fourbar_trig(q3, &s3, &c3);
     const double x0 = -s1*s2 + c1*c2;
     const double x1 = -s1*c2 - c1*s2;
     const double x2 = 0.1*c1;
@@ -1686,8 +4187,6 @@ void fourbar_constrained_inverse_dynamics(const double *FOURBAR_RESTRICT q, cons
     const double x5 = -0.3*x1 + x3;
     const double x6 = -x2 + x4;
     const double x7 = -x3 + x5;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x8 = 0.25*c3 + 0.3;
     const double x9 = 0.25*s3;
     const double x10 = x8 - 0.3;
@@ -1723,16 +4222,103 @@ void fourbar_constrained_inverse_dynamics(const double *FOURBAR_RESTRICT q, cons
     tau_a[0] = x35;
 }
 
+/* fourbar_constrained_inverse_dynamics of `count` states; see fourbar_dynamics.h. */
+void fourbar_constrained_inverse_dynamics_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, double *FOURBAR_RESTRICT tau_a)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qdd1 = qdd[0 * count + start + k];
+            const double qdd2 = qdd[1 * count + start + k];
+            const double qdd3 = qdd[2 * count + start + k];
+            const double x0 = -s1*s2 + c1*c2;
+            const double x1 = -s1*c2 - c1*s2;
+            const double x2 = 0.1*c1;
+            const double x3 = 0.1*s1;
+            const double x4 = 0.3*x0 + x2;
+            const double x5 = -0.3*x1 + x3;
+            const double x6 = -x2 + x4;
+            const double x7 = -x3 + x5;
+            const double x8 = 0.25*c3 + 0.3;
+            const double x9 = 0.25*s3;
+            const double x10 = x8 - 0.3;
+            const double x11 = x7*x7 + x9*x9;
+            const double x12 = -x6*x7 - x9*x10;
+            const double x13 = x6*x6 + x10*x10;
+            const double D_inv1 = 1.0/x11;
+            const double L2_1 = x12*D_inv1;
+            const double D2 = x13 - x12*L2_1;
+            const double D_inv2 = 1.0/D2;
+            const double x14 = 9.81*s1;
+            const double x15 = 9.81*c1;
+            const double x16 = -qd1*qd1;
+            const double x17 = 0.07*x15 + 0.006666666666666668*qdd1;
+            const double x18 = x14 + 0.1*x16;
+            const double x19 = x15 + 0.1*qdd1;
+            const double x20 = c2*x19 - s2*x18;
+            const double x21 = qd1 + qd2;
+            const double x22 = qdd1 + qdd2;
+            const double x23 = -x21*x21;
+            const double x24 = 0.09*x23;
+            const double x25 = 0.09*x22;
+            const double x26 = 0.09*x20 + 0.018*x22;
+            const double x27 = 0.613125*c3 + 0.010416666666666666*qdd3;
+            const double x28 = c2*x25 + s2*x24;
+            const double x29 = x17 + x26 + 0.1*x28;
+            const double x30 = -x7*x26 + x9*x27;
+            const double x31 = x6*x26 - x10*x27;
+            const double x32 = x31 - L2_1*x30;
+            const double x33 = D_inv2*x32;
+            const double x34 = D_inv1*x30 - L2_1*x33;
+            const double x35 = x29 + x5*x34 - x4*x33;
+            tau_a[0 * count + start + k] = x35;
+
+        }
+    }
+}
+
 /* M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows pin.x pin.y (the independent ones of 3). Operations: 43 mul, 26 add, 6 fn. */
 void fourbar_reduced_mass_matrix(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT M_a)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fourbar_trig(q3, &s3, &c3);
     const double x0 = -s1*s2 + c1*c2;
     const double x1 = -s1*c2 - c1*s2;
     const double x2 = 0.1*c1;
@@ -1741,8 +4327,6 @@ void fourbar_reduced_mass_matrix(const double *FOURBAR_RESTRICT q, double *FOURB
     const double x5 = -0.3*x1 + x3;
     const double x6 = -x2 + x4;
     const double x7 = -x3 + x5;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x8 = 0.25*c3 + 0.3;
     const double x9 = 0.25*s3;
     const double x10 = x8 - 0.3;
@@ -1772,6 +4356,80 @@ void fourbar_reduced_mass_matrix(const double *FOURBAR_RESTRICT q, double *FOURB
     M_a[0] = x29;
 }
 
+/* fourbar_reduced_mass_matrix of `count` states; see fourbar_dynamics.h. */
+void fourbar_reduced_mass_matrix_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT M_a)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double x0 = -s1*s2 + c1*c2;
+            const double x1 = -s1*c2 - c1*s2;
+            const double x2 = 0.1*c1;
+            const double x3 = 0.1*s1;
+            const double x4 = 0.3*x0 + x2;
+            const double x5 = -0.3*x1 + x3;
+            const double x6 = -x2 + x4;
+            const double x7 = -x3 + x5;
+            const double x8 = 0.25*c3 + 0.3;
+            const double x9 = 0.25*s3;
+            const double x10 = x8 - 0.3;
+            const double x11 = x7*x7 + x9*x9;
+            const double x12 = -x6*x7 - x9*x10;
+            const double x13 = x6*x6 + x10*x10;
+            const double D_inv1 = 1.0/x11;
+            const double L2_1 = x12*D_inv1;
+            const double D2 = x13 - x12*L2_1;
+            const double D_inv2 = 1.0/D2;
+            const double x14 = 0.009*c2 + 0.018;
+            const double x15 = 0.018*c2 + 0.024666666666666667;
+            const double x16 = x4 + x5*L2_1;
+            const double x17 = D_inv2*x16;
+            const double x18 = -x5*D_inv1 - L2_1*x17;
+            const double x19 = x7*x18 - x6*x17;
+            const double x20 = -x9*x18 + x10*x17;
+            const double x21 = x15 + x14*x19;
+            const double x22 = x14 + 0.018*x19;
+            const double x23 = 0.010416666666666666*x20;
+            const double x24 = -x7*x22 + x9*x23;
+            const double x25 = x6*x22 - x10*x23;
+            const double x26 = x25 - L2_1*x24;
+            const double x27 = D_inv2*x26;
+            const double x28 = D_inv1*x24 - L2_1*x27;
+            const double x29 = x21 + x5*x28 - x4*x27;
+            M_a[0 * count + start + k] = x29;
+
+        }
+    }
+}
+
 /* h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows pin.x pin.y (the independent ones of 3). Operations: 67 mul, 35 add, 6 fn. */
 void fourbar_reduced_bias(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT h_a)
 {
@@ -1781,10 +4439,12 @@ void fourbar_reduced_bias(const double *FOURBAR_RESTRICT q, const double *FOURBA
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fourbar_trig(q3, &s3, &c3);
     const double x0 = -s1*s2 + c1*c2;
     const double x1 = -s1*c2 - c1*s2;
     const double x2 = 0.1*c1;
@@ -1793,8 +4453,6 @@ void fourbar_reduced_bias(const double *FOURBAR_RESTRICT q, const double *FOURBA
     const double x5 = -0.3*x1 + x3;
     const double x6 = -x2 + x4;
     const double x7 = -x3 + x5;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x8 = 0.25*c3 + 0.3;
     const double x9 = 0.25*s3;
     const double x10 = x8 - 0.3;
@@ -1845,16 +4503,116 @@ void fourbar_reduced_bias(const double *FOURBAR_RESTRICT q, const double *FOURBA
     h_a[0] = x50;
 }
 
+/* fourbar_reduced_bias of `count` states; see fourbar_dynamics.h. */
+void fourbar_reduced_bias_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT h_a)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double x0 = -s1*s2 + c1*c2;
+            const double x1 = -s1*c2 - c1*s2;
+            const double x2 = 0.1*c1;
+            const double x3 = 0.1*s1;
+            const double x4 = 0.3*x0 + x2;
+            const double x5 = -0.3*x1 + x3;
+            const double x6 = -x2 + x4;
+            const double x7 = -x3 + x5;
+            const double x8 = 0.25*c3 + 0.3;
+            const double x9 = 0.25*s3;
+            const double x10 = x8 - 0.3;
+            const double x11 = x7*x7 + x9*x9;
+            const double x12 = -x6*x7 - x9*x10;
+            const double x13 = x6*x6 + x10*x10;
+            const double D_inv1 = 1.0/x11;
+            const double L2_1 = x12*D_inv1;
+            const double D2 = x13 - x12*L2_1;
+            const double D_inv2 = 1.0/D2;
+            const double x14 = -qd1*qd1;
+            const double x15 = 0.1*x14;
+            const double x16 = c2*x15;
+            const double x17 = -s2*x15;
+            const double x18 = qd1 + qd2;
+            const double x19 = -x18*x18;
+            const double x20 = -qd3*qd3;
+            const double x21 = x16 + 0.3*x19;
+            const double x22 = x1*x17 + x0*x21;
+            const double x23 = x0*x17 - x1*x21;
+            const double x24 = 0.25*x20;
+            const double x25 = c3*x24;
+            const double x26 = s3*x24;
+            const double x27 = x22 - x25;
+            const double x28 = x23 - x26;
+            const double x29 = x28 - L2_1*x27;
+            const double x30 = D_inv2*x29;
+            const double x31 = D_inv1*x27 - L2_1*x30;
+            const double x32 = x7*x31 - x6*x30;
+            const double x33 = -x9*x31 + x10*x30;
+            const double x34 = 9.81*s1;
+            const double x35 = 9.81*c1;
+            const double x36 = 0.07*x35;
+            const double x37 = 0.1*x14 + x34;
+            const double x38 = c2*x35 - s2*x37;
+            const double x39 = 0.09*x19;
+            const double x40 = 0.09*x32;
+            const double x41 = 0.018*x32 + 0.09*x38;
+            const double x42 = 0.613125*c3 + 0.010416666666666666*x33;
+            const double x43 = c2*x40 + s2*x39;
+            const double x44 = x36 + x41 + 0.1*x43;
+            const double x45 = -x7*x41 + x9*x42;
+            const double x46 = x6*x41 - x10*x42;
+            const double x47 = x46 - L2_1*x45;
+            const double x48 = D_inv2*x47;
+            const double x49 = D_inv1*x45 - L2_1*x48;
+            const double x50 = x44 + x5*x49 - x4*x48;
+            h_a[0 * count + start + k] = x50;
+
+        }
+    }
+}
+
 /* rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990); loop rows pin.x pin.y (the independent ones of 3). Operations: 23 mul, 12 add, 6 fn. */
 void fourbar_actuation_margin(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT rho)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double c1 = cos(q1);
-    const double s1 = sin(q1);
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s1, c1;
+    fourbar_trig(q1, &s1, &c1);
+    double s2, c2;
+    fourbar_trig(q2, &s2, &c2);
+    double s3, c3;
+    fourbar_trig(q3, &s3, &c3);
     const double x0 = -s1*s2 + c1*c2;
     const double x1 = -s1*c2 - c1*s2;
     const double x2 = 0.1*c1;
@@ -1863,8 +4621,6 @@ void fourbar_actuation_margin(const double *FOURBAR_RESTRICT q, double *FOURBAR_
     const double x5 = -0.3*x1 + x3;
     const double x6 = -x2 + x4;
     const double x7 = -x3 + x5;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x8 = 0.25*c3 + 0.3;
     const double x9 = 0.25*s3;
     const double x10 = x8 - 0.3;
@@ -1878,6 +4634,66 @@ void fourbar_actuation_margin(const double *FOURBAR_RESTRICT q, double *FOURBAR_
     const double x15 = x11*x13;
     const double x16 = x14/x15;
     rho[0] = x16;
+}
+
+/* fourbar_actuation_margin of `count` states; see fourbar_dynamics.h. */
+void fourbar_actuation_margin_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT rho)
+{
+    for (int start = 0; start < count; start += FOURBAR_BLOCK) {
+        const int block = count - start < FOURBAR_BLOCK ? count - start : FOURBAR_BLOCK;
+        double trig[6][FOURBAR_BLOCK];
+        int large = 0;
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[0 * count + start + k];
+            const double x1 = q[1 * count + start + k];
+            const double x2 = q[2 * count + start + k];
+            large |= fabs(x0) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x1, &trig[2][k], &trig[3][k]);
+            large |= fabs(x2) > FOURBAR_SINCOS_RANGE;
+            fourbar_sincos(x2, &trig[4][k], &trig[5][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                fourbar_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
+                fourbar_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
+                fourbar_trig(q[2 * count + start + k], &trig[4][k], &trig[5][k]);
+            }
+        }
+        FOURBAR_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s1 = trig[0][k];
+            const double c1 = trig[1][k];
+            const double s2 = trig[2][k];
+            const double c2 = trig[3][k];
+            const double s3 = trig[4][k];
+            const double c3 = trig[5][k];
+            const double x0 = -s1*s2 + c1*c2;
+            const double x1 = -s1*c2 - c1*s2;
+            const double x2 = 0.1*c1;
+            const double x3 = 0.1*s1;
+            const double x4 = 0.3*x0 + x2;
+            const double x5 = -0.3*x1 + x3;
+            const double x6 = -x2 + x4;
+            const double x7 = -x3 + x5;
+            const double x8 = 0.25*c3 + 0.3;
+            const double x9 = 0.25*s3;
+            const double x10 = x8 - 0.3;
+            const double x11 = x7*x7 + x9*x9;
+            const double x12 = -x6*x7 - x9*x10;
+            const double x13 = x6*x6 + x10*x10;
+            const double D_inv1 = 1.0/x11;
+            const double L2_1 = x12*D_inv1;
+            const double D2 = x13 - x12*L2_1;
+            const double x14 = x11*D2;
+            const double x15 = x11*x13;
+            const double x16 = x14/x15;
+            rho[0 * count + start + k] = x16;
+
+        }
+    }
 }
 
 /* q (+) v to first order, each quaternion (and a planar joint's cosine and sine) normalized: the

@@ -16,6 +16,16 @@
  * f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then
  * moment, in the tool frame; pass NULL for free motion.
  * Outputs must not overlap any input (restrict). No allocation, no state: thread-safe.
+ *
+ * Every function f has f_batch(count, ...), the same for `count` states as structures of arrays:
+ * an input of size n is an n x count row-major array, entry i of state k at q[i * count + k] (the
+ * transpose of a C-contiguous (count, n) array), and so is the result (rows * cols) x count, entry
+ * (r, c) of state k at out[(r * cols + c) * count + k]; p and the Baumgarte gains are one vector
+ * for all states, f_tip NULL or (6 per tip) x count. Each is a loop over states that the compiler
+ * vectorizes across states at -O3 (-march=native for AVX2 or AVX-512; an array of structures,
+ * state by state, does not vectorize): the sines and cosines of the joint angles by a branch-free
+ * sincos of the source (within 2 ulp of libm's; libm's beyond |q| = 1e5), then the body. With
+ * f_tip, the states are computed one by one.
  */
 #ifndef FOURBAR_DYNAMICS_H
 #define FOURBAR_DYNAMICS_H
@@ -90,6 +100,7 @@ enum fourbar_base_parameter {
  * tau[3] (out)
  */
 void fourbar_inverse_dynamics(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, const double *FOURBAR_RESTRICT f_tip, double *FOURBAR_RESTRICT tau);
+void fourbar_inverse_dynamics_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, const double *FOURBAR_RESTRICT f_tip, double *FOURBAR_RESTRICT tau);
 
 /*
  * M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal.
@@ -98,6 +109,7 @@ void fourbar_inverse_dynamics(const double *FOURBAR_RESTRICT q, const double *FO
  * M[9] (out): 3 x 3, row-major
  */
 void fourbar_mass_matrix(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT M);
+void fourbar_mass_matrix_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT M);
 
 /*
  * V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8).
@@ -107,6 +119,7 @@ void fourbar_mass_matrix(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTR
  * V[3] (out)
  */
 void fourbar_coriolis_vector(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT V);
+void fourbar_coriolis_vector_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT V);
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
@@ -116,6 +129,7 @@ void fourbar_coriolis_vector(const double *FOURBAR_RESTRICT q, const double *FOU
  * C[9] (out): 3 x 3, row-major
  */
 void fourbar_coriolis_matrix(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT C);
+void fourbar_coriolis_matrix_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT C);
 
 /*
  * G(q) = tau(q, 0, 0) with gravity (Craig 6.8).
@@ -124,6 +138,7 @@ void fourbar_coriolis_matrix(const double *FOURBAR_RESTRICT q, const double *FOU
  * G[3] (out)
  */
 void fourbar_gravity_vector(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT G);
+void fourbar_gravity_vector_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT G);
 
 /*
  * F(qd) = B qd + Coulomb friction (Craig 6.9).
@@ -132,6 +147,7 @@ void fourbar_gravity_vector(const double *FOURBAR_RESTRICT q, double *FOURBAR_RE
  * F[3] (out)
  */
 void fourbar_friction(const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT F);
+void fourbar_friction_batch(int count, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT F);
 
 /*
  * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
@@ -141,6 +157,7 @@ void fourbar_friction(const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRIC
  * tau_tip[3] (out)
  */
 void fourbar_tip_wrench(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT f_tip, double *FOURBAR_RESTRICT tau_tip);
+void fourbar_tip_wrench_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT f_tip, double *FOURBAR_RESTRICT tau_tip);
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
@@ -152,6 +169,7 @@ void fourbar_tip_wrench(const double *FOURBAR_RESTRICT q, const double *FOURBAR_
  * qdd[3] (out)
  */
 void fourbar_forward_dynamics(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, const double *FOURBAR_RESTRICT f_tip, double *FOURBAR_RESTRICT qdd);
+void fourbar_forward_dynamics_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, const double *FOURBAR_RESTRICT f_tip, double *FOURBAR_RESTRICT qdd);
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
@@ -162,6 +180,7 @@ void fourbar_forward_dynamics(const double *FOURBAR_RESTRICT q, const double *FO
  * dtau_dx[18] (out): 3 x 6, row-major
  */
 void fourbar_inverse_dynamics_derivatives(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, double *FOURBAR_RESTRICT dtau_dx);
+void fourbar_inverse_dynamics_derivatives_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, double *FOURBAR_RESTRICT dtau_dx);
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
@@ -172,6 +191,7 @@ void fourbar_inverse_dynamics_derivatives(const double *FOURBAR_RESTRICT q, cons
  * dqdd_dx[27] (out): 3 x 9, row-major
  */
 void fourbar_forward_dynamics_derivatives(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, double *FOURBAR_RESTRICT dqdd_dx);
+void fourbar_forward_dynamics_derivatives_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, double *FOURBAR_RESTRICT dqdd_dx);
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
@@ -180,6 +200,7 @@ void fourbar_forward_dynamics_derivatives(const double *FOURBAR_RESTRICT q, cons
  * B[9] (out): 3 x 3, row-major
  */
 void fourbar_coriolis_b(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT B);
+void fourbar_coriolis_b_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT B);
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
@@ -188,6 +209,7 @@ void fourbar_coriolis_b(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRI
  * Cc[9] (out): 3 x 3, row-major
  */
 void fourbar_centrifugal_c(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT Cc);
+void fourbar_centrifugal_c_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT Cc);
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
@@ -197,6 +219,7 @@ void fourbar_centrifugal_c(const double *FOURBAR_RESTRICT q, double *FOURBAR_RES
  * T[1] (out)
  */
 void fourbar_kinetic_energy(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT T);
+void fourbar_kinetic_energy_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT T);
 
 /*
  * U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy).
@@ -205,6 +228,7 @@ void fourbar_kinetic_energy(const double *FOURBAR_RESTRICT q, const double *FOUR
  * U[1] (out)
  */
 void fourbar_potential_energy(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT U);
+void fourbar_potential_energy_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT U);
 
 /*
  * Y(q, qd, qdd) with tau = Y pi, linear in the 14 standard parameters per joint (XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo; Khalil & Dombre 14.2).
@@ -215,6 +239,7 @@ void fourbar_potential_energy(const double *FOURBAR_RESTRICT q, double *FOURBAR_
  * Y[126] (out): 3 x 42, row-major
  */
 void fourbar_regressor(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, double *FOURBAR_RESTRICT Y);
+void fourbar_regressor_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, double *FOURBAR_RESTRICT Y);
 
 /*
  * Y_b(q, qd, qdd) with tau = Y_b beta, the columns of Y that the base parameters beta keep (Gautier & Khalil 1990).
@@ -225,6 +250,7 @@ void fourbar_regressor(const double *FOURBAR_RESTRICT q, const double *FOURBAR_R
  * Y_b[57] (out): 3 x 19, row-major
  */
 void fourbar_base_regressor(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, double *FOURBAR_RESTRICT Y_b);
+void fourbar_base_regressor_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, double *FOURBAR_RESTRICT Y_b);
 
 /*
  * T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6).
@@ -233,6 +259,7 @@ void fourbar_base_regressor(const double *FOURBAR_RESTRICT q, const double *FOUR
  * T[16] (out): 4 x 4, row-major
  */
 void fourbar_forward_kinematics(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT T);
+void fourbar_forward_kinematics_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT T);
 
 /*
  * ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base).
@@ -241,6 +268,7 @@ void fourbar_forward_kinematics(const double *FOURBAR_RESTRICT q, double *FOURBA
  * T_links[48] (out): 12 x 4, row-major
  */
 void fourbar_link_poses(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT T_links);
+void fourbar_link_poses_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT T_links);
 
 /*
  * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
@@ -249,6 +277,7 @@ void fourbar_link_poses(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRI
  * T_tips[16] (out): 4 x 4, row-major
  */
 void fourbar_tip_poses(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT T_tips);
+void fourbar_tip_poses_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT T_tips);
 
 /*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
@@ -257,6 +286,7 @@ void fourbar_tip_poses(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRIC
  * J[18] (out): 6 x 3, row-major
  */
 void fourbar_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J);
+void fourbar_jacobian_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J);
 
 /*
  * J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip.
@@ -265,6 +295,7 @@ void fourbar_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT
  * J_tool[18] (out): 6 x 3, row-major
  */
 void fourbar_tool_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J_tool);
+void fourbar_tool_jacobian_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J_tool);
 
 /*
  * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
@@ -273,6 +304,7 @@ void fourbar_tool_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_RES
  * J_tips[18] (out): 6 x 3, row-major
  */
 void fourbar_tip_jacobians(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J_tips);
+void fourbar_tip_jacobians_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J_tips);
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
@@ -282,6 +314,7 @@ void fourbar_tip_jacobians(const double *FOURBAR_RESTRICT q, double *FOURBAR_RES
  * Jdot_qd[6] (out)
  */
 void fourbar_jacobian_dot_qd(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT Jdot_qd);
+void fourbar_jacobian_dot_qd_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT Jdot_qd);
 
 /*
  * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
@@ -290,6 +323,7 @@ void fourbar_jacobian_dot_qd(const double *FOURBAR_RESTRICT q, const double *FOU
  * c[3] (out)
  */
 void fourbar_centre_of_mass(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT c);
+void fourbar_centre_of_mass_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT c);
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
@@ -298,6 +332,7 @@ void fourbar_centre_of_mass(const double *FOURBAR_RESTRICT q, double *FOURBAR_RE
  * J_c[9] (out): 3 x 3, row-major
  */
 void fourbar_com_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J_c);
+void fourbar_com_jacobian_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J_c);
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
@@ -306,6 +341,7 @@ void fourbar_com_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_REST
  * A_G[18] (out): 6 x 3, row-major
  */
 void fourbar_centroidal_momentum_matrix(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT A_G);
+void fourbar_centroidal_momentum_matrix_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT A_G);
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy (the rows of J this arm controls).
@@ -314,6 +350,7 @@ void fourbar_centroidal_momentum_matrix(const double *FOURBAR_RESTRICT q, double
  * Lambda[4] (out): 2 x 2, row-major
  */
 void fourbar_task_inertia(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT Lambda);
+void fourbar_task_inertia_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT Lambda);
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction); task rows vx vy (the rows of J this arm controls).
@@ -323,6 +360,7 @@ void fourbar_task_inertia(const double *FOURBAR_RESTRICT q, double *FOURBAR_REST
  * mu_p[2] (out)
  */
 void fourbar_task_bias(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT mu_p);
+void fourbar_task_bias_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT mu_p);
 
 /*
  * phi(q) = 0 on the closed chain: per loop the position error p_A - p_B of its two frames (and the orientation error of a revolute or weld loop), base-frame axes (Featherstone RBDA 8.1).
@@ -331,6 +369,7 @@ void fourbar_task_bias(const double *FOURBAR_RESTRICT q, const double *FOURBAR_R
  * phi[3] (out)
  */
 void fourbar_loop_residual(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT phi);
+void fourbar_loop_residual_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT phi);
 
 /*
  * J_c(q), m x nv, J_c qd = dphi/dt: the difference of the loop frames' Jacobians (base-frame axes; the orientation rows exact where the loops are closed), so that J_c qd = 0 on the mechanism.
@@ -339,6 +378,7 @@ void fourbar_loop_residual(const double *FOURBAR_RESTRICT q, double *FOURBAR_RES
  * J_c[9] (out): 3 x 3, row-major
  */
 void fourbar_constraint_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J_c);
+void fourbar_constraint_jacobian_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT J_c);
 
 /*
  * gamma(q, qd) = Jdot_c qd: the loop frames' relative accelerations at qdd = 0, so that J_c qdd + gamma = 0 on the mechanism.
@@ -348,6 +388,7 @@ void fourbar_constraint_jacobian(const double *FOURBAR_RESTRICT q, double *FOURB
  * gamma[3] (out)
  */
 void fourbar_constraint_bias(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT gamma);
+void fourbar_constraint_bias_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT gamma);
 
 /*
  * qdd of the closed chain: the KKT system [M J^T; J 0] [qdd; -lambda] = [tau - b; -gamma] solved through M = L D L^T and the Schur complement J M^-1 J^T (no inverse), J the independent rows of J_c (Featherstone RBDA 8.3; Pinocchio constraintDynamics); loop rows pin.x pin.y (the independent ones of 3).
@@ -358,6 +399,7 @@ void fourbar_constraint_bias(const double *FOURBAR_RESTRICT q, const double *FOU
  * qdd_c[3] (out)
  */
 void fourbar_constrained_forward_dynamics(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, double *FOURBAR_RESTRICT qdd_c);
+void fourbar_constrained_forward_dynamics_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, double *FOURBAR_RESTRICT qdd_c);
 
 /*
  * qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics; loop rows pin.x pin.y (the independent ones of 3).
@@ -369,6 +411,7 @@ void fourbar_constrained_forward_dynamics(const double *FOURBAR_RESTRICT q, cons
  * qdd_s[3] (out)
  */
 void fourbar_stabilized_forward_dynamics(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, const double *FOURBAR_RESTRICT baumgarte, double *FOURBAR_RESTRICT qdd_s);
+void fourbar_stabilized_forward_dynamics_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, const double *FOURBAR_RESTRICT baumgarte, double *FOURBAR_RESTRICT qdd_s);
 
 /*
  * lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space; loop rows pin.x pin.y (the independent ones of 3).
@@ -379,6 +422,7 @@ void fourbar_stabilized_forward_dynamics(const double *FOURBAR_RESTRICT q, const
  * lam[2] (out)
  */
 void fourbar_constraint_forces(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, double *FOURBAR_RESTRICT lam);
+void fourbar_constraint_forces_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT tau, double *FOURBAR_RESTRICT lam);
 
 /*
  * tau_a = tau_a,tree - J_a^T mu with J_p^T mu = tau_p,tree: the actuated joints' forces for (q, qd, qdd) on the closed chain (Khalil & Dombre 7.10; the tree's inverse dynamics projected by W = dq/dq_a); loop rows pin.x pin.y (the independent ones of 3).
@@ -389,6 +433,7 @@ void fourbar_constraint_forces(const double *FOURBAR_RESTRICT q, const double *F
  * tau_a[1] (out)
  */
 void fourbar_constrained_inverse_dynamics(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, double *FOURBAR_RESTRICT tau_a);
+void fourbar_constrained_inverse_dynamics_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, const double *FOURBAR_RESTRICT qdd, double *FOURBAR_RESTRICT tau_a);
 
 /*
  * M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows pin.x pin.y (the independent ones of 3).
@@ -397,6 +442,7 @@ void fourbar_constrained_inverse_dynamics(const double *FOURBAR_RESTRICT q, cons
  * M_a[1] (out)
  */
 void fourbar_reduced_mass_matrix(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT M_a);
+void fourbar_reduced_mass_matrix_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT M_a);
 
 /*
  * h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10); loop rows pin.x pin.y (the independent ones of 3).
@@ -406,6 +452,7 @@ void fourbar_reduced_mass_matrix(const double *FOURBAR_RESTRICT q, double *FOURB
  * h_a[1] (out)
  */
 void fourbar_reduced_bias(const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT h_a);
+void fourbar_reduced_bias_batch(int count, const double *FOURBAR_RESTRICT q, const double *FOURBAR_RESTRICT qd, double *FOURBAR_RESTRICT h_a);
 
 /*
  * rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990); loop rows pin.x pin.y (the independent ones of 3).
@@ -414,6 +461,7 @@ void fourbar_reduced_bias(const double *FOURBAR_RESTRICT q, const double *FOURBA
  * rho[1] (out)
  */
 void fourbar_actuation_margin(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT rho);
+void fourbar_actuation_margin_batch(int count, const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT rho);
 
 /*
  * Closes the loops: moves the passive joints of q (1, 2 of qd, 0-based) so

@@ -8,6 +8,56 @@
 #include <math.h>
 #include <stddef.h>
 
+/* The _batch functions' loops over states, vectorized across states by the compiler at -O3. */
+#if defined(_OPENMP)
+#define MR3LINK_VECTORIZE _Pragma("omp simd")
+#elif defined(__GNUC__) && !defined(__clang__)
+#define MR3LINK_VECTORIZE _Pragma("GCC ivdep")
+#else
+#define MR3LINK_VECTORIZE
+#endif
+#ifndef MR3LINK_BLOCK
+#define MR3LINK_BLOCK 64 /* states per block of the _batch functions' loops */
+#endif
+#define MR3LINK_SINCOS_RANGE 1e5 /* |x| up to which the functions' sincos is used, libm's beyond */
+
+/* sin x and cos x for |x| <= MR3LINK_SINCOS_RANGE (Cephes' sin.c: x reduced by a multiple of
+ * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4]; within 2.3e-16 of libm's),
+ * with neither branches nor calls, so that the _batch functions' loops vectorize it (the scalar
+ * functions call it too: both agree bit for bit, on every platform's libm): the multiple
+ * is rounded by the addition of 2^52, the quadrant chosen by blends with 0 and 1. */
+static inline void mr3link_sincos(double x, double *s, double *c)
+{
+    const double a = fabs(x);
+    const double h = (a * 0.63661977236758134308 + 4503599627370496.0) - 4503599627370496.0; /* a / (pi/2), rounded */
+    const double d = h - 4.0 * ((0.25 * h + 4503599627370496.0) - 4503599627370496.0);     /* h mod 4, in -2..2 */
+    const double y = h + h;
+    const double z = ((a - y * 7.85398125648498535156e-1) - y * 3.77489470793079817668e-8) - y * 2.69515142907905952645e-15;
+    const double zz = z * z;
+    const double ps = z + z * zz * (((((1.58962301576546568060e-10 * zz - 2.50507477628578072866e-8) * zz
+        + 2.75573136213857245213e-6) * zz - 1.98412698295895385996e-4) * zz + 8.33333333332211858878e-3) * zz
+        - 1.66666666666666307295e-1);
+    const double pc = 1.0 - 0.5 * zz + zz * zz * (((((-1.13585365213876817300e-11 * zz + 2.08757008419747316778e-9) * zz
+        - 2.75573141792967388112e-7) * zz + 2.48015872888517045348e-5) * zz - 1.38888888888730564116e-3) * zz
+        + 4.16666666666665929218e-2);
+    const int odd = (d == 1.0) | (d == -1.0), half = (d == 2.0) | (d == -2.0);
+    const double on = (double)odd, off = 1.0 - on; /* exact blends: selects of values can become branches */
+    const double sa = on * pc + off * ps, ca = on * ps + off * pc;
+    *s = (1.0 - 2.0 * (double)((half | (d == -1.0)) != (x < 0.0))) * sa;
+    *c = (1.0 - 2.0 * (double)(half | (d == 1.0))) * ca;
+}
+
+/* sin x and cos x: mr3link_sincos within its range, libm's beyond (and for NaN). */
+static inline void mr3link_trig(double x, double *s, double *c)
+{
+    if (fabs(x) <= MR3LINK_SINCOS_RANGE) {
+        mr3link_sincos(x, s, c);
+    } else {
+        *s = sin(x);
+        *c = cos(x);
+    }
+}
+
 /* sign(x): -1, 0 or +1 (Coulomb friction). */
 static inline double symdyn_sign(double x)
 {
@@ -26,6 +76,10 @@ void mr3link_inverse_dynamics(const double *MR3LINK_RESTRICT q, const double *MR
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = -4.9*c1 + 4.9;
@@ -39,8 +93,6 @@ void mr3link_inverse_dynamics(const double *MR3LINK_RESTRICT q, const double *MR
     const double x13 = -0.13585*qdd1 + x0 + 0.911*x3;
     const double x14 = 0.911*qdd1 + x1 + 0.13585*x4;
     const double x15 = 0.13585*qdd1 + x2 - 0.911*x3;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x16 = -qd1*c2 - qd1*s2;
     const double x17 = qd1*c2 - qd1*s2;
     const double x18 = -qdd1*c2 - qdd1*s2;
@@ -70,8 +122,6 @@ void mr3link_inverse_dynamics(const double *MR3LINK_RESTRICT q, const double *MR
     const double x42 = x20 - 0.1197*x24 + 0.425*x25;
     const double x43 = x14 + 0.425*x28 - 0.1197*x29;
     const double x44 = x21 - 0.1197*x31 + 0.425*x32;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x45 = x16*c3 - x17*s3;
     const double x46 = x16*s3 + x17*c3;
     const double x47 = x22*c3 - x23*s3;
@@ -126,13 +176,168 @@ void mr3link_inverse_dynamics(const double *MR3LINK_RESTRICT q, const double *MR
     }
 }
 
+/* mr3link_inverse_dynamics of `count` states; see mr3link_dynamics.h. */
+void mr3link_inverse_dynamics_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT qdd, const double *MR3LINK_RESTRICT f_tip, double *MR3LINK_RESTRICT tau)
+{
+    if (f_tip != NULL) {
+        for (int k = 0; k < count; ++k) {
+            double q_k[3];
+            double qd_k[3];
+            double qdd_k[3];
+            double f_tip_k[6];
+            double tau_k[3];
+            for (int i = 0; i < 3; ++i) {
+                q_k[i] = q[i * count + k];
+            }
+            for (int i = 0; i < 3; ++i) {
+                qd_k[i] = qd[i * count + k];
+            }
+            for (int i = 0; i < 3; ++i) {
+                qdd_k[i] = qdd[i * count + k];
+            }
+            for (int i = 0; i < 6; ++i) {
+                f_tip_k[i] = f_tip[i * count + k];
+            }
+            mr3link_inverse_dynamics(q_k, qd_k, qdd_k, f_tip_k, tau_k);
+            for (int i = 0; i < 3; ++i) {
+                tau[i * count + k] = tau_k[i];
+            }
+        }
+        return;
+    }
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qdd1 = qdd[0 * count + start + k];
+            const double qdd2 = qdd[1 * count + start + k];
+            const double qdd3 = qdd[2 * count + start + k];
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x0 = -4.9*c1 + 4.9;
+            const double x1 = 4.9*1.4142135623730951*s1;
+            const double x2 = 4.9*c1 + 4.9;
+            const double x3 = -qd1*qd1;
+            const double x4 = -2.0*qd1*qd1;
+            const double x8 = 0.00018713191770014515*qd1;
+            const double x10 = 6.147346917363559*qdd1 + 6.5443298500000004*x1 + 1.1769303000000002*x2 - qd1*x8;
+            const double x12 = 6.142194668231559*qdd1 - 1.1769303000000002*x0 + 6.5443298500000004*x1 + qd1*x8;
+            const double x13 = -0.13585*qdd1 + x0 + 0.911*x3;
+            const double x14 = 0.911*qdd1 + x1 + 0.13585*x4;
+            const double x15 = 0.13585*qdd1 + x2 - 0.911*x3;
+            const double x16 = -qd1*c2 - qd1*s2;
+            const double x17 = qd1*c2 - qd1*s2;
+            const double x18 = -qdd1*c2 - qdd1*s2;
+            const double x19 = qdd1*c2 - qdd1*s2;
+            const double x20 = -x15*c2 - x13*s2;
+            const double x21 = -x15*s2 + x13*c2;
+            const double x22 = x18 - qd2*x17;
+            const double x23 = x19 + qd2*x16;
+            const double x24 = qd2*x16 - x23;
+            const double x25 = qdd2 + x16*x17;
+            const double x26 = -qd2*qd2 - x17*x17;
+            const double x27 = qd2*x16 + x23;
+            const double x28 = qd2*x17 - x22;
+            const double x29 = -x17*x17 - x16*x16;
+            const double x30 = -qdd2 + x16*x17;
+            const double x31 = qd2*x17 + x22;
+            const double x32 = -qd2*qd2 - x16*x16;
+            const double x33 = 3.3169150000000003*x25 - 0.0013344870000000534*x26;
+            const double x34 = -0.0013344870000000534*x27 + 3.3169150000000003*x28;
+            const double x35 = -0.0013344870000000534*x30 + 3.3169150000000003*x32;
+            const double x36 = 1.2807154628165671*x16 + 0.000373656360000015*x17;
+            const double x37 = 1.2958232871834332*qd2 + 0.1157349375*x17;
+            const double x38 = 0.1157349375*qd2 + 0.000373656360000015*x16;
+            const double x39 = -3.3169150000000003*x14 + 1.2807154628165671*x22 + 0.000373656360000015*x23 + qd2*x38 - x17*x37;
+            const double x40 = 1.2958232871834332*qdd2 + 3.3169150000000003*x20 + 0.0013344870000000534*x21 + 0.1157349375*x23 + x17*x36 - x16*x38;
+            const double x41 = 0.1157349375*qdd2 - 0.0013344870000000534*x14 + 0.000373656360000015*x22 + x16*x37 - qd2*x36;
+            const double x42 = x20 - 0.1197*x24 + 0.425*x25;
+            const double x43 = x14 + 0.425*x28 - 0.1197*x29;
+            const double x44 = x21 - 0.1197*x31 + 0.425*x32;
+            const double x45 = x16*c3 - x17*s3;
+            const double x46 = x16*s3 + x17*c3;
+            const double x47 = x22*c3 - x23*s3;
+            const double x48 = x22*s3 + x23*c3;
+            const double x49 = x42*c3 - x44*s3;
+            const double x50 = x42*s3 + x44*c3;
+            const double x51 = qd2 + qd3;
+            const double x52 = x47 - qd3*x46;
+            const double x53 = qdd2 + qdd3;
+            const double x54 = x48 + qd3*x45;
+            const double x56 = x53 + x45*x46;
+            const double x57 = -x51*x51 - x46*x46;
+            const double x58 = x54 + x45*x51;
+            const double x59 = -x52 + x46*x51;
+            const double x61 = -x53 + x45*x46;
+            const double x63 = -x51*x51 - x45*x45;
+            const double x64 = 0.5687500000000001*x56 - 0.00036172500000001444*x57;
+            const double x65 = -0.00036172500000001444*x58 + 0.5687500000000001*x59;
+            const double x66 = -0.00036172500000001444*x61 + 0.5687500000000001*x63;
+            const double x67 = 0.18753574248572505*x45 + 9.043125000000362e-05*x46;
+            const double x68 = 0.19163085751427505*x51;
+            const double x69 = 9.043125000000362e-05*x45;
+            const double x70 = -0.5687500000000001*x43 + 0.18753574248572505*x52 + 9.043125000000362e-05*x54 + x51*x69 - x46*x68;
+            const double x71 = 0.5687500000000001*x49 + 0.00036172500000001444*x50 + 0.19163085751427505*x53 + x46*x67 - x45*x69;
+            const double x72 = -0.00036172500000001444*x43 + 9.043125000000362e-05*x52 + x45*x68 - x51*x67;
+            const double x73 = c3*x64 + s3*x66;
+            const double x74 = -s3*x64 + c3*x66;
+            const double x75 = c3*x70 + s3*x72;
+            const double x76 = -s3*x70 + c3*x72;
+            const double x77 = x33 + x73;
+            const double x78 = x34 + x65;
+            const double x79 = x35 + x74;
+            const double x80 = x39 - 0.425*x65 - 0.1197*x74 + x75;
+            const double x81 = x40 + x71 + 0.425*x73;
+            const double x82 = x41 + 0.1197*x73 + x76;
+            const double x83 = c2*x77 + s2*x79;
+            const double x84 = -s2*x77 + c2*x79;
+            const double x85 = c2*x80 + s2*x82;
+            const double x86 = -s2*x80 + c2*x82;
+            const double x90 = x10 + 0.4555795*x78 - 0.13585*x83 + x86;
+            const double x92 = x12 + 0.4554205*x78 - 0.13585*x84 - x85;
+            const double x93 = x90 + x92;
+            tau[0 * count + start + k] = x93;
+            tau[1 * count + start + k] = x81;
+            tau[2 * count + start + k] = x71;
+
+        }
+    }
+}
+
 /* M(q), column j = tau(q, 0, e_j) without gravity, plus G_r^2 J_m on the diagonal (Craig 6.8). Operations: 48 mul, 41 add, 4 fn. */
 void mr3link_mass_matrix(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT M)
 {
     const double q2 = q[1];
     const double q3 = q[2];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double x0 = -c2 - s2;
     const double x1 = c2 - s2;
     const double x2 = -0.13585*c2 + 0.13585*s2;
@@ -144,8 +349,6 @@ void mr3link_mass_matrix(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTR
     const double x8 = 0.1197*x1 + x2;
     const double x9 = -0.425*x0 + 0.911;
     const double x10 = -0.1197*x0 + x3;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x11 = x0*c3 - x1*s3;
     const double x12 = x0*s3 + x1*c3;
     const double x13 = x8*c3 - x10*s3;
@@ -179,6 +382,81 @@ void mr3link_mass_matrix(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTR
     M[8] = 0.19163085751427505;
 }
 
+/* mr3link_mass_matrix of `count` states; see mr3link_dynamics.h. */
+void mr3link_mass_matrix_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT M)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double x0 = -c2 - s2;
+            const double x1 = c2 - s2;
+            const double x2 = -0.13585*c2 + 0.13585*s2;
+            const double x3 = -0.13585*c2 - 0.13585*s2;
+            const double x4 = -3.3169150000000003*x0 - 0.0013344870000000534*x1;
+            const double x5 = 1.2807154628165671*x0 + 0.000373656360000015*x1 - 3.0217095650000005;
+            const double x6 = 0.1157349375*x1 + 3.3169150000000003*x2 + 0.0013344870000000534*x3;
+            const double x7 = 0.000373656360000015*x0 - 0.0012157176570000488;
+            const double x8 = 0.1197*x1 + x2;
+            const double x9 = -0.425*x0 + 0.911;
+            const double x10 = -0.1197*x0 + x3;
+            const double x11 = x0*c3 - x1*s3;
+            const double x12 = x0*s3 + x1*c3;
+            const double x13 = x8*c3 - x10*s3;
+            const double x14 = x8*s3 + x10*c3;
+            const double x15 = -0.5687500000000001*x11 - 0.00036172500000001444*x12;
+            const double x16 = -0.5687500000000001*x9 + 0.18753574248572505*x11 + 9.043125000000362e-05*x12;
+            const double x17 = 0.5687500000000001*x13 + 0.00036172500000001444*x14;
+            const double x18 = -0.00036172500000001444*x9 + 9.043125000000362e-05*x11;
+            const double x19 = c3*x16 + s3*x18;
+            const double x20 = -s3*x16 + c3*x18;
+            const double x21 = x4 + x15;
+            const double x22 = x5 - 0.425*x15 + x19;
+            const double x23 = x6 + x17;
+            const double x24 = x7 + x20;
+            const double x25 = c2*x22 + s2*x24;
+            const double x26 = -s2*x22 + c2*x24;
+            const double x28 = 0.4555795*x21 + x26 + 6.147346917363559;
+            const double x30 = 0.4554205*x21 - x25 + 6.142194668231559;
+            const double x31 = x28 + x30;
+            const double x34 = 0.24171875000000004*c3 + 0.00015373312500000614*s3 + 0.19163085751427505;
+            const double x35 = 0.5687500000000001*c3 + 0.00036172500000001444*s3;
+            const double x40 = 0.425*x35 + x34 + 1.2958232871834332;
+            M[0 * count + start + k] = x31;
+            M[1 * count + start + k] = x23;
+            M[2 * count + start + k] = x17;
+            M[3 * count + start + k] = x23;
+            M[4 * count + start + k] = x40;
+            M[5 * count + start + k] = x34;
+            M[6 * count + start + k] = x17;
+            M[7 * count + start + k] = x34;
+            M[8 * count + start + k] = 0.19163085751427505;
+
+        }
+    }
+}
+
 /* V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8). Operations: 128 mul, 86 add, 4 fn. */
 void mr3link_coriolis_vector(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT V)
 {
@@ -187,14 +465,16 @@ void mr3link_coriolis_vector(const double *MR3LINK_RESTRICT q, const double *MR3
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double x0 = -qd1*qd1;
     const double x1 = -2.0*qd1*qd1;
     const double x5 = 0.00018713191770014515*qd1;
     const double x7 = -qd1*x5;
     const double x9 = 0.911*x0;
     const double x10 = 0.13585*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x11 = -qd1*c2 - qd1*s2;
     const double x12 = qd1*c2 - qd1*s2;
     const double x13 = x9*c2 - x9*s2;
@@ -221,8 +501,6 @@ void mr3link_coriolis_vector(const double *MR3LINK_RESTRICT q, const double *MR3
     const double x34 = x13 - 0.1197*x17 + 0.425*x19;
     const double x35 = x10 + 0.425*x21 - 0.1197*x22;
     const double x36 = x14 - 0.1197*x23 + 0.425*x24;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x37 = x11*c3 - x12*s3;
     const double x38 = x11*s3 + x12*c3;
     const double x39 = x15*c3 - x16*s3;
@@ -268,6 +546,117 @@ void mr3link_coriolis_vector(const double *MR3LINK_RESTRICT q, const double *MR3
     V[2] = x61;
 }
 
+/* mr3link_coriolis_vector of `count` states; see mr3link_dynamics.h. */
+void mr3link_coriolis_vector_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT V)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double x0 = -qd1*qd1;
+            const double x1 = -2.0*qd1*qd1;
+            const double x5 = 0.00018713191770014515*qd1;
+            const double x7 = -qd1*x5;
+            const double x9 = 0.911*x0;
+            const double x10 = 0.13585*x1;
+            const double x11 = -qd1*c2 - qd1*s2;
+            const double x12 = qd1*c2 - qd1*s2;
+            const double x13 = x9*c2 - x9*s2;
+            const double x14 = x9*c2 + x9*s2;
+            const double x15 = -qd2*x12;
+            const double x16 = qd2*x11;
+            const double x17 = qd2*x11 - x16;
+            const double x18 = -qd2*qd2 - x12*x12;
+            const double x19 = x11*x12;
+            const double x20 = qd2*x11 + x16;
+            const double x21 = qd2*x12 - x15;
+            const double x22 = -x12*x12 - x11*x11;
+            const double x23 = qd2*x12 + x15;
+            const double x24 = -qd2*qd2 - x11*x11;
+            const double x25 = -0.0013344870000000534*x18 + 3.3169150000000003*x19;
+            const double x26 = -0.0013344870000000534*x20 + 3.3169150000000003*x21;
+            const double x27 = -0.0013344870000000534*x19 + 3.3169150000000003*x24;
+            const double x28 = 1.2807154628165671*x11 + 0.000373656360000015*x12;
+            const double x29 = 1.2958232871834332*qd2 + 0.1157349375*x12;
+            const double x30 = 0.1157349375*qd2 + 0.000373656360000015*x11;
+            const double x31 = -3.3169150000000003*x10 + 1.2807154628165671*x15 + 0.000373656360000015*x16 + qd2*x30 - x12*x29;
+            const double x32 = 3.3169150000000003*x13 + 0.0013344870000000534*x14 + 0.1157349375*x16 + x12*x28 - x11*x30;
+            const double x33 = -0.0013344870000000534*x10 + 0.000373656360000015*x15 + x11*x29 - qd2*x28;
+            const double x34 = x13 - 0.1197*x17 + 0.425*x19;
+            const double x35 = x10 + 0.425*x21 - 0.1197*x22;
+            const double x36 = x14 - 0.1197*x23 + 0.425*x24;
+            const double x37 = x11*c3 - x12*s3;
+            const double x38 = x11*s3 + x12*c3;
+            const double x39 = x15*c3 - x16*s3;
+            const double x40 = x15*s3 + x16*c3;
+            const double x41 = x34*c3 - x36*s3;
+            const double x42 = x34*s3 + x36*c3;
+            const double x43 = qd2 + qd3;
+            const double x44 = x39 - qd3*x38;
+            const double x45 = x40 + qd3*x37;
+            const double x47 = -x43*x43 - x38*x38;
+            const double x48 = x37*x38;
+            const double x49 = x45 + x37*x43;
+            const double x50 = -x44 + x38*x43;
+            const double x53 = -x43*x43 - x37*x37;
+            const double x54 = -0.00036172500000001444*x47 + 0.5687500000000001*x48;
+            const double x55 = -0.00036172500000001444*x49 + 0.5687500000000001*x50;
+            const double x56 = -0.00036172500000001444*x48 + 0.5687500000000001*x53;
+            const double x57 = 0.18753574248572505*x37 + 9.043125000000362e-05*x38;
+            const double x58 = 0.19163085751427505*x43;
+            const double x59 = 9.043125000000362e-05*x37;
+            const double x60 = -0.5687500000000001*x35 + 0.18753574248572505*x44 + 9.043125000000362e-05*x45 + x43*x59 - x38*x58;
+            const double x61 = 0.5687500000000001*x41 + 0.00036172500000001444*x42 + x38*x57 - x37*x59;
+            const double x62 = -0.00036172500000001444*x35 + 9.043125000000362e-05*x44 + x37*x58 - x43*x57;
+            const double x63 = c3*x54 + s3*x56;
+            const double x64 = -s3*x54 + c3*x56;
+            const double x65 = c3*x60 + s3*x62;
+            const double x66 = -s3*x60 + c3*x62;
+            const double x67 = x25 + x63;
+            const double x68 = x26 + x55;
+            const double x69 = x27 + x64;
+            const double x70 = x31 - 0.425*x55 - 0.1197*x64 + x65;
+            const double x71 = x32 + x61 + 0.425*x63;
+            const double x72 = x33 + 0.1197*x63 + x66;
+            const double x73 = c2*x67 + s2*x69;
+            const double x74 = -s2*x67 + c2*x69;
+            const double x75 = c2*x70 + s2*x72;
+            const double x76 = -s2*x70 + c2*x72;
+            const double x80 = x7 + 0.4555795*x68 - 0.13585*x73 + x76;
+            const double x82 = -x7 + 0.4554205*x68 - 0.13585*x74 - x75;
+            const double x83 = x80 + x82;
+            V[0 * count + start + k] = x83;
+            V[1 * count + start + k] = x71;
+            V[2 * count + start + k] = x61;
+
+        }
+    }
+}
+
 /* C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric. Operations: 211 mul, 148 add, 4 fn. */
 void mr3link_coriolis_matrix(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT C)
 {
@@ -276,11 +665,13 @@ void mr3link_coriolis_matrix(const double *MR3LINK_RESTRICT q, const double *MR3
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double x7 = -0.00018713191770014515*qd1;
     const double x9 = -1.822*qd1;
     const double x10 = -0.5434*qd1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x11 = -c2 - s2;
     const double x12 = c2 - s2;
     const double x13 = -qd1*c2 - qd1*s2;
@@ -312,8 +703,6 @@ void mr3link_coriolis_matrix(const double *MR3LINK_RESTRICT q, const double *MR3
     const double x42 = -0.1197*x22 + 0.425*x24 + x15;
     const double x43 = 0.2394*x20 + 0.425*x26 + x10;
     const double x44 = -0.85*x21 - 0.1197*x28 + x16;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x45 = x11*c3 - x12*s3;
     const double x46 = x11*s3 + x12*c3;
     const double x47 = x13*c3 - x14*s3;
@@ -413,12 +802,183 @@ void mr3link_coriolis_matrix(const double *MR3LINK_RESTRICT q, const double *MR3
     C[8] = 0.0;
 }
 
+/* mr3link_coriolis_matrix of `count` states; see mr3link_dynamics.h. */
+void mr3link_coriolis_matrix_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT C)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double x7 = -0.00018713191770014515*qd1;
+            const double x9 = -1.822*qd1;
+            const double x10 = -0.5434*qd1;
+            const double x11 = -c2 - s2;
+            const double x12 = c2 - s2;
+            const double x13 = -qd1*c2 - qd1*s2;
+            const double x14 = qd1*c2 - qd1*s2;
+            const double x15 = -s2*x9 + c2*x9;
+            const double x16 = s2*x9 + c2*x9;
+            const double x17 = -qd2*x12;
+            const double x18 = qd2*x11;
+            const double x19 = x12*x14;
+            const double x20 = x12*x14 + x11*x13;
+            const double x21 = x11*x13;
+            const double x22 = qd2*x11 - x18;
+            const double x24 = x11*x14 + x12*x13;
+            const double x25 = qd2*x11 + x18;
+            const double x26 = qd2*x12 - x17;
+            const double x28 = qd2*x12 + x17;
+            const double x30 = 0.0013344870000000534*x19 + 1.6584575000000001*x24;
+            const double x31 = -0.0006672435000000267*x25 + 1.6584575000000001*x26;
+            const double x32 = -3.3169150000000003*x21 - 0.0006672435000000267*x24;
+            const double x33 = 0.6403577314082836*x11 + 0.0001868281800000075*x12;
+            const double x34 = 0.05786746875*x12;
+            const double x35 = 0.0001868281800000075*x11;
+            const double x36 = 0.6403577314082836*x13 + 0.0001868281800000075*x14;
+            const double x37 = 0.6479116435917166*qd2 + 0.05786746875*x14;
+            const double x38 = 0.05786746875*qd2 + 0.0001868281800000075*x13;
+            const double x39 = 0.6403577314082836*x17 + 0.0001868281800000075*x18 - x12*x37 + qd2*x35 - x14*x34 - 1.6584575000000001*x10;
+            const double x40 = 0.05786746875*x18 + x12*x36 - x11*x38 + x14*x33 - x13*x35 + 1.6584575000000001*x15 + 0.0006672435000000267*x16;
+            const double x41 = 0.0001868281800000075*x17 + x11*x37 + x13*x34 - qd2*x33 - 0.0006672435000000267*x10;
+            const double x42 = -0.1197*x22 + 0.425*x24 + x15;
+            const double x43 = 0.2394*x20 + 0.425*x26 + x10;
+            const double x44 = -0.85*x21 - 0.1197*x28 + x16;
+            const double x45 = x11*c3 - x12*s3;
+            const double x46 = x11*s3 + x12*c3;
+            const double x47 = x13*c3 - x14*s3;
+            const double x48 = x13*s3 + x14*c3;
+            const double x49 = x17*c3 - x18*s3;
+            const double x50 = x17*s3 + x18*c3;
+            const double x51 = -s3*x44 + c3*x42;
+            const double x52 = c3*x44 + s3*x42;
+            const double x53 = qd2 + qd3;
+            const double x54 = x49 - qd3*x46;
+            const double x55 = x50 + qd3*x45;
+            const double x56 = x46*x48;
+            const double x58 = x45*x47;
+            const double x61 = x45*x48 + x46*x47;
+            const double x62 = x55 + x45*x53;
+            const double x63 = -x54 + x46*x53;
+            const double x67 = 0.00036172500000001444*x56 + 0.28437500000000004*x61;
+            const double x68 = -0.00018086250000000722*x62 + 0.28437500000000004*x63;
+            const double x69 = -0.5687500000000001*x58 - 0.00018086250000000722*x61;
+            const double x70 = 0.09376787124286252*x45 + 4.521562500000181e-05*x46;
+            const double x71 = 4.521562500000181e-05*x45;
+            const double x72 = 0.09376787124286252*x47 + 4.521562500000181e-05*x48;
+            const double x73 = 0.09581542875713753*x53;
+            const double x75 = 0.09376787124286252*x54 + 4.521562500000181e-05*x55 - x46*x73 + x53*x71 - 0.28437500000000004*x43;
+            const double x76 = -4.521562500000181e-05*x45*x47 + x46*x72 + x48*x70 - x47*x71 + 0.28437500000000004*x51 + 0.00018086250000000722*x52;
+            const double x77 = 4.521562500000181e-05*x54 + x45*x73 - x53*x70 - 0.00018086250000000722*x43;
+            const double x78 = s3*x69 + c3*x67;
+            const double x79 = c3*x69 - s3*x67;
+            const double x80 = s3*x77 + c3*x75;
+            const double x81 = c3*x77 - s3*x75;
+            const double x82 = x30 + x78;
+            const double x83 = x31 + x68;
+            const double x84 = x32 + x79;
+            const double x85 = -0.425*x68 + x39 - 0.1197*x79 + x80;
+            const double x86 = x40 + x76 + 0.425*x78;
+            const double x87 = x41 + 0.1197*x78 + x81;
+            const double x88 = s2*x84 + c2*x82;
+            const double x89 = c2*x84 - s2*x82;
+            const double x90 = s2*x87 + c2*x85;
+            const double x91 = c2*x87 - s2*x85;
+            const double x95 = 0.4555795*x83 + x7 - 0.13585*x88 + x91;
+            const double x97 = 0.4554205*x83 - x7 - 0.13585*x89 - x90;
+            const double x98 = x95 + x97;
+            const double x102 = 0.0013344870000000534*qd2;
+            const double x103 = -0.0013344870000000534*x13 + 3.3169150000000003*x14;
+            const double x104 = -3.3169150000000003*qd2;
+            const double x105 = 0.05786746875*qd2 + 0.0001868281800000075*x13 - 1.288269375*x14 + x38;
+            const double x106 = 0.6479116435917166*x13 - 0.0001868281800000075*x14 - x36;
+            const double x108 = -0.85*qd2;
+            const double x109 = -s3*x108;
+            const double x110 = c3*x108;
+            const double x114 = 0.00036172500000001444*x53;
+            const double x115 = -0.00036172500000001444*x47 + 0.5687500000000001*x48;
+            const double x116 = -0.5687500000000001*x53;
+            const double x117 = -0.24171875000000004*x14 + 9.043125000000362e-05*x47 - 0.18958330000000007*x48;
+            const double x118 = 0.28437500000000004*x109 + 0.00018086250000000722*x110;
+            const double x119 = -0.00015373312500000614*x14 + 0.09581542875713753*x47 - 4.521562500000181e-05*x48 - x72;
+            const double x120 = s3*x116 + c3*x114;
+            const double x121 = c3*x116 - s3*x114;
+            const double x122 = s3*x119 + c3*x117;
+            const double x123 = c3*x119 - s3*x117;
+            const double x124 = x102 + x120;
+            const double x125 = x103 + x115;
+            const double x126 = x104 + x121;
+            const double x127 = x105 - 0.425*x115 - 0.1197*x121 + x122;
+            const double x128 = x118 + 0.425*x120;
+            const double x129 = x106 + 0.1197*x120 + x123;
+            const double x130 = s2*x126 + c2*x124;
+            const double x131 = c2*x126 - s2*x124;
+            const double x132 = s2*x129 + c2*x127;
+            const double x133 = c2*x129 - s2*x127;
+            const double x134 = 0.4555795*x125 - 0.13585*x130 + x133;
+            const double x136 = 0.4554205*x125 - 0.13585*x131 - x132;
+            const double x137 = x134 + x136;
+            const double x138 = 9.043125000000362e-05*x47 - 0.18958330000000007*x48;
+            const double x139 = 0.09581542875713753*x47 - 4.521562500000181e-05*x48 - x72;
+            const double x140 = s3*x139 + c3*x138;
+            const double x141 = c3*x139 - s3*x138;
+            const double x142 = -0.425*x115 - 0.1197*x121 + x140;
+            const double x143 = 0.425*x120;
+            const double x144 = 0.1197*x120 + x141;
+            const double x145 = s2*x121 + c2*x120;
+            const double x146 = c2*x121 - s2*x120;
+            const double x147 = s2*x144 + c2*x142;
+            const double x148 = c2*x144 - s2*x142;
+            const double x149 = 0.4555795*x115 - 0.13585*x145 + x148;
+            const double x151 = 0.4554205*x115 - 0.13585*x146 - x147;
+            const double x152 = x149 + x151;
+            C[0 * count + start + k] = x98;
+            C[1 * count + start + k] = x137;
+            C[2 * count + start + k] = x152;
+            C[3 * count + start + k] = x86;
+            C[4 * count + start + k] = x128;
+            C[5 * count + start + k] = x143;
+            C[6 * count + start + k] = x76;
+            C[7 * count + start + k] = x118;
+            C[8 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* G(q) = tau(q, 0, 0) with gravity (Craig 6.8). Operations: 34 mul, 20 add, 9 fn. */
 void mr3link_gravity_vector(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT G)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = -4.9*c1 + 4.9;
@@ -426,15 +986,11 @@ void mr3link_gravity_vector(const double *MR3LINK_RESTRICT q, double *MR3LINK_RE
     const double x2 = 4.9*c1 + 4.9;
     const double x3 = 6.5443298500000004*x1 + 1.1769303000000002*x2;
     const double x5 = -1.1769303000000002*x0 + 6.5443298500000004*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x6 = -x2*c2 - x0*s2;
     const double x7 = -x2*s2 + x0*c2;
     const double x8 = -3.3169150000000003*x1;
     const double x9 = 3.3169150000000003*x6 + 0.0013344870000000534*x7;
     const double x10 = -0.0013344870000000534*x1;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x11 = x6*c3 - x7*s3;
     const double x12 = x6*s3 + x7*c3;
     const double x13 = -0.5687500000000001*x1;
@@ -455,6 +1011,70 @@ void mr3link_gravity_vector(const double *MR3LINK_RESTRICT q, double *MR3LINK_RE
     G[2] = x14;
 }
 
+/* mr3link_gravity_vector of `count` states; see mr3link_dynamics.h. */
+void mr3link_gravity_vector_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT G)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x0 = -4.9*c1 + 4.9;
+            const double x1 = 4.9*1.4142135623730951*s1;
+            const double x2 = 4.9*c1 + 4.9;
+            const double x3 = 6.5443298500000004*x1 + 1.1769303000000002*x2;
+            const double x5 = -1.1769303000000002*x0 + 6.5443298500000004*x1;
+            const double x6 = -x2*c2 - x0*s2;
+            const double x7 = -x2*s2 + x0*c2;
+            const double x8 = -3.3169150000000003*x1;
+            const double x9 = 3.3169150000000003*x6 + 0.0013344870000000534*x7;
+            const double x10 = -0.0013344870000000534*x1;
+            const double x11 = x6*c3 - x7*s3;
+            const double x12 = x6*s3 + x7*c3;
+            const double x13 = -0.5687500000000001*x1;
+            const double x14 = 0.5687500000000001*x11 + 0.00036172500000001444*x12;
+            const double x15 = -0.00036172500000001444*x1;
+            const double x16 = c3*x13 + s3*x15;
+            const double x17 = -s3*x13 + c3*x15;
+            const double x18 = x8 + x16;
+            const double x19 = x9 + x14;
+            const double x20 = x10 + x17;
+            const double x21 = c2*x18 + s2*x20;
+            const double x22 = -s2*x18 + c2*x20;
+            const double x23 = x3 + x22;
+            const double x25 = x5 - x21;
+            const double x26 = x23 + x25;
+            G[0 * count + start + k] = x26;
+            G[1 * count + start + k] = x19;
+            G[2 * count + start + k] = x14;
+
+        }
+    }
+}
+
 /* F(qd) = B qd + Coulomb friction (Craig 6.9). Operations: 0 mul, 0 add, 0 fn. */
 void mr3link_friction(const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT F)
 {
@@ -462,6 +1082,22 @@ void mr3link_friction(const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRIC
     F[0] = 0.0;
     F[1] = 0.0;
     F[2] = 0.0;
+}
+
+/* mr3link_friction of `count` states; see mr3link_dynamics.h. */
+void mr3link_friction_batch(int count, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT F)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            (void)qd;
+            F[0 * count + start + k] = 0.0;
+            F[1 * count + start + k] = 0.0;
+            F[2 * count + start + k] = 0.0;
+
+        }
+    }
 }
 
 /* tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces). Operations: 28 mul, 21 add, 4 fn. */
@@ -475,10 +1111,10 @@ void mr3link_tip_wrench(const double *MR3LINK_RESTRICT q, const double *MR3LINK_
     const double f_tip4 = f_tip[3];
     const double f_tip5 = f_tip[4];
     const double f_tip6 = f_tip[5];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double x0 = -0.39225000000000004*f_tip2 + f_tip4;
     const double x1 = 0.39225000000000004*f_tip1 + 0.00015900000000000636*f_tip3 + f_tip5;
     const double x2 = -0.00015900000000000636*f_tip2 + f_tip6;
@@ -501,6 +1137,65 @@ void mr3link_tip_wrench(const double *MR3LINK_RESTRICT q, const double *MR3LINK_
     tau_tip[2] = x1;
 }
 
+/* mr3link_tip_wrench of `count` states; see mr3link_dynamics.h. */
+void mr3link_tip_wrench_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT f_tip, double *MR3LINK_RESTRICT tau_tip)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double f_tip1 = f_tip[0 * count + start + k];
+            const double f_tip2 = f_tip[1 * count + start + k];
+            const double f_tip3 = f_tip[2 * count + start + k];
+            const double f_tip4 = f_tip[3 * count + start + k];
+            const double f_tip5 = f_tip[4 * count + start + k];
+            const double f_tip6 = f_tip[5 * count + start + k];
+            const double x0 = -0.39225000000000004*f_tip2 + f_tip4;
+            const double x1 = 0.39225000000000004*f_tip1 + 0.00015900000000000636*f_tip3 + f_tip5;
+            const double x2 = -0.00015900000000000636*f_tip2 + f_tip6;
+            const double x3 = c3*f_tip1 + s3*f_tip3;
+            const double x4 = -s3*f_tip1 + c3*f_tip3;
+            const double x5 = c3*x0 + s3*x2;
+            const double x6 = -s3*x0 + c3*x2;
+            const double x7 = -0.425*f_tip2 - 0.1197*x4 + x5;
+            const double x8 = x1 + 0.425*x3;
+            const double x9 = 0.1197*x3 + x6;
+            const double x10 = c2*x3 + s2*x4;
+            const double x11 = -s2*x3 + c2*x4;
+            const double x12 = c2*x7 + s2*x9;
+            const double x13 = -s2*x7 + c2*x9;
+            const double x14 = 0.4555795*f_tip2 - 0.13585*x10 + x13;
+            const double x16 = 0.4554205*f_tip2 - 0.13585*x11 - x12;
+            const double x17 = x14 + x16;
+            tau_tip[0 * count + start + k] = x17;
+            tau_tip[1 * count + start + k] = x8;
+            tau_tip[2 * count + start + k] = x1;
+
+        }
+    }
+}
+
 /* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 207 mul, 149 add, 9 fn. */
 static void mr3link_solve_forward_dynamics(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT tau, double *MR3LINK_RESTRICT qdd)
 {
@@ -513,8 +1208,10 @@ static void mr3link_solve_forward_dynamics(const double *MR3LINK_RESTRICT q, con
     const double tau1 = tau[0];
     const double tau2 = tau[1];
     const double tau3 = tau[2];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double x0 = -c2 - s2;
     const double x1 = c2 - s2;
     const double x2 = -0.13585*c2 + 0.13585*s2;
@@ -526,8 +1223,6 @@ static void mr3link_solve_forward_dynamics(const double *MR3LINK_RESTRICT q, con
     const double x8 = 0.1197*x1 + x2;
     const double x9 = -0.425*x0 + 0.911;
     const double x10 = -0.1197*x0 + x3;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x11 = -x1*s3 + x0*c3;
     const double x12 = x1*c3 + x0*s3;
     const double x13 = -x10*s3 + x8*c3;
@@ -666,6 +1361,204 @@ void mr3link_forward_dynamics(const double *MR3LINK_RESTRICT q, const double *MR
     }
 }
 
+/* mr3link_forward_dynamics of `count` states; see mr3link_dynamics.h. */
+void mr3link_forward_dynamics_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT tau, const double *MR3LINK_RESTRICT f_tip, double *MR3LINK_RESTRICT qdd)
+{
+    if (f_tip != NULL) {
+        for (int k = 0; k < count; ++k) {
+            double q_k[3];
+            double qd_k[3];
+            double tau_k[3];
+            double f_tip_k[6];
+            double qdd_k[3];
+            for (int i = 0; i < 3; ++i) {
+                q_k[i] = q[i * count + k];
+            }
+            for (int i = 0; i < 3; ++i) {
+                qd_k[i] = qd[i * count + k];
+            }
+            for (int i = 0; i < 3; ++i) {
+                tau_k[i] = tau[i * count + k];
+            }
+            for (int i = 0; i < 6; ++i) {
+                f_tip_k[i] = f_tip[i * count + k];
+            }
+            mr3link_forward_dynamics(q_k, qd_k, tau_k, f_tip_k, qdd_k);
+            for (int i = 0; i < 3; ++i) {
+                qdd[i * count + k] = qdd_k[i];
+            }
+        }
+        return;
+    }
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double tau1 = tau[0 * count + start + k];
+            const double tau2 = tau[1 * count + start + k];
+            const double tau3 = tau[2 * count + start + k];
+            const double x0 = -c2 - s2;
+            const double x1 = c2 - s2;
+            const double x2 = -0.13585*c2 + 0.13585*s2;
+            const double x3 = -0.13585*c2 - 0.13585*s2;
+            const double x4 = -3.3169150000000003*x0 - 0.0013344870000000534*x1;
+            const double x5 = 1.2807154628165671*x0 + 0.000373656360000015*x1 - 3.0217095650000005;
+            const double x6 = 0.1157349375*x1 + 3.3169150000000003*x2 + 0.0013344870000000534*x3;
+            const double x7 = 0.000373656360000015*x0 - 0.0012157176570000488;
+            const double x8 = 0.1197*x1 + x2;
+            const double x9 = -0.425*x0 + 0.911;
+            const double x10 = -0.1197*x0 + x3;
+            const double x11 = -x1*s3 + x0*c3;
+            const double x12 = x1*c3 + x0*s3;
+            const double x13 = -x10*s3 + x8*c3;
+            const double x14 = x10*c3 + x8*s3;
+            const double x15 = -0.5687500000000001*x11 - 0.00036172500000001444*x12;
+            const double x16 = -0.5687500000000001*x9 + 0.18753574248572505*x11 + 9.043125000000362e-05*x12;
+            const double x17 = 0.5687500000000001*x13 + 0.00036172500000001444*x14;
+            const double x18 = -0.00036172500000001444*x9 + 9.043125000000362e-05*x11;
+            const double x19 = s3*x18 + c3*x16;
+            const double x20 = c3*x18 - s3*x16;
+            const double x21 = x4 + x15;
+            const double x22 = x5 - 0.425*x15 + x19;
+            const double x23 = x6 + x17;
+            const double x24 = x7 + x20;
+            const double x25 = s2*x24 + c2*x22;
+            const double x26 = c2*x24 - s2*x22;
+            const double x28 = 0.4555795*x21 + x26 + 6.147346917363559;
+            const double x30 = 0.4554205*x21 - x25 + 6.142194668231559;
+            const double x31 = x28 + x30;
+            const double x34 = 0.24171875000000004*c3 + 0.00015373312500000614*s3 + 0.19163085751427505;
+            const double x35 = 0.5687500000000001*c3 + 0.00036172500000001444*s3;
+            const double x40 = x34 + 0.425*x35 + 1.2958232871834332;
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x27 = -4.9*c1 + 4.9;
+            const double x29 = 4.9*1.4142135623730951*s1;
+            const double x32 = 4.9*c1 + 4.9;
+            const double x33 = -qd1*qd1;
+            const double x36 = -2.0*qd1*qd1;
+            const double x37 = 0.00018713191770014515*qd1;
+            const double x38 = 6.5443298500000004*x29 + 1.1769303000000002*x32 - qd1*x37;
+            const double x39 = -1.1769303000000002*x27 + 6.5443298500000004*x29 + qd1*x37;
+            const double x41 = x27 + 0.911*x33;
+            const double x42 = x29 + 0.13585*x36;
+            const double x43 = x32 - 0.911*x33;
+            const double x44 = -s2*qd1 - c2*qd1;
+            const double x45 = -s2*qd1 + c2*qd1;
+            const double x46 = -s2*x41 - c2*x43;
+            const double x47 = c2*x41 - s2*x43;
+            const double x48 = -x45*qd2;
+            const double x49 = x44*qd2;
+            const double x50 = x44*qd2 - x49;
+            const double x51 = x44*x45;
+            const double x52 = -x45*x45 - qd2*qd2;
+            const double x53 = x44*qd2 + x49;
+            const double x54 = x45*qd2 - x48;
+            const double x55 = -x45*x45 - x44*x44;
+            const double x56 = x45*qd2 + x48;
+            const double x57 = -qd2*qd2 - x44*x44;
+            const double x58 = 3.3169150000000003*x51 - 0.0013344870000000534*x52;
+            const double x59 = -0.0013344870000000534*x53 + 3.3169150000000003*x54;
+            const double x60 = -0.0013344870000000534*x51 + 3.3169150000000003*x57;
+            const double x61 = 1.2807154628165671*x44 + 0.000373656360000015*x45;
+            const double x62 = 0.1157349375*x45 + 1.2958232871834332*qd2;
+            const double x63 = 0.000373656360000015*x44 + 0.1157349375*qd2;
+            const double x64 = -3.3169150000000003*x42 + 1.2807154628165671*x48 + 0.000373656360000015*x49 - x45*x62 + qd2*x63;
+            const double x65 = 3.3169150000000003*x46 + 0.0013344870000000534*x47 + 0.1157349375*x49 - x44*x63 + x45*x61;
+            const double x66 = -0.0013344870000000534*x42 + 0.000373656360000015*x48 - qd2*x61 + x44*x62;
+            const double x67 = x46 - 0.1197*x50 + 0.425*x51;
+            const double x68 = x42 + 0.425*x54 - 0.1197*x55;
+            const double x69 = x47 - 0.1197*x56 + 0.425*x57;
+            const double x70 = -s3*x45 + c3*x44;
+            const double x71 = c3*x45 + s3*x44;
+            const double x72 = -s3*x49 + c3*x48;
+            const double x73 = c3*x49 + s3*x48;
+            const double x74 = -s3*x69 + c3*x67;
+            const double x75 = c3*x69 + s3*x67;
+            const double x76 = qd2 + qd3;
+            const double x77 = x72 - x71*qd3;
+            const double x78 = x73 + x70*qd3;
+            const double x79 = x70*x71;
+            const double x80 = -x71*x71 - x76*x76;
+            const double x81 = x78 + x70*x76;
+            const double x82 = -x77 + x71*x76;
+            const double x83 = -x76*x76 - x70*x70;
+            const double x84 = 0.5687500000000001*x79 - 0.00036172500000001444*x80;
+            const double x85 = -0.00036172500000001444*x81 + 0.5687500000000001*x82;
+            const double x86 = -0.00036172500000001444*x79 + 0.5687500000000001*x83;
+            const double x87 = 0.18753574248572505*x70 + 9.043125000000362e-05*x71;
+            const double x88 = 0.19163085751427505*x76;
+            const double x89 = 9.043125000000362e-05*x70;
+            const double x90 = -0.5687500000000001*x68 + 0.18753574248572505*x77 + 9.043125000000362e-05*x78 - x71*x88 + x76*x89;
+            const double x91 = 0.5687500000000001*x74 + 0.00036172500000001444*x75 - x70*x89 + x71*x87;
+            const double x92 = -0.00036172500000001444*x68 + 9.043125000000362e-05*x77 - x76*x87 + x70*x88;
+            const double x93 = s3*x86 + c3*x84;
+            const double x94 = c3*x86 - s3*x84;
+            const double x95 = s3*x92 + c3*x90;
+            const double x96 = c3*x92 - s3*x90;
+            const double x97 = x58 + x93;
+            const double x98 = x59 + x85;
+            const double x99 = x60 + x94;
+            const double x100 = x64 - 0.425*x85 - 0.1197*x94 + x95;
+            const double x101 = x65 + x91 + 0.425*x93;
+            const double x102 = x66 + 0.1197*x93 + x96;
+            const double x103 = s2*x99 + c2*x97;
+            const double x104 = c2*x99 - s2*x97;
+            const double x105 = s2*x102 + c2*x100;
+            const double x106 = c2*x102 - s2*x100;
+            const double x107 = x38 + 0.4555795*x98 - 0.13585*x103 + x106;
+            const double x108 = x39 + 0.4554205*x98 - 0.13585*x104 - x105;
+            const double x109 = x107 + x108;
+            const double x110 = -x109 + tau1;
+            const double x111 = -x101 + tau2;
+            const double x112 = -x91 + tau3;
+            const double D_inv1 = 1.0/x31;
+            const double L2_1 = x23*D_inv1;
+            const double L3_1 = x17*D_inv1;
+            const double D2 = x40 - x23*L2_1;
+            const double D_inv2 = 1.0/D2;
+            const double x113 = x34 - x17*L2_1;
+            const double L3_2 = D_inv2*x113;
+            const double D3 = -x17*L3_1 - x113*L3_2 + 0.19163085751427505;
+            const double D_inv3 = 1.0/D3;
+            const double x114 = x111 - x110*L2_1;
+            const double x115 = x112 - x110*L3_1 - L3_2*x114;
+            const double x116 = D_inv3*x115;
+            const double x117 = D_inv2*x114 - L3_2*x116;
+            const double x118 = x110*D_inv1 - L2_1*x117 - L3_1*x116;
+            qdd[0 * count + start + k] = x118;
+            qdd[1 * count + start + k] = x117;
+            qdd[2 * count + start + k] = x116;
+
+        }
+    }
+}
+
 /* [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives). Operations: 396 mul, 278 add, 16 fn. */
 void mr3link_inverse_dynamics_derivatives(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT qdd, double *MR3LINK_RESTRICT dtau_dx)
 {
@@ -678,6 +1571,10 @@ void mr3link_inverse_dynamics_derivatives(const double *MR3LINK_RESTRICT q, cons
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = -4.9*c1 + 4.9;
@@ -688,8 +1585,6 @@ void mr3link_inverse_dynamics_derivatives(const double *MR3LINK_RESTRICT q, cons
     const double x13 = x0 + 0.911*x3 - 0.13585*qdd1;
     const double x14 = x1 + 0.13585*x4 + 0.911*qdd1;
     const double x15 = x2 - 0.911*x3 + 0.13585*qdd1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x16 = -qd1*s2 - qd1*c2;
     const double x17 = -qd1*s2 + qd1*c2;
     const double x18 = -qdd1*s2 - qdd1*c2;
@@ -716,8 +1611,6 @@ void mr3link_inverse_dynamics_derivatives(const double *MR3LINK_RESTRICT q, cons
     const double x42 = x20 - 0.1197*x24 + 0.425*x25;
     const double x43 = x14 + 0.425*x28 - 0.1197*x29;
     const double x44 = x21 - 0.1197*x31 + 0.425*x32;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x45 = -x17*s3 + x16*c3;
     const double x46 = x17*c3 + x16*s3;
     const double x47 = -x23*s3 + x22*c3;
@@ -879,6 +1772,241 @@ void mr3link_inverse_dynamics_derivatives(const double *MR3LINK_RESTRICT q, cons
     dtau_dx[17] = 0.0;
 }
 
+/* mr3link_inverse_dynamics_derivatives of `count` states; see mr3link_dynamics.h. */
+void mr3link_inverse_dynamics_derivatives_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT qdd, double *MR3LINK_RESTRICT dtau_dx)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qdd1 = qdd[0 * count + start + k];
+            const double qdd2 = qdd[1 * count + start + k];
+            const double qdd3 = qdd[2 * count + start + k];
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x0 = -4.9*c1 + 4.9;
+            const double x1 = 4.9*1.4142135623730951*s1;
+            const double x2 = 4.9*c1 + 4.9;
+            const double x3 = -qd1*qd1;
+            const double x4 = -2.0*qd1*qd1;
+            const double x13 = x0 + 0.911*x3 - 0.13585*qdd1;
+            const double x14 = x1 + 0.13585*x4 + 0.911*qdd1;
+            const double x15 = x2 - 0.911*x3 + 0.13585*qdd1;
+            const double x16 = -qd1*s2 - qd1*c2;
+            const double x17 = -qd1*s2 + qd1*c2;
+            const double x18 = -qdd1*s2 - qdd1*c2;
+            const double x19 = -qdd1*s2 + qdd1*c2;
+            const double x20 = -x13*s2 - x15*c2;
+            const double x21 = x13*c2 - x15*s2;
+            const double x22 = x18 - x17*qd2;
+            const double x23 = x19 + x16*qd2;
+            const double x24 = x16*qd2 - x23;
+            const double x25 = x16*x17 + qdd2;
+            const double x26 = -x17*x17 - qd2*qd2;
+            const double x28 = x17*qd2 - x22;
+            const double x29 = -x17*x17 - x16*x16;
+            const double x30 = x16*x17 - qdd2;
+            const double x31 = x17*qd2 + x22;
+            const double x32 = -qd2*qd2 - x16*x16;
+            const double x33 = 3.3169150000000003*x25 - 0.0013344870000000534*x26;
+            const double x35 = -0.0013344870000000534*x30 + 3.3169150000000003*x32;
+            const double x36 = 1.2807154628165671*x16 + 0.000373656360000015*x17;
+            const double x37 = 0.1157349375*x17 + 1.2958232871834332*qd2;
+            const double x38 = 0.000373656360000015*x16 + 0.1157349375*qd2;
+            const double x39 = -3.3169150000000003*x14 + 1.2807154628165671*x22 + 0.000373656360000015*x23 - x17*x37 + qd2*x38;
+            const double x41 = -0.0013344870000000534*x14 + 0.000373656360000015*x22 + 0.1157349375*qdd2 - qd2*x36 + x16*x37;
+            const double x42 = x20 - 0.1197*x24 + 0.425*x25;
+            const double x43 = x14 + 0.425*x28 - 0.1197*x29;
+            const double x44 = x21 - 0.1197*x31 + 0.425*x32;
+            const double x45 = -x17*s3 + x16*c3;
+            const double x46 = x17*c3 + x16*s3;
+            const double x47 = -x23*s3 + x22*c3;
+            const double x48 = x23*c3 + x22*s3;
+            const double x51 = qd2 + qd3;
+            const double x52 = x47 - x46*qd3;
+            const double x53 = qdd2 + qdd3;
+            const double x54 = x48 + x45*qd3;
+            const double x56 = x53 + x45*x46;
+            const double x57 = -x46*x46 - x51*x51;
+            const double x58 = x54 + x45*x51;
+            const double x59 = -x52 + x46*x51;
+            const double x61 = -x53 + x45*x46;
+            const double x63 = -x51*x51 - x45*x45;
+            const double x64 = 0.5687500000000001*x56 - 0.00036172500000001444*x57;
+            const double x65 = -0.00036172500000001444*x58 + 0.5687500000000001*x59;
+            const double x66 = -0.00036172500000001444*x61 + 0.5687500000000001*x63;
+            const double x67 = 0.18753574248572505*x45 + 9.043125000000362e-05*x46;
+            const double x68 = 0.19163085751427505*x51;
+            const double x70 = -0.5687500000000001*x43 + 0.18753574248572505*x52 + 9.043125000000362e-05*x54 + 9.043125000000362e-05*x45*x51 - x46*x68;
+            const double x72 = -0.00036172500000001444*x43 + 9.043125000000362e-05*x52 - x51*x67 + x45*x68;
+            const double x73 = s3*x66 + c3*x64;
+            const double x74 = c3*x66 - s3*x64;
+            const double x75 = s3*x72 + c3*x70;
+            const double x76 = c3*x72 - s3*x70;
+            const double x77 = x33 + x73;
+            const double x79 = x35 + x74;
+            const double x80 = x39 - 0.425*x65 - 0.1197*x74 + x75;
+            const double x82 = x41 + 0.1197*x73 + x76;
+            const double x5 = c2 - s2;
+            const double x6 = -c2 - s2;
+            const double x7 = -0.13585*c2 - 0.13585*s2;
+            const double x9 = -0.13585*c2 + 0.13585*s2;
+            const double x11 = -0.1197*x6 + x7;
+            const double x55 = 0.1197*x5 + x9;
+            const double x60 = c3*x5 + s3*x6;
+            const double x62 = -s3*x5 + c3*x6;
+            const double x87 = x51*x62;
+            const double x88 = x45*x60 - x46*x62;
+            const double x89 = -x51*x60;
+            const double x91 = c3*x11 + s3*x55;
+            const double x94 = -0.425*x6 + 0.911;
+            const double x95 = -s3*x11 + c3*x55;
+            const double x96 = 0.5687500000000001*x91;
+            const double x97 = -2.0*x45;
+            const double x98 = -2.0*x51;
+            const double x99 = -0.00036172500000001444*x91;
+            const double x100 = 0.5687500000000001*x94;
+            const double x101 = -0.00036172500000001444*x94;
+            const double x102 = -0.00036172500000001444*x95;
+            const double x103 = -2.0*x46;
+            const double x104 = 0.5687500000000001*x95;
+            const double x105 = 9.043125000000362e-05*x62 + x101;
+            const double x107 = 9.043125000000362e-05*x60 + 0.18753574248572505*x62 - x100;
+            const double x108 = -x67*x60 + 0.19163085751427505*x88 + x96*x98 + x46*x100 + x45*x101 + x98*x102 + 9.043125000000362e-05*x45*x62;
+            const double x109 = -x68*x62 + 9.043125000000362e-05*x89 + x45*x99 + x51*x100 + x102*x103 + x45*x104 - qd3*x107;
+            const double x110 = x68*x60 + 9.043125000000362e-05*x87 + 0.18753574248572505*x89 + x96*x97 + x46*x99 + x51*x101 + x46*x104 + qd3*x105;
+            const double x111 = x72*x6 - x64*x11 + x66*x55 + x22*x105 - x23*x107 + x16*x109 - x17*x110 - x5*x70;
+            const double x112 = x72*x5 + x66*x11 + x64*x55 + x23*x105 + x22*x107 + x17*x109 + x16*x110 + x6*x70;
+            const double x113 = -0.00036172500000001444*x60 - 0.5687500000000001*x62;
+            const double x114 = qd2*x6;
+            const double x115 = x16*x5 - x17*x6;
+            const double x116 = -qd2*x5;
+            const double x117 = 3.3169150000000003*x7;
+            const double x118 = -2.0*x16;
+            const double x119 = -2.0*qd2;
+            const double x120 = -0.0013344870000000534*x7;
+            const double x121 = -0.1197*x113;
+            const double x122 = -2.0*x17;
+            const double x123 = 0.425*x113 + 3.0217095650000005;
+            const double x124 = -0.0013344870000000534*x9;
+            const double x125 = 3.3169150000000003*x9;
+            const double x126 = 0.000373656360000015*x6 + c3*x105 - s3*x107 - 0.0012157176570000488;
+            const double x127 = 0.000373656360000015*x5 + 1.2807154628165671*x6 + s3*x105 + c3*x107 - x123;
+            const double x128 = c3*x109 - s3*x110 - x37*x6 + 0.1157349375*x115 + 0.000373656360000015*x116 + x16*x120 + x121*x122 + qd2*x123 + x122*x124 + x16*x125 - qd2*x127;
+            const double x129 = -0.0012157176570000488*qd2 + s3*x109 + c3*x110 + x37*x5 + 0.000373656360000015*x114 + 1.2807154628165671*x116 + x117*x118 + x17*x120 + x118*x121 + x17*x125 + qd2*x126;
+            const double x130 = 0.13585*x77 - 0.13585*x79 - qdd1*x126 - qdd1*x127 - qd1*x128 - qd1*x129 - x80 - x82;
+            const double x131 = -0.13585*x77 - 0.13585*x79 + qdd1*x126 - qdd1*x127 + qd1*x128 - qd1*x129 - x80 + x82;
+            const double x132 = -0.0013344870000000534*x5 - 3.3169150000000003*x6 + x113;
+            const double x133 = 0.13585*x132;
+            const double x134 = -4.0*qd1;
+            const double x135 = x132 + 13.088659700000001;
+            const double x136 = 4.9*1.4142135623730951;
+            const double x137 = x135*x136;
+            const double x138 = 1.4142135623730951*cos(1.4142135623730951*q1);
+            const double x139 = -1.4142135623730951*sin(1.4142135623730951*q1);
+            const double x140 = x137*x138 + 11.533916940000003*x139;
+            const double x141 = -s2*x131 + c2*x130;
+            const double x142 = -s3*x112 + c3*x111;
+            const double x143 = x5*x128 + x6*x129 + x133*x134;
+            const double x144 = -0.0012157176570000488*x16 - x36*x5 + x38*x6 + 0.1157349375*x114 + 1.2958232871834332*x115 + x117*x119 + x17*x123 + x119*x124 + x16*x126 - x17*x127 + x108;
+            const double x145 = x45*x105 - x46*x107 + x108;
+            const double x148 = 0.24171875000000004*s3;
+            const double x149 = -0.00015373312500000614*s3;
+            const double x150 = -0.00015373312500000614*c3;
+            const double x151 = 0.24171875000000004*c3;
+            const double x153 = x98*x150 + x98*x148;
+            const double x154 = 9.043125000000362e-05*x46 + x67 + x45*x151 + x103*x150 + x45*x149;
+            const double x155 = -0.00018086250000000725*x45 + 0.18753574248572505*x46 + x46*x151 + x46*x149 + x97*x148;
+            const double x156 = 0.00036172500000001444*x42 - 0.5687500000000001*x44 + 0.425*x66 - x17*x155 + x16*x154;
+            const double x157 = 0.5687500000000001*x42 + 0.00036172500000001444*x44 + 0.425*x64 + x16*x155 + x17*x154;
+            const double x158 = 0.00036172500000001444*c3 - 0.5687500000000001*s3;
+            const double x159 = 0.5687500000000001*c3 + 0.00036172500000001444*s3;
+            const double x160 = 0.425*x158;
+            const double x161 = -0.1197*x158;
+            const double x162 = 0.425*x159;
+            const double x163 = -0.1197*x159;
+            const double x164 = -x163 + 0.1157349375;
+            const double x165 = x158 + 0.0013344870000000534;
+            const double x166 = x159 + 3.3169150000000003;
+            const double x167 = 0.000373656360000015*x17 + x36 + x16*x162 - s3*x155 + c3*x154;
+            const double x168 = -0.000373656360000015*x16 + 1.2807154628165671*x17 - x38 + x118*x160 + x17*x162 + qd2*x163 + qd2*x164 + c3*x155 + s3*x154;
+            const double x169 = -x15*x165 - x13*x166 - qdd1*x164 - qdd1*x161 - qd1*x168 - qd1*x167;
+            const double x170 = x13*x165 - x15*x166 + qdd1*x164 - qdd1*x161 - qd1*x168 + qd1*x167;
+            const double x171 = -s2*x165 - c2*x166;
+            const double x172 = c2*x165 - s2*x166;
+            const double x173 = -0.911*x171 + 0.911*x172;
+            const double x174 = -2.0*qd1;
+            const double x175 = 4.9*x171 - 4.9*x172;
+            const double x176 = x139*x175;
+            const double x177 = -s2*x170 + c2*x169;
+            const double x178 = -s3*x157 + c3*x156;
+            const double x179 = x173*x174 + x6*x168 + x5*x167;
+            const double x180 = -0.1157349375*x16 + x119*x160 + x16*x163 + x16*x164 + x153;
+            const double x181 = 9.043125000000362e-05*x46 + x67;
+            const double x182 = -0.00018086250000000725*x45 + 0.18753574248572505*x46;
+            const double x183 = 0.00036172500000001444*x42 - 0.5687500000000001*x44 + x16*x181 - x17*x182;
+            const double x184 = 0.5687500000000001*x42 + 0.00036172500000001444*x44 + x17*x181 + x16*x182;
+            const double x185 = x16*x162 + c3*x181 - s3*x182;
+            const double x186 = x118*x160 + x17*x162 + s3*x181 + c3*x182;
+            const double x187 = -qdd1*x161 - x15*x158 - x13*x159 + qdd1*x163 - qd1*x186 - qd1*x185;
+            const double x188 = -qdd1*x161 + x13*x158 - x15*x159 - qdd1*x163 - qd1*x186 + qd1*x185;
+            const double x189 = -s2*x158 - c2*x159;
+            const double x190 = c2*x158 - s2*x159;
+            const double x191 = -0.911*x189 + 0.911*x190;
+            const double x192 = 4.9*x189 - 4.9*x190;
+            const double x193 = x139*x192;
+            const double x194 = -s2*x188 + c2*x187;
+            const double x195 = -s3*x184 + c3*x183;
+            const double x196 = x174*x191 + x6*x186 + x5*x185;
+            const double x197 = x119*x160;
+            dtau_dx[0 * count + start + k] = x140;
+            dtau_dx[1 * count + start + k] = x141;
+            dtau_dx[2 * count + start + k] = x142;
+            dtau_dx[3 * count + start + k] = x143;
+            dtau_dx[4 * count + start + k] = x144;
+            dtau_dx[5 * count + start + k] = x145;
+            dtau_dx[6 * count + start + k] = x176;
+            dtau_dx[7 * count + start + k] = x177;
+            dtau_dx[8 * count + start + k] = x178;
+            dtau_dx[9 * count + start + k] = x179;
+            dtau_dx[10 * count + start + k] = x180;
+            dtau_dx[11 * count + start + k] = x153;
+            dtau_dx[12 * count + start + k] = x193;
+            dtau_dx[13 * count + start + k] = x194;
+            dtau_dx[14 * count + start + k] = x195;
+            dtau_dx[15 * count + start + k] = x196;
+            dtau_dx[16 * count + start + k] = x197;
+            dtau_dx[17 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives). Operations: 610 mul, 438 add, 16 fn. */
 void mr3link_forward_dynamics_derivatives(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT tau, double *MR3LINK_RESTRICT dqdd_dx)
 {
@@ -891,8 +2019,10 @@ void mr3link_forward_dynamics_derivatives(const double *MR3LINK_RESTRICT q, cons
     const double tau1 = tau[0];
     const double tau2 = tau[1];
     const double tau3 = tau[2];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double x0 = -c2 - s2;
     const double x1 = c2 - s2;
     const double x2 = -0.13585*c2 + 0.13585*s2;
@@ -904,8 +2034,6 @@ void mr3link_forward_dynamics_derivatives(const double *MR3LINK_RESTRICT q, cons
     const double x8 = 0.1197*x1 + x2;
     const double x9 = -0.425*x0 + 0.911;
     const double x10 = -0.1197*x0 + x3;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x11 = -x1*s3 + x0*c3;
     const double x12 = x1*c3 + x0*s3;
     const double x13 = -x10*s3 + x8*c3;
@@ -1231,17 +2359,391 @@ void mr3link_forward_dynamics_derivatives(const double *MR3LINK_RESTRICT q, cons
     dqdd_dx[26] = D_inv3;
 }
 
+/* mr3link_forward_dynamics_derivatives of `count` states; see mr3link_dynamics.h. */
+void mr3link_forward_dynamics_derivatives_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT tau, double *MR3LINK_RESTRICT dqdd_dx)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double tau1 = tau[0 * count + start + k];
+            const double tau2 = tau[1 * count + start + k];
+            const double tau3 = tau[2 * count + start + k];
+            const double x0 = -c2 - s2;
+            const double x1 = c2 - s2;
+            const double x2 = -0.13585*c2 + 0.13585*s2;
+            const double x3 = -0.13585*c2 - 0.13585*s2;
+            const double x4 = -3.3169150000000003*x0 - 0.0013344870000000534*x1;
+            const double x5 = 1.2807154628165671*x0 + 0.000373656360000015*x1 - 3.0217095650000005;
+            const double x6 = 0.1157349375*x1 + 3.3169150000000003*x2 + 0.0013344870000000534*x3;
+            const double x7 = 0.000373656360000015*x0 - 0.0012157176570000488;
+            const double x8 = 0.1197*x1 + x2;
+            const double x9 = -0.425*x0 + 0.911;
+            const double x10 = -0.1197*x0 + x3;
+            const double x11 = -x1*s3 + x0*c3;
+            const double x12 = x1*c3 + x0*s3;
+            const double x13 = -x10*s3 + x8*c3;
+            const double x14 = x10*c3 + x8*s3;
+            const double x15 = -0.5687500000000001*x11 - 0.00036172500000001444*x12;
+            const double x16 = -0.5687500000000001*x9 + 0.18753574248572505*x11 + 9.043125000000362e-05*x12;
+            const double x17 = 0.5687500000000001*x13 + 0.00036172500000001444*x14;
+            const double x18 = -0.00036172500000001444*x9 + 9.043125000000362e-05*x11;
+            const double x19 = s3*x18 + c3*x16;
+            const double x20 = c3*x18 - s3*x16;
+            const double x21 = x4 + x15;
+            const double x22 = x5 - 0.425*x15 + x19;
+            const double x23 = x6 + x17;
+            const double x24 = x7 + x20;
+            const double x25 = s2*x24 + c2*x22;
+            const double x26 = c2*x24 - s2*x22;
+            const double x28 = 0.4555795*x21 + x26 + 6.147346917363559;
+            const double x30 = 0.4554205*x21 - x25 + 6.142194668231559;
+            const double x31 = x28 + x30;
+            const double x34 = 0.24171875000000004*c3 + 0.00015373312500000614*s3 + 0.19163085751427505;
+            const double x35 = 0.5687500000000001*c3 + 0.00036172500000001444*s3;
+            const double x40 = x34 + 0.425*x35 + 1.2958232871834332;
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x27 = -4.9*c1 + 4.9;
+            const double x29 = 4.9*1.4142135623730951*s1;
+            const double x32 = 4.9*c1 + 4.9;
+            const double x33 = -qd1*qd1;
+            const double x36 = -2.0*qd1*qd1;
+            const double x37 = 0.00018713191770014515*qd1;
+            const double x38 = 6.5443298500000004*x29 + 1.1769303000000002*x32 - qd1*x37;
+            const double x39 = -1.1769303000000002*x27 + 6.5443298500000004*x29 + qd1*x37;
+            const double x41 = x27 + 0.911*x33;
+            const double x42 = x29 + 0.13585*x36;
+            const double x43 = x32 - 0.911*x33;
+            const double x44 = -s2*qd1 - c2*qd1;
+            const double x45 = -s2*qd1 + c2*qd1;
+            const double x46 = -s2*x41 - c2*x43;
+            const double x47 = c2*x41 - s2*x43;
+            const double x48 = -x45*qd2;
+            const double x49 = x44*qd2;
+            const double x50 = x44*qd2 - x49;
+            const double x51 = x44*x45;
+            const double x52 = -x45*x45 - qd2*qd2;
+            const double x53 = x44*qd2 + x49;
+            const double x54 = x45*qd2 - x48;
+            const double x55 = -x45*x45 - x44*x44;
+            const double x56 = x45*qd2 + x48;
+            const double x57 = -qd2*qd2 - x44*x44;
+            const double x58 = 3.3169150000000003*x51 - 0.0013344870000000534*x52;
+            const double x59 = -0.0013344870000000534*x53 + 3.3169150000000003*x54;
+            const double x60 = -0.0013344870000000534*x51 + 3.3169150000000003*x57;
+            const double x61 = 1.2807154628165671*x44 + 0.000373656360000015*x45;
+            const double x62 = 0.1157349375*x45 + 1.2958232871834332*qd2;
+            const double x63 = 0.000373656360000015*x44 + 0.1157349375*qd2;
+            const double x64 = -3.3169150000000003*x42 + 1.2807154628165671*x48 + 0.000373656360000015*x49 - x45*x62 + qd2*x63;
+            const double x65 = 3.3169150000000003*x46 + 0.0013344870000000534*x47 + 0.1157349375*x49 - x44*x63 + x45*x61;
+            const double x66 = -0.0013344870000000534*x42 + 0.000373656360000015*x48 - qd2*x61 + x44*x62;
+            const double x67 = x46 - 0.1197*x50 + 0.425*x51;
+            const double x68 = x42 + 0.425*x54 - 0.1197*x55;
+            const double x69 = x47 - 0.1197*x56 + 0.425*x57;
+            const double x70 = -s3*x45 + c3*x44;
+            const double x71 = c3*x45 + s3*x44;
+            const double x72 = -s3*x49 + c3*x48;
+            const double x73 = c3*x49 + s3*x48;
+            const double x74 = -s3*x69 + c3*x67;
+            const double x75 = c3*x69 + s3*x67;
+            const double x76 = qd2 + qd3;
+            const double x77 = x72 - x71*qd3;
+            const double x78 = x73 + x70*qd3;
+            const double x79 = x70*x71;
+            const double x80 = -x71*x71 - x76*x76;
+            const double x81 = x78 + x70*x76;
+            const double x82 = -x77 + x71*x76;
+            const double x83 = -x76*x76 - x70*x70;
+            const double x84 = 0.5687500000000001*x79 - 0.00036172500000001444*x80;
+            const double x85 = -0.00036172500000001444*x81 + 0.5687500000000001*x82;
+            const double x86 = -0.00036172500000001444*x79 + 0.5687500000000001*x83;
+            const double x87 = 0.18753574248572505*x70 + 9.043125000000362e-05*x71;
+            const double x88 = 0.19163085751427505*x76;
+            const double x89 = 9.043125000000362e-05*x70;
+            const double x90 = -0.5687500000000001*x68 + 0.18753574248572505*x77 + 9.043125000000362e-05*x78 - x71*x88 + x76*x89;
+            const double x91 = 0.5687500000000001*x74 + 0.00036172500000001444*x75 - x70*x89 + x71*x87;
+            const double x92 = -0.00036172500000001444*x68 + 9.043125000000362e-05*x77 - x76*x87 + x70*x88;
+            const double x93 = s3*x86 + c3*x84;
+            const double x94 = c3*x86 - s3*x84;
+            const double x95 = s3*x92 + c3*x90;
+            const double x96 = c3*x92 - s3*x90;
+            const double x97 = x58 + x93;
+            const double x98 = x59 + x85;
+            const double x99 = x60 + x94;
+            const double x100 = x64 - 0.425*x85 - 0.1197*x94 + x95;
+            const double x101 = x65 + x91 + 0.425*x93;
+            const double x102 = x66 + 0.1197*x93 + x96;
+            const double x103 = s2*x99 + c2*x97;
+            const double x104 = c2*x99 - s2*x97;
+            const double x105 = s2*x102 + c2*x100;
+            const double x106 = c2*x102 - s2*x100;
+            const double x107 = x38 + 0.4555795*x98 - 0.13585*x103 + x106;
+            const double x108 = x39 + 0.4554205*x98 - 0.13585*x104 - x105;
+            const double x109 = x107 + x108;
+            const double x110 = -x109 + tau1;
+            const double x111 = -x101 + tau2;
+            const double x112 = -x91 + tau3;
+            const double D_inv1 = 1.0/x31;
+            const double L2_1 = x23*D_inv1;
+            const double L3_1 = x17*D_inv1;
+            const double D2 = x40 - x23*L2_1;
+            const double D_inv2 = 1.0/D2;
+            const double x113 = x34 - x17*L2_1;
+            const double L3_2 = D_inv2*x113;
+            const double D3 = -x17*L3_1 - x113*L3_2 + 0.19163085751427505;
+            const double D_inv3 = 1.0/D3;
+            const double x114 = x111 - x110*L2_1;
+            const double x115 = x112 - x110*L3_1 - L3_2*x114;
+            const double x116 = D_inv3*x115;
+            const double x117 = D_inv2*x114 - L3_2*x116;
+            const double x118 = x110*D_inv1 - L2_1*x117 - L3_1*x116;
+            const double x119 = x27 + 0.911*x33 - 0.13585*x118;
+            const double x120 = x29 + 0.13585*x36 + 0.911*x118;
+            const double x121 = x32 - 0.911*x33 + 0.13585*x118;
+            const double x122 = -c2*x118 - s2*x118;
+            const double x123 = c2*x118 - s2*x118;
+            const double x124 = -c2*x121 - s2*x119;
+            const double x125 = -s2*x121 + c2*x119;
+            const double x126 = -x45*qd2 + x122;
+            const double x127 = x44*qd2 + x123;
+            const double x128 = x44*qd2 - x127;
+            const double x129 = x44*x45 + x117;
+            const double x130 = x45*qd2 - x126;
+            const double x131 = x44*x45 - x117;
+            const double x132 = x45*qd2 + x126;
+            const double x133 = -0.0013344870000000534*x52 + 3.3169150000000003*x129;
+            const double x134 = 3.3169150000000003*x57 - 0.0013344870000000534*x131;
+            const double x135 = -x45*x62 + qd2*x63 - 3.3169150000000003*x120 + 1.2807154628165671*x126 + 0.000373656360000015*x127;
+            const double x136 = -qd2*x61 + x44*x62 + 0.1157349375*x117 - 0.0013344870000000534*x120 + 0.000373656360000015*x126;
+            const double x137 = x124 - 0.1197*x128 + 0.425*x129;
+            const double x138 = -0.1197*x55 + x120 + 0.425*x130;
+            const double x139 = 0.425*x57 + x125 - 0.1197*x132;
+            const double x140 = c3*x126 - s3*x127;
+            const double x141 = s3*x126 + c3*x127;
+            const double x142 = -x71*qd3 + x140;
+            const double x143 = x116 + x117;
+            const double x144 = x70*qd3 + x141;
+            const double x145 = x70*x71 + x143;
+            const double x146 = x70*x76 + x144;
+            const double x147 = x71*x76 - x142;
+            const double x148 = x70*x71 - x143;
+            const double x149 = -0.00036172500000001444*x80 + 0.5687500000000001*x145;
+            const double x150 = -0.00036172500000001444*x146 + 0.5687500000000001*x147;
+            const double x151 = 0.5687500000000001*x83 - 0.00036172500000001444*x148;
+            const double x152 = 9.043125000000362e-05*x70*x76 - x71*x88 - 0.5687500000000001*x138 + 0.18753574248572505*x142 + 9.043125000000362e-05*x144;
+            const double x153 = -x76*x87 + x70*x88 - 0.00036172500000001444*x138 + 9.043125000000362e-05*x142;
+            const double x154 = c3*x149 + s3*x151;
+            const double x155 = -s3*x149 + c3*x151;
+            const double x156 = c3*x152 + s3*x153;
+            const double x157 = -s3*x152 + c3*x153;
+            const double x158 = x133 + x154;
+            const double x159 = x134 + x155;
+            const double x160 = x135 - 0.425*x150 - 0.1197*x155 + x156;
+            const double x161 = x136 + 0.1197*x154 + x157;
+            const double x162 = x11*x76;
+            const double x163 = -x11*x71 + x12*x70;
+            const double x164 = -x12*x76;
+            const double x165 = 0.5687500000000001*x14;
+            const double x166 = -2.0*x70;
+            const double x167 = -2.0*x76;
+            const double x168 = -0.00036172500000001444*x14;
+            const double x169 = 0.5687500000000001*x9;
+            const double x170 = -0.00036172500000001444*x9;
+            const double x171 = -0.00036172500000001444*x13;
+            const double x172 = -2.0*x71;
+            const double x173 = 0.5687500000000001*x13;
+            const double x174 = 9.043125000000362e-05*x11 + x170;
+            const double x175 = 0.18753574248572505*x11 + 9.043125000000362e-05*x12 - x169;
+            const double x176 = 0.19163085751427505*x163 + 9.043125000000362e-05*x11*x70 + x167*x171 + x70*x170 + x71*x169 + x165*x167 - x12*x87;
+            const double x177 = 9.043125000000362e-05*x164 - qd3*x175 + x70*x173 + x171*x172 + x76*x169 + x70*x168 - x11*x88;
+            const double x178 = 9.043125000000362e-05*x162 + 0.18753574248572505*x164 + qd3*x174 + x71*x173 + x76*x170 + x71*x168 + x165*x166 + x12*x88;
+            const double x179 = -x1*x152 - x45*x178 + x44*x177 - x127*x175 + x126*x174 + x8*x151 - x10*x149 + x0*x153;
+            const double x180 = x0*x152 + x44*x178 + x45*x177 + x126*x175 + x127*x174 + x8*x149 + x10*x151 + x1*x153;
+            const double x181 = x0*qd2;
+            const double x182 = -x0*x45 + x1*x44;
+            const double x183 = -x1*qd2;
+            const double x184 = 3.3169150000000003*x3;
+            const double x185 = -2.0*x44;
+            const double x186 = -2.0*qd2;
+            const double x187 = -0.0013344870000000534*x3;
+            const double x188 = -0.1197*x15;
+            const double x189 = -2.0*x45;
+            const double x190 = 0.425*x15 + 3.0217095650000005;
+            const double x191 = -0.0013344870000000534*x2;
+            const double x192 = 3.3169150000000003*x2;
+            const double x193 = 0.000373656360000015*x0 - s3*x175 + c3*x174 - 0.0012157176570000488;
+            const double x194 = 1.2807154628165671*x0 + 0.000373656360000015*x1 - x190 + c3*x175 + s3*x174;
+            const double x195 = 0.1157349375*x182 + 0.000373656360000015*x183 - qd2*x194 + x44*x192 + x189*x191 + qd2*x190 + x188*x189 + x44*x187 - x0*x62 - s3*x178 + c3*x177;
+            const double x196 = -0.0012157176570000488*qd2 + 0.000373656360000015*x181 + 1.2807154628165671*x183 + qd2*x193 + x45*x192 + x185*x188 + x45*x187 + x184*x185 + x1*x62 + c3*x178 + s3*x177;
+            const double x197 = 0.13585*x158 - 0.13585*x159 - x160 - x161 - qd1*x196 - qd1*x195 - x118*x194 - x118*x193;
+            const double x198 = -0.13585*x158 - 0.13585*x159 - x160 + x161 - qd1*x196 + qd1*x195 - x118*x194 + x118*x193;
+            const double x199 = -3.3169150000000003*x0 - 0.0013344870000000534*x1 + x15;
+            const double x200 = 0.13585*x199;
+            const double x201 = -4.0*qd1;
+            const double x202 = x199 + 13.088659700000001;
+            const double x203 = 4.9*1.4142135623730951;
+            const double x204 = x202*x203;
+            const double x205 = 1.4142135623730951*cos(1.4142135623730951*q1);
+            const double x206 = -1.4142135623730951*sin(1.4142135623730951*q1);
+            const double x207 = 11.533916940000003*x206 + x204*x205;
+            const double x208 = c2*x197 - s2*x198;
+            const double x209 = c3*x179 - s3*x180;
+            const double x210 = x200*x201 + x0*x196 + x1*x195;
+            const double x211 = -0.0012157176570000488*x44 + x176 + 0.1157349375*x181 + 1.2958232871834332*x182 - x45*x194 + x44*x193 + x186*x191 + x45*x190 + x184*x186 + x0*x63 - x1*x61;
+            const double x212 = x176 - x71*x175 + x70*x174;
+            const double x213 = 0.24171875000000004*s3;
+            const double x214 = -0.00015373312500000614*s3;
+            const double x215 = -0.00015373312500000614*c3;
+            const double x216 = 0.24171875000000004*c3;
+            const double x217 = x167*x213 + x167*x215;
+            const double x218 = 9.043125000000362e-05*x71 + x87 + x70*x214 + x172*x215 + x70*x216;
+            const double x219 = -0.00018086250000000725*x70 + 0.18753574248572505*x71 + x166*x213 + x71*x214 + x71*x216;
+            const double x220 = 0.00036172500000001444*x137 - 0.5687500000000001*x139 + 0.425*x151 + x44*x218 - x45*x219;
+            const double x221 = 0.5687500000000001*x137 + 0.00036172500000001444*x139 + 0.425*x149 + x45*x218 + x44*x219;
+            const double x222 = 0.00036172500000001444*c3 - 0.5687500000000001*s3;
+            const double x223 = 0.425*x222;
+            const double x224 = -0.1197*x222;
+            const double x225 = 0.425*x35;
+            const double x226 = -0.1197*x35;
+            const double x227 = -x226 + 0.1157349375;
+            const double x228 = x222 + 0.0013344870000000534;
+            const double x229 = x35 + 3.3169150000000003;
+            const double x230 = 0.000373656360000015*x45 + x61 + c3*x218 - s3*x219 + x44*x225;
+            const double x231 = -0.000373656360000015*x44 + 1.2807154628165671*x45 - x63 + s3*x218 + c3*x219 + qd2*x227 + qd2*x226 + x45*x225 + x185*x223;
+            const double x232 = -qd1*x230 - qd1*x231 - x118*x224 - x118*x227 - x119*x229 - x121*x228;
+            const double x233 = qd1*x230 - qd1*x231 - x118*x224 + x118*x227 - x121*x229 + x119*x228;
+            const double x234 = -c2*x229 - s2*x228;
+            const double x235 = -s2*x229 + c2*x228;
+            const double x236 = -0.911*x234 + 0.911*x235;
+            const double x237 = -2.0*qd1;
+            const double x238 = 4.9*x234 - 4.9*x235;
+            const double x239 = x206*x238;
+            const double x240 = c2*x232 - s2*x233;
+            const double x241 = c3*x220 - s3*x221;
+            const double x242 = x1*x230 + x0*x231 + x236*x237;
+            const double x243 = -0.1157349375*x44 + x217 + x44*x227 + x44*x226 + x186*x223;
+            const double x244 = 9.043125000000362e-05*x71 + x87;
+            const double x245 = -0.00018086250000000725*x70 + 0.18753574248572505*x71;
+            const double x246 = 0.00036172500000001444*x137 - 0.5687500000000001*x139 - x45*x245 + x44*x244;
+            const double x247 = 0.5687500000000001*x137 + 0.00036172500000001444*x139 + x44*x245 + x45*x244;
+            const double x248 = x44*x225 - s3*x245 + c3*x244;
+            const double x249 = x45*x225 + x185*x223 + c3*x245 + s3*x244;
+            const double x250 = -x118*x224 - qd1*x248 - qd1*x249 + x118*x226 - x35*x119 - x121*x222;
+            const double x251 = -x118*x224 + qd1*x248 - qd1*x249 - x118*x226 - x35*x121 + x119*x222;
+            const double x252 = -c2*x35 - s2*x222;
+            const double x253 = -s2*x35 + c2*x222;
+            const double x254 = -0.911*x252 + 0.911*x253;
+            const double x255 = 4.9*x252 - 4.9*x253;
+            const double x256 = x206*x255;
+            const double x257 = c2*x250 - s2*x251;
+            const double x258 = c3*x246 - s3*x247;
+            const double x259 = x1*x248 + x0*x249 + x237*x254;
+            const double x260 = x186*x223;
+            const double x261 = -x239 + L2_1*x207;
+            const double x262 = -x256 + L3_1*x207 - L3_2*x261;
+            const double x263 = D_inv3*x262;
+            const double x264 = D_inv2*x261 - L3_2*x263;
+            const double x265 = -D_inv1*x207 - L2_1*x264 - L3_1*x263;
+            const double x266 = -x240 + L2_1*x208;
+            const double x267 = -x257 + L3_1*x208 - L3_2*x266;
+            const double x268 = D_inv3*x267;
+            const double x269 = D_inv2*x266 - L3_2*x268;
+            const double x270 = -D_inv1*x208 - L2_1*x269 - L3_1*x268;
+            const double x271 = -x241 + L2_1*x209;
+            const double x272 = -x258 + L3_1*x209 - L3_2*x271;
+            const double x273 = D_inv3*x272;
+            const double x274 = D_inv2*x271 - L3_2*x273;
+            const double x275 = -D_inv1*x209 - L2_1*x274 - L3_1*x273;
+            const double x276 = -x242 + L2_1*x210;
+            const double x277 = -x259 + L3_1*x210 - L3_2*x276;
+            const double x278 = D_inv3*x277;
+            const double x279 = D_inv2*x276 - L3_2*x278;
+            const double x280 = -D_inv1*x210 - L2_1*x279 - L3_1*x278;
+            const double x281 = -x243 + L2_1*x211;
+            const double x282 = -x260 + L3_1*x211 - L3_2*x281;
+            const double x283 = D_inv3*x282;
+            const double x284 = D_inv2*x281 - L3_2*x283;
+            const double x285 = -D_inv1*x211 - L2_1*x284 - L3_1*x283;
+            const double x286 = -x217 + L2_1*x212;
+            const double x287 = L3_1*x212 - L3_2*x286;
+            const double x288 = D_inv3*x287;
+            const double x289 = D_inv2*x286 - L3_2*x288;
+            const double x290 = -D_inv1*x212 - L2_1*x289 - L3_1*x288;
+            const double x291 = -L3_1 + L2_1*L3_2;
+            const double x292 = D_inv3*x291;
+            const double x293 = -L2_1*D_inv2 - L3_2*x292;
+            const double x294 = D_inv1 - L2_1*x293 - L3_1*x292;
+            const double x295 = -L3_2*D_inv3;
+            const double x296 = D_inv2 - L3_2*x295;
+            dqdd_dx[0 * count + start + k] = x265;
+            dqdd_dx[1 * count + start + k] = x270;
+            dqdd_dx[2 * count + start + k] = x275;
+            dqdd_dx[3 * count + start + k] = x280;
+            dqdd_dx[4 * count + start + k] = x285;
+            dqdd_dx[5 * count + start + k] = x290;
+            dqdd_dx[6 * count + start + k] = x294;
+            dqdd_dx[7 * count + start + k] = x293;
+            dqdd_dx[8 * count + start + k] = x292;
+            dqdd_dx[9 * count + start + k] = x264;
+            dqdd_dx[10 * count + start + k] = x269;
+            dqdd_dx[11 * count + start + k] = x274;
+            dqdd_dx[12 * count + start + k] = x279;
+            dqdd_dx[13 * count + start + k] = x284;
+            dqdd_dx[14 * count + start + k] = x289;
+            dqdd_dx[15 * count + start + k] = x293;
+            dqdd_dx[16 * count + start + k] = x296;
+            dqdd_dx[17 * count + start + k] = x295;
+            dqdd_dx[18 * count + start + k] = x263;
+            dqdd_dx[19 * count + start + k] = x268;
+            dqdd_dx[20 * count + start + k] = x273;
+            dqdd_dx[21 * count + start + k] = x278;
+            dqdd_dx[22 * count + start + k] = x283;
+            dqdd_dx[23 * count + start + k] = x288;
+            dqdd_dx[24 * count + start + k] = x292;
+            dqdd_dx[25 * count + start + k] = x295;
+            dqdd_dx[26 * count + start + k] = D_inv3;
+
+        }
+    }
+}
+
 /* B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 68 mul, 47 add, 4 fn. */
 void mr3link_coriolis_b(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT B)
 {
     const double q2 = q[1];
     const double q3 = q[2];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double x0 = -c2 - s2;
     const double x1 = c2 - s2;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x2 = x0*c3 - x1*s3;
     const double x3 = x0*s3 + x1*c3;
     const double x6 = -0.0013344870000000534*x0 + 3.3169150000000003*x1;
@@ -1298,13 +2800,104 @@ void mr3link_coriolis_b(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRI
     B[8] = 0.0;
 }
 
+/* mr3link_coriolis_b of `count` states; see mr3link_dynamics.h. */
+void mr3link_coriolis_b_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT B)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double x0 = -c2 - s2;
+            const double x1 = c2 - s2;
+            const double x2 = x0*c3 - x1*s3;
+            const double x3 = x0*s3 + x1*c3;
+            const double x6 = -0.0013344870000000534*x0 + 3.3169150000000003*x1;
+            const double x7 = 0.6403577314082836*x0 + 0.0001868281800000075*x1;
+            const double x10 = 0.000373656360000015*x0 - 1.288269375*x1;
+            const double x11 = 0.6479116435917166*x0 - 0.0001868281800000075*x1 - x7;
+            const double x15 = -0.00036172500000001444*x2 + 0.5687500000000001*x3;
+            const double x16 = 0.09376787124286252*x2 + 4.521562500000181e-05*x3;
+            const double x18 = -0.24171875000000004*x1 + 9.043125000000362e-05*x2 - 0.18958330000000007*x3;
+            const double x19 = -0.00015373312500000614*x1 + 0.09581542875713753*x2 - 4.521562500000181e-05*x3 - x16;
+            const double x20 = s3*x19 + c3*x18;
+            const double x21 = c3*x19 - s3*x18;
+            const double x22 = x6 + x15;
+            const double x23 = x10 - 0.425*x15 + x20;
+            const double x24 = x11 + x21;
+            const double x25 = s2*x24 + c2*x23;
+            const double x26 = c2*x24 - s2*x23;
+            const double x27 = 0.4555795*x22 + x26;
+            const double x28 = 0.4554205*x22 - x25;
+            const double x29 = x27 + x28;
+            const double x30 = 2.0*x29;
+            const double x31 = 9.043125000000362e-05*x2 - 0.18958330000000007*x3;
+            const double x32 = 0.09581542875713753*x2 - 4.521562500000181e-05*x3 - x16;
+            const double x33 = s3*x32 + c3*x31;
+            const double x34 = c3*x32 - s3*x31;
+            const double x35 = -0.425*x15 + x33;
+            const double x36 = s2*x34 + c2*x35;
+            const double x37 = c2*x34 - s2*x35;
+            const double x38 = 0.4555795*x15 + x37;
+            const double x39 = 0.4554205*x15 - x36;
+            const double x40 = x38 + x39;
+            const double x41 = 2.0*x40;
+            const double x42 = 0.00036172500000001444*c3 - 0.5687500000000001*s3;
+            const double x43 = -0.5687500000000001*c3 - 0.00036172500000001444*s3;
+            const double x44 = -0.1197*x43;
+            const double x46 = 0.1197*x42;
+            const double x47 = c2*x42 + s2*x43;
+            const double x48 = -s2*x42 + c2*x43;
+            const double x49 = c2*x44 + s2*x46;
+            const double x50 = -s2*x44 + c2*x46;
+            const double x51 = -0.13585*x47 + x50;
+            const double x53 = -0.13585*x48 - x49;
+            const double x54 = x51 + x53;
+            const double x55 = 2.0*x54;
+            const double x56 = 0.85*x42;
+            B[0 * count + start + k] = x30;
+            B[1 * count + start + k] = x41;
+            B[2 * count + start + k] = x55;
+            B[3 * count + start + k] = 0.0;
+            B[4 * count + start + k] = 0.0;
+            B[5 * count + start + k] = x56;
+            B[6 * count + start + k] = 0.0;
+            B[7 * count + start + k] = 0.0;
+            B[8 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form). Operations: 102 mul, 68 add, 4 fn. */
 void mr3link_centrifugal_c(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT Cc)
 {
     const double q2 = q[1];
     const double q3 = q[2];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double x0 = -c2 - s2;
     const double x1 = c2 - s2;
     const double x2 = -0.911*c2 + 0.911*s2;
@@ -1324,8 +2917,6 @@ void mr3link_centrifugal_c(const double *MR3LINK_RESTRICT q, double *MR3LINK_RES
     const double x16 = x2 + 0.425*x5;
     const double x17 = -0.1197*x6 - 0.2717;
     const double x18 = x3 + 0.425*x7;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x19 = x0*c3 - x1*s3;
     const double x20 = x0*s3 + x1*c3;
     const double x21 = x16*c3 - x18*s3;
@@ -1391,6 +2982,121 @@ void mr3link_centrifugal_c(const double *MR3LINK_RESTRICT q, double *MR3LINK_RES
     Cc[8] = 0.0;
 }
 
+/* mr3link_centrifugal_c of `count` states; see mr3link_dynamics.h. */
+void mr3link_centrifugal_c_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT Cc)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double x0 = -c2 - s2;
+            const double x1 = c2 - s2;
+            const double x2 = -0.911*c2 + 0.911*s2;
+            const double x3 = -0.911*c2 - 0.911*s2;
+            const double x4 = -x1*x1;
+            const double x5 = x0*x1;
+            const double x6 = -x1*x1 - x0*x0;
+            const double x7 = -x0*x0;
+            const double x8 = -0.0013344870000000534*x4 + 3.3169150000000003*x5;
+            const double x9 = -0.0013344870000000534*x5 + 3.3169150000000003*x7;
+            const double x10 = 1.2807154628165671*x0 + 0.000373656360000015*x1;
+            const double x11 = 0.1157349375*x1;
+            const double x12 = 0.000373656360000015*x0;
+            const double x13 = -x1*x11 + 0.9012058055000001;
+            const double x14 = 3.3169150000000003*x2 + 0.0013344870000000534*x3 + x1*x10 - x0*x12;
+            const double x15 = x0*x11 + 0.0003625801179000145;
+            const double x16 = x2 + 0.425*x5;
+            const double x17 = -0.1197*x6 - 0.2717;
+            const double x18 = x3 + 0.425*x7;
+            const double x19 = x0*c3 - x1*s3;
+            const double x20 = x0*s3 + x1*c3;
+            const double x21 = x16*c3 - x18*s3;
+            const double x22 = x16*s3 + x18*c3;
+            const double x23 = -x20*x20;
+            const double x24 = x19*x20;
+            const double x26 = -x19*x19;
+            const double x27 = -0.00036172500000001444*x23 + 0.5687500000000001*x24;
+            const double x28 = -0.00036172500000001444*x24 + 0.5687500000000001*x26;
+            const double x29 = 0.18753574248572505*x19 + 9.043125000000362e-05*x20;
+            const double x30 = 9.043125000000362e-05*x19;
+            const double x31 = -0.5687500000000001*x17;
+            const double x32 = 0.5687500000000001*x21 + 0.00036172500000001444*x22 + x20*x29 - x19*x30;
+            const double x33 = -0.00036172500000001444*x17;
+            const double x34 = c3*x27 + s3*x28;
+            const double x35 = -s3*x27 + c3*x28;
+            const double x36 = c3*x31 + s3*x33;
+            const double x37 = -s3*x31 + c3*x33;
+            const double x38 = x8 + x34;
+            const double x39 = x9 + x35;
+            const double x40 = x13 - 0.1197*x35 + x36;
+            const double x41 = x14 + x32 + 0.425*x34;
+            const double x42 = x15 + 0.1197*x34 + x37;
+            const double x43 = c2*x38 + s2*x39;
+            const double x44 = -s2*x38 + c2*x39;
+            const double x45 = c2*x40 + s2*x42;
+            const double x46 = -s2*x40 + c2*x42;
+            const double x49 = -0.13585*x43 + x46 - 0.00018713191770014515;
+            const double x51 = -0.13585*x44 - x45 + 0.00018713191770014515;
+            const double x52 = x49 + x51;
+            const double x55 = -0.00015373312500000614*c3 + 0.24171875000000004*s3;
+            const double x56 = 0.00036172500000001444*c3 - 0.5687500000000001*s3;
+            const double x57 = -0.5687500000000001*c3 - 0.00036172500000001444*s3;
+            const double x58 = x56 + 0.0013344870000000534;
+            const double x59 = x57 - 3.3169150000000003;
+            const double x60 = -0.1197*x57 + 0.1157349375;
+            const double x61 = 0.425*x56 + x55;
+            const double x62 = 0.1197*x56;
+            const double x63 = c2*x58 + s2*x59;
+            const double x64 = -s2*x58 + c2*x59;
+            const double x65 = c2*x60 + s2*x62;
+            const double x66 = -s2*x60 + c2*x62;
+            const double x67 = -0.13585*x63 + x66;
+            const double x69 = -0.13585*x64 - x65;
+            const double x70 = x67 + x69;
+            const double x71 = -0.1197*x57;
+            const double x72 = 0.425*x56;
+            const double x73 = c2*x56 + s2*x57;
+            const double x74 = -s2*x56 + c2*x57;
+            const double x75 = s2*x62 + c2*x71;
+            const double x76 = c2*x62 - s2*x71;
+            const double x77 = -0.13585*x73 + x76;
+            const double x79 = -0.13585*x74 - x75;
+            const double x80 = x77 + x79;
+            Cc[0 * count + start + k] = x52;
+            Cc[1 * count + start + k] = x70;
+            Cc[2 * count + start + k] = x80;
+            Cc[3 * count + start + k] = x41;
+            Cc[4 * count + start + k] = x61;
+            Cc[5 * count + start + k] = x72;
+            Cc[6 * count + start + k] = x32;
+            Cc[7 * count + start + k] = x55;
+            Cc[8 * count + start + k] = 0.0;
+
+        }
+    }
+}
+
 /* T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3). Operations: 61 mul, 32 add, 4 fn. */
 void mr3link_kinetic_energy(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT T)
 {
@@ -1399,12 +3105,12 @@ void mr3link_kinetic_energy(const double *MR3LINK_RESTRICT q, const double *MR3L
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double x4 = -qd1*c2 - qd1*s2;
     const double x5 = qd1*c2 - qd1*s2;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x21 = x4*c3 - x5*s3;
     const double x22 = x4*s3 + x5*c3;
     const double x27 = qd2 + qd3;
@@ -1432,32 +3138,145 @@ void mr3link_kinetic_energy(const double *MR3LINK_RESTRICT q, const double *MR3L
     T[0] = x59;
 }
 
+/* mr3link_kinetic_energy of `count` states; see mr3link_dynamics.h. */
+void mr3link_kinetic_energy_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT T)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double x4 = -qd1*c2 - qd1*s2;
+            const double x5 = qd1*c2 - qd1*s2;
+            const double x21 = x4*c3 - x5*s3;
+            const double x22 = x4*s3 + x5*c3;
+            const double x27 = qd2 + qd3;
+            const double x38 = -0.13585*qd1;
+            const double x39 = 0.911*qd1;
+            const double x40 = c2*x38 - s2*x38;
+            const double x41 = c2*x38 + s2*x38;
+            const double x42 = 0.425*qd2 + 0.1197*x5 + x40;
+            const double x43 = -0.425*x4 + x39;
+            const double x44 = -0.1197*x4 + x41;
+            const double x45 = c3*x42 - s3*x44;
+            const double x46 = s3*x42 + c3*x44;
+            const double x47 = 6.147346917363559*qd1;
+            const double x49 = 6.142194668231559*qd1;
+            const double x50 = qd1*x47 + qd1*x49;
+            const double x51 = 1.2807154628165671*x4 + 0.000373656360000015*x5;
+            const double x52 = 1.2958232871834332*qd2 + 0.1157349375*x5;
+            const double x53 = 0.1157349375*qd2 + 0.000373656360000015*x4;
+            const double x54 = 6.633830000000001*qd2*x40 + 2.0*x39*(-3.3169150000000003*x4 - 0.0013344870000000534*x5) + 0.002668974000000107*qd2*x41 + x4*x51 + qd2*x52 + x5*x53;
+            const double x55 = 0.18753574248572505*x21 + 9.043125000000362e-05*x22;
+            const double x56 = 0.19163085751427505*x27;
+            const double x57 = 9.043125000000362e-05*x21;
+            const double x58 = 1.1375000000000002*x27*x45 + 2.0*x43*(-0.5687500000000001*x21 - 0.00036172500000001444*x22) + 0.0007234500000000289*x27*x46 + x21*x55 + x27*x56 + x22*x57;
+            const double x59 = 0.5*x50 + 0.5*x54 + 0.5*x58;
+            T[0 * count + start + k] = x59;
+
+        }
+    }
+}
+
 /* U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy). Operations: 27 mul, 19 add, 9 fn. */
 void mr3link_potential_energy(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT U)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 4.9*c1 - 4.9;
     const double x1 = -4.9*1.4142135623730951*s1;
     const double x2 = -4.9*c1 - 4.9;
     const double x3 = 1.6850558500000001*x0 - 1.6850558500000001*x2 - 19.74645267;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x4 = -x2*c2 - x0*s2;
     const double x5 = -x2*s2 + x0*c2;
     const double x6 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 5.3368791;
     const double x7 = -0.0013344870000000534*x4 + 2.3500400000000004*x5 + 8.393*x6;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x8 = x4*c3 - x5*s3;
     const double x9 = x4*s3 + x5*c3;
     const double x10 = -0.1197*x1 + 0.425*x5 + x6;
     const double x11 = -0.00036172500000001444*x8 + 0.5687500000000001*x9 + 2.275*x10;
     const double x12 = -x3 - x7 - x11;
     U[0] = x12;
+}
+
+/* mr3link_potential_energy of `count` states; see mr3link_dynamics.h. */
+void mr3link_potential_energy_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT U)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x0 = 4.9*c1 - 4.9;
+            const double x1 = -4.9*1.4142135623730951*s1;
+            const double x2 = -4.9*c1 - 4.9;
+            const double x3 = 1.6850558500000001*x0 - 1.6850558500000001*x2 - 19.74645267;
+            const double x4 = -x2*c2 - x0*s2;
+            const double x5 = -x2*s2 + x0*c2;
+            const double x6 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 5.3368791;
+            const double x7 = -0.0013344870000000534*x4 + 2.3500400000000004*x5 + 8.393*x6;
+            const double x8 = x4*c3 - x5*s3;
+            const double x9 = x4*s3 + x5*c3;
+            const double x10 = -0.1197*x1 + 0.425*x5 + x6;
+            const double x11 = -0.00036172500000001444*x8 + 0.5687500000000001*x9 + 2.275*x10;
+            const double x12 = -x3 - x7 - x11;
+            U[0 * count + start + k] = x12;
+
+        }
+    }
 }
 
 /* Y(q, qd, qdd) with tau = Y pi, linear in the 14 standard parameters per joint (XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo; Khalil & Dombre 14.2). Operations: 283 mul, 187 add, 15 fn. */
@@ -1472,6 +3291,10 @@ void mr3link_regressor(const double *MR3LINK_RESTRICT q, const double *MR3LINK_R
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = -4.9*c1 + 4.9;
@@ -1482,8 +3305,6 @@ void mr3link_regressor(const double *MR3LINK_RESTRICT q, const double *MR3LINK_R
     const double x5 = -0.13585*qdd1 + x0 + 0.911*x3;
     const double x6 = 0.911*qdd1 + x1 + 0.13585*x4;
     const double x7 = 0.13585*qdd1 + x2 - 0.911*x3;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x8 = -qd1*c2 - qd1*s2;
     const double x9 = qd1*c2 - qd1*s2;
     const double x10 = -qdd1*c2 - qdd1*s2;
@@ -1504,8 +3325,6 @@ void mr3link_regressor(const double *MR3LINK_RESTRICT q, const double *MR3LINK_R
     const double x25 = x12 - 0.1197*x16 + 0.425*x17;
     const double x26 = x6 + 0.425*x20 - 0.1197*x21;
     const double x27 = x13 - 0.1197*x23 + 0.425*x24;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x28 = x8*c3 - x9*s3;
     const double x29 = x8*s3 + x9*c3;
     const double x30 = x14*c3 - x15*s3;
@@ -1793,6 +3612,361 @@ void mr3link_regressor(const double *MR3LINK_RESTRICT q, const double *MR3LINK_R
     Y[125] = x194;
 }
 
+/* mr3link_regressor of `count` states; see mr3link_dynamics.h. */
+void mr3link_regressor_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT qdd, double *MR3LINK_RESTRICT Y)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qdd1 = qdd[0 * count + start + k];
+            const double qdd2 = qdd[1 * count + start + k];
+            const double qdd3 = qdd[2 * count + start + k];
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x0 = -4.9*c1 + 4.9;
+            const double x1 = 4.9*1.4142135623730951*s1;
+            const double x2 = 4.9*c1 + 4.9;
+            const double x3 = -qd1*qd1;
+            const double x4 = -2.0*qd1*qd1;
+            const double x5 = -0.13585*qdd1 + x0 + 0.911*x3;
+            const double x6 = 0.911*qdd1 + x1 + 0.13585*x4;
+            const double x7 = 0.13585*qdd1 + x2 - 0.911*x3;
+            const double x8 = -qd1*c2 - qd1*s2;
+            const double x9 = qd1*c2 - qd1*s2;
+            const double x10 = -qdd1*c2 - qdd1*s2;
+            const double x11 = qdd1*c2 - qdd1*s2;
+            const double x12 = -x7*c2 - x5*s2;
+            const double x13 = -x7*s2 + x5*c2;
+            const double x14 = x10 - qd2*x9;
+            const double x15 = x11 + qd2*x8;
+            const double x16 = qd2*x8 - x15;
+            const double x17 = qdd2 + x8*x9;
+            const double x18 = -qd2*qd2 - x9*x9;
+            const double x19 = qd2*x8 + x15;
+            const double x20 = qd2*x9 - x14;
+            const double x21 = -x9*x9 - x8*x8;
+            const double x22 = -qdd2 + x8*x9;
+            const double x23 = qd2*x9 + x14;
+            const double x24 = -qd2*qd2 - x8*x8;
+            const double x25 = x12 - 0.1197*x16 + 0.425*x17;
+            const double x26 = x6 + 0.425*x20 - 0.1197*x21;
+            const double x27 = x13 - 0.1197*x23 + 0.425*x24;
+            const double x28 = x8*c3 - x9*s3;
+            const double x29 = x8*s3 + x9*c3;
+            const double x30 = x14*c3 - x15*s3;
+            const double x31 = x14*s3 + x15*c3;
+            const double x32 = x25*c3 - x27*s3;
+            const double x33 = x25*s3 + x27*c3;
+            const double x34 = qd2 + qd3;
+            const double x35 = x30 - qd3*x29;
+            const double x36 = qdd2 + qdd3;
+            const double x37 = x31 + qd3*x28;
+            const double x38 = -x37 + x28*x34;
+            const double x39 = x36 + x28*x29;
+            const double x40 = -x34*x34 - x29*x29;
+            const double x41 = x37 + x28*x34;
+            const double x42 = -x35 + x29*x34;
+            const double x43 = -x29*x29 - x28*x28;
+            const double x44 = -x36 + x28*x29;
+            const double x45 = x35 + x29*x34;
+            const double x46 = -x34*x34 - x28*x28;
+            const double x47 = 2.0*qdd1;
+            const double x48 = -x0 + x2;
+            const double x49 = symdyn_sign(qd1);
+            const double x50 = symdyn_sign(qd1)*symdyn_sign(qd1);
+            const double x51 = x8*x9;
+            const double x52 = -qd2*x8;
+            const double x53 = c2*x14 + s2*x52;
+            const double x54 = -s2*x14 + c2*x52;
+            const double x55 = -x53 + x54;
+            const double x56 = -qd2*qd2 + x8*x8;
+            const double x57 = -c2*x22 + s2*x56;
+            const double x58 = s2*x22 + c2*x56;
+            const double x59 = -x57 + x58;
+            const double x60 = x9*x9 - x8*x8;
+            const double x61 = c2*x19 - s2*x20;
+            const double x62 = -s2*x19 - c2*x20;
+            const double x63 = -x61 + x62;
+            const double x64 = -qd2*x9;
+            const double x65 = -s2*x52 + c2*x64;
+            const double x66 = -c2*x52 - s2*x64;
+            const double x67 = -x65 + x66;
+            const double x68 = qd2*qd2 - x9*x9;
+            const double x69 = c2*x68 + s2*x17;
+            const double x70 = -s2*x68 + c2*x17;
+            const double x71 = -x69 + x70;
+            const double x72 = -c2*x64 + s2*x15;
+            const double x73 = s2*x64 + c2*x15;
+            const double x74 = -x72 + x73;
+            const double x75 = s2*x22 + c2*x18;
+            const double x76 = c2*x22 - s2*x18;
+            const double x77 = x6*s2;
+            const double x78 = x6*c2;
+            const double x79 = 0.4555795*x19 - 0.13585*x75 + x78;
+            const double x81 = 0.4554205*x19 - 0.13585*x76 - x77;
+            const double x82 = x79 + x81;
+            const double x83 = c2*x16 + s2*x23;
+            const double x84 = -s2*x16 + c2*x23;
+            const double x85 = c2*x13 - s2*x12;
+            const double x86 = -s2*x13 - c2*x12;
+            const double x87 = 0.4555795*x21 - 0.13585*x83 + x86;
+            const double x89 = 0.4554205*x21 - 0.13585*x84 - x85;
+            const double x90 = x87 + x89;
+            const double x91 = c2*x17 + s2*x24;
+            const double x92 = -s2*x17 + c2*x24;
+            const double x93 = 0.4555795*x20 + x77 - 0.13585*x91;
+            const double x95 = 0.4554205*x20 + x78 - 0.13585*x92;
+            const double x96 = x93 + x95;
+            const double x97 = 0.4555795*x6 + 0.13585*x86;
+            const double x99 = 0.4554205*x6 - 0.13585*x85;
+            const double x100 = x97 + x99;
+            const double x101 = symdyn_sign(qd2);
+            const double x102 = symdyn_sign(qd2)*symdyn_sign(qd2);
+            const double x103 = x28*x29;
+            const double x104 = -x28*x34;
+            const double x105 = c3*x35 + s3*x104;
+            const double x106 = -s3*x35 + c3*x104;
+            const double x107 = c2*x105 + s2*x106;
+            const double x108 = -s2*x105 + c2*x106;
+            const double x109 = -x107 + x108;
+            const double x110 = -x34*x34 + x28*x28;
+            const double x111 = -c3*x44 + s3*x110;
+            const double x112 = s3*x44 + c3*x110;
+            const double x113 = c2*x111 + s2*x112;
+            const double x114 = -s2*x111 + c2*x112;
+            const double x115 = -x113 + x114;
+            const double x116 = x29*x29 - x28*x28;
+            const double x117 = c3*x41 - s3*x42;
+            const double x118 = -s3*x41 - c3*x42;
+            const double x119 = c2*x117 + s2*x118;
+            const double x120 = -s2*x117 + c2*x118;
+            const double x121 = -x119 + x120;
+            const double x122 = -x29*x34;
+            const double x123 = -s3*x104 + c3*x122;
+            const double x124 = -c3*x104 - s3*x122;
+            const double x125 = c2*x123 + s2*x124;
+            const double x126 = -s2*x123 + c2*x124;
+            const double x127 = -x125 + x126;
+            const double x128 = x34*x34 - x29*x29;
+            const double x129 = c3*x128 + s3*x39;
+            const double x130 = -s3*x128 + c3*x39;
+            const double x131 = c2*x129 + s2*x130;
+            const double x132 = -s2*x129 + c2*x130;
+            const double x133 = -x131 + x132;
+            const double x134 = -c3*x122 + s3*x37;
+            const double x135 = s3*x122 + c3*x37;
+            const double x136 = c2*x134 + s2*x135;
+            const double x137 = -s2*x134 + c2*x135;
+            const double x138 = -x136 + x137;
+            const double x139 = s3*x44 + c3*x40;
+            const double x140 = c3*x44 - s3*x40;
+            const double x141 = x26*s3;
+            const double x142 = x26*c3;
+            const double x143 = -0.425*x41 - 0.1197*x140 + x141;
+            const double x144 = -x33 + 0.425*x139;
+            const double x145 = 0.1197*x139 + x142;
+            const double x146 = c2*x139 + s2*x140;
+            const double x147 = -s2*x139 + c2*x140;
+            const double x148 = c2*x143 + s2*x145;
+            const double x149 = -s2*x143 + c2*x145;
+            const double x150 = 0.4555795*x41 - 0.13585*x146 + x149;
+            const double x152 = 0.4554205*x41 - 0.13585*x147 - x148;
+            const double x153 = x150 + x152;
+            const double x154 = c3*x38 + s3*x45;
+            const double x155 = -s3*x38 + c3*x45;
+            const double x156 = c3*x33 - s3*x32;
+            const double x157 = -s3*x33 - c3*x32;
+            const double x158 = -0.425*x43 - 0.1197*x155 + x156;
+            const double x159 = 0.425*x154;
+            const double x160 = 0.1197*x154 + x157;
+            const double x161 = c2*x154 + s2*x155;
+            const double x162 = -s2*x154 + c2*x155;
+            const double x163 = c2*x158 + s2*x160;
+            const double x164 = -s2*x158 + c2*x160;
+            const double x165 = 0.4555795*x43 - 0.13585*x161 + x164;
+            const double x167 = 0.4554205*x43 - 0.13585*x162 - x163;
+            const double x168 = x165 + x167;
+            const double x169 = c3*x39 + s3*x46;
+            const double x170 = -s3*x39 + c3*x46;
+            const double x171 = -0.425*x42 - x142 - 0.1197*x170;
+            const double x172 = x32 + 0.425*x169;
+            const double x173 = x141 + 0.1197*x169;
+            const double x174 = c2*x169 + s2*x170;
+            const double x175 = -s2*x169 + c2*x170;
+            const double x176 = c2*x171 + s2*x173;
+            const double x177 = -s2*x171 + c2*x173;
+            const double x178 = 0.4555795*x42 - 0.13585*x174 + x177;
+            const double x180 = 0.4554205*x42 - 0.13585*x175 - x176;
+            const double x181 = x178 + x180;
+            const double x182 = -0.425*x26 - 0.1197*x156;
+            const double x183 = -0.425*x157;
+            const double x184 = -0.1197*x157;
+            const double x185 = -c2*x157 + s2*x156;
+            const double x186 = s2*x157 + c2*x156;
+            const double x187 = c2*x182 + s2*x184;
+            const double x188 = -s2*x182 + c2*x184;
+            const double x189 = 0.4555795*x26 - 0.13585*x185 + x188;
+            const double x191 = 0.4554205*x26 - 0.13585*x186 - x187;
+            const double x192 = x189 + x191;
+            const double x193 = symdyn_sign(qd3);
+            const double x194 = symdyn_sign(qd3)*symdyn_sign(qd3);
+            Y[0 * count + start + k] = qdd1;
+            Y[1 * count + start + k] = 0.0;
+            Y[2 * count + start + k] = x47;
+            Y[3 * count + start + k] = 0.0;
+            Y[4 * count + start + k] = 0.0;
+            Y[5 * count + start + k] = qdd1;
+            Y[6 * count + start + k] = x1;
+            Y[7 * count + start + k] = x48;
+            Y[8 * count + start + k] = -x1;
+            Y[9 * count + start + k] = 0.0;
+            Y[10 * count + start + k] = qdd1;
+            Y[11 * count + start + k] = qd1;
+            Y[12 * count + start + k] = x49;
+            Y[13 * count + start + k] = x50;
+            Y[14 * count + start + k] = x55;
+            Y[15 * count + start + k] = x59;
+            Y[16 * count + start + k] = x63;
+            Y[17 * count + start + k] = x67;
+            Y[18 * count + start + k] = x71;
+            Y[19 * count + start + k] = x74;
+            Y[20 * count + start + k] = x82;
+            Y[21 * count + start + k] = x90;
+            Y[22 * count + start + k] = x96;
+            Y[23 * count + start + k] = x100;
+            Y[24 * count + start + k] = 0.0;
+            Y[25 * count + start + k] = 0.0;
+            Y[26 * count + start + k] = 0.0;
+            Y[27 * count + start + k] = 0.0;
+            Y[28 * count + start + k] = x109;
+            Y[29 * count + start + k] = x115;
+            Y[30 * count + start + k] = x121;
+            Y[31 * count + start + k] = x127;
+            Y[32 * count + start + k] = x133;
+            Y[33 * count + start + k] = x138;
+            Y[34 * count + start + k] = x153;
+            Y[35 * count + start + k] = x168;
+            Y[36 * count + start + k] = x181;
+            Y[37 * count + start + k] = x192;
+            Y[38 * count + start + k] = 0.0;
+            Y[39 * count + start + k] = 0.0;
+            Y[40 * count + start + k] = 0.0;
+            Y[41 * count + start + k] = 0.0;
+            Y[42 * count + start + k] = 0.0;
+            Y[43 * count + start + k] = 0.0;
+            Y[44 * count + start + k] = 0.0;
+            Y[45 * count + start + k] = 0.0;
+            Y[46 * count + start + k] = 0.0;
+            Y[47 * count + start + k] = 0.0;
+            Y[48 * count + start + k] = 0.0;
+            Y[49 * count + start + k] = 0.0;
+            Y[50 * count + start + k] = 0.0;
+            Y[51 * count + start + k] = 0.0;
+            Y[52 * count + start + k] = 0.0;
+            Y[53 * count + start + k] = 0.0;
+            Y[54 * count + start + k] = 0.0;
+            Y[55 * count + start + k] = 0.0;
+            Y[56 * count + start + k] = x51;
+            Y[57 * count + start + k] = x23;
+            Y[58 * count + start + k] = x60;
+            Y[59 * count + start + k] = qdd2;
+            Y[60 * count + start + k] = -x16;
+            Y[61 * count + start + k] = -x51;
+            Y[62 * count + start + k] = -x13;
+            Y[63 * count + start + k] = 0.0;
+            Y[64 * count + start + k] = x12;
+            Y[65 * count + start + k] = 0.0;
+            Y[66 * count + start + k] = qdd2;
+            Y[67 * count + start + k] = qd2;
+            Y[68 * count + start + k] = x101;
+            Y[69 * count + start + k] = x102;
+            Y[70 * count + start + k] = x103;
+            Y[71 * count + start + k] = x45;
+            Y[72 * count + start + k] = x116;
+            Y[73 * count + start + k] = x36;
+            Y[74 * count + start + k] = -x38;
+            Y[75 * count + start + k] = -x103;
+            Y[76 * count + start + k] = x144;
+            Y[77 * count + start + k] = x159;
+            Y[78 * count + start + k] = x172;
+            Y[79 * count + start + k] = x183;
+            Y[80 * count + start + k] = 0.0;
+            Y[81 * count + start + k] = 0.0;
+            Y[82 * count + start + k] = 0.0;
+            Y[83 * count + start + k] = 0.0;
+            Y[84 * count + start + k] = 0.0;
+            Y[85 * count + start + k] = 0.0;
+            Y[86 * count + start + k] = 0.0;
+            Y[87 * count + start + k] = 0.0;
+            Y[88 * count + start + k] = 0.0;
+            Y[89 * count + start + k] = 0.0;
+            Y[90 * count + start + k] = 0.0;
+            Y[91 * count + start + k] = 0.0;
+            Y[92 * count + start + k] = 0.0;
+            Y[93 * count + start + k] = 0.0;
+            Y[94 * count + start + k] = 0.0;
+            Y[95 * count + start + k] = 0.0;
+            Y[96 * count + start + k] = 0.0;
+            Y[97 * count + start + k] = 0.0;
+            Y[98 * count + start + k] = 0.0;
+            Y[99 * count + start + k] = 0.0;
+            Y[100 * count + start + k] = 0.0;
+            Y[101 * count + start + k] = 0.0;
+            Y[102 * count + start + k] = 0.0;
+            Y[103 * count + start + k] = 0.0;
+            Y[104 * count + start + k] = 0.0;
+            Y[105 * count + start + k] = 0.0;
+            Y[106 * count + start + k] = 0.0;
+            Y[107 * count + start + k] = 0.0;
+            Y[108 * count + start + k] = 0.0;
+            Y[109 * count + start + k] = 0.0;
+            Y[110 * count + start + k] = 0.0;
+            Y[111 * count + start + k] = 0.0;
+            Y[112 * count + start + k] = x103;
+            Y[113 * count + start + k] = x45;
+            Y[114 * count + start + k] = x116;
+            Y[115 * count + start + k] = x36;
+            Y[116 * count + start + k] = -x38;
+            Y[117 * count + start + k] = -x103;
+            Y[118 * count + start + k] = -x33;
+            Y[119 * count + start + k] = 0.0;
+            Y[120 * count + start + k] = x32;
+            Y[121 * count + start + k] = 0.0;
+            Y[122 * count + start + k] = qdd3;
+            Y[123 * count + start + k] = qd3;
+            Y[124 * count + start + k] = x193;
+            Y[125 * count + start + k] = x194;
+
+        }
+    }
+}
+
 /* Y_b(q, qd, qdd) with tau = Y_b beta, the columns of Y that the base parameters beta keep (Gautier & Khalil 1990). Operations: 212 mul, 140 add, 15 fn. */
 void mr3link_base_regressor(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT qdd, double *MR3LINK_RESTRICT Y_b)
 {
@@ -1805,6 +3979,10 @@ void mr3link_base_regressor(const double *MR3LINK_RESTRICT q, const double *MR3L
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = -4.9*c1 + 4.9;
@@ -1815,8 +3993,6 @@ void mr3link_base_regressor(const double *MR3LINK_RESTRICT q, const double *MR3L
     const double x5 = -0.13585*qdd1 + x0 + 0.911*x3;
     const double x6 = 0.911*qdd1 + x1 + 0.13585*x4;
     const double x7 = 0.13585*qdd1 + x2 - 0.911*x3;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x8 = -qd1*c2 - qd1*s2;
     const double x9 = qd1*c2 - qd1*s2;
     const double x10 = -qdd1*c2 - qdd1*s2;
@@ -1837,8 +4013,6 @@ void mr3link_base_regressor(const double *MR3LINK_RESTRICT q, const double *MR3L
     const double x25 = x12 - 0.1197*x16 + 0.425*x17;
     const double x26 = x6 + 0.425*x20 - 0.1197*x21;
     const double x27 = x13 - 0.1197*x23 + 0.425*x24;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x28 = x8*c3 - x9*s3;
     const double x29 = x8*s3 + x9*c3;
     const double x30 = x14*c3 - x15*s3;
@@ -2037,19 +4211,287 @@ void mr3link_base_regressor(const double *MR3LINK_RESTRICT q, const double *MR3L
     Y_b[80] = x194;
 }
 
+/* mr3link_base_regressor of `count` states; see mr3link_dynamics.h. */
+void mr3link_base_regressor_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT qdd, double *MR3LINK_RESTRICT Y_b)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double qdd1 = qdd[0 * count + start + k];
+            const double qdd2 = qdd[1 * count + start + k];
+            const double qdd3 = qdd[2 * count + start + k];
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x0 = -4.9*c1 + 4.9;
+            const double x1 = 4.9*1.4142135623730951*s1;
+            const double x2 = 4.9*c1 + 4.9;
+            const double x3 = -qd1*qd1;
+            const double x4 = -2.0*qd1*qd1;
+            const double x5 = -0.13585*qdd1 + x0 + 0.911*x3;
+            const double x6 = 0.911*qdd1 + x1 + 0.13585*x4;
+            const double x7 = 0.13585*qdd1 + x2 - 0.911*x3;
+            const double x8 = -qd1*c2 - qd1*s2;
+            const double x9 = qd1*c2 - qd1*s2;
+            const double x10 = -qdd1*c2 - qdd1*s2;
+            const double x11 = qdd1*c2 - qdd1*s2;
+            const double x12 = -x7*c2 - x5*s2;
+            const double x13 = -x7*s2 + x5*c2;
+            const double x14 = x10 - qd2*x9;
+            const double x15 = x11 + qd2*x8;
+            const double x16 = qd2*x8 - x15;
+            const double x17 = qdd2 + x8*x9;
+            const double x18 = -qd2*qd2 - x9*x9;
+            const double x19 = qd2*x8 + x15;
+            const double x20 = qd2*x9 - x14;
+            const double x21 = -x9*x9 - x8*x8;
+            const double x22 = -qdd2 + x8*x9;
+            const double x23 = qd2*x9 + x14;
+            const double x24 = -qd2*qd2 - x8*x8;
+            const double x25 = x12 - 0.1197*x16 + 0.425*x17;
+            const double x26 = x6 + 0.425*x20 - 0.1197*x21;
+            const double x27 = x13 - 0.1197*x23 + 0.425*x24;
+            const double x28 = x8*c3 - x9*s3;
+            const double x29 = x8*s3 + x9*c3;
+            const double x30 = x14*c3 - x15*s3;
+            const double x31 = x14*s3 + x15*c3;
+            const double x32 = x25*c3 - x27*s3;
+            const double x33 = x25*s3 + x27*c3;
+            const double x34 = qd2 + qd3;
+            const double x35 = x30 - qd3*x29;
+            const double x36 = qdd2 + qdd3;
+            const double x37 = x31 + qd3*x28;
+            const double x38 = -x37 + x28*x34;
+            const double x39 = x36 + x28*x29;
+            const double x40 = -x34*x34 - x29*x29;
+            const double x41 = x37 + x28*x34;
+            const double x42 = -x35 + x29*x34;
+            const double x44 = -x36 + x28*x29;
+            const double x45 = x35 + x29*x34;
+            const double x46 = -x34*x34 - x28*x28;
+            const double x48 = -x0 + x2;
+            const double x49 = symdyn_sign(qd1);
+            const double x50 = symdyn_sign(qd1)*symdyn_sign(qd1);
+            const double x51 = x8*x9;
+            const double x52 = -qd2*x8;
+            const double x53 = c2*x14 + s2*x52;
+            const double x54 = -s2*x14 + c2*x52;
+            const double x55 = -x53 + x54;
+            const double x56 = -qd2*qd2 + x8*x8;
+            const double x57 = -c2*x22 + s2*x56;
+            const double x58 = s2*x22 + c2*x56;
+            const double x59 = -x57 + x58;
+            const double x60 = x9*x9 - x8*x8;
+            const double x61 = c2*x19 - s2*x20;
+            const double x62 = -s2*x19 - c2*x20;
+            const double x63 = -x61 + x62;
+            const double x64 = -qd2*x9;
+            const double x65 = -s2*x52 + c2*x64;
+            const double x66 = -c2*x52 - s2*x64;
+            const double x67 = -x65 + x66;
+            const double x68 = qd2*qd2 - x9*x9;
+            const double x69 = c2*x68 + s2*x17;
+            const double x70 = -s2*x68 + c2*x17;
+            const double x71 = -x69 + x70;
+            const double x75 = s2*x22 + c2*x18;
+            const double x76 = c2*x22 - s2*x18;
+            const double x77 = x6*s2;
+            const double x78 = x6*c2;
+            const double x79 = 0.4555795*x19 - 0.13585*x75 + x78;
+            const double x81 = 0.4554205*x19 - 0.13585*x76 - x77;
+            const double x82 = x79 + x81;
+            const double x91 = c2*x17 + s2*x24;
+            const double x92 = -s2*x17 + c2*x24;
+            const double x93 = 0.4555795*x20 + x77 - 0.13585*x91;
+            const double x95 = 0.4554205*x20 + x78 - 0.13585*x92;
+            const double x96 = x93 + x95;
+            const double x101 = symdyn_sign(qd2);
+            const double x102 = symdyn_sign(qd2)*symdyn_sign(qd2);
+            const double x103 = x28*x29;
+            const double x104 = -x28*x34;
+            const double x105 = c3*x35 + s3*x104;
+            const double x106 = -s3*x35 + c3*x104;
+            const double x107 = c2*x105 + s2*x106;
+            const double x108 = -s2*x105 + c2*x106;
+            const double x109 = -x107 + x108;
+            const double x110 = -x34*x34 + x28*x28;
+            const double x111 = -c3*x44 + s3*x110;
+            const double x112 = s3*x44 + c3*x110;
+            const double x113 = c2*x111 + s2*x112;
+            const double x114 = -s2*x111 + c2*x112;
+            const double x115 = -x113 + x114;
+            const double x116 = x29*x29 - x28*x28;
+            const double x117 = c3*x41 - s3*x42;
+            const double x118 = -s3*x41 - c3*x42;
+            const double x119 = c2*x117 + s2*x118;
+            const double x120 = -s2*x117 + c2*x118;
+            const double x121 = -x119 + x120;
+            const double x122 = -x29*x34;
+            const double x123 = -s3*x104 + c3*x122;
+            const double x124 = -c3*x104 - s3*x122;
+            const double x125 = c2*x123 + s2*x124;
+            const double x126 = -s2*x123 + c2*x124;
+            const double x127 = -x125 + x126;
+            const double x128 = x34*x34 - x29*x29;
+            const double x129 = c3*x128 + s3*x39;
+            const double x130 = -s3*x128 + c3*x39;
+            const double x131 = c2*x129 + s2*x130;
+            const double x132 = -s2*x129 + c2*x130;
+            const double x133 = -x131 + x132;
+            const double x139 = s3*x44 + c3*x40;
+            const double x140 = c3*x44 - s3*x40;
+            const double x141 = x26*s3;
+            const double x142 = x26*c3;
+            const double x143 = -0.425*x41 - 0.1197*x140 + x141;
+            const double x144 = -x33 + 0.425*x139;
+            const double x145 = 0.1197*x139 + x142;
+            const double x146 = c2*x139 + s2*x140;
+            const double x147 = -s2*x139 + c2*x140;
+            const double x148 = c2*x143 + s2*x145;
+            const double x149 = -s2*x143 + c2*x145;
+            const double x150 = 0.4555795*x41 - 0.13585*x146 + x149;
+            const double x152 = 0.4554205*x41 - 0.13585*x147 - x148;
+            const double x153 = x150 + x152;
+            const double x169 = c3*x39 + s3*x46;
+            const double x170 = -s3*x39 + c3*x46;
+            const double x171 = -0.425*x42 - x142 - 0.1197*x170;
+            const double x172 = x32 + 0.425*x169;
+            const double x173 = x141 + 0.1197*x169;
+            const double x174 = c2*x169 + s2*x170;
+            const double x175 = -s2*x169 + c2*x170;
+            const double x176 = c2*x171 + s2*x173;
+            const double x177 = -s2*x171 + c2*x173;
+            const double x178 = 0.4555795*x42 - 0.13585*x174 + x177;
+            const double x180 = 0.4554205*x42 - 0.13585*x175 - x176;
+            const double x181 = x178 + x180;
+            const double x193 = symdyn_sign(qd3);
+            const double x194 = symdyn_sign(qd3)*symdyn_sign(qd3);
+            Y_b[0 * count + start + k] = qdd1;
+            Y_b[1 * count + start + k] = x1;
+            Y_b[2 * count + start + k] = x48;
+            Y_b[3 * count + start + k] = qd1;
+            Y_b[4 * count + start + k] = x49;
+            Y_b[5 * count + start + k] = x50;
+            Y_b[6 * count + start + k] = x55;
+            Y_b[7 * count + start + k] = x59;
+            Y_b[8 * count + start + k] = x63;
+            Y_b[9 * count + start + k] = x67;
+            Y_b[10 * count + start + k] = x71;
+            Y_b[11 * count + start + k] = x82;
+            Y_b[12 * count + start + k] = x96;
+            Y_b[13 * count + start + k] = 0.0;
+            Y_b[14 * count + start + k] = 0.0;
+            Y_b[15 * count + start + k] = 0.0;
+            Y_b[16 * count + start + k] = x109;
+            Y_b[17 * count + start + k] = x115;
+            Y_b[18 * count + start + k] = x121;
+            Y_b[19 * count + start + k] = x127;
+            Y_b[20 * count + start + k] = x133;
+            Y_b[21 * count + start + k] = x153;
+            Y_b[22 * count + start + k] = x181;
+            Y_b[23 * count + start + k] = 0.0;
+            Y_b[24 * count + start + k] = 0.0;
+            Y_b[25 * count + start + k] = 0.0;
+            Y_b[26 * count + start + k] = 0.0;
+            Y_b[27 * count + start + k] = 0.0;
+            Y_b[28 * count + start + k] = 0.0;
+            Y_b[29 * count + start + k] = 0.0;
+            Y_b[30 * count + start + k] = 0.0;
+            Y_b[31 * count + start + k] = 0.0;
+            Y_b[32 * count + start + k] = 0.0;
+            Y_b[33 * count + start + k] = x51;
+            Y_b[34 * count + start + k] = x23;
+            Y_b[35 * count + start + k] = x60;
+            Y_b[36 * count + start + k] = qdd2;
+            Y_b[37 * count + start + k] = -x16;
+            Y_b[38 * count + start + k] = -x13;
+            Y_b[39 * count + start + k] = x12;
+            Y_b[40 * count + start + k] = qd2;
+            Y_b[41 * count + start + k] = x101;
+            Y_b[42 * count + start + k] = x102;
+            Y_b[43 * count + start + k] = x103;
+            Y_b[44 * count + start + k] = x45;
+            Y_b[45 * count + start + k] = x116;
+            Y_b[46 * count + start + k] = x36;
+            Y_b[47 * count + start + k] = -x38;
+            Y_b[48 * count + start + k] = x144;
+            Y_b[49 * count + start + k] = x172;
+            Y_b[50 * count + start + k] = 0.0;
+            Y_b[51 * count + start + k] = 0.0;
+            Y_b[52 * count + start + k] = 0.0;
+            Y_b[53 * count + start + k] = 0.0;
+            Y_b[54 * count + start + k] = 0.0;
+            Y_b[55 * count + start + k] = 0.0;
+            Y_b[56 * count + start + k] = 0.0;
+            Y_b[57 * count + start + k] = 0.0;
+            Y_b[58 * count + start + k] = 0.0;
+            Y_b[59 * count + start + k] = 0.0;
+            Y_b[60 * count + start + k] = 0.0;
+            Y_b[61 * count + start + k] = 0.0;
+            Y_b[62 * count + start + k] = 0.0;
+            Y_b[63 * count + start + k] = 0.0;
+            Y_b[64 * count + start + k] = 0.0;
+            Y_b[65 * count + start + k] = 0.0;
+            Y_b[66 * count + start + k] = 0.0;
+            Y_b[67 * count + start + k] = 0.0;
+            Y_b[68 * count + start + k] = 0.0;
+            Y_b[69 * count + start + k] = 0.0;
+            Y_b[70 * count + start + k] = x103;
+            Y_b[71 * count + start + k] = x45;
+            Y_b[72 * count + start + k] = x116;
+            Y_b[73 * count + start + k] = x36;
+            Y_b[74 * count + start + k] = -x38;
+            Y_b[75 * count + start + k] = -x33;
+            Y_b[76 * count + start + k] = x32;
+            Y_b[77 * count + start + k] = qdd3;
+            Y_b[78 * count + start + k] = qd3;
+            Y_b[79 * count + start + k] = x193;
+            Y_b[80 * count + start + k] = x194;
+
+        }
+    }
+}
+
 /* T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6). Operations: 50 mul, 33 add, 9 fn. */
 void mr3link_forward_kinematics(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT T)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
     const double x1 = -0.5*1.4142135623730951*s1;
     const double x2 = -0.5*c1 + 0.5;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x3 = -x2*c2 - x0*s2;
     const double x4 = -x2*s2 + x0*c2;
     const double x5 = -x1*c2 + x1*s2;
@@ -2059,8 +4501,6 @@ void mr3link_forward_kinematics(const double *MR3LINK_RESTRICT q, double *MR3LIN
     const double x9 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 0.4554205;
     const double x10 = 0.13585*c1 - 0.911*x1;
     const double x11 = -0.4555795*x0 - 0.13585*x1 + 0.4554205*x2 + 0.5445795;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x12 = x3*c3 - x4*s3;
     const double x13 = x3*s3 + x4*c3;
     const double x14 = x5*c3 - x6*s3;
@@ -2091,19 +4531,97 @@ void mr3link_forward_kinematics(const double *MR3LINK_RESTRICT q, double *MR3LIN
     T[15] = 1.0;
 }
 
+/* mr3link_forward_kinematics of `count` states; see mr3link_dynamics.h. */
+void mr3link_forward_kinematics_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT T)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x0 = 0.5*c1 + 0.5;
+            const double x1 = -0.5*1.4142135623730951*s1;
+            const double x2 = -0.5*c1 + 0.5;
+            const double x3 = -x2*c2 - x0*s2;
+            const double x4 = -x2*s2 + x0*c2;
+            const double x5 = -x1*c2 + x1*s2;
+            const double x6 = -x1*c2 - x1*s2;
+            const double x7 = -x2*s2 - x0*c2;
+            const double x8 = x2*c2 - x0*s2;
+            const double x9 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 0.4554205;
+            const double x10 = 0.13585*c1 - 0.911*x1;
+            const double x11 = -0.4555795*x0 - 0.13585*x1 + 0.4554205*x2 + 0.5445795;
+            const double x12 = x3*c3 - x4*s3;
+            const double x13 = x3*s3 + x4*c3;
+            const double x14 = x5*c3 - x6*s3;
+            const double x15 = x5*s3 + x6*c3;
+            const double x16 = x7*c3 - x8*s3;
+            const double x17 = x7*s3 + x8*c3;
+            const double x18 = -0.1197*x1 + 0.425*x4 + x9;
+            const double x19 = -0.1197*c1 + 0.425*x6 + x10;
+            const double x20 = 0.1197*x1 + 0.425*x8 + x11;
+            const double x21 = -0.00015900000000000636*x12 + 0.39225000000000004*x13 + x18;
+            const double x22 = -0.00015900000000000636*x14 + 0.39225000000000004*x15 + x19;
+            const double x23 = -0.00015900000000000636*x16 + 0.39225000000000004*x17 + x20;
+            T[0 * count + start + k] = x12;
+            T[1 * count + start + k] = x1;
+            T[2 * count + start + k] = x13;
+            T[3 * count + start + k] = x21;
+            T[4 * count + start + k] = x14;
+            T[5 * count + start + k] = c1;
+            T[6 * count + start + k] = x15;
+            T[7 * count + start + k] = x22;
+            T[8 * count + start + k] = x16;
+            T[9 * count + start + k] = -x1;
+            T[10 * count + start + k] = x17;
+            T[11 * count + start + k] = x23;
+            T[12 * count + start + k] = 0.0;
+            T[13 * count + start + k] = 0.0;
+            T[14 * count + start + k] = 0.0;
+            T[15 * count + start + k] = 1.0;
+
+        }
+    }
+}
+
 /* ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base). Operations: 44 mul, 27 add, 9 fn. */
 void mr3link_link_poses(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT T_links)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
     const double x1 = -0.5*1.4142135623730951*s1;
     const double x2 = -0.5*c1 + 0.5;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x3 = -x2*c2 - x0*s2;
     const double x4 = -x2*s2 + x0*c2;
     const double x5 = -x1*c2 + x1*s2;
@@ -2113,8 +4631,6 @@ void mr3link_link_poses(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRI
     const double x9 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 0.4554205;
     const double x10 = 0.13585*c1 - 0.911*x1;
     const double x11 = -0.4555795*x0 - 0.13585*x1 + 0.4554205*x2 + 0.5445795;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x12 = x3*c3 - x4*s3;
     const double x13 = x3*s3 + x4*c3;
     const double x14 = x5*c3 - x6*s3;
@@ -2174,19 +4690,126 @@ void mr3link_link_poses(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRI
     T_links[47] = 1.0;
 }
 
+/* mr3link_link_poses of `count` states; see mr3link_dynamics.h. */
+void mr3link_link_poses_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT T_links)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x0 = 0.5*c1 + 0.5;
+            const double x1 = -0.5*1.4142135623730951*s1;
+            const double x2 = -0.5*c1 + 0.5;
+            const double x3 = -x2*c2 - x0*s2;
+            const double x4 = -x2*s2 + x0*c2;
+            const double x5 = -x1*c2 + x1*s2;
+            const double x6 = -x1*c2 - x1*s2;
+            const double x7 = -x2*s2 - x0*c2;
+            const double x8 = x2*c2 - x0*s2;
+            const double x9 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 0.4554205;
+            const double x10 = 0.13585*c1 - 0.911*x1;
+            const double x11 = -0.4555795*x0 - 0.13585*x1 + 0.4554205*x2 + 0.5445795;
+            const double x12 = x3*c3 - x4*s3;
+            const double x13 = x3*s3 + x4*c3;
+            const double x14 = x5*c3 - x6*s3;
+            const double x15 = x5*s3 + x6*c3;
+            const double x16 = x7*c3 - x8*s3;
+            const double x17 = x7*s3 + x8*c3;
+            const double x18 = -0.1197*x1 + 0.425*x4 + x9;
+            const double x19 = -0.1197*c1 + 0.425*x6 + x10;
+            const double x20 = 0.1197*x1 + 0.425*x8 + x11;
+            T_links[0 * count + start + k] = x0;
+            T_links[1 * count + start + k] = x1;
+            T_links[2 * count + start + k] = x2;
+            T_links[3 * count + start + k] = -0.4554205;
+            T_links[4 * count + start + k] = -x1;
+            T_links[5 * count + start + k] = c1;
+            T_links[6 * count + start + k] = x1;
+            T_links[7 * count + start + k] = 0.0;
+            T_links[8 * count + start + k] = x2;
+            T_links[9 * count + start + k] = -x1;
+            T_links[10 * count + start + k] = x0;
+            T_links[11 * count + start + k] = 0.5445795;
+            T_links[12 * count + start + k] = 0.0;
+            T_links[13 * count + start + k] = 0.0;
+            T_links[14 * count + start + k] = 0.0;
+            T_links[15 * count + start + k] = 1.0;
+            T_links[16 * count + start + k] = x3;
+            T_links[17 * count + start + k] = x1;
+            T_links[18 * count + start + k] = x4;
+            T_links[19 * count + start + k] = x9;
+            T_links[20 * count + start + k] = x5;
+            T_links[21 * count + start + k] = c1;
+            T_links[22 * count + start + k] = x6;
+            T_links[23 * count + start + k] = x10;
+            T_links[24 * count + start + k] = x7;
+            T_links[25 * count + start + k] = -x1;
+            T_links[26 * count + start + k] = x8;
+            T_links[27 * count + start + k] = x11;
+            T_links[28 * count + start + k] = 0.0;
+            T_links[29 * count + start + k] = 0.0;
+            T_links[30 * count + start + k] = 0.0;
+            T_links[31 * count + start + k] = 1.0;
+            T_links[32 * count + start + k] = x12;
+            T_links[33 * count + start + k] = x1;
+            T_links[34 * count + start + k] = x13;
+            T_links[35 * count + start + k] = x18;
+            T_links[36 * count + start + k] = x14;
+            T_links[37 * count + start + k] = c1;
+            T_links[38 * count + start + k] = x15;
+            T_links[39 * count + start + k] = x19;
+            T_links[40 * count + start + k] = x16;
+            T_links[41 * count + start + k] = -x1;
+            T_links[42 * count + start + k] = x17;
+            T_links[43 * count + start + k] = x20;
+            T_links[44 * count + start + k] = 0.0;
+            T_links[45 * count + start + k] = 0.0;
+            T_links[46 * count + start + k] = 0.0;
+            T_links[47 * count + start + k] = 1.0;
+
+        }
+    }
+}
+
 /* ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6). Operations: 50 mul, 33 add, 9 fn. */
 void mr3link_tip_poses(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT T_tips)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
     const double x1 = -0.5*1.4142135623730951*s1;
     const double x2 = -0.5*c1 + 0.5;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x3 = -x2*c2 - x0*s2;
     const double x4 = -x2*s2 + x0*c2;
     const double x5 = -x1*c2 + x1*s2;
@@ -2196,8 +4819,6 @@ void mr3link_tip_poses(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRIC
     const double x9 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 0.4554205;
     const double x10 = 0.13585*c1 - 0.911*x1;
     const double x11 = -0.4555795*x0 - 0.13585*x1 + 0.4554205*x2 + 0.5445795;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x12 = x3*c3 - x4*s3;
     const double x13 = x3*s3 + x4*c3;
     const double x14 = x5*c3 - x6*s3;
@@ -2228,19 +4849,97 @@ void mr3link_tip_poses(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRIC
     T_tips[15] = 1.0;
 }
 
+/* mr3link_tip_poses of `count` states; see mr3link_dynamics.h. */
+void mr3link_tip_poses_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT T_tips)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x0 = 0.5*c1 + 0.5;
+            const double x1 = -0.5*1.4142135623730951*s1;
+            const double x2 = -0.5*c1 + 0.5;
+            const double x3 = -x2*c2 - x0*s2;
+            const double x4 = -x2*s2 + x0*c2;
+            const double x5 = -x1*c2 + x1*s2;
+            const double x6 = -x1*c2 - x1*s2;
+            const double x7 = -x2*s2 - x0*c2;
+            const double x8 = x2*c2 - x0*s2;
+            const double x9 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 0.4554205;
+            const double x10 = 0.13585*c1 - 0.911*x1;
+            const double x11 = -0.4555795*x0 - 0.13585*x1 + 0.4554205*x2 + 0.5445795;
+            const double x12 = x3*c3 - x4*s3;
+            const double x13 = x3*s3 + x4*c3;
+            const double x14 = x5*c3 - x6*s3;
+            const double x15 = x5*s3 + x6*c3;
+            const double x16 = x7*c3 - x8*s3;
+            const double x17 = x7*s3 + x8*c3;
+            const double x18 = -0.1197*x1 + 0.425*x4 + x9;
+            const double x19 = -0.1197*c1 + 0.425*x6 + x10;
+            const double x20 = 0.1197*x1 + 0.425*x8 + x11;
+            const double x21 = -0.00015900000000000636*x12 + 0.39225000000000004*x13 + x18;
+            const double x22 = -0.00015900000000000636*x14 + 0.39225000000000004*x15 + x19;
+            const double x23 = -0.00015900000000000636*x16 + 0.39225000000000004*x17 + x20;
+            T_tips[0 * count + start + k] = x12;
+            T_tips[1 * count + start + k] = x1;
+            T_tips[2 * count + start + k] = x13;
+            T_tips[3 * count + start + k] = x21;
+            T_tips[4 * count + start + k] = x14;
+            T_tips[5 * count + start + k] = c1;
+            T_tips[6 * count + start + k] = x15;
+            T_tips[7 * count + start + k] = x22;
+            T_tips[8 * count + start + k] = x16;
+            T_tips[9 * count + start + k] = -x1;
+            T_tips[10 * count + start + k] = x17;
+            T_tips[11 * count + start + k] = x23;
+            T_tips[12 * count + start + k] = 0.0;
+            T_tips[13 * count + start + k] = 0.0;
+            T_tips[14 * count + start + k] = 0.0;
+            T_tips[15 * count + start + k] = 1.0;
+
+        }
+    }
+}
+
 /* J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5). Operations: 65 mul, 49 add, 9 fn. */
 void mr3link_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
     const double x1 = -0.5*1.4142135623730951*s1;
     const double x2 = -0.5*c1 + 0.5;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x3 = -x2*c2 - x0*s2;
     const double x4 = -x2*s2 + x0*c2;
     const double x5 = -x1*c2 + x1*s2;
@@ -2250,8 +4949,6 @@ void mr3link_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT
     const double x9 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 0.4554205;
     const double x10 = 0.13585*c1 - 0.911*x1;
     const double x11 = -0.4555795*x0 - 0.13585*x1 + 0.4554205*x2 + 0.5445795;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x12 = x3*c3 - x4*s3;
     const double x13 = x3*s3 + x4*c3;
     const double x14 = x5*c3 - x6*s3;
@@ -2301,19 +4998,116 @@ void mr3link_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT
     J[17] = -x1;
 }
 
+/* mr3link_jacobian of `count` states; see mr3link_dynamics.h. */
+void mr3link_jacobian_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x0 = 0.5*c1 + 0.5;
+            const double x1 = -0.5*1.4142135623730951*s1;
+            const double x2 = -0.5*c1 + 0.5;
+            const double x3 = -x2*c2 - x0*s2;
+            const double x4 = -x2*s2 + x0*c2;
+            const double x5 = -x1*c2 + x1*s2;
+            const double x6 = -x1*c2 - x1*s2;
+            const double x7 = -x2*s2 - x0*c2;
+            const double x8 = x2*c2 - x0*s2;
+            const double x9 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 0.4554205;
+            const double x10 = 0.13585*c1 - 0.911*x1;
+            const double x11 = -0.4555795*x0 - 0.13585*x1 + 0.4554205*x2 + 0.5445795;
+            const double x12 = x3*c3 - x4*s3;
+            const double x13 = x3*s3 + x4*c3;
+            const double x14 = x5*c3 - x6*s3;
+            const double x15 = x5*s3 + x6*c3;
+            const double x16 = x7*c3 - x8*s3;
+            const double x17 = x7*s3 + x8*c3;
+            const double x18 = -0.1197*x1 + 0.425*x4 + x9;
+            const double x19 = -0.1197*c1 + 0.425*x6 + x10;
+            const double x20 = 0.1197*x1 + 0.425*x8 + x11;
+            const double x21 = -0.00015900000000000636*x12 + 0.39225000000000004*x13 + x18;
+            const double x22 = -0.00015900000000000636*x14 + 0.39225000000000004*x15 + x19;
+            const double x23 = -0.00015900000000000636*x16 + 0.39225000000000004*x17 + x20;
+            const double x24 = x0 + x2;
+            const double x25 = x21 + 0.4554205;
+            const double x26 = x23 - 0.5445795;
+            const double x27 = -x22*x24;
+            const double x28 = x24*x25 - x24*x26;
+            const double x29 = -x9 + x21;
+            const double x30 = -x10 + x22;
+            const double x31 = -x11 + x23;
+            const double x32 = c1*x31 + x1*x30;
+            const double x33 = -x1*x29 - x1*x31;
+            const double x34 = x1*x30 - c1*x29;
+            const double x35 = -x18 + x21;
+            const double x36 = -x19 + x22;
+            const double x37 = -x20 + x23;
+            const double x38 = c1*x37 + x1*x36;
+            const double x39 = -x1*x35 - x1*x37;
+            const double x40 = x1*x36 - c1*x35;
+            J[0 * count + start + k] = x27;
+            J[1 * count + start + k] = x32;
+            J[2 * count + start + k] = x38;
+            J[3 * count + start + k] = x28;
+            J[4 * count + start + k] = x33;
+            J[5 * count + start + k] = x39;
+            J[6 * count + start + k] = -x27;
+            J[7 * count + start + k] = x34;
+            J[8 * count + start + k] = x40;
+            J[9 * count + start + k] = x24;
+            J[10 * count + start + k] = x1;
+            J[11 * count + start + k] = x1;
+            J[12 * count + start + k] = 0.0;
+            J[13 * count + start + k] = c1;
+            J[14 * count + start + k] = c1;
+            J[15 * count + start + k] = x24;
+            J[16 * count + start + k] = -x1;
+            J[17 * count + start + k] = -x1;
+
+        }
+    }
+}
+
 /* J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip. Operations: 105 mul, 73 add, 9 fn. */
 void mr3link_tool_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J_tool)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
     const double x1 = -0.5*1.4142135623730951*s1;
     const double x2 = -0.5*c1 + 0.5;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x3 = -x2*c2 - x0*s2;
     const double x4 = -x2*s2 + x0*c2;
     const double x5 = -x1*c2 + x1*s2;
@@ -2323,8 +5117,6 @@ void mr3link_tool_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RES
     const double x9 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 0.4554205;
     const double x10 = 0.13585*c1 - 0.911*x1;
     const double x11 = -0.4555795*x0 - 0.13585*x1 + 0.4554205*x2 + 0.5445795;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x12 = x3*c3 - x4*s3;
     const double x13 = x3*s3 + x4*c3;
     const double x14 = x5*c3 - x6*s3;
@@ -2388,19 +5180,130 @@ void mr3link_tool_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RES
     J_tool[17] = x51;
 }
 
+/* mr3link_tool_jacobian of `count` states; see mr3link_dynamics.h. */
+void mr3link_tool_jacobian_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J_tool)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x0 = 0.5*c1 + 0.5;
+            const double x1 = -0.5*1.4142135623730951*s1;
+            const double x2 = -0.5*c1 + 0.5;
+            const double x3 = -x2*c2 - x0*s2;
+            const double x4 = -x2*s2 + x0*c2;
+            const double x5 = -x1*c2 + x1*s2;
+            const double x6 = -x1*c2 - x1*s2;
+            const double x7 = -x2*s2 - x0*c2;
+            const double x8 = x2*c2 - x0*s2;
+            const double x9 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 0.4554205;
+            const double x10 = 0.13585*c1 - 0.911*x1;
+            const double x11 = -0.4555795*x0 - 0.13585*x1 + 0.4554205*x2 + 0.5445795;
+            const double x12 = x3*c3 - x4*s3;
+            const double x13 = x3*s3 + x4*c3;
+            const double x14 = x5*c3 - x6*s3;
+            const double x15 = x5*s3 + x6*c3;
+            const double x16 = x7*c3 - x8*s3;
+            const double x17 = x7*s3 + x8*c3;
+            const double x18 = -0.1197*x1 + 0.425*x4 + x9;
+            const double x19 = -0.1197*c1 + 0.425*x6 + x10;
+            const double x20 = 0.1197*x1 + 0.425*x8 + x11;
+            const double x21 = -0.00015900000000000636*x12 + 0.39225000000000004*x13 + x18;
+            const double x22 = -0.00015900000000000636*x14 + 0.39225000000000004*x15 + x19;
+            const double x23 = -0.00015900000000000636*x16 + 0.39225000000000004*x17 + x20;
+            const double x24 = x0 + x2;
+            const double x25 = x21 + 0.4554205;
+            const double x26 = x23 - 0.5445795;
+            const double x27 = -x22*x24;
+            const double x28 = x24*x25 - x24*x26;
+            const double x29 = -x9 + x21;
+            const double x30 = -x10 + x22;
+            const double x31 = -x11 + x23;
+            const double x32 = c1*x31 + x1*x30;
+            const double x33 = -x1*x29 - x1*x31;
+            const double x34 = x1*x30 - c1*x29;
+            const double x35 = -x18 + x21;
+            const double x36 = -x19 + x22;
+            const double x37 = -x20 + x23;
+            const double x38 = c1*x37 + x1*x36;
+            const double x39 = -x1*x35 - x1*x37;
+            const double x40 = x1*x36 - c1*x35;
+            const double x41 = x12*x27 + x14*x28 - x16*x27;
+            const double x42 = 2.0*x1*x27 + c1*x28;
+            const double x43 = x13*x27 + x15*x28 - x17*x27;
+            const double x44 = x12*x24 + x16*x24;
+            const double x45 = x13*x24 + x17*x24;
+            const double x46 = x12*x32 + x14*x33 + x16*x34;
+            const double x47 = x1*x32 + c1*x33 - x1*x34;
+            const double x48 = x13*x32 + x15*x33 + x17*x34;
+            const double x49 = x1*x12 + c1*x14 - x1*x16;
+            const double x50 = 2.0*x1*x1 + c1*c1;
+            const double x51 = x1*x13 + c1*x15 - x1*x17;
+            const double x52 = x12*x38 + x14*x39 + x16*x40;
+            const double x53 = x1*x38 + c1*x39 - x1*x40;
+            const double x54 = x13*x38 + x15*x39 + x17*x40;
+            J_tool[0 * count + start + k] = x41;
+            J_tool[1 * count + start + k] = x46;
+            J_tool[2 * count + start + k] = x52;
+            J_tool[3 * count + start + k] = x42;
+            J_tool[4 * count + start + k] = x47;
+            J_tool[5 * count + start + k] = x53;
+            J_tool[6 * count + start + k] = x43;
+            J_tool[7 * count + start + k] = x48;
+            J_tool[8 * count + start + k] = x54;
+            J_tool[9 * count + start + k] = x44;
+            J_tool[10 * count + start + k] = x49;
+            J_tool[11 * count + start + k] = x49;
+            J_tool[12 * count + start + k] = 0.0;
+            J_tool[13 * count + start + k] = x50;
+            J_tool[14 * count + start + k] = x50;
+            J_tool[15 * count + start + k] = x45;
+            J_tool[16 * count + start + k] = x51;
+            J_tool[17 * count + start + k] = x51;
+
+        }
+    }
+}
+
 /* J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k. Operations: 105 mul, 73 add, 9 fn. */
 void mr3link_tip_jacobians(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J_tips)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
     const double x1 = -0.5*1.4142135623730951*s1;
     const double x2 = -0.5*c1 + 0.5;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x3 = -x2*c2 - x0*s2;
     const double x4 = -x2*s2 + x0*c2;
     const double x5 = -x1*c2 + x1*s2;
@@ -2410,8 +5313,6 @@ void mr3link_tip_jacobians(const double *MR3LINK_RESTRICT q, double *MR3LINK_RES
     const double x9 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 0.4554205;
     const double x10 = 0.13585*c1 - 0.911*x1;
     const double x11 = -0.4555795*x0 - 0.13585*x1 + 0.4554205*x2 + 0.5445795;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x12 = x3*c3 - x4*s3;
     const double x13 = x3*s3 + x4*c3;
     const double x14 = x5*c3 - x6*s3;
@@ -2475,6 +5376,115 @@ void mr3link_tip_jacobians(const double *MR3LINK_RESTRICT q, double *MR3LINK_RES
     J_tips[17] = x51;
 }
 
+/* mr3link_tip_jacobians of `count` states; see mr3link_dynamics.h. */
+void mr3link_tip_jacobians_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J_tips)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x0 = 0.5*c1 + 0.5;
+            const double x1 = -0.5*1.4142135623730951*s1;
+            const double x2 = -0.5*c1 + 0.5;
+            const double x3 = -x2*c2 - x0*s2;
+            const double x4 = -x2*s2 + x0*c2;
+            const double x5 = -x1*c2 + x1*s2;
+            const double x6 = -x1*c2 - x1*s2;
+            const double x7 = -x2*s2 - x0*c2;
+            const double x8 = x2*c2 - x0*s2;
+            const double x9 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 0.4554205;
+            const double x10 = 0.13585*c1 - 0.911*x1;
+            const double x11 = -0.4555795*x0 - 0.13585*x1 + 0.4554205*x2 + 0.5445795;
+            const double x12 = x3*c3 - x4*s3;
+            const double x13 = x3*s3 + x4*c3;
+            const double x14 = x5*c3 - x6*s3;
+            const double x15 = x5*s3 + x6*c3;
+            const double x16 = x7*c3 - x8*s3;
+            const double x17 = x7*s3 + x8*c3;
+            const double x18 = -0.1197*x1 + 0.425*x4 + x9;
+            const double x19 = -0.1197*c1 + 0.425*x6 + x10;
+            const double x20 = 0.1197*x1 + 0.425*x8 + x11;
+            const double x21 = -0.00015900000000000636*x12 + 0.39225000000000004*x13 + x18;
+            const double x22 = -0.00015900000000000636*x14 + 0.39225000000000004*x15 + x19;
+            const double x23 = -0.00015900000000000636*x16 + 0.39225000000000004*x17 + x20;
+            const double x24 = x0 + x2;
+            const double x25 = x21 + 0.4554205;
+            const double x26 = x23 - 0.5445795;
+            const double x27 = -x22*x24;
+            const double x28 = x24*x25 - x24*x26;
+            const double x29 = -x9 + x21;
+            const double x30 = -x10 + x22;
+            const double x31 = -x11 + x23;
+            const double x32 = c1*x31 + x1*x30;
+            const double x33 = -x1*x29 - x1*x31;
+            const double x34 = x1*x30 - c1*x29;
+            const double x35 = -x18 + x21;
+            const double x36 = -x19 + x22;
+            const double x37 = -x20 + x23;
+            const double x38 = c1*x37 + x1*x36;
+            const double x39 = -x1*x35 - x1*x37;
+            const double x40 = x1*x36 - c1*x35;
+            const double x41 = x12*x27 + x14*x28 - x16*x27;
+            const double x42 = 2.0*x1*x27 + c1*x28;
+            const double x43 = x13*x27 + x15*x28 - x17*x27;
+            const double x44 = x12*x24 + x16*x24;
+            const double x45 = x13*x24 + x17*x24;
+            const double x46 = x12*x32 + x14*x33 + x16*x34;
+            const double x47 = x1*x32 + c1*x33 - x1*x34;
+            const double x48 = x13*x32 + x15*x33 + x17*x34;
+            const double x49 = x1*x12 + c1*x14 - x1*x16;
+            const double x50 = 2.0*x1*x1 + c1*c1;
+            const double x51 = x1*x13 + c1*x15 - x1*x17;
+            const double x52 = x12*x38 + x14*x39 + x16*x40;
+            const double x53 = x1*x38 + c1*x39 - x1*x40;
+            const double x54 = x13*x38 + x15*x39 + x17*x40;
+            J_tips[0 * count + start + k] = x41;
+            J_tips[1 * count + start + k] = x46;
+            J_tips[2 * count + start + k] = x52;
+            J_tips[3 * count + start + k] = x42;
+            J_tips[4 * count + start + k] = x47;
+            J_tips[5 * count + start + k] = x53;
+            J_tips[6 * count + start + k] = x43;
+            J_tips[7 * count + start + k] = x48;
+            J_tips[8 * count + start + k] = x54;
+            J_tips[9 * count + start + k] = x44;
+            J_tips[10 * count + start + k] = x49;
+            J_tips[11 * count + start + k] = x49;
+            J_tips[12 * count + start + k] = 0.0;
+            J_tips[13 * count + start + k] = x50;
+            J_tips[14 * count + start + k] = x50;
+            J_tips[15 * count + start + k] = x45;
+            J_tips[16 * count + start + k] = x51;
+            J_tips[17 * count + start + k] = x51;
+
+        }
+    }
+}
+
 /* Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd. Operations: 101 mul, 57 add, 9 fn. */
 void mr3link_jacobian_dot_qd(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT Jdot_qd)
 {
@@ -2484,14 +5494,16 @@ void mr3link_jacobian_dot_qd(const double *MR3LINK_RESTRICT q, const double *MR3
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = -qd1*qd1;
     const double x1 = -2.0*qd1*qd1;
     const double x2 = 0.911*x0;
     const double x3 = 0.13585*x1;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x4 = -qd1*c2 - qd1*s2;
     const double x5 = qd1*c2 - qd1*s2;
     const double x6 = x2*c2 - x2*s2;
@@ -2507,8 +5519,6 @@ void mr3link_jacobian_dot_qd(const double *MR3LINK_RESTRICT q, const double *MR3
     const double x18 = x6 - 0.1197*x10 + 0.425*x12;
     const double x19 = x3 + 0.425*x14 - 0.1197*x15;
     const double x20 = x7 - 0.1197*x16 + 0.425*x17;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x21 = x4*c3 - x5*s3;
     const double x22 = x4*s3 + x5*c3;
     const double x23 = x8*c3 - x9*s3;
@@ -2555,19 +5565,123 @@ void mr3link_jacobian_dot_qd(const double *MR3LINK_RESTRICT q, const double *MR3
     Jdot_qd[5] = x67;
 }
 
+/* mr3link_jacobian_dot_qd of `count` states; see mr3link_dynamics.h. */
+void mr3link_jacobian_dot_qd_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT Jdot_qd)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x0 = -qd1*qd1;
+            const double x1 = -2.0*qd1*qd1;
+            const double x2 = 0.911*x0;
+            const double x3 = 0.13585*x1;
+            const double x4 = -qd1*c2 - qd1*s2;
+            const double x5 = qd1*c2 - qd1*s2;
+            const double x6 = x2*c2 - x2*s2;
+            const double x7 = x2*c2 + x2*s2;
+            const double x8 = -qd2*x5;
+            const double x9 = qd2*x4;
+            const double x10 = qd2*x4 - x9;
+            const double x12 = x4*x5;
+            const double x14 = qd2*x5 - x8;
+            const double x15 = -x5*x5 - x4*x4;
+            const double x16 = qd2*x5 + x8;
+            const double x17 = -qd2*qd2 - x4*x4;
+            const double x18 = x6 - 0.1197*x10 + 0.425*x12;
+            const double x19 = x3 + 0.425*x14 - 0.1197*x15;
+            const double x20 = x7 - 0.1197*x16 + 0.425*x17;
+            const double x21 = x4*c3 - x5*s3;
+            const double x22 = x4*s3 + x5*c3;
+            const double x23 = x8*c3 - x9*s3;
+            const double x24 = x8*s3 + x9*c3;
+            const double x25 = x18*c3 - x20*s3;
+            const double x26 = x18*s3 + x20*c3;
+            const double x27 = qd2 + qd3;
+            const double x28 = x23 - qd3*x22;
+            const double x29 = x24 + qd3*x21;
+            const double x31 = -x27*x27 - x22*x22;
+            const double x32 = x21*x22;
+            const double x33 = x29 + x21*x27;
+            const double x34 = -x28 + x22*x27;
+            const double x37 = -x27*x27 - x21*x21;
+            const double x38 = x25 - 0.00015900000000000636*x31 + 0.39225000000000004*x32;
+            const double x39 = x19 - 0.00015900000000000636*x33 + 0.39225000000000004*x34;
+            const double x40 = x26 - 0.00015900000000000636*x32 + 0.39225000000000004*x37;
+            const double x41 = 0.5*c1 + 0.5;
+            const double x42 = -0.5*1.4142135623730951*s1;
+            const double x43 = -0.5*c1 + 0.5;
+            const double x44 = -c2*x43 - s2*x41;
+            const double x45 = -s2*x43 + c2*x41;
+            const double x46 = -c2*x42 + s2*x42;
+            const double x47 = -c2*x42 - s2*x42;
+            const double x48 = -s2*x43 - c2*x41;
+            const double x49 = c2*x43 - s2*x41;
+            const double x53 = c3*x44 - s3*x45;
+            const double x54 = s3*x44 + c3*x45;
+            const double x55 = c3*x46 - s3*x47;
+            const double x56 = s3*x46 + c3*x47;
+            const double x57 = c3*x48 - s3*x49;
+            const double x58 = s3*x48 + c3*x49;
+            const double x62 = x38*x53 + x39*x42 + x40*x54;
+            const double x63 = x38*x55 + c1*x39 + x40*x56;
+            const double x64 = -x39*x42 + x38*x57 + x40*x58;
+            const double x65 = x28*x53 + x29*x54;
+            const double x66 = x28*x55 + x29*x56;
+            const double x67 = x28*x57 + x29*x58;
+            Jdot_qd[0 * count + start + k] = x62;
+            Jdot_qd[1 * count + start + k] = x63;
+            Jdot_qd[2 * count + start + k] = x64;
+            Jdot_qd[3 * count + start + k] = x65;
+            Jdot_qd[4 * count + start + k] = x66;
+            Jdot_qd[5 * count + start + k] = x67;
+
+        }
+    }
+}
+
 /* c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass). Operations: 67 mul, 49 add, 9 fn. */
 void mr3link_centre_of_mass(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT c)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
     const double x1 = -0.5*1.4142135623730951*s1;
     const double x2 = -0.5*c1 + 0.5;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x3 = -x2*c2 - x0*s2;
     const double x4 = -x2*s2 + x0*c2;
     const double x5 = -x1*c2 + x1*s2;
@@ -2577,8 +5691,6 @@ void mr3link_centre_of_mass(const double *MR3LINK_RESTRICT q, double *MR3LINK_RE
     const double x9 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 0.4554205;
     const double x10 = 0.13585*c1 - 0.911*x1;
     const double x11 = -0.4555795*x0 - 0.13585*x1 + 0.4554205*x2 + 0.5445795;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x12 = x3*c3 - x4*s3;
     const double x13 = x3*s3 + x4*c3;
     const double x14 = x5*c3 - x6*s3;
@@ -2596,12 +5708,79 @@ void mr3link_centre_of_mass(const double *MR3LINK_RESTRICT q, double *MR3LINK_RE
     c[2] = x23;
 }
 
+/* mr3link_centre_of_mass of `count` states; see mr3link_dynamics.h. */
+void mr3link_centre_of_mass_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT c)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x0 = 0.5*c1 + 0.5;
+            const double x1 = -0.5*1.4142135623730951*s1;
+            const double x2 = -0.5*c1 + 0.5;
+            const double x3 = -x2*c2 - x0*s2;
+            const double x4 = -x2*s2 + x0*c2;
+            const double x5 = -x1*c2 + x1*s2;
+            const double x6 = -x1*c2 - x1*s2;
+            const double x7 = -x2*s2 - x0*c2;
+            const double x8 = x2*c2 - x0*s2;
+            const double x9 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 0.4554205;
+            const double x10 = 0.13585*c1 - 0.911*x1;
+            const double x11 = -0.4555795*x0 - 0.13585*x1 + 0.4554205*x2 + 0.5445795;
+            const double x12 = x3*c3 - x4*s3;
+            const double x13 = x3*s3 + x4*c3;
+            const double x14 = x5*c3 - x6*s3;
+            const double x15 = x5*s3 + x6*c3;
+            const double x16 = x7*c3 - x8*s3;
+            const double x17 = x7*s3 + x8*c3;
+            const double x18 = -0.1197*x1 + 0.425*x4 + x9;
+            const double x19 = -0.1197*c1 + 0.425*x6 + x10;
+            const double x20 = 0.1197*x1 + 0.425*x8 + x11;
+            const double x21 = 0.11727838599665925*x0 - 0.11727838599665925*x2 - 9.287910634744247e-05*x3 + 0.1635606904231626*x4 + 0.5841453229398664*x9 - 2.5175737750557797e-05*x12 + 0.03958449331848553*x13 + 0.15833797327394208*x18 - 0.11727838599665925;
+            const double x22 = -0.2345567719933185*x1 - 9.287910634744247e-05*x5 + 0.1635606904231626*x6 + 0.5841453229398664*x10 - 2.5175737750557797e-05*x14 + 0.03958449331848553*x15 + 0.15833797327394208*x19;
+            const double x23 = -0.11727838599665925*x0 + 0.11727838599665925*x2 - 9.287910634744247e-05*x7 + 0.1635606904231626*x8 + 0.5841453229398664*x11 - 2.5175737750557797e-05*x16 + 0.03958449331848553*x17 + 0.15833797327394208*x20 + 0.1402383177895323;
+            c[0 * count + start + k] = x21;
+            c[1 * count + start + k] = x22;
+            c[2 * count + start + k] = x23;
+
+        }
+    }
+}
+
 /* J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 96 mul, 65 add, 9 fn. */
 void mr3link_com_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J_c)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
@@ -2610,8 +5789,6 @@ void mr3link_com_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_REST
     const double x3 = 1.6850558500000001*x0 - 1.6850558500000001*x2 - 1.6850558500000001;
     const double x4 = -3.3701117000000003*x1;
     const double x5 = -1.6850558500000001*x0 + 1.6850558500000001*x2 + 2.0149441500000003;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x6 = -x2*c2 - x0*s2;
     const double x7 = -x2*s2 + x0*c2;
     const double x8 = -x1*c2 + x1*s2;
@@ -2624,8 +5801,6 @@ void mr3link_com_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_REST
     const double x15 = -0.0013344870000000534*x6 + 2.3500400000000004*x7 + 8.393*x12;
     const double x16 = -0.0013344870000000534*x8 + 2.3500400000000004*x9 + 8.393*x13;
     const double x17 = -0.0013344870000000534*x10 + 2.3500400000000004*x11 + 8.393*x14;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x18 = x6*c3 - x7*s3;
     const double x19 = x6*s3 + x7*c3;
     const double x20 = x8*c3 - x9*s3;
@@ -2680,12 +5855,122 @@ void mr3link_com_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_REST
     J_c[8] = x60;
 }
 
+/* mr3link_com_jacobian of `count` states; see mr3link_dynamics.h. */
+void mr3link_com_jacobian_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J_c)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x0 = 0.5*c1 + 0.5;
+            const double x1 = -0.5*1.4142135623730951*s1;
+            const double x2 = -0.5*c1 + 0.5;
+            const double x3 = 1.6850558500000001*x0 - 1.6850558500000001*x2 - 1.6850558500000001;
+            const double x4 = -3.3701117000000003*x1;
+            const double x5 = -1.6850558500000001*x0 + 1.6850558500000001*x2 + 2.0149441500000003;
+            const double x6 = -x2*c2 - x0*s2;
+            const double x7 = -x2*s2 + x0*c2;
+            const double x8 = -x1*c2 + x1*s2;
+            const double x9 = -x1*c2 - x1*s2;
+            const double x10 = -x2*s2 - x0*c2;
+            const double x11 = x2*c2 - x0*s2;
+            const double x12 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 0.4554205;
+            const double x13 = 0.13585*c1 - 0.911*x1;
+            const double x14 = -0.4555795*x0 - 0.13585*x1 + 0.4554205*x2 + 0.5445795;
+            const double x15 = -0.0013344870000000534*x6 + 2.3500400000000004*x7 + 8.393*x12;
+            const double x16 = -0.0013344870000000534*x8 + 2.3500400000000004*x9 + 8.393*x13;
+            const double x17 = -0.0013344870000000534*x10 + 2.3500400000000004*x11 + 8.393*x14;
+            const double x18 = x6*c3 - x7*s3;
+            const double x19 = x6*s3 + x7*c3;
+            const double x20 = x8*c3 - x9*s3;
+            const double x21 = x8*s3 + x9*c3;
+            const double x22 = x10*c3 - x11*s3;
+            const double x23 = x10*s3 + x11*c3;
+            const double x24 = -0.1197*x1 + 0.425*x7 + x12;
+            const double x25 = -0.1197*c1 + 0.425*x9 + x13;
+            const double x26 = 0.1197*x1 + 0.425*x11 + x14;
+            const double x27 = -0.00036172500000001444*x18 + 0.5687500000000001*x19 + 2.275*x24;
+            const double x28 = -0.00036172500000001444*x20 + 0.5687500000000001*x21 + 2.275*x25;
+            const double x29 = -0.00036172500000001444*x22 + 0.5687500000000001*x23 + 2.275*x26;
+            const double x30 = x15 + x27;
+            const double x31 = x16 + x28;
+            const double x32 = x17 + x29;
+            const double x33 = x3 + x30;
+            const double x34 = x4 + x31;
+            const double x35 = x5 + x32;
+            const double x36 = x33 + 6.543481744000001;
+            const double x37 = x35 - 7.824518256000001;
+            const double x38 = x0 + x2;
+            const double x39 = -x34*x38;
+            const double x40 = x36*x38 - x37*x38;
+            const double x41 = -10.668000000000001*x12 + x30;
+            const double x42 = -10.668000000000001*x13 + x31;
+            const double x43 = -10.668000000000001*x14 + x32;
+            const double x44 = c1*x43 + x1*x42;
+            const double x45 = -x1*x41 - x1*x43;
+            const double x46 = x1*x42 - c1*x41;
+            const double x47 = -2.275*x24 + x27;
+            const double x48 = -2.275*x25 + x28;
+            const double x49 = -2.275*x26 + x29;
+            const double x50 = c1*x49 + x1*x48;
+            const double x51 = -x1*x47 - x1*x49;
+            const double x52 = x1*x48 - c1*x47;
+            const double x53 = 0.0695991091314031*x39;
+            const double x54 = 0.0695991091314031*x40;
+            const double x55 = 0.0695991091314031*x44;
+            const double x56 = 0.0695991091314031*x45;
+            const double x57 = 0.0695991091314031*x46;
+            const double x58 = 0.0695991091314031*x50;
+            const double x59 = 0.0695991091314031*x51;
+            const double x60 = 0.0695991091314031*x52;
+            J_c[0 * count + start + k] = x53;
+            J_c[1 * count + start + k] = x55;
+            J_c[2 * count + start + k] = x58;
+            J_c[3 * count + start + k] = x54;
+            J_c[4 * count + start + k] = x56;
+            J_c[5 * count + start + k] = x59;
+            J_c[6 * count + start + k] = -x53;
+            J_c[7 * count + start + k] = x57;
+            J_c[8 * count + start + k] = x60;
+
+        }
+    }
+}
+
 /* A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba). Operations: 341 mul, 243 add, 9 fn. */
 void mr3link_centroidal_momentum_matrix(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT A_G)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
@@ -2694,8 +5979,6 @@ void mr3link_centroidal_momentum_matrix(const double *MR3LINK_RESTRICT q, double
     const double x3 = 1.6850558500000001*x0 - 1.6850558500000001*x2 - 1.6850558500000001;
     const double x4 = -3.3701117000000003*x1;
     const double x5 = -1.6850558500000001*x0 + 1.6850558500000001*x2 + 2.0149441500000003;
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
     const double x6 = -x2*c2 - x0*s2;
     const double x7 = -x2*s2 + x0*c2;
     const double x8 = -x1*c2 + x1*s2;
@@ -2708,8 +5991,6 @@ void mr3link_centroidal_momentum_matrix(const double *MR3LINK_RESTRICT q, double
     const double x15 = -0.0013344870000000534*x6 + 2.3500400000000004*x7 + 8.393*x12;
     const double x16 = -0.0013344870000000534*x8 + 2.3500400000000004*x9 + 8.393*x13;
     const double x17 = -0.0013344870000000534*x10 + 2.3500400000000004*x11 + 8.393*x14;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x18 = x6*c3 - x7*s3;
     const double x19 = x6*s3 + x7*c3;
     const double x20 = x8*c3 - x9*s3;
@@ -2838,14 +6119,196 @@ void mr3link_centroidal_momentum_matrix(const double *MR3LINK_RESTRICT q, double
     A_G[17] = x127;
 }
 
+/* mr3link_centroidal_momentum_matrix of `count` states; see mr3link_dynamics.h. */
+void mr3link_centroidal_momentum_matrix_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT A_G)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x0 = 0.5*c1 + 0.5;
+            const double x1 = -0.5*1.4142135623730951*s1;
+            const double x2 = -0.5*c1 + 0.5;
+            const double x3 = 1.6850558500000001*x0 - 1.6850558500000001*x2 - 1.6850558500000001;
+            const double x4 = -3.3701117000000003*x1;
+            const double x5 = -1.6850558500000001*x0 + 1.6850558500000001*x2 + 2.0149441500000003;
+            const double x6 = -x2*c2 - x0*s2;
+            const double x7 = -x2*s2 + x0*c2;
+            const double x8 = -x1*c2 + x1*s2;
+            const double x9 = -x1*c2 - x1*s2;
+            const double x10 = -x2*s2 - x0*c2;
+            const double x11 = x2*c2 - x0*s2;
+            const double x12 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 0.4554205;
+            const double x13 = 0.13585*c1 - 0.911*x1;
+            const double x14 = -0.4555795*x0 - 0.13585*x1 + 0.4554205*x2 + 0.5445795;
+            const double x15 = -0.0013344870000000534*x6 + 2.3500400000000004*x7 + 8.393*x12;
+            const double x16 = -0.0013344870000000534*x8 + 2.3500400000000004*x9 + 8.393*x13;
+            const double x17 = -0.0013344870000000534*x10 + 2.3500400000000004*x11 + 8.393*x14;
+            const double x18 = x6*c3 - x7*s3;
+            const double x19 = x6*s3 + x7*c3;
+            const double x20 = x8*c3 - x9*s3;
+            const double x21 = x8*s3 + x9*c3;
+            const double x22 = x10*c3 - x11*s3;
+            const double x23 = x10*s3 + x11*c3;
+            const double x24 = -0.1197*x1 + 0.425*x7 + x12;
+            const double x25 = -0.1197*c1 + 0.425*x9 + x13;
+            const double x26 = 0.1197*x1 + 0.425*x11 + x14;
+            const double x27 = -0.00036172500000001444*x18 + 0.5687500000000001*x19 + 2.275*x24;
+            const double x28 = -0.00036172500000001444*x20 + 0.5687500000000001*x21 + 2.275*x25;
+            const double x29 = -0.00036172500000001444*x22 + 0.5687500000000001*x23 + 2.275*x26;
+            const double x30 = 1.6850558500000001*x0 - 1.6850558500000001*x2;
+            const double x31 = 0.777675977734925*x0 + 0.767408977734925*x2;
+            const double x32 = 0.767408977734925*x0 + 0.774068977734925*x2;
+            const double x33 = 1.54508495546985*x1;
+            const double x34 = -0.010267000000000026*x1;
+            const double x35 = 0.006659999999999999*x1;
+            const double x36 = 1.54508495546985*c1;
+            const double x37 = 0.767408977734925*x0 + 0.777675977734925*x2;
+            const double x38 = 0.774068977734925*x0 + 0.767408977734925*x2;
+            const double x39 = -1.089159*x30 + x0*x31 + x1*x33 + x2*x32 + 1.097297277734925;
+            const double x40 = 0.4554205*x4 - x1*x31 + c1*x33 + x1*x32;
+            const double x41 = -x30 - x1*x33 + x2*x31 + x0*x32 + 0.917646872265075;
+            const double x43 = -0.5445795*x4 + x2*x34 - x1*x36 + x0*x35;
+            const double x44 = -0.910841*x30 + x1*x33 + x2*x37 + x0*x38 + 0.7674089777349251;
+            const double x45 = -0.0013344870000000534*x6 + 2.3500400000000004*x7;
+            const double x46 = -0.0013344870000000534*x8 + 2.3500400000000004*x9;
+            const double x47 = -0.0013344870000000534*x10 + 2.3500400000000004*x11;
+            const double x48 = 0.8849012000000002*x6 + 0.000373656360000015*x7;
+            const double x49 = 0.000373656360000015*x6 + 0.015107612183433015*x7;
+            const double x50 = 0.8849014121834332*x1;
+            const double x51 = 0.8849012000000002*x8 + 0.000373656360000015*x9;
+            const double x52 = 0.000373656360000015*x8 + 0.015107612183433015*x9;
+            const double x53 = 0.8849014121834332*c1;
+            const double x54 = 0.8849012000000002*x10 + 0.000373656360000015*x11;
+            const double x55 = 0.000373656360000015*x10 + 0.015107612183433015*x11;
+            const double x56 = x12*x12 + x13*x13 + x14*x14;
+            const double x57 = x12*x45 + x13*x46 + x14*x47;
+            const double x58 = -8.393*x12*x12 + 8.393*x56 - 2.0*x12*x45 + 2.0*x57 + x6*x48 + x1*x50 + x7*x49;
+            const double x59 = x8*x48 + c1*x50 + x9*x49 - 8.393*x12*x13 - x12*x46 - x13*x45;
+            const double x60 = -x1*x50 + x10*x48 + x11*x49 - 8.393*x12*x14 - x12*x47 - x14*x45;
+            const double x61 = -8.393*x13*x13 + 8.393*x56 - 2.0*x13*x46 + 2.0*x57 + x8*x51 + c1*x53 + x9*x52;
+            const double x62 = x10*x51 - x1*x53 + x11*x52 - 8.393*x13*x14 - x13*x47 - x14*x46;
+            const double x63 = -8.393*x14*x14 + 8.393*x56 - 2.0*x14*x47 + 2.0*x57 + x1*x50 + x10*x54 + x11*x55;
+            const double x64 = -0.00036172500000001444*x18 + 0.5687500000000001*x19;
+            const double x65 = -0.00036172500000001444*x20 + 0.5687500000000001*x21;
+            const double x66 = -0.00036172500000001444*x22 + 0.5687500000000001*x23;
+            const double x67 = 0.19163080000000005*x18 + 9.043125000000362e-05*x19;
+            const double x68 = 9.043125000000362e-05*x18 + 0.004095057514275004*x19;
+            const double x69 = 0.19163085751427505*x1;
+            const double x70 = 0.19163080000000005*x20 + 9.043125000000362e-05*x21;
+            const double x71 = 9.043125000000362e-05*x20 + 0.004095057514275004*x21;
+            const double x72 = 0.19163085751427505*c1;
+            const double x73 = 0.19163080000000005*x22 + 9.043125000000362e-05*x23;
+            const double x74 = 9.043125000000362e-05*x22 + 0.004095057514275004*x23;
+            const double x75 = x24*x24 + x25*x25 + x26*x26;
+            const double x76 = x24*x64 + x25*x65 + x26*x66;
+            const double x77 = -2.275*x24*x24 + 2.275*x75 - 2.0*x24*x64 + 2.0*x76 + x18*x67 + x1*x69 + x19*x68;
+            const double x78 = x20*x67 + c1*x69 + x21*x68 - 2.275*x24*x25 - x24*x65 - x25*x64;
+            const double x79 = -x1*x69 + x22*x67 + x23*x68 - 2.275*x24*x26 - x24*x66 - x26*x64;
+            const double x80 = -2.275*x25*x25 + 2.275*x75 - 2.0*x25*x65 + 2.0*x76 + x20*x70 + c1*x72 + x21*x71;
+            const double x81 = x22*x70 - x1*x72 + x23*x71 - 2.275*x25*x26 - x25*x66 - x26*x65;
+            const double x82 = -2.275*x26*x26 + 2.275*x75 - 2.0*x26*x66 + 2.0*x76 + x1*x69 + x22*x73 + x23*x74;
+            const double x83 = x15 + x27;
+            const double x84 = x16 + x28;
+            const double x85 = x17 + x29;
+            const double x86 = x58 + x77;
+            const double x87 = x59 + x78;
+            const double x88 = x60 + x79;
+            const double x89 = x61 + x80;
+            const double x90 = x62 + x81;
+            const double x91 = x63 + x82;
+            const double x92 = x3 + x83;
+            const double x93 = x4 + x84;
+            const double x94 = x5 + x85;
+            const double x95 = x39 + x86;
+            const double x96 = x40 + x87;
+            const double x97 = x41 + x88;
+            const double x99 = x43 + x90;
+            const double x100 = x44 + x91;
+            const double x101 = 0.0695991091314031*x92;
+            const double x102 = 0.0695991091314031*x93;
+            const double x103 = 0.0695991091314031*x94;
+            const double x104 = x0 + x2;
+            const double x105 = -x93*x104;
+            const double x106 = 14.368000000000002*x104 + x92*x104 - x94*x104;
+            const double x107 = -x94*x104 + x95*x104 + x97*x104 + x102*x105 + x103*x106;
+            const double x108 = x96*x104 + x99*x104 - x103*x105 - x101*x105;
+            const double x109 = x92*x104 + x97*x104 + x100*x104 + x102*x105 - x101*x106;
+            const double x110 = -x1*x13 - c1*x14;
+            const double x111 = x1*x14 + x1*x12;
+            const double x112 = -x1*x13 + c1*x12;
+            const double x113 = 10.668000000000001*x110 + c1*x85 + x1*x84;
+            const double x114 = 10.668000000000001*x111 - x1*x83 - x1*x85;
+            const double x115 = 10.668000000000001*x112 + x1*x84 - c1*x83;
+            const double x116 = x1*x86 + c1*x87 - x1*x88 + x84*x112 - x85*x111 - x102*x115 + x103*x114;
+            const double x117 = x1*x87 + c1*x89 - x1*x90 + x85*x110 - x83*x112 - x103*x113 + x101*x115;
+            const double x118 = x1*x88 + c1*x90 - x1*x91 + x83*x111 - x84*x110 - x101*x114 + x102*x113;
+            const double x119 = -x1*x25 - c1*x26;
+            const double x120 = x1*x26 + x1*x24;
+            const double x121 = -x1*x25 + c1*x24;
+            const double x122 = 2.275*x119 + c1*x29 + x1*x28;
+            const double x123 = 2.275*x120 - x1*x27 - x1*x29;
+            const double x124 = 2.275*x121 + x1*x28 - c1*x27;
+            const double x125 = x1*x77 + c1*x78 - x1*x79 + x28*x121 - x29*x120 - x102*x124 + x103*x123;
+            const double x126 = x1*x78 + c1*x80 - x1*x81 + x29*x119 - x27*x121 - x103*x122 + x101*x124;
+            const double x127 = x1*x79 + c1*x81 - x1*x82 + x27*x120 - x28*x119 - x101*x123 + x102*x122;
+            A_G[0 * count + start + k] = x105;
+            A_G[1 * count + start + k] = x113;
+            A_G[2 * count + start + k] = x122;
+            A_G[3 * count + start + k] = x106;
+            A_G[4 * count + start + k] = x114;
+            A_G[5 * count + start + k] = x123;
+            A_G[6 * count + start + k] = -x105;
+            A_G[7 * count + start + k] = x115;
+            A_G[8 * count + start + k] = x124;
+            A_G[9 * count + start + k] = x107;
+            A_G[10 * count + start + k] = x116;
+            A_G[11 * count + start + k] = x125;
+            A_G[12 * count + start + k] = x108;
+            A_G[13 * count + start + k] = x117;
+            A_G[14 * count + start + k] = x126;
+            A_G[15 * count + start + k] = x109;
+            A_G[16 * count + start + k] = x118;
+            A_G[17 * count + start + k] = x127;
+
+        }
+    }
+}
+
 /* Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy vz (the rows of J this arm controls). Operations: 176 mul, 124 add, 9 fn. */
 void mr3link_task_inertia(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT Lambda)
 {
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double x0 = -c2 - s2;
     const double x1 = c2 - s2;
     const double x2 = -0.13585*c2 + 0.13585*s2;
@@ -2857,8 +6320,6 @@ void mr3link_task_inertia(const double *MR3LINK_RESTRICT q, double *MR3LINK_REST
     const double x8 = 0.1197*x1 + x2;
     const double x9 = -0.425*x0 + 0.911;
     const double x10 = -0.1197*x0 + x3;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x11 = -x1*s3 + x0*c3;
     const double x12 = x1*c3 + x0*s3;
     const double x13 = -x10*s3 + x8*c3;
@@ -2979,6 +6440,169 @@ void mr3link_task_inertia(const double *MR3LINK_RESTRICT q, double *MR3LINK_REST
     Lambda[8] = x103;
 }
 
+/* mr3link_task_inertia of `count` states; see mr3link_dynamics.h. */
+void mr3link_task_inertia_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT Lambda)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double x0 = -c2 - s2;
+            const double x1 = c2 - s2;
+            const double x2 = -0.13585*c2 + 0.13585*s2;
+            const double x3 = -0.13585*c2 - 0.13585*s2;
+            const double x4 = -3.3169150000000003*x0 - 0.0013344870000000534*x1;
+            const double x5 = 1.2807154628165671*x0 + 0.000373656360000015*x1 - 3.0217095650000005;
+            const double x6 = 0.1157349375*x1 + 3.3169150000000003*x2 + 0.0013344870000000534*x3;
+            const double x7 = 0.000373656360000015*x0 - 0.0012157176570000488;
+            const double x8 = 0.1197*x1 + x2;
+            const double x9 = -0.425*x0 + 0.911;
+            const double x10 = -0.1197*x0 + x3;
+            const double x11 = -x1*s3 + x0*c3;
+            const double x12 = x1*c3 + x0*s3;
+            const double x13 = -x10*s3 + x8*c3;
+            const double x14 = x10*c3 + x8*s3;
+            const double x15 = -0.5687500000000001*x11 - 0.00036172500000001444*x12;
+            const double x16 = -0.5687500000000001*x9 + 0.18753574248572505*x11 + 9.043125000000362e-05*x12;
+            const double x17 = 0.5687500000000001*x13 + 0.00036172500000001444*x14;
+            const double x18 = -0.00036172500000001444*x9 + 9.043125000000362e-05*x11;
+            const double x19 = s3*x18 + c3*x16;
+            const double x20 = c3*x18 - s3*x16;
+            const double x21 = x4 + x15;
+            const double x22 = x5 - 0.425*x15 + x19;
+            const double x23 = x6 + x17;
+            const double x24 = x7 + x20;
+            const double x25 = s2*x24 + c2*x22;
+            const double x26 = c2*x24 - s2*x22;
+            const double x28 = 0.4555795*x21 + x26 + 6.147346917363559;
+            const double x30 = 0.4554205*x21 - x25 + 6.142194668231559;
+            const double x31 = x28 + x30;
+            const double x34 = 0.24171875000000004*c3 + 0.00015373312500000614*s3 + 0.19163085751427505;
+            const double x35 = 0.5687500000000001*c3 + 0.00036172500000001444*s3;
+            const double x40 = x34 + 0.425*x35 + 1.2958232871834332;
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x27 = 0.5*c1 + 0.5;
+            const double x29 = -0.5*1.4142135623730951*s1;
+            const double x32 = -0.5*c1 + 0.5;
+            const double x33 = -s2*x27 - c2*x32;
+            const double x36 = c2*x27 - s2*x32;
+            const double x37 = s2*x29 - c2*x29;
+            const double x38 = -s2*x29 - c2*x29;
+            const double x39 = -c2*x27 - s2*x32;
+            const double x41 = -s2*x27 + c2*x32;
+            const double x42 = 0.4554205*x27 + 0.13585*x29 - 0.4555795*x32 - 0.4554205;
+            const double x43 = 0.13585*c1 - 0.911*x29;
+            const double x44 = -0.4555795*x27 - 0.13585*x29 + 0.4554205*x32 + 0.5445795;
+            const double x45 = -s3*x36 + c3*x33;
+            const double x46 = c3*x36 + s3*x33;
+            const double x47 = -s3*x38 + c3*x37;
+            const double x48 = c3*x38 + s3*x37;
+            const double x49 = -s3*x41 + c3*x39;
+            const double x50 = c3*x41 + s3*x39;
+            const double x51 = -0.1197*x29 + 0.425*x36 + x42;
+            const double x52 = -0.1197*c1 + 0.425*x38 + x43;
+            const double x53 = 0.1197*x29 + 0.425*x41 + x44;
+            const double x54 = -0.00015900000000000636*x45 + 0.39225000000000004*x46 + x51;
+            const double x55 = -0.00015900000000000636*x47 + 0.39225000000000004*x48 + x52;
+            const double x56 = -0.00015900000000000636*x49 + 0.39225000000000004*x50 + x53;
+            const double x57 = x27 + x32;
+            const double x58 = x54 + 0.4554205;
+            const double x59 = x56 - 0.5445795;
+            const double x60 = -x55*x57;
+            const double x61 = -x57*x59 + x57*x58;
+            const double x62 = -x42 + x54;
+            const double x63 = -x43 + x55;
+            const double x64 = -x44 + x56;
+            const double x65 = x29*x63 + c1*x64;
+            const double x66 = -x29*x64 - x29*x62;
+            const double x67 = x29*x63 - c1*x62;
+            const double x68 = -x51 + x54;
+            const double x69 = -x52 + x55;
+            const double x70 = -x53 + x56;
+            const double x71 = x29*x69 + c1*x70;
+            const double x72 = -x29*x70 - x29*x68;
+            const double x73 = x29*x69 - c1*x68;
+            const double D_inv1 = 1.0/x31;
+            const double L2_1 = x23*D_inv1;
+            const double L3_1 = x17*D_inv1;
+            const double D2 = x40 - x23*L2_1;
+            const double D_inv2 = 1.0/D2;
+            const double x74 = x34 - x17*L2_1;
+            const double L3_2 = D_inv2*x74;
+            const double D3 = -x17*L3_1 - x74*L3_2 + 0.19163085751427505;
+            const double D_inv3 = 1.0/D3;
+            const double x75 = x65 - x60*L2_1;
+            const double x76 = x71 - x60*L3_1 - L3_2*x75;
+            const double x77 = x66 - x61*L2_1;
+            const double x78 = x72 - x61*L3_1 - L3_2*x77;
+            const double x79 = x67 + x60*L2_1;
+            const double x80 = x73 + x60*L3_1 - L3_2*x79;
+            const double x81 = x60*D_inv1;
+            const double x82 = D_inv2*x75;
+            const double x83 = D_inv3*x76;
+            const double x84 = x61*D_inv1;
+            const double x85 = D_inv2*x77;
+            const double x86 = D_inv3*x78;
+            const double x87 = D_inv2*x79;
+            const double x88 = D_inv3*x80;
+            const double x89 = x60*x81 + x75*x82 + x76*x83;
+            const double x90 = x61*x81 + x77*x82 + x78*x83;
+            const double x91 = -x60*x81 + x79*x82 + x80*x83;
+            const double x92 = x61*x84 + x77*x85 + x78*x86;
+            const double x93 = -x60*x84 + x79*x85 + x80*x86;
+            const double x94 = x60*x81 + x79*x87 + x80*x88;
+            const double x95 = 1.0/x89;
+            const double x96 = x90*x95;
+            const double x97 = x91*x95;
+            const double x98 = x92 - x90*x96;
+            const double x99 = 1.0/x98;
+            const double x100 = x93 - x91*x96;
+            const double x101 = x99*x100;
+            const double x102 = x94 - x91*x97 - x100*x101;
+            const double x103 = 1.0/x102;
+            const double x104 = -x97 + x96*x101;
+            const double x105 = x103*x104;
+            const double x106 = -x96*x99 - x101*x105;
+            const double x107 = x95 - x96*x106 - x97*x105;
+            const double x108 = -x101*x103;
+            const double x109 = x99 - x101*x108;
+            Lambda[0 * count + start + k] = x107;
+            Lambda[1 * count + start + k] = x106;
+            Lambda[2 * count + start + k] = x105;
+            Lambda[3 * count + start + k] = x106;
+            Lambda[4 * count + start + k] = x109;
+            Lambda[5 * count + start + k] = x108;
+            Lambda[6 * count + start + k] = x105;
+            Lambda[7 * count + start + k] = x108;
+            Lambda[8 * count + start + k] = x103;
+
+        }
+    }
+}
+
 /* mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction); task rows vx vy vz (the rows of J this arm controls). Operations: 364 mul, 258 add, 10 fn. */
 void mr3link_task_bias(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT mu_p)
 {
@@ -2988,8 +6612,10 @@ void mr3link_task_bias(const double *MR3LINK_RESTRICT q, const double *MR3LINK_R
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    const double c2 = cos(q2);
-    const double s2 = sin(q2);
+    double s2, c2;
+    mr3link_trig(q2, &s2, &c2);
+    double s3, c3;
+    mr3link_trig(q3, &s3, &c3);
     const double x0 = -c2 - s2;
     const double x1 = c2 - s2;
     const double x2 = -0.13585*c2 + 0.13585*s2;
@@ -3001,8 +6627,6 @@ void mr3link_task_bias(const double *MR3LINK_RESTRICT q, const double *MR3LINK_R
     const double x8 = 0.1197*x1 + x2;
     const double x9 = -0.425*x0 + 0.911;
     const double x10 = -0.1197*x0 + x3;
-    const double c3 = cos(q3);
-    const double s3 = sin(q3);
     const double x11 = -x1*s3 + x0*c3;
     const double x12 = x1*c3 + x0*s3;
     const double x13 = -x10*s3 + x8*c3;
@@ -3225,4 +6849,274 @@ void mr3link_task_bias(const double *MR3LINK_RESTRICT q, const double *MR3LINK_R
     mu_p[0] = x222;
     mu_p[1] = x221;
     mu_p[2] = x220;
+}
+
+/* mr3link_task_bias of `count` states; see mr3link_dynamics.h. */
+void mr3link_task_bias_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT mu_p)
+{
+    for (int start = 0; start < count; start += MR3LINK_BLOCK) {
+        const int block = count - start < MR3LINK_BLOCK ? count - start : MR3LINK_BLOCK;
+        double trig[4][MR3LINK_BLOCK];
+        int large = 0;
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double x0 = q[1 * count + start + k];
+            const double x1 = q[2 * count + start + k];
+            large |= fabs(x0) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x0, &trig[0][k], &trig[1][k]);
+            large |= fabs(x1) > MR3LINK_SINCOS_RANGE;
+            mr3link_sincos(x1, &trig[2][k], &trig[3][k]);
+        }
+        if (large) {
+            for (int k = 0; k < block; ++k) {
+                mr3link_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
+                mr3link_trig(q[2 * count + start + k], &trig[2][k], &trig[3][k]);
+            }
+        }
+        MR3LINK_VECTORIZE
+        for (int k = 0; k < block; ++k) {
+            const double s2 = trig[0][k];
+            const double c2 = trig[1][k];
+            const double s3 = trig[2][k];
+            const double c3 = trig[3][k];
+            const double q1 = q[0 * count + start + k];
+            const double qd1 = qd[0 * count + start + k];
+            const double qd2 = qd[1 * count + start + k];
+            const double qd3 = qd[2 * count + start + k];
+            const double x0 = -c2 - s2;
+            const double x1 = c2 - s2;
+            const double x2 = -0.13585*c2 + 0.13585*s2;
+            const double x3 = -0.13585*c2 - 0.13585*s2;
+            const double x4 = -3.3169150000000003*x0 - 0.0013344870000000534*x1;
+            const double x5 = 1.2807154628165671*x0 + 0.000373656360000015*x1 - 3.0217095650000005;
+            const double x6 = 0.1157349375*x1 + 3.3169150000000003*x2 + 0.0013344870000000534*x3;
+            const double x7 = 0.000373656360000015*x0 - 0.0012157176570000488;
+            const double x8 = 0.1197*x1 + x2;
+            const double x9 = -0.425*x0 + 0.911;
+            const double x10 = -0.1197*x0 + x3;
+            const double x11 = -x1*s3 + x0*c3;
+            const double x12 = x1*c3 + x0*s3;
+            const double x13 = -x10*s3 + x8*c3;
+            const double x14 = x10*c3 + x8*s3;
+            const double x15 = -0.5687500000000001*x11 - 0.00036172500000001444*x12;
+            const double x16 = -0.5687500000000001*x9 + 0.18753574248572505*x11 + 9.043125000000362e-05*x12;
+            const double x17 = 0.5687500000000001*x13 + 0.00036172500000001444*x14;
+            const double x18 = -0.00036172500000001444*x9 + 9.043125000000362e-05*x11;
+            const double x19 = s3*x18 + c3*x16;
+            const double x20 = c3*x18 - s3*x16;
+            const double x21 = x4 + x15;
+            const double x22 = x5 - 0.425*x15 + x19;
+            const double x23 = x6 + x17;
+            const double x24 = x7 + x20;
+            const double x25 = s2*x24 + c2*x22;
+            const double x26 = c2*x24 - s2*x22;
+            const double x28 = 0.4555795*x21 + x26 + 6.147346917363559;
+            const double x30 = 0.4554205*x21 - x25 + 6.142194668231559;
+            const double x31 = x28 + x30;
+            const double x34 = 0.24171875000000004*c3 + 0.00015373312500000614*s3 + 0.19163085751427505;
+            const double x35 = 0.5687500000000001*c3 + 0.00036172500000001444*s3;
+            const double x40 = x34 + 0.425*x35 + 1.2958232871834332;
+            const double c1 = cos(1.4142135623730951*q1);
+            const double s1 = sin(1.4142135623730951*q1);
+            const double x27 = 0.5*c1 + 0.5;
+            const double x29 = -0.5*1.4142135623730951*s1;
+            const double x32 = -0.5*c1 + 0.5;
+            const double x33 = -s2*x27 - c2*x32;
+            const double x36 = c2*x27 - s2*x32;
+            const double x37 = s2*x29 - c2*x29;
+            const double x38 = -s2*x29 - c2*x29;
+            const double x39 = -c2*x27 - s2*x32;
+            const double x41 = -s2*x27 + c2*x32;
+            const double x42 = 0.4554205*x27 + 0.13585*x29 - 0.4555795*x32 - 0.4554205;
+            const double x43 = 0.13585*c1 - 0.911*x29;
+            const double x44 = -0.4555795*x27 - 0.13585*x29 + 0.4554205*x32 + 0.5445795;
+            const double x45 = -s3*x36 + c3*x33;
+            const double x46 = c3*x36 + s3*x33;
+            const double x47 = -s3*x38 + c3*x37;
+            const double x48 = c3*x38 + s3*x37;
+            const double x49 = -s3*x41 + c3*x39;
+            const double x50 = c3*x41 + s3*x39;
+            const double x51 = -0.1197*x29 + 0.425*x36 + x42;
+            const double x52 = -0.1197*c1 + 0.425*x38 + x43;
+            const double x53 = 0.1197*x29 + 0.425*x41 + x44;
+            const double x54 = -0.00015900000000000636*x45 + 0.39225000000000004*x46 + x51;
+            const double x55 = -0.00015900000000000636*x47 + 0.39225000000000004*x48 + x52;
+            const double x56 = -0.00015900000000000636*x49 + 0.39225000000000004*x50 + x53;
+            const double x57 = x27 + x32;
+            const double x58 = x54 + 0.4554205;
+            const double x59 = x56 - 0.5445795;
+            const double x60 = -x55*x57;
+            const double x61 = -x57*x59 + x57*x58;
+            const double x62 = -x42 + x54;
+            const double x63 = -x43 + x55;
+            const double x64 = -x44 + x56;
+            const double x65 = x29*x63 + c1*x64;
+            const double x66 = -x29*x64 - x29*x62;
+            const double x67 = x29*x63 - c1*x62;
+            const double x68 = -x51 + x54;
+            const double x69 = -x52 + x55;
+            const double x70 = -x53 + x56;
+            const double x71 = x29*x69 + c1*x70;
+            const double x72 = -x29*x70 - x29*x68;
+            const double x73 = x29*x69 - c1*x68;
+            const double x74 = -qd1*qd1;
+            const double x75 = -2.0*qd1*qd1;
+            const double x76 = 0.911*x74;
+            const double x77 = 0.13585*x75;
+            const double x78 = -s2*qd1 - c2*qd1;
+            const double x79 = -s2*qd1 + c2*qd1;
+            const double x80 = -s2*x76 + c2*x76;
+            const double x81 = s2*x76 + c2*x76;
+            const double x82 = -x79*qd2;
+            const double x83 = x78*qd2;
+            const double x84 = x78*qd2 - x83;
+            const double x85 = x78*x79;
+            const double x86 = x79*qd2 - x82;
+            const double x87 = -x78*x78 - x79*x79;
+            const double x88 = x79*qd2 + x82;
+            const double x89 = -x78*x78 - qd2*qd2;
+            const double x90 = x80 - 0.1197*x84 + 0.425*x85;
+            const double x91 = x77 + 0.425*x86 - 0.1197*x87;
+            const double x92 = x81 - 0.1197*x88 + 0.425*x89;
+            const double x93 = -s3*x79 + c3*x78;
+            const double x94 = c3*x79 + s3*x78;
+            const double x95 = -s3*x83 + c3*x82;
+            const double x96 = c3*x83 + s3*x82;
+            const double x97 = -s3*x92 + c3*x90;
+            const double x98 = c3*x92 + s3*x90;
+            const double x99 = qd2 + qd3;
+            const double x100 = x95 - x94*qd3;
+            const double x101 = x96 + x93*qd3;
+            const double x102 = -x94*x94 - x99*x99;
+            const double x103 = x93*x94;
+            const double x104 = x101 + x93*x99;
+            const double x105 = -x100 + x94*x99;
+            const double x106 = -x99*x99 - x93*x93;
+            const double x107 = x97 - 0.00015900000000000636*x102 + 0.39225000000000004*x103;
+            const double x108 = x91 - 0.00015900000000000636*x104 + 0.39225000000000004*x105;
+            const double x109 = x98 - 0.00015900000000000636*x103 + 0.39225000000000004*x106;
+            const double x110 = x46*x109 + x29*x108 + x45*x107;
+            const double x111 = x48*x109 + c1*x108 + x47*x107;
+            const double x112 = -x29*x108 + x50*x109 + x49*x107;
+            const double x116 = 0.00018713191770014515*qd1;
+            const double x117 = -qd1*x116;
+            const double x118 = -x79*x79 - qd2*qd2;
+            const double x119 = x78*qd2 + x83;
+            const double x120 = 3.3169150000000003*x85 - 0.0013344870000000534*x118;
+            const double x121 = 3.3169150000000003*x86 - 0.0013344870000000534*x119;
+            const double x122 = -0.0013344870000000534*x85 + 3.3169150000000003*x89;
+            const double x123 = 1.2807154628165671*x78 + 0.000373656360000015*x79;
+            const double x124 = 0.1157349375*x79 + 1.2958232871834332*qd2;
+            const double x125 = 0.000373656360000015*x78 + 0.1157349375*qd2;
+            const double x126 = -3.3169150000000003*x77 + 1.2807154628165671*x82 + 0.000373656360000015*x83 - x79*x124 + qd2*x125;
+            const double x127 = 3.3169150000000003*x80 + 0.0013344870000000534*x81 + 0.1157349375*x83 - x78*x125 + x79*x123;
+            const double x128 = -0.0013344870000000534*x77 + 0.000373656360000015*x82 - qd2*x123 + x78*x124;
+            const double x129 = -0.00036172500000001444*x102 + 0.5687500000000001*x103;
+            const double x130 = -0.00036172500000001444*x104 + 0.5687500000000001*x105;
+            const double x131 = -0.00036172500000001444*x103 + 0.5687500000000001*x106;
+            const double x132 = 0.18753574248572505*x93 + 9.043125000000362e-05*x94;
+            const double x133 = 0.19163085751427505*x99;
+            const double x134 = 9.043125000000362e-05*x93;
+            const double x135 = -0.5687500000000001*x91 + 0.18753574248572505*x100 + 9.043125000000362e-05*x101 - x94*x133 + x99*x134;
+            const double x136 = 0.5687500000000001*x97 + 0.00036172500000001444*x98 - x93*x134 + x94*x132;
+            const double x137 = -0.00036172500000001444*x91 + 9.043125000000362e-05*x100 - x99*x132 + x93*x133;
+            const double x138 = s3*x131 + c3*x129;
+            const double x139 = c3*x131 - s3*x129;
+            const double x140 = s3*x137 + c3*x135;
+            const double x141 = c3*x137 - s3*x135;
+            const double x142 = x120 + x138;
+            const double x143 = x121 + x130;
+            const double x144 = x122 + x139;
+            const double x145 = x126 - 0.425*x130 - 0.1197*x139 + x140;
+            const double x146 = x127 + x136 + 0.425*x138;
+            const double x147 = x128 + 0.1197*x138 + x141;
+            const double x148 = s2*x144 + c2*x142;
+            const double x149 = c2*x144 - s2*x142;
+            const double x150 = s2*x147 + c2*x145;
+            const double x151 = c2*x147 - s2*x145;
+            const double x152 = x117 + 0.4555795*x143 - 0.13585*x148 + x151;
+            const double x153 = -x117 + 0.4554205*x143 - 0.13585*x149 - x150;
+            const double x154 = x152 + x153;
+            const double x155 = -4.9*c1 + 4.9;
+            const double x156 = 4.9*1.4142135623730951*s1;
+            const double x157 = 4.9*c1 + 4.9;
+            const double x158 = 6.5443298500000004*x156 + 1.1769303000000002*x157;
+            const double x159 = -1.1769303000000002*x155 + 6.5443298500000004*x156;
+            const double x160 = -s2*x155 - c2*x157;
+            const double x161 = c2*x155 - s2*x157;
+            const double x162 = -3.3169150000000003*x156;
+            const double x163 = 3.3169150000000003*x160 + 0.0013344870000000534*x161;
+            const double x164 = -0.0013344870000000534*x156;
+            const double x165 = -s3*x161 + c3*x160;
+            const double x166 = c3*x161 + s3*x160;
+            const double x167 = -0.5687500000000001*x156;
+            const double x168 = 0.5687500000000001*x165 + 0.00036172500000001444*x166;
+            const double x169 = -0.00036172500000001444*x156;
+            const double x170 = s3*x169 + c3*x167;
+            const double x171 = c3*x169 - s3*x167;
+            const double x172 = x162 + x170;
+            const double x173 = x163 + x168;
+            const double x174 = x164 + x171;
+            const double x175 = s2*x174 + c2*x172;
+            const double x176 = c2*x174 - s2*x172;
+            const double x177 = x158 + x176;
+            const double x178 = x159 - x175;
+            const double x179 = x177 + x178;
+            const double D_inv1 = 1.0/x31;
+            const double L2_1 = x23*D_inv1;
+            const double L3_1 = x17*D_inv1;
+            const double D2 = x40 - x23*L2_1;
+            const double D_inv2 = 1.0/D2;
+            const double x180 = x34 - x17*L2_1;
+            const double L3_2 = D_inv2*x180;
+            const double D3 = -x17*L3_1 - x180*L3_2 + 0.19163085751427505;
+            const double D_inv3 = 1.0/D3;
+            const double x181 = x65 - x60*L2_1;
+            const double x182 = x71 - x60*L3_1 - L3_2*x181;
+            const double x183 = x66 - x61*L2_1;
+            const double x184 = x72 - x61*L3_1 - L3_2*x183;
+            const double x185 = x67 + x60*L2_1;
+            const double x186 = x73 + x60*L3_1 - L3_2*x185;
+            const double x187 = x60*D_inv1;
+            const double x188 = D_inv2*x181;
+            const double x189 = D_inv3*x182;
+            const double x190 = x61*D_inv1;
+            const double x191 = D_inv2*x183;
+            const double x192 = D_inv3*x184;
+            const double x193 = D_inv2*x185;
+            const double x194 = D_inv3*x186;
+            const double x195 = x60*x187 + x181*x188 + x182*x189;
+            const double x196 = x61*x187 + x183*x188 + x184*x189;
+            const double x197 = -x60*x187 + x185*x188 + x186*x189;
+            const double x198 = x61*x190 + x183*x191 + x184*x192;
+            const double x199 = -x60*x190 + x185*x191 + x186*x192;
+            const double x200 = x60*x187 + x185*x193 + x186*x194;
+            const double x201 = 1.0/x195;
+            const double x202 = x196*x201;
+            const double x203 = x197*x201;
+            const double x204 = x198 - x196*x202;
+            const double x205 = 1.0/x204;
+            const double x206 = x199 - x197*x202;
+            const double x207 = x205*x206;
+            const double x208 = x200 - x197*x203 - x206*x207;
+            const double x209 = 1.0/x208;
+            const double x210 = x154 + x179;
+            const double x211 = x146 + x173;
+            const double x212 = x136 + x168;
+            const double x213 = x211 - L2_1*x210;
+            const double x214 = x212 - L3_1*x210 - L3_2*x213;
+            const double x215 = -x110 + x187*x210 + x188*x213 + x189*x214;
+            const double x216 = -x111 + x190*x210 + x191*x213 + x192*x214;
+            const double x217 = -x112 - x187*x210 + x193*x213 + x194*x214;
+            const double x218 = x216 - x202*x215;
+            const double x219 = x217 - x203*x215 - x207*x218;
+            const double x220 = x209*x219;
+            const double x221 = x205*x218 - x207*x220;
+            const double x222 = x201*x215 - x202*x221 - x203*x220;
+            mu_p[0 * count + start + k] = x222;
+            mu_p[1 * count + start + k] = x221;
+            mu_p[2 * count + start + k] = x220;
+
+        }
+    }
 }

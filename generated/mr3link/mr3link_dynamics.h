@@ -16,6 +16,16 @@
  * f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then
  * moment, in the tool frame; pass NULL for free motion.
  * Outputs must not overlap any input (restrict). No allocation, no state: thread-safe.
+ *
+ * Every function f has f_batch(count, ...), the same for `count` states as structures of arrays:
+ * an input of size n is an n x count row-major array, entry i of state k at q[i * count + k] (the
+ * transpose of a C-contiguous (count, n) array), and so is the result (rows * cols) x count, entry
+ * (r, c) of state k at out[(r * cols + c) * count + k]; p and the Baumgarte gains are one vector
+ * for all states, f_tip NULL or (6 per tip) x count. Each is a loop over states that the compiler
+ * vectorizes across states at -O3 (-march=native for AVX2 or AVX-512; an array of structures,
+ * state by state, does not vectorize): the sines and cosines of the joint angles by a branch-free
+ * sincos of the source (within 2 ulp of libm's; libm's beyond |q| = 1e5), then the body. With
+ * f_tip, the states are computed one by one.
  */
 #ifndef MR3LINK_DYNAMICS_H
 #define MR3LINK_DYNAMICS_H
@@ -98,6 +108,7 @@ enum mr3link_base_parameter {
  * tau[3] (out)
  */
 void mr3link_inverse_dynamics(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT qdd, const double *MR3LINK_RESTRICT f_tip, double *MR3LINK_RESTRICT tau);
+void mr3link_inverse_dynamics_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT qdd, const double *MR3LINK_RESTRICT f_tip, double *MR3LINK_RESTRICT tau);
 
 /*
  * M(q), column j = tau(q, 0, e_j) without gravity, plus G_r^2 J_m on the diagonal (Craig 6.8).
@@ -106,6 +117,7 @@ void mr3link_inverse_dynamics(const double *MR3LINK_RESTRICT q, const double *MR
  * M[9] (out): 3 x 3, row-major
  */
 void mr3link_mass_matrix(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT M);
+void mr3link_mass_matrix_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT M);
 
 /*
  * V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8).
@@ -115,6 +127,7 @@ void mr3link_mass_matrix(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTR
  * V[3] (out)
  */
 void mr3link_coriolis_vector(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT V);
+void mr3link_coriolis_vector_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT V);
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
@@ -124,6 +137,7 @@ void mr3link_coriolis_vector(const double *MR3LINK_RESTRICT q, const double *MR3
  * C[9] (out): 3 x 3, row-major
  */
 void mr3link_coriolis_matrix(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT C);
+void mr3link_coriolis_matrix_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT C);
 
 /*
  * G(q) = tau(q, 0, 0) with gravity (Craig 6.8).
@@ -132,6 +146,7 @@ void mr3link_coriolis_matrix(const double *MR3LINK_RESTRICT q, const double *MR3
  * G[3] (out)
  */
 void mr3link_gravity_vector(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT G);
+void mr3link_gravity_vector_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT G);
 
 /*
  * F(qd) = B qd + Coulomb friction (Craig 6.9).
@@ -140,6 +155,7 @@ void mr3link_gravity_vector(const double *MR3LINK_RESTRICT q, double *MR3LINK_RE
  * F[3] (out)
  */
 void mr3link_friction(const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT F);
+void mr3link_friction_batch(int count, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT F);
 
 /*
  * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
@@ -149,6 +165,7 @@ void mr3link_friction(const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRIC
  * tau_tip[3] (out)
  */
 void mr3link_tip_wrench(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT f_tip, double *MR3LINK_RESTRICT tau_tip);
+void mr3link_tip_wrench_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT f_tip, double *MR3LINK_RESTRICT tau_tip);
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
@@ -160,6 +177,7 @@ void mr3link_tip_wrench(const double *MR3LINK_RESTRICT q, const double *MR3LINK_
  * qdd[3] (out)
  */
 void mr3link_forward_dynamics(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT tau, const double *MR3LINK_RESTRICT f_tip, double *MR3LINK_RESTRICT qdd);
+void mr3link_forward_dynamics_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT tau, const double *MR3LINK_RESTRICT f_tip, double *MR3LINK_RESTRICT qdd);
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
@@ -170,6 +188,7 @@ void mr3link_forward_dynamics(const double *MR3LINK_RESTRICT q, const double *MR
  * dtau_dx[18] (out): 3 x 6, row-major
  */
 void mr3link_inverse_dynamics_derivatives(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT qdd, double *MR3LINK_RESTRICT dtau_dx);
+void mr3link_inverse_dynamics_derivatives_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT qdd, double *MR3LINK_RESTRICT dtau_dx);
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
@@ -180,6 +199,7 @@ void mr3link_inverse_dynamics_derivatives(const double *MR3LINK_RESTRICT q, cons
  * dqdd_dx[27] (out): 3 x 9, row-major
  */
 void mr3link_forward_dynamics_derivatives(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT tau, double *MR3LINK_RESTRICT dqdd_dx);
+void mr3link_forward_dynamics_derivatives_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT tau, double *MR3LINK_RESTRICT dqdd_dx);
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
@@ -188,6 +208,7 @@ void mr3link_forward_dynamics_derivatives(const double *MR3LINK_RESTRICT q, cons
  * B[9] (out): 3 x 3, row-major
  */
 void mr3link_coriolis_b(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT B);
+void mr3link_coriolis_b_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT B);
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
@@ -196,6 +217,7 @@ void mr3link_coriolis_b(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRI
  * Cc[9] (out): 3 x 3, row-major
  */
 void mr3link_centrifugal_c(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT Cc);
+void mr3link_centrifugal_c_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT Cc);
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
@@ -205,6 +227,7 @@ void mr3link_centrifugal_c(const double *MR3LINK_RESTRICT q, double *MR3LINK_RES
  * T[1] (out)
  */
 void mr3link_kinetic_energy(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT T);
+void mr3link_kinetic_energy_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT T);
 
 /*
  * U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy).
@@ -213,6 +236,7 @@ void mr3link_kinetic_energy(const double *MR3LINK_RESTRICT q, const double *MR3L
  * U[1] (out)
  */
 void mr3link_potential_energy(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT U);
+void mr3link_potential_energy_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT U);
 
 /*
  * Y(q, qd, qdd) with tau = Y pi, linear in the 14 standard parameters per joint (XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo; Khalil & Dombre 14.2).
@@ -223,6 +247,7 @@ void mr3link_potential_energy(const double *MR3LINK_RESTRICT q, double *MR3LINK_
  * Y[126] (out): 3 x 42, row-major
  */
 void mr3link_regressor(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT qdd, double *MR3LINK_RESTRICT Y);
+void mr3link_regressor_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT qdd, double *MR3LINK_RESTRICT Y);
 
 /*
  * Y_b(q, qd, qdd) with tau = Y_b beta, the columns of Y that the base parameters beta keep (Gautier & Khalil 1990).
@@ -233,6 +258,7 @@ void mr3link_regressor(const double *MR3LINK_RESTRICT q, const double *MR3LINK_R
  * Y_b[81] (out): 3 x 27, row-major
  */
 void mr3link_base_regressor(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT qdd, double *MR3LINK_RESTRICT Y_b);
+void mr3link_base_regressor_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, const double *MR3LINK_RESTRICT qdd, double *MR3LINK_RESTRICT Y_b);
 
 /*
  * T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6).
@@ -241,6 +267,7 @@ void mr3link_base_regressor(const double *MR3LINK_RESTRICT q, const double *MR3L
  * T[16] (out): 4 x 4, row-major
  */
 void mr3link_forward_kinematics(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT T);
+void mr3link_forward_kinematics_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT T);
 
 /*
  * ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base).
@@ -249,6 +276,7 @@ void mr3link_forward_kinematics(const double *MR3LINK_RESTRICT q, double *MR3LIN
  * T_links[48] (out): 12 x 4, row-major
  */
 void mr3link_link_poses(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT T_links);
+void mr3link_link_poses_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT T_links);
 
 /*
  * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
@@ -257,6 +285,7 @@ void mr3link_link_poses(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRI
  * T_tips[16] (out): 4 x 4, row-major
  */
 void mr3link_tip_poses(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT T_tips);
+void mr3link_tip_poses_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT T_tips);
 
 /*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
@@ -265,6 +294,7 @@ void mr3link_tip_poses(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRIC
  * J[18] (out): 6 x 3, row-major
  */
 void mr3link_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J);
+void mr3link_jacobian_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J);
 
 /*
  * J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip.
@@ -273,6 +303,7 @@ void mr3link_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT
  * J_tool[18] (out): 6 x 3, row-major
  */
 void mr3link_tool_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J_tool);
+void mr3link_tool_jacobian_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J_tool);
 
 /*
  * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
@@ -281,6 +312,7 @@ void mr3link_tool_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RES
  * J_tips[18] (out): 6 x 3, row-major
  */
 void mr3link_tip_jacobians(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J_tips);
+void mr3link_tip_jacobians_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J_tips);
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
@@ -290,6 +322,7 @@ void mr3link_tip_jacobians(const double *MR3LINK_RESTRICT q, double *MR3LINK_RES
  * Jdot_qd[6] (out)
  */
 void mr3link_jacobian_dot_qd(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT Jdot_qd);
+void mr3link_jacobian_dot_qd_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT Jdot_qd);
 
 /*
  * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
@@ -298,6 +331,7 @@ void mr3link_jacobian_dot_qd(const double *MR3LINK_RESTRICT q, const double *MR3
  * c[3] (out)
  */
 void mr3link_centre_of_mass(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT c);
+void mr3link_centre_of_mass_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT c);
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
@@ -306,6 +340,7 @@ void mr3link_centre_of_mass(const double *MR3LINK_RESTRICT q, double *MR3LINK_RE
  * J_c[9] (out): 3 x 3, row-major
  */
 void mr3link_com_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J_c);
+void mr3link_com_jacobian_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT J_c);
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
@@ -314,6 +349,7 @@ void mr3link_com_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_REST
  * A_G[18] (out): 6 x 3, row-major
  */
 void mr3link_centroidal_momentum_matrix(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT A_G);
+void mr3link_centroidal_momentum_matrix_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT A_G);
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy vz (the rows of J this arm controls).
@@ -322,6 +358,7 @@ void mr3link_centroidal_momentum_matrix(const double *MR3LINK_RESTRICT q, double
  * Lambda[9] (out): 3 x 3, row-major
  */
 void mr3link_task_inertia(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT Lambda);
+void mr3link_task_inertia_batch(int count, const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT Lambda);
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction); task rows vx vy vz (the rows of J this arm controls).
@@ -331,6 +368,7 @@ void mr3link_task_inertia(const double *MR3LINK_RESTRICT q, double *MR3LINK_REST
  * mu_p[3] (out)
  */
 void mr3link_task_bias(const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT mu_p);
+void mr3link_task_bias_batch(int count, const double *MR3LINK_RESTRICT q, const double *MR3LINK_RESTRICT qd, double *MR3LINK_RESTRICT mu_p);
 
 #ifdef __cplusplus
 }

@@ -16,6 +16,16 @@
  * f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then
  * moment, in the tool frame; pass NULL for free motion.
  * Outputs must not overlap any input (restrict). No allocation, no state: thread-safe.
+ *
+ * Every function f has f_batch(count, ...), the same for `count` states as structures of arrays:
+ * an input of size n is an n x count row-major array, entry i of state k at q[i * count + k] (the
+ * transpose of a C-contiguous (count, n) array), and so is the result (rows * cols) x count, entry
+ * (r, c) of state k at out[(r * cols + c) * count + k]; p and the Baumgarte gains are one vector
+ * for all states, f_tip NULL or (6 per tip) x count. Each is a loop over states that the compiler
+ * vectorizes across states at -O3 (-march=native for AVX2 or AVX-512; an array of structures,
+ * state by state, does not vectorize): the sines and cosines of the joint angles by a branch-free
+ * sincos of the source (within 2 ulp of libm's; libm's beyond |q| = 1e5), then the body. With
+ * f_tip, the states are computed one by one.
  */
 #ifndef PANDA_DYNAMICS_H
 #define PANDA_DYNAMICS_H
@@ -144,6 +154,7 @@ enum panda_base_parameter {
  * tau[7] (out)
  */
 void panda_inverse_dynamics(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT qdd, const double *PANDA_RESTRICT f_tip, double *PANDA_RESTRICT tau);
+void panda_inverse_dynamics_batch(int count, const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT qdd, const double *PANDA_RESTRICT f_tip, double *PANDA_RESTRICT tau);
 
 /*
  * M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal.
@@ -152,6 +163,7 @@ void panda_inverse_dynamics(const double *PANDA_RESTRICT q, const double *PANDA_
  * M[49] (out): 7 x 7, row-major
  */
 void panda_mass_matrix(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT M);
+void panda_mass_matrix_batch(int count, const double *PANDA_RESTRICT q, double *PANDA_RESTRICT M);
 
 /*
  * V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8).
@@ -161,6 +173,7 @@ void panda_mass_matrix(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT M)
  * V[7] (out)
  */
 void panda_coriolis_vector(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, double *PANDA_RESTRICT V);
+void panda_coriolis_vector_batch(int count, const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, double *PANDA_RESTRICT V);
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
@@ -170,6 +183,7 @@ void panda_coriolis_vector(const double *PANDA_RESTRICT q, const double *PANDA_R
  * C[49] (out): 7 x 7, row-major
  */
 void panda_coriolis_matrix(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, double *PANDA_RESTRICT C);
+void panda_coriolis_matrix_batch(int count, const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, double *PANDA_RESTRICT C);
 
 /*
  * G(q) = tau(q, 0, 0) with gravity (Craig 6.8).
@@ -178,6 +192,7 @@ void panda_coriolis_matrix(const double *PANDA_RESTRICT q, const double *PANDA_R
  * G[7] (out)
  */
 void panda_gravity_vector(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT G);
+void panda_gravity_vector_batch(int count, const double *PANDA_RESTRICT q, double *PANDA_RESTRICT G);
 
 /*
  * F(qd) = B qd + Coulomb friction (Craig 6.9).
@@ -186,6 +201,7 @@ void panda_gravity_vector(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT
  * F[7] (out)
  */
 void panda_friction(const double *PANDA_RESTRICT qd, double *PANDA_RESTRICT F);
+void panda_friction_batch(int count, const double *PANDA_RESTRICT qd, double *PANDA_RESTRICT F);
 
 /*
  * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
@@ -195,6 +211,7 @@ void panda_friction(const double *PANDA_RESTRICT qd, double *PANDA_RESTRICT F);
  * tau_tip[7] (out)
  */
 void panda_tip_wrench(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT f_tip, double *PANDA_RESTRICT tau_tip);
+void panda_tip_wrench_batch(int count, const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT f_tip, double *PANDA_RESTRICT tau_tip);
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
@@ -206,6 +223,7 @@ void panda_tip_wrench(const double *PANDA_RESTRICT q, const double *PANDA_RESTRI
  * qdd[7] (out)
  */
 void panda_forward_dynamics(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT tau, const double *PANDA_RESTRICT f_tip, double *PANDA_RESTRICT qdd);
+void panda_forward_dynamics_batch(int count, const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT tau, const double *PANDA_RESTRICT f_tip, double *PANDA_RESTRICT qdd);
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
@@ -216,6 +234,7 @@ void panda_forward_dynamics(const double *PANDA_RESTRICT q, const double *PANDA_
  * dtau_dx[98] (out): 7 x 14, row-major
  */
 void panda_inverse_dynamics_derivatives(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT qdd, double *PANDA_RESTRICT dtau_dx);
+void panda_inverse_dynamics_derivatives_batch(int count, const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT qdd, double *PANDA_RESTRICT dtau_dx);
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
@@ -226,6 +245,7 @@ void panda_inverse_dynamics_derivatives(const double *PANDA_RESTRICT q, const do
  * dqdd_dx[147] (out): 7 x 21, row-major
  */
 void panda_forward_dynamics_derivatives(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT tau, double *PANDA_RESTRICT dqdd_dx);
+void panda_forward_dynamics_derivatives_batch(int count, const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT tau, double *PANDA_RESTRICT dqdd_dx);
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
@@ -234,6 +254,7 @@ void panda_forward_dynamics_derivatives(const double *PANDA_RESTRICT q, const do
  * B[147] (out): 7 x 21, row-major
  */
 void panda_coriolis_b(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT B);
+void panda_coriolis_b_batch(int count, const double *PANDA_RESTRICT q, double *PANDA_RESTRICT B);
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
@@ -242,6 +263,7 @@ void panda_coriolis_b(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT B);
  * Cc[49] (out): 7 x 7, row-major
  */
 void panda_centrifugal_c(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT Cc);
+void panda_centrifugal_c_batch(int count, const double *PANDA_RESTRICT q, double *PANDA_RESTRICT Cc);
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
@@ -251,6 +273,7 @@ void panda_centrifugal_c(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT 
  * T[1] (out)
  */
 void panda_kinetic_energy(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, double *PANDA_RESTRICT T);
+void panda_kinetic_energy_batch(int count, const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, double *PANDA_RESTRICT T);
 
 /*
  * U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy).
@@ -259,6 +282,7 @@ void panda_kinetic_energy(const double *PANDA_RESTRICT q, const double *PANDA_RE
  * U[1] (out)
  */
 void panda_potential_energy(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT U);
+void panda_potential_energy_batch(int count, const double *PANDA_RESTRICT q, double *PANDA_RESTRICT U);
 
 /*
  * Y(q, qd, qdd) with tau = Y pi, linear in the 14 standard parameters per joint (XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo; Khalil & Dombre 14.2).
@@ -269,6 +293,7 @@ void panda_potential_energy(const double *PANDA_RESTRICT q, double *PANDA_RESTRI
  * Y[686] (out): 7 x 98, row-major
  */
 void panda_regressor(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT qdd, double *PANDA_RESTRICT Y);
+void panda_regressor_batch(int count, const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT qdd, double *PANDA_RESTRICT Y);
 
 /*
  * Y_b(q, qd, qdd) with tau = Y_b beta, the columns of Y that the base parameters beta keep (Gautier & Khalil 1990).
@@ -279,6 +304,7 @@ void panda_regressor(const double *PANDA_RESTRICT q, const double *PANDA_RESTRIC
  * Y_b[483] (out): 7 x 69, row-major
  */
 void panda_base_regressor(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT qdd, double *PANDA_RESTRICT Y_b);
+void panda_base_regressor_batch(int count, const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, const double *PANDA_RESTRICT qdd, double *PANDA_RESTRICT Y_b);
 
 /*
  * T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6).
@@ -287,6 +313,7 @@ void panda_base_regressor(const double *PANDA_RESTRICT q, const double *PANDA_RE
  * T[16] (out): 4 x 4, row-major
  */
 void panda_forward_kinematics(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT T);
+void panda_forward_kinematics_batch(int count, const double *PANDA_RESTRICT q, double *PANDA_RESTRICT T);
 
 /*
  * ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base).
@@ -295,6 +322,7 @@ void panda_forward_kinematics(const double *PANDA_RESTRICT q, double *PANDA_REST
  * T_links[112] (out): 28 x 4, row-major
  */
 void panda_link_poses(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT T_links);
+void panda_link_poses_batch(int count, const double *PANDA_RESTRICT q, double *PANDA_RESTRICT T_links);
 
 /*
  * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
@@ -303,6 +331,7 @@ void panda_link_poses(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT T_l
  * T_tips[16] (out): 4 x 4, row-major
  */
 void panda_tip_poses(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT T_tips);
+void panda_tip_poses_batch(int count, const double *PANDA_RESTRICT q, double *PANDA_RESTRICT T_tips);
 
 /*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
@@ -311,6 +340,7 @@ void panda_tip_poses(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT T_ti
  * J[42] (out): 6 x 7, row-major
  */
 void panda_jacobian(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J);
+void panda_jacobian_batch(int count, const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J);
 
 /*
  * J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip.
@@ -319,6 +349,7 @@ void panda_jacobian(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J);
  * J_tool[42] (out): 6 x 7, row-major
  */
 void panda_tool_jacobian(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J_tool);
+void panda_tool_jacobian_batch(int count, const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J_tool);
 
 /*
  * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
@@ -327,6 +358,7 @@ void panda_tool_jacobian(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT 
  * J_tips[42] (out): 6 x 7, row-major
  */
 void panda_tip_jacobians(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J_tips);
+void panda_tip_jacobians_batch(int count, const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J_tips);
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
@@ -336,6 +368,7 @@ void panda_tip_jacobians(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT 
  * Jdot_qd[6] (out)
  */
 void panda_jacobian_dot_qd(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, double *PANDA_RESTRICT Jdot_qd);
+void panda_jacobian_dot_qd_batch(int count, const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, double *PANDA_RESTRICT Jdot_qd);
 
 /*
  * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
@@ -344,6 +377,7 @@ void panda_jacobian_dot_qd(const double *PANDA_RESTRICT q, const double *PANDA_R
  * c[3] (out)
  */
 void panda_centre_of_mass(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT c);
+void panda_centre_of_mass_batch(int count, const double *PANDA_RESTRICT q, double *PANDA_RESTRICT c);
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
@@ -352,6 +386,7 @@ void panda_centre_of_mass(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT
  * J_c[21] (out): 3 x 7, row-major
  */
 void panda_com_jacobian(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J_c);
+void panda_com_jacobian_batch(int count, const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J_c);
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
@@ -360,6 +395,7 @@ void panda_com_jacobian(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J
  * A_G[42] (out): 6 x 7, row-major
  */
 void panda_centroidal_momentum_matrix(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT A_G);
+void panda_centroidal_momentum_matrix_batch(int count, const double *PANDA_RESTRICT q, double *PANDA_RESTRICT A_G);
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
@@ -368,6 +404,7 @@ void panda_centroidal_momentum_matrix(const double *PANDA_RESTRICT q, double *PA
  * Lambda[36] (out): 6 x 6, row-major
  */
 void panda_task_inertia(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT Lambda);
+void panda_task_inertia_batch(int count, const double *PANDA_RESTRICT q, double *PANDA_RESTRICT Lambda);
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction).
@@ -377,6 +414,7 @@ void panda_task_inertia(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT L
  * mu_p[6] (out)
  */
 void panda_task_bias(const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, double *PANDA_RESTRICT mu_p);
+void panda_task_bias_batch(int count, const double *PANDA_RESTRICT q, const double *PANDA_RESTRICT qd, double *PANDA_RESTRICT mu_p);
 
 #ifdef __cplusplus
 }

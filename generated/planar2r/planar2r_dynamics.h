@@ -17,6 +17,16 @@
  * moment, in the tool frame; pass NULL for free motion.
  * p holds the model's 5 free parameters in the order of enum planar2r_parameter.
  * Outputs must not overlap any input (restrict). No allocation, no state: thread-safe.
+ *
+ * Every function f has f_batch(count, ...), the same for `count` states as structures of arrays:
+ * an input of size n is an n x count row-major array, entry i of state k at q[i * count + k] (the
+ * transpose of a C-contiguous (count, n) array), and so is the result (rows * cols) x count, entry
+ * (r, c) of state k at out[(r * cols + c) * count + k]; p and the Baumgarte gains are one vector
+ * for all states, f_tip NULL or (6 per tip) x count. Each is a loop over states that the compiler
+ * vectorizes across states at -O3 (-march=native for AVX2 or AVX-512; an array of structures,
+ * state by state, does not vectorize): the sines and cosines of the joint angles by a branch-free
+ * sincos of the source (within 2 ulp of libm's; libm's beyond |q| = 1e5), then the body. With
+ * f_tip, the states are computed one by one.
  */
 #ifndef PLANAR2R_DYNAMICS_H
 #define PLANAR2R_DYNAMICS_H
@@ -96,6 +106,7 @@ enum planar2r_base_parameter {
  * tau[2] (out)
  */
 void planar2r_inverse_dynamics(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT qdd, const double *PLANAR2R_RESTRICT f_tip, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT tau);
+void planar2r_inverse_dynamics_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT qdd, const double *PLANAR2R_RESTRICT f_tip, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT tau);
 
 /*
  * M(q), column j = tau(q, 0, e_j) without gravity, plus G_r^2 J_m on the diagonal (Craig 6.8).
@@ -105,6 +116,7 @@ void planar2r_inverse_dynamics(const double *PLANAR2R_RESTRICT q, const double *
  * M[4] (out): 2 x 2, row-major
  */
 void planar2r_mass_matrix(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT M);
+void planar2r_mass_matrix_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT M);
 
 /*
  * V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8).
@@ -115,6 +127,7 @@ void planar2r_mass_matrix(const double *PLANAR2R_RESTRICT q, const double *PLANA
  * V[2] (out)
  */
 void planar2r_coriolis_vector(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT V);
+void planar2r_coriolis_vector_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT V);
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
@@ -125,6 +138,7 @@ void planar2r_coriolis_vector(const double *PLANAR2R_RESTRICT q, const double *P
  * C[4] (out): 2 x 2, row-major
  */
 void planar2r_coriolis_matrix(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT C);
+void planar2r_coriolis_matrix_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT C);
 
 /*
  * G(q) = tau(q, 0, 0) with gravity (Craig 6.8).
@@ -134,6 +148,7 @@ void planar2r_coriolis_matrix(const double *PLANAR2R_RESTRICT q, const double *P
  * G[2] (out)
  */
 void planar2r_gravity_vector(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT G);
+void planar2r_gravity_vector_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT G);
 
 /*
  * F(qd) = B qd + Coulomb friction (Craig 6.9).
@@ -143,6 +158,7 @@ void planar2r_gravity_vector(const double *PLANAR2R_RESTRICT q, const double *PL
  * F[2] (out)
  */
 void planar2r_friction(const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT F);
+void planar2r_friction_batch(int count, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT F);
 
 /*
  * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
@@ -153,6 +169,7 @@ void planar2r_friction(const double *PLANAR2R_RESTRICT qd, const double *PLANAR2
  * tau_tip[2] (out)
  */
 void planar2r_tip_wrench(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT f_tip, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT tau_tip);
+void planar2r_tip_wrench_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT f_tip, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT tau_tip);
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
@@ -165,6 +182,7 @@ void planar2r_tip_wrench(const double *PLANAR2R_RESTRICT q, const double *PLANAR
  * qdd[2] (out)
  */
 void planar2r_forward_dynamics(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT tau, const double *PLANAR2R_RESTRICT f_tip, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT qdd);
+void planar2r_forward_dynamics_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT tau, const double *PLANAR2R_RESTRICT f_tip, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT qdd);
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
@@ -176,6 +194,7 @@ void planar2r_forward_dynamics(const double *PLANAR2R_RESTRICT q, const double *
  * dtau_dx[8] (out): 2 x 4, row-major
  */
 void planar2r_inverse_dynamics_derivatives(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT qdd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT dtau_dx);
+void planar2r_inverse_dynamics_derivatives_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT qdd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT dtau_dx);
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
@@ -187,6 +206,7 @@ void planar2r_inverse_dynamics_derivatives(const double *PLANAR2R_RESTRICT q, co
  * dqdd_dx[12] (out): 2 x 6, row-major
  */
 void planar2r_forward_dynamics_derivatives(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT tau, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT dqdd_dx);
+void planar2r_forward_dynamics_derivatives_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT tau, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT dqdd_dx);
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
@@ -196,6 +216,7 @@ void planar2r_forward_dynamics_derivatives(const double *PLANAR2R_RESTRICT q, co
  * B[2] (out)
  */
 void planar2r_coriolis_b(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT B);
+void planar2r_coriolis_b_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT B);
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
@@ -205,6 +226,7 @@ void planar2r_coriolis_b(const double *PLANAR2R_RESTRICT q, const double *PLANAR
  * Cc[4] (out): 2 x 2, row-major
  */
 void planar2r_centrifugal_c(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Cc);
+void planar2r_centrifugal_c_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Cc);
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
@@ -215,6 +237,7 @@ void planar2r_centrifugal_c(const double *PLANAR2R_RESTRICT q, const double *PLA
  * T[1] (out)
  */
 void planar2r_kinetic_energy(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT T);
+void planar2r_kinetic_energy_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT T);
 
 /*
  * U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy).
@@ -224,6 +247,7 @@ void planar2r_kinetic_energy(const double *PLANAR2R_RESTRICT q, const double *PL
  * U[1] (out)
  */
 void planar2r_potential_energy(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT U);
+void planar2r_potential_energy_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT U);
 
 /*
  * Y(q, qd, qdd) with tau = Y pi, linear in the 14 standard parameters per joint (XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo; Khalil & Dombre 14.2).
@@ -235,6 +259,7 @@ void planar2r_potential_energy(const double *PLANAR2R_RESTRICT q, const double *
  * Y[56] (out): 2 x 28, row-major
  */
 void planar2r_regressor(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT qdd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Y);
+void planar2r_regressor_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT qdd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Y);
 
 /*
  * Y_b(q, qd, qdd) with tau = Y_b beta, the columns of Y that the base parameters beta keep (Gautier & Khalil 1990).
@@ -246,6 +271,7 @@ void planar2r_regressor(const double *PLANAR2R_RESTRICT q, const double *PLANAR2
  * Y_b[26] (out): 2 x 13, row-major
  */
 void planar2r_base_regressor(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT qdd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Y_b);
+void planar2r_base_regressor_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT qdd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Y_b);
 
 /*
  * T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6).
@@ -255,6 +281,7 @@ void planar2r_base_regressor(const double *PLANAR2R_RESTRICT q, const double *PL
  * T[16] (out): 4 x 4, row-major
  */
 void planar2r_forward_kinematics(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT T);
+void planar2r_forward_kinematics_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT T);
 
 /*
  * ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base).
@@ -264,6 +291,7 @@ void planar2r_forward_kinematics(const double *PLANAR2R_RESTRICT q, const double
  * T_links[32] (out): 8 x 4, row-major
  */
 void planar2r_link_poses(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT T_links);
+void planar2r_link_poses_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT T_links);
 
 /*
  * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
@@ -273,6 +301,7 @@ void planar2r_link_poses(const double *PLANAR2R_RESTRICT q, const double *PLANAR
  * T_tips[16] (out): 4 x 4, row-major
  */
 void planar2r_tip_poses(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT T_tips);
+void planar2r_tip_poses_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT T_tips);
 
 /*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
@@ -282,6 +311,7 @@ void planar2r_tip_poses(const double *PLANAR2R_RESTRICT q, const double *PLANAR2
  * J[12] (out): 6 x 2, row-major
  */
 void planar2r_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J);
+void planar2r_jacobian_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J);
 
 /*
  * J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip.
@@ -291,6 +321,7 @@ void planar2r_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R
  * J_tool[12] (out): 6 x 2, row-major
  */
 void planar2r_tool_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J_tool);
+void planar2r_tool_jacobian_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J_tool);
 
 /*
  * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
@@ -300,6 +331,7 @@ void planar2r_tool_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLA
  * J_tips[12] (out): 6 x 2, row-major
  */
 void planar2r_tip_jacobians(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J_tips);
+void planar2r_tip_jacobians_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J_tips);
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
@@ -310,6 +342,7 @@ void planar2r_tip_jacobians(const double *PLANAR2R_RESTRICT q, const double *PLA
  * Jdot_qd[6] (out)
  */
 void planar2r_jacobian_dot_qd(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Jdot_qd);
+void planar2r_jacobian_dot_qd_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Jdot_qd);
 
 /*
  * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
@@ -319,6 +352,7 @@ void planar2r_jacobian_dot_qd(const double *PLANAR2R_RESTRICT q, const double *P
  * c[3] (out)
  */
 void planar2r_centre_of_mass(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT c);
+void planar2r_centre_of_mass_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT c);
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
@@ -328,6 +362,7 @@ void planar2r_centre_of_mass(const double *PLANAR2R_RESTRICT q, const double *PL
  * J_c[6] (out): 3 x 2, row-major
  */
 void planar2r_com_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J_c);
+void planar2r_com_jacobian_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J_c);
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
@@ -337,6 +372,7 @@ void planar2r_com_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLAN
  * A_G[12] (out): 6 x 2, row-major
  */
 void planar2r_centroidal_momentum_matrix(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT A_G);
+void planar2r_centroidal_momentum_matrix_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT A_G);
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy (the rows of J this arm controls).
@@ -346,6 +382,7 @@ void planar2r_centroidal_momentum_matrix(const double *PLANAR2R_RESTRICT q, cons
  * Lambda[4] (out): 2 x 2, row-major
  */
 void planar2r_task_inertia(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Lambda);
+void planar2r_task_inertia_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Lambda);
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction); task rows vx vy (the rows of J this arm controls).
@@ -356,6 +393,7 @@ void planar2r_task_inertia(const double *PLANAR2R_RESTRICT q, const double *PLAN
  * mu_p[2] (out)
  */
 void planar2r_task_bias(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT mu_p);
+void planar2r_task_bias_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT mu_p);
 
 #ifdef __cplusplus
 }

@@ -28,6 +28,16 @@
  * Pinocchio's dtau_dq).
  * SOLO12_NQ = 19 is the size of q, SOLO12_DOF = 18 that of qd, qdd and tau.
  * Outputs must not overlap any input (restrict). No allocation, no state: thread-safe.
+ *
+ * Every function f has f_batch(count, ...), the same for `count` states as structures of arrays:
+ * an input of size n is an n x count row-major array, entry i of state k at q[i * count + k] (the
+ * transpose of a C-contiguous (count, n) array), and so is the result (rows * cols) x count, entry
+ * (r, c) of state k at out[(r * cols + c) * count + k]; p and the Baumgarte gains are one vector
+ * for all states, f_tip NULL or (6 per tip) x count. Each is a loop over states that the compiler
+ * vectorizes across states at -O3 (-march=native for AVX2 or AVX-512; an array of structures,
+ * state by state, does not vectorize): the sines and cosines of the joint angles by a branch-free
+ * sincos of the source (within 2 ulp of libm's; libm's beyond |q| = 1e5), then the body. With
+ * f_tip, the states are computed one by one.
  */
 #ifndef SOLO12_DYNAMICS_H
 #define SOLO12_DYNAMICS_H
@@ -80,6 +90,7 @@ enum solo12_tip {
  * tau[18] (out)
  */
 void solo12_inverse_dynamics(const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, const double *SOLO12_RESTRICT qdd, const double *SOLO12_RESTRICT f_tip, double *SOLO12_RESTRICT tau);
+void solo12_inverse_dynamics_batch(int count, const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, const double *SOLO12_RESTRICT qdd, const double *SOLO12_RESTRICT f_tip, double *SOLO12_RESTRICT tau);
 
 /*
  * M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal.
@@ -88,6 +99,7 @@ void solo12_inverse_dynamics(const double *SOLO12_RESTRICT q, const double *SOLO
  * M[324] (out): 18 x 18, row-major
  */
 void solo12_mass_matrix(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT M);
+void solo12_mass_matrix_batch(int count, const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT M);
 
 /*
  * V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8).
@@ -97,6 +109,7 @@ void solo12_mass_matrix(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT
  * V[18] (out)
  */
 void solo12_coriolis_vector(const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT V);
+void solo12_coriolis_vector_batch(int count, const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT V);
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
@@ -106,6 +119,7 @@ void solo12_coriolis_vector(const double *SOLO12_RESTRICT q, const double *SOLO1
  * C[324] (out): 18 x 18, row-major
  */
 void solo12_coriolis_matrix(const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT C);
+void solo12_coriolis_matrix_batch(int count, const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT C);
 
 /*
  * G(q) = tau(q, 0, 0) with gravity (Craig 6.8).
@@ -114,6 +128,7 @@ void solo12_coriolis_matrix(const double *SOLO12_RESTRICT q, const double *SOLO1
  * G[18] (out)
  */
 void solo12_gravity_vector(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT G);
+void solo12_gravity_vector_batch(int count, const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT G);
 
 /*
  * F(qd) = B qd + Coulomb friction (Craig 6.9).
@@ -122,6 +137,7 @@ void solo12_gravity_vector(const double *SOLO12_RESTRICT q, double *SOLO12_RESTR
  * F[18] (out)
  */
 void solo12_friction(const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT F);
+void solo12_friction_batch(int count, const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT F);
 
 /*
  * tau_tip = sum_k J_k(q)^T f_k, the joint torques of the 4 tip wrenches f_tip = (f_1, f_2, f_3, f_4), each (force, moment) in its tip's frame, tips in order FL_FOOT, FR_FOOT, HL_FOOT, HR_FOOT: tau(q, 0, 0) without gravity, the wrenches on (Craig ch. 5, static forces).
@@ -131,6 +147,7 @@ void solo12_friction(const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT F
  * tau_tip[18] (out)
  */
 void solo12_tip_wrench(const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT f_tip, double *SOLO12_RESTRICT tau_tip);
+void solo12_tip_wrench_batch(int count, const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT f_tip, double *SOLO12_RESTRICT tau_tip);
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
@@ -142,6 +159,7 @@ void solo12_tip_wrench(const double *SOLO12_RESTRICT q, const double *SOLO12_RES
  * qdd[18] (out)
  */
 void solo12_forward_dynamics(const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, const double *SOLO12_RESTRICT tau, const double *SOLO12_RESTRICT f_tip, double *SOLO12_RESTRICT qdd);
+void solo12_forward_dynamics_batch(int count, const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, const double *SOLO12_RESTRICT tau, const double *SOLO12_RESTRICT f_tip, double *SOLO12_RESTRICT qdd);
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
@@ -151,6 +169,7 @@ void solo12_forward_dynamics(const double *SOLO12_RESTRICT q, const double *SOLO
  * T[1] (out)
  */
 void solo12_kinetic_energy(const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT T);
+void solo12_kinetic_energy_batch(int count, const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT T);
 
 /*
  * U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy).
@@ -159,6 +178,7 @@ void solo12_kinetic_energy(const double *SOLO12_RESTRICT q, const double *SOLO12
  * U[1] (out)
  */
 void solo12_potential_energy(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT U);
+void solo12_potential_energy_batch(int count, const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT U);
 
 /*
  * T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6).
@@ -167,6 +187,7 @@ void solo12_potential_energy(const double *SOLO12_RESTRICT q, double *SOLO12_RES
  * T[16] (out): 4 x 4, row-major
  */
 void solo12_forward_kinematics(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT T);
+void solo12_forward_kinematics_batch(int count, const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT T);
 
 /*
  * ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base).
@@ -175,6 +196,7 @@ void solo12_forward_kinematics(const double *SOLO12_RESTRICT q, double *SOLO12_R
  * T_links[208] (out): 52 x 4, row-major
  */
 void solo12_link_poses(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT T_links);
+void solo12_link_poses_batch(int count, const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT T_links);
 
 /*
  * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
@@ -183,6 +205,7 @@ void solo12_link_poses(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT 
  * T_tips[64] (out): 16 x 4, row-major
  */
 void solo12_tip_poses(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT T_tips);
+void solo12_tip_poses_batch(int count, const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT T_tips);
 
 /*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
@@ -191,6 +214,7 @@ void solo12_tip_poses(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT T
  * J[108] (out): 6 x 18, row-major
  */
 void solo12_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT J);
+void solo12_jacobian_batch(int count, const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT J);
 
 /*
  * J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip.
@@ -199,6 +223,7 @@ void solo12_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT J)
  * J_tool[108] (out): 6 x 18, row-major
  */
 void solo12_tool_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT J_tool);
+void solo12_tool_jacobian_batch(int count, const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT J_tool);
 
 /*
  * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
@@ -207,6 +232,7 @@ void solo12_tool_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRI
  * J_tips[432] (out): 24 x 18, row-major
  */
 void solo12_tip_jacobians(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT J_tips);
+void solo12_tip_jacobians_batch(int count, const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT J_tips);
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
@@ -216,6 +242,7 @@ void solo12_tip_jacobians(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRI
  * Jdot_qd[6] (out)
  */
 void solo12_jacobian_dot_qd(const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT Jdot_qd);
+void solo12_jacobian_dot_qd_batch(int count, const double *SOLO12_RESTRICT q, const double *SOLO12_RESTRICT qd, double *SOLO12_RESTRICT Jdot_qd);
 
 /*
  * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
@@ -224,6 +251,7 @@ void solo12_jacobian_dot_qd(const double *SOLO12_RESTRICT q, const double *SOLO1
  * c[3] (out)
  */
 void solo12_centre_of_mass(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT c);
+void solo12_centre_of_mass_batch(int count, const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT c);
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
@@ -232,6 +260,7 @@ void solo12_centre_of_mass(const double *SOLO12_RESTRICT q, double *SOLO12_RESTR
  * J_c[54] (out): 3 x 18, row-major
  */
 void solo12_com_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT J_c);
+void solo12_com_jacobian_batch(int count, const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT J_c);
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
@@ -240,6 +269,7 @@ void solo12_com_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRIC
  * A_G[108] (out): 6 x 18, row-major
  */
 void solo12_centroidal_momentum_matrix(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT A_G);
+void solo12_centroidal_momentum_matrix_batch(int count, const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT A_G);
 
 #ifdef __cplusplus
 }

@@ -16,6 +16,16 @@
  * f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then
  * moment, in the tool frame; pass NULL for free motion.
  * Outputs must not overlap any input (restrict). No allocation, no state: thread-safe.
+ *
+ * Every function f has f_batch(count, ...), the same for `count` states as structures of arrays:
+ * an input of size n is an n x count row-major array, entry i of state k at q[i * count + k] (the
+ * transpose of a C-contiguous (count, n) array), and so is the result (rows * cols) x count, entry
+ * (r, c) of state k at out[(r * cols + c) * count + k]; p and the Baumgarte gains are one vector
+ * for all states, f_tip NULL or (6 per tip) x count. Each is a loop over states that the compiler
+ * vectorizes across states at -O3 (-march=native for AVX2 or AVX-512; an array of structures,
+ * state by state, does not vectorize): the sines and cosines of the joint angles by a branch-free
+ * sincos of the source (within 2 ulp of libm's; libm's beyond |q| = 1e5), then the body. With
+ * f_tip, the states are computed one by one.
  */
 #ifndef STANFORD_DYNAMICS_H
 #define STANFORD_DYNAMICS_H
@@ -129,6 +139,7 @@ enum stanford_base_parameter {
  * tau[6] (out)
  */
 void stanford_inverse_dynamics(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT qdd, const double *STANFORD_RESTRICT f_tip, double *STANFORD_RESTRICT tau);
+void stanford_inverse_dynamics_batch(int count, const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT qdd, const double *STANFORD_RESTRICT f_tip, double *STANFORD_RESTRICT tau);
 
 /*
  * M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal.
@@ -137,6 +148,7 @@ void stanford_inverse_dynamics(const double *STANFORD_RESTRICT q, const double *
  * M[36] (out): 6 x 6, row-major
  */
 void stanford_mass_matrix(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT M);
+void stanford_mass_matrix_batch(int count, const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT M);
 
 /*
  * V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8).
@@ -146,6 +158,7 @@ void stanford_mass_matrix(const double *STANFORD_RESTRICT q, double *STANFORD_RE
  * V[6] (out)
  */
 void stanford_coriolis_vector(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, double *STANFORD_RESTRICT V);
+void stanford_coriolis_vector_batch(int count, const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, double *STANFORD_RESTRICT V);
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
@@ -155,6 +168,7 @@ void stanford_coriolis_vector(const double *STANFORD_RESTRICT q, const double *S
  * C[36] (out): 6 x 6, row-major
  */
 void stanford_coriolis_matrix(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, double *STANFORD_RESTRICT C);
+void stanford_coriolis_matrix_batch(int count, const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, double *STANFORD_RESTRICT C);
 
 /*
  * G(q) = tau(q, 0, 0) with gravity (Craig 6.8).
@@ -163,6 +177,7 @@ void stanford_coriolis_matrix(const double *STANFORD_RESTRICT q, const double *S
  * G[6] (out)
  */
 void stanford_gravity_vector(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT G);
+void stanford_gravity_vector_batch(int count, const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT G);
 
 /*
  * F(qd) = B qd + Coulomb friction (Craig 6.9).
@@ -171,6 +186,7 @@ void stanford_gravity_vector(const double *STANFORD_RESTRICT q, double *STANFORD
  * F[6] (out)
  */
 void stanford_friction(const double *STANFORD_RESTRICT qd, double *STANFORD_RESTRICT F);
+void stanford_friction_batch(int count, const double *STANFORD_RESTRICT qd, double *STANFORD_RESTRICT F);
 
 /*
  * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
@@ -180,6 +196,7 @@ void stanford_friction(const double *STANFORD_RESTRICT qd, double *STANFORD_REST
  * tau_tip[6] (out)
  */
 void stanford_tip_wrench(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT f_tip, double *STANFORD_RESTRICT tau_tip);
+void stanford_tip_wrench_batch(int count, const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT f_tip, double *STANFORD_RESTRICT tau_tip);
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
@@ -191,6 +208,7 @@ void stanford_tip_wrench(const double *STANFORD_RESTRICT q, const double *STANFO
  * qdd[6] (out)
  */
 void stanford_forward_dynamics(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT tau, const double *STANFORD_RESTRICT f_tip, double *STANFORD_RESTRICT qdd);
+void stanford_forward_dynamics_batch(int count, const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT tau, const double *STANFORD_RESTRICT f_tip, double *STANFORD_RESTRICT qdd);
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
@@ -201,6 +219,7 @@ void stanford_forward_dynamics(const double *STANFORD_RESTRICT q, const double *
  * dtau_dx[72] (out): 6 x 12, row-major
  */
 void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT qdd, double *STANFORD_RESTRICT dtau_dx);
+void stanford_inverse_dynamics_derivatives_batch(int count, const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT qdd, double *STANFORD_RESTRICT dtau_dx);
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
@@ -211,6 +230,7 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
  * dqdd_dx[108] (out): 6 x 18, row-major
  */
 void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT tau, double *STANFORD_RESTRICT dqdd_dx);
+void stanford_forward_dynamics_derivatives_batch(int count, const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT tau, double *STANFORD_RESTRICT dqdd_dx);
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
@@ -219,6 +239,7 @@ void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
  * B[90] (out): 6 x 15, row-major
  */
 void stanford_coriolis_b(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT B);
+void stanford_coriolis_b_batch(int count, const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT B);
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
@@ -227,6 +248,7 @@ void stanford_coriolis_b(const double *STANFORD_RESTRICT q, double *STANFORD_RES
  * Cc[36] (out): 6 x 6, row-major
  */
 void stanford_centrifugal_c(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT Cc);
+void stanford_centrifugal_c_batch(int count, const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT Cc);
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
@@ -236,6 +258,7 @@ void stanford_centrifugal_c(const double *STANFORD_RESTRICT q, double *STANFORD_
  * T[1] (out)
  */
 void stanford_kinetic_energy(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, double *STANFORD_RESTRICT T);
+void stanford_kinetic_energy_batch(int count, const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, double *STANFORD_RESTRICT T);
 
 /*
  * U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy).
@@ -244,6 +267,7 @@ void stanford_kinetic_energy(const double *STANFORD_RESTRICT q, const double *ST
  * U[1] (out)
  */
 void stanford_potential_energy(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT U);
+void stanford_potential_energy_batch(int count, const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT U);
 
 /*
  * Y(q, qd, qdd) with tau = Y pi, linear in the 14 standard parameters per joint (XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo; Khalil & Dombre 14.2).
@@ -254,6 +278,7 @@ void stanford_potential_energy(const double *STANFORD_RESTRICT q, double *STANFO
  * Y[504] (out): 6 x 84, row-major
  */
 void stanford_regressor(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT qdd, double *STANFORD_RESTRICT Y);
+void stanford_regressor_batch(int count, const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT qdd, double *STANFORD_RESTRICT Y);
 
 /*
  * Y_b(q, qd, qdd) with tau = Y_b beta, the columns of Y that the base parameters beta keep (Gautier & Khalil 1990).
@@ -264,6 +289,7 @@ void stanford_regressor(const double *STANFORD_RESTRICT q, const double *STANFOR
  * Y_b[330] (out): 6 x 55, row-major
  */
 void stanford_base_regressor(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT qdd, double *STANFORD_RESTRICT Y_b);
+void stanford_base_regressor_batch(int count, const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT qdd, double *STANFORD_RESTRICT Y_b);
 
 /*
  * T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6).
@@ -272,6 +298,7 @@ void stanford_base_regressor(const double *STANFORD_RESTRICT q, const double *ST
  * T[16] (out): 4 x 4, row-major
  */
 void stanford_forward_kinematics(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT T);
+void stanford_forward_kinematics_batch(int count, const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT T);
 
 /*
  * ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base).
@@ -280,6 +307,7 @@ void stanford_forward_kinematics(const double *STANFORD_RESTRICT q, double *STAN
  * T_links[96] (out): 24 x 4, row-major
  */
 void stanford_link_poses(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT T_links);
+void stanford_link_poses_batch(int count, const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT T_links);
 
 /*
  * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
@@ -288,6 +316,7 @@ void stanford_link_poses(const double *STANFORD_RESTRICT q, double *STANFORD_RES
  * T_tips[16] (out): 4 x 4, row-major
  */
 void stanford_tip_poses(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT T_tips);
+void stanford_tip_poses_batch(int count, const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT T_tips);
 
 /*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
@@ -296,6 +325,7 @@ void stanford_tip_poses(const double *STANFORD_RESTRICT q, double *STANFORD_REST
  * J[36] (out): 6 x 6, row-major
  */
 void stanford_jacobian(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT J);
+void stanford_jacobian_batch(int count, const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT J);
 
 /*
  * J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip.
@@ -304,6 +334,7 @@ void stanford_jacobian(const double *STANFORD_RESTRICT q, double *STANFORD_RESTR
  * J_tool[36] (out): 6 x 6, row-major
  */
 void stanford_tool_jacobian(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT J_tool);
+void stanford_tool_jacobian_batch(int count, const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT J_tool);
 
 /*
  * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
@@ -312,6 +343,7 @@ void stanford_tool_jacobian(const double *STANFORD_RESTRICT q, double *STANFORD_
  * J_tips[36] (out): 6 x 6, row-major
  */
 void stanford_tip_jacobians(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT J_tips);
+void stanford_tip_jacobians_batch(int count, const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT J_tips);
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
@@ -321,6 +353,7 @@ void stanford_tip_jacobians(const double *STANFORD_RESTRICT q, double *STANFORD_
  * Jdot_qd[6] (out)
  */
 void stanford_jacobian_dot_qd(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, double *STANFORD_RESTRICT Jdot_qd);
+void stanford_jacobian_dot_qd_batch(int count, const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, double *STANFORD_RESTRICT Jdot_qd);
 
 /*
  * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
@@ -329,6 +362,7 @@ void stanford_jacobian_dot_qd(const double *STANFORD_RESTRICT q, const double *S
  * c[3] (out)
  */
 void stanford_centre_of_mass(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT c);
+void stanford_centre_of_mass_batch(int count, const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT c);
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
@@ -337,6 +371,7 @@ void stanford_centre_of_mass(const double *STANFORD_RESTRICT q, double *STANFORD
  * J_c[18] (out): 3 x 6, row-major
  */
 void stanford_com_jacobian(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT J_c);
+void stanford_com_jacobian_batch(int count, const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT J_c);
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
@@ -345,6 +380,7 @@ void stanford_com_jacobian(const double *STANFORD_RESTRICT q, double *STANFORD_R
  * A_G[36] (out): 6 x 6, row-major
  */
 void stanford_centroidal_momentum_matrix(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT A_G);
+void stanford_centroidal_momentum_matrix_batch(int count, const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT A_G);
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
@@ -353,6 +389,7 @@ void stanford_centroidal_momentum_matrix(const double *STANFORD_RESTRICT q, doub
  * Lambda[36] (out): 6 x 6, row-major
  */
 void stanford_task_inertia(const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT Lambda);
+void stanford_task_inertia_batch(int count, const double *STANFORD_RESTRICT q, double *STANFORD_RESTRICT Lambda);
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction).
@@ -362,6 +399,7 @@ void stanford_task_inertia(const double *STANFORD_RESTRICT q, double *STANFORD_R
  * mu_p[6] (out)
  */
 void stanford_task_bias(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, double *STANFORD_RESTRICT mu_p);
+void stanford_task_bias_batch(int count, const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, double *STANFORD_RESTRICT mu_p);
 
 #ifdef __cplusplus
 }

@@ -22,6 +22,16 @@
  * in the tangent space (nv of them, as Pinocchio's dtau_dq).
  * STEWART_NQ = 22 is the size of q, STEWART_DOF = 21 that of qd, qdd and tau.
  * Outputs must not overlap any input (restrict). No allocation, no state: thread-safe.
+ *
+ * Every function f has f_batch(count, ...), the same for `count` states as structures of arrays:
+ * an input of size n is an n x count row-major array, entry i of state k at q[i * count + k] (the
+ * transpose of a C-contiguous (count, n) array), and so is the result (rows * cols) x count, entry
+ * (r, c) of state k at out[(r * cols + c) * count + k]; p and the Baumgarte gains are one vector
+ * for all states, f_tip NULL or (6 per tip) x count. Each is a loop over states that the compiler
+ * vectorizes across states at -O3 (-march=native for AVX2 or AVX-512; an array of structures,
+ * state by state, does not vectorize): the sines and cosines of the joint angles by a branch-free
+ * sincos of the source (within 2 ulp of libm's; libm's beyond |q| = 1e5), then the body. With
+ * f_tip, the states are computed one by one.
  */
 #ifndef STEWART_DYNAMICS_H
 #define STEWART_DYNAMICS_H
@@ -199,6 +209,7 @@ enum stewart_base_parameter {
  * tau[21] (out)
  */
 void stewart_inverse_dynamics(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT qdd, const double *STEWART_RESTRICT f_tip, double *STEWART_RESTRICT tau);
+void stewart_inverse_dynamics_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT qdd, const double *STEWART_RESTRICT f_tip, double *STEWART_RESTRICT tau);
 
 /*
  * M(q), column j = tau(q, 0, e_j) without gravity, plus G_r^2 J_m on the diagonal (Craig 6.8).
@@ -207,6 +218,7 @@ void stewart_inverse_dynamics(const double *STEWART_RESTRICT q, const double *ST
  * M[441] (out): 21 x 21, row-major
  */
 void stewart_mass_matrix(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT M);
+void stewart_mass_matrix_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT M);
 
 /*
  * V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8).
@@ -216,6 +228,7 @@ void stewart_mass_matrix(const double *STEWART_RESTRICT q, double *STEWART_RESTR
  * V[21] (out)
  */
 void stewart_coriolis_vector(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, double *STEWART_RESTRICT V);
+void stewart_coriolis_vector_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, double *STEWART_RESTRICT V);
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
@@ -225,6 +238,7 @@ void stewart_coriolis_vector(const double *STEWART_RESTRICT q, const double *STE
  * C[441] (out): 21 x 21, row-major
  */
 void stewart_coriolis_matrix(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, double *STEWART_RESTRICT C);
+void stewart_coriolis_matrix_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, double *STEWART_RESTRICT C);
 
 /*
  * G(q) = tau(q, 0, 0) with gravity (Craig 6.8).
@@ -233,6 +247,7 @@ void stewart_coriolis_matrix(const double *STEWART_RESTRICT q, const double *STE
  * G[21] (out)
  */
 void stewart_gravity_vector(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT G);
+void stewart_gravity_vector_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT G);
 
 /*
  * F(qd) = B qd + Coulomb friction (Craig 6.9).
@@ -241,6 +256,7 @@ void stewart_gravity_vector(const double *STEWART_RESTRICT q, double *STEWART_RE
  * F[21] (out)
  */
 void stewart_friction(const double *STEWART_RESTRICT qd, double *STEWART_RESTRICT F);
+void stewart_friction_batch(int count, const double *STEWART_RESTRICT qd, double *STEWART_RESTRICT F);
 
 /*
  * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
@@ -250,6 +266,7 @@ void stewart_friction(const double *STEWART_RESTRICT qd, double *STEWART_RESTRIC
  * tau_tip[21] (out)
  */
 void stewart_tip_wrench(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT f_tip, double *STEWART_RESTRICT tau_tip);
+void stewart_tip_wrench_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT f_tip, double *STEWART_RESTRICT tau_tip);
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
@@ -261,6 +278,7 @@ void stewart_tip_wrench(const double *STEWART_RESTRICT q, const double *STEWART_
  * qdd[21] (out)
  */
 void stewart_forward_dynamics(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT tau, const double *STEWART_RESTRICT f_tip, double *STEWART_RESTRICT qdd);
+void stewart_forward_dynamics_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT tau, const double *STEWART_RESTRICT f_tip, double *STEWART_RESTRICT qdd);
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
@@ -271,6 +289,7 @@ void stewart_forward_dynamics(const double *STEWART_RESTRICT q, const double *ST
  * dtau_dx[882] (out): 21 x 42, row-major
  */
 void stewart_inverse_dynamics_derivatives(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT qdd, double *STEWART_RESTRICT dtau_dx);
+void stewart_inverse_dynamics_derivatives_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT qdd, double *STEWART_RESTRICT dtau_dx);
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
@@ -281,6 +300,7 @@ void stewart_inverse_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
  * dqdd_dx[1323] (out): 21 x 63, row-major
  */
 void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT tau, double *STEWART_RESTRICT dqdd_dx);
+void stewart_forward_dynamics_derivatives_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT tau, double *STEWART_RESTRICT dqdd_dx);
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
@@ -289,6 +309,7 @@ void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
  * B[4410] (out): 21 x 210, row-major
  */
 void stewart_coriolis_b(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT B);
+void stewart_coriolis_b_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT B);
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
@@ -297,6 +318,7 @@ void stewart_coriolis_b(const double *STEWART_RESTRICT q, double *STEWART_RESTRI
  * Cc[441] (out): 21 x 21, row-major
  */
 void stewart_centrifugal_c(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT Cc);
+void stewart_centrifugal_c_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT Cc);
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
@@ -306,6 +328,7 @@ void stewart_centrifugal_c(const double *STEWART_RESTRICT q, double *STEWART_RES
  * T[1] (out)
  */
 void stewart_kinetic_energy(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, double *STEWART_RESTRICT T);
+void stewart_kinetic_energy_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, double *STEWART_RESTRICT T);
 
 /*
  * U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy).
@@ -314,6 +337,7 @@ void stewart_kinetic_energy(const double *STEWART_RESTRICT q, const double *STEW
  * U[1] (out)
  */
 void stewart_potential_energy(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT U);
+void stewart_potential_energy_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT U);
 
 /*
  * Y(q, qd, qdd) with tau = Y pi, linear in the 14 standard parameters per joint (XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo; Khalil & Dombre 14.2).
@@ -324,6 +348,7 @@ void stewart_potential_energy(const double *STEWART_RESTRICT q, double *STEWART_
  * Y[3234] (out): 21 x 154, row-major
  */
 void stewart_regressor(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT qdd, double *STEWART_RESTRICT Y);
+void stewart_regressor_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT qdd, double *STEWART_RESTRICT Y);
 
 /*
  * Y_b(q, qd, qdd) with tau = Y_b beta, the columns of Y that the base parameters beta keep (Gautier & Khalil 1990).
@@ -334,6 +359,7 @@ void stewart_regressor(const double *STEWART_RESTRICT q, const double *STEWART_R
  * Y_b[2331] (out): 21 x 111, row-major
  */
 void stewart_base_regressor(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT qdd, double *STEWART_RESTRICT Y_b);
+void stewart_base_regressor_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT qdd, double *STEWART_RESTRICT Y_b);
 
 /*
  * T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6).
@@ -342,6 +368,7 @@ void stewart_base_regressor(const double *STEWART_RESTRICT q, const double *STEW
  * T[16] (out): 4 x 4, row-major
  */
 void stewart_forward_kinematics(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT T);
+void stewart_forward_kinematics_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT T);
 
 /*
  * ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base).
@@ -350,6 +377,7 @@ void stewart_forward_kinematics(const double *STEWART_RESTRICT q, double *STEWAR
  * T_links[208] (out): 52 x 4, row-major
  */
 void stewart_link_poses(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT T_links);
+void stewart_link_poses_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT T_links);
 
 /*
  * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
@@ -358,6 +386,7 @@ void stewart_link_poses(const double *STEWART_RESTRICT q, double *STEWART_RESTRI
  * T_tips[16] (out): 4 x 4, row-major
  */
 void stewart_tip_poses(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT T_tips);
+void stewart_tip_poses_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT T_tips);
 
 /*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
@@ -366,6 +395,7 @@ void stewart_tip_poses(const double *STEWART_RESTRICT q, double *STEWART_RESTRIC
  * J[126] (out): 6 x 21, row-major
  */
 void stewart_jacobian(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT J);
+void stewart_jacobian_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT J);
 
 /*
  * J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip.
@@ -374,6 +404,7 @@ void stewart_jacobian(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT
  * J_tool[126] (out): 6 x 21, row-major
  */
 void stewart_tool_jacobian(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT J_tool);
+void stewart_tool_jacobian_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT J_tool);
 
 /*
  * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
@@ -382,6 +413,7 @@ void stewart_tool_jacobian(const double *STEWART_RESTRICT q, double *STEWART_RES
  * J_tips[126] (out): 6 x 21, row-major
  */
 void stewart_tip_jacobians(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT J_tips);
+void stewart_tip_jacobians_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT J_tips);
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
@@ -391,6 +423,7 @@ void stewart_tip_jacobians(const double *STEWART_RESTRICT q, double *STEWART_RES
  * Jdot_qd[6] (out)
  */
 void stewart_jacobian_dot_qd(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, double *STEWART_RESTRICT Jdot_qd);
+void stewart_jacobian_dot_qd_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, double *STEWART_RESTRICT Jdot_qd);
 
 /*
  * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
@@ -399,6 +432,7 @@ void stewart_jacobian_dot_qd(const double *STEWART_RESTRICT q, const double *STE
  * c[3] (out)
  */
 void stewart_centre_of_mass(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT c);
+void stewart_centre_of_mass_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT c);
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
@@ -407,6 +441,7 @@ void stewart_centre_of_mass(const double *STEWART_RESTRICT q, double *STEWART_RE
  * J_c[63] (out): 3 x 21, row-major
  */
 void stewart_com_jacobian(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT J_c);
+void stewart_com_jacobian_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT J_c);
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
@@ -415,6 +450,7 @@ void stewart_com_jacobian(const double *STEWART_RESTRICT q, double *STEWART_REST
  * A_G[126] (out): 6 x 21, row-major
  */
 void stewart_centroidal_momentum_matrix(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT A_G);
+void stewart_centroidal_momentum_matrix_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT A_G);
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
@@ -423,6 +459,7 @@ void stewart_centroidal_momentum_matrix(const double *STEWART_RESTRICT q, double
  * Lambda[36] (out): 6 x 6, row-major
  */
 void stewart_task_inertia(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT Lambda);
+void stewart_task_inertia_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT Lambda);
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction).
@@ -432,6 +469,7 @@ void stewart_task_inertia(const double *STEWART_RESTRICT q, double *STEWART_REST
  * mu_p[6] (out)
  */
 void stewart_task_bias(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, double *STEWART_RESTRICT mu_p);
+void stewart_task_bias_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, double *STEWART_RESTRICT mu_p);
 
 /*
  * phi(q) = 0 on the closed chain: per loop the position error p_A - p_B of its two frames (and the orientation error of a revolute or weld loop), base-frame axes (Featherstone RBDA 8.1).
@@ -440,6 +478,7 @@ void stewart_task_bias(const double *STEWART_RESTRICT q, const double *STEWART_R
  * phi[15] (out)
  */
 void stewart_loop_residual(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT phi);
+void stewart_loop_residual_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT phi);
 
 /*
  * J_c(q), m x nv, J_c qd = dphi/dt: the difference of the loop frames' Jacobians (base-frame axes; the orientation rows exact where the loops are closed), so that J_c qd = 0 on the mechanism.
@@ -448,6 +487,7 @@ void stewart_loop_residual(const double *STEWART_RESTRICT q, double *STEWART_RES
  * J_c[315] (out): 15 x 21, row-major
  */
 void stewart_constraint_jacobian(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT J_c);
+void stewart_constraint_jacobian_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT J_c);
 
 /*
  * gamma(q, qd) = Jdot_c qd: the loop frames' relative accelerations at qdd = 0, so that J_c qdd + gamma = 0 on the mechanism.
@@ -457,6 +497,7 @@ void stewart_constraint_jacobian(const double *STEWART_RESTRICT q, double *STEWA
  * gamma[15] (out)
  */
 void stewart_constraint_bias(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, double *STEWART_RESTRICT gamma);
+void stewart_constraint_bias_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, double *STEWART_RESTRICT gamma);
 
 /*
  * qdd of the closed chain: the KKT system [M J^T; J 0] [qdd; -lambda] = [tau - b; -gamma] solved through M = L D L^T and the Schur complement J M^-1 J^T (no inverse), J the independent rows of J_c (Featherstone RBDA 8.3; Pinocchio constraintDynamics).
@@ -467,6 +508,7 @@ void stewart_constraint_bias(const double *STEWART_RESTRICT q, const double *STE
  * qdd_c[21] (out)
  */
 void stewart_constrained_forward_dynamics(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT tau, double *STEWART_RESTRICT qdd_c);
+void stewart_constrained_forward_dynamics_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT tau, double *STEWART_RESTRICT qdd_c);
 
 /*
  * qdd of the closed chain with Baumgarte's stabilization (Baumgarte 1972): the KKT system of constrained_forward_dynamics with J qdd + gamma + 2 alpha J qd + beta^2 phi = 0, so that the loop error decays as phi'' + 2 alpha phi' + beta^2 phi = 0; baumgarte = (alpha, beta), (0, 0) gives constrained_forward_dynamics.
@@ -478,6 +520,7 @@ void stewart_constrained_forward_dynamics(const double *STEWART_RESTRICT q, cons
  * qdd_s[21] (out)
  */
 void stewart_stabilized_forward_dynamics(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT tau, const double *STEWART_RESTRICT baumgarte, double *STEWART_RESTRICT qdd_s);
+void stewart_stabilized_forward_dynamics_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT tau, const double *STEWART_RESTRICT baumgarte, double *STEWART_RESTRICT qdd_s);
 
 /*
  * lambda of the closed chain's KKT system (see constrained_forward_dynamics): the force (and moment) each loop applies to its link a at frame A, base-frame axes (minus it on link b); J^T lambda in joint space.
@@ -488,6 +531,7 @@ void stewart_stabilized_forward_dynamics(const double *STEWART_RESTRICT q, const
  * lam[15] (out)
  */
 void stewart_constraint_forces(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT tau, double *STEWART_RESTRICT lam);
+void stewart_constraint_forces_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT tau, double *STEWART_RESTRICT lam);
 
 /*
  * tau_a = tau_a,tree - J_a^T mu with J_p^T mu = tau_p,tree: the actuated joints' forces for (q, qd, qdd) on the closed chain (Khalil & Dombre 7.10; the tree's inverse dynamics projected by W = dq/dq_a).
@@ -498,6 +542,7 @@ void stewart_constraint_forces(const double *STEWART_RESTRICT q, const double *S
  * tau_a[6] (out)
  */
 void stewart_constrained_inverse_dynamics(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT qdd, double *STEWART_RESTRICT tau_a);
+void stewart_constrained_inverse_dynamics_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT qdd, double *STEWART_RESTRICT tau_a);
 
 /*
  * M_a(q) = W^T M W, W = dq/dq_a = [1; -J_p^-1 J_a]: the closed chain's mass matrix in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10).
@@ -506,6 +551,7 @@ void stewart_constrained_inverse_dynamics(const double *STEWART_RESTRICT q, cons
  * M_a[36] (out): 6 x 6, row-major
  */
 void stewart_reduced_mass_matrix(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT M_a);
+void stewart_reduced_mass_matrix_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT M_a);
 
 /*
  * h_a(q, qd) = W^T (M w + b), w = [0; -J_p^-1 gamma], b = tau(q, qd, 0): the Coriolis, centrifugal, gravity and friction forces of the closed chain in its actuated coordinates, tau_a = M_a qdd_a + h_a (Khalil & Dombre 7.10).
@@ -515,6 +561,7 @@ void stewart_reduced_mass_matrix(const double *STEWART_RESTRICT q, double *STEWA
  * h_a[6] (out)
  */
 void stewart_reduced_bias(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, double *STEWART_RESTRICT h_a);
+void stewart_reduced_bias_batch(int count, const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, double *STEWART_RESTRICT h_a);
 
 /*
  * rho(q) = det(J_p J_p^T) / prod diag(J_p J_p^T), in [0, 1]: 0 at a parallel (type II) singularity, where the actuated joints do not determine the passive ones and constrained_inverse_dynamics, reduced_mass_matrix and reduced_bias divide by zero (Gosselin & Angeles 1990).
@@ -523,6 +570,7 @@ void stewart_reduced_bias(const double *STEWART_RESTRICT q, const double *STEWAR
  * rho[1] (out)
  */
 void stewart_actuation_margin(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT rho);
+void stewart_actuation_margin_batch(int count, const double *STEWART_RESTRICT q, double *STEWART_RESTRICT rho);
 
 /*
  * Closes the loops: moves the passive joints of q (0, 1, 3, 4, 5, 6, 7, 9, 10, 12, 13, 15, 16, 18, 19 of qd, 0-based) so

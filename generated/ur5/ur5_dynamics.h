@@ -16,6 +16,16 @@
  * f_tip = (fx, fy, fz, nx, ny, nz) is the wrench the tool exerts on the environment, force then
  * moment, in the tool frame; pass NULL for free motion.
  * Outputs must not overlap any input (restrict). No allocation, no state: thread-safe.
+ *
+ * Every function f has f_batch(count, ...), the same for `count` states as structures of arrays:
+ * an input of size n is an n x count row-major array, entry i of state k at q[i * count + k] (the
+ * transpose of a C-contiguous (count, n) array), and so is the result (rows * cols) x count, entry
+ * (r, c) of state k at out[(r * cols + c) * count + k]; p and the Baumgarte gains are one vector
+ * for all states, f_tip NULL or (6 per tip) x count. Each is a loop over states that the compiler
+ * vectorizes across states at -O3 (-march=native for AVX2 or AVX-512; an array of structures,
+ * state by state, does not vectorize): the sines and cosines of the joint angles by a branch-free
+ * sincos of the source (within 2 ulp of libm's; libm's beyond |q| = 1e5), then the body. With
+ * f_tip, the states are computed one by one.
  */
 #ifndef UR5_DYNAMICS_H
 #define UR5_DYNAMICS_H
@@ -132,6 +142,7 @@ enum ur5_base_parameter {
  * tau[6] (out)
  */
 void ur5_inverse_dynamics(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT qdd, const double *UR5_RESTRICT f_tip, double *UR5_RESTRICT tau);
+void ur5_inverse_dynamics_batch(int count, const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT qdd, const double *UR5_RESTRICT f_tip, double *UR5_RESTRICT tau);
 
 /*
  * M(q), column j = tau(q, 0, e_j) without gravity, plus G_r^2 J_m on the diagonal (Craig 6.8).
@@ -140,6 +151,7 @@ void ur5_inverse_dynamics(const double *UR5_RESTRICT q, const double *UR5_RESTRI
  * M[36] (out): 6 x 6, row-major
  */
 void ur5_mass_matrix(const double *UR5_RESTRICT q, double *UR5_RESTRICT M);
+void ur5_mass_matrix_batch(int count, const double *UR5_RESTRICT q, double *UR5_RESTRICT M);
 
 /*
  * V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8).
@@ -149,6 +161,7 @@ void ur5_mass_matrix(const double *UR5_RESTRICT q, double *UR5_RESTRICT M);
  * V[6] (out)
  */
 void ur5_coriolis_vector(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, double *UR5_RESTRICT V);
+void ur5_coriolis_vector_batch(int count, const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, double *UR5_RESTRICT V);
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
@@ -158,6 +171,7 @@ void ur5_coriolis_vector(const double *UR5_RESTRICT q, const double *UR5_RESTRIC
  * C[36] (out): 6 x 6, row-major
  */
 void ur5_coriolis_matrix(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, double *UR5_RESTRICT C);
+void ur5_coriolis_matrix_batch(int count, const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, double *UR5_RESTRICT C);
 
 /*
  * G(q) = tau(q, 0, 0) with gravity (Craig 6.8).
@@ -166,6 +180,7 @@ void ur5_coriolis_matrix(const double *UR5_RESTRICT q, const double *UR5_RESTRIC
  * G[6] (out)
  */
 void ur5_gravity_vector(const double *UR5_RESTRICT q, double *UR5_RESTRICT G);
+void ur5_gravity_vector_batch(int count, const double *UR5_RESTRICT q, double *UR5_RESTRICT G);
 
 /*
  * F(qd) = B qd + Coulomb friction (Craig 6.9).
@@ -174,6 +189,7 @@ void ur5_gravity_vector(const double *UR5_RESTRICT q, double *UR5_RESTRICT G);
  * F[6] (out)
  */
 void ur5_friction(const double *UR5_RESTRICT qd, double *UR5_RESTRICT F);
+void ur5_friction_batch(int count, const double *UR5_RESTRICT qd, double *UR5_RESTRICT F);
 
 /*
  * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
@@ -183,6 +199,7 @@ void ur5_friction(const double *UR5_RESTRICT qd, double *UR5_RESTRICT F);
  * tau_tip[6] (out)
  */
 void ur5_tip_wrench(const double *UR5_RESTRICT q, const double *UR5_RESTRICT f_tip, double *UR5_RESTRICT tau_tip);
+void ur5_tip_wrench_batch(int count, const double *UR5_RESTRICT q, const double *UR5_RESTRICT f_tip, double *UR5_RESTRICT tau_tip);
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
@@ -194,6 +211,7 @@ void ur5_tip_wrench(const double *UR5_RESTRICT q, const double *UR5_RESTRICT f_t
  * qdd[6] (out)
  */
 void ur5_forward_dynamics(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT tau, const double *UR5_RESTRICT f_tip, double *UR5_RESTRICT qdd);
+void ur5_forward_dynamics_batch(int count, const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT tau, const double *UR5_RESTRICT f_tip, double *UR5_RESTRICT qdd);
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
@@ -204,6 +222,7 @@ void ur5_forward_dynamics(const double *UR5_RESTRICT q, const double *UR5_RESTRI
  * dtau_dx[72] (out): 6 x 12, row-major
  */
 void ur5_inverse_dynamics_derivatives(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT qdd, double *UR5_RESTRICT dtau_dx);
+void ur5_inverse_dynamics_derivatives_batch(int count, const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT qdd, double *UR5_RESTRICT dtau_dx);
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
@@ -214,6 +233,7 @@ void ur5_inverse_dynamics_derivatives(const double *UR5_RESTRICT q, const double
  * dqdd_dx[108] (out): 6 x 18, row-major
  */
 void ur5_forward_dynamics_derivatives(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT tau, double *UR5_RESTRICT dqdd_dx);
+void ur5_forward_dynamics_derivatives_batch(int count, const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT tau, double *UR5_RESTRICT dqdd_dx);
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
@@ -222,6 +242,7 @@ void ur5_forward_dynamics_derivatives(const double *UR5_RESTRICT q, const double
  * B[90] (out): 6 x 15, row-major
  */
 void ur5_coriolis_b(const double *UR5_RESTRICT q, double *UR5_RESTRICT B);
+void ur5_coriolis_b_batch(int count, const double *UR5_RESTRICT q, double *UR5_RESTRICT B);
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
@@ -230,6 +251,7 @@ void ur5_coriolis_b(const double *UR5_RESTRICT q, double *UR5_RESTRICT B);
  * Cc[36] (out): 6 x 6, row-major
  */
 void ur5_centrifugal_c(const double *UR5_RESTRICT q, double *UR5_RESTRICT Cc);
+void ur5_centrifugal_c_batch(int count, const double *UR5_RESTRICT q, double *UR5_RESTRICT Cc);
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
@@ -239,6 +261,7 @@ void ur5_centrifugal_c(const double *UR5_RESTRICT q, double *UR5_RESTRICT Cc);
  * T[1] (out)
  */
 void ur5_kinetic_energy(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, double *UR5_RESTRICT T);
+void ur5_kinetic_energy_batch(int count, const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, double *UR5_RESTRICT T);
 
 /*
  * U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy).
@@ -247,6 +270,7 @@ void ur5_kinetic_energy(const double *UR5_RESTRICT q, const double *UR5_RESTRICT
  * U[1] (out)
  */
 void ur5_potential_energy(const double *UR5_RESTRICT q, double *UR5_RESTRICT U);
+void ur5_potential_energy_batch(int count, const double *UR5_RESTRICT q, double *UR5_RESTRICT U);
 
 /*
  * Y(q, qd, qdd) with tau = Y pi, linear in the 14 standard parameters per joint (XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo; Khalil & Dombre 14.2).
@@ -257,6 +281,7 @@ void ur5_potential_energy(const double *UR5_RESTRICT q, double *UR5_RESTRICT U);
  * Y[504] (out): 6 x 84, row-major
  */
 void ur5_regressor(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT qdd, double *UR5_RESTRICT Y);
+void ur5_regressor_batch(int count, const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT qdd, double *UR5_RESTRICT Y);
 
 /*
  * Y_b(q, qd, qdd) with tau = Y_b beta, the columns of Y that the base parameters beta keep (Gautier & Khalil 1990).
@@ -267,6 +292,7 @@ void ur5_regressor(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, 
  * Y_b[348] (out): 6 x 58, row-major
  */
 void ur5_base_regressor(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT qdd, double *UR5_RESTRICT Y_b);
+void ur5_base_regressor_batch(int count, const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, const double *UR5_RESTRICT qdd, double *UR5_RESTRICT Y_b);
 
 /*
  * T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6).
@@ -275,6 +301,7 @@ void ur5_base_regressor(const double *UR5_RESTRICT q, const double *UR5_RESTRICT
  * T[16] (out): 4 x 4, row-major
  */
 void ur5_forward_kinematics(const double *UR5_RESTRICT q, double *UR5_RESTRICT T);
+void ur5_forward_kinematics_batch(int count, const double *UR5_RESTRICT q, double *UR5_RESTRICT T);
 
 /*
  * ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base).
@@ -283,6 +310,7 @@ void ur5_forward_kinematics(const double *UR5_RESTRICT q, double *UR5_RESTRICT T
  * T_links[96] (out): 24 x 4, row-major
  */
 void ur5_link_poses(const double *UR5_RESTRICT q, double *UR5_RESTRICT T_links);
+void ur5_link_poses_batch(int count, const double *UR5_RESTRICT q, double *UR5_RESTRICT T_links);
 
 /*
  * ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6).
@@ -291,6 +319,7 @@ void ur5_link_poses(const double *UR5_RESTRICT q, double *UR5_RESTRICT T_links);
  * T_tips[16] (out): 4 x 4, row-major
  */
 void ur5_tip_poses(const double *UR5_RESTRICT q, double *UR5_RESTRICT T_tips);
+void ur5_tip_poses_batch(int count, const double *UR5_RESTRICT q, double *UR5_RESTRICT T_tips);
 
 /*
  * J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5).
@@ -299,6 +328,7 @@ void ur5_tip_poses(const double *UR5_RESTRICT q, double *UR5_RESTRICT T_tips);
  * J[36] (out): 6 x 6, row-major
  */
 void ur5_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J);
+void ur5_jacobian_batch(int count, const double *UR5_RESTRICT q, double *UR5_RESTRICT J);
 
 /*
  * J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip.
@@ -307,6 +337,7 @@ void ur5_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J);
  * J_tool[36] (out): 6 x 6, row-major
  */
 void ur5_tool_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_tool);
+void ur5_tool_jacobian_batch(int count, const double *UR5_RESTRICT q, double *UR5_RESTRICT J_tool);
 
 /*
  * J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k.
@@ -315,6 +346,7 @@ void ur5_tool_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_tool
  * J_tips[36] (out): 6 x 6, row-major
  */
 void ur5_tip_jacobians(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_tips);
+void ur5_tip_jacobians_batch(int count, const double *UR5_RESTRICT q, double *UR5_RESTRICT J_tips);
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
@@ -324,6 +356,7 @@ void ur5_tip_jacobians(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_tips
  * Jdot_qd[6] (out)
  */
 void ur5_jacobian_dot_qd(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, double *UR5_RESTRICT Jdot_qd);
+void ur5_jacobian_dot_qd_batch(int count, const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, double *UR5_RESTRICT Jdot_qd);
 
 /*
  * c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass).
@@ -332,6 +365,7 @@ void ur5_jacobian_dot_qd(const double *UR5_RESTRICT q, const double *UR5_RESTRIC
  * c[3] (out)
  */
 void ur5_centre_of_mass(const double *UR5_RESTRICT q, double *UR5_RESTRICT c);
+void ur5_centre_of_mass_batch(int count, const double *UR5_RESTRICT q, double *UR5_RESTRICT c);
 
 /*
  * J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass).
@@ -340,6 +374,7 @@ void ur5_centre_of_mass(const double *UR5_RESTRICT q, double *UR5_RESTRICT c);
  * J_c[18] (out): 3 x 6, row-major
  */
 void ur5_com_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_c);
+void ur5_com_jacobian_batch(int count, const double *UR5_RESTRICT q, double *UR5_RESTRICT J_c);
 
 /*
  * A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba).
@@ -348,6 +383,7 @@ void ur5_com_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_c);
  * A_G[36] (out): 6 x 6, row-major
  */
 void ur5_centroidal_momentum_matrix(const double *UR5_RESTRICT q, double *UR5_RESTRICT A_G);
+void ur5_centroidal_momentum_matrix_batch(int count, const double *UR5_RESTRICT q, double *UR5_RESTRICT A_G);
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
@@ -356,6 +392,7 @@ void ur5_centroidal_momentum_matrix(const double *UR5_RESTRICT q, double *UR5_RE
  * Lambda[36] (out): 6 x 6, row-major
  */
 void ur5_task_inertia(const double *UR5_RESTRICT q, double *UR5_RESTRICT Lambda);
+void ur5_task_inertia_batch(int count, const double *UR5_RESTRICT q, double *UR5_RESTRICT Lambda);
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction).
@@ -365,6 +402,7 @@ void ur5_task_inertia(const double *UR5_RESTRICT q, double *UR5_RESTRICT Lambda)
  * mu_p[6] (out)
  */
 void ur5_task_bias(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, double *UR5_RESTRICT mu_p);
+void ur5_task_bias_batch(int count, const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, double *UR5_RESTRICT mu_p);
 
 #ifdef __cplusplus
 }

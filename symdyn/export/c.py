@@ -9,8 +9,6 @@ parameter vector `p` as the last input, in the order of the header's `<PREFIX>_P
 
 from __future__ import annotations
 
-import re
-
 from .. import __version__
 from ..dynamics import registry
 from ..programs import ir
@@ -26,7 +24,7 @@ from .context import (
     tips_note,
 )
 from .manifest import model_hash
-from .printing import C_RESERVED, Namer, code, identifier
+from .printing import C_RESERVED, Namer, code, identifier, trig_of_inputs
 from .templating import render
 
 __all__ = ["LANGUAGE", "context", "export", "file_names", "rendered"]
@@ -59,8 +57,9 @@ def context(dynamics, name: str | None = None) -> dict:
     robot's `prefix`, `PREFIX`, `header`, `dof`, `joints`, `parameters` and `tip_names` (enum, index[, name]),
     the `functions` of `function_context` printed as C99, the public tip wrench the functions taking
     f_tip call (`tip`, `tip_name`, `tip_doc` of `tip_context`), the `static` helper's name (the
-    forward dynamics without f_tip), `has_p`, `sign`, `uses_sign`, `uses_trig` (sin or cos: the
-    batch loops' libmvec declarations), `model_hash`, `version`."""
+    forward dynamics without f_tip), `has_p`, `sign`, `uses_sign`, `uses_trig` (whether a
+    _batch function computes sines and cosines of its inputs, with the source's sincos: each
+    function's `trig`, `trig_of_inputs`), `model_hash`, `version`."""
     robot = dynamics.robot
     prefix = identifier(name or robot.name, "robot").lower()
     PREFIX = prefix.upper()
@@ -89,11 +88,12 @@ def context(dynamics, name: str | None = None) -> dict:
     reserved |= {e for e, *_ in base_enums} | {e for e, *_ in tip_names}
 
     reserved |= {f"{prefix}_assemble"}
-    reserved |= {f"{prefix}_{f}_batch" for f in FUNCTIONS}
+    reserved |= {f"{prefix}_{f}_batch" for f in FUNCTIONS} | {f"{prefix}_sincos", f"{prefix}_trig", "large"}
     entries = function_context(dynamics, LANGUAGE, reserved, prefix=f"{prefix}_")
     for entry in entries:
-        entry["trig"] = batch_trig(entry["code"])
+        entry["trig"] = trig_of_inputs(entry["code"], LANGUAGE)
     used = set().union(*(_functions_used(f.program) for f in functions(dynamics)))
+    assembly = _assembly(dynamics, entries, reserved, prefix)
     tip = tip_context(entries)
     return dict(
         prefix=prefix,
@@ -112,38 +112,14 @@ def context(dynamics, name: str | None = None) -> dict:
         functions=entries,
         **tip,
         static=static,
-        assembly=_assembly(dynamics, entries, reserved, prefix),
+        assembly=assembly,
         has_p=bool(dynamics.parameters),
         sign=SIGN,
         uses_sign="sign" in used,
-        uses_trig=bool(used & {"sin", "cos"}),
+        uses_trig=any(entry["trig"]["angles"] for entry in entries) or bool(assembly and assembly["trig"]["angles"]),
         model_hash=model_hash(robot),
         version=__version__,
     )
-
-
-_TRIG = re.compile(r"(sin|cos)\((\w+)\)")
-_WORD = re.compile(r"[A-Za-z_]\w*")
-
-
-def batch_trig(code) -> dict:
-    """How a `_batch` function computes the sines and cosines of its inputs: ahead of the body,
-    for a block of states, in a loop of sines and a loop of cosines (`sin`, `cos`: (identifier,
-    group, index) each), so that GCC calls libmvec's vector variants there (sin and cos of one
-    angle in one loop become sincos, which does not vectorize) and the body's loop is free of
-    calls. `hoisted` holds their identifiers and those of the loads only they read (the body
-    skips them)."""
-    loads = {name: (group.group, group.size, index) for group in code.inputs for name, index in group.loads}
-    found = {"sin": [], "cos": []}
-    for name, value, _ in code.statements:
-        match = _TRIG.fullmatch(value)
-        if match and match.group(2) in loads:
-            group, size, index = loads[match.group(2)]
-            found[match.group(1)].append((name, group, size, index))
-    hoisted = {n for n, *_ in found["sin"] + found["cos"]}
-    texts = [value for name, value, _ in code.statements if name not in hoisted] + [v for *_, v in code.outputs]
-    read = set(_WORD.findall(" ".join(texts)))
-    return dict(sin=found["sin"], cos=found["cos"], hoisted=hoisted | {n for n in loads if n not in read})
 
 
 def _assembly(dynamics, entries, reserved, prefix: str) -> dict | None:
@@ -160,7 +136,8 @@ def _assembly(dynamics, entries, reserved, prefix: str) -> dict | None:
     residual = next(e for e in entries if e["term"] == "loop_residual")
     return dict(name=f"{prefix}_assemble", passive=list(passive), rows=residual["output"]["rows"], nq=robot.nq,
                 nv=robot.nv, residual=names["loop_residual"], jacobian=names["constraint_jacobian"],
-                code=code(step, LANGUAGE, reserved), tolerance="1e-12", iterations=50)
+                code=(printed := code(step, LANGUAGE, reserved)), trig=trig_of_inputs(printed, LANGUAGE),
+                tolerance="1e-12", iterations=50)
 
 
 def export(dynamics, name: str | None = None, templates=None) -> dict[str, str]:

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from ..programs import ir
 from .numpy_code import MODULE_NAMES, context
-from .printing import identifier
+from .printing import identifier, trig_of_inputs
 from .templating import render
 
 __all__ = ["Framework", "JAX", "TORCH"]
@@ -38,7 +38,10 @@ class Framework:
         """The module of `dynamics` (file name -> text); `name` overrides the robot's name,
         `templates` is a user's templates folder laid over the shipped ones."""
         template = f"{self.name}/dynamics.py.jinja"
-        values = context(dynamics, name, self.language, (*MODULE_NAMES, "_array", "_batch", "_common", "_stack", "_vector", self.module))
+        values = context(dynamics, name, self.language,
+                         (*MODULE_NAMES, "_array", "_batch", "_common", "_stack", "_vector", "_materialized", self.module))
+        for entry in values["functions"]:
+            entry["angles"] = trig_of_inputs(entry["code"], self.language)["names"]
         return {self.file_name(name or dynamics.robot.name): render(template, templates, template_name=template,
                                                                     **values)}
 

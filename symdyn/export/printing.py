@@ -34,6 +34,7 @@ __all__ = [
     "Code",
     "code",
     "comment_text",
+    "trig_of_inputs",
 ]
 
 C_RESERVED = frozenset(
@@ -206,3 +207,33 @@ def comment_text(text: str) -> str:
     no triple quote, no backslash."""
     text = " ".join(str(text).split())
     return text.replace("*/", "* /").replace("/*", "/ *").replace('"""', "'''").replace("\\", "/")
+
+
+_WORD = re.compile(r"[A-Za-z_]\w*")
+
+
+def trig_of_inputs(code: Code, language: ir.Language) -> dict:
+    """The statements of `code` that are the sine or cosine of an input, which the batched
+    targets compute apart from the rest: `angles` lists the inputs they read, in order, as (group,
+    group size, index, the load's identifier, identifier of the sine or None, of the cosine or
+    None); `names` the statements' identifiers in program order; `hoisted` those and the loads only
+    they read.
+
+    The C functions compute them with the source's branch-free sincos (the scalar ones as the
+    `_batch` ones, which compute them per block of states ahead of the body, so that both loops
+    vectorize and agree with the scalar functions bit for bit). The JAX module materializes them in
+    one array (XLA otherwise fuses them into every output's kernel and computes each several times)."""
+    loads = {name: (group.group, group.size, index) for group in code.inputs for name, index in group.loads}
+    pattern = re.compile(r"(%s|%s)\((\w+)\)" % (re.escape(language.functions["sin"]), re.escape(language.functions["cos"])))
+    which = {language.functions["sin"]: 0, language.functions["cos"]: 1}
+    angles: dict[str, list] = {}
+    names = []
+    for name, value, _ in code.statements:
+        match = pattern.fullmatch(value)
+        if match and match.group(2) in loads:
+            angles.setdefault(match.group(2), [None, None])[which[match.group(1)]] = name
+            names.append(name)
+    texts = [value for name, value, _ in code.statements if name not in names] + [v for *_, v in code.outputs]
+    read = set(_WORD.findall(" ".join(texts)))
+    return dict(angles=[(*loads[load], load, sin, cos) for load, (sin, cos) in angles.items()], names=names,
+                hoisted=set(names) | {n for n in loads if n not in read})
