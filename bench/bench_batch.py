@@ -224,7 +224,8 @@ def c_part(args) -> None:
                 f"#define DOF {robot.nv}\n#define COUNT {args.count}\n#define ROUNDS {args.rounds}\n")
             exe = folder / "time_batch"
             subprocess.run(["gcc", "-std=c99", *flags, "-I", str(folder), "-I", str(ROOT / "bench" / "c"),
-                            str(ROOT / "bench" / "c" / "time_batch.c"), str(folder / f"{prefix}_dynamics.c"), "-o", str(exe), "-lm"],
+                            str(ROOT / "bench" / "c" / "time_batch.c"), str(folder / f"{prefix}_dynamics.c"),
+                            str(folder / f"{prefix}_dynamics_batch.c"), "-o", str(exe), "-lm"],
                            check=True)
             out = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout.split("\n")
             times = {line.split()[1]: float(line.split()[2]) for line in out if line.startswith("time")}

@@ -52,10 +52,11 @@ class BatchLibrary:
 
     def __init__(self, files: dict[str, str], folder: Path, cc: str, flags=("-O3", "-march=native")):
         write(files, folder)
-        source = next(folder / name for name in files if name.endswith(".c"))
+        sources = [folder / name for name in files if name.endswith(".c")]  # the functions and their batches
+        source = sources[0]
         tag = "".join(ch for ch in "".join(flags) if ch.isalnum())  # dlopen keeps a path's first library
         self.path = folder / f"lib{source.stem}_{cc}_{tag}.so"
-        run = subprocess.run([cc, *STRICT, *flags, "-shared", "-fPIC", str(source), "-o", str(self.path), "-lm"],
+        run = subprocess.run([cc, *STRICT, *flags, "-shared", "-fPIC", *map(str, sources), "-o", str(self.path), "-lm"],
                              capture_output=True, text=True)
         assert run.returncode == 0 and not run.stderr, run.stderr
         self.lib = ctypes.CDLL(str(self.path))
@@ -131,7 +132,7 @@ def test_c_batch_loops_vectorize(tmp_path):
     dynamics = derived("planar2r")
     files = c.export(dynamics)
     write(files, tmp_path)
-    source = next(tmp_path / n for n in files if n.endswith(".c"))
+    source = next(tmp_path / n for n in files if n.endswith("_batch.c"))
     # no identical-code folding (tip_poses is forward_kinematics with one tip) nor memset for all-zero loops
     flags = ["-O3", "-march=native", "-fno-ipa-icf", "-fno-tree-loop-distribute-patterns", "-fopt-info-vec-optimized"]
     run = subprocess.run(["gcc", *STRICT, *flags, "-c", str(source),

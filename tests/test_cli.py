@@ -281,8 +281,8 @@ def test_generate_bundled_robot_writes_what_the_pipeline_renders(tmp_path):
     written = {k: v for k, v in snapshot(tmp_path / "arm").items() if v is not None}
     assert written == expected
     assert {p.name for p in tmp_path.iterdir()} == {"arm"}  # no temporary folder left
-    # 75 files: the line counts them by kind (it used to list all, 2.5 kB); --verbose lists them
-    assert lines[-1].endswith(": 29 .casadi, 28 .m, 12 .tex, 2 .py, 1 .c, 1 .h, 1 .hpp, 1 .json (--verbose lists them)")
+    # 78 files: the line counts them by kind (it used to list all, 2.5 kB); --verbose lists them
+    assert lines[-1].endswith(": 29 .casadi, 28 .m, 12 .tex, 4 .py, 2 .c, 1 .h, 1 .hpp, 1 .json (--verbose lists them)")
 
 
 def test_generate_defaults_to_puma560_and_quiet_prints_nothing(tmp_path):

@@ -50,11 +50,12 @@ def test_generated_slow_robots_are_up_to_date(name):
 
 
 def test_ci_pins_the_versions_generated_was_made_with():
-    """CI installs the SymPy and CasADi that wrote generated/, so the comparison above runs there."""
+    """CI installs the SymPy and CasADi that wrote generated/, so the comparison above runs there
+    (it pins the frameworks of the JAX and PyTorch tests too)."""
     pins = dict(line.split("==") for line in (generated_dir().parent / ".ci" / "constraints.txt").read_text().split()
                 if "==" in line)
     recorded = json.loads((generated_dir() / "puma560" / "manifest.json").read_text())
-    assert pins == {"sympy": recorded["sympy"], "casadi": recorded["casadi"]}
+    assert {k: pins.get(k) for k in ("sympy", "casadi")} == {"sympy": recorded["sympy"], "casadi": recorded["casadi"]}
 
 
 CEILING = generated_dir().parent / "tests" / "data" / "operations.json"  # the counts before the program IR

@@ -111,14 +111,18 @@ def test_generate_with_terms_writes_only_those_functions_in_every_target(tmp_pat
     assert public == ["gravity_vector", "mass_matrix"]
     assert_close(module.mass_matrix([0.0, 0.5], VALUES), symdyn.derive(symdyn.load("planar2r"), "M").M([0.0, 0.5], VALUES))
     header = (out / "planar2r_dynamics.h").read_text()
-    assert re.findall(r"^void (\w+)\(", header, re.MULTILINE) == ["planar2r_mass_matrix", "planar2r_gravity_vector"]
+    assert re.findall(r"^void (\w+)\(", header, re.MULTILINE) == ["planar2r_mass_matrix", "planar2r_mass_matrix_batch",
+                                                                 "planar2r_gravity_vector", "planar2r_gravity_vector_batch"]
+    torch_module = (out / "planar2r_dynamics_torch.py").read_text()
+    assert re.findall(r"^def ([a-z]\w*)\(", torch_module, re.MULTILINE) == ["mass_matrix", "gravity_vector"]
     assert sorted(p.name for p in out.glob("*.m")) == ["planar2r_gravity_vector.m", "planar2r_mass_matrix.m"]
     assert sorted(p.name for p in out.glob("*.casadi")) == ["planar2r_gravity_vector.casadi", "planar2r_mass_matrix.casadi"]
     assert sorted(p.name for p in out.glob("*_M.tex")) == ["planar2r_M.tex"] and not list(out.glob("*_V.tex"))
     if COMPILERS:
-        run = subprocess.run([COMPILERS[0], *STRICT, "-c", str(out / "planar2r_dynamics.c"), "-o", str(tmp_path / "a.o")],
-                             capture_output=True, text=True, check=False)
-        assert run.returncode == 0 and not run.stderr, run.stderr
+        for source in ("planar2r_dynamics.c", "planar2r_dynamics_batch.c"):
+            run = subprocess.run([COMPILERS[0], *STRICT, "-c", str(out / source), "-o", str(tmp_path / "a.o")],
+                                 capture_output=True, text=True, check=False)
+            assert run.returncode == 0 and not run.stderr, run.stderr
 
 
 def test_terms_bring_what_they_require(tmp_path):

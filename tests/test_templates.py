@@ -100,7 +100,7 @@ def test_unknown_and_colliding_targets(planar, tmp_path):
     assert list(targets.user_targets(tmp_path)) == ["mine"]
     with pytest.raises(symdyn.ModelError, match=r"target mine.*writes planar2r_dynamics.h, which target c writes too"):
         pipeline.generate_files(planar, ["c", "mine"], "planar2r", templates=tmp_path)
-    with pytest.raises(symdyn.ModelError, match=r"unknown target 'other'; choose from c, numpy, casadi, latex, cpp, matlab, mine"):
+    with pytest.raises(symdyn.ModelError, match=r"unknown target 'other'; choose from c, numpy, casadi, latex, cpp, matlab, jax, torch, mine"):
         pipeline.generate_files(planar, ["other"], templates=tmp_path)
     with pytest.raises(symdyn.ModelError, match="--templates DIR with DIR/mine/"):
         targets.target("mine")
@@ -131,8 +131,9 @@ def test_a_broken_template_is_one_error_naming_file_and_line(planar, tmp_path, c
 
 
 def test_a_broken_macro_names_the_macro_s_file(planar, tmp_path):
-    write_tree(tmp_path, {"_macros/c.jinja": "{% macro body(code, out) %}\n{{ code.nosuch }}\n{% endmacro %}\n"
-                                             "{% macro signature(a, b, c, d, e) %}x{% endmacro %}\n"})
+    write_tree(tmp_path, {"_macros/c.jinja": "{% macro body(code, out, trig=none, prefix='') %}\n{{ code.nosuch }}\n{% endmacro %}\n"
+                                             "{% macro signature(a, b, c, d, e) %}x{% endmacro %}\n"
+                                             "{% macro batch_signature(a, b, c, d, e) %}x{% endmacro %}\n"})
     with pytest.raises(symdyn.ModelError, match=re.escape(f"{tmp_path / '_macros' / 'c.jinja'}:2: ")):
         c.export(planar, templates=tmp_path)
 

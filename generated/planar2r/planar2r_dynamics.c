@@ -8,17 +8,6 @@
 #include <math.h>
 #include <stddef.h>
 
-/* The _batch functions' loops over states, vectorized across states by the compiler at -O3. */
-#if defined(_OPENMP)
-#define PLANAR2R_VECTORIZE _Pragma("omp simd")
-#elif defined(__GNUC__) && !defined(__clang__)
-#define PLANAR2R_VECTORIZE _Pragma("GCC ivdep")
-#else
-#define PLANAR2R_VECTORIZE
-#endif
-#ifndef PLANAR2R_BLOCK
-#define PLANAR2R_BLOCK 64 /* states per block of the _batch functions' loops */
-#endif
 #define PLANAR2R_SINCOS_RANGE 1e5 /* |x| up to which the functions' sincos is used, libm's beyond */
 
 /* sin x and cos x for |x| <= PLANAR2R_SINCOS_RANGE (Cephes' sin.c: x reduced by a multiple of
@@ -29,17 +18,17 @@
 static inline void planar2r_sincos(double x, double *s, double *c)
 {
     const double a = fabs(x);
-    const double h = (a * 0.63661977236758134308 + 4503599627370496.0) - 4503599627370496.0; /* a / (pi/2), rounded */
+    const double h = (a * 0.6366197723675814 + 4503599627370496.0) - 4503599627370496.0; /* a / (pi/2), rounded */
     const double d = h - 4.0 * ((0.25 * h + 4503599627370496.0) - 4503599627370496.0);     /* h mod 4, in -2..2 */
     const double y = h + h;
-    const double z = ((a - y * 7.85398125648498535156e-1) - y * 3.77489470793079817668e-8) - y * 2.69515142907905952645e-15;
+    const double z = ((a - y * 0.7853981256484985) - y * 3.774894707930798e-08) - y * 2.6951514290790595e-15;
     const double zz = z * z;
-    const double ps = z + z * zz * (((((1.58962301576546568060e-10 * zz - 2.50507477628578072866e-8) * zz
-        + 2.75573136213857245213e-6) * zz - 1.98412698295895385996e-4) * zz + 8.33333333332211858878e-3) * zz
-        - 1.66666666666666307295e-1);
-    const double pc = 1.0 - 0.5 * zz + zz * zz * (((((-1.13585365213876817300e-11 * zz + 2.08757008419747316778e-9) * zz
-        - 2.75573141792967388112e-7) * zz + 2.48015872888517045348e-5) * zz - 1.38888888888730564116e-3) * zz
-        + 4.16666666666665929218e-2);
+    const double ps = z + z * zz * (((((1.5896230157654656e-10 * zz - 2.5050747762857807e-08) * zz
+        + 2.7557313621385722e-06) * zz - 0.0001984126982958954) * zz + 0.008333333333322118) * zz
+        - 0.1666666666666663);
+    const double pc = 1.0 - 0.5 * zz + zz * zz * (((((-1.1358536521387682e-11 * zz + 2.087570084197473e-09) * zz
+        - 2.755731417929674e-07) * zz + 2.4801587288851704e-05) * zz - 0.0013888888888873056) * zz
+        + 0.041666666666666595);
     const int odd = (d == 1.0) | (d == -1.0), half = (d == 2.0) | (d == -2.0);
     const double on = (double)odd, off = 1.0 - on; /* exact blends: selects of values can become branches */
     const double sa = on * pc + off * ps, ca = on * ps + off * pc;
@@ -112,95 +101,6 @@ void planar2r_inverse_dynamics(const double *PLANAR2R_RESTRICT q, const double *
     }
 }
 
-/* planar2r_inverse_dynamics of `count` states; see planar2r_dynamics.h. */
-void planar2r_inverse_dynamics_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT qdd, const double *PLANAR2R_RESTRICT f_tip, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT tau)
-{
-    if (f_tip != NULL) {
-        for (int k = 0; k < count; ++k) {
-            double q_k[2];
-            double qd_k[2];
-            double qdd_k[2];
-            double f_tip_k[6];
-            double tau_k[2];
-            for (int i = 0; i < 2; ++i) {
-                q_k[i] = q[i * count + k];
-            }
-            for (int i = 0; i < 2; ++i) {
-                qd_k[i] = qd[i * count + k];
-            }
-            for (int i = 0; i < 2; ++i) {
-                qdd_k[i] = qdd[i * count + k];
-            }
-            for (int i = 0; i < 6; ++i) {
-                f_tip_k[i] = f_tip[i * count + k];
-            }
-            planar2r_inverse_dynamics(q_k, qd_k, qdd_k, f_tip_k, p, tau_k);
-            for (int i = 0; i < 2; ++i) {
-                tau[i * count + k] = tau_k[i];
-            }
-        }
-        return;
-    }
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[0 * count + start + k];
-            const double x1 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s1 = trig[0][k];
-            const double c1 = trig[1][k];
-            const double s2 = trig[2][k];
-            const double c2 = trig[3][k];
-            const double qd1 = qd[0 * count + start + k];
-            const double qd2 = qd[1 * count + start + k];
-            const double qdd1 = qdd[0 * count + start + k];
-            const double qdd2 = qdd[1 * count + start + k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double m1 = p[2];
-            const double m2 = p[3];
-            const double g = p[4];
-            const double x0 = l1*m1 + l1*m2;
-            const double x1 = l1*l1*m1 + l1*l1*m2;
-            const double x2 = m2*l2;
-            const double x3 = m2*l2*l2;
-            const double x4 = g*s1;
-            const double x5 = g*c1;
-            const double x6 = -qd1*qd1;
-            const double x10 = x1*qdd1 + x0*x5;
-            const double x11 = x4 + l1*x6;
-            const double x12 = x5 + l1*qdd1;
-            const double x14 = -x11*s2 + x12*c2;
-            const double x15 = qd1 + qd2;
-            const double x16 = qdd1 + qdd2;
-            const double x17 = -x15*x15;
-            const double x18 = x2*x17;
-            const double x19 = x2*x16;
-            const double x21 = x3*x16 + x2*x14;
-            const double x23 = s2*x18 + c2*x19;
-            const double x26 = x10 + x21 + l1*x23;
-            tau[0 * count + start + k] = x26;
-            tau[1 * count + start + k] = x21;
-
-        }
-    }
-}
-
 /* M(q), column j = tau(q, 0, e_j) without gravity, plus G_r^2 J_m on the diagonal (Craig 6.8). Operations: 11 mul, 4 add, 1 fn. */
 void planar2r_mass_matrix(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT M)
 {
@@ -222,47 +122,6 @@ void planar2r_mass_matrix(const double *PLANAR2R_RESTRICT q, const double *PLANA
     M[1] = x6;
     M[2] = x6;
     M[3] = x3;
-}
-
-/* planar2r_mass_matrix of `count` states; see planar2r_dynamics.h. */
-void planar2r_mass_matrix_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT M)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[2][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double c2 = trig[1][k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double m1 = p[2];
-            const double m2 = p[3];
-            const double x1 = l1*l1*m1 + l1*l1*m2;
-            const double x2 = m2*l2;
-            const double x3 = m2*l2*l2;
-            const double x5 = l1*c2;
-            const double x6 = x3 + x2*x5;
-            const double x8 = x2*c2;
-            const double x10 = x1 + x6 + l1*x8;
-            M[0 * count + start + k] = x10;
-            M[1 * count + start + k] = x6;
-            M[2 * count + start + k] = x6;
-            M[3 * count + start + k] = x3;
-
-        }
-    }
 }
 
 /* V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8). Operations: 9 mul, 2 add, 1 fn. */
@@ -288,49 +147,6 @@ void planar2r_coriolis_vector(const double *PLANAR2R_RESTRICT q, const double *P
     const double x18 = x14 + l1*x16;
     V[0] = x18;
     V[1] = x14;
-}
-
-/* planar2r_coriolis_vector of `count` states; see planar2r_dynamics.h. */
-void planar2r_coriolis_vector_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT V)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[2][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s2 = trig[0][k];
-            const double qd1 = qd[0 * count + start + k];
-            const double qd2 = qd[1 * count + start + k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double m2 = p[3];
-            const double x2 = m2*l2;
-            const double x4 = -qd1*qd1;
-            const double x7 = l1*x4;
-            const double x9 = -x7*s2;
-            const double x10 = qd1 + qd2;
-            const double x11 = -x10*x10;
-            const double x12 = x2*x11;
-            const double x14 = x2*x9;
-            const double x16 = s2*x12;
-            const double x18 = x14 + l1*x16;
-            V[0 * count + start + k] = x18;
-            V[1 * count + start + k] = x14;
-
-        }
-    }
 }
 
 /* C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric. Operations: 11 mul, 2 add, 1 fn. */
@@ -362,53 +178,6 @@ void planar2r_coriolis_matrix(const double *PLANAR2R_RESTRICT q, const double *P
     C[3] = 0.0;
 }
 
-/* planar2r_coriolis_matrix of `count` states; see planar2r_dynamics.h. */
-void planar2r_coriolis_matrix_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT C)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[2][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s2 = trig[0][k];
-            const double qd1 = qd[0 * count + start + k];
-            const double qd2 = qd[1 * count + start + k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double m2 = p[3];
-            const double x2 = m2*l2;
-            const double x6 = 0.5*x2;
-            const double x8 = -2.0*qd1;
-            const double x11 = l1*x8;
-            const double x13 = -x11*s2;
-            const double x14 = qd1 + qd2;
-            const double x15 = -2.0*x14;
-            const double x16 = x6*x15;
-            const double x18 = x6*x13;
-            const double x20 = s2*x16;
-            const double x22 = x18 + l1*x20;
-            const double x23 = l1*x20;
-            C[0 * count + start + k] = x22;
-            C[1 * count + start + k] = x23;
-            C[2 * count + start + k] = x18;
-            C[3 * count + start + k] = 0.0;
-
-        }
-    }
-}
-
 /* G(q) = tau(q, 0, 0) with gravity (Craig 6.8). Operations: 9 mul, 3 add, 4 fn. */
 void planar2r_gravity_vector(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT G)
 {
@@ -435,54 +204,6 @@ void planar2r_gravity_vector(const double *PLANAR2R_RESTRICT q, const double *PL
     G[1] = x9;
 }
 
-/* planar2r_gravity_vector of `count` states; see planar2r_dynamics.h. */
-void planar2r_gravity_vector_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT G)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[0 * count + start + k];
-            const double x1 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s1 = trig[0][k];
-            const double c1 = trig[1][k];
-            const double s2 = trig[2][k];
-            const double c2 = trig[3][k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double m1 = p[2];
-            const double m2 = p[3];
-            const double g = p[4];
-            const double x0 = l1*m1 + l1*m2;
-            const double x2 = m2*l2;
-            const double x4 = g*s1;
-            const double x5 = g*c1;
-            const double x6 = x0*x5;
-            const double x8 = -x4*s2 + x5*c2;
-            const double x9 = x2*x8;
-            const double x10 = x6 + x9;
-            G[0 * count + start + k] = x10;
-            G[1 * count + start + k] = x9;
-
-        }
-    }
-}
-
 /* F(qd) = B qd + Coulomb friction (Craig 6.9). Operations: 0 mul, 0 add, 0 fn. */
 void planar2r_friction(const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT F)
 {
@@ -490,22 +211,6 @@ void planar2r_friction(const double *PLANAR2R_RESTRICT qd, const double *PLANAR2
     (void)p;
     F[0] = 0.0;
     F[1] = 0.0;
-}
-
-/* planar2r_friction of `count` states; see planar2r_dynamics.h. */
-void planar2r_friction_batch(int count, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT F)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            (void)qd;
-            (void)p;
-            F[0 * count + start + k] = 0.0;
-            F[1 * count + start + k] = 0.0;
-
-        }
-    }
 }
 
 /* tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces). Operations: 4 mul, 3 add, 2 fn. */
@@ -524,43 +229,6 @@ void planar2r_tip_wrench(const double *PLANAR2R_RESTRICT q, const double *PLANAR
     const double x11 = x5 + l1*x7;
     tau_tip[0] = x11;
     tau_tip[1] = x5;
-}
-
-/* planar2r_tip_wrench of `count` states; see planar2r_dynamics.h. */
-void planar2r_tip_wrench_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT f_tip, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT tau_tip)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[2][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s2 = trig[0][k];
-            const double c2 = trig[1][k];
-            const double f_tip1 = f_tip[0 * count + start + k];
-            const double f_tip2 = f_tip[1 * count + start + k];
-            const double f_tip6 = f_tip[5 * count + start + k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double x5 = f_tip6 + l2*f_tip2;
-            const double x7 = s2*f_tip1 + c2*f_tip2;
-            const double x11 = x5 + l1*x7;
-            tau_tip[0 * count + start + k] = x11;
-            tau_tip[1 * count + start + k] = x5;
-
-        }
-    }
 }
 
 /* qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0), without tip wrench. Operations: 33 mul, 15 add, 4 fn. */
@@ -629,105 +297,6 @@ void planar2r_forward_dynamics(const double *PLANAR2R_RESTRICT q, const double *
     }
 }
 
-/* planar2r_forward_dynamics of `count` states; see planar2r_dynamics.h. */
-void planar2r_forward_dynamics_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT tau, const double *PLANAR2R_RESTRICT f_tip, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT qdd)
-{
-    if (f_tip != NULL) {
-        for (int k = 0; k < count; ++k) {
-            double q_k[2];
-            double qd_k[2];
-            double tau_k[2];
-            double f_tip_k[6];
-            double qdd_k[2];
-            for (int i = 0; i < 2; ++i) {
-                q_k[i] = q[i * count + k];
-            }
-            for (int i = 0; i < 2; ++i) {
-                qd_k[i] = qd[i * count + k];
-            }
-            for (int i = 0; i < 2; ++i) {
-                tau_k[i] = tau[i * count + k];
-            }
-            for (int i = 0; i < 6; ++i) {
-                f_tip_k[i] = f_tip[i * count + k];
-            }
-            planar2r_forward_dynamics(q_k, qd_k, tau_k, f_tip_k, p, qdd_k);
-            for (int i = 0; i < 2; ++i) {
-                qdd[i * count + k] = qdd_k[i];
-            }
-        }
-        return;
-    }
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[1 * count + start + k];
-            const double x1 = q[0 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[0 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s2 = trig[0][k];
-            const double c2 = trig[1][k];
-            const double s1 = trig[2][k];
-            const double c1 = trig[3][k];
-            const double qd1 = qd[0 * count + start + k];
-            const double qd2 = qd[1 * count + start + k];
-            const double tau1 = tau[0 * count + start + k];
-            const double tau2 = tau[1 * count + start + k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double m1 = p[2];
-            const double m2 = p[3];
-            const double g = p[4];
-            const double x1 = m2*l1*l1 + l1*l1*m1;
-            const double x2 = m2*l2;
-            const double x3 = m2*l2*l2;
-            const double x5 = l1*c2;
-            const double x6 = x3 + x2*x5;
-            const double x8 = x2*c2;
-            const double x10 = x1 + x6 + l1*x8;
-            const double x0 = m2*l1 + l1*m1;
-            const double x4 = s1*g;
-            const double x7 = c1*g;
-            const double x9 = -qd1*qd1;
-            const double x11 = x0*x7;
-            const double x12 = x4 + l1*x9;
-            const double x14 = c2*x7 - x12*s2;
-            const double x15 = qd1 + qd2;
-            const double x17 = -x15*x15;
-            const double x18 = x2*x17;
-            const double x21 = x2*x14;
-            const double x23 = s2*x18;
-            const double x26 = x11 + x21 + l1*x23;
-            const double x13 = -x26 + tau1;
-            const double x16 = -x21 + tau2;
-            const double D_inv1 = 1.0/x10;
-            const double L2_1 = x6*D_inv1;
-            const double D2 = x3 - x6*L2_1;
-            const double D_inv2 = 1.0/D2;
-            const double x19 = x16 - x13*L2_1;
-            const double x20 = D_inv2*x19;
-            const double x22 = x13*D_inv1 - L2_1*x20;
-            qdd[0 * count + start + k] = x22;
-            qdd[1 * count + start + k] = x20;
-
-        }
-    }
-}
-
 /* [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives). Operations: 30 mul, 11 add, 4 fn. */
 void planar2r_inverse_dynamics_derivatives(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT qdd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT dtau_dx)
 {
@@ -783,85 +352,6 @@ void planar2r_inverse_dynamics_derivatives(const double *PLANAR2R_RESTRICT q, co
     dtau_dx[5] = x28;
     dtau_dx[6] = x29;
     dtau_dx[7] = 0.0;
-}
-
-/* planar2r_inverse_dynamics_derivatives of `count` states; see planar2r_dynamics.h. */
-void planar2r_inverse_dynamics_derivatives_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT qdd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT dtau_dx)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[0 * count + start + k];
-            const double x1 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s1 = trig[0][k];
-            const double c1 = trig[1][k];
-            const double s2 = trig[2][k];
-            const double c2 = trig[3][k];
-            const double qd1 = qd[0 * count + start + k];
-            const double qd2 = qd[1 * count + start + k];
-            const double qdd1 = qdd[0 * count + start + k];
-            const double qdd2 = qdd[1 * count + start + k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double m1 = p[2];
-            const double m2 = p[3];
-            const double g = p[4];
-            const double x0 = m2*l1 + l1*m1;
-            const double x2 = m2*l2;
-            const double x4 = s1*g;
-            const double x5 = c1*g;
-            const double x6 = -qd1*qd1;
-            const double x11 = x4 + l1*x6;
-            const double x12 = x5 + l1*qdd1;
-            const double x15 = qd1 + qd2;
-            const double x16 = qdd1 + qdd2;
-            const double x17 = -x15*x15;
-            const double x18 = x2*x17;
-            const double x19 = x2*x16;
-            const double x7 = -2.0*qd1;
-            const double x8 = -x0*x4;
-            const double x9 = l1*x7;
-            const double x13 = -x5*s2 - x4*c2;
-            const double x20 = -x12*s2 - x11*c2;
-            const double x22 = -s2*x9;
-            const double x24 = -2.0*x15;
-            const double x25 = x2*x24;
-            const double x27 = x2*x13;
-            const double x28 = x2*x20;
-            const double x29 = x2*x22;
-            const double x30 = -s2*x19 + c2*x18;
-            const double x31 = s2*x25;
-            const double x32 = x8 + x27;
-            const double x33 = x28 + l1*x30;
-            const double x34 = x29 + l1*x31;
-            const double x35 = l1*x31;
-            dtau_dx[0 * count + start + k] = x32;
-            dtau_dx[1 * count + start + k] = x33;
-            dtau_dx[2 * count + start + k] = x34;
-            dtau_dx[3 * count + start + k] = x35;
-            dtau_dx[4 * count + start + k] = x27;
-            dtau_dx[5 * count + start + k] = x28;
-            dtau_dx[6 * count + start + k] = x29;
-            dtau_dx[7 * count + start + k] = 0.0;
-
-        }
-    }
 }
 
 /* [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives). Operations: 72 mul, 31 add, 4 fn. */
@@ -959,123 +449,6 @@ void planar2r_forward_dynamics_derivatives(const double *PLANAR2R_RESTRICT q, co
     dqdd_dx[11] = D_inv2;
 }
 
-/* planar2r_forward_dynamics_derivatives of `count` states; see planar2r_dynamics.h. */
-void planar2r_forward_dynamics_derivatives_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT tau, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT dqdd_dx)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[1 * count + start + k];
-            const double x1 = q[0 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[0 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s2 = trig[0][k];
-            const double c2 = trig[1][k];
-            const double s1 = trig[2][k];
-            const double c1 = trig[3][k];
-            const double qd1 = qd[0 * count + start + k];
-            const double qd2 = qd[1 * count + start + k];
-            const double tau1 = tau[0 * count + start + k];
-            const double tau2 = tau[1 * count + start + k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double m1 = p[2];
-            const double m2 = p[3];
-            const double g = p[4];
-            const double x1 = m2*l1*l1 + l1*l1*m1;
-            const double x2 = m2*l2;
-            const double x3 = m2*l2*l2;
-            const double x5 = l1*c2;
-            const double x6 = x3 + x2*x5;
-            const double x8 = x2*c2;
-            const double x10 = x1 + x6 + l1*x8;
-            const double x0 = m2*l1 + l1*m1;
-            const double x4 = s1*g;
-            const double x7 = c1*g;
-            const double x9 = -qd1*qd1;
-            const double x11 = x0*x7;
-            const double x12 = x4 + l1*x9;
-            const double x14 = c2*x7 - x12*s2;
-            const double x15 = qd1 + qd2;
-            const double x17 = -x15*x15;
-            const double x18 = x2*x17;
-            const double x21 = x2*x14;
-            const double x23 = s2*x18;
-            const double x26 = x11 + x21 + l1*x23;
-            const double x13 = -x26 + tau1;
-            const double x16 = -x21 + tau2;
-            const double D_inv1 = 1.0/x10;
-            const double L2_1 = x6*D_inv1;
-            const double D2 = x3 - x6*L2_1;
-            const double D_inv2 = 1.0/D2;
-            const double x19 = x16 - x13*L2_1;
-            const double x20 = D_inv2*x19;
-            const double x22 = x13*D_inv1 - L2_1*x20;
-            const double x24 = x7 + l1*x22;
-            const double x25 = x20 + x22;
-            const double x27 = x2*x25;
-            const double x28 = -2.0*qd1;
-            const double x29 = -x0*x4;
-            const double x30 = l1*x28;
-            const double x31 = -c2*x4 - x7*s2;
-            const double x32 = -c2*x12 - s2*x24;
-            const double x33 = -s2*x30;
-            const double x34 = -2.0*x15;
-            const double x35 = x2*x34;
-            const double x36 = x2*x31;
-            const double x37 = x2*x32;
-            const double x38 = x2*x33;
-            const double x39 = c2*x18 - s2*x27;
-            const double x40 = s2*x35;
-            const double x41 = x29 + x36;
-            const double x42 = x37 + l1*x39;
-            const double x43 = x38 + l1*x40;
-            const double x44 = l1*x40;
-            const double x45 = -x36 + L2_1*x41;
-            const double x46 = D_inv2*x45;
-            const double x47 = -D_inv1*x41 - L2_1*x46;
-            const double x48 = -x37 + L2_1*x42;
-            const double x49 = D_inv2*x48;
-            const double x50 = -D_inv1*x42 - L2_1*x49;
-            const double x51 = -x38 + L2_1*x43;
-            const double x52 = D_inv2*x51;
-            const double x53 = -D_inv1*x43 - L2_1*x52;
-            const double x54 = L2_1*x44;
-            const double x55 = D_inv2*x54;
-            const double x56 = -D_inv1*x44 - L2_1*x55;
-            const double x57 = -L2_1*D_inv2;
-            const double x58 = D_inv1 - L2_1*x57;
-            dqdd_dx[0 * count + start + k] = x47;
-            dqdd_dx[1 * count + start + k] = x50;
-            dqdd_dx[2 * count + start + k] = x53;
-            dqdd_dx[3 * count + start + k] = x56;
-            dqdd_dx[4 * count + start + k] = x58;
-            dqdd_dx[5 * count + start + k] = x57;
-            dqdd_dx[6 * count + start + k] = x46;
-            dqdd_dx[7 * count + start + k] = x49;
-            dqdd_dx[8 * count + start + k] = x52;
-            dqdd_dx[9 * count + start + k] = x55;
-            dqdd_dx[10 * count + start + k] = x57;
-            dqdd_dx[11 * count + start + k] = D_inv2;
-
-        }
-    }
-}
-
 /* B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 4 mul, 0 add, 1 fn. */
 void planar2r_coriolis_b(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT B)
 {
@@ -1091,41 +464,6 @@ void planar2r_coriolis_b(const double *PLANAR2R_RESTRICT q, const double *PLANAR
     const double x12 = 2.0*x11;
     B[0] = x12;
     B[1] = 0.0;
-}
-
-/* planar2r_coriolis_b of `count` states; see planar2r_dynamics.h. */
-void planar2r_coriolis_b_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT B)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[2][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s2 = trig[0][k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double m2 = p[3];
-            const double x2 = m2*l2;
-            const double x10 = -s2*x2;
-            const double x11 = l1*x10;
-            const double x12 = 2.0*x11;
-            B[0 * count + start + k] = x12;
-            B[1 * count + start + k] = 0.0;
-
-        }
-    }
 }
 
 /* C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form). Operations: 6 mul, 1 add, 1 fn. */
@@ -1147,45 +485,6 @@ void planar2r_centrifugal_c(const double *PLANAR2R_RESTRICT q, const double *PLA
     Cc[1] = x11;
     Cc[2] = x6;
     Cc[3] = 0.0;
-}
-
-/* planar2r_centrifugal_c of `count` states; see planar2r_dynamics.h. */
-void planar2r_centrifugal_c_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Cc)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[2][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s2 = trig[0][k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double m2 = p[3];
-            const double x2 = m2*l2;
-            const double x5 = l1*s2;
-            const double x6 = x2*x5;
-            const double x8 = -x2*s2;
-            const double x10 = x6 + l1*x8;
-            const double x11 = l1*x8;
-            Cc[0 * count + start + k] = x10;
-            Cc[1 * count + start + k] = x11;
-            Cc[2 * count + start + k] = x6;
-            Cc[3 * count + start + k] = 0.0;
-
-        }
-    }
 }
 
 /* T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3). Operations: 18 mul, 4 add, 1 fn. */
@@ -1214,50 +513,6 @@ void planar2r_kinetic_energy(const double *PLANAR2R_RESTRICT q, const double *PL
     T[0] = x17;
 }
 
-/* planar2r_kinetic_energy of `count` states; see planar2r_dynamics.h. */
-void planar2r_kinetic_energy_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT T)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[2][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double c2 = trig[1][k];
-            const double qd1 = qd[0 * count + start + k];
-            const double qd2 = qd[1 * count + start + k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double m1 = p[2];
-            const double m2 = p[3];
-            const double x1 = l1*l1*m1 + l1*l1*m2;
-            const double x2 = m2*l2;
-            const double x3 = m2*l2*l2;
-            const double x8 = qd1 + qd2;
-            const double x10 = l1*qd1;
-            const double x12 = c2*x10;
-            const double x13 = x1*qd1;
-            const double x14 = qd1*x13;
-            const double x15 = x3*x8;
-            const double x16 = 2.0*x2*x8*x12 + x8*x15;
-            const double x17 = 0.5*x14 + 0.5*x16;
-            T[0 * count + start + k] = x17;
-
-        }
-    }
-}
-
 /* U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy). Operations: 10 mul, 3 add, 4 fn. */
 void planar2r_potential_energy(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT U)
 {
@@ -1282,54 +537,6 @@ void planar2r_potential_energy(const double *PLANAR2R_RESTRICT q, const double *
     const double x10 = m2*x9 + x2*x7;
     const double x11 = -x6 - x10;
     U[0] = x11;
-}
-
-/* planar2r_potential_energy of `count` states; see planar2r_dynamics.h. */
-void planar2r_potential_energy_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT U)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[0 * count + start + k];
-            const double x1 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s1 = trig[0][k];
-            const double c1 = trig[1][k];
-            const double s2 = trig[2][k];
-            const double c2 = trig[3][k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double m1 = p[2];
-            const double m2 = p[3];
-            const double g = p[4];
-            const double x0 = m1*l1;
-            const double x2 = m2*l2;
-            const double x4 = -g*s1;
-            const double x5 = -g*c1;
-            const double x6 = x0*x4;
-            const double x7 = x4*c2 + x5*s2;
-            const double x9 = l1*x4;
-            const double x10 = m2*x9 + x2*x7;
-            const double x11 = -x6 - x10;
-            U[0 * count + start + k] = x11;
-
-        }
-    }
 }
 
 /* Y(q, qd, qdd) with tau = Y pi, linear in the 14 standard parameters per joint (XX XY XZ YY YZ ZZ MX MY MZ m Ia Fv Fc Fo; Khalil & Dombre 14.2). Operations: 21 mul, 11 add, 8 fn. */
@@ -1425,121 +632,6 @@ void planar2r_regressor(const double *PLANAR2R_RESTRICT q, const double *PLANAR2
     Y[55] = x20;
 }
 
-/* planar2r_regressor of `count` states; see planar2r_dynamics.h. */
-void planar2r_regressor_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT qdd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Y)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[0 * count + start + k];
-            const double x1 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s1 = trig[0][k];
-            const double c1 = trig[1][k];
-            const double s2 = trig[2][k];
-            const double c2 = trig[3][k];
-            const double qd1 = qd[0 * count + start + k];
-            const double qd2 = qd[1 * count + start + k];
-            const double qdd1 = qdd[0 * count + start + k];
-            const double qdd2 = qdd[1 * count + start + k];
-            const double l1 = p[0];
-            const double g = p[4];
-            const double x0 = g*s1;
-            const double x1 = g*c1;
-            const double x2 = -qd1*qd1;
-            const double x3 = x0 + x2*l1;
-            const double x4 = x1 + qdd1*l1;
-            const double x5 = x3*c2 + x4*s2;
-            const double x6 = -x3*s2 + x4*c2;
-            const double x7 = qd1 + qd2;
-            const double x8 = qdd1 + qdd2;
-            const double x9 = -x7*x7;
-            const double x10 = symdyn_sign(qd1);
-            const double x11 = symdyn_sign(qd1)*symdyn_sign(qd1);
-            const double x12 = c2*x8 + s2*x9;
-            const double x13 = s2*x8 - c2*x9;
-            const double x14 = x6 + l1*x12;
-            const double x15 = -x5 - l1*x13;
-            const double x16 = -c2*x6 - s2*x5;
-            const double x18 = -l1*x16;
-            const double x19 = symdyn_sign(qd2);
-            const double x20 = symdyn_sign(qd2)*symdyn_sign(qd2);
-            Y[0 * count + start + k] = 0.0;
-            Y[1 * count + start + k] = 0.0;
-            Y[2 * count + start + k] = 0.0;
-            Y[3 * count + start + k] = 0.0;
-            Y[4 * count + start + k] = 0.0;
-            Y[5 * count + start + k] = qdd1;
-            Y[6 * count + start + k] = x1;
-            Y[7 * count + start + k] = -x0;
-            Y[8 * count + start + k] = 0.0;
-            Y[9 * count + start + k] = 0.0;
-            Y[10 * count + start + k] = qdd1;
-            Y[11 * count + start + k] = qd1;
-            Y[12 * count + start + k] = x10;
-            Y[13 * count + start + k] = x11;
-            Y[14 * count + start + k] = 0.0;
-            Y[15 * count + start + k] = 0.0;
-            Y[16 * count + start + k] = 0.0;
-            Y[17 * count + start + k] = 0.0;
-            Y[18 * count + start + k] = 0.0;
-            Y[19 * count + start + k] = x8;
-            Y[20 * count + start + k] = x14;
-            Y[21 * count + start + k] = x15;
-            Y[22 * count + start + k] = 0.0;
-            Y[23 * count + start + k] = x18;
-            Y[24 * count + start + k] = 0.0;
-            Y[25 * count + start + k] = 0.0;
-            Y[26 * count + start + k] = 0.0;
-            Y[27 * count + start + k] = 0.0;
-            Y[28 * count + start + k] = 0.0;
-            Y[29 * count + start + k] = 0.0;
-            Y[30 * count + start + k] = 0.0;
-            Y[31 * count + start + k] = 0.0;
-            Y[32 * count + start + k] = 0.0;
-            Y[33 * count + start + k] = 0.0;
-            Y[34 * count + start + k] = 0.0;
-            Y[35 * count + start + k] = 0.0;
-            Y[36 * count + start + k] = 0.0;
-            Y[37 * count + start + k] = 0.0;
-            Y[38 * count + start + k] = 0.0;
-            Y[39 * count + start + k] = 0.0;
-            Y[40 * count + start + k] = 0.0;
-            Y[41 * count + start + k] = 0.0;
-            Y[42 * count + start + k] = 0.0;
-            Y[43 * count + start + k] = 0.0;
-            Y[44 * count + start + k] = 0.0;
-            Y[45 * count + start + k] = 0.0;
-            Y[46 * count + start + k] = 0.0;
-            Y[47 * count + start + k] = x8;
-            Y[48 * count + start + k] = x6;
-            Y[49 * count + start + k] = -x5;
-            Y[50 * count + start + k] = 0.0;
-            Y[51 * count + start + k] = 0.0;
-            Y[52 * count + start + k] = qdd2;
-            Y[53 * count + start + k] = qd2;
-            Y[54 * count + start + k] = x19;
-            Y[55 * count + start + k] = x20;
-
-        }
-    }
-}
-
 /* Y_b(q, qd, qdd) with tau = Y_b beta, the columns of Y that the base parameters beta keep (Gautier & Khalil 1990). Operations: 18 mul, 10 add, 8 fn. */
 void planar2r_base_regressor(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT qdd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Y_b)
 {
@@ -1601,89 +693,6 @@ void planar2r_base_regressor(const double *PLANAR2R_RESTRICT q, const double *PL
     Y_b[25] = x20;
 }
 
-/* planar2r_base_regressor of `count` states; see planar2r_dynamics.h. */
-void planar2r_base_regressor_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT qdd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Y_b)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[0 * count + start + k];
-            const double x1 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s1 = trig[0][k];
-            const double c1 = trig[1][k];
-            const double s2 = trig[2][k];
-            const double c2 = trig[3][k];
-            const double qd1 = qd[0 * count + start + k];
-            const double qd2 = qd[1 * count + start + k];
-            const double qdd1 = qdd[0 * count + start + k];
-            const double qdd2 = qdd[1 * count + start + k];
-            const double l1 = p[0];
-            const double g = p[4];
-            const double x0 = g*s1;
-            const double x1 = g*c1;
-            const double x2 = -qd1*qd1;
-            const double x3 = x0 + x2*l1;
-            const double x4 = x1 + qdd1*l1;
-            const double x5 = x3*c2 + x4*s2;
-            const double x6 = -x3*s2 + x4*c2;
-            const double x7 = qd1 + qd2;
-            const double x8 = qdd1 + qdd2;
-            const double x9 = -x7*x7;
-            const double x10 = symdyn_sign(qd1);
-            const double x11 = symdyn_sign(qd1)*symdyn_sign(qd1);
-            const double x12 = c2*x8 + s2*x9;
-            const double x13 = s2*x8 - c2*x9;
-            const double x14 = x6 + l1*x12;
-            const double x15 = -x5 - l1*x13;
-            const double x19 = symdyn_sign(qd2);
-            const double x20 = symdyn_sign(qd2)*symdyn_sign(qd2);
-            Y_b[0 * count + start + k] = qdd1;
-            Y_b[1 * count + start + k] = x1;
-            Y_b[2 * count + start + k] = -x0;
-            Y_b[3 * count + start + k] = qd1;
-            Y_b[4 * count + start + k] = x10;
-            Y_b[5 * count + start + k] = x11;
-            Y_b[6 * count + start + k] = x8;
-            Y_b[7 * count + start + k] = x14;
-            Y_b[8 * count + start + k] = x15;
-            Y_b[9 * count + start + k] = 0.0;
-            Y_b[10 * count + start + k] = 0.0;
-            Y_b[11 * count + start + k] = 0.0;
-            Y_b[12 * count + start + k] = 0.0;
-            Y_b[13 * count + start + k] = 0.0;
-            Y_b[14 * count + start + k] = 0.0;
-            Y_b[15 * count + start + k] = 0.0;
-            Y_b[16 * count + start + k] = 0.0;
-            Y_b[17 * count + start + k] = 0.0;
-            Y_b[18 * count + start + k] = 0.0;
-            Y_b[19 * count + start + k] = x8;
-            Y_b[20 * count + start + k] = x6;
-            Y_b[21 * count + start + k] = -x5;
-            Y_b[22 * count + start + k] = qdd2;
-            Y_b[23 * count + start + k] = qd2;
-            Y_b[24 * count + start + k] = x19;
-            Y_b[25 * count + start + k] = x20;
-
-        }
-    }
-}
-
 /* T(q) = [R p; 0 1], 4 x 4: the tool frame in the base frame, the joint placements X_tree_i Motion_i(q_i) chained from the base, then the tool offset (Craig 3.6). Operations: 8 mul, 4 add, 4 fn. */
 void planar2r_forward_kinematics(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT T)
 {
@@ -1717,63 +726,6 @@ void planar2r_forward_kinematics(const double *PLANAR2R_RESTRICT q, const double
     T[13] = 0.0;
     T[14] = 0.0;
     T[15] = 1.0;
-}
-
-/* planar2r_forward_kinematics of `count` states; see planar2r_dynamics.h. */
-void planar2r_forward_kinematics_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT T)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[0 * count + start + k];
-            const double x1 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s1 = trig[0][k];
-            const double c1 = trig[1][k];
-            const double s2 = trig[2][k];
-            const double c2 = trig[3][k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double x0 = c1*c2 - s1*s2;
-            const double x1 = -c1*s2 - s1*c2;
-            const double x2 = c1*l1;
-            const double x3 = s1*l1;
-            const double x4 = x2 + x0*l2;
-            const double x5 = x3 - x1*l2;
-            T[0 * count + start + k] = x0;
-            T[1 * count + start + k] = x1;
-            T[2 * count + start + k] = 0.0;
-            T[3 * count + start + k] = x4;
-            T[4 * count + start + k] = -x1;
-            T[5 * count + start + k] = x0;
-            T[6 * count + start + k] = 0.0;
-            T[7 * count + start + k] = x5;
-            T[8 * count + start + k] = 0.0;
-            T[9 * count + start + k] = 0.0;
-            T[10 * count + start + k] = 1.0;
-            T[11 * count + start + k] = 0.0;
-            T[12 * count + start + k] = 0.0;
-            T[13 * count + start + k] = 0.0;
-            T[14 * count + start + k] = 0.0;
-            T[15 * count + start + k] = 1.0;
-
-        }
-    }
 }
 
 /* ^0T_i(q) of every joint frame {i} in the base frame, stacked 4n x 4: rows 4i..4i+3 hold the pose of joint frame i+1 (the placements chained from the base). Operations: 6 mul, 2 add, 4 fn. */
@@ -1824,76 +776,6 @@ void planar2r_link_poses(const double *PLANAR2R_RESTRICT q, const double *PLANAR
     T_links[31] = 1.0;
 }
 
-/* planar2r_link_poses of `count` states; see planar2r_dynamics.h. */
-void planar2r_link_poses_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT T_links)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[0 * count + start + k];
-            const double x1 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s1 = trig[0][k];
-            const double c1 = trig[1][k];
-            const double s2 = trig[2][k];
-            const double c2 = trig[3][k];
-            const double l1 = p[0];
-            const double x0 = c1*c2 - s1*s2;
-            const double x1 = -c1*s2 - s1*c2;
-            const double x2 = c1*l1;
-            const double x3 = s1*l1;
-            T_links[0 * count + start + k] = c1;
-            T_links[1 * count + start + k] = -s1;
-            T_links[2 * count + start + k] = 0.0;
-            T_links[3 * count + start + k] = 0.0;
-            T_links[4 * count + start + k] = s1;
-            T_links[5 * count + start + k] = c1;
-            T_links[6 * count + start + k] = 0.0;
-            T_links[7 * count + start + k] = 0.0;
-            T_links[8 * count + start + k] = 0.0;
-            T_links[9 * count + start + k] = 0.0;
-            T_links[10 * count + start + k] = 1.0;
-            T_links[11 * count + start + k] = 0.0;
-            T_links[12 * count + start + k] = 0.0;
-            T_links[13 * count + start + k] = 0.0;
-            T_links[14 * count + start + k] = 0.0;
-            T_links[15 * count + start + k] = 1.0;
-            T_links[16 * count + start + k] = x0;
-            T_links[17 * count + start + k] = x1;
-            T_links[18 * count + start + k] = 0.0;
-            T_links[19 * count + start + k] = x2;
-            T_links[20 * count + start + k] = -x1;
-            T_links[21 * count + start + k] = x0;
-            T_links[22 * count + start + k] = 0.0;
-            T_links[23 * count + start + k] = x3;
-            T_links[24 * count + start + k] = 0.0;
-            T_links[25 * count + start + k] = 0.0;
-            T_links[26 * count + start + k] = 1.0;
-            T_links[27 * count + start + k] = 0.0;
-            T_links[28 * count + start + k] = 0.0;
-            T_links[29 * count + start + k] = 0.0;
-            T_links[30 * count + start + k] = 0.0;
-            T_links[31 * count + start + k] = 1.0;
-
-        }
-    }
-}
-
 /* ^0T_k(q) of every tip k (the tool, then the further tips: a tree's, a legged robot's feet) in the base frame, stacked 4 ntips x 4: rows 4k..4k+3 hold tip k's (the placements chained from the base, then the tip's offset; Craig 3.6). Operations: 8 mul, 4 add, 4 fn. */
 void planar2r_tip_poses(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT T_tips)
 {
@@ -1929,63 +811,6 @@ void planar2r_tip_poses(const double *PLANAR2R_RESTRICT q, const double *PLANAR2
     T_tips[15] = 1.0;
 }
 
-/* planar2r_tip_poses of `count` states; see planar2r_dynamics.h. */
-void planar2r_tip_poses_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT T_tips)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[0 * count + start + k];
-            const double x1 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s1 = trig[0][k];
-            const double c1 = trig[1][k];
-            const double s2 = trig[2][k];
-            const double c2 = trig[3][k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double x0 = c1*c2 - s1*s2;
-            const double x1 = -c1*s2 - s1*c2;
-            const double x2 = c1*l1;
-            const double x3 = s1*l1;
-            const double x4 = x2 + x0*l2;
-            const double x5 = x3 - x1*l2;
-            T_tips[0 * count + start + k] = x0;
-            T_tips[1 * count + start + k] = x1;
-            T_tips[2 * count + start + k] = 0.0;
-            T_tips[3 * count + start + k] = x4;
-            T_tips[4 * count + start + k] = -x1;
-            T_tips[5 * count + start + k] = x0;
-            T_tips[6 * count + start + k] = 0.0;
-            T_tips[7 * count + start + k] = x5;
-            T_tips[8 * count + start + k] = 0.0;
-            T_tips[9 * count + start + k] = 0.0;
-            T_tips[10 * count + start + k] = 1.0;
-            T_tips[11 * count + start + k] = 0.0;
-            T_tips[12 * count + start + k] = 0.0;
-            T_tips[13 * count + start + k] = 0.0;
-            T_tips[14 * count + start + k] = 0.0;
-            T_tips[15 * count + start + k] = 1.0;
-
-        }
-    }
-}
-
 /* J(q), 6 x n: tool-origin linear velocity then angular velocity in base-frame axes (Pinocchio LOCAL_WORLD_ALIGNED); column i is (z_i x (p_tool - p_i); z_i) for a revolute joint, (z_i; 0) for a prismatic one (Craig ch. 5). Operations: 8 mul, 6 add, 4 fn. */
 void planar2r_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J)
 {
@@ -2017,61 +842,6 @@ void planar2r_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R
     J[9] = 0.0;
     J[10] = 1.0;
     J[11] = 1.0;
-}
-
-/* planar2r_jacobian of `count` states; see planar2r_dynamics.h. */
-void planar2r_jacobian_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[0 * count + start + k];
-            const double x1 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s1 = trig[0][k];
-            const double c1 = trig[1][k];
-            const double s2 = trig[2][k];
-            const double c2 = trig[3][k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double x0 = c1*c2 - s1*s2;
-            const double x1 = -c1*s2 - s1*c2;
-            const double x2 = c1*l1;
-            const double x3 = s1*l1;
-            const double x4 = x2 + x0*l2;
-            const double x5 = x3 - x1*l2;
-            const double x6 = -x2 + x4;
-            const double x7 = -x3 + x5;
-            J[0 * count + start + k] = -x5;
-            J[1 * count + start + k] = -x7;
-            J[2 * count + start + k] = x4;
-            J[3 * count + start + k] = x6;
-            J[4 * count + start + k] = 0.0;
-            J[5 * count + start + k] = 0.0;
-            J[6 * count + start + k] = 0.0;
-            J[7 * count + start + k] = 0.0;
-            J[8 * count + start + k] = 0.0;
-            J[9 * count + start + k] = 0.0;
-            J[10 * count + start + k] = 1.0;
-            J[11 * count + start + k] = 1.0;
-
-        }
-    }
 }
 
 /* J_tool(q) = blockdiag(R^T, R^T) J(q), 6 x n: the rows of J in tool-frame axes (Pinocchio LOCAL; Modern Robotics' body Jacobian with its halves swapped), tau_tip = J_tool^T f_tip. Operations: 16 mul, 10 add, 4 fn. */
@@ -2111,65 +881,6 @@ void planar2r_tool_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLA
     J_tool[11] = 1.0;
 }
 
-/* planar2r_tool_jacobian of `count` states; see planar2r_dynamics.h. */
-void planar2r_tool_jacobian_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J_tool)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[0 * count + start + k];
-            const double x1 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s1 = trig[0][k];
-            const double c1 = trig[1][k];
-            const double s2 = trig[2][k];
-            const double c2 = trig[3][k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double x0 = c1*c2 - s1*s2;
-            const double x1 = -c1*s2 - s1*c2;
-            const double x2 = c1*l1;
-            const double x3 = s1*l1;
-            const double x4 = x2 + x0*l2;
-            const double x5 = x3 - x1*l2;
-            const double x6 = -x2 + x4;
-            const double x7 = -x3 + x5;
-            const double x8 = -x0*x5 - x1*x4;
-            const double x9 = -x1*x5 + x0*x4;
-            const double x10 = -x0*x7 - x1*x6;
-            const double x11 = -x1*x7 + x0*x6;
-            J_tool[0 * count + start + k] = x8;
-            J_tool[1 * count + start + k] = x10;
-            J_tool[2 * count + start + k] = x9;
-            J_tool[3 * count + start + k] = x11;
-            J_tool[4 * count + start + k] = 0.0;
-            J_tool[5 * count + start + k] = 0.0;
-            J_tool[6 * count + start + k] = 0.0;
-            J_tool[7 * count + start + k] = 0.0;
-            J_tool[8 * count + start + k] = 0.0;
-            J_tool[9 * count + start + k] = 0.0;
-            J_tool[10 * count + start + k] = 1.0;
-            J_tool[11 * count + start + k] = 1.0;
-
-        }
-    }
-}
-
 /* J_k(q) of every tip k (the tool, then the further tips: the contact Jacobians of a legged robot's feet), each 6 x n in its tip's axes (Pinocchio LOCAL, as J_tool), stacked 6 ntips x n: rows 6k..6k+5 hold tip k's, tau_tip = J_tips^T f_tip = sum_k J_k^T f_k. Operations: 16 mul, 10 add, 4 fn. */
 void planar2r_tip_jacobians(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J_tips)
 {
@@ -2207,65 +918,6 @@ void planar2r_tip_jacobians(const double *PLANAR2R_RESTRICT q, const double *PLA
     J_tips[11] = 1.0;
 }
 
-/* planar2r_tip_jacobians of `count` states; see planar2r_dynamics.h. */
-void planar2r_tip_jacobians_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J_tips)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[0 * count + start + k];
-            const double x1 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s1 = trig[0][k];
-            const double c1 = trig[1][k];
-            const double s2 = trig[2][k];
-            const double c2 = trig[3][k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double x0 = c1*c2 - s1*s2;
-            const double x1 = -c1*s2 - s1*c2;
-            const double x2 = c1*l1;
-            const double x3 = s1*l1;
-            const double x4 = x2 + x0*l2;
-            const double x5 = x3 - x1*l2;
-            const double x6 = -x2 + x4;
-            const double x7 = -x3 + x5;
-            const double x8 = -x0*x5 - x1*x4;
-            const double x9 = -x1*x5 + x0*x4;
-            const double x10 = -x0*x7 - x1*x6;
-            const double x11 = -x1*x7 + x0*x6;
-            J_tips[0 * count + start + k] = x8;
-            J_tips[1 * count + start + k] = x10;
-            J_tips[2 * count + start + k] = x9;
-            J_tips[3 * count + start + k] = x11;
-            J_tips[4 * count + start + k] = 0.0;
-            J_tips[5 * count + start + k] = 0.0;
-            J_tips[6 * count + start + k] = 0.0;
-            J_tips[7 * count + start + k] = 0.0;
-            J_tips[8 * count + start + k] = 0.0;
-            J_tips[9 * count + start + k] = 0.0;
-            J_tips[10 * count + start + k] = 1.0;
-            J_tips[11 * count + start + k] = 1.0;
-
-        }
-    }
-}
-
 /* Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd. Operations: 14 mul, 6 add, 4 fn. */
 void planar2r_jacobian_dot_qd(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Jdot_qd)
 {
@@ -2298,60 +950,6 @@ void planar2r_jacobian_dot_qd(const double *PLANAR2R_RESTRICT q, const double *P
     Jdot_qd[5] = 0.0;
 }
 
-/* planar2r_jacobian_dot_qd of `count` states; see planar2r_dynamics.h. */
-void planar2r_jacobian_dot_qd_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Jdot_qd)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[0 * count + start + k];
-            const double x1 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s1 = trig[0][k];
-            const double c1 = trig[1][k];
-            const double s2 = trig[2][k];
-            const double c2 = trig[3][k];
-            const double qd1 = qd[0 * count + start + k];
-            const double qd2 = qd[1 * count + start + k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double x0 = -qd1*qd1;
-            const double x1 = x0*l1;
-            const double x2 = x1*c2;
-            const double x3 = -x1*s2;
-            const double x4 = qd1 + qd2;
-            const double x5 = -x4*x4;
-            const double x6 = x2 + x5*l2;
-            const double x7 = c1*c2 - s1*s2;
-            const double x8 = -c1*s2 - s1*c2;
-            const double x11 = x6*x7 + x3*x8;
-            const double x12 = -x6*x8 + x3*x7;
-            Jdot_qd[0 * count + start + k] = x11;
-            Jdot_qd[1 * count + start + k] = x12;
-            Jdot_qd[2 * count + start + k] = 0.0;
-            Jdot_qd[3 * count + start + k] = 0.0;
-            Jdot_qd[4 * count + start + k] = 0.0;
-            Jdot_qd[5 * count + start + k] = 0.0;
-
-        }
-    }
-}
-
 /* c(q) = sum_i m_i p_Ci / m, 3 x 1 in base-frame axes (Pinocchio centerOfMass). Operations: 18 mul, 7 add, 4 fn. */
 void planar2r_centre_of_mass(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT c)
 {
@@ -2377,55 +975,6 @@ void planar2r_centre_of_mass(const double *PLANAR2R_RESTRICT q, const double *PL
     c[0] = x9;
     c[1] = x10;
     c[2] = 0.0;
-}
-
-/* planar2r_centre_of_mass of `count` states; see planar2r_dynamics.h. */
-void planar2r_centre_of_mass_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT c)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[0 * count + start + k];
-            const double x1 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s1 = trig[0][k];
-            const double c1 = trig[1][k];
-            const double s2 = trig[2][k];
-            const double c2 = trig[3][k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double m1 = p[2];
-            const double m2 = p[3];
-            const double x0 = m1*l1;
-            const double x2 = m2*l2;
-            const double x4 = c1*c2 - s1*s2;
-            const double x5 = -c1*s2 - s1*c2;
-            const double x6 = l1*c1;
-            const double x7 = l1*s1;
-            const double x8 = m1 + m2;
-            const double x9 = (x0*c1 + m2*x6 + x2*x4)/x8;
-            const double x10 = (x0*s1 + m2*x7 - x2*x5)/x8;
-            c[0 * count + start + k] = x9;
-            c[1 * count + start + k] = x10;
-            c[2 * count + start + k] = 0.0;
-
-        }
-    }
 }
 
 /* J_c(q), 3 x n with c' = J_c qd, base-frame axes (Pinocchio jacobianCenterOfMass). Operations: 21 mul, 9 add, 4 fn. */
@@ -2467,69 +1016,6 @@ void planar2r_com_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLAN
     J_c[3] = x21;
     J_c[4] = 0.0;
     J_c[5] = 0.0;
-}
-
-/* planar2r_com_jacobian of `count` states; see planar2r_dynamics.h. */
-void planar2r_com_jacobian_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT J_c)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[0 * count + start + k];
-            const double x1 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s1 = trig[0][k];
-            const double c1 = trig[1][k];
-            const double s2 = trig[2][k];
-            const double c2 = trig[3][k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double m1 = p[2];
-            const double m2 = p[3];
-            const double x0 = m1*l1;
-            const double x2 = m2*l2;
-            const double x4 = x0*c1;
-            const double x5 = x0*s1;
-            const double x6 = c1*c2 - s1*s2;
-            const double x7 = -c1*s2 - s1*c2;
-            const double x8 = l1*c1;
-            const double x9 = l1*s1;
-            const double x10 = m2*x8 + x2*x6;
-            const double x11 = m2*x9 - x2*x7;
-            const double x12 = m1 + m2;
-            const double x13 = x4 + x10;
-            const double x14 = x5 + x11;
-            const double x15 = 1.0/x12;
-            const double x16 = -m2*x8 + x10;
-            const double x17 = -m2*x9 + x11;
-            const double x18 = -x14*x15;
-            const double x19 = x13*x15;
-            const double x20 = -x15*x17;
-            const double x21 = x15*x16;
-            J_c[0 * count + start + k] = x18;
-            J_c[1 * count + start + k] = x20;
-            J_c[2 * count + start + k] = x19;
-            J_c[3 * count + start + k] = x21;
-            J_c[4 * count + start + k] = 0.0;
-            J_c[5 * count + start + k] = 0.0;
-
-        }
-    }
 }
 
 /* A_G(q), 6 x n with h_G = A_G qd: linear momentum, then angular momentum about the centre of mass, base-frame axes (Orin & Goswami 2013; Pinocchio ccrba). Operations: 37 mul, 20 add, 4 fn. */
@@ -2587,83 +1073,6 @@ void planar2r_centroidal_momentum_matrix(const double *PLANAR2R_RESTRICT q, cons
     A_G[11] = x40;
 }
 
-/* planar2r_centroidal_momentum_matrix of `count` states; see planar2r_dynamics.h. */
-void planar2r_centroidal_momentum_matrix_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT A_G)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[0 * count + start + k];
-            const double x1 = q[1 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[0 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[1 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s1 = trig[0][k];
-            const double c1 = trig[1][k];
-            const double s2 = trig[2][k];
-            const double c2 = trig[3][k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double m1 = p[2];
-            const double m2 = p[3];
-            const double x0 = m1*l1;
-            const double x1 = m1*l1*l1;
-            const double x2 = m2*l2;
-            const double x3 = m2*l2*l2;
-            const double x4 = x0*c1;
-            const double x5 = x0*s1;
-            const double x6 = c1*c2 - s1*s2;
-            const double x7 = -c1*s2 - s1*c2;
-            const double x8 = l1*c1;
-            const double x9 = l1*s1;
-            const double x10 = m2*x8 + x2*x6;
-            const double x11 = m2*x9 - x2*x7;
-            const double x17 = x2*x6;
-            const double x18 = -x2*x7;
-            const double x21 = x8*x8 + x9*x9;
-            const double x22 = x8*x17 + x9*x18;
-            const double x26 = x3 + 2.0*x22 + m2*x21;
-            const double x27 = m1 + m2;
-            const double x28 = x4 + x10;
-            const double x29 = x5 + x11;
-            const double x33 = x1 + x26;
-            const double x34 = 1.0/x27;
-            const double x35 = x28*x34;
-            const double x36 = x29*x34;
-            const double x37 = x33 - x28*x35 - x29*x36;
-            const double x38 = m2*x9 - x11;
-            const double x39 = -m2*x8 + x10;
-            const double x40 = x26 - x8*x10 - x9*x11 - x35*x39 + x36*x38;
-            A_G[0 * count + start + k] = -x29;
-            A_G[1 * count + start + k] = x38;
-            A_G[2 * count + start + k] = x28;
-            A_G[3 * count + start + k] = x39;
-            A_G[4 * count + start + k] = 0.0;
-            A_G[5 * count + start + k] = 0.0;
-            A_G[6 * count + start + k] = 0.0;
-            A_G[7 * count + start + k] = 0.0;
-            A_G[8 * count + start + k] = 0.0;
-            A_G[9 * count + start + k] = 0.0;
-            A_G[10 * count + start + k] = x37;
-            A_G[11 * count + start + k] = x40;
-
-        }
-    }
-}
-
 /* Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy (the rows of J this arm controls). Operations: 41 mul, 18 add, 4 fn. */
 void planar2r_task_inertia(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Lambda)
 {
@@ -2715,81 +1124,6 @@ void planar2r_task_inertia(const double *PLANAR2R_RESTRICT q, const double *PLAN
     Lambda[1] = x28;
     Lambda[2] = x28;
     Lambda[3] = x27;
-}
-
-/* planar2r_task_inertia of `count` states; see planar2r_dynamics.h. */
-void planar2r_task_inertia_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT Lambda)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[1 * count + start + k];
-            const double x1 = q[0 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[0 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s2 = trig[0][k];
-            const double c2 = trig[1][k];
-            const double s1 = trig[2][k];
-            const double c1 = trig[3][k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double m1 = p[2];
-            const double m2 = p[3];
-            const double x1 = m2*l1*l1 + l1*l1*m1;
-            const double x2 = m2*l2;
-            const double x3 = m2*l2*l2;
-            const double x5 = l1*c2;
-            const double x6 = x3 + x2*x5;
-            const double x8 = x2*c2;
-            const double x10 = x1 + x6 + l1*x8;
-            const double x0 = -s1*s2 + c2*c1;
-            const double x4 = -c2*s1 - c1*s2;
-            const double x7 = l1*c1;
-            const double x9 = l1*s1;
-            const double x11 = x7 + l2*x0;
-            const double x12 = x9 - l2*x4;
-            const double x13 = -x7 + x11;
-            const double x14 = -x9 + x12;
-            const double D_inv1 = 1.0/x10;
-            const double L2_1 = x6*D_inv1;
-            const double D2 = x3 - x6*L2_1;
-            const double D_inv2 = 1.0/D2;
-            const double x15 = -x14 + x12*L2_1;
-            const double x16 = x13 - x11*L2_1;
-            const double x17 = -x12*D_inv1;
-            const double x18 = D_inv2*x15;
-            const double x19 = x11*D_inv1;
-            const double x20 = D_inv2*x16;
-            const double x21 = -x12*x17 + x15*x18;
-            const double x22 = x11*x17 + x16*x18;
-            const double x23 = x11*x19 + x16*x20;
-            const double x24 = 1.0/x21;
-            const double x25 = x22*x24;
-            const double x26 = x23 - x22*x25;
-            const double x27 = 1.0/x26;
-            const double x28 = -x25*x27;
-            const double x29 = x24 - x25*x28;
-            Lambda[0 * count + start + k] = x29;
-            Lambda[1 * count + start + k] = x28;
-            Lambda[2 * count + start + k] = x28;
-            Lambda[3 * count + start + k] = x27;
-
-        }
-    }
 }
 
 /* mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction); task rows vx vy (the rows of J this arm controls). Operations: 70 mul, 34 add, 4 fn. */
@@ -2870,106 +1204,4 @@ void planar2r_task_bias(const double *PLANAR2R_RESTRICT q, const double *PLANAR2
     const double x55 = x44*x51 - x45*x54;
     mu_p[0] = x55;
     mu_p[1] = x54;
-}
-
-/* planar2r_task_bias of `count` states; see planar2r_dynamics.h. */
-void planar2r_task_bias_batch(int count, const double *PLANAR2R_RESTRICT q, const double *PLANAR2R_RESTRICT qd, const double *PLANAR2R_RESTRICT p, double *PLANAR2R_RESTRICT mu_p)
-{
-    for (int start = 0; start < count; start += PLANAR2R_BLOCK) {
-        const int block = count - start < PLANAR2R_BLOCK ? count - start : PLANAR2R_BLOCK;
-        double trig[4][PLANAR2R_BLOCK];
-        int large = 0;
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double x0 = q[1 * count + start + k];
-            const double x1 = q[0 * count + start + k];
-            large |= fabs(x0) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x0, &trig[0][k], &trig[1][k]);
-            large |= fabs(x1) > PLANAR2R_SINCOS_RANGE;
-            planar2r_sincos(x1, &trig[2][k], &trig[3][k]);
-        }
-        if (large) {
-            for (int k = 0; k < block; ++k) {
-                planar2r_trig(q[1 * count + start + k], &trig[0][k], &trig[1][k]);
-                planar2r_trig(q[0 * count + start + k], &trig[2][k], &trig[3][k]);
-            }
-        }
-        PLANAR2R_VECTORIZE
-        for (int k = 0; k < block; ++k) {
-            const double s2 = trig[0][k];
-            const double c2 = trig[1][k];
-            const double s1 = trig[2][k];
-            const double c1 = trig[3][k];
-            const double qd1 = qd[0 * count + start + k];
-            const double qd2 = qd[1 * count + start + k];
-            const double l1 = p[0];
-            const double l2 = p[1];
-            const double m1 = p[2];
-            const double m2 = p[3];
-            const double g = p[4];
-            const double x1 = m2*l1*l1 + l1*l1*m1;
-            const double x2 = m2*l2;
-            const double x3 = m2*l2*l2;
-            const double x5 = l1*c2;
-            const double x6 = x3 + x2*x5;
-            const double x8 = x2*c2;
-            const double x10 = x1 + x6 + l1*x8;
-            const double x0 = -s1*s2 + c2*c1;
-            const double x4 = -c2*s1 - c1*s2;
-            const double x7 = l1*c1;
-            const double x9 = l1*s1;
-            const double x11 = x7 + l2*x0;
-            const double x12 = x9 - l2*x4;
-            const double x13 = -x7 + x11;
-            const double x14 = -x9 + x12;
-            const double x15 = -qd1*qd1;
-            const double x16 = l1*x15;
-            const double x17 = c2*x16;
-            const double x18 = -s2*x16;
-            const double x19 = qd1 + qd2;
-            const double x20 = -x19*x19;
-            const double x21 = x17 + l2*x20;
-            const double x22 = x4*x18 + x0*x21;
-            const double x23 = x0*x18 - x4*x21;
-            const double x24 = x2*x20;
-            const double x25 = x2*x18;
-            const double x26 = s2*x24;
-            const double x27 = x25 + l1*x26;
-            const double x28 = m2*l1 + l1*m1;
-            const double x29 = s1*g;
-            const double x30 = c1*g;
-            const double x31 = x28*x30;
-            const double x32 = c2*x30 - s2*x29;
-            const double x33 = x2*x32;
-            const double x34 = x31 + x33;
-            const double D_inv1 = 1.0/x10;
-            const double L2_1 = x6*D_inv1;
-            const double D2 = x3 - x6*L2_1;
-            const double D_inv2 = 1.0/D2;
-            const double x35 = -x14 + x12*L2_1;
-            const double x36 = x13 - x11*L2_1;
-            const double x37 = -x12*D_inv1;
-            const double x38 = D_inv2*x35;
-            const double x39 = x11*D_inv1;
-            const double x40 = D_inv2*x36;
-            const double x41 = -x12*x37 + x35*x38;
-            const double x42 = x11*x37 + x36*x38;
-            const double x43 = x11*x39 + x36*x40;
-            const double x44 = 1.0/x41;
-            const double x45 = x42*x44;
-            const double x46 = x43 - x42*x45;
-            const double x47 = 1.0/x46;
-            const double x48 = x27 + x34;
-            const double x49 = x25 + x33;
-            const double x50 = x49 - L2_1*x48;
-            const double x51 = -x22 + x37*x48 + x38*x50;
-            const double x52 = -x23 + x39*x48 + x40*x50;
-            const double x53 = x52 - x45*x51;
-            const double x54 = x47*x53;
-            const double x55 = x44*x51 - x45*x54;
-            mu_p[0 * count + start + k] = x55;
-            mu_p[1 * count + start + k] = x54;
-
-        }
-    }
 }

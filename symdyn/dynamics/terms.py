@@ -294,6 +294,19 @@ class Dynamics:
 
         return numpy_module(self)
 
+    def jax(self):
+        """The generated JAX module in memory (`numpy`'s functions over jax.numpy: jit, vmap,
+        grad; float64 needs jax_enable_x64)."""
+        from ..export.runtime import python_module
+
+        return python_module(self, "jax")
+
+    def torch(self):
+        """The generated PyTorch module in memory (`numpy`'s functions over tensors, autograd)."""
+        from ..export.runtime import python_module
+
+        return python_module(self, "torch")
+
     def compiled(self, compiler: str | None = None):
         """The generated C compiled with the system compiler and loaded through ctypes: a module
         with the NumPy module's names, signatures and shapes (cached here and on disk by the model

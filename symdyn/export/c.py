@@ -1,8 +1,9 @@
-"""C99 exporter: one header and one source file per robot, from `templates/c/`.
+"""C99 exporter: one header and two source files per robot (the functions, and their `_batch`
+twins), from `templates/c/`.
 
 The functions are those of `symdyn.export.context` with the robot's identifier as prefix
 (`ur5_mass_matrix`, ...), each with a `_batch` twin over arrays of states whose loop the compiler
-vectorizes. Arrays are `double`, matrices row-major; no allocation, no mutable state, `restrict`
+vectorizes, in a source file of their own (`<robot>_dynamics_batch.c`). Arrays are `double`, matrices row-major; no allocation, no mutable state, `restrict`
 on every pointer (outputs must not overlap inputs). A model with free symbols takes the
 parameter vector `p` as the last input, in the order of the header's `<PREFIX>_P_*` enum.
 """
@@ -42,10 +43,10 @@ LANGUAGE = ir.LANGUAGES["c"].replaced(name="C99", functions={"sign": SIGN})
 """C99: repr-exact doubles, x*x for powers, fabs, sign(x) -> symdyn_sign(x) (the source's helper)."""
 
 
-def file_names(robot_name: str) -> tuple[str, str]:
-    """(header, source) of a robot named `robot_name`."""
+def file_names(robot_name: str) -> tuple[str, str, str]:
+    """(header, source, batch source) of a robot named `robot_name`."""
     prefix = identifier(robot_name, "robot").lower()
-    return f"{prefix}_dynamics.h", f"{prefix}_dynamics.c"
+    return f"{prefix}_dynamics.h", f"{prefix}_dynamics.c", f"{prefix}_dynamics_batch.c"
 
 
 def _functions_used(program) -> set[str]:
@@ -63,7 +64,7 @@ def context(dynamics, name: str | None = None) -> dict:
     robot = dynamics.robot
     prefix = identifier(name or robot.name, "robot").lower()
     PREFIX = prefix.upper()
-    header, source = file_names(prefix)
+    header = file_names(prefix)[0]
 
     enums = Namer(C_RESERVED | {f"{PREFIX}_{g}" for g in FIXED_GLOBALS}, fold_case=True)
     joints = [
@@ -141,15 +142,17 @@ def _assembly(dynamics, entries, reserved, prefix: str) -> dict | None:
 
 
 def export(dynamics, name: str | None = None, templates=None) -> dict[str, str]:
-    """The header and source file of `dynamics` (file name -> text); `name` overrides the robot's,
+    """The header, the source and the batch source of `dynamics` (file name -> text); `name`
+    overrides the robot's,
     `templates` is a user's templates folder laid over the shipped ones."""
     return rendered(context(dynamics, name), templates)
 
 
 def rendered(values: dict, templates=None) -> dict[str, str]:
-    """The header and source file rendered from a `context`."""
-    header, source = file_names(values["prefix"])
+    """The header and the source files rendered from a `context`."""
+    header, source, batch = file_names(values["prefix"])
     return {
         header: render("c/dynamics.h.jinja", templates, template_name="c/dynamics.h.jinja", **values),
         source: render("c/dynamics.c.jinja", templates, template_name="c/dynamics.c.jinja", **values),
+        batch: render("c/dynamics_batch.c.jinja", templates, template_name="c/dynamics_batch.c.jinja", **values),
     }

@@ -1,6 +1,7 @@
-"""The generated functions in Python without writing files: the NumPy module rendered and executed
-in memory (`numpy_module`), and the C compiled with the system compiler and loaded through ctypes
-(`compiled`), both cached. `Dynamics.numpy()` and `Dynamics.compiled()` call these.
+"""The generated functions in Python without writing files: the NumPy module (and the JAX and
+PyTorch ones) rendered and executed in memory (`numpy_module`, `python_module`), and the C compiled
+with the system compiler and loaded through ctypes (`compiled`), all cached. `Dynamics.numpy()`,
+`jax()`, `torch()` and `compiled()` call these.
 
 The compiled module has the NumPy module's names and signatures (same constants, same functions,
 same broadcasting of leading batch axes) and returns the same shapes. A batch runs in one C loop (a
@@ -27,7 +28,7 @@ from pathlib import Path
 
 import numpy
 
-__all__ = ["CompilerNotFound", "numpy_module", "compiled", "cache_dir", "find_compiler"]
+__all__ = ["CompilerNotFound", "numpy_module", "python_module", "compiled", "cache_dir", "find_compiler"]
 
 COMPILERS = ("cc", "gcc", "clang")
 
@@ -44,17 +45,32 @@ def _cached(dynamics, key, build):
 
 def numpy_module(dynamics) -> types.ModuleType:
     """The generated NumPy module of `dynamics` as a module object (rendered once per `Dynamics`)."""
+    return python_module(dynamics, "numpy")
+
+
+FRAMEWORKS = {"numpy": ("numpy_code", "numpy"), "jax": ("jax_code", "jax"), "torch": ("torch_code", "torch")}
+
+
+def python_module(dynamics, target: str) -> types.ModuleType:
+    """The generated module of one of the Python targets (numpy, jax, torch) of `dynamics` as a
+    module object (rendered once per `Dynamics`); ImportError naming the extra when the framework
+    is not installed."""
+    import importlib
+
+    exporter, framework = FRAMEWORKS[target]
 
     def build():
-        from . import numpy_code
-
-        ((file, source),) = numpy_code.export(dynamics).items()
+        try:
+            importlib.import_module(framework)
+        except ImportError as error:
+            raise ImportError(f"the {target} target needs {framework}: pip install 'symdyn[{target}]'") from error
+        ((file, source),) = importlib.import_module(f"{__package__}.{exporter}").export(dynamics).items()
         module = types.ModuleType(file.removesuffix(".py"))
         module.__file__ = f"<symdyn {file}>"
         exec(compile(source, module.__file__, "exec"), module.__dict__)  # noqa: S102 - code we generated
         return module
 
-    return _cached(dynamics, "numpy_module", build)
+    return _cached(dynamics, f"{target}_module", build)
 
 
 def cache_dir() -> Path:
@@ -98,7 +114,9 @@ def _build_library(files: dict[str, str], shim: str, folder: Path, compiler: str
         for name, text in files.items():
             (work / name).write_text(text)
         (work / "batch.c").write_text(shim)
-        sources = [str(work / name) for name in files if name.endswith(".c")] + [str(work / "batch.c")]
+        # the scalar functions and the shim (its own loop); the _batch source is not needed here
+        sources = [str(work / name) for name in files if name.endswith(".c") and not name.endswith("_batch.c")]
+        sources += [str(work / "batch.c")]
         target = work / "libsymdyn.so"
         run = subprocess.run([*compiler.split(), "-std=c99", "-O2", "-shared", "-fPIC", *sources, "-o", str(target), "-lm"],
                              capture_output=True, text=True)
