@@ -290,7 +290,7 @@ def test_generate_defaults_to_puma560_and_quiet_prints_nothing(tmp_path):
     assert result.returncode == 0, result.stderr
     assert result.stdout == "" and result.stderr == ""
     assert sorted(p.name for p in (tmp_path / "puma560_symdyn").iterdir()) == [
-        "manifest.json", "puma560_dynamics.c", "puma560_dynamics.h"]
+        "manifest.json", "puma560_dynamics.c", "puma560_dynamics.h", "puma560_dynamics_batch.c"]
 
 
 def test_generate_urdf(tmp_path):
@@ -299,7 +299,7 @@ def test_generate_urdf(tmp_path):
     assert result.returncode == 0, result.stderr
     assert result.stdout.startswith("ur5: 6 joints, free parameters: none")
     assert sorted(p.name for p in (tmp_path / "ur5_out").iterdir()) == [
-        "manifest.json", "ur5_dynamics.c", "ur5_dynamics.h", "ur5_dynamics.py"]
+        "manifest.json", "ur5_dynamics.c", "ur5_dynamics.h", "ur5_dynamics.py", "ur5_dynamics_batch.c"]
 
 
 def test_generate_description_file_with_options(workdir):

@@ -205,7 +205,7 @@ def bad_robot() -> symdyn.Robot:
 def test_hostile_names_are_sanitized(tmp_path, cc):
     dynamics = symdyn.derive(bad_robot())
     files = c.export(dynamics)
-    assert sorted(files) == ["bad_name_define_dynamics.c", "bad_name_define_dynamics.h"]
+    assert sorted(files) == ["bad_name_define_dynamics.c", "bad_name_define_dynamics.h", "bad_name_define_dynamics_batch.c"]
     for text in files.values():
         assert "bad name" not in text and "*/ x" not in text and "#define x" not in text
         assert text.count("/*") == text.count("*/")

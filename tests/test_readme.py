@@ -8,8 +8,9 @@
   or a CSV of measurements) is skipped; any other command fails the test, so that a new kind of
   example gets a runner here;
 - ```c: a block that includes `<robot>_dynamics.h` of a bundled robot is compiled with gcc against
-  the files of `symdyn generate <robot> --target c` (and run when it has a `main`, which must
-  return 0); a block including no generated header is checked with -fsyntax-only.
+  the files of `symdyn generate <robot> --target c` (the `_batch` source too when it calls a
+  `_batch` function; and run when it has a `main`, which must return 0); a block including no
+  generated header is checked with -fsyntax-only.
 - ```cpp: a block including `<robot>_dynamics.hpp` of a bundled robot is compiled with g++ (or
   clang++) against Debian's Eigen and the header of `symdyn generate <robot> --target cpp`, and run
   (its `main` must return 0); skipped when no compiler or no Eigen is installed.
@@ -183,6 +184,8 @@ def compile_c_example(code: str, folder: Path) -> None:
         result = run_symdyn("generate", robot, "--target", "c", "--out", "generated", "--quiet", cwd=folder)
         assert result.returncode == 0, result.stderr
     files = ["-Igenerated", source.name, f"generated/{robot}_dynamics.c"]
+    if "_batch(" in code:  # an example of the _batch functions links their source too
+        files.append(f"generated/{robot}_dynamics_batch.c")
     if re.search(r"\bint\s+main\s*\(", code):
         compiled = subprocess.run([gcc, *flags, "-O1", *files, "-lm", "-o", "example"], cwd=folder,
                                   capture_output=True, text=True)

@@ -84,7 +84,7 @@ def test_a_user_target_renders_every_template_with_the_shared_context(planar, tm
     assert target.user and target.module == "symdyn.export.user"
     files = pipeline.generate_files(planar, ["c", "mine"], "planar2r", templates=tmp_path)
     assert sorted(files) == ["manifest.json", "nested/planar2r/info.md", "planar2r_dynamics.c", "planar2r_dynamics.h",
-                             "planar2r_list.txt"]
+                             "planar2r_dynamics_batch.c", "planar2r_list.txt"]
     lines = files["planar2r_list.txt"].decode().splitlines()
     assert lines[0] == "mine planar2r 2 joint1,joint2 l1,l2,m1,m2,g planar2r_dynamics.h planar2r_dynamics.c"
     assert lines[1:-1] == [f"planar2r_{f['term']} {f['output']['rows']}x{f['output']['cols']}"
@@ -133,7 +133,9 @@ def test_a_broken_template_is_one_error_naming_file_and_line(planar, tmp_path, c
 def test_a_broken_macro_names_the_macro_s_file(planar, tmp_path):
     write_tree(tmp_path, {"_macros/c.jinja": "{% macro body(code, out, trig=none, prefix='') %}\n{{ code.nosuch }}\n{% endmacro %}\n"
                                              "{% macro signature(a, b, c, d, e) %}x{% endmacro %}\n"
-                                             "{% macro batch_signature(a, b, c, d, e) %}x{% endmacro %}\n"})
+                                             "{% macro batch_signature(a, b, c, d, e) %}x{% endmacro %}\n"
+                                             "{% macro trig_helpers(a, b) %}{% endmacro %}\n"
+                                             "{% macro sign_helper(a) %}{% endmacro %}\n"})
     with pytest.raises(symdyn.ModelError, match=re.escape(f"{tmp_path / '_macros' / 'c.jinja'}:2: ")):
         c.export(planar, templates=tmp_path)
 
@@ -227,7 +229,7 @@ def test_the_worked_example_renders_compiles_and_runs(tmp_path):
     assert result.returncode == 0, result.stderr
     out = tmp_path / "planar2r_fixed"
     assert sorted(p.name for p in out.iterdir()) == ["manifest.json", "planar2r_dynamics.c", "planar2r_dynamics.h",
-                                                     "planar2r_fixed.h"]
+                                                     "planar2r_dynamics_batch.c", "planar2r_fixed.h"]
     assert "templates_sha256" in json.loads((out / "manifest.json").read_text())
     if not COMPILERS:
         pytest.skip("no C compiler")
