@@ -43,9 +43,10 @@ def write(files: dict[str, str], folder: Path) -> None:
 
 
 def compile_shared(files: dict[str, str], folder: Path, cc: str = "gcc", flags=("-O2",)) -> Path:
-    """Write the generated files to `folder` and build a shared library from the .c file."""
+    """Write the generated files to `folder` and build a shared library from the .c file of the
+    scalar functions (not the _batch one)."""
     write(files, folder)
-    source = next(folder / name for name in files if name.endswith(".c"))
+    source = next(folder / name for name in files if name.endswith(".c") and not name.endswith("_batch.c"))
     library = folder / f"lib{source.stem}_{cc}.so"
     run = subprocess.run([cc, *STRICT, *flags, "-shared", "-fPIC", str(source), "-o", str(library), "-lm"], capture_output=True, text=True)
     assert run.returncode == 0 and not run.stderr, run.stderr

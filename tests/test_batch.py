@@ -50,10 +50,12 @@ class BatchLibrary:
 
     SHARED = ("p", "baumgarte")
 
-    def __init__(self, files: dict[str, str], folder: Path, cc: str, flags=("-O3", "-march=native")):
+    def __init__(self, files: dict[str, str], folder: Path, cc: str, flags=("-O3", "-march=native"), sincos=True):
         write(files, folder)
         sources = [folder / name for name in files if name.endswith(".c")]  # the functions and their batches
         source = sources[0]
+        # the scalar functions with the batches' sincos (else libm's)
+        flags = (*flags, f"-D{source.stem.removesuffix('_dynamics').upper()}_SINCOS") if sincos else tuple(flags)
         tag = "".join(ch for ch in "".join(flags) if ch.isalnum())  # dlopen keeps a path's first library
         self.path = folder / f"lib{source.stem}_{cc}_{tag}.so"
         run = subprocess.run([cc, *STRICT, *flags, "-shared", "-fPIC", *map(str, sources), "-o", str(self.path), "-lm"],
@@ -92,9 +94,9 @@ class BatchLibrary:
 
 def assert_batch_equals_scalar(dynamics, lib: BatchLibrary, count: int):
     """Every exported function: the batch of `count` states (more than a block, not a multiple of
-    it) against the scalar function, with f_tip absent and given, to 1e-14 relative: the same IEEE
-    operations, vectorized, and the same sincos (bit for bit at -O3 without -march; with AVX2, a
-    few entries in 10^4 differ in the last bit)."""
+    it) against the scalar function (compiled with <PREFIX>_SINCOS: the batches' sines and
+    cosines), with f_tip absent and given, to 1e-14 relative: the same IEEE operations, vectorized
+    (bit for bit at -O3 without -march; with AVX2, a few entries in 10^4 differ in the last bit)."""
     states = batch_states(dynamics, count)
     p = parameters_of(dynamics)
     module = load_module(numpy_code.export(dynamics))
@@ -153,7 +155,7 @@ def test_c_sincos_agrees_with_libm(tmp_path):
     agrees with NumPy's (libm's sin and cos) to 1e-15 (Cephes' polynomials are within 2.3e-16 of
     libm's), scalar and batch alike."""
     dynamics = derived("planar2r")
-    lib = BatchLibrary(c.export(dynamics), tmp_path, "gcc")
+    lib = BatchLibrary(c.export(dynamics), tmp_path, "gcc")  # the scalar functions on the sincos too
     module = load_module(numpy_code.export(dynamics))
     rng = np.random.default_rng(9)
     angles = np.concatenate([rng.uniform(-1e5, 1e5, 400), rng.uniform(-10, 10, 400), 10.0 ** rng.uniform(-9, 0, 100),

@@ -9,11 +9,11 @@
 #include <stddef.h>
 
 #define DUAL_PUMA560_SINCOS_RANGE 1e5 /* |x| up to which the functions' sincos is used, libm's beyond */
+#ifdef DUAL_PUMA560_SINCOS
 
 /* sin x and cos x for |x| <= DUAL_PUMA560_SINCOS_RANGE (Cephes' sin.c: x reduced by a multiple of
  * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4]; within 2.3e-16 of libm's),
- * with neither branches nor calls, so that the _batch functions' loops vectorize it (the scalar
- * functions call it too: both agree bit for bit, on every platform's libm): the multiple
+ * with neither branches nor calls, so that the _batch functions' loops vectorize it: the multiple
  * is rounded by the addition of 2^52, the quadrant chosen by blends with 0 and 1. */
 static inline void dual_puma560_sincos(double x, double *s, double *c)
 {
@@ -36,15 +36,20 @@ static inline void dual_puma560_sincos(double x, double *s, double *c)
     *c = (1.0 - 2.0 * (double)(half | (d == 1.0))) * ca;
 }
 
-/* sin x and cos x: dual_puma560_sincos within its range, libm's beyond (and for NaN). */
+#endif
+
+/* sin x and cos x of the scalar functions: libm's, or with DUAL_PUMA560_SINCOS defined dual_puma560_sincos
+ * within its range (as the _batch functions, which then agree with them to the last bits). */
 static inline void dual_puma560_trig(double x, double *s, double *c)
 {
+#ifdef DUAL_PUMA560_SINCOS
     if (fabs(x) <= DUAL_PUMA560_SINCOS_RANGE) {
         dual_puma560_sincos(x, s, c);
-    } else {
-        *s = sin(x);
-        *c = cos(x);
+        return;
     }
+#endif
+    *s = sin(x);
+    *c = cos(x);
 }
 
 /* sign(x): -1, 0 or +1 (Coulomb friction). */

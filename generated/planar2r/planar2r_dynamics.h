@@ -25,8 +25,9 @@
  * for all states, f_tip NULL or (6 per tip) x count. Each is a loop over states that the compiler
  * vectorizes across states at -O3 (-march=native for AVX2 or AVX-512; an array of structures,
  * state by state, does not vectorize): the sines and cosines of the joint angles by a branch-free
- * sincos of the source (within 2 ulp of libm's; libm's beyond |q| = 1e5), then the body. With
- * f_tip, the states are computed one by one.
+ * sincos of the source (within 2.3e-16 of libm's; libm's beyond |q| = 1e5), then the body. The
+ * scalar functions use libm's sin and cos; compiled with -DPLANAR2R_SINCOS they use the source's
+ * too, and agree with the batches to the last bits. With f_tip, the states are computed one by one.
  */
 #ifndef PLANAR2R_DYNAMICS_H
 #define PLANAR2R_DYNAMICS_H

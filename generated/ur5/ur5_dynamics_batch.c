@@ -26,8 +26,7 @@
 
 /* sin x and cos x for |x| <= UR5_SINCOS_RANGE (Cephes' sin.c: x reduced by a multiple of
  * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4]; within 2.3e-16 of libm's),
- * with neither branches nor calls, so that the _batch functions' loops vectorize it (the scalar
- * functions call it too: both agree bit for bit, on every platform's libm): the multiple
+ * with neither branches nor calls, so that the _batch functions' loops vectorize it: the multiple
  * is rounded by the addition of 2^52, the quadrant chosen by blends with 0 and 1. */
 static inline void ur5_sincos(double x, double *s, double *c)
 {
@@ -50,15 +49,19 @@ static inline void ur5_sincos(double x, double *s, double *c)
     *c = (1.0 - 2.0 * (double)(half | (d == 1.0))) * ca;
 }
 
-/* sin x and cos x: ur5_sincos within its range, libm's beyond (and for NaN). */
+
+/* sin x and cos x of the scalar functions: libm's, or with UR5_SINCOS defined ur5_sincos
+ * within its range (as the _batch functions, which then agree with them to the last bits). */
 static inline void ur5_trig(double x, double *s, double *c)
 {
+#ifdef UR5_SINCOS
     if (fabs(x) <= UR5_SINCOS_RANGE) {
         ur5_sincos(x, s, c);
-    } else {
-        *s = sin(x);
-        *c = cos(x);
+        return;
     }
+#endif
+    *s = sin(x);
+    *c = cos(x);
 }
 
 /* sign(x): -1, 0 or +1 (Coulomb friction). */
