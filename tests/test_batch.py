@@ -6,6 +6,7 @@ inverse_dynamics is inverse_dynamics_derivatives."""
 from __future__ import annotations
 
 import ctypes
+import os
 import subprocess
 from pathlib import Path
 
@@ -283,3 +284,76 @@ def test_framework_module_with_parameters(framework):
         assert_close(np.asarray(actual), expected, 1e-12, what=f"{framework} qdd with p")
     with pytest.raises(TypeError, match=r"forward_dynamics\(\) needs the parameters p"):
         module.forward_dynamics(*(convert(states[k]) for k in ("q", "qd", "tau")))
+
+
+SANITIZED = r"""
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include "planar2r_dynamics.h"
+
+enum {{ COUNT = {count}, N = PLANAR2R_DOF, NP = PLANAR2R_NUM_PARAMETERS }};
+
+static double *array(int size, double scale)
+{{
+    double *x = malloc(sizeof(double) * (size_t)size); /* exactly sized: an overrun is reported */
+    for (int i = 0; i < size; ++i) {{
+        x[i] = scale * sin(0.37 * i + 0.1);
+    }}
+    return x;
+}}
+
+int main(void)
+{{
+    double *q = array(N * COUNT, 3.0), *qd = array(N * COUNT, 2.0), *qdd = array(N * COUNT, 1.0);
+    double *f_tip = array(6 * COUNT, 5.0), *p = array(NP, 0.0), *out = array(N * N * COUNT, 0.0);
+    for (int i = 0; i < NP; ++i) {{
+        p[i] = 1.0 + 0.1 * i;
+    }}
+    int failures = 0;
+    for (int tip = 0; tip < 2; ++tip) {{
+        planar2r_mass_matrix_batch(COUNT, q, p, out);
+        planar2r_inverse_dynamics_batch(COUNT, q, qd, qdd, tip ? f_tip : NULL, p, out);
+        planar2r_forward_dynamics_batch(COUNT, q, qd, qdd, tip ? f_tip : NULL, p, out);
+        for (int k = 0; k < COUNT; ++k) {{
+            double qk[N], qdk[N], tk[N], fk[6], one[N];
+            for (int i = 0; i < N; ++i) {{
+                qk[i] = q[i * COUNT + k]; qdk[i] = qd[i * COUNT + k]; tk[i] = qdd[i * COUNT + k];
+            }}
+            for (int i = 0; i < 6; ++i) {{
+                fk[i] = f_tip[i * COUNT + k];
+            }}
+            planar2r_forward_dynamics(qk, qdk, tk, tip ? fk : NULL, p, one);
+            for (int i = 0; i < N; ++i) {{
+                failures += !(fabs(one[i] - out[i * COUNT + k]) <= 1e-12 * (1.0 + fabs(one[i])));
+            }}
+        }}
+    }}
+    printf("%d failures\n", failures);
+    free(q); free(qd); free(qdd); free(f_tip); free(p); free(out);
+    return failures != 0;
+}}
+"""
+
+
+def test_batch_sanitizers(tmp_path):
+    """The _batch source under -fsanitize=address,undefined (gcc), on exactly sized heap arrays of
+    a count that is not a multiple of the block: no overrun, no undefined behaviour, the scalar
+    function's numbers. Run by the sanitizer CI step (SYMDYN_SANITIZE=1)."""
+    if not os.environ.get("SYMDYN_SANITIZE"):
+        pytest.skip("the sanitizer build runs in its own CI step: SYMDYN_SANITIZE=1 python -m pytest -k sanitizers")
+    dynamics = derived("planar2r")
+    files = c.export(dynamics)
+    write(files, tmp_path)
+    (tmp_path / "harness.c").write_text(SANITIZED.format(count=131))
+    flags = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g", "-O2",
+             "-DPLANAR2R_SINCOS"]
+    sources = [str(tmp_path / name) for name in files if name.endswith(".c")]
+    exe = tmp_path / "harness"
+    build = subprocess.run(["gcc", *STRICT, *flags, str(tmp_path / "harness.c"), *sources, "-o", str(exe), "-lm"],
+                           capture_output=True, text=True)
+    assert build.returncode == 0 and build.stderr == "", build.stderr
+    run = subprocess.run([str(exe)], capture_output=True, text=True,
+                         env={**os.environ, "ASAN_OPTIONS": "detect_leaks=1", "UBSAN_OPTIONS": "print_stacktrace=1"})
+    assert run.returncode == 0 and "0 failures" in run.stdout, run.stdout + run.stderr
+    assert "runtime error" not in run.stderr
