@@ -37,6 +37,14 @@ def assert_close(actual, expected, rtol: float = RTOL, what: str = "") -> None:
     assert error <= rtol * scale + 1e-14, f"{what}: error {error:.3g} at scale {scale:.3g}"
 
 
+def inputs_of(name: str) -> tuple[str, ...]:
+    """The arguments of exported function `name` before p (f_tip where it takes one)."""
+    import symdyn
+
+    term = symdyn.dynamics.registry.term(name)
+    return term.inputs + (("f_tip",) if term.tip else ())
+
+
 def write(files: dict[str, str], folder: Path) -> None:
     for name, text in files.items():
         (folder / name).write_text(text)

@@ -14,15 +14,9 @@ import numpy as np
 import pytest
 
 import symdyn
-from codegen_helpers import COMPILERS, STRICT, assert_close, derived, load_module, write
+from codegen_helpers import COMPILERS, STRICT, assert_close, derived, inputs_of, load_module, write
 from symdyn.export import c, context, jax_code, numpy_code, torch_code
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def inputs_of(name: str) -> tuple[str, ...]:
-    term = symdyn.dynamics.registry.term(name)
-    return term.inputs + (("f_tip",) if term.tip else ())
 
 
 def batch_states(dynamics, count: int, seed: int = 3) -> dict:
@@ -51,12 +45,12 @@ class BatchLibrary:
 
     SHARED = ("p", "baumgarte")
 
-    def __init__(self, files: dict[str, str], folder: Path, cc: str, flags=("-O3", "-march=native"), sincos=True):
+    def __init__(self, files: dict[str, str], folder: Path, cc: str, flags=("-O3", "-march=native")):
         write(files, folder)
         sources = [folder / name for name in files if name.endswith(".c")]  # the functions and their batches
         source = sources[0]
         # the scalar functions with the batches' sincos (else libm's)
-        flags = (*flags, f"-D{source.stem.removesuffix('_dynamics').upper()}_SINCOS") if sincos else tuple(flags)
+        flags = (*flags, f"-D{source.stem.removesuffix('_dynamics').upper()}_SINCOS")
         tag = "".join(ch for ch in "".join(flags) if ch.isalnum())  # dlopen keeps a path's first library
         self.path = folder / f"lib{source.stem}_{cc}_{tag}.so"
         run = subprocess.run([cc, *STRICT, *flags, "-shared", "-fPIC", *map(str, sources), "-o", str(self.path), "-lm"],

@@ -14,17 +14,12 @@ import sympy as sp
 
 import symdyn
 from casadi_pinocchio_helpers import PinocchioOracle, ur5_like
-from codegen_helpers import COMPILERS, STRICT, CLibrary, assert_close, compile_shared, derived, load_module, states, write
+from codegen_helpers import COMPILERS, STRICT, CLibrary, assert_close, compile_shared, derived, inputs_of, load_module, states, write
 from conftest import random_chain
 from symdyn.export import c, context, numpy_code
 from symdyn.io import read_urdf
 
 pytestmark = pytest.mark.skipif(not COMPILERS, reason="no C compiler")
-
-def inputs_of(name: str) -> tuple[str, ...]:
-    """The arguments of exported function `name` before p (f_tip where it takes one)."""
-    term = symdyn.dynamics.registry.term(name)
-    return term.inputs + (("f_tip",) if term.tip else ())
 
 
 def call_numpy(module, name: str, state: dict, p=None):

@@ -3,8 +3,9 @@ twins), from `templates/c/`.
 
 The functions are those of `symdyn.export.context` with the robot's identifier as prefix
 (`ur5_mass_matrix`, ...), each with a `_batch` twin over arrays of states whose loop the compiler
-vectorizes, in a source file of their own (`<robot>_dynamics_batch.c`). Arrays are `double`, matrices row-major; no allocation, no mutable state, `restrict`
-on every pointer (outputs must not overlap inputs). A model with free symbols takes the
+vectorizes, in a source file of their own (`<robot>_dynamics_batch.c`). Arrays are `double`,
+matrices row-major; no allocation, no mutable state, `restrict` on every pointer (outputs must not
+overlap inputs). A model with free symbols takes the
 parameter vector `p` as the last input, in the order of the header's `<PREFIX>_P_*` enum.
 """
 
@@ -59,8 +60,9 @@ def context(dynamics, name: str | None = None) -> dict:
     the `functions` of `function_context` printed as C99, the public tip wrench the functions taking
     f_tip call (`tip`, `tip_name`, `tip_doc` of `tip_context`), the `static` helper's name (the
     forward dynamics without f_tip), `has_p`, `sign`, `uses_sign`, `uses_trig` (whether a
-    _batch function computes sines and cosines of its inputs, with the source's sincos: each
-    function's `trig`, `trig_of_inputs`), `model_hash`, `version`."""
+    function computes sines and cosines of its inputs: each function's `trig`, `trig_of_inputs`,
+    says how, by `<prefix>_trig` in the scalar source and the sincos in the batch one),
+    `model_hash`, `version`."""
     robot = dynamics.robot
     prefix = identifier(name or robot.name, "robot").lower()
     PREFIX = prefix.upper()
@@ -143,8 +145,7 @@ def _assembly(dynamics, entries, reserved, prefix: str) -> dict | None:
 
 def export(dynamics, name: str | None = None, templates=None) -> dict[str, str]:
     """The header, the source and the batch source of `dynamics` (file name -> text); `name`
-    overrides the robot's,
-    `templates` is a user's templates folder laid over the shipped ones."""
+    overrides the robot's, `templates` is a user's templates folder laid over the shipped ones."""
     return rendered(context(dynamics, name), templates)
 
 

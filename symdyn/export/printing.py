@@ -219,10 +219,11 @@ def trig_of_inputs(code: Code, language: ir.Language) -> dict:
     None); `names` the statements' identifiers in program order; `hoisted` those and the loads only
     they read.
 
-    The C functions compute them with the source's branch-free sincos (the scalar ones as the
-    `_batch` ones, which compute them per block of states ahead of the body, so that both loops
-    vectorize and agree with the scalar functions bit for bit). The JAX module materializes them in
-    one array (XLA otherwise fuses them into every output's kernel and computes each several times)."""
+    The C `_batch` functions compute them per block of states ahead of the body, with the source's
+    branch-free sincos, so that both loops vectorize; the scalar functions compute them by
+    `<prefix>_trig` (libm's, or that sincos under `<PREFIX>_SINCOS`). The JAX module materializes
+    them in one array (XLA otherwise fuses them into every output's kernel and computes each
+    several times)."""
     loads = {name: (group.group, group.size, index) for group in code.inputs for name, index in group.loads}
     pattern = re.compile(r"(%s|%s)\((\w+)\)" % (re.escape(language.functions["sin"]), re.escape(language.functions["cos"])))
     which = {language.functions["sin"]: 0, language.functions["cos"]: 1}
