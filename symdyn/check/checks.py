@@ -85,9 +85,11 @@ def _relative(a, b) -> float:
 
 def run_checks(dynamics: Dynamics, *, samples: int = 20, seed: int = 0, urdf: str | None = None,
                base: str | None = None, progress: Callable[[str], None] | None = None,
-               tolerance: float = 1e-9) -> list[Result]:
+               tolerance: float = 1e-9, mjcf: str | None = None) -> list[Result]:
     """The checks on `samples` random states (seeded); `urdf` (with the chain's `base` link) makes
-    the Pinocchio cross-check load that file instead of rebuilding the model from `dynamics`."""
+    the Pinocchio cross-check load that file instead of rebuilding the model from `dynamics`;
+    `mjcf` (the MJCF file the robot was read from, with its `base` body) adds MuJoCo's numbers
+    (`symdyn.check.oracles.MujocoOracle`)."""
     progress = progress or (lambda stage: None)
     robot = dynamics.robot
 
@@ -95,7 +97,10 @@ def run_checks(dynamics: Dynamics, *, samples: int = 20, seed: int = 0, urdf: st
     m = dynamics.numpy()
     rng = np.random.default_rng(seed)
     if robot.multi_dof:
-        return _manifold_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance) + _loop_checks(dynamics, m, rng, tolerance)
+        results = _manifold_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance) + _loop_checks(dynamics, m, rng, tolerance)
+        if mjcf is not None:
+            results += _mujoco_checks(dynamics, m, mjcf, base, *configurations(robot, samples, rng), tolerance)
+        return results
     n = robot.dof
     extra = {}
     if dynamics.parameters:
@@ -139,7 +144,7 @@ def run_checks(dynamics: Dynamics, *, samples: int = 20, seed: int = 0, urdf: st
     results.extend(_kinematic_checks(dynamics, m, extra, q, qd, rng, tolerance))
     progress("Pinocchio cross-check")
     results.extend(_pinocchio_checks(dynamics, m, urdf, base, q, qd, qdd, tolerance))
-    return results + _loop_checks(dynamics, m, rng, tolerance)
+    return results + _loop_checks(dynamics, m, rng, tolerance) + _mujoco_checks(dynamics, m, mjcf, base, q, qd, qdd, tolerance)
 
 
 def _loop_checks(dynamics, m, rng, tolerance, attempts: int = 20) -> list[Result]:
@@ -283,6 +288,53 @@ def _manifold_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance)
     how = " (free-flyer, on the URDF)" if on_urdf else " (its joint models)"
     return results + [Result(f"Pinocchio {key}{how}", err <= tolerance, f"max relative error {err:.1e}")
                       for key, err in worst.items()]
+
+
+def _mujoco_checks(dynamics, m, mjcf, base, q, qd, qdd, tolerance) -> list[Result]:
+    """MuJoCo on the MJCF file: M, G, V and inverse dynamics (less the Coulomb friction, which is a
+    constraint in MuJoCo), forward dynamics (without mimic joints), the tool frame's pose, and each
+    loop's position error (`symdyn.check.oracles.MujocoOracle`)."""
+    if mjcf is None:
+        return []
+    name = "MuJoCo cross-check"
+    if dynamics.parameters:
+        return [_skip(name, "the model has free parameters")]
+    from .oracles import MujocoOracle
+
+    robot = dynamics.robot
+    try:
+        oracle = MujocoOracle(mjcf, robot)
+    except ValueError as exc:
+        return [_skip(name, str(exc))]
+    worst = {"M": 0.0, "G": 0.0, "V": 0.0, "tau": 0.0}
+    defined = dynamics.defined()
+    if "forward_dynamics" in defined and not robot.mimic:
+        worst["forward dynamics"] = 0.0
+    tool = robot.tool_name if robot.tool_name and "forward_kinematics" in defined else None
+    if tool:
+        worst["tool pose"] = 0.0
+    if robot.loops and "loop_residual" in defined:
+        worst["loop errors"] = 0.0
+    for qi, qdi, qddi in zip(q, qd, qdd):
+        ref = oracle.terms(qi, qdi, qddi)
+        coulomb = oracle.Gv.T @ (oracle.frictionloss * np.sign(oracle.Gv @ qdi))
+        worst["M"] = max(worst["M"], _relative(m.mass_matrix(qi), ref["M"]))
+        worst["G"] = max(worst["G"], _relative(m.gravity_vector(qi), ref["G"]))
+        worst["V"] = max(worst["V"], _relative(m.coriolis_vector(qi, qdi), ref["V"]))
+        tau = m.inverse_dynamics(qi, qdi, qddi)
+        worst["tau"] = max(worst["tau"], _relative(tau - coulomb, ref["tau"]))
+        if "forward dynamics" in worst:
+            worst["forward dynamics"] = max(worst["forward dynamics"], _relative(oracle.forward(qi, qdi, tau), qddi))
+        if tool:
+            worst["tool pose"] = max(worst["tool pose"], _relative(m.forward_kinematics(qi), oracle.pose(qi, tool, base)))
+        if "loop errors" in worst:
+            phi, k, ours = m.loop_residual(qi), 0, []
+            for loop in robot.loops:
+                ours.append(np.linalg.norm(phi[k:k + 3]))
+                k += loop.size
+            worst["loop errors"] = max(worst["loop errors"], _relative(np.array(ours), oracle.loop_errors(qi)))
+    return [Result(f"MuJoCo {key} (on the MJCF file)", err <= tolerance, f"max relative error {err:.1e}")
+            for key, err in worst.items()]
 
 
 def _drives(robot) -> list:

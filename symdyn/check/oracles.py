@@ -1,4 +1,5 @@
-"""Independent numeric oracles: the same robot as a Pinocchio model (optional dependency `pin`).
+"""Independent numeric oracles: the same robot as a Pinocchio model (optional dependency `pin`), and
+MuJoCo's own dynamics of a robot read from an MJCF file (`MujocoOracle`, optional dependency `mujoco`).
 
 Used by the tests and by `symdyn check`. Pinocchio has no joint offsets, so an offset is folded into
 the joint placement (theta = q + offset is a fixed rotation after the placement). Friction and rotor
@@ -15,7 +16,7 @@ from ..model.joints import PRISMATIC, REVOLUTE
 from ..algorithms.kinematics import JointTransforms
 from ..model.robot import Robot
 
-__all__ = ["to_pinocchio", "pinocchio_terms", "pinocchio_constraint_dynamics"]
+__all__ = ["to_pinocchio", "pinocchio_terms", "pinocchio_constraint_dynamics", "MujocoOracle"]
 
 _PINOCCHIO_JOINTS = {REVOLUTE: "JointModelRevoluteUnaligned", PRISMATIC: "JointModelPrismaticUnaligned"}
 
@@ -151,3 +152,169 @@ def pinocchio_constraint_dynamics(robot: Robot, model, q, qd, tau) -> np.ndarray
     settings = pin.ProximalSettings(1e-14, 1e-10, 200)
     return pin.constraintDynamics(model, data, np.asarray(q, float), np.asarray(qd, float), np.asarray(tau, float),
                                   models, datas, settings).copy()
+
+
+class MujocoOracle:
+    """MuJoCo's numbers for a robot that `symdyn.io.mjcf` read from the MJCF file `path`: the file
+    compiled again by MuJoCo, with what the reader leaves out switched off (springs, gravity
+    compensation, tendons' passive forces and armature, fluid forces, constraints, contacts,
+    actuator forces, a free joint's damping and armature), and the robot's (q, v, qdd) mapped onto
+    qpos, qvel, qacc by joint name. A free joint's linear velocity is in the world frame in MuJoCo
+    and in the body frame in symdyn (Pinocchio's free-flyer): qvel = J v with J = diag(R, 1), and
+    qacc = J qdd + (R (w x v_lin); 0); the terms come back as J^T M J, J^T (...). A mimic joint's
+    terms are carried by the mimic map (`Robot.mimic_map`); joints the robot does not have stay at
+    qpos0 (or where a joint equality locks them) and at rest.
+
+    `terms(q, qd, qdd)`: M (`mj_fullM`, armature included), G and V (`qfrc_bias` at rest and moving),
+    tau (`mj_inverse`: M qdd + V + G + damping qd); `forward(q, qd, tau)`: qdd of `mj_forward`
+    under the joint forces tau - Coulomb friction (MuJoCo's frictionloss is a constraint, switched off)."""
+
+    def __init__(self, path, robot: Robot):
+        import warnings
+
+        import mujoco
+
+        from ..io.mjcf import captured_warnings, compile_model, joint_names
+
+        self.mujoco, self.robot, self.quiet = mujoco, robot, captured_warnings
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            m = self.m = compile_model(path)
+        m.jnt_stiffness[:] = 0
+        m.body_gravcomp[:] = 0
+        for name in ("tendon_stiffness", "tendon_damping", "tendon_armature"):
+            if hasattr(m, name):
+                getattr(m, name)[:] = 0
+        m.opt.density = m.opt.viscosity = 0
+        bits = mujoco.mjtDisableBit
+        m.opt.disableflags |= int(bits.mjDSBL_CONSTRAINT) | int(bits.mjDSBL_ACTUATION) | int(bits.mjDSBL_SPRING)
+        self.d = mujoco.MjData(m)
+        names = joint_names(m)
+        self.joints = []
+        for link in robot.links:
+            if link.joint_name not in names:
+                raise ValueError(f"joint {link.joint_name!r} is not a joint of the MJCF file")
+            j = names.index(link.joint_name)
+            self.joints.append(j)
+            if m.jnt_type[j] == 0:
+                m.dof_damping[m.jnt_dofadr[j]:m.jnt_dofadr[j] + 6] = 0
+                m.dof_armature[m.jnt_dofadr[j]:m.jnt_dofadr[j] + 6] = 0
+        self.qpos0 = np.array(m.qpos0, dtype=float)
+        for e in range(m.neq):  # joints that a joint equality locks
+            if m.eq_type[e] == 2 and m.eq_obj2id[e] < 0 and m.eq_active0[e]:
+                self.qpos0[m.jnt_qposadr[m.eq_obj1id[e]]] += m.eq_data[e][0]
+        Gq, bq = robot.mimic_map("q")
+        self.Gq, self.bq = np.array(Gq.evalf(), dtype=float), np.array(bq.evalf(), dtype=float).ravel()
+        self.Gv = np.array(robot.mimic_map("v")[0].evalf(), dtype=float)
+        self.frictionloss = np.concatenate([np.full(link.joint_model.nv, float(m.dof_frictionloss[m.jnt_dofadr[j]]))
+                                            for link, j in zip(robot.links, self.joints)])
+
+    def _state(self, q, qd, qdd=None):
+        """(qpos, qvel, qacc or None, J) of symdyn's coordinates (q, qd, qdd)."""
+        m, robot = self.m, self.robot
+        ql, vl = self.Gq @ np.asarray(q, float) + self.bq, self.Gv @ np.asarray(qd, float)
+        al = None if qdd is None else self.Gv @ np.asarray(qdd, float)
+        qpos, qvel, qacc = self.qpos0.copy(), np.zeros(m.nv), np.zeros(m.nv)
+        J = np.zeros((m.nv, len(vl)))
+        iq = iv = 0
+        for link, j in zip(robot.links, self.joints):
+            nq, nv = link.joint_model.nq, link.joint_model.nv
+            a, d = int(m.jnt_qposadr[j]), int(m.jnt_dofadr[j])
+            x, v = ql[iq:iq + nq], vl[iv:iv + nv]
+            block = np.eye(nv)
+            drift = np.zeros(nv)
+            if nq == 7:  # free: (p, x y z w) -> (p, w x y z), linear velocity to the world frame
+                qpos[a:a + 7] = [*x[0:3], x[6], *x[3:6]]
+                from ..model.joints import quaternion_rotation_rows
+
+                R = np.array(quaternion_rotation_rows(*x[3:7])) / float(x[3:7] @ x[3:7])
+                block[0:3, 0:3] = R
+                drift[0:3] = R @ np.cross(v[3:6], v[0:3])
+            elif nq == 4:  # ball: (x y z w) -> (w x y z)
+                qpos[a:a + 4] = [x[3], *x[0:3]]
+            else:
+                qpos[a] = x[0]
+            J[d:d + nv, iv:iv + nv] = block
+            qvel[d:d + nv] = block @ v
+            if al is not None:
+                qacc[d:d + nv] = block @ al[iv:iv + nv] + drift
+            iq, iv = iq + nq, iv + nv
+        return qpos, qvel, (None if al is None else qacc), J @ self.Gv
+
+    def _forward(self, qpos, qvel):
+        d = self.d
+        d.qpos[:], d.qvel[:] = qpos, qvel
+        d.qfrc_applied[:] = 0
+        d.ctrl[:] = 0
+        with self.quiet():
+            self.mujoco.mj_forward(self.m, d)
+        return d
+
+    def terms(self, q, qd, qdd) -> dict[str, np.ndarray]:
+        qpos, qvel, qacc, J = self._state(q, qd, qdd)
+        d = self._forward(qpos, 0 * qvel)
+        M = np.zeros((self.m.nv, self.m.nv))
+        self.mujoco.mj_fullM(self.m, d, M)
+        G = d.qfrc_bias.copy()
+        d = self._forward(qpos, qvel)
+        drift = qacc - J @ np.asarray(qdd, float)  # the free joint's (R (w x v); 0)
+        V = d.qfrc_bias.copy() - G + M @ drift
+        d.qacc[:] = qacc
+        with self.quiet():
+            self.mujoco.mj_inverse(self.m, d)
+        tau = d.qfrc_inverse.copy()
+        return {"M": J.T @ M @ J, "G": J.T @ G, "V": J.T @ V, "tau": J.T @ tau}
+
+    def pose(self, q, name: str, base: str | None = None) -> np.ndarray:
+        """The 4x4 pose of body or site `name` at q (MuJoCo's xpos, xmat), in the frame of body `base`
+        (default the world)."""
+        from ..io.mjcf import body_names
+
+        d = self._forward(self._state(q, np.zeros(self.Gv.shape[1]))[0], np.zeros(self.m.nv))
+
+        def world(name):
+            T = np.eye(4)
+            bodies = body_names(self.m)
+            if name in bodies:
+                k = bodies.index(name)
+                T[:3, :3], T[:3, 3] = d.xmat[k].reshape(3, 3), d.xpos[k]
+            else:
+                k = self.mujoco.mj_name2id(self.m, self.mujoco.mjtObj.mjOBJ_SITE, name)
+                T[:3, :3], T[:3, 3] = d.site_xmat[k].reshape(3, 3), d.site_xpos[k]
+            return T
+
+        return world(name) if base is None else np.linalg.solve(world(base), world(name))
+
+    def loop_errors(self, q) -> np.ndarray:
+        """|p_A - p_B| of each active connect and weld equality at q, from MuJoCo's own constraint
+        rows (`efc_pos`, constraints switched on for the call)."""
+        m, mujoco = self.m, self.mujoco
+        flags = m.opt.disableflags
+        bits = mujoco.mjtDisableBit
+        m.opt.disableflags = (flags & ~int(bits.mjDSBL_CONSTRAINT)) | int(bits.mjDSBL_CONTACT) | int(bits.mjDSBL_LIMIT) \
+            | int(bits.mjDSBL_FRICTIONLOSS)
+        try:
+            d = self._forward(self._state(q, np.zeros(self.Gv.shape[1]))[0], np.zeros(m.nv))
+            rows = [k for k in range(d.nefc) if d.efc_type[k] == int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)]
+            out, k = [], 0
+            for e in range(m.neq):
+                if not m.eq_active0[e] or m.eq_type[e] not in (0, 1):
+                    k += {2: 1, 3: 1}.get(int(m.eq_type[e]), 0) if m.eq_active0[e] else 0
+                    continue
+                out.append(float(np.linalg.norm(d.efc_pos[rows[k:k + 3]])))
+                k += 3 if m.eq_type[e] == 0 else 6
+            return np.array(out)
+        finally:
+            m.opt.disableflags = flags
+
+    def forward(self, q, qd, tau) -> np.ndarray:
+        """qdd from MuJoCo's forward dynamics (no mimic joints)."""
+        qpos, qvel, _, J = self._state(q, qd, np.zeros(len(qd)))
+        zero = self._state(q, qd, np.zeros(len(qd)))[2]  # the drift J-dot v at qdd = 0
+        d = self.d
+        d.qpos[:], d.qvel[:], d.ctrl[:] = qpos, qvel, 0
+        coulomb = self.frictionloss * np.sign(np.asarray(qd, float))
+        d.qfrc_applied[:] = np.linalg.pinv(J.T) @ (np.asarray(tau, float) - coulomb)
+        with self.quiet():
+            self.mujoco.mj_forward(self.m, d)
+        return np.linalg.lstsq(J, d.qacc - zero, rcond=None)[0]

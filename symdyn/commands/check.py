@@ -52,7 +52,9 @@ def run(args) -> int:
                 urdf = os.path.join(scratch, os.path.basename(urdf))
                 with open(urdf, "wb") as file:
                     file.write(exact.encode("utf-8", "surrogateescape"))
-        results = run_checks(dynamics, samples=args.samples, seed=args.seed, urdf=urdf, base=args.base, progress=progress)
+        mjcf = args.source if os.path.splitext(args.source)[1].lower() == ".xml" else None
+        results = run_checks(dynamics, samples=args.samples, seed=args.seed, urdf=urdf, base=args.base, progress=progress,
+                             mjcf=mjcf)
     progress.done()
     failed = [r for r in results if not r.passed]
     width = max(len(r.name) for r in results)

@@ -23,7 +23,7 @@ def load_robot(args):
     from .. import io
 
     if os.path.isdir(args.source):
-        raise ModelError(args.source, "is a folder, not a bundled robot name, a .urdf, .xacro or .toml file")
+        raise ModelError(args.source, "is a folder, not a bundled robot name, a .urdf, .xacro, .xml (MJCF) or .toml file")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ModelWarning)
         robot = io.load_source(args.source, base=args.base, tips=args.tip, all_joints=args.all_joints,

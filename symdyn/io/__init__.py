@@ -1,7 +1,6 @@
-"""Readers: URDF and xacro files, description files (TOML) and bundled robot names, all giving a `Robot`;
-they never evaluate code, and every problem raises `ModelError` naming the file and the element.
-
-`load_source("arm.urdf", tip="tool0")`, `load_source("arm.toml")` or `load_source("puma560")`.
+"""Readers: URDF and xacro files, MJCF files (through MuJoCo's compiler), description files (TOML) and
+bundled robot names, all giving a `Robot`; they never evaluate code, and every problem raises
+`ModelError` naming the file and the element.
 
 `load_source("arm.urdf", tip="tool0")`, `load_source("arm.toml")` or `load_source("puma560")`.
 Every problem with the input raises `symdyn.model.robot.ModelError` naming the file and the element.
@@ -15,10 +14,11 @@ from typing import Sequence
 from ..model.robot import ModelError, Robot
 from .description import parse_description, read_description
 from .expressions import parse_expression
+from .mjcf import is_mjcf, read_mjcf
 from .urdf import MAX_ANGLE_TOLERANCE, parse_urdf, read_urdf
 from .xacro_files import expand, is_xacro
 
-__all__ = ["load", "load_source", "read_urdf", "parse_urdf", "read_description", "parse_description", "parse_expression"]
+__all__ = ["load", "load_source", "read_urdf", "parse_urdf", "read_mjcf", "read_description", "parse_description", "parse_expression"]
 
 
 def load_source(source: str | os.PathLike, *, base: str | None = None, tip: str | None = None,
@@ -28,7 +28,8 @@ def load_source(source: str | os.PathLike, *, base: str | None = None, tip: str 
     """A robot from a `.urdf` file (the joints from `base` to `tip`, or to each of `tips`, or with
     `all_joints` every moving joint; `strict` refuses what would only be warned about;
     `allow_nonphysical` loads inertias outside the triangle inequality as given, with a warning
-    per link), a `.xacro` file (expanded first with `xacro_args`, `symdyn.io.xacro_files`), a
+    per link), an MJCF `.xml` file (`symdyn.io.mjcf`: every joint below the `base` body, or the
+    paths to `tips`, bodies or sites; MuJoCo's compiler checks the inertias), a `.xacro` file (expanded first with `xacro_args`, `symdyn.io.xacro_files`), a
     `.toml` description file, or the name of a bundled robot (`symdyn.robots.load`): the command
     line's SOURCE. URDF angles (origin rpy) and axis components within `angle_tolerance` (radians;
     default `symdyn.io.urdf.TOLERANCE`, 1e-6) of an exact value (a multiple of pi/2; 0 or +-1) are
@@ -50,6 +51,10 @@ def load_source(source: str | os.PathLike, *, base: str | None = None, tip: str 
         return parse_urdf(text, filename=os.path.basename(source), **urdf)
     if extension == ".urdf":
         return read_urdf(source, **urdf)
+    if is_mjcf(source):
+        if angle_tolerance is not None:
+            raise ModelError(os.path.basename(source), "angle_tolerance applies to URDF files only (MuJoCo compiles the angles)")
+        return read_mjcf(source, base=base, tips=tips, strict=strict, floating=floating)
     chosen = [name for name, value in (("base", base), ("tip", tips or None), ("all_joints", all_joints or None),
                                        ("angle_tolerance", angle_tolerance)) if value is not None]
     if extension == ".toml":
@@ -57,7 +62,7 @@ def load_source(source: str | os.PathLike, *, base: str | None = None, tip: str 
             raise ModelError(os.path.basename(source), f"{' and '.join(chosen)} {'apply' if len(chosen) > 1 else 'applies'} to URDF files only")
         return read_description(source, allow_nonphysical=allow_nonphysical, floating=floating)
     if extension:
-        raise ModelError(os.path.basename(source), "unknown file type: expected a .urdf, .xacro or .toml file or a bundled robot name")
+        raise ModelError(os.path.basename(source), "unknown file type: expected a .urdf, .xacro, .xml (MJCF) or .toml file or a bundled robot name")
     from .. import robots
 
     if chosen:
