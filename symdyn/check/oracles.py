@@ -308,13 +308,21 @@ class MujocoOracle:
             m.opt.disableflags = flags
 
     def forward(self, q, qd, tau) -> np.ndarray:
-        """qdd from MuJoCo's forward dynamics (no mimic joints)."""
-        qpos, qvel, _, J = self._state(q, qd, np.zeros(len(qd)))
-        zero = self._state(q, qd, np.zeros(len(qd)))[2]  # the drift J-dot v at qdd = 0
+        """qdd from MuJoCo's forward dynamics (no mimic joints): `mj_forward`'s qacc, or where the file
+        has joints the robot locks in the same tree (which `mj_forward` would move), the solve of
+        MuJoCo's M, qfrc_bias and qfrc_passive restricted to the robot's joints."""
+        qpos, qvel, zero, J = self._state(q, qd, np.zeros(len(qd)))  # zero: the drift J-dot v at qdd = 0
         d = self.d
         d.qpos[:], d.qvel[:], d.ctrl[:] = qpos, qvel, 0
         coulomb = self.frictionloss * np.sign(np.asarray(qd, float))
-        d.qfrc_applied[:] = np.linalg.pinv(J.T) @ (np.asarray(tau, float) - coulomb)
+        applied = np.linalg.pinv(J.T) @ (np.asarray(tau, float) - coulomb)
+        d.qfrc_applied[:] = applied
         with self.quiet():
             self.mujoco.mj_forward(self.m, d)
-        return np.linalg.lstsq(J, d.qacc - zero, rcond=None)[0]
+        M = np.zeros((self.m.nv, self.m.nv))
+        self.mujoco.mj_fullM(self.m, d, M)
+        kept = np.any(J != 0, axis=1)
+        if not np.any(M[np.ix_(~kept, kept)]):
+            return np.linalg.lstsq(J, d.qacc - zero, rcond=None)[0]
+        force = J.T @ (applied + d.qfrc_passive - d.qfrc_bias - M @ zero)
+        return np.linalg.solve(J.T @ M @ J, force)

@@ -363,7 +363,7 @@ class _Reader:
             kept = [k for k in kept if k not in gone]
         if root != base:
             for r in self.children.get(0, []):
-                if r != root and self.moves(r) and not self.is_free(r):
+                if r != root and self.moves(r):
                     self.warn(f"body {self.bodies[r]!r}", "not on the floating base's tree: left out")
         # the joints kept: on the paths to the tips, or all of them
         if tips:
@@ -488,6 +488,9 @@ class _Reader:
                 gear_ratio=_number(gear),
                 limits=tuple(float(x) for x in m.jnt_range[j]) if limited and kind != _BALL else (),
             ))
+        driven = {int(m.actuator_trnid[a][0]) for a in range(m.nu) if m.actuator_trntype[a] == 0}
+        if loops and driven:  # a closed chain's joints without an actuator are its passive joints
+            robot_links = [link.replace(actuated=j in driven) for link, j in zip(robot_links, joint_ids)]
         index = {j: i for i, j in enumerate(joint_ids)}
         mimic = tuple(Mimic(index[a], index[leader], _number(multiplier), _number(offset))
                       for a, (leader, multiplier, offset) in mimic_of.items() if a in index and leader in index)
