@@ -211,11 +211,8 @@ def test_several_free_bodies_need_a_base(tmp_path):
         "</worldbody>", '<body name="box" pos="2 0 0"><freejoint/><geom type="box" size="0.1 0.1 0.1"/></body></worldbody>'))
     with pytest.raises(ModelError, match=r"two.xml: 2 free bodies \(torso, box\): choose the floating base with --base"):
         load(path)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        robot = symdyn.load(str(path), base="torso")
-    assert robot.floating and robot.nv == 6 + 3 + 1 + 3 + 1
-    assert any("'box'" in str(w.message) and "left out" in str(w.message) for w in caught)
+    robot = load(path, base="torso")  # the base body's subtree is the robot
+    assert robot.floating and robot.nv == 6 + 3 + 1 + 3 + 1 and "box" not in [link.name for link in robot.links]
     assert max(compare(path, base="torso").values()) < TOLERANCE
 
 
