@@ -5,7 +5,7 @@ from .model.robot import Link, ModelError, Robot
 from .identification.model import identify
 from .programs.program import Program
 from . import io, robots
-from .io import load_source as load  # a bundled name, a .urdf or a .toml path
+from .io import load_source as load  # a bundled name, a .urdf, an MJCF .xml or a .toml path
 from .dynamics.terms import TERMS, Dynamics, derive
 
 __version__ = "0.1.0"

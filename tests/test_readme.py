@@ -3,7 +3,7 @@
 - ```python: all blocks in order in one namespace, in a fresh folder;
 - ```toml: each block read by `symdyn.io.parse_description` and derived;
 - ```bash: the `symdyn ...` commands in order in one fresh folder (`ur5_robot.urdf` and `xarm7.urdf`
-  are the files of example-robot-data); `pip install ...` is skipped but a symdyn command after its `&&` runs;
+  are the files of example-robot-data, `acrobot.xml` dm_control's); `pip install ...` is skipped but a symdyn command after its `&&` runs;
   `python -m pytest` is skipped; a command needing a file the test cannot provide (a description
   or a CSV of measurements) is skipped; any other command fails the test, so that a new kind of
   example gets a runner here;
@@ -36,6 +36,7 @@ from urdf_paths import robot_file
 README = REPO / "README.md"
 FENCE = re.compile(r"^```(\w*)[^\n]*\n(.*?)^```[ \t]*$", re.M | re.S)
 URDFS = {"ur5_robot.urdf": "ur_description/urdf/ur5_robot.urdf", "xarm7.urdf": "xarm_description/urdf/xarm7.urdf"}
+MJCFS = {"acrobot.xml": "suite/acrobot.xml"}  # dm_control's, beside the suite's common/ folder it includes
 
 
 def blocks(language: str) -> list[str]:
@@ -51,20 +52,34 @@ def test_the_readme_has_examples():
 
 
 @pytest.mark.slow
+def copy_models(folder: Path) -> None:
+    """The model files the examples name, into `folder`: the URDFs when example-robot-data is
+    installed, the MJCF files (with the folders they include) when dm_control is."""
+    for name, relative in URDFS.items():
+        try:
+            shutil.copy(robot_file(relative), folder / name)
+        except pytest.skip.Exception:
+            pass
+    try:
+        import dm_control
+    except ImportError:
+        return
+    for name, relative in MJCFS.items():
+        source = Path(dm_control.__file__).parent / relative
+        shutil.copy(source, folder / name)
+        shutil.copytree(source.parent / "common", folder / "common", dirs_exist_ok=True)
+
+
 def test_python_blocks_run_in_order(tmp_path, monkeypatch):
     code = blocks("python")
     if not code:
         pytest.skip("no python block")
     monkeypatch.chdir(tmp_path)
-    for name, relative in URDFS.items():  # the URDFs the blocks load, when example-robot-data is installed
-        try:
-            shutil.copy(robot_file(relative), tmp_path / name)
-        except pytest.skip.Exception:
-            pass
+    copy_models(tmp_path)
     namespace: dict = {"__name__": "__readme__"}
     for i, block in enumerate(code, start=1):
-        if any(name in block and not (tmp_path / name).exists() for name in URDFS):
-            continue  # needs example-robot-data
+        if any(name in block and not (tmp_path / name).exists() for name in (*URDFS, *MJCFS)):
+            continue  # needs example-robot-data or dm_control
         exec(compile(block, f"README.md python block {i}", "exec"), namespace)  # noqa: S102 - our own README
 
 
@@ -118,6 +133,7 @@ def test_bash_blocks_run(tmp_path):
     if not code:
         pytest.skip("no bash block")
     ran, skipped = [], []
+    copy_models(tmp_path)
     for block in code:
         for line in _command_lines(block):
             for words in _segments(line):
@@ -127,7 +143,7 @@ def test_bash_blocks_run(tmp_path):
                 if args is None:
                     pytest.fail(f"README bash command not understood by tests/test_readme.py: {shlex.join(words)}")
                 args = [str(robot_file(URDFS[a])) if a in URDFS else a for a in args]
-                needed = [a for a in args if a.endswith((".urdf", ".toml", ".csv", ".xacro")) and not (tmp_path / a).exists()]
+                needed = [a for a in args if a.endswith((".urdf", ".toml", ".csv", ".xacro", ".xml")) and not (tmp_path / a).exists()]
                 if needed:
                     skipped.append(shlex.join(words))
                     continue

@@ -156,13 +156,16 @@ def whole_number(smallest: int, what: str):
 def add_source(p: argparse.ArgumentParser) -> None:
     """The robot to work on: a name or file, the chain's ends, symbolic parameters, its name."""
     p.add_argument("source", nargs="?", default=None,
-                   help="a bundled robot name (see `symdyn list`), a .urdf or a .toml description file "
+                   help="a bundled robot name (see `symdyn list`), a .urdf, an MJCF .xml or a .toml description file "
                    f"(default: {DEFAULT_ROBOT})")
-    p.add_argument("--base", metavar="LINK", help="URDF: the chain's base link (default: the root)")
+    p.add_argument("--base", metavar="LINK", help="URDF: the chain's base link (default: the root); MJCF: a body "
+                   "(default: the world; a body with a free joint floats)")
     p.add_argument("--tip", metavar="LINK", action="append",
-                   help="URDF: a tip link (default: the single leaf); repeat it for a tree (--tip left --tip right): "
+                   help="URDF: a tip link (default: the single leaf); MJCF: a body or a site (default: every joint); "
+                   "repeat it for a tree (--tip left --tip right): "
                    "the model keeps every moving joint on the paths from the base to the tips, the tool frame is on the first")
-    p.add_argument("--all-joints", action="store_true", help="URDF: keep every moving joint below the base (a tree)")
+    p.add_argument("--all-joints", action="store_true", help="URDF: keep every moving joint below the base (a tree); "
+                   "MJCF files keep them all by default")
     p.add_argument("--angle-tolerance", metavar="RAD", type=float,
                    help="URDF: take origin angles within RAD of a multiple of pi/2, and axis components within RAD of "
                    "0 or +-1, as exact (default 1e-6; at most 1e-3): a file's 1.5708 for pi/2 then gives exact zeros, "

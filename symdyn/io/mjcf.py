@@ -18,8 +18,9 @@ What maps (MuJoCo's compiled arrays -> `symdyn.model.robot`):
     several joints in one body                       a chain of joint frames (massless but the last)
     a body without joints                            merged into its parent's link
     body_mass, body_ipos, body_iquat, body_inertia   mass, centre of mass, inertia (principal axes to a tensor)
-    dof_armature                                     rotor inertia G^2 Jm (G = 1)
-    dof_damping / dof_frictionloss                   viscous / symmetric Coulomb friction
+    dof_armature (+ gear^2 actuator armature)        rotor inertia G^2 Jm (G: a single actuator's gear)
+    dof_damping (+ gear^2 actuator damping)          viscous friction
+    dof_frictionloss                                 symmetric Coulomb friction
     jnt_range (limited joints)                       limits
     equality connect / weld (bodies or sites)        closed loops: point / weld (`symdyn.model.robot.Loop`)
     equality joint, linear polycoef                  a mimic joint (y - y0 = a0 + a1 (x - x0)); with no

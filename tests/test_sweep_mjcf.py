@@ -1,0 +1,150 @@
+"""The MJCF sweep: every MJCF file that dm_control and MuJoCo's Python package ship, through
+`symdyn generate --target numpy` as a user runs it (a subprocess, the defaults, at most `TIMEOUT`
+seconds each).
+
+Each file either generates, and then the generated module matches MuJoCo on the same file
+(`MujocoOracle`: M by mj_fullM, G, and tau by mj_inverse less Coulomb friction, to 1e-9 at random
+states, joints matched by name), or is refused with exit status 2 and one line naming the file (a
+fragment with no moving joints, a mesh MuJoCo cannot find, a file that is not MJCF). A traceback, an
+internal error (status 1), more than one line but warnings, or a run longer than `TIMEOUT` fails. A
+file refused because several free bodies could float is run again with `--base` on the first of
+them, as its message tells the user. The counts, with the reasons, are printed at the end.
+
+Slow (minutes): `python -m pytest -m sweep`, its own CI step.
+"""
+
+from __future__ import annotations
+
+import collections
+import json
+import re
+import subprocess
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import symdyn
+from symdyn.check.checks import configurations
+from symdyn.model.robot import ModelWarning
+
+from cli_helpers import run_symdyn
+
+pytestmark = [pytest.mark.slow, pytest.mark.sweep]
+mujoco = pytest.importorskip("mujoco")
+from symdyn.check.oracles import MujocoOracle  # noqa: E402
+
+TIMEOUT = 300  # seconds per file (dm_control's rodent, nv 108, takes about 150)
+TOLERANCE = 1e-9
+SAMPLES = 2
+FREE_BODIES = re.compile(r"\d+ free bodies \(([^,)]+)")
+
+
+def package_folder(name: str) -> Path | None:
+    try:
+        module = __import__(name)
+    except ImportError:
+        return None
+    return Path(module.__file__).parent
+
+
+ROOTS = {name: folder for name in ("dm_control", "mujoco") if (folder := package_folder(name))}
+FILES = sorted(f"{name}/{p.relative_to(folder).as_posix()}" for name, folder in ROOTS.items()
+               for p in folder.rglob("*.xml"))
+OUTCOMES: dict[str, tuple[str, str, float]] = {}  # file -> (generated | refused, why, seconds)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def summary(request):
+    """The counts at the end of the run: generated, and refused by reason."""
+    yield
+    if not OUTCOMES:
+        return
+    generated = sorted(f for f, (kind, _, _) in OUTCOMES.items() if kind == "generated")
+    reasons = collections.Counter(why for kind, why, _ in OUTCOMES.values() if kind == "refused")
+    total = sum(seconds for *_, seconds in OUTCOMES.values())
+    lines = [f"sweep of {len(OUTCOMES)} MJCF files in {total:.0f} s: {len(generated)} generated and matching MuJoCo, "
+             f"{sum(reasons.values())} refused"]
+    lines += [f"  refused, {why}: {count}" for why, count in reasons.most_common()]
+    lines += [f"  generated: {f} ({OUTCOMES[f][1]}, {OUTCOMES[f][2]:.0f} s)" for f in generated]
+    reporter = request.config.pluginmanager.get_plugin("terminalreporter")
+    capture = request.config.pluginmanager.getplugin("capturemanager")
+    if reporter is not None and capture is not None:
+        with capture.global_and_fixture_disabled():
+            reporter.write_line("")
+            reporter.write_sep("-", "MJCF sweep (dm_control, mujoco)")
+            for line in lines:
+                reporter.write_line(line)
+
+
+def _reason(line: str) -> str:
+    """A refusal's kind, for the counts: the problem without the names."""
+    for key in ("no moving joints", "not an MJCF file", "free bodies", "include"):
+        if key in line:
+            return key
+    if "MuJoCo refuses it" in line:
+        return "MuJoCo refuses it: " + re.sub(r"'[^']*'|\"[^\"]*\"", "'...'", line.split("MuJoCo refuses it: ")[-1])[:50]
+    return re.sub(r"'[^']*'", "'...'", line.split(": ")[-1])[:60]
+
+
+def generate(path: Path, options: list[str], out: Path) -> tuple[subprocess.CompletedProcess, list[str]]:
+    try:
+        result = run_symdyn("generate", path, *options, "--target", "numpy", "--out", out, "--quiet",
+                            cwd=out.parent, timeout=TIMEOUT)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"{path.name}: symdyn generate {' '.join(options)} ran longer than {TIMEOUT} s")
+    assert "Traceback" not in result.stderr and "internal error" not in result.stderr, result.stderr
+    lines = result.stderr.splitlines()
+    if result.returncode == 2:
+        assert len(lines) == 1 and lines[0].startswith(f"symdyn: error: {path.name}"), result.stderr
+    else:
+        assert result.returncode == 0, result.stderr
+        assert all(line.startswith("symdyn: warning: ") for line in lines), result.stderr
+    return result, lines
+
+
+def relative_error(ours, theirs) -> float:
+    return float(np.max(np.abs(np.asarray(ours) - theirs), initial=0.0) / max(1.0, float(np.max(np.abs(theirs), initial=0.0))))
+
+
+@pytest.mark.skipif(not FILES, reason="neither dm_control nor mujoco is installed")
+@pytest.mark.parametrize("relative", FILES or ["none"])
+def test_every_mjcf_file_generates_and_matches_mujoco_or_is_refused_in_one_line(relative, tmp_path):
+    package, _, inside = relative.partition("/")
+    path = ROOTS[package] / inside
+    start = time.perf_counter()
+    options: list[str] = []
+    result, lines = generate(path, options, tmp_path / "out")
+    if result.returncode == 2 and (free := FREE_BODIES.search(lines[0])):
+        options = ["--base", free.group(1)]
+        result, lines = generate(path, options, tmp_path / "out")
+    seconds = time.perf_counter() - start
+    if result.returncode == 2:
+        OUTCOMES[relative] = ("refused", _reason(lines[0]), seconds)
+        return
+    (module_file,) = (tmp_path / "out").glob("*_dynamics.py")
+    module: dict = {}
+    exec(compile(module_file.read_text(), str(module_file), "exec"), module)  # noqa: S102 - generated here
+    manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ModelWarning)
+        robot = symdyn.load(str(path), base=options[1] if options else None)
+    assert module["DOF"] == robot.nv
+    oracle = MujocoOracle(path, robot)
+    worst: dict[str, float] = {}
+    for q, qd, qdd in zip(*configurations(robot, SAMPLES, np.random.default_rng(0))):
+        theirs = oracle.terms(q, qd, qdd)
+        coulomb = oracle.Gv.T @ (oracle.frictionloss * np.sign(oracle.Gv @ qd))  # a constraint in MuJoCo
+        ours = {"tau": module["inverse_dynamics"](q, qd, qdd) - coulomb}
+        if "mass_matrix" in module:
+            ours["M"] = module["mass_matrix"](q)
+        if "gravity_vector" in module:
+            ours["G"] = module["gravity_vector"](q)
+        for key, value in ours.items():
+            worst[key] = max(worst.get(key, 0.0), relative_error(value, theirs[key]))
+    assert "tau" in worst and max(worst.values()) < TOLERANCE, (relative, worst)
+    notes = [f"nv {robot.nv}"] + options + (["warned"] if lines else []) + \
+        (["omitted " + ", ".join(manifest["omitted"])] if "omitted" in manifest else [])
+    OUTCOMES[relative] = ("generated", ", ".join(notes), seconds)
