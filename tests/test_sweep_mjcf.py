@@ -69,6 +69,7 @@ def summary(request):
              f"{sum(reasons.values())} refused"]
     lines += [f"  refused, {why}: {count}" for why, count in reasons.most_common()]
     lines += [f"  generated: {f} ({OUTCOMES[f][1]}, {OUTCOMES[f][2]:.0f} s)" for f in generated]
+    lines += [f"  refused: {f} ({why})" for f, (kind, why, _) in sorted(OUTCOMES.items()) if kind == "refused"]
     reporter = request.config.pluginmanager.get_plugin("terminalreporter")
     capture = request.config.pluginmanager.getplugin("capturemanager")
     if reporter is not None and capture is not None:
@@ -146,5 +147,6 @@ def test_every_mjcf_file_generates_and_matches_mujoco_or_is_refused_in_one_line(
             worst[key] = max(worst.get(key, 0.0), relative_error(value, theirs[key]))
     assert "tau" in worst and max(worst.values()) < TOLERANCE, (relative, worst)
     notes = [f"nv {robot.nv}"] + options + (["warned"] if lines else []) + \
-        (["omitted " + ", ".join(manifest["omitted"])] if "omitted" in manifest else [])
+        (["omitted " + ", ".join(manifest["omitted"])] if "omitted" in manifest else []) + \
+        [f"largest error {' '.join(f'{key} {value:.0e}' for key, value in sorted(worst.items()))}"]
     OUTCOMES[relative] = ("generated", ", ".join(notes), seconds)

@@ -59,6 +59,7 @@ __all__ = ["read_mjcf", "is_mjcf", "compile_model", "captured_warnings", "joint_
 
 EXTENSION = ".xml"
 INSTALL_HINT = "reading MJCF needs MuJoCo: pip install 'symdyn[mujoco]'"
+
 EXACT = 1e-12  # compiled numbers this close to 0 or +-1 are taken as exact (MuJoCo's double rounding of pi/2 turns)
 
 # MuJoCo's joint types (mjtJoint) and the symdyn joint each becomes
@@ -255,6 +256,12 @@ def _sympy_inertia(I: np.ndarray, scale: float) -> sp.ImmutableMatrix:
     return _sympy(I)
 
 
+def _listed(names: Sequence[str], most: int = 6) -> str:
+    """`names` for a one-line message: the first `most`, then how many in all."""
+    names = list(names)
+    return ", ".join(names) if len(names) <= most else f"{', '.join(names[:most])}, ... ({len(names)} in all)"
+
+
 def read_mjcf(path: str | os.PathLike, *, base: str | None = None, tips: Sequence[str] | None = None,
               strict: bool = False, floating: bool = False) -> Robot:
     """The robot of the MJCF file at `path` (the module docstring): the joints below body `base`
@@ -304,7 +311,7 @@ class _Reader:
     def find_body(self, name: str, role: str) -> int:
         if name in self.bodies:
             return self.bodies.index(name)
-        raise ModelError(self.filename, f"{role} body {name!r} is not defined (bodies: {', '.join(self.bodies[1:])})")
+        raise ModelError(self.filename, f"{role} body {name!r} is not defined (bodies: {_listed(self.bodies[1:])})")
 
     def tip(self, name: str) -> tuple[int, np.ndarray]:
         """The body of tip `name` (a body or a site) and the tip's pose in the body's frame."""
@@ -313,7 +320,7 @@ class _Reader:
         if name in self.sites:
             s = self.sites.index(name)
             return int(self.m.site_bodyid[s]), _pose(self.m.site_pos[s], self.m.site_quat[s])
-        raise ModelError(self.filename, f"tip {name!r} is neither a body nor a site (bodies: {', '.join(self.bodies[1:])})")
+        raise ModelError(self.filename, f"tip {name!r} is neither a body nor a site (bodies: {_listed(self.bodies[1:])})")
 
     def moves(self, b: int) -> bool:
         """Whether a joint is in body `b`'s subtree."""
@@ -517,11 +524,11 @@ class _Reader:
                 tool_body = leaves[0] if len(leaves) == 1 else int(m.jnt_bodyid[joint_ids[-1]])
                 tool, tool_link, tool_name = pose[tool_body], last, self.bodies[tool_body]
         if stiff:
-            self.warn(f"joint{'s' if len(stiff) > 1 else ''} {', '.join(stiff)}", "stiffness (springs): left out, the dynamics are of the model without them")
+            self.warn(f"joint{'s' if len(stiff) > 1 else ''} {_listed(stiff)}", "stiffness (springs): left out, the dynamics are of the model without them")
         if nonlinear:
-            self.warn(f"joint{'s' if len(nonlinear) > 1 else ''} {', '.join(nonlinear)}", "nonlinear damping (dampingpoly): left out")
+            self.warn(f"joint{'s' if len(nonlinear) > 1 else ''} {_listed(nonlinear)}", "nonlinear damping (dampingpoly): left out")
         if massless:
-            self.warn(f"bod{'ies' if len(massless) > 1 else 'y'} {', '.join(repr(n) for n in massless)}",
+            self.warn(f"bod{'ies' if len(massless) > 1 else 'y'} {_listed([repr(n) for n in massless])}",
                       "no mass on a moving joint: taken as massless")
         provenance = self.provenance(root, floating_body, moving, locked_at, tips, tip_names)
         try:
@@ -645,7 +652,7 @@ class _Reader:
         gravcomp = [self.bodies[b] for b in self.subtree(root) if getattr(m, "body_gravcomp", np.zeros(m.nbody))[b]]
         if gravcomp:
             left_out.append("gravity compensation")
-            self.warn(f"bod{'ies' if len(gravcomp) > 1 else 'y'} {', '.join(gravcomp[:3])}{', ...' if len(gravcomp) > 3 else ''}",
+            self.warn(f"bod{'ies' if len(gravcomp) > 1 else 'y'} {_listed(gravcomp)}",
                       "gravity compensation (gravcomp): left out, G is the full gravity")
         if left_out:
             lines.append(("left out", ", ".join(left_out)))
