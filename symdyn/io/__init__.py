@@ -1,9 +1,9 @@
-"""Readers: URDF and xacro files, MJCF files (through MuJoCo's compiler), description files (TOML) and
-bundled robot names, all giving a `Robot`; they never evaluate code, and every problem raises
-`ModelError` naming the file and the element.
+"""Readers: URDF, xacro, MJCF (through MuJoCo's compiler) and TOML description files and bundled robot
+names, all giving a `Robot`; they never evaluate code.
 
-`load_source("arm.urdf", tip="tool0")`, `load_source("arm.toml")` or `load_source("puma560")`.
-Every problem with the input raises `symdyn.model.robot.ModelError` naming the file and the element.
+`load_source("arm.urdf", tip="tool0")`, `load_source("arm.xml")`, `load_source("arm.toml")` or
+`load_source("puma560")`. Every problem with the input raises `symdyn.model.robot.ModelError`
+naming the file and the element.
 """
 
 from __future__ import annotations
