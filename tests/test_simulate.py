@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import sympy as sp
 
 import symdyn
 from cli_helpers import run_symdyn, snapshot

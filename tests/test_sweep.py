@@ -27,7 +27,6 @@ Slow (minutes): `python -m pytest -m sweep`, its own CI step.
 
 from __future__ import annotations
 
-import collections
 import json
 import os
 import re
@@ -40,6 +39,7 @@ import numpy as np
 import pytest
 
 from cli_helpers import run_symdyn
+from sweep_helpers import outcome_lines, write_report
 from codegen_helpers import dearer
 from symdyn.io import read_urdf
 from symdyn.model.robot import ModelWarning
@@ -113,25 +113,12 @@ def summary(request):
         CEILING.write_text(json.dumps({**old, **RECORDED}, indent=1, sort_keys=True) + "\n")
     if not OUTCOMES and not TREES:
         return
-    reporter = request.config.pluginmanager.get_plugin("terminalreporter")
-    generated = [f for f, (kind, _, _) in OUTCOMES.items() if kind == "generated"]
-    reasons = collections.Counter(why for kind, why, _ in OUTCOMES.values() if kind == "refused")
-    total = sum(seconds for *_, seconds in OUTCOMES.values())
-    lines = [f"sweep of {len(OUTCOMES)} URDF files in {total:.0f} s: {len(generated)} generated and matching Pinocchio, "
-             f"{sum(reasons.values())} refused"]
-    lines += [f"  refused, {why}: {count}" for why, count in reasons.most_common()]
-    lines += [f"  generated: {f} ({OUTCOMES[f][1]}, {OUTCOMES[f][2]:.0f} s)" for f in generated]
+    lines = outcome_lines(OUTCOMES, "URDF", "Pinocchio")
     if TREES:
         lines += [f"trees ({len(TREES)} files; --all-joints --allow-nonphysical, floating unless a hand or a "
                   "fixed arm): file | options | nv | derived in | largest relative error (M, V, G, tau, qdd)"]
         lines += [f"  {f} | {TREES[f]}" for f in sorted(TREES)]
-    capture = request.config.pluginmanager.getplugin("capturemanager")
-    if reporter is not None and capture is not None:
-        with capture.global_and_fixture_disabled():  # past the capture of the module's teardown
-            reporter.write_line("")
-            reporter.write_sep("-", "example-robot-data sweep")
-            for line in lines:
-                reporter.write_line(line)
+    write_report(request, "example-robot-data sweep", lines)
 
 
 def _reason(line: str) -> str:

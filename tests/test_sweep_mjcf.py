@@ -15,7 +15,6 @@ Slow (minutes): `python -m pytest -m sweep`, its own CI step.
 
 from __future__ import annotations
 
-import collections
 import json
 import re
 import subprocess
@@ -31,6 +30,7 @@ from symdyn.check.checks import configurations
 from symdyn.model.robot import ModelWarning
 
 from cli_helpers import run_symdyn
+from sweep_helpers import Outcomes, outcome_lines, write_report
 
 pytestmark = [pytest.mark.slow, pytest.mark.sweep]
 mujoco = pytest.importorskip("mujoco")
@@ -53,7 +53,7 @@ def package_folder(name: str) -> Path | None:
 ROOTS = {name: folder for name in ("dm_control", "mujoco") if (folder := package_folder(name))}
 FILES = sorted(f"{name}/{p.relative_to(folder).as_posix()}" for name, folder in ROOTS.items()
                for p in folder.rglob("*.xml"))
-OUTCOMES: dict[str, tuple[str, str, float]] = {}  # file -> (generated | refused, why, seconds)
+OUTCOMES: Outcomes = {}
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -62,23 +62,9 @@ def summary(request):
     yield
     if not OUTCOMES:
         return
-    generated = sorted(f for f, (kind, _, _) in OUTCOMES.items() if kind == "generated")
-    reasons = collections.Counter(why for kind, why, _ in OUTCOMES.values() if kind == "refused")
-    total = sum(seconds for *_, seconds in OUTCOMES.values())
-    lines = [f"sweep of {len(OUTCOMES)} MJCF files in {total:.0f} s: {len(generated)} generated and matching MuJoCo, "
-             f"{sum(reasons.values())} refused"]
-    lines += [f"  refused, {why}: {count}" for why, count in reasons.most_common()]
-    lines += [f"  generated: {f} ({OUTCOMES[f][1]}, {OUTCOMES[f][2]:.0f} s)" for f in generated]
+    lines = outcome_lines(OUTCOMES, "MJCF", "MuJoCo")
     lines += [f"  refused: {f} ({why})" for f, (kind, why, _) in sorted(OUTCOMES.items()) if kind == "refused"]
-    reporter = request.config.pluginmanager.get_plugin("terminalreporter")
-    capture = request.config.pluginmanager.getplugin("capturemanager")
-    if reporter is not None and capture is not None:
-        with capture.global_and_fixture_disabled():
-            reporter.write_line("")
-            reporter.write_sep("-", "MJCF sweep (dm_control, mujoco)")
-            for line in lines:
-                reporter.write_line(line)
-
+    write_report(request, "MJCF sweep (dm_control, mujoco)", lines)
 
 def _reason(line: str) -> str:
     """A refusal's kind, for the counts: the problem without the names."""

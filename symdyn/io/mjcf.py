@@ -50,7 +50,7 @@ from typing import Sequence
 import numpy as np
 import sympy as sp
 
-from ..model.joints import FLOATING, PRISMATIC, REVOLUTE, SPHERICAL
+from ..model.joints import PRISMATIC, REVOLUTE, SPHERICAL
 from ..model.robot import Frame, Link, Loop, Mimic, ModelError, ModelWarning, Robot
 from .files import read_bounded
 from .urdf import MAX_BYTES, _parse_xml
@@ -83,7 +83,7 @@ def _mujoco():
 def _check_includes(path: str, root: str, seen: set, filename: str) -> None:
     """Parse `path` with the guarded XML parser and follow its `include`s, each of which must stay
     inside `root` (the main file's folder)."""
-    name, data = read_bounded(path, MAX_BYTES)
+    _, data = read_bounded(path, MAX_BYTES)
     where = filename if os.path.abspath(path) == os.path.abspath(os.path.join(root, filename)) else f"{filename}: {os.path.relpath(path, root)}"
     element = _parse_xml(data, where)
     if not seen:
@@ -353,7 +353,6 @@ class _Reader:
         return None
 
     def robot(self, base_name: str | None, tip_names: list[str], floating: bool) -> Robot:
-        m = self.m
         if len(set(tip_names)) < len(tip_names):
             raise ModelError(self.filename, f"a tip is given twice ({', '.join(tip_names)})")
         base = 0 if base_name is None else self.find_body(base_name, "base")
