@@ -5,6 +5,7 @@ xpos/xmat, efc_pos), exactness, warnings, the command line, and hostile files.""
 from __future__ import annotations
 
 import os
+import subprocess
 import sys
 import warnings
 from pathlib import Path
@@ -230,6 +231,26 @@ def test_generate_check_and_show_read_mjcf(tmp_path):
     assert len(rows) == 7 and all(row.startswith("PASS") for row in rows), check.stdout
     show = run_symdyn("show", model, cwd=tmp_path)
     assert show.returncode == 0 and "drive on crank, gear 10" in show.stdout, show.stdout + show.stderr
+
+
+def test_every_target_takes_the_humanoid(tmp_path):
+    """dm_control's humanoid (a free root, hinges about skewed float axes such as (-1, 1, 2)/sqrt(6))
+    in every target: the shared sines and cosines are of the bare coordinates (|axis| = 1 to rounding
+    is 1), named once for the whole derivation (an earlier program's variable is never taken for one:
+    the LaTeX abbreviations failed on that), and the C compiles with warnings as errors."""
+    from codegen_helpers import COMPILERS, STRICT
+
+    model = dm_control_file("suite/humanoid.xml")
+    dynamics = symdyn.derive(load(model))
+    assert dynamics.trig and all(isinstance(e, (sp.sin, sp.cos)) and e.args[0].is_Symbol for e in dynamics.trig.values())
+    result = run_symdyn("generate", model, "--out", tmp_path / "out", "--quiet", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    abbreviations = (tmp_path / "out" / "humanoid_abbreviations.tex").read_text()
+    assert "\\sin" in abbreviations and "\\cos" in abbreviations
+    for cc in COMPILERS:
+        run = subprocess.run([cc, *STRICT, "-O0", "-c", str(tmp_path / "out" / "humanoid_dynamics.c"), "-o",
+                              str(tmp_path / f"humanoid_{cc}.o")], capture_output=True, text=True, check=False)
+        assert run.returncode == 0 and not run.stderr, run.stderr
 
 
 def test_check_fails_when_the_model_differs_from_mujocos(tmp_path):

@@ -105,15 +105,17 @@ class JointTransforms:
     def _trig(self, expr, kind: str, i: int, q, k: int):
         coeff, rest = expr.as_coeff_Mul()
         lower = self.record.lower
-        if isinstance(q, sp.Symbol) and rest in (sp.sin(q), sp.cos(q)):
-            prefix = "s" if isinstance(rest, sp.sin) else "c"
-            k = q.name[1:] if self._numbered and q.name[1:].isdigit() else i + 1  # c8 = cos(q8)
-            expr, name = rest, f"{prefix}{k}"
+        if self._numbered and isinstance(q, sp.Symbol) and q.name[1:].isdigit():
+            key = q.name[1:]  # c8 = cos(q8), whichever link q8 moves
         else:
-            coeff, name = 1, f"{kind}{i + 1}" + (f"_{k + 1}" if isinstance(self.q[i], list) else "")
+            key = f"{i + 1}" + (f"_{k + 1}" if isinstance(self.q[i], list) else "")
+        if isinstance(q, sp.Symbol) and rest in (sp.sin(q), sp.cos(q)):
+            expr, name = rest, f"{'s' if isinstance(rest, sp.sin) else 'c'}{key}"
+        else:
+            coeff, name = 1, f"{kind}{key}"
         named = self.record(lower(expr), name=name)
-        if getattr(named, "name", None):
-            self.trig[sp.Symbol(named.name, real=True)] = expr
+        if getattr(named, "name", None) == name:  # a shared name (not a program's own variable)
+            self.trig[sp.Symbol(name, real=True)] = expr
         return lower(coeff) * named
 
     def cos_sin(self, i: int, k: int = 0):

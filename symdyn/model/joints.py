@@ -48,10 +48,16 @@ FLOATING = "floating"
 SPHERICAL = "spherical"
 
 
+UNIT_TOLERANCE = 1e-12  # |axis|^2 of floats this close to 1 is 1 (the rounding of a normalized axis)
+
+
 def axis_norm(axis) -> sp.Expr:
-    """|axis|, exactly 1 for the unit vectors of DH tables (a longer screw axis scales theta)."""
+    """|axis|, exactly 1 for the unit vectors of DH tables and for float axes unit to rounding (an
+    MJCF or URDF axis (-1, 1, 2)/sqrt(6) read as floats), so theta stays q; a longer screw axis scales theta."""
     n2 = sum(a**2 for a in axis)
-    return sp.Integer(1) if n2 == 1 else sp.sqrt(n2)
+    if n2 == 1 or (isinstance(n2, sp.Float) and abs(float(n2) - 1.0) < UNIT_TOLERANCE):
+        return sp.Integer(1)
+    return sp.sqrt(n2)
 
 
 class JointModel:
