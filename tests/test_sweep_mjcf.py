@@ -8,7 +8,9 @@ states, joints matched by name), or is refused with exit status 2 and one line n
 fragment with no moving joints, a mesh MuJoCo cannot find, a file that is not MJCF). A traceback, an
 internal error (status 1), more than one line but warnings, or a run longer than `TIMEOUT` fails. A
 file refused because several free bodies could float is run again with `--base` on the first of
-them, as its message tells the user. The counts, with the reasons, are printed at the end.
+them, as its message tells the user. Models of at most `EVERY_TARGET_NV` velocities are generated a
+second time with the default targets (all of them), and their C is compiled with gcc and clang,
+warnings as errors. The counts, with the reasons, are printed at the end.
 
 Slow (minutes): `python -m pytest -m sweep`, its own CI step.
 """
@@ -30,6 +32,7 @@ from symdyn.check.checks import configurations
 from symdyn.model.robot import ModelWarning
 
 from cli_helpers import run_symdyn
+from codegen_helpers import COMPILERS, STRICT
 from sweep_helpers import Outcomes, outcome_lines, write_report
 
 pytestmark = [pytest.mark.slow, pytest.mark.sweep]
@@ -39,6 +42,7 @@ from symdyn.check.oracles import MujocoOracle  # noqa: E402
 TIMEOUT = 300  # seconds per file (dm_control's rodent, nv 108, takes about 150)
 TOLERANCE = 1e-9
 SAMPLES = 2
+EVERY_TARGET_NV = 30  # models up to this size also run through every default target
 FREE_BODIES = re.compile(r"\d+ free bodies \(([^,)]+)")
 
 
@@ -76,9 +80,13 @@ def _reason(line: str) -> str:
     return re.sub(r"'[^']*'", "'...'", line.split(": ")[-1])[:60]
 
 
-def generate(path: Path, options: list[str], out: Path) -> tuple[subprocess.CompletedProcess, list[str]]:
+def generate(path: Path, options: list[str], out: Path,
+             targets: str | None = "numpy") -> tuple[subprocess.CompletedProcess, list[str]]:
+    """`symdyn generate PATH OPTIONS` (`targets`, None: the defaults) checked for its exit: 0 with
+    warnings at most, or 2 with one line naming the file."""
+    chosen = ["--target", targets] if targets else []
     try:
-        result = run_symdyn("generate", path, *options, "--target", "numpy", "--out", out, "--quiet",
+        result = run_symdyn("generate", path, *options, *chosen, "--out", out, "--quiet",
                             cwd=out.parent, timeout=TIMEOUT)
     except subprocess.TimeoutExpired:
         pytest.fail(f"{path.name}: symdyn generate {' '.join(options)} ran longer than {TIMEOUT} s")
@@ -132,7 +140,17 @@ def test_every_mjcf_file_generates_and_matches_mujoco_or_is_refused_in_one_line(
         for key, value in ours.items():
             worst[key] = max(worst.get(key, 0.0), relative_error(value, theirs[key]))
     assert "tau" in worst and max(worst.values()) < TOLERANCE, (relative, worst)
+    targets = []
+    if robot.nv <= EVERY_TARGET_NV:  # and every other target: it writes, its C compiles with warnings as errors
+        every, _ = generate(path, options, tmp_path / "every", targets=None)
+        assert every.returncode == 0, every.stderr
+        (source,) = (tmp_path / "every").glob("*_dynamics.c")
+        for cc in COMPILERS:
+            run = subprocess.run([cc, *STRICT, "-O0", "-c", str(source), "-o", str(tmp_path / f"{cc}.o")],
+                                 capture_output=True, text=True, check=False)
+            assert run.returncode == 0 and not run.stderr, run.stderr
+        targets = ["every target"]
     notes = [f"nv {robot.nv}"] + options + (["warned"] if lines else []) + \
         (["omitted " + ", ".join(manifest["omitted"])] if "omitted" in manifest else []) + \
-        [f"largest error {' '.join(f'{key} {value:.0e}' for key, value in sorted(worst.items()))}"]
+        targets + [f"largest error {' '.join(f'{key} {value:.0e}' for key, value in sorted(worst.items()))}"]
     OUTCOMES[relative] = ("generated", ", ".join(notes), seconds)
