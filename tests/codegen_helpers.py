@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import ctypes
 import functools
+import re
 import shutil
 import subprocess
 import types
@@ -43,6 +44,12 @@ def inputs_of(name: str) -> tuple[str, ...]:
 
     term = symdyn.dynamics.registry.term(name)
     return term.inputs + (("f_tip",) if term.tip else ())
+
+
+def outside_strings(text: str) -> str:
+    """`text` without its C, C++ or Python double-quoted string literals (where a model's names
+    stand verbatim, escaped): what must hold no hostile name."""
+    return re.sub(r'"(?:[^"\\\n]|\\.)*"', '""', text)
 
 
 def write(files: dict[str, str], folder: Path) -> None:

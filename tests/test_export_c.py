@@ -14,7 +14,7 @@ import sympy as sp
 
 import symdyn
 from casadi_pinocchio_helpers import PinocchioOracle, ur5_like
-from codegen_helpers import COMPILERS, STRICT, CLibrary, assert_close, compile_shared, derived, inputs_of, load_module, states, write
+from codegen_helpers import COMPILERS, STRICT, CLibrary, assert_close, compile_shared, derived, inputs_of, load_module, outside_strings, states, write
 from conftest import random_chain
 from symdyn.export import c, context, numpy_code
 from symdyn.io import read_urdf
@@ -201,10 +201,18 @@ def test_hostile_names_are_sanitized(tmp_path, cc):
     dynamics = symdyn.derive(bad_robot())
     files = c.export(dynamics)
     assert sorted(files) == ["bad_name_define_dynamics.c", "bad_name_define_dynamics.h", "bad_name_define_dynamics_batch.c"]
-    for text in files.values():
-        assert "bad name" not in text and "*/ x" not in text and "#define x" not in text
+    for text in map(outside_strings, files.values()):  # the names stand verbatim in string literals only
+        assert "bad name" not in text and "*/ x" not in text and "#define x" not in text and "pan*/" not in text
         assert text.count("/*") == text.count("*/")
     header = files["bad_name_define_dynamics.h"]
+    write(files, tmp_path)
+    (tmp_path / "names.c").write_text('#include <stdio.h>\n#include "bad_name_define_dynamics.h"\n'
+                                      "int main(void) { static const char *names[] = BAD_NAME_DEFINE_JOINT_NAMES;\n"
+                                      '    for (int i = 0; i < BAD_NAME_DEFINE_DOF; ++i)\n        printf("%s|", names[i]);\n    return 0;\n}\n')
+    build = subprocess.run([cc, *STRICT, str(tmp_path / "names.c"), "-o", str(tmp_path / "names")], capture_output=True, text=True)
+    assert build.returncode == 0 and not build.stderr, build.stderr
+    printed = subprocess.run([str(tmp_path / "names")], capture_output=True, text=True, check=True).stdout
+    assert printed.split("|")[:-1] == list(dynamics.robot.joint_names) == ["shoulder pan*/", "shoulder-pan", "#define x"]
     assert re.findall(r"(BAD_NAME_DEFINE_JOINT_\w+) =", header) == ["BAD_NAME_DEFINE_JOINT_SHOULDER_PAN", "BAD_NAME_DEFINE_JOINT_SHOULDER_PAN_2", "BAD_NAME_DEFINE_JOINT_DEFINE_X"]
     lib = CLibrary(compile_shared(files, tmp_path, cc), "bad_name_define", 3)
     module = load_module(numpy_code.export(dynamics))

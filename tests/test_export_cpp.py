@@ -16,7 +16,7 @@ import sympy as sp
 
 import symdyn
 from codegen_helpers import (CXX_COMPILERS, CXX_STRICT, CLibrary, assert_close, compile_shared, derived, eigen_include,
-                             states, write)
+                             outside_strings, states, write)
 from conftest import random_chain
 from symdyn.dynamics import registry
 from symdyn.export import c, context, cpp
@@ -257,6 +257,7 @@ def test_hostile_names_compile(tmp_path):
     dynamics = symdyn.derive(bad_robot())
     files = cpp.export(dynamics)
     (text,) = files.values()
+    text = outside_strings(text)  # the names stand verbatim in joint_names only
     assert "bad name" not in text and "*/ x" not in text and "#define x" not in text
     values = cpp.context(dynamics)
     assert values["namespace"] == "bad_name_define"

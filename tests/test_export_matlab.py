@@ -150,8 +150,9 @@ def test_hostile_names_run(tmp_path):
     dynamics = symdyn.derive(bad_robot())
     files = matlab.export(dynamics)
     assert sorted(files) == sorted(f"bad_name_define_{f}.m" for f in registry.TREE_FUNCTIONS)
-    for text in files.values():
-        assert "bad name" not in text and "#define x" not in text
+    for text in files.values():  # the joint names verbatim, in one comment line
+        assert "bad name" not in text
+        assert all(line.startswith("%") for line in text.splitlines() if "#define x" in line)
     write(files, tmp_path)
     module = load_module(numpy_code.export(dynamics))
     q, p = np.array([0.1, -0.4, 0.7]), np.array([1.5, 2.0, 0.7])

@@ -60,6 +60,10 @@ enum delta_joint {
     , DELTA_NQ = 19
 };
 
+/* Joint names in order, as the model file names them, as an initializer:
+   static const char *names[] = DELTA_JOINT_NAMES; */
+#define DELTA_JOINT_NAMES { "joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "joint7", "joint8", "joint9", "joint10" }
+
 /* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
 enum delta_tip {
     DELTA_TIP_TOOL = 0,

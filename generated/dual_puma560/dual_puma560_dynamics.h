@@ -57,6 +57,10 @@ enum dual_puma560_joint {
     DUAL_PUMA560_DOF = 12
 };
 
+/* Joint names in order, as the model file names them, as an initializer:
+   static const char *names[] = DUAL_PUMA560_JOINT_NAMES; */
+#define DUAL_PUMA560_JOINT_NAMES { "left_joint1", "left_joint2", "left_joint3", "left_joint4", "left_joint5", "left_joint6", "right_joint1", "right_joint2", "right_joint3", "right_joint4", "right_joint5", "right_joint6" }
+
 /* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
 enum dual_puma560_tip {
     DUAL_PUMA560_TIP_TOOL = 0,

@@ -47,6 +47,10 @@ enum fivebar_joint {
     FIVEBAR_DOF = 4
 };
 
+/* Joint names in order, as the model file names them, as an initializer:
+   static const char *names[] = FIVEBAR_JOINT_NAMES; */
+#define FIVEBAR_JOINT_NAMES { "joint1", "joint2", "joint3", "joint4" }
+
 /* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
 enum fivebar_tip {
     FIVEBAR_TIP_TOOL = 0,

@@ -46,6 +46,10 @@ enum fourbar_joint {
     FOURBAR_DOF = 3
 };
 
+/* Joint names in order, as the model file names them, as an initializer:
+   static const char *names[] = FOURBAR_JOINT_NAMES; */
+#define FOURBAR_JOINT_NAMES { "joint1", "joint2", "joint3" }
+
 /* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
 enum fourbar_tip {
     FOURBAR_TIP_TOOL = 0,

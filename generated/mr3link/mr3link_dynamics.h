@@ -46,6 +46,10 @@ enum mr3link_joint {
     MR3LINK_DOF = 3
 };
 
+/* Joint names in order, as the model file names them, as an initializer:
+   static const char *names[] = MR3LINK_JOINT_NAMES; */
+#define MR3LINK_JOINT_NAMES { "joint1", "joint2", "joint3" }
+
 /* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
 enum mr3link_tip {
     MR3LINK_TIP_TOOL = 0,

@@ -50,6 +50,10 @@ enum panda_joint {
     PANDA_DOF = 7
 };
 
+/* Joint names in order, as the model file names them, as an initializer:
+   static const char *names[] = PANDA_JOINT_NAMES; */
+#define PANDA_JOINT_NAMES { "joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "joint7" }
+
 /* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
 enum panda_tip {
     PANDA_TIP_TOOL = 0,

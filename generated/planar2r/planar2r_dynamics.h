@@ -46,6 +46,10 @@ enum planar2r_joint {
     PLANAR2R_DOF = 2
 };
 
+/* Joint names in order, as the model file names them, as an initializer:
+   static const char *names[] = PLANAR2R_JOINT_NAMES; */
+#define PLANAR2R_JOINT_NAMES { "joint1", "joint2" }
+
 /* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
 enum planar2r_tip {
     PLANAR2R_TIP_TOOL = 0,

@@ -49,6 +49,10 @@ enum puma560_mdh_joint {
     PUMA560_MDH_DOF = 6
 };
 
+/* Joint names in order, as the model file names them, as an initializer:
+   static const char *names[] = PUMA560_MDH_JOINT_NAMES; */
+#define PUMA560_MDH_JOINT_NAMES { "joint1", "joint2", "joint3", "joint4", "joint5", "joint6" }
+
 /* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
 enum puma560_mdh_tip {
     PUMA560_MDH_TIP_TOOL = 0,

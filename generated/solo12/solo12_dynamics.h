@@ -69,6 +69,10 @@ enum solo12_joint {
     , SOLO12_NQ = 19
 };
 
+/* Joint names in order, as the model file names them, as an initializer:
+   static const char *names[] = SOLO12_JOINT_NAMES; */
+#define SOLO12_JOINT_NAMES { "root_joint", "FL_HAA", "FL_HFE", "FL_KFE", "FR_HAA", "FR_HFE", "FR_KFE", "HL_HAA", "HL_HFE", "HL_KFE", "HR_HAA", "HR_HFE", "HR_KFE" }
+
 /* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
 enum solo12_tip {
     SOLO12_TIP_FL_FOOT = 0,

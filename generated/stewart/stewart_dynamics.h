@@ -63,6 +63,10 @@ enum stewart_joint {
     , STEWART_NQ = 22
 };
 
+/* Joint names in order, as the model file names them, as an initializer:
+   static const char *names[] = STEWART_JOINT_NAMES; */
+#define STEWART_JOINT_NAMES { "joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "joint7", "joint8", "joint9", "joint10", "joint11", "joint12", "joint13" }
+
 /* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
 enum stewart_tip {
     STEWART_TIP_TOOL = 0,

@@ -49,6 +49,10 @@ enum ur5_joint {
     UR5_DOF = 6
 };
 
+/* Joint names in order, as the model file names them, as an initializer:
+   static const char *names[] = UR5_JOINT_NAMES; */
+#define UR5_JOINT_NAMES { "joint1", "joint2", "joint3", "joint4", "joint5", "joint6" }
+
 /* Tip order of f_tip (6 entries each) and of the stacked tip poses and tip Jacobians. */
 enum ur5_tip {
     UR5_TIP_TOOL = 0,

@@ -50,11 +50,12 @@ from .context import (
     robot_phrase,
     has_base_parameters,
     joint_identifiers,
+    model_names,
     tip_identifiers,
     tips_note,
 )
 from .manifest import model_hash
-from .printing import PYTHON_RESERVED, Namer, float_text, identifier
+from .printing import PYTHON_RESERVED, Namer, comment_text, float_text, identifier
 from .templating import render
 
 __all__ = [
@@ -393,7 +394,7 @@ def _module_function(program: Program, output: str, f: ca.Function) -> dict:
     size = f"{rows}" if cols == 1 else f"{rows}x{cols}"
     return {
         "name": program.name,
-        "doc": program.doc,
+        "doc": comment_text(program.doc),
         "signature": f"{program.name}({', '.join(f'{g}[{len(s)}]' for g, s in program.inputs)}) -> {output}[{size}]",
         "ops": program.operations(),
         "instructions": f.n_instructions(),
@@ -438,6 +439,7 @@ def export(
         floating=floating_note(robot),
         size=robot_phrase(robot),
         tips=tips_note(robot),
+        names=model_names(robot),
         nq=robot.nq,
         joints=joint_identifiers(robot),
         tip_names=tip_identifiers(robot),

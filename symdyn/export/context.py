@@ -37,7 +37,7 @@ from ..dynamics.registry import FUNCTIONS, TREE_FUNCTIONS
 from .printing import Namer, code, comment_text
 
 __all__ = ["FUNCTIONS", "TREE_FUNCTIONS", "OUTPUTS", "INPUT_DOCS", "FLOATING_INPUT_DOCS", "floating_note", "robot_phrase", "tip_doc", "tips_note", "Function", "exported", "functions", "function_context", "tip_context",
-           "has_base_parameters", "joint_identifiers", "tip_identifiers",
+           "has_base_parameters", "joint_identifiers", "model_names", "tip_identifiers",
            "parameter_context"]
 
 # the name of each function's result, the textbook letter
@@ -67,22 +67,23 @@ def tip_doc(robot, one: str) -> str:
     else the six entries per tip in `Robot.tips` order (named by `Robot.tip_names`)."""
     if len(robot.tips) == 1:
         return one
-    return (f"tip wrenches, 6 per tip in the order {', '.join(robot.tip_names)}: "
-            "each (fx, fy, fz, nx, ny, nz) in its tip's frame")
+    return comment_text(f"tip wrenches, 6 per tip in the order {', '.join(robot.tip_names)}: "
+                        "each (fx, fy, fz, nx, ny, nz) in its tip's frame")
 
 
 def tips_note(robot) -> str:
     """What every target says about f_tip on a robot with several tips (empty for one tip: the
-    templates then say it is the tool's wrench)."""
+    templates then say it is the tool's wrench), safe in every target's comments (`comment_text`)."""
     tips, names = robot.tips, robot.tip_names
     if len(tips) == 1:
         return ""
     order = "; then ".join(f"{name}'s, on {robot.links[f.link].name}" for f, name in zip(tips[1:], names[1:]))
     first = "the tool's" if names[0] == TOOL else f"{names[0]}'s (the tool frame)"
-    return (f"f_tip has {6 * len(tips)} entries, six per tip in tip order (the first six {first}, on "
-            f"{robot.links[tips[0].link].name}; then {order}): each the wrench (fx, fy, fz, nx, ny, nz) the tip "
-            "exerts on the environment, force then moment, in the tip's own frame; the torques gain sum_k J_k^T f_k. "
-            "tip_poses and tip_jacobians stack the tips in the same order.")
+    return comment_text(
+        f"f_tip has {6 * len(tips)} entries, six per tip in tip order (the first six {first}, on "
+        f"{robot.links[tips[0].link].name}; then {order}): each the wrench (fx, fy, fz, nx, ny, nz) the tip "
+        "exerts on the environment, force then moment, in the tip's own frame; the torques gain sum_k J_k^T f_k. "
+        "tip_poses and tip_jacobians stack the tips in the same order.")  # the names are the model file's
 
 
 def robot_phrase(robot) -> str:
@@ -142,6 +143,13 @@ def joint_identifiers(robot, reserved=()) -> list[str]:
     joint enum or joint_names): the URDF joint names made valid, `joint1`, ... without names."""
     joints = Namer(reserved)
     return [joints(i, link.joint_name or f"joint{i + 1}", "joint") for i, link in enumerate(robot.coordinate_links)]
+
+
+def model_names(robot) -> dict[str, list[str]]:
+    """The model file's names, verbatim (every target's `names`): `joints` (`Robot.joint_names`) and
+    `tips` (`Robot.tip_names`), for the string lists users map by name; templates print them
+    through the `py_string`, `c_string` or `comment` filters, never as identifiers."""
+    return {"joints": list(robot.joint_names), "tips": list(robot.tip_names)}
 
 
 def tip_identifiers(robot, reserved=()) -> list[str]:

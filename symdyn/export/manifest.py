@@ -84,7 +84,7 @@ def manifest(dynamics, templates=None) -> str:
         "robot": robot.name,
         "identifier": identifier(robot.name, "robot").lower(),
         "dof": robot.dof,
-        "joints": [link.joint_name or link.name for link in robot.coordinate_links],
+        "joints": list(robot.joint_names),
         "tips": list(robot.tip_names),
         "parameters": [s.name for s in dynamics.parameters],
         "model_sha256": model_hash(robot),

@@ -34,6 +34,8 @@ __all__ = [
     "Code",
     "code",
     "comment_text",
+    "python_string",
+    "c_string",
     "trig_of_inputs",
 ]
 
@@ -200,6 +202,36 @@ def code(program: Program, language: ir.Language, reserved: Iterable[str]) -> Co
     rows, cols = p.shape
     outputs = tuple((r * cols + c, r, c, printer.expr(x)) for r, row in enumerate(p.outputs) for c, x in enumerate(row))
     return Code(program.name, program.doc, loads, statements, outputs, rows, cols, program.operations())
+
+
+def python_string(text: str) -> str:
+    """`text` as a Python string literal in double quotes, ASCII only: printable ASCII as is but
+    `"` and `\\` escaped, every other character as \\x, \\u or \\U (a model file's name, verbatim)."""
+    out = []
+    for ch in str(text):
+        o = ord(ch)
+        if ch in '"\\':
+            out.append("\\" + ch)
+        elif 0x20 <= o < 0x7F:
+            out.append(ch)
+        else:
+            out.append(f"\\x{o:02x}" if o < 0x100 else f"\\u{o:04x}" if o < 0x10000 else f"\\U{o:08x}")
+    return '"' + "".join(out) + '"'
+
+
+def c_string(text: str) -> str:
+    """`text` as a C99 (and C++) string literal of its UTF-8: printable ASCII as is but `"`, `\\`
+    and `?` (no trigraphs) escaped, every other byte in three-digit octal."""
+    out = []
+    for byte in str(text).encode("utf-8"):
+        ch = chr(byte)
+        if ch in '"\\?':
+            out.append("\\" + ch)
+        elif 0x20 <= byte < 0x7F:
+            out.append(ch)
+        else:
+            out.append(f"\\{byte:03o}")
+    return '"' + "".join(out) + '"'
 
 
 def comment_text(text: str) -> str:

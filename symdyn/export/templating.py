@@ -8,7 +8,9 @@ templates, so a file of the same relative name (`c/dynamics.h.jinja`, `_macros/c
 the shipped one and a folder of new templates (`DIR/mytarget/`) is a target of its own
 (`symdyn.export.user`). With a user's folder in play, any error of Jinja (a syntax error, an
 undefined variable, a missing template, an exception raised while rendering) becomes one
-`ModelError`: the template file, the line and Jinja's message.
+`ModelError`: the template file, the line and Jinja's message. Three filters print the model's
+names (verbatim, untrusted): `py_string` and `c_string` as string literals of Python and of C or
+C++, `comment` as one line safe inside any target's comment.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from pathlib import Path
 import jinja2
 
 from ..model.robot import ModelError
+from .printing import c_string, comment_text, python_string
 
 __all__ = ["template_dir", "user_dir", "environment", "render", "check_templates", "folder_hash"]
 
@@ -51,7 +54,7 @@ def user_dir(templates: str | os.PathLike | None) -> Path | None:
 def _environment(user: str | None) -> jinja2.Environment:
     shipped = jinja2.FileSystemLoader(str(template_dir()))
     loader = shipped if user is None else jinja2.ChoiceLoader([jinja2.FileSystemLoader(user), shipped])
-    return jinja2.Environment(
+    env = jinja2.Environment(
         loader=loader,
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
@@ -59,6 +62,9 @@ def _environment(user: str | None) -> jinja2.Environment:
         keep_trailing_newline=True,
         autoescape=False,
     )
+    # the model file's names, verbatim, as literals of the target's language or inside its comments
+    env.filters.update(py_string=python_string, c_string=c_string, comment=comment_text)
+    return env
 
 
 def environment(templates: str | os.PathLike | None = None) -> jinja2.Environment:

@@ -510,6 +510,14 @@ class Robot:
         """The links of the coordinates: their joint names name the inputs of every function."""
         return tuple(self.links[i] for i in self.coordinates)
 
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """The joints of the coordinates in order, named as the model file names them (verbatim: a
+        URDF's `joint_0.0` stays so; `joint1`, ... where the source names none): the exports'
+        `JOINTS` and the manifest's `joints`, to map by name onto Pinocchio's `model.names` or a ROS
+        `JointState`. Identifiers (C enums, C++ constants) are these made valid."""
+        return tuple(link.joint_name or f"joint{k + 1}" for k, link in enumerate(self.coordinate_links))
+
     def unconstrained(self) -> "Robot":
         """The robot with every joint free (no mimic joints): what the recursions run on."""
         return self.replace(mimic=()) if self.mimic else self
