@@ -314,6 +314,10 @@ def test_full_csv_round_trip(ur5, tmp_path):
         assert np.array_equal(getattr(read, name), getattr(samples, name))
     no_t = write_csv(tmp_path / "no_t.csv", full_header(6, t=False), data[:, 1:])
     assert read_samples(no_t, 6).t is None
+    for separator in (";", "\t"):  # a spreadsheet's export where the comma is the decimal mark
+        other = tmp_path / "other.csv"
+        other.write_text(path.read_text().replace(",", separator))
+        assert np.array_equal(read_samples(other, 6).tau, samples.tau)
 
 
 def bad_cases():

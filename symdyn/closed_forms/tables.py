@@ -21,6 +21,7 @@ from typing import Union
 
 import sympy as sp
 
+from ..model.joints import PRISMATIC, REVOLUTE, axis_norm
 from ..model.joints import model as joint_model
 from ..model.robot import Robot, to_sympy
 
@@ -101,9 +102,13 @@ def kinematics(robot: Robot) -> Table:
         parent = str(link.parent + 1) if link.parent >= 0 else "base"
         rows.append((str(i + 1), link.name, link.joint_name or link.name, link.joint, parent, _vector(link.axis),
                      _value(link.offset), _vector(link.X_tree[:3, 3]), _vector(rpy(link.X_tree[:3, :3]))))
+    scaled = [f"joint {i + 1}'s has length {sp.sstr(norm)}" for i, link in enumerate(robot.links)
+              if link.joint in (REVOLUTE, PRISMATIC) and (norm := axis_norm(link.axis)) != 1]
+    screws = (f"; an axis not of length 1 scales its joint's motion ({', '.join(scaled)}): the angle (or "
+              "the displacement) is |axis| q, cos(|axis| q) in the closed forms, the screw axes' convention") if scaled else ""
     return Table("kinematics", "Joints", columns, tuple(rows),
                  note="axis in the joint frame; origin: the joint frame in its parent's joint frame at q = 0, "
-                      "R = Rz(yaw) Ry(pitch) Rx(roll)")
+                      "R = Rz(yaw) Ry(pitch) Rx(roll)" + screws)
 
 
 _INERTIA = ((0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (0, 2))

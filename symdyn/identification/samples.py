@@ -99,6 +99,17 @@ def _columns(prefix: str, dof: int) -> list[str]:
     return [f"{prefix}{j}" for j in range(1, dof + 1)]
 
 
+def _delimiter(text: str) -> str:
+    """The separator of the columns: a comma, or the semicolon or tab of a header line that has no
+    comma (a spreadsheet's export in a locale with decimal commas)."""
+    header = next((line for line in text.splitlines() if line.strip()), "")
+    if "," not in header:
+        for separator in (";", "\t"):
+            if separator in header:
+                return separator
+    return ","
+
+
 def _name_list(names) -> str:
     return ", ".join(names)
 
@@ -121,7 +132,8 @@ def read_samples(path, dof: int, *, parameters: int | None = None, cutoff: float
     then be ``tau1..tau6`` alone, the base's rows, when the joint torques were not measured. With
     `tips`, the columns ``f1..f<6 tips>`` (the tips' wrenches, `Samples.f_tip`) may be given too.
 
-    Blank lines are skipped. `t`, when present, must increase strictly. With `parameters`, the file must
+    Columns are separated by commas, or by semicolons or tabs when the header line holds no comma
+    (numbers keep a decimal point either way). Blank lines are skipped. `t`, when present, must increase strictly. With `parameters`, the file must
     give more equations (rows x dof) than there are parameters. The text is parsed with the csv module
     and plain decimal numbers only; nothing is evaluated. Every fault raises `ModelError` naming the file
     and the line or column.
@@ -140,7 +152,7 @@ def read_samples(path, dof: int, *, parameters: int | None = None, cutoff: float
     except OSError as e:
         raise ModelError(where, f"cannot be read ({e.strerror or e})") from None
 
-    reader = csv.reader(io.StringIO(text, newline=""))
+    reader = csv.reader(io.StringIO(text, newline=""), delimiter=_delimiter(text))
     header = None
     header_line = 0
     rows: list[tuple[int, list[str]]] = []
