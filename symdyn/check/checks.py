@@ -286,7 +286,7 @@ def _manifold_checks(dynamics, m, rng, samples, urdf, base, progress, tolerance)
         if coriolis:
             worst["C"] = max(worst["C"], _relative(m.coriolis_matrix(qi, qdi), pin.computeCoriolisMatrix(model, data, qi, qdi)))
     how = " (free-flyer, on the URDF)" if on_urdf else " (its joint models)"
-    return results + [Result(f"Pinocchio {key}{how}", err <= tolerance, f"max relative error {err:.1e}")
+    return results + [Result(f"Pinocchio {key}{how}", err <= tolerance, f"max relative error {err:.1e}" + _rnea_note(robot, key))
                       for key, err in worst.items()]
 
 
@@ -477,5 +477,16 @@ def _pinocchio_checks(dynamics, m, urdf, base, q, qd, qdd, tolerance) -> list[Re
             worst["tool pose"] = max(worst["tool pose"], _relative(m.forward_kinematics(qi), data.oMf[tool].homogeneous))
             Jp = pin.computeFrameJacobian(model, data, qp, tool, pin.LOCAL_WORLD_ALIGNED)
             worst["J"] = max(worst["J"], _relative(m.jacobian(qi), Jp @ P))
-    return [Result(f"Pinocchio {name} ({how})", err <= tolerance, f"max relative error {err:.1e}")
+    return [Result(f"Pinocchio {name} ({how})", err <= tolerance, f"max relative error {err:.1e}" + _rnea_note(robot, name))
             for name, err in worst.items()]
+
+
+def _rnea_note(robot, row: str) -> str:
+    """What the tau row compares when the model has drives: Pinocchio's rnea has no friction (a
+    URDF's <dynamics damping friction>) and no rotor inertia, so symdyn's tau less them."""
+    if row != "tau":
+        return ""
+    left_out = [what for what, present in (
+        ("friction(qd)", any(link.viscous or link.coulomb_pos or link.coulomb_neg for link in robot.links)),
+        ("the rotor inertia G^2 Jm qdd", any(link.motor_inertia for link in robot.links))) if present]
+    return f" (symdyn's tau less {' and '.join(left_out)}, which rnea leaves out)" if left_out else ""
