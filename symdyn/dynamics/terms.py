@@ -212,6 +212,13 @@ class Dynamics:
         self.trig.update(mimic.trig_table(self.robot, full.trig))
         return mimic.carry(full.programs[name], self.robot, registry.term(name).joint_axes, self.trig)
 
+    def _repr_html_(self) -> str:
+        """What Jupyter shows: the table of the derived terms (`symdyn.closed_forms.display`); each
+        term (`dynamics.M`) shows its closed form."""
+        from ..closed_forms.display import dynamics_html
+
+        return dynamics_html(self)
+
     def __repr__(self) -> str:
         n = self.robot.dof
         terms = []

@@ -392,6 +392,12 @@ class Robot:
         if len(followers) == len(self.links):
             raise ModelError(f"robot {self.name!r}", "has no independent joints")
 
+    def _repr_html_(self) -> str:
+        """What Jupyter shows: the tables `symdyn show` prints (`symdyn.closed_forms.display`)."""
+        from ..closed_forms.display import robot_html
+
+        return robot_html(self)
+
     def __repr__(self) -> str:
         kinds = "".join(link.joint_model.letter for link in self.links)
         convention = f", {self.convention}" if self.convention else ""

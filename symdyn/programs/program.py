@@ -122,6 +122,9 @@ class Recorder:
         return Program(name, tuple((k, tuple(v)) for k, v in inputs), tuple(self.assignments), sp.ImmutableMatrix(outputs)).pruned()
 
 
+SHOWN_OPERATIONS = 400  # Jupyter shows a closed form of at most this many operations, else the program's size
+
+
 class Program:
     """A straight-line program computing `outputs` from `inputs` through `assignments`.
 
@@ -312,6 +315,24 @@ class Program:
     @cached_property
     def _numpy(self) -> Callable:
         return self.evaluator("numpy")
+
+    def _repr_latex_(self) -> str:
+        """What Jupyter shows: the closed form (`inlined`) when the program has at most
+        `SHOWN_OPERATIONS` operations and so has its closed form; else its size, its operation count
+        and why the closed form is not shown."""
+        rows, cols = self.shape
+        name = self.name.replace("_", "\\_")
+        head = rf"\operatorname{{{name}}}({', '.join(g for g, _ in self.inputs)})"
+        ops = self.operations()
+        total = ops["mul"] + ops["add"] + ops["fn"]
+        if total <= SHOWN_OPERATIONS:
+            closed = self.inlined()
+            if sp.count_ops(closed) <= SHOWN_OPERATIONS:
+                return f"$\\displaystyle {head} = {sp.latex(closed if cols > 1 or rows > 1 else closed[0, 0])}$"
+            total = sp.count_ops(closed)
+        return (f"$\\text{{${head}$: {rows} x {cols}, a program of {ops['mul']} mul, {ops['add']} add, "
+                f"{ops['fn']} fn; its closed form has over {SHOWN_OPERATIONS} operations, too long to read here "
+                "(symdyn show --terms and the LaTeX target simplify it entry by entry)}$")
 
     def __repr__(self) -> str:
         rows, cols = self.shape
