@@ -1,8 +1,9 @@
-"""What Jupyter shows (`symdyn.closed_forms.display`, `Program._repr_latex_`): formatted by IPython's
+"""What Jupyter shows (`Robot._repr_html_`, `Dynamics._repr_html_`, `Program._repr_latex_`): formatted by IPython's
 own display formatter, as a notebook formats an output cell."""
 
 from __future__ import annotations
 
+import html
 import re
 from pathlib import Path
 
@@ -48,10 +49,12 @@ def test_a_robot_shows_its_tables_with_the_files_names_escaped(tmp_path):
     robot = symdyn.load(str(tmp_path / "scripted.urdf"), tips=["<script>alert(1)</script>", tips[1]])
     page = formatted(robot)["text/html"]
     assert "<script>" not in page and "&lt;script&gt;alert(1)&lt;/script&gt;" in page
-    assert page.count("<table>") == 3  # joints, inertias, drives (the limits)
-    assert "joint_0.0" in page and "Masses, centres of mass and inertias" in page
+    rows = re.findall(r"<tr><td>(\d+)</td><td>([^<]*)</td><td>([^<]*)</td><td>(\w+)</td>", page)
+    assert [(i, joint, kind) for i, _, joint, kind in rows] == [("1", "joint_0.0", "revolute"),
+                                                                ("2", html.escape(joints[1]), "revolute"),
+                                                                ("3", html.escape(joints[2]), "revolute")]
     puma = formatted(symdyn.load("puma560"))["text/html"]
-    assert puma.count("<table>") == 3 and "motor inertia" in puma  # Corke's drives
+    assert puma.count("<tr>") == 1 + 6 and "<td>prismatic</td>" not in puma
 
 
 def test_a_derivation_shows_its_terms():

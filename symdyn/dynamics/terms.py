@@ -213,11 +213,23 @@ class Dynamics:
         return mimic.carry(full.programs[name], self.robot, registry.term(name).joint_axes, self.trig)
 
     def _repr_html_(self) -> str:
-        """What Jupyter shows: the table of the derived terms (`symdyn.closed_forms.display`); each
-        term (`dynamics.M`) shows its closed form."""
-        from ..closed_forms.display import dynamics_html
+        """What Jupyter shows: the table of the derived terms (letter, function, size, operations,
+        seconds); each term (`dynamics.M`) shows its closed form (`Program._repr_latex_`)."""
+        import html
 
-        return dynamics_html(self)
+        rows = []
+        for name, program in self.programs.items():
+            rows_, cols = program.shape
+            ops = program.operations()
+            seconds = self.seconds.get(name)
+            cells = (registry.term(name).letter, program.name, f"{rows_} x {cols}", ops["mul"], ops["add"], ops["fn"],
+                     f"{seconds:.2f}" if seconds is not None else "")
+            rows.append("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in cells) + "</tr>")
+        head = "".join(f"<th>{h}</th>" for h in ("term", "function", "size", "mul", "add", "fn", "s"))
+        title = (f"Dynamics of {self.robot.name!r}: {self.robot.dof} joints, method {self.method!r}; "
+                 "each term displays its closed form (dynamics.M, dynamics['G'], ...)")
+        return (f"<table><caption style='text-align:left'>{html.escape(title)}</caption><thead><tr>{head}</tr>"
+                f"</thead><tbody>{''.join(rows)}</tbody></table>")
 
     def __repr__(self) -> str:
         n = self.robot.dof

@@ -393,10 +393,21 @@ class Robot:
             raise ModelError(f"robot {self.name!r}", "has no independent joints")
 
     def _repr_html_(self) -> str:
-        """What Jupyter shows: the tables `symdyn show` prints (`symdyn.closed_forms.display`)."""
-        from ..closed_forms.display import robot_html
+        """What Jupyter shows: the repr and the joint table (link, joint, type, parent, axis, mass,
+        centre of mass), the names escaped; `symdyn show` prints every table."""
+        import html
 
-        return robot_html(self)
+        head = ("i", "link", "joint", "type", "parent", "axis", "mass", "centre of mass")
+        rows = [(i + 1, link.name, link.joint_name or link.name, link.joint, link.parent + 1 if link.parent >= 0 else "base",
+                 tuple(link.axis), link.mass, tuple(link.com)) for i, link in enumerate(self.links)]
+
+        def cell(value) -> str:
+            text = f"({', '.join(sp.sstr(v) for v in value)})" if isinstance(value, tuple) else sp.sstr(value)
+            return f"<td>{html.escape(text)}</td>"
+
+        body = "".join("<tr>" + "".join(cell(v) for v in row) + "</tr>" for row in rows)
+        return (f"<p>{html.escape(repr(self))}</p><table><thead><tr>{''.join(f'<th>{h}</th>' for h in head)}</tr>"
+                f"</thead><tbody>{body}</tbody></table>")
 
     def __repr__(self) -> str:
         kinds = "".join(link.joint_model.letter for link in self.links)
