@@ -72,12 +72,15 @@ def summary(request):
 
 def _reason(line: str) -> str:
     """A refusal's kind, for the counts: the problem without the names."""
-    for key in ("no moving joints", "not an MJCF file", "free bodies", "include"):
-        if key in line:
+    problem = line.removeprefix("symdyn: error: ").partition(": ")[2]
+    for key in ("no moving joints", "not an MJCF file", "free bodies"):
+        if key in problem:
             return key
-    if "MuJoCo refuses it" in line:
-        return "MuJoCo refuses it: " + re.sub(r"'[^']*'|\"[^\"]*\"", "'...'", line.split("MuJoCo refuses it: ")[-1])[:50]
-    return re.sub(r"'[^']*'", "'...'", line.split(": ")[-1])[:60]
+    if problem.startswith("<include"):
+        return "an include names no file"
+    if problem.startswith("MuJoCo refuses it: "):
+        return "MuJoCo refuses it: " + re.sub(r"'[^']*'", "'...'", problem.removeprefix("MuJoCo refuses it: "))[:50]
+    return re.sub(r"'[^']*'", "'...'", problem)[:60]
 
 
 def generate(path: Path, options: list[str], out: Path,
