@@ -197,7 +197,7 @@ def test_bundled_ur5_and_the_urdf_differ_as_documented():
     bundled = symdyn.derive(symdyn.load("ur5"), "M").M(np.zeros(6))
     urdf = symdyn.derive(symdyn.load(robot_file(UR5), tip="tool0"), "M").M(np.zeros(6))
     assert round(bundled[0, 0], 2) == 3.93 and round(urdf[0, 0], 2) == 4.38
-    assert "3.93 against 4.38" in (REPO / "README.md").read_text()
+    assert "3.93 against 4.38" in (REPO / "docs" / "guides.md").read_text()  # the bundled robots
     assert "3.93, 3.80, 0.96" in importlib.import_module("symdyn.robots.ur5").__doc__ and "4.38, 3.97, 0.84" in importlib.import_module("symdyn.robots.ur5").__doc__
     assert np.round(np.diag(bundled)[:3], 2).tolist() == [3.93, 3.80, 0.96]
     assert np.round(np.diag(urdf)[:3], 2).tolist() == [4.38, 3.97, 0.84]
@@ -217,7 +217,7 @@ def test_show_says_which_tool_frame_it_took(tmp_path):
                                     "tool0) could be the tool; --tip LINK (tip=LINK in Python) takes one")
     assert shown["links merged:"] == "links merged: base_link, base into world; ee_link, tool0 into wrist_3_link"
     assert shown["joints locked:"] == "joints locked: none"
-    readme = (REPO / "README.md").read_text()
+    readme = (REPO / "docs" / "getting-started.md").read_text()  # From a URDF
     assert all(line in readme.splitlines() for line in (shown["tool frame:"], shown["links merged:"]))
     chosen = lines_of(run_symdyn("show", urdf, "--tip", "tool0", cwd=tmp_path), "tool frame:", "tool origin:")
     assert chosen["tool frame:"] == "tool frame: tool0 (--tip), fixed below the last moving link wrist_3_link"

@@ -1,4 +1,5 @@
-"""The README's examples run: every fenced block, by language.
+"""The README's examples, and those of the site's getting-started, guides and concepts pages (the
+README's former sections, `PAGES`), run: every fenced block, by language.
 
 - ```python: all blocks in order in one namespace, in a fresh folder;
 - ```toml: each block read by `symdyn.io.parse_description` and derived;
@@ -34,13 +35,15 @@ from symdyn.io import parse_description
 from urdf_paths import robot_file
 
 README = REPO / "README.md"
+# the README's examples and those of the site's pages that hold its former sections, in reading order
+PAGES = (README, REPO / "docs" / "getting-started.md", REPO / "docs" / "guides.md", REPO / "docs" / "concepts.md")
 FENCE = re.compile(r"^```(\w*)[^\n]*\n(.*?)^```[ \t]*$", re.M | re.S)
 URDFS = {"ur5_robot.urdf": "ur_description/urdf/ur5_robot.urdf", "xarm7.urdf": "xarm_description/urdf/xarm7.urdf"}
 MJCFS = {"acrobot.xml": "suite/acrobot.xml"}  # dm_control's, beside the suite's common/ folder it includes
 
 
 def blocks(language: str) -> list[str]:
-    return [body for lang, body in FENCE.findall(README.read_text(encoding="utf-8")) if lang == language]
+    return [body for page in PAGES for lang, body in FENCE.findall(page.read_text(encoding="utf-8")) if lang == language]
 
 
 def _ids(language: str) -> list[str]:
