@@ -204,34 +204,27 @@ def code(program: Program, language: ir.Language, reserved: Iterable[str]) -> Co
     return Code(program.name, program.doc, loads, statements, outputs, rows, cols, program.operations())
 
 
-def python_string(text: str) -> str:
-    """`text` as a Python string literal in double quotes, ASCII only: printable ASCII as is but
-    `"` and `\\` escaped, every other character as \\x, \\u or \\U (a model file's name, verbatim)."""
+def _quoted(codes, escaped: str, other) -> str:
+    """A double-quoted literal of the character or byte `codes`: printable ASCII as is but the
+    characters of `escaped` after a backslash, every other code as `other(code)` writes it."""
     out = []
-    for ch in str(text):
-        o = ord(ch)
-        if ch in '"\\':
-            out.append("\\" + ch)
-        elif 0x20 <= o < 0x7F:
-            out.append(ch)
-        else:
-            out.append(f"\\x{o:02x}" if o < 0x100 else f"\\u{o:04x}" if o < 0x10000 else f"\\U{o:08x}")
+    for code in codes:
+        ch = chr(code)
+        out.append("\\" + ch if ch in escaped else ch if 0x20 <= code < 0x7F else other(code))
     return '"' + "".join(out) + '"'
+
+
+def python_string(text: str) -> str:
+    """`text` as a Python string literal in double quotes, ASCII only: `"` and `\\` escaped, every
+    other character outside printable ASCII as \\x, \\u or \\U (a model file's name, verbatim)."""
+    return _quoted(map(ord, str(text)), '"\\',
+                   lambda o: f"\\x{o:02x}" if o < 0x100 else f"\\u{o:04x}" if o < 0x10000 else f"\\U{o:08x}")
 
 
 def c_string(text: str) -> str:
-    """`text` as a C99 (and C++) string literal of its UTF-8: printable ASCII as is but `"`, `\\`
-    and `?` (no trigraphs) escaped, every other byte in three-digit octal."""
-    out = []
-    for byte in str(text).encode("utf-8"):
-        ch = chr(byte)
-        if ch in '"\\?':
-            out.append("\\" + ch)
-        elif 0x20 <= byte < 0x7F:
-            out.append(ch)
-        else:
-            out.append(f"\\{byte:03o}")
-    return '"' + "".join(out) + '"'
+    """`text` as a C99 (and C++) string literal of its UTF-8: `"`, `\\` and `?` (no trigraphs)
+    escaped, every byte outside printable ASCII in three-digit octal."""
+    return _quoted(str(text).encode("utf-8"), '"\\?', lambda byte: f"\\{byte:03o}")
 
 
 def comment_text(text: str) -> str:
