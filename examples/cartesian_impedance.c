@@ -1,8 +1,8 @@
 /*
  * A Cartesian impedance controller on the simulated UR5, with the generated kinematics and
- * task-space dynamics (generated/ur5, or `symdyn generate ur5 --target c`):
+ * task-space dynamics (generated/ur5/c, or `symdyn generate ur5 --target c`):
  *
- *     gcc -std=c99 -O2 -Igenerated/ur5 examples/cartesian_impedance.c generated/ur5/ur5_dynamics.c -lm
+ *     gcc -std=c99 -O2 -Igenerated/ur5/c examples/cartesian_impedance.c generated/ur5/c/ur5_dynamics.c -lm
  *
  * The controller holds a tool pose x_d with stiffness K and damping D, in base-frame axes at the
  * tool origin, on top of the arm's own task-space dynamics (Khatib 1987):

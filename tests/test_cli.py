@@ -281,8 +281,9 @@ def test_generate_bundled_robot_writes_what_the_pipeline_renders(tmp_path):
     written = {k: v for k, v in snapshot(tmp_path / "arm").items() if v is not None}
     assert written == expected
     assert {p.name for p in tmp_path.iterdir()} == {"arm"}  # no temporary folder left
-    # 78 files: the line counts them by kind (it used to list all, 2.5 kB); --verbose lists them
-    assert lines[-1].endswith(": 29 .casadi, 28 .m, 12 .tex, 4 .py, 2 .c, 1 .h, 1 .hpp, 1 .json (--verbose lists them)")
+    # 78 files, one folder per target with the manifest at the top: the line counts each folder
+    assert lines[-1].endswith(": c/ (3 files), casadi/ (30 files), cpp/ (1 file), jax/ (1 file), latex/ (12 files), "
+                              "manifest.json, matlab/ (28 files), numpy/ (1 file), torch/ (1 file)")
 
 
 def test_generate_defaults_to_puma560_and_quiet_prints_nothing(tmp_path):
@@ -298,8 +299,8 @@ def test_generate_urdf(tmp_path):
                         cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     assert result.stdout.startswith("ur5: 6 joints, free parameters: none")
-    assert sorted(p.name for p in (tmp_path / "ur5_out").iterdir()) == [
-        "manifest.json", "ur5_dynamics.c", "ur5_dynamics.h", "ur5_dynamics.py", "ur5_dynamics_batch.c"]
+    assert sorted(p.relative_to(tmp_path / "ur5_out").as_posix() for p in (tmp_path / "ur5_out").rglob("*") if p.is_file()) == [
+        "c/ur5_dynamics.c", "c/ur5_dynamics.h", "c/ur5_dynamics_batch.c", "manifest.json", "numpy/ur5_dynamics.py"]
 
 
 def test_generate_description_file_with_options(workdir):
@@ -431,8 +432,8 @@ def test_a_singular_mass_matrix_leaves_forward_dynamics_out_of_every_target(work
     assert line.startswith("symdyn: warning: wrist.urdf: joint 'wrist': moves no mass or inertia about its axis "
                            "(it moves hand)") and line.endswith("left out: forward_dynamics, forward_dynamics_derivatives, task_inertia, task_bias (--strict refuses)")
     out = workdir / "w"
-    assert "forward_dynamics" not in (out / "test_dynamics.py").read_text()
-    for name in ("test_dynamics.h", "test_dynamics.c", "test_casadi.py", "test_report.tex"):
+    assert "forward_dynamics" not in (out / "numpy" / "test_dynamics.py").read_text()
+    for name in ("c/test_dynamics.h", "c/test_dynamics.c", "casadi/test_casadi.py", "latex/test_report.tex"):
         assert "forward_dynamics" not in (out / name).read_text(), name
     assert not list(out.rglob("*forward_dynamics*"))
     import json
@@ -526,7 +527,7 @@ def test_verbose_times_every_stage_without_a_terminal(tmp_path):
     assert "\r" not in result.stderr
     everything = run_symdyn("generate", "planar2r", "--verbose", "--out", "all", cwd=tmp_path)
     listed = everything.stdout.splitlines()[-1]
-    assert "manifest.json" in listed and "planar2r_dynamics.c" in listed and "(--verbose lists them)" not in listed
+    assert "manifest.json" in listed and "c/planar2r_dynamics.c" in listed and "(--verbose lists them)" not in listed
 
 
 def _stderr_on_a_terminal(*args, cwd) -> str:

@@ -17,7 +17,7 @@ pytestmark = pytest.mark.skipif(not COMPILERS, reason="no C compiler")
 
 
 def test_cartesian_impedance_holds_the_pose_against_the_push(tmp_path):
-    generated = ROOT / "generated" / "ur5"
+    generated = ROOT / "generated" / "ur5" / "c"
     exe = tmp_path / "cartesian_impedance"
     build = subprocess.run([COMPILERS[0], *STRICT, "-O2", "-I", str(generated), str(EXAMPLE), str(generated / "ur5_dynamics.c"),
                             "-o", str(exe), "-lm"], capture_output=True, text=True)
@@ -29,4 +29,4 @@ def test_cartesian_impedance_holds_the_pose_against_the_push(tmp_path):
 
 def test_the_example_says_how_to_build_it():
     text = EXAMPLE.read_text()
-    assert "gcc -std=c99 -O2 -Igenerated/ur5 examples/cartesian_impedance.c generated/ur5/ur5_dynamics.c -lm" in text
+    assert "gcc -std=c99 -O2 -Igenerated/ur5/c examples/cartesian_impedance.c generated/ur5/c/ur5_dynamics.c -lm" in text

@@ -290,7 +290,7 @@ def test_generated_headers_equal_the_generated_c(robot, tmp_path):
     from symdyn.export.pipeline import generated_dir
 
     folder = generated_dir() / robot
-    files = {p.name: p.read_text() for p in folder.iterdir() if p.suffix in (".h", ".c", ".hpp")}
+    files = {p.name: p.read_text() for p in [*(folder / "c").iterdir(), *(folder / "cpp").iterdir()] if p.suffix in (".h", ".c", ".hpp")}
     dynamics = symdyn.derive(symdyn.load(robot))
     values = cpp.context(dynamics)
     lib_cpp = CLibrary(compile_cpp({k: v for k, v in files.items() if k.endswith(".hpp")}, tmp_path, CXX_COMPILERS[0],

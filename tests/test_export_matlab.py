@@ -179,8 +179,8 @@ def test_generated_files_equal_the_generated_numpy_module(robot, tmp_path):
     from symdyn.export.pipeline import generated_dir
 
     folder = generated_dir() / robot
-    module = load_module({f"{robot}_dynamics.py": (folder / f"{robot}_dynamics.py").read_text()})
-    for path in folder.glob("*.m"):
+    module = load_module({f"{robot}_dynamics.py": (folder / "numpy" / f"{robot}_dynamics.py").read_text()})
+    for path in (folder / "matlab").glob("*.m"):
         shutil.copy(path, tmp_path / path.name)
     n = module.DOF
     rng = np.random.default_rng(23)

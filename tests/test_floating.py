@@ -668,7 +668,8 @@ def test_every_target_writes_the_floating_terms(tmp_path):
     B, Cc = expected["coriolis_b"].reshape(robot.nv, -1), expected["centrifugal_c"].reshape(robot.nv, -1)
     nle = pin.nonLinearEffects(model, data, q, v) - pin.computeGeneralizedGravity(model, data, q)
     assert relative_error(B @ np.array([v[j] * v[k] for j, k in pairs(robot.nv)]) + Cc @ v**2, nle) < 1e-10
-    files = {k: c.decode() for k, c in generate_files(dynamics, ["cpp", "matlab", "casadi", "latex"]).items()}
+    # the four targets' folders flattened into one (their file names differ), as the harnesses expect
+    files = {k.split("/", 1)[-1]: c.decode() for k, c in generate_files(dynamics, ["cpp", "matlab", "casadi", "latex"]).items()}
     (tmp_path / "out").mkdir()
     for name, text in files.items():
         (tmp_path / "out" / name).write_text(text)

@@ -223,8 +223,8 @@ def test_generate_check_and_show_read_mjcf(tmp_path):
     model = DATA / "fourbar.xml"
     result = run_symdyn("generate", model, "--target", "numpy,c", "--out", tmp_path / "out", "--quiet", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    assert sorted(p.name for p in (tmp_path / "out").glob("fourbar_dynamics.*")) == ["fourbar_dynamics.c", "fourbar_dynamics.h",
-                                                                                      "fourbar_dynamics.py"]
+    assert sorted(p.relative_to(tmp_path / "out").as_posix() for p in (tmp_path / "out").glob("*/fourbar_dynamics.*")) == [
+        "c/fourbar_dynamics.c", "c/fourbar_dynamics.h", "numpy/fourbar_dynamics.py"]
     check = run_symdyn("check", model, "--samples", "4", cwd=tmp_path)
     assert check.returncode == 0, check.stdout + check.stderr
     rows = [line for line in check.stdout.splitlines() if "MuJoCo" in line]
@@ -245,10 +245,10 @@ def test_every_target_takes_the_humanoid(tmp_path):
     assert dynamics.trig and all(isinstance(e, (sp.sin, sp.cos)) and e.args[0].is_Symbol for e in dynamics.trig.values())
     result = run_symdyn("generate", model, "--out", tmp_path / "out", "--quiet", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    abbreviations = (tmp_path / "out" / "humanoid_abbreviations.tex").read_text()
+    abbreviations = (tmp_path / "out" / "latex" / "humanoid_abbreviations.tex").read_text()
     assert "\\sin" in abbreviations and "\\cos" in abbreviations
     for cc in COMPILERS:
-        run = subprocess.run([cc, *STRICT, "-O0", "-c", str(tmp_path / "out" / "humanoid_dynamics.c"), "-o",
+        run = subprocess.run([cc, *STRICT, "-O0", "-c", str(tmp_path / "out" / "c" / "humanoid_dynamics.c"), "-o",
                               str(tmp_path / f"humanoid_{cc}.o")], capture_output=True, text=True, check=False)
         assert run.returncode == 0 and not run.stderr, run.stderr
 

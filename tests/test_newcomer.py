@@ -106,21 +106,21 @@ def test_generate_with_terms_writes_only_those_functions_in_every_target(tmp_pat
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["functions"] == ["mass_matrix", "gravity_vector"] and set(manifest["operations"]) == set(manifest["functions"])
     assert "base_parameters" not in manifest  # no regressor derived
-    module = load_module({"planar2r_dynamics.py": (out / "planar2r_dynamics.py").read_text()})
+    module = load_module({"planar2r_dynamics.py": (out / "numpy" / "planar2r_dynamics.py").read_text()})
     public = sorted(k for k, v in vars(module).items() if callable(v) and not k.startswith("_"))
     assert public == ["gravity_vector", "mass_matrix"]
     assert_close(module.mass_matrix([0.0, 0.5], VALUES), symdyn.derive(symdyn.load("planar2r"), "M").M([0.0, 0.5], VALUES))
-    header = (out / "planar2r_dynamics.h").read_text()
+    header = (out / "c" / "planar2r_dynamics.h").read_text()
     assert re.findall(r"^void (\w+)\(", header, re.MULTILINE) == ["planar2r_mass_matrix", "planar2r_mass_matrix_batch",
                                                                  "planar2r_gravity_vector", "planar2r_gravity_vector_batch"]
-    torch_module = (out / "planar2r_dynamics_torch.py").read_text()
+    torch_module = (out / "torch" / "planar2r_dynamics_torch.py").read_text()
     assert re.findall(r"^def ([a-z]\w*)\(", torch_module, re.MULTILINE) == ["mass_matrix", "gravity_vector"]
-    assert sorted(p.name for p in out.glob("*.m")) == ["planar2r_gravity_vector.m", "planar2r_mass_matrix.m"]
-    assert sorted(p.name for p in out.glob("*.casadi")) == ["planar2r_gravity_vector.casadi", "planar2r_mass_matrix.casadi"]
-    assert sorted(p.name for p in out.glob("*_M.tex")) == ["planar2r_M.tex"] and not list(out.glob("*_V.tex"))
+    assert sorted(p.name for p in (out / "matlab").glob("*.m")) == ["planar2r_gravity_vector.m", "planar2r_mass_matrix.m"]
+    assert sorted(p.name for p in (out / "casadi").glob("*.casadi")) == ["planar2r_gravity_vector.casadi", "planar2r_mass_matrix.casadi"]
+    assert sorted(p.name for p in (out / "latex").glob("*_M.tex")) == ["planar2r_M.tex"] and not list(out.rglob("*_V.tex"))
     if COMPILERS:
         for source in ("planar2r_dynamics.c", "planar2r_dynamics_batch.c"):
-            run = subprocess.run([COMPILERS[0], *STRICT, "-c", str(out / source), "-o", str(tmp_path / "a.o")],
+            run = subprocess.run([COMPILERS[0], *STRICT, "-c", str(out / "c" / source), "-o", str(tmp_path / "a.o")],
                                  capture_output=True, text=True, check=False)
             assert run.returncode == 0 and not run.stderr, run.stderr
 

@@ -147,7 +147,7 @@ def test_every_mjcf_file_generates_and_matches_mujoco_or_is_refused_in_one_line(
     if robot.nv <= EVERY_TARGET_NV:  # and every other target: it writes, its C compiles with warnings as errors
         every, _ = generate(path, options, tmp_path / "every", targets=None)
         assert every.returncode == 0, every.stderr
-        (source,) = (tmp_path / "every").glob("*_dynamics.c")
+        (source,) = (tmp_path / "every" / "c").glob("*_dynamics.c")
         for cc in COMPILERS:
             run = subprocess.run([cc, *STRICT, "-O0", "-c", str(source), "-o", str(tmp_path / f"{cc}.o")],
                                  capture_output=True, text=True, check=False)

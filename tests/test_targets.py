@@ -108,22 +108,22 @@ def test_the_model_files_names_stand_verbatim_and_inert_in_every_target(tmp_path
     assert result.returncode == 0, result.stderr
     out = tmp_path / "out"
     assert json.loads((out / "manifest.json").read_text())["joints"] == joints
-    for file in out.glob("*.py"):
+    for file in out.rglob("*.py"):
         tree = ast.parse(file.read_text())
         values = {t.id: node.value for node in tree.body if isinstance(node, ast.Assign) for t in node.targets
                   if isinstance(t, ast.Name)}
         assert ast.literal_eval(values["JOINTS"]) == tuple(joints), file.name
         assert ast.literal_eval(values["TIPS"]) == tuple(tips), file.name
-    namespace = runpy.run_path(str(out / "hostile_dynamics.py"))  # SystemExit("injected") if the name ran
+    namespace = runpy.run_path(str(out / "numpy" / "hostile_dynamics.py"))  # SystemExit("injected") if the name ran
     assert namespace["JOINTS"] == tuple(joints)
-    for file in out.glob("*.m"):
+    for file in out.rglob("*.m"):
         assert all(line.startswith("%") for line in file.read_text().splitlines() if "injected" in line), file.name
     for cc in COMPILERS:
-        for source in out.glob("*.c"):
+        for source in out.rglob("*.c"):
             run = subprocess.run([cc, *STRICT, "-c", str(source), "-o", str(tmp_path / f"{source.stem}_{cc}.o")],
                                  capture_output=True, text=True, check=False)
             assert run.returncode == 0 and not run.stderr, run.stderr
     if CXX_COMPILERS and eigen_include():
         run = subprocess.run([CXX_COMPILERS[0], *CXX_STRICT, f"-I{eigen_include()}", "-fsyntax-only", "-x", "c++",
-                              str(out / "hostile_dynamics.hpp")], capture_output=True, text=True, check=False)
+                              str(out / "cpp" / "hostile_dynamics.hpp")], capture_output=True, text=True, check=False)
         assert run.returncode == 0 and not run.stderr, run.stderr

@@ -83,23 +83,26 @@ def test_a_user_target_renders_every_template_with_the_shared_context(planar, tm
     target = targets.target("mine", tmp_path)
     assert target.user and target.module == "symdyn.export.user"
     files = pipeline.generate_files(planar, ["c", "mine"], "planar2r", templates=tmp_path)
-    assert sorted(files) == ["manifest.json", "nested/planar2r/info.md", "planar2r_dynamics.c", "planar2r_dynamics.h",
-                             "planar2r_dynamics_batch.c", "planar2r_list.txt"]
-    lines = files["planar2r_list.txt"].decode().splitlines()
+    assert sorted(files) == ["c/planar2r_dynamics.c", "c/planar2r_dynamics.h", "c/planar2r_dynamics_batch.c", "manifest.json",
+                             "mine/nested/planar2r/info.md", "mine/planar2r_list.txt"]
+    lines = files["mine/planar2r_list.txt"].decode().splitlines()
     assert lines[0] == "mine planar2r 2 joint1,joint2 l1,l2,m1,m2,g planar2r_dynamics.h planar2r_dynamics.c"
     assert lines[1:-1] == [f"planar2r_{f['term']} {f['output']['rows']}x{f['output']['cols']}"
                            for f in c.context(planar)["functions"]]
     numpy_m11 = numpy_code.context(planar)["functions"][1]["code"].outputs[0][3]
     assert lines[-1] == f"planar2r {numpy_m11}"
-    assert files["nested/planar2r/info.md"] == b"# planar2r mine/nested/{robot}/info.md.jinja\n"
+    assert files["mine/nested/planar2r/info.md"] == b"# planar2r mine/nested/{robot}/info.md.jinja\n"
     assert user.output_name("{robot}_a/{robot}.h.jinja", "ur5") == "ur5_a/ur5.h"
 
 
 def test_unknown_and_colliding_targets(planar, tmp_path):
-    write_tree(tmp_path, {"mine/{robot}_dynamics.h.jinja": "x\n", "_macros/x.jinja": "", "2bad/a.jinja": ""})
+    write_tree(tmp_path, {"mine/{robot}_dynamics.h.jinja": "x\n", "mine/manifest.json.jinja": "{}\n", "_macros/x.jinja": "",
+                          "2bad/a.jinja": ""})
     assert list(targets.user_targets(tmp_path)) == ["mine"]
-    with pytest.raises(symdyn.ModelError, match=r"target mine.*writes planar2r_dynamics.h, which target c writes too"):
-        pipeline.generate_files(planar, ["c", "mine"], "planar2r", templates=tmp_path)
+    with pytest.raises(symdyn.ModelError, match=r"target mine.*writes manifest.json, which the manifest writes too"):
+        pipeline.generate_files(planar, ["mine"], "planar2r", templates=tmp_path)  # one target: its files beside the manifest
+    both = pipeline.generate_files(planar, ["c", "mine"], "planar2r", templates=tmp_path)  # each in its folder
+    assert both["mine/planar2r_dynamics.h"] == b"x\n" and b"#ifndef" in both["c/planar2r_dynamics.h"]
     with pytest.raises(symdyn.ModelError, match=r"unknown target 'other'; choose from c, numpy, casadi, latex, cpp, matlab, jax, torch, mine"):
         pipeline.generate_files(planar, ["other"], templates=tmp_path)
     with pytest.raises(symdyn.ModelError, match="--templates DIR with DIR/mine/"):
@@ -228,14 +231,14 @@ def test_the_worked_example_renders_compiles_and_runs(tmp_path):
     result = run_symdyn(*command.split()[1:], "--quiet", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     out = tmp_path / "planar2r_fixed"
-    assert sorted(p.name for p in out.iterdir()) == ["manifest.json", "planar2r_dynamics.c", "planar2r_dynamics.h",
-                                                     "planar2r_dynamics_batch.c", "planar2r_fixed.h"]
+    assert sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()) == [
+        "c/planar2r_dynamics.c", "c/planar2r_dynamics.h", "c/planar2r_dynamics_batch.c", "fixed/planar2r_fixed.h", "manifest.json"]
     assert "templates_sha256" in json.loads((out / "manifest.json").read_text())
     if not COMPILERS:
         pytest.skip("no C compiler")
     cc = COMPILERS[0]
-    build = subprocess.run([cc, *STRICT, "-O2", "-Iplanar2r_fixed", "main.c", "planar2r_fixed/planar2r_dynamics.c", "-lm",
-                            "-o", "main"], cwd=tmp_path, capture_output=True, text=True)
+    build = subprocess.run([cc, *STRICT, "-O2", "-Iplanar2r_fixed/fixed", "-Iplanar2r_fixed/c", "main.c",
+                            "planar2r_fixed/c/planar2r_dynamics.c", "-lm", "-o", "main"], cwd=tmp_path, capture_output=True, text=True)
     assert build.returncode == 0 and not build.stderr, build.stderr
     run = subprocess.run([str(tmp_path / "main")], capture_output=True, text=True)
     assert run.returncode == 0, run.stdout
@@ -249,7 +252,7 @@ def test_the_worked_example_follows_the_registry(tmp_path):
     write_tree(tmp_path, doc_files())
     dynamics = derived("ur5_like")
     files = pipeline.generate_files(dynamics, ["c", "fixed"], "ur5_like", templates=tmp_path / "my_templates")
-    header = files["ur5_like_fixed.h"].decode()
+    header = files["fixed/ur5_like_fixed.h"].decode()
     for term in symdyn.dynamics.registry.TREE_FUNCTIONS:
         assert f"static inline void ur5_like_fixed_{term}(ur5_like_fixed *s)" in header
     assert "double p[" not in header
@@ -257,9 +260,10 @@ def test_the_worked_example_follows_the_registry(tmp_path):
         (tmp_path / "use.c").write_text('#include "ur5_like_fixed.h"\nint main(void) { ur5_like_fixed s = {0}; '
                                         "ur5_like_fixed_update(&s); return s.mass_matrix[0] > 0 ? 0 : 1; }\n")
         for name, content in files.items():
+            (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
             (tmp_path / name).write_bytes(content)
-        build = subprocess.run(["gcc", *STRICT, "-O1", "use.c", "ur5_like_dynamics.c", "-lm", "-o", "use"], cwd=tmp_path,
-                               capture_output=True, text=True)
+        build = subprocess.run(["gcc", *STRICT, "-O1", "-Ifixed", "-Ic", "use.c", "c/ur5_like_dynamics.c", "-lm", "-o", "use"],
+                               cwd=tmp_path, capture_output=True, text=True)
         assert build.returncode == 0 and not build.stderr, build.stderr
         assert subprocess.run([str(tmp_path / "use")]).returncode == 0
 

@@ -97,8 +97,11 @@ LISTED = 8  # more entries than this are summarized by kind (`symdyn generate --
 
 
 def _listing(files, every: bool = False) -> str:
-    """The top-level entries of `files`, a subfolder counted once; beyond `LISTED` of them (unless
-    `every`) their count per file type: "18 .m, 18 .casadi, 8 .tex, ..." ."""
+    """The top-level entries of `files`, a subfolder once with its count ("c/ (3 files)"); beyond
+    `LISTED` loose files their count per file type: "18 .m, 18 .casadi, ..."; with `every`, every
+    file by its path ("c/ur5_dynamics.c, ...")."""
+    if every:
+        return ", ".join(files)
     folders: dict[str, int] = {}
     entries = []
     for name in files:
@@ -109,15 +112,20 @@ def _listing(files, every: bool = False) -> str:
             folders[head] = folders.get(head, 0) + 1
         else:
             entries.append(name)
-    if len(entries) > LISTED and not every:
+    loose = [e for e in entries if e not in folders]
+    if len(loose) > LISTED:
         kinds: dict[str, int] = {}
-        for e in entries:
-            kind = f"{e}/" if e in folders else (os.path.splitext(e)[1] or e)
+        for e in loose:
+            kind = os.path.splitext(e)[1] or e
             kinds[kind] = kinds.get(kind, 0) + 1
         ranked = sorted(kinds.items(), key=lambda kv: (-kv[1], kv[0]))
-        return ", ".join(f"{n} {kind}" if kind.startswith(".") else (f"{kind} ({folders[kind[:-1]]} files)" if kind.endswith("/") else kind)
-                         for kind, n in ranked) + " (--verbose lists them)"
-    return ", ".join(f"{e}/ ({folders[e]} files)" if e in folders else e for e in entries)
+        summary = [f"{n} {kind}" if kind.startswith(".") else kind for kind, n in ranked]
+        return ", ".join([_folder(e, folders[e]) for e in entries if e in folders] + summary) + " (--verbose lists them)"
+    return ", ".join(_folder(e, folders[e]) if e in folders else e for e in entries)
+
+
+def _folder(name: str, count: int) -> str:
+    return f"{name}/ ({count} file{'' if count == 1 else 's'})"
 
 
 def figure_files(figure, stem: str, dpi: int) -> dict[str, bytes]:

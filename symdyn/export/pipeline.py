@@ -30,7 +30,10 @@ GENERATED_TARGETS = ("c", "numpy", "casadi", "latex", "cpp", "matlab", "jax", "t
 def generate_files(dynamics: Dynamics, targets: Iterable[str] = TARGETS, name: str | None = None,
                    progress: Callable[[str], None] | None = None,
                    templates: str | os.PathLike | None = None, options: dict | None = None) -> dict[str, bytes]:
-    """Every file of the requested targets plus `manifest.json`, as bytes by relative name.
+    """Every file of the requested targets plus `manifest.json`, as bytes by relative name: with
+    several targets each in a folder of its own (`c/`, `numpy/`, ..., a user target's name), the
+    manifest at the top; a single target's files flat beside the manifest, as that target's users
+    build against them (`gcc -Iout out/ur5_dynamics.c`).
 
     `templates` is a user's templates folder, laid over the shipped templates (same relative
     names win) and holding targets of its own (`DIR/<target>/`); the manifest then records its
@@ -42,10 +45,12 @@ def generate_files(dynamics: Dynamics, targets: Iterable[str] = TARGETS, name: s
     chosen = [_targets.target(t, templates) for t in targets]  # every name checked before any work
     files: dict[str, bytes] = {}
     written_by: dict[str, str] = {"manifest.json": "the manifest"}
+    folders = len(chosen) > 1
     for target in chosen:
         if progress:
             progress(target.name)
-        for file_name, content in target.render(dynamics, name, templates, **(options or {}).get(target.name, {})).items():
+        rendered = target.render(dynamics, name, templates, **(options or {}).get(target.name, {}))
+        for file_name, content in ((f"{target.name}/{f}" if folders else f, c) for f, c in rendered.items()):
             if file_name in written_by:
                 raise ModelError(f"--target {target.name}", f"writes {file_name}, which {written_by[file_name]} writes too")
             written_by[file_name] = f"target {target.name}"

@@ -7,7 +7,8 @@ The rule, also in docs/templates.md:
   or folder whose name starts with `_` or `.` is not (keep `{% include %}`d parts and macros there);
   other files are ignored;
 - the output file is the template's path relative to `DIR/<target>/` without `.jinja`, with
-  `{robot}` replaced by the robot's identifier (`{robot}_wrapper.h.jinja` -> `ur5_wrapper.h`);
+  `{robot}` replaced by the robot's identifier (`{robot}_wrapper.h.jinja` -> `ur5_wrapper.h`), in
+  the target's folder of the output when several targets are generated (`symdyn.export.pipeline`);
 - the context is the C target's (`symdyn.export.c.context`: function names prefixed with the
   robot's identifier, the code printed as C99 expressions) plus `robot`, `target`, `source`,
   `joint_names`, `parameter_names`, `template_name`, and `contexts`, the other code targets'
