@@ -22,7 +22,7 @@ copyright = "the symdyn developers"  # noqa: A001 - Sphinx's name; no year, so b
 release = version = symdyn.__version__
 
 extensions = [
-    "myst_parser",
+    "myst_nb",  # MyST Markdown pages, and the notebooks executed at build time
     "sphinx.ext.autodoc",
     "sphinx.ext.imgmath",
     "sphinxarg.ext",
@@ -30,9 +30,12 @@ extensions = [
 ]
 myst_enable_extensions = ["dollarmath", "amsmath"]
 myst_heading_anchors = 3
-source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
+nb_execution_mode = "force"  # every build runs the notebooks: a broken cell fails it
+nb_execution_raise_on_error = True
+nb_execution_timeout = 300
+nb_mime_priority_overrides = [("html", "text/latex", 0)]  # a term's closed form as math, rendered at build time
 root_doc = "index"
-exclude_patterns = ["_build", "gallery_src/README.md", "**/*.ipynb", "**/*.py.md5", "**/*.codeobj.json"]
+exclude_patterns = ["_build", "gallery_src/README.md", "gallery/*.ipynb", "**/*.py.md5", "**/*.codeobj.json"]
 
 imgmath_image_format = "png"
 imgmath_font_size = 12

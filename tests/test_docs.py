@@ -1,5 +1,5 @@
 """The documentation site (docs/conf.py): built by Sphinx with warnings as errors, the gallery's
-examples executed, then its pages opened in a headless Chromium (Debian's `chromium`): they load
+examples and the notebook executed, then its pages opened in a headless Chromium (Debian's `chromium`): they load
 without script errors, every image (the math, rendered at build time; the gallery's figures)
 decodes, and the index, an API page and a gallery page show what they should.
 
@@ -22,6 +22,7 @@ from cli_helpers import REPO
 
 pytest.importorskip("sphinx")
 pytest.importorskip("myst_parser")
+pytest.importorskip("myst_nb")
 pytest.importorskip("sphinx_gallery")
 pytest.importorskip("sphinxarg")
 
@@ -62,13 +63,17 @@ def test_the_site_builds_with_every_page_and_the_gallery_executed(site):
     assert (site / "_images" / "sphx_glr_plot_2_simulation_001.png").stat().st_size > 10_000
     text = html.unescape(re.sub(r"<[^>]+>", "", (site / "gallery" / "plot_4_generated_c.html").read_text()))
     assert "void planar2r_mass_matrix(" in text  # the generated C, printed by the executed example
+    notebook = (site / "notebooks" / "jupyter.html").read_text()  # executed: the displays of a Robot, a Dynamics, a term
+    assert "<td>joint1</td><td>revolute</td>" in notebook and "<td>mass_matrix</td>" in notebook
+    assert 'alt="\\displaystyle \\operatorname{mass\\_matrix}(q, p) = \\left[\\begin{matrix}l_{1}^{2} m_{1}' in notebook
+    assert "too long to read here" in notebook  # the PUMA's M
     index = (site / "index.html").read_text()
     (math,) = re.findall(r'<img src="(_images/math/[0-9a-f]+\.png)" alt="\\tau = M\(q\)', index)
     assert (site / math).stat().st_size > 500
 
 
 @pytest.mark.skipif(shutil.which("chromium") is None, reason="Debian's chromium is not installed")
-@pytest.mark.parametrize("page", ["index", "reference/api", "gallery/plot_2_simulation"])
+@pytest.mark.parametrize("page", ["index", "reference/api", "gallery/plot_2_simulation", "notebooks/jupyter"])
 def test_pages_load_in_a_browser_with_their_math_and_figures(site, page, tmp_path):
     source = site / f"{page}.html"
     probe = source.with_name(f"probe_{source.name}")  # beside the page: the same relative links
@@ -83,7 +88,8 @@ def test_pages_load_in_a_browser_with_their_math_and_figures(site, page, tmp_pat
     (found,) = re.findall(r'data-probe="([^"]*)"', run.stdout)
     result = json.loads(html.unescape(found))
     assert result["broken"] == [] and result["errors"] == [], result
-    assert result["images"] >= {"index": 1, "reference/api": 0, "gallery/plot_2_simulation": 1}[page], result
+    assert result["images"] >= {"index": 1, "reference/api": 0, "gallery/plot_2_simulation": 1, "notebooks/jupyter": 3}[page], result
     text = html.unescape(re.sub(r"<[^>]+>", " ", run.stdout))
-    expected = {"index": "How-to guides", "reference/api": "symdyn.derive", "gallery/plot_2_simulation": "energy imbalance"}
+    expected = {"index": "How-to guides", "reference/api": "symdyn.derive", "gallery/plot_2_simulation": "energy imbalance",
+                "notebooks/jupyter": "each term displays its closed form"}
     assert expected[page] in text
