@@ -38,6 +38,9 @@ HARMONICS = 5
 SPEED_LIMITS = (1.0, 1.0, 1.0, 2.0, 2.0, 2.0)  # rad/s
 MARGIN = 0.1  # of each joint's range, kept free at both ends
 NOISE = 0.01  # torque noise, a fraction of each joint's RMS torque
+# IPOPT's verdict in words: the excitation needs a well-conditioned trajectory, not the optimum
+STATUS = {"Solve_Succeeded": "converged", "Solved_To_Acceptable_Level": "converged to the acceptable tolerance",
+          "Maximum_Iterations_Exceeded": "stopped at the iteration limit, as intended: the last iterate is used"}
 
 
 @dataclass(frozen=True)
@@ -130,7 +133,7 @@ def optimise(robot, base_regressor, start: Excitation, *, iterations: int, grid:
     found = within_limits(robot, np.array(solution.value(a)).reshape(n, HARMONICS),
                           np.array(solution.value(b)).reshape(n, HARMONICS), np.array(solution.value(q0)).reshape(n))
     stats = solution.stats()
-    return found, {"status": stats["return_status"], "iterations": int(stats["iter_count"])}
+    return found, {"status": STATUS.get(stats["return_status"], stats["return_status"]), "iterations": int(stats["iter_count"])}
 
 
 def measure(module, excitation: Excitation, rate: float, rng, noise: float = NOISE) -> tuple[Samples, np.ndarray]:
