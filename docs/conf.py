@@ -30,9 +30,10 @@ extensions = [
 ]
 myst_enable_extensions = ["dollarmath", "amsmath"]
 myst_heading_anchors = 3
-nb_execution_mode = "force"  # every build runs the notebooks: a broken cell fails it
+nb_execution_mode = "force"  # every build runs the notebooks and the pages' code cells: a broken one fails it
 nb_execution_raise_on_error = True
-nb_execution_timeout = 300
+nb_execution_timeout = 600
+nb_execution_in_temp = True  # the examples write files (samples.csv, ...): into a temporary folder
 nb_mime_priority_overrides = [("html", "text/latex", 0)]  # a term's closed form as math, rendered at build time
 root_doc = "index"
 exclude_patterns = ["_build", "gallery_src/README.md", "gallery/*.ipynb", "**/*.py.md5", "**/*.codeobj.json"]

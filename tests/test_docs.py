@@ -1,5 +1,6 @@
 """The documentation site (docs/conf.py): built by Sphinx with warnings as errors, the gallery's
-examples and the notebook executed, then its pages opened in a headless Chromium (Debian's `chromium`): they load
+examples, the notebook and the code cells of the getting-started and guides pages (the README's
+former examples) executed, then its pages opened in a headless Chromium (Debian's `chromium`): they load
 without script errors, every image (the math, rendered at build time; the gallery's figures)
 decodes, and the index, an API page and a gallery page show what they should.
 
@@ -67,6 +68,10 @@ def test_the_site_builds_with_every_page_and_the_gallery_executed(site):
     assert "<td>joint1</td><td>revolute</td>" in notebook and "<td>mass_matrix</td>" in notebook
     assert 'alt="\\displaystyle \\operatorname{mass\\_matrix}(q, p) = \\left[\\begin{matrix}l_{1}^{2} m_{1}' in notebook
     assert "too long to read here" in notebook  # the PUMA's M
+    started = html.unescape(re.sub(r"<[^>]+>", " ", (site / "getting-started.html").read_text()))
+    assert "l2**2*m2" in started and "[[2.5685" in started  # the examples ran: their outputs are on the page
+    guides = html.unescape(re.sub(r"<[^>]+>", " ", (site / "guides.html").read_text()))
+    assert "58 (ZZ1R, Fv1, Fc1)" in guides and "(10000, 6)" in guides
     index = (site / "index.html").read_text()
     (math,) = re.findall(r'<img src="(_images/math/[0-9a-f]+\.png)" alt="\\tau = M\(q\)', index)
     assert (site / math).stat().st_size > 500

@@ -42,8 +42,14 @@ URDFS = {"ur5_robot.urdf": "ur_description/urdf/ur5_robot.urdf", "xarm7.urdf": "
 MJCFS = {"acrobot.xml": "suite/acrobot.xml"}  # dm_control's, beside the suite's common/ folder it includes
 
 
+CODE_CELL = re.compile(r"^```\{code-cell\} python\n((?::\w+:[^\n]*\n)*)\n?", re.M)  # the site runs them (myst-nb)
+
+
 def blocks(language: str) -> list[str]:
-    return [body for page in PAGES for lang, body in FENCE.findall(page.read_text(encoding="utf-8")) if lang == language]
+    """The fenced blocks of `language` in `PAGES`, in order; the pages' code cells are Python
+    blocks (their option lines, `:tags: [remove-cell]`, left out)."""
+    texts = [CODE_CELL.sub("```python\n", page.read_text(encoding="utf-8")) for page in PAGES]
+    return [body for text in texts for lang, body in FENCE.findall(text) if lang == language]
 
 
 def _ids(language: str) -> list[str]:
