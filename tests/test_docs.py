@@ -4,7 +4,8 @@ former examples) executed, then its pages opened in a headless Chromium (Debian'
 without script errors, every image (the math, rendered at build time; the gallery's figures)
 decodes, and the index, an API page and a gallery page show what they should.
 
-Skipped without the docs extra (`pip install -e '.[docs]'`); the browser part without Chromium.
+Skipped without the docs extra (`pip install -e '.[docs]'`) or without latex and dvipng; the browser
+part without Chromium.
 """
 
 from __future__ import annotations
@@ -26,6 +27,8 @@ pytest.importorskip("myst_parser")
 pytest.importorskip("myst_nb")
 pytest.importorskip("sphinx_gallery")
 pytest.importorskip("sphinxarg")
+pytestmark = pytest.mark.skipif(shutil.which("latex") is None or shutil.which("dvipng") is None,
+                                reason="the site's math needs latex and Debian's dvipng")
 
 # run in the page after it loads: how many images, which did not decode, and the script errors
 PROBE = """<script>
