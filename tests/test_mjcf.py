@@ -59,22 +59,17 @@ def compare(path, samples: int = 3, **options) -> dict[str, float]:
 
     for q, qd, qdd in zip(*configurations(robot, samples, np.random.default_rng(7))):
         ref = oracle.terms(q, qd, qdd)
-        coulomb = oracle.Gv.T @ (oracle.frictionloss * np.sign(oracle.Gv @ qd))
         record("M", module.mass_matrix(q), ref["M"])
         record("G", module.gravity_vector(q), ref["G"])
         record("V", module.coriolis_vector(q, qd), ref["V"])
         tau = module.inverse_dynamics(q, qd, qdd)
-        record("tau", tau - coulomb, ref["tau"])
+        record("tau", tau - oracle.coulomb(qd), ref["tau"])
         if not robot.mimic:
             record("qdd", oracle.forward(q, qd, tau), qdd)
         if robot.tool_name:
             record("tool", module.forward_kinematics(q), oracle.pose(q, robot.tool_name, options.get("base")))
         if robot.loops:
-            phi, k, ours = module.loop_residual(q), 0, []
-            for loop in robot.loops:
-                ours.append(np.linalg.norm(phi[k:k + 3]))
-                k += loop.size
-            record("loops", ours, oracle.loop_errors(q))
+            record("loops", oracle.residual_errors(robot, module.loop_residual(q)), oracle.loop_errors(q))
     return worst
 
 

@@ -134,8 +134,7 @@ def test_every_mjcf_file_generates_and_matches_mujoco_or_is_refused_in_one_line(
     worst: dict[str, float] = {}
     for q, qd, qdd in zip(*configurations(robot, SAMPLES, np.random.default_rng(0))):
         theirs = oracle.terms(q, qd, qdd)
-        coulomb = oracle.Gv.T @ (oracle.frictionloss * np.sign(oracle.Gv @ qd))  # a constraint in MuJoCo
-        ours = {"tau": module["inverse_dynamics"](q, qd, qdd) - coulomb}
+        ours = {"tau": module["inverse_dynamics"](q, qd, qdd) - oracle.coulomb(qd)}  # a constraint in MuJoCo
         if "mass_matrix" in module:
             ours["M"] = module["mass_matrix"](q)
         if "gravity_vector" in module:

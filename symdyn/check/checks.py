@@ -317,22 +317,18 @@ def _mujoco_checks(dynamics, m, mjcf, base, q, qd, qdd, tolerance) -> list[Resul
         worst["loop errors"] = 0.0
     for qi, qdi, qddi in zip(q, qd, qdd):
         ref = oracle.terms(qi, qdi, qddi)
-        coulomb = oracle.Gv.T @ (oracle.frictionloss * np.sign(oracle.Gv @ qdi))
         worst["M"] = max(worst["M"], _relative(m.mass_matrix(qi), ref["M"]))
         worst["G"] = max(worst["G"], _relative(m.gravity_vector(qi), ref["G"]))
         worst["V"] = max(worst["V"], _relative(m.coriolis_vector(qi, qdi), ref["V"]))
         tau = m.inverse_dynamics(qi, qdi, qddi)
-        worst["tau"] = max(worst["tau"], _relative(tau - coulomb, ref["tau"]))
+        worst["tau"] = max(worst["tau"], _relative(tau - oracle.coulomb(qdi), ref["tau"]))
         if "forward dynamics" in worst:
             worst["forward dynamics"] = max(worst["forward dynamics"], _relative(oracle.forward(qi, qdi, tau), qddi))
         if tool:
             worst["tool pose"] = max(worst["tool pose"], _relative(m.forward_kinematics(qi), oracle.pose(qi, tool, base)))
         if "loop errors" in worst:
-            phi, k, ours = m.loop_residual(qi), 0, []
-            for loop in robot.loops:
-                ours.append(np.linalg.norm(phi[k:k + 3]))
-                k += loop.size
-            worst["loop errors"] = max(worst["loop errors"], _relative(np.array(ours), oracle.loop_errors(qi)))
+            ours = oracle.residual_errors(robot, m.loop_residual(qi))
+            worst["loop errors"] = max(worst["loop errors"], _relative(ours, oracle.loop_errors(qi)))
     return [Result(f"MuJoCo {key} (on the MJCF file)", err <= tolerance, f"max relative error {err:.1e}")
             for key, err in worst.items()]
 

@@ -307,6 +307,20 @@ class MujocoOracle:
         finally:
             m.opt.disableflags = flags
 
+    @staticmethod
+    def residual_errors(robot, phi) -> np.ndarray:
+        """|position rows| of each loop of symdyn's `loop_residual` phi, as `loop_errors` gives MuJoCo's."""
+        out, k = [], 0
+        for loop in robot.loops:
+            out.append(float(np.linalg.norm(phi[k:k + 3])))
+            k += loop.size
+        return np.array(out)
+
+    def coulomb(self, qd) -> np.ndarray:
+        """symdyn's Coulomb term of MuJoCo's `frictionloss` at qd, G^T (f sign(G qd)) with the mimic
+        map G: what tau holds and MuJoCo's inverse dynamics do not (a constraint in MuJoCo)."""
+        return self.Gv.T @ (self.frictionloss * np.sign(self.Gv @ np.asarray(qd, float)))
+
     def forward(self, q, qd, tau) -> np.ndarray:
         """qdd from MuJoCo's forward dynamics (no mimic joints): `mj_forward`'s qacc, or where the file
         has joints the robot locks in the same tree (which `mj_forward` would move), the solve of
@@ -314,8 +328,7 @@ class MujocoOracle:
         qpos, qvel, zero, J = self._state(q, qd, np.zeros(len(qd)))  # zero: the drift J-dot v at qdd = 0
         d = self.d
         d.qpos[:], d.qvel[:], d.ctrl[:] = qpos, qvel, 0
-        coulomb = self.frictionloss * np.sign(np.asarray(qd, float))
-        applied = np.linalg.pinv(J.T) @ (np.asarray(tau, float) - coulomb)
+        applied = np.linalg.pinv(J.T) @ (np.asarray(tau, float) - self.coulomb(qd))
         d.qfrc_applied[:] = applied
         with self.quiet():
             self.mujoco.mj_forward(self.m, d)

@@ -34,6 +34,7 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     from ..check.checks import CHECKED_FLOATING_TERMS, run_checks
     from ..dynamics.terms import derive
+    from ..io.mjcf import is_mjcf
 
     robot = load_robot(args)
     progress = Progress(args.quiet, args.verbose)
@@ -52,7 +53,7 @@ def run(args) -> int:
                 urdf = os.path.join(scratch, os.path.basename(urdf))
                 with open(urdf, "wb") as file:
                     file.write(exact.encode("utf-8", "surrogateescape"))
-        mjcf = args.source if os.path.splitext(args.source)[1].lower() == ".xml" else None
+        mjcf = args.source if is_mjcf(args.source) else None
         results = run_checks(dynamics, samples=args.samples, seed=args.seed, urdf=urdf, base=args.base, progress=progress,
                              mjcf=mjcf)
     progress.done()
