@@ -59,7 +59,8 @@ from fractions import Fraction
 from typing import Iterable, Sequence
 
 import sympy as sp
-from sympy.polys.domains import EX, QQ, RR
+from sympy.polys.domains import EX, QQ
+from sympy.polys.domains.realfield import RealField
 from sympy.polys.rings import PolyRing
 
 from ..model.robot import REVOLUTE, Robot, natural_sorted
@@ -225,7 +226,29 @@ class _Trig:
         return out
 
 
-_UNIT_MPF = (RR(1)._mpf_, RR(-1)._mpf_)
+class _Doubles(RealField):
+    """SymPy's RR with Python floats for elements instead of mpmath's mpf at 53 bits: the same
+    values (both round every sum and product to the nearest double), several times faster in the
+    ring's inner loops; equal to RR, so the domain tests below read `domain == RR`."""
+
+    def __init__(self):
+        super().__init__()
+        self._dtype = float
+        self.zero, self.one = 0.0, 1.0
+
+    def dtype(self, arg):
+        return float(arg)
+
+    def to_sympy(self, element):
+        return sp.Float(element)
+
+    def from_QQ(self, element, base):
+        return float(element.numerator) / float(element.denominator)
+
+    from_QQ_python = from_QQ
+
+
+RR = _Doubles()
 _FLOATS: dict[float, sp.Float] = {}  # the coefficients' Floats, shared (`_Polynomials.to_sympy`)
 
 
@@ -375,10 +398,7 @@ class _Polynomials:
         return total
 
     def unit(self, coeff) -> bool:
-        """coeff is +-1 (for RR by its mpf tuple: comparing an mpf with an int converts the int each time)."""
-        mpf = getattr(coeff, "_mpf_", None)
-        if mpf is not None:
-            return mpf in _UNIT_MPF
+        """coeff is +-1."""
         return coeff == 1 or coeff == -1
 
     def to_sympy(self, coeff) -> sp.Expr:
