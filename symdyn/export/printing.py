@@ -180,6 +180,37 @@ def _analysis(program: ir.Program) -> _Analysis:
     return hit
 
 
+# The languages that write products with `*` and quotients with `/` (C, C++, NumPy, JAX, PyTorch)
+# differ only in their functions' names: a program is printed once for all of them in `_SHARED`,
+# whose functions are private-use characters (identifiers are ASCII), then translated per language.
+# A power above 8 (each language's own text) marks the print as not shared.
+_SENTINELS = {f: chr(0xE000 + k) for k, f in enumerate(ir.FUNCTIONS)}
+_POWER = chr(0xE0FF)
+_SHARED = ir.Language("shared", _SENTINELS, power=_POWER + "{0}{1}")
+_TEXTS: "weakref.WeakKeyDictionary[ir.Program, dict]" = weakref.WeakKeyDictionary()
+
+
+def _texts(p: ir.Program, names: dict[int, str], language: ir.Language) -> tuple[list[str], list[str]]:
+    """The right-hand sides of `p`'s assignments and its outputs (row-major) in `language`."""
+    def printed(lang):
+        printer = ir.Printer(p.graph, names, lang)
+        return ([printer.expr(v.b) for v in p.assignments],
+                [printer.expr(x) for row in p.outputs for x in row])
+
+    if language.times != "*" or language.over != "/" or language.exact:
+        return printed(language)
+    key = tuple(names[s.index] for _, nodes in p.inputs for s in nodes) + tuple(names[v.index] for v in p.assignments)
+    shared = _TEXTS.setdefault(p, {})
+    hit = shared.get(key)
+    if hit is None:
+        hit = shared[key] = printed(_SHARED)
+    statements, outputs = hit
+    if any(_POWER in t for t in statements) or any(_POWER in t for t in outputs):
+        return printed(language)
+    table = {ord(c): language.functions[f] for f, c in _SENTINELS.items()}
+    return [t.translate(table) for t in statements], [t.translate(table) for t in outputs]
+
+
 def code(program: Program, language: ir.Language, reserved: Iterable[str]) -> Code:
     """Print `program` in `language`: every input and intermediate gets a unique identifier kept
     off `reserved` (input groups' array names should be in it)."""
@@ -191,16 +222,16 @@ def code(program: Program, language: ir.Language, reserved: Iterable[str]) -> Co
             names[s.index] = namer(s.index, s.a)
     for v in p.assignments:
         names[v.index] = namer(v.index, v.a)
-    printer = ir.Printer(p.graph, names, language)
+    values, results = _texts(p, names, language)
     analysis = _analysis(p)
     loads = tuple(
         Load(group, len(nodes), tuple((names[s.index], i) for i, s in enumerate(nodes) if s.index in analysis.used))
         for group, nodes in p.inputs
     )
-    statements = tuple((names[v.index], printer.expr(v.b), tuple(names[x.index] for x in d))
-                       for v, d in zip(p.assignments, analysis.dead))
+    statements = tuple((names[v.index], value, tuple(names[x.index] for x in d))
+                       for v, value, d in zip(p.assignments, values, analysis.dead))
     rows, cols = p.shape
-    outputs = tuple((r * cols + c, r, c, printer.expr(x)) for r, row in enumerate(p.outputs) for c, x in enumerate(row))
+    outputs = tuple((r * cols + c, r, c, results[r * cols + c]) for r in range(rows) for c in range(cols))
     return Code(program.name, program.doc, loads, statements, outputs, rows, cols, program.operations())
 
 
