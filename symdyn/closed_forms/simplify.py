@@ -724,8 +724,7 @@ def _flat_ops(p, weights: Sequence[int] = ()) -> int:
     total = len(p) - 1
     negative = 0
     for monom, coeff in p.items():
-        mpf = getattr(coeff, "_mpf_", None)
-        unit = mpf in _UNIT_MPF if mpf is not None else (coeff == 1 or coeff == -1)
+        unit = coeff == 1 or coeff == -1
         factors = sum(1 for e in monom if e) + (0 if unit else 1)
         total += max(factors - 1, 0) + sum(1 for e in monom if e > 1)
         total += sum(w for w, e in zip(weights, monom) if e)
