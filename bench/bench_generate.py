@@ -7,7 +7,7 @@ temporary folder; the figure is the median over `--repeat` runs of the child's u
 time. The cases are the goals of the program-IR issue: the PUMA 560, the Panda URDF and solo12
 with the defaults and every target, a 38-velocity humanoid (example-robot-data's talos_full_v2,
 `--all-joints --floating`) with the C target and with every target, the regeneration of
-`generated/`, and the fully symbolic PUMA 560 (`--symbolic-inertia`, C target) against SymPy's
+`generated/` (all bundled robots, and the 9 there were when the goal was set), and the fully symbolic PUMA 560 (`--symbolic-inertia`, C target) against SymPy's
 own Kane's method on the same 6-joint symbolic chain (`bench_derivation.kane_model`: its mass
 matrix and forcing), timed the same way in the same run.
 """
@@ -30,6 +30,9 @@ KANE = (
     "kane.mass_matrix, kane.forcing"
 )
 PIPELINE = "import sys; from symdyn.export.pipeline import regenerate; regenerate(sys.argv[1])"
+PIPELINE_OF = "import sys; from symdyn.export.pipeline import regenerate; regenerate(sys.argv[1], {names!r})"
+# the bundled robots when the goal of 20 s was set (later issues added fourbar, fivebar, delta, stewart, elastic2r)
+FIRST_NINE = ("planar2r", "puma560", "puma560_mdh", "stanford", "ur5", "panda", "mr3link", "dual_puma560", "solo12")
 
 
 def robots_dir() -> Path | None:
@@ -74,7 +77,11 @@ def main(argv=None) -> None:
         cases.append(("talos_full_v2 (nv 38, floating), C target", [*talos, "--target", "c"], 15.0))
         cases.append(("talos_full_v2 (nv 38, floating), all targets", talos, 30.0))
     if not args.skip_large:
-        cases.append(("python -m symdyn.export.pipeline (9 robots)", [sys.executable, "-c", PIPELINE, "{out}"], 20.0))
+        from symdyn.robots import NAMES
+
+        cases.append((f"python -m symdyn.export.pipeline ({len(NAMES)} robots)", [sys.executable, "-c", PIPELINE, "{out}"], 20.0))
+        cases.append(("  the 9 robots bundled when the goal was set",
+                      [sys.executable, "-c", PIPELINE_OF.format(names=FIRST_NINE), "{out}"], 20.0))
     print(f"{'case':48} {'CPU s':>7} {'goal s':>7}")
     for label, command, goal in cases:
         seconds = cpu_seconds(command, args.repeat)
