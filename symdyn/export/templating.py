@@ -50,6 +50,18 @@ def user_dir(templates: str | os.PathLike | None) -> Path | None:
     return folder
 
 
+def _bytecode_cache() -> jinja2.BytecodeCache | None:
+    """Jinja's cache of compiled templates in the user's private temporary folder (its default:
+    created 0700, refused unless the user's own), so that a run does not compile the same
+    templates again (a quarter of a second of every `generate`); keyed by each template's source,
+    so an edited template is compiled afresh. None, and templates compiled per run, where no
+    such folder can be made."""
+    try:
+        return jinja2.FileSystemBytecodeCache(pattern="__symdyn_jinja_%s.cache")
+    except (OSError, RuntimeError):
+        return None
+
+
 @functools.lru_cache(maxsize=8)
 def _environment(user: str | None) -> jinja2.Environment:
     shipped = jinja2.FileSystemLoader(str(template_dir()))
@@ -61,6 +73,7 @@ def _environment(user: str | None) -> jinja2.Environment:
         lstrip_blocks=True,
         keep_trailing_newline=True,
         autoescape=False,
+        bytecode_cache=_bytecode_cache(),
     )
     # the model file's names, verbatim, as literals of the target's language or inside its comments
     env.filters.update(py_string=python_string, c_string=c_string, comment=comment_text)
