@@ -49,8 +49,6 @@ class BatchLibrary:
         write(files, folder)
         sources = [folder / name for name in files if name.endswith(".c")]  # the functions and their batches
         source = sources[0]
-        # the scalar functions with the batches' sincos (else libm's)
-        flags = (*flags, f"-D{source.stem.removesuffix('_dynamics').upper()}_SINCOS")
         tag = "".join(ch for ch in "".join(flags) if ch.isalnum())  # dlopen keeps a path's first library
         self.path = folder / f"lib{source.stem}_{cc}_{tag}.so"
         run = subprocess.run([cc, *STRICT, *flags, "-shared", "-fPIC", *map(str, sources), "-o", str(self.path), "-lm"],
@@ -89,8 +87,8 @@ class BatchLibrary:
 
 def assert_batch_equals_scalar(dynamics, lib: BatchLibrary, count: int):
     """Every exported function: the batch of `count` states (more than a block, not a multiple of
-    it) against the scalar function (compiled with <PREFIX>_SINCOS: the batches' sines and
-    cosines), with f_tip absent and given, to 1e-14 relative: the same IEEE operations, vectorized
+    it) against the scalar function (the batches' sines and cosines, all of its angles at
+    once), with f_tip absent and given, to 1e-14 relative: the same IEEE operations, vectorized
     (bit for bit at -O3 without -march; with AVX2, a few entries in 10^4 differ in the last bit)."""
     states = batch_states(dynamics, count)
     p = parameters_of(dynamics)
@@ -340,8 +338,7 @@ def test_batch_sanitizers(tmp_path):
     files = c.export(dynamics)
     write(files, tmp_path)
     (tmp_path / "harness.c").write_text(SANITIZED.format(count=131))
-    flags = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g", "-O2",
-             "-DPLANAR2R_SINCOS"]
+    flags = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g", "-O2"]
     sources = [str(tmp_path / name) for name in files if name.endswith(".c")]
     exe = tmp_path / "harness"
     build = subprocess.run(["gcc", *STRICT, *flags, str(tmp_path / "harness.c"), *sources, "-o", str(exe), "-lm"],

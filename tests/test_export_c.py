@@ -84,6 +84,30 @@ def test_agrees_with_numpy_module(robot_case, cc):
                 assert_close(*both(lib, module, function, state, p), what=f"{cc} {function}")
 
 
+def test_sines_by_libm_on_request_and_beyond_the_range(tmp_path):
+    """The scalar functions' sines and cosines: the source's sincos by default, libm's compiled with
+    <PREFIX>_LIBM_TRIG; the two builds agree to 1e-15 relative within the sincos's range, and bit
+    for bit beyond it (|q| > 1e5, where the default build falls back to libm)."""
+    dynamics = derived("ur5_like")
+    files = c.export(dynamics)
+    default = CLibrary(compile_shared(files, tmp_path), "ur5_like", 6)
+    (tmp_path / "libm").mkdir()
+    libm = CLibrary(compile_shared(files, tmp_path / "libm", flags=("-O2", "-DUR5_LIKE_LIBM_TRIG")), "ur5_like", 6)
+    module = load_module(numpy_code.export(dynamics))
+    rng = np.random.default_rng(3)
+    differ = 0
+    for q, qd, qdd, *_ in states(rng, 6, 20):
+        for angles, beyond in ((q, False), (q + 3e5, True)):
+            ours, theirs = default("inverse_dynamics", angles, qd, qdd, None), libm("inverse_dynamics", angles, qd, qdd, None)
+            if beyond:
+                assert np.array_equal(ours, theirs)
+            else:
+                assert_close(ours, theirs, rtol=1e-15, what="inverse dynamics, sincos against libm")
+                differ += not np.array_equal(ours, theirs)
+            assert_close(theirs, module.inverse_dynamics(angles, qd, qdd), what="libm build against NumPy")
+    assert differ, "the default build computed libm's sines"
+
+
 def test_agrees_with_programs_and_closed_form(tmp_path):
     """planar2r with its parameter vector: C equals the programs' evaluators and Craig's closed form."""
     dynamics = derived("planar2r")

@@ -62,7 +62,7 @@ def context(dynamics, name: str | None = None) -> dict:
     f_tip call (`tip`, `tip_name`, `tip_doc` of `tip_context`), the `static` helper's name (the
     forward dynamics without f_tip), `has_p`, `sign`, `uses_sign`, `uses_trig` (whether a
     function computes sines and cosines of its inputs: each function's `trig`, `trig_of_inputs`,
-    says how, by `<prefix>_trig` in the scalar source and the sincos in the batch one),
+    says how, by `<prefix>_trig_all` in the scalar source and the sincos in the batch one),
     `model_hash`, `version`."""
     robot = dynamics.robot
     prefix = identifier(name or robot.name, "robot").lower()
@@ -93,6 +93,7 @@ def context(dynamics, name: str | None = None) -> dict:
 
     reserved |= {f"{prefix}_assemble"}
     reserved |= {f"{prefix}_{f}_batch" for f in FUNCTIONS} | {f"{prefix}_sincos", f"{prefix}_trig", "large"}
+    reserved |= {f"{prefix}_trig_all", f"{prefix}_angle", f"{prefix}_sin", f"{prefix}_cos"}
     entries = function_context(dynamics, LANGUAGE, reserved, prefix=f"{prefix}_")
     for entry in entries:
         entry["trig"] = trig_of_inputs(entry["code"], LANGUAGE)

@@ -277,7 +277,8 @@ def trig_of_inputs(code: Code, language: ir.Language) -> dict:
 
     The C `_batch` functions compute them per block of states ahead of the body, with the source's
     branch-free sincos, so that both loops vectorize; the scalar functions compute them by
-    `<prefix>_trig` (libm's, or that sincos under `<PREFIX>_SINCOS`). The JAX module materializes
+    `<prefix>_trig_all` (that sincos for all of a function's angles at once; libm's under
+    `<PREFIX>_LIBM_TRIG`). The JAX module materializes
     them in one array (XLA otherwise fuses them into every output's kernel and computes each
     several times)."""
     loads = {name: (group.group, group.size, index) for group in code.inputs for name, index in group.loads}

@@ -9,7 +9,7 @@
 #include <stddef.h>
 
 #define ELASTIC2R_SINCOS_RANGE 1e5 /* |x| up to which the functions' sincos is used, libm's beyond */
-#ifdef ELASTIC2R_SINCOS
+#ifndef ELASTIC2R_LIBM_TRIG
 
 /* Always inlined where the compiler knows how: GCC declined to inline the sincos into the UR5's
  * forward dynamics batch, whose sincos loop then did not vectorize (4x slower). */
@@ -20,8 +20,9 @@
 #endif
 
 /* sin x and cos x for |x| <= ELASTIC2R_SINCOS_RANGE (Cephes' sin.c: x reduced by a multiple of
- * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4]; within 2.3e-16 of libm's),
- * with neither branches nor calls, so that the _batch functions' loops vectorize it: the multiple
+ * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4] by Estrin's scheme; within
+ * 2.3e-16 of libm's),
+ * with neither branches nor calls, so that loops over angles or states vectorize it: the multiple
  * is rounded by the addition of 2^52, the quadrant chosen by blends with 0 and 1, the weights and
  * signs computed from d = h mod 4 by exact arithmetic on small integers (e = |d|: odd quadrant
  * e (2 - e), d = +-2 e (e - 1) / 2), so that the loop stays in double lanes (comparisons to ints
@@ -34,12 +35,13 @@ ELASTIC2R_INLINE void elastic2r_sincos(double x, double *s, double *c)
     const double y = h + h;
     const double z = ((a - y * 0.7853981256484985) - y * 3.774894707930798e-08) - y * 2.6951514290790595e-15;
     const double zz = z * z;
-    const double ps = z + z * zz * (((((1.5896230157654656e-10 * zz - 2.5050747762857807e-08) * zz
-        + 2.7557313621385722e-06) * zz - 0.0001984126982958954) * zz + 0.008333333333322118) * zz
-        - 0.1666666666666663);
-    const double pc = 1.0 - 0.5 * zz + zz * zz * (((((-1.1358536521387682e-11 * zz + 2.087570084197473e-09) * zz
-        - 2.755731417929674e-07) * zz + 2.4801587288851704e-05) * zz - 0.0013888888888873056) * zz
-        + 0.041666666666666595);
+    const double z4 = zz * zz, z8 = z4 * z4; /* Estrin's scheme: 6 dependent steps, Horner's 10 */
+    const double ps = z + (z * zz) * (((-0.1666666666666663 + 0.008333333333322118 * zz)
+        + z4 * (-0.0001984126982958954 + 2.7557313621385722e-06 * zz))
+        + z8 * (-2.5050747762857807e-08 + 1.5896230157654656e-10 * zz));
+    const double pc = (1.0 - 0.5 * zz) + z4 * (((0.041666666666666595 - 0.0013888888888873056 * zz)
+        + z4 * (2.4801587288851704e-05 - 2.755731417929674e-07 * zz))
+        + z8 * (2.087570084197473e-09 - 1.1358536521387682e-11 * zz));
     const double e = fabs(d), on = e * (2.0 - e), off = 1.0 - on, half = 0.5 * e * (e - 1.0); /* 0 or 1 */
     const double sa = on * pc + off * ps, ca = on * ps + off * pc; /* exact blends: selects can become branches */
     *s = copysign(1.0, x) * (1.0 - 2.0 * (half + on * (0.5 - 0.5 * d))) * sa; /* - for d = -1, +-2 */
@@ -48,19 +50,30 @@ ELASTIC2R_INLINE void elastic2r_sincos(double x, double *s, double *c)
 
 #endif
 
-/* sin x and cos x of the scalar functions: libm's, or with ELASTIC2R_SINCOS defined elastic2r_sincos
- * within its range (as the _batch functions, which then agree with them to the last bits). */
-static inline void elastic2r_trig(double x, double *s, double *c)
+/* The sines and cosines of a scalar function's n angles x (n a multiple of 4), all at once: the
+ * sincos's loop vectorizes across them, so their latency is that of one (a function's first
+ * operations wait for them; one by one, libm's took half of the UR5's inverse dynamics), and the
+ * scalar functions agree with the batches to the last bits; libm's beyond the range, and with
+ * ELASTIC2R_LIBM_TRIG defined. */
+static inline void elastic2r_trig_all(int n, const double *ELASTIC2R_RESTRICT x, double *ELASTIC2R_RESTRICT s,
+                                        double *ELASTIC2R_RESTRICT c)
 {
-#ifdef ELASTIC2R_SINCOS
-    if (fabs(x) <= ELASTIC2R_SINCOS_RANGE) {
-        elastic2r_sincos(x, s, c);
-        return;
+#ifndef ELASTIC2R_LIBM_TRIG
+    for (int i = 0; i < n; ++i)
+        elastic2r_sincos(x[i], &s[i], &c[i]);
+    for (int i = 0; i < n; ++i)
+        if (!(fabs(x[i]) <= ELASTIC2R_SINCOS_RANGE)) {
+            s[i] = sin(x[i]);
+            c[i] = cos(x[i]);
+        }
+#else
+    for (int i = 0; i < n; ++i) {
+        s[i] = sin(x[i]);
+        c[i] = cos(x[i]);
     }
 #endif
-    *s = sin(x);
-    *c = cos(x);
 }
+
 
 /* tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler). Operations: 17 mul, 10 add, 4 fn; f_tip adds 4 mul, 3 add, 2 fn. */
 void elastic2r_inverse_dynamics(const double *ELASTIC2R_RESTRICT q, const double *ELASTIC2R_RESTRICT qd, const double *ELASTIC2R_RESTRICT qdd, const double *ELASTIC2R_RESTRICT f_tip, double *ELASTIC2R_RESTRICT tau)
@@ -71,10 +84,13 @@ void elastic2r_inverse_dynamics(const double *ELASTIC2R_RESTRICT q, const double
     const double qd2 = qd[1];
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
+    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s1 = elastic2r_sin[0];
+    const double c1 = elastic2r_cos[0];
+    const double s2 = elastic2r_sin[1];
+    const double c2 = elastic2r_cos[1];
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x2 = -qd1*qd1;
@@ -105,8 +121,10 @@ void elastic2r_inverse_dynamics(const double *ELASTIC2R_RESTRICT q, const double
 void elastic2r_mass_matrix(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2R_RESTRICT M)
 {
     const double q2 = q[1];
-    double c2_sin, c2;
-    elastic2r_trig(q2, &c2_sin, &c2);
+    const double elastic2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double c2 = elastic2r_cos[0];
     const double x1 = 0.5*c2;
     const double x2 = 0.5*x1 + 0.13333333333333336;
     const double x13 = x1 + 1.0916666666666666;
@@ -122,8 +140,10 @@ void elastic2r_coriolis_vector(const double *ELASTIC2R_RESTRICT q, const double 
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    double s2, s2_cos;
-    elastic2r_trig(q2, &s2, &s2_cos);
+    const double elastic2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s2 = elastic2r_sin[0];
     const double x0 = -qd1*qd1;
     const double x3 = 0.5*x0;
     const double x5 = -x3*s2;
@@ -143,8 +163,10 @@ void elastic2r_coriolis_matrix(const double *ELASTIC2R_RESTRICT q, const double 
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    double s2, s2_cos;
-    elastic2r_trig(q2, &s2, &s2_cos);
+    const double elastic2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s2 = elastic2r_sin[0];
     const double x5 = qd1*s2;
     const double x6 = qd1 + qd2;
     const double x8 = -0.5*x6;
@@ -163,10 +185,13 @@ void elastic2r_gravity_vector(const double *ELASTIC2R_RESTRICT q, double *ELASTI
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
+    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s1 = elastic2r_sin[0];
+    const double c1 = elastic2r_cos[0];
+    const double s2 = elastic2r_sin[1];
+    const double c2 = elastic2r_cos[1];
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x2 = 2.25*x1;
@@ -192,8 +217,11 @@ void elastic2r_tip_wrench(const double *ELASTIC2R_RESTRICT q, const double *ELAS
     const double f_tip1 = f_tip[0];
     const double f_tip2 = f_tip[1];
     const double f_tip6 = f_tip[5];
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
+    const double elastic2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s2 = elastic2r_sin[0];
+    const double c2 = elastic2r_cos[0];
     const double x1 = 0.4*f_tip2 + f_tip6;
     const double x3 = s2*f_tip1 + c2*f_tip2;
     const double x7 = x1 + 0.5*x3;
@@ -210,10 +238,13 @@ static void elastic2r_solve_forward_dynamics(const double *ELASTIC2R_RESTRICT q,
     const double qd2 = qd[1];
     const double tau1 = tau[0];
     const double tau2 = tau[1];
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
+    const double elastic2r_angle[4] = {q2, q1, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s2 = elastic2r_sin[0];
+    const double c2 = elastic2r_cos[0];
+    const double s1 = elastic2r_sin[1];
+    const double c1 = elastic2r_cos[1];
     const double x1 = 0.5*c2;
     const double x2 = 0.5*x1 + 0.13333333333333336;
     const double x13 = x1 + 1.0916666666666666;
@@ -266,10 +297,13 @@ void elastic2r_inverse_dynamics_derivatives(const double *ELASTIC2R_RESTRICT q, 
     const double qd2 = qd[1];
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
+    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s1 = elastic2r_sin[0];
+    const double c1 = elastic2r_cos[0];
+    const double s2 = elastic2r_sin[1];
+    const double c2 = elastic2r_cos[1];
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x2 = -qd1*qd1;
@@ -312,10 +346,13 @@ void elastic2r_forward_dynamics_derivatives(const double *ELASTIC2R_RESTRICT q, 
     const double qd2 = qd[1];
     const double tau1 = tau[0];
     const double tau2 = tau[1];
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
+    const double elastic2r_angle[4] = {q2, q1, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s2 = elastic2r_sin[0];
+    const double c2 = elastic2r_cos[0];
+    const double s1 = elastic2r_sin[1];
+    const double c1 = elastic2r_cos[1];
     const double x1 = 0.5*c2;
     const double x2 = 0.5*x1 + 0.13333333333333336;
     const double x13 = x1 + 1.0916666666666666;
@@ -388,8 +425,10 @@ void elastic2r_forward_dynamics_derivatives(const double *ELASTIC2R_RESTRICT q, 
 void elastic2r_coriolis_b(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2R_RESTRICT B)
 {
     const double q2 = q[1];
-    double s2, s2_cos;
-    elastic2r_trig(q2, &s2, &s2_cos);
+    const double elastic2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s2 = elastic2r_sin[0];
     const double x3 = -0.5*s2;
     B[0] = x3;
     B[1] = 0.0;
@@ -399,8 +438,10 @@ void elastic2r_coriolis_b(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2R_
 void elastic2r_centrifugal_c(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2R_RESTRICT Cc)
 {
     const double q2 = q[1];
-    double s2, s2_cos;
-    elastic2r_trig(q2, &s2, &s2_cos);
+    const double elastic2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s2 = elastic2r_sin[0];
     Cc[0] = 0.0;
     Cc[1] = -0.25*s2;
     Cc[2] = 0.25*s2;
@@ -413,8 +454,10 @@ void elastic2r_kinetic_energy(const double *ELASTIC2R_RESTRICT q, const double *
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    double c2_sin, c2;
-    elastic2r_trig(q2, &c2_sin, &c2);
+    const double elastic2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double c2 = elastic2r_cos[0];
     const double x4 = qd1 + qd2;
     const double x6 = 0.5*qd1;
     const double x8 = c2*x6;
@@ -431,10 +474,13 @@ void elastic2r_potential_energy(const double *ELASTIC2R_RESTRICT q, double *ELAS
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
+    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s1 = elastic2r_sin[0];
+    const double c1 = elastic2r_cos[0];
+    const double s2 = elastic2r_sin[1];
+    const double c2 = elastic2r_cos[1];
     const double x0 = -9.81*s1;
     const double x1 = -9.81*c1;
     const double x2 = x0*c2 + x1*s2;
@@ -452,10 +498,13 @@ void elastic2r_regressor(const double *ELASTIC2R_RESTRICT q, const double *ELAST
     const double qd2 = qd[1];
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
+    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s1 = elastic2r_sin[0];
+    const double c1 = elastic2r_cos[0];
+    const double s2 = elastic2r_sin[1];
+    const double c2 = elastic2r_cos[1];
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x2 = -qd1*qd1;
@@ -523,10 +572,13 @@ void elastic2r_base_regressor(const double *ELASTIC2R_RESTRICT q, const double *
     const double qd2 = qd[1];
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
+    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s1 = elastic2r_sin[0];
+    const double c1 = elastic2r_cos[0];
+    const double s2 = elastic2r_sin[1];
+    const double c2 = elastic2r_cos[1];
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x2 = -qd1*qd1;
@@ -560,10 +612,13 @@ void elastic2r_forward_kinematics(const double *ELASTIC2R_RESTRICT q, double *EL
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
+    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s1 = elastic2r_sin[0];
+    const double c1 = elastic2r_cos[0];
+    const double s2 = elastic2r_sin[1];
+    const double c2 = elastic2r_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.5*c1;
@@ -593,10 +648,13 @@ void elastic2r_link_poses(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2R_
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
+    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s1 = elastic2r_sin[0];
+    const double c1 = elastic2r_cos[0];
+    const double s2 = elastic2r_sin[1];
+    const double c2 = elastic2r_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.5*c1;
@@ -640,10 +698,13 @@ void elastic2r_tip_poses(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2R_R
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
+    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s1 = elastic2r_sin[0];
+    const double c1 = elastic2r_cos[0];
+    const double s2 = elastic2r_sin[1];
+    const double c2 = elastic2r_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.5*c1;
@@ -673,10 +734,13 @@ void elastic2r_jacobian(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2R_RE
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
+    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s1 = elastic2r_sin[0];
+    const double c1 = elastic2r_cos[0];
+    const double s2 = elastic2r_sin[1];
+    const double c2 = elastic2r_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.5*c1;
@@ -704,10 +768,13 @@ void elastic2r_tool_jacobian(const double *ELASTIC2R_RESTRICT q, double *ELASTIC
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
+    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s1 = elastic2r_sin[0];
+    const double c1 = elastic2r_cos[0];
+    const double s2 = elastic2r_sin[1];
+    const double c2 = elastic2r_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.5*c1;
@@ -739,10 +806,13 @@ void elastic2r_tip_jacobians(const double *ELASTIC2R_RESTRICT q, double *ELASTIC
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
+    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s1 = elastic2r_sin[0];
+    const double c1 = elastic2r_cos[0];
+    const double s2 = elastic2r_sin[1];
+    const double c2 = elastic2r_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.5*c1;
@@ -776,10 +846,13 @@ void elastic2r_jacobian_dot_qd(const double *ELASTIC2R_RESTRICT q, const double 
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
+    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s1 = elastic2r_sin[0];
+    const double c1 = elastic2r_cos[0];
+    const double s2 = elastic2r_sin[1];
+    const double c2 = elastic2r_cos[1];
     const double x0 = -qd1*qd1;
     const double x1 = 0.5*x0;
     const double x2 = x1*c2;
@@ -804,10 +877,13 @@ void elastic2r_centre_of_mass(const double *ELASTIC2R_RESTRICT q, double *ELASTI
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
+    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s1 = elastic2r_sin[0];
+    const double c1 = elastic2r_cos[0];
+    const double s2 = elastic2r_sin[1];
+    const double c2 = elastic2r_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x4 = 0.34615384615384615*c1 + 0.07692307692307693*x0;
@@ -822,10 +898,13 @@ void elastic2r_com_jacobian(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
+    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s1 = elastic2r_sin[0];
+    const double c1 = elastic2r_cos[0];
+    const double s2 = elastic2r_sin[1];
+    const double c2 = elastic2r_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x4 = 1.25*c1 + 0.5*x0;
@@ -851,10 +930,13 @@ void elastic2r_centroidal_momentum_matrix(const double *ELASTIC2R_RESTRICT q, do
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
+    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s1 = elastic2r_sin[0];
+    const double c1 = elastic2r_cos[0];
+    const double s2 = elastic2r_sin[1];
+    const double c2 = elastic2r_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.5*c1;
@@ -894,10 +976,13 @@ void elastic2r_task_inertia(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
+    const double elastic2r_angle[4] = {q2, q1, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s2 = elastic2r_sin[0];
+    const double c2 = elastic2r_cos[0];
+    const double s1 = elastic2r_sin[1];
+    const double c1 = elastic2r_cos[1];
     const double x1 = 0.5*c2;
     const double x2 = 0.5*x1 + 0.13333333333333336;
     const double x13 = x1 + 1.0916666666666666;
@@ -941,10 +1026,13 @@ void elastic2r_task_bias(const double *ELASTIC2R_RESTRICT q, const double *ELAST
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
+    const double elastic2r_angle[4] = {q2, q1, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s2 = elastic2r_sin[0];
+    const double c2 = elastic2r_cos[0];
+    const double s1 = elastic2r_sin[1];
+    const double c1 = elastic2r_cos[1];
     const double x1 = 0.5*c2;
     const double x2 = 0.5*x1 + 0.13333333333333336;
     const double x13 = x1 + 1.0916666666666666;
@@ -1054,10 +1142,13 @@ void elastic2r_elastic_forward_dynamics(const double *ELASTIC2R_RESTRICT q, cons
     const double thetad2 = thetad[1];
     const double tau1 = tau[0];
     const double tau2 = tau[1];
-    double s2, c2;
-    elastic2r_trig(q2, &s2, &c2);
-    double s1, c1;
-    elastic2r_trig(q1, &s1, &c1);
+    const double elastic2r_angle[4] = {q2, q1, 0.0, 0.0};
+    double elastic2r_sin[4], elastic2r_cos[4];
+    elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
+    const double s2 = elastic2r_sin[0];
+    const double c2 = elastic2r_cos[0];
+    const double s1 = elastic2r_sin[1];
+    const double c1 = elastic2r_cos[1];
     const double x1 = 0.5*c2;
     const double x2 = 0.5*x1 + 0.13333333333333336;
     const double x13 = x1 + 1.0916666666666666;

@@ -9,7 +9,7 @@
 #include <stddef.h>
 
 #define FIVEBAR_SINCOS_RANGE 1e5 /* |x| up to which the functions' sincos is used, libm's beyond */
-#ifdef FIVEBAR_SINCOS
+#ifndef FIVEBAR_LIBM_TRIG
 
 /* Always inlined where the compiler knows how: GCC declined to inline the sincos into the UR5's
  * forward dynamics batch, whose sincos loop then did not vectorize (4x slower). */
@@ -20,8 +20,9 @@
 #endif
 
 /* sin x and cos x for |x| <= FIVEBAR_SINCOS_RANGE (Cephes' sin.c: x reduced by a multiple of
- * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4]; within 2.3e-16 of libm's),
- * with neither branches nor calls, so that the _batch functions' loops vectorize it: the multiple
+ * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4] by Estrin's scheme; within
+ * 2.3e-16 of libm's),
+ * with neither branches nor calls, so that loops over angles or states vectorize it: the multiple
  * is rounded by the addition of 2^52, the quadrant chosen by blends with 0 and 1, the weights and
  * signs computed from d = h mod 4 by exact arithmetic on small integers (e = |d|: odd quadrant
  * e (2 - e), d = +-2 e (e - 1) / 2), so that the loop stays in double lanes (comparisons to ints
@@ -34,12 +35,13 @@ FIVEBAR_INLINE void fivebar_sincos(double x, double *s, double *c)
     const double y = h + h;
     const double z = ((a - y * 0.7853981256484985) - y * 3.774894707930798e-08) - y * 2.6951514290790595e-15;
     const double zz = z * z;
-    const double ps = z + z * zz * (((((1.5896230157654656e-10 * zz - 2.5050747762857807e-08) * zz
-        + 2.7557313621385722e-06) * zz - 0.0001984126982958954) * zz + 0.008333333333322118) * zz
-        - 0.1666666666666663);
-    const double pc = 1.0 - 0.5 * zz + zz * zz * (((((-1.1358536521387682e-11 * zz + 2.087570084197473e-09) * zz
-        - 2.755731417929674e-07) * zz + 2.4801587288851704e-05) * zz - 0.0013888888888873056) * zz
-        + 0.041666666666666595);
+    const double z4 = zz * zz, z8 = z4 * z4; /* Estrin's scheme: 6 dependent steps, Horner's 10 */
+    const double ps = z + (z * zz) * (((-0.1666666666666663 + 0.008333333333322118 * zz)
+        + z4 * (-0.0001984126982958954 + 2.7557313621385722e-06 * zz))
+        + z8 * (-2.5050747762857807e-08 + 1.5896230157654656e-10 * zz));
+    const double pc = (1.0 - 0.5 * zz) + z4 * (((0.041666666666666595 - 0.0013888888888873056 * zz)
+        + z4 * (2.4801587288851704e-05 - 2.755731417929674e-07 * zz))
+        + z8 * (2.087570084197473e-09 - 1.1358536521387682e-11 * zz));
     const double e = fabs(d), on = e * (2.0 - e), off = 1.0 - on, half = 0.5 * e * (e - 1.0); /* 0 or 1 */
     const double sa = on * pc + off * ps, ca = on * ps + off * pc; /* exact blends: selects can become branches */
     *s = copysign(1.0, x) * (1.0 - 2.0 * (half + on * (0.5 - 0.5 * d))) * sa; /* - for d = -1, +-2 */
@@ -48,19 +50,30 @@ FIVEBAR_INLINE void fivebar_sincos(double x, double *s, double *c)
 
 #endif
 
-/* sin x and cos x of the scalar functions: libm's, or with FIVEBAR_SINCOS defined fivebar_sincos
- * within its range (as the _batch functions, which then agree with them to the last bits). */
-static inline void fivebar_trig(double x, double *s, double *c)
+/* The sines and cosines of a scalar function's n angles x (n a multiple of 4), all at once: the
+ * sincos's loop vectorizes across them, so their latency is that of one (a function's first
+ * operations wait for them; one by one, libm's took half of the UR5's inverse dynamics), and the
+ * scalar functions agree with the batches to the last bits; libm's beyond the range, and with
+ * FIVEBAR_LIBM_TRIG defined. */
+static inline void fivebar_trig_all(int n, const double *FIVEBAR_RESTRICT x, double *FIVEBAR_RESTRICT s,
+                                        double *FIVEBAR_RESTRICT c)
 {
-#ifdef FIVEBAR_SINCOS
-    if (fabs(x) <= FIVEBAR_SINCOS_RANGE) {
-        fivebar_sincos(x, s, c);
-        return;
+#ifndef FIVEBAR_LIBM_TRIG
+    for (int i = 0; i < n; ++i)
+        fivebar_sincos(x[i], &s[i], &c[i]);
+    for (int i = 0; i < n; ++i)
+        if (!(fabs(x[i]) <= FIVEBAR_SINCOS_RANGE)) {
+            s[i] = sin(x[i]);
+            c[i] = cos(x[i]);
+        }
+#else
+    for (int i = 0; i < n; ++i) {
+        s[i] = sin(x[i]);
+        c[i] = cos(x[i]);
     }
 #endif
-    *s = sin(x);
-    *c = cos(x);
 }
+
 
 /* sign(x): -1, 0 or +1 (Coulomb friction). */
 static inline double symdyn_sign(double x)
@@ -83,14 +96,17 @@ void fivebar_inverse_dynamics(const double *FIVEBAR_RESTRICT q, const double *FI
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
     const double qdd4 = qdd[3];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q1, q2, q3, q4};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s3 = fivebar_sin[2];
+    const double c3 = fivebar_cos[2];
+    const double s4 = fivebar_sin[3];
+    const double c4 = fivebar_cos[3];
     const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
     const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
     const double x2 = -qd1*qd1;
@@ -147,10 +163,13 @@ void fivebar_mass_matrix(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTR
 {
     const double q2 = q[1];
     const double q4 = q[3];
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
+    const double fivebar_angle[4] = {q4, q2, 0.0, 0.0};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s4 = fivebar_sin[0];
+    const double c4 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
     const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
     const double x4 = 0.2*x3 + 0.0150125;
     const double x19 = 0.4*x3 + 0.040355833333333;
@@ -184,10 +203,13 @@ void fivebar_coriolis_vector(const double *FIVEBAR_RESTRICT q, const double *FIV
     const double qd2 = qd[1];
     const double qd3 = qd[2];
     const double qd4 = qd[3];
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q2, q4, 0.0, 0.0};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s2 = fivebar_sin[0];
+    const double c2 = fivebar_cos[0];
+    const double s4 = fivebar_sin[1];
+    const double c4 = fivebar_cos[1];
     const double x0 = -qd1*qd1;
     const double x4 = 0.1482314029761018*x0;
     const double x5 = 0.13426634415122993*x0;
@@ -227,10 +249,13 @@ void fivebar_coriolis_matrix(const double *FIVEBAR_RESTRICT q, const double *FIV
     const double qd2 = qd[1];
     const double qd3 = qd[2];
     const double qd4 = qd[3];
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q2, q4, 0.0, 0.0};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s2 = fivebar_sin[0];
+    const double c2 = fivebar_cos[0];
+    const double s4 = fivebar_sin[1];
+    const double c4 = fivebar_cos[1];
     const double x4 = -0.2964628059522036*qd1;
     const double x5 = -0.26853268830245985*qd1;
     const double x7 = c2*x5 - s2*x4;
@@ -278,14 +303,17 @@ void fivebar_gravity_vector(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RE
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q1, q2, q3, q4};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s3 = fivebar_sin[2];
+    const double c3 = fivebar_cos[2];
+    const double s4 = fivebar_sin[3];
+    const double c4 = fivebar_cos[3];
     const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
     const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
     const double x2 = 0.14*x1;
@@ -325,8 +353,11 @@ void fivebar_tip_wrench(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_
     const double f_tip1 = f_tip[0];
     const double f_tip2 = f_tip[1];
     const double f_tip6 = f_tip[5];
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
+    const double fivebar_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s2 = fivebar_sin[0];
+    const double c2 = fivebar_cos[0];
     const double x1 = 0.3*f_tip2 + f_tip6;
     const double x2 = c2*f_tip1 - s2*f_tip2;
     const double x3 = s2*f_tip1 + c2*f_tip2;
@@ -353,14 +384,17 @@ static void fivebar_solve_forward_dynamics(const double *FIVEBAR_RESTRICT q, con
     const double tau2 = tau[1];
     const double tau3 = tau[2];
     const double tau4 = tau[3];
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
+    const double fivebar_angle[4] = {q4, q2, q1, q3};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s4 = fivebar_sin[0];
+    const double c4 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s1 = fivebar_sin[2];
+    const double c1 = fivebar_cos[2];
+    const double s3 = fivebar_sin[3];
+    const double c3 = fivebar_cos[3];
     const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
     const double x4 = 0.2*x3 + 0.0150125;
     const double x19 = 0.4*x3 + 0.040355833333333;
@@ -453,14 +487,17 @@ void fivebar_inverse_dynamics_derivatives(const double *FIVEBAR_RESTRICT q, cons
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
     const double qdd4 = qdd[3];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q1, q2, q3, q4};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s3 = fivebar_sin[2];
+    const double c3 = fivebar_cos[2];
+    const double s4 = fivebar_sin[3];
+    const double c4 = fivebar_cos[3];
     const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
     const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
     const double x2 = -qd1*qd1;
@@ -578,14 +615,17 @@ void fivebar_forward_dynamics_derivatives(const double *FIVEBAR_RESTRICT q, cons
     const double tau2 = tau[1];
     const double tau3 = tau[2];
     const double tau4 = tau[3];
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
+    const double fivebar_angle[4] = {q4, q2, q1, q3};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s4 = fivebar_sin[0];
+    const double c4 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s1 = fivebar_sin[2];
+    const double c1 = fivebar_cos[2];
+    const double s3 = fivebar_sin[3];
+    const double c3 = fivebar_cos[3];
     const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
     const double x4 = 0.2*x3 + 0.0150125;
     const double x19 = 0.4*x3 + 0.040355833333333;
@@ -783,10 +823,13 @@ void fivebar_coriolis_b(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRI
 {
     const double q2 = q[1];
     const double q4 = q[3];
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q2, q4, 0.0, 0.0};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s2 = fivebar_sin[0];
+    const double c2 = fivebar_cos[0];
+    const double s4 = fivebar_sin[1];
+    const double c4 = fivebar_cos[1];
     const double x3 = 0.050349879056711226*c2 - 0.05558677611603818*s2;
     const double x5 = 0.4*x3;
     const double x9 = -0.050349879056711226*c4 - 0.05558677611603818*s4;
@@ -822,10 +865,13 @@ void fivebar_centrifugal_c(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RES
 {
     const double q2 = q[1];
     const double q4 = q[3];
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q2, q4, 0.0, 0.0};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s2 = fivebar_sin[0];
+    const double c2 = fivebar_cos[0];
+    const double s4 = fivebar_sin[1];
+    const double c4 = fivebar_cos[1];
     const double x1 = -0.13426634415122993*c2 + 0.1482314029761018*s2;
     const double x2 = 0.075*x1;
     const double x6 = 0.050349879056711226*c2 - 0.05558677611603818*s2;
@@ -863,10 +909,13 @@ void fivebar_kinetic_energy(const double *FIVEBAR_RESTRICT q, const double *FIVE
     const double qd2 = qd[1];
     const double qd3 = qd[2];
     const double qd4 = qd[3];
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q2, q4, 0.0, 0.0};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s2 = fivebar_sin[0];
+    const double c2 = fivebar_cos[0];
+    const double s4 = fivebar_sin[1];
+    const double c4 = fivebar_cos[1];
     const double x6 = qd1 + qd2;
     const double x14 = qd3 + qd4;
     const double x17 = -0.13426634415122993*qd1;
@@ -894,14 +943,17 @@ void fivebar_potential_energy(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q1, q2, q3, q4};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s3 = fivebar_sin[2];
+    const double c3 = fivebar_cos[2];
+    const double s4 = fivebar_sin[3];
+    const double c4 = fivebar_cos[3];
     const double x0 = -9.66096405704976*c1 + 1.7034886229125907*s1;
     const double x1 = 1.7034886229125907*c1 + 9.66096405704976*s1;
     const double x2 = 0.04000000000000001*x0;
@@ -935,14 +987,17 @@ void fivebar_regressor(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_R
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
     const double qdd4 = qdd[3];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q1, q2, q3, q4};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s3 = fivebar_sin[2];
+    const double c3 = fivebar_cos[2];
+    const double s4 = fivebar_sin[3];
+    const double c4 = fivebar_cos[3];
     const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
     const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
     const double x2 = -qd1*qd1;
@@ -1236,14 +1291,17 @@ void fivebar_base_regressor(const double *FIVEBAR_RESTRICT q, const double *FIVE
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
     const double qdd4 = qdd[3];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q1, q2, q3, q4};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s3 = fivebar_sin[2];
+    const double c3 = fivebar_cos[2];
+    const double s4 = fivebar_sin[3];
+    const double c4 = fivebar_cos[3];
     const double x0 = 9.66096405704976*c1 - 1.7034886229125907*s1;
     const double x1 = -1.7034886229125907*c1 - 9.66096405704976*s1;
     const double x2 = -qd1*qd1;
@@ -1399,10 +1457,13 @@ void fivebar_forward_kinematics(const double *FIVEBAR_RESTRICT q, double *FIVEBA
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
+    const double fivebar_angle[4] = {q1, q2, 0.0, 0.0};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
@@ -1438,14 +1499,17 @@ void fivebar_link_poses(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRI
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q1, q2, q3, q4};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s3 = fivebar_sin[2];
+    const double c3 = fivebar_cos[2];
+    const double s4 = fivebar_sin[3];
+    const double c4 = fivebar_cos[3];
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
@@ -1533,10 +1597,13 @@ void fivebar_tip_poses(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRIC
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
+    const double fivebar_angle[4] = {q1, q2, 0.0, 0.0};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
@@ -1570,10 +1637,13 @@ void fivebar_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
+    const double fivebar_angle[4] = {q1, q2, 0.0, 0.0};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
@@ -1617,10 +1687,13 @@ void fivebar_tool_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RES
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
+    const double fivebar_angle[4] = {q1, q2, 0.0, 0.0};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
@@ -1668,10 +1741,13 @@ void fivebar_tip_jacobians(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RES
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
+    const double fivebar_angle[4] = {q1, q2, 0.0, 0.0};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
@@ -1721,10 +1797,13 @@ void fivebar_jacobian_dot_qd(const double *FIVEBAR_RESTRICT q, const double *FIV
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
+    const double fivebar_angle[4] = {q1, q2, 0.0, 0.0};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
     const double x0 = -qd1*qd1;
     const double x2 = 0.1482314029761018*x0;
     const double x3 = 0.13426634415122993*x0;
@@ -1756,14 +1835,17 @@ void fivebar_centre_of_mass(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RE
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q1, q2, q3, q4};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s3 = fivebar_sin[2];
+    const double c3 = fivebar_cos[2];
+    const double s4 = fivebar_sin[3];
+    const double c4 = fivebar_cos[3];
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
@@ -1791,14 +1873,17 @@ void fivebar_com_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_REST
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q1, q2, q3, q4};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s3 = fivebar_sin[2];
+    const double c3 = fivebar_cos[2];
+    const double s4 = fivebar_sin[3];
+    const double c4 = fivebar_cos[3];
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.04000000000000001*x0;
@@ -1858,14 +1943,17 @@ void fivebar_centroidal_momentum_matrix(const double *FIVEBAR_RESTRICT q, double
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q1, q2, q3, q4};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s3 = fivebar_sin[2];
+    const double c3 = fivebar_cos[2];
+    const double s4 = fivebar_sin[3];
+    const double c4 = fivebar_cos[3];
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.04000000000000001*x0;
@@ -1949,10 +2037,13 @@ void fivebar_task_inertia(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_REST
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
+    const double fivebar_angle[4] = {q2, q1, 0.0, 0.0};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s2 = fivebar_sin[0];
+    const double c2 = fivebar_cos[0];
+    const double s1 = fivebar_sin[1];
+    const double c1 = fivebar_cos[1];
     const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
     const double x25 = 0.2*x24 + 0.0150125;
     const double x40 = 0.4*x24 + 0.040355833333333;
@@ -2000,10 +2091,13 @@ void fivebar_task_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_R
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
+    const double fivebar_angle[4] = {q2, q1, 0.0, 0.0};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s2 = fivebar_sin[0];
+    const double c2 = fivebar_cos[0];
+    const double s1 = fivebar_sin[1];
+    const double c1 = fivebar_cos[1];
     const double x24 = 0.05558677611603818*c2 + 0.050349879056711226*s2;
     const double x25 = 0.2*x24 + 0.0150125;
     const double x40 = 0.4*x24 + 0.040355833333333;
@@ -2079,14 +2173,17 @@ void fivebar_loop_residual(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RES
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q1, q2, q3, q4};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s3 = fivebar_sin[2];
+    const double c3 = fivebar_cos[2];
+    const double s4 = fivebar_sin[3];
+    const double c4 = fivebar_cos[3];
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
@@ -2121,14 +2218,17 @@ void fivebar_constraint_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEB
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q1, q2, q3, q4};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s3 = fivebar_sin[2];
+    const double c3 = fivebar_cos[2];
+    const double s4 = fivebar_sin[3];
+    const double c4 = fivebar_cos[3];
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
@@ -2179,14 +2279,17 @@ void fivebar_constraint_bias(const double *FIVEBAR_RESTRICT q, const double *FIV
     const double qd2 = qd[1];
     const double qd3 = qd[2];
     const double qd4 = qd[3];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q1, q2, q3, q4};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s3 = fivebar_sin[2];
+    const double c3 = fivebar_cos[2];
+    const double s4 = fivebar_sin[3];
+    const double c4 = fivebar_cos[3];
     const double x0 = -qd1*qd1;
     const double x2 = 0.1482314029761018*x0;
     const double x3 = 0.13426634415122993*x0;
@@ -2241,14 +2344,17 @@ void fivebar_constrained_forward_dynamics(const double *FIVEBAR_RESTRICT q, cons
     const double tau2 = tau[1];
     const double tau3 = tau[2];
     const double tau4 = tau[3];
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
+    const double fivebar_angle[4] = {q4, q2, q1, q3};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s4 = fivebar_sin[0];
+    const double c4 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s1 = fivebar_sin[2];
+    const double c1 = fivebar_cos[2];
+    const double s3 = fivebar_sin[3];
+    const double c3 = fivebar_cos[3];
     const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
     const double x4 = 0.2*x3 + 0.0150125;
     const double x19 = 0.4*x3 + 0.040355833333333;
@@ -2407,14 +2513,17 @@ void fivebar_stabilized_forward_dynamics(const double *FIVEBAR_RESTRICT q, const
     const double tau4 = tau[3];
     const double baumgarte_alpha = baumgarte[0];
     const double baumgarte_beta = baumgarte[1];
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
+    const double fivebar_angle[4] = {q4, q2, q1, q3};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s4 = fivebar_sin[0];
+    const double c4 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s1 = fivebar_sin[2];
+    const double c1 = fivebar_cos[2];
+    const double s3 = fivebar_sin[3];
+    const double c3 = fivebar_cos[3];
     const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
     const double x4 = 0.2*x3 + 0.0150125;
     const double x19 = 0.4*x3 + 0.040355833333333;
@@ -2579,14 +2688,17 @@ void fivebar_constraint_forces(const double *FIVEBAR_RESTRICT q, const double *F
     const double tau2 = tau[1];
     const double tau3 = tau[2];
     const double tau4 = tau[3];
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
+    const double fivebar_angle[4] = {q4, q2, q1, q3};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s4 = fivebar_sin[0];
+    const double c4 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s1 = fivebar_sin[2];
+    const double c1 = fivebar_cos[2];
+    const double s3 = fivebar_sin[3];
+    const double c3 = fivebar_cos[3];
     const double x3 = 0.05558677611603818*c4 - 0.050349879056711226*s4;
     const double x4 = 0.2*x3 + 0.0150125;
     const double x19 = 0.4*x3 + 0.040355833333333;
@@ -2727,14 +2839,17 @@ void fivebar_constrained_inverse_dynamics(const double *FIVEBAR_RESTRICT q, cons
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
     const double qdd4 = qdd[3];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q1, q2, q3, q4};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s3 = fivebar_sin[2];
+    const double c3 = fivebar_cos[2];
+    const double s4 = fivebar_sin[3];
+    const double c4 = fivebar_cos[3];
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
@@ -2823,14 +2938,17 @@ void fivebar_reduced_mass_matrix(const double *FIVEBAR_RESTRICT q, double *FIVEB
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q1, q2, q3, q4};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s3 = fivebar_sin[2];
+    const double c3 = fivebar_cos[2];
+    const double s4 = fivebar_sin[3];
+    const double c4 = fivebar_cos[3];
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
@@ -2916,14 +3034,17 @@ void fivebar_reduced_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBA
     const double qd2 = qd[1];
     const double qd3 = qd[2];
     const double qd4 = qd[3];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q1, q2, q3, q4};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s3 = fivebar_sin[2];
+    const double c3 = fivebar_cos[2];
+    const double s4 = fivebar_sin[3];
+    const double c4 = fivebar_cos[3];
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;
@@ -3029,14 +3150,17 @@ void fivebar_actuation_margin(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_
     const double q2 = q[1];
     const double q3 = q[2];
     const double q4 = q[3];
-    double s1, c1;
-    fivebar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fivebar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fivebar_trig(q3, &s3, &c3);
-    double s4, c4;
-    fivebar_trig(q4, &s4, &c4);
+    const double fivebar_angle[4] = {q1, q2, q3, q4};
+    double fivebar_sin[4], fivebar_cos[4];
+    fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
+    const double s1 = fivebar_sin[0];
+    const double c1 = fivebar_cos[0];
+    const double s2 = fivebar_sin[1];
+    const double c2 = fivebar_cos[1];
+    const double s3 = fivebar_sin[2];
+    const double c3 = fivebar_cos[2];
+    const double s4 = fivebar_sin[3];
+    const double c4 = fivebar_cos[3];
     const double x0 = -0.17364817766693075*c1 - 0.984807753012208*s1;
     const double x1 = -0.984807753012208*c1 + 0.17364817766693075*s1;
     const double x2 = 0.741157014880509*x0 - 0.6713317207561497*x1;

@@ -9,7 +9,7 @@
 #include <stddef.h>
 
 #define FOURBAR_SINCOS_RANGE 1e5 /* |x| up to which the functions' sincos is used, libm's beyond */
-#ifdef FOURBAR_SINCOS
+#ifndef FOURBAR_LIBM_TRIG
 
 /* Always inlined where the compiler knows how: GCC declined to inline the sincos into the UR5's
  * forward dynamics batch, whose sincos loop then did not vectorize (4x slower). */
@@ -20,8 +20,9 @@
 #endif
 
 /* sin x and cos x for |x| <= FOURBAR_SINCOS_RANGE (Cephes' sin.c: x reduced by a multiple of
- * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4]; within 2.3e-16 of libm's),
- * with neither branches nor calls, so that the _batch functions' loops vectorize it: the multiple
+ * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4] by Estrin's scheme; within
+ * 2.3e-16 of libm's),
+ * with neither branches nor calls, so that loops over angles or states vectorize it: the multiple
  * is rounded by the addition of 2^52, the quadrant chosen by blends with 0 and 1, the weights and
  * signs computed from d = h mod 4 by exact arithmetic on small integers (e = |d|: odd quadrant
  * e (2 - e), d = +-2 e (e - 1) / 2), so that the loop stays in double lanes (comparisons to ints
@@ -34,12 +35,13 @@ FOURBAR_INLINE void fourbar_sincos(double x, double *s, double *c)
     const double y = h + h;
     const double z = ((a - y * 0.7853981256484985) - y * 3.774894707930798e-08) - y * 2.6951514290790595e-15;
     const double zz = z * z;
-    const double ps = z + z * zz * (((((1.5896230157654656e-10 * zz - 2.5050747762857807e-08) * zz
-        + 2.7557313621385722e-06) * zz - 0.0001984126982958954) * zz + 0.008333333333322118) * zz
-        - 0.1666666666666663);
-    const double pc = 1.0 - 0.5 * zz + zz * zz * (((((-1.1358536521387682e-11 * zz + 2.087570084197473e-09) * zz
-        - 2.755731417929674e-07) * zz + 2.4801587288851704e-05) * zz - 0.0013888888888873056) * zz
-        + 0.041666666666666595);
+    const double z4 = zz * zz, z8 = z4 * z4; /* Estrin's scheme: 6 dependent steps, Horner's 10 */
+    const double ps = z + (z * zz) * (((-0.1666666666666663 + 0.008333333333322118 * zz)
+        + z4 * (-0.0001984126982958954 + 2.7557313621385722e-06 * zz))
+        + z8 * (-2.5050747762857807e-08 + 1.5896230157654656e-10 * zz));
+    const double pc = (1.0 - 0.5 * zz) + z4 * (((0.041666666666666595 - 0.0013888888888873056 * zz)
+        + z4 * (2.4801587288851704e-05 - 2.755731417929674e-07 * zz))
+        + z8 * (2.087570084197473e-09 - 1.1358536521387682e-11 * zz));
     const double e = fabs(d), on = e * (2.0 - e), off = 1.0 - on, half = 0.5 * e * (e - 1.0); /* 0 or 1 */
     const double sa = on * pc + off * ps, ca = on * ps + off * pc; /* exact blends: selects can become branches */
     *s = copysign(1.0, x) * (1.0 - 2.0 * (half + on * (0.5 - 0.5 * d))) * sa; /* - for d = -1, +-2 */
@@ -48,19 +50,30 @@ FOURBAR_INLINE void fourbar_sincos(double x, double *s, double *c)
 
 #endif
 
-/* sin x and cos x of the scalar functions: libm's, or with FOURBAR_SINCOS defined fourbar_sincos
- * within its range (as the _batch functions, which then agree with them to the last bits). */
-static inline void fourbar_trig(double x, double *s, double *c)
+/* The sines and cosines of a scalar function's n angles x (n a multiple of 4), all at once: the
+ * sincos's loop vectorizes across them, so their latency is that of one (a function's first
+ * operations wait for them; one by one, libm's took half of the UR5's inverse dynamics), and the
+ * scalar functions agree with the batches to the last bits; libm's beyond the range, and with
+ * FOURBAR_LIBM_TRIG defined. */
+static inline void fourbar_trig_all(int n, const double *FOURBAR_RESTRICT x, double *FOURBAR_RESTRICT s,
+                                        double *FOURBAR_RESTRICT c)
 {
-#ifdef FOURBAR_SINCOS
-    if (fabs(x) <= FOURBAR_SINCOS_RANGE) {
-        fourbar_sincos(x, s, c);
-        return;
+#ifndef FOURBAR_LIBM_TRIG
+    for (int i = 0; i < n; ++i)
+        fourbar_sincos(x[i], &s[i], &c[i]);
+    for (int i = 0; i < n; ++i)
+        if (!(fabs(x[i]) <= FOURBAR_SINCOS_RANGE)) {
+            s[i] = sin(x[i]);
+            c[i] = cos(x[i]);
+        }
+#else
+    for (int i = 0; i < n; ++i) {
+        s[i] = sin(x[i]);
+        c[i] = cos(x[i]);
     }
 #endif
-    *s = sin(x);
-    *c = cos(x);
 }
+
 
 /* sign(x): -1, 0 or +1 (Coulomb friction). */
 static inline double symdyn_sign(double x)
@@ -79,12 +92,14 @@ void fourbar_inverse_dynamics(const double *FOURBAR_RESTRICT q, const double *FO
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double c3_sin, c3;
-    fourbar_trig(q3, &c3_sin, &c3);
+    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
+    const double c3 = fourbar_cos[2];
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x2 = -qd1*qd1;
@@ -117,8 +132,10 @@ void fourbar_inverse_dynamics(const double *FOURBAR_RESTRICT q, const double *FO
 void fourbar_mass_matrix(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT M)
 {
     const double q2 = q[1];
-    double c2_sin, c2;
-    fourbar_trig(q2, &c2_sin, &c2);
+    const double fourbar_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double c2 = fourbar_cos[0];
     const double x2 = 0.009*c2 + 0.018;
     const double x13 = 0.018*c2 + 0.024666666666666667;
     M[0] = x13;
@@ -138,8 +155,10 @@ void fourbar_coriolis_vector(const double *FOURBAR_RESTRICT q, const double *FOU
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    double s2, s2_cos;
-    fourbar_trig(q2, &s2, &s2_cos);
+    const double fourbar_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s2 = fourbar_sin[0];
     const double x0 = -qd1*qd1;
     const double x3 = 0.1*x0;
     const double x5 = -x3*s2;
@@ -160,8 +179,10 @@ void fourbar_coriolis_matrix(const double *FOURBAR_RESTRICT q, const double *FOU
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    double s2, s2_cos;
-    fourbar_trig(q2, &s2, &s2_cos);
+    const double fourbar_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s2 = fourbar_sin[0];
     const double x3 = -0.2*qd1;
     const double x5 = -s2*x3;
     const double x6 = qd1 + qd2;
@@ -187,12 +208,14 @@ void fourbar_gravity_vector(const double *FOURBAR_RESTRICT q, double *FOURBAR_RE
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double c3_sin, c3;
-    fourbar_trig(q3, &c3_sin, &c3);
+    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
+    const double c3 = fourbar_cos[2];
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x2 = 0.07*x1;
@@ -221,8 +244,11 @@ void fourbar_tip_wrench(const double *FOURBAR_RESTRICT q, const double *FOURBAR_
     const double f_tip1 = f_tip[0];
     const double f_tip2 = f_tip[1];
     const double f_tip6 = f_tip[5];
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
+    const double fourbar_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s2 = fourbar_sin[0];
+    const double c2 = fourbar_cos[0];
     const double x2 = -0.05*f_tip1 + 0.15*f_tip2 + f_tip6;
     const double x4 = s2*f_tip1 + c2*f_tip2;
     const double x8 = x2 + 0.1*x4;
@@ -242,12 +268,14 @@ static void fourbar_solve_forward_dynamics(const double *FOURBAR_RESTRICT q, con
     const double tau1 = tau[0];
     const double tau2 = tau[1];
     const double tau3 = tau[2];
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double c3_sin, c3;
-    fourbar_trig(q3, &c3_sin, &c3);
+    const double fourbar_angle[4] = {q2, q1, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s2 = fourbar_sin[0];
+    const double c2 = fourbar_cos[0];
+    const double s1 = fourbar_sin[1];
+    const double c1 = fourbar_cos[1];
+    const double c3 = fourbar_cos[2];
     const double x2 = 0.009*c2 + 0.018;
     const double x13 = 0.018*c2 + 0.024666666666666667;
     const double x0 = 9.81*s1;
@@ -304,10 +332,13 @@ void fourbar_inverse_dynamics_derivatives(const double *FOURBAR_RESTRICT q, cons
     const double qd2 = qd[1];
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
+    const double fourbar_angle[4] = {q1, q2, 0.0, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x2 = -qd1*qd1;
@@ -365,10 +396,13 @@ void fourbar_forward_dynamics_derivatives(const double *FOURBAR_RESTRICT q, cons
     const double qd2 = qd[1];
     const double tau1 = tau[0];
     const double tau2 = tau[1];
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
+    const double fourbar_angle[4] = {q2, q1, 0.0, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s2 = fourbar_sin[0];
+    const double c2 = fourbar_cos[0];
+    const double s1 = fourbar_sin[1];
+    const double c1 = fourbar_cos[1];
     const double x2 = 0.009*c2 + 0.018;
     const double x13 = 0.018*c2 + 0.024666666666666667;
     const double x0 = 9.81*s1;
@@ -461,8 +495,10 @@ void fourbar_forward_dynamics_derivatives(const double *FOURBAR_RESTRICT q, cons
 void fourbar_coriolis_b(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT B)
 {
     const double q2 = q[1];
-    double s2, s2_cos;
-    fourbar_trig(q2, &s2, &s2_cos);
+    const double fourbar_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s2 = fourbar_sin[0];
     const double x3 = -0.018*s2;
     B[0] = x3;
     B[1] = 0.0;
@@ -479,8 +515,10 @@ void fourbar_coriolis_b(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRI
 void fourbar_centrifugal_c(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT Cc)
 {
     const double q2 = q[1];
-    double s2, s2_cos;
-    fourbar_trig(q2, &s2, &s2_cos);
+    const double fourbar_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s2 = fourbar_sin[0];
     const double x2 = 0.009*s2;
     const double x6 = -0.009*s2 + x2;
     Cc[0] = x6;
@@ -501,8 +539,10 @@ void fourbar_kinetic_energy(const double *FOURBAR_RESTRICT q, const double *FOUR
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    double c2_sin, c2;
-    fourbar_trig(q2, &c2_sin, &c2);
+    const double fourbar_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double c2 = fourbar_cos[0];
     const double x4 = qd1 + qd2;
     const double x7 = 0.1*qd1;
     const double x9 = c2*x7;
@@ -522,12 +562,14 @@ void fourbar_potential_energy(const double *FOURBAR_RESTRICT q, double *FOURBAR_
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s3, s3_cos;
-    fourbar_trig(q3, &s3, &s3_cos);
+    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
+    const double s3 = fourbar_sin[2];
     const double x0 = -9.81*s1;
     const double x1 = -9.81*c1;
     const double x2 = 0.010000000000000002*x0;
@@ -550,12 +592,15 @@ void fourbar_regressor(const double *FOURBAR_RESTRICT q, const double *FOURBAR_R
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fourbar_trig(q3, &s3, &c3);
+    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
+    const double s3 = fourbar_sin[2];
+    const double c3 = fourbar_cos[2];
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x2 = -qd1*qd1;
@@ -720,12 +765,15 @@ void fourbar_base_regressor(const double *FOURBAR_RESTRICT q, const double *FOUR
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fourbar_trig(q3, &s3, &c3);
+    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
+    const double s3 = fourbar_sin[2];
+    const double c3 = fourbar_cos[2];
     const double x0 = 9.81*s1;
     const double x1 = 9.81*c1;
     const double x2 = -qd1*qd1;
@@ -812,10 +860,13 @@ void fourbar_forward_kinematics(const double *FOURBAR_RESTRICT q, double *FOURBA
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
+    const double fourbar_angle[4] = {q1, q2, 0.0, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.1*c1;
@@ -846,12 +897,15 @@ void fourbar_link_poses(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRI
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fourbar_trig(q3, &s3, &c3);
+    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
+    const double s3 = fourbar_sin[2];
+    const double c3 = fourbar_cos[2];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.1*c1;
@@ -911,10 +965,13 @@ void fourbar_tip_poses(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRIC
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
+    const double fourbar_angle[4] = {q1, q2, 0.0, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.1*c1;
@@ -944,10 +1001,13 @@ void fourbar_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
+    const double fourbar_angle[4] = {q1, q2, 0.0, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.1*c1;
@@ -981,10 +1041,13 @@ void fourbar_tool_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_RES
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
+    const double fourbar_angle[4] = {q1, q2, 0.0, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.1*c1;
@@ -1022,10 +1085,13 @@ void fourbar_tip_jacobians(const double *FOURBAR_RESTRICT q, double *FOURBAR_RES
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
+    const double fourbar_angle[4] = {q1, q2, 0.0, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.1*c1;
@@ -1065,10 +1131,13 @@ void fourbar_jacobian_dot_qd(const double *FOURBAR_RESTRICT q, const double *FOU
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
+    const double fourbar_angle[4] = {q1, q2, 0.0, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
     const double x0 = -qd1*qd1;
     const double x1 = 0.1*x0;
     const double x2 = x1*c2;
@@ -1095,12 +1164,15 @@ void fourbar_centre_of_mass(const double *FOURBAR_RESTRICT q, double *FOURBAR_RE
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fourbar_trig(q3, &s3, &c3);
+    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
+    const double s3 = fourbar_sin[2];
+    const double c3 = fourbar_cos[2];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x4 = 0.05384615384615384*c1 + 0.06923076923076922*x0 + 0.04807692307692307*c3 + 0.11538461538461536;
@@ -1116,12 +1188,15 @@ void fourbar_com_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_REST
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fourbar_trig(q3, &s3, &c3);
+    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
+    const double s3 = fourbar_sin[2];
+    const double c3 = fourbar_cos[2];
     const double x0 = 0.010000000000000002*c1;
     const double x1 = 0.010000000000000002*s1;
     const double x2 = c1*c2 - s1*s2;
@@ -1157,12 +1232,15 @@ void fourbar_centroidal_momentum_matrix(const double *FOURBAR_RESTRICT q, double
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fourbar_trig(q3, &s3, &c3);
+    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
+    const double s3 = fourbar_sin[2];
+    const double c3 = fourbar_cos[2];
     const double x0 = 0.010000000000000002*c1;
     const double x1 = 0.010000000000000002*s1;
     const double x2 = c1*c2 - s1*s2;
@@ -1215,10 +1293,13 @@ void fourbar_task_inertia(const double *FOURBAR_RESTRICT q, double *FOURBAR_REST
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
+    const double fourbar_angle[4] = {q2, q1, 0.0, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s2 = fourbar_sin[0];
+    const double c2 = fourbar_cos[0];
+    const double s1 = fourbar_sin[1];
+    const double c1 = fourbar_cos[1];
     const double x2 = 0.009*c2 + 0.018;
     const double x13 = 0.018*c2 + 0.024666666666666667;
     const double x0 = -s1*s2 + c2*c1;
@@ -1261,10 +1342,13 @@ void fourbar_task_bias(const double *FOURBAR_RESTRICT q, const double *FOURBAR_R
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
+    const double fourbar_angle[4] = {q2, q1, 0.0, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s2 = fourbar_sin[0];
+    const double c2 = fourbar_cos[0];
+    const double s1 = fourbar_sin[1];
+    const double c1 = fourbar_cos[1];
     const double x2 = 0.009*c2 + 0.018;
     const double x13 = 0.018*c2 + 0.024666666666666667;
     const double x0 = -s1*s2 + c2*c1;
@@ -1330,12 +1414,15 @@ void fourbar_loop_residual(const double *FOURBAR_RESTRICT q, double *FOURBAR_RES
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fourbar_trig(q3, &s3, &c3);
+    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
+    const double s3 = fourbar_sin[2];
+    const double c3 = fourbar_cos[2];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.1*c1;
@@ -1357,12 +1444,15 @@ void fourbar_constraint_jacobian(const double *FOURBAR_RESTRICT q, double *FOURB
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fourbar_trig(q3, &s3, &c3);
+    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
+    const double s3 = fourbar_sin[2];
+    const double c3 = fourbar_cos[2];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = 0.1*c1;
@@ -1394,12 +1484,15 @@ void fourbar_constraint_bias(const double *FOURBAR_RESTRICT q, const double *FOU
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fourbar_trig(q3, &s3, &c3);
+    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
+    const double s3 = fourbar_sin[2];
+    const double c3 = fourbar_cos[2];
     const double x0 = -qd1*qd1;
     const double x1 = 0.1*x0;
     const double x2 = x1*c2;
@@ -1434,12 +1527,15 @@ void fourbar_constrained_forward_dynamics(const double *FOURBAR_RESTRICT q, cons
     const double tau1 = tau[0];
     const double tau2 = tau[1];
     const double tau3 = tau[2];
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s3, c3;
-    fourbar_trig(q3, &s3, &c3);
+    const double fourbar_angle[4] = {q2, q1, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s2 = fourbar_sin[0];
+    const double c2 = fourbar_cos[0];
+    const double s1 = fourbar_sin[1];
+    const double c1 = fourbar_cos[1];
+    const double s3 = fourbar_sin[2];
+    const double c3 = fourbar_cos[2];
     const double x2 = 0.009*c2 + 0.018;
     const double x13 = 0.018*c2 + 0.024666666666666667;
     const double x0 = 9.81*s1;
@@ -1538,12 +1634,15 @@ void fourbar_stabilized_forward_dynamics(const double *FOURBAR_RESTRICT q, const
     const double tau3 = tau[2];
     const double baumgarte_alpha = baumgarte[0];
     const double baumgarte_beta = baumgarte[1];
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s3, c3;
-    fourbar_trig(q3, &s3, &c3);
+    const double fourbar_angle[4] = {q2, q1, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s2 = fourbar_sin[0];
+    const double c2 = fourbar_cos[0];
+    const double s1 = fourbar_sin[1];
+    const double c1 = fourbar_cos[1];
+    const double s3 = fourbar_sin[2];
+    const double c3 = fourbar_cos[2];
     const double x2 = 0.009*c2 + 0.018;
     const double x13 = 0.018*c2 + 0.024666666666666667;
     const double x0 = 9.81*s1;
@@ -1648,12 +1747,15 @@ void fourbar_constraint_forces(const double *FOURBAR_RESTRICT q, const double *F
     const double tau1 = tau[0];
     const double tau2 = tau[1];
     const double tau3 = tau[2];
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s3, c3;
-    fourbar_trig(q3, &s3, &c3);
+    const double fourbar_angle[4] = {q2, q1, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s2 = fourbar_sin[0];
+    const double c2 = fourbar_cos[0];
+    const double s1 = fourbar_sin[1];
+    const double c1 = fourbar_cos[1];
+    const double s3 = fourbar_sin[2];
+    const double c3 = fourbar_cos[2];
     const double x2 = 0.009*c2 + 0.018;
     const double x13 = 0.018*c2 + 0.024666666666666667;
     const double x0 = 9.81*s1;
@@ -1738,12 +1840,15 @@ void fourbar_constrained_inverse_dynamics(const double *FOURBAR_RESTRICT q, cons
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fourbar_trig(q3, &s3, &c3);
+    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
+    const double s3 = fourbar_sin[2];
+    const double c3 = fourbar_cos[2];
     const double x0 = -s1*s2 + c1*c2;
     const double x1 = -s1*c2 - c1*s2;
     const double x2 = 0.1*c1;
@@ -1793,12 +1898,15 @@ void fourbar_reduced_mass_matrix(const double *FOURBAR_RESTRICT q, double *FOURB
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fourbar_trig(q3, &s3, &c3);
+    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
+    const double s3 = fourbar_sin[2];
+    const double c3 = fourbar_cos[2];
     const double x0 = -s1*s2 + c1*c2;
     const double x1 = -s1*c2 - c1*s2;
     const double x2 = 0.1*c1;
@@ -1845,12 +1953,15 @@ void fourbar_reduced_bias(const double *FOURBAR_RESTRICT q, const double *FOURBA
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fourbar_trig(q3, &s3, &c3);
+    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
+    const double s3 = fourbar_sin[2];
+    const double c3 = fourbar_cos[2];
     const double x0 = -s1*s2 + c1*c2;
     const double x1 = -s1*c2 - c1*s2;
     const double x2 = 0.1*c1;
@@ -1915,12 +2026,15 @@ void fourbar_actuation_margin(const double *FOURBAR_RESTRICT q, double *FOURBAR_
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s1, c1;
-    fourbar_trig(q1, &s1, &c1);
-    double s2, c2;
-    fourbar_trig(q2, &s2, &c2);
-    double s3, c3;
-    fourbar_trig(q3, &s3, &c3);
+    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    double fourbar_sin[4], fourbar_cos[4];
+    fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
+    const double s1 = fourbar_sin[0];
+    const double c1 = fourbar_cos[0];
+    const double s2 = fourbar_sin[1];
+    const double c2 = fourbar_cos[1];
+    const double s3 = fourbar_sin[2];
+    const double c3 = fourbar_cos[2];
     const double x0 = -s1*s2 + c1*c2;
     const double x1 = -s1*c2 - c1*s2;
     const double x2 = 0.1*c1;

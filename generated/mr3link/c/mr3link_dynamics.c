@@ -9,7 +9,7 @@
 #include <stddef.h>
 
 #define MR3LINK_SINCOS_RANGE 1e5 /* |x| up to which the functions' sincos is used, libm's beyond */
-#ifdef MR3LINK_SINCOS
+#ifndef MR3LINK_LIBM_TRIG
 
 /* Always inlined where the compiler knows how: GCC declined to inline the sincos into the UR5's
  * forward dynamics batch, whose sincos loop then did not vectorize (4x slower). */
@@ -20,8 +20,9 @@
 #endif
 
 /* sin x and cos x for |x| <= MR3LINK_SINCOS_RANGE (Cephes' sin.c: x reduced by a multiple of
- * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4]; within 2.3e-16 of libm's),
- * with neither branches nor calls, so that the _batch functions' loops vectorize it: the multiple
+ * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4] by Estrin's scheme; within
+ * 2.3e-16 of libm's),
+ * with neither branches nor calls, so that loops over angles or states vectorize it: the multiple
  * is rounded by the addition of 2^52, the quadrant chosen by blends with 0 and 1, the weights and
  * signs computed from d = h mod 4 by exact arithmetic on small integers (e = |d|: odd quadrant
  * e (2 - e), d = +-2 e (e - 1) / 2), so that the loop stays in double lanes (comparisons to ints
@@ -34,12 +35,13 @@ MR3LINK_INLINE void mr3link_sincos(double x, double *s, double *c)
     const double y = h + h;
     const double z = ((a - y * 0.7853981256484985) - y * 3.774894707930798e-08) - y * 2.6951514290790595e-15;
     const double zz = z * z;
-    const double ps = z + z * zz * (((((1.5896230157654656e-10 * zz - 2.5050747762857807e-08) * zz
-        + 2.7557313621385722e-06) * zz - 0.0001984126982958954) * zz + 0.008333333333322118) * zz
-        - 0.1666666666666663);
-    const double pc = 1.0 - 0.5 * zz + zz * zz * (((((-1.1358536521387682e-11 * zz + 2.087570084197473e-09) * zz
-        - 2.755731417929674e-07) * zz + 2.4801587288851704e-05) * zz - 0.0013888888888873056) * zz
-        + 0.041666666666666595);
+    const double z4 = zz * zz, z8 = z4 * z4; /* Estrin's scheme: 6 dependent steps, Horner's 10 */
+    const double ps = z + (z * zz) * (((-0.1666666666666663 + 0.008333333333322118 * zz)
+        + z4 * (-0.0001984126982958954 + 2.7557313621385722e-06 * zz))
+        + z8 * (-2.5050747762857807e-08 + 1.5896230157654656e-10 * zz));
+    const double pc = (1.0 - 0.5 * zz) + z4 * (((0.041666666666666595 - 0.0013888888888873056 * zz)
+        + z4 * (2.4801587288851704e-05 - 2.755731417929674e-07 * zz))
+        + z8 * (2.087570084197473e-09 - 1.1358536521387682e-11 * zz));
     const double e = fabs(d), on = e * (2.0 - e), off = 1.0 - on, half = 0.5 * e * (e - 1.0); /* 0 or 1 */
     const double sa = on * pc + off * ps, ca = on * ps + off * pc; /* exact blends: selects can become branches */
     *s = copysign(1.0, x) * (1.0 - 2.0 * (half + on * (0.5 - 0.5 * d))) * sa; /* - for d = -1, +-2 */
@@ -48,19 +50,30 @@ MR3LINK_INLINE void mr3link_sincos(double x, double *s, double *c)
 
 #endif
 
-/* sin x and cos x of the scalar functions: libm's, or with MR3LINK_SINCOS defined mr3link_sincos
- * within its range (as the _batch functions, which then agree with them to the last bits). */
-static inline void mr3link_trig(double x, double *s, double *c)
+/* The sines and cosines of a scalar function's n angles x (n a multiple of 4), all at once: the
+ * sincos's loop vectorizes across them, so their latency is that of one (a function's first
+ * operations wait for them; one by one, libm's took half of the UR5's inverse dynamics), and the
+ * scalar functions agree with the batches to the last bits; libm's beyond the range, and with
+ * MR3LINK_LIBM_TRIG defined. */
+static inline void mr3link_trig_all(int n, const double *MR3LINK_RESTRICT x, double *MR3LINK_RESTRICT s,
+                                        double *MR3LINK_RESTRICT c)
 {
-#ifdef MR3LINK_SINCOS
-    if (fabs(x) <= MR3LINK_SINCOS_RANGE) {
-        mr3link_sincos(x, s, c);
-        return;
+#ifndef MR3LINK_LIBM_TRIG
+    for (int i = 0; i < n; ++i)
+        mr3link_sincos(x[i], &s[i], &c[i]);
+    for (int i = 0; i < n; ++i)
+        if (!(fabs(x[i]) <= MR3LINK_SINCOS_RANGE)) {
+            s[i] = sin(x[i]);
+            c[i] = cos(x[i]);
+        }
+#else
+    for (int i = 0; i < n; ++i) {
+        s[i] = sin(x[i]);
+        c[i] = cos(x[i]);
     }
 #endif
-    *s = sin(x);
-    *c = cos(x);
 }
+
 
 /* sign(x): -1, 0 or +1 (Coulomb friction). */
 static inline double symdyn_sign(double x)
@@ -80,10 +93,13 @@ void mr3link_inverse_dynamics(const double *MR3LINK_RESTRICT q, const double *MR
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = -4.9*c1 + 4.9;
@@ -185,10 +201,13 @@ void mr3link_mass_matrix(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTR
 {
     const double q2 = q[1];
     const double q3 = q[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double x0 = -c2 - s2;
     const double x1 = c2 - s2;
     const double x2 = -0.13585*c2 + 0.13585*s2;
@@ -241,10 +260,13 @@ void mr3link_coriolis_vector(const double *MR3LINK_RESTRICT q, const double *MR3
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double x0 = -qd1*qd1;
     const double x1 = -2.0*qd1*qd1;
     const double x5 = 0.00018713191770014515*qd1;
@@ -330,10 +352,13 @@ void mr3link_coriolis_matrix(const double *MR3LINK_RESTRICT q, const double *MR3
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double x7 = -0.00018713191770014515*qd1;
     const double x9 = -1.822*qd1;
     const double x10 = -0.5434*qd1;
@@ -473,10 +498,13 @@ void mr3link_gravity_vector(const double *MR3LINK_RESTRICT q, double *MR3LINK_RE
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = -4.9*c1 + 4.9;
@@ -529,10 +557,13 @@ void mr3link_tip_wrench(const double *MR3LINK_RESTRICT q, const double *MR3LINK_
     const double f_tip4 = f_tip[3];
     const double f_tip5 = f_tip[4];
     const double f_tip6 = f_tip[5];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double x0 = -0.39225000000000004*f_tip2 + f_tip4;
     const double x1 = 0.39225000000000004*f_tip1 + 0.00015900000000000636*f_tip3 + f_tip5;
     const double x2 = -0.00015900000000000636*f_tip2 + f_tip6;
@@ -567,10 +598,13 @@ static void mr3link_solve_forward_dynamics(const double *MR3LINK_RESTRICT q, con
     const double tau1 = tau[0];
     const double tau2 = tau[1];
     const double tau3 = tau[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double x0 = -c2 - s2;
     const double x1 = c2 - s2;
     const double x2 = -0.13585*c2 + 0.13585*s2;
@@ -732,10 +766,13 @@ void mr3link_inverse_dynamics_derivatives(const double *MR3LINK_RESTRICT q, cons
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = -4.9*c1 + 4.9;
@@ -945,10 +982,13 @@ void mr3link_forward_dynamics_derivatives(const double *MR3LINK_RESTRICT q, cons
     const double tau1 = tau[0];
     const double tau2 = tau[1];
     const double tau3 = tau[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double x0 = -c2 - s2;
     const double x1 = c2 - s2;
     const double x2 = -0.13585*c2 + 0.13585*s2;
@@ -1290,10 +1330,13 @@ void mr3link_coriolis_b(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRI
 {
     const double q2 = q[1];
     const double q3 = q[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double x0 = -c2 - s2;
     const double x1 = c2 - s2;
     const double x2 = x0*c3 - x1*s3;
@@ -1357,10 +1400,13 @@ void mr3link_centrifugal_c(const double *MR3LINK_RESTRICT q, double *MR3LINK_RES
 {
     const double q2 = q[1];
     const double q3 = q[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double x0 = -c2 - s2;
     const double x1 = c2 - s2;
     const double x2 = -0.911*c2 + 0.911*s2;
@@ -1453,10 +1499,13 @@ void mr3link_kinetic_energy(const double *MR3LINK_RESTRICT q, const double *MR3L
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double x4 = -qd1*c2 - qd1*s2;
     const double x5 = qd1*c2 - qd1*s2;
     const double x21 = x4*c3 - x5*s3;
@@ -1492,10 +1541,13 @@ void mr3link_potential_energy(const double *MR3LINK_RESTRICT q, double *MR3LINK_
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 4.9*c1 - 4.9;
@@ -1526,10 +1578,13 @@ void mr3link_regressor(const double *MR3LINK_RESTRICT q, const double *MR3LINK_R
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = -4.9*c1 + 4.9;
@@ -1859,10 +1914,13 @@ void mr3link_base_regressor(const double *MR3LINK_RESTRICT q, const double *MR3L
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = -4.9*c1 + 4.9;
@@ -2097,10 +2155,13 @@ void mr3link_forward_kinematics(const double *MR3LINK_RESTRICT q, double *MR3LIN
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
@@ -2151,10 +2212,13 @@ void mr3link_link_poses(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRI
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
@@ -2234,10 +2298,13 @@ void mr3link_tip_poses(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRIC
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
@@ -2288,10 +2355,13 @@ void mr3link_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
@@ -2361,10 +2431,13 @@ void mr3link_tool_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RES
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
@@ -2448,10 +2521,13 @@ void mr3link_tip_jacobians(const double *MR3LINK_RESTRICT q, double *MR3LINK_RES
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
@@ -2538,10 +2614,13 @@ void mr3link_jacobian_dot_qd(const double *MR3LINK_RESTRICT q, const double *MR3
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = -qd1*qd1;
@@ -2615,10 +2694,13 @@ void mr3link_centre_of_mass(const double *MR3LINK_RESTRICT q, double *MR3LINK_RE
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
@@ -2656,10 +2738,13 @@ void mr3link_com_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_REST
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
@@ -2740,10 +2825,13 @@ void mr3link_centroidal_momentum_matrix(const double *MR3LINK_RESTRICT q, double
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double c1 = cos(1.4142135623730951*q1);
     const double s1 = sin(1.4142135623730951*q1);
     const double x0 = 0.5*c1 + 0.5;
@@ -2898,10 +2986,13 @@ void mr3link_task_inertia(const double *MR3LINK_RESTRICT q, double *MR3LINK_REST
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double x0 = -c2 - s2;
     const double x1 = c2 - s2;
     const double x2 = -0.13585*c2 + 0.13585*s2;
@@ -3042,10 +3133,13 @@ void mr3link_task_bias(const double *MR3LINK_RESTRICT q, const double *MR3LINK_R
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    double s2, c2;
-    mr3link_trig(q2, &s2, &c2);
-    double s3, c3;
-    mr3link_trig(q3, &s3, &c3);
+    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    double mr3link_sin[4], mr3link_cos[4];
+    mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
+    const double s2 = mr3link_sin[0];
+    const double c2 = mr3link_cos[0];
+    const double s3 = mr3link_sin[1];
+    const double c3 = mr3link_cos[1];
     const double x0 = -c2 - s2;
     const double x1 = c2 - s2;
     const double x2 = -0.13585*c2 + 0.13585*s2;

@@ -9,7 +9,7 @@
 #include <stddef.h>
 
 #define PLANAR2R_SINCOS_RANGE 1e5 /* |x| up to which the functions' sincos is used, libm's beyond */
-#ifdef PLANAR2R_SINCOS
+#ifndef PLANAR2R_LIBM_TRIG
 
 /* Always inlined where the compiler knows how: GCC declined to inline the sincos into the UR5's
  * forward dynamics batch, whose sincos loop then did not vectorize (4x slower). */
@@ -20,8 +20,9 @@
 #endif
 
 /* sin x and cos x for |x| <= PLANAR2R_SINCOS_RANGE (Cephes' sin.c: x reduced by a multiple of
- * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4]; within 2.3e-16 of libm's),
- * with neither branches nor calls, so that the _batch functions' loops vectorize it: the multiple
+ * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4] by Estrin's scheme; within
+ * 2.3e-16 of libm's),
+ * with neither branches nor calls, so that loops over angles or states vectorize it: the multiple
  * is rounded by the addition of 2^52, the quadrant chosen by blends with 0 and 1, the weights and
  * signs computed from d = h mod 4 by exact arithmetic on small integers (e = |d|: odd quadrant
  * e (2 - e), d = +-2 e (e - 1) / 2), so that the loop stays in double lanes (comparisons to ints
@@ -34,12 +35,13 @@ PLANAR2R_INLINE void planar2r_sincos(double x, double *s, double *c)
     const double y = h + h;
     const double z = ((a - y * 0.7853981256484985) - y * 3.774894707930798e-08) - y * 2.6951514290790595e-15;
     const double zz = z * z;
-    const double ps = z + z * zz * (((((1.5896230157654656e-10 * zz - 2.5050747762857807e-08) * zz
-        + 2.7557313621385722e-06) * zz - 0.0001984126982958954) * zz + 0.008333333333322118) * zz
-        - 0.1666666666666663);
-    const double pc = 1.0 - 0.5 * zz + zz * zz * (((((-1.1358536521387682e-11 * zz + 2.087570084197473e-09) * zz
-        - 2.755731417929674e-07) * zz + 2.4801587288851704e-05) * zz - 0.0013888888888873056) * zz
-        + 0.041666666666666595);
+    const double z4 = zz * zz, z8 = z4 * z4; /* Estrin's scheme: 6 dependent steps, Horner's 10 */
+    const double ps = z + (z * zz) * (((-0.1666666666666663 + 0.008333333333322118 * zz)
+        + z4 * (-0.0001984126982958954 + 2.7557313621385722e-06 * zz))
+        + z8 * (-2.5050747762857807e-08 + 1.5896230157654656e-10 * zz));
+    const double pc = (1.0 - 0.5 * zz) + z4 * (((0.041666666666666595 - 0.0013888888888873056 * zz)
+        + z4 * (2.4801587288851704e-05 - 2.755731417929674e-07 * zz))
+        + z8 * (2.087570084197473e-09 - 1.1358536521387682e-11 * zz));
     const double e = fabs(d), on = e * (2.0 - e), off = 1.0 - on, half = 0.5 * e * (e - 1.0); /* 0 or 1 */
     const double sa = on * pc + off * ps, ca = on * ps + off * pc; /* exact blends: selects can become branches */
     *s = copysign(1.0, x) * (1.0 - 2.0 * (half + on * (0.5 - 0.5 * d))) * sa; /* - for d = -1, +-2 */
@@ -48,19 +50,30 @@ PLANAR2R_INLINE void planar2r_sincos(double x, double *s, double *c)
 
 #endif
 
-/* sin x and cos x of the scalar functions: libm's, or with PLANAR2R_SINCOS defined planar2r_sincos
- * within its range (as the _batch functions, which then agree with them to the last bits). */
-static inline void planar2r_trig(double x, double *s, double *c)
+/* The sines and cosines of a scalar function's n angles x (n a multiple of 4), all at once: the
+ * sincos's loop vectorizes across them, so their latency is that of one (a function's first
+ * operations wait for them; one by one, libm's took half of the UR5's inverse dynamics), and the
+ * scalar functions agree with the batches to the last bits; libm's beyond the range, and with
+ * PLANAR2R_LIBM_TRIG defined. */
+static inline void planar2r_trig_all(int n, const double *PLANAR2R_RESTRICT x, double *PLANAR2R_RESTRICT s,
+                                        double *PLANAR2R_RESTRICT c)
 {
-#ifdef PLANAR2R_SINCOS
-    if (fabs(x) <= PLANAR2R_SINCOS_RANGE) {
-        planar2r_sincos(x, s, c);
-        return;
+#ifndef PLANAR2R_LIBM_TRIG
+    for (int i = 0; i < n; ++i)
+        planar2r_sincos(x[i], &s[i], &c[i]);
+    for (int i = 0; i < n; ++i)
+        if (!(fabs(x[i]) <= PLANAR2R_SINCOS_RANGE)) {
+            s[i] = sin(x[i]);
+            c[i] = cos(x[i]);
+        }
+#else
+    for (int i = 0; i < n; ++i) {
+        s[i] = sin(x[i]);
+        c[i] = cos(x[i]);
     }
 #endif
-    *s = sin(x);
-    *c = cos(x);
 }
+
 
 /* sign(x): -1, 0 or +1 (Coulomb friction). */
 static inline double symdyn_sign(double x)
@@ -82,10 +95,13 @@ void planar2r_inverse_dynamics(const double *PLANAR2R_RESTRICT q, const double *
     const double m1 = p[2];
     const double m2 = p[3];
     const double g = p[4];
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
+    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s1 = planar2r_sin[0];
+    const double c1 = planar2r_cos[0];
+    const double s2 = planar2r_sin[1];
+    const double c2 = planar2r_cos[1];
     const double x0 = l1*m1 + l1*m2;
     const double x1 = l1*l1*m1 + l1*l1*m2;
     const double x2 = m2*l2;
@@ -124,8 +140,10 @@ void planar2r_mass_matrix(const double *PLANAR2R_RESTRICT q, const double *PLANA
     const double l2 = p[1];
     const double m1 = p[2];
     const double m2 = p[3];
-    double c2_sin, c2;
-    planar2r_trig(q2, &c2_sin, &c2);
+    const double planar2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double c2 = planar2r_cos[0];
     const double x1 = l1*l1*m1 + l1*l1*m2;
     const double x2 = m2*l2;
     const double x3 = m2*l2*l2;
@@ -148,8 +166,10 @@ void planar2r_coriolis_vector(const double *PLANAR2R_RESTRICT q, const double *P
     const double l1 = p[0];
     const double l2 = p[1];
     const double m2 = p[3];
-    double s2, s2_cos;
-    planar2r_trig(q2, &s2, &s2_cos);
+    const double planar2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s2 = planar2r_sin[0];
     const double x2 = m2*l2;
     const double x4 = -qd1*qd1;
     const double x7 = l1*x4;
@@ -173,8 +193,10 @@ void planar2r_coriolis_matrix(const double *PLANAR2R_RESTRICT q, const double *P
     const double l1 = p[0];
     const double l2 = p[1];
     const double m2 = p[3];
-    double s2, s2_cos;
-    planar2r_trig(q2, &s2, &s2_cos);
+    const double planar2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s2 = planar2r_sin[0];
     const double x2 = m2*l2;
     const double x6 = 0.5*x2;
     const double x8 = -2.0*qd1;
@@ -203,10 +225,13 @@ void planar2r_gravity_vector(const double *PLANAR2R_RESTRICT q, const double *PL
     const double m1 = p[2];
     const double m2 = p[3];
     const double g = p[4];
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
+    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s1 = planar2r_sin[0];
+    const double c1 = planar2r_cos[0];
+    const double s2 = planar2r_sin[1];
+    const double c2 = planar2r_cos[1];
     const double x0 = l1*m1 + l1*m2;
     const double x2 = m2*l2;
     const double x4 = g*s1;
@@ -237,8 +262,11 @@ void planar2r_tip_wrench(const double *PLANAR2R_RESTRICT q, const double *PLANAR
     const double f_tip6 = f_tip[5];
     const double l1 = p[0];
     const double l2 = p[1];
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
+    const double planar2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s2 = planar2r_sin[0];
+    const double c2 = planar2r_cos[0];
     const double x5 = f_tip6 + l2*f_tip2;
     const double x7 = s2*f_tip1 + c2*f_tip2;
     const double x11 = x5 + l1*x7;
@@ -260,10 +288,13 @@ static void planar2r_solve_forward_dynamics(const double *PLANAR2R_RESTRICT q, c
     const double m1 = p[2];
     const double m2 = p[3];
     const double g = p[4];
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
+    const double planar2r_angle[4] = {q2, q1, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s2 = planar2r_sin[0];
+    const double c2 = planar2r_cos[0];
+    const double s1 = planar2r_sin[1];
+    const double c1 = planar2r_cos[1];
     const double x1 = m2*l1*l1 + l1*l1*m1;
     const double x2 = m2*l2;
     const double x3 = m2*l2*l2;
@@ -326,10 +357,13 @@ void planar2r_inverse_dynamics_derivatives(const double *PLANAR2R_RESTRICT q, co
     const double m1 = p[2];
     const double m2 = p[3];
     const double g = p[4];
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
+    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s1 = planar2r_sin[0];
+    const double c1 = planar2r_cos[0];
+    const double s2 = planar2r_sin[1];
+    const double c2 = planar2r_cos[1];
     const double x0 = m2*l1 + l1*m1;
     const double x2 = m2*l2;
     const double x4 = s1*g;
@@ -383,10 +417,13 @@ void planar2r_forward_dynamics_derivatives(const double *PLANAR2R_RESTRICT q, co
     const double m1 = p[2];
     const double m2 = p[3];
     const double g = p[4];
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
+    const double planar2r_angle[4] = {q2, q1, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s2 = planar2r_sin[0];
+    const double c2 = planar2r_cos[0];
+    const double s1 = planar2r_sin[1];
+    const double c1 = planar2r_cos[1];
     const double x1 = m2*l1*l1 + l1*l1*m1;
     const double x2 = m2*l2;
     const double x3 = m2*l2*l2;
@@ -471,8 +508,10 @@ void planar2r_coriolis_b(const double *PLANAR2R_RESTRICT q, const double *PLANAR
     const double l1 = p[0];
     const double l2 = p[1];
     const double m2 = p[3];
-    double s2, s2_cos;
-    planar2r_trig(q2, &s2, &s2_cos);
+    const double planar2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s2 = planar2r_sin[0];
     const double x2 = m2*l2;
     const double x10 = -s2*x2;
     const double x11 = l1*x10;
@@ -488,8 +527,10 @@ void planar2r_centrifugal_c(const double *PLANAR2R_RESTRICT q, const double *PLA
     const double l1 = p[0];
     const double l2 = p[1];
     const double m2 = p[3];
-    double s2, s2_cos;
-    planar2r_trig(q2, &s2, &s2_cos);
+    const double planar2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s2 = planar2r_sin[0];
     const double x2 = m2*l2;
     const double x5 = l1*s2;
     const double x6 = x2*x5;
@@ -512,8 +553,10 @@ void planar2r_kinetic_energy(const double *PLANAR2R_RESTRICT q, const double *PL
     const double l2 = p[1];
     const double m1 = p[2];
     const double m2 = p[3];
-    double c2_sin, c2;
-    planar2r_trig(q2, &c2_sin, &c2);
+    const double planar2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double c2 = planar2r_cos[0];
     const double x1 = l1*l1*m1 + l1*l1*m2;
     const double x2 = m2*l2;
     const double x3 = m2*l2*l2;
@@ -538,10 +581,13 @@ void planar2r_potential_energy(const double *PLANAR2R_RESTRICT q, const double *
     const double m1 = p[2];
     const double m2 = p[3];
     const double g = p[4];
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
+    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s1 = planar2r_sin[0];
+    const double c1 = planar2r_cos[0];
+    const double s2 = planar2r_sin[1];
+    const double c2 = planar2r_cos[1];
     const double x0 = m1*l1;
     const double x2 = m2*l2;
     const double x4 = -g*s1;
@@ -565,10 +611,13 @@ void planar2r_regressor(const double *PLANAR2R_RESTRICT q, const double *PLANAR2
     const double qdd2 = qdd[1];
     const double l1 = p[0];
     const double g = p[4];
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
+    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s1 = planar2r_sin[0];
+    const double c1 = planar2r_cos[0];
+    const double s2 = planar2r_sin[1];
+    const double c2 = planar2r_cos[1];
     const double x0 = g*s1;
     const double x1 = g*c1;
     const double x2 = -qd1*qd1;
@@ -658,10 +707,13 @@ void planar2r_base_regressor(const double *PLANAR2R_RESTRICT q, const double *PL
     const double qdd2 = qdd[1];
     const double l1 = p[0];
     const double g = p[4];
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
+    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s1 = planar2r_sin[0];
+    const double c1 = planar2r_cos[0];
+    const double s2 = planar2r_sin[1];
+    const double c2 = planar2r_cos[1];
     const double x0 = g*s1;
     const double x1 = g*c1;
     const double x2 = -qd1*qd1;
@@ -715,10 +767,13 @@ void planar2r_forward_kinematics(const double *PLANAR2R_RESTRICT q, const double
     const double q2 = q[1];
     const double l1 = p[0];
     const double l2 = p[1];
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
+    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s1 = planar2r_sin[0];
+    const double c1 = planar2r_cos[0];
+    const double s2 = planar2r_sin[1];
+    const double c2 = planar2r_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = c1*l1;
@@ -749,10 +804,13 @@ void planar2r_link_poses(const double *PLANAR2R_RESTRICT q, const double *PLANAR
     const double q1 = q[0];
     const double q2 = q[1];
     const double l1 = p[0];
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
+    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s1 = planar2r_sin[0];
+    const double c1 = planar2r_cos[0];
+    const double s2 = planar2r_sin[1];
+    const double c2 = planar2r_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = c1*l1;
@@ -798,10 +856,13 @@ void planar2r_tip_poses(const double *PLANAR2R_RESTRICT q, const double *PLANAR2
     const double q2 = q[1];
     const double l1 = p[0];
     const double l2 = p[1];
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
+    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s1 = planar2r_sin[0];
+    const double c1 = planar2r_cos[0];
+    const double s2 = planar2r_sin[1];
+    const double c2 = planar2r_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = c1*l1;
@@ -833,10 +894,13 @@ void planar2r_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R
     const double q2 = q[1];
     const double l1 = p[0];
     const double l2 = p[1];
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
+    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s1 = planar2r_sin[0];
+    const double c1 = planar2r_cos[0];
+    const double s2 = planar2r_sin[1];
+    const double c2 = planar2r_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = c1*l1;
@@ -866,10 +930,13 @@ void planar2r_tool_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLA
     const double q2 = q[1];
     const double l1 = p[0];
     const double l2 = p[1];
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
+    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s1 = planar2r_sin[0];
+    const double c1 = planar2r_cos[0];
+    const double s2 = planar2r_sin[1];
+    const double c2 = planar2r_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = c1*l1;
@@ -903,10 +970,13 @@ void planar2r_tip_jacobians(const double *PLANAR2R_RESTRICT q, const double *PLA
     const double q2 = q[1];
     const double l1 = p[0];
     const double l2 = p[1];
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
+    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s1 = planar2r_sin[0];
+    const double c1 = planar2r_cos[0];
+    const double s2 = planar2r_sin[1];
+    const double c2 = planar2r_cos[1];
     const double x0 = c1*c2 - s1*s2;
     const double x1 = -c1*s2 - s1*c2;
     const double x2 = c1*l1;
@@ -942,10 +1012,13 @@ void planar2r_jacobian_dot_qd(const double *PLANAR2R_RESTRICT q, const double *P
     const double qd2 = qd[1];
     const double l1 = p[0];
     const double l2 = p[1];
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
+    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s1 = planar2r_sin[0];
+    const double c1 = planar2r_cos[0];
+    const double s2 = planar2r_sin[1];
+    const double c2 = planar2r_cos[1];
     const double x0 = -qd1*qd1;
     const double x1 = x0*l1;
     const double x2 = x1*c2;
@@ -974,10 +1047,13 @@ void planar2r_centre_of_mass(const double *PLANAR2R_RESTRICT q, const double *PL
     const double l2 = p[1];
     const double m1 = p[2];
     const double m2 = p[3];
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
+    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s1 = planar2r_sin[0];
+    const double c1 = planar2r_cos[0];
+    const double s2 = planar2r_sin[1];
+    const double c2 = planar2r_cos[1];
     const double x0 = m1*l1;
     const double x2 = m2*l2;
     const double x4 = c1*c2 - s1*s2;
@@ -1001,10 +1077,13 @@ void planar2r_com_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLAN
     const double l2 = p[1];
     const double m1 = p[2];
     const double m2 = p[3];
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
+    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s1 = planar2r_sin[0];
+    const double c1 = planar2r_cos[0];
+    const double s2 = planar2r_sin[1];
+    const double c2 = planar2r_cos[1];
     const double x0 = m1*l1;
     const double x2 = m2*l2;
     const double x4 = x0*c1;
@@ -1042,10 +1121,13 @@ void planar2r_centroidal_momentum_matrix(const double *PLANAR2R_RESTRICT q, cons
     const double l2 = p[1];
     const double m1 = p[2];
     const double m2 = p[3];
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
+    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s1 = planar2r_sin[0];
+    const double c1 = planar2r_cos[0];
+    const double s2 = planar2r_sin[1];
+    const double c2 = planar2r_cos[1];
     const double x0 = m1*l1;
     const double x1 = m1*l1*l1;
     const double x2 = m2*l2;
@@ -1097,10 +1179,13 @@ void planar2r_task_inertia(const double *PLANAR2R_RESTRICT q, const double *PLAN
     const double l2 = p[1];
     const double m1 = p[2];
     const double m2 = p[3];
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
+    const double planar2r_angle[4] = {q2, q1, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s2 = planar2r_sin[0];
+    const double c2 = planar2r_cos[0];
+    const double s1 = planar2r_sin[1];
+    const double c1 = planar2r_cos[1];
     const double x1 = m2*l1*l1 + l1*l1*m1;
     const double x2 = m2*l2;
     const double x3 = m2*l2*l2;
@@ -1153,10 +1238,13 @@ void planar2r_task_bias(const double *PLANAR2R_RESTRICT q, const double *PLANAR2
     const double m1 = p[2];
     const double m2 = p[3];
     const double g = p[4];
-    double s2, c2;
-    planar2r_trig(q2, &s2, &c2);
-    double s1, c1;
-    planar2r_trig(q1, &s1, &c1);
+    const double planar2r_angle[4] = {q2, q1, 0.0, 0.0};
+    double planar2r_sin[4], planar2r_cos[4];
+    planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
+    const double s2 = planar2r_sin[0];
+    const double c2 = planar2r_cos[0];
+    const double s1 = planar2r_sin[1];
+    const double c1 = planar2r_cos[1];
     const double x1 = m2*l1*l1 + l1*l1*m1;
     const double x2 = m2*l2;
     const double x3 = m2*l2*l2;

@@ -26,8 +26,9 @@
  * vectorizes across states at -O3 (-march=native for AVX2 or AVX-512; an array of structures,
  * state by state, does not vectorize): the sines and cosines of the joint angles by a branch-free
  * sincos of the source (within 2.3e-16 of libm's; libm's beyond |q| = 1e5), then the body. The
- * scalar functions use libm's sin and cos; compiled with -DPLANAR2R_SINCOS they use the source's
- * too, and agree with the batches to the last bits. With f_tip, the states are computed one by one.
+ * scalar functions compute all their angles' sines and cosines at once by the same sincos (one loop
+ * that vectorizes across the angles), and agree with the batches to the last bits; compiled with
+ * -DPLANAR2R_LIBM_TRIG they use libm's sin and cos. With f_tip, the states are computed one by one.
  */
 #ifndef PLANAR2R_DYNAMICS_H
 #define PLANAR2R_DYNAMICS_H

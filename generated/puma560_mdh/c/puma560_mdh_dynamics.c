@@ -9,7 +9,7 @@
 #include <stddef.h>
 
 #define PUMA560_MDH_SINCOS_RANGE 1e5 /* |x| up to which the functions' sincos is used, libm's beyond */
-#ifdef PUMA560_MDH_SINCOS
+#ifndef PUMA560_MDH_LIBM_TRIG
 
 /* Always inlined where the compiler knows how: GCC declined to inline the sincos into the UR5's
  * forward dynamics batch, whose sincos loop then did not vectorize (4x slower). */
@@ -20,8 +20,9 @@
 #endif
 
 /* sin x and cos x for |x| <= PUMA560_MDH_SINCOS_RANGE (Cephes' sin.c: x reduced by a multiple of
- * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4]; within 2.3e-16 of libm's),
- * with neither branches nor calls, so that the _batch functions' loops vectorize it: the multiple
+ * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4] by Estrin's scheme; within
+ * 2.3e-16 of libm's),
+ * with neither branches nor calls, so that loops over angles or states vectorize it: the multiple
  * is rounded by the addition of 2^52, the quadrant chosen by blends with 0 and 1, the weights and
  * signs computed from d = h mod 4 by exact arithmetic on small integers (e = |d|: odd quadrant
  * e (2 - e), d = +-2 e (e - 1) / 2), so that the loop stays in double lanes (comparisons to ints
@@ -34,12 +35,13 @@ PUMA560_MDH_INLINE void puma560_mdh_sincos(double x, double *s, double *c)
     const double y = h + h;
     const double z = ((a - y * 0.7853981256484985) - y * 3.774894707930798e-08) - y * 2.6951514290790595e-15;
     const double zz = z * z;
-    const double ps = z + z * zz * (((((1.5896230157654656e-10 * zz - 2.5050747762857807e-08) * zz
-        + 2.7557313621385722e-06) * zz - 0.0001984126982958954) * zz + 0.008333333333322118) * zz
-        - 0.1666666666666663);
-    const double pc = 1.0 - 0.5 * zz + zz * zz * (((((-1.1358536521387682e-11 * zz + 2.087570084197473e-09) * zz
-        - 2.755731417929674e-07) * zz + 2.4801587288851704e-05) * zz - 0.0013888888888873056) * zz
-        + 0.041666666666666595);
+    const double z4 = zz * zz, z8 = z4 * z4; /* Estrin's scheme: 6 dependent steps, Horner's 10 */
+    const double ps = z + (z * zz) * (((-0.1666666666666663 + 0.008333333333322118 * zz)
+        + z4 * (-0.0001984126982958954 + 2.7557313621385722e-06 * zz))
+        + z8 * (-2.5050747762857807e-08 + 1.5896230157654656e-10 * zz));
+    const double pc = (1.0 - 0.5 * zz) + z4 * (((0.041666666666666595 - 0.0013888888888873056 * zz)
+        + z4 * (2.4801587288851704e-05 - 2.755731417929674e-07 * zz))
+        + z8 * (2.087570084197473e-09 - 1.1358536521387682e-11 * zz));
     const double e = fabs(d), on = e * (2.0 - e), off = 1.0 - on, half = 0.5 * e * (e - 1.0); /* 0 or 1 */
     const double sa = on * pc + off * ps, ca = on * ps + off * pc; /* exact blends: selects can become branches */
     *s = copysign(1.0, x) * (1.0 - 2.0 * (half + on * (0.5 - 0.5 * d))) * sa; /* - for d = -1, +-2 */
@@ -48,19 +50,30 @@ PUMA560_MDH_INLINE void puma560_mdh_sincos(double x, double *s, double *c)
 
 #endif
 
-/* sin x and cos x of the scalar functions: libm's, or with PUMA560_MDH_SINCOS defined puma560_mdh_sincos
- * within its range (as the _batch functions, which then agree with them to the last bits). */
-static inline void puma560_mdh_trig(double x, double *s, double *c)
+/* The sines and cosines of a scalar function's n angles x (n a multiple of 4), all at once: the
+ * sincos's loop vectorizes across them, so their latency is that of one (a function's first
+ * operations wait for them; one by one, libm's took half of the UR5's inverse dynamics), and the
+ * scalar functions agree with the batches to the last bits; libm's beyond the range, and with
+ * PUMA560_MDH_LIBM_TRIG defined. */
+static inline void puma560_mdh_trig_all(int n, const double *PUMA560_MDH_RESTRICT x, double *PUMA560_MDH_RESTRICT s,
+                                        double *PUMA560_MDH_RESTRICT c)
 {
-#ifdef PUMA560_MDH_SINCOS
-    if (fabs(x) <= PUMA560_MDH_SINCOS_RANGE) {
-        puma560_mdh_sincos(x, s, c);
-        return;
+#ifndef PUMA560_MDH_LIBM_TRIG
+    for (int i = 0; i < n; ++i)
+        puma560_mdh_sincos(x[i], &s[i], &c[i]);
+    for (int i = 0; i < n; ++i)
+        if (!(fabs(x[i]) <= PUMA560_MDH_SINCOS_RANGE)) {
+            s[i] = sin(x[i]);
+            c[i] = cos(x[i]);
+        }
+#else
+    for (int i = 0; i < n; ++i) {
+        s[i] = sin(x[i]);
+        c[i] = cos(x[i]);
     }
 #endif
-    *s = sin(x);
-    *c = cos(x);
 }
+
 
 /* sign(x): -1, 0 or +1 (Coulomb friction). */
 static inline double symdyn_sign(double x)
@@ -88,16 +101,19 @@ void puma560_mdh_inverse_dynamics(const double *PUMA560_MDH_RESTRICT q, const do
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s2 = puma560_mdh_sin[0];
+    const double c2 = puma560_mdh_cos[0];
+    const double s3 = puma560_mdh_sin[1];
+    const double c3 = puma560_mdh_cos[1];
+    const double s4 = puma560_mdh_sin[2];
+    const double c4 = puma560_mdh_cos[2];
+    const double s5 = puma560_mdh_sin[3];
+    const double c5 = puma560_mdh_cos[3];
+    const double s6 = puma560_mdh_sin[4];
+    const double c6 = puma560_mdh_cos[4];
     const double x0 = -qd1*qd1;
     const double x4 = 3.153482265*qdd1;
     const double x5 = -0.2435*qdd1;
@@ -262,14 +278,17 @@ void puma560_mdh_mass_matrix(const double *PUMA560_MDH_RESTRICT q, double *PUMA5
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
+    const double puma560_mdh_angle[4] = {q5, q4, q3, q2};
+    double puma560_mdh_sin[4], puma560_mdh_cos[4];
+    puma560_mdh_trig_all(4, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s5 = puma560_mdh_sin[0];
+    const double c5 = puma560_mdh_cos[0];
+    const double s4 = puma560_mdh_sin[1];
+    const double c4 = puma560_mdh_cos[1];
+    const double s3 = puma560_mdh_sin[2];
+    const double c3 = puma560_mdh_cos[2];
+    const double s2 = puma560_mdh_sin[3];
+    const double c2 = puma560_mdh_cos[3];
     const double x0 = 4e-05*s5;
     const double x1 = -4e-05*c5;
     const double x2 = x0*c4;
@@ -426,16 +445,19 @@ void puma560_mdh_coriolis_vector(const double *PUMA560_MDH_RESTRICT q, const dou
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s2 = puma560_mdh_sin[0];
+    const double c2 = puma560_mdh_cos[0];
+    const double s3 = puma560_mdh_sin[1];
+    const double c3 = puma560_mdh_cos[1];
+    const double s4 = puma560_mdh_sin[2];
+    const double c4 = puma560_mdh_cos[2];
+    const double s5 = puma560_mdh_sin[3];
+    const double c5 = puma560_mdh_cos[3];
+    const double s6 = puma560_mdh_sin[4];
+    const double c6 = puma560_mdh_cos[4];
     const double x0 = -qd1*qd1;
     const double x3 = 0.2435*x0;
     const double x4 = -qd1*s2;
@@ -582,16 +604,19 @@ void puma560_mdh_coriolis_matrix(const double *PUMA560_MDH_RESTRICT q, const dou
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s2 = puma560_mdh_sin[0];
+    const double c2 = puma560_mdh_cos[0];
+    const double s3 = puma560_mdh_sin[1];
+    const double c3 = puma560_mdh_cos[1];
+    const double s4 = puma560_mdh_sin[2];
+    const double c4 = puma560_mdh_cos[2];
+    const double s5 = puma560_mdh_sin[3];
+    const double c5 = puma560_mdh_cos[3];
+    const double s6 = puma560_mdh_sin[4];
+    const double c6 = puma560_mdh_cos[4];
     const double x3 = -0.487*qd1;
     const double x4 = -qd1*s2;
     const double x5 = -qd1*c2;
@@ -987,14 +1012,17 @@ void puma560_mdh_gravity_vector(const double *PUMA560_MDH_RESTRICT q, double *PU
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
+    const double puma560_mdh_angle[4] = {q2, q3, q4, q5};
+    double puma560_mdh_sin[4], puma560_mdh_cos[4];
+    puma560_mdh_trig_all(4, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s2 = puma560_mdh_sin[0];
+    const double c2 = puma560_mdh_cos[0];
+    const double s3 = puma560_mdh_sin[1];
+    const double c3 = puma560_mdh_cos[1];
+    const double s4 = puma560_mdh_sin[2];
+    const double c4 = puma560_mdh_cos[2];
+    const double s5 = puma560_mdh_sin[3];
+    const double c5 = puma560_mdh_cos[3];
     const double x0 = -9.81*s2;
     const double x1 = -9.81*c2;
     const double x2 = -0.10439999999999999*x0 + 3.79559*x1;
@@ -1049,16 +1077,19 @@ void puma560_mdh_tip_wrench(const double *PUMA560_MDH_RESTRICT q, const double *
     const double f_tip4 = f_tip[3];
     const double f_tip5 = f_tip[4];
     const double f_tip6 = f_tip[5];
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s2 = puma560_mdh_sin[0];
+    const double c2 = puma560_mdh_cos[0];
+    const double s3 = puma560_mdh_sin[1];
+    const double c3 = puma560_mdh_cos[1];
+    const double s4 = puma560_mdh_sin[2];
+    const double c4 = puma560_mdh_cos[2];
+    const double s5 = puma560_mdh_sin[3];
+    const double c5 = puma560_mdh_cos[3];
+    const double s6 = puma560_mdh_sin[4];
+    const double c6 = puma560_mdh_cos[4];
     const double x0 = c6*f_tip1 - s6*f_tip2;
     const double x1 = s6*f_tip1 + c6*f_tip2;
     const double x2 = c6*f_tip4 - s6*f_tip5;
@@ -1112,16 +1143,19 @@ static void puma560_mdh_solve_forward_dynamics(const double *PUMA560_MDH_RESTRIC
     const double tau4 = tau[3];
     const double tau5 = tau[4];
     const double tau6 = tau[5];
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q5, q4, q3, q2, q6, 0.0, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s5 = puma560_mdh_sin[0];
+    const double c5 = puma560_mdh_cos[0];
+    const double s4 = puma560_mdh_sin[1];
+    const double c4 = puma560_mdh_cos[1];
+    const double s3 = puma560_mdh_sin[2];
+    const double c3 = puma560_mdh_cos[2];
+    const double s2 = puma560_mdh_sin[3];
+    const double c2 = puma560_mdh_cos[3];
+    const double s6 = puma560_mdh_sin[4];
+    const double c6 = puma560_mdh_cos[4];
     const double x0 = 4e-05*s5;
     const double x1 = -4e-05*c5;
     const double x2 = x0*c4;
@@ -1448,16 +1482,19 @@ void puma560_mdh_inverse_dynamics_derivatives(const double *PUMA560_MDH_RESTRICT
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s2 = puma560_mdh_sin[0];
+    const double c2 = puma560_mdh_cos[0];
+    const double s3 = puma560_mdh_sin[1];
+    const double c3 = puma560_mdh_cos[1];
+    const double s4 = puma560_mdh_sin[2];
+    const double c4 = puma560_mdh_cos[2];
+    const double s5 = puma560_mdh_sin[3];
+    const double c5 = puma560_mdh_cos[3];
+    const double s6 = puma560_mdh_sin[4];
+    const double c6 = puma560_mdh_cos[4];
     const double x0 = -qd1*qd1;
     const double x5 = -0.2435*qdd1;
     const double x6 = 0.2435*x0;
@@ -2242,16 +2279,19 @@ void puma560_mdh_forward_dynamics_derivatives(const double *PUMA560_MDH_RESTRICT
     const double tau4 = tau[3];
     const double tau5 = tau[4];
     const double tau6 = tau[5];
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q5, q4, q3, q2, q6, 0.0, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s5 = puma560_mdh_sin[0];
+    const double c5 = puma560_mdh_cos[0];
+    const double s4 = puma560_mdh_sin[1];
+    const double c4 = puma560_mdh_cos[1];
+    const double s3 = puma560_mdh_sin[2];
+    const double c3 = puma560_mdh_cos[2];
+    const double s2 = puma560_mdh_sin[3];
+    const double c2 = puma560_mdh_cos[3];
+    const double s6 = puma560_mdh_sin[4];
+    const double c6 = puma560_mdh_cos[4];
     const double x0 = 4e-05*s5;
     const double x1 = -4e-05*c5;
     const double x2 = x0*c4;
@@ -3441,16 +3481,19 @@ void puma560_mdh_coriolis_b(const double *PUMA560_MDH_RESTRICT q, double *PUMA56
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s2 = puma560_mdh_sin[0];
+    const double c2 = puma560_mdh_cos[0];
+    const double s3 = puma560_mdh_sin[1];
+    const double c3 = puma560_mdh_cos[1];
+    const double s4 = puma560_mdh_sin[2];
+    const double c4 = puma560_mdh_cos[2];
+    const double s5 = puma560_mdh_sin[3];
+    const double c5 = puma560_mdh_cos[3];
+    const double s6 = puma560_mdh_sin[4];
+    const double c6 = puma560_mdh_cos[4];
     const double x0 = -s2*c3 - c2*s3;
     const double x1 = s2*s3 - c2*c3;
     const double x2 = x0*c4;
@@ -3954,16 +3997,19 @@ void puma560_mdh_centrifugal_c(const double *PUMA560_MDH_RESTRICT q, double *PUM
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s2 = puma560_mdh_sin[0];
+    const double c2 = puma560_mdh_cos[0];
+    const double s3 = puma560_mdh_sin[1];
+    const double c3 = puma560_mdh_cos[1];
+    const double s4 = puma560_mdh_sin[2];
+    const double c4 = puma560_mdh_cos[2];
+    const double s5 = puma560_mdh_sin[3];
+    const double c5 = puma560_mdh_cos[3];
+    const double s6 = puma560_mdh_sin[4];
+    const double c6 = puma560_mdh_cos[4];
     const double x0 = -c2*c2;
     const double x1 = c2*s2;
     const double x2 = -s2*s2;
@@ -4239,14 +4285,17 @@ void puma560_mdh_kinetic_energy(const double *PUMA560_MDH_RESTRICT q, const doub
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
+    const double puma560_mdh_angle[4] = {q2, q3, q4, q5};
+    double puma560_mdh_sin[4], puma560_mdh_cos[4];
+    puma560_mdh_trig_all(4, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s2 = puma560_mdh_sin[0];
+    const double c2 = puma560_mdh_cos[0];
+    const double s3 = puma560_mdh_sin[1];
+    const double c3 = puma560_mdh_cos[1];
+    const double s4 = puma560_mdh_sin[2];
+    const double c4 = puma560_mdh_cos[2];
+    const double s5 = puma560_mdh_sin[3];
+    const double c5 = puma560_mdh_cos[3];
     const double x2 = -qd1*s2;
     const double x3 = -qd1*c2;
     const double x17 = x2*c3 + x3*s3;
@@ -4301,14 +4350,16 @@ void puma560_mdh_potential_energy(const double *PUMA560_MDH_RESTRICT q, double *
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double c4_sin, c4;
-    puma560_mdh_trig(q4, &c4_sin, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
+    const double puma560_mdh_angle[4] = {q2, q3, q4, q5};
+    double puma560_mdh_sin[4], puma560_mdh_cos[4];
+    puma560_mdh_trig_all(4, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s2 = puma560_mdh_sin[0];
+    const double c2 = puma560_mdh_cos[0];
+    const double s3 = puma560_mdh_sin[1];
+    const double c3 = puma560_mdh_cos[1];
+    const double c4 = puma560_mdh_cos[2];
+    const double s5 = puma560_mdh_sin[3];
+    const double c5 = puma560_mdh_cos[3];
     const double x0 = 9.81*s2;
     const double x1 = 9.81*c2;
     const double x2 = 1.1832*x0 + 0.10439999999999999*x1;
@@ -4346,16 +4397,19 @@ void puma560_mdh_regressor(const double *PUMA560_MDH_RESTRICT q, const double *P
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s2 = puma560_mdh_sin[0];
+    const double c2 = puma560_mdh_cos[0];
+    const double s3 = puma560_mdh_sin[1];
+    const double c3 = puma560_mdh_cos[1];
+    const double s4 = puma560_mdh_sin[2];
+    const double c4 = puma560_mdh_cos[2];
+    const double s5 = puma560_mdh_sin[3];
+    const double c5 = puma560_mdh_cos[3];
+    const double s6 = puma560_mdh_sin[4];
+    const double c6 = puma560_mdh_cos[4];
     const double x0 = -qd1*qd1;
     const double x1 = -0.2435*qdd1;
     const double x2 = 0.2435*x0;
@@ -5448,16 +5502,19 @@ void puma560_mdh_base_regressor(const double *PUMA560_MDH_RESTRICT q, const doub
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s2 = puma560_mdh_sin[0];
+    const double c2 = puma560_mdh_cos[0];
+    const double s3 = puma560_mdh_sin[1];
+    const double c3 = puma560_mdh_cos[1];
+    const double s4 = puma560_mdh_sin[2];
+    const double c4 = puma560_mdh_cos[2];
+    const double s5 = puma560_mdh_sin[3];
+    const double c5 = puma560_mdh_cos[3];
+    const double s6 = puma560_mdh_sin[4];
+    const double c6 = puma560_mdh_cos[4];
     const double x0 = -qd1*qd1;
     const double x1 = -0.2435*qdd1;
     const double x2 = 0.2435*x0;
@@ -6226,18 +6283,21 @@ void puma560_mdh_forward_kinematics(const double *PUMA560_MDH_RESTRICT q, double
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    puma560_mdh_trig(q1, &s1, &c1);
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s1 = puma560_mdh_sin[0];
+    const double c1 = puma560_mdh_cos[0];
+    const double s2 = puma560_mdh_sin[1];
+    const double c2 = puma560_mdh_cos[1];
+    const double s3 = puma560_mdh_sin[2];
+    const double c3 = puma560_mdh_cos[2];
+    const double s4 = puma560_mdh_sin[3];
+    const double c4 = puma560_mdh_cos[3];
+    const double s5 = puma560_mdh_sin[4];
+    const double c5 = puma560_mdh_cos[4];
+    const double s6 = puma560_mdh_sin[5];
+    const double c6 = puma560_mdh_cos[5];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -6299,18 +6359,21 @@ void puma560_mdh_link_poses(const double *PUMA560_MDH_RESTRICT q, double *PUMA56
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    puma560_mdh_trig(q1, &s1, &c1);
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s1 = puma560_mdh_sin[0];
+    const double c1 = puma560_mdh_cos[0];
+    const double s2 = puma560_mdh_sin[1];
+    const double c2 = puma560_mdh_cos[1];
+    const double s3 = puma560_mdh_sin[2];
+    const double c3 = puma560_mdh_cos[2];
+    const double s4 = puma560_mdh_sin[3];
+    const double c4 = puma560_mdh_cos[3];
+    const double s5 = puma560_mdh_sin[4];
+    const double c5 = puma560_mdh_cos[4];
+    const double s6 = puma560_mdh_sin[5];
+    const double c6 = puma560_mdh_cos[5];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -6452,18 +6515,21 @@ void puma560_mdh_tip_poses(const double *PUMA560_MDH_RESTRICT q, double *PUMA560
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    puma560_mdh_trig(q1, &s1, &c1);
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s1 = puma560_mdh_sin[0];
+    const double c1 = puma560_mdh_cos[0];
+    const double s2 = puma560_mdh_sin[1];
+    const double c2 = puma560_mdh_cos[1];
+    const double s3 = puma560_mdh_sin[2];
+    const double c3 = puma560_mdh_cos[2];
+    const double s4 = puma560_mdh_sin[3];
+    const double c4 = puma560_mdh_cos[3];
+    const double s5 = puma560_mdh_sin[4];
+    const double c5 = puma560_mdh_cos[4];
+    const double s6 = puma560_mdh_sin[5];
+    const double c6 = puma560_mdh_cos[5];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -6524,16 +6590,19 @@ void puma560_mdh_jacobian(const double *PUMA560_MDH_RESTRICT q, double *PUMA560_
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s1, c1;
-    puma560_mdh_trig(q1, &s1, &c1);
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, 0.0, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s1 = puma560_mdh_sin[0];
+    const double c1 = puma560_mdh_cos[0];
+    const double s2 = puma560_mdh_sin[1];
+    const double c2 = puma560_mdh_cos[1];
+    const double s3 = puma560_mdh_sin[2];
+    const double c3 = puma560_mdh_cos[2];
+    const double s4 = puma560_mdh_sin[3];
+    const double c4 = puma560_mdh_cos[3];
+    const double s5 = puma560_mdh_sin[4];
+    const double c5 = puma560_mdh_cos[4];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -6617,18 +6686,21 @@ void puma560_mdh_tool_jacobian(const double *PUMA560_MDH_RESTRICT q, double *PUM
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    puma560_mdh_trig(q1, &s1, &c1);
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s1 = puma560_mdh_sin[0];
+    const double c1 = puma560_mdh_cos[0];
+    const double s2 = puma560_mdh_sin[1];
+    const double c2 = puma560_mdh_cos[1];
+    const double s3 = puma560_mdh_sin[2];
+    const double c3 = puma560_mdh_cos[2];
+    const double s4 = puma560_mdh_sin[3];
+    const double c4 = puma560_mdh_cos[3];
+    const double s5 = puma560_mdh_sin[4];
+    const double c5 = puma560_mdh_cos[4];
+    const double s6 = puma560_mdh_sin[5];
+    const double c6 = puma560_mdh_cos[5];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -6742,18 +6814,21 @@ void puma560_mdh_tip_jacobians(const double *PUMA560_MDH_RESTRICT q, double *PUM
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    puma560_mdh_trig(q1, &s1, &c1);
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s1 = puma560_mdh_sin[0];
+    const double c1 = puma560_mdh_cos[0];
+    const double s2 = puma560_mdh_sin[1];
+    const double c2 = puma560_mdh_cos[1];
+    const double s3 = puma560_mdh_sin[2];
+    const double c3 = puma560_mdh_cos[2];
+    const double s4 = puma560_mdh_sin[3];
+    const double c4 = puma560_mdh_cos[3];
+    const double s5 = puma560_mdh_sin[4];
+    const double c5 = puma560_mdh_cos[4];
+    const double s6 = puma560_mdh_sin[5];
+    const double c6 = puma560_mdh_cos[5];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -6873,18 +6948,21 @@ void puma560_mdh_jacobian_dot_qd(const double *PUMA560_MDH_RESTRICT q, const dou
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    double s1, c1;
-    puma560_mdh_trig(q1, &s1, &c1);
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s1 = puma560_mdh_sin[0];
+    const double c1 = puma560_mdh_cos[0];
+    const double s2 = puma560_mdh_sin[1];
+    const double c2 = puma560_mdh_cos[1];
+    const double s3 = puma560_mdh_sin[2];
+    const double c3 = puma560_mdh_cos[2];
+    const double s4 = puma560_mdh_sin[3];
+    const double c4 = puma560_mdh_cos[3];
+    const double s5 = puma560_mdh_sin[4];
+    const double c5 = puma560_mdh_cos[4];
+    const double s6 = puma560_mdh_sin[5];
+    const double c6 = puma560_mdh_cos[5];
     const double x0 = -qd1*qd1;
     const double x1 = 0.2435*x0;
     const double x2 = -qd1*s2;
@@ -6993,16 +7071,19 @@ void puma560_mdh_centre_of_mass(const double *PUMA560_MDH_RESTRICT q, double *PU
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s1, c1;
-    puma560_mdh_trig(q1, &s1, &c1);
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, 0.0, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s1 = puma560_mdh_sin[0];
+    const double c1 = puma560_mdh_cos[0];
+    const double s2 = puma560_mdh_sin[1];
+    const double c2 = puma560_mdh_cos[1];
+    const double s3 = puma560_mdh_sin[2];
+    const double c3 = puma560_mdh_cos[2];
+    const double s4 = puma560_mdh_sin[3];
+    const double c4 = puma560_mdh_cos[3];
+    const double s5 = puma560_mdh_sin[4];
+    const double c5 = puma560_mdh_cos[4];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -7040,16 +7121,19 @@ void puma560_mdh_com_jacobian(const double *PUMA560_MDH_RESTRICT q, double *PUMA
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s1, c1;
-    puma560_mdh_trig(q1, &s1, &c1);
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, 0.0, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s1 = puma560_mdh_sin[0];
+    const double c1 = puma560_mdh_cos[0];
+    const double s2 = puma560_mdh_sin[1];
+    const double c2 = puma560_mdh_cos[1];
+    const double s3 = puma560_mdh_sin[2];
+    const double c3 = puma560_mdh_cos[2];
+    const double s4 = puma560_mdh_sin[3];
+    const double c4 = puma560_mdh_cos[3];
+    const double s5 = puma560_mdh_sin[4];
+    const double c5 = puma560_mdh_cos[4];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -7177,18 +7261,21 @@ void puma560_mdh_centroidal_momentum_matrix(const double *PUMA560_MDH_RESTRICT q
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    puma560_mdh_trig(q1, &s1, &c1);
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s1 = puma560_mdh_sin[0];
+    const double c1 = puma560_mdh_cos[0];
+    const double s2 = puma560_mdh_sin[1];
+    const double c2 = puma560_mdh_cos[1];
+    const double s3 = puma560_mdh_sin[2];
+    const double c3 = puma560_mdh_cos[2];
+    const double s4 = puma560_mdh_sin[3];
+    const double c4 = puma560_mdh_cos[3];
+    const double s5 = puma560_mdh_sin[4];
+    const double c5 = puma560_mdh_cos[4];
+    const double s6 = puma560_mdh_sin[5];
+    const double c6 = puma560_mdh_cos[5];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -7463,16 +7550,19 @@ void puma560_mdh_task_inertia(const double *PUMA560_MDH_RESTRICT q, double *PUMA
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s1, c1;
-    puma560_mdh_trig(q1, &s1, &c1);
+    const double puma560_mdh_angle[8] = {q5, q4, q3, q2, q1, 0.0, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s5 = puma560_mdh_sin[0];
+    const double c5 = puma560_mdh_cos[0];
+    const double s4 = puma560_mdh_sin[1];
+    const double c4 = puma560_mdh_cos[1];
+    const double s3 = puma560_mdh_sin[2];
+    const double c3 = puma560_mdh_cos[2];
+    const double s2 = puma560_mdh_sin[3];
+    const double c2 = puma560_mdh_cos[3];
+    const double s1 = puma560_mdh_sin[4];
+    const double c1 = puma560_mdh_cos[4];
     const double x0 = 4e-05*s5;
     const double x1 = -4e-05*c5;
     const double x2 = x0*c4;
@@ -7847,18 +7937,21 @@ void puma560_mdh_task_bias(const double *PUMA560_MDH_RESTRICT q, const double *P
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    double s5, c5;
-    puma560_mdh_trig(q5, &s5, &c5);
-    double s4, c4;
-    puma560_mdh_trig(q4, &s4, &c4);
-    double s3, c3;
-    puma560_mdh_trig(q3, &s3, &c3);
-    double s2, c2;
-    puma560_mdh_trig(q2, &s2, &c2);
-    double s1, c1;
-    puma560_mdh_trig(q1, &s1, &c1);
-    double s6, c6;
-    puma560_mdh_trig(q6, &s6, &c6);
+    const double puma560_mdh_angle[8] = {q5, q4, q3, q2, q1, q6, 0.0, 0.0};
+    double puma560_mdh_sin[8], puma560_mdh_cos[8];
+    puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
+    const double s5 = puma560_mdh_sin[0];
+    const double c5 = puma560_mdh_cos[0];
+    const double s4 = puma560_mdh_sin[1];
+    const double c4 = puma560_mdh_cos[1];
+    const double s3 = puma560_mdh_sin[2];
+    const double c3 = puma560_mdh_cos[2];
+    const double s2 = puma560_mdh_sin[3];
+    const double c2 = puma560_mdh_cos[3];
+    const double s1 = puma560_mdh_sin[4];
+    const double c1 = puma560_mdh_cos[4];
+    const double s6 = puma560_mdh_sin[5];
+    const double c6 = puma560_mdh_cos[5];
     const double x0 = 4e-05*s5;
     const double x1 = -4e-05*c5;
     const double x2 = x0*c4;

@@ -9,7 +9,7 @@
 #include <stddef.h>
 
 #define STANFORD_SINCOS_RANGE 1e5 /* |x| up to which the functions' sincos is used, libm's beyond */
-#ifdef STANFORD_SINCOS
+#ifndef STANFORD_LIBM_TRIG
 
 /* Always inlined where the compiler knows how: GCC declined to inline the sincos into the UR5's
  * forward dynamics batch, whose sincos loop then did not vectorize (4x slower). */
@@ -20,8 +20,9 @@
 #endif
 
 /* sin x and cos x for |x| <= STANFORD_SINCOS_RANGE (Cephes' sin.c: x reduced by a multiple of
- * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4]; within 2.3e-16 of libm's),
- * with neither branches nor calls, so that the _batch functions' loops vectorize it: the multiple
+ * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4] by Estrin's scheme; within
+ * 2.3e-16 of libm's),
+ * with neither branches nor calls, so that loops over angles or states vectorize it: the multiple
  * is rounded by the addition of 2^52, the quadrant chosen by blends with 0 and 1, the weights and
  * signs computed from d = h mod 4 by exact arithmetic on small integers (e = |d|: odd quadrant
  * e (2 - e), d = +-2 e (e - 1) / 2), so that the loop stays in double lanes (comparisons to ints
@@ -34,12 +35,13 @@ STANFORD_INLINE void stanford_sincos(double x, double *s, double *c)
     const double y = h + h;
     const double z = ((a - y * 0.7853981256484985) - y * 3.774894707930798e-08) - y * 2.6951514290790595e-15;
     const double zz = z * z;
-    const double ps = z + z * zz * (((((1.5896230157654656e-10 * zz - 2.5050747762857807e-08) * zz
-        + 2.7557313621385722e-06) * zz - 0.0001984126982958954) * zz + 0.008333333333322118) * zz
-        - 0.1666666666666663);
-    const double pc = 1.0 - 0.5 * zz + zz * zz * (((((-1.1358536521387682e-11 * zz + 2.087570084197473e-09) * zz
-        - 2.755731417929674e-07) * zz + 2.4801587288851704e-05) * zz - 0.0013888888888873056) * zz
-        + 0.041666666666666595);
+    const double z4 = zz * zz, z8 = z4 * z4; /* Estrin's scheme: 6 dependent steps, Horner's 10 */
+    const double ps = z + (z * zz) * (((-0.1666666666666663 + 0.008333333333322118 * zz)
+        + z4 * (-0.0001984126982958954 + 2.7557313621385722e-06 * zz))
+        + z8 * (-2.5050747762857807e-08 + 1.5896230157654656e-10 * zz));
+    const double pc = (1.0 - 0.5 * zz) + z4 * (((0.041666666666666595 - 0.0013888888888873056 * zz)
+        + z4 * (2.4801587288851704e-05 - 2.755731417929674e-07 * zz))
+        + z8 * (2.087570084197473e-09 - 1.1358536521387682e-11 * zz));
     const double e = fabs(d), on = e * (2.0 - e), off = 1.0 - on, half = 0.5 * e * (e - 1.0); /* 0 or 1 */
     const double sa = on * pc + off * ps, ca = on * ps + off * pc; /* exact blends: selects can become branches */
     *s = copysign(1.0, x) * (1.0 - 2.0 * (half + on * (0.5 - 0.5 * d))) * sa; /* - for d = -1, +-2 */
@@ -48,19 +50,30 @@ STANFORD_INLINE void stanford_sincos(double x, double *s, double *c)
 
 #endif
 
-/* sin x and cos x of the scalar functions: libm's, or with STANFORD_SINCOS defined stanford_sincos
- * within its range (as the _batch functions, which then agree with them to the last bits). */
-static inline void stanford_trig(double x, double *s, double *c)
+/* The sines and cosines of a scalar function's n angles x (n a multiple of 4), all at once: the
+ * sincos's loop vectorizes across them, so their latency is that of one (a function's first
+ * operations wait for them; one by one, libm's took half of the UR5's inverse dynamics), and the
+ * scalar functions agree with the batches to the last bits; libm's beyond the range, and with
+ * STANFORD_LIBM_TRIG defined. */
+static inline void stanford_trig_all(int n, const double *STANFORD_RESTRICT x, double *STANFORD_RESTRICT s,
+                                        double *STANFORD_RESTRICT c)
 {
-#ifdef STANFORD_SINCOS
-    if (fabs(x) <= STANFORD_SINCOS_RANGE) {
-        stanford_sincos(x, s, c);
-        return;
+#ifndef STANFORD_LIBM_TRIG
+    for (int i = 0; i < n; ++i)
+        stanford_sincos(x[i], &s[i], &c[i]);
+    for (int i = 0; i < n; ++i)
+        if (!(fabs(x[i]) <= STANFORD_SINCOS_RANGE)) {
+            s[i] = sin(x[i]);
+            c[i] = cos(x[i]);
+        }
+#else
+    for (int i = 0; i < n; ++i) {
+        s[i] = sin(x[i]);
+        c[i] = cos(x[i]);
     }
 #endif
-    *s = sin(x);
-    *c = cos(x);
 }
+
 
 /* sign(x): -1, 0 or +1 (Coulomb friction). */
 static inline double symdyn_sign(double x)
@@ -88,14 +101,17 @@ void stanford_inverse_dynamics(const double *STANFORD_RESTRICT q, const double *
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[4] = {q2, q4, q5, q6};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s2 = stanford_sin[0];
+    const double c2 = stanford_cos[0];
+    const double s4 = stanford_sin[1];
+    const double c4 = stanford_cos[1];
+    const double s5 = stanford_sin[2];
+    const double c5 = stanford_cos[2];
+    const double s6 = stanford_sin[3];
+    const double c6 = stanford_cos[3];
     const double x7 = 4.5265332225*qdd1;
     const double x8 = -qd1*s2;
     const double x9 = -qd1*c2;
@@ -243,12 +259,15 @@ void stanford_mass_matrix(const double *STANFORD_RESTRICT q, double *STANFORD_RE
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
+    const double stanford_angle[4] = {q5, q4, q2, 0.0};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s5 = stanford_sin[0];
+    const double c5 = stanford_cos[0];
+    const double s4 = stanford_sin[1];
+    const double c4 = stanford_cos[1];
+    const double s2 = stanford_sin[2];
+    const double c2 = stanford_cos[2];
     const double x0 = 0.0003*s5;
     const double x1 = -0.0003*c5;
     const double x2 = x0*c4;
@@ -370,14 +389,17 @@ void stanford_coriolis_vector(const double *STANFORD_RESTRICT q, const double *S
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[4] = {q2, q4, q5, q6};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s2 = stanford_sin[0];
+    const double c2 = stanford_cos[0];
+    const double s4 = stanford_sin[1];
+    const double c4 = stanford_cos[1];
+    const double s5 = stanford_sin[2];
+    const double c5 = stanford_cos[2];
+    const double s6 = stanford_sin[3];
+    const double c6 = stanford_cos[3];
     const double x5 = -qd1*s2;
     const double x6 = -qd1*c2;
     const double x7 = qd2*x6;
@@ -509,14 +531,17 @@ void stanford_coriolis_matrix(const double *STANFORD_RESTRICT q, const double *S
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[4] = {q2, q4, q5, q6};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s2 = stanford_sin[0];
+    const double c2 = stanford_cos[0];
+    const double s4 = stanford_sin[1];
+    const double c4 = stanford_cos[1];
+    const double s5 = stanford_sin[2];
+    const double c5 = stanford_cos[2];
+    const double s6 = stanford_sin[3];
+    const double c6 = stanford_cos[3];
     const double x5 = -qd1*s2;
     const double x6 = -qd1*c2;
     const double x7 = -qd2*c2;
@@ -876,12 +901,15 @@ void stanford_gravity_vector(const double *STANFORD_RESTRICT q, double *STANFORD
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
+    const double stanford_angle[4] = {q2, q4, q5, 0.0};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s2 = stanford_sin[0];
+    const double c2 = stanford_cos[0];
+    const double s4 = stanford_sin[1];
+    const double c4 = stanford_cos[1];
+    const double s5 = stanford_sin[2];
+    const double c5 = stanford_cos[2];
     const double x0 = -9.81*s2;
     const double x1 = -9.81*c2;
     const double x2 = 6.470000000000001*x0;
@@ -943,14 +971,17 @@ void stanford_tip_wrench(const double *STANFORD_RESTRICT q, const double *STANFO
     const double f_tip4 = f_tip[3];
     const double f_tip5 = f_tip[4];
     const double f_tip6 = f_tip[5];
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[4] = {q2, q4, q5, q6};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s2 = stanford_sin[0];
+    const double c2 = stanford_cos[0];
+    const double s4 = stanford_sin[1];
+    const double c4 = stanford_cos[1];
+    const double s5 = stanford_sin[2];
+    const double c5 = stanford_cos[2];
+    const double s6 = stanford_sin[3];
+    const double c6 = stanford_cos[3];
     const double x0 = c6*f_tip1 - s6*f_tip2;
     const double x1 = s6*f_tip1 + c6*f_tip2;
     const double x2 = c6*f_tip4 - s6*f_tip5;
@@ -997,14 +1028,17 @@ static void stanford_solve_forward_dynamics(const double *STANFORD_RESTRICT q, c
     const double tau4 = tau[3];
     const double tau5 = tau[4];
     const double tau6 = tau[5];
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[4] = {q5, q4, q2, q6};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s5 = stanford_sin[0];
+    const double c5 = stanford_cos[0];
+    const double s4 = stanford_sin[1];
+    const double c4 = stanford_cos[1];
+    const double s2 = stanford_sin[2];
+    const double c2 = stanford_cos[2];
+    const double s6 = stanford_sin[3];
+    const double c6 = stanford_cos[3];
     const double x0 = 0.0003*s5;
     const double x1 = -0.0003*c5;
     const double x2 = x0*c4;
@@ -1281,14 +1315,17 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[4] = {q2, q4, q5, q6};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s2 = stanford_sin[0];
+    const double c2 = stanford_cos[0];
+    const double s4 = stanford_sin[1];
+    const double c4 = stanford_cos[1];
+    const double s5 = stanford_sin[2];
+    const double c5 = stanford_cos[2];
+    const double s6 = stanford_sin[3];
+    const double c6 = stanford_cos[3];
     const double x8 = -s2*qd1;
     const double x9 = -c2*qd1;
     const double x10 = -qdd1*s2;
@@ -1790,14 +1827,17 @@ void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double tau4 = tau[3];
     const double tau5 = tau[4];
     const double tau6 = tau[5];
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[4] = {q5, q4, q2, q6};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s5 = stanford_sin[0];
+    const double c5 = stanford_cos[0];
+    const double s4 = stanford_sin[1];
+    const double c4 = stanford_cos[1];
+    const double s2 = stanford_sin[2];
+    const double c2 = stanford_cos[2];
+    const double s6 = stanford_sin[3];
+    const double c6 = stanford_cos[3];
     const double x0 = 0.0003*s5;
     const double x1 = -0.0003*c5;
     const double x2 = x0*c4;
@@ -2659,14 +2699,17 @@ void stanford_coriolis_b(const double *STANFORD_RESTRICT q, double *STANFORD_RES
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[4] = {q2, q4, q5, q6};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s2 = stanford_sin[0];
+    const double c2 = stanford_cos[0];
+    const double s4 = stanford_sin[1];
+    const double c4 = stanford_cos[1];
+    const double s5 = stanford_sin[2];
+    const double c5 = stanford_cos[2];
+    const double s6 = stanford_sin[3];
+    const double c6 = stanford_cos[3];
     const double x0 = -s2*s4;
     const double x1 = -s2*c4;
     const double x2 = x0*c5 - c2*s5;
@@ -3108,14 +3151,17 @@ void stanford_centrifugal_c(const double *STANFORD_RESTRICT q, double *STANFORD_
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[4] = {q2, q4, q5, q6};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s2 = stanford_sin[0];
+    const double c2 = stanford_cos[0];
+    const double s4 = stanford_sin[1];
+    const double c4 = stanford_cos[1];
+    const double s5 = stanford_sin[2];
+    const double c5 = stanford_cos[2];
+    const double s6 = stanford_sin[3];
+    const double c6 = stanford_cos[3];
     const double x1 = c2*s2;
     const double x2 = -s2*s2;
     const double x3 = -c2*c2 - s2*s2;
@@ -3349,12 +3395,15 @@ void stanford_kinetic_energy(const double *STANFORD_RESTRICT q, const double *ST
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
+    const double stanford_angle[4] = {q2, q4, q5, 0.0};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s2 = stanford_sin[0];
+    const double c2 = stanford_cos[0];
+    const double s4 = stanford_sin[1];
+    const double c4 = stanford_cos[1];
+    const double s5 = stanford_sin[2];
+    const double c5 = stanford_cos[2];
     const double x1 = -qd1*s2;
     const double x2 = -qd1*c2;
     const double x21 = -qd2*c4 + x1*s4;
@@ -3401,12 +3450,15 @@ void stanford_potential_energy(const double *STANFORD_RESTRICT q, double *STANFO
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
+    const double stanford_angle[4] = {q2, q4, q5, 0.0};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s2 = stanford_sin[0];
+    const double c2 = stanford_cos[0];
+    const double s4 = stanford_sin[1];
+    const double c4 = stanford_cos[1];
+    const double s5 = stanford_sin[2];
+    const double c5 = stanford_cos[2];
     const double x0 = 9.81*s2;
     const double x1 = 9.81*c2;
     const double x2 = -x1*q3 - 4.04172;
@@ -3441,14 +3493,17 @@ void stanford_regressor(const double *STANFORD_RESTRICT q, const double *STANFOR
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[4] = {q2, q4, q5, q6};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s2 = stanford_sin[0];
+    const double c2 = stanford_cos[0];
+    const double s4 = stanford_sin[1];
+    const double c4 = stanford_cos[1];
+    const double s5 = stanford_sin[2];
+    const double c5 = stanford_cos[2];
+    const double s6 = stanford_sin[3];
+    const double c6 = stanford_cos[3];
     const double x1 = -qd1*s2;
     const double x2 = -qd1*c2;
     const double x3 = -qdd1*s2;
@@ -4344,14 +4399,17 @@ void stanford_base_regressor(const double *STANFORD_RESTRICT q, const double *ST
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[4] = {q2, q4, q5, q6};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s2 = stanford_sin[0];
+    const double c2 = stanford_cos[0];
+    const double s4 = stanford_sin[1];
+    const double c4 = stanford_cos[1];
+    const double s5 = stanford_sin[2];
+    const double c5 = stanford_cos[2];
+    const double s6 = stanford_sin[3];
+    const double c6 = stanford_cos[3];
     const double x1 = -qd1*s2;
     const double x2 = -qd1*c2;
     const double x3 = -qdd1*s2;
@@ -4983,16 +5041,19 @@ void stanford_forward_kinematics(const double *STANFORD_RESTRICT q, double *STAN
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    stanford_trig(q1, &s1, &c1);
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[8] = {q1, q2, q4, q5, q6, 0.0, 0.0, 0.0};
+    double stanford_sin[8], stanford_cos[8];
+    stanford_trig_all(8, stanford_angle, stanford_sin, stanford_cos);
+    const double s1 = stanford_sin[0];
+    const double c1 = stanford_cos[0];
+    const double s2 = stanford_sin[1];
+    const double c2 = stanford_cos[1];
+    const double s4 = stanford_sin[2];
+    const double c4 = stanford_cos[2];
+    const double s5 = stanford_sin[3];
+    const double c5 = stanford_cos[3];
+    const double s6 = stanford_sin[4];
+    const double c6 = stanford_cos[4];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -5047,16 +5108,19 @@ void stanford_link_poses(const double *STANFORD_RESTRICT q, double *STANFORD_RES
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    stanford_trig(q1, &s1, &c1);
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[8] = {q1, q2, q4, q5, q6, 0.0, 0.0, 0.0};
+    double stanford_sin[8], stanford_cos[8];
+    stanford_trig_all(8, stanford_angle, stanford_sin, stanford_cos);
+    const double s1 = stanford_sin[0];
+    const double c1 = stanford_cos[0];
+    const double s2 = stanford_sin[1];
+    const double c2 = stanford_cos[1];
+    const double s4 = stanford_sin[2];
+    const double c4 = stanford_cos[2];
+    const double s5 = stanford_sin[3];
+    const double c5 = stanford_cos[3];
+    const double s6 = stanford_sin[4];
+    const double c6 = stanford_cos[4];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -5191,16 +5255,19 @@ void stanford_tip_poses(const double *STANFORD_RESTRICT q, double *STANFORD_REST
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    stanford_trig(q1, &s1, &c1);
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[8] = {q1, q2, q4, q5, q6, 0.0, 0.0, 0.0};
+    double stanford_sin[8], stanford_cos[8];
+    stanford_trig_all(8, stanford_angle, stanford_sin, stanford_cos);
+    const double s1 = stanford_sin[0];
+    const double c1 = stanford_cos[0];
+    const double s2 = stanford_sin[1];
+    const double c2 = stanford_cos[1];
+    const double s4 = stanford_sin[2];
+    const double c4 = stanford_cos[2];
+    const double s5 = stanford_sin[3];
+    const double c5 = stanford_cos[3];
+    const double s6 = stanford_sin[4];
+    const double c6 = stanford_cos[4];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -5254,14 +5321,17 @@ void stanford_jacobian(const double *STANFORD_RESTRICT q, double *STANFORD_RESTR
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s1, c1;
-    stanford_trig(q1, &s1, &c1);
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
+    const double stanford_angle[4] = {q1, q2, q4, q5};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s1 = stanford_sin[0];
+    const double c1 = stanford_cos[0];
+    const double s2 = stanford_sin[1];
+    const double c2 = stanford_cos[1];
+    const double s4 = stanford_sin[2];
+    const double c4 = stanford_cos[2];
+    const double s5 = stanford_sin[3];
+    const double c5 = stanford_cos[3];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -5331,16 +5401,19 @@ void stanford_tool_jacobian(const double *STANFORD_RESTRICT q, double *STANFORD_
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    stanford_trig(q1, &s1, &c1);
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[8] = {q1, q2, q4, q5, q6, 0.0, 0.0, 0.0};
+    double stanford_sin[8], stanford_cos[8];
+    stanford_trig_all(8, stanford_angle, stanford_sin, stanford_cos);
+    const double s1 = stanford_sin[0];
+    const double c1 = stanford_cos[0];
+    const double s2 = stanford_sin[1];
+    const double c2 = stanford_cos[1];
+    const double s4 = stanford_sin[2];
+    const double c4 = stanford_cos[2];
+    const double s5 = stanford_sin[3];
+    const double c5 = stanford_cos[3];
+    const double s6 = stanford_sin[4];
+    const double c6 = stanford_cos[4];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -5437,16 +5510,19 @@ void stanford_tip_jacobians(const double *STANFORD_RESTRICT q, double *STANFORD_
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    stanford_trig(q1, &s1, &c1);
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[8] = {q1, q2, q4, q5, q6, 0.0, 0.0, 0.0};
+    double stanford_sin[8], stanford_cos[8];
+    stanford_trig_all(8, stanford_angle, stanford_sin, stanford_cos);
+    const double s1 = stanford_sin[0];
+    const double c1 = stanford_cos[0];
+    const double s2 = stanford_sin[1];
+    const double c2 = stanford_cos[1];
+    const double s4 = stanford_sin[2];
+    const double c4 = stanford_cos[2];
+    const double s5 = stanford_sin[3];
+    const double c5 = stanford_cos[3];
+    const double s6 = stanford_sin[4];
+    const double c6 = stanford_cos[4];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -5549,16 +5625,19 @@ void stanford_jacobian_dot_qd(const double *STANFORD_RESTRICT q, const double *S
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    double s1, c1;
-    stanford_trig(q1, &s1, &c1);
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[8] = {q1, q2, q4, q5, q6, 0.0, 0.0, 0.0};
+    double stanford_sin[8], stanford_cos[8];
+    stanford_trig_all(8, stanford_angle, stanford_sin, stanford_cos);
+    const double s1 = stanford_sin[0];
+    const double c1 = stanford_cos[0];
+    const double s2 = stanford_sin[1];
+    const double c2 = stanford_cos[1];
+    const double s4 = stanford_sin[2];
+    const double c4 = stanford_cos[2];
+    const double s5 = stanford_sin[3];
+    const double c5 = stanford_cos[3];
+    const double s6 = stanford_sin[4];
+    const double c6 = stanford_cos[4];
     const double x1 = -qd1*s2;
     const double x2 = -qd1*c2;
     const double x3 = qd2*x2;
@@ -5647,14 +5726,17 @@ void stanford_centre_of_mass(const double *STANFORD_RESTRICT q, double *STANFORD
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s1, c1;
-    stanford_trig(q1, &s1, &c1);
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
+    const double stanford_angle[4] = {q1, q2, q4, q5};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s1 = stanford_sin[0];
+    const double c1 = stanford_cos[0];
+    const double s2 = stanford_sin[1];
+    const double c2 = stanford_cos[1];
+    const double s4 = stanford_sin[2];
+    const double c4 = stanford_cos[2];
+    const double s5 = stanford_sin[3];
+    const double c5 = stanford_cos[3];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -5689,14 +5771,17 @@ void stanford_com_jacobian(const double *STANFORD_RESTRICT q, double *STANFORD_R
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s1, c1;
-    stanford_trig(q1, &s1, &c1);
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
+    const double stanford_angle[4] = {q1, q2, q4, q5};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s1 = stanford_sin[0];
+    const double c1 = stanford_cos[0];
+    const double s2 = stanford_sin[1];
+    const double c2 = stanford_cos[1];
+    const double s4 = stanford_sin[2];
+    const double c4 = stanford_cos[2];
+    const double s5 = stanford_sin[3];
+    const double c5 = stanford_cos[3];
     const double x0 = 1.0265449999999998*s1;
     const double x1 = -1.0265449999999998*c1;
     const double x2 = c1*c2;
@@ -5813,16 +5898,19 @@ void stanford_centroidal_momentum_matrix(const double *STANFORD_RESTRICT q, doub
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    stanford_trig(q1, &s1, &c1);
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[8] = {q1, q2, q4, q5, q6, 0.0, 0.0, 0.0};
+    double stanford_sin[8], stanford_cos[8];
+    stanford_trig_all(8, stanford_angle, stanford_sin, stanford_cos);
+    const double s1 = stanford_sin[0];
+    const double c1 = stanford_cos[0];
+    const double s2 = stanford_sin[1];
+    const double c2 = stanford_cos[1];
+    const double s4 = stanford_sin[2];
+    const double c4 = stanford_cos[2];
+    const double s5 = stanford_sin[3];
+    const double c5 = stanford_cos[3];
+    const double s6 = stanford_sin[4];
+    const double c6 = stanford_cos[4];
     const double x0 = 1.0265449999999998*s1;
     const double x1 = -1.0265449999999998*c1;
     const double x2 = c1*c2;
@@ -6094,14 +6182,17 @@ void stanford_task_inertia(const double *STANFORD_RESTRICT q, double *STANFORD_R
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s1, c1;
-    stanford_trig(q1, &s1, &c1);
+    const double stanford_angle[4] = {q5, q4, q2, q1};
+    double stanford_sin[4], stanford_cos[4];
+    stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
+    const double s5 = stanford_sin[0];
+    const double c5 = stanford_cos[0];
+    const double s4 = stanford_sin[1];
+    const double c4 = stanford_cos[1];
+    const double s2 = stanford_sin[2];
+    const double c2 = stanford_cos[2];
+    const double s1 = stanford_sin[3];
+    const double c1 = stanford_cos[3];
     const double x0 = 0.0003*s5;
     const double x1 = -0.0003*c5;
     const double x2 = x0*c4;
@@ -6427,16 +6518,19 @@ void stanford_task_bias(const double *STANFORD_RESTRICT q, const double *STANFOR
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    double s5, c5;
-    stanford_trig(q5, &s5, &c5);
-    double s4, c4;
-    stanford_trig(q4, &s4, &c4);
-    double s2, c2;
-    stanford_trig(q2, &s2, &c2);
-    double s1, c1;
-    stanford_trig(q1, &s1, &c1);
-    double s6, c6;
-    stanford_trig(q6, &s6, &c6);
+    const double stanford_angle[8] = {q5, q4, q2, q1, q6, 0.0, 0.0, 0.0};
+    double stanford_sin[8], stanford_cos[8];
+    stanford_trig_all(8, stanford_angle, stanford_sin, stanford_cos);
+    const double s5 = stanford_sin[0];
+    const double c5 = stanford_cos[0];
+    const double s4 = stanford_sin[1];
+    const double c4 = stanford_cos[1];
+    const double s2 = stanford_sin[2];
+    const double c2 = stanford_cos[2];
+    const double s1 = stanford_sin[3];
+    const double c1 = stanford_cos[3];
+    const double s6 = stanford_sin[4];
+    const double c6 = stanford_cos[4];
     const double x0 = 0.0003*s5;
     const double x1 = -0.0003*c5;
     const double x2 = x0*c4;

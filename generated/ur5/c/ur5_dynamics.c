@@ -9,7 +9,7 @@
 #include <stddef.h>
 
 #define UR5_SINCOS_RANGE 1e5 /* |x| up to which the functions' sincos is used, libm's beyond */
-#ifdef UR5_SINCOS
+#ifndef UR5_LIBM_TRIG
 
 /* Always inlined where the compiler knows how: GCC declined to inline the sincos into the UR5's
  * forward dynamics batch, whose sincos loop then did not vectorize (4x slower). */
@@ -20,8 +20,9 @@
 #endif
 
 /* sin x and cos x for |x| <= UR5_SINCOS_RANGE (Cephes' sin.c: x reduced by a multiple of
- * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4]; within 2.3e-16 of libm's),
- * with neither branches nor calls, so that the _batch functions' loops vectorize it: the multiple
+ * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4] by Estrin's scheme; within
+ * 2.3e-16 of libm's),
+ * with neither branches nor calls, so that loops over angles or states vectorize it: the multiple
  * is rounded by the addition of 2^52, the quadrant chosen by blends with 0 and 1, the weights and
  * signs computed from d = h mod 4 by exact arithmetic on small integers (e = |d|: odd quadrant
  * e (2 - e), d = +-2 e (e - 1) / 2), so that the loop stays in double lanes (comparisons to ints
@@ -34,12 +35,13 @@ UR5_INLINE void ur5_sincos(double x, double *s, double *c)
     const double y = h + h;
     const double z = ((a - y * 0.7853981256484985) - y * 3.774894707930798e-08) - y * 2.6951514290790595e-15;
     const double zz = z * z;
-    const double ps = z + z * zz * (((((1.5896230157654656e-10 * zz - 2.5050747762857807e-08) * zz
-        + 2.7557313621385722e-06) * zz - 0.0001984126982958954) * zz + 0.008333333333322118) * zz
-        - 0.1666666666666663);
-    const double pc = 1.0 - 0.5 * zz + zz * zz * (((((-1.1358536521387682e-11 * zz + 2.087570084197473e-09) * zz
-        - 2.755731417929674e-07) * zz + 2.4801587288851704e-05) * zz - 0.0013888888888873056) * zz
-        + 0.041666666666666595);
+    const double z4 = zz * zz, z8 = z4 * z4; /* Estrin's scheme: 6 dependent steps, Horner's 10 */
+    const double ps = z + (z * zz) * (((-0.1666666666666663 + 0.008333333333322118 * zz)
+        + z4 * (-0.0001984126982958954 + 2.7557313621385722e-06 * zz))
+        + z8 * (-2.5050747762857807e-08 + 1.5896230157654656e-10 * zz));
+    const double pc = (1.0 - 0.5 * zz) + z4 * (((0.041666666666666595 - 0.0013888888888873056 * zz)
+        + z4 * (2.4801587288851704e-05 - 2.755731417929674e-07 * zz))
+        + z8 * (2.087570084197473e-09 - 1.1358536521387682e-11 * zz));
     const double e = fabs(d), on = e * (2.0 - e), off = 1.0 - on, half = 0.5 * e * (e - 1.0); /* 0 or 1 */
     const double sa = on * pc + off * ps, ca = on * ps + off * pc; /* exact blends: selects can become branches */
     *s = copysign(1.0, x) * (1.0 - 2.0 * (half + on * (0.5 - 0.5 * d))) * sa; /* - for d = -1, +-2 */
@@ -48,19 +50,30 @@ UR5_INLINE void ur5_sincos(double x, double *s, double *c)
 
 #endif
 
-/* sin x and cos x of the scalar functions: libm's, or with UR5_SINCOS defined ur5_sincos
- * within its range (as the _batch functions, which then agree with them to the last bits). */
-static inline void ur5_trig(double x, double *s, double *c)
+/* The sines and cosines of a scalar function's n angles x (n a multiple of 4), all at once: the
+ * sincos's loop vectorizes across them, so their latency is that of one (a function's first
+ * operations wait for them; one by one, libm's took half of the UR5's inverse dynamics), and the
+ * scalar functions agree with the batches to the last bits; libm's beyond the range, and with
+ * UR5_LIBM_TRIG defined. */
+static inline void ur5_trig_all(int n, const double *UR5_RESTRICT x, double *UR5_RESTRICT s,
+                                        double *UR5_RESTRICT c)
 {
-#ifdef UR5_SINCOS
-    if (fabs(x) <= UR5_SINCOS_RANGE) {
-        ur5_sincos(x, s, c);
-        return;
+#ifndef UR5_LIBM_TRIG
+    for (int i = 0; i < n; ++i)
+        ur5_sincos(x[i], &s[i], &c[i]);
+    for (int i = 0; i < n; ++i)
+        if (!(fabs(x[i]) <= UR5_SINCOS_RANGE)) {
+            s[i] = sin(x[i]);
+            c[i] = cos(x[i]);
+        }
+#else
+    for (int i = 0; i < n; ++i) {
+        s[i] = sin(x[i]);
+        c[i] = cos(x[i]);
     }
 #endif
-    *s = sin(x);
-    *c = cos(x);
 }
+
 
 /* sign(x): -1, 0 or +1 (Coulomb friction). */
 static inline double symdyn_sign(double x)
@@ -88,16 +101,19 @@ void ur5_inverse_dynamics(const double *UR5_RESTRICT q, const double *UR5_RESTRI
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s2 = ur5_sin[0];
+    const double c2 = ur5_cos[0];
+    const double s3 = ur5_sin[1];
+    const double c3 = ur5_cos[1];
+    const double s4 = ur5_sin[2];
+    const double c4 = ur5_cos[2];
+    const double s5 = ur5_sin[3];
+    const double c5 = ur5_cos[3];
+    const double s6 = ur5_sin[4];
+    const double c6 = ur5_cos[4];
     const double x7 = 2.3361926287588*qdd1;
     const double x8 = qd1*s2;
     const double x9 = qd1*c2;
@@ -254,14 +270,17 @@ void ur5_mass_matrix(const double *UR5_RESTRICT q, double *UR5_RESTRICT M)
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
+    const double ur5_angle[4] = {q2, q3, q4, q5};
+    double ur5_sin[4], ur5_cos[4];
+    ur5_trig_all(4, ur5_angle, ur5_sin, ur5_cos);
+    const double s2 = ur5_sin[0];
+    const double c2 = ur5_cos[0];
+    const double s3 = ur5_sin[1];
+    const double c3 = ur5_cos[1];
+    const double s4 = ur5_sin[2];
+    const double c4 = ur5_cos[2];
+    const double s5 = ur5_sin[3];
+    const double c5 = ur5_cos[3];
     const double x1 = -1.47600474466*s2;
     const double x2 = 0.348680848125*s2;
     const double x3 = 0.425*c2;
@@ -396,16 +415,19 @@ void ur5_coriolis_vector(const double *UR5_RESTRICT q, const double *UR5_RESTRIC
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s2 = ur5_sin[0];
+    const double c2 = ur5_cos[0];
+    const double s3 = ur5_sin[1];
+    const double c3 = ur5_cos[1];
+    const double s4 = ur5_sin[2];
+    const double c4 = ur5_cos[2];
+    const double s5 = ur5_sin[3];
+    const double c5 = ur5_cos[3];
+    const double s6 = ur5_sin[4];
+    const double c6 = ur5_cos[4];
     const double x5 = qd1*s2;
     const double x6 = qd1*c2;
     const double x7 = qd2*x6;
@@ -552,16 +574,19 @@ void ur5_coriolis_matrix(const double *UR5_RESTRICT q, const double *UR5_RESTRIC
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s2 = ur5_sin[0];
+    const double c2 = ur5_cos[0];
+    const double s3 = ur5_sin[1];
+    const double c3 = ur5_cos[1];
+    const double s4 = ur5_sin[2];
+    const double c4 = ur5_cos[2];
+    const double s5 = ur5_sin[3];
+    const double c5 = ur5_cos[3];
+    const double s6 = ur5_sin[4];
+    const double c6 = ur5_cos[4];
     const double x5 = qd1*s2;
     const double x6 = qd1*c2;
     const double x7 = qd2*c2;
@@ -905,14 +930,17 @@ void ur5_gravity_vector(const double *UR5_RESTRICT q, double *UR5_RESTRICT G)
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
+    const double ur5_angle[4] = {q2, q3, q4, q5};
+    double ur5_sin[4], ur5_cos[4];
+    ur5_trig_all(4, ur5_angle, ur5_sin, ur5_cos);
+    const double s2 = ur5_sin[0];
+    const double c2 = ur5_cos[0];
+    const double s3 = ur5_sin[1];
+    const double c3 = ur5_cos[1];
+    const double s4 = ur5_sin[2];
+    const double c4 = ur5_cos[2];
+    const double s5 = ur5_sin[3];
+    const double c5 = ur5_cos[3];
     const double x0 = 9.81*s2;
     const double x1 = 9.81*c2;
     const double x2 = -3.866395*x1;
@@ -969,16 +997,19 @@ void ur5_tip_wrench(const double *UR5_RESTRICT q, const double *UR5_RESTRICT f_t
     const double f_tip4 = f_tip[3];
     const double f_tip5 = f_tip[4];
     const double f_tip6 = f_tip[5];
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s2 = ur5_sin[0];
+    const double c2 = ur5_cos[0];
+    const double s3 = ur5_sin[1];
+    const double c3 = ur5_cos[1];
+    const double s4 = ur5_sin[2];
+    const double c4 = ur5_cos[2];
+    const double s5 = ur5_sin[3];
+    const double c5 = ur5_cos[3];
+    const double s6 = ur5_sin[4];
+    const double c6 = ur5_cos[4];
     const double x0 = -0.0823*f_tip2 + f_tip4;
     const double x1 = 0.0823*f_tip1 + f_tip5;
     const double x2 = c6*f_tip1 - s6*f_tip2;
@@ -1033,16 +1064,19 @@ static void ur5_solve_forward_dynamics(const double *UR5_RESTRICT q, const doubl
     const double tau4 = tau[3];
     const double tau5 = tau[4];
     const double tau6 = tau[5];
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s2 = ur5_sin[0];
+    const double c2 = ur5_cos[0];
+    const double s3 = ur5_sin[1];
+    const double c3 = ur5_cos[1];
+    const double s4 = ur5_sin[2];
+    const double c4 = ur5_cos[2];
+    const double s5 = ur5_sin[3];
+    const double c5 = ur5_cos[3];
+    const double s6 = ur5_sin[4];
+    const double c6 = ur5_cos[4];
     const double x1 = -1.47600474466*s2;
     const double x2 = 0.348680848125*s2;
     const double x3 = 0.425*c2;
@@ -1347,16 +1381,19 @@ void ur5_inverse_dynamics_derivatives(const double *UR5_RESTRICT q, const double
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s2 = ur5_sin[0];
+    const double c2 = ur5_cos[0];
+    const double s3 = ur5_sin[1];
+    const double c3 = ur5_cos[1];
+    const double s4 = ur5_sin[2];
+    const double c4 = ur5_cos[2];
+    const double s5 = ur5_sin[3];
+    const double c5 = ur5_cos[3];
+    const double s6 = ur5_sin[4];
+    const double c6 = ur5_cos[4];
     const double x8 = s2*qd1;
     const double x9 = c2*qd1;
     const double x10 = qdd1*s2;
@@ -2052,16 +2089,19 @@ void ur5_forward_dynamics_derivatives(const double *UR5_RESTRICT q, const double
     const double tau4 = tau[3];
     const double tau5 = tau[4];
     const double tau6 = tau[5];
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s2 = ur5_sin[0];
+    const double c2 = ur5_cos[0];
+    const double s3 = ur5_sin[1];
+    const double c3 = ur5_cos[1];
+    const double s4 = ur5_sin[2];
+    const double c4 = ur5_cos[2];
+    const double s5 = ur5_sin[3];
+    const double c5 = ur5_cos[3];
+    const double s6 = ur5_sin[4];
+    const double c6 = ur5_cos[4];
     const double x1 = -1.47600474466*s2;
     const double x2 = 0.348680848125*s2;
     const double x3 = 0.425*c2;
@@ -3125,16 +3165,19 @@ void ur5_coriolis_b(const double *UR5_RESTRICT q, double *UR5_RESTRICT B)
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s2 = ur5_sin[0];
+    const double c2 = ur5_cos[0];
+    const double s3 = ur5_sin[1];
+    const double c3 = ur5_cos[1];
+    const double s4 = ur5_sin[2];
+    const double c4 = ur5_cos[2];
+    const double s5 = ur5_sin[3];
+    const double c5 = ur5_cos[3];
+    const double s6 = ur5_sin[4];
+    const double c6 = ur5_cos[4];
     const double x0 = s2*c3 + c2*s3;
     const double x1 = -s2*s3 + c2*c3;
     const double x2 = x0*c4 + x1*s4;
@@ -3510,16 +3553,19 @@ void ur5_centrifugal_c(const double *UR5_RESTRICT q, double *UR5_RESTRICT Cc)
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s2 = ur5_sin[0];
+    const double c2 = ur5_cos[0];
+    const double s3 = ur5_sin[1];
+    const double c3 = ur5_cos[1];
+    const double s4 = ur5_sin[2];
+    const double c4 = ur5_cos[2];
+    const double s5 = ur5_sin[3];
+    const double c5 = ur5_cos[3];
+    const double s6 = ur5_sin[4];
+    const double c6 = ur5_cos[4];
     const double x0 = -c2*c2;
     const double x1 = c2*s2;
     const double x6 = -1.47600474466*s2;
@@ -3759,14 +3805,17 @@ void ur5_kinetic_energy(const double *UR5_RESTRICT q, const double *UR5_RESTRICT
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
+    const double ur5_angle[4] = {q2, q3, q4, q5};
+    double ur5_sin[4], ur5_cos[4];
+    ur5_trig_all(4, ur5_angle, ur5_sin, ur5_cos);
+    const double s2 = ur5_sin[0];
+    const double c2 = ur5_cos[0];
+    const double s3 = ur5_sin[1];
+    const double c3 = ur5_cos[1];
+    const double s4 = ur5_sin[2];
+    const double c4 = ur5_cos[2];
+    const double s5 = ur5_sin[3];
+    const double c5 = ur5_cos[3];
     const double x1 = qd1*s2;
     const double x2 = qd1*c2;
     const double x16 = x1*c3 + x2*s3;
@@ -3819,14 +3868,16 @@ void ur5_potential_energy(const double *UR5_RESTRICT q, double *UR5_RESTRICT U)
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, s5_cos;
-    ur5_trig(q5, &s5, &s5_cos);
+    const double ur5_angle[4] = {q2, q3, q4, q5};
+    double ur5_sin[4], ur5_cos[4];
+    ur5_trig_all(4, ur5_angle, ur5_sin, ur5_cos);
+    const double s2 = ur5_sin[0];
+    const double c2 = ur5_cos[0];
+    const double s3 = ur5_sin[1];
+    const double c3 = ur5_cos[1];
+    const double s4 = ur5_sin[2];
+    const double c4 = ur5_cos[2];
+    const double s5 = ur5_sin[3];
     const double x0 = -9.81*s2;
     const double x1 = -9.81*c2;
     const double x2 = -1.7835125*x0 - 7.340935687470002;
@@ -3866,16 +3917,19 @@ void ur5_regressor(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, 
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s2 = ur5_sin[0];
+    const double c2 = ur5_cos[0];
+    const double s3 = ur5_sin[1];
+    const double c3 = ur5_cos[1];
+    const double s4 = ur5_sin[2];
+    const double c4 = ur5_cos[2];
+    const double s5 = ur5_sin[3];
+    const double c5 = ur5_cos[3];
+    const double s6 = ur5_sin[4];
+    const double c6 = ur5_cos[4];
     const double x1 = qd1*s2;
     const double x2 = qd1*c2;
     const double x3 = qdd1*s2;
@@ -4915,16 +4969,19 @@ void ur5_base_regressor(const double *UR5_RESTRICT q, const double *UR5_RESTRICT
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s2 = ur5_sin[0];
+    const double c2 = ur5_cos[0];
+    const double s3 = ur5_sin[1];
+    const double c3 = ur5_cos[1];
+    const double s4 = ur5_sin[2];
+    const double c4 = ur5_cos[2];
+    const double s5 = ur5_sin[3];
+    const double c5 = ur5_cos[3];
+    const double s6 = ur5_sin[4];
+    const double c6 = ur5_cos[4];
     const double x1 = qd1*s2;
     const double x2 = qd1*c2;
     const double x3 = qdd1*s2;
@@ -5664,18 +5721,21 @@ void ur5_forward_kinematics(const double *UR5_RESTRICT q, double *UR5_RESTRICT T
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    ur5_trig(q1, &s1, &c1);
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s1 = ur5_sin[0];
+    const double c1 = ur5_cos[0];
+    const double s2 = ur5_sin[1];
+    const double c2 = ur5_cos[1];
+    const double s3 = ur5_sin[2];
+    const double c3 = ur5_cos[2];
+    const double s4 = ur5_sin[3];
+    const double c4 = ur5_cos[3];
+    const double s5 = ur5_sin[4];
+    const double c5 = ur5_cos[4];
+    const double s6 = ur5_sin[5];
+    const double c6 = ur5_cos[5];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -5745,18 +5805,21 @@ void ur5_link_poses(const double *UR5_RESTRICT q, double *UR5_RESTRICT T_links)
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    ur5_trig(q1, &s1, &c1);
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s1 = ur5_sin[0];
+    const double c1 = ur5_cos[0];
+    const double s2 = ur5_sin[1];
+    const double c2 = ur5_cos[1];
+    const double s3 = ur5_sin[2];
+    const double c3 = ur5_cos[2];
+    const double s4 = ur5_sin[3];
+    const double c4 = ur5_cos[3];
+    const double s5 = ur5_sin[4];
+    const double c5 = ur5_cos[4];
+    const double s6 = ur5_sin[5];
+    const double c6 = ur5_cos[5];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -5903,18 +5966,21 @@ void ur5_tip_poses(const double *UR5_RESTRICT q, double *UR5_RESTRICT T_tips)
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    ur5_trig(q1, &s1, &c1);
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s1 = ur5_sin[0];
+    const double c1 = ur5_cos[0];
+    const double s2 = ur5_sin[1];
+    const double c2 = ur5_cos[1];
+    const double s3 = ur5_sin[2];
+    const double c3 = ur5_cos[2];
+    const double s4 = ur5_sin[3];
+    const double c4 = ur5_cos[3];
+    const double s5 = ur5_sin[4];
+    const double c5 = ur5_cos[4];
+    const double s6 = ur5_sin[5];
+    const double c6 = ur5_cos[5];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -5983,16 +6049,19 @@ void ur5_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J)
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s1, c1;
-    ur5_trig(q1, &s1, &c1);
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, 0.0, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s1 = ur5_sin[0];
+    const double c1 = ur5_cos[0];
+    const double s2 = ur5_sin[1];
+    const double c2 = ur5_cos[1];
+    const double s3 = ur5_sin[2];
+    const double c3 = ur5_cos[2];
+    const double s4 = ur5_sin[3];
+    const double c4 = ur5_cos[3];
+    const double s5 = ur5_sin[4];
+    const double c5 = ur5_cos[4];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -6100,18 +6169,21 @@ void ur5_tool_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_tool
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    ur5_trig(q1, &s1, &c1);
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s1 = ur5_sin[0];
+    const double c1 = ur5_cos[0];
+    const double s2 = ur5_sin[1];
+    const double c2 = ur5_cos[1];
+    const double s3 = ur5_sin[2];
+    const double c3 = ur5_cos[2];
+    const double s4 = ur5_sin[3];
+    const double c4 = ur5_cos[3];
+    const double s5 = ur5_sin[4];
+    const double c5 = ur5_cos[4];
+    const double s6 = ur5_sin[5];
+    const double c6 = ur5_cos[5];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -6255,18 +6327,21 @@ void ur5_tip_jacobians(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_tips
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    ur5_trig(q1, &s1, &c1);
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s1 = ur5_sin[0];
+    const double c1 = ur5_cos[0];
+    const double s2 = ur5_sin[1];
+    const double c2 = ur5_cos[1];
+    const double s3 = ur5_sin[2];
+    const double c3 = ur5_cos[2];
+    const double s4 = ur5_sin[3];
+    const double c4 = ur5_cos[3];
+    const double s5 = ur5_sin[4];
+    const double c5 = ur5_cos[4];
+    const double s6 = ur5_sin[5];
+    const double c6 = ur5_cos[5];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -6416,18 +6491,21 @@ void ur5_jacobian_dot_qd(const double *UR5_RESTRICT q, const double *UR5_RESTRIC
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    double s1, c1;
-    ur5_trig(q1, &s1, &c1);
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s1 = ur5_sin[0];
+    const double c1 = ur5_cos[0];
+    const double s2 = ur5_sin[1];
+    const double c2 = ur5_cos[1];
+    const double s3 = ur5_sin[2];
+    const double c3 = ur5_cos[2];
+    const double s4 = ur5_sin[3];
+    const double c4 = ur5_cos[3];
+    const double s5 = ur5_sin[4];
+    const double c5 = ur5_cos[4];
+    const double s6 = ur5_sin[5];
+    const double c6 = ur5_cos[5];
     const double x1 = qd1*s2;
     const double x2 = qd1*c2;
     const double x3 = qd2*x2;
@@ -6548,16 +6626,19 @@ void ur5_centre_of_mass(const double *UR5_RESTRICT q, double *UR5_RESTRICT c)
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s1, c1;
-    ur5_trig(q1, &s1, &c1);
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, 0.0, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s1 = ur5_sin[0];
+    const double c1 = ur5_cos[0];
+    const double s2 = ur5_sin[1];
+    const double c2 = ur5_cos[1];
+    const double s3 = ur5_sin[2];
+    const double c3 = ur5_cos[2];
+    const double s4 = ur5_sin[3];
+    const double c4 = ur5_cos[3];
+    const double s5 = ur5_sin[4];
+    const double c5 = ur5_cos[4];
     const double x0 = c1*c2;
     const double x1 = -c1*s2;
     const double x2 = s1*c2;
@@ -6602,16 +6683,19 @@ void ur5_com_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_c)
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s1, c1;
-    ur5_trig(q1, &s1, &c1);
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, 0.0, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s1 = ur5_sin[0];
+    const double c1 = ur5_cos[0];
+    const double s2 = ur5_sin[1];
+    const double c2 = ur5_cos[1];
+    const double s3 = ur5_sin[2];
+    const double c3 = ur5_cos[2];
+    const double s4 = ur5_sin[3];
+    const double c4 = ur5_cos[3];
+    const double s5 = ur5_sin[4];
+    const double c5 = ur5_cos[4];
     const double x0 = 0.007141000000000001*s1;
     const double x1 = -0.007141000000000001*c1;
     const double x2 = c1*c2;
@@ -6747,18 +6831,21 @@ void ur5_centroidal_momentum_matrix(const double *UR5_RESTRICT q, double *UR5_RE
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    double s1, c1;
-    ur5_trig(q1, &s1, &c1);
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s1 = ur5_sin[0];
+    const double c1 = ur5_cos[0];
+    const double s2 = ur5_sin[1];
+    const double c2 = ur5_cos[1];
+    const double s3 = ur5_sin[2];
+    const double c3 = ur5_cos[2];
+    const double s4 = ur5_sin[3];
+    const double c4 = ur5_cos[3];
+    const double s5 = ur5_sin[4];
+    const double c5 = ur5_cos[4];
+    const double s6 = ur5_sin[5];
+    const double c6 = ur5_cos[5];
     const double x0 = 0.007141000000000001*s1;
     const double x1 = -0.007141000000000001*c1;
     const double x2 = c1*c2;
@@ -7047,16 +7134,19 @@ void ur5_task_inertia(const double *UR5_RESTRICT q, double *UR5_RESTRICT Lambda)
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s1, c1;
-    ur5_trig(q1, &s1, &c1);
+    const double ur5_angle[8] = {q2, q3, q4, q5, q1, 0.0, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s2 = ur5_sin[0];
+    const double c2 = ur5_cos[0];
+    const double s3 = ur5_sin[1];
+    const double c3 = ur5_cos[1];
+    const double s4 = ur5_sin[2];
+    const double c4 = ur5_cos[2];
+    const double s5 = ur5_sin[3];
+    const double c5 = ur5_cos[3];
+    const double s1 = ur5_sin[4];
+    const double c1 = ur5_cos[4];
     const double x1 = -1.47600474466*s2;
     const double x2 = 0.348680848125*s2;
     const double x3 = 0.425*c2;
@@ -7428,18 +7518,21 @@ void ur5_task_bias(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, 
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    double s2, c2;
-    ur5_trig(q2, &s2, &c2);
-    double s3, c3;
-    ur5_trig(q3, &s3, &c3);
-    double s4, c4;
-    ur5_trig(q4, &s4, &c4);
-    double s5, c5;
-    ur5_trig(q5, &s5, &c5);
-    double s1, c1;
-    ur5_trig(q1, &s1, &c1);
-    double s6, c6;
-    ur5_trig(q6, &s6, &c6);
+    const double ur5_angle[8] = {q2, q3, q4, q5, q1, q6, 0.0, 0.0};
+    double ur5_sin[8], ur5_cos[8];
+    ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
+    const double s2 = ur5_sin[0];
+    const double c2 = ur5_cos[0];
+    const double s3 = ur5_sin[1];
+    const double c3 = ur5_cos[1];
+    const double s4 = ur5_sin[2];
+    const double c4 = ur5_cos[2];
+    const double s5 = ur5_sin[3];
+    const double c5 = ur5_cos[3];
+    const double s1 = ur5_sin[4];
+    const double c1 = ur5_cos[4];
+    const double s6 = ur5_sin[5];
+    const double c6 = ur5_cos[5];
     const double x1 = -1.47600474466*s2;
     const double x2 = 0.348680848125*s2;
     const double x3 = 0.425*c2;

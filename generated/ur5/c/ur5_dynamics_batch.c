@@ -33,8 +33,9 @@
 #endif
 
 /* sin x and cos x for |x| <= UR5_SINCOS_RANGE (Cephes' sin.c: x reduced by a multiple of
- * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4]; within 2.3e-16 of libm's),
- * with neither branches nor calls, so that the _batch functions' loops vectorize it: the multiple
+ * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4] by Estrin's scheme; within
+ * 2.3e-16 of libm's),
+ * with neither branches nor calls, so that loops over angles or states vectorize it: the multiple
  * is rounded by the addition of 2^52, the quadrant chosen by blends with 0 and 1, the weights and
  * signs computed from d = h mod 4 by exact arithmetic on small integers (e = |d|: odd quadrant
  * e (2 - e), d = +-2 e (e - 1) / 2), so that the loop stays in double lanes (comparisons to ints
@@ -47,32 +48,26 @@ UR5_INLINE void ur5_sincos(double x, double *s, double *c)
     const double y = h + h;
     const double z = ((a - y * 0.7853981256484985) - y * 3.774894707930798e-08) - y * 2.6951514290790595e-15;
     const double zz = z * z;
-    const double ps = z + z * zz * (((((1.5896230157654656e-10 * zz - 2.5050747762857807e-08) * zz
-        + 2.7557313621385722e-06) * zz - 0.0001984126982958954) * zz + 0.008333333333322118) * zz
-        - 0.1666666666666663);
-    const double pc = 1.0 - 0.5 * zz + zz * zz * (((((-1.1358536521387682e-11 * zz + 2.087570084197473e-09) * zz
-        - 2.755731417929674e-07) * zz + 2.4801587288851704e-05) * zz - 0.0013888888888873056) * zz
-        + 0.041666666666666595);
+    const double z4 = zz * zz, z8 = z4 * z4; /* Estrin's scheme: 6 dependent steps, Horner's 10 */
+    const double ps = z + (z * zz) * (((-0.1666666666666663 + 0.008333333333322118 * zz)
+        + z4 * (-0.0001984126982958954 + 2.7557313621385722e-06 * zz))
+        + z8 * (-2.5050747762857807e-08 + 1.5896230157654656e-10 * zz));
+    const double pc = (1.0 - 0.5 * zz) + z4 * (((0.041666666666666595 - 0.0013888888888873056 * zz)
+        + z4 * (2.4801587288851704e-05 - 2.755731417929674e-07 * zz))
+        + z8 * (2.087570084197473e-09 - 1.1358536521387682e-11 * zz));
     const double e = fabs(d), on = e * (2.0 - e), off = 1.0 - on, half = 0.5 * e * (e - 1.0); /* 0 or 1 */
     const double sa = on * pc + off * ps, ca = on * ps + off * pc; /* exact blends: selects can become branches */
     *s = copysign(1.0, x) * (1.0 - 2.0 * (half + on * (0.5 - 0.5 * d))) * sa; /* - for d = -1, +-2 */
     *c = (1.0 - 2.0 * (half + on * (0.5 + 0.5 * d))) * ca;                   /* - for d = 1, +-2 */
 }
 
-
-/* sin x and cos x of the scalar functions: libm's, or with UR5_SINCOS defined ur5_sincos
- * within its range (as the _batch functions, which then agree with them to the last bits). */
+/* sin x and cos x by libm (the batches' beyond the sincos's range). */
 static inline void ur5_trig(double x, double *s, double *c)
 {
-#ifdef UR5_SINCOS
-    if (fabs(x) <= UR5_SINCOS_RANGE) {
-        ur5_sincos(x, s, c);
-        return;
-    }
-#endif
     *s = sin(x);
     *c = cos(x);
 }
+
 
 /* sign(x): -1, 0 or +1 (Coulomb friction). */
 static inline double symdyn_sign(double x)
