@@ -68,10 +68,20 @@ def test_header_is_valid_cpp(robot_case):
     assert run.returncode == 0, run.stderr
 
 
+# functions through (J M^-1 J^T)^-1, whose conditioning near a singularity turns the last bit of a
+# sine (the source's sincos against libm's, 2.2e-16 apart) into 1e-8 relative
+ILL_CONDITIONED = ("task_inertia", "task_bias")
+
+
 @pytest.mark.parametrize("cc", COMPILERS)
 def test_agrees_with_numpy_module(robot_case, cc):
+    """Every function against the NumPy module: built with libm's sines (<PREFIX>_LIBM_TRIG, as
+    NumPy's) to 1e-12 relative, and as built by default (the source's sincos) to the same but for
+    the ill-conditioned task-space terms."""
     name, dynamics, files, folder = robot_case
-    lib = CLibrary(compile_shared(files, folder, cc), name, dynamics.robot.dof)
+    libm = CLibrary(compile_shared(files, folder, cc, ("-O2", f"-D{name.upper()}_LIBM_TRIG")), name, dynamics.robot.dof)
+    (folder / "default").mkdir(exist_ok=True)
+    lib = CLibrary(compile_shared(files, folder / "default", cc), name, dynamics.robot.dof)
     module = load_module(numpy_code.export(dynamics))
     rng = np.random.default_rng(1)
     p = rng.uniform(0.5, 2.0, len(dynamics.parameters)) if dynamics.parameters else None
@@ -81,7 +91,9 @@ def test_agrees_with_numpy_module(robot_case, cc):
             for function in context.TREE_FUNCTIONS:
                 if function == "tip_wrench" and tip is None:
                     continue  # the one function whose f_tip is not optional
-                assert_close(*both(lib, module, function, state, p), what=f"{cc} {function}")
+                assert_close(*both(libm, module, function, state, p), what=f"{cc} {function} (libm)")
+                if function not in ILL_CONDITIONED:
+                    assert_close(*both(lib, module, function, state, p), what=f"{cc} {function}")
 
 
 def test_sines_by_libm_on_request_and_beyond_the_range(tmp_path):

@@ -153,7 +153,8 @@ def test_double_equals_the_c_target(case, cxx, tmp_path_factory):
     folder = tmp_path_factory.mktemp(f"cpp_{name}_{cxx.replace('+', 'x')}")
     lib_cpp = CLibrary(compile_cpp(files, folder, cxx, {"wrappers.cpp": wrappers(values, f"{name}_dynamics.hpp")},
                                    "libwrappers.so", shared=True), "cpp", dynamics.robot.dof)
-    lib_c = CLibrary(compile_shared(c.export(dynamics), folder), name, dynamics.robot.dof)
+    lib_c = CLibrary(compile_shared(c.export(dynamics), folder, flags=("-O2", f"-D{name.upper()}_LIBM_TRIG")), name,
+                     dynamics.robot.dof)  # libm's sines, as the C++ header's std::sin
     rng = np.random.default_rng(11)
     p = rng.uniform(0.5, 2.0, len(dynamics.parameters)) if dynamics.parameters else None
     for q, qd, qdd, tau, f_tip in states(rng, lib_c.n, 10):
@@ -296,7 +297,8 @@ def test_generated_headers_equal_the_generated_c(robot, tmp_path):
     lib_cpp = CLibrary(compile_cpp({k: v for k, v in files.items() if k.endswith(".hpp")}, tmp_path, CXX_COMPILERS[0],
                                    {"wrappers.cpp": wrappers(values, f"{robot}_dynamics.hpp")}, "libwrappers.so", shared=True),
                        "cpp", dynamics.robot.nv)
-    lib_c = CLibrary(compile_shared({k: v for k, v in files.items() if not k.endswith(".hpp")}, tmp_path), robot, dynamics.robot.nv)
+    lib_c = CLibrary(compile_shared({k: v for k, v in files.items() if not k.endswith(".hpp")}, tmp_path,
+                                    flags=("-O2", f"-D{robot.upper()}_LIBM_TRIG")), robot, dynamics.robot.nv)  # std::sin's
     rng = np.random.default_rng(13)
     p = rng.uniform(0.5, 2.0, len(dynamics.parameters)) if dynamics.parameters else None
     elastic = len(dynamics.robot.elastic_coordinates())
