@@ -9,6 +9,8 @@ barycentric parameters, Khalil & Dombre 14.2). The two are related by the parall
 
 from __future__ import annotations
 
+import functools
+
 from typing import TYPE_CHECKING
 
 import sympy as sp
@@ -163,14 +165,31 @@ def origin_inertias(robot: Robot, record: Hook = no_record, regroup: bool = True
     (`add_moved`); for the first link it vanishes into the base. S zeroes one of the two moments across
     a coordinate axis. All relations are linear in the parameters: they are formed in SymPy and
     lowered into the hook's scalars (`Hook.lower`)."""
+    def name(e):
+        return record(_group_coefficients(sp.S(e), record))
+
+    return [(name(m), MS.applyfunc(name), J.applyfunc(name)) for m, MS, J in _expanded_bodies(robot, regroup)]
+
+
+def _expanded_bodies(robot: Robot, regroup: bool) -> tuple:
+    """`origin_inertias`' bodies in SymPy, each entry expanded: the same for every hook, so formed
+    once per robot (a derivation lowers them into each term's recorder); again each time for a
+    robot that cannot be hashed (a field of lists)."""
+    try:
+        hash(robot)
+    except TypeError:
+        return _formed_bodies(robot, regroup)
+    return _cached_bodies(robot, regroup)
+
+
+def _formed_bodies(robot: Robot, regroup: bool) -> tuple:
     bodies = joint_frame_bodies(robot)
     if regroup:
         bodies = regrouped(robot, bodies)
+    return tuple((sp.expand(m), Matrix.of(MS).applyfunc(sp.expand), Matrix.of(J).applyfunc(sp.expand)) for m, MS, J in bodies)
 
-    def name(e):
-        return record(_group_coefficients(sp.expand(e), record))
 
-    return [(name(m), MS.applyfunc(name), J.applyfunc(name)) for m, MS, J in bodies]
+_cached_bodies = functools.lru_cache(maxsize=32)(_formed_bodies)
 
 
 def _group_coefficients(expr: sp.Expr, record: Hook):
