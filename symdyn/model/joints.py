@@ -109,8 +109,8 @@ class JointModel:
 
     def project(self, joint, n: Matrix, f: Matrix):
         """The joint force tau = S^T (n; f) of the moment n and force f on the link (a number for
-        nv = 1, else a list)."""
-        Sw, Sv = self.subspace(joint)
+        nv = 1, else a list; `joint.subspace`, formed once per joint and recorder)."""
+        Sw, Sv = joint.subspace
         out = [Sw[:, k].dot(n) + Sv[:, k].dot(f) for k in range(self.nv)]
         return out[0] if self.nv == 1 else out
 
@@ -118,7 +118,7 @@ class JointModel:
         """Force F and moment N about the origin, one column per velocity, that give a body (mass m,
         first moment MS, inertia J about the origin) a unit joint acceleration from rest (the CRBA's
         I^c S: F = m S_v + S_w x MS, N = J S_w + MS x S_v, Featherstone 2.13)."""
-        Sw, Sv = self.subspace(joint)
+        Sw, Sv = joint.subspace
         F = [m * Sv[:, k] + Sw[:, k].cross(MS) for k in range(self.nv)]
         N = [J * Sw[:, k] + MS.cross(Sv[:, k]) for k in range(self.nv)]
         return Matrix.hstack(*F), Matrix.hstack(*N)
@@ -127,7 +127,7 @@ class JointModel:
         """S as a twist (angular; linear) in a parallel frame with its origin at `point`."""
         if self.nv != 1:
             raise NotImplementedError(f"the screw axis of a {self.name} joint")
-        w, v = self.subspace(joint)
+        w, v = joint.subspace
         return Matrix.vstack(w, v + w.cross(point))
 
     def neutral(self) -> list:
