@@ -1290,25 +1290,7 @@ def _fold_children(e: Node, v: int, k, y: int, memo: dict, skip: int | None = No
 
 def leaves(x: Node) -> list[Node]:
     """The inputs and variables x's tree reads (not looking into variables), by index."""
-    nodes = x.g.nodes
-    seen: set[int] = set()
-    found = []
-    stack = [x.index]
-    while stack:
-        i = stack.pop()
-        if i in seen:
-            continue
-        seen.add(i)
-        n = nodes[i]
-        k = n.kind
-        if k == LIN or k == MONO:
-            stack.extend(n.a)
-        elif k == FN:
-            stack.append(n.b.index)
-        elif k == INPUT or k == VAR:
-            found.append(i)
-    found.sort()
-    return [nodes[i] for i in found]
+    return sorted((n for n in _nodes_below([x]) if n.kind == INPUT or n.kind == VAR), key=lambda n: n.index)
 
 
 def reachable(program: "Program") -> list[Node]:

@@ -21,12 +21,11 @@
 
 /* sin x and cos x for |x| <= ELASTIC2R_SINCOS_RANGE (Cephes' sin.c: x reduced by a multiple of
  * pi/2 in three parts, polynomials of degree 13 and 14 on [-pi/4, pi/4] by Estrin's scheme; within
- * 2.3e-16 of libm's),
- * with neither branches nor calls, so that loops over angles or states vectorize it: the multiple
- * is rounded by the addition of 2^52, the quadrant chosen by blends with 0 and 1, the weights and
- * signs computed from d = h mod 4 by exact arithmetic on small integers (e = |d|: odd quadrant
- * e (2 - e), d = +-2 e (e - 1) / 2), so that the loop stays in double lanes (comparisons to ints
- * and back cost 8 % of the sincos loop's instructions). */
+ * 2.3e-16 of libm's), with neither branches nor calls, so that loops over angles or states
+ * vectorize it: the multiple is rounded by the addition of 2^52, the quadrant chosen by blends with
+ * 0 and 1, the weights and signs computed from d = h mod 4 by exact arithmetic on small integers
+ * (e = |d|: odd quadrant e (2 - e), d = +-2 e (e - 1) / 2), so that the loop stays in double lanes
+ * (comparisons to ints and back cost 8 % of the sincos loop's instructions). */
 ELASTIC2R_INLINE void elastic2r_sincos(double x, double *s, double *c)
 {
     const double a = fabs(x);
