@@ -29,8 +29,6 @@ KANE = (
     "kane, q, u = kane_model(symdyn.load('puma560').with_symbolic_inertia(about='com')); "
     "kane.mass_matrix, kane.forcing"
 )
-PIPELINE = "import sys; from symdyn.export.pipeline import regenerate; regenerate(sys.argv[1])"
-PIPELINE_OF = "import sys; from symdyn.export.pipeline import regenerate; regenerate(sys.argv[1], {names!r})"
 # the bundled robots when the goal of 20 s was set (later issues added fourbar, fivebar, delta, stewart, elastic2r)
 FIRST_NINE = ("planar2r", "puma560", "puma560_mdh", "stanford", "ur5", "panda", "mr3link", "dual_puma560", "solo12")
 
@@ -79,9 +77,9 @@ def main(argv=None) -> None:
     if not args.skip_large:
         from symdyn.robots import NAMES
 
-        cases.append((f"python -m symdyn.export.pipeline ({len(NAMES)} robots)", [sys.executable, "-c", PIPELINE, "{out}"], 20.0))
+        cases.append((f"python -m symdyn.export.pipeline ({len(NAMES)} robots)", [sys.executable, "-m", "symdyn.export.pipeline", "{out}"], 20.0))
         cases.append(("  the 9 robots bundled when the goal was set",
-                      [sys.executable, "-c", PIPELINE_OF.format(names=FIRST_NINE), "{out}"], 20.0))
+                      [sys.executable, "-m", "symdyn.export.pipeline", "{out}", *FIRST_NINE], 20.0))
     print(f"{'case':48} {'CPU s':>7} {'goal s':>7}")
     for label, command, goal in cases:
         seconds = cpu_seconds(command, args.repeat)

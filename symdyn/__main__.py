@@ -1,7 +1,5 @@
 """python -m symdyn: the command line."""
 
-import sys
+from .commands.cli import console
 
-from .commands.cli import main
-
-sys.exit(main())
+console()

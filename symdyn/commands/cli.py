@@ -26,7 +26,7 @@ import sys
 import textwrap
 import time
 import traceback
-from typing import Callable, Sequence
+from typing import Callable, NoReturn, Sequence
 
 from .. import __version__
 from ..model.robot import ModelError
@@ -282,6 +282,14 @@ def _did_you_mean(parser: argparse.ArgumentParser, command: str | None, extra: S
 
 def _one_line(text: str) -> str:
     return " ".join(str(text).split()) or "(no message)"
+
+
+def console() -> NoReturn:
+    """The `symdyn` command (and `python -m symdyn`): `main` as the whole of a process
+    (`symdyn.programs.collector.whole_process`)."""
+    from ..programs.collector import whole_process
+
+    whole_process(main)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

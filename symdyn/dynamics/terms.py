@@ -28,6 +28,7 @@ from ..algorithms.friction import friction_expressions, link_drive
 from ..algorithms.kinematics import JointTransforms
 from ..model.robot import ModelError, Robot, Undefined
 from ..programs import ir
+from ..programs.collector import paused
 from ..programs.matrix import Matrix
 from ..programs.program import Merger, Program
 from .registry import TERMS
@@ -186,6 +187,7 @@ class Dynamics:
     def __getitem__(self, name: str) -> Program:
         return self.program(name)
 
+    @paused()
     def program(self, name: str) -> Program:
         """The program of term `name` (or its letter, "M"): derived, or built now from the derived
         ones and cached; `Undefined` if the model does not have it."""
@@ -387,6 +389,7 @@ def exports(terms) -> tuple[str, ...]:
     return tuple(f for f in registry.FUNCTIONS if f in needed)
 
 
+@paused()
 def derive(
     robot: Robot,
     terms: Iterable[str] | str | None = None,

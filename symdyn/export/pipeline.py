@@ -19,6 +19,7 @@ from typing import Callable, Iterable
 from . import targets as _targets
 from ..model.robot import ModelError, Robot
 from ..dynamics.terms import Dynamics, derive
+from ..programs.collector import paused
 
 __all__ = ["TARGETS", "GENERATED_TARGETS", "generate_files", "check_writable", "write_folder", "regenerate",
            "generated_dir"]
@@ -27,6 +28,7 @@ TARGETS = tuple(_targets.TARGETS)  # the names, in order (`symdyn.export.targets
 GENERATED_TARGETS = ("c", "numpy", "casadi", "latex", "cpp", "matlab", "jax", "torch")
 
 
+@paused()
 def generate_files(dynamics: Dynamics, targets: Iterable[str] = TARGETS, name: str | None = None,
                    progress: Callable[[str], None] | None = None,
                    templates: str | os.PathLike | None = None, options: dict | None = None) -> dict[str, bytes]:
@@ -182,6 +184,17 @@ def regenerate(root: str | os.PathLike | None = None, names: Iterable[str] | Non
     return written
 
 
-if __name__ == "__main__":  # python -m symdyn.export.pipeline: regenerate generated/
-    for path in regenerate():
+def _main() -> int:
+    """python -m symdyn.export.pipeline [ROOT [ROBOT ...]]: regenerate generated/ (or ROOT/<robot>/,
+    of every bundled robot or the ROBOTs)."""
+    import sys
+
+    for path in regenerate(sys.argv[1] if len(sys.argv) > 1 else None, sys.argv[2:] or None):
         print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    from ..programs.collector import whole_process
+
+    whole_process(_main)
