@@ -988,6 +988,18 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
     counts = [[(0, 0)] * cols for _ in range(rows)]
     polynomial_ops = terms_ops = 0
     nested_ops = 0 if layout == "nested" or compare else None
+    compared = []  # the reading layout's entries, for `compare`
+
+    def nested(kept) -> tuple[sp.Expr, int]:
+        """Step 5's form of an entry and its operations: grouped, or flat where grouping did not pay."""
+        grouped = _group(kept, polys, collect or grouping).xreplace(opaque_back)
+        count = count_ops(grouped)
+        if domain != EX and _flat_ops(kept, weights) < count:
+            flat_expr = _flat(kept, polys).xreplace(opaque_back)
+            if count_ops(flat_expr) < count:
+                return flat_expr, count_ops(flat_expr)
+        return grouped, count
+
     polynomials: dict = {}  # the entries in the ring, all first: an over-budget form is refused before any normal form
     for i in range(rows):
         for j in range(cols):
@@ -1027,20 +1039,17 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
             expr = _sum_of_items(items[i][j])
             count = count_ops(expr)
             terms_ops += count
-            if nested_ops is not None:
-                grouped = _group(kept, polys, collect or grouping).xreplace(opaque_back)
-                nested_count = count_ops(grouped)
-                if domain != EX and _flat_ops(kept, weights) < nested_count:  # grouping did not pay
-                    flat_expr = _flat(kept, polys).xreplace(opaque_back)
-                    if count_ops(flat_expr) < nested_count:
-                        grouped, nested_count = flat_expr, count_ops(flat_expr)
-                nested_ops += nested_count
-                if layout == "nested":
-                    expr, count = grouped, nested_count
-                    if budget is not None and nested_ops > budget:
-                        raise TooLong(f"{program.name}: more than {budget} operations")
+            if layout == "nested":
+                expr, count = nested(kept)
+                nested_ops += count
+                if budget is not None and nested_ops > budget:
+                    raise TooLong(f"{program.name}: more than {budget} operations")
+            elif compare:
+                compared.append(kept)  # counted once the reading form is within the budget
             entries[i][j] = expr
             ops[i][j] = count
+    if compare and layout != "nested":
+        nested_ops = sum(nested(kept)[1] for kept in compared)
     matrix = sp.ImmutableMatrix(entries)
     used = matrix.free_symbols
     definitions = {**{s: e for s, e in dynamics.trig.items() if s in extra_trig}, **trig.definitions()}
