@@ -65,6 +65,7 @@ from sympy.polys.rings import PolyRing
 
 from ..model.robot import REVOLUTE, Robot, natural_sorted
 from ..programs import ir
+from ..programs.collector import paused
 from ..programs.program import Program
 from ..dynamics.registry import CLOSED_FORM_TERMS
 
@@ -912,6 +913,7 @@ def _partitions(run: tuple[int, ...]):
         yield tuple(blocks)
 
 
+@paused()
 def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance: float = 0.0,
                 roundoff: float = 1e-12, budget: int | None = None, compare: bool = False,
                 max_variants: int = 16) -> ClosedForm:

@@ -5,12 +5,15 @@ and keeps most of them alive until it ends. The collector's generations then tra
 growing heap again and again for little garbage: 20 % of the symbolic PUMA's `generate` and 30 %
 of a humanoid's was spent there (the cyclic garbage is mostly discarded graphs, whose nodes point
 back at them). `paused` disables the collector for the outermost call and restores it after, so
-everything allocated meanwhile is examined once, by the next young-generation collection. A
-caller that disabled the collector itself keeps it disabled.
+everything allocated meanwhile is examined once, by the next young-generation collection; `derive`,
+`Dynamics.program`, `closed_form` and `generate_files` run paused. A caller that disabled the
+collector itself keeps it disabled.
 
 `whole_process` runs a command that is the whole of its process (`symdyn`, `python -m
 symdyn.export.pipeline`): the collector off throughout, and no freeing of those objects one by
 one at exit (0.3 s of the symbolic PUMA's 2 s), only the exit handlers and the flush of the output.
+The price is the cyclic garbage kept until the exit: talos_full_v2 in every target peaks at 650 MB
+instead of 470 MB, the regeneration of generated/ at 740 MB instead of 220 MB.
 """
 
 from __future__ import annotations
