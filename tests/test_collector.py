@@ -92,3 +92,11 @@ def test_a_whole_process_command_runs_the_exit_handlers(tmp_path):
     done = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, env=symdyn_env(), capture_output=True,
                           text=True, timeout=300)
     assert (done.returncode, done.stdout) == (3, "ran handled\n")
+
+
+def test_a_whole_process_command_waits_for_its_threads(tmp_path):
+    script = ("import threading, time; from symdyn.programs.collector import whole_process; "
+              "whole_process(lambda: threading.Thread(target=lambda: (time.sleep(0.2), print('joined'))).start() or 0)")
+    done = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, env=symdyn_env(), capture_output=True,
+                          text=True, timeout=300)
+    assert (done.returncode, done.stdout) == (0, "joined\n")

@@ -23,6 +23,7 @@ import contextlib
 import gc
 import os
 import sys
+import threading
 from typing import Callable, NoReturn
 
 __all__ = ["paused", "whole_process"]
@@ -43,9 +44,12 @@ def paused():
 
 def whole_process(main: Callable[[], int]) -> NoReturn:
     """Exit with the status of `main()`, run with the collector off; the interpreter's teardown is
-    skipped once the exit handlers have run and stdout and stderr are flushed."""
+    skipped once the exit handlers have run and stdout and stderr are flushed (unless a thread is
+    still running)."""
     gc.disable()
     status = main()
+    if threading.active_count() > 1:  # a thread still runs: the interpreter's own exit joins it first
+        sys.exit(status)
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         with contextlib.suppress(Exception):
