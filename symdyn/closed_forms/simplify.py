@@ -270,8 +270,13 @@ class _Polynomials:
 
     # step 1: the s^2 + c^2 = 1 normal forms
     def reduce(self, p, pairs):
-        """Apply x_e^2 -> 1 - x_k^2 for every (e, k) in `pairs` until no x_e exponent exceeds 1."""
-        if not any(m[e] >= 2 for m in p for e, _ in pairs):
+        """Apply x_e^2 -> 1 - x_k^2 for every (e, k) in `pairs` until no x_e exponent exceeds 1
+        (`p` itself when none does)."""
+        if len(pairs) == 1:
+            e = pairs[0][0]
+            if all(m[e] < 2 for m in p):
+                return p
+        elif not any(m[e] >= 2 for m in p for e, _ in pairs):
             return p
         out: dict = {}
         for monom, coeff in p.items():
@@ -309,12 +314,20 @@ class _Polynomials:
     # step 3
     def shortest_normal_form(self, p, keys):
         """Greedily per angle: keep s^2 -> 1 - c^2 or switch to c^2 -> 1 - s^2 when shorter."""
+        cost = None  # of p, once asked
         for key in keys:
             c, s = self.pair[key]
-            p = self.reduce(p, [(s, c)])
+            reduced = self.reduce(p, [(s, c)])
+            if reduced is not p:
+                p, cost = reduced, None
             alternative = self.reduce(p, [(c, s)])
-            if self.cost(alternative) < self.cost(p):
-                p = alternative
+            if alternative is p:  # no c^2 to trade
+                continue
+            if cost is None:
+                cost = self.cost(p)
+            other = self.cost(alternative)
+            if other < cost:
+                p, cost = alternative, other
         return p
 
     # step 4
@@ -591,7 +604,17 @@ def count_ops(expr: sp.Expr) -> int:
 def _is_negative_term(term) -> bool:
     """SymPy's `_coeff_isneg`: a negative number, or a product with a negative number first."""
     first = term.args[0] if term.is_Mul else term
-    return first.is_Number and bool(first.is_extended_negative)
+    return first.is_Number and _negative(first)
+
+
+def _negative(c) -> bool:
+    """`bool(c.is_extended_negative)` of a SymPy number, by its value: asked of every new Float,
+    the assumption system took a tenth of a millisecond (a third of the closed forms' counting)."""
+    if c.is_Rational:
+        return c.p < 0
+    if c.is_Float:
+        return float(c) < 0  # nan and -0.0 are not negative, -inf is, as SymPy says
+    return bool(c.is_extended_negative)
 
 
 def _negated_ops(term) -> int:
@@ -612,7 +635,7 @@ def _mul_ops(c, factors) -> int:
     place), then the numerator over the denominator (`sympy.fraction`), else one multiplication
     fewer than the arguments."""
     total = 0
-    if c.is_extended_negative:
+    if _negative(c):
         total += 1
         if c is sp.S.NegativeOne:
             if len(factors) == 1:  # SymPy goes on with the factor itself, still in its product branch

@@ -547,7 +547,9 @@ def _math(setter: Typesetter, value: sp.Expr) -> str:
     if value == 0:
         return "0"
     if value.is_number and value.has(sp.pi):
-        ratio = sp.nsimplify(value / sp.pi)
+        ratio = value / sp.pi
+        if not ratio.is_Rational:  # exact multiples are rational already (nsimplify took 1-5 ms)
+            ratio = sp.nsimplify(ratio)
         if ratio.is_Rational:
             sign = "-" if ratio < 0 else ""
             p, q = abs(ratio.p), ratio.q
