@@ -71,3 +71,25 @@ def test_operation_counts_never_exceed_the_recorded_ceiling(name):
     assert set(ceiling) <= set(counts), f"{name}: functions gone: {sorted(set(ceiling) - set(counts))}"
     found = dearer(counts, ceiling)
     assert not found, f"{name}: " + "; ".join(found)
+
+
+def test_the_regeneration_command_writes_a_folder_of_its_own(tmp_path):
+    """`python -m symdyn.export.pipeline DIR ROBOT` writes DIR/ROBOT/ as generated/ holds it; an
+    unknown robot is one line and exit status 2, nothing written."""
+    import subprocess
+    import sys
+
+    from cli_helpers import symdyn_env
+
+    command = [sys.executable, "-m", "symdyn.export.pipeline"]
+    done = subprocess.run([*command, str(tmp_path / "out"), "planar2r"], cwd=tmp_path, env=symdyn_env(),
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    folder = generated_dir() / "planar2r"
+    written = tmp_path / "out" / "planar2r"
+    assert {p.relative_to(written).as_posix(): p.read_bytes() for p in written.rglob("*") if p.is_file()} == \
+        {p.relative_to(folder).as_posix(): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+    bad = subprocess.run([*command, str(tmp_path / "bad"), "nosuch"], cwd=tmp_path, env=symdyn_env(),
+                         capture_output=True, text=True, timeout=600)
+    assert bad.returncode == 2 and len(bad.stderr.splitlines()) == 1 and "'nosuch'" in bad.stderr, bad.stderr
+    assert not (tmp_path / "bad").exists()

@@ -189,8 +189,12 @@ def _main() -> int:
     of every bundled robot or the ROBOTs)."""
     import sys
 
-    for path in regenerate(sys.argv[1] if len(sys.argv) > 1 else None, sys.argv[2:] or None):
-        print(f"wrote {path}")
+    try:
+        for path in regenerate(sys.argv[1] if len(sys.argv) > 1 else None, sys.argv[2:] or None):
+            print(f"wrote {path}")
+    except ModelError as exc:  # an unknown robot: one line
+        print(f"symdyn.export.pipeline: error: {exc}", file=sys.stderr)
+        return 2
     return 0
 
 
