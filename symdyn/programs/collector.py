@@ -47,7 +47,7 @@ def whole_process(main: Callable[[], int]) -> NoReturn:
     skipped once the exit handlers have run and stdout and stderr are flushed (unless a thread is
     still running)."""
     gc.disable()
-    status = main()
+    status = int(main() or 0)
     if threading.active_count() > 1:  # a thread still runs: the interpreter's own exit joins it first
         sys.exit(status)
     atexit._run_exitfuncs()
