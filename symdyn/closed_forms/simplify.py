@@ -272,11 +272,7 @@ class _Polynomials:
     def reduce(self, p, pairs):
         """Apply x_e^2 -> 1 - x_k^2 for every (e, k) in `pairs` until no x_e exponent exceeds 1
         (`p` itself when none does)."""
-        if len(pairs) == 1:
-            e = pairs[0][0]
-            if all(m[e] < 2 for m in p):
-                return p
-        elif not any(m[e] >= 2 for m in p for e, _ in pairs):
+        if not any(m[e] >= 2 for e, _ in pairs for m in p):
             return p
         out: dict = {}
         for monom, coeff in p.items():
@@ -1021,8 +1017,9 @@ def closed_form(program: Program, dynamics, *, layout: str = "terms", tolerance:
         count = count_ops(grouped)
         if domain != EX and _flat_ops(kept, weights) < count:
             flat_expr = _flat(kept, polys).xreplace(opaque_back)
-            if count_ops(flat_expr) < count:
-                return flat_expr, count_ops(flat_expr)
+            flat_count = count_ops(flat_expr)
+            if flat_count < count:
+                return flat_expr, flat_count
         return grouped, count
 
     polynomials: dict = {}  # the entries in the ring, all first: an over-budget form is refused before any normal form
