@@ -20,6 +20,15 @@ def pairs(n: int) -> list[tuple[int, int]]:
     return [(j, k) for j in range(n) for k in range(j + 1, n)]
 
 
+def _supports(robot, i: int) -> set:
+    """Link i and its ancestors: the links whose velocities reach link i."""
+    out = {i}
+    while robot.links[i].parent >= 0:
+        i = robot.links[i].parent
+        out.add(i)
+    return out
+
+
 def _unit(n: int, j: int) -> list:
     return [1 if i == j else 0 for i in range(n)]
 
@@ -45,9 +54,10 @@ def coriolis_b(d):
     for k in range(n):
         i = link_of[k]
         p = robot.links[i].parent
-        js = list(range(k))
+        js = [j for j in range(k) if link_of[j] in _supports(robot, i)]
+        columns.update({(j, k): [0] * n for j in range(k) if j not in js})
         if robot.links[i].joint_model.nv == 1 and p >= 0 and d.method == "craig":
-            carried = {j: angular(j)[p] for j in js}
+            carried = {j: angular(j)[p] for j in range(k)}
             carried = {j: a for j, a in carried.items() if any(x != 0 for x in a)}
             used = [x for x in range(3) if any(a[x] != 0 for a in carried.values())]
             if len(used) < len(carried):
