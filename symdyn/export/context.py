@@ -34,7 +34,7 @@ from ..dynamics import registry
 from ..model.robot import TOOL
 from ..programs.program import Program
 from ..dynamics.registry import FUNCTIONS, TREE_FUNCTIONS
-from .printing import Namer, code, comment_text
+from .printing import Namer, code, comment_text, once_per_object
 
 __all__ = ["FUNCTIONS", "TREE_FUNCTIONS", "OUTPUTS", "INPUT_DOCS", "FLOATING_INPUT_DOCS", "floating_note", "robot_phrase", "tip_doc", "tips_note", "Function", "exported", "functions", "function_context", "tip_context",
            "has_base_parameters", "joint_identifiers", "model_names", "tip_identifiers",
@@ -228,6 +228,12 @@ def parameter_context(dynamics) -> dict:
     parameters pi (tau = Y pi) and of the base parameters beta (tau = Y_b beta), beta in pi as
     text, and, for a numeric model, both value vectors as repr-exact literals (else None); every
     one None when the derivation has no regressor (`has_base_parameters`)."""
+    return dict(_parameter_context(dynamics))
+
+
+@once_per_object
+def _parameter_context(dynamics) -> dict:
+    """`parameter_context`'s, once per derivation (a copy for each target)."""
     import sympy as sp
 
     from .printing import float_text

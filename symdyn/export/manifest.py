@@ -14,7 +14,7 @@ import json
 import sympy as sp
 
 from .. import __version__
-from .printing import identifier
+from .printing import identifier, once_per_object
 
 __all__ = ["canonical_text", "model_hash", "manifest"]
 
@@ -55,7 +55,9 @@ def canonical_text(robot) -> str:
     return "\n".join(lines) + "\n"
 
 
+@once_per_object
 def model_hash(robot) -> str:
+    """The SHA-256 of `canonical_text(robot)` (once per robot object: every target prints it)."""
     return hashlib.sha256(canonical_text(robot).encode("utf-8")).hexdigest()
 
 

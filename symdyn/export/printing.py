@@ -12,6 +12,7 @@ integer powers as products (x*x, not pow(x, 2)), every input and intermediate un
 
 from __future__ import annotations
 
+import functools
 import keyword
 import re
 import unicodedata
@@ -149,6 +150,22 @@ class Code:
     operations: dict
 
 
+def once_per_object(function):
+    """`function(obj)` computed once per live object (by identity, not equality: 1 == 1.0), for
+    what every target prints of the same robot or derivation; forgotten when the object is."""
+    values: dict[int, object] = {}
+
+    @functools.wraps(function)
+    def cached(obj):
+        key = id(obj)
+        if key not in values:
+            values[key] = function(obj)
+            weakref.finalize(obj, values.pop, key, None)
+        return values[key]
+
+    return cached
+
+
 @dataclass(frozen=True)
 class _Analysis:
     """What `code` needs of a program whatever the target: the input indices used, and per
@@ -168,9 +185,9 @@ def _analysis(program: ir.Program) -> _Analysis:
         return hit
     last_use: dict[int, int] = {}
     for k, v in enumerate(program.assignments):
-        for leaf in ir.leaves(v.b):
+        for leaf in ir.unordered_leaves(v.b):
             last_use[leaf.index] = k
-    in_outputs = {leaf.index for x in program.output_list() for leaf in ir.leaves(x)}
+    in_outputs = {leaf.index for x in program.output_list() for leaf in ir.unordered_leaves(x)}
     dead: list[list[ir.Node]] = [[] for _ in program.assignments]
     for v in program.assignments:
         if v.index in last_use and v.index not in in_outputs:
