@@ -647,6 +647,28 @@ def test_replay_of_real_programs(robot, tmp_path):
             np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-10, err_msg=name)
 
 
+@pytest.mark.parametrize("robot", ["puma560", "stewart"])
+def test_reads_is_the_per_tree_definition(robot):
+    """ir.reads' one walk (outputs first, then the assignments from the last) against its
+    definition tree by tree: the last assignment whose tree reads each input and variable
+    (len(assignments) when an output's tree does), the inputs read, the functions called."""
+    import symdyn
+
+    d = symdyn.derive(symdyn.load(robot), ["mass_matrix", "inverse_dynamics", "coriolis_matrix"], progress=False)
+    for name in ("mass_matrix", "inverse_dynamics", "coriolis_matrix", "forward_dynamics"):
+        p = d.program(name).ir
+        inputs, functions, last = ir.reads(p)
+        want, names = {}, set()
+        trees = [(k, v.b) for k, v in enumerate(p.assignments)] + [(len(p.assignments), x) for x in p.output_list()]
+        for k, tree in trees:
+            for leaf in ir.leaves(tree):
+                want[leaf.index] = k
+            names |= {n.a for n in ir._nodes_below([tree]) if n.kind_name == "fn"}
+        assert last == want, name
+        assert inputs == {i for i in want if p.graph.nodes[i].kind_name == "input"} == ir.used_inputs(p)
+        assert functions == names and "sin" in functions, name
+
+
 def test_replay_shares_one_graph_and_merges():
     """Replaying several programs into one graph (symdyn's Merger) renames clashing variables and
     computes equal expressions once."""

@@ -899,7 +899,7 @@ class _Reading:
                     for k, part in enumerate(coefficient.as_ordered_terms()):
                         terms.append(((*rank, (k,)), part))
                     continue
-                expr = coefficient * sp.Mul(*(g**e for g, e in zip(monomial_gens, mono) if e))
+                expr = sp.Mul(coefficient, *(g if e == 1 else g**e for g, e in zip(monomial_gens, mono) if e))
                 terms.append(((*rank, tuple(-e for e in mono)), expr))
             terms = [e for _, e in sorted(terms, key=lambda t: t[0])]
             factor = sp.Mul(*(gens[k] ** e for k, e in zip(outer, key) if e))

@@ -27,7 +27,7 @@ from .context import (
     tips_note,
 )
 from .manifest import model_hash
-from .printing import C_RESERVED, Namer, code, identifier, trig_of_inputs
+from .printing import C_RESERVED, Namer, analysis, code, identifier, trig_of_inputs
 from .templating import render
 
 __all__ = ["LANGUAGE", "context", "export", "file_names", "rendered"]
@@ -51,8 +51,8 @@ def file_names(robot_name: str) -> tuple[str, str, str]:
     return f"{prefix}_dynamics.h", f"{prefix}_dynamics.c", f"{prefix}_dynamics_batch.c"
 
 
-def _functions_used(program) -> set[str]:
-    return {n.a for n in ir.reachable(program.ir) if n.kind_name == "fn"}
+def _functions_used(program) -> frozenset[str]:
+    return analysis(program.ir).functions
 
 
 def context(dynamics, name: str | None = None) -> dict:

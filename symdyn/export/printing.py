@@ -7,7 +7,7 @@ IR (`symdyn.programs.ir.Printer` in a target's `ir.Language`: its function names
 element-wise operators): floats repr-exact (the shortest text that reads back to the same double),
 integer powers as products (x*x, not pow(x, 2)), every input and intermediate under its identifier.
 `code` turns a `Program` into the pieces a template needs: input loads, statements and outputs
-(what does not depend on the target, `_analysis`, once per program).
+(what does not depend on the target, `analysis`, once per program).
 """
 
 from __future__ import annotations
@@ -168,31 +168,29 @@ def once_per_object(function):
 
 @dataclass(frozen=True)
 class _Analysis:
-    """What `code` needs of a program whatever the target: the input indices used, and per
-    assignment the intermediates whose last use it is and that no output needs."""
+    """What `code` needs of a program whatever the target: the input indices used, the functions
+    called, and per assignment the intermediates whose last use it is and that no output needs."""
 
     used: frozenset
+    functions: frozenset
     dead: tuple[tuple[ir.Node, ...], ...]
 
 
 _ANALYSES: "weakref.WeakKeyDictionary[ir.Program, _Analysis]" = weakref.WeakKeyDictionary()
 
 
-def _analysis(program: ir.Program) -> _Analysis:
-    """`_Analysis` of `program`, once per program for all the code targets."""
+def analysis(program: ir.Program) -> _Analysis:
+    """`_Analysis` of `program`, once per program for all the code targets (`ir.reads`)."""
     hit = _ANALYSES.get(program)
     if hit is not None:
         return hit
-    last_use: dict[int, int] = {}
-    for k, v in enumerate(program.assignments):
-        for leaf in ir.unordered_leaves(v.b):
-            last_use[leaf.index] = k
-    in_outputs = {leaf.index for x in program.output_list() for leaf in ir.unordered_leaves(x)}
+    used, functions, last = ir.reads(program)
     dead: list[list[ir.Node]] = [[] for _ in program.assignments]
     for v in program.assignments:
-        if v.index in last_use and v.index not in in_outputs:
-            dead[last_use[v.index]].append(v)
-    hit = _Analysis(frozenset(ir.used_inputs(program)), tuple(tuple(d) for d in dead))
+        position = last.get(v.index)
+        if position is not None and position < len(program.assignments):
+            dead[position].append(v)
+    hit = _Analysis(used, functions, tuple(tuple(d) for d in dead))
     _ANALYSES[program] = hit
     return hit
 
@@ -240,13 +238,13 @@ def code(program: Program, language: ir.Language, reserved: Iterable[str]) -> Co
     for v in p.assignments:
         names[v.index] = namer(v.index, v.a)
     values, results = _texts(p, names, language)
-    analysis = _analysis(p)
+    facts = analysis(p)
     loads = tuple(
-        Load(group, len(nodes), tuple((names[s.index], i) for i, s in enumerate(nodes) if s.index in analysis.used))
+        Load(group, len(nodes), tuple((names[s.index], i) for i, s in enumerate(nodes) if s.index in facts.used))
         for group, nodes in p.inputs
     )
     statements = tuple((names[v.index], value, tuple(names[x.index] for x in d))
-                       for v, value, d in zip(p.assignments, values, analysis.dead))
+                       for v, value, d in zip(p.assignments, values, facts.dead))
     rows, cols = p.shape
     outputs = tuple((r * cols + c, r, c, results[r * cols + c]) for r in range(rows) for c in range(cols))
     return Code(program.name, program.doc, loads, statements, outputs, rows, cols, program.operations())

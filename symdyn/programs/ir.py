@@ -74,7 +74,7 @@ __all__ = [
     "sin", "cos", "tan", "exp", "log", "sqrt", "sign", "abs", "absolute", "asin", "acos", "atan", "sinh",
     "cosh", "tanh",
     "from_sympy", "to_sympy", "replay", "transfer", "leaves", "unordered_leaves", "operations", "partial", "c_code", "python_code",
-    "Language", "LANGUAGES", "Printer", "used_inputs", "reachable",
+    "Language", "LANGUAGES", "Printer", "used_inputs", "reads",
 ]
 
 INPUT, CONST, LIN, MONO, FN, VAR = range(6)
@@ -1298,11 +1298,6 @@ def unordered_leaves(x: Node) -> Iterable[Node]:
     return (n for n in _nodes_below([x]) if n.kind == INPUT or n.kind == VAR)
 
 
-def reachable(program: "Program") -> list[Node]:
-    """Every node the program's assignments and outputs read (variables' definitions included)."""
-    return list(_nodes_below([v.b for v in program.assignments] + program.output_list()))
-
-
 def _rebuild(x: Node, graph: Graph, leaf: Callable[[Node], Node], memo: dict) -> Node:
     """x rebuilt in `graph` through its construction rules (so that the result flattens and
     folds), its inputs, variables and constants mapped by `leaf` (once each, into `memo`, which
@@ -1852,19 +1847,45 @@ def _identifiers(program: Program, reserved) -> tuple[list[str], dict[int, str]]
 def used_inputs(program: Program) -> set[int]:
     """The input indices the assignments and outputs read (membership only); a ValueError if they
     read an input outside the program's input groups or a variable outside its assignments."""
+    return set(reads(program)[0])
+
+
+def reads(program: Program) -> tuple[frozenset, frozenset, dict]:
+    """What the program's assignments and outputs read, from one walk of their trees: the input
+    indices, the function names (`sin`, `sign`, ...) and, per input and variable, the position of
+    the last assignment reading it (len(assignments) for one the outputs read). The outputs are
+    walked first, then the assignments from the last: a node is first reached from the last tree
+    that holds it. A ValueError as `used_inputs` raises it."""
     nodes = program.graph.nodes
-    used: set[int] = set()
     assigned = {v.index for v in program.assignments}
-    for n in _nodes_below([v.b for v in program.assignments] + program.output_list()):
-        if n.kind == INPUT:
-            used.add(n.index)
-        elif n.kind == VAR and n.index not in assigned:
-            raise ValueError(f"{program.name} reads the variable {n.a}, which is not one of its assignments")
+    seen: set[int] = set()
+    last: dict[int, int] = {}
+    functions: set[str] = set()
+    roots = [(len(program.assignments), x) for x in program.output_list()]
+    roots += [(k, program.assignments[k].b) for k in range(len(program.assignments) - 1, -1, -1)]
+    for position, root in roots:
+        stack = [root]
+        while stack:
+            n = stack.pop()
+            if n.index in seen:
+                continue
+            seen.add(n.index)
+            k = n.kind
+            if k == LIN or k == MONO:
+                stack.extend(nodes[i] for i in n.a)
+            elif k == FN:
+                functions.add(n.a)
+                stack.append(n.b)
+            elif k == INPUT or k == VAR:
+                if k == VAR and n.index not in assigned:
+                    raise ValueError(f"{program.name} reads the variable {n.a}, which is not one of its assignments")
+                last[n.index] = position
+    inputs = frozenset(i for i in last if nodes[i].kind == INPUT)
     declared = {s.index for s in program.input_nodes()}
-    for i in used:
+    for i in sorted(inputs):
         if i not in declared:
             raise ValueError(f"{program.name} reads the input {nodes[i].a}, which is in none of its input groups")
-    return used
+    return inputs, frozenset(functions), last
 
 
 def c_code(program: Program, function: str | None = None) -> str:
