@@ -174,6 +174,7 @@ class _Analysis:
     used: frozenset
     functions: frozenset
     dead: tuple[tuple[ir.Node, ...], ...]
+    names: dict | None  # node index -> identifier of the inputs and intermediates, None if two share one
 
 
 _ANALYSES: "weakref.WeakKeyDictionary[ir.Program, _Analysis]" = weakref.WeakKeyDictionary()
@@ -190,18 +191,21 @@ def analysis(program: ir.Program) -> _Analysis:
         position = last.get(v.index)
         if position is not None and position < len(program.assignments):
             dead[position].append(v)
-    hit = _Analysis(used, functions, tuple(tuple(d) for d in dead))
+    names = {s.index: identifier(s.a) for _, nodes in program.inputs for s in nodes}
+    names.update((v.index, identifier(v.a)) for v in program.assignments)
+    unique = len(set(names.values())) == len(names) == sum(len(n) for _, n in program.inputs) + len(program.assignments)
+    hit = _Analysis(used, functions, tuple(tuple(d) for d in dead), names if unique else None)
     _ANALYSES[program] = hit
     return hit
 
 
-# The languages that write products with `*` and quotients with `/` (C, C++, NumPy, JAX, PyTorch)
-# differ only in their functions' names: a program is printed once for all of them in `_SHARED`,
-# whose functions are private-use characters (identifiers are ASCII), then translated per language.
-# A power above 8 (each language's own text) marks the print as not shared.
+# The languages differ in their functions' names and in the operators of products and quotients
+# (MATLAB's `.*` and `./`): a program is printed once for all of them in `_SHARED`, whose functions
+# and those two operators are private-use characters (identifiers are ASCII), then translated per
+# language. A power above 8 (each language's own text) marks the print as not shared.
 _SENTINELS = {f: chr(0xE000 + k) for k, f in enumerate(ir.FUNCTIONS)}
-_POWER = chr(0xE0FF)
-_SHARED = ir.Language("shared", _SENTINELS, power=_POWER + "{0}{1}")
+_TIMES, _OVER, _POWER = chr(0xE0FD), chr(0xE0FE), chr(0xE0FF)
+_SHARED = ir.Language("shared", _SENTINELS, times=_TIMES, over=_OVER, power=_POWER + "{0}{1}")
 _TEXTS: "weakref.WeakKeyDictionary[ir.Program, dict]" = weakref.WeakKeyDictionary()
 
 
@@ -212,7 +216,7 @@ def _texts(p: ir.Program, names: dict[int, str], language: ir.Language) -> tuple
         return ([printer.expr(v.b) for v in p.assignments],
                 [printer.expr(x) for row in p.outputs for x in row])
 
-    if language.times != "*" or language.over != "/" or language.exact:
+    if language.exact:
         return printed(language)
     key = tuple(names[s.index] for _, nodes in p.inputs for s in nodes) + tuple(names[v.index] for v in p.assignments)
     shared = _TEXTS.setdefault(p, {})
@@ -223,6 +227,7 @@ def _texts(p: ir.Program, names: dict[int, str], language: ir.Language) -> tuple
     if any(_POWER in t for t in statements) or any(_POWER in t for t in outputs):
         return printed(language)
     table = {ord(c): language.functions[f] for f, c in _SENTINELS.items()}
+    table.update({ord(_TIMES): language.times, ord(_OVER): language.over})
     return [t.translate(table) for t in statements], [t.translate(table) for t in outputs]
 
 
@@ -230,15 +235,19 @@ def code(program: Program, language: ir.Language, reserved: Iterable[str]) -> Co
     """Print `program` in `language`: every input and intermediate gets a unique identifier kept
     off `reserved` (input groups' array names should be in it)."""
     p = program.ir
-    namer = Namer(reserved)
-    names: dict[int, str] = {}
-    for _, nodes in p.inputs:
-        for s in nodes:
-            names[s.index] = namer(s.index, s.a)
-    for v in p.assignments:
-        names[v.index] = namer(v.index, v.a)
-    values, results = _texts(p, names, language)
     facts = analysis(p)
+    reserved = reserved if isinstance(reserved, (set, frozenset)) else set(reserved)
+    if facts.names is not None and reserved.isdisjoint(facts.names.values()):
+        names = facts.names  # what the Namer gives when no identifier is reserved or taken twice
+    else:
+        namer = Namer(reserved)
+        names = {}
+        for _, nodes in p.inputs:
+            for s in nodes:
+                names[s.index] = namer(s.index, s.a)
+        for v in p.assignments:
+            names[v.index] = namer(v.index, v.a)
+    values, results = _texts(p, names, language)
     loads = tuple(
         Load(group, len(nodes), tuple((names[s.index], i) for i, s in enumerate(nodes) if s.index in facts.used))
         for group, nodes in p.inputs
