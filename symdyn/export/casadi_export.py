@@ -171,7 +171,8 @@ class CasadiLowering:
         elif kind == ir.MONO:
             above, below = [], []
             for i, e in n.a.items():
-                base = lower(nodes[i])
+                c = nodes[i]
+                base = self._leaf(c) if c.kind == ir.INPUT or c.kind == ir.VAR else lower(c)
                 if e > 0:
                     above.append(base if e == 1 else self._pow(base, e))
                 else:
@@ -182,7 +183,8 @@ class CasadiLowering:
         else:  # a linear combination
             groups: dict = {}
             for i, c in n.a.items():
-                member = (c < 0, lower(nodes[i]))
+                x = nodes[i]
+                member = (c < 0, self._leaf(x) if x.kind == ir.INPUT or x.kind == ir.VAR else lower(x))
                 group = groups.get(abs(c))
                 if group is None:
                     groups[abs(c)] = [member]
