@@ -518,6 +518,7 @@ class _RingEvaluator:
     def __call__(self, node):
         env, polys, cache = self.env, self.polys, {}
         nodes = node.g.nodes
+        zero = self.ring.domain.zero
 
         def visit(n):
             hit = cache.get(n.index)
@@ -536,11 +537,14 @@ class _RingEvaluator:
                     result = self.ring.ground_new(polys.domain.from_sympy(value if polys.domain != RR else sp.Float(value.evalf())))
                 else:
                     result = env[(n.index, 1)]
-            elif kind == "lin":
-                result = self.ground(n.b) if n.b != 0 else self.ring.zero
+            elif kind == "lin":  # b + sum c t, accumulated in place term by term as `+` and `*` would
+                result = self.ring.zero
+                if n.b != 0:
+                    result.update(self.ground(n.b))
                 for i, c in n.a.items():
                     t = visit(nodes[i])
-                    result = result + (t if (c == 1 and not isinstance(c, float)) else t * self.ground(c))
+                    scale = None if (c == 1 and not isinstance(c, float)) else self.ground(c).get(self.ring.zero_monom, zero)
+                    _accumulate(result, t, scale, zero)
             else:  # mono
                 result = self.ring.one
                 for i, e in n.a.items():
@@ -557,6 +561,30 @@ class _RingEvaluator:
             return result
 
         return visit(node)
+
+
+def _accumulate(result, t, scale, zero) -> None:
+    """result += t (times the domain element `scale` unless None), in place, with the values that
+    `result + t * scale` gives: each coefficient zero + v * scale, then added to result's, zeros
+    dropped (SymPy's `PolyElement.__mul__` and `__add__`, without copying result for each term)."""
+    get = result.get
+    if scale is None:
+        for k, v in t.items():
+            v = get(k, zero) + v
+            if v:
+                result[k] = v
+            else:
+                result.pop(k, None)
+        return
+    for k, v in t.items():
+        v = zero + v * scale
+        if not v:
+            continue
+        v = get(k, zero) + v
+        if v:
+            result[k] = v
+        else:
+            result.pop(k, None)
 
 
 # -- counting ------------------------------------------------------------------------------------
