@@ -208,3 +208,21 @@ def test_count_ops_is_sympys_on_the_closed_forms(robot):
                 assert count_ops(e) == sp.count_ops(e), e
                 entries += 1
     assert entries > 40
+
+
+def test_times_is_sympys_mul():
+    """`simplify.times(c, m)` builds c * m without Mul's flattening: the same expression, argument
+    for argument, as sympy.Mul for numbers of every kind and products of powers, and Mul's own
+    result where Mul would merge or distribute (a sum, a number, a power of a number)."""
+    from symdyn.closed_forms.simplify import times
+
+    x, y, z = sp.symbols("x y z")
+    numbers = [sp.Float(2.5), sp.Float(-1e-300), sp.Float(1.0), sp.Float(-1.0), sp.Float(0.0), sp.Rational(-3, 7),
+               sp.Integer(-1), sp.Integer(1), sp.Integer(0), sp.Integer(4), sp.Float("inf"), sp.nan]
+    products = [x, x * y, y**2 * sp.sin(x) * z, sp.sign(x + y), sp.S.One, x + y, 2 * x, (x + y)**2, sp.Integer(2)**x,
+                sp.sqrt(2) * x, sp.Dummy("d")**3 * x]
+    for c in numbers:
+        for m in products:
+            got, want = times(c, m), sp.Mul(c, m)
+            assert got == want and sp.srepr(got) == sp.srepr(want), (c, m)
+            assert got.args == want.args and type(got) is type(want), (c, m)

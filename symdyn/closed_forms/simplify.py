@@ -719,7 +719,7 @@ def _horner(leaves: dict[tuple, sp.Expr], gens: Sequence[sp.Symbol]) -> sp.Expr:
                 if best_key is None or key > best_key:
                     best, best_key = v, key
         if best is None:
-            return sp.Add(*(leaf * sp.Mul(*(g**e for g, e in zip(gens, m) if e)) for m, leaf in items))
+            return sp.Add(*(times(leaf, sp.Mul(*(g**e for g, e in zip(gens, m) if e))) for m, leaf in items))
         power = best_key[1]
         inside = [(tuple(e - power if k == best else e for k, e in enumerate(m)), leaf) for m, leaf in items if m[best] > 0]
         outside = [(m, leaf) for m, leaf in items if m[best] == 0]
@@ -758,7 +758,7 @@ def _group(p, polys: _Polynomials, grouping: list[int]) -> sp.Expr:
 
 def _flat(p, polys: _Polynomials) -> sp.Expr:
     gens = polys.gens
-    return sp.Add(*(polys.to_sympy(c) * sp.Mul(*(g**e for g, e in zip(gens, m) if e)) for m, c in sorted(p.items())))
+    return sp.Add(*(times(polys.to_sympy(c), sp.Mul(*(g**e for g, e in zip(gens, m) if e))) for m, c in sorted(p.items())))
 
 
 def _flat_ops(p, weights: Sequence[int] = ()) -> int:
@@ -927,7 +927,7 @@ class _Reading:
                     for k, part in enumerate(coefficient.as_ordered_terms()):
                         terms.append(((*rank, (k,)), part))
                     continue
-                expr = sp.Mul(coefficient, *(g if e == 1 else g**e for g, e in zip(monomial_gens, mono) if e))
+                expr = times(coefficient, sp.Mul(*(g if e == 1 else g**e for g, e in zip(monomial_gens, mono) if e)))
                 terms.append(((*rank, tuple(-e for e in mono)), expr))
             terms = [e for _, e in sorted(terms, key=lambda t: t[0])]
             factor = sp.Mul(*(gens[k] ** e for k, e in zip(outer, key) if e))
@@ -938,6 +938,23 @@ class _Reading:
             else:
                 out.append((factor, tuple(terms)))
         return tuple(out)
+
+
+def times(c: sp.Expr, m: sp.Expr) -> sp.Expr:
+    """c * m as SymPy's `Mul` makes it, for a number c and a product m of powers: the number
+    first, then m's factors in m's (canonical) order, without `Mul`'s flattening, whose queries
+    of a new Float's assumptions took most of the reading layout's time. Anything else (c not a
+    finite nonzero number other than 1, a factor that is a sum, a product or a number, which Mul
+    would distribute over or merge) goes through `Mul`."""
+    if c.is_Float:
+        plain = math.isfinite(float(c)) and float(c) != 0
+    else:
+        plain = c.is_Rational and c is not sp.S.One and c.p != 0
+    factors = m.args if m.is_Mul else (m,)
+    if plain and m is not sp.S.One and not any(f.is_Add or f.is_Mul or f.is_Number or (f.is_Pow and (f.base.is_Number or f.base.is_Add))
+                                               for f in factors):
+        return sp.Mul._from_args((c, *factors))
+    return sp.Mul(c, m)
 
 
 def _sum_of_items(items) -> sp.Expr:
