@@ -943,16 +943,18 @@ class _Reading:
 def times(c: sp.Expr, m: sp.Expr) -> sp.Expr:
     """c * m as SymPy's `Mul` makes it, for a number c and a product m of powers: the number
     first, then m's factors in m's (canonical) order, without `Mul`'s flattening, whose queries
-    of a new Float's assumptions took most of the reading layout's time. Anything else (c not a
-    finite nonzero number other than 1, a factor that is a sum, a product or a number, which Mul
-    would distribute over or merge) goes through `Mul`."""
+    of a new Float's assumptions took most of the reading layout's time; c itself when m is 1.
+    Anything else (c not a finite nonzero number other than 1, a factor that is a sum, a product
+    or a number, which Mul would distribute over or merge) goes through `Mul`."""
+    if m is sp.S.One:
+        return c
     if c.is_Float:
         plain = math.isfinite(float(c)) and float(c) != 0
     else:
         plain = c.is_Rational and c is not sp.S.One and c.p != 0
     factors = m.args if m.is_Mul else (m,)
-    if plain and m is not sp.S.One and not any(f.is_Add or f.is_Mul or f.is_Number or (f.is_Pow and (f.base.is_Number or f.base.is_Add))
-                                               for f in factors):
+    if plain and not any(f.is_Add or f.is_Mul or f.is_Number or (f.is_Pow and (f.base.is_Number or f.base.is_Add))
+                         for f in factors):
         return sp.Mul._from_args((c, *factors))
     return sp.Mul(c, m)
 
