@@ -546,15 +546,18 @@ class _RingEvaluator:
                     scale = None if (c == 1 and not isinstance(c, float)) else self.ground(c).get(self.ring.zero_monom, zero)
                     _accumulate(result, t, scale, zero)
             else:  # mono
-                result = self.ring.one
+                result = None  # 1, whose product with the first factor is that factor
                 for i, e in n.a.items():
                     factor = nodes[i]
                     if e < 0:
-                        result = polys.canonical(result * env[(i, e)])
+                        t = env[(i, e)]
                     elif e == 1:
-                        result = polys.canonical(result * visit(factor))
+                        t = visit(factor)
                     else:
-                        result = polys.canonical(result * polys.canonical(visit(factor) ** e))
+                        t = polys.canonical(visit(factor) ** e)
+                    result = polys.canonical(t if result is None else result * t)
+                if result is None:
+                    result = self.ring.one
             if self.limit is not None and len(result) > self.limit:
                 raise TooLong(f"an intermediate of {len(result)} terms")
             cache[n.index] = result
