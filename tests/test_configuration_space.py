@@ -74,7 +74,7 @@ def test_b_and_c_are_the_polarization_of_v(make):
         assert np.abs(B @ np.array([v[j] * v[k] for j, k in pairs(n)]) + C @ v**2 - V(v)).max() < 1e-11 * scale
     columns = pairs(n)
     B = dynamics["coriolis_b"](rng.uniform(-2, 2, len(dynamics.q)))
-    if robot.name == "tree":  # the branch e-f does not couple with g
+    if robot.name == "tree" and not robot.floating:  # the branch e-f does not couple with g
         assert np.all(B[:, columns.index((4, 6))] == 0) and np.all(B[:, columns.index((5, 6))] == 0)
     if robot.name == "branches":  # b's and c's velocities (1-3) and d's (4-6) meet in no link: no recursion ran
         assert any("qd2 qd3)" in s for s in stages)  # the pairs within b ran
