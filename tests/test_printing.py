@@ -115,3 +115,34 @@ def test_random_programs_print_the_same_values_in_every_python_target():
         table[s] = float(e.xreplace(table))
     want = [float(e.xreplace(table)) for e in program.outputs]
     assert got == pytest.approx(want, rel=1e-12)
+
+
+def test_once_per_object_is_by_identity_and_forgets():
+    """printing.once_per_object: one call per live object (equal objects are not shared), the
+    value dropped with the object, and objects without weak references computed each time."""
+    import gc
+
+    from symdyn.export.printing import once_per_object
+
+    calls = []
+
+    class Box:
+        def __init__(self, v):
+            self.v = v
+
+        def __eq__(self, other):
+            return True
+
+        __hash__ = object.__hash__
+
+    @once_per_object
+    def f(obj):
+        calls.append(obj)
+        return len(calls)
+
+    a, b = Box(1), Box(1.0)
+    assert f(a) == 1 and f(a) == 1 and f(b) == 2 and len(calls) == 2
+    del a
+    gc.collect()
+    assert f(Box(2)) == 3  # a new object, whatever address it is given
+    assert f(1) == 4 and f(1) == 5  # an int takes no weak reference

@@ -160,7 +160,10 @@ def once_per_object(function):
         key = id(obj)
         if key not in values:
             values[key] = function(obj)
-            weakref.finalize(obj, values.pop, key, None)
+            try:
+                weakref.finalize(obj, values.pop, key, None)
+            except TypeError:  # an object without weak references: not kept
+                return values.pop(key)
         return values[key]
 
     return cached
