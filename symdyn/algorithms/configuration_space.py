@@ -36,8 +36,8 @@ def _unit(n: int, j: int) -> list:
 def coriolis_b(d):
     """B(q), n x n(n-1)/2. Column (j, k) is twice the bilinear pass at (e_j, e_k), which is zero
     outside k's subtree, and is an exact zero column when j's link is not k's or one of its
-    ancestors (the two velocities meet in no link); for a one-velocity joint k inside it the pass is linear in the angular
-    velocity a_j that e_j gives k's parent (the only trace of e_j there), so when fewer axes than
+    ancestors (the two velocities meet in no link); for a one-velocity joint k inside it the pass
+    is linear in the angular velocity a_j that e_j gives k's parent (the only trace of e_j there), so when fewer axes than
     such j carry a non-zero a_j the passes run once per axis (`craig`'s `carry`) and column (j, k)
     is their combination with a_j's entries: at most 3 passes per k instead of one per pair."""
     record = d.recorder()
@@ -55,8 +55,9 @@ def coriolis_b(d):
     for k in range(n):
         i = link_of[k]
         p = robot.links[i].parent
-        js = [j for j in range(k) if link_of[j] in _supports(robot, i)]
-        columns.update({(j, k): [0] * n for j in range(k) if j not in js})
+        reach = _supports(robot, i)
+        js = [j for j in range(k) if link_of[j] in reach]
+        columns.update({(j, k): [0] * n for j in range(k) if link_of[j] not in reach})
         if robot.links[i].joint_model.nv == 1 and p >= 0 and d.method == "craig":
             carried = {j: angular(j)[p] for j in js}
             carried = {j: a for j, a in carried.items() if any(x != 0 for x in a)}

@@ -571,18 +571,11 @@ def _accumulate(result, t, scale, zero) -> None:
     `result + t * scale` gives: each coefficient zero + v * scale, then added to result's, zeros
     dropped (SymPy's `PolyElement.__mul__` and `__add__`, without copying result for each term)."""
     get = result.get
-    if scale is None:
-        for k, v in t.items():
-            v = get(k, zero) + v
-            if v:
-                result[k] = v
-            else:
-                result.pop(k, None)
-        return
     for k, v in t.items():
-        v = zero + v * scale
-        if not v:
-            continue
+        if scale is not None:
+            v = zero + v * scale
+            if not v:
+                continue
         v = get(k, zero) + v
         if v:
             result[k] = v

@@ -73,7 +73,7 @@ __all__ = [
     "Node", "Graph", "Program", "KINDS", "FUNCTIONS",
     "sin", "cos", "tan", "exp", "log", "sqrt", "sign", "abs", "absolute", "asin", "acos", "atan", "sinh",
     "cosh", "tanh",
-    "from_sympy", "to_sympy", "replay", "transfer", "leaves", "unordered_leaves", "operations", "partial", "c_code", "python_code",
+    "from_sympy", "to_sympy", "replay", "transfer", "leaves", "operations", "partial", "c_code", "python_code",
     "Language", "LANGUAGES", "Printer", "used_inputs", "reads",
 ]
 
@@ -997,7 +997,7 @@ class Program:
         exprs = [v.b for v in self.assignments] + self.output_list()
         readers: dict[int, list[int]] = {}
         for k, e in enumerate(exprs):
-            for leaf in unordered_leaves(e):
+            for leaf in _unordered_leaves(e):
                 if leaf.kind == VAR:
                     readers.setdefault(leaf.index, []).append(k)
         # in order, each candidate judged on its readers as the earlier decisions left them (a
@@ -1290,10 +1290,10 @@ def _fold_children(e: Node, v: int, k, y: int, memo: dict, skip: int | None = No
 
 def leaves(x: Node) -> list[Node]:
     """The inputs and variables x's tree reads (not looking into variables), by index."""
-    return sorted(unordered_leaves(x), key=lambda n: n.index)
+    return sorted(_unordered_leaves(x), key=lambda n: n.index)
 
 
-def unordered_leaves(x: Node) -> Iterable[Node]:
+def _unordered_leaves(x: Node) -> Iterable[Node]:
     """The inputs and variables x's tree reads, once each, in no particular order (`leaves` sorted)."""
     return (n for n in _nodes_below([x]) if n.kind == INPUT or n.kind == VAR)
 
