@@ -4,6 +4,11 @@ templated on casadi::SX, written as C by casadi::CodeGenerator) and Pinocchio's 
 
     python bench/bench_pin_casadi.py --robot all                 # ur5, panda, xarm7
     python bench/bench_pin_casadi.py --robot xarm7 --angle-tolerance 1e-5 --build-dir build
+    python bench/bench_pin_casadi.py --robot all --fuse-theirs   # CasADi's C fused too
+
+Flags: the C files are compiled -std=c99, in which gcc does not fuse a * b + c into a multiply-add
+unless told (g++ does in -std=c++17, clang in both); symdyn's C tells it (its fp-contract pragma),
+and --fuse-theirs gives CasADi's C the same (-ffp-contract=fast, gcc's GNU modes' default).
 
 Functions, symdyn <-> Pinocchio: inverse_dynamics <-> rnea, mass_matrix <-> crba (full symmetric M),
 forward_dynamics <-> aba, coriolis_matrix <-> computeCoriolisMatrix, inverse_dynamics_derivatives
@@ -194,7 +199,8 @@ def bench(name: str, args, tools: Toolchain, generator: Path, runtime: Path) -> 
 
     cc = [args.cc, "-std=c99", *tools.flags]
     seconds["gcc symdyn C"], _ = timed([*cc, "-c", str(out / f"{prefix}_dynamics.c"), "-o", str(folder / "symdyn.o")])
-    seconds["gcc CasADi C"], _ = timed([*cc, "-Wno-unused-parameter", "-c", str(folder / "pin_casadi.c"), "-o", str(folder / "casadi.o")])
+    theirs = ["-ffp-contract=fast"] if args.fuse_theirs else []
+    seconds["gcc CasADi C"], _ = timed([*cc, *theirs, "-Wno-unused-parameter", "-c", str(folder / "pin_casadi.c"), "-o", str(folder / "casadi.o")])
     exe = folder / "time_casadi"
     timed([*cc, "-I", str(folder), "-I", str(out), "-I", str(HERE / "c"), str(HERE / "c" / "time_casadi.c"), str(folder / "symdyn.o"),
            str(folder / "casadi.o"), "-o", str(exe), "-lm"])
@@ -249,7 +255,9 @@ def bench(name: str, args, tools: Toolchain, generator: Path, runtime: Path) -> 
 
     has_friction = bool(np.any(Fv) or np.any(Fc))
     print(f"robot {name} ({urdf.name}{', tip ' + tip if tip else ''}; {n} joints), {args.states} states x {args.rounds} rounds, "
-          f"fastest of {args.repeat} medians, ns per call; {args.cc}/{args.cxx} {' '.join(tools.flags)}; CasADi cse {args.cse}")
+          f"fastest of {args.repeat} medians, ns per call; {args.cc}/{args.cxx} {' '.join(tools.flags)}; CasADi cse {args.cse}"
+          + ("; multiply-adds fused in all three (CasADi's C by -ffp-contract=fast)" if args.fuse_theirs
+             else "; multiply-adds fused in symdyn's C (its pragma) and Pinocchio's runtime (g++'s default), not in CasADi's C"))
     if snap:
         kept = f"; nearest entry left unsnapped {snap[2]:.2g} from 0/+-1" if np.isfinite(snap[2]) else ""
         print(f"Pinocchio model: {snap[0]} joint-rotation entries within {args.angle_tolerance:g} of 0/+-1 snapped "
@@ -284,6 +292,9 @@ def main(argv=None) -> int:
     parser.add_argument("--no-cse", dest="cse", action="store_false", help="CasADi Functions without the cse option")
     parser.add_argument("--opt", default="-O3")
     parser.add_argument("--no-native", dest="native", action="store_false", help="leave out -march=native")
+    parser.add_argument("--fuse-theirs", action="store_true",
+                        help="compile CasADi's C with -ffp-contract=fast, so that it fuses multiply-adds as symdyn's C "
+                             "does by its own pragma and g++ does in Pinocchio's runtime (gcc's ISO C modes do not)")
     parser.add_argument("--cc", default=os.environ.get("CC", "gcc"))
     parser.add_argument("--cxx", default=os.environ.get("CXX", "g++"))
     parser.add_argument("--eigen", help="Eigen include folder (default: bench_c's search, else CasADi's bundled Eigen)")

@@ -7,6 +7,7 @@ import os
 import re
 import shutil
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -118,6 +119,47 @@ def test_sines_by_libm_on_request_and_beyond_the_range(tmp_path):
                 differ += not np.array_equal(ours, theirs)
             assert_close(theirs, module.inverse_dynamics(angles, qd, qdd), what="libm build against NumPy")
     assert differ, "the default build computed libm's sines"
+
+
+def _has_fma() -> bool:
+    try:
+        return "fma" in Path("/proc/cpuinfo").read_text().split()
+    except OSError:
+        return False
+
+
+@pytest.mark.parametrize("cc", COMPILERS)
+def test_multiply_adds_fuse_unless_told_not_to(tmp_path, cc):
+    """Strict C99 with FMA code generation (-mfma): both files' a * b + c become fused
+    multiply-adds (GCC by the files' pragma, clang by default), none with <PREFIX>_NO_FP_CONTRACT;
+    where the machine has FMA, the two builds agree to 1e-13 relative and the fused one rounds
+    differently somewhere."""
+    dynamics = derived("ur5_like")
+    files = c.export(dynamics)
+    write(files, tmp_path)
+    for name in files:
+        if name.endswith(".c"):
+            fused = {}
+            for define in ((), ("-DUR5_LIKE_NO_FP_CONTRACT",)):
+                run = subprocess.run([cc, *STRICT, "-O2", "-mfma", *define, "-S", "-o", "-", str(tmp_path / name)],
+                                     capture_output=True, text=True)
+                assert run.returncode == 0 and not run.stderr, run.stderr
+                fused[define] = len(re.findall(r"\bvfn?m(?:add|sub)\d*[sp]d\b", run.stdout))
+            assert fused[()] > 100 and fused[("-DUR5_LIKE_NO_FP_CONTRACT",)] == 0, (name, fused)
+    if not _has_fma():
+        return
+    (tmp_path / "separate").mkdir()
+    default = CLibrary(compile_shared(files, tmp_path, cc, ("-O2", "-mfma")), "ur5_like", 6)
+    separate = CLibrary(compile_shared(files, tmp_path / "separate", cc, ("-O2", "-mfma", "-DUR5_LIKE_NO_FP_CONTRACT")),
+                        "ur5_like", 6)
+    differ = 0
+    for q, qd, qdd, *_ in states(np.random.default_rng(4), 6, 10):
+        for function, args, cols in (("inverse_dynamics", (q, qd, qdd, None), 1), ("coriolis_matrix", (q, qd), 6),
+                                     ("inverse_dynamics_derivatives", (q, qd, qdd), 12)):
+            ours, theirs = default(function, *args, cols=cols), separate(function, *args, cols=cols)
+            assert_close(ours, theirs, rtol=1e-13, what=f"{cc} {function}, fused against separate roundings")
+            differ += not np.array_equal(ours, theirs)
+    assert differ, "the default build did not fuse"
 
 
 def test_agrees_with_programs_and_closed_form(tmp_path):

@@ -138,7 +138,8 @@ def test_a_broken_macro_names_the_macro_s_file(planar, tmp_path):
                                              "{% macro signature(a, b, c, d, e) %}x{% endmacro %}\n"
                                              "{% macro batch_signature(a, b, c, d, e) %}x{% endmacro %}\n"
                                              "{% macro trig_helpers(a, b) %}{% endmacro %}\n"
-                                             "{% macro sign_helper(a) %}{% endmacro %}\n"})
+                                             "{% macro sign_helper(a) %}{% endmacro %}\n"
+                                             "{% macro fp_contract(a) %}{% endmacro %}\n"})
     with pytest.raises(symdyn.ModelError, match=re.escape(f"{tmp_path / '_macros' / 'c.jinja'}:2: ")):
         c.export(planar, templates=tmp_path)
 
