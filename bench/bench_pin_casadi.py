@@ -23,8 +23,11 @@ CasADi: casadi::Function option cse = true, CodeGenerator option with_header; de
 
 Harnesses: c/time_casadi.c (symdyn's C and CasADi's C, each its own translation unit) and
 c/time_pinocchio.cpp (Pinocchio header-only), the timing scheme and output lines of
-c/bench_timing.h(pp): ROUNDS rounds over NSTATES states, median ns per call; the two run in
-turn --repeat times, the fastest median of each kept (bench_derivatives.py's rule). Before the
+c/bench_timing.h(pp): ROUNDS rounds over NSTATES states, median ns per call; the C harness is
+built in --layouts layouts (`layout_pad`: the generated code and data shifted), which run in turn
+with the runtime harness --repeat times; per layout the fastest median is kept
+(bench_derivatives.py's rule), and the median over the layouts is the figure (their range is
+printed beside it). Before the
 timings are trusted, the first --check states' results are compared: CasADi's functions with the
 runtime's, symdyn's with the runtime's plus the URDF's friction (<dynamics damping friction> is
 viscous and Coulomb friction in symdyn's tau; Pinocchio's algorithms have none): F(qd) on tau,
@@ -141,6 +144,21 @@ class Toolchain:
         return exe
 
 
+def layout_pad(folder: Path, k: int, cc: list[str]) -> Path:
+    """An object linked before the generated code: k * 1088 bytes of code, k * 1344 of read-only and
+    k * 704 of writable data, so that both generated files' functions, constants and harness buffers
+    land elsewhere. Their speed depends on where (the Panda's Coriolis matrix took 340 to 510 ns,
+    CasADi's 850 to 1550, from padding alone): one layout's figure is a draw, the median over
+    several is the measurement (Mytkowicz et al., "Producing wrong data without doing anything
+    obviously wrong!", ASPLOS 2009)."""
+    source = folder / f"layout_pad_{k}.c"
+    source.write_text(f'__asm__(".text\\n.skip {k * 1088}, 0x90\\n.section .rodata\\n.skip {k * 1344}\\n'
+                      f'.data\\n.skip {k * 704}\\n.text\\n");\nint layout_pad_{k};\n')
+    obj = source.with_suffix(".o")
+    timed([*cc, "-c", str(source), "-o", str(obj)])
+    return obj
+
+
 def friction_of(robot) -> tuple[np.ndarray, np.ndarray]:
     Fv = np.array([float(link.viscous) for link in robot.links])
     Fc = np.array([float(link.coulomb_pos) for link in robot.links])
@@ -201,23 +219,31 @@ def bench(name: str, args, tools: Toolchain, generator: Path, runtime: Path) -> 
     seconds["gcc symdyn C"], _ = timed([*cc, "-c", str(out / f"{prefix}_dynamics.c"), "-o", str(folder / "symdyn.o")])
     theirs = ["-ffp-contract=fast"] if args.fuse_theirs else []
     seconds["gcc CasADi C"], _ = timed([*cc, *theirs, "-Wno-unused-parameter", "-c", str(folder / "pin_casadi.c"), "-o", str(folder / "casadi.o")])
-    exe = folder / "time_casadi"
-    timed([*cc, "-I", str(folder), "-I", str(out), "-I", str(HERE / "c"), str(HERE / "c" / "time_casadi.c"), str(folder / "symdyn.o"),
-           str(folder / "casadi.o"), "-o", str(exe), "-lm"])
+    executables = []
+    for k in range(args.layouts):
+        exe = folder / f"time_casadi_{k}"
+        pad = [str(layout_pad(folder, k, cc))] if k else []
+        timed([*cc, "-I", str(folder), "-I", str(out), "-I", str(HERE / "c"), str(HERE / "c" / "time_casadi.c"), *pad,
+               str(folder / "symdyn.o"), str(folder / "casadi.o"), "-o", str(exe), "-lm"])
+        executables.append(exe)
     # run_harness takes an executable alone: a wrapper with the runtime harness's arguments
     wrapper = folder / "time_pinocchio.sh"
     wrapper.write_text("#!/bin/sh\nexec " + " ".join(shlex.quote(x) for x in
                        [str(runtime), str(folder / "pin_model.txt"), str(folder / "states.txt"), "--check", str(args.check)]) + "\n")
     wrapper.chmod(0o755)
 
-    best: dict[str, dict] = {"c": {}, "pin": {}}
+    # per layout (and for the runtime), the fastest of the repeats' medians; then the median over layouts
+    best: dict = {("pin", 0): {}, **{("c", k): {} for k in range(args.layouts)}}
     values: dict[str, dict] = {}
     for _ in range(args.repeat):
-        for key, harness in (("c", exe), ("pin", wrapper)):
-            times, values[key] = run_harness(harness)
+        for key, harness in [(("c", k), exe) for k, exe in enumerate(executables)] + [(("pin", 0), wrapper)]:
+            times, values[key[0]] = run_harness(harness)
             for label, ns in times.items():
                 best[key][label] = min(ns, best[key].get(label, ns))
-    ours, theirs = best["c"], best["pin"]
+    layouts = [best["c", k] for k in range(args.layouts)]
+    ours = {label: float(np.median([t[label] for t in layouts])) for label in layouts[0]}
+    spread = {label: (min(t[label] for t in layouts), max(t[label] for t in layouts)) for label in layouts[0]}
+    theirs = best["pin", 0]
 
     # agreement on the first --check states
     gaps = {"casadi": [0.0, 0.0], "symdyn": [0.0, 0.0]}  # max abs, max relative (bench_c.relative_gap)
@@ -255,7 +281,7 @@ def bench(name: str, args, tools: Toolchain, generator: Path, runtime: Path) -> 
 
     has_friction = bool(np.any(Fv) or np.any(Fc))
     print(f"robot {name} ({urdf.name}{', tip ' + tip if tip else ''}; {n} joints), {args.states} states x {args.rounds} rounds, "
-          f"fastest of {args.repeat} medians, ns per call; {args.cc}/{args.cxx} {' '.join(tools.flags)}; CasADi cse {args.cse}"
+          f"median over {args.layouts} layouts of the fastest of {args.repeat} medians, ns per call; {args.cc}/{args.cxx} {' '.join(tools.flags)}; CasADi cse {args.cse}"
           + ("; multiply-adds fused in all three (CasADi's C by -ffp-contract=fast)" if args.fuse_theirs
              else "; multiply-adds fused in symdyn's C (its pragma) and Pinocchio's runtime (g++'s default), not in CasADi's C"))
     if snap:
@@ -270,7 +296,7 @@ def bench(name: str, args, tools: Toolchain, generator: Path, runtime: Path) -> 
         print(f"  symdyn's tau includes the URDF's friction (Fv {np.unique(Fv).tolist()}, Fc {np.unique(Fc).tolist()}); Pinocchio's has none")
     print("compile/generate s: " + ", ".join(f"{k} {v:.2f}" for k, v in seconds.items()))
     head = (f"{'function (symdyn / Pinocchio)':<55}{'symdyn':>9}{'Pin+CasADi':>11}{'Pin C++':>9}{'sd/PinCas':>10}{'sd/C++':>8}"
-            f"{'symdyn mul/add':>16}{'CasADi mul/add(/div)':>22}{'rel.err sd/Cas':>16}")
+            f"{'symdyn mul/add':>16}{'CasADi mul/add(/div)':>22}{'rel.err sd/Cas':>16}{'layouts: symdyn':>18}{'Pin+CasADi':>14}")
     print(head)
     for ours_name, cas_name, pin_name in ROWS:
         a, b, r = ours[ours_name], ours[cas_name], theirs[pin_name]
@@ -279,7 +305,7 @@ def bench(name: str, args, tools: Toolchain, generator: Path, runtime: Path) -> 
         cas_ops = f"{k['mul']}/{k['add']}" + (f"/{k['div']}" if k["div"] else "")
         label = f"{ours_name} / {pin_name}"
         print(f"{label:<55}{a:>9.1f}{b:>11.1f}{r:>9.1f}{a / b:>10.3f}{a / r:>8.3f}{str(ops['mul']) + '/' + str(ops['add']):>16}{cas_ops:>22}"
-              f"{row_gaps[ours_name]:>8.0e}/{row_gaps[cas_name]:.0e}")
+              f"{row_gaps[ours_name]:>8.0e}/{row_gaps[cas_name]:.0e}{'%.0f-%.0f' % spread[ours_name]:>18}{'%.0f-%.0f' % spread[cas_name]:>14}")
     print()
     return 1 if bad else 0
 
@@ -303,6 +329,8 @@ def main(argv=None) -> int:
     parser.add_argument("--states", type=int, default=64)
     parser.add_argument("--rounds", type=int, default=201)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--layouts", type=int, default=5,
+                        help="builds of the C harness with the generated code and data shifted (default 5; see layout_pad)")
     parser.add_argument("--check", type=int, default=4, help="states whose results are compared (default 4)")
     parser.add_argument("--tolerance-check", type=float, default=1e-9, help="relative agreement required (default 1e-9)")
     parser.add_argument("--seed", type=int, default=0)
