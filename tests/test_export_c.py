@@ -128,6 +128,9 @@ def _has_fma() -> bool:
         return False
 
 
+FUSED = re.compile(r"\bvfn?m(?:add|sub)\d*[sp]d\b")  # x86's fused multiply-add instructions
+
+
 @pytest.mark.parametrize("cc", COMPILERS)
 def test_multiply_adds_fuse_unless_told_not_to(tmp_path, cc):
     """Strict C99 with FMA code generation (-mfma): both files' a * b + c become fused
@@ -136,27 +139,25 @@ def test_multiply_adds_fuse_unless_told_not_to(tmp_path, cc):
     differently somewhere."""
     dynamics = derived("ur5_like")
     files = c.export(dynamics)
-    write(files, tmp_path)
-    for name in files:
-        if name.endswith(".c"):
-            fused = {}
-            for define in ((), ("-DUR5_LIKE_NO_FP_CONTRACT",)):
-                run = subprocess.run([cc, *STRICT, "-O2", "-mfma", *define, "-S", "-o", "-", str(tmp_path / name)],
-                                     capture_output=True, text=True)
-                assert run.returncode == 0 and not run.stderr, run.stderr
-                fused[define] = len(re.findall(r"\bvfn?m(?:add|sub)\d*[sp]d\b", run.stdout))
-            assert fused[()] > 100 and fused[("-DUR5_LIKE_NO_FP_CONTRACT",)] == 0, (name, fused)
+    separate = ("-DUR5_LIKE_NO_FP_CONTRACT",)
+    (tmp_path / "separate").mkdir()
+    libraries = {define: compile_shared(files, tmp_path / ("separate" if define else ""), cc, ("-O2", "-mfma", *define))
+                 for define in ((), separate)}
+    batch = next(tmp_path / name for name in files if name.endswith("_batch.c"))
+    for define, library in libraries.items():
+        listing = subprocess.run(["objdump", "-d", str(library)], capture_output=True, text=True, check=True).stdout
+        assembly = subprocess.run([cc, *STRICT, "-O2", "-mfma", *define, "-S", "-o", "-", str(batch)], capture_output=True, text=True)
+        assert assembly.returncode == 0 and not assembly.stderr, assembly.stderr
+        fused = [len(FUSED.findall(text)) for text in (listing, assembly.stdout)]
+        assert all(k == 0 for k in fused) if define else all(k > 100 for k in fused), (define, fused)
     if not _has_fma():
         return
-    (tmp_path / "separate").mkdir()
-    default = CLibrary(compile_shared(files, tmp_path, cc, ("-O2", "-mfma")), "ur5_like", 6)
-    separate = CLibrary(compile_shared(files, tmp_path / "separate", cc, ("-O2", "-mfma", "-DUR5_LIKE_NO_FP_CONTRACT")),
-                        "ur5_like", 6)
+    default, rounded = (CLibrary(libraries[d], "ur5_like", 6) for d in ((), separate))
     differ = 0
     for q, qd, qdd, *_ in states(np.random.default_rng(4), 6, 10):
         for function, args, cols in (("inverse_dynamics", (q, qd, qdd, None), 1), ("coriolis_matrix", (q, qd), 6),
                                      ("inverse_dynamics_derivatives", (q, qd, qdd), 12)):
-            ours, theirs = default(function, *args, cols=cols), separate(function, *args, cols=cols)
+            ours, theirs = default(function, *args, cols=cols), rounded(function, *args, cols=cols)
             assert_close(ours, theirs, rtol=1e-13, what=f"{cc} {function}, fused against separate roundings")
             differ += not np.array_equal(ours, theirs)
     assert differ, "the default build did not fuse"
