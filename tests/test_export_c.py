@@ -136,10 +136,10 @@ def test_multiply_adds_fuse_unless_told_not_to(tmp_path, cc):
     """Strict C99 with FMA code generation (-mfma): both files' a * b + c become fused
     multiply-adds (GCC by the files' pragma, clang by default), none with <PREFIX>_NO_FP_CONTRACT;
     where the machine has FMA, the two builds agree to 1e-13 relative and the fused one rounds
-    differently somewhere."""
-    dynamics = derived("ur5_like")
+    differently somewhere (planar2r, its parameters p given)."""
+    dynamics = derived("planar2r")
     files = c.export(dynamics)
-    separate = ("-DUR5_LIKE_NO_FP_CONTRACT",)
+    separate = ("-DPLANAR2R_NO_FP_CONTRACT",)
     (tmp_path / "separate").mkdir()
     libraries = {define: compile_shared(files, tmp_path / ("separate" if define else ""), cc, ("-O2", "-mfma", *define))
                  for define in ((), separate)}
@@ -149,14 +149,16 @@ def test_multiply_adds_fuse_unless_told_not_to(tmp_path, cc):
         assembly = subprocess.run([cc, *STRICT, "-O2", "-mfma", *define, "-S", "-o", "-", str(batch)], capture_output=True, text=True)
         assert assembly.returncode == 0 and not assembly.stderr, assembly.stderr
         fused = [len(FUSED.findall(text)) for text in (listing, assembly.stdout)]
-        assert all(k == 0 for k in fused) if define else all(k > 100 for k in fused), (define, fused)
+        assert all(k == 0 for k in fused) if define else all(k > 50 for k in fused), (define, fused)
     if not _has_fma():
         return
-    default, rounded = (CLibrary(libraries[d], "ur5_like", 6) for d in ((), separate))
+    default, rounded = (CLibrary(libraries[d], "planar2r", 2) for d in ((), separate))
+    rng = np.random.default_rng(4)
     differ = 0
-    for q, qd, qdd, *_ in states(np.random.default_rng(4), 6, 10):
-        for function, args, cols in (("inverse_dynamics", (q, qd, qdd, None), 1), ("coriolis_matrix", (q, qd), 6),
-                                     ("inverse_dynamics_derivatives", (q, qd, qdd), 12)):
+    for q, qd, qdd, *_ in states(rng, 2, 20):
+        p = rng.uniform(0.5, 2.0, len(dynamics.parameters))
+        for function, args, cols in (("inverse_dynamics", (q, qd, qdd, None, p), 1), ("coriolis_matrix", (q, qd, p), 2),
+                                     ("inverse_dynamics_derivatives", (q, qd, qdd, p), 4)):
             ours, theirs = default(function, *args, cols=cols), rounded(function, *args, cols=cols)
             assert_close(ours, theirs, rtol=1e-13, what=f"{cc} {function}, fused against separate roundings")
             differ += not np.array_equal(ours, theirs)
