@@ -873,7 +873,8 @@ class Robot:
         if self.transmission is not None:
             symbols |= self.transmission.free_symbols
         for link in self.links:
-            for value in dataclasses.astuple(link)[2:]:
+            for f in dataclasses.fields(link)[2:]:  # the fields themselves (astuple deep-copies them)
+                value = getattr(link, f.name)
                 if isinstance(value, sp.Basic):
                     symbols |= value.free_symbols
         for m in self.mimic:  # a gear ratio that an exact rotor follows
