@@ -10,7 +10,7 @@
 
 /* a * b + c may be one fused multiply-add (one rounding, not two), as GCC's GNU modes and clang
  * compile by default: on FMA hardware the Coriolis matrix and the derivatives of a 7-joint arm take
- * 0.55-0.7x the time. Define FIVEBAR_NO_FP_CONTRACT to round every product and sum. */
+ * 0.5-0.8x the time. Define FIVEBAR_NO_FP_CONTRACT to round every product and sum. */
 #if !defined(FIVEBAR_NO_FP_CONTRACT) && defined(__GNUC__) && !defined(__clang__)
 #pragma GCC optimize ("fp-contract=fast")
 #elif defined(FIVEBAR_NO_FP_CONTRACT) && defined(__clang__)
