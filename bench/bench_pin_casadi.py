@@ -217,8 +217,8 @@ def bench(name: str, args, tools: Toolchain, generator: Path, runtime: Path) -> 
 
     cc = [args.cc, "-std=c99", *tools.flags]
     seconds["gcc symdyn C"], _ = timed([*cc, "-c", str(out / f"{prefix}_dynamics.c"), "-o", str(folder / "symdyn.o")])
-    theirs = ["-ffp-contract=fast"] if args.fuse_theirs else []
-    seconds["gcc CasADi C"], _ = timed([*cc, *theirs, "-Wno-unused-parameter", "-c", str(folder / "pin_casadi.c"), "-o", str(folder / "casadi.o")])
+    fuse = ["-ffp-contract=fast"] if args.fuse_theirs else []
+    seconds["gcc CasADi C"], _ = timed([*cc, *fuse, "-Wno-unused-parameter", "-c", str(folder / "pin_casadi.c"), "-o", str(folder / "casadi.o")])
     executables = []
     for k in range(args.layouts):
         exe = folder / f"time_casadi_{k}"

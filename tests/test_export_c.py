@@ -4,6 +4,7 @@ NumPy module, the programs and Pinocchio to 1e-12, and never pastes a raw name i
 from __future__ import annotations
 
 import os
+import platform
 import re
 import shutil
 import subprocess
@@ -131,6 +132,7 @@ def _has_fma() -> bool:
 FUSED = re.compile(r"\bvfn?m(?:add|sub)\d*[sp]d\b")  # x86's fused multiply-add instructions
 
 
+@pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="counts x86's FMA instructions (-mfma)")
 @pytest.mark.parametrize("cc", COMPILERS)
 def test_multiply_adds_fuse_unless_told_not_to(tmp_path, cc):
     """Strict C99 with FMA code generation (-mfma): both files' a * b + c become fused
