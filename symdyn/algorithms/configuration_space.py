@@ -42,7 +42,7 @@ def coriolis_b(d):
     is their combination with a_j's entries: at most 3 passes per k instead of one per pair."""
     record = d.recorder()
     n = d.n
-    robot = d.robot
+    robot = d.dynamic
     link_of = [i for i, link in enumerate(robot.links) for _ in range(link.joint_model.nv)]
     w = {}  # per velocity j, the angular velocity of every link under qd = e_j
 

@@ -3,7 +3,8 @@
 - `kinetic_energy`  T(q, qd) = 1/2 sum_i (m_i v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2,
   with w_i, v_i the angular velocity and the velocity of joint frame i's origin in that frame
   (`rnea.velocities`) and (m, MS, J) each link's body about its joint-frame origin (Khalil &
-  Dombre 9.3; equal to 1/2 qd^T M qd, rotor inertia included).
+  Dombre 9.3; equal to 1/2 qd^T M qd, rotor inertia included); the frames are the recursion's
+  (`Derivation.dynamic`: slid along the joint axes, which changes neither energy).
 - `potential_energy` U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (Pinocchio's
   computePotentialEnergy), chained through the joint transforms without forming the poses: the
   gravity in frame i is g_i = ^{i}_{p}R g_p and its height term h_i = g.p_i = h_p + g_p.P_i, so
@@ -30,7 +31,7 @@ __all__ = ["kinetic_energy", "potential_energy"]
 def kinetic_energy(d):
     record = d.recorder()
     bodies = d.inertias(record, regroup=True)
-    w, v = velocities(d.robot, d.q, d.qd, d.kinematics(record), record)
+    w, v = velocities(d.dynamic, d.q, d.qd, d.shared_kinematics(record), record)
     total = 0
     start = d.robot.v_index()  # link i's velocity coordinate (a free-flyer's six have no rotor)
     for i, (m, MS, J) in enumerate(bodies):
@@ -51,11 +52,11 @@ def kinetic_energy(d):
 def potential_energy(d):
     record = d.recorder()
     bodies = d.inertias(record, regroup=False)
-    kin = d.kinematics(record)
+    kin = d.shared_kinematics(record)
     g_base = kin.constant(d.robot.gravity)
     g, h = [None] * d.n, [None] * d.n
     total = 0
-    for i, link in enumerate(d.robot.links):
+    for i, link in enumerate(d.dynamic.links):
         p = link.parent
         g_p, h_p = (g_base, 0) if p < 0 else (g[p], h[p])
         g[i] = kin.to_child(i, g_p)

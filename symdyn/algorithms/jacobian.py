@@ -92,9 +92,9 @@ def tip_jacobians(d):
 def jacobian_dot_qd(d):
     """Jdot(q, qd) qd in base-frame axes: the tool's classical acceleration at qdd = 0."""
     record = d.recorder()
-    kin = d.kinematics(record)
-    frame = d.robot.frame("tool")
-    motion = rnea.outward(d.robot, d.q, d.qd, d.zeros, kin, record, gravity=False)
+    kin = d.shared_kinematics(record)  # the recursion's frames (the tool's motion is the same in any)
+    frame = d.dynamic.frame("tool")
+    motion = rnea.outward(d.dynamic, d.q, d.qd, d.zeros, kin, record, gravity=False)
     k = frame.link
     p_t = kin.constant(frame.pose[:3, 3])
     a = named_vector(record, motion.vd[k] + motion.U[k] * p_t)

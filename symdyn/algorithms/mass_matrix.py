@@ -36,7 +36,7 @@ def mass_matrix(d):
     if d.method == "craig":
         d.report("mass_matrix (composite rigid body algorithm)")
         other = d.recorder()
-        candidates.append((other, crba.mass_matrix(d.robot, d.q, other, d.kinematics(other), bodies=d.inertias(other))))
+        candidates.append((other, crba.mass_matrix(d.dynamic, d.q, other, d.shared_kinematics(other), bodies=d.inertias(other))))
 
     def finish(recorder, matrix, doc):
         matrix = Matrix(matrix)

@@ -23,6 +23,7 @@ import sympy as sp
 
 from . import mimic, registry
 from ..algorithms import rnea
+from ..model import origins
 from ..model.inertia import lowered, origin_inertias
 from ..algorithms.friction import friction_expressions, link_drive
 from ..algorithms.kinematics import JointTransforms
@@ -83,6 +84,7 @@ class Derivation:
         # per recorder, the joint transforms and the regrouped bodies every run of the recursion on
         # it shares (a later run would record the same expressions again, each one a table hit)
         self._shared: "weakref.WeakKeyDictionary[ir.Graph, dict]" = weakref.WeakKeyDictionary()
+        self._dynamic: Robot | None = None
 
     def derivation_of(self, robot: Robot) -> "Derivation":
         """A derivation of another robot by the same method (an expanded model the algorithms build
@@ -97,24 +99,36 @@ class Derivation:
         """A new recorder: intermediates x0, x1, ..., never named as an input."""
         return ir.Graph("x", {s.name for s in self.reserved})
 
+    @property
+    def dynamic(self) -> Robot:
+        """The model the recursion runs on: the robot with its frames slid along the joint axes
+        (`symdyn.model.origins`; the same tau, M, V, G, C and energies in fewer operations), or
+        the robot itself for a derivation in given bodies (the base parameters are defined about
+        the robot's own frames)."""
+        if self._dynamic is None:
+            self._dynamic = origins.slid(self.robot) if self.bodies is None else self.robot
+        return self._dynamic
+
     def kinematics(self, record) -> JointTransforms:
-        """The joint transforms on `record`, sharing the sines and cosines table."""
+        """The joint transforms of the robot's own frames on `record`, sharing the sines and
+        cosines table."""
         return JointTransforms(self.robot, self.q, record, self.trig)
 
     def shared_kinematics(self, record) -> JointTransforms:
-        """The joint transforms every run of the recursion on `record` shares."""
+        """The joint transforms of the `dynamic` model that every run of the recursion on `record`
+        shares."""
         shared = self._shared.setdefault(record, {})
         if "kinematics" not in shared:
-            shared["kinematics"] = self.kinematics(record)
+            shared["kinematics"] = JointTransforms(self.dynamic, self.q, record, self.trig)
         return shared["kinematics"]
 
     def inertias(self, record, regroup: bool = True) -> list:
-        """The bodies (m, MS, J) about the joint-frame origins on `record`, shared by every run on
-        it: the derivation's own (`bodies`, lowered into the hook's scalars) or the robot's
-        (`origin_inertias`, regrouped or not)."""
+        """The bodies (m, MS, J) about the `dynamic` model's joint-frame origins on `record`, shared
+        by every run on it: the derivation's own (`bodies`, lowered into the hook's scalars) or the
+        robot's (`origin_inertias`, regrouped or not)."""
         shared = self._shared.setdefault(record, {})
         if ("bodies", regroup) not in shared:
-            shared["bodies", regroup] = (origin_inertias(self.robot, record, regroup) if self.bodies is None
+            shared["bodies", regroup] = (origin_inertias(self.dynamic, record, regroup) if self.bodies is None
                                          else [lowered(body, record) for body in self.bodies])
         return shared["bodies", regroup]
 
@@ -124,7 +138,7 @@ class Derivation:
             kinematics = options.pop("kinematics", None) or self.shared_kinematics(record)
             if options.get("bodies") is None:
                 options["bodies"] = self.inertias(record, options.pop("regroup", True))
-            return rnea.craig(self.robot, self.q, velocity, acceleration, record=record, kinematics=kinematics,
+            return rnea.craig(self.dynamic, self.q, velocity, acceleration, record=record, kinematics=kinematics,
                               **options)
         if "qd2" in options:
             raise ValueError("the Coriolis matrix needs method='craig'")

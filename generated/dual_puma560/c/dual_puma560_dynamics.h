@@ -207,7 +207,7 @@ enum dual_puma560_base_parameter {
 
 /*
  * tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler).
- * Operations: 446 mul, 328 add, 20 fn; f_tip adds 90 mul, 54 add, 20 fn.
+ * Operations: 428 mul, 312 add, 20 fn; f_tip adds 86 mul, 50 add, 20 fn.
  * q[12]: joint positions
  * qd[12]: joint velocities
  * qdd[12]: joint accelerations
@@ -219,7 +219,7 @@ void dual_puma560_inverse_dynamics_batch(int count, const double *DUAL_PUMA560_R
 
 /*
  * M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal.
- * Operations: 236 mul, 194 add, 16 fn.
+ * Operations: 216 mul, 174 add, 16 fn.
  * q[12]: joint positions
  * M[144] (out): 12 x 12, row-major
  */
@@ -228,7 +228,7 @@ void dual_puma560_mass_matrix_batch(int count, const double *DUAL_PUMA560_RESTRI
 
 /*
  * V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8).
- * Operations: 396 mul, 268 add, 20 fn.
+ * Operations: 378 mul, 252 add, 20 fn.
  * q[12]: joint positions
  * qd[12]: joint velocities
  * V[12] (out)
@@ -238,7 +238,7 @@ void dual_puma560_coriolis_vector_batch(int count, const double *DUAL_PUMA560_RE
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 1108 mul, 732 add, 20 fn.
+ * Operations: 1074 mul, 700 add, 20 fn.
  * q[12]: joint positions
  * qd[12]: joint velocities
  * C[144] (out): 12 x 12, row-major
@@ -266,7 +266,7 @@ void dual_puma560_friction_batch(int count, const double *DUAL_PUMA560_RESTRICT 
 
 /*
  * tau_tip = sum_k J_k(q)^T f_k, the joint torques of the 2 tip wrenches f_tip = (f_1, f_2), each (force, moment) in its tip's frame, tips in order tool, right_tool: tau(q, 0, 0) without gravity, the wrenches on (Craig ch. 5, static forces).
- * Operations: 90 mul, 54 add, 20 fn.
+ * Operations: 86 mul, 50 add, 20 fn.
  * q[12]: joint positions
  * f_tip[12]: tip wrenches, 6 per tip in the order tool, right_tool: each (fx, fy, fz, nx, ny, nz) in its tip's frame
  * tau_tip[12] (out)
@@ -276,7 +276,7 @@ void dual_puma560_tip_wrench_batch(int count, const double *DUAL_PUMA560_RESTRIC
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
- * Operations: 788 mul, 586 add, 20 fn; f_tip adds 90 mul, 54 add, 20 fn.
+ * Operations: 750 mul, 550 add, 20 fn; f_tip adds 86 mul, 50 add, 20 fn.
  * q[12]: joint positions
  * qd[12]: joint velocities
  * tau[12]: joint forces/torques
@@ -288,7 +288,7 @@ void dual_puma560_forward_dynamics_batch(int count, const double *DUAL_PUMA560_R
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
- * Operations: 2294 mul, 1576 add, 20 fn.
+ * Operations: 2216 mul, 1504 add, 20 fn.
  * q[12]: joint positions
  * qd[12]: joint velocities
  * qdd[12]: joint accelerations
@@ -299,7 +299,7 @@ void dual_puma560_inverse_dynamics_derivatives_batch(int count, const double *DU
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
- * Operations: 3780 mul, 2756 add, 20 fn.
+ * Operations: 3668 mul, 2650 add, 20 fn.
  * q[12]: joint positions
  * qd[12]: joint velocities
  * tau[12]: joint forces/torques
@@ -310,7 +310,7 @@ void dual_puma560_forward_dynamics_derivatives_batch(int count, const double *DU
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 1182 mul, 624 add, 20 fn.
+ * Operations: 1150 mul, 592 add, 20 fn.
  * q[12]: joint positions
  * B[792] (out): 12 x 66, row-major
  */
@@ -319,7 +319,7 @@ void dual_puma560_coriolis_b_batch(int count, const double *DUAL_PUMA560_RESTRIC
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
- * Operations: 626 mul, 362 add, 20 fn.
+ * Operations: 596 mul, 338 add, 20 fn.
  * q[12]: joint positions
  * Cc[144] (out): 12 x 12, row-major
  */
@@ -328,7 +328,7 @@ void dual_puma560_centrifugal_c_batch(int count, const double *DUAL_PUMA560_REST
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
- * Operations: 198 mul, 109 add, 16 fn.
+ * Operations: 194 mul, 105 add, 16 fn.
  * q[12]: joint positions
  * qd[12]: joint velocities
  * T[1] (out)
@@ -423,7 +423,7 @@ void dual_puma560_tip_jacobians_batch(int count, const double *DUAL_PUMA560_REST
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
- * Operations: 155 mul, 86 add, 12 fn.
+ * Operations: 148 mul, 80 add, 12 fn.
  * q[12]: joint positions
  * qd[12]: joint velocities
  * Jdot_qd[6] (out)
@@ -460,7 +460,7 @@ void dual_puma560_centroidal_momentum_matrix_batch(int count, const double *DUAL
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
- * Operations: 563 mul, 405 add, 10 fn.
+ * Operations: 553 mul, 395 add, 10 fn.
  * q[12]: joint positions
  * Lambda[36] (out): 6 x 6, row-major
  */
@@ -469,7 +469,7 @@ void dual_puma560_task_inertia_batch(int count, const double *DUAL_PUMA560_RESTR
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction).
- * Operations: 851 mul, 607 add, 12 fn.
+ * Operations: 832 mul, 589 add, 12 fn.
  * q[12]: joint positions
  * qd[12]: joint velocities
  * mu_p[6] (out)

@@ -106,7 +106,7 @@ enum mr3link_base_parameter {
 
 /*
  * tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler).
- * Operations: 154 mul, 112 add, 9 fn; f_tip adds 28 mul, 21 add, 4 fn.
+ * Operations: 136 mul, 101 add, 9 fn; f_tip adds 19 mul, 15 add, 4 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities
  * qdd[3]: joint accelerations
@@ -118,7 +118,7 @@ void mr3link_inverse_dynamics_batch(int count, const double *MR3LINK_RESTRICT q,
 
 /*
  * M(q), column j = tau(q, 0, e_j) without gravity, plus G_r^2 J_m on the diagonal (Craig 6.8).
- * Operations: 48 mul, 41 add, 4 fn.
+ * Operations: 36 mul, 33 add, 4 fn.
  * q[3]: joint positions
  * M[9] (out): 3 x 3, row-major
  */
@@ -127,7 +127,7 @@ void mr3link_mass_matrix_batch(int count, const double *MR3LINK_RESTRICT q, doub
 
 /*
  * V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8).
- * Operations: 128 mul, 86 add, 4 fn.
+ * Operations: 107 mul, 73 add, 4 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities
  * V[3] (out)
@@ -137,7 +137,7 @@ void mr3link_coriolis_vector_batch(int count, const double *MR3LINK_RESTRICT q, 
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 211 mul, 148 add, 4 fn.
+ * Operations: 181 mul, 130 add, 4 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities
  * C[9] (out): 3 x 3, row-major
@@ -165,7 +165,7 @@ void mr3link_friction_batch(int count, const double *MR3LINK_RESTRICT qd, double
 
 /*
  * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
- * Operations: 28 mul, 21 add, 4 fn.
+ * Operations: 19 mul, 15 add, 4 fn.
  * q[3]: joint positions
  * f_tip[6]: tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame
  * tau_tip[3] (out)
@@ -175,7 +175,7 @@ void mr3link_tip_wrench_batch(int count, const double *MR3LINK_RESTRICT q, const
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
- * Operations: 207 mul, 149 add, 9 fn; f_tip adds 28 mul, 21 add, 4 fn.
+ * Operations: 177 mul, 130 add, 9 fn; f_tip adds 19 mul, 15 add, 4 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities
  * tau[3]: joint forces/torques
@@ -187,7 +187,7 @@ void mr3link_forward_dynamics_batch(int count, const double *MR3LINK_RESTRICT q,
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
- * Operations: 396 mul, 278 add, 16 fn.
+ * Operations: 367 mul, 273 add, 16 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities
  * qdd[3]: joint accelerations
@@ -198,7 +198,7 @@ void mr3link_inverse_dynamics_derivatives_batch(int count, const double *MR3LINK
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
- * Operations: 610 mul, 438 add, 16 fn.
+ * Operations: 553 mul, 412 add, 16 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities
  * tau[3]: joint forces/torques
@@ -209,7 +209,7 @@ void mr3link_forward_dynamics_derivatives_batch(int count, const double *MR3LINK
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 68 mul, 47 add, 4 fn.
+ * Operations: 60 mul, 42 add, 4 fn.
  * q[3]: joint positions
  * B[9] (out): 3 x 3, row-major
  */
@@ -218,7 +218,7 @@ void mr3link_coriolis_b_batch(int count, const double *MR3LINK_RESTRICT q, doubl
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
- * Operations: 102 mul, 68 add, 4 fn.
+ * Operations: 74 mul, 47 add, 4 fn.
  * q[3]: joint positions
  * Cc[9] (out): 3 x 3, row-major
  */
@@ -227,7 +227,7 @@ void mr3link_centrifugal_c_batch(int count, const double *MR3LINK_RESTRICT q, do
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
- * Operations: 61 mul, 32 add, 4 fn.
+ * Operations: 54 mul, 29 add, 4 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities
  * T[1] (out)
@@ -237,7 +237,7 @@ void mr3link_kinetic_energy_batch(int count, const double *MR3LINK_RESTRICT q, c
 
 /*
  * U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy).
- * Operations: 27 mul, 19 add, 9 fn.
+ * Operations: 26 mul, 18 add, 9 fn.
  * q[3]: joint positions
  * U[1] (out)
  */
@@ -322,7 +322,7 @@ void mr3link_tip_jacobians_batch(int count, const double *MR3LINK_RESTRICT q, do
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
- * Operations: 101 mul, 57 add, 9 fn.
+ * Operations: 98 mul, 56 add, 9 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities
  * Jdot_qd[6] (out)
@@ -359,7 +359,7 @@ void mr3link_centroidal_momentum_matrix_batch(int count, const double *MR3LINK_R
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities; task rows vx vy vz (the rows of J this arm controls).
- * Operations: 176 mul, 124 add, 9 fn.
+ * Operations: 164 mul, 116 add, 9 fn.
  * q[3]: joint positions
  * Lambda[9] (out): 3 x 3, row-major
  */
@@ -368,7 +368,7 @@ void mr3link_task_inertia_batch(int count, const double *MR3LINK_RESTRICT q, dou
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction); task rows vx vy vz (the rows of J this arm controls).
- * Operations: 364 mul, 258 add, 10 fn.
+ * Operations: 339 mul, 243 add, 10 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities
  * mu_p[3] (out)

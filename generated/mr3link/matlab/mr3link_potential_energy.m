@@ -6,7 +6,7 @@ function U = mr3link_potential_energy(q)
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3.
 %   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool.
-%   Operations: 27 mul, 19 add, 9 fn.
+%   Operations: 26 mul, 18 add, 9 fn.
 %
 %   Closed-form rigid-body dynamics of the robot mr3link (3 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -27,19 +27,19 @@ function U = mr3link_potential_energy(q)
   x0 = 4.9*c1 - 4.9;
   x1 = -4.9*1.4142135623730951.*s1;
   x2 = -4.9*c1 - 4.9;
-  x3 = 1.6850558500000001*x0 - 1.6850558500000001*x2 - 19.74645267;
+  x3 = -6.901146321069973e-13*x0 - 3.3701117000006904*x2 - 36.26000000000677;
   c2 = cos(q2);
   s2 = sin(q2);
   x4 = -x2.*c2 - x0.*s2;
   x5 = -x2.*s2 + x0.*c2;
-  x6 = 0.4554205*x0 + 0.13585*x1 - 0.4555795*x2 - 5.3368791;
-  x7 = -0.0013344870000000534*x4 + 2.3500400000000004*x5 + 8.393*x6;
+  x6 = -0.9110000000001865*x2 - 9.800000000001829;
+  x7 = 1.14018905*x1 - 0.0013344870000000534*x4 + 2.3500400000000004*x5 + 8.393*x6;
   c3 = cos(q3);
   s3 = sin(q3);
   x8 = x4.*c3 - x5.*s3;
   x9 = x4.*s3 + x5.*c3;
-  x10 = -0.1197*x1 + 0.425*x5 + x6;
-  x11 = -0.00036172500000001444*x8 + 0.5687500000000001*x9 + 2.275*x10;
+  x10 = 0.425*x5 + x6;
+  x11 = 0.03674125*x1 - 0.00036172500000001444*x8 + 0.5687500000000001*x9 + 2.275*x10;
   x12 = -x3 - x7 - x11;
   U = zeros(1, N);
   U(1, :) = x12;

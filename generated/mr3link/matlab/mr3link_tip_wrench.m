@@ -7,7 +7,7 @@ function tau_tip = mr3link_tip_wrench(q, f_tip)
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3.
 %   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool.
-%   Operations: 28 mul, 21 add, 4 fn.
+%   Operations: 19 mul, 15 add, 4 fn.
 %
 %   Closed-form rigid-body dynamics of the robot mr3link (3 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -33,25 +33,20 @@ function tau_tip = mr3link_tip_wrench(q, f_tip)
   s2 = sin(q2);
   c3 = cos(q3);
   s3 = sin(q3);
-  x0 = -0.39225000000000004*f_tip2 + f_tip4;
+  x0 = -0.39225000000000004*f_tip2 + 0.01615*f_tip3 + f_tip4;
   x1 = 0.39225000000000004*f_tip1 + 0.00015900000000000636*f_tip3 + f_tip5;
-  x2 = -0.00015900000000000636*f_tip2 + f_tip6;
+  x2 = -0.01615*f_tip1 - 0.00015900000000000636*f_tip2 + f_tip6;
   x3 = c3.*f_tip1 + s3.*f_tip3;
-  x4 = -s3.*f_tip1 + c3.*f_tip3;
   x5 = c3.*x0 + s3.*x2;
   x6 = -s3.*x0 + c3.*x2;
-  x7 = -0.425*f_tip2 - 0.1197*x4 + x5;
+  x7 = -0.425*f_tip2 + x5;
   x8 = x1 + 0.425*x3;
-  x9 = 0.1197*x3 + x6;
-  x10 = c2.*x3 + s2.*x4;
-  x11 = -s2.*x3 + c2.*x4;
-  x12 = c2.*x7 + s2.*x9;
-  x13 = -s2.*x7 + c2.*x9;
-  x14 = 0.4555795*f_tip2 - 0.13585*x10 + x13;
-  x16 = 0.4554205*f_tip2 - 0.13585*x11 - x12;
-  x17 = x14 + x16;
+  x11 = c2.*x7 + s2.*x6;
+  x12 = -s2.*x7 + c2.*x6;
+  x13 = 0.9110000000001865*f_tip2 + x12;
+  x15 = -x11 + x13;
   tau_tip = zeros(3, N);
-  tau_tip(1, :) = x17;
+  tau_tip(1, :) = x15;
   tau_tip(2, :) = x8;
   tau_tip(3, :) = x1;
 end

@@ -140,7 +140,7 @@ enum puma560_mdh_base_parameter {
 
 /*
  * tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler).
- * Operations: 223 mul, 164 add, 10 fn; f_tip adds 45 mul, 27 add, 10 fn.
+ * Operations: 214 mul, 156 add, 10 fn; f_tip adds 43 mul, 25 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * qdd[6]: joint accelerations
@@ -152,7 +152,7 @@ void puma560_mdh_inverse_dynamics_batch(int count, const double *PUMA560_MDH_RES
 
 /*
  * M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal.
- * Operations: 118 mul, 97 add, 8 fn.
+ * Operations: 108 mul, 87 add, 8 fn.
  * q[6]: joint positions
  * M[36] (out): 6 x 6, row-major
  */
@@ -161,7 +161,7 @@ void puma560_mdh_mass_matrix_batch(int count, const double *PUMA560_MDH_RESTRICT
 
 /*
  * V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8).
- * Operations: 198 mul, 134 add, 10 fn.
+ * Operations: 189 mul, 126 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * V[6] (out)
@@ -171,7 +171,7 @@ void puma560_mdh_coriolis_vector_batch(int count, const double *PUMA560_MDH_REST
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 554 mul, 366 add, 10 fn.
+ * Operations: 537 mul, 350 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * C[36] (out): 6 x 6, row-major
@@ -199,7 +199,7 @@ void puma560_mdh_friction_batch(int count, const double *PUMA560_MDH_RESTRICT qd
 
 /*
  * tau_tip = J_tool(q)^T f_tip, the joint torques of the tip wrench f_tip (force, moment) in the tool frame: tau(q, 0, 0) without gravity, f_tip on (Craig ch. 5, static forces).
- * Operations: 45 mul, 27 add, 10 fn.
+ * Operations: 43 mul, 25 add, 10 fn.
  * q[6]: joint positions
  * f_tip[6]: tip wrench (fx, fy, fz, nx, ny, nz) in the tool frame
  * tau_tip[6] (out)
@@ -209,7 +209,7 @@ void puma560_mdh_tip_wrench_batch(int count, const double *PUMA560_MDH_RESTRICT 
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
- * Operations: 412 mul, 304 add, 10 fn; f_tip adds 45 mul, 27 add, 10 fn.
+ * Operations: 393 mul, 286 add, 10 fn; f_tip adds 43 mul, 25 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * tau[6]: joint forces/torques
@@ -221,7 +221,7 @@ void puma560_mdh_forward_dynamics_batch(int count, const double *PUMA560_MDH_RES
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
- * Operations: 1147 mul, 788 add, 10 fn.
+ * Operations: 1108 mul, 752 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * qdd[6]: joint accelerations
@@ -232,7 +232,7 @@ void puma560_mdh_inverse_dynamics_derivatives_batch(int count, const double *PUM
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
- * Operations: 1925 mul, 1416 add, 10 fn.
+ * Operations: 1869 mul, 1363 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * tau[6]: joint forces/torques
@@ -243,7 +243,7 @@ void puma560_mdh_forward_dynamics_derivatives_batch(int count, const double *PUM
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 591 mul, 312 add, 10 fn.
+ * Operations: 575 mul, 296 add, 10 fn.
  * q[6]: joint positions
  * B[90] (out): 6 x 15, row-major
  */
@@ -252,7 +252,7 @@ void puma560_mdh_coriolis_b_batch(int count, const double *PUMA560_MDH_RESTRICT 
 
 /*
  * C(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd^2] = (qd1^2, ..., qdn^2) (Craig 6.8, the configuration-space form).
- * Operations: 313 mul, 181 add, 10 fn.
+ * Operations: 298 mul, 169 add, 10 fn.
  * q[6]: joint positions
  * Cc[36] (out): 6 x 6, row-major
  */
@@ -261,7 +261,7 @@ void puma560_mdh_centrifugal_c_batch(int count, const double *PUMA560_MDH_RESTRI
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
- * Operations: 99 mul, 54 add, 8 fn.
+ * Operations: 97 mul, 52 add, 8 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * T[1] (out)
@@ -356,7 +356,7 @@ void puma560_mdh_tip_jacobians_batch(int count, const double *PUMA560_MDH_RESTRI
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
- * Operations: 155 mul, 86 add, 12 fn.
+ * Operations: 148 mul, 80 add, 12 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * Jdot_qd[6] (out)
@@ -393,7 +393,7 @@ void puma560_mdh_centroidal_momentum_matrix_batch(int count, const double *PUMA5
 
 /*
  * Lambda(q) = (J M^-1 J^T)^-1 (Khatib 1987) by the LDL^T factorizations of M and of J M^-1 J^T, no inverse; valid away from singularities.
- * Operations: 563 mul, 402 add, 10 fn.
+ * Operations: 553 mul, 392 add, 10 fn.
  * q[6]: joint positions
  * Lambda[36] (out): 6 x 6, row-major
  */
@@ -402,7 +402,7 @@ void puma560_mdh_task_inertia_batch(int count, const double *PUMA560_MDH_RESTRIC
 
 /*
  * mu + p = Lambda (J M^-1 (V + G) - Jdot qd), so that F = Lambda xdd + mu + p for tau = J^T F, xdd = J qdd + Jdot qd (Khatib 1987; rigid body, without friction).
- * Operations: 851 mul, 604 add, 12 fn.
+ * Operations: 832 mul, 586 add, 12 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * mu_p[6] (out)

@@ -7,7 +7,7 @@ function V = puma560_mdh_coriolis_vector(q, qd)
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
 %   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool.
-%   Operations: 198 mul, 134 add, 10 fn.
+%   Operations: 189 mul, 126 add, 10 fn.
 %
 %   Closed-form rigid-body dynamics of the robot puma560_mdh (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -33,31 +33,28 @@ function V = puma560_mdh_coriolis_vector(q, qd)
   qd5 = qd(5, :);
   qd6 = qd(6, :);
   x0 = -qd1.*qd1;
-  x3 = 0.2435*x0;
+  x3 = 0.1501*x0;
   c2 = cos(q2);
   s2 = sin(q2);
   x4 = -qd1.*s2;
   x5 = -qd1.*c2;
   x6 = qd2.*x5;
   x7 = -qd2.*x4;
-  x8 = qd2.*x4 + x7;
   x9 = -x5.*x5 - qd2.*qd2;
   x10 = x4.*x5;
-  x11 = qd2.*x5 - x6;
   x12 = -qd2.*qd2 - x4.*x4;
   x13 = qd2.*x4 - x7;
-  x15 = -x5.*x5 - x4.*x4;
   x16 = 3.79559*x9 + 0.10439999999999999*x10;
   x17 = 3.79559*x10 + 0.10439999999999999*x12;
-  x19 = 0.23391146599999998*qd2 - 1.601861202*x4 - 0.0070992*x5;
-  x20 = 0.0016703999999999998*qd2 - 0.0070992*x4;
-  x21 = 1.7481140020000001*qd2 + 0.23391146599999998*x4 + 0.0016703999999999998*x5;
+  x19 = -0.12059663999999999*qd2 - 1.601861202*x4 - 0.0070992*x5;
+  x20 = -0.008080559999999999*qd2 - 0.0070992*x4;
+  x21 = 1.748114002*qd2 - 0.12059663999999999*x4 - 0.008080559999999999*x5;
   x22 = 0.10439999999999999*x3 - 1.601861202*x6 - 0.0070992*x7 + x5.*x21 - qd2.*x20;
   x23 = -3.79559*x3 - 0.0070992*x6 + qd2.*x19 - x4.*x21;
-  x24 = 0.23391146599999998*x6 + 0.0016703999999999998*x7 + x4.*x20 - x5.*x19;
-  x25 = -0.0934*x8 + 0.4318*x9;
-  x26 = 0.4318*x10 - 0.0934*x11;
-  x27 = x3 + 0.4318*x13 - 0.0934*x15;
+  x24 = -0.12059663999999999*x6 - 0.008080559999999999*x7 + x4.*x20 - x5.*x19;
+  x25 = 0.4318*x9;
+  x26 = 0.4318*x10;
+  x27 = x3 + 0.4318*x13;
   c3 = cos(q3);
   s3 = sin(q3);
   x28 = x4.*c3 + x5.*s3;
@@ -160,12 +157,12 @@ function V = puma560_mdh_coriolis_vector(q, qd)
   x153 = s3.*x147 + c3.*x148;
   x154 = x16 + x150;
   x155 = x17 + x151;
-  x157 = x22 + 0.0934*x151 + x152;
-  x158 = x23 - 0.4318*x146 - 0.0934*x150 + x153;
+  x157 = x22 + x152;
+  x158 = x23 - 0.4318*x146 + x153;
   x159 = x24 + x149 + 0.4318*x151;
   x160 = c2.*x154 - s2.*x155;
   x163 = s2.*x157 + c2.*x158;
-  x166 = -0.2435*x160 - x163;
+  x166 = -0.1501*x160 - x163;
   V = zeros(6, N);
   V(1, :) = x166;
   V(2, :) = x159;

@@ -7,7 +7,7 @@ function Jdot_qd = puma560_mdh_jacobian_dot_qd(q, qd)
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
 %   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool.
-%   Operations: 155 mul, 86 add, 12 fn.
+%   Operations: 148 mul, 80 add, 12 fn.
 %
 %   Closed-form rigid-body dynamics of the robot puma560_mdh (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -36,22 +36,19 @@ function Jdot_qd = puma560_mdh_jacobian_dot_qd(q, qd)
   c1 = cos(q1);
   s1 = sin(q1);
   x0 = -qd1.*qd1;
-  x1 = 0.2435*x0;
+  x1 = 0.1501*x0;
   c2 = cos(q2);
   s2 = sin(q2);
   x2 = -qd1.*s2;
   x3 = -qd1.*c2;
   x4 = qd2.*x3;
   x5 = -qd2.*x2;
-  x6 = qd2.*x2 + x5;
   x7 = -x3.*x3 - qd2.*qd2;
   x8 = x2.*x3;
-  x9 = qd2.*x3 - x4;
   x11 = qd2.*x2 - x5;
-  x13 = -x3.*x3 - x2.*x2;
-  x14 = -0.0934*x6 + 0.4318*x7;
-  x15 = 0.4318*x8 - 0.0934*x9;
-  x16 = x1 + 0.4318*x11 - 0.0934*x13;
+  x14 = 0.4318*x7;
+  x15 = 0.4318*x8;
+  x16 = x1 + 0.4318*x11;
   c3 = cos(q3);
   s3 = sin(q3);
   x17 = x2.*c3 + x3.*s3;

@@ -7,7 +7,7 @@ function tau_tip = puma560_mdh_tip_wrench(q, f_tip)
 %   input with one column applies to every sample. Operations are counted per sample.
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6.
 %   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool.
-%   Operations: 45 mul, 27 add, 10 fn.
+%   Operations: 43 mul, 25 add, 10 fn.
 %
 %   Closed-form rigid-body dynamics of the robot puma560_mdh (6 joints),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -61,15 +61,14 @@ function tau_tip = puma560_mdh_tip_wrench(q, f_tip)
   x16 = s3.*x8 + c3.*x5;
   x17 = c3.*x12 - s3.*x13;
   x18 = s3.*x12 + c3.*x13;
-  x19 = 0.0934*x16 + x17;
-  x20 = -0.4318*x9 - 0.0934*x15 + x18;
-  x21 = x14 + 0.4318*x16;
-  x22 = c2.*x15 - s2.*x16;
-  x25 = s2.*x19 + c2.*x20;
-  x27 = -0.2435*x22 - x25;
+  x19 = -0.4318*x9 + x18;
+  x20 = x14 + 0.4318*x16;
+  x21 = c2.*x15 - s2.*x16;
+  x24 = s2.*x17 + c2.*x19;
+  x26 = -0.1501*x21 - x24;
   tau_tip = zeros(6, N);
-  tau_tip(1, :) = x27;
-  tau_tip(2, :) = x21;
+  tau_tip(1, :) = x26;
+  tau_tip(2, :) = x20;
   tau_tip(3, :) = x14;
   tau_tip(4, :) = -x7;
   tau_tip(5, :) = x3;

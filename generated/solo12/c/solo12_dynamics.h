@@ -88,7 +88,7 @@ enum solo12_tip {
 
 /*
  * tau = M(q) qdd + V(q, qd) + G(q) + F(qd), Craig 6.5 (iterative Newton-Euler).
- * Operations: 757 mul, 594 add, 24 fn; f_tip adds 152 mul, 122 add, 24 fn.
+ * Operations: 701 mul, 542 add, 24 fn; f_tip adds 136 mul, 106 add, 24 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
  * qd[18]: velocities: base linear, base angular (base frame), joint velocities
  * qdd[18]: accelerations: base linear, base angular (base frame), joint accelerations
@@ -100,7 +100,7 @@ void solo12_inverse_dynamics_batch(int count, const double *SOLO12_RESTRICT q, c
 
 /*
  * M(q) by the composite rigid body algorithm (Featherstone 6.2), plus G_r^2 J_m on the diagonal.
- * Operations: 367 mul, 318 add, 24 fn.
+ * Operations: 331 mul, 282 add, 24 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
  * M[324] (out): 18 x 18, row-major
  */
@@ -109,7 +109,7 @@ void solo12_mass_matrix_batch(int count, const double *SOLO12_RESTRICT q, double
 
 /*
  * V(q, qd) = tau(q, qd, 0) without gravity (Craig 6.8).
- * Operations: 706 mul, 529 add, 24 fn.
+ * Operations: 650 mul, 477 add, 24 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
  * qd[18]: velocities: base linear, base angular (base frame), joint velocities
  * V[18] (out)
@@ -119,7 +119,7 @@ void solo12_coriolis_vector_batch(int count, const double *SOLO12_RESTRICT q, co
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 3036 mul, 2269 add, 24 fn.
+ * Operations: 2760 mul, 2013 add, 24 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
  * qd[18]: velocities: base linear, base angular (base frame), joint velocities
  * C[324] (out): 18 x 18, row-major
@@ -147,7 +147,7 @@ void solo12_friction_batch(int count, const double *SOLO12_RESTRICT qd, double *
 
 /*
  * tau_tip = sum_k J_k(q)^T f_k, the joint torques of the 4 tip wrenches f_tip = (f_1, f_2, f_3, f_4), each (force, moment) in its tip's frame, tips in order FL_FOOT, FR_FOOT, HL_FOOT, HR_FOOT: tau(q, 0, 0) without gravity, the wrenches on (Craig ch. 5, static forces).
- * Operations: 152 mul, 122 add, 24 fn.
+ * Operations: 136 mul, 106 add, 24 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
  * f_tip[24]: tip wrenches, 6 per tip in the order FL_FOOT, FR_FOOT, HL_FOOT, HR_FOOT: each (fx, fy, fz, nx, ny, nz) in its tip's frame
  * tau_tip[18] (out)
@@ -157,7 +157,7 @@ void solo12_tip_wrench_batch(int count, const double *SOLO12_RESTRICT q, const d
 
 /*
  * qdd = M(q)^-1 (tau - V(q, qd) - G(q) - F(qd)) by an unrolled LDL^T factorization of M (L^T D L on a tree) (Craig 6.59 solved for qdd; bias V + G + F = inverse dynamics at qdd = 0).
- * Operations: 1792 mul, 1435 add, 24 fn; f_tip adds 152 mul, 122 add, 24 fn.
+ * Operations: 1700 mul, 1347 add, 24 fn; f_tip adds 136 mul, 106 add, 24 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
  * qd[18]: velocities: base linear, base angular (base frame), joint velocities
  * tau[18]: forces: net force, net moment on the base (base frame), joint forces/torques
@@ -169,7 +169,7 @@ void solo12_forward_dynamics_batch(int count, const double *SOLO12_RESTRICT q, c
 
 /*
  * T(q, qd) = 1/2 sum_i (m v_i.v_i + 2 v_i.(w_i x MS_i) + w_i.J_i w_i) + 1/2 sum_i Ia_i qd_i^2 = 1/2 qd^T M(q) qd, from the link velocities (Khalil & Dombre 9.3).
- * Operations: 313 mul, 195 add, 24 fn.
+ * Operations: 297 mul, 179 add, 24 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
  * qd[18]: velocities: base linear, base angular (base frame), joint velocities
  * T[1] (out)
@@ -179,7 +179,7 @@ void solo12_kinetic_energy_batch(int count, const double *SOLO12_RESTRICT q, con
 
 /*
  * U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy).
- * Operations: 117 mul, 84 add, 24 fn.
+ * Operations: 109 mul, 76 add, 24 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
  * U[1] (out)
  */
@@ -242,7 +242,7 @@ void solo12_tip_jacobians_batch(int count, const double *SOLO12_RESTRICT q, doub
 
 /*
  * Jdot(q, qd) qd, 6 x 1: the tool's classical acceleration at qdd = 0, linear then angular in base-frame axes (Pinocchio getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED), from the outward recursion without gravity, so that d/dt (J qd) = J qdd + Jdot qd.
- * Operations: 180 mul, 103 add, 6 fn.
+ * Operations: 166 mul, 92 add, 6 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
  * qd[18]: velocities: base linear, base angular (base frame), joint velocities
  * Jdot_qd[6] (out)
