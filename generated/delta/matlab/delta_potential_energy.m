@@ -11,7 +11,7 @@ function U = delta_potential_energy(q)
 %   in the tangent space (nv of them, as Pinocchio's dtau_dq).
 %   Joint order: joint1, joint2, joint3, joint4, joint5, joint6, joint7, joint8, joint9, joint10.
 %   Tip order (f_tip, 6 entries each; the stacked tip poses and Jacobians): tool.
-%   Operations: 75 mul, 46 add, 30 fn.
+%   Operations: 74 mul, 46 add, 30 fn.
 %
 %   Closed-form rigid-body dynamics of the robot delta (10 joints (nq 19, nv 18)),
 %   tau = M(q) qdd + V(q, qd) + G(q) + F(qd) + J(q)^T f_tip  (Craig 6.59).
@@ -43,7 +43,7 @@ function U = delta_potential_energy(q)
   s1 = sin(q1);
   x0 = 4.905000000000001*c1 + 8.495709211125343*s1;
   x1 = 8.495709211125343*c1 - 4.905000000000001*s1;
-  x2 = 0.0525*x0;
+  x2 = 0.0525*x0 + 4.878960954134978e-17;
   x3 = -0.07843475408139569*x0 + 0.9969192491632364*x1;
   x4 = -0.9969192491632364*x0 - 0.07843475408139569*x1;
   c2 = cos(q2);
@@ -53,7 +53,7 @@ function U = delta_potential_energy(q)
   x5 = c2.*c3;
   x7 = s2.*c3;
   x9 = -3.2526406360899855e-15*s3 + x3.*x5 + x4.*x7;
-  x12 = 0.35*x0 + 1.6263203180449928e-16;
+  x12 = 0.35*x0 + 3.2526406360899855e-16;
   x13 = 0.020000000000000004*x9 + 0.05*x12;
   x29 = 0.8*x9 + x12;
   x30 = 0.4*x29;
@@ -64,8 +64,7 @@ function U = delta_potential_energy(q)
   x31 = c8.*c9;
   x33 = s8.*c9;
   x35 = -3.2526406360899855e-15*s9 + x3.*x31 + x4.*x33;
-  x38 = 0.35*x0 - 1.6263203180449928e-16;
-  x39 = 0.020000000000000004*x35 + 0.05*x38;
+  x39 = 0.017499999999999998*x0 + 0.020000000000000004*x35;
   c10 = cos(q10);
   s10 = sin(q10);
   x40 = 4.905000000000001*c10 + 8.495709211125343*s10;
@@ -114,7 +113,7 @@ function U = delta_potential_energy(q)
   x79 = s18.*c19;
   x81 = -3.2526406360899855e-15*s19 + x66.*x77 + x67.*x79;
   x85 = 0.017499999999999998*x63 + 0.020000000000000004*x81;
-  x86 = -x2 - x13 - x30 - x39 - x42 - x53 - x65 - x76 - x62 - x85;
+  x86 = -x2 - x13 - x30 - x42 - x53 - x65 - x76 - x39 - x62 - x85;
   U = zeros(1, N);
   U(1, :) = x86;
 end
