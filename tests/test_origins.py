@@ -56,7 +56,7 @@ def test_slid_frames_give_the_same_dynamics(source, options):
     model and on its slid model at random states; every model here slides somewhere but the Panda."""
     robot = symdyn.load(robot_file(source), **options)
     moved = origins.slid(robot)
-    assert (moved is robot) == (source.startswith("panda"))
+    assert (moved == robot) == source.startswith("panda")
     for seed in range(3):
         q, qd, qdd = _state(robot, seed)
         f_tip = [float(x) for x in np.random.default_rng(seed + 10).normal(size=6 * len(robot.tips))]
@@ -95,4 +95,4 @@ def test_the_slid_programs_are_shorter_and_equal(ur5_both):
 
 def test_symbolic_lengths_do_not_slide():
     robot = symdyn.symbolic_lengths(symdyn.load(robot_file(UR5)))
-    assert origins.slides(robot) == (0.0,) * 6 and origins.slid(robot) is robot
+    assert origins.slides(robot) == (0.0,) * 6 and origins.slid(robot) == robot
