@@ -12,6 +12,8 @@ import sympy as sp
 
 import symdyn
 from symdyn.algorithms import rnea
+from symdyn.dynamics import terms as derivation
+from symdyn.dynamics.terms import recursion_model
 from symdyn.model import origins
 from urdf_paths import robot_file
 
@@ -72,7 +74,7 @@ def ur5_both():
     terms = ["inverse_dynamics", "mass_matrix", "kinetic_energy", "potential_energy", "jacobian_dot_qd", "tip_wrench"]
     slid = symdyn.derive(robot, terms, progress=False)
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(origins, "slid", lambda r: r)
+        patch.setattr(derivation, "recursion_model", lambda robot, method="craig": robot)
         own = symdyn.derive(robot, terms, progress=False)
     return robot, terms, slid, own
 
@@ -91,6 +93,26 @@ def test_the_slid_programs_are_shorter_and_equal(ur5_both):
         want = np.asarray(b.evaluator("numpy")(*inputs), dtype=float)
         got = np.asarray(a.evaluator("numpy")(*inputs), dtype=float)
         assert np.allclose(got, want, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(want).max())), name
+
+
+def test_a_slide_that_costs_operations_is_not_taken():
+    """Counting placements alone slides quadruped's hips and knees by 0.1 m, which makes its inverse
+    dynamics dearer (its links' bodies gain products of inertia): weighing the bodies, the count
+    slides nothing, and `recursion_model` keeps the robot's own frames (it compares the
+    operations)."""
+    robot = symdyn.load(robot_file("quadruped_description/urdf/quadruped.urdf"), all_joints=True, floating=True,
+                        allow_nonphysical=True)
+    placements_only = origins.slid(robot, 0)
+    assert placements_only != robot and origins.slid(robot) == robot
+    assert recursion_model(robot) == robot
+
+    def cost(model):
+        with pytest.MonkeyPatch.context() as patch:
+            patch.setattr(derivation, "recursion_model", lambda robot, method="craig": model)
+            ops = symdyn.derive(robot, ["inverse_dynamics"], progress=False)["inverse_dynamics"].operations()
+        return ops["mul"] + ops["add"]
+
+    assert cost(placements_only) > cost(robot)
 
 
 def test_symbolic_lengths_do_not_slide():

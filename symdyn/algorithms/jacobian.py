@@ -23,11 +23,11 @@ acceleration wd, which ^{0}R_n turns into base-frame axes. So d/dt (J qd) = J qd
 from __future__ import annotations
 
 from ..programs.matrix import Matrix
-from ..programs.program import named_vector
+from ..programs.program import Program, named_vector
 from . import rnea
 
 __all__ = ["tool_columns", "frame_columns", "local_columns", "jacobian", "tool_jacobian", "tip_jacobians",
-           "jacobian_dot_qd"]
+           "jacobian_dot_qd", "tool_acceleration"]
 
 
 def tool_columns(d, kin, record) -> tuple[Matrix, Matrix]:
@@ -90,11 +90,20 @@ def tip_jacobians(d):
 
 
 def jacobian_dot_qd(d):
-    """Jdot(q, qd) qd in base-frame axes: the tool's classical acceleration at qdd = 0."""
+    """Jdot(q, qd) qd in base-frame axes: the tool's classical acceleration at qdd = 0, in the
+    robot's own frames or in the recursion's (`Derivation.dynamic`; the tool's motion is the
+    same in any), whichever program is shorter."""
+    candidates = [tool_acceleration(d, robot) for robot in ((d.dynamic, d.robot) if d.dynamic is not d.robot else (d.robot,))]
+    return min(candidates, key=lambda p: sum(p.operations()[k] for k in ("mul", "add")))
+
+
+def tool_acceleration(d, robot) -> Program:
+    """The `jacobian_dot_qd` program in the frames of `robot`: `d.robot`, or `d.dynamic` (the
+    task-space bias takes it there, with the recursion it shares)."""
     record = d.recorder()
-    kin = d.shared_kinematics(record)  # the recursion's frames (the tool's motion is the same in any)
-    frame = d.dynamic.frame("tool")
-    motion = rnea.outward(d.dynamic, d.q, d.qd, d.zeros, kin, record, gravity=False)
+    kin = d.shared_kinematics(record) if robot is d.dynamic else d.kinematics(record)
+    frame = robot.frame("tool")
+    motion = rnea.outward(robot, d.q, d.qd, d.zeros, kin, record, gravity=False)
     k = frame.link
     p_t = kin.constant(frame.pose[:3, 3])
     a = named_vector(record, motion.vd[k] + motion.U[k] * p_t)

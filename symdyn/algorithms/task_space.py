@@ -29,6 +29,7 @@ import numpy as np
 from ..programs.matrix import Matrix, total
 from ..programs.program import Merger, Program
 from .forward_dynamics import ZeroPivot, ldl_factor, ldl_forward, ldl_schur, ldl_substitute, singular_joint
+from .jacobian import tool_acceleration
 
 __all__ = ["ROWS", "task_rows", "task_inertia", "task_bias"]
 
@@ -71,7 +72,8 @@ def _task_space(d, extra=()):
     record = merger.record
     M = merger.add(d.programs["mass_matrix"])
     J_all = merger.add(d.programs["jacobian"])
-    added = [merger.add(d.programs[name]) for name in extra]
+    added = [merger.add(tool_acceleration(d, d.dynamic) if name == "jacobian_dot_qd" and d.dynamic is not d.robot
+                        else d.programs[name]) for name in extra]  # Jdot qd in the frames V and G share
     rows = task_rows(d.programs["jacobian"])
     J = J_all[list(rows), :]
     try:

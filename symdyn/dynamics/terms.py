@@ -13,6 +13,7 @@ unconstrained robot and `symdyn.dynamics.mimic` carries each program to the inde
 
 from __future__ import annotations
 
+import functools
 import sys
 import time
 import weakref
@@ -102,11 +103,12 @@ class Derivation:
     @property
     def dynamic(self) -> Robot:
         """The model the recursion runs on: the robot with its frames slid along the joint axes
-        (`symdyn.model.origins`; the same tau, M, V, G, C and energies in fewer operations), or
-        the robot itself for a derivation in given bodies (the base parameters are defined about
-        the robot's own frames)."""
+        (`symdyn.model.origins`; the same tau, M, V, G, C and energies), when its inverse dynamics
+        takes fewer operations than on the robot's own frames (`recursion_model`); the robot
+        itself for a derivation in given bodies (the base parameters are defined about the
+        robot's own frames)."""
         if self._dynamic is None:
-            self._dynamic = origins.slid(self.robot) if self.bodies is None else self.robot
+            self._dynamic = recursion_model(self.robot, self.method) if self.bodies is None else self.robot
         return self._dynamic
 
     def kinematics(self, record) -> JointTransforms:
@@ -176,6 +178,44 @@ class Derivation:
         rows = Matrix.of(outputs).tolist() if hasattr(outputs, "shape") else list(outputs)
         graph = record.program(term, [(g, [s.name for s in symbols]) for g, symbols in inputs], rows)
         return Program.from_ir(graph, tuple(inputs), doc or self.doc(term)).folded()
+
+
+def recursion_model(robot: Robot, method: str = "craig") -> Robot:
+    """Of `robot` and its slid models (`origins.slid`, weighing the bodies' entries as each of
+    `origins.BODIES` says), the one on which the inverse dynamics (`Derivation.run` with gravity)
+    costs the fewest multiplications and additions, `robot` on a tie: the slides are chosen by
+    counting nonzero entries, and this keeps a count that misjudged from costing operations
+    (once per robot; again for one that cannot be hashed)."""
+    try:
+        hash(robot)
+    except TypeError:
+        return _recursion_model(robot, method)
+    return _cached_recursion_model(robot, method)
+
+
+def _recursion_model(robot: Robot, method: str) -> Robot:
+    if method != "craig" or robot.mimic:  # a mimic robot's recursions run on its unconstrained robot, which chooses
+        return robot
+    moved = [m for m in (origins.slid(robot, body) for body in origins.BODIES) if m is not robot]
+    if not moved:
+        return robot
+
+    def cost(model: Robot) -> int:
+        d = Derivation(robot, method)
+        d._dynamic = model
+        record = d.recorder()
+        ops = d.program("inverse_dynamics", record, d.run(record, d.qd, d.qdd, gravity=True)).operations()
+        return ops["mul"] + ops["add"]
+
+    models = [robot]
+    for model in moved:
+        if not any(model == other for other in models):
+            models.append(model)
+    costs = [cost(model) for model in models]
+    return models[costs.index(min(costs))]  # the first of the cheapest: the robot's own frames on a tie
+
+
+_cached_recursion_model = functools.lru_cache(maxsize=32)(_recursion_model)
 
 
 @dataclass

@@ -12,11 +12,15 @@ named frames and the loops' frames on it are placed by -t_i a_i. The slid model 
 alone: the links' frames that users see (poses, Jacobians, the regressor's parameters about the
 joint-frame origins) stay the model's.
 
-The choice minimizes the number of nonzero entries of all placements (the links', the tool's and
-the named frames'), exactly by dynamic programming over the tree (each placement depends on a link's t and
-its parent's), over candidate slides that zero an entry of the link's own placement or of a
-child's. A model with free parameters (symbolic lengths among them) or no slide that gains is
-returned as it is.
+The choice minimizes a count of nonzero entries, exactly by dynamic programming over the tree
+(each placement depends on a link's t and its parent's), over candidate slides that zero an entry
+of the link's own placement, a child's or a tip's: the links' placements (`WEIGHT` each; the first
+links' cost nothing, the fixed base does not turn), the tool's and the named frames' (1), and,
+weighted by `body`, the entries of each body about its slid origin that the regrouping keeps (a
+slide off the centre of mass adds products of inertia). The count is a proxy: the derivation
+keeps the slid model only where its inverse dynamics is shorter (`symdyn.dynamics.terms.
+recursion_model`, over the weights `BODIES`). A model with free parameters (symbolic lengths among
+them) or no slide that gains is returned as it is.
 """
 
 from __future__ import annotations
@@ -27,12 +31,15 @@ import functools
 import numpy as np
 import sympy as sp
 
+from .inertia import joint_frame_bodies, parallel_axis
 from .joints import REVOLUTE
 from .robot import Robot
 
-__all__ = ["slides", "slid"]
+__all__ = ["slides", "slid", "BODIES"]
 
 WEIGHT = 3  # a link placement's entry against a tool's or frame's: the recursion's passes read it, the tips' rarely
+BODY = 2  # a body's kept entry (a product of inertia, a first moment across the axis)
+BODIES = (0, BODY)  # the weights worth trying: placements only, and with the bodies
 CANDIDATES = 16  # slides tried per link, the shortest (they multiply down a chain)
 ZERO = 1e-12  # metres: a placement entry this small after a slide is the zero the slide aimed at
 
@@ -42,8 +49,9 @@ def _unit(axis) -> np.ndarray:
     return a / np.linalg.norm(a)
 
 
-def slides(robot: Robot) -> tuple[float, ...]:
-    """t_i per link (0 where it does not slide), see the module docstring."""
+def slides(robot: Robot, body: int = BODY) -> tuple[float, ...]:
+    """t_i per link (0 where it does not slide), see the module docstring; `body` weighs a body's
+    kept entry against a placement's (0: placements only)."""
     links = robot.links
     n = len(links)
     movable = [link.joint == REVOLUTE for link in links]
@@ -65,10 +73,25 @@ def slides(robot: Robot) -> tuple[float, ...]:
     def nonzero(p: np.ndarray) -> int:
         return int(np.count_nonzero(np.abs(p) > ZERO))
 
+    bodies = []  # per link: mass, centre of mass and inertia about it, in its frame (floats)
+    for m, MS, J in joint_frame_bodies(robot):
+        m = float(m)
+        c = [float(x) / m for x in MS] if m else [0.0, 0.0, 0.0]
+        bodies.append((m, c, parallel_axis(-m, c, J) if m else J))
+
+    def body_entries(i: int, t: float) -> int:
+        """The nonzero entries of link i's body about its slid origin that the regrouping keeps:
+        the first moment across the axis and the products of inertia (Craig 6.25)."""
+        m, c, I_C = bodies[i]
+        c_t = np.array(c) - t * axis[i]
+        J = np.array(parallel_axis(m, list(c_t), I_C).tolist(), dtype=float)
+        across = m * (c_t - c_t.dot(axis[i]) * axis[i])
+        return nonzero(across) + nonzero(J[np.triu_indices(3, 1)])
+
     def cost(i: int, t_parent: float, t: float) -> int:
         # the first links' placements cost nothing: the fixed base's U = [w][w] + [wd] is zero
         own = WEIGHT * nonzero(placement(i, t_parent, t)) if links[i].parent >= 0 else 0
-        return own + sum(nonzero(p - t * axis[i]) for p in fixed[i])
+        return own + (body * body_entries(i, t) if body else 0) + sum(nonzero(p - t * axis[i]) for p in fixed[i])
 
     candidates: list[list[float]] = []
     for i, link in enumerate(links):
@@ -112,18 +135,18 @@ def _snapped(T: sp.Matrix, before: sp.Matrix) -> sp.ImmutableMatrix:
     return sp.ImmutableMatrix(T)
 
 
-def slid(robot: Robot) -> Robot:
+def slid(robot: Robot, body: int = BODY) -> Robot:
     """The robot with its frames slid (`slides`), for the recursion; `robot` itself when none slides
     (formed once per robot; again each time for a robot that cannot be hashed)."""
     try:
         hash(robot)
     except TypeError:
-        return _slid(robot)
-    return _cached(robot)
+        return _slid(robot, body)
+    return _cached(robot, body)
 
 
-def _slid(robot: Robot) -> Robot:
-    t = slides(robot)
+def _slid(robot: Robot, body: int = BODY) -> Robot:
+    t = slides(robot, body)
     if not any(t):
         return robot
     links = robot.links

@@ -305,7 +305,7 @@ void delta_kinetic_energy_batch(int count, const double *DELTA_RESTRICT q, const
 
 /*
  * U(q) = -sum_i g.(m_i p_i + R_i MS_i), zero at the base origin (as Pinocchio's computePotentialEnergy).
- * Operations: 74 mul, 46 add, 30 fn.
+ * Operations: 77 mul, 46 add, 30 fn.
  * q[19]: joint positions
  * U[1] (out)
  */
