@@ -13,7 +13,6 @@ unconstrained robot and `symdyn.dynamics.mimic` carries each program to the inde
 
 from __future__ import annotations
 
-import functools
 import sys
 import time
 import weakref
@@ -25,6 +24,7 @@ import sympy as sp
 from . import mimic, registry
 from ..algorithms import rnea
 from ..model import origins
+from ..model.caching import per_robot
 from ..model.inertia import lowered, origin_inertias
 from ..algorithms.friction import friction_expressions, link_drive
 from ..algorithms.kinematics import JointTransforms
@@ -180,20 +180,13 @@ class Derivation:
         return Program.from_ir(graph, tuple(inputs), doc or self.doc(term)).folded()
 
 
+@per_robot
 def recursion_model(robot: Robot, method: str = "craig") -> Robot:
     """Of `robot` and its slid models (`origins.slid`, weighing the bodies' entries as each of
     `origins.BODIES` says), the one on which the inverse dynamics (`Derivation.run` with gravity)
     costs the fewest multiplications and additions, `robot` on a tie: the slides are chosen by
     counting nonzero entries, and this keeps a count that misjudged from costing operations
-    (once per robot; again for one that cannot be hashed)."""
-    try:
-        hash(robot)
-    except TypeError:
-        return _recursion_model(robot, method)
-    return _cached_recursion_model(robot, method)
-
-
-def _recursion_model(robot: Robot, method: str) -> Robot:
+    (once per robot)."""
     if method != "craig" or robot.mimic:  # a mimic robot's recursions run on its unconstrained robot, which chooses
         return robot
     moved = [m for m in (origins.slid(robot, body) for body in origins.BODIES) if m is not robot]
@@ -213,9 +206,6 @@ def _recursion_model(robot: Robot, method: str) -> Robot:
             models.append(model)
     costs = [cost(model) for model in models]
     return models[costs.index(min(costs))]  # the first of the cheapest: the robot's own frames on a tie
-
-
-_cached_recursion_model = functools.lru_cache(maxsize=32)(_recursion_model)
 
 
 @dataclass

@@ -9,13 +9,13 @@ barycentric parameters, Khalil & Dombre 14.2). The two are related by the parall
 
 from __future__ import annotations
 
-import functools
 
 from typing import TYPE_CHECKING
 
 import sympy as sp
 
 from . import spatial
+from .caching import per_robot
 from .joints import axis_norm
 from ..programs.matrix import Matrix
 from ..programs.program import Hook, no_record
@@ -171,25 +171,15 @@ def origin_inertias(robot: Robot, record: Hook = no_record, regroup: bool = True
     return [(name(m), MS.applyfunc(name), J.applyfunc(name)) for m, MS, J in _expanded_bodies(robot, regroup)]
 
 
+@per_robot
 def _expanded_bodies(robot: Robot, regroup: bool) -> tuple:
     """`origin_inertias`' bodies in SymPy, each entry expanded: the same for every hook, so formed
-    once per robot (a derivation lowers them into each term's recorder); again each time for a
-    robot that cannot be hashed (a field of lists)."""
-    try:
-        hash(robot)
-    except TypeError:
-        return _formed_bodies(robot, regroup)
-    return _cached_bodies(robot, regroup)
-
-
-def _formed_bodies(robot: Robot, regroup: bool) -> tuple:
+    once per robot (a derivation lowers them into each term's recorder)."""
     bodies = joint_frame_bodies(robot)
     if regroup:
         bodies = regrouped(robot, bodies)
     return tuple((sp.expand(m), Matrix.of(MS).applyfunc(sp.expand), Matrix.of(J).applyfunc(sp.expand)) for m, MS, J in bodies)
 
-
-_cached_bodies = functools.lru_cache(maxsize=32)(_formed_bodies)
 
 
 def _group_coefficients(expr: sp.Expr, record: Hook):

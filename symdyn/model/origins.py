@@ -26,11 +26,11 @@ them) or no slide that gains is returned as it is.
 from __future__ import annotations
 
 import dataclasses
-import functools
 
 import numpy as np
 import sympy as sp
 
+from .caching import per_robot
 from .inertia import joint_frame_bodies, parallel_axis
 from .joints import REVOLUTE
 from .robot import Robot
@@ -135,17 +135,9 @@ def _snapped(T: sp.Matrix, before: sp.Matrix) -> sp.ImmutableMatrix:
     return sp.ImmutableMatrix(T)
 
 
+@per_robot
 def slid(robot: Robot, body: int = BODY) -> Robot:
-    """The robot with its frames slid (`slides`), for the recursion; `robot` itself when none slides
-    (formed once per robot; again each time for a robot that cannot be hashed)."""
-    try:
-        hash(robot)
-    except TypeError:
-        return _slid(robot, body)
-    return _cached(robot, body)
-
-
-def _slid(robot: Robot, body: int = BODY) -> Robot:
+    """The robot with its frames slid (`slides`), for the recursion; `robot` itself when none slides."""
     t = slides(robot, body)
     if not any(t):
         return robot
@@ -166,6 +158,3 @@ def _slid(robot: Robot, body: int = BODY) -> Robot:
         b_pose=loop.b_pose if loop.b < 0 else _moved(loop.b_pose, offset[loop.b])) for loop in robot.loops)
     return dataclasses.replace(robot, links=tuple(new), tool=_moved(robot.tool, offset[tool_link]), frames=frames,
                                loops=loops)
-
-
-_cached = functools.lru_cache(maxsize=32)(_slid)
