@@ -141,5 +141,5 @@ def test_the_modules_import_no_cycle():
     below = set()
     reaches("symdyn.model.robot", None, below)  # everything the description imports, transitively
     assert below <= {"symdyn.model.joints", "symdyn.model.parameters", "symdyn.model.inertia", "symdyn.model.spatial", "symdyn.programs.program",
-                     "symdyn.programs.matrix", "symdyn.programs.ir"}, below
+                     "symdyn.programs.matrix", "symdyn.programs.ir", "symdyn.model.caching"}, below
     assert not hasattr(symdyn.model.robot, "_symbolic_lengths")  # no hook that the builders install
