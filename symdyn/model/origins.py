@@ -30,6 +30,7 @@ import dataclasses
 import numpy as np
 import sympy as sp
 
+from . import spatial
 from .caching import per_robot
 from .inertia import joint_frame_bodies, parallel_axis
 from .joints import REVOLUTE
@@ -74,19 +75,22 @@ def slides(robot: Robot, body: int = BODY) -> tuple[float, ...]:
         return int(np.count_nonzero(np.abs(p) > ZERO))
 
     bodies = []  # per link: mass, centre of mass and inertia about it, in its frame (floats)
-    for m, MS, J in joint_frame_bodies(robot):
+    for m, MS, J in joint_frame_bodies(robot) if body else ():
         m = float(m)
         c = [float(x) / m for x in MS] if m else [0.0, 0.0, 0.0]
         bodies.append((m, c, parallel_axis(-m, c, J) if m else J))
+    entries: dict = {}  # (i, t) -> body_entries(i, t): each parent candidate asks again
 
     def body_entries(i: int, t: float) -> int:
         """The nonzero entries of link i's body about its slid origin that the regrouping keeps:
         the first moment across the axis and the products of inertia (Craig 6.25)."""
-        m, c, I_C = bodies[i]
-        c_t = np.array(c) - t * axis[i]
-        J = np.array(parallel_axis(m, list(c_t), I_C).tolist(), dtype=float)
-        across = m * (c_t - c_t.dot(axis[i]) * axis[i])
-        return nonzero(across) + nonzero(J[np.triu_indices(3, 1)])
+        if (i, t) not in entries:
+            m, c, I_C = bodies[i]
+            c_t = np.array(c) - t * axis[i]
+            J = np.array(parallel_axis(m, list(c_t), I_C).tolist(), dtype=float)
+            across = m * (c_t - c_t.dot(axis[i]) * axis[i])
+            entries[i, t] = nonzero(across) + nonzero(J[np.triu_indices(3, 1)])
+        return entries[i, t]
 
     def cost(i: int, t_parent: float, t: float) -> int:
         # the first links' placements cost nothing: the fixed base's U = [w][w] + [wd] is zero
@@ -116,9 +120,7 @@ def slides(robot: Robot, body: int = BODY) -> tuple[float, ...]:
 
 
 def _translation(v) -> sp.Matrix:
-    T = sp.eye(4)
-    T[:3, 3] = sp.Matrix(v)
-    return T
+    return sp.Matrix(spatial.trans(*v))
 
 
 def _moved(pose, offset: sp.Matrix) -> sp.ImmutableMatrix:
