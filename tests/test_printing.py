@@ -146,3 +146,83 @@ def test_once_per_object_is_by_identity_and_forgets():
     gc.collect()
     assert f(Box(2)) == 3  # a new object, whatever address it is given
     assert f(1) == 4 and f(1) == 5  # an int takes no weak reference
+
+
+def _finish_times(statements, latency=ir.LATENCY, call=ir.CALL, division=ir.DIVISION) -> dict:
+    """The cycle each printed statement's value is ready, read from the text alone (Python syntax,
+    evaluated left to right as written): a name when its statement is, a number at 0, one `latency`
+    per addition or multiplication, `division` per quotient, `call` per function."""
+    import ast
+
+    ready: dict = {}
+
+    def at(node):
+        if isinstance(node, ast.Name):
+            return ready.get(node.id, 0)
+        if isinstance(node, ast.Constant):
+            return 0
+        if isinstance(node, ast.UnaryOp):
+            return at(node.operand)
+        if isinstance(node, ast.BinOp):
+            step = division if isinstance(node.op, ast.Div) else latency
+            return max(at(node.left), at(node.right)) + step
+        if isinstance(node, ast.Call):
+            return max(at(a) for a in node.args) + call
+        if isinstance(node, ast.Attribute):
+            return 0
+        raise TypeError(ast.dump(node))
+
+    for name, value in statements:
+        ready[name] = at(ast.parse(value, mode="eval").body)
+    return ready
+
+
+def test_scheduled_sums_put_the_late_term_last():
+    """Printer(schedule=True): a sum whose canonical order starts with the latest term is printed
+    with that term last, where it finishes earlier; a sum it cannot shorten keeps its order."""
+    g = ir.Graph()
+    a, b, c = (g.input(n) for n in "abc")
+    late = g.record(g.node(a * b * c * a), name="late")  # ready after 3 multiplications
+    early = g.record(g.node(a * b), name="early")
+    d, e = g.input("d"), g.input("e")  # after the variables: the canonical order has them last
+    names = {n.index: n.a for n in (a, b, c, d, e, late, early)}
+    sums = [g.node(late + d + e), g.node(early + d + e), g.node(late + early)]
+    plain = ir.Printer(g, names, "numpy")
+    scheduled = ir.Printer(g, names, "numpy", schedule=True)
+    for var in (late, early):  # the definitions first, as a program prints them
+        plain.expr(var.b), scheduled.expr(var.b)
+    texts = [(plain.expr(s), scheduled.expr(s)) for s in sums]
+    assert texts[0][0].startswith("late") and texts[0][1].endswith("late")
+    assert texts[2][1] == texts[2][0]  # two terms: either order finishes at the same time
+    for (before, after), s in zip(texts, sums):
+        values = {"a": 0.3, "b": -1.7, "c": 2.9, "d": 0.8, "e": -2.2}
+        values.update(late=0.3 * -1.7 * 2.9 * 0.3, early=0.3 * -1.7)
+        assert eval(after, dict(values)) == pytest.approx(eval(before, dict(values)), rel=1e-15)  # noqa: S307
+
+
+def test_scheduling_shortens_the_critical_path_of_a_derivative_program():
+    """The UR5's dtau/dx printed with and without scheduling: read back from the text, no statement
+    finishes later, the program finishes earlier, and the values agree."""
+    from symdyn import robots
+    from symdyn.dynamics.terms import derive
+
+    p = derive(robots.load("ur5"), ["inverse_dynamics"], progress=False).program("inverse_dynamics_derivatives").ir
+    names = {s.index: s.a for _, group in p.inputs for s in group}
+    names.update({v.index: v.a for v in p.assignments})
+    printed = {}
+    for schedule in (False, True):
+        printer = ir.Printer(p.graph, names, "math", schedule=schedule)
+        printed[schedule] = [(names[v.index], printer.expr(v.b)) for v in p.assignments]
+    before, after = (_finish_times(printed[s]) for s in (False, True))
+    assert all(after[name] <= before[name] for name in before)
+    assert max(after.values()) < max(before.values())
+    assert sum(a != b for a, b in zip(printed[False], printed[True])) > 10
+    rng = random.Random(3)
+    values = {s.a: rng.uniform(-1, 1) for _, group in p.inputs for s in group}
+    results = []
+    for schedule in (False, True):
+        namespace = {"math": math, **values}
+        for name, value in printed[schedule]:
+            namespace[name] = eval(value, namespace)  # noqa: S307 - our own printed code
+        results.append([namespace[name] for name, _ in printed[schedule]])
+    assert results[1] == pytest.approx(results[0], rel=1e-9, abs=1e-12)

@@ -215,7 +215,7 @@ _TEXTS: "weakref.WeakKeyDictionary[ir.Program, dict]" = weakref.WeakKeyDictionar
 def _texts(p: ir.Program, names: dict[int, str], language: ir.Language) -> tuple[list[str], list[str]]:
     """The right-hand sides of `p`'s assignments and its outputs (row-major) in `language`."""
     def printed(lang):
-        printer = ir.Printer(p.graph, names, lang)
+        printer = ir.Printer(p.graph, names, lang, schedule=True)
         return ([printer.expr(v.b) for v in p.assignments],
                 [printer.expr(x) for row in p.outputs for x in row])
 

@@ -1687,18 +1687,38 @@ LANGUAGES = {
 }
 
 
+# The latency model of `Printer(schedule=True)`, in cycles: an addition or a multiplication, a
+# division, a function call.
+LATENCY, DIVISION, CALL = 3, 13, 20
+
+
 class Printer:
     """Expression text of nodes in a `Language` (or the name of one of `LANGUAGES`: C, Python with
     NumPy or math, readable text); `names` maps input and variable indices to identifiers.
-    A function of a constant prints as its double (not in exact text)."""
+    A function of a constant prints as its double (not in exact text).
 
-    def __init__(self, g: Graph, names: dict | None, lang, cache: dict | None = None):
+    `schedule` orders the terms of each sum for a short critical path: the compilers evaluate a
+    sum left to right as written (no reassociation without -ffast-math), so the terms are sorted
+    by the time their values are ready (`LATENCY` per operation, `CALL`, `DIVISION`; a variable
+    is ready when its definition, printed before it, is), and the sorted order is kept only where
+    it finishes the sum strictly earlier than the canonical one. The operations are the same."""
+
+    def __init__(self, g: Graph, names: dict | None, lang, cache: dict | None = None, schedule: bool = False):
         self.g = g
         self.names = names
         self.lang = LANGUAGES[lang] if isinstance(lang, str) else lang
         self.cache = {} if cache is None else cache
         self.used: set[str] = set()  # functions used (membership only)
         self.fns = self.lang.functions
+        self.ready: dict | None = {} if schedule else None  # node index -> cycle its value is ready
+
+    def _ready(self, n: Node) -> int:
+        """The cycle `n`'s value is ready in the latency model (a leaf at 0, a variable when its
+        definition is)."""
+        r = self.ready.get(n.index)
+        if r is not None:
+            return r
+        return self.ready.get(n.b.index, 0) if n.kind == VAR else 0
 
     def expr(self, x: Node) -> str:
         return self._text(x)[0]
@@ -1766,8 +1786,11 @@ class Printer:
     def _compose(self, n: Node) -> tuple[str, int]:
         cache = self.cache
         k = n.kind
+        ready = self.ready
         if k == FN:
             self.used.add(n.a)
+            if ready is not None:
+                ready[n.index] = self._ready(n.b) + CALL
             return f"{self.fns[n.a]}({cache[n.b.index][0]})", _ATOM
         if k == MONO:
             above, below = [], []
@@ -1779,6 +1802,10 @@ class Printer:
                     above.insert(0, self._power(t, p, e)) if numeric else above.append(self._power(t, p, e))
                 else:
                     below.append(self._power(t, p, -e))
+            if ready is not None:  # the factors' latest, then one step per multiplication
+                factors = [(self._ready(nodes[i]), abs(e)) for i, e in n.a.items()]
+                ready[n.index] = (max(r for r, _ in factors) + LATENCY * (sum(e for _, e in factors) - 1)
+                                  + (DIVISION if below else 0))
             times, over = self.lang.times, self.lang.over
             numerator = times.join(above) if above else "1.0"
             if not below:
@@ -1789,25 +1816,52 @@ class Printer:
         # LIN
         number = self.lang.number
         parts = []
+        nodes = self.g.nodes
         for i, c in n.a.items():
             t, p = cache[i]
             if c == 1:
-                parts.append(("+", t))
+                parts.append(("+", t, 0))
             elif c == -1:
-                parts.append(("-", f"({t})" if p <= _ADD else t))
+                parts.append(("-", f"({t})" if p <= _ADD else t, 0))
             else:
                 negative = c < 0
                 body = f"{number(-c if negative else c)}*{f'({t})' if p <= _ADD else t}"
-                parts.append(("-" if negative else "+", body))
+                parts.append(("-" if negative else "+", body, LATENCY))
+            if ready is not None:
+                parts[-1] = (*parts[-1][:2], parts[-1][2] + self._ready(nodes[i]))
         if n.b != 0:
-            parts.append(("-" if n.b < 0 else "+", number(-n.b if n.b < 0 else n.b)))
-        sign, body = parts[0]
+            parts.append(("-" if n.b < 0 else "+", number(-n.b if n.b < 0 else n.b), 0))
+        if ready is not None:
+            parts = self._scheduled(n, parts)
+        sign, body, _ = parts[0]
         text = ("-" if sign == "-" else "") + body
-        for sign, body in parts[1:]:
+        for sign, body, _ in parts[1:]:
             text += f" {sign} {body}"
         if len(parts) == 1:
             return text, (_ADD if sign == "-" else _MUL)
         return text, _ADD
+
+
+    def _scheduled(self, n: Node, parts: list) -> list:
+        """The (sign, text, ready) terms of sum `n` in the order that finishes first (see the class
+        docstring), a positive term first among the earliest; records when the sum is ready."""
+
+        def finish(order):
+            r = order[0][2]
+            for part in order[1:]:
+                r = max(r, part[2]) + LATENCY
+            return r
+
+        best = finish(parts)
+        early = sorted(parts, key=lambda part: part[2])
+        if early[0][0] == "-":
+            lead = next((k for k, part in enumerate(early) if part[0] == "+" and part[2] == early[0][2]), None)
+            if lead is not None:
+                early.insert(0, early.pop(lead))
+        if finish(early) < best:
+            parts, best = early, finish(early)
+        self.ready[n.index] = best
+        return parts
 
 
 class _Namer:
@@ -1896,7 +1950,7 @@ def c_code(program: Program, function: str | None = None) -> str:
     program = program.pruned()
     groups, names = _identifiers(program, _C_RESERVED)
     function = _Namer(_C_RESERVED | set(groups))(function or program.name, "f")
-    printer = Printer(program.graph, names, "c")
+    printer = Printer(program.graph, names, "c", schedule=True)
     used = used_inputs(program)
     body = []
     for (_, symbols), gname in zip(program.inputs, groups):
@@ -1926,7 +1980,7 @@ def python_code(program: Program, module: str = "numpy", function: str = "evalua
     if module not in ("numpy", "math"):
         raise ValueError(f"module must be 'numpy' or 'math', not {module!r}")
     groups, names = _identifiers(program, _PY_RESERVED | {function})
-    printer = Printer(program.graph, names, module)
+    printer = Printer(program.graph, names, module, schedule=True)
     used = used_inputs(program)
     lines = [f"def {function}({', '.join(groups)}):"]
     for (_, symbols), gname in zip(program.inputs, groups):

@@ -71,7 +71,7 @@ function U = dual_puma560_potential_energy(q)
   x29 = -x24.*s11 + x21.*c11;
   x30 = 0.34*x26;
   x33 = 0.09*x26 - 0.0028799999999999997*x29;
-  x34 = -x2 - x6 - x10 - x13 - x16 - x19 - x23 - x27 - x30 - x33;
+  x34 = -x2 - x19 - x6 - x23 - x13 - x30 - x10 - x16 - x27 - x33;
   U = zeros(1, N);
   U(1, :) = x34;
 end

@@ -113,7 +113,7 @@ void elastic2r_inverse_dynamics(const double *ELASTIC2R_RESTRICT q, const double
     const double x15 = 0.5*x12;
     const double x17 = 0.5*x10 + 0.13333333333333336*x12;
     const double x19 = s2*x14 + c2*x15;
-    const double x22 = x6 + x17 + 0.5*x19;
+    const double x22 = x6 + 0.5*x19 + x17;
     tau[0] = x22;
     tau[1] = x17;
     if (f_tip != NULL) {
@@ -267,7 +267,7 @@ static void elastic2r_solve_forward_dynamics(const double *ELASTIC2R_RESTRICT q,
     const double x14 = 0.5*x5;
     const double x17 = 0.5*x10;
     const double x19 = s2*x14;
-    const double x22 = x6 + x17 + 0.5*x19;
+    const double x22 = x6 + 0.5*x19 + x17;
     const double x8 = -x22 + tau1;
     const double x9 = -x17 + tau2;
     const double D_inv1 = 1.0/x13;
@@ -375,7 +375,7 @@ void elastic2r_forward_dynamics_derivatives(const double *ELASTIC2R_RESTRICT q, 
     const double x14 = 0.5*x5;
     const double x17 = 0.5*x10;
     const double x19 = s2*x14;
-    const double x22 = x6 + x17 + 0.5*x19;
+    const double x22 = x6 + 0.5*x19 + x17;
     const double x8 = -x22 + tau1;
     const double x9 = -x17 + tau2;
     const double D_inv1 = 1.0/x13;
@@ -955,16 +955,16 @@ void elastic2r_centroidal_momentum_matrix(const double *ELASTIC2R_RESTRICT q, do
     const double x14 = -0.5*x1;
     const double x19 = x2*x2 + x3*x3;
     const double x20 = x2*x13 + x3*x14;
-    const double x24 = 2.5*x19 + 2.0*x20 + 0.13333333333333336;
+    const double x24 = 0.13333333333333336 + 2.5*x19 + 2.0*x20;
     const double x25 = c1 + x4;
     const double x26 = s1 + x5;
     const double x30 = x24 + 0.3333333333333333;
     const double x31 = 0.15384615384615385*x25;
     const double x32 = 0.15384615384615385*x26;
-    const double x33 = x30 - x25*x31 - x26*x32;
+    const double x33 = -x25*x31 - x26*x32 + x30;
     const double x34 = 2.5*x3 - x5;
     const double x35 = -2.5*x2 + x4;
-    const double x36 = x24 - x2*x4 - x3*x5 - x31*x35 + x32*x34;
+    const double x36 = -x2*x4 - x3*x5 + x24 - x31*x35 + x32*x34;
     A_G[0] = -x26;
     A_G[1] = x34;
     A_G[2] = x25;
@@ -1171,15 +1171,15 @@ void elastic2r_elastic_forward_dynamics(const double *ELASTIC2R_RESTRICT q, cons
     const double x14 = 0.5*x5;
     const double x17 = 0.5*x10;
     const double x19 = s2*x14;
-    const double x22 = x6 + x17 + 0.5*x19;
+    const double x22 = x6 + 0.5*x19 + x17;
     const double x8 = -x22 + tau1;
     const double x9 = -x17 + tau2;
     const double D_inv1 = 1.0/x13;
     const double L2_1 = x2*D_inv1;
     const double D2 = -x2*L2_1 + 0.13333333333333336;
     const double D_inv2 = 1.0/D2;
-    const double x12 = -2000.0*q1 - qd1 - tau1 + x8 + 20.0*theta1 + 0.01*thetad1;
-    const double x15 = -1000.0*q2 - 0.5*qd2 - tau2 + x9 + 10.0*theta2 + 0.005*thetad2;
+    const double x12 = -qd1 - tau1 - 2000.0*q1 + 20.0*theta1 + 0.01*thetad1 + x8;
+    const double x15 = -tau2 - 1000.0*q2 - 0.5*qd2 + 10.0*theta2 + 0.005*thetad2 + x9;
     const double x16 = x15 - L2_1*x12;
     const double x18 = D_inv2*x16;
     const double x20 = D_inv1*x12 - L2_1*x18;
@@ -1201,6 +1201,6 @@ void elastic2r_elastic_energy(const double *ELASTIC2R_RESTRICT q, const double *
     const double theta2 = theta[1];
     const double thetad1 = thetad[0];
     const double thetad2 = thetad[1];
-    const double x0 = 500.0*(q2 - 0.01*theta2)*(q2 - 0.01*theta2) + 1000.0*(q1 - 0.01*theta1)*(q1 - 0.01*theta1) + 7.5e-05*thetad1*thetad1 + 4e-05*thetad2*thetad2;
+    const double x0 = 7.5e-05*thetad1*thetad1 + 4e-05*thetad2*thetad2 + 500.0*(q2 - 0.01*theta2)*(q2 - 0.01*theta2) + 1000.0*(q1 - 0.01*theta1)*(q1 - 0.01*theta1);
     E_e[0] = x0;
 }

@@ -118,7 +118,7 @@ def _inverse_dynamics(q, qd, qdd):
     del x10, x12
     x19 = s2*x14 + c2*x15
     del c2, s2, x14, x15
-    x22 = x6 + x17 + 0.5*x19
+    x22 = x6 + 0.5*x19 + x17
     del x6, x19
     return _stack([
         x22,
@@ -351,7 +351,7 @@ def _forward_dynamics(q, qd, tau):
     del x10
     x19 = s2*x14
     del s2, x14
-    x22 = x6 + x17 + 0.5*x19
+    x22 = x6 + 0.5*x19 + x17
     del x6, x19
     x8 = -x22 + tau1
     del x22
@@ -501,7 +501,7 @@ def forward_dynamics_derivatives(q, qd, tau):
     x17 = 0.5*x10
     del x10
     x19 = s2*x14
-    x22 = x6 + x17 + 0.5*x19
+    x22 = x6 + 0.5*x19 + x17
     del x6, x19
     x8 = -x22 + tau1
     del x22
@@ -1298,7 +1298,7 @@ def centroidal_momentum_matrix(q):
     x19 = x2*x2 + x3*x3
     x20 = x2*x13 + x3*x14
     del x13, x14
-    x24 = 2.5*x19 + 2.0*x20 + 0.13333333333333336
+    x24 = 0.13333333333333336 + 2.5*x19 + 2.0*x20
     del x19, x20
     x25 = c1 + x4
     del c1
@@ -1307,11 +1307,11 @@ def centroidal_momentum_matrix(q):
     x30 = x24 + 0.3333333333333333
     x31 = 0.15384615384615385*x25
     x32 = 0.15384615384615385*x26
-    x33 = x30 - x25*x31 - x26*x32
+    x33 = -x25*x31 - x26*x32 + x30
     del x30
     x34 = 2.5*x3 - x5
     x35 = -2.5*x2 + x4
-    x36 = x24 - x2*x4 - x3*x5 - x31*x35 + x32*x34
+    x36 = -x2*x4 - x3*x5 + x24 - x31*x35 + x32*x34
     del x2, x3, x4, x5, x24, x31, x32
     return _stack([
         -x26,
@@ -1633,7 +1633,7 @@ def elastic_forward_dynamics(q, qd, theta, thetad, tau):
     del x10
     x19 = s2*x14
     del s2, x14
-    x22 = x6 + x17 + 0.5*x19
+    x22 = x6 + 0.5*x19 + x17
     del x6, x19
     x8 = -x22 + tau1
     del x22
@@ -1646,9 +1646,9 @@ def elastic_forward_dynamics(q, qd, theta, thetad, tau):
     del x2
     D_inv2 = 1.0/D2
     del D2
-    x12 = -2000.0*q1 - qd1 - tau1 + x8 + 20.0*theta1 + 0.01*thetad1
+    x12 = -qd1 - tau1 - 2000.0*q1 + 20.0*theta1 + 0.01*thetad1 + x8
     del x8
-    x15 = -1000.0*q2 - 0.5*qd2 - tau2 + x9 + 10.0*theta2 + 0.005*thetad2
+    x15 = -tau2 - 1000.0*q2 - 0.5*qd2 + 10.0*theta2 + 0.005*thetad2 + x9
     del x9
     x16 = x15 - L2_1*x12
     del x15
@@ -1684,7 +1684,7 @@ def elastic_energy(q, qd, theta, thetad):
     theta2 = theta[..., 1]
     thetad1 = thetad[..., 0]
     thetad2 = thetad[..., 1]
-    x0 = 500.0*(q2 - 0.01*theta2)*(q2 - 0.01*theta2) + 1000.0*(q1 - 0.01*theta1)*(q1 - 0.01*theta1) + 7.5e-05*thetad1*thetad1 + 4e-05*thetad2*thetad2
+    x0 = 7.5e-05*thetad1*thetad1 + 4e-05*thetad2*thetad2 + 500.0*(q2 - 0.01*theta2)*(q2 - 0.01*theta2) + 1000.0*(q1 - 0.01*theta1)*(q1 - 0.01*theta1)
     return _stack([
         x0,
     ], batch, (1,), q)

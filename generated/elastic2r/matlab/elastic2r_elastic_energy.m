@@ -31,7 +31,7 @@ function E_e = elastic2r_elastic_energy(q, qd, theta, thetad)
   theta2 = theta(2, :);
   thetad1 = thetad(1, :);
   thetad2 = thetad(2, :);
-  x0 = 500.0*(q2 - 0.01*theta2).*(q2 - 0.01*theta2) + 1000.0*(q1 - 0.01*theta1).*(q1 - 0.01*theta1) + 7.5e-05*thetad1.*thetad1 + 4e-05*thetad2.*thetad2;
+  x0 = 7.5e-05*thetad1.*thetad1 + 4e-05*thetad2.*thetad2 + 500.0*(q2 - 0.01*theta2).*(q2 - 0.01*theta2) + 1000.0*(q1 - 0.01*theta1).*(q1 - 0.01*theta1);
   E_e = zeros(1, N);
   E_e(1, :) = x0;
 end

@@ -162,7 +162,7 @@ void fourbar_inverse_dynamics_batch(int count, const double *FOURBAR_RESTRICT q,
             const double x17 = 0.09*x10 + 0.018*x12;
             const double x24 = 0.010416666666666666*qdd3 + 0.613125*c3;
             const double x26 = s2*x14 + c2*x15;
-            const double x29 = x6 + x17 + 0.1*x26;
+            const double x29 = x6 + 0.1*x26 + x17;
             tau[0 * count + start + k] = x29;
             tau[1 * count + start + k] = x17;
             tau[2 * count + start + k] = x24;
@@ -482,7 +482,7 @@ void fourbar_forward_dynamics_batch(int count, const double *FOURBAR_RESTRICT q,
             const double x17 = 0.09*x10;
             const double x24 = 0.613125*c3;
             const double x26 = s2*x14;
-            const double x29 = x6 + x17 + 0.1*x26;
+            const double x29 = x6 + 0.1*x26 + x17;
             const double x5 = -x29 + tau1;
             const double x8 = -x17 + tau2;
             const double x9 = -x24 + tau3;
@@ -635,7 +635,7 @@ void fourbar_forward_dynamics_derivatives_batch(int count, const double *FOURBAR
             const double x14 = 0.09*x4;
             const double x17 = 0.09*x10;
             const double x26 = s2*x14;
-            const double x29 = x6 + x17 + 0.1*x26;
+            const double x29 = x6 + 0.1*x26 + x17;
             const double x5 = -x29 + tau1;
             const double x8 = -x17 + tau2;
             const double L2_1 = 55.55555555555556*x2;
@@ -821,7 +821,7 @@ void fourbar_kinetic_energy_batch(int count, const double *FOURBAR_RESTRICT q, c
             const double x13 = 0.18*x4*x9 + x4*x12;
             const double x14 = 0.010416666666666666*qd3;
             const double x15 = qd3*x14;
-            const double x16 = 0.5*x11 + 0.5*x13 + 0.5*x15;
+            const double x16 = 0.5*x11 + 0.5*x15 + 0.5*x13;
             T[0 * count + start + k] = x16;
 
         }
@@ -867,7 +867,7 @@ void fourbar_potential_energy_batch(int count, const double *FOURBAR_RESTRICT q,
             const double x3 = x0*c2 + x1*s2;
             const double x6 = 0.06*x0 + 0.09*x3;
             const double x9 = -0.613125*s3;
-            const double x10 = -x2 - x6 - x9;
+            const double x10 = -x9 - x2 - x6;
             U[0 * count + start + k] = x10;
 
         }
@@ -1522,8 +1522,8 @@ void fourbar_centre_of_mass_batch(int count, const double *FOURBAR_RESTRICT q, d
             const double c3 = trig[5][k];
             const double x0 = c1*c2 - s1*s2;
             const double x1 = -c1*s2 - s1*c2;
-            const double x4 = 0.05384615384615384*c1 + 0.06923076923076922*x0 + 0.04807692307692307*c3 + 0.11538461538461536;
-            const double x5 = 0.05384615384615384*s1 - 0.06923076923076922*x1 + 0.04807692307692307*s3;
+            const double x4 = 0.11538461538461536 + 0.05384615384615384*c1 + 0.04807692307692307*c3 + 0.06923076923076922*x0;
+            const double x5 = 0.05384615384615384*s1 + 0.04807692307692307*s3 - 0.06923076923076922*x1;
             c[0 * count + start + k] = x4;
             c[1 * count + start + k] = x5;
             c[2 * count + start + k] = 0.0;
@@ -1657,7 +1657,7 @@ void fourbar_centroidal_momentum_matrix_batch(int count, const double *FOURBAR_R
             const double x18 = -0.09*x3;
             const double x23 = x4*x4 + x5*x5;
             const double x24 = x4*x17 + x5*x18;
-            const double x28 = 0.6*x23 + 2.0*x24 + 0.018;
+            const double x28 = 0.018 + 0.6*x23 + 2.0*x24;
             const double x38 = 0.0375*c3 + 0.05541666666666666;
             const double x39 = x0 + x6;
             const double x40 = x1 + x7;
@@ -1667,9 +1667,9 @@ void fourbar_centroidal_momentum_matrix_batch(int count, const double *FOURBAR_R
             const double x47 = x44 - x39*x45 - x40*x46;
             const double x48 = 0.6*x5 - x7;
             const double x49 = -0.6*x4 + x6;
-            const double x50 = x28 - x4*x6 - x5*x7 - x45*x49 + x46*x48;
+            const double x50 = -x4*x6 - x5*x7 + x28 - x45*x49 + x46*x48;
             const double x51 = x8 - 0.15;
-            const double x52 = -0.3*x8 - x45*x51 - x9*x46 + x38;
+            const double x52 = x38 - 0.3*x8 - x45*x51 - x9*x46;
             staged[0][k] = -x40;
             staged[1][k] = x48;
             staged[2][k] = -x9;
@@ -2085,7 +2085,7 @@ void fourbar_constrained_forward_dynamics_batch(int count, const double *FOURBAR
             const double x17 = 0.09*x10;
             const double x24 = 0.613125*c3;
             const double x26 = s2*x14;
-            const double x29 = x6 + x17 + 0.1*x26;
+            const double x29 = x6 + 0.1*x26 + x17;
             const double x5 = -s1*s2 + c2*c1;
             const double x8 = -c2*s1 - c1*s2;
             const double x9 = 0.1*c1;
@@ -2128,11 +2128,11 @@ void fourbar_constrained_forward_dynamics_batch(int count, const double *FOURBAR
             const double x50 = x15*D_inv1;
             const double x51 = D_inv2*x46;
             const double x52 = -96.0*x22;
-            const double x53 = -x16*x47 + x45*x48 + x21*x49;
-            const double x54 = x15*x47 + x46*x48 - x22*x49;
-            const double x55 = x15*x50 + x46*x51 - x22*x52;
-            const double x56 = x36 - x16*x44 - x19*x43 + x21*x42;
-            const double x57 = x37 + x15*x44 + x18*x43 - x22*x42;
+            const double x53 = x21*x49 - x16*x47 + x45*x48;
+            const double x54 = -x22*x49 + x15*x47 + x46*x48;
+            const double x55 = -x22*x52 + x15*x50 + x46*x51;
+            const double x56 = x21*x42 + x36 - x19*x43 - x16*x44;
+            const double x57 = -x22*x42 + x37 + x18*x43 + x15*x44;
             const double x58 = 1.0/x53;
             const double x59 = x54*x58;
             const double x60 = x55 - x54*x59;
@@ -2214,7 +2214,7 @@ void fourbar_stabilized_forward_dynamics_batch(int count, const double *FOURBAR_
             const double x17 = 0.09*x10;
             const double x24 = 0.613125*c3;
             const double x26 = s2*x14;
-            const double x29 = x6 + x17 + 0.1*x26;
+            const double x29 = x6 + 0.1*x26 + x17;
             const double x5 = -s1*s2 + c2*c1;
             const double x8 = -c2*s1 - c1*s2;
             const double x9 = 0.1*c1;
@@ -2242,10 +2242,10 @@ void fourbar_stabilized_forward_dynamics_batch(int count, const double *FOURBAR_
             const double x39 = x16 - x21;
             const double x40 = 2.0*baumgarte_alpha;
             const double x41 = baumgarte_beta*baumgarte_beta;
-            const double x42 = -qd1*x16 - qd2*x19 + x21*qd3;
-            const double x43 = x36 + x40*x42 + x38*x41;
-            const double x44 = qd1*x15 + qd2*x18 - x22*qd3;
-            const double x45 = x37 + x40*x44 + x39*x41;
+            const double x42 = x21*qd3 - qd1*x16 - qd2*x19;
+            const double x43 = x36 + x38*x41 + x40*x42;
+            const double x44 = -x22*qd3 + qd1*x15 + qd2*x18;
+            const double x45 = x37 + x39*x41 + x40*x44;
             const double D_inv1 = 1.0/x13;
             const double L2_1 = x2*D_inv1;
             const double D2 = -x2*L2_1 + 0.018;
@@ -2265,11 +2265,11 @@ void fourbar_stabilized_forward_dynamics_batch(int count, const double *FOURBAR_
             const double x58 = x15*D_inv1;
             const double x59 = D_inv2*x54;
             const double x60 = -96.0*x22;
-            const double x61 = -x16*x55 + x53*x56 + x21*x57;
-            const double x62 = x15*x55 + x54*x56 - x22*x57;
-            const double x63 = x15*x58 + x54*x59 - x22*x60;
-            const double x64 = x43 - x16*x52 - x19*x51 + x21*x50;
-            const double x65 = x45 + x15*x52 + x18*x51 - x22*x50;
+            const double x61 = x21*x57 - x16*x55 + x53*x56;
+            const double x62 = -x22*x57 + x15*x55 + x54*x56;
+            const double x63 = -x22*x60 + x15*x58 + x54*x59;
+            const double x64 = x21*x50 + x43 - x19*x51 - x16*x52;
+            const double x65 = -x22*x50 + x45 + x18*x51 + x15*x52;
             const double x66 = 1.0/x61;
             const double x67 = x62*x66;
             const double x68 = x63 - x62*x67;
@@ -2349,7 +2349,7 @@ void fourbar_constraint_forces_batch(int count, const double *FOURBAR_RESTRICT q
             const double x17 = 0.09*x10;
             const double x24 = 0.613125*c3;
             const double x26 = s2*x14;
-            const double x29 = x6 + x17 + 0.1*x26;
+            const double x29 = x6 + 0.1*x26 + x17;
             const double x5 = -s1*s2 + c2*c1;
             const double x8 = -c2*s1 - c1*s2;
             const double x9 = 0.1*c1;
@@ -2392,11 +2392,11 @@ void fourbar_constraint_forces_batch(int count, const double *FOURBAR_RESTRICT q
             const double x50 = x15*D_inv1;
             const double x51 = D_inv2*x46;
             const double x52 = -96.0*x22;
-            const double x53 = -x16*x47 + x45*x48 + x21*x49;
-            const double x54 = x15*x47 + x46*x48 - x22*x49;
-            const double x55 = x15*x50 + x46*x51 - x22*x52;
-            const double x56 = x36 - x16*x44 - x19*x43 + x21*x42;
-            const double x57 = x37 + x15*x44 + x18*x43 - x22*x42;
+            const double x53 = x21*x49 - x16*x47 + x45*x48;
+            const double x54 = -x22*x49 + x15*x47 + x46*x48;
+            const double x55 = -x22*x52 + x15*x50 + x46*x51;
+            const double x56 = x21*x42 + x36 - x19*x43 - x16*x44;
+            const double x57 = -x22*x42 + x37 + x18*x43 + x15*x44;
             const double x58 = 1.0/x53;
             const double x59 = x54*x58;
             const double x60 = x55 - x54*x59;
@@ -2483,13 +2483,13 @@ void fourbar_constrained_inverse_dynamics_batch(int count, const double *FOURBAR
             const double x26 = 0.09*x20 + 0.018*x22;
             const double x27 = 0.613125*c3 + 0.010416666666666666*qdd3;
             const double x28 = c2*x25 + s2*x24;
-            const double x29 = x17 + x26 + 0.1*x28;
+            const double x29 = x17 + 0.1*x28 + x26;
             const double x30 = -x7*x26 + x9*x27;
             const double x31 = x6*x26 - x10*x27;
             const double x32 = x31 - L2_1*x30;
             const double x33 = D_inv2*x32;
             const double x34 = D_inv1*x30 - L2_1*x33;
-            const double x35 = x29 + x5*x34 - x4*x33;
+            const double x35 = x29 - x4*x33 + x5*x34;
             tau_a[0 * count + start + k] = x35;
 
         }
@@ -2563,7 +2563,7 @@ void fourbar_reduced_mass_matrix_batch(int count, const double *FOURBAR_RESTRICT
             const double x26 = x25 - L2_1*x24;
             const double x27 = D_inv2*x26;
             const double x28 = D_inv1*x24 - L2_1*x27;
-            const double x29 = x21 + x5*x28 - x4*x27;
+            const double x29 = x21 - x4*x27 + x5*x28;
             M_a[0 * count + start + k] = x29;
 
         }
@@ -2661,7 +2661,7 @@ void fourbar_reduced_bias_batch(int count, const double *FOURBAR_RESTRICT q, con
             const double x47 = x46 - L2_1*x45;
             const double x48 = D_inv2*x47;
             const double x49 = D_inv1*x45 - L2_1*x48;
-            const double x50 = x44 + x5*x49 - x4*x48;
+            const double x50 = x44 - x4*x48 + x5*x49;
             h_a[0 * count + start + k] = x50;
 
         }

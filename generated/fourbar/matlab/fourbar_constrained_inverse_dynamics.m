@@ -70,13 +70,13 @@ function tau_a = fourbar_constrained_inverse_dynamics(q, qd, qdd)
   x26 = 0.09*x20 + 0.018*x22;
   x27 = 0.613125*c3 + 0.010416666666666666*qdd3;
   x28 = c2.*x25 + s2.*x24;
-  x29 = x17 + x26 + 0.1*x28;
+  x29 = x17 + 0.1*x28 + x26;
   x30 = -x7.*x26 + x9.*x27;
   x31 = x6.*x26 - x10.*x27;
   x32 = x31 - L2_1.*x30;
   x33 = D_inv2.*x32;
   x34 = D_inv1.*x30 - L2_1.*x33;
-  x35 = x29 + x5.*x34 - x4.*x33;
+  x35 = x29 - x4.*x33 + x5.*x34;
   tau_a = zeros(1, N);
   tau_a(1, :) = x35;
 end

@@ -35,7 +35,7 @@ function T = fourbar_kinetic_energy(q, qd)
   x13 = 0.18*x4.*x9 + x4.*x12;
   x14 = 0.010416666666666666*qd3;
   x15 = qd3.*x14;
-  x16 = 0.5*x11 + 0.5*x13 + 0.5*x15;
+  x16 = 0.5*x11 + 0.5*x15 + 0.5*x13;
   T = zeros(1, N);
   T(1, :) = x16;
 end

@@ -33,7 +33,7 @@ function U = fourbar_potential_energy(q)
   x6 = 0.06*x0 + 0.09*x3;
   s3 = sin(q3);
   x9 = -0.613125*s3;
-  x10 = -x2 - x6 - x9;
+  x10 = -x9 - x2 - x6;
   U = zeros(1, N);
   U(1, :) = x10;
 end

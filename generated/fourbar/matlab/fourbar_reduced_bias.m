@@ -87,7 +87,7 @@ function h_a = fourbar_reduced_bias(q, qd)
   x47 = x46 - L2_1.*x45;
   x48 = D_inv2.*x47;
   x49 = D_inv1.*x45 - L2_1.*x48;
-  x50 = x44 + x5.*x49 - x4.*x48;
+  x50 = x44 - x4.*x48 + x5.*x49;
   h_a = zeros(1, N);
   h_a(1, :) = x50;
 end

@@ -61,7 +61,7 @@ function M_a = fourbar_reduced_mass_matrix(q)
   x26 = x25 - L2_1.*x24;
   x27 = D_inv2.*x26;
   x28 = D_inv1.*x24 - L2_1.*x27;
-  x29 = x21 + x5.*x28 - x4.*x27;
+  x29 = x21 - x4.*x27 + x5.*x28;
   M_a = zeros(1, N);
   M_a(1, :) = x29;
 end

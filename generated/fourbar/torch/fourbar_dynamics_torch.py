@@ -136,7 +136,7 @@ def _inverse_dynamics(q, qd, qdd):
     del c3
     x26 = s2*x14 + c2*x15
     del c2, s2, x14, x15
-    x29 = x6 + x17 + 0.1*x26
+    x29 = x6 + 0.1*x26 + x17
     del x6, x26
     return _stack([
         x29,
@@ -391,7 +391,7 @@ def _forward_dynamics(q, qd, tau):
     del c3
     x26 = s2*x14
     del s2, x14
-    x29 = x6 + x17 + 0.1*x26
+    x29 = x6 + 0.1*x26 + x17
     del x6, x26
     x5 = -x29 + tau1
     del x29
@@ -563,7 +563,7 @@ def forward_dynamics_derivatives(q, qd, tau):
     x17 = 0.09*x10
     del x10
     x26 = s2*x14
-    x29 = x6 + x17 + 0.1*x26
+    x29 = x6 + 0.1*x26 + x17
     del x6, x26
     x5 = -x29 + tau1
     del x29
@@ -762,7 +762,7 @@ def kinetic_energy(q, qd):
     x14 = 0.010416666666666666*qd3
     x15 = qd3*x14
     del x14
-    x16 = 0.5*x11 + 0.5*x13 + 0.5*x15
+    x16 = 0.5*x11 + 0.5*x15 + 0.5*x13
     del x11, x13, x15
     return _stack([
         x16,
@@ -798,7 +798,7 @@ def potential_energy(q):
     del x0, x3
     x9 = -0.613125*s3
     del s3
-    x10 = -x2 - x6 - x9
+    x10 = -x9 - x2 - x6
     del x2, x6, x9
     return _stack([
         x10,
@@ -1524,9 +1524,9 @@ def centre_of_mass(q):
     x0 = c1*c2 - s1*s2
     x1 = -c1*s2 - s1*c2
     del c2, s2
-    x4 = 0.05384615384615384*c1 + 0.06923076923076922*x0 + 0.04807692307692307*c3 + 0.11538461538461536
+    x4 = 0.11538461538461536 + 0.05384615384615384*c1 + 0.04807692307692307*c3 + 0.06923076923076922*x0
     del c1, x0, c3
-    x5 = 0.05384615384615384*s1 - 0.06923076923076922*x1 + 0.04807692307692307*s3
+    x5 = 0.05384615384615384*s1 + 0.04807692307692307*s3 - 0.06923076923076922*x1
     del s1, x1, s3
     return _stack([
         x4,
@@ -1640,7 +1640,7 @@ def centroidal_momentum_matrix(q):
     x23 = x4*x4 + x5*x5
     x24 = x4*x17 + x5*x18
     del x17, x18
-    x28 = 0.6*x23 + 2.0*x24 + 0.018
+    x28 = 0.018 + 0.6*x23 + 2.0*x24
     del x23, x24
     x38 = 0.0375*c3 + 0.05541666666666666
     del c3
@@ -1655,10 +1655,10 @@ def centroidal_momentum_matrix(q):
     del x44
     x48 = 0.6*x5 - x7
     x49 = -0.6*x4 + x6
-    x50 = x28 - x4*x6 - x5*x7 - x45*x49 + x46*x48
+    x50 = -x4*x6 - x5*x7 + x28 - x45*x49 + x46*x48
     del x4, x5, x6, x7, x28
     x51 = x8 - 0.15
-    x52 = -0.3*x8 - x45*x51 - x9*x46 + x38
+    x52 = x38 - 0.3*x8 - x45*x51 - x9*x46
     del x8, x38, x45, x46
     return _stack([
         -x40,
@@ -2073,7 +2073,7 @@ def constrained_forward_dynamics(q, qd, tau):
     x24 = 0.613125*c3
     x26 = s2*x14
     del x14
-    x29 = x6 + x17 + 0.1*x26
+    x29 = x6 + 0.1*x26 + x17
     del x6, x26
     x5 = -s1*s2 + c2*c1
     x8 = -c2*s1 - c1*s2
@@ -2142,15 +2142,15 @@ def constrained_forward_dynamics(q, qd, tau):
     x50 = x15*D_inv1
     x51 = D_inv2*x46
     x52 = -96.0*x22
-    x53 = -x16*x47 + x45*x48 + x21*x49
+    x53 = x21*x49 - x16*x47 + x45*x48
     del x45
-    x54 = x15*x47 + x46*x48 - x22*x49
+    x54 = -x22*x49 + x15*x47 + x46*x48
     del x47, x48, x49
-    x55 = x15*x50 + x46*x51 - x22*x52
+    x55 = -x22*x52 + x15*x50 + x46*x51
     del x46, x50, x51, x52
-    x56 = x36 - x16*x44 - x19*x43 + x21*x42
+    x56 = x21*x42 + x36 - x19*x43 - x16*x44
     del x36
-    x57 = x37 + x15*x44 + x18*x43 - x22*x42
+    x57 = -x22*x42 + x37 + x18*x43 + x15*x44
     del x37
     x58 = 1.0/x53
     del x53
@@ -2241,7 +2241,7 @@ def stabilized_forward_dynamics(q, qd, tau, baumgarte):
     x24 = 0.613125*c3
     x26 = s2*x14
     del x14
-    x29 = x6 + x17 + 0.1*x26
+    x29 = x6 + 0.1*x26 + x17
     del x6, x26
     x5 = -s1*s2 + c2*c1
     x8 = -c2*s1 - c1*s2
@@ -2285,11 +2285,11 @@ def stabilized_forward_dynamics(q, qd, tau, baumgarte):
     x39 = x16 - x21
     x40 = 2.0*baumgarte_alpha
     x41 = baumgarte_beta*baumgarte_beta
-    x42 = -qd1*x16 - qd2*x19 + x21*qd3
-    x43 = x36 + x40*x42 + x38*x41
+    x42 = x21*qd3 - qd1*x16 - qd2*x19
+    x43 = x36 + x38*x41 + x40*x42
     del x36, x38, x42
-    x44 = qd1*x15 + qd2*x18 - x22*qd3
-    x45 = x37 + x40*x44 + x39*x41
+    x44 = -x22*qd3 + qd1*x15 + qd2*x18
+    x45 = x37 + x39*x41 + x40*x44
     del x37, x39, x40, x41, x44
     D_inv1 = 1.0/x13
     del x13
@@ -2320,15 +2320,15 @@ def stabilized_forward_dynamics(q, qd, tau, baumgarte):
     x58 = x15*D_inv1
     x59 = D_inv2*x54
     x60 = -96.0*x22
-    x61 = -x16*x55 + x53*x56 + x21*x57
+    x61 = x21*x57 - x16*x55 + x53*x56
     del x53
-    x62 = x15*x55 + x54*x56 - x22*x57
+    x62 = -x22*x57 + x15*x55 + x54*x56
     del x55, x56, x57
-    x63 = x15*x58 + x54*x59 - x22*x60
+    x63 = -x22*x60 + x15*x58 + x54*x59
     del x54, x58, x59, x60
-    x64 = x43 - x16*x52 - x19*x51 + x21*x50
+    x64 = x21*x50 + x43 - x19*x51 - x16*x52
     del x43
-    x65 = x45 + x15*x52 + x18*x51 - x22*x50
+    x65 = -x22*x50 + x45 + x18*x51 + x15*x52
     del x45
     x66 = 1.0/x61
     del x61
@@ -2416,7 +2416,7 @@ def constraint_forces(q, qd, tau):
     x24 = 0.613125*c3
     x26 = s2*x14
     del x14
-    x29 = x6 + x17 + 0.1*x26
+    x29 = x6 + 0.1*x26 + x17
     del x6, x26
     x5 = -s1*s2 + c2*c1
     x8 = -c2*s1 - c1*s2
@@ -2488,15 +2488,15 @@ def constraint_forces(q, qd, tau):
     x51 = D_inv2*x46
     del D_inv2
     x52 = -96.0*x22
-    x53 = -x16*x47 + x45*x48 + x21*x49
+    x53 = x21*x49 - x16*x47 + x45*x48
     del x45
-    x54 = x15*x47 + x46*x48 - x22*x49
+    x54 = -x22*x49 + x15*x47 + x46*x48
     del x47, x48, x49
-    x55 = x15*x50 + x46*x51 - x22*x52
+    x55 = -x22*x52 + x15*x50 + x46*x51
     del x46, x50, x51, x52
-    x56 = x36 - x16*x44 - x19*x43 + x21*x42
+    x56 = x21*x42 + x36 - x19*x43 - x16*x44
     del x16, x19, x21, x36
-    x57 = x37 + x15*x44 + x18*x43 - x22*x42
+    x57 = -x22*x42 + x37 + x18*x43 + x15*x44
     del x15, x18, x22, x37, x42, x43, x44
     x58 = 1.0/x53
     del x53
@@ -2595,7 +2595,7 @@ def constrained_inverse_dynamics(q, qd, qdd):
     del c3
     x28 = c2*x25 + s2*x24
     del c2, s2, x24, x25
-    x29 = x17 + x26 + 0.1*x28
+    x29 = x17 + 0.1*x28 + x26
     del x17, x28
     x30 = -x7*x26 + x9*x27
     del x7, x9
@@ -2607,7 +2607,7 @@ def constrained_inverse_dynamics(q, qd, qdd):
     del D_inv2, x32
     x34 = D_inv1*x30 - L2_1*x33
     del D_inv1, L2_1, x30
-    x35 = x29 + x5*x34 - x4*x33
+    x35 = x29 - x4*x33 + x5*x34
     del x4, x5, x29, x33, x34
     return _stack([
         x35,
@@ -2690,7 +2690,7 @@ def reduced_mass_matrix(q):
     del D_inv2, x26
     x28 = D_inv1*x24 - L2_1*x27
     del D_inv1, L2_1, x24
-    x29 = x21 + x5*x28 - x4*x27
+    x29 = x21 - x4*x27 + x5*x28
     del x4, x5, x21, x27, x28
     return _stack([
         x29,
@@ -2806,7 +2806,7 @@ def reduced_bias(q, qd):
     del D_inv2, x47
     x49 = D_inv1*x45 - L2_1*x48
     del D_inv1, L2_1, x45
-    x50 = x44 + x5*x49 - x4*x48
+    x50 = x44 - x4*x48 + x5*x49
     del x4, x5, x44, x48, x49
     return _stack([
         x50,

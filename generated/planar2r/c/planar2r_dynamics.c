@@ -128,7 +128,7 @@ void planar2r_inverse_dynamics(const double *PLANAR2R_RESTRICT q, const double *
     const double x19 = x2*x16;
     const double x21 = x3*x16 + x2*x14;
     const double x23 = s2*x18 + c2*x19;
-    const double x26 = x10 + x21 + l1*x23;
+    const double x26 = x10 + l1*x23 + x21;
     tau[0] = x26;
     tau[1] = x21;
     if (f_tip != NULL) {
@@ -158,7 +158,7 @@ void planar2r_mass_matrix(const double *PLANAR2R_RESTRICT q, const double *PLANA
     const double x5 = l1*c2;
     const double x6 = x3 + x2*x5;
     const double x8 = x2*c2;
-    const double x10 = x1 + x6 + l1*x8;
+    const double x10 = x1 + l1*x8 + x6;
     M[0] = x10;
     M[1] = x6;
     M[2] = x6;
@@ -309,7 +309,7 @@ static void planar2r_solve_forward_dynamics(const double *PLANAR2R_RESTRICT q, c
     const double x5 = l1*c2;
     const double x6 = x3 + x2*x5;
     const double x8 = x2*c2;
-    const double x10 = x1 + x6 + l1*x8;
+    const double x10 = x1 + l1*x8 + x6;
     const double x0 = m2*l1 + l1*m1;
     const double x4 = s1*g;
     const double x7 = c1*g;
@@ -322,7 +322,7 @@ static void planar2r_solve_forward_dynamics(const double *PLANAR2R_RESTRICT q, c
     const double x18 = x2*x17;
     const double x21 = x2*x14;
     const double x23 = s2*x18;
-    const double x26 = x11 + x21 + l1*x23;
+    const double x26 = x11 + l1*x23 + x21;
     const double x13 = -x26 + tau1;
     const double x16 = -x21 + tau2;
     const double D_inv1 = 1.0/x10;
@@ -438,7 +438,7 @@ void planar2r_forward_dynamics_derivatives(const double *PLANAR2R_RESTRICT q, co
     const double x5 = l1*c2;
     const double x6 = x3 + x2*x5;
     const double x8 = x2*c2;
-    const double x10 = x1 + x6 + l1*x8;
+    const double x10 = x1 + l1*x8 + x6;
     const double x0 = m2*l1 + l1*m1;
     const double x4 = s1*g;
     const double x7 = c1*g;
@@ -451,7 +451,7 @@ void planar2r_forward_dynamics_derivatives(const double *PLANAR2R_RESTRICT q, co
     const double x18 = x2*x17;
     const double x21 = x2*x14;
     const double x23 = s2*x18;
-    const double x26 = x11 + x21 + l1*x23;
+    const double x26 = x11 + l1*x23 + x21;
     const double x13 = -x26 + tau1;
     const double x16 = -x21 + tau2;
     const double D_inv1 = 1.0/x10;
@@ -1152,7 +1152,7 @@ void planar2r_centroidal_momentum_matrix(const double *PLANAR2R_RESTRICT q, cons
     const double x18 = -x2*x7;
     const double x21 = x8*x8 + x9*x9;
     const double x22 = x8*x17 + x9*x18;
-    const double x26 = x3 + 2.0*x22 + m2*x21;
+    const double x26 = x3 + m2*x21 + 2.0*x22;
     const double x27 = m1 + m2;
     const double x28 = x4 + x10;
     const double x29 = x5 + x11;
@@ -1160,10 +1160,10 @@ void planar2r_centroidal_momentum_matrix(const double *PLANAR2R_RESTRICT q, cons
     const double x34 = 1.0/x27;
     const double x35 = x28*x34;
     const double x36 = x29*x34;
-    const double x37 = x33 - x28*x35 - x29*x36;
+    const double x37 = -x28*x35 - x29*x36 + x33;
     const double x38 = m2*x9 - x11;
     const double x39 = -m2*x8 + x10;
-    const double x40 = x26 - x8*x10 - x9*x11 - x35*x39 + x36*x38;
+    const double x40 = -x8*x10 - x9*x11 + x26 - x35*x39 + x36*x38;
     A_G[0] = -x29;
     A_G[1] = x38;
     A_G[2] = x28;
@@ -1200,7 +1200,7 @@ void planar2r_task_inertia(const double *PLANAR2R_RESTRICT q, const double *PLAN
     const double x5 = l1*c2;
     const double x6 = x3 + x2*x5;
     const double x8 = x2*c2;
-    const double x10 = x1 + x6 + l1*x8;
+    const double x10 = x1 + l1*x8 + x6;
     const double x0 = -s1*s2 + c2*c1;
     const double x4 = -c2*s1 - c1*s2;
     const double x7 = l1*c1;
@@ -1259,7 +1259,7 @@ void planar2r_task_bias(const double *PLANAR2R_RESTRICT q, const double *PLANAR2
     const double x5 = l1*c2;
     const double x6 = x3 + x2*x5;
     const double x8 = x2*c2;
-    const double x10 = x1 + x6 + l1*x8;
+    const double x10 = x1 + l1*x8 + x6;
     const double x0 = -s1*s2 + c2*c1;
     const double x4 = -c2*s1 - c1*s2;
     const double x7 = l1*c1;

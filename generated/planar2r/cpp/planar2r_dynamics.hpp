@@ -117,7 +117,7 @@ Eigen::Matrix<Scalar, 2, 1> inverse_dynamics(const Eigen::Matrix<Scalar, 2, 1>& 
     const Scalar x19 = x2*x16;
     const Scalar x21 = x3*x16 + x2*x14;
     const Scalar x23 = s2*x18 + c2*x19;
-    const Scalar x26 = x10 + x21 + l1*x23;
+    const Scalar x26 = x10 + l1*x23 + x21;
     Eigen::Matrix<Scalar, 2, 1> tau;
     tau(0) = x26;
     tau(1) = x21;
@@ -140,7 +140,7 @@ Eigen::Matrix<Scalar, 2, 2> mass_matrix(const Eigen::Matrix<Scalar, 2, 1>& q, co
     const Scalar x5 = l1*c2;
     const Scalar x6 = x3 + x2*x5;
     const Scalar x8 = x2*c2;
-    const Scalar x10 = x1 + x6 + l1*x8;
+    const Scalar x10 = x1 + l1*x8 + x6;
     Eigen::Matrix<Scalar, 2, 2> M;
     M(0, 0) = x10;
     M(0, 1) = x6;
@@ -291,7 +291,7 @@ Eigen::Matrix<Scalar, 2, 1> forward_dynamics(const Eigen::Matrix<Scalar, 2, 1>& 
     const Scalar x5 = l1*c2;
     const Scalar x6 = x3 + x2*x5;
     const Scalar x8 = x2*c2;
-    const Scalar x10 = x1 + x6 + l1*x8;
+    const Scalar x10 = x1 + l1*x8 + x6;
     const Scalar x0 = m2*l1 + l1*m1;
     const Scalar c1 = cos(q1);
     const Scalar s1 = sin(q1);
@@ -307,7 +307,7 @@ Eigen::Matrix<Scalar, 2, 1> forward_dynamics(const Eigen::Matrix<Scalar, 2, 1>& 
     const Scalar x18 = x2*x17;
     const Scalar x21 = x2*x14;
     const Scalar x23 = s2*x18;
-    const Scalar x26 = x11 + x21 + l1*x23;
+    const Scalar x26 = x11 + l1*x23 + x21;
     const Scalar x13 = -x26 + tau1;
     const Scalar x16 = -x21 + tau2;
     const Scalar D_inv1 = 1.0/x10;
@@ -405,7 +405,7 @@ Eigen::Matrix<Scalar, 2, 6> forward_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x5 = l1*c2;
     const Scalar x6 = x3 + x2*x5;
     const Scalar x8 = x2*c2;
-    const Scalar x10 = x1 + x6 + l1*x8;
+    const Scalar x10 = x1 + l1*x8 + x6;
     const Scalar x0 = m2*l1 + l1*m1;
     const Scalar c1 = cos(q1);
     const Scalar s1 = sin(q1);
@@ -421,7 +421,7 @@ Eigen::Matrix<Scalar, 2, 6> forward_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x18 = x2*x17;
     const Scalar x21 = x2*x14;
     const Scalar x23 = s2*x18;
-    const Scalar x26 = x11 + x21 + l1*x23;
+    const Scalar x26 = x11 + l1*x23 + x21;
     const Scalar x13 = -x26 + tau1;
     const Scalar x16 = -x21 + tau2;
     const Scalar D_inv1 = 1.0/x10;
@@ -1122,7 +1122,7 @@ Eigen::Matrix<Scalar, 6, 2> centroidal_momentum_matrix(const Eigen::Matrix<Scala
     const Scalar x18 = -x2*x7;
     const Scalar x21 = x8*x8 + x9*x9;
     const Scalar x22 = x8*x17 + x9*x18;
-    const Scalar x26 = x3 + 2.0*x22 + m2*x21;
+    const Scalar x26 = x3 + m2*x21 + 2.0*x22;
     const Scalar x27 = m1 + m2;
     const Scalar x28 = x4 + x10;
     const Scalar x29 = x5 + x11;
@@ -1130,10 +1130,10 @@ Eigen::Matrix<Scalar, 6, 2> centroidal_momentum_matrix(const Eigen::Matrix<Scala
     const Scalar x34 = 1.0/x27;
     const Scalar x35 = x28*x34;
     const Scalar x36 = x29*x34;
-    const Scalar x37 = x33 - x28*x35 - x29*x36;
+    const Scalar x37 = -x28*x35 - x29*x36 + x33;
     const Scalar x38 = m2*x9 - x11;
     const Scalar x39 = -m2*x8 + x10;
-    const Scalar x40 = x26 - x8*x10 - x9*x11 - x35*x39 + x36*x38;
+    const Scalar x40 = -x8*x10 - x9*x11 + x26 - x35*x39 + x36*x38;
     Eigen::Matrix<Scalar, 6, 2> A_G;
     A_G(0, 0) = -x29;
     A_G(0, 1) = x38;
@@ -1167,7 +1167,7 @@ Eigen::Matrix<Scalar, 2, 2> task_inertia(const Eigen::Matrix<Scalar, 2, 1>& q, c
     const Scalar x5 = l1*c2;
     const Scalar x6 = x3 + x2*x5;
     const Scalar x8 = x2*c2;
-    const Scalar x10 = x1 + x6 + l1*x8;
+    const Scalar x10 = x1 + l1*x8 + x6;
     const Scalar c1 = cos(q1);
     const Scalar s1 = sin(q1);
     const Scalar s2 = sin(q2);
@@ -1226,7 +1226,7 @@ Eigen::Matrix<Scalar, 2, 1> task_bias(const Eigen::Matrix<Scalar, 2, 1>& q, cons
     const Scalar x5 = l1*c2;
     const Scalar x6 = x3 + x2*x5;
     const Scalar x8 = x2*c2;
-    const Scalar x10 = x1 + x6 + l1*x8;
+    const Scalar x10 = x1 + l1*x8 + x6;
     const Scalar c1 = cos(q1);
     const Scalar s1 = sin(q1);
     const Scalar s2 = sin(q2);

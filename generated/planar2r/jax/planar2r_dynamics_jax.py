@@ -159,7 +159,7 @@ def _inverse_dynamics(q, qd, qdd, p):
     del x2, x3, x14, x16
     x23 = s2*x18 + c2*x19
     del c2, s2, x18, x19
-    x26 = x10 + x21 + l1*x23
+    x26 = x10 + l1*x23 + x21
     del x10, x23
     return _stack([
         x26,
@@ -205,7 +205,7 @@ def mass_matrix(q, p):
     del x5
     x8 = x2*c2
     del x2, c2
-    x10 = x1 + x6 + l1*x8
+    x10 = x1 + l1*x8 + x6
     del x1, x8
     return _stack([
         x10,
@@ -424,7 +424,7 @@ def _forward_dynamics(q, qd, tau, p):
     x6 = x3 + x2*x5
     del x5
     x8 = x2*c2
-    x10 = x1 + x6 + l1*x8
+    x10 = x1 + l1*x8 + x6
     del x1, x8
     x0 = m2*l1 + l1*m1
     x4 = s1*g
@@ -447,7 +447,7 @@ def _forward_dynamics(q, qd, tau, p):
     del x2, x14
     x23 = s2*x18
     del s2, x18
-    x26 = x11 + x21 + l1*x23
+    x26 = x11 + l1*x23 + x21
     del x11, x23
     x13 = -x26 + tau1
     del x26
@@ -608,7 +608,7 @@ def forward_dynamics_derivatives(q, qd, tau, p):
     x6 = x3 + x2*x5
     del x5
     x8 = x2*c2
-    x10 = x1 + x6 + l1*x8
+    x10 = x1 + l1*x8 + x6
     del x1, x8
     x0 = m2*l1 + l1*m1
     x4 = s1*g
@@ -627,7 +627,7 @@ def forward_dynamics_derivatives(q, qd, tau, p):
     x21 = x2*x14
     del x14
     x23 = s2*x18
-    x26 = x11 + x21 + l1*x23
+    x26 = x11 + l1*x23 + x21
     del x11, x23
     x13 = -x26 + tau1
     del x26
@@ -1584,7 +1584,7 @@ def centroidal_momentum_matrix(q, p):
     x21 = x8*x8 + x9*x9
     x22 = x8*x17 + x9*x18
     del x17, x18
-    x26 = x3 + 2.0*x22 + m2*x21
+    x26 = x3 + m2*x21 + 2.0*x22
     del x3, x21, x22
     x27 = m1 + m2
     x28 = x4 + x10
@@ -1598,11 +1598,11 @@ def centroidal_momentum_matrix(q, p):
     x35 = x28*x34
     x36 = x29*x34
     del x34
-    x37 = x33 - x28*x35 - x29*x36
+    x37 = -x28*x35 - x29*x36 + x33
     del x33
     x38 = m2*x9 - x11
     x39 = -m2*x8 + x10
-    x40 = x26 - x8*x10 - x9*x11 - x35*x39 + x36*x38
+    x40 = -x8*x10 - x9*x11 + x26 - x35*x39 + x36*x38
     del x8, x9, x10, x11, x26, x35, x36
     return _stack([
         -x29,
@@ -1649,7 +1649,7 @@ def task_inertia(q, p):
     del x5
     x8 = x2*c2
     del x2
-    x10 = x1 + x6 + l1*x8
+    x10 = x1 + l1*x8 + x6
     del x1, x8
     x0 = -s1*s2 + c2*c1
     x4 = -c2*s1 - c1*s2
@@ -1739,7 +1739,7 @@ def task_bias(q, qd, p):
     x6 = x3 + x2*x5
     del x5
     x8 = x2*c2
-    x10 = x1 + x6 + l1*x8
+    x10 = x1 + l1*x8 + x6
     del x1, x8
     x0 = -s1*s2 + c2*c1
     x4 = -c2*s1 - c1*s2

@@ -43,7 +43,7 @@ function U = puma560_mdh_potential_energy(q)
   x12 = -x7.*s5 + x4.*c5;
   x13 = 0.34*x9;
   x16 = 0.09*x9 - 0.0028799999999999997*x12;
-  x17 = -x2 - x6 - x10 - x13 - x16;
+  x17 = -x2 - x6 - x13 - x10 - x16;
   U = zeros(1, N);
   U(1, :) = x17;
 end
