@@ -224,14 +224,20 @@ def _texts(p: ir.Program, names: dict[int, str], language: ir.Language) -> tuple
     key = tuple(names[s.index] for _, nodes in p.inputs for s in nodes) + tuple(names[v.index] for v in p.assignments)
     shared = _TEXTS.setdefault(p, {})
     hit = shared.get(key)
-    if hit is None:
-        hit = shared[key] = printed(_SHARED)
-    statements, outputs = hit
-    if any(_POWER in t for t in statements) or any(_POWER in t for t in outputs):
+    if hit is None:  # the texts joined by newlines (which no text holds), translated at once per language
+        statements, outputs = printed(_SHARED)
+        text = "\n".join(statements + outputs)
+        hit = shared[key] = (None if _POWER in text else text, len(statements), len(statements) + len(outputs))
+    text, count, total = hit
+    if text is None:
         return printed(language)
-    table = {ord(c): language.functions[f] for f, c in _SENTINELS.items()}
-    table.update({ord(_TIMES): language.times, ord(_OVER): language.over})
-    return [t.translate(table) for t in statements], [t.translate(table) for t in outputs]
+    if not total:
+        return [], []
+    for f, c in _SENTINELS.items():
+        if c in text:
+            text = text.replace(c, language.functions[f])
+    lines = text.replace(_TIMES, language.times).replace(_OVER, language.over).split("\n")
+    return lines[:count], lines[count:]
 
 
 def code(program: Program, language: ir.Language, reserved: Iterable[str]) -> Code:
