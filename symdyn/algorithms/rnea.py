@@ -216,10 +216,23 @@ def velocities(robot: Robot, q, qd, kin: JointTransforms, record: Hook = no_reco
 
 def wrench(motion: Motion, i: int, body, record: Hook = no_record) -> tuple[Matrix, Matrix]:
     """F_i = m vd_i + U_i MS_i and N_i = J_i wd_i + w_i x (J_i w_i) + MS_i x vd_i (Craig 6.49-6.50
-    about the joint-frame origin; doubled bilinear form in the Coriolis matrix's pass)."""
+    about the joint-frame origin; doubled bilinear form in the Coriolis matrix's pass).
+
+    In the bilinear pass a body with products of inertia takes its moment from U, which the pass
+    has formed anyway: a point r of the link accelerates by U r relative to the origin, so
+    J wd + w x (J w) = int r x (U r) dm = vee(U K - K U^T) with K = int r r^T dm = tr(J)/2 1 - J,
+    two products per entry of K against J w, J w2, two cross products and J wd (solo12's Coriolis
+    matrix: 4773 -> 4473 mul + add; a diagonal J keeps the first form, which is shorter there)."""
     m, MS, J = body
     w, wd, vd = motion.w[i], motion.wd[i], motion.vd[i]
-    F = named_vector(record, m * vd + motion.U[i] * MS)
+    U = motion.U[i]
+    F = named_vector(record, m * vd + U * MS)
+    if motion.bilinear and any(J[a, b] != 0 for a, b in ((0, 1), (0, 2), (1, 2))):
+        half_trace = (J[0, 0] + J[1, 1] + J[2, 2]) / 2
+        K = Matrix(3, 3, lambda a, b: record((half_trace if a == b else 0) - J[a, b]))
+        UK = U * K
+        moment = named_vector(record, [UK[2, 1] - UK[1, 2], UK[0, 2] - UK[2, 0], UK[1, 0] - UK[0, 1]])
+        return F, named_vector(record, moment + MS.cross(vd))
     Jw = named_vector(record, J * w)
     if motion.bilinear:
         w2 = motion.w2[i]

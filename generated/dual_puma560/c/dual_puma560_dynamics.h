@@ -238,7 +238,7 @@ void dual_puma560_coriolis_vector_batch(int count, const double *DUAL_PUMA560_RE
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 1074 mul, 700 add, 20 fn.
+ * Operations: 1038 mul, 676 add, 20 fn.
  * q[12]: joint positions
  * qd[12]: joint velocities
  * C[144] (out): 12 x 12, row-major
@@ -310,7 +310,7 @@ void dual_puma560_forward_dynamics_derivatives_batch(int count, const double *DU
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 1150 mul, 592 add, 20 fn.
+ * Operations: 1134 mul, 578 add, 20 fn.
  * q[12]: joint positions
  * B[792] (out): 12 x 66, row-major
  */

@@ -137,7 +137,7 @@ void mr3link_coriolis_vector_batch(int count, const double *MR3LINK_RESTRICT q, 
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 181 mul, 130 add, 4 fn.
+ * Operations: 162 mul, 116 add, 4 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities
  * C[9] (out): 3 x 3, row-major
@@ -209,7 +209,7 @@ void mr3link_forward_dynamics_derivatives_batch(int count, const double *MR3LINK
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 60 mul, 42 add, 4 fn.
+ * Operations: 52 mul, 35 add, 4 fn.
  * q[3]: joint positions
  * B[9] (out): 3 x 3, row-major
  */

@@ -292,7 +292,7 @@ Eigen::Matrix<Scalar, 3, 1> coriolis_vector(const Eigen::Matrix<Scalar, 3, 1>& q
     return V;
 }
 
-// C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric. Operations: 181 mul, 130 add, 4 fn.
+// C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric. Operations: 162 mul, 116 add, 4 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 3> coriolis_matrix(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd)
 {
@@ -301,118 +301,117 @@ Eigen::Matrix<Scalar, 3, 3> coriolis_matrix(const Eigen::Matrix<Scalar, 3, 1>& q
     const Scalar qd1 = qd(0);
     const Scalar qd2 = qd(1);
     const Scalar qd3 = qd(2);
-    const Scalar x7 = -1.0721835033002196*qd1;
-    const Scalar x9 = -1.822000000000373*qd1;
+    const Scalar x4 = -1.0721835033002196*qd1;
+    const Scalar x7 = -1.822000000000373*qd1;
     const Scalar c2 = cos(q2);
     const Scalar s2 = sin(q2);
-    const Scalar x10 = -c2 - s2;
-    const Scalar x11 = c2 - s2;
-    const Scalar x12 = -qd1*c2 - qd1*s2;
-    const Scalar x13 = qd1*c2 - qd1*s2;
-    const Scalar x14 = -s2*x9 + c2*x9;
-    const Scalar x15 = s2*x9 + c2*x9;
-    const Scalar x16 = -qd2*x11;
-    const Scalar x17 = qd2*x10;
-    const Scalar x20 = x10*x12;
-    const Scalar x23 = x10*x13 + x11*x12;
-    const Scalar x24 = qd2*x10 + x17;
-    const Scalar x25 = qd2*x11 - x16;
-    const Scalar x30 = -0.0006672435000000267*x24 + 1.6584575000000001*x25;
-    const Scalar x32 = 0.6403577314082834*x10 + 0.0001868281800000075*x11;
-    const Scalar x33 = 9.064502947500364e-05*x10 - 0.16743398262500003*x11;
-    const Scalar x34 = 0.0001868281800000075*x10;
-    const Scalar x35 = 9.064502947500364e-05*qd2 + 0.6403577314082834*x12 + 0.0001868281800000075*x13;
-    const Scalar x36 = 0.6479116435917166*qd2 + 9.064502947500364e-05*x12 - 0.16743398262500003*x13;
-    const Scalar x37 = -0.16743398262500003*qd2 + 0.0001868281800000075*x12;
-    const Scalar x38 = 0.6403577314082834*x16 + 0.0001868281800000075*x17 + qd2*x34 - x13*x33 - x11*x36;
-    const Scalar x39 = 9.064502947500364e-05*x16 - 0.16743398262500003*x17 - x12*x34 + 1.6584575000000001*x14 + 0.0006672435000000267*x15 + x13*x32 - x10*x37 + x11*x35;
-    const Scalar x40 = 0.0001868281800000075*x16 + x12*x33 - qd2*x32 + x10*x36;
-    const Scalar x41 = 0.425*x23 + x14;
-    const Scalar x43 = -0.85*x20 + x15;
+    const Scalar x8 = -c2 - s2;
+    const Scalar x9 = c2 - s2;
+    const Scalar x10 = -qd1*c2 - qd1*s2;
+    const Scalar x11 = qd1*c2 - qd1*s2;
+    const Scalar x12 = -s2*x7 + c2*x7;
+    const Scalar x13 = s2*x7 + c2*x7;
+    const Scalar x14 = -qd2*x9;
+    const Scalar x15 = qd2*x8;
+    const Scalar x16 = x9*x11;
+    const Scalar x17 = x9*x11 + x8*x10;
+    const Scalar x18 = x8*x10;
+    const Scalar x19 = qd2*x8 - x15;
+    const Scalar x21 = x8*x11 + x9*x10;
+    const Scalar x22 = qd2*x8 + x15;
+    const Scalar x23 = qd2*x9 - x14;
+    const Scalar x25 = qd2*x9 + x14;
+    const Scalar x28 = -0.0006672435000000267*x22 + 1.6584575000000001*x23;
+    const Scalar x30 = 0.0001868281800000075*x22 - 0.33486796525000007*x18 - 0.6441346875*x23 - 0.0037769560917165768*x25 + 0.33486796525000007*x17 - 9.064502947500364e-05*x21;
+    const Scalar x31 = 0.000373656360000015*x16 - 0.000373656360000015*x18 + 0.16743398262500003*x19 + 0.6403577314082834*x21 + 9.064502947500364e-05*x25;
+    const Scalar x32 = 0.0037769560917165768*x19 - 0.00018129005895000728*x16 + 0.0037769560917165768*x22 - 0.0001868281800000075*x23 + 0.00018129005895000728*x17 - 0.16743398262500003*x21;
+    const Scalar x33 = 1.6584575000000001*x12 + 0.0006672435000000267*x13 + x31;
+    const Scalar x34 = 0.425*x21 + x12;
+    const Scalar x36 = -0.85*x18 + x13;
     const Scalar c3 = cos(q3);
     const Scalar s3 = sin(q3);
-    const Scalar x44 = x10*c3 - x11*s3;
-    const Scalar x45 = x10*s3 + x11*c3;
-    const Scalar x46 = x12*c3 - x13*s3;
-    const Scalar x47 = x12*s3 + x13*c3;
-    const Scalar x48 = x16*c3 - x17*s3;
-    const Scalar x49 = x16*s3 + x17*c3;
-    const Scalar x50 = -s3*x43 + c3*x41;
-    const Scalar x51 = c3*x43 + s3*x41;
-    const Scalar x52 = qd2 + qd3;
-    const Scalar x53 = x48 - qd3*x45;
-    const Scalar x54 = x49 + qd3*x44;
-    const Scalar x55 = x45*x47;
-    const Scalar x57 = x44*x46;
-    const Scalar x60 = x44*x47 + x45*x46;
-    const Scalar x61 = x54 + x44*x52;
-    const Scalar x62 = -x53 + x45*x52;
-    const Scalar x66 = 0.00036172500000001444*x55 + 0.28437500000000004*x60;
-    const Scalar x67 = -0.00018086250000000722*x61 + 0.28437500000000004*x62;
-    const Scalar x68 = -0.5687500000000001*x57 - 0.00018086250000000722*x60;
-    const Scalar x69 = 0.09376787124286252*x44 + 4.521562500000181e-05*x45;
-    const Scalar x70 = 2.9209293750001167e-06*x44 - 0.004592656250000001*x45;
-    const Scalar x71 = 4.521562500000181e-05*x44;
-    const Scalar x72 = 0.09376787124286252*x46 + 4.521562500000181e-05*x47 + 2.9209293750001167e-06*x52;
-    const Scalar x73 = 2.9209293750001167e-06*x46 - 0.004592656250000001*x47 + 0.09581542875713753*x52;
-    const Scalar x74 = 4.521562500000181e-05*x46 - 0.004592656250000001*x52;
-    const Scalar x75 = -0.12085937500000002*x25 + x52*x71 + 0.09376787124286252*x53 + 4.521562500000181e-05*x54 - x47*x70 - x45*x73;
-    const Scalar x76 = -x46*x71 + 2.9209293750001167e-06*x53 - 0.004592656250000001*x54 + x47*x69 - x44*x74 + x45*x72 + 0.28437500000000004*x50 + 0.00018086250000000722*x51;
-    const Scalar x77 = -7.686656250000307e-05*x25 + 4.521562500000181e-05*x53 + x46*x70 - x52*x69 + x44*x73;
-    const Scalar x78 = s3*x68 + c3*x66;
-    const Scalar x80 = s3*x77 + c3*x75;
-    const Scalar x81 = c3*x77 - s3*x75;
-    const Scalar x83 = x30 + x67;
-    const Scalar x85 = x38 - 0.425*x67 + x80;
-    const Scalar x86 = x39 + 0.425*x78 + x76;
-    const Scalar x87 = x40 + x81;
-    const Scalar x90 = s2*x87 + c2*x85;
-    const Scalar x91 = c2*x87 - s2*x85;
-    const Scalar x95 = 0.9110000000001865*x83 + x7 + x91;
-    const Scalar x97 = -x7 - x90;
-    const Scalar x98 = x95 + x97;
-    const Scalar x103 = -0.0013344870000000534*x12 + 3.3169150000000003*x13;
-    const Scalar x105 = -0.16743398262500003*qd2 + 0.0001868281800000075*x12 - 1.288269375*x13 + x37;
-    const Scalar x106 = -9.064502947500364e-05*qd2 + 0.6479116435917166*x12 - 0.0001868281800000075*x13 - x35;
-    const Scalar x108 = -0.85*qd2;
-    const Scalar x109 = -s3*x108;
-    const Scalar x110 = c3*x108;
-    const Scalar x114 = 0.00036172500000001444*x52;
-    const Scalar x115 = -0.00036172500000001444*x46 + 0.5687500000000001*x47;
-    const Scalar x116 = -0.5687500000000001*x52;
-    const Scalar x117 = -0.004592656250000001*x52 - 0.24171875000000004*x13 + 4.521562500000181e-05*x46 - 0.18958330000000007*x47 + x74;
-    const Scalar x118 = 0.28437500000000004*x109 + 0.00018086250000000722*x110;
-    const Scalar x119 = -2.9209293750001167e-06*x52 - 0.00015373312500000614*x13 + 0.09581542875713753*x46 - 4.521562500000181e-05*x47 - x72;
-    const Scalar x120 = s3*x116 + c3*x114;
-    const Scalar x122 = s3*x119 + c3*x117;
-    const Scalar x123 = c3*x119 - s3*x117;
-    const Scalar x125 = x103 + x115;
-    const Scalar x127 = x105 - 0.425*x115 + x122;
-    const Scalar x128 = x118 + 0.425*x120;
-    const Scalar x129 = x106 + x123;
-    const Scalar x132 = s2*x129 + c2*x127;
-    const Scalar x133 = c2*x129 - s2*x127;
-    const Scalar x134 = 0.9110000000001865*x125 + x133;
-    const Scalar x136 = -x132 + x134;
-    const Scalar x137 = 4.521562500000181e-05*x46 - 0.18958330000000007*x47 - 0.004592656250000001*x52 + x74;
-    const Scalar x138 = 0.09581542875713753*x46 - 4.521562500000181e-05*x47 - 2.9209293750001167e-06*x52 - x72;
-    const Scalar x139 = c3*x137 + s3*x138;
-    const Scalar x140 = -s3*x137 + c3*x138;
-    const Scalar x141 = x139 - 0.425*x115;
-    const Scalar x142 = 0.425*x120;
-    const Scalar x145 = s2*x140 + c2*x141;
-    const Scalar x146 = c2*x140 - s2*x141;
-    const Scalar x147 = 0.9110000000001865*x115 + x146;
-    const Scalar x149 = -x145 + x147;
+    const Scalar x37 = x8*c3 - x9*s3;
+    const Scalar x38 = x8*s3 + x9*c3;
+    const Scalar x39 = x10*c3 - x11*s3;
+    const Scalar x40 = x10*s3 + x11*c3;
+    const Scalar x41 = x14*c3 - x15*s3;
+    const Scalar x42 = x14*s3 + x15*c3;
+    const Scalar x43 = -s3*x36 + c3*x34;
+    const Scalar x44 = c3*x36 + s3*x34;
+    const Scalar x45 = qd2 + qd3;
+    const Scalar x46 = x41 - qd3*x38;
+    const Scalar x47 = x42 + qd3*x37;
+    const Scalar x48 = x38*x40;
+    const Scalar x49 = x38*x40 + x37*x39;
+    const Scalar x50 = x37*x39;
+    const Scalar x51 = -x47 + x37*x45;
+    const Scalar x53 = x37*x40 + x38*x39;
+    const Scalar x54 = x47 + x37*x45;
+    const Scalar x55 = -x46 + x38*x45;
+    const Scalar x57 = x46 + x38*x45;
+    const Scalar x59 = 0.00036172500000001444*x48 + 0.28437500000000004*x53;
+    const Scalar x60 = -0.00018086250000000722*x54 + 0.28437500000000004*x55;
+    const Scalar x61 = -0.5687500000000001*x50 - 0.00018086250000000722*x53;
+    const Scalar x62 = 0.009185312500000003*x49 - 0.009185312500000003*x50 - 2.9209293750001167e-06*x53 + 4.521562500000181e-05*x54 - 0.09479165000000003*x55 - 0.0010237787571374946*x57;
+    const Scalar x63 = 9.043125000000362e-05*x48 - 9.043125000000362e-05*x50 + 0.004592656250000001*x51 + 0.09376787124286252*x53 + 2.9209293750001167e-06*x57;
+    const Scalar x64 = -5.841858750000233e-06*x48 + 5.841858750000233e-06*x49 + 0.0010237787571374946*x51 - 0.004592656250000001*x53 + 0.0010237787571375084*x54 - 4.521562500000181e-05*x55;
+    const Scalar x65 = -0.12085937500000002*x23 + x62;
+    const Scalar x66 = 0.28437500000000004*x43 + 0.00018086250000000722*x44 + x63;
+    const Scalar x67 = -7.686656250000307e-05*x23 + x64;
+    const Scalar x68 = s3*x61 + c3*x59;
+    const Scalar x70 = s3*x67 + c3*x65;
+    const Scalar x71 = c3*x67 - s3*x65;
+    const Scalar x73 = x28 + x60;
+    const Scalar x75 = -0.425*x60 + x30 + x70;
+    const Scalar x76 = x33 + x66 + 0.425*x68;
+    const Scalar x77 = x32 + x71;
+    const Scalar x80 = s2*x77 + c2*x75;
+    const Scalar x81 = c2*x77 - s2*x75;
+    const Scalar x85 = 0.9110000000001865*x73 + x4 + x81;
+    const Scalar x87 = -x4 - x80;
+    const Scalar x88 = x85 + x87;
+    const Scalar x93 = -0.0013344870000000534*x10 + 3.3169150000000003*x11;
+    const Scalar x95 = -0.33486796525000007*qd2 + 0.000373656360000015*x10 - 1.288269375*x11;
+    const Scalar x96 = -0.00018129005895000728*qd2 + 0.0075539121834331535*x10 - 0.000373656360000015*x11;
+    const Scalar x98 = -0.85*qd2;
+    const Scalar x99 = -s3*x98;
+    const Scalar x100 = c3*x98;
+    const Scalar x104 = 0.00036172500000001444*x45;
+    const Scalar x105 = -0.00036172500000001444*x39 + 0.5687500000000001*x40;
+    const Scalar x106 = -0.5687500000000001*x45;
+    const Scalar x107 = 9.043125000000362e-05*x39 - 0.18958330000000007*x40 - 0.009185312500000003*x45;
+    const Scalar x108 = 0.002047557514275017*x39 - 9.043125000000362e-05*x40 - 5.841858750000233e-06*x45;
+    const Scalar x109 = -0.24171875000000004*x11 + x107;
+    const Scalar x110 = 0.28437500000000004*x99 + 0.00018086250000000722*x100;
+    const Scalar x111 = -0.00015373312500000614*x11 + x108;
+    const Scalar x112 = s3*x106 + c3*x104;
+    const Scalar x114 = s3*x111 + c3*x109;
+    const Scalar x115 = c3*x111 - s3*x109;
+    const Scalar x117 = x93 + x105;
+    const Scalar x119 = x95 - 0.425*x105 + x114;
+    const Scalar x120 = x110 + 0.425*x112;
+    const Scalar x121 = x96 + x115;
+    const Scalar x124 = s2*x121 + c2*x119;
+    const Scalar x125 = c2*x121 - s2*x119;
+    const Scalar x126 = 0.9110000000001865*x117 + x125;
+    const Scalar x128 = -x124 + x126;
+    const Scalar x129 = s3*x108 + c3*x107;
+    const Scalar x130 = c3*x108 - s3*x107;
+    const Scalar x131 = -0.425*x105 + x129;
+    const Scalar x132 = 0.425*x112;
+    const Scalar x135 = s2*x130 + c2*x131;
+    const Scalar x136 = c2*x130 - s2*x131;
+    const Scalar x137 = 0.9110000000001865*x105 + x136;
+    const Scalar x139 = -x135 + x137;
     Eigen::Matrix<Scalar, 3, 3> C;
-    C(0, 0) = x98;
-    C(0, 1) = x136;
-    C(0, 2) = x149;
-    C(1, 0) = x86;
-    C(1, 1) = x128;
-    C(1, 2) = x142;
-    C(2, 0) = x76;
-    C(2, 1) = x118;
+    C(0, 0) = x88;
+    C(0, 1) = x128;
+    C(0, 2) = x139;
+    C(1, 0) = x76;
+    C(1, 1) = x120;
+    C(1, 2) = x132;
+    C(2, 0) = x66;
+    C(2, 1) = x110;
     C(2, 2) = 0.0;
     return C;
 }
@@ -1148,7 +1147,7 @@ Eigen::Matrix<Scalar, 3, 9> forward_dynamics_derivatives(const Eigen::Matrix<Sca
     return dqdd_dx;
 }
 
-// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 60 mul, 42 add, 4 fn.
+// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form). Operations: 52 mul, 35 add, 4 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 3> coriolis_b(const Eigen::Matrix<Scalar, 3, 1>& q)
 {
@@ -1163,48 +1162,46 @@ Eigen::Matrix<Scalar, 3, 3> coriolis_b(const Eigen::Matrix<Scalar, 3, 1>& q)
     const Scalar x2 = x0*c3 - x1*s3;
     const Scalar x3 = x0*s3 + x1*c3;
     const Scalar x6 = -0.0013344870000000534*x0 + 3.3169150000000003*x1;
-    const Scalar x7 = 0.6403577314082834*x0 + 0.0001868281800000075*x1;
-    const Scalar x10 = 0.000373656360000015*x0 - 1.288269375*x1;
-    const Scalar x11 = 0.6479116435917166*x0 - 0.0001868281800000075*x1 - x7;
-    const Scalar x15 = -0.00036172500000001444*x2 + 0.5687500000000001*x3;
-    const Scalar x16 = 0.09376787124286252*x2 + 4.521562500000181e-05*x3;
-    const Scalar x19 = -0.24171875000000004*x1 + 9.043125000000362e-05*x2 - 0.18958330000000007*x3;
-    const Scalar x20 = -0.00015373312500000614*x1 + 0.09581542875713753*x2 - 4.521562500000181e-05*x3 - x16;
-    const Scalar x21 = s3*x20 + c3*x19;
-    const Scalar x22 = c3*x20 - s3*x19;
-    const Scalar x23 = x6 + x15;
-    const Scalar x24 = x10 - 0.425*x15 + x21;
-    const Scalar x25 = x11 + x22;
-    const Scalar x26 = s2*x25 + c2*x24;
-    const Scalar x27 = c2*x25 - s2*x24;
-    const Scalar x28 = 0.9110000000001865*x23 + x27;
-    const Scalar x29 = -x26 + x28;
-    const Scalar x30 = 2.0*x29;
-    const Scalar x31 = 9.043125000000362e-05*x2 - 0.18958330000000007*x3;
-    const Scalar x32 = 0.09581542875713753*x2 - 4.521562500000181e-05*x3 - x16;
-    const Scalar x33 = s3*x32 + c3*x31;
-    const Scalar x34 = c3*x32 - s3*x31;
-    const Scalar x35 = -0.425*x15 + x33;
-    const Scalar x36 = s2*x34 + c2*x35;
-    const Scalar x37 = c2*x34 - s2*x35;
-    const Scalar x38 = 0.9110000000001865*x15 + x37;
-    const Scalar x39 = -x36 + x38;
-    const Scalar x40 = 2.0*x39;
-    const Scalar x41 = 0.00036172500000001444*c3 - 0.5687500000000001*s3;
-    const Scalar x43 = -0.009185312500000003*c3 - 5.841858750000233e-06*s3;
-    const Scalar x44 = -5.841858750000233e-06*c3 + 0.009185312500000003*s3;
-    const Scalar x48 = c2*x43 + s2*x44;
-    const Scalar x49 = -s2*x43 + c2*x44;
-    const Scalar x51 = -x48 + x49;
-    const Scalar x52 = 2.0*x51;
-    const Scalar x53 = 0.85*x41;
+    const Scalar x7 = 0.000373656360000015*x0 - 1.288269375*x1;
+    const Scalar x8 = 0.0075539121834331535*x0 - 0.000373656360000015*x1;
+    const Scalar x12 = -0.00036172500000001444*x2 + 0.5687500000000001*x3;
+    const Scalar x13 = 9.043125000000362e-05*x2 - 0.18958330000000007*x3;
+    const Scalar x14 = 0.002047557514275017*x2 - 9.043125000000362e-05*x3;
+    const Scalar x15 = -0.24171875000000004*x1 + x13;
+    const Scalar x16 = -0.00015373312500000614*x1 + x14;
+    const Scalar x17 = s3*x16 + c3*x15;
+    const Scalar x18 = c3*x16 - s3*x15;
+    const Scalar x19 = x6 + x12;
+    const Scalar x20 = x7 - 0.425*x12 + x17;
+    const Scalar x21 = x8 + x18;
+    const Scalar x22 = s2*x21 + c2*x20;
+    const Scalar x23 = c2*x21 - s2*x20;
+    const Scalar x24 = 0.9110000000001865*x19 + x23;
+    const Scalar x25 = -x22 + x24;
+    const Scalar x26 = 2.0*x25;
+    const Scalar x27 = s3*x14 + c3*x13;
+    const Scalar x28 = c3*x14 - s3*x13;
+    const Scalar x29 = -0.425*x12 + x27;
+    const Scalar x30 = s2*x28 + c2*x29;
+    const Scalar x31 = c2*x28 - s2*x29;
+    const Scalar x32 = 0.9110000000001865*x12 + x31;
+    const Scalar x33 = -x30 + x32;
+    const Scalar x34 = 2.0*x33;
+    const Scalar x35 = 0.00036172500000001444*c3 - 0.5687500000000001*s3;
+    const Scalar x37 = -0.009185312500000003*c3 - 5.841858750000233e-06*s3;
+    const Scalar x38 = -5.841858750000233e-06*c3 + 0.009185312500000003*s3;
+    const Scalar x42 = c2*x37 + s2*x38;
+    const Scalar x43 = -s2*x37 + c2*x38;
+    const Scalar x45 = -x42 + x43;
+    const Scalar x46 = 2.0*x45;
+    const Scalar x47 = 0.85*x35;
     Eigen::Matrix<Scalar, 3, 3> B;
-    B(0, 0) = x30;
-    B(0, 1) = x40;
-    B(0, 2) = x52;
+    B(0, 0) = x26;
+    B(0, 1) = x34;
+    B(0, 2) = x46;
     B(1, 0) = 0.0;
     B(1, 1) = 0.0;
-    B(1, 2) = x53;
+    B(1, 2) = x47;
     B(2, 0) = 0.0;
     B(2, 1) = 0.0;
     B(2, 2) = 0.0;
@@ -3188,7 +3185,7 @@ Eigen::Matrix<Scalar, 3, 1> coriolis_vector(const Eigen::Matrix<Scalar, 3, 1>& q
 }
 
 /// C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
-/// Operations: 181 mul, 130 add, 4 fn.
+/// Operations: 162 mul, 116 add, 4 fn.
 /// q[3]: joint positions
 /// qd[3]: joint velocities
 /// Returns C, 3 x 3.
@@ -3275,7 +3272,7 @@ Eigen::Matrix<Scalar, 3, 9> forward_dynamics_derivatives(const Eigen::Matrix<Sca
 }
 
 /// B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
-/// Operations: 60 mul, 42 add, 4 fn.
+/// Operations: 52 mul, 35 add, 4 fn.
 /// q[3]: joint positions
 /// Returns B, 3 x 3.
 template <typename Scalar>

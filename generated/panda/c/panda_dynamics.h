@@ -183,7 +183,7 @@ void panda_coriolis_vector_batch(int count, const double *PANDA_RESTRICT q, cons
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 1737 mul, 1305 add, 12 fn.
+ * Operations: 1630 mul, 1245 add, 12 fn.
  * q[7]: joint positions
  * qd[7]: joint velocities
  * C[49] (out): 7 x 7, row-major
@@ -255,7 +255,7 @@ void panda_forward_dynamics_derivatives_batch(int count, const double *PANDA_RES
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 2755 mul, 1916 add, 12 fn.
+ * Operations: 2702 mul, 1899 add, 12 fn.
  * q[7]: joint positions
  * B[147] (out): 7 x 21, row-major
  */

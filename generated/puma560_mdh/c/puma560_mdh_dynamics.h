@@ -171,7 +171,7 @@ void puma560_mdh_coriolis_vector_batch(int count, const double *PUMA560_MDH_REST
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 537 mul, 350 add, 10 fn.
+ * Operations: 519 mul, 338 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * C[36] (out): 6 x 6, row-major
@@ -243,7 +243,7 @@ void puma560_mdh_forward_dynamics_derivatives_batch(int count, const double *PUM
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 575 mul, 296 add, 10 fn.
+ * Operations: 567 mul, 289 add, 10 fn.
  * q[6]: joint positions
  * B[90] (out): 6 x 15, row-major
  */

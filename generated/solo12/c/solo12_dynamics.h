@@ -119,7 +119,7 @@ void solo12_coriolis_vector_batch(int count, const double *SOLO12_RESTRICT q, co
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 2760 mul, 2013 add, 24 fn.
+ * Operations: 2568 mul, 1905 add, 24 fn.
  * q[19]: configuration: base position, base quaternion (x, y, z, w), joint positions
  * qd[18]: velocities: base linear, base angular (base frame), joint velocities
  * C[324] (out): 18 x 18, row-major

@@ -168,7 +168,7 @@ void stanford_coriolis_vector_batch(int count, const double *STANFORD_RESTRICT q
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 478 mul, 309 add, 8 fn.
+ * Operations: 446 mul, 292 add, 8 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * C[36] (out): 6 x 6, row-major
@@ -240,7 +240,7 @@ void stanford_forward_dynamics_derivatives_batch(int count, const double *STANFO
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 468 mul, 237 add, 8 fn.
+ * Operations: 462 mul, 236 add, 8 fn.
  * q[6]: joint positions
  * B[90] (out): 6 x 15, row-major
  */

@@ -238,7 +238,7 @@ void stewart_coriolis_vector_batch(int count, const double *STEWART_RESTRICT q, 
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 976 mul, 555 add, 12 fn.
+ * Operations: 955 mul, 540 add, 12 fn.
  * q[22]: joint positions
  * qd[21]: joint velocities
  * C[441] (out): 21 x 21, row-major
@@ -310,7 +310,7 @@ void stewart_forward_dynamics_derivatives_batch(int count, const double *STEWART
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 776 mul, 430 add, 12 fn.
+ * Operations: 763 mul, 417 add, 12 fn.
  * q[22]: joint positions
  * B[4410] (out): 21 x 210, row-major
  */

@@ -171,7 +171,7 @@ void ur5_coriolis_vector_batch(int count, const double *UR5_RESTRICT q, const do
 
 /*
  * C(q, qd) from the Christoffel symbols, V = C qd, Mdot - 2C skew-symmetric.
- * Operations: 447 mul, 291 add, 10 fn.
+ * Operations: 416 mul, 279 add, 10 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * C[36] (out): 6 x 6, row-major
@@ -243,7 +243,7 @@ void ur5_forward_dynamics_derivatives_batch(int count, const double *UR5_RESTRIC
 
 /*
  * B(q) with V = B(q) [qd qd] + C(q) [qd^2], [qd qd] = (qd1 qd2, qd1 qd3, ..., qd(n-1) qdn) (Craig 6.8, the configuration-space form).
- * Operations: 386 mul, 195 add, 10 fn.
+ * Operations: 368 mul, 191 add, 10 fn.
  * q[6]: joint positions
  * B[90] (out): 6 x 15, row-major
  */
