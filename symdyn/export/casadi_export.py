@@ -319,6 +319,45 @@ class CasadiCodePrinter(CasadiLowering):
         return _Code(f"_sign({a.text})", _Code.ATOM)
 
 
+class _Both(CasadiLowering):
+    """`SXBuilder` and `CasadiCodePrinter` in one walk of the nodes (the module's text and the
+    serialized graph of each function from the same lowering): values are (SX, code) pairs."""
+
+    def __init__(self, sx: SXBuilder, code: CasadiCodePrinter):
+        super().__init__()
+        self.sx, self.code = sx, code
+
+    def _leaf(self, n):
+        return self.sx._leaf(n), self.code._leaf(n)
+
+    def _number(self, value):
+        return self.sx._number(value), self.code._number(value)
+
+    def _add(self, a, b):
+        return self.sx._add(a[0], b[0]), self.code._add(a[1], b[1])
+
+    def _sub(self, a, b):
+        return self.sx._sub(a[0], b[0]), self.code._sub(a[1], b[1])
+
+    def _mul(self, a, b):
+        return self.sx._mul(a[0], b[0]), self.code._mul(a[1], b[1])
+
+    def _div(self, a, b):
+        return self.sx._div(a[0], b[0]), self.code._div(a[1], b[1])
+
+    def _neg(self, a):
+        return self.sx._neg(a[0]), self.code._neg(a[1])
+
+    def _pow(self, a, exponent):
+        return self.sx._pow(a[0], exponent), self.code._pow(a[1], exponent)
+
+    def _call(self, name, a):
+        return self.sx._call(name, a[0]), self.code._call(name, a[1])
+
+    def _coulomb(self, a):
+        return self.sx._coulomb(a[0]), self.code._coulomb(a[1])
+
+
 # -- casadi.Function objects -----------------------------------------------------------------------
 
 
@@ -331,16 +370,26 @@ def _assemble(entries, shape):
     return ca.blockcat([entries[r * cols:(r + 1) * cols] for r in range(rows)])
 
 
-def function(program: Program, output: str, *, coulomb: str = "sign", eps: float = DEFAULT_EPS) -> ca.Function:
-    """The `casadi.Function` of one program: inputs named by the program's groups, one output."""
+def _sx_builder(program: Program, coulomb: str, eps: float) -> tuple[list, SXBuilder]:
+    """The program's input groups as SX vectors and a builder on their entries."""
     p = program.ir
     inputs = [ca.SX.sym(group, len(nodes)) for group, nodes in p.inputs]
     table = {s.index: x[k] for x, (_, nodes) in zip(inputs, p.inputs) for k, s in enumerate(nodes)}
-    builder = SXBuilder(table, coulomb, eps)
+    return inputs, SXBuilder(table, coulomb, eps)
+
+
+def _sx_function(program: Program, output: str, inputs: list, entries: list) -> ca.Function:
+    out = _assemble(entries, program.ir.shape)
+    return ca.Function(program.name, inputs, [ca.cse(out)], [group for group, _ in program.inputs], [output])
+
+
+def function(program: Program, output: str, *, coulomb: str = "sign", eps: float = DEFAULT_EPS) -> ca.Function:
+    """The `casadi.Function` of one program: inputs named by the program's groups, one output."""
+    p = program.ir
+    inputs, builder = _sx_builder(program, coulomb, eps)
     for v in p.assignments:
         builder.assign(v)
-    out = _assemble([builder.value(x) for x in p.output_list()], p.shape)
-    return ca.Function(program.name, inputs, [ca.cse(out)], [group for group, _ in program.inputs], [output])
+    return _sx_function(program, output, inputs, [builder.value(x) for x in p.output_list()])
 
 
 def to_casadi(dynamics: Dynamics, *, coulomb: str = "sign", eps: float = DEFAULT_EPS) -> dict[str, ca.Function]:
@@ -376,32 +425,39 @@ def file_names(robot_name: str) -> tuple[str, Callable[[str], str]]:
     return f"{stem}_casadi.py", lambda function_name: f"{stem}_{function_name}.casadi"
 
 
-def _module_function(program: Program, output: str, f: ca.Function) -> dict:
-    """The template's view of one function: inputs, printed assignments and output entries, every
-    symbol under a Python identifier kept off the module's names."""
+def _module_function(program: Program, output: str, coulomb: str, eps: float) -> tuple[ca.Function, dict]:
+    """The `casadi.Function` of one program (`function`) and the template's view of it (inputs,
+    printed assignments and output entries, every symbol under a Python identifier kept off the
+    module's names), lowered in one walk (`_Both`)."""
     p = program.ir
     namer = Namer(set(PYTHON_RESERVED) | set(MODULE_NAMES) | set(LOCAL_NAMES))
     names = {s.index: namer(s.index, s.a) for _, group in p.inputs for s in group}
     names.update({v.index: namer(v.index, v.a) for v in p.assignments})
-    printer = CasadiCodePrinter(names)
-
-    def entry(x):
-        code = printer.doprint(x)
+    inputs, builder = _sx_builder(program, coulomb, eps)
+    both = _Both(builder, CasadiCodePrinter(names))
+    lines = []
+    for v in p.assignments:
+        value, code = both.value(v.b)
+        builder.symbols[v.index] = value
+        lines.append((names[v.index], code.text))
+    values, entries = [], []
+    for x in p.output_list():
+        value, code = both.value(x)
+        values.append(value)
         numeric = x.kind_name == "const" or (x.kind_name == "fn" and x.b.kind_name == "const")
-        return f"ca.SX({code})" if numeric else code
-
+        entries.append(f"ca.SX({code.text})" if numeric else code.text)
+    f = _sx_function(program, output, inputs, values)
     rows, cols = program.shape
-    entries = [entry(x) for x in p.output_list()]
     targets = lambda group: ", ".join(names[s.index] for s in group) + ("," if len(group) == 1 else "")  # noqa: E731
     size = f"{rows}" if cols == 1 else f"{rows}x{cols}"
-    return {
+    return f, {
         "name": program.name,
         "doc": comment_text(program.doc),
         "signature": f"{program.name}({', '.join(f'{g}[{len(s)}]' for g, s in program.inputs)}) -> {output}[{size}]",
         "ops": program.operations(),
         "instructions": f.n_instructions(),
         "inputs": [{"name": g, "size": len(nodes), "targets": targets(nodes)} for g, nodes in p.inputs],
-        "lines": [(names[v.index], printer.doprint(v.b)) for v in p.assignments],
+        "lines": lines,
         "output": output,
         "matrix": cols > 1,
         "rows": [entries[r * cols:(r + 1) * cols] for r in range(rows)],
@@ -426,9 +482,10 @@ def export(
     robot = dynamics.robot
     module, serialized = file_names(name or robot.name)
     user = user_programs(dynamics)
-    built = _functions(user, coulomb, eps)
+    coulomb_function(coulomb, eps)
+    lowered = {n: _module_function(p, OUTPUT_NAMES[n], coulomb, eps) for n, p in user.items()}
     beta = base_parameters_program(dynamics) if has_base_parameters(dynamics) else None
-    built_beta = function(beta, "beta") if beta else None
+    lowered_beta = _module_function(beta, "beta", coulomb, eps) if beta else None
     parameters = Namer(set(PYTHON_RESERVED) | set(MODULE_NAMES) | set(LOCAL_NAMES))
     text = render(
         MODULE_TEMPLATE,
@@ -448,12 +505,12 @@ def export(
         parameters=[parameters(s, s.name, "p") for s in dynamics.parameters],
         coulomb=coulomb,
         eps=float_text(eps),
-        functions=[_module_function(p, OUTPUT_NAMES[n], built[n]) for n, p in user.items()],
-        base_parameters=_module_function(beta, "beta", built_beta) if beta else None,
+        functions=[view for _, view in lowered.values()],
+        base_parameters=lowered_beta[1] if beta else None,
         standard_names=[s.name for s in dynamics.base_parameters.standard] if beta else None,
         base_names=[s.name for s in dynamics.base_parameters.symbols] if beta else None,
     )
     files: dict[str, str | bytes] = {module: text}
-    for function_name, f in {**built, **({"base_parameters": built_beta} if beta else {})}.items():
+    for function_name, (f, _) in {**lowered, **({"base_parameters": lowered_beta} if beta else {})}.items():
         files[serialized(function_name)] = serialize(f)
     return files
