@@ -194,9 +194,8 @@ def test_scheduled_sums_put_the_late_term_last():
     texts = [(plain.expr(s), scheduled.expr(s)) for s in sums]
     assert texts[0][0].startswith("late") and texts[0][1].endswith("late")
     assert texts[2][1] == texts[2][0]  # two terms: either order finishes at the same time
-    for (before, after), s in zip(texts, sums):
-        values = {"a": 0.3, "b": -1.7, "c": 2.9, "d": 0.8, "e": -2.2}
-        values.update(late=0.3 * -1.7 * 2.9 * 0.3, early=0.3 * -1.7)
+    values = {"a": 0.3, "b": -1.7, "c": 2.9, "d": 0.8, "e": -2.2, "late": 0.3 * -1.7 * 2.9 * 0.3, "early": 0.3 * -1.7}
+    for before, after in texts:
         assert eval(after, dict(values)) == pytest.approx(eval(before, dict(values)), rel=1e-15)  # noqa: S307
 
 

@@ -1841,7 +1841,6 @@ class Printer:
             return text, (_ADD if sign == "-" else _MUL)
         return text, _ADD
 
-
     def _scheduled(self, n: Node, parts: list) -> list:
         """The (sign, text, ready) terms of sum `n` in the order that finishes first (see the class
         docstring), a positive term first among the earliest; records when the sum is ready."""
