@@ -45,7 +45,19 @@ no_record = _NoRecord()
 
 
 def named_vector(record: Hook, v) -> Matrix:
-    """Every component of `v` through the hook, as a column."""
+    """Every component of `v` through the hook, as a column (of a column matrix, its stored
+    entries in row order: the zeros it does not store record nothing)."""
+    if v.__class__ is Matrix and v.cols == 1:
+        d = {}
+        stored = v._d
+        for i in sorted(stored):
+            x = stored[i].get(0)
+            if x is None:
+                continue
+            y = record(x)
+            if y != 0:
+                d[i] = {0: y}
+        return Matrix._new(v.rows, 1, d)
     return Matrix([record(x) for x in v])
 
 
