@@ -67,13 +67,17 @@ static inline void dual_puma560_trig_all(int n, const double *DUAL_PUMA560_RESTR
                                         double *DUAL_PUMA560_RESTRICT c)
 {
 #ifndef DUAL_PUMA560_LIBM_TRIG
-    for (int i = 0; i < n; ++i)
+    int large = 0; /* one test on the common path: an angle-by-angle branch cost the UR5's inverse dynamics 18 % */
+    for (int i = 0; i < n; ++i) {
         dual_puma560_sincos(x[i], &s[i], &c[i]);
-    for (int i = 0; i < n; ++i)
-        if (!(fabs(x[i]) <= DUAL_PUMA560_SINCOS_RANGE)) {
-            s[i] = sin(x[i]);
-            c[i] = cos(x[i]);
-        }
+        large |= fabs(x[i]) > DUAL_PUMA560_SINCOS_RANGE;
+    }
+    if (large)
+        for (int i = 0; i < n; ++i)
+            if (fabs(x[i]) > DUAL_PUMA560_SINCOS_RANGE) {
+                s[i] = sin(x[i]);
+                c[i] = cos(x[i]);
+            }
 #else
     for (int i = 0; i < n; ++i) {
         s[i] = sin(x[i]);

@@ -67,13 +67,17 @@ static inline void mr3link_trig_all(int n, const double *MR3LINK_RESTRICT x, dou
                                         double *MR3LINK_RESTRICT c)
 {
 #ifndef MR3LINK_LIBM_TRIG
-    for (int i = 0; i < n; ++i)
+    int large = 0; /* one test on the common path: an angle-by-angle branch cost the UR5's inverse dynamics 18 % */
+    for (int i = 0; i < n; ++i) {
         mr3link_sincos(x[i], &s[i], &c[i]);
-    for (int i = 0; i < n; ++i)
-        if (!(fabs(x[i]) <= MR3LINK_SINCOS_RANGE)) {
-            s[i] = sin(x[i]);
-            c[i] = cos(x[i]);
-        }
+        large |= fabs(x[i]) > MR3LINK_SINCOS_RANGE;
+    }
+    if (large)
+        for (int i = 0; i < n; ++i)
+            if (fabs(x[i]) > MR3LINK_SINCOS_RANGE) {
+                s[i] = sin(x[i]);
+                c[i] = cos(x[i]);
+            }
 #else
     for (int i = 0; i < n; ++i) {
         s[i] = sin(x[i]);
