@@ -67,7 +67,7 @@ static inline void fourbar_trig_all(int n, const double *FOURBAR_RESTRICT x, dou
                                         double *FOURBAR_RESTRICT c)
 {
 #ifndef FOURBAR_LIBM_TRIG
-    int large = 0; /* one test on the common path: an angle-by-angle branch cost the UR5's inverse dynamics 18 % */
+    int large = 0; /* the range test in the sincos's loop: GCC 12 vectorizes this loop, not the calls alone (the UR5's rnea 0.78x the time) */
     for (int i = 0; i < n; ++i) {
         fourbar_sincos(x[i], &s[i], &c[i]);
         large |= fabs(x[i]) > FOURBAR_SINCOS_RANGE;

@@ -67,7 +67,7 @@ static inline void mr3link_trig_all(int n, const double *MR3LINK_RESTRICT x, dou
                                         double *MR3LINK_RESTRICT c)
 {
 #ifndef MR3LINK_LIBM_TRIG
-    int large = 0; /* one test on the common path: an angle-by-angle branch cost the UR5's inverse dynamics 18 % */
+    int large = 0; /* the range test in the sincos's loop: GCC 12 vectorizes this loop, not the calls alone (the UR5's rnea 0.78x the time) */
     for (int i = 0; i < n; ++i) {
         mr3link_sincos(x[i], &s[i], &c[i]);
         large |= fabs(x[i]) > MR3LINK_SINCOS_RANGE;
