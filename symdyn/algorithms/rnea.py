@@ -220,9 +220,9 @@ def wrench(motion: Motion, i: int, body, record: Hook = no_record) -> tuple[Matr
 
     In the bilinear pass a body with products of inertia takes its moment from U, which the pass
     has formed anyway: a point r of the link accelerates by U r relative to the origin, so
-    J wd + w x (J w) = int r x (U r) dm = vee(U K - K U^T) with K = int r r^T dm = tr(J)/2 1 - J,
-    two products per entry of K against J w, J w2, two cross products and J wd (solo12's Coriolis
-    matrix: 4773 -> 4473 mul + add; a diagonal J keeps the first form, which is shorter there)."""
+    J wd + w x (J w) = int r x (U r) dm = vee(U K - K U^T) with K = int r r^T dm = tr(J)/2 1 - J:
+    two products per entry of K in place of J w, J w2, two cross products and J wd (solo12's
+    Coriolis matrix: 4773 -> 4473 mul + add; a diagonal J keeps the first form, shorter there)."""
     m, MS, J = body
     w, wd, vd = motion.w[i], motion.wd[i], motion.vd[i]
     U = motion.U[i]
