@@ -1857,8 +1857,9 @@ class Printer:
             lead = next((k for k, part in enumerate(early) if part[0] == "+" and part[2] == early[0][2]), None)
             if lead is not None:
                 early.insert(0, early.pop(lead))
-        if finish(early) < best:
-            parts, best = early, finish(early)
+        sooner = finish(early)
+        if sooner < best:
+            parts, best = early, sooner
         self.ready[n.index] = best
         return parts
 
