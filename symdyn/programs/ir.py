@@ -977,14 +977,9 @@ class Program:
         """Multiplications, additions and function calls of the whole program, as symdyn's
         `count_operations` counts the equivalent SymPy program."""
         if self._ops is None:
-            memo: dict = {}
-            total = {"mul": 0, "add": 0, "fn": 0}
-            for x in [v.b for v in self.assignments] + self.output_list():
-                m, a, f = _count(x, memo)
-                total["mul"] += m
-                total["add"] += a
-                total["fn"] += f
-            self._ops = total
+            counts = _counts([v.b for v in self.assignments] + self.output_list(), {})
+            self._ops = {"mul": sum(c[0] for c in counts), "add": sum(c[1] for c in counts),
+                         "fn": sum(c[2] for c in counts)}
         return dict(self._ops)
 
     def folded(self) -> "Program":
@@ -1166,37 +1161,63 @@ def _nodes_below(roots) -> Iterable[Node]:
 
 def _count(x: Node, memo: dict) -> tuple[int, int, int]:
     """(mul, add, fn) of x's tree (variables, inputs, constants are leaves)."""
-    nodes = x.g.nodes
+    return _counts([x], memo)[0]
 
-    def compose(n):
+
+def _counts(roots: list, memo: dict) -> list:
+    """`_count` of each root, sharing `memo`: the nodes not yet counted are gathered once and
+    counted in index order (operands always precede their readers)."""
+    if not roots:
+        return []
+    nodes = roots[0].g.nodes
+    todo = []
+    stack = [r.index for r in roots]
+    while stack:
+        i = stack.pop()
+        if i in memo:
+            continue
+        n = nodes[i]
+        k = n.kind
+        if k == INPUT or k == CONST or k == VAR:
+            memo[i] = _NONE
+            continue
+        memo[i] = None  # gathered: counted below
+        todo.append(i)
+        if k == LIN or k == MONO:
+            stack.extend(n.a)
+        else:
+            stack.append(n.b.index)
+    todo.sort()
+    for i in todo:
+        n = nodes[i]
+        k = n.kind
         m = a = f = 0
-        if n.kind == LIN:
+        if k == LIN:
             a = len(n.a) - (0 if n.b != 0 else 1)
-            for i, c in n.a.items():
-                cm, ca, cf = memo[i]
-                m += cm + (0 if (c == 1 or c == -1) and c.__class__ is not float else 1)
+            for j, c in n.a.items():
+                cm, ca, cf = memo[j]
+                m += cm if (c == 1 or c == -1) and c.__class__ is not float else cm + 1
                 a += ca
                 f += cf
-        elif n.kind == MONO:
+        elif k == MONO:
             m = len(n.a) - 1
-            for i, e in n.a.items():
-                cm, ca, cf = memo[i]
+            for j, e in n.a.items():
+                cm, ca, cf = memo[j]
                 m += cm
                 a += ca
                 f += cf
-                if nodes[i].kind == FN and nodes[i].a == "sqrt":
+                c = nodes[j]
+                if c.kind == FN and c.a == "sqrt":
                     continue  # sqrt(y)**+-1 is SymPy's one Pow(y, +-1/2): a function
                 m += _babs(e) - 1 + (1 if e < 0 else 0)
         else:
-            cm, ca, cf = memo[n.b.index]
-            m, a, f = cm, ca, cf + 1
-        return m, a, f
+            m, a, f = memo[n.b.index]
+            f += 1
+        memo[i] = (m, a, f)
+    return [memo[r.index] for r in roots]
 
-    return _postorder(x, memo, _no_operations, compose)
 
-
-def _no_operations(n) -> tuple[int, int, int]:
-    return (0, 0, 0)
+_NONE = (0, 0, 0)
 
 
 def _scale_cost(c) -> int:
