@@ -201,6 +201,10 @@ class CasadiLowering:
         return value
 
 
+_BINARY, _UNARY = ca.SX.binary, ca.SX.unary
+_OP_ADD, _OP_SUB, _OP_MUL, _OP_DIV, _OP_NEG = ca.OP_ADD, ca.OP_SUB, ca.OP_MUL, ca.OP_DIV, ca.OP_NEG
+
+
 class SXBuilder(CasadiLowering):
     """Builds CasADi SX from IR nodes through `SX.binary` and `SX.unary` (the graph Python's
     operators on SX build, seven times faster than the operators' overloads); numbers become SX
@@ -235,25 +239,25 @@ class SXBuilder(CasadiLowering):
         return constant
 
     def _add(self, a, b):
-        return ca.SX.binary(ca.OP_ADD, a, b)
+        return _BINARY(_OP_ADD, a, b)
 
     def _sub(self, a, b):
-        return ca.SX.binary(ca.OP_SUB, a, b)
+        return _BINARY(_OP_SUB, a, b)
 
     def _mul(self, a, b):
-        return ca.SX.binary(ca.OP_MUL, a, b)
+        return _BINARY(_OP_MUL, a, b)
 
     def _div(self, a, b):
-        return ca.SX.binary(ca.OP_DIV, a, b)
+        return _BINARY(_OP_DIV, a, b)
 
     def _neg(self, a):
-        return ca.SX.unary(ca.OP_NEG, a)
+        return _UNARY(_OP_NEG, a)
 
     def _pow(self, a, exponent):
         return a**exponent
 
     def _call(self, name, a):
-        return ca.SX.unary(self.OPS[name], a)
+        return _UNARY(self.OPS[name], a)
 
     def _coulomb(self, a):
         return self._sign(a)
@@ -272,6 +276,9 @@ class _Code:
     def at(self, precedence: int) -> str:
         """The text as an operand that needs at least `precedence`."""
         return self.text if self.precedence >= precedence else f"({self.text})"
+
+
+_ADD_P, _MUL_P, _NEG_P, _POW_P = _Code.ADD, _Code.MUL, _Code.NEG, _Code.POW  # as module constants
 
 
 class CasadiCodePrinter(CasadiLowering):
@@ -294,20 +301,23 @@ class CasadiCodePrinter(CasadiLowering):
     def _number(self, value):
         return _Code(float_text(value), _Code.ATOM if value >= 0 else _Code.NEG)
 
+    # the operands' texts, parenthesized below the precedence they need (`_Code.at`, inlined)
     def _add(self, a, b):
-        return _Code(f"{a.at(_Code.ADD)} + {b.at(_Code.MUL)}", _Code.ADD)
+        return _Code(f"{a.text} + {b.text if b.precedence >= _MUL_P else f'({b.text})'}", _ADD_P)
 
     def _sub(self, a, b):
-        return _Code(f"{a.at(_Code.ADD)} - {b.at(_Code.MUL)}", _Code.ADD)
+        return _Code(f"{a.text} - {b.text if b.precedence >= _MUL_P else f'({b.text})'}", _ADD_P)
 
     def _mul(self, a, b):
-        return _Code(f"{a.at(_Code.MUL)}*{b.at(_Code.POW)}", _Code.MUL)
+        return _Code(f"{a.text if a.precedence >= _MUL_P else f'({a.text})'}*"
+                     f"{b.text if b.precedence >= _POW_P else f'({b.text})'}", _MUL_P)
 
     def _div(self, a, b):
-        return _Code(f"{a.at(_Code.MUL)}/{b.at(_Code.POW)}", _Code.MUL)
+        return _Code(f"{a.text if a.precedence >= _MUL_P else f'({a.text})'}/"
+                     f"{b.text if b.precedence >= _POW_P else f'({b.text})'}", _MUL_P)
 
     def _neg(self, a):
-        return _Code(f"-{a.at(_Code.POW)}", _Code.NEG)
+        return _Code(f"-{a.text if a.precedence >= _POW_P else f'({a.text})'}", _NEG_P)
 
     def _pow(self, a, exponent):
         return _Code(f"{a.at(_Code.ATOM)}**{exponent!r}", _Code.POW)
@@ -326,36 +336,39 @@ class _Both(CasadiLowering):
     def __init__(self, sx: SXBuilder, code: CasadiCodePrinter):
         super().__init__()
         self.sx, self.code = sx, code
+        for name in ("_leaf", "_number", "_add", "_sub", "_mul", "_div", "_neg", "_pow", "_call", "_coulomb"):
+            setattr(self, f"_sx{name}", getattr(sx, name))  # bound once: two calls per operation, no lookups
+            setattr(self, f"_code{name}", getattr(code, name))
 
     def _leaf(self, n):
-        return self.sx._leaf(n), self.code._leaf(n)
+        return self._sx_leaf(n), self._code_leaf(n)
 
     def _number(self, value):
-        return self.sx._number(value), self.code._number(value)
+        return self._sx_number(value), self._code_number(value)
 
     def _add(self, a, b):
-        return self.sx._add(a[0], b[0]), self.code._add(a[1], b[1])
+        return self._sx_add(a[0], b[0]), self._code_add(a[1], b[1])
 
     def _sub(self, a, b):
-        return self.sx._sub(a[0], b[0]), self.code._sub(a[1], b[1])
+        return self._sx_sub(a[0], b[0]), self._code_sub(a[1], b[1])
 
     def _mul(self, a, b):
-        return self.sx._mul(a[0], b[0]), self.code._mul(a[1], b[1])
+        return self._sx_mul(a[0], b[0]), self._code_mul(a[1], b[1])
 
     def _div(self, a, b):
-        return self.sx._div(a[0], b[0]), self.code._div(a[1], b[1])
+        return self._sx_div(a[0], b[0]), self._code_div(a[1], b[1])
 
     def _neg(self, a):
-        return self.sx._neg(a[0]), self.code._neg(a[1])
+        return self._sx_neg(a[0]), self._code_neg(a[1])
 
     def _pow(self, a, exponent):
-        return self.sx._pow(a[0], exponent), self.code._pow(a[1], exponent)
+        return self._sx_pow(a[0], exponent), self._code_pow(a[1], exponent)
 
     def _call(self, name, a):
-        return self.sx._call(name, a[0]), self.code._call(name, a[1])
+        return self._sx_call(name, a[0]), self._code_call(name, a[1])
 
     def _coulomb(self, a):
-        return self.sx._coulomb(a[0]), self.code._coulomb(a[1])
+        return self._sx_coulomb(a[0]), self._code_coulomb(a[1])
 
 
 # -- casadi.Function objects -----------------------------------------------------------------------
