@@ -1816,17 +1816,25 @@ class Printer:
         if k == MONO:
             above, below = [], []
             nodes = self.g.nodes
+            latest, steps = 0, -1  # the factors' latest ready time, then one step per multiplication
             for i, e in n.a.items():
                 t, p = cache[i]
+                f = nodes[i]
                 if e > 0:
-                    numeric = nodes[i].kind == FN and nodes[i].b.kind == CONST and not self.lang.exact
+                    numeric = f.kind == FN and f.b.kind == CONST and not self.lang.exact
                     above.insert(0, self._power(t, p, e)) if numeric else above.append(self._power(t, p, e))
+                    steps += e
                 else:
                     below.append(self._power(t, p, -e))
-            if ready is not None:  # the factors' latest, then one step per multiplication
-                factors = [(self._ready(nodes[i]), abs(e)) for i, e in n.a.items()]
-                ready[n.index] = (max(r for r, _ in factors) + LATENCY * (sum(e for _, e in factors) - 1)
-                                  + (DIVISION if below else 0))
+                    steps -= e
+                if ready is not None:
+                    r = ready.get(i)
+                    if r is None:
+                        r = ready.get(f.b.index, 0) if f.kind == VAR else 0
+                    if r > latest:
+                        latest = r
+            if ready is not None:
+                ready[n.index] = latest + LATENCY * steps + (DIVISION if below else 0)
             times, over = self.lang.times, self.lang.over
             numerator = times.join(above) if above else "1.0"
             if not below:
@@ -1840,16 +1848,20 @@ class Printer:
         nodes = self.g.nodes
         for i, c in n.a.items():
             t, p = cache[i]
+            r = 0
+            if ready is not None:  # the term's ready time (`_ready`, inlined)
+                r = ready.get(i)
+                if r is None:
+                    x = nodes[i]
+                    r = ready.get(x.b.index, 0) if x.kind == VAR else 0
             if c == 1:
-                parts.append(("+", t, 0))
+                parts.append(("+", t, r))
             elif c == -1:
-                parts.append(("-", f"({t})" if p <= _ADD else t, 0))
+                parts.append(("-", f"({t})" if p <= _ADD else t, r))
             else:
                 negative = c < 0
                 body = f"{number(-c if negative else c)}*{f'({t})' if p <= _ADD else t}"
-                parts.append(("-" if negative else "+", body, LATENCY))
-            if ready is not None:
-                parts[-1] = (*parts[-1][:2], parts[-1][2] + self._ready(nodes[i]))
+                parts.append(("-" if negative else "+", body, r + LATENCY))
         if n.b != 0:
             parts.append(("-" if n.b < 0 else "+", number(-n.b if n.b < 0 else n.b), 0))
         if ready is not None:
