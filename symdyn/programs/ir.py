@@ -1326,16 +1326,22 @@ def _rebuild(x: Node, graph: Graph, leaf: Callable[[Node], Node], memo: dict) ->
     it is."""
     nodes = x.g.nodes
     same = x.g is graph
+    linear, product, fn = graph._linear, graph._prod, graph.fn
 
     def compose(n):
         k = n.kind
-        if same and (memo[n.b.index] is n.b if k == FN else all(memo[i] is nodes[i] for i in n.a)):
-            return n  # nothing below changed: the node itself
+        if k == FN:
+            b = memo[n.b.index]
+            return n if same and b is n.b else fn(n.a, b)  # nothing below changed: the node itself
+        if same:
+            for i in n.a:
+                if memo[i] is not nodes[i]:
+                    break
+            else:
+                return n
         if k == LIN:
-            return graph._linear([(memo[i], c) for i, c in n.a.items()], n.b)
-        if k == MONO:
-            return graph._prod([(memo[i], e) for i, e in n.a.items()], 1)
-        return graph.fn(n.a, memo[n.b.index])
+            return linear([(memo[i], c) for i, c in n.a.items()], n.b)
+        return product([(memo[i], e) for i, e in n.a.items()], 1)
 
     return _postorder(x, memo, leaf, compose)
 
