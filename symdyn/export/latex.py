@@ -29,6 +29,7 @@ through `escape`, so no name can inject TeX.
 
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass
 from typing import Iterable, Sequence
@@ -262,22 +263,25 @@ class Typesetter:
                     opening, closing = _OPEN[1]
                     body = self._term(factor, depth) + [_Text(opening, 5.0)] + self.pieces(inner, depth + 1) + [_Text(closing, 5.0)]
                 else:
-                    negative = term.could_extract_minus_sign()
-                    body = self._term(-term if negative else term, depth)
+                    negative = _negative(term)
+                    body = self._term(term, depth, negative)
                 if k == 0:
                     out += ([_Text("-", 8.0)] if negative else []) + body
                 else:
                     out += [_Break(depth, "-" if negative else "+")] + body
             return out
-        if expr.could_extract_minus_sign():
-            return [_Text("-", 8.0)] + self._term(-expr, depth)
+        if _negative(expr):
+            return [_Text("-", 8.0)] + self._term(expr, depth, True)
         return self._term(expr, depth)
 
-    def _term(self, expr: sp.Expr, depth: int) -> list:
-        """A positive product (or atom)."""
+    def _term(self, expr: sp.Expr, depth: int, negated: bool = False) -> list:
+        """A positive product (or atom): `expr`, or -`expr` when `negated` (its coefficient negated,
+        no new SymPy object)."""
         if expr.is_Number:
-            return [_Text(*self.number(expr))]
+            return [_Text(*self.number(-expr if negated else expr))]
         coeff, rest = expr.as_coeff_Mul()
+        if negated:
+            coeff = -coeff
         factors = sorted(sp.Mul.make_args(rest), key=self._rank) if rest != 1 else []
         out: list = []
         if not factors or abs(float(coeff)) != 1.0:  # 1.0 x reads as x
@@ -541,15 +545,33 @@ def _symmetric(program) -> bool:
     return rows == cols and program.outputs == program.outputs.T
 
 
+def _negative(expr: sp.Expr) -> bool:
+    """`expr.could_extract_minus_sign()` for the finite expressions printed here, without building
+    -expr (SymPy's test for a product compares it with its negation): a product or number with a
+    negative leading coefficient; a sum as SymPy decides."""
+    if expr.is_Mul:
+        c = expr.args[0]
+        return c.is_Number and c.is_extended_negative
+    if expr.is_Number:
+        return expr.is_extended_negative
+    return expr.could_extract_minus_sign()
+
+
+@functools.lru_cache(maxsize=None)
+def _pi_ratio(value: sp.Expr) -> sp.Expr:
+    """value / pi, as a rational where `nsimplify` finds one: exact multiples are rational already;
+    nsimplify takes 1-30 ms, and the tables repeat their angles (once per value)."""
+    ratio = value / sp.pi
+    return ratio if ratio.is_Rational else sp.nsimplify(ratio)
+
+
 def _math(setter: Typesetter, value: sp.Expr) -> str:
     """A table value as math: rational multiples of pi as fractions, `q_2 - \\frac{\\pi}{2}` for a
     variable plus a constant."""
     if value == 0:
         return "0"
     if value.is_number and value.has(sp.pi):
-        ratio = value / sp.pi
-        if not ratio.is_Rational:  # exact multiples are rational already (nsimplify took 1-5 ms)
-            ratio = sp.nsimplify(ratio)
+        ratio = _pi_ratio(value)
         if ratio.is_Rational:
             sign = "-" if ratio < 0 else ""
             p, q = abs(ratio.p), ratio.q
