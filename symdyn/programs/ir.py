@@ -1144,19 +1144,24 @@ def _postorder(x: Node, memo: dict, leaf: Callable, compose: Callable, inline: b
 
 def _nodes_below(roots) -> Iterable[Node]:
     """Every node the roots' trees hold, once each (not into variables' definitions)."""
+    roots = list(roots)
+    if not roots:
+        return
+    nodes = roots[0].g.nodes
     seen: set[int] = set()
-    stack = list(roots)
+    stack = [n.index for n in roots]
     while stack:
-        n = stack.pop()
-        if n.index in seen:
+        i = stack.pop()
+        if i in seen:
             continue
-        seen.add(n.index)
+        seen.add(i)
+        n = nodes[i]
         yield n
         k = n.kind
         if k == LIN or k == MONO:
-            stack.extend(n.g.nodes[i] for i in n.a)
+            stack.extend(n.a)
         elif k == FN:
-            stack.append(n.b)
+            stack.append(n.b.index)
 
 
 def _count(x: Node, memo: dict) -> tuple[int, int, int]:
@@ -1957,22 +1962,23 @@ def reads(program: Program) -> tuple[frozenset, frozenset, dict]:
     roots = [(len(program.assignments), x) for x in program.output_list()]
     roots += [(k, program.assignments[k].b) for k in range(len(program.assignments) - 1, -1, -1)]
     for position, root in roots:
-        stack = [root]
+        stack = [root.index]
         while stack:
-            n = stack.pop()
-            if n.index in seen:
+            i = stack.pop()
+            if i in seen:
                 continue
-            seen.add(n.index)
+            seen.add(i)
+            n = nodes[i]
             k = n.kind
             if k == LIN or k == MONO:
-                stack.extend(nodes[i] for i in n.a)
+                stack.extend(n.a)
             elif k == FN:
                 functions.add(n.a)
-                stack.append(n.b)
+                stack.append(n.b.index)
             elif k == INPUT or k == VAR:
-                if k == VAR and n.index not in assigned:
+                if k == VAR and i not in assigned:
                     raise ValueError(f"{program.name} reads the variable {n.a}, which is not one of its assignments")
-                last[n.index] = position
+                last[i] = position
     inputs = frozenset(i for i in last if nodes[i].kind == INPUT)
     declared = {s.index for s in program.input_nodes()}
     for i in sorted(inputs):
