@@ -131,8 +131,13 @@ class CasadiLowering:
         self._memo: dict = {}
 
     def value(self, node: ir.Node):
-        """The lowered `node` (a fresh memo: one assignment's sub-trees)."""
+        """The lowered `node` (a fresh memo)."""
         self._memo = {}
+        return self._lower(node)
+
+    def lowered(self, node: ir.Node):
+        """The lowered `node`, sharing the sub-trees lowered before by this lowering (one
+        function's nodes, of one graph)."""
         return self._lower(node)
 
     def _signed_sum(self, items: list) -> tuple[bool, object]:
@@ -209,9 +214,10 @@ class SXBuilder(CasadiLowering):
     """Builds CasADi SX from IR nodes through `SX.binary` and `SX.unary` (the graph Python's
     operators on SX build, seven times faster than the operators' overloads); numbers become SX
     constants, one per value. `symbols` maps input node indices to SX scalars; `assign` adds one
-    assignment (a variable node). The printed module computes a sub-tree used by two assignments
-    twice, and `casadi.cse`, which both apply to the outputs, merges the copies, so the two graphs
-    are the same, byte for byte once serialized."""
+    assignment (a variable node). A sub-tree used by two assignments is built once here (the memo
+    lasts the function) and twice by the printed module; `casadi.cse`, which both apply to the
+    outputs, merges the module's copies, so the two graphs are the same, byte for byte once
+    serialized."""
 
     OPS = {"sin": ca.OP_SIN, "cos": ca.OP_COS, "tan": ca.OP_TAN, "exp": ca.OP_EXP, "log": ca.OP_LOG,
            "sqrt": ca.OP_SQRT, "fabs": ca.OP_FABS, "asin": ca.OP_ASIN, "acos": ca.OP_ACOS, "atan": ca.OP_ATAN,
@@ -224,7 +230,7 @@ class SXBuilder(CasadiLowering):
         self._constants: dict = {}
 
     def assign(self, variable: ir.Node) -> None:
-        self.symbols[variable.index] = self.value(variable.b)
+        self.symbols[variable.index] = self.lowered(variable.b)
 
     def _leaf(self, n):
         try:
@@ -402,7 +408,7 @@ def function(program: Program, output: str, *, coulomb: str = "sign", eps: float
     inputs, builder = _sx_builder(program, coulomb, eps)
     for v in p.assignments:
         builder.assign(v)
-    return _sx_function(program, output, inputs, [builder.value(x) for x in p.output_list()])
+    return _sx_function(program, output, inputs, [builder.lowered(x) for x in p.output_list()])
 
 
 def to_casadi(dynamics: Dynamics, *, coulomb: str = "sign", eps: float = DEFAULT_EPS) -> dict[str, ca.Function]:
@@ -450,12 +456,12 @@ def _module_function(program: Program, output: str, coulomb: str, eps: float) ->
     both = _Both(builder, CasadiCodePrinter(names))
     lines = []
     for v in p.assignments:
-        value, code = both.value(v.b)
+        value, code = both.lowered(v.b)
         builder.symbols[v.index] = value
         lines.append((names[v.index], code.text))
     values, entries = [], []
     for x in p.output_list():
-        value, code = both.value(x)
+        value, code = both.lowered(x)
         values.append(value)
         numeric = x.kind_name == "const" or (x.kind_name == "fn" and x.b.kind_name == "const")
         entries.append(f"ca.SX({code.text})" if numeric else code.text)
