@@ -48,6 +48,22 @@ def _ordered(keys) -> list:
     return sorted(keys)
 
 
+def _split(A: dict, B: dict) -> tuple[list, list, list]:
+    """The keys of both, of A alone and of B alone, each `_ordered` (one pass over each dict; most
+    rows here hold one to three keys, already ascending)."""
+    both, alone = [], []
+    for k in A:
+        (both if k in B else alone).append(k)
+    other = [k for k in B if k not in A] if len(both) < len(B) else []
+    if len(both) > 1:
+        both.sort()
+    if len(alone) > 1:
+        alone.sort()
+    if len(other) > 1:
+        other.sort()
+    return both, alone, other
+
+
 class Matrix:
     """A rows x cols matrix of any scalars (see the module docstring).
 
@@ -330,23 +346,25 @@ class Matrix:
             if r:
                 d[i] = r
 
-        for i in _ordered(k for k in A if k in B):
+        rows_both, rows_a, rows_b = _split(A, B)
+        for i in rows_both:
             Ai, Bi = A[i], B[i]
             r = {}
-            for j in _ordered(k for k in Ai if k in Bi):
+            both, alone, other = _split(Ai, Bi)
+            for j in both:
                 x = Ai[j] + Bi[j]
                 if x:
                     r[j] = x
-            for j in _ordered(k for k in Ai if k not in Bi):
+            for j in alone:
                 if Ai[j]:
                     r[j] = Ai[j]
-            for j in _ordered(k for k in Bi if k not in Ai):
+            for j in other:
                 if Bi[j]:
                     r[j] = Bi[j]
             keep(i, r)
-        for i in _ordered(k for k in A if k not in B):
+        for i in rows_a:
             keep(i, {j: x for j, x in A[i].items() if x})
-        for i in _ordered(k for k in B if k not in A):
+        for i in rows_b:
             keep(i, {j: x for j, x in B[i].items() if x})
         return self._new(self.rows, self.cols, d)
 
@@ -370,7 +388,10 @@ class Matrix:
         d = {}
         for i, Ai in self._d.items():
             terms: dict = {}
-            for k in _ordered(k for k in Ai if k in Bd):
+            shared = [k for k in Ai if k in Bd]
+            if len(shared) > 1:
+                shared.sort()  # `_ordered`
+            for k in shared:
                 a = Ai[k]
                 for j, b in Bd[k].items():
                     t = terms.get(j)
