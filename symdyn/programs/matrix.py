@@ -431,9 +431,17 @@ class Matrix:
         b = Matrix.of(other)
         if len(self) != 3 or len(b) != 3:
             raise ValueError("cross product of vectors that are not 3-vectors")
-        a0, a1, a2 = self
-        b0, b1, b2 = b
+        a0, a1, a2 = self._components()
+        b0, b1, b2 = b._components()
         return Matrix(self.rows, self.cols, (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0))
+
+    def _components(self) -> list:
+        """The entries of a vector (either orientation) in order, 0 where none is stored."""
+        d = self._d
+        if self.cols == 1:
+            return [d[i].get(0, 0) if i in d else 0 for i in range(self.rows)]
+        row = d.get(0, {})
+        return [row.get(j, 0) for j in range(self.cols)]
 
     # -- comparison and printing
     def __eq__(self, other) -> bool:
