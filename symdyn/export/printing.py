@@ -178,6 +178,7 @@ class _Analysis:
     functions: frozenset
     dead: tuple[tuple[ir.Node, ...], ...]
     names: dict | None  # node index -> identifier of the inputs and intermediates, None if two share one
+    dead_names: tuple | None  # `dead` under `names` (what every target's statements list), None with it
 
 
 _ANALYSES: "weakref.WeakKeyDictionary[ir.Program, _Analysis]" = weakref.WeakKeyDictionary()
@@ -197,7 +198,8 @@ def analysis(program: ir.Program) -> _Analysis:
     names = {s.index: identifier(s.a) for _, nodes in program.inputs for s in nodes}
     names.update((v.index, identifier(v.a)) for v in program.assignments)
     unique = len(set(names.values())) == len(names) == sum(len(n) for _, n in program.inputs) + len(program.assignments)
-    hit = _Analysis(used, functions, tuple(tuple(d) for d in dead), names if unique else None)
+    dead_names = tuple(tuple(names[x.index] for x in d) for d in dead) if unique else None
+    hit = _Analysis(used, functions, tuple(tuple(d) for d in dead), names if unique else None, dead_names)
     _ANALYSES[program] = hit
     return hit
 
@@ -261,8 +263,9 @@ def code(program: Program, language: ir.Language, reserved: Iterable[str]) -> Co
         Load(group, len(nodes), tuple((names[s.index], i) for i, s in enumerate(nodes) if s.index in facts.used))
         for group, nodes in p.inputs
     )
-    statements = tuple((names[v.index], value, tuple(names[x.index] for x in d))
-                       for v, value, d in zip(p.assignments, values, facts.dead))
+    dead = (facts.dead_names if names is facts.names
+            else tuple(tuple(names[x.index] for x in d) for d in facts.dead))
+    statements = tuple((names[v.index], value, d) for v, value, d in zip(p.assignments, values, dead))
     rows, cols = p.shape
     outputs = tuple((r * cols + c, r, c, results[r * cols + c]) for r in range(rows) for c in range(cols))
     return Code(program.name, program.doc, loads, statements, outputs, rows, cols, program.operations())
