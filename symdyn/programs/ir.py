@@ -1889,6 +1889,10 @@ class Printer:
         """The (sign, text, ready) terms of sum `n` in the order that finishes first (see the class
         docstring), a positive term first among the earliest; records when the sum is ready."""
 
+        if len(parts) <= 2:  # one addition at most: every order finishes at the same time
+            self.ready[n.index] = parts[0][2] if len(parts) == 1 else max(parts[0][2], parts[1][2]) + LATENCY
+            return parts
+
         def finish(order):
             r = order[0][2]
             for part in order[1:]:
