@@ -992,9 +992,8 @@ class Program:
         exprs = [v.b for v in self.assignments] + self.output_list()
         readers: dict[int, list[int]] = {}
         for k, e in enumerate(exprs):
-            for leaf in _unordered_leaves(e):
-                if leaf.kind == VAR:
-                    readers.setdefault(leaf.index, []).append(k)
+            for i in _variables_read(e):
+                readers.setdefault(i, []).append(k)
         # in order, each candidate judged on its readers as the earlier decisions left them (a
         # reader is brought up to date, by the variables folded since, when it is next read)
         table: dict[int, Node] = {}
@@ -1317,6 +1316,29 @@ def _fold_children(e: Node, v: int, k, y: int, memo: dict, skip: int | None = No
 def leaves(x: Node) -> list[Node]:
     """The inputs and variables x's tree reads (not looking into variables), by index."""
     return sorted(_unordered_leaves(x), key=lambda n: n.index)
+
+
+def _variables_read(x: Node) -> list[int]:
+    """The indices of the variables x's tree reads, once each, in no particular order (not
+    looking into variables)."""
+    nodes = x.g.nodes
+    seen: set[int] = set()
+    found = []
+    stack = [x.index]
+    while stack:
+        i = stack.pop()
+        if i in seen:
+            continue
+        seen.add(i)
+        n = nodes[i]
+        k = n.kind
+        if k == LIN or k == MONO:
+            stack.extend(n.a)
+        elif k == FN:
+            stack.append(n.b.index)
+        elif k == VAR:
+            found.append(i)
+    return found
 
 
 def _unordered_leaves(x: Node) -> Iterable[Node]:
