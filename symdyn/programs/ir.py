@@ -1321,24 +1321,7 @@ def leaves(x: Node) -> list[Node]:
 def _variables_read(x: Node) -> list[int]:
     """The indices of the variables x's tree reads, once each, in no particular order (not
     looking into variables)."""
-    nodes = x.g.nodes
-    seen: set[int] = set()
-    found = []
-    stack = [x.index]
-    while stack:
-        i = stack.pop()
-        if i in seen:
-            continue
-        seen.add(i)
-        n = nodes[i]
-        k = n.kind
-        if k == LIN or k == MONO:
-            stack.extend(n.a)
-        elif k == FN:
-            stack.append(n.b.index)
-        elif k == VAR:
-            found.append(i)
-    return found
+    return [n.index for n in _nodes_below([x]) if n.kind == VAR]
 
 
 def _unordered_leaves(x: Node) -> Iterable[Node]:
