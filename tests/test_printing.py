@@ -190,7 +190,7 @@ def test_scheduled_sums_put_the_late_term_last():
     plain = ir.Printer(g, names, "numpy")
     scheduled = ir.Printer(g, names, "numpy", schedule=True)
     for var in (late, early):  # the definitions first, as a program prints them
-        plain.expr(var.b), scheduled.expr(var.b)
+        plain.assignment(var), scheduled.assignment(var)
     texts = [(plain.expr(s), scheduled.expr(s)) for s in sums]
     assert texts[0][0].startswith("late") and texts[0][1].endswith("late")
     assert texts[2][1] == texts[2][0]  # two terms: either order finishes at the same time
@@ -211,7 +211,7 @@ def test_scheduling_shortens_the_critical_path_of_a_derivative_program():
     printed = {}
     for schedule in (False, True):
         printer = ir.Printer(p.graph, names, "math", schedule=schedule)
-        printed[schedule] = [(names[v.index], printer.expr(v.b)) for v in p.assignments]
+        printed[schedule] = [(names[v.index], printer.assignment(v)) for v in p.assignments]
     before, after = (_finish_times(printed[s]) for s in (False, True))
     assert all(after[name] <= before[name] for name in before)
     assert max(after.values()) < max(before.values())

@@ -218,7 +218,7 @@ def _texts(p: ir.Program, names: dict[int, str], language: ir.Language) -> tuple
     """The right-hand sides of `p`'s assignments and its outputs (row-major) in `language`."""
     def printed(lang):
         printer = ir.Printer(p.graph, names, lang, schedule=True)
-        return ([printer.expr(v.b) for v in p.assignments],
+        return ([printer.assignment(v) for v in p.assignments],
                 [printer.expr(x) for row in p.outputs for x in row])
 
     if language.exact:

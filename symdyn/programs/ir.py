@@ -1183,7 +1183,7 @@ def _counts(roots: list, memo: dict) -> list:
         n = nodes[i]
         k = n.kind
         if k == INPUT or k == CONST or k == VAR:
-            memo[i] = _NONE
+            memo[i] = _NO_OPERATIONS
             continue
         memo[i] = None  # gathered: counted below
         todo.append(i)
@@ -1221,7 +1221,7 @@ def _counts(roots: list, memo: dict) -> list:
     return [memo[r.index] for r in roots]
 
 
-_NONE = (0, 0, 0)
+_NO_OPERATIONS = (0, 0, 0)  # of a leaf
 
 
 def _scale_cost(c) -> int:
@@ -1737,7 +1737,7 @@ class Printer:
     `schedule` orders the terms of each sum for a short critical path: the compilers evaluate a
     sum left to right as written (no reassociation without -ffast-math), so the terms are sorted
     by the time their values are ready (`LATENCY` per operation, `CALL`, `DIVISION`; a variable
-    is ready when its definition, printed before it, is), and the sorted order is kept only where
+    is ready when its definition, printed before it by `assignment`, is), and the sorted order is kept only where
     it finishes the sum strictly earlier than the canonical one. The operations are the same."""
 
     def __init__(self, g: Graph, names: dict | None, lang, cache: dict | None = None, schedule: bool = False):
@@ -1749,16 +1749,16 @@ class Printer:
         self.fns = self.lang.functions
         self.ready: dict | None = {} if schedule else None  # node index -> cycle its value is ready
 
-    def _ready(self, n: Node) -> int:
-        """The cycle `n`'s value is ready in the latency model (a leaf at 0, a variable when its
-        definition is)."""
-        r = self.ready.get(n.index)
-        if r is not None:
-            return r
-        return self.ready.get(n.b.index, 0) if n.kind == VAR else 0
-
     def expr(self, x: Node) -> str:
         return self._text(x)[0]
+
+    def assignment(self, v: Node) -> str:
+        """The text of variable `v`'s definition; with `schedule`, `v` is ready when it is (the
+        latency model's `ready` holds every node and variable printed so far; a leaf is ready at 0)."""
+        text = self._text(v.b)[0]
+        if self.ready is not None:
+            self.ready[v.index] = self.ready.get(v.b.index, 0)
+        return text
 
     def _name(self, n: Node) -> str:
         return n.a if self.names is None else self.names[n.index]
@@ -1827,7 +1827,7 @@ class Printer:
         if k == FN:
             self.used.add(n.a)
             if ready is not None:
-                ready[n.index] = self._ready(n.b) + CALL
+                ready[n.index] = ready.get(n.b.index, 0) + CALL
             return f"{self.fns[n.a]}({cache[n.b.index][0]})", _ATOM
         if k == MONO:
             above, below = [], []
@@ -1844,9 +1844,7 @@ class Printer:
                     below.append(self._power(t, p, -e))
                     steps -= e
                 if ready is not None:
-                    r = ready.get(i)
-                    if r is None:
-                        r = ready.get(f.b.index, 0) if f.kind == VAR else 0
+                    r = ready.get(i, 0)
                     if r > latest:
                         latest = r
             if ready is not None:
@@ -1861,15 +1859,9 @@ class Printer:
         # LIN
         number = self.lang.number
         parts = []
-        nodes = self.g.nodes
         for i, c in n.a.items():
             t, p = cache[i]
-            r = 0
-            if ready is not None:  # the term's ready time (`_ready`, inlined)
-                r = ready.get(i)
-                if r is None:
-                    x = nodes[i]
-                    r = ready.get(x.b.index, 0) if x.kind == VAR else 0
+            r = ready.get(i, 0) if ready is not None else 0
             if c == 1:
                 parts.append(("+", t, r))
             elif c == -1:
@@ -2013,7 +2005,7 @@ def c_code(program: Program, function: str | None = None) -> str:
             body.append(f"    (void){gname};")
         body.extend(f"    const double {ident} = {gname}[{k}];" for ident, k in loads)
     for v in program.assignments:
-        body.append(f"    const double {names[v.index]} = {printer.expr(v.b)};")
+        body.append(f"    const double {names[v.index]} = {printer.assignment(v)};")
     rows, cols = program.shape
     for r, row in enumerate(program.outputs):
         for c, x in enumerate(row):
@@ -2045,7 +2037,7 @@ def python_code(program: Program, module: str = "numpy", function: str = "evalua
                 lines.append(f"    {names[s.index]} = {gname}[..., {k}]" if module == "numpy"
                              else f"    {names[s.index]} = {gname}[{k}]")
     for v in program.assignments:
-        lines.append(f"    {names[v.index]} = {printer.expr(v.b)}")
+        lines.append(f"    {names[v.index]} = {printer.assignment(v)}")
     entries = [[printer.expr(x) for x in row] for row in program.outputs]
     if module == "numpy":
         if groups:
