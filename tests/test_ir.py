@@ -428,6 +428,22 @@ def test_partial_holds_variables_fixed(g, xs):
     assert ir.partial(ir.sign(a) * b, a) is g.zero
 
 
+def test_reverse_mode_sums_the_adjoints_of_an_equal_partial_first(g, xs):
+    """d (k1 k2) / d a with k1 = a t + x and k2 = a t + y: both adjoints reach a through the partial
+    t, so bar a is t (k1 + k2) (one multiplication), not t k1 + t k2 (two); and it is right."""
+    from symdyn.programs.differentiation import reverse_jacobian
+
+    a, t, x, y = xs[0], xs[1], xs[3], xs[4]
+    k1, k2 = g.record(a * t + x), g.record(a * t + y)
+    before = len(g.variables)
+    J = reverse_jacobian(g, list(g.variables), [k1 * k2], [a])
+    (bar_a,) = g.variables[before:]
+    assert J[0, 0] is bar_a and bar_a.b is t * (k1 + k2)
+    assert ir.operations(bar_a.b) == {"mul": 1, "add": 1, "fn": 0}
+    a, t, c, x, y, z = 0.3, -1.7, 0.0, 0.9, 2.1, 0.0
+    assert math.isclose(ir_value(g, bar_a, "abcxyz", [a, t, c, x, y, z]), t * (a * t + x) + t * (a * t + y))
+
+
 def test_generic_code_runs_on_nodes_and_floats():
     """Code written for numbers (a planar chain's forward kinematics, lib = math or ir) gives the
     same numbers on nodes as on floats."""

@@ -94,18 +94,33 @@ def reverse_jacobian(record: ir.Graph, assignments: Sequence[ir.Node], outputs: 
                 if a.index in order or a.index in wanted:
                     p = partials(e, a)
                     if p is not zero:
-                        bar.setdefault(a.index, []).append(p * b)
+                        bar.setdefault(a.index, []).append((p, b))
 
         pull(expr, 1)
         for v in reversed(assignments):
             terms = bar.pop(v.index, None)
             if not terms:
                 continue
-            b = record(record.sum(terms))
+            b = record(_factored(record, terms))
             if b != 0:
                 pull(v.b, b)
-        rows.append([record(record.sum(bar.get(z.index, []))) for z in wrt])
+        rows.append([record(_factored(record, bar.get(z.index, []))) for z in wrt])
     return Matrix(rows)
+
+
+def _factored(record: ir.Graph, pairs) -> ir.Node:
+    """sum p * b over the (partial, adjoint) `pairs`, the adjoints of an equal partial summed first:
+    p (b1 + b2), one multiplication instead of two."""
+    groups: dict = {}
+    for p, b in pairs:
+        groups.setdefault(p.index if p.__class__ is ir.Node else None, []).append((p, b))
+    terms = []
+    for key, group in groups.items():
+        if key is None or len(group) == 1:
+            terms.extend(p * b for p, b in group)
+        else:
+            terms.append(group[0][0] * record.sum(b for _, b in group))
+    return record.sum(terms)
 
 
 def jacobian_program(program: Program, wrt, mode: str = "forward", name: str | None = None,

@@ -3172,7 +3172,7 @@ void delta_forward_dynamics(const double *DELTA_RESTRICT q, const double *DELTA_
     }
 }
 
-/* [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives). Operations: 2574 mul, 1656 add, 30 fn. */
+/* [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives). Operations: 2512 mul, 1656 add, 30 fn. */
 void delta_inverse_dynamics_derivatives(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT qdd, double *DELTA_RESTRICT dtau_dx)
 {
     const double q1 = q[0];
@@ -3644,20 +3644,20 @@ void delta_inverse_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x416 = -s1*x415 + c1*x414;
     const double x417 = -s2*x408 + c2*x407;
     const double x418 = -s3*x406 + c3*x405;
-    const double x419 = x325*x339 + x326*x338 + x325*x337 + x323*x335 - x330*x334 + x326*x333 + x324*x330 + x320*x323;
-    const double x420 = x321*x340 + x331*x339 + x330*x338 + x331*x337 + x326*x334 - x330*x333 + x324*x326 + x320*x321;
-    const double x421 = x336*x340 - x330*x339 + x331*x338 + x330*x337 + x335*x336 + x325*x334 + x331*x333 + x324*x325;
+    const double x419 = x324*x330 - x330*x334 + x325*(x337 + x339) + x326*(x333 + x338) + x323*(x320 + x335);
+    const double x420 = x330*x338 - x330*x333 + x331*(x337 + x339) + x326*(x324 + x334) + x321*(x320 + x340);
+    const double x421 = -x330*x339 + x330*x337 + x336*(x335 + x340) + x331*(x333 + x338) + x325*(x324 + x334);
     const double x422 = -x326*x339 + x325*x338 + x326*x337 - x331*x334 - x325*x333 + x324*x331;
     const double x423 = -s8*x240 + c8*x239;
     const double x424 = -s9*x217 + c9*x216;
     const double x425 = -s9*x198 + c9*x195 + c3*x399 + x411*x412 - s3*x400;
     const double x426 = x375*x391 + x384*x390 + x352*x382 + c3*x392 - s3*x393;
-    const double x427 = -s3*x41 - c3*x39 + 0.010666979166667001*x374 - x23*x391 + 0.5663861141556923*x341 + 2.1684481481633495e-16*x346 - 0.8241400182563732*x347 + x379*x381 + x22*x378 + x22*x382;
+    const double x427 = -s3*x41 - c3*x39 + 0.010666979166667001*x374 - x23*x391 + 0.5663861141556923*x341 + 2.1684481481633495e-16*x346 - 0.8241400182563732*x347 + x379*x381 + x22*(x378 + x382);
     const double x428 = x62*x294 - x61*x281 + x299;
     const double x429 = x60*x281 - x62*x295 + x298;
     const double x430 = x61*x295 - x60*x294 + x297;
     const double x431 = x84*x161 - x88*x160 + x82*x120 - s9*x165 + c9*x164;
-    const double x432 = -x111*x161 + x110*x89 - s9*x129 - c9*x127 + 0.010666979166667001*x83 + x110*x120 + x115*x119;
+    const double x432 = -x111*x161 - s9*x129 - c9*x127 + 0.010666979166667001*x83 + x115*x119 + x110*(x89 + x120);
     const double x434 = 0.45310889132455384*c3;
     const double x435 = 1.7347585185306796e-16*c3;
     const double x436 = -0.6593120146050986*c3;
@@ -3710,13 +3710,13 @@ void delta_inverse_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x483 = c1*x481 - s1*x482;
     const double x484 = c2*x476 - s2*x477;
     const double x485 = c3*x474 - s3*x475;
-    const double x486 = x323*x446 + x330*x447 + x326*x448 - x330*x449 + x323*x450 + x325*x451 + x326*x452 + x325*x453;
-    const double x487 = x321*x446 + x326*x447 - x330*x448 + x326*x449 + x331*x451 + x330*x452 + x331*x453 + x321*x454;
-    const double x488 = x325*x447 + x331*x448 + x325*x449 + x336*x450 + x330*x451 + x331*x452 - x330*x453 + x336*x454;
+    const double x486 = x330*x447 - x330*x449 + x323*(x446 + x450) + x326*(x448 + x452) + x325*(x451 + x453);
+    const double x487 = x330*x452 - x330*x448 + x321*(x446 + x454) + x326*(x447 + x449) + x331*(x451 + x453);
+    const double x488 = x330*x451 - x330*x453 + x325*(x447 + x449) + x331*(x448 + x452) + x336*(x450 + x454);
     const double x489 = x331*x447 - x325*x448 - x331*x449 + x326*x451 + x325*x452 - x326*x453;
     const double x490 = x412*x480 + c3*x468 - s3*x469;
     const double x491 = x375*x391 + x352*x461 + x390*x462 + c3*x463 - s3*x464;
-    const double x492 = -s3*x41 - c3*x39 + 0.010666979166667001*x374 + x22*x459 + x381*x460 - x23*x391 + x22*x461 + 0.5663861141556923*x341 + 2.1684481481633495e-16*x346 - 0.8241400182563732*x347;
+    const double x492 = -s3*x41 - c3*x39 + 0.010666979166667001*x374 + x381*x460 - x23*x391 + x22*(x459 + x461) + 0.5663861141556923*x341 + 2.1684481481633495e-16*x346 - 0.8241400182563732*x347;
     const double x493 = -0.8241400182563732*x53 + 2.1684481481633495e-16*x56 + 0.5663861141556923*x59;
     const double x494 = 0.5663861141556923*x58 - 0.8241400182563732*x52 + 2.1684481481633495e-16*x55;
     const double x495 = 2.1684481481633495e-16*x54 + 0.5663861141556923*x57 - 0.8241400182563732*x51;
@@ -3788,13 +3788,13 @@ void delta_inverse_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x561 = -s1*x560 + c1*x559;
     const double x562 = -s2*x555 + c2*x554;
     const double x563 = -s3*x553 + c3*x552;
-    const double x564 = x325*x527 + x326*x526 + x325*x525 + x323*x524 - x330*x523 + x326*x522 + x330*x521 + x323*x520;
-    const double x565 = x321*x528 + x331*x527 + x330*x526 + x331*x525 + x326*x523 - x330*x522 + x326*x521 + x321*x520;
-    const double x566 = x336*x528 - x330*x527 + x331*x526 + x330*x525 + x336*x524 + x325*x523 + x331*x522 + x325*x521;
+    const double x564 = x330*x521 - x330*x523 + x325*(x525 + x527) + x326*(x522 + x526) + x323*(x520 + x524);
+    const double x565 = x330*x526 - x330*x522 + x331*(x525 + x527) + x326*(x521 + x523) + x321*(x520 + x528);
+    const double x566 = -x330*x527 + x330*x525 + x336*(x524 + x528) + x331*(x522 + x526) + x325*(x521 + x523);
     const double x567 = -x326*x527 + x325*x526 + x326*x525 - x331*x523 - x325*x522 + x331*x521;
     const double x568 = x412*x558 + c3*x546 - s3*x547;
     const double x569 = x375*x540 + x390*x539 + x352*x538 + c3*x541 - s3*x542;
-    const double x570 = -x23*x540 + x381*x537 + x22*x536 + x22*x538 + 0.5663861141556923*x529 + 2.1684481481633495e-16*x530 - 0.8241400182563732*x531;
+    const double x570 = -x23*x540 + x381*x537 + x22*(x536 + x538) + 0.5663861141556923*x529 + 2.1684481481633495e-16*x530 - 0.8241400182563732*x531;
     const double x571 = x62*x503 - x61*x502 + x507;
     const double x572 = x60*x502 - x62*x504 + x506;
     const double x573 = x61*x504 - x60*x503 + x505;
@@ -3825,9 +3825,9 @@ void delta_inverse_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x600 = x383*x593 - qdd2*x595 - qdd1*x595 + x387*x594 - qd2*x597 - qd1*x599;
     const double x601 = qdd2*x593 + qdd1*x593 + x383*x595 + x385*x594 + qd2*x596 + qd1*x598;
     const double x602 = c3*x600 - s3*x601;
-    const double x603 = x325*x586 + x326*x583 + x325*x588 + x326*x587 + x323*x585 - x330*x584 + x330*x582 + x323*x581;
-    const double x604 = x321*x589 + x331*x586 - x330*x583 + x331*x588 + x330*x587 + x326*x584 + x326*x582 + x321*x581;
-    const double x605 = x336*x589 + x330*x586 + x331*x583 - x330*x588 + x331*x587 + x336*x585 + x325*x584 + x325*x582;
+    const double x603 = x330*x582 - x330*x584 + x325*(x586 + x588) + x326*(x583 + x587) + x323*(x581 + x585);
+    const double x604 = -x330*x583 + x330*x587 + x331*(x586 + x588) + x326*(x582 + x584) + x321*(x581 + x589);
+    const double x605 = -x330*x588 + x330*x586 + x336*(x585 + x589) + x331*(x583 + x587) + x325*(x582 + x584);
     const double x606 = x326*x586 - x325*x583 - x326*x588 + x325*x587 - x331*x584 + x331*x582;
     const double x607 = c3*x598 - s3*x599;
     const double x608 = x352*x593 + x375*x595 + x390*x594 + c3*x596 - s3*x597;
@@ -3853,10 +3853,10 @@ void delta_inverse_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x630 = x383*x623 - qdd2*x625 - qdd1*x625 + x387*x624 - qd2*x627 - qd1*x629;
     const double x631 = qdd2*x623 + qdd1*x623 + x383*x625 + x385*x624 + qd2*x626 + qd1*x628;
     const double x632 = c3*x630 - s3*x631;
-    const double x633 = x330*x583 + x325*x589 + x323*x586 - x326*x582 + x326*x619 - x325*x585 - x330*x618 + x323*x617;
-    const double x634 = x326*x583 + x331*x589 + x330*x582 - x321*x588 + x330*x619 - x331*x585 + x326*x618 + x321*x617;
-    const double x635 = x325*x583 - x330*x589 + x336*x586 - x331*x582 - x336*x588 + x331*x619 - x330*x585 + x325*x618;
-    const double x636 = x331*x583 - x326*x589 + x325*x582 + x325*x619 - x326*x585 - x331*x618;
+    const double x633 = x330*x583 - x330*x618 + x325*(-x585 + x589) + x326*(-x582 + x619) + x323*(x586 + x617);
+    const double x634 = x330*x582 + x330*x619 + x331*(-x585 + x589) + x326*(x583 + x618) + x321*(-x588 + x617);
+    const double x635 = -x330*x589 - x330*x585 + x336*(x586 - x588) + x331*(-x582 + x619) + x325*(x583 + x618);
+    const double x636 = x331*x583 - x326*x589 + x325*x619 - x326*x585 - x331*x618 + x325*x582;
     const double x637 = c3*x628 - s3*x629;
     const double x638 = x352*x623 + x375*x625 + x390*x624 + c3*x626 - s3*x627;
     const double x639 = x22*x623 - x23*x625 + 0.5663861141556923*x620 + 2.1684481481633495e-16*x621 - 0.8241400182563732*x622;
@@ -3888,9 +3888,9 @@ void delta_inverse_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x667 = x383*x660 - qdd2*x662 - qdd1*x662 + x387*x661 - qd2*x664 - qd1*x666;
     const double x668 = qdd2*x660 + qdd1*x660 + x383*x662 + x385*x661 + qd2*x663 + qd1*x665;
     const double x669 = c3*x667 - s3*x668;
-    const double x670 = x326*x654 - x330*x651 + x323*x648 + x325*x655 + x325*x653 + x323*x652 + x326*x650 + x330*x649;
-    const double x671 = x330*x654 + x326*x651 + x321*x648 + x321*x656 + x331*x655 + x331*x653 - x330*x650 + x326*x649;
-    const double x672 = x331*x654 + x325*x651 + x336*x656 - x330*x655 + x330*x653 + x336*x652 + x331*x650 + x325*x649;
+    const double x670 = -x330*x651 + x330*x649 + x325*(x653 + x655) + x326*(x650 + x654) + x323*(x648 + x652);
+    const double x671 = x330*x654 - x330*x650 + x331*(x653 + x655) + x326*(x649 + x651) + x321*(x648 + x656);
+    const double x672 = -x330*x655 + x330*x653 + x336*(x652 + x656) + x331*(x650 + x654) + x325*(x649 + x651);
     const double x673 = x325*x654 - x331*x651 - x326*x655 + x326*x653 - x325*x650 + x331*x649;
     const double x674 = c3*x665 - s3*x666;
     const double x675 = x352*x660 + x375*x662 + x390*x661 + c3*x663 - s3*x664;
@@ -4024,9 +4024,9 @@ void delta_inverse_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x805 = -s14*x755 + c14*x754;
     const double x806 = -s12*x785 - s14*x749 + c12*x784 + c14*x748 + x796*x797;
     const double x807 = x760*x776 - x764*x775 + x758*x769 - s12*x778 + c12*x777;
-    const double x808 = -x156*x776 + x155*x765 - s12*x174 - c12*x172 + 0.010666979166667001*x759 + x155*x769 + x766*x768;
+    const double x808 = -x156*x776 - s12*x174 - c12*x172 + 0.010666979166667001*x759 + x766*x768 + x155*(x765 + x769);
     const double x809 = x726*x742 - x730*x741 + x724*x735 - s14*x744 + c14*x743;
-    const double x810 = -x190*x742 + x189*x731 - s14*x208 - c14*x206 + 0.010666979166667001*x725 + x189*x735 + x732*x734;
+    const double x810 = -x190*x742 - s14*x208 - c14*x206 + 0.010666979166667001*x725 + x732*x734 + x189*(x731 + x735);
     const double x811 = 0.010666979166667001*c12;
     const double x812 = 0.010666979166667001*x758 + s12*x173;
     const double x813 = 6.25e-07*x760 + c12*x173;
@@ -4195,9 +4195,9 @@ void delta_inverse_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x980 = -s19*x930 + c19*x929;
     const double x981 = -s17*x960 - s19*x924 + c17*x959 + c19*x923 + x971*x972;
     const double x982 = x935*x951 - x939*x950 + x933*x944 - s17*x953 + c17*x952;
-    const double x983 = -x235*x951 + x234*x940 - s17*x253 - c17*x251 + 0.010666979166667001*x934 + x234*x944 + x941*x943;
+    const double x983 = -x235*x951 - s17*x253 - c17*x251 + 0.010666979166667001*x934 + x941*x943 + x234*(x940 + x944);
     const double x984 = x901*x917 - x905*x916 + x899*x910 - s19*x919 + c19*x918;
-    const double x985 = -x269*x917 + x268*x906 - s19*x287 - c19*x285 + 0.010666979166667001*x900 + x268*x910 + x907*x909;
+    const double x985 = -x269*x917 - s19*x287 - c19*x285 + 0.010666979166667001*x900 + x907*x909 + x268*(x906 + x910);
     const double x986 = 0.010666979166667001*c17;
     const double x987 = 0.010666979166667001*x933 + s17*x252;
     const double x988 = 6.25e-07*x935 + c17*x252;
@@ -4285,20 +4285,20 @@ void delta_inverse_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x6 = 0.5*q7*x419 + 0.5*q6*x420 - 0.5*q5*x421 - 0.5*q4*x422;
     const double x43 = 0.5*q7*x486 + 0.5*q6*x487 - 0.5*q5*x488 - 0.5*q4*x489;
     const double x131 = 0.5*q7*x564 + 0.5*q6*x565 - 0.5*q5*x566 - 0.5*q4*x567;
-    const double x139 = -0.5*q4*x606 + 0.5*q6*x604 - 0.5*q5*x605 + 0.5*q7*x603;
-    const double x176 = -0.5*q4*x636 + 0.5*q7*x633 - 0.5*q5*x635 + 0.5*q6*x634;
+    const double x139 = 0.5*q7*x603 + 0.5*q6*x604 - 0.5*q5*x605 - 0.5*q4*x606;
+    const double x176 = 0.5*q7*x633 + 0.5*q6*x634 - 0.5*q5*x635 - 0.5*q4*x636;
     const double x210 = 0.5*q7*x670 + 0.5*q6*x671 - 0.5*q5*x672 - 0.5*q4*x673;
     const double x218 = -0.5*q6*x419 + 0.5*q7*x420 + 0.5*q4*x421 - 0.5*q5*x422;
     const double x255 = -0.5*q6*x486 + 0.5*q7*x487 + 0.5*q4*x488 - 0.5*q5*x489;
     const double x289 = -0.5*q6*x564 + 0.5*q7*x565 + 0.5*q4*x566 - 0.5*q5*x567;
-    const double x291 = -0.5*q5*x606 + 0.5*q7*x604 + 0.5*q4*x605 - 0.5*q6*x603;
-    const double x292 = -0.5*q5*x636 - 0.5*q6*x633 + 0.5*q4*x635 + 0.5*q7*x634;
+    const double x291 = -0.5*q6*x603 + 0.5*q7*x604 + 0.5*q4*x605 - 0.5*q5*x606;
+    const double x292 = -0.5*q6*x633 + 0.5*q7*x634 + 0.5*q4*x635 - 0.5*q5*x636;
     const double x293 = -0.5*q6*x670 + 0.5*q7*x671 + 0.5*q4*x672 - 0.5*q5*x673;
     const double x296 = 0.5*q5*x419 - 0.5*q4*x420 + 0.5*q7*x421 - 0.5*q6*x422;
     const double x301 = 0.5*q5*x486 - 0.5*q4*x487 + 0.5*q7*x488 - 0.5*q6*x489;
     const double x302 = 0.5*q5*x564 - 0.5*q4*x565 + 0.5*q7*x566 - 0.5*q6*x567;
-    const double x303 = -0.5*q6*x606 - 0.5*q4*x604 + 0.5*q7*x605 + 0.5*q5*x603;
-    const double x306 = -0.5*q6*x636 + 0.5*q5*x633 + 0.5*q7*x635 - 0.5*q4*x634;
+    const double x303 = 0.5*q5*x603 - 0.5*q4*x604 + 0.5*q7*x605 - 0.5*q6*x606;
+    const double x306 = 0.5*q5*x633 - 0.5*q4*x634 + 0.5*q7*x635 - 0.5*q6*x636;
     const double x316 = 0.5*q5*x670 - 0.5*q4*x671 + 0.5*q7*x672 - 0.5*q6*x673;
     dtau_dx[0] = x416;
     dtau_dx[1] = x417;
@@ -4950,7 +4950,7 @@ void delta_inverse_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     dtau_dx[647] = 0.0;
 }
 
-/* [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives). Operations: 3984 mul, 2545 add, 30 fn. */
+/* [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives). Operations: 3922 mul, 2545 add, 30 fn. */
 void delta_forward_dynamics_derivatives(const double *DELTA_RESTRICT q, const double *DELTA_RESTRICT qd, const double *DELTA_RESTRICT tau, double *DELTA_RESTRICT dqdd_dx)
 {
     const double q1 = q[0];
@@ -5809,20 +5809,20 @@ void delta_forward_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x736 = c1*x734 - s1*x735;
     const double x737 = c2*x727 - s2*x728;
     const double x738 = c3*x725 - s3*x726;
-    const double x739 = x673*x675 + x676*x679 + x678*x681 - x679*x682 + x675*x683 + x677*x685 + x678*x686 + x677*x687;
-    const double x740 = x673*x674 + x676*x678 - x679*x681 + x678*x682 + x680*x685 + x679*x686 + x680*x687 + x674*x688;
-    const double x741 = x676*x677 + x680*x681 + x677*x682 + x683*x684 + x679*x685 + x680*x686 - x679*x687 + x684*x688;
+    const double x739 = x676*x679 - x679*x682 + x675*(x673 + x683) + x678*(x681 + x686) + x677*(x685 + x687);
+    const double x740 = x679*x686 - x679*x681 + x674*(x673 + x688) + x678*(x676 + x682) + x680*(x685 + x687);
+    const double x741 = x679*x685 - x679*x687 + x677*(x676 + x682) + x680*(x681 + x686) + x684*(x683 + x688);
     const double x742 = x676*x680 - x677*x681 - x680*x682 + x678*x685 + x677*x686 - x678*x687;
     const double x743 = c8*x644 - s8*x645;
     const double x744 = c9*x642 - s9*x643;
     const double x745 = c9*x636 - s9*x637 + c3*x719 - s3*x720 + x731*x732;
     const double x746 = x695*x703 + x705*x710 + x697*x711 + c3*x712 - s3*x713;
-    const double x747 = -c3*x39 - s3*x41 + 0.010666979166667001*x696 - x26*x711 + 0.5663861141556923*x689 + 2.1684481481633495e-16*x690 - 0.8241400182563732*x691 + x25*x699 + x700*x702 + x25*x703;
+    const double x747 = -c3*x39 - s3*x41 + 0.010666979166667001*x696 - x26*x711 + 0.5663861141556923*x689 + 2.1684481481633495e-16*x690 - 0.8241400182563732*x691 + x700*x702 + x25*(x699 + x703);
     const double x748 = x54*x656 - x53*x655 + x660;
     const double x749 = x51*x655 - x54*x657 + x659;
     const double x750 = x53*x657 - x51*x656 + x658;
     const double x751 = x223*x615 + x613*x624 - x619*x630 - s9*x632 + c9*x631;
-    const double x752 = -x223*x99 - c9*x127 - s9*x123 + x89*x620 + 0.010666979166667001*x614 + x621*x623 + x89*x624;
+    const double x752 = -x223*x99 - c9*x127 - s9*x123 + 0.010666979166667001*x614 + x621*x623 + x89*(x620 + x624);
     const double x753 = 0.45310889132455384*c3;
     const double x754 = 1.7347585185306796e-16*c3;
     const double x755 = -0.6593120146050986*c3;
@@ -5875,13 +5875,13 @@ void delta_forward_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x802 = -s1*x801 + c1*x800;
     const double x803 = -s2*x796 + c2*x795;
     const double x804 = -s3*x794 + c3*x793;
-    const double x805 = x677*x772 + x678*x771 + x677*x770 + x675*x769 - x679*x768 + x678*x767 + x679*x766 + x675*x765;
-    const double x806 = x674*x773 + x680*x772 + x679*x771 + x680*x770 + x678*x768 - x679*x767 + x678*x766 + x674*x765;
-    const double x807 = x684*x773 - x679*x772 + x680*x771 + x679*x770 + x684*x769 + x677*x768 + x680*x767 + x677*x766;
+    const double x805 = x679*x766 - x679*x768 + x677*(x770 + x772) + x678*(x767 + x771) + x675*(x765 + x769);
+    const double x806 = x679*x771 - x679*x767 + x680*(x770 + x772) + x678*(x766 + x768) + x674*(x765 + x773);
+    const double x807 = -x679*x772 + x679*x770 + x684*(x769 + x773) + x680*(x767 + x771) + x677*(x766 + x768);
     const double x808 = -x678*x772 + x677*x771 + x678*x770 - x680*x768 - x677*x767 + x680*x766;
     const double x809 = x732*x799 + c3*x787 - s3*x788;
     const double x810 = x697*x711 + x710*x781 + x695*x780 + c3*x782 - s3*x783;
-    const double x811 = -c3*x39 - s3*x41 + 0.010666979166667001*x696 + x702*x779 + x25*x778 - x26*x711 + x25*x780 + 0.5663861141556923*x689 + 2.1684481481633495e-16*x690 - 0.8241400182563732*x691;
+    const double x811 = -c3*x39 - s3*x41 + 0.010666979166667001*x696 + x702*x779 - x26*x711 + x25*(x778 + x780) + 0.5663861141556923*x689 + 2.1684481481633495e-16*x690 - 0.8241400182563732*x691;
     const double x812 = -0.8241400182563732*x279 + 2.1684481481633495e-16*x282 + 0.5663861141556923*x285;
     const double x813 = 0.5663861141556923*x284 - 0.8241400182563732*x278 + 2.1684481481633495e-16*x281;
     const double x814 = 2.1684481481633495e-16*x280 + 0.5663861141556923*x283 - 0.8241400182563732*x277;
@@ -5953,13 +5953,13 @@ void delta_forward_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x880 = c1*x878 - s1*x879;
     const double x881 = c2*x873 - s2*x874;
     const double x882 = c3*x871 - s3*x872;
-    const double x883 = x678*x845 + x677*x846 + x675*x839 + x679*x840 + x678*x841 - x679*x842 + x675*x843 + x677*x844;
-    const double x884 = x679*x845 + x680*x846 + x674*x847 + x674*x839 + x678*x840 - x679*x841 + x678*x842 + x680*x844;
-    const double x885 = x680*x845 - x679*x846 + x684*x847 + x677*x840 + x680*x841 + x677*x842 + x684*x843 + x679*x844;
+    const double x883 = x679*x840 - x679*x842 + x675*(x839 + x843) + x678*(x841 + x845) + x677*(x844 + x846);
+    const double x884 = x679*x845 - x679*x841 + x674*(x839 + x847) + x678*(x840 + x842) + x680*(x844 + x846);
+    const double x885 = -x679*x846 + x679*x844 + x677*(x840 + x842) + x680*(x841 + x845) + x684*(x843 + x847);
     const double x886 = x677*x845 - x678*x846 + x680*x840 - x677*x841 - x680*x842 + x678*x844;
     const double x887 = x732*x877 + c3*x865 - s3*x866;
     const double x888 = x695*x857 + x710*x858 + x697*x859 + c3*x860 - s3*x861;
-    const double x889 = -x26*x859 + x25*x855 + x702*x856 + x25*x857 + 0.5663861141556923*x848 + 2.1684481481633495e-16*x849 - 0.8241400182563732*x850;
+    const double x889 = -x26*x859 + x702*x856 + x25*(x855 + x857) + 0.5663861141556923*x848 + 2.1684481481633495e-16*x849 - 0.8241400182563732*x850;
     const double x890 = x54*x822 - x53*x821 + x826;
     const double x891 = x51*x821 - x54*x823 + x825;
     const double x892 = x53*x823 - x51*x822 + x824;
@@ -5986,9 +5986,9 @@ void delta_forward_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x913 = x291*x704 + x290*x707 - qd2*x910 - qd1*x912 - x289*x431 - x289*x449;
     const double x914 = x289*x704 + x290*x706 + qd2*x909 + qd1*x911 + x291*x431 + x291*x449;
     const double x915 = -s3*x914 + c3*x913;
-    const double x916 = x675*x897 + x679*x898 - x679*x900 + x675*x901 + x678*x903 + x677*x904 + x678*x899 + x677*x902;
-    const double x917 = x674*x897 + x678*x898 + x678*x900 + x679*x903 + x680*x904 - x679*x899 + x680*x902 + x674*x905;
-    const double x918 = x677*x898 + x677*x900 + x684*x901 + x680*x903 - x679*x904 + x680*x899 + x679*x902 + x684*x905;
+    const double x916 = x679*x898 - x679*x900 + x675*(x897 + x901) + x678*(x899 + x903) + x677*(x902 + x904);
+    const double x917 = x679*x903 + x678*(x898 + x900) - x679*x899 + x674*(x897 + x905) + x680*(x902 + x904);
+    const double x918 = -x679*x904 + x677*(x898 + x900) + x679*x902 + x680*(x899 + x903) + x684*(x901 + x905);
     const double x919 = x680*x898 - x680*x900 + x677*x903 - x678*x904 - x677*x899 + x678*x902;
     const double x920 = -s3*x912 + c3*x911;
     const double x921 = x289*x697 + x291*x695 + x290*x710 + c3*x909 - s3*x910;
@@ -6010,9 +6010,9 @@ void delta_forward_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x937 = x306*x704 + x305*x707 - qd2*x934 - qd1*x936 - x304*x431 - x304*x449;
     const double x938 = x304*x704 + x305*x706 + qd2*x933 + qd1*x935 + x306*x431 + x306*x449;
     const double x939 = -s3*x938 + c3*x937;
-    const double x940 = x675*x927 - x678*x898 - x679*x928 - x677*x901 + x678*x929 + x679*x899 + x675*x902 + x677*x905;
-    const double x941 = x679*x898 + x674*x927 + x678*x928 - x680*x901 + x679*x929 - x674*x904 + x678*x899 + x680*x905;
-    const double x942 = x677*x928 - x680*x898 - x679*x901 + x680*x929 - x684*x904 + x677*x899 + x684*x902 - x679*x905;
+    const double x940 = -x679*x928 + x678*(-x898 + x929) + x679*x899 + x675*(x902 + x927) + x677*(-x901 + x905);
+    const double x941 = x679*x898 + x679*x929 + x674*(-x904 + x927) + x678*(x899 + x928) + x680*(-x901 + x905);
+    const double x942 = -x679*x901 + x680*(-x898 + x929) - x679*x905 + x677*(x899 + x928) + x684*(x902 - x904);
     const double x943 = x677*x898 - x680*x928 - x678*x901 + x677*x929 + x680*x899 - x678*x905;
     const double x944 = -s3*x936 + c3*x935;
     const double x945 = x304*x697 + x306*x695 + x305*x710 + c3*x933 - s3*x934;
@@ -6041,9 +6041,9 @@ void delta_forward_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x968 = x317*x704 + x316*x707 - qd2*x965 - qd1*x967 - x315*x431 - x315*x449;
     const double x969 = x315*x704 + x316*x706 + qd2*x964 + qd1*x966 + x317*x431 + x317*x449;
     const double x970 = -s3*x969 + c3*x968;
-    const double x971 = x679*x953 + x678*x954 + x675*x956 + x677*x957 + x677*x959 + x675*x952 - x679*x955 + x678*x958;
-    const double x972 = x678*x953 - x679*x954 + x680*x957 + x680*x959 + x674*x960 + x674*x952 + x678*x955 + x679*x958;
-    const double x973 = x677*x953 + x680*x954 + x684*x956 + x679*x957 - x679*x959 + x684*x960 + x677*x955 + x680*x958;
+    const double x971 = x679*x953 + x677*(x957 + x959) - x679*x955 + x675*(x952 + x956) + x678*(x954 + x958);
+    const double x972 = -x679*x954 + x680*(x957 + x959) + x679*x958 + x674*(x952 + x960) + x678*(x953 + x955);
+    const double x973 = x679*x957 - x679*x959 + x684*(x956 + x960) + x677*(x953 + x955) + x680*(x954 + x958);
     const double x974 = x680*x953 - x677*x954 + x678*x957 - x678*x959 - x680*x955 + x677*x958;
     const double x975 = -s3*x967 + c3*x966;
     const double x976 = x315*x697 + x317*x695 + x316*x710 + c3*x964 - s3*x965;
@@ -6169,9 +6169,9 @@ void delta_forward_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x1096 = c14*x1046 - s14*x1047;
     const double x1097 = c14*x1040 - s14*x1041 + c12*x1075 - s12*x1076 + x1087*x1088;
     const double x1098 = x167*x1052 + x1050*x1061 - x1056*x1067 - s12*x1069 + c12*x1068;
-    const double x1099 = -x167*x156 - c12*x149 - s12*x161 + x155*x1057 + 0.010666979166667001*x1051 + x1058*x1060 + x155*x1061;
+    const double x1099 = -x167*x156 - c12*x149 - s12*x161 + 0.010666979166667001*x1051 + x1058*x1060 + x155*(x1057 + x1061);
     const double x1100 = x112*x1019 + x1017*x1028 - x1023*x1034 - s14*x1036 + c14*x1035;
-    const double x1101 = -x112*x190 - c14*x179 - s14*x208 + x189*x1024 + 0.010666979166667001*x1018 + x1025*x1027 + x189*x1028;
+    const double x1101 = -x112*x190 - c14*x179 - s14*x208 + 0.010666979166667001*x1018 + x1025*x1027 + x189*(x1024 + x1028);
     const double x1102 = 0.010666979166667001*x1050 + s12*x160;
     const double x1103 = 6.25e-07*x1052 + c12*x160;
     const double x1104 = -x167*qd11 + x1102;
@@ -6326,9 +6326,9 @@ void delta_forward_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x1253 = c19*x1203 - s19*x1204;
     const double x1254 = c19*x1197 - s19*x1198 + c17*x1232 - s17*x1233 + x1244*x1245;
     const double x1255 = x56*x1209 + x1207*x1218 - x1213*x1224 - s17*x1226 + c17*x1225;
-    const double x1256 = -x56*x235 - c17*x202 - s17*x253 + x234*x1214 + 0.010666979166667001*x1208 + x1215*x1217 + x234*x1218;
+    const double x1256 = -x56*x235 - c17*x202 - s17*x253 + 0.010666979166667001*x1208 + x1215*x1217 + x234*(x1214 + x1218);
     const double x1257 = x1*x1176 + x1174*x1185 - x1180*x1191 - s19*x1193 + c19*x1192;
-    const double x1258 = -x1*x269 - c19*x246 - s19*x247 + x268*x1181 + 0.010666979166667001*x1175 + x1182*x1184 + x268*x1185;
+    const double x1258 = -x1*x269 - c19*x246 - s19*x247 + 0.010666979166667001*x1175 + x1182*x1184 + x268*(x1181 + x1185);
     const double x1259 = 0.010666979166667001*x1207 + s17*x252;
     const double x1260 = 6.25e-07*x1209 + c17*x252;
     const double x1261 = -x56*qd16 + x1259;
@@ -6401,23 +6401,23 @@ void delta_forward_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x1328 = c19*x1318 - s19*x1319;
     const double x1329 = c19*x1316 - s19*x1317 + x1245*x1323;
     const double x1330 = 0.010666979166667001*x1191 + c19*x1314 - s19*x1315;
-    const double x1331 = -0.5*q4*x742 - 0.5*q5*x741 + 0.5*q6*x740 + 0.5*q7*x739;
-    const double x1332 = -0.5*q4*x808 - 0.5*q5*x807 + 0.5*q6*x806 + 0.5*q7*x805;
+    const double x1331 = 0.5*q6*x740 - 0.5*q5*x741 + 0.5*q7*x739 - 0.5*q4*x742;
+    const double x1332 = 0.5*q6*x806 - 0.5*q5*x807 + 0.5*q7*x805 - 0.5*q4*x808;
     const double x1333 = -0.5*q4*x886 - 0.5*q5*x885 + 0.5*q6*x884 + 0.5*q7*x883;
-    const double x1334 = 0.5*q7*x916 - 0.5*q4*x919 - 0.5*q5*x918 + 0.5*q6*x917;
-    const double x1335 = 0.5*q6*x941 - 0.5*q4*x943 - 0.5*q5*x942 + 0.5*q7*x940;
+    const double x1334 = -0.5*q4*x919 - 0.5*q5*x918 + 0.5*q6*x917 + 0.5*q7*x916;
+    const double x1335 = -0.5*q4*x943 - 0.5*q5*x942 + 0.5*q6*x941 + 0.5*q7*x940;
     const double x1336 = -0.5*q4*x974 - 0.5*q5*x973 + 0.5*q6*x972 + 0.5*q7*x971;
-    const double x1337 = -0.5*q5*x742 + 0.5*q4*x741 + 0.5*q7*x740 - 0.5*q6*x739;
-    const double x1338 = -0.5*q5*x808 + 0.5*q4*x807 + 0.5*q7*x806 - 0.5*q6*x805;
+    const double x1337 = 0.5*q4*x741 + 0.5*q7*x740 - 0.5*q6*x739 - 0.5*q5*x742;
+    const double x1338 = 0.5*q4*x807 + 0.5*q7*x806 - 0.5*q6*x805 - 0.5*q5*x808;
     const double x1339 = -0.5*q5*x886 + 0.5*q4*x885 + 0.5*q7*x884 - 0.5*q6*x883;
-    const double x1340 = -0.5*q5*x919 - 0.5*q6*x916 + 0.5*q4*x918 + 0.5*q7*x917;
-    const double x1341 = 0.5*q7*x941 - 0.5*q5*x943 + 0.5*q4*x942 - 0.5*q6*x940;
+    const double x1340 = -0.5*q5*x919 + 0.5*q4*x918 + 0.5*q7*x917 - 0.5*q6*x916;
+    const double x1341 = -0.5*q5*x943 + 0.5*q4*x942 + 0.5*q7*x941 - 0.5*q6*x940;
     const double x1342 = -0.5*q5*x974 + 0.5*q4*x973 + 0.5*q7*x972 - 0.5*q6*x971;
-    const double x1343 = -0.5*q6*x742 + 0.5*q7*x741 - 0.5*q4*x740 + 0.5*q5*x739;
-    const double x1344 = -0.5*q6*x808 + 0.5*q7*x807 - 0.5*q4*x806 + 0.5*q5*x805;
+    const double x1343 = 0.5*q7*x741 - 0.5*q4*x740 + 0.5*q5*x739 - 0.5*q6*x742;
+    const double x1344 = 0.5*q7*x807 - 0.5*q4*x806 + 0.5*q5*x805 - 0.5*q6*x808;
     const double x1345 = -0.5*q6*x886 + 0.5*q7*x885 - 0.5*q4*x884 + 0.5*q5*x883;
-    const double x1346 = 0.5*q5*x916 - 0.5*q6*x919 + 0.5*q7*x918 - 0.5*q4*x917;
-    const double x1347 = -0.5*q6*x943 - 0.5*q4*x941 + 0.5*q7*x942 + 0.5*q5*x940;
+    const double x1346 = -0.5*q6*x919 + 0.5*q7*x918 - 0.5*q4*x917 + 0.5*q5*x916;
+    const double x1347 = -0.5*q6*x943 + 0.5*q7*x942 - 0.5*q4*x941 + 0.5*q5*x940;
     const double x1348 = -0.5*q6*x974 + 0.5*q7*x973 - 0.5*q4*x972 + 0.5*q5*x971;
     const double x1349 = -x802 + L3_2*x880;
     const double x1350 = L8_1*x1012 + L7_1*x992 + L3_1*x880 - L2_1*x1349 - x736;
@@ -6463,7 +6463,7 @@ void delta_forward_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x1390 = -L8_1*x1378;
     const double x1391 = L6_3*x1336 + L5_3*x1335 + L4_3*x1334 - x1333;
     const double x1392 = L6_2*x1336 + L5_2*x1335 + L4_2*x1334 - x1332 - L3_2*x1391;
-    const double x1393 = L6_2*x1336 + L5_2*x1335 + L4_2*x1334 - x1331 - L3_1*x1391 - L2_1*x1392;
+    const double x1393 = -x1331 + L6_2*x1336 + L5_2*x1335 + L4_2*x1334 - L3_1*x1391 - L2_1*x1392;
     const double x1394 = D_inv1*x1393;
     const double x1395 = D_inv2*x1392;
     const double x1396 = D_inv3*x1391;
@@ -6479,7 +6479,7 @@ void delta_forward_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x1406 = -L8_1*x1394;
     const double x1407 = L6_3*x1342 + L5_3*x1341 + L4_3*x1340 - x1339;
     const double x1408 = L6_2*x1342 + L5_2*x1341 + L4_2*x1340 - x1338 - L3_2*x1407;
-    const double x1409 = L6_2*x1342 + L5_2*x1341 + L4_2*x1340 - x1337 - L3_1*x1407 - L2_1*x1408;
+    const double x1409 = -x1337 + L6_2*x1342 + L5_2*x1341 + L4_2*x1340 - L3_1*x1407 - L2_1*x1408;
     const double x1410 = D_inv1*x1409;
     const double x1411 = D_inv2*x1408;
     const double x1412 = D_inv3*x1407;
@@ -6495,7 +6495,7 @@ void delta_forward_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x1422 = -L8_1*x1410;
     const double x1423 = L6_3*x1348 + L5_3*x1347 + L4_3*x1346 - x1345;
     const double x1424 = L6_2*x1348 + L5_2*x1347 + L4_2*x1346 - x1344 - L3_2*x1423;
-    const double x1425 = L6_2*x1348 + L5_2*x1347 + L4_2*x1346 - x1343 - L3_1*x1423 - L2_1*x1424;
+    const double x1425 = -x1343 + L6_2*x1348 + L5_2*x1347 + L4_2*x1346 - L3_1*x1423 - L2_1*x1424;
     const double x1426 = D_inv1*x1425;
     const double x1427 = D_inv2*x1424;
     const double x1428 = D_inv3*x1423;
@@ -6651,7 +6651,7 @@ void delta_forward_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double x1578 = -L8_1*x1566;
     const double x1579 = L6_3*x977 + L5_3*x946 + L4_3*x922 - x889;
     const double x1580 = L6_2*x977 + L5_2*x946 + L4_2*x922 - x811 - L3_2*x1579;
-    const double x1581 = L6_2*x977 + L5_2*x946 + L4_2*x922 - L3_1*x1579 - x747 - L2_1*x1580;
+    const double x1581 = L6_2*x977 + L5_2*x946 + L4_2*x922 - x747 - L3_1*x1579 - L2_1*x1580;
     const double x1582 = D_inv1*x1581;
     const double x1583 = D_inv2*x1580;
     const double x1584 = D_inv3*x1579;

@@ -255,7 +255,7 @@ void delta_forward_dynamics_batch(int count, const double *DELTA_RESTRICT q, con
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
- * Operations: 2574 mul, 1656 add, 30 fn.
+ * Operations: 2512 mul, 1656 add, 30 fn.
  * q[19]: joint positions
  * qd[18]: joint velocities
  * qdd[18]: joint accelerations
@@ -266,7 +266,7 @@ void delta_inverse_dynamics_derivatives_batch(int count, const double *DELTA_RES
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
- * Operations: 3984 mul, 2545 add, 30 fn.
+ * Operations: 3922 mul, 2545 add, 30 fn.
  * q[19]: joint positions
  * qd[18]: joint velocities
  * tau[18]: joint forces/torques

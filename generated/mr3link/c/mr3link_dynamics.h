@@ -187,7 +187,7 @@ void mr3link_forward_dynamics_batch(int count, const double *MR3LINK_RESTRICT q,
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
- * Operations: 367 mul, 273 add, 16 fn.
+ * Operations: 356 mul, 273 add, 16 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities
  * qdd[3]: joint accelerations
@@ -198,7 +198,7 @@ void mr3link_inverse_dynamics_derivatives_batch(int count, const double *MR3LINK
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
- * Operations: 553 mul, 412 add, 16 fn.
+ * Operations: 542 mul, 412 add, 16 fn.
  * q[3]: joint positions
  * qd[3]: joint velocities
  * tau[3]: joint forces/torques

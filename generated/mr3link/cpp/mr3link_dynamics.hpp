@@ -642,7 +642,7 @@ Eigen::Matrix<Scalar, 3, 1> forward_dynamics(const Eigen::Matrix<Scalar, 3, 1>& 
     return qdd;
 }
 
-// [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives). Operations: 367 mul, 273 add, 16 fn.
+// [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives). Operations: 356 mul, 273 add, 16 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 6> inverse_dynamics_derivatives(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd, const Eigen::Matrix<Scalar, 3, 1>& qdd)
 {
@@ -725,7 +725,7 @@ Eigen::Matrix<Scalar, 3, 6> inverse_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x30 = -0.00036172500000001444*x26;
     const Scalar x31 = 9.043125000000362e-05*x7 + x30;
     const Scalar x35 = 9.043125000000362e-05*x6 + 0.18753574248572505*x7 - x29;
-    const Scalar x55 = 5.841858750000233e-06*x24 - 0.009185312500000003*x9 + x46*x29 + x45*x30 + x69*x7 + 0.19163085751427505*x11 - x67*x6;
+    const Scalar x55 = 5.841858750000233e-06*x24 - 0.009185312500000003*x9 + x46*x29 + x45*x30 + 0.19163085751427505*x11 + x69*x7 - x67*x6;
     const Scalar x60 = 9.043125000000362e-05*x24 + x51*x29 - 0.009185312500000003*x11 - qd3*x35 - x68*x7;
     const Scalar x62 = 9.043125000000362e-05*x9 + 0.18753574248572505*x24 + x51*x30 + qd3*x31 + 5.841858750000233e-06*x11 + x68*x6;
     const Scalar x74 = x22*x31 - x23*x35 + x16*x60 - x17*x62 - x70*x4 + x72*x5;
@@ -736,10 +736,10 @@ Eigen::Matrix<Scalar, 3, 6> inverse_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x87 = -qd2*x4;
     const Scalar x88 = 0.425*x79 + 3.021709565000619;
     const Scalar x89 = -0.0012157176570002975 + 0.000373656360000015*x5 + c3*x31 - s3*x35;
-    const Scalar x91 = 0.000373656360000015*x4 + 1.280715462816567*x5 + s3*x31 + c3*x35 - x88;
+    const Scalar x91 = 0.000373656360000015*x4 + 1.280715462816567*x5 + s3*x31 - x88 + c3*x35;
     const Scalar x94 = 0.000373656360000015*x87 - 0.33486796525000007*x84 - x37*x5 + qd2*x88 - qd2*x91 + c3*x60 - s3*x62;
-    const Scalar x95 = -0.0012157176570002975*qd2 + 0.000373656360000015*x83 + 1.280715462816567*x87 + 0.00018129005895000728*x84 + x37*x4 + qd2*x89 + s3*x60 + c3*x62;
-    const Scalar x96 = -qdd1*x89 - qdd1*x91 - qd1*x94 - qd1*x95 - x80 - x82;
+    const Scalar x95 = 0.000373656360000015*x83 + 1.280715462816567*x87 + 0.00018129005895000728*x84 + x37*x4 + qd2*(x89 - 0.0012157176570002975) + s3*x60 + c3*x62;
+    const Scalar x96 = -x80 - x82 - qdd1*(x89 + x91) - qd1*(x94 + x95);
     const Scalar x97 = qdd1*x89 - qdd1*x91 + qd1*x94 - qd1*x95 - x80 + x82;
     const Scalar x98 = -0.0013344870000000534*x4 - 3.3169150000000003*x5 + x79;
     const Scalar x99 = x98 + 13.08865970000199;
@@ -747,11 +747,11 @@ Eigen::Matrix<Scalar, 3, 6> inverse_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x101 = x99*x100;
     const Scalar x102 = 1.4142135623730951*cos(1.4142135623730951*q1);
     const Scalar x103 = -1.4142135623730951*sin(1.4142135623730951*q1);
-    const Scalar x104 = x101*x102 + 11.533916940000001*x103;
+    const Scalar x104 = 11.533916940000001*x103 + x101*x102;
     const Scalar x105 = c2*x96 - s2*x97;
     const Scalar x106 = c3*x74 - s3*x77;
     const Scalar x107 = x4*x94 + x5*x95;
-    const Scalar x108 = 0.00018129005895000728*x87 - 0.0012157176570002975*x16 - 0.33486796525000007*x83 + x38*x5 + 1.2958232871834332*x84 - x36*x4 + x17*x88 + x16*x89 - x17*x91 + x55;
+    const Scalar x108 = 0.00018129005895000728*x87 - 0.33486796525000007*x83 + 1.2958232871834332*x84 + x38*x5 - x36*x4 + x17*x88 + x16*(x89 - 0.0012157176570002975) - x17*x91 + x55;
     const Scalar x109 = x45*x31 - x46*x35 + x55;
     const Scalar x112 = 0.24171875000000004*s3;
     const Scalar x113 = -2.0*x45;
@@ -760,11 +760,11 @@ Eigen::Matrix<Scalar, 3, 6> inverse_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x116 = -0.00015373312500000614*c3;
     const Scalar x117 = -2.0*x46;
     const Scalar x118 = 0.24171875000000004*c3;
-    const Scalar x120 = x114*x116 + x114*x112 + 0.009185312500000003*x45 + 5.841858750000233e-06*x46;
-    const Scalar x121 = -5.841858750000233e-06*qd3 + 9.043125000000362e-05*x46 + x45*x118 + x45*x115 + x117*x116 + x67;
-    const Scalar x122 = -9.043125000000362e-05*x45 + 0.18753574248572505*x46 - 0.009185312500000003*qd3 - x69 + x46*x118 + x46*x115 + x113*x112;
-    const Scalar x123 = -0.009185312500000003*x22 - 5.841858750000233e-06*x23 + 0.00036172500000001444*x42 - 0.5687500000000001*x44 + 0.425*x66 + x16*x121 - x17*x122;
-    const Scalar x124 = 5.841858750000233e-06*x22 - 0.009185312500000003*x23 + 0.5687500000000001*x42 + 0.00036172500000001444*x44 + 0.425*x64 + x17*x121 + x16*x122;
+    const Scalar x120 = 0.009185312500000003*x45 + 5.841858750000233e-06*x46 + x114*(x112 + x116);
+    const Scalar x121 = -5.841858750000233e-06*qd3 + 9.043125000000362e-05*x46 + x45*(x115 + x118) + x117*x116 + x67;
+    const Scalar x122 = -9.043125000000362e-05*x45 + 0.18753574248572505*x46 - 0.009185312500000003*qd3 - x69 + x46*(x115 + x118) + x113*x112;
+    const Scalar x123 = -0.009185312500000003*x22 - 5.841858750000233e-06*x23 + 0.00036172500000001444*x42 - 0.5687500000000001*x44 + 0.425*x66 - x17*x122 + x16*x121;
+    const Scalar x124 = 5.841858750000233e-06*x22 - 0.009185312500000003*x23 + 0.5687500000000001*x42 + 0.00036172500000001444*x44 + 0.425*x64 + x16*x122 + x17*x121;
     const Scalar x125 = 0.00036172500000001444*c3 - 0.5687500000000001*s3;
     const Scalar x126 = 0.5687500000000001*c3 + 0.00036172500000001444*s3;
     const Scalar x127 = 0.425*x125;
@@ -777,7 +777,7 @@ Eigen::Matrix<Scalar, 3, 6> inverse_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x134 = x126 + 3.3169150000000003;
     const Scalar x135 = 0.000373656360000015*x17 + x16*x130 - qd2*x132 + x36 + c3*x121 - s3*x122;
     const Scalar x136 = 1.280715462816567*x17 - 0.000373656360000015*x16 - x38 + x127*x128 + x17*x130 + qd2*x131 + s3*x121 + c3*x122;
-    const Scalar x137 = -x15*x133 - x13*x134 - qdd1*x131 - qdd1*x132 - qd1*x136 - qd1*x135;
+    const Scalar x137 = -x15*x133 - x13*x134 - qdd1*(x131 + x132) - qd1*(x135 + x136);
     const Scalar x138 = x13*x133 - x15*x134 + qdd1*x131 - qdd1*x132 - qd1*x136 + qd1*x135;
     const Scalar x139 = -s2*x133 - c2*x134;
     const Scalar x140 = c2*x133 - s2*x134;
@@ -799,7 +799,7 @@ Eigen::Matrix<Scalar, 3, 6> inverse_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x156 = 5.841858750000233e-06*c3 - 0.009185312500000003*s3;
     const Scalar x157 = -qd2*x156 + x16*x130 + c3*x151 - s3*x152;
     const Scalar x158 = qd2*x155 + x127*x128 + x17*x130 + s3*x151 + c3*x152;
-    const Scalar x159 = -x15*x125 - x13*x126 - qdd1*x155 - qdd1*x156 - qd1*x157 - qd1*x158;
+    const Scalar x159 = -x15*x125 - x13*x126 - qdd1*(x155 + x156) - qd1*(x157 + x158);
     const Scalar x160 = x13*x125 - x15*x126 + qdd1*x155 - qdd1*x156 + qd1*x157 - qd1*x158;
     const Scalar x161 = -s2*x125 - c2*x126;
     const Scalar x162 = c2*x125 - s2*x126;
@@ -833,7 +833,7 @@ Eigen::Matrix<Scalar, 3, 6> inverse_dynamics_derivatives(const Eigen::Matrix<Sca
     return dtau_dx;
 }
 
-// [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives). Operations: 553 mul, 412 add, 16 fn.
+// [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives). Operations: 542 mul, 412 add, 16 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 3, 9> forward_dynamics_derivatives(const Eigen::Matrix<Scalar, 3, 1>& q, const Eigen::Matrix<Scalar, 3, 1>& qd, const Eigen::Matrix<Scalar, 3, 1>& tau)
 {
@@ -1008,8 +1008,8 @@ Eigen::Matrix<Scalar, 3, 9> forward_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x145 = -0.0012157176570002975 + 0.000373656360000015*x0 + c3*x134 - s3*x135;
     const Scalar x146 = 1.280715462816567*x0 + 0.000373656360000015*x1 + s3*x134 - x144 + c3*x135;
     const Scalar x147 = 0.000373656360000015*x143 - 0.33486796525000007*x142 - x0*x48 + qd2*x144 - qd2*x146 - s3*x138 + c3*x137;
-    const Scalar x148 = -0.0012157176570002975*qd2 + 0.000373656360000015*x141 + 0.00018129005895000728*x142 + 1.280715462816567*x143 + qd2*x145 + x1*x48 + c3*x138 + s3*x137;
-    const Scalar x149 = -qd1*x148 - qd1*x147 - x99*x146 - x99*x145 - x127 - x128;
+    const Scalar x148 = 0.000373656360000015*x141 + 1.280715462816567*x143 + 0.00018129005895000728*x142 + x1*x48 + qd2*(x145 - 0.0012157176570002975) + c3*x138 + s3*x137;
+    const Scalar x149 = -qd1*(x147 + x148) - x99*(x145 + x146) - x127 - x128;
     const Scalar x150 = qd1*x147 - qd1*x148 - x99*x146 + x99*x145 - x127 + x128;
     const Scalar x151 = -3.3169150000000003*x0 - 0.0013344870000000534*x1 + x9;
     const Scalar x152 = x151 + 13.08865970000199;
@@ -1021,7 +1021,7 @@ Eigen::Matrix<Scalar, 3, 9> forward_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x158 = -s2*x150 + c2*x149;
     const Scalar x159 = -s3*x140 + c3*x139;
     const Scalar x160 = x0*x148 + x1*x147;
-    const Scalar x161 = 0.00018129005895000728*x143 - 0.0012157176570002975*x35 - 0.33486796525000007*x141 + 1.2958232871834332*x142 + x0*x49 - x1*x47 + x37*x144 + x35*x145 - x37*x146 + x136;
+    const Scalar x161 = 0.00018129005895000728*x143 - 0.33486796525000007*x141 + 1.2958232871834332*x142 + x0*x49 - x1*x47 + x37*x144 - x37*x146 + x35*(x145 - 0.0012157176570002975) + x136;
     const Scalar x162 = x56*x134 - x57*x135 + x136;
     const Scalar x163 = 0.24171875000000004*s3;
     const Scalar x164 = -2.0*x56;
@@ -1030,9 +1030,9 @@ Eigen::Matrix<Scalar, 3, 9> forward_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x167 = -0.00015373312500000614*c3;
     const Scalar x168 = -2.0*x57;
     const Scalar x169 = 0.24171875000000004*c3;
-    const Scalar x170 = x163*x165 + x165*x167 + 0.009185312500000003*x56 + 5.841858750000233e-06*x57;
-    const Scalar x171 = -5.841858750000233e-06*qd3 + 9.043125000000362e-05*x57 + x56*x166 + x56*x169 + x167*x168 + x73;
-    const Scalar x172 = -9.043125000000362e-05*x56 + 0.18753574248572505*x57 - 0.009185312500000003*qd3 - x75 + x163*x164 + x57*x166 + x57*x169;
+    const Scalar x170 = 0.009185312500000003*x56 + 5.841858750000233e-06*x57 + x165*(x163 + x167);
+    const Scalar x171 = -5.841858750000233e-06*qd3 + 9.043125000000362e-05*x57 + x56*(x166 + x169) + x167*x168 + x73;
+    const Scalar x172 = -9.043125000000362e-05*x56 + 0.18753574248572505*x57 - 0.009185312500000003*qd3 - x75 + x163*x164 + x57*(x166 + x169);
     const Scalar x173 = -0.5687500000000001*x55 + x35*x171 - x37*x172 + 0.00036172500000001444*x109 + 0.425*x122 - 0.009185312500000003*x103 - 5.841858750000233e-06*x104;
     const Scalar x174 = 0.00036172500000001444*x55 + x37*x171 + x35*x172 + 0.5687500000000001*x109 + 0.425*x120 + 5.841858750000233e-06*x103 - 0.009185312500000003*x104;
     const Scalar x175 = 0.00036172500000001444*c3 - 0.5687500000000001*s3;
@@ -1046,7 +1046,7 @@ Eigen::Matrix<Scalar, 3, 9> forward_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x183 = x29 + 3.3169150000000003;
     const Scalar x184 = 0.000373656360000015*x37 - qd2*x181 + x35*x179 + x47 + c3*x171 - s3*x172;
     const Scalar x185 = 1.280715462816567*x37 - 0.000373656360000015*x35 - x49 + qd2*x180 + x37*x179 + x176*x177 + s3*x171 + c3*x172;
-    const Scalar x186 = -x33*x183 - x34*x182 - qd1*x184 - qd1*x185 - x99*x181 - x99*x180;
+    const Scalar x186 = -x33*x183 - x34*x182 - qd1*(x184 + x185) - x99*(x180 + x181);
     const Scalar x187 = x33*x182 - x34*x183 + qd1*x184 - qd1*x185 - x99*x181 + x99*x180;
     const Scalar x188 = -c2*x183 - s2*x182;
     const Scalar x189 = -s2*x183 + c2*x182;
@@ -1068,7 +1068,7 @@ Eigen::Matrix<Scalar, 3, 9> forward_dynamics_derivatives(const Eigen::Matrix<Sca
     const Scalar x205 = 5.841858750000233e-06*c3 - 0.009185312500000003*s3;
     const Scalar x206 = x35*x179 - qd2*x205 - s3*x201 + c3*x200;
     const Scalar x207 = x37*x179 + x176*x177 + qd2*x204 + c3*x201 + s3*x200;
-    const Scalar x208 = -x29*x33 - x34*x175 - qd1*x207 - qd1*x206 - x99*x205 - x99*x204;
+    const Scalar x208 = -x29*x33 - x34*x175 - qd1*(x206 + x207) - x99*(x204 + x205);
     const Scalar x209 = x33*x175 - x29*x34 - qd1*x207 + qd1*x206 - x99*x205 + x99*x204;
     const Scalar x210 = -c2*x29 - s2*x175;
     const Scalar x211 = -s2*x29 + c2*x175;
@@ -3248,7 +3248,7 @@ Eigen::Matrix<Scalar, 3, 1> forward_dynamics(const Eigen::Matrix<Scalar, 3, 1>& 
 }
 
 /// [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
-/// Operations: 367 mul, 273 add, 16 fn.
+/// Operations: 356 mul, 273 add, 16 fn.
 /// q[3]: joint positions
 /// qd[3]: joint velocities
 /// qdd[3]: joint accelerations
@@ -3260,7 +3260,7 @@ Eigen::Matrix<Scalar, 3, 6> inverse_dynamics_derivatives(const Eigen::Matrix<Sca
 }
 
 /// [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
-/// Operations: 553 mul, 412 add, 16 fn.
+/// Operations: 542 mul, 412 add, 16 fn.
 /// q[3]: joint positions
 /// qd[3]: joint velocities
 /// tau[3]: joint forces/torques

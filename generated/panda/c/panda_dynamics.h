@@ -233,7 +233,7 @@ void panda_forward_dynamics_batch(int count, const double *PANDA_RESTRICT q, con
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
- * Operations: 2895 mul, 2273 add, 12 fn.
+ * Operations: 2815 mul, 2273 add, 12 fn.
  * q[7]: joint positions
  * qd[7]: joint velocities
  * qdd[7]: joint accelerations
@@ -244,7 +244,7 @@ void panda_inverse_dynamics_derivatives_batch(int count, const double *PANDA_RES
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
- * Operations: 4225 mul, 3391 add, 12 fn.
+ * Operations: 4145 mul, 3391 add, 12 fn.
  * q[7]: joint positions
  * qd[7]: joint velocities
  * tau[7]: joint forces/torques

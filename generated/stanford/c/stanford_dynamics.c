@@ -1314,7 +1314,7 @@ void stanford_forward_dynamics(const double *STANFORD_RESTRICT q, const double *
     }
 }
 
-/* [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives). Operations: 905 mul, 643 add, 8 fn. */
+/* [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives). Operations: 886 mul, 643 add, 8 fn. */
 void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT qdd, double *STANFORD_RESTRICT dtau_dx)
 {
     const double q2 = q[1];
@@ -1489,8 +1489,8 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x117 = 1.2476128300000002*x59 + x108;
     const double x118 = x77*x108 - x99*x59 + x98*x22 + x112*x109 + 1.24501283*x90 + 0.00106974*x92 + c6*x81 + s6*x87;
     const double x119 = 0.79443*x4;
-    const double x120 = x82*x108 + qd5*x117 - x98*x4 + x76*x114 + x100*x59 + 0.00106974*x90 - x66;
-    const double x121 = x99*x4 - qd5*x116 + x77*x114 + x111*x109 - x100*x22 + 1.2476128300000002*x94 - s6*x81 + c6*x87;
+    const double x120 = x82*x108 + qd5*x117 - x98*x4 + x76*x114 + 0.00106974*x90 + x100*x59 - x66;
+    const double x121 = x99*x4 - qd5*x116 + x77*x114 + x111*x109 + 1.2476128300000002*x94 - x100*x22 - s6*x81 + c6*x87;
     const double x122 = -x57*x117 - x55*x116 - x47*x119 - x96*x19 - x95*x6 - x130*x5 - x48*x120 - c2*x129 - x54*x121;
     const double x155 = -x57*x116 + x55*x117 - x96*x6 + x95*x19 + x52*x119 - c2*x130 - x54*x120 + x129*x5 + x48*x121;
     const double x156 = -x48*x4 + x49*x5;
@@ -1507,8 +1507,8 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x175 = x49*x160 - x71*x5 + x70*x4 + x170*x161 + 0.20597355999999994*x156 - 0.005365440000000001*x157 - c5*x120 - s5*x121;
     const double x176 = -0.79443*x59;
     const double x177 = -0.29825999999999997*c2 + c5*x119;
-    const double x178 = x54*x160 - c2*x70 + x48*x171 + x72*x5 - 0.005365440000000001*x156 + qd4*x174 + x118;
-    const double x179 = c2*x71 + x49*x171 + x162*x161 - x72*x4 + 0.20597355999999994*x159 - qd4*x173 - s5*x120 + c5*x121;
+    const double x178 = x54*x160 - c2*x70 + x48*x171 - 0.005365440000000001*x156 + x72*x5 + qd4*x174 + x118;
+    const double x179 = c2*x71 + x49*x171 + x162*x161 + 0.20597355999999994*x159 - x72*x4 - qd4*x173 - s5*x120 + c5*x121;
     const double x180 = x46*x177 - x45*x176 + x14*x174 + qdd2*x173 - x137*x2 + x136*x3 + qd2*x178 + x8*x179 - s2*x139;
     const double x181 = x46*x176 + x45*x177 - qdd2*x174 + x14*x173 + x136*x2 + x137*x3 + x8*x178 - qd2*x179 - s2*x140;
     const double x182 = 0.29825999999999997*x5 - s5*x119;
@@ -1532,8 +1532,8 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x200 = -4.23486294*c2 - q3*x189;
     const double x201 = -0.008666222299989517*c2 - x172 + x199;
     const double x202 = -179.1769955923*s2 - x198 + x196 + s4*x174 + c4*x173;
-    const double x203 = -s2*x26 - 0.008666222299989517*x185 + s2*x39 - 0.558231933*x187 + qd2*x198 + x194*x195 + qd2*x196 + x8*x200 + qd2*x202 - x175;
-    const double x204 = c2*x26 + 179.1769955923*x186 - c2*x39 + x190*x192 - x193*x197 - x193*x194 + x9*x200 + qd2*x199 - qd2*x201 + c4*x178 + s4*x179;
+    const double x203 = -s2*x26 - 0.008666222299989517*x185 - 0.558231933*x187 + s2*x39 + x194*x195 + x8*x200 + qd2*(x196 + x198 + x202) - x175;
+    const double x204 = c2*x26 + 179.1769955923*x186 - c2*x39 + x190*x192 + x9*x200 + qd2*x199 - qd2*x201 - x193*(x194 + x197) + c4*x178 + s4*x179;
     const double x205 = -9.81*x189 - qdd1*x202 - qd1*x204 - x152;
     const double x206 = 9.81*x188 - qdd1*x201 - qd1*x203 - x153;
     const double x207 = -s2*x206 + c2*x205;
@@ -1542,7 +1542,7 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x210 = -s5*x155 + c5*x122;
     const double x211 = c6*x88 - s6*x89;
     const double x212 = -s2*x204 - c2*x203;
-    const double x213 = -0.558231933*x185 - c2*x40 - c2*x25 - s2*x41 - 179.18432936999997*x187 + x9*x198 - x191*x197 + x190*x189 + x9*x196 + x8*x199 - x8*x201 + x9*x202 + s4*x178 - c4*x179;
+    const double x213 = -0.558231933*x185 - c2*x40 - c2*x25 - 179.18432936999997*x187 - s2*x41 - x191*x197 + x190*x189 + x8*x199 - x8*x201 + x9*(x196 + x198 + x202) + s4*x178 - c4*x179;
     const double x214 = x192*x193 + x191*x189;
     const double x215 = x49*x174 - x48*x173 + x175;
     const double x216 = x77*x117 - x76*x116 + x118;
@@ -1572,8 +1572,8 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x240 = 1.2476128300000002*x220 + x235;
     const double x241 = x77*x235 - x99*x220 + x112*x236 + x98*x219 + 1.24501283*x230 + 0.00106974*x231 + c6*x226 + s6*x227;
     const double x242 = 0.79443*s4;
-    const double x243 = qd5*x240 + x82*x235 + x76*x237 - s4*x98 + x100*x220 + 0.00106974*x230 - x225;
-    const double x244 = -qd5*x239 + s4*x99 + x77*x237 + x111*x236 - x100*x219 + 1.2476128300000002*x232 - s6*x226 + c6*x227;
+    const double x243 = qd5*x240 + x82*x235 + x76*x237 - s4*x98 + 0.00106974*x230 + x100*x220 - x225;
+    const double x244 = -qd5*x239 + s4*x99 + x77*x237 + x111*x236 + 1.2476128300000002*x232 - x100*x219 - s6*x226 + c6*x227;
     const double x245 = -x57*x240 - x55*x239 - x96*x218 - x47*x242 - x48*x243 + c4*x130 - x54*x244;
     const double x246 = -x57*x239 + x55*x240 + x95*x218 + x52*x242 - x54*x243 - c4*x129 + x48*x244;
     const double x247 = -s4*x48 - c4*x49;
@@ -1586,7 +1586,7 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x254 = c4*x71 - 0.005365440000000001*x248 + x170*x250 + s4*x70 + 0.20597355999999994*x247 - c5*x243 - s5*x244;
     const double x255 = -0.79443*x220;
     const double x256 = c5*x242;
-    const double x257 = x48*x251 - c4*x72 - 0.005365440000000001*x247 + qd4*x253 + x241;
+    const double x257 = x48*x251 - 0.005365440000000001*x247 - c4*x72 + qd4*x253 + x241;
     const double x258 = 0.20597355999999994*x249 + x49*x251 + x162*x250 - qd4*x238 - s4*x72 - s5*x243 + c5*x244;
     const double x259 = qdd2*x238 + x14*x253 - x45*x255 + x46*x256 + q3*x136 + qd2*x257 + x140 + x8*x258;
     const double x260 = x14*x238 - qdd2*x253 + x46*x255 + x45*x256 + q3*x137 + x8*x257 - x139 - qd2*x258;
@@ -1601,9 +1601,9 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x269 = -0.13134099999999999*q3 - 0.0203*x262 + 0.154*x264;
     const double x270 = 27.49911*q3 - q3*x264;
     const double x271 = 0.558231933 - x252 + x269;
-    const double x272 = -x268 + c4*x238 + x266 + s4*x253;
-    const double x273 = 0.008666222299989517*x8 - x25 - x40 + qd2*x268 + x195*x265 + qd2*x266 + x8*x270 + qd2*x272 - x254;
-    const double x274 = -179.1769955923*x9 - x41 + x190*x263 - x193*x267 - x193*x265 + qd2*x269 + x9*x270 - qd2*x271 + c4*x257 + s4*x258;
+    const double x272 = x266 - x268 + c4*x238 + s4*x253;
+    const double x273 = 0.008666222299989517*x8 - x25 - x40 + x195*x265 + x8*x270 + qd2*(x266 + x268 + x272) - x254;
+    const double x274 = -179.1769955923*x9 - x41 + x190*x263 - x193*(x265 + x267) + qd2*x269 + x9*x270 - qd2*x271 + c4*x257 + s4*x258;
     const double x275 = -9.81*x264 - qdd1*x272 - qd1*x274;
     const double x276 = 9.81*x261 - qdd1*x271 - qd1*x273;
     const double x277 = c2*x275 - s2*x276;
@@ -1612,10 +1612,10 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x280 = c5*x245 - s5*x246;
     const double x281 = c6*x228 - s6*x229;
     const double x282 = -c2*x273 - s2*x274;
-    const double x283 = 0.558231933*x8 - x191*x267 + x9*x268 + x190*x264 + x9*x266 + x8*x269 - x8*x271 + x9*x272 + s4*x257 - c4*x258;
+    const double x283 = 0.558231933*x8 - x191*x267 + x190*x264 + x8*x269 - x8*x271 + x9*(x266 + x268 + x272) + s4*x257 - c4*x258;
     const double x284 = x191*x264 + x193*x263;
     const double x285 = -x48*x238 + x49*x253 + x254;
-    const double x286 = -x76*x239 + x77*x240 + x241;
+    const double x286 = x77*x240 - x76*x239 + x241;
     const double x287 = 0.79443*c5;
     const double x288 = 0.79443*s5;
     const double x289 = x112*x287;
@@ -1630,7 +1630,7 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x298 = -0.29825999999999997*qdd2 - x14*x288 + x8*x295 - qd2*x296;
     const double x299 = 6.470000000000001*q3 - 27.49911;
     const double x300 = 0.8650390000000001 + 0.29825999999999997*s4 - c4*x288;
-    const double x301 = -0.8650390000000001*qd2 + qd2*x300 - x294;
+    const double x301 = -x294 + qd2*(x300 - 0.8650390000000001);
     const double x302 = -x193*x299 + c4*x295 + s4*x296;
     const double x303 = -qdd1*x300 - qd1*x302;
     const double x304 = -qd1*x301 + 63.47070000000001;
@@ -1639,7 +1639,7 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x307 = c4*x297 - s4*x298;
     const double x308 = c5*x292 - s5*x293;
     const double x309 = -c2*x301 - s2*x302;
-    const double x310 = -x191*x299 - 0.8650390000000001*x9 + x9*x300 + s4*x295 - c4*x296;
+    const double x310 = -x191*x299 + x9*(x300 - 0.8650390000000001) + s4*x295 - c4*x296;
     const double x311 = 0.29825999999999997*x49 + x48*x288 + x294;
     const double x312 = s5*s6;
     const double x313 = -s5*c6;
@@ -1655,8 +1655,8 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x323 = -c5*x82;
     const double x324 = -0.00106974*c5;
     const double x325 = -1.2476128300000002*s5;
-    const double x326 = s5*x99 + 0.00106974*x322 - c5*x98 + 1.24501283*x321 + c6*x317 + s6*x318;
-    const double x327 = qd5*x325 - s5*x100 + 0.00106974*x321 - x316;
+    const double x326 = 0.00106974*x322 + s5*x99 - c5*x98 + 1.24501283*x321 + c6*x317 + s6*x318;
+    const double x327 = qd5*x325 + 0.00106974*x321 - s5*x100 - x316;
     const double x328 = qd5*x315 + 1.2476128300000002*x323 + c5*x100 - s6*x317 + c6*x318;
     const double x329 = -x57*x325 + x55*x315 - x48*x327 - x54*x328 - x129;
     const double x330 = x57*x315 + x55*x325 - x130 - x54*x327 + x48*x328;
@@ -1675,8 +1675,8 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x343 = 0.13369999999999999*x339;
     const double x344 = -q3*x339;
     const double x345 = -x331 + x343;
-    const double x346 = c4*x332 + s4*x333 + x342;
-    const double x347 = x195*x341 + qd2*x342 + x8*x344 + qd2*x346 - x334;
+    const double x346 = x342 + c4*x332 + s4*x333;
+    const double x347 = x195*x341 + x8*x344 + qd2*(x342 + x346) - x334;
     const double x348 = x190*x340 - x193*x341 + qd2*x343 + x9*x344 - qd2*x345 + c4*x335 + s4*x336;
     const double x349 = -9.81*x339 - qdd1*x346 - qd1*x348;
     const double x350 = -qdd1*x345 - qd1*x347;
@@ -1686,9 +1686,9 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x354 = c5*x329 - s5*x330;
     const double x355 = c6*x319 - s6*x320;
     const double x356 = -c2*x347 - s2*x348;
-    const double x357 = x190*x339 + x9*x342 + x8*x343 - x8*x345 + x9*x346 + s4*x335 - c4*x336;
+    const double x357 = x190*x339 + x8*x343 - x8*x345 + x9*(x342 + x346) + s4*x335 - c4*x336;
     const double x358 = x191*x339 + x193*x340;
-    const double x359 = -x48*x332 + x49*x333 + x334;
+    const double x359 = x49*x333 - x48*x332 + x334;
     const double x360 = x76*x315 + x77*x325 + x326;
     const double x361 = -c6*x104 + s6*x105;
     const double x362 = 0.0003*x361;
@@ -1716,9 +1716,9 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x384 = 0.13369999999999999*x378;
     const double x385 = -q3*x378;
     const double x386 = -x324 + x384;
-    const double x387 = 1.24501283*c4 + s4*x372 + x381 - x383;
-    const double x388 = qd2*x383 + x195*x380 + qd2*x381 + x8*x385 + qd2*x387 - x373;
-    const double x389 = x190*x379 - x193*x382 - x193*x380 + qd2*x384 + x9*x385 - qd2*x386 + c4*x374 + s4*x375;
+    const double x387 = 1.24501283*c4 - x383 + s4*x372 + x381;
+    const double x388 = x195*x380 + x8*x385 + qd2*(x381 + x383 + x387) - x373;
+    const double x389 = x190*x379 + qd2*x384 + x9*x385 - x193*(x380 + x382) - qd2*x386 + c4*x374 + s4*x375;
     const double x390 = -9.81*x378 - qdd1*x387 - qd1*x389;
     const double x391 = -9.81*x288 - qdd1*x386 - qd1*x388;
     const double x392 = c2*x390 - s2*x391;
@@ -1727,9 +1727,9 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x395 = c5*x370 - s5*x371;
     const double x396 = c6*x365 - s6*x366;
     const double x397 = -c2*x388 - s2*x389;
-    const double x398 = x190*x378 - x191*x382 + x9*x383 + x9*x381 + x8*x384 - x8*x386 + x9*x387 + s4*x374 - c4*x375;
+    const double x398 = x190*x378 - x191*x382 + x8*x384 - x8*x386 + x9*(x381 + x383 + x387) + s4*x374 - c4*x375;
     const double x399 = x191*x378 + x193*x379;
-    const double x400 = -1.24501283*x48 + x49*x372 + x373;
+    const double x400 = x49*x372 - 1.24501283*x48 + x373;
     const double x401 = -0.00106974*x76 + x367;
     const double x402 = 0.0003*qd5;
     const double x403 = 0.0003*x55 - x54*x402;
@@ -1750,7 +1750,7 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x418 = c5*x403 - s5*x404;
     const double x419 = -c2*x412 - s2*x413;
     const double x420 = x8*x315 - c4*x408 + s4*x407 + x9*x411;
-    const double x421 = x49*x405 + x406;
+    const double x421 = x406 + x49*x405;
     const double x422 = 0.0003*x76;
     dtau_dx[0] = 0.0;
     dtau_dx[1] = x207;
@@ -1826,7 +1826,7 @@ void stanford_inverse_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     dtau_dx[71] = 0.0;
 }
 
-/* [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives). Operations: 1643 mul, 1245 add, 8 fn. */
+/* [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives). Operations: 1624 mul, 1245 add, 8 fn. */
 void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, const double *STANFORD_RESTRICT qd, const double *STANFORD_RESTRICT tau, double *STANFORD_RESTRICT dqdd_dx)
 {
     const double q2 = q[1];
@@ -2241,8 +2241,8 @@ void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x355 = -4.23486294*c2 - q3*x344;
     const double x356 = -0.008666222299989517*c2 - x327 + x354;
     const double x357 = -179.1769955923*s2 - x353 + x351 + c4*x328 + s4*x329;
-    const double x358 = -s2*x48 - 0.008666222299989517*x340 - 0.558231933*x342 + s2*x84 + qd2*x353 + x8*x355 + qd2*x351 + x349*x350 + qd2*x357 - x330;
-    const double x359 = c2*x48 + 179.1769955923*x341 - c2*x84 - x348*x352 + x345*x347 + qd2*x354 + x9*x355 - x348*x349 - qd2*x356 + c4*x333 + s4*x334;
+    const double x358 = -s2*x48 - 0.008666222299989517*x340 - 0.558231933*x342 + s2*x84 + x8*x355 + x349*x350 + qd2*(x351 + x353 + x357) - x330;
+    const double x359 = c2*x48 + 179.1769955923*x341 - c2*x84 + x345*x347 + qd2*x354 + x9*x355 - x348*(x349 + x352) - qd2*x356 + c4*x333 + s4*x334;
     const double x360 = -9.81*x344 - qd1*x359 - x206*x357 - x280;
     const double x361 = 9.81*x343 - qd1*x358 - x206*x356 - x281;
     const double x362 = c2*x360 - s2*x361;
@@ -2251,7 +2251,7 @@ void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x365 = c5*x317 - s5*x318;
     const double x366 = -s6*x299 + c6*x298;
     const double x367 = -c2*x358 - s2*x359;
-    const double x368 = -0.558231933*x340 - c2*x47 - c2*x88 - 179.18432936999997*x342 - s2*x92 + x344*x345 - x346*x352 + x9*x353 + x8*x354 + x9*x351 - x8*x356 + x9*x357 + s4*x333 - c4*x334;
+    const double x368 = -0.558231933*x340 - c2*x47 - c2*x88 - 179.18432936999997*x342 - s2*x92 + x344*x345 - x346*x352 + x8*x354 - x8*x356 + x9*(x351 + x353 + x357) + s4*x333 - c4*x334;
     const double x369 = x344*x346 + x347*x348;
     const double x370 = x104*x329 - x103*x328 + x330;
     const double x371 = x125*x312 - x124*x311 + x313;
@@ -2311,8 +2311,8 @@ void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x425 = 27.49911*q3 - q3*x419;
     const double x426 = 0.558231933 - x407 + x424;
     const double x427 = -x423 + x421 + c4*x393 + s4*x408;
-    const double x428 = 0.008666222299989517*x8 - x47 - x88 + qd2*x423 + qd2*x421 + x350*x420 + x8*x425 + qd2*x427 - x409;
-    const double x429 = -179.1769955923*x9 - x92 - x348*x422 + x345*x418 - x348*x420 + x9*x425 + qd2*x424 - qd2*x426 + c4*x412 + s4*x413;
+    const double x428 = 0.008666222299989517*x8 - x47 - x88 + x350*x420 + x8*x425 + qd2*(x421 + x423 + x427) - x409;
+    const double x429 = -179.1769955923*x9 - x92 + x345*x418 - x348*(x420 + x422) + x9*x425 + qd2*x424 - qd2*x426 + c4*x412 + s4*x413;
     const double x430 = -9.81*x419 - qd1*x429 - x206*x427;
     const double x431 = 9.81*x416 - qd1*x428 - x206*x426;
     const double x432 = -s2*x431 + c2*x430;
@@ -2321,7 +2321,7 @@ void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x435 = -s5*x401 + c5*x400;
     const double x436 = -s6*x384 + c6*x383;
     const double x437 = -s2*x429 - c2*x428;
-    const double x438 = 0.558231933*x8 + x9*x423 - x346*x422 + x9*x421 + x345*x419 + x8*x424 + x9*x427 - x8*x426 + s4*x412 - c4*x413;
+    const double x438 = 0.558231933*x8 - x346*x422 + x345*x419 + x8*x424 - x8*x426 + x9*(x421 + x423 + x427) + s4*x412 - c4*x413;
     const double x439 = x348*x418 + x346*x419;
     const double x440 = -x103*x393 + x104*x408 + x409;
     const double x441 = x125*x395 - x124*x394 + x396;
@@ -2337,7 +2337,7 @@ void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x451 = -0.29825999999999997*x205 - qd2*x449 + x8*x448 - x11*x209;
     const double x452 = 6.470000000000001*q3 - 27.49911;
     const double x453 = 0.8650390000000001 + 0.29825999999999997*s4 - c4*x11;
-    const double x454 = -0.8650390000000001*qd2 + qd2*x453 - x447;
+    const double x454 = -x447 + qd2*(x453 - 0.8650390000000001);
     const double x455 = -x348*x452 + c4*x448 + s4*x449;
     const double x456 = -qd1*x455 - x206*x453;
     const double x457 = -qd1*x454 + 63.47070000000001;
@@ -2346,7 +2346,7 @@ void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x460 = -s4*x451 + c4*x450;
     const double x461 = -s5*x446 + c5*x445;
     const double x462 = -s2*x455 - c2*x454;
-    const double x463 = -x346*x452 - 0.8650390000000001*x9 + x9*x453 + s4*x448 - c4*x449;
+    const double x463 = -x346*x452 + x9*(x453 - 0.8650390000000001) + s4*x448 - c4*x449;
     const double x464 = 0.29825999999999997*x104 + x11*x103 + x447;
     const double x465 = s5*s6;
     const double x466 = -s5*c6;
@@ -2378,7 +2378,7 @@ void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x492 = -q3*x40;
     const double x493 = -x482 + x491;
     const double x494 = c4*x37 + x490 + s4*x483;
-    const double x495 = x8*x492 + qd2*x490 + x350*x489 + qd2*x494 - x484;
+    const double x495 = x8*x492 + x350*x489 + qd2*(x490 + x494) - x484;
     const double x496 = x39*x345 + x9*x492 + qd2*x491 - x348*x489 - qd2*x493 + c4*x485 + s4*x486;
     const double x497 = -9.81*x40 - qd1*x496 - x206*x494;
     const double x498 = -qd1*x495 - x206*x493;
@@ -2388,7 +2388,7 @@ void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x502 = -s5*x481 + c5*x480;
     const double x503 = -s6*x472 + c6*x471;
     const double x504 = -s2*x496 - c2*x495;
-    const double x505 = x40*x345 + x8*x491 + x9*x490 - x8*x493 + x9*x494 + s4*x485 - c4*x486;
+    const double x505 = x40*x345 + x8*x491 - x8*x493 + x9*(x490 + x494) + s4*x485 - c4*x486;
     const double x506 = x39*x348 + x40*x346;
     const double x507 = x104*x483 - x37*x103 + x484;
     const double x508 = x125*x476 - x1*x124 + x477;
@@ -2416,8 +2416,8 @@ void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x530 = -x15*q3;
     const double x531 = x13 + x529;
     const double x532 = 1.24501283*c4 + s4*x12 + x526 - x528;
-    const double x533 = qd2*x528 + x8*x530 + qd2*x526 + x350*x525 + qd2*x532 - x520;
-    const double x534 = x14*x345 - x348*x527 + x9*x530 + qd2*x529 - x348*x525 - qd2*x531 + c4*x521 + s4*x522;
+    const double x533 = x8*x530 + x350*x525 + qd2*(x526 + x528 + x532) - x520;
+    const double x534 = x14*x345 + x9*x530 + qd2*x529 - qd2*x531 - x348*(x525 + x527) + c4*x521 + s4*x522;
     const double x535 = -9.81*x15 - qd1*x534 - x206*x532;
     const double x536 = -9.81*x11 - qd1*x533 - x206*x531;
     const double x537 = -s2*x536 + c2*x535;
@@ -2426,7 +2426,7 @@ void stanford_forward_dynamics_derivatives(const double *STANFORD_RESTRICT q, co
     const double x540 = -s5*x519 + c5*x518;
     const double x541 = -s6*x514 + c6*x513;
     const double x542 = -s2*x534 - c2*x533;
-    const double x543 = x9*x528 - x346*x527 + x15*x345 + x8*x529 + x9*x526 - x8*x531 + x9*x532 + s4*x521 - c4*x522;
+    const double x543 = x15*x345 - x346*x527 + x8*x529 - x8*x531 + x9*(x526 + x528 + x532) + s4*x521 - c4*x522;
     const double x544 = x14*x348 + x15*x346;
     const double x545 = x12*x104 - 1.24501283*x103 + x520;
     const double x546 = -0.00106974*x124 + x515;

@@ -218,7 +218,7 @@ void stanford_forward_dynamics_batch(int count, const double *STANFORD_RESTRICT 
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
- * Operations: 905 mul, 643 add, 8 fn.
+ * Operations: 886 mul, 643 add, 8 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * qdd[6]: joint accelerations
@@ -229,7 +229,7 @@ void stanford_inverse_dynamics_derivatives_batch(int count, const double *STANFO
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
- * Operations: 1643 mul, 1245 add, 8 fn.
+ * Operations: 1624 mul, 1245 add, 8 fn.
  * q[6]: joint positions
  * qd[6]: joint velocities
  * tau[6]: joint forces/torques

@@ -1926,7 +1926,7 @@ def forward_dynamics(q, qd, tau, f_tip=None):
 def inverse_dynamics_derivatives(q, qd, qdd):
     """[dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
 
-    Operations: 905 mul, 643 add, 8 fn.
+    Operations: 886 mul, 643 add, 8 fn.
     Arrays of shape (..., 6). Returns dtau_dx, shape (..., 6, 12).
     """
     q = _array(q, 6, "q")
@@ -2154,9 +2154,9 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     x118 = x77*x108 - x99*x59 + x98*x22 + x112*x109 + 1.24501283*x90 + 0.00106974*x92 + c6*x81 + s6*x87
     del x92
     x119 = 0.79443*x4
-    x120 = x82*x108 + qd5*x117 - x98*x4 + x76*x114 + x100*x59 + 0.00106974*x90 - x66
+    x120 = x82*x108 + qd5*x117 - x98*x4 + x76*x114 + 0.00106974*x90 + x100*x59 - x66
     del x90, x108
-    x121 = x99*x4 - qd5*x116 + x77*x114 + x111*x109 - x100*x22 + 1.2476128300000002*x94 - s6*x81 + c6*x87
+    x121 = x99*x4 - qd5*x116 + x77*x114 + x111*x109 + 1.2476128300000002*x94 - x100*x22 - s6*x81 + c6*x87
     del x22, x81, x87, x94, x109, x114
     x122 = -x57*x117 - x55*x116 - x47*x119 - x96*x19 - x95*x6 - x130*x5 - x48*x120 - c2*x129 - x54*x121
     x155 = -x57*x116 + x55*x117 - x96*x6 + x95*x19 + x52*x119 - c2*x130 - x54*x120 + x129*x5 + x48*x121
@@ -2180,9 +2180,9 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     x176 = -0.79443*x59
     del x59
     x177 = -0.29825999999999997*c2 + c5*x119
-    x178 = x54*x160 - c2*x70 + x48*x171 + x72*x5 - 0.005365440000000001*x156 + qd4*x174 + x118
+    x178 = x54*x160 - c2*x70 + x48*x171 - 0.005365440000000001*x156 + x72*x5 + qd4*x174 + x118
     del x156, x160
-    x179 = c2*x71 + x49*x171 + x162*x161 - x72*x4 + 0.20597355999999994*x159 - qd4*x173 - s5*x120 + c5*x121
+    x179 = c2*x71 + x49*x171 + x162*x161 + 0.20597355999999994*x159 - x72*x4 - qd4*x173 - s5*x120 + c5*x121
     del x4, x120, x121, x159, x161, x171
     x180 = x46*x177 - x45*x176 + x14*x174 + qdd2*x173 - x137*x2 + x136*x3 + qd2*x178 + x8*x179 - s2*x139
     x181 = x46*x176 + x45*x177 - qdd2*x174 + x14*x173 + x136*x2 + x137*x3 + x8*x178 - qd2*x179 - s2*x140
@@ -2215,8 +2215,8 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     x201 = -0.008666222299989517*c2 - x172 + x199
     del x172
     x202 = -179.1769955923*s2 - x198 + x196 + s4*x174 + c4*x173
-    x203 = -s2*x26 - 0.008666222299989517*x185 + s2*x39 - 0.558231933*x187 + qd2*x198 + x194*x195 + qd2*x196 + x8*x200 + qd2*x202 - x175
-    x204 = c2*x26 + 179.1769955923*x186 - c2*x39 + x190*x192 - x193*x197 - x193*x194 + x9*x200 + qd2*x199 - qd2*x201 + c4*x178 + s4*x179
+    x203 = -s2*x26 - 0.008666222299989517*x185 - 0.558231933*x187 + s2*x39 + x194*x195 + x8*x200 + qd2*(x196 + x198 + x202) - x175
+    x204 = c2*x26 + 179.1769955923*x186 - c2*x39 + x190*x192 + x9*x200 + qd2*x199 - qd2*x201 - x193*(x194 + x197) + c4*x178 + s4*x179
     del x26, x39, x186, x194, x200
     x205 = -9.81*x189 - qdd1*x202 - qd1*x204 - x152
     del x152
@@ -2234,7 +2234,7 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     del x88, x89
     x212 = -s2*x204 - c2*x203
     del x203, x204
-    x213 = -0.558231933*x185 - c2*x40 - c2*x25 - s2*x41 - 179.18432936999997*x187 + x9*x198 - x191*x197 + x190*x189 + x9*x196 + x8*x199 - x8*x201 + x9*x202 + s4*x178 - c4*x179
+    x213 = -0.558231933*x185 - c2*x40 - c2*x25 - 179.18432936999997*x187 - s2*x41 - x191*x197 + x190*x189 + x8*x199 - x8*x201 + x9*(x196 + x198 + x202) + s4*x178 - c4*x179
     del x178, x179, x185, x187, x196, x197, x198, x199, x201, x202
     x214 = x192*x193 + x191*x189
     del x189, x192
@@ -2275,9 +2275,9 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     x241 = x77*x235 - x99*x220 + x112*x236 + x98*x219 + 1.24501283*x230 + 0.00106974*x231 + c6*x226 + s6*x227
     del x231
     x242 = 0.79443*s4
-    x243 = qd5*x240 + x82*x235 + x76*x237 - s4*x98 + x100*x220 + 0.00106974*x230 - x225
+    x243 = qd5*x240 + x82*x235 + x76*x237 - s4*x98 + 0.00106974*x230 + x100*x220 - x225
     del x230, x235
-    x244 = -qd5*x239 + s4*x99 + x77*x237 + x111*x236 - x100*x219 + 1.2476128300000002*x232 - s6*x226 + c6*x227
+    x244 = -qd5*x239 + s4*x99 + x77*x237 + x111*x236 + 1.2476128300000002*x232 - x100*x219 - s6*x226 + c6*x227
     del x219, x226, x227, x232, x236, x237
     x245 = -x57*x240 - x55*x239 - x96*x218 - x47*x242 - x48*x243 + c4*x130 - x54*x244
     x246 = -x57*x239 + x55*x240 + x95*x218 + x52*x242 - x54*x243 - c4*x129 + x48*x244
@@ -2295,7 +2295,7 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     x255 = -0.79443*x220
     del x220
     x256 = c5*x242
-    x257 = x48*x251 - c4*x72 - 0.005365440000000001*x247 + qd4*x253 + x241
+    x257 = x48*x251 - 0.005365440000000001*x247 - c4*x72 + qd4*x253 + x241
     del x247
     x258 = 0.20597355999999994*x249 + x49*x251 + x162*x250 - qd4*x238 - s4*x72 - s5*x243 + c5*x244
     del x72, x162, x243, x244, x249, x250, x251
@@ -2318,10 +2318,10 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     x270 = 27.49911*q3 - q3*x264
     x271 = 0.558231933 - x252 + x269
     del x252
-    x272 = -x268 + c4*x238 + x266 + s4*x253
-    x273 = 0.008666222299989517*x8 - x25 - x40 + qd2*x268 + x195*x265 + qd2*x266 + x8*x270 + qd2*x272 - x254
+    x272 = x266 - x268 + c4*x238 + s4*x253
+    x273 = 0.008666222299989517*x8 - x25 - x40 + x195*x265 + x8*x270 + qd2*(x266 + x268 + x272) - x254
     del x25, x40
-    x274 = -179.1769955923*x9 - x41 + x190*x263 - x193*x267 - x193*x265 + qd2*x269 + x9*x270 - qd2*x271 + c4*x257 + s4*x258
+    x274 = -179.1769955923*x9 - x41 + x190*x263 - x193*(x265 + x267) + qd2*x269 + x9*x270 - qd2*x271 + c4*x257 + s4*x258
     del x41, x265, x270
     x275 = -9.81*x264 - qdd1*x272 - qd1*x274
     x276 = 9.81*x261 - qdd1*x271 - qd1*x273
@@ -2337,13 +2337,13 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     del x228, x229
     x282 = -c2*x273 - s2*x274
     del x273, x274
-    x283 = 0.558231933*x8 - x191*x267 + x9*x268 + x190*x264 + x9*x266 + x8*x269 - x8*x271 + x9*x272 + s4*x257 - c4*x258
+    x283 = 0.558231933*x8 - x191*x267 + x190*x264 + x8*x269 - x8*x271 + x9*(x266 + x268 + x272) + s4*x257 - c4*x258
     del x257, x258, x266, x267, x268, x269, x271, x272
     x284 = x191*x264 + x193*x263
     del x263, x264
     x285 = -x48*x238 + x49*x253 + x254
     del x238, x253, x254
-    x286 = -x76*x239 + x77*x240 + x241
+    x286 = x77*x240 - x76*x239 + x241
     del x239, x240, x241
     x287 = 0.79443*c5
     x288 = 0.79443*s5
@@ -2364,7 +2364,7 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     x298 = -0.29825999999999997*qdd2 - x14*x288 + x8*x295 - qd2*x296
     x299 = 6.470000000000001*q3 - 27.49911
     x300 = 0.8650390000000001 + 0.29825999999999997*s4 - c4*x288
-    x301 = -0.8650390000000001*qd2 + qd2*x300 - x294
+    x301 = -x294 + qd2*(x300 - 0.8650390000000001)
     x302 = -x193*x299 + c4*x295 + s4*x296
     x303 = -qdd1*x300 - qd1*x302
     x304 = -qd1*x301 + 63.47070000000001
@@ -2377,7 +2377,7 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     del x292, x293
     x309 = -c2*x301 - s2*x302
     del x301, x302
-    x310 = -x191*x299 - 0.8650390000000001*x9 + x9*x300 + s4*x295 - c4*x296
+    x310 = -x191*x299 + x9*(x300 - 0.8650390000000001) + s4*x295 - c4*x296
     del x295, x296, x299, x300
     x311 = 0.29825999999999997*x49 + x48*x288 + x294
     del x294
@@ -2398,9 +2398,9 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     x323 = -c5*x82
     x324 = -0.00106974*c5
     x325 = -1.2476128300000002*s5
-    x326 = s5*x99 + 0.00106974*x322 - c5*x98 + 1.24501283*x321 + c6*x317 + s6*x318
+    x326 = 0.00106974*x322 + s5*x99 - c5*x98 + 1.24501283*x321 + c6*x317 + s6*x318
     del x322
-    x327 = qd5*x325 - s5*x100 + 0.00106974*x321 - x316
+    x327 = qd5*x325 + 0.00106974*x321 - s5*x100 - x316
     del x321
     x328 = qd5*x315 + 1.2476128300000002*x323 + c5*x100 - s6*x317 + c6*x318
     del x100, x317, x318, x323
@@ -2426,8 +2426,8 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     x344 = -q3*x339
     x345 = -x331 + x343
     del x331
-    x346 = c4*x332 + s4*x333 + x342
-    x347 = x195*x341 + qd2*x342 + x8*x344 + qd2*x346 - x334
+    x346 = x342 + c4*x332 + s4*x333
+    x347 = x195*x341 + x8*x344 + qd2*(x342 + x346) - x334
     x348 = x190*x340 - x193*x341 + qd2*x343 + x9*x344 - qd2*x345 + c4*x335 + s4*x336
     del x341, x344
     x349 = -9.81*x339 - qdd1*x346 - qd1*x348
@@ -2443,11 +2443,11 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     del x319, x320
     x356 = -c2*x347 - s2*x348
     del x347, x348
-    x357 = x190*x339 + x9*x342 + x8*x343 - x8*x345 + x9*x346 + s4*x335 - c4*x336
+    x357 = x190*x339 + x8*x343 - x8*x345 + x9*(x342 + x346) + s4*x335 - c4*x336
     del x335, x336, x342, x343, x345, x346
     x358 = x191*x339 + x193*x340
     del x339, x340
-    x359 = -x48*x332 + x49*x333 + x334
+    x359 = x49*x333 - x48*x332 + x334
     del x332, x333, x334
     x360 = x76*x315 + x77*x325 + x326
     del x325, x326
@@ -2491,10 +2491,10 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     x385 = -q3*x378
     x386 = -x324 + x384
     del x324
-    x387 = 1.24501283*c4 + s4*x372 + x381 - x383
-    x388 = qd2*x383 + x195*x380 + qd2*x381 + x8*x385 + qd2*x387 - x373
+    x387 = 1.24501283*c4 - x383 + s4*x372 + x381
+    x388 = x195*x380 + x8*x385 + qd2*(x381 + x383 + x387) - x373
     del x195
-    x389 = x190*x379 - x193*x382 - x193*x380 + qd2*x384 + x9*x385 - qd2*x386 + c4*x374 + s4*x375
+    x389 = x190*x379 + qd2*x384 + x9*x385 - x193*(x380 + x382) - qd2*x386 + c4*x374 + s4*x375
     del x380, x385
     x390 = -9.81*x378 - qdd1*x387 - qd1*x389
     x391 = -9.81*x288 - qdd1*x386 - qd1*x388
@@ -2510,11 +2510,11 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     del c6, s6, x365, x366
     x397 = -c2*x388 - s2*x389
     del x388, x389
-    x398 = x190*x378 - x191*x382 + x9*x383 + x9*x381 + x8*x384 - x8*x386 + x9*x387 + s4*x374 - c4*x375
+    x398 = x190*x378 - x191*x382 + x8*x384 - x8*x386 + x9*(x381 + x383 + x387) + s4*x374 - c4*x375
     del x190, x374, x375, x381, x382, x383, x384, x386, x387
     x399 = x191*x378 + x193*x379
     del x191, x193, x378, x379
-    x400 = -1.24501283*x48 + x49*x372 + x373
+    x400 = x49*x372 - 1.24501283*x48 + x373
     del x372, x373
     x401 = -0.00106974*x76 + x367
     del x367
@@ -2546,7 +2546,7 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     del c2, s2, x412, x413
     x420 = x8*x315 - c4*x408 + s4*x407 + x9*x411
     del x8, x9, c4, s4, x315, x407, x408, x411
-    x421 = x49*x405 + x406
+    x421 = x406 + x49*x405
     del x49, x405, x406
     x422 = 0.0003*x76
     del x76
@@ -2629,7 +2629,7 @@ def inverse_dynamics_derivatives(q, qd, qdd):
 def forward_dynamics_derivatives(q, qd, tau):
     """[dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
 
-    Operations: 1643 mul, 1245 add, 8 fn.
+    Operations: 1624 mul, 1245 add, 8 fn.
     Arrays of shape (..., 6). Returns dqdd_dx, shape (..., 6, 18).
     """
     q = _array(q, 6, "q")
@@ -3225,8 +3225,8 @@ def forward_dynamics_derivatives(q, qd, tau):
     x356 = -0.008666222299989517*c2 - x327 + x354
     del x327
     x357 = -179.1769955923*s2 - x353 + x351 + c4*x328 + s4*x329
-    x358 = -s2*x48 - 0.008666222299989517*x340 - 0.558231933*x342 + s2*x84 + qd2*x353 + x8*x355 + qd2*x351 + x349*x350 + qd2*x357 - x330
-    x359 = c2*x48 + 179.1769955923*x341 - c2*x84 - x348*x352 + x345*x347 + qd2*x354 + x9*x355 - x348*x349 - qd2*x356 + c4*x333 + s4*x334
+    x358 = -s2*x48 - 0.008666222299989517*x340 - 0.558231933*x342 + s2*x84 + x8*x355 + x349*x350 + qd2*(x351 + x353 + x357) - x330
+    x359 = c2*x48 + 179.1769955923*x341 - c2*x84 + x345*x347 + qd2*x354 + x9*x355 - x348*(x349 + x352) - qd2*x356 + c4*x333 + s4*x334
     del x48, x84, x341, x349, x355
     x360 = -9.81*x344 - qd1*x359 - x206*x357 - x280
     del x280
@@ -3244,7 +3244,7 @@ def forward_dynamics_derivatives(q, qd, tau):
     del x298, x299
     x367 = -c2*x358 - s2*x359
     del x358, x359
-    x368 = -0.558231933*x340 - c2*x47 - c2*x88 - 179.18432936999997*x342 - s2*x92 + x344*x345 - x346*x352 + x9*x353 + x8*x354 + x9*x351 - x8*x356 + x9*x357 + s4*x333 - c4*x334
+    x368 = -0.558231933*x340 - c2*x47 - c2*x88 - 179.18432936999997*x342 - s2*x92 + x344*x345 - x346*x352 + x8*x354 - x8*x356 + x9*(x351 + x353 + x357) + s4*x333 - c4*x334
     del x333, x334, x340, x342, x351, x352, x353, x354, x356, x357
     x369 = x344*x346 + x347*x348
     del x344, x347
@@ -3329,9 +3329,9 @@ def forward_dynamics_derivatives(q, qd, tau):
     x426 = 0.558231933 - x407 + x424
     del x407
     x427 = -x423 + x421 + c4*x393 + s4*x408
-    x428 = 0.008666222299989517*x8 - x47 - x88 + qd2*x423 + qd2*x421 + x350*x420 + x8*x425 + qd2*x427 - x409
+    x428 = 0.008666222299989517*x8 - x47 - x88 + x350*x420 + x8*x425 + qd2*(x421 + x423 + x427) - x409
     del x47, x88
-    x429 = -179.1769955923*x9 - x92 - x348*x422 + x345*x418 - x348*x420 + x9*x425 + qd2*x424 - qd2*x426 + c4*x412 + s4*x413
+    x429 = -179.1769955923*x9 - x92 + x345*x418 - x348*(x420 + x422) + x9*x425 + qd2*x424 - qd2*x426 + c4*x412 + s4*x413
     del x92, x420, x425
     x430 = -9.81*x419 - qd1*x429 - x206*x427
     x431 = 9.81*x416 - qd1*x428 - x206*x426
@@ -3347,7 +3347,7 @@ def forward_dynamics_derivatives(q, qd, tau):
     del x383, x384
     x437 = -s2*x429 - c2*x428
     del x428, x429
-    x438 = 0.558231933*x8 + x9*x423 - x346*x422 + x9*x421 + x345*x419 + x8*x424 + x9*x427 - x8*x426 + s4*x412 - c4*x413
+    x438 = 0.558231933*x8 - x346*x422 + x345*x419 + x8*x424 - x8*x426 + x9*(x421 + x423 + x427) + s4*x412 - c4*x413
     del x412, x413, x421, x422, x423, x424, x426, x427
     x439 = x348*x418 + x346*x419
     del x418, x419
@@ -3372,7 +3372,7 @@ def forward_dynamics_derivatives(q, qd, tau):
     x451 = -0.29825999999999997*x205 - qd2*x449 + x8*x448 - x11*x209
     x452 = 6.470000000000001*q3 - 27.49911
     x453 = 0.8650390000000001 + 0.29825999999999997*s4 - c4*x11
-    x454 = -0.8650390000000001*qd2 + qd2*x453 - x447
+    x454 = -x447 + qd2*(x453 - 0.8650390000000001)
     x455 = -x348*x452 + c4*x448 + s4*x449
     x456 = -qd1*x455 - x206*x453
     x457 = -qd1*x454 + 63.47070000000001
@@ -3385,7 +3385,7 @@ def forward_dynamics_derivatives(q, qd, tau):
     del x445, x446
     x462 = -s2*x455 - c2*x454
     del x454, x455
-    x463 = -x346*x452 - 0.8650390000000001*x9 + x9*x453 + s4*x448 - c4*x449
+    x463 = -x346*x452 + x9*(x453 - 0.8650390000000001) + s4*x448 - c4*x449
     del x448, x449, x452, x453
     x464 = 0.29825999999999997*x104 + x11*x103 + x447
     del x447
@@ -3430,7 +3430,7 @@ def forward_dynamics_derivatives(q, qd, tau):
     x493 = -x482 + x491
     del x482
     x494 = c4*x37 + x490 + s4*x483
-    x495 = x8*x492 + qd2*x490 + x350*x489 + qd2*x494 - x484
+    x495 = x8*x492 + x350*x489 + qd2*(x490 + x494) - x484
     x496 = x39*x345 + x9*x492 + qd2*x491 - x348*x489 - qd2*x493 + c4*x485 + s4*x486
     del x489, x492
     x497 = -9.81*x40 - qd1*x496 - x206*x494
@@ -3446,7 +3446,7 @@ def forward_dynamics_derivatives(q, qd, tau):
     del x471, x472
     x504 = -s2*x496 - c2*x495
     del x495, x496
-    x505 = x40*x345 + x8*x491 + x9*x490 - x8*x493 + x9*x494 + s4*x485 - c4*x486
+    x505 = x40*x345 + x8*x491 - x8*x493 + x9*(x490 + x494) + s4*x485 - c4*x486
     del x485, x486, x490, x491, x493, x494
     x506 = x39*x348 + x40*x346
     del x39, x40
@@ -3491,9 +3491,9 @@ def forward_dynamics_derivatives(q, qd, tau):
     x531 = x13 + x529
     del x13
     x532 = 1.24501283*c4 + s4*x12 + x526 - x528
-    x533 = qd2*x528 + x8*x530 + qd2*x526 + x350*x525 + qd2*x532 - x520
+    x533 = x8*x530 + x350*x525 + qd2*(x526 + x528 + x532) - x520
     del x350
-    x534 = x14*x345 - x348*x527 + x9*x530 + qd2*x529 - x348*x525 - qd2*x531 + c4*x521 + s4*x522
+    x534 = x14*x345 + x9*x530 + qd2*x529 - qd2*x531 - x348*(x525 + x527) + c4*x521 + s4*x522
     del x525, x530
     x535 = -9.81*x15 - qd1*x534 - x206*x532
     x536 = -9.81*x11 - qd1*x533 - x206*x531
@@ -3509,7 +3509,7 @@ def forward_dynamics_derivatives(q, qd, tau):
     del c6, s6, x513, x514
     x542 = -s2*x534 - c2*x533
     del x533, x534
-    x543 = x9*x528 - x346*x527 + x15*x345 + x8*x529 + x9*x526 - x8*x531 + x9*x532 + s4*x521 - c4*x522
+    x543 = x15*x345 - x346*x527 + x8*x529 - x8*x531 + x9*(x526 + x528 + x532) + s4*x521 - c4*x522
     del x345, x521, x522, x526, x527, x528, x529, x531, x532
     x544 = x14*x348 + x15*x346
     del x14, x15, x346, x348

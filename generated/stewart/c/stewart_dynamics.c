@@ -3510,7 +3510,7 @@ void stewart_forward_dynamics(const double *STEWART_RESTRICT q, const double *ST
     }
 }
 
-/* [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives). Operations: 2241 mul, 1442 add, 24 fn. */
+/* [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives). Operations: 2178 mul, 1442 add, 24 fn. */
 void stewart_inverse_dynamics_derivatives(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT qdd, double *STEWART_RESTRICT dtau_dx)
 {
     const double q1 = q[0];
@@ -3874,9 +3874,9 @@ void stewart_inverse_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x158 = 1.350000000000002*x21 + x152 - x157;
     const double x159 = 0.6999999999999991*x22 + 0.450000000000001*x79 - x114;
     const double x161 = 0.450000000000001*x22 + 0.7000000000000033*x79 + x113;
-    const double x162 = x72*x114 + x73*x113 + x118*x154 + x116*x118 + 1.350000000000002*x82 - x91*x79 + x90*x22;
-    const double x163 = x72*x157 + x72*x152 + x74*x113 + x154*x155 + x92*x79 + 0.6999999999999991*x86 + 0.450000000000001*x107 - x90*x21;
-    const double x197 = x73*x157 + x73*x152 + x74*x114 + x116*x117 - x92*x22 + 0.450000000000001*x86 + 0.7000000000000033*x107 + x91*x21;
+    const double x162 = x72*x114 + x73*x113 + x118*(x116 + x154) + 1.350000000000002*x82 - x91*x79 + x90*x22;
+    const double x163 = x72*(x152 + x157) + x74*x113 + x154*x155 + x92*x79 + 0.6999999999999991*x86 + 0.450000000000001*x107 - x90*x21;
+    const double x197 = x73*(x152 + x157) + x74*x114 + x116*x117 - x92*x22 + 0.450000000000001*x86 + 0.7000000000000033*x107 + x91*x21;
     const double x199 = 2.12132034355964*x22 + 2.12132034355965*x79 + 10.0*x109;
     const double x200 = -2.12132034355964*x21 + 10.0*x110;
     const double x202 = -2.12132034355965*x21 + 10.0*x112;
@@ -3889,7 +3889,7 @@ void stewart_inverse_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x244 = qd4*x159 - qd5*x161 + x162;
     const double x245 = qd6*x161 - qd4*x158 + x163;
     const double x247 = qd5*x158 - qd6*x159 + x197;
-    const double x248 = x62*x158 + x68*x199 + x89*x17 + x95*x13 + x47*x244;
+    const double x248 = x62*x158 + x68*x199 + x47*x244 + x89*x17 + x95*x13;
     const double x249 = -4.0*q5;
     const double x251 = -4.0*q4;
     const double x252 = x62*x159 + x68*x200 + x88*x17 + x94*x13 + x47*x245;
@@ -3898,11 +3898,11 @@ void stewart_inverse_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x289 = 2.0*q7;
     const double x290 = 2.0*q4;
     const double x292 = x62*x161 + x68*x202 + x87*x17 + x93*x13 + x47*x247;
-    const double x293 = x61*x158 + x67*x199 + x89*x18 + x95*x14 + x46*x244;
+    const double x293 = x61*x158 + x67*x199 + x46*x244 + x89*x18 + x95*x14;
     const double x294 = x61*x159 + x67*x200 + x88*x18 + x94*x14 + x46*x245;
     const double x296 = -4.0*q6;
     const double x297 = x61*x161 + x67*x202 + x87*x18 + x93*x14 + x46*x247;
-    const double x298 = x60*x158 + x66*x199 + x89*x20 + x95*x16 + x45*x244;
+    const double x298 = x60*x158 + x66*x199 + x45*x244 + x89*x20 + x95*x16;
     const double x321 = x60*x159 + x66*x200 + x88*x20 + x94*x16 + x45*x245;
     const double x322 = x60*x161 + x66*x202 + x87*x20 + x93*x16 + x45*x247;
     const double x323 = x54*x247 + x55*x245 + x56*x244;
@@ -3937,9 +3937,9 @@ void stewart_inverse_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x394 = c2*x387 - s2*x388 + 2.379274481606434*x386;
     const double x395 = -s1*x394 + c1*x393;
     const double x396 = -s2*x392 + c2*x391;
-    const double x397 = x253*x321 + x287*x298 + x253*x297 + x251*x294 - x289*x293 + x287*x292 + x252*x289 + x248*x251;
-    const double x398 = x249*x322 + x290*x321 + x289*x298 + x290*x297 + x287*x293 - x289*x292 + x252*x287 + x248*x249;
-    const double x399 = x296*x322 - x289*x321 + x290*x298 + x289*x297 + x294*x296 + x253*x293 + x290*x292 + x252*x253;
+    const double x397 = x252*x289 - x289*x293 + x253*(x297 + x321) + x287*(x292 + x298) + x251*(x248 + x294);
+    const double x398 = x289*x298 - x289*x292 + x290*(x297 + x321) + x287*(x252 + x293) + x249*(x248 + x322);
+    const double x399 = -x289*x321 + x289*x297 + x296*(x294 + x322) + x290*(x292 + x298) + x253*(x252 + x293);
     const double x400 = -x287*x321 + x253*x298 + x287*x297 - x290*x293 - x253*x292 + x252*x290;
     const double x401 = x330*x381 + x336*x383 + c2*x385 + s2*x384;
     const double x402 = c2*x25 - s2*x23 + c2*x41 - s2*x39 + 0.12334666666666702*x335 - x343*x349 - x350*x374 + x7*x381 + x8*x375 - x8*x383 + 0.2425356250363328*x323 + 0.9370856960710223*x328 + 0.25109135550098644*x329;
@@ -3968,9 +3968,9 @@ void stewart_inverse_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x425 = 1.350000000000002*x410 + x422 - x424;
     const double x426 = 0.6999999999999991*x411 + 0.450000000000001*x412 - x420;
     const double x427 = 0.450000000000001*x411 + 0.7000000000000033*x412 + x419;
-    const double x428 = x72*x420 + x73*x419 + x118*x423 + x118*x421 + 1.350000000000002*x413 - x91*x412 + x90*x411;
-    const double x429 = x72*x424 + x72*x422 + x74*x419 + x155*x423 + x92*x412 + 0.6999999999999991*x414 + 0.450000000000001*x415 - x90*x410;
-    const double x430 = x73*x424 + x73*x422 + x74*x420 + x117*x421 - x92*x411 + 0.450000000000001*x414 + 0.7000000000000033*x415 + x91*x410;
+    const double x428 = x72*x420 + x73*x419 + x118*(x421 + x423) + 1.350000000000002*x413 - x91*x412 + x90*x411;
+    const double x429 = x72*(x422 + x424) + x74*x419 + x155*x423 + x92*x412 + 0.6999999999999991*x414 + 0.450000000000001*x415 - x90*x410;
+    const double x430 = x73*(x422 + x424) + x74*x420 + x117*x421 - x92*x411 + 0.450000000000001*x414 + 0.7000000000000033*x415 + x91*x410;
     const double x431 = 2.12132034355964*x411 + 2.12132034355965*x412 + 10.0*x416;
     const double x432 = -2.12132034355964*x410 + 10.0*x417;
     const double x433 = -2.12132034355965*x410 + 10.0*x418;
@@ -3983,13 +3983,13 @@ void stewart_inverse_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x440 = qd4*x426 - qd5*x427 + x428;
     const double x441 = qd6*x427 - qd4*x425 + x429;
     const double x442 = qd5*x425 - qd6*x426 + x430;
-    const double x443 = x62*x425 + x68*x431 + 0.2425356250363328*x95 + x89*x407 + x47*x440;
+    const double x443 = x62*x425 + x68*x431 + 0.2425356250363328*x95 + x47*x440 + x89*x407;
     const double x444 = x62*x426 + x68*x432 + 0.2425356250363328*x94 + x88*x407 + x47*x441;
     const double x445 = x62*x427 + x68*x433 + 0.2425356250363328*x93 + x87*x407 + x47*x442;
-    const double x446 = x61*x425 + x67*x431 + 0.9370856960710223*x95 + x89*x408 + x46*x440;
+    const double x446 = x61*x425 + x67*x431 + 0.9370856960710223*x95 + x46*x440 + x89*x408;
     const double x447 = x61*x426 + x67*x432 + 0.9370856960710223*x94 + x88*x408 + x46*x441;
     const double x448 = x61*x427 + x67*x433 + 0.9370856960710223*x93 + x87*x408 + x46*x442;
-    const double x449 = x60*x425 + x66*x431 + 0.25109135550098644*x95 + x89*x409 + x45*x440;
+    const double x449 = x60*x425 + x66*x431 + 0.25109135550098644*x95 + x45*x440 + x89*x409;
     const double x450 = x60*x426 + x66*x432 + 0.25109135550098644*x94 + x88*x409 + x45*x441;
     const double x451 = x60*x427 + x66*x433 + 0.25109135550098644*x93 + x87*x409 + x45*x442;
     const double x452 = x54*x442 + x55*x441 + x56*x440;
@@ -4017,9 +4017,9 @@ void stewart_inverse_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x474 = 2.379274481606434*x456 + c2*x467 - s2*x468;
     const double x475 = -s1*x474 + c1*x473;
     const double x476 = -s2*x472 + c2*x471;
-    const double x477 = x253*x450 + x287*x449 + x253*x448 + x251*x447 - x289*x446 + x287*x445 + x289*x444 + x251*x443;
-    const double x478 = x249*x451 + x290*x450 + x289*x449 + x290*x448 + x287*x446 - x289*x445 + x287*x444 + x249*x443;
-    const double x479 = x296*x451 - x289*x450 + x290*x449 + x289*x448 + x296*x447 + x253*x446 + x290*x445 + x253*x444;
+    const double x477 = x289*x444 - x289*x446 + x253*(x448 + x450) + x287*(x445 + x449) + x251*(x443 + x447);
+    const double x478 = x289*x449 - x289*x445 + x290*(x448 + x450) + x287*(x444 + x446) + x249*(x443 + x451);
+    const double x479 = -x289*x450 + x289*x448 + x296*(x447 + x451) + x290*(x445 + x449) + x253*(x444 + x446);
     const double x480 = -x287*x450 + x253*x449 + x287*x448 - x290*x446 - x253*x445 + x290*x444;
     const double x481 = x330*x462 + x336*x463 + c2*x465 + s2*x464;
     const double x482 = x7*x462 + x8*x460 - x350*x459 - x343*x457 - x8*x463 + 0.2425356250363328*x452 + 0.9370856960710223*x453 + 0.25109135550098644*x454;
@@ -4037,9 +4037,9 @@ void stewart_inverse_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x494 = -2.12132034355964*x489;
     const double x495 = 2.12132034355965*x489;
     const double x496 = x493 - x495;
-    const double x497 = x72*x491 + x73*x490 + x118*x494 + x118*x492;
-    const double x498 = x72*x495 + x72*x493 + x74*x490 + x155*x494;
-    const double x499 = x73*x495 + x73*x493 + x117*x492 + x74*x491;
+    const double x497 = x72*x491 + x73*x490 + x118*(x492 + x494);
+    const double x498 = x72*(x493 + x495) + x74*x490 + x155*x494;
+    const double x499 = x73*(x493 + x495) + x74*x491 + x117*x492;
     const double x500 = 10.0*x487;
     const double x501 = 10.0*x488;
     const double x502 = 10.0*x489;
@@ -4085,9 +4085,9 @@ void stewart_inverse_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x542 = 2.379274481606434*x525 - s2*x536 + c2*x535;
     const double x543 = -s1*x542 + c1*x541;
     const double x544 = -s2*x540 + c2*x539;
-    const double x545 = x253*x519 + x287*x518 + x253*x517 + x251*x516 - x289*x515 + x287*x514 + x289*x513 + x251*x512;
-    const double x546 = x249*x520 + x290*x519 + x289*x518 + x290*x517 + x287*x515 - x289*x514 + x287*x513 + x249*x512;
-    const double x547 = x296*x520 - x289*x519 + x290*x518 + x289*x517 + x296*x516 + x253*x515 + x290*x514 + x253*x513;
+    const double x545 = x289*x513 - x289*x515 + x253*(x517 + x519) + x287*(x514 + x518) + x251*(x512 + x516);
+    const double x546 = x289*x518 - x289*x514 + x290*(x517 + x519) + x287*(x513 + x515) + x249*(x512 + x520);
+    const double x547 = -x289*x519 + x289*x517 + x296*(x516 + x520) + x290*(x514 + x518) + x253*(x513 + x515);
     const double x548 = -x287*x519 + x253*x518 + x287*x517 - x290*x515 - x253*x514 + x290*x513;
     const double x549 = x330*x531 + x336*x532 + c2*x534 + s2*x533;
     const double x550 = x7*x531 - x343*x526 + x8*x529 - x8*x532 - x350*x528 + 0.2425356250363328*x521 + 0.9370856960710223*x522 + 0.25109135550098644*x523;
@@ -4137,9 +4137,9 @@ void stewart_inverse_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x597 = 2.379274481606434*x580 + c2*x590 - s2*x591;
     const double x598 = c1*x596 - s1*x597;
     const double x599 = c2*x594 - s2*x595;
-    const double x600 = x253*x572 + x287*x569 + x253*x574 + x251*x571 + x289*x568 + x287*x573 - x289*x570 + x251*x567;
-    const double x601 = x249*x575 + x290*x572 - x289*x569 + x290*x574 + x287*x568 + x289*x573 + x287*x570 + x249*x567;
-    const double x602 = x296*x575 + x289*x572 + x290*x569 - x289*x574 + x296*x571 + x253*x568 + x290*x573 + x253*x570;
+    const double x600 = x253*(x572 + x574) - x289*x570 + x287*(x569 + x573) + x289*x568 + x251*(x567 + x571);
+    const double x601 = x289*x573 + x290*(x572 + x574) - x289*x569 + x287*(x568 + x570) + x249*(x567 + x575);
+    const double x602 = -x289*x574 + x289*x572 + x296*(x571 + x575) + x290*(x569 + x573) + x253*(x568 + x570);
     const double x603 = x287*x572 - x253*x569 - x287*x574 + x290*x568 + x253*x573 - x290*x570;
     const double x604 = x330*x586 + x336*x587 + s2*x588 + c2*x589;
     const double x605 = -x343*x581 - x350*x583 + x8*x584 + x7*x586 - x8*x587 + 0.2425356250363328*x576 + 0.9370856960710223*x577 + 0.25109135550098644*x578;
@@ -4187,9 +4187,9 @@ void stewart_inverse_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x650 = 2.379274481606434*x633 + c2*x643 - s2*x644;
     const double x651 = c1*x649 - s1*x650;
     const double x652 = c2*x647 - s2*x648;
-    const double x653 = x253*x627 + x251*x624 + x289*x621 + x253*x625 + x287*x622 + x287*x626 - x289*x623 + x251*x620;
-    const double x654 = x290*x627 + x287*x621 + x249*x628 + x290*x625 - x289*x622 + x289*x626 + x287*x623 + x249*x620;
-    const double x655 = x296*x624 - x289*x627 + x253*x621 + x296*x628 + x289*x625 + x290*x622 + x290*x626 + x253*x623;
+    const double x653 = x253*(x625 + x627) - x289*x623 + x287*(x622 + x626) + x289*x621 + x251*(x620 + x624);
+    const double x654 = x289*x626 + x290*(x625 + x627) - x289*x622 + x287*(x621 + x623) + x249*(x620 + x628);
+    const double x655 = -x289*x627 + x289*x625 + x296*(x624 + x628) + x290*(x622 + x626) + x253*(x621 + x623);
     const double x656 = x290*x621 - x287*x627 + x287*x625 - x253*x622 + x253*x626 - x290*x623;
     const double x657 = x330*x639 + x336*x640 + s2*x641 + c2*x642;
     const double x658 = -x343*x634 - x350*x636 + x8*x637 + x7*x639 - x8*x640 + 0.2425356250363328*x629 + 0.9370856960710223*x630 + 0.25109135550098644*x631;
@@ -4236,9 +4236,9 @@ void stewart_inverse_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x702 = 2.379274481606434*x685 - s2*x696 + c2*x695;
     const double x703 = -s1*x702 + c1*x701;
     const double x704 = c2*x699 - s2*x700;
-    const double x705 = x287*x678 - x289*x675 + x251*x672 + x253*x679 + x253*x677 + x251*x676 + x287*x674 + x289*x673;
-    const double x706 = x289*x678 + x287*x675 + x249*x672 + x249*x680 + x290*x679 + x290*x677 - x289*x674 + x287*x673;
-    const double x707 = x290*x678 + x253*x675 + x296*x680 - x289*x679 + x289*x677 + x296*x676 + x290*x674 + x253*x673;
+    const double x705 = -x289*x675 + x289*x673 + x253*(x677 + x679) + x287*(x674 + x678) + x251*(x672 + x676);
+    const double x706 = x289*x678 - x289*x674 + x290*(x677 + x679) + x287*(x673 + x675) + x249*(x672 + x680);
+    const double x707 = -x289*x679 + x289*x677 + x296*(x676 + x680) + x290*(x674 + x678) + x253*(x673 + x675);
     const double x708 = x253*x678 - x290*x675 - x287*x679 + x287*x677 - x253*x674 + x290*x673;
     const double x709 = x330*x691 + x336*x692 + c2*x694 + s2*x693;
     const double x710 = x7*x691 - x343*x686 + x8*x689 - x350*x688 - x8*x692 + 0.2425356250363328*x681 + 0.9370856960710223*x682 + 0.25109135550098644*x683;
@@ -4498,20 +4498,20 @@ void stewart_inverse_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x27 = 0.5*q7*x397 + 0.5*q6*x398 - 0.5*q5*x399 - 0.5*q4*x400;
     const double x38 = 0.5*q7*x477 + 0.5*q6*x478 - 0.5*q5*x479 - 0.5*q4*x480;
     const double x43 = 0.5*q7*x545 + 0.5*q6*x546 - 0.5*q5*x547 - 0.5*q4*x548;
-    const double x97 = 0.5*q7*x600 + 0.5*q6*x601 - 0.5*q5*x602 - 0.5*q4*x603;
-    const double x99 = 0.5*q7*x653 + 0.5*q6*x654 - 0.5*q5*x655 - 0.5*q4*x656;
+    const double x97 = -0.5*q5*x602 - 0.5*q4*x603 + 0.5*q7*x600 + 0.5*q6*x601;
+    const double x99 = -0.5*q5*x655 - 0.5*q4*x656 + 0.5*q7*x653 + 0.5*q6*x654;
     const double x102 = 0.5*q7*x705 + 0.5*q6*x706 - 0.5*q5*x707 - 0.5*q4*x708;
     const double x123 = -0.5*q6*x397 + 0.5*q7*x398 + 0.5*q4*x399 - 0.5*q5*x400;
     const double x128 = -0.5*q6*x477 + 0.5*q7*x478 + 0.5*q4*x479 - 0.5*q5*x480;
     const double x131 = -0.5*q6*x545 + 0.5*q7*x546 + 0.5*q4*x547 - 0.5*q5*x548;
-    const double x134 = -0.5*q6*x600 + 0.5*q7*x601 + 0.5*q4*x602 - 0.5*q5*x603;
-    const double x139 = -0.5*q6*x653 + 0.5*q7*x654 + 0.5*q4*x655 - 0.5*q5*x656;
+    const double x134 = 0.5*q4*x602 - 0.5*q5*x603 - 0.5*q6*x600 + 0.5*q7*x601;
+    const double x139 = 0.5*q4*x655 - 0.5*q5*x656 - 0.5*q6*x653 + 0.5*q7*x654;
     const double x142 = -0.5*q6*x705 + 0.5*q7*x706 + 0.5*q4*x707 - 0.5*q5*x708;
     const double x144 = 0.5*q5*x397 - 0.5*q4*x398 + 0.5*q7*x399 - 0.5*q6*x400;
     const double x147 = 0.5*q5*x477 - 0.5*q4*x478 + 0.5*q7*x479 - 0.5*q6*x480;
     const double x168 = 0.5*q5*x545 - 0.5*q4*x546 + 0.5*q7*x547 - 0.5*q6*x548;
-    const double x173 = 0.5*q5*x600 - 0.5*q4*x601 + 0.5*q7*x602 - 0.5*q6*x603;
-    const double x176 = 0.5*q5*x653 - 0.5*q4*x654 + 0.5*q7*x655 - 0.5*q6*x656;
+    const double x173 = 0.5*q7*x602 - 0.5*q6*x603 + 0.5*q5*x600 - 0.5*q4*x601;
+    const double x176 = 0.5*q7*x655 - 0.5*q6*x656 + 0.5*q5*x653 - 0.5*q4*x654;
     const double x179 = 0.5*q5*x705 - 0.5*q4*x706 + 0.5*q7*x707 - 0.5*q6*x708;
     dtau_dx[0] = x395;
     dtau_dx[1] = x396;
@@ -5397,7 +5397,7 @@ void stewart_inverse_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     dtau_dx[881] = 0.0;
 }
 
-/* [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives). Operations: 3351 mul, 2224 add, 24 fn. */
+/* [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives). Operations: 3288 mul, 2224 add, 24 fn. */
 void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, const double *STEWART_RESTRICT qd, const double *STEWART_RESTRICT tau, double *STEWART_RESTRICT dqdd_dx)
 {
     const double q1 = q[0];
@@ -6149,9 +6149,9 @@ void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x670 = 1.350000000000002*x26 + x666 - x669;
     const double x671 = 0.450000000000001*x24 + 0.6999999999999991*x25 - x662;
     const double x672 = 0.7000000000000033*x24 + 0.450000000000001*x25 + x661;
-    const double x673 = x154*x661 + x153*x662 + x663*x665 + x665*x667 + 1.350000000000002*x658 + x25*x168 - x24*x169;
-    const double x674 = x155*x661 + x153*x666 + x153*x669 + x24*x170 + x667*x668 + 0.6999999999999991*x659 + 0.450000000000001*x660 - x26*x168;
-    const double x675 = x155*x662 + x154*x666 + x154*x669 - x25*x170 + x663*x664 + 0.450000000000001*x659 + 0.7000000000000033*x660 + x26*x169;
+    const double x673 = x154*x661 + x153*x662 + x665*(x663 + x667) + 1.350000000000002*x658 + x25*x168 - x24*x169;
+    const double x674 = x155*x661 + x153*(x666 + x669) + x24*x170 + x667*x668 + 0.6999999999999991*x659 + 0.450000000000001*x660 - x26*x168;
+    const double x675 = x155*x662 + x154*(x666 + x669) - x25*x170 + x663*x664 + 0.450000000000001*x659 + 0.7000000000000033*x660 + x26*x169;
     const double x676 = x20*x670 + x19*x671 + x18*x672;
     const double x677 = x17*x670 + x16*x671 + x15*x672;
     const double x678 = x14*x670 + x13*x671 + x12*x672;
@@ -6204,9 +6204,9 @@ void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x725 = c2*x718 - s2*x719 + 2.379274481606434*x717;
     const double x726 = c1*x724 - s1*x725;
     const double x727 = c2*x722 - s2*x723;
-    const double x728 = x682*x684 + x685*x688 + x687*x690 - x688*x691 + x684*x692 + x686*x694 + x687*x695 + x686*x696;
-    const double x729 = x682*x683 + x685*x687 - x688*x690 + x687*x691 + x689*x694 + x688*x695 + x689*x696 + x683*x697;
-    const double x730 = x685*x686 + x689*x690 + x686*x691 + x692*x693 + x688*x694 + x689*x695 - x688*x696 + x693*x697;
+    const double x728 = x685*x688 - x688*x691 + x684*(x682 + x692) + x687*(x690 + x695) + x686*(x694 + x696);
+    const double x729 = x688*x695 - x688*x690 + x683*(x682 + x697) + x687*(x685 + x691) + x689*(x694 + x696);
+    const double x730 = x688*x694 - x688*x696 + x686*(x685 + x691) + x689*(x690 + x695) + x693*(x692 + x697);
     const double x731 = x685*x689 - x686*x690 - x689*x691 + x687*x694 + x686*x695 - x687*x696;
     const double x732 = x701*x712 + x703*x714 + s2*x715 + c2*x716;
     const double x733 = c2*x116 - s2*x112 - s2*x50 + c2*x52 + 0.12334666666666702*x702 - x67*x705 - x707*x709 + x41*x712 + x42*x710 - x42*x714 + 0.2425356250363328*x698 + 0.9370856960710223*x699 + 0.25109135550098644*x700;
@@ -6226,9 +6226,9 @@ void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x747 = 1.350000000000002*x88 + x744 - x746;
     const double x748 = 0.450000000000001*x86 + 0.6999999999999991*x87 - x742;
     const double x749 = 0.7000000000000033*x86 + 0.450000000000001*x87 + x741;
-    const double x750 = x154*x741 + x153*x742 + x665*x743 + x665*x745 + 1.350000000000002*x738 + x87*x168 - x86*x169;
-    const double x751 = x155*x741 + x153*x744 + x153*x746 + x86*x170 + x668*x745 + 0.6999999999999991*x739 + 0.450000000000001*x740 - x88*x168;
-    const double x752 = x155*x742 + x154*x744 + x154*x746 - x87*x170 + x664*x743 + 0.450000000000001*x739 + 0.7000000000000033*x740 + x88*x169;
+    const double x750 = x154*x741 + x153*x742 + x665*(x743 + x745) + 1.350000000000002*x738 + x87*x168 - x86*x169;
+    const double x751 = x155*x741 + x153*(x744 + x746) + x86*x170 + x668*x745 + 0.6999999999999991*x739 + 0.450000000000001*x740 - x88*x168;
+    const double x752 = x155*x742 + x154*(x744 + x746) - x87*x170 + x664*x743 + 0.450000000000001*x739 + 0.7000000000000033*x740 + x88*x169;
     const double x753 = x20*x747 + x19*x748 + x18*x749;
     const double x754 = x17*x747 + x16*x748 + x15*x749;
     const double x755 = x14*x747 + x13*x748 + x12*x749;
@@ -6268,9 +6268,9 @@ void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x789 = 2.379274481606434*x771 + c2*x782 - s2*x783;
     const double x790 = c1*x788 - s1*x789;
     const double x791 = c2*x786 - s2*x787;
-    const double x792 = x684*x759 + x688*x760 + x687*x761 - x688*x762 + x684*x763 + x686*x764 + x687*x765 + x686*x766;
-    const double x793 = x683*x759 + x687*x760 - x688*x761 + x687*x762 + x689*x764 + x688*x765 + x689*x766 + x683*x767;
-    const double x794 = x686*x760 + x689*x761 + x686*x762 + x693*x763 + x688*x764 + x689*x765 - x688*x766 + x693*x767;
+    const double x792 = x688*x760 - x688*x762 + x684*(x759 + x763) + x687*(x761 + x765) + x686*(x764 + x766);
+    const double x793 = x688*x765 - x688*x761 + x683*(x759 + x767) + x687*(x760 + x762) + x689*(x764 + x766);
+    const double x794 = x688*x764 - x688*x766 + x686*(x760 + x762) + x689*(x761 + x765) + x693*(x763 + x767);
     const double x795 = x689*x760 - x686*x761 - x689*x762 + x687*x764 + x686*x765 - x687*x766;
     const double x796 = x701*x777 + x703*x778 + s2*x779 + c2*x780;
     const double x797 = x42*x775 - x705*x772 - x707*x774 + x41*x777 - x42*x778 + 0.2425356250363328*x768 + 0.9370856960710223*x769 + 0.25109135550098644*x770;
@@ -6283,9 +6283,9 @@ void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x804 = -2.12132034355964*x119;
     const double x805 = 2.12132034355965*x119;
     const double x806 = x803 - x805;
-    const double x807 = x125*x154 - x126*x153 + x665*x802 + x665*x804;
-    const double x808 = x125*x155 + x153*x803 + x668*x804 + x153*x805;
-    const double x809 = x154*x803 - x126*x155 + x154*x805 + x664*x802;
+    const double x807 = x125*x154 - x126*x153 + x665*(x802 + x804);
+    const double x808 = x125*x155 + x153*(x803 + x805) + x668*x804;
+    const double x809 = x154*(x803 + x805) - x126*x155 + x664*x802;
     const double x810 = x19*x126 + x18*x125 + x20*x806;
     const double x811 = x16*x126 + x15*x125 + x17*x806;
     const double x812 = x13*x126 + x12*x125 + x14*x806;
@@ -6325,9 +6325,9 @@ void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x846 = 2.379274481606434*x829 - s2*x840 + c2*x839;
     const double x847 = c1*x845 - s1*x846;
     const double x848 = c2*x843 - s2*x844;
-    const double x849 = x684*x816 + x688*x817 + x687*x818 - x688*x819 + x684*x820 + x686*x821 + x687*x822 + x686*x823;
-    const double x850 = x683*x816 + x687*x817 - x688*x818 + x687*x819 + x689*x821 + x688*x822 + x689*x823 + x683*x824;
-    const double x851 = x686*x817 + x689*x818 + x686*x819 + x693*x820 + x688*x821 + x689*x822 - x688*x823 + x693*x824;
+    const double x849 = x688*x817 - x688*x819 + x684*(x816 + x820) + x687*(x818 + x822) + x686*(x821 + x823);
+    const double x850 = x688*x822 - x688*x818 + x683*(x816 + x824) + x687*(x817 + x819) + x689*(x821 + x823);
+    const double x851 = x688*x821 - x688*x823 + x686*(x817 + x819) + x689*(x818 + x822) + x693*(x820 + x824);
     const double x852 = x689*x817 - x686*x818 - x689*x819 + x687*x821 + x686*x822 - x687*x823;
     const double x853 = x701*x835 + x703*x836 + s2*x837 + c2*x838;
     const double x854 = x41*x835 - x705*x830 + x42*x833 - x42*x836 - x707*x832 + 0.2425356250363328*x825 + 0.9370856960710223*x826 + 0.25109135550098644*x827;
@@ -6377,9 +6377,9 @@ void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x898 = 2.379274481606434*x881 - s2*x892 + c2*x891;
     const double x899 = -s1*x898 + c1*x897;
     const double x900 = -s2*x896 + c2*x895;
-    const double x901 = x688*x869 + x687*x870 + x684*x872 + x686*x873 + x686*x875 + x684*x868 - x688*x871 + x687*x874;
-    const double x902 = x687*x869 - x688*x870 + x689*x873 + x689*x875 + x683*x876 + x683*x868 + x687*x871 + x688*x874;
-    const double x903 = x686*x869 + x689*x870 + x693*x872 + x688*x873 - x688*x875 + x693*x876 + x686*x871 + x689*x874;
+    const double x901 = x688*x869 + x686*(x873 + x875) - x688*x871 + x684*(x868 + x872) + x687*(x870 + x874);
+    const double x902 = -x688*x870 + x689*(x873 + x875) + x688*x874 + x683*(x868 + x876) + x687*(x869 + x871);
+    const double x903 = x688*x873 - x688*x875 + x693*(x872 + x876) + x686*(x869 + x871) + x689*(x870 + x874);
     const double x904 = x689*x869 - x686*x870 + x687*x873 - x687*x875 - x689*x871 + x686*x874;
     const double x905 = x701*x887 + x703*x888 + c2*x890 + s2*x889;
     const double x906 = -x705*x882 - x707*x884 + x42*x885 + x41*x887 - x42*x888 + 0.2425356250363328*x877 + 0.9370856960710223*x878 + 0.25109135550098644*x879;
@@ -6427,9 +6427,9 @@ void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x948 = 2.379274481606434*x931 - s2*x942 + c2*x941;
     const double x949 = -s1*x948 + c1*x947;
     const double x950 = -s2*x946 + c2*x945;
-    const double x951 = x688*x919 + x687*x920 + x684*x922 + x686*x923 + x686*x925 + x684*x918 - x688*x921 + x687*x924;
-    const double x952 = x687*x919 - x688*x920 + x689*x923 + x689*x925 + x683*x926 + x683*x918 + x687*x921 + x688*x924;
-    const double x953 = x686*x919 + x689*x920 + x693*x922 + x688*x923 - x688*x925 + x693*x926 + x686*x921 + x689*x924;
+    const double x951 = x688*x919 + x686*(x923 + x925) - x688*x921 + x684*(x918 + x922) + x687*(x920 + x924);
+    const double x952 = -x688*x920 + x689*(x923 + x925) + x688*x924 + x683*(x918 + x926) + x687*(x919 + x921);
+    const double x953 = x688*x923 - x688*x925 + x693*(x922 + x926) + x686*(x919 + x921) + x689*(x920 + x924);
     const double x954 = x689*x919 - x686*x920 + x687*x923 - x687*x925 - x689*x921 + x686*x924;
     const double x955 = x701*x937 + x703*x938 + c2*x940 + s2*x939;
     const double x956 = -x705*x932 - x707*x934 + x42*x935 + x41*x937 - x42*x938 + 0.2425356250363328*x927 + 0.9370856960710223*x928 + 0.25109135550098644*x929;
@@ -6476,9 +6476,9 @@ void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x997 = 2.379274481606434*x980 + c2*x990 - s2*x991;
     const double x998 = c1*x996 - s1*x997;
     const double x999 = -s2*x995 + c2*x994;
-    const double x1000 = x684*x967 - x688*x970 + x687*x973 + x688*x968 + x687*x969 + x684*x971 + x686*x972 + x686*x974;
-    const double x1001 = x683*x967 + x687*x970 + x688*x973 + x687*x968 - x688*x969 + x689*x972 + x689*x974 + x683*x975;
-    const double x1002 = x686*x970 + x689*x973 + x686*x968 + x689*x969 + x693*x971 + x688*x972 - x688*x974 + x693*x975;
+    const double x1000 = -x688*x970 + x688*x968 + x684*(x967 + x971) + x687*(x969 + x973) + x686*(x972 + x974);
+    const double x1001 = x688*x973 - x688*x969 + x683*(x967 + x975) + x687*(x968 + x970) + x689*(x972 + x974);
+    const double x1002 = x688*x972 - x688*x974 + x686*(x968 + x970) + x689*(x969 + x973) + x693*(x971 + x975);
     const double x1003 = x686*x973 - x689*x970 + x689*x968 - x686*x969 + x687*x972 - x687*x974;
     const double x1004 = x701*x986 + x703*x987 + s2*x988 + c2*x989;
     const double x1005 = x41*x986 - x705*x981 - x707*x983 + x42*x984 - x42*x987 + 0.2425356250363328*x976 + 0.9370856960710223*x977 + 0.25109135550098644*x978;
@@ -6715,24 +6715,24 @@ void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x1241 = c20*x1239 - s20*x1240;
     const double x1242 = 2.7563381035006955*c21 - s21*x1238;
     const double x1243 = c21*x1237;
-    const double x1244 = -0.5*q4*x731 - 0.5*q5*x730 + 0.5*q6*x729 + 0.5*q7*x728;
-    const double x1245 = -0.5*q4*x795 - 0.5*q5*x794 + 0.5*q6*x793 + 0.5*q7*x792;
-    const double x1246 = -0.5*q4*x852 - 0.5*q5*x851 + 0.5*q6*x850 + 0.5*q7*x849;
+    const double x1244 = 0.5*q6*x729 - 0.5*q5*x730 + 0.5*q7*x728 - 0.5*q4*x731;
+    const double x1245 = 0.5*q6*x793 - 0.5*q5*x794 + 0.5*q7*x792 - 0.5*q4*x795;
+    const double x1246 = 0.5*q6*x850 - 0.5*q5*x851 + 0.5*q7*x849 - 0.5*q4*x852;
     const double x1247 = -0.5*q4*x904 - 0.5*q5*x903 + 0.5*q6*x902 + 0.5*q7*x901;
     const double x1248 = -0.5*q4*x954 - 0.5*q5*x953 + 0.5*q6*x952 + 0.5*q7*x951;
-    const double x1249 = -0.5*q4*x1003 + 0.5*q6*x1001 + 0.5*q7*x1000 - 0.5*q5*x1002;
-    const double x1250 = -0.5*q5*x731 + 0.5*q4*x730 + 0.5*q7*x729 - 0.5*q6*x728;
-    const double x1251 = -0.5*q5*x795 + 0.5*q4*x794 + 0.5*q7*x793 - 0.5*q6*x792;
-    const double x1252 = -0.5*q5*x852 + 0.5*q4*x851 + 0.5*q7*x850 - 0.5*q6*x849;
+    const double x1249 = -0.5*q4*x1003 - 0.5*q5*x1002 + 0.5*q6*x1001 + 0.5*q7*x1000;
+    const double x1250 = 0.5*q4*x730 + 0.5*q7*x729 - 0.5*q6*x728 - 0.5*q5*x731;
+    const double x1251 = 0.5*q4*x794 + 0.5*q7*x793 - 0.5*q6*x792 - 0.5*q5*x795;
+    const double x1252 = 0.5*q4*x851 + 0.5*q7*x850 - 0.5*q6*x849 - 0.5*q5*x852;
     const double x1253 = -0.5*q5*x904 + 0.5*q4*x903 + 0.5*q7*x902 - 0.5*q6*x901;
     const double x1254 = -0.5*q5*x954 + 0.5*q4*x953 + 0.5*q7*x952 - 0.5*q6*x951;
-    const double x1255 = -0.5*q5*x1003 + 0.5*q7*x1001 - 0.5*q6*x1000 + 0.5*q4*x1002;
-    const double x1256 = -0.5*q6*x731 + 0.5*q7*x730 - 0.5*q4*x729 + 0.5*q5*x728;
-    const double x1257 = -0.5*q6*x795 + 0.5*q7*x794 - 0.5*q4*x793 + 0.5*q5*x792;
-    const double x1258 = -0.5*q6*x852 + 0.5*q7*x851 - 0.5*q4*x850 + 0.5*q5*x849;
+    const double x1255 = -0.5*q5*x1003 + 0.5*q4*x1002 + 0.5*q7*x1001 - 0.5*q6*x1000;
+    const double x1256 = 0.5*q7*x730 - 0.5*q4*x729 + 0.5*q5*x728 - 0.5*q6*x731;
+    const double x1257 = 0.5*q7*x794 - 0.5*q4*x793 + 0.5*q5*x792 - 0.5*q6*x795;
+    const double x1258 = 0.5*q7*x851 - 0.5*q4*x850 + 0.5*q5*x849 - 0.5*q6*x852;
     const double x1259 = -0.5*q6*x904 + 0.5*q7*x903 - 0.5*q4*x902 + 0.5*q5*x901;
     const double x1260 = -0.5*q6*x954 + 0.5*q7*x953 - 0.5*q4*x952 + 0.5*q5*x951;
-    const double x1261 = -0.5*q6*x1003 - 0.5*q4*x1001 + 0.5*q5*x1000 + 0.5*q7*x1002;
+    const double x1261 = -0.5*q6*x1003 + 0.5*q7*x1002 - 0.5*q4*x1001 + 0.5*q5*x1000;
     const double x1262 = -x899 + 0.6428571428571451*x949;
     const double x1263 = L5_3*x949 - L4_3*x1262 + L6_3*x998 - x847;
     const double x1264 = L5_2*x949 - L4_2*x1262 + L6_2*x998 - x790 - L3_2*x1263;
@@ -6864,9 +6864,9 @@ void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x1394 = -D_inv19*x1202;
     const double x1395 = -D_inv20*x1220;
     const double x1397 = -x905 + 0.6428571428571451*x955;
-    const double x1398 = L6_3*x1004 + L5_3*x955 - x853 - L4_3*x1397;
-    const double x1399 = L6_2*x1004 + L5_2*x955 - L4_2*x1397 - L3_2*x1398 - x796;
-    const double x1400 = L6_1*x1004 + L5_1*x955 - L4_1*x1397 - L3_1*x1398 - x732 - L2_1*x1399;
+    const double x1398 = -x853 + L6_3*x1004 + L5_3*x955 - L4_3*x1397;
+    const double x1399 = L6_2*x1004 + L5_2*x955 - L4_2*x1397 - x796 - L3_2*x1398;
+    const double x1400 = L6_1*x1004 + L5_1*x955 - L4_1*x1397 - x732 - L3_1*x1398 - L2_1*x1399;
     const double x1401 = D_inv1*x1400;
     const double x1402 = D_inv2*x1399;
     const double x1403 = D_inv3*x1398;
@@ -6879,9 +6879,9 @@ void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x1410 = x1405 - L5_1*x1401 - L5_2*x1407 - L5_3*x1408 - 0.6428571428571451*x1409;
     const double x1411 = x1406 - L6_1*x1401 - L6_2*x1407 - L6_3*x1408;
     const double x1412 = -x906 + 0.6428571428571451*x956;
-    const double x1413 = L6_3*x1005 + L5_3*x956 - x854 - L4_3*x1412;
-    const double x1414 = L6_2*x1005 + L5_2*x956 - L4_2*x1412 - L3_2*x1413 - x797;
-    const double x1415 = L6_1*x1005 + L5_1*x956 - L4_1*x1412 - L3_1*x1413 - x733 - L2_1*x1414;
+    const double x1413 = -x854 + L6_3*x1005 + L5_3*x956 - L4_3*x1412;
+    const double x1414 = L6_2*x1005 + L5_2*x956 - L4_2*x1412 - x797 - L3_2*x1413;
+    const double x1415 = L6_1*x1005 + L5_1*x956 - L4_1*x1412 - x733 - L3_1*x1413 - L2_1*x1414;
     const double x1416 = D_inv1*x1415;
     const double x1417 = D_inv2*x1414;
     const double x1418 = D_inv3*x1413;
@@ -6909,7 +6909,7 @@ void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x1440 = x1435 - L5_1*x1431 - L5_2*x1437 - L5_3*x1438 - 0.6428571428571451*x1439;
     const double x1441 = x1436 - L6_1*x1431 - L6_2*x1437 - L6_3*x1438;
     const double x1442 = -x908 + 0.6428571428571451*x958;
-    const double x1443 = -x856 + L6_3*x1007 + L5_3*x958 - L4_3*x1442;
+    const double x1443 = L5_3*x958 - x856 + L6_3*x1007 - L4_3*x1442;
     const double x1444 = L5_2*x958 + L6_2*x1007 - L4_2*x1442 - x799 - L3_2*x1443;
     const double x1445 = -x735 + L6_1*x1007 + L5_1*x958 - L4_1*x1442 - L3_1*x1443 - L2_1*x1444;
     const double x1446 = D_inv1*x1445;
@@ -6924,7 +6924,7 @@ void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x1455 = x1450 - L5_1*x1446 - L5_2*x1452 - L5_3*x1453 - 0.6428571428571451*x1454;
     const double x1456 = x1451 - L6_1*x1446 - L6_2*x1452 - L6_3*x1453;
     const double x1457 = -0.6428571428571451*x908 - x909;
-    const double x1458 = -x857 + L6_3*x1008 - L5_3*x908 - L4_3*x1457;
+    const double x1458 = -L5_3*x908 - x857 + L6_3*x1008 - L4_3*x1457;
     const double x1459 = -L5_2*x908 + L6_2*x1008 - L4_2*x1457 - x800 - L3_2*x1458;
     const double x1460 = -x736 + L6_1*x1008 - L5_1*x908 - L4_1*x1457 - L3_1*x1458 - L2_1*x1459;
     const double x1461 = D_inv1*x1460;
@@ -6940,7 +6940,7 @@ void stewart_forward_dynamics_derivatives(const double *STEWART_RESTRICT q, cons
     const double x1471 = x1466 - L6_1*x1461 - L6_2*x1467 - L6_3*x1468;
     const double x1472 = -x910 + 0.6428571428571451*x959;
     const double x1473 = -x858 + L5_3*x959 - L4_3*x1472;
-    const double x1474 = L5_2*x959 - L4_2*x1472 - x801 - L3_2*x1473;
+    const double x1474 = -x801 + L5_2*x959 - L4_2*x1472 - L3_2*x1473;
     const double x1475 = -x737 + L5_1*x959 - L4_1*x1472 - L3_1*x1473 - L2_1*x1474;
     const double x1476 = D_inv1*x1475;
     const double x1477 = D_inv2*x1474;

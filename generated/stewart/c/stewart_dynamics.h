@@ -288,7 +288,7 @@ void stewart_forward_dynamics_batch(int count, const double *STEWART_RESTRICT q,
 
 /*
  * [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
- * Operations: 2241 mul, 1442 add, 24 fn.
+ * Operations: 2178 mul, 1442 add, 24 fn.
  * q[22]: joint positions
  * qd[21]: joint velocities
  * qdd[21]: joint accelerations
@@ -299,7 +299,7 @@ void stewart_inverse_dynamics_derivatives_batch(int count, const double *STEWART
 
 /*
  * [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
- * Operations: 3351 mul, 2224 add, 24 fn.
+ * Operations: 3288 mul, 2224 add, 24 fn.
  * q[22]: joint positions
  * qd[21]: joint velocities
  * tau[21]: joint forces/torques

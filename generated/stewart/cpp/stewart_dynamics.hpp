@@ -3484,7 +3484,7 @@ Eigen::Matrix<Scalar, 21, 1> forward_dynamics(const Eigen::Matrix<Scalar, 22, 1>
     return qdd;
 }
 
-// [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives). Operations: 2241 mul, 1442 add, 24 fn.
+// [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives). Operations: 2178 mul, 1442 add, 24 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 21, 42> inverse_dynamics_derivatives(const Eigen::Matrix<Scalar, 22, 1>& q, const Eigen::Matrix<Scalar, 21, 1>& qd, const Eigen::Matrix<Scalar, 21, 1>& qdd)
 {
@@ -3846,9 +3846,9 @@ Eigen::Matrix<Scalar, 21, 42> inverse_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x158 = 1.350000000000002*x21 + x152 - x157;
     const Scalar x159 = 0.6999999999999991*x22 + 0.450000000000001*x79 - x114;
     const Scalar x161 = 0.450000000000001*x22 + 0.7000000000000033*x79 + x113;
-    const Scalar x162 = x72*x114 + x73*x113 + x118*x154 + x116*x118 + 1.350000000000002*x82 - x91*x79 + x90*x22;
-    const Scalar x163 = x72*x157 + x72*x152 + x74*x113 + x154*x155 + x92*x79 + 0.6999999999999991*x86 + 0.450000000000001*x107 - x90*x21;
-    const Scalar x197 = x73*x157 + x73*x152 + x74*x114 + x116*x117 - x92*x22 + 0.450000000000001*x86 + 0.7000000000000033*x107 + x91*x21;
+    const Scalar x162 = x72*x114 + x73*x113 + x118*(x116 + x154) + 1.350000000000002*x82 - x91*x79 + x90*x22;
+    const Scalar x163 = x72*(x152 + x157) + x74*x113 + x154*x155 + x92*x79 + 0.6999999999999991*x86 + 0.450000000000001*x107 - x90*x21;
+    const Scalar x197 = x73*(x152 + x157) + x74*x114 + x116*x117 - x92*x22 + 0.450000000000001*x86 + 0.7000000000000033*x107 + x91*x21;
     const Scalar x199 = 2.12132034355964*x22 + 2.12132034355965*x79 + 10.0*x109;
     const Scalar x200 = -2.12132034355964*x21 + 10.0*x110;
     const Scalar x202 = -2.12132034355965*x21 + 10.0*x112;
@@ -3861,7 +3861,7 @@ Eigen::Matrix<Scalar, 21, 42> inverse_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x244 = qd4*x159 - qd5*x161 + x162;
     const Scalar x245 = qd6*x161 - qd4*x158 + x163;
     const Scalar x247 = qd5*x158 - qd6*x159 + x197;
-    const Scalar x248 = x62*x158 + x68*x199 + x89*x17 + x95*x13 + x47*x244;
+    const Scalar x248 = x62*x158 + x68*x199 + x47*x244 + x89*x17 + x95*x13;
     const Scalar x249 = -4.0*q5;
     const Scalar x251 = -4.0*q4;
     const Scalar x252 = x62*x159 + x68*x200 + x88*x17 + x94*x13 + x47*x245;
@@ -3870,11 +3870,11 @@ Eigen::Matrix<Scalar, 21, 42> inverse_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x289 = 2.0*q7;
     const Scalar x290 = 2.0*q4;
     const Scalar x292 = x62*x161 + x68*x202 + x87*x17 + x93*x13 + x47*x247;
-    const Scalar x293 = x61*x158 + x67*x199 + x89*x18 + x95*x14 + x46*x244;
+    const Scalar x293 = x61*x158 + x67*x199 + x46*x244 + x89*x18 + x95*x14;
     const Scalar x294 = x61*x159 + x67*x200 + x88*x18 + x94*x14 + x46*x245;
     const Scalar x296 = -4.0*q6;
     const Scalar x297 = x61*x161 + x67*x202 + x87*x18 + x93*x14 + x46*x247;
-    const Scalar x298 = x60*x158 + x66*x199 + x89*x20 + x95*x16 + x45*x244;
+    const Scalar x298 = x60*x158 + x66*x199 + x45*x244 + x89*x20 + x95*x16;
     const Scalar x321 = x60*x159 + x66*x200 + x88*x20 + x94*x16 + x45*x245;
     const Scalar x322 = x60*x161 + x66*x202 + x87*x20 + x93*x16 + x45*x247;
     const Scalar x323 = x54*x247 + x55*x245 + x56*x244;
@@ -3909,9 +3909,9 @@ Eigen::Matrix<Scalar, 21, 42> inverse_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x394 = c2*x387 - s2*x388 + 2.379274481606434*x386;
     const Scalar x395 = -s1*x394 + c1*x393;
     const Scalar x396 = -s2*x392 + c2*x391;
-    const Scalar x397 = x253*x321 + x287*x298 + x253*x297 + x251*x294 - x289*x293 + x287*x292 + x252*x289 + x248*x251;
-    const Scalar x398 = x249*x322 + x290*x321 + x289*x298 + x290*x297 + x287*x293 - x289*x292 + x252*x287 + x248*x249;
-    const Scalar x399 = x296*x322 - x289*x321 + x290*x298 + x289*x297 + x294*x296 + x253*x293 + x290*x292 + x252*x253;
+    const Scalar x397 = x252*x289 - x289*x293 + x253*(x297 + x321) + x287*(x292 + x298) + x251*(x248 + x294);
+    const Scalar x398 = x289*x298 - x289*x292 + x290*(x297 + x321) + x287*(x252 + x293) + x249*(x248 + x322);
+    const Scalar x399 = -x289*x321 + x289*x297 + x296*(x294 + x322) + x290*(x292 + x298) + x253*(x252 + x293);
     const Scalar x400 = -x287*x321 + x253*x298 + x287*x297 - x290*x293 - x253*x292 + x252*x290;
     const Scalar x401 = x330*x381 + x336*x383 + c2*x385 + s2*x384;
     const Scalar x402 = c2*x25 - s2*x23 + c2*x41 - s2*x39 + 0.12334666666666702*x335 - x343*x349 - x350*x374 + x7*x381 + x8*x375 - x8*x383 + 0.2425356250363328*x323 + 0.9370856960710223*x328 + 0.25109135550098644*x329;
@@ -3940,9 +3940,9 @@ Eigen::Matrix<Scalar, 21, 42> inverse_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x425 = 1.350000000000002*x410 + x422 - x424;
     const Scalar x426 = 0.6999999999999991*x411 + 0.450000000000001*x412 - x420;
     const Scalar x427 = 0.450000000000001*x411 + 0.7000000000000033*x412 + x419;
-    const Scalar x428 = x72*x420 + x73*x419 + x118*x423 + x118*x421 + 1.350000000000002*x413 - x91*x412 + x90*x411;
-    const Scalar x429 = x72*x424 + x72*x422 + x74*x419 + x155*x423 + x92*x412 + 0.6999999999999991*x414 + 0.450000000000001*x415 - x90*x410;
-    const Scalar x430 = x73*x424 + x73*x422 + x74*x420 + x117*x421 - x92*x411 + 0.450000000000001*x414 + 0.7000000000000033*x415 + x91*x410;
+    const Scalar x428 = x72*x420 + x73*x419 + x118*(x421 + x423) + 1.350000000000002*x413 - x91*x412 + x90*x411;
+    const Scalar x429 = x72*(x422 + x424) + x74*x419 + x155*x423 + x92*x412 + 0.6999999999999991*x414 + 0.450000000000001*x415 - x90*x410;
+    const Scalar x430 = x73*(x422 + x424) + x74*x420 + x117*x421 - x92*x411 + 0.450000000000001*x414 + 0.7000000000000033*x415 + x91*x410;
     const Scalar x431 = 2.12132034355964*x411 + 2.12132034355965*x412 + 10.0*x416;
     const Scalar x432 = -2.12132034355964*x410 + 10.0*x417;
     const Scalar x433 = -2.12132034355965*x410 + 10.0*x418;
@@ -3955,13 +3955,13 @@ Eigen::Matrix<Scalar, 21, 42> inverse_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x440 = qd4*x426 - qd5*x427 + x428;
     const Scalar x441 = qd6*x427 - qd4*x425 + x429;
     const Scalar x442 = qd5*x425 - qd6*x426 + x430;
-    const Scalar x443 = x62*x425 + x68*x431 + 0.2425356250363328*x95 + x89*x407 + x47*x440;
+    const Scalar x443 = x62*x425 + x68*x431 + 0.2425356250363328*x95 + x47*x440 + x89*x407;
     const Scalar x444 = x62*x426 + x68*x432 + 0.2425356250363328*x94 + x88*x407 + x47*x441;
     const Scalar x445 = x62*x427 + x68*x433 + 0.2425356250363328*x93 + x87*x407 + x47*x442;
-    const Scalar x446 = x61*x425 + x67*x431 + 0.9370856960710223*x95 + x89*x408 + x46*x440;
+    const Scalar x446 = x61*x425 + x67*x431 + 0.9370856960710223*x95 + x46*x440 + x89*x408;
     const Scalar x447 = x61*x426 + x67*x432 + 0.9370856960710223*x94 + x88*x408 + x46*x441;
     const Scalar x448 = x61*x427 + x67*x433 + 0.9370856960710223*x93 + x87*x408 + x46*x442;
-    const Scalar x449 = x60*x425 + x66*x431 + 0.25109135550098644*x95 + x89*x409 + x45*x440;
+    const Scalar x449 = x60*x425 + x66*x431 + 0.25109135550098644*x95 + x45*x440 + x89*x409;
     const Scalar x450 = x60*x426 + x66*x432 + 0.25109135550098644*x94 + x88*x409 + x45*x441;
     const Scalar x451 = x60*x427 + x66*x433 + 0.25109135550098644*x93 + x87*x409 + x45*x442;
     const Scalar x452 = x54*x442 + x55*x441 + x56*x440;
@@ -3989,9 +3989,9 @@ Eigen::Matrix<Scalar, 21, 42> inverse_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x474 = 2.379274481606434*x456 + c2*x467 - s2*x468;
     const Scalar x475 = -s1*x474 + c1*x473;
     const Scalar x476 = -s2*x472 + c2*x471;
-    const Scalar x477 = x253*x450 + x287*x449 + x253*x448 + x251*x447 - x289*x446 + x287*x445 + x289*x444 + x251*x443;
-    const Scalar x478 = x249*x451 + x290*x450 + x289*x449 + x290*x448 + x287*x446 - x289*x445 + x287*x444 + x249*x443;
-    const Scalar x479 = x296*x451 - x289*x450 + x290*x449 + x289*x448 + x296*x447 + x253*x446 + x290*x445 + x253*x444;
+    const Scalar x477 = x289*x444 - x289*x446 + x253*(x448 + x450) + x287*(x445 + x449) + x251*(x443 + x447);
+    const Scalar x478 = x289*x449 - x289*x445 + x290*(x448 + x450) + x287*(x444 + x446) + x249*(x443 + x451);
+    const Scalar x479 = -x289*x450 + x289*x448 + x296*(x447 + x451) + x290*(x445 + x449) + x253*(x444 + x446);
     const Scalar x480 = -x287*x450 + x253*x449 + x287*x448 - x290*x446 - x253*x445 + x290*x444;
     const Scalar x481 = x330*x462 + x336*x463 + c2*x465 + s2*x464;
     const Scalar x482 = x7*x462 + x8*x460 - x350*x459 - x343*x457 - x8*x463 + 0.2425356250363328*x452 + 0.9370856960710223*x453 + 0.25109135550098644*x454;
@@ -4009,9 +4009,9 @@ Eigen::Matrix<Scalar, 21, 42> inverse_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x494 = -2.12132034355964*x489;
     const Scalar x495 = 2.12132034355965*x489;
     const Scalar x496 = x493 - x495;
-    const Scalar x497 = x72*x491 + x73*x490 + x118*x494 + x118*x492;
-    const Scalar x498 = x72*x495 + x72*x493 + x74*x490 + x155*x494;
-    const Scalar x499 = x73*x495 + x73*x493 + x117*x492 + x74*x491;
+    const Scalar x497 = x72*x491 + x73*x490 + x118*(x492 + x494);
+    const Scalar x498 = x72*(x493 + x495) + x74*x490 + x155*x494;
+    const Scalar x499 = x73*(x493 + x495) + x74*x491 + x117*x492;
     const Scalar x500 = 10.0*x487;
     const Scalar x501 = 10.0*x488;
     const Scalar x502 = 10.0*x489;
@@ -4057,9 +4057,9 @@ Eigen::Matrix<Scalar, 21, 42> inverse_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x542 = 2.379274481606434*x525 - s2*x536 + c2*x535;
     const Scalar x543 = -s1*x542 + c1*x541;
     const Scalar x544 = -s2*x540 + c2*x539;
-    const Scalar x545 = x253*x519 + x287*x518 + x253*x517 + x251*x516 - x289*x515 + x287*x514 + x289*x513 + x251*x512;
-    const Scalar x546 = x249*x520 + x290*x519 + x289*x518 + x290*x517 + x287*x515 - x289*x514 + x287*x513 + x249*x512;
-    const Scalar x547 = x296*x520 - x289*x519 + x290*x518 + x289*x517 + x296*x516 + x253*x515 + x290*x514 + x253*x513;
+    const Scalar x545 = x289*x513 - x289*x515 + x253*(x517 + x519) + x287*(x514 + x518) + x251*(x512 + x516);
+    const Scalar x546 = x289*x518 - x289*x514 + x290*(x517 + x519) + x287*(x513 + x515) + x249*(x512 + x520);
+    const Scalar x547 = -x289*x519 + x289*x517 + x296*(x516 + x520) + x290*(x514 + x518) + x253*(x513 + x515);
     const Scalar x548 = -x287*x519 + x253*x518 + x287*x517 - x290*x515 - x253*x514 + x290*x513;
     const Scalar x549 = x330*x531 + x336*x532 + c2*x534 + s2*x533;
     const Scalar x550 = x7*x531 - x343*x526 + x8*x529 - x8*x532 - x350*x528 + 0.2425356250363328*x521 + 0.9370856960710223*x522 + 0.25109135550098644*x523;
@@ -4109,9 +4109,9 @@ Eigen::Matrix<Scalar, 21, 42> inverse_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x597 = 2.379274481606434*x580 + c2*x590 - s2*x591;
     const Scalar x598 = c1*x596 - s1*x597;
     const Scalar x599 = c2*x594 - s2*x595;
-    const Scalar x600 = x253*x572 + x287*x569 + x253*x574 + x251*x571 + x289*x568 + x287*x573 - x289*x570 + x251*x567;
-    const Scalar x601 = x249*x575 + x290*x572 - x289*x569 + x290*x574 + x287*x568 + x289*x573 + x287*x570 + x249*x567;
-    const Scalar x602 = x296*x575 + x289*x572 + x290*x569 - x289*x574 + x296*x571 + x253*x568 + x290*x573 + x253*x570;
+    const Scalar x600 = x253*(x572 + x574) - x289*x570 + x287*(x569 + x573) + x289*x568 + x251*(x567 + x571);
+    const Scalar x601 = x289*x573 + x290*(x572 + x574) - x289*x569 + x287*(x568 + x570) + x249*(x567 + x575);
+    const Scalar x602 = -x289*x574 + x289*x572 + x296*(x571 + x575) + x290*(x569 + x573) + x253*(x568 + x570);
     const Scalar x603 = x287*x572 - x253*x569 - x287*x574 + x290*x568 + x253*x573 - x290*x570;
     const Scalar x604 = x330*x586 + x336*x587 + s2*x588 + c2*x589;
     const Scalar x605 = -x343*x581 - x350*x583 + x8*x584 + x7*x586 - x8*x587 + 0.2425356250363328*x576 + 0.9370856960710223*x577 + 0.25109135550098644*x578;
@@ -4159,9 +4159,9 @@ Eigen::Matrix<Scalar, 21, 42> inverse_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x650 = 2.379274481606434*x633 + c2*x643 - s2*x644;
     const Scalar x651 = c1*x649 - s1*x650;
     const Scalar x652 = c2*x647 - s2*x648;
-    const Scalar x653 = x253*x627 + x251*x624 + x289*x621 + x253*x625 + x287*x622 + x287*x626 - x289*x623 + x251*x620;
-    const Scalar x654 = x290*x627 + x287*x621 + x249*x628 + x290*x625 - x289*x622 + x289*x626 + x287*x623 + x249*x620;
-    const Scalar x655 = x296*x624 - x289*x627 + x253*x621 + x296*x628 + x289*x625 + x290*x622 + x290*x626 + x253*x623;
+    const Scalar x653 = x253*(x625 + x627) - x289*x623 + x287*(x622 + x626) + x289*x621 + x251*(x620 + x624);
+    const Scalar x654 = x289*x626 + x290*(x625 + x627) - x289*x622 + x287*(x621 + x623) + x249*(x620 + x628);
+    const Scalar x655 = -x289*x627 + x289*x625 + x296*(x624 + x628) + x290*(x622 + x626) + x253*(x621 + x623);
     const Scalar x656 = x290*x621 - x287*x627 + x287*x625 - x253*x622 + x253*x626 - x290*x623;
     const Scalar x657 = x330*x639 + x336*x640 + s2*x641 + c2*x642;
     const Scalar x658 = -x343*x634 - x350*x636 + x8*x637 + x7*x639 - x8*x640 + 0.2425356250363328*x629 + 0.9370856960710223*x630 + 0.25109135550098644*x631;
@@ -4208,9 +4208,9 @@ Eigen::Matrix<Scalar, 21, 42> inverse_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x702 = 2.379274481606434*x685 - s2*x696 + c2*x695;
     const Scalar x703 = -s1*x702 + c1*x701;
     const Scalar x704 = c2*x699 - s2*x700;
-    const Scalar x705 = x287*x678 - x289*x675 + x251*x672 + x253*x679 + x253*x677 + x251*x676 + x287*x674 + x289*x673;
-    const Scalar x706 = x289*x678 + x287*x675 + x249*x672 + x249*x680 + x290*x679 + x290*x677 - x289*x674 + x287*x673;
-    const Scalar x707 = x290*x678 + x253*x675 + x296*x680 - x289*x679 + x289*x677 + x296*x676 + x290*x674 + x253*x673;
+    const Scalar x705 = -x289*x675 + x289*x673 + x253*(x677 + x679) + x287*(x674 + x678) + x251*(x672 + x676);
+    const Scalar x706 = x289*x678 - x289*x674 + x290*(x677 + x679) + x287*(x673 + x675) + x249*(x672 + x680);
+    const Scalar x707 = -x289*x679 + x289*x677 + x296*(x676 + x680) + x290*(x674 + x678) + x253*(x673 + x675);
     const Scalar x708 = x253*x678 - x290*x675 - x287*x679 + x287*x677 - x253*x674 + x290*x673;
     const Scalar x709 = x330*x691 + x336*x692 + c2*x694 + s2*x693;
     const Scalar x710 = x7*x691 - x343*x686 + x8*x689 - x350*x688 - x8*x692 + 0.2425356250363328*x681 + 0.9370856960710223*x682 + 0.25109135550098644*x683;
@@ -4470,20 +4470,20 @@ Eigen::Matrix<Scalar, 21, 42> inverse_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x27 = 0.5*q7*x397 + 0.5*q6*x398 - 0.5*q5*x399 - 0.5*q4*x400;
     const Scalar x38 = 0.5*q7*x477 + 0.5*q6*x478 - 0.5*q5*x479 - 0.5*q4*x480;
     const Scalar x43 = 0.5*q7*x545 + 0.5*q6*x546 - 0.5*q5*x547 - 0.5*q4*x548;
-    const Scalar x97 = 0.5*q7*x600 + 0.5*q6*x601 - 0.5*q5*x602 - 0.5*q4*x603;
-    const Scalar x99 = 0.5*q7*x653 + 0.5*q6*x654 - 0.5*q5*x655 - 0.5*q4*x656;
+    const Scalar x97 = -0.5*q5*x602 - 0.5*q4*x603 + 0.5*q7*x600 + 0.5*q6*x601;
+    const Scalar x99 = -0.5*q5*x655 - 0.5*q4*x656 + 0.5*q7*x653 + 0.5*q6*x654;
     const Scalar x102 = 0.5*q7*x705 + 0.5*q6*x706 - 0.5*q5*x707 - 0.5*q4*x708;
     const Scalar x123 = -0.5*q6*x397 + 0.5*q7*x398 + 0.5*q4*x399 - 0.5*q5*x400;
     const Scalar x128 = -0.5*q6*x477 + 0.5*q7*x478 + 0.5*q4*x479 - 0.5*q5*x480;
     const Scalar x131 = -0.5*q6*x545 + 0.5*q7*x546 + 0.5*q4*x547 - 0.5*q5*x548;
-    const Scalar x134 = -0.5*q6*x600 + 0.5*q7*x601 + 0.5*q4*x602 - 0.5*q5*x603;
-    const Scalar x139 = -0.5*q6*x653 + 0.5*q7*x654 + 0.5*q4*x655 - 0.5*q5*x656;
+    const Scalar x134 = 0.5*q4*x602 - 0.5*q5*x603 - 0.5*q6*x600 + 0.5*q7*x601;
+    const Scalar x139 = 0.5*q4*x655 - 0.5*q5*x656 - 0.5*q6*x653 + 0.5*q7*x654;
     const Scalar x142 = -0.5*q6*x705 + 0.5*q7*x706 + 0.5*q4*x707 - 0.5*q5*x708;
     const Scalar x144 = 0.5*q5*x397 - 0.5*q4*x398 + 0.5*q7*x399 - 0.5*q6*x400;
     const Scalar x147 = 0.5*q5*x477 - 0.5*q4*x478 + 0.5*q7*x479 - 0.5*q6*x480;
     const Scalar x168 = 0.5*q5*x545 - 0.5*q4*x546 + 0.5*q7*x547 - 0.5*q6*x548;
-    const Scalar x173 = 0.5*q5*x600 - 0.5*q4*x601 + 0.5*q7*x602 - 0.5*q6*x603;
-    const Scalar x176 = 0.5*q5*x653 - 0.5*q4*x654 + 0.5*q7*x655 - 0.5*q6*x656;
+    const Scalar x173 = 0.5*q7*x602 - 0.5*q6*x603 + 0.5*q5*x600 - 0.5*q4*x601;
+    const Scalar x176 = 0.5*q7*x655 - 0.5*q6*x656 + 0.5*q5*x653 - 0.5*q4*x654;
     const Scalar x179 = 0.5*q5*x705 - 0.5*q4*x706 + 0.5*q7*x707 - 0.5*q6*x708;
     Eigen::Matrix<Scalar, 21, 42> dtau_dx;
     dtau_dx(0, 0) = x395;
@@ -5371,7 +5371,7 @@ Eigen::Matrix<Scalar, 21, 42> inverse_dynamics_derivatives(const Eigen::Matrix<S
     return dtau_dx;
 }
 
-// [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives). Operations: 3351 mul, 2224 add, 24 fn.
+// [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives). Operations: 3288 mul, 2224 add, 24 fn.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 21, 63> forward_dynamics_derivatives(const Eigen::Matrix<Scalar, 22, 1>& q, const Eigen::Matrix<Scalar, 21, 1>& qd, const Eigen::Matrix<Scalar, 21, 1>& tau)
 {
@@ -6121,9 +6121,9 @@ Eigen::Matrix<Scalar, 21, 63> forward_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x670 = 1.350000000000002*x26 + x666 - x669;
     const Scalar x671 = 0.450000000000001*x24 + 0.6999999999999991*x25 - x662;
     const Scalar x672 = 0.7000000000000033*x24 + 0.450000000000001*x25 + x661;
-    const Scalar x673 = x154*x661 + x153*x662 + x663*x665 + x665*x667 + 1.350000000000002*x658 + x25*x168 - x24*x169;
-    const Scalar x674 = x155*x661 + x153*x666 + x153*x669 + x24*x170 + x667*x668 + 0.6999999999999991*x659 + 0.450000000000001*x660 - x26*x168;
-    const Scalar x675 = x155*x662 + x154*x666 + x154*x669 - x25*x170 + x663*x664 + 0.450000000000001*x659 + 0.7000000000000033*x660 + x26*x169;
+    const Scalar x673 = x154*x661 + x153*x662 + x665*(x663 + x667) + 1.350000000000002*x658 + x25*x168 - x24*x169;
+    const Scalar x674 = x155*x661 + x153*(x666 + x669) + x24*x170 + x667*x668 + 0.6999999999999991*x659 + 0.450000000000001*x660 - x26*x168;
+    const Scalar x675 = x155*x662 + x154*(x666 + x669) - x25*x170 + x663*x664 + 0.450000000000001*x659 + 0.7000000000000033*x660 + x26*x169;
     const Scalar x676 = x20*x670 + x19*x671 + x18*x672;
     const Scalar x677 = x17*x670 + x16*x671 + x15*x672;
     const Scalar x678 = x14*x670 + x13*x671 + x12*x672;
@@ -6176,9 +6176,9 @@ Eigen::Matrix<Scalar, 21, 63> forward_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x725 = c2*x718 - s2*x719 + 2.379274481606434*x717;
     const Scalar x726 = c1*x724 - s1*x725;
     const Scalar x727 = c2*x722 - s2*x723;
-    const Scalar x728 = x682*x684 + x685*x688 + x687*x690 - x688*x691 + x684*x692 + x686*x694 + x687*x695 + x686*x696;
-    const Scalar x729 = x682*x683 + x685*x687 - x688*x690 + x687*x691 + x689*x694 + x688*x695 + x689*x696 + x683*x697;
-    const Scalar x730 = x685*x686 + x689*x690 + x686*x691 + x692*x693 + x688*x694 + x689*x695 - x688*x696 + x693*x697;
+    const Scalar x728 = x685*x688 - x688*x691 + x684*(x682 + x692) + x687*(x690 + x695) + x686*(x694 + x696);
+    const Scalar x729 = x688*x695 - x688*x690 + x683*(x682 + x697) + x687*(x685 + x691) + x689*(x694 + x696);
+    const Scalar x730 = x688*x694 - x688*x696 + x686*(x685 + x691) + x689*(x690 + x695) + x693*(x692 + x697);
     const Scalar x731 = x685*x689 - x686*x690 - x689*x691 + x687*x694 + x686*x695 - x687*x696;
     const Scalar x732 = x701*x712 + x703*x714 + s2*x715 + c2*x716;
     const Scalar x733 = c2*x116 - s2*x112 - s2*x50 + c2*x52 + 0.12334666666666702*x702 - x67*x705 - x707*x709 + x41*x712 + x42*x710 - x42*x714 + 0.2425356250363328*x698 + 0.9370856960710223*x699 + 0.25109135550098644*x700;
@@ -6198,9 +6198,9 @@ Eigen::Matrix<Scalar, 21, 63> forward_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x747 = 1.350000000000002*x88 + x744 - x746;
     const Scalar x748 = 0.450000000000001*x86 + 0.6999999999999991*x87 - x742;
     const Scalar x749 = 0.7000000000000033*x86 + 0.450000000000001*x87 + x741;
-    const Scalar x750 = x154*x741 + x153*x742 + x665*x743 + x665*x745 + 1.350000000000002*x738 + x87*x168 - x86*x169;
-    const Scalar x751 = x155*x741 + x153*x744 + x153*x746 + x86*x170 + x668*x745 + 0.6999999999999991*x739 + 0.450000000000001*x740 - x88*x168;
-    const Scalar x752 = x155*x742 + x154*x744 + x154*x746 - x87*x170 + x664*x743 + 0.450000000000001*x739 + 0.7000000000000033*x740 + x88*x169;
+    const Scalar x750 = x154*x741 + x153*x742 + x665*(x743 + x745) + 1.350000000000002*x738 + x87*x168 - x86*x169;
+    const Scalar x751 = x155*x741 + x153*(x744 + x746) + x86*x170 + x668*x745 + 0.6999999999999991*x739 + 0.450000000000001*x740 - x88*x168;
+    const Scalar x752 = x155*x742 + x154*(x744 + x746) - x87*x170 + x664*x743 + 0.450000000000001*x739 + 0.7000000000000033*x740 + x88*x169;
     const Scalar x753 = x20*x747 + x19*x748 + x18*x749;
     const Scalar x754 = x17*x747 + x16*x748 + x15*x749;
     const Scalar x755 = x14*x747 + x13*x748 + x12*x749;
@@ -6240,9 +6240,9 @@ Eigen::Matrix<Scalar, 21, 63> forward_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x789 = 2.379274481606434*x771 + c2*x782 - s2*x783;
     const Scalar x790 = c1*x788 - s1*x789;
     const Scalar x791 = c2*x786 - s2*x787;
-    const Scalar x792 = x684*x759 + x688*x760 + x687*x761 - x688*x762 + x684*x763 + x686*x764 + x687*x765 + x686*x766;
-    const Scalar x793 = x683*x759 + x687*x760 - x688*x761 + x687*x762 + x689*x764 + x688*x765 + x689*x766 + x683*x767;
-    const Scalar x794 = x686*x760 + x689*x761 + x686*x762 + x693*x763 + x688*x764 + x689*x765 - x688*x766 + x693*x767;
+    const Scalar x792 = x688*x760 - x688*x762 + x684*(x759 + x763) + x687*(x761 + x765) + x686*(x764 + x766);
+    const Scalar x793 = x688*x765 - x688*x761 + x683*(x759 + x767) + x687*(x760 + x762) + x689*(x764 + x766);
+    const Scalar x794 = x688*x764 - x688*x766 + x686*(x760 + x762) + x689*(x761 + x765) + x693*(x763 + x767);
     const Scalar x795 = x689*x760 - x686*x761 - x689*x762 + x687*x764 + x686*x765 - x687*x766;
     const Scalar x796 = x701*x777 + x703*x778 + s2*x779 + c2*x780;
     const Scalar x797 = x42*x775 - x705*x772 - x707*x774 + x41*x777 - x42*x778 + 0.2425356250363328*x768 + 0.9370856960710223*x769 + 0.25109135550098644*x770;
@@ -6255,9 +6255,9 @@ Eigen::Matrix<Scalar, 21, 63> forward_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x804 = -2.12132034355964*x119;
     const Scalar x805 = 2.12132034355965*x119;
     const Scalar x806 = x803 - x805;
-    const Scalar x807 = x125*x154 - x126*x153 + x665*x802 + x665*x804;
-    const Scalar x808 = x125*x155 + x153*x803 + x668*x804 + x153*x805;
-    const Scalar x809 = x154*x803 - x126*x155 + x154*x805 + x664*x802;
+    const Scalar x807 = x125*x154 - x126*x153 + x665*(x802 + x804);
+    const Scalar x808 = x125*x155 + x153*(x803 + x805) + x668*x804;
+    const Scalar x809 = x154*(x803 + x805) - x126*x155 + x664*x802;
     const Scalar x810 = x19*x126 + x18*x125 + x20*x806;
     const Scalar x811 = x16*x126 + x15*x125 + x17*x806;
     const Scalar x812 = x13*x126 + x12*x125 + x14*x806;
@@ -6297,9 +6297,9 @@ Eigen::Matrix<Scalar, 21, 63> forward_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x846 = 2.379274481606434*x829 - s2*x840 + c2*x839;
     const Scalar x847 = c1*x845 - s1*x846;
     const Scalar x848 = c2*x843 - s2*x844;
-    const Scalar x849 = x684*x816 + x688*x817 + x687*x818 - x688*x819 + x684*x820 + x686*x821 + x687*x822 + x686*x823;
-    const Scalar x850 = x683*x816 + x687*x817 - x688*x818 + x687*x819 + x689*x821 + x688*x822 + x689*x823 + x683*x824;
-    const Scalar x851 = x686*x817 + x689*x818 + x686*x819 + x693*x820 + x688*x821 + x689*x822 - x688*x823 + x693*x824;
+    const Scalar x849 = x688*x817 - x688*x819 + x684*(x816 + x820) + x687*(x818 + x822) + x686*(x821 + x823);
+    const Scalar x850 = x688*x822 - x688*x818 + x683*(x816 + x824) + x687*(x817 + x819) + x689*(x821 + x823);
+    const Scalar x851 = x688*x821 - x688*x823 + x686*(x817 + x819) + x689*(x818 + x822) + x693*(x820 + x824);
     const Scalar x852 = x689*x817 - x686*x818 - x689*x819 + x687*x821 + x686*x822 - x687*x823;
     const Scalar x853 = x701*x835 + x703*x836 + s2*x837 + c2*x838;
     const Scalar x854 = x41*x835 - x705*x830 + x42*x833 - x42*x836 - x707*x832 + 0.2425356250363328*x825 + 0.9370856960710223*x826 + 0.25109135550098644*x827;
@@ -6349,9 +6349,9 @@ Eigen::Matrix<Scalar, 21, 63> forward_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x898 = 2.379274481606434*x881 - s2*x892 + c2*x891;
     const Scalar x899 = -s1*x898 + c1*x897;
     const Scalar x900 = -s2*x896 + c2*x895;
-    const Scalar x901 = x688*x869 + x687*x870 + x684*x872 + x686*x873 + x686*x875 + x684*x868 - x688*x871 + x687*x874;
-    const Scalar x902 = x687*x869 - x688*x870 + x689*x873 + x689*x875 + x683*x876 + x683*x868 + x687*x871 + x688*x874;
-    const Scalar x903 = x686*x869 + x689*x870 + x693*x872 + x688*x873 - x688*x875 + x693*x876 + x686*x871 + x689*x874;
+    const Scalar x901 = x688*x869 + x686*(x873 + x875) - x688*x871 + x684*(x868 + x872) + x687*(x870 + x874);
+    const Scalar x902 = -x688*x870 + x689*(x873 + x875) + x688*x874 + x683*(x868 + x876) + x687*(x869 + x871);
+    const Scalar x903 = x688*x873 - x688*x875 + x693*(x872 + x876) + x686*(x869 + x871) + x689*(x870 + x874);
     const Scalar x904 = x689*x869 - x686*x870 + x687*x873 - x687*x875 - x689*x871 + x686*x874;
     const Scalar x905 = x701*x887 + x703*x888 + c2*x890 + s2*x889;
     const Scalar x906 = -x705*x882 - x707*x884 + x42*x885 + x41*x887 - x42*x888 + 0.2425356250363328*x877 + 0.9370856960710223*x878 + 0.25109135550098644*x879;
@@ -6399,9 +6399,9 @@ Eigen::Matrix<Scalar, 21, 63> forward_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x948 = 2.379274481606434*x931 - s2*x942 + c2*x941;
     const Scalar x949 = -s1*x948 + c1*x947;
     const Scalar x950 = -s2*x946 + c2*x945;
-    const Scalar x951 = x688*x919 + x687*x920 + x684*x922 + x686*x923 + x686*x925 + x684*x918 - x688*x921 + x687*x924;
-    const Scalar x952 = x687*x919 - x688*x920 + x689*x923 + x689*x925 + x683*x926 + x683*x918 + x687*x921 + x688*x924;
-    const Scalar x953 = x686*x919 + x689*x920 + x693*x922 + x688*x923 - x688*x925 + x693*x926 + x686*x921 + x689*x924;
+    const Scalar x951 = x688*x919 + x686*(x923 + x925) - x688*x921 + x684*(x918 + x922) + x687*(x920 + x924);
+    const Scalar x952 = -x688*x920 + x689*(x923 + x925) + x688*x924 + x683*(x918 + x926) + x687*(x919 + x921);
+    const Scalar x953 = x688*x923 - x688*x925 + x693*(x922 + x926) + x686*(x919 + x921) + x689*(x920 + x924);
     const Scalar x954 = x689*x919 - x686*x920 + x687*x923 - x687*x925 - x689*x921 + x686*x924;
     const Scalar x955 = x701*x937 + x703*x938 + c2*x940 + s2*x939;
     const Scalar x956 = -x705*x932 - x707*x934 + x42*x935 + x41*x937 - x42*x938 + 0.2425356250363328*x927 + 0.9370856960710223*x928 + 0.25109135550098644*x929;
@@ -6448,9 +6448,9 @@ Eigen::Matrix<Scalar, 21, 63> forward_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x997 = 2.379274481606434*x980 + c2*x990 - s2*x991;
     const Scalar x998 = c1*x996 - s1*x997;
     const Scalar x999 = -s2*x995 + c2*x994;
-    const Scalar x1000 = x684*x967 - x688*x970 + x687*x973 + x688*x968 + x687*x969 + x684*x971 + x686*x972 + x686*x974;
-    const Scalar x1001 = x683*x967 + x687*x970 + x688*x973 + x687*x968 - x688*x969 + x689*x972 + x689*x974 + x683*x975;
-    const Scalar x1002 = x686*x970 + x689*x973 + x686*x968 + x689*x969 + x693*x971 + x688*x972 - x688*x974 + x693*x975;
+    const Scalar x1000 = -x688*x970 + x688*x968 + x684*(x967 + x971) + x687*(x969 + x973) + x686*(x972 + x974);
+    const Scalar x1001 = x688*x973 - x688*x969 + x683*(x967 + x975) + x687*(x968 + x970) + x689*(x972 + x974);
+    const Scalar x1002 = x688*x972 - x688*x974 + x686*(x968 + x970) + x689*(x969 + x973) + x693*(x971 + x975);
     const Scalar x1003 = x686*x973 - x689*x970 + x689*x968 - x686*x969 + x687*x972 - x687*x974;
     const Scalar x1004 = x701*x986 + x703*x987 + s2*x988 + c2*x989;
     const Scalar x1005 = x41*x986 - x705*x981 - x707*x983 + x42*x984 - x42*x987 + 0.2425356250363328*x976 + 0.9370856960710223*x977 + 0.25109135550098644*x978;
@@ -6687,24 +6687,24 @@ Eigen::Matrix<Scalar, 21, 63> forward_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x1241 = c20*x1239 - s20*x1240;
     const Scalar x1242 = 2.7563381035006955*c21 - s21*x1238;
     const Scalar x1243 = c21*x1237;
-    const Scalar x1244 = -0.5*q4*x731 - 0.5*q5*x730 + 0.5*q6*x729 + 0.5*q7*x728;
-    const Scalar x1245 = -0.5*q4*x795 - 0.5*q5*x794 + 0.5*q6*x793 + 0.5*q7*x792;
-    const Scalar x1246 = -0.5*q4*x852 - 0.5*q5*x851 + 0.5*q6*x850 + 0.5*q7*x849;
+    const Scalar x1244 = 0.5*q6*x729 - 0.5*q5*x730 + 0.5*q7*x728 - 0.5*q4*x731;
+    const Scalar x1245 = 0.5*q6*x793 - 0.5*q5*x794 + 0.5*q7*x792 - 0.5*q4*x795;
+    const Scalar x1246 = 0.5*q6*x850 - 0.5*q5*x851 + 0.5*q7*x849 - 0.5*q4*x852;
     const Scalar x1247 = -0.5*q4*x904 - 0.5*q5*x903 + 0.5*q6*x902 + 0.5*q7*x901;
     const Scalar x1248 = -0.5*q4*x954 - 0.5*q5*x953 + 0.5*q6*x952 + 0.5*q7*x951;
-    const Scalar x1249 = -0.5*q4*x1003 + 0.5*q6*x1001 + 0.5*q7*x1000 - 0.5*q5*x1002;
-    const Scalar x1250 = -0.5*q5*x731 + 0.5*q4*x730 + 0.5*q7*x729 - 0.5*q6*x728;
-    const Scalar x1251 = -0.5*q5*x795 + 0.5*q4*x794 + 0.5*q7*x793 - 0.5*q6*x792;
-    const Scalar x1252 = -0.5*q5*x852 + 0.5*q4*x851 + 0.5*q7*x850 - 0.5*q6*x849;
+    const Scalar x1249 = -0.5*q4*x1003 - 0.5*q5*x1002 + 0.5*q6*x1001 + 0.5*q7*x1000;
+    const Scalar x1250 = 0.5*q4*x730 + 0.5*q7*x729 - 0.5*q6*x728 - 0.5*q5*x731;
+    const Scalar x1251 = 0.5*q4*x794 + 0.5*q7*x793 - 0.5*q6*x792 - 0.5*q5*x795;
+    const Scalar x1252 = 0.5*q4*x851 + 0.5*q7*x850 - 0.5*q6*x849 - 0.5*q5*x852;
     const Scalar x1253 = -0.5*q5*x904 + 0.5*q4*x903 + 0.5*q7*x902 - 0.5*q6*x901;
     const Scalar x1254 = -0.5*q5*x954 + 0.5*q4*x953 + 0.5*q7*x952 - 0.5*q6*x951;
-    const Scalar x1255 = -0.5*q5*x1003 + 0.5*q7*x1001 - 0.5*q6*x1000 + 0.5*q4*x1002;
-    const Scalar x1256 = -0.5*q6*x731 + 0.5*q7*x730 - 0.5*q4*x729 + 0.5*q5*x728;
-    const Scalar x1257 = -0.5*q6*x795 + 0.5*q7*x794 - 0.5*q4*x793 + 0.5*q5*x792;
-    const Scalar x1258 = -0.5*q6*x852 + 0.5*q7*x851 - 0.5*q4*x850 + 0.5*q5*x849;
+    const Scalar x1255 = -0.5*q5*x1003 + 0.5*q4*x1002 + 0.5*q7*x1001 - 0.5*q6*x1000;
+    const Scalar x1256 = 0.5*q7*x730 - 0.5*q4*x729 + 0.5*q5*x728 - 0.5*q6*x731;
+    const Scalar x1257 = 0.5*q7*x794 - 0.5*q4*x793 + 0.5*q5*x792 - 0.5*q6*x795;
+    const Scalar x1258 = 0.5*q7*x851 - 0.5*q4*x850 + 0.5*q5*x849 - 0.5*q6*x852;
     const Scalar x1259 = -0.5*q6*x904 + 0.5*q7*x903 - 0.5*q4*x902 + 0.5*q5*x901;
     const Scalar x1260 = -0.5*q6*x954 + 0.5*q7*x953 - 0.5*q4*x952 + 0.5*q5*x951;
-    const Scalar x1261 = -0.5*q6*x1003 - 0.5*q4*x1001 + 0.5*q5*x1000 + 0.5*q7*x1002;
+    const Scalar x1261 = -0.5*q6*x1003 + 0.5*q7*x1002 - 0.5*q4*x1001 + 0.5*q5*x1000;
     const Scalar x1262 = -x899 + 0.6428571428571451*x949;
     const Scalar x1263 = L5_3*x949 - L4_3*x1262 + L6_3*x998 - x847;
     const Scalar x1264 = L5_2*x949 - L4_2*x1262 + L6_2*x998 - x790 - L3_2*x1263;
@@ -6836,9 +6836,9 @@ Eigen::Matrix<Scalar, 21, 63> forward_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x1394 = -D_inv19*x1202;
     const Scalar x1395 = -D_inv20*x1220;
     const Scalar x1397 = -x905 + 0.6428571428571451*x955;
-    const Scalar x1398 = L6_3*x1004 + L5_3*x955 - x853 - L4_3*x1397;
-    const Scalar x1399 = L6_2*x1004 + L5_2*x955 - L4_2*x1397 - L3_2*x1398 - x796;
-    const Scalar x1400 = L6_1*x1004 + L5_1*x955 - L4_1*x1397 - L3_1*x1398 - x732 - L2_1*x1399;
+    const Scalar x1398 = -x853 + L6_3*x1004 + L5_3*x955 - L4_3*x1397;
+    const Scalar x1399 = L6_2*x1004 + L5_2*x955 - L4_2*x1397 - x796 - L3_2*x1398;
+    const Scalar x1400 = L6_1*x1004 + L5_1*x955 - L4_1*x1397 - x732 - L3_1*x1398 - L2_1*x1399;
     const Scalar x1401 = D_inv1*x1400;
     const Scalar x1402 = D_inv2*x1399;
     const Scalar x1403 = D_inv3*x1398;
@@ -6851,9 +6851,9 @@ Eigen::Matrix<Scalar, 21, 63> forward_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x1410 = x1405 - L5_1*x1401 - L5_2*x1407 - L5_3*x1408 - 0.6428571428571451*x1409;
     const Scalar x1411 = x1406 - L6_1*x1401 - L6_2*x1407 - L6_3*x1408;
     const Scalar x1412 = -x906 + 0.6428571428571451*x956;
-    const Scalar x1413 = L6_3*x1005 + L5_3*x956 - x854 - L4_3*x1412;
-    const Scalar x1414 = L6_2*x1005 + L5_2*x956 - L4_2*x1412 - L3_2*x1413 - x797;
-    const Scalar x1415 = L6_1*x1005 + L5_1*x956 - L4_1*x1412 - L3_1*x1413 - x733 - L2_1*x1414;
+    const Scalar x1413 = -x854 + L6_3*x1005 + L5_3*x956 - L4_3*x1412;
+    const Scalar x1414 = L6_2*x1005 + L5_2*x956 - L4_2*x1412 - x797 - L3_2*x1413;
+    const Scalar x1415 = L6_1*x1005 + L5_1*x956 - L4_1*x1412 - x733 - L3_1*x1413 - L2_1*x1414;
     const Scalar x1416 = D_inv1*x1415;
     const Scalar x1417 = D_inv2*x1414;
     const Scalar x1418 = D_inv3*x1413;
@@ -6881,7 +6881,7 @@ Eigen::Matrix<Scalar, 21, 63> forward_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x1440 = x1435 - L5_1*x1431 - L5_2*x1437 - L5_3*x1438 - 0.6428571428571451*x1439;
     const Scalar x1441 = x1436 - L6_1*x1431 - L6_2*x1437 - L6_3*x1438;
     const Scalar x1442 = -x908 + 0.6428571428571451*x958;
-    const Scalar x1443 = -x856 + L6_3*x1007 + L5_3*x958 - L4_3*x1442;
+    const Scalar x1443 = L5_3*x958 - x856 + L6_3*x1007 - L4_3*x1442;
     const Scalar x1444 = L5_2*x958 + L6_2*x1007 - L4_2*x1442 - x799 - L3_2*x1443;
     const Scalar x1445 = -x735 + L6_1*x1007 + L5_1*x958 - L4_1*x1442 - L3_1*x1443 - L2_1*x1444;
     const Scalar x1446 = D_inv1*x1445;
@@ -6896,7 +6896,7 @@ Eigen::Matrix<Scalar, 21, 63> forward_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x1455 = x1450 - L5_1*x1446 - L5_2*x1452 - L5_3*x1453 - 0.6428571428571451*x1454;
     const Scalar x1456 = x1451 - L6_1*x1446 - L6_2*x1452 - L6_3*x1453;
     const Scalar x1457 = -0.6428571428571451*x908 - x909;
-    const Scalar x1458 = -x857 + L6_3*x1008 - L5_3*x908 - L4_3*x1457;
+    const Scalar x1458 = -L5_3*x908 - x857 + L6_3*x1008 - L4_3*x1457;
     const Scalar x1459 = -L5_2*x908 + L6_2*x1008 - L4_2*x1457 - x800 - L3_2*x1458;
     const Scalar x1460 = -x736 + L6_1*x1008 - L5_1*x908 - L4_1*x1457 - L3_1*x1458 - L2_1*x1459;
     const Scalar x1461 = D_inv1*x1460;
@@ -6912,7 +6912,7 @@ Eigen::Matrix<Scalar, 21, 63> forward_dynamics_derivatives(const Eigen::Matrix<S
     const Scalar x1471 = x1466 - L6_1*x1461 - L6_2*x1467 - L6_3*x1468;
     const Scalar x1472 = -x910 + 0.6428571428571451*x959;
     const Scalar x1473 = -x858 + L5_3*x959 - L4_3*x1472;
-    const Scalar x1474 = L5_2*x959 - L4_2*x1472 - x801 - L3_2*x1473;
+    const Scalar x1474 = -x801 + L5_2*x959 - L4_2*x1472 - L3_2*x1473;
     const Scalar x1475 = -x737 + L5_1*x959 - L4_1*x1472 - L3_1*x1473 - L2_1*x1474;
     const Scalar x1476 = D_inv1*x1475;
     const Scalar x1477 = D_inv2*x1474;
@@ -35291,7 +35291,7 @@ Eigen::Matrix<Scalar, 21, 1> forward_dynamics(const Eigen::Matrix<Scalar, 22, 1>
 }
 
 /// [dtau/dq dtau/dqd](q, qd, qdd), n x 2n: the Jacobian of tau (friction and rotor inertia included, no tip wrench) in the stacked (q, qd), by automatic differentiation of the inverse-dynamics program (Coulomb friction's derivative taken as 0, its value away from qd = 0); dtau/dqdd = M(q) (Pinocchio computeRNEADerivatives).
-/// Operations: 2241 mul, 1442 add, 24 fn.
+/// Operations: 2178 mul, 1442 add, 24 fn.
 /// q[22]: joint positions
 /// qd[21]: joint velocities
 /// qdd[21]: joint accelerations
@@ -35303,7 +35303,7 @@ Eigen::Matrix<Scalar, 21, 42> inverse_dynamics_derivatives(const Eigen::Matrix<S
 }
 
 /// [dqdd/dq dqdd/dqd dqdd/dtau](q, qd, tau), n x 3n: dqdd/dx = -M^-1 dtau/dx at qdd = qdd(q, qd, tau), dqdd/dtau = M^-1, by the LDL^T factorization of M, no inverse (Carpentier & Mansard 2018; Pinocchio computeABADerivatives).
-/// Operations: 3351 mul, 2224 add, 24 fn.
+/// Operations: 3288 mul, 2224 add, 24 fn.
 /// q[22]: joint positions
 /// qd[21]: joint velocities
 /// tau[21]: joint forces/torques
