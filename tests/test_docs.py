@@ -27,8 +27,9 @@ pytest.importorskip("myst_parser")
 pytest.importorskip("myst_nb")
 pytest.importorskip("sphinx_gallery")
 pytest.importorskip("sphinxarg")
-pytestmark = pytest.mark.skipif(shutil.which("latex") is None or shutil.which("dvipng") is None,
-                                reason="the site's math needs latex and Debian's dvipng")
+pytestmark = [pytest.mark.skipif(shutil.which("latex") is None or shutil.which("dvipng") is None,
+                                 reason="the site's math needs latex and Debian's dvipng"),
+              pytest.mark.slow]  # the build executes the gallery: half a minute, in CI's slow step
 
 # run in the page after it loads: how many images, which did not decode, and the script errors
 PROBE = """<script>

@@ -98,6 +98,7 @@ def test_agrees_with_numpy_module(robot_case, cc):
                     assert_close(*both(lib, module, function, state, p), what=f"{cc} {function}")
 
 
+@pytest.mark.slow
 def test_sines_by_libm_on_request_and_beyond_the_range(tmp_path):
     """The scalar functions' sines and cosines: the source's sincos by default, libm's compiled with
     <PREFIX>_LIBM_TRIG; the two builds agree to 1e-15 relative within the sincos's range, and bit

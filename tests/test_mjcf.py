@@ -228,6 +228,7 @@ def test_generate_check_and_show_read_mjcf(tmp_path):
     assert show.returncode == 0 and "drive on crank, gear 10" in show.stdout, show.stdout + show.stderr
 
 
+@pytest.mark.slow
 def test_every_target_takes_the_humanoid(tmp_path):
     """dm_control's humanoid (a free root, hinges about skewed float axes such as (-1, 1, 2)/sqrt(6))
     in every target: the shared sines and cosines are of the bare coordinates (|axis| = 1 to rounding
