@@ -44,24 +44,21 @@ def _is_matrix(x) -> bool:
 
 
 def _ordered(keys) -> list:
-    """Row or column indices in the order SymPy iterates its sets of them (ascending)."""
-    return sorted(keys)
+    """Row or column indices in the order SymPy iterates its sets of them (ascending); a list of
+    one key is not sorted (most rows here hold one to three keys)."""
+    keys = list(keys)
+    if len(keys) > 1:
+        keys.sort()
+    return keys
 
 
 def _split(A: dict, B: dict) -> tuple[list, list, list]:
-    """The keys of both, of A alone and of B alone, each `_ordered` (one pass over each dict; most
-    rows here hold one to three keys, already ascending)."""
+    """The keys of both, of A alone and of B alone, each `_ordered` (one pass over each dict)."""
     both, alone = [], []
     for k in A:
         (both if k in B else alone).append(k)
     other = [k for k in B if k not in A] if len(both) < len(B) else []
-    if len(both) > 1:
-        both.sort()
-    if len(alone) > 1:
-        alone.sort()
-    if len(other) > 1:
-        other.sort()
-    return both, alone, other
+    return _ordered(both), _ordered(alone), _ordered(other)
 
 
 class Matrix:
@@ -388,10 +385,7 @@ class Matrix:
         d = {}
         for i, Ai in self._d.items():
             terms: dict = {}
-            shared = [k for k in Ai if k in Bd]
-            if len(shared) > 1:
-                shared.sort()  # `_ordered`
-            for k in shared:
+            for k in _ordered([k for k in Ai if k in Bd]):
                 a = Ai[k]
                 for j, b in Bd[k].items():
                     t = terms.get(j)
