@@ -20,7 +20,7 @@ import weakref
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from ..programs import ir
+from ..programs import ir, scheduling
 from ..programs.program import Program
 
 __all__ = [
@@ -148,6 +148,15 @@ class Code:
     rows: int
     cols: int
     operations: dict
+    # per statement, the outputs that are its identifier alone (`scheduling.stores_after`): a C
+    # body stores them right after it, the others after the last statement (`stored_late`)
+    stores: tuple[tuple[int, ...], ...] = ()
+
+    @property
+    def stored_late(self) -> tuple[tuple[int, int, int, str], ...]:
+        """The outputs no statement stores right after itself, in order."""
+        early = {entry for entries in self.stores for entry in entries}
+        return tuple(o for o in self.outputs if o[0] not in early)
 
 
 def once_per_object(function):
@@ -245,7 +254,7 @@ def _texts(p: ir.Program, names: dict[int, str], language: ir.Language) -> tuple
 def code(program: Program, language: ir.Language, reserved: Iterable[str]) -> Code:
     """Print `program` in `language`: every input and intermediate gets a unique identifier kept
     off `reserved` (input groups' array names should be in it)."""
-    p = program.ir
+    p = _scheduled(program.ir)
     facts = analysis(p)
     reserved = reserved if isinstance(reserved, (set, frozenset)) else set(reserved)
     if facts.names is not None and reserved.isdisjoint(facts.names.values()):
@@ -268,7 +277,21 @@ def code(program: Program, language: ir.Language, reserved: Iterable[str]) -> Co
     statements = tuple((names[v.index], value, d) for v, value, d in zip(p.assignments, values, dead))
     rows, cols = p.shape
     outputs = tuple((r * cols + c, r, c, results[r * cols + c]) for r in range(rows) for c in range(cols))
-    return Code(program.name, program.doc, loads, statements, outputs, rows, cols, program.operations())
+    return Code(program.name, program.doc, loads, statements, outputs, rows, cols, program.operations(),
+                scheduling.stores_after(p))
+
+
+_SCHEDULED: "weakref.WeakKeyDictionary[ir.Program, ir.Program]" = weakref.WeakKeyDictionary()
+
+
+def _scheduled(p: ir.Program) -> ir.Program:
+    """`p` in the register-pressure order (`scheduling.register_order`), once per program for every
+    printed target (their texts are one print)."""
+    hit = _SCHEDULED.get(p)
+    if hit is None:  # () when p keeps its order (a value holding its key would keep it alive)
+        ordered = scheduling.register_order(p)
+        hit = _SCHEDULED[p] = () if ordered is p else (ordered,)
+    return hit[0] if hit else p
 
 
 def _quoted(codes, escaped: str, other) -> str:

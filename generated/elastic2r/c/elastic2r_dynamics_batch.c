@@ -135,23 +135,23 @@ void elastic2r_inverse_dynamics_batch(int count, const double *ELASTIC2R_RESTRIC
             const double qd2 = qd[1 * count + start + k];
             const double qdd1 = qdd[0 * count + start + k];
             const double qdd2 = qdd[1 * count + start + k];
-            const double x0 = 9.81*s1;
             const double x1 = 9.81*c1;
+            const double x0 = 9.81*s1;
             const double x2 = -qd1*qd1;
-            const double x6 = 0.9583333333333333*qdd1 + 2.25*x1;
             const double x7 = x0 + 0.5*x2;
+            const double x6 = 0.9583333333333333*qdd1 + 2.25*x1;
             const double x8 = 0.5*qdd1 + x1;
             const double x10 = -x7*s2 + x8*c2;
             const double x11 = qd1 + qd2;
-            const double x12 = qdd1 + qdd2;
             const double x13 = -x11*x11;
             const double x14 = 0.5*x13;
-            const double x15 = 0.5*x12;
+            const double x12 = qdd1 + qdd2;
             const double x17 = 0.5*x10 + 0.13333333333333336*x12;
+            tau[1 * count + start + k] = x17;
+            const double x15 = 0.5*x12;
             const double x19 = s2*x14 + c2*x15;
             const double x22 = x6 + 0.5*x19 + x17;
             tau[0 * count + start + k] = x22;
-            tau[1 * count + start + k] = x17;
 
         }
     }
@@ -180,10 +180,10 @@ void elastic2r_mass_matrix_batch(int count, const double *ELASTIC2R_RESTRICT q, 
             const double c2 = trig[1][k];
             const double x1 = 0.5*c2;
             const double x2 = 0.5*x1 + 0.13333333333333336;
-            const double x13 = x1 + 1.0916666666666666;
-            M[0 * count + start + k] = x13;
             M[1 * count + start + k] = x2;
             M[2 * count + start + k] = x2;
+            const double x13 = x1 + 1.0916666666666666;
+            M[0 * count + start + k] = x13;
             M[3 * count + start + k] = 0.13333333333333336;
 
         }
@@ -216,14 +216,14 @@ void elastic2r_coriolis_vector_batch(int count, const double *ELASTIC2R_RESTRICT
             const double x0 = -qd1*qd1;
             const double x3 = 0.5*x0;
             const double x5 = -x3*s2;
+            const double x10 = 0.5*x5;
+            V[1 * count + start + k] = x10;
             const double x6 = qd1 + qd2;
             const double x7 = -x6*x6;
             const double x8 = 0.5*x7;
-            const double x10 = 0.5*x5;
             const double x12 = s2*x8;
             const double x14 = x10 + 0.5*x12;
             V[0 * count + start + k] = x14;
-            V[1 * count + start + k] = x10;
 
         }
     }
@@ -253,15 +253,15 @@ void elastic2r_coriolis_matrix_batch(int count, const double *ELASTIC2R_RESTRICT
             const double qd1 = qd[0 * count + start + k];
             const double qd2 = qd[1 * count + start + k];
             const double x5 = qd1*s2;
+            const double x10 = 0.25*x5;
+            C[2 * count + start + k] = x10;
             const double x6 = qd1 + qd2;
             const double x8 = -0.5*x6;
-            const double x10 = 0.25*x5;
             const double x12 = s2*x8;
             const double x14 = x10 + 0.5*x12;
-            const double x15 = 0.5*x12;
             C[0 * count + start + k] = x14;
+            const double x15 = 0.5*x12;
             C[1 * count + start + k] = x15;
-            C[2 * count + start + k] = x10;
             C[3 * count + start + k] = 0.0;
 
         }
@@ -296,14 +296,14 @@ void elastic2r_gravity_vector_batch(int count, const double *ELASTIC2R_RESTRICT 
             const double c1 = trig[1][k];
             const double s2 = trig[2][k];
             const double c2 = trig[3][k];
-            const double x0 = 9.81*s1;
             const double x1 = 9.81*c1;
+            const double x0 = 9.81*s1;
             const double x2 = 2.25*x1;
             const double x4 = -x0*s2 + x1*c2;
             const double x5 = 0.5*x4;
+            G[1 * count + start + k] = x5;
             const double x6 = x2 + x5;
             G[0 * count + start + k] = x6;
-            G[1 * count + start + k] = x5;
 
         }
     }
@@ -349,11 +349,11 @@ void elastic2r_tip_wrench_batch(int count, const double *ELASTIC2R_RESTRICT q, c
             const double f_tip1 = f_tip[0 * count + start + k];
             const double f_tip2 = f_tip[1 * count + start + k];
             const double f_tip6 = f_tip[5 * count + start + k];
-            const double x1 = 0.4*f_tip2 + f_tip6;
             const double x3 = s2*f_tip1 + c2*f_tip2;
+            const double x1 = 0.4*f_tip2 + f_tip6;
+            tau_tip[1 * count + start + k] = x1;
             const double x7 = x1 + 0.5*x3;
             tau_tip[0 * count + start + k] = x7;
-            tau_tip[1 * count + start + k] = x1;
 
         }
     }
@@ -420,29 +420,29 @@ void elastic2r_forward_dynamics_batch(int count, const double *ELASTIC2R_RESTRIC
             const double x1 = 0.5*c2;
             const double x2 = 0.5*x1 + 0.13333333333333336;
             const double x13 = x1 + 1.0916666666666666;
-            const double x0 = 9.81*s1;
+            const double D_inv1 = 1.0/x13;
             const double x3 = 9.81*c1;
+            const double x0 = 9.81*s1;
             const double x4 = -qd1*qd1;
-            const double x6 = 2.25*x3;
             const double x7 = x0 + 0.5*x4;
+            const double x6 = 2.25*x3;
             const double x10 = c2*x3 - x7*s2;
+            const double x17 = 0.5*x10;
             const double x11 = qd1 + qd2;
             const double x5 = -x11*x11;
             const double x14 = 0.5*x5;
-            const double x17 = 0.5*x10;
             const double x19 = s2*x14;
             const double x22 = x6 + 0.5*x19 + x17;
             const double x8 = -x22 + tau1;
             const double x9 = -x17 + tau2;
-            const double D_inv1 = 1.0/x13;
             const double L2_1 = x2*D_inv1;
             const double D2 = -x2*L2_1 + 0.13333333333333336;
             const double D_inv2 = 1.0/D2;
             const double x12 = x9 - x8*L2_1;
             const double x15 = D_inv2*x12;
+            qdd[1 * count + start + k] = x15;
             const double x16 = x8*D_inv1 - L2_1*x15;
             qdd[0 * count + start + k] = x16;
-            qdd[1 * count + start + k] = x15;
 
         }
     }
@@ -480,36 +480,36 @@ void elastic2r_inverse_dynamics_derivatives_batch(int count, const double *ELAST
             const double qd2 = qd[1 * count + start + k];
             const double qdd1 = qdd[0 * count + start + k];
             const double qdd2 = qdd[1 * count + start + k];
-            const double x0 = 9.81*s1;
             const double x1 = 9.81*c1;
+            const double x0 = 9.81*s1;
             const double x2 = -qd1*qd1;
             const double x7 = x0 + 0.5*x2;
             const double x8 = x1 + 0.5*qdd1;
+            const double x16 = -x8*s2 - x7*c2;
+            const double x9 = -x1*s2 - x0*c2;
+            const double x4 = -2.25*x0;
+            const double x23 = 0.5*x9;
+            dtau_dx[4 * count + start + k] = x23;
+            const double x28 = x4 + x23;
+            dtau_dx[0 * count + start + k] = x28;
+            const double x24 = 0.5*x16;
+            dtau_dx[5 * count + start + k] = x24;
             const double x11 = qd1 + qd2;
             const double x12 = qdd1 + qdd2;
+            const double x15 = 0.5*x12;
             const double x13 = -x11*x11;
             const double x14 = 0.5*x13;
-            const double x15 = 0.5*x12;
-            const double x4 = -2.25*x0;
-            const double x9 = -x1*s2 - x0*c2;
-            const double x16 = -x8*s2 - x7*c2;
-            const double x18 = qd1*s2;
-            const double x23 = 0.5*x9;
-            const double x24 = 0.5*x16;
-            const double x25 = 0.5*x18;
             const double x26 = -s2*x15 + c2*x14;
-            const double x27 = -s2*x11;
-            const double x28 = x4 + x23;
             const double x29 = x24 + 0.5*x26;
-            const double x30 = x25 + 0.5*x27;
-            const double x31 = 0.5*x27;
-            dtau_dx[0 * count + start + k] = x28;
             dtau_dx[1 * count + start + k] = x29;
-            dtau_dx[2 * count + start + k] = x30;
-            dtau_dx[3 * count + start + k] = x31;
-            dtau_dx[4 * count + start + k] = x23;
-            dtau_dx[5 * count + start + k] = x24;
+            const double x27 = -s2*x11;
+            const double x18 = qd1*s2;
+            const double x25 = 0.5*x18;
             dtau_dx[6 * count + start + k] = x25;
+            const double x30 = x25 + 0.5*x27;
+            dtau_dx[2 * count + start + k] = x30;
+            const double x31 = 0.5*x27;
+            dtau_dx[3 * count + start + k] = x31;
             dtau_dx[7 * count + start + k] = 0.0;
 
         }
@@ -554,49 +554,49 @@ void elastic2r_forward_dynamics_derivatives_batch(int count, const double *ELAST
             const double x1 = 0.5*c2;
             const double x2 = 0.5*x1 + 0.13333333333333336;
             const double x13 = x1 + 1.0916666666666666;
-            const double x0 = 9.81*s1;
+            const double D_inv1 = 1.0/x13;
             const double x3 = 9.81*c1;
+            const double x0 = 9.81*s1;
             const double x4 = -qd1*qd1;
-            const double x6 = 2.25*x3;
             const double x7 = x0 + 0.5*x4;
+            const double x6 = 2.25*x3;
             const double x10 = c2*x3 - x7*s2;
+            const double x17 = 0.5*x10;
             const double x11 = qd1 + qd2;
             const double x5 = -x11*x11;
             const double x14 = 0.5*x5;
-            const double x17 = 0.5*x10;
+            const double x31 = -s2*x11;
             const double x19 = s2*x14;
             const double x22 = x6 + 0.5*x19 + x17;
             const double x8 = -x22 + tau1;
             const double x9 = -x17 + tau2;
-            const double D_inv1 = 1.0/x13;
             const double L2_1 = x2*D_inv1;
             const double D2 = -x2*L2_1 + 0.13333333333333336;
             const double D_inv2 = 1.0/D2;
             const double x12 = x9 - x8*L2_1;
             const double x15 = D_inv2*x12;
             const double x16 = x8*D_inv1 - L2_1*x15;
-            const double x18 = x3 + 0.5*x16;
             const double x20 = x15 + x16;
-            const double x21 = 0.5*x20;
-            const double x23 = -2.25*x0;
-            const double x24 = -c2*x0 - x3*s2;
+            const double x18 = x3 + 0.5*x16;
             const double x25 = -c2*x7 - s2*x18;
+            const double x21 = 0.5*x20;
+            const double x30 = c2*x14 - s2*x21;
+            const double x24 = -c2*x0 - x3*s2;
+            const double x23 = -2.25*x0;
             const double x26 = qd1*s2;
             const double x27 = 0.5*x24;
             const double x28 = 0.5*x25;
             const double x29 = 0.5*x26;
-            const double x30 = c2*x14 - s2*x21;
-            const double x31 = -s2*x11;
             const double x32 = x23 + x27;
             const double x33 = x28 + 0.5*x30;
-            const double x34 = x29 + 0.5*x31;
-            const double x35 = 0.5*x31;
             const double x36 = -x27 + L2_1*x32;
             const double x37 = D_inv2*x36;
             const double x38 = -D_inv1*x32 - L2_1*x37;
             const double x39 = -x28 + L2_1*x33;
             const double x40 = D_inv2*x39;
             const double x41 = -D_inv1*x33 - L2_1*x40;
+            const double x34 = x29 + 0.5*x31;
+            const double x35 = 0.5*x31;
             const double x42 = -x29 + L2_1*x34;
             const double x43 = D_inv2*x42;
             const double x44 = -D_inv1*x34 - L2_1*x43;
@@ -752,8 +752,8 @@ void elastic2r_potential_energy_batch(int count, const double *ELASTIC2R_RESTRIC
             const double c1 = trig[1][k];
             const double s2 = trig[2][k];
             const double c2 = trig[3][k];
-            const double x0 = -9.81*s1;
             const double x1 = -9.81*c1;
+            const double x0 = -9.81*s1;
             const double x2 = x0*c2 + x1*s2;
             const double x5 = 1.25*x0 + 0.5*x2;
             const double x6 = -x0 - x5;
@@ -798,21 +798,21 @@ void elastic2r_regressor_batch(int count, const double *ELASTIC2R_RESTRICT q, co
             const double qd2 = qd[1 * count + start + k];
             const double qdd1 = qdd[0 * count + start + k];
             const double qdd2 = qdd[1 * count + start + k];
-            const double x0 = 9.81*s1;
             const double x1 = 9.81*c1;
+            const double x4 = 0.5*qdd1 + x1;
+            const double x0 = 9.81*s1;
             const double x2 = -qd1*qd1;
             const double x3 = x0 + 0.5*x2;
-            const double x4 = 0.5*qdd1 + x1;
             const double x5 = x3*c2 + x4*s2;
             const double x6 = -x3*s2 + x4*c2;
             const double x7 = qd1 + qd2;
-            const double x8 = qdd1 + qdd2;
             const double x9 = -x7*x7;
+            const double x8 = qdd1 + qdd2;
             const double x10 = c2*x8 + s2*x9;
             const double x11 = s2*x8 - c2*x9;
             const double x12 = x6 + 0.5*x10;
-            const double x13 = -x5 - 0.5*x11;
             const double x14 = -c2*x6 - s2*x5;
+            const double x13 = -x5 - 0.5*x11;
             const double x16 = -0.5*x14;
             staged[0][k] = 0.0;
             staged[1][k] = qdd1;
@@ -871,16 +871,16 @@ void elastic2r_base_regressor_batch(int count, const double *ELASTIC2R_RESTRICT 
             const double qd2 = qd[1 * count + start + k];
             const double qdd1 = qdd[0 * count + start + k];
             const double qdd2 = qdd[1 * count + start + k];
-            const double x0 = 9.81*s1;
             const double x1 = 9.81*c1;
+            const double x4 = 0.5*qdd1 + x1;
+            const double x0 = 9.81*s1;
             const double x2 = -qd1*qd1;
             const double x3 = x0 + 0.5*x2;
-            const double x4 = 0.5*qdd1 + x1;
             const double x5 = x3*c2 + x4*s2;
             const double x6 = -x3*s2 + x4*c2;
             const double x7 = qd1 + qd2;
-            const double x8 = qdd1 + qdd2;
             const double x9 = -x7*x7;
+            const double x8 = qdd1 + qdd2;
             const double x10 = c2*x8 + s2*x9;
             const double x11 = s2*x8 - c2*x9;
             const double x12 = x6 + 0.5*x10;
@@ -940,8 +940,8 @@ void elastic2r_forward_kinematics_batch(int count, const double *ELASTIC2R_RESTR
             const double x0 = c1*c2 - s1*s2;
             const double x1 = -c1*s2 - s1*c2;
             const double x2 = 0.5*c1;
-            const double x3 = 0.5*s1;
             const double x4 = 0.4*x0 + x2;
+            const double x3 = 0.5*s1;
             const double x5 = -0.4*x1 + x3;
             staged[0][k] = x0;
             staged[1][k] = x1;
@@ -993,10 +993,10 @@ void elastic2r_link_poses_batch(int count, const double *ELASTIC2R_RESTRICT q, d
             const double c1 = trig[1][k];
             const double s2 = trig[2][k];
             const double c2 = trig[3][k];
-            const double x0 = c1*c2 - s1*s2;
-            const double x1 = -c1*s2 - s1*c2;
             const double x2 = 0.5*c1;
             const double x3 = 0.5*s1;
+            const double x0 = c1*c2 - s1*s2;
+            const double x1 = -c1*s2 - s1*c2;
             staged[0][k] = c1;
             staged[1][k] = -s1;
             staged[2][k] = 0.0;
@@ -1053,8 +1053,8 @@ void elastic2r_tip_poses_batch(int count, const double *ELASTIC2R_RESTRICT q, do
             const double x0 = c1*c2 - s1*s2;
             const double x1 = -c1*s2 - s1*c2;
             const double x2 = 0.5*c1;
-            const double x3 = 0.5*s1;
             const double x4 = 0.4*x0 + x2;
+            const double x3 = 0.5*s1;
             const double x5 = -0.4*x1 + x3;
             staged[0][k] = x0;
             staged[1][k] = x1;
@@ -1111,8 +1111,8 @@ void elastic2r_jacobian_batch(int count, const double *ELASTIC2R_RESTRICT q, dou
             const double x2 = 0.5*c1;
             const double x3 = 0.5*s1;
             const double x4 = 0.4*x0 + x2;
-            const double x5 = -0.4*x1 + x3;
             const double x6 = -x2 + x4;
+            const double x5 = -0.4*x1 + x3;
             const double x7 = -x3 + x5;
             staged[0][k] = -x5;
             staged[1][k] = -x7;
@@ -1168,8 +1168,8 @@ void elastic2r_tool_jacobian_batch(int count, const double *ELASTIC2R_RESTRICT q
             const double x2 = 0.5*c1;
             const double x3 = 0.5*s1;
             const double x4 = 0.4*x0 + x2;
-            const double x5 = -0.4*x1 + x3;
             const double x6 = -x2 + x4;
+            const double x5 = -0.4*x1 + x3;
             const double x7 = -x3 + x5;
             const double x8 = -x0*x5 - x1*x4;
             const double x9 = -x1*x5 + x0*x4;
@@ -1229,8 +1229,8 @@ void elastic2r_tip_jacobians_batch(int count, const double *ELASTIC2R_RESTRICT q
             const double x2 = 0.5*c1;
             const double x3 = 0.5*s1;
             const double x4 = 0.4*x0 + x2;
-            const double x5 = -0.4*x1 + x3;
             const double x6 = -x2 + x4;
+            const double x5 = -0.4*x1 + x3;
             const double x7 = -x3 + x5;
             const double x8 = -x0*x5 - x1*x4;
             const double x9 = -x1*x5 + x0*x4;
@@ -1294,8 +1294,8 @@ void elastic2r_jacobian_dot_qd_batch(int count, const double *ELASTIC2R_RESTRICT
             const double x7 = c1*c2 - s1*s2;
             const double x8 = -c1*s2 - s1*c2;
             const double x11 = x6*x7 + x3*x8;
-            const double x12 = -x6*x8 + x3*x7;
             Jdot_qd[0 * count + start + k] = x11;
+            const double x12 = -x6*x8 + x3*x7;
             Jdot_qd[1 * count + start + k] = x12;
             Jdot_qd[2 * count + start + k] = 0.0;
             Jdot_qd[3 * count + start + k] = 0.0;
@@ -1337,8 +1337,8 @@ void elastic2r_centre_of_mass_batch(int count, const double *ELASTIC2R_RESTRICT 
             const double x0 = c1*c2 - s1*s2;
             const double x1 = -c1*s2 - s1*c2;
             const double x4 = 0.34615384615384615*c1 + 0.07692307692307693*x0;
-            const double x5 = 0.34615384615384615*s1 - 0.07692307692307693*x1;
             c[0 * count + start + k] = x4;
+            const double x5 = 0.34615384615384615*s1 - 0.07692307692307693*x1;
             c[1 * count + start + k] = x5;
             c[2 * count + start + k] = 0.0;
 
@@ -1379,17 +1379,17 @@ void elastic2r_com_jacobian_batch(int count, const double *ELASTIC2R_RESTRICT q,
             const double x4 = 1.25*c1 + 0.5*x0;
             const double x5 = 1.25*s1 - 0.5*x1;
             const double x6 = c1 + x4;
-            const double x7 = s1 + x5;
             const double x8 = -1.25*c1 + x4;
+            const double x11 = 0.15384615384615385*x6;
+            J_c[2 * count + start + k] = x11;
+            const double x13 = 0.15384615384615385*x8;
+            J_c[3 * count + start + k] = x13;
+            const double x7 = s1 + x5;
             const double x9 = -1.25*s1 + x5;
             const double x10 = -0.15384615384615385*x7;
-            const double x11 = 0.15384615384615385*x6;
-            const double x12 = -0.15384615384615385*x9;
-            const double x13 = 0.15384615384615385*x8;
             J_c[0 * count + start + k] = x10;
+            const double x12 = -0.15384615384615385*x9;
             J_c[1 * count + start + k] = x12;
-            J_c[2 * count + start + k] = x11;
-            J_c[3 * count + start + k] = x13;
             J_c[4 * count + start + k] = 0.0;
             J_c[5 * count + start + k] = 0.0;
 
@@ -1433,14 +1433,14 @@ void elastic2r_centroidal_momentum_matrix_batch(int count, const double *ELASTIC
             const double x2 = 0.5*c1;
             const double x3 = 0.5*s1;
             const double x4 = 0.5*x0 + 2.5*x2;
-            const double x5 = -0.5*x1 + 2.5*x3;
             const double x13 = 0.5*x0;
-            const double x14 = -0.5*x1;
-            const double x19 = x2*x2 + x3*x3;
-            const double x20 = x2*x13 + x3*x14;
-            const double x24 = 0.13333333333333336 + 2.5*x19 + 2.0*x20;
             const double x25 = c1 + x4;
+            const double x5 = -0.5*x1 + 2.5*x3;
+            const double x14 = -0.5*x1;
+            const double x20 = x2*x13 + x3*x14;
             const double x26 = s1 + x5;
+            const double x19 = x2*x2 + x3*x3;
+            const double x24 = 0.13333333333333336 + 2.5*x19 + 2.0*x20;
             const double x30 = x24 + 0.3333333333333333;
             const double x31 = 0.15384615384615385*x25;
             const double x32 = 0.15384615384615385*x26;
@@ -1498,6 +1498,7 @@ void elastic2r_task_inertia_batch(int count, const double *ELASTIC2R_RESTRICT q,
             const double x1 = 0.5*c2;
             const double x2 = 0.5*x1 + 0.13333333333333336;
             const double x13 = x1 + 1.0916666666666666;
+            const double D_inv1 = 1.0/x13;
             const double x0 = -s1*s2 + c2*c1;
             const double x3 = -c2*s1 - c1*s2;
             const double x4 = 0.5*c1;
@@ -1506,29 +1507,28 @@ void elastic2r_task_inertia_batch(int count, const double *ELASTIC2R_RESTRICT q,
             const double x7 = -0.4*x3 + x5;
             const double x8 = -x4 + x6;
             const double x9 = -x5 + x7;
-            const double D_inv1 = 1.0/x13;
             const double L2_1 = x2*D_inv1;
             const double D2 = -x2*L2_1 + 0.13333333333333336;
             const double D_inv2 = 1.0/D2;
             const double x10 = -x9 + x7*L2_1;
             const double x11 = x8 - x6*L2_1;
             const double x12 = -x7*D_inv1;
-            const double x14 = D_inv2*x10;
             const double x15 = x6*D_inv1;
-            const double x16 = D_inv2*x11;
+            const double x14 = D_inv2*x10;
             const double x17 = -x7*x12 + x10*x14;
             const double x18 = x6*x12 + x11*x14;
+            const double x16 = D_inv2*x11;
             const double x19 = x6*x15 + x11*x16;
             const double x20 = 1.0/x17;
             const double x21 = x18*x20;
             const double x22 = x19 - x18*x21;
             const double x23 = 1.0/x22;
+            Lambda[3 * count + start + k] = x23;
             const double x24 = -x21*x23;
-            const double x25 = x20 - x21*x24;
-            Lambda[0 * count + start + k] = x25;
             Lambda[1 * count + start + k] = x24;
             Lambda[2 * count + start + k] = x24;
-            Lambda[3 * count + start + k] = x23;
+            const double x25 = x20 - x21*x24;
+            Lambda[0 * count + start + k] = x25;
 
         }
     }
@@ -1567,13 +1567,20 @@ void elastic2r_task_bias_batch(int count, const double *ELASTIC2R_RESTRICT q, co
             const double x1 = 0.5*c2;
             const double x2 = 0.5*x1 + 0.13333333333333336;
             const double x13 = x1 + 1.0916666666666666;
+            const double D_inv1 = 1.0/x13;
             const double x0 = -s1*s2 + c2*c1;
             const double x3 = -c2*s1 - c1*s2;
             const double x4 = 0.5*c1;
+            const double x25 = 9.81*c1;
             const double x5 = 0.5*s1;
+            const double x24 = 9.81*s1;
+            const double x27 = c2*x25 - s2*x24;
+            const double x26 = 2.25*x25;
+            const double x28 = 0.5*x27;
+            const double x29 = x26 + x28;
             const double x6 = 0.4*x0 + x4;
-            const double x7 = -0.4*x3 + x5;
             const double x8 = -x4 + x6;
+            const double x7 = -0.4*x3 + x5;
             const double x9 = -x5 + x7;
             const double x10 = -qd1*qd1;
             const double x11 = 0.5*x10;
@@ -1582,45 +1589,38 @@ void elastic2r_task_bias_batch(int count, const double *ELASTIC2R_RESTRICT q, co
             const double x15 = qd1 + qd2;
             const double x16 = -x15*x15;
             const double x17 = x12 + 0.4*x16;
+            const double x20 = 0.5*x16;
+            const double x22 = s2*x20;
             const double x18 = x3*x14 + x0*x17;
             const double x19 = x0*x14 - x3*x17;
-            const double x20 = 0.5*x16;
             const double x21 = 0.5*x14;
-            const double x22 = s2*x20;
             const double x23 = x21 + 0.5*x22;
-            const double x24 = 9.81*s1;
-            const double x25 = 9.81*c1;
-            const double x26 = 2.25*x25;
-            const double x27 = c2*x25 - s2*x24;
-            const double x28 = 0.5*x27;
-            const double x29 = x26 + x28;
-            const double D_inv1 = 1.0/x13;
+            const double x43 = x23 + x29;
+            const double x44 = x21 + x28;
             const double L2_1 = x2*D_inv1;
             const double D2 = -x2*L2_1 + 0.13333333333333336;
             const double D_inv2 = 1.0/D2;
             const double x30 = -x9 + x7*L2_1;
             const double x31 = x8 - x6*L2_1;
+            const double x45 = x44 - L2_1*x43;
             const double x32 = -x7*D_inv1;
-            const double x33 = D_inv2*x30;
             const double x34 = x6*D_inv1;
-            const double x35 = D_inv2*x31;
+            const double x33 = D_inv2*x30;
             const double x36 = -x7*x32 + x30*x33;
+            const double x35 = D_inv2*x31;
+            const double x39 = 1.0/x36;
+            const double x46 = -x18 + x32*x43 + x33*x45;
+            const double x47 = -x19 + x34*x43 + x35*x45;
             const double x37 = x6*x32 + x31*x33;
             const double x38 = x6*x34 + x31*x35;
-            const double x39 = 1.0/x36;
             const double x40 = x37*x39;
             const double x41 = x38 - x37*x40;
             const double x42 = 1.0/x41;
-            const double x43 = x23 + x29;
-            const double x44 = x21 + x28;
-            const double x45 = x44 - L2_1*x43;
-            const double x46 = -x18 + x32*x43 + x33*x45;
-            const double x47 = -x19 + x34*x43 + x35*x45;
             const double x48 = x47 - x40*x46;
             const double x49 = x42*x48;
+            mu_p[1 * count + start + k] = x49;
             const double x50 = x39*x46 - x40*x49;
             mu_p[0 * count + start + k] = x50;
-            mu_p[1 * count + start + k] = x49;
 
         }
     }
@@ -1642,8 +1642,8 @@ void elastic2r_spring_torque_batch(int count, const double *ELASTIC2R_RESTRICT q
             const double thetad1 = thetad[0 * count + start + k];
             const double thetad2 = thetad[1 * count + start + k];
             const double x0 = qd1 + 2000.0*q1 - 20.0*theta1 - 0.01*thetad1;
-            const double x1 = 0.5*qd2 + 1000.0*q2 - 10.0*theta2 - 0.005*thetad2;
             sigma[0 * count + start + k] = x0;
+            const double x1 = 0.5*qd2 + 1000.0*q2 - 10.0*theta2 - 0.005*thetad2;
             sigma[1 * count + start + k] = x1;
 
         }
@@ -1669,8 +1669,8 @@ void elastic2r_motor_torque_batch(int count, const double *ELASTIC2R_RESTRICT q,
             const double thetadd1 = thetadd[0 * count + start + k];
             const double thetadd2 = thetadd[1 * count + start + k];
             const double x0 = 0.2*theta1 + 0.00015*thetadd1 + 0.00012*thetad1 - 20.0*q1 - 0.01*qd1;
-            const double x1 = 0.1*theta2 + 8e-05*thetadd2 + 6e-05*thetad2 - 10.0*q2 - 0.005*qd2;
             tau_m[0 * count + start + k] = x0;
+            const double x1 = 0.1*theta2 + 8e-05*thetadd2 + 6e-05*thetad2 - 10.0*q2 - 0.005*qd2;
             tau_m[1 * count + start + k] = x1;
 
         }
@@ -1715,38 +1715,38 @@ void elastic2r_elastic_forward_dynamics_batch(int count, const double *ELASTIC2R
             const double thetad2 = thetad[1 * count + start + k];
             const double tau1 = tau[0 * count + start + k];
             const double tau2 = tau[1 * count + start + k];
+            const double x21 = 133333.33333333334*q1 + 66.66666666666667*qd1 + 6666.666666666667*tau1 - 1333.3333333333335*theta1 - 0.8*thetad1;
+            xdd[2 * count + start + k] = x21;
+            const double x23 = 125000.0*q2 + 62.5*qd2 + 12500.0*tau2 - 1250.0*theta2 - 0.75*thetad2;
+            xdd[3 * count + start + k] = x23;
             const double x1 = 0.5*c2;
             const double x2 = 0.5*x1 + 0.13333333333333336;
             const double x13 = x1 + 1.0916666666666666;
-            const double x0 = 9.81*s1;
+            const double D_inv1 = 1.0/x13;
             const double x3 = 9.81*c1;
+            const double x0 = 9.81*s1;
             const double x4 = -qd1*qd1;
-            const double x6 = 2.25*x3;
             const double x7 = x0 + 0.5*x4;
+            const double x6 = 2.25*x3;
             const double x10 = c2*x3 - x7*s2;
+            const double x17 = 0.5*x10;
             const double x11 = qd1 + qd2;
             const double x5 = -x11*x11;
             const double x14 = 0.5*x5;
-            const double x17 = 0.5*x10;
             const double x19 = s2*x14;
             const double x22 = x6 + 0.5*x19 + x17;
             const double x8 = -x22 + tau1;
             const double x9 = -x17 + tau2;
-            const double D_inv1 = 1.0/x13;
+            const double x12 = -qd1 - tau1 - 2000.0*q1 + 20.0*theta1 + 0.01*thetad1 + x8;
+            const double x15 = -tau2 - 1000.0*q2 - 0.5*qd2 + 10.0*theta2 + 0.005*thetad2 + x9;
             const double L2_1 = x2*D_inv1;
             const double D2 = -x2*L2_1 + 0.13333333333333336;
             const double D_inv2 = 1.0/D2;
-            const double x12 = -qd1 - tau1 - 2000.0*q1 + 20.0*theta1 + 0.01*thetad1 + x8;
-            const double x15 = -tau2 - 1000.0*q2 - 0.5*qd2 + 10.0*theta2 + 0.005*thetad2 + x9;
             const double x16 = x15 - L2_1*x12;
             const double x18 = D_inv2*x16;
-            const double x20 = D_inv1*x12 - L2_1*x18;
-            const double x21 = 133333.33333333334*q1 + 66.66666666666667*qd1 + 6666.666666666667*tau1 - 1333.3333333333335*theta1 - 0.8*thetad1;
-            const double x23 = 125000.0*q2 + 62.5*qd2 + 12500.0*tau2 - 1250.0*theta2 - 0.75*thetad2;
-            xdd[0 * count + start + k] = x20;
             xdd[1 * count + start + k] = x18;
-            xdd[2 * count + start + k] = x21;
-            xdd[3 * count + start + k] = x23;
+            const double x20 = D_inv1*x12 - L2_1*x18;
+            xdd[0 * count + start + k] = x20;
 
         }
     }

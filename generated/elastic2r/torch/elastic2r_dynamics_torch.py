@@ -95,27 +95,28 @@ def _inverse_dynamics(q, qd, qdd):
     c2 = torch.cos(q2)
     s2 = torch.sin(q2)
     c1, s1, c2, s2, = _materialized(c1, s1, c2, s2)
-    x0 = 9.81*s1
-    del s1
     x1 = 9.81*c1
     del c1
+    x0 = 9.81*s1
+    del s1
     x2 = -qd1*qd1
-    x6 = 0.9583333333333333*qdd1 + 2.25*x1
     x7 = x0 + 0.5*x2
     del x0, x2
+    x6 = 0.9583333333333333*qdd1 + 2.25*x1
     x8 = 0.5*qdd1 + x1
     del x1
     x10 = -x7*s2 + x8*c2
     del x7, x8
     x11 = qd1 + qd2
-    x12 = qdd1 + qdd2
     x13 = -x11*x11
     del x11
     x14 = 0.5*x13
     del x13
-    x15 = 0.5*x12
+    x12 = qdd1 + qdd2
     x17 = 0.5*x10 + 0.13333333333333336*x12
-    del x10, x12
+    del x10
+    x15 = 0.5*x12
+    del x12
     x19 = s2*x14 + c2*x15
     del c2, s2, x14, x15
     x22 = x6 + 0.5*x19 + x17
@@ -183,13 +184,13 @@ def coriolis_vector(q, qd):
     del x0
     x5 = -x3*s2
     del x3
+    x10 = 0.5*x5
+    del x5
     x6 = qd1 + qd2
     x7 = -x6*x6
     del x6
     x8 = 0.5*x7
     del x7
-    x10 = 0.5*x5
-    del x5
     x12 = s2*x8
     del s2, x8
     x14 = x10 + 0.5*x12
@@ -216,11 +217,11 @@ def coriolis_matrix(q, qd):
     s2 = torch.sin(q2)
     s2, = _materialized(s2)
     x5 = qd1*s2
+    x10 = 0.25*x5
+    del x5
     x6 = qd1 + qd2
     x8 = -0.5*x6
     del x6
-    x10 = 0.25*x5
-    del x5
     x12 = s2*x8
     del s2, x8
     x14 = x10 + 0.5*x12
@@ -250,13 +251,13 @@ def gravity_vector(q):
     c2 = torch.cos(q2)
     s2 = torch.sin(q2)
     c1, s1, c2, s2, = _materialized(c1, s1, c2, s2)
-    x0 = 9.81*s1
-    del s1
     x1 = 9.81*c1
     del c1
+    x0 = 9.81*s1
+    del s1
     x2 = 2.25*x1
     x4 = -x0*s2 + x1*c2
-    del x0, x1, c2, s2
+    del x1, x0, c2, s2
     x5 = 0.5*x4
     del x4
     x6 = x2 + x5
@@ -299,9 +300,9 @@ def tip_wrench(q, f_tip):
     c2 = torch.cos(q2)
     s2 = torch.sin(q2)
     c2, s2, = _materialized(c2, s2)
-    x1 = 0.4*f_tip2 + f_tip6
     x3 = s2*f_tip1 + c2*f_tip2
     del c2, s2
+    x1 = 0.4*f_tip2 + f_tip6
     x7 = x1 + 0.5*x3
     del x3
     return _stack([
@@ -332,23 +333,25 @@ def _forward_dynamics(q, qd, tau):
     x2 = 0.5*x1 + 0.13333333333333336
     x13 = x1 + 1.0916666666666666
     del x1
-    x0 = 9.81*s1
-    del s1
+    D_inv1 = 1.0/x13
+    del x13
     x3 = 9.81*c1
     del c1
+    x0 = 9.81*s1
+    del s1
     x4 = -qd1*qd1
-    x6 = 2.25*x3
     x7 = x0 + 0.5*x4
     del x0, x4
+    x6 = 2.25*x3
     x10 = c2*x3 - x7*s2
     del c2, x3, x7
+    x17 = 0.5*x10
+    del x10
     x11 = qd1 + qd2
     x5 = -x11*x11
     del x11
     x14 = 0.5*x5
     del x5
-    x17 = 0.5*x10
-    del x10
     x19 = s2*x14
     del s2, x14
     x22 = x6 + 0.5*x19 + x17
@@ -357,8 +360,6 @@ def _forward_dynamics(q, qd, tau):
     del x22
     x9 = -x17 + tau2
     del x17
-    D_inv1 = 1.0/x13
-    del x13
     L2_1 = x2*D_inv1
     D2 = -x2*L2_1 + 0.13333333333333336
     del x2
@@ -369,7 +370,7 @@ def _forward_dynamics(q, qd, tau):
     x15 = D_inv2*x12
     del D_inv2, x12
     x16 = x8*D_inv1 - L2_1*x15
-    del x8, D_inv1, L2_1
+    del D_inv1, x8, L2_1
     return _stack([
         x16,
         x15,
@@ -409,41 +410,43 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     c2 = torch.cos(q2)
     s2 = torch.sin(q2)
     c1, s1, c2, s2, = _materialized(c1, s1, c2, s2)
-    x0 = 9.81*s1
-    del s1
     x1 = 9.81*c1
     del c1
+    x0 = 9.81*s1
+    del s1
     x2 = -qd1*qd1
     x7 = x0 + 0.5*x2
     del x2
     x8 = x1 + 0.5*qdd1
+    x16 = -x8*s2 - x7*c2
+    del x7, x8
+    x9 = -x1*s2 - x0*c2
+    del x1
+    x4 = -2.25*x0
+    del x0
+    x23 = 0.5*x9
+    del x9
+    x28 = x4 + x23
+    del x4
+    x24 = 0.5*x16
+    del x16
     x11 = qd1 + qd2
     x12 = qdd1 + qdd2
+    x15 = 0.5*x12
+    del x12
     x13 = -x11*x11
     x14 = 0.5*x13
     del x13
-    x15 = 0.5*x12
-    del x12
-    x4 = -2.25*x0
-    x9 = -x1*s2 - x0*c2
-    del x0, x1
-    x16 = -x8*s2 - x7*c2
-    del x7, x8
-    x18 = qd1*s2
-    x23 = 0.5*x9
-    del x9
-    x24 = 0.5*x16
-    del x16
-    x25 = 0.5*x18
-    del x18
     x26 = -s2*x15 + c2*x14
-    del c2, x14, x15
-    x27 = -s2*x11
-    del s2, x11
-    x28 = x4 + x23
-    del x4
+    del c2, x15, x14
     x29 = x24 + 0.5*x26
     del x26
+    x27 = -s2*x11
+    del x11
+    x18 = qd1*s2
+    del s2
+    x25 = 0.5*x18
+    del x18
     x30 = x25 + 0.5*x27
     x31 = 0.5*x27
     del x27
@@ -485,21 +488,25 @@ def forward_dynamics_derivatives(q, qd, tau):
     x2 = 0.5*x1 + 0.13333333333333336
     x13 = x1 + 1.0916666666666666
     del x1
-    x0 = 9.81*s1
-    del s1
+    D_inv1 = 1.0/x13
+    del x13
     x3 = 9.81*c1
     del c1
+    x0 = 9.81*s1
+    del s1
     x4 = -qd1*qd1
-    x6 = 2.25*x3
     x7 = x0 + 0.5*x4
     del x4
+    x6 = 2.25*x3
     x10 = c2*x3 - x7*s2
+    x17 = 0.5*x10
+    del x10
     x11 = qd1 + qd2
     x5 = -x11*x11
     x14 = 0.5*x5
     del x5
-    x17 = 0.5*x10
-    del x10
+    x31 = -s2*x11
+    del x11
     x19 = s2*x14
     x22 = x6 + 0.5*x19 + x17
     del x6, x19
@@ -507,8 +514,6 @@ def forward_dynamics_derivatives(q, qd, tau):
     del x22
     x9 = -x17 + tau2
     del x17
-    D_inv1 = 1.0/x13
-    del x13
     L2_1 = x2*D_inv1
     D2 = -x2*L2_1 + 0.13333333333333336
     del x2
@@ -520,34 +525,32 @@ def forward_dynamics_derivatives(q, qd, tau):
     del x12
     x16 = x8*D_inv1 - L2_1*x15
     del x8
-    x18 = x3 + 0.5*x16
     x20 = x15 + x16
-    del x15, x16
-    x21 = 0.5*x20
-    del x20
-    x23 = -2.25*x0
-    x24 = -c2*x0 - x3*s2
-    del x0, x3
+    del x15
+    x18 = x3 + 0.5*x16
+    del x16
     x25 = -c2*x7 - s2*x18
     del x7, x18
+    x21 = 0.5*x20
+    del x20
+    x30 = c2*x14 - s2*x21
+    del x14, x21
+    x24 = -c2*x0 - x3*s2
+    del c2, x3
+    x23 = -2.25*x0
+    del x0
     x26 = qd1*s2
+    del s2
     x27 = 0.5*x24
     del x24
     x28 = 0.5*x25
     del x25
     x29 = 0.5*x26
     del x26
-    x30 = c2*x14 - s2*x21
-    del c2, x14, x21
-    x31 = -s2*x11
-    del s2, x11
     x32 = x23 + x27
     del x23
     x33 = x28 + 0.5*x30
     del x30
-    x34 = x29 + 0.5*x31
-    x35 = 0.5*x31
-    del x31
     x36 = -x27 + L2_1*x32
     del x27
     x37 = D_inv2*x36
@@ -560,6 +563,9 @@ def forward_dynamics_derivatives(q, qd, tau):
     del x39
     x41 = -D_inv1*x33 - L2_1*x40
     del x33
+    x34 = x29 + 0.5*x31
+    x35 = 0.5*x31
+    del x31
     x42 = -x29 + L2_1*x34
     del x29
     x43 = D_inv2*x42
@@ -678,10 +684,10 @@ def potential_energy(q):
     c2 = torch.cos(q2)
     s2 = torch.sin(q2)
     c1, s1, c2, s2, = _materialized(c1, s1, c2, s2)
-    x0 = -9.81*s1
-    del s1
     x1 = -9.81*c1
     del c1
+    x0 = -9.81*s1
+    del s1
     x2 = x0*c2 + x1*s2
     del x1, c2, s2
     x5 = 1.25*x0 + 0.5*x2
@@ -715,30 +721,30 @@ def regressor(q, qd, qdd):
     c2 = torch.cos(q2)
     s2 = torch.sin(q2)
     c1, s1, c2, s2, = _materialized(c1, s1, c2, s2)
-    x0 = 9.81*s1
-    del s1
     x1 = 9.81*c1
     del c1
+    x4 = 0.5*qdd1 + x1
+    x0 = 9.81*s1
+    del s1
     x2 = -qd1*qd1
     x3 = x0 + 0.5*x2
     del x2
-    x4 = 0.5*qdd1 + x1
     x5 = x3*c2 + x4*s2
     x6 = -x3*s2 + x4*c2
-    del x3, x4
+    del x4, x3
     x7 = qd1 + qd2
-    x8 = qdd1 + qdd2
     x9 = -x7*x7
     del x7
+    x8 = qdd1 + qdd2
     x10 = c2*x8 + s2*x9
     x11 = s2*x8 - c2*x9
     del x9
     x12 = x6 + 0.5*x10
     del x10
-    x13 = -x5 - 0.5*x11
-    del x11
     x14 = -c2*x6 - s2*x5
     del c2, s2
+    x13 = -x5 - 0.5*x11
+    del x11
     x16 = -0.5*x14
     del x14
     return _stack([
@@ -807,21 +813,21 @@ def base_regressor(q, qd, qdd):
     c2 = torch.cos(q2)
     s2 = torch.sin(q2)
     c1, s1, c2, s2, = _materialized(c1, s1, c2, s2)
-    x0 = 9.81*s1
-    del s1
     x1 = 9.81*c1
     del c1
+    x4 = 0.5*qdd1 + x1
+    x0 = 9.81*s1
+    del s1
     x2 = -qd1*qd1
     x3 = x0 + 0.5*x2
     del x2
-    x4 = 0.5*qdd1 + x1
     x5 = x3*c2 + x4*s2
     x6 = -x3*s2 + x4*c2
-    del x3, x4
+    del x4, x3
     x7 = qd1 + qd2
-    x8 = qdd1 + qdd2
     x9 = -x7*x7
     del x7
+    x8 = qdd1 + qdd2
     x10 = c2*x8 + s2*x9
     x11 = s2*x8 - c2*x9
     del c2, s2, x9
@@ -866,10 +872,10 @@ def forward_kinematics(q):
     del c2, s2
     x2 = 0.5*c1
     del c1
-    x3 = 0.5*s1
-    del s1
     x4 = 0.4*x0 + x2
     del x2
+    x3 = 0.5*s1
+    del s1
     x5 = -0.4*x1 + x3
     del x3
     return _stack([
@@ -908,11 +914,11 @@ def link_poses(q):
     c2 = torch.cos(q2)
     s2 = torch.sin(q2)
     c1, s1, c2, s2, = _materialized(c1, s1, c2, s2)
+    x2 = 0.5*c1
+    x3 = 0.5*s1
     x0 = c1*c2 - s1*s2
     x1 = -c1*s2 - s1*c2
     del c2, s2
-    x2 = 0.5*c1
-    x3 = 0.5*s1
     return _stack([
         c1,
         -s1,
@@ -970,10 +976,10 @@ def tip_poses(q):
     del c2, s2
     x2 = 0.5*c1
     del c1
-    x3 = 0.5*s1
-    del s1
     x4 = 0.4*x0 + x2
     del x2
+    x3 = 0.5*s1
+    del s1
     x5 = -0.4*x1 + x3
     del x3
     return _stack([
@@ -1021,10 +1027,10 @@ def jacobian(q):
     del s1
     x4 = 0.4*x0 + x2
     del x0
-    x5 = -0.4*x1 + x3
-    del x1
     x6 = -x2 + x4
     del x2
+    x5 = -0.4*x1 + x3
+    del x1
     x7 = -x3 + x5
     del x3
     return _stack([
@@ -1067,9 +1073,9 @@ def tool_jacobian(q):
     x3 = 0.5*s1
     del s1
     x4 = 0.4*x0 + x2
-    x5 = -0.4*x1 + x3
     x6 = -x2 + x4
     del x2
+    x5 = -0.4*x1 + x3
     x7 = -x3 + x5
     del x3
     x8 = -x0*x5 - x1*x4
@@ -1118,9 +1124,9 @@ def tip_jacobians(q):
     x3 = 0.5*s1
     del s1
     x4 = 0.4*x0 + x2
-    x5 = -0.4*x1 + x3
     x6 = -x2 + x4
     del x2
+    x5 = -0.4*x1 + x3
     x7 = -x3 + x5
     del x3
     x8 = -x0*x5 - x1*x4
@@ -1245,19 +1251,19 @@ def com_jacobian(q):
     x5 = 1.25*s1 - 0.5*x1
     del x1
     x6 = c1 + x4
-    x7 = s1 + x5
     x8 = -1.25*c1 + x4
     del c1, x4
+    x11 = 0.15384615384615385*x6
+    del x6
+    x13 = 0.15384615384615385*x8
+    del x8
+    x7 = s1 + x5
     x9 = -1.25*s1 + x5
     del s1, x5
     x10 = -0.15384615384615385*x7
     del x7
-    x11 = 0.15384615384615385*x6
-    del x6
     x12 = -0.15384615384615385*x9
     del x9
-    x13 = 0.15384615384615385*x8
-    del x8
     return _stack([
         x10,
         x12,
@@ -1290,20 +1296,20 @@ def centroidal_momentum_matrix(q):
     x2 = 0.5*c1
     x3 = 0.5*s1
     x4 = 0.5*x0 + 2.5*x2
-    x5 = -0.5*x1 + 2.5*x3
     x13 = 0.5*x0
     del x0
-    x14 = -0.5*x1
-    del x1
-    x19 = x2*x2 + x3*x3
-    x20 = x2*x13 + x3*x14
-    del x13, x14
-    x24 = 0.13333333333333336 + 2.5*x19 + 2.0*x20
-    del x19, x20
     x25 = c1 + x4
     del c1
+    x5 = -0.5*x1 + 2.5*x3
+    x14 = -0.5*x1
+    del x1
+    x20 = x2*x13 + x3*x14
+    del x13, x14
     x26 = s1 + x5
     del s1
+    x19 = x2*x2 + x3*x3
+    x24 = 0.13333333333333336 + 2.5*x19 + 2.0*x20
+    del x20, x19
     x30 = x24 + 0.3333333333333333
     x31 = 0.15384615384615385*x25
     x32 = 0.15384615384615385*x26
@@ -1349,6 +1355,8 @@ def task_inertia(q):
     x2 = 0.5*x1 + 0.13333333333333336
     x13 = x1 + 1.0916666666666666
     del x1
+    D_inv1 = 1.0/x13
+    del x13
     x0 = -s1*s2 + c2*c1
     x3 = -c2*s1 - c1*s2
     del c2, s2
@@ -1364,8 +1372,6 @@ def task_inertia(q):
     del x4
     x9 = -x5 + x7
     del x5
-    D_inv1 = 1.0/x13
-    del x13
     L2_1 = x2*D_inv1
     D2 = -x2*L2_1 + 0.13333333333333336
     del x2
@@ -1376,15 +1382,15 @@ def task_inertia(q):
     x11 = x8 - x6*L2_1
     del x8, L2_1
     x12 = -x7*D_inv1
-    x14 = D_inv2*x10
     x15 = x6*D_inv1
     del D_inv1
-    x16 = D_inv2*x11
-    del D_inv2
+    x14 = D_inv2*x10
     x17 = -x7*x12 + x10*x14
     del x7, x10
     x18 = x6*x12 + x11*x14
     del x12, x14
+    x16 = D_inv2*x11
+    del D_inv2
     x19 = x6*x15 + x11*x16
     del x6, x11, x15, x16
     x20 = 1.0/x17
@@ -1428,20 +1434,35 @@ def task_bias(q, qd):
     x2 = 0.5*x1 + 0.13333333333333336
     x13 = x1 + 1.0916666666666666
     del x1
+    D_inv1 = 1.0/x13
+    del x13
     x0 = -s1*s2 + c2*c1
     x3 = -c2*s1 - c1*s2
     x4 = 0.5*c1
+    x25 = 9.81*c1
+    del c1
     x5 = 0.5*s1
+    x24 = 9.81*s1
+    del s1
+    x27 = c2*x25 - s2*x24
+    del x24
+    x26 = 2.25*x25
+    del x25
+    x28 = 0.5*x27
+    del x27
+    x29 = x26 + x28
+    del x26
     x6 = 0.4*x0 + x4
-    x7 = -0.4*x3 + x5
     x8 = -x4 + x6
     del x4
+    x7 = -0.4*x3 + x5
     x9 = -x5 + x7
     del x5
     x10 = -qd1*qd1
     x11 = 0.5*x10
     del x10
     x12 = c2*x11
+    del c2
     x14 = -s2*x11
     del x11
     x15 = qd1 + qd2
@@ -1449,30 +1470,21 @@ def task_bias(q, qd):
     del x15
     x17 = x12 + 0.4*x16
     del x12
+    x20 = 0.5*x16
+    del x16
+    x22 = s2*x20
+    del s2, x20
     x18 = x3*x14 + x0*x17
     x19 = x0*x14 - x3*x17
     del x0, x3, x17
-    x20 = 0.5*x16
-    del x16
     x21 = 0.5*x14
     del x14
-    x22 = s2*x20
-    del x20
     x23 = x21 + 0.5*x22
     del x22
-    x24 = 9.81*s1
-    del s1
-    x25 = 9.81*c1
-    del c1
-    x26 = 2.25*x25
-    x27 = c2*x25 - s2*x24
-    del c2, s2, x24, x25
-    x28 = 0.5*x27
-    del x27
-    x29 = x26 + x28
-    del x26
-    D_inv1 = 1.0/x13
-    del x13
+    x43 = x23 + x29
+    del x29, x23
+    x44 = x21 + x28
+    del x28, x21
     L2_1 = x2*D_inv1
     D2 = -x2*L2_1 + 0.13333333333333336
     del x2
@@ -1482,40 +1494,37 @@ def task_bias(q, qd):
     del x9
     x31 = x8 - x6*L2_1
     del x8
+    x45 = x44 - L2_1*x43
+    del x44, L2_1
     x32 = -x7*D_inv1
-    x33 = D_inv2*x30
     x34 = x6*D_inv1
     del D_inv1
-    x35 = D_inv2*x31
-    del D_inv2
+    x33 = D_inv2*x30
     x36 = -x7*x32 + x30*x33
     del x7, x30
-    x37 = x6*x32 + x31*x33
-    x38 = x6*x34 + x31*x35
-    del x6, x31
+    x35 = D_inv2*x31
+    del D_inv2
     x39 = 1.0/x36
     del x36
+    x46 = -x18 + x32*x43 + x33*x45
+    del x18
+    x47 = -x19 + x34*x43 + x35*x45
+    del x19, x43, x45
+    x37 = x6*x32 + x31*x33
+    del x32, x33
+    x38 = x6*x34 + x31*x35
+    del x6, x31, x34, x35
     x40 = x37*x39
     x41 = x38 - x37*x40
     del x37, x38
     x42 = 1.0/x41
     del x41
-    x43 = x23 + x29
-    del x23, x29
-    x44 = x21 + x28
-    del x21, x28
-    x45 = x44 - L2_1*x43
-    del L2_1, x44
-    x46 = -x18 + x32*x43 + x33*x45
-    del x18, x32, x33
-    x47 = -x19 + x34*x43 + x35*x45
-    del x19, x34, x35, x43, x45
     x48 = x47 - x40*x46
     del x47
     x49 = x42*x48
     del x42, x48
     x50 = x39*x46 - x40*x49
-    del x39, x40, x46
+    del x39, x46, x40
     return _stack([
         x50,
         x49,
@@ -1610,27 +1619,31 @@ def elastic_forward_dynamics(q, qd, theta, thetad, tau):
     s1 = torch.sin(q1)
     s2 = torch.sin(q2)
     c2, c1, s1, s2, = _materialized(c2, c1, s1, s2)
+    x21 = 133333.33333333334*q1 + 66.66666666666667*qd1 + 6666.666666666667*tau1 - 1333.3333333333335*theta1 - 0.8*thetad1
+    x23 = 125000.0*q2 + 62.5*qd2 + 12500.0*tau2 - 1250.0*theta2 - 0.75*thetad2
     x1 = 0.5*c2
     x2 = 0.5*x1 + 0.13333333333333336
     x13 = x1 + 1.0916666666666666
     del x1
-    x0 = 9.81*s1
-    del s1
+    D_inv1 = 1.0/x13
+    del x13
     x3 = 9.81*c1
     del c1
+    x0 = 9.81*s1
+    del s1
     x4 = -qd1*qd1
-    x6 = 2.25*x3
     x7 = x0 + 0.5*x4
     del x0, x4
+    x6 = 2.25*x3
     x10 = c2*x3 - x7*s2
     del c2, x3, x7
+    x17 = 0.5*x10
+    del x10
     x11 = qd1 + qd2
     x5 = -x11*x11
     del x11
     x14 = 0.5*x5
     del x5
-    x17 = 0.5*x10
-    del x10
     x19 = s2*x14
     del s2, x14
     x22 = x6 + 0.5*x19 + x17
@@ -1639,25 +1652,21 @@ def elastic_forward_dynamics(q, qd, theta, thetad, tau):
     del x22
     x9 = -x17 + tau2
     del x17
-    D_inv1 = 1.0/x13
-    del x13
+    x12 = -qd1 - tau1 - 2000.0*q1 + 20.0*theta1 + 0.01*thetad1 + x8
+    del x8
+    x15 = -tau2 - 1000.0*q2 - 0.5*qd2 + 10.0*theta2 + 0.005*thetad2 + x9
+    del x9
     L2_1 = x2*D_inv1
     D2 = -x2*L2_1 + 0.13333333333333336
     del x2
     D_inv2 = 1.0/D2
     del D2
-    x12 = -qd1 - tau1 - 2000.0*q1 + 20.0*theta1 + 0.01*thetad1 + x8
-    del x8
-    x15 = -tau2 - 1000.0*q2 - 0.5*qd2 + 10.0*theta2 + 0.005*thetad2 + x9
-    del x9
     x16 = x15 - L2_1*x12
     del x15
     x18 = D_inv2*x16
     del D_inv2, x16
     x20 = D_inv1*x12 - L2_1*x18
-    del D_inv1, L2_1, x12
-    x21 = 133333.33333333334*q1 + 66.66666666666667*qd1 + 6666.666666666667*tau1 - 1333.3333333333335*theta1 - 0.8*thetad1
-    x23 = 125000.0*q2 + 62.5*qd2 + 12500.0*tau2 - 1250.0*theta2 - 0.75*thetad2
+    del D_inv1, x12, L2_1
     return _stack([
         x20,
         x18,

@@ -111,33 +111,34 @@ def _inverse_dynamics(q, qd, qdd):
     s2 = torch.sin(q2)
     c3 = torch.cos(q3)
     c1, s1, c2, s2, c3, = _materialized(c1, s1, c2, s2, c3)
-    x0 = 9.81*s1
-    del s1
     x1 = 9.81*c1
     del c1
+    x0 = 9.81*s1
+    del s1
     x2 = -qd1*qd1
-    x6 = 0.006666666666666668*qdd1 + 0.07*x1
     x7 = x0 + 0.1*x2
     del x0, x2
+    x6 = 0.006666666666666668*qdd1 + 0.07*x1
     x8 = 0.1*qdd1 + x1
     del x1
     x10 = -x7*s2 + x8*c2
     del x7, x8
     x11 = qd1 + qd2
-    x12 = qdd1 + qdd2
     x13 = -x11*x11
     del x11
     x14 = 0.09*x13
     del x13
-    x15 = 0.09*x12
+    x12 = qdd1 + qdd2
     x17 = 0.09*x10 + 0.018*x12
-    del x10, x12
-    x24 = 0.010416666666666666*qdd3 + 0.613125*c3
-    del c3
+    del x10
+    x15 = 0.09*x12
+    del x12
     x26 = s2*x14 + c2*x15
     del c2, s2, x14, x15
     x29 = x6 + 0.1*x26 + x17
     del x6, x26
+    x24 = 0.010416666666666666*qdd3 + 0.613125*c3
+    del c3
     return _stack([
         x29,
         x17,
@@ -205,13 +206,13 @@ def coriolis_vector(q, qd):
     del x0
     x5 = -x3*s2
     del x3
+    x10 = 0.09*x5
+    del x5
     x6 = qd1 + qd2
     x7 = -x6*x6
     del x6
     x8 = 0.09*x7
     del x7
-    x10 = 0.09*x5
-    del x5
     x15 = s2*x8
     del s2, x8
     x17 = x10 + 0.1*x15
@@ -241,11 +242,11 @@ def coriolis_matrix(q, qd):
     x3 = -0.2*qd1
     x5 = -s2*x3
     del x3
+    x10 = 0.045*x5
+    del x5
     x6 = qd1 + qd2
     x8 = -0.09*x6
     del x6
-    x10 = 0.045*x5
-    del x5
     x13 = s2*x8
     del s2, x8
     x15 = x10 + 0.1*x13
@@ -282,19 +283,19 @@ def gravity_vector(q):
     s2 = torch.sin(q2)
     c3 = torch.cos(q3)
     c1, s1, c2, s2, c3, = _materialized(c1, s1, c2, s2, c3)
-    x0 = 9.81*s1
-    del s1
     x1 = 9.81*c1
     del c1
+    x0 = 9.81*s1
+    del s1
     x2 = 0.07*x1
     x4 = -x0*s2 + x1*c2
-    del x0, x1, c2, s2
+    del x1, x0, c2, s2
     x5 = 0.09*x4
     del x4
-    x8 = 0.613125*c3
-    del c3
     x9 = x2 + x5
     del x2
+    x8 = 0.613125*c3
+    del c3
     return _stack([
         x9,
         x5,
@@ -335,9 +336,9 @@ def tip_wrench(q, f_tip):
     c2 = torch.cos(q2)
     s2 = torch.sin(q2)
     c2, s2, = _materialized(c2, s2)
-    x2 = -0.05*f_tip1 + 0.15*f_tip2 + f_tip6
     x4 = s2*f_tip1 + c2*f_tip2
     del c2, s2
+    x2 = -0.05*f_tip1 + 0.15*f_tip2 + f_tip6
     x8 = x2 + 0.1*x4
     del x4
     return _stack([
@@ -370,25 +371,23 @@ def _forward_dynamics(q, qd, tau):
     c2, c1, s1, s2, c3, = _materialized(c2, c1, s1, s2, c3)
     x2 = 0.009*c2 + 0.018
     x13 = 0.018*c2 + 0.024666666666666667
-    x0 = 9.81*s1
-    del s1
     x1 = 9.81*c1
     del c1
+    x0 = 9.81*s1
+    del s1
     x3 = -qd1*qd1
-    x6 = 0.07*x1
     x7 = x0 + 0.1*x3
     del x0, x3
+    x6 = 0.07*x1
     x10 = c2*x1 - x7*s2
     del c2, x1, x7
+    x17 = 0.09*x10
+    del x10
     x11 = qd1 + qd2
     x4 = -x11*x11
     del x11
     x14 = 0.09*x4
     del x4
-    x17 = 0.09*x10
-    del x10
-    x24 = 0.613125*c3
-    del c3
     x26 = s2*x14
     del s2, x14
     x29 = x6 + 0.1*x26 + x17
@@ -397,8 +396,12 @@ def _forward_dynamics(q, qd, tau):
     del x29
     x8 = -x17 + tau2
     del x17
+    x24 = 0.613125*c3
+    del c3
     x9 = -x24 + tau3
     del x24
+    x19 = 96.0*x9
+    del x9
     L2_1 = 55.55555555555556*x2
     x12 = x13 - x2*L2_1
     del x2, x13
@@ -410,8 +413,6 @@ def _forward_dynamics(q, qd, tau):
     del D_inv1, x15
     x18 = 55.55555555555556*x8
     del x8
-    x19 = 96.0*x9
-    del x9
     x20 = x18 - L2_1*x16
     del L2_1, x18
     return _stack([
@@ -455,51 +456,52 @@ def inverse_dynamics_derivatives(q, qd, qdd):
     c2 = torch.cos(q2)
     s2 = torch.sin(q2)
     c1, s1, c2, s2, = _materialized(c1, s1, c2, s2)
-    x0 = 9.81*s1
-    del s1
     x1 = 9.81*c1
     del c1
+    x0 = 9.81*s1
+    del s1
     x2 = -qd1*qd1
     x7 = x0 + 0.1*x2
     del x2
     x8 = x1 + 0.1*qdd1
+    x16 = -x8*s2 - x7*c2
+    del x7, x8
+    x9 = -x1*s2 - x0*c2
+    del x1
+    x4 = -0.07*x0
+    del x0
+    x21 = 0.09*x9
+    del x9
+    x31 = x4 + x21
+    del x4
+    x22 = 0.09*x16
+    del x16
     x11 = qd1 + qd2
     x12 = qdd1 + qdd2
+    x15 = 0.09*x12
+    del x12
     x13 = -x11*x11
     x14 = 0.09*x13
     del x13
-    x15 = 0.09*x12
-    del x12
-    x4 = -0.07*x0
-    x5 = -0.2*qd1
-    x9 = -x1*s2 - x0*c2
-    del x0, x1
-    x16 = -x8*s2 - x7*c2
-    del x7, x8
-    x18 = -s2*x5
-    del x5
+    x28 = -s2*x15 + c2*x14
+    del c2, x15, x14
+    x32 = x22 + 0.1*x28
+    del x28
     x20 = -0.18*x11
     del x11
-    x21 = 0.09*x9
-    del x9
-    x22 = 0.09*x16
-    del x16
+    x30 = s2*x20
+    del x20
+    x34 = 0.1*x30
+    x5 = -0.2*qd1
+    x18 = -s2*x5
+    del s2, x5
     x23 = 0.09*x18
     del x18
+    x33 = x23 + 0.1*x30
+    del x30
     x25 = -torch.sin(q3)
     x27 = 0.613125*x25
     del x25
-    x28 = -s2*x15 + c2*x14
-    del c2, x14, x15
-    x30 = s2*x20
-    del s2, x20
-    x31 = x4 + x21
-    del x4
-    x32 = x22 + 0.1*x28
-    del x28
-    x33 = x23 + 0.1*x30
-    x34 = 0.1*x30
-    del x30
     return _stack([
         x31,
         x32,
@@ -547,21 +549,25 @@ def forward_dynamics_derivatives(q, qd, tau):
     c2, c1, s1, s2, = _materialized(c2, c1, s1, s2)
     x2 = 0.009*c2 + 0.018
     x13 = 0.018*c2 + 0.024666666666666667
-    x0 = 9.81*s1
-    del s1
     x1 = 9.81*c1
     del c1
+    x0 = 9.81*s1
+    del s1
     x3 = -qd1*qd1
-    x6 = 0.07*x1
     x7 = x0 + 0.1*x3
     del x3
+    x6 = 0.07*x1
     x10 = c2*x1 - x7*s2
+    x17 = 0.09*x10
+    del x10
     x11 = qd1 + qd2
     x4 = -x11*x11
     x14 = 0.09*x4
     del x4
-    x17 = 0.09*x10
-    del x10
+    x32 = -0.18*x11
+    del x11
+    x39 = s2*x32
+    del x32
     x26 = s2*x14
     x29 = x6 + 0.1*x26 + x17
     del x6, x26
@@ -582,39 +588,28 @@ def forward_dynamics_derivatives(q, qd, tau):
     del x8
     x20 = x18 - L2_1*x16
     del x18
-    x21 = x1 + 0.1*x16
     x22 = x16 + x20
-    del x16, x20
-    x23 = 0.09*x22
-    del x22
-    x25 = -0.07*x0
-    x27 = -0.2*qd1
-    x28 = -c2*x0 - x1*s2
-    del x0, x1
+    del x20
+    x21 = x1 + 0.1*x16
+    del x16
     x30 = -c2*x7 - s2*x21
     del x7, x21
-    x31 = -s2*x27
-    del x27
-    x32 = -0.18*x11
-    del x11
+    x23 = 0.09*x22
+    del x22
+    x38 = c2*x14 - s2*x23
+    del x14, x23
+    x28 = -c2*x0 - x1*s2
+    del c2, x1
+    x25 = -0.07*x0
+    del x0
     x33 = 0.09*x28
     del x28
     x34 = 0.09*x30
     del x30
-    x35 = 0.09*x31
-    del x31
-    x36 = -torch.sin(q3)
-    x38 = c2*x14 - s2*x23
-    del c2, x14, x23
-    x39 = s2*x32
-    del s2, x32
     x40 = x25 + x33
     del x25
     x41 = x34 + 0.1*x38
     del x38
-    x42 = x35 + 0.1*x39
-    x43 = 0.1*x39
-    del x39
     x44 = -x40 + L2_1*x33
     del x40
     x45 = D_inv1*x44
@@ -631,8 +626,17 @@ def forward_dynamics_derivatives(q, qd, tau):
     del x34
     x51 = x50 - L2_1*x49
     del x50
+    x27 = -0.2*qd1
+    x31 = -s2*x27
+    del s2, x27
+    x35 = 0.09*x31
+    del x31
+    x36 = -torch.sin(q3)
     x52 = -58.86*x36
     del x36
+    x42 = x35 + 0.1*x39
+    x43 = 0.1*x39
+    del x39
     x53 = -x42 + L2_1*x35
     del x42
     x54 = D_inv1*x53
@@ -787,10 +791,10 @@ def potential_energy(q):
     s2 = torch.sin(q2)
     s3 = torch.sin(q3)
     c1, s1, c2, s2, s3, = _materialized(c1, s1, c2, s2, s3)
-    x0 = -9.81*s1
-    del s1
     x1 = -9.81*c1
     del c1
+    x0 = -9.81*s1
+    del s1
     x2 = 0.010000000000000002*x0
     x3 = x0*c2 + x1*s2
     del x1, c2, s2
@@ -832,42 +836,42 @@ def regressor(q, qd, qdd):
     c3 = torch.cos(q3)
     s3 = torch.sin(q3)
     c1, s1, c2, s2, c3, s3, = _materialized(c1, s1, c2, s2, c3, s3)
-    x0 = 9.81*s1
-    del s1
+    x13 = torch.sign(qd1)
+    x14 = torch.sign(qd1)*torch.sign(qd1)
+    x22 = torch.sign(qd2)
+    x23 = torch.sign(qd2)*torch.sign(qd2)
+    x24 = torch.sign(qd3)
+    x25 = torch.sign(qd3)*torch.sign(qd3)
     x1 = 9.81*c1
     del c1
+    x4 = 0.1*qdd1 + x1
+    x0 = 9.81*s1
+    del s1
     x2 = -qd1*qd1
     x3 = x0 + 0.1*x2
     del x2
-    x4 = 0.1*qdd1 + x1
     x5 = x3*c2 + x4*s2
     x6 = -x3*s2 + x4*c2
-    del x3, x4
+    del x4, x3
     x7 = qd1 + qd2
-    x8 = qdd1 + qdd2
     x9 = -x7*x7
     del x7
-    x10 = 9.81*s3
-    del s3
+    x8 = qdd1 + qdd2
     x11 = 9.81*c3
     del c3
-    x13 = torch.sign(qd1)
-    x14 = torch.sign(qd1)*torch.sign(qd1)
+    x10 = 9.81*s3
+    del s3
     x15 = c2*x8 + s2*x9
     x16 = s2*x8 - c2*x9
     del x9
     x17 = x6 + 0.1*x15
     del x15
-    x18 = -x5 - 0.1*x16
-    del x16
     x19 = -c2*x6 - s2*x5
     del c2, s2
+    x18 = -x5 - 0.1*x16
+    del x16
     x21 = -0.1*x19
     del x19
-    x22 = torch.sign(qd2)
-    x23 = torch.sign(qd2)*torch.sign(qd2)
-    x24 = torch.sign(qd3)
-    x25 = torch.sign(qd3)*torch.sign(qd3)
     return _stack([
         0.0,
         0.0,
@@ -1025,27 +1029,31 @@ def base_regressor(q, qd, qdd):
     c3 = torch.cos(q3)
     s3 = torch.sin(q3)
     c1, s1, c2, s2, c3, s3, = _materialized(c1, s1, c2, s2, c3, s3)
-    x0 = 9.81*s1
-    del s1
+    x13 = torch.sign(qd1)
+    x14 = torch.sign(qd1)*torch.sign(qd1)
+    x22 = torch.sign(qd2)
+    x23 = torch.sign(qd2)*torch.sign(qd2)
+    x24 = torch.sign(qd3)
+    x25 = torch.sign(qd3)*torch.sign(qd3)
     x1 = 9.81*c1
     del c1
+    x4 = 0.1*qdd1 + x1
+    x0 = 9.81*s1
+    del s1
     x2 = -qd1*qd1
     x3 = x0 + 0.1*x2
     del x2
-    x4 = 0.1*qdd1 + x1
     x5 = x3*c2 + x4*s2
     x6 = -x3*s2 + x4*c2
-    del x3, x4
+    del x4, x3
     x7 = qd1 + qd2
-    x8 = qdd1 + qdd2
     x9 = -x7*x7
     del x7
-    x10 = 9.81*s3
-    del s3
+    x8 = qdd1 + qdd2
     x11 = 9.81*c3
     del c3
-    x13 = torch.sign(qd1)
-    x14 = torch.sign(qd1)*torch.sign(qd1)
+    x10 = 9.81*s3
+    del s3
     x15 = c2*x8 + s2*x9
     x16 = s2*x8 - c2*x9
     del c2, s2, x9
@@ -1053,10 +1061,6 @@ def base_regressor(q, qd, qdd):
     del x15
     x18 = -x5 - 0.1*x16
     del x16
-    x22 = torch.sign(qd2)
-    x23 = torch.sign(qd2)*torch.sign(qd2)
-    x24 = torch.sign(qd3)
-    x25 = torch.sign(qd3)*torch.sign(qd3)
     return _stack([
         qdd1,
         x1,
@@ -1139,10 +1143,10 @@ def forward_kinematics(q):
     del c2, s2
     x2 = 0.1*c1
     del c1
-    x3 = 0.1*s1
-    del s1
     x4 = 0.15*x0 + 0.05*x1 + x2
     del x2
+    x3 = 0.1*s1
+    del s1
     x5 = 0.05*x0 - 0.15*x1 + x3
     del x3
     return _stack([
@@ -1177,18 +1181,18 @@ def link_poses(q):
     q1 = q[..., 0]
     q2 = q[..., 1]
     q3 = q[..., 2]
+    c3 = torch.cos(q3)
     c1 = torch.cos(q1)
     s1 = torch.sin(q1)
     c2 = torch.cos(q2)
     s2 = torch.sin(q2)
-    c3 = torch.cos(q3)
     s3 = torch.sin(q3)
-    c1, s1, c2, s2, c3, s3, = _materialized(c1, s1, c2, s2, c3, s3)
+    c3, c1, s1, c2, s2, s3, = _materialized(c3, c1, s1, c2, s2, s3)
+    x2 = 0.1*c1
+    x3 = 0.1*s1
     x0 = c1*c2 - s1*s2
     x1 = -c1*s2 - s1*c2
     del c2, s2
-    x2 = 0.1*c1
-    x3 = 0.1*s1
     return _stack([
         c1,
         -s1,
@@ -1262,10 +1266,10 @@ def tip_poses(q):
     del c2, s2
     x2 = 0.1*c1
     del c1
-    x3 = 0.1*s1
-    del s1
     x4 = 0.15*x0 + 0.05*x1 + x2
     del x2
+    x3 = 0.1*s1
+    del s1
     x5 = 0.05*x0 - 0.15*x1 + x3
     del x3
     return _stack([
@@ -1312,10 +1316,10 @@ def jacobian(q):
     x3 = 0.1*s1
     del s1
     x4 = 0.15*x0 + 0.05*x1 + x2
-    x5 = 0.05*x0 - 0.15*x1 + x3
-    del x0, x1
     x6 = -x2 + x4
     del x2
+    x5 = 0.05*x0 - 0.15*x1 + x3
+    del x0, x1
     x7 = -x3 + x5
     del x3
     return _stack([
@@ -1364,9 +1368,9 @@ def tool_jacobian(q):
     x3 = 0.1*s1
     del s1
     x4 = 0.15*x0 + 0.05*x1 + x2
-    x5 = 0.05*x0 - 0.15*x1 + x3
     x6 = -x2 + x4
     del x2
+    x5 = 0.05*x0 - 0.15*x1 + x3
     x7 = -x3 + x5
     del x3
     x8 = -x0*x5 - x1*x4
@@ -1421,9 +1425,9 @@ def tip_jacobians(q):
     x3 = 0.1*s1
     del s1
     x4 = 0.15*x0 + 0.05*x1 + x2
-    x5 = 0.05*x0 - 0.15*x1 + x3
     x6 = -x2 + x4
     del x2
+    x5 = 0.05*x0 - 0.15*x1 + x3
     x7 = -x3 + x5
     del x3
     x8 = -x0*x5 - x1*x4
@@ -1563,30 +1567,30 @@ def com_jacobian(q):
     del x2
     x7 = 0.06*s1 - 0.09*x3
     del x3
-    x8 = 0.0625*c3 + 0.15
-    del c3
     x10 = x0 + x6
     del x0
-    x11 = x1 + x7
-    del x1
     x12 = -0.06*c1 + x6
     del c1, x6
-    x13 = -0.06*s1 + x7
-    del s1, x7
-    x14 = x8 - 0.15
-    del x8
-    x15 = -0.7692307692307692*x11
-    del x11
     x16 = 0.7692307692307692*x10
     del x10
-    x17 = -0.7692307692307692*x13
-    del x13
     x18 = 0.7692307692307692*x12
     del x12
-    x19 = -0.04807692307692307*s3
-    del s3
+    x11 = x1 + x7
+    del x1
+    x13 = -0.06*s1 + x7
+    del s1, x7
+    x15 = -0.7692307692307692*x11
+    del x11
+    x17 = -0.7692307692307692*x13
+    del x13
+    x8 = 0.0625*c3 + 0.15
+    del c3
+    x14 = x8 - 0.15
+    del x8
     x20 = 0.7692307692307692*x14
     del x14
+    x19 = -0.04807692307692307*s3
+    del s3
     return _stack([
         x15,
         x17,
@@ -1629,25 +1633,25 @@ def centroidal_momentum_matrix(q):
     x5 = 0.1*s1
     del s1
     x6 = 0.09*x2 + 0.6*x4
-    x7 = -0.09*x3 + 0.6*x5
-    x8 = 0.0625*c3 + 0.15
-    x9 = 0.0625*s3
-    del s3
     x17 = 0.09*x2
     del x2
-    x18 = -0.09*x3
-    del x3
-    x23 = x4*x4 + x5*x5
-    x24 = x4*x17 + x5*x18
-    del x17, x18
-    x28 = 0.018 + 0.6*x23 + 2.0*x24
-    del x23, x24
-    x38 = 0.0375*c3 + 0.05541666666666666
-    del c3
     x39 = x0 + x6
     del x0
+    x7 = -0.09*x3 + 0.6*x5
+    x18 = -0.09*x3
+    del x3
+    x24 = x4*x17 + x5*x18
+    del x17, x18
     x40 = x1 + x7
     del x1
+    x9 = 0.0625*s3
+    del s3
+    x8 = 0.0625*c3 + 0.15
+    x38 = 0.0375*c3 + 0.05541666666666666
+    del c3
+    x23 = x4*x4 + x5*x5
+    x28 = 0.018 + 0.6*x23 + 2.0*x24
+    del x24, x23
     x44 = x28 + 0.0006666666666666669
     x45 = 0.7692307692307692*x8 + 0.7692307692307692*x39
     x46 = 0.7692307692307692*x9 + 0.7692307692307692*x40
@@ -1700,6 +1704,8 @@ def task_inertia(q):
     c2, c1, s1, s2, = _materialized(c2, c1, s1, s2)
     x2 = 0.009*c2 + 0.018
     x13 = 0.018*c2 + 0.024666666666666667
+    D_inv1 = 1.0/x13
+    del x13
     x0 = -s1*s2 + c2*c1
     x1 = -c2*s1 - c1*s2
     del c2, s2
@@ -1714,8 +1720,6 @@ def task_inertia(q):
     del x3
     x8 = -x4 + x6
     del x4
-    D_inv1 = 1.0/x13
-    del x13
     L2_1 = x2*D_inv1
     D2 = -x2*L2_1 + 0.018
     del x2
@@ -1726,15 +1730,15 @@ def task_inertia(q):
     x10 = x7 - x5*L2_1
     del x7, L2_1
     x11 = -x6*D_inv1
-    x12 = D_inv2*x9
     x14 = x5*D_inv1
     del D_inv1
-    x15 = D_inv2*x10
-    del D_inv2
+    x12 = D_inv2*x9
     x16 = -x6*x11 + x9*x12
     del x6, x9
     x17 = x5*x11 + x10*x12
     del x11, x12
+    x15 = D_inv2*x10
+    del D_inv2
     x18 = x5*x14 + x10*x15
     del x5, x10, x14, x15
     x19 = 1.0/x16
@@ -1776,20 +1780,35 @@ def task_bias(q, qd):
     c2, c1, s1, s2, = _materialized(c2, c1, s1, s2)
     x2 = 0.009*c2 + 0.018
     x13 = 0.018*c2 + 0.024666666666666667
+    D_inv1 = 1.0/x13
+    del x13
     x0 = -s1*s2 + c2*c1
     x1 = -c2*s1 - c1*s2
     x3 = 0.1*c1
+    x25 = 9.81*c1
+    del c1
     x4 = 0.1*s1
+    x24 = 9.81*s1
+    del s1
+    x27 = c2*x25 - s2*x24
+    del x24
+    x26 = 0.07*x25
+    del x25
+    x28 = 0.09*x27
+    del x27
+    x30 = x26 + x28
+    del x26
     x5 = 0.15*x0 + 0.05*x1 + x3
-    x6 = 0.05*x0 - 0.15*x1 + x4
     x7 = -x3 + x5
     del x3
+    x6 = 0.05*x0 - 0.15*x1 + x4
     x8 = -x4 + x6
     del x4
     x9 = -qd1*qd1
     x10 = 0.1*x9
     del x9
     x11 = c2*x10
+    del c2
     x12 = -s2*x10
     del x10
     x14 = qd1 + qd2
@@ -1798,30 +1817,21 @@ def task_bias(q, qd):
     x16 = x11 + 0.15*x15
     del x11
     x17 = x12 + 0.05*x15
+    x20 = 0.09*x15
+    del x15
+    x22 = s2*x20
+    del s2, x20
+    x21 = 0.09*x12
+    del x12
+    x23 = x21 + 0.1*x22
+    del x22
+    x44 = x23 + x30
+    del x30, x23
+    x45 = x21 + x28
+    del x28, x21
     x18 = x1*x17 + x0*x16
     x19 = x0*x17 - x1*x16
     del x0, x1, x16, x17
-    x20 = 0.09*x15
-    del x15
-    x21 = 0.09*x12
-    del x12
-    x22 = s2*x20
-    del x20
-    x23 = x21 + 0.1*x22
-    del x22
-    x24 = 9.81*s1
-    del s1
-    x25 = 9.81*c1
-    del c1
-    x26 = 0.07*x25
-    x27 = c2*x25 - s2*x24
-    del c2, s2, x24, x25
-    x28 = 0.09*x27
-    del x27
-    x30 = x26 + x28
-    del x26
-    D_inv1 = 1.0/x13
-    del x13
     L2_1 = x2*D_inv1
     D2 = -x2*L2_1 + 0.018
     del x2
@@ -1831,40 +1841,37 @@ def task_bias(q, qd):
     del x8
     x32 = x7 - x5*L2_1
     del x7
+    x46 = x45 - L2_1*x44
+    del x45, L2_1
     x33 = -x6*D_inv1
-    x34 = D_inv2*x31
     x35 = x5*D_inv1
     del D_inv1
-    x36 = D_inv2*x32
-    del D_inv2
+    x34 = D_inv2*x31
     x37 = -x6*x33 + x31*x34
     del x6, x31
-    x38 = x5*x33 + x32*x34
-    x39 = x5*x35 + x32*x36
-    del x5, x32
+    x36 = D_inv2*x32
+    del D_inv2
     x40 = 1.0/x37
     del x37
+    x47 = -x18 + x33*x44 + x34*x46
+    del x18
+    x48 = -x19 + x35*x44 + x36*x46
+    del x44, x19, x46
+    x38 = x5*x33 + x32*x34
+    del x33, x34
+    x39 = x5*x35 + x32*x36
+    del x5, x32, x35, x36
     x41 = x38*x40
     x42 = x39 - x38*x41
     del x38, x39
     x43 = 1.0/x42
     del x42
-    x44 = x23 + x30
-    del x23, x30
-    x45 = x21 + x28
-    del x21, x28
-    x46 = x45 - L2_1*x44
-    del L2_1, x45
-    x47 = -x18 + x33*x44 + x34*x46
-    del x18, x33, x34
-    x48 = -x19 + x35*x44 + x36*x46
-    del x19, x35, x36, x44, x46
     x49 = x48 - x41*x47
     del x48
     x50 = x43*x49
     del x43, x49
     x51 = x40*x47 - x41*x50
-    del x40, x41, x47
+    del x40, x47, x41
     return _stack([
         x51,
         x50,
@@ -1895,18 +1902,18 @@ def loop_residual(q):
     del c2, s2
     x2 = 0.1*c1
     del c1
-    x3 = 0.1*s1
-    del s1
     x4 = 0.3*x0 + x2
     del x0, x2
+    x3 = 0.1*s1
+    del s1
     x5 = -0.3*x1 + x3
     del x1, x3
     x8 = 0.25*c3 + 0.3
     del c3
-    x9 = 0.25*s3
-    del s3
     x11 = x4 - x8
     del x4, x8
+    x9 = 0.25*s3
+    del s3
     x12 = x5 - x9
     del x5, x9
     return _stack([
@@ -1944,18 +1951,18 @@ def constraint_jacobian(q):
     del s1
     x4 = 0.3*x0 + x2
     del x0
-    x5 = -0.3*x1 + x3
-    del x1
     x6 = -x2 + x4
     del x2
+    x5 = -0.3*x1 + x3
+    del x1
     x7 = -x3 + x5
     del x3
     x8 = 0.25*c3 + 0.3
     del c3
-    x9 = 0.25*s3
-    del s3
     x10 = x8 - 0.3
     del x8
+    x9 = 0.25*s3
+    del s3
     return _stack([
         -x5,
         -x7,
@@ -2001,25 +2008,25 @@ def constraint_bias(q, qd):
     x4 = qd1 + qd2
     x5 = -x4*x4
     del x4
-    x6 = -qd3*qd3
-    x7 = c1*c2 - s1*s2
-    x8 = -c1*s2 - s1*c2
-    del c1, s1, c2, s2
     x15 = x2 + 0.3*x5
     del x2, x5
-    x16 = x7*x15 + x3*x8
-    x17 = -x8*x15 + x3*x7
-    del x3, x7, x8, x15
+    x6 = -qd3*qd3
     x21 = 0.25*x6
     del x6
     x22 = c3*x21
     del c3
     x23 = s3*x21
     del s3, x21
+    x7 = c1*c2 - s1*s2
+    x8 = -c1*s2 - s1*c2
+    del c1, s1, c2, s2
+    x16 = x7*x15 + x3*x8
+    x17 = -x8*x15 + x3*x7
+    del x3, x15, x7, x8
     x24 = x16 - x22
-    del x16, x22
+    del x22, x16
     x25 = x17 - x23
-    del x17, x23
+    del x23, x17
     return _stack([
         x24,
         x25,
@@ -2056,104 +2063,104 @@ def constrained_forward_dynamics(q, qd, tau):
     c2, c1, s1, s2, c3, s3, = _materialized(c2, c1, s1, s2, c3, s3)
     x2 = 0.009*c2 + 0.018
     x13 = 0.018*c2 + 0.024666666666666667
+    D_inv1 = 1.0/x13
+    del x13
     x0 = 9.81*s1
     x1 = 9.81*c1
     x3 = -qd1*qd1
-    x6 = 0.07*x1
     x7 = x0 + 0.1*x3
     del x0
+    x23 = 0.1*x3
+    del x3
+    x6 = 0.07*x1
     x10 = c2*x1 - x7*s2
     del x1, x7
+    x17 = 0.09*x10
+    del x10
     x11 = qd1 + qd2
     x4 = -x11*x11
     del x11
     x14 = 0.09*x4
-    x17 = 0.09*x10
-    del x10
-    x24 = 0.613125*c3
     x26 = s2*x14
     del x14
     x29 = x6 + 0.1*x26 + x17
     del x6, x26
+    x38 = -x29 + tau1
+    del x29
+    x39 = -x17 + tau2
+    del x17
+    x24 = 0.613125*c3
+    x40 = -x24 + tau3
+    del x24
+    x42 = 96.0*x40
+    del x40
     x5 = -s1*s2 + c2*c1
     x8 = -c2*s1 - c1*s2
     x9 = 0.1*c1
     del c1
     x12 = 0.1*s1
     del s1
-    x15 = 0.3*x5 + x9
-    x16 = -0.3*x8 + x12
-    x18 = -x9 + x15
-    del x9
-    x19 = -x12 + x16
-    del x12
-    x20 = 0.25*c3 + 0.3
-    x21 = 0.25*s3
-    x22 = x20 - 0.3
-    del x20
-    x23 = 0.1*x3
-    del x3
     x25 = c2*x23
     del c2
     x27 = -s2*x23
-    del s2, x23
-    x28 = -qd3*qd3
+    del x23, s2
     x30 = 0.3*x4 + x25
     del x4, x25
-    x31 = x8*x27 + x5*x30
-    x32 = x5*x27 - x8*x30
-    del x5, x8, x27, x30
+    x15 = 0.3*x5 + x9
+    x18 = -x9 + x15
+    del x9
+    x16 = -0.3*x8 + x12
+    x19 = -x12 + x16
+    del x12
+    x20 = 0.25*c3 + 0.3
+    x22 = x20 - 0.3
+    del x20
+    x21 = 0.25*s3
+    x28 = -qd3*qd3
     x33 = 0.25*x28
     del x28
     x34 = c3*x33
     del c3
     x35 = s3*x33
     del s3, x33
+    x31 = x8*x27 + x5*x30
+    x32 = x5*x27 - x8*x30
+    del x5, x8, x27, x30
     x36 = x31 - x34
-    del x31, x34
+    del x34, x31
     x37 = x32 - x35
-    del x32, x35
-    D_inv1 = 1.0/x13
-    del x13
+    del x35, x32
     L2_1 = x2*D_inv1
     D2 = -x2*L2_1 + 0.018
     del x2
     D_inv2 = 1.0/D2
     del D2
-    x38 = -x29 + tau1
-    del x29
-    x39 = -x17 + tau2
-    del x17
-    x40 = -x24 + tau3
-    del x24
     x41 = x39 - L2_1*x38
     del x39
-    x42 = 96.0*x40
-    del x40
     x43 = D_inv2*x41
     del x41
     x44 = D_inv1*x38 - L2_1*x43
     del x38
+    x56 = x21*x42 + x36 - x19*x43 - x16*x44
+    del x36
+    x57 = -x22*x42 + x37 + x18*x43 + x15*x44
+    del x37
     x45 = -x19 + x16*L2_1
     x46 = x18 - x15*L2_1
     x47 = -x16*D_inv1
     x48 = D_inv2*x45
     x49 = 96.0*x21
-    x50 = x15*D_inv1
-    x51 = D_inv2*x46
-    x52 = -96.0*x22
     x53 = x21*x49 - x16*x47 + x45*x48
     del x45
     x54 = -x22*x49 + x15*x47 + x46*x48
     del x47, x48, x49
-    x55 = -x22*x52 + x15*x50 + x46*x51
-    del x46, x50, x51, x52
-    x56 = x21*x42 + x36 - x19*x43 - x16*x44
-    del x36
-    x57 = -x22*x42 + x37 + x18*x43 + x15*x44
-    del x37
     x58 = 1.0/x53
     del x53
+    x50 = x15*D_inv1
+    x51 = D_inv2*x46
+    x52 = -96.0*x22
+    x55 = -x22*x52 + x15*x50 + x46*x51
+    del x46, x50, x51, x52
     x59 = x54*x58
     x60 = x55 - x54*x59
     del x54, x55
@@ -2170,11 +2177,9 @@ def constrained_forward_dynamics(q, qd, tau):
     x66 = x19*x64 - x18*x63
     del x18, x19
     x67 = -x21*x64 + x22*x63
-    del x21, x22, x63, x64
+    del x22, x21, x63, x64
     x68 = x66 - L2_1*x65
     del x66
-    x69 = 96.0*x67
-    del x67
     x70 = D_inv2*x68
     del D_inv2, x68
     x71 = D_inv1*x65 - L2_1*x70
@@ -2183,6 +2188,8 @@ def constrained_forward_dynamics(q, qd, tau):
     del x44, x71
     x73 = x43 + x70
     del x43, x70
+    x69 = 96.0*x67
+    del x67
     x74 = x42 + x69
     del x42, x69
     return _stack([
@@ -2224,114 +2231,114 @@ def stabilized_forward_dynamics(q, qd, tau, baumgarte):
     c2, c1, s1, s2, c3, s3, = _materialized(c2, c1, s1, s2, c3, s3)
     x2 = 0.009*c2 + 0.018
     x13 = 0.018*c2 + 0.024666666666666667
+    D_inv1 = 1.0/x13
+    del x13
     x0 = 9.81*s1
     x1 = 9.81*c1
     x3 = -qd1*qd1
-    x6 = 0.07*x1
     x7 = x0 + 0.1*x3
     del x0
+    x23 = 0.1*x3
+    del x3
+    x6 = 0.07*x1
     x10 = c2*x1 - x7*s2
     del x1, x7
+    x17 = 0.09*x10
+    del x10
     x11 = qd1 + qd2
     x4 = -x11*x11
     del x11
     x14 = 0.09*x4
-    x17 = 0.09*x10
-    del x10
-    x24 = 0.613125*c3
     x26 = s2*x14
     del x14
     x29 = x6 + 0.1*x26 + x17
     del x6, x26
+    x46 = -x29 + tau1
+    del x29
+    x47 = -x17 + tau2
+    del x17
+    x24 = 0.613125*c3
+    x48 = -x24 + tau3
+    del x24
+    x50 = 96.0*x48
+    del x48
     x5 = -s1*s2 + c2*c1
     x8 = -c2*s1 - c1*s2
     x9 = 0.1*c1
     del c1
     x12 = 0.1*s1
     del s1
+    x25 = c2*x23
+    del c2
+    x27 = -s2*x23
+    del x23, s2
+    x30 = 0.3*x4 + x25
+    del x4, x25
     x15 = 0.3*x5 + x9
-    x16 = -0.3*x8 + x12
     x18 = -x9 + x15
     del x9
+    x16 = -0.3*x8 + x12
     x19 = -x12 + x16
     del x12
     x20 = 0.25*c3 + 0.3
     x21 = 0.25*s3
     x22 = x20 - 0.3
-    x23 = 0.1*x3
-    del x3
-    x25 = c2*x23
-    del c2
-    x27 = -s2*x23
-    del s2, x23
+    x38 = x15 - x20
+    del x20
     x28 = -qd3*qd3
-    x30 = 0.3*x4 + x25
-    del x4, x25
-    x31 = x8*x27 + x5*x30
-    x32 = x5*x27 - x8*x30
-    del x5, x8, x27, x30
     x33 = 0.25*x28
     del x28
     x34 = c3*x33
     del c3
     x35 = s3*x33
     del s3, x33
+    x31 = x8*x27 + x5*x30
+    x32 = x5*x27 - x8*x30
+    del x5, x8, x27, x30
     x36 = x31 - x34
-    del x31, x34
+    del x34, x31
     x37 = x32 - x35
-    del x32, x35
-    x38 = x15 - x20
-    del x20
+    del x35, x32
     x39 = x16 - x21
     x40 = 2.0*baumgarte_alpha
     x41 = baumgarte_beta*baumgarte_beta
     x42 = x21*qd3 - qd1*x16 - qd2*x19
     x43 = x36 + x38*x41 + x40*x42
-    del x36, x38, x42
+    del x38, x36, x42
     x44 = -x22*qd3 + qd1*x15 + qd2*x18
     x45 = x37 + x39*x41 + x40*x44
     del x37, x39, x40, x41, x44
-    D_inv1 = 1.0/x13
-    del x13
     L2_1 = x2*D_inv1
     D2 = -x2*L2_1 + 0.018
     del x2
     D_inv2 = 1.0/D2
     del D2
-    x46 = -x29 + tau1
-    del x29
-    x47 = -x17 + tau2
-    del x17
-    x48 = -x24 + tau3
-    del x24
     x49 = x47 - L2_1*x46
     del x47
-    x50 = 96.0*x48
-    del x48
     x51 = D_inv2*x49
     del x49
     x52 = D_inv1*x46 - L2_1*x51
     del x46
+    x64 = x21*x50 + x43 - x19*x51 - x16*x52
+    del x43
+    x65 = -x22*x50 + x45 + x18*x51 + x15*x52
+    del x45
     x53 = -x19 + x16*L2_1
     x54 = x18 - x15*L2_1
     x55 = -x16*D_inv1
     x56 = D_inv2*x53
     x57 = 96.0*x21
-    x58 = x15*D_inv1
-    x59 = D_inv2*x54
-    x60 = -96.0*x22
     x61 = x21*x57 - x16*x55 + x53*x56
     del x53
     x62 = -x22*x57 + x15*x55 + x54*x56
     del x55, x56, x57
-    x63 = -x22*x60 + x15*x58 + x54*x59
-    del x54, x58, x59, x60
-    x64 = x21*x50 + x43 - x19*x51 - x16*x52
-    del x43
-    x65 = -x22*x50 + x45 + x18*x51 + x15*x52
-    del x45
     x66 = 1.0/x61
     del x61
+    x58 = x15*D_inv1
+    x59 = D_inv2*x54
+    x60 = -96.0*x22
+    x63 = -x22*x60 + x15*x58 + x54*x59
+    del x54, x58, x59, x60
     x67 = x62*x66
     x68 = x63 - x62*x67
     del x62, x63
@@ -2351,8 +2358,6 @@ def stabilized_forward_dynamics(q, qd, tau, baumgarte):
     del x21, x22, x71, x72
     x76 = x74 - L2_1*x73
     del x74
-    x77 = 96.0*x75
-    del x75
     x78 = D_inv2*x76
     del D_inv2, x76
     x79 = D_inv1*x73 - L2_1*x78
@@ -2361,6 +2366,8 @@ def stabilized_forward_dynamics(q, qd, tau, baumgarte):
     del x52, x79
     x81 = x51 + x78
     del x51, x78
+    x77 = 96.0*x75
+    del x75
     x82 = x50 + x77
     del x50, x77
     return _stack([
@@ -2399,107 +2406,108 @@ def constraint_forces(q, qd, tau):
     c2, c1, s1, s2, c3, s3, = _materialized(c2, c1, s1, s2, c3, s3)
     x2 = 0.009*c2 + 0.018
     x13 = 0.018*c2 + 0.024666666666666667
+    D_inv1 = 1.0/x13
+    del x13
     x0 = 9.81*s1
     x1 = 9.81*c1
     x3 = -qd1*qd1
-    x6 = 0.07*x1
     x7 = x0 + 0.1*x3
     del x0
+    x23 = 0.1*x3
+    del x3
+    x6 = 0.07*x1
     x10 = c2*x1 - x7*s2
     del x1, x7
+    x17 = 0.09*x10
+    del x10
     x11 = qd1 + qd2
     x4 = -x11*x11
     del x11
     x14 = 0.09*x4
-    x17 = 0.09*x10
-    del x10
-    x24 = 0.613125*c3
     x26 = s2*x14
     del x14
     x29 = x6 + 0.1*x26 + x17
     del x6, x26
+    x38 = -x29 + tau1
+    del x29
+    x39 = -x17 + tau2
+    del x17
+    x24 = 0.613125*c3
+    x40 = -x24 + tau3
+    del x24
+    x42 = 96.0*x40
+    del x40
     x5 = -s1*s2 + c2*c1
     x8 = -c2*s1 - c1*s2
     x9 = 0.1*c1
     del c1
     x12 = 0.1*s1
     del s1
-    x15 = 0.3*x5 + x9
-    x16 = -0.3*x8 + x12
-    x18 = -x9 + x15
-    del x9
-    x19 = -x12 + x16
-    del x12
-    x20 = 0.25*c3 + 0.3
-    x21 = 0.25*s3
-    x22 = x20 - 0.3
-    del x20
-    x23 = 0.1*x3
-    del x3
     x25 = c2*x23
     del c2
     x27 = -s2*x23
-    del s2, x23
-    x28 = -qd3*qd3
+    del x23, s2
     x30 = 0.3*x4 + x25
     del x4, x25
-    x31 = x8*x27 + x5*x30
-    x32 = x5*x27 - x8*x30
-    del x5, x8, x27, x30
+    x15 = 0.3*x5 + x9
+    x18 = -x9 + x15
+    del x9
+    x16 = -0.3*x8 + x12
+    x19 = -x12 + x16
+    del x12
+    x20 = 0.25*c3 + 0.3
+    x22 = x20 - 0.3
+    del x20
+    x21 = 0.25*s3
+    x28 = -qd3*qd3
     x33 = 0.25*x28
     del x28
     x34 = c3*x33
     del c3
     x35 = s3*x33
     del s3, x33
+    x31 = x8*x27 + x5*x30
+    x32 = x5*x27 - x8*x30
+    del x5, x8, x27, x30
     x36 = x31 - x34
-    del x31, x34
+    del x34, x31
     x37 = x32 - x35
-    del x32, x35
-    D_inv1 = 1.0/x13
-    del x13
+    del x35, x32
     L2_1 = x2*D_inv1
     D2 = -x2*L2_1 + 0.018
     del x2
     D_inv2 = 1.0/D2
     del D2
-    x38 = -x29 + tau1
-    del x29
-    x39 = -x17 + tau2
-    del x17
-    x40 = -x24 + tau3
-    del x24
     x41 = x39 - L2_1*x38
     del x39
-    x42 = 96.0*x40
-    del x40
     x43 = D_inv2*x41
     del x41
     x44 = D_inv1*x38 - L2_1*x43
     del x38
+    x56 = x21*x42 + x36 - x19*x43 - x16*x44
+    del x36
+    x57 = -x22*x42 + x37 + x18*x43 + x15*x44
+    del x42, x37, x43, x44
     x45 = -x19 + x16*L2_1
+    del x19
     x46 = x18 - x15*L2_1
-    del L2_1
+    del x18, L2_1
     x47 = -x16*D_inv1
-    x48 = D_inv2*x45
-    x49 = 96.0*x21
     x50 = x15*D_inv1
     del D_inv1
+    x48 = D_inv2*x45
     x51 = D_inv2*x46
     del D_inv2
-    x52 = -96.0*x22
+    x49 = 96.0*x21
     x53 = x21*x49 - x16*x47 + x45*x48
-    del x45
+    del x16, x21, x45
     x54 = -x22*x49 + x15*x47 + x46*x48
     del x47, x48, x49
-    x55 = -x22*x52 + x15*x50 + x46*x51
-    del x46, x50, x51, x52
-    x56 = x21*x42 + x36 - x19*x43 - x16*x44
-    del x16, x19, x21, x36
-    x57 = -x22*x42 + x37 + x18*x43 + x15*x44
-    del x15, x18, x22, x37, x42, x43, x44
     x58 = 1.0/x53
     del x53
+    x52 = -96.0*x22
+    x55 = -x22*x52 + x15*x50 + x46*x51
+    del x15, x22, x46, x50, x51, x52
     x59 = x54*x58
     x60 = x55 - x54*x59
     del x54, x55
@@ -2546,61 +2554,62 @@ def constrained_inverse_dynamics(q, qd, qdd):
     x0 = -s1*s2 + c1*c2
     x1 = -s1*c2 - c1*s2
     x2 = 0.1*c1
-    x3 = 0.1*s1
     x4 = 0.3*x0 + x2
     del x0
-    x5 = -0.3*x1 + x3
-    del x1
     x6 = -x2 + x4
     del x2
+    x15 = 9.81*c1
+    del c1
+    x3 = 0.1*s1
+    x5 = -0.3*x1 + x3
+    del x1
     x7 = -x3 + x5
     del x3
-    x8 = 0.25*c3 + 0.3
+    x14 = 9.81*s1
+    del s1
     x9 = 0.25*s3
     del s3
+    x8 = 0.25*c3 + 0.3
     x10 = x8 - 0.3
     del x8
+    x27 = 0.613125*c3 + 0.010416666666666666*qdd3
+    del c3
     x11 = x7*x7 + x9*x9
-    x12 = -x6*x7 - x9*x10
-    x13 = x6*x6 + x10*x10
     D_inv1 = 1.0/x11
     del x11
+    x12 = -x6*x7 - x9*x10
+    x13 = x6*x6 + x10*x10
     L2_1 = x12*D_inv1
     D2 = x13 - x12*L2_1
     del x12, x13
     D_inv2 = 1.0/D2
     del D2
-    x14 = 9.81*s1
-    del s1
-    x15 = 9.81*c1
-    del c1
     x16 = -qd1*qd1
-    x17 = 0.07*x15 + 0.006666666666666668*qdd1
     x18 = x14 + 0.1*x16
     del x14, x16
+    x17 = 0.07*x15 + 0.006666666666666668*qdd1
     x19 = x15 + 0.1*qdd1
     del x15
     x20 = c2*x19 - s2*x18
     del x18, x19
     x21 = qd1 + qd2
-    x22 = qdd1 + qdd2
     x23 = -x21*x21
     del x21
     x24 = 0.09*x23
     del x23
-    x25 = 0.09*x22
+    x22 = qdd1 + qdd2
     x26 = 0.09*x20 + 0.018*x22
-    del x20, x22
-    x27 = 0.613125*c3 + 0.010416666666666666*qdd3
-    del c3
-    x28 = c2*x25 + s2*x24
-    del c2, s2, x24, x25
-    x29 = x17 + 0.1*x28 + x26
-    del x17, x28
+    del x20
     x30 = -x7*x26 + x9*x27
     del x7, x9
     x31 = x6*x26 - x10*x27
-    del x6, x10, x26, x27
+    del x6, x10, x27
+    x25 = 0.09*x22
+    del x22
+    x28 = c2*x25 + s2*x24
+    del c2, s2, x24, x25
+    x29 = x17 + 0.1*x28 + x26
+    del x17, x26, x28
     x32 = x31 - L2_1*x30
     del x31
     x33 = D_inv2*x32
@@ -2650,15 +2659,15 @@ def reduced_mass_matrix(q):
     del x3
     x8 = 0.25*c3 + 0.3
     del c3
-    x9 = 0.25*s3
-    del s3
     x10 = x8 - 0.3
     del x8
+    x9 = 0.25*s3
+    del s3
     x11 = x7*x7 + x9*x9
-    x12 = -x6*x7 - x9*x10
-    x13 = x6*x6 + x10*x10
     D_inv1 = 1.0/x11
     del x11
+    x12 = -x6*x7 - x9*x10
+    x13 = x6*x6 + x10*x10
     L2_1 = x12*D_inv1
     D2 = x13 - x12*L2_1
     del x12, x13
@@ -2723,50 +2732,64 @@ def reduced_bias(q, qd):
     x0 = -s1*s2 + c1*c2
     x1 = -s1*c2 - c1*s2
     x2 = 0.1*c1
+    x35 = 9.81*c1
+    del c1
     x3 = 0.1*s1
+    x34 = 9.81*s1
+    del s1
     x4 = 0.3*x0 + x2
-    x5 = -0.3*x1 + x3
     x6 = -x2 + x4
     del x2
+    x5 = -0.3*x1 + x3
     x7 = -x3 + x5
     del x3
     x8 = 0.25*c3 + 0.3
-    x9 = 0.25*s3
     x10 = x8 - 0.3
     del x8
+    x9 = 0.25*s3
     x11 = x7*x7 + x9*x9
-    x12 = -x6*x7 - x9*x10
-    x13 = x6*x6 + x10*x10
     D_inv1 = 1.0/x11
     del x11
+    x12 = -x6*x7 - x9*x10
+    x13 = x6*x6 + x10*x10
     L2_1 = x12*D_inv1
     D2 = x13 - x12*L2_1
     del x12, x13
     D_inv2 = 1.0/D2
     del D2
     x14 = -qd1*qd1
+    x37 = 0.1*x14 + x34
+    del x34
     x15 = 0.1*x14
+    del x14
+    x38 = c2*x35 - s2*x37
+    del x37
+    x36 = 0.07*x35
+    del x35
     x16 = c2*x15
     x17 = -s2*x15
     del x15
     x18 = qd1 + qd2
     x19 = -x18*x18
     del x18
-    x20 = -qd3*qd3
     x21 = x16 + 0.3*x19
     del x16
+    x39 = 0.09*x19
+    del x19
+    x20 = -qd3*qd3
+    x24 = 0.25*x20
+    del x20
+    x26 = s3*x24
+    del s3
+    x25 = c3*x24
+    del x24
     x22 = x1*x17 + x0*x21
     x23 = x0*x17 - x1*x21
     del x0, x1, x17, x21
-    x24 = 0.25*x20
-    del x20
-    x25 = c3*x24
-    x26 = s3*x24
-    del s3, x24
     x27 = x22 - x25
-    del x22, x25
+    del x25, x22
     x28 = x23 - x26
-    del x23, x26
+    del x26, x23
     x29 = x28 - L2_1*x27
     del x28
     x30 = D_inv2*x29
@@ -2776,30 +2799,20 @@ def reduced_bias(q, qd):
     x32 = x7*x31 - x6*x30
     x33 = -x9*x31 + x10*x30
     del x30, x31
-    x34 = 9.81*s1
-    del s1
-    x35 = 9.81*c1
-    del c1
-    x36 = 0.07*x35
-    x37 = 0.1*x14 + x34
-    del x14, x34
-    x38 = c2*x35 - s2*x37
-    del x35, x37
-    x39 = 0.09*x19
-    del x19
-    x40 = 0.09*x32
-    x41 = 0.018*x32 + 0.09*x38
-    del x32, x38
     x42 = 0.613125*c3 + 0.010416666666666666*x33
     del c3, x33
-    x43 = c2*x40 + s2*x39
-    del c2, s2, x39, x40
-    x44 = x36 + x41 + 0.1*x43
-    del x36, x43
+    x41 = 0.018*x32 + 0.09*x38
+    del x38
     x45 = -x7*x41 + x9*x42
     del x7, x9
     x46 = x6*x41 - x10*x42
-    del x6, x10, x41, x42
+    del x6, x10, x42
+    x40 = 0.09*x32
+    del x32
+    x43 = c2*x40 + s2*x39
+    del c2, s2, x39, x40
+    x44 = x36 + x41 + 0.1*x43
+    del x36, x41, x43
     x47 = x46 - L2_1*x45
     del x46
     x48 = D_inv2*x47
@@ -2841,18 +2854,18 @@ def actuation_margin(q):
     del s1
     x4 = 0.3*x0 + x2
     del x0
-    x5 = -0.3*x1 + x3
-    del x1
     x6 = -x2 + x4
     del x2, x4
+    x5 = -0.3*x1 + x3
+    del x1
     x7 = -x3 + x5
     del x3, x5
     x8 = 0.25*c3 + 0.3
     del c3
-    x9 = 0.25*s3
-    del s3
     x10 = x8 - 0.3
     del x8
+    x9 = 0.25*s3
+    del s3
     x11 = x7*x7 + x9*x9
     x12 = -x6*x7 - x9*x10
     del x7, x9

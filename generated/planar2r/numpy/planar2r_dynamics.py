@@ -94,31 +94,32 @@ def _inverse_dynamics(q, qd, qdd, p):
     x2 = m2*l2
     x3 = m2*l2*l2
     c1 = numpy.cos(q1)
+    x5 = g*c1
+    del c1
+    x10 = x1*qdd1 + x0*x5
+    del x0, x1
+    x12 = x5 + l1*qdd1
+    del x5
     s1 = numpy.sin(q1)
     x4 = g*s1
     del s1
-    x5 = g*c1
-    del c1
     x6 = -qd1*qd1
-    x10 = x1*qdd1 + x0*x5
-    del x0, x1
     x11 = x4 + l1*x6
     del x4, x6
-    x12 = x5 + l1*qdd1
-    del x5
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
     x14 = -x11*s2 + x12*c2
-    del x11, x12
+    del x12, x11
     x15 = qd1 + qd2
-    x16 = qdd1 + qdd2
     x17 = -x15*x15
     del x15
     x18 = x2*x17
     del x17
-    x19 = x2*x16
+    x16 = qdd1 + qdd2
     x21 = x3*x16 + x2*x14
-    del x2, x3, x14, x16
+    del x3, x14
+    x19 = x2*x16
+    del x2, x16
     x23 = s2*x18 + c2*x19
     del c2, s2, x18, x19
     x26 = x10 + l1*x23 + x21
@@ -198,13 +199,13 @@ def coriolis_vector(q, qd, p):
     s2 = numpy.sin(q2)
     x9 = -x7*s2
     del x7
+    x14 = x2*x9
+    del x9
     x10 = qd1 + qd2
     x11 = -x10*x10
     del x10
     x12 = x2*x11
-    del x11
-    x14 = x2*x9
-    del x2, x9
+    del x2, x11
     x16 = s2*x12
     del s2, x12
     x18 = x14 + l1*x16
@@ -240,13 +241,13 @@ def coriolis_matrix(q, qd, p):
     s2 = numpy.sin(q2)
     x13 = -x11*s2
     del x11
+    x18 = x6*x13
+    del x13
     x14 = qd1 + qd2
     x15 = -2.0*x14
     del x14
     x16 = x6*x15
-    del x15
-    x18 = x6*x13
-    del x6, x13
+    del x6, x15
     x20 = s2*x16
     del s2, x16
     x22 = x18 + l1*x20
@@ -279,17 +280,17 @@ def gravity_vector(q, p):
     x0 = l1*m1 + l1*m2
     x2 = m2*l2
     c1 = numpy.cos(q1)
-    s1 = numpy.sin(q1)
-    x4 = g*s1
-    del s1
     x5 = g*c1
     del c1
     x6 = x0*x5
     del x0
+    s1 = numpy.sin(q1)
+    x4 = g*s1
+    del s1
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
     x8 = -x4*s2 + x5*c2
-    del x4, x5, c2, s2
+    del x5, x4, c2, s2
     x9 = x2*x8
     del x2, x8
     x10 = x6 + x9
@@ -333,9 +334,9 @@ def tip_wrench(q, f_tip, p):
     l2 = p[1]
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
-    x5 = f_tip6 + l2*f_tip2
     x7 = s2*f_tip1 + c2*f_tip2
     del c2, s2
+    x5 = f_tip6 + l2*f_tip2
     x11 = x5 + l1*x7
     del x7
     tau_tip = numpy.empty(batch + (2,))
@@ -372,28 +373,30 @@ def _forward_dynamics(q, qd, tau, p):
     x8 = x2*c2
     x10 = x1 + l1*x8 + x6
     del x1, x8
+    D_inv1 = 1.0/x10
+    del x10
     x0 = m2*l1 + l1*m1
     c1 = numpy.cos(q1)
+    x7 = c1*g
+    del c1
+    x11 = x0*x7
+    del x0
     s1 = numpy.sin(q1)
     x4 = s1*g
     del s1
-    x7 = c1*g
-    del c1
     x9 = -qd1*qd1
-    x11 = x0*x7
-    del x0
     x12 = x4 + l1*x9
     del x4, x9
     s2 = numpy.sin(q2)
     x14 = c2*x7 - x12*s2
     del c2, x7, x12
+    x21 = x2*x14
+    del x14
     x15 = qd1 + qd2
     x17 = -x15*x15
     del x15
     x18 = x2*x17
-    del x17
-    x21 = x2*x14
-    del x2, x14
+    del x2, x17
     x23 = s2*x18
     del s2, x18
     x26 = x11 + l1*x23 + x21
@@ -402,8 +405,6 @@ def _forward_dynamics(q, qd, tau, p):
     del x26
     x16 = -x21 + tau2
     del x21
-    D_inv1 = 1.0/x10
-    del x10
     L2_1 = x6*D_inv1
     D2 = x3 - x6*L2_1
     del x3, x6
@@ -414,7 +415,7 @@ def _forward_dynamics(q, qd, tau, p):
     x20 = D_inv2*x19
     del D_inv2, x19
     x22 = x13*D_inv1 - L2_1*x20
-    del x13, D_inv1, L2_1
+    del D_inv1, x13, L2_1
     qdd = numpy.empty(batch + (2,))
     qdd[..., 0] = x22
     qdd[..., 1] = x20
@@ -458,55 +459,55 @@ def inverse_dynamics_derivatives(q, qd, qdd, p):
     x0 = m2*l1 + l1*m1
     x2 = m2*l2
     c1 = numpy.cos(q1)
+    x5 = c1*g
+    del c1
     s1 = numpy.sin(q1)
     x4 = s1*g
     del s1
-    x5 = c1*g
-    del c1
+    x8 = -x0*x4
+    del x0
     x6 = -qd1*qd1
     x11 = x4 + l1*x6
     del x6
     x12 = x5 + l1*qdd1
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
+    x13 = -x5*s2 - x4*c2
+    del x5, x4
+    x20 = -x12*s2 - x11*c2
+    del x11, x12
+    x27 = x2*x13
+    del x13
+    x32 = x8 + x27
+    del x8
+    x28 = x2*x20
+    del x20
     x15 = qd1 + qd2
     x16 = qdd1 + qdd2
+    x19 = x2*x16
+    del x16
     x17 = -x15*x15
     x18 = x2*x17
     del x17
-    x19 = x2*x16
-    del x16
-    x7 = -2.0*qd1
-    x8 = -x0*x4
-    del x0
-    x9 = l1*x7
-    del x7
-    x13 = -x5*s2 - x4*c2
-    del x4, x5
-    x20 = -x12*s2 - x11*c2
-    del x11, x12
-    x22 = -s2*x9
-    del x9
+    x30 = -s2*x19 + c2*x18
+    del c2, x19, x18
+    x33 = x28 + l1*x30
+    del x30
     x24 = -2.0*x15
     del x15
     x25 = x2*x24
     del x24
-    x27 = x2*x13
-    del x13
-    x28 = x2*x20
-    del x20
+    x31 = s2*x25
+    del x25
+    x35 = l1*x31
+    x7 = -2.0*qd1
+    x9 = l1*x7
+    del x7
+    x22 = -s2*x9
+    del s2, x9
     x29 = x2*x22
     del x2, x22
-    x30 = -s2*x19 + c2*x18
-    del c2, x18, x19
-    x31 = s2*x25
-    del s2, x25
-    x32 = x8 + x27
-    del x8
-    x33 = x28 + l1*x30
-    del x30
     x34 = x29 + l1*x31
-    x35 = l1*x31
     del x31
     dtau_dx = numpy.empty(batch + (2, 4))
     dtau_dx[..., 0, 0] = x32
@@ -552,25 +553,41 @@ def forward_dynamics_derivatives(q, qd, tau, p):
     x8 = x2*c2
     x10 = x1 + l1*x8 + x6
     del x1, x8
+    D_inv1 = 1.0/x10
+    del x10
     x0 = m2*l1 + l1*m1
     c1 = numpy.cos(q1)
+    x7 = c1*g
+    del c1
     s1 = numpy.sin(q1)
     x4 = s1*g
     del s1
-    x7 = c1*g
-    del c1
     x9 = -qd1*qd1
-    x11 = x0*x7
     x12 = x4 + l1*x9
     del x9
+    x11 = x0*x7
+    x29 = -x0*x4
+    del x0
     s2 = numpy.sin(q2)
+    x31 = -c2*x4 - x7*s2
+    del x4
+    x36 = x2*x31
+    del x31
+    x41 = x29 + x36
+    del x29
     x14 = c2*x7 - x12*s2
+    x21 = x2*x14
+    del x14
     x15 = qd1 + qd2
     x17 = -x15*x15
     x18 = x2*x17
     del x17
-    x21 = x2*x14
-    del x14
+    x34 = -2.0*x15
+    del x15
+    x35 = x2*x34
+    del x34
+    x40 = s2*x35
+    del x35
     x23 = s2*x18
     x26 = x11 + l1*x23 + x21
     del x11, x23
@@ -578,8 +595,6 @@ def forward_dynamics_derivatives(q, qd, tau, p):
     del x26
     x16 = -x21 + tau2
     del x21
-    D_inv1 = 1.0/x10
-    del x10
     L2_1 = x6*D_inv1
     D2 = x3 - x6*L2_1
     del x3, x6
@@ -592,42 +607,19 @@ def forward_dynamics_derivatives(q, qd, tau, p):
     x22 = x13*D_inv1 - L2_1*x20
     del x13
     x24 = x7 + l1*x22
+    del x7
     x25 = x20 + x22
     del x20, x22
-    x27 = x2*x25
-    del x25
-    x28 = -2.0*qd1
-    x29 = -x0*x4
-    del x0
-    x30 = l1*x28
-    del x28
-    x31 = -c2*x4 - x7*s2
-    del x4, x7
     x32 = -c2*x12 - s2*x24
     del x12, x24
-    x33 = -s2*x30
-    del x30
-    x34 = -2.0*x15
-    del x15
-    x35 = x2*x34
-    del x34
-    x36 = x2*x31
-    del x31
-    x37 = x2*x32
-    del x32
-    x38 = x2*x33
-    del x2, x33
+    x27 = x2*x25
+    del x25
     x39 = c2*x18 - s2*x27
     del c2, x18, x27
-    x40 = s2*x35
-    del s2, x35
-    x41 = x29 + x36
-    del x29
+    x37 = x2*x32
+    del x32
     x42 = x37 + l1*x39
     del x39
-    x43 = x38 + l1*x40
-    x44 = l1*x40
-    del x40
     x45 = -x36 + L2_1*x41
     del x36
     x46 = D_inv2*x45
@@ -640,6 +632,16 @@ def forward_dynamics_derivatives(q, qd, tau, p):
     del x48
     x50 = -D_inv1*x42 - L2_1*x49
     del x42
+    x28 = -2.0*qd1
+    x30 = l1*x28
+    del x28
+    x33 = -s2*x30
+    del s2, x30
+    x38 = x2*x33
+    del x2, x33
+    x43 = x38 + l1*x40
+    x44 = l1*x40
+    del x40
     x51 = -x38 + L2_1*x43
     del x38
     x52 = D_inv2*x51
@@ -746,21 +748,21 @@ def kinetic_energy(q, qd, p):
     m1 = p[2]
     m2 = p[3]
     x1 = l1*l1*m1 + l1*l1*m2
-    x2 = m2*l2
-    x3 = m2*l2*l2
-    c2 = numpy.cos(q2)
-    x8 = qd1 + qd2
-    x10 = l1*qd1
-    x12 = c2*x10
-    del c2, x10
     x13 = x1*qd1
     del x1
     x14 = qd1*x13
     del x13
+    x2 = m2*l2
+    x3 = m2*l2*l2
+    c2 = numpy.cos(q2)
+    x8 = qd1 + qd2
     x15 = x3*x8
     del x3
+    x10 = l1*qd1
+    x12 = c2*x10
+    del c2, x10
     x16 = 2.0*x2*x8*x12 + x8*x15
-    del x2, x8, x12, x15
+    del x2, x8, x15, x12
     x17 = 0.5*x14 + 0.5*x16
     del x14, x16
     T = numpy.empty(batch + (1,))
@@ -787,11 +789,11 @@ def potential_energy(q, p):
     x0 = m1*l1
     x2 = m2*l2
     c1 = numpy.cos(q1)
+    x5 = -g*c1
+    del c1
     s1 = numpy.sin(q1)
     x4 = -g*s1
     del s1
-    x5 = -g*c1
-    del c1
     x6 = x0*x4
     del x0
     c2 = numpy.cos(q2)
@@ -828,40 +830,40 @@ def regressor(q, qd, qdd, p):
     qdd2 = qdd[1]
     l1 = p[0]
     g = p[4]
+    x10 = numpy.sign(qd1)
+    x11 = numpy.sign(qd1)*numpy.sign(qd1)
+    x19 = numpy.sign(qd2)
+    x20 = numpy.sign(qd2)*numpy.sign(qd2)
     c1 = numpy.cos(q1)
+    x1 = g*c1
+    del c1
+    x4 = x1 + qdd1*l1
     s1 = numpy.sin(q1)
     x0 = g*s1
     del s1
-    x1 = g*c1
-    del c1
     x2 = -qd1*qd1
     x3 = x0 + x2*l1
     del x2
-    x4 = x1 + qdd1*l1
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
     x5 = x3*c2 + x4*s2
     x6 = -x3*s2 + x4*c2
-    del x3, x4
+    del x4, x3
     x7 = qd1 + qd2
-    x8 = qdd1 + qdd2
     x9 = -x7*x7
     del x7
-    x10 = numpy.sign(qd1)
-    x11 = numpy.sign(qd1)*numpy.sign(qd1)
+    x8 = qdd1 + qdd2
     x12 = c2*x8 + s2*x9
     x13 = s2*x8 - c2*x9
     del x9
     x14 = x6 + l1*x12
     del x12
-    x15 = -x5 - l1*x13
-    del x13
     x16 = -c2*x6 - s2*x5
     del c2, s2
+    x15 = -x5 - l1*x13
+    del x13
     x18 = -l1*x16
     del x16
-    x19 = numpy.sign(qd2)
-    x20 = numpy.sign(qd2)*numpy.sign(qd2)
     Y = numpy.empty(batch + (2, 28))
     Y[..., 0, 0] = 0.0
     Y[..., 0, 1] = 0.0
@@ -941,27 +943,29 @@ def base_regressor(q, qd, qdd, p):
     qdd2 = qdd[1]
     l1 = p[0]
     g = p[4]
+    x10 = numpy.sign(qd1)
+    x11 = numpy.sign(qd1)*numpy.sign(qd1)
+    x19 = numpy.sign(qd2)
+    x20 = numpy.sign(qd2)*numpy.sign(qd2)
     c1 = numpy.cos(q1)
+    x1 = g*c1
+    del c1
+    x4 = x1 + qdd1*l1
     s1 = numpy.sin(q1)
     x0 = g*s1
     del s1
-    x1 = g*c1
-    del c1
     x2 = -qd1*qd1
     x3 = x0 + x2*l1
     del x2
-    x4 = x1 + qdd1*l1
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
     x5 = x3*c2 + x4*s2
     x6 = -x3*s2 + x4*c2
-    del x3, x4
+    del x4, x3
     x7 = qd1 + qd2
-    x8 = qdd1 + qdd2
     x9 = -x7*x7
     del x7
-    x10 = numpy.sign(qd1)
-    x11 = numpy.sign(qd1)*numpy.sign(qd1)
+    x8 = qdd1 + qdd2
     x12 = c2*x8 + s2*x9
     x13 = s2*x8 - c2*x9
     del c2, s2, x9
@@ -969,8 +973,6 @@ def base_regressor(q, qd, qdd, p):
     del x12
     x15 = -x5 - l1*x13
     del x13
-    x19 = numpy.sign(qd2)
-    x20 = numpy.sign(qd2)*numpy.sign(qd2)
     Y_b = numpy.empty(batch + (2, 13))
     Y_b[..., 0, 0] = qdd1
     Y_b[..., 0, 1] = x1
@@ -1023,10 +1025,10 @@ def forward_kinematics(q, p):
     del c2, s2
     x2 = c1*l1
     del c1
-    x3 = s1*l1
-    del s1
     x4 = x2 + x0*l2
     del x2
+    x3 = s1*l1
+    del s1
     x5 = x3 - x1*l2
     del x3
     T = numpy.empty(batch + (4, 4))
@@ -1062,14 +1064,14 @@ def link_poses(q, p):
     q2 = q[1]
     l1 = p[0]
     c1 = numpy.cos(q1)
+    x2 = c1*l1
     s1 = numpy.sin(q1)
+    x3 = s1*l1
     c2 = numpy.cos(q2)
     s2 = numpy.sin(q2)
     x0 = c1*c2 - s1*s2
     x1 = -c1*s2 - s1*c2
     del c2, s2
-    x2 = c1*l1
-    x3 = s1*l1
     T_links = numpy.empty(batch + (8, 4))
     T_links[..., 0, 0] = c1
     T_links[..., 0, 1] = -s1
@@ -1128,10 +1130,10 @@ def tip_poses(q, p):
     del c2, s2
     x2 = c1*l1
     del c1
-    x3 = s1*l1
-    del s1
     x4 = x2 + x0*l2
     del x2
+    x3 = s1*l1
+    del s1
     x5 = x3 - x1*l2
     del x3
     T_tips = numpy.empty(batch + (4, 4))
@@ -1180,10 +1182,10 @@ def jacobian(q, p):
     del s1
     x4 = x2 + x0*l2
     del x0
-    x5 = x3 - x1*l2
-    del x1
     x6 = -x2 + x4
     del x2
+    x5 = x3 - x1*l2
+    del x1
     x7 = -x3 + x5
     del x3
     J = numpy.empty(batch + (6, 2))
@@ -1227,9 +1229,9 @@ def tool_jacobian(q, p):
     x3 = s1*l1
     del s1
     x4 = x2 + x0*l2
-    x5 = x3 - x1*l2
     x6 = -x2 + x4
     del x2
+    x5 = x3 - x1*l2
     x7 = -x3 + x5
     del x3
     x8 = -x0*x5 - x1*x4
@@ -1279,9 +1281,9 @@ def tip_jacobians(q, p):
     x3 = s1*l1
     del s1
     x4 = x2 + x0*l2
-    x5 = x3 - x1*l2
     x6 = -x2 + x4
     del x2
+    x5 = x3 - x1*l2
     x7 = -x3 + x5
     del x3
     x8 = -x0*x5 - x1*x4
@@ -1426,17 +1428,17 @@ def com_jacobian(q, p):
     del x6
     x11 = m2*x9 - x2*x7
     del x2, x7
-    x12 = m1 + m2
     x13 = x4 + x10
     del x4
-    x14 = x5 + x11
-    del x5
-    x15 = 1.0/x12
-    del x12
     x16 = -m2*x8 + x10
     del x8, x10
+    x14 = x5 + x11
+    del x5
     x17 = -m2*x9 + x11
     del x9, x11
+    x12 = m1 + m2
+    x15 = 1.0/x12
+    del x12
     x18 = -x14*x15
     del x14
     x19 = x13*x15
@@ -1444,7 +1446,7 @@ def com_jacobian(q, p):
     x20 = -x15*x17
     del x17
     x21 = x15*x16
-    del x15, x16
+    del x16, x15
     J_c = numpy.empty(batch + (3, 2))
     J_c[..., 0, 0] = x18
     J_c[..., 0, 1] = x20
@@ -1489,23 +1491,23 @@ def centroidal_momentum_matrix(q, p):
     x9 = l1*s1
     del s1
     x10 = m2*x8 + x2*x6
-    x11 = m2*x9 - x2*x7
     x17 = x2*x6
     del x6
-    x18 = -x2*x7
-    del x2, x7
-    x21 = x8*x8 + x9*x9
-    x22 = x8*x17 + x9*x18
-    del x17, x18
-    x26 = x3 + m2*x21 + 2.0*x22
-    del x3, x21, x22
-    x27 = m1 + m2
     x28 = x4 + x10
     del x4
+    x11 = m2*x9 - x2*x7
+    x18 = -x2*x7
+    del x2, x7
+    x22 = x8*x17 + x9*x18
+    del x17, x18
     x29 = x5 + x11
     del x5
+    x21 = x8*x8 + x9*x9
+    x26 = x3 + m2*x21 + 2.0*x22
+    del x3, x22, x21
     x33 = x1 + x26
     del x1
+    x27 = m1 + m2
     x34 = 1.0/x27
     del x27
     x35 = x28*x34
@@ -1559,6 +1561,8 @@ def task_inertia(q, p):
     del x2
     x10 = x1 + l1*x8 + x6
     del x1, x8
+    D_inv1 = 1.0/x10
+    del x10
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
     s2 = numpy.sin(q2)
@@ -1577,8 +1581,6 @@ def task_inertia(q, p):
     del x7
     x14 = -x9 + x12
     del x9
-    D_inv1 = 1.0/x10
-    del x10
     L2_1 = x6*D_inv1
     D2 = x3 - x6*L2_1
     del x3, x6
@@ -1589,15 +1591,15 @@ def task_inertia(q, p):
     x16 = x13 - x11*L2_1
     del x13, L2_1
     x17 = -x12*D_inv1
-    x18 = D_inv2*x15
     x19 = x11*D_inv1
     del D_inv1
-    x20 = D_inv2*x16
-    del D_inv2
+    x18 = D_inv2*x15
     x21 = -x12*x17 + x15*x18
     del x12, x15
     x22 = x11*x17 + x16*x18
     del x17, x18
+    x20 = D_inv2*x16
+    del D_inv2
     x23 = x11*x19 + x16*x20
     del x11, x16, x19, x20
     x24 = 1.0/x21
@@ -1647,23 +1649,34 @@ def task_bias(q, qd, p):
     x8 = x2*c2
     x10 = x1 + l1*x8 + x6
     del x1, x8
+    D_inv1 = 1.0/x10
+    del x10
     c1 = numpy.cos(q1)
     s1 = numpy.sin(q1)
     s2 = numpy.sin(q2)
     x0 = -s1*s2 + c2*c1
     x4 = -c2*s1 - c1*s2
     x7 = l1*c1
+    x30 = c1*g
+    del c1
     x9 = l1*s1
+    x29 = s1*g
+    del s1
+    x32 = c2*x30 - s2*x29
+    del x29
+    x33 = x2*x32
+    del x32
     x11 = x7 + l2*x0
-    x12 = x9 - l2*x4
     x13 = -x7 + x11
     del x7
+    x12 = x9 - l2*x4
     x14 = -x9 + x12
     del x9
     x15 = -qd1*qd1
     x16 = l1*x15
     del x15
     x17 = c2*x16
+    del c2
     x18 = -s2*x16
     del x16
     x19 = qd1 + qd2
@@ -1671,32 +1684,26 @@ def task_bias(q, qd, p):
     del x19
     x21 = x17 + l2*x20
     del x17
-    x22 = x4*x18 + x0*x21
-    x23 = x0*x18 - x4*x21
-    del x0, x4, x21
     x24 = x2*x20
     del x20
-    x25 = x2*x18
-    del x18
     x26 = s2*x24
-    del x24
+    del s2, x24
+    x25 = x2*x18
+    del x2
     x27 = x25 + l1*x26
     del x26
+    x49 = x25 + x33
+    del x25
+    x22 = x4*x18 + x0*x21
+    x23 = x0*x18 - x4*x21
+    del x0, x4, x18, x21
     x28 = m2*l1 + l1*m1
-    x29 = s1*g
-    del s1
-    x30 = c1*g
-    del c1
     x31 = x28*x30
-    del x28
-    x32 = c2*x30 - s2*x29
-    del c2, s2, x29, x30
-    x33 = x2*x32
-    del x2, x32
+    del x30, x28
     x34 = x31 + x33
-    del x31
-    D_inv1 = 1.0/x10
-    del x10
+    del x33, x31
+    x48 = x27 + x34
+    del x27, x34
     L2_1 = x6*D_inv1
     D2 = x3 - x6*L2_1
     del x3, x6
@@ -1706,40 +1713,37 @@ def task_bias(q, qd, p):
     del x14
     x36 = x13 - x11*L2_1
     del x13
+    x50 = x49 - L2_1*x48
+    del x49, L2_1
     x37 = -x12*D_inv1
-    x38 = D_inv2*x35
     x39 = x11*D_inv1
     del D_inv1
-    x40 = D_inv2*x36
-    del D_inv2
+    x38 = D_inv2*x35
     x41 = -x12*x37 + x35*x38
     del x12, x35
-    x42 = x11*x37 + x36*x38
-    x43 = x11*x39 + x36*x40
-    del x11, x36
+    x40 = D_inv2*x36
+    del D_inv2
     x44 = 1.0/x41
     del x41
+    x51 = -x22 + x37*x48 + x38*x50
+    del x22
+    x52 = -x23 + x39*x48 + x40*x50
+    del x23, x48, x50
+    x42 = x11*x37 + x36*x38
+    del x37, x38
+    x43 = x11*x39 + x36*x40
+    del x11, x36, x39, x40
     x45 = x42*x44
     x46 = x43 - x42*x45
     del x42, x43
     x47 = 1.0/x46
     del x46
-    x48 = x27 + x34
-    del x27, x34
-    x49 = x25 + x33
-    del x25, x33
-    x50 = x49 - L2_1*x48
-    del L2_1, x49
-    x51 = -x22 + x37*x48 + x38*x50
-    del x22, x37, x38
-    x52 = -x23 + x39*x48 + x40*x50
-    del x23, x39, x40, x48, x50
     x53 = x52 - x45*x51
     del x52
     x54 = x47*x53
     del x47, x53
     x55 = x44*x51 - x45*x54
-    del x44, x45, x51
+    del x44, x51, x45
     mu_p = numpy.empty(batch + (2,))
     mu_p[..., 0] = x55
     mu_p[..., 1] = x54
