@@ -85,30 +85,8 @@ def register_order(program: ir.Program) -> ir.Program:
 
 
 def _assignments_read(x: ir.Node, position: dict) -> list[int]:
-    """The positions of the assignments whose variables x's tree reads, once each, in order (a
-    walk like `ir.reads`, not into variables)."""
-    nodes = x.g.nodes
-    LIN, MONO, FN, VAR = ir.LIN, ir.MONO, ir.FN, ir.VAR
-    seen: set[int] = set()
-    stack = [x.index]
-    read = []
-    while stack:
-        i = stack.pop()
-        if i in seen:
-            continue
-        seen.add(i)
-        node = nodes[i]
-        kind = node.kind
-        if kind == LIN or kind == MONO:
-            stack.extend(node.a)
-        elif kind == FN:
-            stack.append(node.b.index)
-        elif kind == VAR:
-            k = position.get(i)
-            if k is not None:
-                read.append(k)
-    read.sort()
-    return read
+    """The positions of the assignments whose variables x's tree reads, once each, in order."""
+    return sorted(position[i] for i in ir._variables_read(x) if i in position)
 
 
 def stores_after(program: ir.Program) -> tuple[tuple[int, ...], ...]:
