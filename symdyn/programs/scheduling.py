@@ -5,8 +5,8 @@ derivatives hold about 120 intermediates live at once, against 32 vector registe
 compilers allocate registers in the order the statements are written: GCC and Clang do not move
 a statement far within a block, so each value live across a long stretch is spilled to the stack
 and loaded back. `register_order` reorders the assignments by greedy list scheduling for register
-pressure (the bottom-up rule of Sethi-Ullman numbering, applied top-down to a DAG; Muchnick,
-"Advanced Compiler Design and Implementation", section 17.1): among the statements whose operands
+pressure (Muchnick, "Advanced Compiler Design and Implementation", ch. 17, with the aim of
+Sethi-Ullman numbering, fewest values held, on a DAG instead of a tree): among the statements whose operands
 are all defined, the next is the one that ends the most live ranges (its operands' last uses) less
 the one it starts, ties to the earlier in the recorded order. Outputs that are a variable alone
 are stored right after its definition by the C and C++ templates (`stores_after`), so such a
@@ -14,7 +14,7 @@ variable ends its range there; any other output keeps what it reads live to the 
 
 The operations are the same; only their order changes (the operation counts, the values and the
 numbering of the intermediates do not). On the xArm7 URDF the RNEA derivatives' stack accesses
-fall from 2116 to 1748 and the LDL^T forward dynamics' from 423 to 370 (gcc 12 -O3
+fall from 2116 to 1750 and the LDL^T forward dynamics' from 423 to 369 (gcc 12 -O3
 -march=native); `bench/bench_pin_casadi.py` measures the time.
 """
 
