@@ -150,7 +150,7 @@ class Code:
     operations: dict
     # per statement, the outputs that are its identifier alone (`scheduling.stores_after`): a C
     # body stores them right after it, the others after the last statement (`stored_late`)
-    stores: tuple[tuple[int, ...], ...] = ()
+    stores: tuple[tuple[int, ...], ...]
 
     @property
     def stored_late(self) -> tuple[tuple[int, int, int, str], ...]:
