@@ -663,6 +663,17 @@ def test_replay_of_real_programs(robot, tmp_path):
             np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-10, err_msg=name)
 
 
+def _functions_called(tree) -> set:
+    """The functions a tree calls, by its operands (`Node.operands`: none below a variable)."""
+    out, stack = set(), [tree]
+    while stack:
+        n = stack.pop()
+        if n.kind_name == "fn":
+            out.add(n.a)
+        stack.extend(n.operands())
+    return out
+
+
 @pytest.mark.parametrize("robot", ["puma560", "stewart"])
 def test_reads_is_the_per_tree_definition(robot):
     """ir.reads' one walk (outputs first, then the assignments from the last) against its
@@ -679,7 +690,7 @@ def test_reads_is_the_per_tree_definition(robot):
         for k, tree in trees:
             for leaf in ir.leaves(tree):
                 want[leaf.index] = k
-            names |= {n.a for n in ir._nodes_below([tree]) if n.kind_name == "fn"}
+            names |= _functions_called(tree)
         assert last == want, name
         assert inputs == {i for i in want if p.graph.nodes[i].kind_name == "input"} == ir.used_inputs(p)
         assert functions == names and "sin" in functions, name

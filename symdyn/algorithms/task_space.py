@@ -24,6 +24,8 @@ function's doc names them.
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 from ..programs.matrix import Matrix, total
@@ -36,10 +38,22 @@ __all__ = ["ROWS", "task_rows", "task_inertia", "task_bias"]
 ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
 
 
+_TASK_ROWS: "weakref.WeakKeyDictionary[Program, dict]" = weakref.WeakKeyDictionary()
+
+
 def task_rows(jacobian, samples: int = 3, seed: int = 0, robot=None) -> tuple[int, ...]:
     """The rows of the Jacobian program a task-space controller can use: each row kept when it
     raises the rank of the rows kept before it, at random configurations (and parameters): q
-    uniform in (-pi, pi), or each joint's `JointModel.random` configurations given the `robot`."""
+    uniform in (-pi, pi), or each joint's `JointModel.random` configurations given the `robot`.
+    Once per program (and arguments): every term of a closed chain asks for its loop's rows."""
+    known = _TASK_ROWS.setdefault(jacobian, {})
+    key = (samples, seed, id(robot))
+    if key not in known:
+        known[key] = (robot, _task_rows(jacobian, samples, seed, robot))  # the robot held: its id stays its own
+    return known[key][1]
+
+
+def _task_rows(jacobian, samples: int, seed: int, robot) -> tuple[int, ...]:
     rng = np.random.default_rng(seed)
     groups = dict(jacobian.inputs)
     q = rng.uniform(-np.pi, np.pi, (samples, len(groups["q"]))) if robot is None else \

@@ -27,7 +27,7 @@ from .context import (
     tips_note,
 )
 from .manifest import model_hash
-from .printing import C_RESERVED, Namer, analysis, code, identifier, trig_of_inputs
+from .printing import C_RESERVED, Namer, analysis, code, identifier, scheduled, trig_of_inputs
 from .templating import render
 
 __all__ = ["LANGUAGE", "context", "export", "file_names", "rendered"]
@@ -52,7 +52,7 @@ def file_names(robot_name: str) -> tuple[str, str, str]:
 
 
 def _functions_used(program) -> frozenset[str]:
-    return analysis(program.ir).functions
+    return analysis(scheduled(program.ir)).functions  # the analysis `code` made of the printed order
 
 
 def context(dynamics, name: str | None = None) -> dict:

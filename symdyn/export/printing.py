@@ -34,6 +34,8 @@ __all__ = [
     "Load",
     "Code",
     "code",
+    "scheduled",
+    "analysis",
     "comment_text",
     "python_string",
     "c_string",
@@ -254,7 +256,7 @@ def _texts(p: ir.Program, names: dict[int, str], language: ir.Language) -> tuple
 def code(program: Program, language: ir.Language, reserved: Iterable[str]) -> Code:
     """Print `program` in `language`: every input and intermediate gets a unique identifier kept
     off `reserved` (input groups' array names should be in it)."""
-    p = _scheduled(program.ir)
+    p = scheduled(program.ir)
     facts = analysis(p)
     reserved = reserved if isinstance(reserved, (set, frozenset)) else set(reserved)
     if facts.names is not None and reserved.isdisjoint(facts.names.values()):
@@ -284,7 +286,7 @@ def code(program: Program, language: ir.Language, reserved: Iterable[str]) -> Co
 _SCHEDULED: "weakref.WeakKeyDictionary[ir.Program, ir.Program]" = weakref.WeakKeyDictionary()
 
 
-def _scheduled(p: ir.Program) -> ir.Program:
+def scheduled(p: ir.Program) -> ir.Program:
     """`p` in the register-pressure order (`scheduling.register_order`), once per program for every
     printed target (their texts are one print)."""
     hit = _SCHEDULED.get(p)

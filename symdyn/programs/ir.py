@@ -1141,26 +1141,28 @@ def _postorder(x: Node, memo: dict, leaf: Callable, compose: Callable, inline: b
     return memo[x.index]
 
 
-def _nodes_below(roots) -> Iterable[Node]:
-    """Every node the roots' trees hold, once each (not into variables' definitions)."""
-    roots = list(roots)
-    if not roots:
-        return
-    nodes = roots[0].g.nodes
+def _leaves_read(x: Node, variables_only: bool) -> list[int]:
+    """The indices of the variables (and, unless `variables_only`, the inputs) x's tree reads, once
+    each, in no particular order (not looking into variables): one loop, no generator, since
+    folding and scheduling ask it of every assignment."""
+    nodes = x.g.nodes
     seen: set[int] = set()
-    stack = [n.index for n in roots]
+    out: list[int] = []
+    stack = [x.index]
     while stack:
         i = stack.pop()
         if i in seen:
             continue
         seen.add(i)
         n = nodes[i]
-        yield n
         k = n.kind
         if k == LIN or k == MONO:
             stack.extend(n.a)
         elif k == FN:
             stack.append(n.b.index)
+        elif k == VAR or (k == INPUT and not variables_only):
+            out.append(i)
+    return out
 
 
 def _count(x: Node, memo: dict) -> tuple[int, int, int]:
@@ -1315,18 +1317,14 @@ def _fold_children(e: Node, v: int, k, y: int, memo: dict, skip: int | None = No
 
 def leaves(x: Node) -> list[Node]:
     """The inputs and variables x's tree reads (not looking into variables), by index."""
-    return sorted(_unordered_leaves(x), key=lambda n: n.index)
+    nodes = x.g.nodes
+    return [nodes[i] for i in sorted(_leaves_read(x, False))]
 
 
 def _variables_read(x: Node) -> list[int]:
     """The indices of the variables x's tree reads, once each, in no particular order (not
     looking into variables)."""
-    return [n.index for n in _nodes_below([x]) if n.kind == VAR]
-
-
-def _unordered_leaves(x: Node) -> Iterable[Node]:
-    """The inputs and variables x's tree reads, once each, in no particular order (`leaves` sorted)."""
-    return (n for n in _nodes_below([x]) if n.kind == INPUT or n.kind == VAR)
+    return _leaves_read(x, True)
 
 
 def _rebuild(x: Node, graph: Graph, leaf: Callable[[Node], Node], memo: dict) -> Node:
