@@ -272,7 +272,15 @@ class _Polynomials:
     def reduce(self, p, pairs):
         """Apply x_e^2 -> 1 - x_k^2 for every (e, k) in `pairs` until no x_e exponent exceeds 1
         (`p` itself when none does)."""
-        if not any(m[e] >= 2 for e, _ in pairs for m in p):
+        exponents = [e for e, _ in pairs]
+        for m in p:  # plain loops: most calls find nothing to reduce, and the test is most of their cost
+            for e in exponents:
+                if m[e] >= 2:
+                    break
+            else:
+                continue
+            break
+        else:
             return p
         out: dict = {}
         for monom, coeff in p.items():
@@ -371,8 +379,8 @@ class _Polynomials:
         while changed:
             changed = False
             for x, y, u, v, sign, target in rules:
-                for monom in sorted(terms):
-                    if monom not in terms or monom[x] < 1 or monom[y] < 1:
+                for monom in sorted(m for m in terms if m[x] >= 1 and m[y] >= 1):  # the rule's candidates, in order
+                    if monom not in terms:
                         continue
                     partner = list(monom)
                     partner[x] -= 1

@@ -933,6 +933,7 @@ class Program:
         self.outputs = outputs  # ((node, ...), ...) rows
         self.doc = doc
         self._ops = None
+        self._evaluators: dict = {}  # module -> the compiled evaluator
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -1096,12 +1097,16 @@ class Program:
     def evaluator(self, module: str = "numpy") -> Callable:
         """A Python function of the input groups (in order) from the printed Python source: with
         "numpy" every group an array whose last axis holds it, outputs of shape batch + (rows,
-        cols); with "math" scalars in, nested lists out."""
+        cols); with "math" scalars in, nested lists out. Compiled once per module."""
+        hit = self._evaluators.get(module)
+        if hit is not None:
+            return hit
         source = python_code(self, module, "evaluate")
         import numpy
 
         namespace: dict = {"math": math, "numpy": numpy, "_sign": lambda v: 1.0 if v > 0 else (-1.0 if v < 0 else 0.0)}
         exec(compile(source, f"<ir program {self.name}>", "exec"), namespace)  # noqa: S102 - our own code
+        self._evaluators[module] = namespace["evaluate"]
         return namespace["evaluate"]
 
     def __repr__(self) -> str:
