@@ -253,6 +253,12 @@ RR = _Doubles()
 _FLOATS: dict[float, sp.Float] = {}  # the coefficients' Floats, shared (`_Polynomials.to_sympy`)
 
 
+def _highest_exponents(p) -> list[int]:
+    """Per generator, its highest exponent in the polynomial `p` (zeros for p = 0): the monomials
+    transposed and maximized in C, once for the many checks of `shortest_normal_form`."""
+    return [max(column) for column in zip(*p)] if p else [0] * p.ring.ngens
+
+
 class _Polynomials:
     """The sparse ring and the operations of steps 1-4 on its elements."""
 
@@ -319,19 +325,21 @@ class _Polynomials:
     def shortest_normal_form(self, p, keys):
         """Greedily per angle: keep s^2 -> 1 - c^2 or switch to c^2 -> 1 - s^2 when shorter."""
         cost = None  # of p, once asked
+        highest = _highest_exponents(p)  # of p: the angles without a square are skipped unreduced
         for key in keys:
             c, s = self.pair[key]
-            reduced = self.reduce(p, [(s, c)])
-            if reduced is not p:
-                p, cost = reduced, None
-            alternative = self.reduce(p, [(c, s)])
-            if alternative is p:  # no c^2 to trade
+            if highest[s] >= 2:
+                p, cost = self.reduce(p, [(s, c)]), None
+                highest = _highest_exponents(p)
+            if highest[c] < 2:  # no c^2 to trade
                 continue
+            alternative = self.reduce(p, [(c, s)])
             if cost is None:
                 cost = self.cost(p)
             other = self.cost(alternative)
             if other < cost:
                 p, cost = alternative, other
+                highest = _highest_exponents(p)
         return p
 
     # step 4
