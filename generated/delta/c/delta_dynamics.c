@@ -151,7 +151,7 @@ void delta_inverse_dynamics(const double *DELTA_RESTRICT q, const double *DELTA_
     const double qdd16 = qdd[15];
     const double qdd17 = qdd[16];
     const double qdd18 = qdd[17];
-    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, 0.0};
+    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, q19};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -2259,7 +2259,7 @@ void delta_gravity_vector(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT
     const double q17 = q[16];
     const double q18 = q[17];
     const double q19 = q[18];
-    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, 0.0};
+    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, q19};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -2494,7 +2494,7 @@ void delta_tip_wrench(const double *DELTA_RESTRICT q, const double *DELTA_RESTRI
     const double f_tip4 = f_tip[3];
     const double f_tip5 = f_tip[4];
     const double f_tip6 = f_tip[5];
-    const double delta_angle[4] = {q2, q3, 0.0, 0.0};
+    const double delta_angle[4] = {q2, q3, q3, q3};
     double delta_sin[4], delta_cos[4];
     delta_trig_all(4, delta_angle, delta_sin, delta_cos);
     const double s2 = delta_sin[0];
@@ -2611,7 +2611,7 @@ static void delta_solve_forward_dynamics(const double *DELTA_RESTRICT q, const d
     const double tau16 = tau[15];
     const double tau17 = tau[16];
     const double tau18 = tau[17];
-    const double delta_angle[16] = {q18, q19, q16, q17, q13, q14, q11, q12, q8, q9, q2, q3, q1, q10, q15, 0.0};
+    const double delta_angle[16] = {q18, q19, q16, q17, q13, q14, q11, q12, q8, q9, q2, q3, q1, q10, q15, q15};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s18 = delta_sin[0];
@@ -3230,7 +3230,7 @@ void delta_inverse_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double qdd16 = qdd[15];
     const double qdd17 = qdd[16];
     const double qdd18 = qdd[17];
-    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, 0.0};
+    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, q19};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -5008,7 +5008,7 @@ void delta_forward_dynamics_derivatives(const double *DELTA_RESTRICT q, const do
     const double tau16 = tau[15];
     const double tau17 = tau[16];
     const double tau18 = tau[17];
-    const double delta_angle[16] = {q18, q19, q16, q17, q13, q14, q11, q12, q8, q9, q2, q3, q1, q10, q15, 0.0};
+    const double delta_angle[16] = {q18, q19, q16, q17, q13, q14, q11, q12, q8, q9, q2, q3, q1, q10, q15, q15};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s18 = delta_sin[0];
@@ -11865,7 +11865,7 @@ void delta_potential_energy(const double *DELTA_RESTRICT q, double *DELTA_RESTRI
     const double q17 = q[16];
     const double q18 = q[17];
     const double q19 = q[18];
-    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, 0.0};
+    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, q19};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -12007,7 +12007,7 @@ void delta_regressor(const double *DELTA_RESTRICT q, const double *DELTA_RESTRIC
     const double qdd16 = qdd[15];
     const double qdd17 = qdd[16];
     const double qdd18 = qdd[17];
-    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, 0.0};
+    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, q19};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -14642,7 +14642,7 @@ void delta_base_regressor(const double *DELTA_RESTRICT q, const double *DELTA_RE
     const double qdd16 = qdd[15];
     const double qdd17 = qdd[16];
     const double qdd18 = qdd[17];
-    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, 0.0};
+    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, q19};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -16634,7 +16634,7 @@ void delta_forward_kinematics(const double *DELTA_RESTRICT q, double *DELTA_REST
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double delta_angle[4] = {q1, q2, q3, 0.0};
+    const double delta_angle[4] = {q1, q2, q3, q3};
     double delta_sin[4], delta_cos[4];
     delta_trig_all(4, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -16735,7 +16735,7 @@ void delta_link_poses(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT T_l
     const double q17 = q[16];
     const double q18 = q[17];
     const double q19 = q[18];
-    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, 0.0};
+    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, q19};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -17097,7 +17097,7 @@ void delta_tip_poses(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT T_ti
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double delta_angle[4] = {q1, q2, q3, 0.0};
+    const double delta_angle[4] = {q1, q2, q3, q3};
     double delta_sin[4], delta_cos[4];
     delta_trig_all(4, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -17186,7 +17186,7 @@ void delta_jacobian(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT J)
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double delta_angle[4] = {q1, q2, q3, 0.0};
+    const double delta_angle[4] = {q1, q2, q3, q3};
     double delta_sin[4], delta_cos[4];
     delta_trig_all(4, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -17383,7 +17383,7 @@ void delta_tool_jacobian(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT 
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double delta_angle[4] = {q1, q2, q3, 0.0};
+    const double delta_angle[4] = {q1, q2, q3, q3};
     double delta_sin[4], delta_cos[4];
     delta_trig_all(4, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -17604,7 +17604,7 @@ void delta_tip_jacobians(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT 
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double delta_angle[4] = {q1, q2, q3, 0.0};
+    const double delta_angle[4] = {q1, q2, q3, q3};
     double delta_sin[4], delta_cos[4];
     delta_trig_all(4, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -17831,7 +17831,7 @@ void delta_jacobian_dot_qd(const double *DELTA_RESTRICT q, const double *DELTA_R
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double delta_angle[4] = {q1, q2, q3, 0.0};
+    const double delta_angle[4] = {q1, q2, q3, q3};
     double delta_sin[4], delta_cos[4];
     delta_trig_all(4, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -17958,7 +17958,7 @@ void delta_centre_of_mass(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT
     const double q17 = q[16];
     const double q18 = q[17];
     const double q19 = q[18];
-    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, 0.0};
+    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, q19};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -18097,7 +18097,7 @@ void delta_com_jacobian(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT J
     const double q17 = q[16];
     const double q18 = q[17];
     const double q19 = q[18];
-    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, 0.0};
+    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, q19};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -18506,7 +18506,7 @@ void delta_centroidal_momentum_matrix(const double *DELTA_RESTRICT q, double *DE
     const double q17 = q[16];
     const double q18 = q[17];
     const double q19 = q[18];
-    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, 0.0};
+    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, q19};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -19232,7 +19232,7 @@ void delta_task_inertia(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT L
     const double q7 = q[6];
     const double q8 = q[7];
     const double q9 = q[8];
-    const double delta_angle[8] = {q8, q9, q2, q3, q1, 0.0, 0.0, 0.0};
+    const double delta_angle[8] = {q8, q9, q2, q3, q1, q1, q1, q1};
     double delta_sin[8], delta_cos[8];
     delta_trig_all(8, delta_angle, delta_sin, delta_cos);
     const double s8 = delta_sin[0];
@@ -19672,7 +19672,7 @@ void delta_task_bias(const double *DELTA_RESTRICT q, const double *DELTA_RESTRIC
     const double qd6 = qd[5];
     const double qd7 = qd[6];
     const double qd8 = qd[7];
-    const double delta_angle[8] = {q8, q9, q2, q3, q1, 0.0, 0.0, 0.0};
+    const double delta_angle[8] = {q8, q9, q2, q3, q1, q1, q1, q1};
     double delta_sin[8], delta_cos[8];
     delta_trig_all(8, delta_angle, delta_sin, delta_cos);
     const double s8 = delta_sin[0];
@@ -20249,7 +20249,7 @@ void delta_loop_residual(const double *DELTA_RESTRICT q, double *DELTA_RESTRICT 
     const double q17 = q[16];
     const double q18 = q[17];
     const double q19 = q[18];
-    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, 0.0};
+    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, q19};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -20475,7 +20475,7 @@ void delta_constraint_jacobian(const double *DELTA_RESTRICT q, double *DELTA_RES
     const double q17 = q[16];
     const double q18 = q[17];
     const double q19 = q[18];
-    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, 0.0};
+    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, q19};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -21220,7 +21220,7 @@ void delta_constraint_bias(const double *DELTA_RESTRICT q, const double *DELTA_R
     const double qd16 = qd[15];
     const double qd17 = qd[16];
     const double qd18 = qd[17];
-    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, 0.0};
+    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, q19};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -21653,7 +21653,7 @@ void delta_constrained_forward_dynamics(const double *DELTA_RESTRICT q, const do
     const double tau16 = tau[15];
     const double tau17 = tau[16];
     const double tau18 = tau[17];
-    const double delta_angle[16] = {q18, q19, q16, q17, q13, q14, q11, q12, q8, q9, q2, q3, q1, q10, q15, 0.0};
+    const double delta_angle[16] = {q18, q19, q16, q17, q13, q14, q11, q12, q8, q9, q2, q3, q1, q10, q15, q15};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s18 = delta_sin[0];
@@ -23579,7 +23579,7 @@ void delta_stabilized_forward_dynamics(const double *DELTA_RESTRICT q, const dou
     const double tau18 = tau[17];
     const double baumgarte_alpha = baumgarte[0];
     const double baumgarte_beta = baumgarte[1];
-    const double delta_angle[16] = {q18, q19, q16, q17, q13, q14, q11, q12, q8, q9, q2, q3, q1, q10, q15, 0.0};
+    const double delta_angle[16] = {q18, q19, q16, q17, q13, q14, q11, q12, q8, q9, q2, q3, q1, q10, q15, q15};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s18 = delta_sin[0];
@@ -25550,7 +25550,7 @@ void delta_constraint_forces(const double *DELTA_RESTRICT q, const double *DELTA
     const double tau16 = tau[15];
     const double tau17 = tau[16];
     const double tau18 = tau[17];
-    const double delta_angle[16] = {q18, q19, q16, q17, q13, q14, q11, q12, q8, q9, q2, q3, q1, q10, q15, 0.0};
+    const double delta_angle[16] = {q18, q19, q16, q17, q13, q14, q11, q12, q8, q9, q2, q3, q1, q10, q15, q15};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s18 = delta_sin[0];
@@ -27402,7 +27402,7 @@ void delta_constrained_inverse_dynamics(const double *DELTA_RESTRICT q, const do
     const double qdd16 = qdd[15];
     const double qdd17 = qdd[16];
     const double qdd18 = qdd[17];
-    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, 0.0};
+    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, q19};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -28503,7 +28503,7 @@ void delta_reduced_mass_matrix(const double *DELTA_RESTRICT q, double *DELTA_RES
     const double q17 = q[16];
     const double q18 = q[17];
     const double q19 = q[18];
-    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, 0.0};
+    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, q19};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -29738,7 +29738,7 @@ void delta_reduced_bias(const double *DELTA_RESTRICT q, const double *DELTA_REST
     const double qd16 = qd[15];
     const double qd17 = qd[16];
     const double qd18 = qd[17];
-    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, 0.0};
+    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, q19};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];
@@ -31016,7 +31016,7 @@ void delta_actuation_margin(const double *DELTA_RESTRICT q, double *DELTA_RESTRI
     const double q17 = q[16];
     const double q18 = q[17];
     const double q19 = q[18];
-    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, 0.0};
+    const double delta_angle[16] = {q1, q2, q3, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, q19, q19};
     double delta_sin[16], delta_cos[16];
     delta_trig_all(16, delta_angle, delta_sin, delta_cos);
     const double s1 = delta_sin[0];

@@ -130,7 +130,7 @@ void dual_puma560_inverse_dynamics(const double *DUAL_PUMA560_RESTRICT q, const 
     const double qdd10 = qdd[9];
     const double qdd11 = qdd[10];
     const double qdd12 = qdd[11];
-    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, 0.0, 0.0};
+    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, q12, q12};
     double dual_puma560_sin[12], dual_puma560_cos[12];
     dual_puma560_trig_all(12, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s2 = dual_puma560_sin[0];
@@ -853,7 +853,7 @@ void dual_puma560_coriolis_vector(const double *DUAL_PUMA560_RESTRICT q, const d
     const double qd10 = qd[9];
     const double qd11 = qd[10];
     const double qd12 = qd[11];
-    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, 0.0, 0.0};
+    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, q12, q12};
     double dual_puma560_sin[12], dual_puma560_cos[12];
     dual_puma560_trig_all(12, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s2 = dual_puma560_sin[0];
@@ -1157,7 +1157,7 @@ void dual_puma560_coriolis_matrix(const double *DUAL_PUMA560_RESTRICT q, const d
     const double qd10 = qd[9];
     const double qd11 = qd[10];
     const double qd12 = qd[11];
-    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, 0.0, 0.0};
+    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, q12, q12};
     double dual_puma560_sin[12], dual_puma560_cos[12];
     dual_puma560_trig_all(12, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s2 = dual_puma560_sin[0];
@@ -2141,7 +2141,7 @@ void dual_puma560_tip_wrench(const double *DUAL_PUMA560_RESTRICT q, const double
     const double f_tip10 = f_tip[9];
     const double f_tip11 = f_tip[10];
     const double f_tip12 = f_tip[11];
-    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, 0.0, 0.0};
+    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, q12, q12};
     double dual_puma560_sin[12], dual_puma560_cos[12];
     dual_puma560_trig_all(12, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s2 = dual_puma560_sin[0];
@@ -2263,7 +2263,7 @@ static void dual_puma560_solve_forward_dynamics(const double *DUAL_PUMA560_RESTR
     const double tau10 = tau[9];
     const double tau11 = tau[10];
     const double tau12 = tau[11];
-    const double dual_puma560_angle[12] = {q11, q10, q9, q8, q5, q4, q3, q2, q6, q12, 0.0, 0.0};
+    const double dual_puma560_angle[12] = {q11, q10, q9, q8, q5, q4, q3, q2, q6, q12, q12, q12};
     double dual_puma560_sin[12], dual_puma560_cos[12];
     dual_puma560_trig_all(12, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s11 = dual_puma560_sin[0];
@@ -2924,7 +2924,7 @@ void dual_puma560_inverse_dynamics_derivatives(const double *DUAL_PUMA560_RESTRI
     const double qdd10 = qdd[9];
     const double qdd11 = qdd[10];
     const double qdd12 = qdd[11];
-    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, 0.0, 0.0};
+    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, q12, q12};
     double dual_puma560_sin[12], dual_puma560_cos[12];
     dual_puma560_trig_all(12, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s2 = dual_puma560_sin[0];
@@ -4628,7 +4628,7 @@ void dual_puma560_forward_dynamics_derivatives(const double *DUAL_PUMA560_RESTRI
     const double tau10 = tau[9];
     const double tau11 = tau[10];
     const double tau12 = tau[11];
-    const double dual_puma560_angle[12] = {q11, q10, q9, q8, q5, q4, q3, q2, q6, q12, 0.0, 0.0};
+    const double dual_puma560_angle[12] = {q11, q10, q9, q8, q5, q4, q3, q2, q6, q12, q12, q12};
     double dual_puma560_sin[12], dual_puma560_cos[12];
     dual_puma560_trig_all(12, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s11 = dual_puma560_sin[0];
@@ -7332,7 +7332,7 @@ void dual_puma560_coriolis_b(const double *DUAL_PUMA560_RESTRICT q, double *DUAL
     const double q10 = q[9];
     const double q11 = q[10];
     const double q12 = q[11];
-    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, 0.0, 0.0};
+    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, q12, q12};
     double dual_puma560_sin[12], dual_puma560_cos[12];
     dual_puma560_trig_all(12, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s2 = dual_puma560_sin[0];
@@ -8950,7 +8950,7 @@ void dual_puma560_centrifugal_c(const double *DUAL_PUMA560_RESTRICT q, double *D
     const double q10 = q[9];
     const double q11 = q[10];
     const double q12 = q[11];
-    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, 0.0, 0.0};
+    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, q12, q12};
     double dual_puma560_sin[12], dual_puma560_cos[12];
     dual_puma560_trig_all(12, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s2 = dual_puma560_sin[0];
@@ -9782,7 +9782,7 @@ void dual_puma560_regressor(const double *DUAL_PUMA560_RESTRICT q, const double 
     const double qdd10 = qdd[9];
     const double qdd11 = qdd[10];
     const double qdd12 = qdd[11];
-    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, 0.0, 0.0};
+    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, q12, q12};
     double dual_puma560_sin[12], dual_puma560_cos[12];
     dual_puma560_trig_all(12, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s2 = dual_puma560_sin[0];
@@ -12992,7 +12992,7 @@ void dual_puma560_base_regressor(const double *DUAL_PUMA560_RESTRICT q, const do
     const double qdd10 = qdd[9];
     const double qdd11 = qdd[10];
     const double qdd12 = qdd[11];
-    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, 0.0, 0.0};
+    const double dual_puma560_angle[12] = {q2, q3, q4, q5, q6, q8, q9, q10, q11, q12, q12, q12};
     double dual_puma560_sin[12], dual_puma560_cos[12];
     dual_puma560_trig_all(12, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s2 = dual_puma560_sin[0];
@@ -15236,7 +15236,7 @@ void dual_puma560_forward_kinematics(const double *DUAL_PUMA560_RESTRICT q, doub
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double dual_puma560_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double dual_puma560_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double dual_puma560_sin[8], dual_puma560_cos[8];
     dual_puma560_trig_all(8, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s1 = dual_puma560_sin[0];
@@ -15764,7 +15764,7 @@ void dual_puma560_jacobian(const double *DUAL_PUMA560_RESTRICT q, double *DUAL_P
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    const double dual_puma560_angle[8] = {q1, q2, q3, q4, q5, 0.0, 0.0, 0.0};
+    const double dual_puma560_angle[8] = {q1, q2, q3, q4, q5, q5, q5, q5};
     double dual_puma560_sin[8], dual_puma560_cos[8];
     dual_puma560_trig_all(8, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s1 = dual_puma560_sin[0];
@@ -15898,7 +15898,7 @@ void dual_puma560_tool_jacobian(const double *DUAL_PUMA560_RESTRICT q, double *D
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double dual_puma560_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double dual_puma560_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double dual_puma560_sin[8], dual_puma560_cos[8];
     dual_puma560_trig_all(8, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s1 = dual_puma560_sin[0];
@@ -16394,7 +16394,7 @@ void dual_puma560_jacobian_dot_qd(const double *DUAL_PUMA560_RESTRICT q, const d
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double dual_puma560_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double dual_puma560_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double dual_puma560_sin[8], dual_puma560_cos[8];
     dual_puma560_trig_all(8, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s1 = dual_puma560_sin[0];
@@ -16519,7 +16519,7 @@ void dual_puma560_centre_of_mass(const double *DUAL_PUMA560_RESTRICT q, double *
     const double q9 = q[8];
     const double q10 = q[9];
     const double q11 = q[10];
-    const double dual_puma560_angle[12] = {q1, q2, q3, q4, q5, q7, q8, q9, q10, q11, 0.0, 0.0};
+    const double dual_puma560_angle[12] = {q1, q2, q3, q4, q5, q7, q8, q9, q10, q11, q11, q11};
     double dual_puma560_sin[12], dual_puma560_cos[12];
     dual_puma560_trig_all(12, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s1 = dual_puma560_sin[0];
@@ -16607,7 +16607,7 @@ void dual_puma560_com_jacobian(const double *DUAL_PUMA560_RESTRICT q, double *DU
     const double q9 = q[8];
     const double q10 = q[9];
     const double q11 = q[10];
-    const double dual_puma560_angle[12] = {q1, q2, q3, q4, q5, q7, q8, q9, q10, q11, 0.0, 0.0};
+    const double dual_puma560_angle[12] = {q1, q2, q3, q4, q5, q7, q8, q9, q10, q11, q11, q11};
     double dual_puma560_sin[12], dual_puma560_cos[12];
     dual_puma560_trig_all(12, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s1 = dual_puma560_sin[0];
@@ -17447,7 +17447,7 @@ void dual_puma560_task_inertia(const double *DUAL_PUMA560_RESTRICT q, double *DU
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    const double dual_puma560_angle[8] = {q5, q4, q3, q2, q1, 0.0, 0.0, 0.0};
+    const double dual_puma560_angle[8] = {q5, q4, q3, q2, q1, q1, q1, q1};
     double dual_puma560_sin[8], dual_puma560_cos[8];
     dual_puma560_trig_all(8, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s5 = dual_puma560_sin[0];
@@ -17832,7 +17832,7 @@ void dual_puma560_task_bias(const double *DUAL_PUMA560_RESTRICT q, const double 
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double dual_puma560_angle[8] = {q5, q4, q3, q2, q1, q6, 0.0, 0.0};
+    const double dual_puma560_angle[8] = {q5, q4, q3, q2, q1, q6, q6, q6};
     double dual_puma560_sin[8], dual_puma560_cos[8];
     dual_puma560_trig_all(8, dual_puma560_angle, dual_puma560_sin, dual_puma560_cos);
     const double s5 = dual_puma560_sin[0];

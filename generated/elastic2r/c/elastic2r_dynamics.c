@@ -96,7 +96,7 @@ void elastic2r_inverse_dynamics(const double *ELASTIC2R_RESTRICT q, const double
     const double qd2 = qd[1];
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
-    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q1, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s1 = elastic2r_sin[0];
@@ -133,7 +133,7 @@ void elastic2r_inverse_dynamics(const double *ELASTIC2R_RESTRICT q, const double
 void elastic2r_mass_matrix(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2R_RESTRICT M)
 {
     const double q2 = q[1];
-    const double elastic2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q2, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double c2 = elastic2r_cos[0];
@@ -152,7 +152,7 @@ void elastic2r_coriolis_vector(const double *ELASTIC2R_RESTRICT q, const double 
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    const double elastic2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q2, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s2 = elastic2r_sin[0];
@@ -175,7 +175,7 @@ void elastic2r_coriolis_matrix(const double *ELASTIC2R_RESTRICT q, const double 
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    const double elastic2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q2, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s2 = elastic2r_sin[0];
@@ -197,7 +197,7 @@ void elastic2r_gravity_vector(const double *ELASTIC2R_RESTRICT q, double *ELASTI
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q1, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s1 = elastic2r_sin[0];
@@ -229,7 +229,7 @@ void elastic2r_tip_wrench(const double *ELASTIC2R_RESTRICT q, const double *ELAS
     const double f_tip1 = f_tip[0];
     const double f_tip2 = f_tip[1];
     const double f_tip6 = f_tip[5];
-    const double elastic2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q2, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s2 = elastic2r_sin[0];
@@ -250,7 +250,7 @@ static void elastic2r_solve_forward_dynamics(const double *ELASTIC2R_RESTRICT q,
     const double qd2 = qd[1];
     const double tau1 = tau[0];
     const double tau2 = tau[1];
-    const double elastic2r_angle[4] = {q2, q1, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q2, q1, q1, q1};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s2 = elastic2r_sin[0];
@@ -309,7 +309,7 @@ void elastic2r_inverse_dynamics_derivatives(const double *ELASTIC2R_RESTRICT q, 
     const double qd2 = qd[1];
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
-    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q1, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s1 = elastic2r_sin[0];
@@ -358,7 +358,7 @@ void elastic2r_forward_dynamics_derivatives(const double *ELASTIC2R_RESTRICT q, 
     const double qd2 = qd[1];
     const double tau1 = tau[0];
     const double tau2 = tau[1];
-    const double elastic2r_angle[4] = {q2, q1, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q2, q1, q1, q1};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s2 = elastic2r_sin[0];
@@ -437,7 +437,7 @@ void elastic2r_forward_dynamics_derivatives(const double *ELASTIC2R_RESTRICT q, 
 void elastic2r_coriolis_b(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2R_RESTRICT B)
 {
     const double q2 = q[1];
-    const double elastic2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q2, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s2 = elastic2r_sin[0];
@@ -450,7 +450,7 @@ void elastic2r_coriolis_b(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2R_
 void elastic2r_centrifugal_c(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2R_RESTRICT Cc)
 {
     const double q2 = q[1];
-    const double elastic2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q2, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s2 = elastic2r_sin[0];
@@ -466,7 +466,7 @@ void elastic2r_kinetic_energy(const double *ELASTIC2R_RESTRICT q, const double *
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    const double elastic2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q2, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double c2 = elastic2r_cos[0];
@@ -486,7 +486,7 @@ void elastic2r_potential_energy(const double *ELASTIC2R_RESTRICT q, double *ELAS
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q1, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s1 = elastic2r_sin[0];
@@ -510,7 +510,7 @@ void elastic2r_regressor(const double *ELASTIC2R_RESTRICT q, const double *ELAST
     const double qd2 = qd[1];
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
-    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q1, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s1 = elastic2r_sin[0];
@@ -584,7 +584,7 @@ void elastic2r_base_regressor(const double *ELASTIC2R_RESTRICT q, const double *
     const double qd2 = qd[1];
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
-    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q1, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s1 = elastic2r_sin[0];
@@ -624,7 +624,7 @@ void elastic2r_forward_kinematics(const double *ELASTIC2R_RESTRICT q, double *EL
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q1, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s1 = elastic2r_sin[0];
@@ -660,7 +660,7 @@ void elastic2r_link_poses(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2R_
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q1, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s1 = elastic2r_sin[0];
@@ -710,7 +710,7 @@ void elastic2r_tip_poses(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2R_R
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q1, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s1 = elastic2r_sin[0];
@@ -746,7 +746,7 @@ void elastic2r_jacobian(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2R_RE
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q1, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s1 = elastic2r_sin[0];
@@ -780,7 +780,7 @@ void elastic2r_tool_jacobian(const double *ELASTIC2R_RESTRICT q, double *ELASTIC
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q1, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s1 = elastic2r_sin[0];
@@ -818,7 +818,7 @@ void elastic2r_tip_jacobians(const double *ELASTIC2R_RESTRICT q, double *ELASTIC
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q1, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s1 = elastic2r_sin[0];
@@ -858,7 +858,7 @@ void elastic2r_jacobian_dot_qd(const double *ELASTIC2R_RESTRICT q, const double 
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q1, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s1 = elastic2r_sin[0];
@@ -889,7 +889,7 @@ void elastic2r_centre_of_mass(const double *ELASTIC2R_RESTRICT q, double *ELASTI
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q1, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s1 = elastic2r_sin[0];
@@ -910,7 +910,7 @@ void elastic2r_com_jacobian(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q1, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s1 = elastic2r_sin[0];
@@ -942,7 +942,7 @@ void elastic2r_centroidal_momentum_matrix(const double *ELASTIC2R_RESTRICT q, do
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double elastic2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q1, q2, q2, q2};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s1 = elastic2r_sin[0];
@@ -988,7 +988,7 @@ void elastic2r_task_inertia(const double *ELASTIC2R_RESTRICT q, double *ELASTIC2
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double elastic2r_angle[4] = {q2, q1, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q2, q1, q1, q1};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s2 = elastic2r_sin[0];
@@ -1038,7 +1038,7 @@ void elastic2r_task_bias(const double *ELASTIC2R_RESTRICT q, const double *ELAST
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    const double elastic2r_angle[4] = {q2, q1, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q2, q1, q1, q1};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s2 = elastic2r_sin[0];
@@ -1154,7 +1154,7 @@ void elastic2r_elastic_forward_dynamics(const double *ELASTIC2R_RESTRICT q, cons
     const double thetad2 = thetad[1];
     const double tau1 = tau[0];
     const double tau2 = tau[1];
-    const double elastic2r_angle[4] = {q2, q1, 0.0, 0.0};
+    const double elastic2r_angle[4] = {q2, q1, q1, q1};
     double elastic2r_sin[4], elastic2r_cos[4];
     elastic2r_trig_all(4, elastic2r_angle, elastic2r_sin, elastic2r_cos);
     const double s2 = elastic2r_sin[0];

@@ -175,7 +175,7 @@ void fivebar_mass_matrix(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTR
 {
     const double q2 = q[1];
     const double q4 = q[3];
-    const double fivebar_angle[4] = {q4, q2, 0.0, 0.0};
+    const double fivebar_angle[4] = {q4, q2, q2, q2};
     double fivebar_sin[4], fivebar_cos[4];
     fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
     const double s4 = fivebar_sin[0];
@@ -215,7 +215,7 @@ void fivebar_coriolis_vector(const double *FIVEBAR_RESTRICT q, const double *FIV
     const double qd2 = qd[1];
     const double qd3 = qd[2];
     const double qd4 = qd[3];
-    const double fivebar_angle[4] = {q2, q4, 0.0, 0.0};
+    const double fivebar_angle[4] = {q2, q4, q4, q4};
     double fivebar_sin[4], fivebar_cos[4];
     fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
     const double s2 = fivebar_sin[0];
@@ -261,7 +261,7 @@ void fivebar_coriolis_matrix(const double *FIVEBAR_RESTRICT q, const double *FIV
     const double qd2 = qd[1];
     const double qd3 = qd[2];
     const double qd4 = qd[3];
-    const double fivebar_angle[4] = {q2, q4, 0.0, 0.0};
+    const double fivebar_angle[4] = {q2, q4, q4, q4};
     double fivebar_sin[4], fivebar_cos[4];
     fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
     const double s2 = fivebar_sin[0];
@@ -365,7 +365,7 @@ void fivebar_tip_wrench(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_
     const double f_tip1 = f_tip[0];
     const double f_tip2 = f_tip[1];
     const double f_tip6 = f_tip[5];
-    const double fivebar_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double fivebar_angle[4] = {q2, q2, q2, q2};
     double fivebar_sin[4], fivebar_cos[4];
     fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
     const double s2 = fivebar_sin[0];
@@ -835,7 +835,7 @@ void fivebar_coriolis_b(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRI
 {
     const double q2 = q[1];
     const double q4 = q[3];
-    const double fivebar_angle[4] = {q2, q4, 0.0, 0.0};
+    const double fivebar_angle[4] = {q2, q4, q4, q4};
     double fivebar_sin[4], fivebar_cos[4];
     fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
     const double s2 = fivebar_sin[0];
@@ -877,7 +877,7 @@ void fivebar_centrifugal_c(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RES
 {
     const double q2 = q[1];
     const double q4 = q[3];
-    const double fivebar_angle[4] = {q2, q4, 0.0, 0.0};
+    const double fivebar_angle[4] = {q2, q4, q4, q4};
     double fivebar_sin[4], fivebar_cos[4];
     fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
     const double s2 = fivebar_sin[0];
@@ -921,7 +921,7 @@ void fivebar_kinetic_energy(const double *FIVEBAR_RESTRICT q, const double *FIVE
     const double qd2 = qd[1];
     const double qd3 = qd[2];
     const double qd4 = qd[3];
-    const double fivebar_angle[4] = {q2, q4, 0.0, 0.0};
+    const double fivebar_angle[4] = {q2, q4, q4, q4};
     double fivebar_sin[4], fivebar_cos[4];
     fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
     const double s2 = fivebar_sin[0];
@@ -1469,7 +1469,7 @@ void fivebar_forward_kinematics(const double *FIVEBAR_RESTRICT q, double *FIVEBA
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double fivebar_angle[4] = {q1, q2, 0.0, 0.0};
+    const double fivebar_angle[4] = {q1, q2, q2, q2};
     double fivebar_sin[4], fivebar_cos[4];
     fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
     const double s1 = fivebar_sin[0];
@@ -1609,7 +1609,7 @@ void fivebar_tip_poses(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRIC
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double fivebar_angle[4] = {q1, q2, 0.0, 0.0};
+    const double fivebar_angle[4] = {q1, q2, q2, q2};
     double fivebar_sin[4], fivebar_cos[4];
     fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
     const double s1 = fivebar_sin[0];
@@ -1649,7 +1649,7 @@ void fivebar_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RESTRICT
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double fivebar_angle[4] = {q1, q2, 0.0, 0.0};
+    const double fivebar_angle[4] = {q1, q2, q2, q2};
     double fivebar_sin[4], fivebar_cos[4];
     fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
     const double s1 = fivebar_sin[0];
@@ -1699,7 +1699,7 @@ void fivebar_tool_jacobian(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RES
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double fivebar_angle[4] = {q1, q2, 0.0, 0.0};
+    const double fivebar_angle[4] = {q1, q2, q2, q2};
     double fivebar_sin[4], fivebar_cos[4];
     fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
     const double s1 = fivebar_sin[0];
@@ -1753,7 +1753,7 @@ void fivebar_tip_jacobians(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_RES
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double fivebar_angle[4] = {q1, q2, 0.0, 0.0};
+    const double fivebar_angle[4] = {q1, q2, q2, q2};
     double fivebar_sin[4], fivebar_cos[4];
     fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
     const double s1 = fivebar_sin[0];
@@ -1809,7 +1809,7 @@ void fivebar_jacobian_dot_qd(const double *FIVEBAR_RESTRICT q, const double *FIV
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    const double fivebar_angle[4] = {q1, q2, 0.0, 0.0};
+    const double fivebar_angle[4] = {q1, q2, q2, q2};
     double fivebar_sin[4], fivebar_cos[4];
     fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
     const double s1 = fivebar_sin[0];
@@ -2049,7 +2049,7 @@ void fivebar_task_inertia(const double *FIVEBAR_RESTRICT q, double *FIVEBAR_REST
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double fivebar_angle[4] = {q2, q1, 0.0, 0.0};
+    const double fivebar_angle[4] = {q2, q1, q1, q1};
     double fivebar_sin[4], fivebar_cos[4];
     fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
     const double s2 = fivebar_sin[0];
@@ -2103,7 +2103,7 @@ void fivebar_task_bias(const double *FIVEBAR_RESTRICT q, const double *FIVEBAR_R
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    const double fivebar_angle[4] = {q2, q1, 0.0, 0.0};
+    const double fivebar_angle[4] = {q2, q1, q1, q1};
     double fivebar_sin[4], fivebar_cos[4];
     fivebar_trig_all(4, fivebar_angle, fivebar_sin, fivebar_cos);
     const double s2 = fivebar_sin[0];

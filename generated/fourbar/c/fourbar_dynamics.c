@@ -104,7 +104,7 @@ void fourbar_inverse_dynamics(const double *FOURBAR_RESTRICT q, const double *FO
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -144,7 +144,7 @@ void fourbar_inverse_dynamics(const double *FOURBAR_RESTRICT q, const double *FO
 void fourbar_mass_matrix(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT M)
 {
     const double q2 = q[1];
-    const double fourbar_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double fourbar_angle[4] = {q2, q2, q2, q2};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double c2 = fourbar_cos[0];
@@ -167,7 +167,7 @@ void fourbar_coriolis_vector(const double *FOURBAR_RESTRICT q, const double *FOU
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    const double fourbar_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double fourbar_angle[4] = {q2, q2, q2, q2};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s2 = fourbar_sin[0];
@@ -191,7 +191,7 @@ void fourbar_coriolis_matrix(const double *FOURBAR_RESTRICT q, const double *FOU
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    const double fourbar_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double fourbar_angle[4] = {q2, q2, q2, q2};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s2 = fourbar_sin[0];
@@ -220,7 +220,7 @@ void fourbar_gravity_vector(const double *FOURBAR_RESTRICT q, double *FOURBAR_RE
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -256,7 +256,7 @@ void fourbar_tip_wrench(const double *FOURBAR_RESTRICT q, const double *FOURBAR_
     const double f_tip1 = f_tip[0];
     const double f_tip2 = f_tip[1];
     const double f_tip6 = f_tip[5];
-    const double fourbar_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double fourbar_angle[4] = {q2, q2, q2, q2};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s2 = fourbar_sin[0];
@@ -280,7 +280,7 @@ static void fourbar_solve_forward_dynamics(const double *FOURBAR_RESTRICT q, con
     const double tau1 = tau[0];
     const double tau2 = tau[1];
     const double tau3 = tau[2];
-    const double fourbar_angle[4] = {q2, q1, q3, 0.0};
+    const double fourbar_angle[4] = {q2, q1, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s2 = fourbar_sin[0];
@@ -344,7 +344,7 @@ void fourbar_inverse_dynamics_derivatives(const double *FOURBAR_RESTRICT q, cons
     const double qd2 = qd[1];
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
-    const double fourbar_angle[4] = {q1, q2, 0.0, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q2, q2};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -408,7 +408,7 @@ void fourbar_forward_dynamics_derivatives(const double *FOURBAR_RESTRICT q, cons
     const double qd2 = qd[1];
     const double tau1 = tau[0];
     const double tau2 = tau[1];
-    const double fourbar_angle[4] = {q2, q1, 0.0, 0.0};
+    const double fourbar_angle[4] = {q2, q1, q1, q1};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s2 = fourbar_sin[0];
@@ -507,7 +507,7 @@ void fourbar_forward_dynamics_derivatives(const double *FOURBAR_RESTRICT q, cons
 void fourbar_coriolis_b(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT B)
 {
     const double q2 = q[1];
-    const double fourbar_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double fourbar_angle[4] = {q2, q2, q2, q2};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s2 = fourbar_sin[0];
@@ -527,7 +527,7 @@ void fourbar_coriolis_b(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRI
 void fourbar_centrifugal_c(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT Cc)
 {
     const double q2 = q[1];
-    const double fourbar_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double fourbar_angle[4] = {q2, q2, q2, q2};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s2 = fourbar_sin[0];
@@ -551,7 +551,7 @@ void fourbar_kinetic_energy(const double *FOURBAR_RESTRICT q, const double *FOUR
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    const double fourbar_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double fourbar_angle[4] = {q2, q2, q2, q2};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double c2 = fourbar_cos[0];
@@ -574,7 +574,7 @@ void fourbar_potential_energy(const double *FOURBAR_RESTRICT q, double *FOURBAR_
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -604,7 +604,7 @@ void fourbar_regressor(const double *FOURBAR_RESTRICT q, const double *FOURBAR_R
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -777,7 +777,7 @@ void fourbar_base_regressor(const double *FOURBAR_RESTRICT q, const double *FOUR
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -872,7 +872,7 @@ void fourbar_forward_kinematics(const double *FOURBAR_RESTRICT q, double *FOURBA
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double fourbar_angle[4] = {q1, q2, 0.0, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q2, q2};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -909,7 +909,7 @@ void fourbar_link_poses(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRI
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double fourbar_angle[4] = {q3, q1, q2, 0.0};
+    const double fourbar_angle[4] = {q3, q1, q2, q2};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s3 = fourbar_sin[0];
@@ -977,7 +977,7 @@ void fourbar_tip_poses(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRIC
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double fourbar_angle[4] = {q1, q2, 0.0, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q2, q2};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -1013,7 +1013,7 @@ void fourbar_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_RESTRICT
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double fourbar_angle[4] = {q1, q2, 0.0, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q2, q2};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -1053,7 +1053,7 @@ void fourbar_tool_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_RES
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double fourbar_angle[4] = {q1, q2, 0.0, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q2, q2};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -1097,7 +1097,7 @@ void fourbar_tip_jacobians(const double *FOURBAR_RESTRICT q, double *FOURBAR_RES
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double fourbar_angle[4] = {q1, q2, 0.0, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q2, q2};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -1143,7 +1143,7 @@ void fourbar_jacobian_dot_qd(const double *FOURBAR_RESTRICT q, const double *FOU
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    const double fourbar_angle[4] = {q1, q2, 0.0, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q2, q2};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -1176,7 +1176,7 @@ void fourbar_centre_of_mass(const double *FOURBAR_RESTRICT q, double *FOURBAR_RE
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -1200,7 +1200,7 @@ void fourbar_com_jacobian(const double *FOURBAR_RESTRICT q, double *FOURBAR_REST
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -1244,7 +1244,7 @@ void fourbar_centroidal_momentum_matrix(const double *FOURBAR_RESTRICT q, double
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -1305,7 +1305,7 @@ void fourbar_task_inertia(const double *FOURBAR_RESTRICT q, double *FOURBAR_REST
 {
     const double q1 = q[0];
     const double q2 = q[1];
-    const double fourbar_angle[4] = {q2, q1, 0.0, 0.0};
+    const double fourbar_angle[4] = {q2, q1, q1, q1};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s2 = fourbar_sin[0];
@@ -1354,7 +1354,7 @@ void fourbar_task_bias(const double *FOURBAR_RESTRICT q, const double *FOURBAR_R
     const double q2 = q[1];
     const double qd1 = qd[0];
     const double qd2 = qd[1];
-    const double fourbar_angle[4] = {q2, q1, 0.0, 0.0};
+    const double fourbar_angle[4] = {q2, q1, q1, q1};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s2 = fourbar_sin[0];
@@ -1426,7 +1426,7 @@ void fourbar_loop_residual(const double *FOURBAR_RESTRICT q, double *FOURBAR_RES
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -1456,7 +1456,7 @@ void fourbar_constraint_jacobian(const double *FOURBAR_RESTRICT q, double *FOURB
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -1496,7 +1496,7 @@ void fourbar_constraint_bias(const double *FOURBAR_RESTRICT q, const double *FOU
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -1539,7 +1539,7 @@ void fourbar_constrained_forward_dynamics(const double *FOURBAR_RESTRICT q, cons
     const double tau1 = tau[0];
     const double tau2 = tau[1];
     const double tau3 = tau[2];
-    const double fourbar_angle[4] = {q2, q1, q3, 0.0};
+    const double fourbar_angle[4] = {q2, q1, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s2 = fourbar_sin[0];
@@ -1646,7 +1646,7 @@ void fourbar_stabilized_forward_dynamics(const double *FOURBAR_RESTRICT q, const
     const double tau3 = tau[2];
     const double baumgarte_alpha = baumgarte[0];
     const double baumgarte_beta = baumgarte[1];
-    const double fourbar_angle[4] = {q2, q1, q3, 0.0};
+    const double fourbar_angle[4] = {q2, q1, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s2 = fourbar_sin[0];
@@ -1759,7 +1759,7 @@ void fourbar_constraint_forces(const double *FOURBAR_RESTRICT q, const double *F
     const double tau1 = tau[0];
     const double tau2 = tau[1];
     const double tau3 = tau[2];
-    const double fourbar_angle[4] = {q2, q1, q3, 0.0};
+    const double fourbar_angle[4] = {q2, q1, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s2 = fourbar_sin[0];
@@ -1852,7 +1852,7 @@ void fourbar_constrained_inverse_dynamics(const double *FOURBAR_RESTRICT q, cons
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -1910,7 +1910,7 @@ void fourbar_reduced_mass_matrix(const double *FOURBAR_RESTRICT q, double *FOURB
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -1965,7 +1965,7 @@ void fourbar_reduced_bias(const double *FOURBAR_RESTRICT q, const double *FOURBA
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];
@@ -2038,7 +2038,7 @@ void fourbar_actuation_margin(const double *FOURBAR_RESTRICT q, double *FOURBAR_
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double fourbar_angle[4] = {q1, q2, q3, 0.0};
+    const double fourbar_angle[4] = {q1, q2, q3, q3};
     double fourbar_sin[4], fourbar_cos[4];
     fourbar_trig_all(4, fourbar_angle, fourbar_sin, fourbar_cos);
     const double s1 = fourbar_sin[0];

@@ -105,7 +105,7 @@ void mr3link_inverse_dynamics(const double *MR3LINK_RESTRICT q, const double *MR
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -200,7 +200,7 @@ void mr3link_mass_matrix(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTR
 {
     const double q2 = q[1];
     const double q3 = q[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -253,7 +253,7 @@ void mr3link_coriolis_vector(const double *MR3LINK_RESTRICT q, const double *MR3
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -331,7 +331,7 @@ void mr3link_coriolis_matrix(const double *MR3LINK_RESTRICT q, const double *MR3
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -453,7 +453,7 @@ void mr3link_gravity_vector(const double *MR3LINK_RESTRICT q, double *MR3LINK_RE
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -512,7 +512,7 @@ void mr3link_tip_wrench(const double *MR3LINK_RESTRICT q, const double *MR3LINK_
     const double f_tip4 = f_tip[3];
     const double f_tip5 = f_tip[4];
     const double f_tip6 = f_tip[5];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -548,7 +548,7 @@ static void mr3link_solve_forward_dynamics(const double *MR3LINK_RESTRICT q, con
     const double tau1 = tau[0];
     const double tau2 = tau[1];
     const double tau3 = tau[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -697,7 +697,7 @@ void mr3link_inverse_dynamics_derivatives(const double *MR3LINK_RESTRICT q, cons
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -888,7 +888,7 @@ void mr3link_forward_dynamics_derivatives(const double *MR3LINK_RESTRICT q, cons
     const double tau1 = tau[0];
     const double tau2 = tau[1];
     const double tau3 = tau[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -1195,7 +1195,7 @@ void mr3link_coriolis_b(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRI
 {
     const double q2 = q[1];
     const double q3 = q[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -1256,7 +1256,7 @@ void mr3link_centrifugal_c(const double *MR3LINK_RESTRICT q, double *MR3LINK_RES
 {
     const double q2 = q[1];
     const double q3 = q[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -1336,7 +1336,7 @@ void mr3link_kinetic_energy(const double *MR3LINK_RESTRICT q, const double *MR3L
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -1374,7 +1374,7 @@ void mr3link_potential_energy(const double *MR3LINK_RESTRICT q, double *MR3LINK_
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -1411,7 +1411,7 @@ void mr3link_regressor(const double *MR3LINK_RESTRICT q, const double *MR3LINK_R
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -1747,7 +1747,7 @@ void mr3link_base_regressor(const double *MR3LINK_RESTRICT q, const double *MR3L
     const double qdd1 = qdd[0];
     const double qdd2 = qdd[1];
     const double qdd3 = qdd[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -1988,7 +1988,7 @@ void mr3link_forward_kinematics(const double *MR3LINK_RESTRICT q, double *MR3LIN
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -2045,7 +2045,7 @@ void mr3link_link_poses(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRI
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -2131,7 +2131,7 @@ void mr3link_tip_poses(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRIC
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -2188,7 +2188,7 @@ void mr3link_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RESTRICT
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -2264,7 +2264,7 @@ void mr3link_tool_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_RES
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -2354,7 +2354,7 @@ void mr3link_tip_jacobians(const double *MR3LINK_RESTRICT q, double *MR3LINK_RES
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -2447,7 +2447,7 @@ void mr3link_jacobian_dot_qd(const double *MR3LINK_RESTRICT q, const double *MR3
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -2525,7 +2525,7 @@ void mr3link_centre_of_mass(const double *MR3LINK_RESTRICT q, double *MR3LINK_RE
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -2569,7 +2569,7 @@ void mr3link_com_jacobian(const double *MR3LINK_RESTRICT q, double *MR3LINK_REST
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -2656,7 +2656,7 @@ void mr3link_centroidal_momentum_matrix(const double *MR3LINK_RESTRICT q, double
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -2817,7 +2817,7 @@ void mr3link_task_inertia(const double *MR3LINK_RESTRICT q, double *MR3LINK_REST
     const double q1 = q[0];
     const double q2 = q[1];
     const double q3 = q[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];
@@ -2958,7 +2958,7 @@ void mr3link_task_bias(const double *MR3LINK_RESTRICT q, const double *MR3LINK_R
     const double qd1 = qd[0];
     const double qd2 = qd[1];
     const double qd3 = qd[2];
-    const double mr3link_angle[4] = {q2, q3, 0.0, 0.0};
+    const double mr3link_angle[4] = {q2, q3, q3, q3};
     double mr3link_sin[4], mr3link_cos[4];
     mr3link_trig_all(4, mr3link_angle, mr3link_sin, mr3link_cos);
     const double s2 = mr3link_sin[0];

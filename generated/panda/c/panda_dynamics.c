@@ -116,7 +116,7 @@ void panda_inverse_dynamics(const double *PANDA_RESTRICT q, const double *PANDA_
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
     const double qdd7 = qdd[6];
-    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, 0.0, 0.0};
+    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s2 = panda_sin[0];
@@ -357,7 +357,7 @@ void panda_mass_matrix(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT M)
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double panda_angle[8] = {q7, q6, q5, q4, q3, q2, 0.0, 0.0};
+    const double panda_angle[8] = {q7, q6, q5, q4, q3, q2, q2, q2};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s7 = panda_sin[0];
@@ -612,7 +612,7 @@ void panda_coriolis_vector(const double *PANDA_RESTRICT q, const double *PANDA_R
     const double qd5 = qd[4];
     const double qd6 = qd[5];
     const double qd7 = qd[6];
-    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, 0.0, 0.0};
+    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s2 = panda_sin[0];
@@ -842,7 +842,7 @@ void panda_coriolis_matrix(const double *PANDA_RESTRICT q, const double *PANDA_R
     const double qd5 = qd[4];
     const double qd6 = qd[5];
     const double qd7 = qd[6];
-    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, 0.0, 0.0};
+    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s2 = panda_sin[0];
@@ -1799,7 +1799,7 @@ void panda_gravity_vector(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, 0.0, 0.0};
+    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s2 = panda_sin[0];
@@ -1903,7 +1903,7 @@ void panda_tip_wrench(const double *PANDA_RESTRICT q, const double *PANDA_RESTRI
     const double f_tip4 = f_tip[3];
     const double f_tip5 = f_tip[4];
     const double f_tip6 = f_tip[5];
-    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, 0.0, 0.0};
+    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s2 = panda_sin[0];
@@ -1982,7 +1982,7 @@ static void panda_solve_forward_dynamics(const double *PANDA_RESTRICT q, const d
     const double tau5 = tau[4];
     const double tau6 = tau[5];
     const double tau7 = tau[6];
-    const double panda_angle[8] = {q7, q6, q5, q4, q3, q2, 0.0, 0.0};
+    const double panda_angle[8] = {q7, q6, q5, q4, q3, q2, q2, q2};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s7 = panda_sin[0];
@@ -2478,7 +2478,7 @@ void panda_inverse_dynamics_derivatives(const double *PANDA_RESTRICT q, const do
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
     const double qdd7 = qdd[6];
-    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, 0.0, 0.0};
+    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s2 = panda_sin[0];
@@ -3651,7 +3651,7 @@ void panda_forward_dynamics_derivatives(const double *PANDA_RESTRICT q, const do
     const double tau5 = tau[4];
     const double tau6 = tau[5];
     const double tau7 = tau[6];
-    const double panda_angle[8] = {q7, q6, q5, q4, q3, q2, 0.0, 0.0};
+    const double panda_angle[8] = {q7, q6, q5, q4, q3, q2, q2, q2};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s7 = panda_sin[0];
@@ -5433,7 +5433,7 @@ void panda_coriolis_b(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT B)
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, 0.0, 0.0};
+    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s2 = panda_sin[0];
@@ -7062,7 +7062,7 @@ void panda_centrifugal_c(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT 
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, 0.0, 0.0};
+    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s2 = panda_sin[0];
@@ -7783,7 +7783,7 @@ void panda_kinetic_energy(const double *PANDA_RESTRICT q, const double *PANDA_RE
     const double qd5 = qd[4];
     const double qd6 = qd[5];
     const double qd7 = qd[6];
-    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, 0.0, 0.0};
+    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s2 = panda_sin[0];
@@ -7873,7 +7873,7 @@ void panda_potential_energy(const double *PANDA_RESTRICT q, double *PANDA_RESTRI
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, 0.0, 0.0};
+    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s2 = panda_sin[0];
@@ -7937,7 +7937,7 @@ void panda_regressor(const double *PANDA_RESTRICT q, const double *PANDA_RESTRIC
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
     const double qdd7 = qdd[6];
-    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, 0.0, 0.0};
+    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s2 = panda_sin[0];
@@ -9395,7 +9395,7 @@ void panda_base_regressor(const double *PANDA_RESTRICT q, const double *PANDA_RE
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
     const double qdd7 = qdd[6];
-    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, 0.0, 0.0};
+    const double panda_angle[8] = {q2, q3, q4, q5, q6, q7, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s2 = panda_sin[0];
@@ -10430,7 +10430,7 @@ void panda_forward_kinematics(const double *PANDA_RESTRICT q, double *PANDA_REST
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, 0.0};
+    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s1 = panda_sin[0];
@@ -10524,7 +10524,7 @@ void panda_link_poses(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT T_l
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, 0.0};
+    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s1 = panda_sin[0];
@@ -10711,7 +10711,7 @@ void panda_tip_poses(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT T_ti
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, 0.0};
+    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s1 = panda_sin[0];
@@ -10804,7 +10804,7 @@ void panda_jacobian(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J)
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s1 = panda_sin[0];
@@ -10947,7 +10947,7 @@ void panda_tool_jacobian(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT 
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, 0.0};
+    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s1 = panda_sin[0];
@@ -11137,7 +11137,7 @@ void panda_tip_jacobians(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT 
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, 0.0};
+    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s1 = panda_sin[0];
@@ -11334,7 +11334,7 @@ void panda_jacobian_dot_qd(const double *PANDA_RESTRICT q, const double *PANDA_R
     const double qd5 = qd[4];
     const double qd6 = qd[5];
     const double qd7 = qd[6];
-    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, 0.0};
+    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s1 = panda_sin[0];
@@ -11491,7 +11491,7 @@ void panda_centre_of_mass(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, 0.0};
+    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s1 = panda_sin[0];
@@ -11570,7 +11570,7 @@ void panda_com_jacobian(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT J
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, 0.0};
+    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s1 = panda_sin[0];
@@ -11755,7 +11755,7 @@ void panda_centroidal_momentum_matrix(const double *PANDA_RESTRICT q, double *PA
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, 0.0};
+    const double panda_angle[8] = {q1, q2, q3, q4, q5, q6, q7, q7};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s1 = panda_sin[0];
@@ -12120,7 +12120,7 @@ void panda_task_inertia(const double *PANDA_RESTRICT q, double *PANDA_RESTRICT L
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double panda_angle[8] = {q7, q6, q5, q4, q3, q2, q1, 0.0};
+    const double panda_angle[8] = {q7, q6, q5, q4, q3, q2, q1, q1};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s7 = panda_sin[0];
@@ -12645,7 +12645,7 @@ void panda_task_bias(const double *PANDA_RESTRICT q, const double *PANDA_RESTRIC
     const double qd5 = qd[4];
     const double qd6 = qd[5];
     const double qd7 = qd[6];
-    const double panda_angle[8] = {q7, q6, q5, q4, q3, q2, q1, 0.0};
+    const double panda_angle[8] = {q7, q6, q5, q4, q3, q2, q1, q1};
     double panda_sin[8], panda_cos[8];
     panda_trig_all(8, panda_angle, panda_sin, panda_cos);
     const double s7 = panda_sin[0];

@@ -107,7 +107,7 @@ void planar2r_inverse_dynamics(const double *PLANAR2R_RESTRICT q, const double *
     const double m1 = p[2];
     const double m2 = p[3];
     const double g = p[4];
-    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double planar2r_angle[4] = {q1, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s1 = planar2r_sin[0];
@@ -152,7 +152,7 @@ void planar2r_mass_matrix(const double *PLANAR2R_RESTRICT q, const double *PLANA
     const double l2 = p[1];
     const double m1 = p[2];
     const double m2 = p[3];
-    const double planar2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double planar2r_angle[4] = {q2, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double c2 = planar2r_cos[0];
@@ -178,7 +178,7 @@ void planar2r_coriolis_vector(const double *PLANAR2R_RESTRICT q, const double *P
     const double l1 = p[0];
     const double l2 = p[1];
     const double m2 = p[3];
-    const double planar2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double planar2r_angle[4] = {q2, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s2 = planar2r_sin[0];
@@ -205,7 +205,7 @@ void planar2r_coriolis_matrix(const double *PLANAR2R_RESTRICT q, const double *P
     const double l1 = p[0];
     const double l2 = p[1];
     const double m2 = p[3];
-    const double planar2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double planar2r_angle[4] = {q2, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s2 = planar2r_sin[0];
@@ -237,7 +237,7 @@ void planar2r_gravity_vector(const double *PLANAR2R_RESTRICT q, const double *PL
     const double m1 = p[2];
     const double m2 = p[3];
     const double g = p[4];
-    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double planar2r_angle[4] = {q1, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s1 = planar2r_sin[0];
@@ -274,7 +274,7 @@ void planar2r_tip_wrench(const double *PLANAR2R_RESTRICT q, const double *PLANAR
     const double f_tip6 = f_tip[5];
     const double l1 = p[0];
     const double l2 = p[1];
-    const double planar2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double planar2r_angle[4] = {q2, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s2 = planar2r_sin[0];
@@ -300,7 +300,7 @@ static void planar2r_solve_forward_dynamics(const double *PLANAR2R_RESTRICT q, c
     const double m1 = p[2];
     const double m2 = p[3];
     const double g = p[4];
-    const double planar2r_angle[4] = {q2, q1, 0.0, 0.0};
+    const double planar2r_angle[4] = {q2, q1, q1, q1};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s2 = planar2r_sin[0];
@@ -369,7 +369,7 @@ void planar2r_inverse_dynamics_derivatives(const double *PLANAR2R_RESTRICT q, co
     const double m1 = p[2];
     const double m2 = p[3];
     const double g = p[4];
-    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double planar2r_angle[4] = {q1, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s1 = planar2r_sin[0];
@@ -429,7 +429,7 @@ void planar2r_forward_dynamics_derivatives(const double *PLANAR2R_RESTRICT q, co
     const double m1 = p[2];
     const double m2 = p[3];
     const double g = p[4];
-    const double planar2r_angle[4] = {q2, q1, 0.0, 0.0};
+    const double planar2r_angle[4] = {q2, q1, q1, q1};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s2 = planar2r_sin[0];
@@ -520,7 +520,7 @@ void planar2r_coriolis_b(const double *PLANAR2R_RESTRICT q, const double *PLANAR
     const double l1 = p[0];
     const double l2 = p[1];
     const double m2 = p[3];
-    const double planar2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double planar2r_angle[4] = {q2, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s2 = planar2r_sin[0];
@@ -539,7 +539,7 @@ void planar2r_centrifugal_c(const double *PLANAR2R_RESTRICT q, const double *PLA
     const double l1 = p[0];
     const double l2 = p[1];
     const double m2 = p[3];
-    const double planar2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double planar2r_angle[4] = {q2, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s2 = planar2r_sin[0];
@@ -565,7 +565,7 @@ void planar2r_kinetic_energy(const double *PLANAR2R_RESTRICT q, const double *PL
     const double l2 = p[1];
     const double m1 = p[2];
     const double m2 = p[3];
-    const double planar2r_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double planar2r_angle[4] = {q2, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double c2 = planar2r_cos[0];
@@ -593,7 +593,7 @@ void planar2r_potential_energy(const double *PLANAR2R_RESTRICT q, const double *
     const double m1 = p[2];
     const double m2 = p[3];
     const double g = p[4];
-    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double planar2r_angle[4] = {q1, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s1 = planar2r_sin[0];
@@ -623,7 +623,7 @@ void planar2r_regressor(const double *PLANAR2R_RESTRICT q, const double *PLANAR2
     const double qdd2 = qdd[1];
     const double l1 = p[0];
     const double g = p[4];
-    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double planar2r_angle[4] = {q1, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s1 = planar2r_sin[0];
@@ -719,7 +719,7 @@ void planar2r_base_regressor(const double *PLANAR2R_RESTRICT q, const double *PL
     const double qdd2 = qdd[1];
     const double l1 = p[0];
     const double g = p[4];
-    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double planar2r_angle[4] = {q1, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s1 = planar2r_sin[0];
@@ -779,7 +779,7 @@ void planar2r_forward_kinematics(const double *PLANAR2R_RESTRICT q, const double
     const double q2 = q[1];
     const double l1 = p[0];
     const double l2 = p[1];
-    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double planar2r_angle[4] = {q1, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s1 = planar2r_sin[0];
@@ -816,7 +816,7 @@ void planar2r_link_poses(const double *PLANAR2R_RESTRICT q, const double *PLANAR
     const double q1 = q[0];
     const double q2 = q[1];
     const double l1 = p[0];
-    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double planar2r_angle[4] = {q1, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s1 = planar2r_sin[0];
@@ -868,7 +868,7 @@ void planar2r_tip_poses(const double *PLANAR2R_RESTRICT q, const double *PLANAR2
     const double q2 = q[1];
     const double l1 = p[0];
     const double l2 = p[1];
-    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double planar2r_angle[4] = {q1, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s1 = planar2r_sin[0];
@@ -906,7 +906,7 @@ void planar2r_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLANAR2R
     const double q2 = q[1];
     const double l1 = p[0];
     const double l2 = p[1];
-    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double planar2r_angle[4] = {q1, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s1 = planar2r_sin[0];
@@ -942,7 +942,7 @@ void planar2r_tool_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLA
     const double q2 = q[1];
     const double l1 = p[0];
     const double l2 = p[1];
-    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double planar2r_angle[4] = {q1, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s1 = planar2r_sin[0];
@@ -982,7 +982,7 @@ void planar2r_tip_jacobians(const double *PLANAR2R_RESTRICT q, const double *PLA
     const double q2 = q[1];
     const double l1 = p[0];
     const double l2 = p[1];
-    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double planar2r_angle[4] = {q1, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s1 = planar2r_sin[0];
@@ -1024,7 +1024,7 @@ void planar2r_jacobian_dot_qd(const double *PLANAR2R_RESTRICT q, const double *P
     const double qd2 = qd[1];
     const double l1 = p[0];
     const double l2 = p[1];
-    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double planar2r_angle[4] = {q1, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s1 = planar2r_sin[0];
@@ -1059,7 +1059,7 @@ void planar2r_centre_of_mass(const double *PLANAR2R_RESTRICT q, const double *PL
     const double l2 = p[1];
     const double m1 = p[2];
     const double m2 = p[3];
-    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double planar2r_angle[4] = {q1, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s1 = planar2r_sin[0];
@@ -1089,7 +1089,7 @@ void planar2r_com_jacobian(const double *PLANAR2R_RESTRICT q, const double *PLAN
     const double l2 = p[1];
     const double m1 = p[2];
     const double m2 = p[3];
-    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double planar2r_angle[4] = {q1, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s1 = planar2r_sin[0];
@@ -1133,7 +1133,7 @@ void planar2r_centroidal_momentum_matrix(const double *PLANAR2R_RESTRICT q, cons
     const double l2 = p[1];
     const double m1 = p[2];
     const double m2 = p[3];
-    const double planar2r_angle[4] = {q1, q2, 0.0, 0.0};
+    const double planar2r_angle[4] = {q1, q2, q2, q2};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s1 = planar2r_sin[0];
@@ -1191,7 +1191,7 @@ void planar2r_task_inertia(const double *PLANAR2R_RESTRICT q, const double *PLAN
     const double l2 = p[1];
     const double m1 = p[2];
     const double m2 = p[3];
-    const double planar2r_angle[4] = {q2, q1, 0.0, 0.0};
+    const double planar2r_angle[4] = {q2, q1, q1, q1};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s2 = planar2r_sin[0];
@@ -1250,7 +1250,7 @@ void planar2r_task_bias(const double *PLANAR2R_RESTRICT q, const double *PLANAR2
     const double m1 = p[2];
     const double m2 = p[3];
     const double g = p[4];
-    const double planar2r_angle[4] = {q2, q1, 0.0, 0.0};
+    const double planar2r_angle[4] = {q2, q1, q1, q1};
     double planar2r_sin[4], planar2r_cos[4];
     planar2r_trig_all(4, planar2r_angle, planar2r_sin, planar2r_cos);
     const double s2 = planar2r_sin[0];

@@ -113,7 +113,7 @@ void puma560_inverse_dynamics(const double *PUMA560_RESTRICT q, const double *PU
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    const double puma560_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s2 = puma560_sin[0];
@@ -437,7 +437,7 @@ void puma560_coriolis_vector(const double *PUMA560_RESTRICT q, const double *PUM
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double puma560_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s2 = puma560_sin[0];
@@ -592,7 +592,7 @@ void puma560_coriolis_matrix(const double *PUMA560_RESTRICT q, const double *PUM
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double puma560_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s2 = puma560_sin[0];
@@ -1060,7 +1060,7 @@ void puma560_tip_wrench(const double *PUMA560_RESTRICT q, const double *PUMA560_
     const double f_tip4 = f_tip[3];
     const double f_tip5 = f_tip[4];
     const double f_tip6 = f_tip[5];
-    const double puma560_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s2 = puma560_sin[0];
@@ -1124,7 +1124,7 @@ static void puma560_solve_forward_dynamics(const double *PUMA560_RESTRICT q, con
     const double tau4 = tau[3];
     const double tau5 = tau[4];
     const double tau6 = tau[5];
-    const double puma560_angle[8] = {q5, q4, q3, q2, q6, 0.0, 0.0, 0.0};
+    const double puma560_angle[8] = {q5, q4, q3, q2, q6, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s5 = puma560_sin[0];
@@ -1450,7 +1450,7 @@ void puma560_inverse_dynamics_derivatives(const double *PUMA560_RESTRICT q, cons
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    const double puma560_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s2 = puma560_sin[0];
@@ -2229,7 +2229,7 @@ void puma560_forward_dynamics_derivatives(const double *PUMA560_RESTRICT q, cons
     const double tau4 = tau[3];
     const double tau5 = tau[4];
     const double tau6 = tau[5];
-    const double puma560_angle[8] = {q5, q4, q3, q2, q6, 0.0, 0.0, 0.0};
+    const double puma560_angle[8] = {q5, q4, q3, q2, q6, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s5 = puma560_sin[0];
@@ -3400,7 +3400,7 @@ void puma560_coriolis_b(const double *PUMA560_RESTRICT q, double *PUMA560_RESTRI
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double puma560_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s2 = puma560_sin[0];
@@ -3898,7 +3898,7 @@ void puma560_centrifugal_c(const double *PUMA560_RESTRICT q, double *PUMA560_RES
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double puma560_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s2 = puma560_sin[0];
@@ -4289,7 +4289,7 @@ void puma560_regressor(const double *PUMA560_RESTRICT q, const double *PUMA560_R
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    const double puma560_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s2 = puma560_sin[0];
@@ -5340,7 +5340,7 @@ void puma560_base_regressor(const double *PUMA560_RESTRICT q, const double *PUMA
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    const double puma560_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s2 = puma560_sin[0];
@@ -6091,7 +6091,7 @@ void puma560_forward_kinematics(const double *PUMA560_RESTRICT q, double *PUMA56
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double puma560_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double puma560_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s1 = puma560_sin[0];
@@ -6170,7 +6170,7 @@ void puma560_link_poses(const double *PUMA560_RESTRICT q, double *PUMA560_RESTRI
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double puma560_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double puma560_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s1 = puma560_sin[0];
@@ -6329,7 +6329,7 @@ void puma560_tip_poses(const double *PUMA560_RESTRICT q, double *PUMA560_RESTRIC
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double puma560_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double puma560_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s1 = puma560_sin[0];
@@ -6407,7 +6407,7 @@ void puma560_jacobian(const double *PUMA560_RESTRICT q, double *PUMA560_RESTRICT
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    const double puma560_angle[8] = {q1, q2, q3, q4, q5, 0.0, 0.0, 0.0};
+    const double puma560_angle[8] = {q1, q2, q3, q4, q5, q5, q5, q5};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s1 = puma560_sin[0];
@@ -6510,7 +6510,7 @@ void puma560_tool_jacobian(const double *PUMA560_RESTRICT q, double *PUMA560_RES
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double puma560_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double puma560_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s1 = puma560_sin[0];
@@ -6648,7 +6648,7 @@ void puma560_tip_jacobians(const double *PUMA560_RESTRICT q, double *PUMA560_RES
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double puma560_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double puma560_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s1 = puma560_sin[0];
@@ -6792,7 +6792,7 @@ void puma560_jacobian_dot_qd(const double *PUMA560_RESTRICT q, const double *PUM
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double puma560_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double puma560_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s1 = puma560_sin[0];
@@ -6917,7 +6917,7 @@ void puma560_centre_of_mass(const double *PUMA560_RESTRICT q, double *PUMA560_RE
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    const double puma560_angle[8] = {q1, q2, q3, q4, q5, 0.0, 0.0, 0.0};
+    const double puma560_angle[8] = {q1, q2, q3, q4, q5, q5, q5, q5};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s1 = puma560_sin[0];
@@ -6968,7 +6968,7 @@ void puma560_com_jacobian(const double *PUMA560_RESTRICT q, double *PUMA560_REST
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    const double puma560_angle[8] = {q1, q2, q3, q4, q5, 0.0, 0.0, 0.0};
+    const double puma560_angle[8] = {q1, q2, q3, q4, q5, q5, q5, q5};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s1 = puma560_sin[0];
@@ -7109,7 +7109,7 @@ void puma560_centroidal_momentum_matrix(const double *PUMA560_RESTRICT q, double
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double puma560_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double puma560_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s1 = puma560_sin[0];
@@ -7395,7 +7395,7 @@ void puma560_task_inertia(const double *PUMA560_RESTRICT q, double *PUMA560_REST
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    const double puma560_angle[8] = {q5, q4, q3, q2, q1, 0.0, 0.0, 0.0};
+    const double puma560_angle[8] = {q5, q4, q3, q2, q1, q1, q1, q1};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s5 = puma560_sin[0];
@@ -7774,7 +7774,7 @@ void puma560_task_bias(const double *PUMA560_RESTRICT q, const double *PUMA560_R
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double puma560_angle[8] = {q5, q4, q3, q2, q1, q6, 0.0, 0.0};
+    const double puma560_angle[8] = {q5, q4, q3, q2, q1, q6, q6, q6};
     double puma560_sin[8], puma560_cos[8];
     puma560_trig_all(8, puma560_angle, puma560_sin, puma560_cos);
     const double s5 = puma560_sin[0];

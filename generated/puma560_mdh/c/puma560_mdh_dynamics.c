@@ -113,7 +113,7 @@ void puma560_mdh_inverse_dynamics(const double *PUMA560_MDH_RESTRICT q, const do
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s2 = puma560_mdh_sin[0];
@@ -450,7 +450,7 @@ void puma560_mdh_coriolis_vector(const double *PUMA560_MDH_RESTRICT q, const dou
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s2 = puma560_mdh_sin[0];
@@ -606,7 +606,7 @@ void puma560_mdh_coriolis_matrix(const double *PUMA560_MDH_RESTRICT q, const dou
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s2 = puma560_mdh_sin[0];
@@ -1073,7 +1073,7 @@ void puma560_mdh_tip_wrench(const double *PUMA560_MDH_RESTRICT q, const double *
     const double f_tip4 = f_tip[3];
     const double f_tip5 = f_tip[4];
     const double f_tip6 = f_tip[5];
-    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s2 = puma560_mdh_sin[0];
@@ -1138,7 +1138,7 @@ static void puma560_mdh_solve_forward_dynamics(const double *PUMA560_MDH_RESTRIC
     const double tau4 = tau[3];
     const double tau5 = tau[4];
     const double tau6 = tau[5];
-    const double puma560_mdh_angle[8] = {q5, q4, q3, q2, q6, 0.0, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q5, q4, q3, q2, q6, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s5 = puma560_mdh_sin[0];
@@ -1470,7 +1470,7 @@ void puma560_mdh_inverse_dynamics_derivatives(const double *PUMA560_MDH_RESTRICT
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s2 = puma560_mdh_sin[0];
@@ -2254,7 +2254,7 @@ void puma560_mdh_forward_dynamics_derivatives(const double *PUMA560_MDH_RESTRICT
     const double tau4 = tau[3];
     const double tau5 = tau[4];
     const double tau6 = tau[5];
-    const double puma560_mdh_angle[8] = {q5, q4, q3, q2, q6, 0.0, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q5, q4, q3, q2, q6, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s5 = puma560_mdh_sin[0];
@@ -3437,7 +3437,7 @@ void puma560_mdh_coriolis_b(const double *PUMA560_MDH_RESTRICT q, double *PUMA56
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s2 = puma560_mdh_sin[0];
@@ -3944,7 +3944,7 @@ void puma560_mdh_centrifugal_c(const double *PUMA560_MDH_RESTRICT q, double *PUM
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s2 = puma560_mdh_sin[0];
@@ -4338,7 +4338,7 @@ void puma560_mdh_regressor(const double *PUMA560_MDH_RESTRICT q, const double *P
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s2 = puma560_mdh_sin[0];
@@ -5443,7 +5443,7 @@ void puma560_mdh_base_regressor(const double *PUMA560_MDH_RESTRICT q, const doub
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s2 = puma560_mdh_sin[0];
@@ -6224,7 +6224,7 @@ void puma560_mdh_forward_kinematics(const double *PUMA560_MDH_RESTRICT q, double
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s1 = puma560_mdh_sin[0];
@@ -6300,7 +6300,7 @@ void puma560_mdh_link_poses(const double *PUMA560_MDH_RESTRICT q, double *PUMA56
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s1 = puma560_mdh_sin[0];
@@ -6456,7 +6456,7 @@ void puma560_mdh_tip_poses(const double *PUMA560_MDH_RESTRICT q, double *PUMA560
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s1 = puma560_mdh_sin[0];
@@ -6531,7 +6531,7 @@ void puma560_mdh_jacobian(const double *PUMA560_MDH_RESTRICT q, double *PUMA560_
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, 0.0, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q5, q5, q5};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s1 = puma560_mdh_sin[0];
@@ -6627,7 +6627,7 @@ void puma560_mdh_tool_jacobian(const double *PUMA560_MDH_RESTRICT q, double *PUM
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s1 = puma560_mdh_sin[0];
@@ -6755,7 +6755,7 @@ void puma560_mdh_tip_jacobians(const double *PUMA560_MDH_RESTRICT q, double *PUM
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s1 = puma560_mdh_sin[0];
@@ -6889,7 +6889,7 @@ void puma560_mdh_jacobian_dot_qd(const double *PUMA560_MDH_RESTRICT q, const dou
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s1 = puma560_mdh_sin[0];
@@ -7009,7 +7009,7 @@ void puma560_mdh_centre_of_mass(const double *PUMA560_MDH_RESTRICT q, double *PU
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, 0.0, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q5, q5, q5};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s1 = puma560_mdh_sin[0];
@@ -7059,7 +7059,7 @@ void puma560_mdh_com_jacobian(const double *PUMA560_MDH_RESTRICT q, double *PUMA
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, 0.0, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q5, q5, q5};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s1 = puma560_mdh_sin[0];
@@ -7199,7 +7199,7 @@ void puma560_mdh_centroidal_momentum_matrix(const double *PUMA560_MDH_RESTRICT q
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s1 = puma560_mdh_sin[0];
@@ -7488,7 +7488,7 @@ void puma560_mdh_task_inertia(const double *PUMA560_MDH_RESTRICT q, double *PUMA
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    const double puma560_mdh_angle[8] = {q5, q4, q3, q2, q1, 0.0, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q5, q4, q3, q2, q1, q1, q1, q1};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s5 = puma560_mdh_sin[0];
@@ -7871,7 +7871,7 @@ void puma560_mdh_task_bias(const double *PUMA560_MDH_RESTRICT q, const double *P
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double puma560_mdh_angle[8] = {q5, q4, q3, q2, q1, q6, 0.0, 0.0};
+    const double puma560_mdh_angle[8] = {q5, q4, q3, q2, q1, q6, q6, q6};
     double puma560_mdh_sin[8], puma560_mdh_cos[8];
     puma560_mdh_trig_all(8, puma560_mdh_angle, puma560_mdh_sin, puma560_mdh_cos);
     const double s5 = puma560_mdh_sin[0];

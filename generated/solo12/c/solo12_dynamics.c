@@ -5825,7 +5825,7 @@ void solo12_forward_kinematics(const double *SOLO12_RESTRICT q, double *SOLO12_R
     const double q8 = q[7];
     const double q9 = q[8];
     const double q10 = q[9];
-    const double solo12_angle[4] = {q8, q9, q10, 0.0};
+    const double solo12_angle[4] = {q8, q9, q10, q10};
     double solo12_sin[4], solo12_cos[4];
     solo12_trig_all(4, solo12_angle, solo12_sin, solo12_cos);
     const double s8 = solo12_sin[0];
@@ -6524,7 +6524,7 @@ void solo12_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRICT J)
     const double q8 = q[7];
     const double q9 = q[8];
     const double q10 = q[9];
-    const double solo12_angle[4] = {q8, q9, q10, 0.0};
+    const double solo12_angle[4] = {q8, q9, q10, q10};
     double solo12_sin[4], solo12_cos[4];
     solo12_trig_all(4, solo12_angle, solo12_sin, solo12_cos);
     const double s8 = solo12_sin[0];
@@ -6722,7 +6722,7 @@ void solo12_tool_jacobian(const double *SOLO12_RESTRICT q, double *SOLO12_RESTRI
     const double q8 = q[7];
     const double q9 = q[8];
     const double q10 = q[9];
-    const double solo12_angle[4] = {q8, q9, q10, 0.0};
+    const double solo12_angle[4] = {q8, q9, q10, q10};
     double solo12_sin[4], solo12_cos[4];
     solo12_trig_all(4, solo12_angle, solo12_sin, solo12_cos);
     const double s8 = solo12_sin[0];
@@ -7811,7 +7811,7 @@ void solo12_jacobian_dot_qd(const double *SOLO12_RESTRICT q, const double *SOLO1
     const double qd7 = qd[6];
     const double qd8 = qd[7];
     const double qd9 = qd[8];
-    const double solo12_angle[4] = {q8, q9, q10, 0.0};
+    const double solo12_angle[4] = {q8, q9, q10, q10};
     double solo12_sin[4], solo12_cos[4];
     solo12_trig_all(4, solo12_angle, solo12_sin, solo12_cos);
     const double s8 = solo12_sin[0];

@@ -271,7 +271,7 @@ void stanford_mass_matrix(const double *STANFORD_RESTRICT q, double *STANFORD_RE
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    const double stanford_angle[4] = {q5, q4, q2, 0.0};
+    const double stanford_angle[4] = {q5, q4, q2, q2};
     double stanford_sin[4], stanford_cos[4];
     stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
     const double s5 = stanford_sin[0];
@@ -920,7 +920,7 @@ void stanford_gravity_vector(const double *STANFORD_RESTRICT q, double *STANFORD
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    const double stanford_angle[4] = {q2, q4, q5, 0.0};
+    const double stanford_angle[4] = {q2, q4, q5, q5};
     double stanford_sin[4], stanford_cos[4];
     stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
     const double s2 = stanford_sin[0];
@@ -3425,7 +3425,7 @@ void stanford_kinetic_energy(const double *STANFORD_RESTRICT q, const double *ST
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double stanford_angle[4] = {q2, q4, q5, 0.0};
+    const double stanford_angle[4] = {q2, q4, q5, q5};
     double stanford_sin[4], stanford_cos[4];
     stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
     const double s2 = stanford_sin[0];
@@ -3480,7 +3480,7 @@ void stanford_potential_energy(const double *STANFORD_RESTRICT q, double *STANFO
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    const double stanford_angle[4] = {q2, q4, q5, 0.0};
+    const double stanford_angle[4] = {q2, q4, q5, q5};
     double stanford_sin[4], stanford_cos[4];
     stanford_trig_all(4, stanford_angle, stanford_sin, stanford_cos);
     const double s2 = stanford_sin[0];
@@ -5071,7 +5071,7 @@ void stanford_forward_kinematics(const double *STANFORD_RESTRICT q, double *STAN
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double stanford_angle[8] = {q1, q2, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double stanford_angle[8] = {q1, q2, q4, q5, q6, q6, q6, q6};
     double stanford_sin[8], stanford_cos[8];
     stanford_trig_all(8, stanford_angle, stanford_sin, stanford_cos);
     const double s1 = stanford_sin[0];
@@ -5138,7 +5138,7 @@ void stanford_link_poses(const double *STANFORD_RESTRICT q, double *STANFORD_RES
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double stanford_angle[8] = {q1, q2, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double stanford_angle[8] = {q1, q2, q4, q5, q6, q6, q6, q6};
     double stanford_sin[8], stanford_cos[8];
     stanford_trig_all(8, stanford_angle, stanford_sin, stanford_cos);
     const double s1 = stanford_sin[0];
@@ -5285,7 +5285,7 @@ void stanford_tip_poses(const double *STANFORD_RESTRICT q, double *STANFORD_REST
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double stanford_angle[8] = {q1, q2, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double stanford_angle[8] = {q1, q2, q4, q5, q6, q6, q6, q6};
     double stanford_sin[8], stanford_cos[8];
     stanford_trig_all(8, stanford_angle, stanford_sin, stanford_cos);
     const double s1 = stanford_sin[0];
@@ -5431,7 +5431,7 @@ void stanford_tool_jacobian(const double *STANFORD_RESTRICT q, double *STANFORD_
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double stanford_angle[8] = {q1, q2, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double stanford_angle[8] = {q1, q2, q4, q5, q6, q6, q6, q6};
     double stanford_sin[8], stanford_cos[8];
     stanford_trig_all(8, stanford_angle, stanford_sin, stanford_cos);
     const double s1 = stanford_sin[0];
@@ -5540,7 +5540,7 @@ void stanford_tip_jacobians(const double *STANFORD_RESTRICT q, double *STANFORD_
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double stanford_angle[8] = {q1, q2, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double stanford_angle[8] = {q1, q2, q4, q5, q6, q6, q6, q6};
     double stanford_sin[8], stanford_cos[8];
     stanford_trig_all(8, stanford_angle, stanford_sin, stanford_cos);
     const double s1 = stanford_sin[0];
@@ -5655,7 +5655,7 @@ void stanford_jacobian_dot_qd(const double *STANFORD_RESTRICT q, const double *S
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double stanford_angle[8] = {q1, q2, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double stanford_angle[8] = {q1, q2, q4, q5, q6, q6, q6, q6};
     double stanford_sin[8], stanford_cos[8];
     stanford_trig_all(8, stanford_angle, stanford_sin, stanford_cos);
     const double s1 = stanford_sin[0];
@@ -5928,7 +5928,7 @@ void stanford_centroidal_momentum_matrix(const double *STANFORD_RESTRICT q, doub
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double stanford_angle[8] = {q1, q2, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double stanford_angle[8] = {q1, q2, q4, q5, q6, q6, q6, q6};
     double stanford_sin[8], stanford_cos[8];
     stanford_trig_all(8, stanford_angle, stanford_sin, stanford_cos);
     const double s1 = stanford_sin[0];
@@ -6548,7 +6548,7 @@ void stanford_task_bias(const double *STANFORD_RESTRICT q, const double *STANFOR
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double stanford_angle[8] = {q5, q4, q2, q1, q6, 0.0, 0.0, 0.0};
+    const double stanford_angle[8] = {q5, q4, q2, q1, q6, q6, q6, q6};
     double stanford_sin[8], stanford_cos[8];
     stanford_trig_all(8, stanford_angle, stanford_sin, stanford_cos);
     const double s5 = stanford_sin[0];

@@ -542,7 +542,7 @@ void stewart_mass_matrix(const double *STEWART_RESTRICT q, double *STEWART_RESTR
     const double q19 = q[18];
     const double q21 = q[20];
     const double q22 = q[21];
-    const double stewart_angle[8] = {q2, q9, q12, q15, q18, q21, 0.0, 0.0};
+    const double stewart_angle[8] = {q2, q9, q12, q15, q18, q21, q21, q21};
     double stewart_sin[8], stewart_cos[8];
     stewart_trig_all(8, stewart_angle, stewart_sin, stewart_cos);
     const double s2 = stewart_sin[0];
@@ -1201,7 +1201,7 @@ void stewart_coriolis_vector(const double *STEWART_RESTRICT q, const double *STE
     const double qd19 = qd[18];
     const double qd20 = qd[19];
     const double qd21 = qd[20];
-    const double stewart_angle[8] = {q2, q9, q12, q15, q18, q21, 0.0, 0.0};
+    const double stewart_angle[8] = {q2, q9, q12, q15, q18, q21, q21, q21};
     double stewart_sin[8], stewart_cos[8];
     stewart_trig_all(8, stewart_angle, stewart_sin, stewart_cos);
     const double s2 = stewart_sin[0];
@@ -1537,7 +1537,7 @@ void stewart_coriolis_matrix(const double *STEWART_RESTRICT q, const double *STE
     const double qd19 = qd[18];
     const double qd20 = qd[19];
     const double qd21 = qd[20];
-    const double stewart_angle[8] = {q2, q9, q12, q15, q18, q21, 0.0, 0.0};
+    const double stewart_angle[8] = {q2, q9, q12, q15, q18, q21, q21, q21};
     double stewart_sin[8], stewart_cos[8];
     stewart_trig_all(8, stewart_angle, stewart_sin, stewart_cos);
     const double s2 = stewart_sin[0];
@@ -2778,7 +2778,7 @@ void stewart_tip_wrench(const double *STEWART_RESTRICT q, const double *STEWART_
     const double f_tip4 = f_tip[3];
     const double f_tip5 = f_tip[4];
     const double f_tip6 = f_tip[5];
-    const double stewart_angle[4] = {q2, 0.0, 0.0, 0.0};
+    const double stewart_angle[4] = {q2, q2, q2, q2};
     double stewart_sin[4], stewart_cos[4];
     stewart_trig_all(4, stewart_angle, stewart_sin, stewart_cos);
     const double s2 = stewart_sin[0];
@@ -8383,7 +8383,7 @@ void stewart_coriolis_b(const double *STEWART_RESTRICT q, double *STEWART_RESTRI
     const double q19 = q[18];
     const double q21 = q[20];
     const double q22 = q[21];
-    const double stewart_angle[8] = {q2, q9, q12, q15, q18, q21, 0.0, 0.0};
+    const double stewart_angle[8] = {q2, q9, q12, q15, q18, q21, q21, q21};
     double stewart_sin[8], stewart_cos[8];
     stewart_trig_all(8, stewart_angle, stewart_sin, stewart_cos);
     const double s2 = stewart_sin[0];
@@ -13252,7 +13252,7 @@ void stewart_centrifugal_c(const double *STEWART_RESTRICT q, double *STEWART_RES
     const double q19 = q[18];
     const double q21 = q[20];
     const double q22 = q[21];
-    const double stewart_angle[8] = {q2, q9, q12, q15, q18, q21, 0.0, 0.0};
+    const double stewart_angle[8] = {q2, q9, q12, q15, q18, q21, q21, q21};
     double stewart_sin[8], stewart_cos[8];
     stewart_trig_all(8, stewart_angle, stewart_sin, stewart_cos);
     const double s2 = stewart_sin[0];
@@ -13955,7 +13955,7 @@ void stewart_kinetic_energy(const double *STEWART_RESTRICT q, const double *STEW
     const double qd19 = qd[18];
     const double qd20 = qd[19];
     const double qd21 = qd[20];
-    const double stewart_angle[8] = {q2, q9, q12, q15, q18, q21, 0.0, 0.0};
+    const double stewart_angle[8] = {q2, q9, q12, q15, q18, q21, q21, q21};
     double stewart_sin[8], stewart_cos[8];
     stewart_trig_all(8, stewart_angle, stewart_sin, stewart_cos);
     const double s2 = stewart_sin[0];
@@ -20912,7 +20912,7 @@ void stewart_forward_kinematics(const double *STEWART_RESTRICT q, double *STEWAR
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double stewart_angle[4] = {q1, q2, 0.0, 0.0};
+    const double stewart_angle[4] = {q1, q2, q2, q2};
     double stewart_sin[4], stewart_cos[4];
     stewart_trig_all(4, stewart_angle, stewart_sin, stewart_cos);
     const double s1 = stewart_sin[0];
@@ -21382,7 +21382,7 @@ void stewart_tip_poses(const double *STEWART_RESTRICT q, double *STEWART_RESTRIC
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double stewart_angle[4] = {q1, q2, 0.0, 0.0};
+    const double stewart_angle[4] = {q1, q2, q2, q2};
     double stewart_sin[4], stewart_cos[4];
     stewart_trig_all(4, stewart_angle, stewart_sin, stewart_cos);
     const double s1 = stewart_sin[0];
@@ -21461,7 +21461,7 @@ void stewart_jacobian(const double *STEWART_RESTRICT q, double *STEWART_RESTRICT
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double stewart_angle[4] = {q1, q2, 0.0, 0.0};
+    const double stewart_angle[4] = {q1, q2, q2, q2};
     double stewart_sin[4], stewart_cos[4];
     stewart_trig_all(4, stewart_angle, stewart_sin, stewart_cos);
     const double s1 = stewart_sin[0];
@@ -21661,7 +21661,7 @@ void stewart_tool_jacobian(const double *STEWART_RESTRICT q, double *STEWART_RES
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double stewart_angle[4] = {q1, q2, 0.0, 0.0};
+    const double stewart_angle[4] = {q1, q2, q2, q2};
     double stewart_sin[4], stewart_cos[4];
     stewart_trig_all(4, stewart_angle, stewart_sin, stewart_cos);
     const double s1 = stewart_sin[0];
@@ -21882,7 +21882,7 @@ void stewart_tip_jacobians(const double *STEWART_RESTRICT q, double *STEWART_RES
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double stewart_angle[4] = {q1, q2, 0.0, 0.0};
+    const double stewart_angle[4] = {q1, q2, q2, q2};
     double stewart_sin[4], stewart_cos[4];
     stewart_trig_all(4, stewart_angle, stewart_sin, stewart_cos);
     const double s1 = stewart_sin[0];
@@ -22109,7 +22109,7 @@ void stewart_jacobian_dot_qd(const double *STEWART_RESTRICT q, const double *STE
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double stewart_angle[4] = {q1, q2, 0.0, 0.0};
+    const double stewart_angle[4] = {q1, q2, q2, q2};
     double stewart_sin[4], stewart_cos[4];
     stewart_trig_all(4, stewart_angle, stewart_sin, stewart_cos);
     const double s1 = stewart_sin[0];
@@ -23638,7 +23638,7 @@ void stewart_task_inertia(const double *STEWART_RESTRICT q, double *STEWART_REST
     const double q5 = q[4];
     const double q6 = q[5];
     const double q7 = q[6];
-    const double stewart_angle[4] = {q2, q1, 0.0, 0.0};
+    const double stewart_angle[4] = {q2, q1, q1, q1};
     double stewart_sin[4], stewart_cos[4];
     stewart_trig_all(4, stewart_angle, stewart_sin, stewart_cos);
     const double s2 = stewart_sin[0];
@@ -24029,7 +24029,7 @@ void stewart_task_bias(const double *STEWART_RESTRICT q, const double *STEWART_R
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double stewart_angle[4] = {q2, q1, 0.0, 0.0};
+    const double stewart_angle[4] = {q2, q1, q1, q1};
     double stewart_sin[4], stewart_cos[4];
     stewart_trig_all(4, stewart_angle, stewart_sin, stewart_cos);
     const double s2 = stewart_sin[0];

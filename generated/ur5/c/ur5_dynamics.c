@@ -113,7 +113,7 @@ void ur5_inverse_dynamics(const double *UR5_RESTRICT q, const double *UR5_RESTRI
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s2 = ur5_sin[0];
@@ -427,7 +427,7 @@ void ur5_coriolis_vector(const double *UR5_RESTRICT q, const double *UR5_RESTRIC
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s2 = ur5_sin[0];
@@ -586,7 +586,7 @@ void ur5_coriolis_matrix(const double *UR5_RESTRICT q, const double *UR5_RESTRIC
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s2 = ur5_sin[0];
@@ -1015,7 +1015,7 @@ void ur5_tip_wrench(const double *UR5_RESTRICT q, const double *UR5_RESTRICT f_t
     const double f_tip4 = f_tip[3];
     const double f_tip5 = f_tip[4];
     const double f_tip6 = f_tip[5];
-    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s2 = ur5_sin[0];
@@ -1082,7 +1082,7 @@ static void ur5_solve_forward_dynamics(const double *UR5_RESTRICT q, const doubl
     const double tau4 = tau[3];
     const double tau5 = tau[4];
     const double tau6 = tau[5];
-    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s2 = ur5_sin[0];
@@ -1399,7 +1399,7 @@ void ur5_inverse_dynamics_derivatives(const double *UR5_RESTRICT q, const double
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s2 = ur5_sin[0];
@@ -2107,7 +2107,7 @@ void ur5_forward_dynamics_derivatives(const double *UR5_RESTRICT q, const double
     const double tau4 = tau[3];
     const double tau5 = tau[4];
     const double tau6 = tau[5];
-    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s2 = ur5_sin[0];
@@ -3183,7 +3183,7 @@ void ur5_coriolis_b(const double *UR5_RESTRICT q, double *UR5_RESTRICT B)
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s2 = ur5_sin[0];
@@ -3572,7 +3572,7 @@ void ur5_centrifugal_c(const double *UR5_RESTRICT q, double *UR5_RESTRICT Cc)
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s2 = ur5_sin[0];
@@ -3936,7 +3936,7 @@ void ur5_regressor(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, 
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s2 = ur5_sin[0];
@@ -4988,7 +4988,7 @@ void ur5_base_regressor(const double *UR5_RESTRICT q, const double *UR5_RESTRICT
     const double qdd4 = qdd[3];
     const double qdd5 = qdd[4];
     const double qdd6 = qdd[5];
-    const double ur5_angle[8] = {q2, q3, q4, q5, q6, 0.0, 0.0, 0.0};
+    const double ur5_angle[8] = {q2, q3, q4, q5, q6, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s2 = ur5_sin[0];
@@ -5740,7 +5740,7 @@ void ur5_forward_kinematics(const double *UR5_RESTRICT q, double *UR5_RESTRICT T
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s1 = ur5_sin[0];
@@ -5824,7 +5824,7 @@ void ur5_link_poses(const double *UR5_RESTRICT q, double *UR5_RESTRICT T_links)
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s1 = ur5_sin[0];
@@ -5985,7 +5985,7 @@ void ur5_tip_poses(const double *UR5_RESTRICT q, double *UR5_RESTRICT T_tips)
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s1 = ur5_sin[0];
@@ -6068,7 +6068,7 @@ void ur5_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J)
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    const double ur5_angle[8] = {q1, q2, q3, q4, q5, 0.0, 0.0, 0.0};
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q5, q5, q5};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s1 = ur5_sin[0];
@@ -6188,7 +6188,7 @@ void ur5_tool_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_tool
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s1 = ur5_sin[0];
@@ -6346,7 +6346,7 @@ void ur5_tip_jacobians(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_tips
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s1 = ur5_sin[0];
@@ -6510,7 +6510,7 @@ void ur5_jacobian_dot_qd(const double *UR5_RESTRICT q, const double *UR5_RESTRIC
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s1 = ur5_sin[0];
@@ -6645,7 +6645,7 @@ void ur5_centre_of_mass(const double *UR5_RESTRICT q, double *UR5_RESTRICT c)
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    const double ur5_angle[8] = {q1, q2, q3, q4, q5, 0.0, 0.0, 0.0};
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q5, q5, q5};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s1 = ur5_sin[0];
@@ -6702,7 +6702,7 @@ void ur5_com_jacobian(const double *UR5_RESTRICT q, double *UR5_RESTRICT J_c)
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    const double ur5_angle[8] = {q1, q2, q3, q4, q5, 0.0, 0.0, 0.0};
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q5, q5, q5};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s1 = ur5_sin[0];
@@ -6850,7 +6850,7 @@ void ur5_centroidal_momentum_matrix(const double *UR5_RESTRICT q, double *UR5_RE
     const double q4 = q[3];
     const double q5 = q[4];
     const double q6 = q[5];
-    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, 0.0, 0.0};
+    const double ur5_angle[8] = {q1, q2, q3, q4, q5, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s1 = ur5_sin[0];
@@ -7153,7 +7153,7 @@ void ur5_task_inertia(const double *UR5_RESTRICT q, double *UR5_RESTRICT Lambda)
     const double q3 = q[2];
     const double q4 = q[3];
     const double q5 = q[4];
-    const double ur5_angle[8] = {q2, q3, q4, q5, q1, 0.0, 0.0, 0.0};
+    const double ur5_angle[8] = {q2, q3, q4, q5, q1, q1, q1, q1};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s2 = ur5_sin[0];
@@ -7537,7 +7537,7 @@ void ur5_task_bias(const double *UR5_RESTRICT q, const double *UR5_RESTRICT qd, 
     const double qd4 = qd[3];
     const double qd5 = qd[4];
     const double qd6 = qd[5];
-    const double ur5_angle[8] = {q2, q3, q4, q5, q1, q6, 0.0, 0.0};
+    const double ur5_angle[8] = {q2, q3, q4, q5, q1, q6, q6, q6};
     double ur5_sin[8], ur5_cos[8];
     ur5_trig_all(8, ur5_angle, ur5_sin, ur5_cos);
     const double s2 = ur5_sin[0];
