@@ -475,3 +475,24 @@ def test_the_2r_report_with_dtau_compiles_without_overfull_boxes(planar2r_with_t
     files = export(planar2r_with_tau)
     assert "\\input" not in files["planar2r_report.tex"] and "\\partial \\tau_{1} / \\partial q_{1}" in files["planar2r_report.tex"]
     assert overfull(compile_files(files, "planar2r_report.tex", tmp_path)) == []
+
+
+@pytest.mark.parametrize("value", [
+    sp.Float(-1.40291293137712) + sp.pi,  # the Stewart platform's table angles: no fraction, nsimplify not asked
+    sp.Float(3.14159) + sp.pi,
+    sp.Float(1.5707963267949) + sp.pi,  # 3/2 pi to the digits given
+    sp.Float("1.5708", 5) + sp.pi,  # a 5-digit float: nsimplify's tolerance is 1e-5, so 3/2 as well
+    sp.Float("0.3333333333333", 13) * sp.pi + sp.pi,
+    sp.Float(0.123456789) * sp.pi,  # no pi left in the ratio: nsimplify's rational of the float
+    sp.sqrt(2) * sp.pi,
+    sp.Rational(2, 3) * sp.pi,
+])
+def test_pi_ratio_is_rational_exactly_where_nsimplify_finds_a_rational(value):
+    """The tables' pi fractions: `_pi_ratio` skips nsimplify where it cannot find a rational; the
+    verdict (and the rational) must be nsimplify's own."""
+    ratio = value / sp.pi
+    want = ratio if ratio.is_Rational else sp.nsimplify(ratio)
+    got = latex._pi_ratio.__wrapped__(value)
+    assert got.is_Rational == want.is_Rational
+    if want.is_Rational:
+        assert got == want

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from ..programs import ir
 from .numpy_code import MODULE_NAMES, context
-from .printing import identifier, trig_of_inputs
+from .printing import identifier, trig_names
 from .templating import render
 
 __all__ = ["Framework", "JAX", "TORCH"]
@@ -41,7 +41,7 @@ class Framework:
         values = context(dynamics, name, self.language,
                          (*MODULE_NAMES, "_array", "_batch", "_common", "_stack", "_vector", "_materialized", self.module))
         for entry in values["functions"]:
-            entry["angles"] = trig_of_inputs(entry["code"], self.language)["names"]
+            entry["angles"] = trig_names(entry["code"], self.language)
         return {self.file_name(name or dynamics.robot.name): render(template, templates, template_name=template,
                                                                     **values)}
 

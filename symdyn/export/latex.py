@@ -29,11 +29,13 @@ through `escape`, so no name can inject TeX.
 
 from __future__ import annotations
 
+import fractions
 import functools
 import re
 from dataclasses import dataclass
 from typing import Iterable, Sequence
 
+import mpmath
 import sympy as sp
 
 from ..dynamics import registry
@@ -560,9 +562,19 @@ def _negative(expr: sp.Expr) -> bool:
 @functools.lru_cache(maxsize=None)
 def _pi_ratio(value: sp.Expr) -> sp.Expr:
     """value / pi, as a rational where `nsimplify` finds one: exact multiples are rational already;
-    nsimplify takes 1-30 ms, and the tables repeat their angles (once per value)."""
+    nsimplify takes 1-40 ms, and the tables repeat their angles (once per value). A ratio that
+    still holds pi (a float plus pi) is rational for nsimplify only as a fraction of at most
+    1000 within its tolerance (mpmath's `identify`; otherwise it keeps pi), so one that no such
+    fraction approaches is left as it is without asking."""
     ratio = value / sp.pi
-    return ratio if ratio.is_Rational else sp.nsimplify(ratio)
+    if ratio.is_Rational:
+        return ratio
+    if ratio.has(sp.pi):
+        digits = min([15] + [mpmath.libmp.libmpf.prec_to_dps(f._prec) for f in ratio.atoms(sp.Float)])
+        x = float(ratio)
+        if abs(x - float(fractions.Fraction(x).limit_denominator(1000))) > 1000 * 10.0**-digits * max(1.0, abs(x)):
+            return ratio
+    return sp.nsimplify(ratio)
 
 
 def _math(setter: Typesetter, value: sp.Expr) -> str:

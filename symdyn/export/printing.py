@@ -40,6 +40,7 @@ __all__ = [
     "python_string",
     "c_string",
     "trig_of_inputs",
+    "trig_names",
 ]
 
 C_RESERVED = frozenset(
@@ -329,6 +330,27 @@ def comment_text(text: str) -> str:
 _WORD = re.compile(r"[A-Za-z_]\w*")
 
 
+def _trig_statements(code: Code, language: ir.Language) -> tuple[dict, dict, list]:
+    """The loads (identifier -> group, size, index), the angles (load -> [sine, cosine]
+    identifiers) and the names of `trig_of_inputs`."""
+    loads = {name: (group.group, group.size, index) for group in code.inputs for name, index in group.loads}
+    pattern = re.compile(r"(%s|%s)\((\w+)\)" % (re.escape(language.functions["sin"]), re.escape(language.functions["cos"])))
+    which = {language.functions["sin"]: 0, language.functions["cos"]: 1}
+    angles: dict[str, list] = {}
+    names = []
+    for name, value, _ in code.statements:
+        match = pattern.fullmatch(value)
+        if match and match.group(2) in loads:
+            angles.setdefault(match.group(2), [None, None])[which[match.group(1)]] = name
+            names.append(name)
+    return loads, angles, names
+
+
+def trig_names(code: Code, language: ir.Language) -> list[str]:
+    """`trig_of_inputs(code, language)["names"]`, without reading the other statements."""
+    return _trig_statements(code, language)[2]
+
+
 def trig_of_inputs(code: Code, language: ir.Language) -> dict:
     """The statements of `code` that are the sine or cosine of an input, which the batched
     targets compute apart from the rest: `angles` lists the inputs they read, in order, as (group,
@@ -342,16 +364,7 @@ def trig_of_inputs(code: Code, language: ir.Language) -> dict:
     `<PREFIX>_LIBM_TRIG`). The JAX module materializes
     them in one array (XLA otherwise fuses them into every output's kernel and computes each
     several times)."""
-    loads = {name: (group.group, group.size, index) for group in code.inputs for name, index in group.loads}
-    pattern = re.compile(r"(%s|%s)\((\w+)\)" % (re.escape(language.functions["sin"]), re.escape(language.functions["cos"])))
-    which = {language.functions["sin"]: 0, language.functions["cos"]: 1}
-    angles: dict[str, list] = {}
-    names = []
-    for name, value, _ in code.statements:
-        match = pattern.fullmatch(value)
-        if match and match.group(2) in loads:
-            angles.setdefault(match.group(2), [None, None])[which[match.group(1)]] = name
-            names.append(name)
+    loads, angles, names = _trig_statements(code, language)
     texts = [value for name, value, _ in code.statements if name not in names] + [v for *_, v in code.outputs]
     read = set(_WORD.findall(" ".join(texts)))
     return dict(angles=[(*loads[load], load, sin, cos) for load, (sin, cos) in angles.items()], names=names,
