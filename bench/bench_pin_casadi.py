@@ -18,7 +18,10 @@ Pinocchio's model (c/pin_model.hpp, one C++ loader for the CasADi generator and 
 pinocchio::urdf::buildModel, every joint off symdyn's chain locked at zero (buildReducedModel), then
 each joint placement's rotation entries within --angle-tolerance (default 1e-6, symdyn's default) of
 0 or +-1 set to that value before model.cast<casadi::SX>(); symdyn's CLI gets the same tolerance
-(it snaps the URDF's angles within it to k pi/2). The runtime harness times the same snapped model.
+(it snaps the URDF's angles within it to k pi/2) and, as --rotation-tolerance, the same snap of the
+joint placements' entries (--symdyn-rotation-tolerance; 0 gives symdyn the file's rotations, as its
+default does: xArm7's 1.5708 twists leave entries 6.7e-12 from 1 that only Pinocchio's side then
+snaps). The runtime harness times the same snapped model.
 CasADi: casadi::Function option cse = true, CodeGenerator option with_header; dense outputs.
 
 Harnesses: c/time_casadi.c (symdyn's C and CasADi's C, each its own translation unit) and
@@ -58,6 +61,7 @@ HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE), str(HERE.parent), str(HERE.parent / "tests")]
 
 import symdyn  # noqa: E402
+from symdyn.io.urdf import MAX_ROTATION_TOLERANCE  # noqa: E402
 from bench_derivatives import ROBOTS as ARMS  # noqa: E402
 from urdf_paths import find_robots_dir  # noqa: E402
 from bench_c import PINOCCHIO_DEFINES, build, c_array, eigen_include, pinocchio_prefix, relative_gap, run_harness  # noqa: E402
@@ -172,19 +176,22 @@ def bench(name: str, args, tools: Toolchain, generator: Path, runtime: Path) -> 
     urdf = (find_robots_dir() or tools.prefix / "share" / "example-robot-data" / "robots") / relative
     if not urdf.is_file():
         raise SystemExit(f"bench_pin_casadi.py: {urdf} is missing (example-robot-data)")
-    folder = tools.folder / f"{name}-tol{args.angle_tolerance:g}{'' if args.cse else '-nocse'}"
+    rotation = (min(args.angle_tolerance, MAX_ROTATION_TOLERANCE) if args.symdyn_rotation_tolerance is None
+                else args.symdyn_rotation_tolerance)
+    folder = tools.folder / f"{name}-tol{args.angle_tolerance:g}-rot{rotation:g}{'' if args.cse else '-nocse'}"
     folder.mkdir(parents=True, exist_ok=True)
     seconds: dict[str, float] = {}
 
     # symdyn's C through its CLI, only the five terms (and what they require)
     out = folder / "symdyn"
     command = [sys.executable, "-m", "symdyn", "generate", str(urdf), "--target", "c", "--out", str(out),
-               "--angle-tolerance", repr(args.angle_tolerance), "--terms", ",".join(row[0] for row in ROWS)]
+               "--angle-tolerance", repr(args.angle_tolerance), "--rotation-tolerance", repr(rotation),
+               "--terms", ",".join(row[0] for row in ROWS)]
     command += ["--tip", tip] if tip else []
     seconds["symdyn generate"], _ = timed(command)
     manifest = json.loads((out / "manifest.json").read_text())
     prefix, joints = manifest["identifier"], manifest["joints"]
-    robot = symdyn.load(str(urdf), tip=tip, angle_tolerance=args.angle_tolerance)
+    robot = symdyn.load(str(urdf), tip=tip, angle_tolerance=args.angle_tolerance, rotation_tolerance=rotation)
     assert [link.joint_name for link in robot.links] == joints
     Fv, Fc = friction_of(robot)
 
@@ -288,6 +295,9 @@ def bench(name: str, args, tools: Toolchain, generator: Path, runtime: Path) -> 
         kept = f"; nearest entry left unsnapped {snap[2]:.2g} from 0/+-1" if np.isfinite(snap[2]) else ""
         print(f"Pinocchio model: {snap[0]} joint-rotation entries within {args.angle_tolerance:g} of 0/+-1 snapped "
               f"(largest residue {snap[1]:.2g}){kept}")
+    said = dict(robot.provenance).get("rotations")
+    print(f"symdyn model: --angle-tolerance {args.angle_tolerance:g} --rotation-tolerance {rotation:g}"
+          + (f" ({said})" if said else " (no joint-rotation entry snapped)"))
     print(f"agreement on {args.check} states, max |error| (relative): CasADi vs runtime {gaps['casadi'][0]:.1e} ({gaps['casadi'][1]:.1e}), "
           f"symdyn vs runtime{' + friction' if has_friction else ''} {gaps['symdyn'][0]:.1e} ({gaps['symdyn'][1]:.1e}); "
           f"largest: {worst['casadi'][1]}, {worst['symdyn'][1]}"
@@ -315,6 +325,9 @@ def main(argv=None) -> int:
     parser.add_argument("--robot", default="all", choices=[*ROBOTS, "all"])
     parser.add_argument("--angle-tolerance", type=float, default=1e-6,
                         help="symdyn's --angle-tolerance and the snap of Pinocchio's joint rotations (default 1e-6)")
+    parser.add_argument("--symdyn-rotation-tolerance", type=float,
+                        help="symdyn's --rotation-tolerance (default: --angle-tolerance, at most 1e-6: the joint placements "
+                             "Pinocchio's side gets; 0: symdyn's default model, the file's rotations)")
     parser.add_argument("--no-cse", dest="cse", action="store_false", help="CasADi Functions without the cse option")
     parser.add_argument("--opt", default="-O3")
     parser.add_argument("--no-native", dest="native", action="store_false", help="leave out -march=native")

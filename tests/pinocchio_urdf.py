@@ -20,13 +20,29 @@ def relative_error(a, b) -> float:
     return float(np.max(np.abs(a - b)) / max(1.0, float(np.max(np.abs(b)))))
 
 
-def pinocchio_terms(path, chain, coordinates, q, qd, qdd, mimic: bool = False) -> dict:
+def snap_placements(model, tolerance: float) -> None:
+    """Set every joint placement's rotation entry within `tolerance` of 0 or +-1 to that value, in
+    place: what Pinocchio users do with rounded URDF angles (and bench/c/pin_model.hpp)."""
+    import pinocchio as pin
+
+    for j in range(1, model.njoints):
+        placement = model.jointPlacements[j]
+        R = placement.rotation.copy()
+        for exact in (0.0, 1.0, -1.0):
+            R[np.abs(R - exact) <= tolerance] = exact
+        model.jointPlacements[j] = pin.SE3(R, placement.translation)
+
+
+def pinocchio_terms(path, chain, coordinates, q, qd, qdd, mimic: bool = False, snap: float = 0.0) -> dict:
     """Pinocchio's M, V, G and tau (no friction, no rotor inertia) of the URDF at `path` for the
     joints `chain` (names; every other joint locked at zero), at the state (q, qd, qdd) of the
-    joints `coordinates` (names, in symdyn's order); `mimic` uses Pinocchio's mimic model."""
+    joints `coordinates` (names, in symdyn's order); `mimic` uses Pinocchio's mimic model; `snap`
+    snaps the joint placements' rotation entries (`snap_placements`)."""
     import pinocchio as pin
 
     model, ids = urdf_model(path, chain, coordinates, mimic)
+    if snap:
+        snap_placements(model, snap)
     joints = JointMap(model, ids)
     assert joints.ok, f"the joints {coordinates} do not map onto Pinocchio's {list(model.names)}"
     data = model.createData()
@@ -40,10 +56,10 @@ def pinocchio_terms(path, chain, coordinates, q, qd, qdd, mimic: bool = False) -
     return {"M": P.T @ M @ P, "V": P.T @ V, "G": P.T @ G, "tau": P.T @ tau}
 
 
-def robot_terms(robot, path, q, qd, qdd) -> dict:
+def robot_terms(robot, path, q, qd, qdd, snap: float = 0.0) -> dict:
     """`pinocchio_terms` for the chain of the symdyn `robot` read from `path`."""
     return pinocchio_terms(path, [link.joint_name for link in robot.links],
-                           [link.joint_name for link in robot.coordinate_links], q, qd, qdd, bool(robot.mimic))
+                           [link.joint_name for link in robot.coordinate_links], q, qd, qdd, bool(robot.mimic), snap)
 
 
 def reduced_pinocchio(pin, path, robot):

@@ -145,6 +145,9 @@ BAD_INPUT = {
     "bad xacro argument": ("show good.urdf --xacro-arg side", "--xacro-arg"),
     "angle tolerance too large": ("generate good.urdf --angle-tolerance 0.1 --out out", "good.urdf: angle_tolerance 0.1 rad"),
     "angle tolerance off a urdf": ("show planar2r --angle-tolerance 1e-5", "applies to URDF files only"),
+    "rotation tolerance too large": ("generate good.urdf --rotation-tolerance 1e-5 --out out",
+                                     "good.urdf: rotation_tolerance 1e-05 is outside [0, 1e-06]"),
+    "rotation tolerance off a urdf": ("show planar2r --rotation-tolerance 1e-6", "rotation_tolerance applies to URDF files only"),
 }
 
 
@@ -764,7 +767,8 @@ def test_o_is_short_for_out(tmp_path):
 
 def test_check_compares_with_pinocchio_on_the_angles_symdyn_took_as_exact(tmp_path):
     """A URDF writing pi/2 as 1.5708: with --angle-tolerance symdyn takes it as exact, and `check`
-    hands Pinocchio the file with pi/2 written out (on the file as written it would miss by 1e-6)."""
+    hands Pinocchio the file with pi/2 written out (on the file as written it would miss by 1e-6);
+    --rotation-tolerance moves the robot by 7e-12 only, within check's tolerance of the file."""
     from urdf_fixtures import joint, link, robot_xml
 
     text = robot_xml(link("base", 1.0, (0.01, 0.01, 0.01, 0, 0, 0)), link("a", 1.0, (0.02, 0.03, 0.025, 0.001, 0, 0), xyz="0.1 0 0"),
@@ -772,7 +776,7 @@ def test_check_compares_with_pinocchio_on_the_angles_symdyn_took_as_exact(tmp_pa
                      joint("j1", "revolute", "base", "a", xyz="0 0 0.1", axis="0 0 1"),
                      joint("j2", "revolute", "a", "b", xyz="0.2 0 0", rpy="1.5708 0 0", axis="0 0 1"))
     (tmp_path / "arm.urdf").write_text(text)
-    for extra in ([], ["--angle-tolerance", "1e-5"]):
+    for extra in ([], ["--angle-tolerance", "1e-5"], ["--rotation-tolerance", "1e-6"]):
         result = run_symdyn("check", "arm.urdf", "--samples", "3", *extra, cwd=tmp_path)
         assert result.returncode == 0 and "PASS  Pinocchio M" in result.stdout, result.stdout + result.stderr
     from symdyn.io.urdf import snapped

@@ -298,6 +298,8 @@ def test_unknown_bodies_and_options_are_named(tmp_path):
         load(model, base="upper", tip="other")
     with pytest.raises(ModelError, match="angle_tolerance applies to URDF files only"):
         symdyn.load(model, angle_tolerance=1e-3)
+    with pytest.raises(ModelError, match="rotation_tolerance applies to URDF files only"):
+        symdyn.load(model, rotation_tolerance=1e-6)
 
 
 def test_without_mujoco_one_line_says_how_to_get_it(monkeypatch):

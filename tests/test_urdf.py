@@ -11,11 +11,12 @@ import pytest
 import sympy as sp
 
 import symdyn
+from symdyn.check.oracles import to_pinocchio
 from symdyn.io import load_source, parse_urdf, read_urdf
 from symdyn.model.robot import ModelError, ModelWarning
 
 from conftest import evaluate
-from pinocchio_urdf import relative_error, robot_terms, snapped_copy
+from pinocchio_urdf import relative_error, robot_terms, snap_placements, snapped_copy
 from urdf_fixtures import EMPTY, GRIPPER, MASSLESS, WRIST, joint, link, robot_xml
 from urdf_paths import robot_file
 
@@ -112,6 +113,44 @@ def test_an_angle_tolerance_snaps_xarms_1_5708_and_agrees_with_pinocchio_on_the_
     assert relative_error(symdyn_terms(d_raw, q, qd, qdd)["M"], theirs["M"]) > 1e-7  # the file as given differs
     for term in ("inverse_dynamics", "mass_matrix"):
         assert d.program(term).operations()["mul"] < 0.9 * d_raw.program(term).operations()["mul"], term
+
+
+def test_a_rotation_tolerance_snaps_xarms_unit_entries_as_pinocchio_users_snap_their_placements():
+    """xArm7's 1.5708 twists leave joint-rotation entries 6.7e-12 from +-1 (and -3.7e-6 ones):
+    `rotation_tolerance=1e-6` takes the first as exact and keeps the second: the joint placements
+    of Pinocchio's model of the file with its jointPlacements snapped so, to round-off. Those
+    rotations are orthonormal to 1.3e-11 only, so two algorithms agree on them to about that (the
+    frames symdyn slides along the axes assume R^T R = 1); multiplications are saved."""
+    path = urdf_path("xarm_description/urdf/xarm7.urdf")
+    snapped, raw = load_source(path, rotation_tolerance=1e-6), load_source(path)
+    R, R_raw = snapped.links[1].X_tree[:3, :3], raw.links[1].X_tree[:3, :3]
+    assert (R[1, 2], R[2, 1]) == (1, -1) and abs(float(R_raw[1, 2]) - 1) == pytest.approx(6.7e-12, rel=0.01)
+    assert R[1, 1] == R_raw[1, 1] == R_raw[2, 2] and float(R[1, 1]) == pytest.approx(-3.67e-6, rel=1e-3)
+    assert dict(snapped.provenance)["rotations"] == ("12 joint-rotation entries within 6.7e-12 of 0 or +-1 taken as exact "
+                                                     "(--rotation-tolerance 1e-06)")
+    assert "rotations" not in dict(raw.provenance)
+    model, placements = pin.buildModelFromUrdf(path), to_pinocchio(snapped).jointPlacements
+    snap_placements(model, 1e-6)
+    for j in range(1, model.njoints):
+        assert np.abs(model.jointPlacements[j].rotation - placements[j].rotation).max() < 1e-15, j
+        assert np.abs(model.jointPlacements[j].translation - placements[j].translation).max() < 1e-15, j
+    d, d_raw = symdyn.derive(snapped, terms=TERMS), symdyn.derive(raw, terms=TERMS)
+    rng = np.random.default_rng(11)
+    q, qd, qdd = rng.uniform(-math.pi, math.pi, (3, snapped.dof))
+    ours, theirs = symdyn_terms(d, q, qd, qdd), robot_terms(snapped, path, q, qd, qdd, snap=1e-6)
+    for key in ("M", "V", "G", "tau"):
+        assert relative_error(ours[key], theirs[key]) < 1e-10, key  # the -3.7e-6 entries kept: 1e-6 if not
+    for term in ("inverse_dynamics", "mass_matrix"):
+        assert d.program(term).operations()["mul"] < 0.95 * d_raw.program(term).operations()["mul"], term
+
+
+@pytest.mark.parametrize("value", [-1e-6, 1e-5, float("nan"), "x"])
+def test_a_rotation_tolerance_out_of_range_or_off_a_urdf_is_one_error(value):
+    path = urdf_path("ur_description/urdf/ur5_robot.urdf")
+    with pytest.raises(ModelError, match="ur5_robot.urdf: rotation_tolerance"):
+        load_source(path, rotation_tolerance=value)
+    with pytest.raises(ModelError, match="rotation_tolerance applies to URDF files only"):
+        load_source("planar2r", rotation_tolerance=1e-6)
 
 
 @pytest.mark.parametrize("value", [-1e-6, 0.1, float("nan"), "x"])

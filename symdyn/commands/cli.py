@@ -171,6 +171,10 @@ def add_source(p: argparse.ArgumentParser) -> None:
                    help="URDF: take origin angles within RAD of a multiple of pi/2, and axis components within RAD of "
                    "0 or +-1, as exact (default 1e-6; at most 1e-3): a file's 1.5708 for pi/2 then gives exact zeros, "
                    "shorter programs and closed forms, at the price of the file's 3.7e-6 rad")
+    p.add_argument("--rotation-tolerance", metavar="X", type=float,
+                   help="URDF: take each joint origin's rotation entries within X of 0 or +-1 as exact (default off; "
+                   "at most 1e-6), as Pinocchio users snap model.jointPlacements: the 0.99999999999326 of a 1.5708 "
+                   "twist becomes 1, the robot moves by less than X")
     p.add_argument("--floating", action="store_true",
                    help="the base is a free body on Pinocchio's free-flyer: q = (p, quaternion x y z w, joints) of size "
                    "n + 7, qd = (linear, angular velocity in the base frame, joints) of size n + 6")

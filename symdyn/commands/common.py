@@ -30,6 +30,7 @@ def load_robot(args):
                                strict=args.strict, allow_nonphysical=args.allow_nonphysical,
                                floating=getattr(args, "floating", False),
                                angle_tolerance=getattr(args, "angle_tolerance", None),
+                               rotation_tolerance=getattr(args, "rotation_tolerance", None),
                                xacro_args=dict(args.xacro_arg) or None)
     for w in caught:
         if isinstance(w.message, ModelWarning):

@@ -66,6 +66,11 @@ Floats (rationals from long decimals make SymPy slow), and values close to exact
   1.57079632679 snaps; xArm's 1.5708, 3.7e-6 away, does not unless `tolerance` is raised:
   `symdyn.load(..., angle_tolerance=1e-5)`, `--angle-tolerance 1e-5`);
 - axis components within `tolerance` of 0 or +-1 become exactly 0 or +-1;
+- with a `rotation_tolerance` (default 0: off; at most `MAX_ROTATION_TOLERANCE`, 1e-6), the entries
+  of each joint origin's rotation within it of 0 or +-1 become exactly that, after the angles' own
+  snap: what Pinocchio users do to `model.jointPlacements` (xArm's 1.5708 gives entries of
+  0.99999999999326, 6.7e-12 from 1, which become 1, and -3.7e-6, which stays). The rotation is then
+  orthonormal to within twice the tolerance, and the robot moves by that much;
 - lengths, masses and inertia entries within `zero_tolerance` (default 1e-12, SI units) of 0
   become exact zeros (CAD noise such as 2.6e-13 m).
 
@@ -105,6 +110,7 @@ __all__ = ["read_urdf", "parse_urdf", "snapped", "TOLERANCE", "ZERO_TOLERANCE", 
 
 TOLERANCE = 1e-6
 MAX_ANGLE_TOLERANCE = 1e-3  # radians: the largest snapping tolerance `symdyn.load` accepts
+MAX_ROTATION_TOLERANCE = 1e-6  # the largest rotation-entry tolerance: a larger one would bend the rotations
 ZERO_TOLERANCE = 1e-12
 MAX_BYTES = 16 * 1024 * 1024
 MAX_DEPTH = 64
@@ -194,9 +200,11 @@ def _right_angles(angle: float) -> tuple[int, float]:
 class _Exactness:
     tolerance: float
     zero_tolerance: float
+    rotation_tolerance: float = 0.0
     # how far from k pi/2 the angles read were: those taken as exact, those kept (within MAX_ANGLE_TOLERANCE)
     snapped: list = field(default_factory=list)
     kept: list = field(default_factory=list)
+    entries: list = field(default_factory=list)  # the joint-rotation entries taken as exact: their residues
 
     def quantity(self, x: float) -> sp.Expr:
         """A length, mass or inertia entry: exact zero near 0, exact integer, else a Float."""
@@ -224,13 +232,28 @@ class _Exactness:
             self.kept.append(off)
         return sp.Float(math.cos(angle)), sp.Float(math.sin(angle))
 
-    def origin(self, element, where: str, what: str) -> sp.Matrix:
-        """The 4x4 transform of an `<origin xyz rpy>` (identity when absent): R = Rz(y) Ry(p) Rx(r)."""
+    def rotation_entry(self, x: sp.Expr) -> sp.Expr:
+        """A joint origin's rotation entry: exact 0 or +-1 within `rotation_tolerance`."""
+        if isinstance(x, sp.Float):
+            for exact in (0, 1, -1):
+                off = abs(float(x) - exact)
+                if off <= self.rotation_tolerance:
+                    if off:
+                        self.entries.append(off)
+                    return sp.Integer(exact)
+        return x
+
+    def origin(self, element, where: str, what: str, joint: bool = False) -> sp.Matrix:
+        """The 4x4 transform of an `<origin xyz rpy>` (identity when absent): R = Rz(y) Ry(p) Rx(r),
+        a `joint` origin's entries snapped by `rotation_entry` when there is a rotation tolerance."""
         if element is None:
             return sp.eye(4)
         xyz = _numbers(element.get("xyz", "0 0 0"), 3, where, f"{what} xyz")
         rpy = _numbers(element.get("rpy", "0 0 0"), 3, where, f"{what} rpy")
-        return sp.Matrix(spatial.transform(spatial.rpy(*rpy, cos_sin=self.cos_sin), [self.quantity(x) for x in xyz]))
+        R = spatial.rpy(*rpy, cos_sin=self.cos_sin)
+        if joint and self.rotation_tolerance:
+            R = sp.Matrix(R).applyfunc(self.rotation_entry)
+        return sp.Matrix(spatial.transform(R, [self.quantity(x) for x in xyz]))
 
 
 # -- the document as links and joints ------------------------------------------------------------
@@ -394,7 +417,7 @@ class _Document:
             if link not in self.links:
                 raise ModelError(where, f"{tag} link {link!r} is not defined")
             ends.append(link)
-        origin = self.exact.origin(element.find("origin"), where, "origin")
+        origin = self.exact.origin(element.find("origin"), where, "origin", joint=True)
         mimic = element.find("mimic") if kind in MOVING else None  # urdfdom ignores it on other joints
         if mimic is not None:
             if not mimic.get("joint"):
@@ -535,6 +558,7 @@ def parse_urdf(
     strict: bool = False,
     allow_nonphysical: bool = False,
     floating: bool = False,
+    rotation_tolerance: float = 0.0,
 ) -> Robot:
     """The chain from `base` to `tip` of the URDF text `data` (see the module docstring), or the
     tree of the paths from `base` to each of `tips`, or with `all_joints` every moving joint below
@@ -542,16 +566,15 @@ def parse_urdf(
     refuses what is otherwise only a `ModelWarning` (moving links without inertial data);
     `allow_nonphysical` loads inertias that violate the triangle inequality as given, with one
     `ModelWarning` per link. With `floating` the base link (with what is fixed to it) is a free
-    body on Pinocchio's free-flyer (`Robot.floating_base`), gravity (0, 0, -9.81) in the world."""
-    robot = _parse(data, filename, base, tip, tips, all_joints, tolerance, zero_tolerance, strict, allow_nonphysical,
-                   floating)
+    body on Pinocchio's free-flyer (`Robot.floating_base`), gravity (0, 0, -9.81) in the world.
+    `rotation_tolerance` snaps the joint origins' rotation entries (the module docstring, "Exactness")."""
+    robot = _parse(data, filename, base, tip, tips, all_joints, _Exactness(tolerance, zero_tolerance, rotation_tolerance),
+                   strict, allow_nonphysical, floating)
     return robot
 
 
-def _parse(data, filename, base, tip, tips, all_joints, tolerance, zero_tolerance, strict, allow_nonphysical,
-           floating) -> Robot:
-    doc = _Document(_parse_xml(data, filename), filename, _Exactness(tolerance, zero_tolerance), allow_nonphysical,
-                    strict)
+def _parse(data, filename, base, tip, tips, all_joints, exact, strict, allow_nonphysical, floating) -> Robot:
+    doc = _Document(_parse_xml(data, filename), filename, exact, allow_nonphysical, strict)
     base = doc.root if base is None else base
     tips = ([tip] if tip is not None else []) + list(tips or [])
     given_tips = list(tips)
@@ -804,7 +827,9 @@ def _angles(exact: _Exactness) -> tuple[tuple[str, str], ...]:
         enough = 10 ** math.ceil(math.log10(max(exact.kept)))
         said.append(f"{len(exact.kept)} within {max(exact.kept):.2g} rad of a multiple of pi/2 kept as written "
                     f"(--angle-tolerance {enough:g} takes them as exact)")
-    return (("angles", "; ".join(said)),) if said else ()
+    rotations = ((("rotations", f"{len(exact.entries)} joint-rotation entries within {max(exact.entries):.2g} of 0 or +-1 "
+                   f"taken as exact (--rotation-tolerance {exact.rotation_tolerance:g})"),) if exact.entries else ())
+    return ((("angles", "; ".join(said)),) if said else ()) + rotations
 
 
 def _exact_number(x: float) -> sp.Expr:
@@ -824,6 +849,7 @@ def read_urdf(
     strict: bool = False,
     allow_nonphysical: bool = False,
     floating: bool = False,
+    rotation_tolerance: float = 0.0,
 ) -> Robot:
     """The chain from `base` (default: the root link) to `tip` (default: the single leaf) of the
     URDF file `path`, or the tree to `tips` or of `all_joints`; see the module docstring for the
@@ -831,4 +857,4 @@ def read_urdf(
     filename, data = read_bounded(path, MAX_BYTES)
     return parse_urdf(data, filename=filename, base=base, tip=tip, tips=tips, all_joints=all_joints, tolerance=tolerance,
                       zero_tolerance=zero_tolerance, strict=strict, allow_nonphysical=allow_nonphysical,
-                      floating=floating)
+                      floating=floating, rotation_tolerance=rotation_tolerance)
