@@ -144,22 +144,14 @@ def test_a_rotation_tolerance_snaps_xarms_unit_entries_as_pinocchio_users_snap_t
         assert d.program(term).operations()["mul"] < 0.95 * d_raw.program(term).operations()["mul"], term
 
 
-@pytest.mark.parametrize("value", [-1e-6, 1e-5, float("nan"), "x"])
-def test_a_rotation_tolerance_out_of_range_or_off_a_urdf_is_one_error(value):
+@pytest.mark.parametrize("option, value", [("angle_tolerance", v) for v in (-1e-6, 0.1, float("nan"), "x")]
+                         + [("rotation_tolerance", v) for v in (-1e-6, 1e-5, float("nan"), "x")])
+def test_a_tolerance_out_of_range_or_off_a_urdf_is_one_error(option, value):
     path = urdf_path("ur_description/urdf/ur5_robot.urdf")
-    with pytest.raises(ModelError, match="ur5_robot.urdf: rotation_tolerance"):
-        load_source(path, rotation_tolerance=value)
-    with pytest.raises(ModelError, match="rotation_tolerance applies to URDF files only"):
-        load_source("planar2r", rotation_tolerance=1e-6)
-
-
-@pytest.mark.parametrize("value", [-1e-6, 0.1, float("nan"), "x"])
-def test_an_angle_tolerance_out_of_range_or_off_a_urdf_is_one_error(value):
-    path = urdf_path("ur_description/urdf/ur5_robot.urdf")
-    with pytest.raises(ModelError, match="ur5_robot.urdf: angle_tolerance"):
-        load_source(path, angle_tolerance=value)
-    with pytest.raises(ModelError, match="angle_tolerance applies to URDF files only"):
-        load_source("planar2r", angle_tolerance=1e-5)
+    with pytest.raises(ModelError, match=f"ur5_robot.urdf: {option}"):
+        load_source(path, **{option: value})
+    with pytest.raises(ModelError, match=f"{option} applies to URDF files only"):
+        load_source("planar2r", **{option: 1e-6})
 
 
 def test_ur5_mapping_names_limits_and_tool():
