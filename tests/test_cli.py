@@ -779,6 +779,9 @@ def test_check_compares_with_pinocchio_on_the_angles_symdyn_took_as_exact(tmp_pa
     for extra in ([], ["--angle-tolerance", "1e-5"], ["--rotation-tolerance", "1e-6"]):
         result = run_symdyn("check", "arm.urdf", "--samples", "3", *extra, cwd=tmp_path)
         assert result.returncode == 0 and "PASS  Pinocchio M" in result.stdout, result.stdout + result.stderr
+    shown = run_symdyn("show", "arm.urdf", "--rotation-tolerance", "1e-6", cwd=tmp_path)
+    assert shown.returncode == 0 and ("rotations: 2 joint-rotation entries within 6.7e-12 of 0 or +-1 taken as exact "
+                                      "(--rotation-tolerance 1e-06)") in shown.stdout, shown.stdout + shown.stderr
     from symdyn.io.urdf import snapped
 
     assert 'rpy="1.5707963267948966 0 0"' in snapped(text, 1e-5) and snapped(text) == text

@@ -252,7 +252,7 @@ class _Exactness:
         rpy = _numbers(element.get("rpy", "0 0 0"), 3, where, f"{what} rpy")
         R = spatial.rpy(*rpy, cos_sin=self.cos_sin)
         if joint and self.rotation_tolerance:
-            R = sp.Matrix(R).applyfunc(self.rotation_entry)
+            R = R.applyfunc(self.rotation_entry)
         return sp.Matrix(spatial.transform(R, [self.quantity(x) for x in xyz]))
 
 
